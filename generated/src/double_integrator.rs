@@ -8,7 +8,8 @@
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`), and what the same outputs would cost written as trees without sharing:
+//! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
+//! would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -106,94 +107,94 @@ pub mod linear {
     pub const OPERATIONS: usize = 32;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let t0 = -params.k1;
-        let t1 = state.p * params.k1;
-        let t2 = state.v * params.k2;
-        let t3 = t1 + t2;
-        let t4 = -t3;
-        let t5 = -params.k2;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = state.p * state.p;
-        let t10 = 0.5 * t9;
-        let t11 = state.p * t7;
-        let t12 = state.v * t11;
-        let t13 = t10 + t12;
-        let t14 = state.v * t8;
-        let t15 = state.v * t14;
-        let t16 = 0.5 * t15;
-        let t17 = t13 + t16;
-        let t18 = params.k2 * t17;
-        let t19 = -t18;
-        let t20 = state.p * state.v;
-        let t21 = state.v * t7;
-        let t22 = t3 * t11;
-        let t23 = state.v * t21;
-        let t24 = t23 - t22;
-        let t25 = t20 + t24;
-        let t26 = t3 * t8;
-        let t27 = t3 * t14;
-        let t28 = state.v * t26;
-        let t29 = t27 + t28;
-        let t30 = -0.5 * t29;
-        let t31 = t25 + t30;
+        let du_dp = -params.k1;
+        let u_t0 = state.p * params.k1;
+        let u_t1 = state.v * params.k2;
+        let u_t2 = u_t0 + u_t1;
+        let u = -u_t2;
+        let du_dv = -params.k2;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let lyapunov_t0 = state.p * state.p;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = state.p * lyapunov_w1;
+        let lyapunov_t3 = state.v * lyapunov_t2;
+        let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_t5 = state.v * lyapunov_w2;
+        let lyapunov_t6 = state.v * lyapunov_t5;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t4 + lyapunov_t7;
+        let lie_derivative_formula_t0 = params.k2 * lyapunov;
+        let lie_derivative_formula = -lie_derivative_formula_t0;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = state.v * lyapunov_w1;
+        let lie_derivative_t2 = u_t2 * lyapunov_t2;
+        let lie_derivative_t3 = state.v * lie_derivative_t1;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+        let lie_derivative_t6 = u_t2 * lyapunov_w2;
+        let lie_derivative_t7 = u_t2 * lyapunov_t5;
+        let lie_derivative_t8 = state.v * lie_derivative_t6;
+        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t10 = -0.5 * lie_derivative_t9;
+        let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
-            u: t4,
-            du_dp: t0,
-            du_dv: t5,
+            u,
+            du_dp,
+            du_dv,
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t17,
-            lie_derivative: t31,
-            lie_derivative_formula: t19,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let t0 = -params.k1;
-        let t1 = state.p * params.k1;
-        let t2 = state.v * params.k2;
-        let t3 = t1 + t2;
-        let t4 = -t3;
-        let t5 = -params.k2;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = state.p * state.p;
-        let t10 = 0.5 * t9;
-        let t11 = state.p * t7;
-        let t12 = state.v * t11;
-        let t13 = t10 + t12;
-        let t14 = state.v * t8;
-        let t15 = state.v * t14;
-        let t16 = 0.5 * t15;
-        let t17 = t13 + t16;
-        let t18 = params.k2 * t17;
-        let t19 = -t18;
-        let t20 = state.p * state.v;
-        let t21 = state.v * t7;
-        let t22 = t3 * t11;
-        let t23 = state.v * t21;
-        let t24 = t23 - t22;
-        let t25 = t20 + t24;
-        let t26 = t3 * t8;
-        let t27 = t3 * t14;
-        let t28 = state.v * t26;
-        let t29 = t27 + t28;
-        let t30 = -0.5 * t29;
-        let t31 = t25 + t30;
+        let du_dp = -params.k1;
+        let u_t0 = state.p * params.k1;
+        let u_t1 = state.v * params.k2;
+        let u_t2 = u_t0 + u_t1;
+        let u = -u_t2;
+        let du_dv = -params.k2;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let lyapunov_t0 = state.p * state.p;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = state.p * lyapunov_w1;
+        let lyapunov_t3 = state.v * lyapunov_t2;
+        let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_t5 = state.v * lyapunov_w2;
+        let lyapunov_t6 = state.v * lyapunov_t5;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t4 + lyapunov_t7;
+        let lie_derivative_formula_t0 = params.k2 * lyapunov;
+        let lie_derivative_formula = -lie_derivative_formula_t0;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = state.v * lyapunov_w1;
+        let lie_derivative_t2 = u_t2 * lyapunov_t2;
+        let lie_derivative_t3 = state.v * lie_derivative_t1;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+        let lie_derivative_t6 = u_t2 * lyapunov_w2;
+        let lie_derivative_t7 = u_t2 * lyapunov_t5;
+        let lie_derivative_t8 = state.v * lie_derivative_t6;
+        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t10 = -0.5 * lie_derivative_t9;
+        let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
-            u: t4,
-            du_dp: t0,
-            du_dv: t5,
+            u,
+            du_dp,
+            du_dv,
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t17,
-            lie_derivative: t31,
-            lie_derivative_formula: t19,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
 }
@@ -211,108 +212,110 @@ pub mod linear_rule2 {
     pub const OPERATIONS: usize = 39;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let t0 = params.w1 * params.k2;
-        let t1 = 1.0 - t0;
-        let t2 = t1 / params.w2;
-        let t3 = -t2;
-        let t4 = state.p * t2;
-        let t5 = state.v * params.k2;
-        let t6 = t4 + t5;
-        let t7 = -t6;
-        let t8 = -params.k2;
-        let t9 = state.p * state.p;
-        let t10 = 0.5 * t9;
-        let t11 = state.p * params.w1;
-        let t12 = state.v * t11;
-        let t13 = t10 + t12;
-        let t14 = state.v * params.w2;
-        let t15 = state.v * t14;
-        let t16 = 0.5 * t15;
-        let t17 = t13 + t16;
-        let t18 = params.w1 * t2;
-        let t19 = params.k2 * params.w2;
-        let t20 = t19 - params.w1;
-        let t21 = state.p * t18;
-        let t22 = state.p * t21;
-        let t23 = state.v * t20;
-        let t24 = state.v * t23;
-        let t25 = t22 + t24;
-        let t26 = -t25;
-        let t27 = state.p * state.v;
-        let t28 = state.v * params.w1;
-        let t29 = t6 * t11;
-        let t30 = state.v * t28;
-        let t31 = t30 - t29;
-        let t32 = t27 + t31;
-        let t33 = params.w2 * t6;
-        let t34 = t6 * t14;
-        let t35 = state.v * t33;
-        let t36 = t34 + t35;
-        let t37 = -0.5 * t36;
-        let t38 = t32 + t37;
+        let k1_t0 = params.w1 * params.k2;
+        let k1_t1 = 1.0 - k1_t0;
+        let k1 = k1_t1 / params.w2;
+        let du_dp = -k1;
+        let u_t0 = state.p * k1;
+        let u_t1 = state.v * params.k2;
+        let u_t2 = u_t0 + u_t1;
+        let u = -u_t2;
+        let du_dv = -params.k2;
+        let lyapunov_t0 = state.p * state.p;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = state.p * params.w1;
+        let lyapunov_t3 = state.v * lyapunov_t2;
+        let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_t5 = state.v * params.w2;
+        let lyapunov_t6 = state.v * lyapunov_t5;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t4 + lyapunov_t7;
+        let lie_derivative_formula_t0 = params.w1 * k1;
+        let lie_derivative_formula_t1 = params.k2 * params.w2;
+        let lie_derivative_formula_t2 = lie_derivative_formula_t1 - params.w1;
+        let lie_derivative_formula_t3 = state.p * lie_derivative_formula_t0;
+        let lie_derivative_formula_t4 = state.p * lie_derivative_formula_t3;
+        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t2;
+        let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
+        let lie_derivative_formula_t7 = lie_derivative_formula_t4
+            + lie_derivative_formula_t6;
+        let lie_derivative_formula = -lie_derivative_formula_t7;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = state.v * params.w1;
+        let lie_derivative_t2 = u_t2 * lyapunov_t2;
+        let lie_derivative_t3 = state.v * lie_derivative_t1;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+        let lie_derivative_t6 = params.w2 * u_t2;
+        let lie_derivative_t7 = u_t2 * lyapunov_t5;
+        let lie_derivative_t8 = state.v * lie_derivative_t6;
+        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t10 = -0.5 * lie_derivative_t9;
+        let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
-            u: t7,
-            du_dp: t3,
-            du_dv: t8,
+            u,
+            du_dp,
+            du_dv,
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t17,
-            lie_derivative: t38,
-            lie_derivative_formula: t26,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let t0 = params.w1 * params.k2;
-        let t1 = 1.0 - t0;
-        let t2 = t1 / params.w2;
-        let t3 = -t2;
-        let t4 = state.p * t2;
-        let t5 = state.v * params.k2;
-        let t6 = t4 + t5;
-        let t7 = -t6;
-        let t8 = -params.k2;
-        let t9 = state.p * state.p;
-        let t10 = 0.5 * t9;
-        let t11 = state.p * params.w1;
-        let t12 = state.v * t11;
-        let t13 = t10 + t12;
-        let t14 = state.v * params.w2;
-        let t15 = state.v * t14;
-        let t16 = 0.5 * t15;
-        let t17 = t13 + t16;
-        let t18 = params.w1 * t2;
-        let t19 = params.k2 * params.w2;
-        let t20 = t19 - params.w1;
-        let t21 = state.p * t18;
-        let t22 = state.p * t21;
-        let t23 = state.v * t20;
-        let t24 = state.v * t23;
-        let t25 = t22 + t24;
-        let t26 = -t25;
-        let t27 = state.p * state.v;
-        let t28 = state.v * params.w1;
-        let t29 = t6 * t11;
-        let t30 = state.v * t28;
-        let t31 = t30 - t29;
-        let t32 = t27 + t31;
-        let t33 = params.w2 * t6;
-        let t34 = t6 * t14;
-        let t35 = state.v * t33;
-        let t36 = t34 + t35;
-        let t37 = -0.5 * t36;
-        let t38 = t32 + t37;
+        let k1_t0 = params.w1 * params.k2;
+        let k1_t1 = 1.0 - k1_t0;
+        let k1 = k1_t1 / params.w2;
+        let du_dp = -k1;
+        let u_t0 = state.p * k1;
+        let u_t1 = state.v * params.k2;
+        let u_t2 = u_t0 + u_t1;
+        let u = -u_t2;
+        let du_dv = -params.k2;
+        let lyapunov_t0 = state.p * state.p;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = state.p * params.w1;
+        let lyapunov_t3 = state.v * lyapunov_t2;
+        let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_t5 = state.v * params.w2;
+        let lyapunov_t6 = state.v * lyapunov_t5;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t4 + lyapunov_t7;
+        let lie_derivative_formula_t0 = params.w1 * k1;
+        let lie_derivative_formula_t1 = params.k2 * params.w2;
+        let lie_derivative_formula_t2 = lie_derivative_formula_t1 - params.w1;
+        let lie_derivative_formula_t3 = state.p * lie_derivative_formula_t0;
+        let lie_derivative_formula_t4 = state.p * lie_derivative_formula_t3;
+        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t2;
+        let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
+        let lie_derivative_formula_t7 = lie_derivative_formula_t4
+            + lie_derivative_formula_t6;
+        let lie_derivative_formula = -lie_derivative_formula_t7;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = state.v * params.w1;
+        let lie_derivative_t2 = u_t2 * lyapunov_t2;
+        let lie_derivative_t3 = state.v * lie_derivative_t1;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+        let lie_derivative_t6 = params.w2 * u_t2;
+        let lie_derivative_t7 = u_t2 * lyapunov_t5;
+        let lie_derivative_t8 = state.v * lie_derivative_t6;
+        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t10 = -0.5 * lie_derivative_t9;
+        let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
-            u: t7,
-            du_dp: t3,
-            du_dv: t8,
+            u,
+            du_dp,
+            du_dv,
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t17,
-            lie_derivative: t38,
-            lie_derivative_formula: t26,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
 }
@@ -328,1036 +331,1228 @@ pub mod bounded_thesis {
     pub const OPERATIONS: usize = 413;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.v * state.v;
-        let t1 = state.v * t0;
-        let t2 = 4.0 * t1;
-        let t3 = 28.0 * state.v;
-        let t4 = 12.0 * t0;
-        let t5 = 24.0 * state.v;
-        let (t55, t56, t57, t58): (f64, f64, f64, f64) = if state.v < -2.0 {
-            let t6 = 18.0 * t0;
-            let t7 = t2 + t6;
-            let t8 = t7 + t3;
-            let t9 = 15.0 + t8;
-            let t10 = 0.041666666666666664 * t9;
-            let t11 = 36.0 * state.v;
-            let t12 = t4 + t11;
-            let t13 = 28.0 + t12;
-            let t14 = 0.041666666666666664 * t13;
-            let t15 = 36.0 + t5;
-            let t16 = 0.041666666666666664 * t15;
-            (t10, t14, t16, 1.0)
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let du_dv_t0 = 24.0 * state.v;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t51, t52, t53, t54): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let t17 = state.v + 1.0;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = -0.041666666666666664 * t19;
-                let t21 = t17 * t18;
-                let t22 = -0.16666666666666666 * t21;
-                let t23 = -0.5 * t18;
-                let t24 = -t17;
-                (t20, t22, t23, t24)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t47, t48, t49, t50): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t43, t44, t45, t46): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let t25 = state.v + -1.0;
-                        let t26 = t25 * t25;
-                        let t27 = t26 * t26;
-                        let t28 = 0.041666666666666664 * t27;
-                        let t29 = t25 * t26;
-                        let t30 = 0.16666666666666666 * t29;
-                        let t31 = 0.5 * t26;
-                        (t28, t30, t31, t25)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666666666666664
+                            * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t32 = -18.0 * t0;
-                        let t33 = t2 + t32;
-                        let t34 = t3 + t33;
-                        let t35 = -15.0 + t34;
-                        let t36 = 0.041666666666666664 * t35;
-                        let t37 = -36.0 * state.v;
-                        let t38 = t4 + t37;
-                        let t39 = 28.0 + t38;
-                        let t40 = 0.041666666666666664 * t39;
-                        let t41 = -36.0 + t5;
-                        let t42 = 0.041666666666666664 * t41;
-                        (t36, t40, t42, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666666666666664
+                            * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t43, t44, t45, t46)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t47, t48, t49, t50)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t51, t52, t53, t54)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t59 = state.v + t55;
-        let t60 = 1.0 + t56;
-        let t61 = 1.0 / t60;
-        let t62 = t61 * t61;
-        let t63 = t62 * t57;
-        let t64 = t61 * t63;
-        let t65 = t57 * t64;
-        let t66 = -2.0 * t65;
-        let t67 = t62 * t58;
-        let t68 = t66 + t67;
-        let (t155, t156, t157, t158, t159, t160): (f64, f64, f64, f64, f64, f64) = if state
-            .p < -1.5
-        {
-            let t69 = -0.525 - state.p;
-            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t11 = u_t0 * u_t0;
+        let du_dv_t12 = du_dv_t11 * du_dv_t10;
+        let d2u_dv2_t5 = u_t0 * du_dv_t12;
+        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
+        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t7,
+            d2u_dp2_t9,
+            sigma_int,
+            lie_derivative_t17,
+        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.525 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let t70 = state.p * state.p;
-            let t71 = t70 * t70;
-            let t72 = state.p * t71;
-            let t73 = -0.5 * t71;
-            let t74 = state.p * t70;
-            let t75 = state.p * t74;
-            let t76 = 4.0 * t75;
-            let t77 = t71 + t76;
-            let t78 = -2.0 * t74;
-            let (t149, t150, t151, t152, t153, t154): (f64, f64, f64, f64, f64, f64) = if state
-                .p < -0.5
-            {
-                let t79 = -1.5 - state.p;
-                let t80 = t79 * t79;
-                let t81 = t79 * t80;
-                let t82 = 1.0 + t81;
-                let t83 = t80 * t80;
-                let t84 = 0.5 * t83;
-                let t85 = t82 + t84;
-                let t86 = -t85;
-                let t87 = -3.0 * t80;
-                let t88 = -2.0 * t81;
-                let t89 = t87 + t88;
-                let t90 = -t89;
-                let t91 = -2.0 * t79;
-                let t92 = t79 + t80;
-                let t93 = -6.0 * t92;
-                let t94 = -1.0 + t91;
-                let t95 = -6.0 * t94;
-                let t96 = -0.1 * t72;
-                let t97 = t96 + t73;
-                let t98 = -0.75 * t74;
-                let t99 = t97 + t98;
-                let t100 = -0.15625 * state.p;
-                let t101 = t99 + t100;
-                let t102 = -0.018750000000000003 + t101;
-                let t103 = -0.1 * t77;
-                let t104 = t78 + t103;
-                let t105 = -2.25 * t70;
-                let t106 = t104 + t105;
-                let t107 = -0.15625 + t106;
-                (t86, t90, t93, t95, t102, t107)
+            let sigma_int_t1 = state.p * state.p;
+            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
+            let sigma_int_t3 = state.p * sigma_int_t2;
+            let sigma_int_t4 = -0.5 * sigma_int_t2;
+            let sigma_int_t5 = state.p * sigma_int_t1;
+            let lie_derivative_t0 = state.p * sigma_int_t5;
+            let lie_derivative_t1 = 4.0 * lie_derivative_t0;
+            let lie_derivative_t2 = sigma_int_t2 + lie_derivative_t1;
+            let lie_derivative_t3 = -2.0 * sigma_int_t5;
+            let (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                du_dp_t6,
+                d2u_dp2_t8,
+                sigma_int_t24,
+                lie_derivative_t16,
+            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+                let knee_u = -1.5 - state.p;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let d2u_dp2_t0 = -2.0 * knee_u;
+                let du_dp_t0 = knee_u + knee_t0;
+                let du_dp_t1 = -6.0 * du_dp_t0;
+                let d2u_dp2_t1 = d2u_dp2_t0 - 1.0;
+                let d2u_dp2_t2 = -6.0 * d2u_dp2_t1;
+                let sigma_int_t6 = -0.1 * sigma_int_t3;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
+                let sigma_int_t8 = -0.75 * sigma_int_t5;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * state.p;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
+                let lie_derivative_t4 = -0.1 * lie_derivative_t2;
+                let lie_derivative_t5 = lie_derivative_t3 + lie_derivative_t4;
+                let lie_derivative_t6 = -2.25 * sigma_int_t1;
+                let lie_derivative_t7 = lie_derivative_t5 + lie_derivative_t6;
+                let lie_derivative_t8 = lie_derivative_t7 - 0.15625;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t3,
+                    du_dp_t1,
+                    d2u_dp2_t2,
+                    sigma_int_t12,
+                    lie_derivative_t8,
+                )
             } else {
                 let (
-                    t143,
-                    t144,
-                    t145,
-                    t146,
-                    t147,
-                    t148,
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    du_dp_t5,
+                    d2u_dp2_t7,
+                    sigma_int_t23,
+                    lie_derivative_t15,
                 ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
-                    let t108 = 0.5 * t70;
-                    (state.p, 1.0, 0.0, 0.0, t108, state.p)
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t13, state.p)
                 } else {
                     let (
-                        t137,
-                        t138,
-                        t139,
-                        t140,
-                        t141,
-                        t142,
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        du_dp_t4,
+                        d2u_dp2_t6,
+                        sigma_int_t22,
+                        lie_derivative_t14,
                     ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
-                        let t109 = state.p + -1.5;
-                        let t110 = t109 * t109;
-                        let t111 = t109 * t110;
-                        let t112 = 1.0 + t111;
-                        let t113 = t110 * t110;
-                        let t114 = 0.5 * t113;
-                        let t115 = t112 + t114;
-                        let t116 = 3.0 * t110;
-                        let t117 = 2.0 * t111;
-                        let t118 = t116 + t117;
-                        let t119 = 2.0 * t109;
-                        let t120 = t109 + t110;
-                        let t121 = 6.0 * t120;
-                        let t122 = 1.0 + t119;
-                        let t123 = 6.0 * t122;
-                        let t124 = 0.75 * t74;
-                        let t125 = 0.15625 * state.p;
-                        let t126 = 0.1 * t72;
-                        let t127 = t73 + t126;
-                        let t128 = t124 + t127;
-                        let t129 = t125 + t128;
-                        let t130 = -0.018750000000000003 + t129;
-                        let t131 = 2.25 * t70;
-                        let t132 = 0.1 * t77;
-                        let t133 = t78 + t132;
-                        let t134 = t131 + t133;
-                        let t135 = 0.15625 + t134;
-                        (t115, t118, t121, t123, t130, t135)
+                        let knee_u_2 = state.p - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let d2u_dp2_t3 = 2.0 * knee_u_2;
+                        let du_dp_t2 = knee_u_2 + knee_t5;
+                        let du_dp_t3 = 6.0 * du_dp_t2;
+                        let d2u_dp2_t4 = 1.0 + d2u_dp2_t3;
+                        let d2u_dp2_t5 = 6.0 * d2u_dp2_t4;
+                        let sigma_int_t14 = 0.75 * sigma_int_t5;
+                        let sigma_int_t15 = 0.15625 * state.p;
+                        let sigma_int_t16 = 0.1 * sigma_int_t3;
+                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
+                        let lie_derivative_t9 = 2.25 * sigma_int_t1;
+                        let lie_derivative_t10 = 0.1 * lie_derivative_t2;
+                        let lie_derivative_t11 = lie_derivative_t3 + lie_derivative_t10;
+                        let lie_derivative_t12 = lie_derivative_t9 + lie_derivative_t11;
+                        let lie_derivative_t13 = 0.15625 + lie_derivative_t12;
+                        (
+                            knee_2,
+                            u_d_sigma_t6,
+                            du_dp_t3,
+                            d2u_dp2_t5,
+                            sigma_int_t20,
+                            lie_derivative_t13,
+                        )
                     } else {
-                        let t136 = state.p + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t136, 1.0)
+                        let sigma_int_t21 = state.p - 0.525;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t21, 1.0)
                     };
-                    (t137, t138, t139, t140, t141, t142)
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        du_dp_t4,
+                        d2u_dp2_t6,
+                        sigma_int_t22,
+                        lie_derivative_t14,
+                    )
                 };
-                (t143, t144, t145, t146, t147, t148)
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    du_dp_t5,
+                    d2u_dp2_t7,
+                    sigma_int_t23,
+                    lie_derivative_t15,
+                )
             };
-            (t149, t150, t151, t152, t153, t154)
+            (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                du_dp_t6,
+                d2u_dp2_t8,
+                sigma_int_t24,
+                lie_derivative_t16,
+            )
         };
-        let t161 = t155 + t59;
-        let t162 = state.v * t156;
-        let t163 = t61 * t162;
-        let t164 = state.v * t157;
-        let t165 = t61 * t164;
-        let t166 = t162 * t63;
-        let t167 = t156 * t61;
-        let t168 = t167 - t166;
-        let t169 = state.v * t158;
-        let t170 = t61 * t169;
-        let t171 = t164 * t63;
-        let t172 = t61 * t157;
-        let t173 = t172 - t171;
-        let (t334, t335, t336, t337, t338, t339): (f64, f64, f64, f64, f64, f64) = if t161
-            < -1.5
-        {
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t8 = state.v * du_dp_t7;
+        let du_dp_t9 = u_t0 * du_dp_t8;
+        let du_dv_t13 = u_t1 * du_dv_t12;
+        let du_dv_t14 = u_d_sigma * u_t0;
+        let du_dv_t15 = du_dv_t14 - du_dv_t13;
+        let d2u_dp2_t10 = state.v * d2u_dp2_t9;
+        let d2u_dp2_t11 = u_t0 * d2u_dp2_t10;
+        let d2u_dpdv_t0 = du_dp_t8 * du_dv_t12;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t7;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t30,
+            du_dv_t36,
+            d2u_dp2_t49,
+            d2u_dpdv_t31,
+            d2u_dv2_t47,
+        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t174 = t156 * t156;
-            let t175 = t156 * t60;
-            let t176 = t60 * t60;
-            let (t328, t329, t330, t331, t332, t333): (f64, f64, f64, f64, f64, f64) = if t161
-                < -0.5
-            {
-                let t177 = -1.5 - t161;
-                let t178 = t177 * t177;
-                let t179 = t177 * t178;
-                let t180 = 1.0 + t179;
-                let t181 = t178 * t178;
-                let t182 = 0.5 * t181;
-                let t183 = t180 + t182;
-                let t184 = -t183;
-                let t185 = t156 * t177;
-                let t186 = t156 * t178;
-                let t187 = t177 * t185;
-                let t188 = -2.0 * t187;
-                let t189 = t188 - t186;
-                let t190 = t178 * t185;
-                let t191 = -2.0 * t190;
-                let t192 = t189 + t191;
-                let t193 = -t192;
-                let t194 = t60 * t177;
-                let t195 = t60 * t178;
-                let t196 = t177 * t194;
-                let t197 = -2.0 * t196;
-                let t198 = t197 - t195;
-                let t199 = t178 * t194;
-                let t200 = -2.0 * t199;
-                let t201 = t198 + t200;
-                let t202 = -t201;
-                let t203 = t177 * t157;
-                let t204 = t203 - t174;
-                let t205 = t178 * t157;
-                let t206 = t156 * t185;
-                let t207 = -2.0 * t206;
-                let t208 = t205 + t207;
-                let t209 = t177 * t204;
-                let t210 = t209 - t206;
-                let t211 = -2.0 * t210;
-                let t212 = t211 - t208;
-                let t213 = t185 * t185;
-                let t214 = -2.0 * t213;
-                let t215 = t178 * t204;
-                let t216 = t214 + t215;
-                let t217 = -2.0 * t216;
-                let t218 = t212 + t217;
-                let t219 = -t218;
-                let t220 = t156 * t194;
-                let t221 = t60 * t185;
-                let t222 = t177 * t175;
-                let t223 = t221 + t222;
-                let t224 = t220 + t223;
-                let t225 = 2.0 * t224;
-                let t226 = t185 * t194;
-                let t227 = -2.0 * t226;
-                let t228 = t178 * t175;
-                let t229 = t227 - t228;
-                let t230 = -2.0 * t229;
-                let t231 = t225 + t230;
-                let t232 = -t231;
-                let t233 = t177 * t57;
-                let t234 = t233 - t176;
-                let t235 = t178 * t57;
-                let t236 = t60 * t194;
-                let t237 = -2.0 * t236;
-                let t238 = t235 + t237;
-                let t239 = t177 * t234;
-                let t240 = t239 - t236;
-                let t241 = -2.0 * t240;
-                let t242 = t241 - t238;
-                let t243 = t194 * t194;
-                let t244 = -2.0 * t243;
-                let t245 = t178 * t234;
-                let t246 = t244 + t245;
-                let t247 = -2.0 * t246;
-                let t248 = t242 + t247;
-                let t249 = -t248;
-                (t184, t193, t202, t219, t232, t249)
+            let d2u_dp2_t12 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t29,
+                du_dv_t35,
+                d2u_dp2_t48,
+                d2u_dpdv_t30,
+                d2u_dv2_t46,
+            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let du_dp_t10 = u_d_sigma * knee_u_3;
+                let du_dp_t11 = u_d_sigma * knee_t10;
+                let du_dp_t12 = knee_u_3 * du_dp_t10;
+                let du_dp_t13 = -2.0 * du_dp_t12;
+                let du_dp_t14 = du_dp_t13 - du_dp_t11;
+                let du_dp_t15 = knee_t10 * du_dp_t10;
+                let du_dp_t16 = -2.0 * du_dp_t15;
+                let du_dp_t17 = du_dp_t14 + du_dp_t16;
+                let du_dp_t18 = -du_dp_t17;
+                let du_dv_t16 = u_d_omega * knee_u_3;
+                let du_dv_t17 = u_d_omega * knee_t10;
+                let du_dv_t18 = knee_u_3 * du_dv_t16;
+                let du_dv_t19 = -2.0 * du_dv_t18;
+                let du_dv_t20 = du_dv_t19 - du_dv_t17;
+                let du_dv_t21 = knee_t10 * du_dv_t16;
+                let du_dv_t22 = -2.0 * du_dv_t21;
+                let du_dv_t23 = du_dv_t20 + du_dv_t22;
+                let du_dv_t24 = -du_dv_t23;
+                let d2u_dp2_t13 = knee_u_3 * du_dp_t7;
+                let d2u_dp2_t14 = d2u_dp2_t13 - d2u_dp2_t12;
+                let d2u_dp2_t15 = knee_t10 * du_dp_t7;
+                let d2u_dp2_t16 = u_d_sigma * du_dp_t10;
+                let d2u_dp2_t17 = -2.0 * d2u_dp2_t16;
+                let d2u_dp2_t18 = d2u_dp2_t15 + d2u_dp2_t17;
+                let d2u_dp2_t19 = knee_u_3 * d2u_dp2_t14;
+                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t16;
+                let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
+                let d2u_dp2_t22 = d2u_dp2_t21 - d2u_dp2_t18;
+                let d2u_dp2_t23 = du_dp_t10 * du_dp_t10;
+                let d2u_dp2_t24 = -2.0 * d2u_dp2_t23;
+                let d2u_dp2_t25 = knee_t10 * d2u_dp2_t14;
+                let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
+                let d2u_dp2_t27 = -2.0 * d2u_dp2_t26;
+                let d2u_dp2_t28 = d2u_dp2_t22 + d2u_dp2_t27;
+                let d2u_dp2_t29 = -d2u_dp2_t28;
+                let d2u_dpdv_t4 = u_d_sigma * du_dv_t16;
+                let d2u_dpdv_t5 = u_d_omega * du_dp_t10;
+                let d2u_dpdv_t6 = knee_u_3 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = d2u_dpdv_t4 + d2u_dpdv_t7;
+                let d2u_dpdv_t9 = 2.0 * d2u_dpdv_t8;
+                let d2u_dpdv_t10 = du_dp_t10 * du_dv_t16;
+                let d2u_dpdv_t11 = -2.0 * d2u_dpdv_t10;
+                let d2u_dpdv_t12 = knee_t10 * d2u_dpdv_t3;
+                let d2u_dpdv_t13 = d2u_dpdv_t11 - d2u_dpdv_t12;
+                let d2u_dpdv_t14 = -2.0 * d2u_dpdv_t13;
+                let d2u_dpdv_t15 = d2u_dpdv_t9 + d2u_dpdv_t14;
+                let d2u_dpdv_t16 = -d2u_dpdv_t15;
+                let d2u_dv2_t11 = knee_u_3 * du_dv_t10;
+                let d2u_dv2_t12 = d2u_dv2_t11 - d2u_dv2_t10;
+                let d2u_dv2_t13 = knee_t10 * du_dv_t10;
+                let d2u_dv2_t14 = u_d_omega * du_dv_t16;
+                let d2u_dv2_t15 = -2.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = d2u_dv2_t13 + d2u_dv2_t15;
+                let d2u_dv2_t17 = knee_u_3 * d2u_dv2_t12;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t14;
+                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
+                let d2u_dv2_t20 = d2u_dv2_t19 - d2u_dv2_t16;
+                let d2u_dv2_t21 = du_dv_t16 * du_dv_t16;
+                let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
+                let d2u_dv2_t23 = knee_t10 * d2u_dv2_t12;
+                let d2u_dv2_t24 = d2u_dv2_t22 + d2u_dv2_t23;
+                let d2u_dv2_t25 = -2.0 * d2u_dv2_t24;
+                let d2u_dv2_t26 = d2u_dv2_t20 + d2u_dv2_t25;
+                let d2u_dv2_t27 = -d2u_dv2_t26;
+                (sigma_t0, du_dp_t18, du_dv_t24, d2u_dp2_t29, d2u_dpdv_t16, d2u_dv2_t27)
             } else {
                 let (
-                    t322,
-                    t323,
-                    t324,
-                    t325,
-                    t326,
-                    t327,
-                ): (f64, f64, f64, f64, f64, f64) = if t161 <= 0.5 {
-                    (t161, t156, t60, t157, 0.0, t57)
+                    sigma_t2,
+                    du_dp_t28,
+                    du_dv_t34,
+                    d2u_dp2_t47,
+                    d2u_dpdv_t29,
+                    d2u_dv2_t45,
+                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
                     let (
-                        t316,
-                        t317,
-                        t318,
-                        t319,
-                        t320,
-                        t321,
-                    ): (f64, f64, f64, f64, f64, f64) = if t161 <= 1.5 {
-                        let t250 = -1.5 + t161;
-                        let t251 = t250 * t250;
-                        let t252 = t250 * t251;
-                        let t253 = 1.0 + t252;
-                        let t254 = t251 * t251;
-                        let t255 = 0.5 * t254;
-                        let t256 = t253 + t255;
-                        let t257 = t156 * t250;
-                        let t258 = t156 * t251;
-                        let t259 = t250 * t257;
-                        let t260 = 2.0 * t259;
-                        let t261 = t258 + t260;
-                        let t262 = t251 * t257;
-                        let t263 = 2.0 * t262;
-                        let t264 = t261 + t263;
-                        let t265 = t60 * t250;
-                        let t266 = t60 * t251;
-                        let t267 = t250 * t265;
-                        let t268 = 2.0 * t267;
-                        let t269 = t266 + t268;
-                        let t270 = t251 * t265;
-                        let t271 = 2.0 * t270;
-                        let t272 = t269 + t271;
-                        let t273 = t250 * t157;
-                        let t274 = t174 + t273;
-                        let t275 = t251 * t157;
-                        let t276 = t156 * t257;
-                        let t277 = 2.0 * t276;
-                        let t278 = t275 + t277;
-                        let t279 = t250 * t274;
-                        let t280 = t276 + t279;
-                        let t281 = 2.0 * t280;
-                        let t282 = t278 + t281;
-                        let t283 = t257 * t257;
-                        let t284 = 2.0 * t283;
-                        let t285 = t251 * t274;
-                        let t286 = t284 + t285;
-                        let t287 = 2.0 * t286;
-                        let t288 = t282 + t287;
-                        let t289 = t156 * t265;
-                        let t290 = t60 * t257;
-                        let t291 = t250 * t175;
-                        let t292 = t290 + t291;
-                        let t293 = t289 + t292;
-                        let t294 = t257 * t265;
-                        let t295 = 2.0 * t294;
-                        let t296 = t251 * t175;
-                        let t297 = t295 + t296;
-                        let t298 = t293 + t297;
-                        let t299 = 2.0 * t298;
-                        let t300 = t250 * t57;
-                        let t301 = t176 + t300;
-                        let t302 = t251 * t57;
-                        let t303 = t60 * t265;
-                        let t304 = 2.0 * t303;
-                        let t305 = t302 + t304;
-                        let t306 = t250 * t301;
-                        let t307 = t303 + t306;
-                        let t308 = 2.0 * t307;
-                        let t309 = t305 + t308;
-                        let t310 = t265 * t265;
-                        let t311 = 2.0 * t310;
-                        let t312 = t251 * t301;
-                        let t313 = t311 + t312;
-                        let t314 = 2.0 * t313;
-                        let t315 = t309 + t314;
-                        (t256, t264, t272, t288, t299, t315)
+                        sigma_t1,
+                        du_dp_t27,
+                        du_dv_t33,
+                        d2u_dp2_t46,
+                        d2u_dpdv_t28,
+                        d2u_dv2_t44,
+                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let du_dp_t19 = u_d_sigma * knee_u_4;
+                        let du_dp_t20 = u_d_sigma * knee_t15;
+                        let du_dp_t21 = knee_u_4 * du_dp_t19;
+                        let du_dp_t22 = 2.0 * du_dp_t21;
+                        let du_dp_t23 = du_dp_t20 + du_dp_t22;
+                        let du_dp_t24 = knee_t15 * du_dp_t19;
+                        let du_dp_t25 = 2.0 * du_dp_t24;
+                        let du_dp_t26 = du_dp_t23 + du_dp_t25;
+                        let du_dv_t25 = u_d_omega * knee_u_4;
+                        let du_dv_t26 = u_d_omega * knee_t15;
+                        let du_dv_t27 = knee_u_4 * du_dv_t25;
+                        let du_dv_t28 = 2.0 * du_dv_t27;
+                        let du_dv_t29 = du_dv_t26 + du_dv_t28;
+                        let du_dv_t30 = knee_t15 * du_dv_t25;
+                        let du_dv_t31 = 2.0 * du_dv_t30;
+                        let du_dv_t32 = du_dv_t29 + du_dv_t31;
+                        let d2u_dp2_t30 = knee_u_4 * du_dp_t7;
+                        let d2u_dp2_t31 = d2u_dp2_t12 + d2u_dp2_t30;
+                        let d2u_dp2_t32 = knee_t15 * du_dp_t7;
+                        let d2u_dp2_t33 = u_d_sigma * du_dp_t19;
+                        let d2u_dp2_t34 = 2.0 * d2u_dp2_t33;
+                        let d2u_dp2_t35 = d2u_dp2_t32 + d2u_dp2_t34;
+                        let d2u_dp2_t36 = knee_u_4 * d2u_dp2_t31;
+                        let d2u_dp2_t37 = d2u_dp2_t33 + d2u_dp2_t36;
+                        let d2u_dp2_t38 = 2.0 * d2u_dp2_t37;
+                        let d2u_dp2_t39 = d2u_dp2_t35 + d2u_dp2_t38;
+                        let d2u_dp2_t40 = du_dp_t19 * du_dp_t19;
+                        let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
+                        let d2u_dp2_t42 = knee_t15 * d2u_dp2_t31;
+                        let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
+                        let d2u_dp2_t44 = 2.0 * d2u_dp2_t43;
+                        let d2u_dp2_t45 = d2u_dp2_t39 + d2u_dp2_t44;
+                        let d2u_dpdv_t17 = u_d_sigma * du_dv_t25;
+                        let d2u_dpdv_t18 = u_d_omega * du_dp_t19;
+                        let d2u_dpdv_t19 = knee_u_4 * d2u_dpdv_t3;
+                        let d2u_dpdv_t20 = d2u_dpdv_t18 + d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = d2u_dpdv_t17 + d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = du_dp_t19 * du_dv_t25;
+                        let d2u_dpdv_t23 = 2.0 * d2u_dpdv_t22;
+                        let d2u_dpdv_t24 = knee_t15 * d2u_dpdv_t3;
+                        let d2u_dpdv_t25 = d2u_dpdv_t23 + d2u_dpdv_t24;
+                        let d2u_dpdv_t26 = d2u_dpdv_t21 + d2u_dpdv_t25;
+                        let d2u_dpdv_t27 = 2.0 * d2u_dpdv_t26;
+                        let d2u_dv2_t28 = knee_u_4 * du_dv_t10;
+                        let d2u_dv2_t29 = d2u_dv2_t10 + d2u_dv2_t28;
+                        let d2u_dv2_t30 = knee_t15 * du_dv_t10;
+                        let d2u_dv2_t31 = u_d_omega * du_dv_t25;
+                        let d2u_dv2_t32 = 2.0 * d2u_dv2_t31;
+                        let d2u_dv2_t33 = d2u_dv2_t30 + d2u_dv2_t32;
+                        let d2u_dv2_t34 = knee_u_4 * d2u_dv2_t29;
+                        let d2u_dv2_t35 = d2u_dv2_t31 + d2u_dv2_t34;
+                        let d2u_dv2_t36 = 2.0 * d2u_dv2_t35;
+                        let d2u_dv2_t37 = d2u_dv2_t33 + d2u_dv2_t36;
+                        let d2u_dv2_t38 = du_dv_t25 * du_dv_t25;
+                        let d2u_dv2_t39 = 2.0 * d2u_dv2_t38;
+                        let d2u_dv2_t40 = knee_t15 * d2u_dv2_t29;
+                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = 2.0 * d2u_dv2_t41;
+                        let d2u_dv2_t43 = d2u_dv2_t37 + d2u_dv2_t42;
+                        (
+                            knee_4,
+                            du_dp_t26,
+                            du_dv_t32,
+                            d2u_dp2_t45,
+                            d2u_dpdv_t27,
+                            d2u_dv2_t43,
+                        )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (t316, t317, t318, t319, t320, t321)
+                    (
+                        sigma_t1,
+                        du_dp_t27,
+                        du_dv_t33,
+                        d2u_dp2_t46,
+                        d2u_dpdv_t28,
+                        d2u_dv2_t44,
+                    )
                 };
-                (t322, t323, t324, t325, t326, t327)
+                (sigma_t2, du_dp_t28, du_dv_t34, d2u_dp2_t47, d2u_dpdv_t29, d2u_dv2_t45)
             };
-            (t328, t329, t330, t331, t332, t333)
+            (sigma_t3, du_dp_t29, du_dv_t35, d2u_dp2_t48, d2u_dpdv_t30, d2u_dv2_t46)
         };
-        let (t389, t390, t391, t392, t393, t394): (f64, f64, f64, f64, f64, f64) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let (
+            psi,
+            du_dp_t36,
+            du_dv_t42,
+            d2u_dp2_t61,
+            d2u_dpdv_t43,
+            d2u_dv2_t60,
+        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t340 = state.v + t155;
-            let t341 = 1.0 / t340;
-            let t342 = t55 * t341;
-            let t343 = 1.0 + t342;
-            let t344 = 1.0 / t343;
-            let t345 = t341 * t341;
-            let t346 = t156 * t345;
-            let t347 = t55 * t346;
-            let t348 = t344 * t344;
-            let t349 = t347 * t348;
-            let t350 = t56 * t341;
-            let t351 = t55 * t345;
-            let t352 = t350 - t351;
-            let t353 = t348 * t352;
-            let t354 = -t353;
-            let t355 = t341 * t346;
-            let t356 = t157 * t345;
-            let t357 = t156 * t355;
-            let t358 = -2.0 * t357;
-            let t359 = t356 + t358;
-            let t360 = t55 * t359;
-            let t361 = t344 * t349;
-            let t362 = t348 * t360;
-            let t363 = t347 * t361;
-            let t364 = 2.0 * t363;
-            let t365 = t362 + t364;
-            let t366 = t341 * t345;
-            let t367 = t156 * t366;
-            let t368 = t56 * t346;
-            let t369 = t55 * t367;
-            let t370 = -2.0 * t369;
-            let t371 = t368 + t370;
-            let t372 = t344 * t353;
-            let t373 = t348 * t371;
-            let t374 = t347 * t372;
-            let t375 = -2.0 * t374;
-            let t376 = t373 + t375;
-            let t377 = t341 * t57;
-            let t378 = t56 * t345;
-            let t379 = t377 - t378;
-            let t380 = t55 * t366;
-            let t381 = -2.0 * t380;
-            let t382 = t378 + t381;
-            let t383 = t379 - t382;
-            let t384 = t352 * t372;
-            let t385 = -2.0 * t384;
-            let t386 = t348 * t383;
-            let t387 = t385 + t386;
-            let t388 = -t387;
-            (t344, t349, t354, t365, t376, t388)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t31 = psi_t1 * psi_t1;
+            let du_dp_t32 = u_d_sigma * du_dp_t31;
+            let du_dp_t33 = omega_1_excess * du_dp_t32;
+            let du_dp_t34 = psi_t4 * psi_t4;
+            let du_dp_t35 = du_dp_t33 * du_dp_t34;
+            let du_dv_t37 = u_d_omega_t16 * psi_t1;
+            let du_dv_t38 = omega_1_excess * du_dp_t31;
+            let du_dv_t39 = du_dv_t37 - du_dv_t38;
+            let du_dv_t40 = du_dp_t34 * du_dv_t39;
+            let du_dv_t41 = -du_dv_t40;
+            let d2u_dp2_t50 = psi_t1 * du_dp_t32;
+            let d2u_dp2_t51 = du_dp_t7 * du_dp_t31;
+            let d2u_dp2_t52 = u_d_sigma * d2u_dp2_t50;
+            let d2u_dp2_t53 = -2.0 * d2u_dp2_t52;
+            let d2u_dp2_t54 = d2u_dp2_t51 + d2u_dp2_t53;
+            let d2u_dp2_t55 = omega_1_excess * d2u_dp2_t54;
+            let d2u_dp2_t56 = psi_t4 * du_dp_t35;
+            let d2u_dp2_t57 = du_dp_t34 * d2u_dp2_t55;
+            let d2u_dp2_t58 = du_dp_t33 * d2u_dp2_t56;
+            let d2u_dp2_t59 = 2.0 * d2u_dp2_t58;
+            let d2u_dp2_t60 = d2u_dp2_t57 + d2u_dp2_t59;
+            let d2u_dpdv_t32 = psi_t1 * du_dp_t31;
+            let d2u_dpdv_t33 = u_d_sigma * d2u_dpdv_t32;
+            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t32;
+            let d2u_dpdv_t35 = omega_1_excess * d2u_dpdv_t33;
+            let d2u_dpdv_t36 = -2.0 * d2u_dpdv_t35;
+            let d2u_dpdv_t37 = d2u_dpdv_t34 + d2u_dpdv_t36;
+            let d2u_dpdv_t38 = psi_t4 * du_dv_t40;
+            let d2u_dpdv_t39 = du_dp_t34 * d2u_dpdv_t37;
+            let d2u_dpdv_t40 = du_dp_t33 * d2u_dpdv_t38;
+            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
+            let d2u_dv2_t48 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t49 = u_d_omega_t16 * du_dp_t31;
+            let d2u_dv2_t50 = d2u_dv2_t48 - d2u_dv2_t49;
+            let d2u_dv2_t51 = omega_1_excess * d2u_dpdv_t32;
+            let d2u_dv2_t52 = -2.0 * d2u_dv2_t51;
+            let d2u_dv2_t53 = d2u_dv2_t49 + d2u_dv2_t52;
+            let d2u_dv2_t54 = d2u_dv2_t50 - d2u_dv2_t53;
+            let d2u_dv2_t55 = du_dv_t39 * d2u_dpdv_t38;
+            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+            let d2u_dv2_t57 = du_dp_t34 * d2u_dv2_t54;
+            let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
+            let d2u_dv2_t59 = -d2u_dv2_t58;
+            (psi_t4, du_dp_t35, du_dv_t41, d2u_dp2_t60, d2u_dpdv_t42, d2u_dv2_t59)
         };
-        let t395 = params.k * t389;
-        let t396 = t155 * t395;
-        let t397 = t396 * t61;
-        let t398 = t334 + t397;
-        let t399 = t398 + t163;
-        let t400 = -t399;
-        let t401 = params.k * t390;
-        let t402 = t156 * t395;
-        let t403 = t155 * t401;
-        let t404 = t402 + t403;
-        let t405 = t61 * t404;
-        let t406 = t335 + t405;
-        let t407 = t406 + t165;
-        let t408 = -t407;
-        let t409 = params.k * t391;
-        let t410 = t155 * t409;
-        let t411 = t61 * t410;
-        let t412 = t396 * t63;
-        let t413 = t411 - t412;
-        let t414 = t336 + t413;
-        let t415 = t414 + t168;
-        let t416 = -t415;
-        let t417 = params.k * t392;
-        let t418 = t395 * t157;
-        let t419 = t156 * t401;
-        let t420 = t418 + t419;
-        let t421 = t155 * t417;
-        let t422 = t419 + t421;
-        let t423 = t420 + t422;
-        let t424 = t61 * t423;
-        let t425 = t337 + t424;
-        let t426 = t425 + t170;
-        let t427 = -t426;
-        let t428 = params.k * t393;
-        let t429 = t156 * t409;
-        let t430 = t155 * t428;
-        let t431 = t429 + t430;
-        let t432 = t404 * t63;
-        let t433 = t61 * t431;
-        let t434 = t433 - t432;
-        let t435 = t338 + t434;
-        let t436 = t435 + t173;
-        let t437 = -t436;
-        let t438 = params.k * t394;
-        let t439 = t155 * t438;
-        let t440 = t410 * t63;
-        let t441 = t61 * t439;
-        let t442 = t441 - t440;
-        let t443 = t396 * t68;
-        let t444 = t440 + t443;
-        let t445 = t442 - t444;
-        let t446 = t339 + t445;
-        let t447 = t156 * t63;
-        let t448 = t162 * t68;
-        let t449 = t447 + t448;
-        let t450 = t447 + t449;
-        let t451 = t446 - t450;
-        let t452 = -t451;
-        let t453 = params.k * t159;
-        let t454 = t161 * t161;
-        let t455 = 0.5 * t454;
-        let t456 = t453 + t455;
-        let t457 = params.k * t155;
-        let t458 = t155 * t457;
-        let t459 = t60 * t161;
-        let t460 = t334 * t459;
-        let t461 = t458 + t460;
-        let t462 = -t461;
-        let t463 = t56 * t399;
-        let t464 = t399 + t463;
-        let t465 = t162 - t464;
-        let t466 = state.v * t160;
-        let t467 = params.k * t466;
-        let t468 = t161 * t465;
-        let t469 = t467 + t468;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t37 = params.k * du_dp_t36;
+        let du_dp_t38 = u_d_sigma * u_t3;
+        let du_dp_t39 = u_sigma * du_dp_t37;
+        let du_dp_t40 = du_dp_t38 + du_dp_t39;
+        let du_dp_t41 = u_t0 * du_dp_t40;
+        let du_dp_t42 = du_dp_t30 + du_dp_t41;
+        let du_dp_t43 = du_dp_t42 + du_dp_t9;
+        let du_dp = -du_dp_t43;
+        let du_dv_t43 = params.k * du_dv_t42;
+        let du_dv_t44 = u_sigma * du_dv_t43;
+        let du_dv_t45 = u_t0 * du_dv_t44;
+        let du_dv_t46 = u_t4 * du_dv_t12;
+        let du_dv_t47 = du_dv_t45 - du_dv_t46;
+        let du_dv_t48 = du_dv_t36 + du_dv_t47;
+        let du_dv_t49 = du_dv_t48 + du_dv_t15;
+        let du_dv = -du_dv_t49;
+        let d2u_dp2_t62 = params.k * d2u_dp2_t61;
+        let d2u_dp2_t63 = u_t3 * du_dp_t7;
+        let d2u_dp2_t64 = u_d_sigma * du_dp_t37;
+        let d2u_dp2_t65 = d2u_dp2_t63 + d2u_dp2_t64;
+        let d2u_dp2_t66 = u_sigma * d2u_dp2_t62;
+        let d2u_dp2_t67 = d2u_dp2_t64 + d2u_dp2_t66;
+        let d2u_dp2_t68 = d2u_dp2_t65 + d2u_dp2_t67;
+        let d2u_dp2_t69 = u_t0 * d2u_dp2_t68;
+        let d2u_dp2_t70 = d2u_dp2_t49 + d2u_dp2_t69;
+        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t11;
+        let d2u_dp2 = -d2u_dp2_t71;
+        let d2u_dpdv_t44 = params.k * d2u_dpdv_t43;
+        let d2u_dpdv_t45 = u_d_sigma * du_dv_t43;
+        let d2u_dpdv_t46 = u_sigma * d2u_dpdv_t44;
+        let d2u_dpdv_t47 = d2u_dpdv_t45 + d2u_dpdv_t46;
+        let d2u_dpdv_t48 = du_dp_t40 * du_dv_t12;
+        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t47;
+        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t48;
+        let d2u_dpdv_t51 = d2u_dpdv_t31 + d2u_dpdv_t50;
+        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t52;
+        let d2u_dv2_t61 = params.k * d2u_dv2_t60;
+        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
+        let d2u_dv2_t63 = du_dv_t44 * du_dv_t12;
+        let d2u_dv2_t64 = u_t0 * d2u_dv2_t62;
+        let d2u_dv2_t65 = d2u_dv2_t64 - d2u_dv2_t63;
+        let d2u_dv2_t66 = u_t4 * d2u_dv2_t9;
+        let d2u_dv2_t67 = d2u_dv2_t63 + d2u_dv2_t66;
+        let d2u_dv2_t68 = d2u_dv2_t65 - d2u_dv2_t67;
+        let d2u_dv2_t69 = d2u_dv2_t47 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_d_sigma * du_dv_t12;
+        let d2u_dv2_t71 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t72 = d2u_dv2_t70 + d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t70 + d2u_dv2_t72;
+        let d2u_dv2_t74 = d2u_dv2_t69 - d2u_dv2_t73;
+        let d2u_dv2 = -d2u_dv2_t74;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t18 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t19 = u_t7 + lie_derivative_t18;
+        let lie_derivative_t20 = u_t1 - lie_derivative_t19;
+        let lie_derivative_t21 = state.v * lie_derivative_t17;
+        let lie_derivative_t22 = params.k * lie_derivative_t21;
+        let lie_derivative_t23 = lyapunov_z * lie_derivative_t20;
+        let lie_derivative = lie_derivative_t22 + lie_derivative_t23;
         Outputs {
-            u: t400,
-            du_dp: t408,
-            du_dv: t416,
-            d2u_dp2: t427,
-            d2u_dpdv: t437,
-            d2u_dv2: t452,
-            lyapunov: t456,
-            lie_derivative: t469,
-            lie_derivative_formula: t462,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.v * state.v;
-        let t1 = state.v * t0;
-        let t2 = 4.0 * t1;
-        let t3 = 28.0 * state.v;
-        let t4 = 12.0 * t0;
-        let t5 = 24.0 * state.v;
-        let (t55, t56, t57, t58): (f32, f32, f32, f32) = if state.v < -2.0 {
-            let t6 = 18.0 * t0;
-            let t7 = t2 + t6;
-            let t8 = t7 + t3;
-            let t9 = 15.0 + t8;
-            let t10 = 0.041666668 * t9;
-            let t11 = 36.0 * state.v;
-            let t12 = t4 + t11;
-            let t13 = 28.0 + t12;
-            let t14 = 0.041666668 * t13;
-            let t15 = 36.0 + t5;
-            let t16 = 0.041666668 * t15;
-            (t10, t14, t16, 1.0)
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let du_dv_t0 = 24.0 * state.v;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666668 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t51, t52, t53, t54): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let t17 = state.v + 1.0;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = -0.041666668 * t19;
-                let t21 = t17 * t18;
-                let t22 = -0.16666667 * t21;
-                let t23 = -0.5 * t18;
-                let t24 = -t17;
-                (t20, t22, t23, t24)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t47, t48, t49, t50): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t43, t44, t45, t46): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let t25 = state.v + -1.0;
-                        let t26 = t25 * t25;
-                        let t27 = t26 * t26;
-                        let t28 = 0.041666668 * t27;
-                        let t29 = t25 * t26;
-                        let t30 = 0.16666667 * t29;
-                        let t31 = 0.5 * t26;
-                        (t28, t30, t31, t25)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t32 = -18.0 * t0;
-                        let t33 = t2 + t32;
-                        let t34 = t3 + t33;
-                        let t35 = -15.0 + t34;
-                        let t36 = 0.041666668 * t35;
-                        let t37 = -36.0 * state.v;
-                        let t38 = t4 + t37;
-                        let t39 = 28.0 + t38;
-                        let t40 = 0.041666668 * t39;
-                        let t41 = -36.0 + t5;
-                        let t42 = 0.041666668 * t41;
-                        (t36, t40, t42, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666668 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t43, t44, t45, t46)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t47, t48, t49, t50)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t51, t52, t53, t54)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t59 = state.v + t55;
-        let t60 = 1.0 + t56;
-        let t61 = 1.0 / t60;
-        let t62 = t61 * t61;
-        let t63 = t62 * t57;
-        let t64 = t61 * t63;
-        let t65 = t57 * t64;
-        let t66 = -2.0 * t65;
-        let t67 = t62 * t58;
-        let t68 = t66 + t67;
-        let (t155, t156, t157, t158, t159, t160): (f32, f32, f32, f32, f32, f32) = if state
-            .p < -1.5
-        {
-            let t69 = -0.525 - state.p;
-            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t11 = u_t0 * u_t0;
+        let du_dv_t12 = du_dv_t11 * du_dv_t10;
+        let d2u_dv2_t5 = u_t0 * du_dv_t12;
+        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
+        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t7,
+            d2u_dp2_t9,
+            sigma_int,
+            lie_derivative_t17,
+        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.525 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let t70 = state.p * state.p;
-            let t71 = t70 * t70;
-            let t72 = state.p * t71;
-            let t73 = -0.5 * t71;
-            let t74 = state.p * t70;
-            let t75 = state.p * t74;
-            let t76 = 4.0 * t75;
-            let t77 = t71 + t76;
-            let t78 = -2.0 * t74;
-            let (t149, t150, t151, t152, t153, t154): (f32, f32, f32, f32, f32, f32) = if state
-                .p < -0.5
-            {
-                let t79 = -1.5 - state.p;
-                let t80 = t79 * t79;
-                let t81 = t79 * t80;
-                let t82 = 1.0 + t81;
-                let t83 = t80 * t80;
-                let t84 = 0.5 * t83;
-                let t85 = t82 + t84;
-                let t86 = -t85;
-                let t87 = -3.0 * t80;
-                let t88 = -2.0 * t81;
-                let t89 = t87 + t88;
-                let t90 = -t89;
-                let t91 = -2.0 * t79;
-                let t92 = t79 + t80;
-                let t93 = -6.0 * t92;
-                let t94 = -1.0 + t91;
-                let t95 = -6.0 * t94;
-                let t96 = -0.1 * t72;
-                let t97 = t96 + t73;
-                let t98 = -0.75 * t74;
-                let t99 = t97 + t98;
-                let t100 = -0.15625 * state.p;
-                let t101 = t99 + t100;
-                let t102 = -0.01875 + t101;
-                let t103 = -0.1 * t77;
-                let t104 = t78 + t103;
-                let t105 = -2.25 * t70;
-                let t106 = t104 + t105;
-                let t107 = -0.15625 + t106;
-                (t86, t90, t93, t95, t102, t107)
+            let sigma_int_t1 = state.p * state.p;
+            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
+            let sigma_int_t3 = state.p * sigma_int_t2;
+            let sigma_int_t4 = -0.5 * sigma_int_t2;
+            let sigma_int_t5 = state.p * sigma_int_t1;
+            let lie_derivative_t0 = state.p * sigma_int_t5;
+            let lie_derivative_t1 = 4.0 * lie_derivative_t0;
+            let lie_derivative_t2 = sigma_int_t2 + lie_derivative_t1;
+            let lie_derivative_t3 = -2.0 * sigma_int_t5;
+            let (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                du_dp_t6,
+                d2u_dp2_t8,
+                sigma_int_t24,
+                lie_derivative_t16,
+            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+                let knee_u = -1.5 - state.p;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let d2u_dp2_t0 = -2.0 * knee_u;
+                let du_dp_t0 = knee_u + knee_t0;
+                let du_dp_t1 = -6.0 * du_dp_t0;
+                let d2u_dp2_t1 = d2u_dp2_t0 - 1.0;
+                let d2u_dp2_t2 = -6.0 * d2u_dp2_t1;
+                let sigma_int_t6 = -0.1 * sigma_int_t3;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
+                let sigma_int_t8 = -0.75 * sigma_int_t5;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * state.p;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.01875;
+                let lie_derivative_t4 = -0.1 * lie_derivative_t2;
+                let lie_derivative_t5 = lie_derivative_t3 + lie_derivative_t4;
+                let lie_derivative_t6 = -2.25 * sigma_int_t1;
+                let lie_derivative_t7 = lie_derivative_t5 + lie_derivative_t6;
+                let lie_derivative_t8 = lie_derivative_t7 - 0.15625;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t3,
+                    du_dp_t1,
+                    d2u_dp2_t2,
+                    sigma_int_t12,
+                    lie_derivative_t8,
+                )
             } else {
                 let (
-                    t143,
-                    t144,
-                    t145,
-                    t146,
-                    t147,
-                    t148,
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    du_dp_t5,
+                    d2u_dp2_t7,
+                    sigma_int_t23,
+                    lie_derivative_t15,
                 ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
-                    let t108 = 0.5 * t70;
-                    (state.p, 1.0, 0.0, 0.0, t108, state.p)
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t13, state.p)
                 } else {
                     let (
-                        t137,
-                        t138,
-                        t139,
-                        t140,
-                        t141,
-                        t142,
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        du_dp_t4,
+                        d2u_dp2_t6,
+                        sigma_int_t22,
+                        lie_derivative_t14,
                     ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
-                        let t109 = state.p + -1.5;
-                        let t110 = t109 * t109;
-                        let t111 = t109 * t110;
-                        let t112 = 1.0 + t111;
-                        let t113 = t110 * t110;
-                        let t114 = 0.5 * t113;
-                        let t115 = t112 + t114;
-                        let t116 = 3.0 * t110;
-                        let t117 = 2.0 * t111;
-                        let t118 = t116 + t117;
-                        let t119 = 2.0 * t109;
-                        let t120 = t109 + t110;
-                        let t121 = 6.0 * t120;
-                        let t122 = 1.0 + t119;
-                        let t123 = 6.0 * t122;
-                        let t124 = 0.75 * t74;
-                        let t125 = 0.15625 * state.p;
-                        let t126 = 0.1 * t72;
-                        let t127 = t73 + t126;
-                        let t128 = t124 + t127;
-                        let t129 = t125 + t128;
-                        let t130 = -0.01875 + t129;
-                        let t131 = 2.25 * t70;
-                        let t132 = 0.1 * t77;
-                        let t133 = t78 + t132;
-                        let t134 = t131 + t133;
-                        let t135 = 0.15625 + t134;
-                        (t115, t118, t121, t123, t130, t135)
+                        let knee_u_2 = state.p - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let d2u_dp2_t3 = 2.0 * knee_u_2;
+                        let du_dp_t2 = knee_u_2 + knee_t5;
+                        let du_dp_t3 = 6.0 * du_dp_t2;
+                        let d2u_dp2_t4 = 1.0 + d2u_dp2_t3;
+                        let d2u_dp2_t5 = 6.0 * d2u_dp2_t4;
+                        let sigma_int_t14 = 0.75 * sigma_int_t5;
+                        let sigma_int_t15 = 0.15625 * state.p;
+                        let sigma_int_t16 = 0.1 * sigma_int_t3;
+                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
+                        let lie_derivative_t9 = 2.25 * sigma_int_t1;
+                        let lie_derivative_t10 = 0.1 * lie_derivative_t2;
+                        let lie_derivative_t11 = lie_derivative_t3 + lie_derivative_t10;
+                        let lie_derivative_t12 = lie_derivative_t9 + lie_derivative_t11;
+                        let lie_derivative_t13 = 0.15625 + lie_derivative_t12;
+                        (
+                            knee_2,
+                            u_d_sigma_t6,
+                            du_dp_t3,
+                            d2u_dp2_t5,
+                            sigma_int_t20,
+                            lie_derivative_t13,
+                        )
                     } else {
-                        let t136 = state.p + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t136, 1.0)
+                        let sigma_int_t21 = state.p - 0.525;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t21, 1.0)
                     };
-                    (t137, t138, t139, t140, t141, t142)
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        du_dp_t4,
+                        d2u_dp2_t6,
+                        sigma_int_t22,
+                        lie_derivative_t14,
+                    )
                 };
-                (t143, t144, t145, t146, t147, t148)
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    du_dp_t5,
+                    d2u_dp2_t7,
+                    sigma_int_t23,
+                    lie_derivative_t15,
+                )
             };
-            (t149, t150, t151, t152, t153, t154)
+            (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                du_dp_t6,
+                d2u_dp2_t8,
+                sigma_int_t24,
+                lie_derivative_t16,
+            )
         };
-        let t161 = t155 + t59;
-        let t162 = state.v * t156;
-        let t163 = t61 * t162;
-        let t164 = state.v * t157;
-        let t165 = t61 * t164;
-        let t166 = t162 * t63;
-        let t167 = t156 * t61;
-        let t168 = t167 - t166;
-        let t169 = state.v * t158;
-        let t170 = t61 * t169;
-        let t171 = t164 * t63;
-        let t172 = t61 * t157;
-        let t173 = t172 - t171;
-        let (t334, t335, t336, t337, t338, t339): (f32, f32, f32, f32, f32, f32) = if t161
-            < -1.5
-        {
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t8 = state.v * du_dp_t7;
+        let du_dp_t9 = u_t0 * du_dp_t8;
+        let du_dv_t13 = u_t1 * du_dv_t12;
+        let du_dv_t14 = u_d_sigma * u_t0;
+        let du_dv_t15 = du_dv_t14 - du_dv_t13;
+        let d2u_dp2_t10 = state.v * d2u_dp2_t9;
+        let d2u_dp2_t11 = u_t0 * d2u_dp2_t10;
+        let d2u_dpdv_t0 = du_dp_t8 * du_dv_t12;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t7;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t30,
+            du_dv_t36,
+            d2u_dp2_t49,
+            d2u_dpdv_t31,
+            d2u_dv2_t47,
+        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t174 = t156 * t156;
-            let t175 = t156 * t60;
-            let t176 = t60 * t60;
-            let (t328, t329, t330, t331, t332, t333): (f32, f32, f32, f32, f32, f32) = if t161
-                < -0.5
-            {
-                let t177 = -1.5 - t161;
-                let t178 = t177 * t177;
-                let t179 = t177 * t178;
-                let t180 = 1.0 + t179;
-                let t181 = t178 * t178;
-                let t182 = 0.5 * t181;
-                let t183 = t180 + t182;
-                let t184 = -t183;
-                let t185 = t156 * t177;
-                let t186 = t156 * t178;
-                let t187 = t177 * t185;
-                let t188 = -2.0 * t187;
-                let t189 = t188 - t186;
-                let t190 = t178 * t185;
-                let t191 = -2.0 * t190;
-                let t192 = t189 + t191;
-                let t193 = -t192;
-                let t194 = t60 * t177;
-                let t195 = t60 * t178;
-                let t196 = t177 * t194;
-                let t197 = -2.0 * t196;
-                let t198 = t197 - t195;
-                let t199 = t178 * t194;
-                let t200 = -2.0 * t199;
-                let t201 = t198 + t200;
-                let t202 = -t201;
-                let t203 = t177 * t157;
-                let t204 = t203 - t174;
-                let t205 = t178 * t157;
-                let t206 = t156 * t185;
-                let t207 = -2.0 * t206;
-                let t208 = t205 + t207;
-                let t209 = t177 * t204;
-                let t210 = t209 - t206;
-                let t211 = -2.0 * t210;
-                let t212 = t211 - t208;
-                let t213 = t185 * t185;
-                let t214 = -2.0 * t213;
-                let t215 = t178 * t204;
-                let t216 = t214 + t215;
-                let t217 = -2.0 * t216;
-                let t218 = t212 + t217;
-                let t219 = -t218;
-                let t220 = t156 * t194;
-                let t221 = t60 * t185;
-                let t222 = t177 * t175;
-                let t223 = t221 + t222;
-                let t224 = t220 + t223;
-                let t225 = 2.0 * t224;
-                let t226 = t185 * t194;
-                let t227 = -2.0 * t226;
-                let t228 = t178 * t175;
-                let t229 = t227 - t228;
-                let t230 = -2.0 * t229;
-                let t231 = t225 + t230;
-                let t232 = -t231;
-                let t233 = t177 * t57;
-                let t234 = t233 - t176;
-                let t235 = t178 * t57;
-                let t236 = t60 * t194;
-                let t237 = -2.0 * t236;
-                let t238 = t235 + t237;
-                let t239 = t177 * t234;
-                let t240 = t239 - t236;
-                let t241 = -2.0 * t240;
-                let t242 = t241 - t238;
-                let t243 = t194 * t194;
-                let t244 = -2.0 * t243;
-                let t245 = t178 * t234;
-                let t246 = t244 + t245;
-                let t247 = -2.0 * t246;
-                let t248 = t242 + t247;
-                let t249 = -t248;
-                (t184, t193, t202, t219, t232, t249)
+            let d2u_dp2_t12 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t29,
+                du_dv_t35,
+                d2u_dp2_t48,
+                d2u_dpdv_t30,
+                d2u_dv2_t46,
+            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let du_dp_t10 = u_d_sigma * knee_u_3;
+                let du_dp_t11 = u_d_sigma * knee_t10;
+                let du_dp_t12 = knee_u_3 * du_dp_t10;
+                let du_dp_t13 = -2.0 * du_dp_t12;
+                let du_dp_t14 = du_dp_t13 - du_dp_t11;
+                let du_dp_t15 = knee_t10 * du_dp_t10;
+                let du_dp_t16 = -2.0 * du_dp_t15;
+                let du_dp_t17 = du_dp_t14 + du_dp_t16;
+                let du_dp_t18 = -du_dp_t17;
+                let du_dv_t16 = u_d_omega * knee_u_3;
+                let du_dv_t17 = u_d_omega * knee_t10;
+                let du_dv_t18 = knee_u_3 * du_dv_t16;
+                let du_dv_t19 = -2.0 * du_dv_t18;
+                let du_dv_t20 = du_dv_t19 - du_dv_t17;
+                let du_dv_t21 = knee_t10 * du_dv_t16;
+                let du_dv_t22 = -2.0 * du_dv_t21;
+                let du_dv_t23 = du_dv_t20 + du_dv_t22;
+                let du_dv_t24 = -du_dv_t23;
+                let d2u_dp2_t13 = knee_u_3 * du_dp_t7;
+                let d2u_dp2_t14 = d2u_dp2_t13 - d2u_dp2_t12;
+                let d2u_dp2_t15 = knee_t10 * du_dp_t7;
+                let d2u_dp2_t16 = u_d_sigma * du_dp_t10;
+                let d2u_dp2_t17 = -2.0 * d2u_dp2_t16;
+                let d2u_dp2_t18 = d2u_dp2_t15 + d2u_dp2_t17;
+                let d2u_dp2_t19 = knee_u_3 * d2u_dp2_t14;
+                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t16;
+                let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
+                let d2u_dp2_t22 = d2u_dp2_t21 - d2u_dp2_t18;
+                let d2u_dp2_t23 = du_dp_t10 * du_dp_t10;
+                let d2u_dp2_t24 = -2.0 * d2u_dp2_t23;
+                let d2u_dp2_t25 = knee_t10 * d2u_dp2_t14;
+                let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
+                let d2u_dp2_t27 = -2.0 * d2u_dp2_t26;
+                let d2u_dp2_t28 = d2u_dp2_t22 + d2u_dp2_t27;
+                let d2u_dp2_t29 = -d2u_dp2_t28;
+                let d2u_dpdv_t4 = u_d_sigma * du_dv_t16;
+                let d2u_dpdv_t5 = u_d_omega * du_dp_t10;
+                let d2u_dpdv_t6 = knee_u_3 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = d2u_dpdv_t4 + d2u_dpdv_t7;
+                let d2u_dpdv_t9 = 2.0 * d2u_dpdv_t8;
+                let d2u_dpdv_t10 = du_dp_t10 * du_dv_t16;
+                let d2u_dpdv_t11 = -2.0 * d2u_dpdv_t10;
+                let d2u_dpdv_t12 = knee_t10 * d2u_dpdv_t3;
+                let d2u_dpdv_t13 = d2u_dpdv_t11 - d2u_dpdv_t12;
+                let d2u_dpdv_t14 = -2.0 * d2u_dpdv_t13;
+                let d2u_dpdv_t15 = d2u_dpdv_t9 + d2u_dpdv_t14;
+                let d2u_dpdv_t16 = -d2u_dpdv_t15;
+                let d2u_dv2_t11 = knee_u_3 * du_dv_t10;
+                let d2u_dv2_t12 = d2u_dv2_t11 - d2u_dv2_t10;
+                let d2u_dv2_t13 = knee_t10 * du_dv_t10;
+                let d2u_dv2_t14 = u_d_omega * du_dv_t16;
+                let d2u_dv2_t15 = -2.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = d2u_dv2_t13 + d2u_dv2_t15;
+                let d2u_dv2_t17 = knee_u_3 * d2u_dv2_t12;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t14;
+                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
+                let d2u_dv2_t20 = d2u_dv2_t19 - d2u_dv2_t16;
+                let d2u_dv2_t21 = du_dv_t16 * du_dv_t16;
+                let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
+                let d2u_dv2_t23 = knee_t10 * d2u_dv2_t12;
+                let d2u_dv2_t24 = d2u_dv2_t22 + d2u_dv2_t23;
+                let d2u_dv2_t25 = -2.0 * d2u_dv2_t24;
+                let d2u_dv2_t26 = d2u_dv2_t20 + d2u_dv2_t25;
+                let d2u_dv2_t27 = -d2u_dv2_t26;
+                (sigma_t0, du_dp_t18, du_dv_t24, d2u_dp2_t29, d2u_dpdv_t16, d2u_dv2_t27)
             } else {
                 let (
-                    t322,
-                    t323,
-                    t324,
-                    t325,
-                    t326,
-                    t327,
-                ): (f32, f32, f32, f32, f32, f32) = if t161 <= 0.5 {
-                    (t161, t156, t60, t157, 0.0, t57)
+                    sigma_t2,
+                    du_dp_t28,
+                    du_dv_t34,
+                    d2u_dp2_t47,
+                    d2u_dpdv_t29,
+                    d2u_dv2_t45,
+                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
                     let (
-                        t316,
-                        t317,
-                        t318,
-                        t319,
-                        t320,
-                        t321,
-                    ): (f32, f32, f32, f32, f32, f32) = if t161 <= 1.5 {
-                        let t250 = -1.5 + t161;
-                        let t251 = t250 * t250;
-                        let t252 = t250 * t251;
-                        let t253 = 1.0 + t252;
-                        let t254 = t251 * t251;
-                        let t255 = 0.5 * t254;
-                        let t256 = t253 + t255;
-                        let t257 = t156 * t250;
-                        let t258 = t156 * t251;
-                        let t259 = t250 * t257;
-                        let t260 = 2.0 * t259;
-                        let t261 = t258 + t260;
-                        let t262 = t251 * t257;
-                        let t263 = 2.0 * t262;
-                        let t264 = t261 + t263;
-                        let t265 = t60 * t250;
-                        let t266 = t60 * t251;
-                        let t267 = t250 * t265;
-                        let t268 = 2.0 * t267;
-                        let t269 = t266 + t268;
-                        let t270 = t251 * t265;
-                        let t271 = 2.0 * t270;
-                        let t272 = t269 + t271;
-                        let t273 = t250 * t157;
-                        let t274 = t174 + t273;
-                        let t275 = t251 * t157;
-                        let t276 = t156 * t257;
-                        let t277 = 2.0 * t276;
-                        let t278 = t275 + t277;
-                        let t279 = t250 * t274;
-                        let t280 = t276 + t279;
-                        let t281 = 2.0 * t280;
-                        let t282 = t278 + t281;
-                        let t283 = t257 * t257;
-                        let t284 = 2.0 * t283;
-                        let t285 = t251 * t274;
-                        let t286 = t284 + t285;
-                        let t287 = 2.0 * t286;
-                        let t288 = t282 + t287;
-                        let t289 = t156 * t265;
-                        let t290 = t60 * t257;
-                        let t291 = t250 * t175;
-                        let t292 = t290 + t291;
-                        let t293 = t289 + t292;
-                        let t294 = t257 * t265;
-                        let t295 = 2.0 * t294;
-                        let t296 = t251 * t175;
-                        let t297 = t295 + t296;
-                        let t298 = t293 + t297;
-                        let t299 = 2.0 * t298;
-                        let t300 = t250 * t57;
-                        let t301 = t176 + t300;
-                        let t302 = t251 * t57;
-                        let t303 = t60 * t265;
-                        let t304 = 2.0 * t303;
-                        let t305 = t302 + t304;
-                        let t306 = t250 * t301;
-                        let t307 = t303 + t306;
-                        let t308 = 2.0 * t307;
-                        let t309 = t305 + t308;
-                        let t310 = t265 * t265;
-                        let t311 = 2.0 * t310;
-                        let t312 = t251 * t301;
-                        let t313 = t311 + t312;
-                        let t314 = 2.0 * t313;
-                        let t315 = t309 + t314;
-                        (t256, t264, t272, t288, t299, t315)
+                        sigma_t1,
+                        du_dp_t27,
+                        du_dv_t33,
+                        d2u_dp2_t46,
+                        d2u_dpdv_t28,
+                        d2u_dv2_t44,
+                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let du_dp_t19 = u_d_sigma * knee_u_4;
+                        let du_dp_t20 = u_d_sigma * knee_t15;
+                        let du_dp_t21 = knee_u_4 * du_dp_t19;
+                        let du_dp_t22 = 2.0 * du_dp_t21;
+                        let du_dp_t23 = du_dp_t20 + du_dp_t22;
+                        let du_dp_t24 = knee_t15 * du_dp_t19;
+                        let du_dp_t25 = 2.0 * du_dp_t24;
+                        let du_dp_t26 = du_dp_t23 + du_dp_t25;
+                        let du_dv_t25 = u_d_omega * knee_u_4;
+                        let du_dv_t26 = u_d_omega * knee_t15;
+                        let du_dv_t27 = knee_u_4 * du_dv_t25;
+                        let du_dv_t28 = 2.0 * du_dv_t27;
+                        let du_dv_t29 = du_dv_t26 + du_dv_t28;
+                        let du_dv_t30 = knee_t15 * du_dv_t25;
+                        let du_dv_t31 = 2.0 * du_dv_t30;
+                        let du_dv_t32 = du_dv_t29 + du_dv_t31;
+                        let d2u_dp2_t30 = knee_u_4 * du_dp_t7;
+                        let d2u_dp2_t31 = d2u_dp2_t12 + d2u_dp2_t30;
+                        let d2u_dp2_t32 = knee_t15 * du_dp_t7;
+                        let d2u_dp2_t33 = u_d_sigma * du_dp_t19;
+                        let d2u_dp2_t34 = 2.0 * d2u_dp2_t33;
+                        let d2u_dp2_t35 = d2u_dp2_t32 + d2u_dp2_t34;
+                        let d2u_dp2_t36 = knee_u_4 * d2u_dp2_t31;
+                        let d2u_dp2_t37 = d2u_dp2_t33 + d2u_dp2_t36;
+                        let d2u_dp2_t38 = 2.0 * d2u_dp2_t37;
+                        let d2u_dp2_t39 = d2u_dp2_t35 + d2u_dp2_t38;
+                        let d2u_dp2_t40 = du_dp_t19 * du_dp_t19;
+                        let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
+                        let d2u_dp2_t42 = knee_t15 * d2u_dp2_t31;
+                        let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
+                        let d2u_dp2_t44 = 2.0 * d2u_dp2_t43;
+                        let d2u_dp2_t45 = d2u_dp2_t39 + d2u_dp2_t44;
+                        let d2u_dpdv_t17 = u_d_sigma * du_dv_t25;
+                        let d2u_dpdv_t18 = u_d_omega * du_dp_t19;
+                        let d2u_dpdv_t19 = knee_u_4 * d2u_dpdv_t3;
+                        let d2u_dpdv_t20 = d2u_dpdv_t18 + d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = d2u_dpdv_t17 + d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = du_dp_t19 * du_dv_t25;
+                        let d2u_dpdv_t23 = 2.0 * d2u_dpdv_t22;
+                        let d2u_dpdv_t24 = knee_t15 * d2u_dpdv_t3;
+                        let d2u_dpdv_t25 = d2u_dpdv_t23 + d2u_dpdv_t24;
+                        let d2u_dpdv_t26 = d2u_dpdv_t21 + d2u_dpdv_t25;
+                        let d2u_dpdv_t27 = 2.0 * d2u_dpdv_t26;
+                        let d2u_dv2_t28 = knee_u_4 * du_dv_t10;
+                        let d2u_dv2_t29 = d2u_dv2_t10 + d2u_dv2_t28;
+                        let d2u_dv2_t30 = knee_t15 * du_dv_t10;
+                        let d2u_dv2_t31 = u_d_omega * du_dv_t25;
+                        let d2u_dv2_t32 = 2.0 * d2u_dv2_t31;
+                        let d2u_dv2_t33 = d2u_dv2_t30 + d2u_dv2_t32;
+                        let d2u_dv2_t34 = knee_u_4 * d2u_dv2_t29;
+                        let d2u_dv2_t35 = d2u_dv2_t31 + d2u_dv2_t34;
+                        let d2u_dv2_t36 = 2.0 * d2u_dv2_t35;
+                        let d2u_dv2_t37 = d2u_dv2_t33 + d2u_dv2_t36;
+                        let d2u_dv2_t38 = du_dv_t25 * du_dv_t25;
+                        let d2u_dv2_t39 = 2.0 * d2u_dv2_t38;
+                        let d2u_dv2_t40 = knee_t15 * d2u_dv2_t29;
+                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = 2.0 * d2u_dv2_t41;
+                        let d2u_dv2_t43 = d2u_dv2_t37 + d2u_dv2_t42;
+                        (
+                            knee_4,
+                            du_dp_t26,
+                            du_dv_t32,
+                            d2u_dp2_t45,
+                            d2u_dpdv_t27,
+                            d2u_dv2_t43,
+                        )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (t316, t317, t318, t319, t320, t321)
+                    (
+                        sigma_t1,
+                        du_dp_t27,
+                        du_dv_t33,
+                        d2u_dp2_t46,
+                        d2u_dpdv_t28,
+                        d2u_dv2_t44,
+                    )
                 };
-                (t322, t323, t324, t325, t326, t327)
+                (sigma_t2, du_dp_t28, du_dv_t34, d2u_dp2_t47, d2u_dpdv_t29, d2u_dv2_t45)
             };
-            (t328, t329, t330, t331, t332, t333)
+            (sigma_t3, du_dp_t29, du_dv_t35, d2u_dp2_t48, d2u_dpdv_t30, d2u_dv2_t46)
         };
-        let (t389, t390, t391, t392, t393, t394): (f32, f32, f32, f32, f32, f32) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let (
+            psi,
+            du_dp_t36,
+            du_dv_t42,
+            d2u_dp2_t61,
+            d2u_dpdv_t43,
+            d2u_dv2_t60,
+        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t340 = state.v + t155;
-            let t341 = 1.0 / t340;
-            let t342 = t55 * t341;
-            let t343 = 1.0 + t342;
-            let t344 = 1.0 / t343;
-            let t345 = t341 * t341;
-            let t346 = t156 * t345;
-            let t347 = t55 * t346;
-            let t348 = t344 * t344;
-            let t349 = t347 * t348;
-            let t350 = t56 * t341;
-            let t351 = t55 * t345;
-            let t352 = t350 - t351;
-            let t353 = t348 * t352;
-            let t354 = -t353;
-            let t355 = t341 * t346;
-            let t356 = t157 * t345;
-            let t357 = t156 * t355;
-            let t358 = -2.0 * t357;
-            let t359 = t356 + t358;
-            let t360 = t55 * t359;
-            let t361 = t344 * t349;
-            let t362 = t348 * t360;
-            let t363 = t347 * t361;
-            let t364 = 2.0 * t363;
-            let t365 = t362 + t364;
-            let t366 = t341 * t345;
-            let t367 = t156 * t366;
-            let t368 = t56 * t346;
-            let t369 = t55 * t367;
-            let t370 = -2.0 * t369;
-            let t371 = t368 + t370;
-            let t372 = t344 * t353;
-            let t373 = t348 * t371;
-            let t374 = t347 * t372;
-            let t375 = -2.0 * t374;
-            let t376 = t373 + t375;
-            let t377 = t341 * t57;
-            let t378 = t56 * t345;
-            let t379 = t377 - t378;
-            let t380 = t55 * t366;
-            let t381 = -2.0 * t380;
-            let t382 = t378 + t381;
-            let t383 = t379 - t382;
-            let t384 = t352 * t372;
-            let t385 = -2.0 * t384;
-            let t386 = t348 * t383;
-            let t387 = t385 + t386;
-            let t388 = -t387;
-            (t344, t349, t354, t365, t376, t388)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t31 = psi_t1 * psi_t1;
+            let du_dp_t32 = u_d_sigma * du_dp_t31;
+            let du_dp_t33 = omega_1_excess * du_dp_t32;
+            let du_dp_t34 = psi_t4 * psi_t4;
+            let du_dp_t35 = du_dp_t33 * du_dp_t34;
+            let du_dv_t37 = u_d_omega_t16 * psi_t1;
+            let du_dv_t38 = omega_1_excess * du_dp_t31;
+            let du_dv_t39 = du_dv_t37 - du_dv_t38;
+            let du_dv_t40 = du_dp_t34 * du_dv_t39;
+            let du_dv_t41 = -du_dv_t40;
+            let d2u_dp2_t50 = psi_t1 * du_dp_t32;
+            let d2u_dp2_t51 = du_dp_t7 * du_dp_t31;
+            let d2u_dp2_t52 = u_d_sigma * d2u_dp2_t50;
+            let d2u_dp2_t53 = -2.0 * d2u_dp2_t52;
+            let d2u_dp2_t54 = d2u_dp2_t51 + d2u_dp2_t53;
+            let d2u_dp2_t55 = omega_1_excess * d2u_dp2_t54;
+            let d2u_dp2_t56 = psi_t4 * du_dp_t35;
+            let d2u_dp2_t57 = du_dp_t34 * d2u_dp2_t55;
+            let d2u_dp2_t58 = du_dp_t33 * d2u_dp2_t56;
+            let d2u_dp2_t59 = 2.0 * d2u_dp2_t58;
+            let d2u_dp2_t60 = d2u_dp2_t57 + d2u_dp2_t59;
+            let d2u_dpdv_t32 = psi_t1 * du_dp_t31;
+            let d2u_dpdv_t33 = u_d_sigma * d2u_dpdv_t32;
+            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t32;
+            let d2u_dpdv_t35 = omega_1_excess * d2u_dpdv_t33;
+            let d2u_dpdv_t36 = -2.0 * d2u_dpdv_t35;
+            let d2u_dpdv_t37 = d2u_dpdv_t34 + d2u_dpdv_t36;
+            let d2u_dpdv_t38 = psi_t4 * du_dv_t40;
+            let d2u_dpdv_t39 = du_dp_t34 * d2u_dpdv_t37;
+            let d2u_dpdv_t40 = du_dp_t33 * d2u_dpdv_t38;
+            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
+            let d2u_dv2_t48 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t49 = u_d_omega_t16 * du_dp_t31;
+            let d2u_dv2_t50 = d2u_dv2_t48 - d2u_dv2_t49;
+            let d2u_dv2_t51 = omega_1_excess * d2u_dpdv_t32;
+            let d2u_dv2_t52 = -2.0 * d2u_dv2_t51;
+            let d2u_dv2_t53 = d2u_dv2_t49 + d2u_dv2_t52;
+            let d2u_dv2_t54 = d2u_dv2_t50 - d2u_dv2_t53;
+            let d2u_dv2_t55 = du_dv_t39 * d2u_dpdv_t38;
+            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+            let d2u_dv2_t57 = du_dp_t34 * d2u_dv2_t54;
+            let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
+            let d2u_dv2_t59 = -d2u_dv2_t58;
+            (psi_t4, du_dp_t35, du_dv_t41, d2u_dp2_t60, d2u_dpdv_t42, d2u_dv2_t59)
         };
-        let t395 = params.k * t389;
-        let t396 = t155 * t395;
-        let t397 = t396 * t61;
-        let t398 = t334 + t397;
-        let t399 = t398 + t163;
-        let t400 = -t399;
-        let t401 = params.k * t390;
-        let t402 = t156 * t395;
-        let t403 = t155 * t401;
-        let t404 = t402 + t403;
-        let t405 = t61 * t404;
-        let t406 = t335 + t405;
-        let t407 = t406 + t165;
-        let t408 = -t407;
-        let t409 = params.k * t391;
-        let t410 = t155 * t409;
-        let t411 = t61 * t410;
-        let t412 = t396 * t63;
-        let t413 = t411 - t412;
-        let t414 = t336 + t413;
-        let t415 = t414 + t168;
-        let t416 = -t415;
-        let t417 = params.k * t392;
-        let t418 = t395 * t157;
-        let t419 = t156 * t401;
-        let t420 = t418 + t419;
-        let t421 = t155 * t417;
-        let t422 = t419 + t421;
-        let t423 = t420 + t422;
-        let t424 = t61 * t423;
-        let t425 = t337 + t424;
-        let t426 = t425 + t170;
-        let t427 = -t426;
-        let t428 = params.k * t393;
-        let t429 = t156 * t409;
-        let t430 = t155 * t428;
-        let t431 = t429 + t430;
-        let t432 = t404 * t63;
-        let t433 = t61 * t431;
-        let t434 = t433 - t432;
-        let t435 = t338 + t434;
-        let t436 = t435 + t173;
-        let t437 = -t436;
-        let t438 = params.k * t394;
-        let t439 = t155 * t438;
-        let t440 = t410 * t63;
-        let t441 = t61 * t439;
-        let t442 = t441 - t440;
-        let t443 = t396 * t68;
-        let t444 = t440 + t443;
-        let t445 = t442 - t444;
-        let t446 = t339 + t445;
-        let t447 = t156 * t63;
-        let t448 = t162 * t68;
-        let t449 = t447 + t448;
-        let t450 = t447 + t449;
-        let t451 = t446 - t450;
-        let t452 = -t451;
-        let t453 = params.k * t159;
-        let t454 = t161 * t161;
-        let t455 = 0.5 * t454;
-        let t456 = t453 + t455;
-        let t457 = params.k * t155;
-        let t458 = t155 * t457;
-        let t459 = t60 * t161;
-        let t460 = t334 * t459;
-        let t461 = t458 + t460;
-        let t462 = -t461;
-        let t463 = t56 * t399;
-        let t464 = t399 + t463;
-        let t465 = t162 - t464;
-        let t466 = state.v * t160;
-        let t467 = params.k * t466;
-        let t468 = t161 * t465;
-        let t469 = t467 + t468;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t37 = params.k * du_dp_t36;
+        let du_dp_t38 = u_d_sigma * u_t3;
+        let du_dp_t39 = u_sigma * du_dp_t37;
+        let du_dp_t40 = du_dp_t38 + du_dp_t39;
+        let du_dp_t41 = u_t0 * du_dp_t40;
+        let du_dp_t42 = du_dp_t30 + du_dp_t41;
+        let du_dp_t43 = du_dp_t42 + du_dp_t9;
+        let du_dp = -du_dp_t43;
+        let du_dv_t43 = params.k * du_dv_t42;
+        let du_dv_t44 = u_sigma * du_dv_t43;
+        let du_dv_t45 = u_t0 * du_dv_t44;
+        let du_dv_t46 = u_t4 * du_dv_t12;
+        let du_dv_t47 = du_dv_t45 - du_dv_t46;
+        let du_dv_t48 = du_dv_t36 + du_dv_t47;
+        let du_dv_t49 = du_dv_t48 + du_dv_t15;
+        let du_dv = -du_dv_t49;
+        let d2u_dp2_t62 = params.k * d2u_dp2_t61;
+        let d2u_dp2_t63 = u_t3 * du_dp_t7;
+        let d2u_dp2_t64 = u_d_sigma * du_dp_t37;
+        let d2u_dp2_t65 = d2u_dp2_t63 + d2u_dp2_t64;
+        let d2u_dp2_t66 = u_sigma * d2u_dp2_t62;
+        let d2u_dp2_t67 = d2u_dp2_t64 + d2u_dp2_t66;
+        let d2u_dp2_t68 = d2u_dp2_t65 + d2u_dp2_t67;
+        let d2u_dp2_t69 = u_t0 * d2u_dp2_t68;
+        let d2u_dp2_t70 = d2u_dp2_t49 + d2u_dp2_t69;
+        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t11;
+        let d2u_dp2 = -d2u_dp2_t71;
+        let d2u_dpdv_t44 = params.k * d2u_dpdv_t43;
+        let d2u_dpdv_t45 = u_d_sigma * du_dv_t43;
+        let d2u_dpdv_t46 = u_sigma * d2u_dpdv_t44;
+        let d2u_dpdv_t47 = d2u_dpdv_t45 + d2u_dpdv_t46;
+        let d2u_dpdv_t48 = du_dp_t40 * du_dv_t12;
+        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t47;
+        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t48;
+        let d2u_dpdv_t51 = d2u_dpdv_t31 + d2u_dpdv_t50;
+        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t52;
+        let d2u_dv2_t61 = params.k * d2u_dv2_t60;
+        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
+        let d2u_dv2_t63 = du_dv_t44 * du_dv_t12;
+        let d2u_dv2_t64 = u_t0 * d2u_dv2_t62;
+        let d2u_dv2_t65 = d2u_dv2_t64 - d2u_dv2_t63;
+        let d2u_dv2_t66 = u_t4 * d2u_dv2_t9;
+        let d2u_dv2_t67 = d2u_dv2_t63 + d2u_dv2_t66;
+        let d2u_dv2_t68 = d2u_dv2_t65 - d2u_dv2_t67;
+        let d2u_dv2_t69 = d2u_dv2_t47 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_d_sigma * du_dv_t12;
+        let d2u_dv2_t71 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t72 = d2u_dv2_t70 + d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t70 + d2u_dv2_t72;
+        let d2u_dv2_t74 = d2u_dv2_t69 - d2u_dv2_t73;
+        let d2u_dv2 = -d2u_dv2_t74;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t18 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t19 = u_t7 + lie_derivative_t18;
+        let lie_derivative_t20 = u_t1 - lie_derivative_t19;
+        let lie_derivative_t21 = state.v * lie_derivative_t17;
+        let lie_derivative_t22 = params.k * lie_derivative_t21;
+        let lie_derivative_t23 = lyapunov_z * lie_derivative_t20;
+        let lie_derivative = lie_derivative_t22 + lie_derivative_t23;
         Outputs {
-            u: t400,
-            du_dp: t408,
-            du_dv: t416,
-            d2u_dp2: t427,
-            d2u_dpdv: t437,
-            d2u_dv2: t452,
-            lyapunov: t456,
-            lie_derivative: t469,
-            lie_derivative_formula: t462,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
 }
@@ -1373,666 +1568,720 @@ pub mod bounded_smooth {
     pub const OPERATIONS: usize = 296;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.p * state.p;
-        let t1 = 1.0 + t0;
-        let t2 = libm::sqrt(t1);
-        let t3 = 1.0 / t2;
-        let t4 = state.p * t3;
-        let t5 = t3 * t3;
-        let t6 = t4 * t5;
-        let t7 = state.p * t6;
-        let t8 = t3 - t7;
-        let t9 = state.v * state.v;
-        let t10 = state.v * t9;
-        let t11 = 4.0 * t10;
-        let t12 = 28.0 * state.v;
-        let t13 = 12.0 * t9;
-        let t14 = state.v * t8;
-        let t15 = t3 * t6;
-        let t16 = t5 * t8;
-        let t17 = t4 * t15;
-        let t18 = -2.0 * t17;
-        let t19 = t16 + t18;
-        let t20 = state.p * t19;
-        let t21 = t6 + t20;
-        let t22 = t6 + t21;
-        let t23 = state.v * t22;
-        let t24 = 24.0 * state.v;
-        let t25 = t6 * t6;
-        let t26 = t3 * t19;
-        let t27 = t26 - t25;
-        let t28 = t8 * t15;
-        let t29 = -2.0 * t28;
-        let t30 = t5 * t22;
-        let t31 = t29 - t30;
-        let t32 = t4 * t27;
-        let t33 = t28 + t32;
-        let t34 = -2.0 * t33;
-        let t35 = t31 + t34;
-        let t36 = state.p * t35;
-        let t37 = t19 + t36;
-        let t38 = t19 + t37;
-        let t39 = t19 + t38;
-        let t40 = t8 * t8;
-        let t41 = state.v * t39;
-        let (t91, t92, t93, t94): (f64, f64, f64, f64) = if state.v < -2.0 {
-            let t42 = 18.0 * t9;
-            let t43 = t11 + t42;
-            let t44 = t43 + t12;
-            let t45 = 15.0 + t44;
-            let t46 = 0.041666666666666664 * t45;
-            let t47 = 36.0 * state.v;
-            let t48 = t13 + t47;
-            let t49 = 28.0 + t48;
-            let t50 = 0.041666666666666664 * t49;
-            let t51 = 36.0 + t24;
-            let t52 = 0.041666666666666664 * t51;
-            (t46, t50, t52, 1.0)
+        let u_sigma_t0 = state.p * state.p;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = state.p * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = state.p * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let u_t0 = state.v * u_d_sigma;
+        let du_dp_t0 = u_sigma_t3 * u_d_sigma_t1;
+        let du_dp_t1 = u_d_sigma_t0 * u_d_sigma;
+        let du_dp_t2 = u_sigma * du_dp_t0;
+        let du_dp_t3 = -2.0 * du_dp_t2;
+        let du_dp_t4 = du_dp_t1 + du_dp_t3;
+        let du_dp_t5 = state.p * du_dp_t4;
+        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
+        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
+        let du_dp_t8 = state.v * du_dp_t7;
+        let du_dv_t0 = 24.0 * state.v;
+        let d2u_dp2_t0 = u_d_sigma_t1 * u_d_sigma_t1;
+        let d2u_dp2_t1 = u_sigma_t3 * du_dp_t4;
+        let d2u_dp2_t2 = d2u_dp2_t1 - d2u_dp2_t0;
+        let d2u_dp2_t3 = u_d_sigma * du_dp_t0;
+        let d2u_dp2_t4 = -2.0 * d2u_dp2_t3;
+        let d2u_dp2_t5 = u_d_sigma_t0 * du_dp_t7;
+        let d2u_dp2_t6 = d2u_dp2_t4 - d2u_dp2_t5;
+        let d2u_dp2_t7 = u_sigma * d2u_dp2_t2;
+        let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
+        let d2u_dp2_t9 = -2.0 * d2u_dp2_t8;
+        let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+        let d2u_dp2_t11 = state.p * d2u_dp2_t10;
+        let d2u_dp2_t12 = du_dp_t4 + d2u_dp2_t11;
+        let d2u_dp2_t13 = du_dp_t4 + d2u_dp2_t12;
+        let d2u_dp2_t14 = du_dp_t4 + d2u_dp2_t13;
+        let d2u_dp2_t15 = u_d_sigma * u_d_sigma;
+        let d2u_dp2_t16 = state.v * d2u_dp2_t14;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t87, t88, t89, t90): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let t53 = state.v + 1.0;
-                let t54 = t53 * t53;
-                let t55 = t54 * t54;
-                let t56 = -0.041666666666666664 * t55;
-                let t57 = t53 * t54;
-                let t58 = -0.16666666666666666 * t57;
-                let t59 = -0.5 * t54;
-                let t60 = -t53;
-                (t56, t58, t59, t60)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t83, t84, t85, t86): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t79, t80, t81, t82): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let t61 = state.v + -1.0;
-                        let t62 = t61 * t61;
-                        let t63 = t62 * t62;
-                        let t64 = 0.041666666666666664 * t63;
-                        let t65 = t61 * t62;
-                        let t66 = 0.16666666666666666 * t65;
-                        let t67 = 0.5 * t62;
-                        (t64, t66, t67, t61)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666666666666664
+                            * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t68 = -18.0 * t9;
-                        let t69 = t11 + t68;
-                        let t70 = t12 + t69;
-                        let t71 = -15.0 + t70;
-                        let t72 = 0.041666666666666664 * t71;
-                        let t73 = -36.0 * state.v;
-                        let t74 = t13 + t73;
-                        let t75 = 28.0 + t74;
-                        let t76 = 0.041666666666666664 * t75;
-                        let t77 = -36.0 + t24;
-                        let t78 = 0.041666666666666664 * t77;
-                        (t72, t76, t78, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666666666666664
+                            * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t79, t80, t81, t82)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t83, t84, t85, t86)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t87, t88, t89, t90)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t95 = state.v + t91;
-        let t96 = 1.0 + t92;
-        let t97 = t4 + t95;
-        let t98 = t97 * t97;
-        let t99 = 1.0 + t98;
-        let t100 = libm::sqrt(t99);
-        let t101 = 1.0 / t100;
-        let t102 = t97 * t101;
-        let t103 = 1.0 / t96;
-        let t104 = t103 * t14;
-        let t105 = t8 * t97;
-        let t106 = t101 * t105;
-        let t107 = t101 * t101;
-        let t108 = t106 * t107;
-        let t109 = t8 * t101;
-        let t110 = t97 * t108;
-        let t111 = t109 - t110;
-        let t112 = t103 * t103;
-        let t113 = t103 * t23;
-        let t114 = t96 * t97;
-        let t115 = t101 * t114;
-        let t116 = t107 * t115;
-        let t117 = t96 * t101;
-        let t118 = t97 * t116;
-        let t119 = t117 - t118;
-        let t120 = t112 * t93;
-        let t121 = t14 * t120;
-        let t122 = t8 * t103;
-        let t123 = t122 - t121;
-        let t124 = t97 * t22;
-        let t125 = t40 - t124;
-        let t126 = t105 * t108;
-        let t127 = t101 * t125;
-        let t128 = t127 - t126;
-        let t129 = t101 * t108;
-        let t130 = t107 * t128;
-        let t131 = t106 * t129;
-        let t132 = -2.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t101 * t22;
-        let t135 = t8 * t108;
-        let t136 = t134 + t135;
-        let t137 = t97 * t133;
-        let t138 = t135 + t137;
-        let t139 = t136 + t138;
-        let t140 = t103 * t41;
-        let t141 = t8 * t96;
-        let t142 = t105 * t116;
-        let t143 = t101 * t141;
-        let t144 = t143 - t142;
-        let t145 = t101 * t116;
-        let t146 = t107 * t144;
-        let t147 = t106 * t145;
-        let t148 = -2.0 * t147;
-        let t149 = t146 + t148;
-        let t150 = t8 * t116;
-        let t151 = t96 * t108;
-        let t152 = t97 * t149;
-        let t153 = t151 + t152;
-        let t154 = t150 + t153;
-        let t155 = t23 * t120;
-        let t156 = t103 * t22;
-        let t157 = t156 - t155;
-        let t158 = t103 * t120;
-        let t159 = t97 * t93;
-        let t160 = t96 * t96;
-        let t161 = t159 + t160;
-        let t162 = t114 * t116;
-        let t163 = t101 * t161;
-        let t164 = t163 - t162;
-        let t165 = t115 * t145;
-        let t166 = -2.0 * t165;
-        let t167 = t107 * t164;
-        let t168 = t166 + t167;
-        let t169 = t101 * t93;
-        let t170 = t96 * t116;
-        let t171 = t169 - t170;
-        let t172 = t97 * t168;
-        let t173 = t170 + t172;
-        let t174 = t171 - t173;
-        let (t224, t225, t226, t227, t228, t229): (f64, f64, f64, f64, f64, f64) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let u_t1 = 1.0 / u_d_omega;
+        let u_t2 = u_t1 * u_t0;
+        let du_dp_t9 = u_d_sigma * lyapunov_z;
+        let du_dp_t10 = sigma_t3 * du_dp_t9;
+        let du_dp_t11 = sigma_t3 * sigma_t3;
+        let du_dp_t12 = du_dp_t10 * du_dp_t11;
+        let du_dp_t13 = u_d_sigma * sigma_t3;
+        let du_dp_t14 = lyapunov_z * du_dp_t12;
+        let du_dp_t15 = du_dp_t13 - du_dp_t14;
+        let du_dv_t11 = u_t1 * u_t1;
+        let du_dp_t16 = u_t1 * du_dp_t8;
+        let du_dv_t12 = u_d_omega * lyapunov_z;
+        let du_dv_t13 = sigma_t3 * du_dv_t12;
+        let du_dv_t14 = du_dp_t11 * du_dv_t13;
+        let du_dv_t15 = u_d_omega * sigma_t3;
+        let du_dv_t16 = lyapunov_z * du_dv_t14;
+        let du_dv_t17 = du_dv_t15 - du_dv_t16;
+        let du_dv_t18 = du_dv_t11 * du_dv_t10;
+        let du_dv_t19 = u_t0 * du_dv_t18;
+        let du_dv_t20 = u_d_sigma * u_t1;
+        let du_dv_t21 = du_dv_t20 - du_dv_t19;
+        let d2u_dp2_t17 = lyapunov_z * du_dp_t7;
+        let d2u_dp2_t18 = d2u_dp2_t15 - d2u_dp2_t17;
+        let d2u_dp2_t19 = du_dp_t9 * du_dp_t12;
+        let d2u_dp2_t20 = sigma_t3 * d2u_dp2_t18;
+        let d2u_dp2_t21 = d2u_dp2_t20 - d2u_dp2_t19;
+        let d2u_dp2_t22 = sigma_t3 * du_dp_t12;
+        let d2u_dp2_t23 = du_dp_t11 * d2u_dp2_t21;
+        let d2u_dp2_t24 = du_dp_t10 * d2u_dp2_t22;
+        let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
+        let d2u_dp2_t26 = d2u_dp2_t23 + d2u_dp2_t25;
+        let d2u_dp2_t27 = sigma_t3 * du_dp_t7;
+        let d2u_dp2_t28 = u_d_sigma * du_dp_t12;
+        let d2u_dp2_t29 = d2u_dp2_t27 + d2u_dp2_t28;
+        let d2u_dp2_t30 = lyapunov_z * d2u_dp2_t26;
+        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
+        let d2u_dp2_t32 = d2u_dp2_t29 + d2u_dp2_t31;
+        let d2u_dp2_t33 = u_t1 * d2u_dp2_t16;
+        let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+        let d2u_dpdv_t1 = du_dp_t9 * du_dv_t14;
+        let d2u_dpdv_t2 = sigma_t3 * d2u_dpdv_t0;
+        let d2u_dpdv_t3 = d2u_dpdv_t2 - d2u_dpdv_t1;
+        let d2u_dpdv_t4 = sigma_t3 * du_dv_t14;
+        let d2u_dpdv_t5 = du_dp_t11 * d2u_dpdv_t3;
+        let d2u_dpdv_t6 = du_dp_t10 * d2u_dpdv_t4;
+        let d2u_dpdv_t7 = -2.0 * d2u_dpdv_t6;
+        let d2u_dpdv_t8 = d2u_dpdv_t5 + d2u_dpdv_t7;
+        let d2u_dpdv_t9 = u_d_sigma * du_dv_t14;
+        let d2u_dpdv_t10 = u_d_omega * du_dp_t12;
+        let d2u_dpdv_t11 = lyapunov_z * d2u_dpdv_t8;
+        let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
+        let d2u_dpdv_t13 = d2u_dpdv_t9 + d2u_dpdv_t12;
+        let d2u_dpdv_t14 = du_dp_t8 * du_dv_t18;
+        let d2u_dpdv_t15 = u_t1 * du_dp_t7;
+        let d2u_dpdv_t16 = d2u_dpdv_t15 - d2u_dpdv_t14;
+        let d2u_dv2_t5 = u_t1 * du_dv_t18;
+        let d2u_dv2_t6 = lyapunov_z * du_dv_t10;
+        let d2u_dv2_t7 = u_d_omega * u_d_omega;
+        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
+        let d2u_dv2_t9 = du_dv_t12 * du_dv_t14;
+        let d2u_dv2_t10 = sigma_t3 * d2u_dv2_t8;
+        let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t9;
+        let d2u_dv2_t12 = du_dv_t13 * d2u_dpdv_t4;
+        let d2u_dv2_t13 = -2.0 * d2u_dv2_t12;
+        let d2u_dv2_t14 = du_dp_t11 * d2u_dv2_t11;
+        let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
+        let d2u_dv2_t16 = sigma_t3 * du_dv_t10;
+        let d2u_dv2_t17 = u_d_omega * du_dv_t14;
+        let d2u_dv2_t18 = d2u_dv2_t16 - d2u_dv2_t17;
+        let d2u_dv2_t19 = lyapunov_z * d2u_dv2_t15;
+        let d2u_dv2_t20 = d2u_dv2_t17 + d2u_dv2_t19;
+        let d2u_dv2_t21 = d2u_dv2_t18 - d2u_dv2_t20;
+        let (
+            psi,
+            du_dp_t22,
+            du_dv_t27,
+            d2u_dp2_t45,
+            d2u_dpdv_t28,
+            d2u_dv2_t34,
+        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t175 = state.v + t4;
-            let t176 = 1.0 / t175;
-            let t177 = t91 * t176;
-            let t178 = 1.0 + t177;
-            let t179 = 1.0 / t178;
-            let t180 = t176 * t176;
-            let t181 = t8 * t180;
-            let t182 = t91 * t181;
-            let t183 = t179 * t179;
-            let t184 = t182 * t183;
-            let t185 = t92 * t176;
-            let t186 = t91 * t180;
-            let t187 = t185 - t186;
-            let t188 = t183 * t187;
-            let t189 = -t188;
-            let t190 = t176 * t181;
-            let t191 = t22 * t180;
-            let t192 = t8 * t190;
-            let t193 = -2.0 * t192;
-            let t194 = t193 - t191;
-            let t195 = t91 * t194;
-            let t196 = t179 * t184;
-            let t197 = t183 * t195;
-            let t198 = t182 * t196;
-            let t199 = 2.0 * t198;
-            let t200 = t197 + t199;
-            let t201 = t176 * t180;
-            let t202 = t8 * t201;
-            let t203 = t92 * t181;
-            let t204 = t91 * t202;
-            let t205 = -2.0 * t204;
-            let t206 = t203 + t205;
-            let t207 = t179 * t188;
-            let t208 = t183 * t206;
-            let t209 = t182 * t207;
-            let t210 = -2.0 * t209;
-            let t211 = t208 + t210;
-            let t212 = t176 * t93;
-            let t213 = t92 * t180;
-            let t214 = t212 - t213;
-            let t215 = t91 * t201;
-            let t216 = -2.0 * t215;
-            let t217 = t213 + t216;
-            let t218 = t214 - t217;
-            let t219 = t187 * t207;
-            let t220 = -2.0 * t219;
-            let t221 = t183 * t218;
-            let t222 = t220 + t221;
-            let t223 = -t222;
-            (t179, t184, t189, t200, t211, t223)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t17 = psi_t1 * psi_t1;
+            let du_dp_t18 = u_d_sigma * du_dp_t17;
+            let du_dp_t19 = omega_1_excess * du_dp_t18;
+            let du_dp_t20 = psi_t4 * psi_t4;
+            let du_dp_t21 = du_dp_t19 * du_dp_t20;
+            let du_dv_t22 = u_d_omega_t16 * psi_t1;
+            let du_dv_t23 = omega_1_excess * du_dp_t17;
+            let du_dv_t24 = du_dv_t22 - du_dv_t23;
+            let du_dv_t25 = du_dp_t20 * du_dv_t24;
+            let du_dv_t26 = -du_dv_t25;
+            let d2u_dp2_t34 = psi_t1 * du_dp_t18;
+            let d2u_dp2_t35 = du_dp_t7 * du_dp_t17;
+            let d2u_dp2_t36 = u_d_sigma * d2u_dp2_t34;
+            let d2u_dp2_t37 = -2.0 * d2u_dp2_t36;
+            let d2u_dp2_t38 = d2u_dp2_t37 - d2u_dp2_t35;
+            let d2u_dp2_t39 = omega_1_excess * d2u_dp2_t38;
+            let d2u_dp2_t40 = psi_t4 * du_dp_t21;
+            let d2u_dp2_t41 = du_dp_t20 * d2u_dp2_t39;
+            let d2u_dp2_t42 = du_dp_t19 * d2u_dp2_t40;
+            let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
+            let d2u_dp2_t44 = d2u_dp2_t41 + d2u_dp2_t43;
+            let d2u_dpdv_t17 = psi_t1 * du_dp_t17;
+            let d2u_dpdv_t18 = u_d_sigma * d2u_dpdv_t17;
+            let d2u_dpdv_t19 = u_d_omega_t16 * du_dp_t18;
+            let d2u_dpdv_t20 = omega_1_excess * d2u_dpdv_t18;
+            let d2u_dpdv_t21 = -2.0 * d2u_dpdv_t20;
+            let d2u_dpdv_t22 = d2u_dpdv_t19 + d2u_dpdv_t21;
+            let d2u_dpdv_t23 = psi_t4 * du_dv_t25;
+            let d2u_dpdv_t24 = du_dp_t20 * d2u_dpdv_t22;
+            let d2u_dpdv_t25 = du_dp_t19 * d2u_dpdv_t23;
+            let d2u_dpdv_t26 = -2.0 * d2u_dpdv_t25;
+            let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
+            let d2u_dv2_t22 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t23 = u_d_omega_t16 * du_dp_t17;
+            let d2u_dv2_t24 = d2u_dv2_t22 - d2u_dv2_t23;
+            let d2u_dv2_t25 = omega_1_excess * d2u_dpdv_t17;
+            let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
+            let d2u_dv2_t27 = d2u_dv2_t23 + d2u_dv2_t26;
+            let d2u_dv2_t28 = d2u_dv2_t24 - d2u_dv2_t27;
+            let d2u_dv2_t29 = du_dv_t24 * d2u_dpdv_t23;
+            let d2u_dv2_t30 = -2.0 * d2u_dv2_t29;
+            let d2u_dv2_t31 = du_dp_t20 * d2u_dv2_t28;
+            let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
+            let d2u_dv2_t33 = -d2u_dv2_t32;
+            (psi_t4, du_dp_t21, du_dv_t26, d2u_dp2_t44, d2u_dpdv_t27, d2u_dv2_t33)
         };
-        let t230 = params.k * t224;
-        let t231 = t4 * t230;
-        let t232 = t231 * t103;
-        let t233 = t102 + t232;
-        let t234 = t233 + t104;
-        let t235 = -t234;
-        let t236 = params.k * t225;
-        let t237 = t8 * t230;
-        let t238 = t4 * t236;
-        let t239 = t237 + t238;
-        let t240 = t103 * t239;
-        let t241 = t111 + t240;
-        let t242 = t241 - t113;
-        let t243 = -t242;
-        let t244 = params.k * t226;
-        let t245 = t4 * t244;
-        let t246 = t103 * t245;
-        let t247 = t231 * t120;
-        let t248 = t246 - t247;
-        let t249 = t119 + t248;
-        let t250 = t249 + t123;
-        let t251 = -t250;
-        let t252 = params.k * t227;
-        let t253 = t230 * t22;
-        let t254 = t8 * t236;
-        let t255 = t254 - t253;
-        let t256 = t4 * t252;
-        let t257 = t254 + t256;
-        let t258 = t255 + t257;
-        let t259 = t103 * t258;
-        let t260 = t259 - t139;
-        let t261 = t260 - t140;
-        let t262 = -t261;
-        let t263 = params.k * t228;
-        let t264 = t8 * t244;
-        let t265 = t4 * t263;
-        let t266 = t264 + t265;
-        let t267 = t239 * t120;
-        let t268 = t103 * t266;
-        let t269 = t268 - t267;
-        let t270 = t269 - t154;
-        let t271 = t270 - t157;
-        let t272 = -t271;
-        let t273 = params.k * t229;
-        let t274 = t4 * t273;
-        let t275 = t93 * t158;
-        let t276 = -2.0 * t275;
-        let t277 = t112 * t94;
-        let t278 = t276 + t277;
-        let t279 = t245 * t120;
-        let t280 = t103 * t274;
-        let t281 = t280 - t279;
-        let t282 = t231 * t278;
-        let t283 = t279 + t282;
-        let t284 = t281 - t283;
-        let t285 = t174 + t284;
-        let t286 = t8 * t120;
-        let t287 = t14 * t278;
-        let t288 = t286 + t287;
-        let t289 = t286 + t288;
-        let t290 = t285 - t289;
-        let t291 = -t290;
-        let t292 = -1.0 + t2;
-        let t293 = params.k * t292;
-        let t294 = 0.5 * t98;
-        let t295 = t293 + t294;
-        let t296 = params.k * t4;
-        let t297 = t4 * t296;
-        let t298 = t102 * t114;
-        let t299 = t297 + t298;
-        let t300 = -t299;
-        let t301 = state.p * state.v;
-        let t302 = t3 * t301;
-        let t303 = t5 * t302;
-        let t304 = state.v * t3;
-        let t305 = state.p * t303;
-        let t306 = t304 - t305;
-        let t307 = t92 * t234;
-        let t308 = t234 + t307;
-        let t309 = t306 - t308;
-        let t310 = t97 * t309;
-        let t311 = params.k * t302;
-        let t312 = t310 + t311;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t1;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t23 = params.k * du_dp_t22;
+        let du_dp_t24 = u_d_sigma * u_t3;
+        let du_dp_t25 = u_sigma * du_dp_t23;
+        let du_dp_t26 = du_dp_t24 + du_dp_t25;
+        let du_dp_t27 = u_t1 * du_dp_t26;
+        let du_dp_t28 = du_dp_t15 + du_dp_t27;
+        let du_dp_t29 = du_dp_t28 - du_dp_t16;
+        let du_dp = -du_dp_t29;
+        let du_dv_t28 = params.k * du_dv_t27;
+        let du_dv_t29 = u_sigma * du_dv_t28;
+        let du_dv_t30 = u_t1 * du_dv_t29;
+        let du_dv_t31 = u_t4 * du_dv_t18;
+        let du_dv_t32 = du_dv_t30 - du_dv_t31;
+        let du_dv_t33 = du_dv_t17 + du_dv_t32;
+        let du_dv_t34 = du_dv_t33 + du_dv_t21;
+        let du_dv = -du_dv_t34;
+        let d2u_dp2_t46 = params.k * d2u_dp2_t45;
+        let d2u_dp2_t47 = u_t3 * du_dp_t7;
+        let d2u_dp2_t48 = u_d_sigma * du_dp_t23;
+        let d2u_dp2_t49 = d2u_dp2_t48 - d2u_dp2_t47;
+        let d2u_dp2_t50 = u_sigma * d2u_dp2_t46;
+        let d2u_dp2_t51 = d2u_dp2_t48 + d2u_dp2_t50;
+        let d2u_dp2_t52 = d2u_dp2_t49 + d2u_dp2_t51;
+        let d2u_dp2_t53 = u_t1 * d2u_dp2_t52;
+        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t32;
+        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t33;
+        let d2u_dp2 = -d2u_dp2_t55;
+        let d2u_dpdv_t29 = params.k * d2u_dpdv_t28;
+        let d2u_dpdv_t30 = u_d_sigma * du_dv_t28;
+        let d2u_dpdv_t31 = u_sigma * d2u_dpdv_t29;
+        let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
+        let d2u_dpdv_t33 = du_dp_t26 * du_dv_t18;
+        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t32;
+        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t33;
+        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t13;
+        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t16;
+        let d2u_dpdv = -d2u_dpdv_t37;
+        let d2u_dv2_t35 = params.k * d2u_dv2_t34;
+        let d2u_dv2_t36 = u_sigma * d2u_dv2_t35;
+        let d2u_dv2_t37 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t38 = -2.0 * d2u_dv2_t37;
+        let d2u_dv2_t39 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t40 = d2u_dv2_t38 + d2u_dv2_t39;
+        let d2u_dv2_t41 = du_dv_t29 * du_dv_t18;
+        let d2u_dv2_t42 = u_t1 * d2u_dv2_t36;
+        let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t41;
+        let d2u_dv2_t44 = u_t4 * d2u_dv2_t40;
+        let d2u_dv2_t45 = d2u_dv2_t41 + d2u_dv2_t44;
+        let d2u_dv2_t46 = d2u_dv2_t43 - d2u_dv2_t45;
+        let d2u_dv2_t47 = d2u_dv2_t21 + d2u_dv2_t46;
+        let d2u_dv2_t48 = u_d_sigma * du_dv_t18;
+        let d2u_dv2_t49 = u_t0 * d2u_dv2_t40;
+        let d2u_dv2_t50 = d2u_dv2_t48 + d2u_dv2_t49;
+        let d2u_dv2_t51 = d2u_dv2_t48 + d2u_dv2_t50;
+        let d2u_dv2_t52 = d2u_dv2_t47 - d2u_dv2_t51;
+        let d2u_dv2 = -d2u_dv2_t52;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = sigma * du_dv_t12;
+        let lie_derivative_formula_t3 = lie_derivative_formula_t1
+            + lie_derivative_formula_t2;
+        let lie_derivative_formula = -lie_derivative_formula_t3;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = u_sigma_t3 * lie_derivative_t0;
+        let lie_derivative_t2 = u_d_sigma_t0 * lie_derivative_t1;
+        let lie_derivative_t3 = state.v * u_sigma_t3;
+        let lie_derivative_t4 = state.p * lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t3 - lie_derivative_t4;
+        let lie_derivative_t6 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t7 = u_t7 + lie_derivative_t6;
+        let lie_derivative_t8 = lie_derivative_t5 - lie_derivative_t7;
+        let lie_derivative_t9 = lyapunov_z * lie_derivative_t8;
+        let lie_derivative_t10 = params.k * lie_derivative_t1;
+        let lie_derivative = lie_derivative_t9 + lie_derivative_t10;
         Outputs {
-            u: t235,
-            du_dp: t243,
-            du_dv: t251,
-            d2u_dp2: t262,
-            d2u_dpdv: t272,
-            d2u_dv2: t291,
-            lyapunov: t295,
-            lie_derivative: t312,
-            lie_derivative_formula: t300,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.p * state.p;
-        let t1 = 1.0 + t0;
-        let t2 = libm::sqrtf(t1);
-        let t3 = 1.0 / t2;
-        let t4 = state.p * t3;
-        let t5 = t3 * t3;
-        let t6 = t4 * t5;
-        let t7 = state.p * t6;
-        let t8 = t3 - t7;
-        let t9 = state.v * state.v;
-        let t10 = state.v * t9;
-        let t11 = 4.0 * t10;
-        let t12 = 28.0 * state.v;
-        let t13 = 12.0 * t9;
-        let t14 = state.v * t8;
-        let t15 = t3 * t6;
-        let t16 = t5 * t8;
-        let t17 = t4 * t15;
-        let t18 = -2.0 * t17;
-        let t19 = t16 + t18;
-        let t20 = state.p * t19;
-        let t21 = t6 + t20;
-        let t22 = t6 + t21;
-        let t23 = state.v * t22;
-        let t24 = 24.0 * state.v;
-        let t25 = t6 * t6;
-        let t26 = t3 * t19;
-        let t27 = t26 - t25;
-        let t28 = t8 * t15;
-        let t29 = -2.0 * t28;
-        let t30 = t5 * t22;
-        let t31 = t29 - t30;
-        let t32 = t4 * t27;
-        let t33 = t28 + t32;
-        let t34 = -2.0 * t33;
-        let t35 = t31 + t34;
-        let t36 = state.p * t35;
-        let t37 = t19 + t36;
-        let t38 = t19 + t37;
-        let t39 = t19 + t38;
-        let t40 = t8 * t8;
-        let t41 = state.v * t39;
-        let (t91, t92, t93, t94): (f32, f32, f32, f32) = if state.v < -2.0 {
-            let t42 = 18.0 * t9;
-            let t43 = t11 + t42;
-            let t44 = t43 + t12;
-            let t45 = 15.0 + t44;
-            let t46 = 0.041666668 * t45;
-            let t47 = 36.0 * state.v;
-            let t48 = t13 + t47;
-            let t49 = 28.0 + t48;
-            let t50 = 0.041666668 * t49;
-            let t51 = 36.0 + t24;
-            let t52 = 0.041666668 * t51;
-            (t46, t50, t52, 1.0)
+        let u_sigma_t0 = state.p * state.p;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = state.p * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = state.p * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let u_t0 = state.v * u_d_sigma;
+        let du_dp_t0 = u_sigma_t3 * u_d_sigma_t1;
+        let du_dp_t1 = u_d_sigma_t0 * u_d_sigma;
+        let du_dp_t2 = u_sigma * du_dp_t0;
+        let du_dp_t3 = -2.0 * du_dp_t2;
+        let du_dp_t4 = du_dp_t1 + du_dp_t3;
+        let du_dp_t5 = state.p * du_dp_t4;
+        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
+        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
+        let du_dp_t8 = state.v * du_dp_t7;
+        let du_dv_t0 = 24.0 * state.v;
+        let d2u_dp2_t0 = u_d_sigma_t1 * u_d_sigma_t1;
+        let d2u_dp2_t1 = u_sigma_t3 * du_dp_t4;
+        let d2u_dp2_t2 = d2u_dp2_t1 - d2u_dp2_t0;
+        let d2u_dp2_t3 = u_d_sigma * du_dp_t0;
+        let d2u_dp2_t4 = -2.0 * d2u_dp2_t3;
+        let d2u_dp2_t5 = u_d_sigma_t0 * du_dp_t7;
+        let d2u_dp2_t6 = d2u_dp2_t4 - d2u_dp2_t5;
+        let d2u_dp2_t7 = u_sigma * d2u_dp2_t2;
+        let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
+        let d2u_dp2_t9 = -2.0 * d2u_dp2_t8;
+        let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+        let d2u_dp2_t11 = state.p * d2u_dp2_t10;
+        let d2u_dp2_t12 = du_dp_t4 + d2u_dp2_t11;
+        let d2u_dp2_t13 = du_dp_t4 + d2u_dp2_t12;
+        let d2u_dp2_t14 = du_dp_t4 + d2u_dp2_t13;
+        let d2u_dp2_t15 = u_d_sigma * u_d_sigma;
+        let d2u_dp2_t16 = state.v * d2u_dp2_t14;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666668 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t87, t88, t89, t90): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let t53 = state.v + 1.0;
-                let t54 = t53 * t53;
-                let t55 = t54 * t54;
-                let t56 = -0.041666668 * t55;
-                let t57 = t53 * t54;
-                let t58 = -0.16666667 * t57;
-                let t59 = -0.5 * t54;
-                let t60 = -t53;
-                (t56, t58, t59, t60)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t83, t84, t85, t86): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t79, t80, t81, t82): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let t61 = state.v + -1.0;
-                        let t62 = t61 * t61;
-                        let t63 = t62 * t62;
-                        let t64 = 0.041666668 * t63;
-                        let t65 = t61 * t62;
-                        let t66 = 0.16666667 * t65;
-                        let t67 = 0.5 * t62;
-                        (t64, t66, t67, t61)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t68 = -18.0 * t9;
-                        let t69 = t11 + t68;
-                        let t70 = t12 + t69;
-                        let t71 = -15.0 + t70;
-                        let t72 = 0.041666668 * t71;
-                        let t73 = -36.0 * state.v;
-                        let t74 = t13 + t73;
-                        let t75 = 28.0 + t74;
-                        let t76 = 0.041666668 * t75;
-                        let t77 = -36.0 + t24;
-                        let t78 = 0.041666668 * t77;
-                        (t72, t76, t78, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666668 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t79, t80, t81, t82)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t83, t84, t85, t86)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t87, t88, t89, t90)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t95 = state.v + t91;
-        let t96 = 1.0 + t92;
-        let t97 = t4 + t95;
-        let t98 = t97 * t97;
-        let t99 = 1.0 + t98;
-        let t100 = libm::sqrtf(t99);
-        let t101 = 1.0 / t100;
-        let t102 = t97 * t101;
-        let t103 = 1.0 / t96;
-        let t104 = t103 * t14;
-        let t105 = t8 * t97;
-        let t106 = t101 * t105;
-        let t107 = t101 * t101;
-        let t108 = t106 * t107;
-        let t109 = t8 * t101;
-        let t110 = t97 * t108;
-        let t111 = t109 - t110;
-        let t112 = t103 * t103;
-        let t113 = t103 * t23;
-        let t114 = t96 * t97;
-        let t115 = t101 * t114;
-        let t116 = t107 * t115;
-        let t117 = t96 * t101;
-        let t118 = t97 * t116;
-        let t119 = t117 - t118;
-        let t120 = t112 * t93;
-        let t121 = t14 * t120;
-        let t122 = t8 * t103;
-        let t123 = t122 - t121;
-        let t124 = t97 * t22;
-        let t125 = t40 - t124;
-        let t126 = t105 * t108;
-        let t127 = t101 * t125;
-        let t128 = t127 - t126;
-        let t129 = t101 * t108;
-        let t130 = t107 * t128;
-        let t131 = t106 * t129;
-        let t132 = -2.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t101 * t22;
-        let t135 = t8 * t108;
-        let t136 = t134 + t135;
-        let t137 = t97 * t133;
-        let t138 = t135 + t137;
-        let t139 = t136 + t138;
-        let t140 = t103 * t41;
-        let t141 = t8 * t96;
-        let t142 = t105 * t116;
-        let t143 = t101 * t141;
-        let t144 = t143 - t142;
-        let t145 = t101 * t116;
-        let t146 = t107 * t144;
-        let t147 = t106 * t145;
-        let t148 = -2.0 * t147;
-        let t149 = t146 + t148;
-        let t150 = t8 * t116;
-        let t151 = t96 * t108;
-        let t152 = t97 * t149;
-        let t153 = t151 + t152;
-        let t154 = t150 + t153;
-        let t155 = t23 * t120;
-        let t156 = t103 * t22;
-        let t157 = t156 - t155;
-        let t158 = t103 * t120;
-        let t159 = t97 * t93;
-        let t160 = t96 * t96;
-        let t161 = t159 + t160;
-        let t162 = t114 * t116;
-        let t163 = t101 * t161;
-        let t164 = t163 - t162;
-        let t165 = t115 * t145;
-        let t166 = -2.0 * t165;
-        let t167 = t107 * t164;
-        let t168 = t166 + t167;
-        let t169 = t101 * t93;
-        let t170 = t96 * t116;
-        let t171 = t169 - t170;
-        let t172 = t97 * t168;
-        let t173 = t170 + t172;
-        let t174 = t171 - t173;
-        let (t224, t225, t226, t227, t228, t229): (f32, f32, f32, f32, f32, f32) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let u_t1 = 1.0 / u_d_omega;
+        let u_t2 = u_t1 * u_t0;
+        let du_dp_t9 = u_d_sigma * lyapunov_z;
+        let du_dp_t10 = sigma_t3 * du_dp_t9;
+        let du_dp_t11 = sigma_t3 * sigma_t3;
+        let du_dp_t12 = du_dp_t10 * du_dp_t11;
+        let du_dp_t13 = u_d_sigma * sigma_t3;
+        let du_dp_t14 = lyapunov_z * du_dp_t12;
+        let du_dp_t15 = du_dp_t13 - du_dp_t14;
+        let du_dv_t11 = u_t1 * u_t1;
+        let du_dp_t16 = u_t1 * du_dp_t8;
+        let du_dv_t12 = u_d_omega * lyapunov_z;
+        let du_dv_t13 = sigma_t3 * du_dv_t12;
+        let du_dv_t14 = du_dp_t11 * du_dv_t13;
+        let du_dv_t15 = u_d_omega * sigma_t3;
+        let du_dv_t16 = lyapunov_z * du_dv_t14;
+        let du_dv_t17 = du_dv_t15 - du_dv_t16;
+        let du_dv_t18 = du_dv_t11 * du_dv_t10;
+        let du_dv_t19 = u_t0 * du_dv_t18;
+        let du_dv_t20 = u_d_sigma * u_t1;
+        let du_dv_t21 = du_dv_t20 - du_dv_t19;
+        let d2u_dp2_t17 = lyapunov_z * du_dp_t7;
+        let d2u_dp2_t18 = d2u_dp2_t15 - d2u_dp2_t17;
+        let d2u_dp2_t19 = du_dp_t9 * du_dp_t12;
+        let d2u_dp2_t20 = sigma_t3 * d2u_dp2_t18;
+        let d2u_dp2_t21 = d2u_dp2_t20 - d2u_dp2_t19;
+        let d2u_dp2_t22 = sigma_t3 * du_dp_t12;
+        let d2u_dp2_t23 = du_dp_t11 * d2u_dp2_t21;
+        let d2u_dp2_t24 = du_dp_t10 * d2u_dp2_t22;
+        let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
+        let d2u_dp2_t26 = d2u_dp2_t23 + d2u_dp2_t25;
+        let d2u_dp2_t27 = sigma_t3 * du_dp_t7;
+        let d2u_dp2_t28 = u_d_sigma * du_dp_t12;
+        let d2u_dp2_t29 = d2u_dp2_t27 + d2u_dp2_t28;
+        let d2u_dp2_t30 = lyapunov_z * d2u_dp2_t26;
+        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
+        let d2u_dp2_t32 = d2u_dp2_t29 + d2u_dp2_t31;
+        let d2u_dp2_t33 = u_t1 * d2u_dp2_t16;
+        let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+        let d2u_dpdv_t1 = du_dp_t9 * du_dv_t14;
+        let d2u_dpdv_t2 = sigma_t3 * d2u_dpdv_t0;
+        let d2u_dpdv_t3 = d2u_dpdv_t2 - d2u_dpdv_t1;
+        let d2u_dpdv_t4 = sigma_t3 * du_dv_t14;
+        let d2u_dpdv_t5 = du_dp_t11 * d2u_dpdv_t3;
+        let d2u_dpdv_t6 = du_dp_t10 * d2u_dpdv_t4;
+        let d2u_dpdv_t7 = -2.0 * d2u_dpdv_t6;
+        let d2u_dpdv_t8 = d2u_dpdv_t5 + d2u_dpdv_t7;
+        let d2u_dpdv_t9 = u_d_sigma * du_dv_t14;
+        let d2u_dpdv_t10 = u_d_omega * du_dp_t12;
+        let d2u_dpdv_t11 = lyapunov_z * d2u_dpdv_t8;
+        let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
+        let d2u_dpdv_t13 = d2u_dpdv_t9 + d2u_dpdv_t12;
+        let d2u_dpdv_t14 = du_dp_t8 * du_dv_t18;
+        let d2u_dpdv_t15 = u_t1 * du_dp_t7;
+        let d2u_dpdv_t16 = d2u_dpdv_t15 - d2u_dpdv_t14;
+        let d2u_dv2_t5 = u_t1 * du_dv_t18;
+        let d2u_dv2_t6 = lyapunov_z * du_dv_t10;
+        let d2u_dv2_t7 = u_d_omega * u_d_omega;
+        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
+        let d2u_dv2_t9 = du_dv_t12 * du_dv_t14;
+        let d2u_dv2_t10 = sigma_t3 * d2u_dv2_t8;
+        let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t9;
+        let d2u_dv2_t12 = du_dv_t13 * d2u_dpdv_t4;
+        let d2u_dv2_t13 = -2.0 * d2u_dv2_t12;
+        let d2u_dv2_t14 = du_dp_t11 * d2u_dv2_t11;
+        let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
+        let d2u_dv2_t16 = sigma_t3 * du_dv_t10;
+        let d2u_dv2_t17 = u_d_omega * du_dv_t14;
+        let d2u_dv2_t18 = d2u_dv2_t16 - d2u_dv2_t17;
+        let d2u_dv2_t19 = lyapunov_z * d2u_dv2_t15;
+        let d2u_dv2_t20 = d2u_dv2_t17 + d2u_dv2_t19;
+        let d2u_dv2_t21 = d2u_dv2_t18 - d2u_dv2_t20;
+        let (
+            psi,
+            du_dp_t22,
+            du_dv_t27,
+            d2u_dp2_t45,
+            d2u_dpdv_t28,
+            d2u_dv2_t34,
+        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t175 = state.v + t4;
-            let t176 = 1.0 / t175;
-            let t177 = t91 * t176;
-            let t178 = 1.0 + t177;
-            let t179 = 1.0 / t178;
-            let t180 = t176 * t176;
-            let t181 = t8 * t180;
-            let t182 = t91 * t181;
-            let t183 = t179 * t179;
-            let t184 = t182 * t183;
-            let t185 = t92 * t176;
-            let t186 = t91 * t180;
-            let t187 = t185 - t186;
-            let t188 = t183 * t187;
-            let t189 = -t188;
-            let t190 = t176 * t181;
-            let t191 = t22 * t180;
-            let t192 = t8 * t190;
-            let t193 = -2.0 * t192;
-            let t194 = t193 - t191;
-            let t195 = t91 * t194;
-            let t196 = t179 * t184;
-            let t197 = t183 * t195;
-            let t198 = t182 * t196;
-            let t199 = 2.0 * t198;
-            let t200 = t197 + t199;
-            let t201 = t176 * t180;
-            let t202 = t8 * t201;
-            let t203 = t92 * t181;
-            let t204 = t91 * t202;
-            let t205 = -2.0 * t204;
-            let t206 = t203 + t205;
-            let t207 = t179 * t188;
-            let t208 = t183 * t206;
-            let t209 = t182 * t207;
-            let t210 = -2.0 * t209;
-            let t211 = t208 + t210;
-            let t212 = t176 * t93;
-            let t213 = t92 * t180;
-            let t214 = t212 - t213;
-            let t215 = t91 * t201;
-            let t216 = -2.0 * t215;
-            let t217 = t213 + t216;
-            let t218 = t214 - t217;
-            let t219 = t187 * t207;
-            let t220 = -2.0 * t219;
-            let t221 = t183 * t218;
-            let t222 = t220 + t221;
-            let t223 = -t222;
-            (t179, t184, t189, t200, t211, t223)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t17 = psi_t1 * psi_t1;
+            let du_dp_t18 = u_d_sigma * du_dp_t17;
+            let du_dp_t19 = omega_1_excess * du_dp_t18;
+            let du_dp_t20 = psi_t4 * psi_t4;
+            let du_dp_t21 = du_dp_t19 * du_dp_t20;
+            let du_dv_t22 = u_d_omega_t16 * psi_t1;
+            let du_dv_t23 = omega_1_excess * du_dp_t17;
+            let du_dv_t24 = du_dv_t22 - du_dv_t23;
+            let du_dv_t25 = du_dp_t20 * du_dv_t24;
+            let du_dv_t26 = -du_dv_t25;
+            let d2u_dp2_t34 = psi_t1 * du_dp_t18;
+            let d2u_dp2_t35 = du_dp_t7 * du_dp_t17;
+            let d2u_dp2_t36 = u_d_sigma * d2u_dp2_t34;
+            let d2u_dp2_t37 = -2.0 * d2u_dp2_t36;
+            let d2u_dp2_t38 = d2u_dp2_t37 - d2u_dp2_t35;
+            let d2u_dp2_t39 = omega_1_excess * d2u_dp2_t38;
+            let d2u_dp2_t40 = psi_t4 * du_dp_t21;
+            let d2u_dp2_t41 = du_dp_t20 * d2u_dp2_t39;
+            let d2u_dp2_t42 = du_dp_t19 * d2u_dp2_t40;
+            let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
+            let d2u_dp2_t44 = d2u_dp2_t41 + d2u_dp2_t43;
+            let d2u_dpdv_t17 = psi_t1 * du_dp_t17;
+            let d2u_dpdv_t18 = u_d_sigma * d2u_dpdv_t17;
+            let d2u_dpdv_t19 = u_d_omega_t16 * du_dp_t18;
+            let d2u_dpdv_t20 = omega_1_excess * d2u_dpdv_t18;
+            let d2u_dpdv_t21 = -2.0 * d2u_dpdv_t20;
+            let d2u_dpdv_t22 = d2u_dpdv_t19 + d2u_dpdv_t21;
+            let d2u_dpdv_t23 = psi_t4 * du_dv_t25;
+            let d2u_dpdv_t24 = du_dp_t20 * d2u_dpdv_t22;
+            let d2u_dpdv_t25 = du_dp_t19 * d2u_dpdv_t23;
+            let d2u_dpdv_t26 = -2.0 * d2u_dpdv_t25;
+            let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
+            let d2u_dv2_t22 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t23 = u_d_omega_t16 * du_dp_t17;
+            let d2u_dv2_t24 = d2u_dv2_t22 - d2u_dv2_t23;
+            let d2u_dv2_t25 = omega_1_excess * d2u_dpdv_t17;
+            let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
+            let d2u_dv2_t27 = d2u_dv2_t23 + d2u_dv2_t26;
+            let d2u_dv2_t28 = d2u_dv2_t24 - d2u_dv2_t27;
+            let d2u_dv2_t29 = du_dv_t24 * d2u_dpdv_t23;
+            let d2u_dv2_t30 = -2.0 * d2u_dv2_t29;
+            let d2u_dv2_t31 = du_dp_t20 * d2u_dv2_t28;
+            let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
+            let d2u_dv2_t33 = -d2u_dv2_t32;
+            (psi_t4, du_dp_t21, du_dv_t26, d2u_dp2_t44, d2u_dpdv_t27, d2u_dv2_t33)
         };
-        let t230 = params.k * t224;
-        let t231 = t4 * t230;
-        let t232 = t231 * t103;
-        let t233 = t102 + t232;
-        let t234 = t233 + t104;
-        let t235 = -t234;
-        let t236 = params.k * t225;
-        let t237 = t8 * t230;
-        let t238 = t4 * t236;
-        let t239 = t237 + t238;
-        let t240 = t103 * t239;
-        let t241 = t111 + t240;
-        let t242 = t241 - t113;
-        let t243 = -t242;
-        let t244 = params.k * t226;
-        let t245 = t4 * t244;
-        let t246 = t103 * t245;
-        let t247 = t231 * t120;
-        let t248 = t246 - t247;
-        let t249 = t119 + t248;
-        let t250 = t249 + t123;
-        let t251 = -t250;
-        let t252 = params.k * t227;
-        let t253 = t230 * t22;
-        let t254 = t8 * t236;
-        let t255 = t254 - t253;
-        let t256 = t4 * t252;
-        let t257 = t254 + t256;
-        let t258 = t255 + t257;
-        let t259 = t103 * t258;
-        let t260 = t259 - t139;
-        let t261 = t260 - t140;
-        let t262 = -t261;
-        let t263 = params.k * t228;
-        let t264 = t8 * t244;
-        let t265 = t4 * t263;
-        let t266 = t264 + t265;
-        let t267 = t239 * t120;
-        let t268 = t103 * t266;
-        let t269 = t268 - t267;
-        let t270 = t269 - t154;
-        let t271 = t270 - t157;
-        let t272 = -t271;
-        let t273 = params.k * t229;
-        let t274 = t4 * t273;
-        let t275 = t93 * t158;
-        let t276 = -2.0 * t275;
-        let t277 = t112 * t94;
-        let t278 = t276 + t277;
-        let t279 = t245 * t120;
-        let t280 = t103 * t274;
-        let t281 = t280 - t279;
-        let t282 = t231 * t278;
-        let t283 = t279 + t282;
-        let t284 = t281 - t283;
-        let t285 = t174 + t284;
-        let t286 = t8 * t120;
-        let t287 = t14 * t278;
-        let t288 = t286 + t287;
-        let t289 = t286 + t288;
-        let t290 = t285 - t289;
-        let t291 = -t290;
-        let t292 = -1.0 + t2;
-        let t293 = params.k * t292;
-        let t294 = 0.5 * t98;
-        let t295 = t293 + t294;
-        let t296 = params.k * t4;
-        let t297 = t4 * t296;
-        let t298 = t102 * t114;
-        let t299 = t297 + t298;
-        let t300 = -t299;
-        let t301 = state.p * state.v;
-        let t302 = t3 * t301;
-        let t303 = t5 * t302;
-        let t304 = state.v * t3;
-        let t305 = state.p * t303;
-        let t306 = t304 - t305;
-        let t307 = t92 * t234;
-        let t308 = t234 + t307;
-        let t309 = t306 - t308;
-        let t310 = t97 * t309;
-        let t311 = params.k * t302;
-        let t312 = t310 + t311;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t1;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t23 = params.k * du_dp_t22;
+        let du_dp_t24 = u_d_sigma * u_t3;
+        let du_dp_t25 = u_sigma * du_dp_t23;
+        let du_dp_t26 = du_dp_t24 + du_dp_t25;
+        let du_dp_t27 = u_t1 * du_dp_t26;
+        let du_dp_t28 = du_dp_t15 + du_dp_t27;
+        let du_dp_t29 = du_dp_t28 - du_dp_t16;
+        let du_dp = -du_dp_t29;
+        let du_dv_t28 = params.k * du_dv_t27;
+        let du_dv_t29 = u_sigma * du_dv_t28;
+        let du_dv_t30 = u_t1 * du_dv_t29;
+        let du_dv_t31 = u_t4 * du_dv_t18;
+        let du_dv_t32 = du_dv_t30 - du_dv_t31;
+        let du_dv_t33 = du_dv_t17 + du_dv_t32;
+        let du_dv_t34 = du_dv_t33 + du_dv_t21;
+        let du_dv = -du_dv_t34;
+        let d2u_dp2_t46 = params.k * d2u_dp2_t45;
+        let d2u_dp2_t47 = u_t3 * du_dp_t7;
+        let d2u_dp2_t48 = u_d_sigma * du_dp_t23;
+        let d2u_dp2_t49 = d2u_dp2_t48 - d2u_dp2_t47;
+        let d2u_dp2_t50 = u_sigma * d2u_dp2_t46;
+        let d2u_dp2_t51 = d2u_dp2_t48 + d2u_dp2_t50;
+        let d2u_dp2_t52 = d2u_dp2_t49 + d2u_dp2_t51;
+        let d2u_dp2_t53 = u_t1 * d2u_dp2_t52;
+        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t32;
+        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t33;
+        let d2u_dp2 = -d2u_dp2_t55;
+        let d2u_dpdv_t29 = params.k * d2u_dpdv_t28;
+        let d2u_dpdv_t30 = u_d_sigma * du_dv_t28;
+        let d2u_dpdv_t31 = u_sigma * d2u_dpdv_t29;
+        let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
+        let d2u_dpdv_t33 = du_dp_t26 * du_dv_t18;
+        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t32;
+        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t33;
+        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t13;
+        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t16;
+        let d2u_dpdv = -d2u_dpdv_t37;
+        let d2u_dv2_t35 = params.k * d2u_dv2_t34;
+        let d2u_dv2_t36 = u_sigma * d2u_dv2_t35;
+        let d2u_dv2_t37 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t38 = -2.0 * d2u_dv2_t37;
+        let d2u_dv2_t39 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t40 = d2u_dv2_t38 + d2u_dv2_t39;
+        let d2u_dv2_t41 = du_dv_t29 * du_dv_t18;
+        let d2u_dv2_t42 = u_t1 * d2u_dv2_t36;
+        let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t41;
+        let d2u_dv2_t44 = u_t4 * d2u_dv2_t40;
+        let d2u_dv2_t45 = d2u_dv2_t41 + d2u_dv2_t44;
+        let d2u_dv2_t46 = d2u_dv2_t43 - d2u_dv2_t45;
+        let d2u_dv2_t47 = d2u_dv2_t21 + d2u_dv2_t46;
+        let d2u_dv2_t48 = u_d_sigma * du_dv_t18;
+        let d2u_dv2_t49 = u_t0 * d2u_dv2_t40;
+        let d2u_dv2_t50 = d2u_dv2_t48 + d2u_dv2_t49;
+        let d2u_dv2_t51 = d2u_dv2_t48 + d2u_dv2_t50;
+        let d2u_dv2_t52 = d2u_dv2_t47 - d2u_dv2_t51;
+        let d2u_dv2 = -d2u_dv2_t52;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = sigma * du_dv_t12;
+        let lie_derivative_formula_t3 = lie_derivative_formula_t1
+            + lie_derivative_formula_t2;
+        let lie_derivative_formula = -lie_derivative_formula_t3;
+        let lie_derivative_t0 = state.p * state.v;
+        let lie_derivative_t1 = u_sigma_t3 * lie_derivative_t0;
+        let lie_derivative_t2 = u_d_sigma_t0 * lie_derivative_t1;
+        let lie_derivative_t3 = state.v * u_sigma_t3;
+        let lie_derivative_t4 = state.p * lie_derivative_t2;
+        let lie_derivative_t5 = lie_derivative_t3 - lie_derivative_t4;
+        let lie_derivative_t6 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t7 = u_t7 + lie_derivative_t6;
+        let lie_derivative_t8 = lie_derivative_t5 - lie_derivative_t7;
+        let lie_derivative_t9 = lyapunov_z * lie_derivative_t8;
+        let lie_derivative_t10 = params.k * lie_derivative_t1;
+        let lie_derivative = lie_derivative_t9 + lie_derivative_t10;
         Outputs {
-            u: t235,
-            du_dp: t243,
-            du_dv: t251,
-            d2u_dp2: t262,
-            d2u_dpdv: t272,
-            d2u_dv2: t291,
-            lyapunov: t295,
-            lie_derivative: t312,
-            lie_derivative_formula: t300,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
 }
@@ -2048,1244 +2297,1437 @@ pub mod bounded_c3 {
     pub const OPERATIONS: usize = 517;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.v * state.v;
-        let t1 = state.v * t0;
-        let t2 = 4.0 * t1;
-        let t3 = 28.0 * state.v;
-        let t4 = 12.0 * t0;
-        let t5 = 24.0 * state.v;
-        let (t55, t56, t57, t58): (f64, f64, f64, f64) = if state.v < -2.0 {
-            let t6 = 18.0 * t0;
-            let t7 = t2 + t6;
-            let t8 = t7 + t3;
-            let t9 = 15.0 + t8;
-            let t10 = 0.041666666666666664 * t9;
-            let t11 = 36.0 * state.v;
-            let t12 = t4 + t11;
-            let t13 = 28.0 + t12;
-            let t14 = 0.041666666666666664 * t13;
-            let t15 = 36.0 + t5;
-            let t16 = 0.041666666666666664 * t15;
-            (t10, t14, t16, 1.0)
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let du_dv_t0 = 24.0 * state.v;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t51, t52, t53, t54): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let t17 = state.v + 1.0;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = -0.041666666666666664 * t19;
-                let t21 = t17 * t18;
-                let t22 = -0.16666666666666666 * t21;
-                let t23 = -0.5 * t18;
-                let t24 = -t17;
-                (t20, t22, t23, t24)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t47, t48, t49, t50): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t43, t44, t45, t46): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let t25 = state.v + -1.0;
-                        let t26 = t25 * t25;
-                        let t27 = t26 * t26;
-                        let t28 = 0.041666666666666664 * t27;
-                        let t29 = t25 * t26;
-                        let t30 = 0.16666666666666666 * t29;
-                        let t31 = 0.5 * t26;
-                        (t28, t30, t31, t25)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666666666666664
+                            * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t32 = -18.0 * t0;
-                        let t33 = t2 + t32;
-                        let t34 = t3 + t33;
-                        let t35 = -15.0 + t34;
-                        let t36 = 0.041666666666666664 * t35;
-                        let t37 = -36.0 * state.v;
-                        let t38 = t4 + t37;
-                        let t39 = 28.0 + t38;
-                        let t40 = 0.041666666666666664 * t39;
-                        let t41 = -36.0 + t5;
-                        let t42 = 0.041666666666666664 * t41;
-                        (t36, t40, t42, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666666666666664
+                            * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t43, t44, t45, t46)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t47, t48, t49, t50)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t51, t52, t53, t54)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t59 = state.v + t55;
-        let t60 = 1.0 + t56;
-        let t61 = 1.0 / t60;
-        let t62 = t61 * t61;
-        let t63 = t62 * t57;
-        let t64 = t61 * t63;
-        let t65 = t57 * t64;
-        let t66 = -2.0 * t65;
-        let t67 = t62 * t58;
-        let t68 = t66 + t67;
-        let (t238, t239, t240, t241, t242, t243): (f64, f64, f64, f64, f64, f64) = if state
-            .p < -1.5
-        {
-            let t69 = -0.5178571428571429 - state.p;
-            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t11 = u_t0 * u_t0;
+        let du_dv_t12 = du_dv_t11 * du_dv_t10;
+        let d2u_dv2_t5 = u_t0 * du_dv_t12;
+        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
+        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t22,
+            d2u_dp2_t32,
+            sigma_int,
+            lie_derivative_t38,
+        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.5178571428571429 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (t232, t233, t234, t235, t236, t237): (f64, f64, f64, f64, f64, f64) = if state
-                .p < -0.5
-            {
-                let t70 = -0.5 - state.p;
-                let t71 = 1.0 - t70;
-                let t72 = t71 * t71;
-                let t73 = t72 * t72;
-                let t74 = t70 * t70;
-                let t75 = t70 + t74;
-                let t76 = 0.5 + t75;
-                let t77 = t73 * t76;
-                let t78 = 1.0 - t77;
-                let t79 = -t78;
-                let t80 = t71 * t72;
-                let t81 = -2.0 * t70;
-                let t82 = -1.0 + t81;
-                let t83 = t76 * t80;
-                let t84 = 4.0 * t83;
-                let t85 = t73 * t82;
-                let t86 = t84 + t85;
-                let t87 = 2.0 * t80;
-                let t88 = t80 * t82;
-                let t89 = t72 * t76;
-                let t90 = 3.0 * t89;
-                let t91 = t88 + t90;
-                let t92 = 4.0 * t91;
-                let t93 = 4.0 * t88;
-                let t94 = 2.0 * t73;
-                let t95 = t93 + t94;
-                let t96 = t92 + t95;
-                let t97 = t72 * t82;
-                let t98 = 3.0 * t97;
-                let t99 = t87 + t98;
-                let t100 = t71 * t76;
-                let t101 = 2.0 * t100;
-                let t102 = t97 + t101;
-                let t103 = 3.0 * t102;
-                let t104 = t99 + t103;
-                let t105 = 4.0 * t104;
-                let t106 = 4.0 * t99;
-                let t107 = 8.0 * t80;
-                let t108 = t106 + t107;
-                let t109 = t105 + t108;
-                let t110 = 0.5 * t70;
-                let t111 = 0.125 + t110;
-                let t112 = 0.5 * t74;
-                let t113 = t111 + t112;
-                let t114 = t74 * t74;
-                let t115 = t70 * t114;
-                let t116 = -0.5 * t115;
-                let t117 = t113 + t116;
-                let t118 = t74 * t114;
-                let t119 = 0.5 * t118;
-                let t120 = t117 + t119;
-                let t121 = t70 * t74;
-                let t122 = t114 * t121;
-                let t123 = -0.14285714285714285 * t122;
-                let t124 = t120 + t123;
-                let t125 = -0.5 - t70;
-                let t126 = t70 * t121;
-                let t127 = -4.0 * t126;
-                let t128 = t127 - t114;
-                let t129 = -0.5 * t128;
-                let t130 = t125 + t129;
-                let t131 = -2.0 * t115;
-                let t132 = t74 * t121;
-                let t133 = -4.0 * t132;
-                let t134 = t131 + t133;
-                let t135 = 0.5 * t134;
-                let t136 = t130 + t135;
-                let t137 = t121 * t121;
-                let t138 = -4.0 * t137;
-                let t139 = -3.0 * t118;
-                let t140 = t138 + t139;
-                let t141 = -0.14285714285714285 * t140;
-                let t142 = t136 + t141;
-                (t79, t86, t96, t109, t124, t142)
+            let (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                du_dp_t21,
+                d2u_dp2_t31,
+                sigma_int_t6,
+                lie_derivative_t37,
+            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
+                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let du_dp_t1 = rise_t2 * rise_t6;
+                let du_dp_t2 = 3.0 * du_dp_t1;
+                let du_dp_t3 = du_dp_t0 + du_dp_t2;
+                let du_dp_t4 = 4.0 * du_dp_t3;
+                let du_dp_t5 = 4.0 * du_dp_t0;
+                let du_dp_t6 = 2.0 * rise_t3;
+                let du_dp_t7 = du_dp_t5 + du_dp_t6;
+                let du_dp_t8 = du_dp_t4 + du_dp_t7;
+                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t2;
+                let d2u_dp2_t2 = 3.0 * d2u_dp2_t1;
+                let d2u_dp2_t3 = d2u_dp2_t0 + d2u_dp2_t2;
+                let d2u_dp2_t4 = rise_t1 * rise_t6;
+                let d2u_dp2_t5 = 2.0 * d2u_dp2_t4;
+                let d2u_dp2_t6 = d2u_dp2_t1 + d2u_dp2_t5;
+                let d2u_dp2_t7 = 3.0 * d2u_dp2_t6;
+                let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
+                let d2u_dp2_t9 = 4.0 * d2u_dp2_t8;
+                let d2u_dp2_t10 = 4.0 * d2u_dp2_t3;
+                let d2u_dp2_t11 = 8.0 * u_d_sigma_t0;
+                let d2u_dp2_t12 = d2u_dp2_t10 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t9 + d2u_dp2_t12;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                let lie_derivative_t0 = -0.5 - rise_t0;
+                let lie_derivative_t1 = rise_t0 * rise_int_t11;
+                let lie_derivative_t2 = -4.0 * lie_derivative_t1;
+                let lie_derivative_t3 = lie_derivative_t2 - rise_int_t4;
+                let lie_derivative_t4 = -0.5 * lie_derivative_t3;
+                let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+                let lie_derivative_t6 = -2.0 * rise_int_t5;
+                let lie_derivative_t7 = rise_t4 * rise_int_t11;
+                let lie_derivative_t8 = -4.0 * lie_derivative_t7;
+                let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
+                let lie_derivative_t10 = 0.5 * lie_derivative_t9;
+                let lie_derivative_t11 = lie_derivative_t5 + lie_derivative_t10;
+                let lie_derivative_t12 = rise_int_t11 * rise_int_t11;
+                let lie_derivative_t13 = -4.0 * lie_derivative_t12;
+                let lie_derivative_t14 = -3.0 * rise_int_t8;
+                let lie_derivative_t15 = lie_derivative_t13 + lie_derivative_t14;
+                let lie_derivative_t16 = -0.14285714285714285 * lie_derivative_t15;
+                let lie_derivative_t17 = lie_derivative_t11 + lie_derivative_t16;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t6,
+                    du_dp_t8,
+                    d2u_dp2_t13,
+                    rise_int,
+                    lie_derivative_t17,
+                )
             } else {
                 let (
-                    t226,
-                    t227,
-                    t228,
-                    t229,
-                    t230,
-                    t231,
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    du_dp_t20,
+                    d2u_dp2_t30,
+                    sigma_int_t5,
+                    lie_derivative_t36,
                 ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
-                    let t143 = state.p * state.p;
-                    let t144 = 0.5 * t143;
-                    (state.p, 1.0, 0.0, 0.0, t144, state.p)
+                    let sigma_int_t1 = state.p * state.p;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
                     let (
-                        t220,
-                        t221,
-                        t222,
-                        t223,
-                        t224,
-                        t225,
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        du_dp_t19,
+                        d2u_dp2_t29,
+                        sigma_int_t4,
+                        lie_derivative_t35,
                     ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
-                        let t145 = state.p + -0.5;
-                        let t146 = 1.0 - t145;
-                        let t147 = t146 * t146;
-                        let t148 = t147 * t147;
-                        let t149 = t145 * t145;
-                        let t150 = t145 + t149;
-                        let t151 = 0.5 + t150;
-                        let t152 = t148 * t151;
-                        let t153 = 1.0 - t152;
-                        let t154 = t146 * t147;
-                        let t155 = 2.0 * t145;
-                        let t156 = 1.0 + t155;
-                        let t157 = t151 * t154;
-                        let t158 = -4.0 * t157;
-                        let t159 = t148 * t156;
-                        let t160 = t158 + t159;
-                        let t161 = -t160;
-                        let t162 = t154 * t156;
-                        let t163 = t147 * t151;
-                        let t164 = -3.0 * t163;
-                        let t165 = t162 + t164;
-                        let t166 = -4.0 * t165;
-                        let t167 = -4.0 * t162;
-                        let t168 = 2.0 * t148;
-                        let t169 = t167 + t168;
-                        let t170 = t166 + t169;
-                        let t171 = -t170;
-                        let t172 = t147 * t156;
-                        let t173 = -3.0 * t172;
-                        let t174 = 2.0 * t154;
-                        let t175 = t173 + t174;
-                        let t176 = t146 * t151;
-                        let t177 = -2.0 * t176;
-                        let t178 = t172 + t177;
-                        let t179 = -3.0 * t178;
-                        let t180 = t175 + t179;
-                        let t181 = -4.0 * t180;
-                        let t182 = -4.0 * t175;
-                        let t183 = -8.0 * t154;
-                        let t184 = t182 + t183;
-                        let t185 = t181 + t184;
-                        let t186 = -t185;
-                        let t187 = 0.5 * t145;
-                        let t188 = 0.125 + t187;
-                        let t189 = 0.5 * t149;
-                        let t190 = t188 + t189;
-                        let t191 = t149 * t149;
-                        let t192 = t145 * t191;
-                        let t193 = -0.5 * t192;
-                        let t194 = t190 + t193;
-                        let t195 = t149 * t191;
-                        let t196 = 0.5 * t195;
-                        let t197 = t194 + t196;
-                        let t198 = t145 * t149;
-                        let t199 = t191 * t198;
-                        let t200 = -0.14285714285714285 * t199;
-                        let t201 = t197 + t200;
-                        let t202 = t145 * t198;
-                        let t203 = 4.0 * t202;
-                        let t204 = t191 + t203;
-                        let t205 = -0.5 * t204;
-                        let t206 = state.p + t205;
-                        let t207 = 2.0 * t192;
-                        let t208 = t149 * t198;
-                        let t209 = 4.0 * t208;
-                        let t210 = t207 + t209;
-                        let t211 = 0.5 * t210;
-                        let t212 = t206 + t211;
-                        let t213 = t198 * t198;
-                        let t214 = 4.0 * t213;
-                        let t215 = 3.0 * t195;
-                        let t216 = t214 + t215;
-                        let t217 = -0.14285714285714285 * t216;
-                        let t218 = t212 + t217;
-                        (t153, t161, t171, t186, t201, t218)
+                        let rise_t8 = state.p - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let du_dp_t10 = rise_t10 * rise_t14;
+                        let du_dp_t11 = -3.0 * du_dp_t10;
+                        let du_dp_t12 = du_dp_t9 + du_dp_t11;
+                        let du_dp_t13 = -4.0 * du_dp_t12;
+                        let du_dp_t14 = -4.0 * du_dp_t9;
+                        let du_dp_t15 = 2.0 * rise_t11;
+                        let du_dp_t16 = du_dp_t14 + du_dp_t15;
+                        let du_dp_t17 = du_dp_t13 + du_dp_t16;
+                        let du_dp_t18 = -du_dp_t17;
+                        let d2u_dp2_t14 = rise_t10 * u_d_sigma_t9;
+                        let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
+                        let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
+                        let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = rise_t9 * rise_t14;
+                        let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
+                        let d2u_dp2_t20 = d2u_dp2_t14 + d2u_dp2_t19;
+                        let d2u_dp2_t21 = -3.0 * d2u_dp2_t20;
+                        let d2u_dp2_t22 = d2u_dp2_t17 + d2u_dp2_t21;
+                        let d2u_dp2_t23 = -4.0 * d2u_dp2_t22;
+                        let d2u_dp2_t24 = -4.0 * d2u_dp2_t17;
+                        let d2u_dp2_t25 = -8.0 * u_d_sigma_t7;
+                        let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
+                        let d2u_dp2_t27 = d2u_dp2_t23 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = -d2u_dp2_t27;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        let lie_derivative_t18 = rise_t8 * rise_int_t25;
+                        let lie_derivative_t19 = 4.0 * lie_derivative_t18;
+                        let lie_derivative_t20 = rise_int_t18 + lie_derivative_t19;
+                        let lie_derivative_t21 = -0.5 * lie_derivative_t20;
+                        let lie_derivative_t22 = state.p + lie_derivative_t21;
+                        let lie_derivative_t23 = 2.0 * rise_int_t19;
+                        let lie_derivative_t24 = rise_t12 * rise_int_t25;
+                        let lie_derivative_t25 = 4.0 * lie_derivative_t24;
+                        let lie_derivative_t26 = lie_derivative_t23 + lie_derivative_t25;
+                        let lie_derivative_t27 = 0.5 * lie_derivative_t26;
+                        let lie_derivative_t28 = lie_derivative_t22 + lie_derivative_t27;
+                        let lie_derivative_t29 = rise_int_t25 * rise_int_t25;
+                        let lie_derivative_t30 = 4.0 * lie_derivative_t29;
+                        let lie_derivative_t31 = 3.0 * rise_int_t22;
+                        let lie_derivative_t32 = lie_derivative_t30 + lie_derivative_t31;
+                        let lie_derivative_t33 = -0.14285714285714285
+                            * lie_derivative_t32;
+                        let lie_derivative_t34 = lie_derivative_t28 + lie_derivative_t33;
+                        (
+                            rise_2,
+                            u_d_sigma_t14,
+                            du_dp_t18,
+                            d2u_dp2_t28,
+                            rise_int_2,
+                            lie_derivative_t34,
+                        )
                     } else {
-                        let t219 = state.p + -0.5178571428571429;
-                        (1.0, 0.0, 0.0, 0.0, t219, 1.0)
+                        let sigma_int_t3 = state.p - 0.5178571428571429;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (t220, t221, t222, t223, t224, t225)
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        du_dp_t19,
+                        d2u_dp2_t29,
+                        sigma_int_t4,
+                        lie_derivative_t35,
+                    )
                 };
-                (t226, t227, t228, t229, t230, t231)
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    du_dp_t20,
+                    d2u_dp2_t30,
+                    sigma_int_t5,
+                    lie_derivative_t36,
+                )
             };
-            (t232, t233, t234, t235, t236, t237)
+            (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                du_dp_t21,
+                d2u_dp2_t31,
+                sigma_int_t6,
+                lie_derivative_t37,
+            )
         };
-        let t244 = t238 + t59;
-        let t245 = state.v * t239;
-        let t246 = t61 * t245;
-        let t247 = state.v * t240;
-        let t248 = t61 * t247;
-        let t249 = t245 * t63;
-        let t250 = t239 * t61;
-        let t251 = t250 - t249;
-        let t252 = state.v * t241;
-        let t253 = t61 * t252;
-        let t254 = t247 * t63;
-        let t255 = t61 * t240;
-        let t256 = t255 - t254;
-        let (t438, t439, t440, t441, t442, t443): (f64, f64, f64, f64, f64, f64) = if t244
-            < -1.5
-        {
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t23 = state.v * du_dp_t22;
+        let du_dp_t24 = u_t0 * du_dp_t23;
+        let du_dv_t13 = u_t1 * du_dv_t12;
+        let du_dv_t14 = u_d_sigma * u_t0;
+        let du_dv_t15 = du_dv_t14 - du_dv_t13;
+        let d2u_dp2_t33 = state.v * d2u_dp2_t32;
+        let d2u_dp2_t34 = u_t0 * d2u_dp2_t33;
+        let d2u_dpdv_t0 = du_dp_t23 * du_dv_t12;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t22;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t47,
+            du_dv_t38,
+            d2u_dp2_t76,
+            d2u_dpdv_t36,
+            d2u_dv2_t51,
+        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t257 = t239 * t239;
-            let t258 = t239 * t60;
-            let t259 = t60 * t60;
-            let (t432, t433, t434, t435, t436, t437): (f64, f64, f64, f64, f64, f64) = if t244
-                < -0.5
-            {
-                let t260 = -0.5 - t244;
-                let t261 = 1.0 - t260;
-                let t262 = t261 * t261;
-                let t263 = t262 * t262;
-                let t264 = t260 * t260;
-                let t265 = t260 + t264;
-                let t266 = 0.5 + t265;
-                let t267 = t263 * t266;
-                let t268 = 1.0 - t267;
-                let t269 = -t268;
-                let t270 = t239 * t261;
-                let t271 = t262 * t270;
-                let t272 = t239 * t260;
-                let t273 = -2.0 * t272;
-                let t274 = t273 - t239;
-                let t275 = t266 * t271;
-                let t276 = 4.0 * t275;
-                let t277 = t263 * t274;
-                let t278 = t276 + t277;
-                let t279 = t60 * t261;
-                let t280 = t262 * t279;
-                let t281 = t60 * t260;
-                let t282 = -2.0 * t281;
-                let t283 = t282 - t60;
-                let t284 = t266 * t280;
-                let t285 = 4.0 * t284;
-                let t286 = t263 * t283;
-                let t287 = t285 + t286;
-                let t288 = t261 * t240;
-                let t289 = t288 + t257;
-                let t290 = t270 * t270;
-                let t291 = 2.0 * t290;
-                let t292 = t262 * t289;
-                let t293 = t291 + t292;
-                let t294 = t260 * t240;
-                let t295 = t294 - t257;
-                let t296 = -2.0 * t295;
-                let t297 = t296 - t240;
-                let t298 = t271 * t274;
-                let t299 = t266 * t293;
-                let t300 = t298 + t299;
-                let t301 = 4.0 * t300;
-                let t302 = 4.0 * t298;
-                let t303 = t263 * t297;
-                let t304 = t302 + t303;
-                let t305 = t301 + t304;
-                let t306 = t270 * t279;
-                let t307 = 2.0 * t306;
-                let t308 = t262 * t258;
-                let t309 = t307 + t308;
-                let t310 = t271 * t283;
-                let t311 = t266 * t309;
-                let t312 = t310 + t311;
-                let t313 = 4.0 * t312;
-                let t314 = t274 * t280;
-                let t315 = 4.0 * t314;
-                let t316 = t263 * t258;
-                let t317 = 2.0 * t316;
-                let t318 = t315 + t317;
-                let t319 = t313 + t318;
-                let t320 = t261 * t57;
-                let t321 = t320 + t259;
-                let t322 = t279 * t279;
-                let t323 = 2.0 * t322;
-                let t324 = t262 * t321;
-                let t325 = t323 + t324;
-                let t326 = t260 * t57;
-                let t327 = t326 - t259;
-                let t328 = -2.0 * t327;
-                let t329 = t328 - t57;
-                let t330 = t280 * t283;
-                let t331 = t266 * t325;
-                let t332 = t330 + t331;
-                let t333 = 4.0 * t332;
-                let t334 = 4.0 * t330;
-                let t335 = t263 * t329;
-                let t336 = t334 + t335;
-                let t337 = t333 + t336;
-                (t269, t278, t287, t305, t319, t337)
+            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t46,
+                du_dv_t37,
+                d2u_dp2_t75,
+                d2u_dpdv_t35,
+                d2u_dv2_t50,
+            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let du_dp_t25 = u_d_sigma * rise_t17;
+                let du_dp_t26 = rise_t18 * du_dp_t25;
+                let du_dp_t27 = u_d_sigma * rise_t16;
+                let du_dp_t28 = -2.0 * du_dp_t27;
+                let du_dp_t29 = du_dp_t28 - u_d_sigma;
+                let du_dp_t30 = rise_t22 * du_dp_t26;
+                let du_dp_t31 = 4.0 * du_dp_t30;
+                let du_dp_t32 = rise_t19 * du_dp_t29;
+                let du_dp_t33 = du_dp_t31 + du_dp_t32;
+                let du_dv_t16 = u_d_omega * rise_t17;
+                let du_dv_t17 = rise_t18 * du_dv_t16;
+                let du_dv_t18 = u_d_omega * rise_t16;
+                let du_dv_t19 = -2.0 * du_dv_t18;
+                let du_dv_t20 = du_dv_t19 - u_d_omega;
+                let du_dv_t21 = rise_t22 * du_dv_t17;
+                let du_dv_t22 = 4.0 * du_dv_t21;
+                let du_dv_t23 = rise_t19 * du_dv_t20;
+                let du_dv_t24 = du_dv_t22 + du_dv_t23;
+                let d2u_dp2_t36 = rise_t17 * du_dp_t22;
+                let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
+                let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
+                let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
+                let d2u_dp2_t40 = rise_t18 * d2u_dp2_t37;
+                let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
+                let d2u_dp2_t42 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
+                let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
+                let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
+                let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
+                let d2u_dp2_t47 = rise_t22 * d2u_dp2_t41;
+                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
+                let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
+                let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
+                let d2u_dp2_t51 = rise_t19 * d2u_dp2_t45;
+                let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
+                let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
+                let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
+                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t18 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
+                let d2u_dpdv_t9 = rise_t22 * d2u_dpdv_t7;
+                let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
+                let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
+                let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
+                let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
+                let d2u_dpdv_t14 = rise_t19 * d2u_dpdv_t3;
+                let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
+                let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
+                let d2u_dv2_t11 = rise_t17 * du_dv_t10;
+                let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
+                let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
+                let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
+                let d2u_dv2_t15 = rise_t18 * d2u_dv2_t12;
+                let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
+                let d2u_dv2_t17 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
+                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
+                let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
+                let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
+                let d2u_dv2_t22 = rise_t22 * d2u_dv2_t16;
+                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
+                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
+                let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
+                let d2u_dv2_t26 = rise_t19 * d2u_dv2_t20;
+                let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
+                let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
+                (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
             } else {
                 let (
-                    t426,
-                    t427,
-                    t428,
-                    t429,
-                    t430,
-                    t431,
-                ): (f64, f64, f64, f64, f64, f64) = if t244 <= 0.5 {
-                    (t244, t239, t60, t240, 0.0, t57)
+                    sigma_t2,
+                    du_dp_t45,
+                    du_dv_t36,
+                    d2u_dp2_t74,
+                    d2u_dpdv_t34,
+                    d2u_dv2_t49,
+                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
                     let (
-                        t420,
-                        t421,
-                        t422,
-                        t423,
-                        t424,
-                        t425,
-                    ): (f64, f64, f64, f64, f64, f64) = if t244 <= 1.5 {
-                        let t338 = -0.5 + t244;
-                        let t339 = 1.0 - t338;
-                        let t340 = t339 * t339;
-                        let t341 = t340 * t340;
-                        let t342 = t338 * t338;
-                        let t343 = t338 + t342;
-                        let t344 = 0.5 + t343;
-                        let t345 = t341 * t344;
-                        let t346 = 1.0 - t345;
-                        let t347 = t239 * t339;
-                        let t348 = t340 * t347;
-                        let t349 = t239 * t338;
-                        let t350 = 2.0 * t349;
-                        let t351 = t239 + t350;
-                        let t352 = t344 * t348;
-                        let t353 = -4.0 * t352;
-                        let t354 = t341 * t351;
-                        let t355 = t353 + t354;
-                        let t356 = -t355;
-                        let t357 = t60 * t339;
-                        let t358 = t340 * t357;
-                        let t359 = t60 * t338;
-                        let t360 = 2.0 * t359;
-                        let t361 = t60 + t360;
-                        let t362 = t344 * t358;
-                        let t363 = -4.0 * t362;
-                        let t364 = t341 * t361;
-                        let t365 = t363 + t364;
-                        let t366 = -t365;
-                        let t367 = t339 * t240;
-                        let t368 = t367 - t257;
-                        let t369 = t347 * t347;
-                        let t370 = -2.0 * t369;
-                        let t371 = t340 * t368;
-                        let t372 = t370 + t371;
-                        let t373 = t338 * t240;
-                        let t374 = t257 + t373;
-                        let t375 = 2.0 * t374;
-                        let t376 = t240 + t375;
-                        let t377 = t348 * t351;
-                        let t378 = t344 * t372;
-                        let t379 = t377 + t378;
-                        let t380 = -4.0 * t379;
-                        let t381 = -4.0 * t377;
-                        let t382 = t341 * t376;
-                        let t383 = t381 + t382;
-                        let t384 = t380 + t383;
-                        let t385 = -t384;
-                        let t386 = t347 * t357;
-                        let t387 = -2.0 * t386;
-                        let t388 = t340 * t258;
-                        let t389 = t387 - t388;
-                        let t390 = t348 * t361;
-                        let t391 = t344 * t389;
-                        let t392 = t390 + t391;
-                        let t393 = -4.0 * t392;
-                        let t394 = t351 * t358;
-                        let t395 = -4.0 * t394;
-                        let t396 = t341 * t258;
-                        let t397 = 2.0 * t396;
-                        let t398 = t395 + t397;
-                        let t399 = t393 + t398;
-                        let t400 = -t399;
-                        let t401 = t339 * t57;
-                        let t402 = t401 - t259;
-                        let t403 = t357 * t357;
-                        let t404 = -2.0 * t403;
-                        let t405 = t340 * t402;
-                        let t406 = t404 + t405;
-                        let t407 = t338 * t57;
-                        let t408 = t259 + t407;
-                        let t409 = 2.0 * t408;
-                        let t410 = t57 + t409;
-                        let t411 = t358 * t361;
-                        let t412 = t344 * t406;
-                        let t413 = t411 + t412;
-                        let t414 = -4.0 * t413;
-                        let t415 = -4.0 * t411;
-                        let t416 = t341 * t410;
-                        let t417 = t415 + t416;
-                        let t418 = t414 + t417;
-                        let t419 = -t418;
-                        (t346, t356, t366, t385, t400, t419)
+                        sigma_t1,
+                        du_dp_t44,
+                        du_dv_t35,
+                        d2u_dp2_t73,
+                        d2u_dpdv_t33,
+                        d2u_dv2_t48,
+                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let du_dp_t34 = u_d_sigma * rise_t25;
+                        let du_dp_t35 = rise_t26 * du_dp_t34;
+                        let du_dp_t36 = u_d_sigma * rise_t24;
+                        let du_dp_t37 = 2.0 * du_dp_t36;
+                        let du_dp_t38 = u_d_sigma + du_dp_t37;
+                        let du_dp_t39 = rise_t30 * du_dp_t35;
+                        let du_dp_t40 = -4.0 * du_dp_t39;
+                        let du_dp_t41 = rise_t27 * du_dp_t38;
+                        let du_dp_t42 = du_dp_t40 + du_dp_t41;
+                        let du_dp_t43 = -du_dp_t42;
+                        let du_dv_t25 = u_d_omega * rise_t25;
+                        let du_dv_t26 = rise_t26 * du_dv_t25;
+                        let du_dv_t27 = u_d_omega * rise_t24;
+                        let du_dv_t28 = 2.0 * du_dv_t27;
+                        let du_dv_t29 = u_d_omega + du_dv_t28;
+                        let du_dv_t30 = rise_t30 * du_dv_t26;
+                        let du_dv_t31 = -4.0 * du_dv_t30;
+                        let du_dv_t32 = rise_t27 * du_dv_t29;
+                        let du_dv_t33 = du_dv_t31 + du_dv_t32;
+                        let du_dv_t34 = -du_dv_t33;
+                        let d2u_dp2_t54 = rise_t25 * du_dp_t22;
+                        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
+                        let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
+                        let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
+                        let d2u_dp2_t58 = rise_t26 * d2u_dp2_t55;
+                        let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
+                        let d2u_dp2_t60 = rise_t24 * du_dp_t22;
+                        let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
+                        let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
+                        let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
+                        let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
+                        let d2u_dp2_t65 = rise_t30 * d2u_dp2_t59;
+                        let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
+                        let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
+                        let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
+                        let d2u_dp2_t69 = rise_t27 * d2u_dp2_t63;
+                        let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
+                        let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
+                        let d2u_dp2_t72 = -d2u_dp2_t71;
+                        let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
+                        let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
+                        let d2u_dpdv_t20 = rise_t26 * d2u_dpdv_t3;
+                        let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
+                        let d2u_dpdv_t23 = rise_t30 * d2u_dpdv_t21;
+                        let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
+                        let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
+                        let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
+                        let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
+                        let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t3;
+                        let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
+                        let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
+                        let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
+                        let d2u_dpdv_t32 = -d2u_dpdv_t31;
+                        let d2u_dv2_t29 = rise_t25 * du_dv_t10;
+                        let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
+                        let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
+                        let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
+                        let d2u_dv2_t33 = rise_t26 * d2u_dv2_t30;
+                        let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
+                        let d2u_dv2_t35 = rise_t24 * du_dv_t10;
+                        let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
+                        let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
+                        let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
+                        let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
+                        let d2u_dv2_t40 = rise_t30 * d2u_dv2_t34;
+                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
+                        let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
+                        let d2u_dv2_t44 = rise_t27 * d2u_dv2_t38;
+                        let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
+                        let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
+                        let d2u_dv2_t47 = -d2u_dv2_t46;
+                        (
+                            rise_4,
+                            du_dp_t43,
+                            du_dv_t34,
+                            d2u_dp2_t72,
+                            d2u_dpdv_t32,
+                            d2u_dv2_t47,
+                        )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (t420, t421, t422, t423, t424, t425)
+                    (
+                        sigma_t1,
+                        du_dp_t44,
+                        du_dv_t35,
+                        d2u_dp2_t73,
+                        d2u_dpdv_t33,
+                        d2u_dv2_t48,
+                    )
                 };
-                (t426, t427, t428, t429, t430, t431)
+                (sigma_t2, du_dp_t45, du_dv_t36, d2u_dp2_t74, d2u_dpdv_t34, d2u_dv2_t49)
             };
-            (t432, t433, t434, t435, t436, t437)
+            (sigma_t3, du_dp_t46, du_dv_t37, d2u_dp2_t75, d2u_dpdv_t35, d2u_dv2_t50)
         };
-        let (t493, t494, t495, t496, t497, t498): (f64, f64, f64, f64, f64, f64) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let (
+            psi,
+            du_dp_t53,
+            du_dv_t44,
+            d2u_dp2_t88,
+            d2u_dpdv_t48,
+            d2u_dv2_t64,
+        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t444 = state.v + t238;
-            let t445 = 1.0 / t444;
-            let t446 = t55 * t445;
-            let t447 = 1.0 + t446;
-            let t448 = 1.0 / t447;
-            let t449 = t445 * t445;
-            let t450 = t239 * t449;
-            let t451 = t55 * t450;
-            let t452 = t448 * t448;
-            let t453 = t451 * t452;
-            let t454 = t56 * t445;
-            let t455 = t55 * t449;
-            let t456 = t454 - t455;
-            let t457 = t452 * t456;
-            let t458 = -t457;
-            let t459 = t445 * t450;
-            let t460 = t240 * t449;
-            let t461 = t239 * t459;
-            let t462 = -2.0 * t461;
-            let t463 = t460 + t462;
-            let t464 = t55 * t463;
-            let t465 = t448 * t453;
-            let t466 = t452 * t464;
-            let t467 = t451 * t465;
-            let t468 = 2.0 * t467;
-            let t469 = t466 + t468;
-            let t470 = t445 * t449;
-            let t471 = t239 * t470;
-            let t472 = t56 * t450;
-            let t473 = t55 * t471;
-            let t474 = -2.0 * t473;
-            let t475 = t472 + t474;
-            let t476 = t448 * t457;
-            let t477 = t452 * t475;
-            let t478 = t451 * t476;
-            let t479 = -2.0 * t478;
-            let t480 = t477 + t479;
-            let t481 = t445 * t57;
-            let t482 = t56 * t449;
-            let t483 = t481 - t482;
-            let t484 = t55 * t470;
-            let t485 = -2.0 * t484;
-            let t486 = t482 + t485;
-            let t487 = t483 - t486;
-            let t488 = t456 * t476;
-            let t489 = -2.0 * t488;
-            let t490 = t452 * t487;
-            let t491 = t489 + t490;
-            let t492 = -t491;
-            (t448, t453, t458, t469, t480, t492)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t48 = psi_t1 * psi_t1;
+            let du_dp_t49 = u_d_sigma * du_dp_t48;
+            let du_dp_t50 = omega_1_excess * du_dp_t49;
+            let du_dp_t51 = psi_t4 * psi_t4;
+            let du_dp_t52 = du_dp_t50 * du_dp_t51;
+            let du_dv_t39 = u_d_omega_t16 * psi_t1;
+            let du_dv_t40 = omega_1_excess * du_dp_t48;
+            let du_dv_t41 = du_dv_t39 - du_dv_t40;
+            let du_dv_t42 = du_dp_t51 * du_dv_t41;
+            let du_dv_t43 = -du_dv_t42;
+            let d2u_dp2_t77 = psi_t1 * du_dp_t49;
+            let d2u_dp2_t78 = du_dp_t22 * du_dp_t48;
+            let d2u_dp2_t79 = u_d_sigma * d2u_dp2_t77;
+            let d2u_dp2_t80 = -2.0 * d2u_dp2_t79;
+            let d2u_dp2_t81 = d2u_dp2_t78 + d2u_dp2_t80;
+            let d2u_dp2_t82 = omega_1_excess * d2u_dp2_t81;
+            let d2u_dp2_t83 = psi_t4 * du_dp_t52;
+            let d2u_dp2_t84 = du_dp_t51 * d2u_dp2_t82;
+            let d2u_dp2_t85 = du_dp_t50 * d2u_dp2_t83;
+            let d2u_dp2_t86 = 2.0 * d2u_dp2_t85;
+            let d2u_dp2_t87 = d2u_dp2_t84 + d2u_dp2_t86;
+            let d2u_dpdv_t37 = psi_t1 * du_dp_t48;
+            let d2u_dpdv_t38 = u_d_sigma * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = u_d_omega_t16 * du_dp_t49;
+            let d2u_dpdv_t40 = omega_1_excess * d2u_dpdv_t38;
+            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
+            let d2u_dpdv_t43 = psi_t4 * du_dv_t42;
+            let d2u_dpdv_t44 = du_dp_t51 * d2u_dpdv_t42;
+            let d2u_dpdv_t45 = du_dp_t50 * d2u_dpdv_t43;
+            let d2u_dpdv_t46 = -2.0 * d2u_dpdv_t45;
+            let d2u_dpdv_t47 = d2u_dpdv_t44 + d2u_dpdv_t46;
+            let d2u_dv2_t52 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t53 = u_d_omega_t16 * du_dp_t48;
+            let d2u_dv2_t54 = d2u_dv2_t52 - d2u_dv2_t53;
+            let d2u_dv2_t55 = omega_1_excess * d2u_dpdv_t37;
+            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+            let d2u_dv2_t57 = d2u_dv2_t53 + d2u_dv2_t56;
+            let d2u_dv2_t58 = d2u_dv2_t54 - d2u_dv2_t57;
+            let d2u_dv2_t59 = du_dv_t41 * d2u_dpdv_t43;
+            let d2u_dv2_t60 = -2.0 * d2u_dv2_t59;
+            let d2u_dv2_t61 = du_dp_t51 * d2u_dv2_t58;
+            let d2u_dv2_t62 = d2u_dv2_t60 + d2u_dv2_t61;
+            let d2u_dv2_t63 = -d2u_dv2_t62;
+            (psi_t4, du_dp_t52, du_dv_t43, d2u_dp2_t87, d2u_dpdv_t47, d2u_dv2_t63)
         };
-        let t499 = params.k * t493;
-        let t500 = t238 * t499;
-        let t501 = t500 * t61;
-        let t502 = t438 + t501;
-        let t503 = t502 + t246;
-        let t504 = -t503;
-        let t505 = params.k * t494;
-        let t506 = t239 * t499;
-        let t507 = t238 * t505;
-        let t508 = t506 + t507;
-        let t509 = t61 * t508;
-        let t510 = t439 + t509;
-        let t511 = t510 + t248;
-        let t512 = -t511;
-        let t513 = params.k * t495;
-        let t514 = t238 * t513;
-        let t515 = t61 * t514;
-        let t516 = t500 * t63;
-        let t517 = t515 - t516;
-        let t518 = t440 + t517;
-        let t519 = t518 + t251;
-        let t520 = -t519;
-        let t521 = params.k * t496;
-        let t522 = t499 * t240;
-        let t523 = t239 * t505;
-        let t524 = t522 + t523;
-        let t525 = t238 * t521;
-        let t526 = t523 + t525;
-        let t527 = t524 + t526;
-        let t528 = t61 * t527;
-        let t529 = t441 + t528;
-        let t530 = t529 + t253;
-        let t531 = -t530;
-        let t532 = params.k * t497;
-        let t533 = t239 * t513;
-        let t534 = t238 * t532;
-        let t535 = t533 + t534;
-        let t536 = t508 * t63;
-        let t537 = t61 * t535;
-        let t538 = t537 - t536;
-        let t539 = t442 + t538;
-        let t540 = t539 + t256;
-        let t541 = -t540;
-        let t542 = params.k * t498;
-        let t543 = t238 * t542;
-        let t544 = t514 * t63;
-        let t545 = t61 * t543;
-        let t546 = t545 - t544;
-        let t547 = t500 * t68;
-        let t548 = t544 + t547;
-        let t549 = t546 - t548;
-        let t550 = t443 + t549;
-        let t551 = t239 * t63;
-        let t552 = t245 * t68;
-        let t553 = t551 + t552;
-        let t554 = t551 + t553;
-        let t555 = t550 - t554;
-        let t556 = -t555;
-        let t557 = params.k * t242;
-        let t558 = t244 * t244;
-        let t559 = 0.5 * t558;
-        let t560 = t557 + t559;
-        let t561 = params.k * t238;
-        let t562 = t238 * t561;
-        let t563 = t60 * t244;
-        let t564 = t438 * t563;
-        let t565 = t562 + t564;
-        let t566 = -t565;
-        let t567 = t56 * t503;
-        let t568 = t503 + t567;
-        let t569 = t245 - t568;
-        let t570 = state.v * t243;
-        let t571 = params.k * t570;
-        let t572 = t244 * t569;
-        let t573 = t571 + t572;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t54 = params.k * du_dp_t53;
+        let du_dp_t55 = u_d_sigma * u_t3;
+        let du_dp_t56 = u_sigma * du_dp_t54;
+        let du_dp_t57 = du_dp_t55 + du_dp_t56;
+        let du_dp_t58 = u_t0 * du_dp_t57;
+        let du_dp_t59 = du_dp_t47 + du_dp_t58;
+        let du_dp_t60 = du_dp_t59 + du_dp_t24;
+        let du_dp = -du_dp_t60;
+        let du_dv_t45 = params.k * du_dv_t44;
+        let du_dv_t46 = u_sigma * du_dv_t45;
+        let du_dv_t47 = u_t0 * du_dv_t46;
+        let du_dv_t48 = u_t4 * du_dv_t12;
+        let du_dv_t49 = du_dv_t47 - du_dv_t48;
+        let du_dv_t50 = du_dv_t38 + du_dv_t49;
+        let du_dv_t51 = du_dv_t50 + du_dv_t15;
+        let du_dv = -du_dv_t51;
+        let d2u_dp2_t89 = params.k * d2u_dp2_t88;
+        let d2u_dp2_t90 = u_t3 * du_dp_t22;
+        let d2u_dp2_t91 = u_d_sigma * du_dp_t54;
+        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
+        let d2u_dp2_t93 = u_sigma * d2u_dp2_t89;
+        let d2u_dp2_t94 = d2u_dp2_t91 + d2u_dp2_t93;
+        let d2u_dp2_t95 = d2u_dp2_t92 + d2u_dp2_t94;
+        let d2u_dp2_t96 = u_t0 * d2u_dp2_t95;
+        let d2u_dp2_t97 = d2u_dp2_t76 + d2u_dp2_t96;
+        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t34;
+        let d2u_dp2 = -d2u_dp2_t98;
+        let d2u_dpdv_t49 = params.k * d2u_dpdv_t48;
+        let d2u_dpdv_t50 = u_d_sigma * du_dv_t45;
+        let d2u_dpdv_t51 = u_sigma * d2u_dpdv_t49;
+        let d2u_dpdv_t52 = d2u_dpdv_t50 + d2u_dpdv_t51;
+        let d2u_dpdv_t53 = du_dp_t57 * du_dv_t12;
+        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t52;
+        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t53;
+        let d2u_dpdv_t56 = d2u_dpdv_t36 + d2u_dpdv_t55;
+        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t57;
+        let d2u_dv2_t65 = params.k * d2u_dv2_t64;
+        let d2u_dv2_t66 = u_sigma * d2u_dv2_t65;
+        let d2u_dv2_t67 = du_dv_t46 * du_dv_t12;
+        let d2u_dv2_t68 = u_t0 * d2u_dv2_t66;
+        let d2u_dv2_t69 = d2u_dv2_t68 - d2u_dv2_t67;
+        let d2u_dv2_t70 = u_t4 * d2u_dv2_t9;
+        let d2u_dv2_t71 = d2u_dv2_t67 + d2u_dv2_t70;
+        let d2u_dv2_t72 = d2u_dv2_t69 - d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t51 + d2u_dv2_t72;
+        let d2u_dv2_t74 = u_d_sigma * du_dv_t12;
+        let d2u_dv2_t75 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
+        let d2u_dv2_t77 = d2u_dv2_t74 + d2u_dv2_t76;
+        let d2u_dv2_t78 = d2u_dv2_t73 - d2u_dv2_t77;
+        let d2u_dv2 = -d2u_dv2_t78;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t39 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t40 = u_t7 + lie_derivative_t39;
+        let lie_derivative_t41 = u_t1 - lie_derivative_t40;
+        let lie_derivative_t42 = state.v * lie_derivative_t38;
+        let lie_derivative_t43 = params.k * lie_derivative_t42;
+        let lie_derivative_t44 = lyapunov_z * lie_derivative_t41;
+        let lie_derivative = lie_derivative_t43 + lie_derivative_t44;
         Outputs {
-            u: t504,
-            du_dp: t512,
-            du_dv: t520,
-            d2u_dp2: t531,
-            d2u_dpdv: t541,
-            d2u_dv2: t556,
-            lyapunov: t560,
-            lie_derivative: t573,
-            lie_derivative_formula: t566,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.v * state.v;
-        let t1 = state.v * t0;
-        let t2 = 4.0 * t1;
-        let t3 = 28.0 * state.v;
-        let t4 = 12.0 * t0;
-        let t5 = 24.0 * state.v;
-        let (t55, t56, t57, t58): (f32, f32, f32, f32) = if state.v < -2.0 {
-            let t6 = 18.0 * t0;
-            let t7 = t2 + t6;
-            let t8 = t7 + t3;
-            let t9 = 15.0 + t8;
-            let t10 = 0.041666668 * t9;
-            let t11 = 36.0 * state.v;
-            let t12 = t4 + t11;
-            let t13 = 28.0 + t12;
-            let t14 = 0.041666668 * t13;
-            let t15 = 36.0 + t5;
-            let t16 = 0.041666668 * t15;
-            (t10, t14, t16, 1.0)
+        let omega_1_excess_t0 = state.v * state.v;
+        let omega_1_excess_t1 = state.v * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * state.v;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let du_dv_t0 = 24.0 * state.v;
+        let (
+            omega_1_excess,
+            u_d_omega_t16,
+            du_dv_t10,
+            d2u_dv2_t4,
+        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * state.v;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
+            let du_dv_t1 = 36.0 + du_dv_t0;
+            let du_dv_t2 = 0.041666668 * du_dv_t1;
+            (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (t51, t52, t53, t54): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let t17 = state.v + 1.0;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = -0.041666668 * t19;
-                let t21 = t17 * t18;
-                let t22 = -0.16666667 * t21;
-                let t23 = -0.5 * t18;
-                let t24 = -t17;
-                (t20, t22, t23, t24)
+            let (
+                omega_1_excess_t24,
+                u_d_omega_t15,
+                du_dv_t9,
+                d2u_dv2_t3,
+            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let omega_1_excess_t9 = state.v + 1.0;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
+                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let du_dv_t3 = -0.5 * omega_1_excess_t10;
+                let d2u_dv2_t0 = -omega_1_excess_t9;
+                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (t47, t48, t49, t50): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (
+                    omega_1_excess_t23,
+                    u_d_omega_t14,
+                    du_dv_t8,
+                    d2u_dv2_t2,
+                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t43, t44, t45, t46): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let t25 = state.v + -1.0;
-                        let t26 = t25 * t25;
-                        let t27 = t26 * t26;
-                        let t28 = 0.041666668 * t27;
-                        let t29 = t25 * t26;
-                        let t30 = 0.16666667 * t29;
-                        let t31 = 0.5 * t26;
-                        (t28, t30, t31, t25)
+                    let (
+                        omega_1_excess_t22,
+                        u_d_omega_t13,
+                        du_dv_t7,
+                        d2u_dv2_t1,
+                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let omega_1_excess_t13 = state.v - 1.0;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
+                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
+                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
                     } else {
-                        let t32 = -18.0 * t0;
-                        let t33 = t2 + t32;
-                        let t34 = t3 + t33;
-                        let t35 = -15.0 + t34;
-                        let t36 = 0.041666668 * t35;
-                        let t37 = -36.0 * state.v;
-                        let t38 = t4 + t37;
-                        let t39 = 28.0 + t38;
-                        let t40 = 0.041666668 * t39;
-                        let t41 = -36.0 + t5;
-                        let t42 = 0.041666668 * t41;
-                        (t36, t40, t42, 1.0)
+                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
+                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
+                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let u_d_omega_t9 = -36.0 * state.v;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
+                        let du_dv_t5 = du_dv_t0 - 36.0;
+                        let du_dv_t6 = 0.041666668 * du_dv_t5;
+                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (t43, t44, t45, t46)
+                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (t47, t48, t49, t50)
+                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (t51, t52, t53, t54)
+            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let t59 = state.v + t55;
-        let t60 = 1.0 + t56;
-        let t61 = 1.0 / t60;
-        let t62 = t61 * t61;
-        let t63 = t62 * t57;
-        let t64 = t61 * t63;
-        let t65 = t57 * t64;
-        let t66 = -2.0 * t65;
-        let t67 = t62 * t58;
-        let t68 = t66 + t67;
-        let (t238, t239, t240, t241, t242, t243): (f32, f32, f32, f32, f32, f32) = if state
-            .p < -1.5
-        {
-            let t69 = -0.51785713 - state.p;
-            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
+        let u_omega = state.v + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t11 = u_t0 * u_t0;
+        let du_dv_t12 = du_dv_t11 * du_dv_t10;
+        let d2u_dv2_t5 = u_t0 * du_dv_t12;
+        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
+        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
+        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
+        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t22,
+            d2u_dp2_t32,
+            sigma_int,
+            lie_derivative_t38,
+        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.51785713 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (t232, t233, t234, t235, t236, t237): (f32, f32, f32, f32, f32, f32) = if state
-                .p < -0.5
-            {
-                let t70 = -0.5 - state.p;
-                let t71 = 1.0 - t70;
-                let t72 = t71 * t71;
-                let t73 = t72 * t72;
-                let t74 = t70 * t70;
-                let t75 = t70 + t74;
-                let t76 = 0.5 + t75;
-                let t77 = t73 * t76;
-                let t78 = 1.0 - t77;
-                let t79 = -t78;
-                let t80 = t71 * t72;
-                let t81 = -2.0 * t70;
-                let t82 = -1.0 + t81;
-                let t83 = t76 * t80;
-                let t84 = 4.0 * t83;
-                let t85 = t73 * t82;
-                let t86 = t84 + t85;
-                let t87 = 2.0 * t80;
-                let t88 = t80 * t82;
-                let t89 = t72 * t76;
-                let t90 = 3.0 * t89;
-                let t91 = t88 + t90;
-                let t92 = 4.0 * t91;
-                let t93 = 4.0 * t88;
-                let t94 = 2.0 * t73;
-                let t95 = t93 + t94;
-                let t96 = t92 + t95;
-                let t97 = t72 * t82;
-                let t98 = 3.0 * t97;
-                let t99 = t87 + t98;
-                let t100 = t71 * t76;
-                let t101 = 2.0 * t100;
-                let t102 = t97 + t101;
-                let t103 = 3.0 * t102;
-                let t104 = t99 + t103;
-                let t105 = 4.0 * t104;
-                let t106 = 4.0 * t99;
-                let t107 = 8.0 * t80;
-                let t108 = t106 + t107;
-                let t109 = t105 + t108;
-                let t110 = 0.5 * t70;
-                let t111 = 0.125 + t110;
-                let t112 = 0.5 * t74;
-                let t113 = t111 + t112;
-                let t114 = t74 * t74;
-                let t115 = t70 * t114;
-                let t116 = -0.5 * t115;
-                let t117 = t113 + t116;
-                let t118 = t74 * t114;
-                let t119 = 0.5 * t118;
-                let t120 = t117 + t119;
-                let t121 = t70 * t74;
-                let t122 = t114 * t121;
-                let t123 = -0.14285715 * t122;
-                let t124 = t120 + t123;
-                let t125 = -0.5 - t70;
-                let t126 = t70 * t121;
-                let t127 = -4.0 * t126;
-                let t128 = t127 - t114;
-                let t129 = -0.5 * t128;
-                let t130 = t125 + t129;
-                let t131 = -2.0 * t115;
-                let t132 = t74 * t121;
-                let t133 = -4.0 * t132;
-                let t134 = t131 + t133;
-                let t135 = 0.5 * t134;
-                let t136 = t130 + t135;
-                let t137 = t121 * t121;
-                let t138 = -4.0 * t137;
-                let t139 = -3.0 * t118;
-                let t140 = t138 + t139;
-                let t141 = -0.14285715 * t140;
-                let t142 = t136 + t141;
-                (t79, t86, t96, t109, t124, t142)
+            let (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                du_dp_t21,
+                d2u_dp2_t31,
+                sigma_int_t6,
+                lie_derivative_t37,
+            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
+                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let du_dp_t1 = rise_t2 * rise_t6;
+                let du_dp_t2 = 3.0 * du_dp_t1;
+                let du_dp_t3 = du_dp_t0 + du_dp_t2;
+                let du_dp_t4 = 4.0 * du_dp_t3;
+                let du_dp_t5 = 4.0 * du_dp_t0;
+                let du_dp_t6 = 2.0 * rise_t3;
+                let du_dp_t7 = du_dp_t5 + du_dp_t6;
+                let du_dp_t8 = du_dp_t4 + du_dp_t7;
+                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t2;
+                let d2u_dp2_t2 = 3.0 * d2u_dp2_t1;
+                let d2u_dp2_t3 = d2u_dp2_t0 + d2u_dp2_t2;
+                let d2u_dp2_t4 = rise_t1 * rise_t6;
+                let d2u_dp2_t5 = 2.0 * d2u_dp2_t4;
+                let d2u_dp2_t6 = d2u_dp2_t1 + d2u_dp2_t5;
+                let d2u_dp2_t7 = 3.0 * d2u_dp2_t6;
+                let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
+                let d2u_dp2_t9 = 4.0 * d2u_dp2_t8;
+                let d2u_dp2_t10 = 4.0 * d2u_dp2_t3;
+                let d2u_dp2_t11 = 8.0 * u_d_sigma_t0;
+                let d2u_dp2_t12 = d2u_dp2_t10 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t9 + d2u_dp2_t12;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285715 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                let lie_derivative_t0 = -0.5 - rise_t0;
+                let lie_derivative_t1 = rise_t0 * rise_int_t11;
+                let lie_derivative_t2 = -4.0 * lie_derivative_t1;
+                let lie_derivative_t3 = lie_derivative_t2 - rise_int_t4;
+                let lie_derivative_t4 = -0.5 * lie_derivative_t3;
+                let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
+                let lie_derivative_t6 = -2.0 * rise_int_t5;
+                let lie_derivative_t7 = rise_t4 * rise_int_t11;
+                let lie_derivative_t8 = -4.0 * lie_derivative_t7;
+                let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
+                let lie_derivative_t10 = 0.5 * lie_derivative_t9;
+                let lie_derivative_t11 = lie_derivative_t5 + lie_derivative_t10;
+                let lie_derivative_t12 = rise_int_t11 * rise_int_t11;
+                let lie_derivative_t13 = -4.0 * lie_derivative_t12;
+                let lie_derivative_t14 = -3.0 * rise_int_t8;
+                let lie_derivative_t15 = lie_derivative_t13 + lie_derivative_t14;
+                let lie_derivative_t16 = -0.14285715 * lie_derivative_t15;
+                let lie_derivative_t17 = lie_derivative_t11 + lie_derivative_t16;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t6,
+                    du_dp_t8,
+                    d2u_dp2_t13,
+                    rise_int,
+                    lie_derivative_t17,
+                )
             } else {
                 let (
-                    t226,
-                    t227,
-                    t228,
-                    t229,
-                    t230,
-                    t231,
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    du_dp_t20,
+                    d2u_dp2_t30,
+                    sigma_int_t5,
+                    lie_derivative_t36,
                 ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
-                    let t143 = state.p * state.p;
-                    let t144 = 0.5 * t143;
-                    (state.p, 1.0, 0.0, 0.0, t144, state.p)
+                    let sigma_int_t1 = state.p * state.p;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
                     let (
-                        t220,
-                        t221,
-                        t222,
-                        t223,
-                        t224,
-                        t225,
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        du_dp_t19,
+                        d2u_dp2_t29,
+                        sigma_int_t4,
+                        lie_derivative_t35,
                     ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
-                        let t145 = state.p + -0.5;
-                        let t146 = 1.0 - t145;
-                        let t147 = t146 * t146;
-                        let t148 = t147 * t147;
-                        let t149 = t145 * t145;
-                        let t150 = t145 + t149;
-                        let t151 = 0.5 + t150;
-                        let t152 = t148 * t151;
-                        let t153 = 1.0 - t152;
-                        let t154 = t146 * t147;
-                        let t155 = 2.0 * t145;
-                        let t156 = 1.0 + t155;
-                        let t157 = t151 * t154;
-                        let t158 = -4.0 * t157;
-                        let t159 = t148 * t156;
-                        let t160 = t158 + t159;
-                        let t161 = -t160;
-                        let t162 = t154 * t156;
-                        let t163 = t147 * t151;
-                        let t164 = -3.0 * t163;
-                        let t165 = t162 + t164;
-                        let t166 = -4.0 * t165;
-                        let t167 = -4.0 * t162;
-                        let t168 = 2.0 * t148;
-                        let t169 = t167 + t168;
-                        let t170 = t166 + t169;
-                        let t171 = -t170;
-                        let t172 = t147 * t156;
-                        let t173 = -3.0 * t172;
-                        let t174 = 2.0 * t154;
-                        let t175 = t173 + t174;
-                        let t176 = t146 * t151;
-                        let t177 = -2.0 * t176;
-                        let t178 = t172 + t177;
-                        let t179 = -3.0 * t178;
-                        let t180 = t175 + t179;
-                        let t181 = -4.0 * t180;
-                        let t182 = -4.0 * t175;
-                        let t183 = -8.0 * t154;
-                        let t184 = t182 + t183;
-                        let t185 = t181 + t184;
-                        let t186 = -t185;
-                        let t187 = 0.5 * t145;
-                        let t188 = 0.125 + t187;
-                        let t189 = 0.5 * t149;
-                        let t190 = t188 + t189;
-                        let t191 = t149 * t149;
-                        let t192 = t145 * t191;
-                        let t193 = -0.5 * t192;
-                        let t194 = t190 + t193;
-                        let t195 = t149 * t191;
-                        let t196 = 0.5 * t195;
-                        let t197 = t194 + t196;
-                        let t198 = t145 * t149;
-                        let t199 = t191 * t198;
-                        let t200 = -0.14285715 * t199;
-                        let t201 = t197 + t200;
-                        let t202 = t145 * t198;
-                        let t203 = 4.0 * t202;
-                        let t204 = t191 + t203;
-                        let t205 = -0.5 * t204;
-                        let t206 = state.p + t205;
-                        let t207 = 2.0 * t192;
-                        let t208 = t149 * t198;
-                        let t209 = 4.0 * t208;
-                        let t210 = t207 + t209;
-                        let t211 = 0.5 * t210;
-                        let t212 = t206 + t211;
-                        let t213 = t198 * t198;
-                        let t214 = 4.0 * t213;
-                        let t215 = 3.0 * t195;
-                        let t216 = t214 + t215;
-                        let t217 = -0.14285715 * t216;
-                        let t218 = t212 + t217;
-                        (t153, t161, t171, t186, t201, t218)
+                        let rise_t8 = state.p - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let du_dp_t10 = rise_t10 * rise_t14;
+                        let du_dp_t11 = -3.0 * du_dp_t10;
+                        let du_dp_t12 = du_dp_t9 + du_dp_t11;
+                        let du_dp_t13 = -4.0 * du_dp_t12;
+                        let du_dp_t14 = -4.0 * du_dp_t9;
+                        let du_dp_t15 = 2.0 * rise_t11;
+                        let du_dp_t16 = du_dp_t14 + du_dp_t15;
+                        let du_dp_t17 = du_dp_t13 + du_dp_t16;
+                        let du_dp_t18 = -du_dp_t17;
+                        let d2u_dp2_t14 = rise_t10 * u_d_sigma_t9;
+                        let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
+                        let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
+                        let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = rise_t9 * rise_t14;
+                        let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
+                        let d2u_dp2_t20 = d2u_dp2_t14 + d2u_dp2_t19;
+                        let d2u_dp2_t21 = -3.0 * d2u_dp2_t20;
+                        let d2u_dp2_t22 = d2u_dp2_t17 + d2u_dp2_t21;
+                        let d2u_dp2_t23 = -4.0 * d2u_dp2_t22;
+                        let d2u_dp2_t24 = -4.0 * d2u_dp2_t17;
+                        let d2u_dp2_t25 = -8.0 * u_d_sigma_t7;
+                        let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
+                        let d2u_dp2_t27 = d2u_dp2_t23 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = -d2u_dp2_t27;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285715 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        let lie_derivative_t18 = rise_t8 * rise_int_t25;
+                        let lie_derivative_t19 = 4.0 * lie_derivative_t18;
+                        let lie_derivative_t20 = rise_int_t18 + lie_derivative_t19;
+                        let lie_derivative_t21 = -0.5 * lie_derivative_t20;
+                        let lie_derivative_t22 = state.p + lie_derivative_t21;
+                        let lie_derivative_t23 = 2.0 * rise_int_t19;
+                        let lie_derivative_t24 = rise_t12 * rise_int_t25;
+                        let lie_derivative_t25 = 4.0 * lie_derivative_t24;
+                        let lie_derivative_t26 = lie_derivative_t23 + lie_derivative_t25;
+                        let lie_derivative_t27 = 0.5 * lie_derivative_t26;
+                        let lie_derivative_t28 = lie_derivative_t22 + lie_derivative_t27;
+                        let lie_derivative_t29 = rise_int_t25 * rise_int_t25;
+                        let lie_derivative_t30 = 4.0 * lie_derivative_t29;
+                        let lie_derivative_t31 = 3.0 * rise_int_t22;
+                        let lie_derivative_t32 = lie_derivative_t30 + lie_derivative_t31;
+                        let lie_derivative_t33 = -0.14285715 * lie_derivative_t32;
+                        let lie_derivative_t34 = lie_derivative_t28 + lie_derivative_t33;
+                        (
+                            rise_2,
+                            u_d_sigma_t14,
+                            du_dp_t18,
+                            d2u_dp2_t28,
+                            rise_int_2,
+                            lie_derivative_t34,
+                        )
                     } else {
-                        let t219 = state.p + -0.51785713;
-                        (1.0, 0.0, 0.0, 0.0, t219, 1.0)
+                        let sigma_int_t3 = state.p - 0.51785713;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (t220, t221, t222, t223, t224, t225)
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        du_dp_t19,
+                        d2u_dp2_t29,
+                        sigma_int_t4,
+                        lie_derivative_t35,
+                    )
                 };
-                (t226, t227, t228, t229, t230, t231)
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    du_dp_t20,
+                    d2u_dp2_t30,
+                    sigma_int_t5,
+                    lie_derivative_t36,
+                )
             };
-            (t232, t233, t234, t235, t236, t237)
+            (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                du_dp_t21,
+                d2u_dp2_t31,
+                sigma_int_t6,
+                lie_derivative_t37,
+            )
         };
-        let t244 = t238 + t59;
-        let t245 = state.v * t239;
-        let t246 = t61 * t245;
-        let t247 = state.v * t240;
-        let t248 = t61 * t247;
-        let t249 = t245 * t63;
-        let t250 = t239 * t61;
-        let t251 = t250 - t249;
-        let t252 = state.v * t241;
-        let t253 = t61 * t252;
-        let t254 = t247 * t63;
-        let t255 = t61 * t240;
-        let t256 = t255 - t254;
-        let (t438, t439, t440, t441, t442, t443): (f32, f32, f32, f32, f32, f32) = if t244
-            < -1.5
-        {
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t23 = state.v * du_dp_t22;
+        let du_dp_t24 = u_t0 * du_dp_t23;
+        let du_dv_t13 = u_t1 * du_dv_t12;
+        let du_dv_t14 = u_d_sigma * u_t0;
+        let du_dv_t15 = du_dv_t14 - du_dv_t13;
+        let d2u_dp2_t33 = state.v * d2u_dp2_t32;
+        let d2u_dp2_t34 = u_t0 * d2u_dp2_t33;
+        let d2u_dpdv_t0 = du_dp_t23 * du_dv_t12;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t22;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t47,
+            du_dv_t38,
+            d2u_dp2_t76,
+            d2u_dpdv_t36,
+            d2u_dv2_t51,
+        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t257 = t239 * t239;
-            let t258 = t239 * t60;
-            let t259 = t60 * t60;
-            let (t432, t433, t434, t435, t436, t437): (f32, f32, f32, f32, f32, f32) = if t244
-                < -0.5
-            {
-                let t260 = -0.5 - t244;
-                let t261 = 1.0 - t260;
-                let t262 = t261 * t261;
-                let t263 = t262 * t262;
-                let t264 = t260 * t260;
-                let t265 = t260 + t264;
-                let t266 = 0.5 + t265;
-                let t267 = t263 * t266;
-                let t268 = 1.0 - t267;
-                let t269 = -t268;
-                let t270 = t239 * t261;
-                let t271 = t262 * t270;
-                let t272 = t239 * t260;
-                let t273 = -2.0 * t272;
-                let t274 = t273 - t239;
-                let t275 = t266 * t271;
-                let t276 = 4.0 * t275;
-                let t277 = t263 * t274;
-                let t278 = t276 + t277;
-                let t279 = t60 * t261;
-                let t280 = t262 * t279;
-                let t281 = t60 * t260;
-                let t282 = -2.0 * t281;
-                let t283 = t282 - t60;
-                let t284 = t266 * t280;
-                let t285 = 4.0 * t284;
-                let t286 = t263 * t283;
-                let t287 = t285 + t286;
-                let t288 = t261 * t240;
-                let t289 = t288 + t257;
-                let t290 = t270 * t270;
-                let t291 = 2.0 * t290;
-                let t292 = t262 * t289;
-                let t293 = t291 + t292;
-                let t294 = t260 * t240;
-                let t295 = t294 - t257;
-                let t296 = -2.0 * t295;
-                let t297 = t296 - t240;
-                let t298 = t271 * t274;
-                let t299 = t266 * t293;
-                let t300 = t298 + t299;
-                let t301 = 4.0 * t300;
-                let t302 = 4.0 * t298;
-                let t303 = t263 * t297;
-                let t304 = t302 + t303;
-                let t305 = t301 + t304;
-                let t306 = t270 * t279;
-                let t307 = 2.0 * t306;
-                let t308 = t262 * t258;
-                let t309 = t307 + t308;
-                let t310 = t271 * t283;
-                let t311 = t266 * t309;
-                let t312 = t310 + t311;
-                let t313 = 4.0 * t312;
-                let t314 = t274 * t280;
-                let t315 = 4.0 * t314;
-                let t316 = t263 * t258;
-                let t317 = 2.0 * t316;
-                let t318 = t315 + t317;
-                let t319 = t313 + t318;
-                let t320 = t261 * t57;
-                let t321 = t320 + t259;
-                let t322 = t279 * t279;
-                let t323 = 2.0 * t322;
-                let t324 = t262 * t321;
-                let t325 = t323 + t324;
-                let t326 = t260 * t57;
-                let t327 = t326 - t259;
-                let t328 = -2.0 * t327;
-                let t329 = t328 - t57;
-                let t330 = t280 * t283;
-                let t331 = t266 * t325;
-                let t332 = t330 + t331;
-                let t333 = 4.0 * t332;
-                let t334 = 4.0 * t330;
-                let t335 = t263 * t329;
-                let t336 = t334 + t335;
-                let t337 = t333 + t336;
-                (t269, t278, t287, t305, t319, t337)
+            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t46,
+                du_dv_t37,
+                d2u_dp2_t75,
+                d2u_dpdv_t35,
+                d2u_dv2_t50,
+            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let du_dp_t25 = u_d_sigma * rise_t17;
+                let du_dp_t26 = rise_t18 * du_dp_t25;
+                let du_dp_t27 = u_d_sigma * rise_t16;
+                let du_dp_t28 = -2.0 * du_dp_t27;
+                let du_dp_t29 = du_dp_t28 - u_d_sigma;
+                let du_dp_t30 = rise_t22 * du_dp_t26;
+                let du_dp_t31 = 4.0 * du_dp_t30;
+                let du_dp_t32 = rise_t19 * du_dp_t29;
+                let du_dp_t33 = du_dp_t31 + du_dp_t32;
+                let du_dv_t16 = u_d_omega * rise_t17;
+                let du_dv_t17 = rise_t18 * du_dv_t16;
+                let du_dv_t18 = u_d_omega * rise_t16;
+                let du_dv_t19 = -2.0 * du_dv_t18;
+                let du_dv_t20 = du_dv_t19 - u_d_omega;
+                let du_dv_t21 = rise_t22 * du_dv_t17;
+                let du_dv_t22 = 4.0 * du_dv_t21;
+                let du_dv_t23 = rise_t19 * du_dv_t20;
+                let du_dv_t24 = du_dv_t22 + du_dv_t23;
+                let d2u_dp2_t36 = rise_t17 * du_dp_t22;
+                let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
+                let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
+                let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
+                let d2u_dp2_t40 = rise_t18 * d2u_dp2_t37;
+                let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
+                let d2u_dp2_t42 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
+                let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
+                let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
+                let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
+                let d2u_dp2_t47 = rise_t22 * d2u_dp2_t41;
+                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
+                let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
+                let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
+                let d2u_dp2_t51 = rise_t19 * d2u_dp2_t45;
+                let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
+                let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
+                let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
+                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t18 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
+                let d2u_dpdv_t9 = rise_t22 * d2u_dpdv_t7;
+                let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
+                let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
+                let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
+                let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
+                let d2u_dpdv_t14 = rise_t19 * d2u_dpdv_t3;
+                let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
+                let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
+                let d2u_dv2_t11 = rise_t17 * du_dv_t10;
+                let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
+                let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
+                let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
+                let d2u_dv2_t15 = rise_t18 * d2u_dv2_t12;
+                let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
+                let d2u_dv2_t17 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
+                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
+                let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
+                let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
+                let d2u_dv2_t22 = rise_t22 * d2u_dv2_t16;
+                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
+                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
+                let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
+                let d2u_dv2_t26 = rise_t19 * d2u_dv2_t20;
+                let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
+                let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
+                (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
             } else {
                 let (
-                    t426,
-                    t427,
-                    t428,
-                    t429,
-                    t430,
-                    t431,
-                ): (f32, f32, f32, f32, f32, f32) = if t244 <= 0.5 {
-                    (t244, t239, t60, t240, 0.0, t57)
+                    sigma_t2,
+                    du_dp_t45,
+                    du_dv_t36,
+                    d2u_dp2_t74,
+                    d2u_dpdv_t34,
+                    d2u_dv2_t49,
+                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
                     let (
-                        t420,
-                        t421,
-                        t422,
-                        t423,
-                        t424,
-                        t425,
-                    ): (f32, f32, f32, f32, f32, f32) = if t244 <= 1.5 {
-                        let t338 = -0.5 + t244;
-                        let t339 = 1.0 - t338;
-                        let t340 = t339 * t339;
-                        let t341 = t340 * t340;
-                        let t342 = t338 * t338;
-                        let t343 = t338 + t342;
-                        let t344 = 0.5 + t343;
-                        let t345 = t341 * t344;
-                        let t346 = 1.0 - t345;
-                        let t347 = t239 * t339;
-                        let t348 = t340 * t347;
-                        let t349 = t239 * t338;
-                        let t350 = 2.0 * t349;
-                        let t351 = t239 + t350;
-                        let t352 = t344 * t348;
-                        let t353 = -4.0 * t352;
-                        let t354 = t341 * t351;
-                        let t355 = t353 + t354;
-                        let t356 = -t355;
-                        let t357 = t60 * t339;
-                        let t358 = t340 * t357;
-                        let t359 = t60 * t338;
-                        let t360 = 2.0 * t359;
-                        let t361 = t60 + t360;
-                        let t362 = t344 * t358;
-                        let t363 = -4.0 * t362;
-                        let t364 = t341 * t361;
-                        let t365 = t363 + t364;
-                        let t366 = -t365;
-                        let t367 = t339 * t240;
-                        let t368 = t367 - t257;
-                        let t369 = t347 * t347;
-                        let t370 = -2.0 * t369;
-                        let t371 = t340 * t368;
-                        let t372 = t370 + t371;
-                        let t373 = t338 * t240;
-                        let t374 = t257 + t373;
-                        let t375 = 2.0 * t374;
-                        let t376 = t240 + t375;
-                        let t377 = t348 * t351;
-                        let t378 = t344 * t372;
-                        let t379 = t377 + t378;
-                        let t380 = -4.0 * t379;
-                        let t381 = -4.0 * t377;
-                        let t382 = t341 * t376;
-                        let t383 = t381 + t382;
-                        let t384 = t380 + t383;
-                        let t385 = -t384;
-                        let t386 = t347 * t357;
-                        let t387 = -2.0 * t386;
-                        let t388 = t340 * t258;
-                        let t389 = t387 - t388;
-                        let t390 = t348 * t361;
-                        let t391 = t344 * t389;
-                        let t392 = t390 + t391;
-                        let t393 = -4.0 * t392;
-                        let t394 = t351 * t358;
-                        let t395 = -4.0 * t394;
-                        let t396 = t341 * t258;
-                        let t397 = 2.0 * t396;
-                        let t398 = t395 + t397;
-                        let t399 = t393 + t398;
-                        let t400 = -t399;
-                        let t401 = t339 * t57;
-                        let t402 = t401 - t259;
-                        let t403 = t357 * t357;
-                        let t404 = -2.0 * t403;
-                        let t405 = t340 * t402;
-                        let t406 = t404 + t405;
-                        let t407 = t338 * t57;
-                        let t408 = t259 + t407;
-                        let t409 = 2.0 * t408;
-                        let t410 = t57 + t409;
-                        let t411 = t358 * t361;
-                        let t412 = t344 * t406;
-                        let t413 = t411 + t412;
-                        let t414 = -4.0 * t413;
-                        let t415 = -4.0 * t411;
-                        let t416 = t341 * t410;
-                        let t417 = t415 + t416;
-                        let t418 = t414 + t417;
-                        let t419 = -t418;
-                        (t346, t356, t366, t385, t400, t419)
+                        sigma_t1,
+                        du_dp_t44,
+                        du_dv_t35,
+                        d2u_dp2_t73,
+                        d2u_dpdv_t33,
+                        d2u_dv2_t48,
+                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let du_dp_t34 = u_d_sigma * rise_t25;
+                        let du_dp_t35 = rise_t26 * du_dp_t34;
+                        let du_dp_t36 = u_d_sigma * rise_t24;
+                        let du_dp_t37 = 2.0 * du_dp_t36;
+                        let du_dp_t38 = u_d_sigma + du_dp_t37;
+                        let du_dp_t39 = rise_t30 * du_dp_t35;
+                        let du_dp_t40 = -4.0 * du_dp_t39;
+                        let du_dp_t41 = rise_t27 * du_dp_t38;
+                        let du_dp_t42 = du_dp_t40 + du_dp_t41;
+                        let du_dp_t43 = -du_dp_t42;
+                        let du_dv_t25 = u_d_omega * rise_t25;
+                        let du_dv_t26 = rise_t26 * du_dv_t25;
+                        let du_dv_t27 = u_d_omega * rise_t24;
+                        let du_dv_t28 = 2.0 * du_dv_t27;
+                        let du_dv_t29 = u_d_omega + du_dv_t28;
+                        let du_dv_t30 = rise_t30 * du_dv_t26;
+                        let du_dv_t31 = -4.0 * du_dv_t30;
+                        let du_dv_t32 = rise_t27 * du_dv_t29;
+                        let du_dv_t33 = du_dv_t31 + du_dv_t32;
+                        let du_dv_t34 = -du_dv_t33;
+                        let d2u_dp2_t54 = rise_t25 * du_dp_t22;
+                        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
+                        let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
+                        let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
+                        let d2u_dp2_t58 = rise_t26 * d2u_dp2_t55;
+                        let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
+                        let d2u_dp2_t60 = rise_t24 * du_dp_t22;
+                        let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
+                        let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
+                        let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
+                        let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
+                        let d2u_dp2_t65 = rise_t30 * d2u_dp2_t59;
+                        let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
+                        let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
+                        let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
+                        let d2u_dp2_t69 = rise_t27 * d2u_dp2_t63;
+                        let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
+                        let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
+                        let d2u_dp2_t72 = -d2u_dp2_t71;
+                        let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
+                        let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
+                        let d2u_dpdv_t20 = rise_t26 * d2u_dpdv_t3;
+                        let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
+                        let d2u_dpdv_t23 = rise_t30 * d2u_dpdv_t21;
+                        let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
+                        let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
+                        let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
+                        let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
+                        let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t3;
+                        let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
+                        let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
+                        let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
+                        let d2u_dpdv_t32 = -d2u_dpdv_t31;
+                        let d2u_dv2_t29 = rise_t25 * du_dv_t10;
+                        let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
+                        let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
+                        let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
+                        let d2u_dv2_t33 = rise_t26 * d2u_dv2_t30;
+                        let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
+                        let d2u_dv2_t35 = rise_t24 * du_dv_t10;
+                        let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
+                        let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
+                        let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
+                        let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
+                        let d2u_dv2_t40 = rise_t30 * d2u_dv2_t34;
+                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
+                        let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
+                        let d2u_dv2_t44 = rise_t27 * d2u_dv2_t38;
+                        let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
+                        let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
+                        let d2u_dv2_t47 = -d2u_dv2_t46;
+                        (
+                            rise_4,
+                            du_dp_t43,
+                            du_dv_t34,
+                            d2u_dp2_t72,
+                            d2u_dpdv_t32,
+                            d2u_dv2_t47,
+                        )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (t420, t421, t422, t423, t424, t425)
+                    (
+                        sigma_t1,
+                        du_dp_t44,
+                        du_dv_t35,
+                        d2u_dp2_t73,
+                        d2u_dpdv_t33,
+                        d2u_dv2_t48,
+                    )
                 };
-                (t426, t427, t428, t429, t430, t431)
+                (sigma_t2, du_dp_t45, du_dv_t36, d2u_dp2_t74, d2u_dpdv_t34, d2u_dv2_t49)
             };
-            (t432, t433, t434, t435, t436, t437)
+            (sigma_t3, du_dp_t46, du_dv_t37, d2u_dp2_t75, d2u_dpdv_t35, d2u_dv2_t50)
         };
-        let (t493, t494, t495, t496, t497, t498): (f32, f32, f32, f32, f32, f32) = if (state
-            .v >= -1.0) && (state.v <= 1.0)
-        {
+        let (
+            psi,
+            du_dp_t53,
+            du_dv_t44,
+            d2u_dp2_t88,
+            d2u_dpdv_t48,
+            d2u_dv2_t64,
+        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t444 = state.v + t238;
-            let t445 = 1.0 / t444;
-            let t446 = t55 * t445;
-            let t447 = 1.0 + t446;
-            let t448 = 1.0 / t447;
-            let t449 = t445 * t445;
-            let t450 = t239 * t449;
-            let t451 = t55 * t450;
-            let t452 = t448 * t448;
-            let t453 = t451 * t452;
-            let t454 = t56 * t445;
-            let t455 = t55 * t449;
-            let t456 = t454 - t455;
-            let t457 = t452 * t456;
-            let t458 = -t457;
-            let t459 = t445 * t450;
-            let t460 = t240 * t449;
-            let t461 = t239 * t459;
-            let t462 = -2.0 * t461;
-            let t463 = t460 + t462;
-            let t464 = t55 * t463;
-            let t465 = t448 * t453;
-            let t466 = t452 * t464;
-            let t467 = t451 * t465;
-            let t468 = 2.0 * t467;
-            let t469 = t466 + t468;
-            let t470 = t445 * t449;
-            let t471 = t239 * t470;
-            let t472 = t56 * t450;
-            let t473 = t55 * t471;
-            let t474 = -2.0 * t473;
-            let t475 = t472 + t474;
-            let t476 = t448 * t457;
-            let t477 = t452 * t475;
-            let t478 = t451 * t476;
-            let t479 = -2.0 * t478;
-            let t480 = t477 + t479;
-            let t481 = t445 * t57;
-            let t482 = t56 * t449;
-            let t483 = t481 - t482;
-            let t484 = t55 * t470;
-            let t485 = -2.0 * t484;
-            let t486 = t482 + t485;
-            let t487 = t483 - t486;
-            let t488 = t456 * t476;
-            let t489 = -2.0 * t488;
-            let t490 = t452 * t487;
-            let t491 = t489 + t490;
-            let t492 = -t491;
-            (t448, t453, t458, t469, t480, t492)
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_1_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t48 = psi_t1 * psi_t1;
+            let du_dp_t49 = u_d_sigma * du_dp_t48;
+            let du_dp_t50 = omega_1_excess * du_dp_t49;
+            let du_dp_t51 = psi_t4 * psi_t4;
+            let du_dp_t52 = du_dp_t50 * du_dp_t51;
+            let du_dv_t39 = u_d_omega_t16 * psi_t1;
+            let du_dv_t40 = omega_1_excess * du_dp_t48;
+            let du_dv_t41 = du_dv_t39 - du_dv_t40;
+            let du_dv_t42 = du_dp_t51 * du_dv_t41;
+            let du_dv_t43 = -du_dv_t42;
+            let d2u_dp2_t77 = psi_t1 * du_dp_t49;
+            let d2u_dp2_t78 = du_dp_t22 * du_dp_t48;
+            let d2u_dp2_t79 = u_d_sigma * d2u_dp2_t77;
+            let d2u_dp2_t80 = -2.0 * d2u_dp2_t79;
+            let d2u_dp2_t81 = d2u_dp2_t78 + d2u_dp2_t80;
+            let d2u_dp2_t82 = omega_1_excess * d2u_dp2_t81;
+            let d2u_dp2_t83 = psi_t4 * du_dp_t52;
+            let d2u_dp2_t84 = du_dp_t51 * d2u_dp2_t82;
+            let d2u_dp2_t85 = du_dp_t50 * d2u_dp2_t83;
+            let d2u_dp2_t86 = 2.0 * d2u_dp2_t85;
+            let d2u_dp2_t87 = d2u_dp2_t84 + d2u_dp2_t86;
+            let d2u_dpdv_t37 = psi_t1 * du_dp_t48;
+            let d2u_dpdv_t38 = u_d_sigma * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = u_d_omega_t16 * du_dp_t49;
+            let d2u_dpdv_t40 = omega_1_excess * d2u_dpdv_t38;
+            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
+            let d2u_dpdv_t43 = psi_t4 * du_dv_t42;
+            let d2u_dpdv_t44 = du_dp_t51 * d2u_dpdv_t42;
+            let d2u_dpdv_t45 = du_dp_t50 * d2u_dpdv_t43;
+            let d2u_dpdv_t46 = -2.0 * d2u_dpdv_t45;
+            let d2u_dpdv_t47 = d2u_dpdv_t44 + d2u_dpdv_t46;
+            let d2u_dv2_t52 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t53 = u_d_omega_t16 * du_dp_t48;
+            let d2u_dv2_t54 = d2u_dv2_t52 - d2u_dv2_t53;
+            let d2u_dv2_t55 = omega_1_excess * d2u_dpdv_t37;
+            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+            let d2u_dv2_t57 = d2u_dv2_t53 + d2u_dv2_t56;
+            let d2u_dv2_t58 = d2u_dv2_t54 - d2u_dv2_t57;
+            let d2u_dv2_t59 = du_dv_t41 * d2u_dpdv_t43;
+            let d2u_dv2_t60 = -2.0 * d2u_dv2_t59;
+            let d2u_dv2_t61 = du_dp_t51 * d2u_dv2_t58;
+            let d2u_dv2_t62 = d2u_dv2_t60 + d2u_dv2_t61;
+            let d2u_dv2_t63 = -d2u_dv2_t62;
+            (psi_t4, du_dp_t52, du_dv_t43, d2u_dp2_t87, d2u_dpdv_t47, d2u_dv2_t63)
         };
-        let t499 = params.k * t493;
-        let t500 = t238 * t499;
-        let t501 = t500 * t61;
-        let t502 = t438 + t501;
-        let t503 = t502 + t246;
-        let t504 = -t503;
-        let t505 = params.k * t494;
-        let t506 = t239 * t499;
-        let t507 = t238 * t505;
-        let t508 = t506 + t507;
-        let t509 = t61 * t508;
-        let t510 = t439 + t509;
-        let t511 = t510 + t248;
-        let t512 = -t511;
-        let t513 = params.k * t495;
-        let t514 = t238 * t513;
-        let t515 = t61 * t514;
-        let t516 = t500 * t63;
-        let t517 = t515 - t516;
-        let t518 = t440 + t517;
-        let t519 = t518 + t251;
-        let t520 = -t519;
-        let t521 = params.k * t496;
-        let t522 = t499 * t240;
-        let t523 = t239 * t505;
-        let t524 = t522 + t523;
-        let t525 = t238 * t521;
-        let t526 = t523 + t525;
-        let t527 = t524 + t526;
-        let t528 = t61 * t527;
-        let t529 = t441 + t528;
-        let t530 = t529 + t253;
-        let t531 = -t530;
-        let t532 = params.k * t497;
-        let t533 = t239 * t513;
-        let t534 = t238 * t532;
-        let t535 = t533 + t534;
-        let t536 = t508 * t63;
-        let t537 = t61 * t535;
-        let t538 = t537 - t536;
-        let t539 = t442 + t538;
-        let t540 = t539 + t256;
-        let t541 = -t540;
-        let t542 = params.k * t498;
-        let t543 = t238 * t542;
-        let t544 = t514 * t63;
-        let t545 = t61 * t543;
-        let t546 = t545 - t544;
-        let t547 = t500 * t68;
-        let t548 = t544 + t547;
-        let t549 = t546 - t548;
-        let t550 = t443 + t549;
-        let t551 = t239 * t63;
-        let t552 = t245 * t68;
-        let t553 = t551 + t552;
-        let t554 = t551 + t553;
-        let t555 = t550 - t554;
-        let t556 = -t555;
-        let t557 = params.k * t242;
-        let t558 = t244 * t244;
-        let t559 = 0.5 * t558;
-        let t560 = t557 + t559;
-        let t561 = params.k * t238;
-        let t562 = t238 * t561;
-        let t563 = t60 * t244;
-        let t564 = t438 * t563;
-        let t565 = t562 + t564;
-        let t566 = -t565;
-        let t567 = t56 * t503;
-        let t568 = t503 + t567;
-        let t569 = t245 - t568;
-        let t570 = state.v * t243;
-        let t571 = params.k * t570;
-        let t572 = t244 * t569;
-        let t573 = t571 + t572;
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t54 = params.k * du_dp_t53;
+        let du_dp_t55 = u_d_sigma * u_t3;
+        let du_dp_t56 = u_sigma * du_dp_t54;
+        let du_dp_t57 = du_dp_t55 + du_dp_t56;
+        let du_dp_t58 = u_t0 * du_dp_t57;
+        let du_dp_t59 = du_dp_t47 + du_dp_t58;
+        let du_dp_t60 = du_dp_t59 + du_dp_t24;
+        let du_dp = -du_dp_t60;
+        let du_dv_t45 = params.k * du_dv_t44;
+        let du_dv_t46 = u_sigma * du_dv_t45;
+        let du_dv_t47 = u_t0 * du_dv_t46;
+        let du_dv_t48 = u_t4 * du_dv_t12;
+        let du_dv_t49 = du_dv_t47 - du_dv_t48;
+        let du_dv_t50 = du_dv_t38 + du_dv_t49;
+        let du_dv_t51 = du_dv_t50 + du_dv_t15;
+        let du_dv = -du_dv_t51;
+        let d2u_dp2_t89 = params.k * d2u_dp2_t88;
+        let d2u_dp2_t90 = u_t3 * du_dp_t22;
+        let d2u_dp2_t91 = u_d_sigma * du_dp_t54;
+        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
+        let d2u_dp2_t93 = u_sigma * d2u_dp2_t89;
+        let d2u_dp2_t94 = d2u_dp2_t91 + d2u_dp2_t93;
+        let d2u_dp2_t95 = d2u_dp2_t92 + d2u_dp2_t94;
+        let d2u_dp2_t96 = u_t0 * d2u_dp2_t95;
+        let d2u_dp2_t97 = d2u_dp2_t76 + d2u_dp2_t96;
+        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t34;
+        let d2u_dp2 = -d2u_dp2_t98;
+        let d2u_dpdv_t49 = params.k * d2u_dpdv_t48;
+        let d2u_dpdv_t50 = u_d_sigma * du_dv_t45;
+        let d2u_dpdv_t51 = u_sigma * d2u_dpdv_t49;
+        let d2u_dpdv_t52 = d2u_dpdv_t50 + d2u_dpdv_t51;
+        let d2u_dpdv_t53 = du_dp_t57 * du_dv_t12;
+        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t52;
+        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t53;
+        let d2u_dpdv_t56 = d2u_dpdv_t36 + d2u_dpdv_t55;
+        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t57;
+        let d2u_dv2_t65 = params.k * d2u_dv2_t64;
+        let d2u_dv2_t66 = u_sigma * d2u_dv2_t65;
+        let d2u_dv2_t67 = du_dv_t46 * du_dv_t12;
+        let d2u_dv2_t68 = u_t0 * d2u_dv2_t66;
+        let d2u_dv2_t69 = d2u_dv2_t68 - d2u_dv2_t67;
+        let d2u_dv2_t70 = u_t4 * d2u_dv2_t9;
+        let d2u_dv2_t71 = d2u_dv2_t67 + d2u_dv2_t70;
+        let d2u_dv2_t72 = d2u_dv2_t69 - d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t51 + d2u_dv2_t72;
+        let d2u_dv2_t74 = u_d_sigma * du_dv_t12;
+        let d2u_dv2_t75 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
+        let d2u_dv2_t77 = d2u_dv2_t74 + d2u_dv2_t76;
+        let d2u_dv2_t78 = d2u_dv2_t73 - d2u_dv2_t77;
+        let d2u_dv2 = -d2u_dv2_t78;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t39 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t40 = u_t7 + lie_derivative_t39;
+        let lie_derivative_t41 = u_t1 - lie_derivative_t40;
+        let lie_derivative_t42 = state.v * lie_derivative_t38;
+        let lie_derivative_t43 = params.k * lie_derivative_t42;
+        let lie_derivative_t44 = lyapunov_z * lie_derivative_t41;
+        let lie_derivative = lie_derivative_t43 + lie_derivative_t44;
         Outputs {
-            u: t504,
-            du_dp: t512,
-            du_dv: t520,
-            d2u_dp2: t531,
-            d2u_dpdv: t541,
-            d2u_dv2: t556,
-            lyapunov: t560,
-            lie_derivative: t573,
-            lie_derivative_formula: t566,
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
         }
     }
 }

@@ -9,14 +9,19 @@
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`), and what the same outputs would cost written as trees without sharing:
+//! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
+//! would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `quad2d::linear` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
+//! | `quad2d::linear::eval_command` | 28 | 38 | 4 | 0 | 1 | 2 | 0 | 73 | 967 |
 //! | `quad2d::bounded_thesis` | 171 | 258 | 8 | 10 | 1 | 2 | 28 | 478 | 3217974 |
+//! | `quad2d::bounded_thesis::eval_command` | 120 | 189 | 8 | 9 | 1 | 2 | 28 | 357 | 614625 |
 //! | `quad2d::bounded_smooth` | 119 | 206 | 12 | 2 | 5 | 2 | 12 | 358 | 676070 |
+//! | `quad2d::bounded_smooth::eval_command` | 100 | 181 | 12 | 1 | 5 | 2 | 12 | 313 | 128627 |
 //! | `quad2d::bounded_c3` | 219 | 352 | 8 | 12 | 1 | 2 | 28 | 622 | 3703074 |
+//! | `quad2d::bounded_c3::eval_command` | 152 | 233 | 8 | 11 | 1 | 2 | 28 | 435 | 706835 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -115,154 +120,154 @@ pub mod linear {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * params.k1;
-        let t5 = t3 * params.k1;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = t2 * t7;
-        let t10 = t3 * t7;
-        let t11 = t2 * t2;
-        let t12 = 0.5 * t11;
-        let t13 = t3 * t3;
-        let t14 = 0.5 * t13;
-        let t15 = params.k_r * params.w;
-        let t16 = state.v[0] - p_star[1][0];
-        let t17 = params.k2 * t16;
-        let t18 = t4 + t17;
-        let t19 = p_star[2][0] - t18;
-        let t20 = state.v[1] - p_star[1][1];
-        let t21 = params.k2 * t20;
-        let t22 = t5 + t21;
-        let t23 = params.g - t22;
-        let t24 = p_star[2][1] + t23;
-        let t25 = t0 * t19;
-        let t26 = t1 * t24;
-        let t27 = t26 - t25;
-        let t28 = t19 * t19;
-        let t29 = t24 * t24;
-        let t30 = t28 + t29;
-        let t31 = libm::sqrt(t30);
-        let t32 = 1.0 / t31;
-        let t33 = t19 * t32;
-        let t34 = t24 * t32;
-        let t35 = params.k1 * t16;
-        let t36 = t0 * t27;
-        let t37 = p_star[2][0] + t36;
-        let t38 = params.k2 * t37;
-        let t39 = t35 - t38;
-        let t40 = p_star[3][0] - t39;
-        let t41 = params.k1 * t20;
-        let t42 = t1 * t27;
-        let t43 = t42 - params.g;
-        let t44 = t43 - p_star[2][1];
-        let t45 = params.k2 * t44;
-        let t46 = t41 + t45;
-        let t47 = p_star[3][1] - t46;
-        let t48 = t32 * t32;
-        let t49 = t19 * t40;
-        let t50 = t24 * t47;
-        let t51 = t49 + t50;
-        let t52 = t32 * t51;
-        let t53 = t48 * t52;
-        let t54 = t32 * t40;
-        let t55 = t19 * t53;
-        let t56 = t54 - t55;
-        let t57 = t32 * t47;
-        let t58 = t24 * t53;
-        let t59 = t57 - t58;
-        let t60 = t1 * t33;
-        let t61 = t0 * t34;
-        let t62 = t60 + t61;
-        let t63 = params.k_r * t62;
-        let t64 = t33 * t59;
-        let t65 = t34 * t56;
-        let t66 = t65 - t64;
-        let t67 = t63 + t66;
-        let t68 = t31 / params.w;
-        let t69 = t8 * t16;
-        let t70 = t9 + t69;
-        let t71 = t8 * t20;
-        let t72 = t10 + t71;
-        let t73 = t1 * t70;
-        let t74 = t0 * t72;
-        let t75 = t73 + t74;
-        let t76 = t68 * t75;
-        let t77 = t76 - t67;
-        let t78 = t9 * t16;
-        let t79 = t12 + t78;
-        let t80 = t16 * t69;
-        let t81 = 0.5 * t80;
-        let t82 = t79 + t81;
-        let t83 = t10 * t20;
-        let t84 = t14 + t83;
-        let t85 = t20 * t71;
-        let t86 = 0.5 * t85;
-        let t87 = t84 + t86;
-        let t88 = t82 + t87;
-        let t89 = t0 * t33;
-        let t90 = t1 * t34;
-        let t91 = t90 - t89;
-        let t92 = 1.0 - t91;
-        let t93 = params.w * t92;
-        let t94 = t88 + t93;
-        let t95 = t7 * t16;
-        let t96 = t7 * t20;
-        let t97 = t2 * t16;
-        let t98 = t3 * t20;
-        let t99 = t16 * t95;
-        let t100 = t20 * t96;
-        let t101 = t1 * t77;
-        let t102 = t0 * t77;
-        let t103 = t8 * t37;
-        let t104 = t8 * t44;
-        let t105 = t9 * t37;
-        let t106 = t99 - t105;
-        let t107 = t97 + t106;
-        let t108 = t37 * t69;
-        let t109 = t16 * t103;
-        let t110 = t108 + t109;
-        let t111 = -0.5 * t110;
-        let t112 = t107 + t111;
-        let t113 = t10 * t44;
-        let t114 = t100 + t113;
-        let t115 = t98 + t114;
-        let t116 = t44 * t71;
-        let t117 = t20 * t104;
-        let t118 = t116 + t117;
-        let t119 = 0.5 * t118;
-        let t120 = t115 + t119;
-        let t121 = t112 + t120;
-        let t122 = t33 * t101;
-        let t123 = t0 * t56;
-        let t124 = t122 + t123;
-        let t125 = t34 * t102;
-        let t126 = t1 * t59;
-        let t127 = t126 - t125;
-        let t128 = t127 - t124;
-        let t129 = params.w * t128;
-        let t130 = t121 - t129;
-        let t131 = params.k2 * t82;
-        let t132 = params.k2 * t87;
-        let t133 = t131 + t132;
-        let t134 = t15 * t62;
-        let t135 = t62 * t134;
-        let t136 = t133 + t135;
-        let t137 = -t136;
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let force_t0 = e_p_0 * params.k1;
+        let force_t1 = e_p_1 * params.k1;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let dv_pv_de_v2_t1 = e_p_1 * lyapunov_w1;
+        let lyapunov_t0 = e_p_0 * e_p_0;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = e_p_1 * e_p_1;
+        let lyapunov_t3 = 0.5 * lyapunov_t2;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t2 = params.k2 * e_v_0;
+        let force_t3 = force_t0 + force_t2;
+        let force_0 = p_star[2][0] - force_t3;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t1 + force_t4;
+        let force_t6 = params.g - force_t5;
+        let force_1 = p_star[2][1] + force_t6;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t0 = params.k1 * e_v_0;
+        let force_dot_t1 = thrust_t0 * thrust;
+        let force_dot_t2 = p_star[2][0] + force_dot_t1;
+        let force_dot_t3 = params.k2 * force_dot_t2;
+        let force_dot_t4 = force_dot_t0 - force_dot_t3;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let force_dot_t5 = params.k1 * e_v_1;
+        let force_dot_t6 = r_1 * thrust;
+        let force_dot_t7 = force_dot_t6 - params.g;
+        let force_dot_t8 = force_dot_t7 - p_star[2][1];
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t5 + force_dot_t9;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_t2 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t2;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v2_1 = dv_pv_de_v2_t1 + dv_pv_de_v2_t3;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_t4 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t5 = lyapunov_t1 + lyapunov_t4;
+        let lyapunov_t6 = e_v_0 * dv_pv_de_v2_t2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t5 + lyapunov_t7;
+        let lyapunov_t8 = dv_pv_de_v2_t1 * e_v_1;
+        let lyapunov_t9 = lyapunov_t3 + lyapunov_t8;
+        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t12 = thrust_t0 * r_star_0;
+        let lyapunov_t13 = r_1 * r_star_1;
+        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
+        let lyapunov_t15 = 1.0 - lyapunov_t14;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
+        let lyapunov_dot_t0 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t1 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t2 = e_p_0 * e_v_0;
+        let lyapunov_dot_t3 = e_p_1 * e_v_1;
+        let lyapunov_dot_t4 = e_v_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t5 = e_v_1 * lyapunov_dot_t1;
+        let lyapunov_dot_t6 = r_1 * omega;
+        let lyapunov_dot_t7 = thrust_t0 * omega;
+        let lyapunov_dot_t8 = lyapunov_w2 * force_dot_t2;
+        let lyapunov_dot_t9 = lyapunov_w2 * force_dot_t8;
+        let lyapunov_dot_t10 = dv_pv_de_v2_t0 * force_dot_t2;
+        let lyapunov_dot_t11 = lyapunov_dot_t4 - lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t2 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = force_dot_t2 * dv_pv_de_v2_t2;
+        let lyapunov_dot_t14 = e_v_0 * lyapunov_dot_t8;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+        let lyapunov_dot_t16 = -0.5 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
+        let lyapunov_dot_t18 = dv_pv_de_v2_t1 * force_dot_t8;
+        let lyapunov_dot_t19 = lyapunov_dot_t5 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = lyapunov_dot_t3 + lyapunov_dot_t19;
+        let lyapunov_dot_t21 = force_dot_t8 * dv_pv_de_v2_t3;
+        let lyapunov_dot_t22 = e_v_1 * lyapunov_dot_t9;
+        let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+        let lyapunov_dot_t24 = 0.5 * lyapunov_dot_t23;
+        let lyapunov_dot_t25 = lyapunov_dot_t20 + lyapunov_dot_t24;
+        let lyapunov_dot_t26 = lyapunov_dot_t17 + lyapunov_dot_t25;
+        let lyapunov_dot_t27 = r_star_0 * lyapunov_dot_t6;
+        let lyapunov_dot_t28 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
+        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t7;
+        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
+        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t29;
+        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
+        let lyapunov_dot = lyapunov_dot_t26 - lyapunov_dot_t34;
+        let lyapunov_dot_formula_t1 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t2 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t0 * omega_t2;
+        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
         Outputs {
-            force: [t19, t24],
-            thrust: t27,
-            r_star: [t33, t34],
-            force_dot: [t40, t47],
-            r_star_dot: [t56, t59],
-            omega: t77,
-            lyapunov: t94,
-            lyapunov_dot: t130,
-            lyapunov_dot_formula: t137,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -271,154 +276,154 @@ pub mod linear {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * params.k1;
-        let t5 = t3 * params.k1;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = t2 * t7;
-        let t10 = t3 * t7;
-        let t11 = t2 * t2;
-        let t12 = 0.5 * t11;
-        let t13 = t3 * t3;
-        let t14 = 0.5 * t13;
-        let t15 = params.k_r * params.w;
-        let t16 = state.v[0] - p_star[1][0];
-        let t17 = params.k2 * t16;
-        let t18 = t4 + t17;
-        let t19 = p_star[2][0] - t18;
-        let t20 = state.v[1] - p_star[1][1];
-        let t21 = params.k2 * t20;
-        let t22 = t5 + t21;
-        let t23 = params.g - t22;
-        let t24 = p_star[2][1] + t23;
-        let t25 = t0 * t19;
-        let t26 = t1 * t24;
-        let t27 = t26 - t25;
-        let t28 = t19 * t19;
-        let t29 = t24 * t24;
-        let t30 = t28 + t29;
-        let t31 = libm::sqrtf(t30);
-        let t32 = 1.0 / t31;
-        let t33 = t19 * t32;
-        let t34 = t24 * t32;
-        let t35 = params.k1 * t16;
-        let t36 = t0 * t27;
-        let t37 = p_star[2][0] + t36;
-        let t38 = params.k2 * t37;
-        let t39 = t35 - t38;
-        let t40 = p_star[3][0] - t39;
-        let t41 = params.k1 * t20;
-        let t42 = t1 * t27;
-        let t43 = t42 - params.g;
-        let t44 = t43 - p_star[2][1];
-        let t45 = params.k2 * t44;
-        let t46 = t41 + t45;
-        let t47 = p_star[3][1] - t46;
-        let t48 = t32 * t32;
-        let t49 = t19 * t40;
-        let t50 = t24 * t47;
-        let t51 = t49 + t50;
-        let t52 = t32 * t51;
-        let t53 = t48 * t52;
-        let t54 = t32 * t40;
-        let t55 = t19 * t53;
-        let t56 = t54 - t55;
-        let t57 = t32 * t47;
-        let t58 = t24 * t53;
-        let t59 = t57 - t58;
-        let t60 = t1 * t33;
-        let t61 = t0 * t34;
-        let t62 = t60 + t61;
-        let t63 = params.k_r * t62;
-        let t64 = t33 * t59;
-        let t65 = t34 * t56;
-        let t66 = t65 - t64;
-        let t67 = t63 + t66;
-        let t68 = t31 / params.w;
-        let t69 = t8 * t16;
-        let t70 = t9 + t69;
-        let t71 = t8 * t20;
-        let t72 = t10 + t71;
-        let t73 = t1 * t70;
-        let t74 = t0 * t72;
-        let t75 = t73 + t74;
-        let t76 = t68 * t75;
-        let t77 = t76 - t67;
-        let t78 = t9 * t16;
-        let t79 = t12 + t78;
-        let t80 = t16 * t69;
-        let t81 = 0.5 * t80;
-        let t82 = t79 + t81;
-        let t83 = t10 * t20;
-        let t84 = t14 + t83;
-        let t85 = t20 * t71;
-        let t86 = 0.5 * t85;
-        let t87 = t84 + t86;
-        let t88 = t82 + t87;
-        let t89 = t0 * t33;
-        let t90 = t1 * t34;
-        let t91 = t90 - t89;
-        let t92 = 1.0 - t91;
-        let t93 = params.w * t92;
-        let t94 = t88 + t93;
-        let t95 = t7 * t16;
-        let t96 = t7 * t20;
-        let t97 = t2 * t16;
-        let t98 = t3 * t20;
-        let t99 = t16 * t95;
-        let t100 = t20 * t96;
-        let t101 = t1 * t77;
-        let t102 = t0 * t77;
-        let t103 = t8 * t37;
-        let t104 = t8 * t44;
-        let t105 = t9 * t37;
-        let t106 = t99 - t105;
-        let t107 = t97 + t106;
-        let t108 = t37 * t69;
-        let t109 = t16 * t103;
-        let t110 = t108 + t109;
-        let t111 = -0.5 * t110;
-        let t112 = t107 + t111;
-        let t113 = t10 * t44;
-        let t114 = t100 + t113;
-        let t115 = t98 + t114;
-        let t116 = t44 * t71;
-        let t117 = t20 * t104;
-        let t118 = t116 + t117;
-        let t119 = 0.5 * t118;
-        let t120 = t115 + t119;
-        let t121 = t112 + t120;
-        let t122 = t33 * t101;
-        let t123 = t0 * t56;
-        let t124 = t122 + t123;
-        let t125 = t34 * t102;
-        let t126 = t1 * t59;
-        let t127 = t126 - t125;
-        let t128 = t127 - t124;
-        let t129 = params.w * t128;
-        let t130 = t121 - t129;
-        let t131 = params.k2 * t82;
-        let t132 = params.k2 * t87;
-        let t133 = t131 + t132;
-        let t134 = t15 * t62;
-        let t135 = t62 * t134;
-        let t136 = t133 + t135;
-        let t137 = -t136;
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let force_t0 = e_p_0 * params.k1;
+        let force_t1 = e_p_1 * params.k1;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let dv_pv_de_v2_t1 = e_p_1 * lyapunov_w1;
+        let lyapunov_t0 = e_p_0 * e_p_0;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = e_p_1 * e_p_1;
+        let lyapunov_t3 = 0.5 * lyapunov_t2;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t2 = params.k2 * e_v_0;
+        let force_t3 = force_t0 + force_t2;
+        let force_0 = p_star[2][0] - force_t3;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t1 + force_t4;
+        let force_t6 = params.g - force_t5;
+        let force_1 = p_star[2][1] + force_t6;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t0 = params.k1 * e_v_0;
+        let force_dot_t1 = thrust_t0 * thrust;
+        let force_dot_t2 = p_star[2][0] + force_dot_t1;
+        let force_dot_t3 = params.k2 * force_dot_t2;
+        let force_dot_t4 = force_dot_t0 - force_dot_t3;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let force_dot_t5 = params.k1 * e_v_1;
+        let force_dot_t6 = r_1 * thrust;
+        let force_dot_t7 = force_dot_t6 - params.g;
+        let force_dot_t8 = force_dot_t7 - p_star[2][1];
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t5 + force_dot_t9;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_t2 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t2;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v2_1 = dv_pv_de_v2_t1 + dv_pv_de_v2_t3;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_t4 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t5 = lyapunov_t1 + lyapunov_t4;
+        let lyapunov_t6 = e_v_0 * dv_pv_de_v2_t2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov = lyapunov_t5 + lyapunov_t7;
+        let lyapunov_t8 = dv_pv_de_v2_t1 * e_v_1;
+        let lyapunov_t9 = lyapunov_t3 + lyapunov_t8;
+        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t12 = thrust_t0 * r_star_0;
+        let lyapunov_t13 = r_1 * r_star_1;
+        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
+        let lyapunov_t15 = 1.0 - lyapunov_t14;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
+        let lyapunov_dot_t0 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t1 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t2 = e_p_0 * e_v_0;
+        let lyapunov_dot_t3 = e_p_1 * e_v_1;
+        let lyapunov_dot_t4 = e_v_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t5 = e_v_1 * lyapunov_dot_t1;
+        let lyapunov_dot_t6 = r_1 * omega;
+        let lyapunov_dot_t7 = thrust_t0 * omega;
+        let lyapunov_dot_t8 = lyapunov_w2 * force_dot_t2;
+        let lyapunov_dot_t9 = lyapunov_w2 * force_dot_t8;
+        let lyapunov_dot_t10 = dv_pv_de_v2_t0 * force_dot_t2;
+        let lyapunov_dot_t11 = lyapunov_dot_t4 - lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t2 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = force_dot_t2 * dv_pv_de_v2_t2;
+        let lyapunov_dot_t14 = e_v_0 * lyapunov_dot_t8;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+        let lyapunov_dot_t16 = -0.5 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
+        let lyapunov_dot_t18 = dv_pv_de_v2_t1 * force_dot_t8;
+        let lyapunov_dot_t19 = lyapunov_dot_t5 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = lyapunov_dot_t3 + lyapunov_dot_t19;
+        let lyapunov_dot_t21 = force_dot_t8 * dv_pv_de_v2_t3;
+        let lyapunov_dot_t22 = e_v_1 * lyapunov_dot_t9;
+        let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+        let lyapunov_dot_t24 = 0.5 * lyapunov_dot_t23;
+        let lyapunov_dot_t25 = lyapunov_dot_t20 + lyapunov_dot_t24;
+        let lyapunov_dot_t26 = lyapunov_dot_t17 + lyapunov_dot_t25;
+        let lyapunov_dot_t27 = r_star_0 * lyapunov_dot_t6;
+        let lyapunov_dot_t28 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
+        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t7;
+        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
+        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t29;
+        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
+        let lyapunov_dot = lyapunov_dot_t26 - lyapunov_dot_t34;
+        let lyapunov_dot_formula_t1 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t2 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t0 * omega_t2;
+        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
         Outputs {
-            force: [t19, t24],
-            thrust: t27,
-            r_star: [t33, t34],
-            force_dot: [t40, t47],
-            r_star_dot: [t56, t59],
-            omega: t77,
-            lyapunov: t94,
-            lyapunov_dot: t130,
-            lyapunov_dot_formula: t137,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -429,80 +434,80 @@ pub mod linear {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Command<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * params.k1;
-        let t5 = t3 * params.k1;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = t2 * t7;
-        let t10 = t3 * t7;
-        let t11 = state.v[0] - p_star[1][0];
-        let t12 = params.k2 * t11;
-        let t13 = t4 + t12;
-        let t14 = p_star[2][0] - t13;
-        let t15 = state.v[1] - p_star[1][1];
-        let t16 = params.k2 * t15;
-        let t17 = t5 + t16;
-        let t18 = params.g - t17;
-        let t19 = p_star[2][1] + t18;
-        let t20 = t0 * t14;
-        let t21 = t1 * t19;
-        let t22 = t21 - t20;
-        let t23 = t14 * t14;
-        let t24 = t19 * t19;
-        let t25 = t23 + t24;
-        let t26 = libm::sqrt(t25);
-        let t27 = 1.0 / t26;
-        let t28 = t14 * t27;
-        let t29 = t19 * t27;
-        let t30 = params.k1 * t11;
-        let t31 = t0 * t22;
-        let t32 = p_star[2][0] + t31;
-        let t33 = params.k2 * t32;
-        let t34 = t30 - t33;
-        let t35 = p_star[3][0] - t34;
-        let t36 = params.k1 * t15;
-        let t37 = t1 * t22;
-        let t38 = t37 - params.g;
-        let t39 = t38 - p_star[2][1];
-        let t40 = params.k2 * t39;
-        let t41 = t36 + t40;
-        let t42 = p_star[3][1] - t41;
-        let t43 = t27 * t27;
-        let t44 = t14 * t35;
-        let t45 = t19 * t42;
-        let t46 = t44 + t45;
-        let t47 = t27 * t46;
-        let t48 = t43 * t47;
-        let t49 = t27 * t35;
-        let t50 = t14 * t48;
-        let t51 = t49 - t50;
-        let t52 = t27 * t42;
-        let t53 = t19 * t48;
-        let t54 = t52 - t53;
-        let t55 = t1 * t28;
-        let t56 = t0 * t29;
-        let t57 = t55 + t56;
-        let t58 = params.k_r * t57;
-        let t59 = t28 * t54;
-        let t60 = t29 * t51;
-        let t61 = t60 - t59;
-        let t62 = t58 + t61;
-        let t63 = t26 / params.w;
-        let t64 = t8 * t11;
-        let t65 = t9 + t64;
-        let t66 = t8 * t15;
-        let t67 = t10 + t66;
-        let t68 = t1 * t65;
-        let t69 = t0 * t67;
-        let t70 = t68 + t69;
-        let t71 = t63 * t70;
-        let t72 = t71 - t62;
-        Command { thrust: t22, omega: t72 }
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let force_t0 = e_p_0 * params.k1;
+        let force_t1 = e_p_1 * params.k1;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let dv_pv_de_v2_t1 = e_p_1 * lyapunov_w1;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t2 = params.k2 * e_v_0;
+        let force_t3 = force_t0 + force_t2;
+        let force_0 = p_star[2][0] - force_t3;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t1 + force_t4;
+        let force_t6 = params.g - force_t5;
+        let force_1 = p_star[2][1] + force_t6;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t0 = params.k1 * e_v_0;
+        let force_dot_t1 = thrust_t0 * thrust;
+        let force_dot_t2 = p_star[2][0] + force_dot_t1;
+        let force_dot_t3 = params.k2 * force_dot_t2;
+        let force_dot_t4 = force_dot_t0 - force_dot_t3;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let force_dot_t5 = params.k1 * e_v_1;
+        let force_dot_t6 = r_1 * thrust;
+        let force_dot_t7 = force_dot_t6 - params.g;
+        let force_dot_t8 = force_dot_t7 - p_star[2][1];
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t5 + force_dot_t9;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_t2 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t2;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v2_1 = dv_pv_de_v2_t1 + dv_pv_de_v2_t3;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     pub fn eval_command_f32(
@@ -510,80 +515,80 @@ pub mod linear {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Command<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * params.k1;
-        let t5 = t3 * params.k1;
-        let t6 = 2.0 * params.k1;
-        let t7 = params.k2 / t6;
-        let t8 = 1.0 / params.k1;
-        let t9 = t2 * t7;
-        let t10 = t3 * t7;
-        let t11 = state.v[0] - p_star[1][0];
-        let t12 = params.k2 * t11;
-        let t13 = t4 + t12;
-        let t14 = p_star[2][0] - t13;
-        let t15 = state.v[1] - p_star[1][1];
-        let t16 = params.k2 * t15;
-        let t17 = t5 + t16;
-        let t18 = params.g - t17;
-        let t19 = p_star[2][1] + t18;
-        let t20 = t0 * t14;
-        let t21 = t1 * t19;
-        let t22 = t21 - t20;
-        let t23 = t14 * t14;
-        let t24 = t19 * t19;
-        let t25 = t23 + t24;
-        let t26 = libm::sqrtf(t25);
-        let t27 = 1.0 / t26;
-        let t28 = t14 * t27;
-        let t29 = t19 * t27;
-        let t30 = params.k1 * t11;
-        let t31 = t0 * t22;
-        let t32 = p_star[2][0] + t31;
-        let t33 = params.k2 * t32;
-        let t34 = t30 - t33;
-        let t35 = p_star[3][0] - t34;
-        let t36 = params.k1 * t15;
-        let t37 = t1 * t22;
-        let t38 = t37 - params.g;
-        let t39 = t38 - p_star[2][1];
-        let t40 = params.k2 * t39;
-        let t41 = t36 + t40;
-        let t42 = p_star[3][1] - t41;
-        let t43 = t27 * t27;
-        let t44 = t14 * t35;
-        let t45 = t19 * t42;
-        let t46 = t44 + t45;
-        let t47 = t27 * t46;
-        let t48 = t43 * t47;
-        let t49 = t27 * t35;
-        let t50 = t14 * t48;
-        let t51 = t49 - t50;
-        let t52 = t27 * t42;
-        let t53 = t19 * t48;
-        let t54 = t52 - t53;
-        let t55 = t1 * t28;
-        let t56 = t0 * t29;
-        let t57 = t55 + t56;
-        let t58 = params.k_r * t57;
-        let t59 = t28 * t54;
-        let t60 = t29 * t51;
-        let t61 = t60 - t59;
-        let t62 = t58 + t61;
-        let t63 = t26 / params.w;
-        let t64 = t8 * t11;
-        let t65 = t9 + t64;
-        let t66 = t8 * t15;
-        let t67 = t10 + t66;
-        let t68 = t1 * t65;
-        let t69 = t0 * t67;
-        let t70 = t68 + t69;
-        let t71 = t63 * t70;
-        let t72 = t71 - t62;
-        Command { thrust: t22, omega: t72 }
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let force_t0 = e_p_0 * params.k1;
+        let force_t1 = e_p_1 * params.k1;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let dv_pv_de_v2_t1 = e_p_1 * lyapunov_w1;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t2 = params.k2 * e_v_0;
+        let force_t3 = force_t0 + force_t2;
+        let force_0 = p_star[2][0] - force_t3;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t1 + force_t4;
+        let force_t6 = params.g - force_t5;
+        let force_1 = p_star[2][1] + force_t6;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t0 = params.k1 * e_v_0;
+        let force_dot_t1 = thrust_t0 * thrust;
+        let force_dot_t2 = p_star[2][0] + force_dot_t1;
+        let force_dot_t3 = params.k2 * force_dot_t2;
+        let force_dot_t4 = force_dot_t0 - force_dot_t3;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let force_dot_t5 = params.k1 * e_v_1;
+        let force_dot_t6 = r_1 * thrust;
+        let force_dot_t7 = force_dot_t6 - params.g;
+        let force_dot_t8 = force_dot_t7 - p_star[2][1];
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t5 + force_dot_t9;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_t2 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t2;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v2_1 = dv_pv_de_v2_t1 + dv_pv_de_v2_t3;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `thesis`.
@@ -605,610 +610,717 @@ pub mod bounded_thesis {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = params.k_r * params.w;
-        let t5 = state.v[0] - p_star[1][0];
-        let t6 = t5 * t5;
-        let t7 = t5 * t6;
-        let t8 = 4.0 * t7;
-        let t9 = 28.0 * t5;
-        let t10 = 12.0 * t6;
-        let c0: bool = (t5 >= -1.0) && (t5 <= 1.0);
-        let t11 = state.v[1] - p_star[1][1];
-        let t12 = t11 * t11;
-        let t13 = t11 * t12;
-        let t14 = 4.0 * t13;
-        let t15 = 28.0 * t11;
-        let t16 = 12.0 * t12;
-        let c1: bool = (t11 >= -1.0) && (t11 <= 1.0);
-        let t17 = 24.0 * t5;
-        let (t63, t64, t65): (f64, f64, f64) = if t5 < -2.0 {
-            let t18 = 18.0 * t6;
-            let t19 = t8 + t18;
-            let t20 = t19 + t9;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666666666666664 * t21;
-            let t23 = 36.0 * t5;
-            let t24 = t10 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666666666666664 * t25;
-            let t27 = 36.0 + t17;
-            let t28 = 0.041666666666666664 * t27;
-            (t22, t26, t28)
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_dot_t0 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t10): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (t60, t61, t62): (f64, f64, f64) = if t5 < -1.0 {
-                let t29 = 1.0 + t5;
-                let t30 = t29 * t29;
-                let t31 = t30 * t30;
-                let t32 = -0.041666666666666664 * t31;
-                let t33 = t29 * t30;
-                let t34 = -0.16666666666666666 * t33;
-                let t35 = -0.5 * t30;
-                (t32, t34, t35)
-            } else {
-                let (t57, t58, t59): (f64, f64, f64) = if t5 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t54, t55, t56): (f64, f64, f64) = if t5 <= 2.0 {
-                        let t36 = -1.0 + t5;
-                        let t37 = t36 * t36;
-                        let t38 = t37 * t37;
-                        let t39 = 0.041666666666666664 * t38;
-                        let t40 = t36 * t37;
-                        let t41 = 0.16666666666666666 * t40;
-                        let t42 = 0.5 * t37;
-                        (t39, t41, t42)
-                    } else {
-                        let t43 = -18.0 * t6;
-                        let t44 = t8 + t43;
-                        let t45 = t9 + t44;
-                        let t46 = -15.0 + t45;
-                        let t47 = 0.041666666666666664 * t46;
-                        let t48 = -36.0 * t5;
-                        let t49 = t10 + t48;
-                        let t50 = 28.0 + t49;
-                        let t51 = 0.041666666666666664 * t50;
-                        let t52 = -36.0 + t17;
-                        let t53 = 0.041666666666666664 * t52;
-                        (t47, t51, t53)
-                    };
-                    (t54, t55, t56)
-                };
-                (t57, t58, t59)
-            };
-            (t60, t61, t62)
-        };
-        let t66 = t5 + t63;
-        let t67 = 1.0 + t64;
-        let t68 = 1.0 / t67;
-        let t69 = t68 * t68;
-        let t70 = 24.0 * t11;
-        let (t116, t117, t118): (f64, f64, f64) = if t11 < -2.0 {
-            let t71 = 18.0 * t12;
-            let t72 = t14 + t71;
-            let t73 = t72 + t15;
-            let t74 = 15.0 + t73;
-            let t75 = 0.041666666666666664 * t74;
-            let t76 = 36.0 * t11;
-            let t77 = t16 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666666666666664 * t78;
-            let t80 = 36.0 + t70;
-            let t81 = 0.041666666666666664 * t80;
-            (t75, t79, t81)
-        } else {
-            let (t113, t114, t115): (f64, f64, f64) = if t11 < -1.0 {
-                let t82 = 1.0 + t11;
-                let t83 = t82 * t82;
-                let t84 = t83 * t83;
-                let t85 = -0.041666666666666664 * t84;
-                let t86 = t82 * t83;
-                let t87 = -0.16666666666666666 * t86;
-                let t88 = -0.5 * t83;
-                (t85, t87, t88)
-            } else {
-                let (t110, t111, t112): (f64, f64, f64) = if t11 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t107, t108, t109): (f64, f64, f64) = if t11 <= 2.0 {
-                        let t89 = -1.0 + t11;
-                        let t90 = t89 * t89;
-                        let t91 = t90 * t90;
-                        let t92 = 0.041666666666666664 * t91;
-                        let t93 = t89 * t90;
-                        let t94 = 0.16666666666666666 * t93;
-                        let t95 = 0.5 * t90;
-                        (t92, t94, t95)
-                    } else {
-                        let t96 = -18.0 * t12;
-                        let t97 = t14 + t96;
-                        let t98 = t15 + t97;
-                        let t99 = -15.0 + t98;
-                        let t100 = 0.041666666666666664 * t99;
-                        let t101 = -36.0 * t11;
-                        let t102 = t16 + t101;
-                        let t103 = 28.0 + t102;
-                        let t104 = 0.041666666666666664 * t103;
-                        let t105 = -36.0 + t70;
-                        let t106 = 0.041666666666666664 * t105;
-                        (t100, t104, t106)
-                    };
-                    (t107, t108, t109)
-                };
-                (t110, t111, t112)
-            };
-            (t113, t114, t115)
-        };
-        let t119 = t11 + t116;
-        let t120 = 1.0 + t117;
-        let t121 = 1.0 / t120;
-        let t122 = t121 * t121;
-        let (t200, t201, t202, t203, t204): (f64, f64, f64, f64, f64) = if t2 < -1.5 {
-            let t123 = -0.525 - t2;
-            (-1.0, 0.0, t123, 0.0, -1.0)
-        } else {
-            let t124 = t2 * t2;
-            let t125 = t124 * t124;
-            let t126 = t2 * t125;
-            let t127 = -0.5 * t125;
-            let t128 = t2 * t124;
-            let t129 = t2 * t128;
-            let t130 = 4.0 * t129;
-            let t131 = t125 + t130;
-            let t132 = -2.0 * t128;
-            let (t195, t196, t197, t198, t199): (f64, f64, f64, f64, f64) = if t2 < -0.5
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
+                < -1.0
             {
-                let t133 = -1.5 - t2;
-                let t134 = t133 * t133;
-                let t135 = t133 * t134;
-                let t136 = 1.0 + t135;
-                let t137 = t134 * t134;
-                let t138 = 0.5 * t137;
-                let t139 = t136 + t138;
-                let t140 = -t139;
-                let t141 = -3.0 * t134;
-                let t142 = -2.0 * t135;
-                let t143 = t141 + t142;
-                let t144 = -t143;
-                let t145 = -0.1 * t126;
-                let t146 = t145 + t127;
-                let t147 = -0.75 * t128;
-                let t148 = t146 + t147;
-                let t149 = -0.15625 * t2;
-                let t150 = t148 + t149;
-                let t151 = -0.018750000000000003 + t150;
-                let t152 = t133 + t134;
-                let t153 = -6.0 * t152;
-                let t154 = -0.1 * t131;
-                let t155 = t132 + t154;
-                let t156 = -2.25 * t124;
-                let t157 = t155 + t156;
-                let t158 = -0.15625 + t157;
-                (t140, t144, t151, t153, t158)
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t3 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
             } else {
-                let (t190, t191, t192, t193, t194): (f64, f64, f64, f64, f64) = if t2
-                    <= 0.5
+                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
+                    <= 1.0
                 {
-                    let t159 = 0.5 * t124;
-                    (t2, 1.0, t159, 0.0, t2)
+                    (0.0, 0.0, 0.0)
                 } else {
-                    let (t185, t186, t187, t188, t189): (f64, f64, f64, f64, f64) = if t2
-                        <= 1.5
-                    {
-                        let t160 = t2 + -1.5;
-                        let t161 = t160 * t160;
-                        let t162 = t160 * t161;
-                        let t163 = 1.0 + t162;
-                        let t164 = t161 * t161;
-                        let t165 = 0.5 * t164;
-                        let t166 = t163 + t165;
-                        let t167 = 3.0 * t161;
-                        let t168 = 2.0 * t162;
-                        let t169 = t167 + t168;
-                        let t170 = 0.75 * t128;
-                        let t171 = 0.15625 * t2;
-                        let t172 = 0.1 * t126;
-                        let t173 = t127 + t172;
-                        let t174 = t170 + t173;
-                        let t175 = t171 + t174;
-                        let t176 = -0.018750000000000003 + t175;
-                        let t177 = t160 + t161;
-                        let t178 = 6.0 * t177;
-                        let t179 = 2.25 * t124;
-                        let t180 = 0.1 * t131;
-                        let t181 = t132 + t180;
-                        let t182 = t179 + t181;
-                        let t183 = 0.15625 + t182;
-                        (t166, t169, t176, t178, t183)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t7,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let t184 = t2 + -0.525;
-                        (1.0, 0.0, t184, 0.0, 1.0)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
                     };
-                    (t185, t186, t187, t188, t189)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
                 };
-                (t190, t191, t192, t193, t194)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
             };
-            (t195, t196, t197, t198, t199)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
         };
-        let t205 = params.k * t202;
-        let t206 = params.k * t200;
-        let t207 = t200 * t206;
-        let t208 = t200 + t66;
-        let t209 = t200 + t5;
-        let t210 = 1.0 / t209;
-        let t211 = t63 * t210;
-        let t212 = 1.0 + t211;
-        let t213 = 1.0 / t212;
-        let t214: f64 = if c0 { 1.0 } else { t213 };
-        let t215 = params.k * t214;
-        let t216 = t200 * t215;
-        let t217 = t216 * t68;
-        let t218 = t201 * t5;
-        let t219 = t68 * t218;
-        let t220 = t5 * t203;
-        let (t249, t250): (f64, f64) = if t208 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t11 = force_t0 * force_t0;
+        let force_dot_t12 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t13 = 36.0 + force_dot_t12;
+            let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+        } else {
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t15 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+            } else {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t20,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t19,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                    } else {
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t17 = force_dot_t12 - 36.0;
+                        let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                    };
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                };
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+            };
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t23 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t31,
+            lyapunov_dot_t17,
+        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
+            let sigma_int_t3 = e_p_0 * sigma_int_t2;
+            let sigma_int_t4 = -0.5 * sigma_int_t2;
+            let sigma_int_t5 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
+            let (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                sigma_int_t24,
+                force_dot_t30,
+                lyapunov_dot_t16,
+            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t6 = -0.1 * sigma_int_t3;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
+                let sigma_int_t8 = -0.75 * sigma_int_t5;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
+                let force_dot_t24 = knee_u + knee_t0;
+                let force_dot_t25 = -6.0 * force_dot_t24;
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t25, lyapunov_dot_t8)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    sigma_int_t23,
+                    force_dot_t29,
+                    lyapunov_dot_t15,
+                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        sigma_int_t22,
+                        force_dot_t28,
+                        lyapunov_dot_t14,
+                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let sigma_int_t14 = 0.75 * sigma_int_t5;
+                        let sigma_int_t15 = 0.15625 * e_p_0;
+                        let sigma_int_t16 = 0.1 * sigma_int_t3;
+                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
+                        let force_dot_t26 = knee_u_2 + knee_t5;
+                        let force_dot_t27 = 6.0 * force_dot_t26;
+                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
+                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (
+                            knee_2,
+                            u_d_sigma_t6,
+                            sigma_int_t20,
+                            force_dot_t27,
+                            lyapunov_dot_t13,
+                        )
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        sigma_int_t22,
+                        force_dot_t28,
+                        lyapunov_dot_t14,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    sigma_int_t23,
+                    force_dot_t29,
+                    lyapunov_dot_t15,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t30, lyapunov_dot_t16)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t32 = e_v_0 * force_dot_t31;
+        let (sigma, force_dot_t43): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t247, t248): (f64, f64) = if t208 < -0.5 {
-                let t221 = -1.5 - t208;
-                let t222 = t221 * t221;
-                let t223 = t221 * t222;
-                let t224 = 1.0 + t223;
-                let t225 = t222 * t222;
-                let t226 = 0.5 * t225;
-                let t227 = t224 + t226;
-                let t228 = -t227;
-                let t229 = -3.0 * t222;
-                let t230 = -2.0 * t223;
-                let t231 = t229 + t230;
-                let t232 = -t231;
-                (t228, t232)
+            let (sigma_t3, force_dot_t42): (f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t33 = -3.0 * knee_t10;
+                let force_dot_t34 = -2.0 * knee_t11;
+                let force_dot_t35 = force_dot_t33 + force_dot_t34;
+                let force_dot_t36 = -force_dot_t35;
+                (sigma_t0, force_dot_t36)
             } else {
-                let (t245, t246): (f64, f64) = if t208 <= 0.5 {
-                    (t208, 1.0)
+                let (sigma_t2, force_dot_t41): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t243, t244): (f64, f64) = if t208 <= 1.5 {
-                        let t233 = -1.5 + t208;
-                        let t234 = t233 * t233;
-                        let t235 = t233 * t234;
-                        let t236 = 1.0 + t235;
-                        let t237 = t234 * t234;
-                        let t238 = 0.5 * t237;
-                        let t239 = t236 + t238;
-                        let t240 = 3.0 * t234;
-                        let t241 = 2.0 * t235;
-                        let t242 = t240 + t241;
-                        (t239, t242)
+                    let (sigma_t1, force_dot_t40): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t37 = 3.0 * knee_t15;
+                        let force_dot_t38 = 2.0 * knee_t16;
+                        let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                        (knee_4, force_dot_t39)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t243, t244)
+                    (sigma_t1, force_dot_t40)
                 };
-                (t245, t246)
+                (sigma_t2, force_dot_t41)
             };
-            (t247, t248)
+            (sigma_t3, force_dot_t42)
         };
-        let t251 = t249 + t217;
-        let t252 = t251 + t219;
-        let t253 = p_star[2][0] - t252;
-        let t254 = t0 * t253;
-        let t255 = t253 * t253;
-        let t256 = t215 * t218;
-        let t257 = t5 * t220;
-        let t258 = t67 * t208;
-        let t259 = t1 * t258;
-        let t260 = t208 * t208;
-        let t261 = 0.5 * t260;
-        let t262 = t205 + t261;
-        let t263 = t5 * t204;
-        let t264 = params.k * t263;
-        let (t342, t343, t344, t345, t346): (f64, f64, f64, f64, f64) = if t3 < -1.5 {
-            let t265 = -0.525 - t3;
-            (-1.0, 0.0, t265, 0.0, -1.0)
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t44 = force_t2 * force_t5;
+        let force_dot_t45 = e_v_0 * force_dot_t32;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t18 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t19 = params.k * lyapunov_dot_t18;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t53,
+            lyapunov_dot_t37,
+        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
-            let t266 = t3 * t3;
-            let t267 = t266 * t266;
-            let t268 = t3 * t267;
-            let t269 = -0.5 * t267;
-            let t270 = t3 * t266;
-            let t271 = t3 * t270;
-            let t272 = 4.0 * t271;
-            let t273 = t267 + t272;
-            let t274 = -2.0 * t270;
-            let (t337, t338, t339, t340, t341): (f64, f64, f64, f64, f64) = if t3 < -0.5
-            {
-                let t275 = -1.5 - t3;
-                let t276 = t275 * t275;
-                let t277 = t275 * t276;
-                let t278 = 1.0 + t277;
-                let t279 = t276 * t276;
-                let t280 = 0.5 * t279;
-                let t281 = t278 + t280;
-                let t282 = -t281;
-                let t283 = -3.0 * t276;
-                let t284 = -2.0 * t277;
-                let t285 = t283 + t284;
-                let t286 = -t285;
-                let t287 = -0.1 * t268;
-                let t288 = t287 + t269;
-                let t289 = -0.75 * t270;
-                let t290 = t288 + t289;
-                let t291 = -0.15625 * t3;
-                let t292 = t290 + t291;
-                let t293 = -0.018750000000000003 + t292;
-                let t294 = t275 + t276;
-                let t295 = -6.0 * t294;
-                let t296 = -0.1 * t273;
-                let t297 = t274 + t296;
-                let t298 = -2.25 * t266;
-                let t299 = t297 + t298;
-                let t300 = -0.15625 + t299;
-                (t282, t286, t293, t295, t300)
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
+            let sigma_int_t28 = e_p_1 * sigma_int_t27;
+            let sigma_int_t29 = -0.5 * sigma_int_t27;
+            let sigma_int_t30 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t20 = e_p_1 * sigma_int_t30;
+            let lyapunov_dot_t21 = 4.0 * lyapunov_dot_t20;
+            let lyapunov_dot_t22 = sigma_int_t27 + lyapunov_dot_t21;
+            let lyapunov_dot_t23 = -2.0 * sigma_int_t30;
+            let (
+                u_sigma_t7,
+                u_d_sigma_t19,
+                sigma_int_t49,
+                force_dot_t52,
+                lyapunov_dot_t36,
+            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
+                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t31 = -0.1 * sigma_int_t28;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
+                let sigma_int_t33 = -0.75 * sigma_int_t30;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
+                let force_dot_t46 = knee_u_5 + knee_t20;
+                let force_dot_t47 = -6.0 * force_dot_t46;
+                let lyapunov_dot_t24 = -0.1 * lyapunov_dot_t22;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let lyapunov_dot_t26 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t27 = lyapunov_dot_t25 + lyapunov_dot_t26;
+                let lyapunov_dot_t28 = lyapunov_dot_t27 - 0.15625;
+                (
+                    u_sigma_t4,
+                    u_d_sigma_t13,
+                    sigma_int_t37,
+                    force_dot_t47,
+                    lyapunov_dot_t28,
+                )
             } else {
-                let (t332, t333, t334, t335, t336): (f64, f64, f64, f64, f64) = if t3
-                    <= 0.5
-                {
-                    let t301 = 0.5 * t266;
-                    (t3, 1.0, t301, 0.0, t3)
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t18,
+                    sigma_int_t48,
+                    force_dot_t51,
+                    lyapunov_dot_t35,
+                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (t327, t328, t329, t330, t331): (f64, f64, f64, f64, f64) = if t3
-                        <= 1.5
-                    {
-                        let t302 = t3 + -1.5;
-                        let t303 = t302 * t302;
-                        let t304 = t302 * t303;
-                        let t305 = 1.0 + t304;
-                        let t306 = t303 * t303;
-                        let t307 = 0.5 * t306;
-                        let t308 = t305 + t307;
-                        let t309 = 3.0 * t303;
-                        let t310 = 2.0 * t304;
-                        let t311 = t309 + t310;
-                        let t312 = 0.75 * t270;
-                        let t313 = 0.15625 * t3;
-                        let t314 = 0.1 * t268;
-                        let t315 = t269 + t314;
-                        let t316 = t312 + t315;
-                        let t317 = t313 + t316;
-                        let t318 = -0.018750000000000003 + t317;
-                        let t319 = t302 + t303;
-                        let t320 = 6.0 * t319;
-                        let t321 = 2.25 * t266;
-                        let t322 = 0.1 * t273;
-                        let t323 = t274 + t322;
-                        let t324 = t321 + t323;
-                        let t325 = 0.15625 + t324;
-                        (t308, t311, t318, t320, t325)
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t17,
+                        sigma_int_t47,
+                        force_dot_t50,
+                        lyapunov_dot_t34,
+                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
+                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
+                        let sigma_int_t39 = 0.75 * sigma_int_t30;
+                        let sigma_int_t40 = 0.15625 * e_p_1;
+                        let sigma_int_t41 = 0.1 * sigma_int_t28;
+                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
+                        let sigma_int_t43 = sigma_int_t39 + sigma_int_t42;
+                        let sigma_int_t44 = sigma_int_t40 + sigma_int_t43;
+                        let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
+                        let force_dot_t48 = knee_u_6 + knee_t25;
+                        let force_dot_t49 = 6.0 * force_dot_t48;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = 0.1 * lyapunov_dot_t22;
+                        let lyapunov_dot_t31 = lyapunov_dot_t23 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = lyapunov_dot_t29 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = 0.15625 + lyapunov_dot_t32;
+                        (
+                            knee_6,
+                            u_d_sigma_t16,
+                            sigma_int_t45,
+                            force_dot_t49,
+                            lyapunov_dot_t33,
+                        )
                     } else {
-                        let t326 = t3 + -0.525;
-                        (1.0, 0.0, t326, 0.0, 1.0)
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (t327, t328, t329, t330, t331)
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t17,
+                        sigma_int_t47,
+                        force_dot_t50,
+                        lyapunov_dot_t34,
+                    )
                 };
-                (t332, t333, t334, t335, t336)
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t18,
+                    sigma_int_t48,
+                    force_dot_t51,
+                    lyapunov_dot_t35,
+                )
             };
-            (t337, t338, t339, t340, t341)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t52, lyapunov_dot_t36)
         };
-        let t347 = params.k * t344;
-        let t348 = params.k * t342;
-        let t349 = t342 * t348;
-        let t350 = t342 + t119;
-        let t351 = t342 + t11;
-        let t352 = 1.0 / t351;
-        let t353 = t116 * t352;
-        let t354 = 1.0 + t353;
-        let t355 = 1.0 / t354;
-        let t356: f64 = if c1 { 1.0 } else { t355 };
-        let t357 = params.k * t356;
-        let t358 = t342 * t357;
-        let t359 = t358 * t121;
-        let t360 = t343 * t11;
-        let t361 = t121 * t360;
-        let t362 = t11 * t345;
-        let (t391, t392): (f64, f64) = if t350 < -1.5 {
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t54 = e_v_1 * force_dot_t53;
+        let (sigma_2, force_dot_t65): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t389, t390): (f64, f64) = if t350 < -0.5 {
-                let t363 = -1.5 - t350;
-                let t364 = t363 * t363;
-                let t365 = t363 * t364;
-                let t366 = 1.0 + t365;
-                let t367 = t364 * t364;
-                let t368 = 0.5 * t367;
-                let t369 = t366 + t368;
-                let t370 = -t369;
-                let t371 = -3.0 * t364;
-                let t372 = -2.0 * t365;
-                let t373 = t371 + t372;
-                let t374 = -t373;
-                (t370, t374)
+            let (sigma_t7, force_dot_t64): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t55 = -3.0 * knee_t30;
+                let force_dot_t56 = -2.0 * knee_t31;
+                let force_dot_t57 = force_dot_t55 + force_dot_t56;
+                let force_dot_t58 = -force_dot_t57;
+                (sigma_t4, force_dot_t58)
             } else {
-                let (t387, t388): (f64, f64) = if t350 <= 0.5 {
-                    (t350, 1.0)
+                let (sigma_t6, force_dot_t63): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t385, t386): (f64, f64) = if t350 <= 1.5 {
-                        let t375 = -1.5 + t350;
-                        let t376 = t375 * t375;
-                        let t377 = t375 * t376;
-                        let t378 = 1.0 + t377;
-                        let t379 = t376 * t376;
-                        let t380 = 0.5 * t379;
-                        let t381 = t378 + t380;
-                        let t382 = 3.0 * t376;
-                        let t383 = 2.0 * t377;
-                        let t384 = t382 + t383;
-                        (t381, t384)
+                    let (sigma_t5, force_dot_t62): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = 1.0 + knee_t36;
+                        let knee_t38 = knee_t35 * knee_t35;
+                        let knee_t39 = 0.5 * knee_t38;
+                        let knee_8 = knee_t37 + knee_t39;
+                        let force_dot_t59 = 3.0 * knee_t35;
+                        let force_dot_t60 = 2.0 * knee_t36;
+                        let force_dot_t61 = force_dot_t59 + force_dot_t60;
+                        (knee_8, force_dot_t61)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t385, t386)
+                    (sigma_t5, force_dot_t62)
                 };
-                (t387, t388)
+                (sigma_t6, force_dot_t63)
             };
-            (t389, t390)
+            (sigma_t7, force_dot_t64)
         };
-        let t393 = t391 + t359;
-        let t394 = t393 + t361;
-        let t395 = params.g - t394;
-        let t396 = p_star[2][1] + t395;
-        let t397 = t1 * t396;
-        let t398 = t397 - t254;
-        let t399 = t396 * t396;
-        let t400 = t255 + t399;
-        let t401 = libm::sqrt(t400);
-        let t402 = 1.0 / t401;
-        let t403 = t253 * t402;
-        let t404 = t396 * t402;
-        let t405 = t0 * t398;
-        let t406 = p_star[2][0] + t405;
-        let t407 = t64 * t406;
-        let t408 = t406 + t407;
-        let t409 = t65 * t406;
-        let t410 = t218 - t408;
-        let t411 = t250 * t410;
-        let t420: f64 = if c0 {
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t66 = thrust_t0 * thrust;
+        let force_dot_t67 = p_star[2][0] + force_dot_t66;
+        let force_dot_t68 = u_d_omega_t17 * force_dot_t67;
+        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+        let force_dot_t70 = force_dot_t10 * force_dot_t67;
+        let force_dot_t71 = force_t5 - force_dot_t69;
+        let force_dot_t72 = force_dot_t43 * force_dot_t71;
+        let force_dot_t81: f64 = if psi_c0 {
             0.0
         } else {
-            let t412 = t210 * t210;
-            let t413 = t213 * t213;
-            let t414 = t218 - t406;
-            let t415 = t412 * t414;
-            let t416 = t210 * t407;
-            let t417 = t63 * t415;
-            let t418 = t416 + t417;
-            let t419 = t413 * t418;
-            t419
+            let force_dot_t73 = psi_t1 * psi_t1;
+            let force_dot_t74 = psi_t4 * psi_t4;
+            let force_dot_t75 = force_t5 - force_dot_t67;
+            let force_dot_t76 = force_dot_t73 * force_dot_t75;
+            let force_dot_t77 = psi_t1 * force_dot_t68;
+            let force_dot_t78 = omega_1_excess * force_dot_t76;
+            let force_dot_t79 = force_dot_t77 + force_dot_t78;
+            let force_dot_t80 = force_dot_t74 * force_dot_t79;
+            force_dot_t80
         };
-        let t421 = params.k * t420;
-        let t422 = t200 * t421;
-        let t423 = t256 + t422;
-        let t424 = t69 * t409;
-        let t425 = t68 * t423;
-        let t426 = t216 * t424;
-        let t427 = t425 + t426;
-        let t428 = t411 + t427;
-        let t429 = t201 * t406;
-        let t430 = t257 - t429;
-        let t431 = t218 * t424;
-        let t432 = t68 * t430;
-        let t433 = t431 + t432;
-        let t434 = t428 + t433;
-        let t435 = p_star[3][0] - t434;
-        let t436 = t357 * t360;
-        let t437 = t11 * t362;
-        let t438 = t1 * t398;
-        let t439 = t438 - params.g;
-        let t440 = t439 - p_star[2][1];
-        let t441 = t117 * t440;
-        let t442 = t440 + t441;
-        let t443 = t118 * t440;
-        let t444 = t360 + t442;
-        let t445 = t392 * t444;
-        let t455: f64 = if c1 {
+        let force_dot_t82 = params.k * force_dot_t81;
+        let force_dot_t83 = u_sigma * force_dot_t82;
+        let force_dot_t84 = force_dot_t44 + force_dot_t83;
+        let force_dot_t85 = force_dot_t11 * force_dot_t70;
+        let force_dot_t86 = force_t0 * force_dot_t84;
+        let force_dot_t87 = force_t3 * force_dot_t85;
+        let force_dot_t88 = force_dot_t86 + force_dot_t87;
+        let force_dot_t89 = force_dot_t72 + force_dot_t88;
+        let force_dot_t90 = u_d_sigma * force_dot_t67;
+        let force_dot_t91 = force_dot_t45 - force_dot_t90;
+        let force_dot_t92 = force_t5 * force_dot_t85;
+        let force_dot_t93 = force_t0 * force_dot_t91;
+        let force_dot_t94 = force_dot_t92 + force_dot_t93;
+        let force_dot_t95 = force_dot_t89 + force_dot_t94;
+        let force_dot_0 = p_star[3][0] - force_dot_t95;
+        let force_dot_t96 = force_t9 * force_t12;
+        let force_dot_t97 = e_v_1 * force_dot_t54;
+        let force_dot_t98 = r_1 * thrust;
+        let force_dot_t99 = force_dot_t98 - params.g;
+        let force_dot_t100 = force_dot_t99 - p_star[2][1];
+        let force_dot_t101 = u_d_omega_t33 * force_dot_t100;
+        let force_dot_t102 = force_dot_t100 + force_dot_t101;
+        let force_dot_t103 = force_dot_t22 * force_dot_t100;
+        let force_dot_t104 = force_t12 + force_dot_t102;
+        let force_dot_t105 = force_dot_t65 * force_dot_t104;
+        let force_dot_t115: f64 = if psi_c1 {
             0.0
         } else {
-            let t446 = t352 * t352;
-            let t447 = t355 * t355;
-            let t448 = t360 + t440;
-            let t449 = t446 * t448;
-            let t450 = t352 * t441;
-            let t451 = t116 * t449;
-            let t452 = t450 - t451;
-            let t453 = t447 * t452;
-            let t454 = -t453;
-            t454
+            let force_dot_t106 = psi_t6 * psi_t6;
+            let force_dot_t107 = psi_t9 * psi_t9;
+            let force_dot_t108 = force_t12 + force_dot_t100;
+            let force_dot_t109 = force_dot_t106 * force_dot_t108;
+            let force_dot_t110 = psi_t6 * force_dot_t101;
+            let force_dot_t111 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t112 = force_dot_t110 - force_dot_t111;
+            let force_dot_t113 = force_dot_t107 * force_dot_t112;
+            let force_dot_t114 = -force_dot_t113;
+            force_dot_t114
         };
-        let t456 = params.k * t455;
-        let t457 = t342 * t456;
-        let t458 = t436 + t457;
-        let t459 = t122 * t443;
-        let t460 = t121 * t458;
-        let t461 = t358 * t459;
-        let t462 = t460 - t461;
-        let t463 = t445 + t462;
-        let t464 = t343 * t440;
-        let t465 = t437 + t464;
-        let t466 = t360 * t459;
-        let t467 = t121 * t465;
-        let t468 = t467 - t466;
-        let t469 = t463 + t468;
-        let t470 = p_star[3][1] - t469;
-        let t471 = t402 * t402;
-        let t472 = t253 * t435;
-        let t473 = t396 * t470;
-        let t474 = t472 + t473;
-        let t475 = t402 * t474;
-        let t476 = t471 * t475;
-        let t477 = t402 * t435;
-        let t478 = t253 * t476;
-        let t479 = t477 - t478;
-        let t480 = t402 * t470;
-        let t481 = t396 * t476;
-        let t482 = t480 - t481;
-        let t483 = t1 * t403;
-        let t484 = t0 * t404;
-        let t485 = t483 + t484;
-        let t486 = params.k_r * t485;
-        let t487 = t403 * t482;
-        let t488 = t404 * t479;
-        let t489 = t488 - t487;
-        let t490 = t486 + t489;
-        let t491 = t401 / params.w;
-        let t492 = t120 * t350;
-        let t493 = t0 * t492;
-        let t494 = t259 + t493;
-        let t495 = t491 * t494;
-        let t496 = t495 - t490;
-        let t497 = t350 * t350;
-        let t498 = 0.5 * t497;
-        let t499 = t347 + t498;
-        let t500 = t262 + t499;
-        let t501 = t0 * t403;
-        let t502 = t1 * t404;
-        let t503 = t502 - t501;
-        let t504 = 1.0 - t503;
-        let t505 = params.w * t504;
-        let t506 = t500 + t505;
-        let t507 = t11 * t346;
-        let t508 = params.k * t507;
-        let t509 = t1 * t496;
-        let t510 = t0 * t496;
-        let t511 = t208 * t410;
-        let t512 = t264 + t511;
-        let t513 = t350 * t444;
-        let t514 = t508 + t513;
-        let t515 = t512 + t514;
-        let t516 = t403 * t509;
-        let t517 = t0 * t479;
-        let t518 = t516 + t517;
-        let t519 = t404 * t510;
-        let t520 = t1 * t482;
-        let t521 = t520 - t519;
-        let t522 = t521 - t518;
-        let t523 = params.w * t522;
-        let t524 = t515 - t523;
-        let t525 = t249 * t258;
-        let t526 = t207 + t525;
-        let t527 = t391 * t492;
-        let t528 = t349 + t527;
-        let t529 = t526 + t528;
-        let t530 = t4 * t485;
-        let t531 = t485 * t530;
-        let t532 = t529 + t531;
-        let t533 = -t532;
+        let force_dot_t116 = params.k * force_dot_t115;
+        let force_dot_t117 = u_sigma_2 * force_dot_t116;
+        let force_dot_t118 = force_dot_t96 + force_dot_t117;
+        let force_dot_t119 = force_dot_t23 * force_dot_t103;
+        let force_dot_t120 = force_t1 * force_dot_t118;
+        let force_dot_t121 = force_t10 * force_dot_t119;
+        let force_dot_t122 = force_dot_t120 - force_dot_t121;
+        let force_dot_t123 = force_dot_t105 + force_dot_t122;
+        let force_dot_t124 = u_d_sigma_2 * force_dot_t100;
+        let force_dot_t125 = force_dot_t97 + force_dot_t124;
+        let force_dot_t126 = force_t12 * force_dot_t119;
+        let force_dot_t127 = force_t1 * force_dot_t125;
+        let force_dot_t128 = force_dot_t127 - force_dot_t126;
+        let force_dot_t129 = force_dot_t123 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t38 = e_v_1 * lyapunov_dot_t37;
+        let lyapunov_dot_t39 = params.k * lyapunov_dot_t38;
+        let lyapunov_dot_t40 = r_1 * omega;
+        let lyapunov_dot_t41 = thrust_t0 * omega;
+        let lyapunov_dot_t42 = lyapunov_z * force_dot_t71;
+        let lyapunov_dot_t43 = lyapunov_dot_t19 + lyapunov_dot_t42;
+        let lyapunov_dot_t44 = lyapunov_z_2 * force_dot_t104;
+        let lyapunov_dot_t45 = lyapunov_dot_t39 + lyapunov_dot_t44;
+        let lyapunov_dot_t46 = lyapunov_dot_t43 + lyapunov_dot_t45;
+        let lyapunov_dot_t47 = r_star_0 * lyapunov_dot_t40;
+        let lyapunov_dot_t48 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
+        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t41;
+        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
+        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t49;
+        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
+        let lyapunov_dot = lyapunov_dot_t46 - lyapunov_dot_t54;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t253, t396],
-            thrust: t398,
-            r_star: [t403, t404],
-            force_dot: [t435, t470],
-            r_star_dot: [t479, t482],
-            omega: t496,
-            lyapunov: t506,
-            lyapunov_dot: t524,
-            lyapunov_dot_formula: t533,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1217,610 +1329,713 @@ pub mod bounded_thesis {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = params.k_r * params.w;
-        let t5 = state.v[0] - p_star[1][0];
-        let t6 = t5 * t5;
-        let t7 = t5 * t6;
-        let t8 = 4.0 * t7;
-        let t9 = 28.0 * t5;
-        let t10 = 12.0 * t6;
-        let c0: bool = (t5 >= -1.0) && (t5 <= 1.0);
-        let t11 = state.v[1] - p_star[1][1];
-        let t12 = t11 * t11;
-        let t13 = t11 * t12;
-        let t14 = 4.0 * t13;
-        let t15 = 28.0 * t11;
-        let t16 = 12.0 * t12;
-        let c1: bool = (t11 >= -1.0) && (t11 <= 1.0);
-        let t17 = 24.0 * t5;
-        let (t63, t64, t65): (f32, f32, f32) = if t5 < -2.0 {
-            let t18 = 18.0 * t6;
-            let t19 = t8 + t18;
-            let t20 = t19 + t9;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666668 * t21;
-            let t23 = 36.0 * t5;
-            let t24 = t10 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666668 * t25;
-            let t27 = 36.0 + t17;
-            let t28 = 0.041666668 * t27;
-            (t22, t26, t28)
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_dot_t0 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t10): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666668 * force_dot_t1;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (t60, t61, t62): (f32, f32, f32) = if t5 < -1.0 {
-                let t29 = 1.0 + t5;
-                let t30 = t29 * t29;
-                let t31 = t30 * t30;
-                let t32 = -0.041666668 * t31;
-                let t33 = t29 * t30;
-                let t34 = -0.16666667 * t33;
-                let t35 = -0.5 * t30;
-                (t32, t34, t35)
-            } else {
-                let (t57, t58, t59): (f32, f32, f32) = if t5 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t54, t55, t56): (f32, f32, f32) = if t5 <= 2.0 {
-                        let t36 = -1.0 + t5;
-                        let t37 = t36 * t36;
-                        let t38 = t37 * t37;
-                        let t39 = 0.041666668 * t38;
-                        let t40 = t36 * t37;
-                        let t41 = 0.16666667 * t40;
-                        let t42 = 0.5 * t37;
-                        (t39, t41, t42)
-                    } else {
-                        let t43 = -18.0 * t6;
-                        let t44 = t8 + t43;
-                        let t45 = t9 + t44;
-                        let t46 = -15.0 + t45;
-                        let t47 = 0.041666668 * t46;
-                        let t48 = -36.0 * t5;
-                        let t49 = t10 + t48;
-                        let t50 = 28.0 + t49;
-                        let t51 = 0.041666668 * t50;
-                        let t52 = -36.0 + t17;
-                        let t53 = 0.041666668 * t52;
-                        (t47, t51, t53)
-                    };
-                    (t54, t55, t56)
-                };
-                (t57, t58, t59)
-            };
-            (t60, t61, t62)
-        };
-        let t66 = t5 + t63;
-        let t67 = 1.0 + t64;
-        let t68 = 1.0 / t67;
-        let t69 = t68 * t68;
-        let t70 = 24.0 * t11;
-        let (t116, t117, t118): (f32, f32, f32) = if t11 < -2.0 {
-            let t71 = 18.0 * t12;
-            let t72 = t14 + t71;
-            let t73 = t72 + t15;
-            let t74 = 15.0 + t73;
-            let t75 = 0.041666668 * t74;
-            let t76 = 36.0 * t11;
-            let t77 = t16 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666668 * t78;
-            let t80 = 36.0 + t70;
-            let t81 = 0.041666668 * t80;
-            (t75, t79, t81)
-        } else {
-            let (t113, t114, t115): (f32, f32, f32) = if t11 < -1.0 {
-                let t82 = 1.0 + t11;
-                let t83 = t82 * t82;
-                let t84 = t83 * t83;
-                let t85 = -0.041666668 * t84;
-                let t86 = t82 * t83;
-                let t87 = -0.16666667 * t86;
-                let t88 = -0.5 * t83;
-                (t85, t87, t88)
-            } else {
-                let (t110, t111, t112): (f32, f32, f32) = if t11 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t107, t108, t109): (f32, f32, f32) = if t11 <= 2.0 {
-                        let t89 = -1.0 + t11;
-                        let t90 = t89 * t89;
-                        let t91 = t90 * t90;
-                        let t92 = 0.041666668 * t91;
-                        let t93 = t89 * t90;
-                        let t94 = 0.16666667 * t93;
-                        let t95 = 0.5 * t90;
-                        (t92, t94, t95)
-                    } else {
-                        let t96 = -18.0 * t12;
-                        let t97 = t14 + t96;
-                        let t98 = t15 + t97;
-                        let t99 = -15.0 + t98;
-                        let t100 = 0.041666668 * t99;
-                        let t101 = -36.0 * t11;
-                        let t102 = t16 + t101;
-                        let t103 = 28.0 + t102;
-                        let t104 = 0.041666668 * t103;
-                        let t105 = -36.0 + t70;
-                        let t106 = 0.041666668 * t105;
-                        (t100, t104, t106)
-                    };
-                    (t107, t108, t109)
-                };
-                (t110, t111, t112)
-            };
-            (t113, t114, t115)
-        };
-        let t119 = t11 + t116;
-        let t120 = 1.0 + t117;
-        let t121 = 1.0 / t120;
-        let t122 = t121 * t121;
-        let (t200, t201, t202, t203, t204): (f32, f32, f32, f32, f32) = if t2 < -1.5 {
-            let t123 = -0.525 - t2;
-            (-1.0, 0.0, t123, 0.0, -1.0)
-        } else {
-            let t124 = t2 * t2;
-            let t125 = t124 * t124;
-            let t126 = t2 * t125;
-            let t127 = -0.5 * t125;
-            let t128 = t2 * t124;
-            let t129 = t2 * t128;
-            let t130 = 4.0 * t129;
-            let t131 = t125 + t130;
-            let t132 = -2.0 * t128;
-            let (t195, t196, t197, t198, t199): (f32, f32, f32, f32, f32) = if t2 < -0.5
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
+                < -1.0
             {
-                let t133 = -1.5 - t2;
-                let t134 = t133 * t133;
-                let t135 = t133 * t134;
-                let t136 = 1.0 + t135;
-                let t137 = t134 * t134;
-                let t138 = 0.5 * t137;
-                let t139 = t136 + t138;
-                let t140 = -t139;
-                let t141 = -3.0 * t134;
-                let t142 = -2.0 * t135;
-                let t143 = t141 + t142;
-                let t144 = -t143;
-                let t145 = -0.1 * t126;
-                let t146 = t145 + t127;
-                let t147 = -0.75 * t128;
-                let t148 = t146 + t147;
-                let t149 = -0.15625 * t2;
-                let t150 = t148 + t149;
-                let t151 = -0.01875 + t150;
-                let t152 = t133 + t134;
-                let t153 = -6.0 * t152;
-                let t154 = -0.1 * t131;
-                let t155 = t132 + t154;
-                let t156 = -2.25 * t124;
-                let t157 = t155 + t156;
-                let t158 = -0.15625 + t157;
-                (t140, t144, t151, t153, t158)
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t3 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
             } else {
-                let (t190, t191, t192, t193, t194): (f32, f32, f32, f32, f32) = if t2
-                    <= 0.5
+                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
+                    <= 1.0
                 {
-                    let t159 = 0.5 * t124;
-                    (t2, 1.0, t159, 0.0, t2)
+                    (0.0, 0.0, 0.0)
                 } else {
-                    let (t185, t186, t187, t188, t189): (f32, f32, f32, f32, f32) = if t2
-                        <= 1.5
-                    {
-                        let t160 = t2 + -1.5;
-                        let t161 = t160 * t160;
-                        let t162 = t160 * t161;
-                        let t163 = 1.0 + t162;
-                        let t164 = t161 * t161;
-                        let t165 = 0.5 * t164;
-                        let t166 = t163 + t165;
-                        let t167 = 3.0 * t161;
-                        let t168 = 2.0 * t162;
-                        let t169 = t167 + t168;
-                        let t170 = 0.75 * t128;
-                        let t171 = 0.15625 * t2;
-                        let t172 = 0.1 * t126;
-                        let t173 = t127 + t172;
-                        let t174 = t170 + t173;
-                        let t175 = t171 + t174;
-                        let t176 = -0.01875 + t175;
-                        let t177 = t160 + t161;
-                        let t178 = 6.0 * t177;
-                        let t179 = 2.25 * t124;
-                        let t180 = 0.1 * t131;
-                        let t181 = t132 + t180;
-                        let t182 = t179 + t181;
-                        let t183 = 0.15625 + t182;
-                        (t166, t169, t176, t178, t183)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t7,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let t184 = t2 + -0.525;
-                        (1.0, 0.0, t184, 0.0, 1.0)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666668 * force_dot_t5;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
                     };
-                    (t185, t186, t187, t188, t189)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
                 };
-                (t190, t191, t192, t193, t194)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
             };
-            (t195, t196, t197, t198, t199)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
         };
-        let t205 = params.k * t202;
-        let t206 = params.k * t200;
-        let t207 = t200 * t206;
-        let t208 = t200 + t66;
-        let t209 = t200 + t5;
-        let t210 = 1.0 / t209;
-        let t211 = t63 * t210;
-        let t212 = 1.0 + t211;
-        let t213 = 1.0 / t212;
-        let t214: f32 = if c0 { 1.0 } else { t213 };
-        let t215 = params.k * t214;
-        let t216 = t200 * t215;
-        let t217 = t216 * t68;
-        let t218 = t201 * t5;
-        let t219 = t68 * t218;
-        let t220 = t5 * t203;
-        let (t249, t250): (f32, f32) = if t208 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t11 = force_t0 * force_t0;
+        let force_dot_t12 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t13 = 36.0 + force_dot_t12;
+            let force_dot_t14 = 0.041666668 * force_dot_t13;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+        } else {
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t15 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+            } else {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t20,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t19,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                    } else {
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t17 = force_dot_t12 - 36.0;
+                        let force_dot_t18 = 0.041666668 * force_dot_t17;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                    };
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                };
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+            };
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t23 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t31,
+            lyapunov_dot_t17,
+        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
+            let sigma_int_t3 = e_p_0 * sigma_int_t2;
+            let sigma_int_t4 = -0.5 * sigma_int_t2;
+            let sigma_int_t5 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
+            let (
+                u_sigma_t3,
+                u_d_sigma_t9,
+                sigma_int_t24,
+                force_dot_t30,
+                lyapunov_dot_t16,
+            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t6 = -0.1 * sigma_int_t3;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
+                let sigma_int_t8 = -0.75 * sigma_int_t5;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.01875;
+                let force_dot_t24 = knee_u + knee_t0;
+                let force_dot_t25 = -6.0 * force_dot_t24;
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t25, lyapunov_dot_t8)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    sigma_int_t23,
+                    force_dot_t29,
+                    lyapunov_dot_t15,
+                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        sigma_int_t22,
+                        force_dot_t28,
+                        lyapunov_dot_t14,
+                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let sigma_int_t14 = 0.75 * sigma_int_t5;
+                        let sigma_int_t15 = 0.15625 * e_p_0;
+                        let sigma_int_t16 = 0.1 * sigma_int_t3;
+                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
+                        let force_dot_t26 = knee_u_2 + knee_t5;
+                        let force_dot_t27 = 6.0 * force_dot_t26;
+                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
+                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (
+                            knee_2,
+                            u_d_sigma_t6,
+                            sigma_int_t20,
+                            force_dot_t27,
+                            lyapunov_dot_t13,
+                        )
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t7,
+                        sigma_int_t22,
+                        force_dot_t28,
+                        lyapunov_dot_t14,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t8,
+                    sigma_int_t23,
+                    force_dot_t29,
+                    lyapunov_dot_t15,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t30, lyapunov_dot_t16)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t32 = e_v_0 * force_dot_t31;
+        let (sigma, force_dot_t43): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t247, t248): (f32, f32) = if t208 < -0.5 {
-                let t221 = -1.5 - t208;
-                let t222 = t221 * t221;
-                let t223 = t221 * t222;
-                let t224 = 1.0 + t223;
-                let t225 = t222 * t222;
-                let t226 = 0.5 * t225;
-                let t227 = t224 + t226;
-                let t228 = -t227;
-                let t229 = -3.0 * t222;
-                let t230 = -2.0 * t223;
-                let t231 = t229 + t230;
-                let t232 = -t231;
-                (t228, t232)
+            let (sigma_t3, force_dot_t42): (f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t33 = -3.0 * knee_t10;
+                let force_dot_t34 = -2.0 * knee_t11;
+                let force_dot_t35 = force_dot_t33 + force_dot_t34;
+                let force_dot_t36 = -force_dot_t35;
+                (sigma_t0, force_dot_t36)
             } else {
-                let (t245, t246): (f32, f32) = if t208 <= 0.5 {
-                    (t208, 1.0)
+                let (sigma_t2, force_dot_t41): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t243, t244): (f32, f32) = if t208 <= 1.5 {
-                        let t233 = -1.5 + t208;
-                        let t234 = t233 * t233;
-                        let t235 = t233 * t234;
-                        let t236 = 1.0 + t235;
-                        let t237 = t234 * t234;
-                        let t238 = 0.5 * t237;
-                        let t239 = t236 + t238;
-                        let t240 = 3.0 * t234;
-                        let t241 = 2.0 * t235;
-                        let t242 = t240 + t241;
-                        (t239, t242)
+                    let (sigma_t1, force_dot_t40): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t37 = 3.0 * knee_t15;
+                        let force_dot_t38 = 2.0 * knee_t16;
+                        let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                        (knee_4, force_dot_t39)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t243, t244)
+                    (sigma_t1, force_dot_t40)
                 };
-                (t245, t246)
+                (sigma_t2, force_dot_t41)
             };
-            (t247, t248)
+            (sigma_t3, force_dot_t42)
         };
-        let t251 = t249 + t217;
-        let t252 = t251 + t219;
-        let t253 = p_star[2][0] - t252;
-        let t254 = t0 * t253;
-        let t255 = t253 * t253;
-        let t256 = t215 * t218;
-        let t257 = t5 * t220;
-        let t258 = t67 * t208;
-        let t259 = t1 * t258;
-        let t260 = t208 * t208;
-        let t261 = 0.5 * t260;
-        let t262 = t205 + t261;
-        let t263 = t5 * t204;
-        let t264 = params.k * t263;
-        let (t342, t343, t344, t345, t346): (f32, f32, f32, f32, f32) = if t3 < -1.5 {
-            let t265 = -0.525 - t3;
-            (-1.0, 0.0, t265, 0.0, -1.0)
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t44 = force_t2 * force_t5;
+        let force_dot_t45 = e_v_0 * force_dot_t32;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t18 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t19 = params.k * lyapunov_dot_t18;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t53,
+            lyapunov_dot_t37,
+        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
-            let t266 = t3 * t3;
-            let t267 = t266 * t266;
-            let t268 = t3 * t267;
-            let t269 = -0.5 * t267;
-            let t270 = t3 * t266;
-            let t271 = t3 * t270;
-            let t272 = 4.0 * t271;
-            let t273 = t267 + t272;
-            let t274 = -2.0 * t270;
-            let (t337, t338, t339, t340, t341): (f32, f32, f32, f32, f32) = if t3 < -0.5
-            {
-                let t275 = -1.5 - t3;
-                let t276 = t275 * t275;
-                let t277 = t275 * t276;
-                let t278 = 1.0 + t277;
-                let t279 = t276 * t276;
-                let t280 = 0.5 * t279;
-                let t281 = t278 + t280;
-                let t282 = -t281;
-                let t283 = -3.0 * t276;
-                let t284 = -2.0 * t277;
-                let t285 = t283 + t284;
-                let t286 = -t285;
-                let t287 = -0.1 * t268;
-                let t288 = t287 + t269;
-                let t289 = -0.75 * t270;
-                let t290 = t288 + t289;
-                let t291 = -0.15625 * t3;
-                let t292 = t290 + t291;
-                let t293 = -0.01875 + t292;
-                let t294 = t275 + t276;
-                let t295 = -6.0 * t294;
-                let t296 = -0.1 * t273;
-                let t297 = t274 + t296;
-                let t298 = -2.25 * t266;
-                let t299 = t297 + t298;
-                let t300 = -0.15625 + t299;
-                (t282, t286, t293, t295, t300)
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
+            let sigma_int_t28 = e_p_1 * sigma_int_t27;
+            let sigma_int_t29 = -0.5 * sigma_int_t27;
+            let sigma_int_t30 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t20 = e_p_1 * sigma_int_t30;
+            let lyapunov_dot_t21 = 4.0 * lyapunov_dot_t20;
+            let lyapunov_dot_t22 = sigma_int_t27 + lyapunov_dot_t21;
+            let lyapunov_dot_t23 = -2.0 * sigma_int_t30;
+            let (
+                u_sigma_t7,
+                u_d_sigma_t19,
+                sigma_int_t49,
+                force_dot_t52,
+                lyapunov_dot_t36,
+            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
+                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t31 = -0.1 * sigma_int_t28;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
+                let sigma_int_t33 = -0.75 * sigma_int_t30;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let sigma_int_t37 = sigma_int_t36 - 0.01875;
+                let force_dot_t46 = knee_u_5 + knee_t20;
+                let force_dot_t47 = -6.0 * force_dot_t46;
+                let lyapunov_dot_t24 = -0.1 * lyapunov_dot_t22;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let lyapunov_dot_t26 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t27 = lyapunov_dot_t25 + lyapunov_dot_t26;
+                let lyapunov_dot_t28 = lyapunov_dot_t27 - 0.15625;
+                (
+                    u_sigma_t4,
+                    u_d_sigma_t13,
+                    sigma_int_t37,
+                    force_dot_t47,
+                    lyapunov_dot_t28,
+                )
             } else {
-                let (t332, t333, t334, t335, t336): (f32, f32, f32, f32, f32) = if t3
-                    <= 0.5
-                {
-                    let t301 = 0.5 * t266;
-                    (t3, 1.0, t301, 0.0, t3)
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t18,
+                    sigma_int_t48,
+                    force_dot_t51,
+                    lyapunov_dot_t35,
+                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (t327, t328, t329, t330, t331): (f32, f32, f32, f32, f32) = if t3
-                        <= 1.5
-                    {
-                        let t302 = t3 + -1.5;
-                        let t303 = t302 * t302;
-                        let t304 = t302 * t303;
-                        let t305 = 1.0 + t304;
-                        let t306 = t303 * t303;
-                        let t307 = 0.5 * t306;
-                        let t308 = t305 + t307;
-                        let t309 = 3.0 * t303;
-                        let t310 = 2.0 * t304;
-                        let t311 = t309 + t310;
-                        let t312 = 0.75 * t270;
-                        let t313 = 0.15625 * t3;
-                        let t314 = 0.1 * t268;
-                        let t315 = t269 + t314;
-                        let t316 = t312 + t315;
-                        let t317 = t313 + t316;
-                        let t318 = -0.01875 + t317;
-                        let t319 = t302 + t303;
-                        let t320 = 6.0 * t319;
-                        let t321 = 2.25 * t266;
-                        let t322 = 0.1 * t273;
-                        let t323 = t274 + t322;
-                        let t324 = t321 + t323;
-                        let t325 = 0.15625 + t324;
-                        (t308, t311, t318, t320, t325)
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t17,
+                        sigma_int_t47,
+                        force_dot_t50,
+                        lyapunov_dot_t34,
+                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
+                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
+                        let sigma_int_t39 = 0.75 * sigma_int_t30;
+                        let sigma_int_t40 = 0.15625 * e_p_1;
+                        let sigma_int_t41 = 0.1 * sigma_int_t28;
+                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
+                        let sigma_int_t43 = sigma_int_t39 + sigma_int_t42;
+                        let sigma_int_t44 = sigma_int_t40 + sigma_int_t43;
+                        let sigma_int_t45 = sigma_int_t44 - 0.01875;
+                        let force_dot_t48 = knee_u_6 + knee_t25;
+                        let force_dot_t49 = 6.0 * force_dot_t48;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = 0.1 * lyapunov_dot_t22;
+                        let lyapunov_dot_t31 = lyapunov_dot_t23 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = lyapunov_dot_t29 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = 0.15625 + lyapunov_dot_t32;
+                        (
+                            knee_6,
+                            u_d_sigma_t16,
+                            sigma_int_t45,
+                            force_dot_t49,
+                            lyapunov_dot_t33,
+                        )
                     } else {
-                        let t326 = t3 + -0.525;
-                        (1.0, 0.0, t326, 0.0, 1.0)
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (t327, t328, t329, t330, t331)
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t17,
+                        sigma_int_t47,
+                        force_dot_t50,
+                        lyapunov_dot_t34,
+                    )
                 };
-                (t332, t333, t334, t335, t336)
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t18,
+                    sigma_int_t48,
+                    force_dot_t51,
+                    lyapunov_dot_t35,
+                )
             };
-            (t337, t338, t339, t340, t341)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t52, lyapunov_dot_t36)
         };
-        let t347 = params.k * t344;
-        let t348 = params.k * t342;
-        let t349 = t342 * t348;
-        let t350 = t342 + t119;
-        let t351 = t342 + t11;
-        let t352 = 1.0 / t351;
-        let t353 = t116 * t352;
-        let t354 = 1.0 + t353;
-        let t355 = 1.0 / t354;
-        let t356: f32 = if c1 { 1.0 } else { t355 };
-        let t357 = params.k * t356;
-        let t358 = t342 * t357;
-        let t359 = t358 * t121;
-        let t360 = t343 * t11;
-        let t361 = t121 * t360;
-        let t362 = t11 * t345;
-        let (t391, t392): (f32, f32) = if t350 < -1.5 {
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t54 = e_v_1 * force_dot_t53;
+        let (sigma_2, force_dot_t65): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t389, t390): (f32, f32) = if t350 < -0.5 {
-                let t363 = -1.5 - t350;
-                let t364 = t363 * t363;
-                let t365 = t363 * t364;
-                let t366 = 1.0 + t365;
-                let t367 = t364 * t364;
-                let t368 = 0.5 * t367;
-                let t369 = t366 + t368;
-                let t370 = -t369;
-                let t371 = -3.0 * t364;
-                let t372 = -2.0 * t365;
-                let t373 = t371 + t372;
-                let t374 = -t373;
-                (t370, t374)
+            let (sigma_t7, force_dot_t64): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t55 = -3.0 * knee_t30;
+                let force_dot_t56 = -2.0 * knee_t31;
+                let force_dot_t57 = force_dot_t55 + force_dot_t56;
+                let force_dot_t58 = -force_dot_t57;
+                (sigma_t4, force_dot_t58)
             } else {
-                let (t387, t388): (f32, f32) = if t350 <= 0.5 {
-                    (t350, 1.0)
+                let (sigma_t6, force_dot_t63): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t385, t386): (f32, f32) = if t350 <= 1.5 {
-                        let t375 = -1.5 + t350;
-                        let t376 = t375 * t375;
-                        let t377 = t375 * t376;
-                        let t378 = 1.0 + t377;
-                        let t379 = t376 * t376;
-                        let t380 = 0.5 * t379;
-                        let t381 = t378 + t380;
-                        let t382 = 3.0 * t376;
-                        let t383 = 2.0 * t377;
-                        let t384 = t382 + t383;
-                        (t381, t384)
+                    let (sigma_t5, force_dot_t62): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = 1.0 + knee_t36;
+                        let knee_t38 = knee_t35 * knee_t35;
+                        let knee_t39 = 0.5 * knee_t38;
+                        let knee_8 = knee_t37 + knee_t39;
+                        let force_dot_t59 = 3.0 * knee_t35;
+                        let force_dot_t60 = 2.0 * knee_t36;
+                        let force_dot_t61 = force_dot_t59 + force_dot_t60;
+                        (knee_8, force_dot_t61)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t385, t386)
+                    (sigma_t5, force_dot_t62)
                 };
-                (t387, t388)
+                (sigma_t6, force_dot_t63)
             };
-            (t389, t390)
+            (sigma_t7, force_dot_t64)
         };
-        let t393 = t391 + t359;
-        let t394 = t393 + t361;
-        let t395 = params.g - t394;
-        let t396 = p_star[2][1] + t395;
-        let t397 = t1 * t396;
-        let t398 = t397 - t254;
-        let t399 = t396 * t396;
-        let t400 = t255 + t399;
-        let t401 = libm::sqrtf(t400);
-        let t402 = 1.0 / t401;
-        let t403 = t253 * t402;
-        let t404 = t396 * t402;
-        let t405 = t0 * t398;
-        let t406 = p_star[2][0] + t405;
-        let t407 = t64 * t406;
-        let t408 = t406 + t407;
-        let t409 = t65 * t406;
-        let t410 = t218 - t408;
-        let t411 = t250 * t410;
-        let t420: f32 = if c0 {
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t66 = thrust_t0 * thrust;
+        let force_dot_t67 = p_star[2][0] + force_dot_t66;
+        let force_dot_t68 = u_d_omega_t17 * force_dot_t67;
+        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+        let force_dot_t70 = force_dot_t10 * force_dot_t67;
+        let force_dot_t71 = force_t5 - force_dot_t69;
+        let force_dot_t72 = force_dot_t43 * force_dot_t71;
+        let force_dot_t81: f32 = if psi_c0 {
             0.0
         } else {
-            let t412 = t210 * t210;
-            let t413 = t213 * t213;
-            let t414 = t218 - t406;
-            let t415 = t412 * t414;
-            let t416 = t210 * t407;
-            let t417 = t63 * t415;
-            let t418 = t416 + t417;
-            let t419 = t413 * t418;
-            t419
+            let force_dot_t73 = psi_t1 * psi_t1;
+            let force_dot_t74 = psi_t4 * psi_t4;
+            let force_dot_t75 = force_t5 - force_dot_t67;
+            let force_dot_t76 = force_dot_t73 * force_dot_t75;
+            let force_dot_t77 = psi_t1 * force_dot_t68;
+            let force_dot_t78 = omega_1_excess * force_dot_t76;
+            let force_dot_t79 = force_dot_t77 + force_dot_t78;
+            let force_dot_t80 = force_dot_t74 * force_dot_t79;
+            force_dot_t80
         };
-        let t421 = params.k * t420;
-        let t422 = t200 * t421;
-        let t423 = t256 + t422;
-        let t424 = t69 * t409;
-        let t425 = t68 * t423;
-        let t426 = t216 * t424;
-        let t427 = t425 + t426;
-        let t428 = t411 + t427;
-        let t429 = t201 * t406;
-        let t430 = t257 - t429;
-        let t431 = t218 * t424;
-        let t432 = t68 * t430;
-        let t433 = t431 + t432;
-        let t434 = t428 + t433;
-        let t435 = p_star[3][0] - t434;
-        let t436 = t357 * t360;
-        let t437 = t11 * t362;
-        let t438 = t1 * t398;
-        let t439 = t438 - params.g;
-        let t440 = t439 - p_star[2][1];
-        let t441 = t117 * t440;
-        let t442 = t440 + t441;
-        let t443 = t118 * t440;
-        let t444 = t360 + t442;
-        let t445 = t392 * t444;
-        let t455: f32 = if c1 {
+        let force_dot_t82 = params.k * force_dot_t81;
+        let force_dot_t83 = u_sigma * force_dot_t82;
+        let force_dot_t84 = force_dot_t44 + force_dot_t83;
+        let force_dot_t85 = force_dot_t11 * force_dot_t70;
+        let force_dot_t86 = force_t0 * force_dot_t84;
+        let force_dot_t87 = force_t3 * force_dot_t85;
+        let force_dot_t88 = force_dot_t86 + force_dot_t87;
+        let force_dot_t89 = force_dot_t72 + force_dot_t88;
+        let force_dot_t90 = u_d_sigma * force_dot_t67;
+        let force_dot_t91 = force_dot_t45 - force_dot_t90;
+        let force_dot_t92 = force_t5 * force_dot_t85;
+        let force_dot_t93 = force_t0 * force_dot_t91;
+        let force_dot_t94 = force_dot_t92 + force_dot_t93;
+        let force_dot_t95 = force_dot_t89 + force_dot_t94;
+        let force_dot_0 = p_star[3][0] - force_dot_t95;
+        let force_dot_t96 = force_t9 * force_t12;
+        let force_dot_t97 = e_v_1 * force_dot_t54;
+        let force_dot_t98 = r_1 * thrust;
+        let force_dot_t99 = force_dot_t98 - params.g;
+        let force_dot_t100 = force_dot_t99 - p_star[2][1];
+        let force_dot_t101 = u_d_omega_t33 * force_dot_t100;
+        let force_dot_t102 = force_dot_t100 + force_dot_t101;
+        let force_dot_t103 = force_dot_t22 * force_dot_t100;
+        let force_dot_t104 = force_t12 + force_dot_t102;
+        let force_dot_t105 = force_dot_t65 * force_dot_t104;
+        let force_dot_t115: f32 = if psi_c1 {
             0.0
         } else {
-            let t446 = t352 * t352;
-            let t447 = t355 * t355;
-            let t448 = t360 + t440;
-            let t449 = t446 * t448;
-            let t450 = t352 * t441;
-            let t451 = t116 * t449;
-            let t452 = t450 - t451;
-            let t453 = t447 * t452;
-            let t454 = -t453;
-            t454
+            let force_dot_t106 = psi_t6 * psi_t6;
+            let force_dot_t107 = psi_t9 * psi_t9;
+            let force_dot_t108 = force_t12 + force_dot_t100;
+            let force_dot_t109 = force_dot_t106 * force_dot_t108;
+            let force_dot_t110 = psi_t6 * force_dot_t101;
+            let force_dot_t111 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t112 = force_dot_t110 - force_dot_t111;
+            let force_dot_t113 = force_dot_t107 * force_dot_t112;
+            let force_dot_t114 = -force_dot_t113;
+            force_dot_t114
         };
-        let t456 = params.k * t455;
-        let t457 = t342 * t456;
-        let t458 = t436 + t457;
-        let t459 = t122 * t443;
-        let t460 = t121 * t458;
-        let t461 = t358 * t459;
-        let t462 = t460 - t461;
-        let t463 = t445 + t462;
-        let t464 = t343 * t440;
-        let t465 = t437 + t464;
-        let t466 = t360 * t459;
-        let t467 = t121 * t465;
-        let t468 = t467 - t466;
-        let t469 = t463 + t468;
-        let t470 = p_star[3][1] - t469;
-        let t471 = t402 * t402;
-        let t472 = t253 * t435;
-        let t473 = t396 * t470;
-        let t474 = t472 + t473;
-        let t475 = t402 * t474;
-        let t476 = t471 * t475;
-        let t477 = t402 * t435;
-        let t478 = t253 * t476;
-        let t479 = t477 - t478;
-        let t480 = t402 * t470;
-        let t481 = t396 * t476;
-        let t482 = t480 - t481;
-        let t483 = t1 * t403;
-        let t484 = t0 * t404;
-        let t485 = t483 + t484;
-        let t486 = params.k_r * t485;
-        let t487 = t403 * t482;
-        let t488 = t404 * t479;
-        let t489 = t488 - t487;
-        let t490 = t486 + t489;
-        let t491 = t401 / params.w;
-        let t492 = t120 * t350;
-        let t493 = t0 * t492;
-        let t494 = t259 + t493;
-        let t495 = t491 * t494;
-        let t496 = t495 - t490;
-        let t497 = t350 * t350;
-        let t498 = 0.5 * t497;
-        let t499 = t347 + t498;
-        let t500 = t262 + t499;
-        let t501 = t0 * t403;
-        let t502 = t1 * t404;
-        let t503 = t502 - t501;
-        let t504 = 1.0 - t503;
-        let t505 = params.w * t504;
-        let t506 = t500 + t505;
-        let t507 = t11 * t346;
-        let t508 = params.k * t507;
-        let t509 = t1 * t496;
-        let t510 = t0 * t496;
-        let t511 = t208 * t410;
-        let t512 = t264 + t511;
-        let t513 = t350 * t444;
-        let t514 = t508 + t513;
-        let t515 = t512 + t514;
-        let t516 = t403 * t509;
-        let t517 = t0 * t479;
-        let t518 = t516 + t517;
-        let t519 = t404 * t510;
-        let t520 = t1 * t482;
-        let t521 = t520 - t519;
-        let t522 = t521 - t518;
-        let t523 = params.w * t522;
-        let t524 = t515 - t523;
-        let t525 = t249 * t258;
-        let t526 = t207 + t525;
-        let t527 = t391 * t492;
-        let t528 = t349 + t527;
-        let t529 = t526 + t528;
-        let t530 = t4 * t485;
-        let t531 = t485 * t530;
-        let t532 = t529 + t531;
-        let t533 = -t532;
+        let force_dot_t116 = params.k * force_dot_t115;
+        let force_dot_t117 = u_sigma_2 * force_dot_t116;
+        let force_dot_t118 = force_dot_t96 + force_dot_t117;
+        let force_dot_t119 = force_dot_t23 * force_dot_t103;
+        let force_dot_t120 = force_t1 * force_dot_t118;
+        let force_dot_t121 = force_t10 * force_dot_t119;
+        let force_dot_t122 = force_dot_t120 - force_dot_t121;
+        let force_dot_t123 = force_dot_t105 + force_dot_t122;
+        let force_dot_t124 = u_d_sigma_2 * force_dot_t100;
+        let force_dot_t125 = force_dot_t97 + force_dot_t124;
+        let force_dot_t126 = force_t12 * force_dot_t119;
+        let force_dot_t127 = force_t1 * force_dot_t125;
+        let force_dot_t128 = force_dot_t127 - force_dot_t126;
+        let force_dot_t129 = force_dot_t123 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t38 = e_v_1 * lyapunov_dot_t37;
+        let lyapunov_dot_t39 = params.k * lyapunov_dot_t38;
+        let lyapunov_dot_t40 = r_1 * omega;
+        let lyapunov_dot_t41 = thrust_t0 * omega;
+        let lyapunov_dot_t42 = lyapunov_z * force_dot_t71;
+        let lyapunov_dot_t43 = lyapunov_dot_t19 + lyapunov_dot_t42;
+        let lyapunov_dot_t44 = lyapunov_z_2 * force_dot_t104;
+        let lyapunov_dot_t45 = lyapunov_dot_t39 + lyapunov_dot_t44;
+        let lyapunov_dot_t46 = lyapunov_dot_t43 + lyapunov_dot_t45;
+        let lyapunov_dot_t47 = r_star_0 * lyapunov_dot_t40;
+        let lyapunov_dot_t48 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
+        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t41;
+        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
+        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t49;
+        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
+        let lyapunov_dot = lyapunov_dot_t46 - lyapunov_dot_t54;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t253, t396],
-            thrust: t398,
-            r_star: [t403, t404],
-            force_dot: [t435, t470],
-            r_star_dot: [t479, t482],
-            omega: t496,
-            lyapunov: t506,
-            lyapunov_dot: t524,
-            lyapunov_dot_formula: t533,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -1831,473 +2046,510 @@ pub mod bounded_thesis {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Command<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = state.v[0] - p_star[1][0];
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let t7 = 4.0 * t6;
-        let t8 = 28.0 * t4;
-        let t9 = 12.0 * t5;
-        let c0: bool = (t4 >= -1.0) && (t4 <= 1.0);
-        let t10 = state.v[1] - p_star[1][1];
-        let t11 = t10 * t10;
-        let t12 = t10 * t11;
-        let t13 = 4.0 * t12;
-        let t14 = 28.0 * t10;
-        let t15 = 12.0 * t11;
-        let c1: bool = (t10 >= -1.0) && (t10 <= 1.0);
-        let (t51, t52, t53): (f64, f64, f64) = if t2 < -1.5 {
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t7): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t48, t49, t50): (f64, f64, f64) = if t2 < -0.5 {
-                let t16 = -1.5 - t2;
-                let t17 = t16 * t16;
-                let t18 = t16 * t17;
-                let t19 = 1.0 + t18;
-                let t20 = t17 * t17;
-                let t21 = 0.5 * t20;
-                let t22 = t19 + t21;
-                let t23 = -t22;
-                let t24 = -3.0 * t17;
-                let t25 = -2.0 * t18;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                let t28 = t16 + t17;
-                let t29 = -6.0 * t28;
-                (t23, t27, t29)
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f64, f64, f64) = if e_p_0
+                < -0.5
+            {
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let force_dot_t0 = knee_u + knee_t0;
+                let force_dot_t1 = -6.0 * force_dot_t0;
+                (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (t45, t46, t47): (f64, f64, f64) = if t2 <= 0.5 {
-                    (t2, 1.0, 0.0)
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f64, f64, f64) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
                 } else {
-                    let (t42, t43, t44): (f64, f64, f64) = if t2 <= 1.5 {
-                        let t30 = t2 + -1.5;
-                        let t31 = t30 * t30;
-                        let t32 = t30 * t31;
-                        let t33 = 1.0 + t32;
-                        let t34 = t31 * t31;
-                        let t35 = 0.5 * t34;
-                        let t36 = t33 + t35;
-                        let t37 = 3.0 * t31;
-                        let t38 = 2.0 * t32;
-                        let t39 = t37 + t38;
-                        let t40 = t30 + t31;
-                        let t41 = 6.0 * t40;
-                        (t36, t39, t41)
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f64, f64, f64) = if e_p_0
+                        <= 1.5
+                    {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let force_dot_t2 = knee_u_2 + knee_t5;
+                        let force_dot_t3 = 6.0 * force_dot_t2;
+                        (knee_2, u_d_sigma_t6, force_dot_t3)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t42, t43, t44)
+                    (u_sigma_t1, u_d_sigma_t7, force_dot_t4)
                 };
-                (t45, t46, t47)
+                (u_sigma_t2, u_d_sigma_t8, force_dot_t5)
             };
-            (t48, t49, t50)
+            (u_sigma_t3, u_d_sigma_t9, force_dot_t6)
         };
-        let t54 = t51 + t4;
-        let t55 = 1.0 / t54;
-        let t56 = t52 * t4;
-        let t57 = t4 * t53;
-        let t58 = 24.0 * t4;
-        let (t104, t105, t106): (f64, f64, f64) = if t4 < -2.0 {
-            let t59 = 18.0 * t5;
-            let t60 = t7 + t59;
-            let t61 = t60 + t8;
-            let t62 = 15.0 + t61;
-            let t63 = 0.041666666666666664 * t62;
-            let t64 = 36.0 * t4;
-            let t65 = t9 + t64;
-            let t66 = 28.0 + t65;
-            let t67 = 0.041666666666666664 * t66;
-            let t68 = 36.0 + t58;
-            let t69 = 0.041666666666666664 * t68;
-            (t63, t67, t69)
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t8 = e_v_0 * force_dot_t7;
+        let force_dot_t9 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t19): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t10 = 36.0 + force_dot_t9;
+            let force_dot_t11 = 0.041666666666666664 * force_dot_t10;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t11)
         } else {
-            let (t101, t102, t103): (f64, f64, f64) = if t4 < -1.0 {
-                let t70 = 1.0 + t4;
-                let t71 = t70 * t70;
-                let t72 = t71 * t71;
-                let t73 = -0.041666666666666664 * t72;
-                let t74 = t70 * t71;
-                let t75 = -0.16666666666666666 * t74;
-                let t76 = -0.5 * t71;
-                (t73, t75, t76)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t12 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t12)
             } else {
-                let (t98, t99, t100): (f64, f64, f64) = if t4 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t17,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t95, t96, t97): (f64, f64, f64) = if t4 <= 2.0 {
-                        let t77 = -1.0 + t4;
-                        let t78 = t77 * t77;
-                        let t79 = t78 * t78;
-                        let t80 = 0.041666666666666664 * t79;
-                        let t81 = t77 * t78;
-                        let t82 = 0.16666666666666666 * t81;
-                        let t83 = 0.5 * t78;
-                        (t80, t82, t83)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t16,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t13 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t13)
                     } else {
-                        let t84 = -18.0 * t5;
-                        let t85 = t7 + t84;
-                        let t86 = t8 + t85;
-                        let t87 = -15.0 + t86;
-                        let t88 = 0.041666666666666664 * t87;
-                        let t89 = -36.0 * t4;
-                        let t90 = t9 + t89;
-                        let t91 = 28.0 + t90;
-                        let t92 = 0.041666666666666664 * t91;
-                        let t93 = -36.0 + t58;
-                        let t94 = 0.041666666666666664 * t93;
-                        (t88, t92, t94)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t14 = force_dot_t9 - 36.0;
+                        let force_dot_t15 = 0.041666666666666664 * force_dot_t14;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t15)
                     };
-                    (t95, t96, t97)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t16)
                 };
-                (t98, t99, t100)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t17)
             };
-            (t101, t102, t103)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t18)
         };
-        let t107 = t4 + t104;
-        let t108 = 1.0 + t105;
-        let t109 = t51 + t107;
-        let t110 = t104 * t55;
-        let t111 = 1.0 + t110;
-        let t112 = 1.0 / t111;
-        let t113: f64 = if c0 { 1.0 } else { t112 };
-        let t114 = params.k * t113;
-        let t115 = t51 * t114;
-        let t116 = 1.0 / t108;
-        let t117 = t115 * t116;
-        let t118 = t116 * t56;
-        let (t147, t148): (f64, f64) = if t109 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t30): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t145, t146): (f64, f64) = if t109 < -0.5 {
-                let t119 = -1.5 - t109;
-                let t120 = t119 * t119;
-                let t121 = t119 * t120;
-                let t122 = 1.0 + t121;
-                let t123 = t120 * t120;
-                let t124 = 0.5 * t123;
-                let t125 = t122 + t124;
-                let t126 = -t125;
-                let t127 = -3.0 * t120;
-                let t128 = -2.0 * t121;
-                let t129 = t127 + t128;
-                let t130 = -t129;
-                (t126, t130)
+            let (sigma_t3, force_dot_t29): (f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t20 = -3.0 * knee_t10;
+                let force_dot_t21 = -2.0 * knee_t11;
+                let force_dot_t22 = force_dot_t20 + force_dot_t21;
+                let force_dot_t23 = -force_dot_t22;
+                (sigma_t0, force_dot_t23)
             } else {
-                let (t143, t144): (f64, f64) = if t109 <= 0.5 {
-                    (t109, 1.0)
+                let (sigma_t2, force_dot_t28): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t141, t142): (f64, f64) = if t109 <= 1.5 {
-                        let t131 = -1.5 + t109;
-                        let t132 = t131 * t131;
-                        let t133 = t131 * t132;
-                        let t134 = 1.0 + t133;
-                        let t135 = t132 * t132;
-                        let t136 = 0.5 * t135;
-                        let t137 = t134 + t136;
-                        let t138 = 3.0 * t132;
-                        let t139 = 2.0 * t133;
-                        let t140 = t138 + t139;
-                        (t137, t140)
+                    let (sigma_t1, force_dot_t27): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t24 = 3.0 * knee_t15;
+                        let force_dot_t25 = 2.0 * knee_t16;
+                        let force_dot_t26 = force_dot_t24 + force_dot_t25;
+                        (knee_4, force_dot_t26)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t141, t142)
+                    (sigma_t1, force_dot_t27)
                 };
-                (t143, t144)
+                (sigma_t2, force_dot_t28)
             };
-            (t145, t146)
+            (sigma_t3, force_dot_t29)
         };
-        let t149 = t147 + t117;
-        let t150 = t149 + t118;
-        let t151 = p_star[2][0] - t150;
-        let t152 = t0 * t151;
-        let t153 = t151 * t151;
-        let t154 = t114 * t56;
-        let t155 = t116 * t116;
-        let t156 = t4 * t57;
-        let (t192, t193, t194): (f64, f64, f64) = if t3 < -1.5 {
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t31 = force_t1 * force_t0;
+        let force_dot_t32 = force_t3 * force_t3;
+        let force_dot_t33 = e_v_0 * force_dot_t8;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t41): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t189, t190, t191): (f64, f64, f64) = if t3 < -0.5 {
-                let t157 = -1.5 - t3;
-                let t158 = t157 * t157;
-                let t159 = t157 * t158;
-                let t160 = 1.0 + t159;
-                let t161 = t158 * t158;
-                let t162 = 0.5 * t161;
-                let t163 = t160 + t162;
-                let t164 = -t163;
-                let t165 = -3.0 * t158;
-                let t166 = -2.0 * t159;
-                let t167 = t165 + t166;
-                let t168 = -t167;
-                let t169 = t157 + t158;
-                let t170 = -6.0 * t169;
-                (t164, t168, t170)
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t40): (f64, f64, f64) = if e_p_1
+                < -0.5
+            {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
+                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let force_dot_t34 = knee_u_5 + knee_t20;
+                let force_dot_t35 = -6.0 * force_dot_t34;
+                (u_sigma_t4, u_d_sigma_t13, force_dot_t35)
             } else {
-                let (t186, t187, t188): (f64, f64, f64) = if t3 <= 0.5 {
-                    (t3, 1.0, 0.0)
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t39): (f64, f64, f64) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
                 } else {
-                    let (t183, t184, t185): (f64, f64, f64) = if t3 <= 1.5 {
-                        let t171 = t3 + -1.5;
-                        let t172 = t171 * t171;
-                        let t173 = t171 * t172;
-                        let t174 = 1.0 + t173;
-                        let t175 = t172 * t172;
-                        let t176 = 0.5 * t175;
-                        let t177 = t174 + t176;
-                        let t178 = 3.0 * t172;
-                        let t179 = 2.0 * t173;
-                        let t180 = t178 + t179;
-                        let t181 = t171 + t172;
-                        let t182 = 6.0 * t181;
-                        (t177, t180, t182)
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t38): (f64, f64, f64) = if e_p_1
+                        <= 1.5
+                    {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
+                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
+                        let force_dot_t36 = knee_u_6 + knee_t25;
+                        let force_dot_t37 = 6.0 * force_dot_t36;
+                        (knee_6, u_d_sigma_t16, force_dot_t37)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t183, t184, t185)
+                    (u_sigma_t5, u_d_sigma_t17, force_dot_t38)
                 };
-                (t186, t187, t188)
+                (u_sigma_t6, u_d_sigma_t18, force_dot_t39)
             };
-            (t189, t190, t191)
+            (u_sigma_t7, u_d_sigma_t19, force_dot_t40)
         };
-        let t195 = t192 + t10;
-        let t196 = 1.0 / t195;
-        let t197 = t193 * t10;
-        let t198 = t10 * t194;
-        let t199 = 24.0 * t10;
-        let (t245, t246, t247): (f64, f64, f64) = if t10 < -2.0 {
-            let t200 = 18.0 * t11;
-            let t201 = t13 + t200;
-            let t202 = t201 + t14;
-            let t203 = 15.0 + t202;
-            let t204 = 0.041666666666666664 * t203;
-            let t205 = 36.0 * t10;
-            let t206 = t15 + t205;
-            let t207 = 28.0 + t206;
-            let t208 = 0.041666666666666664 * t207;
-            let t209 = 36.0 + t199;
-            let t210 = 0.041666666666666664 * t209;
-            (t204, t208, t210)
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t42 = e_v_1 * force_dot_t41;
+        let force_dot_t43 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t53): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t44 = 36.0 + force_dot_t43;
+            let force_dot_t45 = 0.041666666666666664 * force_dot_t44;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t45)
         } else {
-            let (t242, t243, t244): (f64, f64, f64) = if t10 < -1.0 {
-                let t211 = 1.0 + t10;
-                let t212 = t211 * t211;
-                let t213 = t212 * t212;
-                let t214 = -0.041666666666666664 * t213;
-                let t215 = t211 * t212;
-                let t216 = -0.16666666666666666 * t215;
-                let t217 = -0.5 * t212;
-                (t214, t216, t217)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t52): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t46 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t46)
             } else {
-                let (t239, t240, t241): (f64, f64, f64) = if t10 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t51,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t236, t237, t238): (f64, f64, f64) = if t10 <= 2.0 {
-                        let t218 = -1.0 + t10;
-                        let t219 = t218 * t218;
-                        let t220 = t219 * t219;
-                        let t221 = 0.041666666666666664 * t220;
-                        let t222 = t218 * t219;
-                        let t223 = 0.16666666666666666 * t222;
-                        let t224 = 0.5 * t219;
-                        (t221, t223, t224)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t50,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t47)
                     } else {
-                        let t225 = -18.0 * t11;
-                        let t226 = t13 + t225;
-                        let t227 = t14 + t226;
-                        let t228 = -15.0 + t227;
-                        let t229 = 0.041666666666666664 * t228;
-                        let t230 = -36.0 * t10;
-                        let t231 = t15 + t230;
-                        let t232 = 28.0 + t231;
-                        let t233 = 0.041666666666666664 * t232;
-                        let t234 = -36.0 + t199;
-                        let t235 = 0.041666666666666664 * t234;
-                        (t229, t233, t235)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t48 = force_dot_t43 - 36.0;
+                        let force_dot_t49 = 0.041666666666666664 * force_dot_t48;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t49)
                     };
-                    (t236, t237, t238)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t50)
                 };
-                (t239, t240, t241)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t51)
             };
-            (t242, t243, t244)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t52)
         };
-        let t248 = t10 + t245;
-        let t249 = 1.0 + t246;
-        let t250 = t192 + t248;
-        let t251 = t245 * t196;
-        let t252 = 1.0 + t251;
-        let t253 = 1.0 / t252;
-        let t254: f64 = if c1 { 1.0 } else { t253 };
-        let t255 = params.k * t254;
-        let t256 = t192 * t255;
-        let t257 = 1.0 / t249;
-        let t258 = t256 * t257;
-        let t259 = t257 * t197;
-        let (t288, t289): (f64, f64) = if t250 < -1.5 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t64): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t286, t287): (f64, f64) = if t250 < -0.5 {
-                let t260 = -1.5 - t250;
-                let t261 = t260 * t260;
-                let t262 = t260 * t261;
-                let t263 = 1.0 + t262;
-                let t264 = t261 * t261;
-                let t265 = 0.5 * t264;
-                let t266 = t263 + t265;
-                let t267 = -t266;
-                let t268 = -3.0 * t261;
-                let t269 = -2.0 * t262;
-                let t270 = t268 + t269;
-                let t271 = -t270;
-                (t267, t271)
+            let (sigma_t7, force_dot_t63): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t54 = -3.0 * knee_t30;
+                let force_dot_t55 = -2.0 * knee_t31;
+                let force_dot_t56 = force_dot_t54 + force_dot_t55;
+                let force_dot_t57 = -force_dot_t56;
+                (sigma_t4, force_dot_t57)
             } else {
-                let (t284, t285): (f64, f64) = if t250 <= 0.5 {
-                    (t250, 1.0)
+                let (sigma_t6, force_dot_t62): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t282, t283): (f64, f64) = if t250 <= 1.5 {
-                        let t272 = -1.5 + t250;
-                        let t273 = t272 * t272;
-                        let t274 = t272 * t273;
-                        let t275 = 1.0 + t274;
-                        let t276 = t273 * t273;
-                        let t277 = 0.5 * t276;
-                        let t278 = t275 + t277;
-                        let t279 = 3.0 * t273;
-                        let t280 = 2.0 * t274;
-                        let t281 = t279 + t280;
-                        (t278, t281)
+                    let (sigma_t5, force_dot_t61): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = 1.0 + knee_t36;
+                        let knee_t38 = knee_t35 * knee_t35;
+                        let knee_t39 = 0.5 * knee_t38;
+                        let knee_8 = knee_t37 + knee_t39;
+                        let force_dot_t58 = 3.0 * knee_t35;
+                        let force_dot_t59 = 2.0 * knee_t36;
+                        let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                        (knee_8, force_dot_t60)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t282, t283)
+                    (sigma_t5, force_dot_t61)
                 };
-                (t284, t285)
+                (sigma_t6, force_dot_t62)
             };
-            (t286, t287)
+            (sigma_t7, force_dot_t63)
         };
-        let t290 = t288 + t258;
-        let t291 = t290 + t259;
-        let t292 = params.g - t291;
-        let t293 = p_star[2][1] + t292;
-        let t294 = t1 * t293;
-        let t295 = t294 - t152;
-        let t296 = t293 * t293;
-        let t297 = t153 + t296;
-        let t298 = libm::sqrt(t297);
-        let t299 = 1.0 / t298;
-        let t300 = t151 * t299;
-        let t301 = t293 * t299;
-        let t302 = t0 * t295;
-        let t303 = p_star[2][0] + t302;
-        let t304 = t105 * t303;
-        let t305 = t303 + t304;
-        let t306 = t106 * t303;
-        let t307 = t56 - t305;
-        let t308 = t148 * t307;
-        let t317: f64 = if c0 {
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t65 = thrust_t0 * thrust;
+        let force_dot_t66 = p_star[2][0] + force_dot_t65;
+        let force_dot_t67 = u_d_omega_t17 * force_dot_t66;
+        let force_dot_t68 = force_dot_t66 + force_dot_t67;
+        let force_dot_t69 = force_dot_t19 * force_dot_t66;
+        let force_dot_t70 = force_t0 - force_dot_t68;
+        let force_dot_t71 = force_dot_t30 * force_dot_t70;
+        let force_dot_t80: f64 = if psi_c0 {
             0.0
         } else {
-            let t309 = t55 * t55;
-            let t310 = t112 * t112;
-            let t311 = t56 - t303;
-            let t312 = t309 * t311;
-            let t313 = t55 * t304;
-            let t314 = t104 * t312;
-            let t315 = t313 + t314;
-            let t316 = t310 * t315;
-            t316
+            let force_dot_t72 = psi_t1 * psi_t1;
+            let force_dot_t73 = psi_t4 * psi_t4;
+            let force_dot_t74 = force_t0 - force_dot_t66;
+            let force_dot_t75 = force_dot_t72 * force_dot_t74;
+            let force_dot_t76 = psi_t1 * force_dot_t67;
+            let force_dot_t77 = omega_1_excess * force_dot_t75;
+            let force_dot_t78 = force_dot_t76 + force_dot_t77;
+            let force_dot_t79 = force_dot_t73 * force_dot_t78;
+            force_dot_t79
         };
-        let t318 = params.k * t317;
-        let t319 = t51 * t318;
-        let t320 = t154 + t319;
-        let t321 = t155 * t306;
-        let t322 = t116 * t320;
-        let t323 = t115 * t321;
-        let t324 = t322 + t323;
-        let t325 = t308 + t324;
-        let t326 = t52 * t303;
-        let t327 = t156 - t326;
-        let t328 = t56 * t321;
-        let t329 = t116 * t327;
-        let t330 = t328 + t329;
-        let t331 = t325 + t330;
-        let t332 = p_star[3][0] - t331;
-        let t333 = t255 * t197;
-        let t334 = t257 * t257;
-        let t335 = t10 * t198;
-        let t336 = t1 * t295;
-        let t337 = t336 - params.g;
-        let t338 = t337 - p_star[2][1];
-        let t339 = t246 * t338;
-        let t340 = t338 + t339;
-        let t341 = t247 * t338;
-        let t342 = t197 + t340;
-        let t343 = t289 * t342;
-        let t353: f64 = if c1 {
+        let force_dot_t81 = params.k * force_dot_t80;
+        let force_dot_t82 = u_sigma * force_dot_t81;
+        let force_dot_t83 = force_dot_t31 + force_dot_t82;
+        let force_dot_t84 = force_dot_t32 * force_dot_t69;
+        let force_dot_t85 = force_t3 * force_dot_t83;
+        let force_dot_t86 = force_t2 * force_dot_t84;
+        let force_dot_t87 = force_dot_t85 + force_dot_t86;
+        let force_dot_t88 = force_dot_t71 + force_dot_t87;
+        let force_dot_t89 = u_d_sigma * force_dot_t66;
+        let force_dot_t90 = force_dot_t33 - force_dot_t89;
+        let force_dot_t91 = force_t0 * force_dot_t84;
+        let force_dot_t92 = force_t3 * force_dot_t90;
+        let force_dot_t93 = force_dot_t91 + force_dot_t92;
+        let force_dot_t94 = force_dot_t88 + force_dot_t93;
+        let force_dot_0 = p_star[3][0] - force_dot_t94;
+        let force_dot_t95 = force_t9 * force_t8;
+        let force_dot_t96 = force_t11 * force_t11;
+        let force_dot_t97 = e_v_1 * force_dot_t42;
+        let force_dot_t98 = r_1 * thrust;
+        let force_dot_t99 = force_dot_t98 - params.g;
+        let force_dot_t100 = force_dot_t99 - p_star[2][1];
+        let force_dot_t101 = u_d_omega_t33 * force_dot_t100;
+        let force_dot_t102 = force_dot_t100 + force_dot_t101;
+        let force_dot_t103 = force_dot_t53 * force_dot_t100;
+        let force_dot_t104 = force_t8 + force_dot_t102;
+        let force_dot_t105 = force_dot_t64 * force_dot_t104;
+        let force_dot_t115: f64 = if psi_c1 {
             0.0
         } else {
-            let t344 = t196 * t196;
-            let t345 = t253 * t253;
-            let t346 = t197 + t338;
-            let t347 = t344 * t346;
-            let t348 = t196 * t339;
-            let t349 = t245 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let force_dot_t106 = psi_t6 * psi_t6;
+            let force_dot_t107 = psi_t9 * psi_t9;
+            let force_dot_t108 = force_t8 + force_dot_t100;
+            let force_dot_t109 = force_dot_t106 * force_dot_t108;
+            let force_dot_t110 = psi_t6 * force_dot_t101;
+            let force_dot_t111 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t112 = force_dot_t110 - force_dot_t111;
+            let force_dot_t113 = force_dot_t107 * force_dot_t112;
+            let force_dot_t114 = -force_dot_t113;
+            force_dot_t114
         };
-        let t354 = params.k * t353;
-        let t355 = t192 * t354;
-        let t356 = t333 + t355;
-        let t357 = t334 * t341;
-        let t358 = t257 * t356;
-        let t359 = t256 * t357;
-        let t360 = t358 - t359;
-        let t361 = t343 + t360;
-        let t362 = t193 * t338;
-        let t363 = t335 + t362;
-        let t364 = t197 * t357;
-        let t365 = t257 * t363;
-        let t366 = t365 - t364;
-        let t367 = t361 + t366;
-        let t368 = p_star[3][1] - t367;
-        let t369 = t299 * t299;
-        let t370 = t151 * t332;
-        let t371 = t293 * t368;
-        let t372 = t370 + t371;
-        let t373 = t299 * t372;
-        let t374 = t369 * t373;
-        let t375 = t299 * t332;
-        let t376 = t151 * t374;
-        let t377 = t375 - t376;
-        let t378 = t299 * t368;
-        let t379 = t293 * t374;
-        let t380 = t378 - t379;
-        let t381 = t1 * t300;
-        let t382 = t0 * t301;
-        let t383 = t381 + t382;
-        let t384 = params.k_r * t383;
-        let t385 = t300 * t380;
-        let t386 = t301 * t377;
-        let t387 = t386 - t385;
-        let t388 = t384 + t387;
-        let t389 = t298 / params.w;
-        let t390 = t108 * t109;
-        let t391 = t249 * t250;
-        let t392 = t1 * t390;
-        let t393 = t0 * t391;
-        let t394 = t392 + t393;
-        let t395 = t389 * t394;
-        let t396 = t395 - t388;
-        Command {
-            thrust: t295,
-            omega: t396,
-        }
+        let force_dot_t116 = params.k * force_dot_t115;
+        let force_dot_t117 = u_sigma_2 * force_dot_t116;
+        let force_dot_t118 = force_dot_t95 + force_dot_t117;
+        let force_dot_t119 = force_dot_t96 * force_dot_t103;
+        let force_dot_t120 = force_t11 * force_dot_t118;
+        let force_dot_t121 = force_t10 * force_dot_t119;
+        let force_dot_t122 = force_dot_t120 - force_dot_t121;
+        let force_dot_t123 = force_dot_t105 + force_dot_t122;
+        let force_dot_t124 = u_d_sigma_2 * force_dot_t100;
+        let force_dot_t125 = force_dot_t97 + force_dot_t124;
+        let force_dot_t126 = force_t8 * force_dot_t119;
+        let force_dot_t127 = force_t11 * force_dot_t125;
+        let force_dot_t128 = force_dot_t127 - force_dot_t126;
+        let force_dot_t129 = force_dot_t123 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     pub fn eval_command_f32(
@@ -2305,473 +2557,506 @@ pub mod bounded_thesis {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Command<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = state.v[0] - p_star[1][0];
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let t7 = 4.0 * t6;
-        let t8 = 28.0 * t4;
-        let t9 = 12.0 * t5;
-        let c0: bool = (t4 >= -1.0) && (t4 <= 1.0);
-        let t10 = state.v[1] - p_star[1][1];
-        let t11 = t10 * t10;
-        let t12 = t10 * t11;
-        let t13 = 4.0 * t12;
-        let t14 = 28.0 * t10;
-        let t15 = 12.0 * t11;
-        let c1: bool = (t10 >= -1.0) && (t10 <= 1.0);
-        let (t51, t52, t53): (f32, f32, f32) = if t2 < -1.5 {
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t7): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t48, t49, t50): (f32, f32, f32) = if t2 < -0.5 {
-                let t16 = -1.5 - t2;
-                let t17 = t16 * t16;
-                let t18 = t16 * t17;
-                let t19 = 1.0 + t18;
-                let t20 = t17 * t17;
-                let t21 = 0.5 * t20;
-                let t22 = t19 + t21;
-                let t23 = -t22;
-                let t24 = -3.0 * t17;
-                let t25 = -2.0 * t18;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                let t28 = t16 + t17;
-                let t29 = -6.0 * t28;
-                (t23, t27, t29)
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f32, f32, f32) = if e_p_0
+                < -0.5
+            {
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t0 = -3.0 * knee_t0;
+                let u_d_sigma_t1 = -2.0 * knee_t1;
+                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let force_dot_t0 = knee_u + knee_t0;
+                let force_dot_t1 = -6.0 * force_dot_t0;
+                (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (t45, t46, t47): (f32, f32, f32) = if t2 <= 0.5 {
-                    (t2, 1.0, 0.0)
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f32, f32, f32) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
                 } else {
-                    let (t42, t43, t44): (f32, f32, f32) = if t2 <= 1.5 {
-                        let t30 = t2 + -1.5;
-                        let t31 = t30 * t30;
-                        let t32 = t30 * t31;
-                        let t33 = 1.0 + t32;
-                        let t34 = t31 * t31;
-                        let t35 = 0.5 * t34;
-                        let t36 = t33 + t35;
-                        let t37 = 3.0 * t31;
-                        let t38 = 2.0 * t32;
-                        let t39 = t37 + t38;
-                        let t40 = t30 + t31;
-                        let t41 = 6.0 * t40;
-                        (t36, t39, t41)
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f32, f32, f32) = if e_p_0
+                        <= 1.5
+                    {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let u_d_sigma_t4 = 3.0 * knee_t5;
+                        let u_d_sigma_t5 = 2.0 * knee_t6;
+                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                        let force_dot_t2 = knee_u_2 + knee_t5;
+                        let force_dot_t3 = 6.0 * force_dot_t2;
+                        (knee_2, u_d_sigma_t6, force_dot_t3)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t42, t43, t44)
+                    (u_sigma_t1, u_d_sigma_t7, force_dot_t4)
                 };
-                (t45, t46, t47)
+                (u_sigma_t2, u_d_sigma_t8, force_dot_t5)
             };
-            (t48, t49, t50)
+            (u_sigma_t3, u_d_sigma_t9, force_dot_t6)
         };
-        let t54 = t51 + t4;
-        let t55 = 1.0 / t54;
-        let t56 = t52 * t4;
-        let t57 = t4 * t53;
-        let t58 = 24.0 * t4;
-        let (t104, t105, t106): (f32, f32, f32) = if t4 < -2.0 {
-            let t59 = 18.0 * t5;
-            let t60 = t7 + t59;
-            let t61 = t60 + t8;
-            let t62 = 15.0 + t61;
-            let t63 = 0.041666668 * t62;
-            let t64 = 36.0 * t4;
-            let t65 = t9 + t64;
-            let t66 = 28.0 + t65;
-            let t67 = 0.041666668 * t66;
-            let t68 = 36.0 + t58;
-            let t69 = 0.041666668 * t68;
-            (t63, t67, t69)
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t8 = e_v_0 * force_dot_t7;
+        let force_dot_t9 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t19): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t10 = 36.0 + force_dot_t9;
+            let force_dot_t11 = 0.041666668 * force_dot_t10;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t11)
         } else {
-            let (t101, t102, t103): (f32, f32, f32) = if t4 < -1.0 {
-                let t70 = 1.0 + t4;
-                let t71 = t70 * t70;
-                let t72 = t71 * t71;
-                let t73 = -0.041666668 * t72;
-                let t74 = t70 * t71;
-                let t75 = -0.16666667 * t74;
-                let t76 = -0.5 * t71;
-                (t73, t75, t76)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t12 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t12)
             } else {
-                let (t98, t99, t100): (f32, f32, f32) = if t4 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t17,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t95, t96, t97): (f32, f32, f32) = if t4 <= 2.0 {
-                        let t77 = -1.0 + t4;
-                        let t78 = t77 * t77;
-                        let t79 = t78 * t78;
-                        let t80 = 0.041666668 * t79;
-                        let t81 = t77 * t78;
-                        let t82 = 0.16666667 * t81;
-                        let t83 = 0.5 * t78;
-                        (t80, t82, t83)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t16,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t13 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t13)
                     } else {
-                        let t84 = -18.0 * t5;
-                        let t85 = t7 + t84;
-                        let t86 = t8 + t85;
-                        let t87 = -15.0 + t86;
-                        let t88 = 0.041666668 * t87;
-                        let t89 = -36.0 * t4;
-                        let t90 = t9 + t89;
-                        let t91 = 28.0 + t90;
-                        let t92 = 0.041666668 * t91;
-                        let t93 = -36.0 + t58;
-                        let t94 = 0.041666668 * t93;
-                        (t88, t92, t94)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t14 = force_dot_t9 - 36.0;
+                        let force_dot_t15 = 0.041666668 * force_dot_t14;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t15)
                     };
-                    (t95, t96, t97)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t16)
                 };
-                (t98, t99, t100)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t17)
             };
-            (t101, t102, t103)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t18)
         };
-        let t107 = t4 + t104;
-        let t108 = 1.0 + t105;
-        let t109 = t51 + t107;
-        let t110 = t104 * t55;
-        let t111 = 1.0 + t110;
-        let t112 = 1.0 / t111;
-        let t113: f32 = if c0 { 1.0 } else { t112 };
-        let t114 = params.k * t113;
-        let t115 = t51 * t114;
-        let t116 = 1.0 / t108;
-        let t117 = t115 * t116;
-        let t118 = t116 * t56;
-        let (t147, t148): (f32, f32) = if t109 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t30): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t145, t146): (f32, f32) = if t109 < -0.5 {
-                let t119 = -1.5 - t109;
-                let t120 = t119 * t119;
-                let t121 = t119 * t120;
-                let t122 = 1.0 + t121;
-                let t123 = t120 * t120;
-                let t124 = 0.5 * t123;
-                let t125 = t122 + t124;
-                let t126 = -t125;
-                let t127 = -3.0 * t120;
-                let t128 = -2.0 * t121;
-                let t129 = t127 + t128;
-                let t130 = -t129;
-                (t126, t130)
+            let (sigma_t3, force_dot_t29): (f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t20 = -3.0 * knee_t10;
+                let force_dot_t21 = -2.0 * knee_t11;
+                let force_dot_t22 = force_dot_t20 + force_dot_t21;
+                let force_dot_t23 = -force_dot_t22;
+                (sigma_t0, force_dot_t23)
             } else {
-                let (t143, t144): (f32, f32) = if t109 <= 0.5 {
-                    (t109, 1.0)
+                let (sigma_t2, force_dot_t28): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t141, t142): (f32, f32) = if t109 <= 1.5 {
-                        let t131 = -1.5 + t109;
-                        let t132 = t131 * t131;
-                        let t133 = t131 * t132;
-                        let t134 = 1.0 + t133;
-                        let t135 = t132 * t132;
-                        let t136 = 0.5 * t135;
-                        let t137 = t134 + t136;
-                        let t138 = 3.0 * t132;
-                        let t139 = 2.0 * t133;
-                        let t140 = t138 + t139;
-                        (t137, t140)
+                    let (sigma_t1, force_dot_t27): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t24 = 3.0 * knee_t15;
+                        let force_dot_t25 = 2.0 * knee_t16;
+                        let force_dot_t26 = force_dot_t24 + force_dot_t25;
+                        (knee_4, force_dot_t26)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t141, t142)
+                    (sigma_t1, force_dot_t27)
                 };
-                (t143, t144)
+                (sigma_t2, force_dot_t28)
             };
-            (t145, t146)
+            (sigma_t3, force_dot_t29)
         };
-        let t149 = t147 + t117;
-        let t150 = t149 + t118;
-        let t151 = p_star[2][0] - t150;
-        let t152 = t0 * t151;
-        let t153 = t151 * t151;
-        let t154 = t114 * t56;
-        let t155 = t116 * t116;
-        let t156 = t4 * t57;
-        let (t192, t193, t194): (f32, f32, f32) = if t3 < -1.5 {
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t31 = force_t1 * force_t0;
+        let force_dot_t32 = force_t3 * force_t3;
+        let force_dot_t33 = e_v_0 * force_dot_t8;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t41): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t189, t190, t191): (f32, f32, f32) = if t3 < -0.5 {
-                let t157 = -1.5 - t3;
-                let t158 = t157 * t157;
-                let t159 = t157 * t158;
-                let t160 = 1.0 + t159;
-                let t161 = t158 * t158;
-                let t162 = 0.5 * t161;
-                let t163 = t160 + t162;
-                let t164 = -t163;
-                let t165 = -3.0 * t158;
-                let t166 = -2.0 * t159;
-                let t167 = t165 + t166;
-                let t168 = -t167;
-                let t169 = t157 + t158;
-                let t170 = -6.0 * t169;
-                (t164, t168, t170)
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t40): (f32, f32, f32) = if e_p_1
+                < -0.5
+            {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
+                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let force_dot_t34 = knee_u_5 + knee_t20;
+                let force_dot_t35 = -6.0 * force_dot_t34;
+                (u_sigma_t4, u_d_sigma_t13, force_dot_t35)
             } else {
-                let (t186, t187, t188): (f32, f32, f32) = if t3 <= 0.5 {
-                    (t3, 1.0, 0.0)
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t39): (f32, f32, f32) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
                 } else {
-                    let (t183, t184, t185): (f32, f32, f32) = if t3 <= 1.5 {
-                        let t171 = t3 + -1.5;
-                        let t172 = t171 * t171;
-                        let t173 = t171 * t172;
-                        let t174 = 1.0 + t173;
-                        let t175 = t172 * t172;
-                        let t176 = 0.5 * t175;
-                        let t177 = t174 + t176;
-                        let t178 = 3.0 * t172;
-                        let t179 = 2.0 * t173;
-                        let t180 = t178 + t179;
-                        let t181 = t171 + t172;
-                        let t182 = 6.0 * t181;
-                        (t177, t180, t182)
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t38): (f32, f32, f32) = if e_p_1
+                        <= 1.5
+                    {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
+                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
+                        let force_dot_t36 = knee_u_6 + knee_t25;
+                        let force_dot_t37 = 6.0 * force_dot_t36;
+                        (knee_6, u_d_sigma_t16, force_dot_t37)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t183, t184, t185)
+                    (u_sigma_t5, u_d_sigma_t17, force_dot_t38)
                 };
-                (t186, t187, t188)
+                (u_sigma_t6, u_d_sigma_t18, force_dot_t39)
             };
-            (t189, t190, t191)
+            (u_sigma_t7, u_d_sigma_t19, force_dot_t40)
         };
-        let t195 = t192 + t10;
-        let t196 = 1.0 / t195;
-        let t197 = t193 * t10;
-        let t198 = t10 * t194;
-        let t199 = 24.0 * t10;
-        let (t245, t246, t247): (f32, f32, f32) = if t10 < -2.0 {
-            let t200 = 18.0 * t11;
-            let t201 = t13 + t200;
-            let t202 = t201 + t14;
-            let t203 = 15.0 + t202;
-            let t204 = 0.041666668 * t203;
-            let t205 = 36.0 * t10;
-            let t206 = t15 + t205;
-            let t207 = 28.0 + t206;
-            let t208 = 0.041666668 * t207;
-            let t209 = 36.0 + t199;
-            let t210 = 0.041666668 * t209;
-            (t204, t208, t210)
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t42 = e_v_1 * force_dot_t41;
+        let force_dot_t43 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t53): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t44 = 36.0 + force_dot_t43;
+            let force_dot_t45 = 0.041666668 * force_dot_t44;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t45)
         } else {
-            let (t242, t243, t244): (f32, f32, f32) = if t10 < -1.0 {
-                let t211 = 1.0 + t10;
-                let t212 = t211 * t211;
-                let t213 = t212 * t212;
-                let t214 = -0.041666668 * t213;
-                let t215 = t211 * t212;
-                let t216 = -0.16666667 * t215;
-                let t217 = -0.5 * t212;
-                (t214, t216, t217)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t52): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t46 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t46)
             } else {
-                let (t239, t240, t241): (f32, f32, f32) = if t10 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t51,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t236, t237, t238): (f32, f32, f32) = if t10 <= 2.0 {
-                        let t218 = -1.0 + t10;
-                        let t219 = t218 * t218;
-                        let t220 = t219 * t219;
-                        let t221 = 0.041666668 * t220;
-                        let t222 = t218 * t219;
-                        let t223 = 0.16666667 * t222;
-                        let t224 = 0.5 * t219;
-                        (t221, t223, t224)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t50,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t47)
                     } else {
-                        let t225 = -18.0 * t11;
-                        let t226 = t13 + t225;
-                        let t227 = t14 + t226;
-                        let t228 = -15.0 + t227;
-                        let t229 = 0.041666668 * t228;
-                        let t230 = -36.0 * t10;
-                        let t231 = t15 + t230;
-                        let t232 = 28.0 + t231;
-                        let t233 = 0.041666668 * t232;
-                        let t234 = -36.0 + t199;
-                        let t235 = 0.041666668 * t234;
-                        (t229, t233, t235)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t48 = force_dot_t43 - 36.0;
+                        let force_dot_t49 = 0.041666668 * force_dot_t48;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t49)
                     };
-                    (t236, t237, t238)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t50)
                 };
-                (t239, t240, t241)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t51)
             };
-            (t242, t243, t244)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t52)
         };
-        let t248 = t10 + t245;
-        let t249 = 1.0 + t246;
-        let t250 = t192 + t248;
-        let t251 = t245 * t196;
-        let t252 = 1.0 + t251;
-        let t253 = 1.0 / t252;
-        let t254: f32 = if c1 { 1.0 } else { t253 };
-        let t255 = params.k * t254;
-        let t256 = t192 * t255;
-        let t257 = 1.0 / t249;
-        let t258 = t256 * t257;
-        let t259 = t257 * t197;
-        let (t288, t289): (f32, f32) = if t250 < -1.5 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t64): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t286, t287): (f32, f32) = if t250 < -0.5 {
-                let t260 = -1.5 - t250;
-                let t261 = t260 * t260;
-                let t262 = t260 * t261;
-                let t263 = 1.0 + t262;
-                let t264 = t261 * t261;
-                let t265 = 0.5 * t264;
-                let t266 = t263 + t265;
-                let t267 = -t266;
-                let t268 = -3.0 * t261;
-                let t269 = -2.0 * t262;
-                let t270 = t268 + t269;
-                let t271 = -t270;
-                (t267, t271)
+            let (sigma_t7, force_dot_t63): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t54 = -3.0 * knee_t30;
+                let force_dot_t55 = -2.0 * knee_t31;
+                let force_dot_t56 = force_dot_t54 + force_dot_t55;
+                let force_dot_t57 = -force_dot_t56;
+                (sigma_t4, force_dot_t57)
             } else {
-                let (t284, t285): (f32, f32) = if t250 <= 0.5 {
-                    (t250, 1.0)
+                let (sigma_t6, force_dot_t62): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t282, t283): (f32, f32) = if t250 <= 1.5 {
-                        let t272 = -1.5 + t250;
-                        let t273 = t272 * t272;
-                        let t274 = t272 * t273;
-                        let t275 = 1.0 + t274;
-                        let t276 = t273 * t273;
-                        let t277 = 0.5 * t276;
-                        let t278 = t275 + t277;
-                        let t279 = 3.0 * t273;
-                        let t280 = 2.0 * t274;
-                        let t281 = t279 + t280;
-                        (t278, t281)
+                    let (sigma_t5, force_dot_t61): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = 1.0 + knee_t36;
+                        let knee_t38 = knee_t35 * knee_t35;
+                        let knee_t39 = 0.5 * knee_t38;
+                        let knee_8 = knee_t37 + knee_t39;
+                        let force_dot_t58 = 3.0 * knee_t35;
+                        let force_dot_t59 = 2.0 * knee_t36;
+                        let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                        (knee_8, force_dot_t60)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t282, t283)
+                    (sigma_t5, force_dot_t61)
                 };
-                (t284, t285)
+                (sigma_t6, force_dot_t62)
             };
-            (t286, t287)
+            (sigma_t7, force_dot_t63)
         };
-        let t290 = t288 + t258;
-        let t291 = t290 + t259;
-        let t292 = params.g - t291;
-        let t293 = p_star[2][1] + t292;
-        let t294 = t1 * t293;
-        let t295 = t294 - t152;
-        let t296 = t293 * t293;
-        let t297 = t153 + t296;
-        let t298 = libm::sqrtf(t297);
-        let t299 = 1.0 / t298;
-        let t300 = t151 * t299;
-        let t301 = t293 * t299;
-        let t302 = t0 * t295;
-        let t303 = p_star[2][0] + t302;
-        let t304 = t105 * t303;
-        let t305 = t303 + t304;
-        let t306 = t106 * t303;
-        let t307 = t56 - t305;
-        let t308 = t148 * t307;
-        let t317: f32 = if c0 {
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t65 = thrust_t0 * thrust;
+        let force_dot_t66 = p_star[2][0] + force_dot_t65;
+        let force_dot_t67 = u_d_omega_t17 * force_dot_t66;
+        let force_dot_t68 = force_dot_t66 + force_dot_t67;
+        let force_dot_t69 = force_dot_t19 * force_dot_t66;
+        let force_dot_t70 = force_t0 - force_dot_t68;
+        let force_dot_t71 = force_dot_t30 * force_dot_t70;
+        let force_dot_t80: f32 = if psi_c0 {
             0.0
         } else {
-            let t309 = t55 * t55;
-            let t310 = t112 * t112;
-            let t311 = t56 - t303;
-            let t312 = t309 * t311;
-            let t313 = t55 * t304;
-            let t314 = t104 * t312;
-            let t315 = t313 + t314;
-            let t316 = t310 * t315;
-            t316
+            let force_dot_t72 = psi_t1 * psi_t1;
+            let force_dot_t73 = psi_t4 * psi_t4;
+            let force_dot_t74 = force_t0 - force_dot_t66;
+            let force_dot_t75 = force_dot_t72 * force_dot_t74;
+            let force_dot_t76 = psi_t1 * force_dot_t67;
+            let force_dot_t77 = omega_1_excess * force_dot_t75;
+            let force_dot_t78 = force_dot_t76 + force_dot_t77;
+            let force_dot_t79 = force_dot_t73 * force_dot_t78;
+            force_dot_t79
         };
-        let t318 = params.k * t317;
-        let t319 = t51 * t318;
-        let t320 = t154 + t319;
-        let t321 = t155 * t306;
-        let t322 = t116 * t320;
-        let t323 = t115 * t321;
-        let t324 = t322 + t323;
-        let t325 = t308 + t324;
-        let t326 = t52 * t303;
-        let t327 = t156 - t326;
-        let t328 = t56 * t321;
-        let t329 = t116 * t327;
-        let t330 = t328 + t329;
-        let t331 = t325 + t330;
-        let t332 = p_star[3][0] - t331;
-        let t333 = t255 * t197;
-        let t334 = t257 * t257;
-        let t335 = t10 * t198;
-        let t336 = t1 * t295;
-        let t337 = t336 - params.g;
-        let t338 = t337 - p_star[2][1];
-        let t339 = t246 * t338;
-        let t340 = t338 + t339;
-        let t341 = t247 * t338;
-        let t342 = t197 + t340;
-        let t343 = t289 * t342;
-        let t353: f32 = if c1 {
+        let force_dot_t81 = params.k * force_dot_t80;
+        let force_dot_t82 = u_sigma * force_dot_t81;
+        let force_dot_t83 = force_dot_t31 + force_dot_t82;
+        let force_dot_t84 = force_dot_t32 * force_dot_t69;
+        let force_dot_t85 = force_t3 * force_dot_t83;
+        let force_dot_t86 = force_t2 * force_dot_t84;
+        let force_dot_t87 = force_dot_t85 + force_dot_t86;
+        let force_dot_t88 = force_dot_t71 + force_dot_t87;
+        let force_dot_t89 = u_d_sigma * force_dot_t66;
+        let force_dot_t90 = force_dot_t33 - force_dot_t89;
+        let force_dot_t91 = force_t0 * force_dot_t84;
+        let force_dot_t92 = force_t3 * force_dot_t90;
+        let force_dot_t93 = force_dot_t91 + force_dot_t92;
+        let force_dot_t94 = force_dot_t88 + force_dot_t93;
+        let force_dot_0 = p_star[3][0] - force_dot_t94;
+        let force_dot_t95 = force_t9 * force_t8;
+        let force_dot_t96 = force_t11 * force_t11;
+        let force_dot_t97 = e_v_1 * force_dot_t42;
+        let force_dot_t98 = r_1 * thrust;
+        let force_dot_t99 = force_dot_t98 - params.g;
+        let force_dot_t100 = force_dot_t99 - p_star[2][1];
+        let force_dot_t101 = u_d_omega_t33 * force_dot_t100;
+        let force_dot_t102 = force_dot_t100 + force_dot_t101;
+        let force_dot_t103 = force_dot_t53 * force_dot_t100;
+        let force_dot_t104 = force_t8 + force_dot_t102;
+        let force_dot_t105 = force_dot_t64 * force_dot_t104;
+        let force_dot_t115: f32 = if psi_c1 {
             0.0
         } else {
-            let t344 = t196 * t196;
-            let t345 = t253 * t253;
-            let t346 = t197 + t338;
-            let t347 = t344 * t346;
-            let t348 = t196 * t339;
-            let t349 = t245 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let force_dot_t106 = psi_t6 * psi_t6;
+            let force_dot_t107 = psi_t9 * psi_t9;
+            let force_dot_t108 = force_t8 + force_dot_t100;
+            let force_dot_t109 = force_dot_t106 * force_dot_t108;
+            let force_dot_t110 = psi_t6 * force_dot_t101;
+            let force_dot_t111 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t112 = force_dot_t110 - force_dot_t111;
+            let force_dot_t113 = force_dot_t107 * force_dot_t112;
+            let force_dot_t114 = -force_dot_t113;
+            force_dot_t114
         };
-        let t354 = params.k * t353;
-        let t355 = t192 * t354;
-        let t356 = t333 + t355;
-        let t357 = t334 * t341;
-        let t358 = t257 * t356;
-        let t359 = t256 * t357;
-        let t360 = t358 - t359;
-        let t361 = t343 + t360;
-        let t362 = t193 * t338;
-        let t363 = t335 + t362;
-        let t364 = t197 * t357;
-        let t365 = t257 * t363;
-        let t366 = t365 - t364;
-        let t367 = t361 + t366;
-        let t368 = p_star[3][1] - t367;
-        let t369 = t299 * t299;
-        let t370 = t151 * t332;
-        let t371 = t293 * t368;
-        let t372 = t370 + t371;
-        let t373 = t299 * t372;
-        let t374 = t369 * t373;
-        let t375 = t299 * t332;
-        let t376 = t151 * t374;
-        let t377 = t375 - t376;
-        let t378 = t299 * t368;
-        let t379 = t293 * t374;
-        let t380 = t378 - t379;
-        let t381 = t1 * t300;
-        let t382 = t0 * t301;
-        let t383 = t381 + t382;
-        let t384 = params.k_r * t383;
-        let t385 = t300 * t380;
-        let t386 = t301 * t377;
-        let t387 = t386 - t385;
-        let t388 = t384 + t387;
-        let t389 = t298 / params.w;
-        let t390 = t108 * t109;
-        let t391 = t249 * t250;
-        let t392 = t1 * t390;
-        let t393 = t0 * t391;
-        let t394 = t392 + t393;
-        let t395 = t389 * t394;
-        let t396 = t395 - t388;
-        Command {
-            thrust: t295,
-            omega: t396,
-        }
+        let force_dot_t116 = params.k * force_dot_t115;
+        let force_dot_t117 = u_sigma_2 * force_dot_t116;
+        let force_dot_t118 = force_dot_t95 + force_dot_t117;
+        let force_dot_t119 = force_dot_t96 * force_dot_t103;
+        let force_dot_t120 = force_t11 * force_dot_t118;
+        let force_dot_t121 = force_t10 * force_dot_t119;
+        let force_dot_t122 = force_dot_t120 - force_dot_t121;
+        let force_dot_t123 = force_dot_t105 + force_dot_t122;
+        let force_dot_t124 = u_d_sigma_2 * force_dot_t100;
+        let force_dot_t125 = force_dot_t97 + force_dot_t124;
+        let force_dot_t126 = force_t8 * force_dot_t119;
+        let force_dot_t127 = force_t11 * force_dot_t125;
+        let force_dot_t128 = force_dot_t127 - force_dot_t126;
+        let force_dot_t129 = force_dot_t123 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `smooth`.
@@ -2793,416 +3078,445 @@ pub mod bounded_smooth {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * t2;
-        let t5 = 1.0 + t4;
-        let t6 = libm::sqrt(t5);
-        let t7 = 1.0 / t6;
-        let t8 = t2 * t7;
-        let t9 = t7 * t7;
-        let t10 = t8 * t9;
-        let t11 = t2 * t10;
-        let t12 = t7 - t11;
-        let t13 = t3 * t3;
-        let t14 = 1.0 + t13;
-        let t15 = libm::sqrt(t14);
-        let t16 = 1.0 / t15;
-        let t17 = t3 * t16;
-        let t18 = t16 * t16;
-        let t19 = t17 * t18;
-        let t20 = t3 * t19;
-        let t21 = t16 - t20;
-        let t22 = -1.0 + t6;
-        let t23 = params.k * t22;
-        let t24 = -1.0 + t15;
-        let t25 = params.k * t24;
-        let t26 = params.k * t8;
-        let t27 = t8 * t26;
-        let t28 = params.k * t17;
-        let t29 = t17 * t28;
-        let t30 = params.k_r * params.w;
-        let t31 = state.v[0] - p_star[1][0];
-        let t32 = t31 * t31;
-        let t33 = t31 * t32;
-        let t34 = 4.0 * t33;
-        let t35 = 28.0 * t31;
-        let t36 = 12.0 * t32;
-        let c0: bool = (t31 >= -1.0) && (t31 <= 1.0);
-        let t37 = t8 + t31;
-        let t38 = 1.0 / t37;
-        let t39 = t12 * t31;
-        let t40 = state.v[1] - p_star[1][1];
-        let t41 = t40 * t40;
-        let t42 = t40 * t41;
-        let t43 = 4.0 * t42;
-        let t44 = 28.0 * t40;
-        let t45 = 12.0 * t41;
-        let c1: bool = (t40 >= -1.0) && (t40 <= 1.0);
-        let t46 = t17 + t40;
-        let t47 = 1.0 / t46;
-        let t48 = t21 * t40;
-        let t49 = t2 * t31;
-        let t50 = t7 * t49;
-        let t51 = t9 * t50;
-        let t52 = t7 * t31;
-        let t53 = t2 * t51;
-        let t54 = t52 - t53;
-        let t55 = t7 * t51;
-        let t56 = t9 * t54;
-        let t57 = t8 * t55;
-        let t58 = -2.0 * t57;
-        let t59 = t56 + t58;
-        let t60 = t10 * t31;
-        let t61 = t2 * t59;
-        let t62 = t60 + t61;
-        let t63 = t51 + t62;
-        let t64 = 24.0 * t31;
-        let (t110, t111, t112): (f64, f64, f64) = if t31 < -2.0 {
-            let t65 = 18.0 * t32;
-            let t66 = t34 + t65;
-            let t67 = t66 + t35;
-            let t68 = 15.0 + t67;
-            let t69 = 0.041666666666666664 * t68;
-            let t70 = 36.0 * t31;
-            let t71 = t36 + t70;
-            let t72 = 28.0 + t71;
-            let t73 = 0.041666666666666664 * t72;
-            let t74 = 36.0 + t64;
-            let t75 = 0.041666666666666664 * t74;
-            (t69, t73, t75)
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t1 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t0 = params.k * u_sigma;
+        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
+        let lyapunov_dot_formula_t2 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t3 = u_sigma_2 * lyapunov_dot_formula_t2;
+        let lyapunov_dot_formula_t4 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_t2 = u_sigma_2 + e_v_1;
+        let psi_t3 = 1.0 / psi_t2;
+        let force_t1 = u_d_sigma_2 * e_v_1;
+        let force_dot_t0 = e_p_0 * e_v_0;
+        let force_dot_t1 = u_sigma_t3 * force_dot_t0;
+        let force_dot_t2 = u_d_sigma_t0 * force_dot_t1;
+        let force_dot_t3 = u_sigma_t3 * e_v_0;
+        let force_dot_t4 = e_p_0 * force_dot_t2;
+        let force_dot_t5 = force_dot_t3 - force_dot_t4;
+        let force_dot_t6 = u_sigma_t3 * force_dot_t2;
+        let force_dot_t7 = u_d_sigma_t0 * force_dot_t5;
+        let force_dot_t8 = u_sigma * force_dot_t6;
+        let force_dot_t9 = -2.0 * force_dot_t8;
+        let force_dot_t10 = force_dot_t7 + force_dot_t9;
+        let force_dot_t11 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t12 = e_p_0 * force_dot_t10;
+        let force_dot_t13 = force_dot_t11 + force_dot_t12;
+        let force_dot_t14 = force_dot_t2 + force_dot_t13;
+        let force_dot_t15 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t25): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t16 = 36.0 + force_dot_t15;
+            let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (t107, t108, t109): (f64, f64, f64) = if t31 < -1.0 {
-                let t76 = 1.0 + t31;
-                let t77 = t76 * t76;
-                let t78 = t77 * t77;
-                let t79 = -0.041666666666666664 * t78;
-                let t80 = t76 * t77;
-                let t81 = -0.16666666666666666 * t80;
-                let t82 = -0.5 * t77;
-                (t79, t81, t82)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t18 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
             } else {
-                let (t104, t105, t106): (f64, f64, f64) = if t31 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t23,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t101, t102, t103): (f64, f64, f64) = if t31 <= 2.0 {
-                        let t83 = -1.0 + t31;
-                        let t84 = t83 * t83;
-                        let t85 = t84 * t84;
-                        let t86 = 0.041666666666666664 * t85;
-                        let t87 = t83 * t84;
-                        let t88 = 0.16666666666666666 * t87;
-                        let t89 = 0.5 * t84;
-                        (t86, t88, t89)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t22,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let t90 = -18.0 * t32;
-                        let t91 = t34 + t90;
-                        let t92 = t35 + t91;
-                        let t93 = -15.0 + t92;
-                        let t94 = 0.041666666666666664 * t93;
-                        let t95 = -36.0 * t31;
-                        let t96 = t36 + t95;
-                        let t97 = 28.0 + t96;
-                        let t98 = 0.041666666666666664 * t97;
-                        let t99 = -36.0 + t64;
-                        let t100 = 0.041666666666666664 * t99;
-                        (t94, t98, t100)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t20 = force_dot_t15 - 36.0;
+                        let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
                     };
-                    (t101, t102, t103)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
                 };
-                (t104, t105, t106)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
             };
-            (t107, t108, t109)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
         };
-        let t113 = t31 + t110;
-        let t114 = 1.0 + t111;
-        let t115 = t8 + t113;
-        let t116 = t115 * t115;
-        let t117 = 1.0 + t116;
-        let t118 = libm::sqrt(t117);
-        let t119 = 1.0 / t118;
-        let t120 = t115 * t119;
-        let t121 = t110 * t38;
-        let t122 = 1.0 + t121;
-        let t123 = 1.0 / t122;
-        let t124: f64 = if c0 { 1.0 } else { t123 };
-        let t125 = params.k * t124;
-        let t126 = t8 * t125;
-        let t127 = 1.0 / t114;
-        let t128 = t126 * t127;
-        let t129 = t120 + t128;
-        let t130 = t127 * t39;
-        let t131 = t129 + t130;
-        let t132 = p_star[2][0] - t131;
-        let t133 = t0 * t132;
-        let t134 = t132 * t132;
-        let t135 = t119 * t119;
-        let t136 = t125 * t54;
-        let t137 = t127 * t127;
-        let t138 = t31 * t63;
-        let t139 = t3 * t40;
-        let t140 = t16 * t139;
-        let t141 = t18 * t140;
-        let t142 = t16 * t40;
-        let t143 = t3 * t141;
-        let t144 = t142 - t143;
-        let t145 = t16 * t141;
-        let t146 = t18 * t144;
-        let t147 = t17 * t145;
-        let t148 = -2.0 * t147;
-        let t149 = t146 + t148;
-        let t150 = t19 * t40;
-        let t151 = t3 * t149;
-        let t152 = t150 + t151;
-        let t153 = t141 + t152;
-        let t154 = 24.0 * t40;
-        let (t200, t201, t202): (f64, f64, f64) = if t40 < -2.0 {
-            let t155 = 18.0 * t41;
-            let t156 = t43 + t155;
-            let t157 = t156 + t44;
-            let t158 = 15.0 + t157;
-            let t159 = 0.041666666666666664 * t158;
-            let t160 = 36.0 * t40;
-            let t161 = t45 + t160;
-            let t162 = 28.0 + t161;
-            let t163 = 0.041666666666666664 * t162;
-            let t164 = 36.0 + t154;
-            let t165 = 0.041666666666666664 * t164;
-            (t159, t163, t165)
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_t4 = omega_1_excess * psi_t1;
+        let psi_t5 = 1.0 + psi_t4;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t6 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = 1.0 / u_d_omega;
+        let force_t5 = force_t3 * force_t4;
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t4 * force_t0;
+        let force_t8 = force_t6 + force_t7;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t26 = sigma_t3 * sigma_t3;
+        let force_dot_t27 = force_t2 * force_dot_t5;
+        let force_dot_t28 = force_t4 * force_t4;
+        let force_dot_t29 = e_v_0 * force_dot_t14;
+        let force_dot_t30 = e_p_1 * e_v_1;
+        let force_dot_t31 = u_sigma_t7 * force_dot_t30;
+        let force_dot_t32 = u_d_sigma_t3 * force_dot_t31;
+        let force_dot_t33 = u_sigma_t7 * e_v_1;
+        let force_dot_t34 = e_p_1 * force_dot_t32;
+        let force_dot_t35 = force_dot_t33 - force_dot_t34;
+        let force_dot_t36 = u_sigma_t7 * force_dot_t32;
+        let force_dot_t37 = u_d_sigma_t3 * force_dot_t35;
+        let force_dot_t38 = u_sigma_2 * force_dot_t36;
+        let force_dot_t39 = -2.0 * force_dot_t38;
+        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+        let force_dot_t41 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t42 = e_p_1 * force_dot_t40;
+        let force_dot_t43 = force_dot_t41 + force_dot_t42;
+        let force_dot_t44 = force_dot_t32 + force_dot_t43;
+        let force_dot_t45 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t46 = 36.0 + force_dot_t45;
+            let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
         } else {
-            let (t197, t198, t199): (f64, f64, f64) = if t40 < -1.0 {
-                let t166 = 1.0 + t40;
-                let t167 = t166 * t166;
-                let t168 = t167 * t167;
-                let t169 = -0.041666666666666664 * t168;
-                let t170 = t166 * t167;
-                let t171 = -0.16666666666666666 * t170;
-                let t172 = -0.5 * t167;
-                (t169, t171, t172)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t48 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
             } else {
-                let (t194, t195, t196): (f64, f64, f64) = if t40 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t53,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t191, t192, t193): (f64, f64, f64) = if t40 <= 2.0 {
-                        let t173 = -1.0 + t40;
-                        let t174 = t173 * t173;
-                        let t175 = t174 * t174;
-                        let t176 = 0.041666666666666664 * t175;
-                        let t177 = t173 * t174;
-                        let t178 = 0.16666666666666666 * t177;
-                        let t179 = 0.5 * t174;
-                        (t176, t178, t179)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t52,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let t180 = -18.0 * t41;
-                        let t181 = t43 + t180;
-                        let t182 = t44 + t181;
-                        let t183 = -15.0 + t182;
-                        let t184 = 0.041666666666666664 * t183;
-                        let t185 = -36.0 * t40;
-                        let t186 = t45 + t185;
-                        let t187 = 28.0 + t186;
-                        let t188 = 0.041666666666666664 * t187;
-                        let t189 = -36.0 + t154;
-                        let t190 = 0.041666666666666664 * t189;
-                        (t184, t188, t190)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t50 = force_dot_t45 - 36.0;
+                        let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
                     };
-                    (t191, t192, t193)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
                 };
-                (t194, t195, t196)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
             };
-            (t197, t198, t199)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
         };
-        let t203 = t40 + t200;
-        let t204 = 1.0 + t201;
-        let t205 = t17 + t203;
-        let t206 = t205 * t205;
-        let t207 = 1.0 + t206;
-        let t208 = libm::sqrt(t207);
-        let t209 = 1.0 / t208;
-        let t210 = t205 * t209;
-        let t211 = t200 * t47;
-        let t212 = 1.0 + t211;
-        let t213 = 1.0 / t212;
-        let t214: f64 = if c1 { 1.0 } else { t213 };
-        let t215 = params.k * t214;
-        let t216 = t17 * t215;
-        let t217 = 1.0 / t204;
-        let t218 = t216 * t217;
-        let t219 = t210 + t218;
-        let t220 = t217 * t48;
-        let t221 = t219 + t220;
-        let t222 = params.g - t221;
-        let t223 = p_star[2][1] + t222;
-        let t224 = t1 * t223;
-        let t225 = t224 - t133;
-        let t226 = t223 * t223;
-        let t227 = t134 + t226;
-        let t228 = libm::sqrt(t227);
-        let t229 = 1.0 / t228;
-        let t230 = t132 * t229;
-        let t231 = t223 * t229;
-        let t232 = t0 * t225;
-        let t233 = p_star[2][0] + t232;
-        let t234 = t111 * t233;
-        let t235 = t233 + t234;
-        let t236 = t112 * t233;
-        let t237 = t54 - t235;
-        let t238 = t115 * t237;
-        let t239 = t119 * t238;
-        let t240 = t135 * t239;
-        let t241 = t119 * t237;
-        let t242 = t115 * t240;
-        let t243 = t241 - t242;
-        let t252: f64 = if c0 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrt(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let psi_t7 = omega_1_excess_2 * psi_t3;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = sigma_2 + force_t12;
+        let force_t14 = force_t11 * force_t1;
+        let force_t15 = force_t13 + force_t14;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t56 = thrust_t0 * thrust;
+        let force_dot_t57 = p_star[2][0] + force_dot_t56;
+        let force_dot_t58 = u_d_omega_t17 * force_dot_t57;
+        let force_dot_t59 = force_dot_t57 + force_dot_t58;
+        let force_dot_t60 = force_dot_t25 * force_dot_t57;
+        let force_dot_t61 = force_dot_t5 - force_dot_t59;
+        let force_dot_t62 = lyapunov_z * force_dot_t61;
+        let force_dot_t63 = sigma_t3 * force_dot_t62;
+        let force_dot_t64 = force_dot_t26 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * force_dot_t61;
+        let force_dot_t66 = lyapunov_z * force_dot_t64;
+        let force_dot_t67 = force_dot_t65 - force_dot_t66;
+        let force_dot_t76: f64 = if psi_c0 {
             0.0
         } else {
-            let t244 = t38 * t38;
-            let t245 = t123 * t123;
-            let t246 = t54 - t233;
-            let t247 = t244 * t246;
-            let t248 = t38 * t234;
-            let t249 = t110 * t247;
-            let t250 = t248 + t249;
-            let t251 = t245 * t250;
-            t251
+            let force_dot_t68 = psi_t1 * psi_t1;
+            let force_dot_t69 = psi_t6 * psi_t6;
+            let force_dot_t70 = force_dot_t5 - force_dot_t57;
+            let force_dot_t71 = force_dot_t68 * force_dot_t70;
+            let force_dot_t72 = psi_t1 * force_dot_t58;
+            let force_dot_t73 = omega_1_excess * force_dot_t71;
+            let force_dot_t74 = force_dot_t72 + force_dot_t73;
+            let force_dot_t75 = force_dot_t69 * force_dot_t74;
+            force_dot_t75
         };
-        let t253 = params.k * t252;
-        let t254 = t8 * t253;
-        let t255 = t136 + t254;
-        let t256 = t137 * t236;
-        let t257 = t127 * t255;
-        let t258 = t126 * t256;
-        let t259 = t257 + t258;
-        let t260 = t243 + t259;
-        let t261 = t12 * t233;
-        let t262 = t138 + t261;
-        let t263 = t39 * t256;
-        let t264 = t127 * t262;
-        let t265 = t263 - t264;
-        let t266 = t260 + t265;
-        let t267 = p_star[3][0] - t266;
-        let t268 = t209 * t209;
-        let t269 = t215 * t144;
-        let t270 = t217 * t217;
-        let t271 = t40 * t153;
-        let t272 = t1 * t225;
-        let t273 = t272 - params.g;
-        let t274 = t273 - p_star[2][1];
-        let t275 = t201 * t274;
-        let t276 = t274 + t275;
-        let t277 = t202 * t274;
-        let t278 = t144 + t276;
-        let t279 = t205 * t278;
-        let t280 = t209 * t279;
-        let t281 = t268 * t280;
-        let t282 = t209 * t278;
-        let t283 = t205 * t281;
-        let t284 = t282 - t283;
-        let t294: f64 = if c1 {
+        let force_dot_t77 = params.k * force_dot_t76;
+        let force_dot_t78 = u_sigma * force_dot_t77;
+        let force_dot_t79 = force_dot_t27 + force_dot_t78;
+        let force_dot_t80 = force_dot_t28 * force_dot_t60;
+        let force_dot_t81 = force_t4 * force_dot_t79;
+        let force_dot_t82 = force_t3 * force_dot_t80;
+        let force_dot_t83 = force_dot_t81 + force_dot_t82;
+        let force_dot_t84 = force_dot_t67 + force_dot_t83;
+        let force_dot_t85 = u_d_sigma * force_dot_t57;
+        let force_dot_t86 = force_dot_t29 + force_dot_t85;
+        let force_dot_t87 = force_t0 * force_dot_t80;
+        let force_dot_t88 = force_t4 * force_dot_t86;
+        let force_dot_t89 = force_dot_t87 - force_dot_t88;
+        let force_dot_t90 = force_dot_t84 + force_dot_t89;
+        let force_dot_0 = p_star[3][0] - force_dot_t90;
+        let force_dot_t91 = sigma_t7 * sigma_t7;
+        let force_dot_t92 = force_t9 * force_dot_t35;
+        let force_dot_t93 = force_t11 * force_t11;
+        let force_dot_t94 = e_v_1 * force_dot_t44;
+        let force_dot_t95 = r_1 * thrust;
+        let force_dot_t96 = force_dot_t95 - params.g;
+        let force_dot_t97 = force_dot_t96 - p_star[2][1];
+        let force_dot_t98 = u_d_omega_t33 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_dot_t55 * force_dot_t97;
+        let force_dot_t101 = force_dot_t35 + force_dot_t99;
+        let force_dot_t102 = lyapunov_z_2 * force_dot_t101;
+        let force_dot_t103 = sigma_t7 * force_dot_t102;
+        let force_dot_t104 = force_dot_t91 * force_dot_t103;
+        let force_dot_t105 = sigma_t7 * force_dot_t101;
+        let force_dot_t106 = lyapunov_z_2 * force_dot_t104;
+        let force_dot_t107 = force_dot_t105 - force_dot_t106;
+        let force_dot_t117: f64 = if psi_c1 {
             0.0
         } else {
-            let t285 = t47 * t47;
-            let t286 = t213 * t213;
-            let t287 = t144 + t274;
-            let t288 = t285 * t287;
-            let t289 = t47 * t275;
-            let t290 = t200 * t288;
-            let t291 = t289 - t290;
-            let t292 = t286 * t291;
-            let t293 = -t292;
-            t293
+            let force_dot_t108 = psi_t3 * psi_t3;
+            let force_dot_t109 = psi_t9 * psi_t9;
+            let force_dot_t110 = force_dot_t35 + force_dot_t97;
+            let force_dot_t111 = force_dot_t108 * force_dot_t110;
+            let force_dot_t112 = psi_t3 * force_dot_t98;
+            let force_dot_t113 = omega_1_excess_2 * force_dot_t111;
+            let force_dot_t114 = force_dot_t112 - force_dot_t113;
+            let force_dot_t115 = force_dot_t109 * force_dot_t114;
+            let force_dot_t116 = -force_dot_t115;
+            force_dot_t116
         };
-        let t295 = params.k * t294;
-        let t296 = t17 * t295;
-        let t297 = t269 + t296;
-        let t298 = t270 * t277;
-        let t299 = t217 * t297;
-        let t300 = t216 * t298;
-        let t301 = t299 - t300;
-        let t302 = t284 + t301;
-        let t303 = t21 * t274;
-        let t304 = t303 - t271;
-        let t305 = t48 * t298;
-        let t306 = t217 * t304;
-        let t307 = t306 - t305;
-        let t308 = t302 + t307;
-        let t309 = p_star[3][1] - t308;
-        let t310 = t229 * t229;
-        let t311 = t132 * t267;
-        let t312 = t223 * t309;
-        let t313 = t311 + t312;
-        let t314 = t229 * t313;
-        let t315 = t310 * t314;
-        let t316 = t229 * t267;
-        let t317 = t132 * t315;
-        let t318 = t316 - t317;
-        let t319 = t229 * t309;
-        let t320 = t223 * t315;
-        let t321 = t319 - t320;
-        let t322 = t1 * t230;
-        let t323 = t0 * t231;
-        let t324 = t322 + t323;
-        let t325 = params.k_r * t324;
-        let t326 = t230 * t321;
-        let t327 = t231 * t318;
-        let t328 = t327 - t326;
-        let t329 = t325 + t328;
-        let t330 = t228 / params.w;
-        let t331 = t114 * t115;
-        let t332 = t204 * t205;
-        let t333 = t1 * t331;
-        let t334 = t0 * t332;
-        let t335 = t333 + t334;
-        let t336 = t330 * t335;
-        let t337 = t336 - t329;
-        let t338 = 0.5 * t116;
-        let t339 = t23 + t338;
-        let t340 = 0.5 * t206;
-        let t341 = t25 + t340;
-        let t342 = t339 + t341;
-        let t343 = t0 * t230;
-        let t344 = t1 * t231;
-        let t345 = t344 - t343;
-        let t346 = 1.0 - t345;
-        let t347 = params.w * t346;
-        let t348 = t342 + t347;
-        let t349 = params.k * t50;
-        let t350 = params.k * t140;
-        let t351 = t1 * t337;
-        let t352 = t0 * t337;
-        let t353 = t238 + t349;
-        let t354 = t279 + t350;
-        let t355 = t353 + t354;
-        let t356 = t230 * t351;
-        let t357 = t0 * t318;
-        let t358 = t356 + t357;
-        let t359 = t231 * t352;
-        let t360 = t1 * t321;
-        let t361 = t360 - t359;
-        let t362 = t361 - t358;
-        let t363 = params.w * t362;
-        let t364 = t355 - t363;
-        let t365 = t120 * t331;
-        let t366 = t27 + t365;
-        let t367 = t210 * t332;
-        let t368 = t29 + t367;
-        let t369 = t366 + t368;
-        let t370 = t30 * t324;
-        let t371 = t324 * t370;
-        let t372 = t369 + t371;
-        let t373 = -t372;
+        let force_dot_t118 = params.k * force_dot_t117;
+        let force_dot_t119 = u_sigma_2 * force_dot_t118;
+        let force_dot_t120 = force_dot_t92 + force_dot_t119;
+        let force_dot_t121 = force_dot_t93 * force_dot_t100;
+        let force_dot_t122 = force_t11 * force_dot_t120;
+        let force_dot_t123 = force_t10 * force_dot_t121;
+        let force_dot_t124 = force_dot_t122 - force_dot_t123;
+        let force_dot_t125 = force_dot_t107 + force_dot_t124;
+        let force_dot_t126 = u_d_sigma_2 * force_dot_t97;
+        let force_dot_t127 = force_dot_t126 - force_dot_t94;
+        let force_dot_t128 = force_t1 * force_dot_t121;
+        let force_dot_t129 = force_t11 * force_dot_t127;
+        let force_dot_t130 = force_dot_t129 - force_dot_t128;
+        let force_dot_t131 = force_dot_t125 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_t2 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = 0.5 * sigma_t4;
+        let lyapunov_2 = lyapunov_t1 + lyapunov_t3;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t4 = thrust_t0 * r_star_0;
+        let lyapunov_t5 = r_1 * r_star_1;
+        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
+        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let lyapunov_t8 = params.w * lyapunov_t7;
+        let lyapunov_3 = v_pv2 + lyapunov_t8;
+        let lyapunov_dot_t0 = params.k * force_dot_t1;
+        let lyapunov_dot_t1 = params.k * force_dot_t31;
+        let lyapunov_dot_t2 = r_1 * omega;
+        let lyapunov_dot_t3 = thrust_t0 * omega;
+        let lyapunov_dot_t4 = force_dot_t62 + lyapunov_dot_t0;
+        let lyapunov_dot_t5 = force_dot_t102 + lyapunov_dot_t1;
+        let lyapunov_dot_t6 = lyapunov_dot_t4 + lyapunov_dot_t5;
+        let lyapunov_dot_t7 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t8 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t3;
+        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
+        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t9;
+        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
+        let lyapunov_dot = lyapunov_dot_t6 - lyapunov_dot_t14;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t4 * omega_t2;
+        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t132, t223],
-            thrust: t225,
-            r_star: [t230, t231],
-            force_dot: [t267, t309],
-            r_star_dot: [t318, t321],
-            omega: t337,
-            lyapunov: t348,
-            lyapunov_dot: t364,
-            lyapunov_dot_formula: t373,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -3211,416 +3525,441 @@ pub mod bounded_smooth {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * t2;
-        let t5 = 1.0 + t4;
-        let t6 = libm::sqrtf(t5);
-        let t7 = 1.0 / t6;
-        let t8 = t2 * t7;
-        let t9 = t7 * t7;
-        let t10 = t8 * t9;
-        let t11 = t2 * t10;
-        let t12 = t7 - t11;
-        let t13 = t3 * t3;
-        let t14 = 1.0 + t13;
-        let t15 = libm::sqrtf(t14);
-        let t16 = 1.0 / t15;
-        let t17 = t3 * t16;
-        let t18 = t16 * t16;
-        let t19 = t17 * t18;
-        let t20 = t3 * t19;
-        let t21 = t16 - t20;
-        let t22 = -1.0 + t6;
-        let t23 = params.k * t22;
-        let t24 = -1.0 + t15;
-        let t25 = params.k * t24;
-        let t26 = params.k * t8;
-        let t27 = t8 * t26;
-        let t28 = params.k * t17;
-        let t29 = t17 * t28;
-        let t30 = params.k_r * params.w;
-        let t31 = state.v[0] - p_star[1][0];
-        let t32 = t31 * t31;
-        let t33 = t31 * t32;
-        let t34 = 4.0 * t33;
-        let t35 = 28.0 * t31;
-        let t36 = 12.0 * t32;
-        let c0: bool = (t31 >= -1.0) && (t31 <= 1.0);
-        let t37 = t8 + t31;
-        let t38 = 1.0 / t37;
-        let t39 = t12 * t31;
-        let t40 = state.v[1] - p_star[1][1];
-        let t41 = t40 * t40;
-        let t42 = t40 * t41;
-        let t43 = 4.0 * t42;
-        let t44 = 28.0 * t40;
-        let t45 = 12.0 * t41;
-        let c1: bool = (t40 >= -1.0) && (t40 <= 1.0);
-        let t46 = t17 + t40;
-        let t47 = 1.0 / t46;
-        let t48 = t21 * t40;
-        let t49 = t2 * t31;
-        let t50 = t7 * t49;
-        let t51 = t9 * t50;
-        let t52 = t7 * t31;
-        let t53 = t2 * t51;
-        let t54 = t52 - t53;
-        let t55 = t7 * t51;
-        let t56 = t9 * t54;
-        let t57 = t8 * t55;
-        let t58 = -2.0 * t57;
-        let t59 = t56 + t58;
-        let t60 = t10 * t31;
-        let t61 = t2 * t59;
-        let t62 = t60 + t61;
-        let t63 = t51 + t62;
-        let t64 = 24.0 * t31;
-        let (t110, t111, t112): (f32, f32, f32) = if t31 < -2.0 {
-            let t65 = 18.0 * t32;
-            let t66 = t34 + t65;
-            let t67 = t66 + t35;
-            let t68 = 15.0 + t67;
-            let t69 = 0.041666668 * t68;
-            let t70 = 36.0 * t31;
-            let t71 = t36 + t70;
-            let t72 = 28.0 + t71;
-            let t73 = 0.041666668 * t72;
-            let t74 = 36.0 + t64;
-            let t75 = 0.041666668 * t74;
-            (t69, t73, t75)
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t1 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t0 = params.k * u_sigma;
+        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
+        let lyapunov_dot_formula_t2 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t3 = u_sigma_2 * lyapunov_dot_formula_t2;
+        let lyapunov_dot_formula_t4 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_t2 = u_sigma_2 + e_v_1;
+        let psi_t3 = 1.0 / psi_t2;
+        let force_t1 = u_d_sigma_2 * e_v_1;
+        let force_dot_t0 = e_p_0 * e_v_0;
+        let force_dot_t1 = u_sigma_t3 * force_dot_t0;
+        let force_dot_t2 = u_d_sigma_t0 * force_dot_t1;
+        let force_dot_t3 = u_sigma_t3 * e_v_0;
+        let force_dot_t4 = e_p_0 * force_dot_t2;
+        let force_dot_t5 = force_dot_t3 - force_dot_t4;
+        let force_dot_t6 = u_sigma_t3 * force_dot_t2;
+        let force_dot_t7 = u_d_sigma_t0 * force_dot_t5;
+        let force_dot_t8 = u_sigma * force_dot_t6;
+        let force_dot_t9 = -2.0 * force_dot_t8;
+        let force_dot_t10 = force_dot_t7 + force_dot_t9;
+        let force_dot_t11 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t12 = e_p_0 * force_dot_t10;
+        let force_dot_t13 = force_dot_t11 + force_dot_t12;
+        let force_dot_t14 = force_dot_t2 + force_dot_t13;
+        let force_dot_t15 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t25): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t16 = 36.0 + force_dot_t15;
+            let force_dot_t17 = 0.041666668 * force_dot_t16;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (t107, t108, t109): (f32, f32, f32) = if t31 < -1.0 {
-                let t76 = 1.0 + t31;
-                let t77 = t76 * t76;
-                let t78 = t77 * t77;
-                let t79 = -0.041666668 * t78;
-                let t80 = t76 * t77;
-                let t81 = -0.16666667 * t80;
-                let t82 = -0.5 * t77;
-                (t79, t81, t82)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t18 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
             } else {
-                let (t104, t105, t106): (f32, f32, f32) = if t31 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t23,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t101, t102, t103): (f32, f32, f32) = if t31 <= 2.0 {
-                        let t83 = -1.0 + t31;
-                        let t84 = t83 * t83;
-                        let t85 = t84 * t84;
-                        let t86 = 0.041666668 * t85;
-                        let t87 = t83 * t84;
-                        let t88 = 0.16666667 * t87;
-                        let t89 = 0.5 * t84;
-                        (t86, t88, t89)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t22,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let t90 = -18.0 * t32;
-                        let t91 = t34 + t90;
-                        let t92 = t35 + t91;
-                        let t93 = -15.0 + t92;
-                        let t94 = 0.041666668 * t93;
-                        let t95 = -36.0 * t31;
-                        let t96 = t36 + t95;
-                        let t97 = 28.0 + t96;
-                        let t98 = 0.041666668 * t97;
-                        let t99 = -36.0 + t64;
-                        let t100 = 0.041666668 * t99;
-                        (t94, t98, t100)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t20 = force_dot_t15 - 36.0;
+                        let force_dot_t21 = 0.041666668 * force_dot_t20;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
                     };
-                    (t101, t102, t103)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
                 };
-                (t104, t105, t106)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
             };
-            (t107, t108, t109)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
         };
-        let t113 = t31 + t110;
-        let t114 = 1.0 + t111;
-        let t115 = t8 + t113;
-        let t116 = t115 * t115;
-        let t117 = 1.0 + t116;
-        let t118 = libm::sqrtf(t117);
-        let t119 = 1.0 / t118;
-        let t120 = t115 * t119;
-        let t121 = t110 * t38;
-        let t122 = 1.0 + t121;
-        let t123 = 1.0 / t122;
-        let t124: f32 = if c0 { 1.0 } else { t123 };
-        let t125 = params.k * t124;
-        let t126 = t8 * t125;
-        let t127 = 1.0 / t114;
-        let t128 = t126 * t127;
-        let t129 = t120 + t128;
-        let t130 = t127 * t39;
-        let t131 = t129 + t130;
-        let t132 = p_star[2][0] - t131;
-        let t133 = t0 * t132;
-        let t134 = t132 * t132;
-        let t135 = t119 * t119;
-        let t136 = t125 * t54;
-        let t137 = t127 * t127;
-        let t138 = t31 * t63;
-        let t139 = t3 * t40;
-        let t140 = t16 * t139;
-        let t141 = t18 * t140;
-        let t142 = t16 * t40;
-        let t143 = t3 * t141;
-        let t144 = t142 - t143;
-        let t145 = t16 * t141;
-        let t146 = t18 * t144;
-        let t147 = t17 * t145;
-        let t148 = -2.0 * t147;
-        let t149 = t146 + t148;
-        let t150 = t19 * t40;
-        let t151 = t3 * t149;
-        let t152 = t150 + t151;
-        let t153 = t141 + t152;
-        let t154 = 24.0 * t40;
-        let (t200, t201, t202): (f32, f32, f32) = if t40 < -2.0 {
-            let t155 = 18.0 * t41;
-            let t156 = t43 + t155;
-            let t157 = t156 + t44;
-            let t158 = 15.0 + t157;
-            let t159 = 0.041666668 * t158;
-            let t160 = 36.0 * t40;
-            let t161 = t45 + t160;
-            let t162 = 28.0 + t161;
-            let t163 = 0.041666668 * t162;
-            let t164 = 36.0 + t154;
-            let t165 = 0.041666668 * t164;
-            (t159, t163, t165)
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_t4 = omega_1_excess * psi_t1;
+        let psi_t5 = 1.0 + psi_t4;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t6 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = 1.0 / u_d_omega;
+        let force_t5 = force_t3 * force_t4;
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t4 * force_t0;
+        let force_t8 = force_t6 + force_t7;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t26 = sigma_t3 * sigma_t3;
+        let force_dot_t27 = force_t2 * force_dot_t5;
+        let force_dot_t28 = force_t4 * force_t4;
+        let force_dot_t29 = e_v_0 * force_dot_t14;
+        let force_dot_t30 = e_p_1 * e_v_1;
+        let force_dot_t31 = u_sigma_t7 * force_dot_t30;
+        let force_dot_t32 = u_d_sigma_t3 * force_dot_t31;
+        let force_dot_t33 = u_sigma_t7 * e_v_1;
+        let force_dot_t34 = e_p_1 * force_dot_t32;
+        let force_dot_t35 = force_dot_t33 - force_dot_t34;
+        let force_dot_t36 = u_sigma_t7 * force_dot_t32;
+        let force_dot_t37 = u_d_sigma_t3 * force_dot_t35;
+        let force_dot_t38 = u_sigma_2 * force_dot_t36;
+        let force_dot_t39 = -2.0 * force_dot_t38;
+        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+        let force_dot_t41 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t42 = e_p_1 * force_dot_t40;
+        let force_dot_t43 = force_dot_t41 + force_dot_t42;
+        let force_dot_t44 = force_dot_t32 + force_dot_t43;
+        let force_dot_t45 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t46 = 36.0 + force_dot_t45;
+            let force_dot_t47 = 0.041666668 * force_dot_t46;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
         } else {
-            let (t197, t198, t199): (f32, f32, f32) = if t40 < -1.0 {
-                let t166 = 1.0 + t40;
-                let t167 = t166 * t166;
-                let t168 = t167 * t167;
-                let t169 = -0.041666668 * t168;
-                let t170 = t166 * t167;
-                let t171 = -0.16666667 * t170;
-                let t172 = -0.5 * t167;
-                (t169, t171, t172)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t48 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
             } else {
-                let (t194, t195, t196): (f32, f32, f32) = if t40 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t53,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t191, t192, t193): (f32, f32, f32) = if t40 <= 2.0 {
-                        let t173 = -1.0 + t40;
-                        let t174 = t173 * t173;
-                        let t175 = t174 * t174;
-                        let t176 = 0.041666668 * t175;
-                        let t177 = t173 * t174;
-                        let t178 = 0.16666667 * t177;
-                        let t179 = 0.5 * t174;
-                        (t176, t178, t179)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t52,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let t180 = -18.0 * t41;
-                        let t181 = t43 + t180;
-                        let t182 = t44 + t181;
-                        let t183 = -15.0 + t182;
-                        let t184 = 0.041666668 * t183;
-                        let t185 = -36.0 * t40;
-                        let t186 = t45 + t185;
-                        let t187 = 28.0 + t186;
-                        let t188 = 0.041666668 * t187;
-                        let t189 = -36.0 + t154;
-                        let t190 = 0.041666668 * t189;
-                        (t184, t188, t190)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t50 = force_dot_t45 - 36.0;
+                        let force_dot_t51 = 0.041666668 * force_dot_t50;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
                     };
-                    (t191, t192, t193)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
                 };
-                (t194, t195, t196)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
             };
-            (t197, t198, t199)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
         };
-        let t203 = t40 + t200;
-        let t204 = 1.0 + t201;
-        let t205 = t17 + t203;
-        let t206 = t205 * t205;
-        let t207 = 1.0 + t206;
-        let t208 = libm::sqrtf(t207);
-        let t209 = 1.0 / t208;
-        let t210 = t205 * t209;
-        let t211 = t200 * t47;
-        let t212 = 1.0 + t211;
-        let t213 = 1.0 / t212;
-        let t214: f32 = if c1 { 1.0 } else { t213 };
-        let t215 = params.k * t214;
-        let t216 = t17 * t215;
-        let t217 = 1.0 / t204;
-        let t218 = t216 * t217;
-        let t219 = t210 + t218;
-        let t220 = t217 * t48;
-        let t221 = t219 + t220;
-        let t222 = params.g - t221;
-        let t223 = p_star[2][1] + t222;
-        let t224 = t1 * t223;
-        let t225 = t224 - t133;
-        let t226 = t223 * t223;
-        let t227 = t134 + t226;
-        let t228 = libm::sqrtf(t227);
-        let t229 = 1.0 / t228;
-        let t230 = t132 * t229;
-        let t231 = t223 * t229;
-        let t232 = t0 * t225;
-        let t233 = p_star[2][0] + t232;
-        let t234 = t111 * t233;
-        let t235 = t233 + t234;
-        let t236 = t112 * t233;
-        let t237 = t54 - t235;
-        let t238 = t115 * t237;
-        let t239 = t119 * t238;
-        let t240 = t135 * t239;
-        let t241 = t119 * t237;
-        let t242 = t115 * t240;
-        let t243 = t241 - t242;
-        let t252: f32 = if c0 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrtf(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let psi_t7 = omega_1_excess_2 * psi_t3;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = sigma_2 + force_t12;
+        let force_t14 = force_t11 * force_t1;
+        let force_t15 = force_t13 + force_t14;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t56 = thrust_t0 * thrust;
+        let force_dot_t57 = p_star[2][0] + force_dot_t56;
+        let force_dot_t58 = u_d_omega_t17 * force_dot_t57;
+        let force_dot_t59 = force_dot_t57 + force_dot_t58;
+        let force_dot_t60 = force_dot_t25 * force_dot_t57;
+        let force_dot_t61 = force_dot_t5 - force_dot_t59;
+        let force_dot_t62 = lyapunov_z * force_dot_t61;
+        let force_dot_t63 = sigma_t3 * force_dot_t62;
+        let force_dot_t64 = force_dot_t26 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * force_dot_t61;
+        let force_dot_t66 = lyapunov_z * force_dot_t64;
+        let force_dot_t67 = force_dot_t65 - force_dot_t66;
+        let force_dot_t76: f32 = if psi_c0 {
             0.0
         } else {
-            let t244 = t38 * t38;
-            let t245 = t123 * t123;
-            let t246 = t54 - t233;
-            let t247 = t244 * t246;
-            let t248 = t38 * t234;
-            let t249 = t110 * t247;
-            let t250 = t248 + t249;
-            let t251 = t245 * t250;
-            t251
+            let force_dot_t68 = psi_t1 * psi_t1;
+            let force_dot_t69 = psi_t6 * psi_t6;
+            let force_dot_t70 = force_dot_t5 - force_dot_t57;
+            let force_dot_t71 = force_dot_t68 * force_dot_t70;
+            let force_dot_t72 = psi_t1 * force_dot_t58;
+            let force_dot_t73 = omega_1_excess * force_dot_t71;
+            let force_dot_t74 = force_dot_t72 + force_dot_t73;
+            let force_dot_t75 = force_dot_t69 * force_dot_t74;
+            force_dot_t75
         };
-        let t253 = params.k * t252;
-        let t254 = t8 * t253;
-        let t255 = t136 + t254;
-        let t256 = t137 * t236;
-        let t257 = t127 * t255;
-        let t258 = t126 * t256;
-        let t259 = t257 + t258;
-        let t260 = t243 + t259;
-        let t261 = t12 * t233;
-        let t262 = t138 + t261;
-        let t263 = t39 * t256;
-        let t264 = t127 * t262;
-        let t265 = t263 - t264;
-        let t266 = t260 + t265;
-        let t267 = p_star[3][0] - t266;
-        let t268 = t209 * t209;
-        let t269 = t215 * t144;
-        let t270 = t217 * t217;
-        let t271 = t40 * t153;
-        let t272 = t1 * t225;
-        let t273 = t272 - params.g;
-        let t274 = t273 - p_star[2][1];
-        let t275 = t201 * t274;
-        let t276 = t274 + t275;
-        let t277 = t202 * t274;
-        let t278 = t144 + t276;
-        let t279 = t205 * t278;
-        let t280 = t209 * t279;
-        let t281 = t268 * t280;
-        let t282 = t209 * t278;
-        let t283 = t205 * t281;
-        let t284 = t282 - t283;
-        let t294: f32 = if c1 {
+        let force_dot_t77 = params.k * force_dot_t76;
+        let force_dot_t78 = u_sigma * force_dot_t77;
+        let force_dot_t79 = force_dot_t27 + force_dot_t78;
+        let force_dot_t80 = force_dot_t28 * force_dot_t60;
+        let force_dot_t81 = force_t4 * force_dot_t79;
+        let force_dot_t82 = force_t3 * force_dot_t80;
+        let force_dot_t83 = force_dot_t81 + force_dot_t82;
+        let force_dot_t84 = force_dot_t67 + force_dot_t83;
+        let force_dot_t85 = u_d_sigma * force_dot_t57;
+        let force_dot_t86 = force_dot_t29 + force_dot_t85;
+        let force_dot_t87 = force_t0 * force_dot_t80;
+        let force_dot_t88 = force_t4 * force_dot_t86;
+        let force_dot_t89 = force_dot_t87 - force_dot_t88;
+        let force_dot_t90 = force_dot_t84 + force_dot_t89;
+        let force_dot_0 = p_star[3][0] - force_dot_t90;
+        let force_dot_t91 = sigma_t7 * sigma_t7;
+        let force_dot_t92 = force_t9 * force_dot_t35;
+        let force_dot_t93 = force_t11 * force_t11;
+        let force_dot_t94 = e_v_1 * force_dot_t44;
+        let force_dot_t95 = r_1 * thrust;
+        let force_dot_t96 = force_dot_t95 - params.g;
+        let force_dot_t97 = force_dot_t96 - p_star[2][1];
+        let force_dot_t98 = u_d_omega_t33 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_dot_t55 * force_dot_t97;
+        let force_dot_t101 = force_dot_t35 + force_dot_t99;
+        let force_dot_t102 = lyapunov_z_2 * force_dot_t101;
+        let force_dot_t103 = sigma_t7 * force_dot_t102;
+        let force_dot_t104 = force_dot_t91 * force_dot_t103;
+        let force_dot_t105 = sigma_t7 * force_dot_t101;
+        let force_dot_t106 = lyapunov_z_2 * force_dot_t104;
+        let force_dot_t107 = force_dot_t105 - force_dot_t106;
+        let force_dot_t117: f32 = if psi_c1 {
             0.0
         } else {
-            let t285 = t47 * t47;
-            let t286 = t213 * t213;
-            let t287 = t144 + t274;
-            let t288 = t285 * t287;
-            let t289 = t47 * t275;
-            let t290 = t200 * t288;
-            let t291 = t289 - t290;
-            let t292 = t286 * t291;
-            let t293 = -t292;
-            t293
+            let force_dot_t108 = psi_t3 * psi_t3;
+            let force_dot_t109 = psi_t9 * psi_t9;
+            let force_dot_t110 = force_dot_t35 + force_dot_t97;
+            let force_dot_t111 = force_dot_t108 * force_dot_t110;
+            let force_dot_t112 = psi_t3 * force_dot_t98;
+            let force_dot_t113 = omega_1_excess_2 * force_dot_t111;
+            let force_dot_t114 = force_dot_t112 - force_dot_t113;
+            let force_dot_t115 = force_dot_t109 * force_dot_t114;
+            let force_dot_t116 = -force_dot_t115;
+            force_dot_t116
         };
-        let t295 = params.k * t294;
-        let t296 = t17 * t295;
-        let t297 = t269 + t296;
-        let t298 = t270 * t277;
-        let t299 = t217 * t297;
-        let t300 = t216 * t298;
-        let t301 = t299 - t300;
-        let t302 = t284 + t301;
-        let t303 = t21 * t274;
-        let t304 = t303 - t271;
-        let t305 = t48 * t298;
-        let t306 = t217 * t304;
-        let t307 = t306 - t305;
-        let t308 = t302 + t307;
-        let t309 = p_star[3][1] - t308;
-        let t310 = t229 * t229;
-        let t311 = t132 * t267;
-        let t312 = t223 * t309;
-        let t313 = t311 + t312;
-        let t314 = t229 * t313;
-        let t315 = t310 * t314;
-        let t316 = t229 * t267;
-        let t317 = t132 * t315;
-        let t318 = t316 - t317;
-        let t319 = t229 * t309;
-        let t320 = t223 * t315;
-        let t321 = t319 - t320;
-        let t322 = t1 * t230;
-        let t323 = t0 * t231;
-        let t324 = t322 + t323;
-        let t325 = params.k_r * t324;
-        let t326 = t230 * t321;
-        let t327 = t231 * t318;
-        let t328 = t327 - t326;
-        let t329 = t325 + t328;
-        let t330 = t228 / params.w;
-        let t331 = t114 * t115;
-        let t332 = t204 * t205;
-        let t333 = t1 * t331;
-        let t334 = t0 * t332;
-        let t335 = t333 + t334;
-        let t336 = t330 * t335;
-        let t337 = t336 - t329;
-        let t338 = 0.5 * t116;
-        let t339 = t23 + t338;
-        let t340 = 0.5 * t206;
-        let t341 = t25 + t340;
-        let t342 = t339 + t341;
-        let t343 = t0 * t230;
-        let t344 = t1 * t231;
-        let t345 = t344 - t343;
-        let t346 = 1.0 - t345;
-        let t347 = params.w * t346;
-        let t348 = t342 + t347;
-        let t349 = params.k * t50;
-        let t350 = params.k * t140;
-        let t351 = t1 * t337;
-        let t352 = t0 * t337;
-        let t353 = t238 + t349;
-        let t354 = t279 + t350;
-        let t355 = t353 + t354;
-        let t356 = t230 * t351;
-        let t357 = t0 * t318;
-        let t358 = t356 + t357;
-        let t359 = t231 * t352;
-        let t360 = t1 * t321;
-        let t361 = t360 - t359;
-        let t362 = t361 - t358;
-        let t363 = params.w * t362;
-        let t364 = t355 - t363;
-        let t365 = t120 * t331;
-        let t366 = t27 + t365;
-        let t367 = t210 * t332;
-        let t368 = t29 + t367;
-        let t369 = t366 + t368;
-        let t370 = t30 * t324;
-        let t371 = t324 * t370;
-        let t372 = t369 + t371;
-        let t373 = -t372;
+        let force_dot_t118 = params.k * force_dot_t117;
+        let force_dot_t119 = u_sigma_2 * force_dot_t118;
+        let force_dot_t120 = force_dot_t92 + force_dot_t119;
+        let force_dot_t121 = force_dot_t93 * force_dot_t100;
+        let force_dot_t122 = force_t11 * force_dot_t120;
+        let force_dot_t123 = force_t10 * force_dot_t121;
+        let force_dot_t124 = force_dot_t122 - force_dot_t123;
+        let force_dot_t125 = force_dot_t107 + force_dot_t124;
+        let force_dot_t126 = u_d_sigma_2 * force_dot_t97;
+        let force_dot_t127 = force_dot_t126 - force_dot_t94;
+        let force_dot_t128 = force_t1 * force_dot_t121;
+        let force_dot_t129 = force_t11 * force_dot_t127;
+        let force_dot_t130 = force_dot_t129 - force_dot_t128;
+        let force_dot_t131 = force_dot_t125 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_t2 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = 0.5 * sigma_t4;
+        let lyapunov_2 = lyapunov_t1 + lyapunov_t3;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t4 = thrust_t0 * r_star_0;
+        let lyapunov_t5 = r_1 * r_star_1;
+        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
+        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let lyapunov_t8 = params.w * lyapunov_t7;
+        let lyapunov_3 = v_pv2 + lyapunov_t8;
+        let lyapunov_dot_t0 = params.k * force_dot_t1;
+        let lyapunov_dot_t1 = params.k * force_dot_t31;
+        let lyapunov_dot_t2 = r_1 * omega;
+        let lyapunov_dot_t3 = thrust_t0 * omega;
+        let lyapunov_dot_t4 = force_dot_t62 + lyapunov_dot_t0;
+        let lyapunov_dot_t5 = force_dot_t102 + lyapunov_dot_t1;
+        let lyapunov_dot_t6 = lyapunov_dot_t4 + lyapunov_dot_t5;
+        let lyapunov_dot_t7 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t8 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t3;
+        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
+        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t9;
+        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
+        let lyapunov_dot = lyapunov_dot_t6 - lyapunov_dot_t14;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t4 * omega_t2;
+        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t132, t223],
-            thrust: t225,
-            r_star: [t230, t231],
-            force_dot: [t267, t309],
-            r_star_dot: [t318, t321],
-            omega: t337,
-            lyapunov: t348,
-            lyapunov_dot: t364,
-            lyapunov_dot_formula: t373,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -3631,365 +3970,390 @@ pub mod bounded_smooth {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Command<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * t2;
-        let t5 = 1.0 + t4;
-        let t6 = libm::sqrt(t5);
-        let t7 = 1.0 / t6;
-        let t8 = t2 * t7;
-        let t9 = t7 * t7;
-        let t10 = t8 * t9;
-        let t11 = t2 * t10;
-        let t12 = t7 - t11;
-        let t13 = t3 * t3;
-        let t14 = 1.0 + t13;
-        let t15 = libm::sqrt(t14);
-        let t16 = 1.0 / t15;
-        let t17 = t3 * t16;
-        let t18 = t16 * t16;
-        let t19 = t17 * t18;
-        let t20 = t3 * t19;
-        let t21 = t16 - t20;
-        let t22 = state.v[0] - p_star[1][0];
-        let t23 = t22 * t22;
-        let t24 = t22 * t23;
-        let t25 = 4.0 * t24;
-        let t26 = 28.0 * t22;
-        let t27 = 12.0 * t23;
-        let c0: bool = (t22 >= -1.0) && (t22 <= 1.0);
-        let t28 = t8 + t22;
-        let t29 = 1.0 / t28;
-        let t30 = t12 * t22;
-        let t31 = state.v[1] - p_star[1][1];
-        let t32 = t31 * t31;
-        let t33 = t31 * t32;
-        let t34 = 4.0 * t33;
-        let t35 = 28.0 * t31;
-        let t36 = 12.0 * t32;
-        let c1: bool = (t31 >= -1.0) && (t31 <= 1.0);
-        let t37 = t17 + t31;
-        let t38 = 1.0 / t37;
-        let t39 = t21 * t31;
-        let t40 = t2 * t22;
-        let t41 = t7 * t40;
-        let t42 = t9 * t41;
-        let t43 = t7 * t22;
-        let t44 = t2 * t42;
-        let t45 = t43 - t44;
-        let t46 = t7 * t42;
-        let t47 = t9 * t45;
-        let t48 = t8 * t46;
-        let t49 = -2.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t10 * t22;
-        let t52 = t2 * t50;
-        let t53 = t51 + t52;
-        let t54 = t42 + t53;
-        let t55 = 24.0 * t22;
-        let (t101, t102, t103): (f64, f64, f64) = if t22 < -2.0 {
-            let t56 = 18.0 * t23;
-            let t57 = t25 + t56;
-            let t58 = t57 + t26;
-            let t59 = 15.0 + t58;
-            let t60 = 0.041666666666666664 * t59;
-            let t61 = 36.0 * t22;
-            let t62 = t27 + t61;
-            let t63 = 28.0 + t62;
-            let t64 = 0.041666666666666664 * t63;
-            let t65 = 36.0 + t55;
-            let t66 = 0.041666666666666664 * t65;
-            (t60, t64, t66)
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_t2 = u_sigma_2 + e_v_1;
+        let psi_t3 = 1.0 / psi_t2;
+        let force_t1 = u_d_sigma_2 * e_v_1;
+        let force_dot_t0 = e_p_0 * e_v_0;
+        let force_dot_t1 = u_sigma_t3 * force_dot_t0;
+        let force_dot_t2 = u_d_sigma_t0 * force_dot_t1;
+        let force_dot_t3 = u_sigma_t3 * e_v_0;
+        let force_dot_t4 = e_p_0 * force_dot_t2;
+        let force_dot_t5 = force_dot_t3 - force_dot_t4;
+        let force_dot_t6 = u_sigma_t3 * force_dot_t2;
+        let force_dot_t7 = u_d_sigma_t0 * force_dot_t5;
+        let force_dot_t8 = u_sigma * force_dot_t6;
+        let force_dot_t9 = -2.0 * force_dot_t8;
+        let force_dot_t10 = force_dot_t7 + force_dot_t9;
+        let force_dot_t11 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t12 = e_p_0 * force_dot_t10;
+        let force_dot_t13 = force_dot_t11 + force_dot_t12;
+        let force_dot_t14 = force_dot_t2 + force_dot_t13;
+        let force_dot_t15 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t25): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t16 = 36.0 + force_dot_t15;
+            let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (t98, t99, t100): (f64, f64, f64) = if t22 < -1.0 {
-                let t67 = 1.0 + t22;
-                let t68 = t67 * t67;
-                let t69 = t68 * t68;
-                let t70 = -0.041666666666666664 * t69;
-                let t71 = t67 * t68;
-                let t72 = -0.16666666666666666 * t71;
-                let t73 = -0.5 * t68;
-                (t70, t72, t73)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t18 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
             } else {
-                let (t95, t96, t97): (f64, f64, f64) = if t22 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t23,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t92, t93, t94): (f64, f64, f64) = if t22 <= 2.0 {
-                        let t74 = -1.0 + t22;
-                        let t75 = t74 * t74;
-                        let t76 = t75 * t75;
-                        let t77 = 0.041666666666666664 * t76;
-                        let t78 = t74 * t75;
-                        let t79 = 0.16666666666666666 * t78;
-                        let t80 = 0.5 * t75;
-                        (t77, t79, t80)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t22,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let t81 = -18.0 * t23;
-                        let t82 = t25 + t81;
-                        let t83 = t26 + t82;
-                        let t84 = -15.0 + t83;
-                        let t85 = 0.041666666666666664 * t84;
-                        let t86 = -36.0 * t22;
-                        let t87 = t27 + t86;
-                        let t88 = 28.0 + t87;
-                        let t89 = 0.041666666666666664 * t88;
-                        let t90 = -36.0 + t55;
-                        let t91 = 0.041666666666666664 * t90;
-                        (t85, t89, t91)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t20 = force_dot_t15 - 36.0;
+                        let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
                     };
-                    (t92, t93, t94)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
                 };
-                (t95, t96, t97)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
             };
-            (t98, t99, t100)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
         };
-        let t104 = t22 + t101;
-        let t105 = 1.0 + t102;
-        let t106 = t8 + t104;
-        let t107 = t106 * t106;
-        let t108 = 1.0 + t107;
-        let t109 = libm::sqrt(t108);
-        let t110 = 1.0 / t109;
-        let t111 = t106 * t110;
-        let t112 = t101 * t29;
-        let t113 = 1.0 + t112;
-        let t114 = 1.0 / t113;
-        let t115: f64 = if c0 { 1.0 } else { t114 };
-        let t116 = params.k * t115;
-        let t117 = t8 * t116;
-        let t118 = 1.0 / t105;
-        let t119 = t117 * t118;
-        let t120 = t111 + t119;
-        let t121 = t118 * t30;
-        let t122 = t120 + t121;
-        let t123 = p_star[2][0] - t122;
-        let t124 = t0 * t123;
-        let t125 = t123 * t123;
-        let t126 = t110 * t110;
-        let t127 = t116 * t45;
-        let t128 = t118 * t118;
-        let t129 = t22 * t54;
-        let t130 = t3 * t31;
-        let t131 = t16 * t130;
-        let t132 = t18 * t131;
-        let t133 = t16 * t31;
-        let t134 = t3 * t132;
-        let t135 = t133 - t134;
-        let t136 = t16 * t132;
-        let t137 = t18 * t135;
-        let t138 = t17 * t136;
-        let t139 = -2.0 * t138;
-        let t140 = t137 + t139;
-        let t141 = t19 * t31;
-        let t142 = t3 * t140;
-        let t143 = t141 + t142;
-        let t144 = t132 + t143;
-        let t145 = 24.0 * t31;
-        let (t191, t192, t193): (f64, f64, f64) = if t31 < -2.0 {
-            let t146 = 18.0 * t32;
-            let t147 = t34 + t146;
-            let t148 = t147 + t35;
-            let t149 = 15.0 + t148;
-            let t150 = 0.041666666666666664 * t149;
-            let t151 = 36.0 * t31;
-            let t152 = t36 + t151;
-            let t153 = 28.0 + t152;
-            let t154 = 0.041666666666666664 * t153;
-            let t155 = 36.0 + t145;
-            let t156 = 0.041666666666666664 * t155;
-            (t150, t154, t156)
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_t4 = omega_1_excess * psi_t1;
+        let psi_t5 = 1.0 + psi_t4;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t6 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = 1.0 / u_d_omega;
+        let force_t5 = force_t3 * force_t4;
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t4 * force_t0;
+        let force_t8 = force_t6 + force_t7;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t26 = sigma_t3 * sigma_t3;
+        let force_dot_t27 = force_t2 * force_dot_t5;
+        let force_dot_t28 = force_t4 * force_t4;
+        let force_dot_t29 = e_v_0 * force_dot_t14;
+        let force_dot_t30 = e_p_1 * e_v_1;
+        let force_dot_t31 = u_sigma_t7 * force_dot_t30;
+        let force_dot_t32 = u_d_sigma_t3 * force_dot_t31;
+        let force_dot_t33 = u_sigma_t7 * e_v_1;
+        let force_dot_t34 = e_p_1 * force_dot_t32;
+        let force_dot_t35 = force_dot_t33 - force_dot_t34;
+        let force_dot_t36 = u_sigma_t7 * force_dot_t32;
+        let force_dot_t37 = u_d_sigma_t3 * force_dot_t35;
+        let force_dot_t38 = u_sigma_2 * force_dot_t36;
+        let force_dot_t39 = -2.0 * force_dot_t38;
+        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+        let force_dot_t41 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t42 = e_p_1 * force_dot_t40;
+        let force_dot_t43 = force_dot_t41 + force_dot_t42;
+        let force_dot_t44 = force_dot_t32 + force_dot_t43;
+        let force_dot_t45 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t46 = 36.0 + force_dot_t45;
+            let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
         } else {
-            let (t188, t189, t190): (f64, f64, f64) = if t31 < -1.0 {
-                let t157 = 1.0 + t31;
-                let t158 = t157 * t157;
-                let t159 = t158 * t158;
-                let t160 = -0.041666666666666664 * t159;
-                let t161 = t157 * t158;
-                let t162 = -0.16666666666666666 * t161;
-                let t163 = -0.5 * t158;
-                (t160, t162, t163)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t48 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
             } else {
-                let (t185, t186, t187): (f64, f64, f64) = if t31 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t53,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t182, t183, t184): (f64, f64, f64) = if t31 <= 2.0 {
-                        let t164 = -1.0 + t31;
-                        let t165 = t164 * t164;
-                        let t166 = t165 * t165;
-                        let t167 = 0.041666666666666664 * t166;
-                        let t168 = t164 * t165;
-                        let t169 = 0.16666666666666666 * t168;
-                        let t170 = 0.5 * t165;
-                        (t167, t169, t170)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t52,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let t171 = -18.0 * t32;
-                        let t172 = t34 + t171;
-                        let t173 = t35 + t172;
-                        let t174 = -15.0 + t173;
-                        let t175 = 0.041666666666666664 * t174;
-                        let t176 = -36.0 * t31;
-                        let t177 = t36 + t176;
-                        let t178 = 28.0 + t177;
-                        let t179 = 0.041666666666666664 * t178;
-                        let t180 = -36.0 + t145;
-                        let t181 = 0.041666666666666664 * t180;
-                        (t175, t179, t181)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t50 = force_dot_t45 - 36.0;
+                        let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
                     };
-                    (t182, t183, t184)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
                 };
-                (t185, t186, t187)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
             };
-            (t188, t189, t190)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
         };
-        let t194 = t31 + t191;
-        let t195 = 1.0 + t192;
-        let t196 = t17 + t194;
-        let t197 = t196 * t196;
-        let t198 = 1.0 + t197;
-        let t199 = libm::sqrt(t198);
-        let t200 = 1.0 / t199;
-        let t201 = t196 * t200;
-        let t202 = t191 * t38;
-        let t203 = 1.0 + t202;
-        let t204 = 1.0 / t203;
-        let t205: f64 = if c1 { 1.0 } else { t204 };
-        let t206 = params.k * t205;
-        let t207 = t17 * t206;
-        let t208 = 1.0 / t195;
-        let t209 = t207 * t208;
-        let t210 = t201 + t209;
-        let t211 = t208 * t39;
-        let t212 = t210 + t211;
-        let t213 = params.g - t212;
-        let t214 = p_star[2][1] + t213;
-        let t215 = t1 * t214;
-        let t216 = t215 - t124;
-        let t217 = t214 * t214;
-        let t218 = t125 + t217;
-        let t219 = libm::sqrt(t218);
-        let t220 = 1.0 / t219;
-        let t221 = t123 * t220;
-        let t222 = t214 * t220;
-        let t223 = t0 * t216;
-        let t224 = p_star[2][0] + t223;
-        let t225 = t102 * t224;
-        let t226 = t224 + t225;
-        let t227 = t103 * t224;
-        let t228 = t45 - t226;
-        let t229 = t106 * t228;
-        let t230 = t110 * t229;
-        let t231 = t126 * t230;
-        let t232 = t110 * t228;
-        let t233 = t106 * t231;
-        let t234 = t232 - t233;
-        let t243: f64 = if c0 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrt(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let psi_t7 = omega_1_excess_2 * psi_t3;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = sigma_2 + force_t12;
+        let force_t14 = force_t11 * force_t1;
+        let force_t15 = force_t13 + force_t14;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t56 = thrust_t0 * thrust;
+        let force_dot_t57 = p_star[2][0] + force_dot_t56;
+        let force_dot_t58 = u_d_omega_t17 * force_dot_t57;
+        let force_dot_t59 = force_dot_t57 + force_dot_t58;
+        let force_dot_t60 = force_dot_t25 * force_dot_t57;
+        let force_dot_t61 = force_dot_t5 - force_dot_t59;
+        let force_dot_t62 = lyapunov_z * force_dot_t61;
+        let force_dot_t63 = sigma_t3 * force_dot_t62;
+        let force_dot_t64 = force_dot_t26 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * force_dot_t61;
+        let force_dot_t66 = lyapunov_z * force_dot_t64;
+        let force_dot_t67 = force_dot_t65 - force_dot_t66;
+        let force_dot_t76: f64 = if psi_c0 {
             0.0
         } else {
-            let t235 = t29 * t29;
-            let t236 = t114 * t114;
-            let t237 = t45 - t224;
-            let t238 = t235 * t237;
-            let t239 = t29 * t225;
-            let t240 = t101 * t238;
-            let t241 = t239 + t240;
-            let t242 = t236 * t241;
-            t242
+            let force_dot_t68 = psi_t1 * psi_t1;
+            let force_dot_t69 = psi_t6 * psi_t6;
+            let force_dot_t70 = force_dot_t5 - force_dot_t57;
+            let force_dot_t71 = force_dot_t68 * force_dot_t70;
+            let force_dot_t72 = psi_t1 * force_dot_t58;
+            let force_dot_t73 = omega_1_excess * force_dot_t71;
+            let force_dot_t74 = force_dot_t72 + force_dot_t73;
+            let force_dot_t75 = force_dot_t69 * force_dot_t74;
+            force_dot_t75
         };
-        let t244 = params.k * t243;
-        let t245 = t8 * t244;
-        let t246 = t127 + t245;
-        let t247 = t128 * t227;
-        let t248 = t118 * t246;
-        let t249 = t117 * t247;
-        let t250 = t248 + t249;
-        let t251 = t234 + t250;
-        let t252 = t12 * t224;
-        let t253 = t129 + t252;
-        let t254 = t30 * t247;
-        let t255 = t118 * t253;
-        let t256 = t254 - t255;
-        let t257 = t251 + t256;
-        let t258 = p_star[3][0] - t257;
-        let t259 = t200 * t200;
-        let t260 = t206 * t135;
-        let t261 = t208 * t208;
-        let t262 = t31 * t144;
-        let t263 = t1 * t216;
-        let t264 = t263 - params.g;
-        let t265 = t264 - p_star[2][1];
-        let t266 = t192 * t265;
-        let t267 = t265 + t266;
-        let t268 = t193 * t265;
-        let t269 = t135 + t267;
-        let t270 = t196 * t269;
-        let t271 = t200 * t270;
-        let t272 = t259 * t271;
-        let t273 = t200 * t269;
-        let t274 = t196 * t272;
-        let t275 = t273 - t274;
-        let t285: f64 = if c1 {
+        let force_dot_t77 = params.k * force_dot_t76;
+        let force_dot_t78 = u_sigma * force_dot_t77;
+        let force_dot_t79 = force_dot_t27 + force_dot_t78;
+        let force_dot_t80 = force_dot_t28 * force_dot_t60;
+        let force_dot_t81 = force_t4 * force_dot_t79;
+        let force_dot_t82 = force_t3 * force_dot_t80;
+        let force_dot_t83 = force_dot_t81 + force_dot_t82;
+        let force_dot_t84 = force_dot_t67 + force_dot_t83;
+        let force_dot_t85 = u_d_sigma * force_dot_t57;
+        let force_dot_t86 = force_dot_t29 + force_dot_t85;
+        let force_dot_t87 = force_t0 * force_dot_t80;
+        let force_dot_t88 = force_t4 * force_dot_t86;
+        let force_dot_t89 = force_dot_t87 - force_dot_t88;
+        let force_dot_t90 = force_dot_t84 + force_dot_t89;
+        let force_dot_0 = p_star[3][0] - force_dot_t90;
+        let force_dot_t91 = sigma_t7 * sigma_t7;
+        let force_dot_t92 = force_t9 * force_dot_t35;
+        let force_dot_t93 = force_t11 * force_t11;
+        let force_dot_t94 = e_v_1 * force_dot_t44;
+        let force_dot_t95 = r_1 * thrust;
+        let force_dot_t96 = force_dot_t95 - params.g;
+        let force_dot_t97 = force_dot_t96 - p_star[2][1];
+        let force_dot_t98 = u_d_omega_t33 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_dot_t55 * force_dot_t97;
+        let force_dot_t101 = force_dot_t35 + force_dot_t99;
+        let force_dot_t102 = lyapunov_z_2 * force_dot_t101;
+        let force_dot_t103 = sigma_t7 * force_dot_t102;
+        let force_dot_t104 = force_dot_t91 * force_dot_t103;
+        let force_dot_t105 = sigma_t7 * force_dot_t101;
+        let force_dot_t106 = lyapunov_z_2 * force_dot_t104;
+        let force_dot_t107 = force_dot_t105 - force_dot_t106;
+        let force_dot_t117: f64 = if psi_c1 {
             0.0
         } else {
-            let t276 = t38 * t38;
-            let t277 = t204 * t204;
-            let t278 = t135 + t265;
-            let t279 = t276 * t278;
-            let t280 = t38 * t266;
-            let t281 = t191 * t279;
-            let t282 = t280 - t281;
-            let t283 = t277 * t282;
-            let t284 = -t283;
-            t284
+            let force_dot_t108 = psi_t3 * psi_t3;
+            let force_dot_t109 = psi_t9 * psi_t9;
+            let force_dot_t110 = force_dot_t35 + force_dot_t97;
+            let force_dot_t111 = force_dot_t108 * force_dot_t110;
+            let force_dot_t112 = psi_t3 * force_dot_t98;
+            let force_dot_t113 = omega_1_excess_2 * force_dot_t111;
+            let force_dot_t114 = force_dot_t112 - force_dot_t113;
+            let force_dot_t115 = force_dot_t109 * force_dot_t114;
+            let force_dot_t116 = -force_dot_t115;
+            force_dot_t116
         };
-        let t286 = params.k * t285;
-        let t287 = t17 * t286;
-        let t288 = t260 + t287;
-        let t289 = t261 * t268;
-        let t290 = t208 * t288;
-        let t291 = t207 * t289;
-        let t292 = t290 - t291;
-        let t293 = t275 + t292;
-        let t294 = t21 * t265;
-        let t295 = t294 - t262;
-        let t296 = t39 * t289;
-        let t297 = t208 * t295;
-        let t298 = t297 - t296;
-        let t299 = t293 + t298;
-        let t300 = p_star[3][1] - t299;
-        let t301 = t220 * t220;
-        let t302 = t123 * t258;
-        let t303 = t214 * t300;
-        let t304 = t302 + t303;
-        let t305 = t220 * t304;
-        let t306 = t301 * t305;
-        let t307 = t220 * t258;
-        let t308 = t123 * t306;
-        let t309 = t307 - t308;
-        let t310 = t220 * t300;
-        let t311 = t214 * t306;
-        let t312 = t310 - t311;
-        let t313 = t1 * t221;
-        let t314 = t0 * t222;
-        let t315 = t313 + t314;
-        let t316 = params.k_r * t315;
-        let t317 = t221 * t312;
-        let t318 = t222 * t309;
-        let t319 = t318 - t317;
-        let t320 = t316 + t319;
-        let t321 = t219 / params.w;
-        let t322 = t105 * t106;
-        let t323 = t195 * t196;
-        let t324 = t1 * t322;
-        let t325 = t0 * t323;
-        let t326 = t324 + t325;
-        let t327 = t321 * t326;
-        let t328 = t327 - t320;
-        Command {
-            thrust: t216,
-            omega: t328,
-        }
+        let force_dot_t118 = params.k * force_dot_t117;
+        let force_dot_t119 = u_sigma_2 * force_dot_t118;
+        let force_dot_t120 = force_dot_t92 + force_dot_t119;
+        let force_dot_t121 = force_dot_t93 * force_dot_t100;
+        let force_dot_t122 = force_t11 * force_dot_t120;
+        let force_dot_t123 = force_t10 * force_dot_t121;
+        let force_dot_t124 = force_dot_t122 - force_dot_t123;
+        let force_dot_t125 = force_dot_t107 + force_dot_t124;
+        let force_dot_t126 = u_d_sigma_2 * force_dot_t97;
+        let force_dot_t127 = force_dot_t126 - force_dot_t94;
+        let force_dot_t128 = force_t1 * force_dot_t121;
+        let force_dot_t129 = force_t11 * force_dot_t127;
+        let force_dot_t130 = force_dot_t129 - force_dot_t128;
+        let force_dot_t131 = force_dot_t125 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     pub fn eval_command_f32(
@@ -3997,365 +4361,386 @@ pub mod bounded_smooth {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Command<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = t2 * t2;
-        let t5 = 1.0 + t4;
-        let t6 = libm::sqrtf(t5);
-        let t7 = 1.0 / t6;
-        let t8 = t2 * t7;
-        let t9 = t7 * t7;
-        let t10 = t8 * t9;
-        let t11 = t2 * t10;
-        let t12 = t7 - t11;
-        let t13 = t3 * t3;
-        let t14 = 1.0 + t13;
-        let t15 = libm::sqrtf(t14);
-        let t16 = 1.0 / t15;
-        let t17 = t3 * t16;
-        let t18 = t16 * t16;
-        let t19 = t17 * t18;
-        let t20 = t3 * t19;
-        let t21 = t16 - t20;
-        let t22 = state.v[0] - p_star[1][0];
-        let t23 = t22 * t22;
-        let t24 = t22 * t23;
-        let t25 = 4.0 * t24;
-        let t26 = 28.0 * t22;
-        let t27 = 12.0 * t23;
-        let c0: bool = (t22 >= -1.0) && (t22 <= 1.0);
-        let t28 = t8 + t22;
-        let t29 = 1.0 / t28;
-        let t30 = t12 * t22;
-        let t31 = state.v[1] - p_star[1][1];
-        let t32 = t31 * t31;
-        let t33 = t31 * t32;
-        let t34 = 4.0 * t33;
-        let t35 = 28.0 * t31;
-        let t36 = 12.0 * t32;
-        let c1: bool = (t31 >= -1.0) && (t31 <= 1.0);
-        let t37 = t17 + t31;
-        let t38 = 1.0 / t37;
-        let t39 = t21 * t31;
-        let t40 = t2 * t22;
-        let t41 = t7 * t40;
-        let t42 = t9 * t41;
-        let t43 = t7 * t22;
-        let t44 = t2 * t42;
-        let t45 = t43 - t44;
-        let t46 = t7 * t42;
-        let t47 = t9 * t45;
-        let t48 = t8 * t46;
-        let t49 = -2.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t10 * t22;
-        let t52 = t2 * t50;
-        let t53 = t51 + t52;
-        let t54 = t42 + t53;
-        let t55 = 24.0 * t22;
-        let (t101, t102, t103): (f32, f32, f32) = if t22 < -2.0 {
-            let t56 = 18.0 * t23;
-            let t57 = t25 + t56;
-            let t58 = t57 + t26;
-            let t59 = 15.0 + t58;
-            let t60 = 0.041666668 * t59;
-            let t61 = 36.0 * t22;
-            let t62 = t27 + t61;
-            let t63 = 28.0 + t62;
-            let t64 = 0.041666668 * t63;
-            let t65 = 36.0 + t55;
-            let t66 = 0.041666668 * t65;
-            (t60, t64, t66)
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_t2 = u_sigma_2 + e_v_1;
+        let psi_t3 = 1.0 / psi_t2;
+        let force_t1 = u_d_sigma_2 * e_v_1;
+        let force_dot_t0 = e_p_0 * e_v_0;
+        let force_dot_t1 = u_sigma_t3 * force_dot_t0;
+        let force_dot_t2 = u_d_sigma_t0 * force_dot_t1;
+        let force_dot_t3 = u_sigma_t3 * e_v_0;
+        let force_dot_t4 = e_p_0 * force_dot_t2;
+        let force_dot_t5 = force_dot_t3 - force_dot_t4;
+        let force_dot_t6 = u_sigma_t3 * force_dot_t2;
+        let force_dot_t7 = u_d_sigma_t0 * force_dot_t5;
+        let force_dot_t8 = u_sigma * force_dot_t6;
+        let force_dot_t9 = -2.0 * force_dot_t8;
+        let force_dot_t10 = force_dot_t7 + force_dot_t9;
+        let force_dot_t11 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t12 = e_p_0 * force_dot_t10;
+        let force_dot_t13 = force_dot_t11 + force_dot_t12;
+        let force_dot_t14 = force_dot_t2 + force_dot_t13;
+        let force_dot_t15 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t25): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t16 = 36.0 + force_dot_t15;
+            let force_dot_t17 = 0.041666668 * force_dot_t16;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (t98, t99, t100): (f32, f32, f32) = if t22 < -1.0 {
-                let t67 = 1.0 + t22;
-                let t68 = t67 * t67;
-                let t69 = t68 * t68;
-                let t70 = -0.041666668 * t69;
-                let t71 = t67 * t68;
-                let t72 = -0.16666667 * t71;
-                let t73 = -0.5 * t68;
-                (t70, t72, t73)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t18 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
             } else {
-                let (t95, t96, t97): (f32, f32, f32) = if t22 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t23,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t92, t93, t94): (f32, f32, f32) = if t22 <= 2.0 {
-                        let t74 = -1.0 + t22;
-                        let t75 = t74 * t74;
-                        let t76 = t75 * t75;
-                        let t77 = 0.041666668 * t76;
-                        let t78 = t74 * t75;
-                        let t79 = 0.16666667 * t78;
-                        let t80 = 0.5 * t75;
-                        (t77, t79, t80)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t22,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let t81 = -18.0 * t23;
-                        let t82 = t25 + t81;
-                        let t83 = t26 + t82;
-                        let t84 = -15.0 + t83;
-                        let t85 = 0.041666668 * t84;
-                        let t86 = -36.0 * t22;
-                        let t87 = t27 + t86;
-                        let t88 = 28.0 + t87;
-                        let t89 = 0.041666668 * t88;
-                        let t90 = -36.0 + t55;
-                        let t91 = 0.041666668 * t90;
-                        (t85, t89, t91)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t20 = force_dot_t15 - 36.0;
+                        let force_dot_t21 = 0.041666668 * force_dot_t20;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
                     };
-                    (t92, t93, t94)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
                 };
-                (t95, t96, t97)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
             };
-            (t98, t99, t100)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
         };
-        let t104 = t22 + t101;
-        let t105 = 1.0 + t102;
-        let t106 = t8 + t104;
-        let t107 = t106 * t106;
-        let t108 = 1.0 + t107;
-        let t109 = libm::sqrtf(t108);
-        let t110 = 1.0 / t109;
-        let t111 = t106 * t110;
-        let t112 = t101 * t29;
-        let t113 = 1.0 + t112;
-        let t114 = 1.0 / t113;
-        let t115: f32 = if c0 { 1.0 } else { t114 };
-        let t116 = params.k * t115;
-        let t117 = t8 * t116;
-        let t118 = 1.0 / t105;
-        let t119 = t117 * t118;
-        let t120 = t111 + t119;
-        let t121 = t118 * t30;
-        let t122 = t120 + t121;
-        let t123 = p_star[2][0] - t122;
-        let t124 = t0 * t123;
-        let t125 = t123 * t123;
-        let t126 = t110 * t110;
-        let t127 = t116 * t45;
-        let t128 = t118 * t118;
-        let t129 = t22 * t54;
-        let t130 = t3 * t31;
-        let t131 = t16 * t130;
-        let t132 = t18 * t131;
-        let t133 = t16 * t31;
-        let t134 = t3 * t132;
-        let t135 = t133 - t134;
-        let t136 = t16 * t132;
-        let t137 = t18 * t135;
-        let t138 = t17 * t136;
-        let t139 = -2.0 * t138;
-        let t140 = t137 + t139;
-        let t141 = t19 * t31;
-        let t142 = t3 * t140;
-        let t143 = t141 + t142;
-        let t144 = t132 + t143;
-        let t145 = 24.0 * t31;
-        let (t191, t192, t193): (f32, f32, f32) = if t31 < -2.0 {
-            let t146 = 18.0 * t32;
-            let t147 = t34 + t146;
-            let t148 = t147 + t35;
-            let t149 = 15.0 + t148;
-            let t150 = 0.041666668 * t149;
-            let t151 = 36.0 * t31;
-            let t152 = t36 + t151;
-            let t153 = 28.0 + t152;
-            let t154 = 0.041666668 * t153;
-            let t155 = 36.0 + t145;
-            let t156 = 0.041666668 * t155;
-            (t150, t154, t156)
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_t4 = omega_1_excess * psi_t1;
+        let psi_t5 = 1.0 + psi_t4;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t6 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = 1.0 / u_d_omega;
+        let force_t5 = force_t3 * force_t4;
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t4 * force_t0;
+        let force_t8 = force_t6 + force_t7;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t26 = sigma_t3 * sigma_t3;
+        let force_dot_t27 = force_t2 * force_dot_t5;
+        let force_dot_t28 = force_t4 * force_t4;
+        let force_dot_t29 = e_v_0 * force_dot_t14;
+        let force_dot_t30 = e_p_1 * e_v_1;
+        let force_dot_t31 = u_sigma_t7 * force_dot_t30;
+        let force_dot_t32 = u_d_sigma_t3 * force_dot_t31;
+        let force_dot_t33 = u_sigma_t7 * e_v_1;
+        let force_dot_t34 = e_p_1 * force_dot_t32;
+        let force_dot_t35 = force_dot_t33 - force_dot_t34;
+        let force_dot_t36 = u_sigma_t7 * force_dot_t32;
+        let force_dot_t37 = u_d_sigma_t3 * force_dot_t35;
+        let force_dot_t38 = u_sigma_2 * force_dot_t36;
+        let force_dot_t39 = -2.0 * force_dot_t38;
+        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+        let force_dot_t41 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t42 = e_p_1 * force_dot_t40;
+        let force_dot_t43 = force_dot_t41 + force_dot_t42;
+        let force_dot_t44 = force_dot_t32 + force_dot_t43;
+        let force_dot_t45 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t46 = 36.0 + force_dot_t45;
+            let force_dot_t47 = 0.041666668 * force_dot_t46;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
         } else {
-            let (t188, t189, t190): (f32, f32, f32) = if t31 < -1.0 {
-                let t157 = 1.0 + t31;
-                let t158 = t157 * t157;
-                let t159 = t158 * t158;
-                let t160 = -0.041666668 * t159;
-                let t161 = t157 * t158;
-                let t162 = -0.16666667 * t161;
-                let t163 = -0.5 * t158;
-                (t160, t162, t163)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t48 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
             } else {
-                let (t185, t186, t187): (f32, f32, f32) = if t31 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t53,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t182, t183, t184): (f32, f32, f32) = if t31 <= 2.0 {
-                        let t164 = -1.0 + t31;
-                        let t165 = t164 * t164;
-                        let t166 = t165 * t165;
-                        let t167 = 0.041666668 * t166;
-                        let t168 = t164 * t165;
-                        let t169 = 0.16666667 * t168;
-                        let t170 = 0.5 * t165;
-                        (t167, t169, t170)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t52,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let t171 = -18.0 * t32;
-                        let t172 = t34 + t171;
-                        let t173 = t35 + t172;
-                        let t174 = -15.0 + t173;
-                        let t175 = 0.041666668 * t174;
-                        let t176 = -36.0 * t31;
-                        let t177 = t36 + t176;
-                        let t178 = 28.0 + t177;
-                        let t179 = 0.041666668 * t178;
-                        let t180 = -36.0 + t145;
-                        let t181 = 0.041666668 * t180;
-                        (t175, t179, t181)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t50 = force_dot_t45 - 36.0;
+                        let force_dot_t51 = 0.041666668 * force_dot_t50;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
                     };
-                    (t182, t183, t184)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
                 };
-                (t185, t186, t187)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
             };
-            (t188, t189, t190)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
         };
-        let t194 = t31 + t191;
-        let t195 = 1.0 + t192;
-        let t196 = t17 + t194;
-        let t197 = t196 * t196;
-        let t198 = 1.0 + t197;
-        let t199 = libm::sqrtf(t198);
-        let t200 = 1.0 / t199;
-        let t201 = t196 * t200;
-        let t202 = t191 * t38;
-        let t203 = 1.0 + t202;
-        let t204 = 1.0 / t203;
-        let t205: f32 = if c1 { 1.0 } else { t204 };
-        let t206 = params.k * t205;
-        let t207 = t17 * t206;
-        let t208 = 1.0 / t195;
-        let t209 = t207 * t208;
-        let t210 = t201 + t209;
-        let t211 = t208 * t39;
-        let t212 = t210 + t211;
-        let t213 = params.g - t212;
-        let t214 = p_star[2][1] + t213;
-        let t215 = t1 * t214;
-        let t216 = t215 - t124;
-        let t217 = t214 * t214;
-        let t218 = t125 + t217;
-        let t219 = libm::sqrtf(t218);
-        let t220 = 1.0 / t219;
-        let t221 = t123 * t220;
-        let t222 = t214 * t220;
-        let t223 = t0 * t216;
-        let t224 = p_star[2][0] + t223;
-        let t225 = t102 * t224;
-        let t226 = t224 + t225;
-        let t227 = t103 * t224;
-        let t228 = t45 - t226;
-        let t229 = t106 * t228;
-        let t230 = t110 * t229;
-        let t231 = t126 * t230;
-        let t232 = t110 * t228;
-        let t233 = t106 * t231;
-        let t234 = t232 - t233;
-        let t243: f32 = if c0 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrtf(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let psi_t7 = omega_1_excess_2 * psi_t3;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = sigma_2 + force_t12;
+        let force_t14 = force_t11 * force_t1;
+        let force_t15 = force_t13 + force_t14;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t56 = thrust_t0 * thrust;
+        let force_dot_t57 = p_star[2][0] + force_dot_t56;
+        let force_dot_t58 = u_d_omega_t17 * force_dot_t57;
+        let force_dot_t59 = force_dot_t57 + force_dot_t58;
+        let force_dot_t60 = force_dot_t25 * force_dot_t57;
+        let force_dot_t61 = force_dot_t5 - force_dot_t59;
+        let force_dot_t62 = lyapunov_z * force_dot_t61;
+        let force_dot_t63 = sigma_t3 * force_dot_t62;
+        let force_dot_t64 = force_dot_t26 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * force_dot_t61;
+        let force_dot_t66 = lyapunov_z * force_dot_t64;
+        let force_dot_t67 = force_dot_t65 - force_dot_t66;
+        let force_dot_t76: f32 = if psi_c0 {
             0.0
         } else {
-            let t235 = t29 * t29;
-            let t236 = t114 * t114;
-            let t237 = t45 - t224;
-            let t238 = t235 * t237;
-            let t239 = t29 * t225;
-            let t240 = t101 * t238;
-            let t241 = t239 + t240;
-            let t242 = t236 * t241;
-            t242
+            let force_dot_t68 = psi_t1 * psi_t1;
+            let force_dot_t69 = psi_t6 * psi_t6;
+            let force_dot_t70 = force_dot_t5 - force_dot_t57;
+            let force_dot_t71 = force_dot_t68 * force_dot_t70;
+            let force_dot_t72 = psi_t1 * force_dot_t58;
+            let force_dot_t73 = omega_1_excess * force_dot_t71;
+            let force_dot_t74 = force_dot_t72 + force_dot_t73;
+            let force_dot_t75 = force_dot_t69 * force_dot_t74;
+            force_dot_t75
         };
-        let t244 = params.k * t243;
-        let t245 = t8 * t244;
-        let t246 = t127 + t245;
-        let t247 = t128 * t227;
-        let t248 = t118 * t246;
-        let t249 = t117 * t247;
-        let t250 = t248 + t249;
-        let t251 = t234 + t250;
-        let t252 = t12 * t224;
-        let t253 = t129 + t252;
-        let t254 = t30 * t247;
-        let t255 = t118 * t253;
-        let t256 = t254 - t255;
-        let t257 = t251 + t256;
-        let t258 = p_star[3][0] - t257;
-        let t259 = t200 * t200;
-        let t260 = t206 * t135;
-        let t261 = t208 * t208;
-        let t262 = t31 * t144;
-        let t263 = t1 * t216;
-        let t264 = t263 - params.g;
-        let t265 = t264 - p_star[2][1];
-        let t266 = t192 * t265;
-        let t267 = t265 + t266;
-        let t268 = t193 * t265;
-        let t269 = t135 + t267;
-        let t270 = t196 * t269;
-        let t271 = t200 * t270;
-        let t272 = t259 * t271;
-        let t273 = t200 * t269;
-        let t274 = t196 * t272;
-        let t275 = t273 - t274;
-        let t285: f32 = if c1 {
+        let force_dot_t77 = params.k * force_dot_t76;
+        let force_dot_t78 = u_sigma * force_dot_t77;
+        let force_dot_t79 = force_dot_t27 + force_dot_t78;
+        let force_dot_t80 = force_dot_t28 * force_dot_t60;
+        let force_dot_t81 = force_t4 * force_dot_t79;
+        let force_dot_t82 = force_t3 * force_dot_t80;
+        let force_dot_t83 = force_dot_t81 + force_dot_t82;
+        let force_dot_t84 = force_dot_t67 + force_dot_t83;
+        let force_dot_t85 = u_d_sigma * force_dot_t57;
+        let force_dot_t86 = force_dot_t29 + force_dot_t85;
+        let force_dot_t87 = force_t0 * force_dot_t80;
+        let force_dot_t88 = force_t4 * force_dot_t86;
+        let force_dot_t89 = force_dot_t87 - force_dot_t88;
+        let force_dot_t90 = force_dot_t84 + force_dot_t89;
+        let force_dot_0 = p_star[3][0] - force_dot_t90;
+        let force_dot_t91 = sigma_t7 * sigma_t7;
+        let force_dot_t92 = force_t9 * force_dot_t35;
+        let force_dot_t93 = force_t11 * force_t11;
+        let force_dot_t94 = e_v_1 * force_dot_t44;
+        let force_dot_t95 = r_1 * thrust;
+        let force_dot_t96 = force_dot_t95 - params.g;
+        let force_dot_t97 = force_dot_t96 - p_star[2][1];
+        let force_dot_t98 = u_d_omega_t33 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_dot_t55 * force_dot_t97;
+        let force_dot_t101 = force_dot_t35 + force_dot_t99;
+        let force_dot_t102 = lyapunov_z_2 * force_dot_t101;
+        let force_dot_t103 = sigma_t7 * force_dot_t102;
+        let force_dot_t104 = force_dot_t91 * force_dot_t103;
+        let force_dot_t105 = sigma_t7 * force_dot_t101;
+        let force_dot_t106 = lyapunov_z_2 * force_dot_t104;
+        let force_dot_t107 = force_dot_t105 - force_dot_t106;
+        let force_dot_t117: f32 = if psi_c1 {
             0.0
         } else {
-            let t276 = t38 * t38;
-            let t277 = t204 * t204;
-            let t278 = t135 + t265;
-            let t279 = t276 * t278;
-            let t280 = t38 * t266;
-            let t281 = t191 * t279;
-            let t282 = t280 - t281;
-            let t283 = t277 * t282;
-            let t284 = -t283;
-            t284
+            let force_dot_t108 = psi_t3 * psi_t3;
+            let force_dot_t109 = psi_t9 * psi_t9;
+            let force_dot_t110 = force_dot_t35 + force_dot_t97;
+            let force_dot_t111 = force_dot_t108 * force_dot_t110;
+            let force_dot_t112 = psi_t3 * force_dot_t98;
+            let force_dot_t113 = omega_1_excess_2 * force_dot_t111;
+            let force_dot_t114 = force_dot_t112 - force_dot_t113;
+            let force_dot_t115 = force_dot_t109 * force_dot_t114;
+            let force_dot_t116 = -force_dot_t115;
+            force_dot_t116
         };
-        let t286 = params.k * t285;
-        let t287 = t17 * t286;
-        let t288 = t260 + t287;
-        let t289 = t261 * t268;
-        let t290 = t208 * t288;
-        let t291 = t207 * t289;
-        let t292 = t290 - t291;
-        let t293 = t275 + t292;
-        let t294 = t21 * t265;
-        let t295 = t294 - t262;
-        let t296 = t39 * t289;
-        let t297 = t208 * t295;
-        let t298 = t297 - t296;
-        let t299 = t293 + t298;
-        let t300 = p_star[3][1] - t299;
-        let t301 = t220 * t220;
-        let t302 = t123 * t258;
-        let t303 = t214 * t300;
-        let t304 = t302 + t303;
-        let t305 = t220 * t304;
-        let t306 = t301 * t305;
-        let t307 = t220 * t258;
-        let t308 = t123 * t306;
-        let t309 = t307 - t308;
-        let t310 = t220 * t300;
-        let t311 = t214 * t306;
-        let t312 = t310 - t311;
-        let t313 = t1 * t221;
-        let t314 = t0 * t222;
-        let t315 = t313 + t314;
-        let t316 = params.k_r * t315;
-        let t317 = t221 * t312;
-        let t318 = t222 * t309;
-        let t319 = t318 - t317;
-        let t320 = t316 + t319;
-        let t321 = t219 / params.w;
-        let t322 = t105 * t106;
-        let t323 = t195 * t196;
-        let t324 = t1 * t322;
-        let t325 = t0 * t323;
-        let t326 = t324 + t325;
-        let t327 = t321 * t326;
-        let t328 = t327 - t320;
-        Command {
-            thrust: t216,
-            omega: t328,
-        }
+        let force_dot_t118 = params.k * force_dot_t117;
+        let force_dot_t119 = u_sigma_2 * force_dot_t118;
+        let force_dot_t120 = force_dot_t92 + force_dot_t119;
+        let force_dot_t121 = force_dot_t93 * force_dot_t100;
+        let force_dot_t122 = force_t11 * force_dot_t120;
+        let force_dot_t123 = force_t10 * force_dot_t121;
+        let force_dot_t124 = force_dot_t122 - force_dot_t123;
+        let force_dot_t125 = force_dot_t107 + force_dot_t124;
+        let force_dot_t126 = u_d_sigma_2 * force_dot_t97;
+        let force_dot_t127 = force_dot_t126 - force_dot_t94;
+        let force_dot_t128 = force_t1 * force_dot_t121;
+        let force_dot_t129 = force_t11 * force_dot_t127;
+        let force_dot_t130 = force_dot_t129 - force_dot_t128;
+        let force_dot_t131 = force_dot_t125 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `c3`.
@@ -4377,754 +4762,855 @@ pub mod bounded_c3 {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = params.k_r * params.w;
-        let t5 = state.v[0] - p_star[1][0];
-        let t6 = t5 * t5;
-        let t7 = t5 * t6;
-        let t8 = 4.0 * t7;
-        let t9 = 28.0 * t5;
-        let t10 = 12.0 * t6;
-        let c0: bool = (t5 >= -1.0) && (t5 <= 1.0);
-        let t11 = state.v[1] - p_star[1][1];
-        let t12 = t11 * t11;
-        let t13 = t11 * t12;
-        let t14 = 4.0 * t13;
-        let t15 = 28.0 * t11;
-        let t16 = 12.0 * t12;
-        let c1: bool = (t11 >= -1.0) && (t11 <= 1.0);
-        let t17 = 24.0 * t5;
-        let (t63, t64, t65): (f64, f64, f64) = if t5 < -2.0 {
-            let t18 = 18.0 * t6;
-            let t19 = t8 + t18;
-            let t20 = t19 + t9;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666666666666664 * t21;
-            let t23 = 36.0 * t5;
-            let t24 = t10 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666666666666664 * t25;
-            let t27 = 36.0 + t17;
-            let t28 = 0.041666666666666664 * t27;
-            (t22, t26, t28)
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_dot_t0 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t10): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (t60, t61, t62): (f64, f64, f64) = if t5 < -1.0 {
-                let t29 = 1.0 + t5;
-                let t30 = t29 * t29;
-                let t31 = t30 * t30;
-                let t32 = -0.041666666666666664 * t31;
-                let t33 = t29 * t30;
-                let t34 = -0.16666666666666666 * t33;
-                let t35 = -0.5 * t30;
-                (t32, t34, t35)
-            } else {
-                let (t57, t58, t59): (f64, f64, f64) = if t5 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t54, t55, t56): (f64, f64, f64) = if t5 <= 2.0 {
-                        let t36 = -1.0 + t5;
-                        let t37 = t36 * t36;
-                        let t38 = t37 * t37;
-                        let t39 = 0.041666666666666664 * t38;
-                        let t40 = t36 * t37;
-                        let t41 = 0.16666666666666666 * t40;
-                        let t42 = 0.5 * t37;
-                        (t39, t41, t42)
-                    } else {
-                        let t43 = -18.0 * t6;
-                        let t44 = t8 + t43;
-                        let t45 = t9 + t44;
-                        let t46 = -15.0 + t45;
-                        let t47 = 0.041666666666666664 * t46;
-                        let t48 = -36.0 * t5;
-                        let t49 = t10 + t48;
-                        let t50 = 28.0 + t49;
-                        let t51 = 0.041666666666666664 * t50;
-                        let t52 = -36.0 + t17;
-                        let t53 = 0.041666666666666664 * t52;
-                        (t47, t51, t53)
-                    };
-                    (t54, t55, t56)
-                };
-                (t57, t58, t59)
-            };
-            (t60, t61, t62)
-        };
-        let t66 = t5 + t63;
-        let t67 = 1.0 + t64;
-        let t68 = 1.0 / t67;
-        let t69 = t68 * t68;
-        let t70 = 24.0 * t11;
-        let (t116, t117, t118): (f64, f64, f64) = if t11 < -2.0 {
-            let t71 = 18.0 * t12;
-            let t72 = t14 + t71;
-            let t73 = t72 + t15;
-            let t74 = 15.0 + t73;
-            let t75 = 0.041666666666666664 * t74;
-            let t76 = 36.0 * t11;
-            let t77 = t16 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666666666666664 * t78;
-            let t80 = 36.0 + t70;
-            let t81 = 0.041666666666666664 * t80;
-            (t75, t79, t81)
-        } else {
-            let (t113, t114, t115): (f64, f64, f64) = if t11 < -1.0 {
-                let t82 = 1.0 + t11;
-                let t83 = t82 * t82;
-                let t84 = t83 * t83;
-                let t85 = -0.041666666666666664 * t84;
-                let t86 = t82 * t83;
-                let t87 = -0.16666666666666666 * t86;
-                let t88 = -0.5 * t83;
-                (t85, t87, t88)
-            } else {
-                let (t110, t111, t112): (f64, f64, f64) = if t11 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t107, t108, t109): (f64, f64, f64) = if t11 <= 2.0 {
-                        let t89 = -1.0 + t11;
-                        let t90 = t89 * t89;
-                        let t91 = t90 * t90;
-                        let t92 = 0.041666666666666664 * t91;
-                        let t93 = t89 * t90;
-                        let t94 = 0.16666666666666666 * t93;
-                        let t95 = 0.5 * t90;
-                        (t92, t94, t95)
-                    } else {
-                        let t96 = -18.0 * t12;
-                        let t97 = t14 + t96;
-                        let t98 = t15 + t97;
-                        let t99 = -15.0 + t98;
-                        let t100 = 0.041666666666666664 * t99;
-                        let t101 = -36.0 * t11;
-                        let t102 = t16 + t101;
-                        let t103 = 28.0 + t102;
-                        let t104 = 0.041666666666666664 * t103;
-                        let t105 = -36.0 + t70;
-                        let t106 = 0.041666666666666664 * t105;
-                        (t100, t104, t106)
-                    };
-                    (t107, t108, t109)
-                };
-                (t110, t111, t112)
-            };
-            (t113, t114, t115)
-        };
-        let t119 = t11 + t116;
-        let t120 = 1.0 + t117;
-        let t121 = 1.0 / t120;
-        let t122 = t121 * t121;
-        let (t260, t261, t262, t263, t264): (f64, f64, f64, f64, f64) = if t2 < -1.5 {
-            let t123 = -0.5178571428571429 - t2;
-            (-1.0, 0.0, t123, 0.0, -1.0)
-        } else {
-            let (t255, t256, t257, t258, t259): (f64, f64, f64, f64, f64) = if t2 < -0.5
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
+                < -1.0
             {
-                let t124 = -0.5 - t2;
-                let t125 = 1.0 - t124;
-                let t126 = t125 * t125;
-                let t127 = t126 * t126;
-                let t128 = t124 * t124;
-                let t129 = t124 + t128;
-                let t130 = 0.5 + t129;
-                let t131 = t127 * t130;
-                let t132 = 1.0 - t131;
-                let t133 = -t132;
-                let t134 = t125 * t126;
-                let t135 = -2.0 * t124;
-                let t136 = -1.0 + t135;
-                let t137 = t130 * t134;
-                let t138 = 4.0 * t137;
-                let t139 = t127 * t136;
-                let t140 = t138 + t139;
-                let t141 = 0.5 * t124;
-                let t142 = 0.125 + t141;
-                let t143 = 0.5 * t128;
-                let t144 = t142 + t143;
-                let t145 = t128 * t128;
-                let t146 = t124 * t145;
-                let t147 = -0.5 * t146;
-                let t148 = t144 + t147;
-                let t149 = t128 * t145;
-                let t150 = 0.5 * t149;
-                let t151 = t148 + t150;
-                let t152 = t124 * t128;
-                let t153 = t145 * t152;
-                let t154 = -0.14285714285714285 * t153;
-                let t155 = t151 + t154;
-                let t156 = t134 * t136;
-                let t157 = t126 * t130;
-                let t158 = 3.0 * t157;
-                let t159 = t156 + t158;
-                let t160 = 4.0 * t159;
-                let t161 = 4.0 * t156;
-                let t162 = 2.0 * t127;
-                let t163 = t161 + t162;
-                let t164 = t160 + t163;
-                let t165 = -0.5 - t124;
-                let t166 = t124 * t152;
-                let t167 = -4.0 * t166;
-                let t168 = t167 - t145;
-                let t169 = -0.5 * t168;
-                let t170 = t165 + t169;
-                let t171 = -2.0 * t146;
-                let t172 = t128 * t152;
-                let t173 = -4.0 * t172;
-                let t174 = t171 + t173;
-                let t175 = 0.5 * t174;
-                let t176 = t170 + t175;
-                let t177 = t152 * t152;
-                let t178 = -4.0 * t177;
-                let t179 = -3.0 * t149;
-                let t180 = t178 + t179;
-                let t181 = -0.14285714285714285 * t180;
-                let t182 = t176 + t181;
-                (t133, t140, t155, t164, t182)
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t3 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
             } else {
-                let (t250, t251, t252, t253, t254): (f64, f64, f64, f64, f64) = if t2
-                    <= 0.5
+                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
+                    <= 1.0
                 {
-                    let t183 = t2 * t2;
-                    let t184 = 0.5 * t183;
-                    (t2, 1.0, t184, 0.0, t2)
+                    (0.0, 0.0, 0.0)
                 } else {
-                    let (t245, t246, t247, t248, t249): (f64, f64, f64, f64, f64) = if t2
-                        <= 1.5
-                    {
-                        let t185 = t2 + -0.5;
-                        let t186 = 1.0 - t185;
-                        let t187 = t186 * t186;
-                        let t188 = t187 * t187;
-                        let t189 = t185 * t185;
-                        let t190 = t185 + t189;
-                        let t191 = 0.5 + t190;
-                        let t192 = t188 * t191;
-                        let t193 = 1.0 - t192;
-                        let t194 = t186 * t187;
-                        let t195 = 2.0 * t185;
-                        let t196 = 1.0 + t195;
-                        let t197 = t191 * t194;
-                        let t198 = -4.0 * t197;
-                        let t199 = t188 * t196;
-                        let t200 = t198 + t199;
-                        let t201 = -t200;
-                        let t202 = 0.5 * t185;
-                        let t203 = 0.125 + t202;
-                        let t204 = 0.5 * t189;
-                        let t205 = t203 + t204;
-                        let t206 = t189 * t189;
-                        let t207 = t185 * t206;
-                        let t208 = -0.5 * t207;
-                        let t209 = t205 + t208;
-                        let t210 = t189 * t206;
-                        let t211 = 0.5 * t210;
-                        let t212 = t209 + t211;
-                        let t213 = t185 * t189;
-                        let t214 = t206 * t213;
-                        let t215 = -0.14285714285714285 * t214;
-                        let t216 = t212 + t215;
-                        let t217 = t194 * t196;
-                        let t218 = t187 * t191;
-                        let t219 = -3.0 * t218;
-                        let t220 = t217 + t219;
-                        let t221 = -4.0 * t220;
-                        let t222 = -4.0 * t217;
-                        let t223 = 2.0 * t188;
-                        let t224 = t222 + t223;
-                        let t225 = t221 + t224;
-                        let t226 = -t225;
-                        let t227 = t185 * t213;
-                        let t228 = 4.0 * t227;
-                        let t229 = t206 + t228;
-                        let t230 = -0.5 * t229;
-                        let t231 = t2 + t230;
-                        let t232 = 2.0 * t207;
-                        let t233 = t189 * t213;
-                        let t234 = 4.0 * t233;
-                        let t235 = t232 + t234;
-                        let t236 = 0.5 * t235;
-                        let t237 = t231 + t236;
-                        let t238 = t213 * t213;
-                        let t239 = 4.0 * t238;
-                        let t240 = 3.0 * t210;
-                        let t241 = t239 + t240;
-                        let t242 = -0.14285714285714285 * t241;
-                        let t243 = t237 + t242;
-                        (t193, t201, t216, t226, t243)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t7,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let t244 = t2 + -0.5178571428571429;
-                        (1.0, 0.0, t244, 0.0, 1.0)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
                     };
-                    (t245, t246, t247, t248, t249)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
                 };
-                (t250, t251, t252, t253, t254)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
             };
-            (t255, t256, t257, t258, t259)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
         };
-        let t265 = params.k * t262;
-        let t266 = params.k * t260;
-        let t267 = t260 * t266;
-        let t268 = t260 + t66;
-        let t269 = t260 + t5;
-        let t270 = 1.0 / t269;
-        let t271 = t63 * t270;
-        let t272 = 1.0 + t271;
-        let t273 = 1.0 / t272;
-        let t274: f64 = if c0 { 1.0 } else { t273 };
-        let t275 = params.k * t274;
-        let t276 = t260 * t275;
-        let t277 = t276 * t68;
-        let t278 = t261 * t5;
-        let t279 = t68 * t278;
-        let t280 = t5 * t263;
-        let (t321, t322): (f64, f64) = if t268 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t11 = force_t0 * force_t0;
+        let force_dot_t12 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t13 = 36.0 + force_dot_t12;
+            let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+        } else {
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t15 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+            } else {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t20,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t19,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                    } else {
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t17 = force_dot_t12 - 36.0;
+                        let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                    };
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                };
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+            };
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t23 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t46,
+            lyapunov_dot_t38,
+        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5178571428571429 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                sigma_int_t6,
+                force_dot_t45,
+                lyapunov_dot_t37,
+            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                let force_dot_t24 = u_d_sigma_t0 * u_d_sigma_t2;
+                let force_dot_t25 = rise_t2 * rise_t6;
+                let force_dot_t26 = 3.0 * force_dot_t25;
+                let force_dot_t27 = force_dot_t24 + force_dot_t26;
+                let force_dot_t28 = 4.0 * force_dot_t27;
+                let force_dot_t29 = 4.0 * force_dot_t24;
+                let force_dot_t30 = 2.0 * rise_t3;
+                let force_dot_t31 = force_dot_t29 + force_dot_t30;
+                let force_dot_t32 = force_dot_t28 + force_dot_t31;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
+                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
+                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
+                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
+                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t32, lyapunov_dot_t17)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    sigma_int_t5,
+                    force_dot_t44,
+                    lyapunov_dot_t36,
+                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        sigma_int_t4,
+                        force_dot_t43,
+                        lyapunov_dot_t35,
+                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let rise_t8 = e_p_0 - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t34 = rise_t10 * rise_t14;
+                        let force_dot_t35 = -3.0 * force_dot_t34;
+                        let force_dot_t36 = force_dot_t33 + force_dot_t35;
+                        let force_dot_t37 = -4.0 * force_dot_t36;
+                        let force_dot_t38 = -4.0 * force_dot_t33;
+                        let force_dot_t39 = 2.0 * rise_t11;
+                        let force_dot_t40 = force_dot_t38 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t37 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
+                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
+                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
+                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        (
+                            rise_2,
+                            u_d_sigma_t14,
+                            rise_int_2,
+                            force_dot_t42,
+                            lyapunov_dot_t34,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        sigma_int_t4,
+                        force_dot_t43,
+                        lyapunov_dot_t35,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    sigma_int_t5,
+                    force_dot_t44,
+                    lyapunov_dot_t36,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t45, lyapunov_dot_t37)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t47 = e_v_0 * force_dot_t46;
+        let (sigma, force_dot_t66): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t319, t320): (f64, f64) = if t268 < -0.5 {
-                let t281 = -0.5 - t268;
-                let t282 = 1.0 - t281;
-                let t283 = t282 * t282;
-                let t284 = t283 * t283;
-                let t285 = t281 * t281;
-                let t286 = t281 + t285;
-                let t287 = 0.5 + t286;
-                let t288 = t284 * t287;
-                let t289 = 1.0 - t288;
-                let t290 = -t289;
-                let t291 = t282 * t283;
-                let t292 = -2.0 * t281;
-                let t293 = -1.0 + t292;
-                let t294 = t287 * t291;
-                let t295 = 4.0 * t294;
-                let t296 = t284 * t293;
-                let t297 = t295 + t296;
-                (t290, t297)
+            let (sigma_t3, force_dot_t65): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let force_dot_t48 = rise_t17 * rise_t18;
+                let force_dot_t49 = -2.0 * rise_t16;
+                let force_dot_t50 = force_dot_t49 - 1.0;
+                let force_dot_t51 = rise_t22 * force_dot_t48;
+                let force_dot_t52 = 4.0 * force_dot_t51;
+                let force_dot_t53 = rise_t19 * force_dot_t50;
+                let force_dot_t54 = force_dot_t52 + force_dot_t53;
+                (sigma_t0, force_dot_t54)
             } else {
-                let (t317, t318): (f64, f64) = if t268 <= 0.5 {
-                    (t268, 1.0)
+                let (sigma_t2, force_dot_t64): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t315, t316): (f64, f64) = if t268 <= 1.5 {
-                        let t298 = -0.5 + t268;
-                        let t299 = 1.0 - t298;
-                        let t300 = t299 * t299;
-                        let t301 = t300 * t300;
-                        let t302 = t298 * t298;
-                        let t303 = t298 + t302;
-                        let t304 = 0.5 + t303;
-                        let t305 = t301 * t304;
-                        let t306 = 1.0 - t305;
-                        let t307 = t299 * t300;
-                        let t308 = 2.0 * t298;
-                        let t309 = 1.0 + t308;
-                        let t310 = t304 * t307;
-                        let t311 = -4.0 * t310;
-                        let t312 = t301 * t309;
-                        let t313 = t311 + t312;
-                        let t314 = -t313;
-                        (t306, t314)
+                    let (sigma_t1, force_dot_t63): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let force_dot_t55 = rise_t25 * rise_t26;
+                        let force_dot_t56 = 2.0 * rise_t24;
+                        let force_dot_t57 = 1.0 + force_dot_t56;
+                        let force_dot_t58 = rise_t30 * force_dot_t55;
+                        let force_dot_t59 = -4.0 * force_dot_t58;
+                        let force_dot_t60 = rise_t27 * force_dot_t57;
+                        let force_dot_t61 = force_dot_t59 + force_dot_t60;
+                        let force_dot_t62 = -force_dot_t61;
+                        (rise_4, force_dot_t62)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t315, t316)
+                    (sigma_t1, force_dot_t63)
                 };
-                (t317, t318)
+                (sigma_t2, force_dot_t64)
             };
-            (t319, t320)
+            (sigma_t3, force_dot_t65)
         };
-        let t323 = t321 + t277;
-        let t324 = t323 + t279;
-        let t325 = p_star[2][0] - t324;
-        let t326 = t0 * t325;
-        let t327 = t325 * t325;
-        let t328 = t275 * t278;
-        let t329 = t5 * t280;
-        let t330 = t67 * t268;
-        let t331 = t1 * t330;
-        let t332 = t268 * t268;
-        let t333 = 0.5 * t332;
-        let t334 = t265 + t333;
-        let t335 = t5 * t264;
-        let t336 = params.k * t335;
-        let (t474, t475, t476, t477, t478): (f64, f64, f64, f64, f64) = if t3 < -1.5 {
-            let t337 = -0.5178571428571429 - t3;
-            (-1.0, 0.0, t337, 0.0, -1.0)
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t67 = force_t2 * force_t5;
+        let force_dot_t68 = e_v_0 * force_dot_t47;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t39 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t40 = params.k * lyapunov_dot_t39;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t91,
+            lyapunov_dot_t79,
+        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (t469, t470, t471, t472, t473): (f64, f64, f64, f64, f64) = if t3 < -0.5
-            {
-                let t338 = -0.5 - t3;
-                let t339 = 1.0 - t338;
-                let t340 = t339 * t339;
-                let t341 = t340 * t340;
-                let t342 = t338 * t338;
-                let t343 = t338 + t342;
-                let t344 = 0.5 + t343;
-                let t345 = t341 * t344;
-                let t346 = 1.0 - t345;
-                let t347 = -t346;
-                let t348 = t339 * t340;
-                let t349 = -2.0 * t338;
-                let t350 = -1.0 + t349;
-                let t351 = t344 * t348;
-                let t352 = 4.0 * t351;
-                let t353 = t341 * t350;
-                let t354 = t352 + t353;
-                let t355 = 0.5 * t338;
-                let t356 = 0.125 + t355;
-                let t357 = 0.5 * t342;
-                let t358 = t356 + t357;
-                let t359 = t342 * t342;
-                let t360 = t338 * t359;
-                let t361 = -0.5 * t360;
-                let t362 = t358 + t361;
-                let t363 = t342 * t359;
-                let t364 = 0.5 * t363;
-                let t365 = t362 + t364;
-                let t366 = t338 * t342;
-                let t367 = t359 * t366;
-                let t368 = -0.14285714285714285 * t367;
-                let t369 = t365 + t368;
-                let t370 = t348 * t350;
-                let t371 = t340 * t344;
-                let t372 = 3.0 * t371;
-                let t373 = t370 + t372;
-                let t374 = 4.0 * t373;
-                let t375 = 4.0 * t370;
-                let t376 = 2.0 * t341;
-                let t377 = t375 + t376;
-                let t378 = t374 + t377;
-                let t379 = -0.5 - t338;
-                let t380 = t338 * t366;
-                let t381 = -4.0 * t380;
-                let t382 = t381 - t359;
-                let t383 = -0.5 * t382;
-                let t384 = t379 + t383;
-                let t385 = -2.0 * t360;
-                let t386 = t342 * t366;
-                let t387 = -4.0 * t386;
-                let t388 = t385 + t387;
-                let t389 = 0.5 * t388;
-                let t390 = t384 + t389;
-                let t391 = t366 * t366;
-                let t392 = -4.0 * t391;
-                let t393 = -3.0 * t363;
-                let t394 = t392 + t393;
-                let t395 = -0.14285714285714285 * t394;
-                let t396 = t390 + t395;
-                (t347, t354, t369, t378, t396)
+            let (
+                u_sigma_t7,
+                u_d_sigma_t35,
+                sigma_int_t13,
+                force_dot_t90,
+                lyapunov_dot_t78,
+            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t32 = -0.5 - e_p_1;
+                let rise_t33 = 1.0 - rise_t32;
+                let rise_t34 = rise_t33 * rise_t33;
+                let rise_t35 = rise_t34 * rise_t34;
+                let rise_t36 = rise_t32 * rise_t32;
+                let rise_t37 = rise_t32 + rise_t36;
+                let rise_t38 = 0.5 + rise_t37;
+                let rise_t39 = rise_t35 * rise_t38;
+                let rise_5 = 1.0 - rise_t39;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t33 * rise_t34;
+                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
+                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
+                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
+                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t29 = 0.125 + rise_int_t28;
+                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                let rise_int_t32 = rise_t36 * rise_t36;
+                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t34 = -0.5 * rise_int_t33;
+                let rise_int_t35 = rise_int_t31 + rise_int_t34;
+                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t37 = 0.5 * rise_int_t36;
+                let rise_int_t38 = rise_int_t35 + rise_int_t37;
+                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t40 = rise_int_t32 * rise_int_t39;
+                let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
+                let rise_int_3 = rise_int_t38 + rise_int_t41;
+                let force_dot_t69 = u_d_sigma_t18 * u_d_sigma_t20;
+                let force_dot_t70 = rise_t34 * rise_t38;
+                let force_dot_t71 = 3.0 * force_dot_t70;
+                let force_dot_t72 = force_dot_t69 + force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = 4.0 * force_dot_t69;
+                let force_dot_t75 = 2.0 * rise_t35;
+                let force_dot_t76 = force_dot_t74 + force_dot_t75;
+                let force_dot_t77 = force_dot_t73 + force_dot_t76;
+                let lyapunov_dot_t41 = -0.5 - rise_t32;
+                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
+                let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
+                let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
+                let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -2.0 * rise_int_t33;
+                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
+                let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
+                let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                let lyapunov_dot_t53 = rise_int_t39 * rise_int_t39;
+                let lyapunov_dot_t54 = -4.0 * lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -3.0 * rise_int_t36;
+                let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
+                let lyapunov_dot_t57 = -0.14285714285714285 * lyapunov_dot_t56;
+                let lyapunov_dot_t58 = lyapunov_dot_t52 + lyapunov_dot_t57;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t77, lyapunov_dot_t58)
             } else {
-                let (t464, t465, t466, t467, t468): (f64, f64, f64, f64, f64) = if t3
-                    <= 0.5
-                {
-                    let t397 = t3 * t3;
-                    let t398 = 0.5 * t397;
-                    (t3, 1.0, t398, 0.0, t3)
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t34,
+                    sigma_int_t12,
+                    force_dot_t89,
+                    lyapunov_dot_t77,
+                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (t459, t460, t461, t462, t463): (f64, f64, f64, f64, f64) = if t3
-                        <= 1.5
-                    {
-                        let t399 = t3 + -0.5;
-                        let t400 = 1.0 - t399;
-                        let t401 = t400 * t400;
-                        let t402 = t401 * t401;
-                        let t403 = t399 * t399;
-                        let t404 = t399 + t403;
-                        let t405 = 0.5 + t404;
-                        let t406 = t402 * t405;
-                        let t407 = 1.0 - t406;
-                        let t408 = t400 * t401;
-                        let t409 = 2.0 * t399;
-                        let t410 = 1.0 + t409;
-                        let t411 = t405 * t408;
-                        let t412 = -4.0 * t411;
-                        let t413 = t402 * t410;
-                        let t414 = t412 + t413;
-                        let t415 = -t414;
-                        let t416 = 0.5 * t399;
-                        let t417 = 0.125 + t416;
-                        let t418 = 0.5 * t403;
-                        let t419 = t417 + t418;
-                        let t420 = t403 * t403;
-                        let t421 = t399 * t420;
-                        let t422 = -0.5 * t421;
-                        let t423 = t419 + t422;
-                        let t424 = t403 * t420;
-                        let t425 = 0.5 * t424;
-                        let t426 = t423 + t425;
-                        let t427 = t399 * t403;
-                        let t428 = t420 * t427;
-                        let t429 = -0.14285714285714285 * t428;
-                        let t430 = t426 + t429;
-                        let t431 = t408 * t410;
-                        let t432 = t401 * t405;
-                        let t433 = -3.0 * t432;
-                        let t434 = t431 + t433;
-                        let t435 = -4.0 * t434;
-                        let t436 = -4.0 * t431;
-                        let t437 = 2.0 * t402;
-                        let t438 = t436 + t437;
-                        let t439 = t435 + t438;
-                        let t440 = -t439;
-                        let t441 = t399 * t427;
-                        let t442 = 4.0 * t441;
-                        let t443 = t420 + t442;
-                        let t444 = -0.5 * t443;
-                        let t445 = t3 + t444;
-                        let t446 = 2.0 * t421;
-                        let t447 = t403 * t427;
-                        let t448 = 4.0 * t447;
-                        let t449 = t446 + t448;
-                        let t450 = 0.5 * t449;
-                        let t451 = t445 + t450;
-                        let t452 = t427 * t427;
-                        let t453 = 4.0 * t452;
-                        let t454 = 3.0 * t424;
-                        let t455 = t453 + t454;
-                        let t456 = -0.14285714285714285 * t455;
-                        let t457 = t451 + t456;
-                        (t407, t415, t430, t440, t457)
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t33,
+                        sigma_int_t11,
+                        force_dot_t88,
+                        lyapunov_dot_t76,
+                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let rise_t40 = e_p_1 - 0.5;
+                        let rise_t41 = 1.0 - rise_t40;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t40 * rise_t40;
+                        let rise_t45 = rise_t40 + rise_t44;
+                        let rise_t46 = 0.5 + rise_t45;
+                        let rise_t47 = rise_t43 * rise_t46;
+                        let rise_6 = 1.0 - rise_t47;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t43 = 0.125 + rise_int_t42;
+                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
+                        let rise_int_t46 = rise_t44 * rise_t44;
+                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t48 = -0.5 * rise_int_t47;
+                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
+                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t51 = 0.5 * rise_int_t50;
+                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
+                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
+                        let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
+                        let rise_int_4 = rise_int_t52 + rise_int_t55;
+                        let force_dot_t78 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t79 = rise_t42 * rise_t46;
+                        let force_dot_t80 = -3.0 * force_dot_t79;
+                        let force_dot_t81 = force_dot_t78 + force_dot_t80;
+                        let force_dot_t82 = -4.0 * force_dot_t81;
+                        let force_dot_t83 = -4.0 * force_dot_t78;
+                        let force_dot_t84 = 2.0 * rise_t43;
+                        let force_dot_t85 = force_dot_t83 + force_dot_t84;
+                        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+                        let force_dot_t87 = -force_dot_t86;
+                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
+                        let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
+                        let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = 2.0 * rise_int_t47;
+                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
+                        let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
+                        let lyapunov_dot_t69 = lyapunov_dot_t63 + lyapunov_dot_t68;
+                        let lyapunov_dot_t70 = rise_int_t53 * rise_int_t53;
+                        let lyapunov_dot_t71 = 4.0 * lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = 3.0 * rise_int_t50;
+                        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
+                        let lyapunov_dot_t74 = -0.14285714285714285 * lyapunov_dot_t73;
+                        let lyapunov_dot_t75 = lyapunov_dot_t69 + lyapunov_dot_t74;
+                        (
+                            rise_6,
+                            u_d_sigma_t32,
+                            rise_int_4,
+                            force_dot_t87,
+                            lyapunov_dot_t75,
+                        )
                     } else {
-                        let t458 = t3 + -0.5178571428571429;
-                        (1.0, 0.0, t458, 0.0, 1.0)
+                        let sigma_int_t10 = e_p_1 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (t459, t460, t461, t462, t463)
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t33,
+                        sigma_int_t11,
+                        force_dot_t88,
+                        lyapunov_dot_t76,
+                    )
                 };
-                (t464, t465, t466, t467, t468)
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t34,
+                    sigma_int_t12,
+                    force_dot_t89,
+                    lyapunov_dot_t77,
+                )
             };
-            (t469, t470, t471, t472, t473)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t90, lyapunov_dot_t78)
         };
-        let t479 = params.k * t476;
-        let t480 = params.k * t474;
-        let t481 = t474 * t480;
-        let t482 = t474 + t119;
-        let t483 = t474 + t11;
-        let t484 = 1.0 / t483;
-        let t485 = t116 * t484;
-        let t486 = 1.0 + t485;
-        let t487 = 1.0 / t486;
-        let t488: f64 = if c1 { 1.0 } else { t487 };
-        let t489 = params.k * t488;
-        let t490 = t474 * t489;
-        let t491 = t490 * t121;
-        let t492 = t475 * t11;
-        let t493 = t121 * t492;
-        let t494 = t11 * t477;
-        let (t535, t536): (f64, f64) = if t482 < -1.5 {
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t92 = e_v_1 * force_dot_t91;
+        let (sigma_2, force_dot_t111): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t533, t534): (f64, f64) = if t482 < -0.5 {
-                let t495 = -0.5 - t482;
-                let t496 = 1.0 - t495;
-                let t497 = t496 * t496;
-                let t498 = t497 * t497;
-                let t499 = t495 * t495;
-                let t500 = t495 + t499;
-                let t501 = 0.5 + t500;
-                let t502 = t498 * t501;
-                let t503 = 1.0 - t502;
-                let t504 = -t503;
-                let t505 = t496 * t497;
-                let t506 = -2.0 * t495;
-                let t507 = -1.0 + t506;
-                let t508 = t501 * t505;
-                let t509 = 4.0 * t508;
-                let t510 = t498 * t507;
-                let t511 = t509 + t510;
-                (t504, t511)
+            let (sigma_t7, force_dot_t110): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let rise_t48 = -0.5 - lyapunov_z_2;
+                let rise_t49 = 1.0 - rise_t48;
+                let rise_t50 = rise_t49 * rise_t49;
+                let rise_t51 = rise_t50 * rise_t50;
+                let rise_t52 = rise_t48 * rise_t48;
+                let rise_t53 = rise_t48 + rise_t52;
+                let rise_t54 = 0.5 + rise_t53;
+                let rise_t55 = rise_t51 * rise_t54;
+                let rise_7 = 1.0 - rise_t55;
+                let sigma_t4 = -rise_7;
+                let force_dot_t93 = rise_t49 * rise_t50;
+                let force_dot_t94 = -2.0 * rise_t48;
+                let force_dot_t95 = force_dot_t94 - 1.0;
+                let force_dot_t96 = rise_t54 * force_dot_t93;
+                let force_dot_t97 = 4.0 * force_dot_t96;
+                let force_dot_t98 = rise_t51 * force_dot_t95;
+                let force_dot_t99 = force_dot_t97 + force_dot_t98;
+                (sigma_t4, force_dot_t99)
             } else {
-                let (t531, t532): (f64, f64) = if t482 <= 0.5 {
-                    (t482, 1.0)
+                let (sigma_t6, force_dot_t109): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t529, t530): (f64, f64) = if t482 <= 1.5 {
-                        let t512 = -0.5 + t482;
-                        let t513 = 1.0 - t512;
-                        let t514 = t513 * t513;
-                        let t515 = t514 * t514;
-                        let t516 = t512 * t512;
-                        let t517 = t512 + t516;
-                        let t518 = 0.5 + t517;
-                        let t519 = t515 * t518;
-                        let t520 = 1.0 - t519;
-                        let t521 = t513 * t514;
-                        let t522 = 2.0 * t512;
-                        let t523 = 1.0 + t522;
-                        let t524 = t518 * t521;
-                        let t525 = -4.0 * t524;
-                        let t526 = t515 * t523;
-                        let t527 = t525 + t526;
-                        let t528 = -t527;
-                        (t520, t528)
+                    let (sigma_t5, force_dot_t108): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let rise_t56 = lyapunov_z_2 - 0.5;
+                        let rise_t57 = 1.0 - rise_t56;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let rise_t59 = rise_t58 * rise_t58;
+                        let rise_t60 = rise_t56 * rise_t56;
+                        let rise_t61 = rise_t56 + rise_t60;
+                        let rise_t62 = 0.5 + rise_t61;
+                        let rise_t63 = rise_t59 * rise_t62;
+                        let rise_8 = 1.0 - rise_t63;
+                        let force_dot_t100 = rise_t57 * rise_t58;
+                        let force_dot_t101 = 2.0 * rise_t56;
+                        let force_dot_t102 = 1.0 + force_dot_t101;
+                        let force_dot_t103 = rise_t62 * force_dot_t100;
+                        let force_dot_t104 = -4.0 * force_dot_t103;
+                        let force_dot_t105 = rise_t59 * force_dot_t102;
+                        let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                        let force_dot_t107 = -force_dot_t106;
+                        (rise_8, force_dot_t107)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t529, t530)
+                    (sigma_t5, force_dot_t108)
                 };
-                (t531, t532)
+                (sigma_t6, force_dot_t109)
             };
-            (t533, t534)
+            (sigma_t7, force_dot_t110)
         };
-        let t537 = t535 + t491;
-        let t538 = t537 + t493;
-        let t539 = params.g - t538;
-        let t540 = p_star[2][1] + t539;
-        let t541 = t1 * t540;
-        let t542 = t541 - t326;
-        let t543 = t540 * t540;
-        let t544 = t327 + t543;
-        let t545 = libm::sqrt(t544);
-        let t546 = 1.0 / t545;
-        let t547 = t325 * t546;
-        let t548 = t540 * t546;
-        let t549 = t0 * t542;
-        let t550 = p_star[2][0] + t549;
-        let t551 = t64 * t550;
-        let t552 = t550 + t551;
-        let t553 = t65 * t550;
-        let t554 = t278 - t552;
-        let t555 = t322 * t554;
-        let t564: f64 = if c0 {
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t112 = thrust_t0 * thrust;
+        let force_dot_t113 = p_star[2][0] + force_dot_t112;
+        let force_dot_t114 = u_d_omega_t17 * force_dot_t113;
+        let force_dot_t115 = force_dot_t113 + force_dot_t114;
+        let force_dot_t116 = force_dot_t10 * force_dot_t113;
+        let force_dot_t117 = force_t5 - force_dot_t115;
+        let force_dot_t118 = force_dot_t66 * force_dot_t117;
+        let force_dot_t127: f64 = if psi_c0 {
             0.0
         } else {
-            let t556 = t270 * t270;
-            let t557 = t273 * t273;
-            let t558 = t278 - t550;
-            let t559 = t556 * t558;
-            let t560 = t270 * t551;
-            let t561 = t63 * t559;
-            let t562 = t560 + t561;
-            let t563 = t557 * t562;
-            t563
+            let force_dot_t119 = psi_t1 * psi_t1;
+            let force_dot_t120 = psi_t4 * psi_t4;
+            let force_dot_t121 = force_t5 - force_dot_t113;
+            let force_dot_t122 = force_dot_t119 * force_dot_t121;
+            let force_dot_t123 = psi_t1 * force_dot_t114;
+            let force_dot_t124 = omega_1_excess * force_dot_t122;
+            let force_dot_t125 = force_dot_t123 + force_dot_t124;
+            let force_dot_t126 = force_dot_t120 * force_dot_t125;
+            force_dot_t126
         };
-        let t565 = params.k * t564;
-        let t566 = t260 * t565;
-        let t567 = t328 + t566;
-        let t568 = t69 * t553;
-        let t569 = t68 * t567;
-        let t570 = t276 * t568;
-        let t571 = t569 + t570;
-        let t572 = t555 + t571;
-        let t573 = t261 * t550;
-        let t574 = t329 - t573;
-        let t575 = t278 * t568;
-        let t576 = t68 * t574;
-        let t577 = t575 + t576;
-        let t578 = t572 + t577;
-        let t579 = p_star[3][0] - t578;
-        let t580 = t489 * t492;
-        let t581 = t11 * t494;
-        let t582 = t1 * t542;
-        let t583 = t582 - params.g;
-        let t584 = t583 - p_star[2][1];
-        let t585 = t117 * t584;
-        let t586 = t584 + t585;
-        let t587 = t118 * t584;
-        let t588 = t492 + t586;
-        let t589 = t536 * t588;
-        let t599: f64 = if c1 {
+        let force_dot_t128 = params.k * force_dot_t127;
+        let force_dot_t129 = u_sigma * force_dot_t128;
+        let force_dot_t130 = force_dot_t67 + force_dot_t129;
+        let force_dot_t131 = force_dot_t11 * force_dot_t116;
+        let force_dot_t132 = force_t0 * force_dot_t130;
+        let force_dot_t133 = force_t3 * force_dot_t131;
+        let force_dot_t134 = force_dot_t132 + force_dot_t133;
+        let force_dot_t135 = force_dot_t118 + force_dot_t134;
+        let force_dot_t136 = u_d_sigma * force_dot_t113;
+        let force_dot_t137 = force_dot_t68 - force_dot_t136;
+        let force_dot_t138 = force_t5 * force_dot_t131;
+        let force_dot_t139 = force_t0 * force_dot_t137;
+        let force_dot_t140 = force_dot_t138 + force_dot_t139;
+        let force_dot_t141 = force_dot_t135 + force_dot_t140;
+        let force_dot_0 = p_star[3][0] - force_dot_t141;
+        let force_dot_t142 = force_t9 * force_t12;
+        let force_dot_t143 = e_v_1 * force_dot_t92;
+        let force_dot_t144 = r_1 * thrust;
+        let force_dot_t145 = force_dot_t144 - params.g;
+        let force_dot_t146 = force_dot_t145 - p_star[2][1];
+        let force_dot_t147 = u_d_omega_t33 * force_dot_t146;
+        let force_dot_t148 = force_dot_t146 + force_dot_t147;
+        let force_dot_t149 = force_dot_t22 * force_dot_t146;
+        let force_dot_t150 = force_t12 + force_dot_t148;
+        let force_dot_t151 = force_dot_t111 * force_dot_t150;
+        let force_dot_t161: f64 = if psi_c1 {
             0.0
         } else {
-            let t590 = t484 * t484;
-            let t591 = t487 * t487;
-            let t592 = t492 + t584;
-            let t593 = t590 * t592;
-            let t594 = t484 * t585;
-            let t595 = t116 * t593;
-            let t596 = t594 - t595;
-            let t597 = t591 * t596;
-            let t598 = -t597;
-            t598
+            let force_dot_t152 = psi_t6 * psi_t6;
+            let force_dot_t153 = psi_t9 * psi_t9;
+            let force_dot_t154 = force_t12 + force_dot_t146;
+            let force_dot_t155 = force_dot_t152 * force_dot_t154;
+            let force_dot_t156 = psi_t6 * force_dot_t147;
+            let force_dot_t157 = omega_1_excess_2 * force_dot_t155;
+            let force_dot_t158 = force_dot_t156 - force_dot_t157;
+            let force_dot_t159 = force_dot_t153 * force_dot_t158;
+            let force_dot_t160 = -force_dot_t159;
+            force_dot_t160
         };
-        let t600 = params.k * t599;
-        let t601 = t474 * t600;
-        let t602 = t580 + t601;
-        let t603 = t122 * t587;
-        let t604 = t121 * t602;
-        let t605 = t490 * t603;
-        let t606 = t604 - t605;
-        let t607 = t589 + t606;
-        let t608 = t475 * t584;
-        let t609 = t581 + t608;
-        let t610 = t492 * t603;
-        let t611 = t121 * t609;
-        let t612 = t611 - t610;
-        let t613 = t607 + t612;
-        let t614 = p_star[3][1] - t613;
-        let t615 = t546 * t546;
-        let t616 = t325 * t579;
-        let t617 = t540 * t614;
-        let t618 = t616 + t617;
-        let t619 = t546 * t618;
-        let t620 = t615 * t619;
-        let t621 = t546 * t579;
-        let t622 = t325 * t620;
-        let t623 = t621 - t622;
-        let t624 = t546 * t614;
-        let t625 = t540 * t620;
-        let t626 = t624 - t625;
-        let t627 = t1 * t547;
-        let t628 = t0 * t548;
-        let t629 = t627 + t628;
-        let t630 = params.k_r * t629;
-        let t631 = t547 * t626;
-        let t632 = t548 * t623;
-        let t633 = t632 - t631;
-        let t634 = t630 + t633;
-        let t635 = t545 / params.w;
-        let t636 = t120 * t482;
-        let t637 = t0 * t636;
-        let t638 = t331 + t637;
-        let t639 = t635 * t638;
-        let t640 = t639 - t634;
-        let t641 = t482 * t482;
-        let t642 = 0.5 * t641;
-        let t643 = t479 + t642;
-        let t644 = t334 + t643;
-        let t645 = t0 * t547;
-        let t646 = t1 * t548;
-        let t647 = t646 - t645;
-        let t648 = 1.0 - t647;
-        let t649 = params.w * t648;
-        let t650 = t644 + t649;
-        let t651 = t11 * t478;
-        let t652 = params.k * t651;
-        let t653 = t1 * t640;
-        let t654 = t0 * t640;
-        let t655 = t268 * t554;
-        let t656 = t336 + t655;
-        let t657 = t482 * t588;
-        let t658 = t652 + t657;
-        let t659 = t656 + t658;
-        let t660 = t547 * t653;
-        let t661 = t0 * t623;
-        let t662 = t660 + t661;
-        let t663 = t548 * t654;
-        let t664 = t1 * t626;
-        let t665 = t664 - t663;
-        let t666 = t665 - t662;
-        let t667 = params.w * t666;
-        let t668 = t659 - t667;
-        let t669 = t321 * t330;
-        let t670 = t267 + t669;
-        let t671 = t535 * t636;
-        let t672 = t481 + t671;
-        let t673 = t670 + t672;
-        let t674 = t4 * t629;
-        let t675 = t629 * t674;
-        let t676 = t673 + t675;
-        let t677 = -t676;
+        let force_dot_t162 = params.k * force_dot_t161;
+        let force_dot_t163 = u_sigma_2 * force_dot_t162;
+        let force_dot_t164 = force_dot_t142 + force_dot_t163;
+        let force_dot_t165 = force_dot_t23 * force_dot_t149;
+        let force_dot_t166 = force_t1 * force_dot_t164;
+        let force_dot_t167 = force_t10 * force_dot_t165;
+        let force_dot_t168 = force_dot_t166 - force_dot_t167;
+        let force_dot_t169 = force_dot_t151 + force_dot_t168;
+        let force_dot_t170 = u_d_sigma_2 * force_dot_t146;
+        let force_dot_t171 = force_dot_t143 + force_dot_t170;
+        let force_dot_t172 = force_t12 * force_dot_t165;
+        let force_dot_t173 = force_t1 * force_dot_t171;
+        let force_dot_t174 = force_dot_t173 - force_dot_t172;
+        let force_dot_t175 = force_dot_t169 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t80 = e_v_1 * lyapunov_dot_t79;
+        let lyapunov_dot_t81 = params.k * lyapunov_dot_t80;
+        let lyapunov_dot_t82 = r_1 * omega;
+        let lyapunov_dot_t83 = thrust_t0 * omega;
+        let lyapunov_dot_t84 = lyapunov_z * force_dot_t117;
+        let lyapunov_dot_t85 = lyapunov_dot_t40 + lyapunov_dot_t84;
+        let lyapunov_dot_t86 = lyapunov_z_2 * force_dot_t150;
+        let lyapunov_dot_t87 = lyapunov_dot_t81 + lyapunov_dot_t86;
+        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
+        let lyapunov_dot_t89 = r_star_0 * lyapunov_dot_t82;
+        let lyapunov_dot_t90 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t91 = lyapunov_dot_t89 + lyapunov_dot_t90;
+        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t83;
+        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
+        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t91;
+        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
+        let lyapunov_dot = lyapunov_dot_t88 - lyapunov_dot_t96;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t325, t540],
-            thrust: t542,
-            r_star: [t547, t548],
-            force_dot: [t579, t614],
-            r_star_dot: [t623, t626],
-            omega: t640,
-            lyapunov: t650,
-            lyapunov_dot: t668,
-            lyapunov_dot_formula: t677,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -5133,754 +5619,851 @@ pub mod bounded_c3 {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = params.k_r * params.w;
-        let t5 = state.v[0] - p_star[1][0];
-        let t6 = t5 * t5;
-        let t7 = t5 * t6;
-        let t8 = 4.0 * t7;
-        let t9 = 28.0 * t5;
-        let t10 = 12.0 * t6;
-        let c0: bool = (t5 >= -1.0) && (t5 <= 1.0);
-        let t11 = state.v[1] - p_star[1][1];
-        let t12 = t11 * t11;
-        let t13 = t11 * t12;
-        let t14 = 4.0 * t13;
-        let t15 = 28.0 * t11;
-        let t16 = 12.0 * t12;
-        let c1: bool = (t11 >= -1.0) && (t11 <= 1.0);
-        let t17 = 24.0 * t5;
-        let (t63, t64, t65): (f32, f32, f32) = if t5 < -2.0 {
-            let t18 = 18.0 * t6;
-            let t19 = t8 + t18;
-            let t20 = t19 + t9;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666668 * t21;
-            let t23 = 36.0 * t5;
-            let t24 = t10 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666668 * t25;
-            let t27 = 36.0 + t17;
-            let t28 = 0.041666668 * t27;
-            (t22, t26, t28)
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_dot_t0 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t10): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666668 * force_dot_t1;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (t60, t61, t62): (f32, f32, f32) = if t5 < -1.0 {
-                let t29 = 1.0 + t5;
-                let t30 = t29 * t29;
-                let t31 = t30 * t30;
-                let t32 = -0.041666668 * t31;
-                let t33 = t29 * t30;
-                let t34 = -0.16666667 * t33;
-                let t35 = -0.5 * t30;
-                (t32, t34, t35)
-            } else {
-                let (t57, t58, t59): (f32, f32, f32) = if t5 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t54, t55, t56): (f32, f32, f32) = if t5 <= 2.0 {
-                        let t36 = -1.0 + t5;
-                        let t37 = t36 * t36;
-                        let t38 = t37 * t37;
-                        let t39 = 0.041666668 * t38;
-                        let t40 = t36 * t37;
-                        let t41 = 0.16666667 * t40;
-                        let t42 = 0.5 * t37;
-                        (t39, t41, t42)
-                    } else {
-                        let t43 = -18.0 * t6;
-                        let t44 = t8 + t43;
-                        let t45 = t9 + t44;
-                        let t46 = -15.0 + t45;
-                        let t47 = 0.041666668 * t46;
-                        let t48 = -36.0 * t5;
-                        let t49 = t10 + t48;
-                        let t50 = 28.0 + t49;
-                        let t51 = 0.041666668 * t50;
-                        let t52 = -36.0 + t17;
-                        let t53 = 0.041666668 * t52;
-                        (t47, t51, t53)
-                    };
-                    (t54, t55, t56)
-                };
-                (t57, t58, t59)
-            };
-            (t60, t61, t62)
-        };
-        let t66 = t5 + t63;
-        let t67 = 1.0 + t64;
-        let t68 = 1.0 / t67;
-        let t69 = t68 * t68;
-        let t70 = 24.0 * t11;
-        let (t116, t117, t118): (f32, f32, f32) = if t11 < -2.0 {
-            let t71 = 18.0 * t12;
-            let t72 = t14 + t71;
-            let t73 = t72 + t15;
-            let t74 = 15.0 + t73;
-            let t75 = 0.041666668 * t74;
-            let t76 = 36.0 * t11;
-            let t77 = t16 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666668 * t78;
-            let t80 = 36.0 + t70;
-            let t81 = 0.041666668 * t80;
-            (t75, t79, t81)
-        } else {
-            let (t113, t114, t115): (f32, f32, f32) = if t11 < -1.0 {
-                let t82 = 1.0 + t11;
-                let t83 = t82 * t82;
-                let t84 = t83 * t83;
-                let t85 = -0.041666668 * t84;
-                let t86 = t82 * t83;
-                let t87 = -0.16666667 * t86;
-                let t88 = -0.5 * t83;
-                (t85, t87, t88)
-            } else {
-                let (t110, t111, t112): (f32, f32, f32) = if t11 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (t107, t108, t109): (f32, f32, f32) = if t11 <= 2.0 {
-                        let t89 = -1.0 + t11;
-                        let t90 = t89 * t89;
-                        let t91 = t90 * t90;
-                        let t92 = 0.041666668 * t91;
-                        let t93 = t89 * t90;
-                        let t94 = 0.16666667 * t93;
-                        let t95 = 0.5 * t90;
-                        (t92, t94, t95)
-                    } else {
-                        let t96 = -18.0 * t12;
-                        let t97 = t14 + t96;
-                        let t98 = t15 + t97;
-                        let t99 = -15.0 + t98;
-                        let t100 = 0.041666668 * t99;
-                        let t101 = -36.0 * t11;
-                        let t102 = t16 + t101;
-                        let t103 = 28.0 + t102;
-                        let t104 = 0.041666668 * t103;
-                        let t105 = -36.0 + t70;
-                        let t106 = 0.041666668 * t105;
-                        (t100, t104, t106)
-                    };
-                    (t107, t108, t109)
-                };
-                (t110, t111, t112)
-            };
-            (t113, t114, t115)
-        };
-        let t119 = t11 + t116;
-        let t120 = 1.0 + t117;
-        let t121 = 1.0 / t120;
-        let t122 = t121 * t121;
-        let (t260, t261, t262, t263, t264): (f32, f32, f32, f32, f32) = if t2 < -1.5 {
-            let t123 = -0.51785713 - t2;
-            (-1.0, 0.0, t123, 0.0, -1.0)
-        } else {
-            let (t255, t256, t257, t258, t259): (f32, f32, f32, f32, f32) = if t2 < -0.5
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
+                < -1.0
             {
-                let t124 = -0.5 - t2;
-                let t125 = 1.0 - t124;
-                let t126 = t125 * t125;
-                let t127 = t126 * t126;
-                let t128 = t124 * t124;
-                let t129 = t124 + t128;
-                let t130 = 0.5 + t129;
-                let t131 = t127 * t130;
-                let t132 = 1.0 - t131;
-                let t133 = -t132;
-                let t134 = t125 * t126;
-                let t135 = -2.0 * t124;
-                let t136 = -1.0 + t135;
-                let t137 = t130 * t134;
-                let t138 = 4.0 * t137;
-                let t139 = t127 * t136;
-                let t140 = t138 + t139;
-                let t141 = 0.5 * t124;
-                let t142 = 0.125 + t141;
-                let t143 = 0.5 * t128;
-                let t144 = t142 + t143;
-                let t145 = t128 * t128;
-                let t146 = t124 * t145;
-                let t147 = -0.5 * t146;
-                let t148 = t144 + t147;
-                let t149 = t128 * t145;
-                let t150 = 0.5 * t149;
-                let t151 = t148 + t150;
-                let t152 = t124 * t128;
-                let t153 = t145 * t152;
-                let t154 = -0.14285715 * t153;
-                let t155 = t151 + t154;
-                let t156 = t134 * t136;
-                let t157 = t126 * t130;
-                let t158 = 3.0 * t157;
-                let t159 = t156 + t158;
-                let t160 = 4.0 * t159;
-                let t161 = 4.0 * t156;
-                let t162 = 2.0 * t127;
-                let t163 = t161 + t162;
-                let t164 = t160 + t163;
-                let t165 = -0.5 - t124;
-                let t166 = t124 * t152;
-                let t167 = -4.0 * t166;
-                let t168 = t167 - t145;
-                let t169 = -0.5 * t168;
-                let t170 = t165 + t169;
-                let t171 = -2.0 * t146;
-                let t172 = t128 * t152;
-                let t173 = -4.0 * t172;
-                let t174 = t171 + t173;
-                let t175 = 0.5 * t174;
-                let t176 = t170 + t175;
-                let t177 = t152 * t152;
-                let t178 = -4.0 * t177;
-                let t179 = -3.0 * t149;
-                let t180 = t178 + t179;
-                let t181 = -0.14285715 * t180;
-                let t182 = t176 + t181;
-                (t133, t140, t155, t164, t182)
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t3 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
             } else {
-                let (t250, t251, t252, t253, t254): (f32, f32, f32, f32, f32) = if t2
-                    <= 0.5
+                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
+                    <= 1.0
                 {
-                    let t183 = t2 * t2;
-                    let t184 = 0.5 * t183;
-                    (t2, 1.0, t184, 0.0, t2)
+                    (0.0, 0.0, 0.0)
                 } else {
-                    let (t245, t246, t247, t248, t249): (f32, f32, f32, f32, f32) = if t2
-                        <= 1.5
-                    {
-                        let t185 = t2 + -0.5;
-                        let t186 = 1.0 - t185;
-                        let t187 = t186 * t186;
-                        let t188 = t187 * t187;
-                        let t189 = t185 * t185;
-                        let t190 = t185 + t189;
-                        let t191 = 0.5 + t190;
-                        let t192 = t188 * t191;
-                        let t193 = 1.0 - t192;
-                        let t194 = t186 * t187;
-                        let t195 = 2.0 * t185;
-                        let t196 = 1.0 + t195;
-                        let t197 = t191 * t194;
-                        let t198 = -4.0 * t197;
-                        let t199 = t188 * t196;
-                        let t200 = t198 + t199;
-                        let t201 = -t200;
-                        let t202 = 0.5 * t185;
-                        let t203 = 0.125 + t202;
-                        let t204 = 0.5 * t189;
-                        let t205 = t203 + t204;
-                        let t206 = t189 * t189;
-                        let t207 = t185 * t206;
-                        let t208 = -0.5 * t207;
-                        let t209 = t205 + t208;
-                        let t210 = t189 * t206;
-                        let t211 = 0.5 * t210;
-                        let t212 = t209 + t211;
-                        let t213 = t185 * t189;
-                        let t214 = t206 * t213;
-                        let t215 = -0.14285715 * t214;
-                        let t216 = t212 + t215;
-                        let t217 = t194 * t196;
-                        let t218 = t187 * t191;
-                        let t219 = -3.0 * t218;
-                        let t220 = t217 + t219;
-                        let t221 = -4.0 * t220;
-                        let t222 = -4.0 * t217;
-                        let t223 = 2.0 * t188;
-                        let t224 = t222 + t223;
-                        let t225 = t221 + t224;
-                        let t226 = -t225;
-                        let t227 = t185 * t213;
-                        let t228 = 4.0 * t227;
-                        let t229 = t206 + t228;
-                        let t230 = -0.5 * t229;
-                        let t231 = t2 + t230;
-                        let t232 = 2.0 * t207;
-                        let t233 = t189 * t213;
-                        let t234 = 4.0 * t233;
-                        let t235 = t232 + t234;
-                        let t236 = 0.5 * t235;
-                        let t237 = t231 + t236;
-                        let t238 = t213 * t213;
-                        let t239 = 4.0 * t238;
-                        let t240 = 3.0 * t210;
-                        let t241 = t239 + t240;
-                        let t242 = -0.14285715 * t241;
-                        let t243 = t237 + t242;
-                        (t193, t201, t216, t226, t243)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t7,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let t244 = t2 + -0.51785713;
-                        (1.0, 0.0, t244, 0.0, 1.0)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666668 * force_dot_t5;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
                     };
-                    (t245, t246, t247, t248, t249)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
                 };
-                (t250, t251, t252, t253, t254)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
             };
-            (t255, t256, t257, t258, t259)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
         };
-        let t265 = params.k * t262;
-        let t266 = params.k * t260;
-        let t267 = t260 * t266;
-        let t268 = t260 + t66;
-        let t269 = t260 + t5;
-        let t270 = 1.0 / t269;
-        let t271 = t63 * t270;
-        let t272 = 1.0 + t271;
-        let t273 = 1.0 / t272;
-        let t274: f32 = if c0 { 1.0 } else { t273 };
-        let t275 = params.k * t274;
-        let t276 = t260 * t275;
-        let t277 = t276 * t68;
-        let t278 = t261 * t5;
-        let t279 = t68 * t278;
-        let t280 = t5 * t263;
-        let (t321, t322): (f32, f32) = if t268 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t11 = force_t0 * force_t0;
+        let force_dot_t12 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t13 = 36.0 + force_dot_t12;
+            let force_dot_t14 = 0.041666668 * force_dot_t13;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+        } else {
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t15 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+            } else {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t20,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t19,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                    } else {
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t17 = force_dot_t12 - 36.0;
+                        let force_dot_t18 = 0.041666668 * force_dot_t17;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                    };
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                };
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+            };
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t23 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t46,
+            lyapunov_dot_t38,
+        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.51785713 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t17,
+                sigma_int_t6,
+                force_dot_t45,
+                lyapunov_dot_t37,
+            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285715 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                let force_dot_t24 = u_d_sigma_t0 * u_d_sigma_t2;
+                let force_dot_t25 = rise_t2 * rise_t6;
+                let force_dot_t26 = 3.0 * force_dot_t25;
+                let force_dot_t27 = force_dot_t24 + force_dot_t26;
+                let force_dot_t28 = 4.0 * force_dot_t27;
+                let force_dot_t29 = 4.0 * force_dot_t24;
+                let force_dot_t30 = 2.0 * rise_t3;
+                let force_dot_t31 = force_dot_t29 + force_dot_t30;
+                let force_dot_t32 = force_dot_t28 + force_dot_t31;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
+                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
+                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
+                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
+                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t32, lyapunov_dot_t17)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    sigma_int_t5,
+                    force_dot_t44,
+                    lyapunov_dot_t36,
+                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        sigma_int_t4,
+                        force_dot_t43,
+                        lyapunov_dot_t35,
+                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let rise_t8 = e_p_0 - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285715 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t34 = rise_t10 * rise_t14;
+                        let force_dot_t35 = -3.0 * force_dot_t34;
+                        let force_dot_t36 = force_dot_t33 + force_dot_t35;
+                        let force_dot_t37 = -4.0 * force_dot_t36;
+                        let force_dot_t38 = -4.0 * force_dot_t33;
+                        let force_dot_t39 = 2.0 * rise_t11;
+                        let force_dot_t40 = force_dot_t38 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t37 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
+                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
+                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
+                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        (
+                            rise_2,
+                            u_d_sigma_t14,
+                            rise_int_2,
+                            force_dot_t42,
+                            lyapunov_dot_t34,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t15,
+                        sigma_int_t4,
+                        force_dot_t43,
+                        lyapunov_dot_t35,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t16,
+                    sigma_int_t5,
+                    force_dot_t44,
+                    lyapunov_dot_t36,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t45, lyapunov_dot_t37)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t47 = e_v_0 * force_dot_t46;
+        let (sigma, force_dot_t66): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t319, t320): (f32, f32) = if t268 < -0.5 {
-                let t281 = -0.5 - t268;
-                let t282 = 1.0 - t281;
-                let t283 = t282 * t282;
-                let t284 = t283 * t283;
-                let t285 = t281 * t281;
-                let t286 = t281 + t285;
-                let t287 = 0.5 + t286;
-                let t288 = t284 * t287;
-                let t289 = 1.0 - t288;
-                let t290 = -t289;
-                let t291 = t282 * t283;
-                let t292 = -2.0 * t281;
-                let t293 = -1.0 + t292;
-                let t294 = t287 * t291;
-                let t295 = 4.0 * t294;
-                let t296 = t284 * t293;
-                let t297 = t295 + t296;
-                (t290, t297)
+            let (sigma_t3, force_dot_t65): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let force_dot_t48 = rise_t17 * rise_t18;
+                let force_dot_t49 = -2.0 * rise_t16;
+                let force_dot_t50 = force_dot_t49 - 1.0;
+                let force_dot_t51 = rise_t22 * force_dot_t48;
+                let force_dot_t52 = 4.0 * force_dot_t51;
+                let force_dot_t53 = rise_t19 * force_dot_t50;
+                let force_dot_t54 = force_dot_t52 + force_dot_t53;
+                (sigma_t0, force_dot_t54)
             } else {
-                let (t317, t318): (f32, f32) = if t268 <= 0.5 {
-                    (t268, 1.0)
+                let (sigma_t2, force_dot_t64): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t315, t316): (f32, f32) = if t268 <= 1.5 {
-                        let t298 = -0.5 + t268;
-                        let t299 = 1.0 - t298;
-                        let t300 = t299 * t299;
-                        let t301 = t300 * t300;
-                        let t302 = t298 * t298;
-                        let t303 = t298 + t302;
-                        let t304 = 0.5 + t303;
-                        let t305 = t301 * t304;
-                        let t306 = 1.0 - t305;
-                        let t307 = t299 * t300;
-                        let t308 = 2.0 * t298;
-                        let t309 = 1.0 + t308;
-                        let t310 = t304 * t307;
-                        let t311 = -4.0 * t310;
-                        let t312 = t301 * t309;
-                        let t313 = t311 + t312;
-                        let t314 = -t313;
-                        (t306, t314)
+                    let (sigma_t1, force_dot_t63): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let force_dot_t55 = rise_t25 * rise_t26;
+                        let force_dot_t56 = 2.0 * rise_t24;
+                        let force_dot_t57 = 1.0 + force_dot_t56;
+                        let force_dot_t58 = rise_t30 * force_dot_t55;
+                        let force_dot_t59 = -4.0 * force_dot_t58;
+                        let force_dot_t60 = rise_t27 * force_dot_t57;
+                        let force_dot_t61 = force_dot_t59 + force_dot_t60;
+                        let force_dot_t62 = -force_dot_t61;
+                        (rise_4, force_dot_t62)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t315, t316)
+                    (sigma_t1, force_dot_t63)
                 };
-                (t317, t318)
+                (sigma_t2, force_dot_t64)
             };
-            (t319, t320)
+            (sigma_t3, force_dot_t65)
         };
-        let t323 = t321 + t277;
-        let t324 = t323 + t279;
-        let t325 = p_star[2][0] - t324;
-        let t326 = t0 * t325;
-        let t327 = t325 * t325;
-        let t328 = t275 * t278;
-        let t329 = t5 * t280;
-        let t330 = t67 * t268;
-        let t331 = t1 * t330;
-        let t332 = t268 * t268;
-        let t333 = 0.5 * t332;
-        let t334 = t265 + t333;
-        let t335 = t5 * t264;
-        let t336 = params.k * t335;
-        let (t474, t475, t476, t477, t478): (f32, f32, f32, f32, f32) = if t3 < -1.5 {
-            let t337 = -0.51785713 - t3;
-            (-1.0, 0.0, t337, 0.0, -1.0)
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t67 = force_t2 * force_t5;
+        let force_dot_t68 = e_v_0 * force_dot_t47;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t39 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t40 = params.k * lyapunov_dot_t39;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t91,
+            lyapunov_dot_t79,
+        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.51785713 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (t469, t470, t471, t472, t473): (f32, f32, f32, f32, f32) = if t3 < -0.5
-            {
-                let t338 = -0.5 - t3;
-                let t339 = 1.0 - t338;
-                let t340 = t339 * t339;
-                let t341 = t340 * t340;
-                let t342 = t338 * t338;
-                let t343 = t338 + t342;
-                let t344 = 0.5 + t343;
-                let t345 = t341 * t344;
-                let t346 = 1.0 - t345;
-                let t347 = -t346;
-                let t348 = t339 * t340;
-                let t349 = -2.0 * t338;
-                let t350 = -1.0 + t349;
-                let t351 = t344 * t348;
-                let t352 = 4.0 * t351;
-                let t353 = t341 * t350;
-                let t354 = t352 + t353;
-                let t355 = 0.5 * t338;
-                let t356 = 0.125 + t355;
-                let t357 = 0.5 * t342;
-                let t358 = t356 + t357;
-                let t359 = t342 * t342;
-                let t360 = t338 * t359;
-                let t361 = -0.5 * t360;
-                let t362 = t358 + t361;
-                let t363 = t342 * t359;
-                let t364 = 0.5 * t363;
-                let t365 = t362 + t364;
-                let t366 = t338 * t342;
-                let t367 = t359 * t366;
-                let t368 = -0.14285715 * t367;
-                let t369 = t365 + t368;
-                let t370 = t348 * t350;
-                let t371 = t340 * t344;
-                let t372 = 3.0 * t371;
-                let t373 = t370 + t372;
-                let t374 = 4.0 * t373;
-                let t375 = 4.0 * t370;
-                let t376 = 2.0 * t341;
-                let t377 = t375 + t376;
-                let t378 = t374 + t377;
-                let t379 = -0.5 - t338;
-                let t380 = t338 * t366;
-                let t381 = -4.0 * t380;
-                let t382 = t381 - t359;
-                let t383 = -0.5 * t382;
-                let t384 = t379 + t383;
-                let t385 = -2.0 * t360;
-                let t386 = t342 * t366;
-                let t387 = -4.0 * t386;
-                let t388 = t385 + t387;
-                let t389 = 0.5 * t388;
-                let t390 = t384 + t389;
-                let t391 = t366 * t366;
-                let t392 = -4.0 * t391;
-                let t393 = -3.0 * t363;
-                let t394 = t392 + t393;
-                let t395 = -0.14285715 * t394;
-                let t396 = t390 + t395;
-                (t347, t354, t369, t378, t396)
+            let (
+                u_sigma_t7,
+                u_d_sigma_t35,
+                sigma_int_t13,
+                force_dot_t90,
+                lyapunov_dot_t78,
+            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t32 = -0.5 - e_p_1;
+                let rise_t33 = 1.0 - rise_t32;
+                let rise_t34 = rise_t33 * rise_t33;
+                let rise_t35 = rise_t34 * rise_t34;
+                let rise_t36 = rise_t32 * rise_t32;
+                let rise_t37 = rise_t32 + rise_t36;
+                let rise_t38 = 0.5 + rise_t37;
+                let rise_t39 = rise_t35 * rise_t38;
+                let rise_5 = 1.0 - rise_t39;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t33 * rise_t34;
+                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
+                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
+                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
+                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t29 = 0.125 + rise_int_t28;
+                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                let rise_int_t32 = rise_t36 * rise_t36;
+                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t34 = -0.5 * rise_int_t33;
+                let rise_int_t35 = rise_int_t31 + rise_int_t34;
+                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t37 = 0.5 * rise_int_t36;
+                let rise_int_t38 = rise_int_t35 + rise_int_t37;
+                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t40 = rise_int_t32 * rise_int_t39;
+                let rise_int_t41 = -0.14285715 * rise_int_t40;
+                let rise_int_3 = rise_int_t38 + rise_int_t41;
+                let force_dot_t69 = u_d_sigma_t18 * u_d_sigma_t20;
+                let force_dot_t70 = rise_t34 * rise_t38;
+                let force_dot_t71 = 3.0 * force_dot_t70;
+                let force_dot_t72 = force_dot_t69 + force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = 4.0 * force_dot_t69;
+                let force_dot_t75 = 2.0 * rise_t35;
+                let force_dot_t76 = force_dot_t74 + force_dot_t75;
+                let force_dot_t77 = force_dot_t73 + force_dot_t76;
+                let lyapunov_dot_t41 = -0.5 - rise_t32;
+                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
+                let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
+                let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
+                let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -2.0 * rise_int_t33;
+                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
+                let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
+                let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                let lyapunov_dot_t53 = rise_int_t39 * rise_int_t39;
+                let lyapunov_dot_t54 = -4.0 * lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -3.0 * rise_int_t36;
+                let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
+                let lyapunov_dot_t57 = -0.14285715 * lyapunov_dot_t56;
+                let lyapunov_dot_t58 = lyapunov_dot_t52 + lyapunov_dot_t57;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t77, lyapunov_dot_t58)
             } else {
-                let (t464, t465, t466, t467, t468): (f32, f32, f32, f32, f32) = if t3
-                    <= 0.5
-                {
-                    let t397 = t3 * t3;
-                    let t398 = 0.5 * t397;
-                    (t3, 1.0, t398, 0.0, t3)
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t34,
+                    sigma_int_t12,
+                    force_dot_t89,
+                    lyapunov_dot_t77,
+                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (t459, t460, t461, t462, t463): (f32, f32, f32, f32, f32) = if t3
-                        <= 1.5
-                    {
-                        let t399 = t3 + -0.5;
-                        let t400 = 1.0 - t399;
-                        let t401 = t400 * t400;
-                        let t402 = t401 * t401;
-                        let t403 = t399 * t399;
-                        let t404 = t399 + t403;
-                        let t405 = 0.5 + t404;
-                        let t406 = t402 * t405;
-                        let t407 = 1.0 - t406;
-                        let t408 = t400 * t401;
-                        let t409 = 2.0 * t399;
-                        let t410 = 1.0 + t409;
-                        let t411 = t405 * t408;
-                        let t412 = -4.0 * t411;
-                        let t413 = t402 * t410;
-                        let t414 = t412 + t413;
-                        let t415 = -t414;
-                        let t416 = 0.5 * t399;
-                        let t417 = 0.125 + t416;
-                        let t418 = 0.5 * t403;
-                        let t419 = t417 + t418;
-                        let t420 = t403 * t403;
-                        let t421 = t399 * t420;
-                        let t422 = -0.5 * t421;
-                        let t423 = t419 + t422;
-                        let t424 = t403 * t420;
-                        let t425 = 0.5 * t424;
-                        let t426 = t423 + t425;
-                        let t427 = t399 * t403;
-                        let t428 = t420 * t427;
-                        let t429 = -0.14285715 * t428;
-                        let t430 = t426 + t429;
-                        let t431 = t408 * t410;
-                        let t432 = t401 * t405;
-                        let t433 = -3.0 * t432;
-                        let t434 = t431 + t433;
-                        let t435 = -4.0 * t434;
-                        let t436 = -4.0 * t431;
-                        let t437 = 2.0 * t402;
-                        let t438 = t436 + t437;
-                        let t439 = t435 + t438;
-                        let t440 = -t439;
-                        let t441 = t399 * t427;
-                        let t442 = 4.0 * t441;
-                        let t443 = t420 + t442;
-                        let t444 = -0.5 * t443;
-                        let t445 = t3 + t444;
-                        let t446 = 2.0 * t421;
-                        let t447 = t403 * t427;
-                        let t448 = 4.0 * t447;
-                        let t449 = t446 + t448;
-                        let t450 = 0.5 * t449;
-                        let t451 = t445 + t450;
-                        let t452 = t427 * t427;
-                        let t453 = 4.0 * t452;
-                        let t454 = 3.0 * t424;
-                        let t455 = t453 + t454;
-                        let t456 = -0.14285715 * t455;
-                        let t457 = t451 + t456;
-                        (t407, t415, t430, t440, t457)
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t33,
+                        sigma_int_t11,
+                        force_dot_t88,
+                        lyapunov_dot_t76,
+                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let rise_t40 = e_p_1 - 0.5;
+                        let rise_t41 = 1.0 - rise_t40;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t40 * rise_t40;
+                        let rise_t45 = rise_t40 + rise_t44;
+                        let rise_t46 = 0.5 + rise_t45;
+                        let rise_t47 = rise_t43 * rise_t46;
+                        let rise_6 = 1.0 - rise_t47;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t43 = 0.125 + rise_int_t42;
+                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
+                        let rise_int_t46 = rise_t44 * rise_t44;
+                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t48 = -0.5 * rise_int_t47;
+                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
+                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t51 = 0.5 * rise_int_t50;
+                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
+                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
+                        let rise_int_t55 = -0.14285715 * rise_int_t54;
+                        let rise_int_4 = rise_int_t52 + rise_int_t55;
+                        let force_dot_t78 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t79 = rise_t42 * rise_t46;
+                        let force_dot_t80 = -3.0 * force_dot_t79;
+                        let force_dot_t81 = force_dot_t78 + force_dot_t80;
+                        let force_dot_t82 = -4.0 * force_dot_t81;
+                        let force_dot_t83 = -4.0 * force_dot_t78;
+                        let force_dot_t84 = 2.0 * rise_t43;
+                        let force_dot_t85 = force_dot_t83 + force_dot_t84;
+                        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+                        let force_dot_t87 = -force_dot_t86;
+                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
+                        let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
+                        let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = 2.0 * rise_int_t47;
+                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
+                        let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
+                        let lyapunov_dot_t69 = lyapunov_dot_t63 + lyapunov_dot_t68;
+                        let lyapunov_dot_t70 = rise_int_t53 * rise_int_t53;
+                        let lyapunov_dot_t71 = 4.0 * lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = 3.0 * rise_int_t50;
+                        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
+                        let lyapunov_dot_t74 = -0.14285715 * lyapunov_dot_t73;
+                        let lyapunov_dot_t75 = lyapunov_dot_t69 + lyapunov_dot_t74;
+                        (
+                            rise_6,
+                            u_d_sigma_t32,
+                            rise_int_4,
+                            force_dot_t87,
+                            lyapunov_dot_t75,
+                        )
                     } else {
-                        let t458 = t3 + -0.51785713;
-                        (1.0, 0.0, t458, 0.0, 1.0)
+                        let sigma_int_t10 = e_p_1 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (t459, t460, t461, t462, t463)
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t33,
+                        sigma_int_t11,
+                        force_dot_t88,
+                        lyapunov_dot_t76,
+                    )
                 };
-                (t464, t465, t466, t467, t468)
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t34,
+                    sigma_int_t12,
+                    force_dot_t89,
+                    lyapunov_dot_t77,
+                )
             };
-            (t469, t470, t471, t472, t473)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t90, lyapunov_dot_t78)
         };
-        let t479 = params.k * t476;
-        let t480 = params.k * t474;
-        let t481 = t474 * t480;
-        let t482 = t474 + t119;
-        let t483 = t474 + t11;
-        let t484 = 1.0 / t483;
-        let t485 = t116 * t484;
-        let t486 = 1.0 + t485;
-        let t487 = 1.0 / t486;
-        let t488: f32 = if c1 { 1.0 } else { t487 };
-        let t489 = params.k * t488;
-        let t490 = t474 * t489;
-        let t491 = t490 * t121;
-        let t492 = t475 * t11;
-        let t493 = t121 * t492;
-        let t494 = t11 * t477;
-        let (t535, t536): (f32, f32) = if t482 < -1.5 {
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t92 = e_v_1 * force_dot_t91;
+        let (sigma_2, force_dot_t111): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t533, t534): (f32, f32) = if t482 < -0.5 {
-                let t495 = -0.5 - t482;
-                let t496 = 1.0 - t495;
-                let t497 = t496 * t496;
-                let t498 = t497 * t497;
-                let t499 = t495 * t495;
-                let t500 = t495 + t499;
-                let t501 = 0.5 + t500;
-                let t502 = t498 * t501;
-                let t503 = 1.0 - t502;
-                let t504 = -t503;
-                let t505 = t496 * t497;
-                let t506 = -2.0 * t495;
-                let t507 = -1.0 + t506;
-                let t508 = t501 * t505;
-                let t509 = 4.0 * t508;
-                let t510 = t498 * t507;
-                let t511 = t509 + t510;
-                (t504, t511)
+            let (sigma_t7, force_dot_t110): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let rise_t48 = -0.5 - lyapunov_z_2;
+                let rise_t49 = 1.0 - rise_t48;
+                let rise_t50 = rise_t49 * rise_t49;
+                let rise_t51 = rise_t50 * rise_t50;
+                let rise_t52 = rise_t48 * rise_t48;
+                let rise_t53 = rise_t48 + rise_t52;
+                let rise_t54 = 0.5 + rise_t53;
+                let rise_t55 = rise_t51 * rise_t54;
+                let rise_7 = 1.0 - rise_t55;
+                let sigma_t4 = -rise_7;
+                let force_dot_t93 = rise_t49 * rise_t50;
+                let force_dot_t94 = -2.0 * rise_t48;
+                let force_dot_t95 = force_dot_t94 - 1.0;
+                let force_dot_t96 = rise_t54 * force_dot_t93;
+                let force_dot_t97 = 4.0 * force_dot_t96;
+                let force_dot_t98 = rise_t51 * force_dot_t95;
+                let force_dot_t99 = force_dot_t97 + force_dot_t98;
+                (sigma_t4, force_dot_t99)
             } else {
-                let (t531, t532): (f32, f32) = if t482 <= 0.5 {
-                    (t482, 1.0)
+                let (sigma_t6, force_dot_t109): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t529, t530): (f32, f32) = if t482 <= 1.5 {
-                        let t512 = -0.5 + t482;
-                        let t513 = 1.0 - t512;
-                        let t514 = t513 * t513;
-                        let t515 = t514 * t514;
-                        let t516 = t512 * t512;
-                        let t517 = t512 + t516;
-                        let t518 = 0.5 + t517;
-                        let t519 = t515 * t518;
-                        let t520 = 1.0 - t519;
-                        let t521 = t513 * t514;
-                        let t522 = 2.0 * t512;
-                        let t523 = 1.0 + t522;
-                        let t524 = t518 * t521;
-                        let t525 = -4.0 * t524;
-                        let t526 = t515 * t523;
-                        let t527 = t525 + t526;
-                        let t528 = -t527;
-                        (t520, t528)
+                    let (sigma_t5, force_dot_t108): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let rise_t56 = lyapunov_z_2 - 0.5;
+                        let rise_t57 = 1.0 - rise_t56;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let rise_t59 = rise_t58 * rise_t58;
+                        let rise_t60 = rise_t56 * rise_t56;
+                        let rise_t61 = rise_t56 + rise_t60;
+                        let rise_t62 = 0.5 + rise_t61;
+                        let rise_t63 = rise_t59 * rise_t62;
+                        let rise_8 = 1.0 - rise_t63;
+                        let force_dot_t100 = rise_t57 * rise_t58;
+                        let force_dot_t101 = 2.0 * rise_t56;
+                        let force_dot_t102 = 1.0 + force_dot_t101;
+                        let force_dot_t103 = rise_t62 * force_dot_t100;
+                        let force_dot_t104 = -4.0 * force_dot_t103;
+                        let force_dot_t105 = rise_t59 * force_dot_t102;
+                        let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                        let force_dot_t107 = -force_dot_t106;
+                        (rise_8, force_dot_t107)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t529, t530)
+                    (sigma_t5, force_dot_t108)
                 };
-                (t531, t532)
+                (sigma_t6, force_dot_t109)
             };
-            (t533, t534)
+            (sigma_t7, force_dot_t110)
         };
-        let t537 = t535 + t491;
-        let t538 = t537 + t493;
-        let t539 = params.g - t538;
-        let t540 = p_star[2][1] + t539;
-        let t541 = t1 * t540;
-        let t542 = t541 - t326;
-        let t543 = t540 * t540;
-        let t544 = t327 + t543;
-        let t545 = libm::sqrtf(t544);
-        let t546 = 1.0 / t545;
-        let t547 = t325 * t546;
-        let t548 = t540 * t546;
-        let t549 = t0 * t542;
-        let t550 = p_star[2][0] + t549;
-        let t551 = t64 * t550;
-        let t552 = t550 + t551;
-        let t553 = t65 * t550;
-        let t554 = t278 - t552;
-        let t555 = t322 * t554;
-        let t564: f32 = if c0 {
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t112 = thrust_t0 * thrust;
+        let force_dot_t113 = p_star[2][0] + force_dot_t112;
+        let force_dot_t114 = u_d_omega_t17 * force_dot_t113;
+        let force_dot_t115 = force_dot_t113 + force_dot_t114;
+        let force_dot_t116 = force_dot_t10 * force_dot_t113;
+        let force_dot_t117 = force_t5 - force_dot_t115;
+        let force_dot_t118 = force_dot_t66 * force_dot_t117;
+        let force_dot_t127: f32 = if psi_c0 {
             0.0
         } else {
-            let t556 = t270 * t270;
-            let t557 = t273 * t273;
-            let t558 = t278 - t550;
-            let t559 = t556 * t558;
-            let t560 = t270 * t551;
-            let t561 = t63 * t559;
-            let t562 = t560 + t561;
-            let t563 = t557 * t562;
-            t563
+            let force_dot_t119 = psi_t1 * psi_t1;
+            let force_dot_t120 = psi_t4 * psi_t4;
+            let force_dot_t121 = force_t5 - force_dot_t113;
+            let force_dot_t122 = force_dot_t119 * force_dot_t121;
+            let force_dot_t123 = psi_t1 * force_dot_t114;
+            let force_dot_t124 = omega_1_excess * force_dot_t122;
+            let force_dot_t125 = force_dot_t123 + force_dot_t124;
+            let force_dot_t126 = force_dot_t120 * force_dot_t125;
+            force_dot_t126
         };
-        let t565 = params.k * t564;
-        let t566 = t260 * t565;
-        let t567 = t328 + t566;
-        let t568 = t69 * t553;
-        let t569 = t68 * t567;
-        let t570 = t276 * t568;
-        let t571 = t569 + t570;
-        let t572 = t555 + t571;
-        let t573 = t261 * t550;
-        let t574 = t329 - t573;
-        let t575 = t278 * t568;
-        let t576 = t68 * t574;
-        let t577 = t575 + t576;
-        let t578 = t572 + t577;
-        let t579 = p_star[3][0] - t578;
-        let t580 = t489 * t492;
-        let t581 = t11 * t494;
-        let t582 = t1 * t542;
-        let t583 = t582 - params.g;
-        let t584 = t583 - p_star[2][1];
-        let t585 = t117 * t584;
-        let t586 = t584 + t585;
-        let t587 = t118 * t584;
-        let t588 = t492 + t586;
-        let t589 = t536 * t588;
-        let t599: f32 = if c1 {
+        let force_dot_t128 = params.k * force_dot_t127;
+        let force_dot_t129 = u_sigma * force_dot_t128;
+        let force_dot_t130 = force_dot_t67 + force_dot_t129;
+        let force_dot_t131 = force_dot_t11 * force_dot_t116;
+        let force_dot_t132 = force_t0 * force_dot_t130;
+        let force_dot_t133 = force_t3 * force_dot_t131;
+        let force_dot_t134 = force_dot_t132 + force_dot_t133;
+        let force_dot_t135 = force_dot_t118 + force_dot_t134;
+        let force_dot_t136 = u_d_sigma * force_dot_t113;
+        let force_dot_t137 = force_dot_t68 - force_dot_t136;
+        let force_dot_t138 = force_t5 * force_dot_t131;
+        let force_dot_t139 = force_t0 * force_dot_t137;
+        let force_dot_t140 = force_dot_t138 + force_dot_t139;
+        let force_dot_t141 = force_dot_t135 + force_dot_t140;
+        let force_dot_0 = p_star[3][0] - force_dot_t141;
+        let force_dot_t142 = force_t9 * force_t12;
+        let force_dot_t143 = e_v_1 * force_dot_t92;
+        let force_dot_t144 = r_1 * thrust;
+        let force_dot_t145 = force_dot_t144 - params.g;
+        let force_dot_t146 = force_dot_t145 - p_star[2][1];
+        let force_dot_t147 = u_d_omega_t33 * force_dot_t146;
+        let force_dot_t148 = force_dot_t146 + force_dot_t147;
+        let force_dot_t149 = force_dot_t22 * force_dot_t146;
+        let force_dot_t150 = force_t12 + force_dot_t148;
+        let force_dot_t151 = force_dot_t111 * force_dot_t150;
+        let force_dot_t161: f32 = if psi_c1 {
             0.0
         } else {
-            let t590 = t484 * t484;
-            let t591 = t487 * t487;
-            let t592 = t492 + t584;
-            let t593 = t590 * t592;
-            let t594 = t484 * t585;
-            let t595 = t116 * t593;
-            let t596 = t594 - t595;
-            let t597 = t591 * t596;
-            let t598 = -t597;
-            t598
+            let force_dot_t152 = psi_t6 * psi_t6;
+            let force_dot_t153 = psi_t9 * psi_t9;
+            let force_dot_t154 = force_t12 + force_dot_t146;
+            let force_dot_t155 = force_dot_t152 * force_dot_t154;
+            let force_dot_t156 = psi_t6 * force_dot_t147;
+            let force_dot_t157 = omega_1_excess_2 * force_dot_t155;
+            let force_dot_t158 = force_dot_t156 - force_dot_t157;
+            let force_dot_t159 = force_dot_t153 * force_dot_t158;
+            let force_dot_t160 = -force_dot_t159;
+            force_dot_t160
         };
-        let t600 = params.k * t599;
-        let t601 = t474 * t600;
-        let t602 = t580 + t601;
-        let t603 = t122 * t587;
-        let t604 = t121 * t602;
-        let t605 = t490 * t603;
-        let t606 = t604 - t605;
-        let t607 = t589 + t606;
-        let t608 = t475 * t584;
-        let t609 = t581 + t608;
-        let t610 = t492 * t603;
-        let t611 = t121 * t609;
-        let t612 = t611 - t610;
-        let t613 = t607 + t612;
-        let t614 = p_star[3][1] - t613;
-        let t615 = t546 * t546;
-        let t616 = t325 * t579;
-        let t617 = t540 * t614;
-        let t618 = t616 + t617;
-        let t619 = t546 * t618;
-        let t620 = t615 * t619;
-        let t621 = t546 * t579;
-        let t622 = t325 * t620;
-        let t623 = t621 - t622;
-        let t624 = t546 * t614;
-        let t625 = t540 * t620;
-        let t626 = t624 - t625;
-        let t627 = t1 * t547;
-        let t628 = t0 * t548;
-        let t629 = t627 + t628;
-        let t630 = params.k_r * t629;
-        let t631 = t547 * t626;
-        let t632 = t548 * t623;
-        let t633 = t632 - t631;
-        let t634 = t630 + t633;
-        let t635 = t545 / params.w;
-        let t636 = t120 * t482;
-        let t637 = t0 * t636;
-        let t638 = t331 + t637;
-        let t639 = t635 * t638;
-        let t640 = t639 - t634;
-        let t641 = t482 * t482;
-        let t642 = 0.5 * t641;
-        let t643 = t479 + t642;
-        let t644 = t334 + t643;
-        let t645 = t0 * t547;
-        let t646 = t1 * t548;
-        let t647 = t646 - t645;
-        let t648 = 1.0 - t647;
-        let t649 = params.w * t648;
-        let t650 = t644 + t649;
-        let t651 = t11 * t478;
-        let t652 = params.k * t651;
-        let t653 = t1 * t640;
-        let t654 = t0 * t640;
-        let t655 = t268 * t554;
-        let t656 = t336 + t655;
-        let t657 = t482 * t588;
-        let t658 = t652 + t657;
-        let t659 = t656 + t658;
-        let t660 = t547 * t653;
-        let t661 = t0 * t623;
-        let t662 = t660 + t661;
-        let t663 = t548 * t654;
-        let t664 = t1 * t626;
-        let t665 = t664 - t663;
-        let t666 = t665 - t662;
-        let t667 = params.w * t666;
-        let t668 = t659 - t667;
-        let t669 = t321 * t330;
-        let t670 = t267 + t669;
-        let t671 = t535 * t636;
-        let t672 = t481 + t671;
-        let t673 = t670 + t672;
-        let t674 = t4 * t629;
-        let t675 = t629 * t674;
-        let t676 = t673 + t675;
-        let t677 = -t676;
+        let force_dot_t162 = params.k * force_dot_t161;
+        let force_dot_t163 = u_sigma_2 * force_dot_t162;
+        let force_dot_t164 = force_dot_t142 + force_dot_t163;
+        let force_dot_t165 = force_dot_t23 * force_dot_t149;
+        let force_dot_t166 = force_t1 * force_dot_t164;
+        let force_dot_t167 = force_t10 * force_dot_t165;
+        let force_dot_t168 = force_dot_t166 - force_dot_t167;
+        let force_dot_t169 = force_dot_t151 + force_dot_t168;
+        let force_dot_t170 = u_d_sigma_2 * force_dot_t146;
+        let force_dot_t171 = force_dot_t143 + force_dot_t170;
+        let force_dot_t172 = force_t12 * force_dot_t165;
+        let force_dot_t173 = force_t1 * force_dot_t171;
+        let force_dot_t174 = force_dot_t173 - force_dot_t172;
+        let force_dot_t175 = force_dot_t169 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t80 = e_v_1 * lyapunov_dot_t79;
+        let lyapunov_dot_t81 = params.k * lyapunov_dot_t80;
+        let lyapunov_dot_t82 = r_1 * omega;
+        let lyapunov_dot_t83 = thrust_t0 * omega;
+        let lyapunov_dot_t84 = lyapunov_z * force_dot_t117;
+        let lyapunov_dot_t85 = lyapunov_dot_t40 + lyapunov_dot_t84;
+        let lyapunov_dot_t86 = lyapunov_z_2 * force_dot_t150;
+        let lyapunov_dot_t87 = lyapunov_dot_t81 + lyapunov_dot_t86;
+        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
+        let lyapunov_dot_t89 = r_star_0 * lyapunov_dot_t82;
+        let lyapunov_dot_t90 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t91 = lyapunov_dot_t89 + lyapunov_dot_t90;
+        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t83;
+        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
+        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t91;
+        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
+        let lyapunov_dot = lyapunov_dot_t88 - lyapunov_dot_t96;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
-            force: [t325, t540],
-            thrust: t542,
-            r_star: [t547, t548],
-            force_dot: [t579, t614],
-            r_star_dot: [t623, t626],
-            omega: t640,
-            lyapunov: t650,
-            lyapunov_dot: t668,
-            lyapunov_dot_formula: t677,
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -5891,551 +6474,588 @@ pub mod bounded_c3 {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Command<f64> {
-        let t0 = libm::sin(state.theta);
-        let t1 = libm::cos(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = state.v[0] - p_star[1][0];
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let t7 = 4.0 * t6;
-        let t8 = 28.0 * t4;
-        let t9 = 12.0 * t5;
-        let c0: bool = (t4 >= -1.0) && (t4 <= 1.0);
-        let t10 = state.v[1] - p_star[1][1];
-        let t11 = t10 * t10;
-        let t12 = t10 * t11;
-        let t13 = 4.0 * t12;
-        let t14 = 28.0 * t10;
-        let t15 = 12.0 * t11;
-        let c1: bool = (t10 >= -1.0) && (t10 <= 1.0);
-        let (t78, t79, t80): (f64, f64, f64) = if t2 < -1.5 {
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t22): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t75, t76, t77): (f64, f64, f64) = if t2 < -0.5 {
-                let t16 = -0.5 - t2;
-                let t17 = 1.0 - t16;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = t16 * t16;
-                let t21 = t16 + t20;
-                let t22 = 0.5 + t21;
-                let t23 = t19 * t22;
-                let t24 = 1.0 - t23;
-                let t25 = -t24;
-                let t26 = t17 * t18;
-                let t27 = -2.0 * t16;
-                let t28 = -1.0 + t27;
-                let t29 = t22 * t26;
-                let t30 = 4.0 * t29;
-                let t31 = t19 * t28;
-                let t32 = t30 + t31;
-                let t33 = t26 * t28;
-                let t34 = t18 * t22;
-                let t35 = 3.0 * t34;
-                let t36 = t33 + t35;
-                let t37 = 4.0 * t36;
-                let t38 = 4.0 * t33;
-                let t39 = 2.0 * t19;
-                let t40 = t38 + t39;
-                let t41 = t37 + t40;
-                (t25, t32, t41)
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f64, f64, f64) = if e_p_0
+                < -0.5
+            {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let force_dot_t1 = rise_t2 * rise_t6;
+                let force_dot_t2 = 3.0 * force_dot_t1;
+                let force_dot_t3 = force_dot_t0 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t3;
+                let force_dot_t5 = 4.0 * force_dot_t0;
+                let force_dot_t6 = 2.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = force_dot_t4 + force_dot_t7;
+                (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (t72, t73, t74): (f64, f64, f64) = if t2 <= 0.5 {
-                    (t2, 1.0, 0.0)
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f64, f64, f64) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
                 } else {
-                    let (t69, t70, t71): (f64, f64, f64) = if t2 <= 1.5 {
-                        let t42 = t2 + -0.5;
-                        let t43 = 1.0 - t42;
-                        let t44 = t43 * t43;
-                        let t45 = t44 * t44;
-                        let t46 = t42 * t42;
-                        let t47 = t42 + t46;
-                        let t48 = 0.5 + t47;
-                        let t49 = t45 * t48;
-                        let t50 = 1.0 - t49;
-                        let t51 = t43 * t44;
-                        let t52 = 2.0 * t42;
-                        let t53 = 1.0 + t52;
-                        let t54 = t48 * t51;
-                        let t55 = -4.0 * t54;
-                        let t56 = t45 * t53;
-                        let t57 = t55 + t56;
-                        let t58 = -t57;
-                        let t59 = t51 * t53;
-                        let t60 = t44 * t48;
-                        let t61 = -3.0 * t60;
-                        let t62 = t59 + t61;
-                        let t63 = -4.0 * t62;
-                        let t64 = -4.0 * t59;
-                        let t65 = 2.0 * t45;
-                        let t66 = t64 + t65;
-                        let t67 = t63 + t66;
-                        let t68 = -t67;
-                        (t50, t58, t68)
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_0
+                        <= 1.5
+                    {
+                        let rise_t8 = e_p_0 - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t11 = -3.0 * force_dot_t10;
+                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
+                        let force_dot_t13 = -4.0 * force_dot_t12;
+                        let force_dot_t14 = -4.0 * force_dot_t9;
+                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
+                        let force_dot_t18 = -force_dot_t17;
+                        (rise_2, u_d_sigma_t14, force_dot_t18)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t69, t70, t71)
+                    (u_sigma_t1, u_d_sigma_t15, force_dot_t19)
                 };
-                (t72, t73, t74)
+                (u_sigma_t2, u_d_sigma_t16, force_dot_t20)
             };
-            (t75, t76, t77)
+            (u_sigma_t3, u_d_sigma_t17, force_dot_t21)
         };
-        let t81 = t78 + t4;
-        let t82 = 1.0 / t81;
-        let t83 = t79 * t4;
-        let t84 = t4 * t80;
-        let t85 = 24.0 * t4;
-        let (t131, t132, t133): (f64, f64, f64) = if t4 < -2.0 {
-            let t86 = 18.0 * t5;
-            let t87 = t7 + t86;
-            let t88 = t87 + t8;
-            let t89 = 15.0 + t88;
-            let t90 = 0.041666666666666664 * t89;
-            let t91 = 36.0 * t4;
-            let t92 = t9 + t91;
-            let t93 = 28.0 + t92;
-            let t94 = 0.041666666666666664 * t93;
-            let t95 = 36.0 + t85;
-            let t96 = 0.041666666666666664 * t95;
-            (t90, t94, t96)
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t23 = e_v_0 * force_dot_t22;
+        let force_dot_t24 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t34): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666666666666664 * u_d_omega_t4;
+            let force_dot_t25 = 36.0 + force_dot_t24;
+            let force_dot_t26 = 0.041666666666666664 * force_dot_t25;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t26)
         } else {
-            let (t128, t129, t130): (f64, f64, f64) = if t4 < -1.0 {
-                let t97 = 1.0 + t4;
-                let t98 = t97 * t97;
-                let t99 = t98 * t98;
-                let t100 = -0.041666666666666664 * t99;
-                let t101 = t97 * t98;
-                let t102 = -0.16666666666666666 * t101;
-                let t103 = -0.5 * t98;
-                (t100, t102, t103)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
+                let force_dot_t27 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t27)
             } else {
-                let (t125, t126, t127): (f64, f64, f64) = if t4 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t32,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t122, t123, t124): (f64, f64, f64) = if t4 <= 2.0 {
-                        let t104 = -1.0 + t4;
-                        let t105 = t104 * t104;
-                        let t106 = t105 * t105;
-                        let t107 = 0.041666666666666664 * t106;
-                        let t108 = t104 * t105;
-                        let t109 = 0.16666666666666666 * t108;
-                        let t110 = 0.5 * t105;
-                        (t107, t109, t110)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t31,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
+                        let force_dot_t28 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t28)
                     } else {
-                        let t111 = -18.0 * t5;
-                        let t112 = t7 + t111;
-                        let t113 = t8 + t112;
-                        let t114 = -15.0 + t113;
-                        let t115 = 0.041666666666666664 * t114;
-                        let t116 = -36.0 * t4;
-                        let t117 = t9 + t116;
-                        let t118 = 28.0 + t117;
-                        let t119 = 0.041666666666666664 * t118;
-                        let t120 = -36.0 + t85;
-                        let t121 = 0.041666666666666664 * t120;
-                        (t115, t119, t121)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666666666666664
+                            * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
+                        let force_dot_t29 = force_dot_t24 - 36.0;
+                        let force_dot_t30 = 0.041666666666666664 * force_dot_t29;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t30)
                     };
-                    (t122, t123, t124)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t31)
                 };
-                (t125, t126, t127)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t32)
             };
-            (t128, t129, t130)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t33)
         };
-        let t134 = t4 + t131;
-        let t135 = 1.0 + t132;
-        let t136 = t78 + t134;
-        let t137 = t131 * t82;
-        let t138 = 1.0 + t137;
-        let t139 = 1.0 / t138;
-        let t140: f64 = if c0 { 1.0 } else { t139 };
-        let t141 = params.k * t140;
-        let t142 = t78 * t141;
-        let t143 = 1.0 / t135;
-        let t144 = t142 * t143;
-        let t145 = t143 * t83;
-        let (t186, t187): (f64, f64) = if t136 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t53): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t184, t185): (f64, f64) = if t136 < -0.5 {
-                let t146 = -0.5 - t136;
-                let t147 = 1.0 - t146;
-                let t148 = t147 * t147;
-                let t149 = t148 * t148;
-                let t150 = t146 * t146;
-                let t151 = t146 + t150;
-                let t152 = 0.5 + t151;
-                let t153 = t149 * t152;
-                let t154 = 1.0 - t153;
-                let t155 = -t154;
-                let t156 = t147 * t148;
-                let t157 = -2.0 * t146;
-                let t158 = -1.0 + t157;
-                let t159 = t152 * t156;
-                let t160 = 4.0 * t159;
-                let t161 = t149 * t158;
-                let t162 = t160 + t161;
-                (t155, t162)
+            let (sigma_t3, force_dot_t52): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let force_dot_t35 = rise_t17 * rise_t18;
+                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t37 = force_dot_t36 - 1.0;
+                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t39 = 4.0 * force_dot_t38;
+                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t41 = force_dot_t39 + force_dot_t40;
+                (sigma_t0, force_dot_t41)
             } else {
-                let (t182, t183): (f64, f64) = if t136 <= 0.5 {
-                    (t136, 1.0)
+                let (sigma_t2, force_dot_t51): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t180, t181): (f64, f64) = if t136 <= 1.5 {
-                        let t163 = -0.5 + t136;
-                        let t164 = 1.0 - t163;
-                        let t165 = t164 * t164;
-                        let t166 = t165 * t165;
-                        let t167 = t163 * t163;
-                        let t168 = t163 + t167;
-                        let t169 = 0.5 + t168;
-                        let t170 = t166 * t169;
-                        let t171 = 1.0 - t170;
-                        let t172 = t164 * t165;
-                        let t173 = 2.0 * t163;
-                        let t174 = 1.0 + t173;
-                        let t175 = t169 * t172;
-                        let t176 = -4.0 * t175;
-                        let t177 = t166 * t174;
-                        let t178 = t176 + t177;
-                        let t179 = -t178;
-                        (t171, t179)
+                    let (sigma_t1, force_dot_t50): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let force_dot_t42 = rise_t25 * rise_t26;
+                        let force_dot_t43 = 2.0 * rise_t24;
+                        let force_dot_t44 = 1.0 + force_dot_t43;
+                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t46 = -4.0 * force_dot_t45;
+                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t48 = force_dot_t46 + force_dot_t47;
+                        let force_dot_t49 = -force_dot_t48;
+                        (rise_4, force_dot_t49)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t180, t181)
+                    (sigma_t1, force_dot_t50)
                 };
-                (t182, t183)
+                (sigma_t2, force_dot_t51)
             };
-            (t184, t185)
+            (sigma_t3, force_dot_t52)
         };
-        let t188 = t186 + t144;
-        let t189 = t188 + t145;
-        let t190 = p_star[2][0] - t189;
-        let t191 = t0 * t190;
-        let t192 = t190 * t190;
-        let t193 = t141 * t83;
-        let t194 = t143 * t143;
-        let t195 = t4 * t84;
-        let (t258, t259, t260): (f64, f64, f64) = if t3 < -1.5 {
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t54 = force_t1 * force_t0;
+        let force_dot_t55 = force_t3 * force_t3;
+        let force_dot_t56 = e_v_0 * force_dot_t23;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t79): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t255, t256, t257): (f64, f64, f64) = if t3 < -0.5 {
-                let t196 = -0.5 - t3;
-                let t197 = 1.0 - t196;
-                let t198 = t197 * t197;
-                let t199 = t198 * t198;
-                let t200 = t196 * t196;
-                let t201 = t196 + t200;
-                let t202 = 0.5 + t201;
-                let t203 = t199 * t202;
-                let t204 = 1.0 - t203;
-                let t205 = -t204;
-                let t206 = t197 * t198;
-                let t207 = -2.0 * t196;
-                let t208 = -1.0 + t207;
-                let t209 = t202 * t206;
-                let t210 = 4.0 * t209;
-                let t211 = t199 * t208;
-                let t212 = t210 + t211;
-                let t213 = t206 * t208;
-                let t214 = t198 * t202;
-                let t215 = 3.0 * t214;
-                let t216 = t213 + t215;
-                let t217 = 4.0 * t216;
-                let t218 = 4.0 * t213;
-                let t219 = 2.0 * t199;
-                let t220 = t218 + t219;
-                let t221 = t217 + t220;
-                (t205, t212, t221)
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f64, f64, f64) = if e_p_1
+                < -0.5
+            {
+                let rise_t32 = -0.5 - e_p_1;
+                let rise_t33 = 1.0 - rise_t32;
+                let rise_t34 = rise_t33 * rise_t33;
+                let rise_t35 = rise_t34 * rise_t34;
+                let rise_t36 = rise_t32 * rise_t32;
+                let rise_t37 = rise_t32 + rise_t36;
+                let rise_t38 = 0.5 + rise_t37;
+                let rise_t39 = rise_t35 * rise_t38;
+                let rise_5 = 1.0 - rise_t39;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t33 * rise_t34;
+                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
+                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
+                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
+                let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
+                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t59 = 3.0 * force_dot_t58;
+                let force_dot_t60 = force_dot_t57 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t60;
+                let force_dot_t62 = 4.0 * force_dot_t57;
+                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t64 = force_dot_t62 + force_dot_t63;
+                let force_dot_t65 = force_dot_t61 + force_dot_t64;
+                (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
             } else {
-                let (t252, t253, t254): (f64, f64, f64) = if t3 <= 0.5 {
-                    (t3, 1.0, 0.0)
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t77): (f64, f64, f64) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
                 } else {
-                    let (t249, t250, t251): (f64, f64, f64) = if t3 <= 1.5 {
-                        let t222 = t3 + -0.5;
-                        let t223 = 1.0 - t222;
-                        let t224 = t223 * t223;
-                        let t225 = t224 * t224;
-                        let t226 = t222 * t222;
-                        let t227 = t222 + t226;
-                        let t228 = 0.5 + t227;
-                        let t229 = t225 * t228;
-                        let t230 = 1.0 - t229;
-                        let t231 = t223 * t224;
-                        let t232 = 2.0 * t222;
-                        let t233 = 1.0 + t232;
-                        let t234 = t228 * t231;
-                        let t235 = -4.0 * t234;
-                        let t236 = t225 * t233;
-                        let t237 = t235 + t236;
-                        let t238 = -t237;
-                        let t239 = t231 * t233;
-                        let t240 = t224 * t228;
-                        let t241 = -3.0 * t240;
-                        let t242 = t239 + t241;
-                        let t243 = -4.0 * t242;
-                        let t244 = -4.0 * t239;
-                        let t245 = 2.0 * t225;
-                        let t246 = t244 + t245;
-                        let t247 = t243 + t246;
-                        let t248 = -t247;
-                        (t230, t238, t248)
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f64, f64, f64) = if e_p_1
+                        <= 1.5
+                    {
+                        let rise_t40 = e_p_1 - 0.5;
+                        let rise_t41 = 1.0 - rise_t40;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t40 * rise_t40;
+                        let rise_t45 = rise_t40 + rise_t44;
+                        let rise_t46 = 0.5 + rise_t45;
+                        let rise_t47 = rise_t43 * rise_t46;
+                        let rise_6 = 1.0 - rise_t47;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t68 = -3.0 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t66 + force_dot_t68;
+                        let force_dot_t70 = -4.0 * force_dot_t69;
+                        let force_dot_t71 = -4.0 * force_dot_t66;
+                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t73 = force_dot_t71 + force_dot_t72;
+                        let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                        let force_dot_t75 = -force_dot_t74;
+                        (rise_6, u_d_sigma_t32, force_dot_t75)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t249, t250, t251)
+                    (u_sigma_t5, u_d_sigma_t33, force_dot_t76)
                 };
-                (t252, t253, t254)
+                (u_sigma_t6, u_d_sigma_t34, force_dot_t77)
             };
-            (t255, t256, t257)
+            (u_sigma_t7, u_d_sigma_t35, force_dot_t78)
         };
-        let t261 = t258 + t10;
-        let t262 = 1.0 / t261;
-        let t263 = t259 * t10;
-        let t264 = t10 * t260;
-        let t265 = 24.0 * t10;
-        let (t311, t312, t313): (f64, f64, f64) = if t10 < -2.0 {
-            let t266 = 18.0 * t11;
-            let t267 = t13 + t266;
-            let t268 = t267 + t14;
-            let t269 = 15.0 + t268;
-            let t270 = 0.041666666666666664 * t269;
-            let t271 = 36.0 * t10;
-            let t272 = t15 + t271;
-            let t273 = 28.0 + t272;
-            let t274 = 0.041666666666666664 * t273;
-            let t275 = 36.0 + t265;
-            let t276 = 0.041666666666666664 * t275;
-            (t270, t274, t276)
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t80 = e_v_1 * force_dot_t79;
+        let force_dot_t81 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t91): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t82 = 36.0 + force_dot_t81;
+            let force_dot_t83 = 0.041666666666666664 * force_dot_t82;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t83)
         } else {
-            let (t308, t309, t310): (f64, f64, f64) = if t10 < -1.0 {
-                let t277 = 1.0 + t10;
-                let t278 = t277 * t277;
-                let t279 = t278 * t278;
-                let t280 = -0.041666666666666664 * t279;
-                let t281 = t277 * t278;
-                let t282 = -0.16666666666666666 * t281;
-                let t283 = -0.5 * t278;
-                (t280, t282, t283)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t90): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t84 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t84)
             } else {
-                let (t305, t306, t307): (f64, f64, f64) = if t10 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t89,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t302, t303, t304): (f64, f64, f64) = if t10 <= 2.0 {
-                        let t284 = -1.0 + t10;
-                        let t285 = t284 * t284;
-                        let t286 = t285 * t285;
-                        let t287 = 0.041666666666666664 * t286;
-                        let t288 = t284 * t285;
-                        let t289 = 0.16666666666666666 * t288;
-                        let t290 = 0.5 * t285;
-                        (t287, t289, t290)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t88,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t85)
                     } else {
-                        let t291 = -18.0 * t11;
-                        let t292 = t13 + t291;
-                        let t293 = t14 + t292;
-                        let t294 = -15.0 + t293;
-                        let t295 = 0.041666666666666664 * t294;
-                        let t296 = -36.0 * t10;
-                        let t297 = t15 + t296;
-                        let t298 = 28.0 + t297;
-                        let t299 = 0.041666666666666664 * t298;
-                        let t300 = -36.0 + t265;
-                        let t301 = 0.041666666666666664 * t300;
-                        (t295, t299, t301)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t86 = force_dot_t81 - 36.0;
+                        let force_dot_t87 = 0.041666666666666664 * force_dot_t86;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t87)
                     };
-                    (t302, t303, t304)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t88)
                 };
-                (t305, t306, t307)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t89)
             };
-            (t308, t309, t310)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t90)
         };
-        let t314 = t10 + t311;
-        let t315 = 1.0 + t312;
-        let t316 = t258 + t314;
-        let t317 = t311 * t262;
-        let t318 = 1.0 + t317;
-        let t319 = 1.0 / t318;
-        let t320: f64 = if c1 { 1.0 } else { t319 };
-        let t321 = params.k * t320;
-        let t322 = t258 * t321;
-        let t323 = 1.0 / t315;
-        let t324 = t322 * t323;
-        let t325 = t323 * t263;
-        let (t366, t367): (f64, f64) = if t316 < -1.5 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t110): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t364, t365): (f64, f64) = if t316 < -0.5 {
-                let t326 = -0.5 - t316;
-                let t327 = 1.0 - t326;
-                let t328 = t327 * t327;
-                let t329 = t328 * t328;
-                let t330 = t326 * t326;
-                let t331 = t326 + t330;
-                let t332 = 0.5 + t331;
-                let t333 = t329 * t332;
-                let t334 = 1.0 - t333;
-                let t335 = -t334;
-                let t336 = t327 * t328;
-                let t337 = -2.0 * t326;
-                let t338 = -1.0 + t337;
-                let t339 = t332 * t336;
-                let t340 = 4.0 * t339;
-                let t341 = t329 * t338;
-                let t342 = t340 + t341;
-                (t335, t342)
+            let (sigma_t7, force_dot_t109): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let rise_t48 = -0.5 - lyapunov_z_2;
+                let rise_t49 = 1.0 - rise_t48;
+                let rise_t50 = rise_t49 * rise_t49;
+                let rise_t51 = rise_t50 * rise_t50;
+                let rise_t52 = rise_t48 * rise_t48;
+                let rise_t53 = rise_t48 + rise_t52;
+                let rise_t54 = 0.5 + rise_t53;
+                let rise_t55 = rise_t51 * rise_t54;
+                let rise_7 = 1.0 - rise_t55;
+                let sigma_t4 = -rise_7;
+                let force_dot_t92 = rise_t49 * rise_t50;
+                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t94 = force_dot_t93 - 1.0;
+                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t96 = 4.0 * force_dot_t95;
+                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t98 = force_dot_t96 + force_dot_t97;
+                (sigma_t4, force_dot_t98)
             } else {
-                let (t362, t363): (f64, f64) = if t316 <= 0.5 {
-                    (t316, 1.0)
+                let (sigma_t6, force_dot_t108): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t360, t361): (f64, f64) = if t316 <= 1.5 {
-                        let t343 = -0.5 + t316;
-                        let t344 = 1.0 - t343;
-                        let t345 = t344 * t344;
-                        let t346 = t345 * t345;
-                        let t347 = t343 * t343;
-                        let t348 = t343 + t347;
-                        let t349 = 0.5 + t348;
-                        let t350 = t346 * t349;
-                        let t351 = 1.0 - t350;
-                        let t352 = t344 * t345;
-                        let t353 = 2.0 * t343;
-                        let t354 = 1.0 + t353;
-                        let t355 = t349 * t352;
-                        let t356 = -4.0 * t355;
-                        let t357 = t346 * t354;
-                        let t358 = t356 + t357;
-                        let t359 = -t358;
-                        (t351, t359)
+                    let (sigma_t5, force_dot_t107): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let rise_t56 = lyapunov_z_2 - 0.5;
+                        let rise_t57 = 1.0 - rise_t56;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let rise_t59 = rise_t58 * rise_t58;
+                        let rise_t60 = rise_t56 * rise_t56;
+                        let rise_t61 = rise_t56 + rise_t60;
+                        let rise_t62 = 0.5 + rise_t61;
+                        let rise_t63 = rise_t59 * rise_t62;
+                        let rise_8 = 1.0 - rise_t63;
+                        let force_dot_t99 = rise_t57 * rise_t58;
+                        let force_dot_t100 = 2.0 * rise_t56;
+                        let force_dot_t101 = 1.0 + force_dot_t100;
+                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t103 = -4.0 * force_dot_t102;
+                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t105 = force_dot_t103 + force_dot_t104;
+                        let force_dot_t106 = -force_dot_t105;
+                        (rise_8, force_dot_t106)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t360, t361)
+                    (sigma_t5, force_dot_t107)
                 };
-                (t362, t363)
+                (sigma_t6, force_dot_t108)
             };
-            (t364, t365)
+            (sigma_t7, force_dot_t109)
         };
-        let t368 = t366 + t324;
-        let t369 = t368 + t325;
-        let t370 = params.g - t369;
-        let t371 = p_star[2][1] + t370;
-        let t372 = t1 * t371;
-        let t373 = t372 - t191;
-        let t374 = t371 * t371;
-        let t375 = t192 + t374;
-        let t376 = libm::sqrt(t375);
-        let t377 = 1.0 / t376;
-        let t378 = t190 * t377;
-        let t379 = t371 * t377;
-        let t380 = t0 * t373;
-        let t381 = p_star[2][0] + t380;
-        let t382 = t132 * t381;
-        let t383 = t381 + t382;
-        let t384 = t133 * t381;
-        let t385 = t83 - t383;
-        let t386 = t187 * t385;
-        let t395: f64 = if c0 {
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t111 = thrust_t0 * thrust;
+        let force_dot_t112 = p_star[2][0] + force_dot_t111;
+        let force_dot_t113 = u_d_omega_t17 * force_dot_t112;
+        let force_dot_t114 = force_dot_t112 + force_dot_t113;
+        let force_dot_t115 = force_dot_t34 * force_dot_t112;
+        let force_dot_t116 = force_t0 - force_dot_t114;
+        let force_dot_t117 = force_dot_t53 * force_dot_t116;
+        let force_dot_t126: f64 = if psi_c0 {
             0.0
         } else {
-            let t387 = t82 * t82;
-            let t388 = t139 * t139;
-            let t389 = t83 - t381;
-            let t390 = t387 * t389;
-            let t391 = t82 * t382;
-            let t392 = t131 * t390;
-            let t393 = t391 + t392;
-            let t394 = t388 * t393;
-            t394
+            let force_dot_t118 = psi_t1 * psi_t1;
+            let force_dot_t119 = psi_t4 * psi_t4;
+            let force_dot_t120 = force_t0 - force_dot_t112;
+            let force_dot_t121 = force_dot_t118 * force_dot_t120;
+            let force_dot_t122 = psi_t1 * force_dot_t113;
+            let force_dot_t123 = omega_1_excess * force_dot_t121;
+            let force_dot_t124 = force_dot_t122 + force_dot_t123;
+            let force_dot_t125 = force_dot_t119 * force_dot_t124;
+            force_dot_t125
         };
-        let t396 = params.k * t395;
-        let t397 = t78 * t396;
-        let t398 = t193 + t397;
-        let t399 = t194 * t384;
-        let t400 = t143 * t398;
-        let t401 = t142 * t399;
-        let t402 = t400 + t401;
-        let t403 = t386 + t402;
-        let t404 = t79 * t381;
-        let t405 = t195 - t404;
-        let t406 = t83 * t399;
-        let t407 = t143 * t405;
-        let t408 = t406 + t407;
-        let t409 = t403 + t408;
-        let t410 = p_star[3][0] - t409;
-        let t411 = t321 * t263;
-        let t412 = t323 * t323;
-        let t413 = t10 * t264;
-        let t414 = t1 * t373;
-        let t415 = t414 - params.g;
-        let t416 = t415 - p_star[2][1];
-        let t417 = t312 * t416;
-        let t418 = t416 + t417;
-        let t419 = t313 * t416;
-        let t420 = t263 + t418;
-        let t421 = t367 * t420;
-        let t431: f64 = if c1 {
+        let force_dot_t127 = params.k * force_dot_t126;
+        let force_dot_t128 = u_sigma * force_dot_t127;
+        let force_dot_t129 = force_dot_t54 + force_dot_t128;
+        let force_dot_t130 = force_dot_t55 * force_dot_t115;
+        let force_dot_t131 = force_t3 * force_dot_t129;
+        let force_dot_t132 = force_t2 * force_dot_t130;
+        let force_dot_t133 = force_dot_t131 + force_dot_t132;
+        let force_dot_t134 = force_dot_t117 + force_dot_t133;
+        let force_dot_t135 = u_d_sigma * force_dot_t112;
+        let force_dot_t136 = force_dot_t56 - force_dot_t135;
+        let force_dot_t137 = force_t0 * force_dot_t130;
+        let force_dot_t138 = force_t3 * force_dot_t136;
+        let force_dot_t139 = force_dot_t137 + force_dot_t138;
+        let force_dot_t140 = force_dot_t134 + force_dot_t139;
+        let force_dot_0 = p_star[3][0] - force_dot_t140;
+        let force_dot_t141 = force_t9 * force_t8;
+        let force_dot_t142 = force_t11 * force_t11;
+        let force_dot_t143 = e_v_1 * force_dot_t80;
+        let force_dot_t144 = r_1 * thrust;
+        let force_dot_t145 = force_dot_t144 - params.g;
+        let force_dot_t146 = force_dot_t145 - p_star[2][1];
+        let force_dot_t147 = u_d_omega_t33 * force_dot_t146;
+        let force_dot_t148 = force_dot_t146 + force_dot_t147;
+        let force_dot_t149 = force_dot_t91 * force_dot_t146;
+        let force_dot_t150 = force_t8 + force_dot_t148;
+        let force_dot_t151 = force_dot_t110 * force_dot_t150;
+        let force_dot_t161: f64 = if psi_c1 {
             0.0
         } else {
-            let t422 = t262 * t262;
-            let t423 = t319 * t319;
-            let t424 = t263 + t416;
-            let t425 = t422 * t424;
-            let t426 = t262 * t417;
-            let t427 = t311 * t425;
-            let t428 = t426 - t427;
-            let t429 = t423 * t428;
-            let t430 = -t429;
-            t430
+            let force_dot_t152 = psi_t6 * psi_t6;
+            let force_dot_t153 = psi_t9 * psi_t9;
+            let force_dot_t154 = force_t8 + force_dot_t146;
+            let force_dot_t155 = force_dot_t152 * force_dot_t154;
+            let force_dot_t156 = psi_t6 * force_dot_t147;
+            let force_dot_t157 = omega_1_excess_2 * force_dot_t155;
+            let force_dot_t158 = force_dot_t156 - force_dot_t157;
+            let force_dot_t159 = force_dot_t153 * force_dot_t158;
+            let force_dot_t160 = -force_dot_t159;
+            force_dot_t160
         };
-        let t432 = params.k * t431;
-        let t433 = t258 * t432;
-        let t434 = t411 + t433;
-        let t435 = t412 * t419;
-        let t436 = t323 * t434;
-        let t437 = t322 * t435;
-        let t438 = t436 - t437;
-        let t439 = t421 + t438;
-        let t440 = t259 * t416;
-        let t441 = t413 + t440;
-        let t442 = t263 * t435;
-        let t443 = t323 * t441;
-        let t444 = t443 - t442;
-        let t445 = t439 + t444;
-        let t446 = p_star[3][1] - t445;
-        let t447 = t377 * t377;
-        let t448 = t190 * t410;
-        let t449 = t371 * t446;
-        let t450 = t448 + t449;
-        let t451 = t377 * t450;
-        let t452 = t447 * t451;
-        let t453 = t377 * t410;
-        let t454 = t190 * t452;
-        let t455 = t453 - t454;
-        let t456 = t377 * t446;
-        let t457 = t371 * t452;
-        let t458 = t456 - t457;
-        let t459 = t1 * t378;
-        let t460 = t0 * t379;
-        let t461 = t459 + t460;
-        let t462 = params.k_r * t461;
-        let t463 = t378 * t458;
-        let t464 = t379 * t455;
-        let t465 = t464 - t463;
-        let t466 = t462 + t465;
-        let t467 = t376 / params.w;
-        let t468 = t135 * t136;
-        let t469 = t315 * t316;
-        let t470 = t1 * t468;
-        let t471 = t0 * t469;
-        let t472 = t470 + t471;
-        let t473 = t467 * t472;
-        let t474 = t473 - t466;
-        Command {
-            thrust: t373,
-            omega: t474,
-        }
+        let force_dot_t162 = params.k * force_dot_t161;
+        let force_dot_t163 = u_sigma_2 * force_dot_t162;
+        let force_dot_t164 = force_dot_t141 + force_dot_t163;
+        let force_dot_t165 = force_dot_t142 * force_dot_t149;
+        let force_dot_t166 = force_t11 * force_dot_t164;
+        let force_dot_t167 = force_t10 * force_dot_t165;
+        let force_dot_t168 = force_dot_t166 - force_dot_t167;
+        let force_dot_t169 = force_dot_t151 + force_dot_t168;
+        let force_dot_t170 = u_d_sigma_2 * force_dot_t146;
+        let force_dot_t171 = force_dot_t143 + force_dot_t170;
+        let force_dot_t172 = force_t8 * force_dot_t165;
+        let force_dot_t173 = force_t11 * force_dot_t171;
+        let force_dot_t174 = force_dot_t173 - force_dot_t172;
+        let force_dot_t175 = force_dot_t169 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     pub fn eval_command_f32(
@@ -6443,550 +7063,583 @@ pub mod bounded_c3 {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Command<f32> {
-        let t0 = libm::sinf(state.theta);
-        let t1 = libm::cosf(state.theta);
-        let t2 = state.p[0] - p_star[0][0];
-        let t3 = state.p[1] - p_star[0][1];
-        let t4 = state.v[0] - p_star[1][0];
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let t7 = 4.0 * t6;
-        let t8 = 28.0 * t4;
-        let t9 = 12.0 * t5;
-        let c0: bool = (t4 >= -1.0) && (t4 <= 1.0);
-        let t10 = state.v[1] - p_star[1][1];
-        let t11 = t10 * t10;
-        let t12 = t10 * t11;
-        let t13 = 4.0 * t12;
-        let t14 = 28.0 * t10;
-        let t15 = 12.0 * t11;
-        let c1: bool = (t10 >= -1.0) && (t10 <= 1.0);
-        let (t78, t79, t80): (f32, f32, f32) = if t2 < -1.5 {
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t0 = e_v_0 * e_v_0;
+        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t4 = e_v_1 * e_v_1;
+        let omega_1_excess_t5 = e_v_1 * omega_1_excess_t4;
+        let omega_1_excess_t6 = 4.0 * omega_1_excess_t5;
+        let omega_1_excess_t7 = 28.0 * e_v_1;
+        let u_d_omega_t1 = 12.0 * omega_1_excess_t4;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t22): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t75, t76, t77): (f32, f32, f32) = if t2 < -0.5 {
-                let t16 = -0.5 - t2;
-                let t17 = 1.0 - t16;
-                let t18 = t17 * t17;
-                let t19 = t18 * t18;
-                let t20 = t16 * t16;
-                let t21 = t16 + t20;
-                let t22 = 0.5 + t21;
-                let t23 = t19 * t22;
-                let t24 = 1.0 - t23;
-                let t25 = -t24;
-                let t26 = t17 * t18;
-                let t27 = -2.0 * t16;
-                let t28 = -1.0 + t27;
-                let t29 = t22 * t26;
-                let t30 = 4.0 * t29;
-                let t31 = t19 * t28;
-                let t32 = t30 + t31;
-                let t33 = t26 * t28;
-                let t34 = t18 * t22;
-                let t35 = 3.0 * t34;
-                let t36 = t33 + t35;
-                let t37 = 4.0 * t36;
-                let t38 = 4.0 * t33;
-                let t39 = 2.0 * t19;
-                let t40 = t38 + t39;
-                let t41 = t37 + t40;
-                (t25, t32, t41)
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f32, f32, f32) = if e_p_0
+                < -0.5
+            {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = -2.0 * rise_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
+                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
+                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
+                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let force_dot_t1 = rise_t2 * rise_t6;
+                let force_dot_t2 = 3.0 * force_dot_t1;
+                let force_dot_t3 = force_dot_t0 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t3;
+                let force_dot_t5 = 4.0 * force_dot_t0;
+                let force_dot_t6 = 2.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = force_dot_t4 + force_dot_t7;
+                (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (t72, t73, t74): (f32, f32, f32) = if t2 <= 0.5 {
-                    (t2, 1.0, 0.0)
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f32, f32, f32) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
                 } else {
-                    let (t69, t70, t71): (f32, f32, f32) = if t2 <= 1.5 {
-                        let t42 = t2 + -0.5;
-                        let t43 = 1.0 - t42;
-                        let t44 = t43 * t43;
-                        let t45 = t44 * t44;
-                        let t46 = t42 * t42;
-                        let t47 = t42 + t46;
-                        let t48 = 0.5 + t47;
-                        let t49 = t45 * t48;
-                        let t50 = 1.0 - t49;
-                        let t51 = t43 * t44;
-                        let t52 = 2.0 * t42;
-                        let t53 = 1.0 + t52;
-                        let t54 = t48 * t51;
-                        let t55 = -4.0 * t54;
-                        let t56 = t45 * t53;
-                        let t57 = t55 + t56;
-                        let t58 = -t57;
-                        let t59 = t51 * t53;
-                        let t60 = t44 * t48;
-                        let t61 = -3.0 * t60;
-                        let t62 = t59 + t61;
-                        let t63 = -4.0 * t62;
-                        let t64 = -4.0 * t59;
-                        let t65 = 2.0 * t45;
-                        let t66 = t64 + t65;
-                        let t67 = t63 + t66;
-                        let t68 = -t67;
-                        (t50, t58, t68)
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_0
+                        <= 1.5
+                    {
+                        let rise_t8 = e_p_0 - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let u_d_sigma_t7 = rise_t9 * rise_t10;
+                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t11 = -3.0 * force_dot_t10;
+                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
+                        let force_dot_t13 = -4.0 * force_dot_t12;
+                        let force_dot_t14 = -4.0 * force_dot_t9;
+                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
+                        let force_dot_t18 = -force_dot_t17;
+                        (rise_2, u_d_sigma_t14, force_dot_t18)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t69, t70, t71)
+                    (u_sigma_t1, u_d_sigma_t15, force_dot_t19)
                 };
-                (t72, t73, t74)
+                (u_sigma_t2, u_d_sigma_t16, force_dot_t20)
             };
-            (t75, t76, t77)
+            (u_sigma_t3, u_d_sigma_t17, force_dot_t21)
         };
-        let t81 = t78 + t4;
-        let t82 = 1.0 / t81;
-        let t83 = t79 * t4;
-        let t84 = t4 * t80;
-        let t85 = 24.0 * t4;
-        let (t131, t132, t133): (f32, f32, f32) = if t4 < -2.0 {
-            let t86 = 18.0 * t5;
-            let t87 = t7 + t86;
-            let t88 = t87 + t8;
-            let t89 = 15.0 + t88;
-            let t90 = 0.041666668 * t89;
-            let t91 = 36.0 * t4;
-            let t92 = t9 + t91;
-            let t93 = 28.0 + t92;
-            let t94 = 0.041666668 * t93;
-            let t95 = 36.0 + t85;
-            let t96 = 0.041666668 * t95;
-            (t90, t94, t96)
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t23 = e_v_0 * force_dot_t22;
+        let force_dot_t24 = 24.0 * e_v_0;
+        let (omega_1_excess, u_d_omega_t17, force_dot_t34): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t8 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t9 = omega_1_excess_t2 + omega_1_excess_t8;
+            let omega_1_excess_t10 = omega_1_excess_t9 + omega_1_excess_t3;
+            let omega_1_excess_t11 = 15.0 + omega_1_excess_t10;
+            let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+            let u_d_omega_t2 = 36.0 * e_v_0;
+            let u_d_omega_t3 = u_d_omega_t0 + u_d_omega_t2;
+            let u_d_omega_t4 = 28.0 + u_d_omega_t3;
+            let u_d_omega_t5 = 0.041666668 * u_d_omega_t4;
+            let force_dot_t25 = 36.0 + force_dot_t24;
+            let force_dot_t26 = 0.041666668 * force_dot_t25;
+            (omega_1_excess_t12, u_d_omega_t5, force_dot_t26)
         } else {
-            let (t128, t129, t130): (f32, f32, f32) = if t4 < -1.0 {
-                let t97 = 1.0 + t4;
-                let t98 = t97 * t97;
-                let t99 = t98 * t98;
-                let t100 = -0.041666668 * t99;
-                let t101 = t97 * t98;
-                let t102 = -0.16666667 * t101;
-                let t103 = -0.5 * t98;
-                (t100, t102, t103)
+            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
+                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
+                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
+                let force_dot_t27 = -0.5 * omega_1_excess_t14;
+                (omega_1_excess_t16, u_d_omega_t7, force_dot_t27)
             } else {
-                let (t125, t126, t127): (f32, f32, f32) = if t4 <= 1.0 {
+                let (
+                    omega_1_excess_t27,
+                    u_d_omega_t15,
+                    force_dot_t32,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t122, t123, t124): (f32, f32, f32) = if t4 <= 2.0 {
-                        let t104 = -1.0 + t4;
-                        let t105 = t104 * t104;
-                        let t106 = t105 * t105;
-                        let t107 = 0.041666668 * t106;
-                        let t108 = t104 * t105;
-                        let t109 = 0.16666667 * t108;
-                        let t110 = 0.5 * t105;
-                        (t107, t109, t110)
+                    let (
+                        omega_1_excess_t26,
+                        u_d_omega_t14,
+                        force_dot_t31,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t17 = e_v_0 - 1.0;
+                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
+                        let force_dot_t28 = 0.5 * omega_1_excess_t18;
+                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t28)
                     } else {
-                        let t111 = -18.0 * t5;
-                        let t112 = t7 + t111;
-                        let t113 = t8 + t112;
-                        let t114 = -15.0 + t113;
-                        let t115 = 0.041666668 * t114;
-                        let t116 = -36.0 * t4;
-                        let t117 = t9 + t116;
-                        let t118 = 28.0 + t117;
-                        let t119 = 0.041666668 * t118;
-                        let t120 = -36.0 + t85;
-                        let t121 = 0.041666668 * t120;
-                        (t115, t119, t121)
+                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
+                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
+                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
+                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let u_d_omega_t10 = -36.0 * e_v_0;
+                        let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 28.0 + u_d_omega_t11;
+                        let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
+                        let force_dot_t29 = force_dot_t24 - 36.0;
+                        let force_dot_t30 = 0.041666668 * force_dot_t29;
+                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t30)
                     };
-                    (t122, t123, t124)
+                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t31)
                 };
-                (t125, t126, t127)
+                (omega_1_excess_t27, u_d_omega_t15, force_dot_t32)
             };
-            (t128, t129, t130)
+            (omega_1_excess_t28, u_d_omega_t16, force_dot_t33)
         };
-        let t134 = t4 + t131;
-        let t135 = 1.0 + t132;
-        let t136 = t78 + t134;
-        let t137 = t131 * t82;
-        let t138 = 1.0 + t137;
-        let t139 = 1.0 / t138;
-        let t140: f32 = if c0 { 1.0 } else { t139 };
-        let t141 = params.k * t140;
-        let t142 = t78 * t141;
-        let t143 = 1.0 / t135;
-        let t144 = t142 * t143;
-        let t145 = t143 * t83;
-        let (t186, t187): (f32, f32) = if t136 < -1.5 {
+        let u_omega = e_v_0 + omega_1_excess;
+        let u_d_omega = 1.0 + u_d_omega_t17;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t53): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t184, t185): (f32, f32) = if t136 < -0.5 {
-                let t146 = -0.5 - t136;
-                let t147 = 1.0 - t146;
-                let t148 = t147 * t147;
-                let t149 = t148 * t148;
-                let t150 = t146 * t146;
-                let t151 = t146 + t150;
-                let t152 = 0.5 + t151;
-                let t153 = t149 * t152;
-                let t154 = 1.0 - t153;
-                let t155 = -t154;
-                let t156 = t147 * t148;
-                let t157 = -2.0 * t146;
-                let t158 = -1.0 + t157;
-                let t159 = t152 * t156;
-                let t160 = 4.0 * t159;
-                let t161 = t149 * t158;
-                let t162 = t160 + t161;
-                (t155, t162)
+            let (sigma_t3, force_dot_t52): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t16 = -0.5 - lyapunov_z;
+                let rise_t17 = 1.0 - rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t18 * rise_t18;
+                let rise_t20 = rise_t16 * rise_t16;
+                let rise_t21 = rise_t16 + rise_t20;
+                let rise_t22 = 0.5 + rise_t21;
+                let rise_t23 = rise_t19 * rise_t22;
+                let rise_3 = 1.0 - rise_t23;
+                let sigma_t0 = -rise_3;
+                let force_dot_t35 = rise_t17 * rise_t18;
+                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t37 = force_dot_t36 - 1.0;
+                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t39 = 4.0 * force_dot_t38;
+                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t41 = force_dot_t39 + force_dot_t40;
+                (sigma_t0, force_dot_t41)
             } else {
-                let (t182, t183): (f32, f32) = if t136 <= 0.5 {
-                    (t136, 1.0)
+                let (sigma_t2, force_dot_t51): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
                 } else {
-                    let (t180, t181): (f32, f32) = if t136 <= 1.5 {
-                        let t163 = -0.5 + t136;
-                        let t164 = 1.0 - t163;
-                        let t165 = t164 * t164;
-                        let t166 = t165 * t165;
-                        let t167 = t163 * t163;
-                        let t168 = t163 + t167;
-                        let t169 = 0.5 + t168;
-                        let t170 = t166 * t169;
-                        let t171 = 1.0 - t170;
-                        let t172 = t164 * t165;
-                        let t173 = 2.0 * t163;
-                        let t174 = 1.0 + t173;
-                        let t175 = t169 * t172;
-                        let t176 = -4.0 * t175;
-                        let t177 = t166 * t174;
-                        let t178 = t176 + t177;
-                        let t179 = -t178;
-                        (t171, t179)
+                    let (sigma_t1, force_dot_t50): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let rise_t24 = lyapunov_z - 0.5;
+                        let rise_t25 = 1.0 - rise_t24;
+                        let rise_t26 = rise_t25 * rise_t25;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let rise_t28 = rise_t24 * rise_t24;
+                        let rise_t29 = rise_t24 + rise_t28;
+                        let rise_t30 = 0.5 + rise_t29;
+                        let rise_t31 = rise_t27 * rise_t30;
+                        let rise_4 = 1.0 - rise_t31;
+                        let force_dot_t42 = rise_t25 * rise_t26;
+                        let force_dot_t43 = 2.0 * rise_t24;
+                        let force_dot_t44 = 1.0 + force_dot_t43;
+                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t46 = -4.0 * force_dot_t45;
+                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t48 = force_dot_t46 + force_dot_t47;
+                        let force_dot_t49 = -force_dot_t48;
+                        (rise_4, force_dot_t49)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t180, t181)
+                    (sigma_t1, force_dot_t50)
                 };
-                (t182, t183)
+                (sigma_t2, force_dot_t51)
             };
-            (t184, t185)
+            (sigma_t3, force_dot_t52)
         };
-        let t188 = t186 + t144;
-        let t189 = t188 + t145;
-        let t190 = p_star[2][0] - t189;
-        let t191 = t0 * t190;
-        let t192 = t190 * t190;
-        let t193 = t141 * t83;
-        let t194 = t143 * t143;
-        let t195 = t4 * t84;
-        let (t258, t259, t260): (f32, f32, f32) = if t3 < -1.5 {
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t54 = force_t1 * force_t0;
+        let force_dot_t55 = force_t3 * force_t3;
+        let force_dot_t56 = e_v_0 * force_dot_t23;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t79): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (t255, t256, t257): (f32, f32, f32) = if t3 < -0.5 {
-                let t196 = -0.5 - t3;
-                let t197 = 1.0 - t196;
-                let t198 = t197 * t197;
-                let t199 = t198 * t198;
-                let t200 = t196 * t196;
-                let t201 = t196 + t200;
-                let t202 = 0.5 + t201;
-                let t203 = t199 * t202;
-                let t204 = 1.0 - t203;
-                let t205 = -t204;
-                let t206 = t197 * t198;
-                let t207 = -2.0 * t196;
-                let t208 = -1.0 + t207;
-                let t209 = t202 * t206;
-                let t210 = 4.0 * t209;
-                let t211 = t199 * t208;
-                let t212 = t210 + t211;
-                let t213 = t206 * t208;
-                let t214 = t198 * t202;
-                let t215 = 3.0 * t214;
-                let t216 = t213 + t215;
-                let t217 = 4.0 * t216;
-                let t218 = 4.0 * t213;
-                let t219 = 2.0 * t199;
-                let t220 = t218 + t219;
-                let t221 = t217 + t220;
-                (t205, t212, t221)
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f32, f32, f32) = if e_p_1
+                < -0.5
+            {
+                let rise_t32 = -0.5 - e_p_1;
+                let rise_t33 = 1.0 - rise_t32;
+                let rise_t34 = rise_t33 * rise_t33;
+                let rise_t35 = rise_t34 * rise_t34;
+                let rise_t36 = rise_t32 * rise_t32;
+                let rise_t37 = rise_t32 + rise_t36;
+                let rise_t38 = 0.5 + rise_t37;
+                let rise_t39 = rise_t35 * rise_t38;
+                let rise_5 = 1.0 - rise_t39;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t33 * rise_t34;
+                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
+                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
+                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
+                let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
+                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t59 = 3.0 * force_dot_t58;
+                let force_dot_t60 = force_dot_t57 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t60;
+                let force_dot_t62 = 4.0 * force_dot_t57;
+                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t64 = force_dot_t62 + force_dot_t63;
+                let force_dot_t65 = force_dot_t61 + force_dot_t64;
+                (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
             } else {
-                let (t252, t253, t254): (f32, f32, f32) = if t3 <= 0.5 {
-                    (t3, 1.0, 0.0)
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t77): (f32, f32, f32) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
                 } else {
-                    let (t249, t250, t251): (f32, f32, f32) = if t3 <= 1.5 {
-                        let t222 = t3 + -0.5;
-                        let t223 = 1.0 - t222;
-                        let t224 = t223 * t223;
-                        let t225 = t224 * t224;
-                        let t226 = t222 * t222;
-                        let t227 = t222 + t226;
-                        let t228 = 0.5 + t227;
-                        let t229 = t225 * t228;
-                        let t230 = 1.0 - t229;
-                        let t231 = t223 * t224;
-                        let t232 = 2.0 * t222;
-                        let t233 = 1.0 + t232;
-                        let t234 = t228 * t231;
-                        let t235 = -4.0 * t234;
-                        let t236 = t225 * t233;
-                        let t237 = t235 + t236;
-                        let t238 = -t237;
-                        let t239 = t231 * t233;
-                        let t240 = t224 * t228;
-                        let t241 = -3.0 * t240;
-                        let t242 = t239 + t241;
-                        let t243 = -4.0 * t242;
-                        let t244 = -4.0 * t239;
-                        let t245 = 2.0 * t225;
-                        let t246 = t244 + t245;
-                        let t247 = t243 + t246;
-                        let t248 = -t247;
-                        (t230, t238, t248)
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f32, f32, f32) = if e_p_1
+                        <= 1.5
+                    {
+                        let rise_t40 = e_p_1 - 0.5;
+                        let rise_t41 = 1.0 - rise_t40;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t40 * rise_t40;
+                        let rise_t45 = rise_t40 + rise_t44;
+                        let rise_t46 = 0.5 + rise_t45;
+                        let rise_t47 = rise_t43 * rise_t46;
+                        let rise_6 = 1.0 - rise_t47;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t68 = -3.0 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t66 + force_dot_t68;
+                        let force_dot_t70 = -4.0 * force_dot_t69;
+                        let force_dot_t71 = -4.0 * force_dot_t66;
+                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t73 = force_dot_t71 + force_dot_t72;
+                        let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                        let force_dot_t75 = -force_dot_t74;
+                        (rise_6, u_d_sigma_t32, force_dot_t75)
                     } else {
                         (1.0, 0.0, 0.0)
                     };
-                    (t249, t250, t251)
+                    (u_sigma_t5, u_d_sigma_t33, force_dot_t76)
                 };
-                (t252, t253, t254)
+                (u_sigma_t6, u_d_sigma_t34, force_dot_t77)
             };
-            (t255, t256, t257)
+            (u_sigma_t7, u_d_sigma_t35, force_dot_t78)
         };
-        let t261 = t258 + t10;
-        let t262 = 1.0 / t261;
-        let t263 = t259 * t10;
-        let t264 = t10 * t260;
-        let t265 = 24.0 * t10;
-        let (t311, t312, t313): (f32, f32, f32) = if t10 < -2.0 {
-            let t266 = 18.0 * t11;
-            let t267 = t13 + t266;
-            let t268 = t267 + t14;
-            let t269 = 15.0 + t268;
-            let t270 = 0.041666668 * t269;
-            let t271 = 36.0 * t10;
-            let t272 = t15 + t271;
-            let t273 = 28.0 + t272;
-            let t274 = 0.041666668 * t273;
-            let t275 = 36.0 + t265;
-            let t276 = 0.041666668 * t275;
-            (t270, t274, t276)
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t80 = e_v_1 * force_dot_t79;
+        let force_dot_t81 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t91): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
+            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
+            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
+            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t82 = 36.0 + force_dot_t81;
+            let force_dot_t83 = 0.041666668 * force_dot_t82;
+            (omega_1_excess_t33, u_d_omega_t21, force_dot_t83)
         } else {
-            let (t308, t309, t310): (f32, f32, f32) = if t10 < -1.0 {
-                let t277 = 1.0 + t10;
-                let t278 = t277 * t277;
-                let t279 = t278 * t278;
-                let t280 = -0.041666668 * t279;
-                let t281 = t277 * t278;
-                let t282 = -0.16666667 * t281;
-                let t283 = -0.5 * t278;
-                (t280, t282, t283)
+            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t90): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let omega_1_excess_t34 = 1.0 + e_v_1;
+                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
+                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
+                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t84 = -0.5 * omega_1_excess_t35;
+                (omega_1_excess_t37, u_d_omega_t23, force_dot_t84)
             } else {
-                let (t305, t306, t307): (f32, f32, f32) = if t10 <= 1.0 {
+                let (
+                    omega_1_excess_t48,
+                    u_d_omega_t31,
+                    force_dot_t89,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (t302, t303, t304): (f32, f32, f32) = if t10 <= 2.0 {
-                        let t284 = -1.0 + t10;
-                        let t285 = t284 * t284;
-                        let t286 = t285 * t285;
-                        let t287 = 0.041666668 * t286;
-                        let t288 = t284 * t285;
-                        let t289 = 0.16666667 * t288;
-                        let t290 = 0.5 * t285;
-                        (t287, t289, t290)
+                    let (
+                        omega_1_excess_t47,
+                        u_d_omega_t30,
+                        force_dot_t88,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t38 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t85)
                     } else {
-                        let t291 = -18.0 * t11;
-                        let t292 = t13 + t291;
-                        let t293 = t14 + t292;
-                        let t294 = -15.0 + t293;
-                        let t295 = 0.041666668 * t294;
-                        let t296 = -36.0 * t10;
-                        let t297 = t15 + t296;
-                        let t298 = 28.0 + t297;
-                        let t299 = 0.041666668 * t298;
-                        let t300 = -36.0 + t265;
-                        let t301 = 0.041666668 * t300;
-                        (t295, t299, t301)
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t86 = force_dot_t81 - 36.0;
+                        let force_dot_t87 = 0.041666668 * force_dot_t86;
+                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t87)
                     };
-                    (t302, t303, t304)
+                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t88)
                 };
-                (t305, t306, t307)
+                (omega_1_excess_t48, u_d_omega_t31, force_dot_t89)
             };
-            (t308, t309, t310)
+            (omega_1_excess_t49, u_d_omega_t32, force_dot_t90)
         };
-        let t314 = t10 + t311;
-        let t315 = 1.0 + t312;
-        let t316 = t258 + t314;
-        let t317 = t311 * t262;
-        let t318 = 1.0 + t317;
-        let t319 = 1.0 / t318;
-        let t320: f32 = if c1 { 1.0 } else { t319 };
-        let t321 = params.k * t320;
-        let t322 = t258 * t321;
-        let t323 = 1.0 / t315;
-        let t324 = t322 * t323;
-        let t325 = t323 * t263;
-        let (t366, t367): (f32, f32) = if t316 < -1.5 {
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t110): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (t364, t365): (f32, f32) = if t316 < -0.5 {
-                let t326 = -0.5 - t316;
-                let t327 = 1.0 - t326;
-                let t328 = t327 * t327;
-                let t329 = t328 * t328;
-                let t330 = t326 * t326;
-                let t331 = t326 + t330;
-                let t332 = 0.5 + t331;
-                let t333 = t329 * t332;
-                let t334 = 1.0 - t333;
-                let t335 = -t334;
-                let t336 = t327 * t328;
-                let t337 = -2.0 * t326;
-                let t338 = -1.0 + t337;
-                let t339 = t332 * t336;
-                let t340 = 4.0 * t339;
-                let t341 = t329 * t338;
-                let t342 = t340 + t341;
-                (t335, t342)
+            let (sigma_t7, force_dot_t109): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let rise_t48 = -0.5 - lyapunov_z_2;
+                let rise_t49 = 1.0 - rise_t48;
+                let rise_t50 = rise_t49 * rise_t49;
+                let rise_t51 = rise_t50 * rise_t50;
+                let rise_t52 = rise_t48 * rise_t48;
+                let rise_t53 = rise_t48 + rise_t52;
+                let rise_t54 = 0.5 + rise_t53;
+                let rise_t55 = rise_t51 * rise_t54;
+                let rise_7 = 1.0 - rise_t55;
+                let sigma_t4 = -rise_7;
+                let force_dot_t92 = rise_t49 * rise_t50;
+                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t94 = force_dot_t93 - 1.0;
+                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t96 = 4.0 * force_dot_t95;
+                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t98 = force_dot_t96 + force_dot_t97;
+                (sigma_t4, force_dot_t98)
             } else {
-                let (t362, t363): (f32, f32) = if t316 <= 0.5 {
-                    (t316, 1.0)
+                let (sigma_t6, force_dot_t108): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
                 } else {
-                    let (t360, t361): (f32, f32) = if t316 <= 1.5 {
-                        let t343 = -0.5 + t316;
-                        let t344 = 1.0 - t343;
-                        let t345 = t344 * t344;
-                        let t346 = t345 * t345;
-                        let t347 = t343 * t343;
-                        let t348 = t343 + t347;
-                        let t349 = 0.5 + t348;
-                        let t350 = t346 * t349;
-                        let t351 = 1.0 - t350;
-                        let t352 = t344 * t345;
-                        let t353 = 2.0 * t343;
-                        let t354 = 1.0 + t353;
-                        let t355 = t349 * t352;
-                        let t356 = -4.0 * t355;
-                        let t357 = t346 * t354;
-                        let t358 = t356 + t357;
-                        let t359 = -t358;
-                        (t351, t359)
+                    let (sigma_t5, force_dot_t107): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let rise_t56 = lyapunov_z_2 - 0.5;
+                        let rise_t57 = 1.0 - rise_t56;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let rise_t59 = rise_t58 * rise_t58;
+                        let rise_t60 = rise_t56 * rise_t56;
+                        let rise_t61 = rise_t56 + rise_t60;
+                        let rise_t62 = 0.5 + rise_t61;
+                        let rise_t63 = rise_t59 * rise_t62;
+                        let rise_8 = 1.0 - rise_t63;
+                        let force_dot_t99 = rise_t57 * rise_t58;
+                        let force_dot_t100 = 2.0 * rise_t56;
+                        let force_dot_t101 = 1.0 + force_dot_t100;
+                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t103 = -4.0 * force_dot_t102;
+                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t105 = force_dot_t103 + force_dot_t104;
+                        let force_dot_t106 = -force_dot_t105;
+                        (rise_8, force_dot_t106)
                     } else {
                         (1.0, 0.0)
                     };
-                    (t360, t361)
+                    (sigma_t5, force_dot_t107)
                 };
-                (t362, t363)
+                (sigma_t6, force_dot_t108)
             };
-            (t364, t365)
+            (sigma_t7, force_dot_t109)
         };
-        let t368 = t366 + t324;
-        let t369 = t368 + t325;
-        let t370 = params.g - t369;
-        let t371 = p_star[2][1] + t370;
-        let t372 = t1 * t371;
-        let t373 = t372 - t191;
-        let t374 = t371 * t371;
-        let t375 = t192 + t374;
-        let t376 = libm::sqrtf(t375);
-        let t377 = 1.0 / t376;
-        let t378 = t190 * t377;
-        let t379 = t371 * t377;
-        let t380 = t0 * t373;
-        let t381 = p_star[2][0] + t380;
-        let t382 = t132 * t381;
-        let t383 = t381 + t382;
-        let t384 = t133 * t381;
-        let t385 = t83 - t383;
-        let t386 = t187 * t385;
-        let t395: f32 = if c0 {
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t111 = thrust_t0 * thrust;
+        let force_dot_t112 = p_star[2][0] + force_dot_t111;
+        let force_dot_t113 = u_d_omega_t17 * force_dot_t112;
+        let force_dot_t114 = force_dot_t112 + force_dot_t113;
+        let force_dot_t115 = force_dot_t34 * force_dot_t112;
+        let force_dot_t116 = force_t0 - force_dot_t114;
+        let force_dot_t117 = force_dot_t53 * force_dot_t116;
+        let force_dot_t126: f32 = if psi_c0 {
             0.0
         } else {
-            let t387 = t82 * t82;
-            let t388 = t139 * t139;
-            let t389 = t83 - t381;
-            let t390 = t387 * t389;
-            let t391 = t82 * t382;
-            let t392 = t131 * t390;
-            let t393 = t391 + t392;
-            let t394 = t388 * t393;
-            t394
+            let force_dot_t118 = psi_t1 * psi_t1;
+            let force_dot_t119 = psi_t4 * psi_t4;
+            let force_dot_t120 = force_t0 - force_dot_t112;
+            let force_dot_t121 = force_dot_t118 * force_dot_t120;
+            let force_dot_t122 = psi_t1 * force_dot_t113;
+            let force_dot_t123 = omega_1_excess * force_dot_t121;
+            let force_dot_t124 = force_dot_t122 + force_dot_t123;
+            let force_dot_t125 = force_dot_t119 * force_dot_t124;
+            force_dot_t125
         };
-        let t396 = params.k * t395;
-        let t397 = t78 * t396;
-        let t398 = t193 + t397;
-        let t399 = t194 * t384;
-        let t400 = t143 * t398;
-        let t401 = t142 * t399;
-        let t402 = t400 + t401;
-        let t403 = t386 + t402;
-        let t404 = t79 * t381;
-        let t405 = t195 - t404;
-        let t406 = t83 * t399;
-        let t407 = t143 * t405;
-        let t408 = t406 + t407;
-        let t409 = t403 + t408;
-        let t410 = p_star[3][0] - t409;
-        let t411 = t321 * t263;
-        let t412 = t323 * t323;
-        let t413 = t10 * t264;
-        let t414 = t1 * t373;
-        let t415 = t414 - params.g;
-        let t416 = t415 - p_star[2][1];
-        let t417 = t312 * t416;
-        let t418 = t416 + t417;
-        let t419 = t313 * t416;
-        let t420 = t263 + t418;
-        let t421 = t367 * t420;
-        let t431: f32 = if c1 {
+        let force_dot_t127 = params.k * force_dot_t126;
+        let force_dot_t128 = u_sigma * force_dot_t127;
+        let force_dot_t129 = force_dot_t54 + force_dot_t128;
+        let force_dot_t130 = force_dot_t55 * force_dot_t115;
+        let force_dot_t131 = force_t3 * force_dot_t129;
+        let force_dot_t132 = force_t2 * force_dot_t130;
+        let force_dot_t133 = force_dot_t131 + force_dot_t132;
+        let force_dot_t134 = force_dot_t117 + force_dot_t133;
+        let force_dot_t135 = u_d_sigma * force_dot_t112;
+        let force_dot_t136 = force_dot_t56 - force_dot_t135;
+        let force_dot_t137 = force_t0 * force_dot_t130;
+        let force_dot_t138 = force_t3 * force_dot_t136;
+        let force_dot_t139 = force_dot_t137 + force_dot_t138;
+        let force_dot_t140 = force_dot_t134 + force_dot_t139;
+        let force_dot_0 = p_star[3][0] - force_dot_t140;
+        let force_dot_t141 = force_t9 * force_t8;
+        let force_dot_t142 = force_t11 * force_t11;
+        let force_dot_t143 = e_v_1 * force_dot_t80;
+        let force_dot_t144 = r_1 * thrust;
+        let force_dot_t145 = force_dot_t144 - params.g;
+        let force_dot_t146 = force_dot_t145 - p_star[2][1];
+        let force_dot_t147 = u_d_omega_t33 * force_dot_t146;
+        let force_dot_t148 = force_dot_t146 + force_dot_t147;
+        let force_dot_t149 = force_dot_t91 * force_dot_t146;
+        let force_dot_t150 = force_t8 + force_dot_t148;
+        let force_dot_t151 = force_dot_t110 * force_dot_t150;
+        let force_dot_t161: f32 = if psi_c1 {
             0.0
         } else {
-            let t422 = t262 * t262;
-            let t423 = t319 * t319;
-            let t424 = t263 + t416;
-            let t425 = t422 * t424;
-            let t426 = t262 * t417;
-            let t427 = t311 * t425;
-            let t428 = t426 - t427;
-            let t429 = t423 * t428;
-            let t430 = -t429;
-            t430
+            let force_dot_t152 = psi_t6 * psi_t6;
+            let force_dot_t153 = psi_t9 * psi_t9;
+            let force_dot_t154 = force_t8 + force_dot_t146;
+            let force_dot_t155 = force_dot_t152 * force_dot_t154;
+            let force_dot_t156 = psi_t6 * force_dot_t147;
+            let force_dot_t157 = omega_1_excess_2 * force_dot_t155;
+            let force_dot_t158 = force_dot_t156 - force_dot_t157;
+            let force_dot_t159 = force_dot_t153 * force_dot_t158;
+            let force_dot_t160 = -force_dot_t159;
+            force_dot_t160
         };
-        let t432 = params.k * t431;
-        let t433 = t258 * t432;
-        let t434 = t411 + t433;
-        let t435 = t412 * t419;
-        let t436 = t323 * t434;
-        let t437 = t322 * t435;
-        let t438 = t436 - t437;
-        let t439 = t421 + t438;
-        let t440 = t259 * t416;
-        let t441 = t413 + t440;
-        let t442 = t263 * t435;
-        let t443 = t323 * t441;
-        let t444 = t443 - t442;
-        let t445 = t439 + t444;
-        let t446 = p_star[3][1] - t445;
-        let t447 = t377 * t377;
-        let t448 = t190 * t410;
-        let t449 = t371 * t446;
-        let t450 = t448 + t449;
-        let t451 = t377 * t450;
-        let t452 = t447 * t451;
-        let t453 = t377 * t410;
-        let t454 = t190 * t452;
-        let t455 = t453 - t454;
-        let t456 = t377 * t446;
-        let t457 = t371 * t452;
-        let t458 = t456 - t457;
-        let t459 = t1 * t378;
-        let t460 = t0 * t379;
-        let t461 = t459 + t460;
-        let t462 = params.k_r * t461;
-        let t463 = t378 * t458;
-        let t464 = t379 * t455;
-        let t465 = t464 - t463;
-        let t466 = t462 + t465;
-        let t467 = t376 / params.w;
-        let t468 = t135 * t136;
-        let t469 = t315 * t316;
-        let t470 = t1 * t468;
-        let t471 = t0 * t469;
-        let t472 = t470 + t471;
-        let t473 = t467 * t472;
-        let t474 = t473 - t466;
-        Command {
-            thrust: t373,
-            omega: t474,
-        }
+        let force_dot_t162 = params.k * force_dot_t161;
+        let force_dot_t163 = u_sigma_2 * force_dot_t162;
+        let force_dot_t164 = force_dot_t141 + force_dot_t163;
+        let force_dot_t165 = force_dot_t142 * force_dot_t149;
+        let force_dot_t166 = force_t11 * force_dot_t164;
+        let force_dot_t167 = force_t10 * force_dot_t165;
+        let force_dot_t168 = force_dot_t166 - force_dot_t167;
+        let force_dot_t169 = force_dot_t151 + force_dot_t168;
+        let force_dot_t170 = u_d_sigma_2 * force_dot_t146;
+        let force_dot_t171 = force_dot_t143 + force_dot_t170;
+        let force_dot_t172 = force_t8 * force_dot_t165;
+        let force_dot_t173 = force_t11 * force_dot_t171;
+        let force_dot_t174 = force_dot_t173 - force_dot_t172;
+        let force_dot_t175 = force_dot_t169 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
     }
 }

@@ -7,7 +7,8 @@
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`), and what the same outputs would cost written as trees without sharing:
+//! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
+//! would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -93,324 +94,386 @@ pub mod thesis {
     pub const OPERATIONS: usize = 105;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.s * state.s;
-        let t1 = state.s * t0;
-        let (t69, t70, t71, t72, t73): (f64, f64, f64, f64, f64) = if state.s < -1.5 {
-            let t2 = -0.525 - state.s;
-            (-1.0, 0.0, 0.0, 0.0, t2)
+        let sigma_int_t0 = state.s * state.s;
+        let sigma_int_t1 = state.s * sigma_int_t0;
+        let (sigma, d_sigma, d2_sigma, d3_sigma, sigma_int): (f64, f64, f64, f64, f64) = if state
+            .s < -1.5
+        {
+            let sigma_int_t2 = -0.525 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t2)
         } else {
-            let t3 = t0 * t0;
-            let t4 = state.s * t3;
-            let t5 = -0.5 * t3;
-            let (t64, t65, t66, t67, t68): (f64, f64, f64, f64, f64) = if state.s < -0.5
-            {
-                let t6 = -1.5 - state.s;
-                let t7 = t6 * t6;
-                let t8 = t6 * t7;
-                let t9 = 1.0 + t8;
-                let t10 = t7 * t7;
-                let t11 = 0.5 * t10;
-                let t12 = t9 + t11;
-                let t13 = -t12;
-                let t14 = -2.0 * t6;
-                let t15 = -3.0 * t7;
-                let t16 = -2.0 * t8;
-                let t17 = t15 + t16;
-                let t18 = -t17;
-                let t19 = t6 + t7;
-                let t20 = -6.0 * t19;
-                let t21 = -1.0 + t14;
-                let t22 = -6.0 * t21;
-                let t23 = -0.1 * t4;
-                let t24 = t23 + t5;
-                let t25 = -0.75 * t1;
-                let t26 = t24 + t25;
-                let t27 = -0.15625 * state.s;
-                let t28 = t26 + t27;
-                let t29 = -0.018750000000000003 + t28;
-                (t13, t18, t20, t22, t29)
+            let sigma_int_t3 = sigma_int_t0 * sigma_int_t0;
+            let sigma_int_t4 = state.s * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let (
+                sigma_t3,
+                d_sigma_t9,
+                d2_sigma_t6,
+                d3_sigma_t8,
+                sigma_int_t24,
+            ): (f64, f64, f64, f64, f64) = if state.s < -0.5 {
+                let knee_u = -1.5 - state.s;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let sigma_t0 = -knee;
+                let d3_sigma_t0 = -2.0 * knee_u;
+                let d_sigma_t0 = -3.0 * knee_t0;
+                let d_sigma_t1 = -2.0 * knee_t1;
+                let d_sigma_t2 = d_sigma_t0 + d_sigma_t1;
+                let d_sigma_t3 = -d_sigma_t2;
+                let d2_sigma_t0 = knee_u + knee_t0;
+                let d2_sigma_t1 = -6.0 * d2_sigma_t0;
+                let d3_sigma_t1 = d3_sigma_t0 - 1.0;
+                let d3_sigma_t2 = -6.0 * d3_sigma_t1;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t1;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * state.s;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
+                (sigma_t0, d_sigma_t3, d2_sigma_t1, d3_sigma_t2, sigma_int_t12)
             } else {
-                let (t59, t60, t61, t62, t63): (f64, f64, f64, f64, f64) = if state.s
-                    <= 0.5
-                {
-                    let t30 = 0.5 * t0;
-                    (state.s, 1.0, 0.0, 0.0, t30)
+                let (
+                    sigma_t2,
+                    d_sigma_t8,
+                    d2_sigma_t5,
+                    d3_sigma_t7,
+                    sigma_int_t23,
+                ): (f64, f64, f64, f64, f64) = if state.s <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t0;
+                    (state.s, 1.0, 0.0, 0.0, sigma_int_t13)
                 } else {
-                    let (t54, t55, t56, t57, t58): (f64, f64, f64, f64, f64) = if state.s
-                        <= 1.5
-                    {
-                        let t31 = state.s + -1.5;
-                        let t32 = t31 * t31;
-                        let t33 = t31 * t32;
-                        let t34 = 1.0 + t33;
-                        let t35 = t32 * t32;
-                        let t36 = 0.5 * t35;
-                        let t37 = t34 + t36;
-                        let t38 = 2.0 * t31;
-                        let t39 = 3.0 * t32;
-                        let t40 = 2.0 * t33;
-                        let t41 = t39 + t40;
-                        let t42 = t31 + t32;
-                        let t43 = 6.0 * t42;
-                        let t44 = 1.0 + t38;
-                        let t45 = 6.0 * t44;
-                        let t46 = 0.75 * t1;
-                        let t47 = 0.15625 * state.s;
-                        let t48 = 0.1 * t4;
-                        let t49 = t5 + t48;
-                        let t50 = t46 + t49;
-                        let t51 = t47 + t50;
-                        let t52 = -0.018750000000000003 + t51;
-                        (t37, t41, t43, t45, t52)
+                    let (
+                        sigma_t1,
+                        d_sigma_t7,
+                        d2_sigma_t4,
+                        d3_sigma_t6,
+                        sigma_int_t22,
+                    ): (f64, f64, f64, f64, f64) = if state.s <= 1.5 {
+                        let knee_u_2 = state.s - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let d3_sigma_t3 = 2.0 * knee_u_2;
+                        let d_sigma_t4 = 3.0 * knee_t5;
+                        let d_sigma_t5 = 2.0 * knee_t6;
+                        let d_sigma_t6 = d_sigma_t4 + d_sigma_t5;
+                        let d2_sigma_t2 = knee_u_2 + knee_t5;
+                        let d2_sigma_t3 = 6.0 * d2_sigma_t2;
+                        let d3_sigma_t4 = 1.0 + d3_sigma_t3;
+                        let d3_sigma_t5 = 6.0 * d3_sigma_t4;
+                        let sigma_int_t14 = 0.75 * sigma_int_t1;
+                        let sigma_int_t15 = 0.15625 * state.s;
+                        let sigma_int_t16 = 0.1 * sigma_int_t4;
+                        let sigma_int_t17 = sigma_int_t5 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
+                        (knee_2, d_sigma_t6, d2_sigma_t3, d3_sigma_t5, sigma_int_t20)
                     } else {
-                        let t53 = state.s + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t53)
+                        let sigma_int_t21 = state.s - 0.525;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t21)
                     };
-                    (t54, t55, t56, t57, t58)
+                    (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, sigma_int_t22)
                 };
-                (t59, t60, t61, t62, t63)
+                (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, sigma_int_t23)
             };
-            (t64, t65, t66, t67, t68)
+            (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, sigma_int_t24)
         };
-        let t74 = 4.0 * t1;
-        let t75 = 28.0 * state.s;
-        let t76 = 12.0 * t0;
-        let t77 = 24.0 * state.s;
-        let (t127, t128, t129, t130): (f64, f64, f64, f64) = if state.s < -2.0 {
-            let t78 = 18.0 * t0;
-            let t79 = t74 + t78;
-            let t80 = t79 + t75;
-            let t81 = 15.0 + t80;
-            let t82 = 0.041666666666666664 * t81;
-            let t83 = 36.0 * state.s;
-            let t84 = t76 + t83;
-            let t85 = 28.0 + t84;
-            let t86 = 0.041666666666666664 * t85;
-            let t87 = 36.0 + t77;
-            let t88 = 0.041666666666666664 * t87;
-            (t82, t86, t88, 1.0)
+        let omega_1_excess_t0 = 4.0 * sigma_int_t1;
+        let omega_1_excess_t1 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_int_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f64, f64, f64, f64) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t2 = 18.0 * sigma_int_t0;
+            let omega_1_excess_t3 = omega_1_excess_t0 + omega_1_excess_t2;
+            let omega_1_excess_t4 = omega_1_excess_t3 + omega_1_excess_t1;
+            let omega_1_excess_t5 = 15.0 + omega_1_excess_t4;
+            let omega_1_excess_t6 = 0.041666666666666664 * omega_1_excess_t5;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666666666666664 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
+            (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t123, t124, t125, t126): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let t89 = state.s + 1.0;
-                let t90 = t89 * t89;
-                let t91 = t90 * t90;
-                let t92 = -0.041666666666666664 * t91;
-                let t93 = t89 * t90;
-                let t94 = -0.16666666666666666 * t93;
-                let t95 = -0.5 * t90;
-                let t96 = -t89;
-                (t92, t94, t95, t96)
+            let (
+                omega_1_excess_t22,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let omega_1_excess_t7 = state.s + 1.0;
+                let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = -0.041666666666666664 * omega_1_excess_t9;
+                let d_omega_t5 = omega_1_excess_t7 * omega_1_excess_t8;
+                let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -omega_1_excess_t7;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t119, t120, t121, t122): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t21,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t115, t116, t117, t118): (f64, f64, f64, f64) = if state.s
-                        <= 2.0
-                    {
-                        let t97 = state.s + -1.0;
-                        let t98 = t97 * t97;
-                        let t99 = t98 * t98;
-                        let t100 = 0.041666666666666664 * t99;
-                        let t101 = t97 * t98;
-                        let t102 = 0.16666666666666666 * t101;
-                        let t103 = 0.5 * t98;
-                        (t100, t102, t103, t97)
+                    let (
+                        omega_1_excess_t20,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f64, f64, f64, f64) = if state.s <= 2.0 {
+                        let omega_1_excess_t11 = state.s - 1.0;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let d_omega_t7 = omega_1_excess_t11 * omega_1_excess_t12;
+                        let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, d_omega_t8, d2_omega_t4, omega_1_excess_t11)
                     } else {
-                        let t104 = -18.0 * t0;
-                        let t105 = t74 + t104;
-                        let t106 = t75 + t105;
-                        let t107 = -15.0 + t106;
-                        let t108 = 0.041666666666666664 * t107;
-                        let t109 = -36.0 * state.s;
-                        let t110 = t76 + t109;
-                        let t111 = 28.0 + t110;
-                        let t112 = 0.041666666666666664 * t111;
-                        let t113 = -36.0 + t77;
-                        let t114 = 0.041666666666666664 * t113;
-                        (t108, t112, t114, 1.0)
+                        let omega_1_excess_t15 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t0 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
+                        (omega_1_excess_t19, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t115, t116, t117, t118)
+                    (omega_1_excess_t20, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t119, t120, t121, t122)
+                (omega_1_excess_t21, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t123, t124, t125, t126)
+            (omega_1_excess_t22, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t131 = state.s + t127;
-        let t132 = 1.0 + t128;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t69,
-            d_sigma: t70,
-            d2_sigma: t71,
-            d3_sigma: t72,
-            sigma_int: t73,
-            rho: t69,
-            d_rho: t70,
-            d2_rho: t71,
-            omega: t131,
-            d_omega: t132,
-            d2_omega: t129,
-            d3_omega: t130,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.s * state.s;
-        let t1 = state.s * t0;
-        let (t69, t70, t71, t72, t73): (f32, f32, f32, f32, f32) = if state.s < -1.5 {
-            let t2 = -0.525 - state.s;
-            (-1.0, 0.0, 0.0, 0.0, t2)
+        let sigma_int_t0 = state.s * state.s;
+        let sigma_int_t1 = state.s * sigma_int_t0;
+        let (sigma, d_sigma, d2_sigma, d3_sigma, sigma_int): (f32, f32, f32, f32, f32) = if state
+            .s < -1.5
+        {
+            let sigma_int_t2 = -0.525 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t2)
         } else {
-            let t3 = t0 * t0;
-            let t4 = state.s * t3;
-            let t5 = -0.5 * t3;
-            let (t64, t65, t66, t67, t68): (f32, f32, f32, f32, f32) = if state.s < -0.5
-            {
-                let t6 = -1.5 - state.s;
-                let t7 = t6 * t6;
-                let t8 = t6 * t7;
-                let t9 = 1.0 + t8;
-                let t10 = t7 * t7;
-                let t11 = 0.5 * t10;
-                let t12 = t9 + t11;
-                let t13 = -t12;
-                let t14 = -2.0 * t6;
-                let t15 = -3.0 * t7;
-                let t16 = -2.0 * t8;
-                let t17 = t15 + t16;
-                let t18 = -t17;
-                let t19 = t6 + t7;
-                let t20 = -6.0 * t19;
-                let t21 = -1.0 + t14;
-                let t22 = -6.0 * t21;
-                let t23 = -0.1 * t4;
-                let t24 = t23 + t5;
-                let t25 = -0.75 * t1;
-                let t26 = t24 + t25;
-                let t27 = -0.15625 * state.s;
-                let t28 = t26 + t27;
-                let t29 = -0.01875 + t28;
-                (t13, t18, t20, t22, t29)
+            let sigma_int_t3 = sigma_int_t0 * sigma_int_t0;
+            let sigma_int_t4 = state.s * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let (
+                sigma_t3,
+                d_sigma_t9,
+                d2_sigma_t6,
+                d3_sigma_t8,
+                sigma_int_t24,
+            ): (f32, f32, f32, f32, f32) = if state.s < -0.5 {
+                let knee_u = -1.5 - state.s;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let sigma_t0 = -knee;
+                let d3_sigma_t0 = -2.0 * knee_u;
+                let d_sigma_t0 = -3.0 * knee_t0;
+                let d_sigma_t1 = -2.0 * knee_t1;
+                let d_sigma_t2 = d_sigma_t0 + d_sigma_t1;
+                let d_sigma_t3 = -d_sigma_t2;
+                let d2_sigma_t0 = knee_u + knee_t0;
+                let d2_sigma_t1 = -6.0 * d2_sigma_t0;
+                let d3_sigma_t1 = d3_sigma_t0 - 1.0;
+                let d3_sigma_t2 = -6.0 * d3_sigma_t1;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t1;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * state.s;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let sigma_int_t12 = sigma_int_t11 - 0.01875;
+                (sigma_t0, d_sigma_t3, d2_sigma_t1, d3_sigma_t2, sigma_int_t12)
             } else {
-                let (t59, t60, t61, t62, t63): (f32, f32, f32, f32, f32) = if state.s
-                    <= 0.5
-                {
-                    let t30 = 0.5 * t0;
-                    (state.s, 1.0, 0.0, 0.0, t30)
+                let (
+                    sigma_t2,
+                    d_sigma_t8,
+                    d2_sigma_t5,
+                    d3_sigma_t7,
+                    sigma_int_t23,
+                ): (f32, f32, f32, f32, f32) = if state.s <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t0;
+                    (state.s, 1.0, 0.0, 0.0, sigma_int_t13)
                 } else {
-                    let (t54, t55, t56, t57, t58): (f32, f32, f32, f32, f32) = if state.s
-                        <= 1.5
-                    {
-                        let t31 = state.s + -1.5;
-                        let t32 = t31 * t31;
-                        let t33 = t31 * t32;
-                        let t34 = 1.0 + t33;
-                        let t35 = t32 * t32;
-                        let t36 = 0.5 * t35;
-                        let t37 = t34 + t36;
-                        let t38 = 2.0 * t31;
-                        let t39 = 3.0 * t32;
-                        let t40 = 2.0 * t33;
-                        let t41 = t39 + t40;
-                        let t42 = t31 + t32;
-                        let t43 = 6.0 * t42;
-                        let t44 = 1.0 + t38;
-                        let t45 = 6.0 * t44;
-                        let t46 = 0.75 * t1;
-                        let t47 = 0.15625 * state.s;
-                        let t48 = 0.1 * t4;
-                        let t49 = t5 + t48;
-                        let t50 = t46 + t49;
-                        let t51 = t47 + t50;
-                        let t52 = -0.01875 + t51;
-                        (t37, t41, t43, t45, t52)
+                    let (
+                        sigma_t1,
+                        d_sigma_t7,
+                        d2_sigma_t4,
+                        d3_sigma_t6,
+                        sigma_int_t22,
+                    ): (f32, f32, f32, f32, f32) = if state.s <= 1.5 {
+                        let knee_u_2 = state.s - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_u_2 * knee_t5;
+                        let knee_t7 = 1.0 + knee_t6;
+                        let knee_t8 = knee_t5 * knee_t5;
+                        let knee_t9 = 0.5 * knee_t8;
+                        let knee_2 = knee_t7 + knee_t9;
+                        let d3_sigma_t3 = 2.0 * knee_u_2;
+                        let d_sigma_t4 = 3.0 * knee_t5;
+                        let d_sigma_t5 = 2.0 * knee_t6;
+                        let d_sigma_t6 = d_sigma_t4 + d_sigma_t5;
+                        let d2_sigma_t2 = knee_u_2 + knee_t5;
+                        let d2_sigma_t3 = 6.0 * d2_sigma_t2;
+                        let d3_sigma_t4 = 1.0 + d3_sigma_t3;
+                        let d3_sigma_t5 = 6.0 * d3_sigma_t4;
+                        let sigma_int_t14 = 0.75 * sigma_int_t1;
+                        let sigma_int_t15 = 0.15625 * state.s;
+                        let sigma_int_t16 = 0.1 * sigma_int_t4;
+                        let sigma_int_t17 = sigma_int_t5 + sigma_int_t16;
+                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
+                        (knee_2, d_sigma_t6, d2_sigma_t3, d3_sigma_t5, sigma_int_t20)
                     } else {
-                        let t53 = state.s + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t53)
+                        let sigma_int_t21 = state.s - 0.525;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t21)
                     };
-                    (t54, t55, t56, t57, t58)
+                    (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, sigma_int_t22)
                 };
-                (t59, t60, t61, t62, t63)
+                (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, sigma_int_t23)
             };
-            (t64, t65, t66, t67, t68)
+            (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, sigma_int_t24)
         };
-        let t74 = 4.0 * t1;
-        let t75 = 28.0 * state.s;
-        let t76 = 12.0 * t0;
-        let t77 = 24.0 * state.s;
-        let (t127, t128, t129, t130): (f32, f32, f32, f32) = if state.s < -2.0 {
-            let t78 = 18.0 * t0;
-            let t79 = t74 + t78;
-            let t80 = t79 + t75;
-            let t81 = 15.0 + t80;
-            let t82 = 0.041666668 * t81;
-            let t83 = 36.0 * state.s;
-            let t84 = t76 + t83;
-            let t85 = 28.0 + t84;
-            let t86 = 0.041666668 * t85;
-            let t87 = 36.0 + t77;
-            let t88 = 0.041666668 * t87;
-            (t82, t86, t88, 1.0)
+        let omega_1_excess_t0 = 4.0 * sigma_int_t1;
+        let omega_1_excess_t1 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_int_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f32, f32, f32, f32) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t2 = 18.0 * sigma_int_t0;
+            let omega_1_excess_t3 = omega_1_excess_t0 + omega_1_excess_t2;
+            let omega_1_excess_t4 = omega_1_excess_t3 + omega_1_excess_t1;
+            let omega_1_excess_t5 = 15.0 + omega_1_excess_t4;
+            let omega_1_excess_t6 = 0.041666668 * omega_1_excess_t5;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666668 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666668 * d2_omega_t1;
+            (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t123, t124, t125, t126): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let t89 = state.s + 1.0;
-                let t90 = t89 * t89;
-                let t91 = t90 * t90;
-                let t92 = -0.041666668 * t91;
-                let t93 = t89 * t90;
-                let t94 = -0.16666667 * t93;
-                let t95 = -0.5 * t90;
-                let t96 = -t89;
-                (t92, t94, t95, t96)
+            let (
+                omega_1_excess_t22,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let omega_1_excess_t7 = state.s + 1.0;
+                let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = -0.041666668 * omega_1_excess_t9;
+                let d_omega_t5 = omega_1_excess_t7 * omega_1_excess_t8;
+                let d_omega_t6 = -0.16666667 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -omega_1_excess_t7;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t119, t120, t121, t122): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t21,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t115, t116, t117, t118): (f32, f32, f32, f32) = if state.s
-                        <= 2.0
-                    {
-                        let t97 = state.s + -1.0;
-                        let t98 = t97 * t97;
-                        let t99 = t98 * t98;
-                        let t100 = 0.041666668 * t99;
-                        let t101 = t97 * t98;
-                        let t102 = 0.16666667 * t101;
-                        let t103 = 0.5 * t98;
-                        (t100, t102, t103, t97)
+                    let (
+                        omega_1_excess_t20,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f32, f32, f32, f32) = if state.s <= 2.0 {
+                        let omega_1_excess_t11 = state.s - 1.0;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let d_omega_t7 = omega_1_excess_t11 * omega_1_excess_t12;
+                        let d_omega_t8 = 0.16666667 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, d_omega_t8, d2_omega_t4, omega_1_excess_t11)
                     } else {
-                        let t104 = -18.0 * t0;
-                        let t105 = t74 + t104;
-                        let t106 = t75 + t105;
-                        let t107 = -15.0 + t106;
-                        let t108 = 0.041666668 * t107;
-                        let t109 = -36.0 * state.s;
-                        let t110 = t76 + t109;
-                        let t111 = 28.0 + t110;
-                        let t112 = 0.041666668 * t111;
-                        let t113 = -36.0 + t77;
-                        let t114 = 0.041666668 * t113;
-                        (t108, t112, t114, 1.0)
+                        let omega_1_excess_t15 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t0 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666668 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666668 * d2_omega_t5;
+                        (omega_1_excess_t19, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t115, t116, t117, t118)
+                    (omega_1_excess_t20, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t119, t120, t121, t122)
+                (omega_1_excess_t21, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t123, t124, t125, t126)
+            (omega_1_excess_t22, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t131 = state.s + t127;
-        let t132 = 1.0 + t128;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t69,
-            d_sigma: t70,
-            d2_sigma: t71,
-            d3_sigma: t72,
-            sigma_int: t73,
-            rho: t69,
-            d_rho: t70,
-            d2_rho: t71,
-            omega: t131,
-            d_omega: t132,
-            d2_omega: t129,
-            d3_omega: t130,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
 }
@@ -421,234 +484,270 @@ pub mod smooth {
     pub const OPERATIONS: usize = 83;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.s * state.s;
-        let t1 = 1.0 + t0;
-        let t2 = libm::sqrt(t1);
-        let t3 = 1.0 / t2;
-        let t4 = state.s * t3;
-        let t5 = t3 * t3;
-        let t6 = t4 * t5;
-        let t7 = state.s * t6;
-        let t8 = t3 - t7;
-        let t9 = t3 * t6;
-        let t10 = t5 * t8;
-        let t11 = t4 * t9;
-        let t12 = -2.0 * t11;
-        let t13 = t10 + t12;
-        let t14 = state.s * t13;
-        let t15 = t6 + t14;
-        let t16 = t6 + t15;
-        let t17 = -t16;
-        let t18 = t6 * t6;
-        let t19 = t3 * t13;
-        let t20 = t19 - t18;
-        let t21 = t8 * t9;
-        let t22 = -2.0 * t21;
-        let t23 = t5 * t16;
-        let t24 = t22 - t23;
-        let t25 = t4 * t20;
-        let t26 = t21 + t25;
-        let t27 = -2.0 * t26;
-        let t28 = t24 + t27;
-        let t29 = state.s * t28;
-        let t30 = t13 + t29;
-        let t31 = t13 + t30;
-        let t32 = t13 + t31;
-        let t33 = -t32;
-        let t34 = t2 + -1.0;
-        let t35 = state.s * t0;
-        let t36 = 4.0 * t35;
-        let t37 = 28.0 * state.s;
-        let t38 = 12.0 * t0;
-        let t39 = 24.0 * state.s;
-        let (t89, t90, t91, t92): (f64, f64, f64, f64) = if state.s < -2.0 {
-            let t40 = 18.0 * t0;
-            let t41 = t36 + t40;
-            let t42 = t41 + t37;
-            let t43 = 15.0 + t42;
-            let t44 = 0.041666666666666664 * t43;
-            let t45 = 36.0 * state.s;
-            let t46 = t38 + t45;
-            let t47 = 28.0 + t46;
-            let t48 = 0.041666666666666664 * t47;
-            let t49 = 36.0 + t39;
-            let t50 = 0.041666666666666664 * t49;
-            (t44, t48, t50, 1.0)
+        let sigma_t0 = state.s * state.s;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = state.s * sigma_t3;
+        let d_sigma_t0 = sigma_t3 * sigma_t3;
+        let d_sigma_t1 = sigma * d_sigma_t0;
+        let d_sigma_t2 = state.s * d_sigma_t1;
+        let d_sigma = sigma_t3 - d_sigma_t2;
+        let d2_sigma_t0 = sigma_t3 * d_sigma_t1;
+        let d2_sigma_t1 = d_sigma_t0 * d_sigma;
+        let d2_sigma_t2 = sigma * d2_sigma_t0;
+        let d2_sigma_t3 = -2.0 * d2_sigma_t2;
+        let d2_sigma_t4 = d2_sigma_t1 + d2_sigma_t3;
+        let d2_sigma_t5 = state.s * d2_sigma_t4;
+        let d2_sigma_t6 = d_sigma_t1 + d2_sigma_t5;
+        let d2_sigma_t7 = d_sigma_t1 + d2_sigma_t6;
+        let d2_sigma = -d2_sigma_t7;
+        let d3_sigma_t0 = d_sigma_t1 * d_sigma_t1;
+        let d3_sigma_t1 = sigma_t3 * d2_sigma_t4;
+        let d3_sigma_t2 = d3_sigma_t1 - d3_sigma_t0;
+        let d3_sigma_t3 = d_sigma * d2_sigma_t0;
+        let d3_sigma_t4 = -2.0 * d3_sigma_t3;
+        let d3_sigma_t5 = d_sigma_t0 * d2_sigma_t7;
+        let d3_sigma_t6 = d3_sigma_t4 - d3_sigma_t5;
+        let d3_sigma_t7 = sigma * d3_sigma_t2;
+        let d3_sigma_t8 = d3_sigma_t3 + d3_sigma_t7;
+        let d3_sigma_t9 = -2.0 * d3_sigma_t8;
+        let d3_sigma_t10 = d3_sigma_t6 + d3_sigma_t9;
+        let d3_sigma_t11 = state.s * d3_sigma_t10;
+        let d3_sigma_t12 = d2_sigma_t4 + d3_sigma_t11;
+        let d3_sigma_t13 = d2_sigma_t4 + d3_sigma_t12;
+        let d3_sigma_t14 = d2_sigma_t4 + d3_sigma_t13;
+        let d3_sigma = -d3_sigma_t14;
+        let sigma_int = sigma_t2 - 1.0;
+        let omega_1_excess_t0 = state.s * sigma_t0;
+        let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f64, f64, f64, f64) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t3 = 18.0 * sigma_t0;
+            let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
+            let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
+            let omega_1_excess_t6 = 15.0 + omega_1_excess_t5;
+            let omega_1_excess_t7 = 0.041666666666666664 * omega_1_excess_t6;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666666666666664 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
+            (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t85, t86, t87, t88): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let t51 = state.s + 1.0;
-                let t52 = t51 * t51;
-                let t53 = t52 * t52;
-                let t54 = -0.041666666666666664 * t53;
-                let t55 = t51 * t52;
-                let t56 = -0.16666666666666666 * t55;
-                let t57 = -0.5 * t52;
-                let t58 = -t51;
-                (t54, t56, t57, t58)
+            let (
+                omega_1_excess_t23,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let omega_1_excess_t8 = state.s + 1.0;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
+                let d3_omega_t0 = -omega_1_excess_t8;
+                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t81, t82, t83, t84): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t22,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t77, t78, t79, t80): (f64, f64, f64, f64) = if state.s <= 2.0 {
-                        let t59 = state.s + -1.0;
-                        let t60 = t59 * t59;
-                        let t61 = t60 * t60;
-                        let t62 = 0.041666666666666664 * t61;
-                        let t63 = t59 * t60;
-                        let t64 = 0.16666666666666666 * t63;
-                        let t65 = 0.5 * t60;
-                        (t62, t64, t65, t59)
+                    let (
+                        omega_1_excess_t21,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f64, f64, f64, f64) = if state.s <= 2.0 {
+                        let omega_1_excess_t12 = state.s - 1.0;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = 0.041666666666666664
+                            * omega_1_excess_t14;
+                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
+                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
                     } else {
-                        let t66 = -18.0 * t0;
-                        let t67 = t36 + t66;
-                        let t68 = t37 + t67;
-                        let t69 = -15.0 + t68;
-                        let t70 = 0.041666666666666664 * t69;
-                        let t71 = -36.0 * state.s;
-                        let t72 = t38 + t71;
-                        let t73 = 28.0 + t72;
-                        let t74 = 0.041666666666666664 * t73;
-                        let t75 = -36.0 + t39;
-                        let t76 = 0.041666666666666664 * t75;
-                        (t70, t74, t76, 1.0)
+                        let omega_1_excess_t16 = -18.0 * sigma_t0;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
+                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t77, t78, t79, t80)
+                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t81, t82, t83, t84)
+                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t85, t86, t87, t88)
+            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t93 = state.s + t89;
-        let t94 = 1.0 + t90;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t4,
-            d_sigma: t8,
-            d2_sigma: t17,
-            d3_sigma: t33,
-            sigma_int: t34,
-            rho: t4,
-            d_rho: t8,
-            d2_rho: t17,
-            omega: t93,
-            d_omega: t94,
-            d2_omega: t91,
-            d3_omega: t92,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.s * state.s;
-        let t1 = 1.0 + t0;
-        let t2 = libm::sqrtf(t1);
-        let t3 = 1.0 / t2;
-        let t4 = state.s * t3;
-        let t5 = t3 * t3;
-        let t6 = t4 * t5;
-        let t7 = state.s * t6;
-        let t8 = t3 - t7;
-        let t9 = t3 * t6;
-        let t10 = t5 * t8;
-        let t11 = t4 * t9;
-        let t12 = -2.0 * t11;
-        let t13 = t10 + t12;
-        let t14 = state.s * t13;
-        let t15 = t6 + t14;
-        let t16 = t6 + t15;
-        let t17 = -t16;
-        let t18 = t6 * t6;
-        let t19 = t3 * t13;
-        let t20 = t19 - t18;
-        let t21 = t8 * t9;
-        let t22 = -2.0 * t21;
-        let t23 = t5 * t16;
-        let t24 = t22 - t23;
-        let t25 = t4 * t20;
-        let t26 = t21 + t25;
-        let t27 = -2.0 * t26;
-        let t28 = t24 + t27;
-        let t29 = state.s * t28;
-        let t30 = t13 + t29;
-        let t31 = t13 + t30;
-        let t32 = t13 + t31;
-        let t33 = -t32;
-        let t34 = t2 + -1.0;
-        let t35 = state.s * t0;
-        let t36 = 4.0 * t35;
-        let t37 = 28.0 * state.s;
-        let t38 = 12.0 * t0;
-        let t39 = 24.0 * state.s;
-        let (t89, t90, t91, t92): (f32, f32, f32, f32) = if state.s < -2.0 {
-            let t40 = 18.0 * t0;
-            let t41 = t36 + t40;
-            let t42 = t41 + t37;
-            let t43 = 15.0 + t42;
-            let t44 = 0.041666668 * t43;
-            let t45 = 36.0 * state.s;
-            let t46 = t38 + t45;
-            let t47 = 28.0 + t46;
-            let t48 = 0.041666668 * t47;
-            let t49 = 36.0 + t39;
-            let t50 = 0.041666668 * t49;
-            (t44, t48, t50, 1.0)
+        let sigma_t0 = state.s * state.s;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = state.s * sigma_t3;
+        let d_sigma_t0 = sigma_t3 * sigma_t3;
+        let d_sigma_t1 = sigma * d_sigma_t0;
+        let d_sigma_t2 = state.s * d_sigma_t1;
+        let d_sigma = sigma_t3 - d_sigma_t2;
+        let d2_sigma_t0 = sigma_t3 * d_sigma_t1;
+        let d2_sigma_t1 = d_sigma_t0 * d_sigma;
+        let d2_sigma_t2 = sigma * d2_sigma_t0;
+        let d2_sigma_t3 = -2.0 * d2_sigma_t2;
+        let d2_sigma_t4 = d2_sigma_t1 + d2_sigma_t3;
+        let d2_sigma_t5 = state.s * d2_sigma_t4;
+        let d2_sigma_t6 = d_sigma_t1 + d2_sigma_t5;
+        let d2_sigma_t7 = d_sigma_t1 + d2_sigma_t6;
+        let d2_sigma = -d2_sigma_t7;
+        let d3_sigma_t0 = d_sigma_t1 * d_sigma_t1;
+        let d3_sigma_t1 = sigma_t3 * d2_sigma_t4;
+        let d3_sigma_t2 = d3_sigma_t1 - d3_sigma_t0;
+        let d3_sigma_t3 = d_sigma * d2_sigma_t0;
+        let d3_sigma_t4 = -2.0 * d3_sigma_t3;
+        let d3_sigma_t5 = d_sigma_t0 * d2_sigma_t7;
+        let d3_sigma_t6 = d3_sigma_t4 - d3_sigma_t5;
+        let d3_sigma_t7 = sigma * d3_sigma_t2;
+        let d3_sigma_t8 = d3_sigma_t3 + d3_sigma_t7;
+        let d3_sigma_t9 = -2.0 * d3_sigma_t8;
+        let d3_sigma_t10 = d3_sigma_t6 + d3_sigma_t9;
+        let d3_sigma_t11 = state.s * d3_sigma_t10;
+        let d3_sigma_t12 = d2_sigma_t4 + d3_sigma_t11;
+        let d3_sigma_t13 = d2_sigma_t4 + d3_sigma_t12;
+        let d3_sigma_t14 = d2_sigma_t4 + d3_sigma_t13;
+        let d3_sigma = -d3_sigma_t14;
+        let sigma_int = sigma_t2 - 1.0;
+        let omega_1_excess_t0 = state.s * sigma_t0;
+        let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f32, f32, f32, f32) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t3 = 18.0 * sigma_t0;
+            let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
+            let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
+            let omega_1_excess_t6 = 15.0 + omega_1_excess_t5;
+            let omega_1_excess_t7 = 0.041666668 * omega_1_excess_t6;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666668 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666668 * d2_omega_t1;
+            (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t85, t86, t87, t88): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let t51 = state.s + 1.0;
-                let t52 = t51 * t51;
-                let t53 = t52 * t52;
-                let t54 = -0.041666668 * t53;
-                let t55 = t51 * t52;
-                let t56 = -0.16666667 * t55;
-                let t57 = -0.5 * t52;
-                let t58 = -t51;
-                (t54, t56, t57, t58)
+            let (
+                omega_1_excess_t23,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let omega_1_excess_t8 = state.s + 1.0;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let d_omega_t6 = -0.16666667 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
+                let d3_omega_t0 = -omega_1_excess_t8;
+                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t81, t82, t83, t84): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t22,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t77, t78, t79, t80): (f32, f32, f32, f32) = if state.s <= 2.0 {
-                        let t59 = state.s + -1.0;
-                        let t60 = t59 * t59;
-                        let t61 = t60 * t60;
-                        let t62 = 0.041666668 * t61;
-                        let t63 = t59 * t60;
-                        let t64 = 0.16666667 * t63;
-                        let t65 = 0.5 * t60;
-                        (t62, t64, t65, t59)
+                    let (
+                        omega_1_excess_t21,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f32, f32, f32, f32) = if state.s <= 2.0 {
+                        let omega_1_excess_t12 = state.s - 1.0;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = 0.041666668 * omega_1_excess_t14;
+                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let d_omega_t8 = 0.16666667 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
+                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
                     } else {
-                        let t66 = -18.0 * t0;
-                        let t67 = t36 + t66;
-                        let t68 = t37 + t67;
-                        let t69 = -15.0 + t68;
-                        let t70 = 0.041666668 * t69;
-                        let t71 = -36.0 * state.s;
-                        let t72 = t38 + t71;
-                        let t73 = 28.0 + t72;
-                        let t74 = 0.041666668 * t73;
-                        let t75 = -36.0 + t39;
-                        let t76 = 0.041666668 * t75;
-                        (t70, t74, t76, 1.0)
+                        let omega_1_excess_t16 = -18.0 * sigma_t0;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666668 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666668 * d2_omega_t5;
+                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t77, t78, t79, t80)
+                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t81, t82, t83, t84)
+                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t85, t86, t87, t88)
+            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t93 = state.s + t89;
-        let t94 = 1.0 + t90;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t4,
-            d_sigma: t8,
-            d2_sigma: t17,
-            d3_sigma: t33,
-            sigma_int: t34,
-            rho: t4,
-            d_rho: t8,
-            d2_rho: t17,
-            omega: t93,
-            d_omega: t94,
-            d2_omega: t91,
-            d3_omega: t92,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
 }
@@ -659,454 +758,512 @@ pub mod c3 {
     pub const OPERATIONS: usize = 168;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let t0 = state.s * state.s;
-        let (t131, t132, t133, t134, t135): (f64, f64, f64, f64, f64) = if state.s < -1.5
+        let sigma_int_t0 = state.s * state.s;
+        let (sigma, d_sigma, d2_sigma, d3_sigma, sigma_int): (f64, f64, f64, f64, f64) = if state
+            .s < -1.5
         {
-            let t1 = -0.5178571428571429 - state.s;
-            (-1.0, 0.0, 0.0, 0.0, t1)
+            let sigma_int_t1 = -0.5178571428571429 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t1)
         } else {
-            let (t126, t127, t128, t129, t130): (f64, f64, f64, f64, f64) = if state.s
-                < -0.5
-            {
-                let t2 = -0.5 - state.s;
-                let t3 = 1.0 - t2;
-                let t4 = t3 * t3;
-                let t5 = t4 * t4;
-                let t6 = t2 * t2;
-                let t7 = t2 + t6;
-                let t8 = 0.5 + t7;
-                let t9 = t5 * t8;
-                let t10 = 1.0 - t9;
-                let t11 = -t10;
-                let t12 = t3 * t4;
-                let t13 = 2.0 * t12;
-                let t14 = -2.0 * t2;
-                let t15 = -1.0 + t14;
-                let t16 = t8 * t12;
-                let t17 = 4.0 * t16;
-                let t18 = t5 * t15;
-                let t19 = t17 + t18;
-                let t20 = t12 * t15;
-                let t21 = t4 * t8;
-                let t22 = 3.0 * t21;
-                let t23 = t20 + t22;
-                let t24 = 4.0 * t23;
-                let t25 = 4.0 * t20;
-                let t26 = 2.0 * t5;
-                let t27 = t25 + t26;
-                let t28 = t24 + t27;
-                let t29 = t4 * t15;
-                let t30 = 3.0 * t29;
-                let t31 = t13 + t30;
-                let t32 = t3 * t8;
-                let t33 = 2.0 * t32;
-                let t34 = t29 + t33;
-                let t35 = 3.0 * t34;
-                let t36 = t31 + t35;
-                let t37 = 4.0 * t36;
-                let t38 = 4.0 * t31;
-                let t39 = 8.0 * t12;
-                let t40 = t38 + t39;
-                let t41 = t37 + t40;
-                let t42 = 0.5 * t2;
-                let t43 = 0.125 + t42;
-                let t44 = 0.5 * t6;
-                let t45 = t43 + t44;
-                let t46 = t6 * t6;
-                let t47 = t2 * t46;
-                let t48 = -0.5 * t47;
-                let t49 = t45 + t48;
-                let t50 = t6 * t46;
-                let t51 = 0.5 * t50;
-                let t52 = t49 + t51;
-                let t53 = t2 * t6;
-                let t54 = t46 * t53;
-                let t55 = -0.14285714285714285 * t54;
-                let t56 = t52 + t55;
-                (t11, t19, t28, t41, t56)
+            let (
+                sigma_t3,
+                d_sigma_t16,
+                d2_sigma_t21,
+                d3_sigma_t32,
+                sigma_int_t6,
+            ): (f64, f64, f64, f64, f64) = if state.s < -0.5 {
+                let rise_t0 = -0.5 - state.s;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let sigma_t0 = -rise;
+                let d3_sigma_t0 = rise_t1 * rise_t2;
+                let d3_sigma_t1 = 2.0 * d3_sigma_t0;
+                let d_sigma_t0 = -2.0 * rise_t0;
+                let d_sigma_t1 = d_sigma_t0 - 1.0;
+                let d_sigma_t2 = rise_t6 * d3_sigma_t0;
+                let d_sigma_t3 = 4.0 * d_sigma_t2;
+                let d_sigma_t4 = rise_t3 * d_sigma_t1;
+                let d_sigma_t5 = d_sigma_t3 + d_sigma_t4;
+                let d2_sigma_t0 = d3_sigma_t0 * d_sigma_t1;
+                let d2_sigma_t1 = rise_t2 * rise_t6;
+                let d2_sigma_t2 = 3.0 * d2_sigma_t1;
+                let d2_sigma_t3 = d2_sigma_t0 + d2_sigma_t2;
+                let d2_sigma_t4 = 4.0 * d2_sigma_t3;
+                let d2_sigma_t5 = 4.0 * d2_sigma_t0;
+                let d2_sigma_t6 = 2.0 * rise_t3;
+                let d2_sigma_t7 = d2_sigma_t5 + d2_sigma_t6;
+                let d2_sigma_t8 = d2_sigma_t4 + d2_sigma_t7;
+                let d3_sigma_t2 = rise_t2 * d_sigma_t1;
+                let d3_sigma_t3 = 3.0 * d3_sigma_t2;
+                let d3_sigma_t4 = d3_sigma_t1 + d3_sigma_t3;
+                let d3_sigma_t5 = rise_t1 * rise_t6;
+                let d3_sigma_t6 = 2.0 * d3_sigma_t5;
+                let d3_sigma_t7 = d3_sigma_t2 + d3_sigma_t6;
+                let d3_sigma_t8 = 3.0 * d3_sigma_t7;
+                let d3_sigma_t9 = d3_sigma_t4 + d3_sigma_t8;
+                let d3_sigma_t10 = 4.0 * d3_sigma_t9;
+                let d3_sigma_t11 = 4.0 * d3_sigma_t4;
+                let d3_sigma_t12 = 8.0 * d3_sigma_t0;
+                let d3_sigma_t13 = d3_sigma_t11 + d3_sigma_t12;
+                let d3_sigma_t14 = d3_sigma_t10 + d3_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                (sigma_t0, d_sigma_t5, d2_sigma_t8, d3_sigma_t14, rise_int)
             } else {
-                let (t121, t122, t123, t124, t125): (f64, f64, f64, f64, f64) = if state
-                    .s <= 0.5
-                {
-                    let t57 = 0.5 * t0;
-                    (state.s, 1.0, 0.0, 0.0, t57)
+                let (
+                    sigma_t2,
+                    d_sigma_t15,
+                    d2_sigma_t20,
+                    d3_sigma_t31,
+                    sigma_int_t5,
+                ): (f64, f64, f64, f64, f64) = if state.s <= 0.5 {
+                    let sigma_int_t2 = 0.5 * sigma_int_t0;
+                    (state.s, 1.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (t116, t117, t118, t119, t120): (f64, f64, f64, f64, f64) = if state
-                        .s <= 1.5
-                    {
-                        let t58 = state.s + -0.5;
-                        let t59 = 1.0 - t58;
-                        let t60 = t59 * t59;
-                        let t61 = t60 * t60;
-                        let t62 = t58 * t58;
-                        let t63 = t58 + t62;
-                        let t64 = 0.5 + t63;
-                        let t65 = t61 * t64;
-                        let t66 = 1.0 - t65;
-                        let t67 = t59 * t60;
-                        let t68 = 2.0 * t58;
-                        let t69 = 1.0 + t68;
-                        let t70 = t64 * t67;
-                        let t71 = -4.0 * t70;
-                        let t72 = t61 * t69;
-                        let t73 = t71 + t72;
-                        let t74 = -t73;
-                        let t75 = t67 * t69;
-                        let t76 = t60 * t64;
-                        let t77 = -3.0 * t76;
-                        let t78 = t75 + t77;
-                        let t79 = -4.0 * t78;
-                        let t80 = -4.0 * t75;
-                        let t81 = 2.0 * t61;
-                        let t82 = t80 + t81;
-                        let t83 = t79 + t82;
-                        let t84 = -t83;
-                        let t85 = t60 * t69;
-                        let t86 = -3.0 * t85;
-                        let t87 = 2.0 * t67;
-                        let t88 = t86 + t87;
-                        let t89 = t59 * t64;
-                        let t90 = -2.0 * t89;
-                        let t91 = t85 + t90;
-                        let t92 = -3.0 * t91;
-                        let t93 = t88 + t92;
-                        let t94 = -4.0 * t93;
-                        let t95 = -4.0 * t88;
-                        let t96 = -8.0 * t67;
-                        let t97 = t95 + t96;
-                        let t98 = t94 + t97;
-                        let t99 = -t98;
-                        let t100 = 0.5 * t58;
-                        let t101 = 0.125 + t100;
-                        let t102 = 0.5 * t62;
-                        let t103 = t101 + t102;
-                        let t104 = t62 * t62;
-                        let t105 = t58 * t104;
-                        let t106 = -0.5 * t105;
-                        let t107 = t103 + t106;
-                        let t108 = t62 * t104;
-                        let t109 = 0.5 * t108;
-                        let t110 = t107 + t109;
-                        let t111 = t58 * t62;
-                        let t112 = t104 * t111;
-                        let t113 = -0.14285714285714285 * t112;
-                        let t114 = t110 + t113;
-                        (t66, t74, t84, t99, t114)
+                    let (
+                        sigma_t1,
+                        d_sigma_t14,
+                        d2_sigma_t19,
+                        d3_sigma_t30,
+                        sigma_int_t4,
+                    ): (f64, f64, f64, f64, f64) = if state.s <= 1.5 {
+                        let rise_t8 = state.s - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let d_sigma_t6 = rise_t9 * rise_t10;
+                        let d_sigma_t7 = 2.0 * rise_t8;
+                        let d_sigma_t8 = 1.0 + d_sigma_t7;
+                        let d_sigma_t9 = rise_t14 * d_sigma_t6;
+                        let d_sigma_t10 = -4.0 * d_sigma_t9;
+                        let d_sigma_t11 = rise_t11 * d_sigma_t8;
+                        let d_sigma_t12 = d_sigma_t10 + d_sigma_t11;
+                        let d_sigma_t13 = -d_sigma_t12;
+                        let d2_sigma_t9 = d_sigma_t6 * d_sigma_t8;
+                        let d2_sigma_t10 = rise_t10 * rise_t14;
+                        let d2_sigma_t11 = -3.0 * d2_sigma_t10;
+                        let d2_sigma_t12 = d2_sigma_t9 + d2_sigma_t11;
+                        let d2_sigma_t13 = -4.0 * d2_sigma_t12;
+                        let d2_sigma_t14 = -4.0 * d2_sigma_t9;
+                        let d2_sigma_t15 = 2.0 * rise_t11;
+                        let d2_sigma_t16 = d2_sigma_t14 + d2_sigma_t15;
+                        let d2_sigma_t17 = d2_sigma_t13 + d2_sigma_t16;
+                        let d2_sigma_t18 = -d2_sigma_t17;
+                        let d3_sigma_t15 = rise_t10 * d_sigma_t8;
+                        let d3_sigma_t16 = -3.0 * d3_sigma_t15;
+                        let d3_sigma_t17 = 2.0 * d_sigma_t6;
+                        let d3_sigma_t18 = d3_sigma_t16 + d3_sigma_t17;
+                        let d3_sigma_t19 = rise_t9 * rise_t14;
+                        let d3_sigma_t20 = -2.0 * d3_sigma_t19;
+                        let d3_sigma_t21 = d3_sigma_t15 + d3_sigma_t20;
+                        let d3_sigma_t22 = -3.0 * d3_sigma_t21;
+                        let d3_sigma_t23 = d3_sigma_t18 + d3_sigma_t22;
+                        let d3_sigma_t24 = -4.0 * d3_sigma_t23;
+                        let d3_sigma_t25 = -4.0 * d3_sigma_t18;
+                        let d3_sigma_t26 = -8.0 * d_sigma_t6;
+                        let d3_sigma_t27 = d3_sigma_t25 + d3_sigma_t26;
+                        let d3_sigma_t28 = d3_sigma_t24 + d3_sigma_t27;
+                        let d3_sigma_t29 = -d3_sigma_t28;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        (rise_2, d_sigma_t13, d2_sigma_t18, d3_sigma_t29, rise_int_2)
                     } else {
-                        let t115 = state.s + -0.5178571428571429;
-                        (1.0, 0.0, 0.0, 0.0, t115)
+                        let sigma_int_t3 = state.s - 0.5178571428571429;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (t116, t117, t118, t119, t120)
+                    (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, sigma_int_t4)
                 };
-                (t121, t122, t123, t124, t125)
+                (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, sigma_int_t5)
             };
-            (t126, t127, t128, t129, t130)
+            (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, sigma_int_t6)
         };
-        let t136 = state.s * t0;
-        let t137 = 4.0 * t136;
-        let t138 = 28.0 * state.s;
-        let t139 = 12.0 * t0;
-        let t140 = 24.0 * state.s;
-        let (t190, t191, t192, t193): (f64, f64, f64, f64) = if state.s < -2.0 {
-            let t141 = 18.0 * t0;
-            let t142 = t137 + t141;
-            let t143 = t142 + t138;
-            let t144 = 15.0 + t143;
-            let t145 = 0.041666666666666664 * t144;
-            let t146 = 36.0 * state.s;
-            let t147 = t139 + t146;
-            let t148 = 28.0 + t147;
-            let t149 = 0.041666666666666664 * t148;
-            let t150 = 36.0 + t140;
-            let t151 = 0.041666666666666664 * t150;
-            (t145, t149, t151, 1.0)
+        let omega_1_excess_t0 = state.s * sigma_int_t0;
+        let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_int_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f64, f64, f64, f64) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t3 = 18.0 * sigma_int_t0;
+            let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
+            let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
+            let omega_1_excess_t6 = 15.0 + omega_1_excess_t5;
+            let omega_1_excess_t7 = 0.041666666666666664 * omega_1_excess_t6;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666666666666664 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
+            (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t186, t187, t188, t189): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let t152 = state.s + 1.0;
-                let t153 = t152 * t152;
-                let t154 = t153 * t153;
-                let t155 = -0.041666666666666664 * t154;
-                let t156 = t152 * t153;
-                let t157 = -0.16666666666666666 * t156;
-                let t158 = -0.5 * t153;
-                let t159 = -t152;
-                (t155, t157, t158, t159)
+            let (
+                omega_1_excess_t23,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let omega_1_excess_t8 = state.s + 1.0;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
+                let d3_omega_t0 = -omega_1_excess_t8;
+                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t182, t183, t184, t185): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t22,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t178, t179, t180, t181): (f64, f64, f64, f64) = if state.s
-                        <= 2.0
-                    {
-                        let t160 = state.s + -1.0;
-                        let t161 = t160 * t160;
-                        let t162 = t161 * t161;
-                        let t163 = 0.041666666666666664 * t162;
-                        let t164 = t160 * t161;
-                        let t165 = 0.16666666666666666 * t164;
-                        let t166 = 0.5 * t161;
-                        (t163, t165, t166, t160)
+                    let (
+                        omega_1_excess_t21,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f64, f64, f64, f64) = if state.s <= 2.0 {
+                        let omega_1_excess_t12 = state.s - 1.0;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = 0.041666666666666664
+                            * omega_1_excess_t14;
+                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
+                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
                     } else {
-                        let t167 = -18.0 * t0;
-                        let t168 = t137 + t167;
-                        let t169 = t138 + t168;
-                        let t170 = -15.0 + t169;
-                        let t171 = 0.041666666666666664 * t170;
-                        let t172 = -36.0 * state.s;
-                        let t173 = t139 + t172;
-                        let t174 = 28.0 + t173;
-                        let t175 = 0.041666666666666664 * t174;
-                        let t176 = -36.0 + t140;
-                        let t177 = 0.041666666666666664 * t176;
-                        (t171, t175, t177, 1.0)
+                        let omega_1_excess_t16 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
+                        let omega_1_excess_t20 = 0.041666666666666664
+                            * omega_1_excess_t19;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
+                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t178, t179, t180, t181)
+                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t182, t183, t184, t185)
+                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t186, t187, t188, t189)
+            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t194 = state.s + t190;
-        let t195 = 1.0 + t191;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t131,
-            d_sigma: t132,
-            d2_sigma: t133,
-            d3_sigma: t134,
-            sigma_int: t135,
-            rho: t131,
-            d_rho: t132,
-            d2_rho: t133,
-            omega: t194,
-            d_omega: t195,
-            d2_omega: t192,
-            d3_omega: t193,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let t0 = state.s * state.s;
-        let (t131, t132, t133, t134, t135): (f32, f32, f32, f32, f32) = if state.s < -1.5
+        let sigma_int_t0 = state.s * state.s;
+        let (sigma, d_sigma, d2_sigma, d3_sigma, sigma_int): (f32, f32, f32, f32, f32) = if state
+            .s < -1.5
         {
-            let t1 = -0.51785713 - state.s;
-            (-1.0, 0.0, 0.0, 0.0, t1)
+            let sigma_int_t1 = -0.51785713 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t1)
         } else {
-            let (t126, t127, t128, t129, t130): (f32, f32, f32, f32, f32) = if state.s
-                < -0.5
-            {
-                let t2 = -0.5 - state.s;
-                let t3 = 1.0 - t2;
-                let t4 = t3 * t3;
-                let t5 = t4 * t4;
-                let t6 = t2 * t2;
-                let t7 = t2 + t6;
-                let t8 = 0.5 + t7;
-                let t9 = t5 * t8;
-                let t10 = 1.0 - t9;
-                let t11 = -t10;
-                let t12 = t3 * t4;
-                let t13 = 2.0 * t12;
-                let t14 = -2.0 * t2;
-                let t15 = -1.0 + t14;
-                let t16 = t8 * t12;
-                let t17 = 4.0 * t16;
-                let t18 = t5 * t15;
-                let t19 = t17 + t18;
-                let t20 = t12 * t15;
-                let t21 = t4 * t8;
-                let t22 = 3.0 * t21;
-                let t23 = t20 + t22;
-                let t24 = 4.0 * t23;
-                let t25 = 4.0 * t20;
-                let t26 = 2.0 * t5;
-                let t27 = t25 + t26;
-                let t28 = t24 + t27;
-                let t29 = t4 * t15;
-                let t30 = 3.0 * t29;
-                let t31 = t13 + t30;
-                let t32 = t3 * t8;
-                let t33 = 2.0 * t32;
-                let t34 = t29 + t33;
-                let t35 = 3.0 * t34;
-                let t36 = t31 + t35;
-                let t37 = 4.0 * t36;
-                let t38 = 4.0 * t31;
-                let t39 = 8.0 * t12;
-                let t40 = t38 + t39;
-                let t41 = t37 + t40;
-                let t42 = 0.5 * t2;
-                let t43 = 0.125 + t42;
-                let t44 = 0.5 * t6;
-                let t45 = t43 + t44;
-                let t46 = t6 * t6;
-                let t47 = t2 * t46;
-                let t48 = -0.5 * t47;
-                let t49 = t45 + t48;
-                let t50 = t6 * t46;
-                let t51 = 0.5 * t50;
-                let t52 = t49 + t51;
-                let t53 = t2 * t6;
-                let t54 = t46 * t53;
-                let t55 = -0.14285715 * t54;
-                let t56 = t52 + t55;
-                (t11, t19, t28, t41, t56)
+            let (
+                sigma_t3,
+                d_sigma_t16,
+                d2_sigma_t21,
+                d3_sigma_t32,
+                sigma_int_t6,
+            ): (f32, f32, f32, f32, f32) = if state.s < -0.5 {
+                let rise_t0 = -0.5 - state.s;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
+                let sigma_t0 = -rise;
+                let d3_sigma_t0 = rise_t1 * rise_t2;
+                let d3_sigma_t1 = 2.0 * d3_sigma_t0;
+                let d_sigma_t0 = -2.0 * rise_t0;
+                let d_sigma_t1 = d_sigma_t0 - 1.0;
+                let d_sigma_t2 = rise_t6 * d3_sigma_t0;
+                let d_sigma_t3 = 4.0 * d_sigma_t2;
+                let d_sigma_t4 = rise_t3 * d_sigma_t1;
+                let d_sigma_t5 = d_sigma_t3 + d_sigma_t4;
+                let d2_sigma_t0 = d3_sigma_t0 * d_sigma_t1;
+                let d2_sigma_t1 = rise_t2 * rise_t6;
+                let d2_sigma_t2 = 3.0 * d2_sigma_t1;
+                let d2_sigma_t3 = d2_sigma_t0 + d2_sigma_t2;
+                let d2_sigma_t4 = 4.0 * d2_sigma_t3;
+                let d2_sigma_t5 = 4.0 * d2_sigma_t0;
+                let d2_sigma_t6 = 2.0 * rise_t3;
+                let d2_sigma_t7 = d2_sigma_t5 + d2_sigma_t6;
+                let d2_sigma_t8 = d2_sigma_t4 + d2_sigma_t7;
+                let d3_sigma_t2 = rise_t2 * d_sigma_t1;
+                let d3_sigma_t3 = 3.0 * d3_sigma_t2;
+                let d3_sigma_t4 = d3_sigma_t1 + d3_sigma_t3;
+                let d3_sigma_t5 = rise_t1 * rise_t6;
+                let d3_sigma_t6 = 2.0 * d3_sigma_t5;
+                let d3_sigma_t7 = d3_sigma_t2 + d3_sigma_t6;
+                let d3_sigma_t8 = 3.0 * d3_sigma_t7;
+                let d3_sigma_t9 = d3_sigma_t4 + d3_sigma_t8;
+                let d3_sigma_t10 = 4.0 * d3_sigma_t9;
+                let d3_sigma_t11 = 4.0 * d3_sigma_t4;
+                let d3_sigma_t12 = 8.0 * d3_sigma_t0;
+                let d3_sigma_t13 = d3_sigma_t11 + d3_sigma_t12;
+                let d3_sigma_t14 = d3_sigma_t10 + d3_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = 0.5 * rise_t4;
+                let rise_int_t3 = rise_int_t1 + rise_int_t2;
+                let rise_int_t4 = rise_t4 * rise_t4;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let rise_int_t6 = -0.5 * rise_int_t5;
+                let rise_int_t7 = rise_int_t3 + rise_int_t6;
+                let rise_int_t8 = rise_t4 * rise_int_t4;
+                let rise_int_t9 = 0.5 * rise_int_t8;
+                let rise_int_t10 = rise_int_t7 + rise_int_t9;
+                let rise_int_t11 = rise_t0 * rise_t4;
+                let rise_int_t12 = rise_int_t4 * rise_int_t11;
+                let rise_int_t13 = -0.14285715 * rise_int_t12;
+                let rise_int = rise_int_t10 + rise_int_t13;
+                (sigma_t0, d_sigma_t5, d2_sigma_t8, d3_sigma_t14, rise_int)
             } else {
-                let (t121, t122, t123, t124, t125): (f32, f32, f32, f32, f32) = if state
-                    .s <= 0.5
-                {
-                    let t57 = 0.5 * t0;
-                    (state.s, 1.0, 0.0, 0.0, t57)
+                let (
+                    sigma_t2,
+                    d_sigma_t15,
+                    d2_sigma_t20,
+                    d3_sigma_t31,
+                    sigma_int_t5,
+                ): (f32, f32, f32, f32, f32) = if state.s <= 0.5 {
+                    let sigma_int_t2 = 0.5 * sigma_int_t0;
+                    (state.s, 1.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (t116, t117, t118, t119, t120): (f32, f32, f32, f32, f32) = if state
-                        .s <= 1.5
-                    {
-                        let t58 = state.s + -0.5;
-                        let t59 = 1.0 - t58;
-                        let t60 = t59 * t59;
-                        let t61 = t60 * t60;
-                        let t62 = t58 * t58;
-                        let t63 = t58 + t62;
-                        let t64 = 0.5 + t63;
-                        let t65 = t61 * t64;
-                        let t66 = 1.0 - t65;
-                        let t67 = t59 * t60;
-                        let t68 = 2.0 * t58;
-                        let t69 = 1.0 + t68;
-                        let t70 = t64 * t67;
-                        let t71 = -4.0 * t70;
-                        let t72 = t61 * t69;
-                        let t73 = t71 + t72;
-                        let t74 = -t73;
-                        let t75 = t67 * t69;
-                        let t76 = t60 * t64;
-                        let t77 = -3.0 * t76;
-                        let t78 = t75 + t77;
-                        let t79 = -4.0 * t78;
-                        let t80 = -4.0 * t75;
-                        let t81 = 2.0 * t61;
-                        let t82 = t80 + t81;
-                        let t83 = t79 + t82;
-                        let t84 = -t83;
-                        let t85 = t60 * t69;
-                        let t86 = -3.0 * t85;
-                        let t87 = 2.0 * t67;
-                        let t88 = t86 + t87;
-                        let t89 = t59 * t64;
-                        let t90 = -2.0 * t89;
-                        let t91 = t85 + t90;
-                        let t92 = -3.0 * t91;
-                        let t93 = t88 + t92;
-                        let t94 = -4.0 * t93;
-                        let t95 = -4.0 * t88;
-                        let t96 = -8.0 * t67;
-                        let t97 = t95 + t96;
-                        let t98 = t94 + t97;
-                        let t99 = -t98;
-                        let t100 = 0.5 * t58;
-                        let t101 = 0.125 + t100;
-                        let t102 = 0.5 * t62;
-                        let t103 = t101 + t102;
-                        let t104 = t62 * t62;
-                        let t105 = t58 * t104;
-                        let t106 = -0.5 * t105;
-                        let t107 = t103 + t106;
-                        let t108 = t62 * t104;
-                        let t109 = 0.5 * t108;
-                        let t110 = t107 + t109;
-                        let t111 = t58 * t62;
-                        let t112 = t104 * t111;
-                        let t113 = -0.14285715 * t112;
-                        let t114 = t110 + t113;
-                        (t66, t74, t84, t99, t114)
+                    let (
+                        sigma_t1,
+                        d_sigma_t14,
+                        d2_sigma_t19,
+                        d3_sigma_t30,
+                        sigma_int_t4,
+                    ): (f32, f32, f32, f32, f32) = if state.s <= 1.5 {
+                        let rise_t8 = state.s - 0.5;
+                        let rise_t9 = 1.0 - rise_t8;
+                        let rise_t10 = rise_t9 * rise_t9;
+                        let rise_t11 = rise_t10 * rise_t10;
+                        let rise_t12 = rise_t8 * rise_t8;
+                        let rise_t13 = rise_t8 + rise_t12;
+                        let rise_t14 = 0.5 + rise_t13;
+                        let rise_t15 = rise_t11 * rise_t14;
+                        let rise_2 = 1.0 - rise_t15;
+                        let d_sigma_t6 = rise_t9 * rise_t10;
+                        let d_sigma_t7 = 2.0 * rise_t8;
+                        let d_sigma_t8 = 1.0 + d_sigma_t7;
+                        let d_sigma_t9 = rise_t14 * d_sigma_t6;
+                        let d_sigma_t10 = -4.0 * d_sigma_t9;
+                        let d_sigma_t11 = rise_t11 * d_sigma_t8;
+                        let d_sigma_t12 = d_sigma_t10 + d_sigma_t11;
+                        let d_sigma_t13 = -d_sigma_t12;
+                        let d2_sigma_t9 = d_sigma_t6 * d_sigma_t8;
+                        let d2_sigma_t10 = rise_t10 * rise_t14;
+                        let d2_sigma_t11 = -3.0 * d2_sigma_t10;
+                        let d2_sigma_t12 = d2_sigma_t9 + d2_sigma_t11;
+                        let d2_sigma_t13 = -4.0 * d2_sigma_t12;
+                        let d2_sigma_t14 = -4.0 * d2_sigma_t9;
+                        let d2_sigma_t15 = 2.0 * rise_t11;
+                        let d2_sigma_t16 = d2_sigma_t14 + d2_sigma_t15;
+                        let d2_sigma_t17 = d2_sigma_t13 + d2_sigma_t16;
+                        let d2_sigma_t18 = -d2_sigma_t17;
+                        let d3_sigma_t15 = rise_t10 * d_sigma_t8;
+                        let d3_sigma_t16 = -3.0 * d3_sigma_t15;
+                        let d3_sigma_t17 = 2.0 * d_sigma_t6;
+                        let d3_sigma_t18 = d3_sigma_t16 + d3_sigma_t17;
+                        let d3_sigma_t19 = rise_t9 * rise_t14;
+                        let d3_sigma_t20 = -2.0 * d3_sigma_t19;
+                        let d3_sigma_t21 = d3_sigma_t15 + d3_sigma_t20;
+                        let d3_sigma_t22 = -3.0 * d3_sigma_t21;
+                        let d3_sigma_t23 = d3_sigma_t18 + d3_sigma_t22;
+                        let d3_sigma_t24 = -4.0 * d3_sigma_t23;
+                        let d3_sigma_t25 = -4.0 * d3_sigma_t18;
+                        let d3_sigma_t26 = -8.0 * d_sigma_t6;
+                        let d3_sigma_t27 = d3_sigma_t25 + d3_sigma_t26;
+                        let d3_sigma_t28 = d3_sigma_t24 + d3_sigma_t27;
+                        let d3_sigma_t29 = -d3_sigma_t28;
+                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t15 = 0.125 + rise_int_t14;
+                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
+                        let rise_int_t18 = rise_t12 * rise_t12;
+                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t20 = -0.5 * rise_int_t19;
+                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
+                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t23 = 0.5 * rise_int_t22;
+                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
+                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
+                        let rise_int_t27 = -0.14285715 * rise_int_t26;
+                        let rise_int_2 = rise_int_t24 + rise_int_t27;
+                        (rise_2, d_sigma_t13, d2_sigma_t18, d3_sigma_t29, rise_int_2)
                     } else {
-                        let t115 = state.s + -0.51785713;
-                        (1.0, 0.0, 0.0, 0.0, t115)
+                        let sigma_int_t3 = state.s - 0.51785713;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (t116, t117, t118, t119, t120)
+                    (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, sigma_int_t4)
                 };
-                (t121, t122, t123, t124, t125)
+                (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, sigma_int_t5)
             };
-            (t126, t127, t128, t129, t130)
+            (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, sigma_int_t6)
         };
-        let t136 = state.s * t0;
-        let t137 = 4.0 * t136;
-        let t138 = 28.0 * state.s;
-        let t139 = 12.0 * t0;
-        let t140 = 24.0 * state.s;
-        let (t190, t191, t192, t193): (f32, f32, f32, f32) = if state.s < -2.0 {
-            let t141 = 18.0 * t0;
-            let t142 = t137 + t141;
-            let t143 = t142 + t138;
-            let t144 = 15.0 + t143;
-            let t145 = 0.041666668 * t144;
-            let t146 = 36.0 * state.s;
-            let t147 = t139 + t146;
-            let t148 = 28.0 + t147;
-            let t149 = 0.041666668 * t148;
-            let t150 = 36.0 + t140;
-            let t151 = 0.041666668 * t150;
-            (t145, t149, t151, 1.0)
+        let omega_1_excess_t0 = state.s * sigma_int_t0;
+        let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 28.0 * state.s;
+        let d_omega_t0 = 12.0 * sigma_int_t0;
+        let d2_omega_t0 = 24.0 * state.s;
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega): (f32, f32, f32, f32) = if state
+            .s < -2.0
+        {
+            let omega_1_excess_t3 = 18.0 * sigma_int_t0;
+            let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
+            let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
+            let omega_1_excess_t6 = 15.0 + omega_1_excess_t5;
+            let omega_1_excess_t7 = 0.041666668 * omega_1_excess_t6;
+            let d_omega_t1 = 36.0 * state.s;
+            let d_omega_t2 = d_omega_t0 + d_omega_t1;
+            let d_omega_t3 = 28.0 + d_omega_t2;
+            let d_omega_t4 = 0.041666668 * d_omega_t3;
+            let d2_omega_t1 = 36.0 + d2_omega_t0;
+            let d2_omega_t2 = 0.041666668 * d2_omega_t1;
+            (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
-            let (t186, t187, t188, t189): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let t152 = state.s + 1.0;
-                let t153 = t152 * t152;
-                let t154 = t153 * t153;
-                let t155 = -0.041666668 * t154;
-                let t156 = t152 * t153;
-                let t157 = -0.16666667 * t156;
-                let t158 = -0.5 * t153;
-                let t159 = -t152;
-                (t155, t157, t158, t159)
+            let (
+                omega_1_excess_t23,
+                d_omega_t15,
+                d2_omega_t9,
+                d3_omega_t3,
+            ): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let omega_1_excess_t8 = state.s + 1.0;
+                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let d_omega_t6 = -0.16666667 * d_omega_t5;
+                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
+                let d3_omega_t0 = -omega_1_excess_t8;
+                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
-                let (t182, t183, t184, t185): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (
+                    omega_1_excess_t22,
+                    d_omega_t14,
+                    d2_omega_t8,
+                    d3_omega_t2,
+                ): (f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t178, t179, t180, t181): (f32, f32, f32, f32) = if state.s
-                        <= 2.0
-                    {
-                        let t160 = state.s + -1.0;
-                        let t161 = t160 * t160;
-                        let t162 = t161 * t161;
-                        let t163 = 0.041666668 * t162;
-                        let t164 = t160 * t161;
-                        let t165 = 0.16666667 * t164;
-                        let t166 = 0.5 * t161;
-                        (t163, t165, t166, t160)
+                    let (
+                        omega_1_excess_t21,
+                        d_omega_t13,
+                        d2_omega_t7,
+                        d3_omega_t1,
+                    ): (f32, f32, f32, f32) = if state.s <= 2.0 {
+                        let omega_1_excess_t12 = state.s - 1.0;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
+                        let omega_1_excess_t15 = 0.041666668 * omega_1_excess_t14;
+                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let d_omega_t8 = 0.16666667 * d_omega_t7;
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
+                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
                     } else {
-                        let t167 = -18.0 * t0;
-                        let t168 = t137 + t167;
-                        let t169 = t138 + t168;
-                        let t170 = -15.0 + t169;
-                        let t171 = 0.041666668 * t170;
-                        let t172 = -36.0 * state.s;
-                        let t173 = t139 + t172;
-                        let t174 = 28.0 + t173;
-                        let t175 = 0.041666668 * t174;
-                        let t176 = -36.0 + t140;
-                        let t177 = 0.041666668 * t176;
-                        (t171, t175, t177, 1.0)
+                        let omega_1_excess_t16 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
+                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
+                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let d_omega_t9 = -36.0 * state.s;
+                        let d_omega_t10 = d_omega_t0 + d_omega_t9;
+                        let d_omega_t11 = 28.0 + d_omega_t10;
+                        let d_omega_t12 = 0.041666668 * d_omega_t11;
+                        let d2_omega_t5 = d2_omega_t0 - 36.0;
+                        let d2_omega_t6 = 0.041666668 * d2_omega_t5;
+                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (t178, t179, t180, t181)
+                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (t182, t183, t184, t185)
+                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (t186, t187, t188, t189)
+            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
-        let t194 = state.s + t190;
-        let t195 = 1.0 + t191;
+        let omega = state.s + omega_1_excess;
+        let d_omega = 1.0 + d_omega_t16;
         Outputs {
-            sigma: t131,
-            d_sigma: t132,
-            d2_sigma: t133,
-            d3_sigma: t134,
-            sigma_int: t135,
-            rho: t131,
-            d_rho: t132,
-            d2_rho: t133,
-            omega: t194,
-            d_omega: t195,
-            d2_omega: t192,
-            d3_omega: t193,
+            sigma,
+            d_sigma,
+            d2_sigma,
+            d3_sigma,
+            sigma_int,
+            rho: sigma,
+            d_rho: d_sigma,
+            d2_rho: d2_sigma,
+            omega,
+            d_omega,
+            d2_omega,
+            d3_omega,
         }
     }
 }
