@@ -87,8 +87,14 @@ fn crossing() {
         body.find(s)
             .unwrap_or_else(|| panic!("{s} missing:\n{body}"))
     };
-    assert!(at("let a_lo: f64 = if a_lo_c0") < at("7.0 * a_lo"), "{body}");
-    assert!(at("let b_lo: f64 = if b_lo_c0") < at("5.0 * b_lo"), "{body}");
+    assert!(
+        at("let a_lo: f64 = if a_lo_c0") < at("7.0 * a_lo"),
+        "{body}"
+    );
+    assert!(
+        at("let b_lo: f64 = if b_lo_c0") < at("5.0 * b_lo"),
+        "{body}"
+    );
 }
 
 #[test]

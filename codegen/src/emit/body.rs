@@ -1,6 +1,6 @@
 //! The body of one generated function: straight-line `let` bindings in topological order.
 
-use super::counts::OpCounts;
+use super::counts::{Op, OpCounts};
 use super::names::Namer;
 use crate::graph::{CmpOp, Graph, Id, Node};
 use crate::lang::{InputKind, Instance, Shape};
@@ -66,6 +66,7 @@ enum Form {
     Div(Id, Id),
     Recip(Id),
     Neg(Id),
+    /// A libm function of one argument: `sqrt`, `sin`, `cos`.
     Call(&'static str, Id),
     Select(Id, Id, Id),
 }
@@ -543,14 +544,14 @@ fn roots_read_params(inst: &Instance, roots: &[Id]) -> bool {
     })
 }
 
-fn f_kind(f: Form) -> &'static str {
+fn f_kind(f: Form) -> Op {
     match f {
-        Form::Add(..) | Form::Sub(..) | Form::SubConst(..) => "add",
-        Form::Mul(..) => "mul",
-        Form::Div(..) | Form::Recip(_) => "div",
-        Form::Neg(_) => "neg",
-        Form::Call("sqrt", _) => "sqrt",
-        Form::Call(..) => "trig",
-        Form::Select(..) => "branch",
+        Form::Add(..) | Form::Sub(..) | Form::SubConst(..) => Op::Add,
+        Form::Mul(..) => Op::Mul,
+        Form::Div(..) | Form::Recip(_) => Op::Div,
+        Form::Neg(_) => Op::Neg,
+        Form::Call("sqrt", _) => Op::Sqrt,
+        Form::Call(..) => Op::Trig,
+        Form::Select(..) => Op::Branch,
     }
 }

@@ -15,17 +15,30 @@ pub struct OpCounts {
     pub branch: usize,
 }
 
+/// The kinds of operation the table counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Op {
+    Add,
+    Mul,
+    Div,
+    Neg,
+    Sqrt,
+    Trig,
+    Branch,
+}
+
 impl OpCounts {
-    pub fn record(&mut self, kind: &str) {
-        match kind {
-            "add" => self.add += 1,
-            "mul" => self.mul += 1,
-            "div" => self.div += 1,
-            "neg" => self.neg += 1,
-            "sqrt" => self.sqrt += 1,
-            "trig" => self.trig += 1,
-            _ => self.branch += 1,
-        }
+    pub fn record(&mut self, op: Op) {
+        let n = match op {
+            Op::Add => &mut self.add,
+            Op::Mul => &mut self.mul,
+            Op::Div => &mut self.div,
+            Op::Neg => &mut self.neg,
+            Op::Sqrt => &mut self.sqrt,
+            Op::Trig => &mut self.trig,
+            Op::Branch => &mut self.branch,
+        };
+        *n += 1;
     }
 
     pub fn total(&self) -> usize {
