@@ -67,3 +67,22 @@ fn interrupted_regeneration_changes_nothing() {
     write_atomically(&out, &gen, None).unwrap();
     assert!(stale_files(&out, &gen).is_empty());
 }
+
+/// Regenerating every derivation takes under a second in release (the best of three runs, on
+/// a machine shared with other work). Debug builds only check the result.
+#[test]
+fn regeneration_takes_under_a_second_in_release() {
+    let dir = workspace().join("derivations");
+    let best = (0..3)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            generate_dir(&dir).unwrap();
+            t.elapsed()
+        })
+        .min()
+        .unwrap();
+    println!("regenerating all derivations: {best:?}");
+    if cfg!(not(debug_assertions)) {
+        assert!(best < std::time::Duration::from_secs(1), "{best:?}");
+    }
+}
