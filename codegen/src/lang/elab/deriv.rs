@@ -2,10 +2,11 @@
 //! algebraic-loop check, and partial derivatives.
 
 use super::scope::{Bound, Kind, Scope};
-use super::{Ctx, DeferredInfo, DtStatus, Elab, InputKind, R};
+use super::{Ctx, DeferredInfo, DtStatus, Elab, InputKind, Slot, R};
 use crate::diff;
 use crate::error::{GenError, Loc};
 use crate::graph::{Graph, Id, Node};
+use crate::lang::items::Program;
 use crate::lang::{Shape, Value};
 use std::collections::HashMap;
 
@@ -186,86 +187,19 @@ impl Elab<'_> {
 
     /// The total time derivative along the declared dynamics, memoised per node.
     fn tangent(&mut self, root: Id, loc: Loc) -> R<Id> {
-        let inputs = self.inputs.clone();
         let mut memo = std::mem::take(&mut self.dt_memo);
-        let states = &self.states;
-        let dynamics = &self.dynamics;
-        let refs = &mut self.refs;
-        let new_inputs: &mut Vec<InputKind> = &mut Vec::new();
-        let base = inputs.len();
-        let prog = self.prog;
-        let mut err: Option<GenError> = None;
-        let mut leaf = |g: &mut Graph, n: Node| -> Result<Id, ()> {
-            let Node::Input(slot) = n else {
-                return Ok(g.constant(0.0));
-            };
-            let kind = if (slot as usize) < base {
-                inputs[slot as usize]
-            } else {
-                new_inputs[slot as usize - base]
-            };
-            match kind {
-                InputKind::Param(_) => Ok(g.constant(0.0)),
-                InputKind::State(s, i) => match &dynamics[s] {
-                    Some((d, _)) => Ok(d[i]),
-                    None => {
-                        err = Some(prog.reporter().error(
-                            loc,
-                            format!(
-                                "dt() needs the dynamics of state `{}`, which has none",
-                                states[s].name
-                            ),
-                            "differentiated here",
-                            Some(format!(
-                                "declare `dynamics({}, …);` in the system body",
-                                states[s].name
-                            )),
-                        ));
-                        Err(())
-                    }
-                },
-                InputKind::Reference { index, order, comp } => {
-                    let r = &mut refs[index];
-                    if order + 1 > r.order {
-                        err = Some(prog.reporter().error(
-                            loc,
-                            format!(
-                                "dt() needs derivative {} of the reference `{}`, but it supplies derivatives up to {}",
-                                order + 1,
-                                r.name,
-                                r.order
-                            ),
-                            "differentiated here",
-                            Some(format!("raise the order in `reference({})` if the trajectory can supply it", order + 1)),
-                        ));
-                        return Err(());
-                    }
-                    while r.jets.len() <= order + 1 {
-                        let o = r.jets.len();
-                        let jet: Vec<Id> = (0..r.shape.len())
-                            .map(|c| {
-                                let slot = (base + new_inputs.len()) as u32;
-                                new_inputs.push(InputKind::Reference {
-                                    index,
-                                    order: o,
-                                    comp: c,
-                                });
-                                g.input(slot)
-                            })
-                            .collect();
-                        r.jets.push(jet);
-                    }
-                    Ok(r.jets[order + 1][comp])
-                }
-            }
+        let mut rates = Rates {
+            prog: self.prog,
+            loc,
+            inputs: &mut self.inputs,
+            states: &self.states,
+            dynamics: &self.dynamics,
+            refs: &mut self.refs,
         };
+        let mut leaf = |g: &mut Graph, n: Node| rates.of(g, n);
         let result = diff::tangent_factored(&mut self.g, root, &mut memo, &mut leaf);
         self.dt_memo = memo;
-        self.inputs.extend(new_inputs.iter().copied());
-        match result {
-            Ok(id) => Ok(id),
-            Err(()) => Err(err.unwrap_or_else(|| self.err(loc, "dt() failed", "here"))),
-        }
+        result
     }
 
     /// For each `dt` nesting depth, the nodes reachable from the expansions up to that depth.
@@ -285,5 +219,84 @@ impl Elab<'_> {
                 (level, self.g.live(&ids).len())
             })
             .collect()
+    }
+}
+
+/// The rate of each input leaf along the dynamics, while a tangent is taken: a parameter's is
+/// 0, a state's its declared dynamics, a reference's the next derivative of its jet.
+struct Rates<'a> {
+    prog: &'a Program,
+    /// The `dt` being resolved, for errors.
+    loc: Loc,
+    inputs: &'a mut Vec<InputKind>,
+    states: &'a [Slot],
+    dynamics: &'a [Option<(Vec<Id>, Loc)>],
+    refs: &'a mut [Slot],
+}
+
+impl Rates<'_> {
+    fn of(&mut self, g: &mut Graph, n: Node) -> R<Id> {
+        // Placeholders and deferred nodes are gone by the time a `dt` is resolved.
+        let Node::Input(slot) = n else {
+            return Ok(g.constant(0.0));
+        };
+        match self.inputs[slot as usize] {
+            InputKind::Param(_) => Ok(g.constant(0.0)),
+            InputKind::State(s, i) => self.state(s, i),
+            InputKind::Reference { index, order, comp } => self.reference(g, index, order, comp),
+        }
+    }
+
+    fn state(&self, s: usize, i: usize) -> R<Id> {
+        match &self.dynamics[s] {
+            Some((d, _)) => Ok(d[i]),
+            None => {
+                let name = &self.states[s].name;
+                Err(self.prog.reporter().error(
+                    self.loc,
+                    format!("dt() needs the dynamics of state `{name}`, which has none"),
+                    "differentiated here",
+                    Some(format!("declare `dynamics({name}, …);` in the system body")),
+                ))
+            }
+        }
+    }
+
+    /// Derivative `order + 1` of component `comp` of reference `index`; its input nodes are
+    /// created when a `dt` first needs them, so an instance asks only for what it uses.
+    fn reference(&mut self, g: &mut Graph, index: usize, order: usize, comp: usize) -> R<Id> {
+        let r = &mut self.refs[index];
+        if order + 1 > r.order {
+            return Err(self.prog.reporter().error(
+                self.loc,
+                format!(
+                    "dt() needs derivative {} of the reference `{}`, but it supplies derivatives up to {}",
+                    order + 1,
+                    r.name,
+                    r.order
+                ),
+                "differentiated here",
+                Some(format!(
+                    "raise the order in `reference({})` if the trajectory can supply it",
+                    order + 1
+                )),
+            ));
+        }
+        while r.jets.len() <= order + 1 {
+            let o = r.jets.len();
+            let jet: Vec<Id> = (0..r.shape.len())
+                .map(|c| {
+                    let slot = self.inputs.len() as u32;
+                    self.inputs.push(InputKind::Reference {
+                        index,
+                        order: o,
+                        comp: c,
+                    });
+                    g.input(slot)
+                })
+                .collect();
+            r.jets.push(jet);
+        }
+        Ok(r.jets[order + 1][comp])
     }
 }
