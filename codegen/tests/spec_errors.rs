@@ -141,3 +141,23 @@ fn unknown_alias_module() {
     let src = "#[system(law(nowhere))]\nfn s() {\n    let p: f64 = state();\n    output(p);\n}\n";
     assert_error(src, "1:14", "unknown module `nowhere`");
 }
+
+/// Built-ins check their shapes the same way called as functions or as methods.
+#[test]
+fn builtin_shapes_are_checked_in_both_forms() {
+    for (expr, col) in [
+        ("powi(v, 2)", "13"),
+        ("v.powi(2)", "13"),
+        ("cross(v, w)", "13"),
+    ] {
+        let src = format!(
+            "#[system]\nfn s() {{\n    let v: Vec3 = state();\n    let w: Vec2 = state();\n    let a = {expr};\n    output(a);\n}}\n"
+        );
+        let e = error_of(&src);
+        assert!(
+            e.starts_with(&format!("derivations/bad.rs:5:{col}: ")),
+            "{e}"
+        );
+        assert!(e.contains("shape mismatch"), "{e}");
+    }
+}
