@@ -78,8 +78,27 @@ impl Elab<'_> {
         args: Vec<Value>,
         loc: impl At + Copy,
     ) -> R<Value> {
-        let prog = self.prog;
-        let def = &prog.fns[key];
+        self.check_args(key, &args, loc)?;
+        let (syms, body) = self.body_of(key, loc)?;
+        let map: HashMap<Id, Id> = syms
+            .iter()
+            .copied()
+            .zip(args.iter().flat_map(|a| a.c.iter().copied()))
+            .collect();
+        let mut memo = HashMap::new();
+        let mut c = Vec::with_capacity(body.c.len());
+        for &r in &body.c {
+            let mut leaf =
+                |g: &mut Graph, n: Node| -> R<Option<Id>> { Ok(map.get(&g.intern(n)).copied()) };
+            c.push(diff::substitute(&mut self.g, r, &mut memo, &mut leaf)?);
+        }
+        self.check_size(loc)?;
+        Ok(Value::new(body.shape, c))
+    }
+
+    /// The arguments of a call: as many as the function takes, each of its shape.
+    fn check_args(&self, key: &(String, String), args: &[Value], loc: impl At + Copy) -> R<()> {
+        let def = &self.prog.fns[key];
         if args.len() != def.params.len() {
             return Err(self.err(
                 loc,
@@ -106,47 +125,38 @@ impl Elab<'_> {
                 ));
             }
         }
-        let (syms, body) = match self.fn_cache.get(key) {
-            Some(b) => b.clone(),
-            None => {
-                if self.call_stack.contains(key) {
-                    return Err(self.err(
-                        loc,
-                        format!(
-                            "`{}` calls itself: functions are inlined, so recursion is not allowed",
-                            def.name
-                        ),
-                        "recursive call",
-                    ));
-                }
-                if self.call_stack.len() >= MAX_INLINE_DEPTH {
-                    return Err(self.err(
-                        loc,
-                        format!("functions nest more than {MAX_INLINE_DEPTH} calls deep"),
-                        "too deep",
-                    ));
-                }
-                self.call_stack.push(key.clone());
-                let built = self.build_fn(key);
-                self.call_stack.pop();
-                let built = built?;
-                self.fn_cache.insert(key.clone(), built.clone());
-                built
-            }
-        };
-        let mut map: HashMap<Id, Id> = HashMap::new();
-        for (s, a) in syms.iter().zip(args.iter().flat_map(|a| a.c.iter())) {
-            map.insert(*s, *a);
+        Ok(())
+    }
+
+    /// The body of a function over its placeholders, built on its first call; a function that
+    /// is being built when it is called again calls itself.
+    fn body_of(&mut self, key: &(String, String), loc: impl At + Copy) -> R<(Vec<Id>, Value)> {
+        if let Some(b) = self.fn_cache.get(key) {
+            return Ok(b.clone());
         }
-        let mut memo = HashMap::new();
-        let mut c = Vec::with_capacity(body.c.len());
-        for &r in &body.c {
-            let mut leaf =
-                |g: &mut Graph, n: Node| -> R<Option<Id>> { Ok(map.get(&g.intern(n)).copied()) };
-            c.push(diff::substitute(&mut self.g, r, &mut memo, &mut leaf)?);
+        let name = &self.prog.fns[key].name;
+        if self.call_stack.contains(key) {
+            return Err(self.err(
+                loc,
+                format!(
+                    "`{name}` calls itself: functions are inlined, so recursion is not allowed"
+                ),
+                "recursive call",
+            ));
         }
-        self.check_size(loc)?;
-        Ok(Value::new(body.shape, c))
+        if self.call_stack.len() >= MAX_INLINE_DEPTH {
+            return Err(self.err(
+                loc,
+                format!("functions nest more than {MAX_INLINE_DEPTH} calls deep"),
+                "too deep",
+            ));
+        }
+        self.call_stack.push(key.clone());
+        let built = self.build_fn(key);
+        self.call_stack.pop();
+        let built = built?;
+        self.fn_cache.insert(key.clone(), built.clone());
+        Ok(built)
     }
 
     fn build_fn(&mut self, key: &(String, String)) -> R<(Vec<Id>, Value)> {
