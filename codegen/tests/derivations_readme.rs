@@ -39,6 +39,12 @@ fn example_generates_the_documented_signature() {
         "x_star: &[f32; 4],",
         "libm::sqrt(",
         "libm::sqrtf(",
+        // The names of the derivation: `let`s, a function's result, numbered temporaries.
+        "let e = state.x - x_star[0];",
+        "let e_v = state.v - x_star[1];",
+        "let sat = ",
+        "let u_t0 = ",
+        "Outputs { u, du, stiffness }",
     ] {
         assert!(text.contains(want), "generated spring.rs lacks {want:?}");
     }
