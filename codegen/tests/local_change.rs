@@ -97,6 +97,11 @@ fn a_constant_of_sigma_changes_only_its_instance() {
 
     let changed = edit_distance(&old, &new);
     let share = changed as f64 / old.len() as f64;
+    println!(
+        "{changed} of {} lines of load.rs changed ({:.2} %)",
+        old.len(),
+        100.0 * share
+    );
     assert!(changed > 0, "the change does not reach load.rs");
     assert!(
         share < 0.02,
