@@ -66,9 +66,28 @@ enum Form {
     Div(Id, Id),
     Recip(Id),
     Neg(Id),
-    /// A libm function of one argument: `sqrt`, `sin`, `cos`.
-    Call(&'static str, Id),
+    /// A libm function of one argument.
+    Call(Libm, Id),
     Select(Id, Id, Id),
+}
+
+/// The libm functions the emitted code calls.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Libm {
+    Sqrt,
+    Sin,
+    Cos,
+}
+
+impl Libm {
+    /// The `f64` function's name (the `f32` one adds `f`).
+    fn name(self) -> &'static str {
+        match self {
+            Libm::Sqrt => "sqrt",
+            Libm::Sin => "sin",
+            Libm::Cos => "cos",
+        }
+    }
 }
 
 impl Form {
@@ -104,9 +123,9 @@ fn form(g: &Graph, id: Id, recip_shared: &[bool]) -> Option<Form> {
         },
         Node::Neg(a) => Form::Neg(a),
         Node::Recip(a) => Form::Recip(a),
-        Node::Sqrt(a) => Form::Call("sqrt", a),
-        Node::Sin(a) => Form::Call("sin", a),
-        Node::Cos(a) => Form::Call("cos", a),
+        Node::Sqrt(a) => Form::Call(Libm::Sqrt, a),
+        Node::Sin(a) => Form::Call(Libm::Sin, a),
+        Node::Cos(a) => Form::Call(Libm::Cos, a),
         Node::Select(c, a, b) => Form::Select(c, a, b),
         _ => return None,
     })
@@ -243,8 +262,8 @@ impl Writer<'_> {
                 let a = self.value(a);
                 quote!(-#a)
             }
-            Form::Call(name, a) => {
-                let (fun, a) = (self.float.libm(name), self.value(a));
+            Form::Call(f, a) => {
+                let (fun, a) = (self.float.libm(f.name()), self.value(a));
                 quote!(#fun(#a))
             }
             Form::Select(c, a, b) => {
@@ -550,8 +569,8 @@ fn f_kind(f: Form) -> Op {
         Form::Mul(..) => Op::Mul,
         Form::Div(..) | Form::Recip(_) => Op::Div,
         Form::Neg(_) => Op::Neg,
-        Form::Call("sqrt", _) => Op::Sqrt,
-        Form::Call(..) => Op::Trig,
+        Form::Call(Libm::Sqrt, _) => Op::Sqrt,
+        Form::Call(Libm::Sin | Libm::Cos, _) => Op::Trig,
         Form::Select(..) => Op::Branch,
     }
 }
