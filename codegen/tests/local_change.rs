@@ -184,3 +184,50 @@ fn the_edit_distance_counts_insertions_and_deletions() {
     assert_eq!(edit_distance(&["a", "c"], &["a", "b", "c"]), 1);
     assert_eq!(edit_distance(&[], &["a"]), 1);
 }
+
+/// Names that are not snake_case Rust identifiers as they stand (capitals, a raw keyword,
+/// non-ASCII letters, an argument's name) still give valid, unique identifiers.
+#[test]
+fn odd_let_names_become_valid_unique_identifiers() {
+    let src = r#"
+/// Odd names.
+#[system]
+fn odd() {
+    let x: f64 = state();
+    let r: f64 = reference(0);
+    let Kx = x + 1.0;
+    let r#type = Kx * x + r;
+    let ω = r#type * r#type;
+    let ψ = ω + x;
+    let state = ψ * r;
+    let r_0 = state * state;
+    output(r_0);
+}
+"#;
+    let files = vec![slung_codegen::error::SourceFile::new(
+        "derivations/odd.rs".into(),
+        src.into(),
+    )];
+    let gen = slung_codegen::regen::generate(files).expect("odd names generate");
+    let text = &gen.files["odd.rs"];
+    for want in [
+        "let kx = ",
+        "let r_type = ",
+        "let v = ",
+        "let v_2 = ",
+        "let state_2 = ",
+    ] {
+        assert!(text.contains(want), "missing `{want}` in\n{text}");
+    }
+    // The whole file parses (generation formats it through syn) and no name is bound twice.
+    let body = &text[text.find("pub fn eval(").unwrap()..text.find("pub fn eval_f32(").unwrap()];
+    let mut names: Vec<&str> = body
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("let "))
+        .map(|l| l.split([' ', ':']).next().unwrap())
+        .collect();
+    let n = names.len();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), n, "a name bound twice in\n{body}");
+}
