@@ -128,7 +128,7 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
         files.insert(format!("{system}.rs"), text);
         reports.extend(modules.into_iter().map(|(_, r)| r));
     }
-    let registry = emit::registry::alias_enums(&aliases(&prog));
+    let registry = emit::registry::registry(&aliases(&prog), &breakpoints(&instances));
     files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);
     let modules: Vec<(String, bool)> = by_system
         .keys()
@@ -139,6 +139,28 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
         .collect();
     files.insert("lib.rs".to_string(), emit::lib_file(&modules)?);
     Ok(Generated { files, reports })
+}
+
+/// The breakpoints of every piecewise function any output uses, sorted by function and
+/// argument.
+fn breakpoints(instances: &[crate::lang::Instance]) -> Vec<emit::registry::Breakpoints> {
+    let mut all: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
+    for o in instances.iter().flat_map(|i| &i.outputs) {
+        for (func, points) in &o.continuity.breakpoints {
+            for (arg, at) in points {
+                all.entry((func.clone(), arg.clone()))
+                    .or_default()
+                    .push(*at);
+            }
+        }
+    }
+    all.into_iter()
+        .map(|((func, arg), mut at)| {
+            at.sort_by(f64::total_cmp);
+            at.dedup();
+            emit::registry::Breakpoints { func, arg, at }
+        })
+        .collect()
 }
 
 /// The aliases a system declares, in order.

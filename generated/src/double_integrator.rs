@@ -632,23 +632,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_5 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_5;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -656,40 +656,40 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_6 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_6)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -1246,23 +1246,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_5 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_5;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -1270,38 +1270,38 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_6 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_6)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666668 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -1875,69 +1875,69 @@ pub mod bounded_thesis {
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * state.v;
-        let omega_1_excess_t4 = state.v + 1.0;
-        let omega_1_excess_t5 = state.v - 1.0;
+        let switch_5 = state.v + 1.0;
+        let switch_6 = state.v - 1.0;
         let omega_1_excess: f64 = if state.v < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if state.v < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if state.v < -1.0 {
+                let omega_1_excess_t9 = switch_5 * switch_5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if state.v <= 1.0 {
+                let omega_1_excess_t21: f64 = if state.v <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if state.v <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if state.v <= 2.0 {
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let knee_u_3 = lyapunov_z - 1.5;
-        let t0 = state.p + 1.5;
-        let t1 = state.p + 0.5;
-        let t2 = state.p - 0.5;
-        let t3 = state.v + 2.0;
-        let t4 = state.v - 2.0;
-        let t5 = 1.5 + lyapunov_z;
-        let t6 = 0.5 + lyapunov_z;
-        let t7 = lyapunov_z - 0.5;
+        let switch_0 = state.p + 1.5;
+        let switch_1 = state.p + 0.5;
+        let switch_2 = state.p - 0.5;
+        let switch_4 = state.v + 2.0;
+        let switch_7 = state.v - 2.0;
+        let switch_8 = 1.5 + lyapunov_z;
+        let switch_9 = 0.5 + lyapunov_z;
+        let switch_10 = lyapunov_z - 0.5;
         [
-            t0,
-            t1,
-            t2,
+            switch_0,
+            switch_1,
+            switch_2,
             knee_u,
-            t3,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t4,
-            t5,
-            t6,
-            t7,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
             knee_u_3,
         ]
     }
@@ -2016,23 +2016,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_1 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_1 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_1;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -2040,40 +2040,40 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_2 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_2 * switch_2;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_2)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -2376,23 +2376,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_1 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_1 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_1;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -2400,38 +2400,38 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_2 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_2 * switch_2;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_2)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666668 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -2676,11 +2676,11 @@ pub mod bounded_smooth {
     /// on: where one changes sign, the outputs are only piecewise smooth.
     #[allow(unused_variables)]
     pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 4] {
-        let t0 = state.v + 1.0;
-        let t1 = state.v - 1.0;
-        let t2 = state.v + 2.0;
-        let t3 = state.v - 2.0;
-        [t2, t0, t1, t3]
+        let switch_1 = state.v + 1.0;
+        let switch_2 = state.v - 1.0;
+        let switch_0 = state.v + 2.0;
+        let switch_3 = state.v - 2.0;
+        [switch_0, switch_1, switch_2, switch_3]
     }
 }
 /// `double_integrator` with law = `bounded`, shaping = `c3`.
@@ -2721,23 +2721,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f64, f64, f64, f64) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_5 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666666666666664 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_5;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -2745,40 +2745,40 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f64, f64, f64, f64) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_6 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_6)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666666666666664 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -2911,38 +2911,38 @@ pub mod bounded_c3 {
                         sigma_int_t4,
                         lie_derivative_t35,
                     ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
-                        let rise_t8 = state.p - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = state.p - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let du_dp_t10 = rise_t10 * rise_t14;
+                        let du_dp_t10 = rise_t9 * rise_t13;
                         let du_dp_t11 = -3.0 * du_dp_t10;
                         let du_dp_t12 = du_dp_t9 + du_dp_t11;
                         let du_dp_t13 = -4.0 * du_dp_t12;
                         let du_dp_t14 = -4.0 * du_dp_t9;
-                        let du_dp_t15 = 2.0 * rise_t11;
+                        let du_dp_t15 = 2.0 * rise_t10;
                         let du_dp_t16 = du_dp_t14 + du_dp_t15;
                         let du_dp_t17 = du_dp_t13 + du_dp_t16;
                         let du_dp_t18 = -du_dp_t17;
-                        let d2u_dp2_t14 = rise_t10 * u_d_sigma_t9;
+                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t9;
                         let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
                         let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
                         let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
-                        let d2u_dp2_t18 = rise_t9 * rise_t14;
+                        let d2u_dp2_t18 = rise_t8 * rise_t13;
                         let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
                         let d2u_dp2_t20 = d2u_dp2_t14 + d2u_dp2_t19;
                         let d2u_dp2_t21 = -3.0 * d2u_dp2_t20;
@@ -2953,28 +2953,28 @@ pub mod bounded_c3 {
                         let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
                         let d2u_dp2_t27 = d2u_dp2_t23 + d2u_dp2_t26;
                         let d2u_dp2_t28 = -d2u_dp2_t27;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let lie_derivative_t18 = rise_t8 * rise_int_t25;
+                        let lie_derivative_t18 = switch_2 * rise_int_t25;
                         let lie_derivative_t19 = 4.0 * lie_derivative_t18;
                         let lie_derivative_t20 = rise_int_t18 + lie_derivative_t19;
                         let lie_derivative_t21 = -0.5 * lie_derivative_t20;
                         let lie_derivative_t22 = state.p + lie_derivative_t21;
                         let lie_derivative_t23 = 2.0 * rise_int_t19;
-                        let lie_derivative_t24 = rise_t12 * rise_int_t25;
+                        let lie_derivative_t24 = rise_t11 * rise_int_t25;
                         let lie_derivative_t25 = 4.0 * lie_derivative_t24;
                         let lie_derivative_t26 = lie_derivative_t23 + lie_derivative_t25;
                         let lie_derivative_t27 = 0.5 * lie_derivative_t26;
@@ -3059,82 +3059,82 @@ pub mod bounded_c3 {
                 d2u_dpdv_t35,
                 d2u_dv2_t50,
             ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let du_dp_t25 = u_d_sigma * rise_t17;
-                let du_dp_t26 = rise_t18 * du_dp_t25;
-                let du_dp_t27 = u_d_sigma * rise_t16;
+                let du_dp_t25 = u_d_sigma * rise_t16;
+                let du_dp_t26 = rise_t17 * du_dp_t25;
+                let du_dp_t27 = u_d_sigma * rise_t15;
                 let du_dp_t28 = -2.0 * du_dp_t27;
                 let du_dp_t29 = du_dp_t28 - u_d_sigma;
-                let du_dp_t30 = rise_t22 * du_dp_t26;
+                let du_dp_t30 = rise_t21 * du_dp_t26;
                 let du_dp_t31 = 4.0 * du_dp_t30;
-                let du_dp_t32 = rise_t19 * du_dp_t29;
+                let du_dp_t32 = rise_t18 * du_dp_t29;
                 let du_dp_t33 = du_dp_t31 + du_dp_t32;
-                let du_dv_t16 = u_d_omega * rise_t17;
-                let du_dv_t17 = rise_t18 * du_dv_t16;
-                let du_dv_t18 = u_d_omega * rise_t16;
+                let du_dv_t16 = u_d_omega * rise_t16;
+                let du_dv_t17 = rise_t17 * du_dv_t16;
+                let du_dv_t18 = u_d_omega * rise_t15;
                 let du_dv_t19 = -2.0 * du_dv_t18;
                 let du_dv_t20 = du_dv_t19 - u_d_omega;
-                let du_dv_t21 = rise_t22 * du_dv_t17;
+                let du_dv_t21 = rise_t21 * du_dv_t17;
                 let du_dv_t22 = 4.0 * du_dv_t21;
-                let du_dv_t23 = rise_t19 * du_dv_t20;
+                let du_dv_t23 = rise_t18 * du_dv_t20;
                 let du_dv_t24 = du_dv_t22 + du_dv_t23;
-                let d2u_dp2_t36 = rise_t17 * du_dp_t22;
+                let d2u_dp2_t36 = rise_t16 * du_dp_t22;
                 let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
                 let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
                 let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
-                let d2u_dp2_t40 = rise_t18 * d2u_dp2_t37;
+                let d2u_dp2_t40 = rise_t17 * d2u_dp2_t37;
                 let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t42 = rise_t15 * du_dp_t22;
                 let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
                 let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
                 let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
                 let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
-                let d2u_dp2_t47 = rise_t22 * d2u_dp2_t41;
+                let d2u_dp2_t47 = rise_t21 * d2u_dp2_t41;
                 let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
                 let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
                 let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
-                let d2u_dp2_t51 = rise_t19 * d2u_dp2_t45;
+                let d2u_dp2_t51 = rise_t18 * d2u_dp2_t45;
                 let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
                 let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
                 let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
                 let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t18 * d2u_dpdv_t3;
+                let d2u_dpdv_t6 = rise_t17 * d2u_dpdv_t3;
                 let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
                 let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
-                let d2u_dpdv_t9 = rise_t22 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = rise_t21 * d2u_dpdv_t7;
                 let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
                 let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
                 let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
                 let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
-                let d2u_dpdv_t14 = rise_t19 * d2u_dpdv_t3;
+                let d2u_dpdv_t14 = rise_t18 * d2u_dpdv_t3;
                 let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
                 let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
                 let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
-                let d2u_dv2_t11 = rise_t17 * du_dv_t10;
+                let d2u_dv2_t11 = rise_t16 * du_dv_t10;
                 let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
                 let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
                 let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
-                let d2u_dv2_t15 = rise_t18 * d2u_dv2_t12;
+                let d2u_dv2_t15 = rise_t17 * d2u_dv2_t12;
                 let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
-                let d2u_dv2_t17 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t17 = rise_t15 * du_dv_t10;
                 let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
                 let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
                 let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
                 let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
-                let d2u_dv2_t22 = rise_t22 * d2u_dv2_t16;
+                let d2u_dv2_t22 = rise_t21 * d2u_dv2_t16;
                 let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
                 let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
                 let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
-                let d2u_dv2_t26 = rise_t19 * d2u_dv2_t20;
+                let d2u_dv2_t26 = rise_t18 * d2u_dv2_t20;
                 let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
                 let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
                 (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
@@ -3157,85 +3157,85 @@ pub mod bounded_c3 {
                         d2u_dpdv_t33,
                         d2u_dv2_t48,
                     ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let du_dp_t34 = u_d_sigma * rise_t25;
-                        let du_dp_t35 = rise_t26 * du_dp_t34;
-                        let du_dp_t36 = u_d_sigma * rise_t24;
+                        let switch_10 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_10;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_10 * switch_10;
+                        let rise_t27 = switch_10 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let du_dp_t34 = u_d_sigma * rise_t23;
+                        let du_dp_t35 = rise_t24 * du_dp_t34;
+                        let du_dp_t36 = u_d_sigma * switch_10;
                         let du_dp_t37 = 2.0 * du_dp_t36;
                         let du_dp_t38 = u_d_sigma + du_dp_t37;
-                        let du_dp_t39 = rise_t30 * du_dp_t35;
+                        let du_dp_t39 = rise_t28 * du_dp_t35;
                         let du_dp_t40 = -4.0 * du_dp_t39;
-                        let du_dp_t41 = rise_t27 * du_dp_t38;
+                        let du_dp_t41 = rise_t25 * du_dp_t38;
                         let du_dp_t42 = du_dp_t40 + du_dp_t41;
                         let du_dp_t43 = -du_dp_t42;
-                        let du_dv_t25 = u_d_omega * rise_t25;
-                        let du_dv_t26 = rise_t26 * du_dv_t25;
-                        let du_dv_t27 = u_d_omega * rise_t24;
+                        let du_dv_t25 = u_d_omega * rise_t23;
+                        let du_dv_t26 = rise_t24 * du_dv_t25;
+                        let du_dv_t27 = u_d_omega * switch_10;
                         let du_dv_t28 = 2.0 * du_dv_t27;
                         let du_dv_t29 = u_d_omega + du_dv_t28;
-                        let du_dv_t30 = rise_t30 * du_dv_t26;
+                        let du_dv_t30 = rise_t28 * du_dv_t26;
                         let du_dv_t31 = -4.0 * du_dv_t30;
-                        let du_dv_t32 = rise_t27 * du_dv_t29;
+                        let du_dv_t32 = rise_t25 * du_dv_t29;
                         let du_dv_t33 = du_dv_t31 + du_dv_t32;
                         let du_dv_t34 = -du_dv_t33;
-                        let d2u_dp2_t54 = rise_t25 * du_dp_t22;
+                        let d2u_dp2_t54 = rise_t23 * du_dp_t22;
                         let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
                         let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
                         let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
-                        let d2u_dp2_t58 = rise_t26 * d2u_dp2_t55;
+                        let d2u_dp2_t58 = rise_t24 * d2u_dp2_t55;
                         let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
-                        let d2u_dp2_t60 = rise_t24 * du_dp_t22;
+                        let d2u_dp2_t60 = switch_10 * du_dp_t22;
                         let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
                         let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
                         let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
                         let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
-                        let d2u_dp2_t65 = rise_t30 * d2u_dp2_t59;
+                        let d2u_dp2_t65 = rise_t28 * d2u_dp2_t59;
                         let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
                         let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
                         let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
-                        let d2u_dp2_t69 = rise_t27 * d2u_dp2_t63;
+                        let d2u_dp2_t69 = rise_t25 * d2u_dp2_t63;
                         let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
                         let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
                         let d2u_dp2_t72 = -d2u_dp2_t71;
                         let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
                         let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
-                        let d2u_dpdv_t20 = rise_t26 * d2u_dpdv_t3;
+                        let d2u_dpdv_t20 = rise_t24 * d2u_dpdv_t3;
                         let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
                         let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
-                        let d2u_dpdv_t23 = rise_t30 * d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = rise_t28 * d2u_dpdv_t21;
                         let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
                         let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
                         let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
                         let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
-                        let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t3;
+                        let d2u_dpdv_t28 = rise_t25 * d2u_dpdv_t3;
                         let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
                         let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
                         let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
                         let d2u_dpdv_t32 = -d2u_dpdv_t31;
-                        let d2u_dv2_t29 = rise_t25 * du_dv_t10;
+                        let d2u_dv2_t29 = rise_t23 * du_dv_t10;
                         let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
                         let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
                         let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = rise_t26 * d2u_dv2_t30;
+                        let d2u_dv2_t33 = rise_t24 * d2u_dv2_t30;
                         let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
-                        let d2u_dv2_t35 = rise_t24 * du_dv_t10;
+                        let d2u_dv2_t35 = switch_10 * du_dv_t10;
                         let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
                         let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
-                        let d2u_dv2_t40 = rise_t30 * d2u_dv2_t34;
+                        let d2u_dv2_t40 = rise_t28 * d2u_dv2_t34;
                         let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
                         let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
                         let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
-                        let d2u_dv2_t44 = rise_t27 * d2u_dv2_t38;
+                        let d2u_dv2_t44 = rise_t25 * d2u_dv2_t38;
                         let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
                         let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
                         let d2u_dv2_t47 = -d2u_dv2_t46;
@@ -3440,23 +3440,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t24,
+                omega_1_excess_t22,
                 u_d_omega_t15,
                 du_dv_t9,
                 d2u_dv2_t3,
             ): (f32, f32, f32, f32) = if state.v < -1.0 {
-                let omega_1_excess_t9 = state.v + 1.0;
+                let switch_5 = state.v + 1.0;
+                let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                let omega_1_excess_t12 = -0.041666668 * omega_1_excess_t11;
-                let u_d_omega_t5 = omega_1_excess_t9 * omega_1_excess_t10;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let du_dv_t3 = -0.5 * omega_1_excess_t10;
-                let d2u_dv2_t0 = -omega_1_excess_t9;
-                (omega_1_excess_t12, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
+                let du_dv_t3 = -0.5 * omega_1_excess_t9;
+                let d2u_dv2_t0 = -switch_5;
+                (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
                 let (
-                    omega_1_excess_t23,
+                    omega_1_excess_t21,
                     u_d_omega_t14,
                     du_dv_t8,
                     d2u_dv2_t2,
@@ -3464,38 +3464,38 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t22,
+                        omega_1_excess_t20,
                         u_d_omega_t13,
                         du_dv_t7,
                         d2u_dv2_t1,
                     ): (f32, f32, f32, f32) = if state.v <= 2.0 {
-                        let omega_1_excess_t13 = state.v - 1.0;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666668 * omega_1_excess_t15;
-                        let u_d_omega_t7 = omega_1_excess_t13 * omega_1_excess_t14;
+                        let switch_6 = state.v - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let du_dv_t4 = 0.5 * omega_1_excess_t14;
-                        (omega_1_excess_t16, u_d_omega_t8, du_dv_t4, omega_1_excess_t13)
+                        let du_dv_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, du_dv_t4, switch_6)
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666668 * omega_1_excess_t20;
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
                         let du_dv_t5 = du_dv_t0 - 36.0;
                         let du_dv_t6 = 0.041666668 * du_dv_t5;
-                        (omega_1_excess_t21, u_d_omega_t12, du_dv_t6, 1.0)
+                        (omega_1_excess_t19, u_d_omega_t12, du_dv_t6, 1.0)
                     };
-                    (omega_1_excess_t22, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
+                    (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1)
                 };
-                (omega_1_excess_t23, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
+                (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2)
             };
-            (omega_1_excess_t24, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
+            (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
         let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -3628,38 +3628,38 @@ pub mod bounded_c3 {
                         sigma_int_t4,
                         lie_derivative_t35,
                     ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
-                        let rise_t8 = state.p - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = state.p - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let du_dp_t10 = rise_t10 * rise_t14;
+                        let du_dp_t10 = rise_t9 * rise_t13;
                         let du_dp_t11 = -3.0 * du_dp_t10;
                         let du_dp_t12 = du_dp_t9 + du_dp_t11;
                         let du_dp_t13 = -4.0 * du_dp_t12;
                         let du_dp_t14 = -4.0 * du_dp_t9;
-                        let du_dp_t15 = 2.0 * rise_t11;
+                        let du_dp_t15 = 2.0 * rise_t10;
                         let du_dp_t16 = du_dp_t14 + du_dp_t15;
                         let du_dp_t17 = du_dp_t13 + du_dp_t16;
                         let du_dp_t18 = -du_dp_t17;
-                        let d2u_dp2_t14 = rise_t10 * u_d_sigma_t9;
+                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t9;
                         let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
                         let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
                         let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
-                        let d2u_dp2_t18 = rise_t9 * rise_t14;
+                        let d2u_dp2_t18 = rise_t8 * rise_t13;
                         let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
                         let d2u_dp2_t20 = d2u_dp2_t14 + d2u_dp2_t19;
                         let d2u_dp2_t21 = -3.0 * d2u_dp2_t20;
@@ -3670,28 +3670,28 @@ pub mod bounded_c3 {
                         let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
                         let d2u_dp2_t27 = d2u_dp2_t23 + d2u_dp2_t26;
                         let d2u_dp2_t28 = -d2u_dp2_t27;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let lie_derivative_t18 = rise_t8 * rise_int_t25;
+                        let lie_derivative_t18 = switch_2 * rise_int_t25;
                         let lie_derivative_t19 = 4.0 * lie_derivative_t18;
                         let lie_derivative_t20 = rise_int_t18 + lie_derivative_t19;
                         let lie_derivative_t21 = -0.5 * lie_derivative_t20;
                         let lie_derivative_t22 = state.p + lie_derivative_t21;
                         let lie_derivative_t23 = 2.0 * rise_int_t19;
-                        let lie_derivative_t24 = rise_t12 * rise_int_t25;
+                        let lie_derivative_t24 = rise_t11 * rise_int_t25;
                         let lie_derivative_t25 = 4.0 * lie_derivative_t24;
                         let lie_derivative_t26 = lie_derivative_t23 + lie_derivative_t25;
                         let lie_derivative_t27 = 0.5 * lie_derivative_t26;
@@ -3775,82 +3775,82 @@ pub mod bounded_c3 {
                 d2u_dpdv_t35,
                 d2u_dv2_t50,
             ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let du_dp_t25 = u_d_sigma * rise_t17;
-                let du_dp_t26 = rise_t18 * du_dp_t25;
-                let du_dp_t27 = u_d_sigma * rise_t16;
+                let du_dp_t25 = u_d_sigma * rise_t16;
+                let du_dp_t26 = rise_t17 * du_dp_t25;
+                let du_dp_t27 = u_d_sigma * rise_t15;
                 let du_dp_t28 = -2.0 * du_dp_t27;
                 let du_dp_t29 = du_dp_t28 - u_d_sigma;
-                let du_dp_t30 = rise_t22 * du_dp_t26;
+                let du_dp_t30 = rise_t21 * du_dp_t26;
                 let du_dp_t31 = 4.0 * du_dp_t30;
-                let du_dp_t32 = rise_t19 * du_dp_t29;
+                let du_dp_t32 = rise_t18 * du_dp_t29;
                 let du_dp_t33 = du_dp_t31 + du_dp_t32;
-                let du_dv_t16 = u_d_omega * rise_t17;
-                let du_dv_t17 = rise_t18 * du_dv_t16;
-                let du_dv_t18 = u_d_omega * rise_t16;
+                let du_dv_t16 = u_d_omega * rise_t16;
+                let du_dv_t17 = rise_t17 * du_dv_t16;
+                let du_dv_t18 = u_d_omega * rise_t15;
                 let du_dv_t19 = -2.0 * du_dv_t18;
                 let du_dv_t20 = du_dv_t19 - u_d_omega;
-                let du_dv_t21 = rise_t22 * du_dv_t17;
+                let du_dv_t21 = rise_t21 * du_dv_t17;
                 let du_dv_t22 = 4.0 * du_dv_t21;
-                let du_dv_t23 = rise_t19 * du_dv_t20;
+                let du_dv_t23 = rise_t18 * du_dv_t20;
                 let du_dv_t24 = du_dv_t22 + du_dv_t23;
-                let d2u_dp2_t36 = rise_t17 * du_dp_t22;
+                let d2u_dp2_t36 = rise_t16 * du_dp_t22;
                 let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
                 let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
                 let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
-                let d2u_dp2_t40 = rise_t18 * d2u_dp2_t37;
+                let d2u_dp2_t40 = rise_t17 * d2u_dp2_t37;
                 let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t42 = rise_t15 * du_dp_t22;
                 let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
                 let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
                 let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
                 let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
-                let d2u_dp2_t47 = rise_t22 * d2u_dp2_t41;
+                let d2u_dp2_t47 = rise_t21 * d2u_dp2_t41;
                 let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
                 let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
                 let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
-                let d2u_dp2_t51 = rise_t19 * d2u_dp2_t45;
+                let d2u_dp2_t51 = rise_t18 * d2u_dp2_t45;
                 let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
                 let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
                 let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
                 let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t18 * d2u_dpdv_t3;
+                let d2u_dpdv_t6 = rise_t17 * d2u_dpdv_t3;
                 let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
                 let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
-                let d2u_dpdv_t9 = rise_t22 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = rise_t21 * d2u_dpdv_t7;
                 let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
                 let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
                 let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
                 let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
-                let d2u_dpdv_t14 = rise_t19 * d2u_dpdv_t3;
+                let d2u_dpdv_t14 = rise_t18 * d2u_dpdv_t3;
                 let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
                 let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
                 let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
-                let d2u_dv2_t11 = rise_t17 * du_dv_t10;
+                let d2u_dv2_t11 = rise_t16 * du_dv_t10;
                 let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
                 let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
                 let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
-                let d2u_dv2_t15 = rise_t18 * d2u_dv2_t12;
+                let d2u_dv2_t15 = rise_t17 * d2u_dv2_t12;
                 let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
-                let d2u_dv2_t17 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t17 = rise_t15 * du_dv_t10;
                 let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
                 let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
                 let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
                 let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
-                let d2u_dv2_t22 = rise_t22 * d2u_dv2_t16;
+                let d2u_dv2_t22 = rise_t21 * d2u_dv2_t16;
                 let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
                 let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
                 let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
-                let d2u_dv2_t26 = rise_t19 * d2u_dv2_t20;
+                let d2u_dv2_t26 = rise_t18 * d2u_dv2_t20;
                 let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
                 let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
                 (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
@@ -3873,85 +3873,85 @@ pub mod bounded_c3 {
                         d2u_dpdv_t33,
                         d2u_dv2_t48,
                     ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let du_dp_t34 = u_d_sigma * rise_t25;
-                        let du_dp_t35 = rise_t26 * du_dp_t34;
-                        let du_dp_t36 = u_d_sigma * rise_t24;
+                        let switch_10 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_10;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_10 * switch_10;
+                        let rise_t27 = switch_10 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let du_dp_t34 = u_d_sigma * rise_t23;
+                        let du_dp_t35 = rise_t24 * du_dp_t34;
+                        let du_dp_t36 = u_d_sigma * switch_10;
                         let du_dp_t37 = 2.0 * du_dp_t36;
                         let du_dp_t38 = u_d_sigma + du_dp_t37;
-                        let du_dp_t39 = rise_t30 * du_dp_t35;
+                        let du_dp_t39 = rise_t28 * du_dp_t35;
                         let du_dp_t40 = -4.0 * du_dp_t39;
-                        let du_dp_t41 = rise_t27 * du_dp_t38;
+                        let du_dp_t41 = rise_t25 * du_dp_t38;
                         let du_dp_t42 = du_dp_t40 + du_dp_t41;
                         let du_dp_t43 = -du_dp_t42;
-                        let du_dv_t25 = u_d_omega * rise_t25;
-                        let du_dv_t26 = rise_t26 * du_dv_t25;
-                        let du_dv_t27 = u_d_omega * rise_t24;
+                        let du_dv_t25 = u_d_omega * rise_t23;
+                        let du_dv_t26 = rise_t24 * du_dv_t25;
+                        let du_dv_t27 = u_d_omega * switch_10;
                         let du_dv_t28 = 2.0 * du_dv_t27;
                         let du_dv_t29 = u_d_omega + du_dv_t28;
-                        let du_dv_t30 = rise_t30 * du_dv_t26;
+                        let du_dv_t30 = rise_t28 * du_dv_t26;
                         let du_dv_t31 = -4.0 * du_dv_t30;
-                        let du_dv_t32 = rise_t27 * du_dv_t29;
+                        let du_dv_t32 = rise_t25 * du_dv_t29;
                         let du_dv_t33 = du_dv_t31 + du_dv_t32;
                         let du_dv_t34 = -du_dv_t33;
-                        let d2u_dp2_t54 = rise_t25 * du_dp_t22;
+                        let d2u_dp2_t54 = rise_t23 * du_dp_t22;
                         let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
                         let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
                         let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
-                        let d2u_dp2_t58 = rise_t26 * d2u_dp2_t55;
+                        let d2u_dp2_t58 = rise_t24 * d2u_dp2_t55;
                         let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
-                        let d2u_dp2_t60 = rise_t24 * du_dp_t22;
+                        let d2u_dp2_t60 = switch_10 * du_dp_t22;
                         let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
                         let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
                         let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
                         let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
-                        let d2u_dp2_t65 = rise_t30 * d2u_dp2_t59;
+                        let d2u_dp2_t65 = rise_t28 * d2u_dp2_t59;
                         let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
                         let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
                         let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
-                        let d2u_dp2_t69 = rise_t27 * d2u_dp2_t63;
+                        let d2u_dp2_t69 = rise_t25 * d2u_dp2_t63;
                         let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
                         let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
                         let d2u_dp2_t72 = -d2u_dp2_t71;
                         let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
                         let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
-                        let d2u_dpdv_t20 = rise_t26 * d2u_dpdv_t3;
+                        let d2u_dpdv_t20 = rise_t24 * d2u_dpdv_t3;
                         let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
                         let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
-                        let d2u_dpdv_t23 = rise_t30 * d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = rise_t28 * d2u_dpdv_t21;
                         let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
                         let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
                         let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
                         let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
-                        let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t3;
+                        let d2u_dpdv_t28 = rise_t25 * d2u_dpdv_t3;
                         let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
                         let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
                         let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
                         let d2u_dpdv_t32 = -d2u_dpdv_t31;
-                        let d2u_dv2_t29 = rise_t25 * du_dv_t10;
+                        let d2u_dv2_t29 = rise_t23 * du_dv_t10;
                         let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
                         let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
                         let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = rise_t26 * d2u_dv2_t30;
+                        let d2u_dv2_t33 = rise_t24 * d2u_dv2_t30;
                         let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
-                        let d2u_dv2_t35 = rise_t24 * du_dv_t10;
+                        let d2u_dv2_t35 = switch_10 * du_dv_t10;
                         let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
                         let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
-                        let d2u_dv2_t40 = rise_t30 * d2u_dv2_t34;
+                        let d2u_dv2_t40 = rise_t28 * d2u_dv2_t34;
                         let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
                         let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
                         let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
-                        let d2u_dv2_t44 = rise_t27 * d2u_dv2_t38;
+                        let d2u_dv2_t44 = rise_t25 * d2u_dv2_t38;
                         let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
                         let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
                         let d2u_dv2_t47 = -d2u_dv2_t46;
@@ -4134,20 +4134,20 @@ pub mod bounded_c3 {
     /// on: where one changes sign, the outputs are only piecewise smooth.
     #[allow(unused_variables)]
     pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 12] {
-        let rise_t0 = state.p - 0.5;
+        let switch_2 = state.p - 0.5;
         let u_sigma: f64 = if state.p < -1.5 {
             -1.0
         } else {
             let u_sigma_t3: f64 = if state.p < -0.5 {
-                let rise_t1 = -0.5 - state.p;
-                let rise_t2 = 1.0 - rise_t1;
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
                 let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t3 * rise_t3;
-                let rise_t5 = rise_t1 * rise_t1;
-                let rise_t6 = rise_t1 + rise_t5;
-                let rise_t7 = 0.5 + rise_t6;
-                let rise_t8 = rise_t4 * rise_t7;
-                let rise = 1.0 - rise_t8;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 u_sigma_t0
             } else {
@@ -4155,14 +4155,14 @@ pub mod bounded_c3 {
                     state.p
                 } else {
                     let u_sigma_t1: f64 = if state.p <= 1.5 {
-                        let rise_t9 = 1.0 - rise_t0;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t0 * rise_t0;
-                        let rise_t13 = rise_t0 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
                         rise_2
                     } else {
                         1.0
@@ -4177,70 +4177,70 @@ pub mod bounded_c3 {
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * state.v;
-        let omega_1_excess_t4 = state.v + 1.0;
-        let omega_1_excess_t5 = state.v - 1.0;
+        let switch_5 = state.v + 1.0;
+        let switch_6 = state.v - 1.0;
         let omega_1_excess: f64 = if state.v < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if state.v < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if state.v < -1.0 {
+                let omega_1_excess_t9 = switch_5 * switch_5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if state.v <= 1.0 {
+                let omega_1_excess_t21: f64 = if state.v <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if state.v <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if state.v <= 2.0 {
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let t0 = lyapunov_z - 0.5;
-        let t1 = state.p + 1.5;
-        let t2 = state.p + 0.5;
-        let t3 = state.p - 1.5;
-        let t4 = state.v + 2.0;
-        let t5 = state.v - 2.0;
-        let t6 = 1.5 + lyapunov_z;
-        let t7 = 0.5 + lyapunov_z;
-        let t8 = lyapunov_z - 1.5;
+        let switch_10 = lyapunov_z - 0.5;
+        let switch_0 = state.p + 1.5;
+        let switch_1 = state.p + 0.5;
+        let switch_3 = state.p - 1.5;
+        let switch_4 = state.v + 2.0;
+        let switch_7 = state.v - 2.0;
+        let switch_8 = 1.5 + lyapunov_z;
+        let switch_9 = 0.5 + lyapunov_z;
+        let switch_11 = lyapunov_z - 1.5;
         [
-            t1,
-            t2,
-            rise_t0,
-            t3,
-            t4,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t5,
-            t6,
-            t7,
-            t0,
-            t8,
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
         ]
     }
 }

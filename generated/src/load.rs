@@ -2510,23 +2510,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t4, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t11,
                 force_l_ddot_t3,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t5 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t0 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
+                let force_l_dot_t5 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t0 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t10,
                     force_l_ddot_t2,
@@ -2534,45 +2534,40 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t9,
                         force_l_ddot_t1,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t6 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t6,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t6 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t6, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t7 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t8 = 0.041666666666666664 * force_l_dot_t7;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t8, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t8, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -2584,37 +2579,37 @@ pub mod bounded_thesis {
             force_l_dot_t23,
             force_l_ddot_t9,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t14 = 36.0 + force_l_dot_t1;
             let force_l_dot_t15 = 0.041666666666666664 * force_l_dot_t14;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t15, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t22,
                 force_l_ddot_t8,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t5 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t5 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t21,
                     force_l_ddot_t7,
@@ -2622,45 +2617,40 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t20,
                         force_l_ddot_t6,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t17,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t17, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t18 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t19 = 0.041666666666666664 * force_l_dot_t18;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t19, 1.0)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
+                    (omega_1_excess_t47, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -2672,37 +2662,37 @@ pub mod bounded_thesis {
             force_l_dot_t34,
             force_l_ddot_t14,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t25 = 36.0 + force_l_dot_t2;
             let force_l_dot_t26 = 0.041666666666666664 * force_l_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t26, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t26, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t33,
                 force_l_ddot_t13,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t27 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t10 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
+                let force_l_dot_t27 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t10 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t32,
                     force_l_ddot_t12,
@@ -2710,50 +2700,45 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t28,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t28, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t29 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t30 = 0.041666666666666664 * force_l_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t30, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t30, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -4255,23 +4240,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t4, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t11,
                 force_l_ddot_t3,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t5 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t0 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
+                let force_l_dot_t5 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t0 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t10,
                     force_l_ddot_t2,
@@ -4279,43 +4264,38 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t9,
                         force_l_ddot_t1,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t6 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t6,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t6 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t6, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t7 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t8 = 0.041666668 * force_l_dot_t7;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t8, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t8, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -4327,37 +4307,37 @@ pub mod bounded_thesis {
             force_l_dot_t23,
             force_l_ddot_t9,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t14 = 36.0 + force_l_dot_t1;
             let force_l_dot_t15 = 0.041666668 * force_l_dot_t14;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t15, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t22,
                 force_l_ddot_t8,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t5 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t5 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t21,
                     force_l_ddot_t7,
@@ -4365,43 +4345,38 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t20,
                         force_l_ddot_t6,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t17,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t17, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t18 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t19 = 0.041666668 * force_l_dot_t18;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t19, 1.0)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
+                    (omega_1_excess_t47, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -4413,37 +4388,37 @@ pub mod bounded_thesis {
             force_l_dot_t34,
             force_l_ddot_t14,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t25 = 36.0 + force_l_dot_t2;
             let force_l_dot_t26 = 0.041666668 * force_l_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t26, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t26, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t33,
                 force_l_ddot_t13,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t27 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t10 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
+                let force_l_dot_t27 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t10 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t32,
                     force_l_ddot_t12,
@@ -4451,48 +4426,43 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t28,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t28, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t29 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t30 = 0.041666668 * force_l_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t30, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t30, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -6074,23 +6044,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t22,
                 force_l_ddot_t15,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t12 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t16, force_l_ddot_t12)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t12 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t16, force_l_ddot_t12)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t21,
                     force_l_ddot_t14,
@@ -6098,50 +6068,45 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t20,
                         force_l_ddot_t13,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t17,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t17, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t18 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t19 = 0.041666666666666664 * force_l_dot_t18;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t19, 1.0)
                     };
                     (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t20,
                         force_l_ddot_t13,
                     )
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t21, force_l_ddot_t14)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t21, force_l_ddot_t14)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t22, force_l_ddot_t15)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t22, force_l_ddot_t15)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -6304,37 +6269,37 @@ pub mod bounded_thesis {
             force_l_dot_t58,
             force_l_ddot_t42,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t49 = 36.0 + force_l_dot_t1;
             let force_l_dot_t50 = 0.041666666666666664 * force_l_dot_t49;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t50, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t50, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t57,
                 force_l_ddot_t41,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t51 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t38 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t51, force_l_ddot_t38)
+                let force_l_dot_t51 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t38 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t51, force_l_ddot_t38)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t56,
                     force_l_ddot_t40,
@@ -6342,50 +6307,45 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t55,
                         force_l_ddot_t39,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t52 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t52,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t52 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t52, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t53 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t54 = 0.041666666666666664 * force_l_dot_t53;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t54, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t54, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t55,
                         force_l_ddot_t39,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t56, force_l_ddot_t40)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t56, force_l_ddot_t40)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t57, force_l_ddot_t41)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t57, force_l_ddot_t41)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -6550,37 +6510,37 @@ pub mod bounded_thesis {
             force_l_dot_t93,
             force_l_ddot_t68,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t84 = 36.0 + force_l_dot_t2;
             let force_l_dot_t85 = 0.041666666666666664 * force_l_dot_t84;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t85, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t85, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t92,
                 force_l_ddot_t67,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t86 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t64 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t86, force_l_ddot_t64)
+                let force_l_dot_t86 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t64 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t86, force_l_ddot_t64)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t91,
                     force_l_ddot_t66,
@@ -6588,50 +6548,45 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t90,
                         force_l_ddot_t65,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t87 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t87,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t87 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t87, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t88 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t89 = 0.041666666666666664 * force_l_dot_t88;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t89, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t89, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t90,
                         force_l_ddot_t65,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t91, force_l_ddot_t66)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t91, force_l_ddot_t66)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t92, force_l_ddot_t67)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t92, force_l_ddot_t67)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -7455,23 +7410,23 @@ pub mod bounded_thesis {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t22,
                 force_l_ddot_t15,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t12 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t16, force_l_ddot_t12)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t12 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t16, force_l_ddot_t12)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t21,
                     force_l_ddot_t14,
@@ -7479,48 +7434,43 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t20,
                         force_l_ddot_t13,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t17,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t17, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t18 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t19 = 0.041666668 * force_l_dot_t18;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t19, 1.0)
                     };
                     (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t20,
                         force_l_ddot_t13,
                     )
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t21, force_l_ddot_t14)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t21, force_l_ddot_t14)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t22, force_l_ddot_t15)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t22, force_l_ddot_t15)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -7683,37 +7633,37 @@ pub mod bounded_thesis {
             force_l_dot_t58,
             force_l_ddot_t42,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t49 = 36.0 + force_l_dot_t1;
             let force_l_dot_t50 = 0.041666668 * force_l_dot_t49;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t50, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t50, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t57,
                 force_l_ddot_t41,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t51 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t38 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t51, force_l_ddot_t38)
+                let force_l_dot_t51 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t38 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t51, force_l_ddot_t38)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t56,
                     force_l_ddot_t40,
@@ -7721,48 +7671,43 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t55,
                         force_l_ddot_t39,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t52 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t52,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t52 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t52, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t53 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t54 = 0.041666668 * force_l_dot_t53;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t54, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t54, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t55,
                         force_l_ddot_t39,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t56, force_l_ddot_t40)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t56, force_l_ddot_t40)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t57, force_l_ddot_t41)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t57, force_l_ddot_t41)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -7927,37 +7872,37 @@ pub mod bounded_thesis {
             force_l_dot_t93,
             force_l_ddot_t68,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t84 = 36.0 + force_l_dot_t2;
             let force_l_dot_t85 = 0.041666668 * force_l_dot_t84;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t85, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t85, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t92,
                 force_l_ddot_t67,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t86 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t64 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t86, force_l_ddot_t64)
+                let force_l_dot_t86 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t64 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t86, force_l_ddot_t64)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t91,
                     force_l_ddot_t66,
@@ -7965,48 +7910,43 @@ pub mod bounded_thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t90,
                         force_l_ddot_t65,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t87 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t87,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t87 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t87, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t88 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t89 = 0.041666668 * force_l_dot_t88;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t89, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t89, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t90,
                         force_l_ddot_t65,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t91, force_l_ddot_t66)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t91, force_l_ddot_t66)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t92, force_l_ddot_t67)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t92, force_l_ddot_t67)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -8800,205 +8740,205 @@ pub mod bounded_thesis {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_13 = 1.0 + e_v_0;
+        let switch_14 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_13 * switch_13;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_14 * switch_14;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let knee_u_7 = lyapunov_z - 1.5;
         let e_v_1 = state.v_l[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_21 = 1.0 + e_v_1;
+        let switch_22 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let knee_u_8 = lyapunov_z_2 - 1.5;
         let e_v_2 = state.v_l[2] - p_star[1][2];
-        let omega_1_excess_t50 = e_v_2 * e_v_2;
-        let omega_1_excess_t51 = e_v_2 * omega_1_excess_t50;
-        let omega_1_excess_t52 = 4.0 * omega_1_excess_t51;
-        let omega_1_excess_t53 = 28.0 * e_v_2;
-        let omega_1_excess_t54 = 1.0 + e_v_2;
-        let omega_1_excess_t55 = e_v_2 - 1.0;
+        let omega_1_excess_t46 = e_v_2 * e_v_2;
+        let omega_1_excess_t47 = e_v_2 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_2;
+        let switch_29 = 1.0 + e_v_2;
+        let switch_30 = e_v_2 - 1.0;
         let omega_1_excess_3: f64 = if e_v_2 < -2.0 {
-            let omega_1_excess_t56 = 18.0 * omega_1_excess_t50;
-            let omega_1_excess_t57 = omega_1_excess_t52 + omega_1_excess_t56;
-            let omega_1_excess_t58 = omega_1_excess_t57 + omega_1_excess_t53;
-            let omega_1_excess_t59 = 15.0 + omega_1_excess_t58;
-            let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-            omega_1_excess_t60
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            omega_1_excess_t54
         } else {
-            let omega_1_excess_t74: f64 = if e_v_2 < -1.0 {
-                let omega_1_excess_t61 = omega_1_excess_t54 * omega_1_excess_t54;
-                let omega_1_excess_t62 = omega_1_excess_t61 * omega_1_excess_t61;
-                let omega_1_excess_t63 = -0.041666666666666664 * omega_1_excess_t62;
-                omega_1_excess_t63
+            let omega_1_excess_t68: f64 = if e_v_2 < -1.0 {
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                omega_1_excess_t57
             } else {
-                let omega_1_excess_t73: f64 = if e_v_2 <= 1.0 {
+                let omega_1_excess_t67: f64 = if e_v_2 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t72: f64 = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t64 = omega_1_excess_t55 * omega_1_excess_t55;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        omega_1_excess_t66
+                    let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        omega_1_excess_t60
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t50;
-                        let omega_1_excess_t68 = omega_1_excess_t52 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t53 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
-                        omega_1_excess_t71
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        omega_1_excess_t65
                     };
-                    omega_1_excess_t72
+                    omega_1_excess_t66
                 };
-                omega_1_excess_t73
+                omega_1_excess_t67
             };
-            omega_1_excess_t74
+            omega_1_excess_t68
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let knee_u_9 = lyapunov_z_3 - 1.5;
-        let t0 = e_p_0 + 1.5;
-        let t1 = e_p_0 + 0.5;
-        let t2 = e_p_0 - 0.5;
-        let t3 = e_p_1 + 1.5;
-        let t4 = e_p_1 + 0.5;
-        let t5 = e_p_1 - 0.5;
-        let t6 = e_p_2 + 1.5;
-        let t7 = e_p_2 + 0.5;
-        let t8 = e_p_2 - 0.5;
-        let t9 = 2.0 + e_v_0;
-        let t10 = e_v_0 - 2.0;
-        let t11 = 1.5 + lyapunov_z;
-        let t12 = 0.5 + lyapunov_z;
-        let t13 = lyapunov_z - 0.5;
-        let t14 = 2.0 + e_v_1;
-        let t15 = e_v_1 - 2.0;
-        let t16 = 1.5 + lyapunov_z_2;
-        let t17 = 0.5 + lyapunov_z_2;
-        let t18 = lyapunov_z_2 - 0.5;
-        let t19 = 2.0 + e_v_2;
-        let t20 = e_v_2 - 2.0;
-        let t21 = 1.5 + lyapunov_z_3;
-        let t22 = 0.5 + lyapunov_z_3;
-        let t23 = lyapunov_z_3 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_2 = e_p_0 - 0.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_6 = e_p_1 - 0.5;
+        let switch_8 = e_p_2 + 1.5;
+        let switch_9 = e_p_2 + 0.5;
+        let switch_10 = e_p_2 - 0.5;
+        let switch_12 = 2.0 + e_v_0;
+        let switch_15 = e_v_0 - 2.0;
+        let switch_16 = 1.5 + lyapunov_z;
+        let switch_17 = 0.5 + lyapunov_z;
+        let switch_18 = lyapunov_z - 0.5;
+        let switch_20 = 2.0 + e_v_1;
+        let switch_23 = e_v_1 - 2.0;
+        let switch_24 = 1.5 + lyapunov_z_2;
+        let switch_25 = 0.5 + lyapunov_z_2;
+        let switch_26 = lyapunov_z_2 - 0.5;
+        let switch_28 = 2.0 + e_v_2;
+        let switch_31 = e_v_2 - 2.0;
+        let switch_32 = 1.5 + lyapunov_z_3;
+        let switch_33 = 0.5 + lyapunov_z_3;
+        let switch_34 = lyapunov_z_3 - 0.5;
         [
-            t0,
-            t1,
-            t2,
+            switch_0,
+            switch_1,
+            switch_2,
             knee_u,
-            t3,
-            t4,
-            t5,
+            switch_4,
+            switch_5,
+            switch_6,
             knee_u_3,
-            t6,
-            t7,
-            t8,
+            switch_8,
+            switch_9,
+            switch_10,
             knee_u_5,
-            t9,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t10,
-            t11,
-            t12,
-            t13,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
             knee_u_7,
-            t14,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t15,
-            t16,
-            t17,
-            t18,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
+            switch_24,
+            switch_25,
+            switch_26,
             knee_u_8,
-            t19,
-            omega_1_excess_t54,
-            omega_1_excess_t55,
-            t20,
-            t21,
-            t22,
-            t23,
+            switch_28,
+            switch_29,
+            switch_30,
+            switch_31,
+            switch_32,
+            switch_33,
+            switch_34,
             knee_u_9,
         ]
     }
@@ -9203,23 +9143,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t55, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t62,
                 force_l_ddot_t11,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t56 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t8 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
+                let force_l_dot_t56 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t8 = -switch_1;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t61,
                     force_l_ddot_t10,
@@ -9227,45 +9167,40 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t60,
                         force_l_ddot_t9,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t57 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t57,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t57 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t57, switch_2)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t58 = force_l_dot_t15 - 36.0;
                         let force_l_dot_t59 = 0.041666666666666664 * force_l_dot_t58;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t59, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t59, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -9308,37 +9243,37 @@ pub mod bounded_smooth {
             force_l_dot_t77,
             force_l_ddot_t26,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t68 = 36.0 + force_l_dot_t33;
             let force_l_dot_t69 = 0.041666666666666664 * force_l_dot_t68;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t69, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t69, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t76,
                 force_l_ddot_t25,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t70 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t22 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
+                let force_l_dot_t70 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t22 = -switch_5;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t75,
                     force_l_ddot_t24,
@@ -9346,50 +9281,45 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t71 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t71,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t71 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t71, switch_6)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t72 = force_l_dot_t33 - 36.0;
                         let force_l_dot_t73 = 0.041666666666666664 * force_l_dot_t72;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t73, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t73, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -9434,37 +9364,37 @@ pub mod bounded_smooth {
             force_l_dot_t91,
             force_l_ddot_t40,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t82 = 36.0 + force_l_dot_t51;
             let force_l_dot_t83 = 0.041666666666666664 * force_l_dot_t82;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t83, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t83, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t90,
                 force_l_ddot_t39,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t84 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t36 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
+                let force_l_dot_t84 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t36 = -switch_9;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t89,
                     force_l_ddot_t38,
@@ -9472,50 +9402,45 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t85 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t85,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t85 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t85, switch_10)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t86 = force_l_dot_t51 - 36.0;
                         let force_l_dot_t87 = 0.041666666666666664 * force_l_dot_t86;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t87, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t87, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -10558,23 +10483,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t55, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t62,
                 force_l_ddot_t11,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t56 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t8 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
+                let force_l_dot_t56 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t8 = -switch_1;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t61,
                     force_l_ddot_t10,
@@ -10582,43 +10507,38 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t60,
                         force_l_ddot_t9,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t57 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t57,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t57 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t57, switch_2)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t58 = force_l_dot_t15 - 36.0;
                         let force_l_dot_t59 = 0.041666668 * force_l_dot_t58;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t59, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t59, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -10661,37 +10581,37 @@ pub mod bounded_smooth {
             force_l_dot_t77,
             force_l_ddot_t26,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t68 = 36.0 + force_l_dot_t33;
             let force_l_dot_t69 = 0.041666668 * force_l_dot_t68;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t69, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t69, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t76,
                 force_l_ddot_t25,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t70 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t22 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
+                let force_l_dot_t70 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t22 = -switch_5;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t75,
                     force_l_ddot_t24,
@@ -10699,48 +10619,43 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t71 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t71,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t71 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t71, switch_6)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t72 = force_l_dot_t33 - 36.0;
                         let force_l_dot_t73 = 0.041666668 * force_l_dot_t72;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t73, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t73, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -10785,37 +10700,37 @@ pub mod bounded_smooth {
             force_l_dot_t91,
             force_l_ddot_t40,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t82 = 36.0 + force_l_dot_t51;
             let force_l_dot_t83 = 0.041666668 * force_l_dot_t82;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t83, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t83, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t90,
                 force_l_ddot_t39,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t84 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t36 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
+                let force_l_dot_t84 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t36 = -switch_9;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t89,
                     force_l_ddot_t38,
@@ -10823,48 +10738,43 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t85 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t85,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t85 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t85, switch_10)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t86 = force_l_dot_t51 - 36.0;
                         let force_l_dot_t87 = 0.041666668 * force_l_dot_t86;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t87, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t87, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -11895,23 +11805,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t55, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t62,
                 force_l_ddot_t11,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t56 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t8 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
+                let force_l_dot_t56 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t8 = -switch_1;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t61,
                     force_l_ddot_t10,
@@ -11919,45 +11829,40 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t60,
                         force_l_ddot_t9,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t57 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t57,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t57 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t57, switch_2)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t58 = force_l_dot_t15 - 36.0;
                         let force_l_dot_t59 = 0.041666666666666664 * force_l_dot_t58;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t59, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t59, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -12000,37 +11905,37 @@ pub mod bounded_smooth {
             force_l_dot_t77,
             force_l_ddot_t26,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t68 = 36.0 + force_l_dot_t33;
             let force_l_dot_t69 = 0.041666666666666664 * force_l_dot_t68;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t69, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t69, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t76,
                 force_l_ddot_t25,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t70 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t22 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
+                let force_l_dot_t70 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t22 = -switch_5;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t75,
                     force_l_ddot_t24,
@@ -12038,50 +11943,45 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t71 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t71,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t71 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t71, switch_6)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t72 = force_l_dot_t33 - 36.0;
                         let force_l_dot_t73 = 0.041666666666666664 * force_l_dot_t72;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t73, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t73, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -12126,37 +12026,37 @@ pub mod bounded_smooth {
             force_l_dot_t91,
             force_l_ddot_t40,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t82 = 36.0 + force_l_dot_t51;
             let force_l_dot_t83 = 0.041666666666666664 * force_l_dot_t82;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t83, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t83, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t90,
                 force_l_ddot_t39,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t84 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t36 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
+                let force_l_dot_t84 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t36 = -switch_9;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t89,
                     force_l_ddot_t38,
@@ -12164,50 +12064,45 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t85 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t85,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t85 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t85, switch_10)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t86 = force_l_dot_t51 - 36.0;
                         let force_l_dot_t87 = 0.041666666666666664 * force_l_dot_t86;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t87, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t87, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -13119,23 +13014,23 @@ pub mod bounded_smooth {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t55, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t62,
                 force_l_ddot_t11,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t56 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t8 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
+                let force_l_dot_t56 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t8 = -switch_1;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t56, force_l_ddot_t8)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t61,
                     force_l_ddot_t10,
@@ -13143,43 +13038,38 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t60,
                         force_l_ddot_t9,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t57 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t57,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t57 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t57, switch_2)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t58 = force_l_dot_t15 - 36.0;
                         let force_l_dot_t59 = 0.041666668 * force_l_dot_t58;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t59, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t59, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t60, force_l_ddot_t9)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t61, force_l_ddot_t10)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t62, force_l_ddot_t11)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -13222,37 +13112,37 @@ pub mod bounded_smooth {
             force_l_dot_t77,
             force_l_ddot_t26,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t68 = 36.0 + force_l_dot_t33;
             let force_l_dot_t69 = 0.041666668 * force_l_dot_t68;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t69, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t69, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t76,
                 force_l_ddot_t25,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t70 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t22 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
+                let force_l_dot_t70 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t22 = -switch_5;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t70, force_l_ddot_t22)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t75,
                     force_l_ddot_t24,
@@ -13260,48 +13150,43 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t71 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t71,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t71 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t71, switch_6)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t72 = force_l_dot_t33 - 36.0;
                         let force_l_dot_t73 = 0.041666668 * force_l_dot_t72;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t73, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t73, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t74,
                         force_l_ddot_t23,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t75, force_l_ddot_t24)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t76, force_l_ddot_t25)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -13346,37 +13231,37 @@ pub mod bounded_smooth {
             force_l_dot_t91,
             force_l_ddot_t40,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t82 = 36.0 + force_l_dot_t51;
             let force_l_dot_t83 = 0.041666668 * force_l_dot_t82;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t83, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t83, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t90,
                 force_l_ddot_t39,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t84 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t36 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
+                let force_l_dot_t84 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t36 = -switch_9;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t84, force_l_ddot_t36)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t89,
                     force_l_ddot_t38,
@@ -13384,48 +13269,43 @@ pub mod bounded_smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t85 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t85,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t85 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t85, switch_10)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t86 = force_l_dot_t51 - 36.0;
                         let force_l_dot_t87 = 0.041666668 * force_l_dot_t86;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t87, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t87, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t88,
                         force_l_ddot_t37,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t89, force_l_ddot_t38)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t90, force_l_ddot_t39)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -14180,21 +14060,34 @@ pub mod bounded_smooth {
         p_star: &[[f64; 3]; 5],
     ) -> [f64; 12] {
         let e_v_0 = state.v_l[0] - p_star[1][0];
-        let t0 = 1.0 + e_v_0;
-        let t1 = e_v_0 - 1.0;
+        let switch_1 = 1.0 + e_v_0;
+        let switch_2 = e_v_0 - 1.0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
-        let t2 = 1.0 + e_v_1;
-        let t3 = e_v_1 - 1.0;
+        let switch_5 = 1.0 + e_v_1;
+        let switch_6 = e_v_1 - 1.0;
         let e_v_2 = state.v_l[2] - p_star[1][2];
-        let t4 = 1.0 + e_v_2;
-        let t5 = e_v_2 - 1.0;
-        let t6 = 2.0 + e_v_0;
-        let t7 = e_v_0 - 2.0;
-        let t8 = 2.0 + e_v_1;
-        let t9 = e_v_1 - 2.0;
-        let t10 = 2.0 + e_v_2;
-        let t11 = e_v_2 - 2.0;
-        [t6, t0, t1, t7, t8, t2, t3, t9, t10, t4, t5, t11]
+        let switch_9 = 1.0 + e_v_2;
+        let switch_10 = e_v_2 - 1.0;
+        let switch_0 = 2.0 + e_v_0;
+        let switch_3 = e_v_0 - 2.0;
+        let switch_4 = 2.0 + e_v_1;
+        let switch_7 = e_v_1 - 2.0;
+        let switch_8 = 2.0 + e_v_2;
+        let switch_11 = e_v_2 - 2.0;
+        [
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+        ]
     }
 }
 /// `load` with law = `bounded`, shaping = `c3`.
@@ -14290,23 +14183,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t4, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t11,
                 force_l_ddot_t3,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t5 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t0 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
+                let force_l_dot_t5 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t0 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t10,
                     force_l_ddot_t2,
@@ -14314,45 +14207,40 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t9,
                         force_l_ddot_t1,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t6 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t6,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t6 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t6, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t7 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t8 = 0.041666666666666664 * force_l_dot_t7;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t8, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t8, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -14364,37 +14252,37 @@ pub mod bounded_c3 {
             force_l_dot_t23,
             force_l_ddot_t9,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t14 = 36.0 + force_l_dot_t1;
             let force_l_dot_t15 = 0.041666666666666664 * force_l_dot_t14;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t15, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t22,
                 force_l_ddot_t8,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t5 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t5 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t21,
                     force_l_ddot_t7,
@@ -14402,45 +14290,40 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t20,
                         force_l_ddot_t6,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t17,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t17, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t18 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t19 = 0.041666666666666664 * force_l_dot_t18;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t19, 1.0)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
+                    (omega_1_excess_t47, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -14452,37 +14335,37 @@ pub mod bounded_c3 {
             force_l_dot_t34,
             force_l_ddot_t14,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t25 = 36.0 + force_l_dot_t2;
             let force_l_dot_t26 = 0.041666666666666664 * force_l_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t26, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t26, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t33,
                 force_l_ddot_t13,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t27 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t10 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
+                let force_l_dot_t27 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t10 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t32,
                     force_l_ddot_t12,
@@ -14490,50 +14373,45 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t28,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t28, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t29 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t30 = 0.041666666666666664 * force_l_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t30, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t30, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -14660,53 +14538,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t44,
                         lyapunov_dot_t35,
                     ): (f64, f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_l_dot_t45 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_l_dot_t46 = rise_t10 * rise_t14;
+                        let force_l_dot_t46 = rise_t9 * rise_t13;
                         let force_l_dot_t47 = -3.0 * force_l_dot_t46;
                         let force_l_dot_t48 = force_l_dot_t45 + force_l_dot_t47;
                         let force_l_dot_t49 = -4.0 * force_l_dot_t48;
                         let force_l_dot_t50 = -4.0 * force_l_dot_t45;
-                        let force_l_dot_t51 = 2.0 * rise_t11;
+                        let force_l_dot_t51 = 2.0 * rise_t10;
                         let force_l_dot_t52 = force_l_dot_t50 + force_l_dot_t51;
                         let force_l_dot_t53 = force_l_dot_t49 + force_l_dot_t52;
                         let force_l_dot_t54 = -force_l_dot_t53;
-                        let force_l_ddot_t29 = rise_t10 * u_d_sigma_t9;
+                        let force_l_ddot_t29 = rise_t9 * u_d_sigma_t9;
                         let force_l_ddot_t30 = -3.0 * force_l_ddot_t29;
                         let force_l_ddot_t31 = 2.0 * u_d_sigma_t7;
                         let force_l_ddot_t32 = force_l_ddot_t30 + force_l_ddot_t31;
-                        let force_l_ddot_t33 = rise_t9 * rise_t14;
+                        let force_l_ddot_t33 = rise_t8 * rise_t13;
                         let force_l_ddot_t34 = -2.0 * force_l_ddot_t33;
                         let force_l_ddot_t35 = force_l_ddot_t29 + force_l_ddot_t34;
                         let force_l_ddot_t36 = -3.0 * force_l_ddot_t35;
@@ -14717,13 +14595,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t41 = force_l_ddot_t39 + force_l_ddot_t40;
                         let force_l_ddot_t42 = force_l_ddot_t38 + force_l_ddot_t41;
                         let force_l_ddot_t43 = -force_l_ddot_t42;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -14803,30 +14681,30 @@ pub mod bounded_c3 {
             let (sigma_t3, force_l_dot_t81, force_l_ddot_t71): (f64, f64, f64) = if lyapunov_z
                 < -0.5
             {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_l_dot_t64 = rise_t17 * rise_t18;
-                let force_l_dot_t65 = -2.0 * rise_t16;
+                let force_l_dot_t64 = rise_t16 * rise_t17;
+                let force_l_dot_t65 = -2.0 * rise_t15;
                 let force_l_dot_t66 = force_l_dot_t65 - 1.0;
-                let force_l_dot_t67 = rise_t22 * force_l_dot_t64;
+                let force_l_dot_t67 = rise_t21 * force_l_dot_t64;
                 let force_l_dot_t68 = 4.0 * force_l_dot_t67;
-                let force_l_dot_t69 = rise_t19 * force_l_dot_t66;
+                let force_l_dot_t69 = rise_t18 * force_l_dot_t66;
                 let force_l_dot_t70 = force_l_dot_t68 + force_l_dot_t69;
                 let force_l_ddot_t50 = force_l_dot_t64 * force_l_dot_t66;
-                let force_l_ddot_t51 = rise_t18 * rise_t22;
+                let force_l_ddot_t51 = rise_t17 * rise_t21;
                 let force_l_ddot_t52 = 3.0 * force_l_ddot_t51;
                 let force_l_ddot_t53 = force_l_ddot_t50 + force_l_ddot_t52;
                 let force_l_ddot_t54 = 4.0 * force_l_ddot_t53;
                 let force_l_ddot_t55 = 4.0 * force_l_ddot_t50;
-                let force_l_ddot_t56 = 2.0 * rise_t19;
+                let force_l_ddot_t56 = 2.0 * rise_t18;
                 let force_l_ddot_t57 = force_l_ddot_t55 + force_l_ddot_t56;
                 let force_l_ddot_t58 = force_l_ddot_t54 + force_l_ddot_t57;
                 (sigma_t0, force_l_dot_t70, force_l_ddot_t58)
@@ -14839,30 +14717,30 @@ pub mod bounded_c3 {
                     let (sigma_t1, force_l_dot_t79, force_l_ddot_t69): (f64, f64, f64) = if lyapunov_z
                         <= 1.5
                     {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_l_dot_t71 = rise_t25 * rise_t26;
-                        let force_l_dot_t72 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_l_dot_t71 = rise_t23 * rise_t24;
+                        let force_l_dot_t72 = 2.0 * switch_18;
                         let force_l_dot_t73 = 1.0 + force_l_dot_t72;
-                        let force_l_dot_t74 = rise_t30 * force_l_dot_t71;
+                        let force_l_dot_t74 = rise_t28 * force_l_dot_t71;
                         let force_l_dot_t75 = -4.0 * force_l_dot_t74;
-                        let force_l_dot_t76 = rise_t27 * force_l_dot_t73;
+                        let force_l_dot_t76 = rise_t25 * force_l_dot_t73;
                         let force_l_dot_t77 = force_l_dot_t75 + force_l_dot_t76;
                         let force_l_dot_t78 = -force_l_dot_t77;
                         let force_l_ddot_t59 = force_l_dot_t71 * force_l_dot_t73;
-                        let force_l_ddot_t60 = rise_t26 * rise_t30;
+                        let force_l_ddot_t60 = rise_t24 * rise_t28;
                         let force_l_ddot_t61 = -3.0 * force_l_ddot_t60;
                         let force_l_ddot_t62 = force_l_ddot_t59 + force_l_ddot_t61;
                         let force_l_ddot_t63 = -4.0 * force_l_ddot_t62;
                         let force_l_ddot_t64 = -4.0 * force_l_ddot_t59;
-                        let force_l_ddot_t65 = 2.0 * rise_t27;
+                        let force_l_ddot_t65 = 2.0 * rise_t25;
                         let force_l_ddot_t66 = force_l_ddot_t64 + force_l_ddot_t65;
                         let force_l_ddot_t67 = force_l_ddot_t63 + force_l_ddot_t66;
                         let force_l_ddot_t68 = -force_l_ddot_t67;
@@ -14911,52 +14789,52 @@ pub mod bounded_c3 {
                 force_l_ddot_t105,
                 lyapunov_dot_t78,
             ): (f64, f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_l_ddot_t74 = 2.0 * u_d_sigma_t18;
                 let force_l_dot_t83 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_l_dot_t84 = rise_t34 * rise_t38;
+                let force_l_dot_t84 = rise_t32 * rise_t36;
                 let force_l_dot_t85 = 3.0 * force_l_dot_t84;
                 let force_l_dot_t86 = force_l_dot_t83 + force_l_dot_t85;
                 let force_l_dot_t87 = 4.0 * force_l_dot_t86;
                 let force_l_dot_t88 = 4.0 * force_l_dot_t83;
-                let force_l_dot_t89 = 2.0 * rise_t35;
+                let force_l_dot_t89 = 2.0 * rise_t33;
                 let force_l_dot_t90 = force_l_dot_t88 + force_l_dot_t89;
                 let force_l_dot_t91 = force_l_dot_t87 + force_l_dot_t90;
-                let force_l_ddot_t75 = rise_t34 * u_d_sigma_t20;
+                let force_l_ddot_t75 = rise_t32 * u_d_sigma_t20;
                 let force_l_ddot_t76 = 3.0 * force_l_ddot_t75;
                 let force_l_ddot_t77 = force_l_ddot_t74 + force_l_ddot_t76;
-                let force_l_ddot_t78 = rise_t33 * rise_t38;
+                let force_l_ddot_t78 = rise_t31 * rise_t36;
                 let force_l_ddot_t79 = 2.0 * force_l_ddot_t78;
                 let force_l_ddot_t80 = force_l_ddot_t75 + force_l_ddot_t79;
                 let force_l_ddot_t81 = 3.0 * force_l_ddot_t80;
@@ -14966,14 +14844,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t85 = 8.0 * u_d_sigma_t18;
                 let force_l_ddot_t86 = force_l_ddot_t84 + force_l_ddot_t85;
                 let force_l_ddot_t87 = force_l_ddot_t83 + force_l_ddot_t86;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -15013,53 +14891,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t103,
                         lyapunov_dot_t76,
                     ): (f64, f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_l_dot_t92 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_l_dot_t93 = rise_t42 * rise_t46;
+                        let force_l_dot_t93 = rise_t39 * rise_t43;
                         let force_l_dot_t94 = -3.0 * force_l_dot_t93;
                         let force_l_dot_t95 = force_l_dot_t92 + force_l_dot_t94;
                         let force_l_dot_t96 = -4.0 * force_l_dot_t95;
                         let force_l_dot_t97 = -4.0 * force_l_dot_t92;
-                        let force_l_dot_t98 = 2.0 * rise_t43;
+                        let force_l_dot_t98 = 2.0 * rise_t40;
                         let force_l_dot_t99 = force_l_dot_t97 + force_l_dot_t98;
                         let force_l_dot_t100 = force_l_dot_t96 + force_l_dot_t99;
                         let force_l_dot_t101 = -force_l_dot_t100;
-                        let force_l_ddot_t88 = rise_t42 * u_d_sigma_t27;
+                        let force_l_ddot_t88 = rise_t39 * u_d_sigma_t27;
                         let force_l_ddot_t89 = -3.0 * force_l_ddot_t88;
                         let force_l_ddot_t90 = 2.0 * u_d_sigma_t25;
                         let force_l_ddot_t91 = force_l_ddot_t89 + force_l_ddot_t90;
-                        let force_l_ddot_t92 = rise_t41 * rise_t46;
+                        let force_l_ddot_t92 = rise_t38 * rise_t43;
                         let force_l_ddot_t93 = -2.0 * force_l_ddot_t92;
                         let force_l_ddot_t94 = force_l_ddot_t88 + force_l_ddot_t93;
                         let force_l_ddot_t95 = -3.0 * force_l_ddot_t94;
@@ -15070,13 +14948,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t100 = force_l_ddot_t98 + force_l_ddot_t99;
                         let force_l_ddot_t101 = force_l_ddot_t97 + force_l_ddot_t100;
                         let force_l_ddot_t102 = -force_l_ddot_t101;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -15156,30 +15034,30 @@ pub mod bounded_c3 {
             let (sigma_t7, force_l_dot_t128, force_l_ddot_t130): (f64, f64, f64) = if lyapunov_z_2
                 < -0.5
             {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_l_dot_t111 = rise_t49 * rise_t50;
-                let force_l_dot_t112 = -2.0 * rise_t48;
+                let force_l_dot_t111 = rise_t46 * rise_t47;
+                let force_l_dot_t112 = -2.0 * rise_t45;
                 let force_l_dot_t113 = force_l_dot_t112 - 1.0;
-                let force_l_dot_t114 = rise_t54 * force_l_dot_t111;
+                let force_l_dot_t114 = rise_t51 * force_l_dot_t111;
                 let force_l_dot_t115 = 4.0 * force_l_dot_t114;
-                let force_l_dot_t116 = rise_t51 * force_l_dot_t113;
+                let force_l_dot_t116 = rise_t48 * force_l_dot_t113;
                 let force_l_dot_t117 = force_l_dot_t115 + force_l_dot_t116;
                 let force_l_ddot_t109 = force_l_dot_t111 * force_l_dot_t113;
-                let force_l_ddot_t110 = rise_t50 * rise_t54;
+                let force_l_ddot_t110 = rise_t47 * rise_t51;
                 let force_l_ddot_t111 = 3.0 * force_l_ddot_t110;
                 let force_l_ddot_t112 = force_l_ddot_t109 + force_l_ddot_t111;
                 let force_l_ddot_t113 = 4.0 * force_l_ddot_t112;
                 let force_l_ddot_t114 = 4.0 * force_l_ddot_t109;
-                let force_l_ddot_t115 = 2.0 * rise_t51;
+                let force_l_ddot_t115 = 2.0 * rise_t48;
                 let force_l_ddot_t116 = force_l_ddot_t114 + force_l_ddot_t115;
                 let force_l_ddot_t117 = force_l_ddot_t113 + force_l_ddot_t116;
                 (sigma_t4, force_l_dot_t117, force_l_ddot_t117)
@@ -15194,30 +15072,30 @@ pub mod bounded_c3 {
                         force_l_dot_t126,
                         force_l_ddot_t128,
                     ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_l_dot_t118 = rise_t57 * rise_t58;
-                        let force_l_dot_t119 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_l_dot_t118 = rise_t53 * rise_t54;
+                        let force_l_dot_t119 = 2.0 * switch_26;
                         let force_l_dot_t120 = 1.0 + force_l_dot_t119;
-                        let force_l_dot_t121 = rise_t62 * force_l_dot_t118;
+                        let force_l_dot_t121 = rise_t58 * force_l_dot_t118;
                         let force_l_dot_t122 = -4.0 * force_l_dot_t121;
-                        let force_l_dot_t123 = rise_t59 * force_l_dot_t120;
+                        let force_l_dot_t123 = rise_t55 * force_l_dot_t120;
                         let force_l_dot_t124 = force_l_dot_t122 + force_l_dot_t123;
                         let force_l_dot_t125 = -force_l_dot_t124;
                         let force_l_ddot_t118 = force_l_dot_t118 * force_l_dot_t120;
-                        let force_l_ddot_t119 = rise_t58 * rise_t62;
+                        let force_l_ddot_t119 = rise_t54 * rise_t58;
                         let force_l_ddot_t120 = -3.0 * force_l_ddot_t119;
                         let force_l_ddot_t121 = force_l_ddot_t118 + force_l_ddot_t120;
                         let force_l_ddot_t122 = -4.0 * force_l_ddot_t121;
                         let force_l_ddot_t123 = -4.0 * force_l_ddot_t118;
-                        let force_l_ddot_t124 = 2.0 * rise_t59;
+                        let force_l_ddot_t124 = 2.0 * rise_t55;
                         let force_l_ddot_t125 = force_l_ddot_t123 + force_l_ddot_t124;
                         let force_l_ddot_t126 = force_l_ddot_t122 + force_l_ddot_t125;
                         let force_l_ddot_t127 = -force_l_ddot_t126;
@@ -15270,52 +15148,52 @@ pub mod bounded_c3 {
                 force_l_ddot_t164,
                 lyapunov_dot_t119,
             ): (f64, f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t64;
+                let rise_int_t56 = 0.5 * rise_t60;
                 let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t68;
+                let rise_int_t58 = 0.5 * rise_t64;
                 let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t68 * rise_t68;
-                let rise_int_t61 = rise_t64 * rise_int_t60;
+                let rise_int_t60 = rise_t64 * rise_t64;
+                let rise_int_t61 = rise_t60 * rise_int_t60;
                 let rise_int_t62 = -0.5 * rise_int_t61;
                 let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t68 * rise_int_t60;
+                let rise_int_t64 = rise_t64 * rise_int_t60;
                 let rise_int_t65 = 0.5 * rise_int_t64;
                 let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t64 * rise_t68;
+                let rise_int_t67 = rise_t60 * rise_t64;
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285714285714285 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
                 let force_l_ddot_t133 = 2.0 * u_d_sigma_t36;
                 let force_l_dot_t130 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_l_dot_t131 = rise_t66 * rise_t70;
+                let force_l_dot_t131 = rise_t62 * rise_t66;
                 let force_l_dot_t132 = 3.0 * force_l_dot_t131;
                 let force_l_dot_t133 = force_l_dot_t130 + force_l_dot_t132;
                 let force_l_dot_t134 = 4.0 * force_l_dot_t133;
                 let force_l_dot_t135 = 4.0 * force_l_dot_t130;
-                let force_l_dot_t136 = 2.0 * rise_t67;
+                let force_l_dot_t136 = 2.0 * rise_t63;
                 let force_l_dot_t137 = force_l_dot_t135 + force_l_dot_t136;
                 let force_l_dot_t138 = force_l_dot_t134 + force_l_dot_t137;
-                let force_l_ddot_t134 = rise_t66 * u_d_sigma_t38;
+                let force_l_ddot_t134 = rise_t62 * u_d_sigma_t38;
                 let force_l_ddot_t135 = 3.0 * force_l_ddot_t134;
                 let force_l_ddot_t136 = force_l_ddot_t133 + force_l_ddot_t135;
-                let force_l_ddot_t137 = rise_t65 * rise_t70;
+                let force_l_ddot_t137 = rise_t61 * rise_t66;
                 let force_l_ddot_t138 = 2.0 * force_l_ddot_t137;
                 let force_l_ddot_t139 = force_l_ddot_t134 + force_l_ddot_t138;
                 let force_l_ddot_t140 = 3.0 * force_l_ddot_t139;
@@ -15325,14 +15203,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t144 = 8.0 * u_d_sigma_t36;
                 let force_l_ddot_t145 = force_l_ddot_t143 + force_l_ddot_t144;
                 let force_l_ddot_t146 = force_l_ddot_t142 + force_l_ddot_t145;
-                let lyapunov_dot_t82 = -0.5 - rise_t64;
-                let lyapunov_dot_t83 = rise_t64 * rise_int_t67;
+                let lyapunov_dot_t82 = -0.5 - rise_t60;
+                let lyapunov_dot_t83 = rise_t60 * rise_int_t67;
                 let lyapunov_dot_t84 = -4.0 * lyapunov_dot_t83;
                 let lyapunov_dot_t85 = lyapunov_dot_t84 - rise_int_t60;
                 let lyapunov_dot_t86 = -0.5 * lyapunov_dot_t85;
                 let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
                 let lyapunov_dot_t88 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t89 = rise_t68 * rise_int_t67;
+                let lyapunov_dot_t89 = rise_t64 * rise_int_t67;
                 let lyapunov_dot_t90 = -4.0 * lyapunov_dot_t89;
                 let lyapunov_dot_t91 = lyapunov_dot_t88 + lyapunov_dot_t90;
                 let lyapunov_dot_t92 = 0.5 * lyapunov_dot_t91;
@@ -15372,53 +15250,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t162,
                         lyapunov_dot_t117,
                     ): (f64, f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * rise_t72;
+                        let rise_int_t70 = 0.5 * switch_10;
                         let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t76;
+                        let rise_int_t72 = 0.5 * rise_t71;
                         let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t76 * rise_t76;
-                        let rise_int_t75 = rise_t72 * rise_int_t74;
+                        let rise_int_t74 = rise_t71 * rise_t71;
+                        let rise_int_t75 = switch_10 * rise_int_t74;
                         let rise_int_t76 = -0.5 * rise_int_t75;
                         let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t76 * rise_int_t74;
+                        let rise_int_t78 = rise_t71 * rise_int_t74;
                         let rise_int_t79 = 0.5 * rise_int_t78;
                         let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = rise_t72 * rise_t76;
+                        let rise_int_t81 = switch_10 * rise_t71;
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285714285714285 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
                         let force_l_dot_t139 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_l_dot_t140 = rise_t74 * rise_t78;
+                        let force_l_dot_t140 = rise_t69 * rise_t73;
                         let force_l_dot_t141 = -3.0 * force_l_dot_t140;
                         let force_l_dot_t142 = force_l_dot_t139 + force_l_dot_t141;
                         let force_l_dot_t143 = -4.0 * force_l_dot_t142;
                         let force_l_dot_t144 = -4.0 * force_l_dot_t139;
-                        let force_l_dot_t145 = 2.0 * rise_t75;
+                        let force_l_dot_t145 = 2.0 * rise_t70;
                         let force_l_dot_t146 = force_l_dot_t144 + force_l_dot_t145;
                         let force_l_dot_t147 = force_l_dot_t143 + force_l_dot_t146;
                         let force_l_dot_t148 = -force_l_dot_t147;
-                        let force_l_ddot_t147 = rise_t74 * u_d_sigma_t45;
+                        let force_l_ddot_t147 = rise_t69 * u_d_sigma_t45;
                         let force_l_ddot_t148 = -3.0 * force_l_ddot_t147;
                         let force_l_ddot_t149 = 2.0 * u_d_sigma_t43;
                         let force_l_ddot_t150 = force_l_ddot_t148 + force_l_ddot_t149;
-                        let force_l_ddot_t151 = rise_t73 * rise_t78;
+                        let force_l_ddot_t151 = rise_t68 * rise_t73;
                         let force_l_ddot_t152 = -2.0 * force_l_ddot_t151;
                         let force_l_ddot_t153 = force_l_ddot_t147 + force_l_ddot_t152;
                         let force_l_ddot_t154 = -3.0 * force_l_ddot_t153;
@@ -15429,13 +15307,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t159 = force_l_ddot_t157 + force_l_ddot_t158;
                         let force_l_ddot_t160 = force_l_ddot_t156 + force_l_ddot_t159;
                         let force_l_ddot_t161 = -force_l_ddot_t160;
-                        let lyapunov_dot_t100 = rise_t72 * rise_int_t81;
+                        let lyapunov_dot_t100 = switch_10 * rise_int_t81;
                         let lyapunov_dot_t101 = 4.0 * lyapunov_dot_t100;
                         let lyapunov_dot_t102 = rise_int_t74 + lyapunov_dot_t101;
                         let lyapunov_dot_t103 = -0.5 * lyapunov_dot_t102;
                         let lyapunov_dot_t104 = e_p_2 + lyapunov_dot_t103;
                         let lyapunov_dot_t105 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t106 = rise_t76 * rise_int_t81;
+                        let lyapunov_dot_t106 = rise_t71 * rise_int_t81;
                         let lyapunov_dot_t107 = 4.0 * lyapunov_dot_t106;
                         let lyapunov_dot_t108 = lyapunov_dot_t105 + lyapunov_dot_t107;
                         let lyapunov_dot_t109 = 0.5 * lyapunov_dot_t108;
@@ -15515,30 +15393,30 @@ pub mod bounded_c3 {
             let (sigma_t11, force_l_dot_t175, force_l_ddot_t189): (f64, f64, f64) = if lyapunov_z_3
                 < -0.5
             {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_l_dot_t158 = rise_t81 * rise_t82;
-                let force_l_dot_t159 = -2.0 * rise_t80;
+                let force_l_dot_t158 = rise_t76 * rise_t77;
+                let force_l_dot_t159 = -2.0 * rise_t75;
                 let force_l_dot_t160 = force_l_dot_t159 - 1.0;
-                let force_l_dot_t161 = rise_t86 * force_l_dot_t158;
+                let force_l_dot_t161 = rise_t81 * force_l_dot_t158;
                 let force_l_dot_t162 = 4.0 * force_l_dot_t161;
-                let force_l_dot_t163 = rise_t83 * force_l_dot_t160;
+                let force_l_dot_t163 = rise_t78 * force_l_dot_t160;
                 let force_l_dot_t164 = force_l_dot_t162 + force_l_dot_t163;
                 let force_l_ddot_t168 = force_l_dot_t158 * force_l_dot_t160;
-                let force_l_ddot_t169 = rise_t82 * rise_t86;
+                let force_l_ddot_t169 = rise_t77 * rise_t81;
                 let force_l_ddot_t170 = 3.0 * force_l_ddot_t169;
                 let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
                 let force_l_ddot_t172 = 4.0 * force_l_ddot_t171;
                 let force_l_ddot_t173 = 4.0 * force_l_ddot_t168;
-                let force_l_ddot_t174 = 2.0 * rise_t83;
+                let force_l_ddot_t174 = 2.0 * rise_t78;
                 let force_l_ddot_t175 = force_l_ddot_t173 + force_l_ddot_t174;
                 let force_l_ddot_t176 = force_l_ddot_t172 + force_l_ddot_t175;
                 (sigma_t8, force_l_dot_t164, force_l_ddot_t176)
@@ -15553,30 +15431,30 @@ pub mod bounded_c3 {
                         force_l_dot_t173,
                         force_l_ddot_t187,
                     ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_l_dot_t165 = rise_t89 * rise_t90;
-                        let force_l_dot_t166 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_l_dot_t165 = rise_t83 * rise_t84;
+                        let force_l_dot_t166 = 2.0 * switch_34;
                         let force_l_dot_t167 = 1.0 + force_l_dot_t166;
-                        let force_l_dot_t168 = rise_t94 * force_l_dot_t165;
+                        let force_l_dot_t168 = rise_t88 * force_l_dot_t165;
                         let force_l_dot_t169 = -4.0 * force_l_dot_t168;
-                        let force_l_dot_t170 = rise_t91 * force_l_dot_t167;
+                        let force_l_dot_t170 = rise_t85 * force_l_dot_t167;
                         let force_l_dot_t171 = force_l_dot_t169 + force_l_dot_t170;
                         let force_l_dot_t172 = -force_l_dot_t171;
                         let force_l_ddot_t177 = force_l_dot_t165 * force_l_dot_t167;
-                        let force_l_ddot_t178 = rise_t90 * rise_t94;
+                        let force_l_ddot_t178 = rise_t84 * rise_t88;
                         let force_l_ddot_t179 = -3.0 * force_l_ddot_t178;
                         let force_l_ddot_t180 = force_l_ddot_t177 + force_l_ddot_t179;
                         let force_l_ddot_t181 = -4.0 * force_l_ddot_t180;
                         let force_l_ddot_t182 = -4.0 * force_l_ddot_t177;
-                        let force_l_ddot_t183 = 2.0 * rise_t91;
+                        let force_l_ddot_t183 = 2.0 * rise_t85;
                         let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
                         let force_l_ddot_t185 = force_l_ddot_t181 + force_l_ddot_t184;
                         let force_l_ddot_t186 = -force_l_ddot_t185;
@@ -16367,23 +16245,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t4, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t11,
                 force_l_ddot_t3,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t5 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t0 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
+                let force_l_dot_t5 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t0 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t5, force_l_ddot_t0)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t10,
                     force_l_ddot_t2,
@@ -16391,43 +16269,38 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t9,
                         force_l_ddot_t1,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t6 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t6,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t6 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t6, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t7 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t8 = 0.041666668 * force_l_dot_t7;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t8, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t8, 1.0)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
+                    (omega_1_excess_t28, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t1)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t2)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t11, force_l_ddot_t3)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -16439,37 +16312,37 @@ pub mod bounded_c3 {
             force_l_dot_t23,
             force_l_ddot_t9,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t14 = 36.0 + force_l_dot_t1;
             let force_l_dot_t15 = 0.041666668 * force_l_dot_t14;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t15, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t15, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t22,
                 force_l_ddot_t8,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t16 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t5 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
+                let force_l_dot_t16 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t5 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t16, force_l_ddot_t5)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t21,
                     force_l_ddot_t7,
@@ -16477,43 +16350,38 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t20,
                         force_l_ddot_t6,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t17 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t17,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t17 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t17, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t18 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t19 = 0.041666668 * force_l_dot_t18;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t19, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t19, 1.0)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
+                    (omega_1_excess_t47, u_d_omega_t31, force_l_dot_t20, force_l_ddot_t6)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t21, force_l_ddot_t7)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t22, force_l_ddot_t8)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -16525,37 +16393,37 @@ pub mod bounded_c3 {
             force_l_dot_t34,
             force_l_ddot_t14,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t25 = 36.0 + force_l_dot_t2;
             let force_l_dot_t26 = 0.041666668 * force_l_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t26, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t26, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t33,
                 force_l_ddot_t13,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t27 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t10 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
+                let force_l_dot_t27 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t10 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t27, force_l_ddot_t10)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t32,
                     force_l_ddot_t12,
@@ -16563,48 +16431,43 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t28,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t28, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t29 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t30 = 0.041666668 * force_l_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t30, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t30, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t31,
                         force_l_ddot_t11,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t32, force_l_ddot_t12)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t33, force_l_ddot_t13)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -16731,53 +16594,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t44,
                         lyapunov_dot_t35,
                     ): (f32, f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_l_dot_t45 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_l_dot_t46 = rise_t10 * rise_t14;
+                        let force_l_dot_t46 = rise_t9 * rise_t13;
                         let force_l_dot_t47 = -3.0 * force_l_dot_t46;
                         let force_l_dot_t48 = force_l_dot_t45 + force_l_dot_t47;
                         let force_l_dot_t49 = -4.0 * force_l_dot_t48;
                         let force_l_dot_t50 = -4.0 * force_l_dot_t45;
-                        let force_l_dot_t51 = 2.0 * rise_t11;
+                        let force_l_dot_t51 = 2.0 * rise_t10;
                         let force_l_dot_t52 = force_l_dot_t50 + force_l_dot_t51;
                         let force_l_dot_t53 = force_l_dot_t49 + force_l_dot_t52;
                         let force_l_dot_t54 = -force_l_dot_t53;
-                        let force_l_ddot_t29 = rise_t10 * u_d_sigma_t9;
+                        let force_l_ddot_t29 = rise_t9 * u_d_sigma_t9;
                         let force_l_ddot_t30 = -3.0 * force_l_ddot_t29;
                         let force_l_ddot_t31 = 2.0 * u_d_sigma_t7;
                         let force_l_ddot_t32 = force_l_ddot_t30 + force_l_ddot_t31;
-                        let force_l_ddot_t33 = rise_t9 * rise_t14;
+                        let force_l_ddot_t33 = rise_t8 * rise_t13;
                         let force_l_ddot_t34 = -2.0 * force_l_ddot_t33;
                         let force_l_ddot_t35 = force_l_ddot_t29 + force_l_ddot_t34;
                         let force_l_ddot_t36 = -3.0 * force_l_ddot_t35;
@@ -16788,13 +16651,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t41 = force_l_ddot_t39 + force_l_ddot_t40;
                         let force_l_ddot_t42 = force_l_ddot_t38 + force_l_ddot_t41;
                         let force_l_ddot_t43 = -force_l_ddot_t42;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -16874,30 +16737,30 @@ pub mod bounded_c3 {
             let (sigma_t3, force_l_dot_t81, force_l_ddot_t71): (f32, f32, f32) = if lyapunov_z
                 < -0.5
             {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_l_dot_t64 = rise_t17 * rise_t18;
-                let force_l_dot_t65 = -2.0 * rise_t16;
+                let force_l_dot_t64 = rise_t16 * rise_t17;
+                let force_l_dot_t65 = -2.0 * rise_t15;
                 let force_l_dot_t66 = force_l_dot_t65 - 1.0;
-                let force_l_dot_t67 = rise_t22 * force_l_dot_t64;
+                let force_l_dot_t67 = rise_t21 * force_l_dot_t64;
                 let force_l_dot_t68 = 4.0 * force_l_dot_t67;
-                let force_l_dot_t69 = rise_t19 * force_l_dot_t66;
+                let force_l_dot_t69 = rise_t18 * force_l_dot_t66;
                 let force_l_dot_t70 = force_l_dot_t68 + force_l_dot_t69;
                 let force_l_ddot_t50 = force_l_dot_t64 * force_l_dot_t66;
-                let force_l_ddot_t51 = rise_t18 * rise_t22;
+                let force_l_ddot_t51 = rise_t17 * rise_t21;
                 let force_l_ddot_t52 = 3.0 * force_l_ddot_t51;
                 let force_l_ddot_t53 = force_l_ddot_t50 + force_l_ddot_t52;
                 let force_l_ddot_t54 = 4.0 * force_l_ddot_t53;
                 let force_l_ddot_t55 = 4.0 * force_l_ddot_t50;
-                let force_l_ddot_t56 = 2.0 * rise_t19;
+                let force_l_ddot_t56 = 2.0 * rise_t18;
                 let force_l_ddot_t57 = force_l_ddot_t55 + force_l_ddot_t56;
                 let force_l_ddot_t58 = force_l_ddot_t54 + force_l_ddot_t57;
                 (sigma_t0, force_l_dot_t70, force_l_ddot_t58)
@@ -16910,30 +16773,30 @@ pub mod bounded_c3 {
                     let (sigma_t1, force_l_dot_t79, force_l_ddot_t69): (f32, f32, f32) = if lyapunov_z
                         <= 1.5
                     {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_l_dot_t71 = rise_t25 * rise_t26;
-                        let force_l_dot_t72 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_l_dot_t71 = rise_t23 * rise_t24;
+                        let force_l_dot_t72 = 2.0 * switch_18;
                         let force_l_dot_t73 = 1.0 + force_l_dot_t72;
-                        let force_l_dot_t74 = rise_t30 * force_l_dot_t71;
+                        let force_l_dot_t74 = rise_t28 * force_l_dot_t71;
                         let force_l_dot_t75 = -4.0 * force_l_dot_t74;
-                        let force_l_dot_t76 = rise_t27 * force_l_dot_t73;
+                        let force_l_dot_t76 = rise_t25 * force_l_dot_t73;
                         let force_l_dot_t77 = force_l_dot_t75 + force_l_dot_t76;
                         let force_l_dot_t78 = -force_l_dot_t77;
                         let force_l_ddot_t59 = force_l_dot_t71 * force_l_dot_t73;
-                        let force_l_ddot_t60 = rise_t26 * rise_t30;
+                        let force_l_ddot_t60 = rise_t24 * rise_t28;
                         let force_l_ddot_t61 = -3.0 * force_l_ddot_t60;
                         let force_l_ddot_t62 = force_l_ddot_t59 + force_l_ddot_t61;
                         let force_l_ddot_t63 = -4.0 * force_l_ddot_t62;
                         let force_l_ddot_t64 = -4.0 * force_l_ddot_t59;
-                        let force_l_ddot_t65 = 2.0 * rise_t27;
+                        let force_l_ddot_t65 = 2.0 * rise_t25;
                         let force_l_ddot_t66 = force_l_ddot_t64 + force_l_ddot_t65;
                         let force_l_ddot_t67 = force_l_ddot_t63 + force_l_ddot_t66;
                         let force_l_ddot_t68 = -force_l_ddot_t67;
@@ -16982,52 +16845,52 @@ pub mod bounded_c3 {
                 force_l_ddot_t105,
                 lyapunov_dot_t78,
             ): (f32, f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285715 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_l_ddot_t74 = 2.0 * u_d_sigma_t18;
                 let force_l_dot_t83 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_l_dot_t84 = rise_t34 * rise_t38;
+                let force_l_dot_t84 = rise_t32 * rise_t36;
                 let force_l_dot_t85 = 3.0 * force_l_dot_t84;
                 let force_l_dot_t86 = force_l_dot_t83 + force_l_dot_t85;
                 let force_l_dot_t87 = 4.0 * force_l_dot_t86;
                 let force_l_dot_t88 = 4.0 * force_l_dot_t83;
-                let force_l_dot_t89 = 2.0 * rise_t35;
+                let force_l_dot_t89 = 2.0 * rise_t33;
                 let force_l_dot_t90 = force_l_dot_t88 + force_l_dot_t89;
                 let force_l_dot_t91 = force_l_dot_t87 + force_l_dot_t90;
-                let force_l_ddot_t75 = rise_t34 * u_d_sigma_t20;
+                let force_l_ddot_t75 = rise_t32 * u_d_sigma_t20;
                 let force_l_ddot_t76 = 3.0 * force_l_ddot_t75;
                 let force_l_ddot_t77 = force_l_ddot_t74 + force_l_ddot_t76;
-                let force_l_ddot_t78 = rise_t33 * rise_t38;
+                let force_l_ddot_t78 = rise_t31 * rise_t36;
                 let force_l_ddot_t79 = 2.0 * force_l_ddot_t78;
                 let force_l_ddot_t80 = force_l_ddot_t75 + force_l_ddot_t79;
                 let force_l_ddot_t81 = 3.0 * force_l_ddot_t80;
@@ -17037,14 +16900,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t85 = 8.0 * u_d_sigma_t18;
                 let force_l_ddot_t86 = force_l_ddot_t84 + force_l_ddot_t85;
                 let force_l_ddot_t87 = force_l_ddot_t83 + force_l_ddot_t86;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -17084,53 +16947,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t103,
                         lyapunov_dot_t76,
                     ): (f32, f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285715 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_l_dot_t92 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_l_dot_t93 = rise_t42 * rise_t46;
+                        let force_l_dot_t93 = rise_t39 * rise_t43;
                         let force_l_dot_t94 = -3.0 * force_l_dot_t93;
                         let force_l_dot_t95 = force_l_dot_t92 + force_l_dot_t94;
                         let force_l_dot_t96 = -4.0 * force_l_dot_t95;
                         let force_l_dot_t97 = -4.0 * force_l_dot_t92;
-                        let force_l_dot_t98 = 2.0 * rise_t43;
+                        let force_l_dot_t98 = 2.0 * rise_t40;
                         let force_l_dot_t99 = force_l_dot_t97 + force_l_dot_t98;
                         let force_l_dot_t100 = force_l_dot_t96 + force_l_dot_t99;
                         let force_l_dot_t101 = -force_l_dot_t100;
-                        let force_l_ddot_t88 = rise_t42 * u_d_sigma_t27;
+                        let force_l_ddot_t88 = rise_t39 * u_d_sigma_t27;
                         let force_l_ddot_t89 = -3.0 * force_l_ddot_t88;
                         let force_l_ddot_t90 = 2.0 * u_d_sigma_t25;
                         let force_l_ddot_t91 = force_l_ddot_t89 + force_l_ddot_t90;
-                        let force_l_ddot_t92 = rise_t41 * rise_t46;
+                        let force_l_ddot_t92 = rise_t38 * rise_t43;
                         let force_l_ddot_t93 = -2.0 * force_l_ddot_t92;
                         let force_l_ddot_t94 = force_l_ddot_t88 + force_l_ddot_t93;
                         let force_l_ddot_t95 = -3.0 * force_l_ddot_t94;
@@ -17141,13 +17004,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t100 = force_l_ddot_t98 + force_l_ddot_t99;
                         let force_l_ddot_t101 = force_l_ddot_t97 + force_l_ddot_t100;
                         let force_l_ddot_t102 = -force_l_ddot_t101;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -17227,30 +17090,30 @@ pub mod bounded_c3 {
             let (sigma_t7, force_l_dot_t128, force_l_ddot_t130): (f32, f32, f32) = if lyapunov_z_2
                 < -0.5
             {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_l_dot_t111 = rise_t49 * rise_t50;
-                let force_l_dot_t112 = -2.0 * rise_t48;
+                let force_l_dot_t111 = rise_t46 * rise_t47;
+                let force_l_dot_t112 = -2.0 * rise_t45;
                 let force_l_dot_t113 = force_l_dot_t112 - 1.0;
-                let force_l_dot_t114 = rise_t54 * force_l_dot_t111;
+                let force_l_dot_t114 = rise_t51 * force_l_dot_t111;
                 let force_l_dot_t115 = 4.0 * force_l_dot_t114;
-                let force_l_dot_t116 = rise_t51 * force_l_dot_t113;
+                let force_l_dot_t116 = rise_t48 * force_l_dot_t113;
                 let force_l_dot_t117 = force_l_dot_t115 + force_l_dot_t116;
                 let force_l_ddot_t109 = force_l_dot_t111 * force_l_dot_t113;
-                let force_l_ddot_t110 = rise_t50 * rise_t54;
+                let force_l_ddot_t110 = rise_t47 * rise_t51;
                 let force_l_ddot_t111 = 3.0 * force_l_ddot_t110;
                 let force_l_ddot_t112 = force_l_ddot_t109 + force_l_ddot_t111;
                 let force_l_ddot_t113 = 4.0 * force_l_ddot_t112;
                 let force_l_ddot_t114 = 4.0 * force_l_ddot_t109;
-                let force_l_ddot_t115 = 2.0 * rise_t51;
+                let force_l_ddot_t115 = 2.0 * rise_t48;
                 let force_l_ddot_t116 = force_l_ddot_t114 + force_l_ddot_t115;
                 let force_l_ddot_t117 = force_l_ddot_t113 + force_l_ddot_t116;
                 (sigma_t4, force_l_dot_t117, force_l_ddot_t117)
@@ -17265,30 +17128,30 @@ pub mod bounded_c3 {
                         force_l_dot_t126,
                         force_l_ddot_t128,
                     ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_l_dot_t118 = rise_t57 * rise_t58;
-                        let force_l_dot_t119 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_l_dot_t118 = rise_t53 * rise_t54;
+                        let force_l_dot_t119 = 2.0 * switch_26;
                         let force_l_dot_t120 = 1.0 + force_l_dot_t119;
-                        let force_l_dot_t121 = rise_t62 * force_l_dot_t118;
+                        let force_l_dot_t121 = rise_t58 * force_l_dot_t118;
                         let force_l_dot_t122 = -4.0 * force_l_dot_t121;
-                        let force_l_dot_t123 = rise_t59 * force_l_dot_t120;
+                        let force_l_dot_t123 = rise_t55 * force_l_dot_t120;
                         let force_l_dot_t124 = force_l_dot_t122 + force_l_dot_t123;
                         let force_l_dot_t125 = -force_l_dot_t124;
                         let force_l_ddot_t118 = force_l_dot_t118 * force_l_dot_t120;
-                        let force_l_ddot_t119 = rise_t58 * rise_t62;
+                        let force_l_ddot_t119 = rise_t54 * rise_t58;
                         let force_l_ddot_t120 = -3.0 * force_l_ddot_t119;
                         let force_l_ddot_t121 = force_l_ddot_t118 + force_l_ddot_t120;
                         let force_l_ddot_t122 = -4.0 * force_l_ddot_t121;
                         let force_l_ddot_t123 = -4.0 * force_l_ddot_t118;
-                        let force_l_ddot_t124 = 2.0 * rise_t59;
+                        let force_l_ddot_t124 = 2.0 * rise_t55;
                         let force_l_ddot_t125 = force_l_ddot_t123 + force_l_ddot_t124;
                         let force_l_ddot_t126 = force_l_ddot_t122 + force_l_ddot_t125;
                         let force_l_ddot_t127 = -force_l_ddot_t126;
@@ -17341,52 +17204,52 @@ pub mod bounded_c3 {
                 force_l_ddot_t164,
                 lyapunov_dot_t119,
             ): (f32, f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t64;
+                let rise_int_t56 = 0.5 * rise_t60;
                 let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t68;
+                let rise_int_t58 = 0.5 * rise_t64;
                 let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t68 * rise_t68;
-                let rise_int_t61 = rise_t64 * rise_int_t60;
+                let rise_int_t60 = rise_t64 * rise_t64;
+                let rise_int_t61 = rise_t60 * rise_int_t60;
                 let rise_int_t62 = -0.5 * rise_int_t61;
                 let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t68 * rise_int_t60;
+                let rise_int_t64 = rise_t64 * rise_int_t60;
                 let rise_int_t65 = 0.5 * rise_int_t64;
                 let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t64 * rise_t68;
+                let rise_int_t67 = rise_t60 * rise_t64;
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285715 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
                 let force_l_ddot_t133 = 2.0 * u_d_sigma_t36;
                 let force_l_dot_t130 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_l_dot_t131 = rise_t66 * rise_t70;
+                let force_l_dot_t131 = rise_t62 * rise_t66;
                 let force_l_dot_t132 = 3.0 * force_l_dot_t131;
                 let force_l_dot_t133 = force_l_dot_t130 + force_l_dot_t132;
                 let force_l_dot_t134 = 4.0 * force_l_dot_t133;
                 let force_l_dot_t135 = 4.0 * force_l_dot_t130;
-                let force_l_dot_t136 = 2.0 * rise_t67;
+                let force_l_dot_t136 = 2.0 * rise_t63;
                 let force_l_dot_t137 = force_l_dot_t135 + force_l_dot_t136;
                 let force_l_dot_t138 = force_l_dot_t134 + force_l_dot_t137;
-                let force_l_ddot_t134 = rise_t66 * u_d_sigma_t38;
+                let force_l_ddot_t134 = rise_t62 * u_d_sigma_t38;
                 let force_l_ddot_t135 = 3.0 * force_l_ddot_t134;
                 let force_l_ddot_t136 = force_l_ddot_t133 + force_l_ddot_t135;
-                let force_l_ddot_t137 = rise_t65 * rise_t70;
+                let force_l_ddot_t137 = rise_t61 * rise_t66;
                 let force_l_ddot_t138 = 2.0 * force_l_ddot_t137;
                 let force_l_ddot_t139 = force_l_ddot_t134 + force_l_ddot_t138;
                 let force_l_ddot_t140 = 3.0 * force_l_ddot_t139;
@@ -17396,14 +17259,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t144 = 8.0 * u_d_sigma_t36;
                 let force_l_ddot_t145 = force_l_ddot_t143 + force_l_ddot_t144;
                 let force_l_ddot_t146 = force_l_ddot_t142 + force_l_ddot_t145;
-                let lyapunov_dot_t82 = -0.5 - rise_t64;
-                let lyapunov_dot_t83 = rise_t64 * rise_int_t67;
+                let lyapunov_dot_t82 = -0.5 - rise_t60;
+                let lyapunov_dot_t83 = rise_t60 * rise_int_t67;
                 let lyapunov_dot_t84 = -4.0 * lyapunov_dot_t83;
                 let lyapunov_dot_t85 = lyapunov_dot_t84 - rise_int_t60;
                 let lyapunov_dot_t86 = -0.5 * lyapunov_dot_t85;
                 let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
                 let lyapunov_dot_t88 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t89 = rise_t68 * rise_int_t67;
+                let lyapunov_dot_t89 = rise_t64 * rise_int_t67;
                 let lyapunov_dot_t90 = -4.0 * lyapunov_dot_t89;
                 let lyapunov_dot_t91 = lyapunov_dot_t88 + lyapunov_dot_t90;
                 let lyapunov_dot_t92 = 0.5 * lyapunov_dot_t91;
@@ -17443,53 +17306,53 @@ pub mod bounded_c3 {
                         force_l_ddot_t162,
                         lyapunov_dot_t117,
                     ): (f32, f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * rise_t72;
+                        let rise_int_t70 = 0.5 * switch_10;
                         let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t76;
+                        let rise_int_t72 = 0.5 * rise_t71;
                         let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t76 * rise_t76;
-                        let rise_int_t75 = rise_t72 * rise_int_t74;
+                        let rise_int_t74 = rise_t71 * rise_t71;
+                        let rise_int_t75 = switch_10 * rise_int_t74;
                         let rise_int_t76 = -0.5 * rise_int_t75;
                         let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t76 * rise_int_t74;
+                        let rise_int_t78 = rise_t71 * rise_int_t74;
                         let rise_int_t79 = 0.5 * rise_int_t78;
                         let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = rise_t72 * rise_t76;
+                        let rise_int_t81 = switch_10 * rise_t71;
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285715 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
                         let force_l_dot_t139 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_l_dot_t140 = rise_t74 * rise_t78;
+                        let force_l_dot_t140 = rise_t69 * rise_t73;
                         let force_l_dot_t141 = -3.0 * force_l_dot_t140;
                         let force_l_dot_t142 = force_l_dot_t139 + force_l_dot_t141;
                         let force_l_dot_t143 = -4.0 * force_l_dot_t142;
                         let force_l_dot_t144 = -4.0 * force_l_dot_t139;
-                        let force_l_dot_t145 = 2.0 * rise_t75;
+                        let force_l_dot_t145 = 2.0 * rise_t70;
                         let force_l_dot_t146 = force_l_dot_t144 + force_l_dot_t145;
                         let force_l_dot_t147 = force_l_dot_t143 + force_l_dot_t146;
                         let force_l_dot_t148 = -force_l_dot_t147;
-                        let force_l_ddot_t147 = rise_t74 * u_d_sigma_t45;
+                        let force_l_ddot_t147 = rise_t69 * u_d_sigma_t45;
                         let force_l_ddot_t148 = -3.0 * force_l_ddot_t147;
                         let force_l_ddot_t149 = 2.0 * u_d_sigma_t43;
                         let force_l_ddot_t150 = force_l_ddot_t148 + force_l_ddot_t149;
-                        let force_l_ddot_t151 = rise_t73 * rise_t78;
+                        let force_l_ddot_t151 = rise_t68 * rise_t73;
                         let force_l_ddot_t152 = -2.0 * force_l_ddot_t151;
                         let force_l_ddot_t153 = force_l_ddot_t147 + force_l_ddot_t152;
                         let force_l_ddot_t154 = -3.0 * force_l_ddot_t153;
@@ -17500,13 +17363,13 @@ pub mod bounded_c3 {
                         let force_l_ddot_t159 = force_l_ddot_t157 + force_l_ddot_t158;
                         let force_l_ddot_t160 = force_l_ddot_t156 + force_l_ddot_t159;
                         let force_l_ddot_t161 = -force_l_ddot_t160;
-                        let lyapunov_dot_t100 = rise_t72 * rise_int_t81;
+                        let lyapunov_dot_t100 = switch_10 * rise_int_t81;
                         let lyapunov_dot_t101 = 4.0 * lyapunov_dot_t100;
                         let lyapunov_dot_t102 = rise_int_t74 + lyapunov_dot_t101;
                         let lyapunov_dot_t103 = -0.5 * lyapunov_dot_t102;
                         let lyapunov_dot_t104 = e_p_2 + lyapunov_dot_t103;
                         let lyapunov_dot_t105 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t106 = rise_t76 * rise_int_t81;
+                        let lyapunov_dot_t106 = rise_t71 * rise_int_t81;
                         let lyapunov_dot_t107 = 4.0 * lyapunov_dot_t106;
                         let lyapunov_dot_t108 = lyapunov_dot_t105 + lyapunov_dot_t107;
                         let lyapunov_dot_t109 = 0.5 * lyapunov_dot_t108;
@@ -17586,30 +17449,30 @@ pub mod bounded_c3 {
             let (sigma_t11, force_l_dot_t175, force_l_ddot_t189): (f32, f32, f32) = if lyapunov_z_3
                 < -0.5
             {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_l_dot_t158 = rise_t81 * rise_t82;
-                let force_l_dot_t159 = -2.0 * rise_t80;
+                let force_l_dot_t158 = rise_t76 * rise_t77;
+                let force_l_dot_t159 = -2.0 * rise_t75;
                 let force_l_dot_t160 = force_l_dot_t159 - 1.0;
-                let force_l_dot_t161 = rise_t86 * force_l_dot_t158;
+                let force_l_dot_t161 = rise_t81 * force_l_dot_t158;
                 let force_l_dot_t162 = 4.0 * force_l_dot_t161;
-                let force_l_dot_t163 = rise_t83 * force_l_dot_t160;
+                let force_l_dot_t163 = rise_t78 * force_l_dot_t160;
                 let force_l_dot_t164 = force_l_dot_t162 + force_l_dot_t163;
                 let force_l_ddot_t168 = force_l_dot_t158 * force_l_dot_t160;
-                let force_l_ddot_t169 = rise_t82 * rise_t86;
+                let force_l_ddot_t169 = rise_t77 * rise_t81;
                 let force_l_ddot_t170 = 3.0 * force_l_ddot_t169;
                 let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
                 let force_l_ddot_t172 = 4.0 * force_l_ddot_t171;
                 let force_l_ddot_t173 = 4.0 * force_l_ddot_t168;
-                let force_l_ddot_t174 = 2.0 * rise_t83;
+                let force_l_ddot_t174 = 2.0 * rise_t78;
                 let force_l_ddot_t175 = force_l_ddot_t173 + force_l_ddot_t174;
                 let force_l_ddot_t176 = force_l_ddot_t172 + force_l_ddot_t175;
                 (sigma_t8, force_l_dot_t164, force_l_ddot_t176)
@@ -17624,30 +17487,30 @@ pub mod bounded_c3 {
                         force_l_dot_t173,
                         force_l_ddot_t187,
                     ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_l_dot_t165 = rise_t89 * rise_t90;
-                        let force_l_dot_t166 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_l_dot_t165 = rise_t83 * rise_t84;
+                        let force_l_dot_t166 = 2.0 * switch_34;
                         let force_l_dot_t167 = 1.0 + force_l_dot_t166;
-                        let force_l_dot_t168 = rise_t94 * force_l_dot_t165;
+                        let force_l_dot_t168 = rise_t88 * force_l_dot_t165;
                         let force_l_dot_t169 = -4.0 * force_l_dot_t168;
-                        let force_l_dot_t170 = rise_t91 * force_l_dot_t167;
+                        let force_l_dot_t170 = rise_t85 * force_l_dot_t167;
                         let force_l_dot_t171 = force_l_dot_t169 + force_l_dot_t170;
                         let force_l_dot_t172 = -force_l_dot_t171;
                         let force_l_ddot_t177 = force_l_dot_t165 * force_l_dot_t167;
-                        let force_l_ddot_t178 = rise_t90 * rise_t94;
+                        let force_l_ddot_t178 = rise_t84 * rise_t88;
                         let force_l_ddot_t179 = -3.0 * force_l_ddot_t178;
                         let force_l_ddot_t180 = force_l_ddot_t177 + force_l_ddot_t179;
                         let force_l_ddot_t181 = -4.0 * force_l_ddot_t180;
                         let force_l_ddot_t182 = -4.0 * force_l_ddot_t177;
-                        let force_l_ddot_t183 = 2.0 * rise_t91;
+                        let force_l_ddot_t183 = 2.0 * rise_t85;
                         let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
                         let force_l_ddot_t185 = force_l_ddot_t181 + force_l_ddot_t184;
                         let force_l_ddot_t186 = -force_l_ddot_t185;
@@ -18488,38 +18351,38 @@ pub mod bounded_c3 {
                         force_l_dot_t22,
                         force_l_ddot_t29,
                     ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_l_dot_t12 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_l_dot_t13 = rise_t10 * rise_t14;
+                        let force_l_dot_t13 = rise_t9 * rise_t13;
                         let force_l_dot_t14 = -3.0 * force_l_dot_t13;
                         let force_l_dot_t15 = force_l_dot_t12 + force_l_dot_t14;
                         let force_l_dot_t16 = -4.0 * force_l_dot_t15;
                         let force_l_dot_t17 = -4.0 * force_l_dot_t12;
-                        let force_l_dot_t18 = 2.0 * rise_t11;
+                        let force_l_dot_t18 = 2.0 * rise_t10;
                         let force_l_dot_t19 = force_l_dot_t17 + force_l_dot_t18;
                         let force_l_dot_t20 = force_l_dot_t16 + force_l_dot_t19;
                         let force_l_dot_t21 = -force_l_dot_t20;
-                        let force_l_ddot_t14 = rise_t10 * u_d_sigma_t9;
+                        let force_l_ddot_t14 = rise_t9 * u_d_sigma_t9;
                         let force_l_ddot_t15 = -3.0 * force_l_ddot_t14;
                         let force_l_ddot_t16 = 2.0 * u_d_sigma_t7;
                         let force_l_ddot_t17 = force_l_ddot_t15 + force_l_ddot_t16;
-                        let force_l_ddot_t18 = rise_t9 * rise_t14;
+                        let force_l_ddot_t18 = rise_t8 * rise_t13;
                         let force_l_ddot_t19 = -2.0 * force_l_ddot_t18;
                         let force_l_ddot_t20 = force_l_ddot_t14 + force_l_ddot_t19;
                         let force_l_ddot_t21 = -3.0 * force_l_ddot_t20;
@@ -18568,23 +18431,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t30, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t37,
                 force_l_ddot_t38,
             ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_l_dot_t31 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t35 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t31, force_l_ddot_t35)
+                let force_l_dot_t31 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t35 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t31, force_l_ddot_t35)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t36,
                     force_l_ddot_t37,
@@ -18592,50 +18455,45 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t35,
                         force_l_ddot_t36,
                     ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_l_dot_t32 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t32,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t32 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t32, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_l_dot_t33 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t34 = 0.041666666666666664 * force_l_dot_t33;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t34, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t34, 1.0)
                     };
                     (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t35,
                         force_l_ddot_t36,
                     )
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t36, force_l_ddot_t37)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t36, force_l_ddot_t37)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t37, force_l_ddot_t38)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t37, force_l_ddot_t38)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -18660,30 +18518,30 @@ pub mod bounded_c3 {
             let (sigma_t3, force_l_dot_t59, force_l_ddot_t61): (f64, f64, f64) = if lyapunov_z
                 < -0.5
             {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_l_dot_t42 = rise_t17 * rise_t18;
-                let force_l_dot_t43 = -2.0 * rise_t16;
+                let force_l_dot_t42 = rise_t16 * rise_t17;
+                let force_l_dot_t43 = -2.0 * rise_t15;
                 let force_l_dot_t44 = force_l_dot_t43 - 1.0;
-                let force_l_dot_t45 = rise_t22 * force_l_dot_t42;
+                let force_l_dot_t45 = rise_t21 * force_l_dot_t42;
                 let force_l_dot_t46 = 4.0 * force_l_dot_t45;
-                let force_l_dot_t47 = rise_t19 * force_l_dot_t44;
+                let force_l_dot_t47 = rise_t18 * force_l_dot_t44;
                 let force_l_dot_t48 = force_l_dot_t46 + force_l_dot_t47;
                 let force_l_ddot_t40 = force_l_dot_t42 * force_l_dot_t44;
-                let force_l_ddot_t41 = rise_t18 * rise_t22;
+                let force_l_ddot_t41 = rise_t17 * rise_t21;
                 let force_l_ddot_t42 = 3.0 * force_l_ddot_t41;
                 let force_l_ddot_t43 = force_l_ddot_t40 + force_l_ddot_t42;
                 let force_l_ddot_t44 = 4.0 * force_l_ddot_t43;
                 let force_l_ddot_t45 = 4.0 * force_l_ddot_t40;
-                let force_l_ddot_t46 = 2.0 * rise_t19;
+                let force_l_ddot_t46 = 2.0 * rise_t18;
                 let force_l_ddot_t47 = force_l_ddot_t45 + force_l_ddot_t46;
                 let force_l_ddot_t48 = force_l_ddot_t44 + force_l_ddot_t47;
                 (sigma_t0, force_l_dot_t48, force_l_ddot_t48)
@@ -18696,30 +18554,30 @@ pub mod bounded_c3 {
                     let (sigma_t1, force_l_dot_t57, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z
                         <= 1.5
                     {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_l_dot_t49 = rise_t25 * rise_t26;
-                        let force_l_dot_t50 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_l_dot_t49 = rise_t23 * rise_t24;
+                        let force_l_dot_t50 = 2.0 * switch_18;
                         let force_l_dot_t51 = 1.0 + force_l_dot_t50;
-                        let force_l_dot_t52 = rise_t30 * force_l_dot_t49;
+                        let force_l_dot_t52 = rise_t28 * force_l_dot_t49;
                         let force_l_dot_t53 = -4.0 * force_l_dot_t52;
-                        let force_l_dot_t54 = rise_t27 * force_l_dot_t51;
+                        let force_l_dot_t54 = rise_t25 * force_l_dot_t51;
                         let force_l_dot_t55 = force_l_dot_t53 + force_l_dot_t54;
                         let force_l_dot_t56 = -force_l_dot_t55;
                         let force_l_ddot_t49 = force_l_dot_t49 * force_l_dot_t51;
-                        let force_l_ddot_t50 = rise_t26 * rise_t30;
+                        let force_l_ddot_t50 = rise_t24 * rise_t28;
                         let force_l_ddot_t51 = -3.0 * force_l_ddot_t50;
                         let force_l_ddot_t52 = force_l_ddot_t49 + force_l_ddot_t51;
                         let force_l_ddot_t53 = -4.0 * force_l_ddot_t52;
                         let force_l_ddot_t54 = -4.0 * force_l_ddot_t49;
-                        let force_l_ddot_t55 = 2.0 * rise_t27;
+                        let force_l_ddot_t55 = 2.0 * rise_t25;
                         let force_l_ddot_t56 = force_l_ddot_t54 + force_l_ddot_t55;
                         let force_l_ddot_t57 = force_l_ddot_t53 + force_l_ddot_t56;
                         let force_l_ddot_t58 = -force_l_ddot_t57;
@@ -18753,37 +18611,37 @@ pub mod bounded_c3 {
                 force_l_dot_t82,
                 force_l_ddot_t95,
             ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_l_ddot_t64 = 2.0 * u_d_sigma_t18;
                 let force_l_dot_t61 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_l_dot_t62 = rise_t34 * rise_t38;
+                let force_l_dot_t62 = rise_t32 * rise_t36;
                 let force_l_dot_t63 = 3.0 * force_l_dot_t62;
                 let force_l_dot_t64 = force_l_dot_t61 + force_l_dot_t63;
                 let force_l_dot_t65 = 4.0 * force_l_dot_t64;
                 let force_l_dot_t66 = 4.0 * force_l_dot_t61;
-                let force_l_dot_t67 = 2.0 * rise_t35;
+                let force_l_dot_t67 = 2.0 * rise_t33;
                 let force_l_dot_t68 = force_l_dot_t66 + force_l_dot_t67;
                 let force_l_dot_t69 = force_l_dot_t65 + force_l_dot_t68;
-                let force_l_ddot_t65 = rise_t34 * u_d_sigma_t20;
+                let force_l_ddot_t65 = rise_t32 * u_d_sigma_t20;
                 let force_l_ddot_t66 = 3.0 * force_l_ddot_t65;
                 let force_l_ddot_t67 = force_l_ddot_t64 + force_l_ddot_t66;
-                let force_l_ddot_t68 = rise_t33 * rise_t38;
+                let force_l_ddot_t68 = rise_t31 * rise_t36;
                 let force_l_ddot_t69 = 2.0 * force_l_ddot_t68;
                 let force_l_ddot_t70 = force_l_ddot_t65 + force_l_ddot_t69;
                 let force_l_ddot_t71 = 3.0 * force_l_ddot_t70;
@@ -18809,38 +18667,38 @@ pub mod bounded_c3 {
                         force_l_dot_t80,
                         force_l_ddot_t93,
                     ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_l_dot_t70 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_l_dot_t71 = rise_t42 * rise_t46;
+                        let force_l_dot_t71 = rise_t39 * rise_t43;
                         let force_l_dot_t72 = -3.0 * force_l_dot_t71;
                         let force_l_dot_t73 = force_l_dot_t70 + force_l_dot_t72;
                         let force_l_dot_t74 = -4.0 * force_l_dot_t73;
                         let force_l_dot_t75 = -4.0 * force_l_dot_t70;
-                        let force_l_dot_t76 = 2.0 * rise_t43;
+                        let force_l_dot_t76 = 2.0 * rise_t40;
                         let force_l_dot_t77 = force_l_dot_t75 + force_l_dot_t76;
                         let force_l_dot_t78 = force_l_dot_t74 + force_l_dot_t77;
                         let force_l_dot_t79 = -force_l_dot_t78;
-                        let force_l_ddot_t78 = rise_t42 * u_d_sigma_t27;
+                        let force_l_ddot_t78 = rise_t39 * u_d_sigma_t27;
                         let force_l_ddot_t79 = -3.0 * force_l_ddot_t78;
                         let force_l_ddot_t80 = 2.0 * u_d_sigma_t25;
                         let force_l_ddot_t81 = force_l_ddot_t79 + force_l_ddot_t80;
-                        let force_l_ddot_t82 = rise_t41 * rise_t46;
+                        let force_l_ddot_t82 = rise_t38 * rise_t43;
                         let force_l_ddot_t83 = -2.0 * force_l_ddot_t82;
                         let force_l_ddot_t84 = force_l_ddot_t78 + force_l_ddot_t83;
                         let force_l_ddot_t85 = -3.0 * force_l_ddot_t84;
@@ -18875,37 +18733,37 @@ pub mod bounded_c3 {
             force_l_dot_t96,
             force_l_ddot_t103,
         ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_l_dot_t87 = 36.0 + force_l_dot_t1;
             let force_l_dot_t88 = 0.041666666666666664 * force_l_dot_t87;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t88, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t88, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t95,
                 force_l_ddot_t102,
             ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_l_dot_t89 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t99 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t89, force_l_ddot_t99)
+                let force_l_dot_t89 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t99 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t89, force_l_ddot_t99)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t94,
                     force_l_ddot_t101,
@@ -18913,50 +18771,45 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t93,
                         force_l_ddot_t100,
                     ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_l_dot_t90 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t90,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t90 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t90, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_l_dot_t91 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t92 = 0.041666666666666664 * force_l_dot_t91;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t92, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t92, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t93,
                         force_l_ddot_t100,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t94, force_l_ddot_t101)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t94, force_l_ddot_t101)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t95, force_l_ddot_t102)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t95, force_l_ddot_t102)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -18981,30 +18834,30 @@ pub mod bounded_c3 {
             let (sigma_t7, force_l_dot_t117, force_l_ddot_t125): (f64, f64, f64) = if lyapunov_z_2
                 < -0.5
             {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_l_dot_t100 = rise_t49 * rise_t50;
-                let force_l_dot_t101 = -2.0 * rise_t48;
+                let force_l_dot_t100 = rise_t46 * rise_t47;
+                let force_l_dot_t101 = -2.0 * rise_t45;
                 let force_l_dot_t102 = force_l_dot_t101 - 1.0;
-                let force_l_dot_t103 = rise_t54 * force_l_dot_t100;
+                let force_l_dot_t103 = rise_t51 * force_l_dot_t100;
                 let force_l_dot_t104 = 4.0 * force_l_dot_t103;
-                let force_l_dot_t105 = rise_t51 * force_l_dot_t102;
+                let force_l_dot_t105 = rise_t48 * force_l_dot_t102;
                 let force_l_dot_t106 = force_l_dot_t104 + force_l_dot_t105;
                 let force_l_ddot_t104 = force_l_dot_t100 * force_l_dot_t102;
-                let force_l_ddot_t105 = rise_t50 * rise_t54;
+                let force_l_ddot_t105 = rise_t47 * rise_t51;
                 let force_l_ddot_t106 = 3.0 * force_l_ddot_t105;
                 let force_l_ddot_t107 = force_l_ddot_t104 + force_l_ddot_t106;
                 let force_l_ddot_t108 = 4.0 * force_l_ddot_t107;
                 let force_l_ddot_t109 = 4.0 * force_l_ddot_t104;
-                let force_l_ddot_t110 = 2.0 * rise_t51;
+                let force_l_ddot_t110 = 2.0 * rise_t48;
                 let force_l_ddot_t111 = force_l_ddot_t109 + force_l_ddot_t110;
                 let force_l_ddot_t112 = force_l_ddot_t108 + force_l_ddot_t111;
                 (sigma_t4, force_l_dot_t106, force_l_ddot_t112)
@@ -19019,30 +18872,30 @@ pub mod bounded_c3 {
                         force_l_dot_t115,
                         force_l_ddot_t123,
                     ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_l_dot_t107 = rise_t57 * rise_t58;
-                        let force_l_dot_t108 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_l_dot_t107 = rise_t53 * rise_t54;
+                        let force_l_dot_t108 = 2.0 * switch_26;
                         let force_l_dot_t109 = 1.0 + force_l_dot_t108;
-                        let force_l_dot_t110 = rise_t62 * force_l_dot_t107;
+                        let force_l_dot_t110 = rise_t58 * force_l_dot_t107;
                         let force_l_dot_t111 = -4.0 * force_l_dot_t110;
-                        let force_l_dot_t112 = rise_t59 * force_l_dot_t109;
+                        let force_l_dot_t112 = rise_t55 * force_l_dot_t109;
                         let force_l_dot_t113 = force_l_dot_t111 + force_l_dot_t112;
                         let force_l_dot_t114 = -force_l_dot_t113;
                         let force_l_ddot_t113 = force_l_dot_t107 * force_l_dot_t109;
-                        let force_l_ddot_t114 = rise_t58 * rise_t62;
+                        let force_l_ddot_t114 = rise_t54 * rise_t58;
                         let force_l_ddot_t115 = -3.0 * force_l_ddot_t114;
                         let force_l_ddot_t116 = force_l_ddot_t113 + force_l_ddot_t115;
                         let force_l_ddot_t117 = -4.0 * force_l_ddot_t116;
                         let force_l_ddot_t118 = -4.0 * force_l_ddot_t113;
-                        let force_l_ddot_t119 = 2.0 * rise_t59;
+                        let force_l_ddot_t119 = 2.0 * rise_t55;
                         let force_l_ddot_t120 = force_l_ddot_t118 + force_l_ddot_t119;
                         let force_l_ddot_t121 = force_l_ddot_t117 + force_l_ddot_t120;
                         let force_l_ddot_t122 = -force_l_ddot_t121;
@@ -19078,37 +18931,37 @@ pub mod bounded_c3 {
                 force_l_dot_t140,
                 force_l_ddot_t159,
             ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
                 let force_l_ddot_t128 = 2.0 * u_d_sigma_t36;
                 let force_l_dot_t119 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_l_dot_t120 = rise_t66 * rise_t70;
+                let force_l_dot_t120 = rise_t62 * rise_t66;
                 let force_l_dot_t121 = 3.0 * force_l_dot_t120;
                 let force_l_dot_t122 = force_l_dot_t119 + force_l_dot_t121;
                 let force_l_dot_t123 = 4.0 * force_l_dot_t122;
                 let force_l_dot_t124 = 4.0 * force_l_dot_t119;
-                let force_l_dot_t125 = 2.0 * rise_t67;
+                let force_l_dot_t125 = 2.0 * rise_t63;
                 let force_l_dot_t126 = force_l_dot_t124 + force_l_dot_t125;
                 let force_l_dot_t127 = force_l_dot_t123 + force_l_dot_t126;
-                let force_l_ddot_t129 = rise_t66 * u_d_sigma_t38;
+                let force_l_ddot_t129 = rise_t62 * u_d_sigma_t38;
                 let force_l_ddot_t130 = 3.0 * force_l_ddot_t129;
                 let force_l_ddot_t131 = force_l_ddot_t128 + force_l_ddot_t130;
-                let force_l_ddot_t132 = rise_t65 * rise_t70;
+                let force_l_ddot_t132 = rise_t61 * rise_t66;
                 let force_l_ddot_t133 = 2.0 * force_l_ddot_t132;
                 let force_l_ddot_t134 = force_l_ddot_t129 + force_l_ddot_t133;
                 let force_l_ddot_t135 = 3.0 * force_l_ddot_t134;
@@ -19134,38 +18987,38 @@ pub mod bounded_c3 {
                         force_l_dot_t138,
                         force_l_ddot_t157,
                     ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
                         let force_l_dot_t128 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_l_dot_t129 = rise_t74 * rise_t78;
+                        let force_l_dot_t129 = rise_t69 * rise_t73;
                         let force_l_dot_t130 = -3.0 * force_l_dot_t129;
                         let force_l_dot_t131 = force_l_dot_t128 + force_l_dot_t130;
                         let force_l_dot_t132 = -4.0 * force_l_dot_t131;
                         let force_l_dot_t133 = -4.0 * force_l_dot_t128;
-                        let force_l_dot_t134 = 2.0 * rise_t75;
+                        let force_l_dot_t134 = 2.0 * rise_t70;
                         let force_l_dot_t135 = force_l_dot_t133 + force_l_dot_t134;
                         let force_l_dot_t136 = force_l_dot_t132 + force_l_dot_t135;
                         let force_l_dot_t137 = -force_l_dot_t136;
-                        let force_l_ddot_t142 = rise_t74 * u_d_sigma_t45;
+                        let force_l_ddot_t142 = rise_t69 * u_d_sigma_t45;
                         let force_l_ddot_t143 = -3.0 * force_l_ddot_t142;
                         let force_l_ddot_t144 = 2.0 * u_d_sigma_t43;
                         let force_l_ddot_t145 = force_l_ddot_t143 + force_l_ddot_t144;
-                        let force_l_ddot_t146 = rise_t73 * rise_t78;
+                        let force_l_ddot_t146 = rise_t68 * rise_t73;
                         let force_l_ddot_t147 = -2.0 * force_l_ddot_t146;
                         let force_l_ddot_t148 = force_l_ddot_t142 + force_l_ddot_t147;
                         let force_l_ddot_t149 = -3.0 * force_l_ddot_t148;
@@ -19200,37 +19053,37 @@ pub mod bounded_c3 {
             force_l_dot_t154,
             force_l_ddot_t167,
         ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_l_dot_t145 = 36.0 + force_l_dot_t2;
             let force_l_dot_t146 = 0.041666666666666664 * force_l_dot_t145;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t146, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t146, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t153,
                 force_l_ddot_t166,
             ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_l_dot_t147 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t163 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t147, force_l_ddot_t163)
+                let force_l_dot_t147 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t163 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t147, force_l_ddot_t163)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t152,
                     force_l_ddot_t165,
@@ -19238,50 +19091,45 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t151,
                         force_l_ddot_t164,
                     ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_l_dot_t148 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t148,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t148 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t148, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_l_dot_t149 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t150 = 0.041666666666666664 * force_l_dot_t149;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t150, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t150, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t151,
                         force_l_ddot_t164,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t152, force_l_ddot_t165)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t152, force_l_ddot_t165)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t153, force_l_ddot_t166)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t153, force_l_ddot_t166)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -19306,30 +19154,30 @@ pub mod bounded_c3 {
             let (sigma_t11, force_l_dot_t175, force_l_ddot_t189): (f64, f64, f64) = if lyapunov_z_3
                 < -0.5
             {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_l_dot_t158 = rise_t81 * rise_t82;
-                let force_l_dot_t159 = -2.0 * rise_t80;
+                let force_l_dot_t158 = rise_t76 * rise_t77;
+                let force_l_dot_t159 = -2.0 * rise_t75;
                 let force_l_dot_t160 = force_l_dot_t159 - 1.0;
-                let force_l_dot_t161 = rise_t86 * force_l_dot_t158;
+                let force_l_dot_t161 = rise_t81 * force_l_dot_t158;
                 let force_l_dot_t162 = 4.0 * force_l_dot_t161;
-                let force_l_dot_t163 = rise_t83 * force_l_dot_t160;
+                let force_l_dot_t163 = rise_t78 * force_l_dot_t160;
                 let force_l_dot_t164 = force_l_dot_t162 + force_l_dot_t163;
                 let force_l_ddot_t168 = force_l_dot_t158 * force_l_dot_t160;
-                let force_l_ddot_t169 = rise_t82 * rise_t86;
+                let force_l_ddot_t169 = rise_t77 * rise_t81;
                 let force_l_ddot_t170 = 3.0 * force_l_ddot_t169;
                 let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
                 let force_l_ddot_t172 = 4.0 * force_l_ddot_t171;
                 let force_l_ddot_t173 = 4.0 * force_l_ddot_t168;
-                let force_l_ddot_t174 = 2.0 * rise_t83;
+                let force_l_ddot_t174 = 2.0 * rise_t78;
                 let force_l_ddot_t175 = force_l_ddot_t173 + force_l_ddot_t174;
                 let force_l_ddot_t176 = force_l_ddot_t172 + force_l_ddot_t175;
                 (sigma_t8, force_l_dot_t164, force_l_ddot_t176)
@@ -19344,30 +19192,30 @@ pub mod bounded_c3 {
                         force_l_dot_t173,
                         force_l_ddot_t187,
                     ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_l_dot_t165 = rise_t89 * rise_t90;
-                        let force_l_dot_t166 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_l_dot_t165 = rise_t83 * rise_t84;
+                        let force_l_dot_t166 = 2.0 * switch_34;
                         let force_l_dot_t167 = 1.0 + force_l_dot_t166;
-                        let force_l_dot_t168 = rise_t94 * force_l_dot_t165;
+                        let force_l_dot_t168 = rise_t88 * force_l_dot_t165;
                         let force_l_dot_t169 = -4.0 * force_l_dot_t168;
-                        let force_l_dot_t170 = rise_t91 * force_l_dot_t167;
+                        let force_l_dot_t170 = rise_t85 * force_l_dot_t167;
                         let force_l_dot_t171 = force_l_dot_t169 + force_l_dot_t170;
                         let force_l_dot_t172 = -force_l_dot_t171;
                         let force_l_ddot_t177 = force_l_dot_t165 * force_l_dot_t167;
-                        let force_l_ddot_t178 = rise_t90 * rise_t94;
+                        let force_l_ddot_t178 = rise_t84 * rise_t88;
                         let force_l_ddot_t179 = -3.0 * force_l_ddot_t178;
                         let force_l_ddot_t180 = force_l_ddot_t177 + force_l_ddot_t179;
                         let force_l_ddot_t181 = -4.0 * force_l_ddot_t180;
                         let force_l_ddot_t182 = -4.0 * force_l_ddot_t177;
-                        let force_l_ddot_t183 = 2.0 * rise_t91;
+                        let force_l_ddot_t183 = 2.0 * rise_t85;
                         let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
                         let force_l_ddot_t185 = force_l_ddot_t181 + force_l_ddot_t184;
                         let force_l_ddot_t186 = -force_l_ddot_t185;
@@ -20102,38 +19950,38 @@ pub mod bounded_c3 {
                         force_l_dot_t22,
                         force_l_ddot_t29,
                     ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_l_dot_t12 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_l_dot_t13 = rise_t10 * rise_t14;
+                        let force_l_dot_t13 = rise_t9 * rise_t13;
                         let force_l_dot_t14 = -3.0 * force_l_dot_t13;
                         let force_l_dot_t15 = force_l_dot_t12 + force_l_dot_t14;
                         let force_l_dot_t16 = -4.0 * force_l_dot_t15;
                         let force_l_dot_t17 = -4.0 * force_l_dot_t12;
-                        let force_l_dot_t18 = 2.0 * rise_t11;
+                        let force_l_dot_t18 = 2.0 * rise_t10;
                         let force_l_dot_t19 = force_l_dot_t17 + force_l_dot_t18;
                         let force_l_dot_t20 = force_l_dot_t16 + force_l_dot_t19;
                         let force_l_dot_t21 = -force_l_dot_t20;
-                        let force_l_ddot_t14 = rise_t10 * u_d_sigma_t9;
+                        let force_l_ddot_t14 = rise_t9 * u_d_sigma_t9;
                         let force_l_ddot_t15 = -3.0 * force_l_ddot_t14;
                         let force_l_ddot_t16 = 2.0 * u_d_sigma_t7;
                         let force_l_ddot_t17 = force_l_ddot_t15 + force_l_ddot_t16;
-                        let force_l_ddot_t18 = rise_t9 * rise_t14;
+                        let force_l_ddot_t18 = rise_t8 * rise_t13;
                         let force_l_ddot_t19 = -2.0 * force_l_ddot_t18;
                         let force_l_ddot_t20 = force_l_ddot_t14 + force_l_ddot_t19;
                         let force_l_ddot_t21 = -3.0 * force_l_ddot_t20;
@@ -20182,23 +20030,23 @@ pub mod bounded_c3 {
             (omega_1_excess_t16, u_d_omega_t6, force_l_dot_t30, 1.0)
         } else {
             let (
-                omega_1_excess_t32,
+                omega_1_excess_t30,
                 u_d_omega_t17,
                 force_l_dot_t37,
                 force_l_ddot_t38,
             ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_l_dot_t31 = -0.5 * omega_1_excess_t18;
-                let force_l_ddot_t35 = -omega_1_excess_t17;
-                (omega_1_excess_t20, u_d_omega_t8, force_l_dot_t31, force_l_ddot_t35)
+                let force_l_dot_t31 = -0.5 * omega_1_excess_t17;
+                let force_l_ddot_t35 = -switch_13;
+                (omega_1_excess_t19, u_d_omega_t8, force_l_dot_t31, force_l_ddot_t35)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_l_dot_t36,
                     force_l_ddot_t37,
@@ -20206,48 +20054,43 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t35,
                         force_l_ddot_t36,
                     ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_l_dot_t32 = 0.5 * omega_1_excess_t22;
-                        (
-                            omega_1_excess_t24,
-                            u_d_omega_t10,
-                            force_l_dot_t32,
-                            omega_1_excess_t21,
-                        )
+                        let force_l_dot_t32 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_l_dot_t32, switch_14)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_l_dot_t33 = force_l_dot_t0 - 36.0;
                         let force_l_dot_t34 = 0.041666668 * force_l_dot_t33;
-                        (omega_1_excess_t29, u_d_omega_t14, force_l_dot_t34, 1.0)
+                        (omega_1_excess_t27, u_d_omega_t14, force_l_dot_t34, 1.0)
                     };
                     (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_l_dot_t35,
                         force_l_ddot_t36,
                     )
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_l_dot_t36, force_l_ddot_t37)
+                (omega_1_excess_t29, u_d_omega_t16, force_l_dot_t36, force_l_ddot_t37)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_l_dot_t37, force_l_ddot_t38)
+            (omega_1_excess_t30, u_d_omega_t17, force_l_dot_t37, force_l_ddot_t38)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -20272,30 +20115,30 @@ pub mod bounded_c3 {
             let (sigma_t3, force_l_dot_t59, force_l_ddot_t61): (f32, f32, f32) = if lyapunov_z
                 < -0.5
             {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_l_dot_t42 = rise_t17 * rise_t18;
-                let force_l_dot_t43 = -2.0 * rise_t16;
+                let force_l_dot_t42 = rise_t16 * rise_t17;
+                let force_l_dot_t43 = -2.0 * rise_t15;
                 let force_l_dot_t44 = force_l_dot_t43 - 1.0;
-                let force_l_dot_t45 = rise_t22 * force_l_dot_t42;
+                let force_l_dot_t45 = rise_t21 * force_l_dot_t42;
                 let force_l_dot_t46 = 4.0 * force_l_dot_t45;
-                let force_l_dot_t47 = rise_t19 * force_l_dot_t44;
+                let force_l_dot_t47 = rise_t18 * force_l_dot_t44;
                 let force_l_dot_t48 = force_l_dot_t46 + force_l_dot_t47;
                 let force_l_ddot_t40 = force_l_dot_t42 * force_l_dot_t44;
-                let force_l_ddot_t41 = rise_t18 * rise_t22;
+                let force_l_ddot_t41 = rise_t17 * rise_t21;
                 let force_l_ddot_t42 = 3.0 * force_l_ddot_t41;
                 let force_l_ddot_t43 = force_l_ddot_t40 + force_l_ddot_t42;
                 let force_l_ddot_t44 = 4.0 * force_l_ddot_t43;
                 let force_l_ddot_t45 = 4.0 * force_l_ddot_t40;
-                let force_l_ddot_t46 = 2.0 * rise_t19;
+                let force_l_ddot_t46 = 2.0 * rise_t18;
                 let force_l_ddot_t47 = force_l_ddot_t45 + force_l_ddot_t46;
                 let force_l_ddot_t48 = force_l_ddot_t44 + force_l_ddot_t47;
                 (sigma_t0, force_l_dot_t48, force_l_ddot_t48)
@@ -20308,30 +20151,30 @@ pub mod bounded_c3 {
                     let (sigma_t1, force_l_dot_t57, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z
                         <= 1.5
                     {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_l_dot_t49 = rise_t25 * rise_t26;
-                        let force_l_dot_t50 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_l_dot_t49 = rise_t23 * rise_t24;
+                        let force_l_dot_t50 = 2.0 * switch_18;
                         let force_l_dot_t51 = 1.0 + force_l_dot_t50;
-                        let force_l_dot_t52 = rise_t30 * force_l_dot_t49;
+                        let force_l_dot_t52 = rise_t28 * force_l_dot_t49;
                         let force_l_dot_t53 = -4.0 * force_l_dot_t52;
-                        let force_l_dot_t54 = rise_t27 * force_l_dot_t51;
+                        let force_l_dot_t54 = rise_t25 * force_l_dot_t51;
                         let force_l_dot_t55 = force_l_dot_t53 + force_l_dot_t54;
                         let force_l_dot_t56 = -force_l_dot_t55;
                         let force_l_ddot_t49 = force_l_dot_t49 * force_l_dot_t51;
-                        let force_l_ddot_t50 = rise_t26 * rise_t30;
+                        let force_l_ddot_t50 = rise_t24 * rise_t28;
                         let force_l_ddot_t51 = -3.0 * force_l_ddot_t50;
                         let force_l_ddot_t52 = force_l_ddot_t49 + force_l_ddot_t51;
                         let force_l_ddot_t53 = -4.0 * force_l_ddot_t52;
                         let force_l_ddot_t54 = -4.0 * force_l_ddot_t49;
-                        let force_l_ddot_t55 = 2.0 * rise_t27;
+                        let force_l_ddot_t55 = 2.0 * rise_t25;
                         let force_l_ddot_t56 = force_l_ddot_t54 + force_l_ddot_t55;
                         let force_l_ddot_t57 = force_l_ddot_t53 + force_l_ddot_t56;
                         let force_l_ddot_t58 = -force_l_ddot_t57;
@@ -20365,37 +20208,37 @@ pub mod bounded_c3 {
                 force_l_dot_t82,
                 force_l_ddot_t95,
             ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_l_ddot_t64 = 2.0 * u_d_sigma_t18;
                 let force_l_dot_t61 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_l_dot_t62 = rise_t34 * rise_t38;
+                let force_l_dot_t62 = rise_t32 * rise_t36;
                 let force_l_dot_t63 = 3.0 * force_l_dot_t62;
                 let force_l_dot_t64 = force_l_dot_t61 + force_l_dot_t63;
                 let force_l_dot_t65 = 4.0 * force_l_dot_t64;
                 let force_l_dot_t66 = 4.0 * force_l_dot_t61;
-                let force_l_dot_t67 = 2.0 * rise_t35;
+                let force_l_dot_t67 = 2.0 * rise_t33;
                 let force_l_dot_t68 = force_l_dot_t66 + force_l_dot_t67;
                 let force_l_dot_t69 = force_l_dot_t65 + force_l_dot_t68;
-                let force_l_ddot_t65 = rise_t34 * u_d_sigma_t20;
+                let force_l_ddot_t65 = rise_t32 * u_d_sigma_t20;
                 let force_l_ddot_t66 = 3.0 * force_l_ddot_t65;
                 let force_l_ddot_t67 = force_l_ddot_t64 + force_l_ddot_t66;
-                let force_l_ddot_t68 = rise_t33 * rise_t38;
+                let force_l_ddot_t68 = rise_t31 * rise_t36;
                 let force_l_ddot_t69 = 2.0 * force_l_ddot_t68;
                 let force_l_ddot_t70 = force_l_ddot_t65 + force_l_ddot_t69;
                 let force_l_ddot_t71 = 3.0 * force_l_ddot_t70;
@@ -20421,38 +20264,38 @@ pub mod bounded_c3 {
                         force_l_dot_t80,
                         force_l_ddot_t93,
                     ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_l_dot_t70 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_l_dot_t71 = rise_t42 * rise_t46;
+                        let force_l_dot_t71 = rise_t39 * rise_t43;
                         let force_l_dot_t72 = -3.0 * force_l_dot_t71;
                         let force_l_dot_t73 = force_l_dot_t70 + force_l_dot_t72;
                         let force_l_dot_t74 = -4.0 * force_l_dot_t73;
                         let force_l_dot_t75 = -4.0 * force_l_dot_t70;
-                        let force_l_dot_t76 = 2.0 * rise_t43;
+                        let force_l_dot_t76 = 2.0 * rise_t40;
                         let force_l_dot_t77 = force_l_dot_t75 + force_l_dot_t76;
                         let force_l_dot_t78 = force_l_dot_t74 + force_l_dot_t77;
                         let force_l_dot_t79 = -force_l_dot_t78;
-                        let force_l_ddot_t78 = rise_t42 * u_d_sigma_t27;
+                        let force_l_ddot_t78 = rise_t39 * u_d_sigma_t27;
                         let force_l_ddot_t79 = -3.0 * force_l_ddot_t78;
                         let force_l_ddot_t80 = 2.0 * u_d_sigma_t25;
                         let force_l_ddot_t81 = force_l_ddot_t79 + force_l_ddot_t80;
-                        let force_l_ddot_t82 = rise_t41 * rise_t46;
+                        let force_l_ddot_t82 = rise_t38 * rise_t43;
                         let force_l_ddot_t83 = -2.0 * force_l_ddot_t82;
                         let force_l_ddot_t84 = force_l_ddot_t78 + force_l_ddot_t83;
                         let force_l_ddot_t85 = -3.0 * force_l_ddot_t84;
@@ -20487,37 +20330,37 @@ pub mod bounded_c3 {
             force_l_dot_t96,
             force_l_ddot_t103,
         ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_l_dot_t87 = 36.0 + force_l_dot_t1;
             let force_l_dot_t88 = 0.041666668 * force_l_dot_t87;
-            (omega_1_excess_t37, u_d_omega_t22, force_l_dot_t88, 1.0)
+            (omega_1_excess_t35, u_d_omega_t22, force_l_dot_t88, 1.0)
         } else {
             let (
-                omega_1_excess_t53,
+                omega_1_excess_t49,
                 u_d_omega_t33,
                 force_l_dot_t95,
                 force_l_ddot_t102,
             ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_l_dot_t89 = -0.5 * omega_1_excess_t39;
-                let force_l_ddot_t99 = -omega_1_excess_t38;
-                (omega_1_excess_t41, u_d_omega_t24, force_l_dot_t89, force_l_ddot_t99)
+                let force_l_dot_t89 = -0.5 * omega_1_excess_t36;
+                let force_l_ddot_t99 = -switch_21;
+                (omega_1_excess_t38, u_d_omega_t24, force_l_dot_t89, force_l_ddot_t99)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_l_dot_t94,
                     force_l_ddot_t101,
@@ -20525,48 +20368,43 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t93,
                         force_l_ddot_t100,
                     ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_l_dot_t90 = 0.5 * omega_1_excess_t43;
-                        (
-                            omega_1_excess_t45,
-                            u_d_omega_t26,
-                            force_l_dot_t90,
-                            omega_1_excess_t42,
-                        )
+                        let force_l_dot_t90 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_l_dot_t90, switch_22)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_l_dot_t91 = force_l_dot_t1 - 36.0;
                         let force_l_dot_t92 = 0.041666668 * force_l_dot_t91;
-                        (omega_1_excess_t50, u_d_omega_t30, force_l_dot_t92, 1.0)
+                        (omega_1_excess_t46, u_d_omega_t30, force_l_dot_t92, 1.0)
                     };
                     (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_l_dot_t93,
                         force_l_ddot_t100,
                     )
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_l_dot_t94, force_l_ddot_t101)
+                (omega_1_excess_t48, u_d_omega_t32, force_l_dot_t94, force_l_ddot_t101)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_l_dot_t95, force_l_ddot_t102)
+            (omega_1_excess_t49, u_d_omega_t33, force_l_dot_t95, force_l_ddot_t102)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -20591,30 +20429,30 @@ pub mod bounded_c3 {
             let (sigma_t7, force_l_dot_t117, force_l_ddot_t125): (f32, f32, f32) = if lyapunov_z_2
                 < -0.5
             {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_l_dot_t100 = rise_t49 * rise_t50;
-                let force_l_dot_t101 = -2.0 * rise_t48;
+                let force_l_dot_t100 = rise_t46 * rise_t47;
+                let force_l_dot_t101 = -2.0 * rise_t45;
                 let force_l_dot_t102 = force_l_dot_t101 - 1.0;
-                let force_l_dot_t103 = rise_t54 * force_l_dot_t100;
+                let force_l_dot_t103 = rise_t51 * force_l_dot_t100;
                 let force_l_dot_t104 = 4.0 * force_l_dot_t103;
-                let force_l_dot_t105 = rise_t51 * force_l_dot_t102;
+                let force_l_dot_t105 = rise_t48 * force_l_dot_t102;
                 let force_l_dot_t106 = force_l_dot_t104 + force_l_dot_t105;
                 let force_l_ddot_t104 = force_l_dot_t100 * force_l_dot_t102;
-                let force_l_ddot_t105 = rise_t50 * rise_t54;
+                let force_l_ddot_t105 = rise_t47 * rise_t51;
                 let force_l_ddot_t106 = 3.0 * force_l_ddot_t105;
                 let force_l_ddot_t107 = force_l_ddot_t104 + force_l_ddot_t106;
                 let force_l_ddot_t108 = 4.0 * force_l_ddot_t107;
                 let force_l_ddot_t109 = 4.0 * force_l_ddot_t104;
-                let force_l_ddot_t110 = 2.0 * rise_t51;
+                let force_l_ddot_t110 = 2.0 * rise_t48;
                 let force_l_ddot_t111 = force_l_ddot_t109 + force_l_ddot_t110;
                 let force_l_ddot_t112 = force_l_ddot_t108 + force_l_ddot_t111;
                 (sigma_t4, force_l_dot_t106, force_l_ddot_t112)
@@ -20629,30 +20467,30 @@ pub mod bounded_c3 {
                         force_l_dot_t115,
                         force_l_ddot_t123,
                     ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_l_dot_t107 = rise_t57 * rise_t58;
-                        let force_l_dot_t108 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_l_dot_t107 = rise_t53 * rise_t54;
+                        let force_l_dot_t108 = 2.0 * switch_26;
                         let force_l_dot_t109 = 1.0 + force_l_dot_t108;
-                        let force_l_dot_t110 = rise_t62 * force_l_dot_t107;
+                        let force_l_dot_t110 = rise_t58 * force_l_dot_t107;
                         let force_l_dot_t111 = -4.0 * force_l_dot_t110;
-                        let force_l_dot_t112 = rise_t59 * force_l_dot_t109;
+                        let force_l_dot_t112 = rise_t55 * force_l_dot_t109;
                         let force_l_dot_t113 = force_l_dot_t111 + force_l_dot_t112;
                         let force_l_dot_t114 = -force_l_dot_t113;
                         let force_l_ddot_t113 = force_l_dot_t107 * force_l_dot_t109;
-                        let force_l_ddot_t114 = rise_t58 * rise_t62;
+                        let force_l_ddot_t114 = rise_t54 * rise_t58;
                         let force_l_ddot_t115 = -3.0 * force_l_ddot_t114;
                         let force_l_ddot_t116 = force_l_ddot_t113 + force_l_ddot_t115;
                         let force_l_ddot_t117 = -4.0 * force_l_ddot_t116;
                         let force_l_ddot_t118 = -4.0 * force_l_ddot_t113;
-                        let force_l_ddot_t119 = 2.0 * rise_t59;
+                        let force_l_ddot_t119 = 2.0 * rise_t55;
                         let force_l_ddot_t120 = force_l_ddot_t118 + force_l_ddot_t119;
                         let force_l_ddot_t121 = force_l_ddot_t117 + force_l_ddot_t120;
                         let force_l_ddot_t122 = -force_l_ddot_t121;
@@ -20688,37 +20526,37 @@ pub mod bounded_c3 {
                 force_l_dot_t140,
                 force_l_ddot_t159,
             ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
                 let force_l_ddot_t128 = 2.0 * u_d_sigma_t36;
                 let force_l_dot_t119 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_l_dot_t120 = rise_t66 * rise_t70;
+                let force_l_dot_t120 = rise_t62 * rise_t66;
                 let force_l_dot_t121 = 3.0 * force_l_dot_t120;
                 let force_l_dot_t122 = force_l_dot_t119 + force_l_dot_t121;
                 let force_l_dot_t123 = 4.0 * force_l_dot_t122;
                 let force_l_dot_t124 = 4.0 * force_l_dot_t119;
-                let force_l_dot_t125 = 2.0 * rise_t67;
+                let force_l_dot_t125 = 2.0 * rise_t63;
                 let force_l_dot_t126 = force_l_dot_t124 + force_l_dot_t125;
                 let force_l_dot_t127 = force_l_dot_t123 + force_l_dot_t126;
-                let force_l_ddot_t129 = rise_t66 * u_d_sigma_t38;
+                let force_l_ddot_t129 = rise_t62 * u_d_sigma_t38;
                 let force_l_ddot_t130 = 3.0 * force_l_ddot_t129;
                 let force_l_ddot_t131 = force_l_ddot_t128 + force_l_ddot_t130;
-                let force_l_ddot_t132 = rise_t65 * rise_t70;
+                let force_l_ddot_t132 = rise_t61 * rise_t66;
                 let force_l_ddot_t133 = 2.0 * force_l_ddot_t132;
                 let force_l_ddot_t134 = force_l_ddot_t129 + force_l_ddot_t133;
                 let force_l_ddot_t135 = 3.0 * force_l_ddot_t134;
@@ -20744,38 +20582,38 @@ pub mod bounded_c3 {
                         force_l_dot_t138,
                         force_l_ddot_t157,
                     ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
                         let force_l_dot_t128 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_l_dot_t129 = rise_t74 * rise_t78;
+                        let force_l_dot_t129 = rise_t69 * rise_t73;
                         let force_l_dot_t130 = -3.0 * force_l_dot_t129;
                         let force_l_dot_t131 = force_l_dot_t128 + force_l_dot_t130;
                         let force_l_dot_t132 = -4.0 * force_l_dot_t131;
                         let force_l_dot_t133 = -4.0 * force_l_dot_t128;
-                        let force_l_dot_t134 = 2.0 * rise_t75;
+                        let force_l_dot_t134 = 2.0 * rise_t70;
                         let force_l_dot_t135 = force_l_dot_t133 + force_l_dot_t134;
                         let force_l_dot_t136 = force_l_dot_t132 + force_l_dot_t135;
                         let force_l_dot_t137 = -force_l_dot_t136;
-                        let force_l_ddot_t142 = rise_t74 * u_d_sigma_t45;
+                        let force_l_ddot_t142 = rise_t69 * u_d_sigma_t45;
                         let force_l_ddot_t143 = -3.0 * force_l_ddot_t142;
                         let force_l_ddot_t144 = 2.0 * u_d_sigma_t43;
                         let force_l_ddot_t145 = force_l_ddot_t143 + force_l_ddot_t144;
-                        let force_l_ddot_t146 = rise_t73 * rise_t78;
+                        let force_l_ddot_t146 = rise_t68 * rise_t73;
                         let force_l_ddot_t147 = -2.0 * force_l_ddot_t146;
                         let force_l_ddot_t148 = force_l_ddot_t142 + force_l_ddot_t147;
                         let force_l_ddot_t149 = -3.0 * force_l_ddot_t148;
@@ -20810,37 +20648,37 @@ pub mod bounded_c3 {
             force_l_dot_t154,
             force_l_ddot_t167,
         ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_l_dot_t145 = 36.0 + force_l_dot_t2;
             let force_l_dot_t146 = 0.041666668 * force_l_dot_t145;
-            (omega_1_excess_t58, u_d_omega_t38, force_l_dot_t146, 1.0)
+            (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t146, 1.0)
         } else {
             let (
-                omega_1_excess_t74,
+                omega_1_excess_t68,
                 u_d_omega_t49,
                 force_l_dot_t153,
                 force_l_ddot_t166,
             ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_l_dot_t147 = -0.5 * omega_1_excess_t60;
-                let force_l_ddot_t163 = -omega_1_excess_t59;
-                (omega_1_excess_t62, u_d_omega_t40, force_l_dot_t147, force_l_ddot_t163)
+                let force_l_dot_t147 = -0.5 * omega_1_excess_t55;
+                let force_l_ddot_t163 = -switch_29;
+                (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t147, force_l_ddot_t163)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_l_dot_t152,
                     force_l_ddot_t165,
@@ -20848,48 +20686,43 @@ pub mod bounded_c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t151,
                         force_l_ddot_t164,
                     ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_l_dot_t148 = 0.5 * omega_1_excess_t64;
-                        (
-                            omega_1_excess_t66,
-                            u_d_omega_t42,
-                            force_l_dot_t148,
-                            omega_1_excess_t63,
-                        )
+                        let force_l_dot_t148 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_l_dot_t148, switch_30)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_l_dot_t149 = force_l_dot_t2 - 36.0;
                         let force_l_dot_t150 = 0.041666668 * force_l_dot_t149;
-                        (omega_1_excess_t71, u_d_omega_t46, force_l_dot_t150, 1.0)
+                        (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t150, 1.0)
                     };
                     (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_l_dot_t151,
                         force_l_ddot_t164,
                     )
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_l_dot_t152, force_l_ddot_t165)
+                (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t152, force_l_ddot_t165)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_l_dot_t153, force_l_ddot_t166)
+            (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t153, force_l_ddot_t166)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -20914,30 +20747,30 @@ pub mod bounded_c3 {
             let (sigma_t11, force_l_dot_t175, force_l_ddot_t189): (f32, f32, f32) = if lyapunov_z_3
                 < -0.5
             {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_l_dot_t158 = rise_t81 * rise_t82;
-                let force_l_dot_t159 = -2.0 * rise_t80;
+                let force_l_dot_t158 = rise_t76 * rise_t77;
+                let force_l_dot_t159 = -2.0 * rise_t75;
                 let force_l_dot_t160 = force_l_dot_t159 - 1.0;
-                let force_l_dot_t161 = rise_t86 * force_l_dot_t158;
+                let force_l_dot_t161 = rise_t81 * force_l_dot_t158;
                 let force_l_dot_t162 = 4.0 * force_l_dot_t161;
-                let force_l_dot_t163 = rise_t83 * force_l_dot_t160;
+                let force_l_dot_t163 = rise_t78 * force_l_dot_t160;
                 let force_l_dot_t164 = force_l_dot_t162 + force_l_dot_t163;
                 let force_l_ddot_t168 = force_l_dot_t158 * force_l_dot_t160;
-                let force_l_ddot_t169 = rise_t82 * rise_t86;
+                let force_l_ddot_t169 = rise_t77 * rise_t81;
                 let force_l_ddot_t170 = 3.0 * force_l_ddot_t169;
                 let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
                 let force_l_ddot_t172 = 4.0 * force_l_ddot_t171;
                 let force_l_ddot_t173 = 4.0 * force_l_ddot_t168;
-                let force_l_ddot_t174 = 2.0 * rise_t83;
+                let force_l_ddot_t174 = 2.0 * rise_t78;
                 let force_l_ddot_t175 = force_l_ddot_t173 + force_l_ddot_t174;
                 let force_l_ddot_t176 = force_l_ddot_t172 + force_l_ddot_t175;
                 (sigma_t8, force_l_dot_t164, force_l_ddot_t176)
@@ -20952,30 +20785,30 @@ pub mod bounded_c3 {
                         force_l_dot_t173,
                         force_l_ddot_t187,
                     ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_l_dot_t165 = rise_t89 * rise_t90;
-                        let force_l_dot_t166 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_l_dot_t165 = rise_t83 * rise_t84;
+                        let force_l_dot_t166 = 2.0 * switch_34;
                         let force_l_dot_t167 = 1.0 + force_l_dot_t166;
-                        let force_l_dot_t168 = rise_t94 * force_l_dot_t165;
+                        let force_l_dot_t168 = rise_t88 * force_l_dot_t165;
                         let force_l_dot_t169 = -4.0 * force_l_dot_t168;
-                        let force_l_dot_t170 = rise_t91 * force_l_dot_t167;
+                        let force_l_dot_t170 = rise_t85 * force_l_dot_t167;
                         let force_l_dot_t171 = force_l_dot_t169 + force_l_dot_t170;
                         let force_l_dot_t172 = -force_l_dot_t171;
                         let force_l_ddot_t177 = force_l_dot_t165 * force_l_dot_t167;
-                        let force_l_ddot_t178 = rise_t90 * rise_t94;
+                        let force_l_ddot_t178 = rise_t84 * rise_t88;
                         let force_l_ddot_t179 = -3.0 * force_l_ddot_t178;
                         let force_l_ddot_t180 = force_l_ddot_t177 + force_l_ddot_t179;
                         let force_l_ddot_t181 = -4.0 * force_l_ddot_t180;
                         let force_l_ddot_t182 = -4.0 * force_l_ddot_t177;
-                        let force_l_ddot_t183 = 2.0 * rise_t91;
+                        let force_l_ddot_t183 = 2.0 * rise_t85;
                         let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
                         let force_l_ddot_t185 = force_l_ddot_t181 + force_l_ddot_t184;
                         let force_l_ddot_t186 = -force_l_ddot_t185;
@@ -21600,20 +21433,20 @@ pub mod bounded_c3 {
         let e_p_0 = state.p_l[0] - p_star[0][0];
         let e_p_1 = state.p_l[1] - p_star[0][1];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let rise_t0 = e_p_0 - 0.5;
+        let switch_2 = e_p_0 - 0.5;
         let u_sigma: f64 = if e_p_0 < -1.5 {
             -1.0
         } else {
             let u_sigma_t3: f64 = if e_p_0 < -0.5 {
-                let rise_t1 = -0.5 - e_p_0;
-                let rise_t2 = 1.0 - rise_t1;
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
                 let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t3 * rise_t3;
-                let rise_t5 = rise_t1 * rise_t1;
-                let rise_t6 = rise_t1 + rise_t5;
-                let rise_t7 = 0.5 + rise_t6;
-                let rise_t8 = rise_t4 * rise_t7;
-                let rise = 1.0 - rise_t8;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 u_sigma_t0
             } else {
@@ -21621,14 +21454,14 @@ pub mod bounded_c3 {
                     e_p_0
                 } else {
                     let u_sigma_t1: f64 = if e_p_0 <= 1.5 {
-                        let rise_t9 = 1.0 - rise_t0;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t0 * rise_t0;
-                        let rise_t13 = rise_t0 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
                         rise_2
                     } else {
                         1.0
@@ -21639,20 +21472,20 @@ pub mod bounded_c3 {
             };
             u_sigma_t3
         };
-        let rise_t16 = e_p_1 - 0.5;
+        let switch_6 = e_p_1 - 0.5;
         let u_sigma_2: f64 = if e_p_1 < -1.5 {
             -1.0
         } else {
             let u_sigma_t7: f64 = if e_p_1 < -0.5 {
-                let rise_t17 = -0.5 - e_p_1;
-                let rise_t18 = 1.0 - rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t19 * rise_t19;
-                let rise_t21 = rise_t17 * rise_t17;
-                let rise_t22 = rise_t17 + rise_t21;
-                let rise_t23 = 0.5 + rise_t22;
-                let rise_t24 = rise_t20 * rise_t23;
-                let rise_3 = 1.0 - rise_t24;
+                let rise_t15 = -0.5 - e_p_1;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let u_sigma_t4 = -rise_3;
                 u_sigma_t4
             } else {
@@ -21660,14 +21493,14 @@ pub mod bounded_c3 {
                     e_p_1
                 } else {
                     let u_sigma_t5: f64 = if e_p_1 <= 1.5 {
-                        let rise_t25 = 1.0 - rise_t16;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t16 * rise_t16;
-                        let rise_t29 = rise_t16 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
+                        let rise_t23 = 1.0 - switch_6;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_6 * switch_6;
+                        let rise_t27 = switch_6 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
                         rise_4
                     } else {
                         1.0
@@ -21678,20 +21511,20 @@ pub mod bounded_c3 {
             };
             u_sigma_t7
         };
-        let rise_t32 = e_p_2 - 0.5;
+        let switch_10 = e_p_2 - 0.5;
         let u_sigma_3: f64 = if e_p_2 < -1.5 {
             -1.0
         } else {
             let u_sigma_t11: f64 = if e_p_2 < -0.5 {
-                let rise_t33 = -0.5 - e_p_2;
-                let rise_t34 = 1.0 - rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t35 * rise_t35;
-                let rise_t37 = rise_t33 * rise_t33;
-                let rise_t38 = rise_t33 + rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t36 * rise_t39;
-                let rise_5 = 1.0 - rise_t40;
+                let rise_t30 = -0.5 - e_p_2;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t8 = -rise_5;
                 u_sigma_t8
             } else {
@@ -21699,14 +21532,14 @@ pub mod bounded_c3 {
                     e_p_2
                 } else {
                     let u_sigma_t9: f64 = if e_p_2 <= 1.5 {
-                        let rise_t41 = 1.0 - rise_t32;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t32 * rise_t32;
-                        let rise_t45 = rise_t32 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
+                        let rise_t38 = 1.0 - switch_10;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_10 * switch_10;
+                        let rise_t42 = switch_10 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
                         rise_6
                     } else {
                         1.0
@@ -21722,206 +21555,206 @@ pub mod bounded_c3 {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_13 = 1.0 + e_v_0;
+        let switch_14 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_13 * switch_13;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_14 * switch_14;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let t0 = lyapunov_z - 0.5;
+        let switch_18 = lyapunov_z - 0.5;
         let e_v_1 = state.v_l[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_21 = 1.0 + e_v_1;
+        let switch_22 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let t1 = lyapunov_z_2 - 0.5;
+        let switch_26 = lyapunov_z_2 - 0.5;
         let e_v_2 = state.v_l[2] - p_star[1][2];
-        let omega_1_excess_t50 = e_v_2 * e_v_2;
-        let omega_1_excess_t51 = e_v_2 * omega_1_excess_t50;
-        let omega_1_excess_t52 = 4.0 * omega_1_excess_t51;
-        let omega_1_excess_t53 = 28.0 * e_v_2;
-        let omega_1_excess_t54 = 1.0 + e_v_2;
-        let omega_1_excess_t55 = e_v_2 - 1.0;
+        let omega_1_excess_t46 = e_v_2 * e_v_2;
+        let omega_1_excess_t47 = e_v_2 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_2;
+        let switch_29 = 1.0 + e_v_2;
+        let switch_30 = e_v_2 - 1.0;
         let omega_1_excess_3: f64 = if e_v_2 < -2.0 {
-            let omega_1_excess_t56 = 18.0 * omega_1_excess_t50;
-            let omega_1_excess_t57 = omega_1_excess_t52 + omega_1_excess_t56;
-            let omega_1_excess_t58 = omega_1_excess_t57 + omega_1_excess_t53;
-            let omega_1_excess_t59 = 15.0 + omega_1_excess_t58;
-            let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-            omega_1_excess_t60
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            omega_1_excess_t54
         } else {
-            let omega_1_excess_t74: f64 = if e_v_2 < -1.0 {
-                let omega_1_excess_t61 = omega_1_excess_t54 * omega_1_excess_t54;
-                let omega_1_excess_t62 = omega_1_excess_t61 * omega_1_excess_t61;
-                let omega_1_excess_t63 = -0.041666666666666664 * omega_1_excess_t62;
-                omega_1_excess_t63
+            let omega_1_excess_t68: f64 = if e_v_2 < -1.0 {
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                omega_1_excess_t57
             } else {
-                let omega_1_excess_t73: f64 = if e_v_2 <= 1.0 {
+                let omega_1_excess_t67: f64 = if e_v_2 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t72: f64 = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t64 = omega_1_excess_t55 * omega_1_excess_t55;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        omega_1_excess_t66
+                    let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        omega_1_excess_t60
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t50;
-                        let omega_1_excess_t68 = omega_1_excess_t52 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t53 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
-                        omega_1_excess_t71
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        omega_1_excess_t65
                     };
-                    omega_1_excess_t72
+                    omega_1_excess_t66
                 };
-                omega_1_excess_t73
+                omega_1_excess_t67
             };
-            omega_1_excess_t74
+            omega_1_excess_t68
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let t2 = lyapunov_z_3 - 0.5;
-        let t3 = e_p_0 + 1.5;
-        let t4 = e_p_0 + 0.5;
-        let t5 = e_p_0 - 1.5;
-        let t6 = e_p_1 + 1.5;
-        let t7 = e_p_1 + 0.5;
-        let t8 = e_p_1 - 1.5;
-        let t9 = e_p_2 + 1.5;
-        let t10 = e_p_2 + 0.5;
-        let t11 = e_p_2 - 1.5;
-        let t12 = 2.0 + e_v_0;
-        let t13 = e_v_0 - 2.0;
-        let t14 = 1.5 + lyapunov_z;
-        let t15 = 0.5 + lyapunov_z;
-        let t16 = lyapunov_z - 1.5;
-        let t17 = 2.0 + e_v_1;
-        let t18 = e_v_1 - 2.0;
-        let t19 = 1.5 + lyapunov_z_2;
-        let t20 = 0.5 + lyapunov_z_2;
-        let t21 = lyapunov_z_2 - 1.5;
-        let t22 = 2.0 + e_v_2;
-        let t23 = e_v_2 - 2.0;
-        let t24 = 1.5 + lyapunov_z_3;
-        let t25 = 0.5 + lyapunov_z_3;
-        let t26 = lyapunov_z_3 - 1.5;
+        let switch_34 = lyapunov_z_3 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_3 = e_p_0 - 1.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_7 = e_p_1 - 1.5;
+        let switch_8 = e_p_2 + 1.5;
+        let switch_9 = e_p_2 + 0.5;
+        let switch_11 = e_p_2 - 1.5;
+        let switch_12 = 2.0 + e_v_0;
+        let switch_15 = e_v_0 - 2.0;
+        let switch_16 = 1.5 + lyapunov_z;
+        let switch_17 = 0.5 + lyapunov_z;
+        let switch_19 = lyapunov_z - 1.5;
+        let switch_20 = 2.0 + e_v_1;
+        let switch_23 = e_v_1 - 2.0;
+        let switch_24 = 1.5 + lyapunov_z_2;
+        let switch_25 = 0.5 + lyapunov_z_2;
+        let switch_27 = lyapunov_z_2 - 1.5;
+        let switch_28 = 2.0 + e_v_2;
+        let switch_31 = e_v_2 - 2.0;
+        let switch_32 = 1.5 + lyapunov_z_3;
+        let switch_33 = 0.5 + lyapunov_z_3;
+        let switch_35 = lyapunov_z_3 - 1.5;
         [
-            t3,
-            t4,
-            rise_t0,
-            t5,
-            t6,
-            t7,
-            rise_t16,
-            t8,
-            t9,
-            t10,
-            rise_t32,
-            t11,
-            t12,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t13,
-            t14,
-            t15,
-            t0,
-            t16,
-            t17,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t18,
-            t19,
-            t20,
-            t1,
-            t21,
-            t22,
-            omega_1_excess_t54,
-            omega_1_excess_t55,
-            t23,
-            t24,
-            t25,
-            t2,
-            t26,
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
+            switch_24,
+            switch_25,
+            switch_26,
+            switch_27,
+            switch_28,
+            switch_29,
+            switch_30,
+            switch_31,
+            switch_32,
+            switch_33,
+            switch_34,
+            switch_35,
         ]
     }
 }

@@ -1019,57 +1019,57 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t3 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t3)
             } else {
-                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
+                let (omega_1_excess_t25, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t7,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t6)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t7)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t8)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -1079,72 +1079,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t14)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t15 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t20,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t19,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t16)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t18)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t19)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t20)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -1738,55 +1738,55 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t3 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t3)
             } else {
-                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
+                let (omega_1_excess_t25, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t7,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t6)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t7)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t8)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -1796,70 +1796,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666668 * force_dot_t13;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t14)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t15 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t20,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t19,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t16)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666668 * force_dot_t17;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t18)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t19)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t20)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -2510,59 +2510,59 @@ pub mod bounded_thesis {
             let force_dot_t11 = 0.041666666666666664 * force_dot_t10;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t11)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t12 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t12)
+                let force_dot_t12 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t12)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t17,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t16,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t13 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t13)
+                        let force_dot_t13 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t13)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t14 = force_dot_t9 - 36.0;
                         let force_dot_t15 = 0.041666666666666664 * force_dot_t14;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t15)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t15)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t16)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t16)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t17)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t17)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t18)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t18)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -2686,72 +2686,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t53): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t44 = 36.0 + force_dot_t43;
             let force_dot_t45 = 0.041666666666666664 * force_dot_t44;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t45)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t45)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t52): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t52): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t46 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t46)
+                let force_dot_t46 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t46)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t51,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t50,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t47)
+                        let force_dot_t47 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t47)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t48 = force_dot_t43 - 36.0;
                         let force_dot_t49 = 0.041666666666666664 * force_dot_t48;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t49)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t49)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t50)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t50)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t51)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t51)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t52)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t52)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -3021,57 +3021,57 @@ pub mod bounded_thesis {
             let force_dot_t11 = 0.041666668 * force_dot_t10;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t11)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t12 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t12)
+                let force_dot_t12 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t12)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t17,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t16,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t13 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t13)
+                        let force_dot_t13 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t13)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t14 = force_dot_t9 - 36.0;
                         let force_dot_t15 = 0.041666668 * force_dot_t14;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t15)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t15)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t16)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t16)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t17)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t17)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t18)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t18)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -3195,70 +3195,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t53): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t44 = 36.0 + force_dot_t43;
             let force_dot_t45 = 0.041666668 * force_dot_t44;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t45)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t45)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t52): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t52): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t46 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t46)
+                let force_dot_t46 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t46)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t51,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t50,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t47)
+                        let force_dot_t47 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t47)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t48 = force_dot_t43 - 36.0;
                         let force_dot_t49 = 0.041666668 * force_dot_t48;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t49)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t49)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t50)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t50)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t51)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t51)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t52)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t52)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -3518,137 +3518,137 @@ pub mod bounded_thesis {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_9 = 1.0 + e_v_0;
+        let switch_10 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_9 * switch_9;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_10 * switch_10;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let knee_u_5 = lyapunov_z - 1.5;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_17 = 1.0 + e_v_1;
+        let switch_18 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let knee_u_6 = lyapunov_z_2 - 1.5;
-        let t0 = e_p_0 + 1.5;
-        let t1 = e_p_0 + 0.5;
-        let t2 = e_p_0 - 0.5;
-        let t3 = e_p_1 + 1.5;
-        let t4 = e_p_1 + 0.5;
-        let t5 = e_p_1 - 0.5;
-        let t6 = 2.0 + e_v_0;
-        let t7 = e_v_0 - 2.0;
-        let t8 = 1.5 + lyapunov_z;
-        let t9 = 0.5 + lyapunov_z;
-        let t10 = lyapunov_z - 0.5;
-        let t11 = 2.0 + e_v_1;
-        let t12 = e_v_1 - 2.0;
-        let t13 = 1.5 + lyapunov_z_2;
-        let t14 = 0.5 + lyapunov_z_2;
-        let t15 = lyapunov_z_2 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_2 = e_p_0 - 0.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_6 = e_p_1 - 0.5;
+        let switch_8 = 2.0 + e_v_0;
+        let switch_11 = e_v_0 - 2.0;
+        let switch_12 = 1.5 + lyapunov_z;
+        let switch_13 = 0.5 + lyapunov_z;
+        let switch_14 = lyapunov_z - 0.5;
+        let switch_16 = 2.0 + e_v_1;
+        let switch_19 = e_v_1 - 2.0;
+        let switch_20 = 1.5 + lyapunov_z_2;
+        let switch_21 = 0.5 + lyapunov_z_2;
+        let switch_22 = lyapunov_z_2 - 0.5;
         [
-            t0,
-            t1,
-            t2,
+            switch_0,
+            switch_1,
+            switch_2,
             knee_u,
-            t3,
-            t4,
-            t5,
+            switch_4,
+            switch_5,
+            switch_6,
             knee_u_3,
-            t6,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t7,
-            t8,
-            t9,
-            t10,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
             knee_u_5,
-            t11,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t12,
-            t13,
-            t14,
-            t15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
+            switch_20,
+            switch_21,
+            switch_22,
             knee_u_6,
         ]
     }
@@ -3755,59 +3755,59 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_1 * switch_1;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_1 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t18 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t23,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t22,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_2 * switch_2;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_2 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t21)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t22)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t23)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -3854,72 +3854,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t47)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t48 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t53,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t52,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t51)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t52)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t53)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -4202,57 +4202,57 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666668 * force_dot_t16;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_1 * switch_1;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_1 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t18 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t23,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t22,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_2 * switch_2;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_2 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666668 * force_dot_t20;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t21)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t22)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t23)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -4299,70 +4299,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666668 * force_dot_t46;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t47)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t48 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t53,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t52,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666668 * force_dot_t50;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t51)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t52)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t53)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -4638,59 +4638,59 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t24): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_1 * switch_1;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_1 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t18 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t23,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t22,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_2 * switch_2;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_2 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t21)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t22)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t23)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -4737,72 +4737,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t47)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t54): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t48 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t53,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t52,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t51)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t52)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t53)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -5029,57 +5029,57 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666668 * force_dot_t16;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t17)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t24): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_1 * switch_1;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_1 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t18 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t23,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t22,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_2 * switch_2;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_2 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t19)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666668 * force_dot_t20;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t21)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t21)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t22)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t22)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t23)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t23)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t24)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -5126,70 +5126,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t55): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666668 * force_dot_t46;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t47)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t47)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t54): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t48 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t53,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t52,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t49)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666668 * force_dot_t50;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t51)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t51)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t52)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t52)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t53)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t53)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t54)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -5347,16 +5347,16 @@ pub mod bounded_smooth {
         p_star: &[[f64; 2]; 4],
     ) -> [f64; 8] {
         let e_v_0 = state.v[0] - p_star[1][0];
-        let t0 = 1.0 + e_v_0;
-        let t1 = e_v_0 - 1.0;
+        let switch_1 = 1.0 + e_v_0;
+        let switch_2 = e_v_0 - 1.0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let t2 = 1.0 + e_v_1;
-        let t3 = e_v_1 - 1.0;
-        let t4 = 2.0 + e_v_0;
-        let t5 = e_v_0 - 2.0;
-        let t6 = 2.0 + e_v_1;
-        let t7 = e_v_1 - 2.0;
-        [t4, t0, t1, t5, t6, t2, t3, t7]
+        let switch_5 = 1.0 + e_v_1;
+        let switch_6 = e_v_1 - 1.0;
+        let switch_0 = 2.0 + e_v_0;
+        let switch_3 = e_v_0 - 2.0;
+        let switch_4 = 2.0 + e_v_1;
+        let switch_7 = e_v_1 - 2.0;
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7]
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `c3`.
@@ -5414,57 +5414,57 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t9): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t3 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t3)
             } else {
-                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
+                let (omega_1_excess_t25, u_d_omega_t15, force_dot_t8): (f64, f64, f64) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t7,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t6)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t7)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t8)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -5474,72 +5474,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t14)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t21): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t15 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t20,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t19,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t16)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t18)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t19)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t20)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -5641,55 +5641,55 @@ pub mod bounded_c3 {
                         force_dot_t43,
                         lyapunov_dot_t35,
                     ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t34 = rise_t10 * rise_t14;
+                        let force_dot_t34 = rise_t9 * rise_t13;
                         let force_dot_t35 = -3.0 * force_dot_t34;
                         let force_dot_t36 = force_dot_t33 + force_dot_t35;
                         let force_dot_t37 = -4.0 * force_dot_t36;
                         let force_dot_t38 = -4.0 * force_dot_t33;
-                        let force_dot_t39 = 2.0 * rise_t11;
+                        let force_dot_t39 = 2.0 * rise_t10;
                         let force_dot_t40 = force_dot_t38 + force_dot_t39;
                         let force_dot_t41 = force_dot_t37 + force_dot_t40;
                         let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -5749,22 +5749,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t65): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t48 = rise_t17 * rise_t18;
-                let force_dot_t49 = -2.0 * rise_t16;
+                let force_dot_t48 = rise_t16 * rise_t17;
+                let force_dot_t49 = -2.0 * rise_t15;
                 let force_dot_t50 = force_dot_t49 - 1.0;
-                let force_dot_t51 = rise_t22 * force_dot_t48;
+                let force_dot_t51 = rise_t21 * force_dot_t48;
                 let force_dot_t52 = 4.0 * force_dot_t51;
-                let force_dot_t53 = rise_t19 * force_dot_t50;
+                let force_dot_t53 = rise_t18 * force_dot_t50;
                 let force_dot_t54 = force_dot_t52 + force_dot_t53;
                 (sigma_t0, force_dot_t54)
             } else {
@@ -5772,21 +5772,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t63): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t55 = rise_t25 * rise_t26;
-                        let force_dot_t56 = 2.0 * rise_t24;
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t55 = rise_t23 * rise_t24;
+                        let force_dot_t56 = 2.0 * switch_14;
                         let force_dot_t57 = 1.0 + force_dot_t56;
-                        let force_dot_t58 = rise_t30 * force_dot_t55;
+                        let force_dot_t58 = rise_t28 * force_dot_t55;
                         let force_dot_t59 = -4.0 * force_dot_t58;
-                        let force_dot_t60 = rise_t27 * force_dot_t57;
+                        let force_dot_t60 = rise_t25 * force_dot_t57;
                         let force_dot_t61 = force_dot_t59 + force_dot_t60;
                         let force_dot_t62 = -force_dot_t61;
                         (rise_4, force_dot_t62)
@@ -5830,55 +5830,55 @@ pub mod bounded_c3 {
                 force_dot_t90,
                 lyapunov_dot_t78,
             ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_dot_t69 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t70 = rise_t34 * rise_t38;
+                let force_dot_t70 = rise_t32 * rise_t36;
                 let force_dot_t71 = 3.0 * force_dot_t70;
                 let force_dot_t72 = force_dot_t69 + force_dot_t71;
                 let force_dot_t73 = 4.0 * force_dot_t72;
                 let force_dot_t74 = 4.0 * force_dot_t69;
-                let force_dot_t75 = 2.0 * rise_t35;
+                let force_dot_t75 = 2.0 * rise_t33;
                 let force_dot_t76 = force_dot_t74 + force_dot_t75;
                 let force_dot_t77 = force_dot_t73 + force_dot_t76;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -5909,55 +5909,55 @@ pub mod bounded_c3 {
                         force_dot_t88,
                         lyapunov_dot_t76,
                     ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_dot_t78 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t79 = rise_t42 * rise_t46;
+                        let force_dot_t79 = rise_t39 * rise_t43;
                         let force_dot_t80 = -3.0 * force_dot_t79;
                         let force_dot_t81 = force_dot_t78 + force_dot_t80;
                         let force_dot_t82 = -4.0 * force_dot_t81;
                         let force_dot_t83 = -4.0 * force_dot_t78;
-                        let force_dot_t84 = 2.0 * rise_t43;
+                        let force_dot_t84 = 2.0 * rise_t40;
                         let force_dot_t85 = force_dot_t83 + force_dot_t84;
                         let force_dot_t86 = force_dot_t82 + force_dot_t85;
                         let force_dot_t87 = -force_dot_t86;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -6017,22 +6017,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t110): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t93 = rise_t49 * rise_t50;
-                let force_dot_t94 = -2.0 * rise_t48;
+                let force_dot_t93 = rise_t46 * rise_t47;
+                let force_dot_t94 = -2.0 * rise_t45;
                 let force_dot_t95 = force_dot_t94 - 1.0;
-                let force_dot_t96 = rise_t54 * force_dot_t93;
+                let force_dot_t96 = rise_t51 * force_dot_t93;
                 let force_dot_t97 = 4.0 * force_dot_t96;
-                let force_dot_t98 = rise_t51 * force_dot_t95;
+                let force_dot_t98 = rise_t48 * force_dot_t95;
                 let force_dot_t99 = force_dot_t97 + force_dot_t98;
                 (sigma_t4, force_dot_t99)
             } else {
@@ -6040,21 +6040,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t108): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t100 = rise_t57 * rise_t58;
-                        let force_dot_t101 = 2.0 * rise_t56;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_22;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_22 * switch_22;
+                        let rise_t57 = switch_22 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t100 = rise_t53 * rise_t54;
+                        let force_dot_t101 = 2.0 * switch_22;
                         let force_dot_t102 = 1.0 + force_dot_t101;
-                        let force_dot_t103 = rise_t62 * force_dot_t100;
+                        let force_dot_t103 = rise_t58 * force_dot_t100;
                         let force_dot_t104 = -4.0 * force_dot_t103;
-                        let force_dot_t105 = rise_t59 * force_dot_t102;
+                        let force_dot_t105 = rise_t55 * force_dot_t102;
                         let force_dot_t106 = force_dot_t104 + force_dot_t105;
                         let force_dot_t107 = -force_dot_t106;
                         (rise_8, force_dot_t107)
@@ -6271,55 +6271,55 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t2)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t9): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t3 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t3)
             } else {
-                let (omega_1_excess_t27, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
+                let (omega_1_excess_t25, u_d_omega_t15, force_dot_t8): (f32, f32, f32) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t7,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t4)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t6)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t6)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t7)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t7)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t8)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t8)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t9)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -6329,70 +6329,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t22): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666668 * force_dot_t13;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t14)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t14)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t21): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t15 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t20,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t19,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t16)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666668 * force_dot_t17;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t18)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t18)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t19)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t19)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t20)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t20)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t21)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -6494,55 +6494,55 @@ pub mod bounded_c3 {
                         force_dot_t43,
                         lyapunov_dot_t35,
                     ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t34 = rise_t10 * rise_t14;
+                        let force_dot_t34 = rise_t9 * rise_t13;
                         let force_dot_t35 = -3.0 * force_dot_t34;
                         let force_dot_t36 = force_dot_t33 + force_dot_t35;
                         let force_dot_t37 = -4.0 * force_dot_t36;
                         let force_dot_t38 = -4.0 * force_dot_t33;
-                        let force_dot_t39 = 2.0 * rise_t11;
+                        let force_dot_t39 = 2.0 * rise_t10;
                         let force_dot_t40 = force_dot_t38 + force_dot_t39;
                         let force_dot_t41 = force_dot_t37 + force_dot_t40;
                         let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -6602,22 +6602,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t65): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t48 = rise_t17 * rise_t18;
-                let force_dot_t49 = -2.0 * rise_t16;
+                let force_dot_t48 = rise_t16 * rise_t17;
+                let force_dot_t49 = -2.0 * rise_t15;
                 let force_dot_t50 = force_dot_t49 - 1.0;
-                let force_dot_t51 = rise_t22 * force_dot_t48;
+                let force_dot_t51 = rise_t21 * force_dot_t48;
                 let force_dot_t52 = 4.0 * force_dot_t51;
-                let force_dot_t53 = rise_t19 * force_dot_t50;
+                let force_dot_t53 = rise_t18 * force_dot_t50;
                 let force_dot_t54 = force_dot_t52 + force_dot_t53;
                 (sigma_t0, force_dot_t54)
             } else {
@@ -6625,21 +6625,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t63): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t55 = rise_t25 * rise_t26;
-                        let force_dot_t56 = 2.0 * rise_t24;
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t55 = rise_t23 * rise_t24;
+                        let force_dot_t56 = 2.0 * switch_14;
                         let force_dot_t57 = 1.0 + force_dot_t56;
-                        let force_dot_t58 = rise_t30 * force_dot_t55;
+                        let force_dot_t58 = rise_t28 * force_dot_t55;
                         let force_dot_t59 = -4.0 * force_dot_t58;
-                        let force_dot_t60 = rise_t27 * force_dot_t57;
+                        let force_dot_t60 = rise_t25 * force_dot_t57;
                         let force_dot_t61 = force_dot_t59 + force_dot_t60;
                         let force_dot_t62 = -force_dot_t61;
                         (rise_4, force_dot_t62)
@@ -6683,55 +6683,55 @@ pub mod bounded_c3 {
                 force_dot_t90,
                 lyapunov_dot_t78,
             ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285715 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_dot_t69 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t70 = rise_t34 * rise_t38;
+                let force_dot_t70 = rise_t32 * rise_t36;
                 let force_dot_t71 = 3.0 * force_dot_t70;
                 let force_dot_t72 = force_dot_t69 + force_dot_t71;
                 let force_dot_t73 = 4.0 * force_dot_t72;
                 let force_dot_t74 = 4.0 * force_dot_t69;
-                let force_dot_t75 = 2.0 * rise_t35;
+                let force_dot_t75 = 2.0 * rise_t33;
                 let force_dot_t76 = force_dot_t74 + force_dot_t75;
                 let force_dot_t77 = force_dot_t73 + force_dot_t76;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -6762,55 +6762,55 @@ pub mod bounded_c3 {
                         force_dot_t88,
                         lyapunov_dot_t76,
                     ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285715 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_dot_t78 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t79 = rise_t42 * rise_t46;
+                        let force_dot_t79 = rise_t39 * rise_t43;
                         let force_dot_t80 = -3.0 * force_dot_t79;
                         let force_dot_t81 = force_dot_t78 + force_dot_t80;
                         let force_dot_t82 = -4.0 * force_dot_t81;
                         let force_dot_t83 = -4.0 * force_dot_t78;
-                        let force_dot_t84 = 2.0 * rise_t43;
+                        let force_dot_t84 = 2.0 * rise_t40;
                         let force_dot_t85 = force_dot_t83 + force_dot_t84;
                         let force_dot_t86 = force_dot_t82 + force_dot_t85;
                         let force_dot_t87 = -force_dot_t86;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -6870,22 +6870,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t110): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t93 = rise_t49 * rise_t50;
-                let force_dot_t94 = -2.0 * rise_t48;
+                let force_dot_t93 = rise_t46 * rise_t47;
+                let force_dot_t94 = -2.0 * rise_t45;
                 let force_dot_t95 = force_dot_t94 - 1.0;
-                let force_dot_t96 = rise_t54 * force_dot_t93;
+                let force_dot_t96 = rise_t51 * force_dot_t93;
                 let force_dot_t97 = 4.0 * force_dot_t96;
-                let force_dot_t98 = rise_t51 * force_dot_t95;
+                let force_dot_t98 = rise_t48 * force_dot_t95;
                 let force_dot_t99 = force_dot_t97 + force_dot_t98;
                 (sigma_t4, force_dot_t99)
             } else {
@@ -6893,21 +6893,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t108): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t100 = rise_t57 * rise_t58;
-                        let force_dot_t101 = 2.0 * rise_t56;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_22;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_22 * switch_22;
+                        let rise_t57 = switch_22 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t100 = rise_t53 * rise_t54;
+                        let force_dot_t101 = 2.0 * switch_22;
                         let force_dot_t102 = 1.0 + force_dot_t101;
-                        let force_dot_t103 = rise_t62 * force_dot_t100;
+                        let force_dot_t103 = rise_t58 * force_dot_t100;
                         let force_dot_t104 = -4.0 * force_dot_t103;
-                        let force_dot_t105 = rise_t59 * force_dot_t102;
+                        let force_dot_t105 = rise_t55 * force_dot_t102;
                         let force_dot_t106 = force_dot_t104 + force_dot_t105;
                         let force_dot_t107 = -force_dot_t106;
                         (rise_8, force_dot_t107)
@@ -7150,30 +7150,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_0
                         <= 1.5
                     {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t10 = rise_t9 * rise_t13;
                         let force_dot_t11 = -3.0 * force_dot_t10;
                         let force_dot_t12 = force_dot_t9 + force_dot_t11;
                         let force_dot_t13 = -4.0 * force_dot_t12;
                         let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t15 = 2.0 * rise_t10;
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
@@ -7208,59 +7208,59 @@ pub mod bounded_c3 {
             let force_dot_t26 = 0.041666666666666664 * force_dot_t25;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t26)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666666666666664 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666666666666664 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666666666666666 * u_d_omega_t6;
-                let force_dot_t27 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t32,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t31,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666666666666666 * u_d_omega_t8;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t28)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666666666666664
-                            * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666666666666664
+                            * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666666666666664 * u_d_omega_t12;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666666666666664 * force_dot_t29;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t30)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t30)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t31)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t31)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t32)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t32)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t33)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t33)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -7278,22 +7278,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t52): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t35 = rise_t17 * rise_t18;
-                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t35 = rise_t16 * rise_t17;
+                let force_dot_t36 = -2.0 * rise_t15;
                 let force_dot_t37 = force_dot_t36 - 1.0;
-                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t38 = rise_t21 * force_dot_t35;
                 let force_dot_t39 = 4.0 * force_dot_t38;
-                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t40 = rise_t18 * force_dot_t37;
                 let force_dot_t41 = force_dot_t39 + force_dot_t40;
                 (sigma_t0, force_dot_t41)
             } else {
@@ -7301,21 +7301,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t50): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t42 = rise_t25 * rise_t26;
-                        let force_dot_t43 = 2.0 * rise_t24;
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t42 = rise_t23 * rise_t24;
+                        let force_dot_t43 = 2.0 * switch_14;
                         let force_dot_t44 = 1.0 + force_dot_t43;
-                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t45 = rise_t28 * force_dot_t42;
                         let force_dot_t46 = -4.0 * force_dot_t45;
-                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t47 = rise_t25 * force_dot_t44;
                         let force_dot_t48 = force_dot_t46 + force_dot_t47;
                         let force_dot_t49 = -force_dot_t48;
                         (rise_4, force_dot_t49)
@@ -7342,30 +7342,30 @@ pub mod bounded_c3 {
             let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f64, f64, f64) = if e_p_1
                 < -0.5
             {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t58 = rise_t32 * rise_t36;
                 let force_dot_t59 = 3.0 * force_dot_t58;
                 let force_dot_t60 = force_dot_t57 + force_dot_t59;
                 let force_dot_t61 = 4.0 * force_dot_t60;
                 let force_dot_t62 = 4.0 * force_dot_t57;
-                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t63 = 2.0 * rise_t33;
                 let force_dot_t64 = force_dot_t62 + force_dot_t63;
                 let force_dot_t65 = force_dot_t61 + force_dot_t64;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
@@ -7378,30 +7378,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f64, f64, f64) = if e_p_1
                         <= 1.5
                     {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t67 = rise_t39 * rise_t43;
                         let force_dot_t68 = -3.0 * force_dot_t67;
                         let force_dot_t69 = force_dot_t66 + force_dot_t68;
                         let force_dot_t70 = -4.0 * force_dot_t69;
                         let force_dot_t71 = -4.0 * force_dot_t66;
-                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t72 = 2.0 * rise_t40;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = force_dot_t70 + force_dot_t73;
                         let force_dot_t75 = -force_dot_t74;
@@ -7423,72 +7423,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t91): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666666666666664 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
             let force_dot_t82 = 36.0 + force_dot_t81;
             let force_dot_t83 = 0.041666666666666664 * force_dot_t82;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t83)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t83)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t90): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t90): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666666666666664 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t84 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t84)
+                let force_dot_t84 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t84)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t89,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t88,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t85)
+                        let force_dot_t85 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t85)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
                         let force_dot_t86 = force_dot_t81 - 36.0;
                         let force_dot_t87 = 0.041666666666666664 * force_dot_t86;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t87)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t87)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t88)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t88)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t89)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t89)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t90)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t90)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -7506,22 +7506,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t109): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t92 = rise_t49 * rise_t50;
-                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t92 = rise_t46 * rise_t47;
+                let force_dot_t93 = -2.0 * rise_t45;
                 let force_dot_t94 = force_dot_t93 - 1.0;
-                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t95 = rise_t51 * force_dot_t92;
                 let force_dot_t96 = 4.0 * force_dot_t95;
-                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t97 = rise_t48 * force_dot_t94;
                 let force_dot_t98 = force_dot_t96 + force_dot_t97;
                 (sigma_t4, force_dot_t98)
             } else {
@@ -7529,21 +7529,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t107): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t99 = rise_t57 * rise_t58;
-                        let force_dot_t100 = 2.0 * rise_t56;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_22;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_22 * switch_22;
+                        let rise_t57 = switch_22 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t99 = rise_t53 * rise_t54;
+                        let force_dot_t100 = 2.0 * switch_22;
                         let force_dot_t101 = 1.0 + force_dot_t100;
-                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t102 = rise_t58 * force_dot_t99;
                         let force_dot_t103 = -4.0 * force_dot_t102;
-                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t104 = rise_t55 * force_dot_t101;
                         let force_dot_t105 = force_dot_t103 + force_dot_t104;
                         let force_dot_t106 = -force_dot_t105;
                         (rise_8, force_dot_t106)
@@ -7739,30 +7739,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_0
                         <= 1.5
                     {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t10 = rise_t9 * rise_t13;
                         let force_dot_t11 = -3.0 * force_dot_t10;
                         let force_dot_t12 = force_dot_t9 + force_dot_t11;
                         let force_dot_t13 = -4.0 * force_dot_t12;
                         let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t15 = 2.0 * rise_t10;
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
@@ -7797,57 +7797,57 @@ pub mod bounded_c3 {
             let force_dot_t26 = 0.041666668 * force_dot_t25;
             (omega_1_excess_t12, u_d_omega_t5, force_dot_t26)
         } else {
-            let (omega_1_excess_t28, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t26, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t13 = 1.0 + e_v_0;
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t13 = switch_9 * switch_9;
                 let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                let omega_1_excess_t16 = -0.041666668 * omega_1_excess_t15;
-                let u_d_omega_t6 = omega_1_excess_t13 * omega_1_excess_t14;
+                let omega_1_excess_t15 = -0.041666668 * omega_1_excess_t14;
+                let u_d_omega_t6 = switch_9 * omega_1_excess_t13;
                 let u_d_omega_t7 = -0.16666667 * u_d_omega_t6;
-                let force_dot_t27 = -0.5 * omega_1_excess_t14;
-                (omega_1_excess_t16, u_d_omega_t7, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t13;
+                (omega_1_excess_t15, u_d_omega_t7, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t27,
+                    omega_1_excess_t25,
                     u_d_omega_t15,
                     force_dot_t32,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t26,
+                        omega_1_excess_t24,
                         u_d_omega_t14,
                         force_dot_t31,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t17 = e_v_0 - 1.0;
-                        let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
-                        let u_d_omega_t8 = omega_1_excess_t17 * omega_1_excess_t18;
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t16 = switch_10 * switch_10;
+                        let omega_1_excess_t17 = omega_1_excess_t16 * omega_1_excess_t16;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
+                        let u_d_omega_t8 = switch_10 * omega_1_excess_t16;
                         let u_d_omega_t9 = 0.16666667 * u_d_omega_t8;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t18;
-                        (omega_1_excess_t20, u_d_omega_t9, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t16;
+                        (omega_1_excess_t18, u_d_omega_t9, force_dot_t28)
                     } else {
-                        let omega_1_excess_t21 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t22 = omega_1_excess_t2 + omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t3 + omega_1_excess_t22;
-                        let omega_1_excess_t24 = omega_1_excess_t23 - 15.0;
-                        let omega_1_excess_t25 = 0.041666668 * omega_1_excess_t24;
+                        let omega_1_excess_t19 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t20 = omega_1_excess_t2 + omega_1_excess_t19;
+                        let omega_1_excess_t21 = omega_1_excess_t3 + omega_1_excess_t20;
+                        let omega_1_excess_t22 = omega_1_excess_t21 - 15.0;
+                        let omega_1_excess_t23 = 0.041666668 * omega_1_excess_t22;
                         let u_d_omega_t10 = -36.0 * e_v_0;
                         let u_d_omega_t11 = u_d_omega_t0 + u_d_omega_t10;
                         let u_d_omega_t12 = 28.0 + u_d_omega_t11;
                         let u_d_omega_t13 = 0.041666668 * u_d_omega_t12;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666668 * force_dot_t29;
-                        (omega_1_excess_t25, u_d_omega_t13, force_dot_t30)
+                        (omega_1_excess_t23, u_d_omega_t13, force_dot_t30)
                     };
-                    (omega_1_excess_t26, u_d_omega_t14, force_dot_t31)
+                    (omega_1_excess_t24, u_d_omega_t14, force_dot_t31)
                 };
-                (omega_1_excess_t27, u_d_omega_t15, force_dot_t32)
+                (omega_1_excess_t25, u_d_omega_t15, force_dot_t32)
             };
-            (omega_1_excess_t28, u_d_omega_t16, force_dot_t33)
+            (omega_1_excess_t26, u_d_omega_t16, force_dot_t33)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t17;
@@ -7865,22 +7865,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t52): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t35 = rise_t17 * rise_t18;
-                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t35 = rise_t16 * rise_t17;
+                let force_dot_t36 = -2.0 * rise_t15;
                 let force_dot_t37 = force_dot_t36 - 1.0;
-                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t38 = rise_t21 * force_dot_t35;
                 let force_dot_t39 = 4.0 * force_dot_t38;
-                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t40 = rise_t18 * force_dot_t37;
                 let force_dot_t41 = force_dot_t39 + force_dot_t40;
                 (sigma_t0, force_dot_t41)
             } else {
@@ -7888,21 +7888,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t50): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t42 = rise_t25 * rise_t26;
-                        let force_dot_t43 = 2.0 * rise_t24;
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t42 = rise_t23 * rise_t24;
+                        let force_dot_t43 = 2.0 * switch_14;
                         let force_dot_t44 = 1.0 + force_dot_t43;
-                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t45 = rise_t28 * force_dot_t42;
                         let force_dot_t46 = -4.0 * force_dot_t45;
-                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t47 = rise_t25 * force_dot_t44;
                         let force_dot_t48 = force_dot_t46 + force_dot_t47;
                         let force_dot_t49 = -force_dot_t48;
                         (rise_4, force_dot_t49)
@@ -7929,30 +7929,30 @@ pub mod bounded_c3 {
             let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f32, f32, f32) = if e_p_1
                 < -0.5
             {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t58 = rise_t32 * rise_t36;
                 let force_dot_t59 = 3.0 * force_dot_t58;
                 let force_dot_t60 = force_dot_t57 + force_dot_t59;
                 let force_dot_t61 = 4.0 * force_dot_t60;
                 let force_dot_t62 = 4.0 * force_dot_t57;
-                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t63 = 2.0 * rise_t33;
                 let force_dot_t64 = force_dot_t62 + force_dot_t63;
                 let force_dot_t65 = force_dot_t61 + force_dot_t64;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
@@ -7965,30 +7965,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f32, f32, f32) = if e_p_1
                         <= 1.5
                     {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t67 = rise_t39 * rise_t43;
                         let force_dot_t68 = -3.0 * force_dot_t67;
                         let force_dot_t69 = force_dot_t66 + force_dot_t68;
                         let force_dot_t70 = -4.0 * force_dot_t69;
                         let force_dot_t71 = -4.0 * force_dot_t66;
-                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t72 = 2.0 * rise_t40;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = force_dot_t70 + force_dot_t73;
                         let force_dot_t75 = -force_dot_t74;
@@ -8010,70 +8010,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t33, force_dot_t91): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t29 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t30 = omega_1_excess_t6 + omega_1_excess_t29;
-            let omega_1_excess_t31 = omega_1_excess_t30 + omega_1_excess_t7;
-            let omega_1_excess_t32 = 15.0 + omega_1_excess_t31;
-            let omega_1_excess_t33 = 0.041666668 * omega_1_excess_t32;
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t28 = omega_1_excess_t6 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t7;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
             let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t1 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
             let force_dot_t82 = 36.0 + force_dot_t81;
             let force_dot_t83 = 0.041666668 * force_dot_t82;
-            (omega_1_excess_t33, u_d_omega_t21, force_dot_t83)
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t83)
         } else {
-            let (omega_1_excess_t49, u_d_omega_t32, force_dot_t90): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t90): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t34 = 1.0 + e_v_1;
-                let omega_1_excess_t35 = omega_1_excess_t34 * omega_1_excess_t34;
-                let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                let omega_1_excess_t37 = -0.041666668 * omega_1_excess_t36;
-                let u_d_omega_t22 = omega_1_excess_t34 * omega_1_excess_t35;
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t84 = -0.5 * omega_1_excess_t35;
-                (omega_1_excess_t37, u_d_omega_t23, force_dot_t84)
+                let force_dot_t84 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t84)
             } else {
                 let (
-                    omega_1_excess_t48,
+                    omega_1_excess_t44,
                     u_d_omega_t31,
                     force_dot_t89,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t47,
+                        omega_1_excess_t43,
                         u_d_omega_t30,
                         force_dot_t88,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t38 = e_v_1 - 1.0;
-                        let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
-                        let u_d_omega_t24 = omega_1_excess_t38 * omega_1_excess_t39;
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
-                        (omega_1_excess_t41, u_d_omega_t25, force_dot_t85)
+                        let force_dot_t85 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t85)
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t39 = omega_1_excess_t6 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t7 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t1 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
                         let force_dot_t86 = force_dot_t81 - 36.0;
                         let force_dot_t87 = 0.041666668 * force_dot_t86;
-                        (omega_1_excess_t46, u_d_omega_t29, force_dot_t87)
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t87)
                     };
-                    (omega_1_excess_t47, u_d_omega_t30, force_dot_t88)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t88)
                 };
-                (omega_1_excess_t48, u_d_omega_t31, force_dot_t89)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t89)
             };
-            (omega_1_excess_t49, u_d_omega_t32, force_dot_t90)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t90)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -8091,22 +8091,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t109): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t92 = rise_t49 * rise_t50;
-                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t92 = rise_t46 * rise_t47;
+                let force_dot_t93 = -2.0 * rise_t45;
                 let force_dot_t94 = force_dot_t93 - 1.0;
-                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t95 = rise_t51 * force_dot_t92;
                 let force_dot_t96 = 4.0 * force_dot_t95;
-                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t97 = rise_t48 * force_dot_t94;
                 let force_dot_t98 = force_dot_t96 + force_dot_t97;
                 (sigma_t4, force_dot_t98)
             } else {
@@ -8114,21 +8114,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t107): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t99 = rise_t57 * rise_t58;
-                        let force_dot_t100 = 2.0 * rise_t56;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_22;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_22 * switch_22;
+                        let rise_t57 = switch_22 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t99 = rise_t53 * rise_t54;
+                        let force_dot_t100 = 2.0 * switch_22;
                         let force_dot_t101 = 1.0 + force_dot_t100;
-                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t102 = rise_t58 * force_dot_t99;
                         let force_dot_t103 = -4.0 * force_dot_t102;
-                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t104 = rise_t55 * force_dot_t101;
                         let force_dot_t105 = force_dot_t103 + force_dot_t104;
                         let force_dot_t106 = -force_dot_t105;
                         (rise_8, force_dot_t106)
@@ -8270,20 +8270,20 @@ pub mod bounded_c3 {
     ) -> [f64; 24] {
         let e_p_0 = state.p[0] - p_star[0][0];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let rise_t0 = e_p_0 - 0.5;
+        let switch_2 = e_p_0 - 0.5;
         let u_sigma: f64 = if e_p_0 < -1.5 {
             -1.0
         } else {
             let u_sigma_t3: f64 = if e_p_0 < -0.5 {
-                let rise_t1 = -0.5 - e_p_0;
-                let rise_t2 = 1.0 - rise_t1;
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
                 let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t3 * rise_t3;
-                let rise_t5 = rise_t1 * rise_t1;
-                let rise_t6 = rise_t1 + rise_t5;
-                let rise_t7 = 0.5 + rise_t6;
-                let rise_t8 = rise_t4 * rise_t7;
-                let rise = 1.0 - rise_t8;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 u_sigma_t0
             } else {
@@ -8291,14 +8291,14 @@ pub mod bounded_c3 {
                     e_p_0
                 } else {
                     let u_sigma_t1: f64 = if e_p_0 <= 1.5 {
-                        let rise_t9 = 1.0 - rise_t0;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t0 * rise_t0;
-                        let rise_t13 = rise_t0 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
                         rise_2
                     } else {
                         1.0
@@ -8309,20 +8309,20 @@ pub mod bounded_c3 {
             };
             u_sigma_t3
         };
-        let rise_t16 = e_p_1 - 0.5;
+        let switch_6 = e_p_1 - 0.5;
         let u_sigma_2: f64 = if e_p_1 < -1.5 {
             -1.0
         } else {
             let u_sigma_t7: f64 = if e_p_1 < -0.5 {
-                let rise_t17 = -0.5 - e_p_1;
-                let rise_t18 = 1.0 - rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t19 * rise_t19;
-                let rise_t21 = rise_t17 * rise_t17;
-                let rise_t22 = rise_t17 + rise_t21;
-                let rise_t23 = 0.5 + rise_t22;
-                let rise_t24 = rise_t20 * rise_t23;
-                let rise_3 = 1.0 - rise_t24;
+                let rise_t15 = -0.5 - e_p_1;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let u_sigma_t4 = -rise_3;
                 u_sigma_t4
             } else {
@@ -8330,14 +8330,14 @@ pub mod bounded_c3 {
                     e_p_1
                 } else {
                     let u_sigma_t5: f64 = if e_p_1 <= 1.5 {
-                        let rise_t25 = 1.0 - rise_t16;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t16 * rise_t16;
-                        let rise_t29 = rise_t16 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
+                        let rise_t23 = 1.0 - switch_6;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_6 * switch_6;
+                        let rise_t27 = switch_6 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
                         rise_4
                     } else {
                         1.0
@@ -8353,138 +8353,138 @@ pub mod bounded_c3 {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_9 = 1.0 + e_v_0;
+        let switch_10 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_9 * switch_9;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_10 * switch_10;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let t0 = lyapunov_z - 0.5;
+        let switch_14 = lyapunov_z - 0.5;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_17 = 1.0 + e_v_1;
+        let switch_18 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_17 * switch_17;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_18 * switch_18;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let t1 = lyapunov_z_2 - 0.5;
-        let t2 = e_p_0 + 1.5;
-        let t3 = e_p_0 + 0.5;
-        let t4 = e_p_0 - 1.5;
-        let t5 = e_p_1 + 1.5;
-        let t6 = e_p_1 + 0.5;
-        let t7 = e_p_1 - 1.5;
-        let t8 = 2.0 + e_v_0;
-        let t9 = e_v_0 - 2.0;
-        let t10 = 1.5 + lyapunov_z;
-        let t11 = 0.5 + lyapunov_z;
-        let t12 = lyapunov_z - 1.5;
-        let t13 = 2.0 + e_v_1;
-        let t14 = e_v_1 - 2.0;
-        let t15 = 1.5 + lyapunov_z_2;
-        let t16 = 0.5 + lyapunov_z_2;
-        let t17 = lyapunov_z_2 - 1.5;
+        let switch_22 = lyapunov_z_2 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_3 = e_p_0 - 1.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_7 = e_p_1 - 1.5;
+        let switch_8 = 2.0 + e_v_0;
+        let switch_11 = e_v_0 - 2.0;
+        let switch_12 = 1.5 + lyapunov_z;
+        let switch_13 = 0.5 + lyapunov_z;
+        let switch_15 = lyapunov_z - 1.5;
+        let switch_16 = 2.0 + e_v_1;
+        let switch_19 = e_v_1 - 2.0;
+        let switch_20 = 1.5 + lyapunov_z_2;
+        let switch_21 = 0.5 + lyapunov_z_2;
+        let switch_23 = lyapunov_z_2 - 1.5;
         [
-            t2,
-            t3,
-            rise_t0,
-            t4,
-            t5,
-            t6,
-            rise_t16,
-            t7,
-            t8,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t9,
-            t10,
-            t11,
-            t0,
-            t12,
-            t13,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t14,
-            t15,
-            t16,
-            t1,
-            t17,
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
         ]
     }
 }

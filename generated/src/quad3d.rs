@@ -1398,57 +1398,57 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t2)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t9): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t9): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t3 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t3)
             } else {
-                let (omega_1_excess_t31, u_d_omega_t16, force_dot_t8): (f64, f64, f64) = if e_v_0
+                let (omega_1_excess_t29, u_d_omega_t16, force_dot_t8): (f64, f64, f64) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t7,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t4)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t6)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t6)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t7)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t7)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t8)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t8)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t9)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -1458,72 +1458,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t22): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t14)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t14)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t15 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t20,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t19,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t16)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t18)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t18)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t19)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t19)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t20)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t20)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t21)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -1533,72 +1533,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t34): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t25 = 36.0 + force_dot_t24;
             let force_dot_t26 = 0.041666666666666664 * force_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t26)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t26)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t33): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t33): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t27 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t32,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t31,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t28)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666666666666664 * force_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t30)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t30)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t31)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t31)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t32)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t32)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t33)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t33)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -2516,55 +2516,55 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t2)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t9): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t9): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t3 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t3)
             } else {
-                let (omega_1_excess_t31, u_d_omega_t16, force_dot_t8): (f32, f32, f32) = if e_v_0
+                let (omega_1_excess_t29, u_d_omega_t16, force_dot_t8): (f32, f32, f32) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t7,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t4)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t6)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t6)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t7)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t7)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t8)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t8)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t9)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -2574,70 +2574,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t22): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666668 * force_dot_t13;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t14)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t14)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t15 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t20,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t19,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t16)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666668 * force_dot_t17;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t18)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t18)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t19)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t19)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t20)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t20)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t21)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -2647,70 +2647,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t34): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t25 = 36.0 + force_dot_t24;
             let force_dot_t26 = 0.041666668 * force_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t26)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t26)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t33): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t33): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t27 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t32,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t31,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t28)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666668 * force_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t30)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t30)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t31)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t31)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t32)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t32)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t33)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t33)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -3685,59 +3685,59 @@ pub mod bounded_thesis {
             let force_dot_t11 = 0.041666666666666664 * force_dot_t10;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t11)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t18): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t18): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t12 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t12)
+                let force_dot_t12 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t12)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t17,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t16,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t13 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t13)
+                        let force_dot_t13 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t13)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t14 = force_dot_t9 - 36.0;
                         let force_dot_t15 = 0.041666666666666664 * force_dot_t14;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t15)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t15)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t16)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t16)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t17)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t17)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t18)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t18)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -3861,72 +3861,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t53): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t44 = 36.0 + force_dot_t43;
             let force_dot_t45 = 0.041666666666666664 * force_dot_t44;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t45)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t45)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t52): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t52): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t46 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t46)
+                let force_dot_t46 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t46)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t51,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t50,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t47 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t47)
+                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t47)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t48 = force_dot_t43 - 36.0;
                         let force_dot_t49 = 0.041666666666666664 * force_dot_t48;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t49)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t49)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t50)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t50)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t51)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t51)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t52)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t52)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -4052,72 +4052,72 @@ pub mod bounded_thesis {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t87): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t78 = 36.0 + force_dot_t77;
             let force_dot_t79 = 0.041666666666666664 * force_dot_t78;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t79)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t79)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t86): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t86): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t80 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t80)
+                let force_dot_t80 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t80)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t85,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t84,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t81 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t81)
+                        let force_dot_t81 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t81)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t82 = force_dot_t77 - 36.0;
                         let force_dot_t83 = 0.041666666666666664 * force_dot_t82;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t83)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t83)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t84)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t84)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t85)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t85)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t86)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t86)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -4482,57 +4482,57 @@ pub mod bounded_thesis {
             let force_dot_t11 = 0.041666668 * force_dot_t10;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t11)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t18): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t18): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t12 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t12)
+                let force_dot_t12 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t12)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t17,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t16,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t13 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t13)
+                        let force_dot_t13 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t13)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t14 = force_dot_t9 - 36.0;
                         let force_dot_t15 = 0.041666668 * force_dot_t14;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t15)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t15)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t16)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t16)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t17)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t17)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t18)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t18)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -4656,70 +4656,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t53): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t44 = 36.0 + force_dot_t43;
             let force_dot_t45 = 0.041666668 * force_dot_t44;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t45)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t45)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t52): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t52): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t46 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t46)
+                let force_dot_t46 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t46)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t51,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t50,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t47 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t47)
+                        let force_dot_t47 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t47)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t48 = force_dot_t43 - 36.0;
                         let force_dot_t49 = 0.041666668 * force_dot_t48;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t49)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t49)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t50)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t50)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t51)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t51)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t52)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t52)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -4845,70 +4845,70 @@ pub mod bounded_thesis {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t87): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t78 = 36.0 + force_dot_t77;
             let force_dot_t79 = 0.041666668 * force_dot_t78;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t79)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t79)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t86): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t86): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t80 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t80)
+                let force_dot_t80 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t80)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t85,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t84,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t81 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t81)
+                        let force_dot_t81 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t81)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t82 = force_dot_t77 - 36.0;
                         let force_dot_t83 = 0.041666668 * force_dot_t82;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t83)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t83)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t84)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t84)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t85)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t85)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t86)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t86)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -5293,205 +5293,205 @@ pub mod bounded_thesis {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_13 = 1.0 + e_v_0;
+        let switch_14 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_13 * switch_13;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_14 * switch_14;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let knee_u_7 = lyapunov_z - 1.5;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_21 = 1.0 + e_v_1;
+        let switch_22 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let knee_u_8 = lyapunov_z_2 - 1.5;
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t50 = e_v_2 * e_v_2;
-        let omega_1_excess_t51 = e_v_2 * omega_1_excess_t50;
-        let omega_1_excess_t52 = 4.0 * omega_1_excess_t51;
-        let omega_1_excess_t53 = 28.0 * e_v_2;
-        let omega_1_excess_t54 = 1.0 + e_v_2;
-        let omega_1_excess_t55 = e_v_2 - 1.0;
+        let omega_1_excess_t46 = e_v_2 * e_v_2;
+        let omega_1_excess_t47 = e_v_2 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_2;
+        let switch_29 = 1.0 + e_v_2;
+        let switch_30 = e_v_2 - 1.0;
         let omega_1_excess_3: f64 = if e_v_2 < -2.0 {
-            let omega_1_excess_t56 = 18.0 * omega_1_excess_t50;
-            let omega_1_excess_t57 = omega_1_excess_t52 + omega_1_excess_t56;
-            let omega_1_excess_t58 = omega_1_excess_t57 + omega_1_excess_t53;
-            let omega_1_excess_t59 = 15.0 + omega_1_excess_t58;
-            let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-            omega_1_excess_t60
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            omega_1_excess_t54
         } else {
-            let omega_1_excess_t74: f64 = if e_v_2 < -1.0 {
-                let omega_1_excess_t61 = omega_1_excess_t54 * omega_1_excess_t54;
-                let omega_1_excess_t62 = omega_1_excess_t61 * omega_1_excess_t61;
-                let omega_1_excess_t63 = -0.041666666666666664 * omega_1_excess_t62;
-                omega_1_excess_t63
+            let omega_1_excess_t68: f64 = if e_v_2 < -1.0 {
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                omega_1_excess_t57
             } else {
-                let omega_1_excess_t73: f64 = if e_v_2 <= 1.0 {
+                let omega_1_excess_t67: f64 = if e_v_2 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t72: f64 = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t64 = omega_1_excess_t55 * omega_1_excess_t55;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        omega_1_excess_t66
+                    let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        omega_1_excess_t60
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t50;
-                        let omega_1_excess_t68 = omega_1_excess_t52 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t53 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
-                        omega_1_excess_t71
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        omega_1_excess_t65
                     };
-                    omega_1_excess_t72
+                    omega_1_excess_t66
                 };
-                omega_1_excess_t73
+                omega_1_excess_t67
             };
-            omega_1_excess_t74
+            omega_1_excess_t68
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let knee_u_9 = lyapunov_z_3 - 1.5;
-        let t0 = e_p_0 + 1.5;
-        let t1 = e_p_0 + 0.5;
-        let t2 = e_p_0 - 0.5;
-        let t3 = e_p_1 + 1.5;
-        let t4 = e_p_1 + 0.5;
-        let t5 = e_p_1 - 0.5;
-        let t6 = e_p_2 + 1.5;
-        let t7 = e_p_2 + 0.5;
-        let t8 = e_p_2 - 0.5;
-        let t9 = 2.0 + e_v_0;
-        let t10 = e_v_0 - 2.0;
-        let t11 = 1.5 + lyapunov_z;
-        let t12 = 0.5 + lyapunov_z;
-        let t13 = lyapunov_z - 0.5;
-        let t14 = 2.0 + e_v_1;
-        let t15 = e_v_1 - 2.0;
-        let t16 = 1.5 + lyapunov_z_2;
-        let t17 = 0.5 + lyapunov_z_2;
-        let t18 = lyapunov_z_2 - 0.5;
-        let t19 = 2.0 + e_v_2;
-        let t20 = e_v_2 - 2.0;
-        let t21 = 1.5 + lyapunov_z_3;
-        let t22 = 0.5 + lyapunov_z_3;
-        let t23 = lyapunov_z_3 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_2 = e_p_0 - 0.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_6 = e_p_1 - 0.5;
+        let switch_8 = e_p_2 + 1.5;
+        let switch_9 = e_p_2 + 0.5;
+        let switch_10 = e_p_2 - 0.5;
+        let switch_12 = 2.0 + e_v_0;
+        let switch_15 = e_v_0 - 2.0;
+        let switch_16 = 1.5 + lyapunov_z;
+        let switch_17 = 0.5 + lyapunov_z;
+        let switch_18 = lyapunov_z - 0.5;
+        let switch_20 = 2.0 + e_v_1;
+        let switch_23 = e_v_1 - 2.0;
+        let switch_24 = 1.5 + lyapunov_z_2;
+        let switch_25 = 0.5 + lyapunov_z_2;
+        let switch_26 = lyapunov_z_2 - 0.5;
+        let switch_28 = 2.0 + e_v_2;
+        let switch_31 = e_v_2 - 2.0;
+        let switch_32 = 1.5 + lyapunov_z_3;
+        let switch_33 = 0.5 + lyapunov_z_3;
+        let switch_34 = lyapunov_z_3 - 0.5;
         [
-            t0,
-            t1,
-            t2,
+            switch_0,
+            switch_1,
+            switch_2,
             knee_u,
-            t3,
-            t4,
-            t5,
+            switch_4,
+            switch_5,
+            switch_6,
             knee_u_3,
-            t6,
-            t7,
-            t8,
+            switch_8,
+            switch_9,
+            switch_10,
             knee_u_5,
-            t9,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t10,
-            t11,
-            t12,
-            t13,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
             knee_u_7,
-            t14,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t15,
-            t16,
-            t17,
-            t18,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
+            switch_24,
+            switch_25,
+            switch_26,
             knee_u_8,
-            t19,
-            omega_1_excess_t54,
-            omega_1_excess_t55,
-            t20,
-            t21,
-            t22,
-            t23,
+            switch_28,
+            switch_29,
+            switch_30,
+            switch_31,
+            switch_32,
+            switch_33,
+            switch_34,
             knee_u_9,
         ]
     }
@@ -5621,59 +5621,59 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t17)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t24): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t24): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t18 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t23,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t22,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t19)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t21)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t21)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t22)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t22)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t23)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t23)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t24)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -5720,72 +5720,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t55): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t47)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t47)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t54): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t54): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t48 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t53,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t52,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t49)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t51)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t51)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t52)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t52)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t53)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t53)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t54)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -5834,72 +5834,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t85): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t76 = 36.0 + force_dot_t75;
             let force_dot_t77 = 0.041666666666666664 * force_dot_t76;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t77)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t77)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t84): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t84): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t78 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t78)
+                let force_dot_t78 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t78)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t83,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t82,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t79 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t79)
+                        let force_dot_t79 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t79)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t80 = force_dot_t75 - 36.0;
                         let force_dot_t81 = 0.041666666666666664 * force_dot_t80;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t81)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t81)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t82)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t82)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t83)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t83)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t84)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t84)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -6327,57 +6327,57 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666668 * force_dot_t16;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t17)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t24): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t24): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t18 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t23,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t22,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t19)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666668 * force_dot_t20;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t21)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t21)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t22)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t22)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t23)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t23)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t24)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -6424,70 +6424,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t55): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666668 * force_dot_t46;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t47)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t47)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t54): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t54): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t48 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t53,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t52,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t49)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666668 * force_dot_t50;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t51)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t51)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t52)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t52)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t53)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t53)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t54)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -6536,70 +6536,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t85): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t76 = 36.0 + force_dot_t75;
             let force_dot_t77 = 0.041666668 * force_dot_t76;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t77)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t77)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t84): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t84): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t78 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t78)
+                let force_dot_t78 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t78)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t83,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t82,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t79 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t79)
+                        let force_dot_t79 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t79)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t80 = force_dot_t75 - 36.0;
                         let force_dot_t81 = 0.041666668 * force_dot_t80;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t81)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t81)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t82)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t82)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t83)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t83)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t84)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t84)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -7016,59 +7016,59 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t17)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t24): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t24): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t18 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t23,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t22,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t19)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666666666666664 * force_dot_t20;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t21)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t21)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t22)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t22)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t23)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t23)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t24)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -7115,72 +7115,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t55): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666666666666664 * force_dot_t46;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t47)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t47)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t54): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t54): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t48 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t53,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t52,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t49)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666666666666664 * force_dot_t50;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t51)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t51)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t52)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t52)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t53)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t53)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t54)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -7229,72 +7229,72 @@ pub mod bounded_smooth {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t85): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t76 = 36.0 + force_dot_t75;
             let force_dot_t77 = 0.041666666666666664 * force_dot_t76;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t77)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t77)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t84): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t84): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t78 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t78)
+                let force_dot_t78 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t78)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t83,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t82,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t79 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t79)
+                        let force_dot_t79 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t79)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t80 = force_dot_t75 - 36.0;
                         let force_dot_t81 = 0.041666666666666664 * force_dot_t80;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t81)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t81)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t82)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t82)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t83)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t83)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t84)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t84)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -7633,57 +7633,57 @@ pub mod bounded_smooth {
             let force_dot_t17 = 0.041666668 * force_dot_t16;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t17)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t24): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t24): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_1 * switch_1;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_1 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t18 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t18)
+                let force_dot_t18 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t18)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t23,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t22,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_2 * switch_2;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_2 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t19 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t19)
+                        let force_dot_t19 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t19)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t20 = force_dot_t15 - 36.0;
                         let force_dot_t21 = 0.041666668 * force_dot_t20;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t21)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t21)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t22)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t22)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t23)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t23)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t24)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t24)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -7730,70 +7730,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t55): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t46 = 36.0 + force_dot_t45;
             let force_dot_t47 = 0.041666668 * force_dot_t46;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t47)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t47)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t54): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t54): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_5 * switch_5;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_5 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t48 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t48)
+                let force_dot_t48 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t48)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t53,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t52,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_6 * switch_6;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_6 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t49 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t49)
+                        let force_dot_t49 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t49)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t50 = force_dot_t45 - 36.0;
                         let force_dot_t51 = 0.041666668 * force_dot_t50;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t51)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t51)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t52)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t52)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t53)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t53)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t54)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t54)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -7842,70 +7842,70 @@ pub mod bounded_smooth {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t85): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t76 = 36.0 + force_dot_t75;
             let force_dot_t77 = 0.041666668 * force_dot_t76;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t77)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t77)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t84): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t84): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_9 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_9 * switch_9;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_9 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t78 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t78)
+                let force_dot_t78 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t78)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t83,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t82,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_10 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_10 * switch_10;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t79 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t79)
+                        let force_dot_t79 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t79)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t80 = force_dot_t75 - 36.0;
                         let force_dot_t81 = 0.041666668 * force_dot_t80;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t81)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t81)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t82)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t82)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t83)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t83)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t84)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t84)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -8157,21 +8157,34 @@ pub mod bounded_smooth {
         p_star: &[[f64; 3]; 4],
     ) -> [f64; 12] {
         let e_v_0 = state.v[0] - p_star[1][0];
-        let t0 = 1.0 + e_v_0;
-        let t1 = e_v_0 - 1.0;
+        let switch_1 = 1.0 + e_v_0;
+        let switch_2 = e_v_0 - 1.0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let t2 = 1.0 + e_v_1;
-        let t3 = e_v_1 - 1.0;
+        let switch_5 = 1.0 + e_v_1;
+        let switch_6 = e_v_1 - 1.0;
         let e_v_2 = state.v[2] - p_star[1][2];
-        let t4 = 1.0 + e_v_2;
-        let t5 = e_v_2 - 1.0;
-        let t6 = 2.0 + e_v_0;
-        let t7 = e_v_0 - 2.0;
-        let t8 = 2.0 + e_v_1;
-        let t9 = e_v_1 - 2.0;
-        let t10 = 2.0 + e_v_2;
-        let t11 = e_v_2 - 2.0;
-        [t6, t0, t1, t7, t8, t2, t3, t9, t10, t4, t5, t11]
+        let switch_9 = 1.0 + e_v_2;
+        let switch_10 = e_v_2 - 1.0;
+        let switch_0 = 2.0 + e_v_0;
+        let switch_3 = e_v_0 - 2.0;
+        let switch_4 = 2.0 + e_v_1;
+        let switch_7 = e_v_1 - 2.0;
+        let switch_8 = 2.0 + e_v_2;
+        let switch_11 = e_v_2 - 2.0;
+        [
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+        ]
     }
 }
 /// `quad3d` with law = `bounded`, shaping = `c3`.
@@ -8236,57 +8249,57 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t2)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t9): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t9): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t3 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t3)
             } else {
-                let (omega_1_excess_t31, u_d_omega_t16, force_dot_t8): (f64, f64, f64) = if e_v_0
+                let (omega_1_excess_t29, u_d_omega_t16, force_dot_t8): (f64, f64, f64) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t7,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t4)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t6)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t6)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t7)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t7)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t8)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t8)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t9)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -8296,72 +8309,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t22): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t14)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t14)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t15 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t20,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t19,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t16)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666666666666664 * force_dot_t17;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t18)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t18)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t19)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t19)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t20)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t20)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t21)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -8371,72 +8384,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t34): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t25 = 36.0 + force_dot_t24;
             let force_dot_t26 = 0.041666666666666664 * force_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t26)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t26)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t33): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t33): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t27 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t32,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t31,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t28)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666666666666664 * force_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t30)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t30)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t31)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t31)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t32)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t32)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t33)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t33)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -8538,55 +8551,55 @@ pub mod bounded_c3 {
                         force_dot_t55,
                         lyapunov_dot_t35,
                     ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_dot_t45 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t46 = rise_t10 * rise_t14;
+                        let force_dot_t46 = rise_t9 * rise_t13;
                         let force_dot_t47 = -3.0 * force_dot_t46;
                         let force_dot_t48 = force_dot_t45 + force_dot_t47;
                         let force_dot_t49 = -4.0 * force_dot_t48;
                         let force_dot_t50 = -4.0 * force_dot_t45;
-                        let force_dot_t51 = 2.0 * rise_t11;
+                        let force_dot_t51 = 2.0 * rise_t10;
                         let force_dot_t52 = force_dot_t50 + force_dot_t51;
                         let force_dot_t53 = force_dot_t49 + force_dot_t52;
                         let force_dot_t54 = -force_dot_t53;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -8646,22 +8659,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t77): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t60 = rise_t17 * rise_t18;
-                let force_dot_t61 = -2.0 * rise_t16;
+                let force_dot_t60 = rise_t16 * rise_t17;
+                let force_dot_t61 = -2.0 * rise_t15;
                 let force_dot_t62 = force_dot_t61 - 1.0;
-                let force_dot_t63 = rise_t22 * force_dot_t60;
+                let force_dot_t63 = rise_t21 * force_dot_t60;
                 let force_dot_t64 = 4.0 * force_dot_t63;
-                let force_dot_t65 = rise_t19 * force_dot_t62;
+                let force_dot_t65 = rise_t18 * force_dot_t62;
                 let force_dot_t66 = force_dot_t64 + force_dot_t65;
                 (sigma_t0, force_dot_t66)
             } else {
@@ -8669,21 +8682,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t75): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t67 = rise_t25 * rise_t26;
-                        let force_dot_t68 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t67 = rise_t23 * rise_t24;
+                        let force_dot_t68 = 2.0 * switch_18;
                         let force_dot_t69 = 1.0 + force_dot_t68;
-                        let force_dot_t70 = rise_t30 * force_dot_t67;
+                        let force_dot_t70 = rise_t28 * force_dot_t67;
                         let force_dot_t71 = -4.0 * force_dot_t70;
-                        let force_dot_t72 = rise_t27 * force_dot_t69;
+                        let force_dot_t72 = rise_t25 * force_dot_t69;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = -force_dot_t73;
                         (rise_4, force_dot_t74)
@@ -8728,55 +8741,55 @@ pub mod bounded_c3 {
                 force_dot_t102,
                 lyapunov_dot_t78,
             ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_dot_t81 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t82 = rise_t34 * rise_t38;
+                let force_dot_t82 = rise_t32 * rise_t36;
                 let force_dot_t83 = 3.0 * force_dot_t82;
                 let force_dot_t84 = force_dot_t81 + force_dot_t83;
                 let force_dot_t85 = 4.0 * force_dot_t84;
                 let force_dot_t86 = 4.0 * force_dot_t81;
-                let force_dot_t87 = 2.0 * rise_t35;
+                let force_dot_t87 = 2.0 * rise_t33;
                 let force_dot_t88 = force_dot_t86 + force_dot_t87;
                 let force_dot_t89 = force_dot_t85 + force_dot_t88;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -8807,55 +8820,55 @@ pub mod bounded_c3 {
                         force_dot_t100,
                         lyapunov_dot_t76,
                     ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_dot_t90 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t91 = rise_t42 * rise_t46;
+                        let force_dot_t91 = rise_t39 * rise_t43;
                         let force_dot_t92 = -3.0 * force_dot_t91;
                         let force_dot_t93 = force_dot_t90 + force_dot_t92;
                         let force_dot_t94 = -4.0 * force_dot_t93;
                         let force_dot_t95 = -4.0 * force_dot_t90;
-                        let force_dot_t96 = 2.0 * rise_t43;
+                        let force_dot_t96 = 2.0 * rise_t40;
                         let force_dot_t97 = force_dot_t95 + force_dot_t96;
                         let force_dot_t98 = force_dot_t94 + force_dot_t97;
                         let force_dot_t99 = -force_dot_t98;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -8915,22 +8928,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t122): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t105 = rise_t49 * rise_t50;
-                let force_dot_t106 = -2.0 * rise_t48;
+                let force_dot_t105 = rise_t46 * rise_t47;
+                let force_dot_t106 = -2.0 * rise_t45;
                 let force_dot_t107 = force_dot_t106 - 1.0;
-                let force_dot_t108 = rise_t54 * force_dot_t105;
+                let force_dot_t108 = rise_t51 * force_dot_t105;
                 let force_dot_t109 = 4.0 * force_dot_t108;
-                let force_dot_t110 = rise_t51 * force_dot_t107;
+                let force_dot_t110 = rise_t48 * force_dot_t107;
                 let force_dot_t111 = force_dot_t109 + force_dot_t110;
                 (sigma_t4, force_dot_t111)
             } else {
@@ -8938,21 +8951,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t120): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t112 = rise_t57 * rise_t58;
-                        let force_dot_t113 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t112 = rise_t53 * rise_t54;
+                        let force_dot_t113 = 2.0 * switch_26;
                         let force_dot_t114 = 1.0 + force_dot_t113;
-                        let force_dot_t115 = rise_t62 * force_dot_t112;
+                        let force_dot_t115 = rise_t58 * force_dot_t112;
                         let force_dot_t116 = -4.0 * force_dot_t115;
-                        let force_dot_t117 = rise_t59 * force_dot_t114;
+                        let force_dot_t117 = rise_t55 * force_dot_t114;
                         let force_dot_t118 = force_dot_t116 + force_dot_t117;
                         let force_dot_t119 = -force_dot_t118;
                         (rise_8, force_dot_t119)
@@ -9001,55 +9014,55 @@ pub mod bounded_c3 {
                 force_dot_t147,
                 lyapunov_dot_t119,
             ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t64;
+                let rise_int_t56 = 0.5 * rise_t60;
                 let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t68;
+                let rise_int_t58 = 0.5 * rise_t64;
                 let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t68 * rise_t68;
-                let rise_int_t61 = rise_t64 * rise_int_t60;
+                let rise_int_t60 = rise_t64 * rise_t64;
+                let rise_int_t61 = rise_t60 * rise_int_t60;
                 let rise_int_t62 = -0.5 * rise_int_t61;
                 let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t68 * rise_int_t60;
+                let rise_int_t64 = rise_t64 * rise_int_t60;
                 let rise_int_t65 = 0.5 * rise_int_t64;
                 let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t64 * rise_t68;
+                let rise_int_t67 = rise_t60 * rise_t64;
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285714285714285 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
                 let force_dot_t126 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_dot_t127 = rise_t66 * rise_t70;
+                let force_dot_t127 = rise_t62 * rise_t66;
                 let force_dot_t128 = 3.0 * force_dot_t127;
                 let force_dot_t129 = force_dot_t126 + force_dot_t128;
                 let force_dot_t130 = 4.0 * force_dot_t129;
                 let force_dot_t131 = 4.0 * force_dot_t126;
-                let force_dot_t132 = 2.0 * rise_t67;
+                let force_dot_t132 = 2.0 * rise_t63;
                 let force_dot_t133 = force_dot_t131 + force_dot_t132;
                 let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                let lyapunov_dot_t82 = -0.5 - rise_t64;
-                let lyapunov_dot_t83 = rise_t64 * rise_int_t67;
+                let lyapunov_dot_t82 = -0.5 - rise_t60;
+                let lyapunov_dot_t83 = rise_t60 * rise_int_t67;
                 let lyapunov_dot_t84 = -4.0 * lyapunov_dot_t83;
                 let lyapunov_dot_t85 = lyapunov_dot_t84 - rise_int_t60;
                 let lyapunov_dot_t86 = -0.5 * lyapunov_dot_t85;
                 let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
                 let lyapunov_dot_t88 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t89 = rise_t68 * rise_int_t67;
+                let lyapunov_dot_t89 = rise_t64 * rise_int_t67;
                 let lyapunov_dot_t90 = -4.0 * lyapunov_dot_t89;
                 let lyapunov_dot_t91 = lyapunov_dot_t88 + lyapunov_dot_t90;
                 let lyapunov_dot_t92 = 0.5 * lyapunov_dot_t91;
@@ -9080,55 +9093,55 @@ pub mod bounded_c3 {
                         force_dot_t145,
                         lyapunov_dot_t117,
                     ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * rise_t72;
+                        let rise_int_t70 = 0.5 * switch_10;
                         let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t76;
+                        let rise_int_t72 = 0.5 * rise_t71;
                         let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t76 * rise_t76;
-                        let rise_int_t75 = rise_t72 * rise_int_t74;
+                        let rise_int_t74 = rise_t71 * rise_t71;
+                        let rise_int_t75 = switch_10 * rise_int_t74;
                         let rise_int_t76 = -0.5 * rise_int_t75;
                         let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t76 * rise_int_t74;
+                        let rise_int_t78 = rise_t71 * rise_int_t74;
                         let rise_int_t79 = 0.5 * rise_int_t78;
                         let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = rise_t72 * rise_t76;
+                        let rise_int_t81 = switch_10 * rise_t71;
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285714285714285 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
                         let force_dot_t135 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_dot_t136 = rise_t74 * rise_t78;
+                        let force_dot_t136 = rise_t69 * rise_t73;
                         let force_dot_t137 = -3.0 * force_dot_t136;
                         let force_dot_t138 = force_dot_t135 + force_dot_t137;
                         let force_dot_t139 = -4.0 * force_dot_t138;
                         let force_dot_t140 = -4.0 * force_dot_t135;
-                        let force_dot_t141 = 2.0 * rise_t75;
+                        let force_dot_t141 = 2.0 * rise_t70;
                         let force_dot_t142 = force_dot_t140 + force_dot_t141;
                         let force_dot_t143 = force_dot_t139 + force_dot_t142;
                         let force_dot_t144 = -force_dot_t143;
-                        let lyapunov_dot_t100 = rise_t72 * rise_int_t81;
+                        let lyapunov_dot_t100 = switch_10 * rise_int_t81;
                         let lyapunov_dot_t101 = 4.0 * lyapunov_dot_t100;
                         let lyapunov_dot_t102 = rise_int_t74 + lyapunov_dot_t101;
                         let lyapunov_dot_t103 = -0.5 * lyapunov_dot_t102;
                         let lyapunov_dot_t104 = e_p_2 + lyapunov_dot_t103;
                         let lyapunov_dot_t105 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t106 = rise_t76 * rise_int_t81;
+                        let lyapunov_dot_t106 = rise_t71 * rise_int_t81;
                         let lyapunov_dot_t107 = 4.0 * lyapunov_dot_t106;
                         let lyapunov_dot_t108 = lyapunov_dot_t105 + lyapunov_dot_t107;
                         let lyapunov_dot_t109 = 0.5 * lyapunov_dot_t108;
@@ -9194,22 +9207,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t167): (f64, f64) = if lyapunov_z_3 < -0.5 {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_dot_t150 = rise_t81 * rise_t82;
-                let force_dot_t151 = -2.0 * rise_t80;
+                let force_dot_t150 = rise_t76 * rise_t77;
+                let force_dot_t151 = -2.0 * rise_t75;
                 let force_dot_t152 = force_dot_t151 - 1.0;
-                let force_dot_t153 = rise_t86 * force_dot_t150;
+                let force_dot_t153 = rise_t81 * force_dot_t150;
                 let force_dot_t154 = 4.0 * force_dot_t153;
-                let force_dot_t155 = rise_t83 * force_dot_t152;
+                let force_dot_t155 = rise_t78 * force_dot_t152;
                 let force_dot_t156 = force_dot_t154 + force_dot_t155;
                 (sigma_t8, force_dot_t156)
             } else {
@@ -9217,21 +9230,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t165): (f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_dot_t157 = rise_t89 * rise_t90;
-                        let force_dot_t158 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_dot_t157 = rise_t83 * rise_t84;
+                        let force_dot_t158 = 2.0 * switch_34;
                         let force_dot_t159 = 1.0 + force_dot_t158;
-                        let force_dot_t160 = rise_t94 * force_dot_t157;
+                        let force_dot_t160 = rise_t88 * force_dot_t157;
                         let force_dot_t161 = -4.0 * force_dot_t160;
-                        let force_dot_t162 = rise_t91 * force_dot_t159;
+                        let force_dot_t162 = rise_t85 * force_dot_t159;
                         let force_dot_t163 = force_dot_t161 + force_dot_t162;
                         let force_dot_t164 = -force_dot_t163;
                         (rise_12, force_dot_t164)
@@ -9564,55 +9577,55 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t2)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t9): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t9): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t3 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t3)
+                let force_dot_t3 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t3)
             } else {
-                let (omega_1_excess_t31, u_d_omega_t16, force_dot_t8): (f32, f32, f32) = if e_v_0
+                let (omega_1_excess_t29, u_d_omega_t16, force_dot_t8): (f32, f32, f32) = if e_v_0
                     <= 1.0
                 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t7,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t4)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t4)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t5 = force_dot_t0 - 36.0;
                         let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t6)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t6)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t7)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t7)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t8)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t8)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t9)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t9)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -9622,70 +9635,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t22): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t13 = 36.0 + force_dot_t12;
             let force_dot_t14 = 0.041666668 * force_dot_t13;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t14)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t14)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t15 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t15)
+                let force_dot_t15 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t15)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t20,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t19,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t16 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t16)
+                        let force_dot_t16 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t16)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t17 = force_dot_t12 - 36.0;
                         let force_dot_t18 = 0.041666668 * force_dot_t17;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t18)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t18)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t19)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t19)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t20)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t20)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t21)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t21)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -9695,70 +9708,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t34): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t25 = 36.0 + force_dot_t24;
             let force_dot_t26 = 0.041666668 * force_dot_t25;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t26)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t26)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t33): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t33): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t27 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t32,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t31,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t28)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666668 * force_dot_t29;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t30)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t30)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t31)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t31)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t32)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t32)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t33)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t33)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -9860,55 +9873,55 @@ pub mod bounded_c3 {
                         force_dot_t55,
                         lyapunov_dot_t35,
                     ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
                         let force_dot_t45 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t46 = rise_t10 * rise_t14;
+                        let force_dot_t46 = rise_t9 * rise_t13;
                         let force_dot_t47 = -3.0 * force_dot_t46;
                         let force_dot_t48 = force_dot_t45 + force_dot_t47;
                         let force_dot_t49 = -4.0 * force_dot_t48;
                         let force_dot_t50 = -4.0 * force_dot_t45;
-                        let force_dot_t51 = 2.0 * rise_t11;
+                        let force_dot_t51 = 2.0 * rise_t10;
                         let force_dot_t52 = force_dot_t50 + force_dot_t51;
                         let force_dot_t53 = force_dot_t49 + force_dot_t52;
                         let force_dot_t54 = -force_dot_t53;
-                        let lyapunov_dot_t18 = rise_t8 * rise_int_t25;
+                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
                         let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
                         let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
                         let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
                         let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
                         let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t12 * rise_int_t25;
+                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
                         let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
                         let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
                         let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
@@ -9968,22 +9981,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t77): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t60 = rise_t17 * rise_t18;
-                let force_dot_t61 = -2.0 * rise_t16;
+                let force_dot_t60 = rise_t16 * rise_t17;
+                let force_dot_t61 = -2.0 * rise_t15;
                 let force_dot_t62 = force_dot_t61 - 1.0;
-                let force_dot_t63 = rise_t22 * force_dot_t60;
+                let force_dot_t63 = rise_t21 * force_dot_t60;
                 let force_dot_t64 = 4.0 * force_dot_t63;
-                let force_dot_t65 = rise_t19 * force_dot_t62;
+                let force_dot_t65 = rise_t18 * force_dot_t62;
                 let force_dot_t66 = force_dot_t64 + force_dot_t65;
                 (sigma_t0, force_dot_t66)
             } else {
@@ -9991,21 +10004,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t75): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t67 = rise_t25 * rise_t26;
-                        let force_dot_t68 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t67 = rise_t23 * rise_t24;
+                        let force_dot_t68 = 2.0 * switch_18;
                         let force_dot_t69 = 1.0 + force_dot_t68;
-                        let force_dot_t70 = rise_t30 * force_dot_t67;
+                        let force_dot_t70 = rise_t28 * force_dot_t67;
                         let force_dot_t71 = -4.0 * force_dot_t70;
-                        let force_dot_t72 = rise_t27 * force_dot_t69;
+                        let force_dot_t72 = rise_t25 * force_dot_t69;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = -force_dot_t73;
                         (rise_4, force_dot_t74)
@@ -10050,55 +10063,55 @@ pub mod bounded_c3 {
                 force_dot_t102,
                 lyapunov_dot_t78,
             ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t32;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t36;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t36 * rise_t36;
-                let rise_int_t33 = rise_t32 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t36 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t32 * rise_t36;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285715 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
                 let force_dot_t81 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t82 = rise_t34 * rise_t38;
+                let force_dot_t82 = rise_t32 * rise_t36;
                 let force_dot_t83 = 3.0 * force_dot_t82;
                 let force_dot_t84 = force_dot_t81 + force_dot_t83;
                 let force_dot_t85 = 4.0 * force_dot_t84;
                 let force_dot_t86 = 4.0 * force_dot_t81;
-                let force_dot_t87 = 2.0 * rise_t35;
+                let force_dot_t87 = 2.0 * rise_t33;
                 let force_dot_t88 = force_dot_t86 + force_dot_t87;
                 let force_dot_t89 = force_dot_t85 + force_dot_t88;
-                let lyapunov_dot_t41 = -0.5 - rise_t32;
-                let lyapunov_dot_t42 = rise_t32 * rise_int_t39;
+                let lyapunov_dot_t41 = -0.5 - rise_t30;
+                let lyapunov_dot_t42 = rise_t30 * rise_int_t39;
                 let lyapunov_dot_t43 = -4.0 * lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - rise_int_t32;
                 let lyapunov_dot_t45 = -0.5 * lyapunov_dot_t44;
                 let lyapunov_dot_t46 = lyapunov_dot_t41 + lyapunov_dot_t45;
                 let lyapunov_dot_t47 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t48 = rise_t36 * rise_int_t39;
+                let lyapunov_dot_t48 = rise_t34 * rise_int_t39;
                 let lyapunov_dot_t49 = -4.0 * lyapunov_dot_t48;
                 let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                 let lyapunov_dot_t51 = 0.5 * lyapunov_dot_t50;
@@ -10129,55 +10142,55 @@ pub mod bounded_c3 {
                         force_dot_t100,
                         lyapunov_dot_t76,
                     ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * rise_t40;
+                        let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t44;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t44 * rise_t44;
-                        let rise_int_t47 = rise_t40 * rise_int_t46;
+                        let rise_int_t46 = rise_t41 * rise_t41;
+                        let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t44 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = rise_t40 * rise_t44;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285715 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
                         let force_dot_t90 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t91 = rise_t42 * rise_t46;
+                        let force_dot_t91 = rise_t39 * rise_t43;
                         let force_dot_t92 = -3.0 * force_dot_t91;
                         let force_dot_t93 = force_dot_t90 + force_dot_t92;
                         let force_dot_t94 = -4.0 * force_dot_t93;
                         let force_dot_t95 = -4.0 * force_dot_t90;
-                        let force_dot_t96 = 2.0 * rise_t43;
+                        let force_dot_t96 = 2.0 * rise_t40;
                         let force_dot_t97 = force_dot_t95 + force_dot_t96;
                         let force_dot_t98 = force_dot_t94 + force_dot_t97;
                         let force_dot_t99 = -force_dot_t98;
-                        let lyapunov_dot_t59 = rise_t40 * rise_int_t53;
+                        let lyapunov_dot_t59 = switch_6 * rise_int_t53;
                         let lyapunov_dot_t60 = 4.0 * lyapunov_dot_t59;
                         let lyapunov_dot_t61 = rise_int_t46 + lyapunov_dot_t60;
                         let lyapunov_dot_t62 = -0.5 * lyapunov_dot_t61;
                         let lyapunov_dot_t63 = e_p_1 + lyapunov_dot_t62;
                         let lyapunov_dot_t64 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t65 = rise_t44 * rise_int_t53;
+                        let lyapunov_dot_t65 = rise_t41 * rise_int_t53;
                         let lyapunov_dot_t66 = 4.0 * lyapunov_dot_t65;
                         let lyapunov_dot_t67 = lyapunov_dot_t64 + lyapunov_dot_t66;
                         let lyapunov_dot_t68 = 0.5 * lyapunov_dot_t67;
@@ -10237,22 +10250,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t122): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t105 = rise_t49 * rise_t50;
-                let force_dot_t106 = -2.0 * rise_t48;
+                let force_dot_t105 = rise_t46 * rise_t47;
+                let force_dot_t106 = -2.0 * rise_t45;
                 let force_dot_t107 = force_dot_t106 - 1.0;
-                let force_dot_t108 = rise_t54 * force_dot_t105;
+                let force_dot_t108 = rise_t51 * force_dot_t105;
                 let force_dot_t109 = 4.0 * force_dot_t108;
-                let force_dot_t110 = rise_t51 * force_dot_t107;
+                let force_dot_t110 = rise_t48 * force_dot_t107;
                 let force_dot_t111 = force_dot_t109 + force_dot_t110;
                 (sigma_t4, force_dot_t111)
             } else {
@@ -10260,21 +10273,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t120): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t112 = rise_t57 * rise_t58;
-                        let force_dot_t113 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t112 = rise_t53 * rise_t54;
+                        let force_dot_t113 = 2.0 * switch_26;
                         let force_dot_t114 = 1.0 + force_dot_t113;
-                        let force_dot_t115 = rise_t62 * force_dot_t112;
+                        let force_dot_t115 = rise_t58 * force_dot_t112;
                         let force_dot_t116 = -4.0 * force_dot_t115;
-                        let force_dot_t117 = rise_t59 * force_dot_t114;
+                        let force_dot_t117 = rise_t55 * force_dot_t114;
                         let force_dot_t118 = force_dot_t116 + force_dot_t117;
                         let force_dot_t119 = -force_dot_t118;
                         (rise_8, force_dot_t119)
@@ -10323,55 +10336,55 @@ pub mod bounded_c3 {
                 force_dot_t147,
                 lyapunov_dot_t119,
             ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t64;
+                let rise_int_t56 = 0.5 * rise_t60;
                 let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t68;
+                let rise_int_t58 = 0.5 * rise_t64;
                 let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t68 * rise_t68;
-                let rise_int_t61 = rise_t64 * rise_int_t60;
+                let rise_int_t60 = rise_t64 * rise_t64;
+                let rise_int_t61 = rise_t60 * rise_int_t60;
                 let rise_int_t62 = -0.5 * rise_int_t61;
                 let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t68 * rise_int_t60;
+                let rise_int_t64 = rise_t64 * rise_int_t60;
                 let rise_int_t65 = 0.5 * rise_int_t64;
                 let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t64 * rise_t68;
+                let rise_int_t67 = rise_t60 * rise_t64;
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285715 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
                 let force_dot_t126 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_dot_t127 = rise_t66 * rise_t70;
+                let force_dot_t127 = rise_t62 * rise_t66;
                 let force_dot_t128 = 3.0 * force_dot_t127;
                 let force_dot_t129 = force_dot_t126 + force_dot_t128;
                 let force_dot_t130 = 4.0 * force_dot_t129;
                 let force_dot_t131 = 4.0 * force_dot_t126;
-                let force_dot_t132 = 2.0 * rise_t67;
+                let force_dot_t132 = 2.0 * rise_t63;
                 let force_dot_t133 = force_dot_t131 + force_dot_t132;
                 let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                let lyapunov_dot_t82 = -0.5 - rise_t64;
-                let lyapunov_dot_t83 = rise_t64 * rise_int_t67;
+                let lyapunov_dot_t82 = -0.5 - rise_t60;
+                let lyapunov_dot_t83 = rise_t60 * rise_int_t67;
                 let lyapunov_dot_t84 = -4.0 * lyapunov_dot_t83;
                 let lyapunov_dot_t85 = lyapunov_dot_t84 - rise_int_t60;
                 let lyapunov_dot_t86 = -0.5 * lyapunov_dot_t85;
                 let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
                 let lyapunov_dot_t88 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t89 = rise_t68 * rise_int_t67;
+                let lyapunov_dot_t89 = rise_t64 * rise_int_t67;
                 let lyapunov_dot_t90 = -4.0 * lyapunov_dot_t89;
                 let lyapunov_dot_t91 = lyapunov_dot_t88 + lyapunov_dot_t90;
                 let lyapunov_dot_t92 = 0.5 * lyapunov_dot_t91;
@@ -10402,55 +10415,55 @@ pub mod bounded_c3 {
                         force_dot_t145,
                         lyapunov_dot_t117,
                     ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * rise_t72;
+                        let rise_int_t70 = 0.5 * switch_10;
                         let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t76;
+                        let rise_int_t72 = 0.5 * rise_t71;
                         let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t76 * rise_t76;
-                        let rise_int_t75 = rise_t72 * rise_int_t74;
+                        let rise_int_t74 = rise_t71 * rise_t71;
+                        let rise_int_t75 = switch_10 * rise_int_t74;
                         let rise_int_t76 = -0.5 * rise_int_t75;
                         let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t76 * rise_int_t74;
+                        let rise_int_t78 = rise_t71 * rise_int_t74;
                         let rise_int_t79 = 0.5 * rise_int_t78;
                         let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = rise_t72 * rise_t76;
+                        let rise_int_t81 = switch_10 * rise_t71;
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285715 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
                         let force_dot_t135 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_dot_t136 = rise_t74 * rise_t78;
+                        let force_dot_t136 = rise_t69 * rise_t73;
                         let force_dot_t137 = -3.0 * force_dot_t136;
                         let force_dot_t138 = force_dot_t135 + force_dot_t137;
                         let force_dot_t139 = -4.0 * force_dot_t138;
                         let force_dot_t140 = -4.0 * force_dot_t135;
-                        let force_dot_t141 = 2.0 * rise_t75;
+                        let force_dot_t141 = 2.0 * rise_t70;
                         let force_dot_t142 = force_dot_t140 + force_dot_t141;
                         let force_dot_t143 = force_dot_t139 + force_dot_t142;
                         let force_dot_t144 = -force_dot_t143;
-                        let lyapunov_dot_t100 = rise_t72 * rise_int_t81;
+                        let lyapunov_dot_t100 = switch_10 * rise_int_t81;
                         let lyapunov_dot_t101 = 4.0 * lyapunov_dot_t100;
                         let lyapunov_dot_t102 = rise_int_t74 + lyapunov_dot_t101;
                         let lyapunov_dot_t103 = -0.5 * lyapunov_dot_t102;
                         let lyapunov_dot_t104 = e_p_2 + lyapunov_dot_t103;
                         let lyapunov_dot_t105 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t106 = rise_t76 * rise_int_t81;
+                        let lyapunov_dot_t106 = rise_t71 * rise_int_t81;
                         let lyapunov_dot_t107 = 4.0 * lyapunov_dot_t106;
                         let lyapunov_dot_t108 = lyapunov_dot_t105 + lyapunov_dot_t107;
                         let lyapunov_dot_t109 = 0.5 * lyapunov_dot_t108;
@@ -10516,22 +10529,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t167): (f32, f32) = if lyapunov_z_3 < -0.5 {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_dot_t150 = rise_t81 * rise_t82;
-                let force_dot_t151 = -2.0 * rise_t80;
+                let force_dot_t150 = rise_t76 * rise_t77;
+                let force_dot_t151 = -2.0 * rise_t75;
                 let force_dot_t152 = force_dot_t151 - 1.0;
-                let force_dot_t153 = rise_t86 * force_dot_t150;
+                let force_dot_t153 = rise_t81 * force_dot_t150;
                 let force_dot_t154 = 4.0 * force_dot_t153;
-                let force_dot_t155 = rise_t83 * force_dot_t152;
+                let force_dot_t155 = rise_t78 * force_dot_t152;
                 let force_dot_t156 = force_dot_t154 + force_dot_t155;
                 (sigma_t8, force_dot_t156)
             } else {
@@ -10539,21 +10552,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t165): (f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_dot_t157 = rise_t89 * rise_t90;
-                        let force_dot_t158 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_dot_t157 = rise_t83 * rise_t84;
+                        let force_dot_t158 = 2.0 * switch_34;
                         let force_dot_t159 = 1.0 + force_dot_t158;
-                        let force_dot_t160 = rise_t94 * force_dot_t157;
+                        let force_dot_t160 = rise_t88 * force_dot_t157;
                         let force_dot_t161 = -4.0 * force_dot_t160;
-                        let force_dot_t162 = rise_t91 * force_dot_t159;
+                        let force_dot_t162 = rise_t85 * force_dot_t159;
                         let force_dot_t163 = force_dot_t161 + force_dot_t162;
                         let force_dot_t164 = -force_dot_t163;
                         (rise_12, force_dot_t164)
@@ -10912,30 +10925,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_0
                         <= 1.5
                     {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t10 = rise_t9 * rise_t13;
                         let force_dot_t11 = -3.0 * force_dot_t10;
                         let force_dot_t12 = force_dot_t9 + force_dot_t11;
                         let force_dot_t13 = -4.0 * force_dot_t12;
                         let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t15 = 2.0 * rise_t10;
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
@@ -10970,59 +10983,59 @@ pub mod bounded_c3 {
             let force_dot_t26 = 0.041666666666666664 * force_dot_t25;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t26)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t33): (f64, f64, f64) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t33): (f64, f64, f64) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666666666666664 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666666666666664 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666666666666666 * u_d_omega_t7;
-                let force_dot_t27 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t32,
                 ): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t31,
                     ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666666666666664
-                            * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666666666666664
+                            * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666666666666666 * u_d_omega_t9;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t28)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666666666666664
-                            * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666666666666664
+                            * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666666666666664 * u_d_omega_t13;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666666666666664 * force_dot_t29;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t30)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t30)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t31)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t31)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t32)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t32)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t33)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t33)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -11040,22 +11053,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t52): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t35 = rise_t17 * rise_t18;
-                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t35 = rise_t16 * rise_t17;
+                let force_dot_t36 = -2.0 * rise_t15;
                 let force_dot_t37 = force_dot_t36 - 1.0;
-                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t38 = rise_t21 * force_dot_t35;
                 let force_dot_t39 = 4.0 * force_dot_t38;
-                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t40 = rise_t18 * force_dot_t37;
                 let force_dot_t41 = force_dot_t39 + force_dot_t40;
                 (sigma_t0, force_dot_t41)
             } else {
@@ -11063,21 +11076,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t50): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t42 = rise_t25 * rise_t26;
-                        let force_dot_t43 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t42 = rise_t23 * rise_t24;
+                        let force_dot_t43 = 2.0 * switch_18;
                         let force_dot_t44 = 1.0 + force_dot_t43;
-                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t45 = rise_t28 * force_dot_t42;
                         let force_dot_t46 = -4.0 * force_dot_t45;
-                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t47 = rise_t25 * force_dot_t44;
                         let force_dot_t48 = force_dot_t46 + force_dot_t47;
                         let force_dot_t49 = -force_dot_t48;
                         (rise_4, force_dot_t49)
@@ -11104,30 +11117,30 @@ pub mod bounded_c3 {
             let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f64, f64, f64) = if e_p_1
                 < -0.5
             {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t58 = rise_t32 * rise_t36;
                 let force_dot_t59 = 3.0 * force_dot_t58;
                 let force_dot_t60 = force_dot_t57 + force_dot_t59;
                 let force_dot_t61 = 4.0 * force_dot_t60;
                 let force_dot_t62 = 4.0 * force_dot_t57;
-                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t63 = 2.0 * rise_t33;
                 let force_dot_t64 = force_dot_t62 + force_dot_t63;
                 let force_dot_t65 = force_dot_t61 + force_dot_t64;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
@@ -11140,30 +11153,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f64, f64, f64) = if e_p_1
                         <= 1.5
                     {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t67 = rise_t39 * rise_t43;
                         let force_dot_t68 = -3.0 * force_dot_t67;
                         let force_dot_t69 = force_dot_t66 + force_dot_t68;
                         let force_dot_t70 = -4.0 * force_dot_t69;
                         let force_dot_t71 = -4.0 * force_dot_t66;
-                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t72 = 2.0 * rise_t40;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = force_dot_t70 + force_dot_t73;
                         let force_dot_t75 = -force_dot_t74;
@@ -11185,72 +11198,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t91): (f64, f64, f64) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666666666666664 * u_d_omega_t21;
             let force_dot_t82 = 36.0 + force_dot_t81;
             let force_dot_t83 = 0.041666666666666664 * force_dot_t82;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t83)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t83)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t90): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t90): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666666666666664 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666666666666666 * u_d_omega_t23;
-                let force_dot_t84 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t84)
+                let force_dot_t84 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t84)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t89,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t88,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666666666666664
-                            * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666666666666664
+                            * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666666666666666 * u_d_omega_t25;
-                        let force_dot_t85 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t85)
+                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t85)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666666666666664
-                            * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666666666666664
+                            * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666666666666664 * u_d_omega_t29;
                         let force_dot_t86 = force_dot_t81 - 36.0;
                         let force_dot_t87 = 0.041666666666666664 * force_dot_t86;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t87)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t87)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t88)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t88)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t89)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t89)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t90)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t90)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -11268,22 +11281,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t109): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t92 = rise_t49 * rise_t50;
-                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t92 = rise_t46 * rise_t47;
+                let force_dot_t93 = -2.0 * rise_t45;
                 let force_dot_t94 = force_dot_t93 - 1.0;
-                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t95 = rise_t51 * force_dot_t92;
                 let force_dot_t96 = 4.0 * force_dot_t95;
-                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t97 = rise_t48 * force_dot_t94;
                 let force_dot_t98 = force_dot_t96 + force_dot_t97;
                 (sigma_t4, force_dot_t98)
             } else {
@@ -11291,21 +11304,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t107): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t99 = rise_t57 * rise_t58;
-                        let force_dot_t100 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t99 = rise_t53 * rise_t54;
+                        let force_dot_t100 = 2.0 * switch_26;
                         let force_dot_t101 = 1.0 + force_dot_t100;
-                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t102 = rise_t58 * force_dot_t99;
                         let force_dot_t103 = -4.0 * force_dot_t102;
-                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t104 = rise_t55 * force_dot_t101;
                         let force_dot_t105 = force_dot_t103 + force_dot_t104;
                         let force_dot_t106 = -force_dot_t105;
                         (rise_8, force_dot_t106)
@@ -11334,30 +11347,30 @@ pub mod bounded_c3 {
             let (u_sigma_t11, u_d_sigma_t53, force_dot_t135): (f64, f64, f64) = if e_p_2
                 < -0.5
             {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
                 let force_dot_t114 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_dot_t115 = rise_t66 * rise_t70;
+                let force_dot_t115 = rise_t62 * rise_t66;
                 let force_dot_t116 = 3.0 * force_dot_t115;
                 let force_dot_t117 = force_dot_t114 + force_dot_t116;
                 let force_dot_t118 = 4.0 * force_dot_t117;
                 let force_dot_t119 = 4.0 * force_dot_t114;
-                let force_dot_t120 = 2.0 * rise_t67;
+                let force_dot_t120 = 2.0 * rise_t63;
                 let force_dot_t121 = force_dot_t119 + force_dot_t120;
                 let force_dot_t122 = force_dot_t118 + force_dot_t121;
                 (u_sigma_t8, u_d_sigma_t42, force_dot_t122)
@@ -11370,30 +11383,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t9, u_d_sigma_t51, force_dot_t133): (f64, f64, f64) = if e_p_2
                         <= 1.5
                     {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
                         let force_dot_t123 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_dot_t124 = rise_t74 * rise_t78;
+                        let force_dot_t124 = rise_t69 * rise_t73;
                         let force_dot_t125 = -3.0 * force_dot_t124;
                         let force_dot_t126 = force_dot_t123 + force_dot_t125;
                         let force_dot_t127 = -4.0 * force_dot_t126;
                         let force_dot_t128 = -4.0 * force_dot_t123;
-                        let force_dot_t129 = 2.0 * rise_t75;
+                        let force_dot_t129 = 2.0 * rise_t70;
                         let force_dot_t130 = force_dot_t128 + force_dot_t129;
                         let force_dot_t131 = force_dot_t127 + force_dot_t130;
                         let force_dot_t132 = -force_dot_t131;
@@ -11415,72 +11428,72 @@ pub mod bounded_c3 {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t148): (f64, f64, f64) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666666666666664 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
             let force_dot_t139 = 36.0 + force_dot_t138;
             let force_dot_t140 = 0.041666666666666664 * force_dot_t139;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t140)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t140)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t147): (f64, f64, f64) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t147): (f64, f64, f64) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666666666666664 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t141 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t141)
+                let force_dot_t141 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t141)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t146,
                 ): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t145,
                     ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t142 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t142)
+                        let force_dot_t142 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t142)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
                         let force_dot_t143 = force_dot_t138 - 36.0;
                         let force_dot_t144 = 0.041666666666666664 * force_dot_t143;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t144)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t144)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t145)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t145)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t146)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t146)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t147)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t147)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -11498,22 +11511,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t166): (f64, f64) = if lyapunov_z_3 < -0.5 {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_dot_t149 = rise_t81 * rise_t82;
-                let force_dot_t150 = -2.0 * rise_t80;
+                let force_dot_t149 = rise_t76 * rise_t77;
+                let force_dot_t150 = -2.0 * rise_t75;
                 let force_dot_t151 = force_dot_t150 - 1.0;
-                let force_dot_t152 = rise_t86 * force_dot_t149;
+                let force_dot_t152 = rise_t81 * force_dot_t149;
                 let force_dot_t153 = 4.0 * force_dot_t152;
-                let force_dot_t154 = rise_t83 * force_dot_t151;
+                let force_dot_t154 = rise_t78 * force_dot_t151;
                 let force_dot_t155 = force_dot_t153 + force_dot_t154;
                 (sigma_t8, force_dot_t155)
             } else {
@@ -11521,21 +11534,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t164): (f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_dot_t156 = rise_t89 * rise_t90;
-                        let force_dot_t157 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_dot_t156 = rise_t83 * rise_t84;
+                        let force_dot_t157 = 2.0 * switch_34;
                         let force_dot_t158 = 1.0 + force_dot_t157;
-                        let force_dot_t159 = rise_t94 * force_dot_t156;
+                        let force_dot_t159 = rise_t88 * force_dot_t156;
                         let force_dot_t160 = -4.0 * force_dot_t159;
-                        let force_dot_t161 = rise_t91 * force_dot_t158;
+                        let force_dot_t161 = rise_t85 * force_dot_t158;
                         let force_dot_t162 = force_dot_t160 + force_dot_t161;
                         let force_dot_t163 = -force_dot_t162;
                         (rise_12, force_dot_t163)
@@ -11826,30 +11839,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_0
                         <= 1.5
                     {
-                        let rise_t8 = e_p_0 - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let u_d_sigma_t7 = rise_t9 * rise_t10;
-                        let u_d_sigma_t8 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let u_d_sigma_t7 = rise_t8 * rise_t9;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
                         let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t14 * u_d_sigma_t7;
+                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
                         let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t11 * u_d_sigma_t9;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
                         let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
                         let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t9;
-                        let force_dot_t10 = rise_t10 * rise_t14;
+                        let force_dot_t10 = rise_t9 * rise_t13;
                         let force_dot_t11 = -3.0 * force_dot_t10;
                         let force_dot_t12 = force_dot_t9 + force_dot_t11;
                         let force_dot_t13 = -4.0 * force_dot_t12;
                         let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t11;
+                        let force_dot_t15 = 2.0 * rise_t10;
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
@@ -11884,57 +11897,57 @@ pub mod bounded_c3 {
             let force_dot_t26 = 0.041666668 * force_dot_t25;
             (omega_1_excess_t16, u_d_omega_t6, force_dot_t26)
         } else {
-            let (omega_1_excess_t32, u_d_omega_t17, force_dot_t33): (f32, f32, f32) = if e_v_0
+            let (omega_1_excess_t30, u_d_omega_t17, force_dot_t33): (f32, f32, f32) = if e_v_0
                 < -1.0
             {
-                let omega_1_excess_t17 = 1.0 + e_v_0;
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t17 = switch_13 * switch_13;
                 let omega_1_excess_t18 = omega_1_excess_t17 * omega_1_excess_t17;
-                let omega_1_excess_t19 = omega_1_excess_t18 * omega_1_excess_t18;
-                let omega_1_excess_t20 = -0.041666668 * omega_1_excess_t19;
-                let u_d_omega_t7 = omega_1_excess_t17 * omega_1_excess_t18;
+                let omega_1_excess_t19 = -0.041666668 * omega_1_excess_t18;
+                let u_d_omega_t7 = switch_13 * omega_1_excess_t17;
                 let u_d_omega_t8 = -0.16666667 * u_d_omega_t7;
-                let force_dot_t27 = -0.5 * omega_1_excess_t18;
-                (omega_1_excess_t20, u_d_omega_t8, force_dot_t27)
+                let force_dot_t27 = -0.5 * omega_1_excess_t17;
+                (omega_1_excess_t19, u_d_omega_t8, force_dot_t27)
             } else {
                 let (
-                    omega_1_excess_t31,
+                    omega_1_excess_t29,
                     u_d_omega_t16,
                     force_dot_t32,
                 ): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t30,
+                        omega_1_excess_t28,
                         u_d_omega_t15,
                         force_dot_t31,
                     ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t21 = e_v_0 - 1.0;
-                        let omega_1_excess_t22 = omega_1_excess_t21 * omega_1_excess_t21;
-                        let omega_1_excess_t23 = omega_1_excess_t22 * omega_1_excess_t22;
-                        let omega_1_excess_t24 = 0.041666668 * omega_1_excess_t23;
-                        let u_d_omega_t9 = omega_1_excess_t21 * omega_1_excess_t22;
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t20 = switch_14 * switch_14;
+                        let omega_1_excess_t21 = omega_1_excess_t20 * omega_1_excess_t20;
+                        let omega_1_excess_t22 = 0.041666668 * omega_1_excess_t21;
+                        let u_d_omega_t9 = switch_14 * omega_1_excess_t20;
                         let u_d_omega_t10 = 0.16666667 * u_d_omega_t9;
-                        let force_dot_t28 = 0.5 * omega_1_excess_t22;
-                        (omega_1_excess_t24, u_d_omega_t10, force_dot_t28)
+                        let force_dot_t28 = 0.5 * omega_1_excess_t20;
+                        (omega_1_excess_t22, u_d_omega_t10, force_dot_t28)
                     } else {
-                        let omega_1_excess_t25 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t26 = omega_1_excess_t2 + omega_1_excess_t25;
-                        let omega_1_excess_t27 = omega_1_excess_t3 + omega_1_excess_t26;
-                        let omega_1_excess_t28 = omega_1_excess_t27 - 15.0;
-                        let omega_1_excess_t29 = 0.041666668 * omega_1_excess_t28;
+                        let omega_1_excess_t23 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t24 = omega_1_excess_t2 + omega_1_excess_t23;
+                        let omega_1_excess_t25 = omega_1_excess_t3 + omega_1_excess_t24;
+                        let omega_1_excess_t26 = omega_1_excess_t25 - 15.0;
+                        let omega_1_excess_t27 = 0.041666668 * omega_1_excess_t26;
                         let u_d_omega_t11 = -36.0 * e_v_0;
                         let u_d_omega_t12 = u_d_omega_t0 + u_d_omega_t11;
                         let u_d_omega_t13 = 28.0 + u_d_omega_t12;
                         let u_d_omega_t14 = 0.041666668 * u_d_omega_t13;
                         let force_dot_t29 = force_dot_t24 - 36.0;
                         let force_dot_t30 = 0.041666668 * force_dot_t29;
-                        (omega_1_excess_t29, u_d_omega_t14, force_dot_t30)
+                        (omega_1_excess_t27, u_d_omega_t14, force_dot_t30)
                     };
-                    (omega_1_excess_t30, u_d_omega_t15, force_dot_t31)
+                    (omega_1_excess_t28, u_d_omega_t15, force_dot_t31)
                 };
-                (omega_1_excess_t31, u_d_omega_t16, force_dot_t32)
+                (omega_1_excess_t29, u_d_omega_t16, force_dot_t32)
             };
-            (omega_1_excess_t32, u_d_omega_t17, force_dot_t33)
+            (omega_1_excess_t30, u_d_omega_t17, force_dot_t33)
         };
         let u_omega = e_v_0 + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t18;
@@ -11952,22 +11965,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t3, force_dot_t52): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t16 = -0.5 - lyapunov_z;
-                let rise_t17 = 1.0 - rise_t16;
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t16 * rise_t16;
-                let rise_t21 = rise_t16 + rise_t20;
-                let rise_t22 = 0.5 + rise_t21;
-                let rise_t23 = rise_t19 * rise_t22;
-                let rise_3 = 1.0 - rise_t23;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let force_dot_t35 = rise_t17 * rise_t18;
-                let force_dot_t36 = -2.0 * rise_t16;
+                let force_dot_t35 = rise_t16 * rise_t17;
+                let force_dot_t36 = -2.0 * rise_t15;
                 let force_dot_t37 = force_dot_t36 - 1.0;
-                let force_dot_t38 = rise_t22 * force_dot_t35;
+                let force_dot_t38 = rise_t21 * force_dot_t35;
                 let force_dot_t39 = 4.0 * force_dot_t38;
-                let force_dot_t40 = rise_t19 * force_dot_t37;
+                let force_dot_t40 = rise_t18 * force_dot_t37;
                 let force_dot_t41 = force_dot_t39 + force_dot_t40;
                 (sigma_t0, force_dot_t41)
             } else {
@@ -11975,21 +11988,21 @@ pub mod bounded_c3 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t50): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let rise_t24 = lyapunov_z - 0.5;
-                        let rise_t25 = 1.0 - rise_t24;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t24 * rise_t24;
-                        let rise_t29 = rise_t24 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
-                        let force_dot_t42 = rise_t25 * rise_t26;
-                        let force_dot_t43 = 2.0 * rise_t24;
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_18;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_18 * switch_18;
+                        let rise_t27 = switch_18 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t42 = rise_t23 * rise_t24;
+                        let force_dot_t43 = 2.0 * switch_18;
                         let force_dot_t44 = 1.0 + force_dot_t43;
-                        let force_dot_t45 = rise_t30 * force_dot_t42;
+                        let force_dot_t45 = rise_t28 * force_dot_t42;
                         let force_dot_t46 = -4.0 * force_dot_t45;
-                        let force_dot_t47 = rise_t27 * force_dot_t44;
+                        let force_dot_t47 = rise_t25 * force_dot_t44;
                         let force_dot_t48 = force_dot_t46 + force_dot_t47;
                         let force_dot_t49 = -force_dot_t48;
                         (rise_4, force_dot_t49)
@@ -12016,30 +12029,30 @@ pub mod bounded_c3 {
             let (u_sigma_t7, u_d_sigma_t35, force_dot_t78): (f32, f32, f32) = if e_p_1
                 < -0.5
             {
-                let rise_t32 = -0.5 - e_p_1;
-                let rise_t33 = 1.0 - rise_t32;
-                let rise_t34 = rise_t33 * rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t32 * rise_t32;
-                let rise_t37 = rise_t32 + rise_t36;
-                let rise_t38 = 0.5 + rise_t37;
-                let rise_t39 = rise_t35 * rise_t38;
-                let rise_5 = 1.0 - rise_t39;
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t33 * rise_t34;
-                let u_d_sigma_t19 = -2.0 * rise_t32;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = -2.0 * rise_t30;
                 let u_d_sigma_t20 = u_d_sigma_t19 - 1.0;
-                let u_d_sigma_t21 = rise_t38 * u_d_sigma_t18;
+                let u_d_sigma_t21 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t22 = 4.0 * u_d_sigma_t21;
-                let u_d_sigma_t23 = rise_t35 * u_d_sigma_t20;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t20;
                 let u_d_sigma_t24 = u_d_sigma_t22 + u_d_sigma_t23;
                 let force_dot_t57 = u_d_sigma_t18 * u_d_sigma_t20;
-                let force_dot_t58 = rise_t34 * rise_t38;
+                let force_dot_t58 = rise_t32 * rise_t36;
                 let force_dot_t59 = 3.0 * force_dot_t58;
                 let force_dot_t60 = force_dot_t57 + force_dot_t59;
                 let force_dot_t61 = 4.0 * force_dot_t60;
                 let force_dot_t62 = 4.0 * force_dot_t57;
-                let force_dot_t63 = 2.0 * rise_t35;
+                let force_dot_t63 = 2.0 * rise_t33;
                 let force_dot_t64 = force_dot_t62 + force_dot_t63;
                 let force_dot_t65 = force_dot_t61 + force_dot_t64;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t65)
@@ -12052,30 +12065,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t5, u_d_sigma_t33, force_dot_t76): (f32, f32, f32) = if e_p_1
                         <= 1.5
                     {
-                        let rise_t40 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - rise_t40;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t40 * rise_t40;
-                        let rise_t45 = rise_t40 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
-                        let u_d_sigma_t25 = rise_t41 * rise_t42;
-                        let u_d_sigma_t26 = 2.0 * rise_t40;
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
                         let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
-                        let u_d_sigma_t28 = rise_t46 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t27;
                         let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let force_dot_t66 = u_d_sigma_t25 * u_d_sigma_t27;
-                        let force_dot_t67 = rise_t42 * rise_t46;
+                        let force_dot_t67 = rise_t39 * rise_t43;
                         let force_dot_t68 = -3.0 * force_dot_t67;
                         let force_dot_t69 = force_dot_t66 + force_dot_t68;
                         let force_dot_t70 = -4.0 * force_dot_t69;
                         let force_dot_t71 = -4.0 * force_dot_t66;
-                        let force_dot_t72 = 2.0 * rise_t43;
+                        let force_dot_t72 = 2.0 * rise_t40;
                         let force_dot_t73 = force_dot_t71 + force_dot_t72;
                         let force_dot_t74 = force_dot_t70 + force_dot_t73;
                         let force_dot_t75 = -force_dot_t74;
@@ -12097,70 +12110,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_2, u_d_omega_t34, force_dot_t91): (f32, f32, f32) = if e_v_1
             < -2.0
         {
-            let omega_1_excess_t33 = 18.0 * omega_1_excess_t4;
-            let omega_1_excess_t34 = omega_1_excess_t6 + omega_1_excess_t33;
-            let omega_1_excess_t35 = omega_1_excess_t34 + omega_1_excess_t7;
-            let omega_1_excess_t36 = 15.0 + omega_1_excess_t35;
-            let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+            let omega_1_excess_t31 = 18.0 * omega_1_excess_t4;
+            let omega_1_excess_t32 = omega_1_excess_t6 + omega_1_excess_t31;
+            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t7;
+            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
+            let omega_1_excess_t35 = 0.041666668 * omega_1_excess_t34;
             let u_d_omega_t19 = 36.0 * e_v_1;
             let u_d_omega_t20 = u_d_omega_t1 + u_d_omega_t19;
             let u_d_omega_t21 = 28.0 + u_d_omega_t20;
             let u_d_omega_t22 = 0.041666668 * u_d_omega_t21;
             let force_dot_t82 = 36.0 + force_dot_t81;
             let force_dot_t83 = 0.041666668 * force_dot_t82;
-            (omega_1_excess_t37, u_d_omega_t22, force_dot_t83)
+            (omega_1_excess_t35, u_d_omega_t22, force_dot_t83)
         } else {
-            let (omega_1_excess_t53, u_d_omega_t33, force_dot_t90): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t49, u_d_omega_t33, force_dot_t90): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
-                let omega_1_excess_t38 = 1.0 + e_v_1;
-                let omega_1_excess_t39 = omega_1_excess_t38 * omega_1_excess_t38;
-                let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                let omega_1_excess_t41 = -0.041666668 * omega_1_excess_t40;
-                let u_d_omega_t23 = omega_1_excess_t38 * omega_1_excess_t39;
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t36 = switch_21 * switch_21;
+                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
+                let omega_1_excess_t38 = -0.041666668 * omega_1_excess_t37;
+                let u_d_omega_t23 = switch_21 * omega_1_excess_t36;
                 let u_d_omega_t24 = -0.16666667 * u_d_omega_t23;
-                let force_dot_t84 = -0.5 * omega_1_excess_t39;
-                (omega_1_excess_t41, u_d_omega_t24, force_dot_t84)
+                let force_dot_t84 = -0.5 * omega_1_excess_t36;
+                (omega_1_excess_t38, u_d_omega_t24, force_dot_t84)
             } else {
                 let (
-                    omega_1_excess_t52,
+                    omega_1_excess_t48,
                     u_d_omega_t32,
                     force_dot_t89,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t51,
+                        omega_1_excess_t47,
                         u_d_omega_t31,
                         force_dot_t88,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t42 = e_v_1 - 1.0;
-                        let omega_1_excess_t43 = omega_1_excess_t42 * omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t43 * omega_1_excess_t43;
-                        let omega_1_excess_t45 = 0.041666668 * omega_1_excess_t44;
-                        let u_d_omega_t25 = omega_1_excess_t42 * omega_1_excess_t43;
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t39 = switch_22 * switch_22;
+                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
+                        let omega_1_excess_t41 = 0.041666668 * omega_1_excess_t40;
+                        let u_d_omega_t25 = switch_22 * omega_1_excess_t39;
                         let u_d_omega_t26 = 0.16666667 * u_d_omega_t25;
-                        let force_dot_t85 = 0.5 * omega_1_excess_t43;
-                        (omega_1_excess_t45, u_d_omega_t26, force_dot_t85)
+                        let force_dot_t85 = 0.5 * omega_1_excess_t39;
+                        (omega_1_excess_t41, u_d_omega_t26, force_dot_t85)
                     } else {
-                        let omega_1_excess_t46 = -18.0 * omega_1_excess_t4;
-                        let omega_1_excess_t47 = omega_1_excess_t6 + omega_1_excess_t46;
-                        let omega_1_excess_t48 = omega_1_excess_t7 + omega_1_excess_t47;
-                        let omega_1_excess_t49 = omega_1_excess_t48 - 15.0;
-                        let omega_1_excess_t50 = 0.041666668 * omega_1_excess_t49;
+                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t4;
+                        let omega_1_excess_t43 = omega_1_excess_t6 + omega_1_excess_t42;
+                        let omega_1_excess_t44 = omega_1_excess_t7 + omega_1_excess_t43;
+                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
+                        let omega_1_excess_t46 = 0.041666668 * omega_1_excess_t45;
                         let u_d_omega_t27 = -36.0 * e_v_1;
                         let u_d_omega_t28 = u_d_omega_t1 + u_d_omega_t27;
                         let u_d_omega_t29 = 28.0 + u_d_omega_t28;
                         let u_d_omega_t30 = 0.041666668 * u_d_omega_t29;
                         let force_dot_t86 = force_dot_t81 - 36.0;
                         let force_dot_t87 = 0.041666668 * force_dot_t86;
-                        (omega_1_excess_t50, u_d_omega_t30, force_dot_t87)
+                        (omega_1_excess_t46, u_d_omega_t30, force_dot_t87)
                     };
-                    (omega_1_excess_t51, u_d_omega_t31, force_dot_t88)
+                    (omega_1_excess_t47, u_d_omega_t31, force_dot_t88)
                 };
-                (omega_1_excess_t52, u_d_omega_t32, force_dot_t89)
+                (omega_1_excess_t48, u_d_omega_t32, force_dot_t89)
             };
-            (omega_1_excess_t53, u_d_omega_t33, force_dot_t90)
+            (omega_1_excess_t49, u_d_omega_t33, force_dot_t90)
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let u_d_omega_2 = 1.0 + u_d_omega_t34;
@@ -12178,22 +12191,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t109): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let rise_t48 = -0.5 - lyapunov_z_2;
-                let rise_t49 = 1.0 - rise_t48;
-                let rise_t50 = rise_t49 * rise_t49;
-                let rise_t51 = rise_t50 * rise_t50;
-                let rise_t52 = rise_t48 * rise_t48;
-                let rise_t53 = rise_t48 + rise_t52;
-                let rise_t54 = 0.5 + rise_t53;
-                let rise_t55 = rise_t51 * rise_t54;
-                let rise_7 = 1.0 - rise_t55;
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = 1.0 - rise_t45;
+                let rise_t47 = rise_t46 * rise_t46;
+                let rise_t48 = rise_t47 * rise_t47;
+                let rise_t49 = rise_t45 * rise_t45;
+                let rise_t50 = rise_t45 + rise_t49;
+                let rise_t51 = 0.5 + rise_t50;
+                let rise_t52 = rise_t48 * rise_t51;
+                let rise_7 = 1.0 - rise_t52;
                 let sigma_t4 = -rise_7;
-                let force_dot_t92 = rise_t49 * rise_t50;
-                let force_dot_t93 = -2.0 * rise_t48;
+                let force_dot_t92 = rise_t46 * rise_t47;
+                let force_dot_t93 = -2.0 * rise_t45;
                 let force_dot_t94 = force_dot_t93 - 1.0;
-                let force_dot_t95 = rise_t54 * force_dot_t92;
+                let force_dot_t95 = rise_t51 * force_dot_t92;
                 let force_dot_t96 = 4.0 * force_dot_t95;
-                let force_dot_t97 = rise_t51 * force_dot_t94;
+                let force_dot_t97 = rise_t48 * force_dot_t94;
                 let force_dot_t98 = force_dot_t96 + force_dot_t97;
                 (sigma_t4, force_dot_t98)
             } else {
@@ -12201,21 +12214,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t107): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let rise_t56 = lyapunov_z_2 - 0.5;
-                        let rise_t57 = 1.0 - rise_t56;
-                        let rise_t58 = rise_t57 * rise_t57;
-                        let rise_t59 = rise_t58 * rise_t58;
-                        let rise_t60 = rise_t56 * rise_t56;
-                        let rise_t61 = rise_t56 + rise_t60;
-                        let rise_t62 = 0.5 + rise_t61;
-                        let rise_t63 = rise_t59 * rise_t62;
-                        let rise_8 = 1.0 - rise_t63;
-                        let force_dot_t99 = rise_t57 * rise_t58;
-                        let force_dot_t100 = 2.0 * rise_t56;
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = 1.0 - switch_26;
+                        let rise_t54 = rise_t53 * rise_t53;
+                        let rise_t55 = rise_t54 * rise_t54;
+                        let rise_t56 = switch_26 * switch_26;
+                        let rise_t57 = switch_26 + rise_t56;
+                        let rise_t58 = 0.5 + rise_t57;
+                        let rise_t59 = rise_t55 * rise_t58;
+                        let rise_8 = 1.0 - rise_t59;
+                        let force_dot_t99 = rise_t53 * rise_t54;
+                        let force_dot_t100 = 2.0 * switch_26;
                         let force_dot_t101 = 1.0 + force_dot_t100;
-                        let force_dot_t102 = rise_t62 * force_dot_t99;
+                        let force_dot_t102 = rise_t58 * force_dot_t99;
                         let force_dot_t103 = -4.0 * force_dot_t102;
-                        let force_dot_t104 = rise_t59 * force_dot_t101;
+                        let force_dot_t104 = rise_t55 * force_dot_t101;
                         let force_dot_t105 = force_dot_t103 + force_dot_t104;
                         let force_dot_t106 = -force_dot_t105;
                         (rise_8, force_dot_t106)
@@ -12244,30 +12257,30 @@ pub mod bounded_c3 {
             let (u_sigma_t11, u_d_sigma_t53, force_dot_t135): (f32, f32, f32) = if e_p_2
                 < -0.5
             {
-                let rise_t64 = -0.5 - e_p_2;
-                let rise_t65 = 1.0 - rise_t64;
-                let rise_t66 = rise_t65 * rise_t65;
-                let rise_t67 = rise_t66 * rise_t66;
-                let rise_t68 = rise_t64 * rise_t64;
-                let rise_t69 = rise_t64 + rise_t68;
-                let rise_t70 = 0.5 + rise_t69;
-                let rise_t71 = rise_t67 * rise_t70;
-                let rise_9 = 1.0 - rise_t71;
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = 1.0 - rise_t60;
+                let rise_t62 = rise_t61 * rise_t61;
+                let rise_t63 = rise_t62 * rise_t62;
+                let rise_t64 = rise_t60 * rise_t60;
+                let rise_t65 = rise_t60 + rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t63 * rise_t66;
+                let rise_9 = 1.0 - rise_t67;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t65 * rise_t66;
-                let u_d_sigma_t37 = -2.0 * rise_t64;
+                let u_d_sigma_t36 = rise_t61 * rise_t62;
+                let u_d_sigma_t37 = -2.0 * rise_t60;
                 let u_d_sigma_t38 = u_d_sigma_t37 - 1.0;
-                let u_d_sigma_t39 = rise_t70 * u_d_sigma_t36;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t36;
                 let u_d_sigma_t40 = 4.0 * u_d_sigma_t39;
-                let u_d_sigma_t41 = rise_t67 * u_d_sigma_t38;
+                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t38;
                 let u_d_sigma_t42 = u_d_sigma_t40 + u_d_sigma_t41;
                 let force_dot_t114 = u_d_sigma_t36 * u_d_sigma_t38;
-                let force_dot_t115 = rise_t66 * rise_t70;
+                let force_dot_t115 = rise_t62 * rise_t66;
                 let force_dot_t116 = 3.0 * force_dot_t115;
                 let force_dot_t117 = force_dot_t114 + force_dot_t116;
                 let force_dot_t118 = 4.0 * force_dot_t117;
                 let force_dot_t119 = 4.0 * force_dot_t114;
-                let force_dot_t120 = 2.0 * rise_t67;
+                let force_dot_t120 = 2.0 * rise_t63;
                 let force_dot_t121 = force_dot_t119 + force_dot_t120;
                 let force_dot_t122 = force_dot_t118 + force_dot_t121;
                 (u_sigma_t8, u_d_sigma_t42, force_dot_t122)
@@ -12280,30 +12293,30 @@ pub mod bounded_c3 {
                     let (u_sigma_t9, u_d_sigma_t51, force_dot_t133): (f32, f32, f32) = if e_p_2
                         <= 1.5
                     {
-                        let rise_t72 = e_p_2 - 0.5;
-                        let rise_t73 = 1.0 - rise_t72;
-                        let rise_t74 = rise_t73 * rise_t73;
-                        let rise_t75 = rise_t74 * rise_t74;
-                        let rise_t76 = rise_t72 * rise_t72;
-                        let rise_t77 = rise_t72 + rise_t76;
-                        let rise_t78 = 0.5 + rise_t77;
-                        let rise_t79 = rise_t75 * rise_t78;
-                        let rise_10 = 1.0 - rise_t79;
-                        let u_d_sigma_t43 = rise_t73 * rise_t74;
-                        let u_d_sigma_t44 = 2.0 * rise_t72;
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = switch_10 * switch_10;
+                        let rise_t72 = switch_10 + rise_t71;
+                        let rise_t73 = 0.5 + rise_t72;
+                        let rise_t74 = rise_t70 * rise_t73;
+                        let rise_10 = 1.0 - rise_t74;
+                        let u_d_sigma_t43 = rise_t68 * rise_t69;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
                         let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
-                        let u_d_sigma_t46 = rise_t78 * u_d_sigma_t43;
+                        let u_d_sigma_t46 = rise_t73 * u_d_sigma_t43;
                         let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t75 * u_d_sigma_t45;
+                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t45;
                         let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
                         let u_d_sigma_t50 = -u_d_sigma_t49;
                         let force_dot_t123 = u_d_sigma_t43 * u_d_sigma_t45;
-                        let force_dot_t124 = rise_t74 * rise_t78;
+                        let force_dot_t124 = rise_t69 * rise_t73;
                         let force_dot_t125 = -3.0 * force_dot_t124;
                         let force_dot_t126 = force_dot_t123 + force_dot_t125;
                         let force_dot_t127 = -4.0 * force_dot_t126;
                         let force_dot_t128 = -4.0 * force_dot_t123;
-                        let force_dot_t129 = 2.0 * rise_t75;
+                        let force_dot_t129 = 2.0 * rise_t70;
                         let force_dot_t130 = force_dot_t128 + force_dot_t129;
                         let force_dot_t131 = force_dot_t127 + force_dot_t130;
                         let force_dot_t132 = -force_dot_t131;
@@ -12325,70 +12338,70 @@ pub mod bounded_c3 {
         let (omega_1_excess_3, u_d_omega_t50, force_dot_t148): (f32, f32, f32) = if e_v_2
             < -2.0
         {
-            let omega_1_excess_t54 = 18.0 * omega_1_excess_t8;
-            let omega_1_excess_t55 = omega_1_excess_t10 + omega_1_excess_t54;
-            let omega_1_excess_t56 = omega_1_excess_t55 + omega_1_excess_t11;
-            let omega_1_excess_t57 = 15.0 + omega_1_excess_t56;
-            let omega_1_excess_t58 = 0.041666668 * omega_1_excess_t57;
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t8;
+            let omega_1_excess_t51 = omega_1_excess_t10 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t11;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
             let u_d_omega_t35 = 36.0 * e_v_2;
             let u_d_omega_t36 = u_d_omega_t2 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
             let force_dot_t139 = 36.0 + force_dot_t138;
             let force_dot_t140 = 0.041666668 * force_dot_t139;
-            (omega_1_excess_t58, u_d_omega_t38, force_dot_t140)
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t140)
         } else {
-            let (omega_1_excess_t74, u_d_omega_t49, force_dot_t147): (f32, f32, f32) = if e_v_2
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t147): (f32, f32, f32) = if e_v_2
                 < -1.0
             {
-                let omega_1_excess_t59 = 1.0 + e_v_2;
-                let omega_1_excess_t60 = omega_1_excess_t59 * omega_1_excess_t59;
-                let omega_1_excess_t61 = omega_1_excess_t60 * omega_1_excess_t60;
-                let omega_1_excess_t62 = -0.041666668 * omega_1_excess_t61;
-                let u_d_omega_t39 = omega_1_excess_t59 * omega_1_excess_t60;
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_29 * omega_1_excess_t55;
                 let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t141 = -0.5 * omega_1_excess_t60;
-                (omega_1_excess_t62, u_d_omega_t40, force_dot_t141)
+                let force_dot_t141 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t141)
             } else {
                 let (
-                    omega_1_excess_t73,
+                    omega_1_excess_t67,
                     u_d_omega_t48,
                     force_dot_t146,
                 ): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t72,
+                        omega_1_excess_t66,
                         u_d_omega_t47,
                         force_dot_t145,
                     ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t63 = e_v_2 - 1.0;
-                        let omega_1_excess_t64 = omega_1_excess_t63 * omega_1_excess_t63;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666668 * omega_1_excess_t65;
-                        let u_d_omega_t41 = omega_1_excess_t63 * omega_1_excess_t64;
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t142 = 0.5 * omega_1_excess_t64;
-                        (omega_1_excess_t66, u_d_omega_t42, force_dot_t142)
+                        let force_dot_t142 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t142)
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t8;
-                        let omega_1_excess_t68 = omega_1_excess_t10 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t11 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666668 * omega_1_excess_t70;
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t8;
+                        let omega_1_excess_t62 = omega_1_excess_t10 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t11 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t2 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
                         let force_dot_t143 = force_dot_t138 - 36.0;
                         let force_dot_t144 = 0.041666668 * force_dot_t143;
-                        (omega_1_excess_t71, u_d_omega_t46, force_dot_t144)
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t144)
                     };
-                    (omega_1_excess_t72, u_d_omega_t47, force_dot_t145)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t145)
                 };
-                (omega_1_excess_t73, u_d_omega_t48, force_dot_t146)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t146)
             };
-            (omega_1_excess_t74, u_d_omega_t49, force_dot_t147)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t147)
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -12406,22 +12419,22 @@ pub mod bounded_c3 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t166): (f32, f32) = if lyapunov_z_3 < -0.5 {
-                let rise_t80 = -0.5 - lyapunov_z_3;
-                let rise_t81 = 1.0 - rise_t80;
-                let rise_t82 = rise_t81 * rise_t81;
-                let rise_t83 = rise_t82 * rise_t82;
-                let rise_t84 = rise_t80 * rise_t80;
-                let rise_t85 = rise_t80 + rise_t84;
-                let rise_t86 = 0.5 + rise_t85;
-                let rise_t87 = rise_t83 * rise_t86;
-                let rise_11 = 1.0 - rise_t87;
+                let rise_t75 = -0.5 - lyapunov_z_3;
+                let rise_t76 = 1.0 - rise_t75;
+                let rise_t77 = rise_t76 * rise_t76;
+                let rise_t78 = rise_t77 * rise_t77;
+                let rise_t79 = rise_t75 * rise_t75;
+                let rise_t80 = rise_t75 + rise_t79;
+                let rise_t81 = 0.5 + rise_t80;
+                let rise_t82 = rise_t78 * rise_t81;
+                let rise_11 = 1.0 - rise_t82;
                 let sigma_t8 = -rise_11;
-                let force_dot_t149 = rise_t81 * rise_t82;
-                let force_dot_t150 = -2.0 * rise_t80;
+                let force_dot_t149 = rise_t76 * rise_t77;
+                let force_dot_t150 = -2.0 * rise_t75;
                 let force_dot_t151 = force_dot_t150 - 1.0;
-                let force_dot_t152 = rise_t86 * force_dot_t149;
+                let force_dot_t152 = rise_t81 * force_dot_t149;
                 let force_dot_t153 = 4.0 * force_dot_t152;
-                let force_dot_t154 = rise_t83 * force_dot_t151;
+                let force_dot_t154 = rise_t78 * force_dot_t151;
                 let force_dot_t155 = force_dot_t153 + force_dot_t154;
                 (sigma_t8, force_dot_t155)
             } else {
@@ -12429,21 +12442,21 @@ pub mod bounded_c3 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t164): (f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let rise_t88 = lyapunov_z_3 - 0.5;
-                        let rise_t89 = 1.0 - rise_t88;
-                        let rise_t90 = rise_t89 * rise_t89;
-                        let rise_t91 = rise_t90 * rise_t90;
-                        let rise_t92 = rise_t88 * rise_t88;
-                        let rise_t93 = rise_t88 + rise_t92;
-                        let rise_t94 = 0.5 + rise_t93;
-                        let rise_t95 = rise_t91 * rise_t94;
-                        let rise_12 = 1.0 - rise_t95;
-                        let force_dot_t156 = rise_t89 * rise_t90;
-                        let force_dot_t157 = 2.0 * rise_t88;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = 1.0 - switch_34;
+                        let rise_t84 = rise_t83 * rise_t83;
+                        let rise_t85 = rise_t84 * rise_t84;
+                        let rise_t86 = switch_34 * switch_34;
+                        let rise_t87 = switch_34 + rise_t86;
+                        let rise_t88 = 0.5 + rise_t87;
+                        let rise_t89 = rise_t85 * rise_t88;
+                        let rise_12 = 1.0 - rise_t89;
+                        let force_dot_t156 = rise_t83 * rise_t84;
+                        let force_dot_t157 = 2.0 * switch_34;
                         let force_dot_t158 = 1.0 + force_dot_t157;
-                        let force_dot_t159 = rise_t94 * force_dot_t156;
+                        let force_dot_t159 = rise_t88 * force_dot_t156;
                         let force_dot_t160 = -4.0 * force_dot_t159;
-                        let force_dot_t161 = rise_t91 * force_dot_t158;
+                        let force_dot_t161 = rise_t85 * force_dot_t158;
                         let force_dot_t162 = force_dot_t160 + force_dot_t161;
                         let force_dot_t163 = -force_dot_t162;
                         (rise_12, force_dot_t163)
@@ -12675,20 +12688,20 @@ pub mod bounded_c3 {
         let e_p_0 = state.p[0] - p_star[0][0];
         let e_p_1 = state.p[1] - p_star[0][1];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let rise_t0 = e_p_0 - 0.5;
+        let switch_2 = e_p_0 - 0.5;
         let u_sigma: f64 = if e_p_0 < -1.5 {
             -1.0
         } else {
             let u_sigma_t3: f64 = if e_p_0 < -0.5 {
-                let rise_t1 = -0.5 - e_p_0;
-                let rise_t2 = 1.0 - rise_t1;
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
                 let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t3 * rise_t3;
-                let rise_t5 = rise_t1 * rise_t1;
-                let rise_t6 = rise_t1 + rise_t5;
-                let rise_t7 = 0.5 + rise_t6;
-                let rise_t8 = rise_t4 * rise_t7;
-                let rise = 1.0 - rise_t8;
+                let rise_t4 = rise_t0 * rise_t0;
+                let rise_t5 = rise_t0 + rise_t4;
+                let rise_t6 = 0.5 + rise_t5;
+                let rise_t7 = rise_t3 * rise_t6;
+                let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 u_sigma_t0
             } else {
@@ -12696,14 +12709,14 @@ pub mod bounded_c3 {
                     e_p_0
                 } else {
                     let u_sigma_t1: f64 = if e_p_0 <= 1.5 {
-                        let rise_t9 = 1.0 - rise_t0;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t0 * rise_t0;
-                        let rise_t13 = rise_t0 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
                         rise_2
                     } else {
                         1.0
@@ -12714,20 +12727,20 @@ pub mod bounded_c3 {
             };
             u_sigma_t3
         };
-        let rise_t16 = e_p_1 - 0.5;
+        let switch_6 = e_p_1 - 0.5;
         let u_sigma_2: f64 = if e_p_1 < -1.5 {
             -1.0
         } else {
             let u_sigma_t7: f64 = if e_p_1 < -0.5 {
-                let rise_t17 = -0.5 - e_p_1;
-                let rise_t18 = 1.0 - rise_t17;
-                let rise_t19 = rise_t18 * rise_t18;
-                let rise_t20 = rise_t19 * rise_t19;
-                let rise_t21 = rise_t17 * rise_t17;
-                let rise_t22 = rise_t17 + rise_t21;
-                let rise_t23 = 0.5 + rise_t22;
-                let rise_t24 = rise_t20 * rise_t23;
-                let rise_3 = 1.0 - rise_t24;
+                let rise_t15 = -0.5 - e_p_1;
+                let rise_t16 = 1.0 - rise_t15;
+                let rise_t17 = rise_t16 * rise_t16;
+                let rise_t18 = rise_t17 * rise_t17;
+                let rise_t19 = rise_t15 * rise_t15;
+                let rise_t20 = rise_t15 + rise_t19;
+                let rise_t21 = 0.5 + rise_t20;
+                let rise_t22 = rise_t18 * rise_t21;
+                let rise_3 = 1.0 - rise_t22;
                 let u_sigma_t4 = -rise_3;
                 u_sigma_t4
             } else {
@@ -12735,14 +12748,14 @@ pub mod bounded_c3 {
                     e_p_1
                 } else {
                     let u_sigma_t5: f64 = if e_p_1 <= 1.5 {
-                        let rise_t25 = 1.0 - rise_t16;
-                        let rise_t26 = rise_t25 * rise_t25;
-                        let rise_t27 = rise_t26 * rise_t26;
-                        let rise_t28 = rise_t16 * rise_t16;
-                        let rise_t29 = rise_t16 + rise_t28;
-                        let rise_t30 = 0.5 + rise_t29;
-                        let rise_t31 = rise_t27 * rise_t30;
-                        let rise_4 = 1.0 - rise_t31;
+                        let rise_t23 = 1.0 - switch_6;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_6 * switch_6;
+                        let rise_t27 = switch_6 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
                         rise_4
                     } else {
                         1.0
@@ -12753,20 +12766,20 @@ pub mod bounded_c3 {
             };
             u_sigma_t7
         };
-        let rise_t32 = e_p_2 - 0.5;
+        let switch_10 = e_p_2 - 0.5;
         let u_sigma_3: f64 = if e_p_2 < -1.5 {
             -1.0
         } else {
             let u_sigma_t11: f64 = if e_p_2 < -0.5 {
-                let rise_t33 = -0.5 - e_p_2;
-                let rise_t34 = 1.0 - rise_t33;
-                let rise_t35 = rise_t34 * rise_t34;
-                let rise_t36 = rise_t35 * rise_t35;
-                let rise_t37 = rise_t33 * rise_t33;
-                let rise_t38 = rise_t33 + rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t36 * rise_t39;
-                let rise_5 = 1.0 - rise_t40;
+                let rise_t30 = -0.5 - e_p_2;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
                 let u_sigma_t8 = -rise_5;
                 u_sigma_t8
             } else {
@@ -12774,14 +12787,14 @@ pub mod bounded_c3 {
                     e_p_2
                 } else {
                     let u_sigma_t9: f64 = if e_p_2 <= 1.5 {
-                        let rise_t41 = 1.0 - rise_t32;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t32 * rise_t32;
-                        let rise_t45 = rise_t32 + rise_t44;
-                        let rise_t46 = 0.5 + rise_t45;
-                        let rise_t47 = rise_t43 * rise_t46;
-                        let rise_6 = 1.0 - rise_t47;
+                        let rise_t38 = 1.0 - switch_10;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_10 * switch_10;
+                        let rise_t42 = switch_10 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
                         rise_6
                     } else {
                         1.0
@@ -12797,206 +12810,206 @@ pub mod bounded_c3 {
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * e_v_0;
-        let omega_1_excess_t4 = 1.0 + e_v_0;
-        let omega_1_excess_t5 = e_v_0 - 1.0;
+        let switch_13 = 1.0 + e_v_0;
+        let switch_14 = e_v_0 - 1.0;
         let omega_1_excess: f64 = if e_v_0 < -2.0 {
-            let omega_1_excess_t6 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t7 = omega_1_excess_t2 + omega_1_excess_t6;
-            let omega_1_excess_t8 = omega_1_excess_t7 + omega_1_excess_t3;
-            let omega_1_excess_t9 = 15.0 + omega_1_excess_t8;
-            let omega_1_excess_t10 = 0.041666666666666664 * omega_1_excess_t9;
-            omega_1_excess_t10
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            omega_1_excess_t8
         } else {
-            let omega_1_excess_t24: f64 = if e_v_0 < -1.0 {
-                let omega_1_excess_t11 = omega_1_excess_t4 * omega_1_excess_t4;
-                let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                let omega_1_excess_t13 = -0.041666666666666664 * omega_1_excess_t12;
-                omega_1_excess_t13
+            let omega_1_excess_t22: f64 = if e_v_0 < -1.0 {
+                let omega_1_excess_t9 = switch_13 * switch_13;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                omega_1_excess_t11
             } else {
-                let omega_1_excess_t23: f64 = if e_v_0 <= 1.0 {
+                let omega_1_excess_t21: f64 = if e_v_0 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t22: f64 = if e_v_0 <= 2.0 {
-                        let omega_1_excess_t14 = omega_1_excess_t5 * omega_1_excess_t5;
-                        let omega_1_excess_t15 = omega_1_excess_t14 * omega_1_excess_t14;
-                        let omega_1_excess_t16 = 0.041666666666666664
-                            * omega_1_excess_t15;
-                        omega_1_excess_t16
+                    let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
+                        let omega_1_excess_t12 = switch_14 * switch_14;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        omega_1_excess_t14
                     } else {
-                        let omega_1_excess_t17 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t3 + omega_1_excess_t18;
-                        let omega_1_excess_t20 = omega_1_excess_t19 - 15.0;
-                        let omega_1_excess_t21 = 0.041666666666666664
-                            * omega_1_excess_t20;
-                        omega_1_excess_t21
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        omega_1_excess_t19
                     };
-                    omega_1_excess_t22
+                    omega_1_excess_t20
                 };
-                omega_1_excess_t23
+                omega_1_excess_t21
             };
-            omega_1_excess_t24
+            omega_1_excess_t22
         };
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let t0 = lyapunov_z - 0.5;
+        let switch_18 = lyapunov_z - 0.5;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t25 = e_v_1 * e_v_1;
-        let omega_1_excess_t26 = e_v_1 * omega_1_excess_t25;
-        let omega_1_excess_t27 = 4.0 * omega_1_excess_t26;
-        let omega_1_excess_t28 = 28.0 * e_v_1;
-        let omega_1_excess_t29 = 1.0 + e_v_1;
-        let omega_1_excess_t30 = e_v_1 - 1.0;
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let switch_21 = 1.0 + e_v_1;
+        let switch_22 = e_v_1 - 1.0;
         let omega_1_excess_2: f64 = if e_v_1 < -2.0 {
-            let omega_1_excess_t31 = 18.0 * omega_1_excess_t25;
-            let omega_1_excess_t32 = omega_1_excess_t27 + omega_1_excess_t31;
-            let omega_1_excess_t33 = omega_1_excess_t32 + omega_1_excess_t28;
-            let omega_1_excess_t34 = 15.0 + omega_1_excess_t33;
-            let omega_1_excess_t35 = 0.041666666666666664 * omega_1_excess_t34;
-            omega_1_excess_t35
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            omega_1_excess_t31
         } else {
-            let omega_1_excess_t49: f64 = if e_v_1 < -1.0 {
-                let omega_1_excess_t36 = omega_1_excess_t29 * omega_1_excess_t29;
-                let omega_1_excess_t37 = omega_1_excess_t36 * omega_1_excess_t36;
-                let omega_1_excess_t38 = -0.041666666666666664 * omega_1_excess_t37;
-                omega_1_excess_t38
+            let omega_1_excess_t45: f64 = if e_v_1 < -1.0 {
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                omega_1_excess_t34
             } else {
-                let omega_1_excess_t48: f64 = if e_v_1 <= 1.0 {
+                let omega_1_excess_t44: f64 = if e_v_1 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t47: f64 = if e_v_1 <= 2.0 {
-                        let omega_1_excess_t39 = omega_1_excess_t30 * omega_1_excess_t30;
-                        let omega_1_excess_t40 = omega_1_excess_t39 * omega_1_excess_t39;
-                        let omega_1_excess_t41 = 0.041666666666666664
-                            * omega_1_excess_t40;
-                        omega_1_excess_t41
+                    let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        omega_1_excess_t37
                     } else {
-                        let omega_1_excess_t42 = -18.0 * omega_1_excess_t25;
-                        let omega_1_excess_t43 = omega_1_excess_t27 + omega_1_excess_t42;
-                        let omega_1_excess_t44 = omega_1_excess_t28 + omega_1_excess_t43;
-                        let omega_1_excess_t45 = omega_1_excess_t44 - 15.0;
-                        let omega_1_excess_t46 = 0.041666666666666664
-                            * omega_1_excess_t45;
-                        omega_1_excess_t46
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        omega_1_excess_t42
                     };
-                    omega_1_excess_t47
+                    omega_1_excess_t43
                 };
-                omega_1_excess_t48
+                omega_1_excess_t44
             };
-            omega_1_excess_t49
+            omega_1_excess_t45
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let t1 = lyapunov_z_2 - 0.5;
+        let switch_26 = lyapunov_z_2 - 0.5;
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t50 = e_v_2 * e_v_2;
-        let omega_1_excess_t51 = e_v_2 * omega_1_excess_t50;
-        let omega_1_excess_t52 = 4.0 * omega_1_excess_t51;
-        let omega_1_excess_t53 = 28.0 * e_v_2;
-        let omega_1_excess_t54 = 1.0 + e_v_2;
-        let omega_1_excess_t55 = e_v_2 - 1.0;
+        let omega_1_excess_t46 = e_v_2 * e_v_2;
+        let omega_1_excess_t47 = e_v_2 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_2;
+        let switch_29 = 1.0 + e_v_2;
+        let switch_30 = e_v_2 - 1.0;
         let omega_1_excess_3: f64 = if e_v_2 < -2.0 {
-            let omega_1_excess_t56 = 18.0 * omega_1_excess_t50;
-            let omega_1_excess_t57 = omega_1_excess_t52 + omega_1_excess_t56;
-            let omega_1_excess_t58 = omega_1_excess_t57 + omega_1_excess_t53;
-            let omega_1_excess_t59 = 15.0 + omega_1_excess_t58;
-            let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-            omega_1_excess_t60
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            omega_1_excess_t54
         } else {
-            let omega_1_excess_t74: f64 = if e_v_2 < -1.0 {
-                let omega_1_excess_t61 = omega_1_excess_t54 * omega_1_excess_t54;
-                let omega_1_excess_t62 = omega_1_excess_t61 * omega_1_excess_t61;
-                let omega_1_excess_t63 = -0.041666666666666664 * omega_1_excess_t62;
-                omega_1_excess_t63
+            let omega_1_excess_t68: f64 = if e_v_2 < -1.0 {
+                let omega_1_excess_t55 = switch_29 * switch_29;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                omega_1_excess_t57
             } else {
-                let omega_1_excess_t73: f64 = if e_v_2 <= 1.0 {
+                let omega_1_excess_t67: f64 = if e_v_2 <= 1.0 {
                     0.0
                 } else {
-                    let omega_1_excess_t72: f64 = if e_v_2 <= 2.0 {
-                        let omega_1_excess_t64 = omega_1_excess_t55 * omega_1_excess_t55;
-                        let omega_1_excess_t65 = omega_1_excess_t64 * omega_1_excess_t64;
-                        let omega_1_excess_t66 = 0.041666666666666664
-                            * omega_1_excess_t65;
-                        omega_1_excess_t66
+                    let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
+                        let omega_1_excess_t58 = switch_30 * switch_30;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        omega_1_excess_t60
                     } else {
-                        let omega_1_excess_t67 = -18.0 * omega_1_excess_t50;
-                        let omega_1_excess_t68 = omega_1_excess_t52 + omega_1_excess_t67;
-                        let omega_1_excess_t69 = omega_1_excess_t53 + omega_1_excess_t68;
-                        let omega_1_excess_t70 = omega_1_excess_t69 - 15.0;
-                        let omega_1_excess_t71 = 0.041666666666666664
-                            * omega_1_excess_t70;
-                        omega_1_excess_t71
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        omega_1_excess_t65
                     };
-                    omega_1_excess_t72
+                    omega_1_excess_t66
                 };
-                omega_1_excess_t73
+                omega_1_excess_t67
             };
-            omega_1_excess_t74
+            omega_1_excess_t68
         };
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let t2 = lyapunov_z_3 - 0.5;
-        let t3 = e_p_0 + 1.5;
-        let t4 = e_p_0 + 0.5;
-        let t5 = e_p_0 - 1.5;
-        let t6 = e_p_1 + 1.5;
-        let t7 = e_p_1 + 0.5;
-        let t8 = e_p_1 - 1.5;
-        let t9 = e_p_2 + 1.5;
-        let t10 = e_p_2 + 0.5;
-        let t11 = e_p_2 - 1.5;
-        let t12 = 2.0 + e_v_0;
-        let t13 = e_v_0 - 2.0;
-        let t14 = 1.5 + lyapunov_z;
-        let t15 = 0.5 + lyapunov_z;
-        let t16 = lyapunov_z - 1.5;
-        let t17 = 2.0 + e_v_1;
-        let t18 = e_v_1 - 2.0;
-        let t19 = 1.5 + lyapunov_z_2;
-        let t20 = 0.5 + lyapunov_z_2;
-        let t21 = lyapunov_z_2 - 1.5;
-        let t22 = 2.0 + e_v_2;
-        let t23 = e_v_2 - 2.0;
-        let t24 = 1.5 + lyapunov_z_3;
-        let t25 = 0.5 + lyapunov_z_3;
-        let t26 = lyapunov_z_3 - 1.5;
+        let switch_34 = lyapunov_z_3 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_3 = e_p_0 - 1.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_7 = e_p_1 - 1.5;
+        let switch_8 = e_p_2 + 1.5;
+        let switch_9 = e_p_2 + 0.5;
+        let switch_11 = e_p_2 - 1.5;
+        let switch_12 = 2.0 + e_v_0;
+        let switch_15 = e_v_0 - 2.0;
+        let switch_16 = 1.5 + lyapunov_z;
+        let switch_17 = 0.5 + lyapunov_z;
+        let switch_19 = lyapunov_z - 1.5;
+        let switch_20 = 2.0 + e_v_1;
+        let switch_23 = e_v_1 - 2.0;
+        let switch_24 = 1.5 + lyapunov_z_2;
+        let switch_25 = 0.5 + lyapunov_z_2;
+        let switch_27 = lyapunov_z_2 - 1.5;
+        let switch_28 = 2.0 + e_v_2;
+        let switch_31 = e_v_2 - 2.0;
+        let switch_32 = 1.5 + lyapunov_z_3;
+        let switch_33 = 0.5 + lyapunov_z_3;
+        let switch_35 = lyapunov_z_3 - 1.5;
         [
-            t3,
-            t4,
-            rise_t0,
-            t5,
-            t6,
-            t7,
-            rise_t16,
-            t8,
-            t9,
-            t10,
-            rise_t32,
-            t11,
-            t12,
-            omega_1_excess_t4,
-            omega_1_excess_t5,
-            t13,
-            t14,
-            t15,
-            t0,
-            t16,
-            t17,
-            omega_1_excess_t29,
-            omega_1_excess_t30,
-            t18,
-            t19,
-            t20,
-            t1,
-            t21,
-            t22,
-            omega_1_excess_t54,
-            omega_1_excess_t55,
-            t23,
-            t24,
-            t25,
-            t2,
-            t26,
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
+            switch_24,
+            switch_25,
+            switch_26,
+            switch_27,
+            switch_28,
+            switch_29,
+            switch_30,
+            switch_31,
+            switch_32,
+            switch_33,
+            switch_34,
+            switch_35,
         ]
     }
 }

@@ -108,3 +108,28 @@ impl core::fmt::Display for Shaping {
 pub mod all {
     pub use super::{Law, Shaping};
 }
+/// The breakpoints of every piecewise function that a system's outputs use, as the
+/// continuity analysis finds them (each `argument <op> constant` of its conditions).
+pub mod breakpoints {
+    /// `bounded::psi`: piecewise in `v`, its branches meet at these values.
+    pub const BOUNDED_PSI_V: [f64; 2] = [-1.0, 1.0];
+    /// `c3::sigma`: piecewise in `s`, its branches meet at these values.
+    pub const C3_SIGMA_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// `c3::sigma_int`: piecewise in `s`, its branches meet at these values.
+    pub const C3_SIGMA_INT_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// `omega_1_excess`: piecewise in `s`, its branches meet at these values.
+    pub const OMEGA_1_EXCESS_S: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];
+    /// `thesis::sigma`: piecewise in `s`, its branches meet at these values.
+    pub const THESIS_SIGMA_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// `thesis::sigma_int`: piecewise in `s`, its branches meet at these values.
+    pub const THESIS_SIGMA_INT_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// Every function with its argument and breakpoints.
+    pub const ALL: &[(&str, &str, &[f64])] = &[
+        ("bounded::psi", "v", &BOUNDED_PSI_V),
+        ("c3::sigma", "s", &C3_SIGMA_S),
+        ("c3::sigma_int", "s", &C3_SIGMA_INT_S),
+        ("omega_1_excess", "s", &OMEGA_1_EXCESS_S),
+        ("thesis::sigma", "s", &THESIS_SIGMA_S),
+        ("thesis::sigma_int", "s", &THESIS_SIGMA_INT_S),
+    ];
+}

@@ -322,23 +322,23 @@ pub mod thesis {
             (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t22,
+                omega_1_excess_t20,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let omega_1_excess_t7 = state.s + 1.0;
+                let switch_5 = state.s + 1.0;
+                let omega_1_excess_t7 = switch_5 * switch_5;
                 let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
-                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = -0.041666666666666664 * omega_1_excess_t9;
-                let d_omega_t5 = omega_1_excess_t7 * omega_1_excess_t8;
+                let omega_1_excess_t9 = -0.041666666666666664 * omega_1_excess_t8;
+                let d_omega_t5 = switch_5 * omega_1_excess_t7;
                 let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
-                let d3_omega_t0 = -omega_1_excess_t7;
-                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t7;
+                let d3_omega_t0 = -switch_5;
+                (omega_1_excess_t9, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t21,
+                    omega_1_excess_t19,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -346,40 +346,40 @@ pub mod thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t20,
+                        omega_1_excess_t18,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f64, f64, f64, f64) = if state.s <= 2.0 {
-                        let omega_1_excess_t11 = state.s - 1.0;
-                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
-                        let d_omega_t7 = omega_1_excess_t11 * omega_1_excess_t12;
+                        let switch_6 = state.s - 1.0;
+                        let omega_1_excess_t10 = switch_6 * switch_6;
+                        let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                        let omega_1_excess_t12 = 0.041666666666666664
+                            * omega_1_excess_t11;
+                        let d_omega_t7 = switch_6 * omega_1_excess_t10;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, d_omega_t8, d2_omega_t4, omega_1_excess_t11)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t10;
+                        (omega_1_excess_t12, d_omega_t8, d2_omega_t4, switch_6)
                     } else {
-                        let omega_1_excess_t15 = -18.0 * sigma_int_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t0 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t13 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t14 = omega_1_excess_t0 + omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t15 - 15.0;
+                        let omega_1_excess_t17 = 0.041666666666666664
+                            * omega_1_excess_t16;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
-                        (omega_1_excess_t19, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t17, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t20, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t21, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t22, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t20, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -515,23 +515,23 @@ pub mod thesis {
             (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t22,
+                omega_1_excess_t20,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let omega_1_excess_t7 = state.s + 1.0;
+                let switch_5 = state.s + 1.0;
+                let omega_1_excess_t7 = switch_5 * switch_5;
                 let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
-                let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = -0.041666668 * omega_1_excess_t9;
-                let d_omega_t5 = omega_1_excess_t7 * omega_1_excess_t8;
+                let omega_1_excess_t9 = -0.041666668 * omega_1_excess_t8;
+                let d_omega_t5 = switch_5 * omega_1_excess_t7;
                 let d_omega_t6 = -0.16666667 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
-                let d3_omega_t0 = -omega_1_excess_t7;
-                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t7;
+                let d3_omega_t0 = -switch_5;
+                (omega_1_excess_t9, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t21,
+                    omega_1_excess_t19,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -539,38 +539,38 @@ pub mod thesis {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t20,
+                        omega_1_excess_t18,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f32, f32, f32, f32) = if state.s <= 2.0 {
-                        let omega_1_excess_t11 = state.s - 1.0;
-                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let d_omega_t7 = omega_1_excess_t11 * omega_1_excess_t12;
+                        let switch_6 = state.s - 1.0;
+                        let omega_1_excess_t10 = switch_6 * switch_6;
+                        let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
+                        let omega_1_excess_t12 = 0.041666668 * omega_1_excess_t11;
+                        let d_omega_t7 = switch_6 * omega_1_excess_t10;
                         let d_omega_t8 = 0.16666667 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, d_omega_t8, d2_omega_t4, omega_1_excess_t11)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t10;
+                        (omega_1_excess_t12, d_omega_t8, d2_omega_t4, switch_6)
                     } else {
-                        let omega_1_excess_t15 = -18.0 * sigma_int_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t0 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
+                        let omega_1_excess_t13 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t14 = omega_1_excess_t0 + omega_1_excess_t13;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t15 - 15.0;
+                        let omega_1_excess_t17 = 0.041666668 * omega_1_excess_t16;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666668 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
-                        (omega_1_excess_t19, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t17, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t20, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t21, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t22, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t20, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -596,14 +596,14 @@ pub mod thesis {
     #[allow(unused_variables)]
     pub fn eval_switches(state: &State<f64>) -> [f64; 8] {
         let knee_u = state.s - 1.5;
-        let t0 = state.s + 1.0;
-        let t1 = state.s - 1.0;
-        let t2 = state.s + 1.5;
-        let t3 = state.s + 0.5;
-        let t4 = state.s - 0.5;
-        let t5 = state.s + 2.0;
-        let t6 = state.s - 2.0;
-        [t2, t3, t4, knee_u, t5, t0, t1, t6]
+        let switch_5 = state.s + 1.0;
+        let switch_6 = state.s - 1.0;
+        let switch_0 = state.s + 1.5;
+        let switch_1 = state.s + 0.5;
+        let switch_2 = state.s - 0.5;
+        let switch_4 = state.s + 2.0;
+        let switch_7 = state.s - 2.0;
+        [switch_0, switch_1, switch_2, knee_u, switch_4, switch_5, switch_6, switch_7]
     }
 }
 /// `shaping_functions` with shaping = `smooth`.
@@ -670,23 +670,23 @@ pub mod smooth {
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t23,
+                omega_1_excess_t21,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let omega_1_excess_t8 = state.s + 1.0;
+                let switch_1 = state.s + 1.0;
+                let omega_1_excess_t8 = switch_1 * switch_1;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let omega_1_excess_t10 = -0.041666666666666664 * omega_1_excess_t9;
+                let d_omega_t5 = switch_1 * omega_1_excess_t8;
                 let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
-                let d3_omega_t0 = -omega_1_excess_t8;
-                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -switch_1;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t22,
+                    omega_1_excess_t20,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -694,40 +694,40 @@ pub mod smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t21,
+                        omega_1_excess_t19,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f64, f64, f64, f64) = if state.s <= 2.0 {
-                        let omega_1_excess_t12 = state.s - 1.0;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = 0.041666666666666664
-                            * omega_1_excess_t14;
-                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let switch_2 = state.s - 1.0;
+                        let omega_1_excess_t11 = switch_2 * switch_2;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = 0.041666666666666664
+                            * omega_1_excess_t12;
+                        let d_omega_t7 = switch_2 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
-                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t11;
+                        (omega_1_excess_t13, d_omega_t8, d2_omega_t4, switch_2)
                     } else {
-                        let omega_1_excess_t16 = -18.0 * sigma_t0;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
+                        let omega_1_excess_t14 = -18.0 * sigma_t0;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
-                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -805,23 +805,23 @@ pub mod smooth {
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t23,
+                omega_1_excess_t21,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let omega_1_excess_t8 = state.s + 1.0;
+                let switch_1 = state.s + 1.0;
+                let omega_1_excess_t8 = switch_1 * switch_1;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let omega_1_excess_t10 = -0.041666668 * omega_1_excess_t9;
+                let d_omega_t5 = switch_1 * omega_1_excess_t8;
                 let d_omega_t6 = -0.16666667 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
-                let d3_omega_t0 = -omega_1_excess_t8;
-                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -switch_1;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t22,
+                    omega_1_excess_t20,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -829,38 +829,38 @@ pub mod smooth {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t21,
+                        omega_1_excess_t19,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f32, f32, f32, f32) = if state.s <= 2.0 {
-                        let omega_1_excess_t12 = state.s - 1.0;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = 0.041666668 * omega_1_excess_t14;
-                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let switch_2 = state.s - 1.0;
+                        let omega_1_excess_t11 = switch_2 * switch_2;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = 0.041666668 * omega_1_excess_t12;
+                        let d_omega_t7 = switch_2 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666667 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
-                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t11;
+                        (omega_1_excess_t13, d_omega_t8, d2_omega_t4, switch_2)
                     } else {
-                        let omega_1_excess_t16 = -18.0 * sigma_t0;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let omega_1_excess_t14 = -18.0 * sigma_t0;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666668 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
-                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -885,11 +885,11 @@ pub mod smooth {
     /// on: where one changes sign, the outputs are only piecewise smooth.
     #[allow(unused_variables)]
     pub fn eval_switches(state: &State<f64>) -> [f64; 4] {
-        let t0 = state.s + 1.0;
-        let t1 = state.s - 1.0;
-        let t2 = state.s + 2.0;
-        let t3 = state.s - 2.0;
-        [t2, t0, t1, t3]
+        let switch_1 = state.s + 1.0;
+        let switch_2 = state.s - 1.0;
+        let switch_0 = state.s + 2.0;
+        let switch_3 = state.s - 2.0;
+        [switch_0, switch_1, switch_2, switch_3]
     }
 }
 /// `shaping_functions` with shaping = `c3`.
@@ -987,38 +987,38 @@ pub mod c3 {
                         d3_sigma_t30,
                         sigma_int_t4,
                     ): (f64, f64, f64, f64, f64) = if state.s <= 1.5 {
-                        let rise_t8 = state.s - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = state.s - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let d_sigma_t6 = rise_t9 * rise_t10;
-                        let d_sigma_t7 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let d_sigma_t6 = rise_t8 * rise_t9;
+                        let d_sigma_t7 = 2.0 * switch_2;
                         let d_sigma_t8 = 1.0 + d_sigma_t7;
-                        let d_sigma_t9 = rise_t14 * d_sigma_t6;
+                        let d_sigma_t9 = rise_t13 * d_sigma_t6;
                         let d_sigma_t10 = -4.0 * d_sigma_t9;
-                        let d_sigma_t11 = rise_t11 * d_sigma_t8;
+                        let d_sigma_t11 = rise_t10 * d_sigma_t8;
                         let d_sigma_t12 = d_sigma_t10 + d_sigma_t11;
                         let d_sigma_t13 = -d_sigma_t12;
                         let d2_sigma_t9 = d_sigma_t6 * d_sigma_t8;
-                        let d2_sigma_t10 = rise_t10 * rise_t14;
+                        let d2_sigma_t10 = rise_t9 * rise_t13;
                         let d2_sigma_t11 = -3.0 * d2_sigma_t10;
                         let d2_sigma_t12 = d2_sigma_t9 + d2_sigma_t11;
                         let d2_sigma_t13 = -4.0 * d2_sigma_t12;
                         let d2_sigma_t14 = -4.0 * d2_sigma_t9;
-                        let d2_sigma_t15 = 2.0 * rise_t11;
+                        let d2_sigma_t15 = 2.0 * rise_t10;
                         let d2_sigma_t16 = d2_sigma_t14 + d2_sigma_t15;
                         let d2_sigma_t17 = d2_sigma_t13 + d2_sigma_t16;
                         let d2_sigma_t18 = -d2_sigma_t17;
-                        let d3_sigma_t15 = rise_t10 * d_sigma_t8;
+                        let d3_sigma_t15 = rise_t9 * d_sigma_t8;
                         let d3_sigma_t16 = -3.0 * d3_sigma_t15;
                         let d3_sigma_t17 = 2.0 * d_sigma_t6;
                         let d3_sigma_t18 = d3_sigma_t16 + d3_sigma_t17;
-                        let d3_sigma_t19 = rise_t9 * rise_t14;
+                        let d3_sigma_t19 = rise_t8 * rise_t13;
                         let d3_sigma_t20 = -2.0 * d3_sigma_t19;
                         let d3_sigma_t21 = d3_sigma_t15 + d3_sigma_t20;
                         let d3_sigma_t22 = -3.0 * d3_sigma_t21;
@@ -1029,18 +1029,18 @@ pub mod c3 {
                         let d3_sigma_t27 = d3_sigma_t25 + d3_sigma_t26;
                         let d3_sigma_t28 = d3_sigma_t24 + d3_sigma_t27;
                         let d3_sigma_t29 = -d3_sigma_t28;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
@@ -1077,23 +1077,23 @@ pub mod c3 {
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t23,
+                omega_1_excess_t21,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f64, f64, f64, f64) = if state.s < -1.0 {
-                let omega_1_excess_t8 = state.s + 1.0;
+                let switch_5 = state.s + 1.0;
+                let omega_1_excess_t8 = switch_5 * switch_5;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let omega_1_excess_t10 = -0.041666666666666664 * omega_1_excess_t9;
+                let d_omega_t5 = switch_5 * omega_1_excess_t8;
                 let d_omega_t6 = -0.16666666666666666 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
-                let d3_omega_t0 = -omega_1_excess_t8;
-                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -switch_5;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t22,
+                    omega_1_excess_t20,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -1101,40 +1101,40 @@ pub mod c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t21,
+                        omega_1_excess_t19,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f64, f64, f64, f64) = if state.s <= 2.0 {
-                        let omega_1_excess_t12 = state.s - 1.0;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = 0.041666666666666664
-                            * omega_1_excess_t14;
-                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let switch_6 = state.s - 1.0;
+                        let omega_1_excess_t11 = switch_6 * switch_6;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = 0.041666666666666664
+                            * omega_1_excess_t12;
+                        let d_omega_t7 = switch_6 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
-                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t11;
+                        (omega_1_excess_t13, d_omega_t8, d2_omega_t4, switch_6)
                     } else {
-                        let omega_1_excess_t16 = -18.0 * sigma_int_t0;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
-                        let omega_1_excess_t20 = 0.041666666666666664
-                            * omega_1_excess_t19;
+                        let omega_1_excess_t14 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
+                        let omega_1_excess_t18 = 0.041666666666666664
+                            * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666666666666664 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
-                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -1243,38 +1243,38 @@ pub mod c3 {
                         d3_sigma_t30,
                         sigma_int_t4,
                     ): (f32, f32, f32, f32, f32) = if state.s <= 1.5 {
-                        let rise_t8 = state.s - 0.5;
-                        let rise_t9 = 1.0 - rise_t8;
+                        let switch_2 = state.s - 0.5;
+                        let rise_t8 = 1.0 - switch_2;
+                        let rise_t9 = rise_t8 * rise_t8;
                         let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = rise_t10 * rise_t10;
-                        let rise_t12 = rise_t8 * rise_t8;
-                        let rise_t13 = rise_t8 + rise_t12;
-                        let rise_t14 = 0.5 + rise_t13;
-                        let rise_t15 = rise_t11 * rise_t14;
-                        let rise_2 = 1.0 - rise_t15;
-                        let d_sigma_t6 = rise_t9 * rise_t10;
-                        let d_sigma_t7 = 2.0 * rise_t8;
+                        let rise_t11 = switch_2 * switch_2;
+                        let rise_t12 = switch_2 + rise_t11;
+                        let rise_t13 = 0.5 + rise_t12;
+                        let rise_t14 = rise_t10 * rise_t13;
+                        let rise_2 = 1.0 - rise_t14;
+                        let d_sigma_t6 = rise_t8 * rise_t9;
+                        let d_sigma_t7 = 2.0 * switch_2;
                         let d_sigma_t8 = 1.0 + d_sigma_t7;
-                        let d_sigma_t9 = rise_t14 * d_sigma_t6;
+                        let d_sigma_t9 = rise_t13 * d_sigma_t6;
                         let d_sigma_t10 = -4.0 * d_sigma_t9;
-                        let d_sigma_t11 = rise_t11 * d_sigma_t8;
+                        let d_sigma_t11 = rise_t10 * d_sigma_t8;
                         let d_sigma_t12 = d_sigma_t10 + d_sigma_t11;
                         let d_sigma_t13 = -d_sigma_t12;
                         let d2_sigma_t9 = d_sigma_t6 * d_sigma_t8;
-                        let d2_sigma_t10 = rise_t10 * rise_t14;
+                        let d2_sigma_t10 = rise_t9 * rise_t13;
                         let d2_sigma_t11 = -3.0 * d2_sigma_t10;
                         let d2_sigma_t12 = d2_sigma_t9 + d2_sigma_t11;
                         let d2_sigma_t13 = -4.0 * d2_sigma_t12;
                         let d2_sigma_t14 = -4.0 * d2_sigma_t9;
-                        let d2_sigma_t15 = 2.0 * rise_t11;
+                        let d2_sigma_t15 = 2.0 * rise_t10;
                         let d2_sigma_t16 = d2_sigma_t14 + d2_sigma_t15;
                         let d2_sigma_t17 = d2_sigma_t13 + d2_sigma_t16;
                         let d2_sigma_t18 = -d2_sigma_t17;
-                        let d3_sigma_t15 = rise_t10 * d_sigma_t8;
+                        let d3_sigma_t15 = rise_t9 * d_sigma_t8;
                         let d3_sigma_t16 = -3.0 * d3_sigma_t15;
                         let d3_sigma_t17 = 2.0 * d_sigma_t6;
                         let d3_sigma_t18 = d3_sigma_t16 + d3_sigma_t17;
-                        let d3_sigma_t19 = rise_t9 * rise_t14;
+                        let d3_sigma_t19 = rise_t8 * rise_t13;
                         let d3_sigma_t20 = -2.0 * d3_sigma_t19;
                         let d3_sigma_t21 = d3_sigma_t15 + d3_sigma_t20;
                         let d3_sigma_t22 = -3.0 * d3_sigma_t21;
@@ -1285,18 +1285,18 @@ pub mod c3 {
                         let d3_sigma_t27 = d3_sigma_t25 + d3_sigma_t26;
                         let d3_sigma_t28 = d3_sigma_t24 + d3_sigma_t27;
                         let d3_sigma_t29 = -d3_sigma_t28;
-                        let rise_int_t14 = 0.5 * rise_t8;
+                        let rise_int_t14 = 0.5 * switch_2;
                         let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t12;
+                        let rise_int_t16 = 0.5 * rise_t11;
                         let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t12 * rise_t12;
-                        let rise_int_t19 = rise_t8 * rise_int_t18;
+                        let rise_int_t18 = rise_t11 * rise_t11;
+                        let rise_int_t19 = switch_2 * rise_int_t18;
                         let rise_int_t20 = -0.5 * rise_int_t19;
                         let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t12 * rise_int_t18;
+                        let rise_int_t22 = rise_t11 * rise_int_t18;
                         let rise_int_t23 = 0.5 * rise_int_t22;
                         let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = rise_t8 * rise_t12;
+                        let rise_int_t25 = switch_2 * rise_t11;
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
@@ -1333,23 +1333,23 @@ pub mod c3 {
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0)
         } else {
             let (
-                omega_1_excess_t23,
+                omega_1_excess_t21,
                 d_omega_t15,
                 d2_omega_t9,
                 d3_omega_t3,
             ): (f32, f32, f32, f32) = if state.s < -1.0 {
-                let omega_1_excess_t8 = state.s + 1.0;
+                let switch_5 = state.s + 1.0;
+                let omega_1_excess_t8 = switch_5 * switch_5;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let d_omega_t5 = omega_1_excess_t8 * omega_1_excess_t9;
+                let omega_1_excess_t10 = -0.041666668 * omega_1_excess_t9;
+                let d_omega_t5 = switch_5 * omega_1_excess_t8;
                 let d_omega_t6 = -0.16666667 * d_omega_t5;
-                let d2_omega_t3 = -0.5 * omega_1_excess_t9;
-                let d3_omega_t0 = -omega_1_excess_t8;
-                (omega_1_excess_t11, d_omega_t6, d2_omega_t3, d3_omega_t0)
+                let d2_omega_t3 = -0.5 * omega_1_excess_t8;
+                let d3_omega_t0 = -switch_5;
+                (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0)
             } else {
                 let (
-                    omega_1_excess_t22,
+                    omega_1_excess_t20,
                     d_omega_t14,
                     d2_omega_t8,
                     d3_omega_t2,
@@ -1357,38 +1357,38 @@ pub mod c3 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
                     let (
-                        omega_1_excess_t21,
+                        omega_1_excess_t19,
                         d_omega_t13,
                         d2_omega_t7,
                         d3_omega_t1,
                     ): (f32, f32, f32, f32) = if state.s <= 2.0 {
-                        let omega_1_excess_t12 = state.s - 1.0;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = omega_1_excess_t13 * omega_1_excess_t13;
-                        let omega_1_excess_t15 = 0.041666668 * omega_1_excess_t14;
-                        let d_omega_t7 = omega_1_excess_t12 * omega_1_excess_t13;
+                        let switch_6 = state.s - 1.0;
+                        let omega_1_excess_t11 = switch_6 * switch_6;
+                        let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
+                        let omega_1_excess_t13 = 0.041666668 * omega_1_excess_t12;
+                        let d_omega_t7 = switch_6 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666667 * d_omega_t7;
-                        let d2_omega_t4 = 0.5 * omega_1_excess_t13;
-                        (omega_1_excess_t15, d_omega_t8, d2_omega_t4, omega_1_excess_t12)
+                        let d2_omega_t4 = 0.5 * omega_1_excess_t11;
+                        (omega_1_excess_t13, d_omega_t8, d2_omega_t4, switch_6)
                     } else {
-                        let omega_1_excess_t16 = -18.0 * sigma_int_t0;
-                        let omega_1_excess_t17 = omega_1_excess_t1 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t2 + omega_1_excess_t17;
-                        let omega_1_excess_t19 = omega_1_excess_t18 - 15.0;
-                        let omega_1_excess_t20 = 0.041666668 * omega_1_excess_t19;
+                        let omega_1_excess_t14 = -18.0 * sigma_int_t0;
+                        let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
+                        let omega_1_excess_t18 = 0.041666668 * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
                         let d_omega_t12 = 0.041666668 * d_omega_t11;
                         let d2_omega_t5 = d2_omega_t0 - 36.0;
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
-                        (omega_1_excess_t20, d_omega_t12, d2_omega_t6, 1.0)
+                        (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0)
                     };
-                    (omega_1_excess_t21, d_omega_t13, d2_omega_t7, d3_omega_t1)
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1)
                 };
-                (omega_1_excess_t22, d_omega_t14, d2_omega_t8, d3_omega_t2)
+                (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2)
             };
-            (omega_1_excess_t23, d_omega_t15, d2_omega_t9, d3_omega_t3)
+            (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3)
         };
         let omega = state.s + omega_1_excess;
         let d_omega = 1.0 + d_omega_t16;
@@ -1413,14 +1413,14 @@ pub mod c3 {
     /// on: where one changes sign, the outputs are only piecewise smooth.
     #[allow(unused_variables)]
     pub fn eval_switches(state: &State<f64>) -> [f64; 8] {
-        let t0 = state.s - 0.5;
-        let t1 = state.s + 1.0;
-        let t2 = state.s - 1.0;
-        let t3 = state.s + 1.5;
-        let t4 = state.s + 0.5;
-        let t5 = state.s - 1.5;
-        let t6 = state.s + 2.0;
-        let t7 = state.s - 2.0;
-        [t3, t4, t0, t5, t6, t1, t2, t7]
+        let switch_2 = state.s - 0.5;
+        let switch_5 = state.s + 1.0;
+        let switch_6 = state.s - 1.0;
+        let switch_0 = state.s + 1.5;
+        let switch_1 = state.s + 0.5;
+        let switch_3 = state.s - 1.5;
+        let switch_4 = state.s + 2.0;
+        let switch_7 = state.s - 2.0;
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7]
     }
 }

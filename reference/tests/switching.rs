@@ -248,3 +248,25 @@ fn a_system_without_the_instance_says_which() {
     let text = e.to_string();
     assert!(text.contains("quad3d") && text.contains("`c3`"), "{text}");
 }
+
+/// The registry's breakpoint constants are those of the thesis (§4.2: σ at ±½, ±3/2; Ω₁ at
+/// ±1, ±2; Ψ where Ω₁ leaves the identity), and each is a real switch: the thesis's σ‴ jumps
+/// there (ERRATA item 5). The analytic set has none.
+#[test]
+fn breakpoint_constants_are_the_thesis_ones() {
+    use slung_generated::registry::breakpoints as b;
+    assert_eq!(b::THESIS_SIGMA_S, [-1.5, -0.5, 0.5, 1.5]);
+    assert_eq!(b::C3_SIGMA_S, [-1.5, -0.5, 0.5, 1.5]);
+    assert_eq!(b::OMEGA_1_EXCESS_S, [-2.0, -1.0, 1.0, 2.0]);
+    assert_eq!(b::BOUNDED_PSI_V, [-1.0, 1.0]);
+    assert!(b::ALL.iter().all(|(f, _, _)| !f.starts_with("smooth::")));
+    assert!(b::ALL
+        .iter()
+        .any(|&(f, a, at)| f == "c3::sigma" && a == "s" && at.len() == 4));
+    let h = 1e-7;
+    for s in b::THESIS_SIGMA_S {
+        let left = hand::Shaping::Thesis.sigma(s - h).d3;
+        let right = hand::Shaping::Thesis.sigma(s + h).d3;
+        assert!((left - right).abs() > 1.0, "σ‴ at {s}: {left} {right}");
+    }
+}

@@ -32,10 +32,22 @@ pub fn camel(snake: &str) -> String {
         .collect()
 }
 
-/// The enums of `registry.rs`: one per alias.
-pub fn alias_enums(aliases: &[Alias]) -> TokenStream {
+/// Where one piecewise function of the derivations switches, by argument.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Breakpoints {
+    /// `c3::sigma`, `omega_1_excess`, …
+    pub func: String,
+    pub arg: String,
+    /// Sorted, each once.
+    pub at: Vec<f64>,
+}
+
+/// The contents of `registry.rs`: one enum per alias, and the breakpoints of every piecewise
+/// function the outputs use.
+pub fn registry(aliases: &[Alias], breakpoints: &[Breakpoints]) -> TokenStream {
     let enums = aliases.iter().map(alias_enum);
     let names = aliases.iter().map(|a| ident(&camel(&a.name)));
+    let points = breakpoint_consts(breakpoints);
     quote! {
         //! What the derivations define: one enum per alias of `#[system(…)]`, listing the
         //! modules it ranges over, with their names in the derivation files and their doc
@@ -46,6 +58,58 @@ pub fn alias_enums(aliases: &[Alias]) -> TokenStream {
         #(#enums)*
         /// Every alias enum, for `use slung_generated::registry::*`.
         pub mod all { pub use super::{#(#names),*}; }
+        #points
+    }
+}
+
+/// `C3_SIGMA_S` for `c3::sigma` in `s`; `V_1` for `v[1]`.
+fn const_name(func: &str, arg: &str) -> String {
+    let clean = |t: &str| -> String {
+        t.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_uppercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect::<String>()
+            .split('_')
+            .filter(|p| !p.is_empty())
+            .collect::<Vec<_>>()
+            .join("_")
+    };
+    format!("{}_{}", clean(func), clean(arg))
+}
+
+fn breakpoint_consts(points: &[Breakpoints]) -> TokenStream {
+    let consts = points.iter().map(|b| {
+        let n = ident(&const_name(&b.func, &b.arg));
+        let len = Literal::usize_unsuffixed(b.at.len());
+        let vals =
+            b.at.iter()
+                .map(|&v| Literal::f64_unsuffixed(v.abs()))
+                .zip(&b.at)
+                .map(|(lit, &v)| if v < 0.0 { quote!(-#lit) } else { quote!(#lit) });
+        let doc = format!(
+            " `{}`: piecewise in `{}`, its branches meet at these values.",
+            b.func, b.arg
+        );
+        quote!(#[doc = #doc] pub const #n: [f64; #len] = [#(#vals),*];)
+    });
+    let rows = points.iter().map(|b| {
+        let n = ident(&const_name(&b.func, &b.arg));
+        let (f, a) = (b.func.as_str(), b.arg.as_str());
+        quote!((#f, #a, &#n))
+    });
+    quote! {
+        /// The breakpoints of every piecewise function that a system's outputs use, as the
+        /// continuity analysis finds them (each `argument <op> constant` of its conditions).
+        pub mod breakpoints {
+            #(#consts)*
+            /// Every function with its argument and breakpoints.
+            pub const ALL: &[(&str, &str, &[f64])] = &[#(#rows),*];
+        }
     }
 }
 

@@ -27,6 +27,9 @@ pub fn surfaces(g: &mut Graph, roots: &[Id]) -> Vec<Id> {
         };
         let d = g.sub(x, y);
         if g.as_const(d).is_none() && seen.insert(d) {
+            // Unless a `let` named it, the emitted code calls it (and what only it needs)
+            // after the surface.
+            g.suggest_name(d, "switch", Some(out.len()));
             out.push(d);
         }
     }

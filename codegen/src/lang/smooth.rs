@@ -34,6 +34,9 @@ pub struct Continuity {
     pub unchecked: Vec<String>,
     /// The highest derivative order of each piecewise function that the output uses.
     pub orders: BTreeMap<String, u32>,
+    /// Where each piecewise function it uses switches: (argument, value) of every
+    /// `argument <op> constant` in the function's conditions.
+    pub breakpoints: BTreeMap<String, Vec<(String, f64)>>,
 }
 
 impl Continuity {
@@ -160,20 +163,9 @@ fn function_name((module, name): &(String, String)) -> String {
     }
 }
 
-/// Checks one piecewise node: the jumps of its `order`-th derivatives.
-fn check_piece(e: &mut Elab<'_>, piece: &Piece) -> (Vec<Jump>, bool) {
-    let Some((key, syms)) = e.function(piece.func) else {
-        return (Vec::new(), false);
-    };
-    let (key, syms) = (key.clone(), syms.to_vec());
-    let Node::Select(cond, a, b) = e.graph().node(piece.origin) else {
-        return (Vec::new(), false);
-    };
-    let mut points = Vec::new();
-    if breakpoints(e, cond, &syms, &mut points).is_none() {
-        return (Vec::new(), false);
-    }
-    let def = &e.prog().fns[&key];
+/// The name of each placeholder of a function (`s`, or `v[1]` for a component).
+fn argument_names(e: &Elab<'_>, key: &(String, String), syms: &[Id]) -> HashMap<Id, String> {
+    let def = &e.prog().fns[key];
     let mut names: HashMap<Id, String> = HashMap::new();
     let mut k = 0;
     for (pname, shape, _) in &def.params {
@@ -187,6 +179,43 @@ fn check_piece(e: &mut Elab<'_>, piece: &Piece) -> (Vec<Jump>, bool) {
             k += 1;
         }
     }
+    names
+}
+
+/// The breakpoints of one piecewise node, by argument name (none if a condition is not of the
+/// form `argument <op> constant`).
+fn piece_breakpoints(e: &Elab<'_>, piece: &Piece) -> Vec<(String, f64)> {
+    let Some((key, syms)) = e.function(piece.func) else {
+        return Vec::new();
+    };
+    let Node::Select(cond, _, _) = e.graph().node(piece.origin) else {
+        return Vec::new();
+    };
+    let mut points = Vec::new();
+    if breakpoints(e, cond, syms, &mut points).is_none() {
+        return Vec::new();
+    }
+    let names = argument_names(e, key, syms);
+    points
+        .into_iter()
+        .map(|(x, at)| (names.get(&x).cloned().unwrap_or_else(|| "x".into()), at))
+        .collect()
+}
+
+/// Checks one piecewise node: the jumps of its `order`-th derivatives.
+fn check_piece(e: &mut Elab<'_>, piece: &Piece) -> (Vec<Jump>, bool) {
+    let Some((key, syms)) = e.function(piece.func) else {
+        return (Vec::new(), false);
+    };
+    let (key, syms) = (key.clone(), syms.to_vec());
+    let Node::Select(cond, a, b) = e.graph().node(piece.origin) else {
+        return (Vec::new(), false);
+    };
+    let mut points = Vec::new();
+    if breakpoints(e, cond, &syms, &mut points).is_none() {
+        return (Vec::new(), false);
+    }
+    let names = argument_names(e, &key, &syms);
     let func = function_name(&key);
     let da = partials_of_order(e, a, &syms, piece.order);
     let db = partials_of_order(e, b, &syms, piece.order);
@@ -246,6 +275,12 @@ pub(super) fn continuity(e: &mut Elab<'_>, outputs: &[Vec<Id>]) -> Vec<Continuit
             let name = function_name(&key);
             let o = c.orders.entry(name.clone()).or_insert(0);
             *o = (*o).max(piece.order);
+            let points = c.breakpoints.entry(name.clone()).or_default();
+            for p in piece_breakpoints(e, &piece) {
+                if !points.contains(&p) {
+                    points.push(p);
+                }
+            }
             let (jumps, checked) = memo
                 .entry((piece.origin, piece.order))
                 .or_insert_with(|| check_piece(e, &piece));
