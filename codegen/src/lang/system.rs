@@ -255,13 +255,33 @@ fn statement(
                 _ => None,
             };
             match name.as_deref() {
-                Some("dynamics") => dynamics(e, c, sc, cx),
+                Some("dynamics") => dynamics(e, c, sc, cx, None),
+                Some("dynamics_in") => {
+                    let flow = c.args.first().and_then(super::elab::flow_name);
+                    match flow {
+                        Some(flow) if c.args.len() == 3 => {
+                            let rest = syn::ExprCall {
+                                args: c.args.iter().skip(1).cloned().collect(),
+                                ..c.clone()
+                            };
+                            dynamics(e, &rest, sc, cx, Some(&flow))
+                        }
+                        _ => {
+                            let loc = e.loc(cx, c);
+                            Err(e.err(
+                                loc,
+                                "`dynamics_in` takes a flow name, a state and its time derivative: `dynamics_in(ideal, v, a);`",
+                                "malformed dynamics_in",
+                            ))
+                        }
+                    }
+                }
                 Some("output") => output(e, c, sc, cx, outputs),
                 _ => {
                     let loc = e.loc(cx, c);
                     Err(e.err(
                         loc,
-                        "a statement of a system body is `let`, `dynamics(x, ẋ);` or `output(x);`",
+                        "a statement of a system body is `let`, `dynamics(x, ẋ);`, `dynamics_in(flow, x, ẋ);` or `output(x);`",
                         "statement has no effect",
                     ))
                 }
@@ -271,7 +291,7 @@ fn statement(
             let loc = e.loc(cx, stmt);
             Err(e.err(
                 loc,
-                "a statement of a system body is `let`, `dynamics(x, ẋ);` or `output(x);`",
+                "a statement of a system body is `let`, `dynamics(x, ẋ);`, `dynamics_in(flow, x, ẋ);` or `output(x);`",
                 "not allowed in a system body",
             ))
         }
@@ -343,7 +363,14 @@ fn declare(
     Ok(())
 }
 
-fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<()> {
+/// `dynamics(x, ẋ)`, or with `flow` the rest of `dynamics_in(flow, x, ẋ)`.
+fn dynamics(
+    e: &mut Elab<'_>,
+    c: &syn::ExprCall,
+    sc: &mut Scope,
+    cx: &Ctx,
+    flow: Option<&str>,
+) -> R<()> {
     let loc = e.loc(cx, c);
     if c.args.len() != 2 {
         return Err(e.err(
@@ -373,7 +400,11 @@ fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<
             ))
         }
     };
-    if let Some(prev) = e.state(index).dynamics {
+    let previous = match flow {
+        None => e.state(index).dynamics,
+        Some(f) => e.flow_dynamics(f, index),
+    };
+    if let Some(prev) = previous {
         let (l, _) = e.prog().files[prev.file].line_col(prev.start);
         return Err(e.err_help(
             target_loc,
@@ -399,7 +430,10 @@ fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<
             "derivative of the wrong shape",
         ));
     }
-    e.set_dynamics(index, v.c, loc);
+    match flow {
+        None => e.set_dynamics(index, v.c, loc),
+        Some(f) => e.set_flow_dynamics(f, index, v.c, loc),
+    }
     Ok(())
 }
 

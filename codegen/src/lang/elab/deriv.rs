@@ -8,7 +8,7 @@ use crate::error::{GenError, Loc};
 use crate::graph::{Graph, Id, Node};
 use crate::lang::items::Program;
 use crate::lang::{Shape, Value};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 impl Elab<'_> {
     pub(super) fn dt_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
@@ -23,12 +23,41 @@ impl Elab<'_> {
             ));
         }
         let v = self.expr(&c.args[0], sc, cx)?;
-        let c: Vec<Id> = v.c.iter().map(|&arg| self.defer(arg, loc)).collect();
+        let c: Vec<Id> = v.c.iter().map(|&arg| self.defer(arg, loc, None)).collect();
         Ok(Value::new(v.shape, c))
     }
 
-    /// A deferred `dt(arg)`, resolved once every state's dynamics is known.
-    fn defer(&mut self, arg: Id, loc: Loc) -> Id {
+    /// `dt_in(flow, e)`: the time derivative of e along the named flow of `dynamics_in`, whose
+    /// rates replace the system's own for the states it declares.
+    pub(super) fn dt_in_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
+        self.expect_arity(c, "dt_in", 2, cx)?;
+        let loc = self.loc(cx, c);
+        if !cx.in_system {
+            return Err(self.err_help(
+                loc,
+                "dt_in() is only allowed in a system body",
+                "inside a function",
+                "take dt_in() of the call in the system body",
+            ));
+        }
+        let flow = flow_name(&c.args[0]).ok_or_else(|| {
+            self.err(
+                self.loc(cx, &c.args[0]),
+                "the first argument of `dt_in` names a flow, as in `dt_in(ideal, e)`",
+                "not a flow name",
+            )
+        })?;
+        let v = self.expr(&c.args[1], sc, cx)?;
+        let c: Vec<Id> =
+            v.c.iter()
+                .map(|&arg| self.defer(arg, loc, Some(flow.clone())))
+                .collect();
+        Ok(Value::new(v.shape, c))
+    }
+
+    /// A deferred `dt(arg)` (or `dt_in(flow, arg)`), resolved once every state's dynamics is
+    /// known.
+    fn defer(&mut self, arg: Id, loc: Loc, flow: Option<String>) -> Id {
         if self.g.as_const(arg).is_some() {
             return self.g.constant(0.0);
         }
@@ -48,6 +77,7 @@ impl Elab<'_> {
             loc,
             status: DtStatus::Pending,
             level,
+            flow,
         });
         self.g.deferred(slot)
     }
@@ -151,9 +181,22 @@ impl Elab<'_> {
             DtStatus::Pending => {}
         }
         let (arg, loc) = (info.arg, info.loc);
+        let flow = match &info.flow {
+            None => None,
+            Some(name) => Some(self.flows.iter().position(|f| &f.name == name).ok_or_else(
+                || {
+                    self.err_help(
+                        loc,
+                        format!("no `dynamics_in({name}, …)` declares the flow `{name}`"),
+                        "unknown flow",
+                        format!("declare the rates of the flow, e.g. `dynamics_in({name}, v, a);`"),
+                    )
+                },
+            )?),
+        };
         self.deferred[k as usize].status = DtStatus::InProgress;
         let arg = self.resolve_id(arg)?;
-        let raw = self.tangent(arg, loc)?;
+        let raw = self.tangent(arg, loc, flow)?;
         let done = self.resolve_id(raw)?;
         self.deferred[k as usize].status = DtStatus::Done(done);
         self.check_size(loc)
@@ -161,17 +204,21 @@ impl Elab<'_> {
 
     fn loop_error(&self, k: u32) -> GenError {
         let info = &self.deferred[k as usize];
-        let through: Vec<String> = self
+        let reaches = |d: &[Id]| self.g.any_reachable(d, |n| *n == Node::Deferred(k));
+        let mut through: Vec<String> = self
             .states
             .iter()
             .zip(&self.dynamics)
-            .filter(|(_, d)| match d {
-                Some((d, _)) => self.g.any_reachable(d, |n| *n == Node::Deferred(k)),
-                None => false,
-            })
-            .map(|(s, _)| s)
-            .map(|s| format!("`{}`", s.name))
+            .filter(|(_, d)| d.as_ref().is_some_and(|(d, _)| reaches(d)))
+            .map(|(s, _)| format!("`{}`", s.name))
             .collect();
+        for f in &self.flows {
+            for (&s, (d, _)) in &f.dynamics {
+                if reaches(d) {
+                    through.push(format!("`{}` in flow `{}`", self.states[s].name, f.name));
+                }
+            }
+        }
         let via = if through.is_empty() {
             String::new()
         } else {
@@ -185,20 +232,29 @@ impl Elab<'_> {
         )
     }
 
-    /// The total time derivative along the declared dynamics, memoised per node.
-    fn tangent(&mut self, root: Id, loc: Loc) -> R<Id> {
-        let mut memo = std::mem::take(&mut self.dt_memo);
+    /// The total time derivative along the declared dynamics (with those of flow `flow` in
+    /// place of the system's own where it declares them), memoised per node and flow.
+    fn tangent(&mut self, root: Id, loc: Loc, flow: Option<usize>) -> R<Id> {
+        let mut memo = match flow {
+            None => std::mem::take(&mut self.dt_memo),
+            Some(f) => std::mem::take(&mut self.flows[f].memo),
+        };
+        let empty = BTreeMap::new();
         let mut rates = Rates {
             prog: self.prog,
             loc,
             inputs: &mut self.inputs,
             states: &self.states,
             dynamics: &self.dynamics,
+            overlay: flow.map_or(&empty, |f| &self.flows[f].dynamics),
             refs: &mut self.refs,
         };
         let mut leaf = |g: &mut Graph, n: Node| rates.of(g, n);
         let result = diff::tangent_factored(&mut self.g, root, &mut memo, &mut leaf);
-        self.dt_memo = memo;
+        match flow {
+            None => self.dt_memo = memo,
+            Some(f) => self.flows[f].memo = memo,
+        }
         result
     }
 
@@ -231,6 +287,8 @@ struct Rates<'a> {
     inputs: &'a mut Vec<InputKind>,
     states: &'a [Slot],
     dynamics: &'a [Option<(Vec<Id>, Loc)>],
+    /// The rates of a named flow, which take precedence.
+    overlay: &'a BTreeMap<usize, (Vec<Id>, Loc)>,
     refs: &'a mut [Slot],
 }
 
@@ -248,6 +306,9 @@ impl Rates<'_> {
     }
 
     fn state(&self, s: usize, i: usize) -> R<Id> {
+        if let Some((d, _)) = self.overlay.get(&s) {
+            return Ok(d[i]);
+        }
         match &self.dynamics[s] {
             Some((d, _)) => Ok(d[i]),
             None => {
@@ -298,5 +359,13 @@ impl Rates<'_> {
             r.jets.push(jet);
         }
         Ok(r.jets[order + 1][comp])
+    }
+}
+
+/// The flow named by the first argument of `dt_in` / `dynamics_in`: a plain identifier.
+pub(crate) fn flow_name(e: &syn::Expr) -> Option<String> {
+    match e {
+        syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+        _ => None,
     }
 }

@@ -44,8 +44,10 @@ impl Elab<'_> {
         if module.is_none() {
             match name.as_str() {
                 "dt" => return self.dt_call(c, sc, cx),
+                "dt_in" => return self.dt_in_call(c, sc, cx),
                 "grad" => return self.grad_call(c, sc, cx),
-                "param" | "state" | "input" | "reference" | "dynamics" | "output" => {
+                "param" | "state" | "input" | "reference" | "dynamics" | "dynamics_in"
+                | "output" => {
                     return Err(self.err_help(
                         loc,
                         format!("`{name}()` declares part of a system"),

@@ -17,6 +17,7 @@ mod inline;
 mod scope;
 mod slots;
 
+pub(crate) use deriv::flow_name;
 pub(crate) use scope::{Bound, Kind, Scope};
 pub(crate) use slots::Elaborated;
 pub use slots::Slot;
@@ -84,12 +85,22 @@ enum DtStatus {
     Done(Id),
 }
 
-/// A `dt(arg)` waiting for the dynamics; `level` is its nesting depth (dt of dt is 2).
+/// A `dt(arg)` waiting for the dynamics; `level` is its nesting depth (dt of dt is 2);
+/// `flow` names the flow of a `dt_in(flow, arg)` (`None`: the system's own dynamics).
 struct DeferredInfo {
     arg: Id,
     loc: Loc,
     status: DtStatus,
     level: usize,
+    flow: Option<String>,
+}
+
+/// A named flow of `dynamics_in(name, x, ẋ)`: the rates it gives some states; the others move
+/// as the system's own dynamics say. Its time derivatives have a memo of their own.
+struct Flow {
+    name: String,
+    dynamics: BTreeMap<usize, (Vec<Id>, Loc)>,
+    memo: HashMap<Id, Id>,
 }
 
 /// A user function as the graph knows it: its key (module, name) and its built body.
@@ -109,6 +120,8 @@ pub(crate) struct Elab<'p> {
     param_index: BTreeMap<FnKey, usize>,
     states: Vec<Slot>,
     dynamics: Vec<Option<(Vec<Id>, Loc)>>,
+    /// The named flows of `dynamics_in`, in order of first declaration.
+    flows: Vec<Flow>,
     /// `order` of a reference here: the highest derivative the trajectory supplies.
     refs: Vec<Slot>,
     deferred: Vec<DeferredInfo>,
@@ -119,7 +132,7 @@ pub(crate) struct Elab<'p> {
     call_stack: Vec<FnKey>,
     next_sym: u32,
     depth: usize,
-    /// One memo for every time derivative of the instance (all along the same dynamics).
+    /// One memo for every time derivative of the instance along its own dynamics.
     dt_memo: HashMap<Id, Id>,
     /// One memo for every substitution of resolved `dt`s.
     subst_memo: HashMap<Id, Id>,
@@ -140,6 +153,7 @@ impl<'p> Elab<'p> {
             param_index: BTreeMap::new(),
             states: Vec::new(),
             dynamics: Vec::new(),
+            flows: Vec::new(),
             refs: Vec::new(),
             deferred: Vec::new(),
             fn_cache: HashMap::new(),

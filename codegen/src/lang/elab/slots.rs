@@ -7,7 +7,7 @@ use crate::error::Loc;
 use crate::graph::{Graph, Id, Node};
 use crate::lang::system::InstanceStats;
 use crate::lang::{Shape, Value};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// A parameter, a state variable or a reference: its name, shape and input nodes.
 /// `jets[k][i]` is component i of the k-th derivative; `order` is the highest derivative (0 for
@@ -151,6 +151,32 @@ impl Elab<'_> {
 
     pub(crate) fn set_dynamics(&mut self, index: usize, rate: Vec<Id>, loc: Loc) {
         self.dynamics[index] = Some((rate, loc));
+    }
+
+    /// Where `dynamics_in(flow, state index, …)` was declared, if it was.
+    pub(crate) fn flow_dynamics(&self, flow: &str, index: usize) -> Option<Loc> {
+        self.flows
+            .iter()
+            .find(|f| f.name == flow)
+            .and_then(|f| f.dynamics.get(&index))
+            .map(|(_, l)| *l)
+    }
+
+    /// `dynamics_in(flow, state index, rate)`; the flow is created by its first declaration.
+    pub(crate) fn set_flow_dynamics(&mut self, flow: &str, index: usize, rate: Vec<Id>, loc: Loc) {
+        let f = match self.flows.iter().position(|f| f.name == flow) {
+            Some(i) => &mut self.flows[i],
+            None => {
+                self.flows.push(super::Flow {
+                    name: flow.to_string(),
+                    dynamics: BTreeMap::new(),
+                    memo: HashMap::new(),
+                });
+                let last = self.flows.len() - 1;
+                &mut self.flows[last]
+            }
+        };
+        f.dynamics.insert(index, (rate, loc));
     }
 
     /// The instance's graph and slots, with references cut to the derivatives that the nodes
