@@ -22,6 +22,8 @@ pub mod double_integrator;
 #[rustfmt::skip]
 pub mod load;
 #[rustfmt::skip]
+pub mod load_quadrotor;
+#[rustfmt::skip]
 pub mod quad2d;
 #[rustfmt::skip]
 pub mod quad3d;
