@@ -3,7 +3,7 @@
 
 use crate::emit::{self, InstanceReport, SourceInfo};
 use crate::error::{GenError, SourceFile};
-use crate::lang::{instantiate_all, Program};
+use crate::lang::{instantiate_system, Instance, Program};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -76,8 +76,8 @@ pub fn generate(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
 }
 
 fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
-    let prog = Program::parse(sources)?;
-    let mut instances = instantiate_all(&prog)?;
+    let prog = Program::parse(sources.clone())?;
+    let mut instances = instantiate_in_parallel(&prog, &sources)?;
     let switches: Vec<Vec<crate::graph::Id>> = instances
         .iter_mut()
         .map(|inst| {
@@ -196,6 +196,74 @@ fn aliases(prog: &Program) -> Vec<emit::registry::Alias> {
         }
     }
     out
+}
+
+/// Every system's instances, in declaration order, elaborated on up to one thread per core.
+/// Systems are independent, but the parsed program holds syntax trees that cannot cross
+/// threads, so each worker parses the sources again (a few ms) and takes the next system from
+/// a shared counter. The first error in declaration order wins, as in a sequential run.
+fn instantiate_in_parallel(
+    prog: &Program,
+    sources: &[SourceFile],
+) -> Result<Vec<Instance>, GenError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = prog.systems.len();
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |p| p.get())
+        .min(n)
+        .max(1);
+    let next = AtomicUsize::new(0);
+    let mut slots: Vec<Option<Result<Vec<Instance>, GenError>>> = (0..n).map(|_| None).collect();
+    let work = || -> Vec<(usize, Result<Vec<Instance>, GenError>)> {
+        let mut done = Vec::new();
+        let prog = match Program::parse(sources.to_vec()) {
+            Ok(p) => p,
+            Err(e) => {
+                done.push((0, Err(e)));
+                return done;
+            }
+        };
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= n {
+                return done;
+            }
+            done.push((i, instantiate_system(&prog, i)));
+        }
+    };
+    let results: Vec<Result<Vec<(usize, Result<Vec<Instance>, GenError>)>, GenError>> =
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..workers)
+                .map(|_| {
+                    std::thread::Builder::new()
+                        .name("slung-elaborate".into())
+                        .stack_size(STACK_BYTES)
+                        .spawn_scoped(scope, work)
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| match h {
+                    Ok(h) => h
+                        .join()
+                        .map_err(|_| GenError::Internal("an elaboration thread panicked".into())),
+                    Err(e) => Err(GenError::io("starting an elaboration thread", e)),
+                })
+                .collect()
+        });
+    for r in results {
+        for (i, inst) in r? {
+            slots[i] = Some(inst);
+        }
+    }
+    let mut out = Vec::new();
+    for slot in slots {
+        match slot {
+            Some(r) => out.extend(r?),
+            None => return Err(GenError::Internal("a system was not elaborated".into())),
+        }
+    }
+    Ok(out)
 }
 
 /// Generates from a derivations folder.

@@ -10,7 +10,10 @@ mod system;
 
 pub use elab::{InputKind, Slot};
 pub use items::{FnDef, ParamDecl, Program, SystemDef};
-pub use system::{instantiate_all, Instance, InstanceStats, Output, ParamSlot, RefSlot, StateSlot};
+pub use system::{
+    instantiate_all, instantiate_system, Instance, InstanceStats, Output, ParamSlot, RefSlot,
+    StateSlot,
+};
 
 use crate::error::{GenError, Loc, Reporter};
 use crate::graph::Id;

@@ -76,6 +76,11 @@ pub fn instantiate_all(prog: &Program) -> R<Vec<Instance>> {
     Ok(out)
 }
 
+/// The instances of system number `index` of the program (in declaration order).
+pub fn instantiate_system(prog: &Program, index: usize) -> R<Vec<Instance>> {
+    instantiate(prog, &prog.systems[index])
+}
+
 fn check_alias_modules(prog: &Program, sys: &SystemDef) -> R<()> {
     for (_, modules) in &sys.aliases {
         for (m, loc) in modules {
