@@ -198,6 +198,9 @@ fn aliases(prog: &Program) -> Vec<emit::registry::Alias> {
     out
 }
 
+/// One system's instances, or why it has none.
+type Elaborated = Result<Vec<Instance>, GenError>;
+
 /// Every system's instances, in declaration order, elaborated on up to one thread per core.
 /// Systems are independent, but the parsed program holds syntax trees that cannot cross
 /// threads, so each worker parses the sources again (a few ms) and takes the next system from
@@ -213,8 +216,8 @@ fn instantiate_in_parallel(
         .min(n)
         .max(1);
     let next = AtomicUsize::new(0);
-    let mut slots: Vec<Option<Result<Vec<Instance>, GenError>>> = (0..n).map(|_| None).collect();
-    let work = || -> Vec<(usize, Result<Vec<Instance>, GenError>)> {
+    let mut slots: Vec<Option<Elaborated>> = (0..n).map(|_| None).collect();
+    let work = || -> Vec<(usize, Elaborated)> {
         let mut done = Vec::new();
         let prog = match Program::parse(sources.to_vec()) {
             Ok(p) => p,
@@ -231,26 +234,25 @@ fn instantiate_in_parallel(
             done.push((i, instantiate_system(&prog, i)));
         }
     };
-    let results: Vec<Result<Vec<(usize, Result<Vec<Instance>, GenError>)>, GenError>> =
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..workers)
-                .map(|_| {
-                    std::thread::Builder::new()
-                        .name("slung-elaborate".into())
-                        .stack_size(STACK_BYTES)
-                        .spawn_scoped(scope, work)
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| match h {
-                    Ok(h) => h
-                        .join()
-                        .map_err(|_| GenError::Internal("an elaboration thread panicked".into())),
-                    Err(e) => Err(GenError::io("starting an elaboration thread", e)),
-                })
-                .collect()
-        });
+    let results: Vec<Result<Vec<(usize, Elaborated)>, GenError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                std::thread::Builder::new()
+                    .name("slung-elaborate".into())
+                    .stack_size(STACK_BYTES)
+                    .spawn_scoped(scope, work)
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| match h {
+                Ok(h) => h
+                    .join()
+                    .map_err(|_| GenError::Internal("an elaboration thread panicked".into())),
+                Err(e) => Err(GenError::io("starting an elaboration thread", e)),
+            })
+            .collect()
+    });
     for r in results {
         for (i, inst) in r? {
             slots[i] = Some(inst);
