@@ -49,3 +49,27 @@ impl<P: Validate> Controller<P> {
         &self.tolerances
     }
 }
+
+/// `evaluate` and `switches` of a system's controller, through the generated registry's
+/// dispatch on the instance; expanded in each system's module, where `gen` is the generated
+/// system and `generated_inputs`, `any_params` convert the typed inputs.
+macro_rules! generated_chain {
+    () => {
+        /// The generated chain, unchecked.
+        pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
+            let (state, jet) = generated_inputs(s, reference);
+            gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// The switching functions of the generated chain at this state
+        /// ([`crate::Switches`]).
+        pub fn switches(&self, s: &State, reference: &Reference) -> crate::Switches {
+            let (state, jet) = generated_inputs(s, reference);
+            let mut out = [0.0; gen::MAX_SWITCHES];
+            let p = any_params(&self.params);
+            let n = gen::eval_switches(self.instance, &p, &state, &jet, &mut out);
+            crate::Switches::from_generated(&out, n)
+        }
+    };
+}
+pub(crate) use generated_chain;

@@ -2,7 +2,6 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::law::PositionLaw;
-use crate::switches::Switches;
 use crate::validate;
 use nalgebra::Vector3;
 use slung_generated::load as gen;
@@ -125,25 +124,7 @@ impl crate::controller::Controller<Params> {
         validate::perpendicular(&s.omega_l, &s.r_l, &self.tolerances)
     }
 
-    /// The generated chain, unchecked.
-    pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
-        let (state, jet) = generated_inputs(s, reference);
-        gen::eval(self.instance, &any_params(&self.params), &state, &jet)
-    }
-
-    /// The switching functions of the generated chain at this state ([`Switches`]).
-    pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
-        let (state, jet) = generated_inputs(s, reference);
-        let mut out = [0.0; gen::MAX_SWITCHES];
-        let n = gen::eval_switches(
-            self.instance,
-            &any_params(&self.params),
-            &state,
-            &jet,
-            &mut out,
-        );
-        Switches::from_generated(&out, n)
-    }
+    crate::controller::generated_chain!();
 
     /// The command for a state, or why there is none.
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {

@@ -2,7 +2,6 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::law::PositionLaw;
-use crate::switches::Switches;
 use crate::validate;
 use nalgebra::Vector2;
 use slung_generated::quad2d as gen;
@@ -80,24 +79,7 @@ impl crate::controller::Validate for Params {
 pub type Controller = crate::controller::Controller<Params>;
 
 impl crate::controller::Controller<Params> {
-    pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
-        let (state, jet) = generated_inputs(s, reference);
-        gen::eval(self.instance, &any_params(&self.params), &state, &jet)
-    }
-
-    /// The switching functions of the generated chain at this state ([`Switches`]).
-    pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
-        let (state, jet) = generated_inputs(s, reference);
-        let mut out = [0.0; gen::MAX_SWITCHES];
-        let n = gen::eval_switches(
-            self.instance,
-            &any_params(&self.params),
-            &state,
-            &jet,
-            &mut out,
-        );
-        Switches::from_generated(&out, n)
-    }
+    crate::controller::generated_chain!();
 
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
         validate::finite("p", &s.p)?;
