@@ -207,3 +207,174 @@ fn truncation_and_planar_projection() {
     let planar: [nalgebra::Vector2<f64>; 4] = trajectory::planar(&j);
     assert_eq!(planar[0], nalgebra::Vector2::new(j[0].x, j[0].z));
 }
+
+/// The trajectories whose first five jet entries were recorded by the code before the jets grew
+/// to the sixth derivative (`tests/data/trajectory_jets_v5.txt`), with the times they were
+/// sampled at: a grid over `[t0, t1]` and the joins of their transitions.
+fn recorded_cases() -> Vec<(&'static str, Box<dyn Trajectory>, Vec<f64>)> {
+    let grid = |t0: f64, t1: f64, joins: &[f64]| -> Vec<f64> {
+        let mut ts: Vec<f64> = (0..=30).map(|i| t0 + (t1 - t0) * i as f64 / 30.0).collect();
+        for &j in joins {
+            ts.extend([j - 1e-3, j, j + 1e-3]);
+        }
+        ts
+    };
+    let p0 = Vector3::new(0.0, 0.0, 1.0);
+    let p1 = Vector3::new(3.0, -1.0, 2.0);
+    let circle = Circle {
+        center: Vector3::new(0.5, -1.0, 2.0),
+        radius: 1.5,
+        rate: -0.8,
+        phase: 0.3,
+    };
+    let eight = FigureEight {
+        phase: 0.4,
+        ..FigureEight::new(Vector3::new(1.0, 0.0, 2.0), 1.5, 1.0, 0.7)
+    };
+    let mut cases: Vec<(&'static str, Box<dyn Trajectory>, Vec<f64>)> = vec![
+        ("setpoint", Box::new(Setpoint::new(p1)), grid(0.0, 5.0, &[])),
+        ("circle", Box::new(circle), grid(-3.0, 20.0, &[])),
+        (
+            "cli circle",
+            Box::new(Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 0.5)),
+            grid(0.0, 60.0, &[]),
+        ),
+        ("figure eight", Box::new(eight), grid(-3.0, 30.0, &[])),
+        (
+            "transition",
+            Box::new(trajectory::transition(p0, p1, 2.0, 4.0).unwrap()),
+            grid(0.0, 8.0, &[2.0, 6.0]),
+        ),
+        (
+            "sequence",
+            Box::new(
+                Sequence::new(Box::new(Setpoint::new(p0)))
+                    .then(1.0, 2.0, Box::new(Setpoint::new(p1)))
+                    .unwrap()
+                    .then(5.0, 3.0, Box::new(circle))
+                    .unwrap(),
+            ),
+            grid(0.0, 12.0, &[1.0, 3.0, 5.0, 8.0]),
+        ),
+        (
+            "setpoint chain order 7",
+            Box::new(
+                Sequence::setpoints(&[p0, p1, p0], 1.0, 2.0)
+                    .unwrap()
+                    .with_order(7)
+                    .unwrap(),
+            ),
+            grid(0.0, 8.0, &[1.0, 3.0, 4.0, 6.0]),
+        ),
+        (
+            "sum",
+            Box::new(Sum(vec![Box::new(circle), Box::new(eight)])),
+            grid(0.0, 10.0, &[]),
+        ),
+        (
+            "offset",
+            Box::new(Offset {
+                inner: eight,
+                offset: Vector3::new(0.0, 0.0, 3.0),
+            }),
+            grid(0.0, 10.0, &[]),
+        ),
+        (
+            "time shift",
+            Box::new(TimeShift {
+                inner: circle,
+                delay: 2.0,
+            }),
+            grid(0.0, 10.0, &[]),
+        ),
+    ];
+    for (name, order) in [
+        ("blend order 1", 1),
+        ("blend order 4", 4),
+        ("blend order 5", 5),
+        ("blend order 6", 6),
+        ("blend order 10", 10),
+    ] {
+        cases.push((
+            name,
+            Box::new(Blend::with_order(circle, eight, 3.0, 2.0, order).unwrap()),
+            grid(2.0, 6.0, &[3.0, 5.0]),
+        ));
+    }
+    cases
+}
+
+const RECORDED: &str = "tests/data/trajectory_jets_v5.txt";
+
+/// One line per (case, time, derivative k < 5): the name, then t and the three components as
+/// the hexadecimal bits of the f64.
+fn record_lines() -> Vec<String> {
+    let mut lines = Vec::new();
+    for (name, tr, ts) in recorded_cases() {
+        for t in ts {
+            let five: [Vector3<f64>; 5] = trajectory::truncate(&tr.jet(t));
+            for (k, d) in five.iter().enumerate() {
+                lines.push(format!(
+                    "{name}\t{:016x}\t{k}\t{:016x}\t{:016x}\t{:016x}",
+                    t.to_bits(),
+                    d.x.to_bits(),
+                    d.y.to_bits(),
+                    d.z.to_bits()
+                ));
+            }
+        }
+    }
+    lines
+}
+
+/// Writes the recording (run once, on the code before the jets grew:
+/// `cargo test -p slung-sim --test sim_trajectory -- --ignored record_old_jets`).
+#[test]
+#[ignore]
+fn record_old_jets() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let mut text = String::from(
+        "# p*, ṗ*, p̈*, p⃛*, p⁗* of sim/tests/sim_trajectory.rs recorded_cases(), as written by\n\
+         # record_old_jets on the code before the jets grew to p*⁽⁶⁾: case, t, k, x, y, z (f64 bits)\n",
+    );
+    for l in record_lines() {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn truncation_gives_the_recorded_old_jets() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED);
+    let text = std::fs::read_to_string(path).unwrap();
+    let recorded: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    let now = record_lines();
+    assert_eq!(recorded.len(), now.len());
+    let differ: Vec<_> = recorded
+        .iter()
+        .zip(&now)
+        .filter(|(a, b)| *a != *b)
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{} of {} differ, first {:?}",
+        differ.len(),
+        now.len(),
+        differ.first()
+    );
+    // The quadcopters' four entries are the first four of the five, the planar ones their b₁, b₃.
+    for (_, tr, ts) in recorded_cases() {
+        for t in ts {
+            let j = tr.jet(t);
+            let five: [Vector3<f64>; 5] = trajectory::truncate(&j);
+            let four: [Vector3<f64>; 4] = trajectory::truncate(&j);
+            assert_eq!(four[..], five[..4]);
+            let planar: [nalgebra::Vector2<f64>; 4] = trajectory::planar(&j);
+            for k in 0..4 {
+                assert_eq!(planar[k], nalgebra::Vector2::new(five[k].x, five[k].z));
+            }
+        }
+    }
+}
