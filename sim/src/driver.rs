@@ -42,7 +42,8 @@ use thiserror::Error;
 /// command becomes the plant's input.
 pub trait Law<P: Plant> {
     type Command: Copy + Debug;
-    /// The command at (t, x) for the reference jet p*(t) … p⁗*(t).
+    /// The command at (t, x) for the reference jet p*(t) … p*⁽⁶⁾(t) (each controller takes
+    /// the entries it needs, [`trajectory::truncate`]).
     fn command(
         &self,
         plant: &P,
@@ -63,7 +64,9 @@ pub trait Law<P: Plant> {
 }
 
 fn load_reference(jet: &Jet) -> load::Reference {
-    load::Reference { jet: *jet }
+    load::Reference {
+        jet: trajectory::truncate(jet),
+    }
 }
 
 impl Law<NominalLoad> for load::Controller {
@@ -355,7 +358,7 @@ pub struct Sample<X, C> {
     pub t: f64,
     /// The plant state.
     pub state: X,
-    /// p*(t) … p⁗*(t).
+    /// p*(t) … p*⁽⁶⁾(t).
     pub reference: Jet,
     /// The controller's command at this sample (the held one under zero-order hold).
     pub command: C,

@@ -3,8 +3,9 @@
 //!
 //! - [`ode`]: fixed-step RK4 and adaptive Dormand–Prince 5(4) over an [`ode::OdeState`]
 //!   (vector spaces, and SO(3) through Munthe-Kaas stages, so R never leaves SO(3)).
-//! - [`trajectory`]: references with analytic derivatives up to p⁗* (setpoint, circle,
-//!   figure eight, smooth transitions, sums, offsets, time shifts, sequences).
+//! - [`trajectory`]: references with analytic derivatives up to p*⁽⁶⁾ (setpoint, circle,
+//!   figure eight, smooth transitions of selectable continuity (C⁵ by default, C⁶ for the
+//!   whole jet), sums, offsets, time shifts, sequences).
 //! - Plants ([`plant::Plant`]): [`nominal`] (the load model (5.3), the quadcopters of §2.1 and
 //!   §2.3), [`rope`] (two point masses on a rope that can go slack, (5.1), (5.2), (5.9)),
 //!   [`quadrotor`] (an underactuated quadrotor with rigid-body attitude and an inner loop,

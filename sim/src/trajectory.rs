@@ -1,24 +1,31 @@
-//! Reference trajectories p*(t) with analytic derivatives up to the fourth (snap), the order the
-//! load controller asks for (the quadcopter controllers use the first three).
+//! Reference trajectories p*(t) with analytic derivatives up to the sixth, p*⁽⁶⁾: the load
+//! controller takes p* … p⁗* ([`truncate`] to 5 entries), the quadcopter controllers p* … p⃛*
+//! (4 entries); the chain of the load below an ordinary quadrotor will need p*⁽⁵⁾ (rates
+//! interface) and p*⁽⁶⁾ (thrust and torque interface). The first five entries are the same,
+//! bit for bit, as when the jet ended at p⁗*.
 //!
 //! Primitives: [`Setpoint`], [`Circle`] (horizontal, the reference of the thesis's Fig. 6.1),
-//! [`FigureEight`] (lemniscate of Gerono). Composition: [`Blend`] (a smooth transition from one
-//! trajectory to another with a polynomial smoothstep of selectable continuity, C⁴ or more),
-//! [`Sequence`] (a chain of blends, e.g. setpoint → setpoint → circle), [`Sum`], [`Offset`],
-//! [`TimeShift`].
+//! [`FigureEight`] (lemniscate of Gerono), all with exact derivatives (closed forms).
+//! Composition: [`Blend`] (a smooth transition from one trajectory to another with a polynomial
+//! smoothstep of selectable continuity order n: the blend is Cⁿ at its joins and its
+//! (n+1)-th derivative jumps there, see [`Smoothstep`]), [`Sequence`] (a chain of blends, e.g.
+//! setpoint → setpoint → circle), [`Sum`], [`Offset`], [`TimeShift`]. The default order is
+//! [`DEFAULT_SMOOTHSTEP_ORDER`] = 5: p*⁽⁶⁾ jumps at the joins. Transitions that keep the whole
+//! jet continuous (C⁶, order [`C6_SMOOTHSTEP_ORDER`]): [`Blend::c6`], [`transition_c6`],
+//! [`Sequence::c6`].
 
 use nalgebra::{Vector2, Vector3};
 use slung_runtime::error::ParamError;
 
-/// Number of derivatives in a jet: p*, ṗ*, p̈*, p⃛*, p⁗*.
-pub const JET_LEN: usize = 5;
+/// Number of entries in a jet: p*, ṗ*, p̈*, p⃛*, p⁗*, p*⁽⁵⁾, p*⁽⁶⁾.
+pub const JET_LEN: usize = 7;
 
-/// p*(t) and its first four time derivatives.
+/// p*(t) and its first six time derivatives.
 pub type Jet = [Vector3<f64>; JET_LEN];
 
 /// A reference trajectory.
 pub trait Trajectory {
-    /// p*(t), ṗ*(t), p̈*(t), p⃛*(t), p⁗*(t).
+    /// p*(t), ṗ*(t), …, p*⁽⁶⁾(t), all analytic.
     fn jet(&self, t: f64) -> Jet;
 
     fn position(&self, t: f64) -> Vector3<f64> {
@@ -38,7 +45,8 @@ impl<T: Trajectory + ?Sized> Trajectory for &T {
     }
 }
 
-/// The first `N` entries of a jet (the quadcopter controllers take four).
+/// The first `N` entries of a jet (the load controller takes five, the quadcopter controllers
+/// four).
 pub fn truncate<const N: usize>(jet: &Jet) -> [Vector3<f64>; N] {
     core::array::from_fn(|k| jet[k])
 }
@@ -167,7 +175,16 @@ pub const MAX_SMOOTHSTEP_ORDER: usize = 10;
 /// The polynomial smoothstep of order n: S(x) = 0 for x ≤ 0, 1 for x ≥ 1 and on [0, 1] the
 /// polynomial of degree 2n + 1 whose first n derivatives vanish at both ends, so S is Cⁿ:
 /// S(x) = Σₖ₌₀ⁿ (−1)ᵏ C(n+k, k) C(2n+1, n−k) x^{n+k+1}.
-/// A jet up to p⁗* needs n ≥ 4; n = 5 (degree 11) keeps the jet's next derivative continuous.
+///
+/// Exactly Cⁿ and no more: S⁽ⁿ⁺¹⁾ jumps at 0 from 0 to (2n+1)!/n! and at 1 from
+/// (−1)ⁿ (2n+1)!/n! to 0 (S⁽ⁿ⁺²⁾, …, S⁽²ⁿ⁺¹⁾ jump as well). A [`Blend`] of duration D
+/// from a to b therefore has p*, …, p*⁽ⁿ⁾ continuous at its joins, and p*⁽ⁿ⁺¹⁾ jumps by
+/// J = (2n+1)!/(n! Dⁿ⁺¹) (b(t) − a(t)) at t = start and by (−1)ⁿ⁺¹ J at t = start + D (for
+/// setpoints b − a is the step between them). The default order n = 5 (degree 11) is C⁵:
+/// p*⁽⁵⁾ is continuous and p*⁽⁶⁾ jumps by 332640/D⁶ (b − a) at both ends (81.2 per metre for
+/// D = 4 s); n = 4 (degree 9) would let p*⁽⁵⁾ jump by 15120/D⁵ (b − a). The load controller's
+/// p⁗* needs n ≥ 4; the whole jet to p*⁽⁶⁾ needs n ≥ [`C6_SMOOTHSTEP_ORDER`] = 6 (degree 13,
+/// [`Smoothstep::c6`]; then p*⁽⁷⁾, outside the jet, jumps).
 ///
 /// The monomial form has large alternating coefficients (rounding of 1e-12 and worse for
 /// n ≥ 5); it is evaluated instead in the equivalent, cancellation-free forms
@@ -182,7 +199,7 @@ pub struct Smoothstep {
 }
 
 impl Default for Smoothstep {
-    /// Order [`DEFAULT_SMOOTHSTEP_ORDER`] (C⁵, degree 11).
+    /// Order [`DEFAULT_SMOOTHSTEP_ORDER`] (C⁵, degree 11: p*⁽⁶⁾ jumps at the joins).
     fn default() -> Self {
         Smoothstep::of_order(DEFAULT_SMOOTHSTEP_ORDER)
     }
@@ -220,8 +237,14 @@ impl Smoothstep {
         Ok(Smoothstep::of_order(order))
     }
 
+    /// The continuity order n: S is Cⁿ, S⁽ⁿ⁺¹⁾ jumps at 0 and 1.
     pub fn order(&self) -> usize {
         self.order
+    }
+
+    /// Order [`C6_SMOOTHSTEP_ORDER`] (degree 13): C⁶, the whole jet stays continuous.
+    pub fn c6() -> Self {
+        Smoothstep::of_order(C6_SMOOTHSTEP_ORDER)
     }
 
     fn of_order(n: usize) -> Self {
@@ -231,7 +254,7 @@ impl Smoothstep {
         }
     }
 
-    /// S and its first four derivatives at x.
+    /// S and its first six derivatives at x (those above 2n + 1 are zero).
     pub fn eval(&self, x: f64) -> [f64; JET_LEN] {
         let mut out = [0.0; JET_LEN];
         if x <= 0.0 {
@@ -281,12 +304,25 @@ pub struct Blend<A, B> {
     pub step: Smoothstep,
 }
 
-/// The smoothstep order used by the convenience constructors.
+/// The smoothstep order used by the convenience constructors ([`Blend::new`], [`transition`],
+/// [`Sequence::new`], [`Sequence::setpoints`]): C⁵, p*⁽⁶⁾ jumps at the joins.
 pub const DEFAULT_SMOOTHSTEP_ORDER: usize = 5;
 
+/// The lowest smoothstep order whose transitions keep every entry of the jet continuous: C⁶
+/// (the degree-13 smoothstep), what the chain of the load below a quadrotor with a thrust and
+/// torque interface needs.
+pub const C6_SMOOTHSTEP_ORDER: usize = JET_LEN - 1;
+
 impl<A: Trajectory, B: Trajectory> Blend<A, B> {
+    /// A blend of order [`DEFAULT_SMOOTHSTEP_ORDER`] (C⁵).
     pub fn new(from: A, to: B, start: f64, duration: f64) -> Result<Self, ParamError> {
         Self::with_order(from, to, start, duration, DEFAULT_SMOOTHSTEP_ORDER)
+    }
+
+    /// A blend of order [`C6_SMOOTHSTEP_ORDER`]: the whole jet, p*⁽⁶⁾ included, is continuous
+    /// at the joins.
+    pub fn c6(from: A, to: B, start: f64, duration: f64) -> Result<Self, ParamError> {
+        Self::with_order(from, to, start, duration, C6_SMOOTHSTEP_ORDER)
     }
 
     pub fn with_order(
@@ -362,7 +398,7 @@ impl<A: Trajectory, B: Trajectory> Trajectory for Blend<A, B> {
     }
 }
 
-/// A smooth transition between two setpoints.
+/// A smooth transition between two setpoints, of order [`DEFAULT_SMOOTHSTEP_ORDER`] (C⁵).
 pub fn transition(
     from: Vector3<f64>,
     to: Vector3<f64>,
@@ -370,6 +406,16 @@ pub fn transition(
     duration: f64,
 ) -> Result<Blend<Setpoint, Setpoint>, ParamError> {
     Blend::new(Setpoint::new(from), Setpoint::new(to), start, duration)
+}
+
+/// A transition between two setpoints whose whole jet is continuous (C⁶, [`Blend::c6`]).
+pub fn transition_c6(
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+    start: f64,
+    duration: f64,
+) -> Result<Blend<Setpoint, Setpoint>, ParamError> {
+    Blend::c6(Setpoint::new(from), Setpoint::new(to), start, duration)
 }
 
 /// A chain of trajectories, each blended in from the one before over its transition window.
@@ -382,11 +428,21 @@ pub struct Sequence {
 }
 
 impl Sequence {
+    /// A sequence whose transitions are of order [`DEFAULT_SMOOTHSTEP_ORDER`] (C⁵).
     pub fn new(first: Box<dyn Trajectory>) -> Self {
         Sequence {
             first,
             segments: Vec::new(),
             step: Smoothstep::default(),
+        }
+    }
+
+    /// A sequence whose transitions keep the whole jet continuous (C⁶,
+    /// [`C6_SMOOTHSTEP_ORDER`]).
+    pub fn c6(first: Box<dyn Trajectory>) -> Self {
+        Sequence {
+            step: Smoothstep::c6(),
+            ..Sequence::new(first)
         }
     }
 
@@ -420,7 +476,8 @@ impl Sequence {
     }
 
     /// A chain of setpoints: hold `points[0]`, then move to each next point over `duration`,
-    /// holding each for `hold` (the first move starts at `hold`).
+    /// holding each for `hold` (the first move starts at `hold`). Order
+    /// [`DEFAULT_SMOOTHSTEP_ORDER`]; `.with_order(C6_SMOOTHSTEP_ORDER)` for C⁶.
     pub fn setpoints(
         points: &[Vector3<f64>],
         hold: f64,

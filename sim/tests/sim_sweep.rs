@@ -19,7 +19,7 @@ use slung_runtime::ControlError;
 use slung_sim::driver::Law;
 use slung_sim::plant::Plant;
 use slung_sim::sweep::*;
-use slung_sim::trajectory::Jet;
+use slung_sim::trajectory::{Jet, JET_LEN};
 use slung_sim::*;
 use slung_testkit::{amax, nan_max};
 
@@ -322,13 +322,8 @@ fn noise_is_reproducible_with_the_requested_deviation() {
     // instant gives the same command.
     let controller = slung_runtime::load::Controller::new(SweepConfig::default().params).unwrap();
     let plant = RopePlant::new(model()).unwrap();
-    let jet: Jet = [
-        Vector3::new(0.0, 0.0, 2.0),
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-    ];
+    let mut jet: Jet = [Vector3::zeros(); JET_LEN];
+    jet[0] = Vector3::new(0.0, 0.0, 2.0);
     let noisy = Noisy {
         law: controller,
         noise: MeasurementNoise {
@@ -382,7 +377,7 @@ impl Law<RopePlant> for Clock {
 #[test]
 fn delay_applies_the_command_of_k_periods_before() {
     let plant = RopePlant::new(model()).unwrap();
-    let jet: Jet = [Vector3::zeros(); 5];
+    let jet: Jet = [Vector3::zeros(); JET_LEN];
     let x = hanging();
     let dt = 0.01;
     let delayed = Delayed::new(Clock, 3);

@@ -1,47 +1,119 @@
-//! Reference trajectories: every derivative of the jet against a central difference of the one
-//! below it, continuity of the jet at the ends of smooth transitions, and the shapes
-//! (radius of the circle, the figure eight's crossing, setpoint-to-setpoint transitions).
+//! Reference trajectories: every derivative of the jet, to p*⁽⁶⁾, against a central difference
+//! of the one below it, for every kind of trajectory; the continuity order of smooth
+//! transitions at their joins (the default C⁵ with the jump of p*⁽⁶⁾ its smoothstep predicts,
+//! the C⁶ transitions continuous through the whole jet); the shapes (radius of the circle, the
+//! figure eight's crossing, setpoint-to-setpoint transitions); and the first five entries of
+//! every jet against those recorded before the jet grew past p⁗*.
 
 use nalgebra::Vector3;
 use slung_sim::trajectory::{
     self, Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
-    Trajectory, JET_LEN,
+    Trajectory, C6_SMOOTHSTEP_ORDER, DEFAULT_SMOOTHSTEP_ORDER, JET_LEN,
 };
 use slung_testkit::{amax, nan_max, rel_err_slice};
 
-/// Worst relative error of d/dt jet[k] against jet[k+1] (fourth-order central differences
-/// with step h, on sample times in [t0, t1]).
-fn fd_error(tr: &dyn Trajectory, t0: f64, t1: f64, h: f64) -> f64 {
-    let mut worst: f64 = 0.0;
+/// Joins of a trajectory at which it is only C^order.
+struct Joins<'a> {
+    at: &'a [f64],
+    order: usize,
+}
+
+const SMOOTH: Joins<'static> = Joins {
+    at: &[],
+    order: JET_LEN,
+};
+
+/// Worst relative error, for each d = 1 … 6, of jet[d] against the fourth-order central
+/// difference (step h) of jet[d − 1], on 401 sample times in [t0, t1]; and how many
+/// comparisons were left out. The difference is accurate to O(h⁴) only where p^(d−1) is C⁵
+/// over the stencil [t − 2h, t + 2h]: where the stencil holds a join at which the trajectory
+/// is only C^order, the derivatives d with d + 4 > order are left out (the continuity at the
+/// joins is checked by `continuity_order`).
+fn fd_errors(tr: &dyn Trajectory, t0: f64, t1: f64, h: f64, joins: &Joins) -> ([f64; 6], usize) {
+    let mut worst = [0.0f64; JET_LEN - 1];
+    let mut skipped = 0;
     let n = 400;
     for i in 0..=n {
         let t = t0 + (t1 - t0) * i as f64 / n as f64;
+        let near_join = joins.at.iter().any(|&j| (t - j).abs() <= 2.0 * h);
         let j = tr.jet(t);
         let jp = tr.jet(t + h);
         let jm = tr.jet(t - h);
         let jpp = tr.jet(t + 2.0 * h);
         let jmm = tr.jet(t - 2.0 * h);
         for k in 0..JET_LEN - 1 {
+            if near_join && k + 5 > joins.order {
+                skipped += 1;
+                continue;
+            }
             let fd = (jmm[k] - jpp[k] + (jp[k] - jm[k]) * 8.0) / (12.0 * h);
             let err = rel_err_slice(fd.as_slice(), j[k + 1].as_slice(), 1.0);
-            worst = nan_max(worst, err);
+            worst[k] = nan_max(worst[k], err);
         }
     }
-    worst
+    (worst, skipped)
 }
 
-fn check_fd(name: &str, tr: &dyn Trajectory, t0: f64, t1: f64) {
-    let e = fd_error(tr, t0, t1, 1e-4);
-    println!("{name}: worst relative FD error {e:.2e}");
-    assert!(e < 1e-8, "{name}: {e:e}");
+fn check_fd(name: &str, tr: &dyn Trajectory, t0: f64, t1: f64, joins: &Joins) {
+    let (e, skipped) = fd_errors(tr, t0, t1, 1e-4, joins);
+    let row: Vec<String> = e.iter().map(|x| format!("{x:.1e}")).collect();
+    println!(
+        "{name}: worst relative FD error of p⁽¹⁾ … p⁽⁶⁾: {} ({skipped} comparisons at joins left out)",
+        row.join(" ")
+    );
+    assert!(
+        skipped < 120,
+        "{name}: {skipped} of 2406 comparisons left out"
+    );
+    for (d, e) in e.iter().enumerate() {
+        assert!(*e < 1e-8, "{name}: p⁽{}⁾ off by {e:e}", d + 1);
+    }
+}
+
+/// max |p⁽ᵏ⁾(t + δ) − p⁽ᵏ⁾(t − δ)| for each k.
+fn jumps(tr: &dyn Trajectory, t: f64, delta: f64) -> [f64; JET_LEN] {
+    let (a, b) = (tr.jet(t - delta), tr.jet(t + delta));
+    core::array::from_fn(|k| amax((b[k] - a[k]).as_slice()))
+}
+
+/// The continuity order seen at t: the largest m such that p*, …, p*⁽ᵐ⁾ are continuous there
+/// (JET_LEN − 1 if the whole jet is). p⁽ᵏ⁾ counts as continuous when its difference across t
+/// shrinks at least fivefold from δ = 1e-4 to δ = 1e-5 (a jump stays), or is at rounding level.
+fn continuity_order(tr: &dyn Trajectory, t: f64) -> usize {
+    let (big, small) = (jumps(tr, t, 1e-4), jumps(tr, t, 1e-5));
+    let j = tr.jet(t + 1e-4);
+    (0..JET_LEN)
+        .position(|k| {
+            let scale = amax(j[k].as_slice()).max(1.0);
+            !(small[k] <= 0.2 * big[k] || small[k] <= 1e-12 * scale)
+        })
+        .map_or(JET_LEN - 1, |k| {
+            assert!(k > 0, "p* itself jumps at {t}");
+            k - 1
+        })
+}
+
+/// (2n+1)!/n!: the jump of S⁽ⁿ⁺¹⁾ of the order-n smoothstep at 0.
+fn smoothstep_jump(n: usize) -> f64 {
+    (n + 1..=2 * n + 1).map(|m| m as f64).product()
+}
+
+/// `seq`, then the setpoint p1 blended in over [1, 3] s, then `circle` over [5, 8] s.
+fn setpoint_then_circle(seq: Sequence, p1: Vector3<f64>, circle: Circle) -> Sequence {
+    seq.then(1.0, 2.0, Box::new(Setpoint::new(p1)))
+        .unwrap()
+        .then(5.0, 3.0, Box::new(circle))
+        .unwrap()
 }
 
 #[test]
 fn setpoint_has_zero_derivatives() {
     let s = Setpoint::new(Vector3::new(1.0, -2.0, 3.0));
     let j = s.jet(7.0);
+    assert_eq!(j.len(), 7);
     assert_eq!(j[0], Vector3::new(1.0, -2.0, 3.0));
     assert!(j[1..].iter().all(|d| amax(d.as_slice()) == 0.0));
+    check_fd("setpoint", &s, 0.0, 10.0, &SMOOTH);
 }
 
 #[test]
@@ -52,15 +124,26 @@ fn circle_derivatives_and_shape() {
         rate: 0.8,
         phase: 0.3,
     };
-    check_fd("circle", &c, 0.0, 20.0);
+    check_fd("circle", &c, 0.0, 20.0, &SMOOTH);
+    check_fd(
+        "circle, clockwise and fast",
+        &Circle { rate: -2.5, ..c },
+        0.0,
+        5.0,
+        &SMOOTH,
+    );
     for t in [0.0, 1.0, 5.5] {
         let j = c.jet(t);
         let rel = j[0] - c.center;
         assert!((rel.norm() - 1.5).abs() < 1e-14);
         assert_eq!(rel.z, 0.0);
-        // Speed ρΩ, acceleration ρΩ² towards the centre.
+        // Speed ρΩ, acceleration ρΩ² towards the centre, and p⁽ᵏ⁺²⁾ = −Ω² p⁽ᵏ⁾ up to p⁽⁶⁾.
         assert!((j[1].norm() - 1.2).abs() < 1e-14);
         assert!(amax((j[2] + rel * 0.64).as_slice()) < 1e-14);
+        for k in 1..JET_LEN - 2 {
+            assert!(amax((j[k + 2] + j[k] * 0.64).as_slice()) < 1e-14, "k = {k}");
+        }
+        assert!((j[6].norm() - 1.5 * 0.8f64.powi(6)).abs() < 1e-14);
     }
 }
 
@@ -73,13 +156,32 @@ fn figure_eight_derivatives_and_shape() {
         rate: 0.5,
         phase: 0.0,
     };
-    check_fd("figure eight", &f, 0.0, 30.0);
+    check_fd("figure eight", &f, 0.0, 30.0, &SMOOTH);
+    check_fd(
+        "figure eight, phase and fast",
+        &FigureEight {
+            rate: -1.7,
+            phase: 0.9,
+            ..f
+        },
+        0.0,
+        8.0,
+        &SMOOTH,
+    );
     // Lemniscate of Gerono: x⁴ = a²(x² − y²)·(2/b)²·… — check y = (b/a²) x √(a² − x²).
     for t in [0.3, 1.7, 2.9] {
         let p = f.jet(t)[0] - f.center;
         let th = 0.5 * t;
         assert!((p.x - 2.0 * th.sin()).abs() < 1e-15);
         assert!((p.y - th.sin() * th.cos()).abs() < 1e-15);
+        // p⁽⁶⁾ = (−aΩ⁶ sin θ, −(b/2)(2Ω)⁶ sin 2θ, 0).
+        let six = f.jet(t)[6];
+        let want = Vector3::new(
+            -2.0 * 0.5f64.powi(6) * th.sin(),
+            -0.5 * 1.0f64.powi(6) * (2.0 * th).sin(),
+            0.0,
+        );
+        assert!(amax((six - want).as_slice()) < 1e-15);
     }
     // It crosses itself at the centre every half period.
     let p = f.jet(std::f64::consts::TAU)[0];
@@ -87,19 +189,46 @@ fn figure_eight_derivatives_and_shape() {
 }
 
 #[test]
-fn smoothstep_is_c_n_with_the_right_end_values() {
+fn smoothstep_is_exactly_c_n_with_the_right_end_values() {
     for n in 1..=trajectory::MAX_SMOOTHSTEP_ORDER {
         let s = Smoothstep::new(n).unwrap();
+        assert_eq!(s.order(), n);
         let a = s.eval(0.0);
         let b = s.eval(1.0);
-        let a_in = s.eval(1e-12);
-        let b_in = s.eval(1.0 - 1e-12);
+        let eps = 1e-9;
+        let a_in = s.eval(eps);
+        let b_in = s.eval(1.0 - eps);
         assert_eq!(a[0], 0.0);
         assert_eq!(b[0], 1.0);
-        // Inside, just after 0 and before 1, the derivatives the order promises vanish too.
+        assert!(a[1..].iter().chain(&b[1..]).all(|&d| d == 0.0));
+        // Inside, just after 0 and before 1, the derivatives the order promises vanish like
+        // ε^(n+1−d) (at most (2n+1)!/n! ε for d = n) …
+        let jump = smoothstep_jump(n);
         for d in 1..JET_LEN.min(n + 1) {
-            assert!(a_in[d].abs() < 1e-6, "n = {n}, d = {d}: {}", a_in[d]);
-            assert!(b_in[d].abs() < 1e-6, "n = {n}, d = {d}: {}", b_in[d]);
+            assert!(
+                a_in[d].abs() < 2.0 * jump * eps,
+                "n = {n}, d = {d}: {}",
+                a_in[d]
+            );
+            assert!(
+                b_in[d].abs() < 2.0 * jump * eps,
+                "n = {n}, d = {d}: {}",
+                b_in[d]
+            );
+        }
+        // … and the next one does not: S⁽ⁿ⁺¹⁾ → (2n+1)!/n! at 0⁺, (−1)ⁿ (2n+1)!/n! at 1⁻.
+        if n + 1 < JET_LEN {
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            assert!(
+                (a_in[n + 1] / jump - 1.0).abs() < 1e-6,
+                "n = {n}: {}",
+                a_in[n + 1]
+            );
+            assert!(
+                (b_in[n + 1] / jump - sign).abs() < 1e-6,
+                "n = {n}: {}",
+                b_in[n + 1]
+            );
         }
         assert!((s.eval(0.5)[0] - 0.5).abs() < 1e-12, "symmetric about ½");
         // Monotone on [0, 1].
@@ -110,6 +239,9 @@ fn smoothstep_is_c_n_with_the_right_end_values() {
             prev = v;
         }
     }
+    assert_eq!(Smoothstep::default().order(), DEFAULT_SMOOTHSTEP_ORDER);
+    assert_eq!(Smoothstep::c6().order(), C6_SMOOTHSTEP_ORDER);
+    assert_eq!(C6_SMOOTHSTEP_ORDER, JET_LEN - 1);
     assert!(Smoothstep::new(0).is_err());
     assert!(Smoothstep::new(11).is_err());
 }
@@ -119,32 +251,150 @@ fn transition_between_setpoints() {
     let a = Vector3::new(0.0, 0.0, 1.0);
     let b = Vector3::new(3.0, -1.0, 2.0);
     let tr = trajectory::transition(a, b, 2.0, 4.0).unwrap();
-    check_fd("transition", &tr, 1.0, 7.0);
+    let joins = Joins {
+        at: &[2.0, 6.0],
+        order: DEFAULT_SMOOTHSTEP_ORDER,
+    };
+    check_fd("transition", &tr, 1.0, 7.0, &joins);
+    // The sample grid runs through the joins, so some comparisons were left out.
+    assert!(fd_errors(&tr, 0.0, 8.0, 1e-4, &joins).1 > 0);
     assert_eq!(tr.jet(1.0)[0], a);
     assert_eq!(tr.jet(6.5)[0], b);
     assert!(amax((tr.jet(4.0)[0] - (a + b) * 0.5).as_slice()) < 1e-14);
-    // C⁴ at both ends: the jet just inside equals the one outside.
+    // C⁵ at both ends: p*, …, p*⁽⁵⁾ continuous, p*⁽⁶⁾ jumps.
     for t in [2.0, 6.0] {
-        let inside = tr.jet(t + if t == 2.0 { 1e-9 } else { -1e-9 });
-        let outside = tr.jet(t + if t == 2.0 { -1e-9 } else { 1e-9 });
-        for k in 0..JET_LEN {
-            assert!(
-                amax((inside[k] - outside[k]).as_slice()) < 1e-6,
-                "t = {t}, order {k}"
-            );
-        }
+        assert_eq!(continuity_order(&tr, t), 5, "t = {t}");
     }
     assert!(trajectory::transition(a, b, 0.0, 0.0).is_err());
+    assert!(trajectory::transition_c6(a, b, 0.0, -1.0).is_err());
+}
+
+/// Every order of the polynomial blend: the continuity seen at the joins is the order it
+/// reports, and p*⁽ⁿ⁺¹⁾ jumps by (2n+1)!/(n! Dⁿ⁺¹) (b − a) at the start and by −(−1)ⁿ times that
+/// at the end, as the documentation of `Smoothstep` says.
+#[test]
+fn blend_order_matches_the_jumps_at_its_joins() {
+    let a = Vector3::new(0.0, 0.0, 1.0);
+    let b = Vector3::new(3.0, -1.0, 2.0);
+    let (start, duration) = (2.0, 4.0);
+    for n in 1..=trajectory::MAX_SMOOTHSTEP_ORDER {
+        let tr = Blend::with_order(Setpoint::new(a), Setpoint::new(b), start, duration, n).unwrap();
+        assert_eq!(tr.step.order(), n);
+        for t in [start, start + duration] {
+            assert_eq!(
+                continuity_order(&tr, t),
+                n.min(JET_LEN - 1),
+                "n = {n}, t = {t}"
+            );
+        }
+        if n + 1 < JET_LEN {
+            let want = (b - a) * (smoothstep_jump(n) / duration.powi(n as i32 + 1));
+            let sign = if n % 2 == 0 { -1.0 } else { 1.0 };
+            for (t, want) in [(start, want), (start + duration, want * sign)] {
+                let d = 1e-9;
+                let jump = tr.jet(t + d)[n + 1] - tr.jet(t - d)[n + 1];
+                let e = rel_err_slice(jump.as_slice(), want.as_slice(), 0.0);
+                assert!(e < 1e-6, "n = {n}, t = {t}: {jump:?} against {want:?}");
+            }
+        }
+    }
+    // The default: the jump of p*⁽⁶⁾ at a 4 s transition is 332640/4⁶ = 81.2 per metre.
+    let tr = trajectory::transition(a, b, start, duration).unwrap();
+    let jump = tr.jet(start + 1e-9)[6] - tr.jet(start - 1e-9)[6];
+    assert!((jump.x / 3.0 - 332640.0 / 4096.0).abs() < 1e-6);
+}
+
+#[test]
+fn c6_transitions_keep_the_whole_jet_continuous() {
+    let a = Vector3::new(0.0, 0.0, 1.0);
+    let b = Vector3::new(3.0, -1.0, 2.0);
+    let joins = Joins {
+        at: &[2.0, 6.0],
+        order: C6_SMOOTHSTEP_ORDER,
+    };
+    let tr = trajectory::transition_c6(a, b, 2.0, 4.0).unwrap();
+    assert_eq!(tr.step.order(), 6);
+    check_fd("C⁶ transition", &tr, 0.0, 8.0, &joins);
+    assert_eq!(tr.jet(1.0)[0], a);
+    assert_eq!(tr.jet(6.5)[0], b);
+    assert!(amax((tr.jet(4.0)[0] - (a + b) * 0.5).as_slice()) < 1e-14);
+    for t in [2.0, 6.0] {
+        assert_eq!(continuity_order(&tr, t), 6, "t = {t}");
+        // p*⁽⁶⁾ just inside is O(δ) (the 7th derivative jumps, by 15!/6!/4⁷ per metre).
+        let j = jumps(&tr, t, 1e-9);
+        assert!(
+            j[6] < 1e-9 * 2.0 * 3.0 * smoothstep_jump(6) / 4f64.powi(7),
+            "{j:?}"
+        );
+    }
+
+    let circle = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 1.0);
+    let eight = FigureEight::new(Vector3::new(1.0, 0.0, 2.0), 1.5, 1.0, 0.7);
+    let blend = Blend::c6(circle, eight, 3.0, 2.0).unwrap();
+    check_fd(
+        "C⁶ blend circle → eight",
+        &blend,
+        2.0,
+        6.0,
+        &Joins {
+            at: &[3.0, 5.0],
+            order: 6,
+        },
+    );
+    for t in [3.0, 5.0] {
+        assert_eq!(continuity_order(&blend, t), 6, "t = {t}");
+    }
+
+    let p1 = Vector3::new(2.0, 0.0, 1.5);
+    let seq = setpoint_then_circle(Sequence::c6(Box::new(Setpoint::new(a))), p1, circle);
+    let seq_joins = [1.0, 3.0, 5.0, 8.0];
+    check_fd(
+        "C⁶ sequence",
+        &seq,
+        0.0,
+        12.0,
+        &Joins {
+            at: &seq_joins,
+            order: 6,
+        },
+    );
+    for t in seq_joins {
+        assert_eq!(continuity_order(&seq, t), 6, "t = {t}");
+    }
+    let chain = Sequence::setpoints(&[a, p1, a], 1.0, 2.0)
+        .unwrap()
+        .with_order(C6_SMOOTHSTEP_ORDER)
+        .unwrap();
+    for t in [1.0, 3.0, 4.0, 6.0] {
+        assert_eq!(continuity_order(&chain, t), 6, "t = {t}");
+    }
 }
 
 #[test]
 fn blend_of_moving_trajectories() {
     let circle = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 1.0);
     let eight = FigureEight::new(Vector3::new(1.0, 0.0, 2.0), 1.5, 1.0, 0.7);
-    let b = Blend::with_order(circle, eight, 3.0, 2.0, 6).unwrap();
-    check_fd("blend circle → eight", &b, 2.0, 6.0);
-    assert_eq!(b.jet(1.0), circle.jet(1.0));
-    assert_eq!(b.jet(5.5), eight.jet(5.5));
+    for n in [4, DEFAULT_SMOOTHSTEP_ORDER, 6, 10] {
+        let b = Blend::with_order(circle, eight, 3.0, 2.0, n).unwrap();
+        let joins = Joins {
+            at: &[3.0, 5.0],
+            order: n,
+        };
+        check_fd(
+            &format!("blend circle → eight, order {n}"),
+            &b,
+            2.0,
+            6.0,
+            &joins,
+        );
+        for t in [3.0, 5.0] {
+            assert_eq!(continuity_order(&b, t), n.min(6), "n = {n}, t = {t}");
+        }
+        assert_eq!(b.jet(1.0), circle.jet(1.0));
+        assert_eq!(b.jet(5.5), eight.jet(5.5));
+    }
+    let b = Blend::new(circle, eight, 3.0, 2.0).unwrap();
+    assert_eq!(b.step.order(), DEFAULT_SMOOTHSTEP_ORDER);
 }
 
 #[test]
@@ -152,13 +402,39 @@ fn compositions() {
     let sum = Sum(vec![
         Box::new(Circle::new(Vector3::zeros(), 1.0, 0.5)),
         Box::new(FigureEight::new(Vector3::new(0.0, 0.0, 1.0), 0.3, 0.2, 2.0)),
+        Box::new(trajectory::transition_c6(Vector3::zeros(), Vector3::x(), 3.0, 2.0).unwrap()),
     ]);
-    check_fd("sum", &sum, 0.0, 10.0);
+    check_fd(
+        "sum",
+        &sum,
+        0.0,
+        10.0,
+        &Joins {
+            at: &[3.0, 5.0],
+            order: 6,
+        },
+    );
+    let parts = [
+        Circle::new(Vector3::zeros(), 1.0, 0.5).jet(4.2),
+        FigureEight::new(Vector3::new(0.0, 0.0, 1.0), 0.3, 0.2, 2.0).jet(4.2),
+        trajectory::transition_c6(Vector3::zeros(), Vector3::x(), 3.0, 2.0)
+            .unwrap()
+            .jet(4.2),
+    ];
+    let s = sum.jet(4.2);
+    for k in 0..JET_LEN {
+        assert_eq!(s[k], parts[0][k] + parts[1][k] + parts[2][k], "k = {k}");
+    }
     let off = Offset {
         inner: Circle::new(Vector3::zeros(), 1.0, 0.5),
         offset: Vector3::new(0.0, 0.0, 3.0),
     };
     assert!((off.jet(1.0)[0].z - 3.0).abs() < 1e-15);
+    assert_eq!(
+        off.jet(1.0)[1..],
+        Circle::new(Vector3::zeros(), 1.0, 0.5).jet(1.0)[1..]
+    );
+    check_fd("offset", &off, 0.0, 10.0, &SMOOTH);
     let shifted = TimeShift {
         inner: Circle::new(Vector3::zeros(), 1.0, 0.5),
         delay: 2.0,
@@ -167,7 +443,22 @@ fn compositions() {
         shifted.jet(3.0),
         Circle::new(Vector3::zeros(), 1.0, 0.5).jet(1.0)
     );
-    check_fd("time shift", &shifted, 0.0, 10.0);
+    check_fd("time shift", &shifted, 0.0, 10.0, &SMOOTH);
+    let shifted_step = TimeShift {
+        inner: trajectory::transition(Vector3::zeros(), Vector3::y(), 1.0, 2.0).unwrap(),
+        delay: 1.5,
+    };
+    check_fd(
+        "time-shifted transition",
+        &shifted_step,
+        0.0,
+        6.0,
+        &Joins {
+            at: &[2.5, 4.5],
+            order: 5,
+        },
+    );
+    assert_eq!(continuity_order(&shifted_step, 2.5), 5);
 }
 
 #[test]
@@ -175,12 +466,16 @@ fn sequence_of_setpoints_and_a_circle() {
     let p0 = Vector3::new(0.0, 0.0, 1.0);
     let p1 = Vector3::new(2.0, 0.0, 1.5);
     let circle = Circle::new(Vector3::new(2.0, 1.0, 1.5), 1.0, 0.5);
-    let seq = Sequence::new(Box::new(Setpoint::new(p0)))
-        .then(1.0, 2.0, Box::new(Setpoint::new(p1)))
-        .unwrap()
-        .then(5.0, 3.0, Box::new(circle))
-        .unwrap();
-    check_fd("sequence", &seq, 0.0, 12.0);
+    let seq = setpoint_then_circle(Sequence::new(Box::new(Setpoint::new(p0))), p1, circle);
+    let seq_joins = [1.0, 3.0, 5.0, 8.0];
+    let joins = Joins {
+        at: &seq_joins,
+        order: DEFAULT_SMOOTHSTEP_ORDER,
+    };
+    check_fd("sequence", &seq, 0.0, 12.0, &joins);
+    for t in seq_joins {
+        assert_eq!(continuity_order(&seq, t), 5, "t = {t}");
+    }
     assert_eq!(seq.jet(0.5)[0], p0);
     assert_eq!(seq.jet(4.0)[0], p1);
     let j: Jet = seq.jet(9.0);
@@ -193,7 +488,11 @@ fn sequence_of_setpoints_and_a_circle() {
     assert!(bad.is_err());
 
     let chain = Sequence::setpoints(&[p0, p1, p0], 1.0, 2.0).unwrap();
-    check_fd("setpoint chain", &chain, 0.0, 8.0);
+    let chain_joins = Joins {
+        at: &[1.0, 3.0, 4.0, 6.0],
+        order: DEFAULT_SMOOTHSTEP_ORDER,
+    };
+    check_fd("setpoint chain", &chain, 0.0, 8.0, &chain_joins);
     assert_eq!(chain.jet(3.5)[0], p1);
     assert_eq!(chain.jet(7.5)[0], p0);
 }
@@ -202,6 +501,8 @@ fn sequence_of_setpoints_and_a_circle() {
 fn truncation_and_planar_projection() {
     let c = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 1.0);
     let j = c.jet(0.4);
+    let five: [Vector3<f64>; 5] = trajectory::truncate(&j);
+    assert_eq!(five, [j[0], j[1], j[2], j[3], j[4]]);
     let four: [Vector3<f64>; 4] = trajectory::truncate(&j);
     assert_eq!(four, [j[0], j[1], j[2], j[3]]);
     let planar: [nalgebra::Vector2<f64>; 4] = trajectory::planar(&j);
@@ -247,13 +548,11 @@ fn recorded_cases() -> Vec<(&'static str, Box<dyn Trajectory>, Vec<f64>)> {
         ),
         (
             "sequence",
-            Box::new(
-                Sequence::new(Box::new(Setpoint::new(p0)))
-                    .then(1.0, 2.0, Box::new(Setpoint::new(p1)))
-                    .unwrap()
-                    .then(5.0, 3.0, Box::new(circle))
-                    .unwrap(),
-            ),
+            Box::new(setpoint_then_circle(
+                Sequence::new(Box::new(Setpoint::new(p0))),
+                p1,
+                circle,
+            )),
             grid(0.0, 12.0, &[1.0, 3.0, 5.0, 8.0]),
         ),
         (

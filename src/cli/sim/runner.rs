@@ -8,8 +8,8 @@ use super::progress::{Progress, Watched};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use slung_runtime::{load, quad2d, quad3d, PositionLaw, Tolerances};
 use slung_sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
-use slung_sim::Trajectory;
 use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
+use slung_sim::{Jet, Trajectory};
 use slung_sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
 use slung_sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
 use std::time::Instant;
@@ -356,7 +356,7 @@ fn reference_columns(planar: bool) -> Vec<String> {
     }
 }
 
-fn push_reference(out: &mut Vec<f64>, jet: &[Vector3<f64>; 5], planar: bool) {
+fn push_reference(out: &mut Vec<f64>, jet: &Jet, planar: bool) {
     for d in &jet[..3] {
         if planar {
             out.extend_from_slice(&[d.x, d.z]);
