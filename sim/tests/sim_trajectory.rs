@@ -626,8 +626,10 @@ fn record_lines() -> Vec<String> {
     lines
 }
 
-/// Writes the recording (run once, on the code before the jets grew:
-/// `cargo test -p slung-sim --test sim_trajectory -- --ignored record_old_jets`).
+/// Writes the recording. It was run once, on the code before the jets grew (committed with the
+/// recording in 2f7025b, on the trajectories of 951fb1f):
+/// `cargo test -p slung-sim --test sim_trajectory -- --ignored record_old_jets`. Run now, it
+/// would only rewrite the file with the current values.
 #[test]
 #[ignore]
 fn record_old_jets() {
