@@ -77,6 +77,7 @@ fn load_quadrotor() {
     let lyapunov_dot = dt(lyapunov);
     let lyapunov_dot_formula = w_l - w_b * k_b * norm_squared(cross(b3, b3_star));
 
+    output(force_l);
     output(force_star);
     #[command]
     output(thrust);

@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load_quadrotor.rs` (sha256 `d6cfb4fe7c3b45a3b105181c94c63fe01cc903e437a4b6a17d9fff8b92fc30c3`)
+//! - `derivations/load_quadrotor.rs` (sha256 `07bb892133fab456b5f5933151daefa8378203e626a4ba38033df953e778f86b`)
 //! - `derivations/position_laws.rs` (sha256 `e4d9ad5553cb20a201db157300449a9b6f9e6f2ed79eee57156c579584c23fd2`)
 //! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
 //!
@@ -21,6 +21,7 @@
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
+//! - `load_quadrotor::linear::force_l: continuous (no piecewise functions)`
 //! - `load_quadrotor::linear::force_star: continuous (no piecewise functions)`
 //! - `load_quadrotor::linear::thrust: continuous (no piecewise functions)`
 //! - `load_quadrotor::linear::body_rates: continuous (no piecewise functions)`
@@ -30,6 +31,7 @@
 //! - `load_quadrotor::linear::lyapunov: continuous (no piecewise functions)`
 //! - `load_quadrotor::linear::lyapunov_dot: continuous (no piecewise functions)`
 //! - `load_quadrotor::linear::lyapunov_dot_formula: continuous (no piecewise functions)`
+//! - `load_quadrotor::bounded_smooth::force_l: continuous (uses bounded::psi to d⁰, omega_1_excess to d¹)`
 //! - `load_quadrotor::bounded_smooth::force_star: continuous (uses bounded::psi to d², omega_1_excess to d³)`
 //! - `load_quadrotor::bounded_smooth::thrust: continuous (uses bounded::psi to d², omega_1_excess to d³)`
 //! - `load_quadrotor::bounded_smooth::body_rates: discontinuous at s = -2, -1, 1, 2 in d⁴ omega_1_excess (uses bounded::psi to d³, omega_1_excess to d⁴)`
@@ -51,6 +53,8 @@ pub struct State<F> {
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs<F> {
+    /// `force_l`
+    pub force_l: [F; 3],
     /// `force_star`
     pub force_star: [F; 3],
     /// `thrust`
@@ -2081,6 +2085,7 @@ pub mod linear {
             + lyapunov_dot_formula_t22;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t23;
         Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
             force_star: [force_star_0, force_star_1, force_star_2],
             thrust,
             body_rates: [body_rates_0, body_rates_1, body_rates_2],
@@ -3755,6 +3760,7 @@ pub mod linear {
             + lyapunov_dot_formula_t22;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t23;
         Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
             force_star: [force_star_0, force_star_1, force_star_2],
             thrust,
             body_rates: [body_rates_0, body_rates_1, body_rates_2],
@@ -10975,6 +10981,7 @@ pub mod bounded_smooth {
             + lyapunov_dot_formula_t31;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t32;
         Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
             force_star: [force_star_0, force_star_1, force_star_2],
             thrust,
             body_rates: [body_rates_0, body_rates_1, body_rates_2],
@@ -15143,6 +15150,7 @@ pub mod bounded_smooth {
             + lyapunov_dot_formula_t31;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t32;
         Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
             force_star: [force_star_0, force_star_1, force_star_2],
             thrust,
             body_rates: [body_rates_0, body_rates_1, body_rates_2],

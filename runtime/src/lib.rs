@@ -27,6 +27,7 @@ pub mod controller;
 pub mod error;
 pub mod law;
 pub mod load;
+pub mod load_quadrotor;
 pub mod quad2d;
 pub mod quad3d;
 pub mod switches;

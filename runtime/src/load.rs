@@ -177,7 +177,6 @@ fn check_outputs(o: &gen::Outputs<f64>) -> Result<(), ControlError> {
     validate::finite_output("dV_formula", &[o.lyapunov_dot_formula])
 }
 
-/// Calls the generated function of the params' position law × shaping set.
 /// The parameters of every instance, with the law's gains.
 fn any_params(p: &Params) -> gen::AnyParams<f64> {
     let k = p.law.gains();

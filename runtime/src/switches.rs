@@ -9,6 +9,7 @@ pub const CAPACITY: usize = 96;
 
 const _: () = {
     assert!(slung_generated::load::MAX_SWITCHES <= CAPACITY);
+    assert!(slung_generated::load_quadrotor::MAX_SWITCHES <= CAPACITY);
     assert!(slung_generated::quad3d::MAX_SWITCHES <= CAPACITY);
     assert!(slung_generated::quad2d::MAX_SWITCHES <= CAPACITY);
 };

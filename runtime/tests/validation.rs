@@ -273,3 +273,90 @@ fn huge_states_never_give_a_non_finite_command() {
         }
     }
 }
+
+fn quadrotor_params(law: PositionLaw) -> slung_runtime::load_quadrotor::Params {
+    slung_runtime::load_quadrotor::Params {
+        g: 9.81,
+        m: 0.75,
+        m_l: 0.15,
+        rope_length: 1.0,
+        k_r: 2.0,
+        w_r: 1.5,
+        k_w: 3.0,
+        w_w: 0.8,
+        k_b: 2.0,
+        w_b: 1.0,
+        yaw_rate: 0.0,
+        law,
+    }
+}
+
+/// The load below a quadrotor (rates interface): bad parameters and states by name, a system
+/// without the requested instance says so, and a valid state gives the generated command.
+#[test]
+fn load_quadrotor_is_validated_like_the_others() {
+    use slung_runtime::load_quadrotor as lq;
+    let smooth = PositionLaw::Bounded {
+        k: 1.0,
+        shaping: Shaping::Smooth,
+    };
+    let bad = lq::Params {
+        k_b: -1.0,
+        ..quadrotor_params(smooth)
+    };
+    assert_eq!(lq::Controller::new(bad).unwrap_err().name(), "k_b");
+    let missing = lq::Controller::new(quadrotor_params(BOUNDED)).unwrap_err();
+    assert!(
+        matches!(missing, slung_runtime::ParamError::NoInstance { .. }),
+        "{missing}"
+    );
+    let c = lq::Controller::new(quadrotor_params(smooth)).unwrap();
+    let state = lq::State {
+        p_l: Vector3::new(0.2, 0.0, 0.0),
+        v_l: Vector3::zeros(),
+        r_l: Vector3::z(),
+        omega_l: Vector3::zeros(),
+        rot: Matrix3::identity(),
+    };
+    let reference = lq::Reference::setpoint(Vector3::zeros());
+    let cmd = c.control(&state, &reference).unwrap();
+    let o = c.evaluate(&state, &reference);
+    assert_eq!(cmd.thrust, o.thrust);
+    assert_eq!(cmd.body_rates, Vector3::from(o.body_rates));
+    assert!(!cmd.slack && cmd.lyapunov_dot_formula <= 0.0);
+    let nan = lq::State {
+        v_l: Vector3::new(f64::NAN, 0.0, 0.0),
+        ..state
+    };
+    assert!(matches!(
+        c.control(&nan, &reference),
+        Err(ControlError::NonFinite { field: "v_l", .. })
+    ));
+    let skewed = lq::State {
+        rot: Matrix3::identity() * 1.1,
+        ..state
+    };
+    assert!(matches!(
+        c.control(&skewed, &reference),
+        Err(ControlError::NotRotation { .. })
+    ));
+    // Free fall of the load (U_l = 0): a typed error, not a NaN command.
+    let falling = lq::Reference {
+        jet: [
+            Vector3::zeros(),
+            Vector3::zeros(),
+            Vector3::new(0.0, 0.0, -9.81),
+            Vector3::zeros(),
+            Vector3::zeros(),
+            Vector3::zeros(),
+        ],
+    };
+    let at_rest = lq::State {
+        p_l: Vector3::zeros(),
+        ..state
+    };
+    assert!(matches!(
+        c.control(&at_rest, &falling),
+        Err(ControlError::SingularForce { .. })
+    ));
+}

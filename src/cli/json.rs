@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix3, SVector, Vector2, Vector3};
 use serde_json::{Map, Value};
-use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping};
+use slung_runtime::{load, load_quadrotor, quad2d, quad3d, PositionLaw, Shaping};
 
 type R<T> = Result<T, String>;
 
@@ -12,6 +12,11 @@ pub enum Case {
     Quad2d(quad2d::Params, quad2d::State, quad2d::Reference),
     Quad3d(quad3d::Params, quad3d::State, quad3d::Reference),
     Load(load::Params, load::State, load::Reference),
+    LoadQuadrotor(
+        load_quadrotor::Params,
+        load_quadrotor::State,
+        load_quadrotor::Reference,
+    ),
 }
 
 fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> R<&'a Value> {
@@ -122,9 +127,9 @@ impl Case {
         let system = field(obj, "system", "")?
             .as_str()
             .ok_or("`system` is not a string")?;
-        if !matches!(system, "quad2d" | "quad3d" | "load") {
+        if !matches!(system, "quad2d" | "quad3d" | "load" | "load_quadrotor") {
             return Err(format!(
-                "unknown system `{system}` (quad2d, quad3d or load)"
+                "unknown system `{system}` (quad2d, quad3d, load or load_quadrotor)"
             ));
         }
         let params = object(obj, "params")?;
@@ -183,7 +188,45 @@ impl Case {
                 let jet: [Vector3<f64>; load::JET_LEN] = jet(obj)?;
                 Ok(Case::Load(p, s, load::Reference { jet }))
             }
-            other => Err(format!("unknown system `{other}` (quad2d, quad3d or load)")),
+            "load_quadrotor" => {
+                match obj.get("interface").map(|v| v.as_str()) {
+                    None | Some(Some("rates")) => {}
+                    Some(Some("torque")) => {
+                        return Err("the torque interface of load_quadrotor is not generated yet; use \"interface\": \"rates\"".into())
+                    }
+                    Some(_) => return Err("`interface` is \"rates\" (or \"torque\", to come)".into()),
+                }
+                let p = load_quadrotor::Params {
+                    g: param(params, "g")?,
+                    m: param(params, "m")?,
+                    m_l: param(params, "m_l")?,
+                    rope_length: param(params, "L")?,
+                    k_r: param(params, "k_r")?,
+                    w_r: param(params, "w_r")?,
+                    k_w: param(params, "k_w")?,
+                    w_w: param(params, "w_w")?,
+                    k_b: param(params, "k_b")?,
+                    w_b: param(params, "w_b")?,
+                    yaw_rate: match params.get("yaw_rate") {
+                        Some(v) => number(v, "params.yaw_rate")?,
+                        None => 0.0,
+                    },
+                    law: law(obj, params)?,
+                };
+                let rot = array(field(state, "R", "state.")?, 9, "state.R")?;
+                let s = load_quadrotor::State {
+                    p_l: vector::<3>(state, "p_l", "state.")?,
+                    v_l: vector::<3>(state, "v_l", "state.")?,
+                    r_l: vector::<3>(state, "r_l", "state.")?,
+                    omega_l: vector::<3>(state, "omega_l", "state.")?,
+                    rot: Matrix3::from_row_slice(&rot),
+                };
+                let jet: [Vector3<f64>; load_quadrotor::JET_LEN] = jet(obj)?;
+                Ok(Case::LoadQuadrotor(p, s, load_quadrotor::Reference { jet }))
+            }
+            other => Err(format!(
+                "unknown system `{other}` (quad2d, quad3d, load or load_quadrotor)"
+            )),
         }
     }
 
@@ -231,6 +274,17 @@ impl Case {
                 m.vec("domega_star", c.omega_star_dot.as_slice());
                 m.vec("tau", c.tau.as_slice());
                 m.vec("U", c.vehicle_force.as_slice());
+                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
+                m.0.insert("slack".into(), Value::Bool(c.slack));
+            }
+            Case::LoadQuadrotor(p, s, r) => {
+                let c = load_quadrotor::Controller::new(*p).map_err(|e| e.to_string())?;
+                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                m.num("thrust", c.thrust);
+                m.vec("body_rates", c.body_rates.as_slice());
+                m.vec("U", c.force_star.as_slice());
+                m.vec("U_l", c.force_l.as_slice());
+                m.num("T_l", c.tension);
                 m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
             }

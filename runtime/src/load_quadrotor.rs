@@ -1,0 +1,207 @@
+//! The load below an ordinary quadrotor, rates interface (`derivations/load_quadrotor.rs`,
+//! `docs/load_quadrotor.md`): thrust along b₃ and body rates, over nalgebra types.
+
+use crate::error::{ControlError, ParamError};
+use crate::law::PositionLaw;
+use crate::validate;
+use nalgebra::{Matrix3, Vector3};
+use slung_generated::load_quadrotor as gen;
+
+/// Number of reference derivatives the chain needs: p* to p*⁽⁵⁾.
+pub const JET_LEN: usize = gen::P_STAR_ORDER + 1;
+
+/// The load's parameters (as [`crate::load::Params`]) and the thrust direction's gain and
+/// weight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    pub g: f64,
+    /// Vehicle mass m.
+    pub m: f64,
+    /// Load mass m_l.
+    pub m_l: f64,
+    /// Rope length L.
+    pub rope_length: f64,
+    pub k_r: f64,
+    pub w_r: f64,
+    pub k_w: f64,
+    pub w_w: f64,
+    /// k_b: how fast b₃ turns towards b₃* = U*/‖U*‖.
+    pub k_b: f64,
+    /// w_b: the weight of 1 − b₃·b₃* in V.
+    pub w_b: f64,
+    /// The free rate about b₃ (rad/s), which moves the heading only.
+    pub yaw_rate: f64,
+    pub law: PositionLaw,
+}
+
+impl Params {
+    /// The generated instance of the law, or the first parameter that cannot give a working
+    /// controller, by name.
+    pub fn validate(&self) -> Result<gen::Instance, ParamError> {
+        validate::finite_param("g", self.g)?;
+        for (name, value) in [
+            ("m", self.m),
+            ("m_l", self.m_l),
+            ("L", self.rope_length),
+            ("k_r", self.k_r),
+            ("w_r", self.w_r),
+            ("k_w", self.k_w),
+            ("w_w", self.w_w),
+            ("k_b", self.k_b),
+            ("w_b", self.w_b),
+        ] {
+            validate::positive(name, value)?;
+        }
+        validate::finite_param("yaw_rate", self.yaw_rate)?;
+        validate::law(&self.law)?;
+        let found = gen::Instance::find(self.law.law(), self.law.shaping());
+        validate::instance("load_quadrotor", &self.law, found)
+    }
+}
+
+/// The load's state (5.3) and the vehicle's attitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    pub p_l: Vector3<f64>,
+    pub v_l: Vector3<f64>,
+    /// Unit rope direction, load → vehicle.
+    pub r_l: Vector3<f64>,
+    /// Angular velocity of the rope, ⊥ r_l.
+    pub omega_l: Vector3<f64>,
+    /// Body → world.
+    pub rot: Matrix3<f64>,
+}
+
+/// The load's desired position and its derivatives up to the fifth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    pub jet: [Vector3<f64>; JET_LEN],
+}
+
+impl Reference {
+    /// Hold a fixed position.
+    pub fn setpoint(p: Vector3<f64>) -> Self {
+        let mut jet = [Vector3::zeros(); JET_LEN];
+        jet[0] = p;
+        Reference { jet }
+    }
+}
+
+/// Thrust and body rates, with what they come from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// f = U*·b₃ (N).
+    pub thrust: f64,
+    /// Ω* = Rᵀω* (rad/s, body frame), for the vehicle's rate loop.
+    pub body_rates: Vector3<f64>,
+    /// U*, the force the load chain asks of a fully actuated vehicle (§5.3).
+    pub force_star: Vector3<f64>,
+    /// U_l (5.3).
+    pub force_l: Vector3<f64>,
+    /// T_l* = U_l·r_l, the load chain's tension (per unit load mass).
+    pub tension: f64,
+    /// T_l* ≤ 0: the rope would go slack (§5.4).
+    pub slack: bool,
+    /// V = V_l + w_b(1 − b₃·b₃*).
+    pub lyapunov: f64,
+    /// V̇ from the generator, along the true loop with the rate loop tracking Ω*.
+    pub lyapunov_dot: f64,
+    /// W − w_b k_b‖b₃ × b₃*‖² (≤ 0).
+    pub lyapunov_dot_formula: f64,
+}
+
+impl crate::controller::Validate for Params {
+    type Instance = gen::Instance;
+    fn validate(&self) -> Result<gen::Instance, ParamError> {
+        Params::validate(self)
+    }
+}
+
+/// The controller: `Controller::new(params)?.control(&state, &reference)`.
+pub type Controller = crate::controller::Controller<Params>;
+
+fn to_array(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl crate::controller::Controller<Params> {
+    fn check(&self, s: &State, reference: &Reference) -> Result<(), ControlError> {
+        validate::finite("p_l", &s.p_l)?;
+        validate::finite("v_l", &s.v_l)?;
+        validate::finite("r_l", &s.r_l)?;
+        validate::finite("omega_l", &s.omega_l)?;
+        for d in &reference.jet {
+            validate::finite("reference", d)?;
+        }
+        validate::unit("r_l", &s.r_l, &self.tolerances)?;
+        validate::perpendicular(&s.omega_l, &s.r_l, &self.tolerances)?;
+        validate::rotation(&s.rot, &self.tolerances)
+    }
+
+    crate::controller::generated_chain!();
+
+    /// The command for a state, or why there is none: a non-finite input, r_l not unit, ω_l
+    /// not ⊥ r_l, R not a rotation, ‖U_l‖ or ‖U*‖ near zero, or an overflow.
+    pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
+        self.check(s, reference)?;
+        let o = self.evaluate(s, reference);
+        validate::min_force("U_l", &o.force_l, &self.tolerances)?;
+        validate::min_force("U*", &o.force_star, &self.tolerances)?;
+        for (name, v) in [
+            ("U_l", &o.force_l),
+            ("U*", &o.force_star),
+            ("body_rates", &o.body_rates),
+        ] {
+            validate::finite_output(name, v)?;
+        }
+        validate::finite_output("thrust", &[o.thrust])?;
+        validate::finite_output("T_l", &[o.tension])?;
+        validate::finite_output("V", &[o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula])?;
+        let v = Vector3::from;
+        Ok(Command {
+            thrust: o.thrust,
+            body_rates: v(o.body_rates),
+            force_star: v(o.force_star),
+            force_l: v(o.force_l),
+            tension: o.tension,
+            slack: o.tension <= 0.0,
+            lyapunov: o.lyapunov,
+            lyapunov_dot: o.lyapunov_dot,
+            lyapunov_dot_formula: o.lyapunov_dot_formula,
+        })
+    }
+}
+
+/// The parameters of every instance, with the law's gains.
+fn any_params(p: &Params) -> gen::AnyParams<f64> {
+    let k = p.law.gains();
+    gen::AnyParams {
+        g: p.g,
+        m: p.m,
+        m_l: p.m_l,
+        rope_length: p.rope_length,
+        k_r: p.k_r,
+        w_r: p.w_r,
+        k_w: p.k_w,
+        w_w: p.w_w,
+        k_b: p.k_b,
+        w_b: p.w_b,
+        yaw_rate: p.yaw_rate,
+        k1: k.k1,
+        k2: k.k2,
+        k: k.k,
+    }
+}
+
+/// The state and reference jet in the generated code's types (R row-major).
+fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+    let state = gen::State {
+        p_l: to_array(&s.p_l),
+        v_l: to_array(&s.v_l),
+        r_l: to_array(&s.r_l),
+        omega_l: to_array(&s.omega_l),
+        rot: core::array::from_fn(|k| s.rot[(k / 3, k % 3)]),
+    };
+    let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
+    (state, jet)
+}
