@@ -613,3 +613,115 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
+
+/// The chain below an ordinary quadrotor against the load chain it extends (issue 11: the
+/// rates interface should take at most 4× the load command): the generated commands of
+/// `load::bounded_smooth` and `load_quadrotor::bounded_smooth` (thrust and body rates) on the
+/// same load states, timed in the same rounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Growth {
+    /// ns per call of the load command (τ, U, T_l).
+    pub load: f64,
+    /// ns per call of the quadrotor's command (f, Ω*).
+    pub load_quadrotor_rates: f64,
+    /// Median over rounds of the within-round ratio.
+    pub ratio: f64,
+}
+
+/// Operations per call of the two commands of [`Growth`].
+pub fn growth_operations() -> (usize, usize) {
+    (
+        gen::load::bounded_smooth::COMMAND_OPERATIONS,
+        gen::load_quadrotor::bounded_smooth::COMMAND_OPERATIONS,
+    )
+}
+
+type GrowthInput = (
+    gen::load::bounded_smooth::Params<f64>,
+    gen::load::State<f64>,
+    [[f64; 3]; 5],
+    gen::load_quadrotor::bounded_smooth::Params<f64>,
+    gen::load_quadrotor::State<f64>,
+    [[f64; 3]; 6],
+);
+
+fn growth_inputs(n: usize) -> Vec<GrowthInput> {
+    let mut rng = Rng::new(23);
+    let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
+    load_inputs(Case::LoadBounded, n, 11)
+        .into_iter()
+        .map(|(p, s, r)| {
+            let k = 1.0;
+            let load = gen::load::bounded_smooth::Params {
+                g: p.g,
+                m: p.m,
+                m_l: p.m_l,
+                rope_length: p.rope_length,
+                k_r: p.k_r,
+                w_r: p.w_r,
+                k_w: p.k_w,
+                w_w: p.w_w,
+                k,
+            };
+            let quad = gen::load_quadrotor::bounded_smooth::Params {
+                g: p.g,
+                m: p.m,
+                m_l: p.m_l,
+                rope_length: p.rope_length,
+                k_r: p.k_r,
+                w_r: p.w_r,
+                k_w: p.k_w,
+                w_w: p.w_w,
+                k_b: 2.0,
+                w_b: 1.0,
+                yaw_rate: 0.1,
+                k,
+            };
+            let ls = gen::load::State {
+                p_l: arr(&s.p_l),
+                v_l: arr(&s.v_l),
+                r_l: arr(&s.r_l),
+                omega_l: arr(&s.omega_l),
+            };
+            let rot = rng.rotation();
+            let qs = gen::load_quadrotor::State {
+                p_l: ls.p_l,
+                v_l: ls.v_l,
+                r_l: ls.r_l,
+                omega_l: ls.omega_l,
+                rot: core::array::from_fn(|k| rot[(k / 3, k % 3)]),
+            };
+            let j5: [[f64; 3]; 5] = core::array::from_fn(|k| arr(&r.jet[k]));
+            let j6: [[f64; 3]; 6] =
+                core::array::from_fn(|k| if k < 5 { j5[k] } else { arr(&rng.vector(0.2)) });
+            (load, ls, j5, quad, qs, j6)
+        })
+        .collect()
+}
+
+/// Times the two commands of [`Growth`] in `trials` rounds of `per_trial` each.
+pub fn measure_growth(per_trial: Duration, trials: usize) -> Growth {
+    let inputs = growth_inputs(64);
+    let n = inputs.len();
+    let load = |i: usize| {
+        let (p, s, j, ..) = &inputs[i];
+        let c = black_box(gen::load::bounded_smooth::eval_command(p, s, j));
+        c.tension + c.tau[0] + c.vehicle_force[2]
+    };
+    let quad = |i: usize| {
+        let (.., p, s, j) = &inputs[i];
+        let c = black_box(gen::load_quadrotor::bounded_smooth::eval_command(p, s, j));
+        c.thrust + c.body_rates[0] + c.body_rates[2]
+    };
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for _ in 0..trials.max(1) {
+        a.push(time_ns(n, per_trial, 1, load));
+        b.push(time_ns(n, per_trial, 1, quad));
+    }
+    let ratios: Vec<f64> = b.iter().zip(&a).map(|(q, l)| q / l).collect();
+    Growth {
+        load: median(a),
+        load_quadrotor_rates: median(b),
+        ratio: median(ratios),
+    }
+}

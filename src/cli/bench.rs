@@ -3,7 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
-use slung_reference::bench::{measure, Case, Timed, Timing};
+use slung_reference::bench::{growth_operations, measure, measure_growth, Case, Timed, Timing};
 use std::time::Duration;
 
 #[derive(Args, Debug)]
@@ -55,6 +55,8 @@ pub fn run(a: &BenchArgs) -> i32 {
             return 1;
         }
     };
+    let growth = measure_growth(per_trial, a.trials.max(1));
+    let (load_ops, quad_ops) = growth_operations();
     if a.json {
         let mut m = Map::new();
         for (c, t) in &results {
@@ -68,6 +70,14 @@ pub fn run(a: &BenchArgs) -> i32 {
                 }),
             );
         }
+        m.insert(
+            "load_quadrotor_rates".into(),
+            json!({
+                "generated_f64": growth.load_quadrotor_rates,
+                "load_command": growth.load,
+                "over_load_command": growth.ratio,
+            }),
+        );
         out!("{}", Value::Object(m));
         return 0;
     }
@@ -95,6 +105,12 @@ pub fn run(a: &BenchArgs) -> i32 {
             c.operations(a.outputs.timed())
         );
     }
+    out!(
+        "load_quadrotor (rates, bounded × smooth) against the load command (bounded × smooth): {:.2}× ({:.1} / {:.1} ns, {quad_ops} / {load_ops} ops)",
+        growth.ratio,
+        growth.load_quadrotor_rates,
+        growth.load
+    );
     let what = match a.outputs {
         Outputs::Command => "state to command",
         Outputs::All => "every output, V and V̇ included",
