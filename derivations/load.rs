@@ -3,7 +3,7 @@
 //! its angular velocity ω_l ⊥ r_l, driven by the tension T_l and the input τ.
 
 /// Chapter 5: backstepping through U_l, r*_l, ω*_l to τ, and the force on the vehicle (§5.3).
-#[system(law(linear, bounded), shaping(thesis, smooth, c3))]
+#[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn load() {
     let g = param();
     let m = param(); // vehicle mass
@@ -69,19 +69,19 @@ fn load() {
     output(tension);
     output(r_star);
     output(force_l_dot);
-    #[continuous(linear, smooth, c3)]
+    #[continuous(linear, smooth, c3, c5)]
     output(force_l_ddot);
     output(r_star_dot);
     output(r_star_ddot);
     output(omega_star);
-    #[continuous(linear, smooth, c3)]
+    #[continuous(linear, smooth, c3, c5)]
     output(omega_star_dot);
     // The thesis's σ is only C², and τ uses σ‴ (ERRATA item 5): τ jumps with that set.
     #[command]
-    #[continuous(linear, smooth, c3)]
+    #[continuous(linear, smooth, c3, c5)]
     output(tau);
     #[command]
-    #[continuous(linear, smooth, c3)]
+    #[continuous(linear, smooth, c3, c5)]
     output(vehicle_force);
     output(lyapunov);
     output(lyapunov_dot);

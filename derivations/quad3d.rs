@@ -1,7 +1,7 @@
 //! The quadcopter in three dimensions, thesis §2.3 (Proposition 2.2), unit mass, b₃ up.
 
 /// Proposition 2.2: backstepping for the three-dimensional quadcopter model.
-#[system(law(linear, bounded), shaping(thesis, smooth, c3))]
+#[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn quad3d() {
     let g = param();
     // k of (2.16), the attitude gain.
