@@ -4,8 +4,8 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `e4d9ad5553cb20a201db157300449a9b6f9e6f2ed79eee57156c579584c23fd2`)
-//! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
+//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
+//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
@@ -18,6 +18,7 @@
 //! | `double_integrator::bounded_thesis` | 135 | 244 | 3 | 18 | 0 | 0 | 13 | 413 | 31808 |
 //! | `double_integrator::bounded_smooth` | 93 | 181 | 5 | 10 | 2 | 0 | 5 | 296 | 17253 |
 //! | `double_integrator::bounded_c3` | 169 | 312 | 3 | 20 | 0 | 0 | 13 | 517 | 53091 |
+//! | `double_integrator::bounded_c5` | 277 | 479 | 3 | 19 | 0 | 0 | 11 | 789 | 177281 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -66,6 +67,15 @@
 //! - `double_integrator::bounded_c3::lyapunov: continuous (uses c3::sigma to d⁰, c3::sigma_int to d⁰, omega_1_excess to d⁰)`
 //! - `double_integrator::bounded_c3::lie_derivative: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, c3::sigma_int to d¹, omega_1_excess to d¹)`
 //! - `double_integrator::bounded_c3::lie_derivative_formula: continuous (uses c3::sigma to d⁰, omega_1_excess to d¹)`
+//! - `double_integrator::bounded_c5::u: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `double_integrator::bounded_c5::du_dp: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d¹)`
+//! - `double_integrator::bounded_c5::du_dv: continuous (uses bounded::psi to d¹, c5::sigma to d¹, omega_5_excess to d²)`
+//! - `double_integrator::bounded_c5::d2u_dp2: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d¹)`
+//! - `double_integrator::bounded_c5::d2u_dpdv: continuous (uses bounded::psi to d², c5::sigma to d², omega_5_excess to d²)`
+//! - `double_integrator::bounded_c5::d2u_dv2: continuous (uses bounded::psi to d², c5::sigma to d², omega_5_excess to d³)`
+//! - `double_integrator::bounded_c5::lyapunov: continuous (uses c5::sigma to d⁰, c5::sigma_int to d⁰, omega_5_excess to d⁰)`
+//! - `double_integrator::bounded_c5::lie_derivative: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, c5::sigma_int to d¹, omega_5_excess to d¹)`
+//! - `double_integrator::bounded_c5::lie_derivative_formula: continuous (uses c5::sigma to d⁰, omega_5_excess to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -107,17 +117,20 @@ pub enum Instance {
     BoundedSmooth,
     /// `double_integrator::bounded_c3`: law = `bounded`, shaping = `c3`.
     BoundedC3,
+    /// `double_integrator::bounded_c5`: law = `bounded`, shaping = `c5`.
+    BoundedC5,
 }
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 12;
 impl Instance {
     /// Every instance, in emission order.
-    pub const ALL: [Instance; 5] = [
+    pub const ALL: [Instance; 6] = [
         Instance::Linear,
         Instance::LinearRule2,
         Instance::BoundedThesis,
         Instance::BoundedSmooth,
         Instance::BoundedC3,
+        Instance::BoundedC5,
     ];
     /// The name of the instance's module.
     pub const fn name(self) -> &'static str {
@@ -127,6 +140,7 @@ impl Instance {
             Instance::BoundedThesis => "bounded_thesis",
             Instance::BoundedSmooth => "bounded_smooth",
             Instance::BoundedC3 => "bounded_c3",
+            Instance::BoundedC5 => "bounded_c5",
         }
     }
     /// The instance whose module has that name.
@@ -137,6 +151,7 @@ impl Instance {
             "bounded_thesis" => Some(Instance::BoundedThesis),
             "bounded_smooth" => Some(Instance::BoundedSmooth),
             "bounded_c3" => Some(Instance::BoundedC3),
+            "bounded_c5" => Some(Instance::BoundedC5),
             _ => None,
         }
     }
@@ -148,6 +163,7 @@ impl Instance {
             Instance::BoundedThesis => bounded_thesis::OPERATIONS,
             Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
             Instance::BoundedC3 => bounded_c3::OPERATIONS,
+            Instance::BoundedC5 => bounded_c5::OPERATIONS,
         }
     }
     /// Number of switching functions its `eval_switches` returns.
@@ -158,6 +174,7 @@ impl Instance {
             Instance::BoundedThesis => 12,
             Instance::BoundedSmooth => 4,
             Instance::BoundedC3 => 12,
+            Instance::BoundedC5 => 10,
         }
     }
     /// The module bound to `law`.
@@ -168,6 +185,7 @@ impl Instance {
             Instance::BoundedThesis => crate::registry::Law::Bounded,
             Instance::BoundedSmooth => crate::registry::Law::Bounded,
             Instance::BoundedC3 => crate::registry::Law::Bounded,
+            Instance::BoundedC5 => crate::registry::Law::Bounded,
         }
     }
     /// The module bound to `shaping`.
@@ -178,6 +196,7 @@ impl Instance {
             Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
             Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
             Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+            Instance::BoundedC5 => Some(crate::registry::Shaping::C5),
         }
     }
     /// The instance that binds these modules (an alias it does not use is ignored), if
@@ -207,6 +226,11 @@ impl Instance {
             && matches!(shaping, Some(crate ::registry::Shaping::C3))
         {
             return Some(Instance::BoundedC3);
+        }
+        if matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C5))
+        {
+            return Some(Instance::BoundedC5);
         }
         None
     }
@@ -259,6 +283,10 @@ pub fn eval(
             let p = bounded_c3::Params { k: params.k };
             bounded_c3::eval(&p, state)
         }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params { k: params.k };
+            bounded_c5::eval(&p, state)
+        }
     }
 }
 /// Every output of the instance in `f32`.
@@ -298,6 +326,10 @@ pub fn eval_f32(
         Instance::BoundedC3 => {
             let p = bounded_c3::Params { k: params.k };
             bounded_c3::eval_f32(&p, state)
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params { k: params.k };
+            bounded_c5::eval_f32(&p, state)
         }
     }
 }
@@ -348,6 +380,12 @@ pub fn eval_switches(
         Instance::BoundedC3 => {
             let p = bounded_c3::Params { k: params.k };
             let s = bounded_c3::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params { k: params.k };
+            let s = bounded_c5::eval_switches(&p, state);
             out[..s.len()].copy_from_slice(&s);
             s.len()
         }
@@ -4241,6 +4279,2057 @@ pub mod bounded_c3 {
             switch_9,
             switch_10,
             switch_11,
+        ]
+    }
+}
+/// `double_integrator` with law = `bounded`, shaping = `c5`.
+pub mod bounded_c5 {
+    /// Runtime parameters.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct Params<F> {
+        pub k: F,
+    }
+    pub use super::{State, Outputs};
+    /// Arithmetic operations, square roots, trigonometric calls and branches per call.
+    pub const OPERATIONS: usize = 789;
+    /// Evaluates every output in `f64`.
+    pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            du_dv_t21,
+            d2u_dv2_t3,
+        ): (f64, f64, f64, f64) = if state.v < -1.0 {
+            let switch_4 = state.v + 1.0;
+            let omega_5_excess_t0 = switch_4 * switch_4;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_4 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_4 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let du_dv_t0 = switch_4 * u_d_omega_t0;
+            let du_dv_t1 = 4.0 * du_dv_t0;
+            let du_dv_t2 = omega_5_excess_t1 + du_dv_t1;
+            let du_dv_t3 = 2.0 * du_dv_t2;
+            let du_dv_t4 = 2.0 * du_dv_t0;
+            let du_dv_t5 = 3.0 * omega_5_excess_t1;
+            let du_dv_t6 = du_dv_t4 + du_dv_t5;
+            let du_dv_t7 = 4.0 * du_dv_t6;
+            let du_dv_t8 = du_dv_t3 + du_dv_t7;
+            let du_dv_t9 = -0.001388888888888889 * du_dv_t8;
+            let d2u_dv2_t0 = -0.16666666666666669 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                du_dv_t20,
+                d2u_dv2_t2,
+            ): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_5 = state.v - 1.0;
+                let omega_5_excess_t4 = switch_5 * switch_5;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_5 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_5 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let du_dv_t10 = switch_5 * u_d_omega_t7;
+                let du_dv_t11 = 4.0 * du_dv_t10;
+                let du_dv_t12 = omega_5_excess_t5 + du_dv_t11;
+                let du_dv_t13 = 2.0 * du_dv_t12;
+                let du_dv_t14 = 2.0 * du_dv_t10;
+                let du_dv_t15 = 3.0 * omega_5_excess_t5;
+                let du_dv_t16 = du_dv_t14 + du_dv_t15;
+                let du_dv_t17 = 4.0 * du_dv_t16;
+                let du_dv_t18 = du_dv_t13 + du_dv_t17;
+                let du_dv_t19 = 0.001388888888888889 * du_dv_t18;
+                let d2u_dv2_t1 = 0.16666666666666669 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, du_dv_t19, d2u_dv2_t1)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2)
+        };
+        let u_omega = state.v + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t22 = u_t0 * u_t0;
+        let du_dv_t23 = du_dv_t22 * du_dv_t21;
+        let d2u_dv2_t4 = u_t0 * du_dv_t23;
+        let d2u_dv2_t5 = du_dv_t21 * d2u_dv2_t4;
+        let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
+        let d2u_dv2_t7 = du_dv_t22 * d2u_dv2_t3;
+        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t46,
+            d2u_dp2_t34,
+            sigma_int,
+            lie_derivative_t56,
+        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.5113636363636364 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                du_dp_t45,
+                d2u_dp2_t33,
+                sigma_int_t6,
+                lie_derivative_t55,
+            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let du_dp_t0 = rise_t1 * u_d_sigma_t0;
+                let du_dp_t1 = 4.0 * du_dp_t0;
+                let du_dp_t2 = rise_t3 + du_dp_t1;
+                let du_dp_t3 = 2.0 * du_dp_t2;
+                let du_dp_t4 = 2.0 * du_dp_t0;
+                let du_dp_t5 = 3.0 * rise_t3;
+                let du_dp_t6 = du_dp_t4 + du_dp_t5;
+                let du_dp_t7 = 4.0 * du_dp_t6;
+                let du_dp_t8 = du_dp_t3 + du_dp_t7;
+                let du_dp_t9 = 14.0 * rise_t0;
+                let du_dp_t10 = du_dp_t9 - u_d_sigma_t7;
+                let du_dp_t11 = du_dp_t10 - u_d_sigma_t7;
+                let du_dp_t12 = rise_t0 * du_dp_t11;
+                let du_dp_t13 = du_dp_t12 - u_d_sigma_t9;
+                let du_dp_t14 = du_dp_t13 - u_d_sigma_t9;
+                let du_dp_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let du_dp_t16 = rise_t12 * du_dp_t8;
+                let du_dp_t17 = du_dp_t15 + du_dp_t16;
+                let du_dp_t18 = rise_t4 * du_dp_t14;
+                let du_dp_t19 = du_dp_t15 + du_dp_t18;
+                let du_dp_t20 = du_dp_t17 + du_dp_t19;
+                let d2u_dp2_t0 = -42.0 * rise_t0;
+                let d2u_dp2_t1 = d2u_dp2_t0 - du_dp_t11;
+                let d2u_dp2_t2 = d2u_dp2_t1 - du_dp_t11;
+                let d2u_dp2_t3 = d2u_dp2_t2 - du_dp_t11;
+                let d2u_dp2_t4 = u_d_sigma_t11 * du_dp_t8;
+                let d2u_dp2_t5 = u_d_sigma_t5 * du_dp_t14;
+                let d2u_dp2_t6 = d2u_dp2_t4 + d2u_dp2_t5;
+                let d2u_dp2_t7 = rise_t12 * u_d_sigma_t0;
+                let d2u_dp2_t8 = 120.0 * d2u_dp2_t7;
+                let d2u_dp2_t9 = d2u_dp2_t4 + d2u_dp2_t8;
+                let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t3;
+                let d2u_dp2_t12 = d2u_dp2_t5 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t6 + d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t10 + d2u_dp2_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let lie_derivative_t0 = -0.5 - rise_t0;
+                let lie_derivative_t1 = rise_int_t2 * rise_int_t6;
+                let lie_derivative_t2 = -3.0 * lie_derivative_t1;
+                let lie_derivative_t3 = rise_int_t5 * rise_int_t5;
+                let lie_derivative_t4 = -4.0 * lie_derivative_t3;
+                let lie_derivative_t5 = lie_derivative_t2 + lie_derivative_t4;
+                let lie_derivative_t6 = -3.0 * lie_derivative_t5;
+                let lie_derivative_t7 = lie_derivative_t0 + lie_derivative_t6;
+                let lie_derivative_t8 = -60.0 * rise_int_t7;
+                let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+                let lie_derivative_t10 = rise_t0 * rise_int_t7;
+                let lie_derivative_t11 = -8.0 * lie_derivative_t10;
+                let lie_derivative_t12 = lie_derivative_t11 - rise_int_t10;
+                let lie_derivative_t13 = -7.5 * lie_derivative_t12;
+                let lie_derivative_t14 = lie_derivative_t9 + lie_derivative_t13;
+                let lie_derivative_t15 = -2.0 * rise_int_t13;
+                let lie_derivative_t16 = rise_int_t2 * rise_int_t7;
+                let lie_derivative_t17 = -8.0 * lie_derivative_t16;
+                let lie_derivative_t18 = lie_derivative_t15 + lie_derivative_t17;
+                let lie_derivative_t19 = 3.5 * lie_derivative_t18;
+                let lie_derivative_t20 = lie_derivative_t14 + lie_derivative_t19;
+                let lie_derivative_t21 = -3.0 * rise_int_t16;
+                let lie_derivative_t22 = rise_int_t5 * rise_int_t7;
+                let lie_derivative_t23 = -8.0 * lie_derivative_t22;
+                let lie_derivative_t24 = lie_derivative_t21 + lie_derivative_t23;
+                let lie_derivative_t25 = -0.6363636363636364 * lie_derivative_t24;
+                let lie_derivative_t26 = lie_derivative_t20 + lie_derivative_t25;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t14,
+                    du_dp_t20,
+                    d2u_dp2_t14,
+                    rise_int,
+                    lie_derivative_t26,
+                )
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    du_dp_t44,
+                    d2u_dp2_t32,
+                    sigma_int_t5,
+                    lie_derivative_t54,
+                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                    let sigma_int_t1 = state.p * state.p;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        du_dp_t43,
+                        d2u_dp2_t31,
+                        sigma_int_t4,
+                        lie_derivative_t53,
+                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                        let switch_2 = state.p - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let du_dp_t21 = rise_t14 * u_d_sigma_t15;
+                        let du_dp_t22 = -4.0 * du_dp_t21;
+                        let du_dp_t23 = du_dp_t22 - rise_t16;
+                        let du_dp_t24 = -2.0 * du_dp_t23;
+                        let du_dp_t25 = -2.0 * du_dp_t21;
+                        let du_dp_t26 = -3.0 * rise_t16;
+                        let du_dp_t27 = du_dp_t25 + du_dp_t26;
+                        let du_dp_t28 = -4.0 * du_dp_t27;
+                        let du_dp_t29 = du_dp_t24 + du_dp_t28;
+                        let du_dp_t30 = 14.0 * switch_2;
+                        let du_dp_t31 = u_d_sigma_t21 + du_dp_t30;
+                        let du_dp_t32 = u_d_sigma_t21 + du_dp_t31;
+                        let du_dp_t33 = switch_2 * du_dp_t32;
+                        let du_dp_t34 = u_d_sigma_t23 + du_dp_t33;
+                        let du_dp_t35 = u_d_sigma_t23 + du_dp_t34;
+                        let du_dp_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let du_dp_t37 = rise_t25 * du_dp_t29;
+                        let du_dp_t38 = du_dp_t36 + du_dp_t37;
+                        let du_dp_t39 = rise_t17 * du_dp_t35;
+                        let du_dp_t40 = du_dp_t36 + du_dp_t39;
+                        let du_dp_t41 = du_dp_t38 + du_dp_t40;
+                        let du_dp_t42 = -du_dp_t41;
+                        let d2u_dp2_t15 = 42.0 * switch_2;
+                        let d2u_dp2_t16 = du_dp_t32 + d2u_dp2_t15;
+                        let d2u_dp2_t17 = du_dp_t32 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = du_dp_t32 + d2u_dp2_t17;
+                        let d2u_dp2_t19 = u_d_sigma_t25 * du_dp_t29;
+                        let d2u_dp2_t20 = u_d_sigma_t20 * du_dp_t35;
+                        let d2u_dp2_t21 = d2u_dp2_t19 + d2u_dp2_t20;
+                        let d2u_dp2_t22 = rise_t25 * u_d_sigma_t15;
+                        let d2u_dp2_t23 = -120.0 * d2u_dp2_t22;
+                        let d2u_dp2_t24 = d2u_dp2_t19 + d2u_dp2_t23;
+                        let d2u_dp2_t25 = d2u_dp2_t21 + d2u_dp2_t24;
+                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t18;
+                        let d2u_dp2_t27 = d2u_dp2_t20 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = d2u_dp2_t21 + d2u_dp2_t27;
+                        let d2u_dp2_t29 = d2u_dp2_t25 + d2u_dp2_t28;
+                        let d2u_dp2_t30 = -d2u_dp2_t29;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let lie_derivative_t27 = rise_int_t23 * rise_int_t27;
+                        let lie_derivative_t28 = 3.0 * lie_derivative_t27;
+                        let lie_derivative_t29 = rise_int_t26 * rise_int_t26;
+                        let lie_derivative_t30 = 4.0 * lie_derivative_t29;
+                        let lie_derivative_t31 = lie_derivative_t28 + lie_derivative_t30;
+                        let lie_derivative_t32 = -3.0 * lie_derivative_t31;
+                        let lie_derivative_t33 = state.p + lie_derivative_t32;
+                        let lie_derivative_t34 = 60.0 * rise_int_t28;
+                        let lie_derivative_t35 = lie_derivative_t33 + lie_derivative_t34;
+                        let lie_derivative_t36 = switch_2 * rise_int_t28;
+                        let lie_derivative_t37 = 8.0 * lie_derivative_t36;
+                        let lie_derivative_t38 = rise_int_t31 + lie_derivative_t37;
+                        let lie_derivative_t39 = -7.5 * lie_derivative_t38;
+                        let lie_derivative_t40 = lie_derivative_t35 + lie_derivative_t39;
+                        let lie_derivative_t41 = 2.0 * rise_int_t34;
+                        let lie_derivative_t42 = rise_int_t23 * rise_int_t28;
+                        let lie_derivative_t43 = 8.0 * lie_derivative_t42;
+                        let lie_derivative_t44 = lie_derivative_t41 + lie_derivative_t43;
+                        let lie_derivative_t45 = 3.5 * lie_derivative_t44;
+                        let lie_derivative_t46 = lie_derivative_t40 + lie_derivative_t45;
+                        let lie_derivative_t47 = 3.0 * rise_int_t37;
+                        let lie_derivative_t48 = rise_int_t26 * rise_int_t28;
+                        let lie_derivative_t49 = 8.0 * lie_derivative_t48;
+                        let lie_derivative_t50 = lie_derivative_t47 + lie_derivative_t49;
+                        let lie_derivative_t51 = -0.6363636363636364
+                            * lie_derivative_t50;
+                        let lie_derivative_t52 = lie_derivative_t46 + lie_derivative_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            du_dp_t42,
+                            d2u_dp2_t30,
+                            rise_int_2,
+                            lie_derivative_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = state.p - 0.5113636363636364;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        du_dp_t43,
+                        d2u_dp2_t31,
+                        sigma_int_t4,
+                        lie_derivative_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    du_dp_t44,
+                    d2u_dp2_t32,
+                    sigma_int_t5,
+                    lie_derivative_t54,
+                )
+            };
+            (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                du_dp_t45,
+                d2u_dp2_t33,
+                sigma_int_t6,
+                lie_derivative_t55,
+            )
+        };
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t47 = state.v * du_dp_t46;
+        let du_dp_t48 = u_t0 * du_dp_t47;
+        let du_dv_t24 = u_t1 * du_dv_t23;
+        let du_dv_t25 = u_d_sigma * u_t0;
+        let du_dv_t26 = du_dv_t25 - du_dv_t24;
+        let d2u_dp2_t35 = state.v * d2u_dp2_t34;
+        let d2u_dp2_t36 = u_t0 * d2u_dp2_t35;
+        let d2u_dpdv_t0 = du_dp_t47 * du_dv_t23;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t46;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t93,
+            du_dv_t71,
+            d2u_dp2_t124,
+            d2u_dpdv_t74,
+            d2u_dv2_t96,
+        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        } else {
+            let d2u_dp2_t37 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t9 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t92,
+                du_dv_t70,
+                d2u_dp2_t123,
+                d2u_dpdv_t73,
+                d2u_dv2_t95,
+            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let du_dp_t49 = u_d_sigma * rise_t28;
+                let du_dp_t50 = rise_t29 * du_dp_t49;
+                let du_dp_t51 = rise_t30 * du_dp_t49;
+                let du_dp_t52 = 2.0 * du_dp_t51;
+                let du_dp_t53 = rise_t29 * du_dp_t50;
+                let du_dp_t54 = 4.0 * du_dp_t53;
+                let du_dp_t55 = du_dp_t52 + du_dp_t54;
+                let du_dp_t56 = u_d_sigma * rise_t33;
+                let du_dp_t57 = u_d_sigma * rise_t27;
+                let du_dp_t58 = -7.0 * du_dp_t57;
+                let du_dp_t59 = du_dp_t58 - du_dp_t56;
+                let du_dp_t60 = u_d_sigma * rise_t35;
+                let du_dp_t61 = rise_t27 * du_dp_t59;
+                let du_dp_t62 = du_dp_t61 - du_dp_t60;
+                let du_dp_t63 = u_d_sigma * rise_t37;
+                let du_dp_t64 = rise_t27 * du_dp_t62;
+                let du_dp_t65 = du_dp_t64 - du_dp_t63;
+                let du_dp_t66 = rise_t39 * du_dp_t55;
+                let du_dp_t67 = rise_t31 * du_dp_t65;
+                let du_dp_t68 = du_dp_t66 + du_dp_t67;
+                let du_dv_t27 = u_d_omega * rise_t28;
+                let du_dv_t28 = rise_t29 * du_dv_t27;
+                let du_dv_t29 = rise_t30 * du_dv_t27;
+                let du_dv_t30 = 2.0 * du_dv_t29;
+                let du_dv_t31 = rise_t29 * du_dv_t28;
+                let du_dv_t32 = 4.0 * du_dv_t31;
+                let du_dv_t33 = du_dv_t30 + du_dv_t32;
+                let du_dv_t34 = u_d_omega * rise_t33;
+                let du_dv_t35 = u_d_omega * rise_t27;
+                let du_dv_t36 = -7.0 * du_dv_t35;
+                let du_dv_t37 = du_dv_t36 - du_dv_t34;
+                let du_dv_t38 = u_d_omega * rise_t35;
+                let du_dv_t39 = rise_t27 * du_dv_t37;
+                let du_dv_t40 = du_dv_t39 - du_dv_t38;
+                let du_dv_t41 = u_d_omega * rise_t37;
+                let du_dv_t42 = rise_t27 * du_dv_t40;
+                let du_dv_t43 = du_dv_t42 - du_dv_t41;
+                let du_dv_t44 = rise_t39 * du_dv_t33;
+                let du_dv_t45 = rise_t31 * du_dv_t43;
+                let du_dv_t46 = du_dv_t44 + du_dv_t45;
+                let d2u_dp2_t38 = rise_t28 * du_dp_t46;
+                let d2u_dp2_t39 = d2u_dp2_t38 + d2u_dp2_t37;
+                let d2u_dp2_t40 = du_dp_t49 * du_dp_t49;
+                let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
+                let d2u_dp2_t42 = rise_t29 * d2u_dp2_t39;
+                let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
+                let d2u_dp2_t44 = du_dp_t49 * du_dp_t50;
+                let d2u_dp2_t45 = 4.0 * d2u_dp2_t44;
+                let d2u_dp2_t46 = rise_t30 * d2u_dp2_t39;
+                let d2u_dp2_t47 = d2u_dp2_t45 + d2u_dp2_t46;
+                let d2u_dp2_t48 = 2.0 * d2u_dp2_t47;
+                let d2u_dp2_t49 = 2.0 * d2u_dp2_t44;
+                let d2u_dp2_t50 = rise_t29 * d2u_dp2_t43;
+                let d2u_dp2_t51 = d2u_dp2_t49 + d2u_dp2_t50;
+                let d2u_dp2_t52 = 4.0 * d2u_dp2_t51;
+                let d2u_dp2_t53 = d2u_dp2_t48 + d2u_dp2_t52;
+                let d2u_dp2_t54 = rise_t33 * du_dp_t46;
+                let d2u_dp2_t55 = -7.0 * d2u_dp2_t37;
+                let d2u_dp2_t56 = d2u_dp2_t54 + d2u_dp2_t55;
+                let d2u_dp2_t57 = rise_t27 * du_dp_t46;
+                let d2u_dp2_t58 = d2u_dp2_t57 - d2u_dp2_t37;
+                let d2u_dp2_t59 = -7.0 * d2u_dp2_t58;
+                let d2u_dp2_t60 = d2u_dp2_t59 - d2u_dp2_t56;
+                let d2u_dp2_t61 = rise_t35 * du_dp_t46;
+                let d2u_dp2_t62 = u_d_sigma * du_dp_t59;
+                let d2u_dp2_t63 = d2u_dp2_t61 + d2u_dp2_t62;
+                let d2u_dp2_t64 = rise_t27 * d2u_dp2_t60;
+                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t62;
+                let d2u_dp2_t66 = d2u_dp2_t65 - d2u_dp2_t63;
+                let d2u_dp2_t67 = rise_t37 * du_dp_t46;
+                let d2u_dp2_t68 = u_d_sigma * du_dp_t62;
+                let d2u_dp2_t69 = d2u_dp2_t67 + d2u_dp2_t68;
+                let d2u_dp2_t70 = rise_t27 * d2u_dp2_t66;
+                let d2u_dp2_t71 = d2u_dp2_t70 - d2u_dp2_t68;
+                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t69;
+                let d2u_dp2_t73 = du_dp_t55 * du_dp_t65;
+                let d2u_dp2_t74 = rise_t39 * d2u_dp2_t53;
+                let d2u_dp2_t75 = d2u_dp2_t73 + d2u_dp2_t74;
+                let d2u_dp2_t76 = rise_t31 * d2u_dp2_t72;
+                let d2u_dp2_t77 = d2u_dp2_t73 + d2u_dp2_t76;
+                let d2u_dp2_t78 = d2u_dp2_t75 + d2u_dp2_t77;
+                let d2u_dpdv_t4 = du_dp_t49 * du_dv_t27;
+                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t29 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = du_dp_t49 * du_dv_t28;
+                let d2u_dpdv_t9 = 4.0 * d2u_dpdv_t8;
+                let d2u_dpdv_t10 = rise_t30 * d2u_dpdv_t3;
+                let d2u_dpdv_t11 = d2u_dpdv_t9 + d2u_dpdv_t10;
+                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
+                let d2u_dpdv_t13 = du_dp_t50 * du_dv_t27;
+                let d2u_dpdv_t14 = 2.0 * d2u_dpdv_t13;
+                let d2u_dpdv_t15 = rise_t29 * d2u_dpdv_t7;
+                let d2u_dpdv_t16 = d2u_dpdv_t14 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = 4.0 * d2u_dpdv_t16;
+                let d2u_dpdv_t18 = d2u_dpdv_t12 + d2u_dpdv_t17;
+                let d2u_dpdv_t19 = u_d_sigma * du_dv_t37;
+                let d2u_dpdv_t20 = u_d_omega * du_dp_t59;
+                let d2u_dpdv_t21 = rise_t27 * d2u_dpdv_t3;
+                let d2u_dpdv_t22 = 14.0 * d2u_dpdv_t21;
+                let d2u_dpdv_t23 = d2u_dpdv_t22 - d2u_dpdv_t20;
+                let d2u_dpdv_t24 = d2u_dpdv_t23 - d2u_dpdv_t19;
+                let d2u_dpdv_t25 = u_d_sigma * du_dv_t40;
+                let d2u_dpdv_t26 = u_d_omega * du_dp_t62;
+                let d2u_dpdv_t27 = rise_t27 * d2u_dpdv_t24;
+                let d2u_dpdv_t28 = d2u_dpdv_t27 - d2u_dpdv_t26;
+                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t25;
+                let d2u_dpdv_t30 = du_dp_t55 * du_dv_t43;
+                let d2u_dpdv_t31 = rise_t39 * d2u_dpdv_t18;
+                let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
+                let d2u_dpdv_t33 = du_dp_t65 * du_dv_t33;
+                let d2u_dpdv_t34 = rise_t31 * d2u_dpdv_t29;
+                let d2u_dpdv_t35 = d2u_dpdv_t33 + d2u_dpdv_t34;
+                let d2u_dpdv_t36 = d2u_dpdv_t32 + d2u_dpdv_t35;
+                let d2u_dv2_t10 = rise_t28 * du_dv_t21;
+                let d2u_dv2_t11 = d2u_dv2_t10 + d2u_dv2_t9;
+                let d2u_dv2_t12 = du_dv_t27 * du_dv_t27;
+                let d2u_dv2_t13 = 2.0 * d2u_dv2_t12;
+                let d2u_dv2_t14 = rise_t29 * d2u_dv2_t11;
+                let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
+                let d2u_dv2_t16 = du_dv_t27 * du_dv_t28;
+                let d2u_dv2_t17 = 4.0 * d2u_dv2_t16;
+                let d2u_dv2_t18 = rise_t30 * d2u_dv2_t11;
+                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
+                let d2u_dv2_t20 = 2.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = 2.0 * d2u_dv2_t16;
+                let d2u_dv2_t22 = rise_t29 * d2u_dv2_t15;
+                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
+                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
+                let d2u_dv2_t25 = d2u_dv2_t20 + d2u_dv2_t24;
+                let d2u_dv2_t26 = rise_t33 * du_dv_t21;
+                let d2u_dv2_t27 = -7.0 * d2u_dv2_t9;
+                let d2u_dv2_t28 = d2u_dv2_t26 + d2u_dv2_t27;
+                let d2u_dv2_t29 = rise_t27 * du_dv_t21;
+                let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t9;
+                let d2u_dv2_t31 = -7.0 * d2u_dv2_t30;
+                let d2u_dv2_t32 = d2u_dv2_t31 - d2u_dv2_t28;
+                let d2u_dv2_t33 = rise_t35 * du_dv_t21;
+                let d2u_dv2_t34 = u_d_omega * du_dv_t37;
+                let d2u_dv2_t35 = d2u_dv2_t33 + d2u_dv2_t34;
+                let d2u_dv2_t36 = rise_t27 * d2u_dv2_t32;
+                let d2u_dv2_t37 = d2u_dv2_t36 - d2u_dv2_t34;
+                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t35;
+                let d2u_dv2_t39 = rise_t37 * du_dv_t21;
+                let d2u_dv2_t40 = u_d_omega * du_dv_t40;
+                let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                let d2u_dv2_t42 = rise_t27 * d2u_dv2_t38;
+                let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t40;
+                let d2u_dv2_t44 = d2u_dv2_t43 - d2u_dv2_t41;
+                let d2u_dv2_t45 = du_dv_t33 * du_dv_t43;
+                let d2u_dv2_t46 = rise_t39 * d2u_dv2_t25;
+                let d2u_dv2_t47 = d2u_dv2_t45 + d2u_dv2_t46;
+                let d2u_dv2_t48 = rise_t31 * d2u_dv2_t44;
+                let d2u_dv2_t49 = d2u_dv2_t45 + d2u_dv2_t48;
+                let d2u_dv2_t50 = d2u_dv2_t47 + d2u_dv2_t49;
+                (sigma_t0, du_dp_t68, du_dv_t46, d2u_dp2_t78, d2u_dpdv_t36, d2u_dv2_t50)
+            } else {
+                let (
+                    sigma_t2,
+                    du_dp_t91,
+                    du_dv_t69,
+                    d2u_dp2_t122,
+                    d2u_dpdv_t72,
+                    d2u_dv2_t94,
+                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
+                } else {
+                    let (
+                        sigma_t1,
+                        du_dp_t90,
+                        du_dv_t68,
+                        d2u_dp2_t121,
+                        d2u_dpdv_t71,
+                        d2u_dv2_t93,
+                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_8 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_8;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_8;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_8 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_8 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_8 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let du_dp_t69 = u_d_sigma * rise_t41;
+                        let du_dp_t70 = rise_t42 * du_dp_t69;
+                        let du_dp_t71 = rise_t43 * du_dp_t69;
+                        let du_dp_t72 = -2.0 * du_dp_t71;
+                        let du_dp_t73 = rise_t42 * du_dp_t70;
+                        let du_dp_t74 = -4.0 * du_dp_t73;
+                        let du_dp_t75 = du_dp_t72 + du_dp_t74;
+                        let du_dp_t76 = u_d_sigma * rise_t46;
+                        let du_dp_t77 = u_d_sigma * switch_8;
+                        let du_dp_t78 = 7.0 * du_dp_t77;
+                        let du_dp_t79 = du_dp_t76 + du_dp_t78;
+                        let du_dp_t80 = u_d_sigma * rise_t48;
+                        let du_dp_t81 = switch_8 * du_dp_t79;
+                        let du_dp_t82 = du_dp_t80 + du_dp_t81;
+                        let du_dp_t83 = u_d_sigma * rise_t50;
+                        let du_dp_t84 = switch_8 * du_dp_t82;
+                        let du_dp_t85 = du_dp_t83 + du_dp_t84;
+                        let du_dp_t86 = rise_t52 * du_dp_t75;
+                        let du_dp_t87 = rise_t44 * du_dp_t85;
+                        let du_dp_t88 = du_dp_t86 + du_dp_t87;
+                        let du_dp_t89 = -du_dp_t88;
+                        let du_dv_t47 = u_d_omega * rise_t41;
+                        let du_dv_t48 = rise_t42 * du_dv_t47;
+                        let du_dv_t49 = rise_t43 * du_dv_t47;
+                        let du_dv_t50 = -2.0 * du_dv_t49;
+                        let du_dv_t51 = rise_t42 * du_dv_t48;
+                        let du_dv_t52 = -4.0 * du_dv_t51;
+                        let du_dv_t53 = du_dv_t50 + du_dv_t52;
+                        let du_dv_t54 = u_d_omega * rise_t46;
+                        let du_dv_t55 = u_d_omega * switch_8;
+                        let du_dv_t56 = 7.0 * du_dv_t55;
+                        let du_dv_t57 = du_dv_t54 + du_dv_t56;
+                        let du_dv_t58 = u_d_omega * rise_t48;
+                        let du_dv_t59 = switch_8 * du_dv_t57;
+                        let du_dv_t60 = du_dv_t58 + du_dv_t59;
+                        let du_dv_t61 = u_d_omega * rise_t50;
+                        let du_dv_t62 = switch_8 * du_dv_t60;
+                        let du_dv_t63 = du_dv_t61 + du_dv_t62;
+                        let du_dv_t64 = rise_t52 * du_dv_t53;
+                        let du_dv_t65 = rise_t44 * du_dv_t63;
+                        let du_dv_t66 = du_dv_t64 + du_dv_t65;
+                        let du_dv_t67 = -du_dv_t66;
+                        let d2u_dp2_t79 = rise_t41 * du_dp_t46;
+                        let d2u_dp2_t80 = d2u_dp2_t79 - d2u_dp2_t37;
+                        let d2u_dp2_t81 = du_dp_t69 * du_dp_t69;
+                        let d2u_dp2_t82 = -2.0 * d2u_dp2_t81;
+                        let d2u_dp2_t83 = rise_t42 * d2u_dp2_t80;
+                        let d2u_dp2_t84 = d2u_dp2_t82 + d2u_dp2_t83;
+                        let d2u_dp2_t85 = du_dp_t69 * du_dp_t70;
+                        let d2u_dp2_t86 = -4.0 * d2u_dp2_t85;
+                        let d2u_dp2_t87 = rise_t43 * d2u_dp2_t80;
+                        let d2u_dp2_t88 = d2u_dp2_t86 + d2u_dp2_t87;
+                        let d2u_dp2_t89 = -2.0 * d2u_dp2_t88;
+                        let d2u_dp2_t90 = -2.0 * d2u_dp2_t85;
+                        let d2u_dp2_t91 = rise_t42 * d2u_dp2_t84;
+                        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
+                        let d2u_dp2_t93 = -4.0 * d2u_dp2_t92;
+                        let d2u_dp2_t94 = d2u_dp2_t89 + d2u_dp2_t93;
+                        let d2u_dp2_t95 = rise_t46 * du_dp_t46;
+                        let d2u_dp2_t96 = 7.0 * d2u_dp2_t37;
+                        let d2u_dp2_t97 = d2u_dp2_t95 + d2u_dp2_t96;
+                        let d2u_dp2_t98 = switch_8 * du_dp_t46;
+                        let d2u_dp2_t99 = d2u_dp2_t37 + d2u_dp2_t98;
+                        let d2u_dp2_t100 = 7.0 * d2u_dp2_t99;
+                        let d2u_dp2_t101 = d2u_dp2_t97 + d2u_dp2_t100;
+                        let d2u_dp2_t102 = rise_t48 * du_dp_t46;
+                        let d2u_dp2_t103 = u_d_sigma * du_dp_t79;
+                        let d2u_dp2_t104 = d2u_dp2_t102 + d2u_dp2_t103;
+                        let d2u_dp2_t105 = switch_8 * d2u_dp2_t101;
+                        let d2u_dp2_t106 = d2u_dp2_t103 + d2u_dp2_t105;
+                        let d2u_dp2_t107 = d2u_dp2_t104 + d2u_dp2_t106;
+                        let d2u_dp2_t108 = rise_t50 * du_dp_t46;
+                        let d2u_dp2_t109 = u_d_sigma * du_dp_t82;
+                        let d2u_dp2_t110 = d2u_dp2_t108 + d2u_dp2_t109;
+                        let d2u_dp2_t111 = switch_8 * d2u_dp2_t107;
+                        let d2u_dp2_t112 = d2u_dp2_t109 + d2u_dp2_t111;
+                        let d2u_dp2_t113 = d2u_dp2_t110 + d2u_dp2_t112;
+                        let d2u_dp2_t114 = du_dp_t75 * du_dp_t85;
+                        let d2u_dp2_t115 = rise_t52 * d2u_dp2_t94;
+                        let d2u_dp2_t116 = d2u_dp2_t114 + d2u_dp2_t115;
+                        let d2u_dp2_t117 = rise_t44 * d2u_dp2_t113;
+                        let d2u_dp2_t118 = d2u_dp2_t114 + d2u_dp2_t117;
+                        let d2u_dp2_t119 = d2u_dp2_t116 + d2u_dp2_t118;
+                        let d2u_dp2_t120 = -d2u_dp2_t119;
+                        let d2u_dpdv_t37 = du_dp_t69 * du_dv_t47;
+                        let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+                        let d2u_dpdv_t39 = rise_t42 * d2u_dpdv_t3;
+                        let d2u_dpdv_t40 = d2u_dpdv_t38 - d2u_dpdv_t39;
+                        let d2u_dpdv_t41 = du_dp_t69 * du_dv_t48;
+                        let d2u_dpdv_t42 = -4.0 * d2u_dpdv_t41;
+                        let d2u_dpdv_t43 = rise_t43 * d2u_dpdv_t3;
+                        let d2u_dpdv_t44 = d2u_dpdv_t42 - d2u_dpdv_t43;
+                        let d2u_dpdv_t45 = -2.0 * d2u_dpdv_t44;
+                        let d2u_dpdv_t46 = du_dp_t70 * du_dv_t47;
+                        let d2u_dpdv_t47 = -2.0 * d2u_dpdv_t46;
+                        let d2u_dpdv_t48 = rise_t42 * d2u_dpdv_t40;
+                        let d2u_dpdv_t49 = d2u_dpdv_t47 + d2u_dpdv_t48;
+                        let d2u_dpdv_t50 = -4.0 * d2u_dpdv_t49;
+                        let d2u_dpdv_t51 = d2u_dpdv_t45 + d2u_dpdv_t50;
+                        let d2u_dpdv_t52 = u_d_sigma * du_dv_t57;
+                        let d2u_dpdv_t53 = u_d_omega * du_dp_t79;
+                        let d2u_dpdv_t54 = switch_8 * d2u_dpdv_t3;
+                        let d2u_dpdv_t55 = 14.0 * d2u_dpdv_t54;
+                        let d2u_dpdv_t56 = d2u_dpdv_t53 + d2u_dpdv_t55;
+                        let d2u_dpdv_t57 = d2u_dpdv_t52 + d2u_dpdv_t56;
+                        let d2u_dpdv_t58 = u_d_sigma * du_dv_t60;
+                        let d2u_dpdv_t59 = u_d_omega * du_dp_t82;
+                        let d2u_dpdv_t60 = switch_8 * d2u_dpdv_t57;
+                        let d2u_dpdv_t61 = d2u_dpdv_t59 + d2u_dpdv_t60;
+                        let d2u_dpdv_t62 = d2u_dpdv_t58 + d2u_dpdv_t61;
+                        let d2u_dpdv_t63 = du_dp_t75 * du_dv_t63;
+                        let d2u_dpdv_t64 = rise_t52 * d2u_dpdv_t51;
+                        let d2u_dpdv_t65 = d2u_dpdv_t63 + d2u_dpdv_t64;
+                        let d2u_dpdv_t66 = du_dp_t85 * du_dv_t53;
+                        let d2u_dpdv_t67 = rise_t44 * d2u_dpdv_t62;
+                        let d2u_dpdv_t68 = d2u_dpdv_t66 + d2u_dpdv_t67;
+                        let d2u_dpdv_t69 = d2u_dpdv_t65 + d2u_dpdv_t68;
+                        let d2u_dpdv_t70 = -d2u_dpdv_t69;
+                        let d2u_dv2_t51 = rise_t41 * du_dv_t21;
+                        let d2u_dv2_t52 = d2u_dv2_t51 - d2u_dv2_t9;
+                        let d2u_dv2_t53 = du_dv_t47 * du_dv_t47;
+                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t53;
+                        let d2u_dv2_t55 = rise_t42 * d2u_dv2_t52;
+                        let d2u_dv2_t56 = d2u_dv2_t54 + d2u_dv2_t55;
+                        let d2u_dv2_t57 = du_dv_t47 * du_dv_t48;
+                        let d2u_dv2_t58 = -4.0 * d2u_dv2_t57;
+                        let d2u_dv2_t59 = rise_t43 * d2u_dv2_t52;
+                        let d2u_dv2_t60 = d2u_dv2_t58 + d2u_dv2_t59;
+                        let d2u_dv2_t61 = -2.0 * d2u_dv2_t60;
+                        let d2u_dv2_t62 = -2.0 * d2u_dv2_t57;
+                        let d2u_dv2_t63 = rise_t42 * d2u_dv2_t56;
+                        let d2u_dv2_t64 = d2u_dv2_t62 + d2u_dv2_t63;
+                        let d2u_dv2_t65 = -4.0 * d2u_dv2_t64;
+                        let d2u_dv2_t66 = d2u_dv2_t61 + d2u_dv2_t65;
+                        let d2u_dv2_t67 = rise_t46 * du_dv_t21;
+                        let d2u_dv2_t68 = 7.0 * d2u_dv2_t9;
+                        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
+                        let d2u_dv2_t70 = switch_8 * du_dv_t21;
+                        let d2u_dv2_t71 = d2u_dv2_t9 + d2u_dv2_t70;
+                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t71;
+                        let d2u_dv2_t73 = d2u_dv2_t69 + d2u_dv2_t72;
+                        let d2u_dv2_t74 = rise_t48 * du_dv_t21;
+                        let d2u_dv2_t75 = u_d_omega * du_dv_t57;
+                        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
+                        let d2u_dv2_t77 = switch_8 * d2u_dv2_t73;
+                        let d2u_dv2_t78 = d2u_dv2_t75 + d2u_dv2_t77;
+                        let d2u_dv2_t79 = d2u_dv2_t76 + d2u_dv2_t78;
+                        let d2u_dv2_t80 = rise_t50 * du_dv_t21;
+                        let d2u_dv2_t81 = u_d_omega * du_dv_t60;
+                        let d2u_dv2_t82 = d2u_dv2_t80 + d2u_dv2_t81;
+                        let d2u_dv2_t83 = switch_8 * d2u_dv2_t79;
+                        let d2u_dv2_t84 = d2u_dv2_t81 + d2u_dv2_t83;
+                        let d2u_dv2_t85 = d2u_dv2_t82 + d2u_dv2_t84;
+                        let d2u_dv2_t86 = du_dv_t53 * du_dv_t63;
+                        let d2u_dv2_t87 = rise_t52 * d2u_dv2_t66;
+                        let d2u_dv2_t88 = d2u_dv2_t86 + d2u_dv2_t87;
+                        let d2u_dv2_t89 = rise_t44 * d2u_dv2_t85;
+                        let d2u_dv2_t90 = d2u_dv2_t86 + d2u_dv2_t89;
+                        let d2u_dv2_t91 = d2u_dv2_t88 + d2u_dv2_t90;
+                        let d2u_dv2_t92 = -d2u_dv2_t91;
+                        (
+                            rise_4,
+                            du_dp_t89,
+                            du_dv_t67,
+                            d2u_dp2_t120,
+                            d2u_dpdv_t70,
+                            d2u_dv2_t92,
+                        )
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+                    };
+                    (
+                        sigma_t1,
+                        du_dp_t90,
+                        du_dv_t68,
+                        d2u_dp2_t121,
+                        d2u_dpdv_t71,
+                        d2u_dv2_t93,
+                    )
+                };
+                (sigma_t2, du_dp_t91, du_dv_t69, d2u_dp2_t122, d2u_dpdv_t72, d2u_dv2_t94)
+            };
+            (sigma_t3, du_dp_t92, du_dv_t70, d2u_dp2_t123, d2u_dpdv_t73, d2u_dv2_t95)
+        };
+        let (
+            psi,
+            du_dp_t99,
+            du_dv_t77,
+            d2u_dp2_t136,
+            d2u_dpdv_t86,
+            d2u_dv2_t109,
+        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        } else {
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_5_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t94 = psi_t1 * psi_t1;
+            let du_dp_t95 = u_d_sigma * du_dp_t94;
+            let du_dp_t96 = omega_5_excess * du_dp_t95;
+            let du_dp_t97 = psi_t4 * psi_t4;
+            let du_dp_t98 = du_dp_t96 * du_dp_t97;
+            let du_dv_t72 = u_d_omega_t15 * psi_t1;
+            let du_dv_t73 = omega_5_excess * du_dp_t94;
+            let du_dv_t74 = du_dv_t72 - du_dv_t73;
+            let du_dv_t75 = du_dp_t97 * du_dv_t74;
+            let du_dv_t76 = -du_dv_t75;
+            let d2u_dp2_t125 = psi_t1 * du_dp_t95;
+            let d2u_dp2_t126 = du_dp_t46 * du_dp_t94;
+            let d2u_dp2_t127 = u_d_sigma * d2u_dp2_t125;
+            let d2u_dp2_t128 = -2.0 * d2u_dp2_t127;
+            let d2u_dp2_t129 = d2u_dp2_t126 + d2u_dp2_t128;
+            let d2u_dp2_t130 = omega_5_excess * d2u_dp2_t129;
+            let d2u_dp2_t131 = psi_t4 * du_dp_t98;
+            let d2u_dp2_t132 = du_dp_t97 * d2u_dp2_t130;
+            let d2u_dp2_t133 = du_dp_t96 * d2u_dp2_t131;
+            let d2u_dp2_t134 = 2.0 * d2u_dp2_t133;
+            let d2u_dp2_t135 = d2u_dp2_t132 + d2u_dp2_t134;
+            let d2u_dpdv_t75 = psi_t1 * du_dp_t94;
+            let d2u_dpdv_t76 = u_d_sigma * d2u_dpdv_t75;
+            let d2u_dpdv_t77 = u_d_omega_t15 * du_dp_t95;
+            let d2u_dpdv_t78 = omega_5_excess * d2u_dpdv_t76;
+            let d2u_dpdv_t79 = -2.0 * d2u_dpdv_t78;
+            let d2u_dpdv_t80 = d2u_dpdv_t77 + d2u_dpdv_t79;
+            let d2u_dpdv_t81 = psi_t4 * du_dv_t75;
+            let d2u_dpdv_t82 = du_dp_t97 * d2u_dpdv_t80;
+            let d2u_dpdv_t83 = du_dp_t96 * d2u_dpdv_t81;
+            let d2u_dpdv_t84 = -2.0 * d2u_dpdv_t83;
+            let d2u_dpdv_t85 = d2u_dpdv_t82 + d2u_dpdv_t84;
+            let d2u_dv2_t97 = psi_t1 * du_dv_t21;
+            let d2u_dv2_t98 = u_d_omega_t15 * du_dp_t94;
+            let d2u_dv2_t99 = d2u_dv2_t97 - d2u_dv2_t98;
+            let d2u_dv2_t100 = omega_5_excess * d2u_dpdv_t75;
+            let d2u_dv2_t101 = -2.0 * d2u_dv2_t100;
+            let d2u_dv2_t102 = d2u_dv2_t98 + d2u_dv2_t101;
+            let d2u_dv2_t103 = d2u_dv2_t99 - d2u_dv2_t102;
+            let d2u_dv2_t104 = du_dv_t74 * d2u_dpdv_t81;
+            let d2u_dv2_t105 = -2.0 * d2u_dv2_t104;
+            let d2u_dv2_t106 = du_dp_t97 * d2u_dv2_t103;
+            let d2u_dv2_t107 = d2u_dv2_t105 + d2u_dv2_t106;
+            let d2u_dv2_t108 = -d2u_dv2_t107;
+            (psi_t4, du_dp_t98, du_dv_t76, d2u_dp2_t135, d2u_dpdv_t85, d2u_dv2_t108)
+        };
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t100 = params.k * du_dp_t99;
+        let du_dp_t101 = u_d_sigma * u_t3;
+        let du_dp_t102 = u_sigma * du_dp_t100;
+        let du_dp_t103 = du_dp_t101 + du_dp_t102;
+        let du_dp_t104 = u_t0 * du_dp_t103;
+        let du_dp_t105 = du_dp_t93 + du_dp_t104;
+        let du_dp_t106 = du_dp_t105 + du_dp_t48;
+        let du_dp = -du_dp_t106;
+        let du_dv_t78 = params.k * du_dv_t77;
+        let du_dv_t79 = u_sigma * du_dv_t78;
+        let du_dv_t80 = u_t0 * du_dv_t79;
+        let du_dv_t81 = u_t4 * du_dv_t23;
+        let du_dv_t82 = du_dv_t80 - du_dv_t81;
+        let du_dv_t83 = du_dv_t71 + du_dv_t82;
+        let du_dv_t84 = du_dv_t83 + du_dv_t26;
+        let du_dv = -du_dv_t84;
+        let d2u_dp2_t137 = params.k * d2u_dp2_t136;
+        let d2u_dp2_t138 = u_t3 * du_dp_t46;
+        let d2u_dp2_t139 = u_d_sigma * du_dp_t100;
+        let d2u_dp2_t140 = d2u_dp2_t138 + d2u_dp2_t139;
+        let d2u_dp2_t141 = u_sigma * d2u_dp2_t137;
+        let d2u_dp2_t142 = d2u_dp2_t139 + d2u_dp2_t141;
+        let d2u_dp2_t143 = d2u_dp2_t140 + d2u_dp2_t142;
+        let d2u_dp2_t144 = u_t0 * d2u_dp2_t143;
+        let d2u_dp2_t145 = d2u_dp2_t124 + d2u_dp2_t144;
+        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t36;
+        let d2u_dp2 = -d2u_dp2_t146;
+        let d2u_dpdv_t87 = params.k * d2u_dpdv_t86;
+        let d2u_dpdv_t88 = u_d_sigma * du_dv_t78;
+        let d2u_dpdv_t89 = u_sigma * d2u_dpdv_t87;
+        let d2u_dpdv_t90 = d2u_dpdv_t88 + d2u_dpdv_t89;
+        let d2u_dpdv_t91 = du_dp_t103 * du_dv_t23;
+        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t90;
+        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t91;
+        let d2u_dpdv_t94 = d2u_dpdv_t74 + d2u_dpdv_t93;
+        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t95;
+        let d2u_dv2_t110 = params.k * d2u_dv2_t109;
+        let d2u_dv2_t111 = u_sigma * d2u_dv2_t110;
+        let d2u_dv2_t112 = du_dv_t79 * du_dv_t23;
+        let d2u_dv2_t113 = u_t0 * d2u_dv2_t111;
+        let d2u_dv2_t114 = d2u_dv2_t113 - d2u_dv2_t112;
+        let d2u_dv2_t115 = u_t4 * d2u_dv2_t8;
+        let d2u_dv2_t116 = d2u_dv2_t112 + d2u_dv2_t115;
+        let d2u_dv2_t117 = d2u_dv2_t114 - d2u_dv2_t116;
+        let d2u_dv2_t118 = d2u_dv2_t96 + d2u_dv2_t117;
+        let d2u_dv2_t119 = u_d_sigma * du_dv_t23;
+        let d2u_dv2_t120 = u_t1 * d2u_dv2_t8;
+        let d2u_dv2_t121 = d2u_dv2_t119 + d2u_dv2_t120;
+        let d2u_dv2_t122 = d2u_dv2_t119 + d2u_dv2_t121;
+        let d2u_dv2_t123 = d2u_dv2_t118 - d2u_dv2_t122;
+        let d2u_dv2 = -d2u_dv2_t123;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t57 = u_d_omega_t15 * u_t7;
+        let lie_derivative_t58 = u_t7 + lie_derivative_t57;
+        let lie_derivative_t59 = u_t1 - lie_derivative_t58;
+        let lie_derivative_t60 = state.v * lie_derivative_t56;
+        let lie_derivative_t61 = params.k * lie_derivative_t60;
+        let lie_derivative_t62 = lyapunov_z * lie_derivative_t59;
+        let lie_derivative = lie_derivative_t61 + lie_derivative_t62;
+        Outputs {
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
+        }
+    }
+    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            du_dv_t21,
+            d2u_dv2_t3,
+        ): (f32, f32, f32, f32) = if state.v < -1.0 {
+            let switch_4 = state.v + 1.0;
+            let omega_5_excess_t0 = switch_4 * switch_4;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_4 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_4 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let du_dv_t0 = switch_4 * u_d_omega_t0;
+            let du_dv_t1 = 4.0 * du_dv_t0;
+            let du_dv_t2 = omega_5_excess_t1 + du_dv_t1;
+            let du_dv_t3 = 2.0 * du_dv_t2;
+            let du_dv_t4 = 2.0 * du_dv_t0;
+            let du_dv_t5 = 3.0 * omega_5_excess_t1;
+            let du_dv_t6 = du_dv_t4 + du_dv_t5;
+            let du_dv_t7 = 4.0 * du_dv_t6;
+            let du_dv_t8 = du_dv_t3 + du_dv_t7;
+            let du_dv_t9 = -0.0013888889 * du_dv_t8;
+            let d2u_dv2_t0 = -0.16666667 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                du_dv_t20,
+                d2u_dv2_t2,
+            ): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_5 = state.v - 1.0;
+                let omega_5_excess_t4 = switch_5 * switch_5;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_5 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_5 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let du_dv_t10 = switch_5 * u_d_omega_t7;
+                let du_dv_t11 = 4.0 * du_dv_t10;
+                let du_dv_t12 = omega_5_excess_t5 + du_dv_t11;
+                let du_dv_t13 = 2.0 * du_dv_t12;
+                let du_dv_t14 = 2.0 * du_dv_t10;
+                let du_dv_t15 = 3.0 * omega_5_excess_t5;
+                let du_dv_t16 = du_dv_t14 + du_dv_t15;
+                let du_dv_t17 = 4.0 * du_dv_t16;
+                let du_dv_t18 = du_dv_t13 + du_dv_t17;
+                let du_dv_t19 = 0.0013888889 * du_dv_t18;
+                let d2u_dv2_t1 = 0.16666667 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, du_dv_t19, d2u_dv2_t1)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2)
+        };
+        let u_omega = state.v + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let u_t0 = 1.0 / u_d_omega;
+        let du_dv_t22 = u_t0 * u_t0;
+        let du_dv_t23 = du_dv_t22 * du_dv_t21;
+        let d2u_dv2_t4 = u_t0 * du_dv_t23;
+        let d2u_dv2_t5 = du_dv_t21 * d2u_dv2_t4;
+        let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
+        let d2u_dv2_t7 = du_dv_t22 * d2u_dv2_t3;
+        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
+        let (
+            u_sigma,
+            u_d_sigma,
+            du_dp_t46,
+            d2u_dp2_t34,
+            sigma_int,
+            lie_derivative_t56,
+        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+            let sigma_int_t0 = -0.5113636 - state.p;
+            (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                du_dp_t45,
+                d2u_dp2_t33,
+                sigma_int_t6,
+                lie_derivative_t55,
+            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let du_dp_t0 = rise_t1 * u_d_sigma_t0;
+                let du_dp_t1 = 4.0 * du_dp_t0;
+                let du_dp_t2 = rise_t3 + du_dp_t1;
+                let du_dp_t3 = 2.0 * du_dp_t2;
+                let du_dp_t4 = 2.0 * du_dp_t0;
+                let du_dp_t5 = 3.0 * rise_t3;
+                let du_dp_t6 = du_dp_t4 + du_dp_t5;
+                let du_dp_t7 = 4.0 * du_dp_t6;
+                let du_dp_t8 = du_dp_t3 + du_dp_t7;
+                let du_dp_t9 = 14.0 * rise_t0;
+                let du_dp_t10 = du_dp_t9 - u_d_sigma_t7;
+                let du_dp_t11 = du_dp_t10 - u_d_sigma_t7;
+                let du_dp_t12 = rise_t0 * du_dp_t11;
+                let du_dp_t13 = du_dp_t12 - u_d_sigma_t9;
+                let du_dp_t14 = du_dp_t13 - u_d_sigma_t9;
+                let du_dp_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let du_dp_t16 = rise_t12 * du_dp_t8;
+                let du_dp_t17 = du_dp_t15 + du_dp_t16;
+                let du_dp_t18 = rise_t4 * du_dp_t14;
+                let du_dp_t19 = du_dp_t15 + du_dp_t18;
+                let du_dp_t20 = du_dp_t17 + du_dp_t19;
+                let d2u_dp2_t0 = -42.0 * rise_t0;
+                let d2u_dp2_t1 = d2u_dp2_t0 - du_dp_t11;
+                let d2u_dp2_t2 = d2u_dp2_t1 - du_dp_t11;
+                let d2u_dp2_t3 = d2u_dp2_t2 - du_dp_t11;
+                let d2u_dp2_t4 = u_d_sigma_t11 * du_dp_t8;
+                let d2u_dp2_t5 = u_d_sigma_t5 * du_dp_t14;
+                let d2u_dp2_t6 = d2u_dp2_t4 + d2u_dp2_t5;
+                let d2u_dp2_t7 = rise_t12 * u_d_sigma_t0;
+                let d2u_dp2_t8 = 120.0 * d2u_dp2_t7;
+                let d2u_dp2_t9 = d2u_dp2_t4 + d2u_dp2_t8;
+                let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t3;
+                let d2u_dp2_t12 = d2u_dp2_t5 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t6 + d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t10 + d2u_dp2_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let lie_derivative_t0 = -0.5 - rise_t0;
+                let lie_derivative_t1 = rise_int_t2 * rise_int_t6;
+                let lie_derivative_t2 = -3.0 * lie_derivative_t1;
+                let lie_derivative_t3 = rise_int_t5 * rise_int_t5;
+                let lie_derivative_t4 = -4.0 * lie_derivative_t3;
+                let lie_derivative_t5 = lie_derivative_t2 + lie_derivative_t4;
+                let lie_derivative_t6 = -3.0 * lie_derivative_t5;
+                let lie_derivative_t7 = lie_derivative_t0 + lie_derivative_t6;
+                let lie_derivative_t8 = -60.0 * rise_int_t7;
+                let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+                let lie_derivative_t10 = rise_t0 * rise_int_t7;
+                let lie_derivative_t11 = -8.0 * lie_derivative_t10;
+                let lie_derivative_t12 = lie_derivative_t11 - rise_int_t10;
+                let lie_derivative_t13 = -7.5 * lie_derivative_t12;
+                let lie_derivative_t14 = lie_derivative_t9 + lie_derivative_t13;
+                let lie_derivative_t15 = -2.0 * rise_int_t13;
+                let lie_derivative_t16 = rise_int_t2 * rise_int_t7;
+                let lie_derivative_t17 = -8.0 * lie_derivative_t16;
+                let lie_derivative_t18 = lie_derivative_t15 + lie_derivative_t17;
+                let lie_derivative_t19 = 3.5 * lie_derivative_t18;
+                let lie_derivative_t20 = lie_derivative_t14 + lie_derivative_t19;
+                let lie_derivative_t21 = -3.0 * rise_int_t16;
+                let lie_derivative_t22 = rise_int_t5 * rise_int_t7;
+                let lie_derivative_t23 = -8.0 * lie_derivative_t22;
+                let lie_derivative_t24 = lie_derivative_t21 + lie_derivative_t23;
+                let lie_derivative_t25 = -0.6363636 * lie_derivative_t24;
+                let lie_derivative_t26 = lie_derivative_t20 + lie_derivative_t25;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t14,
+                    du_dp_t20,
+                    d2u_dp2_t14,
+                    rise_int,
+                    lie_derivative_t26,
+                )
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    du_dp_t44,
+                    d2u_dp2_t32,
+                    sigma_int_t5,
+                    lie_derivative_t54,
+                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                    let sigma_int_t1 = state.p * state.p;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        du_dp_t43,
+                        d2u_dp2_t31,
+                        sigma_int_t4,
+                        lie_derivative_t53,
+                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                        let switch_2 = state.p - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let du_dp_t21 = rise_t14 * u_d_sigma_t15;
+                        let du_dp_t22 = -4.0 * du_dp_t21;
+                        let du_dp_t23 = du_dp_t22 - rise_t16;
+                        let du_dp_t24 = -2.0 * du_dp_t23;
+                        let du_dp_t25 = -2.0 * du_dp_t21;
+                        let du_dp_t26 = -3.0 * rise_t16;
+                        let du_dp_t27 = du_dp_t25 + du_dp_t26;
+                        let du_dp_t28 = -4.0 * du_dp_t27;
+                        let du_dp_t29 = du_dp_t24 + du_dp_t28;
+                        let du_dp_t30 = 14.0 * switch_2;
+                        let du_dp_t31 = u_d_sigma_t21 + du_dp_t30;
+                        let du_dp_t32 = u_d_sigma_t21 + du_dp_t31;
+                        let du_dp_t33 = switch_2 * du_dp_t32;
+                        let du_dp_t34 = u_d_sigma_t23 + du_dp_t33;
+                        let du_dp_t35 = u_d_sigma_t23 + du_dp_t34;
+                        let du_dp_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let du_dp_t37 = rise_t25 * du_dp_t29;
+                        let du_dp_t38 = du_dp_t36 + du_dp_t37;
+                        let du_dp_t39 = rise_t17 * du_dp_t35;
+                        let du_dp_t40 = du_dp_t36 + du_dp_t39;
+                        let du_dp_t41 = du_dp_t38 + du_dp_t40;
+                        let du_dp_t42 = -du_dp_t41;
+                        let d2u_dp2_t15 = 42.0 * switch_2;
+                        let d2u_dp2_t16 = du_dp_t32 + d2u_dp2_t15;
+                        let d2u_dp2_t17 = du_dp_t32 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = du_dp_t32 + d2u_dp2_t17;
+                        let d2u_dp2_t19 = u_d_sigma_t25 * du_dp_t29;
+                        let d2u_dp2_t20 = u_d_sigma_t20 * du_dp_t35;
+                        let d2u_dp2_t21 = d2u_dp2_t19 + d2u_dp2_t20;
+                        let d2u_dp2_t22 = rise_t25 * u_d_sigma_t15;
+                        let d2u_dp2_t23 = -120.0 * d2u_dp2_t22;
+                        let d2u_dp2_t24 = d2u_dp2_t19 + d2u_dp2_t23;
+                        let d2u_dp2_t25 = d2u_dp2_t21 + d2u_dp2_t24;
+                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t18;
+                        let d2u_dp2_t27 = d2u_dp2_t20 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = d2u_dp2_t21 + d2u_dp2_t27;
+                        let d2u_dp2_t29 = d2u_dp2_t25 + d2u_dp2_t28;
+                        let d2u_dp2_t30 = -d2u_dp2_t29;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let lie_derivative_t27 = rise_int_t23 * rise_int_t27;
+                        let lie_derivative_t28 = 3.0 * lie_derivative_t27;
+                        let lie_derivative_t29 = rise_int_t26 * rise_int_t26;
+                        let lie_derivative_t30 = 4.0 * lie_derivative_t29;
+                        let lie_derivative_t31 = lie_derivative_t28 + lie_derivative_t30;
+                        let lie_derivative_t32 = -3.0 * lie_derivative_t31;
+                        let lie_derivative_t33 = state.p + lie_derivative_t32;
+                        let lie_derivative_t34 = 60.0 * rise_int_t28;
+                        let lie_derivative_t35 = lie_derivative_t33 + lie_derivative_t34;
+                        let lie_derivative_t36 = switch_2 * rise_int_t28;
+                        let lie_derivative_t37 = 8.0 * lie_derivative_t36;
+                        let lie_derivative_t38 = rise_int_t31 + lie_derivative_t37;
+                        let lie_derivative_t39 = -7.5 * lie_derivative_t38;
+                        let lie_derivative_t40 = lie_derivative_t35 + lie_derivative_t39;
+                        let lie_derivative_t41 = 2.0 * rise_int_t34;
+                        let lie_derivative_t42 = rise_int_t23 * rise_int_t28;
+                        let lie_derivative_t43 = 8.0 * lie_derivative_t42;
+                        let lie_derivative_t44 = lie_derivative_t41 + lie_derivative_t43;
+                        let lie_derivative_t45 = 3.5 * lie_derivative_t44;
+                        let lie_derivative_t46 = lie_derivative_t40 + lie_derivative_t45;
+                        let lie_derivative_t47 = 3.0 * rise_int_t37;
+                        let lie_derivative_t48 = rise_int_t26 * rise_int_t28;
+                        let lie_derivative_t49 = 8.0 * lie_derivative_t48;
+                        let lie_derivative_t50 = lie_derivative_t47 + lie_derivative_t49;
+                        let lie_derivative_t51 = -0.6363636 * lie_derivative_t50;
+                        let lie_derivative_t52 = lie_derivative_t46 + lie_derivative_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            du_dp_t42,
+                            d2u_dp2_t30,
+                            rise_int_2,
+                            lie_derivative_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = state.p - 0.5113636;
+                        (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        du_dp_t43,
+                        d2u_dp2_t31,
+                        sigma_int_t4,
+                        lie_derivative_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    du_dp_t44,
+                    d2u_dp2_t32,
+                    sigma_int_t5,
+                    lie_derivative_t54,
+                )
+            };
+            (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                du_dp_t45,
+                d2u_dp2_t33,
+                sigma_int_t6,
+                lie_derivative_t55,
+            )
+        };
+        let lyapunov_z = u_sigma + u_omega;
+        let u_t1 = state.v * u_d_sigma;
+        let u_t2 = u_t0 * u_t1;
+        let du_dp_t47 = state.v * du_dp_t46;
+        let du_dp_t48 = u_t0 * du_dp_t47;
+        let du_dv_t24 = u_t1 * du_dv_t23;
+        let du_dv_t25 = u_d_sigma * u_t0;
+        let du_dv_t26 = du_dv_t25 - du_dv_t24;
+        let d2u_dp2_t35 = state.v * d2u_dp2_t34;
+        let d2u_dp2_t36 = u_t0 * d2u_dp2_t35;
+        let d2u_dpdv_t0 = du_dp_t47 * du_dv_t23;
+        let d2u_dpdv_t1 = u_t0 * du_dp_t46;
+        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let (
+            sigma,
+            du_dp_t93,
+            du_dv_t71,
+            d2u_dp2_t124,
+            d2u_dpdv_t74,
+            d2u_dv2_t96,
+        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        } else {
+            let d2u_dp2_t37 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t9 = u_d_omega * u_d_omega;
+            let (
+                sigma_t3,
+                du_dp_t92,
+                du_dv_t70,
+                d2u_dp2_t123,
+                d2u_dpdv_t73,
+                d2u_dv2_t95,
+            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let du_dp_t49 = u_d_sigma * rise_t28;
+                let du_dp_t50 = rise_t29 * du_dp_t49;
+                let du_dp_t51 = rise_t30 * du_dp_t49;
+                let du_dp_t52 = 2.0 * du_dp_t51;
+                let du_dp_t53 = rise_t29 * du_dp_t50;
+                let du_dp_t54 = 4.0 * du_dp_t53;
+                let du_dp_t55 = du_dp_t52 + du_dp_t54;
+                let du_dp_t56 = u_d_sigma * rise_t33;
+                let du_dp_t57 = u_d_sigma * rise_t27;
+                let du_dp_t58 = -7.0 * du_dp_t57;
+                let du_dp_t59 = du_dp_t58 - du_dp_t56;
+                let du_dp_t60 = u_d_sigma * rise_t35;
+                let du_dp_t61 = rise_t27 * du_dp_t59;
+                let du_dp_t62 = du_dp_t61 - du_dp_t60;
+                let du_dp_t63 = u_d_sigma * rise_t37;
+                let du_dp_t64 = rise_t27 * du_dp_t62;
+                let du_dp_t65 = du_dp_t64 - du_dp_t63;
+                let du_dp_t66 = rise_t39 * du_dp_t55;
+                let du_dp_t67 = rise_t31 * du_dp_t65;
+                let du_dp_t68 = du_dp_t66 + du_dp_t67;
+                let du_dv_t27 = u_d_omega * rise_t28;
+                let du_dv_t28 = rise_t29 * du_dv_t27;
+                let du_dv_t29 = rise_t30 * du_dv_t27;
+                let du_dv_t30 = 2.0 * du_dv_t29;
+                let du_dv_t31 = rise_t29 * du_dv_t28;
+                let du_dv_t32 = 4.0 * du_dv_t31;
+                let du_dv_t33 = du_dv_t30 + du_dv_t32;
+                let du_dv_t34 = u_d_omega * rise_t33;
+                let du_dv_t35 = u_d_omega * rise_t27;
+                let du_dv_t36 = -7.0 * du_dv_t35;
+                let du_dv_t37 = du_dv_t36 - du_dv_t34;
+                let du_dv_t38 = u_d_omega * rise_t35;
+                let du_dv_t39 = rise_t27 * du_dv_t37;
+                let du_dv_t40 = du_dv_t39 - du_dv_t38;
+                let du_dv_t41 = u_d_omega * rise_t37;
+                let du_dv_t42 = rise_t27 * du_dv_t40;
+                let du_dv_t43 = du_dv_t42 - du_dv_t41;
+                let du_dv_t44 = rise_t39 * du_dv_t33;
+                let du_dv_t45 = rise_t31 * du_dv_t43;
+                let du_dv_t46 = du_dv_t44 + du_dv_t45;
+                let d2u_dp2_t38 = rise_t28 * du_dp_t46;
+                let d2u_dp2_t39 = d2u_dp2_t38 + d2u_dp2_t37;
+                let d2u_dp2_t40 = du_dp_t49 * du_dp_t49;
+                let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
+                let d2u_dp2_t42 = rise_t29 * d2u_dp2_t39;
+                let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
+                let d2u_dp2_t44 = du_dp_t49 * du_dp_t50;
+                let d2u_dp2_t45 = 4.0 * d2u_dp2_t44;
+                let d2u_dp2_t46 = rise_t30 * d2u_dp2_t39;
+                let d2u_dp2_t47 = d2u_dp2_t45 + d2u_dp2_t46;
+                let d2u_dp2_t48 = 2.0 * d2u_dp2_t47;
+                let d2u_dp2_t49 = 2.0 * d2u_dp2_t44;
+                let d2u_dp2_t50 = rise_t29 * d2u_dp2_t43;
+                let d2u_dp2_t51 = d2u_dp2_t49 + d2u_dp2_t50;
+                let d2u_dp2_t52 = 4.0 * d2u_dp2_t51;
+                let d2u_dp2_t53 = d2u_dp2_t48 + d2u_dp2_t52;
+                let d2u_dp2_t54 = rise_t33 * du_dp_t46;
+                let d2u_dp2_t55 = -7.0 * d2u_dp2_t37;
+                let d2u_dp2_t56 = d2u_dp2_t54 + d2u_dp2_t55;
+                let d2u_dp2_t57 = rise_t27 * du_dp_t46;
+                let d2u_dp2_t58 = d2u_dp2_t57 - d2u_dp2_t37;
+                let d2u_dp2_t59 = -7.0 * d2u_dp2_t58;
+                let d2u_dp2_t60 = d2u_dp2_t59 - d2u_dp2_t56;
+                let d2u_dp2_t61 = rise_t35 * du_dp_t46;
+                let d2u_dp2_t62 = u_d_sigma * du_dp_t59;
+                let d2u_dp2_t63 = d2u_dp2_t61 + d2u_dp2_t62;
+                let d2u_dp2_t64 = rise_t27 * d2u_dp2_t60;
+                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t62;
+                let d2u_dp2_t66 = d2u_dp2_t65 - d2u_dp2_t63;
+                let d2u_dp2_t67 = rise_t37 * du_dp_t46;
+                let d2u_dp2_t68 = u_d_sigma * du_dp_t62;
+                let d2u_dp2_t69 = d2u_dp2_t67 + d2u_dp2_t68;
+                let d2u_dp2_t70 = rise_t27 * d2u_dp2_t66;
+                let d2u_dp2_t71 = d2u_dp2_t70 - d2u_dp2_t68;
+                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t69;
+                let d2u_dp2_t73 = du_dp_t55 * du_dp_t65;
+                let d2u_dp2_t74 = rise_t39 * d2u_dp2_t53;
+                let d2u_dp2_t75 = d2u_dp2_t73 + d2u_dp2_t74;
+                let d2u_dp2_t76 = rise_t31 * d2u_dp2_t72;
+                let d2u_dp2_t77 = d2u_dp2_t73 + d2u_dp2_t76;
+                let d2u_dp2_t78 = d2u_dp2_t75 + d2u_dp2_t77;
+                let d2u_dpdv_t4 = du_dp_t49 * du_dv_t27;
+                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t29 * d2u_dpdv_t3;
+                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = du_dp_t49 * du_dv_t28;
+                let d2u_dpdv_t9 = 4.0 * d2u_dpdv_t8;
+                let d2u_dpdv_t10 = rise_t30 * d2u_dpdv_t3;
+                let d2u_dpdv_t11 = d2u_dpdv_t9 + d2u_dpdv_t10;
+                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
+                let d2u_dpdv_t13 = du_dp_t50 * du_dv_t27;
+                let d2u_dpdv_t14 = 2.0 * d2u_dpdv_t13;
+                let d2u_dpdv_t15 = rise_t29 * d2u_dpdv_t7;
+                let d2u_dpdv_t16 = d2u_dpdv_t14 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = 4.0 * d2u_dpdv_t16;
+                let d2u_dpdv_t18 = d2u_dpdv_t12 + d2u_dpdv_t17;
+                let d2u_dpdv_t19 = u_d_sigma * du_dv_t37;
+                let d2u_dpdv_t20 = u_d_omega * du_dp_t59;
+                let d2u_dpdv_t21 = rise_t27 * d2u_dpdv_t3;
+                let d2u_dpdv_t22 = 14.0 * d2u_dpdv_t21;
+                let d2u_dpdv_t23 = d2u_dpdv_t22 - d2u_dpdv_t20;
+                let d2u_dpdv_t24 = d2u_dpdv_t23 - d2u_dpdv_t19;
+                let d2u_dpdv_t25 = u_d_sigma * du_dv_t40;
+                let d2u_dpdv_t26 = u_d_omega * du_dp_t62;
+                let d2u_dpdv_t27 = rise_t27 * d2u_dpdv_t24;
+                let d2u_dpdv_t28 = d2u_dpdv_t27 - d2u_dpdv_t26;
+                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t25;
+                let d2u_dpdv_t30 = du_dp_t55 * du_dv_t43;
+                let d2u_dpdv_t31 = rise_t39 * d2u_dpdv_t18;
+                let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
+                let d2u_dpdv_t33 = du_dp_t65 * du_dv_t33;
+                let d2u_dpdv_t34 = rise_t31 * d2u_dpdv_t29;
+                let d2u_dpdv_t35 = d2u_dpdv_t33 + d2u_dpdv_t34;
+                let d2u_dpdv_t36 = d2u_dpdv_t32 + d2u_dpdv_t35;
+                let d2u_dv2_t10 = rise_t28 * du_dv_t21;
+                let d2u_dv2_t11 = d2u_dv2_t10 + d2u_dv2_t9;
+                let d2u_dv2_t12 = du_dv_t27 * du_dv_t27;
+                let d2u_dv2_t13 = 2.0 * d2u_dv2_t12;
+                let d2u_dv2_t14 = rise_t29 * d2u_dv2_t11;
+                let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
+                let d2u_dv2_t16 = du_dv_t27 * du_dv_t28;
+                let d2u_dv2_t17 = 4.0 * d2u_dv2_t16;
+                let d2u_dv2_t18 = rise_t30 * d2u_dv2_t11;
+                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
+                let d2u_dv2_t20 = 2.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = 2.0 * d2u_dv2_t16;
+                let d2u_dv2_t22 = rise_t29 * d2u_dv2_t15;
+                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
+                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
+                let d2u_dv2_t25 = d2u_dv2_t20 + d2u_dv2_t24;
+                let d2u_dv2_t26 = rise_t33 * du_dv_t21;
+                let d2u_dv2_t27 = -7.0 * d2u_dv2_t9;
+                let d2u_dv2_t28 = d2u_dv2_t26 + d2u_dv2_t27;
+                let d2u_dv2_t29 = rise_t27 * du_dv_t21;
+                let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t9;
+                let d2u_dv2_t31 = -7.0 * d2u_dv2_t30;
+                let d2u_dv2_t32 = d2u_dv2_t31 - d2u_dv2_t28;
+                let d2u_dv2_t33 = rise_t35 * du_dv_t21;
+                let d2u_dv2_t34 = u_d_omega * du_dv_t37;
+                let d2u_dv2_t35 = d2u_dv2_t33 + d2u_dv2_t34;
+                let d2u_dv2_t36 = rise_t27 * d2u_dv2_t32;
+                let d2u_dv2_t37 = d2u_dv2_t36 - d2u_dv2_t34;
+                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t35;
+                let d2u_dv2_t39 = rise_t37 * du_dv_t21;
+                let d2u_dv2_t40 = u_d_omega * du_dv_t40;
+                let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
+                let d2u_dv2_t42 = rise_t27 * d2u_dv2_t38;
+                let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t40;
+                let d2u_dv2_t44 = d2u_dv2_t43 - d2u_dv2_t41;
+                let d2u_dv2_t45 = du_dv_t33 * du_dv_t43;
+                let d2u_dv2_t46 = rise_t39 * d2u_dv2_t25;
+                let d2u_dv2_t47 = d2u_dv2_t45 + d2u_dv2_t46;
+                let d2u_dv2_t48 = rise_t31 * d2u_dv2_t44;
+                let d2u_dv2_t49 = d2u_dv2_t45 + d2u_dv2_t48;
+                let d2u_dv2_t50 = d2u_dv2_t47 + d2u_dv2_t49;
+                (sigma_t0, du_dp_t68, du_dv_t46, d2u_dp2_t78, d2u_dpdv_t36, d2u_dv2_t50)
+            } else {
+                let (
+                    sigma_t2,
+                    du_dp_t91,
+                    du_dv_t69,
+                    d2u_dp2_t122,
+                    d2u_dpdv_t72,
+                    d2u_dv2_t94,
+                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
+                } else {
+                    let (
+                        sigma_t1,
+                        du_dp_t90,
+                        du_dv_t68,
+                        d2u_dp2_t121,
+                        d2u_dpdv_t71,
+                        d2u_dv2_t93,
+                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_8 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_8;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_8;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_8 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_8 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_8 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let du_dp_t69 = u_d_sigma * rise_t41;
+                        let du_dp_t70 = rise_t42 * du_dp_t69;
+                        let du_dp_t71 = rise_t43 * du_dp_t69;
+                        let du_dp_t72 = -2.0 * du_dp_t71;
+                        let du_dp_t73 = rise_t42 * du_dp_t70;
+                        let du_dp_t74 = -4.0 * du_dp_t73;
+                        let du_dp_t75 = du_dp_t72 + du_dp_t74;
+                        let du_dp_t76 = u_d_sigma * rise_t46;
+                        let du_dp_t77 = u_d_sigma * switch_8;
+                        let du_dp_t78 = 7.0 * du_dp_t77;
+                        let du_dp_t79 = du_dp_t76 + du_dp_t78;
+                        let du_dp_t80 = u_d_sigma * rise_t48;
+                        let du_dp_t81 = switch_8 * du_dp_t79;
+                        let du_dp_t82 = du_dp_t80 + du_dp_t81;
+                        let du_dp_t83 = u_d_sigma * rise_t50;
+                        let du_dp_t84 = switch_8 * du_dp_t82;
+                        let du_dp_t85 = du_dp_t83 + du_dp_t84;
+                        let du_dp_t86 = rise_t52 * du_dp_t75;
+                        let du_dp_t87 = rise_t44 * du_dp_t85;
+                        let du_dp_t88 = du_dp_t86 + du_dp_t87;
+                        let du_dp_t89 = -du_dp_t88;
+                        let du_dv_t47 = u_d_omega * rise_t41;
+                        let du_dv_t48 = rise_t42 * du_dv_t47;
+                        let du_dv_t49 = rise_t43 * du_dv_t47;
+                        let du_dv_t50 = -2.0 * du_dv_t49;
+                        let du_dv_t51 = rise_t42 * du_dv_t48;
+                        let du_dv_t52 = -4.0 * du_dv_t51;
+                        let du_dv_t53 = du_dv_t50 + du_dv_t52;
+                        let du_dv_t54 = u_d_omega * rise_t46;
+                        let du_dv_t55 = u_d_omega * switch_8;
+                        let du_dv_t56 = 7.0 * du_dv_t55;
+                        let du_dv_t57 = du_dv_t54 + du_dv_t56;
+                        let du_dv_t58 = u_d_omega * rise_t48;
+                        let du_dv_t59 = switch_8 * du_dv_t57;
+                        let du_dv_t60 = du_dv_t58 + du_dv_t59;
+                        let du_dv_t61 = u_d_omega * rise_t50;
+                        let du_dv_t62 = switch_8 * du_dv_t60;
+                        let du_dv_t63 = du_dv_t61 + du_dv_t62;
+                        let du_dv_t64 = rise_t52 * du_dv_t53;
+                        let du_dv_t65 = rise_t44 * du_dv_t63;
+                        let du_dv_t66 = du_dv_t64 + du_dv_t65;
+                        let du_dv_t67 = -du_dv_t66;
+                        let d2u_dp2_t79 = rise_t41 * du_dp_t46;
+                        let d2u_dp2_t80 = d2u_dp2_t79 - d2u_dp2_t37;
+                        let d2u_dp2_t81 = du_dp_t69 * du_dp_t69;
+                        let d2u_dp2_t82 = -2.0 * d2u_dp2_t81;
+                        let d2u_dp2_t83 = rise_t42 * d2u_dp2_t80;
+                        let d2u_dp2_t84 = d2u_dp2_t82 + d2u_dp2_t83;
+                        let d2u_dp2_t85 = du_dp_t69 * du_dp_t70;
+                        let d2u_dp2_t86 = -4.0 * d2u_dp2_t85;
+                        let d2u_dp2_t87 = rise_t43 * d2u_dp2_t80;
+                        let d2u_dp2_t88 = d2u_dp2_t86 + d2u_dp2_t87;
+                        let d2u_dp2_t89 = -2.0 * d2u_dp2_t88;
+                        let d2u_dp2_t90 = -2.0 * d2u_dp2_t85;
+                        let d2u_dp2_t91 = rise_t42 * d2u_dp2_t84;
+                        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
+                        let d2u_dp2_t93 = -4.0 * d2u_dp2_t92;
+                        let d2u_dp2_t94 = d2u_dp2_t89 + d2u_dp2_t93;
+                        let d2u_dp2_t95 = rise_t46 * du_dp_t46;
+                        let d2u_dp2_t96 = 7.0 * d2u_dp2_t37;
+                        let d2u_dp2_t97 = d2u_dp2_t95 + d2u_dp2_t96;
+                        let d2u_dp2_t98 = switch_8 * du_dp_t46;
+                        let d2u_dp2_t99 = d2u_dp2_t37 + d2u_dp2_t98;
+                        let d2u_dp2_t100 = 7.0 * d2u_dp2_t99;
+                        let d2u_dp2_t101 = d2u_dp2_t97 + d2u_dp2_t100;
+                        let d2u_dp2_t102 = rise_t48 * du_dp_t46;
+                        let d2u_dp2_t103 = u_d_sigma * du_dp_t79;
+                        let d2u_dp2_t104 = d2u_dp2_t102 + d2u_dp2_t103;
+                        let d2u_dp2_t105 = switch_8 * d2u_dp2_t101;
+                        let d2u_dp2_t106 = d2u_dp2_t103 + d2u_dp2_t105;
+                        let d2u_dp2_t107 = d2u_dp2_t104 + d2u_dp2_t106;
+                        let d2u_dp2_t108 = rise_t50 * du_dp_t46;
+                        let d2u_dp2_t109 = u_d_sigma * du_dp_t82;
+                        let d2u_dp2_t110 = d2u_dp2_t108 + d2u_dp2_t109;
+                        let d2u_dp2_t111 = switch_8 * d2u_dp2_t107;
+                        let d2u_dp2_t112 = d2u_dp2_t109 + d2u_dp2_t111;
+                        let d2u_dp2_t113 = d2u_dp2_t110 + d2u_dp2_t112;
+                        let d2u_dp2_t114 = du_dp_t75 * du_dp_t85;
+                        let d2u_dp2_t115 = rise_t52 * d2u_dp2_t94;
+                        let d2u_dp2_t116 = d2u_dp2_t114 + d2u_dp2_t115;
+                        let d2u_dp2_t117 = rise_t44 * d2u_dp2_t113;
+                        let d2u_dp2_t118 = d2u_dp2_t114 + d2u_dp2_t117;
+                        let d2u_dp2_t119 = d2u_dp2_t116 + d2u_dp2_t118;
+                        let d2u_dp2_t120 = -d2u_dp2_t119;
+                        let d2u_dpdv_t37 = du_dp_t69 * du_dv_t47;
+                        let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+                        let d2u_dpdv_t39 = rise_t42 * d2u_dpdv_t3;
+                        let d2u_dpdv_t40 = d2u_dpdv_t38 - d2u_dpdv_t39;
+                        let d2u_dpdv_t41 = du_dp_t69 * du_dv_t48;
+                        let d2u_dpdv_t42 = -4.0 * d2u_dpdv_t41;
+                        let d2u_dpdv_t43 = rise_t43 * d2u_dpdv_t3;
+                        let d2u_dpdv_t44 = d2u_dpdv_t42 - d2u_dpdv_t43;
+                        let d2u_dpdv_t45 = -2.0 * d2u_dpdv_t44;
+                        let d2u_dpdv_t46 = du_dp_t70 * du_dv_t47;
+                        let d2u_dpdv_t47 = -2.0 * d2u_dpdv_t46;
+                        let d2u_dpdv_t48 = rise_t42 * d2u_dpdv_t40;
+                        let d2u_dpdv_t49 = d2u_dpdv_t47 + d2u_dpdv_t48;
+                        let d2u_dpdv_t50 = -4.0 * d2u_dpdv_t49;
+                        let d2u_dpdv_t51 = d2u_dpdv_t45 + d2u_dpdv_t50;
+                        let d2u_dpdv_t52 = u_d_sigma * du_dv_t57;
+                        let d2u_dpdv_t53 = u_d_omega * du_dp_t79;
+                        let d2u_dpdv_t54 = switch_8 * d2u_dpdv_t3;
+                        let d2u_dpdv_t55 = 14.0 * d2u_dpdv_t54;
+                        let d2u_dpdv_t56 = d2u_dpdv_t53 + d2u_dpdv_t55;
+                        let d2u_dpdv_t57 = d2u_dpdv_t52 + d2u_dpdv_t56;
+                        let d2u_dpdv_t58 = u_d_sigma * du_dv_t60;
+                        let d2u_dpdv_t59 = u_d_omega * du_dp_t82;
+                        let d2u_dpdv_t60 = switch_8 * d2u_dpdv_t57;
+                        let d2u_dpdv_t61 = d2u_dpdv_t59 + d2u_dpdv_t60;
+                        let d2u_dpdv_t62 = d2u_dpdv_t58 + d2u_dpdv_t61;
+                        let d2u_dpdv_t63 = du_dp_t75 * du_dv_t63;
+                        let d2u_dpdv_t64 = rise_t52 * d2u_dpdv_t51;
+                        let d2u_dpdv_t65 = d2u_dpdv_t63 + d2u_dpdv_t64;
+                        let d2u_dpdv_t66 = du_dp_t85 * du_dv_t53;
+                        let d2u_dpdv_t67 = rise_t44 * d2u_dpdv_t62;
+                        let d2u_dpdv_t68 = d2u_dpdv_t66 + d2u_dpdv_t67;
+                        let d2u_dpdv_t69 = d2u_dpdv_t65 + d2u_dpdv_t68;
+                        let d2u_dpdv_t70 = -d2u_dpdv_t69;
+                        let d2u_dv2_t51 = rise_t41 * du_dv_t21;
+                        let d2u_dv2_t52 = d2u_dv2_t51 - d2u_dv2_t9;
+                        let d2u_dv2_t53 = du_dv_t47 * du_dv_t47;
+                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t53;
+                        let d2u_dv2_t55 = rise_t42 * d2u_dv2_t52;
+                        let d2u_dv2_t56 = d2u_dv2_t54 + d2u_dv2_t55;
+                        let d2u_dv2_t57 = du_dv_t47 * du_dv_t48;
+                        let d2u_dv2_t58 = -4.0 * d2u_dv2_t57;
+                        let d2u_dv2_t59 = rise_t43 * d2u_dv2_t52;
+                        let d2u_dv2_t60 = d2u_dv2_t58 + d2u_dv2_t59;
+                        let d2u_dv2_t61 = -2.0 * d2u_dv2_t60;
+                        let d2u_dv2_t62 = -2.0 * d2u_dv2_t57;
+                        let d2u_dv2_t63 = rise_t42 * d2u_dv2_t56;
+                        let d2u_dv2_t64 = d2u_dv2_t62 + d2u_dv2_t63;
+                        let d2u_dv2_t65 = -4.0 * d2u_dv2_t64;
+                        let d2u_dv2_t66 = d2u_dv2_t61 + d2u_dv2_t65;
+                        let d2u_dv2_t67 = rise_t46 * du_dv_t21;
+                        let d2u_dv2_t68 = 7.0 * d2u_dv2_t9;
+                        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
+                        let d2u_dv2_t70 = switch_8 * du_dv_t21;
+                        let d2u_dv2_t71 = d2u_dv2_t9 + d2u_dv2_t70;
+                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t71;
+                        let d2u_dv2_t73 = d2u_dv2_t69 + d2u_dv2_t72;
+                        let d2u_dv2_t74 = rise_t48 * du_dv_t21;
+                        let d2u_dv2_t75 = u_d_omega * du_dv_t57;
+                        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
+                        let d2u_dv2_t77 = switch_8 * d2u_dv2_t73;
+                        let d2u_dv2_t78 = d2u_dv2_t75 + d2u_dv2_t77;
+                        let d2u_dv2_t79 = d2u_dv2_t76 + d2u_dv2_t78;
+                        let d2u_dv2_t80 = rise_t50 * du_dv_t21;
+                        let d2u_dv2_t81 = u_d_omega * du_dv_t60;
+                        let d2u_dv2_t82 = d2u_dv2_t80 + d2u_dv2_t81;
+                        let d2u_dv2_t83 = switch_8 * d2u_dv2_t79;
+                        let d2u_dv2_t84 = d2u_dv2_t81 + d2u_dv2_t83;
+                        let d2u_dv2_t85 = d2u_dv2_t82 + d2u_dv2_t84;
+                        let d2u_dv2_t86 = du_dv_t53 * du_dv_t63;
+                        let d2u_dv2_t87 = rise_t52 * d2u_dv2_t66;
+                        let d2u_dv2_t88 = d2u_dv2_t86 + d2u_dv2_t87;
+                        let d2u_dv2_t89 = rise_t44 * d2u_dv2_t85;
+                        let d2u_dv2_t90 = d2u_dv2_t86 + d2u_dv2_t89;
+                        let d2u_dv2_t91 = d2u_dv2_t88 + d2u_dv2_t90;
+                        let d2u_dv2_t92 = -d2u_dv2_t91;
+                        (
+                            rise_4,
+                            du_dp_t89,
+                            du_dv_t67,
+                            d2u_dp2_t120,
+                            d2u_dpdv_t70,
+                            d2u_dv2_t92,
+                        )
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+                    };
+                    (
+                        sigma_t1,
+                        du_dp_t90,
+                        du_dv_t68,
+                        d2u_dp2_t121,
+                        d2u_dpdv_t71,
+                        d2u_dv2_t93,
+                    )
+                };
+                (sigma_t2, du_dp_t91, du_dv_t69, d2u_dp2_t122, d2u_dpdv_t72, d2u_dv2_t94)
+            };
+            (sigma_t3, du_dp_t92, du_dv_t70, d2u_dp2_t123, d2u_dpdv_t73, d2u_dv2_t95)
+        };
+        let (
+            psi,
+            du_dp_t99,
+            du_dv_t77,
+            d2u_dp2_t136,
+            d2u_dpdv_t86,
+            d2u_dv2_t109,
+        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        } else {
+            let psi_t0 = state.v + u_sigma;
+            let psi_t1 = 1.0 / psi_t0;
+            let psi_t2 = omega_5_excess * psi_t1;
+            let psi_t3 = 1.0 + psi_t2;
+            let psi_t4 = 1.0 / psi_t3;
+            let du_dp_t94 = psi_t1 * psi_t1;
+            let du_dp_t95 = u_d_sigma * du_dp_t94;
+            let du_dp_t96 = omega_5_excess * du_dp_t95;
+            let du_dp_t97 = psi_t4 * psi_t4;
+            let du_dp_t98 = du_dp_t96 * du_dp_t97;
+            let du_dv_t72 = u_d_omega_t15 * psi_t1;
+            let du_dv_t73 = omega_5_excess * du_dp_t94;
+            let du_dv_t74 = du_dv_t72 - du_dv_t73;
+            let du_dv_t75 = du_dp_t97 * du_dv_t74;
+            let du_dv_t76 = -du_dv_t75;
+            let d2u_dp2_t125 = psi_t1 * du_dp_t95;
+            let d2u_dp2_t126 = du_dp_t46 * du_dp_t94;
+            let d2u_dp2_t127 = u_d_sigma * d2u_dp2_t125;
+            let d2u_dp2_t128 = -2.0 * d2u_dp2_t127;
+            let d2u_dp2_t129 = d2u_dp2_t126 + d2u_dp2_t128;
+            let d2u_dp2_t130 = omega_5_excess * d2u_dp2_t129;
+            let d2u_dp2_t131 = psi_t4 * du_dp_t98;
+            let d2u_dp2_t132 = du_dp_t97 * d2u_dp2_t130;
+            let d2u_dp2_t133 = du_dp_t96 * d2u_dp2_t131;
+            let d2u_dp2_t134 = 2.0 * d2u_dp2_t133;
+            let d2u_dp2_t135 = d2u_dp2_t132 + d2u_dp2_t134;
+            let d2u_dpdv_t75 = psi_t1 * du_dp_t94;
+            let d2u_dpdv_t76 = u_d_sigma * d2u_dpdv_t75;
+            let d2u_dpdv_t77 = u_d_omega_t15 * du_dp_t95;
+            let d2u_dpdv_t78 = omega_5_excess * d2u_dpdv_t76;
+            let d2u_dpdv_t79 = -2.0 * d2u_dpdv_t78;
+            let d2u_dpdv_t80 = d2u_dpdv_t77 + d2u_dpdv_t79;
+            let d2u_dpdv_t81 = psi_t4 * du_dv_t75;
+            let d2u_dpdv_t82 = du_dp_t97 * d2u_dpdv_t80;
+            let d2u_dpdv_t83 = du_dp_t96 * d2u_dpdv_t81;
+            let d2u_dpdv_t84 = -2.0 * d2u_dpdv_t83;
+            let d2u_dpdv_t85 = d2u_dpdv_t82 + d2u_dpdv_t84;
+            let d2u_dv2_t97 = psi_t1 * du_dv_t21;
+            let d2u_dv2_t98 = u_d_omega_t15 * du_dp_t94;
+            let d2u_dv2_t99 = d2u_dv2_t97 - d2u_dv2_t98;
+            let d2u_dv2_t100 = omega_5_excess * d2u_dpdv_t75;
+            let d2u_dv2_t101 = -2.0 * d2u_dv2_t100;
+            let d2u_dv2_t102 = d2u_dv2_t98 + d2u_dv2_t101;
+            let d2u_dv2_t103 = d2u_dv2_t99 - d2u_dv2_t102;
+            let d2u_dv2_t104 = du_dv_t74 * d2u_dpdv_t81;
+            let d2u_dv2_t105 = -2.0 * d2u_dv2_t104;
+            let d2u_dv2_t106 = du_dp_t97 * d2u_dv2_t103;
+            let d2u_dv2_t107 = d2u_dv2_t105 + d2u_dv2_t106;
+            let d2u_dv2_t108 = -d2u_dv2_t107;
+            (psi_t4, du_dp_t98, du_dv_t76, d2u_dp2_t135, d2u_dpdv_t85, d2u_dv2_t108)
+        };
+        let u_t3 = params.k * psi;
+        let u_t4 = u_sigma * u_t3;
+        let u_t5 = u_t4 * u_t0;
+        let u_t6 = sigma + u_t5;
+        let u_t7 = u_t6 + u_t2;
+        let u = -u_t7;
+        let du_dp_t100 = params.k * du_dp_t99;
+        let du_dp_t101 = u_d_sigma * u_t3;
+        let du_dp_t102 = u_sigma * du_dp_t100;
+        let du_dp_t103 = du_dp_t101 + du_dp_t102;
+        let du_dp_t104 = u_t0 * du_dp_t103;
+        let du_dp_t105 = du_dp_t93 + du_dp_t104;
+        let du_dp_t106 = du_dp_t105 + du_dp_t48;
+        let du_dp = -du_dp_t106;
+        let du_dv_t78 = params.k * du_dv_t77;
+        let du_dv_t79 = u_sigma * du_dv_t78;
+        let du_dv_t80 = u_t0 * du_dv_t79;
+        let du_dv_t81 = u_t4 * du_dv_t23;
+        let du_dv_t82 = du_dv_t80 - du_dv_t81;
+        let du_dv_t83 = du_dv_t71 + du_dv_t82;
+        let du_dv_t84 = du_dv_t83 + du_dv_t26;
+        let du_dv = -du_dv_t84;
+        let d2u_dp2_t137 = params.k * d2u_dp2_t136;
+        let d2u_dp2_t138 = u_t3 * du_dp_t46;
+        let d2u_dp2_t139 = u_d_sigma * du_dp_t100;
+        let d2u_dp2_t140 = d2u_dp2_t138 + d2u_dp2_t139;
+        let d2u_dp2_t141 = u_sigma * d2u_dp2_t137;
+        let d2u_dp2_t142 = d2u_dp2_t139 + d2u_dp2_t141;
+        let d2u_dp2_t143 = d2u_dp2_t140 + d2u_dp2_t142;
+        let d2u_dp2_t144 = u_t0 * d2u_dp2_t143;
+        let d2u_dp2_t145 = d2u_dp2_t124 + d2u_dp2_t144;
+        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t36;
+        let d2u_dp2 = -d2u_dp2_t146;
+        let d2u_dpdv_t87 = params.k * d2u_dpdv_t86;
+        let d2u_dpdv_t88 = u_d_sigma * du_dv_t78;
+        let d2u_dpdv_t89 = u_sigma * d2u_dpdv_t87;
+        let d2u_dpdv_t90 = d2u_dpdv_t88 + d2u_dpdv_t89;
+        let d2u_dpdv_t91 = du_dp_t103 * du_dv_t23;
+        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t90;
+        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t91;
+        let d2u_dpdv_t94 = d2u_dpdv_t74 + d2u_dpdv_t93;
+        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t2;
+        let d2u_dpdv = -d2u_dpdv_t95;
+        let d2u_dv2_t110 = params.k * d2u_dv2_t109;
+        let d2u_dv2_t111 = u_sigma * d2u_dv2_t110;
+        let d2u_dv2_t112 = du_dv_t79 * du_dv_t23;
+        let d2u_dv2_t113 = u_t0 * d2u_dv2_t111;
+        let d2u_dv2_t114 = d2u_dv2_t113 - d2u_dv2_t112;
+        let d2u_dv2_t115 = u_t4 * d2u_dv2_t8;
+        let d2u_dv2_t116 = d2u_dv2_t112 + d2u_dv2_t115;
+        let d2u_dv2_t117 = d2u_dv2_t114 - d2u_dv2_t116;
+        let d2u_dv2_t118 = d2u_dv2_t96 + d2u_dv2_t117;
+        let d2u_dv2_t119 = u_d_sigma * du_dv_t23;
+        let d2u_dv2_t120 = u_t1 * d2u_dv2_t8;
+        let d2u_dv2_t121 = d2u_dv2_t119 + d2u_dv2_t120;
+        let d2u_dv2_t122 = d2u_dv2_t119 + d2u_dv2_t121;
+        let d2u_dv2_t123 = d2u_dv2_t118 - d2u_dv2_t122;
+        let d2u_dv2 = -d2u_dv2_t123;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lie_derivative_formula_t0 = params.k * u_sigma;
+        let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
+        let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1
+            + lie_derivative_formula_t3;
+        let lie_derivative_formula = -lie_derivative_formula_t4;
+        let lie_derivative_t57 = u_d_omega_t15 * u_t7;
+        let lie_derivative_t58 = u_t7 + lie_derivative_t57;
+        let lie_derivative_t59 = u_t1 - lie_derivative_t58;
+        let lie_derivative_t60 = state.v * lie_derivative_t56;
+        let lie_derivative_t61 = params.k * lie_derivative_t60;
+        let lie_derivative_t62 = lyapunov_z * lie_derivative_t59;
+        let lie_derivative = lie_derivative_t61 + lie_derivative_t62;
+        Outputs {
+            u,
+            du_dp,
+            du_dv,
+            d2u_dp2,
+            d2u_dpdv,
+            d2u_dv2,
+            lyapunov,
+            lie_derivative,
+            lie_derivative_formula,
+        }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 10;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 10] {
+        let switch_2 = state.p - 0.5;
+        let u_sigma: f64 = if state.p < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t3: f64 = if state.p < -0.5 {
+                let rise_t0 = -0.5 - state.p;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                u_sigma_t0
+            } else {
+                let u_sigma_t2: f64 = if state.p <= 0.5 {
+                    state.p
+                } else {
+                    let u_sigma_t1: f64 = if state.p <= 1.5 {
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        rise_2
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t1
+                };
+                u_sigma_t2
+            };
+            u_sigma_t3
+        };
+        let switch_4 = state.v + 1.0;
+        let switch_5 = state.v - 1.0;
+        let omega_5_excess: f64 = if state.v < -1.0 {
+            let omega_5_excess_t0 = switch_4 * switch_4;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            omega_5_excess_t3
+        } else {
+            let omega_5_excess_t8: f64 = if state.v <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t4 = switch_5 * switch_5;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                omega_5_excess_t7
+            };
+            omega_5_excess_t8
+        };
+        let u_omega = state.v + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
+        let switch_8 = lyapunov_z - 0.5;
+        let switch_0 = state.p + 1.5;
+        let switch_1 = state.p + 0.5;
+        let switch_3 = state.p - 1.5;
+        let switch_6 = 1.5 + lyapunov_z;
+        let switch_7 = 0.5 + lyapunov_z;
+        let switch_9 = lyapunov_z - 1.5;
+        [
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
         ]
     }
 }

@@ -4,9 +4,9 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load.rs` (sha256 `7079dc8c888c9e027c569e7db24df42e294e63e4fec96b0c299206f8bc89d3bf`)
-//! - `derivations/position_laws.rs` (sha256 `e4d9ad5553cb20a201db157300449a9b6f9e6f2ed79eee57156c579584c23fd2`)
-//! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
+//! - `derivations/load.rs` (sha256 `c7fdf845f712924be8500efc98868a542c958323cabcf239b788a114621b91e3`)
+//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
+//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
@@ -22,6 +22,8 @@
 //! | `load::bounded_smooth::eval_command` | 392 | 599 | 18 | 9 | 7 | 0 | 21 | 1046 | 236165240 |
 //! | `load::bounded_c3` | 589 | 893 | 12 | 31 | 1 | 0 | 45 | 1571 | 2235637903 |
 //! | `load::bounded_c3::eval_command` | 464 | 695 | 12 | 30 | 1 | 0 | 45 | 1247 | 1024838950 |
+//! | `load::bounded_c5` | 775 | 1127 | 12 | 28 | 1 | 0 | 39 | 1982 | 3240896746 |
+//! | `load::bounded_c5::eval_command` | 620 | 863 | 12 | 27 | 1 | 0 | 39 | 1562 | 1485793759 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -81,6 +83,20 @@
 //! - `load::bounded_c3::lyapunov: continuous (uses bounded::psi to d¹, c3::sigma to d², c3::sigma_int to d⁰, omega_1_excess to d²)`
 //! - `load::bounded_c3::lyapunov_dot: continuous (uses bounded::psi to d², c3::sigma to d³, c3::sigma_int to d¹, omega_1_excess to d³)`
 //! - `load::bounded_c3::lyapunov_dot_formula: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1_excess to d²)`
+//! - `load::bounded_c5::force_l: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `load::bounded_c5::tension: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `load::bounded_c5::r_star: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `load::bounded_c5::force_l_dot: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `load::bounded_c5::force_l_ddot: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d³)`
+//! - `load::bounded_c5::r_star_dot: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `load::bounded_c5::r_star_ddot: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d³)`
+//! - `load::bounded_c5::omega_star: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `load::bounded_c5::omega_star_dot: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d³)`
+//! - `load::bounded_c5::tau: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d³)`
+//! - `load::bounded_c5::vehicle_force: continuous (uses bounded::psi to d², c5::sigma to d³, omega_5_excess to d³)`
+//! - `load::bounded_c5::lyapunov: continuous (uses bounded::psi to d¹, c5::sigma to d², c5::sigma_int to d⁰, omega_5_excess to d²)`
+//! - `load::bounded_c5::lyapunov_dot: continuous (uses bounded::psi to d², c5::sigma to d³, c5::sigma_int to d¹, omega_5_excess to d³)`
+//! - `load::bounded_c5::lyapunov_dot_formula: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -144,16 +160,19 @@ pub enum Instance {
     BoundedSmooth,
     /// `load::bounded_c3`: law = `bounded`, shaping = `c3`.
     BoundedC3,
+    /// `load::bounded_c5`: law = `bounded`, shaping = `c5`.
+    BoundedC5,
 }
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 36;
 impl Instance {
     /// Every instance, in emission order.
-    pub const ALL: [Instance; 4] = [
+    pub const ALL: [Instance; 5] = [
         Instance::Linear,
         Instance::BoundedThesis,
         Instance::BoundedSmooth,
         Instance::BoundedC3,
+        Instance::BoundedC5,
     ];
     /// The name of the instance's module.
     pub const fn name(self) -> &'static str {
@@ -162,6 +181,7 @@ impl Instance {
             Instance::BoundedThesis => "bounded_thesis",
             Instance::BoundedSmooth => "bounded_smooth",
             Instance::BoundedC3 => "bounded_c3",
+            Instance::BoundedC5 => "bounded_c5",
         }
     }
     /// The instance whose module has that name.
@@ -171,6 +191,7 @@ impl Instance {
             "bounded_thesis" => Some(Instance::BoundedThesis),
             "bounded_smooth" => Some(Instance::BoundedSmooth),
             "bounded_c3" => Some(Instance::BoundedC3),
+            "bounded_c5" => Some(Instance::BoundedC5),
             _ => None,
         }
     }
@@ -181,6 +202,7 @@ impl Instance {
             Instance::BoundedThesis => bounded_thesis::OPERATIONS,
             Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
             Instance::BoundedC3 => bounded_c3::OPERATIONS,
+            Instance::BoundedC5 => bounded_c5::OPERATIONS,
         }
     }
     /// Number of switching functions its `eval_switches` returns.
@@ -190,6 +212,7 @@ impl Instance {
             Instance::BoundedThesis => 36,
             Instance::BoundedSmooth => 12,
             Instance::BoundedC3 => 36,
+            Instance::BoundedC5 => 30,
         }
     }
     /// The module bound to `law`.
@@ -199,6 +222,7 @@ impl Instance {
             Instance::BoundedThesis => crate::registry::Law::Bounded,
             Instance::BoundedSmooth => crate::registry::Law::Bounded,
             Instance::BoundedC3 => crate::registry::Law::Bounded,
+            Instance::BoundedC5 => crate::registry::Law::Bounded,
         }
     }
     /// The module bound to `shaping`.
@@ -208,6 +232,7 @@ impl Instance {
             Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
             Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
             Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+            Instance::BoundedC5 => Some(crate::registry::Shaping::C5),
         }
     }
     /// The instance that binds these modules (an alias it does not use is ignored), if
@@ -234,6 +259,11 @@ impl Instance {
             && matches!(shaping, Some(crate ::registry::Shaping::C3))
         {
             return Some(Instance::BoundedC3);
+        }
+        if matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C5))
+        {
+            return Some(Instance::BoundedC5);
         }
         None
     }
@@ -319,6 +349,20 @@ pub fn eval(
             };
             bounded_c3::eval(&p, state, p_star)
         }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c5::eval(&p, state, p_star)
+        }
     }
 }
 /// Every output of the instance in `f32`.
@@ -385,6 +429,20 @@ pub fn eval_f32(
                 k: params.k,
             };
             bounded_c3::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c5::eval_f32(&p, state, p_star)
         }
     }
 }
@@ -453,6 +511,20 @@ pub fn eval_command(
             };
             bounded_c3::eval_command(&p, state, p_star)
         }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c5::eval_command(&p, state, p_star)
+        }
     }
 }
 /// The `#[command]` outputs of the instance in `f32`.
@@ -519,6 +591,20 @@ pub fn eval_command_f32(
                 k: params.k,
             };
             bounded_c3::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c5::eval_command_f32(&p, state, p_star)
         }
     }
 }
@@ -594,6 +680,22 @@ pub fn eval_switches(
                 k: params.k,
             };
             let s = bounded_c3::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            let s = bounded_c5::eval_switches(&p, state, p_star);
             out[..s.len()].copy_from_slice(&s);
             s.len()
         }
@@ -21755,6 +21857,8818 @@ pub mod bounded_c3 {
             switch_33,
             switch_34,
             switch_35,
+        ]
+    }
+}
+/// `load` with law = `bounded`, shaping = `c5`.
+pub mod bounded_c5 {
+    /// Runtime parameters.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct Params<F> {
+        pub g: F,
+        pub m: F,
+        pub m_l: F,
+        pub rope_length: F,
+        pub k_r: F,
+        pub w_r: F,
+        pub k_w: F,
+        pub w_w: F,
+        pub k: F,
+    }
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
+    /// Arithmetic operations, square roots, trigonometric calls and branches per call.
+    pub const OPERATIONS: usize = 1982;
+    /// Evaluates every output in `f64`.
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Outputs<f64> {
+        let e_p_0 = state.p_l[0] - p_star[0][0];
+        let e_p_1 = state.p_l[1] - p_star[0][1];
+        let e_p_2 = state.p_l[2] - p_star[0][2];
+        let omega_star_t0 = 1.0 / params.w_r;
+        let r_l_dot_t0 = state.r_l[2] * state.omega_l[1];
+        let r_l_dot_t1 = state.r_l[1] * state.omega_l[2];
+        let r_l_dot_0 = r_l_dot_t0 - r_l_dot_t1;
+        let r_l_dot_t2 = state.r_l[0] * state.omega_l[2];
+        let r_l_dot_t3 = state.r_l[2] * state.omega_l[0];
+        let r_l_dot_1 = r_l_dot_t2 - r_l_dot_t3;
+        let r_l_dot_t4 = state.r_l[1] * state.omega_l[0];
+        let r_l_dot_t5 = state.r_l[0] * state.omega_l[1];
+        let r_l_dot_2 = r_l_dot_t4 - r_l_dot_t5;
+        let tau_t0 = params.w_r / params.w_w;
+        let u_par_t0 = params.m * params.rope_length;
+        let u_par_t1 = params.m + params.m_l;
+        let u_par_t2 = r_l_dot_0 * r_l_dot_0;
+        let u_par_t3 = r_l_dot_1 * r_l_dot_1;
+        let u_par_t4 = u_par_t2 + u_par_t3;
+        let u_par_t5 = r_l_dot_2 * r_l_dot_2;
+        let u_par_t6 = u_par_t4 + u_par_t5;
+        let u_par_t7 = u_par_t0 * u_par_t6;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w_r;
+        let lyapunov_dot_formula_t1 = params.k_w * params.w_w;
+        let e_v_0 = state.v_l[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v_l[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_v_2 = state.v_l[2] - p_star[1][2];
+        let g_star_2 = params.g + p_star[2][2];
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            force_l_dot_t21,
+            force_l_ddot_t3,
+        ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_l_dot_t0 = switch_12 * u_d_omega_t0;
+            let force_l_dot_t1 = 4.0 * force_l_dot_t0;
+            let force_l_dot_t2 = omega_5_excess_t1 + force_l_dot_t1;
+            let force_l_dot_t3 = 2.0 * force_l_dot_t2;
+            let force_l_dot_t4 = 2.0 * force_l_dot_t0;
+            let force_l_dot_t5 = 3.0 * omega_5_excess_t1;
+            let force_l_dot_t6 = force_l_dot_t4 + force_l_dot_t5;
+            let force_l_dot_t7 = 4.0 * force_l_dot_t6;
+            let force_l_dot_t8 = force_l_dot_t3 + force_l_dot_t7;
+            let force_l_dot_t9 = -0.001388888888888889 * force_l_dot_t8;
+            let force_l_ddot_t0 = -0.16666666666666669 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t9, force_l_ddot_t0)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                force_l_dot_t20,
+                force_l_ddot_t2,
+            ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_l_dot_t10 = switch_13 * u_d_omega_t7;
+                let force_l_dot_t11 = 4.0 * force_l_dot_t10;
+                let force_l_dot_t12 = omega_5_excess_t5 + force_l_dot_t11;
+                let force_l_dot_t13 = 2.0 * force_l_dot_t12;
+                let force_l_dot_t14 = 2.0 * force_l_dot_t10;
+                let force_l_dot_t15 = 3.0 * omega_5_excess_t5;
+                let force_l_dot_t16 = force_l_dot_t14 + force_l_dot_t15;
+                let force_l_dot_t17 = 4.0 * force_l_dot_t16;
+                let force_l_dot_t18 = force_l_dot_t13 + force_l_dot_t17;
+                let force_l_dot_t19 = 0.001388888888888889 * force_l_dot_t18;
+                let force_l_ddot_t1 = 0.16666666666666669 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, force_l_dot_t19, force_l_ddot_t1)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t20, force_l_ddot_t2)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_l_t0 = 1.0 / u_d_omega;
+        let force_l_dot_t22 = force_l_t0 * force_l_t0;
+        let (
+            omega_5_excess_2,
+            u_d_omega_t31,
+            force_l_dot_t44,
+            force_l_ddot_t7,
+        ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_l_dot_t23 = switch_18 * u_d_omega_t16;
+            let force_l_dot_t24 = 4.0 * force_l_dot_t23;
+            let force_l_dot_t25 = omega_5_excess_t10 + force_l_dot_t24;
+            let force_l_dot_t26 = 2.0 * force_l_dot_t25;
+            let force_l_dot_t27 = 2.0 * force_l_dot_t23;
+            let force_l_dot_t28 = 3.0 * omega_5_excess_t10;
+            let force_l_dot_t29 = force_l_dot_t27 + force_l_dot_t28;
+            let force_l_dot_t30 = 4.0 * force_l_dot_t29;
+            let force_l_dot_t31 = force_l_dot_t26 + force_l_dot_t30;
+            let force_l_dot_t32 = -0.001388888888888889 * force_l_dot_t31;
+            let force_l_ddot_t4 = -0.16666666666666669 * u_d_omega_t16;
+            (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t32, force_l_ddot_t4)
+        } else {
+            let (
+                omega_5_excess_t17,
+                u_d_omega_t30,
+                force_l_dot_t43,
+                force_l_ddot_t6,
+            ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_l_dot_t33 = switch_19 * u_d_omega_t23;
+                let force_l_dot_t34 = 4.0 * force_l_dot_t33;
+                let force_l_dot_t35 = omega_5_excess_t14 + force_l_dot_t34;
+                let force_l_dot_t36 = 2.0 * force_l_dot_t35;
+                let force_l_dot_t37 = 2.0 * force_l_dot_t33;
+                let force_l_dot_t38 = 3.0 * omega_5_excess_t14;
+                let force_l_dot_t39 = force_l_dot_t37 + force_l_dot_t38;
+                let force_l_dot_t40 = 4.0 * force_l_dot_t39;
+                let force_l_dot_t41 = force_l_dot_t36 + force_l_dot_t40;
+                let force_l_dot_t42 = 0.001388888888888889 * force_l_dot_t41;
+                let force_l_ddot_t5 = 0.16666666666666669 * u_d_omega_t23;
+                (omega_5_excess_t16, u_d_omega_t29, force_l_dot_t42, force_l_ddot_t5)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t43, force_l_ddot_t6)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_l_t1 = 1.0 / u_d_omega_2;
+        let force_l_dot_t45 = force_l_t1 * force_l_t1;
+        let (
+            omega_5_excess_3,
+            u_d_omega_t47,
+            force_l_dot_t67,
+            force_l_ddot_t11,
+        ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
+            let force_l_dot_t46 = switch_24 * u_d_omega_t32;
+            let force_l_dot_t47 = 4.0 * force_l_dot_t46;
+            let force_l_dot_t48 = omega_5_excess_t19 + force_l_dot_t47;
+            let force_l_dot_t49 = 2.0 * force_l_dot_t48;
+            let force_l_dot_t50 = 2.0 * force_l_dot_t46;
+            let force_l_dot_t51 = 3.0 * omega_5_excess_t19;
+            let force_l_dot_t52 = force_l_dot_t50 + force_l_dot_t51;
+            let force_l_dot_t53 = 4.0 * force_l_dot_t52;
+            let force_l_dot_t54 = force_l_dot_t49 + force_l_dot_t53;
+            let force_l_dot_t55 = -0.001388888888888889 * force_l_dot_t54;
+            let force_l_ddot_t8 = -0.16666666666666669 * u_d_omega_t32;
+            (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t55, force_l_ddot_t8)
+        } else {
+            let (
+                omega_5_excess_t26,
+                u_d_omega_t46,
+                force_l_dot_t66,
+                force_l_ddot_t10,
+            ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
+                let force_l_dot_t56 = switch_25 * u_d_omega_t39;
+                let force_l_dot_t57 = 4.0 * force_l_dot_t56;
+                let force_l_dot_t58 = omega_5_excess_t23 + force_l_dot_t57;
+                let force_l_dot_t59 = 2.0 * force_l_dot_t58;
+                let force_l_dot_t60 = 2.0 * force_l_dot_t56;
+                let force_l_dot_t61 = 3.0 * omega_5_excess_t23;
+                let force_l_dot_t62 = force_l_dot_t60 + force_l_dot_t61;
+                let force_l_dot_t63 = 4.0 * force_l_dot_t62;
+                let force_l_dot_t64 = force_l_dot_t59 + force_l_dot_t63;
+                let force_l_dot_t65 = 0.001388888888888889 * force_l_dot_t64;
+                let force_l_ddot_t9 = 0.16666666666666669 * u_d_omega_t39;
+                (omega_5_excess_t25, u_d_omega_t45, force_l_dot_t65, force_l_ddot_t9)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t66, force_l_ddot_t10)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_l_t2 = 1.0 / u_d_omega_3;
+        let force_l_dot_t68 = force_l_t2 * force_l_t2;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_l_dot_t115,
+            force_l_ddot_t46,
+            lyapunov_dot_t56,
+        ): (f64, f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636363636364 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_l_dot_t114,
+                force_l_ddot_t45,
+                lyapunov_dot_t55,
+            ): (f64, f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let force_l_dot_t69 = rise_t1 * u_d_sigma_t0;
+                let force_l_dot_t70 = 4.0 * force_l_dot_t69;
+                let force_l_dot_t71 = rise_t3 + force_l_dot_t70;
+                let force_l_dot_t72 = 2.0 * force_l_dot_t71;
+                let force_l_dot_t73 = 2.0 * force_l_dot_t69;
+                let force_l_dot_t74 = 3.0 * rise_t3;
+                let force_l_dot_t75 = force_l_dot_t73 + force_l_dot_t74;
+                let force_l_dot_t76 = 4.0 * force_l_dot_t75;
+                let force_l_dot_t77 = force_l_dot_t72 + force_l_dot_t76;
+                let force_l_dot_t78 = 14.0 * rise_t0;
+                let force_l_dot_t79 = force_l_dot_t78 - u_d_sigma_t7;
+                let force_l_dot_t80 = force_l_dot_t79 - u_d_sigma_t7;
+                let force_l_dot_t81 = rise_t0 * force_l_dot_t80;
+                let force_l_dot_t82 = force_l_dot_t81 - u_d_sigma_t9;
+                let force_l_dot_t83 = force_l_dot_t82 - u_d_sigma_t9;
+                let force_l_dot_t84 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_l_dot_t85 = rise_t12 * force_l_dot_t77;
+                let force_l_dot_t86 = force_l_dot_t84 + force_l_dot_t85;
+                let force_l_dot_t87 = rise_t4 * force_l_dot_t83;
+                let force_l_dot_t88 = force_l_dot_t84 + force_l_dot_t87;
+                let force_l_dot_t89 = force_l_dot_t86 + force_l_dot_t88;
+                let force_l_ddot_t12 = -42.0 * rise_t0;
+                let force_l_ddot_t13 = force_l_ddot_t12 - force_l_dot_t80;
+                let force_l_ddot_t14 = force_l_ddot_t13 - force_l_dot_t80;
+                let force_l_ddot_t15 = force_l_ddot_t14 - force_l_dot_t80;
+                let force_l_ddot_t16 = u_d_sigma_t11 * force_l_dot_t77;
+                let force_l_ddot_t17 = u_d_sigma_t5 * force_l_dot_t83;
+                let force_l_ddot_t18 = force_l_ddot_t16 + force_l_ddot_t17;
+                let force_l_ddot_t19 = rise_t12 * u_d_sigma_t0;
+                let force_l_ddot_t20 = 120.0 * force_l_ddot_t19;
+                let force_l_ddot_t21 = force_l_ddot_t16 + force_l_ddot_t20;
+                let force_l_ddot_t22 = force_l_ddot_t18 + force_l_ddot_t21;
+                let force_l_ddot_t23 = rise_t4 * force_l_ddot_t15;
+                let force_l_ddot_t24 = force_l_ddot_t17 + force_l_ddot_t23;
+                let force_l_ddot_t25 = force_l_ddot_t18 + force_l_ddot_t24;
+                let force_l_ddot_t26 = force_l_ddot_t22 + force_l_ddot_t25;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
+                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
+                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
+                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
+                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
+                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
+                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
+                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
+                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
+                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t14,
+                    rise_int,
+                    force_l_dot_t89,
+                    force_l_ddot_t26,
+                    lyapunov_dot_t26,
+                )
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_l_dot_t113,
+                    force_l_ddot_t44,
+                    lyapunov_dot_t54,
+                ): (f64, f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_l_dot_t112,
+                        force_l_ddot_t43,
+                        lyapunov_dot_t53,
+                    ): (f64, f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let force_l_dot_t90 = rise_t14 * u_d_sigma_t15;
+                        let force_l_dot_t91 = -4.0 * force_l_dot_t90;
+                        let force_l_dot_t92 = force_l_dot_t91 - rise_t16;
+                        let force_l_dot_t93 = -2.0 * force_l_dot_t92;
+                        let force_l_dot_t94 = -2.0 * force_l_dot_t90;
+                        let force_l_dot_t95 = -3.0 * rise_t16;
+                        let force_l_dot_t96 = force_l_dot_t94 + force_l_dot_t95;
+                        let force_l_dot_t97 = -4.0 * force_l_dot_t96;
+                        let force_l_dot_t98 = force_l_dot_t93 + force_l_dot_t97;
+                        let force_l_dot_t99 = 14.0 * switch_2;
+                        let force_l_dot_t100 = u_d_sigma_t21 + force_l_dot_t99;
+                        let force_l_dot_t101 = u_d_sigma_t21 + force_l_dot_t100;
+                        let force_l_dot_t102 = switch_2 * force_l_dot_t101;
+                        let force_l_dot_t103 = u_d_sigma_t23 + force_l_dot_t102;
+                        let force_l_dot_t104 = u_d_sigma_t23 + force_l_dot_t103;
+                        let force_l_dot_t105 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_l_dot_t106 = rise_t25 * force_l_dot_t98;
+                        let force_l_dot_t107 = force_l_dot_t105 + force_l_dot_t106;
+                        let force_l_dot_t108 = rise_t17 * force_l_dot_t104;
+                        let force_l_dot_t109 = force_l_dot_t105 + force_l_dot_t108;
+                        let force_l_dot_t110 = force_l_dot_t107 + force_l_dot_t109;
+                        let force_l_dot_t111 = -force_l_dot_t110;
+                        let force_l_ddot_t27 = 42.0 * switch_2;
+                        let force_l_ddot_t28 = force_l_dot_t101 + force_l_ddot_t27;
+                        let force_l_ddot_t29 = force_l_dot_t101 + force_l_ddot_t28;
+                        let force_l_ddot_t30 = force_l_dot_t101 + force_l_ddot_t29;
+                        let force_l_ddot_t31 = u_d_sigma_t25 * force_l_dot_t98;
+                        let force_l_ddot_t32 = u_d_sigma_t20 * force_l_dot_t104;
+                        let force_l_ddot_t33 = force_l_ddot_t31 + force_l_ddot_t32;
+                        let force_l_ddot_t34 = rise_t25 * u_d_sigma_t15;
+                        let force_l_ddot_t35 = -120.0 * force_l_ddot_t34;
+                        let force_l_ddot_t36 = force_l_ddot_t31 + force_l_ddot_t35;
+                        let force_l_ddot_t37 = force_l_ddot_t33 + force_l_ddot_t36;
+                        let force_l_ddot_t38 = rise_t17 * force_l_ddot_t30;
+                        let force_l_ddot_t39 = force_l_ddot_t32 + force_l_ddot_t38;
+                        let force_l_ddot_t40 = force_l_ddot_t33 + force_l_ddot_t39;
+                        let force_l_ddot_t41 = force_l_ddot_t37 + force_l_ddot_t40;
+                        let force_l_ddot_t42 = -force_l_ddot_t41;
+                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
+                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
+                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
+                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
+                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
+                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
+                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
+                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
+                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
+                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
+                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
+                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            rise_int_2,
+                            force_l_dot_t111,
+                            force_l_ddot_t42,
+                            lyapunov_dot_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_l_dot_t112,
+                        force_l_ddot_t43,
+                        lyapunov_dot_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_l_dot_t113,
+                    force_l_ddot_t44,
+                    lyapunov_dot_t54,
+                )
+            };
+            (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_l_dot_t114,
+                force_l_ddot_t45,
+                lyapunov_dot_t55,
+            )
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t2 = params.k * u_sigma;
+        let lyapunov_dot_formula_t3 = u_sigma * lyapunov_dot_formula_t2;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_l_t3 = params.k * psi;
+        let force_l_t4 = u_sigma * force_l_t3;
+        let force_l_t5 = force_l_t4 * force_l_t0;
+        let force_l_t6 = u_d_sigma * e_v_0;
+        let force_l_t7 = force_l_t0 * force_l_t6;
+        let force_l_dot_t116 = e_v_0 * force_l_dot_t115;
+        let force_l_dot_t117 = psi_t1 * psi_t1;
+        let force_l_dot_t118 = psi_t4 * psi_t4;
+        let force_l_dot_t119 = force_l_t3 * force_l_t6;
+        let force_l_dot_t120 = e_v_0 * force_l_dot_t116;
+        let force_l_ddot_t47 = e_v_0 * force_l_ddot_t46;
+        let force_l_ddot_t48 = e_v_0 * force_l_ddot_t47;
+        let (sigma, force_l_dot_t154, force_l_ddot_t95): (f64, f64, f64) = if lyapunov_z
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t3, force_l_dot_t153, force_l_ddot_t94): (f64, f64, f64) = if lyapunov_z
+                < -0.5
+            {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_l_dot_t121 = rise_t28 * rise_t29;
+                let force_l_dot_t122 = rise_t28 * rise_t30;
+                let force_l_dot_t123 = 2.0 * force_l_dot_t122;
+                let force_l_dot_t124 = rise_t29 * force_l_dot_t121;
+                let force_l_dot_t125 = 4.0 * force_l_dot_t124;
+                let force_l_dot_t126 = force_l_dot_t123 + force_l_dot_t125;
+                let force_l_dot_t127 = -7.0 * rise_t27;
+                let force_l_dot_t128 = force_l_dot_t127 - rise_t33;
+                let force_l_dot_t129 = rise_t27 * force_l_dot_t128;
+                let force_l_dot_t130 = force_l_dot_t129 - rise_t35;
+                let force_l_dot_t131 = rise_t27 * force_l_dot_t130;
+                let force_l_dot_t132 = force_l_dot_t131 - rise_t37;
+                let force_l_dot_t133 = rise_t39 * force_l_dot_t126;
+                let force_l_dot_t134 = rise_t31 * force_l_dot_t132;
+                let force_l_dot_t135 = force_l_dot_t133 + force_l_dot_t134;
+                let force_l_ddot_t49 = rise_t28 * force_l_dot_t121;
+                let force_l_ddot_t50 = 4.0 * force_l_ddot_t49;
+                let force_l_ddot_t51 = rise_t30 + force_l_ddot_t50;
+                let force_l_ddot_t52 = 2.0 * force_l_ddot_t51;
+                let force_l_ddot_t53 = 2.0 * force_l_ddot_t49;
+                let force_l_ddot_t54 = 3.0 * rise_t30;
+                let force_l_ddot_t55 = force_l_ddot_t53 + force_l_ddot_t54;
+                let force_l_ddot_t56 = 4.0 * force_l_ddot_t55;
+                let force_l_ddot_t57 = force_l_ddot_t52 + force_l_ddot_t56;
+                let force_l_ddot_t58 = 14.0 * rise_t27;
+                let force_l_ddot_t59 = force_l_ddot_t58 - force_l_dot_t128;
+                let force_l_ddot_t60 = force_l_ddot_t59 - force_l_dot_t128;
+                let force_l_ddot_t61 = rise_t27 * force_l_ddot_t60;
+                let force_l_ddot_t62 = force_l_ddot_t61 - force_l_dot_t130;
+                let force_l_ddot_t63 = force_l_ddot_t62 - force_l_dot_t130;
+                let force_l_ddot_t64 = force_l_dot_t126 * force_l_dot_t132;
+                let force_l_ddot_t65 = rise_t39 * force_l_ddot_t57;
+                let force_l_ddot_t66 = force_l_ddot_t64 + force_l_ddot_t65;
+                let force_l_ddot_t67 = rise_t31 * force_l_ddot_t63;
+                let force_l_ddot_t68 = force_l_ddot_t64 + force_l_ddot_t67;
+                let force_l_ddot_t69 = force_l_ddot_t66 + force_l_ddot_t68;
+                (sigma_t0, force_l_dot_t135, force_l_ddot_t69)
+            } else {
+                let (sigma_t2, force_l_dot_t152, force_l_ddot_t93): (f64, f64, f64) = if lyapunov_z
+                    <= 0.5
+                {
+                    (lyapunov_z, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t1,
+                        force_l_dot_t151,
+                        force_l_ddot_t92,
+                    ): (f64, f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_l_dot_t136 = rise_t41 * rise_t42;
+                        let force_l_dot_t137 = rise_t41 * rise_t43;
+                        let force_l_dot_t138 = -2.0 * force_l_dot_t137;
+                        let force_l_dot_t139 = rise_t42 * force_l_dot_t136;
+                        let force_l_dot_t140 = -4.0 * force_l_dot_t139;
+                        let force_l_dot_t141 = force_l_dot_t138 + force_l_dot_t140;
+                        let force_l_dot_t142 = rise_t45 + rise_t46;
+                        let force_l_dot_t143 = switch_16 * force_l_dot_t142;
+                        let force_l_dot_t144 = rise_t48 + force_l_dot_t143;
+                        let force_l_dot_t145 = switch_16 * force_l_dot_t144;
+                        let force_l_dot_t146 = rise_t50 + force_l_dot_t145;
+                        let force_l_dot_t147 = rise_t52 * force_l_dot_t141;
+                        let force_l_dot_t148 = rise_t44 * force_l_dot_t146;
+                        let force_l_dot_t149 = force_l_dot_t147 + force_l_dot_t148;
+                        let force_l_dot_t150 = -force_l_dot_t149;
+                        let force_l_ddot_t70 = rise_t41 * force_l_dot_t136;
+                        let force_l_ddot_t71 = -4.0 * force_l_ddot_t70;
+                        let force_l_ddot_t72 = force_l_ddot_t71 - rise_t43;
+                        let force_l_ddot_t73 = -2.0 * force_l_ddot_t72;
+                        let force_l_ddot_t74 = -2.0 * force_l_ddot_t70;
+                        let force_l_ddot_t75 = -3.0 * rise_t43;
+                        let force_l_ddot_t76 = force_l_ddot_t74 + force_l_ddot_t75;
+                        let force_l_ddot_t77 = -4.0 * force_l_ddot_t76;
+                        let force_l_ddot_t78 = force_l_ddot_t73 + force_l_ddot_t77;
+                        let force_l_ddot_t79 = 14.0 * switch_16;
+                        let force_l_ddot_t80 = force_l_dot_t142 + force_l_ddot_t79;
+                        let force_l_ddot_t81 = force_l_dot_t142 + force_l_ddot_t80;
+                        let force_l_ddot_t82 = switch_16 * force_l_ddot_t81;
+                        let force_l_ddot_t83 = force_l_dot_t144 + force_l_ddot_t82;
+                        let force_l_ddot_t84 = force_l_dot_t144 + force_l_ddot_t83;
+                        let force_l_ddot_t85 = force_l_dot_t141 * force_l_dot_t146;
+                        let force_l_ddot_t86 = rise_t52 * force_l_ddot_t78;
+                        let force_l_ddot_t87 = force_l_ddot_t85 + force_l_ddot_t86;
+                        let force_l_ddot_t88 = rise_t44 * force_l_ddot_t84;
+                        let force_l_ddot_t89 = force_l_ddot_t85 + force_l_ddot_t88;
+                        let force_l_ddot_t90 = force_l_ddot_t87 + force_l_ddot_t89;
+                        let force_l_ddot_t91 = -force_l_ddot_t90;
+                        (rise_4, force_l_dot_t150, force_l_ddot_t91)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t1, force_l_dot_t151, force_l_ddot_t92)
+                };
+                (sigma_t2, force_l_dot_t152, force_l_ddot_t93)
+            };
+            (sigma_t3, force_l_dot_t153, force_l_ddot_t94)
+        };
+        let force_l_t8 = sigma + force_l_t5;
+        let force_l_t9 = force_l_t8 + force_l_t7;
+        let force_l_0 = p_star[2][0] - force_l_t9;
+        let tension_t0 = state.r_l[0] * force_l_0;
+        let r_star_t0 = force_l_0 * force_l_0;
+        let force_l_ddot_t96 = r_l_dot_0 * force_l_0;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_star_t1 = state.r_l[2] * dv_pv_de_v3_0;
+        let omega_star_t2 = state.r_l[1] * dv_pv_de_v3_0;
+        let omega_star_dot_t0 = r_l_dot_2 * dv_pv_de_v3_0;
+        let omega_star_dot_t1 = r_l_dot_1 * dv_pv_de_v3_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t57 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.k * lyapunov_dot_t57;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_l_dot_t201,
+            force_l_ddot_t131,
+            lyapunov_dot_t115,
+        ): (f64, f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_l_dot_t200,
+                force_l_ddot_t130,
+                lyapunov_dot_t114,
+            ): (f64, f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = 0.5 * rise_t54;
+                let rise_int_t43 = 0.125 + rise_int_t42;
+                let rise_int_t44 = rise_t54 * rise_t54;
+                let rise_int_t45 = 0.5 * rise_int_t44;
+                let rise_int_t46 = rise_int_t43 + rise_int_t45;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
+                let rise_int_t48 = rise_int_t44 * rise_int_t44;
+                let rise_int_t49 = rise_int_t47 * rise_int_t48;
+                let rise_int_t50 = -3.0 * rise_int_t49;
+                let rise_int_t51 = rise_int_t46 + rise_int_t50;
+                let rise_int_t52 = rise_int_t48 * rise_int_t48;
+                let rise_int_t53 = 7.5 * rise_int_t52;
+                let rise_int_t54 = rise_int_t51 + rise_int_t53;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
+                let rise_int_t56 = -7.5 * rise_int_t55;
+                let rise_int_t57 = rise_int_t54 + rise_int_t56;
+                let rise_int_t58 = rise_int_t44 * rise_int_t52;
+                let rise_int_t59 = 3.5 * rise_int_t58;
+                let rise_int_t60 = rise_int_t57 + rise_int_t59;
+                let rise_int_t61 = rise_int_t47 * rise_int_t52;
+                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let force_l_dot_t155 = rise_t55 * u_d_sigma_t33;
+                let force_l_dot_t156 = 4.0 * force_l_dot_t155;
+                let force_l_dot_t157 = rise_t57 + force_l_dot_t156;
+                let force_l_dot_t158 = 2.0 * force_l_dot_t157;
+                let force_l_dot_t159 = 2.0 * force_l_dot_t155;
+                let force_l_dot_t160 = 3.0 * rise_t57;
+                let force_l_dot_t161 = force_l_dot_t159 + force_l_dot_t160;
+                let force_l_dot_t162 = 4.0 * force_l_dot_t161;
+                let force_l_dot_t163 = force_l_dot_t158 + force_l_dot_t162;
+                let force_l_dot_t164 = 14.0 * rise_t54;
+                let force_l_dot_t165 = force_l_dot_t164 - u_d_sigma_t40;
+                let force_l_dot_t166 = force_l_dot_t165 - u_d_sigma_t40;
+                let force_l_dot_t167 = rise_t54 * force_l_dot_t166;
+                let force_l_dot_t168 = force_l_dot_t167 - u_d_sigma_t42;
+                let force_l_dot_t169 = force_l_dot_t168 - u_d_sigma_t42;
+                let force_l_dot_t170 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_l_dot_t171 = rise_t66 * force_l_dot_t163;
+                let force_l_dot_t172 = force_l_dot_t170 + force_l_dot_t171;
+                let force_l_dot_t173 = rise_t58 * force_l_dot_t169;
+                let force_l_dot_t174 = force_l_dot_t170 + force_l_dot_t173;
+                let force_l_dot_t175 = force_l_dot_t172 + force_l_dot_t174;
+                let force_l_ddot_t97 = -42.0 * rise_t54;
+                let force_l_ddot_t98 = force_l_ddot_t97 - force_l_dot_t166;
+                let force_l_ddot_t99 = force_l_ddot_t98 - force_l_dot_t166;
+                let force_l_ddot_t100 = force_l_ddot_t99 - force_l_dot_t166;
+                let force_l_ddot_t101 = u_d_sigma_t44 * force_l_dot_t163;
+                let force_l_ddot_t102 = u_d_sigma_t38 * force_l_dot_t169;
+                let force_l_ddot_t103 = force_l_ddot_t101 + force_l_ddot_t102;
+                let force_l_ddot_t104 = rise_t66 * u_d_sigma_t33;
+                let force_l_ddot_t105 = 120.0 * force_l_ddot_t104;
+                let force_l_ddot_t106 = force_l_ddot_t101 + force_l_ddot_t105;
+                let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
+                let force_l_ddot_t108 = rise_t58 * force_l_ddot_t100;
+                let force_l_ddot_t109 = force_l_ddot_t102 + force_l_ddot_t108;
+                let force_l_ddot_t110 = force_l_ddot_t103 + force_l_ddot_t109;
+                let force_l_ddot_t111 = force_l_ddot_t107 + force_l_ddot_t110;
+                let lyapunov_dot_t59 = -0.5 - rise_t54;
+                let lyapunov_dot_t60 = rise_int_t44 * rise_int_t48;
+                let lyapunov_dot_t61 = -3.0 * lyapunov_dot_t60;
+                let lyapunov_dot_t62 = rise_int_t47 * rise_int_t47;
+                let lyapunov_dot_t63 = -4.0 * lyapunov_dot_t62;
+                let lyapunov_dot_t64 = lyapunov_dot_t61 + lyapunov_dot_t63;
+                let lyapunov_dot_t65 = -3.0 * lyapunov_dot_t64;
+                let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = -60.0 * rise_int_t49;
+                let lyapunov_dot_t68 = lyapunov_dot_t66 + lyapunov_dot_t67;
+                let lyapunov_dot_t69 = rise_t54 * rise_int_t49;
+                let lyapunov_dot_t70 = -8.0 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t70 - rise_int_t52;
+                let lyapunov_dot_t72 = -7.5 * lyapunov_dot_t71;
+                let lyapunov_dot_t73 = lyapunov_dot_t68 + lyapunov_dot_t72;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t55;
+                let lyapunov_dot_t75 = rise_int_t44 * rise_int_t49;
+                let lyapunov_dot_t76 = -8.0 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t74 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = 3.5 * lyapunov_dot_t77;
+                let lyapunov_dot_t79 = lyapunov_dot_t73 + lyapunov_dot_t78;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t58;
+                let lyapunov_dot_t81 = rise_int_t47 * rise_int_t49;
+                let lyapunov_dot_t82 = -8.0 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t80 + lyapunov_dot_t82;
+                let lyapunov_dot_t84 = -0.6363636363636364 * lyapunov_dot_t83;
+                let lyapunov_dot_t85 = lyapunov_dot_t79 + lyapunov_dot_t84;
+                (
+                    u_sigma_t4,
+                    u_d_sigma_t47,
+                    rise_int_3,
+                    force_l_dot_t175,
+                    force_l_ddot_t111,
+                    lyapunov_dot_t85,
+                )
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_l_dot_t199,
+                    force_l_ddot_t129,
+                    lyapunov_dot_t113,
+                ): (f64, f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0, e_p_1)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_l_dot_t198,
+                        force_l_ddot_t128,
+                        lyapunov_dot_t112,
+                    ): (f64, f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_int_t63 = 0.5 * switch_6;
+                        let rise_int_t64 = 0.125 + rise_int_t63;
+                        let rise_int_t65 = switch_6 * switch_6;
+                        let rise_int_t66 = 0.5 * rise_int_t65;
+                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
+                        let rise_int_t68 = switch_6 * rise_int_t65;
+                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
+                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
+                        let rise_int_t71 = -3.0 * rise_int_t70;
+                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
+                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
+                        let rise_int_t74 = 7.5 * rise_int_t73;
+                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
+                        let rise_int_t76 = switch_6 * rise_int_t73;
+                        let rise_int_t77 = -7.5 * rise_int_t76;
+                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
+                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
+                        let rise_int_t80 = 3.5 * rise_int_t79;
+                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
+                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let force_l_dot_t176 = rise_t68 * u_d_sigma_t48;
+                        let force_l_dot_t177 = -4.0 * force_l_dot_t176;
+                        let force_l_dot_t178 = force_l_dot_t177 - rise_t70;
+                        let force_l_dot_t179 = -2.0 * force_l_dot_t178;
+                        let force_l_dot_t180 = -2.0 * force_l_dot_t176;
+                        let force_l_dot_t181 = -3.0 * rise_t70;
+                        let force_l_dot_t182 = force_l_dot_t180 + force_l_dot_t181;
+                        let force_l_dot_t183 = -4.0 * force_l_dot_t182;
+                        let force_l_dot_t184 = force_l_dot_t179 + force_l_dot_t183;
+                        let force_l_dot_t185 = 14.0 * switch_6;
+                        let force_l_dot_t186 = u_d_sigma_t54 + force_l_dot_t185;
+                        let force_l_dot_t187 = u_d_sigma_t54 + force_l_dot_t186;
+                        let force_l_dot_t188 = switch_6 * force_l_dot_t187;
+                        let force_l_dot_t189 = u_d_sigma_t56 + force_l_dot_t188;
+                        let force_l_dot_t190 = u_d_sigma_t56 + force_l_dot_t189;
+                        let force_l_dot_t191 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_l_dot_t192 = rise_t79 * force_l_dot_t184;
+                        let force_l_dot_t193 = force_l_dot_t191 + force_l_dot_t192;
+                        let force_l_dot_t194 = rise_t71 * force_l_dot_t190;
+                        let force_l_dot_t195 = force_l_dot_t191 + force_l_dot_t194;
+                        let force_l_dot_t196 = force_l_dot_t193 + force_l_dot_t195;
+                        let force_l_dot_t197 = -force_l_dot_t196;
+                        let force_l_ddot_t112 = 42.0 * switch_6;
+                        let force_l_ddot_t113 = force_l_dot_t187 + force_l_ddot_t112;
+                        let force_l_ddot_t114 = force_l_dot_t187 + force_l_ddot_t113;
+                        let force_l_ddot_t115 = force_l_dot_t187 + force_l_ddot_t114;
+                        let force_l_ddot_t116 = u_d_sigma_t58 * force_l_dot_t184;
+                        let force_l_ddot_t117 = u_d_sigma_t53 * force_l_dot_t190;
+                        let force_l_ddot_t118 = force_l_ddot_t116 + force_l_ddot_t117;
+                        let force_l_ddot_t119 = rise_t79 * u_d_sigma_t48;
+                        let force_l_ddot_t120 = -120.0 * force_l_ddot_t119;
+                        let force_l_ddot_t121 = force_l_ddot_t116 + force_l_ddot_t120;
+                        let force_l_ddot_t122 = force_l_ddot_t118 + force_l_ddot_t121;
+                        let force_l_ddot_t123 = rise_t71 * force_l_ddot_t115;
+                        let force_l_ddot_t124 = force_l_ddot_t117 + force_l_ddot_t123;
+                        let force_l_ddot_t125 = force_l_ddot_t118 + force_l_ddot_t124;
+                        let force_l_ddot_t126 = force_l_ddot_t122 + force_l_ddot_t125;
+                        let force_l_ddot_t127 = -force_l_ddot_t126;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t69;
+                        let lyapunov_dot_t87 = 3.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = rise_int_t68 * rise_int_t68;
+                        let lyapunov_dot_t89 = 4.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = lyapunov_dot_t87 + lyapunov_dot_t89;
+                        let lyapunov_dot_t91 = -3.0 * lyapunov_dot_t90;
+                        let lyapunov_dot_t92 = e_p_1 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t94 = lyapunov_dot_t92 + lyapunov_dot_t93;
+                        let lyapunov_dot_t95 = switch_6 * rise_int_t70;
+                        let lyapunov_dot_t96 = 8.0 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = rise_int_t73 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = -7.5 * lyapunov_dot_t97;
+                        let lyapunov_dot_t99 = lyapunov_dot_t94 + lyapunov_dot_t98;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t76;
+                        let lyapunov_dot_t101 = rise_int_t65 * rise_int_t70;
+                        let lyapunov_dot_t102 = 8.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t100 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = 3.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = lyapunov_dot_t99 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t79;
+                        let lyapunov_dot_t107 = rise_int_t68 * rise_int_t70;
+                        let lyapunov_dot_t108 = 8.0 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t106 + lyapunov_dot_t108;
+                        let lyapunov_dot_t110 = -0.6363636363636364 * lyapunov_dot_t109;
+                        let lyapunov_dot_t111 = lyapunov_dot_t105 + lyapunov_dot_t110;
+                        (
+                            rise_6,
+                            u_d_sigma_t62,
+                            rise_int_4,
+                            force_l_dot_t197,
+                            force_l_ddot_t127,
+                            lyapunov_dot_t111,
+                        )
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_l_dot_t198,
+                        force_l_ddot_t128,
+                        lyapunov_dot_t112,
+                    )
+                };
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_l_dot_t199,
+                    force_l_ddot_t129,
+                    lyapunov_dot_t113,
+                )
+            };
+            (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_l_dot_t200,
+                force_l_ddot_t130,
+                lyapunov_dot_t114,
+            )
+        };
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_l_t10 = params.k * psi_2;
+        let force_l_t11 = u_sigma_2 * force_l_t10;
+        let force_l_t12 = force_l_t11 * force_l_t1;
+        let force_l_t13 = u_d_sigma_2 * e_v_1;
+        let force_l_t14 = force_l_t1 * force_l_t13;
+        let force_l_dot_t202 = e_v_1 * force_l_dot_t201;
+        let force_l_dot_t203 = psi_t6 * psi_t6;
+        let force_l_dot_t204 = psi_t9 * psi_t9;
+        let force_l_dot_t205 = force_l_t10 * force_l_t13;
+        let force_l_dot_t206 = e_v_1 * force_l_dot_t202;
+        let force_l_ddot_t132 = e_v_1 * force_l_ddot_t131;
+        let force_l_ddot_t133 = e_v_1 * force_l_ddot_t132;
+        let (sigma_2, force_l_dot_t240, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_2
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t7, force_l_dot_t239, force_l_ddot_t179): (f64, f64, f64) = if lyapunov_z_2
+                < -0.5
+            {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_l_dot_t207 = rise_t82 * rise_t83;
+                let force_l_dot_t208 = rise_t82 * rise_t84;
+                let force_l_dot_t209 = 2.0 * force_l_dot_t208;
+                let force_l_dot_t210 = rise_t83 * force_l_dot_t207;
+                let force_l_dot_t211 = 4.0 * force_l_dot_t210;
+                let force_l_dot_t212 = force_l_dot_t209 + force_l_dot_t211;
+                let force_l_dot_t213 = -7.0 * rise_t81;
+                let force_l_dot_t214 = force_l_dot_t213 - rise_t87;
+                let force_l_dot_t215 = rise_t81 * force_l_dot_t214;
+                let force_l_dot_t216 = force_l_dot_t215 - rise_t89;
+                let force_l_dot_t217 = rise_t81 * force_l_dot_t216;
+                let force_l_dot_t218 = force_l_dot_t217 - rise_t91;
+                let force_l_dot_t219 = rise_t93 * force_l_dot_t212;
+                let force_l_dot_t220 = rise_t85 * force_l_dot_t218;
+                let force_l_dot_t221 = force_l_dot_t219 + force_l_dot_t220;
+                let force_l_ddot_t134 = rise_t82 * force_l_dot_t207;
+                let force_l_ddot_t135 = 4.0 * force_l_ddot_t134;
+                let force_l_ddot_t136 = rise_t84 + force_l_ddot_t135;
+                let force_l_ddot_t137 = 2.0 * force_l_ddot_t136;
+                let force_l_ddot_t138 = 2.0 * force_l_ddot_t134;
+                let force_l_ddot_t139 = 3.0 * rise_t84;
+                let force_l_ddot_t140 = force_l_ddot_t138 + force_l_ddot_t139;
+                let force_l_ddot_t141 = 4.0 * force_l_ddot_t140;
+                let force_l_ddot_t142 = force_l_ddot_t137 + force_l_ddot_t141;
+                let force_l_ddot_t143 = 14.0 * rise_t81;
+                let force_l_ddot_t144 = force_l_ddot_t143 - force_l_dot_t214;
+                let force_l_ddot_t145 = force_l_ddot_t144 - force_l_dot_t214;
+                let force_l_ddot_t146 = rise_t81 * force_l_ddot_t145;
+                let force_l_ddot_t147 = force_l_ddot_t146 - force_l_dot_t216;
+                let force_l_ddot_t148 = force_l_ddot_t147 - force_l_dot_t216;
+                let force_l_ddot_t149 = force_l_dot_t212 * force_l_dot_t218;
+                let force_l_ddot_t150 = rise_t93 * force_l_ddot_t142;
+                let force_l_ddot_t151 = force_l_ddot_t149 + force_l_ddot_t150;
+                let force_l_ddot_t152 = rise_t85 * force_l_ddot_t148;
+                let force_l_ddot_t153 = force_l_ddot_t149 + force_l_ddot_t152;
+                let force_l_ddot_t154 = force_l_ddot_t151 + force_l_ddot_t153;
+                (sigma_t4, force_l_dot_t221, force_l_ddot_t154)
+            } else {
+                let (sigma_t6, force_l_dot_t238, force_l_ddot_t178): (f64, f64, f64) = if lyapunov_z_2
+                    <= 0.5
+                {
+                    (lyapunov_z_2, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t5,
+                        force_l_dot_t237,
+                        force_l_ddot_t177,
+                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_l_dot_t222 = rise_t95 * rise_t96;
+                        let force_l_dot_t223 = rise_t95 * rise_t97;
+                        let force_l_dot_t224 = -2.0 * force_l_dot_t223;
+                        let force_l_dot_t225 = rise_t96 * force_l_dot_t222;
+                        let force_l_dot_t226 = -4.0 * force_l_dot_t225;
+                        let force_l_dot_t227 = force_l_dot_t224 + force_l_dot_t226;
+                        let force_l_dot_t228 = rise_t99 + rise_t100;
+                        let force_l_dot_t229 = switch_22 * force_l_dot_t228;
+                        let force_l_dot_t230 = rise_t102 + force_l_dot_t229;
+                        let force_l_dot_t231 = switch_22 * force_l_dot_t230;
+                        let force_l_dot_t232 = rise_t104 + force_l_dot_t231;
+                        let force_l_dot_t233 = rise_t106 * force_l_dot_t227;
+                        let force_l_dot_t234 = rise_t98 * force_l_dot_t232;
+                        let force_l_dot_t235 = force_l_dot_t233 + force_l_dot_t234;
+                        let force_l_dot_t236 = -force_l_dot_t235;
+                        let force_l_ddot_t155 = rise_t95 * force_l_dot_t222;
+                        let force_l_ddot_t156 = -4.0 * force_l_ddot_t155;
+                        let force_l_ddot_t157 = force_l_ddot_t156 - rise_t97;
+                        let force_l_ddot_t158 = -2.0 * force_l_ddot_t157;
+                        let force_l_ddot_t159 = -2.0 * force_l_ddot_t155;
+                        let force_l_ddot_t160 = -3.0 * rise_t97;
+                        let force_l_ddot_t161 = force_l_ddot_t159 + force_l_ddot_t160;
+                        let force_l_ddot_t162 = -4.0 * force_l_ddot_t161;
+                        let force_l_ddot_t163 = force_l_ddot_t158 + force_l_ddot_t162;
+                        let force_l_ddot_t164 = 14.0 * switch_22;
+                        let force_l_ddot_t165 = force_l_dot_t228 + force_l_ddot_t164;
+                        let force_l_ddot_t166 = force_l_dot_t228 + force_l_ddot_t165;
+                        let force_l_ddot_t167 = switch_22 * force_l_ddot_t166;
+                        let force_l_ddot_t168 = force_l_dot_t230 + force_l_ddot_t167;
+                        let force_l_ddot_t169 = force_l_dot_t230 + force_l_ddot_t168;
+                        let force_l_ddot_t170 = force_l_dot_t227 * force_l_dot_t232;
+                        let force_l_ddot_t171 = rise_t106 * force_l_ddot_t163;
+                        let force_l_ddot_t172 = force_l_ddot_t170 + force_l_ddot_t171;
+                        let force_l_ddot_t173 = rise_t98 * force_l_ddot_t169;
+                        let force_l_ddot_t174 = force_l_ddot_t170 + force_l_ddot_t173;
+                        let force_l_ddot_t175 = force_l_ddot_t172 + force_l_ddot_t174;
+                        let force_l_ddot_t176 = -force_l_ddot_t175;
+                        (rise_8, force_l_dot_t236, force_l_ddot_t176)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t5, force_l_dot_t237, force_l_ddot_t177)
+                };
+                (sigma_t6, force_l_dot_t238, force_l_ddot_t178)
+            };
+            (sigma_t7, force_l_dot_t239, force_l_ddot_t179)
+        };
+        let force_l_t15 = sigma_2 + force_l_t12;
+        let force_l_t16 = force_l_t15 + force_l_t14;
+        let force_l_1 = p_star[2][1] - force_l_t16;
+        let tension_t1 = state.r_l[1] * force_l_1;
+        let tension_t2 = tension_t0 + tension_t1;
+        let r_star_t1 = force_l_1 * force_l_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let force_l_ddot_t181 = r_l_dot_1 * force_l_1;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_star_t3 = state.r_l[2] * dv_pv_de_v3_1;
+        let omega_star_t4 = state.r_l[0] * dv_pv_de_v3_1;
+        let omega_star_t5 = omega_star_t4 - omega_star_t2;
+        let omega_star_dot_t2 = r_l_dot_2 * dv_pv_de_v3_1;
+        let omega_star_dot_t3 = r_l_dot_0 * dv_pv_de_v3_1;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv3_t0 = lyapunov + lyapunov_2;
+        let lyapunov_dot_t116 = e_v_1 * lyapunov_dot_t115;
+        let lyapunov_dot_t117 = params.k * lyapunov_dot_t116;
+        let (
+            u_sigma_3,
+            u_d_sigma_3,
+            sigma_int_3,
+            force_l_dot_t287,
+            force_l_ddot_t216,
+            lyapunov_dot_t174,
+        ): (f64, f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.5113636363636364 - e_p_2;
+            (-1.0, 0.0, sigma_int_t14, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                sigma_int_t20,
+                force_l_dot_t286,
+                force_l_ddot_t215,
+                lyapunov_dot_t173,
+            ): (f64, f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
+                let rise_t109 = 1.0 - rise_t108;
+                let rise_t110 = rise_t109 * rise_t109;
+                let rise_t111 = rise_t110 * rise_t110;
+                let rise_t112 = rise_t110 * rise_t111;
+                let rise_t113 = 7.0 * rise_t108;
+                let rise_t114 = 7.0 + rise_t113;
+                let rise_t115 = rise_t108 * rise_t114;
+                let rise_t116 = 4.5 + rise_t115;
+                let rise_t117 = rise_t108 * rise_t116;
+                let rise_t118 = 2.0 + rise_t117;
+                let rise_t119 = rise_t108 * rise_t118;
+                let rise_t120 = 0.5 + rise_t119;
+                let rise_t121 = rise_t112 * rise_t120;
+                let rise_9 = 1.0 - rise_t121;
+                let u_sigma_t8 = -rise_9;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let rise_int_t84 = 0.5 * rise_t108;
+                let rise_int_t85 = 0.125 + rise_int_t84;
+                let rise_int_t86 = rise_t108 * rise_t108;
+                let rise_int_t87 = 0.5 * rise_int_t86;
+                let rise_int_t88 = rise_int_t85 + rise_int_t87;
+                let rise_int_t89 = rise_t108 * rise_int_t86;
+                let rise_int_t90 = rise_int_t86 * rise_int_t86;
+                let rise_int_t91 = rise_int_t89 * rise_int_t90;
+                let rise_int_t92 = -3.0 * rise_int_t91;
+                let rise_int_t93 = rise_int_t88 + rise_int_t92;
+                let rise_int_t94 = rise_int_t90 * rise_int_t90;
+                let rise_int_t95 = 7.5 * rise_int_t94;
+                let rise_int_t96 = rise_int_t93 + rise_int_t95;
+                let rise_int_t97 = rise_t108 * rise_int_t94;
+                let rise_int_t98 = -7.5 * rise_int_t97;
+                let rise_int_t99 = rise_int_t96 + rise_int_t98;
+                let rise_int_t100 = rise_int_t86 * rise_int_t94;
+                let rise_int_t101 = 3.5 * rise_int_t100;
+                let rise_int_t102 = rise_int_t99 + rise_int_t101;
+                let rise_int_t103 = rise_int_t89 * rise_int_t94;
+                let rise_int_t104 = -0.6363636363636364 * rise_int_t103;
+                let rise_int_5 = rise_int_t102 + rise_int_t104;
+                let force_l_dot_t241 = rise_t109 * u_d_sigma_t66;
+                let force_l_dot_t242 = 4.0 * force_l_dot_t241;
+                let force_l_dot_t243 = rise_t111 + force_l_dot_t242;
+                let force_l_dot_t244 = 2.0 * force_l_dot_t243;
+                let force_l_dot_t245 = 2.0 * force_l_dot_t241;
+                let force_l_dot_t246 = 3.0 * rise_t111;
+                let force_l_dot_t247 = force_l_dot_t245 + force_l_dot_t246;
+                let force_l_dot_t248 = 4.0 * force_l_dot_t247;
+                let force_l_dot_t249 = force_l_dot_t244 + force_l_dot_t248;
+                let force_l_dot_t250 = 14.0 * rise_t108;
+                let force_l_dot_t251 = force_l_dot_t250 - u_d_sigma_t73;
+                let force_l_dot_t252 = force_l_dot_t251 - u_d_sigma_t73;
+                let force_l_dot_t253 = rise_t108 * force_l_dot_t252;
+                let force_l_dot_t254 = force_l_dot_t253 - u_d_sigma_t75;
+                let force_l_dot_t255 = force_l_dot_t254 - u_d_sigma_t75;
+                let force_l_dot_t256 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_l_dot_t257 = rise_t120 * force_l_dot_t249;
+                let force_l_dot_t258 = force_l_dot_t256 + force_l_dot_t257;
+                let force_l_dot_t259 = rise_t112 * force_l_dot_t255;
+                let force_l_dot_t260 = force_l_dot_t256 + force_l_dot_t259;
+                let force_l_dot_t261 = force_l_dot_t258 + force_l_dot_t260;
+                let force_l_ddot_t182 = -42.0 * rise_t108;
+                let force_l_ddot_t183 = force_l_ddot_t182 - force_l_dot_t252;
+                let force_l_ddot_t184 = force_l_ddot_t183 - force_l_dot_t252;
+                let force_l_ddot_t185 = force_l_ddot_t184 - force_l_dot_t252;
+                let force_l_ddot_t186 = u_d_sigma_t77 * force_l_dot_t249;
+                let force_l_ddot_t187 = u_d_sigma_t71 * force_l_dot_t255;
+                let force_l_ddot_t188 = force_l_ddot_t186 + force_l_ddot_t187;
+                let force_l_ddot_t189 = rise_t120 * u_d_sigma_t66;
+                let force_l_ddot_t190 = 120.0 * force_l_ddot_t189;
+                let force_l_ddot_t191 = force_l_ddot_t186 + force_l_ddot_t190;
+                let force_l_ddot_t192 = force_l_ddot_t188 + force_l_ddot_t191;
+                let force_l_ddot_t193 = rise_t112 * force_l_ddot_t185;
+                let force_l_ddot_t194 = force_l_ddot_t187 + force_l_ddot_t193;
+                let force_l_ddot_t195 = force_l_ddot_t188 + force_l_ddot_t194;
+                let force_l_ddot_t196 = force_l_ddot_t192 + force_l_ddot_t195;
+                let lyapunov_dot_t118 = -0.5 - rise_t108;
+                let lyapunov_dot_t119 = rise_int_t86 * rise_int_t90;
+                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
+                let lyapunov_dot_t121 = rise_int_t89 * rise_int_t89;
+                let lyapunov_dot_t122 = -4.0 * lyapunov_dot_t121;
+                let lyapunov_dot_t123 = lyapunov_dot_t120 + lyapunov_dot_t122;
+                let lyapunov_dot_t124 = -3.0 * lyapunov_dot_t123;
+                let lyapunov_dot_t125 = lyapunov_dot_t118 + lyapunov_dot_t124;
+                let lyapunov_dot_t126 = -60.0 * rise_int_t91;
+                let lyapunov_dot_t127 = lyapunov_dot_t125 + lyapunov_dot_t126;
+                let lyapunov_dot_t128 = rise_t108 * rise_int_t91;
+                let lyapunov_dot_t129 = -8.0 * lyapunov_dot_t128;
+                let lyapunov_dot_t130 = lyapunov_dot_t129 - rise_int_t94;
+                let lyapunov_dot_t131 = -7.5 * lyapunov_dot_t130;
+                let lyapunov_dot_t132 = lyapunov_dot_t127 + lyapunov_dot_t131;
+                let lyapunov_dot_t133 = -2.0 * rise_int_t97;
+                let lyapunov_dot_t134 = rise_int_t86 * rise_int_t91;
+                let lyapunov_dot_t135 = -8.0 * lyapunov_dot_t134;
+                let lyapunov_dot_t136 = lyapunov_dot_t133 + lyapunov_dot_t135;
+                let lyapunov_dot_t137 = 3.5 * lyapunov_dot_t136;
+                let lyapunov_dot_t138 = lyapunov_dot_t132 + lyapunov_dot_t137;
+                let lyapunov_dot_t139 = -3.0 * rise_int_t100;
+                let lyapunov_dot_t140 = rise_int_t89 * rise_int_t91;
+                let lyapunov_dot_t141 = -8.0 * lyapunov_dot_t140;
+                let lyapunov_dot_t142 = lyapunov_dot_t139 + lyapunov_dot_t141;
+                let lyapunov_dot_t143 = -0.6363636363636364 * lyapunov_dot_t142;
+                let lyapunov_dot_t144 = lyapunov_dot_t138 + lyapunov_dot_t143;
+                (
+                    u_sigma_t8,
+                    u_d_sigma_t80,
+                    rise_int_5,
+                    force_l_dot_t261,
+                    force_l_ddot_t196,
+                    lyapunov_dot_t144,
+                )
+            } else {
+                let (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    sigma_int_t19,
+                    force_l_dot_t285,
+                    force_l_ddot_t214,
+                    lyapunov_dot_t172,
+                ): (f64, f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
+                    let sigma_int_t16 = 0.5 * sigma_int_t15;
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0, e_p_2)
+                } else {
+                    let (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        sigma_int_t18,
+                        force_l_dot_t284,
+                        force_l_ddot_t213,
+                        lyapunov_dot_t171,
+                    ): (f64, f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
+                        let rise_t123 = rise_t122 * rise_t122;
+                        let rise_t124 = rise_t123 * rise_t123;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let rise_10 = 1.0 - rise_t134;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
+                        let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let rise_int_t105 = 0.5 * switch_10;
+                        let rise_int_t106 = 0.125 + rise_int_t105;
+                        let rise_int_t107 = switch_10 * switch_10;
+                        let rise_int_t108 = 0.5 * rise_int_t107;
+                        let rise_int_t109 = rise_int_t106 + rise_int_t108;
+                        let rise_int_t110 = switch_10 * rise_int_t107;
+                        let rise_int_t111 = rise_int_t107 * rise_int_t107;
+                        let rise_int_t112 = rise_int_t110 * rise_int_t111;
+                        let rise_int_t113 = -3.0 * rise_int_t112;
+                        let rise_int_t114 = rise_int_t109 + rise_int_t113;
+                        let rise_int_t115 = rise_int_t111 * rise_int_t111;
+                        let rise_int_t116 = 7.5 * rise_int_t115;
+                        let rise_int_t117 = rise_int_t114 + rise_int_t116;
+                        let rise_int_t118 = switch_10 * rise_int_t115;
+                        let rise_int_t119 = -7.5 * rise_int_t118;
+                        let rise_int_t120 = rise_int_t117 + rise_int_t119;
+                        let rise_int_t121 = rise_int_t107 * rise_int_t115;
+                        let rise_int_t122 = 3.5 * rise_int_t121;
+                        let rise_int_t123 = rise_int_t120 + rise_int_t122;
+                        let rise_int_t124 = rise_int_t110 * rise_int_t115;
+                        let rise_int_t125 = -0.6363636363636364 * rise_int_t124;
+                        let rise_int_6 = rise_int_t123 + rise_int_t125;
+                        let force_l_dot_t262 = rise_t122 * u_d_sigma_t81;
+                        let force_l_dot_t263 = -4.0 * force_l_dot_t262;
+                        let force_l_dot_t264 = force_l_dot_t263 - rise_t124;
+                        let force_l_dot_t265 = -2.0 * force_l_dot_t264;
+                        let force_l_dot_t266 = -2.0 * force_l_dot_t262;
+                        let force_l_dot_t267 = -3.0 * rise_t124;
+                        let force_l_dot_t268 = force_l_dot_t266 + force_l_dot_t267;
+                        let force_l_dot_t269 = -4.0 * force_l_dot_t268;
+                        let force_l_dot_t270 = force_l_dot_t265 + force_l_dot_t269;
+                        let force_l_dot_t271 = 14.0 * switch_10;
+                        let force_l_dot_t272 = u_d_sigma_t87 + force_l_dot_t271;
+                        let force_l_dot_t273 = u_d_sigma_t87 + force_l_dot_t272;
+                        let force_l_dot_t274 = switch_10 * force_l_dot_t273;
+                        let force_l_dot_t275 = u_d_sigma_t89 + force_l_dot_t274;
+                        let force_l_dot_t276 = u_d_sigma_t89 + force_l_dot_t275;
+                        let force_l_dot_t277 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_l_dot_t278 = rise_t133 * force_l_dot_t270;
+                        let force_l_dot_t279 = force_l_dot_t277 + force_l_dot_t278;
+                        let force_l_dot_t280 = rise_t125 * force_l_dot_t276;
+                        let force_l_dot_t281 = force_l_dot_t277 + force_l_dot_t280;
+                        let force_l_dot_t282 = force_l_dot_t279 + force_l_dot_t281;
+                        let force_l_dot_t283 = -force_l_dot_t282;
+                        let force_l_ddot_t197 = 42.0 * switch_10;
+                        let force_l_ddot_t198 = force_l_dot_t273 + force_l_ddot_t197;
+                        let force_l_ddot_t199 = force_l_dot_t273 + force_l_ddot_t198;
+                        let force_l_ddot_t200 = force_l_dot_t273 + force_l_ddot_t199;
+                        let force_l_ddot_t201 = u_d_sigma_t91 * force_l_dot_t270;
+                        let force_l_ddot_t202 = u_d_sigma_t86 * force_l_dot_t276;
+                        let force_l_ddot_t203 = force_l_ddot_t201 + force_l_ddot_t202;
+                        let force_l_ddot_t204 = rise_t133 * u_d_sigma_t81;
+                        let force_l_ddot_t205 = -120.0 * force_l_ddot_t204;
+                        let force_l_ddot_t206 = force_l_ddot_t201 + force_l_ddot_t205;
+                        let force_l_ddot_t207 = force_l_ddot_t203 + force_l_ddot_t206;
+                        let force_l_ddot_t208 = rise_t125 * force_l_ddot_t200;
+                        let force_l_ddot_t209 = force_l_ddot_t202 + force_l_ddot_t208;
+                        let force_l_ddot_t210 = force_l_ddot_t203 + force_l_ddot_t209;
+                        let force_l_ddot_t211 = force_l_ddot_t207 + force_l_ddot_t210;
+                        let force_l_ddot_t212 = -force_l_ddot_t211;
+                        let lyapunov_dot_t145 = rise_int_t107 * rise_int_t111;
+                        let lyapunov_dot_t146 = 3.0 * lyapunov_dot_t145;
+                        let lyapunov_dot_t147 = rise_int_t110 * rise_int_t110;
+                        let lyapunov_dot_t148 = 4.0 * lyapunov_dot_t147;
+                        let lyapunov_dot_t149 = lyapunov_dot_t146 + lyapunov_dot_t148;
+                        let lyapunov_dot_t150 = -3.0 * lyapunov_dot_t149;
+                        let lyapunov_dot_t151 = e_p_2 + lyapunov_dot_t150;
+                        let lyapunov_dot_t152 = 60.0 * rise_int_t112;
+                        let lyapunov_dot_t153 = lyapunov_dot_t151 + lyapunov_dot_t152;
+                        let lyapunov_dot_t154 = switch_10 * rise_int_t112;
+                        let lyapunov_dot_t155 = 8.0 * lyapunov_dot_t154;
+                        let lyapunov_dot_t156 = rise_int_t115 + lyapunov_dot_t155;
+                        let lyapunov_dot_t157 = -7.5 * lyapunov_dot_t156;
+                        let lyapunov_dot_t158 = lyapunov_dot_t153 + lyapunov_dot_t157;
+                        let lyapunov_dot_t159 = 2.0 * rise_int_t118;
+                        let lyapunov_dot_t160 = rise_int_t107 * rise_int_t112;
+                        let lyapunov_dot_t161 = 8.0 * lyapunov_dot_t160;
+                        let lyapunov_dot_t162 = lyapunov_dot_t159 + lyapunov_dot_t161;
+                        let lyapunov_dot_t163 = 3.5 * lyapunov_dot_t162;
+                        let lyapunov_dot_t164 = lyapunov_dot_t158 + lyapunov_dot_t163;
+                        let lyapunov_dot_t165 = 3.0 * rise_int_t121;
+                        let lyapunov_dot_t166 = rise_int_t110 * rise_int_t112;
+                        let lyapunov_dot_t167 = 8.0 * lyapunov_dot_t166;
+                        let lyapunov_dot_t168 = lyapunov_dot_t165 + lyapunov_dot_t167;
+                        let lyapunov_dot_t169 = -0.6363636363636364 * lyapunov_dot_t168;
+                        let lyapunov_dot_t170 = lyapunov_dot_t164 + lyapunov_dot_t169;
+                        (
+                            rise_10,
+                            u_d_sigma_t95,
+                            rise_int_6,
+                            force_l_dot_t283,
+                            force_l_ddot_t212,
+                            lyapunov_dot_t170,
+                        )
+                    } else {
+                        let sigma_int_t17 = e_p_2 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t17, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        sigma_int_t18,
+                        force_l_dot_t284,
+                        force_l_ddot_t213,
+                        lyapunov_dot_t171,
+                    )
+                };
+                (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    sigma_int_t19,
+                    force_l_dot_t285,
+                    force_l_ddot_t214,
+                    lyapunov_dot_t172,
+                )
+            };
+            (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                sigma_int_t20,
+                force_l_dot_t286,
+                force_l_ddot_t215,
+                lyapunov_dot_t173,
+            )
+        };
+        let lyapunov_t6 = params.k * sigma_int_3;
+        let lyapunov_dot_formula_t6 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t7 = u_sigma_3 * lyapunov_dot_formula_t6;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let psi_t12 = omega_5_excess_3 * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let force_l_t17 = params.k * psi_3;
+        let force_l_t18 = u_sigma_3 * force_l_t17;
+        let force_l_t19 = force_l_t18 * force_l_t2;
+        let force_l_t20 = u_d_sigma_3 * e_v_2;
+        let force_l_t21 = force_l_t2 * force_l_t20;
+        let force_l_dot_t288 = e_v_2 * force_l_dot_t287;
+        let force_l_dot_t289 = psi_t11 * psi_t11;
+        let force_l_dot_t290 = psi_t14 * psi_t14;
+        let force_l_dot_t291 = force_l_t17 * force_l_t20;
+        let force_l_dot_t292 = e_v_2 * force_l_dot_t288;
+        let force_l_ddot_t217 = e_v_2 * force_l_ddot_t216;
+        let force_l_ddot_t218 = e_v_2 * force_l_ddot_t217;
+        let (sigma_3, force_l_dot_t326, force_l_ddot_t265): (f64, f64, f64) = if lyapunov_z_3
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t11, force_l_dot_t325, force_l_ddot_t264): (f64, f64, f64) = if lyapunov_z_3
+                < -0.5
+            {
+                let rise_t135 = -0.5 - lyapunov_z_3;
+                let rise_t136 = 1.0 - rise_t135;
+                let rise_t137 = rise_t136 * rise_t136;
+                let rise_t138 = rise_t137 * rise_t137;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
+                let force_l_dot_t293 = rise_t136 * rise_t137;
+                let force_l_dot_t294 = rise_t136 * rise_t138;
+                let force_l_dot_t295 = 2.0 * force_l_dot_t294;
+                let force_l_dot_t296 = rise_t137 * force_l_dot_t293;
+                let force_l_dot_t297 = 4.0 * force_l_dot_t296;
+                let force_l_dot_t298 = force_l_dot_t295 + force_l_dot_t297;
+                let force_l_dot_t299 = -7.0 * rise_t135;
+                let force_l_dot_t300 = force_l_dot_t299 - rise_t141;
+                let force_l_dot_t301 = rise_t135 * force_l_dot_t300;
+                let force_l_dot_t302 = force_l_dot_t301 - rise_t143;
+                let force_l_dot_t303 = rise_t135 * force_l_dot_t302;
+                let force_l_dot_t304 = force_l_dot_t303 - rise_t145;
+                let force_l_dot_t305 = rise_t147 * force_l_dot_t298;
+                let force_l_dot_t306 = rise_t139 * force_l_dot_t304;
+                let force_l_dot_t307 = force_l_dot_t305 + force_l_dot_t306;
+                let force_l_ddot_t219 = rise_t136 * force_l_dot_t293;
+                let force_l_ddot_t220 = 4.0 * force_l_ddot_t219;
+                let force_l_ddot_t221 = rise_t138 + force_l_ddot_t220;
+                let force_l_ddot_t222 = 2.0 * force_l_ddot_t221;
+                let force_l_ddot_t223 = 2.0 * force_l_ddot_t219;
+                let force_l_ddot_t224 = 3.0 * rise_t138;
+                let force_l_ddot_t225 = force_l_ddot_t223 + force_l_ddot_t224;
+                let force_l_ddot_t226 = 4.0 * force_l_ddot_t225;
+                let force_l_ddot_t227 = force_l_ddot_t222 + force_l_ddot_t226;
+                let force_l_ddot_t228 = 14.0 * rise_t135;
+                let force_l_ddot_t229 = force_l_ddot_t228 - force_l_dot_t300;
+                let force_l_ddot_t230 = force_l_ddot_t229 - force_l_dot_t300;
+                let force_l_ddot_t231 = rise_t135 * force_l_ddot_t230;
+                let force_l_ddot_t232 = force_l_ddot_t231 - force_l_dot_t302;
+                let force_l_ddot_t233 = force_l_ddot_t232 - force_l_dot_t302;
+                let force_l_ddot_t234 = force_l_dot_t298 * force_l_dot_t304;
+                let force_l_ddot_t235 = rise_t147 * force_l_ddot_t227;
+                let force_l_ddot_t236 = force_l_ddot_t234 + force_l_ddot_t235;
+                let force_l_ddot_t237 = rise_t139 * force_l_ddot_t233;
+                let force_l_ddot_t238 = force_l_ddot_t234 + force_l_ddot_t237;
+                let force_l_ddot_t239 = force_l_ddot_t236 + force_l_ddot_t238;
+                (sigma_t8, force_l_dot_t307, force_l_ddot_t239)
+            } else {
+                let (sigma_t10, force_l_dot_t324, force_l_ddot_t263): (f64, f64, f64) = if lyapunov_z_3
+                    <= 0.5
+                {
+                    (lyapunov_z_3, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t9,
+                        force_l_dot_t323,
+                        force_l_ddot_t262,
+                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
+                        let rise_t150 = rise_t149 * rise_t149;
+                        let rise_t151 = rise_t150 * rise_t150;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let rise_t161 = rise_t152 * rise_t160;
+                        let rise_12 = 1.0 - rise_t161;
+                        let force_l_dot_t308 = rise_t149 * rise_t150;
+                        let force_l_dot_t309 = rise_t149 * rise_t151;
+                        let force_l_dot_t310 = -2.0 * force_l_dot_t309;
+                        let force_l_dot_t311 = rise_t150 * force_l_dot_t308;
+                        let force_l_dot_t312 = -4.0 * force_l_dot_t311;
+                        let force_l_dot_t313 = force_l_dot_t310 + force_l_dot_t312;
+                        let force_l_dot_t314 = rise_t153 + rise_t154;
+                        let force_l_dot_t315 = switch_28 * force_l_dot_t314;
+                        let force_l_dot_t316 = rise_t156 + force_l_dot_t315;
+                        let force_l_dot_t317 = switch_28 * force_l_dot_t316;
+                        let force_l_dot_t318 = rise_t158 + force_l_dot_t317;
+                        let force_l_dot_t319 = rise_t160 * force_l_dot_t313;
+                        let force_l_dot_t320 = rise_t152 * force_l_dot_t318;
+                        let force_l_dot_t321 = force_l_dot_t319 + force_l_dot_t320;
+                        let force_l_dot_t322 = -force_l_dot_t321;
+                        let force_l_ddot_t240 = rise_t149 * force_l_dot_t308;
+                        let force_l_ddot_t241 = -4.0 * force_l_ddot_t240;
+                        let force_l_ddot_t242 = force_l_ddot_t241 - rise_t151;
+                        let force_l_ddot_t243 = -2.0 * force_l_ddot_t242;
+                        let force_l_ddot_t244 = -2.0 * force_l_ddot_t240;
+                        let force_l_ddot_t245 = -3.0 * rise_t151;
+                        let force_l_ddot_t246 = force_l_ddot_t244 + force_l_ddot_t245;
+                        let force_l_ddot_t247 = -4.0 * force_l_ddot_t246;
+                        let force_l_ddot_t248 = force_l_ddot_t243 + force_l_ddot_t247;
+                        let force_l_ddot_t249 = 14.0 * switch_28;
+                        let force_l_ddot_t250 = force_l_dot_t314 + force_l_ddot_t249;
+                        let force_l_ddot_t251 = force_l_dot_t314 + force_l_ddot_t250;
+                        let force_l_ddot_t252 = switch_28 * force_l_ddot_t251;
+                        let force_l_ddot_t253 = force_l_dot_t316 + force_l_ddot_t252;
+                        let force_l_ddot_t254 = force_l_dot_t316 + force_l_ddot_t253;
+                        let force_l_ddot_t255 = force_l_dot_t313 * force_l_dot_t318;
+                        let force_l_ddot_t256 = rise_t160 * force_l_ddot_t248;
+                        let force_l_ddot_t257 = force_l_ddot_t255 + force_l_ddot_t256;
+                        let force_l_ddot_t258 = rise_t152 * force_l_ddot_t254;
+                        let force_l_ddot_t259 = force_l_ddot_t255 + force_l_ddot_t258;
+                        let force_l_ddot_t260 = force_l_ddot_t257 + force_l_ddot_t259;
+                        let force_l_ddot_t261 = -force_l_ddot_t260;
+                        (rise_12, force_l_dot_t322, force_l_ddot_t261)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t9, force_l_dot_t323, force_l_ddot_t262)
+                };
+                (sigma_t10, force_l_dot_t324, force_l_ddot_t263)
+            };
+            (sigma_t11, force_l_dot_t325, force_l_ddot_t264)
+        };
+        let force_l_t22 = sigma_3 + force_l_t19;
+        let force_l_t23 = force_l_t22 + force_l_t21;
+        let force_l_2 = g_star_2 - force_l_t23;
+        let tension_t3 = state.r_l[2] * force_l_2;
+        let tension = tension_t2 + tension_t3;
+        let r_star_t3 = force_l_2 * force_l_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrt(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_0 = force_l_0 * r_star_t6;
+        let r_star_1 = force_l_1 * r_star_t6;
+        let r_star_2 = force_l_2 * r_star_t6;
+        let force_l_dot_t327 = state.r_l[0] * tension;
+        let force_l_dot_t328 = force_l_dot_t327 - p_star[2][0];
+        let force_l_dot_t329 = u_d_omega_t15 * force_l_dot_t328;
+        let force_l_dot_t330 = force_l_dot_t328 + force_l_dot_t329;
+        let force_l_dot_t331 = force_l_dot_t21 * force_l_dot_t328;
+        let force_l_dot_t332 = force_l_t6 + force_l_dot_t330;
+        let force_l_dot_t333 = force_l_dot_t154 * force_l_dot_t332;
+        let force_l_dot_t334 = force_l_t6 + force_l_dot_t328;
+        let force_l_dot_t335 = force_l_dot_t117 * force_l_dot_t334;
+        let force_l_dot_t336 = psi_t1 * force_l_dot_t329;
+        let force_l_dot_t337 = omega_5_excess * force_l_dot_t335;
+        let force_l_dot_t338 = force_l_dot_t336 - force_l_dot_t337;
+        let force_l_dot_t339 = force_l_dot_t118 * force_l_dot_t338;
+        let force_l_dot_t341: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_dot_t340 = -force_l_dot_t339;
+            force_l_dot_t340
+        };
+        let force_l_dot_t342 = params.k * force_l_dot_t341;
+        let force_l_dot_t343 = u_sigma * force_l_dot_t342;
+        let force_l_dot_t344 = force_l_dot_t119 + force_l_dot_t343;
+        let force_l_dot_t345 = force_l_dot_t22 * force_l_dot_t331;
+        let force_l_dot_t346 = force_l_t0 * force_l_dot_t344;
+        let force_l_dot_t347 = force_l_t4 * force_l_dot_t345;
+        let force_l_dot_t348 = force_l_dot_t346 - force_l_dot_t347;
+        let force_l_dot_t349 = force_l_dot_t333 + force_l_dot_t348;
+        let force_l_dot_t350 = u_d_sigma * force_l_dot_t328;
+        let force_l_dot_t351 = force_l_dot_t120 + force_l_dot_t350;
+        let force_l_dot_t352 = force_l_t6 * force_l_dot_t345;
+        let force_l_dot_t353 = force_l_t0 * force_l_dot_t351;
+        let force_l_dot_t354 = force_l_dot_t353 - force_l_dot_t352;
+        let force_l_dot_t355 = force_l_dot_t349 + force_l_dot_t354;
+        let force_l_dot_0 = p_star[3][0] - force_l_dot_t355;
+        let force_l_dot_t356 = state.r_l[1] * tension;
+        let force_l_dot_t357 = force_l_dot_t356 - p_star[2][1];
+        let force_l_dot_t358 = u_d_omega_t31 * force_l_dot_t357;
+        let force_l_dot_t359 = force_l_dot_t357 + force_l_dot_t358;
+        let force_l_dot_t360 = force_l_dot_t44 * force_l_dot_t357;
+        let force_l_dot_t361 = force_l_t13 + force_l_dot_t359;
+        let force_l_dot_t362 = force_l_dot_t240 * force_l_dot_t361;
+        let force_l_dot_t363 = force_l_t13 + force_l_dot_t357;
+        let force_l_dot_t364 = force_l_dot_t203 * force_l_dot_t363;
+        let force_l_dot_t365 = psi_t6 * force_l_dot_t358;
+        let force_l_dot_t366 = omega_5_excess_2 * force_l_dot_t364;
+        let force_l_dot_t367 = force_l_dot_t365 - force_l_dot_t366;
+        let force_l_dot_t368 = force_l_dot_t204 * force_l_dot_t367;
+        let force_l_dot_t370: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_dot_t369 = -force_l_dot_t368;
+            force_l_dot_t369
+        };
+        let force_l_dot_t371 = params.k * force_l_dot_t370;
+        let force_l_dot_t372 = u_sigma_2 * force_l_dot_t371;
+        let force_l_dot_t373 = force_l_dot_t205 + force_l_dot_t372;
+        let force_l_dot_t374 = force_l_dot_t45 * force_l_dot_t360;
+        let force_l_dot_t375 = force_l_t1 * force_l_dot_t373;
+        let force_l_dot_t376 = force_l_t11 * force_l_dot_t374;
+        let force_l_dot_t377 = force_l_dot_t375 - force_l_dot_t376;
+        let force_l_dot_t378 = force_l_dot_t362 + force_l_dot_t377;
+        let force_l_dot_t379 = u_d_sigma_2 * force_l_dot_t357;
+        let force_l_dot_t380 = force_l_dot_t206 + force_l_dot_t379;
+        let force_l_dot_t381 = force_l_t13 * force_l_dot_t374;
+        let force_l_dot_t382 = force_l_t1 * force_l_dot_t380;
+        let force_l_dot_t383 = force_l_dot_t382 - force_l_dot_t381;
+        let force_l_dot_t384 = force_l_dot_t378 + force_l_dot_t383;
+        let force_l_dot_1 = p_star[3][1] - force_l_dot_t384;
+        let force_l_dot_t385 = state.r_l[2] * tension;
+        let force_l_dot_t386 = force_l_dot_t385 - params.g;
+        let force_l_dot_t387 = force_l_dot_t386 - p_star[2][2];
+        let force_l_dot_t388 = u_d_omega_t47 * force_l_dot_t387;
+        let force_l_dot_t389 = force_l_dot_t387 + force_l_dot_t388;
+        let force_l_dot_t390 = force_l_dot_t67 * force_l_dot_t387;
+        let force_l_dot_t391 = force_l_t20 + force_l_dot_t389;
+        let force_l_dot_t392 = force_l_dot_t326 * force_l_dot_t391;
+        let force_l_dot_t393 = force_l_t20 + force_l_dot_t387;
+        let force_l_dot_t394 = force_l_dot_t289 * force_l_dot_t393;
+        let force_l_dot_t395 = psi_t11 * force_l_dot_t388;
+        let force_l_dot_t396 = omega_5_excess_3 * force_l_dot_t394;
+        let force_l_dot_t397 = force_l_dot_t395 - force_l_dot_t396;
+        let force_l_dot_t398 = force_l_dot_t290 * force_l_dot_t397;
+        let force_l_dot_t400: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_dot_t399 = -force_l_dot_t398;
+            force_l_dot_t399
+        };
+        let force_l_dot_t401 = params.k * force_l_dot_t400;
+        let force_l_dot_t402 = u_sigma_3 * force_l_dot_t401;
+        let force_l_dot_t403 = force_l_dot_t291 + force_l_dot_t402;
+        let force_l_dot_t404 = force_l_dot_t68 * force_l_dot_t390;
+        let force_l_dot_t405 = force_l_t2 * force_l_dot_t403;
+        let force_l_dot_t406 = force_l_t18 * force_l_dot_t404;
+        let force_l_dot_t407 = force_l_dot_t405 - force_l_dot_t406;
+        let force_l_dot_t408 = force_l_dot_t392 + force_l_dot_t407;
+        let force_l_dot_t409 = u_d_sigma_3 * force_l_dot_t387;
+        let force_l_dot_t410 = force_l_dot_t292 + force_l_dot_t409;
+        let force_l_dot_t411 = force_l_t20 * force_l_dot_t404;
+        let force_l_dot_t412 = force_l_t2 * force_l_dot_t410;
+        let force_l_dot_t413 = force_l_dot_t412 - force_l_dot_t411;
+        let force_l_dot_t414 = force_l_dot_t408 + force_l_dot_t413;
+        let force_l_dot_2 = p_star[3][2] - force_l_dot_t414;
+        let force_l_ddot_t266 = r_l_dot_2 * force_l_2;
+        let force_l_ddot_t267 = r_l_dot_0 * tension;
+        let force_l_ddot_t268 = force_l_t6 * force_l_dot_t342;
+        let force_l_ddot_t269 = force_l_dot_t116 * force_l_dot_t328;
+        let force_l_ddot_t270 = state.r_l[0] * force_l_dot_0;
+        let force_l_ddot_t271 = force_l_ddot_t96 + force_l_ddot_t270;
+        let force_l_ddot_t272 = state.r_l[1] * force_l_dot_1;
+        let force_l_ddot_t273 = force_l_ddot_t181 + force_l_ddot_t272;
+        let force_l_ddot_t274 = force_l_ddot_t271 + force_l_ddot_t273;
+        let force_l_ddot_t275 = state.r_l[2] * force_l_dot_2;
+        let force_l_ddot_t276 = force_l_ddot_t266 + force_l_ddot_t275;
+        let force_l_ddot_t277 = force_l_ddot_t274 + force_l_ddot_t276;
+        let force_l_ddot_t278 = force_l_dot_t115 * force_l_dot_t328;
+        let force_l_ddot_t279 = force_l_ddot_t48 + force_l_ddot_t278;
+        let force_l_ddot_t280 = force_l_dot_t328 * force_l_ddot_t3;
+        let force_l_ddot_t281 = force_l_dot_t332 * force_l_ddot_t95;
+        let force_l_ddot_t282 = force_l_t3 * force_l_dot_t351;
+        let force_l_ddot_t283 = force_l_ddot_t268 + force_l_ddot_t282;
+        let force_l_ddot_t284 = force_l_t0 * force_l_dot_t345;
+        let force_l_ddot_t285 = e_v_0 * force_l_ddot_t279;
+        let force_l_ddot_t286 = force_l_ddot_t269 + force_l_ddot_t285;
+        let force_l_ddot_t287 = state.r_l[0] * force_l_ddot_t277;
+        let force_l_ddot_t288 = force_l_ddot_t267 + force_l_ddot_t287;
+        let force_l_ddot_t289 = force_l_ddot_t288 - p_star[3][0];
+        let force_l_ddot_t290 = force_l_dot_t328 * force_l_dot_t331;
+        let force_l_ddot_t291 = u_d_omega_t15 * force_l_ddot_t289;
+        let force_l_ddot_t292 = force_l_ddot_t290 + force_l_ddot_t291;
+        let force_l_ddot_t293 = force_l_ddot_t289 + force_l_ddot_t292;
+        let force_l_ddot_t294 = force_l_dot_t328 * force_l_ddot_t280;
+        let force_l_ddot_t295 = force_l_dot_t21 * force_l_ddot_t289;
+        let force_l_ddot_t296 = force_l_ddot_t294 + force_l_ddot_t295;
+        let force_l_ddot_t297 = force_l_dot_t351 + force_l_ddot_t293;
+        let force_l_ddot_t298 = force_l_dot_t332 * force_l_ddot_t281;
+        let force_l_ddot_t299 = force_l_dot_t154 * force_l_ddot_t297;
+        let force_l_ddot_t300 = force_l_ddot_t298 + force_l_ddot_t299;
+        let force_l_ddot_t319: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_ddot_t301 = psi_t1 * force_l_dot_t335;
+            let force_l_ddot_t302 = psi_t4 * force_l_dot_t339;
+            let force_l_ddot_t303 = force_l_dot_t351 + force_l_ddot_t289;
+            let force_l_ddot_t304 = force_l_dot_t334 * force_l_ddot_t301;
+            let force_l_ddot_t305 = -2.0 * force_l_ddot_t304;
+            let force_l_ddot_t306 = force_l_dot_t117 * force_l_ddot_t303;
+            let force_l_ddot_t307 = force_l_ddot_t305 + force_l_ddot_t306;
+            let force_l_ddot_t308 = force_l_dot_t329 * force_l_dot_t335;
+            let force_l_ddot_t309 = psi_t1 * force_l_ddot_t292;
+            let force_l_ddot_t310 = force_l_ddot_t309 - force_l_ddot_t308;
+            let force_l_ddot_t311 = omega_5_excess * force_l_ddot_t307;
+            let force_l_ddot_t312 = force_l_ddot_t308 + force_l_ddot_t311;
+            let force_l_ddot_t313 = force_l_ddot_t310 - force_l_ddot_t312;
+            let force_l_ddot_t314 = force_l_dot_t338 * force_l_ddot_t302;
+            let force_l_ddot_t315 = -2.0 * force_l_ddot_t314;
+            let force_l_ddot_t316 = force_l_dot_t118 * force_l_ddot_t313;
+            let force_l_ddot_t317 = force_l_ddot_t315 + force_l_ddot_t316;
+            let force_l_ddot_t318 = -force_l_ddot_t317;
+            force_l_ddot_t318
+        };
+        let force_l_ddot_t320 = params.k * force_l_ddot_t319;
+        let force_l_ddot_t321 = u_sigma * force_l_ddot_t320;
+        let force_l_ddot_t322 = force_l_ddot_t268 + force_l_ddot_t321;
+        let force_l_ddot_t323 = force_l_ddot_t283 + force_l_ddot_t322;
+        let force_l_ddot_t324 = force_l_dot_t331 * force_l_ddot_t284;
+        let force_l_ddot_t325 = -2.0 * force_l_ddot_t324;
+        let force_l_ddot_t326 = force_l_dot_t22 * force_l_ddot_t296;
+        let force_l_ddot_t327 = force_l_ddot_t325 + force_l_ddot_t326;
+        let force_l_ddot_t328 = force_l_dot_t344 * force_l_dot_t345;
+        let force_l_ddot_t329 = force_l_t0 * force_l_ddot_t323;
+        let force_l_ddot_t330 = force_l_ddot_t329 - force_l_ddot_t328;
+        let force_l_ddot_t331 = force_l_t4 * force_l_ddot_t327;
+        let force_l_ddot_t332 = force_l_ddot_t328 + force_l_ddot_t331;
+        let force_l_ddot_t333 = force_l_ddot_t330 - force_l_ddot_t332;
+        let force_l_ddot_t334 = force_l_ddot_t300 + force_l_ddot_t333;
+        let force_l_ddot_t335 = u_d_sigma * force_l_ddot_t289;
+        let force_l_ddot_t336 = force_l_ddot_t269 + force_l_ddot_t335;
+        let force_l_ddot_t337 = force_l_ddot_t286 + force_l_ddot_t336;
+        let force_l_ddot_t338 = force_l_dot_t345 * force_l_dot_t351;
+        let force_l_ddot_t339 = force_l_t6 * force_l_ddot_t327;
+        let force_l_ddot_t340 = force_l_ddot_t338 + force_l_ddot_t339;
+        let force_l_ddot_t341 = force_l_t0 * force_l_ddot_t337;
+        let force_l_ddot_t342 = force_l_ddot_t341 - force_l_ddot_t338;
+        let force_l_ddot_t343 = force_l_ddot_t342 - force_l_ddot_t340;
+        let force_l_ddot_t344 = force_l_ddot_t334 + force_l_ddot_t343;
+        let force_l_ddot_0 = p_star[4][0] - force_l_ddot_t344;
+        let force_l_ddot_t345 = r_l_dot_1 * tension;
+        let force_l_ddot_t346 = force_l_t13 * force_l_dot_t371;
+        let force_l_ddot_t347 = force_l_dot_t202 * force_l_dot_t357;
+        let force_l_ddot_t348 = force_l_dot_t201 * force_l_dot_t357;
+        let force_l_ddot_t349 = force_l_ddot_t133 + force_l_ddot_t348;
+        let force_l_ddot_t350 = force_l_dot_t357 * force_l_ddot_t7;
+        let force_l_ddot_t351 = force_l_dot_t361 * force_l_ddot_t180;
+        let force_l_ddot_t352 = force_l_t10 * force_l_dot_t380;
+        let force_l_ddot_t353 = force_l_ddot_t346 + force_l_ddot_t352;
+        let force_l_ddot_t354 = force_l_t1 * force_l_dot_t374;
+        let force_l_ddot_t355 = e_v_1 * force_l_ddot_t349;
+        let force_l_ddot_t356 = force_l_ddot_t347 + force_l_ddot_t355;
+        let force_l_ddot_t357 = state.r_l[1] * force_l_ddot_t277;
+        let force_l_ddot_t358 = force_l_ddot_t345 + force_l_ddot_t357;
+        let force_l_ddot_t359 = force_l_ddot_t358 - p_star[3][1];
+        let force_l_ddot_t360 = force_l_dot_t357 * force_l_dot_t360;
+        let force_l_ddot_t361 = u_d_omega_t31 * force_l_ddot_t359;
+        let force_l_ddot_t362 = force_l_ddot_t360 + force_l_ddot_t361;
+        let force_l_ddot_t363 = force_l_ddot_t359 + force_l_ddot_t362;
+        let force_l_ddot_t364 = force_l_dot_t357 * force_l_ddot_t350;
+        let force_l_ddot_t365 = force_l_dot_t44 * force_l_ddot_t359;
+        let force_l_ddot_t366 = force_l_ddot_t364 + force_l_ddot_t365;
+        let force_l_ddot_t367 = force_l_dot_t380 + force_l_ddot_t363;
+        let force_l_ddot_t368 = force_l_dot_t361 * force_l_ddot_t351;
+        let force_l_ddot_t369 = force_l_dot_t240 * force_l_ddot_t367;
+        let force_l_ddot_t370 = force_l_ddot_t368 + force_l_ddot_t369;
+        let force_l_ddot_t389: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_ddot_t371 = psi_t6 * force_l_dot_t364;
+            let force_l_ddot_t372 = psi_t9 * force_l_dot_t368;
+            let force_l_ddot_t373 = force_l_dot_t380 + force_l_ddot_t359;
+            let force_l_ddot_t374 = force_l_dot_t363 * force_l_ddot_t371;
+            let force_l_ddot_t375 = -2.0 * force_l_ddot_t374;
+            let force_l_ddot_t376 = force_l_dot_t203 * force_l_ddot_t373;
+            let force_l_ddot_t377 = force_l_ddot_t375 + force_l_ddot_t376;
+            let force_l_ddot_t378 = force_l_dot_t358 * force_l_dot_t364;
+            let force_l_ddot_t379 = psi_t6 * force_l_ddot_t362;
+            let force_l_ddot_t380 = force_l_ddot_t379 - force_l_ddot_t378;
+            let force_l_ddot_t381 = omega_5_excess_2 * force_l_ddot_t377;
+            let force_l_ddot_t382 = force_l_ddot_t378 + force_l_ddot_t381;
+            let force_l_ddot_t383 = force_l_ddot_t380 - force_l_ddot_t382;
+            let force_l_ddot_t384 = force_l_dot_t367 * force_l_ddot_t372;
+            let force_l_ddot_t385 = -2.0 * force_l_ddot_t384;
+            let force_l_ddot_t386 = force_l_dot_t204 * force_l_ddot_t383;
+            let force_l_ddot_t387 = force_l_ddot_t385 + force_l_ddot_t386;
+            let force_l_ddot_t388 = -force_l_ddot_t387;
+            force_l_ddot_t388
+        };
+        let force_l_ddot_t390 = params.k * force_l_ddot_t389;
+        let force_l_ddot_t391 = u_sigma_2 * force_l_ddot_t390;
+        let force_l_ddot_t392 = force_l_ddot_t346 + force_l_ddot_t391;
+        let force_l_ddot_t393 = force_l_ddot_t353 + force_l_ddot_t392;
+        let force_l_ddot_t394 = force_l_dot_t360 * force_l_ddot_t354;
+        let force_l_ddot_t395 = -2.0 * force_l_ddot_t394;
+        let force_l_ddot_t396 = force_l_dot_t45 * force_l_ddot_t366;
+        let force_l_ddot_t397 = force_l_ddot_t395 + force_l_ddot_t396;
+        let force_l_ddot_t398 = force_l_dot_t373 * force_l_dot_t374;
+        let force_l_ddot_t399 = force_l_t1 * force_l_ddot_t393;
+        let force_l_ddot_t400 = force_l_ddot_t399 - force_l_ddot_t398;
+        let force_l_ddot_t401 = force_l_t11 * force_l_ddot_t397;
+        let force_l_ddot_t402 = force_l_ddot_t398 + force_l_ddot_t401;
+        let force_l_ddot_t403 = force_l_ddot_t400 - force_l_ddot_t402;
+        let force_l_ddot_t404 = force_l_ddot_t370 + force_l_ddot_t403;
+        let force_l_ddot_t405 = u_d_sigma_2 * force_l_ddot_t359;
+        let force_l_ddot_t406 = force_l_ddot_t347 + force_l_ddot_t405;
+        let force_l_ddot_t407 = force_l_ddot_t356 + force_l_ddot_t406;
+        let force_l_ddot_t408 = force_l_dot_t374 * force_l_dot_t380;
+        let force_l_ddot_t409 = force_l_t13 * force_l_ddot_t397;
+        let force_l_ddot_t410 = force_l_ddot_t408 + force_l_ddot_t409;
+        let force_l_ddot_t411 = force_l_t1 * force_l_ddot_t407;
+        let force_l_ddot_t412 = force_l_ddot_t411 - force_l_ddot_t408;
+        let force_l_ddot_t413 = force_l_ddot_t412 - force_l_ddot_t410;
+        let force_l_ddot_t414 = force_l_ddot_t404 + force_l_ddot_t413;
+        let force_l_ddot_1 = p_star[4][1] - force_l_ddot_t414;
+        let force_l_ddot_t415 = r_l_dot_2 * tension;
+        let force_l_ddot_t416 = force_l_t20 * force_l_dot_t401;
+        let force_l_ddot_t417 = force_l_dot_t288 * force_l_dot_t387;
+        let force_l_ddot_t418 = force_l_dot_t287 * force_l_dot_t387;
+        let force_l_ddot_t419 = force_l_ddot_t218 + force_l_ddot_t418;
+        let force_l_ddot_t420 = force_l_dot_t387 * force_l_ddot_t11;
+        let force_l_ddot_t421 = force_l_dot_t391 * force_l_ddot_t265;
+        let force_l_ddot_t422 = force_l_t17 * force_l_dot_t410;
+        let force_l_ddot_t423 = force_l_ddot_t416 + force_l_ddot_t422;
+        let force_l_ddot_t424 = force_l_t2 * force_l_dot_t404;
+        let force_l_ddot_t425 = e_v_2 * force_l_ddot_t419;
+        let force_l_ddot_t426 = force_l_ddot_t417 + force_l_ddot_t425;
+        let force_l_ddot_t427 = state.r_l[2] * force_l_ddot_t277;
+        let force_l_ddot_t428 = force_l_ddot_t415 + force_l_ddot_t427;
+        let force_l_ddot_t429 = force_l_ddot_t428 - p_star[3][2];
+        let force_l_ddot_t430 = force_l_dot_t387 * force_l_dot_t390;
+        let force_l_ddot_t431 = u_d_omega_t47 * force_l_ddot_t429;
+        let force_l_ddot_t432 = force_l_ddot_t430 + force_l_ddot_t431;
+        let force_l_ddot_t433 = force_l_ddot_t429 + force_l_ddot_t432;
+        let force_l_ddot_t434 = force_l_dot_t387 * force_l_ddot_t420;
+        let force_l_ddot_t435 = force_l_dot_t67 * force_l_ddot_t429;
+        let force_l_ddot_t436 = force_l_ddot_t434 + force_l_ddot_t435;
+        let force_l_ddot_t437 = force_l_dot_t410 + force_l_ddot_t433;
+        let force_l_ddot_t438 = force_l_dot_t391 * force_l_ddot_t421;
+        let force_l_ddot_t439 = force_l_dot_t326 * force_l_ddot_t437;
+        let force_l_ddot_t440 = force_l_ddot_t438 + force_l_ddot_t439;
+        let force_l_ddot_t459: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_ddot_t441 = psi_t11 * force_l_dot_t394;
+            let force_l_ddot_t442 = psi_t14 * force_l_dot_t398;
+            let force_l_ddot_t443 = force_l_dot_t410 + force_l_ddot_t429;
+            let force_l_ddot_t444 = force_l_dot_t393 * force_l_ddot_t441;
+            let force_l_ddot_t445 = -2.0 * force_l_ddot_t444;
+            let force_l_ddot_t446 = force_l_dot_t289 * force_l_ddot_t443;
+            let force_l_ddot_t447 = force_l_ddot_t445 + force_l_ddot_t446;
+            let force_l_ddot_t448 = force_l_dot_t388 * force_l_dot_t394;
+            let force_l_ddot_t449 = psi_t11 * force_l_ddot_t432;
+            let force_l_ddot_t450 = force_l_ddot_t449 - force_l_ddot_t448;
+            let force_l_ddot_t451 = omega_5_excess_3 * force_l_ddot_t447;
+            let force_l_ddot_t452 = force_l_ddot_t448 + force_l_ddot_t451;
+            let force_l_ddot_t453 = force_l_ddot_t450 - force_l_ddot_t452;
+            let force_l_ddot_t454 = force_l_dot_t397 * force_l_ddot_t442;
+            let force_l_ddot_t455 = -2.0 * force_l_ddot_t454;
+            let force_l_ddot_t456 = force_l_dot_t290 * force_l_ddot_t453;
+            let force_l_ddot_t457 = force_l_ddot_t455 + force_l_ddot_t456;
+            let force_l_ddot_t458 = -force_l_ddot_t457;
+            force_l_ddot_t458
+        };
+        let force_l_ddot_t460 = params.k * force_l_ddot_t459;
+        let force_l_ddot_t461 = u_sigma_3 * force_l_ddot_t460;
+        let force_l_ddot_t462 = force_l_ddot_t416 + force_l_ddot_t461;
+        let force_l_ddot_t463 = force_l_ddot_t423 + force_l_ddot_t462;
+        let force_l_ddot_t464 = force_l_dot_t390 * force_l_ddot_t424;
+        let force_l_ddot_t465 = -2.0 * force_l_ddot_t464;
+        let force_l_ddot_t466 = force_l_dot_t68 * force_l_ddot_t436;
+        let force_l_ddot_t467 = force_l_ddot_t465 + force_l_ddot_t466;
+        let force_l_ddot_t468 = force_l_dot_t403 * force_l_dot_t404;
+        let force_l_ddot_t469 = force_l_t2 * force_l_ddot_t463;
+        let force_l_ddot_t470 = force_l_ddot_t469 - force_l_ddot_t468;
+        let force_l_ddot_t471 = force_l_t18 * force_l_ddot_t467;
+        let force_l_ddot_t472 = force_l_ddot_t468 + force_l_ddot_t471;
+        let force_l_ddot_t473 = force_l_ddot_t470 - force_l_ddot_t472;
+        let force_l_ddot_t474 = force_l_ddot_t440 + force_l_ddot_t473;
+        let force_l_ddot_t475 = u_d_sigma_3 * force_l_ddot_t429;
+        let force_l_ddot_t476 = force_l_ddot_t417 + force_l_ddot_t475;
+        let force_l_ddot_t477 = force_l_ddot_t426 + force_l_ddot_t476;
+        let force_l_ddot_t478 = force_l_dot_t404 * force_l_dot_t410;
+        let force_l_ddot_t479 = force_l_t20 * force_l_ddot_t467;
+        let force_l_ddot_t480 = force_l_ddot_t478 + force_l_ddot_t479;
+        let force_l_ddot_t481 = force_l_t2 * force_l_ddot_t477;
+        let force_l_ddot_t482 = force_l_ddot_t481 - force_l_ddot_t478;
+        let force_l_ddot_t483 = force_l_ddot_t482 - force_l_ddot_t480;
+        let force_l_ddot_t484 = force_l_ddot_t474 + force_l_ddot_t483;
+        let force_l_ddot_2 = p_star[4][2] - force_l_ddot_t484;
+        let r_star_dot_t0 = r_star_t6 * r_star_t6;
+        let r_star_dot_t1 = force_l_0 * force_l_dot_0;
+        let r_star_dot_t2 = force_l_1 * force_l_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = force_l_2 * force_l_dot_2;
+        let r_star_dot_t5 = r_star_dot_t3 + r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_dot_t5;
+        let r_star_dot_t7 = r_star_dot_t0 * r_star_dot_t6;
+        let r_star_dot_t8 = r_star_t6 * force_l_dot_0;
+        let r_star_dot_t9 = force_l_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_l_dot_1;
+        let r_star_dot_t11 = force_l_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_dot_t12 = r_star_t6 * force_l_dot_2;
+        let r_star_dot_t13 = force_l_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_ddot_t0 = r_star_t6 * r_star_dot_t7;
+        let r_star_ddot_t1 = force_l_dot_0 * force_l_dot_0;
+        let r_star_ddot_t2 = force_l_0 * force_l_ddot_0;
+        let r_star_ddot_t3 = r_star_ddot_t1 + r_star_ddot_t2;
+        let r_star_ddot_t4 = force_l_dot_1 * force_l_dot_1;
+        let r_star_ddot_t5 = force_l_1 * force_l_ddot_1;
+        let r_star_ddot_t6 = r_star_ddot_t4 + r_star_ddot_t5;
+        let r_star_ddot_t7 = r_star_ddot_t3 + r_star_ddot_t6;
+        let r_star_ddot_t8 = force_l_dot_2 * force_l_dot_2;
+        let r_star_ddot_t9 = force_l_2 * force_l_ddot_2;
+        let r_star_ddot_t10 = r_star_ddot_t8 + r_star_ddot_t9;
+        let r_star_ddot_t11 = r_star_ddot_t7 + r_star_ddot_t10;
+        let r_star_ddot_t12 = r_star_dot_t5 * r_star_dot_t7;
+        let r_star_ddot_t13 = r_star_t6 * r_star_ddot_t11;
+        let r_star_ddot_t14 = r_star_ddot_t13 - r_star_ddot_t12;
+        let r_star_ddot_t15 = r_star_dot_t6 * r_star_ddot_t0;
+        let r_star_ddot_t16 = -2.0 * r_star_ddot_t15;
+        let r_star_ddot_t17 = r_star_dot_t0 * r_star_ddot_t14;
+        let r_star_ddot_t18 = r_star_ddot_t16 + r_star_ddot_t17;
+        let r_star_ddot_t19 = force_l_dot_0 * r_star_dot_t7;
+        let r_star_ddot_t20 = r_star_t6 * force_l_ddot_0;
+        let r_star_ddot_t21 = r_star_ddot_t20 - r_star_ddot_t19;
+        let r_star_ddot_t22 = force_l_0 * r_star_ddot_t18;
+        let r_star_ddot_t23 = r_star_ddot_t19 + r_star_ddot_t22;
+        let r_star_ddot_0 = r_star_ddot_t21 - r_star_ddot_t23;
+        let r_star_ddot_t24 = force_l_dot_1 * r_star_dot_t7;
+        let r_star_ddot_t25 = r_star_t6 * force_l_ddot_1;
+        let r_star_ddot_t26 = r_star_ddot_t25 - r_star_ddot_t24;
+        let r_star_ddot_t27 = force_l_1 * r_star_ddot_t18;
+        let r_star_ddot_t28 = r_star_ddot_t24 + r_star_ddot_t27;
+        let r_star_ddot_1 = r_star_ddot_t26 - r_star_ddot_t28;
+        let r_star_ddot_t29 = force_l_dot_2 * r_star_dot_t7;
+        let r_star_ddot_t30 = r_star_t6 * force_l_ddot_2;
+        let r_star_ddot_t31 = r_star_ddot_t30 - r_star_ddot_t29;
+        let r_star_ddot_t32 = force_l_2 * r_star_ddot_t18;
+        let r_star_ddot_t33 = r_star_ddot_t29 + r_star_ddot_t32;
+        let r_star_ddot_2 = r_star_ddot_t31 - r_star_ddot_t33;
+        let omega_star_t6 = state.r_l[1] * r_star_2;
+        let omega_star_t7 = state.r_l[2] * r_star_1;
+        let omega_star_t8 = omega_star_t6 - omega_star_t7;
+        let omega_star_t9 = params.k_r * omega_star_t8;
+        let omega_star_t10 = r_star_1 * r_star_dot_2;
+        let omega_star_t11 = r_star_2 * r_star_dot_1;
+        let omega_star_t12 = omega_star_t10 - omega_star_t11;
+        let omega_star_t13 = omega_star_t9 + omega_star_t12;
+        let omega_star_t14 = omega_star_t0 * r_star_t5;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let omega_star_t15 = state.r_l[1] * dv_pv_de_v3_2;
+        let omega_star_t16 = omega_star_t15 - omega_star_t3;
+        let omega_star_t17 = omega_star_t14 * omega_star_t16;
+        let omega_star_0 = omega_star_t13 - omega_star_t17;
+        let omega_star_t18 = state.r_l[2] * r_star_0;
+        let omega_star_t19 = state.r_l[0] * r_star_2;
+        let omega_star_t20 = omega_star_t18 - omega_star_t19;
+        let omega_star_t21 = params.k_r * omega_star_t20;
+        let omega_star_t22 = r_star_2 * r_star_dot_0;
+        let omega_star_t23 = r_star_0 * r_star_dot_2;
+        let omega_star_t24 = omega_star_t22 - omega_star_t23;
+        let omega_star_t25 = omega_star_t21 + omega_star_t24;
+        let omega_star_t26 = state.r_l[0] * dv_pv_de_v3_2;
+        let omega_star_t27 = omega_star_t1 - omega_star_t26;
+        let omega_star_t28 = omega_star_t14 * omega_star_t27;
+        let omega_star_1 = omega_star_t25 - omega_star_t28;
+        let omega_star_t29 = state.r_l[0] * r_star_1;
+        let omega_star_t30 = state.r_l[1] * r_star_0;
+        let omega_star_t31 = omega_star_t29 - omega_star_t30;
+        let omega_star_t32 = params.k_r * omega_star_t31;
+        let omega_star_t33 = r_star_0 * r_star_dot_1;
+        let omega_star_t34 = r_star_1 * r_star_dot_0;
+        let omega_star_t35 = omega_star_t33 - omega_star_t34;
+        let omega_star_t36 = omega_star_t32 + omega_star_t35;
+        let omega_star_t37 = omega_star_t14 * omega_star_t5;
+        let omega_star_2 = omega_star_t36 - omega_star_t37;
+        let omega_star_dot_t4 = r_l_dot_1 * r_star_2;
+        let omega_star_dot_t5 = r_l_dot_2 * r_star_1;
+        let omega_star_dot_t6 = r_l_dot_1 * dv_pv_de_v3_2;
+        let omega_star_dot_t7 = state.r_l[1] * r_star_dot_2;
+        let omega_star_dot_t8 = omega_star_dot_t4 + omega_star_dot_t7;
+        let omega_star_dot_t9 = state.r_l[2] * r_star_dot_1;
+        let omega_star_dot_t10 = omega_star_dot_t5 + omega_star_dot_t9;
+        let omega_star_dot_t11 = omega_star_dot_t8 - omega_star_dot_t10;
+        let omega_star_dot_t12 = params.k_r * omega_star_dot_t11;
+        let omega_star_dot_t13 = r_star_1 * r_star_ddot_2;
+        let omega_star_dot_t14 = r_star_2 * r_star_ddot_1;
+        let omega_star_dot_t15 = omega_star_dot_t13 - omega_star_dot_t14;
+        let omega_star_dot_t16 = omega_star_dot_t12 + omega_star_dot_t15;
+        let omega_star_dot_t17 = omega_star_t0 * r_star_dot_t6;
+        let omega_star_dot_t18 = lyapunov_z_2 * force_l_dot_t360;
+        let omega_star_dot_t19 = u_d_omega_2 * force_l_dot_t361;
+        let omega_star_dot_t20 = omega_star_dot_t18 + omega_star_dot_t19;
+        let omega_star_dot_t21 = lyapunov_z_3 * force_l_dot_t390;
+        let omega_star_dot_t22 = u_d_omega_3 * force_l_dot_t391;
+        let omega_star_dot_t23 = omega_star_dot_t21 + omega_star_dot_t22;
+        let omega_star_dot_t24 = state.r_l[1] * omega_star_dot_t23;
+        let omega_star_dot_t25 = omega_star_dot_t6 + omega_star_dot_t24;
+        let omega_star_dot_t26 = state.r_l[2] * omega_star_dot_t20;
+        let omega_star_dot_t27 = omega_star_dot_t2 + omega_star_dot_t26;
+        let omega_star_dot_t28 = omega_star_dot_t25 - omega_star_dot_t27;
+        let omega_star_dot_t29 = omega_star_t16 * omega_star_dot_t17;
+        let omega_star_dot_t30 = omega_star_t14 * omega_star_dot_t28;
+        let omega_star_dot_t31 = omega_star_dot_t29 + omega_star_dot_t30;
+        let omega_star_dot_0 = omega_star_dot_t16 - omega_star_dot_t31;
+        let omega_star_dot_t32 = r_l_dot_2 * r_star_0;
+        let omega_star_dot_t33 = r_l_dot_0 * r_star_2;
+        let omega_star_dot_t34 = r_l_dot_0 * dv_pv_de_v3_2;
+        let omega_star_dot_t35 = state.r_l[2] * r_star_dot_0;
+        let omega_star_dot_t36 = omega_star_dot_t32 + omega_star_dot_t35;
+        let omega_star_dot_t37 = state.r_l[0] * r_star_dot_2;
+        let omega_star_dot_t38 = omega_star_dot_t33 + omega_star_dot_t37;
+        let omega_star_dot_t39 = omega_star_dot_t36 - omega_star_dot_t38;
+        let omega_star_dot_t40 = params.k_r * omega_star_dot_t39;
+        let omega_star_dot_t41 = r_star_2 * r_star_ddot_0;
+        let omega_star_dot_t42 = r_star_0 * r_star_ddot_2;
+        let omega_star_dot_t43 = omega_star_dot_t41 - omega_star_dot_t42;
+        let omega_star_dot_t44 = omega_star_dot_t40 + omega_star_dot_t43;
+        let omega_star_dot_t45 = lyapunov_z * force_l_dot_t331;
+        let omega_star_dot_t46 = u_d_omega * force_l_dot_t332;
+        let omega_star_dot_t47 = omega_star_dot_t45 + omega_star_dot_t46;
+        let omega_star_dot_t48 = state.r_l[2] * omega_star_dot_t47;
+        let omega_star_dot_t49 = omega_star_dot_t0 + omega_star_dot_t48;
+        let omega_star_dot_t50 = state.r_l[0] * omega_star_dot_t23;
+        let omega_star_dot_t51 = omega_star_dot_t34 + omega_star_dot_t50;
+        let omega_star_dot_t52 = omega_star_dot_t49 - omega_star_dot_t51;
+        let omega_star_dot_t53 = omega_star_t27 * omega_star_dot_t17;
+        let omega_star_dot_t54 = omega_star_t14 * omega_star_dot_t52;
+        let omega_star_dot_t55 = omega_star_dot_t53 + omega_star_dot_t54;
+        let omega_star_dot_1 = omega_star_dot_t44 - omega_star_dot_t55;
+        let omega_star_dot_t56 = r_l_dot_0 * r_star_1;
+        let omega_star_dot_t57 = r_l_dot_1 * r_star_0;
+        let omega_star_dot_t58 = state.r_l[0] * r_star_dot_1;
+        let omega_star_dot_t59 = omega_star_dot_t56 + omega_star_dot_t58;
+        let omega_star_dot_t60 = state.r_l[1] * r_star_dot_0;
+        let omega_star_dot_t61 = omega_star_dot_t57 + omega_star_dot_t60;
+        let omega_star_dot_t62 = omega_star_dot_t59 - omega_star_dot_t61;
+        let omega_star_dot_t63 = params.k_r * omega_star_dot_t62;
+        let omega_star_dot_t64 = r_star_0 * r_star_ddot_1;
+        let omega_star_dot_t65 = r_star_1 * r_star_ddot_0;
+        let omega_star_dot_t66 = omega_star_dot_t64 - omega_star_dot_t65;
+        let omega_star_dot_t67 = omega_star_dot_t63 + omega_star_dot_t66;
+        let omega_star_dot_t68 = state.r_l[0] * omega_star_dot_t20;
+        let omega_star_dot_t69 = omega_star_dot_t3 + omega_star_dot_t68;
+        let omega_star_dot_t70 = state.r_l[1] * omega_star_dot_t47;
+        let omega_star_dot_t71 = omega_star_dot_t1 + omega_star_dot_t70;
+        let omega_star_dot_t72 = omega_star_dot_t69 - omega_star_dot_t71;
+        let omega_star_dot_t73 = omega_star_t5 * omega_star_dot_t17;
+        let omega_star_dot_t74 = omega_star_t14 * omega_star_dot_t72;
+        let omega_star_dot_t75 = omega_star_dot_t73 + omega_star_dot_t74;
+        let omega_star_dot_2 = omega_star_dot_t67 - omega_star_dot_t75;
+        let omega_err_1 = state.omega_l[1] - omega_star_1;
+        let omega_err_2 = state.omega_l[2] - omega_star_2;
+        let tau_t1 = tau_t0 * r_star_0;
+        let tau_t2 = r_l_dot_1 * omega_err_2;
+        let tau_t3 = r_l_dot_2 * omega_err_1;
+        let tau_t4 = tau_t2 - tau_t3;
+        let tau_t5 = tau_t1 + tau_t4;
+        let tau_t6 = state.r_l[1] * omega_err_2;
+        let tau_t7 = state.r_l[2] * omega_err_1;
+        let tau_t8 = tau_t6 - tau_t7;
+        let tau_t9 = params.k_w * tau_t8;
+        let tau_t10 = tau_t5 + tau_t9;
+        let tau_t11 = state.r_l[1] * omega_star_dot_2;
+        let tau_t12 = state.r_l[2] * omega_star_dot_1;
+        let tau_t13 = tau_t11 - tau_t12;
+        let tau_0 = tau_t10 - tau_t13;
+        let omega_err_0 = state.omega_l[0] - omega_star_0;
+        let tau_t14 = tau_t0 * r_star_1;
+        let tau_t15 = r_l_dot_2 * omega_err_0;
+        let tau_t16 = r_l_dot_0 * omega_err_2;
+        let tau_t17 = tau_t15 - tau_t16;
+        let tau_t18 = tau_t14 + tau_t17;
+        let tau_t19 = state.r_l[2] * omega_err_0;
+        let tau_t20 = state.r_l[0] * omega_err_2;
+        let tau_t21 = tau_t19 - tau_t20;
+        let tau_t22 = params.k_w * tau_t21;
+        let tau_t23 = tau_t18 + tau_t22;
+        let tau_t24 = state.r_l[2] * omega_star_dot_0;
+        let tau_t25 = state.r_l[0] * omega_star_dot_2;
+        let tau_t26 = tau_t24 - tau_t25;
+        let tau_1 = tau_t23 - tau_t26;
+        let tau_t27 = tau_t0 * r_star_2;
+        let tau_t28 = r_l_dot_0 * omega_err_1;
+        let tau_t29 = r_l_dot_1 * omega_err_0;
+        let tau_t30 = tau_t28 - tau_t29;
+        let tau_t31 = tau_t27 + tau_t30;
+        let tau_t32 = state.r_l[0] * omega_err_1;
+        let tau_t33 = state.r_l[1] * omega_err_0;
+        let tau_t34 = tau_t32 - tau_t33;
+        let tau_t35 = params.k_w * tau_t34;
+        let tau_t36 = tau_t31 + tau_t35;
+        let tau_t37 = state.r_l[0] * omega_star_dot_1;
+        let tau_t38 = state.r_l[1] * omega_star_dot_0;
+        let tau_t39 = tau_t37 - tau_t38;
+        let tau_2 = tau_t36 - tau_t39;
+        let u_perp_t0 = state.r_l[0] * tau_0;
+        let u_perp_t1 = state.r_l[1] * tau_1;
+        let u_perp_t2 = u_perp_t0 + u_perp_t1;
+        let u_perp_t3 = state.r_l[2] * tau_2;
+        let u_perp_t4 = u_perp_t2 + u_perp_t3;
+        let u_perp_t5 = state.r_l[0] * u_perp_t4;
+        let u_perp_t6 = tau_0 - u_perp_t5;
+        let u_perp_0 = u_par_t0 * u_perp_t6;
+        let u_par_t8 = u_par_t1 * tension;
+        let u_par_t9 = u_par_t8 - u_par_t7;
+        let u_par_0 = state.r_l[0] * u_par_t9;
+        let vehicle_force_0 = u_perp_0 + u_par_0;
+        let u_perp_t7 = state.r_l[1] * u_perp_t4;
+        let u_perp_t8 = tau_1 - u_perp_t7;
+        let u_perp_1 = u_par_t0 * u_perp_t8;
+        let u_par_1 = state.r_l[1] * u_par_t9;
+        let vehicle_force_1 = u_perp_1 + u_par_1;
+        let u_perp_t9 = state.r_l[2] * u_perp_t4;
+        let u_perp_t10 = tau_2 - u_perp_t9;
+        let u_perp_2 = u_par_t0 * u_perp_t10;
+        let u_par_2 = state.r_l[2] * u_par_t9;
+        let vehicle_force_2 = u_perp_2 + u_par_2;
+        let lyapunov_t7 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t8 = 0.5 * lyapunov_t7;
+        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let v_pv3 = v_pv3_t0 + lyapunov_3;
+        let lyapunov_t9 = state.r_l[0] * r_star_0;
+        let lyapunov_t10 = state.r_l[1] * r_star_1;
+        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
+        let lyapunov_t12 = state.r_l[2] * r_star_2;
+        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
+        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t15 = params.w_r * lyapunov_t14;
+        let lyapunov_t16 = v_pv3 + lyapunov_t15;
+        let lyapunov_t17 = tau_t8 * tau_t8;
+        let lyapunov_t18 = tau_t21 * tau_t21;
+        let lyapunov_t19 = lyapunov_t17 + lyapunov_t18;
+        let lyapunov_t20 = tau_t34 * tau_t34;
+        let lyapunov_t21 = lyapunov_t19 + lyapunov_t20;
+        let lyapunov_t22 = params.w_w * lyapunov_t21;
+        let lyapunov_t23 = 0.5 * lyapunov_t22;
+        let lyapunov_4 = lyapunov_t16 + lyapunov_t23;
+        let lyapunov_dot_t175 = e_v_2 * lyapunov_dot_t174;
+        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
+        let lyapunov_dot_t177 = r_l_dot_0 * r_star_0;
+        let lyapunov_dot_t178 = r_l_dot_1 * r_star_1;
+        let lyapunov_dot_t179 = r_l_dot_2 * r_star_2;
+        let lyapunov_dot_t180 = state.r_l[1] * tau_2;
+        let lyapunov_dot_t181 = state.r_l[2] * tau_1;
+        let lyapunov_dot_t182 = lyapunov_dot_t180 - lyapunov_dot_t181;
+        let lyapunov_dot_t183 = state.r_l[2] * tau_0;
+        let lyapunov_dot_t184 = state.r_l[0] * tau_2;
+        let lyapunov_dot_t185 = lyapunov_dot_t183 - lyapunov_dot_t184;
+        let lyapunov_dot_t186 = state.r_l[0] * tau_1;
+        let lyapunov_dot_t187 = state.r_l[1] * tau_0;
+        let lyapunov_dot_t188 = lyapunov_dot_t186 - lyapunov_dot_t187;
+        let lyapunov_dot_t189 = lyapunov_dot_t185 - omega_star_dot_1;
+        let lyapunov_dot_t190 = lyapunov_dot_t188 - omega_star_dot_2;
+        let lyapunov_dot_t191 = state.r_l[1] * lyapunov_dot_t190;
+        let lyapunov_dot_t192 = tau_t2 + lyapunov_dot_t191;
+        let lyapunov_dot_t193 = state.r_l[2] * lyapunov_dot_t189;
+        let lyapunov_dot_t194 = tau_t3 + lyapunov_dot_t193;
+        let lyapunov_dot_t195 = lyapunov_dot_t192 - lyapunov_dot_t194;
+        let lyapunov_dot_t196 = lyapunov_dot_t182 - omega_star_dot_0;
+        let lyapunov_dot_t197 = state.r_l[2] * lyapunov_dot_t196;
+        let lyapunov_dot_t198 = tau_t15 + lyapunov_dot_t197;
+        let lyapunov_dot_t199 = state.r_l[0] * lyapunov_dot_t190;
+        let lyapunov_dot_t200 = tau_t16 + lyapunov_dot_t199;
+        let lyapunov_dot_t201 = lyapunov_dot_t198 - lyapunov_dot_t200;
+        let lyapunov_dot_t202 = state.r_l[0] * lyapunov_dot_t189;
+        let lyapunov_dot_t203 = tau_t28 + lyapunov_dot_t202;
+        let lyapunov_dot_t204 = state.r_l[1] * lyapunov_dot_t196;
+        let lyapunov_dot_t205 = tau_t29 + lyapunov_dot_t204;
+        let lyapunov_dot_t206 = lyapunov_dot_t203 - lyapunov_dot_t205;
+        let lyapunov_dot_t207 = lyapunov_z * force_l_dot_t332;
+        let lyapunov_dot_t208 = lyapunov_dot_t58 + lyapunov_dot_t207;
+        let lyapunov_dot_t209 = lyapunov_z_2 * force_l_dot_t361;
+        let lyapunov_dot_t210 = lyapunov_dot_t117 + lyapunov_dot_t209;
+        let lyapunov_dot_t211 = lyapunov_dot_t208 + lyapunov_dot_t210;
+        let lyapunov_dot_t212 = lyapunov_z_3 * force_l_dot_t391;
+        let lyapunov_dot_t213 = lyapunov_dot_t176 + lyapunov_dot_t212;
+        let lyapunov_dot_t214 = lyapunov_dot_t211 + lyapunov_dot_t213;
+        let lyapunov_dot_t215 = state.r_l[0] * r_star_dot_0;
+        let lyapunov_dot_t216 = lyapunov_dot_t177 + lyapunov_dot_t215;
+        let lyapunov_dot_t217 = state.r_l[1] * r_star_dot_1;
+        let lyapunov_dot_t218 = lyapunov_dot_t178 + lyapunov_dot_t217;
+        let lyapunov_dot_t219 = lyapunov_dot_t216 + lyapunov_dot_t218;
+        let lyapunov_dot_t220 = state.r_l[2] * r_star_dot_2;
+        let lyapunov_dot_t221 = lyapunov_dot_t179 + lyapunov_dot_t220;
+        let lyapunov_dot_t222 = lyapunov_dot_t219 + lyapunov_dot_t221;
+        let lyapunov_dot_t223 = params.w_r * lyapunov_dot_t222;
+        let lyapunov_dot_t224 = lyapunov_dot_t214 - lyapunov_dot_t223;
+        let lyapunov_dot_t225 = tau_t8 * lyapunov_dot_t195;
+        let lyapunov_dot_t226 = tau_t21 * lyapunov_dot_t201;
+        let lyapunov_dot_t227 = lyapunov_dot_t225 + lyapunov_dot_t226;
+        let lyapunov_dot_t228 = tau_t34 * lyapunov_dot_t206;
+        let lyapunov_dot_t229 = lyapunov_dot_t227 + lyapunov_dot_t228;
+        let lyapunov_dot_t230 = params.w_w * lyapunov_dot_t229;
+        let lyapunov_dot = lyapunov_dot_t224 + lyapunov_dot_t230;
+        let lyapunov_dot_formula_t8 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
+            + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t7
+            + lyapunov_dot_formula_t13;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t12
+            + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = omega_star_t8 * omega_star_t8;
+        let lyapunov_dot_formula_t17 = omega_star_t20 * omega_star_t20;
+        let lyapunov_dot_formula_t18 = lyapunov_dot_formula_t16
+            + lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = omega_star_t31 * omega_star_t31;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t18
+            + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t0
+            * lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t22 = lyapunov_dot_formula_t15
+            + lyapunov_dot_formula_t21;
+        let lyapunov_dot_formula_t23 = lyapunov_dot_formula_t1 * lyapunov_t21;
+        let lyapunov_dot_formula_t24 = lyapunov_dot_formula_t22
+            + lyapunov_dot_formula_t23;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t24;
+        Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
+            tension,
+            r_star: [r_star_0, r_star_1, r_star_2],
+            force_l_dot: [force_l_dot_0, force_l_dot_1, force_l_dot_2],
+            force_l_ddot: [force_l_ddot_0, force_l_ddot_1, force_l_ddot_2],
+            r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
+            r_star_ddot: [r_star_ddot_0, r_star_ddot_1, r_star_ddot_2],
+            omega_star: [omega_star_0, omega_star_1, omega_star_2],
+            omega_star_dot: [omega_star_dot_0, omega_star_dot_1, omega_star_dot_2],
+            tau: [tau_0, tau_1, tau_2],
+            vehicle_force: [vehicle_force_0, vehicle_force_1, vehicle_force_2],
+            lyapunov: lyapunov_4,
+            lyapunov_dot,
+            lyapunov_dot_formula,
+        }
+    }
+    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    pub fn eval_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Outputs<f32> {
+        let e_p_0 = state.p_l[0] - p_star[0][0];
+        let e_p_1 = state.p_l[1] - p_star[0][1];
+        let e_p_2 = state.p_l[2] - p_star[0][2];
+        let omega_star_t0 = 1.0 / params.w_r;
+        let r_l_dot_t0 = state.r_l[2] * state.omega_l[1];
+        let r_l_dot_t1 = state.r_l[1] * state.omega_l[2];
+        let r_l_dot_0 = r_l_dot_t0 - r_l_dot_t1;
+        let r_l_dot_t2 = state.r_l[0] * state.omega_l[2];
+        let r_l_dot_t3 = state.r_l[2] * state.omega_l[0];
+        let r_l_dot_1 = r_l_dot_t2 - r_l_dot_t3;
+        let r_l_dot_t4 = state.r_l[1] * state.omega_l[0];
+        let r_l_dot_t5 = state.r_l[0] * state.omega_l[1];
+        let r_l_dot_2 = r_l_dot_t4 - r_l_dot_t5;
+        let tau_t0 = params.w_r / params.w_w;
+        let u_par_t0 = params.m * params.rope_length;
+        let u_par_t1 = params.m + params.m_l;
+        let u_par_t2 = r_l_dot_0 * r_l_dot_0;
+        let u_par_t3 = r_l_dot_1 * r_l_dot_1;
+        let u_par_t4 = u_par_t2 + u_par_t3;
+        let u_par_t5 = r_l_dot_2 * r_l_dot_2;
+        let u_par_t6 = u_par_t4 + u_par_t5;
+        let u_par_t7 = u_par_t0 * u_par_t6;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w_r;
+        let lyapunov_dot_formula_t1 = params.k_w * params.w_w;
+        let e_v_0 = state.v_l[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v_l[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_v_2 = state.v_l[2] - p_star[1][2];
+        let g_star_2 = params.g + p_star[2][2];
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            force_l_dot_t21,
+            force_l_ddot_t3,
+        ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_l_dot_t0 = switch_12 * u_d_omega_t0;
+            let force_l_dot_t1 = 4.0 * force_l_dot_t0;
+            let force_l_dot_t2 = omega_5_excess_t1 + force_l_dot_t1;
+            let force_l_dot_t3 = 2.0 * force_l_dot_t2;
+            let force_l_dot_t4 = 2.0 * force_l_dot_t0;
+            let force_l_dot_t5 = 3.0 * omega_5_excess_t1;
+            let force_l_dot_t6 = force_l_dot_t4 + force_l_dot_t5;
+            let force_l_dot_t7 = 4.0 * force_l_dot_t6;
+            let force_l_dot_t8 = force_l_dot_t3 + force_l_dot_t7;
+            let force_l_dot_t9 = -0.0013888889 * force_l_dot_t8;
+            let force_l_ddot_t0 = -0.16666667 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t9, force_l_ddot_t0)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                force_l_dot_t20,
+                force_l_ddot_t2,
+            ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_l_dot_t10 = switch_13 * u_d_omega_t7;
+                let force_l_dot_t11 = 4.0 * force_l_dot_t10;
+                let force_l_dot_t12 = omega_5_excess_t5 + force_l_dot_t11;
+                let force_l_dot_t13 = 2.0 * force_l_dot_t12;
+                let force_l_dot_t14 = 2.0 * force_l_dot_t10;
+                let force_l_dot_t15 = 3.0 * omega_5_excess_t5;
+                let force_l_dot_t16 = force_l_dot_t14 + force_l_dot_t15;
+                let force_l_dot_t17 = 4.0 * force_l_dot_t16;
+                let force_l_dot_t18 = force_l_dot_t13 + force_l_dot_t17;
+                let force_l_dot_t19 = 0.0013888889 * force_l_dot_t18;
+                let force_l_ddot_t1 = 0.16666667 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, force_l_dot_t19, force_l_ddot_t1)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t20, force_l_ddot_t2)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_l_t0 = 1.0 / u_d_omega;
+        let force_l_dot_t22 = force_l_t0 * force_l_t0;
+        let (
+            omega_5_excess_2,
+            u_d_omega_t31,
+            force_l_dot_t44,
+            force_l_ddot_t7,
+        ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_l_dot_t23 = switch_18 * u_d_omega_t16;
+            let force_l_dot_t24 = 4.0 * force_l_dot_t23;
+            let force_l_dot_t25 = omega_5_excess_t10 + force_l_dot_t24;
+            let force_l_dot_t26 = 2.0 * force_l_dot_t25;
+            let force_l_dot_t27 = 2.0 * force_l_dot_t23;
+            let force_l_dot_t28 = 3.0 * omega_5_excess_t10;
+            let force_l_dot_t29 = force_l_dot_t27 + force_l_dot_t28;
+            let force_l_dot_t30 = 4.0 * force_l_dot_t29;
+            let force_l_dot_t31 = force_l_dot_t26 + force_l_dot_t30;
+            let force_l_dot_t32 = -0.0013888889 * force_l_dot_t31;
+            let force_l_ddot_t4 = -0.16666667 * u_d_omega_t16;
+            (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t32, force_l_ddot_t4)
+        } else {
+            let (
+                omega_5_excess_t17,
+                u_d_omega_t30,
+                force_l_dot_t43,
+                force_l_ddot_t6,
+            ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_l_dot_t33 = switch_19 * u_d_omega_t23;
+                let force_l_dot_t34 = 4.0 * force_l_dot_t33;
+                let force_l_dot_t35 = omega_5_excess_t14 + force_l_dot_t34;
+                let force_l_dot_t36 = 2.0 * force_l_dot_t35;
+                let force_l_dot_t37 = 2.0 * force_l_dot_t33;
+                let force_l_dot_t38 = 3.0 * omega_5_excess_t14;
+                let force_l_dot_t39 = force_l_dot_t37 + force_l_dot_t38;
+                let force_l_dot_t40 = 4.0 * force_l_dot_t39;
+                let force_l_dot_t41 = force_l_dot_t36 + force_l_dot_t40;
+                let force_l_dot_t42 = 0.0013888889 * force_l_dot_t41;
+                let force_l_ddot_t5 = 0.16666667 * u_d_omega_t23;
+                (omega_5_excess_t16, u_d_omega_t29, force_l_dot_t42, force_l_ddot_t5)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t43, force_l_ddot_t6)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_l_t1 = 1.0 / u_d_omega_2;
+        let force_l_dot_t45 = force_l_t1 * force_l_t1;
+        let (
+            omega_5_excess_3,
+            u_d_omega_t47,
+            force_l_dot_t67,
+            force_l_ddot_t11,
+        ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
+            let force_l_dot_t46 = switch_24 * u_d_omega_t32;
+            let force_l_dot_t47 = 4.0 * force_l_dot_t46;
+            let force_l_dot_t48 = omega_5_excess_t19 + force_l_dot_t47;
+            let force_l_dot_t49 = 2.0 * force_l_dot_t48;
+            let force_l_dot_t50 = 2.0 * force_l_dot_t46;
+            let force_l_dot_t51 = 3.0 * omega_5_excess_t19;
+            let force_l_dot_t52 = force_l_dot_t50 + force_l_dot_t51;
+            let force_l_dot_t53 = 4.0 * force_l_dot_t52;
+            let force_l_dot_t54 = force_l_dot_t49 + force_l_dot_t53;
+            let force_l_dot_t55 = -0.0013888889 * force_l_dot_t54;
+            let force_l_ddot_t8 = -0.16666667 * u_d_omega_t32;
+            (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t55, force_l_ddot_t8)
+        } else {
+            let (
+                omega_5_excess_t26,
+                u_d_omega_t46,
+                force_l_dot_t66,
+                force_l_ddot_t10,
+            ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
+                let force_l_dot_t56 = switch_25 * u_d_omega_t39;
+                let force_l_dot_t57 = 4.0 * force_l_dot_t56;
+                let force_l_dot_t58 = omega_5_excess_t23 + force_l_dot_t57;
+                let force_l_dot_t59 = 2.0 * force_l_dot_t58;
+                let force_l_dot_t60 = 2.0 * force_l_dot_t56;
+                let force_l_dot_t61 = 3.0 * omega_5_excess_t23;
+                let force_l_dot_t62 = force_l_dot_t60 + force_l_dot_t61;
+                let force_l_dot_t63 = 4.0 * force_l_dot_t62;
+                let force_l_dot_t64 = force_l_dot_t59 + force_l_dot_t63;
+                let force_l_dot_t65 = 0.0013888889 * force_l_dot_t64;
+                let force_l_ddot_t9 = 0.16666667 * u_d_omega_t39;
+                (omega_5_excess_t25, u_d_omega_t45, force_l_dot_t65, force_l_ddot_t9)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t66, force_l_ddot_t10)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_l_t2 = 1.0 / u_d_omega_3;
+        let force_l_dot_t68 = force_l_t2 * force_l_t2;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_l_dot_t115,
+            force_l_ddot_t46,
+            lyapunov_dot_t56,
+        ): (f32, f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_l_dot_t114,
+                force_l_ddot_t45,
+                lyapunov_dot_t55,
+            ): (f32, f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let force_l_dot_t69 = rise_t1 * u_d_sigma_t0;
+                let force_l_dot_t70 = 4.0 * force_l_dot_t69;
+                let force_l_dot_t71 = rise_t3 + force_l_dot_t70;
+                let force_l_dot_t72 = 2.0 * force_l_dot_t71;
+                let force_l_dot_t73 = 2.0 * force_l_dot_t69;
+                let force_l_dot_t74 = 3.0 * rise_t3;
+                let force_l_dot_t75 = force_l_dot_t73 + force_l_dot_t74;
+                let force_l_dot_t76 = 4.0 * force_l_dot_t75;
+                let force_l_dot_t77 = force_l_dot_t72 + force_l_dot_t76;
+                let force_l_dot_t78 = 14.0 * rise_t0;
+                let force_l_dot_t79 = force_l_dot_t78 - u_d_sigma_t7;
+                let force_l_dot_t80 = force_l_dot_t79 - u_d_sigma_t7;
+                let force_l_dot_t81 = rise_t0 * force_l_dot_t80;
+                let force_l_dot_t82 = force_l_dot_t81 - u_d_sigma_t9;
+                let force_l_dot_t83 = force_l_dot_t82 - u_d_sigma_t9;
+                let force_l_dot_t84 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_l_dot_t85 = rise_t12 * force_l_dot_t77;
+                let force_l_dot_t86 = force_l_dot_t84 + force_l_dot_t85;
+                let force_l_dot_t87 = rise_t4 * force_l_dot_t83;
+                let force_l_dot_t88 = force_l_dot_t84 + force_l_dot_t87;
+                let force_l_dot_t89 = force_l_dot_t86 + force_l_dot_t88;
+                let force_l_ddot_t12 = -42.0 * rise_t0;
+                let force_l_ddot_t13 = force_l_ddot_t12 - force_l_dot_t80;
+                let force_l_ddot_t14 = force_l_ddot_t13 - force_l_dot_t80;
+                let force_l_ddot_t15 = force_l_ddot_t14 - force_l_dot_t80;
+                let force_l_ddot_t16 = u_d_sigma_t11 * force_l_dot_t77;
+                let force_l_ddot_t17 = u_d_sigma_t5 * force_l_dot_t83;
+                let force_l_ddot_t18 = force_l_ddot_t16 + force_l_ddot_t17;
+                let force_l_ddot_t19 = rise_t12 * u_d_sigma_t0;
+                let force_l_ddot_t20 = 120.0 * force_l_ddot_t19;
+                let force_l_ddot_t21 = force_l_ddot_t16 + force_l_ddot_t20;
+                let force_l_ddot_t22 = force_l_ddot_t18 + force_l_ddot_t21;
+                let force_l_ddot_t23 = rise_t4 * force_l_ddot_t15;
+                let force_l_ddot_t24 = force_l_ddot_t17 + force_l_ddot_t23;
+                let force_l_ddot_t25 = force_l_ddot_t18 + force_l_ddot_t24;
+                let force_l_ddot_t26 = force_l_ddot_t22 + force_l_ddot_t25;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
+                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
+                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
+                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
+                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
+                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
+                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
+                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
+                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
+                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                (
+                    u_sigma_t0,
+                    u_d_sigma_t14,
+                    rise_int,
+                    force_l_dot_t89,
+                    force_l_ddot_t26,
+                    lyapunov_dot_t26,
+                )
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_l_dot_t113,
+                    force_l_ddot_t44,
+                    lyapunov_dot_t54,
+                ): (f32, f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_l_dot_t112,
+                        force_l_ddot_t43,
+                        lyapunov_dot_t53,
+                    ): (f32, f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let force_l_dot_t90 = rise_t14 * u_d_sigma_t15;
+                        let force_l_dot_t91 = -4.0 * force_l_dot_t90;
+                        let force_l_dot_t92 = force_l_dot_t91 - rise_t16;
+                        let force_l_dot_t93 = -2.0 * force_l_dot_t92;
+                        let force_l_dot_t94 = -2.0 * force_l_dot_t90;
+                        let force_l_dot_t95 = -3.0 * rise_t16;
+                        let force_l_dot_t96 = force_l_dot_t94 + force_l_dot_t95;
+                        let force_l_dot_t97 = -4.0 * force_l_dot_t96;
+                        let force_l_dot_t98 = force_l_dot_t93 + force_l_dot_t97;
+                        let force_l_dot_t99 = 14.0 * switch_2;
+                        let force_l_dot_t100 = u_d_sigma_t21 + force_l_dot_t99;
+                        let force_l_dot_t101 = u_d_sigma_t21 + force_l_dot_t100;
+                        let force_l_dot_t102 = switch_2 * force_l_dot_t101;
+                        let force_l_dot_t103 = u_d_sigma_t23 + force_l_dot_t102;
+                        let force_l_dot_t104 = u_d_sigma_t23 + force_l_dot_t103;
+                        let force_l_dot_t105 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_l_dot_t106 = rise_t25 * force_l_dot_t98;
+                        let force_l_dot_t107 = force_l_dot_t105 + force_l_dot_t106;
+                        let force_l_dot_t108 = rise_t17 * force_l_dot_t104;
+                        let force_l_dot_t109 = force_l_dot_t105 + force_l_dot_t108;
+                        let force_l_dot_t110 = force_l_dot_t107 + force_l_dot_t109;
+                        let force_l_dot_t111 = -force_l_dot_t110;
+                        let force_l_ddot_t27 = 42.0 * switch_2;
+                        let force_l_ddot_t28 = force_l_dot_t101 + force_l_ddot_t27;
+                        let force_l_ddot_t29 = force_l_dot_t101 + force_l_ddot_t28;
+                        let force_l_ddot_t30 = force_l_dot_t101 + force_l_ddot_t29;
+                        let force_l_ddot_t31 = u_d_sigma_t25 * force_l_dot_t98;
+                        let force_l_ddot_t32 = u_d_sigma_t20 * force_l_dot_t104;
+                        let force_l_ddot_t33 = force_l_ddot_t31 + force_l_ddot_t32;
+                        let force_l_ddot_t34 = rise_t25 * u_d_sigma_t15;
+                        let force_l_ddot_t35 = -120.0 * force_l_ddot_t34;
+                        let force_l_ddot_t36 = force_l_ddot_t31 + force_l_ddot_t35;
+                        let force_l_ddot_t37 = force_l_ddot_t33 + force_l_ddot_t36;
+                        let force_l_ddot_t38 = rise_t17 * force_l_ddot_t30;
+                        let force_l_ddot_t39 = force_l_ddot_t32 + force_l_ddot_t38;
+                        let force_l_ddot_t40 = force_l_ddot_t33 + force_l_ddot_t39;
+                        let force_l_ddot_t41 = force_l_ddot_t37 + force_l_ddot_t40;
+                        let force_l_ddot_t42 = -force_l_ddot_t41;
+                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
+                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
+                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
+                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
+                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
+                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
+                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
+                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
+                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
+                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
+                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
+                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            rise_int_2,
+                            force_l_dot_t111,
+                            force_l_ddot_t42,
+                            lyapunov_dot_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_l_dot_t112,
+                        force_l_ddot_t43,
+                        lyapunov_dot_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_l_dot_t113,
+                    force_l_ddot_t44,
+                    lyapunov_dot_t54,
+                )
+            };
+            (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_l_dot_t114,
+                force_l_ddot_t45,
+                lyapunov_dot_t55,
+            )
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t2 = params.k * u_sigma;
+        let lyapunov_dot_formula_t3 = u_sigma * lyapunov_dot_formula_t2;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_l_t3 = params.k * psi;
+        let force_l_t4 = u_sigma * force_l_t3;
+        let force_l_t5 = force_l_t4 * force_l_t0;
+        let force_l_t6 = u_d_sigma * e_v_0;
+        let force_l_t7 = force_l_t0 * force_l_t6;
+        let force_l_dot_t116 = e_v_0 * force_l_dot_t115;
+        let force_l_dot_t117 = psi_t1 * psi_t1;
+        let force_l_dot_t118 = psi_t4 * psi_t4;
+        let force_l_dot_t119 = force_l_t3 * force_l_t6;
+        let force_l_dot_t120 = e_v_0 * force_l_dot_t116;
+        let force_l_ddot_t47 = e_v_0 * force_l_ddot_t46;
+        let force_l_ddot_t48 = e_v_0 * force_l_ddot_t47;
+        let (sigma, force_l_dot_t154, force_l_ddot_t95): (f32, f32, f32) = if lyapunov_z
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t3, force_l_dot_t153, force_l_ddot_t94): (f32, f32, f32) = if lyapunov_z
+                < -0.5
+            {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_l_dot_t121 = rise_t28 * rise_t29;
+                let force_l_dot_t122 = rise_t28 * rise_t30;
+                let force_l_dot_t123 = 2.0 * force_l_dot_t122;
+                let force_l_dot_t124 = rise_t29 * force_l_dot_t121;
+                let force_l_dot_t125 = 4.0 * force_l_dot_t124;
+                let force_l_dot_t126 = force_l_dot_t123 + force_l_dot_t125;
+                let force_l_dot_t127 = -7.0 * rise_t27;
+                let force_l_dot_t128 = force_l_dot_t127 - rise_t33;
+                let force_l_dot_t129 = rise_t27 * force_l_dot_t128;
+                let force_l_dot_t130 = force_l_dot_t129 - rise_t35;
+                let force_l_dot_t131 = rise_t27 * force_l_dot_t130;
+                let force_l_dot_t132 = force_l_dot_t131 - rise_t37;
+                let force_l_dot_t133 = rise_t39 * force_l_dot_t126;
+                let force_l_dot_t134 = rise_t31 * force_l_dot_t132;
+                let force_l_dot_t135 = force_l_dot_t133 + force_l_dot_t134;
+                let force_l_ddot_t49 = rise_t28 * force_l_dot_t121;
+                let force_l_ddot_t50 = 4.0 * force_l_ddot_t49;
+                let force_l_ddot_t51 = rise_t30 + force_l_ddot_t50;
+                let force_l_ddot_t52 = 2.0 * force_l_ddot_t51;
+                let force_l_ddot_t53 = 2.0 * force_l_ddot_t49;
+                let force_l_ddot_t54 = 3.0 * rise_t30;
+                let force_l_ddot_t55 = force_l_ddot_t53 + force_l_ddot_t54;
+                let force_l_ddot_t56 = 4.0 * force_l_ddot_t55;
+                let force_l_ddot_t57 = force_l_ddot_t52 + force_l_ddot_t56;
+                let force_l_ddot_t58 = 14.0 * rise_t27;
+                let force_l_ddot_t59 = force_l_ddot_t58 - force_l_dot_t128;
+                let force_l_ddot_t60 = force_l_ddot_t59 - force_l_dot_t128;
+                let force_l_ddot_t61 = rise_t27 * force_l_ddot_t60;
+                let force_l_ddot_t62 = force_l_ddot_t61 - force_l_dot_t130;
+                let force_l_ddot_t63 = force_l_ddot_t62 - force_l_dot_t130;
+                let force_l_ddot_t64 = force_l_dot_t126 * force_l_dot_t132;
+                let force_l_ddot_t65 = rise_t39 * force_l_ddot_t57;
+                let force_l_ddot_t66 = force_l_ddot_t64 + force_l_ddot_t65;
+                let force_l_ddot_t67 = rise_t31 * force_l_ddot_t63;
+                let force_l_ddot_t68 = force_l_ddot_t64 + force_l_ddot_t67;
+                let force_l_ddot_t69 = force_l_ddot_t66 + force_l_ddot_t68;
+                (sigma_t0, force_l_dot_t135, force_l_ddot_t69)
+            } else {
+                let (sigma_t2, force_l_dot_t152, force_l_ddot_t93): (f32, f32, f32) = if lyapunov_z
+                    <= 0.5
+                {
+                    (lyapunov_z, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t1,
+                        force_l_dot_t151,
+                        force_l_ddot_t92,
+                    ): (f32, f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_l_dot_t136 = rise_t41 * rise_t42;
+                        let force_l_dot_t137 = rise_t41 * rise_t43;
+                        let force_l_dot_t138 = -2.0 * force_l_dot_t137;
+                        let force_l_dot_t139 = rise_t42 * force_l_dot_t136;
+                        let force_l_dot_t140 = -4.0 * force_l_dot_t139;
+                        let force_l_dot_t141 = force_l_dot_t138 + force_l_dot_t140;
+                        let force_l_dot_t142 = rise_t45 + rise_t46;
+                        let force_l_dot_t143 = switch_16 * force_l_dot_t142;
+                        let force_l_dot_t144 = rise_t48 + force_l_dot_t143;
+                        let force_l_dot_t145 = switch_16 * force_l_dot_t144;
+                        let force_l_dot_t146 = rise_t50 + force_l_dot_t145;
+                        let force_l_dot_t147 = rise_t52 * force_l_dot_t141;
+                        let force_l_dot_t148 = rise_t44 * force_l_dot_t146;
+                        let force_l_dot_t149 = force_l_dot_t147 + force_l_dot_t148;
+                        let force_l_dot_t150 = -force_l_dot_t149;
+                        let force_l_ddot_t70 = rise_t41 * force_l_dot_t136;
+                        let force_l_ddot_t71 = -4.0 * force_l_ddot_t70;
+                        let force_l_ddot_t72 = force_l_ddot_t71 - rise_t43;
+                        let force_l_ddot_t73 = -2.0 * force_l_ddot_t72;
+                        let force_l_ddot_t74 = -2.0 * force_l_ddot_t70;
+                        let force_l_ddot_t75 = -3.0 * rise_t43;
+                        let force_l_ddot_t76 = force_l_ddot_t74 + force_l_ddot_t75;
+                        let force_l_ddot_t77 = -4.0 * force_l_ddot_t76;
+                        let force_l_ddot_t78 = force_l_ddot_t73 + force_l_ddot_t77;
+                        let force_l_ddot_t79 = 14.0 * switch_16;
+                        let force_l_ddot_t80 = force_l_dot_t142 + force_l_ddot_t79;
+                        let force_l_ddot_t81 = force_l_dot_t142 + force_l_ddot_t80;
+                        let force_l_ddot_t82 = switch_16 * force_l_ddot_t81;
+                        let force_l_ddot_t83 = force_l_dot_t144 + force_l_ddot_t82;
+                        let force_l_ddot_t84 = force_l_dot_t144 + force_l_ddot_t83;
+                        let force_l_ddot_t85 = force_l_dot_t141 * force_l_dot_t146;
+                        let force_l_ddot_t86 = rise_t52 * force_l_ddot_t78;
+                        let force_l_ddot_t87 = force_l_ddot_t85 + force_l_ddot_t86;
+                        let force_l_ddot_t88 = rise_t44 * force_l_ddot_t84;
+                        let force_l_ddot_t89 = force_l_ddot_t85 + force_l_ddot_t88;
+                        let force_l_ddot_t90 = force_l_ddot_t87 + force_l_ddot_t89;
+                        let force_l_ddot_t91 = -force_l_ddot_t90;
+                        (rise_4, force_l_dot_t150, force_l_ddot_t91)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t1, force_l_dot_t151, force_l_ddot_t92)
+                };
+                (sigma_t2, force_l_dot_t152, force_l_ddot_t93)
+            };
+            (sigma_t3, force_l_dot_t153, force_l_ddot_t94)
+        };
+        let force_l_t8 = sigma + force_l_t5;
+        let force_l_t9 = force_l_t8 + force_l_t7;
+        let force_l_0 = p_star[2][0] - force_l_t9;
+        let tension_t0 = state.r_l[0] * force_l_0;
+        let r_star_t0 = force_l_0 * force_l_0;
+        let force_l_ddot_t96 = r_l_dot_0 * force_l_0;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_star_t1 = state.r_l[2] * dv_pv_de_v3_0;
+        let omega_star_t2 = state.r_l[1] * dv_pv_de_v3_0;
+        let omega_star_dot_t0 = r_l_dot_2 * dv_pv_de_v3_0;
+        let omega_star_dot_t1 = r_l_dot_1 * dv_pv_de_v3_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t57 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.k * lyapunov_dot_t57;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_l_dot_t201,
+            force_l_ddot_t131,
+            lyapunov_dot_t115,
+        ): (f32, f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_l_dot_t200,
+                force_l_ddot_t130,
+                lyapunov_dot_t114,
+            ): (f32, f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = 0.5 * rise_t54;
+                let rise_int_t43 = 0.125 + rise_int_t42;
+                let rise_int_t44 = rise_t54 * rise_t54;
+                let rise_int_t45 = 0.5 * rise_int_t44;
+                let rise_int_t46 = rise_int_t43 + rise_int_t45;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
+                let rise_int_t48 = rise_int_t44 * rise_int_t44;
+                let rise_int_t49 = rise_int_t47 * rise_int_t48;
+                let rise_int_t50 = -3.0 * rise_int_t49;
+                let rise_int_t51 = rise_int_t46 + rise_int_t50;
+                let rise_int_t52 = rise_int_t48 * rise_int_t48;
+                let rise_int_t53 = 7.5 * rise_int_t52;
+                let rise_int_t54 = rise_int_t51 + rise_int_t53;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
+                let rise_int_t56 = -7.5 * rise_int_t55;
+                let rise_int_t57 = rise_int_t54 + rise_int_t56;
+                let rise_int_t58 = rise_int_t44 * rise_int_t52;
+                let rise_int_t59 = 3.5 * rise_int_t58;
+                let rise_int_t60 = rise_int_t57 + rise_int_t59;
+                let rise_int_t61 = rise_int_t47 * rise_int_t52;
+                let rise_int_t62 = -0.6363636 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let force_l_dot_t155 = rise_t55 * u_d_sigma_t33;
+                let force_l_dot_t156 = 4.0 * force_l_dot_t155;
+                let force_l_dot_t157 = rise_t57 + force_l_dot_t156;
+                let force_l_dot_t158 = 2.0 * force_l_dot_t157;
+                let force_l_dot_t159 = 2.0 * force_l_dot_t155;
+                let force_l_dot_t160 = 3.0 * rise_t57;
+                let force_l_dot_t161 = force_l_dot_t159 + force_l_dot_t160;
+                let force_l_dot_t162 = 4.0 * force_l_dot_t161;
+                let force_l_dot_t163 = force_l_dot_t158 + force_l_dot_t162;
+                let force_l_dot_t164 = 14.0 * rise_t54;
+                let force_l_dot_t165 = force_l_dot_t164 - u_d_sigma_t40;
+                let force_l_dot_t166 = force_l_dot_t165 - u_d_sigma_t40;
+                let force_l_dot_t167 = rise_t54 * force_l_dot_t166;
+                let force_l_dot_t168 = force_l_dot_t167 - u_d_sigma_t42;
+                let force_l_dot_t169 = force_l_dot_t168 - u_d_sigma_t42;
+                let force_l_dot_t170 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_l_dot_t171 = rise_t66 * force_l_dot_t163;
+                let force_l_dot_t172 = force_l_dot_t170 + force_l_dot_t171;
+                let force_l_dot_t173 = rise_t58 * force_l_dot_t169;
+                let force_l_dot_t174 = force_l_dot_t170 + force_l_dot_t173;
+                let force_l_dot_t175 = force_l_dot_t172 + force_l_dot_t174;
+                let force_l_ddot_t97 = -42.0 * rise_t54;
+                let force_l_ddot_t98 = force_l_ddot_t97 - force_l_dot_t166;
+                let force_l_ddot_t99 = force_l_ddot_t98 - force_l_dot_t166;
+                let force_l_ddot_t100 = force_l_ddot_t99 - force_l_dot_t166;
+                let force_l_ddot_t101 = u_d_sigma_t44 * force_l_dot_t163;
+                let force_l_ddot_t102 = u_d_sigma_t38 * force_l_dot_t169;
+                let force_l_ddot_t103 = force_l_ddot_t101 + force_l_ddot_t102;
+                let force_l_ddot_t104 = rise_t66 * u_d_sigma_t33;
+                let force_l_ddot_t105 = 120.0 * force_l_ddot_t104;
+                let force_l_ddot_t106 = force_l_ddot_t101 + force_l_ddot_t105;
+                let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
+                let force_l_ddot_t108 = rise_t58 * force_l_ddot_t100;
+                let force_l_ddot_t109 = force_l_ddot_t102 + force_l_ddot_t108;
+                let force_l_ddot_t110 = force_l_ddot_t103 + force_l_ddot_t109;
+                let force_l_ddot_t111 = force_l_ddot_t107 + force_l_ddot_t110;
+                let lyapunov_dot_t59 = -0.5 - rise_t54;
+                let lyapunov_dot_t60 = rise_int_t44 * rise_int_t48;
+                let lyapunov_dot_t61 = -3.0 * lyapunov_dot_t60;
+                let lyapunov_dot_t62 = rise_int_t47 * rise_int_t47;
+                let lyapunov_dot_t63 = -4.0 * lyapunov_dot_t62;
+                let lyapunov_dot_t64 = lyapunov_dot_t61 + lyapunov_dot_t63;
+                let lyapunov_dot_t65 = -3.0 * lyapunov_dot_t64;
+                let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = -60.0 * rise_int_t49;
+                let lyapunov_dot_t68 = lyapunov_dot_t66 + lyapunov_dot_t67;
+                let lyapunov_dot_t69 = rise_t54 * rise_int_t49;
+                let lyapunov_dot_t70 = -8.0 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t70 - rise_int_t52;
+                let lyapunov_dot_t72 = -7.5 * lyapunov_dot_t71;
+                let lyapunov_dot_t73 = lyapunov_dot_t68 + lyapunov_dot_t72;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t55;
+                let lyapunov_dot_t75 = rise_int_t44 * rise_int_t49;
+                let lyapunov_dot_t76 = -8.0 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t74 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = 3.5 * lyapunov_dot_t77;
+                let lyapunov_dot_t79 = lyapunov_dot_t73 + lyapunov_dot_t78;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t58;
+                let lyapunov_dot_t81 = rise_int_t47 * rise_int_t49;
+                let lyapunov_dot_t82 = -8.0 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t80 + lyapunov_dot_t82;
+                let lyapunov_dot_t84 = -0.6363636 * lyapunov_dot_t83;
+                let lyapunov_dot_t85 = lyapunov_dot_t79 + lyapunov_dot_t84;
+                (
+                    u_sigma_t4,
+                    u_d_sigma_t47,
+                    rise_int_3,
+                    force_l_dot_t175,
+                    force_l_ddot_t111,
+                    lyapunov_dot_t85,
+                )
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_l_dot_t199,
+                    force_l_ddot_t129,
+                    lyapunov_dot_t113,
+                ): (f32, f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0, e_p_1)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_l_dot_t198,
+                        force_l_ddot_t128,
+                        lyapunov_dot_t112,
+                    ): (f32, f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_int_t63 = 0.5 * switch_6;
+                        let rise_int_t64 = 0.125 + rise_int_t63;
+                        let rise_int_t65 = switch_6 * switch_6;
+                        let rise_int_t66 = 0.5 * rise_int_t65;
+                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
+                        let rise_int_t68 = switch_6 * rise_int_t65;
+                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
+                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
+                        let rise_int_t71 = -3.0 * rise_int_t70;
+                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
+                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
+                        let rise_int_t74 = 7.5 * rise_int_t73;
+                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
+                        let rise_int_t76 = switch_6 * rise_int_t73;
+                        let rise_int_t77 = -7.5 * rise_int_t76;
+                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
+                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
+                        let rise_int_t80 = 3.5 * rise_int_t79;
+                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
+                        let rise_int_t83 = -0.6363636 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let force_l_dot_t176 = rise_t68 * u_d_sigma_t48;
+                        let force_l_dot_t177 = -4.0 * force_l_dot_t176;
+                        let force_l_dot_t178 = force_l_dot_t177 - rise_t70;
+                        let force_l_dot_t179 = -2.0 * force_l_dot_t178;
+                        let force_l_dot_t180 = -2.0 * force_l_dot_t176;
+                        let force_l_dot_t181 = -3.0 * rise_t70;
+                        let force_l_dot_t182 = force_l_dot_t180 + force_l_dot_t181;
+                        let force_l_dot_t183 = -4.0 * force_l_dot_t182;
+                        let force_l_dot_t184 = force_l_dot_t179 + force_l_dot_t183;
+                        let force_l_dot_t185 = 14.0 * switch_6;
+                        let force_l_dot_t186 = u_d_sigma_t54 + force_l_dot_t185;
+                        let force_l_dot_t187 = u_d_sigma_t54 + force_l_dot_t186;
+                        let force_l_dot_t188 = switch_6 * force_l_dot_t187;
+                        let force_l_dot_t189 = u_d_sigma_t56 + force_l_dot_t188;
+                        let force_l_dot_t190 = u_d_sigma_t56 + force_l_dot_t189;
+                        let force_l_dot_t191 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_l_dot_t192 = rise_t79 * force_l_dot_t184;
+                        let force_l_dot_t193 = force_l_dot_t191 + force_l_dot_t192;
+                        let force_l_dot_t194 = rise_t71 * force_l_dot_t190;
+                        let force_l_dot_t195 = force_l_dot_t191 + force_l_dot_t194;
+                        let force_l_dot_t196 = force_l_dot_t193 + force_l_dot_t195;
+                        let force_l_dot_t197 = -force_l_dot_t196;
+                        let force_l_ddot_t112 = 42.0 * switch_6;
+                        let force_l_ddot_t113 = force_l_dot_t187 + force_l_ddot_t112;
+                        let force_l_ddot_t114 = force_l_dot_t187 + force_l_ddot_t113;
+                        let force_l_ddot_t115 = force_l_dot_t187 + force_l_ddot_t114;
+                        let force_l_ddot_t116 = u_d_sigma_t58 * force_l_dot_t184;
+                        let force_l_ddot_t117 = u_d_sigma_t53 * force_l_dot_t190;
+                        let force_l_ddot_t118 = force_l_ddot_t116 + force_l_ddot_t117;
+                        let force_l_ddot_t119 = rise_t79 * u_d_sigma_t48;
+                        let force_l_ddot_t120 = -120.0 * force_l_ddot_t119;
+                        let force_l_ddot_t121 = force_l_ddot_t116 + force_l_ddot_t120;
+                        let force_l_ddot_t122 = force_l_ddot_t118 + force_l_ddot_t121;
+                        let force_l_ddot_t123 = rise_t71 * force_l_ddot_t115;
+                        let force_l_ddot_t124 = force_l_ddot_t117 + force_l_ddot_t123;
+                        let force_l_ddot_t125 = force_l_ddot_t118 + force_l_ddot_t124;
+                        let force_l_ddot_t126 = force_l_ddot_t122 + force_l_ddot_t125;
+                        let force_l_ddot_t127 = -force_l_ddot_t126;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t69;
+                        let lyapunov_dot_t87 = 3.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = rise_int_t68 * rise_int_t68;
+                        let lyapunov_dot_t89 = 4.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = lyapunov_dot_t87 + lyapunov_dot_t89;
+                        let lyapunov_dot_t91 = -3.0 * lyapunov_dot_t90;
+                        let lyapunov_dot_t92 = e_p_1 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t94 = lyapunov_dot_t92 + lyapunov_dot_t93;
+                        let lyapunov_dot_t95 = switch_6 * rise_int_t70;
+                        let lyapunov_dot_t96 = 8.0 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = rise_int_t73 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = -7.5 * lyapunov_dot_t97;
+                        let lyapunov_dot_t99 = lyapunov_dot_t94 + lyapunov_dot_t98;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t76;
+                        let lyapunov_dot_t101 = rise_int_t65 * rise_int_t70;
+                        let lyapunov_dot_t102 = 8.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t100 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = 3.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = lyapunov_dot_t99 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t79;
+                        let lyapunov_dot_t107 = rise_int_t68 * rise_int_t70;
+                        let lyapunov_dot_t108 = 8.0 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t106 + lyapunov_dot_t108;
+                        let lyapunov_dot_t110 = -0.6363636 * lyapunov_dot_t109;
+                        let lyapunov_dot_t111 = lyapunov_dot_t105 + lyapunov_dot_t110;
+                        (
+                            rise_6,
+                            u_d_sigma_t62,
+                            rise_int_4,
+                            force_l_dot_t197,
+                            force_l_ddot_t127,
+                            lyapunov_dot_t111,
+                        )
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_l_dot_t198,
+                        force_l_ddot_t128,
+                        lyapunov_dot_t112,
+                    )
+                };
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_l_dot_t199,
+                    force_l_ddot_t129,
+                    lyapunov_dot_t113,
+                )
+            };
+            (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_l_dot_t200,
+                force_l_ddot_t130,
+                lyapunov_dot_t114,
+            )
+        };
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_l_t10 = params.k * psi_2;
+        let force_l_t11 = u_sigma_2 * force_l_t10;
+        let force_l_t12 = force_l_t11 * force_l_t1;
+        let force_l_t13 = u_d_sigma_2 * e_v_1;
+        let force_l_t14 = force_l_t1 * force_l_t13;
+        let force_l_dot_t202 = e_v_1 * force_l_dot_t201;
+        let force_l_dot_t203 = psi_t6 * psi_t6;
+        let force_l_dot_t204 = psi_t9 * psi_t9;
+        let force_l_dot_t205 = force_l_t10 * force_l_t13;
+        let force_l_dot_t206 = e_v_1 * force_l_dot_t202;
+        let force_l_ddot_t132 = e_v_1 * force_l_ddot_t131;
+        let force_l_ddot_t133 = e_v_1 * force_l_ddot_t132;
+        let (sigma_2, force_l_dot_t240, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_2
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t7, force_l_dot_t239, force_l_ddot_t179): (f32, f32, f32) = if lyapunov_z_2
+                < -0.5
+            {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_l_dot_t207 = rise_t82 * rise_t83;
+                let force_l_dot_t208 = rise_t82 * rise_t84;
+                let force_l_dot_t209 = 2.0 * force_l_dot_t208;
+                let force_l_dot_t210 = rise_t83 * force_l_dot_t207;
+                let force_l_dot_t211 = 4.0 * force_l_dot_t210;
+                let force_l_dot_t212 = force_l_dot_t209 + force_l_dot_t211;
+                let force_l_dot_t213 = -7.0 * rise_t81;
+                let force_l_dot_t214 = force_l_dot_t213 - rise_t87;
+                let force_l_dot_t215 = rise_t81 * force_l_dot_t214;
+                let force_l_dot_t216 = force_l_dot_t215 - rise_t89;
+                let force_l_dot_t217 = rise_t81 * force_l_dot_t216;
+                let force_l_dot_t218 = force_l_dot_t217 - rise_t91;
+                let force_l_dot_t219 = rise_t93 * force_l_dot_t212;
+                let force_l_dot_t220 = rise_t85 * force_l_dot_t218;
+                let force_l_dot_t221 = force_l_dot_t219 + force_l_dot_t220;
+                let force_l_ddot_t134 = rise_t82 * force_l_dot_t207;
+                let force_l_ddot_t135 = 4.0 * force_l_ddot_t134;
+                let force_l_ddot_t136 = rise_t84 + force_l_ddot_t135;
+                let force_l_ddot_t137 = 2.0 * force_l_ddot_t136;
+                let force_l_ddot_t138 = 2.0 * force_l_ddot_t134;
+                let force_l_ddot_t139 = 3.0 * rise_t84;
+                let force_l_ddot_t140 = force_l_ddot_t138 + force_l_ddot_t139;
+                let force_l_ddot_t141 = 4.0 * force_l_ddot_t140;
+                let force_l_ddot_t142 = force_l_ddot_t137 + force_l_ddot_t141;
+                let force_l_ddot_t143 = 14.0 * rise_t81;
+                let force_l_ddot_t144 = force_l_ddot_t143 - force_l_dot_t214;
+                let force_l_ddot_t145 = force_l_ddot_t144 - force_l_dot_t214;
+                let force_l_ddot_t146 = rise_t81 * force_l_ddot_t145;
+                let force_l_ddot_t147 = force_l_ddot_t146 - force_l_dot_t216;
+                let force_l_ddot_t148 = force_l_ddot_t147 - force_l_dot_t216;
+                let force_l_ddot_t149 = force_l_dot_t212 * force_l_dot_t218;
+                let force_l_ddot_t150 = rise_t93 * force_l_ddot_t142;
+                let force_l_ddot_t151 = force_l_ddot_t149 + force_l_ddot_t150;
+                let force_l_ddot_t152 = rise_t85 * force_l_ddot_t148;
+                let force_l_ddot_t153 = force_l_ddot_t149 + force_l_ddot_t152;
+                let force_l_ddot_t154 = force_l_ddot_t151 + force_l_ddot_t153;
+                (sigma_t4, force_l_dot_t221, force_l_ddot_t154)
+            } else {
+                let (sigma_t6, force_l_dot_t238, force_l_ddot_t178): (f32, f32, f32) = if lyapunov_z_2
+                    <= 0.5
+                {
+                    (lyapunov_z_2, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t5,
+                        force_l_dot_t237,
+                        force_l_ddot_t177,
+                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_l_dot_t222 = rise_t95 * rise_t96;
+                        let force_l_dot_t223 = rise_t95 * rise_t97;
+                        let force_l_dot_t224 = -2.0 * force_l_dot_t223;
+                        let force_l_dot_t225 = rise_t96 * force_l_dot_t222;
+                        let force_l_dot_t226 = -4.0 * force_l_dot_t225;
+                        let force_l_dot_t227 = force_l_dot_t224 + force_l_dot_t226;
+                        let force_l_dot_t228 = rise_t99 + rise_t100;
+                        let force_l_dot_t229 = switch_22 * force_l_dot_t228;
+                        let force_l_dot_t230 = rise_t102 + force_l_dot_t229;
+                        let force_l_dot_t231 = switch_22 * force_l_dot_t230;
+                        let force_l_dot_t232 = rise_t104 + force_l_dot_t231;
+                        let force_l_dot_t233 = rise_t106 * force_l_dot_t227;
+                        let force_l_dot_t234 = rise_t98 * force_l_dot_t232;
+                        let force_l_dot_t235 = force_l_dot_t233 + force_l_dot_t234;
+                        let force_l_dot_t236 = -force_l_dot_t235;
+                        let force_l_ddot_t155 = rise_t95 * force_l_dot_t222;
+                        let force_l_ddot_t156 = -4.0 * force_l_ddot_t155;
+                        let force_l_ddot_t157 = force_l_ddot_t156 - rise_t97;
+                        let force_l_ddot_t158 = -2.0 * force_l_ddot_t157;
+                        let force_l_ddot_t159 = -2.0 * force_l_ddot_t155;
+                        let force_l_ddot_t160 = -3.0 * rise_t97;
+                        let force_l_ddot_t161 = force_l_ddot_t159 + force_l_ddot_t160;
+                        let force_l_ddot_t162 = -4.0 * force_l_ddot_t161;
+                        let force_l_ddot_t163 = force_l_ddot_t158 + force_l_ddot_t162;
+                        let force_l_ddot_t164 = 14.0 * switch_22;
+                        let force_l_ddot_t165 = force_l_dot_t228 + force_l_ddot_t164;
+                        let force_l_ddot_t166 = force_l_dot_t228 + force_l_ddot_t165;
+                        let force_l_ddot_t167 = switch_22 * force_l_ddot_t166;
+                        let force_l_ddot_t168 = force_l_dot_t230 + force_l_ddot_t167;
+                        let force_l_ddot_t169 = force_l_dot_t230 + force_l_ddot_t168;
+                        let force_l_ddot_t170 = force_l_dot_t227 * force_l_dot_t232;
+                        let force_l_ddot_t171 = rise_t106 * force_l_ddot_t163;
+                        let force_l_ddot_t172 = force_l_ddot_t170 + force_l_ddot_t171;
+                        let force_l_ddot_t173 = rise_t98 * force_l_ddot_t169;
+                        let force_l_ddot_t174 = force_l_ddot_t170 + force_l_ddot_t173;
+                        let force_l_ddot_t175 = force_l_ddot_t172 + force_l_ddot_t174;
+                        let force_l_ddot_t176 = -force_l_ddot_t175;
+                        (rise_8, force_l_dot_t236, force_l_ddot_t176)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t5, force_l_dot_t237, force_l_ddot_t177)
+                };
+                (sigma_t6, force_l_dot_t238, force_l_ddot_t178)
+            };
+            (sigma_t7, force_l_dot_t239, force_l_ddot_t179)
+        };
+        let force_l_t15 = sigma_2 + force_l_t12;
+        let force_l_t16 = force_l_t15 + force_l_t14;
+        let force_l_1 = p_star[2][1] - force_l_t16;
+        let tension_t1 = state.r_l[1] * force_l_1;
+        let tension_t2 = tension_t0 + tension_t1;
+        let r_star_t1 = force_l_1 * force_l_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let force_l_ddot_t181 = r_l_dot_1 * force_l_1;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_star_t3 = state.r_l[2] * dv_pv_de_v3_1;
+        let omega_star_t4 = state.r_l[0] * dv_pv_de_v3_1;
+        let omega_star_t5 = omega_star_t4 - omega_star_t2;
+        let omega_star_dot_t2 = r_l_dot_2 * dv_pv_de_v3_1;
+        let omega_star_dot_t3 = r_l_dot_0 * dv_pv_de_v3_1;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv3_t0 = lyapunov + lyapunov_2;
+        let lyapunov_dot_t116 = e_v_1 * lyapunov_dot_t115;
+        let lyapunov_dot_t117 = params.k * lyapunov_dot_t116;
+        let (
+            u_sigma_3,
+            u_d_sigma_3,
+            sigma_int_3,
+            force_l_dot_t287,
+            force_l_ddot_t216,
+            lyapunov_dot_t174,
+        ): (f32, f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.5113636 - e_p_2;
+            (-1.0, 0.0, sigma_int_t14, 0.0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                sigma_int_t20,
+                force_l_dot_t286,
+                force_l_ddot_t215,
+                lyapunov_dot_t173,
+            ): (f32, f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
+                let rise_t109 = 1.0 - rise_t108;
+                let rise_t110 = rise_t109 * rise_t109;
+                let rise_t111 = rise_t110 * rise_t110;
+                let rise_t112 = rise_t110 * rise_t111;
+                let rise_t113 = 7.0 * rise_t108;
+                let rise_t114 = 7.0 + rise_t113;
+                let rise_t115 = rise_t108 * rise_t114;
+                let rise_t116 = 4.5 + rise_t115;
+                let rise_t117 = rise_t108 * rise_t116;
+                let rise_t118 = 2.0 + rise_t117;
+                let rise_t119 = rise_t108 * rise_t118;
+                let rise_t120 = 0.5 + rise_t119;
+                let rise_t121 = rise_t112 * rise_t120;
+                let rise_9 = 1.0 - rise_t121;
+                let u_sigma_t8 = -rise_9;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let rise_int_t84 = 0.5 * rise_t108;
+                let rise_int_t85 = 0.125 + rise_int_t84;
+                let rise_int_t86 = rise_t108 * rise_t108;
+                let rise_int_t87 = 0.5 * rise_int_t86;
+                let rise_int_t88 = rise_int_t85 + rise_int_t87;
+                let rise_int_t89 = rise_t108 * rise_int_t86;
+                let rise_int_t90 = rise_int_t86 * rise_int_t86;
+                let rise_int_t91 = rise_int_t89 * rise_int_t90;
+                let rise_int_t92 = -3.0 * rise_int_t91;
+                let rise_int_t93 = rise_int_t88 + rise_int_t92;
+                let rise_int_t94 = rise_int_t90 * rise_int_t90;
+                let rise_int_t95 = 7.5 * rise_int_t94;
+                let rise_int_t96 = rise_int_t93 + rise_int_t95;
+                let rise_int_t97 = rise_t108 * rise_int_t94;
+                let rise_int_t98 = -7.5 * rise_int_t97;
+                let rise_int_t99 = rise_int_t96 + rise_int_t98;
+                let rise_int_t100 = rise_int_t86 * rise_int_t94;
+                let rise_int_t101 = 3.5 * rise_int_t100;
+                let rise_int_t102 = rise_int_t99 + rise_int_t101;
+                let rise_int_t103 = rise_int_t89 * rise_int_t94;
+                let rise_int_t104 = -0.6363636 * rise_int_t103;
+                let rise_int_5 = rise_int_t102 + rise_int_t104;
+                let force_l_dot_t241 = rise_t109 * u_d_sigma_t66;
+                let force_l_dot_t242 = 4.0 * force_l_dot_t241;
+                let force_l_dot_t243 = rise_t111 + force_l_dot_t242;
+                let force_l_dot_t244 = 2.0 * force_l_dot_t243;
+                let force_l_dot_t245 = 2.0 * force_l_dot_t241;
+                let force_l_dot_t246 = 3.0 * rise_t111;
+                let force_l_dot_t247 = force_l_dot_t245 + force_l_dot_t246;
+                let force_l_dot_t248 = 4.0 * force_l_dot_t247;
+                let force_l_dot_t249 = force_l_dot_t244 + force_l_dot_t248;
+                let force_l_dot_t250 = 14.0 * rise_t108;
+                let force_l_dot_t251 = force_l_dot_t250 - u_d_sigma_t73;
+                let force_l_dot_t252 = force_l_dot_t251 - u_d_sigma_t73;
+                let force_l_dot_t253 = rise_t108 * force_l_dot_t252;
+                let force_l_dot_t254 = force_l_dot_t253 - u_d_sigma_t75;
+                let force_l_dot_t255 = force_l_dot_t254 - u_d_sigma_t75;
+                let force_l_dot_t256 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_l_dot_t257 = rise_t120 * force_l_dot_t249;
+                let force_l_dot_t258 = force_l_dot_t256 + force_l_dot_t257;
+                let force_l_dot_t259 = rise_t112 * force_l_dot_t255;
+                let force_l_dot_t260 = force_l_dot_t256 + force_l_dot_t259;
+                let force_l_dot_t261 = force_l_dot_t258 + force_l_dot_t260;
+                let force_l_ddot_t182 = -42.0 * rise_t108;
+                let force_l_ddot_t183 = force_l_ddot_t182 - force_l_dot_t252;
+                let force_l_ddot_t184 = force_l_ddot_t183 - force_l_dot_t252;
+                let force_l_ddot_t185 = force_l_ddot_t184 - force_l_dot_t252;
+                let force_l_ddot_t186 = u_d_sigma_t77 * force_l_dot_t249;
+                let force_l_ddot_t187 = u_d_sigma_t71 * force_l_dot_t255;
+                let force_l_ddot_t188 = force_l_ddot_t186 + force_l_ddot_t187;
+                let force_l_ddot_t189 = rise_t120 * u_d_sigma_t66;
+                let force_l_ddot_t190 = 120.0 * force_l_ddot_t189;
+                let force_l_ddot_t191 = force_l_ddot_t186 + force_l_ddot_t190;
+                let force_l_ddot_t192 = force_l_ddot_t188 + force_l_ddot_t191;
+                let force_l_ddot_t193 = rise_t112 * force_l_ddot_t185;
+                let force_l_ddot_t194 = force_l_ddot_t187 + force_l_ddot_t193;
+                let force_l_ddot_t195 = force_l_ddot_t188 + force_l_ddot_t194;
+                let force_l_ddot_t196 = force_l_ddot_t192 + force_l_ddot_t195;
+                let lyapunov_dot_t118 = -0.5 - rise_t108;
+                let lyapunov_dot_t119 = rise_int_t86 * rise_int_t90;
+                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
+                let lyapunov_dot_t121 = rise_int_t89 * rise_int_t89;
+                let lyapunov_dot_t122 = -4.0 * lyapunov_dot_t121;
+                let lyapunov_dot_t123 = lyapunov_dot_t120 + lyapunov_dot_t122;
+                let lyapunov_dot_t124 = -3.0 * lyapunov_dot_t123;
+                let lyapunov_dot_t125 = lyapunov_dot_t118 + lyapunov_dot_t124;
+                let lyapunov_dot_t126 = -60.0 * rise_int_t91;
+                let lyapunov_dot_t127 = lyapunov_dot_t125 + lyapunov_dot_t126;
+                let lyapunov_dot_t128 = rise_t108 * rise_int_t91;
+                let lyapunov_dot_t129 = -8.0 * lyapunov_dot_t128;
+                let lyapunov_dot_t130 = lyapunov_dot_t129 - rise_int_t94;
+                let lyapunov_dot_t131 = -7.5 * lyapunov_dot_t130;
+                let lyapunov_dot_t132 = lyapunov_dot_t127 + lyapunov_dot_t131;
+                let lyapunov_dot_t133 = -2.0 * rise_int_t97;
+                let lyapunov_dot_t134 = rise_int_t86 * rise_int_t91;
+                let lyapunov_dot_t135 = -8.0 * lyapunov_dot_t134;
+                let lyapunov_dot_t136 = lyapunov_dot_t133 + lyapunov_dot_t135;
+                let lyapunov_dot_t137 = 3.5 * lyapunov_dot_t136;
+                let lyapunov_dot_t138 = lyapunov_dot_t132 + lyapunov_dot_t137;
+                let lyapunov_dot_t139 = -3.0 * rise_int_t100;
+                let lyapunov_dot_t140 = rise_int_t89 * rise_int_t91;
+                let lyapunov_dot_t141 = -8.0 * lyapunov_dot_t140;
+                let lyapunov_dot_t142 = lyapunov_dot_t139 + lyapunov_dot_t141;
+                let lyapunov_dot_t143 = -0.6363636 * lyapunov_dot_t142;
+                let lyapunov_dot_t144 = lyapunov_dot_t138 + lyapunov_dot_t143;
+                (
+                    u_sigma_t8,
+                    u_d_sigma_t80,
+                    rise_int_5,
+                    force_l_dot_t261,
+                    force_l_ddot_t196,
+                    lyapunov_dot_t144,
+                )
+            } else {
+                let (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    sigma_int_t19,
+                    force_l_dot_t285,
+                    force_l_ddot_t214,
+                    lyapunov_dot_t172,
+                ): (f32, f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
+                    let sigma_int_t16 = 0.5 * sigma_int_t15;
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0, e_p_2)
+                } else {
+                    let (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        sigma_int_t18,
+                        force_l_dot_t284,
+                        force_l_ddot_t213,
+                        lyapunov_dot_t171,
+                    ): (f32, f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
+                        let rise_t123 = rise_t122 * rise_t122;
+                        let rise_t124 = rise_t123 * rise_t123;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let rise_10 = 1.0 - rise_t134;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
+                        let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let rise_int_t105 = 0.5 * switch_10;
+                        let rise_int_t106 = 0.125 + rise_int_t105;
+                        let rise_int_t107 = switch_10 * switch_10;
+                        let rise_int_t108 = 0.5 * rise_int_t107;
+                        let rise_int_t109 = rise_int_t106 + rise_int_t108;
+                        let rise_int_t110 = switch_10 * rise_int_t107;
+                        let rise_int_t111 = rise_int_t107 * rise_int_t107;
+                        let rise_int_t112 = rise_int_t110 * rise_int_t111;
+                        let rise_int_t113 = -3.0 * rise_int_t112;
+                        let rise_int_t114 = rise_int_t109 + rise_int_t113;
+                        let rise_int_t115 = rise_int_t111 * rise_int_t111;
+                        let rise_int_t116 = 7.5 * rise_int_t115;
+                        let rise_int_t117 = rise_int_t114 + rise_int_t116;
+                        let rise_int_t118 = switch_10 * rise_int_t115;
+                        let rise_int_t119 = -7.5 * rise_int_t118;
+                        let rise_int_t120 = rise_int_t117 + rise_int_t119;
+                        let rise_int_t121 = rise_int_t107 * rise_int_t115;
+                        let rise_int_t122 = 3.5 * rise_int_t121;
+                        let rise_int_t123 = rise_int_t120 + rise_int_t122;
+                        let rise_int_t124 = rise_int_t110 * rise_int_t115;
+                        let rise_int_t125 = -0.6363636 * rise_int_t124;
+                        let rise_int_6 = rise_int_t123 + rise_int_t125;
+                        let force_l_dot_t262 = rise_t122 * u_d_sigma_t81;
+                        let force_l_dot_t263 = -4.0 * force_l_dot_t262;
+                        let force_l_dot_t264 = force_l_dot_t263 - rise_t124;
+                        let force_l_dot_t265 = -2.0 * force_l_dot_t264;
+                        let force_l_dot_t266 = -2.0 * force_l_dot_t262;
+                        let force_l_dot_t267 = -3.0 * rise_t124;
+                        let force_l_dot_t268 = force_l_dot_t266 + force_l_dot_t267;
+                        let force_l_dot_t269 = -4.0 * force_l_dot_t268;
+                        let force_l_dot_t270 = force_l_dot_t265 + force_l_dot_t269;
+                        let force_l_dot_t271 = 14.0 * switch_10;
+                        let force_l_dot_t272 = u_d_sigma_t87 + force_l_dot_t271;
+                        let force_l_dot_t273 = u_d_sigma_t87 + force_l_dot_t272;
+                        let force_l_dot_t274 = switch_10 * force_l_dot_t273;
+                        let force_l_dot_t275 = u_d_sigma_t89 + force_l_dot_t274;
+                        let force_l_dot_t276 = u_d_sigma_t89 + force_l_dot_t275;
+                        let force_l_dot_t277 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_l_dot_t278 = rise_t133 * force_l_dot_t270;
+                        let force_l_dot_t279 = force_l_dot_t277 + force_l_dot_t278;
+                        let force_l_dot_t280 = rise_t125 * force_l_dot_t276;
+                        let force_l_dot_t281 = force_l_dot_t277 + force_l_dot_t280;
+                        let force_l_dot_t282 = force_l_dot_t279 + force_l_dot_t281;
+                        let force_l_dot_t283 = -force_l_dot_t282;
+                        let force_l_ddot_t197 = 42.0 * switch_10;
+                        let force_l_ddot_t198 = force_l_dot_t273 + force_l_ddot_t197;
+                        let force_l_ddot_t199 = force_l_dot_t273 + force_l_ddot_t198;
+                        let force_l_ddot_t200 = force_l_dot_t273 + force_l_ddot_t199;
+                        let force_l_ddot_t201 = u_d_sigma_t91 * force_l_dot_t270;
+                        let force_l_ddot_t202 = u_d_sigma_t86 * force_l_dot_t276;
+                        let force_l_ddot_t203 = force_l_ddot_t201 + force_l_ddot_t202;
+                        let force_l_ddot_t204 = rise_t133 * u_d_sigma_t81;
+                        let force_l_ddot_t205 = -120.0 * force_l_ddot_t204;
+                        let force_l_ddot_t206 = force_l_ddot_t201 + force_l_ddot_t205;
+                        let force_l_ddot_t207 = force_l_ddot_t203 + force_l_ddot_t206;
+                        let force_l_ddot_t208 = rise_t125 * force_l_ddot_t200;
+                        let force_l_ddot_t209 = force_l_ddot_t202 + force_l_ddot_t208;
+                        let force_l_ddot_t210 = force_l_ddot_t203 + force_l_ddot_t209;
+                        let force_l_ddot_t211 = force_l_ddot_t207 + force_l_ddot_t210;
+                        let force_l_ddot_t212 = -force_l_ddot_t211;
+                        let lyapunov_dot_t145 = rise_int_t107 * rise_int_t111;
+                        let lyapunov_dot_t146 = 3.0 * lyapunov_dot_t145;
+                        let lyapunov_dot_t147 = rise_int_t110 * rise_int_t110;
+                        let lyapunov_dot_t148 = 4.0 * lyapunov_dot_t147;
+                        let lyapunov_dot_t149 = lyapunov_dot_t146 + lyapunov_dot_t148;
+                        let lyapunov_dot_t150 = -3.0 * lyapunov_dot_t149;
+                        let lyapunov_dot_t151 = e_p_2 + lyapunov_dot_t150;
+                        let lyapunov_dot_t152 = 60.0 * rise_int_t112;
+                        let lyapunov_dot_t153 = lyapunov_dot_t151 + lyapunov_dot_t152;
+                        let lyapunov_dot_t154 = switch_10 * rise_int_t112;
+                        let lyapunov_dot_t155 = 8.0 * lyapunov_dot_t154;
+                        let lyapunov_dot_t156 = rise_int_t115 + lyapunov_dot_t155;
+                        let lyapunov_dot_t157 = -7.5 * lyapunov_dot_t156;
+                        let lyapunov_dot_t158 = lyapunov_dot_t153 + lyapunov_dot_t157;
+                        let lyapunov_dot_t159 = 2.0 * rise_int_t118;
+                        let lyapunov_dot_t160 = rise_int_t107 * rise_int_t112;
+                        let lyapunov_dot_t161 = 8.0 * lyapunov_dot_t160;
+                        let lyapunov_dot_t162 = lyapunov_dot_t159 + lyapunov_dot_t161;
+                        let lyapunov_dot_t163 = 3.5 * lyapunov_dot_t162;
+                        let lyapunov_dot_t164 = lyapunov_dot_t158 + lyapunov_dot_t163;
+                        let lyapunov_dot_t165 = 3.0 * rise_int_t121;
+                        let lyapunov_dot_t166 = rise_int_t110 * rise_int_t112;
+                        let lyapunov_dot_t167 = 8.0 * lyapunov_dot_t166;
+                        let lyapunov_dot_t168 = lyapunov_dot_t165 + lyapunov_dot_t167;
+                        let lyapunov_dot_t169 = -0.6363636 * lyapunov_dot_t168;
+                        let lyapunov_dot_t170 = lyapunov_dot_t164 + lyapunov_dot_t169;
+                        (
+                            rise_10,
+                            u_d_sigma_t95,
+                            rise_int_6,
+                            force_l_dot_t283,
+                            force_l_ddot_t212,
+                            lyapunov_dot_t170,
+                        )
+                    } else {
+                        let sigma_int_t17 = e_p_2 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t17, 0.0, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        sigma_int_t18,
+                        force_l_dot_t284,
+                        force_l_ddot_t213,
+                        lyapunov_dot_t171,
+                    )
+                };
+                (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    sigma_int_t19,
+                    force_l_dot_t285,
+                    force_l_ddot_t214,
+                    lyapunov_dot_t172,
+                )
+            };
+            (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                sigma_int_t20,
+                force_l_dot_t286,
+                force_l_ddot_t215,
+                lyapunov_dot_t173,
+            )
+        };
+        let lyapunov_t6 = params.k * sigma_int_3;
+        let lyapunov_dot_formula_t6 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t7 = u_sigma_3 * lyapunov_dot_formula_t6;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let psi_t12 = omega_5_excess_3 * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let force_l_t17 = params.k * psi_3;
+        let force_l_t18 = u_sigma_3 * force_l_t17;
+        let force_l_t19 = force_l_t18 * force_l_t2;
+        let force_l_t20 = u_d_sigma_3 * e_v_2;
+        let force_l_t21 = force_l_t2 * force_l_t20;
+        let force_l_dot_t288 = e_v_2 * force_l_dot_t287;
+        let force_l_dot_t289 = psi_t11 * psi_t11;
+        let force_l_dot_t290 = psi_t14 * psi_t14;
+        let force_l_dot_t291 = force_l_t17 * force_l_t20;
+        let force_l_dot_t292 = e_v_2 * force_l_dot_t288;
+        let force_l_ddot_t217 = e_v_2 * force_l_ddot_t216;
+        let force_l_ddot_t218 = e_v_2 * force_l_ddot_t217;
+        let (sigma_3, force_l_dot_t326, force_l_ddot_t265): (f32, f32, f32) = if lyapunov_z_3
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t11, force_l_dot_t325, force_l_ddot_t264): (f32, f32, f32) = if lyapunov_z_3
+                < -0.5
+            {
+                let rise_t135 = -0.5 - lyapunov_z_3;
+                let rise_t136 = 1.0 - rise_t135;
+                let rise_t137 = rise_t136 * rise_t136;
+                let rise_t138 = rise_t137 * rise_t137;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
+                let force_l_dot_t293 = rise_t136 * rise_t137;
+                let force_l_dot_t294 = rise_t136 * rise_t138;
+                let force_l_dot_t295 = 2.0 * force_l_dot_t294;
+                let force_l_dot_t296 = rise_t137 * force_l_dot_t293;
+                let force_l_dot_t297 = 4.0 * force_l_dot_t296;
+                let force_l_dot_t298 = force_l_dot_t295 + force_l_dot_t297;
+                let force_l_dot_t299 = -7.0 * rise_t135;
+                let force_l_dot_t300 = force_l_dot_t299 - rise_t141;
+                let force_l_dot_t301 = rise_t135 * force_l_dot_t300;
+                let force_l_dot_t302 = force_l_dot_t301 - rise_t143;
+                let force_l_dot_t303 = rise_t135 * force_l_dot_t302;
+                let force_l_dot_t304 = force_l_dot_t303 - rise_t145;
+                let force_l_dot_t305 = rise_t147 * force_l_dot_t298;
+                let force_l_dot_t306 = rise_t139 * force_l_dot_t304;
+                let force_l_dot_t307 = force_l_dot_t305 + force_l_dot_t306;
+                let force_l_ddot_t219 = rise_t136 * force_l_dot_t293;
+                let force_l_ddot_t220 = 4.0 * force_l_ddot_t219;
+                let force_l_ddot_t221 = rise_t138 + force_l_ddot_t220;
+                let force_l_ddot_t222 = 2.0 * force_l_ddot_t221;
+                let force_l_ddot_t223 = 2.0 * force_l_ddot_t219;
+                let force_l_ddot_t224 = 3.0 * rise_t138;
+                let force_l_ddot_t225 = force_l_ddot_t223 + force_l_ddot_t224;
+                let force_l_ddot_t226 = 4.0 * force_l_ddot_t225;
+                let force_l_ddot_t227 = force_l_ddot_t222 + force_l_ddot_t226;
+                let force_l_ddot_t228 = 14.0 * rise_t135;
+                let force_l_ddot_t229 = force_l_ddot_t228 - force_l_dot_t300;
+                let force_l_ddot_t230 = force_l_ddot_t229 - force_l_dot_t300;
+                let force_l_ddot_t231 = rise_t135 * force_l_ddot_t230;
+                let force_l_ddot_t232 = force_l_ddot_t231 - force_l_dot_t302;
+                let force_l_ddot_t233 = force_l_ddot_t232 - force_l_dot_t302;
+                let force_l_ddot_t234 = force_l_dot_t298 * force_l_dot_t304;
+                let force_l_ddot_t235 = rise_t147 * force_l_ddot_t227;
+                let force_l_ddot_t236 = force_l_ddot_t234 + force_l_ddot_t235;
+                let force_l_ddot_t237 = rise_t139 * force_l_ddot_t233;
+                let force_l_ddot_t238 = force_l_ddot_t234 + force_l_ddot_t237;
+                let force_l_ddot_t239 = force_l_ddot_t236 + force_l_ddot_t238;
+                (sigma_t8, force_l_dot_t307, force_l_ddot_t239)
+            } else {
+                let (sigma_t10, force_l_dot_t324, force_l_ddot_t263): (f32, f32, f32) = if lyapunov_z_3
+                    <= 0.5
+                {
+                    (lyapunov_z_3, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t9,
+                        force_l_dot_t323,
+                        force_l_ddot_t262,
+                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
+                        let rise_t150 = rise_t149 * rise_t149;
+                        let rise_t151 = rise_t150 * rise_t150;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let rise_t161 = rise_t152 * rise_t160;
+                        let rise_12 = 1.0 - rise_t161;
+                        let force_l_dot_t308 = rise_t149 * rise_t150;
+                        let force_l_dot_t309 = rise_t149 * rise_t151;
+                        let force_l_dot_t310 = -2.0 * force_l_dot_t309;
+                        let force_l_dot_t311 = rise_t150 * force_l_dot_t308;
+                        let force_l_dot_t312 = -4.0 * force_l_dot_t311;
+                        let force_l_dot_t313 = force_l_dot_t310 + force_l_dot_t312;
+                        let force_l_dot_t314 = rise_t153 + rise_t154;
+                        let force_l_dot_t315 = switch_28 * force_l_dot_t314;
+                        let force_l_dot_t316 = rise_t156 + force_l_dot_t315;
+                        let force_l_dot_t317 = switch_28 * force_l_dot_t316;
+                        let force_l_dot_t318 = rise_t158 + force_l_dot_t317;
+                        let force_l_dot_t319 = rise_t160 * force_l_dot_t313;
+                        let force_l_dot_t320 = rise_t152 * force_l_dot_t318;
+                        let force_l_dot_t321 = force_l_dot_t319 + force_l_dot_t320;
+                        let force_l_dot_t322 = -force_l_dot_t321;
+                        let force_l_ddot_t240 = rise_t149 * force_l_dot_t308;
+                        let force_l_ddot_t241 = -4.0 * force_l_ddot_t240;
+                        let force_l_ddot_t242 = force_l_ddot_t241 - rise_t151;
+                        let force_l_ddot_t243 = -2.0 * force_l_ddot_t242;
+                        let force_l_ddot_t244 = -2.0 * force_l_ddot_t240;
+                        let force_l_ddot_t245 = -3.0 * rise_t151;
+                        let force_l_ddot_t246 = force_l_ddot_t244 + force_l_ddot_t245;
+                        let force_l_ddot_t247 = -4.0 * force_l_ddot_t246;
+                        let force_l_ddot_t248 = force_l_ddot_t243 + force_l_ddot_t247;
+                        let force_l_ddot_t249 = 14.0 * switch_28;
+                        let force_l_ddot_t250 = force_l_dot_t314 + force_l_ddot_t249;
+                        let force_l_ddot_t251 = force_l_dot_t314 + force_l_ddot_t250;
+                        let force_l_ddot_t252 = switch_28 * force_l_ddot_t251;
+                        let force_l_ddot_t253 = force_l_dot_t316 + force_l_ddot_t252;
+                        let force_l_ddot_t254 = force_l_dot_t316 + force_l_ddot_t253;
+                        let force_l_ddot_t255 = force_l_dot_t313 * force_l_dot_t318;
+                        let force_l_ddot_t256 = rise_t160 * force_l_ddot_t248;
+                        let force_l_ddot_t257 = force_l_ddot_t255 + force_l_ddot_t256;
+                        let force_l_ddot_t258 = rise_t152 * force_l_ddot_t254;
+                        let force_l_ddot_t259 = force_l_ddot_t255 + force_l_ddot_t258;
+                        let force_l_ddot_t260 = force_l_ddot_t257 + force_l_ddot_t259;
+                        let force_l_ddot_t261 = -force_l_ddot_t260;
+                        (rise_12, force_l_dot_t322, force_l_ddot_t261)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t9, force_l_dot_t323, force_l_ddot_t262)
+                };
+                (sigma_t10, force_l_dot_t324, force_l_ddot_t263)
+            };
+            (sigma_t11, force_l_dot_t325, force_l_ddot_t264)
+        };
+        let force_l_t22 = sigma_3 + force_l_t19;
+        let force_l_t23 = force_l_t22 + force_l_t21;
+        let force_l_2 = g_star_2 - force_l_t23;
+        let tension_t3 = state.r_l[2] * force_l_2;
+        let tension = tension_t2 + tension_t3;
+        let r_star_t3 = force_l_2 * force_l_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrtf(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_0 = force_l_0 * r_star_t6;
+        let r_star_1 = force_l_1 * r_star_t6;
+        let r_star_2 = force_l_2 * r_star_t6;
+        let force_l_dot_t327 = state.r_l[0] * tension;
+        let force_l_dot_t328 = force_l_dot_t327 - p_star[2][0];
+        let force_l_dot_t329 = u_d_omega_t15 * force_l_dot_t328;
+        let force_l_dot_t330 = force_l_dot_t328 + force_l_dot_t329;
+        let force_l_dot_t331 = force_l_dot_t21 * force_l_dot_t328;
+        let force_l_dot_t332 = force_l_t6 + force_l_dot_t330;
+        let force_l_dot_t333 = force_l_dot_t154 * force_l_dot_t332;
+        let force_l_dot_t334 = force_l_t6 + force_l_dot_t328;
+        let force_l_dot_t335 = force_l_dot_t117 * force_l_dot_t334;
+        let force_l_dot_t336 = psi_t1 * force_l_dot_t329;
+        let force_l_dot_t337 = omega_5_excess * force_l_dot_t335;
+        let force_l_dot_t338 = force_l_dot_t336 - force_l_dot_t337;
+        let force_l_dot_t339 = force_l_dot_t118 * force_l_dot_t338;
+        let force_l_dot_t341: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_dot_t340 = -force_l_dot_t339;
+            force_l_dot_t340
+        };
+        let force_l_dot_t342 = params.k * force_l_dot_t341;
+        let force_l_dot_t343 = u_sigma * force_l_dot_t342;
+        let force_l_dot_t344 = force_l_dot_t119 + force_l_dot_t343;
+        let force_l_dot_t345 = force_l_dot_t22 * force_l_dot_t331;
+        let force_l_dot_t346 = force_l_t0 * force_l_dot_t344;
+        let force_l_dot_t347 = force_l_t4 * force_l_dot_t345;
+        let force_l_dot_t348 = force_l_dot_t346 - force_l_dot_t347;
+        let force_l_dot_t349 = force_l_dot_t333 + force_l_dot_t348;
+        let force_l_dot_t350 = u_d_sigma * force_l_dot_t328;
+        let force_l_dot_t351 = force_l_dot_t120 + force_l_dot_t350;
+        let force_l_dot_t352 = force_l_t6 * force_l_dot_t345;
+        let force_l_dot_t353 = force_l_t0 * force_l_dot_t351;
+        let force_l_dot_t354 = force_l_dot_t353 - force_l_dot_t352;
+        let force_l_dot_t355 = force_l_dot_t349 + force_l_dot_t354;
+        let force_l_dot_0 = p_star[3][0] - force_l_dot_t355;
+        let force_l_dot_t356 = state.r_l[1] * tension;
+        let force_l_dot_t357 = force_l_dot_t356 - p_star[2][1];
+        let force_l_dot_t358 = u_d_omega_t31 * force_l_dot_t357;
+        let force_l_dot_t359 = force_l_dot_t357 + force_l_dot_t358;
+        let force_l_dot_t360 = force_l_dot_t44 * force_l_dot_t357;
+        let force_l_dot_t361 = force_l_t13 + force_l_dot_t359;
+        let force_l_dot_t362 = force_l_dot_t240 * force_l_dot_t361;
+        let force_l_dot_t363 = force_l_t13 + force_l_dot_t357;
+        let force_l_dot_t364 = force_l_dot_t203 * force_l_dot_t363;
+        let force_l_dot_t365 = psi_t6 * force_l_dot_t358;
+        let force_l_dot_t366 = omega_5_excess_2 * force_l_dot_t364;
+        let force_l_dot_t367 = force_l_dot_t365 - force_l_dot_t366;
+        let force_l_dot_t368 = force_l_dot_t204 * force_l_dot_t367;
+        let force_l_dot_t370: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_dot_t369 = -force_l_dot_t368;
+            force_l_dot_t369
+        };
+        let force_l_dot_t371 = params.k * force_l_dot_t370;
+        let force_l_dot_t372 = u_sigma_2 * force_l_dot_t371;
+        let force_l_dot_t373 = force_l_dot_t205 + force_l_dot_t372;
+        let force_l_dot_t374 = force_l_dot_t45 * force_l_dot_t360;
+        let force_l_dot_t375 = force_l_t1 * force_l_dot_t373;
+        let force_l_dot_t376 = force_l_t11 * force_l_dot_t374;
+        let force_l_dot_t377 = force_l_dot_t375 - force_l_dot_t376;
+        let force_l_dot_t378 = force_l_dot_t362 + force_l_dot_t377;
+        let force_l_dot_t379 = u_d_sigma_2 * force_l_dot_t357;
+        let force_l_dot_t380 = force_l_dot_t206 + force_l_dot_t379;
+        let force_l_dot_t381 = force_l_t13 * force_l_dot_t374;
+        let force_l_dot_t382 = force_l_t1 * force_l_dot_t380;
+        let force_l_dot_t383 = force_l_dot_t382 - force_l_dot_t381;
+        let force_l_dot_t384 = force_l_dot_t378 + force_l_dot_t383;
+        let force_l_dot_1 = p_star[3][1] - force_l_dot_t384;
+        let force_l_dot_t385 = state.r_l[2] * tension;
+        let force_l_dot_t386 = force_l_dot_t385 - params.g;
+        let force_l_dot_t387 = force_l_dot_t386 - p_star[2][2];
+        let force_l_dot_t388 = u_d_omega_t47 * force_l_dot_t387;
+        let force_l_dot_t389 = force_l_dot_t387 + force_l_dot_t388;
+        let force_l_dot_t390 = force_l_dot_t67 * force_l_dot_t387;
+        let force_l_dot_t391 = force_l_t20 + force_l_dot_t389;
+        let force_l_dot_t392 = force_l_dot_t326 * force_l_dot_t391;
+        let force_l_dot_t393 = force_l_t20 + force_l_dot_t387;
+        let force_l_dot_t394 = force_l_dot_t289 * force_l_dot_t393;
+        let force_l_dot_t395 = psi_t11 * force_l_dot_t388;
+        let force_l_dot_t396 = omega_5_excess_3 * force_l_dot_t394;
+        let force_l_dot_t397 = force_l_dot_t395 - force_l_dot_t396;
+        let force_l_dot_t398 = force_l_dot_t290 * force_l_dot_t397;
+        let force_l_dot_t400: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_dot_t399 = -force_l_dot_t398;
+            force_l_dot_t399
+        };
+        let force_l_dot_t401 = params.k * force_l_dot_t400;
+        let force_l_dot_t402 = u_sigma_3 * force_l_dot_t401;
+        let force_l_dot_t403 = force_l_dot_t291 + force_l_dot_t402;
+        let force_l_dot_t404 = force_l_dot_t68 * force_l_dot_t390;
+        let force_l_dot_t405 = force_l_t2 * force_l_dot_t403;
+        let force_l_dot_t406 = force_l_t18 * force_l_dot_t404;
+        let force_l_dot_t407 = force_l_dot_t405 - force_l_dot_t406;
+        let force_l_dot_t408 = force_l_dot_t392 + force_l_dot_t407;
+        let force_l_dot_t409 = u_d_sigma_3 * force_l_dot_t387;
+        let force_l_dot_t410 = force_l_dot_t292 + force_l_dot_t409;
+        let force_l_dot_t411 = force_l_t20 * force_l_dot_t404;
+        let force_l_dot_t412 = force_l_t2 * force_l_dot_t410;
+        let force_l_dot_t413 = force_l_dot_t412 - force_l_dot_t411;
+        let force_l_dot_t414 = force_l_dot_t408 + force_l_dot_t413;
+        let force_l_dot_2 = p_star[3][2] - force_l_dot_t414;
+        let force_l_ddot_t266 = r_l_dot_2 * force_l_2;
+        let force_l_ddot_t267 = r_l_dot_0 * tension;
+        let force_l_ddot_t268 = force_l_t6 * force_l_dot_t342;
+        let force_l_ddot_t269 = force_l_dot_t116 * force_l_dot_t328;
+        let force_l_ddot_t270 = state.r_l[0] * force_l_dot_0;
+        let force_l_ddot_t271 = force_l_ddot_t96 + force_l_ddot_t270;
+        let force_l_ddot_t272 = state.r_l[1] * force_l_dot_1;
+        let force_l_ddot_t273 = force_l_ddot_t181 + force_l_ddot_t272;
+        let force_l_ddot_t274 = force_l_ddot_t271 + force_l_ddot_t273;
+        let force_l_ddot_t275 = state.r_l[2] * force_l_dot_2;
+        let force_l_ddot_t276 = force_l_ddot_t266 + force_l_ddot_t275;
+        let force_l_ddot_t277 = force_l_ddot_t274 + force_l_ddot_t276;
+        let force_l_ddot_t278 = force_l_dot_t115 * force_l_dot_t328;
+        let force_l_ddot_t279 = force_l_ddot_t48 + force_l_ddot_t278;
+        let force_l_ddot_t280 = force_l_dot_t328 * force_l_ddot_t3;
+        let force_l_ddot_t281 = force_l_dot_t332 * force_l_ddot_t95;
+        let force_l_ddot_t282 = force_l_t3 * force_l_dot_t351;
+        let force_l_ddot_t283 = force_l_ddot_t268 + force_l_ddot_t282;
+        let force_l_ddot_t284 = force_l_t0 * force_l_dot_t345;
+        let force_l_ddot_t285 = e_v_0 * force_l_ddot_t279;
+        let force_l_ddot_t286 = force_l_ddot_t269 + force_l_ddot_t285;
+        let force_l_ddot_t287 = state.r_l[0] * force_l_ddot_t277;
+        let force_l_ddot_t288 = force_l_ddot_t267 + force_l_ddot_t287;
+        let force_l_ddot_t289 = force_l_ddot_t288 - p_star[3][0];
+        let force_l_ddot_t290 = force_l_dot_t328 * force_l_dot_t331;
+        let force_l_ddot_t291 = u_d_omega_t15 * force_l_ddot_t289;
+        let force_l_ddot_t292 = force_l_ddot_t290 + force_l_ddot_t291;
+        let force_l_ddot_t293 = force_l_ddot_t289 + force_l_ddot_t292;
+        let force_l_ddot_t294 = force_l_dot_t328 * force_l_ddot_t280;
+        let force_l_ddot_t295 = force_l_dot_t21 * force_l_ddot_t289;
+        let force_l_ddot_t296 = force_l_ddot_t294 + force_l_ddot_t295;
+        let force_l_ddot_t297 = force_l_dot_t351 + force_l_ddot_t293;
+        let force_l_ddot_t298 = force_l_dot_t332 * force_l_ddot_t281;
+        let force_l_ddot_t299 = force_l_dot_t154 * force_l_ddot_t297;
+        let force_l_ddot_t300 = force_l_ddot_t298 + force_l_ddot_t299;
+        let force_l_ddot_t319: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_ddot_t301 = psi_t1 * force_l_dot_t335;
+            let force_l_ddot_t302 = psi_t4 * force_l_dot_t339;
+            let force_l_ddot_t303 = force_l_dot_t351 + force_l_ddot_t289;
+            let force_l_ddot_t304 = force_l_dot_t334 * force_l_ddot_t301;
+            let force_l_ddot_t305 = -2.0 * force_l_ddot_t304;
+            let force_l_ddot_t306 = force_l_dot_t117 * force_l_ddot_t303;
+            let force_l_ddot_t307 = force_l_ddot_t305 + force_l_ddot_t306;
+            let force_l_ddot_t308 = force_l_dot_t329 * force_l_dot_t335;
+            let force_l_ddot_t309 = psi_t1 * force_l_ddot_t292;
+            let force_l_ddot_t310 = force_l_ddot_t309 - force_l_ddot_t308;
+            let force_l_ddot_t311 = omega_5_excess * force_l_ddot_t307;
+            let force_l_ddot_t312 = force_l_ddot_t308 + force_l_ddot_t311;
+            let force_l_ddot_t313 = force_l_ddot_t310 - force_l_ddot_t312;
+            let force_l_ddot_t314 = force_l_dot_t338 * force_l_ddot_t302;
+            let force_l_ddot_t315 = -2.0 * force_l_ddot_t314;
+            let force_l_ddot_t316 = force_l_dot_t118 * force_l_ddot_t313;
+            let force_l_ddot_t317 = force_l_ddot_t315 + force_l_ddot_t316;
+            let force_l_ddot_t318 = -force_l_ddot_t317;
+            force_l_ddot_t318
+        };
+        let force_l_ddot_t320 = params.k * force_l_ddot_t319;
+        let force_l_ddot_t321 = u_sigma * force_l_ddot_t320;
+        let force_l_ddot_t322 = force_l_ddot_t268 + force_l_ddot_t321;
+        let force_l_ddot_t323 = force_l_ddot_t283 + force_l_ddot_t322;
+        let force_l_ddot_t324 = force_l_dot_t331 * force_l_ddot_t284;
+        let force_l_ddot_t325 = -2.0 * force_l_ddot_t324;
+        let force_l_ddot_t326 = force_l_dot_t22 * force_l_ddot_t296;
+        let force_l_ddot_t327 = force_l_ddot_t325 + force_l_ddot_t326;
+        let force_l_ddot_t328 = force_l_dot_t344 * force_l_dot_t345;
+        let force_l_ddot_t329 = force_l_t0 * force_l_ddot_t323;
+        let force_l_ddot_t330 = force_l_ddot_t329 - force_l_ddot_t328;
+        let force_l_ddot_t331 = force_l_t4 * force_l_ddot_t327;
+        let force_l_ddot_t332 = force_l_ddot_t328 + force_l_ddot_t331;
+        let force_l_ddot_t333 = force_l_ddot_t330 - force_l_ddot_t332;
+        let force_l_ddot_t334 = force_l_ddot_t300 + force_l_ddot_t333;
+        let force_l_ddot_t335 = u_d_sigma * force_l_ddot_t289;
+        let force_l_ddot_t336 = force_l_ddot_t269 + force_l_ddot_t335;
+        let force_l_ddot_t337 = force_l_ddot_t286 + force_l_ddot_t336;
+        let force_l_ddot_t338 = force_l_dot_t345 * force_l_dot_t351;
+        let force_l_ddot_t339 = force_l_t6 * force_l_ddot_t327;
+        let force_l_ddot_t340 = force_l_ddot_t338 + force_l_ddot_t339;
+        let force_l_ddot_t341 = force_l_t0 * force_l_ddot_t337;
+        let force_l_ddot_t342 = force_l_ddot_t341 - force_l_ddot_t338;
+        let force_l_ddot_t343 = force_l_ddot_t342 - force_l_ddot_t340;
+        let force_l_ddot_t344 = force_l_ddot_t334 + force_l_ddot_t343;
+        let force_l_ddot_0 = p_star[4][0] - force_l_ddot_t344;
+        let force_l_ddot_t345 = r_l_dot_1 * tension;
+        let force_l_ddot_t346 = force_l_t13 * force_l_dot_t371;
+        let force_l_ddot_t347 = force_l_dot_t202 * force_l_dot_t357;
+        let force_l_ddot_t348 = force_l_dot_t201 * force_l_dot_t357;
+        let force_l_ddot_t349 = force_l_ddot_t133 + force_l_ddot_t348;
+        let force_l_ddot_t350 = force_l_dot_t357 * force_l_ddot_t7;
+        let force_l_ddot_t351 = force_l_dot_t361 * force_l_ddot_t180;
+        let force_l_ddot_t352 = force_l_t10 * force_l_dot_t380;
+        let force_l_ddot_t353 = force_l_ddot_t346 + force_l_ddot_t352;
+        let force_l_ddot_t354 = force_l_t1 * force_l_dot_t374;
+        let force_l_ddot_t355 = e_v_1 * force_l_ddot_t349;
+        let force_l_ddot_t356 = force_l_ddot_t347 + force_l_ddot_t355;
+        let force_l_ddot_t357 = state.r_l[1] * force_l_ddot_t277;
+        let force_l_ddot_t358 = force_l_ddot_t345 + force_l_ddot_t357;
+        let force_l_ddot_t359 = force_l_ddot_t358 - p_star[3][1];
+        let force_l_ddot_t360 = force_l_dot_t357 * force_l_dot_t360;
+        let force_l_ddot_t361 = u_d_omega_t31 * force_l_ddot_t359;
+        let force_l_ddot_t362 = force_l_ddot_t360 + force_l_ddot_t361;
+        let force_l_ddot_t363 = force_l_ddot_t359 + force_l_ddot_t362;
+        let force_l_ddot_t364 = force_l_dot_t357 * force_l_ddot_t350;
+        let force_l_ddot_t365 = force_l_dot_t44 * force_l_ddot_t359;
+        let force_l_ddot_t366 = force_l_ddot_t364 + force_l_ddot_t365;
+        let force_l_ddot_t367 = force_l_dot_t380 + force_l_ddot_t363;
+        let force_l_ddot_t368 = force_l_dot_t361 * force_l_ddot_t351;
+        let force_l_ddot_t369 = force_l_dot_t240 * force_l_ddot_t367;
+        let force_l_ddot_t370 = force_l_ddot_t368 + force_l_ddot_t369;
+        let force_l_ddot_t389: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_ddot_t371 = psi_t6 * force_l_dot_t364;
+            let force_l_ddot_t372 = psi_t9 * force_l_dot_t368;
+            let force_l_ddot_t373 = force_l_dot_t380 + force_l_ddot_t359;
+            let force_l_ddot_t374 = force_l_dot_t363 * force_l_ddot_t371;
+            let force_l_ddot_t375 = -2.0 * force_l_ddot_t374;
+            let force_l_ddot_t376 = force_l_dot_t203 * force_l_ddot_t373;
+            let force_l_ddot_t377 = force_l_ddot_t375 + force_l_ddot_t376;
+            let force_l_ddot_t378 = force_l_dot_t358 * force_l_dot_t364;
+            let force_l_ddot_t379 = psi_t6 * force_l_ddot_t362;
+            let force_l_ddot_t380 = force_l_ddot_t379 - force_l_ddot_t378;
+            let force_l_ddot_t381 = omega_5_excess_2 * force_l_ddot_t377;
+            let force_l_ddot_t382 = force_l_ddot_t378 + force_l_ddot_t381;
+            let force_l_ddot_t383 = force_l_ddot_t380 - force_l_ddot_t382;
+            let force_l_ddot_t384 = force_l_dot_t367 * force_l_ddot_t372;
+            let force_l_ddot_t385 = -2.0 * force_l_ddot_t384;
+            let force_l_ddot_t386 = force_l_dot_t204 * force_l_ddot_t383;
+            let force_l_ddot_t387 = force_l_ddot_t385 + force_l_ddot_t386;
+            let force_l_ddot_t388 = -force_l_ddot_t387;
+            force_l_ddot_t388
+        };
+        let force_l_ddot_t390 = params.k * force_l_ddot_t389;
+        let force_l_ddot_t391 = u_sigma_2 * force_l_ddot_t390;
+        let force_l_ddot_t392 = force_l_ddot_t346 + force_l_ddot_t391;
+        let force_l_ddot_t393 = force_l_ddot_t353 + force_l_ddot_t392;
+        let force_l_ddot_t394 = force_l_dot_t360 * force_l_ddot_t354;
+        let force_l_ddot_t395 = -2.0 * force_l_ddot_t394;
+        let force_l_ddot_t396 = force_l_dot_t45 * force_l_ddot_t366;
+        let force_l_ddot_t397 = force_l_ddot_t395 + force_l_ddot_t396;
+        let force_l_ddot_t398 = force_l_dot_t373 * force_l_dot_t374;
+        let force_l_ddot_t399 = force_l_t1 * force_l_ddot_t393;
+        let force_l_ddot_t400 = force_l_ddot_t399 - force_l_ddot_t398;
+        let force_l_ddot_t401 = force_l_t11 * force_l_ddot_t397;
+        let force_l_ddot_t402 = force_l_ddot_t398 + force_l_ddot_t401;
+        let force_l_ddot_t403 = force_l_ddot_t400 - force_l_ddot_t402;
+        let force_l_ddot_t404 = force_l_ddot_t370 + force_l_ddot_t403;
+        let force_l_ddot_t405 = u_d_sigma_2 * force_l_ddot_t359;
+        let force_l_ddot_t406 = force_l_ddot_t347 + force_l_ddot_t405;
+        let force_l_ddot_t407 = force_l_ddot_t356 + force_l_ddot_t406;
+        let force_l_ddot_t408 = force_l_dot_t374 * force_l_dot_t380;
+        let force_l_ddot_t409 = force_l_t13 * force_l_ddot_t397;
+        let force_l_ddot_t410 = force_l_ddot_t408 + force_l_ddot_t409;
+        let force_l_ddot_t411 = force_l_t1 * force_l_ddot_t407;
+        let force_l_ddot_t412 = force_l_ddot_t411 - force_l_ddot_t408;
+        let force_l_ddot_t413 = force_l_ddot_t412 - force_l_ddot_t410;
+        let force_l_ddot_t414 = force_l_ddot_t404 + force_l_ddot_t413;
+        let force_l_ddot_1 = p_star[4][1] - force_l_ddot_t414;
+        let force_l_ddot_t415 = r_l_dot_2 * tension;
+        let force_l_ddot_t416 = force_l_t20 * force_l_dot_t401;
+        let force_l_ddot_t417 = force_l_dot_t288 * force_l_dot_t387;
+        let force_l_ddot_t418 = force_l_dot_t287 * force_l_dot_t387;
+        let force_l_ddot_t419 = force_l_ddot_t218 + force_l_ddot_t418;
+        let force_l_ddot_t420 = force_l_dot_t387 * force_l_ddot_t11;
+        let force_l_ddot_t421 = force_l_dot_t391 * force_l_ddot_t265;
+        let force_l_ddot_t422 = force_l_t17 * force_l_dot_t410;
+        let force_l_ddot_t423 = force_l_ddot_t416 + force_l_ddot_t422;
+        let force_l_ddot_t424 = force_l_t2 * force_l_dot_t404;
+        let force_l_ddot_t425 = e_v_2 * force_l_ddot_t419;
+        let force_l_ddot_t426 = force_l_ddot_t417 + force_l_ddot_t425;
+        let force_l_ddot_t427 = state.r_l[2] * force_l_ddot_t277;
+        let force_l_ddot_t428 = force_l_ddot_t415 + force_l_ddot_t427;
+        let force_l_ddot_t429 = force_l_ddot_t428 - p_star[3][2];
+        let force_l_ddot_t430 = force_l_dot_t387 * force_l_dot_t390;
+        let force_l_ddot_t431 = u_d_omega_t47 * force_l_ddot_t429;
+        let force_l_ddot_t432 = force_l_ddot_t430 + force_l_ddot_t431;
+        let force_l_ddot_t433 = force_l_ddot_t429 + force_l_ddot_t432;
+        let force_l_ddot_t434 = force_l_dot_t387 * force_l_ddot_t420;
+        let force_l_ddot_t435 = force_l_dot_t67 * force_l_ddot_t429;
+        let force_l_ddot_t436 = force_l_ddot_t434 + force_l_ddot_t435;
+        let force_l_ddot_t437 = force_l_dot_t410 + force_l_ddot_t433;
+        let force_l_ddot_t438 = force_l_dot_t391 * force_l_ddot_t421;
+        let force_l_ddot_t439 = force_l_dot_t326 * force_l_ddot_t437;
+        let force_l_ddot_t440 = force_l_ddot_t438 + force_l_ddot_t439;
+        let force_l_ddot_t459: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_ddot_t441 = psi_t11 * force_l_dot_t394;
+            let force_l_ddot_t442 = psi_t14 * force_l_dot_t398;
+            let force_l_ddot_t443 = force_l_dot_t410 + force_l_ddot_t429;
+            let force_l_ddot_t444 = force_l_dot_t393 * force_l_ddot_t441;
+            let force_l_ddot_t445 = -2.0 * force_l_ddot_t444;
+            let force_l_ddot_t446 = force_l_dot_t289 * force_l_ddot_t443;
+            let force_l_ddot_t447 = force_l_ddot_t445 + force_l_ddot_t446;
+            let force_l_ddot_t448 = force_l_dot_t388 * force_l_dot_t394;
+            let force_l_ddot_t449 = psi_t11 * force_l_ddot_t432;
+            let force_l_ddot_t450 = force_l_ddot_t449 - force_l_ddot_t448;
+            let force_l_ddot_t451 = omega_5_excess_3 * force_l_ddot_t447;
+            let force_l_ddot_t452 = force_l_ddot_t448 + force_l_ddot_t451;
+            let force_l_ddot_t453 = force_l_ddot_t450 - force_l_ddot_t452;
+            let force_l_ddot_t454 = force_l_dot_t397 * force_l_ddot_t442;
+            let force_l_ddot_t455 = -2.0 * force_l_ddot_t454;
+            let force_l_ddot_t456 = force_l_dot_t290 * force_l_ddot_t453;
+            let force_l_ddot_t457 = force_l_ddot_t455 + force_l_ddot_t456;
+            let force_l_ddot_t458 = -force_l_ddot_t457;
+            force_l_ddot_t458
+        };
+        let force_l_ddot_t460 = params.k * force_l_ddot_t459;
+        let force_l_ddot_t461 = u_sigma_3 * force_l_ddot_t460;
+        let force_l_ddot_t462 = force_l_ddot_t416 + force_l_ddot_t461;
+        let force_l_ddot_t463 = force_l_ddot_t423 + force_l_ddot_t462;
+        let force_l_ddot_t464 = force_l_dot_t390 * force_l_ddot_t424;
+        let force_l_ddot_t465 = -2.0 * force_l_ddot_t464;
+        let force_l_ddot_t466 = force_l_dot_t68 * force_l_ddot_t436;
+        let force_l_ddot_t467 = force_l_ddot_t465 + force_l_ddot_t466;
+        let force_l_ddot_t468 = force_l_dot_t403 * force_l_dot_t404;
+        let force_l_ddot_t469 = force_l_t2 * force_l_ddot_t463;
+        let force_l_ddot_t470 = force_l_ddot_t469 - force_l_ddot_t468;
+        let force_l_ddot_t471 = force_l_t18 * force_l_ddot_t467;
+        let force_l_ddot_t472 = force_l_ddot_t468 + force_l_ddot_t471;
+        let force_l_ddot_t473 = force_l_ddot_t470 - force_l_ddot_t472;
+        let force_l_ddot_t474 = force_l_ddot_t440 + force_l_ddot_t473;
+        let force_l_ddot_t475 = u_d_sigma_3 * force_l_ddot_t429;
+        let force_l_ddot_t476 = force_l_ddot_t417 + force_l_ddot_t475;
+        let force_l_ddot_t477 = force_l_ddot_t426 + force_l_ddot_t476;
+        let force_l_ddot_t478 = force_l_dot_t404 * force_l_dot_t410;
+        let force_l_ddot_t479 = force_l_t20 * force_l_ddot_t467;
+        let force_l_ddot_t480 = force_l_ddot_t478 + force_l_ddot_t479;
+        let force_l_ddot_t481 = force_l_t2 * force_l_ddot_t477;
+        let force_l_ddot_t482 = force_l_ddot_t481 - force_l_ddot_t478;
+        let force_l_ddot_t483 = force_l_ddot_t482 - force_l_ddot_t480;
+        let force_l_ddot_t484 = force_l_ddot_t474 + force_l_ddot_t483;
+        let force_l_ddot_2 = p_star[4][2] - force_l_ddot_t484;
+        let r_star_dot_t0 = r_star_t6 * r_star_t6;
+        let r_star_dot_t1 = force_l_0 * force_l_dot_0;
+        let r_star_dot_t2 = force_l_1 * force_l_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = force_l_2 * force_l_dot_2;
+        let r_star_dot_t5 = r_star_dot_t3 + r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_dot_t5;
+        let r_star_dot_t7 = r_star_dot_t0 * r_star_dot_t6;
+        let r_star_dot_t8 = r_star_t6 * force_l_dot_0;
+        let r_star_dot_t9 = force_l_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_l_dot_1;
+        let r_star_dot_t11 = force_l_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_dot_t12 = r_star_t6 * force_l_dot_2;
+        let r_star_dot_t13 = force_l_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_ddot_t0 = r_star_t6 * r_star_dot_t7;
+        let r_star_ddot_t1 = force_l_dot_0 * force_l_dot_0;
+        let r_star_ddot_t2 = force_l_0 * force_l_ddot_0;
+        let r_star_ddot_t3 = r_star_ddot_t1 + r_star_ddot_t2;
+        let r_star_ddot_t4 = force_l_dot_1 * force_l_dot_1;
+        let r_star_ddot_t5 = force_l_1 * force_l_ddot_1;
+        let r_star_ddot_t6 = r_star_ddot_t4 + r_star_ddot_t5;
+        let r_star_ddot_t7 = r_star_ddot_t3 + r_star_ddot_t6;
+        let r_star_ddot_t8 = force_l_dot_2 * force_l_dot_2;
+        let r_star_ddot_t9 = force_l_2 * force_l_ddot_2;
+        let r_star_ddot_t10 = r_star_ddot_t8 + r_star_ddot_t9;
+        let r_star_ddot_t11 = r_star_ddot_t7 + r_star_ddot_t10;
+        let r_star_ddot_t12 = r_star_dot_t5 * r_star_dot_t7;
+        let r_star_ddot_t13 = r_star_t6 * r_star_ddot_t11;
+        let r_star_ddot_t14 = r_star_ddot_t13 - r_star_ddot_t12;
+        let r_star_ddot_t15 = r_star_dot_t6 * r_star_ddot_t0;
+        let r_star_ddot_t16 = -2.0 * r_star_ddot_t15;
+        let r_star_ddot_t17 = r_star_dot_t0 * r_star_ddot_t14;
+        let r_star_ddot_t18 = r_star_ddot_t16 + r_star_ddot_t17;
+        let r_star_ddot_t19 = force_l_dot_0 * r_star_dot_t7;
+        let r_star_ddot_t20 = r_star_t6 * force_l_ddot_0;
+        let r_star_ddot_t21 = r_star_ddot_t20 - r_star_ddot_t19;
+        let r_star_ddot_t22 = force_l_0 * r_star_ddot_t18;
+        let r_star_ddot_t23 = r_star_ddot_t19 + r_star_ddot_t22;
+        let r_star_ddot_0 = r_star_ddot_t21 - r_star_ddot_t23;
+        let r_star_ddot_t24 = force_l_dot_1 * r_star_dot_t7;
+        let r_star_ddot_t25 = r_star_t6 * force_l_ddot_1;
+        let r_star_ddot_t26 = r_star_ddot_t25 - r_star_ddot_t24;
+        let r_star_ddot_t27 = force_l_1 * r_star_ddot_t18;
+        let r_star_ddot_t28 = r_star_ddot_t24 + r_star_ddot_t27;
+        let r_star_ddot_1 = r_star_ddot_t26 - r_star_ddot_t28;
+        let r_star_ddot_t29 = force_l_dot_2 * r_star_dot_t7;
+        let r_star_ddot_t30 = r_star_t6 * force_l_ddot_2;
+        let r_star_ddot_t31 = r_star_ddot_t30 - r_star_ddot_t29;
+        let r_star_ddot_t32 = force_l_2 * r_star_ddot_t18;
+        let r_star_ddot_t33 = r_star_ddot_t29 + r_star_ddot_t32;
+        let r_star_ddot_2 = r_star_ddot_t31 - r_star_ddot_t33;
+        let omega_star_t6 = state.r_l[1] * r_star_2;
+        let omega_star_t7 = state.r_l[2] * r_star_1;
+        let omega_star_t8 = omega_star_t6 - omega_star_t7;
+        let omega_star_t9 = params.k_r * omega_star_t8;
+        let omega_star_t10 = r_star_1 * r_star_dot_2;
+        let omega_star_t11 = r_star_2 * r_star_dot_1;
+        let omega_star_t12 = omega_star_t10 - omega_star_t11;
+        let omega_star_t13 = omega_star_t9 + omega_star_t12;
+        let omega_star_t14 = omega_star_t0 * r_star_t5;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let omega_star_t15 = state.r_l[1] * dv_pv_de_v3_2;
+        let omega_star_t16 = omega_star_t15 - omega_star_t3;
+        let omega_star_t17 = omega_star_t14 * omega_star_t16;
+        let omega_star_0 = omega_star_t13 - omega_star_t17;
+        let omega_star_t18 = state.r_l[2] * r_star_0;
+        let omega_star_t19 = state.r_l[0] * r_star_2;
+        let omega_star_t20 = omega_star_t18 - omega_star_t19;
+        let omega_star_t21 = params.k_r * omega_star_t20;
+        let omega_star_t22 = r_star_2 * r_star_dot_0;
+        let omega_star_t23 = r_star_0 * r_star_dot_2;
+        let omega_star_t24 = omega_star_t22 - omega_star_t23;
+        let omega_star_t25 = omega_star_t21 + omega_star_t24;
+        let omega_star_t26 = state.r_l[0] * dv_pv_de_v3_2;
+        let omega_star_t27 = omega_star_t1 - omega_star_t26;
+        let omega_star_t28 = omega_star_t14 * omega_star_t27;
+        let omega_star_1 = omega_star_t25 - omega_star_t28;
+        let omega_star_t29 = state.r_l[0] * r_star_1;
+        let omega_star_t30 = state.r_l[1] * r_star_0;
+        let omega_star_t31 = omega_star_t29 - omega_star_t30;
+        let omega_star_t32 = params.k_r * omega_star_t31;
+        let omega_star_t33 = r_star_0 * r_star_dot_1;
+        let omega_star_t34 = r_star_1 * r_star_dot_0;
+        let omega_star_t35 = omega_star_t33 - omega_star_t34;
+        let omega_star_t36 = omega_star_t32 + omega_star_t35;
+        let omega_star_t37 = omega_star_t14 * omega_star_t5;
+        let omega_star_2 = omega_star_t36 - omega_star_t37;
+        let omega_star_dot_t4 = r_l_dot_1 * r_star_2;
+        let omega_star_dot_t5 = r_l_dot_2 * r_star_1;
+        let omega_star_dot_t6 = r_l_dot_1 * dv_pv_de_v3_2;
+        let omega_star_dot_t7 = state.r_l[1] * r_star_dot_2;
+        let omega_star_dot_t8 = omega_star_dot_t4 + omega_star_dot_t7;
+        let omega_star_dot_t9 = state.r_l[2] * r_star_dot_1;
+        let omega_star_dot_t10 = omega_star_dot_t5 + omega_star_dot_t9;
+        let omega_star_dot_t11 = omega_star_dot_t8 - omega_star_dot_t10;
+        let omega_star_dot_t12 = params.k_r * omega_star_dot_t11;
+        let omega_star_dot_t13 = r_star_1 * r_star_ddot_2;
+        let omega_star_dot_t14 = r_star_2 * r_star_ddot_1;
+        let omega_star_dot_t15 = omega_star_dot_t13 - omega_star_dot_t14;
+        let omega_star_dot_t16 = omega_star_dot_t12 + omega_star_dot_t15;
+        let omega_star_dot_t17 = omega_star_t0 * r_star_dot_t6;
+        let omega_star_dot_t18 = lyapunov_z_2 * force_l_dot_t360;
+        let omega_star_dot_t19 = u_d_omega_2 * force_l_dot_t361;
+        let omega_star_dot_t20 = omega_star_dot_t18 + omega_star_dot_t19;
+        let omega_star_dot_t21 = lyapunov_z_3 * force_l_dot_t390;
+        let omega_star_dot_t22 = u_d_omega_3 * force_l_dot_t391;
+        let omega_star_dot_t23 = omega_star_dot_t21 + omega_star_dot_t22;
+        let omega_star_dot_t24 = state.r_l[1] * omega_star_dot_t23;
+        let omega_star_dot_t25 = omega_star_dot_t6 + omega_star_dot_t24;
+        let omega_star_dot_t26 = state.r_l[2] * omega_star_dot_t20;
+        let omega_star_dot_t27 = omega_star_dot_t2 + omega_star_dot_t26;
+        let omega_star_dot_t28 = omega_star_dot_t25 - omega_star_dot_t27;
+        let omega_star_dot_t29 = omega_star_t16 * omega_star_dot_t17;
+        let omega_star_dot_t30 = omega_star_t14 * omega_star_dot_t28;
+        let omega_star_dot_t31 = omega_star_dot_t29 + omega_star_dot_t30;
+        let omega_star_dot_0 = omega_star_dot_t16 - omega_star_dot_t31;
+        let omega_star_dot_t32 = r_l_dot_2 * r_star_0;
+        let omega_star_dot_t33 = r_l_dot_0 * r_star_2;
+        let omega_star_dot_t34 = r_l_dot_0 * dv_pv_de_v3_2;
+        let omega_star_dot_t35 = state.r_l[2] * r_star_dot_0;
+        let omega_star_dot_t36 = omega_star_dot_t32 + omega_star_dot_t35;
+        let omega_star_dot_t37 = state.r_l[0] * r_star_dot_2;
+        let omega_star_dot_t38 = omega_star_dot_t33 + omega_star_dot_t37;
+        let omega_star_dot_t39 = omega_star_dot_t36 - omega_star_dot_t38;
+        let omega_star_dot_t40 = params.k_r * omega_star_dot_t39;
+        let omega_star_dot_t41 = r_star_2 * r_star_ddot_0;
+        let omega_star_dot_t42 = r_star_0 * r_star_ddot_2;
+        let omega_star_dot_t43 = omega_star_dot_t41 - omega_star_dot_t42;
+        let omega_star_dot_t44 = omega_star_dot_t40 + omega_star_dot_t43;
+        let omega_star_dot_t45 = lyapunov_z * force_l_dot_t331;
+        let omega_star_dot_t46 = u_d_omega * force_l_dot_t332;
+        let omega_star_dot_t47 = omega_star_dot_t45 + omega_star_dot_t46;
+        let omega_star_dot_t48 = state.r_l[2] * omega_star_dot_t47;
+        let omega_star_dot_t49 = omega_star_dot_t0 + omega_star_dot_t48;
+        let omega_star_dot_t50 = state.r_l[0] * omega_star_dot_t23;
+        let omega_star_dot_t51 = omega_star_dot_t34 + omega_star_dot_t50;
+        let omega_star_dot_t52 = omega_star_dot_t49 - omega_star_dot_t51;
+        let omega_star_dot_t53 = omega_star_t27 * omega_star_dot_t17;
+        let omega_star_dot_t54 = omega_star_t14 * omega_star_dot_t52;
+        let omega_star_dot_t55 = omega_star_dot_t53 + omega_star_dot_t54;
+        let omega_star_dot_1 = omega_star_dot_t44 - omega_star_dot_t55;
+        let omega_star_dot_t56 = r_l_dot_0 * r_star_1;
+        let omega_star_dot_t57 = r_l_dot_1 * r_star_0;
+        let omega_star_dot_t58 = state.r_l[0] * r_star_dot_1;
+        let omega_star_dot_t59 = omega_star_dot_t56 + omega_star_dot_t58;
+        let omega_star_dot_t60 = state.r_l[1] * r_star_dot_0;
+        let omega_star_dot_t61 = omega_star_dot_t57 + omega_star_dot_t60;
+        let omega_star_dot_t62 = omega_star_dot_t59 - omega_star_dot_t61;
+        let omega_star_dot_t63 = params.k_r * omega_star_dot_t62;
+        let omega_star_dot_t64 = r_star_0 * r_star_ddot_1;
+        let omega_star_dot_t65 = r_star_1 * r_star_ddot_0;
+        let omega_star_dot_t66 = omega_star_dot_t64 - omega_star_dot_t65;
+        let omega_star_dot_t67 = omega_star_dot_t63 + omega_star_dot_t66;
+        let omega_star_dot_t68 = state.r_l[0] * omega_star_dot_t20;
+        let omega_star_dot_t69 = omega_star_dot_t3 + omega_star_dot_t68;
+        let omega_star_dot_t70 = state.r_l[1] * omega_star_dot_t47;
+        let omega_star_dot_t71 = omega_star_dot_t1 + omega_star_dot_t70;
+        let omega_star_dot_t72 = omega_star_dot_t69 - omega_star_dot_t71;
+        let omega_star_dot_t73 = omega_star_t5 * omega_star_dot_t17;
+        let omega_star_dot_t74 = omega_star_t14 * omega_star_dot_t72;
+        let omega_star_dot_t75 = omega_star_dot_t73 + omega_star_dot_t74;
+        let omega_star_dot_2 = omega_star_dot_t67 - omega_star_dot_t75;
+        let omega_err_1 = state.omega_l[1] - omega_star_1;
+        let omega_err_2 = state.omega_l[2] - omega_star_2;
+        let tau_t1 = tau_t0 * r_star_0;
+        let tau_t2 = r_l_dot_1 * omega_err_2;
+        let tau_t3 = r_l_dot_2 * omega_err_1;
+        let tau_t4 = tau_t2 - tau_t3;
+        let tau_t5 = tau_t1 + tau_t4;
+        let tau_t6 = state.r_l[1] * omega_err_2;
+        let tau_t7 = state.r_l[2] * omega_err_1;
+        let tau_t8 = tau_t6 - tau_t7;
+        let tau_t9 = params.k_w * tau_t8;
+        let tau_t10 = tau_t5 + tau_t9;
+        let tau_t11 = state.r_l[1] * omega_star_dot_2;
+        let tau_t12 = state.r_l[2] * omega_star_dot_1;
+        let tau_t13 = tau_t11 - tau_t12;
+        let tau_0 = tau_t10 - tau_t13;
+        let omega_err_0 = state.omega_l[0] - omega_star_0;
+        let tau_t14 = tau_t0 * r_star_1;
+        let tau_t15 = r_l_dot_2 * omega_err_0;
+        let tau_t16 = r_l_dot_0 * omega_err_2;
+        let tau_t17 = tau_t15 - tau_t16;
+        let tau_t18 = tau_t14 + tau_t17;
+        let tau_t19 = state.r_l[2] * omega_err_0;
+        let tau_t20 = state.r_l[0] * omega_err_2;
+        let tau_t21 = tau_t19 - tau_t20;
+        let tau_t22 = params.k_w * tau_t21;
+        let tau_t23 = tau_t18 + tau_t22;
+        let tau_t24 = state.r_l[2] * omega_star_dot_0;
+        let tau_t25 = state.r_l[0] * omega_star_dot_2;
+        let tau_t26 = tau_t24 - tau_t25;
+        let tau_1 = tau_t23 - tau_t26;
+        let tau_t27 = tau_t0 * r_star_2;
+        let tau_t28 = r_l_dot_0 * omega_err_1;
+        let tau_t29 = r_l_dot_1 * omega_err_0;
+        let tau_t30 = tau_t28 - tau_t29;
+        let tau_t31 = tau_t27 + tau_t30;
+        let tau_t32 = state.r_l[0] * omega_err_1;
+        let tau_t33 = state.r_l[1] * omega_err_0;
+        let tau_t34 = tau_t32 - tau_t33;
+        let tau_t35 = params.k_w * tau_t34;
+        let tau_t36 = tau_t31 + tau_t35;
+        let tau_t37 = state.r_l[0] * omega_star_dot_1;
+        let tau_t38 = state.r_l[1] * omega_star_dot_0;
+        let tau_t39 = tau_t37 - tau_t38;
+        let tau_2 = tau_t36 - tau_t39;
+        let u_perp_t0 = state.r_l[0] * tau_0;
+        let u_perp_t1 = state.r_l[1] * tau_1;
+        let u_perp_t2 = u_perp_t0 + u_perp_t1;
+        let u_perp_t3 = state.r_l[2] * tau_2;
+        let u_perp_t4 = u_perp_t2 + u_perp_t3;
+        let u_perp_t5 = state.r_l[0] * u_perp_t4;
+        let u_perp_t6 = tau_0 - u_perp_t5;
+        let u_perp_0 = u_par_t0 * u_perp_t6;
+        let u_par_t8 = u_par_t1 * tension;
+        let u_par_t9 = u_par_t8 - u_par_t7;
+        let u_par_0 = state.r_l[0] * u_par_t9;
+        let vehicle_force_0 = u_perp_0 + u_par_0;
+        let u_perp_t7 = state.r_l[1] * u_perp_t4;
+        let u_perp_t8 = tau_1 - u_perp_t7;
+        let u_perp_1 = u_par_t0 * u_perp_t8;
+        let u_par_1 = state.r_l[1] * u_par_t9;
+        let vehicle_force_1 = u_perp_1 + u_par_1;
+        let u_perp_t9 = state.r_l[2] * u_perp_t4;
+        let u_perp_t10 = tau_2 - u_perp_t9;
+        let u_perp_2 = u_par_t0 * u_perp_t10;
+        let u_par_2 = state.r_l[2] * u_par_t9;
+        let vehicle_force_2 = u_perp_2 + u_par_2;
+        let lyapunov_t7 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t8 = 0.5 * lyapunov_t7;
+        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let v_pv3 = v_pv3_t0 + lyapunov_3;
+        let lyapunov_t9 = state.r_l[0] * r_star_0;
+        let lyapunov_t10 = state.r_l[1] * r_star_1;
+        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
+        let lyapunov_t12 = state.r_l[2] * r_star_2;
+        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
+        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t15 = params.w_r * lyapunov_t14;
+        let lyapunov_t16 = v_pv3 + lyapunov_t15;
+        let lyapunov_t17 = tau_t8 * tau_t8;
+        let lyapunov_t18 = tau_t21 * tau_t21;
+        let lyapunov_t19 = lyapunov_t17 + lyapunov_t18;
+        let lyapunov_t20 = tau_t34 * tau_t34;
+        let lyapunov_t21 = lyapunov_t19 + lyapunov_t20;
+        let lyapunov_t22 = params.w_w * lyapunov_t21;
+        let lyapunov_t23 = 0.5 * lyapunov_t22;
+        let lyapunov_4 = lyapunov_t16 + lyapunov_t23;
+        let lyapunov_dot_t175 = e_v_2 * lyapunov_dot_t174;
+        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
+        let lyapunov_dot_t177 = r_l_dot_0 * r_star_0;
+        let lyapunov_dot_t178 = r_l_dot_1 * r_star_1;
+        let lyapunov_dot_t179 = r_l_dot_2 * r_star_2;
+        let lyapunov_dot_t180 = state.r_l[1] * tau_2;
+        let lyapunov_dot_t181 = state.r_l[2] * tau_1;
+        let lyapunov_dot_t182 = lyapunov_dot_t180 - lyapunov_dot_t181;
+        let lyapunov_dot_t183 = state.r_l[2] * tau_0;
+        let lyapunov_dot_t184 = state.r_l[0] * tau_2;
+        let lyapunov_dot_t185 = lyapunov_dot_t183 - lyapunov_dot_t184;
+        let lyapunov_dot_t186 = state.r_l[0] * tau_1;
+        let lyapunov_dot_t187 = state.r_l[1] * tau_0;
+        let lyapunov_dot_t188 = lyapunov_dot_t186 - lyapunov_dot_t187;
+        let lyapunov_dot_t189 = lyapunov_dot_t185 - omega_star_dot_1;
+        let lyapunov_dot_t190 = lyapunov_dot_t188 - omega_star_dot_2;
+        let lyapunov_dot_t191 = state.r_l[1] * lyapunov_dot_t190;
+        let lyapunov_dot_t192 = tau_t2 + lyapunov_dot_t191;
+        let lyapunov_dot_t193 = state.r_l[2] * lyapunov_dot_t189;
+        let lyapunov_dot_t194 = tau_t3 + lyapunov_dot_t193;
+        let lyapunov_dot_t195 = lyapunov_dot_t192 - lyapunov_dot_t194;
+        let lyapunov_dot_t196 = lyapunov_dot_t182 - omega_star_dot_0;
+        let lyapunov_dot_t197 = state.r_l[2] * lyapunov_dot_t196;
+        let lyapunov_dot_t198 = tau_t15 + lyapunov_dot_t197;
+        let lyapunov_dot_t199 = state.r_l[0] * lyapunov_dot_t190;
+        let lyapunov_dot_t200 = tau_t16 + lyapunov_dot_t199;
+        let lyapunov_dot_t201 = lyapunov_dot_t198 - lyapunov_dot_t200;
+        let lyapunov_dot_t202 = state.r_l[0] * lyapunov_dot_t189;
+        let lyapunov_dot_t203 = tau_t28 + lyapunov_dot_t202;
+        let lyapunov_dot_t204 = state.r_l[1] * lyapunov_dot_t196;
+        let lyapunov_dot_t205 = tau_t29 + lyapunov_dot_t204;
+        let lyapunov_dot_t206 = lyapunov_dot_t203 - lyapunov_dot_t205;
+        let lyapunov_dot_t207 = lyapunov_z * force_l_dot_t332;
+        let lyapunov_dot_t208 = lyapunov_dot_t58 + lyapunov_dot_t207;
+        let lyapunov_dot_t209 = lyapunov_z_2 * force_l_dot_t361;
+        let lyapunov_dot_t210 = lyapunov_dot_t117 + lyapunov_dot_t209;
+        let lyapunov_dot_t211 = lyapunov_dot_t208 + lyapunov_dot_t210;
+        let lyapunov_dot_t212 = lyapunov_z_3 * force_l_dot_t391;
+        let lyapunov_dot_t213 = lyapunov_dot_t176 + lyapunov_dot_t212;
+        let lyapunov_dot_t214 = lyapunov_dot_t211 + lyapunov_dot_t213;
+        let lyapunov_dot_t215 = state.r_l[0] * r_star_dot_0;
+        let lyapunov_dot_t216 = lyapunov_dot_t177 + lyapunov_dot_t215;
+        let lyapunov_dot_t217 = state.r_l[1] * r_star_dot_1;
+        let lyapunov_dot_t218 = lyapunov_dot_t178 + lyapunov_dot_t217;
+        let lyapunov_dot_t219 = lyapunov_dot_t216 + lyapunov_dot_t218;
+        let lyapunov_dot_t220 = state.r_l[2] * r_star_dot_2;
+        let lyapunov_dot_t221 = lyapunov_dot_t179 + lyapunov_dot_t220;
+        let lyapunov_dot_t222 = lyapunov_dot_t219 + lyapunov_dot_t221;
+        let lyapunov_dot_t223 = params.w_r * lyapunov_dot_t222;
+        let lyapunov_dot_t224 = lyapunov_dot_t214 - lyapunov_dot_t223;
+        let lyapunov_dot_t225 = tau_t8 * lyapunov_dot_t195;
+        let lyapunov_dot_t226 = tau_t21 * lyapunov_dot_t201;
+        let lyapunov_dot_t227 = lyapunov_dot_t225 + lyapunov_dot_t226;
+        let lyapunov_dot_t228 = tau_t34 * lyapunov_dot_t206;
+        let lyapunov_dot_t229 = lyapunov_dot_t227 + lyapunov_dot_t228;
+        let lyapunov_dot_t230 = params.w_w * lyapunov_dot_t229;
+        let lyapunov_dot = lyapunov_dot_t224 + lyapunov_dot_t230;
+        let lyapunov_dot_formula_t8 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
+            + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t7
+            + lyapunov_dot_formula_t13;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t12
+            + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = omega_star_t8 * omega_star_t8;
+        let lyapunov_dot_formula_t17 = omega_star_t20 * omega_star_t20;
+        let lyapunov_dot_formula_t18 = lyapunov_dot_formula_t16
+            + lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = omega_star_t31 * omega_star_t31;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t18
+            + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t0
+            * lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t22 = lyapunov_dot_formula_t15
+            + lyapunov_dot_formula_t21;
+        let lyapunov_dot_formula_t23 = lyapunov_dot_formula_t1 * lyapunov_t21;
+        let lyapunov_dot_formula_t24 = lyapunov_dot_formula_t22
+            + lyapunov_dot_formula_t23;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t24;
+        Outputs {
+            force_l: [force_l_0, force_l_1, force_l_2],
+            tension,
+            r_star: [r_star_0, r_star_1, r_star_2],
+            force_l_dot: [force_l_dot_0, force_l_dot_1, force_l_dot_2],
+            force_l_ddot: [force_l_ddot_0, force_l_ddot_1, force_l_ddot_2],
+            r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
+            r_star_ddot: [r_star_ddot_0, r_star_ddot_1, r_star_ddot_2],
+            omega_star: [omega_star_0, omega_star_1, omega_star_2],
+            omega_star_dot: [omega_star_dot_0, omega_star_dot_1, omega_star_dot_2],
+            tau: [tau_0, tau_1, tau_2],
+            vehicle_force: [vehicle_force_0, vehicle_force_1, vehicle_force_2],
+            lyapunov: lyapunov_4,
+            lyapunov_dot,
+            lyapunov_dot_formula,
+        }
+    }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 1562;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Command<f64> {
+        let e_p_0 = state.p_l[0] - p_star[0][0];
+        let e_p_1 = state.p_l[1] - p_star[0][1];
+        let e_p_2 = state.p_l[2] - p_star[0][2];
+        let omega_star_t0 = 1.0 / params.w_r;
+        let r_l_dot_t0 = state.r_l[2] * state.omega_l[1];
+        let r_l_dot_t1 = state.r_l[1] * state.omega_l[2];
+        let r_l_dot_0 = r_l_dot_t0 - r_l_dot_t1;
+        let r_l_dot_t2 = state.r_l[0] * state.omega_l[2];
+        let r_l_dot_t3 = state.r_l[2] * state.omega_l[0];
+        let r_l_dot_1 = r_l_dot_t2 - r_l_dot_t3;
+        let r_l_dot_t4 = state.r_l[1] * state.omega_l[0];
+        let r_l_dot_t5 = state.r_l[0] * state.omega_l[1];
+        let r_l_dot_2 = r_l_dot_t4 - r_l_dot_t5;
+        let tau_t0 = params.w_r / params.w_w;
+        let u_par_t0 = params.m * params.rope_length;
+        let u_par_t1 = params.m + params.m_l;
+        let u_par_t2 = r_l_dot_0 * r_l_dot_0;
+        let u_par_t3 = r_l_dot_1 * r_l_dot_1;
+        let u_par_t4 = u_par_t2 + u_par_t3;
+        let u_par_t5 = r_l_dot_2 * r_l_dot_2;
+        let u_par_t6 = u_par_t4 + u_par_t5;
+        let u_par_t7 = u_par_t0 * u_par_t6;
+        let e_v_0 = state.v_l[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v_l[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_v_2 = state.v_l[2] - p_star[1][2];
+        let g_star_2 = params.g + p_star[2][2];
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let (
+            u_sigma,
+            u_d_sigma,
+            force_l_dot_t46,
+            force_l_ddot_t34,
+        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                force_l_dot_t45,
+                force_l_ddot_t33,
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let force_l_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_l_dot_t1 = 4.0 * force_l_dot_t0;
+                let force_l_dot_t2 = rise_t3 + force_l_dot_t1;
+                let force_l_dot_t3 = 2.0 * force_l_dot_t2;
+                let force_l_dot_t4 = 2.0 * force_l_dot_t0;
+                let force_l_dot_t5 = 3.0 * rise_t3;
+                let force_l_dot_t6 = force_l_dot_t4 + force_l_dot_t5;
+                let force_l_dot_t7 = 4.0 * force_l_dot_t6;
+                let force_l_dot_t8 = force_l_dot_t3 + force_l_dot_t7;
+                let force_l_dot_t9 = 14.0 * rise_t0;
+                let force_l_dot_t10 = force_l_dot_t9 - u_d_sigma_t7;
+                let force_l_dot_t11 = force_l_dot_t10 - u_d_sigma_t7;
+                let force_l_dot_t12 = rise_t0 * force_l_dot_t11;
+                let force_l_dot_t13 = force_l_dot_t12 - u_d_sigma_t9;
+                let force_l_dot_t14 = force_l_dot_t13 - u_d_sigma_t9;
+                let force_l_dot_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_l_dot_t16 = rise_t12 * force_l_dot_t8;
+                let force_l_dot_t17 = force_l_dot_t15 + force_l_dot_t16;
+                let force_l_dot_t18 = rise_t4 * force_l_dot_t14;
+                let force_l_dot_t19 = force_l_dot_t15 + force_l_dot_t18;
+                let force_l_dot_t20 = force_l_dot_t17 + force_l_dot_t19;
+                let force_l_ddot_t0 = -42.0 * rise_t0;
+                let force_l_ddot_t1 = force_l_ddot_t0 - force_l_dot_t11;
+                let force_l_ddot_t2 = force_l_ddot_t1 - force_l_dot_t11;
+                let force_l_ddot_t3 = force_l_ddot_t2 - force_l_dot_t11;
+                let force_l_ddot_t4 = u_d_sigma_t11 * force_l_dot_t8;
+                let force_l_ddot_t5 = u_d_sigma_t5 * force_l_dot_t14;
+                let force_l_ddot_t6 = force_l_ddot_t4 + force_l_ddot_t5;
+                let force_l_ddot_t7 = rise_t12 * u_d_sigma_t0;
+                let force_l_ddot_t8 = 120.0 * force_l_ddot_t7;
+                let force_l_ddot_t9 = force_l_ddot_t4 + force_l_ddot_t8;
+                let force_l_ddot_t10 = force_l_ddot_t6 + force_l_ddot_t9;
+                let force_l_ddot_t11 = rise_t4 * force_l_ddot_t3;
+                let force_l_ddot_t12 = force_l_ddot_t5 + force_l_ddot_t11;
+                let force_l_ddot_t13 = force_l_ddot_t6 + force_l_ddot_t12;
+                let force_l_ddot_t14 = force_l_ddot_t10 + force_l_ddot_t13;
+                (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    force_l_dot_t44,
+                    force_l_ddot_t32,
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    (e_p_0, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        force_l_dot_t43,
+                        force_l_ddot_t31,
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let force_l_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_l_dot_t22 = -4.0 * force_l_dot_t21;
+                        let force_l_dot_t23 = force_l_dot_t22 - rise_t16;
+                        let force_l_dot_t24 = -2.0 * force_l_dot_t23;
+                        let force_l_dot_t25 = -2.0 * force_l_dot_t21;
+                        let force_l_dot_t26 = -3.0 * rise_t16;
+                        let force_l_dot_t27 = force_l_dot_t25 + force_l_dot_t26;
+                        let force_l_dot_t28 = -4.0 * force_l_dot_t27;
+                        let force_l_dot_t29 = force_l_dot_t24 + force_l_dot_t28;
+                        let force_l_dot_t30 = 14.0 * switch_2;
+                        let force_l_dot_t31 = u_d_sigma_t21 + force_l_dot_t30;
+                        let force_l_dot_t32 = u_d_sigma_t21 + force_l_dot_t31;
+                        let force_l_dot_t33 = switch_2 * force_l_dot_t32;
+                        let force_l_dot_t34 = u_d_sigma_t23 + force_l_dot_t33;
+                        let force_l_dot_t35 = u_d_sigma_t23 + force_l_dot_t34;
+                        let force_l_dot_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_l_dot_t37 = rise_t25 * force_l_dot_t29;
+                        let force_l_dot_t38 = force_l_dot_t36 + force_l_dot_t37;
+                        let force_l_dot_t39 = rise_t17 * force_l_dot_t35;
+                        let force_l_dot_t40 = force_l_dot_t36 + force_l_dot_t39;
+                        let force_l_dot_t41 = force_l_dot_t38 + force_l_dot_t40;
+                        let force_l_dot_t42 = -force_l_dot_t41;
+                        let force_l_ddot_t15 = 42.0 * switch_2;
+                        let force_l_ddot_t16 = force_l_dot_t32 + force_l_ddot_t15;
+                        let force_l_ddot_t17 = force_l_dot_t32 + force_l_ddot_t16;
+                        let force_l_ddot_t18 = force_l_dot_t32 + force_l_ddot_t17;
+                        let force_l_ddot_t19 = u_d_sigma_t25 * force_l_dot_t29;
+                        let force_l_ddot_t20 = u_d_sigma_t20 * force_l_dot_t35;
+                        let force_l_ddot_t21 = force_l_ddot_t19 + force_l_ddot_t20;
+                        let force_l_ddot_t22 = rise_t25 * u_d_sigma_t15;
+                        let force_l_ddot_t23 = -120.0 * force_l_ddot_t22;
+                        let force_l_ddot_t24 = force_l_ddot_t19 + force_l_ddot_t23;
+                        let force_l_ddot_t25 = force_l_ddot_t21 + force_l_ddot_t24;
+                        let force_l_ddot_t26 = rise_t17 * force_l_ddot_t18;
+                        let force_l_ddot_t27 = force_l_ddot_t20 + force_l_ddot_t26;
+                        let force_l_ddot_t28 = force_l_ddot_t21 + force_l_ddot_t27;
+                        let force_l_ddot_t29 = force_l_ddot_t25 + force_l_ddot_t28;
+                        let force_l_ddot_t30 = -force_l_ddot_t29;
+                        (rise_2, u_d_sigma_t29, force_l_dot_t42, force_l_ddot_t30)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31)
+                };
+                (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32)
+            };
+            (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
+        };
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_l_t0 = u_d_sigma * e_v_0;
+        let force_l_dot_t47 = e_v_0 * force_l_dot_t46;
+        let force_l_dot_t48 = psi_t1 * psi_t1;
+        let force_l_dot_t49 = e_v_0 * force_l_dot_t47;
+        let force_l_ddot_t35 = e_v_0 * force_l_ddot_t34;
+        let force_l_ddot_t36 = e_v_0 * force_l_ddot_t35;
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            force_l_dot_t71,
+            force_l_ddot_t40,
+        ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_l_dot_t50 = switch_12 * u_d_omega_t0;
+            let force_l_dot_t51 = 4.0 * force_l_dot_t50;
+            let force_l_dot_t52 = omega_5_excess_t1 + force_l_dot_t51;
+            let force_l_dot_t53 = 2.0 * force_l_dot_t52;
+            let force_l_dot_t54 = 2.0 * force_l_dot_t50;
+            let force_l_dot_t55 = 3.0 * omega_5_excess_t1;
+            let force_l_dot_t56 = force_l_dot_t54 + force_l_dot_t55;
+            let force_l_dot_t57 = 4.0 * force_l_dot_t56;
+            let force_l_dot_t58 = force_l_dot_t53 + force_l_dot_t57;
+            let force_l_dot_t59 = -0.001388888888888889 * force_l_dot_t58;
+            let force_l_ddot_t37 = -0.16666666666666669 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t59, force_l_ddot_t37)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                force_l_dot_t70,
+                force_l_ddot_t39,
+            ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_l_dot_t60 = switch_13 * u_d_omega_t7;
+                let force_l_dot_t61 = 4.0 * force_l_dot_t60;
+                let force_l_dot_t62 = omega_5_excess_t5 + force_l_dot_t61;
+                let force_l_dot_t63 = 2.0 * force_l_dot_t62;
+                let force_l_dot_t64 = 2.0 * force_l_dot_t60;
+                let force_l_dot_t65 = 3.0 * omega_5_excess_t5;
+                let force_l_dot_t66 = force_l_dot_t64 + force_l_dot_t65;
+                let force_l_dot_t67 = 4.0 * force_l_dot_t66;
+                let force_l_dot_t68 = force_l_dot_t63 + force_l_dot_t67;
+                let force_l_dot_t69 = 0.001388888888888889 * force_l_dot_t68;
+                let force_l_ddot_t38 = 0.16666666666666669 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, force_l_dot_t69, force_l_ddot_t38)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t70, force_l_ddot_t39)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_l_t1 = params.k * psi;
+        let force_l_t2 = u_sigma * force_l_t1;
+        let force_l_t3 = 1.0 / u_d_omega;
+        let force_l_t4 = force_l_t2 * force_l_t3;
+        let force_l_t5 = force_l_t3 * force_l_t0;
+        let force_l_dot_t72 = psi_t4 * psi_t4;
+        let force_l_dot_t73 = force_l_t1 * force_l_t0;
+        let force_l_dot_t74 = force_l_t3 * force_l_t3;
+        let (sigma, force_l_dot_t108, force_l_ddot_t87): (f64, f64, f64) = if lyapunov_z
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t3, force_l_dot_t107, force_l_ddot_t86): (f64, f64, f64) = if lyapunov_z
+                < -0.5
+            {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_l_dot_t75 = rise_t28 * rise_t29;
+                let force_l_dot_t76 = rise_t28 * rise_t30;
+                let force_l_dot_t77 = 2.0 * force_l_dot_t76;
+                let force_l_dot_t78 = rise_t29 * force_l_dot_t75;
+                let force_l_dot_t79 = 4.0 * force_l_dot_t78;
+                let force_l_dot_t80 = force_l_dot_t77 + force_l_dot_t79;
+                let force_l_dot_t81 = -7.0 * rise_t27;
+                let force_l_dot_t82 = force_l_dot_t81 - rise_t33;
+                let force_l_dot_t83 = rise_t27 * force_l_dot_t82;
+                let force_l_dot_t84 = force_l_dot_t83 - rise_t35;
+                let force_l_dot_t85 = rise_t27 * force_l_dot_t84;
+                let force_l_dot_t86 = force_l_dot_t85 - rise_t37;
+                let force_l_dot_t87 = rise_t39 * force_l_dot_t80;
+                let force_l_dot_t88 = rise_t31 * force_l_dot_t86;
+                let force_l_dot_t89 = force_l_dot_t87 + force_l_dot_t88;
+                let force_l_ddot_t41 = rise_t28 * force_l_dot_t75;
+                let force_l_ddot_t42 = 4.0 * force_l_ddot_t41;
+                let force_l_ddot_t43 = rise_t30 + force_l_ddot_t42;
+                let force_l_ddot_t44 = 2.0 * force_l_ddot_t43;
+                let force_l_ddot_t45 = 2.0 * force_l_ddot_t41;
+                let force_l_ddot_t46 = 3.0 * rise_t30;
+                let force_l_ddot_t47 = force_l_ddot_t45 + force_l_ddot_t46;
+                let force_l_ddot_t48 = 4.0 * force_l_ddot_t47;
+                let force_l_ddot_t49 = force_l_ddot_t44 + force_l_ddot_t48;
+                let force_l_ddot_t50 = 14.0 * rise_t27;
+                let force_l_ddot_t51 = force_l_ddot_t50 - force_l_dot_t82;
+                let force_l_ddot_t52 = force_l_ddot_t51 - force_l_dot_t82;
+                let force_l_ddot_t53 = rise_t27 * force_l_ddot_t52;
+                let force_l_ddot_t54 = force_l_ddot_t53 - force_l_dot_t84;
+                let force_l_ddot_t55 = force_l_ddot_t54 - force_l_dot_t84;
+                let force_l_ddot_t56 = force_l_dot_t80 * force_l_dot_t86;
+                let force_l_ddot_t57 = rise_t39 * force_l_ddot_t49;
+                let force_l_ddot_t58 = force_l_ddot_t56 + force_l_ddot_t57;
+                let force_l_ddot_t59 = rise_t31 * force_l_ddot_t55;
+                let force_l_ddot_t60 = force_l_ddot_t56 + force_l_ddot_t59;
+                let force_l_ddot_t61 = force_l_ddot_t58 + force_l_ddot_t60;
+                (sigma_t0, force_l_dot_t89, force_l_ddot_t61)
+            } else {
+                let (sigma_t2, force_l_dot_t106, force_l_ddot_t85): (f64, f64, f64) = if lyapunov_z
+                    <= 0.5
+                {
+                    (lyapunov_z, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t1,
+                        force_l_dot_t105,
+                        force_l_ddot_t84,
+                    ): (f64, f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_l_dot_t90 = rise_t41 * rise_t42;
+                        let force_l_dot_t91 = rise_t41 * rise_t43;
+                        let force_l_dot_t92 = -2.0 * force_l_dot_t91;
+                        let force_l_dot_t93 = rise_t42 * force_l_dot_t90;
+                        let force_l_dot_t94 = -4.0 * force_l_dot_t93;
+                        let force_l_dot_t95 = force_l_dot_t92 + force_l_dot_t94;
+                        let force_l_dot_t96 = rise_t45 + rise_t46;
+                        let force_l_dot_t97 = switch_16 * force_l_dot_t96;
+                        let force_l_dot_t98 = rise_t48 + force_l_dot_t97;
+                        let force_l_dot_t99 = switch_16 * force_l_dot_t98;
+                        let force_l_dot_t100 = rise_t50 + force_l_dot_t99;
+                        let force_l_dot_t101 = rise_t52 * force_l_dot_t95;
+                        let force_l_dot_t102 = rise_t44 * force_l_dot_t100;
+                        let force_l_dot_t103 = force_l_dot_t101 + force_l_dot_t102;
+                        let force_l_dot_t104 = -force_l_dot_t103;
+                        let force_l_ddot_t62 = rise_t41 * force_l_dot_t90;
+                        let force_l_ddot_t63 = -4.0 * force_l_ddot_t62;
+                        let force_l_ddot_t64 = force_l_ddot_t63 - rise_t43;
+                        let force_l_ddot_t65 = -2.0 * force_l_ddot_t64;
+                        let force_l_ddot_t66 = -2.0 * force_l_ddot_t62;
+                        let force_l_ddot_t67 = -3.0 * rise_t43;
+                        let force_l_ddot_t68 = force_l_ddot_t66 + force_l_ddot_t67;
+                        let force_l_ddot_t69 = -4.0 * force_l_ddot_t68;
+                        let force_l_ddot_t70 = force_l_ddot_t65 + force_l_ddot_t69;
+                        let force_l_ddot_t71 = 14.0 * switch_16;
+                        let force_l_ddot_t72 = force_l_dot_t96 + force_l_ddot_t71;
+                        let force_l_ddot_t73 = force_l_dot_t96 + force_l_ddot_t72;
+                        let force_l_ddot_t74 = switch_16 * force_l_ddot_t73;
+                        let force_l_ddot_t75 = force_l_dot_t98 + force_l_ddot_t74;
+                        let force_l_ddot_t76 = force_l_dot_t98 + force_l_ddot_t75;
+                        let force_l_ddot_t77 = force_l_dot_t95 * force_l_dot_t100;
+                        let force_l_ddot_t78 = rise_t52 * force_l_ddot_t70;
+                        let force_l_ddot_t79 = force_l_ddot_t77 + force_l_ddot_t78;
+                        let force_l_ddot_t80 = rise_t44 * force_l_ddot_t76;
+                        let force_l_ddot_t81 = force_l_ddot_t77 + force_l_ddot_t80;
+                        let force_l_ddot_t82 = force_l_ddot_t79 + force_l_ddot_t81;
+                        let force_l_ddot_t83 = -force_l_ddot_t82;
+                        (rise_4, force_l_dot_t104, force_l_ddot_t83)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t1, force_l_dot_t105, force_l_ddot_t84)
+                };
+                (sigma_t2, force_l_dot_t106, force_l_ddot_t85)
+            };
+            (sigma_t3, force_l_dot_t107, force_l_ddot_t86)
+        };
+        let force_l_t6 = sigma + force_l_t4;
+        let force_l_t7 = force_l_t6 + force_l_t5;
+        let force_l_0 = p_star[2][0] - force_l_t7;
+        let tension_t0 = state.r_l[0] * force_l_0;
+        let r_star_t0 = force_l_0 * force_l_0;
+        let force_l_ddot_t88 = r_l_dot_0 * force_l_0;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            force_l_dot_t155,
+            force_l_ddot_t123,
+        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                force_l_dot_t154,
+                force_l_ddot_t122,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let force_l_dot_t109 = rise_t55 * u_d_sigma_t33;
+                let force_l_dot_t110 = 4.0 * force_l_dot_t109;
+                let force_l_dot_t111 = rise_t57 + force_l_dot_t110;
+                let force_l_dot_t112 = 2.0 * force_l_dot_t111;
+                let force_l_dot_t113 = 2.0 * force_l_dot_t109;
+                let force_l_dot_t114 = 3.0 * rise_t57;
+                let force_l_dot_t115 = force_l_dot_t113 + force_l_dot_t114;
+                let force_l_dot_t116 = 4.0 * force_l_dot_t115;
+                let force_l_dot_t117 = force_l_dot_t112 + force_l_dot_t116;
+                let force_l_dot_t118 = 14.0 * rise_t54;
+                let force_l_dot_t119 = force_l_dot_t118 - u_d_sigma_t40;
+                let force_l_dot_t120 = force_l_dot_t119 - u_d_sigma_t40;
+                let force_l_dot_t121 = rise_t54 * force_l_dot_t120;
+                let force_l_dot_t122 = force_l_dot_t121 - u_d_sigma_t42;
+                let force_l_dot_t123 = force_l_dot_t122 - u_d_sigma_t42;
+                let force_l_dot_t124 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_l_dot_t125 = rise_t66 * force_l_dot_t117;
+                let force_l_dot_t126 = force_l_dot_t124 + force_l_dot_t125;
+                let force_l_dot_t127 = rise_t58 * force_l_dot_t123;
+                let force_l_dot_t128 = force_l_dot_t124 + force_l_dot_t127;
+                let force_l_dot_t129 = force_l_dot_t126 + force_l_dot_t128;
+                let force_l_ddot_t89 = -42.0 * rise_t54;
+                let force_l_ddot_t90 = force_l_ddot_t89 - force_l_dot_t120;
+                let force_l_ddot_t91 = force_l_ddot_t90 - force_l_dot_t120;
+                let force_l_ddot_t92 = force_l_ddot_t91 - force_l_dot_t120;
+                let force_l_ddot_t93 = u_d_sigma_t44 * force_l_dot_t117;
+                let force_l_ddot_t94 = u_d_sigma_t38 * force_l_dot_t123;
+                let force_l_ddot_t95 = force_l_ddot_t93 + force_l_ddot_t94;
+                let force_l_ddot_t96 = rise_t66 * u_d_sigma_t33;
+                let force_l_ddot_t97 = 120.0 * force_l_ddot_t96;
+                let force_l_ddot_t98 = force_l_ddot_t93 + force_l_ddot_t97;
+                let force_l_ddot_t99 = force_l_ddot_t95 + force_l_ddot_t98;
+                let force_l_ddot_t100 = rise_t58 * force_l_ddot_t92;
+                let force_l_ddot_t101 = force_l_ddot_t94 + force_l_ddot_t100;
+                let force_l_ddot_t102 = force_l_ddot_t95 + force_l_ddot_t101;
+                let force_l_ddot_t103 = force_l_ddot_t99 + force_l_ddot_t102;
+                (u_sigma_t4, u_d_sigma_t47, force_l_dot_t129, force_l_ddot_t103)
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    force_l_dot_t153,
+                    force_l_ddot_t121,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    (e_p_1, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        force_l_dot_t152,
+                        force_l_ddot_t120,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let force_l_dot_t130 = rise_t68 * u_d_sigma_t48;
+                        let force_l_dot_t131 = -4.0 * force_l_dot_t130;
+                        let force_l_dot_t132 = force_l_dot_t131 - rise_t70;
+                        let force_l_dot_t133 = -2.0 * force_l_dot_t132;
+                        let force_l_dot_t134 = -2.0 * force_l_dot_t130;
+                        let force_l_dot_t135 = -3.0 * rise_t70;
+                        let force_l_dot_t136 = force_l_dot_t134 + force_l_dot_t135;
+                        let force_l_dot_t137 = -4.0 * force_l_dot_t136;
+                        let force_l_dot_t138 = force_l_dot_t133 + force_l_dot_t137;
+                        let force_l_dot_t139 = 14.0 * switch_6;
+                        let force_l_dot_t140 = u_d_sigma_t54 + force_l_dot_t139;
+                        let force_l_dot_t141 = u_d_sigma_t54 + force_l_dot_t140;
+                        let force_l_dot_t142 = switch_6 * force_l_dot_t141;
+                        let force_l_dot_t143 = u_d_sigma_t56 + force_l_dot_t142;
+                        let force_l_dot_t144 = u_d_sigma_t56 + force_l_dot_t143;
+                        let force_l_dot_t145 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_l_dot_t146 = rise_t79 * force_l_dot_t138;
+                        let force_l_dot_t147 = force_l_dot_t145 + force_l_dot_t146;
+                        let force_l_dot_t148 = rise_t71 * force_l_dot_t144;
+                        let force_l_dot_t149 = force_l_dot_t145 + force_l_dot_t148;
+                        let force_l_dot_t150 = force_l_dot_t147 + force_l_dot_t149;
+                        let force_l_dot_t151 = -force_l_dot_t150;
+                        let force_l_ddot_t104 = 42.0 * switch_6;
+                        let force_l_ddot_t105 = force_l_dot_t141 + force_l_ddot_t104;
+                        let force_l_ddot_t106 = force_l_dot_t141 + force_l_ddot_t105;
+                        let force_l_ddot_t107 = force_l_dot_t141 + force_l_ddot_t106;
+                        let force_l_ddot_t108 = u_d_sigma_t58 * force_l_dot_t138;
+                        let force_l_ddot_t109 = u_d_sigma_t53 * force_l_dot_t144;
+                        let force_l_ddot_t110 = force_l_ddot_t108 + force_l_ddot_t109;
+                        let force_l_ddot_t111 = rise_t79 * u_d_sigma_t48;
+                        let force_l_ddot_t112 = -120.0 * force_l_ddot_t111;
+                        let force_l_ddot_t113 = force_l_ddot_t108 + force_l_ddot_t112;
+                        let force_l_ddot_t114 = force_l_ddot_t110 + force_l_ddot_t113;
+                        let force_l_ddot_t115 = rise_t71 * force_l_ddot_t107;
+                        let force_l_ddot_t116 = force_l_ddot_t109 + force_l_ddot_t115;
+                        let force_l_ddot_t117 = force_l_ddot_t110 + force_l_ddot_t116;
+                        let force_l_ddot_t118 = force_l_ddot_t114 + force_l_ddot_t117;
+                        let force_l_ddot_t119 = -force_l_ddot_t118;
+                        (rise_6, u_d_sigma_t62, force_l_dot_t151, force_l_ddot_t119)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, force_l_dot_t152, force_l_ddot_t120)
+                };
+                (u_sigma_t6, u_d_sigma_t64, force_l_dot_t153, force_l_ddot_t121)
+            };
+            (u_sigma_t7, u_d_sigma_t65, force_l_dot_t154, force_l_ddot_t122)
+        };
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_l_t8 = u_d_sigma_2 * e_v_1;
+        let force_l_dot_t156 = e_v_1 * force_l_dot_t155;
+        let force_l_dot_t157 = psi_t6 * psi_t6;
+        let force_l_dot_t158 = e_v_1 * force_l_dot_t156;
+        let force_l_ddot_t124 = e_v_1 * force_l_ddot_t123;
+        let force_l_ddot_t125 = e_v_1 * force_l_ddot_t124;
+        let (
+            omega_5_excess_2,
+            u_d_omega_t31,
+            force_l_dot_t180,
+            force_l_ddot_t129,
+        ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_l_dot_t159 = switch_18 * u_d_omega_t16;
+            let force_l_dot_t160 = 4.0 * force_l_dot_t159;
+            let force_l_dot_t161 = omega_5_excess_t10 + force_l_dot_t160;
+            let force_l_dot_t162 = 2.0 * force_l_dot_t161;
+            let force_l_dot_t163 = 2.0 * force_l_dot_t159;
+            let force_l_dot_t164 = 3.0 * omega_5_excess_t10;
+            let force_l_dot_t165 = force_l_dot_t163 + force_l_dot_t164;
+            let force_l_dot_t166 = 4.0 * force_l_dot_t165;
+            let force_l_dot_t167 = force_l_dot_t162 + force_l_dot_t166;
+            let force_l_dot_t168 = -0.001388888888888889 * force_l_dot_t167;
+            let force_l_ddot_t126 = -0.16666666666666669 * u_d_omega_t16;
+            (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t168, force_l_ddot_t126)
+        } else {
+            let (
+                omega_5_excess_t17,
+                u_d_omega_t30,
+                force_l_dot_t179,
+                force_l_ddot_t128,
+            ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_l_dot_t169 = switch_19 * u_d_omega_t23;
+                let force_l_dot_t170 = 4.0 * force_l_dot_t169;
+                let force_l_dot_t171 = omega_5_excess_t14 + force_l_dot_t170;
+                let force_l_dot_t172 = 2.0 * force_l_dot_t171;
+                let force_l_dot_t173 = 2.0 * force_l_dot_t169;
+                let force_l_dot_t174 = 3.0 * omega_5_excess_t14;
+                let force_l_dot_t175 = force_l_dot_t173 + force_l_dot_t174;
+                let force_l_dot_t176 = 4.0 * force_l_dot_t175;
+                let force_l_dot_t177 = force_l_dot_t172 + force_l_dot_t176;
+                let force_l_dot_t178 = 0.001388888888888889 * force_l_dot_t177;
+                let force_l_ddot_t127 = 0.16666666666666669 * u_d_omega_t23;
+                (omega_5_excess_t16, u_d_omega_t29, force_l_dot_t178, force_l_ddot_t127)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t179, force_l_ddot_t128)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_l_t9 = params.k * psi_2;
+        let force_l_t10 = u_sigma_2 * force_l_t9;
+        let force_l_t11 = 1.0 / u_d_omega_2;
+        let force_l_t12 = force_l_t10 * force_l_t11;
+        let force_l_t13 = force_l_t11 * force_l_t8;
+        let force_l_dot_t181 = psi_t9 * psi_t9;
+        let force_l_dot_t182 = force_l_t9 * force_l_t8;
+        let force_l_dot_t183 = force_l_t11 * force_l_t11;
+        let (sigma_2, force_l_dot_t217, force_l_ddot_t176): (f64, f64, f64) = if lyapunov_z_2
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t7, force_l_dot_t216, force_l_ddot_t175): (f64, f64, f64) = if lyapunov_z_2
+                < -0.5
+            {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_l_dot_t184 = rise_t82 * rise_t83;
+                let force_l_dot_t185 = rise_t82 * rise_t84;
+                let force_l_dot_t186 = 2.0 * force_l_dot_t185;
+                let force_l_dot_t187 = rise_t83 * force_l_dot_t184;
+                let force_l_dot_t188 = 4.0 * force_l_dot_t187;
+                let force_l_dot_t189 = force_l_dot_t186 + force_l_dot_t188;
+                let force_l_dot_t190 = -7.0 * rise_t81;
+                let force_l_dot_t191 = force_l_dot_t190 - rise_t87;
+                let force_l_dot_t192 = rise_t81 * force_l_dot_t191;
+                let force_l_dot_t193 = force_l_dot_t192 - rise_t89;
+                let force_l_dot_t194 = rise_t81 * force_l_dot_t193;
+                let force_l_dot_t195 = force_l_dot_t194 - rise_t91;
+                let force_l_dot_t196 = rise_t93 * force_l_dot_t189;
+                let force_l_dot_t197 = rise_t85 * force_l_dot_t195;
+                let force_l_dot_t198 = force_l_dot_t196 + force_l_dot_t197;
+                let force_l_ddot_t130 = rise_t82 * force_l_dot_t184;
+                let force_l_ddot_t131 = 4.0 * force_l_ddot_t130;
+                let force_l_ddot_t132 = rise_t84 + force_l_ddot_t131;
+                let force_l_ddot_t133 = 2.0 * force_l_ddot_t132;
+                let force_l_ddot_t134 = 2.0 * force_l_ddot_t130;
+                let force_l_ddot_t135 = 3.0 * rise_t84;
+                let force_l_ddot_t136 = force_l_ddot_t134 + force_l_ddot_t135;
+                let force_l_ddot_t137 = 4.0 * force_l_ddot_t136;
+                let force_l_ddot_t138 = force_l_ddot_t133 + force_l_ddot_t137;
+                let force_l_ddot_t139 = 14.0 * rise_t81;
+                let force_l_ddot_t140 = force_l_ddot_t139 - force_l_dot_t191;
+                let force_l_ddot_t141 = force_l_ddot_t140 - force_l_dot_t191;
+                let force_l_ddot_t142 = rise_t81 * force_l_ddot_t141;
+                let force_l_ddot_t143 = force_l_ddot_t142 - force_l_dot_t193;
+                let force_l_ddot_t144 = force_l_ddot_t143 - force_l_dot_t193;
+                let force_l_ddot_t145 = force_l_dot_t189 * force_l_dot_t195;
+                let force_l_ddot_t146 = rise_t93 * force_l_ddot_t138;
+                let force_l_ddot_t147 = force_l_ddot_t145 + force_l_ddot_t146;
+                let force_l_ddot_t148 = rise_t85 * force_l_ddot_t144;
+                let force_l_ddot_t149 = force_l_ddot_t145 + force_l_ddot_t148;
+                let force_l_ddot_t150 = force_l_ddot_t147 + force_l_ddot_t149;
+                (sigma_t4, force_l_dot_t198, force_l_ddot_t150)
+            } else {
+                let (sigma_t6, force_l_dot_t215, force_l_ddot_t174): (f64, f64, f64) = if lyapunov_z_2
+                    <= 0.5
+                {
+                    (lyapunov_z_2, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t5,
+                        force_l_dot_t214,
+                        force_l_ddot_t173,
+                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_l_dot_t199 = rise_t95 * rise_t96;
+                        let force_l_dot_t200 = rise_t95 * rise_t97;
+                        let force_l_dot_t201 = -2.0 * force_l_dot_t200;
+                        let force_l_dot_t202 = rise_t96 * force_l_dot_t199;
+                        let force_l_dot_t203 = -4.0 * force_l_dot_t202;
+                        let force_l_dot_t204 = force_l_dot_t201 + force_l_dot_t203;
+                        let force_l_dot_t205 = rise_t99 + rise_t100;
+                        let force_l_dot_t206 = switch_22 * force_l_dot_t205;
+                        let force_l_dot_t207 = rise_t102 + force_l_dot_t206;
+                        let force_l_dot_t208 = switch_22 * force_l_dot_t207;
+                        let force_l_dot_t209 = rise_t104 + force_l_dot_t208;
+                        let force_l_dot_t210 = rise_t106 * force_l_dot_t204;
+                        let force_l_dot_t211 = rise_t98 * force_l_dot_t209;
+                        let force_l_dot_t212 = force_l_dot_t210 + force_l_dot_t211;
+                        let force_l_dot_t213 = -force_l_dot_t212;
+                        let force_l_ddot_t151 = rise_t95 * force_l_dot_t199;
+                        let force_l_ddot_t152 = -4.0 * force_l_ddot_t151;
+                        let force_l_ddot_t153 = force_l_ddot_t152 - rise_t97;
+                        let force_l_ddot_t154 = -2.0 * force_l_ddot_t153;
+                        let force_l_ddot_t155 = -2.0 * force_l_ddot_t151;
+                        let force_l_ddot_t156 = -3.0 * rise_t97;
+                        let force_l_ddot_t157 = force_l_ddot_t155 + force_l_ddot_t156;
+                        let force_l_ddot_t158 = -4.0 * force_l_ddot_t157;
+                        let force_l_ddot_t159 = force_l_ddot_t154 + force_l_ddot_t158;
+                        let force_l_ddot_t160 = 14.0 * switch_22;
+                        let force_l_ddot_t161 = force_l_dot_t205 + force_l_ddot_t160;
+                        let force_l_ddot_t162 = force_l_dot_t205 + force_l_ddot_t161;
+                        let force_l_ddot_t163 = switch_22 * force_l_ddot_t162;
+                        let force_l_ddot_t164 = force_l_dot_t207 + force_l_ddot_t163;
+                        let force_l_ddot_t165 = force_l_dot_t207 + force_l_ddot_t164;
+                        let force_l_ddot_t166 = force_l_dot_t204 * force_l_dot_t209;
+                        let force_l_ddot_t167 = rise_t106 * force_l_ddot_t159;
+                        let force_l_ddot_t168 = force_l_ddot_t166 + force_l_ddot_t167;
+                        let force_l_ddot_t169 = rise_t98 * force_l_ddot_t165;
+                        let force_l_ddot_t170 = force_l_ddot_t166 + force_l_ddot_t169;
+                        let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
+                        let force_l_ddot_t172 = -force_l_ddot_t171;
+                        (rise_8, force_l_dot_t213, force_l_ddot_t172)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t5, force_l_dot_t214, force_l_ddot_t173)
+                };
+                (sigma_t6, force_l_dot_t215, force_l_ddot_t174)
+            };
+            (sigma_t7, force_l_dot_t216, force_l_ddot_t175)
+        };
+        let force_l_t14 = sigma_2 + force_l_t12;
+        let force_l_t15 = force_l_t14 + force_l_t13;
+        let force_l_1 = p_star[2][1] - force_l_t15;
+        let tension_t1 = state.r_l[1] * force_l_1;
+        let tension_t2 = tension_t0 + tension_t1;
+        let r_star_t1 = force_l_1 * force_l_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let force_l_ddot_t177 = r_l_dot_1 * force_l_1;
+        let (
+            u_sigma_3,
+            u_d_sigma_3,
+            force_l_dot_t264,
+            force_l_ddot_t212,
+        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                force_l_dot_t263,
+                force_l_ddot_t211,
+            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
+                let rise_t109 = 1.0 - rise_t108;
+                let rise_t110 = rise_t109 * rise_t109;
+                let rise_t111 = rise_t110 * rise_t110;
+                let rise_t112 = rise_t110 * rise_t111;
+                let rise_t113 = 7.0 * rise_t108;
+                let rise_t114 = 7.0 + rise_t113;
+                let rise_t115 = rise_t108 * rise_t114;
+                let rise_t116 = 4.5 + rise_t115;
+                let rise_t117 = rise_t108 * rise_t116;
+                let rise_t118 = 2.0 + rise_t117;
+                let rise_t119 = rise_t108 * rise_t118;
+                let rise_t120 = 0.5 + rise_t119;
+                let rise_t121 = rise_t112 * rise_t120;
+                let rise_9 = 1.0 - rise_t121;
+                let u_sigma_t8 = -rise_9;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let force_l_dot_t218 = rise_t109 * u_d_sigma_t66;
+                let force_l_dot_t219 = 4.0 * force_l_dot_t218;
+                let force_l_dot_t220 = rise_t111 + force_l_dot_t219;
+                let force_l_dot_t221 = 2.0 * force_l_dot_t220;
+                let force_l_dot_t222 = 2.0 * force_l_dot_t218;
+                let force_l_dot_t223 = 3.0 * rise_t111;
+                let force_l_dot_t224 = force_l_dot_t222 + force_l_dot_t223;
+                let force_l_dot_t225 = 4.0 * force_l_dot_t224;
+                let force_l_dot_t226 = force_l_dot_t221 + force_l_dot_t225;
+                let force_l_dot_t227 = 14.0 * rise_t108;
+                let force_l_dot_t228 = force_l_dot_t227 - u_d_sigma_t73;
+                let force_l_dot_t229 = force_l_dot_t228 - u_d_sigma_t73;
+                let force_l_dot_t230 = rise_t108 * force_l_dot_t229;
+                let force_l_dot_t231 = force_l_dot_t230 - u_d_sigma_t75;
+                let force_l_dot_t232 = force_l_dot_t231 - u_d_sigma_t75;
+                let force_l_dot_t233 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_l_dot_t234 = rise_t120 * force_l_dot_t226;
+                let force_l_dot_t235 = force_l_dot_t233 + force_l_dot_t234;
+                let force_l_dot_t236 = rise_t112 * force_l_dot_t232;
+                let force_l_dot_t237 = force_l_dot_t233 + force_l_dot_t236;
+                let force_l_dot_t238 = force_l_dot_t235 + force_l_dot_t237;
+                let force_l_ddot_t178 = -42.0 * rise_t108;
+                let force_l_ddot_t179 = force_l_ddot_t178 - force_l_dot_t229;
+                let force_l_ddot_t180 = force_l_ddot_t179 - force_l_dot_t229;
+                let force_l_ddot_t181 = force_l_ddot_t180 - force_l_dot_t229;
+                let force_l_ddot_t182 = u_d_sigma_t77 * force_l_dot_t226;
+                let force_l_ddot_t183 = u_d_sigma_t71 * force_l_dot_t232;
+                let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
+                let force_l_ddot_t185 = rise_t120 * u_d_sigma_t66;
+                let force_l_ddot_t186 = 120.0 * force_l_ddot_t185;
+                let force_l_ddot_t187 = force_l_ddot_t182 + force_l_ddot_t186;
+                let force_l_ddot_t188 = force_l_ddot_t184 + force_l_ddot_t187;
+                let force_l_ddot_t189 = rise_t112 * force_l_ddot_t181;
+                let force_l_ddot_t190 = force_l_ddot_t183 + force_l_ddot_t189;
+                let force_l_ddot_t191 = force_l_ddot_t184 + force_l_ddot_t190;
+                let force_l_ddot_t192 = force_l_ddot_t188 + force_l_ddot_t191;
+                (u_sigma_t8, u_d_sigma_t80, force_l_dot_t238, force_l_ddot_t192)
+            } else {
+                let (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    force_l_dot_t262,
+                    force_l_ddot_t210,
+                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    (e_p_2, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        force_l_dot_t261,
+                        force_l_ddot_t209,
+                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
+                        let rise_t123 = rise_t122 * rise_t122;
+                        let rise_t124 = rise_t123 * rise_t123;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let rise_10 = 1.0 - rise_t134;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
+                        let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let force_l_dot_t239 = rise_t122 * u_d_sigma_t81;
+                        let force_l_dot_t240 = -4.0 * force_l_dot_t239;
+                        let force_l_dot_t241 = force_l_dot_t240 - rise_t124;
+                        let force_l_dot_t242 = -2.0 * force_l_dot_t241;
+                        let force_l_dot_t243 = -2.0 * force_l_dot_t239;
+                        let force_l_dot_t244 = -3.0 * rise_t124;
+                        let force_l_dot_t245 = force_l_dot_t243 + force_l_dot_t244;
+                        let force_l_dot_t246 = -4.0 * force_l_dot_t245;
+                        let force_l_dot_t247 = force_l_dot_t242 + force_l_dot_t246;
+                        let force_l_dot_t248 = 14.0 * switch_10;
+                        let force_l_dot_t249 = u_d_sigma_t87 + force_l_dot_t248;
+                        let force_l_dot_t250 = u_d_sigma_t87 + force_l_dot_t249;
+                        let force_l_dot_t251 = switch_10 * force_l_dot_t250;
+                        let force_l_dot_t252 = u_d_sigma_t89 + force_l_dot_t251;
+                        let force_l_dot_t253 = u_d_sigma_t89 + force_l_dot_t252;
+                        let force_l_dot_t254 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_l_dot_t255 = rise_t133 * force_l_dot_t247;
+                        let force_l_dot_t256 = force_l_dot_t254 + force_l_dot_t255;
+                        let force_l_dot_t257 = rise_t125 * force_l_dot_t253;
+                        let force_l_dot_t258 = force_l_dot_t254 + force_l_dot_t257;
+                        let force_l_dot_t259 = force_l_dot_t256 + force_l_dot_t258;
+                        let force_l_dot_t260 = -force_l_dot_t259;
+                        let force_l_ddot_t193 = 42.0 * switch_10;
+                        let force_l_ddot_t194 = force_l_dot_t250 + force_l_ddot_t193;
+                        let force_l_ddot_t195 = force_l_dot_t250 + force_l_ddot_t194;
+                        let force_l_ddot_t196 = force_l_dot_t250 + force_l_ddot_t195;
+                        let force_l_ddot_t197 = u_d_sigma_t91 * force_l_dot_t247;
+                        let force_l_ddot_t198 = u_d_sigma_t86 * force_l_dot_t253;
+                        let force_l_ddot_t199 = force_l_ddot_t197 + force_l_ddot_t198;
+                        let force_l_ddot_t200 = rise_t133 * u_d_sigma_t81;
+                        let force_l_ddot_t201 = -120.0 * force_l_ddot_t200;
+                        let force_l_ddot_t202 = force_l_ddot_t197 + force_l_ddot_t201;
+                        let force_l_ddot_t203 = force_l_ddot_t199 + force_l_ddot_t202;
+                        let force_l_ddot_t204 = rise_t125 * force_l_ddot_t196;
+                        let force_l_ddot_t205 = force_l_ddot_t198 + force_l_ddot_t204;
+                        let force_l_ddot_t206 = force_l_ddot_t199 + force_l_ddot_t205;
+                        let force_l_ddot_t207 = force_l_ddot_t203 + force_l_ddot_t206;
+                        let force_l_ddot_t208 = -force_l_ddot_t207;
+                        (rise_10, u_d_sigma_t95, force_l_dot_t260, force_l_ddot_t208)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t9, u_d_sigma_t96, force_l_dot_t261, force_l_ddot_t209)
+                };
+                (u_sigma_t10, u_d_sigma_t97, force_l_dot_t262, force_l_ddot_t210)
+            };
+            (u_sigma_t11, u_d_sigma_t98, force_l_dot_t263, force_l_ddot_t211)
+        };
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let force_l_t16 = u_d_sigma_3 * e_v_2;
+        let force_l_dot_t265 = e_v_2 * force_l_dot_t264;
+        let force_l_dot_t266 = psi_t11 * psi_t11;
+        let force_l_dot_t267 = e_v_2 * force_l_dot_t265;
+        let force_l_ddot_t213 = e_v_2 * force_l_ddot_t212;
+        let force_l_ddot_t214 = e_v_2 * force_l_ddot_t213;
+        let (
+            omega_5_excess_3,
+            u_d_omega_t47,
+            force_l_dot_t289,
+            force_l_ddot_t218,
+        ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
+            let force_l_dot_t268 = switch_24 * u_d_omega_t32;
+            let force_l_dot_t269 = 4.0 * force_l_dot_t268;
+            let force_l_dot_t270 = omega_5_excess_t19 + force_l_dot_t269;
+            let force_l_dot_t271 = 2.0 * force_l_dot_t270;
+            let force_l_dot_t272 = 2.0 * force_l_dot_t268;
+            let force_l_dot_t273 = 3.0 * omega_5_excess_t19;
+            let force_l_dot_t274 = force_l_dot_t272 + force_l_dot_t273;
+            let force_l_dot_t275 = 4.0 * force_l_dot_t274;
+            let force_l_dot_t276 = force_l_dot_t271 + force_l_dot_t275;
+            let force_l_dot_t277 = -0.001388888888888889 * force_l_dot_t276;
+            let force_l_ddot_t215 = -0.16666666666666669 * u_d_omega_t32;
+            (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t277, force_l_ddot_t215)
+        } else {
+            let (
+                omega_5_excess_t26,
+                u_d_omega_t46,
+                force_l_dot_t288,
+                force_l_ddot_t217,
+            ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
+                let force_l_dot_t278 = switch_25 * u_d_omega_t39;
+                let force_l_dot_t279 = 4.0 * force_l_dot_t278;
+                let force_l_dot_t280 = omega_5_excess_t23 + force_l_dot_t279;
+                let force_l_dot_t281 = 2.0 * force_l_dot_t280;
+                let force_l_dot_t282 = 2.0 * force_l_dot_t278;
+                let force_l_dot_t283 = 3.0 * omega_5_excess_t23;
+                let force_l_dot_t284 = force_l_dot_t282 + force_l_dot_t283;
+                let force_l_dot_t285 = 4.0 * force_l_dot_t284;
+                let force_l_dot_t286 = force_l_dot_t281 + force_l_dot_t285;
+                let force_l_dot_t287 = 0.001388888888888889 * force_l_dot_t286;
+                let force_l_ddot_t216 = 0.16666666666666669 * u_d_omega_t39;
+                (omega_5_excess_t25, u_d_omega_t45, force_l_dot_t287, force_l_ddot_t216)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t288, force_l_ddot_t217)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t12 = omega_5_excess_3 * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let force_l_t17 = params.k * psi_3;
+        let force_l_t18 = u_sigma_3 * force_l_t17;
+        let force_l_t19 = 1.0 / u_d_omega_3;
+        let force_l_t20 = force_l_t18 * force_l_t19;
+        let force_l_t21 = force_l_t19 * force_l_t16;
+        let force_l_dot_t290 = psi_t14 * psi_t14;
+        let force_l_dot_t291 = force_l_t17 * force_l_t16;
+        let force_l_dot_t292 = force_l_t19 * force_l_t19;
+        let (sigma_3, force_l_dot_t326, force_l_ddot_t265): (f64, f64, f64) = if lyapunov_z_3
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t11, force_l_dot_t325, force_l_ddot_t264): (f64, f64, f64) = if lyapunov_z_3
+                < -0.5
+            {
+                let rise_t135 = -0.5 - lyapunov_z_3;
+                let rise_t136 = 1.0 - rise_t135;
+                let rise_t137 = rise_t136 * rise_t136;
+                let rise_t138 = rise_t137 * rise_t137;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
+                let force_l_dot_t293 = rise_t136 * rise_t137;
+                let force_l_dot_t294 = rise_t136 * rise_t138;
+                let force_l_dot_t295 = 2.0 * force_l_dot_t294;
+                let force_l_dot_t296 = rise_t137 * force_l_dot_t293;
+                let force_l_dot_t297 = 4.0 * force_l_dot_t296;
+                let force_l_dot_t298 = force_l_dot_t295 + force_l_dot_t297;
+                let force_l_dot_t299 = -7.0 * rise_t135;
+                let force_l_dot_t300 = force_l_dot_t299 - rise_t141;
+                let force_l_dot_t301 = rise_t135 * force_l_dot_t300;
+                let force_l_dot_t302 = force_l_dot_t301 - rise_t143;
+                let force_l_dot_t303 = rise_t135 * force_l_dot_t302;
+                let force_l_dot_t304 = force_l_dot_t303 - rise_t145;
+                let force_l_dot_t305 = rise_t147 * force_l_dot_t298;
+                let force_l_dot_t306 = rise_t139 * force_l_dot_t304;
+                let force_l_dot_t307 = force_l_dot_t305 + force_l_dot_t306;
+                let force_l_ddot_t219 = rise_t136 * force_l_dot_t293;
+                let force_l_ddot_t220 = 4.0 * force_l_ddot_t219;
+                let force_l_ddot_t221 = rise_t138 + force_l_ddot_t220;
+                let force_l_ddot_t222 = 2.0 * force_l_ddot_t221;
+                let force_l_ddot_t223 = 2.0 * force_l_ddot_t219;
+                let force_l_ddot_t224 = 3.0 * rise_t138;
+                let force_l_ddot_t225 = force_l_ddot_t223 + force_l_ddot_t224;
+                let force_l_ddot_t226 = 4.0 * force_l_ddot_t225;
+                let force_l_ddot_t227 = force_l_ddot_t222 + force_l_ddot_t226;
+                let force_l_ddot_t228 = 14.0 * rise_t135;
+                let force_l_ddot_t229 = force_l_ddot_t228 - force_l_dot_t300;
+                let force_l_ddot_t230 = force_l_ddot_t229 - force_l_dot_t300;
+                let force_l_ddot_t231 = rise_t135 * force_l_ddot_t230;
+                let force_l_ddot_t232 = force_l_ddot_t231 - force_l_dot_t302;
+                let force_l_ddot_t233 = force_l_ddot_t232 - force_l_dot_t302;
+                let force_l_ddot_t234 = force_l_dot_t298 * force_l_dot_t304;
+                let force_l_ddot_t235 = rise_t147 * force_l_ddot_t227;
+                let force_l_ddot_t236 = force_l_ddot_t234 + force_l_ddot_t235;
+                let force_l_ddot_t237 = rise_t139 * force_l_ddot_t233;
+                let force_l_ddot_t238 = force_l_ddot_t234 + force_l_ddot_t237;
+                let force_l_ddot_t239 = force_l_ddot_t236 + force_l_ddot_t238;
+                (sigma_t8, force_l_dot_t307, force_l_ddot_t239)
+            } else {
+                let (sigma_t10, force_l_dot_t324, force_l_ddot_t263): (f64, f64, f64) = if lyapunov_z_3
+                    <= 0.5
+                {
+                    (lyapunov_z_3, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t9,
+                        force_l_dot_t323,
+                        force_l_ddot_t262,
+                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
+                        let rise_t150 = rise_t149 * rise_t149;
+                        let rise_t151 = rise_t150 * rise_t150;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let rise_t161 = rise_t152 * rise_t160;
+                        let rise_12 = 1.0 - rise_t161;
+                        let force_l_dot_t308 = rise_t149 * rise_t150;
+                        let force_l_dot_t309 = rise_t149 * rise_t151;
+                        let force_l_dot_t310 = -2.0 * force_l_dot_t309;
+                        let force_l_dot_t311 = rise_t150 * force_l_dot_t308;
+                        let force_l_dot_t312 = -4.0 * force_l_dot_t311;
+                        let force_l_dot_t313 = force_l_dot_t310 + force_l_dot_t312;
+                        let force_l_dot_t314 = rise_t153 + rise_t154;
+                        let force_l_dot_t315 = switch_28 * force_l_dot_t314;
+                        let force_l_dot_t316 = rise_t156 + force_l_dot_t315;
+                        let force_l_dot_t317 = switch_28 * force_l_dot_t316;
+                        let force_l_dot_t318 = rise_t158 + force_l_dot_t317;
+                        let force_l_dot_t319 = rise_t160 * force_l_dot_t313;
+                        let force_l_dot_t320 = rise_t152 * force_l_dot_t318;
+                        let force_l_dot_t321 = force_l_dot_t319 + force_l_dot_t320;
+                        let force_l_dot_t322 = -force_l_dot_t321;
+                        let force_l_ddot_t240 = rise_t149 * force_l_dot_t308;
+                        let force_l_ddot_t241 = -4.0 * force_l_ddot_t240;
+                        let force_l_ddot_t242 = force_l_ddot_t241 - rise_t151;
+                        let force_l_ddot_t243 = -2.0 * force_l_ddot_t242;
+                        let force_l_ddot_t244 = -2.0 * force_l_ddot_t240;
+                        let force_l_ddot_t245 = -3.0 * rise_t151;
+                        let force_l_ddot_t246 = force_l_ddot_t244 + force_l_ddot_t245;
+                        let force_l_ddot_t247 = -4.0 * force_l_ddot_t246;
+                        let force_l_ddot_t248 = force_l_ddot_t243 + force_l_ddot_t247;
+                        let force_l_ddot_t249 = 14.0 * switch_28;
+                        let force_l_ddot_t250 = force_l_dot_t314 + force_l_ddot_t249;
+                        let force_l_ddot_t251 = force_l_dot_t314 + force_l_ddot_t250;
+                        let force_l_ddot_t252 = switch_28 * force_l_ddot_t251;
+                        let force_l_ddot_t253 = force_l_dot_t316 + force_l_ddot_t252;
+                        let force_l_ddot_t254 = force_l_dot_t316 + force_l_ddot_t253;
+                        let force_l_ddot_t255 = force_l_dot_t313 * force_l_dot_t318;
+                        let force_l_ddot_t256 = rise_t160 * force_l_ddot_t248;
+                        let force_l_ddot_t257 = force_l_ddot_t255 + force_l_ddot_t256;
+                        let force_l_ddot_t258 = rise_t152 * force_l_ddot_t254;
+                        let force_l_ddot_t259 = force_l_ddot_t255 + force_l_ddot_t258;
+                        let force_l_ddot_t260 = force_l_ddot_t257 + force_l_ddot_t259;
+                        let force_l_ddot_t261 = -force_l_ddot_t260;
+                        (rise_12, force_l_dot_t322, force_l_ddot_t261)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t9, force_l_dot_t323, force_l_ddot_t262)
+                };
+                (sigma_t10, force_l_dot_t324, force_l_ddot_t263)
+            };
+            (sigma_t11, force_l_dot_t325, force_l_ddot_t264)
+        };
+        let force_l_t22 = sigma_3 + force_l_t20;
+        let force_l_t23 = force_l_t22 + force_l_t21;
+        let force_l_2 = g_star_2 - force_l_t23;
+        let tension_t3 = state.r_l[2] * force_l_2;
+        let tension = tension_t2 + tension_t3;
+        let r_star_t3 = force_l_2 * force_l_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrt(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_0 = force_l_0 * r_star_t6;
+        let r_star_1 = force_l_1 * r_star_t6;
+        let r_star_2 = force_l_2 * r_star_t6;
+        let force_l_dot_t327 = state.r_l[0] * tension;
+        let force_l_dot_t328 = force_l_dot_t327 - p_star[2][0];
+        let force_l_dot_t329 = u_d_omega_t15 * force_l_dot_t328;
+        let force_l_dot_t330 = force_l_dot_t328 + force_l_dot_t329;
+        let force_l_dot_t331 = force_l_dot_t71 * force_l_dot_t328;
+        let force_l_dot_t332 = force_l_t0 + force_l_dot_t330;
+        let force_l_dot_t333 = force_l_dot_t108 * force_l_dot_t332;
+        let force_l_dot_t334 = force_l_t0 + force_l_dot_t328;
+        let force_l_dot_t335 = force_l_dot_t48 * force_l_dot_t334;
+        let force_l_dot_t336 = psi_t1 * force_l_dot_t329;
+        let force_l_dot_t337 = omega_5_excess * force_l_dot_t335;
+        let force_l_dot_t338 = force_l_dot_t336 - force_l_dot_t337;
+        let force_l_dot_t339 = force_l_dot_t72 * force_l_dot_t338;
+        let force_l_dot_t341: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_dot_t340 = -force_l_dot_t339;
+            force_l_dot_t340
+        };
+        let force_l_dot_t342 = params.k * force_l_dot_t341;
+        let force_l_dot_t343 = u_sigma * force_l_dot_t342;
+        let force_l_dot_t344 = force_l_dot_t73 + force_l_dot_t343;
+        let force_l_dot_t345 = force_l_dot_t74 * force_l_dot_t331;
+        let force_l_dot_t346 = force_l_t3 * force_l_dot_t344;
+        let force_l_dot_t347 = force_l_t2 * force_l_dot_t345;
+        let force_l_dot_t348 = force_l_dot_t346 - force_l_dot_t347;
+        let force_l_dot_t349 = force_l_dot_t333 + force_l_dot_t348;
+        let force_l_dot_t350 = u_d_sigma * force_l_dot_t328;
+        let force_l_dot_t351 = force_l_dot_t49 + force_l_dot_t350;
+        let force_l_dot_t352 = force_l_t0 * force_l_dot_t345;
+        let force_l_dot_t353 = force_l_t3 * force_l_dot_t351;
+        let force_l_dot_t354 = force_l_dot_t353 - force_l_dot_t352;
+        let force_l_dot_t355 = force_l_dot_t349 + force_l_dot_t354;
+        let force_l_dot_0 = p_star[3][0] - force_l_dot_t355;
+        let force_l_dot_t356 = state.r_l[1] * tension;
+        let force_l_dot_t357 = force_l_dot_t356 - p_star[2][1];
+        let force_l_dot_t358 = u_d_omega_t31 * force_l_dot_t357;
+        let force_l_dot_t359 = force_l_dot_t357 + force_l_dot_t358;
+        let force_l_dot_t360 = force_l_dot_t180 * force_l_dot_t357;
+        let force_l_dot_t361 = force_l_t8 + force_l_dot_t359;
+        let force_l_dot_t362 = force_l_dot_t217 * force_l_dot_t361;
+        let force_l_dot_t363 = force_l_t8 + force_l_dot_t357;
+        let force_l_dot_t364 = force_l_dot_t157 * force_l_dot_t363;
+        let force_l_dot_t365 = psi_t6 * force_l_dot_t358;
+        let force_l_dot_t366 = omega_5_excess_2 * force_l_dot_t364;
+        let force_l_dot_t367 = force_l_dot_t365 - force_l_dot_t366;
+        let force_l_dot_t368 = force_l_dot_t181 * force_l_dot_t367;
+        let force_l_dot_t370: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_dot_t369 = -force_l_dot_t368;
+            force_l_dot_t369
+        };
+        let force_l_dot_t371 = params.k * force_l_dot_t370;
+        let force_l_dot_t372 = u_sigma_2 * force_l_dot_t371;
+        let force_l_dot_t373 = force_l_dot_t182 + force_l_dot_t372;
+        let force_l_dot_t374 = force_l_dot_t183 * force_l_dot_t360;
+        let force_l_dot_t375 = force_l_t11 * force_l_dot_t373;
+        let force_l_dot_t376 = force_l_t10 * force_l_dot_t374;
+        let force_l_dot_t377 = force_l_dot_t375 - force_l_dot_t376;
+        let force_l_dot_t378 = force_l_dot_t362 + force_l_dot_t377;
+        let force_l_dot_t379 = u_d_sigma_2 * force_l_dot_t357;
+        let force_l_dot_t380 = force_l_dot_t158 + force_l_dot_t379;
+        let force_l_dot_t381 = force_l_t8 * force_l_dot_t374;
+        let force_l_dot_t382 = force_l_t11 * force_l_dot_t380;
+        let force_l_dot_t383 = force_l_dot_t382 - force_l_dot_t381;
+        let force_l_dot_t384 = force_l_dot_t378 + force_l_dot_t383;
+        let force_l_dot_1 = p_star[3][1] - force_l_dot_t384;
+        let force_l_dot_t385 = state.r_l[2] * tension;
+        let force_l_dot_t386 = force_l_dot_t385 - params.g;
+        let force_l_dot_t387 = force_l_dot_t386 - p_star[2][2];
+        let force_l_dot_t388 = u_d_omega_t47 * force_l_dot_t387;
+        let force_l_dot_t389 = force_l_dot_t387 + force_l_dot_t388;
+        let force_l_dot_t390 = force_l_dot_t289 * force_l_dot_t387;
+        let force_l_dot_t391 = force_l_t16 + force_l_dot_t389;
+        let force_l_dot_t392 = force_l_dot_t326 * force_l_dot_t391;
+        let force_l_dot_t393 = force_l_t16 + force_l_dot_t387;
+        let force_l_dot_t394 = force_l_dot_t266 * force_l_dot_t393;
+        let force_l_dot_t395 = psi_t11 * force_l_dot_t388;
+        let force_l_dot_t396 = omega_5_excess_3 * force_l_dot_t394;
+        let force_l_dot_t397 = force_l_dot_t395 - force_l_dot_t396;
+        let force_l_dot_t398 = force_l_dot_t290 * force_l_dot_t397;
+        let force_l_dot_t400: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_dot_t399 = -force_l_dot_t398;
+            force_l_dot_t399
+        };
+        let force_l_dot_t401 = params.k * force_l_dot_t400;
+        let force_l_dot_t402 = u_sigma_3 * force_l_dot_t401;
+        let force_l_dot_t403 = force_l_dot_t291 + force_l_dot_t402;
+        let force_l_dot_t404 = force_l_dot_t292 * force_l_dot_t390;
+        let force_l_dot_t405 = force_l_t19 * force_l_dot_t403;
+        let force_l_dot_t406 = force_l_t18 * force_l_dot_t404;
+        let force_l_dot_t407 = force_l_dot_t405 - force_l_dot_t406;
+        let force_l_dot_t408 = force_l_dot_t392 + force_l_dot_t407;
+        let force_l_dot_t409 = u_d_sigma_3 * force_l_dot_t387;
+        let force_l_dot_t410 = force_l_dot_t267 + force_l_dot_t409;
+        let force_l_dot_t411 = force_l_t16 * force_l_dot_t404;
+        let force_l_dot_t412 = force_l_t19 * force_l_dot_t410;
+        let force_l_dot_t413 = force_l_dot_t412 - force_l_dot_t411;
+        let force_l_dot_t414 = force_l_dot_t408 + force_l_dot_t413;
+        let force_l_dot_2 = p_star[3][2] - force_l_dot_t414;
+        let force_l_ddot_t266 = r_l_dot_2 * force_l_2;
+        let force_l_ddot_t267 = r_l_dot_0 * tension;
+        let force_l_ddot_t268 = force_l_t0 * force_l_dot_t342;
+        let force_l_ddot_t269 = force_l_dot_t47 * force_l_dot_t328;
+        let force_l_ddot_t270 = state.r_l[0] * force_l_dot_0;
+        let force_l_ddot_t271 = force_l_ddot_t88 + force_l_ddot_t270;
+        let force_l_ddot_t272 = state.r_l[1] * force_l_dot_1;
+        let force_l_ddot_t273 = force_l_ddot_t177 + force_l_ddot_t272;
+        let force_l_ddot_t274 = force_l_ddot_t271 + force_l_ddot_t273;
+        let force_l_ddot_t275 = state.r_l[2] * force_l_dot_2;
+        let force_l_ddot_t276 = force_l_ddot_t266 + force_l_ddot_t275;
+        let force_l_ddot_t277 = force_l_ddot_t274 + force_l_ddot_t276;
+        let force_l_ddot_t278 = force_l_dot_t46 * force_l_dot_t328;
+        let force_l_ddot_t279 = force_l_ddot_t36 + force_l_ddot_t278;
+        let force_l_ddot_t280 = force_l_dot_t328 * force_l_ddot_t40;
+        let force_l_ddot_t281 = force_l_dot_t332 * force_l_ddot_t87;
+        let force_l_ddot_t282 = force_l_t1 * force_l_dot_t351;
+        let force_l_ddot_t283 = force_l_ddot_t268 + force_l_ddot_t282;
+        let force_l_ddot_t284 = force_l_t3 * force_l_dot_t345;
+        let force_l_ddot_t285 = e_v_0 * force_l_ddot_t279;
+        let force_l_ddot_t286 = force_l_ddot_t269 + force_l_ddot_t285;
+        let force_l_ddot_t287 = state.r_l[0] * force_l_ddot_t277;
+        let force_l_ddot_t288 = force_l_ddot_t267 + force_l_ddot_t287;
+        let force_l_ddot_t289 = force_l_ddot_t288 - p_star[3][0];
+        let force_l_ddot_t290 = force_l_dot_t328 * force_l_dot_t331;
+        let force_l_ddot_t291 = u_d_omega_t15 * force_l_ddot_t289;
+        let force_l_ddot_t292 = force_l_ddot_t290 + force_l_ddot_t291;
+        let force_l_ddot_t293 = force_l_ddot_t289 + force_l_ddot_t292;
+        let force_l_ddot_t294 = force_l_dot_t328 * force_l_ddot_t280;
+        let force_l_ddot_t295 = force_l_dot_t71 * force_l_ddot_t289;
+        let force_l_ddot_t296 = force_l_ddot_t294 + force_l_ddot_t295;
+        let force_l_ddot_t297 = force_l_dot_t351 + force_l_ddot_t293;
+        let force_l_ddot_t298 = force_l_dot_t332 * force_l_ddot_t281;
+        let force_l_ddot_t299 = force_l_dot_t108 * force_l_ddot_t297;
+        let force_l_ddot_t300 = force_l_ddot_t298 + force_l_ddot_t299;
+        let force_l_ddot_t319: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_ddot_t301 = psi_t1 * force_l_dot_t335;
+            let force_l_ddot_t302 = psi_t4 * force_l_dot_t339;
+            let force_l_ddot_t303 = force_l_dot_t351 + force_l_ddot_t289;
+            let force_l_ddot_t304 = force_l_dot_t334 * force_l_ddot_t301;
+            let force_l_ddot_t305 = -2.0 * force_l_ddot_t304;
+            let force_l_ddot_t306 = force_l_dot_t48 * force_l_ddot_t303;
+            let force_l_ddot_t307 = force_l_ddot_t305 + force_l_ddot_t306;
+            let force_l_ddot_t308 = force_l_dot_t329 * force_l_dot_t335;
+            let force_l_ddot_t309 = psi_t1 * force_l_ddot_t292;
+            let force_l_ddot_t310 = force_l_ddot_t309 - force_l_ddot_t308;
+            let force_l_ddot_t311 = omega_5_excess * force_l_ddot_t307;
+            let force_l_ddot_t312 = force_l_ddot_t308 + force_l_ddot_t311;
+            let force_l_ddot_t313 = force_l_ddot_t310 - force_l_ddot_t312;
+            let force_l_ddot_t314 = force_l_dot_t338 * force_l_ddot_t302;
+            let force_l_ddot_t315 = -2.0 * force_l_ddot_t314;
+            let force_l_ddot_t316 = force_l_dot_t72 * force_l_ddot_t313;
+            let force_l_ddot_t317 = force_l_ddot_t315 + force_l_ddot_t316;
+            let force_l_ddot_t318 = -force_l_ddot_t317;
+            force_l_ddot_t318
+        };
+        let force_l_ddot_t320 = params.k * force_l_ddot_t319;
+        let force_l_ddot_t321 = u_sigma * force_l_ddot_t320;
+        let force_l_ddot_t322 = force_l_ddot_t268 + force_l_ddot_t321;
+        let force_l_ddot_t323 = force_l_ddot_t283 + force_l_ddot_t322;
+        let force_l_ddot_t324 = force_l_dot_t331 * force_l_ddot_t284;
+        let force_l_ddot_t325 = -2.0 * force_l_ddot_t324;
+        let force_l_ddot_t326 = force_l_dot_t74 * force_l_ddot_t296;
+        let force_l_ddot_t327 = force_l_ddot_t325 + force_l_ddot_t326;
+        let force_l_ddot_t328 = force_l_dot_t344 * force_l_dot_t345;
+        let force_l_ddot_t329 = force_l_t3 * force_l_ddot_t323;
+        let force_l_ddot_t330 = force_l_ddot_t329 - force_l_ddot_t328;
+        let force_l_ddot_t331 = force_l_t2 * force_l_ddot_t327;
+        let force_l_ddot_t332 = force_l_ddot_t328 + force_l_ddot_t331;
+        let force_l_ddot_t333 = force_l_ddot_t330 - force_l_ddot_t332;
+        let force_l_ddot_t334 = force_l_ddot_t300 + force_l_ddot_t333;
+        let force_l_ddot_t335 = u_d_sigma * force_l_ddot_t289;
+        let force_l_ddot_t336 = force_l_ddot_t269 + force_l_ddot_t335;
+        let force_l_ddot_t337 = force_l_ddot_t286 + force_l_ddot_t336;
+        let force_l_ddot_t338 = force_l_dot_t345 * force_l_dot_t351;
+        let force_l_ddot_t339 = force_l_t0 * force_l_ddot_t327;
+        let force_l_ddot_t340 = force_l_ddot_t338 + force_l_ddot_t339;
+        let force_l_ddot_t341 = force_l_t3 * force_l_ddot_t337;
+        let force_l_ddot_t342 = force_l_ddot_t341 - force_l_ddot_t338;
+        let force_l_ddot_t343 = force_l_ddot_t342 - force_l_ddot_t340;
+        let force_l_ddot_t344 = force_l_ddot_t334 + force_l_ddot_t343;
+        let force_l_ddot_0 = p_star[4][0] - force_l_ddot_t344;
+        let force_l_ddot_t345 = r_l_dot_1 * tension;
+        let force_l_ddot_t346 = force_l_t8 * force_l_dot_t371;
+        let force_l_ddot_t347 = force_l_dot_t156 * force_l_dot_t357;
+        let force_l_ddot_t348 = force_l_dot_t155 * force_l_dot_t357;
+        let force_l_ddot_t349 = force_l_ddot_t125 + force_l_ddot_t348;
+        let force_l_ddot_t350 = force_l_dot_t357 * force_l_ddot_t129;
+        let force_l_ddot_t351 = force_l_dot_t361 * force_l_ddot_t176;
+        let force_l_ddot_t352 = force_l_t9 * force_l_dot_t380;
+        let force_l_ddot_t353 = force_l_ddot_t346 + force_l_ddot_t352;
+        let force_l_ddot_t354 = force_l_t11 * force_l_dot_t374;
+        let force_l_ddot_t355 = e_v_1 * force_l_ddot_t349;
+        let force_l_ddot_t356 = force_l_ddot_t347 + force_l_ddot_t355;
+        let force_l_ddot_t357 = state.r_l[1] * force_l_ddot_t277;
+        let force_l_ddot_t358 = force_l_ddot_t345 + force_l_ddot_t357;
+        let force_l_ddot_t359 = force_l_ddot_t358 - p_star[3][1];
+        let force_l_ddot_t360 = force_l_dot_t357 * force_l_dot_t360;
+        let force_l_ddot_t361 = u_d_omega_t31 * force_l_ddot_t359;
+        let force_l_ddot_t362 = force_l_ddot_t360 + force_l_ddot_t361;
+        let force_l_ddot_t363 = force_l_ddot_t359 + force_l_ddot_t362;
+        let force_l_ddot_t364 = force_l_dot_t357 * force_l_ddot_t350;
+        let force_l_ddot_t365 = force_l_dot_t180 * force_l_ddot_t359;
+        let force_l_ddot_t366 = force_l_ddot_t364 + force_l_ddot_t365;
+        let force_l_ddot_t367 = force_l_dot_t380 + force_l_ddot_t363;
+        let force_l_ddot_t368 = force_l_dot_t361 * force_l_ddot_t351;
+        let force_l_ddot_t369 = force_l_dot_t217 * force_l_ddot_t367;
+        let force_l_ddot_t370 = force_l_ddot_t368 + force_l_ddot_t369;
+        let force_l_ddot_t389: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_ddot_t371 = psi_t6 * force_l_dot_t364;
+            let force_l_ddot_t372 = psi_t9 * force_l_dot_t368;
+            let force_l_ddot_t373 = force_l_dot_t380 + force_l_ddot_t359;
+            let force_l_ddot_t374 = force_l_dot_t363 * force_l_ddot_t371;
+            let force_l_ddot_t375 = -2.0 * force_l_ddot_t374;
+            let force_l_ddot_t376 = force_l_dot_t157 * force_l_ddot_t373;
+            let force_l_ddot_t377 = force_l_ddot_t375 + force_l_ddot_t376;
+            let force_l_ddot_t378 = force_l_dot_t358 * force_l_dot_t364;
+            let force_l_ddot_t379 = psi_t6 * force_l_ddot_t362;
+            let force_l_ddot_t380 = force_l_ddot_t379 - force_l_ddot_t378;
+            let force_l_ddot_t381 = omega_5_excess_2 * force_l_ddot_t377;
+            let force_l_ddot_t382 = force_l_ddot_t378 + force_l_ddot_t381;
+            let force_l_ddot_t383 = force_l_ddot_t380 - force_l_ddot_t382;
+            let force_l_ddot_t384 = force_l_dot_t367 * force_l_ddot_t372;
+            let force_l_ddot_t385 = -2.0 * force_l_ddot_t384;
+            let force_l_ddot_t386 = force_l_dot_t181 * force_l_ddot_t383;
+            let force_l_ddot_t387 = force_l_ddot_t385 + force_l_ddot_t386;
+            let force_l_ddot_t388 = -force_l_ddot_t387;
+            force_l_ddot_t388
+        };
+        let force_l_ddot_t390 = params.k * force_l_ddot_t389;
+        let force_l_ddot_t391 = u_sigma_2 * force_l_ddot_t390;
+        let force_l_ddot_t392 = force_l_ddot_t346 + force_l_ddot_t391;
+        let force_l_ddot_t393 = force_l_ddot_t353 + force_l_ddot_t392;
+        let force_l_ddot_t394 = force_l_dot_t360 * force_l_ddot_t354;
+        let force_l_ddot_t395 = -2.0 * force_l_ddot_t394;
+        let force_l_ddot_t396 = force_l_dot_t183 * force_l_ddot_t366;
+        let force_l_ddot_t397 = force_l_ddot_t395 + force_l_ddot_t396;
+        let force_l_ddot_t398 = force_l_dot_t373 * force_l_dot_t374;
+        let force_l_ddot_t399 = force_l_t11 * force_l_ddot_t393;
+        let force_l_ddot_t400 = force_l_ddot_t399 - force_l_ddot_t398;
+        let force_l_ddot_t401 = force_l_t10 * force_l_ddot_t397;
+        let force_l_ddot_t402 = force_l_ddot_t398 + force_l_ddot_t401;
+        let force_l_ddot_t403 = force_l_ddot_t400 - force_l_ddot_t402;
+        let force_l_ddot_t404 = force_l_ddot_t370 + force_l_ddot_t403;
+        let force_l_ddot_t405 = u_d_sigma_2 * force_l_ddot_t359;
+        let force_l_ddot_t406 = force_l_ddot_t347 + force_l_ddot_t405;
+        let force_l_ddot_t407 = force_l_ddot_t356 + force_l_ddot_t406;
+        let force_l_ddot_t408 = force_l_dot_t374 * force_l_dot_t380;
+        let force_l_ddot_t409 = force_l_t8 * force_l_ddot_t397;
+        let force_l_ddot_t410 = force_l_ddot_t408 + force_l_ddot_t409;
+        let force_l_ddot_t411 = force_l_t11 * force_l_ddot_t407;
+        let force_l_ddot_t412 = force_l_ddot_t411 - force_l_ddot_t408;
+        let force_l_ddot_t413 = force_l_ddot_t412 - force_l_ddot_t410;
+        let force_l_ddot_t414 = force_l_ddot_t404 + force_l_ddot_t413;
+        let force_l_ddot_1 = p_star[4][1] - force_l_ddot_t414;
+        let force_l_ddot_t415 = r_l_dot_2 * tension;
+        let force_l_ddot_t416 = force_l_t16 * force_l_dot_t401;
+        let force_l_ddot_t417 = force_l_dot_t265 * force_l_dot_t387;
+        let force_l_ddot_t418 = force_l_dot_t264 * force_l_dot_t387;
+        let force_l_ddot_t419 = force_l_ddot_t214 + force_l_ddot_t418;
+        let force_l_ddot_t420 = force_l_dot_t387 * force_l_ddot_t218;
+        let force_l_ddot_t421 = force_l_dot_t391 * force_l_ddot_t265;
+        let force_l_ddot_t422 = force_l_t17 * force_l_dot_t410;
+        let force_l_ddot_t423 = force_l_ddot_t416 + force_l_ddot_t422;
+        let force_l_ddot_t424 = force_l_t19 * force_l_dot_t404;
+        let force_l_ddot_t425 = e_v_2 * force_l_ddot_t419;
+        let force_l_ddot_t426 = force_l_ddot_t417 + force_l_ddot_t425;
+        let force_l_ddot_t427 = state.r_l[2] * force_l_ddot_t277;
+        let force_l_ddot_t428 = force_l_ddot_t415 + force_l_ddot_t427;
+        let force_l_ddot_t429 = force_l_ddot_t428 - p_star[3][2];
+        let force_l_ddot_t430 = force_l_dot_t387 * force_l_dot_t390;
+        let force_l_ddot_t431 = u_d_omega_t47 * force_l_ddot_t429;
+        let force_l_ddot_t432 = force_l_ddot_t430 + force_l_ddot_t431;
+        let force_l_ddot_t433 = force_l_ddot_t429 + force_l_ddot_t432;
+        let force_l_ddot_t434 = force_l_dot_t387 * force_l_ddot_t420;
+        let force_l_ddot_t435 = force_l_dot_t289 * force_l_ddot_t429;
+        let force_l_ddot_t436 = force_l_ddot_t434 + force_l_ddot_t435;
+        let force_l_ddot_t437 = force_l_dot_t410 + force_l_ddot_t433;
+        let force_l_ddot_t438 = force_l_dot_t391 * force_l_ddot_t421;
+        let force_l_ddot_t439 = force_l_dot_t326 * force_l_ddot_t437;
+        let force_l_ddot_t440 = force_l_ddot_t438 + force_l_ddot_t439;
+        let force_l_ddot_t459: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_ddot_t441 = psi_t11 * force_l_dot_t394;
+            let force_l_ddot_t442 = psi_t14 * force_l_dot_t398;
+            let force_l_ddot_t443 = force_l_dot_t410 + force_l_ddot_t429;
+            let force_l_ddot_t444 = force_l_dot_t393 * force_l_ddot_t441;
+            let force_l_ddot_t445 = -2.0 * force_l_ddot_t444;
+            let force_l_ddot_t446 = force_l_dot_t266 * force_l_ddot_t443;
+            let force_l_ddot_t447 = force_l_ddot_t445 + force_l_ddot_t446;
+            let force_l_ddot_t448 = force_l_dot_t388 * force_l_dot_t394;
+            let force_l_ddot_t449 = psi_t11 * force_l_ddot_t432;
+            let force_l_ddot_t450 = force_l_ddot_t449 - force_l_ddot_t448;
+            let force_l_ddot_t451 = omega_5_excess_3 * force_l_ddot_t447;
+            let force_l_ddot_t452 = force_l_ddot_t448 + force_l_ddot_t451;
+            let force_l_ddot_t453 = force_l_ddot_t450 - force_l_ddot_t452;
+            let force_l_ddot_t454 = force_l_dot_t397 * force_l_ddot_t442;
+            let force_l_ddot_t455 = -2.0 * force_l_ddot_t454;
+            let force_l_ddot_t456 = force_l_dot_t290 * force_l_ddot_t453;
+            let force_l_ddot_t457 = force_l_ddot_t455 + force_l_ddot_t456;
+            let force_l_ddot_t458 = -force_l_ddot_t457;
+            force_l_ddot_t458
+        };
+        let force_l_ddot_t460 = params.k * force_l_ddot_t459;
+        let force_l_ddot_t461 = u_sigma_3 * force_l_ddot_t460;
+        let force_l_ddot_t462 = force_l_ddot_t416 + force_l_ddot_t461;
+        let force_l_ddot_t463 = force_l_ddot_t423 + force_l_ddot_t462;
+        let force_l_ddot_t464 = force_l_dot_t390 * force_l_ddot_t424;
+        let force_l_ddot_t465 = -2.0 * force_l_ddot_t464;
+        let force_l_ddot_t466 = force_l_dot_t292 * force_l_ddot_t436;
+        let force_l_ddot_t467 = force_l_ddot_t465 + force_l_ddot_t466;
+        let force_l_ddot_t468 = force_l_dot_t403 * force_l_dot_t404;
+        let force_l_ddot_t469 = force_l_t19 * force_l_ddot_t463;
+        let force_l_ddot_t470 = force_l_ddot_t469 - force_l_ddot_t468;
+        let force_l_ddot_t471 = force_l_t18 * force_l_ddot_t467;
+        let force_l_ddot_t472 = force_l_ddot_t468 + force_l_ddot_t471;
+        let force_l_ddot_t473 = force_l_ddot_t470 - force_l_ddot_t472;
+        let force_l_ddot_t474 = force_l_ddot_t440 + force_l_ddot_t473;
+        let force_l_ddot_t475 = u_d_sigma_3 * force_l_ddot_t429;
+        let force_l_ddot_t476 = force_l_ddot_t417 + force_l_ddot_t475;
+        let force_l_ddot_t477 = force_l_ddot_t426 + force_l_ddot_t476;
+        let force_l_ddot_t478 = force_l_dot_t404 * force_l_dot_t410;
+        let force_l_ddot_t479 = force_l_t16 * force_l_ddot_t467;
+        let force_l_ddot_t480 = force_l_ddot_t478 + force_l_ddot_t479;
+        let force_l_ddot_t481 = force_l_t19 * force_l_ddot_t477;
+        let force_l_ddot_t482 = force_l_ddot_t481 - force_l_ddot_t478;
+        let force_l_ddot_t483 = force_l_ddot_t482 - force_l_ddot_t480;
+        let force_l_ddot_t484 = force_l_ddot_t474 + force_l_ddot_t483;
+        let force_l_ddot_2 = p_star[4][2] - force_l_ddot_t484;
+        let r_star_dot_t0 = r_star_t6 * r_star_t6;
+        let r_star_dot_t1 = force_l_0 * force_l_dot_0;
+        let r_star_dot_t2 = force_l_1 * force_l_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = force_l_2 * force_l_dot_2;
+        let r_star_dot_t5 = r_star_dot_t3 + r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_dot_t5;
+        let r_star_dot_t7 = r_star_dot_t0 * r_star_dot_t6;
+        let r_star_dot_t8 = r_star_t6 * force_l_dot_0;
+        let r_star_dot_t9 = force_l_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_l_dot_1;
+        let r_star_dot_t11 = force_l_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_dot_t12 = r_star_t6 * force_l_dot_2;
+        let r_star_dot_t13 = force_l_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_ddot_t0 = r_star_t6 * r_star_dot_t7;
+        let r_star_ddot_t1 = force_l_dot_0 * force_l_dot_0;
+        let r_star_ddot_t2 = force_l_0 * force_l_ddot_0;
+        let r_star_ddot_t3 = r_star_ddot_t1 + r_star_ddot_t2;
+        let r_star_ddot_t4 = force_l_dot_1 * force_l_dot_1;
+        let r_star_ddot_t5 = force_l_1 * force_l_ddot_1;
+        let r_star_ddot_t6 = r_star_ddot_t4 + r_star_ddot_t5;
+        let r_star_ddot_t7 = r_star_ddot_t3 + r_star_ddot_t6;
+        let r_star_ddot_t8 = force_l_dot_2 * force_l_dot_2;
+        let r_star_ddot_t9 = force_l_2 * force_l_ddot_2;
+        let r_star_ddot_t10 = r_star_ddot_t8 + r_star_ddot_t9;
+        let r_star_ddot_t11 = r_star_ddot_t7 + r_star_ddot_t10;
+        let r_star_ddot_t12 = r_star_dot_t5 * r_star_dot_t7;
+        let r_star_ddot_t13 = r_star_t6 * r_star_ddot_t11;
+        let r_star_ddot_t14 = r_star_ddot_t13 - r_star_ddot_t12;
+        let r_star_ddot_t15 = r_star_dot_t6 * r_star_ddot_t0;
+        let r_star_ddot_t16 = -2.0 * r_star_ddot_t15;
+        let r_star_ddot_t17 = r_star_dot_t0 * r_star_ddot_t14;
+        let r_star_ddot_t18 = r_star_ddot_t16 + r_star_ddot_t17;
+        let r_star_ddot_t19 = force_l_dot_0 * r_star_dot_t7;
+        let r_star_ddot_t20 = r_star_t6 * force_l_ddot_0;
+        let r_star_ddot_t21 = r_star_ddot_t20 - r_star_ddot_t19;
+        let r_star_ddot_t22 = force_l_0 * r_star_ddot_t18;
+        let r_star_ddot_t23 = r_star_ddot_t19 + r_star_ddot_t22;
+        let r_star_ddot_0 = r_star_ddot_t21 - r_star_ddot_t23;
+        let r_star_ddot_t24 = force_l_dot_1 * r_star_dot_t7;
+        let r_star_ddot_t25 = r_star_t6 * force_l_ddot_1;
+        let r_star_ddot_t26 = r_star_ddot_t25 - r_star_ddot_t24;
+        let r_star_ddot_t27 = force_l_1 * r_star_ddot_t18;
+        let r_star_ddot_t28 = r_star_ddot_t24 + r_star_ddot_t27;
+        let r_star_ddot_1 = r_star_ddot_t26 - r_star_ddot_t28;
+        let r_star_ddot_t29 = force_l_dot_2 * r_star_dot_t7;
+        let r_star_ddot_t30 = r_star_t6 * force_l_ddot_2;
+        let r_star_ddot_t31 = r_star_ddot_t30 - r_star_ddot_t29;
+        let r_star_ddot_t32 = force_l_2 * r_star_ddot_t18;
+        let r_star_ddot_t33 = r_star_ddot_t29 + r_star_ddot_t32;
+        let r_star_ddot_2 = r_star_ddot_t31 - r_star_ddot_t33;
+        let omega_star_t1 = state.r_l[1] * r_star_2;
+        let omega_star_t2 = state.r_l[2] * r_star_1;
+        let omega_star_t3 = omega_star_t1 - omega_star_t2;
+        let omega_star_t4 = params.k_r * omega_star_t3;
+        let omega_star_t5 = r_star_1 * r_star_dot_2;
+        let omega_star_t6 = r_star_2 * r_star_dot_1;
+        let omega_star_t7 = omega_star_t5 - omega_star_t6;
+        let omega_star_t8 = omega_star_t4 + omega_star_t7;
+        let omega_star_t9 = omega_star_t0 * r_star_t5;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let omega_star_t10 = state.r_l[1] * dv_pv_de_v3_2;
+        let omega_star_t11 = state.r_l[2] * dv_pv_de_v3_1;
+        let omega_star_t12 = omega_star_t10 - omega_star_t11;
+        let omega_star_t13 = omega_star_t9 * omega_star_t12;
+        let omega_star_0 = omega_star_t8 - omega_star_t13;
+        let omega_star_t14 = state.r_l[2] * r_star_0;
+        let omega_star_t15 = state.r_l[0] * r_star_2;
+        let omega_star_t16 = omega_star_t14 - omega_star_t15;
+        let omega_star_t17 = params.k_r * omega_star_t16;
+        let omega_star_t18 = r_star_2 * r_star_dot_0;
+        let omega_star_t19 = r_star_0 * r_star_dot_2;
+        let omega_star_t20 = omega_star_t18 - omega_star_t19;
+        let omega_star_t21 = omega_star_t17 + omega_star_t20;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_star_t22 = state.r_l[2] * dv_pv_de_v3_0;
+        let omega_star_t23 = state.r_l[0] * dv_pv_de_v3_2;
+        let omega_star_t24 = omega_star_t22 - omega_star_t23;
+        let omega_star_t25 = omega_star_t9 * omega_star_t24;
+        let omega_star_1 = omega_star_t21 - omega_star_t25;
+        let omega_star_t26 = state.r_l[0] * r_star_1;
+        let omega_star_t27 = state.r_l[1] * r_star_0;
+        let omega_star_t28 = omega_star_t26 - omega_star_t27;
+        let omega_star_t29 = params.k_r * omega_star_t28;
+        let omega_star_t30 = r_star_0 * r_star_dot_1;
+        let omega_star_t31 = r_star_1 * r_star_dot_0;
+        let omega_star_t32 = omega_star_t30 - omega_star_t31;
+        let omega_star_t33 = omega_star_t29 + omega_star_t32;
+        let omega_star_t34 = state.r_l[0] * dv_pv_de_v3_1;
+        let omega_star_t35 = state.r_l[1] * dv_pv_de_v3_0;
+        let omega_star_t36 = omega_star_t34 - omega_star_t35;
+        let omega_star_t37 = omega_star_t9 * omega_star_t36;
+        let omega_star_2 = omega_star_t33 - omega_star_t37;
+        let omega_star_dot_t0 = r_l_dot_1 * r_star_2;
+        let omega_star_dot_t1 = r_l_dot_2 * r_star_1;
+        let omega_star_dot_t2 = r_l_dot_1 * dv_pv_de_v3_2;
+        let omega_star_dot_t3 = r_l_dot_2 * dv_pv_de_v3_1;
+        let omega_star_dot_t4 = state.r_l[1] * r_star_dot_2;
+        let omega_star_dot_t5 = omega_star_dot_t0 + omega_star_dot_t4;
+        let omega_star_dot_t6 = state.r_l[2] * r_star_dot_1;
+        let omega_star_dot_t7 = omega_star_dot_t1 + omega_star_dot_t6;
+        let omega_star_dot_t8 = omega_star_dot_t5 - omega_star_dot_t7;
+        let omega_star_dot_t9 = params.k_r * omega_star_dot_t8;
+        let omega_star_dot_t10 = r_star_1 * r_star_ddot_2;
+        let omega_star_dot_t11 = r_star_2 * r_star_ddot_1;
+        let omega_star_dot_t12 = omega_star_dot_t10 - omega_star_dot_t11;
+        let omega_star_dot_t13 = omega_star_dot_t9 + omega_star_dot_t12;
+        let omega_star_dot_t14 = omega_star_t0 * r_star_dot_t6;
+        let omega_star_dot_t15 = lyapunov_z_2 * force_l_dot_t360;
+        let omega_star_dot_t16 = u_d_omega_2 * force_l_dot_t361;
+        let omega_star_dot_t17 = omega_star_dot_t15 + omega_star_dot_t16;
+        let omega_star_dot_t18 = lyapunov_z_3 * force_l_dot_t390;
+        let omega_star_dot_t19 = u_d_omega_3 * force_l_dot_t391;
+        let omega_star_dot_t20 = omega_star_dot_t18 + omega_star_dot_t19;
+        let omega_star_dot_t21 = state.r_l[1] * omega_star_dot_t20;
+        let omega_star_dot_t22 = omega_star_dot_t2 + omega_star_dot_t21;
+        let omega_star_dot_t23 = state.r_l[2] * omega_star_dot_t17;
+        let omega_star_dot_t24 = omega_star_dot_t3 + omega_star_dot_t23;
+        let omega_star_dot_t25 = omega_star_dot_t22 - omega_star_dot_t24;
+        let omega_star_dot_t26 = omega_star_t12 * omega_star_dot_t14;
+        let omega_star_dot_t27 = omega_star_t9 * omega_star_dot_t25;
+        let omega_star_dot_t28 = omega_star_dot_t26 + omega_star_dot_t27;
+        let omega_star_dot_0 = omega_star_dot_t13 - omega_star_dot_t28;
+        let omega_star_dot_t29 = r_l_dot_2 * r_star_0;
+        let omega_star_dot_t30 = r_l_dot_0 * r_star_2;
+        let omega_star_dot_t31 = r_l_dot_2 * dv_pv_de_v3_0;
+        let omega_star_dot_t32 = r_l_dot_0 * dv_pv_de_v3_2;
+        let omega_star_dot_t33 = state.r_l[2] * r_star_dot_0;
+        let omega_star_dot_t34 = omega_star_dot_t29 + omega_star_dot_t33;
+        let omega_star_dot_t35 = state.r_l[0] * r_star_dot_2;
+        let omega_star_dot_t36 = omega_star_dot_t30 + omega_star_dot_t35;
+        let omega_star_dot_t37 = omega_star_dot_t34 - omega_star_dot_t36;
+        let omega_star_dot_t38 = params.k_r * omega_star_dot_t37;
+        let omega_star_dot_t39 = r_star_2 * r_star_ddot_0;
+        let omega_star_dot_t40 = r_star_0 * r_star_ddot_2;
+        let omega_star_dot_t41 = omega_star_dot_t39 - omega_star_dot_t40;
+        let omega_star_dot_t42 = omega_star_dot_t38 + omega_star_dot_t41;
+        let omega_star_dot_t43 = lyapunov_z * force_l_dot_t331;
+        let omega_star_dot_t44 = u_d_omega * force_l_dot_t332;
+        let omega_star_dot_t45 = omega_star_dot_t43 + omega_star_dot_t44;
+        let omega_star_dot_t46 = state.r_l[2] * omega_star_dot_t45;
+        let omega_star_dot_t47 = omega_star_dot_t31 + omega_star_dot_t46;
+        let omega_star_dot_t48 = state.r_l[0] * omega_star_dot_t20;
+        let omega_star_dot_t49 = omega_star_dot_t32 + omega_star_dot_t48;
+        let omega_star_dot_t50 = omega_star_dot_t47 - omega_star_dot_t49;
+        let omega_star_dot_t51 = omega_star_t24 * omega_star_dot_t14;
+        let omega_star_dot_t52 = omega_star_t9 * omega_star_dot_t50;
+        let omega_star_dot_t53 = omega_star_dot_t51 + omega_star_dot_t52;
+        let omega_star_dot_1 = omega_star_dot_t42 - omega_star_dot_t53;
+        let omega_star_dot_t54 = r_l_dot_0 * r_star_1;
+        let omega_star_dot_t55 = r_l_dot_1 * r_star_0;
+        let omega_star_dot_t56 = r_l_dot_0 * dv_pv_de_v3_1;
+        let omega_star_dot_t57 = r_l_dot_1 * dv_pv_de_v3_0;
+        let omega_star_dot_t58 = state.r_l[0] * r_star_dot_1;
+        let omega_star_dot_t59 = omega_star_dot_t54 + omega_star_dot_t58;
+        let omega_star_dot_t60 = state.r_l[1] * r_star_dot_0;
+        let omega_star_dot_t61 = omega_star_dot_t55 + omega_star_dot_t60;
+        let omega_star_dot_t62 = omega_star_dot_t59 - omega_star_dot_t61;
+        let omega_star_dot_t63 = params.k_r * omega_star_dot_t62;
+        let omega_star_dot_t64 = r_star_0 * r_star_ddot_1;
+        let omega_star_dot_t65 = r_star_1 * r_star_ddot_0;
+        let omega_star_dot_t66 = omega_star_dot_t64 - omega_star_dot_t65;
+        let omega_star_dot_t67 = omega_star_dot_t63 + omega_star_dot_t66;
+        let omega_star_dot_t68 = state.r_l[0] * omega_star_dot_t17;
+        let omega_star_dot_t69 = omega_star_dot_t56 + omega_star_dot_t68;
+        let omega_star_dot_t70 = state.r_l[1] * omega_star_dot_t45;
+        let omega_star_dot_t71 = omega_star_dot_t57 + omega_star_dot_t70;
+        let omega_star_dot_t72 = omega_star_dot_t69 - omega_star_dot_t71;
+        let omega_star_dot_t73 = omega_star_t36 * omega_star_dot_t14;
+        let omega_star_dot_t74 = omega_star_t9 * omega_star_dot_t72;
+        let omega_star_dot_t75 = omega_star_dot_t73 + omega_star_dot_t74;
+        let omega_star_dot_2 = omega_star_dot_t67 - omega_star_dot_t75;
+        let omega_err_1 = state.omega_l[1] - omega_star_1;
+        let omega_err_2 = state.omega_l[2] - omega_star_2;
+        let tau_t1 = tau_t0 * r_star_0;
+        let tau_t2 = r_l_dot_1 * omega_err_2;
+        let tau_t3 = r_l_dot_2 * omega_err_1;
+        let tau_t4 = tau_t2 - tau_t3;
+        let tau_t5 = tau_t1 + tau_t4;
+        let tau_t6 = state.r_l[1] * omega_err_2;
+        let tau_t7 = state.r_l[2] * omega_err_1;
+        let tau_t8 = tau_t6 - tau_t7;
+        let tau_t9 = params.k_w * tau_t8;
+        let tau_t10 = tau_t5 + tau_t9;
+        let tau_t11 = state.r_l[1] * omega_star_dot_2;
+        let tau_t12 = state.r_l[2] * omega_star_dot_1;
+        let tau_t13 = tau_t11 - tau_t12;
+        let tau_0 = tau_t10 - tau_t13;
+        let omega_err_0 = state.omega_l[0] - omega_star_0;
+        let tau_t14 = tau_t0 * r_star_1;
+        let tau_t15 = r_l_dot_2 * omega_err_0;
+        let tau_t16 = r_l_dot_0 * omega_err_2;
+        let tau_t17 = tau_t15 - tau_t16;
+        let tau_t18 = tau_t14 + tau_t17;
+        let tau_t19 = state.r_l[2] * omega_err_0;
+        let tau_t20 = state.r_l[0] * omega_err_2;
+        let tau_t21 = tau_t19 - tau_t20;
+        let tau_t22 = params.k_w * tau_t21;
+        let tau_t23 = tau_t18 + tau_t22;
+        let tau_t24 = state.r_l[2] * omega_star_dot_0;
+        let tau_t25 = state.r_l[0] * omega_star_dot_2;
+        let tau_t26 = tau_t24 - tau_t25;
+        let tau_1 = tau_t23 - tau_t26;
+        let tau_t27 = tau_t0 * r_star_2;
+        let tau_t28 = r_l_dot_0 * omega_err_1;
+        let tau_t29 = r_l_dot_1 * omega_err_0;
+        let tau_t30 = tau_t28 - tau_t29;
+        let tau_t31 = tau_t27 + tau_t30;
+        let tau_t32 = state.r_l[0] * omega_err_1;
+        let tau_t33 = state.r_l[1] * omega_err_0;
+        let tau_t34 = tau_t32 - tau_t33;
+        let tau_t35 = params.k_w * tau_t34;
+        let tau_t36 = tau_t31 + tau_t35;
+        let tau_t37 = state.r_l[0] * omega_star_dot_1;
+        let tau_t38 = state.r_l[1] * omega_star_dot_0;
+        let tau_t39 = tau_t37 - tau_t38;
+        let tau_2 = tau_t36 - tau_t39;
+        let u_perp_t0 = state.r_l[0] * tau_0;
+        let u_perp_t1 = state.r_l[1] * tau_1;
+        let u_perp_t2 = u_perp_t0 + u_perp_t1;
+        let u_perp_t3 = state.r_l[2] * tau_2;
+        let u_perp_t4 = u_perp_t2 + u_perp_t3;
+        let u_perp_t5 = state.r_l[0] * u_perp_t4;
+        let u_perp_t6 = tau_0 - u_perp_t5;
+        let u_perp_0 = u_par_t0 * u_perp_t6;
+        let u_par_t8 = u_par_t1 * tension;
+        let u_par_t9 = u_par_t8 - u_par_t7;
+        let u_par_0 = state.r_l[0] * u_par_t9;
+        let vehicle_force_0 = u_perp_0 + u_par_0;
+        let u_perp_t7 = state.r_l[1] * u_perp_t4;
+        let u_perp_t8 = tau_1 - u_perp_t7;
+        let u_perp_1 = u_par_t0 * u_perp_t8;
+        let u_par_1 = state.r_l[1] * u_par_t9;
+        let vehicle_force_1 = u_perp_1 + u_par_1;
+        let u_perp_t9 = state.r_l[2] * u_perp_t4;
+        let u_perp_t10 = tau_2 - u_perp_t9;
+        let u_perp_2 = u_par_t0 * u_perp_t10;
+        let u_par_2 = state.r_l[2] * u_par_t9;
+        let vehicle_force_2 = u_perp_2 + u_par_2;
+        Command {
+            tension,
+            tau: [tau_0, tau_1, tau_2],
+            vehicle_force: [vehicle_force_0, vehicle_force_1, vehicle_force_2],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Command<f32> {
+        let e_p_0 = state.p_l[0] - p_star[0][0];
+        let e_p_1 = state.p_l[1] - p_star[0][1];
+        let e_p_2 = state.p_l[2] - p_star[0][2];
+        let omega_star_t0 = 1.0 / params.w_r;
+        let r_l_dot_t0 = state.r_l[2] * state.omega_l[1];
+        let r_l_dot_t1 = state.r_l[1] * state.omega_l[2];
+        let r_l_dot_0 = r_l_dot_t0 - r_l_dot_t1;
+        let r_l_dot_t2 = state.r_l[0] * state.omega_l[2];
+        let r_l_dot_t3 = state.r_l[2] * state.omega_l[0];
+        let r_l_dot_1 = r_l_dot_t2 - r_l_dot_t3;
+        let r_l_dot_t4 = state.r_l[1] * state.omega_l[0];
+        let r_l_dot_t5 = state.r_l[0] * state.omega_l[1];
+        let r_l_dot_2 = r_l_dot_t4 - r_l_dot_t5;
+        let tau_t0 = params.w_r / params.w_w;
+        let u_par_t0 = params.m * params.rope_length;
+        let u_par_t1 = params.m + params.m_l;
+        let u_par_t2 = r_l_dot_0 * r_l_dot_0;
+        let u_par_t3 = r_l_dot_1 * r_l_dot_1;
+        let u_par_t4 = u_par_t2 + u_par_t3;
+        let u_par_t5 = r_l_dot_2 * r_l_dot_2;
+        let u_par_t6 = u_par_t4 + u_par_t5;
+        let u_par_t7 = u_par_t0 * u_par_t6;
+        let e_v_0 = state.v_l[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v_l[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_v_2 = state.v_l[2] - p_star[1][2];
+        let g_star_2 = params.g + p_star[2][2];
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let (
+            u_sigma,
+            u_d_sigma,
+            force_l_dot_t46,
+            force_l_ddot_t34,
+        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                force_l_dot_t45,
+                force_l_ddot_t33,
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let force_l_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_l_dot_t1 = 4.0 * force_l_dot_t0;
+                let force_l_dot_t2 = rise_t3 + force_l_dot_t1;
+                let force_l_dot_t3 = 2.0 * force_l_dot_t2;
+                let force_l_dot_t4 = 2.0 * force_l_dot_t0;
+                let force_l_dot_t5 = 3.0 * rise_t3;
+                let force_l_dot_t6 = force_l_dot_t4 + force_l_dot_t5;
+                let force_l_dot_t7 = 4.0 * force_l_dot_t6;
+                let force_l_dot_t8 = force_l_dot_t3 + force_l_dot_t7;
+                let force_l_dot_t9 = 14.0 * rise_t0;
+                let force_l_dot_t10 = force_l_dot_t9 - u_d_sigma_t7;
+                let force_l_dot_t11 = force_l_dot_t10 - u_d_sigma_t7;
+                let force_l_dot_t12 = rise_t0 * force_l_dot_t11;
+                let force_l_dot_t13 = force_l_dot_t12 - u_d_sigma_t9;
+                let force_l_dot_t14 = force_l_dot_t13 - u_d_sigma_t9;
+                let force_l_dot_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_l_dot_t16 = rise_t12 * force_l_dot_t8;
+                let force_l_dot_t17 = force_l_dot_t15 + force_l_dot_t16;
+                let force_l_dot_t18 = rise_t4 * force_l_dot_t14;
+                let force_l_dot_t19 = force_l_dot_t15 + force_l_dot_t18;
+                let force_l_dot_t20 = force_l_dot_t17 + force_l_dot_t19;
+                let force_l_ddot_t0 = -42.0 * rise_t0;
+                let force_l_ddot_t1 = force_l_ddot_t0 - force_l_dot_t11;
+                let force_l_ddot_t2 = force_l_ddot_t1 - force_l_dot_t11;
+                let force_l_ddot_t3 = force_l_ddot_t2 - force_l_dot_t11;
+                let force_l_ddot_t4 = u_d_sigma_t11 * force_l_dot_t8;
+                let force_l_ddot_t5 = u_d_sigma_t5 * force_l_dot_t14;
+                let force_l_ddot_t6 = force_l_ddot_t4 + force_l_ddot_t5;
+                let force_l_ddot_t7 = rise_t12 * u_d_sigma_t0;
+                let force_l_ddot_t8 = 120.0 * force_l_ddot_t7;
+                let force_l_ddot_t9 = force_l_ddot_t4 + force_l_ddot_t8;
+                let force_l_ddot_t10 = force_l_ddot_t6 + force_l_ddot_t9;
+                let force_l_ddot_t11 = rise_t4 * force_l_ddot_t3;
+                let force_l_ddot_t12 = force_l_ddot_t5 + force_l_ddot_t11;
+                let force_l_ddot_t13 = force_l_ddot_t6 + force_l_ddot_t12;
+                let force_l_ddot_t14 = force_l_ddot_t10 + force_l_ddot_t13;
+                (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    force_l_dot_t44,
+                    force_l_ddot_t32,
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    (e_p_0, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        force_l_dot_t43,
+                        force_l_ddot_t31,
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let force_l_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_l_dot_t22 = -4.0 * force_l_dot_t21;
+                        let force_l_dot_t23 = force_l_dot_t22 - rise_t16;
+                        let force_l_dot_t24 = -2.0 * force_l_dot_t23;
+                        let force_l_dot_t25 = -2.0 * force_l_dot_t21;
+                        let force_l_dot_t26 = -3.0 * rise_t16;
+                        let force_l_dot_t27 = force_l_dot_t25 + force_l_dot_t26;
+                        let force_l_dot_t28 = -4.0 * force_l_dot_t27;
+                        let force_l_dot_t29 = force_l_dot_t24 + force_l_dot_t28;
+                        let force_l_dot_t30 = 14.0 * switch_2;
+                        let force_l_dot_t31 = u_d_sigma_t21 + force_l_dot_t30;
+                        let force_l_dot_t32 = u_d_sigma_t21 + force_l_dot_t31;
+                        let force_l_dot_t33 = switch_2 * force_l_dot_t32;
+                        let force_l_dot_t34 = u_d_sigma_t23 + force_l_dot_t33;
+                        let force_l_dot_t35 = u_d_sigma_t23 + force_l_dot_t34;
+                        let force_l_dot_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_l_dot_t37 = rise_t25 * force_l_dot_t29;
+                        let force_l_dot_t38 = force_l_dot_t36 + force_l_dot_t37;
+                        let force_l_dot_t39 = rise_t17 * force_l_dot_t35;
+                        let force_l_dot_t40 = force_l_dot_t36 + force_l_dot_t39;
+                        let force_l_dot_t41 = force_l_dot_t38 + force_l_dot_t40;
+                        let force_l_dot_t42 = -force_l_dot_t41;
+                        let force_l_ddot_t15 = 42.0 * switch_2;
+                        let force_l_ddot_t16 = force_l_dot_t32 + force_l_ddot_t15;
+                        let force_l_ddot_t17 = force_l_dot_t32 + force_l_ddot_t16;
+                        let force_l_ddot_t18 = force_l_dot_t32 + force_l_ddot_t17;
+                        let force_l_ddot_t19 = u_d_sigma_t25 * force_l_dot_t29;
+                        let force_l_ddot_t20 = u_d_sigma_t20 * force_l_dot_t35;
+                        let force_l_ddot_t21 = force_l_ddot_t19 + force_l_ddot_t20;
+                        let force_l_ddot_t22 = rise_t25 * u_d_sigma_t15;
+                        let force_l_ddot_t23 = -120.0 * force_l_ddot_t22;
+                        let force_l_ddot_t24 = force_l_ddot_t19 + force_l_ddot_t23;
+                        let force_l_ddot_t25 = force_l_ddot_t21 + force_l_ddot_t24;
+                        let force_l_ddot_t26 = rise_t17 * force_l_ddot_t18;
+                        let force_l_ddot_t27 = force_l_ddot_t20 + force_l_ddot_t26;
+                        let force_l_ddot_t28 = force_l_ddot_t21 + force_l_ddot_t27;
+                        let force_l_ddot_t29 = force_l_ddot_t25 + force_l_ddot_t28;
+                        let force_l_ddot_t30 = -force_l_ddot_t29;
+                        (rise_2, u_d_sigma_t29, force_l_dot_t42, force_l_ddot_t30)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31)
+                };
+                (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32)
+            };
+            (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
+        };
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_l_t0 = u_d_sigma * e_v_0;
+        let force_l_dot_t47 = e_v_0 * force_l_dot_t46;
+        let force_l_dot_t48 = psi_t1 * psi_t1;
+        let force_l_dot_t49 = e_v_0 * force_l_dot_t47;
+        let force_l_ddot_t35 = e_v_0 * force_l_ddot_t34;
+        let force_l_ddot_t36 = e_v_0 * force_l_ddot_t35;
+        let (
+            omega_5_excess,
+            u_d_omega_t15,
+            force_l_dot_t71,
+            force_l_ddot_t40,
+        ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_l_dot_t50 = switch_12 * u_d_omega_t0;
+            let force_l_dot_t51 = 4.0 * force_l_dot_t50;
+            let force_l_dot_t52 = omega_5_excess_t1 + force_l_dot_t51;
+            let force_l_dot_t53 = 2.0 * force_l_dot_t52;
+            let force_l_dot_t54 = 2.0 * force_l_dot_t50;
+            let force_l_dot_t55 = 3.0 * omega_5_excess_t1;
+            let force_l_dot_t56 = force_l_dot_t54 + force_l_dot_t55;
+            let force_l_dot_t57 = 4.0 * force_l_dot_t56;
+            let force_l_dot_t58 = force_l_dot_t53 + force_l_dot_t57;
+            let force_l_dot_t59 = -0.0013888889 * force_l_dot_t58;
+            let force_l_ddot_t37 = -0.16666667 * u_d_omega_t0;
+            (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t59, force_l_ddot_t37)
+        } else {
+            let (
+                omega_5_excess_t8,
+                u_d_omega_t14,
+                force_l_dot_t70,
+                force_l_ddot_t39,
+            ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_l_dot_t60 = switch_13 * u_d_omega_t7;
+                let force_l_dot_t61 = 4.0 * force_l_dot_t60;
+                let force_l_dot_t62 = omega_5_excess_t5 + force_l_dot_t61;
+                let force_l_dot_t63 = 2.0 * force_l_dot_t62;
+                let force_l_dot_t64 = 2.0 * force_l_dot_t60;
+                let force_l_dot_t65 = 3.0 * omega_5_excess_t5;
+                let force_l_dot_t66 = force_l_dot_t64 + force_l_dot_t65;
+                let force_l_dot_t67 = 4.0 * force_l_dot_t66;
+                let force_l_dot_t68 = force_l_dot_t63 + force_l_dot_t67;
+                let force_l_dot_t69 = 0.0013888889 * force_l_dot_t68;
+                let force_l_ddot_t38 = 0.16666667 * u_d_omega_t7;
+                (omega_5_excess_t7, u_d_omega_t13, force_l_dot_t69, force_l_ddot_t38)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t70, force_l_ddot_t39)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_l_t1 = params.k * psi;
+        let force_l_t2 = u_sigma * force_l_t1;
+        let force_l_t3 = 1.0 / u_d_omega;
+        let force_l_t4 = force_l_t2 * force_l_t3;
+        let force_l_t5 = force_l_t3 * force_l_t0;
+        let force_l_dot_t72 = psi_t4 * psi_t4;
+        let force_l_dot_t73 = force_l_t1 * force_l_t0;
+        let force_l_dot_t74 = force_l_t3 * force_l_t3;
+        let (sigma, force_l_dot_t108, force_l_ddot_t87): (f32, f32, f32) = if lyapunov_z
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t3, force_l_dot_t107, force_l_ddot_t86): (f32, f32, f32) = if lyapunov_z
+                < -0.5
+            {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_l_dot_t75 = rise_t28 * rise_t29;
+                let force_l_dot_t76 = rise_t28 * rise_t30;
+                let force_l_dot_t77 = 2.0 * force_l_dot_t76;
+                let force_l_dot_t78 = rise_t29 * force_l_dot_t75;
+                let force_l_dot_t79 = 4.0 * force_l_dot_t78;
+                let force_l_dot_t80 = force_l_dot_t77 + force_l_dot_t79;
+                let force_l_dot_t81 = -7.0 * rise_t27;
+                let force_l_dot_t82 = force_l_dot_t81 - rise_t33;
+                let force_l_dot_t83 = rise_t27 * force_l_dot_t82;
+                let force_l_dot_t84 = force_l_dot_t83 - rise_t35;
+                let force_l_dot_t85 = rise_t27 * force_l_dot_t84;
+                let force_l_dot_t86 = force_l_dot_t85 - rise_t37;
+                let force_l_dot_t87 = rise_t39 * force_l_dot_t80;
+                let force_l_dot_t88 = rise_t31 * force_l_dot_t86;
+                let force_l_dot_t89 = force_l_dot_t87 + force_l_dot_t88;
+                let force_l_ddot_t41 = rise_t28 * force_l_dot_t75;
+                let force_l_ddot_t42 = 4.0 * force_l_ddot_t41;
+                let force_l_ddot_t43 = rise_t30 + force_l_ddot_t42;
+                let force_l_ddot_t44 = 2.0 * force_l_ddot_t43;
+                let force_l_ddot_t45 = 2.0 * force_l_ddot_t41;
+                let force_l_ddot_t46 = 3.0 * rise_t30;
+                let force_l_ddot_t47 = force_l_ddot_t45 + force_l_ddot_t46;
+                let force_l_ddot_t48 = 4.0 * force_l_ddot_t47;
+                let force_l_ddot_t49 = force_l_ddot_t44 + force_l_ddot_t48;
+                let force_l_ddot_t50 = 14.0 * rise_t27;
+                let force_l_ddot_t51 = force_l_ddot_t50 - force_l_dot_t82;
+                let force_l_ddot_t52 = force_l_ddot_t51 - force_l_dot_t82;
+                let force_l_ddot_t53 = rise_t27 * force_l_ddot_t52;
+                let force_l_ddot_t54 = force_l_ddot_t53 - force_l_dot_t84;
+                let force_l_ddot_t55 = force_l_ddot_t54 - force_l_dot_t84;
+                let force_l_ddot_t56 = force_l_dot_t80 * force_l_dot_t86;
+                let force_l_ddot_t57 = rise_t39 * force_l_ddot_t49;
+                let force_l_ddot_t58 = force_l_ddot_t56 + force_l_ddot_t57;
+                let force_l_ddot_t59 = rise_t31 * force_l_ddot_t55;
+                let force_l_ddot_t60 = force_l_ddot_t56 + force_l_ddot_t59;
+                let force_l_ddot_t61 = force_l_ddot_t58 + force_l_ddot_t60;
+                (sigma_t0, force_l_dot_t89, force_l_ddot_t61)
+            } else {
+                let (sigma_t2, force_l_dot_t106, force_l_ddot_t85): (f32, f32, f32) = if lyapunov_z
+                    <= 0.5
+                {
+                    (lyapunov_z, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t1,
+                        force_l_dot_t105,
+                        force_l_ddot_t84,
+                    ): (f32, f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_l_dot_t90 = rise_t41 * rise_t42;
+                        let force_l_dot_t91 = rise_t41 * rise_t43;
+                        let force_l_dot_t92 = -2.0 * force_l_dot_t91;
+                        let force_l_dot_t93 = rise_t42 * force_l_dot_t90;
+                        let force_l_dot_t94 = -4.0 * force_l_dot_t93;
+                        let force_l_dot_t95 = force_l_dot_t92 + force_l_dot_t94;
+                        let force_l_dot_t96 = rise_t45 + rise_t46;
+                        let force_l_dot_t97 = switch_16 * force_l_dot_t96;
+                        let force_l_dot_t98 = rise_t48 + force_l_dot_t97;
+                        let force_l_dot_t99 = switch_16 * force_l_dot_t98;
+                        let force_l_dot_t100 = rise_t50 + force_l_dot_t99;
+                        let force_l_dot_t101 = rise_t52 * force_l_dot_t95;
+                        let force_l_dot_t102 = rise_t44 * force_l_dot_t100;
+                        let force_l_dot_t103 = force_l_dot_t101 + force_l_dot_t102;
+                        let force_l_dot_t104 = -force_l_dot_t103;
+                        let force_l_ddot_t62 = rise_t41 * force_l_dot_t90;
+                        let force_l_ddot_t63 = -4.0 * force_l_ddot_t62;
+                        let force_l_ddot_t64 = force_l_ddot_t63 - rise_t43;
+                        let force_l_ddot_t65 = -2.0 * force_l_ddot_t64;
+                        let force_l_ddot_t66 = -2.0 * force_l_ddot_t62;
+                        let force_l_ddot_t67 = -3.0 * rise_t43;
+                        let force_l_ddot_t68 = force_l_ddot_t66 + force_l_ddot_t67;
+                        let force_l_ddot_t69 = -4.0 * force_l_ddot_t68;
+                        let force_l_ddot_t70 = force_l_ddot_t65 + force_l_ddot_t69;
+                        let force_l_ddot_t71 = 14.0 * switch_16;
+                        let force_l_ddot_t72 = force_l_dot_t96 + force_l_ddot_t71;
+                        let force_l_ddot_t73 = force_l_dot_t96 + force_l_ddot_t72;
+                        let force_l_ddot_t74 = switch_16 * force_l_ddot_t73;
+                        let force_l_ddot_t75 = force_l_dot_t98 + force_l_ddot_t74;
+                        let force_l_ddot_t76 = force_l_dot_t98 + force_l_ddot_t75;
+                        let force_l_ddot_t77 = force_l_dot_t95 * force_l_dot_t100;
+                        let force_l_ddot_t78 = rise_t52 * force_l_ddot_t70;
+                        let force_l_ddot_t79 = force_l_ddot_t77 + force_l_ddot_t78;
+                        let force_l_ddot_t80 = rise_t44 * force_l_ddot_t76;
+                        let force_l_ddot_t81 = force_l_ddot_t77 + force_l_ddot_t80;
+                        let force_l_ddot_t82 = force_l_ddot_t79 + force_l_ddot_t81;
+                        let force_l_ddot_t83 = -force_l_ddot_t82;
+                        (rise_4, force_l_dot_t104, force_l_ddot_t83)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t1, force_l_dot_t105, force_l_ddot_t84)
+                };
+                (sigma_t2, force_l_dot_t106, force_l_ddot_t85)
+            };
+            (sigma_t3, force_l_dot_t107, force_l_ddot_t86)
+        };
+        let force_l_t6 = sigma + force_l_t4;
+        let force_l_t7 = force_l_t6 + force_l_t5;
+        let force_l_0 = p_star[2][0] - force_l_t7;
+        let tension_t0 = state.r_l[0] * force_l_0;
+        let r_star_t0 = force_l_0 * force_l_0;
+        let force_l_ddot_t88 = r_l_dot_0 * force_l_0;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            force_l_dot_t155,
+            force_l_ddot_t123,
+        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                force_l_dot_t154,
+                force_l_ddot_t122,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let force_l_dot_t109 = rise_t55 * u_d_sigma_t33;
+                let force_l_dot_t110 = 4.0 * force_l_dot_t109;
+                let force_l_dot_t111 = rise_t57 + force_l_dot_t110;
+                let force_l_dot_t112 = 2.0 * force_l_dot_t111;
+                let force_l_dot_t113 = 2.0 * force_l_dot_t109;
+                let force_l_dot_t114 = 3.0 * rise_t57;
+                let force_l_dot_t115 = force_l_dot_t113 + force_l_dot_t114;
+                let force_l_dot_t116 = 4.0 * force_l_dot_t115;
+                let force_l_dot_t117 = force_l_dot_t112 + force_l_dot_t116;
+                let force_l_dot_t118 = 14.0 * rise_t54;
+                let force_l_dot_t119 = force_l_dot_t118 - u_d_sigma_t40;
+                let force_l_dot_t120 = force_l_dot_t119 - u_d_sigma_t40;
+                let force_l_dot_t121 = rise_t54 * force_l_dot_t120;
+                let force_l_dot_t122 = force_l_dot_t121 - u_d_sigma_t42;
+                let force_l_dot_t123 = force_l_dot_t122 - u_d_sigma_t42;
+                let force_l_dot_t124 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_l_dot_t125 = rise_t66 * force_l_dot_t117;
+                let force_l_dot_t126 = force_l_dot_t124 + force_l_dot_t125;
+                let force_l_dot_t127 = rise_t58 * force_l_dot_t123;
+                let force_l_dot_t128 = force_l_dot_t124 + force_l_dot_t127;
+                let force_l_dot_t129 = force_l_dot_t126 + force_l_dot_t128;
+                let force_l_ddot_t89 = -42.0 * rise_t54;
+                let force_l_ddot_t90 = force_l_ddot_t89 - force_l_dot_t120;
+                let force_l_ddot_t91 = force_l_ddot_t90 - force_l_dot_t120;
+                let force_l_ddot_t92 = force_l_ddot_t91 - force_l_dot_t120;
+                let force_l_ddot_t93 = u_d_sigma_t44 * force_l_dot_t117;
+                let force_l_ddot_t94 = u_d_sigma_t38 * force_l_dot_t123;
+                let force_l_ddot_t95 = force_l_ddot_t93 + force_l_ddot_t94;
+                let force_l_ddot_t96 = rise_t66 * u_d_sigma_t33;
+                let force_l_ddot_t97 = 120.0 * force_l_ddot_t96;
+                let force_l_ddot_t98 = force_l_ddot_t93 + force_l_ddot_t97;
+                let force_l_ddot_t99 = force_l_ddot_t95 + force_l_ddot_t98;
+                let force_l_ddot_t100 = rise_t58 * force_l_ddot_t92;
+                let force_l_ddot_t101 = force_l_ddot_t94 + force_l_ddot_t100;
+                let force_l_ddot_t102 = force_l_ddot_t95 + force_l_ddot_t101;
+                let force_l_ddot_t103 = force_l_ddot_t99 + force_l_ddot_t102;
+                (u_sigma_t4, u_d_sigma_t47, force_l_dot_t129, force_l_ddot_t103)
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    force_l_dot_t153,
+                    force_l_ddot_t121,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    (e_p_1, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        force_l_dot_t152,
+                        force_l_ddot_t120,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let force_l_dot_t130 = rise_t68 * u_d_sigma_t48;
+                        let force_l_dot_t131 = -4.0 * force_l_dot_t130;
+                        let force_l_dot_t132 = force_l_dot_t131 - rise_t70;
+                        let force_l_dot_t133 = -2.0 * force_l_dot_t132;
+                        let force_l_dot_t134 = -2.0 * force_l_dot_t130;
+                        let force_l_dot_t135 = -3.0 * rise_t70;
+                        let force_l_dot_t136 = force_l_dot_t134 + force_l_dot_t135;
+                        let force_l_dot_t137 = -4.0 * force_l_dot_t136;
+                        let force_l_dot_t138 = force_l_dot_t133 + force_l_dot_t137;
+                        let force_l_dot_t139 = 14.0 * switch_6;
+                        let force_l_dot_t140 = u_d_sigma_t54 + force_l_dot_t139;
+                        let force_l_dot_t141 = u_d_sigma_t54 + force_l_dot_t140;
+                        let force_l_dot_t142 = switch_6 * force_l_dot_t141;
+                        let force_l_dot_t143 = u_d_sigma_t56 + force_l_dot_t142;
+                        let force_l_dot_t144 = u_d_sigma_t56 + force_l_dot_t143;
+                        let force_l_dot_t145 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_l_dot_t146 = rise_t79 * force_l_dot_t138;
+                        let force_l_dot_t147 = force_l_dot_t145 + force_l_dot_t146;
+                        let force_l_dot_t148 = rise_t71 * force_l_dot_t144;
+                        let force_l_dot_t149 = force_l_dot_t145 + force_l_dot_t148;
+                        let force_l_dot_t150 = force_l_dot_t147 + force_l_dot_t149;
+                        let force_l_dot_t151 = -force_l_dot_t150;
+                        let force_l_ddot_t104 = 42.0 * switch_6;
+                        let force_l_ddot_t105 = force_l_dot_t141 + force_l_ddot_t104;
+                        let force_l_ddot_t106 = force_l_dot_t141 + force_l_ddot_t105;
+                        let force_l_ddot_t107 = force_l_dot_t141 + force_l_ddot_t106;
+                        let force_l_ddot_t108 = u_d_sigma_t58 * force_l_dot_t138;
+                        let force_l_ddot_t109 = u_d_sigma_t53 * force_l_dot_t144;
+                        let force_l_ddot_t110 = force_l_ddot_t108 + force_l_ddot_t109;
+                        let force_l_ddot_t111 = rise_t79 * u_d_sigma_t48;
+                        let force_l_ddot_t112 = -120.0 * force_l_ddot_t111;
+                        let force_l_ddot_t113 = force_l_ddot_t108 + force_l_ddot_t112;
+                        let force_l_ddot_t114 = force_l_ddot_t110 + force_l_ddot_t113;
+                        let force_l_ddot_t115 = rise_t71 * force_l_ddot_t107;
+                        let force_l_ddot_t116 = force_l_ddot_t109 + force_l_ddot_t115;
+                        let force_l_ddot_t117 = force_l_ddot_t110 + force_l_ddot_t116;
+                        let force_l_ddot_t118 = force_l_ddot_t114 + force_l_ddot_t117;
+                        let force_l_ddot_t119 = -force_l_ddot_t118;
+                        (rise_6, u_d_sigma_t62, force_l_dot_t151, force_l_ddot_t119)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, force_l_dot_t152, force_l_ddot_t120)
+                };
+                (u_sigma_t6, u_d_sigma_t64, force_l_dot_t153, force_l_ddot_t121)
+            };
+            (u_sigma_t7, u_d_sigma_t65, force_l_dot_t154, force_l_ddot_t122)
+        };
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_l_t8 = u_d_sigma_2 * e_v_1;
+        let force_l_dot_t156 = e_v_1 * force_l_dot_t155;
+        let force_l_dot_t157 = psi_t6 * psi_t6;
+        let force_l_dot_t158 = e_v_1 * force_l_dot_t156;
+        let force_l_ddot_t124 = e_v_1 * force_l_ddot_t123;
+        let force_l_ddot_t125 = e_v_1 * force_l_ddot_t124;
+        let (
+            omega_5_excess_2,
+            u_d_omega_t31,
+            force_l_dot_t180,
+            force_l_ddot_t129,
+        ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_l_dot_t159 = switch_18 * u_d_omega_t16;
+            let force_l_dot_t160 = 4.0 * force_l_dot_t159;
+            let force_l_dot_t161 = omega_5_excess_t10 + force_l_dot_t160;
+            let force_l_dot_t162 = 2.0 * force_l_dot_t161;
+            let force_l_dot_t163 = 2.0 * force_l_dot_t159;
+            let force_l_dot_t164 = 3.0 * omega_5_excess_t10;
+            let force_l_dot_t165 = force_l_dot_t163 + force_l_dot_t164;
+            let force_l_dot_t166 = 4.0 * force_l_dot_t165;
+            let force_l_dot_t167 = force_l_dot_t162 + force_l_dot_t166;
+            let force_l_dot_t168 = -0.0013888889 * force_l_dot_t167;
+            let force_l_ddot_t126 = -0.16666667 * u_d_omega_t16;
+            (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t168, force_l_ddot_t126)
+        } else {
+            let (
+                omega_5_excess_t17,
+                u_d_omega_t30,
+                force_l_dot_t179,
+                force_l_ddot_t128,
+            ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_l_dot_t169 = switch_19 * u_d_omega_t23;
+                let force_l_dot_t170 = 4.0 * force_l_dot_t169;
+                let force_l_dot_t171 = omega_5_excess_t14 + force_l_dot_t170;
+                let force_l_dot_t172 = 2.0 * force_l_dot_t171;
+                let force_l_dot_t173 = 2.0 * force_l_dot_t169;
+                let force_l_dot_t174 = 3.0 * omega_5_excess_t14;
+                let force_l_dot_t175 = force_l_dot_t173 + force_l_dot_t174;
+                let force_l_dot_t176 = 4.0 * force_l_dot_t175;
+                let force_l_dot_t177 = force_l_dot_t172 + force_l_dot_t176;
+                let force_l_dot_t178 = 0.0013888889 * force_l_dot_t177;
+                let force_l_ddot_t127 = 0.16666667 * u_d_omega_t23;
+                (omega_5_excess_t16, u_d_omega_t29, force_l_dot_t178, force_l_ddot_t127)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t179, force_l_ddot_t128)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_l_t9 = params.k * psi_2;
+        let force_l_t10 = u_sigma_2 * force_l_t9;
+        let force_l_t11 = 1.0 / u_d_omega_2;
+        let force_l_t12 = force_l_t10 * force_l_t11;
+        let force_l_t13 = force_l_t11 * force_l_t8;
+        let force_l_dot_t181 = psi_t9 * psi_t9;
+        let force_l_dot_t182 = force_l_t9 * force_l_t8;
+        let force_l_dot_t183 = force_l_t11 * force_l_t11;
+        let (sigma_2, force_l_dot_t217, force_l_ddot_t176): (f32, f32, f32) = if lyapunov_z_2
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t7, force_l_dot_t216, force_l_ddot_t175): (f32, f32, f32) = if lyapunov_z_2
+                < -0.5
+            {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_l_dot_t184 = rise_t82 * rise_t83;
+                let force_l_dot_t185 = rise_t82 * rise_t84;
+                let force_l_dot_t186 = 2.0 * force_l_dot_t185;
+                let force_l_dot_t187 = rise_t83 * force_l_dot_t184;
+                let force_l_dot_t188 = 4.0 * force_l_dot_t187;
+                let force_l_dot_t189 = force_l_dot_t186 + force_l_dot_t188;
+                let force_l_dot_t190 = -7.0 * rise_t81;
+                let force_l_dot_t191 = force_l_dot_t190 - rise_t87;
+                let force_l_dot_t192 = rise_t81 * force_l_dot_t191;
+                let force_l_dot_t193 = force_l_dot_t192 - rise_t89;
+                let force_l_dot_t194 = rise_t81 * force_l_dot_t193;
+                let force_l_dot_t195 = force_l_dot_t194 - rise_t91;
+                let force_l_dot_t196 = rise_t93 * force_l_dot_t189;
+                let force_l_dot_t197 = rise_t85 * force_l_dot_t195;
+                let force_l_dot_t198 = force_l_dot_t196 + force_l_dot_t197;
+                let force_l_ddot_t130 = rise_t82 * force_l_dot_t184;
+                let force_l_ddot_t131 = 4.0 * force_l_ddot_t130;
+                let force_l_ddot_t132 = rise_t84 + force_l_ddot_t131;
+                let force_l_ddot_t133 = 2.0 * force_l_ddot_t132;
+                let force_l_ddot_t134 = 2.0 * force_l_ddot_t130;
+                let force_l_ddot_t135 = 3.0 * rise_t84;
+                let force_l_ddot_t136 = force_l_ddot_t134 + force_l_ddot_t135;
+                let force_l_ddot_t137 = 4.0 * force_l_ddot_t136;
+                let force_l_ddot_t138 = force_l_ddot_t133 + force_l_ddot_t137;
+                let force_l_ddot_t139 = 14.0 * rise_t81;
+                let force_l_ddot_t140 = force_l_ddot_t139 - force_l_dot_t191;
+                let force_l_ddot_t141 = force_l_ddot_t140 - force_l_dot_t191;
+                let force_l_ddot_t142 = rise_t81 * force_l_ddot_t141;
+                let force_l_ddot_t143 = force_l_ddot_t142 - force_l_dot_t193;
+                let force_l_ddot_t144 = force_l_ddot_t143 - force_l_dot_t193;
+                let force_l_ddot_t145 = force_l_dot_t189 * force_l_dot_t195;
+                let force_l_ddot_t146 = rise_t93 * force_l_ddot_t138;
+                let force_l_ddot_t147 = force_l_ddot_t145 + force_l_ddot_t146;
+                let force_l_ddot_t148 = rise_t85 * force_l_ddot_t144;
+                let force_l_ddot_t149 = force_l_ddot_t145 + force_l_ddot_t148;
+                let force_l_ddot_t150 = force_l_ddot_t147 + force_l_ddot_t149;
+                (sigma_t4, force_l_dot_t198, force_l_ddot_t150)
+            } else {
+                let (sigma_t6, force_l_dot_t215, force_l_ddot_t174): (f32, f32, f32) = if lyapunov_z_2
+                    <= 0.5
+                {
+                    (lyapunov_z_2, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t5,
+                        force_l_dot_t214,
+                        force_l_ddot_t173,
+                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_l_dot_t199 = rise_t95 * rise_t96;
+                        let force_l_dot_t200 = rise_t95 * rise_t97;
+                        let force_l_dot_t201 = -2.0 * force_l_dot_t200;
+                        let force_l_dot_t202 = rise_t96 * force_l_dot_t199;
+                        let force_l_dot_t203 = -4.0 * force_l_dot_t202;
+                        let force_l_dot_t204 = force_l_dot_t201 + force_l_dot_t203;
+                        let force_l_dot_t205 = rise_t99 + rise_t100;
+                        let force_l_dot_t206 = switch_22 * force_l_dot_t205;
+                        let force_l_dot_t207 = rise_t102 + force_l_dot_t206;
+                        let force_l_dot_t208 = switch_22 * force_l_dot_t207;
+                        let force_l_dot_t209 = rise_t104 + force_l_dot_t208;
+                        let force_l_dot_t210 = rise_t106 * force_l_dot_t204;
+                        let force_l_dot_t211 = rise_t98 * force_l_dot_t209;
+                        let force_l_dot_t212 = force_l_dot_t210 + force_l_dot_t211;
+                        let force_l_dot_t213 = -force_l_dot_t212;
+                        let force_l_ddot_t151 = rise_t95 * force_l_dot_t199;
+                        let force_l_ddot_t152 = -4.0 * force_l_ddot_t151;
+                        let force_l_ddot_t153 = force_l_ddot_t152 - rise_t97;
+                        let force_l_ddot_t154 = -2.0 * force_l_ddot_t153;
+                        let force_l_ddot_t155 = -2.0 * force_l_ddot_t151;
+                        let force_l_ddot_t156 = -3.0 * rise_t97;
+                        let force_l_ddot_t157 = force_l_ddot_t155 + force_l_ddot_t156;
+                        let force_l_ddot_t158 = -4.0 * force_l_ddot_t157;
+                        let force_l_ddot_t159 = force_l_ddot_t154 + force_l_ddot_t158;
+                        let force_l_ddot_t160 = 14.0 * switch_22;
+                        let force_l_ddot_t161 = force_l_dot_t205 + force_l_ddot_t160;
+                        let force_l_ddot_t162 = force_l_dot_t205 + force_l_ddot_t161;
+                        let force_l_ddot_t163 = switch_22 * force_l_ddot_t162;
+                        let force_l_ddot_t164 = force_l_dot_t207 + force_l_ddot_t163;
+                        let force_l_ddot_t165 = force_l_dot_t207 + force_l_ddot_t164;
+                        let force_l_ddot_t166 = force_l_dot_t204 * force_l_dot_t209;
+                        let force_l_ddot_t167 = rise_t106 * force_l_ddot_t159;
+                        let force_l_ddot_t168 = force_l_ddot_t166 + force_l_ddot_t167;
+                        let force_l_ddot_t169 = rise_t98 * force_l_ddot_t165;
+                        let force_l_ddot_t170 = force_l_ddot_t166 + force_l_ddot_t169;
+                        let force_l_ddot_t171 = force_l_ddot_t168 + force_l_ddot_t170;
+                        let force_l_ddot_t172 = -force_l_ddot_t171;
+                        (rise_8, force_l_dot_t213, force_l_ddot_t172)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t5, force_l_dot_t214, force_l_ddot_t173)
+                };
+                (sigma_t6, force_l_dot_t215, force_l_ddot_t174)
+            };
+            (sigma_t7, force_l_dot_t216, force_l_ddot_t175)
+        };
+        let force_l_t14 = sigma_2 + force_l_t12;
+        let force_l_t15 = force_l_t14 + force_l_t13;
+        let force_l_1 = p_star[2][1] - force_l_t15;
+        let tension_t1 = state.r_l[1] * force_l_1;
+        let tension_t2 = tension_t0 + tension_t1;
+        let r_star_t1 = force_l_1 * force_l_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let force_l_ddot_t177 = r_l_dot_1 * force_l_1;
+        let (
+            u_sigma_3,
+            u_d_sigma_3,
+            force_l_dot_t264,
+            force_l_ddot_t212,
+        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (
+                u_sigma_t11,
+                u_d_sigma_t98,
+                force_l_dot_t263,
+                force_l_ddot_t211,
+            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
+                let rise_t109 = 1.0 - rise_t108;
+                let rise_t110 = rise_t109 * rise_t109;
+                let rise_t111 = rise_t110 * rise_t110;
+                let rise_t112 = rise_t110 * rise_t111;
+                let rise_t113 = 7.0 * rise_t108;
+                let rise_t114 = 7.0 + rise_t113;
+                let rise_t115 = rise_t108 * rise_t114;
+                let rise_t116 = 4.5 + rise_t115;
+                let rise_t117 = rise_t108 * rise_t116;
+                let rise_t118 = 2.0 + rise_t117;
+                let rise_t119 = rise_t108 * rise_t118;
+                let rise_t120 = 0.5 + rise_t119;
+                let rise_t121 = rise_t112 * rise_t120;
+                let rise_9 = 1.0 - rise_t121;
+                let u_sigma_t8 = -rise_9;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let force_l_dot_t218 = rise_t109 * u_d_sigma_t66;
+                let force_l_dot_t219 = 4.0 * force_l_dot_t218;
+                let force_l_dot_t220 = rise_t111 + force_l_dot_t219;
+                let force_l_dot_t221 = 2.0 * force_l_dot_t220;
+                let force_l_dot_t222 = 2.0 * force_l_dot_t218;
+                let force_l_dot_t223 = 3.0 * rise_t111;
+                let force_l_dot_t224 = force_l_dot_t222 + force_l_dot_t223;
+                let force_l_dot_t225 = 4.0 * force_l_dot_t224;
+                let force_l_dot_t226 = force_l_dot_t221 + force_l_dot_t225;
+                let force_l_dot_t227 = 14.0 * rise_t108;
+                let force_l_dot_t228 = force_l_dot_t227 - u_d_sigma_t73;
+                let force_l_dot_t229 = force_l_dot_t228 - u_d_sigma_t73;
+                let force_l_dot_t230 = rise_t108 * force_l_dot_t229;
+                let force_l_dot_t231 = force_l_dot_t230 - u_d_sigma_t75;
+                let force_l_dot_t232 = force_l_dot_t231 - u_d_sigma_t75;
+                let force_l_dot_t233 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_l_dot_t234 = rise_t120 * force_l_dot_t226;
+                let force_l_dot_t235 = force_l_dot_t233 + force_l_dot_t234;
+                let force_l_dot_t236 = rise_t112 * force_l_dot_t232;
+                let force_l_dot_t237 = force_l_dot_t233 + force_l_dot_t236;
+                let force_l_dot_t238 = force_l_dot_t235 + force_l_dot_t237;
+                let force_l_ddot_t178 = -42.0 * rise_t108;
+                let force_l_ddot_t179 = force_l_ddot_t178 - force_l_dot_t229;
+                let force_l_ddot_t180 = force_l_ddot_t179 - force_l_dot_t229;
+                let force_l_ddot_t181 = force_l_ddot_t180 - force_l_dot_t229;
+                let force_l_ddot_t182 = u_d_sigma_t77 * force_l_dot_t226;
+                let force_l_ddot_t183 = u_d_sigma_t71 * force_l_dot_t232;
+                let force_l_ddot_t184 = force_l_ddot_t182 + force_l_ddot_t183;
+                let force_l_ddot_t185 = rise_t120 * u_d_sigma_t66;
+                let force_l_ddot_t186 = 120.0 * force_l_ddot_t185;
+                let force_l_ddot_t187 = force_l_ddot_t182 + force_l_ddot_t186;
+                let force_l_ddot_t188 = force_l_ddot_t184 + force_l_ddot_t187;
+                let force_l_ddot_t189 = rise_t112 * force_l_ddot_t181;
+                let force_l_ddot_t190 = force_l_ddot_t183 + force_l_ddot_t189;
+                let force_l_ddot_t191 = force_l_ddot_t184 + force_l_ddot_t190;
+                let force_l_ddot_t192 = force_l_ddot_t188 + force_l_ddot_t191;
+                (u_sigma_t8, u_d_sigma_t80, force_l_dot_t238, force_l_ddot_t192)
+            } else {
+                let (
+                    u_sigma_t10,
+                    u_d_sigma_t97,
+                    force_l_dot_t262,
+                    force_l_ddot_t210,
+                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    (e_p_2, 1.0, 0.0, 0.0)
+                } else {
+                    let (
+                        u_sigma_t9,
+                        u_d_sigma_t96,
+                        force_l_dot_t261,
+                        force_l_ddot_t209,
+                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
+                        let rise_t123 = rise_t122 * rise_t122;
+                        let rise_t124 = rise_t123 * rise_t123;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let rise_10 = 1.0 - rise_t134;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
+                        let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let force_l_dot_t239 = rise_t122 * u_d_sigma_t81;
+                        let force_l_dot_t240 = -4.0 * force_l_dot_t239;
+                        let force_l_dot_t241 = force_l_dot_t240 - rise_t124;
+                        let force_l_dot_t242 = -2.0 * force_l_dot_t241;
+                        let force_l_dot_t243 = -2.0 * force_l_dot_t239;
+                        let force_l_dot_t244 = -3.0 * rise_t124;
+                        let force_l_dot_t245 = force_l_dot_t243 + force_l_dot_t244;
+                        let force_l_dot_t246 = -4.0 * force_l_dot_t245;
+                        let force_l_dot_t247 = force_l_dot_t242 + force_l_dot_t246;
+                        let force_l_dot_t248 = 14.0 * switch_10;
+                        let force_l_dot_t249 = u_d_sigma_t87 + force_l_dot_t248;
+                        let force_l_dot_t250 = u_d_sigma_t87 + force_l_dot_t249;
+                        let force_l_dot_t251 = switch_10 * force_l_dot_t250;
+                        let force_l_dot_t252 = u_d_sigma_t89 + force_l_dot_t251;
+                        let force_l_dot_t253 = u_d_sigma_t89 + force_l_dot_t252;
+                        let force_l_dot_t254 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_l_dot_t255 = rise_t133 * force_l_dot_t247;
+                        let force_l_dot_t256 = force_l_dot_t254 + force_l_dot_t255;
+                        let force_l_dot_t257 = rise_t125 * force_l_dot_t253;
+                        let force_l_dot_t258 = force_l_dot_t254 + force_l_dot_t257;
+                        let force_l_dot_t259 = force_l_dot_t256 + force_l_dot_t258;
+                        let force_l_dot_t260 = -force_l_dot_t259;
+                        let force_l_ddot_t193 = 42.0 * switch_10;
+                        let force_l_ddot_t194 = force_l_dot_t250 + force_l_ddot_t193;
+                        let force_l_ddot_t195 = force_l_dot_t250 + force_l_ddot_t194;
+                        let force_l_ddot_t196 = force_l_dot_t250 + force_l_ddot_t195;
+                        let force_l_ddot_t197 = u_d_sigma_t91 * force_l_dot_t247;
+                        let force_l_ddot_t198 = u_d_sigma_t86 * force_l_dot_t253;
+                        let force_l_ddot_t199 = force_l_ddot_t197 + force_l_ddot_t198;
+                        let force_l_ddot_t200 = rise_t133 * u_d_sigma_t81;
+                        let force_l_ddot_t201 = -120.0 * force_l_ddot_t200;
+                        let force_l_ddot_t202 = force_l_ddot_t197 + force_l_ddot_t201;
+                        let force_l_ddot_t203 = force_l_ddot_t199 + force_l_ddot_t202;
+                        let force_l_ddot_t204 = rise_t125 * force_l_ddot_t196;
+                        let force_l_ddot_t205 = force_l_ddot_t198 + force_l_ddot_t204;
+                        let force_l_ddot_t206 = force_l_ddot_t199 + force_l_ddot_t205;
+                        let force_l_ddot_t207 = force_l_ddot_t203 + force_l_ddot_t206;
+                        let force_l_ddot_t208 = -force_l_ddot_t207;
+                        (rise_10, u_d_sigma_t95, force_l_dot_t260, force_l_ddot_t208)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t9, u_d_sigma_t96, force_l_dot_t261, force_l_ddot_t209)
+                };
+                (u_sigma_t10, u_d_sigma_t97, force_l_dot_t262, force_l_ddot_t210)
+            };
+            (u_sigma_t11, u_d_sigma_t98, force_l_dot_t263, force_l_ddot_t211)
+        };
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let force_l_t16 = u_d_sigma_3 * e_v_2;
+        let force_l_dot_t265 = e_v_2 * force_l_dot_t264;
+        let force_l_dot_t266 = psi_t11 * psi_t11;
+        let force_l_dot_t267 = e_v_2 * force_l_dot_t265;
+        let force_l_ddot_t213 = e_v_2 * force_l_ddot_t212;
+        let force_l_ddot_t214 = e_v_2 * force_l_ddot_t213;
+        let (
+            omega_5_excess_3,
+            u_d_omega_t47,
+            force_l_dot_t289,
+            force_l_ddot_t218,
+        ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
+            let force_l_dot_t268 = switch_24 * u_d_omega_t32;
+            let force_l_dot_t269 = 4.0 * force_l_dot_t268;
+            let force_l_dot_t270 = omega_5_excess_t19 + force_l_dot_t269;
+            let force_l_dot_t271 = 2.0 * force_l_dot_t270;
+            let force_l_dot_t272 = 2.0 * force_l_dot_t268;
+            let force_l_dot_t273 = 3.0 * omega_5_excess_t19;
+            let force_l_dot_t274 = force_l_dot_t272 + force_l_dot_t273;
+            let force_l_dot_t275 = 4.0 * force_l_dot_t274;
+            let force_l_dot_t276 = force_l_dot_t271 + force_l_dot_t275;
+            let force_l_dot_t277 = -0.0013888889 * force_l_dot_t276;
+            let force_l_ddot_t215 = -0.16666667 * u_d_omega_t32;
+            (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t277, force_l_ddot_t215)
+        } else {
+            let (
+                omega_5_excess_t26,
+                u_d_omega_t46,
+                force_l_dot_t288,
+                force_l_ddot_t217,
+            ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
+                let force_l_dot_t278 = switch_25 * u_d_omega_t39;
+                let force_l_dot_t279 = 4.0 * force_l_dot_t278;
+                let force_l_dot_t280 = omega_5_excess_t23 + force_l_dot_t279;
+                let force_l_dot_t281 = 2.0 * force_l_dot_t280;
+                let force_l_dot_t282 = 2.0 * force_l_dot_t278;
+                let force_l_dot_t283 = 3.0 * omega_5_excess_t23;
+                let force_l_dot_t284 = force_l_dot_t282 + force_l_dot_t283;
+                let force_l_dot_t285 = 4.0 * force_l_dot_t284;
+                let force_l_dot_t286 = force_l_dot_t281 + force_l_dot_t285;
+                let force_l_dot_t287 = 0.0013888889 * force_l_dot_t286;
+                let force_l_ddot_t216 = 0.16666667 * u_d_omega_t39;
+                (omega_5_excess_t25, u_d_omega_t45, force_l_dot_t287, force_l_ddot_t216)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t288, force_l_ddot_t217)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t12 = omega_5_excess_3 * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let force_l_t17 = params.k * psi_3;
+        let force_l_t18 = u_sigma_3 * force_l_t17;
+        let force_l_t19 = 1.0 / u_d_omega_3;
+        let force_l_t20 = force_l_t18 * force_l_t19;
+        let force_l_t21 = force_l_t19 * force_l_t16;
+        let force_l_dot_t290 = psi_t14 * psi_t14;
+        let force_l_dot_t291 = force_l_t17 * force_l_t16;
+        let force_l_dot_t292 = force_l_t19 * force_l_t19;
+        let (sigma_3, force_l_dot_t326, force_l_ddot_t265): (f32, f32, f32) = if lyapunov_z_3
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (sigma_t11, force_l_dot_t325, force_l_ddot_t264): (f32, f32, f32) = if lyapunov_z_3
+                < -0.5
+            {
+                let rise_t135 = -0.5 - lyapunov_z_3;
+                let rise_t136 = 1.0 - rise_t135;
+                let rise_t137 = rise_t136 * rise_t136;
+                let rise_t138 = rise_t137 * rise_t137;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
+                let force_l_dot_t293 = rise_t136 * rise_t137;
+                let force_l_dot_t294 = rise_t136 * rise_t138;
+                let force_l_dot_t295 = 2.0 * force_l_dot_t294;
+                let force_l_dot_t296 = rise_t137 * force_l_dot_t293;
+                let force_l_dot_t297 = 4.0 * force_l_dot_t296;
+                let force_l_dot_t298 = force_l_dot_t295 + force_l_dot_t297;
+                let force_l_dot_t299 = -7.0 * rise_t135;
+                let force_l_dot_t300 = force_l_dot_t299 - rise_t141;
+                let force_l_dot_t301 = rise_t135 * force_l_dot_t300;
+                let force_l_dot_t302 = force_l_dot_t301 - rise_t143;
+                let force_l_dot_t303 = rise_t135 * force_l_dot_t302;
+                let force_l_dot_t304 = force_l_dot_t303 - rise_t145;
+                let force_l_dot_t305 = rise_t147 * force_l_dot_t298;
+                let force_l_dot_t306 = rise_t139 * force_l_dot_t304;
+                let force_l_dot_t307 = force_l_dot_t305 + force_l_dot_t306;
+                let force_l_ddot_t219 = rise_t136 * force_l_dot_t293;
+                let force_l_ddot_t220 = 4.0 * force_l_ddot_t219;
+                let force_l_ddot_t221 = rise_t138 + force_l_ddot_t220;
+                let force_l_ddot_t222 = 2.0 * force_l_ddot_t221;
+                let force_l_ddot_t223 = 2.0 * force_l_ddot_t219;
+                let force_l_ddot_t224 = 3.0 * rise_t138;
+                let force_l_ddot_t225 = force_l_ddot_t223 + force_l_ddot_t224;
+                let force_l_ddot_t226 = 4.0 * force_l_ddot_t225;
+                let force_l_ddot_t227 = force_l_ddot_t222 + force_l_ddot_t226;
+                let force_l_ddot_t228 = 14.0 * rise_t135;
+                let force_l_ddot_t229 = force_l_ddot_t228 - force_l_dot_t300;
+                let force_l_ddot_t230 = force_l_ddot_t229 - force_l_dot_t300;
+                let force_l_ddot_t231 = rise_t135 * force_l_ddot_t230;
+                let force_l_ddot_t232 = force_l_ddot_t231 - force_l_dot_t302;
+                let force_l_ddot_t233 = force_l_ddot_t232 - force_l_dot_t302;
+                let force_l_ddot_t234 = force_l_dot_t298 * force_l_dot_t304;
+                let force_l_ddot_t235 = rise_t147 * force_l_ddot_t227;
+                let force_l_ddot_t236 = force_l_ddot_t234 + force_l_ddot_t235;
+                let force_l_ddot_t237 = rise_t139 * force_l_ddot_t233;
+                let force_l_ddot_t238 = force_l_ddot_t234 + force_l_ddot_t237;
+                let force_l_ddot_t239 = force_l_ddot_t236 + force_l_ddot_t238;
+                (sigma_t8, force_l_dot_t307, force_l_ddot_t239)
+            } else {
+                let (sigma_t10, force_l_dot_t324, force_l_ddot_t263): (f32, f32, f32) = if lyapunov_z_3
+                    <= 0.5
+                {
+                    (lyapunov_z_3, 1.0, 0.0)
+                } else {
+                    let (
+                        sigma_t9,
+                        force_l_dot_t323,
+                        force_l_ddot_t262,
+                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
+                        let rise_t150 = rise_t149 * rise_t149;
+                        let rise_t151 = rise_t150 * rise_t150;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let rise_t161 = rise_t152 * rise_t160;
+                        let rise_12 = 1.0 - rise_t161;
+                        let force_l_dot_t308 = rise_t149 * rise_t150;
+                        let force_l_dot_t309 = rise_t149 * rise_t151;
+                        let force_l_dot_t310 = -2.0 * force_l_dot_t309;
+                        let force_l_dot_t311 = rise_t150 * force_l_dot_t308;
+                        let force_l_dot_t312 = -4.0 * force_l_dot_t311;
+                        let force_l_dot_t313 = force_l_dot_t310 + force_l_dot_t312;
+                        let force_l_dot_t314 = rise_t153 + rise_t154;
+                        let force_l_dot_t315 = switch_28 * force_l_dot_t314;
+                        let force_l_dot_t316 = rise_t156 + force_l_dot_t315;
+                        let force_l_dot_t317 = switch_28 * force_l_dot_t316;
+                        let force_l_dot_t318 = rise_t158 + force_l_dot_t317;
+                        let force_l_dot_t319 = rise_t160 * force_l_dot_t313;
+                        let force_l_dot_t320 = rise_t152 * force_l_dot_t318;
+                        let force_l_dot_t321 = force_l_dot_t319 + force_l_dot_t320;
+                        let force_l_dot_t322 = -force_l_dot_t321;
+                        let force_l_ddot_t240 = rise_t149 * force_l_dot_t308;
+                        let force_l_ddot_t241 = -4.0 * force_l_ddot_t240;
+                        let force_l_ddot_t242 = force_l_ddot_t241 - rise_t151;
+                        let force_l_ddot_t243 = -2.0 * force_l_ddot_t242;
+                        let force_l_ddot_t244 = -2.0 * force_l_ddot_t240;
+                        let force_l_ddot_t245 = -3.0 * rise_t151;
+                        let force_l_ddot_t246 = force_l_ddot_t244 + force_l_ddot_t245;
+                        let force_l_ddot_t247 = -4.0 * force_l_ddot_t246;
+                        let force_l_ddot_t248 = force_l_ddot_t243 + force_l_ddot_t247;
+                        let force_l_ddot_t249 = 14.0 * switch_28;
+                        let force_l_ddot_t250 = force_l_dot_t314 + force_l_ddot_t249;
+                        let force_l_ddot_t251 = force_l_dot_t314 + force_l_ddot_t250;
+                        let force_l_ddot_t252 = switch_28 * force_l_ddot_t251;
+                        let force_l_ddot_t253 = force_l_dot_t316 + force_l_ddot_t252;
+                        let force_l_ddot_t254 = force_l_dot_t316 + force_l_ddot_t253;
+                        let force_l_ddot_t255 = force_l_dot_t313 * force_l_dot_t318;
+                        let force_l_ddot_t256 = rise_t160 * force_l_ddot_t248;
+                        let force_l_ddot_t257 = force_l_ddot_t255 + force_l_ddot_t256;
+                        let force_l_ddot_t258 = rise_t152 * force_l_ddot_t254;
+                        let force_l_ddot_t259 = force_l_ddot_t255 + force_l_ddot_t258;
+                        let force_l_ddot_t260 = force_l_ddot_t257 + force_l_ddot_t259;
+                        let force_l_ddot_t261 = -force_l_ddot_t260;
+                        (rise_12, force_l_dot_t322, force_l_ddot_t261)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (sigma_t9, force_l_dot_t323, force_l_ddot_t262)
+                };
+                (sigma_t10, force_l_dot_t324, force_l_ddot_t263)
+            };
+            (sigma_t11, force_l_dot_t325, force_l_ddot_t264)
+        };
+        let force_l_t22 = sigma_3 + force_l_t20;
+        let force_l_t23 = force_l_t22 + force_l_t21;
+        let force_l_2 = g_star_2 - force_l_t23;
+        let tension_t3 = state.r_l[2] * force_l_2;
+        let tension = tension_t2 + tension_t3;
+        let r_star_t3 = force_l_2 * force_l_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrtf(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_0 = force_l_0 * r_star_t6;
+        let r_star_1 = force_l_1 * r_star_t6;
+        let r_star_2 = force_l_2 * r_star_t6;
+        let force_l_dot_t327 = state.r_l[0] * tension;
+        let force_l_dot_t328 = force_l_dot_t327 - p_star[2][0];
+        let force_l_dot_t329 = u_d_omega_t15 * force_l_dot_t328;
+        let force_l_dot_t330 = force_l_dot_t328 + force_l_dot_t329;
+        let force_l_dot_t331 = force_l_dot_t71 * force_l_dot_t328;
+        let force_l_dot_t332 = force_l_t0 + force_l_dot_t330;
+        let force_l_dot_t333 = force_l_dot_t108 * force_l_dot_t332;
+        let force_l_dot_t334 = force_l_t0 + force_l_dot_t328;
+        let force_l_dot_t335 = force_l_dot_t48 * force_l_dot_t334;
+        let force_l_dot_t336 = psi_t1 * force_l_dot_t329;
+        let force_l_dot_t337 = omega_5_excess * force_l_dot_t335;
+        let force_l_dot_t338 = force_l_dot_t336 - force_l_dot_t337;
+        let force_l_dot_t339 = force_l_dot_t72 * force_l_dot_t338;
+        let force_l_dot_t341: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_dot_t340 = -force_l_dot_t339;
+            force_l_dot_t340
+        };
+        let force_l_dot_t342 = params.k * force_l_dot_t341;
+        let force_l_dot_t343 = u_sigma * force_l_dot_t342;
+        let force_l_dot_t344 = force_l_dot_t73 + force_l_dot_t343;
+        let force_l_dot_t345 = force_l_dot_t74 * force_l_dot_t331;
+        let force_l_dot_t346 = force_l_t3 * force_l_dot_t344;
+        let force_l_dot_t347 = force_l_t2 * force_l_dot_t345;
+        let force_l_dot_t348 = force_l_dot_t346 - force_l_dot_t347;
+        let force_l_dot_t349 = force_l_dot_t333 + force_l_dot_t348;
+        let force_l_dot_t350 = u_d_sigma * force_l_dot_t328;
+        let force_l_dot_t351 = force_l_dot_t49 + force_l_dot_t350;
+        let force_l_dot_t352 = force_l_t0 * force_l_dot_t345;
+        let force_l_dot_t353 = force_l_t3 * force_l_dot_t351;
+        let force_l_dot_t354 = force_l_dot_t353 - force_l_dot_t352;
+        let force_l_dot_t355 = force_l_dot_t349 + force_l_dot_t354;
+        let force_l_dot_0 = p_star[3][0] - force_l_dot_t355;
+        let force_l_dot_t356 = state.r_l[1] * tension;
+        let force_l_dot_t357 = force_l_dot_t356 - p_star[2][1];
+        let force_l_dot_t358 = u_d_omega_t31 * force_l_dot_t357;
+        let force_l_dot_t359 = force_l_dot_t357 + force_l_dot_t358;
+        let force_l_dot_t360 = force_l_dot_t180 * force_l_dot_t357;
+        let force_l_dot_t361 = force_l_t8 + force_l_dot_t359;
+        let force_l_dot_t362 = force_l_dot_t217 * force_l_dot_t361;
+        let force_l_dot_t363 = force_l_t8 + force_l_dot_t357;
+        let force_l_dot_t364 = force_l_dot_t157 * force_l_dot_t363;
+        let force_l_dot_t365 = psi_t6 * force_l_dot_t358;
+        let force_l_dot_t366 = omega_5_excess_2 * force_l_dot_t364;
+        let force_l_dot_t367 = force_l_dot_t365 - force_l_dot_t366;
+        let force_l_dot_t368 = force_l_dot_t181 * force_l_dot_t367;
+        let force_l_dot_t370: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_dot_t369 = -force_l_dot_t368;
+            force_l_dot_t369
+        };
+        let force_l_dot_t371 = params.k * force_l_dot_t370;
+        let force_l_dot_t372 = u_sigma_2 * force_l_dot_t371;
+        let force_l_dot_t373 = force_l_dot_t182 + force_l_dot_t372;
+        let force_l_dot_t374 = force_l_dot_t183 * force_l_dot_t360;
+        let force_l_dot_t375 = force_l_t11 * force_l_dot_t373;
+        let force_l_dot_t376 = force_l_t10 * force_l_dot_t374;
+        let force_l_dot_t377 = force_l_dot_t375 - force_l_dot_t376;
+        let force_l_dot_t378 = force_l_dot_t362 + force_l_dot_t377;
+        let force_l_dot_t379 = u_d_sigma_2 * force_l_dot_t357;
+        let force_l_dot_t380 = force_l_dot_t158 + force_l_dot_t379;
+        let force_l_dot_t381 = force_l_t8 * force_l_dot_t374;
+        let force_l_dot_t382 = force_l_t11 * force_l_dot_t380;
+        let force_l_dot_t383 = force_l_dot_t382 - force_l_dot_t381;
+        let force_l_dot_t384 = force_l_dot_t378 + force_l_dot_t383;
+        let force_l_dot_1 = p_star[3][1] - force_l_dot_t384;
+        let force_l_dot_t385 = state.r_l[2] * tension;
+        let force_l_dot_t386 = force_l_dot_t385 - params.g;
+        let force_l_dot_t387 = force_l_dot_t386 - p_star[2][2];
+        let force_l_dot_t388 = u_d_omega_t47 * force_l_dot_t387;
+        let force_l_dot_t389 = force_l_dot_t387 + force_l_dot_t388;
+        let force_l_dot_t390 = force_l_dot_t289 * force_l_dot_t387;
+        let force_l_dot_t391 = force_l_t16 + force_l_dot_t389;
+        let force_l_dot_t392 = force_l_dot_t326 * force_l_dot_t391;
+        let force_l_dot_t393 = force_l_t16 + force_l_dot_t387;
+        let force_l_dot_t394 = force_l_dot_t266 * force_l_dot_t393;
+        let force_l_dot_t395 = psi_t11 * force_l_dot_t388;
+        let force_l_dot_t396 = omega_5_excess_3 * force_l_dot_t394;
+        let force_l_dot_t397 = force_l_dot_t395 - force_l_dot_t396;
+        let force_l_dot_t398 = force_l_dot_t290 * force_l_dot_t397;
+        let force_l_dot_t400: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_dot_t399 = -force_l_dot_t398;
+            force_l_dot_t399
+        };
+        let force_l_dot_t401 = params.k * force_l_dot_t400;
+        let force_l_dot_t402 = u_sigma_3 * force_l_dot_t401;
+        let force_l_dot_t403 = force_l_dot_t291 + force_l_dot_t402;
+        let force_l_dot_t404 = force_l_dot_t292 * force_l_dot_t390;
+        let force_l_dot_t405 = force_l_t19 * force_l_dot_t403;
+        let force_l_dot_t406 = force_l_t18 * force_l_dot_t404;
+        let force_l_dot_t407 = force_l_dot_t405 - force_l_dot_t406;
+        let force_l_dot_t408 = force_l_dot_t392 + force_l_dot_t407;
+        let force_l_dot_t409 = u_d_sigma_3 * force_l_dot_t387;
+        let force_l_dot_t410 = force_l_dot_t267 + force_l_dot_t409;
+        let force_l_dot_t411 = force_l_t16 * force_l_dot_t404;
+        let force_l_dot_t412 = force_l_t19 * force_l_dot_t410;
+        let force_l_dot_t413 = force_l_dot_t412 - force_l_dot_t411;
+        let force_l_dot_t414 = force_l_dot_t408 + force_l_dot_t413;
+        let force_l_dot_2 = p_star[3][2] - force_l_dot_t414;
+        let force_l_ddot_t266 = r_l_dot_2 * force_l_2;
+        let force_l_ddot_t267 = r_l_dot_0 * tension;
+        let force_l_ddot_t268 = force_l_t0 * force_l_dot_t342;
+        let force_l_ddot_t269 = force_l_dot_t47 * force_l_dot_t328;
+        let force_l_ddot_t270 = state.r_l[0] * force_l_dot_0;
+        let force_l_ddot_t271 = force_l_ddot_t88 + force_l_ddot_t270;
+        let force_l_ddot_t272 = state.r_l[1] * force_l_dot_1;
+        let force_l_ddot_t273 = force_l_ddot_t177 + force_l_ddot_t272;
+        let force_l_ddot_t274 = force_l_ddot_t271 + force_l_ddot_t273;
+        let force_l_ddot_t275 = state.r_l[2] * force_l_dot_2;
+        let force_l_ddot_t276 = force_l_ddot_t266 + force_l_ddot_t275;
+        let force_l_ddot_t277 = force_l_ddot_t274 + force_l_ddot_t276;
+        let force_l_ddot_t278 = force_l_dot_t46 * force_l_dot_t328;
+        let force_l_ddot_t279 = force_l_ddot_t36 + force_l_ddot_t278;
+        let force_l_ddot_t280 = force_l_dot_t328 * force_l_ddot_t40;
+        let force_l_ddot_t281 = force_l_dot_t332 * force_l_ddot_t87;
+        let force_l_ddot_t282 = force_l_t1 * force_l_dot_t351;
+        let force_l_ddot_t283 = force_l_ddot_t268 + force_l_ddot_t282;
+        let force_l_ddot_t284 = force_l_t3 * force_l_dot_t345;
+        let force_l_ddot_t285 = e_v_0 * force_l_ddot_t279;
+        let force_l_ddot_t286 = force_l_ddot_t269 + force_l_ddot_t285;
+        let force_l_ddot_t287 = state.r_l[0] * force_l_ddot_t277;
+        let force_l_ddot_t288 = force_l_ddot_t267 + force_l_ddot_t287;
+        let force_l_ddot_t289 = force_l_ddot_t288 - p_star[3][0];
+        let force_l_ddot_t290 = force_l_dot_t328 * force_l_dot_t331;
+        let force_l_ddot_t291 = u_d_omega_t15 * force_l_ddot_t289;
+        let force_l_ddot_t292 = force_l_ddot_t290 + force_l_ddot_t291;
+        let force_l_ddot_t293 = force_l_ddot_t289 + force_l_ddot_t292;
+        let force_l_ddot_t294 = force_l_dot_t328 * force_l_ddot_t280;
+        let force_l_ddot_t295 = force_l_dot_t71 * force_l_ddot_t289;
+        let force_l_ddot_t296 = force_l_ddot_t294 + force_l_ddot_t295;
+        let force_l_ddot_t297 = force_l_dot_t351 + force_l_ddot_t293;
+        let force_l_ddot_t298 = force_l_dot_t332 * force_l_ddot_t281;
+        let force_l_ddot_t299 = force_l_dot_t108 * force_l_ddot_t297;
+        let force_l_ddot_t300 = force_l_ddot_t298 + force_l_ddot_t299;
+        let force_l_ddot_t319: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_l_ddot_t301 = psi_t1 * force_l_dot_t335;
+            let force_l_ddot_t302 = psi_t4 * force_l_dot_t339;
+            let force_l_ddot_t303 = force_l_dot_t351 + force_l_ddot_t289;
+            let force_l_ddot_t304 = force_l_dot_t334 * force_l_ddot_t301;
+            let force_l_ddot_t305 = -2.0 * force_l_ddot_t304;
+            let force_l_ddot_t306 = force_l_dot_t48 * force_l_ddot_t303;
+            let force_l_ddot_t307 = force_l_ddot_t305 + force_l_ddot_t306;
+            let force_l_ddot_t308 = force_l_dot_t329 * force_l_dot_t335;
+            let force_l_ddot_t309 = psi_t1 * force_l_ddot_t292;
+            let force_l_ddot_t310 = force_l_ddot_t309 - force_l_ddot_t308;
+            let force_l_ddot_t311 = omega_5_excess * force_l_ddot_t307;
+            let force_l_ddot_t312 = force_l_ddot_t308 + force_l_ddot_t311;
+            let force_l_ddot_t313 = force_l_ddot_t310 - force_l_ddot_t312;
+            let force_l_ddot_t314 = force_l_dot_t338 * force_l_ddot_t302;
+            let force_l_ddot_t315 = -2.0 * force_l_ddot_t314;
+            let force_l_ddot_t316 = force_l_dot_t72 * force_l_ddot_t313;
+            let force_l_ddot_t317 = force_l_ddot_t315 + force_l_ddot_t316;
+            let force_l_ddot_t318 = -force_l_ddot_t317;
+            force_l_ddot_t318
+        };
+        let force_l_ddot_t320 = params.k * force_l_ddot_t319;
+        let force_l_ddot_t321 = u_sigma * force_l_ddot_t320;
+        let force_l_ddot_t322 = force_l_ddot_t268 + force_l_ddot_t321;
+        let force_l_ddot_t323 = force_l_ddot_t283 + force_l_ddot_t322;
+        let force_l_ddot_t324 = force_l_dot_t331 * force_l_ddot_t284;
+        let force_l_ddot_t325 = -2.0 * force_l_ddot_t324;
+        let force_l_ddot_t326 = force_l_dot_t74 * force_l_ddot_t296;
+        let force_l_ddot_t327 = force_l_ddot_t325 + force_l_ddot_t326;
+        let force_l_ddot_t328 = force_l_dot_t344 * force_l_dot_t345;
+        let force_l_ddot_t329 = force_l_t3 * force_l_ddot_t323;
+        let force_l_ddot_t330 = force_l_ddot_t329 - force_l_ddot_t328;
+        let force_l_ddot_t331 = force_l_t2 * force_l_ddot_t327;
+        let force_l_ddot_t332 = force_l_ddot_t328 + force_l_ddot_t331;
+        let force_l_ddot_t333 = force_l_ddot_t330 - force_l_ddot_t332;
+        let force_l_ddot_t334 = force_l_ddot_t300 + force_l_ddot_t333;
+        let force_l_ddot_t335 = u_d_sigma * force_l_ddot_t289;
+        let force_l_ddot_t336 = force_l_ddot_t269 + force_l_ddot_t335;
+        let force_l_ddot_t337 = force_l_ddot_t286 + force_l_ddot_t336;
+        let force_l_ddot_t338 = force_l_dot_t345 * force_l_dot_t351;
+        let force_l_ddot_t339 = force_l_t0 * force_l_ddot_t327;
+        let force_l_ddot_t340 = force_l_ddot_t338 + force_l_ddot_t339;
+        let force_l_ddot_t341 = force_l_t3 * force_l_ddot_t337;
+        let force_l_ddot_t342 = force_l_ddot_t341 - force_l_ddot_t338;
+        let force_l_ddot_t343 = force_l_ddot_t342 - force_l_ddot_t340;
+        let force_l_ddot_t344 = force_l_ddot_t334 + force_l_ddot_t343;
+        let force_l_ddot_0 = p_star[4][0] - force_l_ddot_t344;
+        let force_l_ddot_t345 = r_l_dot_1 * tension;
+        let force_l_ddot_t346 = force_l_t8 * force_l_dot_t371;
+        let force_l_ddot_t347 = force_l_dot_t156 * force_l_dot_t357;
+        let force_l_ddot_t348 = force_l_dot_t155 * force_l_dot_t357;
+        let force_l_ddot_t349 = force_l_ddot_t125 + force_l_ddot_t348;
+        let force_l_ddot_t350 = force_l_dot_t357 * force_l_ddot_t129;
+        let force_l_ddot_t351 = force_l_dot_t361 * force_l_ddot_t176;
+        let force_l_ddot_t352 = force_l_t9 * force_l_dot_t380;
+        let force_l_ddot_t353 = force_l_ddot_t346 + force_l_ddot_t352;
+        let force_l_ddot_t354 = force_l_t11 * force_l_dot_t374;
+        let force_l_ddot_t355 = e_v_1 * force_l_ddot_t349;
+        let force_l_ddot_t356 = force_l_ddot_t347 + force_l_ddot_t355;
+        let force_l_ddot_t357 = state.r_l[1] * force_l_ddot_t277;
+        let force_l_ddot_t358 = force_l_ddot_t345 + force_l_ddot_t357;
+        let force_l_ddot_t359 = force_l_ddot_t358 - p_star[3][1];
+        let force_l_ddot_t360 = force_l_dot_t357 * force_l_dot_t360;
+        let force_l_ddot_t361 = u_d_omega_t31 * force_l_ddot_t359;
+        let force_l_ddot_t362 = force_l_ddot_t360 + force_l_ddot_t361;
+        let force_l_ddot_t363 = force_l_ddot_t359 + force_l_ddot_t362;
+        let force_l_ddot_t364 = force_l_dot_t357 * force_l_ddot_t350;
+        let force_l_ddot_t365 = force_l_dot_t180 * force_l_ddot_t359;
+        let force_l_ddot_t366 = force_l_ddot_t364 + force_l_ddot_t365;
+        let force_l_ddot_t367 = force_l_dot_t380 + force_l_ddot_t363;
+        let force_l_ddot_t368 = force_l_dot_t361 * force_l_ddot_t351;
+        let force_l_ddot_t369 = force_l_dot_t217 * force_l_ddot_t367;
+        let force_l_ddot_t370 = force_l_ddot_t368 + force_l_ddot_t369;
+        let force_l_ddot_t389: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_l_ddot_t371 = psi_t6 * force_l_dot_t364;
+            let force_l_ddot_t372 = psi_t9 * force_l_dot_t368;
+            let force_l_ddot_t373 = force_l_dot_t380 + force_l_ddot_t359;
+            let force_l_ddot_t374 = force_l_dot_t363 * force_l_ddot_t371;
+            let force_l_ddot_t375 = -2.0 * force_l_ddot_t374;
+            let force_l_ddot_t376 = force_l_dot_t157 * force_l_ddot_t373;
+            let force_l_ddot_t377 = force_l_ddot_t375 + force_l_ddot_t376;
+            let force_l_ddot_t378 = force_l_dot_t358 * force_l_dot_t364;
+            let force_l_ddot_t379 = psi_t6 * force_l_ddot_t362;
+            let force_l_ddot_t380 = force_l_ddot_t379 - force_l_ddot_t378;
+            let force_l_ddot_t381 = omega_5_excess_2 * force_l_ddot_t377;
+            let force_l_ddot_t382 = force_l_ddot_t378 + force_l_ddot_t381;
+            let force_l_ddot_t383 = force_l_ddot_t380 - force_l_ddot_t382;
+            let force_l_ddot_t384 = force_l_dot_t367 * force_l_ddot_t372;
+            let force_l_ddot_t385 = -2.0 * force_l_ddot_t384;
+            let force_l_ddot_t386 = force_l_dot_t181 * force_l_ddot_t383;
+            let force_l_ddot_t387 = force_l_ddot_t385 + force_l_ddot_t386;
+            let force_l_ddot_t388 = -force_l_ddot_t387;
+            force_l_ddot_t388
+        };
+        let force_l_ddot_t390 = params.k * force_l_ddot_t389;
+        let force_l_ddot_t391 = u_sigma_2 * force_l_ddot_t390;
+        let force_l_ddot_t392 = force_l_ddot_t346 + force_l_ddot_t391;
+        let force_l_ddot_t393 = force_l_ddot_t353 + force_l_ddot_t392;
+        let force_l_ddot_t394 = force_l_dot_t360 * force_l_ddot_t354;
+        let force_l_ddot_t395 = -2.0 * force_l_ddot_t394;
+        let force_l_ddot_t396 = force_l_dot_t183 * force_l_ddot_t366;
+        let force_l_ddot_t397 = force_l_ddot_t395 + force_l_ddot_t396;
+        let force_l_ddot_t398 = force_l_dot_t373 * force_l_dot_t374;
+        let force_l_ddot_t399 = force_l_t11 * force_l_ddot_t393;
+        let force_l_ddot_t400 = force_l_ddot_t399 - force_l_ddot_t398;
+        let force_l_ddot_t401 = force_l_t10 * force_l_ddot_t397;
+        let force_l_ddot_t402 = force_l_ddot_t398 + force_l_ddot_t401;
+        let force_l_ddot_t403 = force_l_ddot_t400 - force_l_ddot_t402;
+        let force_l_ddot_t404 = force_l_ddot_t370 + force_l_ddot_t403;
+        let force_l_ddot_t405 = u_d_sigma_2 * force_l_ddot_t359;
+        let force_l_ddot_t406 = force_l_ddot_t347 + force_l_ddot_t405;
+        let force_l_ddot_t407 = force_l_ddot_t356 + force_l_ddot_t406;
+        let force_l_ddot_t408 = force_l_dot_t374 * force_l_dot_t380;
+        let force_l_ddot_t409 = force_l_t8 * force_l_ddot_t397;
+        let force_l_ddot_t410 = force_l_ddot_t408 + force_l_ddot_t409;
+        let force_l_ddot_t411 = force_l_t11 * force_l_ddot_t407;
+        let force_l_ddot_t412 = force_l_ddot_t411 - force_l_ddot_t408;
+        let force_l_ddot_t413 = force_l_ddot_t412 - force_l_ddot_t410;
+        let force_l_ddot_t414 = force_l_ddot_t404 + force_l_ddot_t413;
+        let force_l_ddot_1 = p_star[4][1] - force_l_ddot_t414;
+        let force_l_ddot_t415 = r_l_dot_2 * tension;
+        let force_l_ddot_t416 = force_l_t16 * force_l_dot_t401;
+        let force_l_ddot_t417 = force_l_dot_t265 * force_l_dot_t387;
+        let force_l_ddot_t418 = force_l_dot_t264 * force_l_dot_t387;
+        let force_l_ddot_t419 = force_l_ddot_t214 + force_l_ddot_t418;
+        let force_l_ddot_t420 = force_l_dot_t387 * force_l_ddot_t218;
+        let force_l_ddot_t421 = force_l_dot_t391 * force_l_ddot_t265;
+        let force_l_ddot_t422 = force_l_t17 * force_l_dot_t410;
+        let force_l_ddot_t423 = force_l_ddot_t416 + force_l_ddot_t422;
+        let force_l_ddot_t424 = force_l_t19 * force_l_dot_t404;
+        let force_l_ddot_t425 = e_v_2 * force_l_ddot_t419;
+        let force_l_ddot_t426 = force_l_ddot_t417 + force_l_ddot_t425;
+        let force_l_ddot_t427 = state.r_l[2] * force_l_ddot_t277;
+        let force_l_ddot_t428 = force_l_ddot_t415 + force_l_ddot_t427;
+        let force_l_ddot_t429 = force_l_ddot_t428 - p_star[3][2];
+        let force_l_ddot_t430 = force_l_dot_t387 * force_l_dot_t390;
+        let force_l_ddot_t431 = u_d_omega_t47 * force_l_ddot_t429;
+        let force_l_ddot_t432 = force_l_ddot_t430 + force_l_ddot_t431;
+        let force_l_ddot_t433 = force_l_ddot_t429 + force_l_ddot_t432;
+        let force_l_ddot_t434 = force_l_dot_t387 * force_l_ddot_t420;
+        let force_l_ddot_t435 = force_l_dot_t289 * force_l_ddot_t429;
+        let force_l_ddot_t436 = force_l_ddot_t434 + force_l_ddot_t435;
+        let force_l_ddot_t437 = force_l_dot_t410 + force_l_ddot_t433;
+        let force_l_ddot_t438 = force_l_dot_t391 * force_l_ddot_t421;
+        let force_l_ddot_t439 = force_l_dot_t326 * force_l_ddot_t437;
+        let force_l_ddot_t440 = force_l_ddot_t438 + force_l_ddot_t439;
+        let force_l_ddot_t459: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_l_ddot_t441 = psi_t11 * force_l_dot_t394;
+            let force_l_ddot_t442 = psi_t14 * force_l_dot_t398;
+            let force_l_ddot_t443 = force_l_dot_t410 + force_l_ddot_t429;
+            let force_l_ddot_t444 = force_l_dot_t393 * force_l_ddot_t441;
+            let force_l_ddot_t445 = -2.0 * force_l_ddot_t444;
+            let force_l_ddot_t446 = force_l_dot_t266 * force_l_ddot_t443;
+            let force_l_ddot_t447 = force_l_ddot_t445 + force_l_ddot_t446;
+            let force_l_ddot_t448 = force_l_dot_t388 * force_l_dot_t394;
+            let force_l_ddot_t449 = psi_t11 * force_l_ddot_t432;
+            let force_l_ddot_t450 = force_l_ddot_t449 - force_l_ddot_t448;
+            let force_l_ddot_t451 = omega_5_excess_3 * force_l_ddot_t447;
+            let force_l_ddot_t452 = force_l_ddot_t448 + force_l_ddot_t451;
+            let force_l_ddot_t453 = force_l_ddot_t450 - force_l_ddot_t452;
+            let force_l_ddot_t454 = force_l_dot_t397 * force_l_ddot_t442;
+            let force_l_ddot_t455 = -2.0 * force_l_ddot_t454;
+            let force_l_ddot_t456 = force_l_dot_t290 * force_l_ddot_t453;
+            let force_l_ddot_t457 = force_l_ddot_t455 + force_l_ddot_t456;
+            let force_l_ddot_t458 = -force_l_ddot_t457;
+            force_l_ddot_t458
+        };
+        let force_l_ddot_t460 = params.k * force_l_ddot_t459;
+        let force_l_ddot_t461 = u_sigma_3 * force_l_ddot_t460;
+        let force_l_ddot_t462 = force_l_ddot_t416 + force_l_ddot_t461;
+        let force_l_ddot_t463 = force_l_ddot_t423 + force_l_ddot_t462;
+        let force_l_ddot_t464 = force_l_dot_t390 * force_l_ddot_t424;
+        let force_l_ddot_t465 = -2.0 * force_l_ddot_t464;
+        let force_l_ddot_t466 = force_l_dot_t292 * force_l_ddot_t436;
+        let force_l_ddot_t467 = force_l_ddot_t465 + force_l_ddot_t466;
+        let force_l_ddot_t468 = force_l_dot_t403 * force_l_dot_t404;
+        let force_l_ddot_t469 = force_l_t19 * force_l_ddot_t463;
+        let force_l_ddot_t470 = force_l_ddot_t469 - force_l_ddot_t468;
+        let force_l_ddot_t471 = force_l_t18 * force_l_ddot_t467;
+        let force_l_ddot_t472 = force_l_ddot_t468 + force_l_ddot_t471;
+        let force_l_ddot_t473 = force_l_ddot_t470 - force_l_ddot_t472;
+        let force_l_ddot_t474 = force_l_ddot_t440 + force_l_ddot_t473;
+        let force_l_ddot_t475 = u_d_sigma_3 * force_l_ddot_t429;
+        let force_l_ddot_t476 = force_l_ddot_t417 + force_l_ddot_t475;
+        let force_l_ddot_t477 = force_l_ddot_t426 + force_l_ddot_t476;
+        let force_l_ddot_t478 = force_l_dot_t404 * force_l_dot_t410;
+        let force_l_ddot_t479 = force_l_t16 * force_l_ddot_t467;
+        let force_l_ddot_t480 = force_l_ddot_t478 + force_l_ddot_t479;
+        let force_l_ddot_t481 = force_l_t19 * force_l_ddot_t477;
+        let force_l_ddot_t482 = force_l_ddot_t481 - force_l_ddot_t478;
+        let force_l_ddot_t483 = force_l_ddot_t482 - force_l_ddot_t480;
+        let force_l_ddot_t484 = force_l_ddot_t474 + force_l_ddot_t483;
+        let force_l_ddot_2 = p_star[4][2] - force_l_ddot_t484;
+        let r_star_dot_t0 = r_star_t6 * r_star_t6;
+        let r_star_dot_t1 = force_l_0 * force_l_dot_0;
+        let r_star_dot_t2 = force_l_1 * force_l_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = force_l_2 * force_l_dot_2;
+        let r_star_dot_t5 = r_star_dot_t3 + r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_dot_t5;
+        let r_star_dot_t7 = r_star_dot_t0 * r_star_dot_t6;
+        let r_star_dot_t8 = r_star_t6 * force_l_dot_0;
+        let r_star_dot_t9 = force_l_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_l_dot_1;
+        let r_star_dot_t11 = force_l_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_dot_t12 = r_star_t6 * force_l_dot_2;
+        let r_star_dot_t13 = force_l_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_ddot_t0 = r_star_t6 * r_star_dot_t7;
+        let r_star_ddot_t1 = force_l_dot_0 * force_l_dot_0;
+        let r_star_ddot_t2 = force_l_0 * force_l_ddot_0;
+        let r_star_ddot_t3 = r_star_ddot_t1 + r_star_ddot_t2;
+        let r_star_ddot_t4 = force_l_dot_1 * force_l_dot_1;
+        let r_star_ddot_t5 = force_l_1 * force_l_ddot_1;
+        let r_star_ddot_t6 = r_star_ddot_t4 + r_star_ddot_t5;
+        let r_star_ddot_t7 = r_star_ddot_t3 + r_star_ddot_t6;
+        let r_star_ddot_t8 = force_l_dot_2 * force_l_dot_2;
+        let r_star_ddot_t9 = force_l_2 * force_l_ddot_2;
+        let r_star_ddot_t10 = r_star_ddot_t8 + r_star_ddot_t9;
+        let r_star_ddot_t11 = r_star_ddot_t7 + r_star_ddot_t10;
+        let r_star_ddot_t12 = r_star_dot_t5 * r_star_dot_t7;
+        let r_star_ddot_t13 = r_star_t6 * r_star_ddot_t11;
+        let r_star_ddot_t14 = r_star_ddot_t13 - r_star_ddot_t12;
+        let r_star_ddot_t15 = r_star_dot_t6 * r_star_ddot_t0;
+        let r_star_ddot_t16 = -2.0 * r_star_ddot_t15;
+        let r_star_ddot_t17 = r_star_dot_t0 * r_star_ddot_t14;
+        let r_star_ddot_t18 = r_star_ddot_t16 + r_star_ddot_t17;
+        let r_star_ddot_t19 = force_l_dot_0 * r_star_dot_t7;
+        let r_star_ddot_t20 = r_star_t6 * force_l_ddot_0;
+        let r_star_ddot_t21 = r_star_ddot_t20 - r_star_ddot_t19;
+        let r_star_ddot_t22 = force_l_0 * r_star_ddot_t18;
+        let r_star_ddot_t23 = r_star_ddot_t19 + r_star_ddot_t22;
+        let r_star_ddot_0 = r_star_ddot_t21 - r_star_ddot_t23;
+        let r_star_ddot_t24 = force_l_dot_1 * r_star_dot_t7;
+        let r_star_ddot_t25 = r_star_t6 * force_l_ddot_1;
+        let r_star_ddot_t26 = r_star_ddot_t25 - r_star_ddot_t24;
+        let r_star_ddot_t27 = force_l_1 * r_star_ddot_t18;
+        let r_star_ddot_t28 = r_star_ddot_t24 + r_star_ddot_t27;
+        let r_star_ddot_1 = r_star_ddot_t26 - r_star_ddot_t28;
+        let r_star_ddot_t29 = force_l_dot_2 * r_star_dot_t7;
+        let r_star_ddot_t30 = r_star_t6 * force_l_ddot_2;
+        let r_star_ddot_t31 = r_star_ddot_t30 - r_star_ddot_t29;
+        let r_star_ddot_t32 = force_l_2 * r_star_ddot_t18;
+        let r_star_ddot_t33 = r_star_ddot_t29 + r_star_ddot_t32;
+        let r_star_ddot_2 = r_star_ddot_t31 - r_star_ddot_t33;
+        let omega_star_t1 = state.r_l[1] * r_star_2;
+        let omega_star_t2 = state.r_l[2] * r_star_1;
+        let omega_star_t3 = omega_star_t1 - omega_star_t2;
+        let omega_star_t4 = params.k_r * omega_star_t3;
+        let omega_star_t5 = r_star_1 * r_star_dot_2;
+        let omega_star_t6 = r_star_2 * r_star_dot_1;
+        let omega_star_t7 = omega_star_t5 - omega_star_t6;
+        let omega_star_t8 = omega_star_t4 + omega_star_t7;
+        let omega_star_t9 = omega_star_t0 * r_star_t5;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let omega_star_t10 = state.r_l[1] * dv_pv_de_v3_2;
+        let omega_star_t11 = state.r_l[2] * dv_pv_de_v3_1;
+        let omega_star_t12 = omega_star_t10 - omega_star_t11;
+        let omega_star_t13 = omega_star_t9 * omega_star_t12;
+        let omega_star_0 = omega_star_t8 - omega_star_t13;
+        let omega_star_t14 = state.r_l[2] * r_star_0;
+        let omega_star_t15 = state.r_l[0] * r_star_2;
+        let omega_star_t16 = omega_star_t14 - omega_star_t15;
+        let omega_star_t17 = params.k_r * omega_star_t16;
+        let omega_star_t18 = r_star_2 * r_star_dot_0;
+        let omega_star_t19 = r_star_0 * r_star_dot_2;
+        let omega_star_t20 = omega_star_t18 - omega_star_t19;
+        let omega_star_t21 = omega_star_t17 + omega_star_t20;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_star_t22 = state.r_l[2] * dv_pv_de_v3_0;
+        let omega_star_t23 = state.r_l[0] * dv_pv_de_v3_2;
+        let omega_star_t24 = omega_star_t22 - omega_star_t23;
+        let omega_star_t25 = omega_star_t9 * omega_star_t24;
+        let omega_star_1 = omega_star_t21 - omega_star_t25;
+        let omega_star_t26 = state.r_l[0] * r_star_1;
+        let omega_star_t27 = state.r_l[1] * r_star_0;
+        let omega_star_t28 = omega_star_t26 - omega_star_t27;
+        let omega_star_t29 = params.k_r * omega_star_t28;
+        let omega_star_t30 = r_star_0 * r_star_dot_1;
+        let omega_star_t31 = r_star_1 * r_star_dot_0;
+        let omega_star_t32 = omega_star_t30 - omega_star_t31;
+        let omega_star_t33 = omega_star_t29 + omega_star_t32;
+        let omega_star_t34 = state.r_l[0] * dv_pv_de_v3_1;
+        let omega_star_t35 = state.r_l[1] * dv_pv_de_v3_0;
+        let omega_star_t36 = omega_star_t34 - omega_star_t35;
+        let omega_star_t37 = omega_star_t9 * omega_star_t36;
+        let omega_star_2 = omega_star_t33 - omega_star_t37;
+        let omega_star_dot_t0 = r_l_dot_1 * r_star_2;
+        let omega_star_dot_t1 = r_l_dot_2 * r_star_1;
+        let omega_star_dot_t2 = r_l_dot_1 * dv_pv_de_v3_2;
+        let omega_star_dot_t3 = r_l_dot_2 * dv_pv_de_v3_1;
+        let omega_star_dot_t4 = state.r_l[1] * r_star_dot_2;
+        let omega_star_dot_t5 = omega_star_dot_t0 + omega_star_dot_t4;
+        let omega_star_dot_t6 = state.r_l[2] * r_star_dot_1;
+        let omega_star_dot_t7 = omega_star_dot_t1 + omega_star_dot_t6;
+        let omega_star_dot_t8 = omega_star_dot_t5 - omega_star_dot_t7;
+        let omega_star_dot_t9 = params.k_r * omega_star_dot_t8;
+        let omega_star_dot_t10 = r_star_1 * r_star_ddot_2;
+        let omega_star_dot_t11 = r_star_2 * r_star_ddot_1;
+        let omega_star_dot_t12 = omega_star_dot_t10 - omega_star_dot_t11;
+        let omega_star_dot_t13 = omega_star_dot_t9 + omega_star_dot_t12;
+        let omega_star_dot_t14 = omega_star_t0 * r_star_dot_t6;
+        let omega_star_dot_t15 = lyapunov_z_2 * force_l_dot_t360;
+        let omega_star_dot_t16 = u_d_omega_2 * force_l_dot_t361;
+        let omega_star_dot_t17 = omega_star_dot_t15 + omega_star_dot_t16;
+        let omega_star_dot_t18 = lyapunov_z_3 * force_l_dot_t390;
+        let omega_star_dot_t19 = u_d_omega_3 * force_l_dot_t391;
+        let omega_star_dot_t20 = omega_star_dot_t18 + omega_star_dot_t19;
+        let omega_star_dot_t21 = state.r_l[1] * omega_star_dot_t20;
+        let omega_star_dot_t22 = omega_star_dot_t2 + omega_star_dot_t21;
+        let omega_star_dot_t23 = state.r_l[2] * omega_star_dot_t17;
+        let omega_star_dot_t24 = omega_star_dot_t3 + omega_star_dot_t23;
+        let omega_star_dot_t25 = omega_star_dot_t22 - omega_star_dot_t24;
+        let omega_star_dot_t26 = omega_star_t12 * omega_star_dot_t14;
+        let omega_star_dot_t27 = omega_star_t9 * omega_star_dot_t25;
+        let omega_star_dot_t28 = omega_star_dot_t26 + omega_star_dot_t27;
+        let omega_star_dot_0 = omega_star_dot_t13 - omega_star_dot_t28;
+        let omega_star_dot_t29 = r_l_dot_2 * r_star_0;
+        let omega_star_dot_t30 = r_l_dot_0 * r_star_2;
+        let omega_star_dot_t31 = r_l_dot_2 * dv_pv_de_v3_0;
+        let omega_star_dot_t32 = r_l_dot_0 * dv_pv_de_v3_2;
+        let omega_star_dot_t33 = state.r_l[2] * r_star_dot_0;
+        let omega_star_dot_t34 = omega_star_dot_t29 + omega_star_dot_t33;
+        let omega_star_dot_t35 = state.r_l[0] * r_star_dot_2;
+        let omega_star_dot_t36 = omega_star_dot_t30 + omega_star_dot_t35;
+        let omega_star_dot_t37 = omega_star_dot_t34 - omega_star_dot_t36;
+        let omega_star_dot_t38 = params.k_r * omega_star_dot_t37;
+        let omega_star_dot_t39 = r_star_2 * r_star_ddot_0;
+        let omega_star_dot_t40 = r_star_0 * r_star_ddot_2;
+        let omega_star_dot_t41 = omega_star_dot_t39 - omega_star_dot_t40;
+        let omega_star_dot_t42 = omega_star_dot_t38 + omega_star_dot_t41;
+        let omega_star_dot_t43 = lyapunov_z * force_l_dot_t331;
+        let omega_star_dot_t44 = u_d_omega * force_l_dot_t332;
+        let omega_star_dot_t45 = omega_star_dot_t43 + omega_star_dot_t44;
+        let omega_star_dot_t46 = state.r_l[2] * omega_star_dot_t45;
+        let omega_star_dot_t47 = omega_star_dot_t31 + omega_star_dot_t46;
+        let omega_star_dot_t48 = state.r_l[0] * omega_star_dot_t20;
+        let omega_star_dot_t49 = omega_star_dot_t32 + omega_star_dot_t48;
+        let omega_star_dot_t50 = omega_star_dot_t47 - omega_star_dot_t49;
+        let omega_star_dot_t51 = omega_star_t24 * omega_star_dot_t14;
+        let omega_star_dot_t52 = omega_star_t9 * omega_star_dot_t50;
+        let omega_star_dot_t53 = omega_star_dot_t51 + omega_star_dot_t52;
+        let omega_star_dot_1 = omega_star_dot_t42 - omega_star_dot_t53;
+        let omega_star_dot_t54 = r_l_dot_0 * r_star_1;
+        let omega_star_dot_t55 = r_l_dot_1 * r_star_0;
+        let omega_star_dot_t56 = r_l_dot_0 * dv_pv_de_v3_1;
+        let omega_star_dot_t57 = r_l_dot_1 * dv_pv_de_v3_0;
+        let omega_star_dot_t58 = state.r_l[0] * r_star_dot_1;
+        let omega_star_dot_t59 = omega_star_dot_t54 + omega_star_dot_t58;
+        let omega_star_dot_t60 = state.r_l[1] * r_star_dot_0;
+        let omega_star_dot_t61 = omega_star_dot_t55 + omega_star_dot_t60;
+        let omega_star_dot_t62 = omega_star_dot_t59 - omega_star_dot_t61;
+        let omega_star_dot_t63 = params.k_r * omega_star_dot_t62;
+        let omega_star_dot_t64 = r_star_0 * r_star_ddot_1;
+        let omega_star_dot_t65 = r_star_1 * r_star_ddot_0;
+        let omega_star_dot_t66 = omega_star_dot_t64 - omega_star_dot_t65;
+        let omega_star_dot_t67 = omega_star_dot_t63 + omega_star_dot_t66;
+        let omega_star_dot_t68 = state.r_l[0] * omega_star_dot_t17;
+        let omega_star_dot_t69 = omega_star_dot_t56 + omega_star_dot_t68;
+        let omega_star_dot_t70 = state.r_l[1] * omega_star_dot_t45;
+        let omega_star_dot_t71 = omega_star_dot_t57 + omega_star_dot_t70;
+        let omega_star_dot_t72 = omega_star_dot_t69 - omega_star_dot_t71;
+        let omega_star_dot_t73 = omega_star_t36 * omega_star_dot_t14;
+        let omega_star_dot_t74 = omega_star_t9 * omega_star_dot_t72;
+        let omega_star_dot_t75 = omega_star_dot_t73 + omega_star_dot_t74;
+        let omega_star_dot_2 = omega_star_dot_t67 - omega_star_dot_t75;
+        let omega_err_1 = state.omega_l[1] - omega_star_1;
+        let omega_err_2 = state.omega_l[2] - omega_star_2;
+        let tau_t1 = tau_t0 * r_star_0;
+        let tau_t2 = r_l_dot_1 * omega_err_2;
+        let tau_t3 = r_l_dot_2 * omega_err_1;
+        let tau_t4 = tau_t2 - tau_t3;
+        let tau_t5 = tau_t1 + tau_t4;
+        let tau_t6 = state.r_l[1] * omega_err_2;
+        let tau_t7 = state.r_l[2] * omega_err_1;
+        let tau_t8 = tau_t6 - tau_t7;
+        let tau_t9 = params.k_w * tau_t8;
+        let tau_t10 = tau_t5 + tau_t9;
+        let tau_t11 = state.r_l[1] * omega_star_dot_2;
+        let tau_t12 = state.r_l[2] * omega_star_dot_1;
+        let tau_t13 = tau_t11 - tau_t12;
+        let tau_0 = tau_t10 - tau_t13;
+        let omega_err_0 = state.omega_l[0] - omega_star_0;
+        let tau_t14 = tau_t0 * r_star_1;
+        let tau_t15 = r_l_dot_2 * omega_err_0;
+        let tau_t16 = r_l_dot_0 * omega_err_2;
+        let tau_t17 = tau_t15 - tau_t16;
+        let tau_t18 = tau_t14 + tau_t17;
+        let tau_t19 = state.r_l[2] * omega_err_0;
+        let tau_t20 = state.r_l[0] * omega_err_2;
+        let tau_t21 = tau_t19 - tau_t20;
+        let tau_t22 = params.k_w * tau_t21;
+        let tau_t23 = tau_t18 + tau_t22;
+        let tau_t24 = state.r_l[2] * omega_star_dot_0;
+        let tau_t25 = state.r_l[0] * omega_star_dot_2;
+        let tau_t26 = tau_t24 - tau_t25;
+        let tau_1 = tau_t23 - tau_t26;
+        let tau_t27 = tau_t0 * r_star_2;
+        let tau_t28 = r_l_dot_0 * omega_err_1;
+        let tau_t29 = r_l_dot_1 * omega_err_0;
+        let tau_t30 = tau_t28 - tau_t29;
+        let tau_t31 = tau_t27 + tau_t30;
+        let tau_t32 = state.r_l[0] * omega_err_1;
+        let tau_t33 = state.r_l[1] * omega_err_0;
+        let tau_t34 = tau_t32 - tau_t33;
+        let tau_t35 = params.k_w * tau_t34;
+        let tau_t36 = tau_t31 + tau_t35;
+        let tau_t37 = state.r_l[0] * omega_star_dot_1;
+        let tau_t38 = state.r_l[1] * omega_star_dot_0;
+        let tau_t39 = tau_t37 - tau_t38;
+        let tau_2 = tau_t36 - tau_t39;
+        let u_perp_t0 = state.r_l[0] * tau_0;
+        let u_perp_t1 = state.r_l[1] * tau_1;
+        let u_perp_t2 = u_perp_t0 + u_perp_t1;
+        let u_perp_t3 = state.r_l[2] * tau_2;
+        let u_perp_t4 = u_perp_t2 + u_perp_t3;
+        let u_perp_t5 = state.r_l[0] * u_perp_t4;
+        let u_perp_t6 = tau_0 - u_perp_t5;
+        let u_perp_0 = u_par_t0 * u_perp_t6;
+        let u_par_t8 = u_par_t1 * tension;
+        let u_par_t9 = u_par_t8 - u_par_t7;
+        let u_par_0 = state.r_l[0] * u_par_t9;
+        let vehicle_force_0 = u_perp_0 + u_par_0;
+        let u_perp_t7 = state.r_l[1] * u_perp_t4;
+        let u_perp_t8 = tau_1 - u_perp_t7;
+        let u_perp_1 = u_par_t0 * u_perp_t8;
+        let u_par_1 = state.r_l[1] * u_par_t9;
+        let vehicle_force_1 = u_perp_1 + u_par_1;
+        let u_perp_t9 = state.r_l[2] * u_perp_t4;
+        let u_perp_t10 = tau_2 - u_perp_t9;
+        let u_perp_2 = u_par_t0 * u_perp_t10;
+        let u_par_2 = state.r_l[2] * u_par_t9;
+        let vehicle_force_2 = u_perp_2 + u_par_2;
+        Command {
+            tension,
+            tau: [tau_0, tau_1, tau_2],
+            vehicle_force: [vehicle_force_0, vehicle_force_1, vehicle_force_2],
+        }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 30;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> [f64; 30] {
+        let e_p_0 = state.p_l[0] - p_star[0][0];
+        let e_p_1 = state.p_l[1] - p_star[0][1];
+        let e_p_2 = state.p_l[2] - p_star[0][2];
+        let switch_2 = e_p_0 - 0.5;
+        let u_sigma: f64 = if e_p_0 < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t3: f64 = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                u_sigma_t0
+            } else {
+                let u_sigma_t2: f64 = if e_p_0 <= 0.5 {
+                    e_p_0
+                } else {
+                    let u_sigma_t1: f64 = if e_p_0 <= 1.5 {
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        rise_2
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t1
+                };
+                u_sigma_t2
+            };
+            u_sigma_t3
+        };
+        let switch_6 = e_p_1 - 0.5;
+        let u_sigma_2: f64 = if e_p_1 < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t7: f64 = if e_p_1 < -0.5 {
+                let rise_t27 = -0.5 - e_p_1;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let u_sigma_t4 = -rise_3;
+                u_sigma_t4
+            } else {
+                let u_sigma_t6: f64 = if e_p_1 <= 0.5 {
+                    e_p_1
+                } else {
+                    let u_sigma_t5: f64 = if e_p_1 <= 1.5 {
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_6;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_6 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_6 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_6 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        rise_4
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t5
+                };
+                u_sigma_t6
+            };
+            u_sigma_t7
+        };
+        let switch_10 = e_p_2 - 0.5;
+        let u_sigma_3: f64 = if e_p_2 < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t11: f64 = if e_p_2 < -0.5 {
+                let rise_t54 = -0.5 - e_p_2;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t8 = -rise_5;
+                u_sigma_t8
+            } else {
+                let u_sigma_t10: f64 = if e_p_2 <= 0.5 {
+                    e_p_2
+                } else {
+                    let u_sigma_t9: f64 = if e_p_2 <= 1.5 {
+                        let rise_t68 = 1.0 - switch_10;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_10;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_10 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_10 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_10 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        rise_6
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t9
+                };
+                u_sigma_t10
+            };
+            u_sigma_t11
+        };
+        let e_v_0 = state.v_l[0] - p_star[1][0];
+        let switch_12 = 1.0 + e_v_0;
+        let switch_13 = e_v_0 - 1.0;
+        let omega_5_excess: f64 = if e_v_0 < -1.0 {
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            omega_5_excess_t3
+        } else {
+            let omega_5_excess_t8: f64 = if e_v_0 <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                omega_5_excess_t7
+            };
+            omega_5_excess_t8
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
+        let switch_16 = lyapunov_z - 0.5;
+        let e_v_1 = state.v_l[1] - p_star[1][1];
+        let switch_18 = 1.0 + e_v_1;
+        let switch_19 = e_v_1 - 1.0;
+        let omega_5_excess_2: f64 = if e_v_1 < -1.0 {
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            omega_5_excess_t12
+        } else {
+            let omega_5_excess_t17: f64 = if e_v_1 <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                omega_5_excess_t16
+            };
+            omega_5_excess_t17
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let switch_22 = lyapunov_z_2 - 0.5;
+        let e_v_2 = state.v_l[2] - p_star[1][2];
+        let switch_24 = 1.0 + e_v_2;
+        let switch_25 = e_v_2 - 1.0;
+        let omega_5_excess_3: f64 = if e_v_2 < -1.0 {
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
+            omega_5_excess_t21
+        } else {
+            let omega_5_excess_t26: f64 = if e_v_2 <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
+                omega_5_excess_t25
+            };
+            omega_5_excess_t26
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let switch_28 = lyapunov_z_3 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_3 = e_p_0 - 1.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_7 = e_p_1 - 1.5;
+        let switch_8 = e_p_2 + 1.5;
+        let switch_9 = e_p_2 + 0.5;
+        let switch_11 = e_p_2 - 1.5;
+        let switch_14 = 1.5 + lyapunov_z;
+        let switch_15 = 0.5 + lyapunov_z;
+        let switch_17 = lyapunov_z - 1.5;
+        let switch_20 = 1.5 + lyapunov_z_2;
+        let switch_21 = 0.5 + lyapunov_z_2;
+        let switch_23 = lyapunov_z_2 - 1.5;
+        let switch_26 = 1.5 + lyapunov_z_3;
+        let switch_27 = 0.5 + lyapunov_z_3;
+        let switch_29 = lyapunov_z_3 - 1.5;
+        [
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
+            switch_20,
+            switch_21,
+            switch_22,
+            switch_23,
+            switch_24,
+            switch_25,
+            switch_26,
+            switch_27,
+            switch_28,
+            switch_29,
         ]
     }
 }

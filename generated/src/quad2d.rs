@@ -4,9 +4,9 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `e4d9ad5553cb20a201db157300449a9b6f9e6f2ed79eee57156c579584c23fd2`)
-//! - `derivations/quad2d.rs` (sha256 `93881b5a419ee8768015f7803e591d838b4e0de14fbfd641fdc68d130210c220`)
-//! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
+//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
+//! - `derivations/quad2d.rs` (sha256 `7b5dad38384140491341dde4f76343fc0acb9a1f4b50c6ac5b2e7dc00309840a`)
+//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
@@ -22,6 +22,8 @@
 //! | `quad2d::bounded_smooth::eval_command` | 100 | 181 | 12 | 1 | 5 | 2 | 12 | 313 | 128627 |
 //! | `quad2d::bounded_c3` | 219 | 352 | 8 | 12 | 1 | 2 | 28 | 622 | 3703074 |
 //! | `quad2d::bounded_c3::eval_command` | 152 | 233 | 8 | 11 | 1 | 2 | 28 | 435 | 706835 |
+//! | `quad2d::bounded_c5` | 299 | 496 | 8 | 12 | 1 | 2 | 24 | 842 | 5370450 |
+//! | `quad2d::bounded_c5::eval_command` | 212 | 333 | 8 | 11 | 1 | 2 | 24 | 591 | 1024199 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -61,6 +63,15 @@
 //! - `quad2d::bounded_c3::lyapunov: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, c3::sigma_int to d⁰, omega_1_excess to d¹)`
 //! - `quad2d::bounded_c3::lyapunov_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², c3::sigma_int to d¹, omega_1_excess to d²)`
 //! - `quad2d::bounded_c3::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1_excess to d¹)`
+//! - `quad2d::bounded_c5::force: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `quad2d::bounded_c5::thrust: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `quad2d::bounded_c5::r_star: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
+//! - `quad2d::bounded_c5::force_dot: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `quad2d::bounded_c5::r_star_dot: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `quad2d::bounded_c5::omega: continuous (uses bounded::psi to d¹, c5::sigma to d², omega_5_excess to d²)`
+//! - `quad2d::bounded_c5::lyapunov: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, c5::sigma_int to d⁰, omega_5_excess to d¹)`
+//! - `quad2d::bounded_c5::lyapunov_dot: continuous (uses bounded::psi to d¹, c5::sigma to d², c5::sigma_int to d¹, omega_5_excess to d²)`
+//! - `quad2d::bounded_c5::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -111,16 +122,19 @@ pub enum Instance {
     BoundedSmooth,
     /// `quad2d::bounded_c3`: law = `bounded`, shaping = `c3`.
     BoundedC3,
+    /// `quad2d::bounded_c5`: law = `bounded`, shaping = `c5`.
+    BoundedC5,
 }
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 24;
 impl Instance {
     /// Every instance, in emission order.
-    pub const ALL: [Instance; 4] = [
+    pub const ALL: [Instance; 5] = [
         Instance::Linear,
         Instance::BoundedThesis,
         Instance::BoundedSmooth,
         Instance::BoundedC3,
+        Instance::BoundedC5,
     ];
     /// The name of the instance's module.
     pub const fn name(self) -> &'static str {
@@ -129,6 +143,7 @@ impl Instance {
             Instance::BoundedThesis => "bounded_thesis",
             Instance::BoundedSmooth => "bounded_smooth",
             Instance::BoundedC3 => "bounded_c3",
+            Instance::BoundedC5 => "bounded_c5",
         }
     }
     /// The instance whose module has that name.
@@ -138,6 +153,7 @@ impl Instance {
             "bounded_thesis" => Some(Instance::BoundedThesis),
             "bounded_smooth" => Some(Instance::BoundedSmooth),
             "bounded_c3" => Some(Instance::BoundedC3),
+            "bounded_c5" => Some(Instance::BoundedC5),
             _ => None,
         }
     }
@@ -148,6 +164,7 @@ impl Instance {
             Instance::BoundedThesis => bounded_thesis::OPERATIONS,
             Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
             Instance::BoundedC3 => bounded_c3::OPERATIONS,
+            Instance::BoundedC5 => bounded_c5::OPERATIONS,
         }
     }
     /// Number of switching functions its `eval_switches` returns.
@@ -157,6 +174,7 @@ impl Instance {
             Instance::BoundedThesis => 24,
             Instance::BoundedSmooth => 8,
             Instance::BoundedC3 => 24,
+            Instance::BoundedC5 => 20,
         }
     }
     /// The module bound to `law`.
@@ -166,6 +184,7 @@ impl Instance {
             Instance::BoundedThesis => crate::registry::Law::Bounded,
             Instance::BoundedSmooth => crate::registry::Law::Bounded,
             Instance::BoundedC3 => crate::registry::Law::Bounded,
+            Instance::BoundedC5 => crate::registry::Law::Bounded,
         }
     }
     /// The module bound to `shaping`.
@@ -175,6 +194,7 @@ impl Instance {
             Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
             Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
             Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+            Instance::BoundedC5 => Some(crate::registry::Shaping::C5),
         }
     }
     /// The instance that binds these modules (an alias it does not use is ignored), if
@@ -201,6 +221,11 @@ impl Instance {
             && matches!(shaping, Some(crate ::registry::Shaping::C3))
         {
             return Some(Instance::BoundedC3);
+        }
+        if matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C5))
+        {
+            return Some(Instance::BoundedC5);
         }
         None
     }
@@ -261,6 +286,15 @@ pub fn eval(
             };
             bounded_c3::eval(&p, state, p_star)
         }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c5::eval(&p, state, p_star)
+        }
     }
 }
 /// Every output of the instance in `f32`.
@@ -307,6 +341,15 @@ pub fn eval_f32(
                 k: params.k,
             };
             bounded_c3::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c5::eval_f32(&p, state, p_star)
         }
     }
 }
@@ -355,6 +398,15 @@ pub fn eval_command(
             };
             bounded_c3::eval_command(&p, state, p_star)
         }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c5::eval_command(&p, state, p_star)
+        }
     }
 }
 /// The `#[command]` outputs of the instance in `f32`.
@@ -401,6 +453,15 @@ pub fn eval_command_f32(
                 k: params.k,
             };
             bounded_c3::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c5::eval_command_f32(&p, state, p_star)
         }
     }
 }
@@ -456,6 +517,17 @@ pub fn eval_switches(
                 k: params.k,
             };
             let s = bounded_c3::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC5 => {
+            let p = bounded_c5::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            let s = bounded_c5::eval_switches(&p, state, p_star);
             out[..s.len()].copy_from_slice(&s);
             s.len()
         }
@@ -8485,6 +8557,3723 @@ pub mod bounded_c3 {
             switch_21,
             switch_22,
             switch_23,
+        ]
+    }
+}
+/// `quad2d` with law = `bounded`, shaping = `c5`.
+pub mod bounded_c5 {
+    /// Runtime parameters.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct Params<F> {
+        pub g: F,
+        pub k_r: F,
+        pub w: F,
+        pub k: F,
+    }
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
+    /// Arithmetic operations, square roots, trigonometric calls and branches per call.
+    pub const OPERATIONS: usize = 842;
+    /// Evaluates every output in `f64`.
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Outputs<f64> {
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f64, f64, f64) = if e_v_0
+            < -1.0
+        {
+            let switch_8 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_8 * switch_8;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_dot_t0 = switch_8 * u_d_omega_t0;
+            let force_dot_t1 = 4.0 * force_dot_t0;
+            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
+            let force_dot_t3 = 2.0 * force_dot_t2;
+            let force_dot_t4 = 2.0 * force_dot_t0;
+            let force_dot_t5 = 3.0 * omega_5_excess_t1;
+            let force_dot_t6 = force_dot_t4 + force_dot_t5;
+            let force_dot_t7 = 4.0 * force_dot_t6;
+            let force_dot_t8 = force_dot_t3 + force_dot_t7;
+            let force_dot_t9 = -0.001388888888888889 * force_dot_t8;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f64, f64, f64) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_9 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_9 * switch_9;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_dot_t10 = switch_9 * u_d_omega_t7;
+                let force_dot_t11 = 4.0 * force_dot_t10;
+                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
+                let force_dot_t13 = 2.0 * force_dot_t12;
+                let force_dot_t14 = 2.0 * force_dot_t10;
+                let force_dot_t15 = 3.0 * omega_5_excess_t5;
+                let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                let force_dot_t17 = 4.0 * force_dot_t16;
+                let force_dot_t18 = force_dot_t13 + force_dot_t17;
+                let force_dot_t19 = 0.001388888888888889 * force_dot_t18;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t22 = force_t0 * force_t0;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t44): (f64, f64, f64) = if e_v_1
+            < -1.0
+        {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_dot_t23 = switch_14 * u_d_omega_t16;
+            let force_dot_t24 = 4.0 * force_dot_t23;
+            let force_dot_t25 = omega_5_excess_t10 + force_dot_t24;
+            let force_dot_t26 = 2.0 * force_dot_t25;
+            let force_dot_t27 = 2.0 * force_dot_t23;
+            let force_dot_t28 = 3.0 * omega_5_excess_t10;
+            let force_dot_t29 = force_dot_t27 + force_dot_t28;
+            let force_dot_t30 = 4.0 * force_dot_t29;
+            let force_dot_t31 = force_dot_t26 + force_dot_t30;
+            let force_dot_t32 = -0.001388888888888889 * force_dot_t31;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t32)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t43): (f64, f64, f64) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_dot_t33 = switch_15 * u_d_omega_t23;
+                let force_dot_t34 = 4.0 * force_dot_t33;
+                let force_dot_t35 = omega_5_excess_t14 + force_dot_t34;
+                let force_dot_t36 = 2.0 * force_dot_t35;
+                let force_dot_t37 = 2.0 * force_dot_t33;
+                let force_dot_t38 = 3.0 * omega_5_excess_t14;
+                let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                let force_dot_t40 = 4.0 * force_dot_t39;
+                let force_dot_t41 = force_dot_t36 + force_dot_t40;
+                let force_dot_t42 = 0.001388888888888889 * force_dot_t41;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t42)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t43)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t45 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t92,
+            lyapunov_dot_t56,
+        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636363636364 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_dot_t91,
+                lyapunov_dot_t55,
+            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let force_dot_t46 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t47 = 4.0 * force_dot_t46;
+                let force_dot_t48 = rise_t3 + force_dot_t47;
+                let force_dot_t49 = 2.0 * force_dot_t48;
+                let force_dot_t50 = 2.0 * force_dot_t46;
+                let force_dot_t51 = 3.0 * rise_t3;
+                let force_dot_t52 = force_dot_t50 + force_dot_t51;
+                let force_dot_t53 = 4.0 * force_dot_t52;
+                let force_dot_t54 = force_dot_t49 + force_dot_t53;
+                let force_dot_t55 = 14.0 * rise_t0;
+                let force_dot_t56 = force_dot_t55 - u_d_sigma_t7;
+                let force_dot_t57 = force_dot_t56 - u_d_sigma_t7;
+                let force_dot_t58 = rise_t0 * force_dot_t57;
+                let force_dot_t59 = force_dot_t58 - u_d_sigma_t9;
+                let force_dot_t60 = force_dot_t59 - u_d_sigma_t9;
+                let force_dot_t61 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t62 = rise_t12 * force_dot_t54;
+                let force_dot_t63 = force_dot_t61 + force_dot_t62;
+                let force_dot_t64 = rise_t4 * force_dot_t60;
+                let force_dot_t65 = force_dot_t61 + force_dot_t64;
+                let force_dot_t66 = force_dot_t63 + force_dot_t65;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
+                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
+                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
+                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
+                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
+                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
+                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
+                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
+                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
+                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t66, lyapunov_dot_t26)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_dot_t90,
+                    lyapunov_dot_t54,
+                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_dot_t89,
+                        lyapunov_dot_t53,
+                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let force_dot_t67 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t68 = -4.0 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t68 - rise_t16;
+                        let force_dot_t70 = -2.0 * force_dot_t69;
+                        let force_dot_t71 = -2.0 * force_dot_t67;
+                        let force_dot_t72 = -3.0 * rise_t16;
+                        let force_dot_t73 = force_dot_t71 + force_dot_t72;
+                        let force_dot_t74 = -4.0 * force_dot_t73;
+                        let force_dot_t75 = force_dot_t70 + force_dot_t74;
+                        let force_dot_t76 = 14.0 * switch_2;
+                        let force_dot_t77 = u_d_sigma_t21 + force_dot_t76;
+                        let force_dot_t78 = u_d_sigma_t21 + force_dot_t77;
+                        let force_dot_t79 = switch_2 * force_dot_t78;
+                        let force_dot_t80 = u_d_sigma_t23 + force_dot_t79;
+                        let force_dot_t81 = u_d_sigma_t23 + force_dot_t80;
+                        let force_dot_t82 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t83 = rise_t25 * force_dot_t75;
+                        let force_dot_t84 = force_dot_t82 + force_dot_t83;
+                        let force_dot_t85 = rise_t17 * force_dot_t81;
+                        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+                        let force_dot_t87 = force_dot_t84 + force_dot_t86;
+                        let force_dot_t88 = -force_dot_t87;
+                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
+                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
+                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
+                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
+                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
+                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
+                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
+                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
+                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
+                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
+                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
+                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            rise_int_2,
+                            force_dot_t88,
+                            lyapunov_dot_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_dot_t89,
+                        lyapunov_dot_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_dot_t90,
+                    lyapunov_dot_t54,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t91, lyapunov_dot_t55)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t93 = e_v_0 * force_dot_t92;
+        let (sigma, force_dot_t127): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t126): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_dot_t94 = rise_t28 * rise_t29;
+                let force_dot_t95 = rise_t28 * rise_t30;
+                let force_dot_t96 = 2.0 * force_dot_t95;
+                let force_dot_t97 = rise_t29 * force_dot_t94;
+                let force_dot_t98 = 4.0 * force_dot_t97;
+                let force_dot_t99 = force_dot_t96 + force_dot_t98;
+                let force_dot_t100 = -7.0 * rise_t27;
+                let force_dot_t101 = force_dot_t100 - rise_t33;
+                let force_dot_t102 = rise_t27 * force_dot_t101;
+                let force_dot_t103 = force_dot_t102 - rise_t35;
+                let force_dot_t104 = rise_t27 * force_dot_t103;
+                let force_dot_t105 = force_dot_t104 - rise_t37;
+                let force_dot_t106 = rise_t39 * force_dot_t99;
+                let force_dot_t107 = rise_t31 * force_dot_t105;
+                let force_dot_t108 = force_dot_t106 + force_dot_t107;
+                (sigma_t0, force_dot_t108)
+            } else {
+                let (sigma_t2, force_dot_t125): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t124): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t109 = rise_t41 * rise_t42;
+                        let force_dot_t110 = rise_t41 * rise_t43;
+                        let force_dot_t111 = -2.0 * force_dot_t110;
+                        let force_dot_t112 = rise_t42 * force_dot_t109;
+                        let force_dot_t113 = -4.0 * force_dot_t112;
+                        let force_dot_t114 = force_dot_t111 + force_dot_t113;
+                        let force_dot_t115 = rise_t45 + rise_t46;
+                        let force_dot_t116 = switch_12 * force_dot_t115;
+                        let force_dot_t117 = rise_t48 + force_dot_t116;
+                        let force_dot_t118 = switch_12 * force_dot_t117;
+                        let force_dot_t119 = rise_t50 + force_dot_t118;
+                        let force_dot_t120 = rise_t52 * force_dot_t114;
+                        let force_dot_t121 = rise_t44 * force_dot_t119;
+                        let force_dot_t122 = force_dot_t120 + force_dot_t121;
+                        let force_dot_t123 = -force_dot_t122;
+                        (rise_4, force_dot_t123)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t124)
+                };
+                (sigma_t2, force_dot_t125)
+            };
+            (sigma_t3, force_dot_t126)
+        };
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t128 = force_t2 * force_t5;
+        let force_dot_t129 = e_v_0 * force_dot_t93;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t57 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.k * lyapunov_dot_t57;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t176,
+            lyapunov_dot_t115,
+        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_dot_t175,
+                lyapunov_dot_t114,
+            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = 0.5 * rise_t54;
+                let rise_int_t43 = 0.125 + rise_int_t42;
+                let rise_int_t44 = rise_t54 * rise_t54;
+                let rise_int_t45 = 0.5 * rise_int_t44;
+                let rise_int_t46 = rise_int_t43 + rise_int_t45;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
+                let rise_int_t48 = rise_int_t44 * rise_int_t44;
+                let rise_int_t49 = rise_int_t47 * rise_int_t48;
+                let rise_int_t50 = -3.0 * rise_int_t49;
+                let rise_int_t51 = rise_int_t46 + rise_int_t50;
+                let rise_int_t52 = rise_int_t48 * rise_int_t48;
+                let rise_int_t53 = 7.5 * rise_int_t52;
+                let rise_int_t54 = rise_int_t51 + rise_int_t53;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
+                let rise_int_t56 = -7.5 * rise_int_t55;
+                let rise_int_t57 = rise_int_t54 + rise_int_t56;
+                let rise_int_t58 = rise_int_t44 * rise_int_t52;
+                let rise_int_t59 = 3.5 * rise_int_t58;
+                let rise_int_t60 = rise_int_t57 + rise_int_t59;
+                let rise_int_t61 = rise_int_t47 * rise_int_t52;
+                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let force_dot_t130 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t131 = 4.0 * force_dot_t130;
+                let force_dot_t132 = rise_t57 + force_dot_t131;
+                let force_dot_t133 = 2.0 * force_dot_t132;
+                let force_dot_t134 = 2.0 * force_dot_t130;
+                let force_dot_t135 = 3.0 * rise_t57;
+                let force_dot_t136 = force_dot_t134 + force_dot_t135;
+                let force_dot_t137 = 4.0 * force_dot_t136;
+                let force_dot_t138 = force_dot_t133 + force_dot_t137;
+                let force_dot_t139 = 14.0 * rise_t54;
+                let force_dot_t140 = force_dot_t139 - u_d_sigma_t40;
+                let force_dot_t141 = force_dot_t140 - u_d_sigma_t40;
+                let force_dot_t142 = rise_t54 * force_dot_t141;
+                let force_dot_t143 = force_dot_t142 - u_d_sigma_t42;
+                let force_dot_t144 = force_dot_t143 - u_d_sigma_t42;
+                let force_dot_t145 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t146 = rise_t66 * force_dot_t138;
+                let force_dot_t147 = force_dot_t145 + force_dot_t146;
+                let force_dot_t148 = rise_t58 * force_dot_t144;
+                let force_dot_t149 = force_dot_t145 + force_dot_t148;
+                let force_dot_t150 = force_dot_t147 + force_dot_t149;
+                let lyapunov_dot_t59 = -0.5 - rise_t54;
+                let lyapunov_dot_t60 = rise_int_t44 * rise_int_t48;
+                let lyapunov_dot_t61 = -3.0 * lyapunov_dot_t60;
+                let lyapunov_dot_t62 = rise_int_t47 * rise_int_t47;
+                let lyapunov_dot_t63 = -4.0 * lyapunov_dot_t62;
+                let lyapunov_dot_t64 = lyapunov_dot_t61 + lyapunov_dot_t63;
+                let lyapunov_dot_t65 = -3.0 * lyapunov_dot_t64;
+                let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = -60.0 * rise_int_t49;
+                let lyapunov_dot_t68 = lyapunov_dot_t66 + lyapunov_dot_t67;
+                let lyapunov_dot_t69 = rise_t54 * rise_int_t49;
+                let lyapunov_dot_t70 = -8.0 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t70 - rise_int_t52;
+                let lyapunov_dot_t72 = -7.5 * lyapunov_dot_t71;
+                let lyapunov_dot_t73 = lyapunov_dot_t68 + lyapunov_dot_t72;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t55;
+                let lyapunov_dot_t75 = rise_int_t44 * rise_int_t49;
+                let lyapunov_dot_t76 = -8.0 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t74 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = 3.5 * lyapunov_dot_t77;
+                let lyapunov_dot_t79 = lyapunov_dot_t73 + lyapunov_dot_t78;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t58;
+                let lyapunov_dot_t81 = rise_int_t47 * rise_int_t49;
+                let lyapunov_dot_t82 = -8.0 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t80 + lyapunov_dot_t82;
+                let lyapunov_dot_t84 = -0.6363636363636364 * lyapunov_dot_t83;
+                let lyapunov_dot_t85 = lyapunov_dot_t79 + lyapunov_dot_t84;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t150, lyapunov_dot_t85)
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_dot_t174,
+                    lyapunov_dot_t113,
+                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_dot_t173,
+                        lyapunov_dot_t112,
+                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_int_t63 = 0.5 * switch_6;
+                        let rise_int_t64 = 0.125 + rise_int_t63;
+                        let rise_int_t65 = switch_6 * switch_6;
+                        let rise_int_t66 = 0.5 * rise_int_t65;
+                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
+                        let rise_int_t68 = switch_6 * rise_int_t65;
+                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
+                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
+                        let rise_int_t71 = -3.0 * rise_int_t70;
+                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
+                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
+                        let rise_int_t74 = 7.5 * rise_int_t73;
+                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
+                        let rise_int_t76 = switch_6 * rise_int_t73;
+                        let rise_int_t77 = -7.5 * rise_int_t76;
+                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
+                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
+                        let rise_int_t80 = 3.5 * rise_int_t79;
+                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
+                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let force_dot_t151 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t152 = -4.0 * force_dot_t151;
+                        let force_dot_t153 = force_dot_t152 - rise_t70;
+                        let force_dot_t154 = -2.0 * force_dot_t153;
+                        let force_dot_t155 = -2.0 * force_dot_t151;
+                        let force_dot_t156 = -3.0 * rise_t70;
+                        let force_dot_t157 = force_dot_t155 + force_dot_t156;
+                        let force_dot_t158 = -4.0 * force_dot_t157;
+                        let force_dot_t159 = force_dot_t154 + force_dot_t158;
+                        let force_dot_t160 = 14.0 * switch_6;
+                        let force_dot_t161 = u_d_sigma_t54 + force_dot_t160;
+                        let force_dot_t162 = u_d_sigma_t54 + force_dot_t161;
+                        let force_dot_t163 = switch_6 * force_dot_t162;
+                        let force_dot_t164 = u_d_sigma_t56 + force_dot_t163;
+                        let force_dot_t165 = u_d_sigma_t56 + force_dot_t164;
+                        let force_dot_t166 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t167 = rise_t79 * force_dot_t159;
+                        let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                        let force_dot_t169 = rise_t71 * force_dot_t165;
+                        let force_dot_t170 = force_dot_t166 + force_dot_t169;
+                        let force_dot_t171 = force_dot_t168 + force_dot_t170;
+                        let force_dot_t172 = -force_dot_t171;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t69;
+                        let lyapunov_dot_t87 = 3.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = rise_int_t68 * rise_int_t68;
+                        let lyapunov_dot_t89 = 4.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = lyapunov_dot_t87 + lyapunov_dot_t89;
+                        let lyapunov_dot_t91 = -3.0 * lyapunov_dot_t90;
+                        let lyapunov_dot_t92 = e_p_1 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t94 = lyapunov_dot_t92 + lyapunov_dot_t93;
+                        let lyapunov_dot_t95 = switch_6 * rise_int_t70;
+                        let lyapunov_dot_t96 = 8.0 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = rise_int_t73 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = -7.5 * lyapunov_dot_t97;
+                        let lyapunov_dot_t99 = lyapunov_dot_t94 + lyapunov_dot_t98;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t76;
+                        let lyapunov_dot_t101 = rise_int_t65 * rise_int_t70;
+                        let lyapunov_dot_t102 = 8.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t100 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = 3.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = lyapunov_dot_t99 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t79;
+                        let lyapunov_dot_t107 = rise_int_t68 * rise_int_t70;
+                        let lyapunov_dot_t108 = 8.0 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t106 + lyapunov_dot_t108;
+                        let lyapunov_dot_t110 = -0.6363636363636364 * lyapunov_dot_t109;
+                        let lyapunov_dot_t111 = lyapunov_dot_t105 + lyapunov_dot_t110;
+                        (
+                            rise_6,
+                            u_d_sigma_t62,
+                            rise_int_4,
+                            force_dot_t172,
+                            lyapunov_dot_t111,
+                        )
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_dot_t173,
+                        lyapunov_dot_t112,
+                    )
+                };
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_dot_t174,
+                    lyapunov_dot_t113,
+                )
+            };
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t175, lyapunov_dot_t114)
+        };
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t177 = e_v_1 * force_dot_t176;
+        let (sigma_2, force_dot_t211): (f64, f64) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t210): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_dot_t178 = rise_t82 * rise_t83;
+                let force_dot_t179 = rise_t82 * rise_t84;
+                let force_dot_t180 = 2.0 * force_dot_t179;
+                let force_dot_t181 = rise_t83 * force_dot_t178;
+                let force_dot_t182 = 4.0 * force_dot_t181;
+                let force_dot_t183 = force_dot_t180 + force_dot_t182;
+                let force_dot_t184 = -7.0 * rise_t81;
+                let force_dot_t185 = force_dot_t184 - rise_t87;
+                let force_dot_t186 = rise_t81 * force_dot_t185;
+                let force_dot_t187 = force_dot_t186 - rise_t89;
+                let force_dot_t188 = rise_t81 * force_dot_t187;
+                let force_dot_t189 = force_dot_t188 - rise_t91;
+                let force_dot_t190 = rise_t93 * force_dot_t183;
+                let force_dot_t191 = rise_t85 * force_dot_t189;
+                let force_dot_t192 = force_dot_t190 + force_dot_t191;
+                (sigma_t4, force_dot_t192)
+            } else {
+                let (sigma_t6, force_dot_t209): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t208): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let switch_18 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_18;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_dot_t193 = rise_t95 * rise_t96;
+                        let force_dot_t194 = rise_t95 * rise_t97;
+                        let force_dot_t195 = -2.0 * force_dot_t194;
+                        let force_dot_t196 = rise_t96 * force_dot_t193;
+                        let force_dot_t197 = -4.0 * force_dot_t196;
+                        let force_dot_t198 = force_dot_t195 + force_dot_t197;
+                        let force_dot_t199 = rise_t99 + rise_t100;
+                        let force_dot_t200 = switch_18 * force_dot_t199;
+                        let force_dot_t201 = rise_t102 + force_dot_t200;
+                        let force_dot_t202 = switch_18 * force_dot_t201;
+                        let force_dot_t203 = rise_t104 + force_dot_t202;
+                        let force_dot_t204 = rise_t106 * force_dot_t198;
+                        let force_dot_t205 = rise_t98 * force_dot_t203;
+                        let force_dot_t206 = force_dot_t204 + force_dot_t205;
+                        let force_dot_t207 = -force_dot_t206;
+                        (rise_8, force_dot_t207)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t208)
+                };
+                (sigma_t6, force_dot_t209)
+            };
+            (sigma_t7, force_dot_t210)
+        };
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t212 = thrust_t0 * thrust;
+        let force_dot_t213 = p_star[2][0] + force_dot_t212;
+        let force_dot_t214 = u_d_omega_t15 * force_dot_t213;
+        let force_dot_t215 = force_dot_t213 + force_dot_t214;
+        let force_dot_t216 = force_dot_t21 * force_dot_t213;
+        let force_dot_t217 = force_t5 - force_dot_t215;
+        let force_dot_t218 = force_dot_t127 * force_dot_t217;
+        let force_dot_t227: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t219 = psi_t1 * psi_t1;
+            let force_dot_t220 = psi_t4 * psi_t4;
+            let force_dot_t221 = force_t5 - force_dot_t213;
+            let force_dot_t222 = force_dot_t219 * force_dot_t221;
+            let force_dot_t223 = psi_t1 * force_dot_t214;
+            let force_dot_t224 = omega_5_excess * force_dot_t222;
+            let force_dot_t225 = force_dot_t223 + force_dot_t224;
+            let force_dot_t226 = force_dot_t220 * force_dot_t225;
+            force_dot_t226
+        };
+        let force_dot_t228 = params.k * force_dot_t227;
+        let force_dot_t229 = u_sigma * force_dot_t228;
+        let force_dot_t230 = force_dot_t128 + force_dot_t229;
+        let force_dot_t231 = force_dot_t22 * force_dot_t216;
+        let force_dot_t232 = force_t0 * force_dot_t230;
+        let force_dot_t233 = force_t3 * force_dot_t231;
+        let force_dot_t234 = force_dot_t232 + force_dot_t233;
+        let force_dot_t235 = force_dot_t218 + force_dot_t234;
+        let force_dot_t236 = u_d_sigma * force_dot_t213;
+        let force_dot_t237 = force_dot_t129 - force_dot_t236;
+        let force_dot_t238 = force_t5 * force_dot_t231;
+        let force_dot_t239 = force_t0 * force_dot_t237;
+        let force_dot_t240 = force_dot_t238 + force_dot_t239;
+        let force_dot_t241 = force_dot_t235 + force_dot_t240;
+        let force_dot_0 = p_star[3][0] - force_dot_t241;
+        let force_dot_t242 = force_t9 * force_t12;
+        let force_dot_t243 = e_v_1 * force_dot_t177;
+        let force_dot_t244 = r_1 * thrust;
+        let force_dot_t245 = force_dot_t244 - params.g;
+        let force_dot_t246 = force_dot_t245 - p_star[2][1];
+        let force_dot_t247 = u_d_omega_t31 * force_dot_t246;
+        let force_dot_t248 = force_dot_t246 + force_dot_t247;
+        let force_dot_t249 = force_dot_t44 * force_dot_t246;
+        let force_dot_t250 = force_t12 + force_dot_t248;
+        let force_dot_t251 = force_dot_t211 * force_dot_t250;
+        let force_dot_t261: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t252 = psi_t6 * psi_t6;
+            let force_dot_t253 = psi_t9 * psi_t9;
+            let force_dot_t254 = force_t12 + force_dot_t246;
+            let force_dot_t255 = force_dot_t252 * force_dot_t254;
+            let force_dot_t256 = psi_t6 * force_dot_t247;
+            let force_dot_t257 = omega_5_excess_2 * force_dot_t255;
+            let force_dot_t258 = force_dot_t256 - force_dot_t257;
+            let force_dot_t259 = force_dot_t253 * force_dot_t258;
+            let force_dot_t260 = -force_dot_t259;
+            force_dot_t260
+        };
+        let force_dot_t262 = params.k * force_dot_t261;
+        let force_dot_t263 = u_sigma_2 * force_dot_t262;
+        let force_dot_t264 = force_dot_t242 + force_dot_t263;
+        let force_dot_t265 = force_dot_t45 * force_dot_t249;
+        let force_dot_t266 = force_t1 * force_dot_t264;
+        let force_dot_t267 = force_t10 * force_dot_t265;
+        let force_dot_t268 = force_dot_t266 - force_dot_t267;
+        let force_dot_t269 = force_dot_t251 + force_dot_t268;
+        let force_dot_t270 = u_d_sigma_2 * force_dot_t246;
+        let force_dot_t271 = force_dot_t243 + force_dot_t270;
+        let force_dot_t272 = force_t12 * force_dot_t265;
+        let force_dot_t273 = force_t1 * force_dot_t271;
+        let force_dot_t274 = force_dot_t273 - force_dot_t272;
+        let force_dot_t275 = force_dot_t269 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t116 = e_v_1 * lyapunov_dot_t115;
+        let lyapunov_dot_t117 = params.k * lyapunov_dot_t116;
+        let lyapunov_dot_t118 = r_1 * omega;
+        let lyapunov_dot_t119 = thrust_t0 * omega;
+        let lyapunov_dot_t120 = lyapunov_z * force_dot_t217;
+        let lyapunov_dot_t121 = lyapunov_dot_t58 + lyapunov_dot_t120;
+        let lyapunov_dot_t122 = lyapunov_z_2 * force_dot_t250;
+        let lyapunov_dot_t123 = lyapunov_dot_t117 + lyapunov_dot_t122;
+        let lyapunov_dot_t124 = lyapunov_dot_t121 + lyapunov_dot_t123;
+        let lyapunov_dot_t125 = r_star_0 * lyapunov_dot_t118;
+        let lyapunov_dot_t126 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t127 = lyapunov_dot_t125 + lyapunov_dot_t126;
+        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t119;
+        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
+        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t127;
+        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
+        let lyapunov_dot = lyapunov_dot_t124 - lyapunov_dot_t132;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        Outputs {
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
+        }
+    }
+    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    pub fn eval_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Outputs<f32> {
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f32, f32, f32) = if e_v_0
+            < -1.0
+        {
+            let switch_8 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_8 * switch_8;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_dot_t0 = switch_8 * u_d_omega_t0;
+            let force_dot_t1 = 4.0 * force_dot_t0;
+            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
+            let force_dot_t3 = 2.0 * force_dot_t2;
+            let force_dot_t4 = 2.0 * force_dot_t0;
+            let force_dot_t5 = 3.0 * omega_5_excess_t1;
+            let force_dot_t6 = force_dot_t4 + force_dot_t5;
+            let force_dot_t7 = 4.0 * force_dot_t6;
+            let force_dot_t8 = force_dot_t3 + force_dot_t7;
+            let force_dot_t9 = -0.0013888889 * force_dot_t8;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f32, f32, f32) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_9 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_9 * switch_9;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_dot_t10 = switch_9 * u_d_omega_t7;
+                let force_dot_t11 = 4.0 * force_dot_t10;
+                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
+                let force_dot_t13 = 2.0 * force_dot_t12;
+                let force_dot_t14 = 2.0 * force_dot_t10;
+                let force_dot_t15 = 3.0 * omega_5_excess_t5;
+                let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                let force_dot_t17 = 4.0 * force_dot_t16;
+                let force_dot_t18 = force_dot_t13 + force_dot_t17;
+                let force_dot_t19 = 0.0013888889 * force_dot_t18;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t0 = 1.0 / u_d_omega;
+        let force_dot_t22 = force_t0 * force_t0;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t44): (f32, f32, f32) = if e_v_1
+            < -1.0
+        {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_dot_t23 = switch_14 * u_d_omega_t16;
+            let force_dot_t24 = 4.0 * force_dot_t23;
+            let force_dot_t25 = omega_5_excess_t10 + force_dot_t24;
+            let force_dot_t26 = 2.0 * force_dot_t25;
+            let force_dot_t27 = 2.0 * force_dot_t23;
+            let force_dot_t28 = 3.0 * omega_5_excess_t10;
+            let force_dot_t29 = force_dot_t27 + force_dot_t28;
+            let force_dot_t30 = 4.0 * force_dot_t29;
+            let force_dot_t31 = force_dot_t26 + force_dot_t30;
+            let force_dot_t32 = -0.0013888889 * force_dot_t31;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t32)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t43): (f32, f32, f32) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_dot_t33 = switch_15 * u_d_omega_t23;
+                let force_dot_t34 = 4.0 * force_dot_t33;
+                let force_dot_t35 = omega_5_excess_t14 + force_dot_t34;
+                let force_dot_t36 = 2.0 * force_dot_t35;
+                let force_dot_t37 = 2.0 * force_dot_t33;
+                let force_dot_t38 = 3.0 * omega_5_excess_t14;
+                let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                let force_dot_t40 = 4.0 * force_dot_t39;
+                let force_dot_t41 = force_dot_t36 + force_dot_t40;
+                let force_dot_t42 = 0.0013888889 * force_dot_t41;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t42)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t43)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t1 = 1.0 / u_d_omega_2;
+        let force_dot_t45 = force_t1 * force_t1;
+        let (
+            u_sigma,
+            u_d_sigma,
+            sigma_int,
+            force_dot_t92,
+            lyapunov_dot_t56,
+        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t3,
+                u_d_sigma_t32,
+                sigma_int_t6,
+                force_dot_t91,
+                lyapunov_dot_t55,
+            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = 0.5 * rise_t0;
+                let rise_int_t1 = 0.125 + rise_int_t0;
+                let rise_int_t2 = rise_t0 * rise_t0;
+                let rise_int_t3 = 0.5 * rise_int_t2;
+                let rise_int_t4 = rise_int_t1 + rise_int_t3;
+                let rise_int_t5 = rise_t0 * rise_int_t2;
+                let rise_int_t6 = rise_int_t2 * rise_int_t2;
+                let rise_int_t7 = rise_int_t5 * rise_int_t6;
+                let rise_int_t8 = -3.0 * rise_int_t7;
+                let rise_int_t9 = rise_int_t4 + rise_int_t8;
+                let rise_int_t10 = rise_int_t6 * rise_int_t6;
+                let rise_int_t11 = 7.5 * rise_int_t10;
+                let rise_int_t12 = rise_int_t9 + rise_int_t11;
+                let rise_int_t13 = rise_t0 * rise_int_t10;
+                let rise_int_t14 = -7.5 * rise_int_t13;
+                let rise_int_t15 = rise_int_t12 + rise_int_t14;
+                let rise_int_t16 = rise_int_t2 * rise_int_t10;
+                let rise_int_t17 = 3.5 * rise_int_t16;
+                let rise_int_t18 = rise_int_t15 + rise_int_t17;
+                let rise_int_t19 = rise_int_t5 * rise_int_t10;
+                let rise_int_t20 = -0.6363636 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
+                let force_dot_t46 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t47 = 4.0 * force_dot_t46;
+                let force_dot_t48 = rise_t3 + force_dot_t47;
+                let force_dot_t49 = 2.0 * force_dot_t48;
+                let force_dot_t50 = 2.0 * force_dot_t46;
+                let force_dot_t51 = 3.0 * rise_t3;
+                let force_dot_t52 = force_dot_t50 + force_dot_t51;
+                let force_dot_t53 = 4.0 * force_dot_t52;
+                let force_dot_t54 = force_dot_t49 + force_dot_t53;
+                let force_dot_t55 = 14.0 * rise_t0;
+                let force_dot_t56 = force_dot_t55 - u_d_sigma_t7;
+                let force_dot_t57 = force_dot_t56 - u_d_sigma_t7;
+                let force_dot_t58 = rise_t0 * force_dot_t57;
+                let force_dot_t59 = force_dot_t58 - u_d_sigma_t9;
+                let force_dot_t60 = force_dot_t59 - u_d_sigma_t9;
+                let force_dot_t61 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t62 = rise_t12 * force_dot_t54;
+                let force_dot_t63 = force_dot_t61 + force_dot_t62;
+                let force_dot_t64 = rise_t4 * force_dot_t60;
+                let force_dot_t65 = force_dot_t61 + force_dot_t64;
+                let force_dot_t66 = force_dot_t63 + force_dot_t65;
+                let lyapunov_dot_t0 = -0.5 - rise_t0;
+                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
+                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
+                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
+                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
+                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
+                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
+                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
+                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
+                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
+                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
+                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
+                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t66, lyapunov_dot_t26)
+            } else {
+                let (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_dot_t90,
+                    lyapunov_dot_t54,
+                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_dot_t89,
+                        lyapunov_dot_t53,
+                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_int_t21 = 0.5 * switch_2;
+                        let rise_int_t22 = 0.125 + rise_int_t21;
+                        let rise_int_t23 = switch_2 * switch_2;
+                        let rise_int_t24 = 0.5 * rise_int_t23;
+                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
+                        let rise_int_t26 = switch_2 * rise_int_t23;
+                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
+                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
+                        let rise_int_t29 = -3.0 * rise_int_t28;
+                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
+                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
+                        let rise_int_t32 = 7.5 * rise_int_t31;
+                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
+                        let rise_int_t34 = switch_2 * rise_int_t31;
+                        let rise_int_t35 = -7.5 * rise_int_t34;
+                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
+                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
+                        let rise_int_t38 = 3.5 * rise_int_t37;
+                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
+                        let rise_int_t41 = -0.6363636 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let force_dot_t67 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t68 = -4.0 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t68 - rise_t16;
+                        let force_dot_t70 = -2.0 * force_dot_t69;
+                        let force_dot_t71 = -2.0 * force_dot_t67;
+                        let force_dot_t72 = -3.0 * rise_t16;
+                        let force_dot_t73 = force_dot_t71 + force_dot_t72;
+                        let force_dot_t74 = -4.0 * force_dot_t73;
+                        let force_dot_t75 = force_dot_t70 + force_dot_t74;
+                        let force_dot_t76 = 14.0 * switch_2;
+                        let force_dot_t77 = u_d_sigma_t21 + force_dot_t76;
+                        let force_dot_t78 = u_d_sigma_t21 + force_dot_t77;
+                        let force_dot_t79 = switch_2 * force_dot_t78;
+                        let force_dot_t80 = u_d_sigma_t23 + force_dot_t79;
+                        let force_dot_t81 = u_d_sigma_t23 + force_dot_t80;
+                        let force_dot_t82 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t83 = rise_t25 * force_dot_t75;
+                        let force_dot_t84 = force_dot_t82 + force_dot_t83;
+                        let force_dot_t85 = rise_t17 * force_dot_t81;
+                        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+                        let force_dot_t87 = force_dot_t84 + force_dot_t86;
+                        let force_dot_t88 = -force_dot_t87;
+                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
+                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
+                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
+                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
+                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
+                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
+                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
+                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
+                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
+                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
+                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
+                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
+                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        (
+                            rise_2,
+                            u_d_sigma_t29,
+                            rise_int_2,
+                            force_dot_t88,
+                            lyapunov_dot_t52,
+                        )
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t1,
+                        u_d_sigma_t30,
+                        sigma_int_t4,
+                        force_dot_t89,
+                        lyapunov_dot_t53,
+                    )
+                };
+                (
+                    u_sigma_t2,
+                    u_d_sigma_t31,
+                    sigma_int_t5,
+                    force_dot_t90,
+                    lyapunov_dot_t54,
+                )
+            };
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t91, lyapunov_dot_t55)
+        };
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_dot_formula_t1 = params.k * u_sigma;
+        let lyapunov_dot_formula_t2 = u_sigma * lyapunov_dot_formula_t1;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t2 = params.k * psi;
+        let force_t3 = u_sigma * force_t2;
+        let force_t4 = force_t3 * force_t0;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t0 * force_t5;
+        let force_dot_t93 = e_v_0 * force_dot_t92;
+        let (sigma, force_dot_t127): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t126): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_dot_t94 = rise_t28 * rise_t29;
+                let force_dot_t95 = rise_t28 * rise_t30;
+                let force_dot_t96 = 2.0 * force_dot_t95;
+                let force_dot_t97 = rise_t29 * force_dot_t94;
+                let force_dot_t98 = 4.0 * force_dot_t97;
+                let force_dot_t99 = force_dot_t96 + force_dot_t98;
+                let force_dot_t100 = -7.0 * rise_t27;
+                let force_dot_t101 = force_dot_t100 - rise_t33;
+                let force_dot_t102 = rise_t27 * force_dot_t101;
+                let force_dot_t103 = force_dot_t102 - rise_t35;
+                let force_dot_t104 = rise_t27 * force_dot_t103;
+                let force_dot_t105 = force_dot_t104 - rise_t37;
+                let force_dot_t106 = rise_t39 * force_dot_t99;
+                let force_dot_t107 = rise_t31 * force_dot_t105;
+                let force_dot_t108 = force_dot_t106 + force_dot_t107;
+                (sigma_t0, force_dot_t108)
+            } else {
+                let (sigma_t2, force_dot_t125): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t124): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t109 = rise_t41 * rise_t42;
+                        let force_dot_t110 = rise_t41 * rise_t43;
+                        let force_dot_t111 = -2.0 * force_dot_t110;
+                        let force_dot_t112 = rise_t42 * force_dot_t109;
+                        let force_dot_t113 = -4.0 * force_dot_t112;
+                        let force_dot_t114 = force_dot_t111 + force_dot_t113;
+                        let force_dot_t115 = rise_t45 + rise_t46;
+                        let force_dot_t116 = switch_12 * force_dot_t115;
+                        let force_dot_t117 = rise_t48 + force_dot_t116;
+                        let force_dot_t118 = switch_12 * force_dot_t117;
+                        let force_dot_t119 = rise_t50 + force_dot_t118;
+                        let force_dot_t120 = rise_t52 * force_dot_t114;
+                        let force_dot_t121 = rise_t44 * force_dot_t119;
+                        let force_dot_t122 = force_dot_t120 + force_dot_t121;
+                        let force_dot_t123 = -force_dot_t122;
+                        (rise_4, force_dot_t123)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t124)
+                };
+                (sigma_t2, force_dot_t125)
+            };
+            (sigma_t3, force_dot_t126)
+        };
+        let force_t7 = sigma + force_t4;
+        let force_t8 = force_t7 + force_t6;
+        let force_0 = p_star[2][0] - force_t8;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t128 = force_t2 * force_t5;
+        let force_dot_t129 = e_v_0 * force_dot_t93;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t0 = r_1 * dv_pv_de_v2_0;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_dot_t57 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.k * lyapunov_dot_t57;
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t176,
+            lyapunov_dot_t115,
+        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_dot_t175,
+                lyapunov_dot_t114,
+            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = 0.5 * rise_t54;
+                let rise_int_t43 = 0.125 + rise_int_t42;
+                let rise_int_t44 = rise_t54 * rise_t54;
+                let rise_int_t45 = 0.5 * rise_int_t44;
+                let rise_int_t46 = rise_int_t43 + rise_int_t45;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
+                let rise_int_t48 = rise_int_t44 * rise_int_t44;
+                let rise_int_t49 = rise_int_t47 * rise_int_t48;
+                let rise_int_t50 = -3.0 * rise_int_t49;
+                let rise_int_t51 = rise_int_t46 + rise_int_t50;
+                let rise_int_t52 = rise_int_t48 * rise_int_t48;
+                let rise_int_t53 = 7.5 * rise_int_t52;
+                let rise_int_t54 = rise_int_t51 + rise_int_t53;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
+                let rise_int_t56 = -7.5 * rise_int_t55;
+                let rise_int_t57 = rise_int_t54 + rise_int_t56;
+                let rise_int_t58 = rise_int_t44 * rise_int_t52;
+                let rise_int_t59 = 3.5 * rise_int_t58;
+                let rise_int_t60 = rise_int_t57 + rise_int_t59;
+                let rise_int_t61 = rise_int_t47 * rise_int_t52;
+                let rise_int_t62 = -0.6363636 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let force_dot_t130 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t131 = 4.0 * force_dot_t130;
+                let force_dot_t132 = rise_t57 + force_dot_t131;
+                let force_dot_t133 = 2.0 * force_dot_t132;
+                let force_dot_t134 = 2.0 * force_dot_t130;
+                let force_dot_t135 = 3.0 * rise_t57;
+                let force_dot_t136 = force_dot_t134 + force_dot_t135;
+                let force_dot_t137 = 4.0 * force_dot_t136;
+                let force_dot_t138 = force_dot_t133 + force_dot_t137;
+                let force_dot_t139 = 14.0 * rise_t54;
+                let force_dot_t140 = force_dot_t139 - u_d_sigma_t40;
+                let force_dot_t141 = force_dot_t140 - u_d_sigma_t40;
+                let force_dot_t142 = rise_t54 * force_dot_t141;
+                let force_dot_t143 = force_dot_t142 - u_d_sigma_t42;
+                let force_dot_t144 = force_dot_t143 - u_d_sigma_t42;
+                let force_dot_t145 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t146 = rise_t66 * force_dot_t138;
+                let force_dot_t147 = force_dot_t145 + force_dot_t146;
+                let force_dot_t148 = rise_t58 * force_dot_t144;
+                let force_dot_t149 = force_dot_t145 + force_dot_t148;
+                let force_dot_t150 = force_dot_t147 + force_dot_t149;
+                let lyapunov_dot_t59 = -0.5 - rise_t54;
+                let lyapunov_dot_t60 = rise_int_t44 * rise_int_t48;
+                let lyapunov_dot_t61 = -3.0 * lyapunov_dot_t60;
+                let lyapunov_dot_t62 = rise_int_t47 * rise_int_t47;
+                let lyapunov_dot_t63 = -4.0 * lyapunov_dot_t62;
+                let lyapunov_dot_t64 = lyapunov_dot_t61 + lyapunov_dot_t63;
+                let lyapunov_dot_t65 = -3.0 * lyapunov_dot_t64;
+                let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = -60.0 * rise_int_t49;
+                let lyapunov_dot_t68 = lyapunov_dot_t66 + lyapunov_dot_t67;
+                let lyapunov_dot_t69 = rise_t54 * rise_int_t49;
+                let lyapunov_dot_t70 = -8.0 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t70 - rise_int_t52;
+                let lyapunov_dot_t72 = -7.5 * lyapunov_dot_t71;
+                let lyapunov_dot_t73 = lyapunov_dot_t68 + lyapunov_dot_t72;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t55;
+                let lyapunov_dot_t75 = rise_int_t44 * rise_int_t49;
+                let lyapunov_dot_t76 = -8.0 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t74 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = 3.5 * lyapunov_dot_t77;
+                let lyapunov_dot_t79 = lyapunov_dot_t73 + lyapunov_dot_t78;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t58;
+                let lyapunov_dot_t81 = rise_int_t47 * rise_int_t49;
+                let lyapunov_dot_t82 = -8.0 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t80 + lyapunov_dot_t82;
+                let lyapunov_dot_t84 = -0.6363636 * lyapunov_dot_t83;
+                let lyapunov_dot_t85 = lyapunov_dot_t79 + lyapunov_dot_t84;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t150, lyapunov_dot_t85)
+            } else {
+                let (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_dot_t174,
+                    lyapunov_dot_t113,
+                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_dot_t173,
+                        lyapunov_dot_t112,
+                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_int_t63 = 0.5 * switch_6;
+                        let rise_int_t64 = 0.125 + rise_int_t63;
+                        let rise_int_t65 = switch_6 * switch_6;
+                        let rise_int_t66 = 0.5 * rise_int_t65;
+                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
+                        let rise_int_t68 = switch_6 * rise_int_t65;
+                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
+                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
+                        let rise_int_t71 = -3.0 * rise_int_t70;
+                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
+                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
+                        let rise_int_t74 = 7.5 * rise_int_t73;
+                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
+                        let rise_int_t76 = switch_6 * rise_int_t73;
+                        let rise_int_t77 = -7.5 * rise_int_t76;
+                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
+                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
+                        let rise_int_t80 = 3.5 * rise_int_t79;
+                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
+                        let rise_int_t83 = -0.6363636 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let force_dot_t151 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t152 = -4.0 * force_dot_t151;
+                        let force_dot_t153 = force_dot_t152 - rise_t70;
+                        let force_dot_t154 = -2.0 * force_dot_t153;
+                        let force_dot_t155 = -2.0 * force_dot_t151;
+                        let force_dot_t156 = -3.0 * rise_t70;
+                        let force_dot_t157 = force_dot_t155 + force_dot_t156;
+                        let force_dot_t158 = -4.0 * force_dot_t157;
+                        let force_dot_t159 = force_dot_t154 + force_dot_t158;
+                        let force_dot_t160 = 14.0 * switch_6;
+                        let force_dot_t161 = u_d_sigma_t54 + force_dot_t160;
+                        let force_dot_t162 = u_d_sigma_t54 + force_dot_t161;
+                        let force_dot_t163 = switch_6 * force_dot_t162;
+                        let force_dot_t164 = u_d_sigma_t56 + force_dot_t163;
+                        let force_dot_t165 = u_d_sigma_t56 + force_dot_t164;
+                        let force_dot_t166 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t167 = rise_t79 * force_dot_t159;
+                        let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                        let force_dot_t169 = rise_t71 * force_dot_t165;
+                        let force_dot_t170 = force_dot_t166 + force_dot_t169;
+                        let force_dot_t171 = force_dot_t168 + force_dot_t170;
+                        let force_dot_t172 = -force_dot_t171;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t69;
+                        let lyapunov_dot_t87 = 3.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = rise_int_t68 * rise_int_t68;
+                        let lyapunov_dot_t89 = 4.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = lyapunov_dot_t87 + lyapunov_dot_t89;
+                        let lyapunov_dot_t91 = -3.0 * lyapunov_dot_t90;
+                        let lyapunov_dot_t92 = e_p_1 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t94 = lyapunov_dot_t92 + lyapunov_dot_t93;
+                        let lyapunov_dot_t95 = switch_6 * rise_int_t70;
+                        let lyapunov_dot_t96 = 8.0 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = rise_int_t73 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = -7.5 * lyapunov_dot_t97;
+                        let lyapunov_dot_t99 = lyapunov_dot_t94 + lyapunov_dot_t98;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t76;
+                        let lyapunov_dot_t101 = rise_int_t65 * rise_int_t70;
+                        let lyapunov_dot_t102 = 8.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t100 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = 3.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = lyapunov_dot_t99 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t79;
+                        let lyapunov_dot_t107 = rise_int_t68 * rise_int_t70;
+                        let lyapunov_dot_t108 = 8.0 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t106 + lyapunov_dot_t108;
+                        let lyapunov_dot_t110 = -0.6363636 * lyapunov_dot_t109;
+                        let lyapunov_dot_t111 = lyapunov_dot_t105 + lyapunov_dot_t110;
+                        (
+                            rise_6,
+                            u_d_sigma_t62,
+                            rise_int_4,
+                            force_dot_t172,
+                            lyapunov_dot_t111,
+                        )
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (
+                        u_sigma_t5,
+                        u_d_sigma_t63,
+                        sigma_int_t11,
+                        force_dot_t173,
+                        lyapunov_dot_t112,
+                    )
+                };
+                (
+                    u_sigma_t6,
+                    u_d_sigma_t64,
+                    sigma_int_t12,
+                    force_dot_t174,
+                    lyapunov_dot_t113,
+                )
+            };
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t175, lyapunov_dot_t114)
+        };
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_dot_formula_t3 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t4 = u_sigma_2 * lyapunov_dot_formula_t3;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = force_t10 * force_t1;
+        let force_t12 = u_d_sigma_2 * e_v_1;
+        let force_t13 = force_t1 * force_t12;
+        let force_dot_t177 = e_v_1 * force_dot_t176;
+        let (sigma_2, force_dot_t211): (f32, f32) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t210): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_dot_t178 = rise_t82 * rise_t83;
+                let force_dot_t179 = rise_t82 * rise_t84;
+                let force_dot_t180 = 2.0 * force_dot_t179;
+                let force_dot_t181 = rise_t83 * force_dot_t178;
+                let force_dot_t182 = 4.0 * force_dot_t181;
+                let force_dot_t183 = force_dot_t180 + force_dot_t182;
+                let force_dot_t184 = -7.0 * rise_t81;
+                let force_dot_t185 = force_dot_t184 - rise_t87;
+                let force_dot_t186 = rise_t81 * force_dot_t185;
+                let force_dot_t187 = force_dot_t186 - rise_t89;
+                let force_dot_t188 = rise_t81 * force_dot_t187;
+                let force_dot_t189 = force_dot_t188 - rise_t91;
+                let force_dot_t190 = rise_t93 * force_dot_t183;
+                let force_dot_t191 = rise_t85 * force_dot_t189;
+                let force_dot_t192 = force_dot_t190 + force_dot_t191;
+                (sigma_t4, force_dot_t192)
+            } else {
+                let (sigma_t6, force_dot_t209): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t208): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let switch_18 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_18;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_dot_t193 = rise_t95 * rise_t96;
+                        let force_dot_t194 = rise_t95 * rise_t97;
+                        let force_dot_t195 = -2.0 * force_dot_t194;
+                        let force_dot_t196 = rise_t96 * force_dot_t193;
+                        let force_dot_t197 = -4.0 * force_dot_t196;
+                        let force_dot_t198 = force_dot_t195 + force_dot_t197;
+                        let force_dot_t199 = rise_t99 + rise_t100;
+                        let force_dot_t200 = switch_18 * force_dot_t199;
+                        let force_dot_t201 = rise_t102 + force_dot_t200;
+                        let force_dot_t202 = switch_18 * force_dot_t201;
+                        let force_dot_t203 = rise_t104 + force_dot_t202;
+                        let force_dot_t204 = rise_t106 * force_dot_t198;
+                        let force_dot_t205 = rise_t98 * force_dot_t203;
+                        let force_dot_t206 = force_dot_t204 + force_dot_t205;
+                        let force_dot_t207 = -force_dot_t206;
+                        (rise_8, force_dot_t207)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t208)
+                };
+                (sigma_t6, force_dot_t209)
+            };
+            (sigma_t7, force_dot_t210)
+        };
+        let force_t14 = sigma_2 + force_t11;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t212 = thrust_t0 * thrust;
+        let force_dot_t213 = p_star[2][0] + force_dot_t212;
+        let force_dot_t214 = u_d_omega_t15 * force_dot_t213;
+        let force_dot_t215 = force_dot_t213 + force_dot_t214;
+        let force_dot_t216 = force_dot_t21 * force_dot_t213;
+        let force_dot_t217 = force_t5 - force_dot_t215;
+        let force_dot_t218 = force_dot_t127 * force_dot_t217;
+        let force_dot_t227: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t219 = psi_t1 * psi_t1;
+            let force_dot_t220 = psi_t4 * psi_t4;
+            let force_dot_t221 = force_t5 - force_dot_t213;
+            let force_dot_t222 = force_dot_t219 * force_dot_t221;
+            let force_dot_t223 = psi_t1 * force_dot_t214;
+            let force_dot_t224 = omega_5_excess * force_dot_t222;
+            let force_dot_t225 = force_dot_t223 + force_dot_t224;
+            let force_dot_t226 = force_dot_t220 * force_dot_t225;
+            force_dot_t226
+        };
+        let force_dot_t228 = params.k * force_dot_t227;
+        let force_dot_t229 = u_sigma * force_dot_t228;
+        let force_dot_t230 = force_dot_t128 + force_dot_t229;
+        let force_dot_t231 = force_dot_t22 * force_dot_t216;
+        let force_dot_t232 = force_t0 * force_dot_t230;
+        let force_dot_t233 = force_t3 * force_dot_t231;
+        let force_dot_t234 = force_dot_t232 + force_dot_t233;
+        let force_dot_t235 = force_dot_t218 + force_dot_t234;
+        let force_dot_t236 = u_d_sigma * force_dot_t213;
+        let force_dot_t237 = force_dot_t129 - force_dot_t236;
+        let force_dot_t238 = force_t5 * force_dot_t231;
+        let force_dot_t239 = force_t0 * force_dot_t237;
+        let force_dot_t240 = force_dot_t238 + force_dot_t239;
+        let force_dot_t241 = force_dot_t235 + force_dot_t240;
+        let force_dot_0 = p_star[3][0] - force_dot_t241;
+        let force_dot_t242 = force_t9 * force_t12;
+        let force_dot_t243 = e_v_1 * force_dot_t177;
+        let force_dot_t244 = r_1 * thrust;
+        let force_dot_t245 = force_dot_t244 - params.g;
+        let force_dot_t246 = force_dot_t245 - p_star[2][1];
+        let force_dot_t247 = u_d_omega_t31 * force_dot_t246;
+        let force_dot_t248 = force_dot_t246 + force_dot_t247;
+        let force_dot_t249 = force_dot_t44 * force_dot_t246;
+        let force_dot_t250 = force_t12 + force_dot_t248;
+        let force_dot_t251 = force_dot_t211 * force_dot_t250;
+        let force_dot_t261: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t252 = psi_t6 * psi_t6;
+            let force_dot_t253 = psi_t9 * psi_t9;
+            let force_dot_t254 = force_t12 + force_dot_t246;
+            let force_dot_t255 = force_dot_t252 * force_dot_t254;
+            let force_dot_t256 = psi_t6 * force_dot_t247;
+            let force_dot_t257 = omega_5_excess_2 * force_dot_t255;
+            let force_dot_t258 = force_dot_t256 - force_dot_t257;
+            let force_dot_t259 = force_dot_t253 * force_dot_t258;
+            let force_dot_t260 = -force_dot_t259;
+            force_dot_t260
+        };
+        let force_dot_t262 = params.k * force_dot_t261;
+        let force_dot_t263 = u_sigma_2 * force_dot_t262;
+        let force_dot_t264 = force_dot_t242 + force_dot_t263;
+        let force_dot_t265 = force_dot_t45 * force_dot_t249;
+        let force_dot_t266 = force_t1 * force_dot_t264;
+        let force_dot_t267 = force_t10 * force_dot_t265;
+        let force_dot_t268 = force_dot_t266 - force_dot_t267;
+        let force_dot_t269 = force_dot_t251 + force_dot_t268;
+        let force_dot_t270 = u_d_sigma_2 * force_dot_t246;
+        let force_dot_t271 = force_dot_t243 + force_dot_t270;
+        let force_dot_t272 = force_t12 * force_dot_t265;
+        let force_dot_t273 = force_t1 * force_dot_t271;
+        let force_dot_t274 = force_dot_t273 - force_dot_t272;
+        let force_dot_t275 = force_dot_t269 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t1 = r_1 * r_star_0;
+        let omega_t2 = thrust_t0 * r_star_1;
+        let omega_t3 = omega_t1 + omega_t2;
+        let omega_t4 = params.k_r * omega_t3;
+        let omega_t5 = r_star_0 * r_star_dot_1;
+        let omega_t6 = r_star_1 * r_star_dot_0;
+        let omega_t7 = omega_t6 - omega_t5;
+        let omega_t8 = omega_t4 + omega_t7;
+        let omega_t9 = r_star_t3 / params.w;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t0 + omega_t10;
+        let omega_t12 = omega_t9 * omega_t11;
+        let omega = omega_t12 - omega_t8;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
+        let lyapunov_dot_t116 = e_v_1 * lyapunov_dot_t115;
+        let lyapunov_dot_t117 = params.k * lyapunov_dot_t116;
+        let lyapunov_dot_t118 = r_1 * omega;
+        let lyapunov_dot_t119 = thrust_t0 * omega;
+        let lyapunov_dot_t120 = lyapunov_z * force_dot_t217;
+        let lyapunov_dot_t121 = lyapunov_dot_t58 + lyapunov_dot_t120;
+        let lyapunov_dot_t122 = lyapunov_z_2 * force_dot_t250;
+        let lyapunov_dot_t123 = lyapunov_dot_t117 + lyapunov_dot_t122;
+        let lyapunov_dot_t124 = lyapunov_dot_t121 + lyapunov_dot_t123;
+        let lyapunov_dot_t125 = r_star_0 * lyapunov_dot_t118;
+        let lyapunov_dot_t126 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t127 = lyapunov_dot_t125 + lyapunov_dot_t126;
+        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t119;
+        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
+        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t127;
+        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
+        let lyapunov_dot = lyapunov_dot_t124 - lyapunov_dot_t132;
+        let lyapunov_dot_formula_t5 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t0 * omega_t3;
+        let lyapunov_dot_formula_t11 = omega_t3 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t9
+            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        Outputs {
+            force: [force_0, force_1],
+            thrust,
+            r_star: [r_star_0, r_star_1],
+            force_dot: [force_dot_0, force_dot_1],
+            r_star_dot: [r_star_dot_0, r_star_dot_1],
+            omega,
+            lyapunov: lyapunov_3,
+            lyapunov_dot,
+            lyapunov_dot_formula,
+        }
+    }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 591;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Command<f64> {
+        let thrust_t0 = libm::sin(state.theta);
+        let r_1 = libm::cos(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t46): (f64, f64, f64) = if e_p_0 < -1.5 {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f64, f64, f64) = if e_p_0
+                < -0.5
+            {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 4.0 * force_dot_t0;
+                let force_dot_t2 = rise_t3 + force_dot_t1;
+                let force_dot_t3 = 2.0 * force_dot_t2;
+                let force_dot_t4 = 2.0 * force_dot_t0;
+                let force_dot_t5 = 3.0 * rise_t3;
+                let force_dot_t6 = force_dot_t4 + force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t6;
+                let force_dot_t8 = force_dot_t3 + force_dot_t7;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t16 = rise_t12 * force_dot_t8;
+                let force_dot_t17 = force_dot_t15 + force_dot_t16;
+                let force_dot_t18 = rise_t4 * force_dot_t14;
+                let force_dot_t19 = force_dot_t15 + force_dot_t18;
+                let force_dot_t20 = force_dot_t17 + force_dot_t19;
+                (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f64, f64, f64) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f64, f64, f64) = if e_p_0
+                        <= 1.5
+                    {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -4.0 * force_dot_t21;
+                        let force_dot_t23 = force_dot_t22 - rise_t16;
+                        let force_dot_t24 = -2.0 * force_dot_t23;
+                        let force_dot_t25 = -2.0 * force_dot_t21;
+                        let force_dot_t26 = -3.0 * rise_t16;
+                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t27;
+                        let force_dot_t29 = force_dot_t24 + force_dot_t28;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t37 = rise_t25 * force_dot_t29;
+                        let force_dot_t38 = force_dot_t36 + force_dot_t37;
+                        let force_dot_t39 = rise_t17 * force_dot_t35;
+                        let force_dot_t40 = force_dot_t36 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t38 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        (rise_2, u_d_sigma_t29, force_dot_t42)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t30, force_dot_t43)
+                };
+                (u_sigma_t2, u_d_sigma_t31, force_dot_t44)
+            };
+            (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
+        };
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t47 = e_v_0 * force_dot_t46;
+        let (omega_5_excess, u_d_omega_t15, force_dot_t69): (f64, f64, f64) = if e_v_0
+            < -1.0
+        {
+            let switch_8 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_8 * switch_8;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_dot_t48 = switch_8 * u_d_omega_t0;
+            let force_dot_t49 = 4.0 * force_dot_t48;
+            let force_dot_t50 = omega_5_excess_t1 + force_dot_t49;
+            let force_dot_t51 = 2.0 * force_dot_t50;
+            let force_dot_t52 = 2.0 * force_dot_t48;
+            let force_dot_t53 = 3.0 * omega_5_excess_t1;
+            let force_dot_t54 = force_dot_t52 + force_dot_t53;
+            let force_dot_t55 = 4.0 * force_dot_t54;
+            let force_dot_t56 = force_dot_t51 + force_dot_t55;
+            let force_dot_t57 = -0.001388888888888889 * force_dot_t56;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t57)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t68): (f64, f64, f64) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_9 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_9 * switch_9;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_dot_t58 = switch_9 * u_d_omega_t7;
+                let force_dot_t59 = 4.0 * force_dot_t58;
+                let force_dot_t60 = omega_5_excess_t5 + force_dot_t59;
+                let force_dot_t61 = 2.0 * force_dot_t60;
+                let force_dot_t62 = 2.0 * force_dot_t58;
+                let force_dot_t63 = 3.0 * omega_5_excess_t5;
+                let force_dot_t64 = force_dot_t62 + force_dot_t63;
+                let force_dot_t65 = 4.0 * force_dot_t64;
+                let force_dot_t66 = force_dot_t61 + force_dot_t65;
+                let force_dot_t67 = 0.001388888888888889 * force_dot_t66;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t67)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t68)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t103): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t102): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_dot_t70 = rise_t28 * rise_t29;
+                let force_dot_t71 = rise_t28 * rise_t30;
+                let force_dot_t72 = 2.0 * force_dot_t71;
+                let force_dot_t73 = rise_t29 * force_dot_t70;
+                let force_dot_t74 = 4.0 * force_dot_t73;
+                let force_dot_t75 = force_dot_t72 + force_dot_t74;
+                let force_dot_t76 = -7.0 * rise_t27;
+                let force_dot_t77 = force_dot_t76 - rise_t33;
+                let force_dot_t78 = rise_t27 * force_dot_t77;
+                let force_dot_t79 = force_dot_t78 - rise_t35;
+                let force_dot_t80 = rise_t27 * force_dot_t79;
+                let force_dot_t81 = force_dot_t80 - rise_t37;
+                let force_dot_t82 = rise_t39 * force_dot_t75;
+                let force_dot_t83 = rise_t31 * force_dot_t81;
+                let force_dot_t84 = force_dot_t82 + force_dot_t83;
+                (sigma_t0, force_dot_t84)
+            } else {
+                let (sigma_t2, force_dot_t101): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t100): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t85 = rise_t41 * rise_t42;
+                        let force_dot_t86 = rise_t41 * rise_t43;
+                        let force_dot_t87 = -2.0 * force_dot_t86;
+                        let force_dot_t88 = rise_t42 * force_dot_t85;
+                        let force_dot_t89 = -4.0 * force_dot_t88;
+                        let force_dot_t90 = force_dot_t87 + force_dot_t89;
+                        let force_dot_t91 = rise_t45 + rise_t46;
+                        let force_dot_t92 = switch_12 * force_dot_t91;
+                        let force_dot_t93 = rise_t48 + force_dot_t92;
+                        let force_dot_t94 = switch_12 * force_dot_t93;
+                        let force_dot_t95 = rise_t50 + force_dot_t94;
+                        let force_dot_t96 = rise_t52 * force_dot_t90;
+                        let force_dot_t97 = rise_t44 * force_dot_t95;
+                        let force_dot_t98 = force_dot_t96 + force_dot_t97;
+                        let force_dot_t99 = -force_dot_t98;
+                        (rise_4, force_dot_t99)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t100)
+                };
+                (sigma_t2, force_dot_t101)
+            };
+            (sigma_t3, force_dot_t102)
+        };
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t104 = force_t1 * force_t0;
+        let force_dot_t105 = force_t3 * force_t3;
+        let force_dot_t106 = e_v_0 * force_dot_t47;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t153): (f64, f64, f64) = if e_p_1 < -1.5 {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t152): (f64, f64, f64) = if e_p_1
+                < -0.5
+            {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let force_dot_t107 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t108 = 4.0 * force_dot_t107;
+                let force_dot_t109 = rise_t57 + force_dot_t108;
+                let force_dot_t110 = 2.0 * force_dot_t109;
+                let force_dot_t111 = 2.0 * force_dot_t107;
+                let force_dot_t112 = 3.0 * rise_t57;
+                let force_dot_t113 = force_dot_t111 + force_dot_t112;
+                let force_dot_t114 = 4.0 * force_dot_t113;
+                let force_dot_t115 = force_dot_t110 + force_dot_t114;
+                let force_dot_t116 = 14.0 * rise_t54;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t40;
+                let force_dot_t118 = force_dot_t117 - u_d_sigma_t40;
+                let force_dot_t119 = rise_t54 * force_dot_t118;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t42;
+                let force_dot_t121 = force_dot_t120 - u_d_sigma_t42;
+                let force_dot_t122 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t123 = rise_t66 * force_dot_t115;
+                let force_dot_t124 = force_dot_t122 + force_dot_t123;
+                let force_dot_t125 = rise_t58 * force_dot_t121;
+                let force_dot_t126 = force_dot_t122 + force_dot_t125;
+                let force_dot_t127 = force_dot_t124 + force_dot_t126;
+                (u_sigma_t4, u_d_sigma_t47, force_dot_t127)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t151): (f64, f64, f64) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t150): (f64, f64, f64) = if e_p_1
+                        <= 1.5
+                    {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let force_dot_t128 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t129 = -4.0 * force_dot_t128;
+                        let force_dot_t130 = force_dot_t129 - rise_t70;
+                        let force_dot_t131 = -2.0 * force_dot_t130;
+                        let force_dot_t132 = -2.0 * force_dot_t128;
+                        let force_dot_t133 = -3.0 * rise_t70;
+                        let force_dot_t134 = force_dot_t132 + force_dot_t133;
+                        let force_dot_t135 = -4.0 * force_dot_t134;
+                        let force_dot_t136 = force_dot_t131 + force_dot_t135;
+                        let force_dot_t137 = 14.0 * switch_6;
+                        let force_dot_t138 = u_d_sigma_t54 + force_dot_t137;
+                        let force_dot_t139 = u_d_sigma_t54 + force_dot_t138;
+                        let force_dot_t140 = switch_6 * force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t56 + force_dot_t140;
+                        let force_dot_t142 = u_d_sigma_t56 + force_dot_t141;
+                        let force_dot_t143 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t144 = rise_t79 * force_dot_t136;
+                        let force_dot_t145 = force_dot_t143 + force_dot_t144;
+                        let force_dot_t146 = rise_t71 * force_dot_t142;
+                        let force_dot_t147 = force_dot_t143 + force_dot_t146;
+                        let force_dot_t148 = force_dot_t145 + force_dot_t147;
+                        let force_dot_t149 = -force_dot_t148;
+                        (rise_6, u_d_sigma_t62, force_dot_t149)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, force_dot_t150)
+                };
+                (u_sigma_t6, u_d_sigma_t64, force_dot_t151)
+            };
+            (u_sigma_t7, u_d_sigma_t65, force_dot_t152)
+        };
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t154 = e_v_1 * force_dot_t153;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t176): (f64, f64, f64) = if e_v_1
+            < -1.0
+        {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_dot_t155 = switch_14 * u_d_omega_t16;
+            let force_dot_t156 = 4.0 * force_dot_t155;
+            let force_dot_t157 = omega_5_excess_t10 + force_dot_t156;
+            let force_dot_t158 = 2.0 * force_dot_t157;
+            let force_dot_t159 = 2.0 * force_dot_t155;
+            let force_dot_t160 = 3.0 * omega_5_excess_t10;
+            let force_dot_t161 = force_dot_t159 + force_dot_t160;
+            let force_dot_t162 = 4.0 * force_dot_t161;
+            let force_dot_t163 = force_dot_t158 + force_dot_t162;
+            let force_dot_t164 = -0.001388888888888889 * force_dot_t163;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t164)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t175): (f64, f64, f64) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_dot_t165 = switch_15 * u_d_omega_t23;
+                let force_dot_t166 = 4.0 * force_dot_t165;
+                let force_dot_t167 = omega_5_excess_t14 + force_dot_t166;
+                let force_dot_t168 = 2.0 * force_dot_t167;
+                let force_dot_t169 = 2.0 * force_dot_t165;
+                let force_dot_t170 = 3.0 * omega_5_excess_t14;
+                let force_dot_t171 = force_dot_t169 + force_dot_t170;
+                let force_dot_t172 = 4.0 * force_dot_t171;
+                let force_dot_t173 = force_dot_t168 + force_dot_t172;
+                let force_dot_t174 = 0.001388888888888889 * force_dot_t173;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t174)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t175)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t210): (f64, f64) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t209): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_dot_t177 = rise_t82 * rise_t83;
+                let force_dot_t178 = rise_t82 * rise_t84;
+                let force_dot_t179 = 2.0 * force_dot_t178;
+                let force_dot_t180 = rise_t83 * force_dot_t177;
+                let force_dot_t181 = 4.0 * force_dot_t180;
+                let force_dot_t182 = force_dot_t179 + force_dot_t181;
+                let force_dot_t183 = -7.0 * rise_t81;
+                let force_dot_t184 = force_dot_t183 - rise_t87;
+                let force_dot_t185 = rise_t81 * force_dot_t184;
+                let force_dot_t186 = force_dot_t185 - rise_t89;
+                let force_dot_t187 = rise_t81 * force_dot_t186;
+                let force_dot_t188 = force_dot_t187 - rise_t91;
+                let force_dot_t189 = rise_t93 * force_dot_t182;
+                let force_dot_t190 = rise_t85 * force_dot_t188;
+                let force_dot_t191 = force_dot_t189 + force_dot_t190;
+                (sigma_t4, force_dot_t191)
+            } else {
+                let (sigma_t6, force_dot_t208): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t207): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let switch_18 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_18;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_dot_t192 = rise_t95 * rise_t96;
+                        let force_dot_t193 = rise_t95 * rise_t97;
+                        let force_dot_t194 = -2.0 * force_dot_t193;
+                        let force_dot_t195 = rise_t96 * force_dot_t192;
+                        let force_dot_t196 = -4.0 * force_dot_t195;
+                        let force_dot_t197 = force_dot_t194 + force_dot_t196;
+                        let force_dot_t198 = rise_t99 + rise_t100;
+                        let force_dot_t199 = switch_18 * force_dot_t198;
+                        let force_dot_t200 = rise_t102 + force_dot_t199;
+                        let force_dot_t201 = switch_18 * force_dot_t200;
+                        let force_dot_t202 = rise_t104 + force_dot_t201;
+                        let force_dot_t203 = rise_t106 * force_dot_t197;
+                        let force_dot_t204 = rise_t98 * force_dot_t202;
+                        let force_dot_t205 = force_dot_t203 + force_dot_t204;
+                        let force_dot_t206 = -force_dot_t205;
+                        (rise_8, force_dot_t206)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t207)
+                };
+                (sigma_t6, force_dot_t208)
+            };
+            (sigma_t7, force_dot_t209)
+        };
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t211 = thrust_t0 * thrust;
+        let force_dot_t212 = p_star[2][0] + force_dot_t211;
+        let force_dot_t213 = u_d_omega_t15 * force_dot_t212;
+        let force_dot_t214 = force_dot_t212 + force_dot_t213;
+        let force_dot_t215 = force_dot_t69 * force_dot_t212;
+        let force_dot_t216 = force_t0 - force_dot_t214;
+        let force_dot_t217 = force_dot_t103 * force_dot_t216;
+        let force_dot_t226: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t218 = psi_t1 * psi_t1;
+            let force_dot_t219 = psi_t4 * psi_t4;
+            let force_dot_t220 = force_t0 - force_dot_t212;
+            let force_dot_t221 = force_dot_t218 * force_dot_t220;
+            let force_dot_t222 = psi_t1 * force_dot_t213;
+            let force_dot_t223 = omega_5_excess * force_dot_t221;
+            let force_dot_t224 = force_dot_t222 + force_dot_t223;
+            let force_dot_t225 = force_dot_t219 * force_dot_t224;
+            force_dot_t225
+        };
+        let force_dot_t227 = params.k * force_dot_t226;
+        let force_dot_t228 = u_sigma * force_dot_t227;
+        let force_dot_t229 = force_dot_t104 + force_dot_t228;
+        let force_dot_t230 = force_dot_t105 * force_dot_t215;
+        let force_dot_t231 = force_t3 * force_dot_t229;
+        let force_dot_t232 = force_t2 * force_dot_t230;
+        let force_dot_t233 = force_dot_t231 + force_dot_t232;
+        let force_dot_t234 = force_dot_t217 + force_dot_t233;
+        let force_dot_t235 = u_d_sigma * force_dot_t212;
+        let force_dot_t236 = force_dot_t106 - force_dot_t235;
+        let force_dot_t237 = force_t0 * force_dot_t230;
+        let force_dot_t238 = force_t3 * force_dot_t236;
+        let force_dot_t239 = force_dot_t237 + force_dot_t238;
+        let force_dot_t240 = force_dot_t234 + force_dot_t239;
+        let force_dot_0 = p_star[3][0] - force_dot_t240;
+        let force_dot_t241 = force_t9 * force_t8;
+        let force_dot_t242 = force_t11 * force_t11;
+        let force_dot_t243 = e_v_1 * force_dot_t154;
+        let force_dot_t244 = r_1 * thrust;
+        let force_dot_t245 = force_dot_t244 - params.g;
+        let force_dot_t246 = force_dot_t245 - p_star[2][1];
+        let force_dot_t247 = u_d_omega_t31 * force_dot_t246;
+        let force_dot_t248 = force_dot_t246 + force_dot_t247;
+        let force_dot_t249 = force_dot_t176 * force_dot_t246;
+        let force_dot_t250 = force_t8 + force_dot_t248;
+        let force_dot_t251 = force_dot_t210 * force_dot_t250;
+        let force_dot_t261: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t252 = psi_t6 * psi_t6;
+            let force_dot_t253 = psi_t9 * psi_t9;
+            let force_dot_t254 = force_t8 + force_dot_t246;
+            let force_dot_t255 = force_dot_t252 * force_dot_t254;
+            let force_dot_t256 = psi_t6 * force_dot_t247;
+            let force_dot_t257 = omega_5_excess_2 * force_dot_t255;
+            let force_dot_t258 = force_dot_t256 - force_dot_t257;
+            let force_dot_t259 = force_dot_t253 * force_dot_t258;
+            let force_dot_t260 = -force_dot_t259;
+            force_dot_t260
+        };
+        let force_dot_t262 = params.k * force_dot_t261;
+        let force_dot_t263 = u_sigma_2 * force_dot_t262;
+        let force_dot_t264 = force_dot_t241 + force_dot_t263;
+        let force_dot_t265 = force_dot_t242 * force_dot_t249;
+        let force_dot_t266 = force_t11 * force_dot_t264;
+        let force_dot_t267 = force_t10 * force_dot_t265;
+        let force_dot_t268 = force_dot_t266 - force_dot_t267;
+        let force_dot_t269 = force_dot_t251 + force_dot_t268;
+        let force_dot_t270 = u_d_sigma_2 * force_dot_t246;
+        let force_dot_t271 = force_dot_t243 + force_dot_t270;
+        let force_dot_t272 = force_t8 * force_dot_t265;
+        let force_dot_t273 = force_t11 * force_dot_t271;
+        let force_dot_t274 = force_dot_t273 - force_dot_t272;
+        let force_dot_t275 = force_dot_t269 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Command<f32> {
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_1 = libm::cosf(state.theta);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let (u_sigma, u_d_sigma, force_dot_t46): (f32, f32, f32) = if e_p_0 < -1.5 {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f32, f32, f32) = if e_p_0
+                < -0.5
+            {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 4.0 * force_dot_t0;
+                let force_dot_t2 = rise_t3 + force_dot_t1;
+                let force_dot_t3 = 2.0 * force_dot_t2;
+                let force_dot_t4 = 2.0 * force_dot_t0;
+                let force_dot_t5 = 3.0 * rise_t3;
+                let force_dot_t6 = force_dot_t4 + force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t6;
+                let force_dot_t8 = force_dot_t3 + force_dot_t7;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t16 = rise_t12 * force_dot_t8;
+                let force_dot_t17 = force_dot_t15 + force_dot_t16;
+                let force_dot_t18 = rise_t4 * force_dot_t14;
+                let force_dot_t19 = force_dot_t15 + force_dot_t18;
+                let force_dot_t20 = force_dot_t17 + force_dot_t19;
+                (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f32, f32, f32) = if e_p_0
+                    <= 0.5
+                {
+                    (e_p_0, 1.0, 0.0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f32, f32, f32) = if e_p_0
+                        <= 1.5
+                    {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -4.0 * force_dot_t21;
+                        let force_dot_t23 = force_dot_t22 - rise_t16;
+                        let force_dot_t24 = -2.0 * force_dot_t23;
+                        let force_dot_t25 = -2.0 * force_dot_t21;
+                        let force_dot_t26 = -3.0 * rise_t16;
+                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t27;
+                        let force_dot_t29 = force_dot_t24 + force_dot_t28;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t37 = rise_t25 * force_dot_t29;
+                        let force_dot_t38 = force_dot_t36 + force_dot_t37;
+                        let force_dot_t39 = rise_t17 * force_dot_t35;
+                        let force_dot_t40 = force_dot_t36 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t38 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        (rise_2, u_d_sigma_t29, force_dot_t42)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t30, force_dot_t43)
+                };
+                (u_sigma_t2, u_d_sigma_t31, force_dot_t44)
+            };
+            (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
+        };
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let force_t0 = u_d_sigma * e_v_0;
+        let force_dot_t47 = e_v_0 * force_dot_t46;
+        let (omega_5_excess, u_d_omega_t15, force_dot_t69): (f32, f32, f32) = if e_v_0
+            < -1.0
+        {
+            let switch_8 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_8 * switch_8;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_dot_t48 = switch_8 * u_d_omega_t0;
+            let force_dot_t49 = 4.0 * force_dot_t48;
+            let force_dot_t50 = omega_5_excess_t1 + force_dot_t49;
+            let force_dot_t51 = 2.0 * force_dot_t50;
+            let force_dot_t52 = 2.0 * force_dot_t48;
+            let force_dot_t53 = 3.0 * omega_5_excess_t1;
+            let force_dot_t54 = force_dot_t52 + force_dot_t53;
+            let force_dot_t55 = 4.0 * force_dot_t54;
+            let force_dot_t56 = force_dot_t51 + force_dot_t55;
+            let force_dot_t57 = -0.0013888889 * force_dot_t56;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t57)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t68): (f32, f32, f32) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_9 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_9 * switch_9;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_dot_t58 = switch_9 * u_d_omega_t7;
+                let force_dot_t59 = 4.0 * force_dot_t58;
+                let force_dot_t60 = omega_5_excess_t5 + force_dot_t59;
+                let force_dot_t61 = 2.0 * force_dot_t60;
+                let force_dot_t62 = 2.0 * force_dot_t58;
+                let force_dot_t63 = 3.0 * omega_5_excess_t5;
+                let force_dot_t64 = force_dot_t62 + force_dot_t63;
+                let force_dot_t65 = 4.0 * force_dot_t64;
+                let force_dot_t66 = force_dot_t61 + force_dot_t65;
+                let force_dot_t67 = 0.0013888889 * force_dot_t66;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t67)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t68)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t1 = params.k * psi;
+        let force_t2 = u_sigma * force_t1;
+        let force_t3 = 1.0 / u_d_omega;
+        let force_t4 = force_t2 * force_t3;
+        let force_t5 = force_t3 * force_t0;
+        let (sigma, force_dot_t103): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t102): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                let force_dot_t70 = rise_t28 * rise_t29;
+                let force_dot_t71 = rise_t28 * rise_t30;
+                let force_dot_t72 = 2.0 * force_dot_t71;
+                let force_dot_t73 = rise_t29 * force_dot_t70;
+                let force_dot_t74 = 4.0 * force_dot_t73;
+                let force_dot_t75 = force_dot_t72 + force_dot_t74;
+                let force_dot_t76 = -7.0 * rise_t27;
+                let force_dot_t77 = force_dot_t76 - rise_t33;
+                let force_dot_t78 = rise_t27 * force_dot_t77;
+                let force_dot_t79 = force_dot_t78 - rise_t35;
+                let force_dot_t80 = rise_t27 * force_dot_t79;
+                let force_dot_t81 = force_dot_t80 - rise_t37;
+                let force_dot_t82 = rise_t39 * force_dot_t75;
+                let force_dot_t83 = rise_t31 * force_dot_t81;
+                let force_dot_t84 = force_dot_t82 + force_dot_t83;
+                (sigma_t0, force_dot_t84)
+            } else {
+                let (sigma_t2, force_dot_t101): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t100): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t85 = rise_t41 * rise_t42;
+                        let force_dot_t86 = rise_t41 * rise_t43;
+                        let force_dot_t87 = -2.0 * force_dot_t86;
+                        let force_dot_t88 = rise_t42 * force_dot_t85;
+                        let force_dot_t89 = -4.0 * force_dot_t88;
+                        let force_dot_t90 = force_dot_t87 + force_dot_t89;
+                        let force_dot_t91 = rise_t45 + rise_t46;
+                        let force_dot_t92 = switch_12 * force_dot_t91;
+                        let force_dot_t93 = rise_t48 + force_dot_t92;
+                        let force_dot_t94 = switch_12 * force_dot_t93;
+                        let force_dot_t95 = rise_t50 + force_dot_t94;
+                        let force_dot_t96 = rise_t52 * force_dot_t90;
+                        let force_dot_t97 = rise_t44 * force_dot_t95;
+                        let force_dot_t98 = force_dot_t96 + force_dot_t97;
+                        let force_dot_t99 = -force_dot_t98;
+                        (rise_4, force_dot_t99)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t100)
+                };
+                (sigma_t2, force_dot_t101)
+            };
+            (sigma_t3, force_dot_t102)
+        };
+        let force_t6 = sigma + force_t4;
+        let force_t7 = force_t6 + force_t5;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_star_t0 = force_0 * force_0;
+        let force_dot_t104 = force_t1 * force_t0;
+        let force_dot_t105 = force_t3 * force_t3;
+        let force_dot_t106 = e_v_0 * force_dot_t47;
+        let (u_sigma_2, u_d_sigma_2, force_dot_t153): (f32, f32, f32) = if e_p_1 < -1.5 {
+            (-1.0, 0.0, 0.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t152): (f32, f32, f32) = if e_p_1
+                < -0.5
+            {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let force_dot_t107 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t108 = 4.0 * force_dot_t107;
+                let force_dot_t109 = rise_t57 + force_dot_t108;
+                let force_dot_t110 = 2.0 * force_dot_t109;
+                let force_dot_t111 = 2.0 * force_dot_t107;
+                let force_dot_t112 = 3.0 * rise_t57;
+                let force_dot_t113 = force_dot_t111 + force_dot_t112;
+                let force_dot_t114 = 4.0 * force_dot_t113;
+                let force_dot_t115 = force_dot_t110 + force_dot_t114;
+                let force_dot_t116 = 14.0 * rise_t54;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t40;
+                let force_dot_t118 = force_dot_t117 - u_d_sigma_t40;
+                let force_dot_t119 = rise_t54 * force_dot_t118;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t42;
+                let force_dot_t121 = force_dot_t120 - u_d_sigma_t42;
+                let force_dot_t122 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t123 = rise_t66 * force_dot_t115;
+                let force_dot_t124 = force_dot_t122 + force_dot_t123;
+                let force_dot_t125 = rise_t58 * force_dot_t121;
+                let force_dot_t126 = force_dot_t122 + force_dot_t125;
+                let force_dot_t127 = force_dot_t124 + force_dot_t126;
+                (u_sigma_t4, u_d_sigma_t47, force_dot_t127)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t151): (f32, f32, f32) = if e_p_1
+                    <= 0.5
+                {
+                    (e_p_1, 1.0, 0.0)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t150): (f32, f32, f32) = if e_p_1
+                        <= 1.5
+                    {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let force_dot_t128 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t129 = -4.0 * force_dot_t128;
+                        let force_dot_t130 = force_dot_t129 - rise_t70;
+                        let force_dot_t131 = -2.0 * force_dot_t130;
+                        let force_dot_t132 = -2.0 * force_dot_t128;
+                        let force_dot_t133 = -3.0 * rise_t70;
+                        let force_dot_t134 = force_dot_t132 + force_dot_t133;
+                        let force_dot_t135 = -4.0 * force_dot_t134;
+                        let force_dot_t136 = force_dot_t131 + force_dot_t135;
+                        let force_dot_t137 = 14.0 * switch_6;
+                        let force_dot_t138 = u_d_sigma_t54 + force_dot_t137;
+                        let force_dot_t139 = u_d_sigma_t54 + force_dot_t138;
+                        let force_dot_t140 = switch_6 * force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t56 + force_dot_t140;
+                        let force_dot_t142 = u_d_sigma_t56 + force_dot_t141;
+                        let force_dot_t143 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t144 = rise_t79 * force_dot_t136;
+                        let force_dot_t145 = force_dot_t143 + force_dot_t144;
+                        let force_dot_t146 = rise_t71 * force_dot_t142;
+                        let force_dot_t147 = force_dot_t143 + force_dot_t146;
+                        let force_dot_t148 = force_dot_t145 + force_dot_t147;
+                        let force_dot_t149 = -force_dot_t148;
+                        (rise_6, u_d_sigma_t62, force_dot_t149)
+                    } else {
+                        (1.0, 0.0, 0.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, force_dot_t150)
+                };
+                (u_sigma_t6, u_d_sigma_t64, force_dot_t151)
+            };
+            (u_sigma_t7, u_d_sigma_t65, force_dot_t152)
+        };
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let force_dot_t154 = e_v_1 * force_dot_t153;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t176): (f32, f32, f32) = if e_v_1
+            < -1.0
+        {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_dot_t155 = switch_14 * u_d_omega_t16;
+            let force_dot_t156 = 4.0 * force_dot_t155;
+            let force_dot_t157 = omega_5_excess_t10 + force_dot_t156;
+            let force_dot_t158 = 2.0 * force_dot_t157;
+            let force_dot_t159 = 2.0 * force_dot_t155;
+            let force_dot_t160 = 3.0 * omega_5_excess_t10;
+            let force_dot_t161 = force_dot_t159 + force_dot_t160;
+            let force_dot_t162 = 4.0 * force_dot_t161;
+            let force_dot_t163 = force_dot_t158 + force_dot_t162;
+            let force_dot_t164 = -0.0013888889 * force_dot_t163;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t164)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t175): (f32, f32, f32) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_dot_t165 = switch_15 * u_d_omega_t23;
+                let force_dot_t166 = 4.0 * force_dot_t165;
+                let force_dot_t167 = omega_5_excess_t14 + force_dot_t166;
+                let force_dot_t168 = 2.0 * force_dot_t167;
+                let force_dot_t169 = 2.0 * force_dot_t165;
+                let force_dot_t170 = 3.0 * omega_5_excess_t14;
+                let force_dot_t171 = force_dot_t169 + force_dot_t170;
+                let force_dot_t172 = 4.0 * force_dot_t171;
+                let force_dot_t173 = force_dot_t168 + force_dot_t172;
+                let force_dot_t174 = 0.0013888889 * force_dot_t173;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t174)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t175)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t7 = omega_5_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let force_t9 = params.k * psi_2;
+        let force_t10 = u_sigma_2 * force_t9;
+        let force_t11 = 1.0 / u_d_omega_2;
+        let force_t12 = force_t10 * force_t11;
+        let force_t13 = force_t11 * force_t8;
+        let (sigma_2, force_dot_t210): (f32, f32) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t209): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let rise_t81 = -0.5 - lyapunov_z_2;
+                let rise_t82 = 1.0 - rise_t81;
+                let rise_t83 = rise_t82 * rise_t82;
+                let rise_t84 = rise_t83 * rise_t83;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
+                let force_dot_t177 = rise_t82 * rise_t83;
+                let force_dot_t178 = rise_t82 * rise_t84;
+                let force_dot_t179 = 2.0 * force_dot_t178;
+                let force_dot_t180 = rise_t83 * force_dot_t177;
+                let force_dot_t181 = 4.0 * force_dot_t180;
+                let force_dot_t182 = force_dot_t179 + force_dot_t181;
+                let force_dot_t183 = -7.0 * rise_t81;
+                let force_dot_t184 = force_dot_t183 - rise_t87;
+                let force_dot_t185 = rise_t81 * force_dot_t184;
+                let force_dot_t186 = force_dot_t185 - rise_t89;
+                let force_dot_t187 = rise_t81 * force_dot_t186;
+                let force_dot_t188 = force_dot_t187 - rise_t91;
+                let force_dot_t189 = rise_t93 * force_dot_t182;
+                let force_dot_t190 = rise_t85 * force_dot_t188;
+                let force_dot_t191 = force_dot_t189 + force_dot_t190;
+                (sigma_t4, force_dot_t191)
+            } else {
+                let (sigma_t6, force_dot_t208): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t207): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let switch_18 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_18;
+                        let rise_t96 = rise_t95 * rise_t95;
+                        let rise_t97 = rise_t96 * rise_t96;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let rise_t107 = rise_t98 * rise_t106;
+                        let rise_8 = 1.0 - rise_t107;
+                        let force_dot_t192 = rise_t95 * rise_t96;
+                        let force_dot_t193 = rise_t95 * rise_t97;
+                        let force_dot_t194 = -2.0 * force_dot_t193;
+                        let force_dot_t195 = rise_t96 * force_dot_t192;
+                        let force_dot_t196 = -4.0 * force_dot_t195;
+                        let force_dot_t197 = force_dot_t194 + force_dot_t196;
+                        let force_dot_t198 = rise_t99 + rise_t100;
+                        let force_dot_t199 = switch_18 * force_dot_t198;
+                        let force_dot_t200 = rise_t102 + force_dot_t199;
+                        let force_dot_t201 = switch_18 * force_dot_t200;
+                        let force_dot_t202 = rise_t104 + force_dot_t201;
+                        let force_dot_t203 = rise_t106 * force_dot_t197;
+                        let force_dot_t204 = rise_t98 * force_dot_t202;
+                        let force_dot_t205 = force_dot_t203 + force_dot_t204;
+                        let force_dot_t206 = -force_dot_t205;
+                        (rise_8, force_dot_t206)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t207)
+                };
+                (sigma_t6, force_dot_t208)
+            };
+            (sigma_t7, force_dot_t209)
+        };
+        let force_t14 = sigma_2 + force_t12;
+        let force_t15 = force_t14 + force_t13;
+        let force_t16 = params.g - force_t15;
+        let force_1 = p_star[2][1] + force_t16;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_0 = force_0 * r_star_t4;
+        let r_star_1 = force_1 * r_star_t4;
+        let force_dot_t211 = thrust_t0 * thrust;
+        let force_dot_t212 = p_star[2][0] + force_dot_t211;
+        let force_dot_t213 = u_d_omega_t15 * force_dot_t212;
+        let force_dot_t214 = force_dot_t212 + force_dot_t213;
+        let force_dot_t215 = force_dot_t69 * force_dot_t212;
+        let force_dot_t216 = force_t0 - force_dot_t214;
+        let force_dot_t217 = force_dot_t103 * force_dot_t216;
+        let force_dot_t226: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t218 = psi_t1 * psi_t1;
+            let force_dot_t219 = psi_t4 * psi_t4;
+            let force_dot_t220 = force_t0 - force_dot_t212;
+            let force_dot_t221 = force_dot_t218 * force_dot_t220;
+            let force_dot_t222 = psi_t1 * force_dot_t213;
+            let force_dot_t223 = omega_5_excess * force_dot_t221;
+            let force_dot_t224 = force_dot_t222 + force_dot_t223;
+            let force_dot_t225 = force_dot_t219 * force_dot_t224;
+            force_dot_t225
+        };
+        let force_dot_t227 = params.k * force_dot_t226;
+        let force_dot_t228 = u_sigma * force_dot_t227;
+        let force_dot_t229 = force_dot_t104 + force_dot_t228;
+        let force_dot_t230 = force_dot_t105 * force_dot_t215;
+        let force_dot_t231 = force_t3 * force_dot_t229;
+        let force_dot_t232 = force_t2 * force_dot_t230;
+        let force_dot_t233 = force_dot_t231 + force_dot_t232;
+        let force_dot_t234 = force_dot_t217 + force_dot_t233;
+        let force_dot_t235 = u_d_sigma * force_dot_t212;
+        let force_dot_t236 = force_dot_t106 - force_dot_t235;
+        let force_dot_t237 = force_t0 * force_dot_t230;
+        let force_dot_t238 = force_t3 * force_dot_t236;
+        let force_dot_t239 = force_dot_t237 + force_dot_t238;
+        let force_dot_t240 = force_dot_t234 + force_dot_t239;
+        let force_dot_0 = p_star[3][0] - force_dot_t240;
+        let force_dot_t241 = force_t9 * force_t8;
+        let force_dot_t242 = force_t11 * force_t11;
+        let force_dot_t243 = e_v_1 * force_dot_t154;
+        let force_dot_t244 = r_1 * thrust;
+        let force_dot_t245 = force_dot_t244 - params.g;
+        let force_dot_t246 = force_dot_t245 - p_star[2][1];
+        let force_dot_t247 = u_d_omega_t31 * force_dot_t246;
+        let force_dot_t248 = force_dot_t246 + force_dot_t247;
+        let force_dot_t249 = force_dot_t176 * force_dot_t246;
+        let force_dot_t250 = force_t8 + force_dot_t248;
+        let force_dot_t251 = force_dot_t210 * force_dot_t250;
+        let force_dot_t261: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t252 = psi_t6 * psi_t6;
+            let force_dot_t253 = psi_t9 * psi_t9;
+            let force_dot_t254 = force_t8 + force_dot_t246;
+            let force_dot_t255 = force_dot_t252 * force_dot_t254;
+            let force_dot_t256 = psi_t6 * force_dot_t247;
+            let force_dot_t257 = omega_5_excess_2 * force_dot_t255;
+            let force_dot_t258 = force_dot_t256 - force_dot_t257;
+            let force_dot_t259 = force_dot_t253 * force_dot_t258;
+            let force_dot_t260 = -force_dot_t259;
+            force_dot_t260
+        };
+        let force_dot_t262 = params.k * force_dot_t261;
+        let force_dot_t263 = u_sigma_2 * force_dot_t262;
+        let force_dot_t264 = force_dot_t241 + force_dot_t263;
+        let force_dot_t265 = force_dot_t242 * force_dot_t249;
+        let force_dot_t266 = force_t11 * force_dot_t264;
+        let force_dot_t267 = force_t10 * force_dot_t265;
+        let force_dot_t268 = force_dot_t266 - force_dot_t267;
+        let force_dot_t269 = force_dot_t251 + force_dot_t268;
+        let force_dot_t270 = u_d_sigma_2 * force_dot_t246;
+        let force_dot_t271 = force_dot_t243 + force_dot_t270;
+        let force_dot_t272 = force_t8 * force_dot_t265;
+        let force_dot_t273 = force_t11 * force_dot_t271;
+        let force_dot_t274 = force_dot_t273 - force_dot_t272;
+        let force_dot_t275 = force_dot_t269 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let r_star_dot_t0 = r_star_t4 * r_star_t4;
+        let r_star_dot_t1 = force_0 * force_dot_0;
+        let r_star_dot_t2 = force_1 * force_dot_1;
+        let r_star_dot_t3 = r_star_dot_t1 + r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_dot_t3;
+        let r_star_dot_t5 = r_star_dot_t0 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let omega_t0 = r_1 * r_star_0;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let omega_t4 = r_star_0 * r_star_dot_1;
+        let omega_t5 = r_star_1 * r_star_dot_0;
+        let omega_t6 = omega_t5 - omega_t4;
+        let omega_t7 = omega_t3 + omega_t6;
+        let omega_t8 = r_star_t3 / params.w;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t11 = omega_t9 + omega_t10;
+        let omega_t12 = omega_t8 * omega_t11;
+        let omega = omega_t12 - omega_t7;
+        Command { thrust, omega }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 20;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> [f64; 20] {
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let switch_2 = e_p_0 - 0.5;
+        let u_sigma: f64 = if e_p_0 < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t3: f64 = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = 1.0 - rise_t0;
+                let rise_t2 = rise_t1 * rise_t1;
+                let rise_t3 = rise_t2 * rise_t2;
+                let rise_t4 = rise_t2 * rise_t3;
+                let rise_t5 = 7.0 * rise_t0;
+                let rise_t6 = 7.0 + rise_t5;
+                let rise_t7 = rise_t0 * rise_t6;
+                let rise_t8 = 4.5 + rise_t7;
+                let rise_t9 = rise_t0 * rise_t8;
+                let rise_t10 = 2.0 + rise_t9;
+                let rise_t11 = rise_t0 * rise_t10;
+                let rise_t12 = 0.5 + rise_t11;
+                let rise_t13 = rise_t4 * rise_t12;
+                let rise = 1.0 - rise_t13;
+                let u_sigma_t0 = -rise;
+                u_sigma_t0
+            } else {
+                let u_sigma_t2: f64 = if e_p_0 <= 0.5 {
+                    e_p_0
+                } else {
+                    let u_sigma_t1: f64 = if e_p_0 <= 1.5 {
+                        let rise_t14 = 1.0 - switch_2;
+                        let rise_t15 = rise_t14 * rise_t14;
+                        let rise_t16 = rise_t15 * rise_t15;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let rise_2 = 1.0 - rise_t26;
+                        rise_2
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t1
+                };
+                u_sigma_t2
+            };
+            u_sigma_t3
+        };
+        let switch_6 = e_p_1 - 0.5;
+        let u_sigma_2: f64 = if e_p_1 < -1.5 {
+            -1.0
+        } else {
+            let u_sigma_t7: f64 = if e_p_1 < -0.5 {
+                let rise_t27 = -0.5 - e_p_1;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let u_sigma_t4 = -rise_3;
+                u_sigma_t4
+            } else {
+                let u_sigma_t6: f64 = if e_p_1 <= 0.5 {
+                    e_p_1
+                } else {
+                    let u_sigma_t5: f64 = if e_p_1 <= 1.5 {
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_6;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_6 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_6 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_6 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        rise_4
+                    } else {
+                        1.0
+                    };
+                    u_sigma_t5
+                };
+                u_sigma_t6
+            };
+            u_sigma_t7
+        };
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let switch_8 = 1.0 + e_v_0;
+        let switch_9 = e_v_0 - 1.0;
+        let omega_5_excess: f64 = if e_v_0 < -1.0 {
+            let omega_5_excess_t0 = switch_8 * switch_8;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            omega_5_excess_t3
+        } else {
+            let omega_5_excess_t8: f64 = if e_v_0 <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t4 = switch_9 * switch_9;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                omega_5_excess_t7
+            };
+            omega_5_excess_t8
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
+        let switch_12 = lyapunov_z - 0.5;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let switch_14 = 1.0 + e_v_1;
+        let switch_15 = e_v_1 - 1.0;
+        let omega_5_excess_2: f64 = if e_v_1 < -1.0 {
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            omega_5_excess_t12
+        } else {
+            let omega_5_excess_t17: f64 = if e_v_1 <= 1.0 {
+                0.0
+            } else {
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                omega_5_excess_t16
+            };
+            omega_5_excess_t17
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let switch_18 = lyapunov_z_2 - 0.5;
+        let switch_0 = e_p_0 + 1.5;
+        let switch_1 = e_p_0 + 0.5;
+        let switch_3 = e_p_0 - 1.5;
+        let switch_4 = e_p_1 + 1.5;
+        let switch_5 = e_p_1 + 0.5;
+        let switch_7 = e_p_1 - 1.5;
+        let switch_10 = 1.5 + lyapunov_z;
+        let switch_11 = 0.5 + lyapunov_z;
+        let switch_13 = lyapunov_z - 1.5;
+        let switch_16 = 1.5 + lyapunov_z_2;
+        let switch_17 = 0.5 + lyapunov_z_2;
+        let switch_19 = lyapunov_z_2 - 1.5;
+        [
+            switch_0,
+            switch_1,
+            switch_2,
+            switch_3,
+            switch_4,
+            switch_5,
+            switch_6,
+            switch_7,
+            switch_8,
+            switch_9,
+            switch_10,
+            switch_11,
+            switch_12,
+            switch_13,
+            switch_14,
+            switch_15,
+            switch_16,
+            switch_17,
+            switch_18,
+            switch_19,
         ]
     }
 }

@@ -63,16 +63,24 @@ pub enum Shaping {
     Smooth,
     /// `c3`: A C³ piecewise-polynomial σ = ρ with the thesis's shape: identity on [−½, ½], ±1 beyond ±3/2; between, with t = |s| − ½, σ = ½ + t − (5/2)t⁴ + 3t⁵ − t⁶, whose derivative (1 − t)³(6t² + 3t + 1) is non-negative. Continuous to the third derivative, so the load's τ (which uses σ‴) is continuous.
     C3,
+    /// `c5`: A C⁵ set: σ = ρ identity on [−½, ½], ±1 beyond ±3/2, and Ω = Ω₅, so σ, ρ and Ω are all continuous to the fifth derivative. Between ±½ and ±3/2, with t = |s| − ½, σ′ = (1 − t)⁵(1 + 5t + 15t² + 35t³ + 70t⁴) (that is 1 − I_t(5, 5), the regularized incomplete beta function: decreasing from 1 to 0, with ∫₀¹σ′ = ½), so σ rises monotonically from ½ to 1 and its derivatives up to σ⁽⁵⁾ vanish at both joins. For chains that use σ, ρ and Ω to the fifth derivative (U⃛ and U⁗ of the load chain); the load's τ needs only the third.
+    C5,
 }
 impl Shaping {
     /// Every module, in declaration order.
-    pub const ALL: [Shaping; 3] = [Shaping::Thesis, Shaping::Smooth, Shaping::C3];
+    pub const ALL: [Shaping; 4] = [
+        Shaping::Thesis,
+        Shaping::Smooth,
+        Shaping::C3,
+        Shaping::C5,
+    ];
     /// The module's name in the derivation files.
     pub const fn name(self) -> &'static str {
         match self {
             Shaping::Thesis => "thesis",
             Shaping::Smooth => "smooth",
             Shaping::C3 => "c3",
+            Shaping::C5 => "c5",
         }
     }
     /// The module's doc comment.
@@ -87,6 +95,9 @@ impl Shaping {
             Shaping::C3 => {
                 "A C³ piecewise-polynomial σ = ρ with the thesis's shape: identity on [−½, ½], ±1 beyond ±3/2; between, with t = |s| − ½, σ = ½ + t − (5/2)t⁴ + 3t⁵ − t⁶, whose derivative (1 − t)³(6t² + 3t + 1) is non-negative. Continuous to the third derivative, so the load's τ (which uses σ‴) is continuous."
             }
+            Shaping::C5 => {
+                "A C⁵ set: σ = ρ identity on [−½, ½], ±1 beyond ±3/2, and Ω = Ω₅, so σ, ρ and Ω are all continuous to the fifth derivative. Between ±½ and ±3/2, with t = |s| − ½, σ′ = (1 − t)⁵(1 + 5t + 15t² + 35t³ + 70t⁴) (that is 1 − I_t(5, 5), the regularized incomplete beta function: decreasing from 1 to 0, with ∫₀¹σ′ = ½), so σ rises monotonically from ½ to 1 and its derivatives up to σ⁽⁵⁾ vanish at both joins. For chains that use σ, ρ and Ω to the fifth derivative (U\u{20db} and U⁗ of the load chain); the load's τ needs only the third."
+            }
         }
     }
     /// The module of that name.
@@ -95,6 +106,7 @@ impl Shaping {
             "thesis" => Some(Shaping::Thesis),
             "smooth" => Some(Shaping::Smooth),
             "c3" => Some(Shaping::C3),
+            "c5" => Some(Shaping::C5),
             _ => None,
         }
     }
@@ -117,8 +129,14 @@ pub mod breakpoints {
     pub const C3_SIGMA_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
     /// `c3::sigma_int`: piecewise in `s`, its branches meet at these values.
     pub const C3_SIGMA_INT_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// `c5::sigma`: piecewise in `s`, its branches meet at these values.
+    pub const C5_SIGMA_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
+    /// `c5::sigma_int`: piecewise in `s`, its branches meet at these values.
+    pub const C5_SIGMA_INT_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
     /// `omega_1_excess`: piecewise in `s`, its branches meet at these values.
     pub const OMEGA_1_EXCESS_S: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];
+    /// `omega_5_excess`: piecewise in `s`, its branches meet at these values.
+    pub const OMEGA_5_EXCESS_S: [f64; 2] = [-1.0, 1.0];
     /// `thesis::sigma`: piecewise in `s`, its branches meet at these values.
     pub const THESIS_SIGMA_S: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
     /// `thesis::sigma_int`: piecewise in `s`, its branches meet at these values.
@@ -128,7 +146,10 @@ pub mod breakpoints {
         ("bounded::psi", "v", &BOUNDED_PSI_V),
         ("c3::sigma", "s", &C3_SIGMA_S),
         ("c3::sigma_int", "s", &C3_SIGMA_INT_S),
+        ("c5::sigma", "s", &C5_SIGMA_S),
+        ("c5::sigma_int", "s", &C5_SIGMA_INT_S),
         ("omega_1_excess", "s", &OMEGA_1_EXCESS_S),
+        ("omega_5_excess", "s", &OMEGA_5_EXCESS_S),
         ("thesis::sigma", "s", &THESIS_SIGMA_S),
         ("thesis::sigma_int", "s", &THESIS_SIGMA_INT_S),
     ];
