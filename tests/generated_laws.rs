@@ -13,7 +13,8 @@
 //! 4. V > 0 and L_fV < 0 away from the origin, and the generator's dt(V) equal to the thesis's
 //!    closed form of L_fV;
 //! 5. the `f32` code against the `f64` code (deviations are printed: `--nocapture`);
-//! 6. agreement with the hand-written reference `slung_reference::hand`.
+//! 6. agreement with the hand-written reference `slung_reference::hand` (for the sets it has:
+//!    thesis, smooth, c3; it refuses c5 by design, so those checks iterate its own sets).
 //!
 //! Summaries are printed with `println!`; run `cargo test --test generated_laws -- --nocapture`
 //! to see them. Every check collects its failures and panics at the end with the first few, so a
@@ -56,6 +57,11 @@ const FD_STEP: f64 = 1e-6;
 const NEAR: f64 = 1e-6;
 /// …with this step, so that the stencil stays on one side.
 const NEAR_STEP: f64 = 1e-7;
+/// Distance from a breakpoint, and step, of the shaping functions' one-sided differences: the
+/// c5 σ⁗ (a sum of terms of about 10³ that cancel to 10⁻⁸ next to ±½) is evaluated to about
+/// 1e-12 absolute, which a step of 1e-7 would turn into 5e-6 (the law checks keep [`NEAR`]).
+const SHAPE_NEAR: f64 = 1e-5;
+const SHAPE_NEAR_STEP: f64 = 1e-6;
 /// Distance from a breakpoint at which left and right limits are compared.
 const LIMIT: f64 = 1e-9;
 /// Tolerance of the continuity checks (scaled by max(1, |value|)).
@@ -76,6 +82,29 @@ fn m_bound() -> f64 {
     2.0 * r39 / (26.0 - 3.0 * r39)
 }
 
+/// Where |s/Ω₅′(s)| is largest (s > 0), Ω₅′ = 1 + (s − 1)⁵/120 for s > 1: d/ds (s/Ω₅′) = 0
+/// is 120 − 4x⁵ − 5x⁴ = 0 with x = s − 1 (one positive root, found by bisection on [1, 2]).
+fn m5_point() -> f64 {
+    let f = |x: f64| 4.0 * x.powi(5) + 5.0 * x.powi(4) - 120.0;
+    let (mut lo, mut hi) = (1.0, 2.0);
+    assert!(f(lo) < 0.0 && f(hi) > 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    1.0 + 0.5 * (lo + hi)
+}
+
+/// M₅ = max |s/Ω₅′(s)| = s/(1 + (s − 1)⁵/120) at [`m5_point`], ≈ 2.4197.
+fn m5_bound() -> f64 {
+    let s = m5_point();
+    s / (1.0 + (s - 1.0).powi(5) / 120.0)
+}
+
 // ---------------------------------------------------------------------------------------------
 // The shaping sets, behind one type.
 // ---------------------------------------------------------------------------------------------
@@ -86,9 +115,10 @@ enum Set {
     Thesis,
     Smooth,
     C3,
+    C5,
 }
 
-const SETS: [Set; 3] = [Set::Thesis, Set::Smooth, Set::C3];
+const SETS: [Set; 4] = [Set::Thesis, Set::Smooth, Set::C3, Set::C5];
 
 /// All outputs of `shaping_functions::<set>::eval`, widened to `f64`.
 #[derive(Clone, Copy, Debug)]
@@ -97,14 +127,21 @@ struct Shape {
     d_sigma: f64,
     d2_sigma: f64,
     d3_sigma: f64,
+    d4_sigma: f64,
+    d5_sigma: f64,
     sigma_int: f64,
     rho: f64,
     d_rho: f64,
     d2_rho: f64,
+    d3_rho: f64,
+    d4_rho: f64,
+    d5_rho: f64,
     omega: f64,
     d_omega: f64,
     d2_omega: f64,
     d3_omega: f64,
+    d4_omega: f64,
+    d5_omega: f64,
 }
 
 /// Copies a generated `Outputs<f64>` or `Outputs<f32>` into a [`Shape`].
@@ -116,34 +153,48 @@ macro_rules! shape_of {
             d_sigma: f64::from(o.d_sigma),
             d2_sigma: f64::from(o.d2_sigma),
             d3_sigma: f64::from(o.d3_sigma),
+            d4_sigma: f64::from(o.d4_sigma),
+            d5_sigma: f64::from(o.d5_sigma),
             sigma_int: f64::from(o.sigma_int),
             rho: f64::from(o.rho),
             d_rho: f64::from(o.d_rho),
             d2_rho: f64::from(o.d2_rho),
+            d3_rho: f64::from(o.d3_rho),
+            d4_rho: f64::from(o.d4_rho),
+            d5_rho: f64::from(o.d5_rho),
             omega: f64::from(o.omega),
             d_omega: f64::from(o.d_omega),
             d2_omega: f64::from(o.d2_omega),
             d3_omega: f64::from(o.d3_omega),
+            d4_omega: f64::from(o.d4_omega),
+            d5_omega: f64::from(o.d5_omega),
         }
     }};
 }
 
 impl Shape {
     /// (name, value) of every output, for the output-by-output comparisons.
-    fn named(&self) -> [(&'static str, f64); 12] {
+    fn named(&self) -> [(&'static str, f64); 19] {
         [
             ("sigma", self.sigma),
             ("d_sigma", self.d_sigma),
             ("d2_sigma", self.d2_sigma),
             ("d3_sigma", self.d3_sigma),
+            ("d4_sigma", self.d4_sigma),
+            ("d5_sigma", self.d5_sigma),
             ("sigma_int", self.sigma_int),
             ("rho", self.rho),
             ("d_rho", self.d_rho),
             ("d2_rho", self.d2_rho),
+            ("d3_rho", self.d3_rho),
+            ("d4_rho", self.d4_rho),
+            ("d5_rho", self.d5_rho),
             ("omega", self.omega),
             ("d_omega", self.d_omega),
             ("d2_omega", self.d2_omega),
             ("d3_omega", self.d3_omega),
+            ("d4_omega", self.d4_omega),
+            ("d5_omega", self.d5_omega),
         ]
     }
 }
@@ -154,6 +205,7 @@ impl Set {
             Set::Thesis => "thesis",
             Set::Smooth => "smooth",
             Set::C3 => "c3",
+            Set::C5 => "c5",
         }
     }
 
@@ -162,6 +214,7 @@ impl Set {
             Set::Thesis => shape_of!(sf::thesis::eval(&sf::thesis::State { s })),
             Set::Smooth => shape_of!(sf::smooth::eval(&sf::smooth::State { s })),
             Set::C3 => shape_of!(sf::c3::eval(&sf::c3::State { s })),
+            Set::C5 => shape_of!(sf::c5::eval(&sf::c5::State { s })),
         }
     }
 
@@ -170,15 +223,35 @@ impl Set {
             Set::Thesis => shape_of!(sf::thesis::eval_f32(&sf::thesis::State { s })),
             Set::Smooth => shape_of!(sf::smooth::eval_f32(&sf::smooth::State { s })),
             Set::C3 => shape_of!(sf::c3::eval_f32(&sf::c3::State { s })),
+            Set::C5 => shape_of!(sf::c5::eval_f32(&sf::c5::State { s })),
         }
     }
 
-    /// The same set in the hand-written reference.
-    fn hand(self) -> Shaping {
+    /// The same set in the hand-written reference, which implements the thesis's sets only.
+    fn hand(self) -> Option<Shaping> {
+        Shaping::from_name(self.name())
+    }
+
+    /// Ω(v) + σ(p), from the generated shaping functions: the argument of ρ in u, and Ψ's
+    /// denominator for |v| > 1.
+    fn z(self, p: f64, v: f64) -> f64 {
+        self.eval(v).omega + self.eval(p).sigma
+    }
+
+    /// n of the set's Ω: Ω(s) = s ± (|s| − 1)ⁿ/n! just beyond ±1 (Ω₁: 4, Ω₅: 6).
+    fn omega_order(self) -> i32 {
         match self {
-            Set::Thesis => Shaping::Thesis,
-            Set::Smooth => Shaping::Smooth,
-            Set::C3 => Shaping::C3,
+            Set::C5 => 6,
+            _ => 4,
+        }
+    }
+
+    /// The bound of |u| of §4.1, ρ̄ + kδ + Mσ̄′ = 1 + k + M with M = max |s/Ω′(s)|: of Ω₁
+    /// (ERRATA item 2) or of Ω₅ ([`m5_bound`]).
+    fn m(self) -> f64 {
+        match self {
+            Set::C5 => m5_bound(),
+            _ => m_bound(),
         }
     }
 
@@ -187,7 +260,7 @@ impl Set {
     fn sigma_piece(self, s: f64) -> u8 {
         match self {
             Set::Smooth => 0,
-            Set::Thesis | Set::C3 => piece(s, 1.5, 0.5),
+            Set::Thesis | Set::C3 | Set::C5 => piece(s, 1.5, 0.5),
         }
     }
 }
@@ -244,6 +317,16 @@ fn shape_chains() -> Vec<ShapeChain> {
             df: |o| o.d3_sigma,
         },
         ShapeChain {
+            name: "d3_sigma' = d4_sigma",
+            f: |o| o.d3_sigma,
+            df: |o| o.d4_sigma,
+        },
+        ShapeChain {
+            name: "d4_sigma' = d5_sigma",
+            f: |o| o.d4_sigma,
+            df: |o| o.d5_sigma,
+        },
+        ShapeChain {
             name: "rho' = d_rho",
             f: |o| o.rho,
             df: |o| o.d_rho,
@@ -252,6 +335,21 @@ fn shape_chains() -> Vec<ShapeChain> {
             name: "d_rho' = d2_rho",
             f: |o| o.d_rho,
             df: |o| o.d2_rho,
+        },
+        ShapeChain {
+            name: "d2_rho' = d3_rho",
+            f: |o| o.d2_rho,
+            df: |o| o.d3_rho,
+        },
+        ShapeChain {
+            name: "d3_rho' = d4_rho",
+            f: |o| o.d3_rho,
+            df: |o| o.d4_rho,
+        },
+        ShapeChain {
+            name: "d4_rho' = d5_rho",
+            f: |o| o.d4_rho,
+            df: |o| o.d5_rho,
         },
         ShapeChain {
             name: "omega' = d_omega",
@@ -267,6 +365,16 @@ fn shape_chains() -> Vec<ShapeChain> {
             name: "d2_omega' = d3_omega",
             f: |o| o.d2_omega,
             df: |o| o.d3_omega,
+        },
+        ShapeChain {
+            name: "d3_omega' = d4_omega",
+            f: |o| o.d3_omega,
+            df: |o| o.d4_omega,
+        },
+        ShapeChain {
+            name: "d4_omega' = d5_omega",
+            f: |o| o.d4_omega,
+            df: |o| o.d5_omega,
         },
     ]
 }
@@ -295,12 +403,13 @@ enum Kind {
     Bounded(Set),
 }
 
-const KINDS: [Kind; 5] = [
+const KINDS: [Kind; 6] = [
     Kind::Linear,
     Kind::Rule2,
     Kind::Bounded(Set::Thesis),
     Kind::Bounded(Set::Smooth),
     Kind::Bounded(Set::C3),
+    Kind::Bounded(Set::C5),
 ];
 
 impl Kind {
@@ -311,6 +420,7 @@ impl Kind {
             Kind::Bounded(Set::Thesis) => "bounded_thesis",
             Kind::Bounded(Set::Smooth) => "bounded_smooth",
             Kind::Bounded(Set::C3) => "bounded_c3",
+            Kind::Bounded(Set::C5) => "bounded_c5",
         }
     }
 }
@@ -442,6 +552,7 @@ impl Law {
                 Set::Thesis => eval_bounded!(bounded_thesis, eval, f64, k, p, v),
                 Set::Smooth => eval_bounded!(bounded_smooth, eval, f64, k, p, v),
                 Set::C3 => eval_bounded!(bounded_c3, eval, f64, k, p, v),
+                Set::C5 => eval_bounded!(bounded_c5, eval, f64, k, p, v),
             },
         }
     }
@@ -469,13 +580,15 @@ impl Law {
                 Set::Thesis => eval_bounded!(bounded_thesis, eval_f32, f32, k, p, v),
                 Set::Smooth => eval_bounded!(bounded_smooth, eval_f32, f32, k, p, v),
                 Set::C3 => eval_bounded!(bounded_c3, eval_f32, f32, k, p, v),
+                Set::C5 => eval_bounded!(bounded_c5, eval_f32, f32, k, p, v),
             },
         }
     }
 
-    /// The hand-written reference of u (rule 2 is rule 1's u with k₁ = (1 − w₁k₂)/w₂).
-    fn hand(&self) -> PositionLaw {
-        match *self {
+    /// The hand-written reference of u (rule 2 is rule 1's u with k₁ = (1 − w₁k₂)/w₂), if it
+    /// has the law's shaping set.
+    fn hand(&self) -> Option<PositionLaw> {
+        Some(match *self {
             Law::Linear { k1, k2 } => PositionLaw::Linear { k1, k2 },
             Law::Rule2 { w1, w2, k2 } => PositionLaw::Linear {
                 k1: (1.0 - w1 * k2) / w2,
@@ -483,9 +596,9 @@ impl Law {
             },
             Law::Bounded { set, k } => PositionLaw::Bounded {
                 k,
-                shaping: set.hand(),
+                shaping: set.hand()?,
             },
-        }
+        })
     }
 
     /// The pieces of every branch the law takes at (p, v): σ(p), Ω(v), Ψ (|v| ≤ 1) and
@@ -494,7 +607,7 @@ impl Law {
         match *self {
             Law::Linear { .. } | Law::Rule2 { .. } => [0; 4],
             Law::Bounded { set, .. } => {
-                let z = set.hand().omega(v).value + set.hand().sigma(p).value;
+                let z = set.z(p, v);
                 [
                     set.sigma_piece(p),
                     omega_piece(v),
@@ -508,9 +621,7 @@ impl Law {
     /// |Ω(v) + σ(p)|, the denominator of Ψ, where Ψ is a ratio (bounded law, |v| > 1).
     fn corner_distance(&self, p: f64, v: f64) -> Option<f64> {
         match *self {
-            Law::Bounded { set, .. } if v.abs() > 1.0 => {
-                Some((set.hand().omega(v).value + set.hand().sigma(p).value).abs())
-            }
+            Law::Bounded { set, .. } if v.abs() > 1.0 => Some(set.z(p, v).abs()),
             _ => None,
         }
     }
@@ -521,22 +632,23 @@ impl Law {
     }
 
     /// The thesis's L_fV computed here from the hand-written shaping functions: −k₂V (rule 1),
-    /// −w₁k₁p² − (w₂k₂ − w₁)v² (rule 2), −kσ² − Ω′(Ω+σ)ρ(Ω+σ) (bounded).
-    fn thesis_lie_derivative(&self, p: f64, v: f64) -> f64 {
+    /// −w₁k₁p² − (w₂k₂ − w₁)v² (rule 2), −kσ² − Ω′(Ω+σ)ρ(Ω+σ) (bounded); None for a set the
+    /// reference lacks.
+    fn thesis_lie_derivative(&self, p: f64, v: f64) -> Option<f64> {
         match *self {
             Law::Rule2 { w1, w2, k2 } => {
                 let k1 = (1.0 - w1 * k2) / w2;
-                -w1 * k1 * p * p - (w2 * k2 - w1) * v * v
+                Some(-w1 * k1 * p * p - (w2 * k2 - w1) * v * v)
             }
-            _ => self.hand().lie_derivative_closed_form(p, v),
+            _ => Some(self.hand()?.lie_derivative_closed_form(p, v)),
         }
     }
 
     /// V from the hand-written reference (rule 2's V, ½p² + w₁pv + ½w₂v², written out here).
-    fn thesis_lyapunov(&self, p: f64, v: f64) -> f64 {
+    fn thesis_lyapunov(&self, p: f64, v: f64) -> Option<f64> {
         match *self {
-            Law::Rule2 { w1, w2, .. } => 0.5 * p * p + w1 * p * v + 0.5 * w2 * v * v,
-            _ => self.hand().lyapunov(p, v).value,
+            Law::Rule2 { w1, w2, .. } => Some(0.5 * p * p + w1 * p * v + 0.5 * w2 * v * v),
+            _ => Some(self.hand()?.lyapunov(p, v).value),
         }
     }
 
@@ -594,7 +706,7 @@ fn breakpoint_states(set: Set, rng: &mut Rng) -> Vec<(f64, f64)> {
         let mut found = 0;
         while found < 40 {
             let p = rng.uniform(-3.0, 3.0);
-            let v = c - set.hand().sigma(p).value;
+            let v = c - set.eval(p).sigma;
             if v.abs() < 0.9 {
                 found += 1;
                 out.push((p, v - NEAR));
@@ -625,7 +737,7 @@ fn check_shape_derivatives(check: &mut MaxErr, set: Set, s: f64, h: f64) {
 
 /// Every emitted derivative of σ, ρ, Ω (and ∫σ) against central differences: ≥ 2000 random
 /// points per set (step 1e-6·max(1, |s|), skipping the rare stencil that straddles a
-/// breakpoint), and both sides of ±½, ±3/2, ±1, ±2 at distance 1e-6 with step 1e-7.
+/// breakpoint), and both sides of ±½, ±3/2, ±1, ±2 at distance 1e-5 with step 1e-6.
 #[test]
 fn shaping_derivatives_match_finite_differences() {
     let mut results = Vec::new();
@@ -647,7 +759,7 @@ fn shaping_derivatives_match_finite_differences() {
         let before = check.count();
         for b in SIGMA_BREAKS.iter().chain(&OMEGA_BREAKS) {
             for side in [-1.0, 1.0] {
-                check_shape_derivatives(&mut check, set, b + side * NEAR, NEAR_STEP);
+                check_shape_derivatives(&mut check, set, b + side * SHAPE_NEAR, SHAPE_NEAR_STEP);
             }
         }
         println!(
@@ -807,10 +919,36 @@ fn law_derivatives_match_finite_differences() {
 // 2. Continuity.
 // ---------------------------------------------------------------------------------------------
 
-/// Left and right limits (at b ∓ 1e-9) of the shaping outputs at every breakpoint. §4.2: σ = ρ
+/// The jump |f(b⁺) − f(b⁻)| of a shaping output at a breakpoint, from the polynomials: the
+/// thesis σ = ρ (1 + u³ + ½u⁴ with u = s − 3/2 between the identity and ±1) has σ‴ = 6 + 12u,
+/// σ⁗ = 12; the c3 one (½ + t − (5/2)t⁴ + 3t⁵ − t⁶, t = |s| − ½) σ⁗ = −60 + 360t − 360t²,
+/// σ⁽⁵⁾ = 360 − 720t; Ω₁ has Ω⁗ = 1 on 1 < |s| ≤ 2 and 0 elsewhere. The c5 set jumps nowhere
+/// below the sixth derivative.
+fn expected_jump(set: Set, name: &str, b: f64) -> f64 {
+    let at_sigma = SIGMA_BREAKS.contains(&b);
+    let order = |base: &str| {
+        name.strip_suffix(base)
+            .and_then(|d| d.strip_prefix('d'))
+            .and_then(|d| d.strip_suffix('_'))
+            .map(|d| if d.is_empty() { 1 } else { d.parse().unwrap() })
+    };
+    let sigma_order = order("sigma").or(order("rho"));
+    match (set, sigma_order, order("omega")) {
+        (Set::Thesis, Some(3), _) if at_sigma => 6.0,
+        (Set::Thesis, Some(4), _) if at_sigma => 12.0,
+        (Set::C3, Some(4), _) if at_sigma => 60.0,
+        (Set::C3, Some(5), _) if at_sigma => 360.0,
+        (Set::Thesis | Set::Smooth | Set::C3, _, Some(4)) if !at_sigma => 1.0,
+        _ => 0.0,
+    }
+}
+
+/// Left and right limits (at b ∓ 1e-12) of the shaping outputs at every breakpoint. §4.2: σ = ρ
 /// C² (thesis), so σ, σ′, σ″, ∫σ, ρ, ρ′, ρ″ continuous and — ERRATA item 5 — σ‴ jumps by 6 in
 /// magnitude at ±½ and ±3/2; the smooth σ continuous everywhere; the c3 σ continuous up to σ‴;
-/// Ω₁ continuous up to Ω‴ at ±1, ±2 for every set.
+/// Ω₁ continuous up to Ω‴ at ±1, ±2; the c5 σ = ρ and Ω₅ continuous up to the fifth
+/// derivative; every jump beyond that of the size [`expected_jump`] gives. (1e-12, not the
+/// 1e-9 of the other checks: c5's σ⁽⁵⁾ moves by σ⁽⁶⁾·1e-9 ≈ 1.5e-5 within 1e-9 of ±½.)
 #[test]
 fn shaping_continuity_at_breakpoints() {
     let mut results = Vec::new();
@@ -820,8 +958,8 @@ fn shaping_continuity_at_breakpoints() {
             CONTINUITY_TOL,
         );
         for b in SIGMA_BREAKS.iter().chain(&OMEGA_BREAKS) {
-            let left = set.eval(b - LIMIT);
-            let right = set.eval(b + LIMIT);
+            let left = set.eval(b - 1e-12);
+            let right = set.eval(b + 1e-12);
             for ((name, l), (_, r)) in left.named().into_iter().zip(right.named()) {
                 let at = || {
                     format!(
@@ -829,13 +967,64 @@ fn shaping_continuity_at_breakpoints() {
                         set.name()
                     )
                 };
-                let expected_jump =
-                    if name == "d3_sigma" && set == Set::Thesis && SIGMA_BREAKS.contains(b) {
-                        6.0
-                    } else {
-                        0.0
-                    };
-                check.close((r - l).abs(), expected_jump, scale(&[l, r]), at);
+                check.close(
+                    (r - l).abs(),
+                    expected_jump(set, name, *b),
+                    scale(&[l, r]),
+                    at,
+                );
+            }
+        }
+        results.push(check.report());
+    }
+    assert_all(results);
+}
+
+/// The shape of every set, from the generated functions: σ′ ∈ [0, 1] (σ monotone, and σ̄′ = 1
+/// in the bound), |σ| ≤ 1, |ρ| ≤ 1, Ω′ ≥ 1, σ and Ω odd, Ω the identity on [−1, 1], on 800,001
+/// points over [−40, 40]; for the piecewise sets σ(±s) = ±1 exactly for |s| ≥ 3/2, checked on
+/// the 200 floating-point numbers next to ±3/2 on each side (where σ written in powers of s
+/// rounds past ±1, ERRATA "New").
+#[test]
+fn shaping_sets_are_monotone_saturations() {
+    let mut results = Vec::new();
+    for set in SETS {
+        let mut check = MaxErr::new(format!("shape of {}", set.name()), 0.0);
+        for s in grid(-40.0, 40.0, 800_001) {
+            let (o, m) = (set.eval(s), set.eval(-s));
+            let at = || {
+                format!(
+                    "s={s:e}: σ={:e} σ′={:e} Ω′={:e}",
+                    o.sigma, o.d_sigma, o.d_omega
+                )
+            };
+            check.holds((0.0..=1.0).contains(&o.d_sigma), at);
+            check.holds(o.sigma.abs() <= 1.0 && o.rho.abs() <= 1.0, at);
+            check.holds(o.d_omega >= 1.0, at);
+            check.holds(m.sigma == -o.sigma && m.omega == -o.omega, at);
+            if s.abs() <= 1.0 {
+                check.holds(o.omega == s, at);
+            }
+        }
+        if set != Set::Smooth {
+            for sign in [1.0, -1.0] {
+                let mut s = 1.5_f64;
+                let mut inner = 1.5_f64;
+                for _ in 0..200 {
+                    for x in [s, inner] {
+                        let o = set.eval(sign * x);
+                        check.holds(o.sigma.abs() <= 1.0, || {
+                            format!("σ({}) = {:e}", sign * x, o.sigma)
+                        });
+                        if x >= 1.5 {
+                            check.holds(o.sigma == sign, || {
+                                format!("σ({}) = {:e}", sign * x, o.sigma)
+                            });
+                        }
+                    }
+                    s = s.next_up();
+                    inner = inner.next_down();
+                }
             }
         }
         results.push(check.report());
@@ -846,7 +1035,7 @@ fn shaping_continuity_at_breakpoints() {
 /// Left and right limits of u and its partials across the breakpoints of the bounded laws
 /// (p across ±½, ±3/2 with random v; v across ±1, ±2 with random p; across the ρ curves). u
 /// and its first partials are continuous for every set, and so are the second partials for the
-/// smooth and c3 sets. With the thesis σ (only C², ERRATA item 5) d2u_dp2 contains −σ‴(p)v/Ω′(v)
+/// smooth, c3 and c5 sets. With the thesis σ (only C², ERRATA item 5) d2u_dp2 contains −σ‴(p)v/Ω′(v)
 /// and so jumps by 6|v|/Ω′(v) across |p| = ½, 3/2; everything else stays continuous.
 #[test]
 fn law_continuity_at_breakpoints() {
@@ -871,7 +1060,7 @@ fn law_continuity_at_breakpoints() {
         for c in SIGMA_BREAKS {
             for _ in 0..100 {
                 let p = rng.uniform(-3.0, 3.0);
-                let v = c - set.hand().sigma(p).value;
+                let v = c - set.eval(p).sigma;
                 if v.abs() < 0.9 {
                     crossings.push((p, v, false));
                 }
@@ -890,7 +1079,7 @@ fn law_continuity_at_breakpoints() {
             } else {
                 (law.eval(p, v - LIMIT), law.eval(p, v + LIMIT))
             };
-            let omega_prime = set.hand().omega(v).d1;
+            let omega_prime = set.eval(v).d_omega;
             for ((name, a), (_, b)) in l.named().into_iter().zip(r.named()) {
                 let expected_jump = if set == Set::Thesis && across_p && name == "d2u_dp2" {
                     6.0 * v.abs() / omega_prime
@@ -923,7 +1112,8 @@ fn grid(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f64> + Clone {
 
 /// The states of the bound and Lyapunov scans: a 401 × 401 grid over [−60, 60]², fine grids
 /// over [−3, 3] × [−3, 3] and, along the whole v range, narrow bands around every breakpoint of
-/// σ in p and of Ω (and Ψ) in v, plus bands around v = ±√(13/3), where |v/Ω′(v)| = M.
+/// σ in p and of Ω (and Ψ) in v, plus bands around v = ±√(13/3), where |v/Ω₁′(v)| = M, and
+/// around the point where |v/Ω₅′(v)| = M₅.
 fn scan_states() -> Vec<(f64, f64)> {
     let mut states = Vec::new();
     let coarse = grid(-60.0, 60.0, 401);
@@ -938,6 +1128,7 @@ fn scan_states() -> Vec<(f64, f64)> {
         }
     }
     let m_point = (13.0_f64 / 3.0).sqrt();
+    let m5 = m5_point();
     for b in SIGMA_BREAKS {
         for p in grid(b - 0.01, b + 0.01, 21) {
             for v in grid(-60.0, 60.0, 601) {
@@ -945,7 +1136,7 @@ fn scan_states() -> Vec<(f64, f64)> {
             }
         }
     }
-    for b in OMEGA_BREAKS.iter().chain(&[-m_point, m_point]) {
+    for b in OMEGA_BREAKS.iter().chain(&[-m_point, m_point, -m5, m5]) {
         for v in grid(b - 0.01, b + 0.01, 21) {
             for p in grid(-60.0, 60.0, 601) {
                 states.push((p, v));
@@ -974,7 +1165,7 @@ fn omega_ratio_bound_is_errata_m() {
     assert!(worst > m - 1e-9, "scan does not reach M: {worst}");
 }
 
-/// §4.1: |u| ≤ ρ̄ + kδ + Mσ̄′ with ρ̄ = δ = σ̄′ = 1 and M of ERRATA item 2, over ~1.3 million
+/// §4.1: |u| ≤ ρ̄ + kδ + Mσ̄′ with ρ̄ = δ = σ̄′ = 1 and M of ERRATA item 2 (M₅ for Ω₅), over ~1.4 million
 /// states per set and k; and the bound is not vacuous: the largest |u| seen is above half of it.
 #[test]
 fn bounded_law_respects_the_bound() {
@@ -983,7 +1174,7 @@ fn bounded_law_respects_the_bound() {
     for set in SETS {
         for k in SCAN_K {
             let law = Law::Bounded { set, k };
-            let bound = 1.0 + k + m_bound();
+            let bound = 1.0 + k + set.m();
             let mut check = MaxErr::new(format!("bound bounded_{} k={k}", set.name()), 0.0);
             let mut max_u: f64 = 0.0;
             let mut max_at = (0.0, 0.0);
@@ -1089,15 +1280,15 @@ fn lie_derivative_identity_at_random_points() {
         let mut check = MaxErr::new(format!("L_fV identity {}", kind.name()), 1e-12);
         for (law, p, v) in random_law_cases(kind, 0x5EED_0006, 5000) {
             let o = law.eval(p, v);
-            let thesis = law.thesis_lie_derivative(p, v);
             let at = || format!("{} p={p} v={v}", law.describe());
-            check.close(
-                o.lie_derivative,
-                o.lie_derivative_formula,
-                scale(&[thesis]),
-                at,
-            );
-            check.close(o.lie_derivative_formula, thesis, scale(&[thesis]), at);
+            // Scaled by the hand-written closed form where the reference has the set, by the
+            // generated one where it does not (c5).
+            let thesis = law.thesis_lie_derivative(p, v);
+            let sc = scale(&[thesis.unwrap_or(o.lie_derivative_formula)]);
+            check.close(o.lie_derivative, o.lie_derivative_formula, sc, at);
+            if let Some(thesis) = thesis {
+                check.close(o.lie_derivative_formula, thesis, sc, at);
+            }
         }
         results.push(check.report());
     }
@@ -1185,13 +1376,13 @@ const HAND_TOL: f64 = 1e-10;
 #[test]
 fn shaping_matches_hand_reference() {
     let mut results = Vec::new();
-    for set in SETS {
+    // The reference's own sets (it refuses the others, c5, by design).
+    for (set, hand) in SETS.iter().filter_map(|&set| Some((set, set.hand()?))) {
         let mut check = MaxErr::new(format!("hand shaping::{}", set.name()), HAND_TOL);
         let mut points = random_shaping_points(0x5EED_0007, 3000);
         for b in SIGMA_BREAKS.iter().chain(&OMEGA_BREAKS) {
             points.extend([b - NEAR, b + NEAR, b - LIMIT, b + LIMIT, *b]);
         }
-        let hand = set.hand();
         for s in points {
             let g = set.eval(s);
             let (sig, rho, om) = (hand.sigma(s), hand.rho(s), hand.omega(s));
@@ -1227,6 +1418,9 @@ fn shaping_matches_hand_reference() {
 fn laws_match_hand_reference() {
     let mut results = Vec::new();
     for kind in KINDS {
+        if matches!(kind, Kind::Bounded(set) if set.hand().is_none()) {
+            continue;
+        }
         let mut check = MaxErr::new(format!("hand law {}", kind.name()), HAND_TOL);
         let mut cases = random_law_cases(kind, 0x5EED_0008, 3000);
         if let Kind::Bounded(set) = kind {
@@ -1236,8 +1430,16 @@ fn laws_match_hand_reference() {
             }
         }
         for (law, p, v) in cases {
+            // The reference's own sets only (it refuses the others, c5, by design).
+            let (Some(hand), Some(lyapunov), Some(lie)) = (
+                law.hand(),
+                law.thesis_lyapunov(p, v),
+                law.thesis_lie_derivative(p, v),
+            ) else {
+                continue;
+            };
             let g = law.eval(p, v);
-            let h = law.hand().control(p, v);
+            let h = hand.control(p, v);
             let pairs = [
                 ("u", g.u, h.value),
                 ("du_dp", g.du_dp, h.d_p),
@@ -1245,12 +1447,8 @@ fn laws_match_hand_reference() {
                 ("d2u_dp2", g.d2u_dp2, h.d_pp),
                 ("d2u_dpdv", g.d2u_dpdv, h.d_pv),
                 ("d2u_dv2", g.d2u_dv2, h.d_vv),
-                ("lyapunov", g.lyapunov, law.thesis_lyapunov(p, v)),
-                (
-                    "lie_derivative_formula",
-                    g.lie_derivative_formula,
-                    law.thesis_lie_derivative(p, v),
-                ),
+                ("lyapunov", g.lyapunov, lyapunov),
+                ("lie_derivative_formula", g.lie_derivative_formula, lie),
             ];
             for (name, got, want) in pairs {
                 check.close(got, want, scale(&[want]), || {
@@ -1258,7 +1456,7 @@ fn laws_match_hand_reference() {
                 });
             }
             if !matches!(law, Law::Rule2 { .. }) {
-                let want = law.hand().lie_derivative(p, v);
+                let want = hand.lie_derivative(p, v);
                 check.close(g.lie_derivative, want, scale(&[want]), || {
                     format!("{} p={p} v={v}: lie_derivative", law.describe())
                 });
@@ -1273,19 +1471,27 @@ fn laws_match_hand_reference() {
 // The ERRATA-4 corner.
 // ---------------------------------------------------------------------------------------------
 
-/// u, du/dv and d²u/dv² of the bounded law (thesis or c3 set) at p > 3/2 (σ = 1, σ′ = σ″ = 0)
-/// and v = −1 − x, 0 < x ≤ 0.3, written in x so that nothing cancels: Ω(v) = −1 − x − x⁴/24,
-/// Ω′(v) = 1 + x³/6, Ω + σ = −(x + x⁴/24) (within ±½, where ρ is the identity),
-/// Ψ = x/(x + x⁴/24) = 1/(1 + x³/24), so u = x + x⁴/24 − k/g with g = (1 + x³/24)(1 + x³/6).
-fn corner_reference(k: f64, x: f64) -> (f64, f64, f64) {
-    let x3 = x * x * x;
-    let g = (1.0 + x3 / 24.0) * (1.0 + x3 / 6.0);
-    let g1 = 0.625 * x * x + x3 * x * x / 24.0;
-    let g2 = 1.25 * x + 5.0 / 24.0 * x3 * x;
-    let u = x + x3 * x / 24.0 - k / g;
+/// u, du/dv and d²u/dv² of the bounded law at p > 3/2 (σ = 1, σ′ = σ″ = 0) and v = −1 − x,
+/// 0 < x ≤ 0.3, for a set whose Ω is s ± (|s| − 1)ⁿ/n! just beyond ±1 (Ω₁: n = 4, Ω₅: n = 6),
+/// written in x so that nothing cancels: with a = xⁿ⁻¹, Ω(v) = −1 − x − xⁿ/n!,
+/// Ω′(v) = 1 + a/(n − 1)!, Ω + σ = −(x + xⁿ/n!) (within ±½, where ρ is the identity),
+/// Ψ = x/(x + xⁿ/n!) = 1/(1 + a/n!), so u = x + xⁿ/n! − k/g with
+/// g = (1 + a/n!)(1 + a/(n − 1)!) = 1 + Aa + Ba², A = 1/n! + 1/(n − 1)!, B = 1/(n!(n − 1)!).
+fn corner_reference(n: i32, k: f64, x: f64) -> (f64, f64, f64) {
+    let fact = |m: i32| (1..=m).map(f64::from).product::<f64>();
+    let (f_n, f_n1, f_n2) = (fact(n), fact(n - 1), fact(n - 2));
+    let (a_coef, b_coef) = (1.0 / f_n + 1.0 / f_n1, 1.0 / (f_n * f_n1));
+    let nf = f64::from(n);
+    let a = x.powi(n - 1);
+    let a1 = (nf - 1.0) * x.powi(n - 2);
+    let a2 = (nf - 1.0) * (nf - 2.0) * x.powi(n - 3);
+    let g = 1.0 + a_coef * a + b_coef * a * a;
+    let g1 = a_coef * a1 + 2.0 * b_coef * a * a1;
+    let g2 = a_coef * a2 + 2.0 * b_coef * (a1 * a1 + a * a2);
+    let u = x + x * a / f_n - k / g;
     // d/dv = −d/dx.
-    let du_dv = -(1.0 + x3 / 6.0 + k * g1 / (g * g));
-    let d2u_dv2 = 0.5 * x * x + k * (g2 * g - 2.0 * g1 * g1) / (g * g * g);
+    let du_dv = -(1.0 + a / f_n1 + k * g1 / (g * g));
+    let d2u_dv2 = x.powi(n - 2) / f_n2 + k * (g2 * g - 2.0 * g1 * g1) / (g * g * g);
     (u, du_dv, d2u_dv2)
 }
 
@@ -1295,14 +1501,15 @@ fn corner_reference(k: f64, x: f64) -> (f64, f64, f64) {
 /// be as accurate there as elsewhere. Compared with the cancellation-free [`corner_reference`]
 /// at distances x = 0.3 … 1e-9 (and mirrored, u(−p, −v) = −u(p, v)): f64 to 1e-6, f32 to 1e-3,
 /// both relative to max(1, |x|) like the rest of the file; the hand-written reference to 1e-10
-/// too. The table of errors is printed.
+/// too (for its own sets). The table of errors is printed.
 #[test]
 fn psi_corner_accuracy() {
     let mut results = Vec::new();
     let distances = [
         0.3, 0.1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9,
     ];
-    for set in [Set::Thesis, Set::C3] {
+    for set in [Set::Thesis, Set::C3, Set::C5] {
+        let n = set.omega_order();
         for k in [0.2, 2.0, 5.0] {
             let law = Law::Bounded { set, k };
             let title = |prec: &str| format!("corner {prec} bounded_{} k={k}", set.name());
@@ -1316,20 +1523,24 @@ fn psi_corner_accuracy() {
                     for mirror in [1.0, -1.0] {
                         let v = mirror * (-1.0 - x);
                         let g = law.eval(mirror * p, v);
-                        check_corner_point(&mut in_f64, k, x, mirror, &g, p);
+                        check_corner_point(&mut in_f64, n, k, x, mirror, &g, p);
                         // f32: the exact values at the f32-rounded k and v.
                         let v32 = f64::from(v as f32);
                         let g32 = law.rounded_to_f32().eval_f32(mirror * p, v32);
                         let k32 = f64::from(k as f32);
-                        check_corner_point(&mut in_f32, k32, -1.0 - mirror * v32, mirror, &g32, p);
-                        let h = law.hand().control(mirror * p, v);
+                        let x32 = -1.0 - mirror * v32;
+                        check_corner_point(&mut in_f32, n, k32, x32, mirror, &g32, p);
+                        let Some(hand) = law.hand() else {
+                            continue;
+                        };
+                        let h = hand.control(mirror * p, v);
                         let h = LawOut {
                             u: h.value,
                             du_dv: h.d_v,
                             d2u_dv2: h.d_vv,
                             ..g
                         };
-                        check_corner_point(&mut by_hand, k, x, mirror, &h, p);
+                        check_corner_point(&mut by_hand, n, k, x, mirror, &h, p);
                     }
                 }
             }
@@ -1338,15 +1549,26 @@ fn psi_corner_accuracy() {
             }
             results.push(in_f64.report());
             results.push(in_f32.report());
-            results.push(by_hand.report());
+            if set.hand().is_some() {
+                results.push(by_hand.report());
+            }
         }
     }
     assert_all(results);
 }
 
-/// Compares u, du/dv, d²u/dv² at (mirror·p, mirror·(−1 − x)) with [`corner_reference`].
-fn check_corner_point(check: &mut MaxErr, k: f64, x: f64, mirror: f64, got: &LawOut, p: f64) {
-    let (u, du_dv, d2u_dv2) = corner_reference(k, x);
+/// Compares u, du/dv, d²u/dv² at (mirror·p, mirror·(−1 − x)) with [`corner_reference`] of
+/// order n.
+fn check_corner_point(
+    check: &mut MaxErr,
+    n: i32,
+    k: f64,
+    x: f64,
+    mirror: f64,
+    got: &LawOut,
+    p: f64,
+) {
+    let (u, du_dv, d2u_dv2) = corner_reference(n, k, x);
     let pairs = [
         ("u", got.u, mirror * u),
         ("du_dv", got.du_dv, du_dv),
@@ -1364,11 +1586,13 @@ fn check_corner_point(check: &mut MaxErr, k: f64, x: f64, mirror: f64, got: &Law
 }
 
 /// Prints, for p = 4, the errors of the generated du/dv and d²u/dv² (f64 and f32) and of the
-/// hand-written reference against [`corner_reference`], by distance from v = −1.
+/// hand-written reference (NaN for a set it lacks) against [`corner_reference`], by distance
+/// from v = −1.
 fn print_corner_table(law: &Law, distances: &[f64]) {
-    let Law::Bounded { k, .. } = *law else {
+    let Law::Bounded { k, set } = *law else {
         return;
     };
+    let n = set.omega_order();
     println!(
         "  {}: error against the exact value at p = 4, v = −1 − x",
         law.describe()
@@ -1378,11 +1602,11 @@ fn print_corner_table(law: &Law, distances: &[f64]) {
     );
     for &x in distances {
         let v = -1.0 - x;
-        let (_, du, d2u) = corner_reference(k, x);
+        let (_, du, d2u) = corner_reference(n, k, x);
         let g = law.eval(4.0, v);
-        let h = law.hand().control(4.0, v);
+        let h = law.hand().map(|h| h.control(4.0, v));
         let v32 = f64::from(v as f32);
-        let (_, du32, d2u32) = corner_reference(f64::from(k as f32), -1.0 - v32);
+        let (_, du32, d2u32) = corner_reference(n, f64::from(k as f32), -1.0 - v32);
         let g32 = law.rounded_to_f32().eval_f32(4.0, v32);
         println!(
             "    {x:8.1e} | {:9.2e}  {:9.2e}   | {:9.2e}  {:9.2e}   | {:9.2e}  {:9.2e}",
@@ -1390,8 +1614,8 @@ fn print_corner_table(law: &Law, distances: &[f64]) {
             (g.d2u_dv2 - d2u).abs(),
             (g32.du_dv - du32).abs(),
             (g32.d2u_dv2 - d2u32).abs(),
-            (h.d_v - du).abs(),
-            (h.d_vv - d2u).abs()
+            h.map_or(f64::NAN, |h| (h.d_v - du).abs()),
+            h.map_or(f64::NAN, |h| (h.d_vv - d2u).abs())
         );
     }
 }
