@@ -124,8 +124,8 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     let load = ws.join("derivations/load.rs");
     let text = std::fs::read_to_string(&load).unwrap();
     let edited = text.replacen(
-        "shaping(thesis, smooth, c3))]",
-        "shaping(thesis, smooth, c3, steep))]",
+        "shaping(thesis, smooth, c3, c5))]",
+        "shaping(thesis, smooth, c3, c5, steep))]",
         1,
     );
     assert_ne!(edited, text, "the load system's shaping list");

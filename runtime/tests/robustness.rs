@@ -202,9 +202,9 @@ fn any_finite(moderate: bool) -> BoxedStrategy<f64> {
     }
 }
 
-/// Every law × shaping set: Linear with 4k₁ > k₂², Bounded with each shaping.
+/// Every law × shaping set: Linear with 4k₁ > k₂², Bounded with each shaping set of the registry.
 fn law(moderate: bool) -> BoxedStrategy<PositionLaw> {
-    let shaping = prop::sample::select(vec![Shaping::Thesis, Shaping::Smooth, Shaping::C3]);
+    let shaping = prop::sample::select(Shaping::ALL.to_vec());
     prop_oneof![
         1 => (positive(moderate), 0.02..0.995f64)
             .prop_map(|(k1, f)| PositionLaw::Linear { k1, k2: f * 2.0 * k1.sqrt() }),
