@@ -40,6 +40,50 @@ fn c3_and_smooth_tau_are_continuous() {
     assert!(line_for("load::bounded_c3", "tau").contains("c3::sigma to d³"));
 }
 
+/// The c5 set is reported continuous to the fifth derivative of σ, ρ and Ω₅ (and its τ, which
+/// uses σ and Ω₅ to d³), where c3 jumps in d⁴ of σ and of Ω₁.
+#[test]
+fn c5_is_continuous_to_the_fifth_derivative() {
+    let gen = generate_dir(&derivations()).unwrap();
+    let line = |function: &str, output: &str| {
+        let report = gen.reports.iter().find(|r| r.function == function).unwrap();
+        let prefix = format!("{function}::{output}: ");
+        report
+            .smoothness
+            .iter()
+            .find(|s| s.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("no smoothness line for {prefix}"))
+            .clone()
+    };
+    let tau = line("load::bounded_c5", "tau");
+    assert!(tau.contains("tau: continuous"), "{tau}");
+    assert!(
+        tau.contains("c5::sigma to d³") && tau.contains("omega_5_excess to d³"),
+        "{tau}"
+    );
+    for (out, f) in [
+        ("d5_sigma", "c5::sigma"),
+        ("d5_rho", "c5::sigma"),
+        ("d5_omega", "omega_5_excess"),
+    ] {
+        let l = line("shaping_functions::c5", out);
+        assert!(
+            l.contains(&format!("{out}: continuous (uses {f} to d⁵)")),
+            "{l}"
+        );
+    }
+    let l = line("shaping_functions::c3", "d4_sigma");
+    assert!(
+        l.contains("discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d⁴ c3::sigma"),
+        "{l}"
+    );
+    let l = line("shaping_functions::c3", "d4_omega");
+    assert!(
+        l.contains("discontinuous at s = -2, -1, 1, 2 in d⁴ omega_1_excess"),
+        "{l}"
+    );
+}
+
 #[test]
 fn single_vehicle_chains_need_only_the_second_derivative() {
     let line = line_for("quad3d::bounded_thesis", "omega");
@@ -67,7 +111,7 @@ fn required_continuity_is_enforced() {
         .find(|f| f.path.ends_with("load.rs"))
         .unwrap();
     let text = load.text.replace(
-        "#[continuous(linear, smooth, c3)]\n    output(tau);",
+        "#[continuous(linear, smooth, c3, c5)]\n    output(tau);",
         "#[continuous]\n    output(tau);",
     );
     assert_ne!(
