@@ -2,7 +2,7 @@
 //! uses, whether it jumps at each breakpoint, and a hard error where continuity is required.
 
 use slung_codegen::error::SourceFile;
-use slung_codegen::regen::{generate, generate_dir, read_derivations};
+use slung_codegen::regen::{generate, generate_dir, read_derivations, Generated};
 use std::path::PathBuf;
 
 fn derivations() -> PathBuf {
@@ -10,7 +10,11 @@ fn derivations() -> PathBuf {
 }
 
 fn line_for(function: &str, output: &str) -> String {
-    let gen = generate_dir(&derivations()).unwrap();
+    line_in(&generate_dir(&derivations()).unwrap(), function, output)
+}
+
+/// The continuity line of `function::output` in the reports of `gen`.
+fn line_in(gen: &Generated, function: &str, output: &str) -> String {
     let report = gen.reports.iter().find(|r| r.function == function).unwrap();
     let prefix = format!("{function}::{output}: ");
     report
@@ -45,16 +49,7 @@ fn c3_and_smooth_tau_are_continuous() {
 #[test]
 fn c5_is_continuous_to_the_fifth_derivative() {
     let gen = generate_dir(&derivations()).unwrap();
-    let line = |function: &str, output: &str| {
-        let report = gen.reports.iter().find(|r| r.function == function).unwrap();
-        let prefix = format!("{function}::{output}: ");
-        report
-            .smoothness
-            .iter()
-            .find(|s| s.starts_with(&prefix))
-            .unwrap_or_else(|| panic!("no smoothness line for {prefix}"))
-            .clone()
-    };
+    let line = |function: &str, output: &str| line_in(&gen, function, output);
     let tau = line("load::bounded_c5", "tau");
     assert!(tau.contains("tau: continuous"), "{tau}");
     assert!(
