@@ -3,7 +3,7 @@
 //! the thrust direction is backstepped to body rates (the rates interface).
 
 /// Issue 11, rates interface: thrust f = U*·b₃ and body rates Ω* = Rᵀω*.
-#[system(law(linear, bounded), shaping(smooth))]
+#[system(law(linear, bounded), shaping(smooth, c5))]
 fn load_quadrotor() {
     let g = param();
     let m = param(); // vehicle mass
@@ -79,9 +79,12 @@ fn load_quadrotor() {
 
     output(force_l);
     output(force_star);
+    // Ω* uses Ω⁽⁴⁾ of the shaping set: continuous with c5's Ω₅, not with Ω₁ (C³).
     #[command]
+    #[continuous(linear, c5)]
     output(thrust);
     #[command]
+    #[continuous(linear, c5)]
     output(body_rates);
     output(tension);
     output(load_acceleration);
