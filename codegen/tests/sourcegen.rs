@@ -68,10 +68,11 @@ fn interrupted_regeneration_changes_nothing() {
     assert!(stale_files(&out, &gen).is_empty());
 }
 
-/// Regenerating every derivation takes under a second in release (the best of three runs, on
-/// a machine shared with other work). Debug builds only check the result.
+/// Regenerating every derivation takes at most 1.5 s in release (issue 11's budget once the
+/// quadrotor chain and the c5 set are in; 0.94 s measured, best of three runs, on a machine
+/// shared with other work). Debug builds only check the result.
 #[test]
-fn regeneration_takes_under_a_second_in_release() {
+fn regeneration_takes_at_most_one_and_a_half_seconds_in_release() {
     let dir = workspace().join("derivations");
     let best = (0..3)
         .map(|_| {
@@ -83,6 +84,6 @@ fn regeneration_takes_under_a_second_in_release() {
         .unwrap();
     println!("regenerating all derivations: {best:?}");
     if cfg!(not(debug_assertions)) {
-        assert!(best < std::time::Duration::from_secs(1), "{best:?}");
+        assert!(best <= std::time::Duration::from_millis(1500), "{best:?}");
     }
 }
