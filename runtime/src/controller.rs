@@ -4,6 +4,22 @@
 use crate::error::ParamError;
 use crate::validate::Tolerances;
 
+/// The desired position and its first `N − 1` time derivatives, in `D` dimensions: what a
+/// chain reads of the trajectory (each system fixes `N` to the derivatives it needs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference<const D: usize, const N: usize> {
+    pub jet: [nalgebra::SVector<f64, D>; N],
+}
+
+impl<const D: usize, const N: usize> Reference<D, N> {
+    /// Hold a fixed position.
+    pub fn setpoint(p: nalgebra::SVector<f64, D>) -> Self {
+        let mut jet = [nalgebra::SVector::zeros(); N];
+        jet[0] = p;
+        Reference { jet }
+    }
+}
+
 /// Parameters that can be checked before a controller is built.
 pub trait Validate {
     /// The generated instance (law × shaping set) that the parameters select.

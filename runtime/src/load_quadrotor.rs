@@ -73,19 +73,7 @@ pub struct State {
 }
 
 /// The load's desired position and its derivatives up to the fifth.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reference {
-    pub jet: [Vector3<f64>; JET_LEN],
-}
-
-impl Reference {
-    /// Hold a fixed position.
-    pub fn setpoint(p: Vector3<f64>) -> Self {
-        let mut jet = [Vector3::zeros(); JET_LEN];
-        jet[0] = p;
-        Reference { jet }
-    }
-}
+pub type Reference = crate::controller::Reference<3, JET_LEN>;
 
 /// Thrust and body rates, with what they come from.
 #[derive(Clone, Copy, Debug, PartialEq)]

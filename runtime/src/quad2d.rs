@@ -39,18 +39,8 @@ pub struct State {
     pub theta: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reference {
-    pub jet: [Vector2<f64>; JET_LEN],
-}
-
-impl Reference {
-    pub fn setpoint(p: Vector2<f64>) -> Self {
-        let mut jet = [Vector2::zeros(); JET_LEN];
-        jet[0] = p;
-        Reference { jet }
-    }
-}
+/// The desired position and its derivatives (p*, ṗ*, …).
+pub type Reference = crate::controller::Reference<2, JET_LEN>;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {

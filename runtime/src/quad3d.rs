@@ -42,18 +42,8 @@ pub struct State {
     pub rot: Matrix3<f64>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reference {
-    pub jet: [Vector3<f64>; JET_LEN],
-}
-
-impl Reference {
-    pub fn setpoint(p: Vector3<f64>) -> Self {
-        let mut jet = [Vector3::zeros(); JET_LEN];
-        jet[0] = p;
-        Reference { jet }
-    }
-}
+/// The desired position and its derivatives (p*, ṗ*, …).
+pub type Reference = crate::controller::Reference<3, JET_LEN>;
 
 /// Thrust and body rates, with every intermediate.
 #[derive(Clone, Copy, Debug, PartialEq)]
