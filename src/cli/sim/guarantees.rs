@@ -18,8 +18,7 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde_json::{json, Value};
-use slung_reference::hand::shaping::omega_1_ratio_bound;
-use slung_runtime::PositionLaw;
+use slung_runtime::{PositionLaw, Shaping};
 use slung_sim::Trajectory;
 
 /// b(t) = g e_up + p̈*(t) over the run, sampled every `dt` (n = 3, or the b₁–b₃ plane for n = 2).
@@ -66,9 +65,44 @@ pub fn linear_weight(k1: f64, k2: f64, n: usize) -> DMatrix<f64> {
         .expect("A P⁻¹ Aᵀ is positive definite")
 }
 
+/// M = max |s/Ω′(s)| of a shaping set whose constants are proved, by its name in the
+/// derivations: Ω₁ (thesis, smooth, c3; ERRATA item 2) or Ω₅ (c5). Every one of these sets
+/// has ρ̄ = δ = σ̄′ = 1 (`tests/generated_laws.rs` checks both against the generated functions).
+/// `None` for a set of the user's: no guarantee rather than a wrong one.
+pub fn omega_ratio_bound(shaping: Shaping) -> Option<f64> {
+    match shaping.name() {
+        "thesis" | "smooth" | "c3" => Some(omega_1_ratio_bound()),
+        "c5" => Some(omega_5_ratio_bound()),
+        _ => None,
+    }
+}
+
+/// M₁ = max |s/Ω₁′(s)|, attained at s = √(13/3): 2√39/(26 − 3√39) (ERRATA item 2).
+pub fn omega_1_ratio_bound() -> f64 {
+    let r39 = 39.0_f64.sqrt();
+    2.0 * r39 / (26.0 - 3.0 * r39)
+}
+
+/// M₅ = max |s/Ω₅′(s)|, Ω₅′ = 1 + (|s| − 1)⁵/120: at x = |s| − 1 the root of
+/// 120 − 5x⁴ − 4x⁵ = 0 (between 1 and 2, found by bisection), M₅ = (1 + x)/(1 + x⁵/120).
+pub fn omega_5_ratio_bound() -> f64 {
+    let f = |x: f64| 120.0 - 5.0 * x.powi(4) - 4.0 * x.powi(5);
+    let (mut lo, mut hi) = (1.0_f64, 2.0_f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let x = 0.5 * (lo + hi);
+    (1.0 + x) / (1.0 + x.powi(5) / 120.0)
+}
+
 /// The per-axis bound ρ̄ + kδ + M σ̄′ of the bounded law and its constants.
-pub fn bounded_axis_bound(k: f64) -> (f64, [(&'static str, f64); 4]) {
-    let (rho, delta, sigma_p, m) = (1.0, 1.0, 1.0, omega_1_ratio_bound());
+pub fn bounded_axis_bound(k: f64, m: f64) -> (f64, [(&'static str, f64); 4]) {
+    let (rho, delta, sigma_p) = (1.0, 1.0, 1.0);
     (
         rho + k * delta + m * sigma_p,
         [
@@ -132,9 +166,7 @@ pub fn evaluate(
             out.insert("bounded".into(), Value::Null);
             holds
         }
-        PositionLaw::Bounded { k, shaping }
-            if slung_reference::hand::Shaping::try_from(shaping).is_err() =>
-        {
+        PositionLaw::Bounded { k, shaping } if omega_ratio_bound(shaping).is_none() => {
             // The constants ρ̄, δ, σ̄′, M are proved for the thesis's sets only; a set of the
             // user's gets no guarantee rather than a wrong one.
             out.insert("linear".into(), Value::Null);
@@ -144,14 +176,15 @@ pub fn evaluate(
                     "k": k,
                     "shaping": shaping.name(),
                     "bound_below_inf_b": null,
-                    "note": "the bound's constants are known for the shaping sets thesis, smooth and c3 only",
+                    "note": "the bound's constants are known for the shaping sets thesis, smooth, c3 and c5 only",
                 }),
             );
             out.insert("force_nonzero_guaranteed".into(), Value::Null);
             return finish(out, w_r, observed, v0);
         }
-        PositionLaw::Bounded { k, .. } => {
-            let (axis, constants) = bounded_axis_bound(k);
+        PositionLaw::Bounded { k, shaping } => {
+            let m = omega_ratio_bound(shaping).unwrap_or(f64::NAN);
+            let (axis, constants) = bounded_axis_bound(k, m);
             let norm = (n as f64).sqrt() * axis;
             let holds = norm < b_inf;
             let mut m = serde_json::Map::new();
@@ -242,11 +275,58 @@ mod tests {
         assert!((best - c).abs() < 1e-6 * c, "{best} {c}");
     }
 
+    /// The named constants are those of the generated shaping functions: for every set with a
+    /// proved M, max |s/Ω′| over a fine grid reaches M from below, and |ρ| ≤ 1, |σ′| ≤ 1 there;
+    /// a set without constants gets no guarantee.
+    #[test]
+    fn named_constants_match_the_generated_shaping_functions() {
+        use slung_generated::shaping_functions as sf;
+        assert!(
+            (omega_1_ratio_bound() - slung_reference::hand::shaping::omega_1_ratio_bound()).abs()
+                < 1e-15
+        );
+        assert!(
+            (omega_5_ratio_bound() - 2.4197).abs() < 1e-4,
+            "{}",
+            omega_5_ratio_bound()
+        );
+        for inst in sf::Instance::ALL {
+            let shaping = inst.shaping();
+            let m = omega_ratio_bound(shaping).expect("every set of the derivations is known");
+            let mut ratio: f64 = 0.0;
+            for i in -60_000..=60_000 {
+                let s = i as f64 * 1e-4;
+                let o = sf::eval(inst, &sf::State { s });
+                ratio = ratio.max((s / o.d_omega).abs());
+                assert!(
+                    o.rho.abs() <= 1.0 + 1e-15 && o.d_sigma.abs() <= 1.0 + 1e-12,
+                    "{shaping} {s}"
+                );
+            }
+            assert!(
+                ratio <= m + 1e-12 && ratio > m - 1e-6,
+                "{shaping}: {ratio} vs {m}"
+            );
+        }
+        let law = PositionLaw::Bounded {
+            k: 1.0,
+            shaping: Shaping::C5,
+        };
+        let circle = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 0.5);
+        let g = evaluate(
+            &law,
+            &b_samples(&circle, 9.81, 1.0, 0.1, 3),
+            None,
+            &Observed::default(),
+        );
+        assert_eq!(g["bounded"]["M"], json!(omega_5_ratio_bound()));
+    }
+
     /// The constants of the bounded law's bound hold for every shaping set, and the law stays
     /// below it.
     #[test]
     fn bounded_constants_and_bound() {
-        let (_, c) = bounded_axis_bound(1.0);
+        let (_, c) = bounded_axis_bound(1.0, omega_1_ratio_bound());
         let m = c[3].1;
         assert!((m - 1.719_200).abs() < 1e-6);
         let mut ratio: f64 = 0.0;
@@ -265,7 +345,7 @@ mod tests {
         }
         assert!(ratio <= m && ratio > m - 1e-6, "{ratio} {m}");
         for k in [0.5, 1.0, 3.0] {
-            let (bound, _) = bounded_axis_bound(k);
+            let (bound, _) = bounded_axis_bound(k, omega_1_ratio_bound());
             for sh in [
                 hand::Shaping::C3,
                 hand::Shaping::Thesis,
