@@ -1,8 +1,10 @@
 //! The load of Chapter 5 below an ordinary quadrotor, which pushes along its body axis
 //! b₃ = R e₃ only: the load chain's vehicle force U* becomes the desired thrust vector, and
-//! the thrust direction is backstepped to body rates (the rates interface).
+//! the thrust direction is backstepped to body rates (the rates interface) and one step further,
+//! through the rate, to body torque (the torque interface).
 
-/// Issue 11, rates interface: thrust f = U*·b₃ and body rates Ω* = Rᵀω*.
+/// Issue 11: thrust f = U*·b₃ with body rates Ω* = Rᵀω* (`rates`) or body torque
+/// M = J Rᵀω̇_des + Ω × JΩ (`torque`).
 #[system(law(linear, bounded), shaping(smooth, c5))]
 fn load_quadrotor() {
     let g = param();
@@ -15,14 +17,21 @@ fn load_quadrotor() {
     let w_w = param(); // w_ω
     let k_b = param(); // thrust-direction gain
     let w_b = param(); // thrust-direction weight
-    let yaw_rate = param(); // free rate about b₃
+    let k_yaw = param(); // heading gain
+    let yaw = param(); // heading ψ*: b₁ turns towards (cos ψ*, sin ψ*, 0)
+    let k_omega = param(); // k_Ω, rate gain (torque interface)
+    let w_omega = param(); // w_Ω, rate weight (torque interface)
+    let j1 = param(); // principal moments of inertia J = diag(J₁, J₂, J₃)
+    let j2 = param();
+    let j3 = param();
 
     let p_l: Vec3 = state();
     let v_l: Vec3 = state();
     let r_l: Vec3 = state();
     let omega_l: Vec3 = state();
     let rot: Mat3 = state(); // body → world
-    let p_star: Vec3 = reference(5);
+    let omega: Vec3 = state(); // Ω, body frame (the torque interface's state)
+    let p_star: Vec3 = reference(6);
 
     // The load chain of derivations/load.rs along the fully actuated loop (flow `ideal`).
     let e_p = p_l - p_star;
@@ -65,31 +74,58 @@ fn load_quadrotor() {
     let grad_w = grad(lyapunov_l, omega_l);
     let coupling = dot(r_l, grad_v) / (m + m_l) * r_l + cross(grad_w, r_l) / (m * rope_length);
 
-    // The thrust direction, backstepped to the world-frame rate ω*.
+    // The thrust direction, backstepped to the world-frame rate ω*; its b₃ component moves
+    // the heading only: ψ̇ = k_ψ b₃·(b₁ × h).
     let b3_star = force_star / norm(force_star);
     let b3_star_dot = dt(b3_star);
-    let omega_b = k_b * cross(b3, b3_star) + cross(b3_star, b3_star_dot)
-        + norm(force_star) / w_b * cross(coupling, b3) + yaw_rate * b3;
-    let body_rates = transpose(rot) * omega_b; // Ω* = Rᵀω*
-    dynamics(rot, rot * skew(body_rates));
+    let heading = vec3(cos(yaw), sin(yaw), 0.0);
+    let yaw_rate = k_yaw * dot(b3, cross(rot.col(0), heading));
+    let rate_star = k_b * cross(b3, b3_star) + cross(b3_star, b3_star_dot)
+        + norm(force_star) / w_b * cross(coupling, b3) + yaw_rate * b3; // ω*
+    let body_rates = transpose(rot) * rate_star; // Ω* = Rᵀω*
+    // The rates interface: a rate loop that tracks Ω*.
+    dynamics_in(rate_tracking, rot, rot * skew(body_rates));
 
     let lyapunov = lyapunov_l + w_b * (1.0 - dot(b3, b3_star));
-    let lyapunov_dot = dt(lyapunov);
+    let lyapunov_dot = dt_in(rate_tracking, lyapunov);
     let lyapunov_dot_formula = w_l - w_b * k_b * norm_squared(cross(b3, b3_star));
+
+    // The torque interface: the rate ω = RΩ backstepped to ω̇_des, and the torque that gives
+    // Ω̇ = Rᵀω̇_des (ω̇ = RΩ̇ since ṘΩ = R(Ω × Ω) = 0).
+    let rate = rot * omega;
+    let rate_err = rate - rate_star;
+    let rate_dot_des = dt(rate_star) - k_omega * rate_err + w_b / w_omega * cross(b3, b3_star);
+    let omega_dot_des = transpose(rot) * rate_dot_des;
+    let j_omega = vec3(j1 * omega.x, j2 * omega.y, j3 * omega.z);
+    let torque = vec3(j1 * omega_dot_des.x, j2 * omega_dot_des.y, j3 * omega_dot_des.z)
+        + cross(omega, j_omega);
+    dynamics(rot, rot * skew(omega));
+    dynamics(omega, omega_dot_des);
+
+    let lyapunov_torque = lyapunov + 0.5 * w_omega * norm_squared(rate_err);
+    let lyapunov_torque_dot = dt(lyapunov_torque);
+    let lyapunov_torque_dot_formula = lyapunov_dot_formula - w_omega * k_omega * norm_squared(rate_err);
 
     output(force_l);
     output(force_star);
-    // Ω* uses Ω⁽⁴⁾ of the shaping set: continuous with c5's Ω₅, not with Ω₁ (C³).
-    #[command]
+    // Ω* uses Ω⁽⁴⁾ of the shaping set and M uses Ω⁽⁵⁾: continuous with c5's Ω₅, not with
+    // Ω₁ (C³).
+    #[command(rates, torque)]
     #[continuous(linear, c5)]
     output(thrust);
-    #[command]
+    #[command(rates)]
     #[continuous(linear, c5)]
     output(body_rates);
+    #[command(torque)]
+    #[continuous(linear, c5)]
+    output(torque);
     output(tension);
     output(load_acceleration);
     output(rope_acceleration);
     output(lyapunov);
     output(lyapunov_dot);
     output(lyapunov_dot_formula);
+    output(lyapunov_torque);
+    output(lyapunov_torque_dot);
+    output(lyapunov_torque_dot_formula);
 }

@@ -36,14 +36,14 @@ fn json_has_every_case_and_side() {
     for outputs in ["command", "all"] {
         let v = bench_json(outputs);
         let mut cases = v.as_object().unwrap().clone();
-        let growth = cases
-            .remove("load_quadrotor_rates")
-            .expect("the quadrotor chain");
-        let g = growth.as_object().unwrap();
-        let keys: Vec<&str> = g.keys().map(String::as_str).collect();
-        assert_eq!(keys, ["generated_f64", "load_command", "over_load_command"]);
-        let ratio = g["over_load_command"].as_f64().unwrap();
-        assert!(ratio.is_finite() && ratio > 0.0, "{ratio}");
+        for interface in ["load_quadrotor_rates", "load_quadrotor_torque"] {
+            let growth = cases.remove(interface).expect("the quadrotor chains");
+            let g = growth.as_object().unwrap();
+            let keys: Vec<&str> = g.keys().map(String::as_str).collect();
+            assert_eq!(keys, ["generated_f64", "load_command", "over_load_command"]);
+            let ratio = g["over_load_command"].as_f64().unwrap();
+            assert!(ratio.is_finite() && ratio > 0.0, "{interface}: {ratio}");
+        }
         let names: Vec<&str> = cases.keys().map(String::as_str).collect();
         assert_eq!(names, ["load_bounded", "load_linear", "quad3d_bounded"]);
         for (case, sides) in &cases {

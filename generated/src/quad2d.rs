@@ -9,8 +9,9 @@
 //! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone), and what the same outputs
-//! would cost written as trees without sharing:
+//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
+//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
+//! sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|

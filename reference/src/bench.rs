@@ -614,27 +614,35 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// The chain below an ordinary quadrotor against the load chain it extends (issue 11: the
-/// rates interface should take at most 4× the load command): the generated commands of
-/// `load::bounded_smooth` and `load_quadrotor::bounded_smooth` (thrust and body rates) on the
-/// same load states, timed in the same rounds.
+/// The chains below an ordinary quadrotor against the load chain they extend (issue 11: the
+/// rates interface should take at most 4×, the torque interface at most 12× the load command):
+/// the generated commands of `load::bounded_smooth` and `load_quadrotor::bounded_smooth`
+/// (thrust with body rates, thrust with torque) on the same load states, timed in the same
+/// rounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Growth {
     /// ns per call of the load command (τ, U, T_l).
     pub load: f64,
-    /// ns per call of the quadrotor's command (f, Ω*).
+    /// ns per call of the rates command (f, Ω*).
     pub load_quadrotor_rates: f64,
-    /// Median over rounds of the within-round ratio.
-    pub ratio: f64,
+    /// ns per call of the torque command (f, M).
+    pub load_quadrotor_torque: f64,
+    /// Median over rounds of the within-round ratio rates / load.
+    pub rates_ratio: f64,
+    /// Median over rounds of the within-round ratio torque / load.
+    pub torque_ratio: f64,
 }
 
-/// Operations per call of the two commands of [`Growth`].
-pub fn growth_operations() -> (usize, usize) {
+/// Operations per call of the three commands of [`Growth`]: load, rates, torque.
+pub fn growth_operations() -> (usize, usize, usize) {
     (
         gen::load::bounded_smooth::COMMAND_OPERATIONS,
-        gen::load_quadrotor::bounded_smooth::COMMAND_OPERATIONS,
+        gen::load_quadrotor::bounded_smooth::RATES_COMMAND_OPERATIONS,
+        gen::load_quadrotor::bounded_smooth::TORQUE_COMMAND_OPERATIONS,
     )
 }
+
+type QuadJet = [[f64; 3]; gen::load_quadrotor::P_STAR_ORDER + 1];
 
 type GrowthInput = (
     gen::load::bounded_smooth::Params<f64>,
@@ -642,7 +650,7 @@ type GrowthInput = (
     [[f64; 3]; 5],
     gen::load_quadrotor::bounded_smooth::Params<f64>,
     gen::load_quadrotor::State<f64>,
-    [[f64; 3]; 6],
+    QuadJet,
 );
 
 fn growth_inputs(n: usize) -> Vec<GrowthInput> {
@@ -674,7 +682,13 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
                 w_w: p.w_w,
                 k_b: 2.0,
                 w_b: 1.0,
-                yaw_rate: 0.1,
+                k_yaw: 1.0,
+                yaw: 0.3,
+                k_omega: 10.0,
+                w_omega: 0.5,
+                j1: 0.0053,
+                j2: 0.0049,
+                j3: 0.0098,
                 k,
             };
             let ls = gen::load::State {
@@ -690,16 +704,17 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
                 r_l: ls.r_l,
                 omega_l: ls.omega_l,
                 rot: core::array::from_fn(|k| rot[(k / 3, k % 3)]),
+                omega: arr(&rng.vector(1.0)),
             };
             let j5: [[f64; 3]; 5] = core::array::from_fn(|k| arr(&r.jet[k]));
-            let j6: [[f64; 3]; 6] =
+            let jq: QuadJet =
                 core::array::from_fn(|k| if k < 5 { j5[k] } else { arr(&rng.vector(0.2)) });
-            (load, ls, j5, quad, qs, j6)
+            (load, ls, j5, quad, qs, jq)
         })
         .collect()
 }
 
-/// Times the two commands of [`Growth`] in `trials` rounds of `per_trial` each.
+/// Times the three commands of [`Growth`] in `trials` rounds of `per_trial` each.
 pub fn measure_growth(per_trial: Duration, trials: usize) -> Growth {
     let inputs = growth_inputs(64);
     let n = inputs.len();
@@ -708,20 +723,33 @@ pub fn measure_growth(per_trial: Duration, trials: usize) -> Growth {
         let c = black_box(gen::load::bounded_smooth::eval_command(p, s, j));
         c.tension + c.tau[0] + c.vehicle_force[2]
     };
-    let quad = |i: usize| {
+    let rates = |i: usize| {
         let (.., p, s, j) = &inputs[i];
-        let c = black_box(gen::load_quadrotor::bounded_smooth::eval_command(p, s, j));
+        let c = black_box(gen::load_quadrotor::bounded_smooth::eval_rates_command(
+            p, s, j,
+        ));
         c.thrust + c.body_rates[0] + c.body_rates[2]
     };
-    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let torque = |i: usize| {
+        let (.., p, s, j) = &inputs[i];
+        let c = black_box(gen::load_quadrotor::bounded_smooth::eval_torque_command(
+            p, s, j,
+        ));
+        c.thrust + c.torque[0] + c.torque[2]
+    };
+    let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..trials.max(1) {
         a.push(time_ns(n, per_trial, 1, load));
-        b.push(time_ns(n, per_trial, 1, quad));
+        b.push(time_ns(n, per_trial, 1, rates));
+        c.push(time_ns(n, per_trial, 1, torque));
     }
-    let ratios: Vec<f64> = b.iter().zip(&a).map(|(q, l)| q / l).collect();
+    let rates_ratio = median(b.iter().zip(&a).map(|(q, l)| q / l).collect());
+    let torque_ratio = median(c.iter().zip(&a).map(|(q, l)| q / l).collect());
     Growth {
         load: median(a),
         load_quadrotor_rates: median(b),
-        ratio: median(ratios),
+        load_quadrotor_torque: median(c),
+        rates_ratio,
+        torque_ratio,
     }
 }

@@ -1,5 +1,6 @@
-//! The load below an ordinary quadrotor, rates interface (`derivations/load_quadrotor.rs`,
-//! `docs/load_quadrotor.md`): thrust along b₃ and body rates, over nalgebra types.
+//! The load below an ordinary quadrotor (`derivations/load_quadrotor.rs`,
+//! `docs/load_quadrotor.md`): thrust along b₃ with body rates (the `rates` interface) or with
+//! body torque (the `torque` interface), over nalgebra types.
 
 use crate::error::{ControlError, ParamError};
 use crate::law::PositionLaw;
@@ -7,11 +8,11 @@ use crate::validate;
 use nalgebra::{Matrix3, Vector3};
 use slung_generated::load_quadrotor as gen;
 
-/// Number of reference derivatives the chain needs: p* to p*⁽⁵⁾.
+/// Number of reference derivatives the chain needs: p* to p*⁽⁶⁾ (the torque uses p*⁽⁶⁾).
 pub const JET_LEN: usize = gen::P_STAR_ORDER + 1;
 
-/// The load's parameters (as [`crate::load::Params`]) and the thrust direction's gain and
-/// weight.
+/// The load's parameters (as [`crate::load::Params`]), the thrust direction's and the rate's
+/// gains and weights, the heading and the vehicle's inertia.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
     pub g: f64,
@@ -29,9 +30,48 @@ pub struct Params {
     pub k_b: f64,
     /// w_b: the weight of 1 − b₃·b₃* in V.
     pub w_b: f64,
-    /// The free rate about b₃ (rad/s), which moves the heading only.
-    pub yaw_rate: f64,
+    /// k_ψ (1/s): the rate about b₃ is k_ψ b₃·(b₁ × h), h = (cos ψ*, sin ψ*, 0); it moves
+    /// the heading only.
+    pub k_yaw: f64,
+    /// ψ* (rad), the heading b₁ turns towards (0: b₁ towards e₁).
+    pub yaw: f64,
+    /// k_Ω (1/s): how fast the rate ω = RΩ follows ω* (torque interface).
+    pub k_omega: f64,
+    /// w_Ω: the weight of ½‖ω − ω*‖² in V₃ (torque interface).
+    pub w_omega: f64,
+    /// Principal moments of inertia J = diag(J₁, J₂, J₃) (kg m², body frame).
+    pub inertia: [f64; 3],
     pub law: PositionLaw,
+}
+
+/// What the vehicle is commanded with besides the thrust.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// Body rates Ω* for the vehicle's rate loop (PX4 offboard, Betaflight-style).
+    Rates,
+    /// Body torque M = J Rᵀω̇_des + Ω × JΩ.
+    Torque,
+}
+
+impl Interface {
+    pub const ALL: [Interface; 2] = [Interface::Rates, Interface::Torque];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::Rates => "rates",
+            Interface::Torque => "torque",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Interface> {
+        Interface::ALL.into_iter().find(|i| i.name() == name)
+    }
+}
+
+impl core::fmt::Display for Interface {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Params {
@@ -49,17 +89,23 @@ impl Params {
             ("w_w", self.w_w),
             ("k_b", self.k_b),
             ("w_b", self.w_b),
+            ("k_omega", self.k_omega),
+            ("w_omega", self.w_omega),
+            ("J1", self.inertia[0]),
+            ("J2", self.inertia[1]),
+            ("J3", self.inertia[2]),
         ] {
             validate::positive(name, value)?;
         }
-        validate::finite_param("yaw_rate", self.yaw_rate)?;
+        validate::finite_param("k_yaw", self.k_yaw)?;
+        validate::finite_param("yaw", self.yaw)?;
         validate::law(&self.law)?;
         let found = gen::Instance::find(self.law.law(), self.law.shaping());
         validate::instance("load_quadrotor", &self.law, found)
     }
 }
 
-/// The load's state (5.3) and the vehicle's attitude.
+/// The load's state (5.3) and the vehicle's attitude and body rate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
     pub p_l: Vector3<f64>,
@@ -70,18 +116,23 @@ pub struct State {
     pub omega_l: Vector3<f64>,
     /// Body → world.
     pub rot: Matrix3<f64>,
+    /// Body rate Ω (rad/s, body frame): Ṙ = R S(Ω). The torque interface needs it; the rates
+    /// interface's command does not depend on it.
+    pub omega: Vector3<f64>,
 }
 
-/// The load's desired position and its derivatives up to the fifth.
+/// The load's desired position and its derivatives up to the sixth.
 pub type Reference = crate::controller::Reference<3, JET_LEN>;
 
-/// Thrust and body rates, with what they come from.
+/// Thrust with body rates and torque, and what they come from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {
     /// f = U*·b₃ (N).
     pub thrust: f64,
-    /// Ω* = Rᵀω* (rad/s, body frame), for the vehicle's rate loop.
+    /// Ω* = Rᵀω* (rad/s, body frame), for the vehicle's rate loop (rates interface).
     pub body_rates: Vector3<f64>,
+    /// M = J Rᵀω̇_des + Ω × JΩ (N m, body frame; torque interface).
+    pub torque: Vector3<f64>,
     /// U*, the force the load chain asks of a fully actuated vehicle (§5.3).
     pub force_star: Vector3<f64>,
     /// U_l (5.3).
@@ -90,12 +141,32 @@ pub struct Command {
     pub tension: f64,
     /// T_l* ≤ 0: the rope would go slack (§5.4).
     pub slack: bool,
-    /// V = V_l + w_b(1 − b₃·b₃*).
+    /// V = V_l + w_b(1 − b₃·b₃*) (rates interface).
     pub lyapunov: f64,
     /// V̇ from the generator, along the true loop with the rate loop tracking Ω*.
     pub lyapunov_dot: f64,
     /// W − w_b k_b‖b₃ × b₃*‖² (≤ 0).
     pub lyapunov_dot_formula: f64,
+    /// V₃ = V + ½ w_Ω ‖ω − ω*‖² (torque interface).
+    pub lyapunov_torque: f64,
+    /// V̇₃ from the generator, along the true loop under the torque M.
+    pub lyapunov_torque_dot: f64,
+    /// W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² (≤ 0).
+    pub lyapunov_torque_dot_formula: f64,
+}
+
+impl Command {
+    /// (V, V̇, V̇ in closed form) of the interface.
+    pub fn lyapunov_of(&self, interface: Interface) -> (f64, f64, f64) {
+        match interface {
+            Interface::Rates => (self.lyapunov, self.lyapunov_dot, self.lyapunov_dot_formula),
+            Interface::Torque => (
+                self.lyapunov_torque,
+                self.lyapunov_torque_dot,
+                self.lyapunov_torque_dot_formula,
+            ),
+        }
+    }
 }
 
 impl crate::controller::Validate for Params {
@@ -118,6 +189,7 @@ impl crate::controller::Controller<Params> {
         validate::finite("v_l", &s.v_l)?;
         validate::finite("r_l", &s.r_l)?;
         validate::finite("omega_l", &s.omega_l)?;
+        validate::finite("Omega", &s.omega)?;
         for d in &reference.jet {
             validate::finite("reference", d)?;
         }
@@ -128,8 +200,9 @@ impl crate::controller::Controller<Params> {
 
     crate::controller::generated_chain!();
 
-    /// The command for a state, or why there is none: a non-finite input, r_l not unit, ω_l
-    /// not ⊥ r_l, R not a rotation, ‖U_l‖ or ‖U*‖ near zero, or an overflow.
+    /// The command of both interfaces for a state, or why there is none: a non-finite input,
+    /// r_l not unit, ω_l not ⊥ r_l, R not a rotation, ‖U_l‖ or ‖U*‖ near zero, or an
+    /// overflow.
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
         self.check(s, reference)?;
         let o = self.evaluate(s, reference);
@@ -139,16 +212,26 @@ impl crate::controller::Controller<Params> {
             ("U_l", &o.force_l),
             ("U*", &o.force_star),
             ("body_rates", &o.body_rates),
+            ("torque", &o.torque),
         ] {
             validate::finite_output(name, v)?;
         }
         validate::finite_output("thrust", &[o.thrust])?;
         validate::finite_output("T_l", &[o.tension])?;
         validate::finite_output("V", &[o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula])?;
+        validate::finite_output(
+            "V3",
+            &[
+                o.lyapunov_torque,
+                o.lyapunov_torque_dot,
+                o.lyapunov_torque_dot_formula,
+            ],
+        )?;
         let v = Vector3::from;
         Ok(Command {
             thrust: o.thrust,
             body_rates: v(o.body_rates),
+            torque: v(o.torque),
             force_star: v(o.force_star),
             force_l: v(o.force_l),
             tension: o.tension,
@@ -156,6 +239,9 @@ impl crate::controller::Controller<Params> {
             lyapunov: o.lyapunov,
             lyapunov_dot: o.lyapunov_dot,
             lyapunov_dot_formula: o.lyapunov_dot_formula,
+            lyapunov_torque: o.lyapunov_torque,
+            lyapunov_torque_dot: o.lyapunov_torque_dot,
+            lyapunov_torque_dot_formula: o.lyapunov_torque_dot_formula,
         })
     }
 }
@@ -174,7 +260,13 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
         w_w: p.w_w,
         k_b: p.k_b,
         w_b: p.w_b,
-        yaw_rate: p.yaw_rate,
+        k_yaw: p.k_yaw,
+        yaw: p.yaw,
+        k_omega: p.k_omega,
+        w_omega: p.w_omega,
+        j1: p.inertia[0],
+        j2: p.inertia[1],
+        j3: p.inertia[2],
         k1: k.k1,
         k2: k.k2,
         k: k.k,
@@ -189,6 +281,7 @@ fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64
         r_l: to_array(&s.r_l),
         omega_l: to_array(&s.omega_l),
         rot: core::array::from_fn(|k| s.rot[(k / 3, k % 3)]),
+        omega: to_array(&s.omega),
     };
     let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
     (state, jet)

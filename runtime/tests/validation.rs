@@ -286,12 +286,16 @@ fn quadrotor_params(law: PositionLaw) -> slung_runtime::load_quadrotor::Params {
         w_w: 0.8,
         k_b: 2.0,
         w_b: 1.0,
-        yaw_rate: 0.0,
+        k_yaw: 1.0,
+        yaw: 0.0,
+        k_omega: 10.0,
+        w_omega: 0.5,
+        inertia: [0.0053, 0.0049, 0.0098],
         law,
     }
 }
 
-/// The load below a quadrotor (rates interface): bad parameters and states by name, a system
+/// The load below a quadrotor (both interfaces): bad parameters and states by name, a system
 /// without the requested instance says so, and a valid state gives the generated command.
 #[test]
 fn load_quadrotor_is_validated_like_the_others() {
@@ -305,6 +309,11 @@ fn load_quadrotor_is_validated_like_the_others() {
         ..quadrotor_params(smooth)
     };
     assert_eq!(lq::Controller::new(bad).unwrap_err().name(), "k_b");
+    let flat = lq::Params {
+        inertia: [0.0053, 0.0, 0.0098],
+        ..quadrotor_params(smooth)
+    };
+    assert_eq!(lq::Controller::new(flat).unwrap_err().name(), "J2");
     let missing = lq::Controller::new(quadrotor_params(BOUNDED)).unwrap_err();
     assert!(
         matches!(missing, slung_runtime::ParamError::NoInstance { .. }),
@@ -317,13 +326,24 @@ fn load_quadrotor_is_validated_like_the_others() {
         r_l: Vector3::z(),
         omega_l: Vector3::zeros(),
         rot: Matrix3::identity(),
+        omega: Vector3::new(0.1, -0.2, 0.3),
     };
     let reference = lq::Reference::setpoint(Vector3::zeros());
     let cmd = c.control(&state, &reference).unwrap();
     let o = c.evaluate(&state, &reference);
     assert_eq!(cmd.thrust, o.thrust);
     assert_eq!(cmd.body_rates, Vector3::from(o.body_rates));
+    assert_eq!(cmd.torque, Vector3::from(o.torque));
     assert!(!cmd.slack && cmd.lyapunov_dot_formula <= 0.0);
+    assert!(cmd.lyapunov_torque_dot_formula <= cmd.lyapunov_dot_formula);
+    let spinning = lq::State {
+        omega: Vector3::new(0.0, f64::INFINITY, 0.0),
+        ..state
+    };
+    assert!(matches!(
+        c.control(&spinning, &reference),
+        Err(ControlError::NonFinite { field: "Omega", .. })
+    ));
     let nan = lq::State {
         v_l: Vector3::new(f64::NAN, 0.0, 0.0),
         ..state
@@ -346,6 +366,7 @@ fn load_quadrotor_is_validated_like_the_others() {
             Vector3::zeros(),
             Vector3::zeros(),
             Vector3::new(0.0, 0.0, -9.81),
+            Vector3::zeros(),
             Vector3::zeros(),
             Vector3::zeros(),
             Vector3::zeros(),

@@ -56,7 +56,7 @@ pub fn run(a: &BenchArgs) -> i32 {
         }
     };
     let growth = measure_growth(per_trial, a.trials.max(1));
-    let (load_ops, quad_ops) = growth_operations();
+    let (load_ops, rates_ops, torque_ops) = growth_operations();
     if a.json {
         let mut m = Map::new();
         for (c, t) in &results {
@@ -70,14 +70,27 @@ pub fn run(a: &BenchArgs) -> i32 {
                 }),
             );
         }
-        m.insert(
-            "load_quadrotor_rates".into(),
-            json!({
-                "generated_f64": growth.load_quadrotor_rates,
-                "load_command": growth.load,
-                "over_load_command": growth.ratio,
-            }),
-        );
+        for (name, t, ratio) in [
+            (
+                "load_quadrotor_rates",
+                growth.load_quadrotor_rates,
+                growth.rates_ratio,
+            ),
+            (
+                "load_quadrotor_torque",
+                growth.load_quadrotor_torque,
+                growth.torque_ratio,
+            ),
+        ] {
+            m.insert(
+                name.into(),
+                json!({
+                    "generated_f64": t,
+                    "load_command": growth.load,
+                    "over_load_command": ratio,
+                }),
+            );
+        }
         out!("{}", Value::Object(m));
         return 0;
     }
@@ -105,12 +118,25 @@ pub fn run(a: &BenchArgs) -> i32 {
             c.operations(a.outputs.timed())
         );
     }
-    out!(
-        "load_quadrotor (rates, bounded × smooth) against the load command (bounded × smooth): {:.2}× ({:.1} / {:.1} ns, {quad_ops} / {load_ops} ops)",
-        growth.ratio,
-        growth.load_quadrotor_rates,
-        growth.load
-    );
+    for (interface, ratio, t, ops) in [
+        (
+            "rates",
+            growth.rates_ratio,
+            growth.load_quadrotor_rates,
+            rates_ops,
+        ),
+        (
+            "torque",
+            growth.torque_ratio,
+            growth.load_quadrotor_torque,
+            torque_ops,
+        ),
+    ] {
+        out!(
+            "load_quadrotor ({interface}, bounded × smooth) against the load command (bounded × smooth): {ratio:.2}× ({t:.1} / {:.1} ns, {ops} / {load_ops} ops)",
+            growth.load
+        );
+    }
     let what = match a.outputs {
         Outputs::Command => "state to command",
         Outputs::All => "every output, V and V̇ included",

@@ -8,6 +8,8 @@ use slung_runtime::{load, load_quadrotor, quad2d, quad3d, PositionLaw, Shaping};
 type R<T> = Result<T, String>;
 
 /// One parsed input line.
+// One value per input line, parsed and evaluated at once: the size does not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Case {
     Quad2d(quad2d::Params, quad2d::State, quad2d::Reference),
     Quad3d(quad3d::Params, quad3d::State, quad3d::Reference),
@@ -16,7 +18,16 @@ pub enum Case {
         load_quadrotor::Params,
         load_quadrotor::State,
         load_quadrotor::Reference,
+        load_quadrotor::Interface,
     ),
+}
+
+/// A parameter that may be absent (then `default`).
+fn param_or(params: &Map<String, Value>, name: &str, default: f64) -> R<f64> {
+    match params.get(name) {
+        Some(v) => number(v, &format!("params.{name}")),
+        None => Ok(default),
+    }
 }
 
 fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> R<&'a Value> {
@@ -65,14 +76,23 @@ fn vector<const N: usize>(obj: &Map<String, Value>, name: &str, path: &str) -> R
 }
 
 fn jet<const N: usize, const K: usize>(obj: &Map<String, Value>) -> R<[SVector<f64, N>; K]> {
+    jet_of_len(obj, K)
+}
+
+/// The reference jet of `needed` vectors (≤ K; the derivatives beyond are zero: they do not
+/// reach the outputs the answer holds).
+fn jet_of_len<const N: usize, const K: usize>(
+    obj: &Map<String, Value>,
+    needed: usize,
+) -> R<[SVector<f64, N>; K]> {
     let r = field(obj, "reference", "")?
         .as_array()
         .ok_or("`reference` is not an array of vectors")?;
-    if r.len() != K {
+    if r.len() != needed {
         return Err(format!(
-            "`reference` has {} vectors, expected {K} (the desired position and its derivatives up to order {})",
+            "`reference` has {} vectors, expected {needed} (the desired position and its derivatives up to order {})",
             r.len(),
-            K - 1
+            needed - 1
         ));
     }
     let mut out = [SVector::<f64, N>::zeros(); K];
@@ -189,13 +209,28 @@ impl Case {
                 Ok(Case::Load(p, s, load::Reference { jet }))
             }
             "load_quadrotor" => {
-                match obj.get("interface").map(|v| v.as_str()) {
-                    None | Some(Some("rates")) => {}
-                    Some(Some("torque")) => {
-                        return Err("the torque interface of load_quadrotor is not generated yet; use \"interface\": \"rates\"".into())
+                use load_quadrotor::Interface;
+                let interface = match obj.get("interface") {
+                    None => Interface::Rates,
+                    Some(v) => v.as_str().and_then(Interface::from_name).ok_or(
+                        "`interface` is \"rates\" (thrust and body rates) or \"torque\" (thrust and body torque)",
+                    )?,
+                };
+                // The torque interface's own parameters and state: required there, and with
+                // neutral defaults for the rates interface, whose outputs do not use them.
+                let torque = interface == Interface::Torque;
+                let own = |name: &str, default: f64| {
+                    if torque {
+                        param(params, name)
+                    } else {
+                        param_or(params, name, default)
                     }
-                    Some(_) => return Err("`interface` is \"rates\" (or \"torque\", to come)".into()),
-                }
+                };
+                let inertia = match (params.get("J"), torque) {
+                    (Some(v), _) => array(v, 3, "params.J")?,
+                    (None, true) => return Err("missing field `params.J`".into()),
+                    (None, false) => vec![1.0; 3],
+                };
                 let p = load_quadrotor::Params {
                     g: param(params, "g")?,
                     m: param(params, "m")?,
@@ -207,11 +242,16 @@ impl Case {
                     w_w: param(params, "w_w")?,
                     k_b: param(params, "k_b")?,
                     w_b: param(params, "w_b")?,
-                    yaw_rate: match params.get("yaw_rate") {
-                        Some(v) => number(v, "params.yaw_rate")?,
-                        None => 0.0,
-                    },
+                    k_yaw: param_or(params, "k_yaw", 0.0)?,
+                    yaw: param_or(params, "yaw", 0.0)?,
+                    k_omega: own("k_Omega", 1.0)?,
+                    w_omega: own("w_Omega", 1.0)?,
+                    inertia: [inertia[0], inertia[1], inertia[2]],
                     law: law(obj, params)?,
+                };
+                let omega = match (state.get("Omega"), torque) {
+                    (Some(_), _) | (None, true) => vector::<3>(state, "Omega", "state.")?,
+                    (None, false) => Vector3::zeros(),
                 };
                 let rot = array(field(state, "R", "state.")?, 9, "state.R")?;
                 let s = load_quadrotor::State {
@@ -220,9 +260,17 @@ impl Case {
                     r_l: vector::<3>(state, "r_l", "state.")?,
                     omega_l: vector::<3>(state, "omega_l", "state.")?,
                     rot: Matrix3::from_row_slice(&rot),
+                    omega,
                 };
-                let jet: [Vector3<f64>; load_quadrotor::JET_LEN] = jet(obj)?;
-                Ok(Case::LoadQuadrotor(p, s, load_quadrotor::Reference { jet }))
+                // The rates outputs need p* to p*⁽⁵⁾, the torque p*⁽⁶⁾ as well.
+                let needed = load_quadrotor::JET_LEN - usize::from(!torque);
+                let jet: [Vector3<f64>; load_quadrotor::JET_LEN] = jet_of_len(obj, needed)?;
+                Ok(Case::LoadQuadrotor(
+                    p,
+                    s,
+                    load_quadrotor::Reference { jet },
+                    interface,
+                ))
             }
             other => Err(format!(
                 "unknown system `{other}` (quad2d, quad3d, load or load_quadrotor)"
@@ -277,15 +325,21 @@ impl Case {
                 m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
             }
-            Case::LoadQuadrotor(p, s, r) => {
+            Case::LoadQuadrotor(p, s, r, interface) => {
                 let c = load_quadrotor::Controller::new(*p).map_err(|e| e.to_string())?;
                 let c = c.control(s, r).map_err(|e| e.to_string())?;
                 m.num("thrust", c.thrust);
-                m.vec("body_rates", c.body_rates.as_slice());
+                match interface {
+                    load_quadrotor::Interface::Rates => {
+                        m.vec("body_rates", c.body_rates.as_slice());
+                    }
+                    load_quadrotor::Interface::Torque => m.vec("torque", c.torque.as_slice()),
+                }
                 m.vec("U", c.force_star.as_slice());
                 m.vec("U_l", c.force_l.as_slice());
                 m.num("T_l", c.tension);
-                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
+                let (v, dv, formula) = c.lyapunov_of(*interface);
+                m.lyapunov(v, dv, formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
             }
         }

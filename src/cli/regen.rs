@@ -115,8 +115,8 @@ fn print_report(gen: &Generated) {
             .map(|(l, n)| format!("{l}:{n}"))
             .collect();
         row(&r.function, &r.counts, r.unshared, &levels.join(" "));
-        if let Some((c, tree)) = &r.command {
-            row(&format!("{}::eval_command", r.function), c, *tree, "");
+        for (f, c, tree) in &r.commands {
+            row(&format!("{}::{f}", r.function), c, *tree, "");
         }
         for s in &r.smoothness {
             out!("    {s}");

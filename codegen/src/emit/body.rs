@@ -3,7 +3,7 @@
 use super::counts::{Op, OpCounts};
 use super::names::Namer;
 use crate::graph::{CmpOp, Graph, Id, Node};
-use crate::lang::{InputKind, Instance, Shape};
+use crate::lang::{CommandGroup, InputKind, Instance, Shape};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::{BTreeSet, HashMap};
@@ -319,11 +319,11 @@ fn shared_reciprocals(g: &Graph, roots: &[Id]) -> Vec<bool> {
 
 /// Which outputs a function returns, and the struct it returns them in.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Returns {
+pub enum Returns<'a> {
     /// Every output, in `Outputs`.
     All,
-    /// The `#[command]` outputs, in `Command`.
-    Command,
+    /// The outputs of one command group, in its struct (`Command`, `TorqueCommand`).
+    Command(&'a CommandGroup),
 }
 
 pub fn emit(inst: &Instance, float: Float) -> Body {
@@ -334,7 +334,10 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
-        .filter(|o| returns == Returns::All || o.command)
+        .filter(|o| match returns {
+            Returns::All => true,
+            Returns::Command(g) => o.in_group(g),
+        })
         .collect();
     let roots: Vec<Id> = outputs
         .iter()
@@ -342,7 +345,10 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         .collect();
     let ret = match returns {
         Returns::All => quote!(Outputs),
-        Returns::Command => quote!(Command),
+        Returns::Command(g) => {
+            let s = ident(&g.struct_name());
+            quote!(#s)
+        }
     };
     emit_roots(inst, float, &roots, |value| {
         let fields = outputs.iter().map(|o| {

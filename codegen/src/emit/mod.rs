@@ -10,7 +10,7 @@ mod scope;
 pub mod switches;
 
 use crate::error::GenError;
-use crate::lang::{Instance, Shape};
+use crate::lang::{CommandGroup, Instance, Shape};
 use body::{ident, Float};
 use counts::{format_count, unshared_ops, OpCounts};
 use proc_macro2::{Literal, TokenStream};
@@ -35,9 +35,9 @@ pub struct InstanceReport {
     pub function: String,
     pub counts: OpCounts,
     pub unshared: f64,
-    /// `eval_command`'s operations and unshared tree size, if the instance has `#[command]`
-    /// outputs.
-    pub command: Option<(OpCounts, f64)>,
+    /// Each command group's function (`eval_command`, `eval_torque_command`), its operations
+    /// and unshared tree size.
+    pub commands: Vec<(String, OpCounts, f64)>,
     pub nodes_total: usize,
     pub nodes_live: usize,
     pub nodes_per_dt_level: Vec<(usize, usize)>,
@@ -67,6 +67,18 @@ fn doc_attr(text: &str) -> TokenStream {
     quote!(#[doc = #text])
 }
 
+/// The command groups of an instance's outputs: the default group first, then by name.
+pub fn command_groups(inst: &Instance) -> Vec<CommandGroup> {
+    let mut g: Vec<CommandGroup> = inst
+        .outputs
+        .iter()
+        .flat_map(|o| o.commands.iter().cloned())
+        .collect();
+    g.sort();
+    g.dedup();
+    g
+}
+
 /// The state, reference-order and output declarations of an instance.
 fn layout_types(inst: &Instance) -> TokenStream {
     let f = quote!(F);
@@ -91,17 +103,18 @@ fn layout_types(inst: &Instance) -> TokenStream {
         quote!(#doc pub #n: #t)
     };
     let outputs = inst.outputs.iter().map(field);
-    let commands: Vec<TokenStream> = inst
-        .outputs
-        .iter()
-        .filter(|o| o.command)
-        .map(field)
-        .collect();
-    let command_struct = (!commands.is_empty()).then(|| {
+    let command_structs = command_groups(inst).into_iter().map(|g| {
+        let fields = inst.outputs.iter().filter(|o| o.in_group(&g)).map(field);
+        let name = ident(&g.struct_name());
+        let doc = doc_attr(&format!(
+            " The `{}` outputs alone: what `{}` computes.",
+            g.attribute(),
+            g.fn_name()
+        ));
         quote! {
-            /// The `#[command]` outputs alone: what `eval_command` computes.
+            #doc
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct Command<F> { #(#commands),* }
+            pub struct #name<F> { #(#fields),* }
         }
     });
     let order_consts = inst.refs.iter().map(|r| {
@@ -125,7 +138,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
         /// Everything the derivation outputs.
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
         pub struct Outputs<F> { #(#outputs),* }
-        #command_struct
+        #(#command_structs)*
         #(#order_consts)*
     }
 }
@@ -141,10 +154,11 @@ fn layout_key(inst: &Instance) -> Vec<(String, Shape, usize)> {
         .iter()
         .map(|r| (format!("r:{}", r.name), r.shape, r.order));
     let o = inst.outputs.iter().map(|o| {
+        let groups: Vec<String> = o.commands.iter().map(|g| g.attribute()).collect();
         (
-            format!("o:{}", o.name),
+            format!("o:{}:{}", o.name, groups.join(",")),
             o.value.shape,
-            usize::from(o.command),
+            0,
         )
     });
     s.chain(r).chain(o).collect()
@@ -173,15 +187,15 @@ pub fn instance_module(
         let n = ident(&p.name);
         quote!(pub #n: F)
     });
-    let has_command = inst.outputs.iter().any(|o| o.command);
+    let groups = command_groups(inst);
     let layout = if shared {
         let consts = inst
             .refs
             .iter()
             .map(|r| ident(&format!("{}_ORDER", r.name.to_uppercase())));
         let state = (!inst.states.is_empty()).then(|| quote!(State,));
-        let command = has_command.then(|| quote!(Command,));
-        quote!(pub use super::{#state Outputs, #command #(#consts),*};)
+        let commands = groups.iter().map(|g| ident(&g.struct_name()));
+        quote!(pub use super::{#state Outputs, #(#commands,)* #(#consts),*};)
     } else {
         layout_types(inst)
     };
@@ -220,24 +234,50 @@ pub fn instance_module(
         signature(Float::F64, b64.reads_params, quote!(Outputs<f64>)),
         signature(Float::F32, b32.reads_params, quote!(Outputs<f32>)),
     );
-    let mut command_counts = None;
-    let command_fns = has_command.then(|| {
-        let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command);
-        command_counts = Some(c64.counts);
-        let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command);
-        let sig64 = signature(Float::F64, c64.reads_params, quote!(Command<f64>));
-        let sig32 = signature(Float::F32, c32.reads_params, quote!(Command<f32>));
-        let (t64, t32) = (&c64.tokens, &c32.tokens);
-        let ops = Literal::usize_unsuffixed(c64.counts.total());
-        quote! {
-            /// Operations per call of `eval_command`.
-            pub const COMMAND_OPERATIONS: usize = #ops;
-            /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
-            pub fn eval_command #sig64 { #t64 }
-            /// Evaluates only the `#[command]` outputs in `f32`.
-            pub fn eval_command_f32 #sig32 { #t32 }
-        }
-    });
+    let mut command_reports = Vec::new();
+    let command_fns: Vec<TokenStream> = groups
+        .iter()
+        .map(|g| {
+            let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command(g));
+            let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command(g));
+            let st = ident(&g.struct_name());
+            let sig64 = signature(Float::F64, c64.reads_params, quote!(#st<f64>));
+            let sig32 = signature(Float::F32, c32.reads_params, quote!(#st<f32>));
+            let (t64, t32) = (&c64.tokens, &c32.tokens);
+            let ops = Literal::usize_unsuffixed(c64.counts.total());
+            let (f64_name, f32_name) = (g.fn_name(), format!("{}_f32", g.fn_name()));
+            let roots: Vec<_> = inst
+                .outputs
+                .iter()
+                .filter(|o| o.in_group(g))
+                .flat_map(|o| o.value.c.iter().copied())
+                .collect();
+            command_reports.push((
+                f64_name.clone(),
+                c64.counts,
+                unshared_ops(&inst.graph, &roots),
+            ));
+            let docs = [
+                format!(" Operations per call of `{f64_name}`."),
+                format!(
+                    " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
+                    g.attribute()
+                ),
+                format!(" Evaluates only the `{}` outputs in `f32`.", g.attribute()),
+            ];
+            let [d_ops, d64, d32] = docs.map(|d| doc_attr(&d));
+            let (c_ops, f64_id, f32_id) =
+                (ident(&g.ops_const()), ident(&f64_name), ident(&f32_name));
+            quote! {
+                #d_ops
+                pub const #c_ops: usize = #ops;
+                #d64
+                pub fn #f64_id #sig64 { #t64 }
+                #d32
+                pub fn #f32_id #sig32 { #t32 }
+            }
+        })
+        .collect();
     let sw = body::emit_array(inst, Float::F64, switches);
     let n_sw = Literal::usize_unsuffixed(switches.len());
     let sig_sw = signature(Float::F64, sw.reads_params, quote!([f64; #n_sw]));
@@ -266,7 +306,7 @@ pub fn instance_module(
             pub fn eval #s64 { #t64 }
             /// Evaluates every output in `f32`, computing in `f32` throughout.
             pub fn eval_f32 #s32 { #t32 }
-            #command_fns
+            #(#command_fns)*
             /// Number of switching functions: the comparisons the outputs branch on.
             pub const SWITCHES: usize = #n_sw;
             /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
@@ -280,17 +320,11 @@ pub fn instance_module(
         .iter()
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
-    let command_roots: Vec<_> = inst
-        .outputs
-        .iter()
-        .filter(|o| o.command)
-        .flat_map(|o| o.value.c.iter().copied())
-        .collect();
     let report = InstanceReport {
         function: name.clone(),
         counts: b64.counts,
         unshared: unshared_ops(&inst.graph, &roots),
-        command: command_counts.map(|c| (c, unshared_ops(&inst.graph, &command_roots))),
+        commands: command_reports,
         nodes_total: inst.stats.nodes_total,
         nodes_live: inst.stats.nodes_live,
         nodes_per_dt_level: inst.stats.nodes_per_dt_level.clone(),
@@ -334,7 +368,7 @@ pub fn system_file(
     registry: &TokenStream,
     modules: &[(TokenStream, InstanceReport)],
 ) -> Result<String, GenError> {
-    // A row per function: `eval` (named by the instance) and, below it, `eval_command`.
+    // A row per function: `eval` (named by the instance) and, below it, each command group's.
     let rows: Vec<rows::Row> = modules
         .iter()
         .flat_map(|(_, r)| {
@@ -343,12 +377,12 @@ pub fn system_file(
                 c: r.counts,
                 tree: format_count(r.unshared),
             };
-            let command = r.command.map(|(c, tree)| rows::Row {
-                name: format!("{}::eval_command", r.function),
-                c,
-                tree: format_count(tree),
+            let commands = r.commands.iter().map(|(f, c, tree)| rows::Row {
+                name: format!("{}::{f}", r.function),
+                c: *c,
+                tree: format_count(*tree),
             });
-            std::iter::once(eval).chain(command)
+            std::iter::once(eval).chain(commands)
         })
         .collect();
     let mut ctx = tera::Context::new();

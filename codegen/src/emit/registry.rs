@@ -350,7 +350,6 @@ fn dispatch(
     }
     let first = instances[0];
     let has_params = !names.is_empty();
-    let has_command = first.outputs.iter().any(|o| o.command);
     let fields = names.iter().map(|n| {
         let f = ident(n);
         quote!(pub #f: F)
@@ -417,18 +416,19 @@ fn dispatch(
         quote!(Outputs<f32>),
         " Every output of the instance in `f32`.",
     );
-    let commands = has_command.then(|| {
+    let commands = super::command_groups(first).into_iter().map(|g| {
+        let st = ident(&g.struct_name());
         let c64 = func(
-            "eval_command",
+            &g.fn_name(),
             quote!(f64),
-            quote!(Command<f64>),
-            " The `#[command]` outputs of the instance in `f64`.",
+            quote!(#st<f64>),
+            &format!(" The `{}` outputs of the instance in `f64`.", g.attribute()),
         );
         let c32 = func(
-            "eval_command_f32",
+            &format!("{}_f32", g.fn_name()),
             quote!(f32),
-            quote!(Command<f32>),
-            " The `#[command]` outputs of the instance in `f32`.",
+            quote!(#st<f32>),
+            &format!(" The `{}` outputs of the instance in `f32`.", g.attribute()),
         );
         quote!(#c64 #c32)
     });
@@ -450,7 +450,7 @@ fn dispatch(
         #any_params
         #eval
         #eval32
-        #commands
+        #(#commands)*
         /// The instance's switching functions into `out` (the first `instance.switches()`
         /// entries; the rest are left as they were), and how many there are.
         pub fn eval_switches(instance: Instance, #(#a,)* out: &mut [f64; MAX_SWITCHES]) -> usize {

@@ -11,8 +11,8 @@ mod system;
 pub use elab::{InputKind, Slot};
 pub use items::{FnDef, ParamDecl, Program, SystemDef};
 pub use system::{
-    instantiate_all, instantiate_system, Instance, InstanceStats, Output, ParamSlot, RefSlot,
-    StateSlot,
+    instantiate_all, instantiate_system, CommandGroup, Instance, InstanceStats, Output, ParamSlot,
+    RefSlot, StateSlot,
 };
 
 use crate::error::{GenError, Loc, Reporter};

@@ -25,13 +25,71 @@ pub struct Output {
     /// bind one of the modules m).
     pub continuous: Option<Vec<String>>,
     pub loc: Loc,
-    /// `#[command]`: part of what the vehicle needs, emitted again alone in `eval_command`.
-    pub command: bool,
+    /// The command groups the output belongs to: `#[command]` puts it in the default group,
+    /// `#[command(rates, torque)]` in named ones (one `eval_…_command` per group).
+    pub commands: Vec<CommandGroup>,
     /// Filled in after resolution.
     pub continuity: Continuity,
 }
 
+/// A set of outputs that a vehicle interface needs, emitted alone in a function of its own that
+/// computes nothing else: the default group of `#[command]` (`Command`, `eval_command`) or a
+/// named one of `#[command(torque)]` (`TorqueCommand`, `eval_torque_command`).
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CommandGroup(pub Option<String>);
+
+impl CommandGroup {
+    /// The struct the group's function returns.
+    pub fn struct_name(&self) -> String {
+        match &self.0 {
+            None => "Command".into(),
+            Some(g) => format!("{}Command", camel(g)),
+        }
+    }
+
+    /// The `f64` function; the `f32` one appends `_f32`.
+    pub fn fn_name(&self) -> String {
+        match &self.0 {
+            None => "eval_command".into(),
+            Some(g) => format!("eval_{g}_command"),
+        }
+    }
+
+    /// The constant holding the operations per call.
+    pub fn ops_const(&self) -> String {
+        match &self.0 {
+            None => "COMMAND_OPERATIONS".into(),
+            Some(g) => format!("{}_COMMAND_OPERATIONS", g.to_uppercase()),
+        }
+    }
+
+    /// How the derivations write it.
+    pub fn attribute(&self) -> String {
+        match &self.0 {
+            None => "#[command]".into(),
+            Some(g) => format!("#[command({g})]"),
+        }
+    }
+}
+
+fn camel(snake: &str) -> String {
+    snake
+        .split('_')
+        .map(|w| {
+            let mut c = w.chars();
+            c.next()
+                .map(|f| f.to_uppercase().chain(c).collect::<String>())
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
 impl Output {
+    /// Whether the output is part of the command group `g`.
+    pub fn in_group(&self, g: &CommandGroup) -> bool {
+        self.commands.contains(g)
+    }
+
     /// Whether this instance (with these alias bindings) must have the output continuous.
     pub fn requires_continuity(&self, bindings: &[(String, String)]) -> bool {
         match &self.continuous {
@@ -477,16 +535,50 @@ fn output(
     }
     let value = b.value.clone();
     let continuous = continuity_requirement(e, c, cx)?;
-    let command = c.attrs.iter().any(|a| a.path().is_ident("command"));
+    let commands = command_groups(e, c, cx)?;
     outputs.push(Output {
         name,
         value,
         continuous,
         loc: aloc,
-        command,
+        commands,
         continuity: Continuity::default(),
     });
     Ok(())
+}
+
+/// `#[command]` or `#[command(group, …)]` on an `output(…)` statement.
+fn command_groups(e: &Elab<'_>, c: &syn::ExprCall, cx: &Ctx) -> R<Vec<CommandGroup>> {
+    let mut groups = Vec::new();
+    for attr in c.attrs.iter().filter(|a| a.path().is_ident("command")) {
+        let loc = e.loc(cx, attr);
+        if matches!(attr.meta, syn::Meta::Path(_)) {
+            groups.push(CommandGroup(None));
+            continue;
+        }
+        let mut names = Vec::new();
+        let parsed = attr.parse_nested_meta(|m| {
+            match m.path.get_ident() {
+                Some(id) => names.push(id.to_string()),
+                None => return Err(m.error("expected a group name")),
+            }
+            Ok(())
+        });
+        if let Err(err) = parsed {
+            return Err(e.err(
+                loc,
+                format!("malformed #[command(…)]: {err}"),
+                "expected group names",
+            ));
+        }
+        for n in names {
+            check_snake_case(&e.prog().reporter(), &n, loc)?;
+            groups.push(CommandGroup(Some(n)));
+        }
+    }
+    groups.sort();
+    groups.dedup();
+    Ok(groups)
 }
 
 /// `#[continuous]` or `#[continuous(module, …)]` on an `output(…)` statement.
