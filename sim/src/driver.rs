@@ -25,13 +25,14 @@ use super::ode::{self, Adaptive, Augmented, AugmentedTangent, OdeState, DOPRI5, 
 use super::plant::{Drift, Event, EventKind, Plant};
 use super::quadrotor::{Quadrotor, RateQuad};
 use super::rope::RopePlant;
+use super::rotorcraft::{RotorQuad, RotorQuadInput, RotorQuadState};
 use super::trajectory::{self, Jet, Trajectory};
 use core::cell::Cell;
 use core::fmt::Debug;
 use nalgebra::Vector3;
 use slung_runtime::error::ControlError;
 use slung_runtime::switches::Switches;
-use slung_runtime::{load, quad2d, quad3d};
+use slung_runtime::{load, load_quadrotor, quad2d, quad3d};
 use thiserror::Error;
 
 // ---------------------------------------------------------------------------------------------
@@ -149,6 +150,82 @@ impl Law<Quadrotor> for load::Controller {
         c.vehicle_force
     }
     fn lyapunov(c: &load::Command) -> (f64, f64) {
+        (c.lyapunov, c.lyapunov_dot)
+    }
+}
+
+impl Law<RotorQuad> for load::Controller {
+    type Command = load::Command;
+    fn command(
+        &self,
+        plant: &RotorQuad,
+        _t: f64,
+        x: &RotorQuadState,
+        jet: &Jet,
+    ) -> Result<load::Command, ControlError> {
+        self.control(&plant.load_state(x), &load_reference(jet))
+    }
+    fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
+        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
+    }
+    /// Through the plant's attitude cascade, as on [`Quadrotor`].
+    fn input(&self, c: &load::Command) -> RotorQuadInput {
+        RotorQuadInput::Force(c.vehicle_force)
+    }
+    fn lyapunov(c: &load::Command) -> (f64, f64) {
+        (c.lyapunov, c.lyapunov_dot)
+    }
+}
+
+/// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load state of the rope
+/// (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L) and the vehicle's R. The one place
+/// that builds it, so that a new field (the body rate Ω) is added here only.
+pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadrotor::State {
+    let s = plant.load_state(x);
+    load_quadrotor::State {
+        p_l: s.p_l,
+        v_l: s.v_l,
+        r_l: s.r_l,
+        omega_l: s.omega_l,
+        rot: x.rot,
+    }
+}
+
+fn load_quadrotor_reference(jet: &Jet) -> load_quadrotor::Reference {
+    load_quadrotor::Reference {
+        jet: trajectory::truncate(jet),
+    }
+}
+
+impl Law<RotorQuad> for load_quadrotor::Controller {
+    type Command = load_quadrotor::Command;
+    fn command(
+        &self,
+        plant: &RotorQuad,
+        _t: f64,
+        x: &RotorQuadState,
+        jet: &Jet,
+    ) -> Result<load_quadrotor::Command, ControlError> {
+        self.control(
+            &load_quadrotor_state(plant, x),
+            &load_quadrotor_reference(jet),
+        )
+    }
+    fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
+        load_quadrotor::Controller::switches(
+            self,
+            &load_quadrotor_state(plant, x),
+            &load_quadrotor_reference(jet),
+        )
+    }
+    /// Thrust and body rates Ω* for the plant's rate loop.
+    fn input(&self, c: &load_quadrotor::Command) -> RotorQuadInput {
+        RotorQuadInput::Rates {
+            thrust: c.thrust,
+            body_rates: c.body_rates,
+        }
+    }
+    fn lyapunov(c: &load_quadrotor::Command) -> (f64, f64) {
         (c.lyapunov, c.lyapunov_dot)
     }
 }

@@ -9,7 +9,8 @@
 //! - Plants ([`plant::Plant`]): [`nominal`] (the load model (5.3), the quadcopters of §2.1 and
 //!   §2.3), [`rope`] (two point masses on a rope that can go slack, (5.1), (5.2), (5.9)),
 //!   [`quadrotor`] (an underactuated quadrotor with rigid-body attitude and an inner loop,
-//!   with the load on the rope, and without it).
+//!   with the load on the rope, and without it), [`rotorcraft`] (the load below a quadrotor
+//!   with four force-limited rotors, allocation, rotor lag and a rate loop).
 //! - [`driver`]: [`simulate`] a controller ([`Law`]) on a plant, zero-order hold or
 //!   continuous, with ∫V̇ for the Lyapunov-consistency check of §6.1, constraint drift, rope
 //!   events and a recorded time series; it steps onto the switching functions of the
@@ -22,6 +23,8 @@
 //! | `load::Controller` | [`NominalLoad`] | `load::State` | [`LoadInput`] (T_l, τ) |
 //! | `load::Controller` | [`RopePlant`] | [`RopeState`] | vehicle force U |
 //! | `load::Controller` | [`Quadrotor`] | [`QuadrotorState`] | U → attitude loop, T = Uᵀ R e₃ |
+//! | `load::Controller` | [`RotorQuad`] | [`RotorQuadState`] | U → attitude loop → rotors |
+//! | `load_quadrotor::Controller` | [`RotorQuad`] | [`RotorQuadState`] ([`load_quadrotor_state`]) | (f, Ω*) → rate loop → rotors |
 //! | `quad3d::Controller` | [`Quad3dPlant`] | `quad3d::State` | [`Quad3dInput`] (T, ω) |
 //! | `quad3d::Controller` | [`RateQuad`] | [`RateQuadState`] | (T, ω) → rate loop |
 //! | `quad2d::Controller` | [`Quad2dPlant`] | `quad2d::State` | [`Quad2dInput`] (T, θ̇) |
@@ -65,19 +68,21 @@ pub mod ode;
 pub mod plant;
 pub mod quadrotor;
 pub mod rope;
+pub mod rotorcraft;
 pub mod so3;
 pub mod sweep;
 pub mod trajectory;
 
 pub use driver::{
-    simulate, simulate_partial, ControlMode, Law, Method, Perturbed, PerturbedCommand, Run, Sample,
-    SimError, SimOptions, SlackInterval, Summary,
+    load_quadrotor_state, simulate, simulate_partial, ControlMode, Law, Method, Perturbed,
+    PerturbedCommand, Run, Sample, SimError, SimOptions, SlackInterval, Summary,
 };
 pub use nominal::{LoadInput, NominalLoad, Quad2dInput, Quad2dPlant, Quad3dInput, Quad3dPlant};
 pub use ode::{Adaptive, OdeState, Tangent};
 pub use plant::{Drift, Event, EventKind, Plant};
 pub use quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState, RateQuad, RateQuadState};
 pub use rope::{Bodies, RopeModel, RopePlant, RopeState};
+pub use rotorcraft::{Allocation, RotorQuad, RotorQuadInput, RotorQuadState, Rotors};
 pub use trajectory::{
     Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
     Trajectory,

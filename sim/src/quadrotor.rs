@@ -128,7 +128,7 @@ impl AttitudeLoop {
 }
 
 /// ω̇ = J⁻¹(τ_b − ω × Jω).
-fn rigid_body(
+pub(crate) fn rigid_body(
     inertia: &Matrix3<f64>,
     inertia_inv: &Matrix3<f64>,
     omega: &Vector3<f64>,
@@ -137,7 +137,7 @@ fn rigid_body(
     inertia_inv * (tau - omega.cross(&(inertia * omega)))
 }
 
-fn check_inertia(j: &Matrix3<f64>) -> Result<(), ParamError> {
+pub(crate) fn check_inertia(j: &Matrix3<f64>) -> Result<(), ParamError> {
     let symmetric = (j - j.transpose()).amax() <= 1e-12 * j.amax();
     let positive = j.cholesky().is_some();
     if !(symmetric && positive && j.iter().all(|x| x.is_finite())) {
@@ -150,7 +150,7 @@ fn check_inertia(j: &Matrix3<f64>) -> Result<(), ParamError> {
     Ok(())
 }
 
-fn inverse(j: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn inverse(j: &Matrix3<f64>) -> Matrix3<f64> {
     j.try_inverse().unwrap_or_else(Matrix3::identity)
 }
 
