@@ -271,13 +271,15 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
     };
     let quad = Quadrotor::new(model(), attitude).unwrap();
     let rotors = Rotors {
-        arm: 0.25,
-        yaw_moment: 0.05,
+        arm: 0.5,
+        yaw_moment: 0.2,
         max_force: f64::INFINITY,
         ..Rotors::default()
     };
     let rq = RotorQuad::new(model(), j, rotors).unwrap();
-    // A swinging load, a turning vehicle, a held force a little off the thrust axis.
+    // A swinging load, a tilted and turning vehicle, a held force a little off its thrust axis. The
+    // long arms and large c keep every rotor above 0 through the inner loop's transient (the
+    // lower limit stays even with f_max = ∞).
     let s = load::State {
         p_l: Vector3::new(0.1, -0.2, 1.0),
         v_l: Vector3::new(0.3, 0.1, 0.0),
@@ -285,8 +287,9 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
         omega_l: Vector3::zeros(),
     };
     let mut x0 = QuadrotorState::from_load(&model(), &s, 0.02);
-    x0.omega = Vector3::new(0.05, -0.03, 0.01);
-    let u = Vector3::new(0.004, -0.003, 1.0) * hover_thrust();
+    x0.rot = slung_sim::so3::from_euler(0.003, 0.3, 0.02);
+    x0.omega = Vector3::new(0.25, -0.2, 0.1);
+    let u = Vector3::new(0.3f64.tan() + 0.004, -0.003, 1.0) * hover_thrust();
     let opts = SimOptions {
         t_end: 3.0,
         dt: 1e-3,
@@ -315,6 +318,7 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
     assert_eq!(a.samples.len(), b.samples.len());
     let mut worst: f64 = 0.0;
     let mut min_rotor = f64::INFINITY;
+    let mut max_tilt: f64 = 0.0;
     for (sa, sb) in a.samples.iter().zip(&b.samples) {
         let (x, y) = (&sa.state, &sb.state.quadrotor());
         let diffs = [
@@ -334,15 +338,13 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
         );
         let f = rq.rotor_forces(&sb.state, &input);
         min_rotor = f.into_iter().fold(min_rotor, f64::min);
+        max_tilt = max_tilt.max(RotorQuad::tilt(&sb.state));
     }
-    let last = &b.samples.last().unwrap().state;
     println!(
         "RotorQuad vs Quadrotor: max state difference {worst:.2e} over 3 s, \
-         smallest rotor force {min_rotor:.3} N, final tilt {:.4} rad, |Ω| = {:.3} rad/s",
-        RotorQuad::tilt(last),
-        last.omega.norm()
+         smallest rotor force {min_rotor:.3} N, max tilt {max_tilt:.4} rad"
     );
-    assert!(last.omega.norm() > 0.01 || RotorQuad::tilt(last) > 1e-3);
+    assert!(max_tilt > 0.25);
     assert!(worst < 1e-9);
     assert_eq!(a.summary.events, b.summary.events);
 }
@@ -484,45 +486,44 @@ fn max_tilt<C>(run: &Run<RotorQuadState, C>) -> f64 {
 
 #[test]
 fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
-    let params = load_quadrotor::Params {
-        g: G,
-        m: M,
-        m_l: M_L,
-        rope_length: L,
-        k_r: 2.0,
-        w_r: 1.5,
-        k_w: 3.0,
-        w_w: 0.8,
-        k_b: 6.0,
-        w_b: 2.0,
-        yaw_rate: 0.0,
-        law: PositionLaw::Bounded {
-            k: 1.0,
-            shaping: Shaping::Smooth,
-        },
-    };
-    let controller = load_quadrotor::Controller::new(params).unwrap();
-    let rq = plant(Rotors::default());
-    let run = simulate(&rq, &controller, &circle(), on_circle(), &opts_250hz(16.0)).unwrap();
-    let e = rmse(&run, 8.0);
-    let saturated: Vec<f64> = run
-        .samples
-        .iter()
-        .filter(|s| rq.saturated(&s.state, &controller.input(&s.command)))
-        .map(|s| s.t)
-        .collect();
-    println!(
-        "load_quadrotor on RotorQuad, 250 Hz: load RMSE over 8–16 s {e:.3e} m, max tilt {:.3} rad, \
-         saturated at t = {saturated:?} s ({} samples), {} rope events",
-        max_tilt(&run),
-        run.samples.len(),
-        run.summary.events.len()
-    );
-    assert!(run.summary.events.is_empty());
-    // Measured 1.58e-5 m (max tilt 0.39 rad, the rotors saturated only in the first samples,
-    // while the level vehicle turns onto the circle).
-    assert!(e < 1e-4, "RMSE {e}");
-    assert!(saturated.iter().all(|t| *t < 1.0));
+    for shaping in [Shaping::Smooth, Shaping::C5] {
+        let params = load_quadrotor::Params {
+            g: G,
+            m: M,
+            m_l: M_L,
+            rope_length: L,
+            k_r: 2.0,
+            w_r: 1.5,
+            k_w: 3.0,
+            w_w: 0.8,
+            k_b: 6.0,
+            w_b: 2.0,
+            yaw_rate: 0.0,
+            law: PositionLaw::Bounded { k: 1.0, shaping },
+        };
+        let controller = load_quadrotor::Controller::new(params).unwrap();
+        let rq = plant(Rotors::default());
+        let run = simulate(&rq, &controller, &circle(), on_circle(), &opts_250hz(16.0)).unwrap();
+        let e = rmse(&run, 8.0);
+        let saturated: Vec<f64> = run
+            .samples
+            .iter()
+            .filter(|s| rq.saturated(&s.state, &controller.input(&s.command)))
+            .map(|s| s.t)
+            .collect();
+        println!(
+            "load_quadrotor ({shaping:?}) on RotorQuad, 250 Hz: load RMSE over 8–16 s {e:.3e} m, \
+             max tilt {:.3} rad, saturated at t = {saturated:?} s ({} samples), {} rope events",
+            max_tilt(&run),
+            run.samples.len(),
+            run.summary.events.len()
+        );
+        assert!(run.summary.events.is_empty());
+        // Measured 1.58e-5 m with Smooth and C5 (max tilt 0.39 rad; the rotors saturate only in the
+        // first samples, while the level vehicle turns onto the circle).
+        assert!(e < 1e-4, "{shaping:?}: RMSE {e}");
+        assert!(saturated.iter().all(|t| *t < 1.0));
+    }
 }
 
 #[test]
