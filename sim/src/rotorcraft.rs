@@ -112,6 +112,11 @@ impl Rotors {
         core::array::from_fn(|i| Vector3::new(SIGN_X[i] * d, SIGN_Y[i] * d, 0.0))
     }
 
+    /// The spin signs κᵢ of M_z = c Σ κᵢ fᵢ (neighbours opposite).
+    pub fn spins(&self) -> [f64; 4] {
+        SPIN
+    }
+
     /// A of [f, M_x, M_y, M_z] = A [f₁ … f₄]: M = Σ rᵢ × (0, 0, fᵢ) + (0, 0, c Σ κᵢ fᵢ).
     pub fn matrix(&self) -> Matrix4<f64> {
         let (d, c) = (self.offset(), self.yaw_moment);

@@ -1,5 +1,6 @@
 //! The four-rotor quadrotor with a load ([`RotorQuad`], issue 11):
 //!
+//! - the mixer: the torque of the forces at the rotor positions of the X configuration;
 //! - allocation: A · alloc(f, M) = (f, M) when it fits; saturation flagged, rotors within
 //!   [0, f_max], and the roll/pitch torque, then the thrust, kept before the yaw;
 //! - under the `Force` input with unlimited rotors and no lag the trajectory is the existing
@@ -87,6 +88,33 @@ impl Rng {
 // ---------------------------------------------------------------------------------------------
 // Allocation
 // ---------------------------------------------------------------------------------------------
+
+#[test]
+fn mixer_is_the_x_configuration() {
+    let rotors = Rotors::default();
+    let (a, c) = (rotors.arm, rotors.yaw_moment);
+    let r = rotors.positions();
+    let k = rotors.spins();
+    for i in 0..4 {
+        let next = (i + 1) % 4;
+        assert!((r[i].norm() - a).abs() < 1e-15 && r[i].z == 0.0);
+        assert!((r[i].x.abs() - r[i].y.abs()).abs() < 1e-15);
+        // Neighbours a quarter turn apart, spinning the other way.
+        assert!(r[i].dot(&r[next]).abs() < 1e-15 && r[i].cross(&r[next]).z > 0.0);
+        assert_eq!(k[i], -k[next]);
+    }
+    // The torque of the mixer is that of the forces at the rotor positions.
+    let mut rng = Rng(0x0bad_5eed_0bad_5eed);
+    for _ in 0..100 {
+        let f: [f64; 4] = core::array::from_fn(|_| rng.range(0.0, 10.0));
+        let (thrust, m) = rotors.wrench(&f);
+        let arms: Vector3<f64> = (0..4).map(|i| r[i].cross(&(Vector3::z() * f[i]))).sum();
+        let yaw: f64 = (0..4).map(|i| c * k[i] * f[i]).sum();
+        let expected = Vector3::new(arms.x, arms.y, yaw);
+        assert!((thrust - f.iter().sum::<f64>()).abs() < 1e-13);
+        assert!((m - expected).amax() < 1e-14, "{m} vs {expected}");
+    }
+}
 
 #[test]
 fn allocation_inverts_the_mixer_when_it_fits() {
