@@ -31,8 +31,9 @@ use core::cell::Cell;
 use core::fmt::Debug;
 use nalgebra::Vector3;
 use slung_runtime::error::ControlError;
+use slung_runtime::load_quadrotor::{self, Interface};
 use slung_runtime::switches::Switches;
-use slung_runtime::{load, load_quadrotor, quad2d, quad3d};
+use slung_runtime::{load, quad2d, quad3d};
 use thiserror::Error;
 
 // ---------------------------------------------------------------------------------------------
@@ -178,8 +179,7 @@ impl Law<RotorQuad> for load::Controller {
 }
 
 /// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load state of the rope
-/// (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L) and the vehicle's R. The one place
-/// that builds it, so that a new field (the body rate Ω) is added here only.
+/// (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L), the vehicle's R and body rate Ω.
 pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadrotor::State {
     let s = plant.load_state(x);
     load_quadrotor::State {
@@ -188,6 +188,7 @@ pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadr
         r_l: s.r_l,
         omega_l: s.omega_l,
         rot: x.rot,
+        omega: x.omega,
     }
 }
 
@@ -197,36 +198,62 @@ fn load_quadrotor_reference(jet: &Jet) -> load_quadrotor::Reference {
     }
 }
 
-impl Law<RotorQuad> for load_quadrotor::Controller {
-    type Command = load_quadrotor::Command;
+/// The `load_quadrotor` controller driving one of the vehicle's interfaces: thrust with body
+/// rates for the plant's rate loop, or thrust with body torque.
+#[derive(Clone, Copy, Debug)]
+pub struct QuadrotorLaw {
+    pub controller: load_quadrotor::Controller,
+    pub interface: Interface,
+}
+
+/// A `load_quadrotor` command with the interface it is for (which V it reports).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfaceCommand {
+    pub command: load_quadrotor::Command,
+    pub interface: Interface,
+}
+
+impl Law<RotorQuad> for QuadrotorLaw {
+    type Command = InterfaceCommand;
     fn command(
         &self,
         plant: &RotorQuad,
         _t: f64,
         x: &RotorQuadState,
         jet: &Jet,
-    ) -> Result<load_quadrotor::Command, ControlError> {
-        self.control(
+    ) -> Result<InterfaceCommand, ControlError> {
+        let command = self.controller.control(
             &load_quadrotor_state(plant, x),
             &load_quadrotor_reference(jet),
-        )
+        )?;
+        Ok(InterfaceCommand {
+            command,
+            interface: self.interface,
+        })
     }
     fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
-        load_quadrotor::Controller::switches(
-            self,
+        self.controller.switches(
             &load_quadrotor_state(plant, x),
             &load_quadrotor_reference(jet),
         )
     }
-    /// Thrust and body rates Ω* for the plant's rate loop.
-    fn input(&self, c: &load_quadrotor::Command) -> RotorQuadInput {
-        RotorQuadInput::Rates {
-            thrust: c.thrust,
-            body_rates: c.body_rates,
+    fn input(&self, c: &InterfaceCommand) -> RotorQuadInput {
+        let thrust = c.command.thrust;
+        match c.interface {
+            Interface::Rates => RotorQuadInput::Rates {
+                thrust,
+                body_rates: c.command.body_rates,
+            },
+            Interface::Torque => RotorQuadInput::Torque {
+                thrust,
+                torque: c.command.torque,
+            },
         }
     }
-    fn lyapunov(c: &load_quadrotor::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
+    /// V and V̇ of the interface: V along Ṙ = R S(Ω*) for rates, V₃ for torque.
+    fn lyapunov(c: &InterfaceCommand) -> (f64, f64) {
+        let (v, dv, _) = c.command.lyapunov_of(c.interface);
+        (v, dv)
     }
 }
 

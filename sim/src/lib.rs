@@ -24,7 +24,8 @@
 //! | `load::Controller` | [`RopePlant`] | [`RopeState`] | vehicle force U |
 //! | `load::Controller` | [`Quadrotor`] | [`QuadrotorState`] | U → attitude loop, T = Uᵀ R e₃ |
 //! | `load::Controller` | [`RotorQuad`] | [`RotorQuadState`] | U → attitude loop → rotors |
-//! | `load_quadrotor::Controller` | [`RotorQuad`] | [`RotorQuadState`] ([`load_quadrotor_state`]) | (f, Ω*) → rate loop → rotors |
+//! | [`QuadrotorLaw`] (`load_quadrotor`, rates) | [`RotorQuad`] | [`RotorQuadState`] ([`load_quadrotor_state`]) | (f, Ω*) → rate loop → rotors |
+//! | [`QuadrotorLaw`] (`load_quadrotor`, torque) | [`RotorQuad`] | [`RotorQuadState`] | (f, M) → rotors |
 //! | `quad3d::Controller` | [`Quad3dPlant`] | `quad3d::State` | [`Quad3dInput`] (T, ω) |
 //! | `quad3d::Controller` | [`RateQuad`] | [`RateQuadState`] | (T, ω) → rate loop |
 //! | `quad2d::Controller` | [`Quad2dPlant`] | `quad2d::State` | [`Quad2dInput`] (T, θ̇) |
@@ -74,8 +75,9 @@ pub mod sweep;
 pub mod trajectory;
 
 pub use driver::{
-    load_quadrotor_state, simulate, simulate_partial, ControlMode, Law, Method, Perturbed,
-    PerturbedCommand, Run, Sample, SimError, SimOptions, SlackInterval, Summary,
+    load_quadrotor_state, simulate, simulate_partial, ControlMode, InterfaceCommand, Law, Method,
+    Perturbed, PerturbedCommand, QuadrotorLaw, Run, Sample, SimError, SimOptions, SlackInterval,
+    Summary,
 };
 pub use nominal::{LoadInput, NominalLoad, Quad2dInput, Quad2dPlant, Quad3dInput, Quad3dPlant};
 pub use ode::{Adaptive, OdeState, Tangent};

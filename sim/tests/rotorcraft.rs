@@ -13,7 +13,8 @@
 //! Every test prints its figures (`-- --nocapture`).
 
 use nalgebra::{Matrix3, Vector3, Vector4};
-use slung_runtime::{load, load_quadrotor, ControlError, PositionLaw, Shaping};
+use slung_runtime::load_quadrotor::{self, Interface};
+use slung_runtime::{load, ControlError, PositionLaw, Shaping};
 use slung_sim::driver::{simulate, Law, Method, SimOptions};
 use slung_sim::plant::{EventKind, Plant};
 use slung_sim::trajectory::{Jet, Setpoint, Trajectory};
@@ -514,7 +515,12 @@ fn max_tilt<C>(run: &Run<RotorQuadState, C>) -> f64 {
 
 #[test]
 fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
-    for shaping in [Shaping::Smooth, Shaping::C5] {
+    for (shaping, interface) in [
+        (Shaping::Smooth, Interface::Rates),
+        (Shaping::C5, Interface::Rates),
+        (Shaping::Smooth, Interface::Torque),
+        (Shaping::C5, Interface::Torque),
+    ] {
         let params = load_quadrotor::Params {
             g: G,
             m: M,
@@ -526,10 +532,17 @@ fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
             w_w: 0.8,
             k_b: 6.0,
             w_b: 2.0,
-            yaw_rate: 0.0,
+            k_yaw: 1.0,
+            yaw: 0.0,
+            k_omega: 20.0,
+            w_omega: 0.5,
+            inertia: [0.0053, 0.0049, 0.0098],
             law: PositionLaw::Bounded { k: 1.0, shaping },
         };
-        let controller = load_quadrotor::Controller::new(params).unwrap();
+        let controller = QuadrotorLaw {
+            controller: load_quadrotor::Controller::new(params).unwrap(),
+            interface,
+        };
         let rq = plant(Rotors::default());
         let run = simulate(&rq, &controller, &circle(), on_circle(), &opts_250hz(16.0)).unwrap();
         let e = rmse(&run, 8.0);
@@ -540,7 +553,7 @@ fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
             .map(|s| s.t)
             .collect();
         println!(
-            "load_quadrotor ({shaping:?}) on RotorQuad, 250 Hz: load RMSE over 8–16 s {e:.3e} m, \
+            "load_quadrotor ({shaping:?}, {interface}) on RotorQuad, 250 Hz: load RMSE over 8–16 s {e:.3e} m, \
              max tilt {:.3} rad, saturated at t = {saturated:?} s ({} samples), {} rope events",
             max_tilt(&run),
             run.samples.len(),
@@ -549,7 +562,7 @@ fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
         assert!(run.summary.events.is_empty());
         // Measured 1.58e-5 m with Smooth and C5 (max tilt 0.39 rad; the rotors saturate only in the
         // first samples, while the level vehicle turns onto the circle).
-        assert!(e < 1e-4, "{shaping:?}: RMSE {e}");
+        assert!(e < 1e-4, "{shaping:?}, {interface}: RMSE {e}");
         assert!(saturated.iter().all(|t| *t < 1.0));
     }
 }
