@@ -272,3 +272,71 @@ fn streams_one_answer_per_line_through_a_pipe() {
     drop(stdin);
     assert!(child.wait().unwrap().success());
 }
+
+/// The torque interface of load_quadrotor needs its own parameters, state and one more
+/// reference derivative; the rates interface does not, and gives the same thrust.
+#[test]
+fn load_quadrotor_interfaces_name_what_they_need() {
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/eval.md")).unwrap();
+    let torque = doc_blocks(&doc, "eval-request")
+        .into_iter()
+        .flat_map(str::lines)
+        .find(|l| l.contains(r#""interface":"torque""#))
+        .expect("a torque example in docs/eval.md")
+        .to_string();
+    let edit = |from: &str, to: &str| {
+        assert!(torque.contains(from), "{from}");
+        torque.replacen(from, to, 1)
+    };
+    let rates = edit(r#""interface":"torque""#, r#""interface":"rates""#);
+    let cases = [
+        (
+            edit(r#","J":[0.0053,0.0049,0.0098]"#, ""),
+            "missing field `params.J`",
+        ),
+        (
+            edit(r#""k_Omega":25.0,"#, ""),
+            "missing field `params.k_Omega`",
+        ),
+        (
+            edit(r#","Omega":[0,0,0]"#, ""),
+            "missing field `state.Omega`",
+        ),
+        (edit(r#"0.0049"#, "-0.0049"), "invalid parameter `J2`"),
+        (edit(r#",[0,0,0]]}"#, "]}"), "expected 7"),
+        (edit(r#""torque""#, r#""thrust""#), "`interface` is"),
+    ];
+    let mut input = String::new();
+    for (line, _) in &cases {
+        input.push_str(line);
+        input.push('\n');
+    }
+    input.push_str(&rates.replacen(r#",[0,0,0]]}"#, "]}", 1));
+    input.push('\n');
+    input.push_str(&torque);
+    input.push('\n');
+    let (code, out) = eval_lines(&input);
+    assert_eq!(code, Some(1));
+    for (i, (_, words)) in cases.iter().enumerate() {
+        let err = out[i]["error"].as_str().unwrap_or_default();
+        assert!(
+            err.contains(words),
+            "case {i}: {err:?} does not say {words:?}"
+        );
+    }
+    let (r, t) = (
+        &out[cases.len()]["outputs"],
+        &out[cases.len() + 1]["outputs"],
+    );
+    assert!(
+        r["body_rates"].is_array() && r.get("torque").is_none(),
+        "{r}"
+    );
+    assert!(
+        t["torque"].is_array() && t.get("body_rates").is_none(),
+        "{t}"
+    );
+    assert_eq!(r["thrust"], t["thrust"]);
+    assert_ne!(r["V"], t["V"], "V₃ includes the rate error");
+}
