@@ -22,7 +22,8 @@ mod summary;
 
 use clap::Args;
 use config::{
-    Config, IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind, SystemKind,
+    Config, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind,
+    SystemKind,
 };
 use progress::Progress;
 use runner::{Settings, Trace};
@@ -41,11 +42,14 @@ pub struct SimArgs {
     /// The position law [default: bounded].
     #[arg(long, value_enum)]
     pub law: Option<LawKind>,
-    /// The shaping functions of the bounded law [default: c3].
+    /// The shaping functions of the bounded law [default: c3; c5 for load_quadrotor].
     #[arg(long, value_enum)]
     pub shaping: Option<ShapingKind>,
+    /// What load_quadrotor commands besides the thrust [default: rates].
+    #[arg(long, value_enum)]
+    pub interface: Option<InterfaceKind>,
     /// The simulated plant [default: rope for the load, quadrotor for the offsets scenario,
-    /// nominal for quad3d and quad2d].
+    /// nominal for quad3d and quad2d, rotors for load_quadrotor].
     #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Simulated seconds [default: 60; setpoint 30; offsets 150].
@@ -87,7 +91,10 @@ impl SimArgs {
             c.controller.law = v;
         }
         if let Some(v) = self.shaping {
-            c.controller.shaping = v;
+            c.controller.shaping = Some(v);
+        }
+        if let Some(v) = self.interface {
+            c.controller.interface = Some(v);
         }
         if let Some(v) = self.plant {
             c.plant = Some(v);
@@ -134,10 +141,9 @@ fn subtitle(st: &Settings) -> String {
             format!("setpoint from {} offsets along b1", c.initial.offsets.len())
         }
     };
-    let system = match c.system {
-        SystemKind::Load => "load",
-        SystemKind::Quad3d => "quad3d",
-        SystemKind::Quad2d => "quad2d",
+    let system = match st.interface {
+        Some(i) => format!("{} ({} interface)", c.system.name(), i.name()),
+        None => c.system.name().to_string(),
     };
     let plant = match (c.system, st.plant) {
         (SystemKind::Load, PlantKind::Nominal) => "nominal model (5.3)",
@@ -145,10 +151,12 @@ fn subtitle(st: &Settings) -> String {
         (_, PlantKind::Rope) => "rope plant",
         (SystemKind::Load, PlantKind::Quadrotor) => "quadrotor with rope",
         (_, PlantKind::Quadrotor) => "rate-controlled quadrotor",
+        (SystemKind::Load, PlantKind::Rotors) => "four rotors (attitude cascade) with rope",
+        (_, PlantKind::Rotors) => "four rotors with rope",
     };
     let law = match st.law {
-        slung_runtime::PositionLaw::Bounded { k, .. } => {
-            format!("bounded law ({}, k = {k})", c.controller.shaping.name())
+        slung_runtime::PositionLaw::Bounded { k, shaping } => {
+            format!("bounded law ({}, k = {k})", shaping.name())
         }
         slung_runtime::PositionLaw::Linear { k1, k2 } => {
             format!("linear law (k1 = {k1}, k2 = {k2})")

@@ -3,8 +3,9 @@
 //!
 //! ```toml
 //! scenario = "circle"     # circle | offsets | setpoint | figure8
-//! system = "load"         # load | quad3d | quad2d
-//! plant = "rope"          # nominal | rope | quadrotor (default: rope; quadrotor for offsets)
+//! system = "load"         # load | quad3d | quad2d | load_quadrotor
+//! plant = "rope"          # nominal | rope | quadrotor | rotors (default: rope; quadrotor for
+//!                         # offsets; rotors for load_quadrotor)
 //! duration = 60.0         # s (default: 60; 30 for setpoint; 150 for offsets)
 //! out = "out"
 //!
@@ -17,6 +18,8 @@
 //! [controller]
 //! law = "bounded"         # bounded | linear
 //! shaping = "c3"          # a shaping set of derivations/shaping.rs: thesis | smooth | c3 | …
+//!                         # (default: c3; c5 for load_quadrotor, which has smooth and c5)
+//! interface = "rates"     # load_quadrotor: rates | torque
 //! k = 1.0                 # bounded law
 //! k1 = 1.0                # linear law (4 k1 > k2²)
 //! k2 = 1.5
@@ -26,13 +29,20 @@
 //! w_w = 0.8
 //! w = 1.5                 # quad3d, quad2d
 //! yaw_rate = 0.0          # quad3d
+//! k_b = 6.0               # load_quadrotor: thrust direction, heading, rate (torque interface)
+//! w_b = 2.0
+//! k_yaw = 1.0
+//! yaw = 0.0
+//! k_omega = 20.0
+//! w_omega = 0.5
 //! ```
 //!
-//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[tolerances]`,
+//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[tolerances]`,
 //! `[output]` as in [`Config`] (`configs/sim_default.toml` lists every key with its default).
 
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
+use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::Shaping;
 use std::path::{Path, PathBuf};
 
@@ -60,6 +70,30 @@ pub enum SystemKind {
     Quad3d,
     /// The planar quadcopter (Proposition 2.1).
     Quad2d,
+    /// The load below an ordinary quadrotor: thrust with body rates or torque (issue 11).
+    #[serde(rename = "load_quadrotor")]
+    #[value(name = "load_quadrotor")]
+    LoadQuadrotor,
+}
+
+/// What the `load_quadrotor` controller commands besides the thrust
+/// ([`slung_runtime::load_quadrotor::Interface`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum InterfaceKind {
+    /// Body rates Ω* for the vehicle's rate loop.
+    Rates,
+    /// Body torque.
+    Torque,
+}
+
+impl InterfaceKind {
+    pub fn interface(self) -> Interface {
+        match self {
+            InterfaceKind::Rates => Interface::Rates,
+            InterfaceKind::Torque => Interface::Torque,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -133,6 +167,10 @@ pub enum PlantKind {
     /// Underactuated quadrotor with rigid-body attitude and an inner loop (load: with the rope;
     /// quad3d: rate-controlled).
     Quadrotor,
+    /// The rigid body on four rotors, each within [0, f_max], with the rope and the load
+    /// (`[rotors]`): load_quadrotor through its interface, the load through the attitude
+    /// cascade.
+    Rotors,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -165,9 +203,10 @@ macro_rules! names {
 }
 
 names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8" });
-names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d" });
+names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d", LoadQuadrotor => "load_quadrotor" });
+names!(InterfaceKind { Rates => "rates", Torque => "torque" });
 names!(LawKind { Bounded => "bounded", Linear => "linear" });
-names!(PlantKind { Nominal => "nominal", Rope => "rope", Quadrotor => "quadrotor" });
+names!(PlantKind { Nominal => "nominal", Rope => "rope", Quadrotor => "quadrotor", Rotors => "rotors" });
 names!(ModeKind { Zoh => "zoh", Continuous => "continuous" });
 names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
 
@@ -177,7 +216,8 @@ names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
 pub struct Config {
     pub scenario: ScenarioKind,
     pub system: SystemKind,
-    /// Default: rope (load), nominal (quad3d, quad2d); quadrotor for the offsets scenario.
+    /// Default: rope (load), nominal (quad3d, quad2d); quadrotor for the offsets scenario;
+    /// rotors (load_quadrotor, its only plant).
     pub plant: Option<PlantKind>,
     /// Simulated time (s). Default: 60; 30 for setpoint; 150 for offsets.
     pub duration: Option<f64>,
@@ -189,6 +229,7 @@ pub struct Config {
     pub sim: SimCfg,
     pub consistency: ConsistencyCfg,
     pub attitude: AttitudeCfg,
+    pub rotors: RotorsCfg,
     pub tolerances: TolerancesCfg,
     pub output: OutputCfg,
 }
@@ -208,6 +249,7 @@ impl Default for Config {
             sim: SimCfg::default(),
             consistency: ConsistencyCfg::default(),
             attitude: AttitudeCfg::default(),
+            rotors: RotorsCfg::default(),
             tolerances: TolerancesCfg::default(),
             output: OutputCfg::default(),
         }
@@ -243,7 +285,10 @@ impl Default for Physical {
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerCfg {
     pub law: LawKind,
-    pub shaping: ShapingKind,
+    /// Default: c3; c5 for load_quadrotor (whose chain is generated for smooth and c5 only).
+    pub shaping: Option<ShapingKind>,
+    /// load_quadrotor only (default: rates).
+    pub interface: Option<InterfaceKind>,
     /// Bounded law gain k.
     pub k: f64,
     /// Linear law u = −k1 e_p − k2 e_v.
@@ -258,13 +303,23 @@ pub struct ControllerCfg {
     pub w: f64,
     /// The free rate about the thrust axis of (2.16) (quad3d).
     pub yaw_rate: f64,
+    /// load_quadrotor: k_b, w_b of the thrust direction b₃ → b₃*.
+    pub k_b: f64,
+    pub w_b: f64,
+    /// load_quadrotor: k_ψ (1/s) and the heading ψ* (rad).
+    pub k_yaw: f64,
+    pub yaw: f64,
+    /// load_quadrotor, torque interface: k_Ω (1/s), w_Ω of ω → ω*.
+    pub k_omega: f64,
+    pub w_omega: f64,
 }
 
 impl Default for ControllerCfg {
     fn default() -> Self {
         ControllerCfg {
             law: LawKind::Bounded,
-            shaping: ShapingKind(Shaping::C3),
+            shaping: None,
+            interface: None,
             k: 1.0,
             k1: 1.0,
             k2: 1.5,
@@ -274,6 +329,12 @@ impl Default for ControllerCfg {
             w_w: 0.8,
             w: 1.5,
             yaw_rate: 0.0,
+            k_b: 6.0,
+            w_b: 2.0,
+            k_yaw: 1.0,
+            yaw: 0.0,
+            k_omega: 20.0,
+            w_omega: 0.5,
         }
     }
 }
@@ -413,11 +474,12 @@ impl Default for ConsistencyCfg {
     }
 }
 
-/// The quadrotor plant's inner loops.
+/// The quadrotor plant's inner loops, and the vehicle's inertia.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AttitudeCfg {
-    /// Diagonal of the inertia J (kg m²).
+    /// Diagonal of the vehicle's inertia J (kg m²): the quadrotor and rotors plants, and the
+    /// load_quadrotor controller's model of the vehicle.
     pub inertia: [f64; 3],
     pub k_att: f64,
     pub k_rate: f64,
@@ -436,6 +498,35 @@ impl Default for AttitudeCfg {
             k_yaw: 1.0,
             yaw_ref: 0.0,
             max_thrust: None,
+        }
+    }
+}
+
+/// The rotors plant ([`slung_sim::Rotors`]): an X configuration of four rotors.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RotorsCfg {
+    /// Arm length a (m).
+    pub arm: f64,
+    /// c (m): yaw moment per newton of rotor thrust.
+    pub yaw_moment: f64,
+    /// f_max (N) of one rotor (`inf`: no upper limit).
+    pub max_force: f64,
+    /// τ_rotor (s) of the rotors' first-order response (0: none).
+    pub lag: f64,
+    /// τ_rate (s) of the vehicle's rate loop (rates interface).
+    pub rate_time_constant: f64,
+}
+
+impl Default for RotorsCfg {
+    fn default() -> Self {
+        let r = slung_sim::Rotors::default();
+        RotorsCfg {
+            arm: r.arm,
+            yaw_moment: r.yaw_moment,
+            max_force: r.max_force,
+            lag: r.lag,
+            rate_time_constant: r.rate_time_constant,
         }
     }
 }
@@ -628,6 +719,7 @@ mod tests {
         }
         check(ScenarioKind::name);
         check(SystemKind::name);
+        check(InterfaceKind::name);
         check(LawKind::name);
         check(ShapingKind::name);
         check(PlantKind::name);

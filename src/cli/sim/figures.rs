@@ -6,8 +6,11 @@
 //!   offset along b₁, and below it |x − x*| on a log scale.
 //! - `tension`, `vehicle_force`, `position_error` (log scale), one series per run where there
 //!   are several.
+//! - On the rotors plant: `thrust`, `torque` or `body_rates` (what the vehicle is commanded
+//!   with), `rotor_forces` (with f_max; the largest per run where there are several) and
+//!   `tilt`.
 
-use super::runner::{Settings, Trace};
+use super::runner::{RotorCommand, RotorTrace, Settings, Trace};
 use crate::plot::{Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
@@ -17,9 +20,100 @@ const BLACK: RGBColor = RGBColor(20, 20, 20);
 
 fn body(st: &Settings) -> &'static str {
     match st.cfg.system {
-        super::config::SystemKind::Load => "load",
+        super::config::SystemKind::Load | super::config::SystemKind::LoadQuadrotor => "load",
         _ => "vehicle",
     }
+}
+
+/// One series per run of `f` of its rotors' trace, coloured as elsewhere.
+fn per_run(mut p: Panel, traces: &[Trace], f: impl Fn(&RotorTrace) -> Vec<f64>) -> Panel {
+    for (k, tr) in traces.iter().enumerate() {
+        if let Some(r) = &tr.rotors {
+            p = p.series(Series::new(&tr.label, &tr.t, &f(r)).color(PALETTE[k % PALETTE.len()]));
+        }
+    }
+    p
+}
+
+/// The rotors plant's plots.
+fn rotor_figures(
+    traces: &[Trace],
+    subtitle: &str,
+    save: &mut dyn FnMut(Figure, &str) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let Some((tr, r)) = traces
+        .first()
+        .and_then(|t| t.rotors.as_ref().map(|r| (t, r)))
+    else {
+        return Ok(());
+    };
+    let many = traces.len() > 1;
+    let time = "time (s)";
+    let p = per_run(
+        Panel::new(time, "thrust f (N)").caption("commanded thrust along b3"),
+        traces,
+        |r| r.thrust_n.clone(),
+    );
+    save(
+        Figure::new(format!("Thrust — {subtitle}")).panel(p),
+        "thrust",
+    )?;
+
+    let (stem, title, unit) = match r.kind {
+        RotorCommand::Torque => ("torque", "Body torque", "M (N m)"),
+        RotorCommand::Rates => ("body_rates", "Body rates", "Ω* (rad/s)"),
+    };
+    let mut p = Panel::new(time, unit).caption(match r.kind {
+        RotorCommand::Torque => "body torque demanded of the rotors (body frame)",
+        RotorCommand::Rates => "body rates commanded to the vehicle's rate loop (body frame)",
+    });
+    if many {
+        p = per_run(p, traces, |r| r.command.iter().map(|c| c.norm()).collect());
+    } else {
+        for a in 0..3 {
+            let c: Vec<f64> = r.command.iter().map(|c| c[a]).collect();
+            p = p.series(Series::new(AXIS[a], &tr.t, &c).color(PALETTE[a]));
+        }
+    }
+    save(Figure::new(format!("{title} — {subtitle}")).panel(p), stem)?;
+
+    let mut p = Panel::new(time, "rotor force (N)").caption(if many {
+        "the largest rotor force of each run (dashed: f_max)"
+    } else {
+        "force of each rotor, each within [0, f_max] (dashed: f_max)"
+    });
+    if many {
+        p = per_run(p, traces, |r| {
+            r.forces
+                .iter()
+                .map(|f| f.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+                .collect()
+        });
+    } else {
+        for i in 0..4 {
+            let f: Vec<f64> = r.forces.iter().map(|f| f[i]).collect();
+            p = p.series(Series::new(format!("f{}", i + 1), &tr.t, &f).color(PALETTE[i]));
+        }
+    }
+    if r.max_force.is_finite() {
+        let limit = vec![r.max_force; tr.t.len()];
+        p = p.series(
+            Series::new("f_max", &tr.t, &limit)
+                .color(BLACK)
+                .dash(Dash::Dashed),
+        );
+    }
+    save(
+        Figure::new(format!("Rotor forces — {subtitle}")).panel(p),
+        "rotor_forces",
+    )?;
+
+    let p = per_run(
+        Panel::new(time, "tilt (deg)").caption("angle of the thrust axis R e3 from e3"),
+        traces,
+        |r| r.tilt_deg.clone(),
+    );
+    save(Figure::new(format!("Tilt — {subtitle}")).panel(p), "tilt")
 }
 
 /// Writes every plot of the runs into `dir`; returns the files written.
@@ -126,6 +220,7 @@ pub fn write(
 
     let force_label = match st.cfg.system {
         super::config::SystemKind::Load => "force on the vehicle U (N)",
+        super::config::SystemKind::LoadQuadrotor => "force U* asked of the vehicle (N)",
         _ => "vehicle force m·U (N)",
     };
     let mut p = Panel::new(time, force_label).caption("commanded vehicle force");
@@ -164,5 +259,6 @@ pub fn write(
         Figure::new(format!("Position error — {subtitle}")).panel(p),
         "position_error",
     )?;
+    rotor_figures(traces, subtitle, &mut save)?;
     Ok(files)
 }

@@ -2,16 +2,21 @@
 //! it with the driver of `slung_sim`, and turning the recorded samples into a [`Trace`]
 //! (CSV columns and the series the plots and the summary need).
 
-use super::config::{Config, SystemKind};
+use super::config::{Config, InterfaceKind, SystemKind};
 use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::progress::{Progress, Watched};
 use nalgebra::{Matrix3, Vector2, Vector3};
-use slung_runtime::{load, quad2d, quad3d, PositionLaw, Tolerances};
-use slung_sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
+use slung_runtime::load_quadrotor::{self, Interface};
+use slung_runtime::switches::Switches;
+use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping, Tolerances};
+use slung_sim::driver::{simulate_partial, Law, QuadrotorLaw, Sample, SimError, SimOptions};
+use slung_sim::driver::{InterfaceCommand, Summary};
 use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use slung_sim::{Jet, Trajectory};
 use slung_sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
 use slung_sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
+use slung_sim::{RotorQuad, RotorQuadInput, RotorQuadState, Rotors};
+use std::cell::Cell;
 use std::time::Instant;
 
 /// The configuration resolved: defaults that depend on the scenario filled in, checked.
@@ -21,16 +26,23 @@ pub struct Settings {
     pub plant: PlantKind,
     pub duration: f64,
     pub law: PositionLaw,
+    /// What load_quadrotor commands besides the thrust (`None` for the other systems).
+    pub interface: Option<Interface>,
     pub opts: SimOptions,
 }
 
 pub fn law_of(cfg: &Config) -> PositionLaw {
     let c = &cfg.controller;
+    // load_quadrotor's chain is generated for smooth and c5 only (c5: the C^k family of c3).
+    let default = match cfg.system {
+        SystemKind::LoadQuadrotor => Shaping::C5,
+        _ => Shaping::C3,
+    };
     match c.law {
         LawKind::Linear => PositionLaw::Linear { k1: c.k1, k2: c.k2 },
         LawKind::Bounded => PositionLaw::Bounded {
             k: c.k,
-            shaping: c.shaping.0,
+            shaping: c.shaping.map_or(default, |s| s.0),
         },
     }
 }
@@ -46,6 +58,7 @@ fn positive(name: &str, v: f64) -> Result<(), String> {
 impl Settings {
     pub fn resolve(cfg: Config) -> Result<Settings, String> {
         let plant = cfg.plant.unwrap_or(match (cfg.scenario, cfg.system) {
+            (_, SystemKind::LoadQuadrotor) => PlantKind::Rotors,
             (ScenarioKind::Offsets, SystemKind::Quad2d) => PlantKind::Nominal,
             (ScenarioKind::Offsets, _) => PlantKind::Quadrotor,
             (_, SystemKind::Load) => PlantKind::Rope,
@@ -55,9 +68,11 @@ impl Settings {
             (SystemKind::Load, _) => {}
             (SystemKind::Quad3d, PlantKind::Nominal | PlantKind::Quadrotor) => {}
             (SystemKind::Quad2d, PlantKind::Nominal) => {}
+            (SystemKind::LoadQuadrotor, PlantKind::Rotors) => {}
             (s, p) => {
                 let has = match s {
                     SystemKind::Quad3d => "nominal, quadrotor",
+                    SystemKind::LoadQuadrotor => "rotors",
                     _ => "nominal",
                 };
                 return Err(format!(
@@ -66,6 +81,23 @@ impl Settings {
                     s.name()
                 ));
             }
+        }
+        let interface = match (cfg.system, cfg.controller.interface) {
+            (SystemKind::LoadQuadrotor, i) => Some(i.unwrap_or(InterfaceKind::Rates).interface()),
+            (_, None) => None,
+            (s, Some(i)) => {
+                return Err(format!(
+                    "interface `{}`: system `{}` has no interfaces (load_quadrotor has: rates, \
+                     torque)",
+                    i.name(),
+                    s.name()
+                ))
+            }
+        };
+        if plant == PlantKind::Rotors {
+            rotors_of(&cfg)
+                .validate()
+                .map_err(|e| format!("[rotors]: {e}"))?;
         }
         let duration = cfg.duration.unwrap_or(match cfg.scenario {
             ScenarioKind::Setpoint => 30.0,
@@ -126,12 +158,23 @@ impl Settings {
             plant,
             duration,
             law,
+            interface,
             opts,
         })
     }
 
+    /// The main run is the system's nominal model in the continuous loop, so it gives the
+    /// Lyapunov-consistency figure itself. load_quadrotor's nominal model is the torque
+    /// interface on rotors without an upper limit or lag.
     pub fn continuous_nominal(&self) -> bool {
-        self.plant == PlantKind::Nominal && self.opts.mode == ControlMode::Continuous
+        let nominal = match self.cfg.system {
+            SystemKind::LoadQuadrotor => {
+                self.interface == Some(Interface::Torque)
+                    && self.rotors() == nominal_rotors(self.rotors())
+            }
+            _ => self.plant == PlantKind::Nominal,
+        };
+        nominal && self.opts.mode == ControlMode::Continuous
     }
 
     /// The reference of the scenario.
@@ -192,6 +235,67 @@ impl Settings {
             perpendicular: t.perpendicular,
             min_force: t.min_force,
         }
+    }
+
+    fn rope_model(&self) -> RopeModel {
+        let p = &self.cfg.physical;
+        RopeModel {
+            g: p.g,
+            m: p.m,
+            m_l: p.m_l,
+            rope_length: p.rope_length,
+        }
+    }
+
+    pub fn rotors(&self) -> Rotors {
+        rotors_of(&self.cfg)
+    }
+
+    /// The rotors plant with the vehicle's J and, for the load's force input, the cascade of
+    /// `[attitude]` (as on the quadrotor plant).
+    fn rotor_quad(&self, rotors: Rotors) -> Result<RotorQuad, String> {
+        let inertia = Matrix3::from_diagonal(&Vector3::from(self.cfg.attitude.inertia));
+        RotorQuad::new(self.rope_model(), inertia, rotors)
+            .and_then(|p| p.with_attitude_loop(self.attitude()))
+            .map_err(|e| e.to_string())
+    }
+
+    /// The vehicle level above the load on a taut rope (the load state of `[initial]`).
+    fn rotor_state(&self, position: Vector3<f64>) -> RotorQuadState {
+        RotorQuadState::from_load(
+            &self.rope_model(),
+            &self.load_state(position),
+            self.cfg.initial.yaw,
+        )
+    }
+
+    fn quadrotor_law(&self, interface: Interface) -> Result<QuadrotorLaw, String> {
+        let (p, c) = (&self.cfg.physical, &self.cfg.controller);
+        let params = load_quadrotor::Params {
+            g: p.g,
+            m: p.m,
+            m_l: p.m_l,
+            rope_length: p.rope_length,
+            k_r: c.k_r,
+            w_r: c.w_r,
+            k_w: c.k_w,
+            w_w: c.w_w,
+            k_b: c.k_b,
+            w_b: c.w_b,
+            k_yaw: c.k_yaw,
+            yaw: c.yaw,
+            k_omega: c.k_omega,
+            w_omega: c.w_omega,
+            inertia: self.cfg.attitude.inertia,
+            law: self.law,
+        };
+        let controller = load_quadrotor::Controller::new(params)
+            .map_err(|e| e.to_string())?
+            .with_tolerances(self.tolerances());
+        Ok(QuadrotorLaw {
+            controller,
+            interface,
+        })
     }
 
     fn load_params(&self) -> load::Params {
@@ -262,6 +366,27 @@ impl Settings {
     }
 }
 
+fn rotors_of(cfg: &Config) -> Rotors {
+    let r = &cfg.rotors;
+    Rotors {
+        arm: r.arm,
+        yaw_moment: r.yaw_moment,
+        max_force: r.max_force,
+        lag: r.lag,
+        rate_time_constant: r.rate_time_constant,
+    }
+}
+
+/// The rotors of load_quadrotor's nominal model: no upper limit, no lag (what the torque
+/// interface's V₃ is derived for).
+fn nominal_rotors(r: Rotors) -> Rotors {
+    Rotors {
+        max_force: f64::INFINITY,
+        lag: 0.0,
+        ..r
+    }
+}
+
 fn fmt_num(v: f64) -> String {
     let s = format!("{v}");
     s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
@@ -304,6 +429,141 @@ pub struct Trace {
     pub wall_s: f64,
     /// The smallest tension over every control step (N), from the driver.
     pub min_tension_n: Option<f64>,
+    /// The rotors plant's diagnostics.
+    pub rotors: Option<RotorTrace>,
+}
+
+/// What the vehicle on the rotors plant is commanded with besides the thrust.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RotorCommand {
+    /// Body torque M (N m): load_quadrotor's torque interface, or the load's attitude cascade.
+    Torque,
+    /// Body rates Ω* (rad/s): load_quadrotor's rates interface.
+    Rates,
+}
+
+/// The rotors plant at one sample.
+pub struct RotorSample {
+    pub thrust_n: f64,
+    pub kind: RotorCommand,
+    pub command: Vector3<f64>,
+    /// The forces acting (N).
+    pub forces: [f64; 4],
+    /// A⁻¹ [f, M] before the limits (N).
+    pub commanded: [f64; 4],
+    pub saturated: bool,
+    pub tilt_deg: f64,
+}
+
+impl RotorSample {
+    fn at(plant: &RotorQuad, x: &RotorQuadState, u: &RotorQuadInput) -> RotorSample {
+        let allocation = plant.allocation(x, u);
+        let (thrust_n, kind, command) = match *u {
+            RotorQuadInput::Rates { thrust, body_rates } => {
+                (thrust, RotorCommand::Rates, body_rates)
+            }
+            _ => {
+                let (f, m) = plant.demanded_wrench(x, u);
+                (f, RotorCommand::Torque, m)
+            }
+        };
+        RotorSample {
+            thrust_n,
+            kind,
+            command,
+            forces: plant.rotor_forces(x, u),
+            commanded: allocation.commanded,
+            saturated: allocation.saturated,
+            tilt_deg: RotorQuad::tilt(x).to_degrees(),
+        }
+    }
+}
+
+/// The rotors plant's series, at the recorded samples, and its saturation over every control
+/// step.
+#[derive(Debug)]
+pub struct RotorTrace {
+    pub kind: RotorCommand,
+    pub max_force: f64,
+    /// The commanded thrust f (N).
+    pub thrust_n: Vec<f64>,
+    pub command: Vec<Vector3<f64>>,
+    pub forces: Vec<[f64; 4]>,
+    pub tilt_deg: Vec<f64>,
+    pub control_steps: usize,
+    pub saturated_steps: usize,
+}
+
+/// A law on the rotors plant that counts the control steps whose commanded rotor forces leave
+/// [0, f_max]: the driver's samples are only every `record_every` steps, and saturation is
+/// usually brief.
+struct Counted<'a, L> {
+    law: &'a L,
+    dt: f64,
+    t_end: f64,
+    /// The time and saturation of the last command on the control grid.
+    last: Cell<Option<(f64, bool)>>,
+    steps: Cell<usize>,
+    saturated: Cell<usize>,
+}
+
+impl<'a, L> Counted<'a, L> {
+    fn new(law: &'a L, opts: &SimOptions) -> Self {
+        Counted {
+            law,
+            dt: opts.dt,
+            t_end: opts.t_end,
+            last: Cell::new(None),
+            steps: Cell::new(0),
+            saturated: Cell::new(0),
+        }
+    }
+
+    /// One command at t; a second one at the same grid time (after a rope event, or the
+    /// continuous loop's first stage) replaces the first.
+    fn note(&self, t: f64, saturated: bool) {
+        let k = (t / self.dt).round();
+        let on_grid = (t - k * self.dt).abs() <= 1e-9 * self.dt.max(t) || t == self.t_end;
+        if !on_grid {
+            return;
+        }
+        match self.last.get() {
+            Some((t0, was)) if t0 == t => {
+                self.saturated
+                    .set(self.saturated.get() + saturated as usize - was as usize);
+            }
+            _ => {
+                self.steps.set(self.steps.get() + 1);
+                self.saturated
+                    .set(self.saturated.get() + saturated as usize);
+            }
+        }
+        self.last.set(Some((t, saturated)));
+    }
+}
+
+impl<L: Law<RotorQuad>> Law<RotorQuad> for Counted<'_, L> {
+    type Command = L::Command;
+    fn command(
+        &self,
+        plant: &RotorQuad,
+        t: f64,
+        x: &RotorQuadState,
+        jet: &Jet,
+    ) -> Result<L::Command, slung_runtime::ControlError> {
+        let c = self.law.command(plant, t, x, jet)?;
+        self.note(t, plant.saturated(x, &self.law.input(&c)));
+        Ok(c)
+    }
+    fn input(&self, c: &L::Command) -> RotorQuadInput {
+        self.law.input(c)
+    }
+    fn lyapunov(c: &L::Command) -> (f64, f64) {
+        L::lyapunov(c)
+    }
+    fn switches(&self, plant: &RotorQuad, t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
+        self.law.switches(plant, t, x, jet)
+    }
 }
 
 impl Trace {
@@ -318,6 +578,7 @@ impl Trace {
 type RowFn<'a, X, C> = Box<dyn Fn(&Sample<X, C>, &mut Vec<f64>) + 'a>;
 type VecFn<'a, T> = Box<dyn Fn(&T) -> Vector3<f64> + 'a>;
 type GuardFn<'a, X, C> = Box<dyn Fn(&Sample<X, C>) -> (f64, f64) + 'a>;
+type RotorFn<'a, X, C> = Box<dyn Fn(&Sample<X, C>) -> RotorSample + 'a>;
 
 struct View<'a, X, C> {
     columns: Vec<String>,
@@ -330,6 +591,8 @@ struct View<'a, X, C> {
     tension_mass: Option<f64>,
     axes: &'static [usize],
     planar: bool,
+    /// The rotors plant's diagnostics at a sample.
+    rotors: Option<(f64, RotorFn<'a, X, C>)>,
 }
 
 fn v3(prefix: &str) -> [String; 3] {
@@ -366,24 +629,39 @@ fn push_reference(out: &mut Vec<f64>, jet: &Jet, planar: bool) {
     }
 }
 
-fn load_columns(vehicle: bool, quadrotor: bool) -> Vec<String> {
+/// What of the vehicle a plant with a load has.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Vehicle {
+    /// The nominal load model: none.
+    Absent,
+    PointMass,
+    RigidBody,
+    /// The rigid body and its four rotors.
+    Rotors,
+}
+
+fn load_columns(vehicle: Vehicle, command: Vec<String>) -> Vec<String> {
     let mut c = strings(&["t"]);
-    if vehicle {
+    if vehicle != Vehicle::Absent {
         c.extend(cols(&[&v3("p"), &v3("v")]));
     }
-    if quadrotor {
+    if matches!(vehicle, Vehicle::RigidBody | Vehicle::Rotors) {
         c.extend(strings(&["tilt_deg", "yaw_rad"]));
         c.extend(v3("omega_b"));
         c.push("thrust_n".into());
     }
+    if vehicle == Vehicle::Rotors {
+        c.extend((1..=4).map(|i| format!("f_{i}")));
+        c.extend((1..=4).map(|i| format!("f_{i}_cmd")));
+        c.push("saturated".into());
+    }
     c.extend(cols(&[&v3("p_l"), &v3("v_l"), &v3("r_l"), &v3("omega_l")]));
-    if vehicle {
+    if vehicle != Vehicle::Absent {
         c.push("taut".into());
     }
     c.extend(reference_columns(false));
-    c.extend(cols(&[&v3("U"), &v3("tau")]));
+    c.extend(command);
     c.extend(strings(&[
-        "T_l_cmd",
         "V",
         "V_dot",
         "V_integral",
@@ -393,12 +671,50 @@ fn load_columns(vehicle: bool, quadrotor: bool) -> Vec<String> {
     c
 }
 
-fn push_load_common(
+/// The load controller's command columns (U, τ, T_l).
+fn load_command_columns() -> Vec<String> {
+    let mut c = cols(&[&v3("U"), &v3("tau")]);
+    c.push("T_l_cmd".into());
+    c
+}
+
+fn push_load_command(out: &mut Vec<f64>, c: &load::Command) {
+    push3(out, &c.vehicle_force);
+    push3(out, &c.tau);
+    out.push(c.tension);
+}
+
+/// load_quadrotor's command columns (U*, U_l, Ω*, M, T_l).
+fn quadrotor_command_columns() -> Vec<String> {
+    let mut c = cols(&[&v3("U_star"), &v3("U_l"), &v3("Omega_cmd"), &v3("M_cmd")]);
+    c.push("T_l_cmd".into());
+    c
+}
+
+fn push_quadrotor_command(out: &mut Vec<f64>, c: &InterfaceCommand) {
+    let c = &c.command;
+    push3(out, &c.force_star);
+    push3(out, &c.force_l);
+    push3(out, &c.body_rates);
+    push3(out, &c.torque);
+    out.push(c.tension);
+}
+
+/// The rigid body's columns: tilt, yaw, Ω and the thrust.
+fn push_rigid_body(out: &mut Vec<f64>, rot: &Matrix3<f64>, omega: &Vector3<f64>, thrust: f64) {
+    out.push(rot[(2, 2)].clamp(-1.0, 1.0).acos().to_degrees());
+    out.push(so3::yaw(rot));
+    push3(out, omega);
+    out.push(thrust);
+}
+
+fn push_load_common<X, C>(
     out: &mut Vec<f64>,
     s: &load::State,
-    sample: &Sample<impl Sized, load::Command>,
+    sample: &Sample<X, C>,
     taut: Option<bool>,
     m_l: f64,
+    command: impl Fn(&mut Vec<f64>, &C),
 ) {
     push3(out, &s.p_l);
     push3(out, &s.v_l);
@@ -408,10 +724,7 @@ fn push_load_common(
         out.push(if t { 1.0 } else { 0.0 });
     }
     push_reference(out, &sample.reference, false);
-    let c = &sample.command;
-    push3(out, &c.vehicle_force);
-    push3(out, &c.tau);
-    out.push(c.tension);
+    command(out, &sample.command);
     out.push(sample.lyapunov);
     out.push(sample.lyapunov_dot);
     out.push(sample.lyapunov_integral);
@@ -420,12 +733,74 @@ fn push_load_common(
     out.push(tn * m_l);
 }
 
-fn load_guard<X>(g: f64) -> impl Fn(&Sample<X, load::Command>) -> (f64, f64) {
+/// (‖U_pv‖, ‖U_l‖) of a load chain's command, U_l given by `force_l`.
+fn load_guard<X, C>(
+    g: f64,
+    force_l: impl Fn(&C) -> Vector3<f64>,
+) -> impl Fn(&Sample<X, C>) -> (f64, f64) {
     move |s| {
-        let c = &s.command;
-        let upv = c.force_l - Vector3::z() * g - s.reference[2];
-        (upv.norm(), c.force_l.norm())
+        let u = force_l(&s.command);
+        let upv = u - Vector3::z() * g - s.reference[2];
+        (upv.norm(), u.norm())
     }
+}
+
+/// The view of a load chain's law on the rotors plant: the rigid body, the rotors, the load and
+/// the law's command (`command_columns`, pushed by `command`).
+fn rotor_view<'a, L: Law<RotorQuad>>(
+    plant: &'a RotorQuad,
+    law: &'a L,
+    command_columns: Vec<String>,
+    command: fn(&mut Vec<f64>, &L::Command),
+    force_n: VecFn<'a, L::Command>,
+    force_l: fn(&L::Command) -> Vector3<f64>,
+) -> View<'a, RotorQuadState, L::Command> {
+    let m_l = plant.rope.m_l;
+    View {
+        columns: load_columns(Vehicle::Rotors, command_columns),
+        row: Box::new(move |s: &Sample<RotorQuadState, L::Command>, out| {
+            let x = &s.state;
+            let r = RotorSample::at(plant, x, &law.input(&s.command));
+            out.push(s.t);
+            push3(out, &x.p);
+            push3(out, &x.v);
+            push_rigid_body(out, &x.rot, &x.omega, r.thrust_n);
+            out.extend_from_slice(&r.forces);
+            out.extend_from_slice(&r.commanded);
+            out.push(if r.saturated { 1.0 } else { 0.0 });
+            let ls = plant.load_state(x);
+            push_load_common(out, &ls, s, Some(x.taut), m_l, command);
+        }),
+        tracked: Box::new(|x: &RotorQuadState| x.p_l),
+        force_n,
+        guard: Box::new(load_guard(plant.rope.g, force_l)),
+        tension_mass: Some(m_l),
+        axes: &[0, 1, 2],
+        planar: false,
+        rotors: Some((
+            plant.rotors.max_force,
+            Box::new(move |s: &Sample<RotorQuadState, L::Command>| {
+                RotorSample::at(plant, &s.state, &law.input(&s.command))
+            }),
+        )),
+    }
+}
+
+/// `run_view` on the rotors plant, with the saturation of every control step.
+fn run_rotors<L: Law<RotorQuad>>(
+    plant: &RotorQuad,
+    law: &L,
+    x0: RotorQuadState,
+    view: View<'_, RotorQuadState, L::Command>,
+    ctx: &Ctx<'_>,
+) -> Trace {
+    let counted = Counted::new(law, ctx.opts);
+    let mut trace = run_view(plant, &counted, x0, view, ctx);
+    if let Some(r) = trace.rotors.as_mut() {
+        r.control_steps = counted.steps.get();
+        r.saturated_steps = counted.saturated.get();
+    }
+    trace
 }
 
 fn quad3d_common<X>(out: &mut Vec<f64>, s: &Sample<X, quad3d::Command>) {
@@ -496,6 +871,16 @@ where
         upv_norm: Vec::with_capacity(n),
         guard_norm: Vec::with_capacity(n),
         min_tension_n: None,
+        rotors: view.rotors.as_ref().map(|(max_force, _)| RotorTrace {
+            kind: RotorCommand::Torque,
+            max_force: *max_force,
+            thrust_n: Vec::with_capacity(n),
+            command: Vec::with_capacity(n),
+            forces: Vec::with_capacity(n),
+            tilt_deg: Vec::with_capacity(n),
+            control_steps: 0,
+            saturated_steps: 0,
+        }),
         summary: run.summary.clone(),
         error,
         wall_s,
@@ -525,6 +910,14 @@ where
         let (upv, guard) = (view.guard)(s);
         trace.upv_norm.push(upv);
         trace.guard_norm.push(guard);
+        if let (Some(r), Some((_, at))) = (trace.rotors.as_mut(), view.rotors.as_ref()) {
+            let x = at(s);
+            r.kind = x.kind;
+            r.thrust_n.push(x.thrust_n);
+            r.command.push(x.command);
+            r.forces.push(x.forces);
+            r.tilt_deg.push(x.tilt_deg);
+        }
     }
     trace
 }
@@ -551,45 +944,54 @@ pub fn run(
             let ctrl = load::Controller::new(params)
                 .map_err(perr)?
                 .with_tolerances(st.tolerances());
-            let model = RopeModel::from_params(&params);
+            let model = st.rope_model();
             let s0 = st.load_state(spec.position);
             let m_l = params.m_l;
             let force = Box::new(|c: &load::Command| c.vehicle_force);
             match st.plant {
                 PlantKind::Nominal => {
                     let view = View {
-                        columns: load_columns(false, false),
+                        columns: load_columns(Vehicle::Absent, load_command_columns()),
                         row: Box::new(move |s: &Sample<load::State, load::Command>, out| {
                             out.push(s.t);
-                            push_load_common(out, &s.state, s, None, m_l);
+                            push_load_common(out, &s.state, s, None, m_l, push_load_command);
                         }),
                         tracked: Box::new(|x: &load::State| x.p_l),
                         force_n: force,
-                        guard: Box::new(load_guard(g)),
+                        guard: Box::new(load_guard(g, |c: &load::Command| c.force_l)),
                         tension_mass: Some(m_l),
                         axes: &[0, 1, 2],
                         planar: false,
+                        rotors: None,
                     };
                     run_view(&NominalLoad { g }, &ctrl, s0, view, &ctx)
                 }
                 PlantKind::Rope => {
                     let plant = RopePlant::new(model).map_err(perr)?;
                     let view = View {
-                        columns: load_columns(true, false),
+                        columns: load_columns(Vehicle::PointMass, load_command_columns()),
                         row: Box::new(move |s: &Sample<RopeState, load::Command>, out| {
                             let b = &s.state.bodies;
                             out.push(s.t);
                             push3(out, &b.p);
                             push3(out, &b.v);
                             let ls = model.load_state(b);
-                            push_load_common(out, &ls, s, Some(s.state.taut), m_l);
+                            push_load_common(
+                                out,
+                                &ls,
+                                s,
+                                Some(s.state.taut),
+                                m_l,
+                                push_load_command,
+                            );
                         }),
                         tracked: Box::new(|x: &RopeState| x.bodies.p_l),
                         force_n: force,
-                        guard: Box::new(load_guard(g)),
+                        guard: Box::new(load_guard(g, |c: &load::Command| c.force_l)),
                         tension_mass: Some(m_l),
                         axes: &[0, 1, 2],
                         planar: false,
+                        rotors: None,
                     };
                     let x0 = RopeState::from_load(&model, &s0);
                     run_view(&plant, &ctrl, x0, view, &ctx)
@@ -598,30 +1000,54 @@ pub fn run(
                     let plant = Quadrotor::new(model, st.attitude()).map_err(perr)?;
                     let att = plant.attitude;
                     let view = View {
-                        columns: load_columns(true, true),
+                        columns: load_columns(Vehicle::RigidBody, load_command_columns()),
                         row: Box::new(move |s: &Sample<QuadrotorState, load::Command>, out| {
                             let x = &s.state;
                             out.push(s.t);
                             push3(out, &x.p);
                             push3(out, &x.v);
-                            out.push(x.rot[(2, 2)].clamp(-1.0, 1.0).acos().to_degrees());
-                            out.push(so3::yaw(&x.rot));
-                            push3(out, &x.omega);
-                            out.push(att.thrust(&x.rot, &s.command.vehicle_force));
+                            let thrust = att.thrust(&x.rot, &s.command.vehicle_force);
+                            push_rigid_body(out, &x.rot, &x.omega, thrust);
                             let ls = plant.load_state(x);
-                            push_load_common(out, &ls, s, Some(x.taut), m_l);
+                            push_load_common(out, &ls, s, Some(x.taut), m_l, push_load_command);
                         }),
                         tracked: Box::new(|x: &QuadrotorState| x.p_l),
                         force_n: force,
-                        guard: Box::new(load_guard(g)),
+                        guard: Box::new(load_guard(g, |c: &load::Command| c.force_l)),
                         tension_mass: Some(m_l),
                         axes: &[0, 1, 2],
                         planar: false,
+                        rotors: None,
                     };
                     let x0 = QuadrotorState::from_load(&model, &s0, st.cfg.initial.yaw);
                     run_view(&plant, &ctrl, x0, view, &ctx)
                 }
+                PlantKind::Rotors => {
+                    let plant = st.rotor_quad(st.rotors())?;
+                    let view = rotor_view(
+                        &plant,
+                        &ctrl,
+                        load_command_columns(),
+                        push_load_command,
+                        force,
+                        |c: &load::Command| c.force_l,
+                    );
+                    run_rotors(&plant, &ctrl, st.rotor_state(spec.position), view, &ctx)
+                }
             }
+        }
+        SystemKind::LoadQuadrotor => {
+            let law = st.quadrotor_law(st.interface.unwrap_or(Interface::Rates))?;
+            let plant = st.rotor_quad(st.rotors())?;
+            let view = rotor_view(
+                &plant,
+                &law,
+                quadrotor_command_columns(),
+                push_quadrotor_command,
+                Box::new(|c: &InterfaceCommand| c.command.force_star),
+                |c: &InterfaceCommand| c.command.force_l,
+            );
+            run_rotors(&plant, &law, st.rotor_state(spec.position), view, &ctx)
         }
         SystemKind::Quad3d => {
             let c = &st.cfg.controller;
@@ -664,6 +1090,7 @@ pub fn run(
                     tension_mass: None,
                     axes: &[0, 1, 2],
                     planar: false,
+                    rotors: None,
                 };
                 let x0 = RateQuadState {
                     p: x0.p,
@@ -689,6 +1116,7 @@ pub fn run(
                     tension_mass: None,
                     axes: &[0, 1, 2],
                     planar: false,
+                    rotors: None,
                 };
                 run_view(&Quad3dPlant { g }, &ctrl, x0, view, &ctx)
             }
@@ -737,6 +1165,7 @@ pub fn run(
                 tension_mass: None,
                 axes: &[0, 2],
                 planar: true,
+                rotors: None,
             };
             run_view(&Quad2dPlant { g }, &ctrl, x0, view, &ctx)
         }
@@ -809,6 +1238,15 @@ pub fn consistency(
             .with_tolerances(st.tolerances());
             let x0 = st.quad2d_state(spec.position);
             let (run, e) = simulate_partial(&Quad2dPlant { g }, &ctrl, &watched, x0, &opts);
+            (run.summary, e)
+        }
+        SystemKind::LoadQuadrotor => {
+            // The rates interface's V assumes a perfect rate loop, which no plant has; its
+            // figure is that of the chain's nominal model, the torque interface.
+            let law = st.quadrotor_law(Interface::Torque)?;
+            let plant = st.rotor_quad(nominal_rotors(st.rotors()))?;
+            let x0 = st.rotor_state(spec.position);
+            let (run, e) = simulate_partial(&plant, &law, &watched, x0, &opts);
             (run.summary, e)
         }
     };

@@ -19,6 +19,9 @@ pub struct Metrics {
     pub max_force_n: f64,
     pub v0: f64,
     pub guarantees: Value,
+    /// The rotors plant: the largest tilt (deg) and the fraction of control steps whose
+    /// commanded rotor forces left [0, f_max].
+    pub rotors: Option<(f64, f64)>,
 }
 
 pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
@@ -39,6 +42,8 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
     };
     let dims = tr.axes.len();
     let b = guarantees::b_samples(traj, st.cfg.physical.g, st.duration, st.opts.dt, dims);
+    // §5.4's tension guarantee is proved for the load chain with a fully actuated vehicle,
+    // so load_quadrotor does not claim it.
     let w_r =
         matches!(st.cfg.system, super::config::SystemKind::Load).then_some(st.cfg.controller.w_r);
     Metrics {
@@ -54,6 +59,11 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
         max_force_n: tr.force_n.iter().map(|f| f.norm()).fold(0.0, f64::max),
         v0,
         guarantees: guarantees::evaluate(&st.law, &b, w_r, &observed),
+        rotors: tr.rotors.as_ref().map(|r| {
+            let tilt = r.tilt_deg.iter().copied().fold(0.0, f64::max);
+            let fraction = r.saturated_steps as f64 / r.control_steps.max(1) as f64;
+            (tilt, fraction)
+        }),
     }
 }
 
@@ -90,6 +100,7 @@ pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (
                 "wall_time_s": c.wall_s,
                 "main_run": held,
                 "main_run_note": main_run_note(st),
+                "nominal_model": nominal_model(st),
             }),
         ),
         Some(c) => (
@@ -114,6 +125,19 @@ pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (
     }
 }
 
+/// What the companion run simulates.
+fn nominal_model(st: &Settings) -> &'static str {
+    match st.cfg.system {
+        super::config::SystemKind::LoadQuadrotor => {
+            "load_quadrotor's torque interface (V₃) on the rotors plant with no upper rotor limit \
+             and no lag, for either interface of the main run: the rates interface's V assumes a \
+             rate loop that tracks Ω* exactly, which no simulated plant has"
+        }
+        super::config::SystemKind::Load => "the load model (5.3)",
+        _ => "the quadcopter model the controller was designed for",
+    }
+}
+
 fn main_run_note(st: &Settings) -> &'static str {
     if st.opts.mode == slung_sim::ControlMode::ZeroOrderHold {
         "zero-order hold: ∫V̇ of the held V̇, not a consistency check"
@@ -130,7 +154,8 @@ fn finite_or_null(v: f64) -> Value {
     }
 }
 
-/// The per-run object.
+/// The per-run object. On the rotors plant also `max_tilt_deg` (the angle of R e₃ from e₃,
+/// at the recorded samples) and `rotor_saturation_fraction` (over every control step).
 pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
     let s = &tr.summary;
     let slack: Vec<Value> = s
@@ -138,7 +163,7 @@ pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
         .iter()
         .map(|i| json!({"start_s": i.start, "end_s": i.end}))
         .collect();
-    json!({
+    let mut run = json!({
         "label": tr.label,
         "offset_m": tr.offset,
         "final_position_error_m": finite_or_null(m.final_error),
@@ -166,7 +191,16 @@ pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
         "simulation_wall_time_s": tr.wall_s,
         "samples": tr.t.len(),
         "error": tr.error.as_ref().map(|e| e.to_string()),
-    })
+    });
+    if let (Some((tilt, fraction)), Some(r), Value::Object(o)) =
+        (m.rotors, tr.rotors.as_ref(), &mut run)
+    {
+        o.insert("max_tilt_deg".into(), finite_or_null(tilt));
+        o.insert("rotor_saturation_fraction".into(), json!(fraction));
+        o.insert("control_steps".into(), json!(r.control_steps));
+        o.insert("saturated_steps".into(), json!(r.saturated_steps));
+    }
+    run
 }
 
 fn max_of(runs: &[Value], key: &str) -> Value {
@@ -206,11 +240,12 @@ pub fn document(
     d.insert("law".into(), json!(c.controller.law.name()));
     d.insert(
         "shaping".into(),
-        match c.controller.law {
-            super::config::LawKind::Bounded => json!(c.controller.shaping.name()),
-            super::config::LawKind::Linear => Value::Null,
+        match st.law {
+            slung_runtime::PositionLaw::Bounded { shaping, .. } => json!(shaping.name()),
+            slung_runtime::PositionLaw::Linear { .. } => Value::Null,
         },
     );
+    d.insert("interface".into(), json!(st.interface.map(|i| i.name())));
     d.insert("duration_s".into(), json!(st.duration));
     d.insert("control_rate_hz".into(), json!(c.sim.control_rate));
     d.insert("mode".into(), json!(c.sim.mode.name()));
@@ -222,6 +257,12 @@ pub fn document(
         "max_vehicle_force_n",
     ] {
         d.insert(key.into(), max_of(&runs, key));
+    }
+    if st.plant == super::config::PlantKind::Rotors {
+        // The worst run, as for the errors.
+        for key in ["max_tilt_deg", "rotor_saturation_fraction"] {
+            d.insert(key.into(), max_of(&runs, key));
+        }
     }
     d.insert("min_tension_n".into(), min_of(&runs, "min_tension_n"));
     d.insert("slack_events".into(), sum_of(&runs, "slack_events"));
@@ -336,6 +377,17 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
         "vehicle force",
         format!("max {} N", sci(&doc["max_vehicle_force_n"])),
     );
+    if !doc["rotor_saturation_fraction"].is_null() {
+        line(
+            &mut s,
+            "rotors",
+            format!(
+                "max tilt {}°, commanded rotor forces outside [0, f_max] in {} of the control steps",
+                sci(&doc["max_tilt_deg"]),
+                sci(&doc["rotor_saturation_fraction"])
+            ),
+        );
+    }
     let g = &doc["guarantees"];
     let force = if !g["bounded"].is_null() {
         format!(
