@@ -353,3 +353,176 @@ fn offsets_scenario_draws_fig_6_2() {
     assert!((column(&h, &rows, "p_l_x")[0] - 100.0).abs() < 1e-12);
     assert!(h.iter().any(|c| c == "tilt_deg"));
 }
+
+/// The acceptance vehicle of issue 11 (configs/sim_load_quadrotor.toml).
+fn load_quadrotor_config() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("configs/sim_load_quadrotor.toml")
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+#[test]
+fn load_quadrotor_follows_the_circle_through_either_interface() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = load_quadrotor_config();
+    for interface in ["rates", "torque"] {
+        let out = dir.path().join(interface);
+        let mut args = vec![
+            "--config",
+            &cfg,
+            "--interface",
+            interface,
+            "--duration",
+            "4",
+        ];
+        // The plots of one interface are enough to show they are written.
+        if interface == "torque" {
+            args.push("--no-plots");
+        }
+        sim(&out, &args);
+        let s = summary(&out);
+        assert_eq!(s["system"], "load_quadrotor");
+        assert_eq!(s["plant"], "rotors");
+        assert_eq!(s["interface"], interface);
+        // Measured: 1.8e-4 m (rates) and 3.2e-4 m (torque) after 4 s on the circle; max tilt
+        // 8.9° and 7.5°; no saturation; consistency 2.6e-13.
+        let e = num(&s, "final_position_error_m");
+        assert!(e < 5e-3, "{interface}: final error {e}");
+        let tilt = num(&s, "max_tilt_deg");
+        assert!(tilt > 1.0 && tilt < 30.0, "{interface}: tilt {tilt}");
+        let f = num(&s, "rotor_saturation_fraction");
+        assert!((0.0..0.05).contains(&f), "{interface}: saturation {f}");
+        assert_eq!(s["slack_events"], 0);
+        assert!(num(&s, "min_tension_n") > 0.5);
+        let c = num(&s, "lyapunov_consistency_max_abs");
+        assert!(c < 1e-9, "{interface}: consistency {c}");
+        assert!(s["lyapunov_consistency"]["nominal_model"]
+            .as_str()
+            .unwrap()
+            .contains("torque"));
+        let run = &s["runs"][0];
+        assert_eq!(
+            run["control_steps"].as_u64(),
+            Some(1001),
+            "one per control step at 250 Hz over 4 s"
+        );
+        let (h, rows) = read_csv(&out.join("timeseries.csv"));
+        let f1 = column(&h, &rows, "f_1");
+        assert!(f1.iter().all(|&f| (0.0..=10.0).contains(&f)));
+        let files = s["files"].as_array().unwrap();
+        let stem = if interface == "rates" {
+            "body_rates.png"
+        } else {
+            "torque.png"
+        };
+        if interface == "rates" {
+            for f in [
+                "thrust.png",
+                stem,
+                "rotor_forces.png",
+                "tilt.png",
+                "tension.png",
+            ] {
+                assert!(out.join(f).is_file(), "{f} missing");
+                assert!(files.iter().any(|x| x == f), "{f} not listed");
+            }
+        } else {
+            assert!(!out.join("thrust.png").exists());
+        }
+    }
+}
+
+#[test]
+fn the_load_cascade_runs_on_the_rotors_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cascade");
+    let cfg = load_quadrotor_config();
+    let args = ["--config", &cfg, "--system", "load", "--plant", "rotors"];
+    sim(
+        &out,
+        &[&args[..], &["--duration", "4", "--no-plots"]].concat(),
+    );
+    let s = summary(&out);
+    assert_eq!(s["system"], "load");
+    assert_eq!(s["plant"], "rotors");
+    assert!(s["interface"].is_null());
+    // Measured on the acceptance vehicle: 2.2e-3 m after 4 s, max tilt 9.8°.
+    assert!(num(&s, "max_tilt_deg") > 1.0);
+    assert!(num(&s, "rotor_saturation_fraction") < 0.05);
+    assert!(num(&s, "final_position_error_m") < 0.02);
+    let (h, rows) = read_csv(&out.join("timeseries.csv"));
+    assert!(column(&h, &rows, "f_4")
+        .iter()
+        .all(|&f| (0.0..=10.0).contains(&f)));
+}
+
+#[test]
+fn bad_interfaces_and_rotor_keys_are_refused_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--system", "load_quadrotor", "--interface", "thrust"],
+            "thrust",
+        ),
+        (
+            vec!["--system", "load", "--interface", "torque"],
+            "no interfaces",
+        ),
+        (
+            vec!["--system", "load_quadrotor", "--plant", "rope"],
+            "not available",
+        ),
+        (vec!["--system", "load_quadrotor", "--shaping", "c3"], "c3"),
+    ];
+    for (extra, expect) in cases {
+        let mut args = vec!["sim", "--out", o, "--no-plots", "--duration", "0.1"];
+        args.extend(extra.iter());
+        let r = slung(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(expect), "{extra:?}: {err}");
+        assert!(!err.contains("panicked"), "{extra:?}: {err}");
+    }
+    let cfg = dir.path().join("bad.toml");
+    for (file, expect) in [
+        (
+            "system = \"load_quadrotor\"\n[rotors]\nthrust = 3.0\n",
+            "`rotors.thrust`",
+        ),
+        (
+            "system = \"load_quadrotor\"\n[controller]\ninterface = \"wrench\"\n",
+            "wrench",
+        ),
+        (
+            "system = \"load_quadrotor\"\n[rotors]\nmax_force = -1.0\n",
+            "max_force",
+        ),
+        (
+            "system = \"load_quadrotor\"\n[controller]\nk_b = 0.0\n",
+            "k_b",
+        ),
+        (
+            "system = \"quad3d\"\n[controller]\ninterface = \"rates\"\n",
+            "no interfaces",
+        ),
+    ] {
+        std::fs::write(&cfg, file).unwrap();
+        let r = slung(&[
+            "sim",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            o,
+            "--duration",
+            "0.1",
+        ]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(expect), "{file}: {err}");
+    }
+    assert!(!out.join("summary.json").exists());
+}
