@@ -1,7 +1,8 @@
 //! `slung sim`: the closed-loop experiments of the thesis's Chapter 6 on the simulator of
 //! `slung_sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
 //! figure eight — for the load, quad3d and quad2d controllers on their nominal models, the rope
-//! plant and the underactuated quadrotor.
+//! plant and the underactuated quadrotor, and for the load below an ordinary quadrotor
+//! (`load_quadrotor`, through its rates or torque interface) on four rotors with limits.
 //!
 //! Writes to `--out` (default `out/`): `timeseries.csv` (one `timeseries_<run>.csv` per run when
 //! there are several), the plots as PNG and SVG ([`figures`]) and `summary.json` ([`summary`]):
