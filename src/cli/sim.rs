@@ -1,7 +1,8 @@
 //! `slung sim`: the closed-loop experiments of the thesis's Chapter 6 on the simulator of
 //! `slung_sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
 //! figure eight — for the load, quad3d and quad2d controllers on their nominal models, the rope
-//! plant and the underactuated quadrotor.
+//! plant and the underactuated quadrotor, and for the load below an ordinary quadrotor
+//! (`load_quadrotor`, through its rates or torque interface) on four rotors with limits.
 //!
 //! Writes to `--out` (default `out/`): `timeseries.csv` (one `timeseries_<run>.csv` per run when
 //! there are several), the plots as PNG and SVG ([`figures`]) and `summary.json` ([`summary`]):
@@ -22,7 +23,8 @@ mod summary;
 
 use clap::Args;
 use config::{
-    Config, IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind, SystemKind,
+    Config, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind,
+    SystemKind,
 };
 use progress::Progress;
 use runner::{Settings, Trace};
@@ -41,11 +43,14 @@ pub struct SimArgs {
     /// The position law [default: bounded].
     #[arg(long, value_enum)]
     pub law: Option<LawKind>,
-    /// The shaping functions of the bounded law [default: c3].
+    /// The shaping functions of the bounded law [default: c3; c5 for load_quadrotor].
     #[arg(long, value_enum)]
     pub shaping: Option<ShapingKind>,
+    /// What load_quadrotor commands besides the thrust [default: rates].
+    #[arg(long, value_enum)]
+    pub interface: Option<InterfaceKind>,
     /// The simulated plant [default: rope for the load, quadrotor for the offsets scenario,
-    /// nominal for quad3d and quad2d].
+    /// nominal for quad3d and quad2d, rotors for load_quadrotor].
     #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Simulated seconds [default: 60; setpoint 30; offsets 150].
@@ -87,7 +92,10 @@ impl SimArgs {
             c.controller.law = v;
         }
         if let Some(v) = self.shaping {
-            c.controller.shaping = v;
+            c.controller.shaping = Some(v);
+        }
+        if let Some(v) = self.interface {
+            c.controller.interface = Some(v);
         }
         if let Some(v) = self.plant {
             c.plant = Some(v);
@@ -134,10 +142,9 @@ fn subtitle(st: &Settings) -> String {
             format!("setpoint from {} offsets along b1", c.initial.offsets.len())
         }
     };
-    let system = match c.system {
-        SystemKind::Load => "load",
-        SystemKind::Quad3d => "quad3d",
-        SystemKind::Quad2d => "quad2d",
+    let system = match st.interface {
+        Some(i) => format!("{} ({} interface)", c.system.name(), i.name()),
+        None => c.system.name().to_string(),
     };
     let plant = match (c.system, st.plant) {
         (SystemKind::Load, PlantKind::Nominal) => "nominal model (5.3)",
@@ -145,10 +152,12 @@ fn subtitle(st: &Settings) -> String {
         (_, PlantKind::Rope) => "rope plant",
         (SystemKind::Load, PlantKind::Quadrotor) => "quadrotor with rope",
         (_, PlantKind::Quadrotor) => "rate-controlled quadrotor",
+        (SystemKind::Load, PlantKind::Rotors) => "four rotors (attitude cascade) with rope",
+        (_, PlantKind::Rotors) => "four rotors with rope",
     };
     let law = match st.law {
-        slung_runtime::PositionLaw::Bounded { k, .. } => {
-            format!("bounded law ({}, k = {k})", c.controller.shaping.name())
+        slung_runtime::PositionLaw::Bounded { k, shaping } => {
+            format!("bounded law ({}, k = {k})", shaping.name())
         }
         slung_runtime::PositionLaw::Linear { k1, k2 } => {
             format!("linear law (k1 = {k1}, k2 = {k2})")
