@@ -296,9 +296,11 @@ pub struct ControllerCfg {
     pub k2: f64,
     /// Attitude gain (k_r of the load, k of (2.8)/(2.16) for the quadcopters).
     pub k_r: f64,
-    pub w_r: f64,
+    /// Weights of (5.5). Default 1.5 and 0.8; 15 and 1 for load_quadrotor, where 1.5 asks a
+    /// 1 m step for rope rates the vehicle flips trying to give (docs/load_quadrotor.md).
+    pub w_r: Option<f64>,
     pub k_w: f64,
-    pub w_w: f64,
+    pub w_w: Option<f64>,
     /// Weight w of the quadcopter controllers.
     pub w: f64,
     /// The free rate about the thrust axis of (2.16) (quad3d).
@@ -314,6 +316,17 @@ pub struct ControllerCfg {
     pub w_omega: f64,
 }
 
+impl ControllerCfg {
+    /// (w_r, w_w) for the system: the file's values, or the system's defaults.
+    pub fn rope_weights(&self, system: SystemKind) -> (f64, f64) {
+        let (w_r, w_w) = match system {
+            SystemKind::LoadQuadrotor => (15.0, 1.0),
+            _ => (1.5, 0.8),
+        };
+        (self.w_r.unwrap_or(w_r), self.w_w.unwrap_or(w_w))
+    }
+}
+
 impl Default for ControllerCfg {
     fn default() -> Self {
         ControllerCfg {
@@ -324,16 +337,16 @@ impl Default for ControllerCfg {
             k1: 1.0,
             k2: 1.5,
             k_r: 2.0,
-            w_r: 1.5,
+            w_r: None,
             k_w: 3.0,
-            w_w: 0.8,
+            w_w: None,
             w: 1.5,
             yaw_rate: 0.0,
-            k_b: 6.0,
-            w_b: 2.0,
+            k_b: 10.0,
+            w_b: 3.0,
             k_yaw: 1.0,
             yaw: 0.0,
-            k_omega: 20.0,
+            k_omega: 25.0,
             w_omega: 0.5,
         }
     }

@@ -271,15 +271,16 @@ impl Settings {
 
     fn quadrotor_law(&self, interface: Interface) -> Result<QuadrotorLaw, String> {
         let (p, c) = (&self.cfg.physical, &self.cfg.controller);
+        let (w_r, w_w) = c.rope_weights(SystemKind::LoadQuadrotor);
         let params = load_quadrotor::Params {
             g: p.g,
             m: p.m,
             m_l: p.m_l,
             rope_length: p.rope_length,
             k_r: c.k_r,
-            w_r: c.w_r,
+            w_r,
             k_w: c.k_w,
-            w_w: c.w_w,
+            w_w,
             k_b: c.k_b,
             w_b: c.w_b,
             k_yaw: c.k_yaw,
@@ -300,15 +301,16 @@ impl Settings {
 
     fn load_params(&self) -> load::Params {
         let (p, c) = (&self.cfg.physical, &self.cfg.controller);
+        let (w_r, w_w) = c.rope_weights(SystemKind::Load);
         load::Params {
             g: p.g,
             m: p.m,
             m_l: p.m_l,
             rope_length: p.rope_length,
             k_r: c.k_r,
-            w_r: c.w_r,
+            w_r,
             k_w: c.k_w,
-            w_w: c.w_w,
+            w_w,
             law: self.law,
         }
     }

@@ -44,8 +44,8 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
     let b = guarantees::b_samples(traj, st.cfg.physical.g, st.duration, st.opts.dt, dims);
     // §5.4's tension guarantee is proved for the load chain with a fully actuated vehicle,
     // so load_quadrotor does not claim it.
-    let w_r =
-        matches!(st.cfg.system, super::config::SystemKind::Load).then_some(st.cfg.controller.w_r);
+    let w_r = matches!(st.cfg.system, super::config::SystemKind::Load)
+        .then_some(st.cfg.controller.rope_weights(st.cfg.system).0);
     Metrics {
         final_error: if n > 0 {
             tr.error_norm(n - 1)
