@@ -270,17 +270,17 @@ impl Settings {
     }
 
     fn quadrotor_law(&self, interface: Interface) -> Result<QuadrotorLaw, String> {
-        let (p, c) = (&self.cfg.physical, &self.cfg.controller);
-        let (w_r, w_w) = c.rope_weights(SystemKind::LoadQuadrotor);
+        let c = &self.cfg.controller;
+        let l = self.rope_params(SystemKind::LoadQuadrotor);
         let params = load_quadrotor::Params {
-            g: p.g,
-            m: p.m,
-            m_l: p.m_l,
-            rope_length: p.rope_length,
-            k_r: c.k_r,
-            w_r,
-            k_w: c.k_w,
-            w_w,
+            g: l.g,
+            m: l.m,
+            m_l: l.m_l,
+            rope_length: l.rope_length,
+            k_r: l.k_r,
+            w_r: l.w_r,
+            k_w: l.k_w,
+            w_w: l.w_w,
             k_b: c.k_b,
             w_b: c.w_b,
             k_yaw: c.k_yaw,
@@ -300,8 +300,13 @@ impl Settings {
     }
 
     fn load_params(&self) -> load::Params {
+        self.rope_params(SystemKind::Load)
+    }
+
+    /// The load chain's parameters with the rope weights of `system`.
+    fn rope_params(&self, system: SystemKind) -> load::Params {
         let (p, c) = (&self.cfg.physical, &self.cfg.controller);
-        let (w_r, w_w) = c.rope_weights(SystemKind::Load);
+        let (w_r, w_w) = c.rope_weights(system);
         load::Params {
             g: p.g,
             m: p.m,
