@@ -70,9 +70,11 @@ fn load_quadrotor() {
         + 0.5 * w_w * norm_squared(cross(r_l, omega_err));
     let w_l = lie_v_pv3(e_p, e_v) - w_r * k_r * norm_squared(cross(r_l, r_star))
         - w_w * k_w * norm_squared(cross(r_l, omega_err));
-    let grad_v = grad(lyapunov_l, v_l);
+    // ΔF moves v_l along r_l only, so of ∂V_l/∂v_l only r_lᵀ∂V_l/∂v_l is needed: one sweep.
+    let grad_v_along_rope = directional(lyapunov_l, v_l, r_l);
     let grad_w = grad(lyapunov_l, omega_l);
-    let coupling = dot(r_l, grad_v) / (m + m_l) * r_l + cross(grad_w, r_l) / (m * rope_length);
+    let coupling =
+        grad_v_along_rope / (m + m_l) * r_l + cross(grad_w, r_l) / (m * rope_length);
 
     // The thrust direction, backstepped to the world-frame rate ω*; its b₃ component moves
     // the heading only: ψ̇ = k_ψ b₃·(b₁ × h).

@@ -203,6 +203,24 @@ pub fn partial_memo(g: &mut Graph, root: Id, wrt: Id, memo: &mut HashMap<Id, Id>
     infallible(tangent(g, root, memo, &mut seed))
 }
 
+/// (∂root/∂x)·d in one forward sweep: `seeds` maps each leaf x_i to d_i; other leaves are
+/// constant. `memo` is shared across calls with the same seeds.
+pub fn directional(
+    g: &mut Graph,
+    root: Id,
+    seeds: &HashMap<Id, Id>,
+    memo: &mut HashMap<Id, Id>,
+) -> Id {
+    let mut seed = |g: &mut Graph, n: Node| -> Result<Id, Infallible> {
+        let id = g.intern(n);
+        Ok(match seeds.get(&id) {
+            Some(&d) => d,
+            None => g.constant(0.0),
+        })
+    };
+    infallible(tangent(g, root, memo, &mut seed))
+}
+
 /// A leaf map for [`substitute`]: `Some(replacement)` or `None` to keep the leaf.
 pub type LeafMap<'a, E> = dyn FnMut(&mut Graph, Node) -> Result<Option<Id>, E> + 'a;
 

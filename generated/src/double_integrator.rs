@@ -411,14 +411,14 @@ pub mod linear {
         let u_t2 = u_t0 + u_t1;
         let u = -u_t2;
         let du_dv = -params.k2;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let lyapunov_w2 = 1.0 / params.k1;
         let lyapunov_t0 = state.p * state.p;
         let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
         let lyapunov_t2 = state.p * lyapunov_w1;
         let lyapunov_t3 = state.v * lyapunov_t2;
         let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_w2 = 1.0 / params.k1;
         let lyapunov_t5 = state.v * lyapunov_w2;
         let lyapunov_t6 = state.v * lyapunov_t5;
         let lyapunov_t7 = 0.5 * lyapunov_t6;
@@ -426,15 +426,15 @@ pub mod linear {
         let lie_derivative_formula_t0 = params.k2 * lyapunov;
         let lie_derivative_formula = -lie_derivative_formula_t0;
         let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = state.v * lyapunov_w1;
-        let lie_derivative_t2 = u_t2 * lyapunov_t2;
-        let lie_derivative_t3 = state.v * lie_derivative_t1;
-        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t1 = u_t2 * lyapunov_t2;
+        let lie_derivative_t2 = state.v * lyapunov_w1;
+        let lie_derivative_t3 = state.v * lie_derivative_t2;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t1;
         let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
-        let lie_derivative_t6 = u_t2 * lyapunov_w2;
-        let lie_derivative_t7 = u_t2 * lyapunov_t5;
-        let lie_derivative_t8 = state.v * lie_derivative_t6;
-        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t6 = u_t2 * lyapunov_t5;
+        let lie_derivative_t7 = u_t2 * lyapunov_w2;
+        let lie_derivative_t8 = state.v * lie_derivative_t7;
+        let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
         let lie_derivative_t10 = -0.5 * lie_derivative_t9;
         let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
@@ -457,14 +457,14 @@ pub mod linear {
         let u_t2 = u_t0 + u_t1;
         let u = -u_t2;
         let du_dv = -params.k2;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let lyapunov_w2 = 1.0 / params.k1;
         let lyapunov_t0 = state.p * state.p;
         let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
         let lyapunov_t2 = state.p * lyapunov_w1;
         let lyapunov_t3 = state.v * lyapunov_t2;
         let lyapunov_t4 = lyapunov_t1 + lyapunov_t3;
+        let lyapunov_w2 = 1.0 / params.k1;
         let lyapunov_t5 = state.v * lyapunov_w2;
         let lyapunov_t6 = state.v * lyapunov_t5;
         let lyapunov_t7 = 0.5 * lyapunov_t6;
@@ -472,15 +472,15 @@ pub mod linear {
         let lie_derivative_formula_t0 = params.k2 * lyapunov;
         let lie_derivative_formula = -lie_derivative_formula_t0;
         let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = state.v * lyapunov_w1;
-        let lie_derivative_t2 = u_t2 * lyapunov_t2;
-        let lie_derivative_t3 = state.v * lie_derivative_t1;
-        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t1 = u_t2 * lyapunov_t2;
+        let lie_derivative_t2 = state.v * lyapunov_w1;
+        let lie_derivative_t3 = state.v * lie_derivative_t2;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t1;
         let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
-        let lie_derivative_t6 = u_t2 * lyapunov_w2;
-        let lie_derivative_t7 = u_t2 * lyapunov_t5;
-        let lie_derivative_t8 = state.v * lie_derivative_t6;
-        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t6 = u_t2 * lyapunov_t5;
+        let lie_derivative_t7 = u_t2 * lyapunov_w2;
+        let lie_derivative_t8 = state.v * lie_derivative_t7;
+        let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
         let lie_derivative_t10 = -0.5 * lie_derivative_t9;
         let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
@@ -537,25 +537,25 @@ pub mod linear_rule2 {
         let lyapunov_t7 = 0.5 * lyapunov_t6;
         let lyapunov = lyapunov_t4 + lyapunov_t7;
         let lie_derivative_formula_t0 = params.w1 * k1;
-        let lie_derivative_formula_t1 = params.k2 * params.w2;
-        let lie_derivative_formula_t2 = lie_derivative_formula_t1 - params.w1;
-        let lie_derivative_formula_t3 = state.p * lie_derivative_formula_t0;
-        let lie_derivative_formula_t4 = state.p * lie_derivative_formula_t3;
-        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t2;
+        let lie_derivative_formula_t1 = state.p * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = state.p * lie_derivative_formula_t1;
+        let lie_derivative_formula_t3 = params.k2 * params.w2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t3 - params.w1;
+        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t4;
         let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
-        let lie_derivative_formula_t7 = lie_derivative_formula_t4
+        let lie_derivative_formula_t7 = lie_derivative_formula_t2
             + lie_derivative_formula_t6;
         let lie_derivative_formula = -lie_derivative_formula_t7;
         let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = state.v * params.w1;
-        let lie_derivative_t2 = u_t2 * lyapunov_t2;
-        let lie_derivative_t3 = state.v * lie_derivative_t1;
-        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t1 = u_t2 * lyapunov_t2;
+        let lie_derivative_t2 = state.v * params.w1;
+        let lie_derivative_t3 = state.v * lie_derivative_t2;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t1;
         let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
-        let lie_derivative_t6 = params.w2 * u_t2;
-        let lie_derivative_t7 = u_t2 * lyapunov_t5;
-        let lie_derivative_t8 = state.v * lie_derivative_t6;
-        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t6 = u_t2 * lyapunov_t5;
+        let lie_derivative_t7 = params.w2 * u_t2;
+        let lie_derivative_t8 = state.v * lie_derivative_t7;
+        let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
         let lie_derivative_t10 = -0.5 * lie_derivative_t9;
         let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
@@ -591,25 +591,25 @@ pub mod linear_rule2 {
         let lyapunov_t7 = 0.5 * lyapunov_t6;
         let lyapunov = lyapunov_t4 + lyapunov_t7;
         let lie_derivative_formula_t0 = params.w1 * k1;
-        let lie_derivative_formula_t1 = params.k2 * params.w2;
-        let lie_derivative_formula_t2 = lie_derivative_formula_t1 - params.w1;
-        let lie_derivative_formula_t3 = state.p * lie_derivative_formula_t0;
-        let lie_derivative_formula_t4 = state.p * lie_derivative_formula_t3;
-        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t2;
+        let lie_derivative_formula_t1 = state.p * lie_derivative_formula_t0;
+        let lie_derivative_formula_t2 = state.p * lie_derivative_formula_t1;
+        let lie_derivative_formula_t3 = params.k2 * params.w2;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t3 - params.w1;
+        let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t4;
         let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
-        let lie_derivative_formula_t7 = lie_derivative_formula_t4
+        let lie_derivative_formula_t7 = lie_derivative_formula_t2
             + lie_derivative_formula_t6;
         let lie_derivative_formula = -lie_derivative_formula_t7;
         let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = state.v * params.w1;
-        let lie_derivative_t2 = u_t2 * lyapunov_t2;
-        let lie_derivative_t3 = state.v * lie_derivative_t1;
-        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t2;
+        let lie_derivative_t1 = u_t2 * lyapunov_t2;
+        let lie_derivative_t2 = state.v * params.w1;
+        let lie_derivative_t3 = state.v * lie_derivative_t2;
+        let lie_derivative_t4 = lie_derivative_t3 - lie_derivative_t1;
         let lie_derivative_t5 = lie_derivative_t0 + lie_derivative_t4;
-        let lie_derivative_t6 = params.w2 * u_t2;
-        let lie_derivative_t7 = u_t2 * lyapunov_t5;
-        let lie_derivative_t8 = state.v * lie_derivative_t6;
-        let lie_derivative_t9 = lie_derivative_t7 + lie_derivative_t8;
+        let lie_derivative_t6 = u_t2 * lyapunov_t5;
+        let lie_derivative_t7 = params.w2 * u_t2;
+        let lie_derivative_t8 = state.v * lie_derivative_t7;
+        let lie_derivative_t9 = lie_derivative_t6 + lie_derivative_t8;
         let lie_derivative_t10 = -0.5 * lie_derivative_t9;
         let lie_derivative = lie_derivative_t5 + lie_derivative_t10;
         Outputs {
@@ -730,16 +730,8 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t11 = u_t0 * u_t0;
-        let du_dv_t12 = du_dv_t11 * du_dv_t10;
-        let d2u_dv2_t5 = u_t0 * du_dv_t12;
-        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
-        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
         let (
             u_sigma,
             u_d_sigma,
@@ -780,9 +772,9 @@ pub mod bounded_thesis {
                 let u_d_sigma_t1 = -2.0 * knee_t1;
                 let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
                 let u_d_sigma_t3 = -u_d_sigma_t2;
-                let d2u_dp2_t0 = -2.0 * knee_u;
                 let du_dp_t0 = knee_u + knee_t0;
                 let du_dp_t1 = -6.0 * du_dp_t0;
+                let d2u_dp2_t0 = -2.0 * knee_u;
                 let d2u_dp2_t1 = d2u_dp2_t0 - 1.0;
                 let d2u_dp2_t2 = -6.0 * d2u_dp2_t1;
                 let sigma_int_t6 = -0.1 * sigma_int_t3;
@@ -835,17 +827,17 @@ pub mod bounded_thesis {
                         let u_d_sigma_t4 = 3.0 * knee_t5;
                         let u_d_sigma_t5 = 2.0 * knee_t6;
                         let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let d2u_dp2_t3 = 2.0 * knee_u_2;
                         let du_dp_t2 = knee_u_2 + knee_t5;
                         let du_dp_t3 = 6.0 * du_dp_t2;
+                        let d2u_dp2_t3 = 2.0 * knee_u_2;
                         let d2u_dp2_t4 = 1.0 + d2u_dp2_t3;
                         let d2u_dp2_t5 = 6.0 * d2u_dp2_t4;
-                        let sigma_int_t14 = 0.75 * sigma_int_t5;
-                        let sigma_int_t15 = 0.15625 * state.p;
+                        let sigma_int_t14 = 0.15625 * state.p;
+                        let sigma_int_t15 = 0.75 * sigma_int_t5;
                         let sigma_int_t16 = 0.1 * sigma_int_t3;
                         let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
                         let lie_derivative_t9 = 2.25 * sigma_int_t1;
                         let lie_derivative_t10 = 0.1 * lie_derivative_t2;
@@ -891,39 +883,30 @@ pub mod bounded_thesis {
                 lie_derivative_t16,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t8 = state.v * du_dp_t7;
-        let du_dp_t9 = u_t0 * du_dp_t8;
-        let du_dv_t13 = u_t1 * du_dv_t12;
-        let du_dv_t14 = u_d_sigma * u_t0;
-        let du_dv_t15 = du_dv_t14 - du_dv_t13;
-        let d2u_dp2_t10 = state.v * d2u_dp2_t9;
-        let d2u_dp2_t11 = u_t0 * d2u_dp2_t10;
-        let d2u_dpdv_t0 = du_dp_t8 * du_dv_t12;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t7;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_1_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t30,
-            du_dv_t36,
-            d2u_dp2_t49,
-            d2u_dpdv_t31,
-            d2u_dv2_t47,
+            du_dp_t28,
+            du_dv_t31,
+            d2u_dp2_t47,
+            d2u_dpdv_t28,
+            d2u_dv2_t42,
         ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t12 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let d2u_dp2_t10 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t5 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t29,
-                du_dv_t35,
-                d2u_dp2_t48,
-                d2u_dpdv_t30,
-                d2u_dv2_t46,
+                du_dp_t27,
+                du_dv_t30,
+                d2u_dp2_t46,
+                d2u_dpdv_t27,
+                d2u_dv2_t41,
             ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
@@ -933,90 +916,90 @@ pub mod bounded_thesis {
                 let knee_t14 = 0.5 * knee_t13;
                 let knee_3 = knee_t12 + knee_t14;
                 let sigma_t0 = -knee_3;
-                let du_dp_t10 = u_d_sigma * knee_u_3;
-                let du_dp_t11 = u_d_sigma * knee_t10;
-                let du_dp_t12 = knee_u_3 * du_dp_t10;
-                let du_dp_t13 = -2.0 * du_dp_t12;
-                let du_dp_t14 = du_dp_t13 - du_dp_t11;
-                let du_dp_t15 = knee_t10 * du_dp_t10;
-                let du_dp_t16 = -2.0 * du_dp_t15;
-                let du_dp_t17 = du_dp_t14 + du_dp_t16;
-                let du_dp_t18 = -du_dp_t17;
-                let du_dv_t16 = u_d_omega * knee_u_3;
-                let du_dv_t17 = u_d_omega * knee_t10;
-                let du_dv_t18 = knee_u_3 * du_dv_t16;
-                let du_dv_t19 = -2.0 * du_dv_t18;
-                let du_dv_t20 = du_dv_t19 - du_dv_t17;
-                let du_dv_t21 = knee_t10 * du_dv_t16;
-                let du_dv_t22 = -2.0 * du_dv_t21;
-                let du_dv_t23 = du_dv_t20 + du_dv_t22;
-                let du_dv_t24 = -du_dv_t23;
-                let d2u_dp2_t13 = knee_u_3 * du_dp_t7;
-                let d2u_dp2_t14 = d2u_dp2_t13 - d2u_dp2_t12;
-                let d2u_dp2_t15 = knee_t10 * du_dp_t7;
-                let d2u_dp2_t16 = u_d_sigma * du_dp_t10;
-                let d2u_dp2_t17 = -2.0 * d2u_dp2_t16;
-                let d2u_dp2_t18 = d2u_dp2_t15 + d2u_dp2_t17;
-                let d2u_dp2_t19 = knee_u_3 * d2u_dp2_t14;
-                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t16;
-                let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
-                let d2u_dp2_t22 = d2u_dp2_t21 - d2u_dp2_t18;
-                let d2u_dp2_t23 = du_dp_t10 * du_dp_t10;
-                let d2u_dp2_t24 = -2.0 * d2u_dp2_t23;
-                let d2u_dp2_t25 = knee_t10 * d2u_dp2_t14;
-                let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
-                let d2u_dp2_t27 = -2.0 * d2u_dp2_t26;
-                let d2u_dp2_t28 = d2u_dp2_t22 + d2u_dp2_t27;
-                let d2u_dp2_t29 = -d2u_dp2_t28;
-                let d2u_dpdv_t4 = u_d_sigma * du_dv_t16;
-                let d2u_dpdv_t5 = u_d_omega * du_dp_t10;
-                let d2u_dpdv_t6 = knee_u_3 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = d2u_dpdv_t4 + d2u_dpdv_t7;
-                let d2u_dpdv_t9 = 2.0 * d2u_dpdv_t8;
-                let d2u_dpdv_t10 = du_dp_t10 * du_dv_t16;
+                let du_dp_t8 = u_d_sigma * knee_t10;
+                let du_dp_t9 = u_d_sigma * knee_u_3;
+                let du_dp_t10 = knee_u_3 * du_dp_t9;
+                let du_dp_t11 = -2.0 * du_dp_t10;
+                let du_dp_t12 = du_dp_t11 - du_dp_t8;
+                let du_dp_t13 = knee_t10 * du_dp_t9;
+                let du_dp_t14 = -2.0 * du_dp_t13;
+                let du_dp_t15 = du_dp_t12 + du_dp_t14;
+                let du_dp_t16 = -du_dp_t15;
+                let du_dv_t11 = u_d_omega * knee_t10;
+                let du_dv_t12 = u_d_omega * knee_u_3;
+                let du_dv_t13 = knee_u_3 * du_dv_t12;
+                let du_dv_t14 = -2.0 * du_dv_t13;
+                let du_dv_t15 = du_dv_t14 - du_dv_t11;
+                let du_dv_t16 = knee_t10 * du_dv_t12;
+                let du_dv_t17 = -2.0 * du_dv_t16;
+                let du_dv_t18 = du_dv_t15 + du_dv_t17;
+                let du_dv_t19 = -du_dv_t18;
+                let d2u_dp2_t11 = knee_t10 * du_dp_t7;
+                let d2u_dp2_t12 = u_d_sigma * du_dp_t9;
+                let d2u_dp2_t13 = -2.0 * d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t11 + d2u_dp2_t13;
+                let d2u_dp2_t15 = knee_u_3 * du_dp_t7;
+                let d2u_dp2_t16 = d2u_dp2_t15 - d2u_dp2_t10;
+                let d2u_dp2_t17 = knee_u_3 * d2u_dp2_t16;
+                let d2u_dp2_t18 = d2u_dp2_t17 - d2u_dp2_t12;
+                let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
+                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t14;
+                let d2u_dp2_t21 = du_dp_t9 * du_dp_t9;
+                let d2u_dp2_t22 = -2.0 * d2u_dp2_t21;
+                let d2u_dp2_t23 = knee_t10 * d2u_dp2_t16;
+                let d2u_dp2_t24 = d2u_dp2_t22 + d2u_dp2_t23;
+                let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
+                let d2u_dp2_t26 = d2u_dp2_t20 + d2u_dp2_t25;
+                let d2u_dp2_t27 = -d2u_dp2_t26;
+                let d2u_dpdv_t1 = u_d_sigma * du_dv_t12;
+                let d2u_dpdv_t2 = u_d_omega * du_dp_t9;
+                let d2u_dpdv_t3 = knee_u_3 * d2u_dpdv_t0;
+                let d2u_dpdv_t4 = d2u_dpdv_t2 + d2u_dpdv_t3;
+                let d2u_dpdv_t5 = d2u_dpdv_t1 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = 2.0 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = du_dp_t9 * du_dv_t12;
+                let d2u_dpdv_t8 = -2.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = knee_t10 * d2u_dpdv_t0;
+                let d2u_dpdv_t10 = d2u_dpdv_t8 - d2u_dpdv_t9;
                 let d2u_dpdv_t11 = -2.0 * d2u_dpdv_t10;
-                let d2u_dpdv_t12 = knee_t10 * d2u_dpdv_t3;
-                let d2u_dpdv_t13 = d2u_dpdv_t11 - d2u_dpdv_t12;
-                let d2u_dpdv_t14 = -2.0 * d2u_dpdv_t13;
-                let d2u_dpdv_t15 = d2u_dpdv_t9 + d2u_dpdv_t14;
-                let d2u_dpdv_t16 = -d2u_dpdv_t15;
-                let d2u_dv2_t11 = knee_u_3 * du_dv_t10;
-                let d2u_dv2_t12 = d2u_dv2_t11 - d2u_dv2_t10;
-                let d2u_dv2_t13 = knee_t10 * du_dv_t10;
-                let d2u_dv2_t14 = u_d_omega * du_dv_t16;
-                let d2u_dv2_t15 = -2.0 * d2u_dv2_t14;
-                let d2u_dv2_t16 = d2u_dv2_t13 + d2u_dv2_t15;
-                let d2u_dv2_t17 = knee_u_3 * d2u_dv2_t12;
-                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t14;
-                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
-                let d2u_dv2_t20 = d2u_dv2_t19 - d2u_dv2_t16;
-                let d2u_dv2_t21 = du_dv_t16 * du_dv_t16;
-                let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
-                let d2u_dv2_t23 = knee_t10 * d2u_dv2_t12;
-                let d2u_dv2_t24 = d2u_dv2_t22 + d2u_dv2_t23;
-                let d2u_dv2_t25 = -2.0 * d2u_dv2_t24;
-                let d2u_dv2_t26 = d2u_dv2_t20 + d2u_dv2_t25;
-                let d2u_dv2_t27 = -d2u_dv2_t26;
-                (sigma_t0, du_dp_t18, du_dv_t24, d2u_dp2_t29, d2u_dpdv_t16, d2u_dv2_t27)
+                let d2u_dpdv_t12 = d2u_dpdv_t6 + d2u_dpdv_t11;
+                let d2u_dpdv_t13 = -d2u_dpdv_t12;
+                let d2u_dv2_t6 = knee_t10 * du_dv_t10;
+                let d2u_dv2_t7 = u_d_omega * du_dv_t12;
+                let d2u_dv2_t8 = -2.0 * d2u_dv2_t7;
+                let d2u_dv2_t9 = d2u_dv2_t6 + d2u_dv2_t8;
+                let d2u_dv2_t10 = knee_u_3 * du_dv_t10;
+                let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t5;
+                let d2u_dv2_t12 = knee_u_3 * d2u_dv2_t11;
+                let d2u_dv2_t13 = d2u_dv2_t12 - d2u_dv2_t7;
+                let d2u_dv2_t14 = -2.0 * d2u_dv2_t13;
+                let d2u_dv2_t15 = d2u_dv2_t14 - d2u_dv2_t9;
+                let d2u_dv2_t16 = du_dv_t12 * du_dv_t12;
+                let d2u_dv2_t17 = -2.0 * d2u_dv2_t16;
+                let d2u_dv2_t18 = knee_t10 * d2u_dv2_t11;
+                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
+                let d2u_dv2_t20 = -2.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = d2u_dv2_t15 + d2u_dv2_t20;
+                let d2u_dv2_t22 = -d2u_dv2_t21;
+                (sigma_t0, du_dp_t16, du_dv_t19, d2u_dp2_t27, d2u_dpdv_t13, d2u_dv2_t22)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t28,
-                    du_dv_t34,
-                    d2u_dp2_t47,
-                    d2u_dpdv_t29,
-                    d2u_dv2_t45,
+                    du_dp_t26,
+                    du_dv_t29,
+                    d2u_dp2_t45,
+                    d2u_dpdv_t26,
+                    d2u_dv2_t40,
                 ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t27,
-                        du_dv_t33,
-                        d2u_dp2_t46,
-                        d2u_dpdv_t28,
-                        d2u_dv2_t44,
+                        du_dp_t25,
+                        du_dv_t28,
+                        d2u_dp2_t44,
+                        d2u_dpdv_t25,
+                        d2u_dv2_t39,
                     ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
@@ -1025,96 +1008,96 @@ pub mod bounded_thesis {
                         let knee_t18 = knee_t15 * knee_t15;
                         let knee_t19 = 0.5 * knee_t18;
                         let knee_4 = knee_t17 + knee_t19;
-                        let du_dp_t19 = u_d_sigma * knee_u_4;
-                        let du_dp_t20 = u_d_sigma * knee_t15;
-                        let du_dp_t21 = knee_u_4 * du_dp_t19;
-                        let du_dp_t22 = 2.0 * du_dp_t21;
-                        let du_dp_t23 = du_dp_t20 + du_dp_t22;
-                        let du_dp_t24 = knee_t15 * du_dp_t19;
-                        let du_dp_t25 = 2.0 * du_dp_t24;
-                        let du_dp_t26 = du_dp_t23 + du_dp_t25;
-                        let du_dv_t25 = u_d_omega * knee_u_4;
-                        let du_dv_t26 = u_d_omega * knee_t15;
-                        let du_dv_t27 = knee_u_4 * du_dv_t25;
-                        let du_dv_t28 = 2.0 * du_dv_t27;
-                        let du_dv_t29 = du_dv_t26 + du_dv_t28;
-                        let du_dv_t30 = knee_t15 * du_dv_t25;
-                        let du_dv_t31 = 2.0 * du_dv_t30;
-                        let du_dv_t32 = du_dv_t29 + du_dv_t31;
-                        let d2u_dp2_t30 = knee_u_4 * du_dp_t7;
-                        let d2u_dp2_t31 = d2u_dp2_t12 + d2u_dp2_t30;
-                        let d2u_dp2_t32 = knee_t15 * du_dp_t7;
-                        let d2u_dp2_t33 = u_d_sigma * du_dp_t19;
-                        let d2u_dp2_t34 = 2.0 * d2u_dp2_t33;
-                        let d2u_dp2_t35 = d2u_dp2_t32 + d2u_dp2_t34;
-                        let d2u_dp2_t36 = knee_u_4 * d2u_dp2_t31;
-                        let d2u_dp2_t37 = d2u_dp2_t33 + d2u_dp2_t36;
-                        let d2u_dp2_t38 = 2.0 * d2u_dp2_t37;
-                        let d2u_dp2_t39 = d2u_dp2_t35 + d2u_dp2_t38;
-                        let d2u_dp2_t40 = du_dp_t19 * du_dp_t19;
-                        let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
-                        let d2u_dp2_t42 = knee_t15 * d2u_dp2_t31;
-                        let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
-                        let d2u_dp2_t44 = 2.0 * d2u_dp2_t43;
-                        let d2u_dp2_t45 = d2u_dp2_t39 + d2u_dp2_t44;
-                        let d2u_dpdv_t17 = u_d_sigma * du_dv_t25;
-                        let d2u_dpdv_t18 = u_d_omega * du_dp_t19;
-                        let d2u_dpdv_t19 = knee_u_4 * d2u_dpdv_t3;
-                        let d2u_dpdv_t20 = d2u_dpdv_t18 + d2u_dpdv_t19;
-                        let d2u_dpdv_t21 = d2u_dpdv_t17 + d2u_dpdv_t20;
-                        let d2u_dpdv_t22 = du_dp_t19 * du_dv_t25;
-                        let d2u_dpdv_t23 = 2.0 * d2u_dpdv_t22;
-                        let d2u_dpdv_t24 = knee_t15 * d2u_dpdv_t3;
-                        let d2u_dpdv_t25 = d2u_dpdv_t23 + d2u_dpdv_t24;
-                        let d2u_dpdv_t26 = d2u_dpdv_t21 + d2u_dpdv_t25;
-                        let d2u_dpdv_t27 = 2.0 * d2u_dpdv_t26;
-                        let d2u_dv2_t28 = knee_u_4 * du_dv_t10;
-                        let d2u_dv2_t29 = d2u_dv2_t10 + d2u_dv2_t28;
-                        let d2u_dv2_t30 = knee_t15 * du_dv_t10;
-                        let d2u_dv2_t31 = u_d_omega * du_dv_t25;
-                        let d2u_dv2_t32 = 2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = d2u_dv2_t30 + d2u_dv2_t32;
-                        let d2u_dv2_t34 = knee_u_4 * d2u_dv2_t29;
-                        let d2u_dv2_t35 = d2u_dv2_t31 + d2u_dv2_t34;
-                        let d2u_dv2_t36 = 2.0 * d2u_dv2_t35;
-                        let d2u_dv2_t37 = d2u_dv2_t33 + d2u_dv2_t36;
-                        let d2u_dv2_t38 = du_dv_t25 * du_dv_t25;
-                        let d2u_dv2_t39 = 2.0 * d2u_dv2_t38;
-                        let d2u_dv2_t40 = knee_t15 * d2u_dv2_t29;
-                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                        let d2u_dv2_t42 = 2.0 * d2u_dv2_t41;
-                        let d2u_dv2_t43 = d2u_dv2_t37 + d2u_dv2_t42;
+                        let du_dp_t17 = u_d_sigma * knee_t15;
+                        let du_dp_t18 = u_d_sigma * knee_u_4;
+                        let du_dp_t19 = knee_u_4 * du_dp_t18;
+                        let du_dp_t20 = 2.0 * du_dp_t19;
+                        let du_dp_t21 = du_dp_t17 + du_dp_t20;
+                        let du_dp_t22 = knee_t15 * du_dp_t18;
+                        let du_dp_t23 = 2.0 * du_dp_t22;
+                        let du_dp_t24 = du_dp_t21 + du_dp_t23;
+                        let du_dv_t20 = u_d_omega * knee_t15;
+                        let du_dv_t21 = u_d_omega * knee_u_4;
+                        let du_dv_t22 = knee_u_4 * du_dv_t21;
+                        let du_dv_t23 = 2.0 * du_dv_t22;
+                        let du_dv_t24 = du_dv_t20 + du_dv_t23;
+                        let du_dv_t25 = knee_t15 * du_dv_t21;
+                        let du_dv_t26 = 2.0 * du_dv_t25;
+                        let du_dv_t27 = du_dv_t24 + du_dv_t26;
+                        let d2u_dp2_t28 = knee_t15 * du_dp_t7;
+                        let d2u_dp2_t29 = u_d_sigma * du_dp_t18;
+                        let d2u_dp2_t30 = 2.0 * d2u_dp2_t29;
+                        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
+                        let d2u_dp2_t32 = knee_u_4 * du_dp_t7;
+                        let d2u_dp2_t33 = d2u_dp2_t10 + d2u_dp2_t32;
+                        let d2u_dp2_t34 = knee_u_4 * d2u_dp2_t33;
+                        let d2u_dp2_t35 = d2u_dp2_t29 + d2u_dp2_t34;
+                        let d2u_dp2_t36 = 2.0 * d2u_dp2_t35;
+                        let d2u_dp2_t37 = d2u_dp2_t31 + d2u_dp2_t36;
+                        let d2u_dp2_t38 = du_dp_t18 * du_dp_t18;
+                        let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
+                        let d2u_dp2_t40 = knee_t15 * d2u_dp2_t33;
+                        let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
+                        let d2u_dp2_t42 = 2.0 * d2u_dp2_t41;
+                        let d2u_dp2_t43 = d2u_dp2_t37 + d2u_dp2_t42;
+                        let d2u_dpdv_t14 = u_d_sigma * du_dv_t21;
+                        let d2u_dpdv_t15 = u_d_omega * du_dp_t18;
+                        let d2u_dpdv_t16 = knee_u_4 * d2u_dpdv_t0;
+                        let d2u_dpdv_t17 = d2u_dpdv_t15 + d2u_dpdv_t16;
+                        let d2u_dpdv_t18 = d2u_dpdv_t14 + d2u_dpdv_t17;
+                        let d2u_dpdv_t19 = du_dp_t18 * du_dv_t21;
+                        let d2u_dpdv_t20 = 2.0 * d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = knee_t15 * d2u_dpdv_t0;
+                        let d2u_dpdv_t22 = d2u_dpdv_t20 + d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = d2u_dpdv_t18 + d2u_dpdv_t22;
+                        let d2u_dpdv_t24 = 2.0 * d2u_dpdv_t23;
+                        let d2u_dv2_t23 = knee_t15 * du_dv_t10;
+                        let d2u_dv2_t24 = u_d_omega * du_dv_t21;
+                        let d2u_dv2_t25 = 2.0 * d2u_dv2_t24;
+                        let d2u_dv2_t26 = d2u_dv2_t23 + d2u_dv2_t25;
+                        let d2u_dv2_t27 = knee_u_4 * du_dv_t10;
+                        let d2u_dv2_t28 = d2u_dv2_t5 + d2u_dv2_t27;
+                        let d2u_dv2_t29 = knee_u_4 * d2u_dv2_t28;
+                        let d2u_dv2_t30 = d2u_dv2_t24 + d2u_dv2_t29;
+                        let d2u_dv2_t31 = 2.0 * d2u_dv2_t30;
+                        let d2u_dv2_t32 = d2u_dv2_t26 + d2u_dv2_t31;
+                        let d2u_dv2_t33 = du_dv_t21 * du_dv_t21;
+                        let d2u_dv2_t34 = 2.0 * d2u_dv2_t33;
+                        let d2u_dv2_t35 = knee_t15 * d2u_dv2_t28;
+                        let d2u_dv2_t36 = d2u_dv2_t34 + d2u_dv2_t35;
+                        let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
+                        let d2u_dv2_t38 = d2u_dv2_t32 + d2u_dv2_t37;
                         (
                             knee_4,
-                            du_dp_t26,
-                            du_dv_t32,
-                            d2u_dp2_t45,
-                            d2u_dpdv_t27,
-                            d2u_dv2_t43,
+                            du_dp_t24,
+                            du_dv_t27,
+                            d2u_dp2_t43,
+                            d2u_dpdv_t24,
+                            d2u_dv2_t38,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t27,
-                        du_dv_t33,
-                        d2u_dp2_t46,
-                        d2u_dpdv_t28,
-                        d2u_dv2_t44,
+                        du_dp_t25,
+                        du_dv_t28,
+                        d2u_dp2_t44,
+                        d2u_dpdv_t25,
+                        d2u_dv2_t39,
                     )
                 };
-                (sigma_t2, du_dp_t28, du_dv_t34, d2u_dp2_t47, d2u_dpdv_t29, d2u_dv2_t45)
+                (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40)
             };
-            (sigma_t3, du_dp_t29, du_dv_t35, d2u_dp2_t48, d2u_dpdv_t30, d2u_dv2_t46)
+            (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41)
         };
         let (
             psi,
-            du_dp_t36,
-            du_dv_t42,
-            d2u_dp2_t61,
-            d2u_dpdv_t43,
-            d2u_dv2_t60,
+            du_dp_t34,
+            du_dv_t37,
+            d2u_dp2_t59,
+            d2u_dpdv_t40,
+            d2u_dv2_t55,
         ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -1123,51 +1106,51 @@ pub mod bounded_thesis {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t31 = psi_t1 * psi_t1;
-            let du_dp_t32 = u_d_sigma * du_dp_t31;
-            let du_dp_t33 = omega_1_excess * du_dp_t32;
-            let du_dp_t34 = psi_t4 * psi_t4;
-            let du_dp_t35 = du_dp_t33 * du_dp_t34;
-            let du_dv_t37 = u_d_omega_t16 * psi_t1;
-            let du_dv_t38 = omega_1_excess * du_dp_t31;
-            let du_dv_t39 = du_dv_t37 - du_dv_t38;
-            let du_dv_t40 = du_dp_t34 * du_dv_t39;
-            let du_dv_t41 = -du_dv_t40;
-            let d2u_dp2_t50 = psi_t1 * du_dp_t32;
-            let d2u_dp2_t51 = du_dp_t7 * du_dp_t31;
-            let d2u_dp2_t52 = u_d_sigma * d2u_dp2_t50;
-            let d2u_dp2_t53 = -2.0 * d2u_dp2_t52;
-            let d2u_dp2_t54 = d2u_dp2_t51 + d2u_dp2_t53;
-            let d2u_dp2_t55 = omega_1_excess * d2u_dp2_t54;
-            let d2u_dp2_t56 = psi_t4 * du_dp_t35;
-            let d2u_dp2_t57 = du_dp_t34 * d2u_dp2_t55;
-            let d2u_dp2_t58 = du_dp_t33 * d2u_dp2_t56;
-            let d2u_dp2_t59 = 2.0 * d2u_dp2_t58;
-            let d2u_dp2_t60 = d2u_dp2_t57 + d2u_dp2_t59;
-            let d2u_dpdv_t32 = psi_t1 * du_dp_t31;
-            let d2u_dpdv_t33 = u_d_sigma * d2u_dpdv_t32;
-            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t32;
-            let d2u_dpdv_t35 = omega_1_excess * d2u_dpdv_t33;
-            let d2u_dpdv_t36 = -2.0 * d2u_dpdv_t35;
-            let d2u_dpdv_t37 = d2u_dpdv_t34 + d2u_dpdv_t36;
-            let d2u_dpdv_t38 = psi_t4 * du_dv_t40;
-            let d2u_dpdv_t39 = du_dp_t34 * d2u_dpdv_t37;
-            let d2u_dpdv_t40 = du_dp_t33 * d2u_dpdv_t38;
-            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
-            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
-            let d2u_dv2_t48 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t49 = u_d_omega_t16 * du_dp_t31;
-            let d2u_dv2_t50 = d2u_dv2_t48 - d2u_dv2_t49;
-            let d2u_dv2_t51 = omega_1_excess * d2u_dpdv_t32;
-            let d2u_dv2_t52 = -2.0 * d2u_dv2_t51;
-            let d2u_dv2_t53 = d2u_dv2_t49 + d2u_dv2_t52;
-            let d2u_dv2_t54 = d2u_dv2_t50 - d2u_dv2_t53;
-            let d2u_dv2_t55 = du_dv_t39 * d2u_dpdv_t38;
-            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
-            let d2u_dv2_t57 = du_dp_t34 * d2u_dv2_t54;
-            let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
-            let d2u_dv2_t59 = -d2u_dv2_t58;
-            (psi_t4, du_dp_t35, du_dv_t41, d2u_dp2_t60, d2u_dpdv_t42, d2u_dv2_t59)
+            let du_dp_t29 = psi_t4 * psi_t4;
+            let du_dv_t32 = u_d_omega_t16 * psi_t1;
+            let du_dp_t30 = psi_t1 * psi_t1;
+            let du_dv_t33 = omega_1_excess * du_dp_t30;
+            let du_dv_t34 = du_dv_t32 - du_dv_t33;
+            let du_dv_t35 = du_dp_t29 * du_dv_t34;
+            let du_dv_t36 = -du_dv_t35;
+            let d2u_dp2_t48 = du_dp_t7 * du_dp_t30;
+            let du_dp_t31 = u_d_sigma * du_dp_t30;
+            let d2u_dp2_t49 = psi_t1 * du_dp_t31;
+            let d2u_dp2_t50 = u_d_sigma * d2u_dp2_t49;
+            let d2u_dp2_t51 = -2.0 * d2u_dp2_t50;
+            let d2u_dp2_t52 = d2u_dp2_t48 + d2u_dp2_t51;
+            let d2u_dp2_t53 = omega_1_excess * d2u_dp2_t52;
+            let d2u_dp2_t54 = du_dp_t29 * d2u_dp2_t53;
+            let du_dp_t32 = omega_1_excess * du_dp_t31;
+            let du_dp_t33 = du_dp_t32 * du_dp_t29;
+            let d2u_dp2_t55 = psi_t4 * du_dp_t33;
+            let d2u_dp2_t56 = du_dp_t32 * d2u_dp2_t55;
+            let d2u_dp2_t57 = 2.0 * d2u_dp2_t56;
+            let d2u_dp2_t58 = d2u_dp2_t54 + d2u_dp2_t57;
+            let d2u_dpdv_t29 = u_d_omega_t16 * du_dp_t31;
+            let d2u_dpdv_t30 = psi_t1 * du_dp_t30;
+            let d2u_dpdv_t31 = u_d_sigma * d2u_dpdv_t30;
+            let d2u_dpdv_t32 = omega_1_excess * d2u_dpdv_t31;
+            let d2u_dpdv_t33 = -2.0 * d2u_dpdv_t32;
+            let d2u_dpdv_t34 = d2u_dpdv_t29 + d2u_dpdv_t33;
+            let d2u_dpdv_t35 = du_dp_t29 * d2u_dpdv_t34;
+            let d2u_dpdv_t36 = psi_t4 * du_dv_t35;
+            let d2u_dpdv_t37 = du_dp_t32 * d2u_dpdv_t36;
+            let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = d2u_dpdv_t35 + d2u_dpdv_t38;
+            let d2u_dv2_t43 = du_dv_t34 * d2u_dpdv_t36;
+            let d2u_dv2_t44 = -2.0 * d2u_dv2_t43;
+            let d2u_dv2_t45 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t46 = u_d_omega_t16 * du_dp_t30;
+            let d2u_dv2_t47 = d2u_dv2_t45 - d2u_dv2_t46;
+            let d2u_dv2_t48 = omega_1_excess * d2u_dpdv_t30;
+            let d2u_dv2_t49 = -2.0 * d2u_dv2_t48;
+            let d2u_dv2_t50 = d2u_dv2_t46 + d2u_dv2_t49;
+            let d2u_dv2_t51 = d2u_dv2_t47 - d2u_dv2_t50;
+            let d2u_dv2_t52 = du_dp_t29 * d2u_dv2_t51;
+            let d2u_dv2_t53 = d2u_dv2_t44 + d2u_dv2_t52;
+            let d2u_dv2_t54 = -d2u_dv2_t53;
+            (psi_t4, du_dp_t33, du_dv_t36, d2u_dp2_t58, d2u_dpdv_t39, d2u_dv2_t54)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -1175,54 +1158,71 @@ pub mod bounded_thesis {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t37 = params.k * du_dp_t36;
-        let du_dp_t38 = u_d_sigma * u_t3;
-        let du_dp_t39 = u_sigma * du_dp_t37;
-        let du_dp_t40 = du_dp_t38 + du_dp_t39;
+        let du_dp_t35 = state.v * du_dp_t7;
+        let du_dp_t36 = u_t0 * du_dp_t35;
+        let du_dp_t37 = u_d_sigma * u_t3;
+        let du_dp_t38 = params.k * du_dp_t34;
+        let du_dp_t39 = u_sigma * du_dp_t38;
+        let du_dp_t40 = du_dp_t37 + du_dp_t39;
         let du_dp_t41 = u_t0 * du_dp_t40;
-        let du_dp_t42 = du_dp_t30 + du_dp_t41;
-        let du_dp_t43 = du_dp_t42 + du_dp_t9;
+        let du_dp_t42 = du_dp_t28 + du_dp_t41;
+        let du_dp_t43 = du_dp_t42 + du_dp_t36;
         let du_dp = -du_dp_t43;
-        let du_dv_t43 = params.k * du_dv_t42;
+        let du_dv_t38 = u_t0 * u_t0;
+        let du_dv_t39 = du_dv_t38 * du_dv_t10;
+        let du_dv_t40 = u_t1 * du_dv_t39;
+        let du_dv_t41 = u_d_sigma * u_t0;
+        let du_dv_t42 = du_dv_t41 - du_dv_t40;
+        let du_dv_t43 = params.k * du_dv_t37;
         let du_dv_t44 = u_sigma * du_dv_t43;
         let du_dv_t45 = u_t0 * du_dv_t44;
-        let du_dv_t46 = u_t4 * du_dv_t12;
+        let du_dv_t46 = u_t4 * du_dv_t39;
         let du_dv_t47 = du_dv_t45 - du_dv_t46;
-        let du_dv_t48 = du_dv_t36 + du_dv_t47;
-        let du_dv_t49 = du_dv_t48 + du_dv_t15;
+        let du_dv_t48 = du_dv_t31 + du_dv_t47;
+        let du_dv_t49 = du_dv_t48 + du_dv_t42;
         let du_dv = -du_dv_t49;
-        let d2u_dp2_t62 = params.k * d2u_dp2_t61;
-        let d2u_dp2_t63 = u_t3 * du_dp_t7;
-        let d2u_dp2_t64 = u_d_sigma * du_dp_t37;
-        let d2u_dp2_t65 = d2u_dp2_t63 + d2u_dp2_t64;
-        let d2u_dp2_t66 = u_sigma * d2u_dp2_t62;
-        let d2u_dp2_t67 = d2u_dp2_t64 + d2u_dp2_t66;
-        let d2u_dp2_t68 = d2u_dp2_t65 + d2u_dp2_t67;
+        let d2u_dp2_t60 = state.v * d2u_dp2_t9;
+        let d2u_dp2_t61 = u_t0 * d2u_dp2_t60;
+        let d2u_dp2_t62 = u_t3 * du_dp_t7;
+        let d2u_dp2_t63 = u_d_sigma * du_dp_t38;
+        let d2u_dp2_t64 = d2u_dp2_t62 + d2u_dp2_t63;
+        let d2u_dp2_t65 = params.k * d2u_dp2_t59;
+        let d2u_dp2_t66 = u_sigma * d2u_dp2_t65;
+        let d2u_dp2_t67 = d2u_dp2_t63 + d2u_dp2_t66;
+        let d2u_dp2_t68 = d2u_dp2_t64 + d2u_dp2_t67;
         let d2u_dp2_t69 = u_t0 * d2u_dp2_t68;
-        let d2u_dp2_t70 = d2u_dp2_t49 + d2u_dp2_t69;
-        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t11;
+        let d2u_dp2_t70 = d2u_dp2_t47 + d2u_dp2_t69;
+        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t61;
         let d2u_dp2 = -d2u_dp2_t71;
-        let d2u_dpdv_t44 = params.k * d2u_dpdv_t43;
+        let d2u_dpdv_t41 = du_dp_t35 * du_dv_t39;
+        let d2u_dpdv_t42 = u_t0 * du_dp_t7;
+        let d2u_dpdv_t43 = d2u_dpdv_t42 - d2u_dpdv_t41;
+        let d2u_dpdv_t44 = du_dp_t40 * du_dv_t39;
         let d2u_dpdv_t45 = u_d_sigma * du_dv_t43;
-        let d2u_dpdv_t46 = u_sigma * d2u_dpdv_t44;
-        let d2u_dpdv_t47 = d2u_dpdv_t45 + d2u_dpdv_t46;
-        let d2u_dpdv_t48 = du_dp_t40 * du_dv_t12;
-        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t47;
-        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t48;
-        let d2u_dpdv_t51 = d2u_dpdv_t31 + d2u_dpdv_t50;
-        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t2;
+        let d2u_dpdv_t46 = params.k * d2u_dpdv_t40;
+        let d2u_dpdv_t47 = u_sigma * d2u_dpdv_t46;
+        let d2u_dpdv_t48 = d2u_dpdv_t45 + d2u_dpdv_t47;
+        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t48;
+        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t44;
+        let d2u_dpdv_t51 = d2u_dpdv_t28 + d2u_dpdv_t50;
+        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t43;
         let d2u_dpdv = -d2u_dpdv_t52;
-        let d2u_dv2_t61 = params.k * d2u_dv2_t60;
-        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
-        let d2u_dv2_t63 = du_dv_t44 * du_dv_t12;
-        let d2u_dv2_t64 = u_t0 * d2u_dv2_t62;
-        let d2u_dv2_t65 = d2u_dv2_t64 - d2u_dv2_t63;
-        let d2u_dv2_t66 = u_t4 * d2u_dv2_t9;
-        let d2u_dv2_t67 = d2u_dv2_t63 + d2u_dv2_t66;
-        let d2u_dv2_t68 = d2u_dv2_t65 - d2u_dv2_t67;
-        let d2u_dv2_t69 = d2u_dv2_t47 + d2u_dv2_t68;
-        let d2u_dv2_t70 = u_d_sigma * du_dv_t12;
-        let d2u_dv2_t71 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t56 = du_dv_t44 * du_dv_t39;
+        let d2u_dv2_t57 = params.k * d2u_dv2_t55;
+        let d2u_dv2_t58 = u_sigma * d2u_dv2_t57;
+        let d2u_dv2_t59 = u_t0 * d2u_dv2_t58;
+        let d2u_dv2_t60 = d2u_dv2_t59 - d2u_dv2_t56;
+        let d2u_dv2_t61 = u_t0 * du_dv_t39;
+        let d2u_dv2_t62 = du_dv_t10 * d2u_dv2_t61;
+        let d2u_dv2_t63 = -2.0 * d2u_dv2_t62;
+        let d2u_dv2_t64 = du_dv_t38 * d2u_dv2_t4;
+        let d2u_dv2_t65 = d2u_dv2_t63 + d2u_dv2_t64;
+        let d2u_dv2_t66 = u_t4 * d2u_dv2_t65;
+        let d2u_dv2_t67 = d2u_dv2_t56 + d2u_dv2_t66;
+        let d2u_dv2_t68 = d2u_dv2_t60 - d2u_dv2_t67;
+        let d2u_dv2_t69 = d2u_dv2_t42 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_d_sigma * du_dv_t39;
+        let d2u_dv2_t71 = u_t1 * d2u_dv2_t65;
         let d2u_dv2_t72 = d2u_dv2_t70 + d2u_dv2_t71;
         let d2u_dv2_t73 = d2u_dv2_t70 + d2u_dv2_t72;
         let d2u_dv2_t74 = d2u_dv2_t69 - d2u_dv2_t73;
@@ -1238,13 +1238,13 @@ pub mod bounded_thesis {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t18 = u_d_omega_t16 * u_t7;
-        let lie_derivative_t19 = u_t7 + lie_derivative_t18;
-        let lie_derivative_t20 = u_t1 - lie_derivative_t19;
-        let lie_derivative_t21 = state.v * lie_derivative_t17;
-        let lie_derivative_t22 = params.k * lie_derivative_t21;
-        let lie_derivative_t23 = lyapunov_z * lie_derivative_t20;
-        let lie_derivative = lie_derivative_t22 + lie_derivative_t23;
+        let lie_derivative_t18 = state.v * lie_derivative_t17;
+        let lie_derivative_t19 = params.k * lie_derivative_t18;
+        let lie_derivative_t20 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t21 = u_t7 + lie_derivative_t20;
+        let lie_derivative_t22 = u_t1 - lie_derivative_t21;
+        let lie_derivative_t23 = lyapunov_z * lie_derivative_t22;
+        let lie_derivative = lie_derivative_t19 + lie_derivative_t23;
         Outputs {
             u,
             du_dp,
@@ -1342,16 +1342,8 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t11 = u_t0 * u_t0;
-        let du_dv_t12 = du_dv_t11 * du_dv_t10;
-        let d2u_dv2_t5 = u_t0 * du_dv_t12;
-        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
-        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
         let (
             u_sigma,
             u_d_sigma,
@@ -1392,9 +1384,9 @@ pub mod bounded_thesis {
                 let u_d_sigma_t1 = -2.0 * knee_t1;
                 let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
                 let u_d_sigma_t3 = -u_d_sigma_t2;
-                let d2u_dp2_t0 = -2.0 * knee_u;
                 let du_dp_t0 = knee_u + knee_t0;
                 let du_dp_t1 = -6.0 * du_dp_t0;
+                let d2u_dp2_t0 = -2.0 * knee_u;
                 let d2u_dp2_t1 = d2u_dp2_t0 - 1.0;
                 let d2u_dp2_t2 = -6.0 * d2u_dp2_t1;
                 let sigma_int_t6 = -0.1 * sigma_int_t3;
@@ -1447,17 +1439,17 @@ pub mod bounded_thesis {
                         let u_d_sigma_t4 = 3.0 * knee_t5;
                         let u_d_sigma_t5 = 2.0 * knee_t6;
                         let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let d2u_dp2_t3 = 2.0 * knee_u_2;
                         let du_dp_t2 = knee_u_2 + knee_t5;
                         let du_dp_t3 = 6.0 * du_dp_t2;
+                        let d2u_dp2_t3 = 2.0 * knee_u_2;
                         let d2u_dp2_t4 = 1.0 + d2u_dp2_t3;
                         let d2u_dp2_t5 = 6.0 * d2u_dp2_t4;
-                        let sigma_int_t14 = 0.75 * sigma_int_t5;
-                        let sigma_int_t15 = 0.15625 * state.p;
+                        let sigma_int_t14 = 0.15625 * state.p;
+                        let sigma_int_t15 = 0.75 * sigma_int_t5;
                         let sigma_int_t16 = 0.1 * sigma_int_t3;
                         let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t14 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t15 + sigma_int_t18;
+                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
+                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.01875;
                         let lie_derivative_t9 = 2.25 * sigma_int_t1;
                         let lie_derivative_t10 = 0.1 * lie_derivative_t2;
@@ -1503,39 +1495,30 @@ pub mod bounded_thesis {
                 lie_derivative_t16,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t8 = state.v * du_dp_t7;
-        let du_dp_t9 = u_t0 * du_dp_t8;
-        let du_dv_t13 = u_t1 * du_dv_t12;
-        let du_dv_t14 = u_d_sigma * u_t0;
-        let du_dv_t15 = du_dv_t14 - du_dv_t13;
-        let d2u_dp2_t10 = state.v * d2u_dp2_t9;
-        let d2u_dp2_t11 = u_t0 * d2u_dp2_t10;
-        let d2u_dpdv_t0 = du_dp_t8 * du_dv_t12;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t7;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_1_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t30,
-            du_dv_t36,
-            d2u_dp2_t49,
-            d2u_dpdv_t31,
-            d2u_dv2_t47,
+            du_dp_t28,
+            du_dv_t31,
+            d2u_dp2_t47,
+            d2u_dpdv_t28,
+            d2u_dv2_t42,
         ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t12 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let d2u_dp2_t10 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t5 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t29,
-                du_dv_t35,
-                d2u_dp2_t48,
-                d2u_dpdv_t30,
-                d2u_dv2_t46,
+                du_dp_t27,
+                du_dv_t30,
+                d2u_dp2_t46,
+                d2u_dpdv_t27,
+                d2u_dv2_t41,
             ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
@@ -1545,90 +1528,90 @@ pub mod bounded_thesis {
                 let knee_t14 = 0.5 * knee_t13;
                 let knee_3 = knee_t12 + knee_t14;
                 let sigma_t0 = -knee_3;
-                let du_dp_t10 = u_d_sigma * knee_u_3;
-                let du_dp_t11 = u_d_sigma * knee_t10;
-                let du_dp_t12 = knee_u_3 * du_dp_t10;
-                let du_dp_t13 = -2.0 * du_dp_t12;
-                let du_dp_t14 = du_dp_t13 - du_dp_t11;
-                let du_dp_t15 = knee_t10 * du_dp_t10;
-                let du_dp_t16 = -2.0 * du_dp_t15;
-                let du_dp_t17 = du_dp_t14 + du_dp_t16;
-                let du_dp_t18 = -du_dp_t17;
-                let du_dv_t16 = u_d_omega * knee_u_3;
-                let du_dv_t17 = u_d_omega * knee_t10;
-                let du_dv_t18 = knee_u_3 * du_dv_t16;
-                let du_dv_t19 = -2.0 * du_dv_t18;
-                let du_dv_t20 = du_dv_t19 - du_dv_t17;
-                let du_dv_t21 = knee_t10 * du_dv_t16;
-                let du_dv_t22 = -2.0 * du_dv_t21;
-                let du_dv_t23 = du_dv_t20 + du_dv_t22;
-                let du_dv_t24 = -du_dv_t23;
-                let d2u_dp2_t13 = knee_u_3 * du_dp_t7;
-                let d2u_dp2_t14 = d2u_dp2_t13 - d2u_dp2_t12;
-                let d2u_dp2_t15 = knee_t10 * du_dp_t7;
-                let d2u_dp2_t16 = u_d_sigma * du_dp_t10;
-                let d2u_dp2_t17 = -2.0 * d2u_dp2_t16;
-                let d2u_dp2_t18 = d2u_dp2_t15 + d2u_dp2_t17;
-                let d2u_dp2_t19 = knee_u_3 * d2u_dp2_t14;
-                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t16;
-                let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
-                let d2u_dp2_t22 = d2u_dp2_t21 - d2u_dp2_t18;
-                let d2u_dp2_t23 = du_dp_t10 * du_dp_t10;
-                let d2u_dp2_t24 = -2.0 * d2u_dp2_t23;
-                let d2u_dp2_t25 = knee_t10 * d2u_dp2_t14;
-                let d2u_dp2_t26 = d2u_dp2_t24 + d2u_dp2_t25;
-                let d2u_dp2_t27 = -2.0 * d2u_dp2_t26;
-                let d2u_dp2_t28 = d2u_dp2_t22 + d2u_dp2_t27;
-                let d2u_dp2_t29 = -d2u_dp2_t28;
-                let d2u_dpdv_t4 = u_d_sigma * du_dv_t16;
-                let d2u_dpdv_t5 = u_d_omega * du_dp_t10;
-                let d2u_dpdv_t6 = knee_u_3 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = d2u_dpdv_t4 + d2u_dpdv_t7;
-                let d2u_dpdv_t9 = 2.0 * d2u_dpdv_t8;
-                let d2u_dpdv_t10 = du_dp_t10 * du_dv_t16;
+                let du_dp_t8 = u_d_sigma * knee_t10;
+                let du_dp_t9 = u_d_sigma * knee_u_3;
+                let du_dp_t10 = knee_u_3 * du_dp_t9;
+                let du_dp_t11 = -2.0 * du_dp_t10;
+                let du_dp_t12 = du_dp_t11 - du_dp_t8;
+                let du_dp_t13 = knee_t10 * du_dp_t9;
+                let du_dp_t14 = -2.0 * du_dp_t13;
+                let du_dp_t15 = du_dp_t12 + du_dp_t14;
+                let du_dp_t16 = -du_dp_t15;
+                let du_dv_t11 = u_d_omega * knee_t10;
+                let du_dv_t12 = u_d_omega * knee_u_3;
+                let du_dv_t13 = knee_u_3 * du_dv_t12;
+                let du_dv_t14 = -2.0 * du_dv_t13;
+                let du_dv_t15 = du_dv_t14 - du_dv_t11;
+                let du_dv_t16 = knee_t10 * du_dv_t12;
+                let du_dv_t17 = -2.0 * du_dv_t16;
+                let du_dv_t18 = du_dv_t15 + du_dv_t17;
+                let du_dv_t19 = -du_dv_t18;
+                let d2u_dp2_t11 = knee_t10 * du_dp_t7;
+                let d2u_dp2_t12 = u_d_sigma * du_dp_t9;
+                let d2u_dp2_t13 = -2.0 * d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t11 + d2u_dp2_t13;
+                let d2u_dp2_t15 = knee_u_3 * du_dp_t7;
+                let d2u_dp2_t16 = d2u_dp2_t15 - d2u_dp2_t10;
+                let d2u_dp2_t17 = knee_u_3 * d2u_dp2_t16;
+                let d2u_dp2_t18 = d2u_dp2_t17 - d2u_dp2_t12;
+                let d2u_dp2_t19 = -2.0 * d2u_dp2_t18;
+                let d2u_dp2_t20 = d2u_dp2_t19 - d2u_dp2_t14;
+                let d2u_dp2_t21 = du_dp_t9 * du_dp_t9;
+                let d2u_dp2_t22 = -2.0 * d2u_dp2_t21;
+                let d2u_dp2_t23 = knee_t10 * d2u_dp2_t16;
+                let d2u_dp2_t24 = d2u_dp2_t22 + d2u_dp2_t23;
+                let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
+                let d2u_dp2_t26 = d2u_dp2_t20 + d2u_dp2_t25;
+                let d2u_dp2_t27 = -d2u_dp2_t26;
+                let d2u_dpdv_t1 = u_d_sigma * du_dv_t12;
+                let d2u_dpdv_t2 = u_d_omega * du_dp_t9;
+                let d2u_dpdv_t3 = knee_u_3 * d2u_dpdv_t0;
+                let d2u_dpdv_t4 = d2u_dpdv_t2 + d2u_dpdv_t3;
+                let d2u_dpdv_t5 = d2u_dpdv_t1 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = 2.0 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = du_dp_t9 * du_dv_t12;
+                let d2u_dpdv_t8 = -2.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = knee_t10 * d2u_dpdv_t0;
+                let d2u_dpdv_t10 = d2u_dpdv_t8 - d2u_dpdv_t9;
                 let d2u_dpdv_t11 = -2.0 * d2u_dpdv_t10;
-                let d2u_dpdv_t12 = knee_t10 * d2u_dpdv_t3;
-                let d2u_dpdv_t13 = d2u_dpdv_t11 - d2u_dpdv_t12;
-                let d2u_dpdv_t14 = -2.0 * d2u_dpdv_t13;
-                let d2u_dpdv_t15 = d2u_dpdv_t9 + d2u_dpdv_t14;
-                let d2u_dpdv_t16 = -d2u_dpdv_t15;
-                let d2u_dv2_t11 = knee_u_3 * du_dv_t10;
-                let d2u_dv2_t12 = d2u_dv2_t11 - d2u_dv2_t10;
-                let d2u_dv2_t13 = knee_t10 * du_dv_t10;
-                let d2u_dv2_t14 = u_d_omega * du_dv_t16;
-                let d2u_dv2_t15 = -2.0 * d2u_dv2_t14;
-                let d2u_dv2_t16 = d2u_dv2_t13 + d2u_dv2_t15;
-                let d2u_dv2_t17 = knee_u_3 * d2u_dv2_t12;
-                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t14;
-                let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
-                let d2u_dv2_t20 = d2u_dv2_t19 - d2u_dv2_t16;
-                let d2u_dv2_t21 = du_dv_t16 * du_dv_t16;
-                let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
-                let d2u_dv2_t23 = knee_t10 * d2u_dv2_t12;
-                let d2u_dv2_t24 = d2u_dv2_t22 + d2u_dv2_t23;
-                let d2u_dv2_t25 = -2.0 * d2u_dv2_t24;
-                let d2u_dv2_t26 = d2u_dv2_t20 + d2u_dv2_t25;
-                let d2u_dv2_t27 = -d2u_dv2_t26;
-                (sigma_t0, du_dp_t18, du_dv_t24, d2u_dp2_t29, d2u_dpdv_t16, d2u_dv2_t27)
+                let d2u_dpdv_t12 = d2u_dpdv_t6 + d2u_dpdv_t11;
+                let d2u_dpdv_t13 = -d2u_dpdv_t12;
+                let d2u_dv2_t6 = knee_t10 * du_dv_t10;
+                let d2u_dv2_t7 = u_d_omega * du_dv_t12;
+                let d2u_dv2_t8 = -2.0 * d2u_dv2_t7;
+                let d2u_dv2_t9 = d2u_dv2_t6 + d2u_dv2_t8;
+                let d2u_dv2_t10 = knee_u_3 * du_dv_t10;
+                let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t5;
+                let d2u_dv2_t12 = knee_u_3 * d2u_dv2_t11;
+                let d2u_dv2_t13 = d2u_dv2_t12 - d2u_dv2_t7;
+                let d2u_dv2_t14 = -2.0 * d2u_dv2_t13;
+                let d2u_dv2_t15 = d2u_dv2_t14 - d2u_dv2_t9;
+                let d2u_dv2_t16 = du_dv_t12 * du_dv_t12;
+                let d2u_dv2_t17 = -2.0 * d2u_dv2_t16;
+                let d2u_dv2_t18 = knee_t10 * d2u_dv2_t11;
+                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
+                let d2u_dv2_t20 = -2.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = d2u_dv2_t15 + d2u_dv2_t20;
+                let d2u_dv2_t22 = -d2u_dv2_t21;
+                (sigma_t0, du_dp_t16, du_dv_t19, d2u_dp2_t27, d2u_dpdv_t13, d2u_dv2_t22)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t28,
-                    du_dv_t34,
-                    d2u_dp2_t47,
-                    d2u_dpdv_t29,
-                    d2u_dv2_t45,
+                    du_dp_t26,
+                    du_dv_t29,
+                    d2u_dp2_t45,
+                    d2u_dpdv_t26,
+                    d2u_dv2_t40,
                 ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t27,
-                        du_dv_t33,
-                        d2u_dp2_t46,
-                        d2u_dpdv_t28,
-                        d2u_dv2_t44,
+                        du_dp_t25,
+                        du_dv_t28,
+                        d2u_dp2_t44,
+                        d2u_dpdv_t25,
+                        d2u_dv2_t39,
                     ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
@@ -1637,96 +1620,96 @@ pub mod bounded_thesis {
                         let knee_t18 = knee_t15 * knee_t15;
                         let knee_t19 = 0.5 * knee_t18;
                         let knee_4 = knee_t17 + knee_t19;
-                        let du_dp_t19 = u_d_sigma * knee_u_4;
-                        let du_dp_t20 = u_d_sigma * knee_t15;
-                        let du_dp_t21 = knee_u_4 * du_dp_t19;
-                        let du_dp_t22 = 2.0 * du_dp_t21;
-                        let du_dp_t23 = du_dp_t20 + du_dp_t22;
-                        let du_dp_t24 = knee_t15 * du_dp_t19;
-                        let du_dp_t25 = 2.0 * du_dp_t24;
-                        let du_dp_t26 = du_dp_t23 + du_dp_t25;
-                        let du_dv_t25 = u_d_omega * knee_u_4;
-                        let du_dv_t26 = u_d_omega * knee_t15;
-                        let du_dv_t27 = knee_u_4 * du_dv_t25;
-                        let du_dv_t28 = 2.0 * du_dv_t27;
-                        let du_dv_t29 = du_dv_t26 + du_dv_t28;
-                        let du_dv_t30 = knee_t15 * du_dv_t25;
-                        let du_dv_t31 = 2.0 * du_dv_t30;
-                        let du_dv_t32 = du_dv_t29 + du_dv_t31;
-                        let d2u_dp2_t30 = knee_u_4 * du_dp_t7;
-                        let d2u_dp2_t31 = d2u_dp2_t12 + d2u_dp2_t30;
-                        let d2u_dp2_t32 = knee_t15 * du_dp_t7;
-                        let d2u_dp2_t33 = u_d_sigma * du_dp_t19;
-                        let d2u_dp2_t34 = 2.0 * d2u_dp2_t33;
-                        let d2u_dp2_t35 = d2u_dp2_t32 + d2u_dp2_t34;
-                        let d2u_dp2_t36 = knee_u_4 * d2u_dp2_t31;
-                        let d2u_dp2_t37 = d2u_dp2_t33 + d2u_dp2_t36;
-                        let d2u_dp2_t38 = 2.0 * d2u_dp2_t37;
-                        let d2u_dp2_t39 = d2u_dp2_t35 + d2u_dp2_t38;
-                        let d2u_dp2_t40 = du_dp_t19 * du_dp_t19;
-                        let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
-                        let d2u_dp2_t42 = knee_t15 * d2u_dp2_t31;
-                        let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
-                        let d2u_dp2_t44 = 2.0 * d2u_dp2_t43;
-                        let d2u_dp2_t45 = d2u_dp2_t39 + d2u_dp2_t44;
-                        let d2u_dpdv_t17 = u_d_sigma * du_dv_t25;
-                        let d2u_dpdv_t18 = u_d_omega * du_dp_t19;
-                        let d2u_dpdv_t19 = knee_u_4 * d2u_dpdv_t3;
-                        let d2u_dpdv_t20 = d2u_dpdv_t18 + d2u_dpdv_t19;
-                        let d2u_dpdv_t21 = d2u_dpdv_t17 + d2u_dpdv_t20;
-                        let d2u_dpdv_t22 = du_dp_t19 * du_dv_t25;
-                        let d2u_dpdv_t23 = 2.0 * d2u_dpdv_t22;
-                        let d2u_dpdv_t24 = knee_t15 * d2u_dpdv_t3;
-                        let d2u_dpdv_t25 = d2u_dpdv_t23 + d2u_dpdv_t24;
-                        let d2u_dpdv_t26 = d2u_dpdv_t21 + d2u_dpdv_t25;
-                        let d2u_dpdv_t27 = 2.0 * d2u_dpdv_t26;
-                        let d2u_dv2_t28 = knee_u_4 * du_dv_t10;
-                        let d2u_dv2_t29 = d2u_dv2_t10 + d2u_dv2_t28;
-                        let d2u_dv2_t30 = knee_t15 * du_dv_t10;
-                        let d2u_dv2_t31 = u_d_omega * du_dv_t25;
-                        let d2u_dv2_t32 = 2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = d2u_dv2_t30 + d2u_dv2_t32;
-                        let d2u_dv2_t34 = knee_u_4 * d2u_dv2_t29;
-                        let d2u_dv2_t35 = d2u_dv2_t31 + d2u_dv2_t34;
-                        let d2u_dv2_t36 = 2.0 * d2u_dv2_t35;
-                        let d2u_dv2_t37 = d2u_dv2_t33 + d2u_dv2_t36;
-                        let d2u_dv2_t38 = du_dv_t25 * du_dv_t25;
-                        let d2u_dv2_t39 = 2.0 * d2u_dv2_t38;
-                        let d2u_dv2_t40 = knee_t15 * d2u_dv2_t29;
-                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                        let d2u_dv2_t42 = 2.0 * d2u_dv2_t41;
-                        let d2u_dv2_t43 = d2u_dv2_t37 + d2u_dv2_t42;
+                        let du_dp_t17 = u_d_sigma * knee_t15;
+                        let du_dp_t18 = u_d_sigma * knee_u_4;
+                        let du_dp_t19 = knee_u_4 * du_dp_t18;
+                        let du_dp_t20 = 2.0 * du_dp_t19;
+                        let du_dp_t21 = du_dp_t17 + du_dp_t20;
+                        let du_dp_t22 = knee_t15 * du_dp_t18;
+                        let du_dp_t23 = 2.0 * du_dp_t22;
+                        let du_dp_t24 = du_dp_t21 + du_dp_t23;
+                        let du_dv_t20 = u_d_omega * knee_t15;
+                        let du_dv_t21 = u_d_omega * knee_u_4;
+                        let du_dv_t22 = knee_u_4 * du_dv_t21;
+                        let du_dv_t23 = 2.0 * du_dv_t22;
+                        let du_dv_t24 = du_dv_t20 + du_dv_t23;
+                        let du_dv_t25 = knee_t15 * du_dv_t21;
+                        let du_dv_t26 = 2.0 * du_dv_t25;
+                        let du_dv_t27 = du_dv_t24 + du_dv_t26;
+                        let d2u_dp2_t28 = knee_t15 * du_dp_t7;
+                        let d2u_dp2_t29 = u_d_sigma * du_dp_t18;
+                        let d2u_dp2_t30 = 2.0 * d2u_dp2_t29;
+                        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
+                        let d2u_dp2_t32 = knee_u_4 * du_dp_t7;
+                        let d2u_dp2_t33 = d2u_dp2_t10 + d2u_dp2_t32;
+                        let d2u_dp2_t34 = knee_u_4 * d2u_dp2_t33;
+                        let d2u_dp2_t35 = d2u_dp2_t29 + d2u_dp2_t34;
+                        let d2u_dp2_t36 = 2.0 * d2u_dp2_t35;
+                        let d2u_dp2_t37 = d2u_dp2_t31 + d2u_dp2_t36;
+                        let d2u_dp2_t38 = du_dp_t18 * du_dp_t18;
+                        let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
+                        let d2u_dp2_t40 = knee_t15 * d2u_dp2_t33;
+                        let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
+                        let d2u_dp2_t42 = 2.0 * d2u_dp2_t41;
+                        let d2u_dp2_t43 = d2u_dp2_t37 + d2u_dp2_t42;
+                        let d2u_dpdv_t14 = u_d_sigma * du_dv_t21;
+                        let d2u_dpdv_t15 = u_d_omega * du_dp_t18;
+                        let d2u_dpdv_t16 = knee_u_4 * d2u_dpdv_t0;
+                        let d2u_dpdv_t17 = d2u_dpdv_t15 + d2u_dpdv_t16;
+                        let d2u_dpdv_t18 = d2u_dpdv_t14 + d2u_dpdv_t17;
+                        let d2u_dpdv_t19 = du_dp_t18 * du_dv_t21;
+                        let d2u_dpdv_t20 = 2.0 * d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = knee_t15 * d2u_dpdv_t0;
+                        let d2u_dpdv_t22 = d2u_dpdv_t20 + d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = d2u_dpdv_t18 + d2u_dpdv_t22;
+                        let d2u_dpdv_t24 = 2.0 * d2u_dpdv_t23;
+                        let d2u_dv2_t23 = knee_t15 * du_dv_t10;
+                        let d2u_dv2_t24 = u_d_omega * du_dv_t21;
+                        let d2u_dv2_t25 = 2.0 * d2u_dv2_t24;
+                        let d2u_dv2_t26 = d2u_dv2_t23 + d2u_dv2_t25;
+                        let d2u_dv2_t27 = knee_u_4 * du_dv_t10;
+                        let d2u_dv2_t28 = d2u_dv2_t5 + d2u_dv2_t27;
+                        let d2u_dv2_t29 = knee_u_4 * d2u_dv2_t28;
+                        let d2u_dv2_t30 = d2u_dv2_t24 + d2u_dv2_t29;
+                        let d2u_dv2_t31 = 2.0 * d2u_dv2_t30;
+                        let d2u_dv2_t32 = d2u_dv2_t26 + d2u_dv2_t31;
+                        let d2u_dv2_t33 = du_dv_t21 * du_dv_t21;
+                        let d2u_dv2_t34 = 2.0 * d2u_dv2_t33;
+                        let d2u_dv2_t35 = knee_t15 * d2u_dv2_t28;
+                        let d2u_dv2_t36 = d2u_dv2_t34 + d2u_dv2_t35;
+                        let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
+                        let d2u_dv2_t38 = d2u_dv2_t32 + d2u_dv2_t37;
                         (
                             knee_4,
-                            du_dp_t26,
-                            du_dv_t32,
-                            d2u_dp2_t45,
-                            d2u_dpdv_t27,
-                            d2u_dv2_t43,
+                            du_dp_t24,
+                            du_dv_t27,
+                            d2u_dp2_t43,
+                            d2u_dpdv_t24,
+                            d2u_dv2_t38,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t27,
-                        du_dv_t33,
-                        d2u_dp2_t46,
-                        d2u_dpdv_t28,
-                        d2u_dv2_t44,
+                        du_dp_t25,
+                        du_dv_t28,
+                        d2u_dp2_t44,
+                        d2u_dpdv_t25,
+                        d2u_dv2_t39,
                     )
                 };
-                (sigma_t2, du_dp_t28, du_dv_t34, d2u_dp2_t47, d2u_dpdv_t29, d2u_dv2_t45)
+                (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40)
             };
-            (sigma_t3, du_dp_t29, du_dv_t35, d2u_dp2_t48, d2u_dpdv_t30, d2u_dv2_t46)
+            (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41)
         };
         let (
             psi,
-            du_dp_t36,
-            du_dv_t42,
-            d2u_dp2_t61,
-            d2u_dpdv_t43,
-            d2u_dv2_t60,
+            du_dp_t34,
+            du_dv_t37,
+            d2u_dp2_t59,
+            d2u_dpdv_t40,
+            d2u_dv2_t55,
         ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -1735,51 +1718,51 @@ pub mod bounded_thesis {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t31 = psi_t1 * psi_t1;
-            let du_dp_t32 = u_d_sigma * du_dp_t31;
-            let du_dp_t33 = omega_1_excess * du_dp_t32;
-            let du_dp_t34 = psi_t4 * psi_t4;
-            let du_dp_t35 = du_dp_t33 * du_dp_t34;
-            let du_dv_t37 = u_d_omega_t16 * psi_t1;
-            let du_dv_t38 = omega_1_excess * du_dp_t31;
-            let du_dv_t39 = du_dv_t37 - du_dv_t38;
-            let du_dv_t40 = du_dp_t34 * du_dv_t39;
-            let du_dv_t41 = -du_dv_t40;
-            let d2u_dp2_t50 = psi_t1 * du_dp_t32;
-            let d2u_dp2_t51 = du_dp_t7 * du_dp_t31;
-            let d2u_dp2_t52 = u_d_sigma * d2u_dp2_t50;
-            let d2u_dp2_t53 = -2.0 * d2u_dp2_t52;
-            let d2u_dp2_t54 = d2u_dp2_t51 + d2u_dp2_t53;
-            let d2u_dp2_t55 = omega_1_excess * d2u_dp2_t54;
-            let d2u_dp2_t56 = psi_t4 * du_dp_t35;
-            let d2u_dp2_t57 = du_dp_t34 * d2u_dp2_t55;
-            let d2u_dp2_t58 = du_dp_t33 * d2u_dp2_t56;
-            let d2u_dp2_t59 = 2.0 * d2u_dp2_t58;
-            let d2u_dp2_t60 = d2u_dp2_t57 + d2u_dp2_t59;
-            let d2u_dpdv_t32 = psi_t1 * du_dp_t31;
-            let d2u_dpdv_t33 = u_d_sigma * d2u_dpdv_t32;
-            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t32;
-            let d2u_dpdv_t35 = omega_1_excess * d2u_dpdv_t33;
-            let d2u_dpdv_t36 = -2.0 * d2u_dpdv_t35;
-            let d2u_dpdv_t37 = d2u_dpdv_t34 + d2u_dpdv_t36;
-            let d2u_dpdv_t38 = psi_t4 * du_dv_t40;
-            let d2u_dpdv_t39 = du_dp_t34 * d2u_dpdv_t37;
-            let d2u_dpdv_t40 = du_dp_t33 * d2u_dpdv_t38;
-            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
-            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
-            let d2u_dv2_t48 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t49 = u_d_omega_t16 * du_dp_t31;
-            let d2u_dv2_t50 = d2u_dv2_t48 - d2u_dv2_t49;
-            let d2u_dv2_t51 = omega_1_excess * d2u_dpdv_t32;
-            let d2u_dv2_t52 = -2.0 * d2u_dv2_t51;
-            let d2u_dv2_t53 = d2u_dv2_t49 + d2u_dv2_t52;
-            let d2u_dv2_t54 = d2u_dv2_t50 - d2u_dv2_t53;
-            let d2u_dv2_t55 = du_dv_t39 * d2u_dpdv_t38;
-            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
-            let d2u_dv2_t57 = du_dp_t34 * d2u_dv2_t54;
-            let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
-            let d2u_dv2_t59 = -d2u_dv2_t58;
-            (psi_t4, du_dp_t35, du_dv_t41, d2u_dp2_t60, d2u_dpdv_t42, d2u_dv2_t59)
+            let du_dp_t29 = psi_t4 * psi_t4;
+            let du_dv_t32 = u_d_omega_t16 * psi_t1;
+            let du_dp_t30 = psi_t1 * psi_t1;
+            let du_dv_t33 = omega_1_excess * du_dp_t30;
+            let du_dv_t34 = du_dv_t32 - du_dv_t33;
+            let du_dv_t35 = du_dp_t29 * du_dv_t34;
+            let du_dv_t36 = -du_dv_t35;
+            let d2u_dp2_t48 = du_dp_t7 * du_dp_t30;
+            let du_dp_t31 = u_d_sigma * du_dp_t30;
+            let d2u_dp2_t49 = psi_t1 * du_dp_t31;
+            let d2u_dp2_t50 = u_d_sigma * d2u_dp2_t49;
+            let d2u_dp2_t51 = -2.0 * d2u_dp2_t50;
+            let d2u_dp2_t52 = d2u_dp2_t48 + d2u_dp2_t51;
+            let d2u_dp2_t53 = omega_1_excess * d2u_dp2_t52;
+            let d2u_dp2_t54 = du_dp_t29 * d2u_dp2_t53;
+            let du_dp_t32 = omega_1_excess * du_dp_t31;
+            let du_dp_t33 = du_dp_t32 * du_dp_t29;
+            let d2u_dp2_t55 = psi_t4 * du_dp_t33;
+            let d2u_dp2_t56 = du_dp_t32 * d2u_dp2_t55;
+            let d2u_dp2_t57 = 2.0 * d2u_dp2_t56;
+            let d2u_dp2_t58 = d2u_dp2_t54 + d2u_dp2_t57;
+            let d2u_dpdv_t29 = u_d_omega_t16 * du_dp_t31;
+            let d2u_dpdv_t30 = psi_t1 * du_dp_t30;
+            let d2u_dpdv_t31 = u_d_sigma * d2u_dpdv_t30;
+            let d2u_dpdv_t32 = omega_1_excess * d2u_dpdv_t31;
+            let d2u_dpdv_t33 = -2.0 * d2u_dpdv_t32;
+            let d2u_dpdv_t34 = d2u_dpdv_t29 + d2u_dpdv_t33;
+            let d2u_dpdv_t35 = du_dp_t29 * d2u_dpdv_t34;
+            let d2u_dpdv_t36 = psi_t4 * du_dv_t35;
+            let d2u_dpdv_t37 = du_dp_t32 * d2u_dpdv_t36;
+            let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = d2u_dpdv_t35 + d2u_dpdv_t38;
+            let d2u_dv2_t43 = du_dv_t34 * d2u_dpdv_t36;
+            let d2u_dv2_t44 = -2.0 * d2u_dv2_t43;
+            let d2u_dv2_t45 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t46 = u_d_omega_t16 * du_dp_t30;
+            let d2u_dv2_t47 = d2u_dv2_t45 - d2u_dv2_t46;
+            let d2u_dv2_t48 = omega_1_excess * d2u_dpdv_t30;
+            let d2u_dv2_t49 = -2.0 * d2u_dv2_t48;
+            let d2u_dv2_t50 = d2u_dv2_t46 + d2u_dv2_t49;
+            let d2u_dv2_t51 = d2u_dv2_t47 - d2u_dv2_t50;
+            let d2u_dv2_t52 = du_dp_t29 * d2u_dv2_t51;
+            let d2u_dv2_t53 = d2u_dv2_t44 + d2u_dv2_t52;
+            let d2u_dv2_t54 = -d2u_dv2_t53;
+            (psi_t4, du_dp_t33, du_dv_t36, d2u_dp2_t58, d2u_dpdv_t39, d2u_dv2_t54)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -1787,54 +1770,71 @@ pub mod bounded_thesis {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t37 = params.k * du_dp_t36;
-        let du_dp_t38 = u_d_sigma * u_t3;
-        let du_dp_t39 = u_sigma * du_dp_t37;
-        let du_dp_t40 = du_dp_t38 + du_dp_t39;
+        let du_dp_t35 = state.v * du_dp_t7;
+        let du_dp_t36 = u_t0 * du_dp_t35;
+        let du_dp_t37 = u_d_sigma * u_t3;
+        let du_dp_t38 = params.k * du_dp_t34;
+        let du_dp_t39 = u_sigma * du_dp_t38;
+        let du_dp_t40 = du_dp_t37 + du_dp_t39;
         let du_dp_t41 = u_t0 * du_dp_t40;
-        let du_dp_t42 = du_dp_t30 + du_dp_t41;
-        let du_dp_t43 = du_dp_t42 + du_dp_t9;
+        let du_dp_t42 = du_dp_t28 + du_dp_t41;
+        let du_dp_t43 = du_dp_t42 + du_dp_t36;
         let du_dp = -du_dp_t43;
-        let du_dv_t43 = params.k * du_dv_t42;
+        let du_dv_t38 = u_t0 * u_t0;
+        let du_dv_t39 = du_dv_t38 * du_dv_t10;
+        let du_dv_t40 = u_t1 * du_dv_t39;
+        let du_dv_t41 = u_d_sigma * u_t0;
+        let du_dv_t42 = du_dv_t41 - du_dv_t40;
+        let du_dv_t43 = params.k * du_dv_t37;
         let du_dv_t44 = u_sigma * du_dv_t43;
         let du_dv_t45 = u_t0 * du_dv_t44;
-        let du_dv_t46 = u_t4 * du_dv_t12;
+        let du_dv_t46 = u_t4 * du_dv_t39;
         let du_dv_t47 = du_dv_t45 - du_dv_t46;
-        let du_dv_t48 = du_dv_t36 + du_dv_t47;
-        let du_dv_t49 = du_dv_t48 + du_dv_t15;
+        let du_dv_t48 = du_dv_t31 + du_dv_t47;
+        let du_dv_t49 = du_dv_t48 + du_dv_t42;
         let du_dv = -du_dv_t49;
-        let d2u_dp2_t62 = params.k * d2u_dp2_t61;
-        let d2u_dp2_t63 = u_t3 * du_dp_t7;
-        let d2u_dp2_t64 = u_d_sigma * du_dp_t37;
-        let d2u_dp2_t65 = d2u_dp2_t63 + d2u_dp2_t64;
-        let d2u_dp2_t66 = u_sigma * d2u_dp2_t62;
-        let d2u_dp2_t67 = d2u_dp2_t64 + d2u_dp2_t66;
-        let d2u_dp2_t68 = d2u_dp2_t65 + d2u_dp2_t67;
+        let d2u_dp2_t60 = state.v * d2u_dp2_t9;
+        let d2u_dp2_t61 = u_t0 * d2u_dp2_t60;
+        let d2u_dp2_t62 = u_t3 * du_dp_t7;
+        let d2u_dp2_t63 = u_d_sigma * du_dp_t38;
+        let d2u_dp2_t64 = d2u_dp2_t62 + d2u_dp2_t63;
+        let d2u_dp2_t65 = params.k * d2u_dp2_t59;
+        let d2u_dp2_t66 = u_sigma * d2u_dp2_t65;
+        let d2u_dp2_t67 = d2u_dp2_t63 + d2u_dp2_t66;
+        let d2u_dp2_t68 = d2u_dp2_t64 + d2u_dp2_t67;
         let d2u_dp2_t69 = u_t0 * d2u_dp2_t68;
-        let d2u_dp2_t70 = d2u_dp2_t49 + d2u_dp2_t69;
-        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t11;
+        let d2u_dp2_t70 = d2u_dp2_t47 + d2u_dp2_t69;
+        let d2u_dp2_t71 = d2u_dp2_t70 + d2u_dp2_t61;
         let d2u_dp2 = -d2u_dp2_t71;
-        let d2u_dpdv_t44 = params.k * d2u_dpdv_t43;
+        let d2u_dpdv_t41 = du_dp_t35 * du_dv_t39;
+        let d2u_dpdv_t42 = u_t0 * du_dp_t7;
+        let d2u_dpdv_t43 = d2u_dpdv_t42 - d2u_dpdv_t41;
+        let d2u_dpdv_t44 = du_dp_t40 * du_dv_t39;
         let d2u_dpdv_t45 = u_d_sigma * du_dv_t43;
-        let d2u_dpdv_t46 = u_sigma * d2u_dpdv_t44;
-        let d2u_dpdv_t47 = d2u_dpdv_t45 + d2u_dpdv_t46;
-        let d2u_dpdv_t48 = du_dp_t40 * du_dv_t12;
-        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t47;
-        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t48;
-        let d2u_dpdv_t51 = d2u_dpdv_t31 + d2u_dpdv_t50;
-        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t2;
+        let d2u_dpdv_t46 = params.k * d2u_dpdv_t40;
+        let d2u_dpdv_t47 = u_sigma * d2u_dpdv_t46;
+        let d2u_dpdv_t48 = d2u_dpdv_t45 + d2u_dpdv_t47;
+        let d2u_dpdv_t49 = u_t0 * d2u_dpdv_t48;
+        let d2u_dpdv_t50 = d2u_dpdv_t49 - d2u_dpdv_t44;
+        let d2u_dpdv_t51 = d2u_dpdv_t28 + d2u_dpdv_t50;
+        let d2u_dpdv_t52 = d2u_dpdv_t51 + d2u_dpdv_t43;
         let d2u_dpdv = -d2u_dpdv_t52;
-        let d2u_dv2_t61 = params.k * d2u_dv2_t60;
-        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
-        let d2u_dv2_t63 = du_dv_t44 * du_dv_t12;
-        let d2u_dv2_t64 = u_t0 * d2u_dv2_t62;
-        let d2u_dv2_t65 = d2u_dv2_t64 - d2u_dv2_t63;
-        let d2u_dv2_t66 = u_t4 * d2u_dv2_t9;
-        let d2u_dv2_t67 = d2u_dv2_t63 + d2u_dv2_t66;
-        let d2u_dv2_t68 = d2u_dv2_t65 - d2u_dv2_t67;
-        let d2u_dv2_t69 = d2u_dv2_t47 + d2u_dv2_t68;
-        let d2u_dv2_t70 = u_d_sigma * du_dv_t12;
-        let d2u_dv2_t71 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t56 = du_dv_t44 * du_dv_t39;
+        let d2u_dv2_t57 = params.k * d2u_dv2_t55;
+        let d2u_dv2_t58 = u_sigma * d2u_dv2_t57;
+        let d2u_dv2_t59 = u_t0 * d2u_dv2_t58;
+        let d2u_dv2_t60 = d2u_dv2_t59 - d2u_dv2_t56;
+        let d2u_dv2_t61 = u_t0 * du_dv_t39;
+        let d2u_dv2_t62 = du_dv_t10 * d2u_dv2_t61;
+        let d2u_dv2_t63 = -2.0 * d2u_dv2_t62;
+        let d2u_dv2_t64 = du_dv_t38 * d2u_dv2_t4;
+        let d2u_dv2_t65 = d2u_dv2_t63 + d2u_dv2_t64;
+        let d2u_dv2_t66 = u_t4 * d2u_dv2_t65;
+        let d2u_dv2_t67 = d2u_dv2_t56 + d2u_dv2_t66;
+        let d2u_dv2_t68 = d2u_dv2_t60 - d2u_dv2_t67;
+        let d2u_dv2_t69 = d2u_dv2_t42 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_d_sigma * du_dv_t39;
+        let d2u_dv2_t71 = u_t1 * d2u_dv2_t65;
         let d2u_dv2_t72 = d2u_dv2_t70 + d2u_dv2_t71;
         let d2u_dv2_t73 = d2u_dv2_t70 + d2u_dv2_t72;
         let d2u_dv2_t74 = d2u_dv2_t69 - d2u_dv2_t73;
@@ -1850,13 +1850,13 @@ pub mod bounded_thesis {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t18 = u_d_omega_t16 * u_t7;
-        let lie_derivative_t19 = u_t7 + lie_derivative_t18;
-        let lie_derivative_t20 = u_t1 - lie_derivative_t19;
-        let lie_derivative_t21 = state.v * lie_derivative_t17;
-        let lie_derivative_t22 = params.k * lie_derivative_t21;
-        let lie_derivative_t23 = lyapunov_z * lie_derivative_t20;
-        let lie_derivative = lie_derivative_t22 + lie_derivative_t23;
+        let lie_derivative_t18 = state.v * lie_derivative_t17;
+        let lie_derivative_t19 = params.k * lie_derivative_t18;
+        let lie_derivative_t20 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t21 = u_t7 + lie_derivative_t20;
+        let lie_derivative_t22 = u_t1 - lie_derivative_t21;
+        let lie_derivative_t23 = lyapunov_z * lie_derivative_t22;
+        let lie_derivative = lie_derivative_t19 + lie_derivative_t23;
         Outputs {
             u,
             du_dp,
@@ -2002,39 +2002,13 @@ pub mod bounded_smooth {
         let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
         let u_d_sigma_t2 = state.p * u_d_sigma_t1;
         let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_t0 = state.v * u_d_sigma;
         let omega_1_excess_t0 = state.v * state.v;
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let u_t0 = state.v * u_d_sigma;
-        let du_dp_t0 = u_sigma_t3 * u_d_sigma_t1;
-        let du_dp_t1 = u_d_sigma_t0 * u_d_sigma;
-        let du_dp_t2 = u_sigma * du_dp_t0;
-        let du_dp_t3 = -2.0 * du_dp_t2;
-        let du_dp_t4 = du_dp_t1 + du_dp_t3;
-        let du_dp_t5 = state.p * du_dp_t4;
-        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
-        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
-        let du_dp_t8 = state.v * du_dp_t7;
         let du_dv_t0 = 24.0 * state.v;
-        let d2u_dp2_t0 = u_d_sigma_t1 * u_d_sigma_t1;
-        let d2u_dp2_t1 = u_sigma_t3 * du_dp_t4;
-        let d2u_dp2_t2 = d2u_dp2_t1 - d2u_dp2_t0;
-        let d2u_dp2_t3 = u_d_sigma * du_dp_t0;
-        let d2u_dp2_t4 = -2.0 * d2u_dp2_t3;
-        let d2u_dp2_t5 = u_d_sigma_t0 * du_dp_t7;
-        let d2u_dp2_t6 = d2u_dp2_t4 - d2u_dp2_t5;
-        let d2u_dp2_t7 = u_sigma * d2u_dp2_t2;
-        let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
-        let d2u_dp2_t9 = -2.0 * d2u_dp2_t8;
-        let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
-        let d2u_dp2_t11 = state.p * d2u_dp2_t10;
-        let d2u_dp2_t12 = du_dp_t4 + d2u_dp2_t11;
-        let d2u_dp2_t13 = du_dp_t4 + d2u_dp2_t12;
-        let d2u_dp2_t14 = du_dp_t4 + d2u_dp2_t13;
-        let d2u_dp2_t15 = u_d_sigma * u_d_sigma;
-        let d2u_dp2_t16 = state.v * d2u_dp2_t14;
         let (
             omega_1_excess,
             u_d_omega_t16,
@@ -2114,93 +2088,31 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t1 = 1.0 / u_d_omega;
+        let u_t2 = u_t1 * u_t0;
+        let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let sigma_t0 = lyapunov_z * lyapunov_z;
         let sigma_t1 = 1.0 + sigma_t0;
         let sigma_t2 = libm::sqrt(sigma_t1);
         let sigma_t3 = 1.0 / sigma_t2;
         let sigma = lyapunov_z * sigma_t3;
-        let u_t1 = 1.0 / u_d_omega;
-        let u_t2 = u_t1 * u_t0;
-        let du_dp_t9 = u_d_sigma * lyapunov_z;
-        let du_dp_t10 = sigma_t3 * du_dp_t9;
-        let du_dp_t11 = sigma_t3 * sigma_t3;
-        let du_dp_t12 = du_dp_t10 * du_dp_t11;
-        let du_dp_t13 = u_d_sigma * sigma_t3;
-        let du_dp_t14 = lyapunov_z * du_dp_t12;
-        let du_dp_t15 = du_dp_t13 - du_dp_t14;
-        let du_dv_t11 = u_t1 * u_t1;
-        let du_dp_t16 = u_t1 * du_dp_t8;
-        let du_dv_t12 = u_d_omega * lyapunov_z;
-        let du_dv_t13 = sigma_t3 * du_dv_t12;
-        let du_dv_t14 = du_dp_t11 * du_dv_t13;
-        let du_dv_t15 = u_d_omega * sigma_t3;
-        let du_dv_t16 = lyapunov_z * du_dv_t14;
-        let du_dv_t17 = du_dv_t15 - du_dv_t16;
-        let du_dv_t18 = du_dv_t11 * du_dv_t10;
-        let du_dv_t19 = u_t0 * du_dv_t18;
-        let du_dv_t20 = u_d_sigma * u_t1;
-        let du_dv_t21 = du_dv_t20 - du_dv_t19;
-        let d2u_dp2_t17 = lyapunov_z * du_dp_t7;
-        let d2u_dp2_t18 = d2u_dp2_t15 - d2u_dp2_t17;
-        let d2u_dp2_t19 = du_dp_t9 * du_dp_t12;
-        let d2u_dp2_t20 = sigma_t3 * d2u_dp2_t18;
-        let d2u_dp2_t21 = d2u_dp2_t20 - d2u_dp2_t19;
-        let d2u_dp2_t22 = sigma_t3 * du_dp_t12;
-        let d2u_dp2_t23 = du_dp_t11 * d2u_dp2_t21;
-        let d2u_dp2_t24 = du_dp_t10 * d2u_dp2_t22;
-        let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
-        let d2u_dp2_t26 = d2u_dp2_t23 + d2u_dp2_t25;
-        let d2u_dp2_t27 = sigma_t3 * du_dp_t7;
-        let d2u_dp2_t28 = u_d_sigma * du_dp_t12;
-        let d2u_dp2_t29 = d2u_dp2_t27 + d2u_dp2_t28;
-        let d2u_dp2_t30 = lyapunov_z * d2u_dp2_t26;
-        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
-        let d2u_dp2_t32 = d2u_dp2_t29 + d2u_dp2_t31;
-        let d2u_dp2_t33 = u_t1 * d2u_dp2_t16;
-        let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
-        let d2u_dpdv_t1 = du_dp_t9 * du_dv_t14;
-        let d2u_dpdv_t2 = sigma_t3 * d2u_dpdv_t0;
-        let d2u_dpdv_t3 = d2u_dpdv_t2 - d2u_dpdv_t1;
-        let d2u_dpdv_t4 = sigma_t3 * du_dv_t14;
-        let d2u_dpdv_t5 = du_dp_t11 * d2u_dpdv_t3;
-        let d2u_dpdv_t6 = du_dp_t10 * d2u_dpdv_t4;
-        let d2u_dpdv_t7 = -2.0 * d2u_dpdv_t6;
-        let d2u_dpdv_t8 = d2u_dpdv_t5 + d2u_dpdv_t7;
-        let d2u_dpdv_t9 = u_d_sigma * du_dv_t14;
-        let d2u_dpdv_t10 = u_d_omega * du_dp_t12;
-        let d2u_dpdv_t11 = lyapunov_z * d2u_dpdv_t8;
-        let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
-        let d2u_dpdv_t13 = d2u_dpdv_t9 + d2u_dpdv_t12;
-        let d2u_dpdv_t14 = du_dp_t8 * du_dv_t18;
-        let d2u_dpdv_t15 = u_t1 * du_dp_t7;
-        let d2u_dpdv_t16 = d2u_dpdv_t15 - d2u_dpdv_t14;
-        let d2u_dv2_t5 = u_t1 * du_dv_t18;
-        let d2u_dv2_t6 = lyapunov_z * du_dv_t10;
-        let d2u_dv2_t7 = u_d_omega * u_d_omega;
-        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
-        let d2u_dv2_t9 = du_dv_t12 * du_dv_t14;
-        let d2u_dv2_t10 = sigma_t3 * d2u_dv2_t8;
-        let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t9;
-        let d2u_dv2_t12 = du_dv_t13 * d2u_dpdv_t4;
-        let d2u_dv2_t13 = -2.0 * d2u_dv2_t12;
-        let d2u_dv2_t14 = du_dp_t11 * d2u_dv2_t11;
-        let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
-        let d2u_dv2_t16 = sigma_t3 * du_dv_t10;
-        let d2u_dv2_t17 = u_d_omega * du_dv_t14;
-        let d2u_dv2_t18 = d2u_dv2_t16 - d2u_dv2_t17;
-        let d2u_dv2_t19 = lyapunov_z * d2u_dv2_t15;
-        let d2u_dv2_t20 = d2u_dv2_t17 + d2u_dv2_t19;
-        let d2u_dv2_t21 = d2u_dv2_t18 - d2u_dv2_t20;
+        let du_dp_t0 = u_d_sigma_t0 * u_d_sigma;
+        let du_dp_t1 = u_sigma_t3 * u_d_sigma_t1;
+        let du_dp_t2 = u_sigma * du_dp_t1;
+        let du_dp_t3 = -2.0 * du_dp_t2;
+        let du_dp_t4 = du_dp_t0 + du_dp_t3;
+        let du_dp_t5 = state.p * du_dp_t4;
+        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
+        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
         let (
             psi,
-            du_dp_t22,
-            du_dv_t27,
-            d2u_dp2_t45,
-            d2u_dpdv_t28,
-            d2u_dv2_t34,
+            du_dp_t13,
+            du_dv_t16,
+            d2u_dp2_t11,
+            d2u_dpdv_t11,
+            d2u_dv2_t17,
         ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -2209,51 +2121,51 @@ pub mod bounded_smooth {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t17 = psi_t1 * psi_t1;
-            let du_dp_t18 = u_d_sigma * du_dp_t17;
-            let du_dp_t19 = omega_1_excess * du_dp_t18;
-            let du_dp_t20 = psi_t4 * psi_t4;
-            let du_dp_t21 = du_dp_t19 * du_dp_t20;
-            let du_dv_t22 = u_d_omega_t16 * psi_t1;
-            let du_dv_t23 = omega_1_excess * du_dp_t17;
-            let du_dv_t24 = du_dv_t22 - du_dv_t23;
-            let du_dv_t25 = du_dp_t20 * du_dv_t24;
-            let du_dv_t26 = -du_dv_t25;
-            let d2u_dp2_t34 = psi_t1 * du_dp_t18;
-            let d2u_dp2_t35 = du_dp_t7 * du_dp_t17;
-            let d2u_dp2_t36 = u_d_sigma * d2u_dp2_t34;
-            let d2u_dp2_t37 = -2.0 * d2u_dp2_t36;
-            let d2u_dp2_t38 = d2u_dp2_t37 - d2u_dp2_t35;
-            let d2u_dp2_t39 = omega_1_excess * d2u_dp2_t38;
-            let d2u_dp2_t40 = psi_t4 * du_dp_t21;
-            let d2u_dp2_t41 = du_dp_t20 * d2u_dp2_t39;
-            let d2u_dp2_t42 = du_dp_t19 * d2u_dp2_t40;
-            let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
-            let d2u_dp2_t44 = d2u_dp2_t41 + d2u_dp2_t43;
-            let d2u_dpdv_t17 = psi_t1 * du_dp_t17;
-            let d2u_dpdv_t18 = u_d_sigma * d2u_dpdv_t17;
-            let d2u_dpdv_t19 = u_d_omega_t16 * du_dp_t18;
-            let d2u_dpdv_t20 = omega_1_excess * d2u_dpdv_t18;
-            let d2u_dpdv_t21 = -2.0 * d2u_dpdv_t20;
-            let d2u_dpdv_t22 = d2u_dpdv_t19 + d2u_dpdv_t21;
-            let d2u_dpdv_t23 = psi_t4 * du_dv_t25;
-            let d2u_dpdv_t24 = du_dp_t20 * d2u_dpdv_t22;
-            let d2u_dpdv_t25 = du_dp_t19 * d2u_dpdv_t23;
-            let d2u_dpdv_t26 = -2.0 * d2u_dpdv_t25;
-            let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
-            let d2u_dv2_t22 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t23 = u_d_omega_t16 * du_dp_t17;
-            let d2u_dv2_t24 = d2u_dv2_t22 - d2u_dv2_t23;
-            let d2u_dv2_t25 = omega_1_excess * d2u_dpdv_t17;
-            let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
-            let d2u_dv2_t27 = d2u_dv2_t23 + d2u_dv2_t26;
-            let d2u_dv2_t28 = d2u_dv2_t24 - d2u_dv2_t27;
-            let d2u_dv2_t29 = du_dv_t24 * d2u_dpdv_t23;
-            let d2u_dv2_t30 = -2.0 * d2u_dv2_t29;
-            let d2u_dv2_t31 = du_dp_t20 * d2u_dv2_t28;
-            let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
-            let d2u_dv2_t33 = -d2u_dv2_t32;
-            (psi_t4, du_dp_t21, du_dv_t26, d2u_dp2_t44, d2u_dpdv_t27, d2u_dv2_t33)
+            let du_dp_t8 = psi_t4 * psi_t4;
+            let du_dv_t11 = u_d_omega_t16 * psi_t1;
+            let du_dp_t9 = psi_t1 * psi_t1;
+            let du_dv_t12 = omega_1_excess * du_dp_t9;
+            let du_dv_t13 = du_dv_t11 - du_dv_t12;
+            let du_dv_t14 = du_dp_t8 * du_dv_t13;
+            let du_dv_t15 = -du_dv_t14;
+            let d2u_dp2_t0 = du_dp_t7 * du_dp_t9;
+            let du_dp_t10 = u_d_sigma * du_dp_t9;
+            let d2u_dp2_t1 = psi_t1 * du_dp_t10;
+            let d2u_dp2_t2 = u_d_sigma * d2u_dp2_t1;
+            let d2u_dp2_t3 = -2.0 * d2u_dp2_t2;
+            let d2u_dp2_t4 = d2u_dp2_t3 - d2u_dp2_t0;
+            let d2u_dp2_t5 = omega_1_excess * d2u_dp2_t4;
+            let d2u_dp2_t6 = du_dp_t8 * d2u_dp2_t5;
+            let du_dp_t11 = omega_1_excess * du_dp_t10;
+            let du_dp_t12 = du_dp_t11 * du_dp_t8;
+            let d2u_dp2_t7 = psi_t4 * du_dp_t12;
+            let d2u_dp2_t8 = du_dp_t11 * d2u_dp2_t7;
+            let d2u_dp2_t9 = 2.0 * d2u_dp2_t8;
+            let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+            let d2u_dpdv_t0 = u_d_omega_t16 * du_dp_t10;
+            let d2u_dpdv_t1 = psi_t1 * du_dp_t9;
+            let d2u_dpdv_t2 = u_d_sigma * d2u_dpdv_t1;
+            let d2u_dpdv_t3 = omega_1_excess * d2u_dpdv_t2;
+            let d2u_dpdv_t4 = -2.0 * d2u_dpdv_t3;
+            let d2u_dpdv_t5 = d2u_dpdv_t0 + d2u_dpdv_t4;
+            let d2u_dpdv_t6 = du_dp_t8 * d2u_dpdv_t5;
+            let d2u_dpdv_t7 = psi_t4 * du_dv_t14;
+            let d2u_dpdv_t8 = du_dp_t11 * d2u_dpdv_t7;
+            let d2u_dpdv_t9 = -2.0 * d2u_dpdv_t8;
+            let d2u_dpdv_t10 = d2u_dpdv_t6 + d2u_dpdv_t9;
+            let d2u_dv2_t5 = du_dv_t13 * d2u_dpdv_t7;
+            let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
+            let d2u_dv2_t7 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t8 = u_d_omega_t16 * du_dp_t9;
+            let d2u_dv2_t9 = d2u_dv2_t7 - d2u_dv2_t8;
+            let d2u_dv2_t10 = omega_1_excess * d2u_dpdv_t1;
+            let d2u_dv2_t11 = -2.0 * d2u_dv2_t10;
+            let d2u_dv2_t12 = d2u_dv2_t8 + d2u_dv2_t11;
+            let d2u_dv2_t13 = d2u_dv2_t9 - d2u_dv2_t12;
+            let d2u_dv2_t14 = du_dp_t8 * d2u_dv2_t13;
+            let d2u_dv2_t15 = d2u_dv2_t6 + d2u_dv2_t14;
+            let d2u_dv2_t16 = -d2u_dv2_t15;
+            (psi_t4, du_dp_t12, du_dv_t15, d2u_dp2_t10, d2u_dpdv_t10, d2u_dv2_t16)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -2261,58 +2173,146 @@ pub mod bounded_smooth {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t23 = params.k * du_dp_t22;
-        let du_dp_t24 = u_d_sigma * u_t3;
-        let du_dp_t25 = u_sigma * du_dp_t23;
-        let du_dp_t26 = du_dp_t24 + du_dp_t25;
+        let du_dp_t14 = state.v * du_dp_t7;
+        let du_dp_t15 = u_t1 * du_dp_t14;
+        let du_dp_t16 = u_d_sigma * sigma_t3;
+        let du_dp_t17 = u_d_sigma * lyapunov_z;
+        let du_dp_t18 = sigma_t3 * du_dp_t17;
+        let du_dp_t19 = sigma_t3 * sigma_t3;
+        let du_dp_t20 = du_dp_t18 * du_dp_t19;
+        let du_dp_t21 = lyapunov_z * du_dp_t20;
+        let du_dp_t22 = du_dp_t16 - du_dp_t21;
+        let du_dp_t23 = u_d_sigma * u_t3;
+        let du_dp_t24 = params.k * du_dp_t13;
+        let du_dp_t25 = u_sigma * du_dp_t24;
+        let du_dp_t26 = du_dp_t23 + du_dp_t25;
         let du_dp_t27 = u_t1 * du_dp_t26;
-        let du_dp_t28 = du_dp_t15 + du_dp_t27;
-        let du_dp_t29 = du_dp_t28 - du_dp_t16;
+        let du_dp_t28 = du_dp_t22 + du_dp_t27;
+        let du_dp_t29 = du_dp_t28 - du_dp_t15;
         let du_dp = -du_dp_t29;
-        let du_dv_t28 = params.k * du_dv_t27;
+        let du_dv_t17 = u_t1 * u_t1;
+        let du_dv_t18 = du_dv_t17 * du_dv_t10;
+        let du_dv_t19 = u_t0 * du_dv_t18;
+        let du_dv_t20 = u_d_sigma * u_t1;
+        let du_dv_t21 = du_dv_t20 - du_dv_t19;
+        let du_dv_t22 = u_d_omega * sigma_t3;
+        let du_dv_t23 = u_d_omega * lyapunov_z;
+        let du_dv_t24 = sigma_t3 * du_dv_t23;
+        let du_dv_t25 = du_dp_t19 * du_dv_t24;
+        let du_dv_t26 = lyapunov_z * du_dv_t25;
+        let du_dv_t27 = du_dv_t22 - du_dv_t26;
+        let du_dv_t28 = params.k * du_dv_t16;
         let du_dv_t29 = u_sigma * du_dv_t28;
         let du_dv_t30 = u_t1 * du_dv_t29;
         let du_dv_t31 = u_t4 * du_dv_t18;
         let du_dv_t32 = du_dv_t30 - du_dv_t31;
-        let du_dv_t33 = du_dv_t17 + du_dv_t32;
+        let du_dv_t33 = du_dv_t27 + du_dv_t32;
         let du_dv_t34 = du_dv_t33 + du_dv_t21;
         let du_dv = -du_dv_t34;
-        let d2u_dp2_t46 = params.k * d2u_dp2_t45;
-        let d2u_dp2_t47 = u_t3 * du_dp_t7;
-        let d2u_dp2_t48 = u_d_sigma * du_dp_t23;
-        let d2u_dp2_t49 = d2u_dp2_t48 - d2u_dp2_t47;
-        let d2u_dp2_t50 = u_sigma * d2u_dp2_t46;
-        let d2u_dp2_t51 = d2u_dp2_t48 + d2u_dp2_t50;
-        let d2u_dp2_t52 = d2u_dp2_t49 + d2u_dp2_t51;
+        let d2u_dp2_t12 = u_d_sigma * du_dp_t1;
+        let d2u_dp2_t13 = -2.0 * d2u_dp2_t12;
+        let d2u_dp2_t14 = u_d_sigma_t0 * du_dp_t7;
+        let d2u_dp2_t15 = d2u_dp2_t13 - d2u_dp2_t14;
+        let d2u_dp2_t16 = u_d_sigma_t1 * u_d_sigma_t1;
+        let d2u_dp2_t17 = u_sigma_t3 * du_dp_t4;
+        let d2u_dp2_t18 = d2u_dp2_t17 - d2u_dp2_t16;
+        let d2u_dp2_t19 = u_sigma * d2u_dp2_t18;
+        let d2u_dp2_t20 = d2u_dp2_t12 + d2u_dp2_t19;
+        let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
+        let d2u_dp2_t22 = d2u_dp2_t15 + d2u_dp2_t21;
+        let d2u_dp2_t23 = state.p * d2u_dp2_t22;
+        let d2u_dp2_t24 = du_dp_t4 + d2u_dp2_t23;
+        let d2u_dp2_t25 = du_dp_t4 + d2u_dp2_t24;
+        let d2u_dp2_t26 = du_dp_t4 + d2u_dp2_t25;
+        let d2u_dp2_t27 = state.v * d2u_dp2_t26;
+        let d2u_dp2_t28 = u_t1 * d2u_dp2_t27;
+        let d2u_dp2_t29 = sigma_t3 * du_dp_t7;
+        let d2u_dp2_t30 = u_d_sigma * du_dp_t20;
+        let d2u_dp2_t31 = d2u_dp2_t29 + d2u_dp2_t30;
+        let d2u_dp2_t32 = du_dp_t17 * du_dp_t20;
+        let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
+        let d2u_dp2_t34 = lyapunov_z * du_dp_t7;
+        let d2u_dp2_t35 = d2u_dp2_t33 - d2u_dp2_t34;
+        let d2u_dp2_t36 = sigma_t3 * d2u_dp2_t35;
+        let d2u_dp2_t37 = d2u_dp2_t36 - d2u_dp2_t32;
+        let d2u_dp2_t38 = du_dp_t19 * d2u_dp2_t37;
+        let d2u_dp2_t39 = sigma_t3 * du_dp_t20;
+        let d2u_dp2_t40 = du_dp_t18 * d2u_dp2_t39;
+        let d2u_dp2_t41 = -2.0 * d2u_dp2_t40;
+        let d2u_dp2_t42 = d2u_dp2_t38 + d2u_dp2_t41;
+        let d2u_dp2_t43 = lyapunov_z * d2u_dp2_t42;
+        let d2u_dp2_t44 = d2u_dp2_t30 + d2u_dp2_t43;
+        let d2u_dp2_t45 = d2u_dp2_t31 + d2u_dp2_t44;
+        let d2u_dp2_t46 = u_t3 * du_dp_t7;
+        let d2u_dp2_t47 = u_d_sigma * du_dp_t24;
+        let d2u_dp2_t48 = d2u_dp2_t47 - d2u_dp2_t46;
+        let d2u_dp2_t49 = params.k * d2u_dp2_t11;
+        let d2u_dp2_t50 = u_sigma * d2u_dp2_t49;
+        let d2u_dp2_t51 = d2u_dp2_t47 + d2u_dp2_t50;
+        let d2u_dp2_t52 = d2u_dp2_t48 + d2u_dp2_t51;
         let d2u_dp2_t53 = u_t1 * d2u_dp2_t52;
-        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t32;
-        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t33;
+        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t45;
+        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t28;
         let d2u_dp2 = -d2u_dp2_t55;
-        let d2u_dpdv_t29 = params.k * d2u_dpdv_t28;
+        let d2u_dpdv_t12 = du_dp_t14 * du_dv_t18;
+        let d2u_dpdv_t13 = u_t1 * du_dp_t7;
+        let d2u_dpdv_t14 = d2u_dpdv_t13 - d2u_dpdv_t12;
+        let d2u_dpdv_t15 = u_d_sigma * du_dv_t25;
+        let d2u_dpdv_t16 = u_d_omega * du_dp_t20;
+        let d2u_dpdv_t17 = du_dp_t17 * du_dv_t25;
+        let d2u_dpdv_t18 = u_d_sigma * u_d_omega;
+        let d2u_dpdv_t19 = sigma_t3 * d2u_dpdv_t18;
+        let d2u_dpdv_t20 = d2u_dpdv_t19 - d2u_dpdv_t17;
+        let d2u_dpdv_t21 = du_dp_t19 * d2u_dpdv_t20;
+        let d2u_dpdv_t22 = sigma_t3 * du_dv_t25;
+        let d2u_dpdv_t23 = du_dp_t18 * d2u_dpdv_t22;
+        let d2u_dpdv_t24 = -2.0 * d2u_dpdv_t23;
+        let d2u_dpdv_t25 = d2u_dpdv_t21 + d2u_dpdv_t24;
+        let d2u_dpdv_t26 = lyapunov_z * d2u_dpdv_t25;
+        let d2u_dpdv_t27 = d2u_dpdv_t16 + d2u_dpdv_t26;
+        let d2u_dpdv_t28 = d2u_dpdv_t15 + d2u_dpdv_t27;
+        let d2u_dpdv_t29 = du_dp_t26 * du_dv_t18;
         let d2u_dpdv_t30 = u_d_sigma * du_dv_t28;
-        let d2u_dpdv_t31 = u_sigma * d2u_dpdv_t29;
-        let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
-        let d2u_dpdv_t33 = du_dp_t26 * du_dv_t18;
-        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t32;
-        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t33;
-        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t13;
-        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t16;
+        let d2u_dpdv_t31 = params.k * d2u_dpdv_t11;
+        let d2u_dpdv_t32 = u_sigma * d2u_dpdv_t31;
+        let d2u_dpdv_t33 = d2u_dpdv_t30 + d2u_dpdv_t32;
+        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t33;
+        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t29;
+        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t28;
+        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t14;
         let d2u_dpdv = -d2u_dpdv_t37;
-        let d2u_dv2_t35 = params.k * d2u_dv2_t34;
+        let d2u_dv2_t18 = sigma_t3 * du_dv_t10;
+        let d2u_dv2_t19 = u_d_omega * du_dv_t25;
+        let d2u_dv2_t20 = d2u_dv2_t18 - d2u_dv2_t19;
+        let d2u_dv2_t21 = du_dv_t24 * d2u_dpdv_t22;
+        let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
+        let d2u_dv2_t23 = du_dv_t23 * du_dv_t25;
+        let d2u_dv2_t24 = lyapunov_z * du_dv_t10;
+        let d2u_dv2_t25 = u_d_omega * u_d_omega;
+        let d2u_dv2_t26 = d2u_dv2_t24 + d2u_dv2_t25;
+        let d2u_dv2_t27 = sigma_t3 * d2u_dv2_t26;
+        let d2u_dv2_t28 = d2u_dv2_t27 - d2u_dv2_t23;
+        let d2u_dv2_t29 = du_dp_t19 * d2u_dv2_t28;
+        let d2u_dv2_t30 = d2u_dv2_t22 + d2u_dv2_t29;
+        let d2u_dv2_t31 = lyapunov_z * d2u_dv2_t30;
+        let d2u_dv2_t32 = d2u_dv2_t19 + d2u_dv2_t31;
+        let d2u_dv2_t33 = d2u_dv2_t20 - d2u_dv2_t32;
+        let d2u_dv2_t34 = du_dv_t29 * du_dv_t18;
+        let d2u_dv2_t35 = params.k * d2u_dv2_t17;
         let d2u_dv2_t36 = u_sigma * d2u_dv2_t35;
-        let d2u_dv2_t37 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t38 = -2.0 * d2u_dv2_t37;
-        let d2u_dv2_t39 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t40 = d2u_dv2_t38 + d2u_dv2_t39;
-        let d2u_dv2_t41 = du_dv_t29 * du_dv_t18;
-        let d2u_dv2_t42 = u_t1 * d2u_dv2_t36;
-        let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t41;
-        let d2u_dv2_t44 = u_t4 * d2u_dv2_t40;
-        let d2u_dv2_t45 = d2u_dv2_t41 + d2u_dv2_t44;
-        let d2u_dv2_t46 = d2u_dv2_t43 - d2u_dv2_t45;
-        let d2u_dv2_t47 = d2u_dv2_t21 + d2u_dv2_t46;
+        let d2u_dv2_t37 = u_t1 * d2u_dv2_t36;
+        let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t34;
+        let d2u_dv2_t39 = u_t1 * du_dv_t18;
+        let d2u_dv2_t40 = du_dv_t10 * d2u_dv2_t39;
+        let d2u_dv2_t41 = -2.0 * d2u_dv2_t40;
+        let d2u_dv2_t42 = du_dv_t17 * d2u_dv2_t4;
+        let d2u_dv2_t43 = d2u_dv2_t41 + d2u_dv2_t42;
+        let d2u_dv2_t44 = u_t4 * d2u_dv2_t43;
+        let d2u_dv2_t45 = d2u_dv2_t34 + d2u_dv2_t44;
+        let d2u_dv2_t46 = d2u_dv2_t38 - d2u_dv2_t45;
+        let d2u_dv2_t47 = d2u_dv2_t33 + d2u_dv2_t46;
         let d2u_dv2_t48 = u_d_sigma * du_dv_t18;
-        let d2u_dv2_t49 = u_t0 * d2u_dv2_t40;
+        let d2u_dv2_t49 = u_t0 * d2u_dv2_t43;
         let d2u_dv2_t50 = d2u_dv2_t48 + d2u_dv2_t49;
         let d2u_dv2_t51 = d2u_dv2_t48 + d2u_dv2_t50;
         let d2u_dv2_t52 = d2u_dv2_t47 - d2u_dv2_t51;
@@ -2323,21 +2323,21 @@ pub mod bounded_smooth {
         let lyapunov = lyapunov_t0 + lyapunov_t1;
         let lie_derivative_formula_t0 = params.k * u_sigma;
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
-        let lie_derivative_formula_t2 = sigma * du_dv_t12;
+        let lie_derivative_formula_t2 = sigma * du_dv_t23;
         let lie_derivative_formula_t3 = lie_derivative_formula_t1
             + lie_derivative_formula_t2;
         let lie_derivative_formula = -lie_derivative_formula_t3;
-        let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = u_sigma_t3 * lie_derivative_t0;
-        let lie_derivative_t2 = u_d_sigma_t0 * lie_derivative_t1;
-        let lie_derivative_t3 = state.v * u_sigma_t3;
-        let lie_derivative_t4 = state.p * lie_derivative_t2;
-        let lie_derivative_t5 = lie_derivative_t3 - lie_derivative_t4;
+        let lie_derivative_t0 = state.v * u_sigma_t3;
+        let lie_derivative_t1 = state.p * state.v;
+        let lie_derivative_t2 = u_sigma_t3 * lie_derivative_t1;
+        let lie_derivative_t3 = u_d_sigma_t0 * lie_derivative_t2;
+        let lie_derivative_t4 = state.p * lie_derivative_t3;
+        let lie_derivative_t5 = lie_derivative_t0 - lie_derivative_t4;
         let lie_derivative_t6 = u_d_omega_t16 * u_t7;
         let lie_derivative_t7 = u_t7 + lie_derivative_t6;
         let lie_derivative_t8 = lie_derivative_t5 - lie_derivative_t7;
         let lie_derivative_t9 = lyapunov_z * lie_derivative_t8;
-        let lie_derivative_t10 = params.k * lie_derivative_t1;
+        let lie_derivative_t10 = params.k * lie_derivative_t2;
         let lie_derivative = lie_derivative_t9 + lie_derivative_t10;
         Outputs {
             u,
@@ -2362,39 +2362,13 @@ pub mod bounded_smooth {
         let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
         let u_d_sigma_t2 = state.p * u_d_sigma_t1;
         let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let u_t0 = state.v * u_d_sigma;
         let omega_1_excess_t0 = state.v * state.v;
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let u_t0 = state.v * u_d_sigma;
-        let du_dp_t0 = u_sigma_t3 * u_d_sigma_t1;
-        let du_dp_t1 = u_d_sigma_t0 * u_d_sigma;
-        let du_dp_t2 = u_sigma * du_dp_t0;
-        let du_dp_t3 = -2.0 * du_dp_t2;
-        let du_dp_t4 = du_dp_t1 + du_dp_t3;
-        let du_dp_t5 = state.p * du_dp_t4;
-        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
-        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
-        let du_dp_t8 = state.v * du_dp_t7;
         let du_dv_t0 = 24.0 * state.v;
-        let d2u_dp2_t0 = u_d_sigma_t1 * u_d_sigma_t1;
-        let d2u_dp2_t1 = u_sigma_t3 * du_dp_t4;
-        let d2u_dp2_t2 = d2u_dp2_t1 - d2u_dp2_t0;
-        let d2u_dp2_t3 = u_d_sigma * du_dp_t0;
-        let d2u_dp2_t4 = -2.0 * d2u_dp2_t3;
-        let d2u_dp2_t5 = u_d_sigma_t0 * du_dp_t7;
-        let d2u_dp2_t6 = d2u_dp2_t4 - d2u_dp2_t5;
-        let d2u_dp2_t7 = u_sigma * d2u_dp2_t2;
-        let d2u_dp2_t8 = d2u_dp2_t3 + d2u_dp2_t7;
-        let d2u_dp2_t9 = -2.0 * d2u_dp2_t8;
-        let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
-        let d2u_dp2_t11 = state.p * d2u_dp2_t10;
-        let d2u_dp2_t12 = du_dp_t4 + d2u_dp2_t11;
-        let d2u_dp2_t13 = du_dp_t4 + d2u_dp2_t12;
-        let d2u_dp2_t14 = du_dp_t4 + d2u_dp2_t13;
-        let d2u_dp2_t15 = u_d_sigma * u_d_sigma;
-        let d2u_dp2_t16 = state.v * d2u_dp2_t14;
         let (
             omega_1_excess,
             u_d_omega_t16,
@@ -2472,93 +2446,31 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_t1 = 1.0 / u_d_omega;
+        let u_t2 = u_t1 * u_t0;
+        let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let sigma_t0 = lyapunov_z * lyapunov_z;
         let sigma_t1 = 1.0 + sigma_t0;
         let sigma_t2 = libm::sqrtf(sigma_t1);
         let sigma_t3 = 1.0 / sigma_t2;
         let sigma = lyapunov_z * sigma_t3;
-        let u_t1 = 1.0 / u_d_omega;
-        let u_t2 = u_t1 * u_t0;
-        let du_dp_t9 = u_d_sigma * lyapunov_z;
-        let du_dp_t10 = sigma_t3 * du_dp_t9;
-        let du_dp_t11 = sigma_t3 * sigma_t3;
-        let du_dp_t12 = du_dp_t10 * du_dp_t11;
-        let du_dp_t13 = u_d_sigma * sigma_t3;
-        let du_dp_t14 = lyapunov_z * du_dp_t12;
-        let du_dp_t15 = du_dp_t13 - du_dp_t14;
-        let du_dv_t11 = u_t1 * u_t1;
-        let du_dp_t16 = u_t1 * du_dp_t8;
-        let du_dv_t12 = u_d_omega * lyapunov_z;
-        let du_dv_t13 = sigma_t3 * du_dv_t12;
-        let du_dv_t14 = du_dp_t11 * du_dv_t13;
-        let du_dv_t15 = u_d_omega * sigma_t3;
-        let du_dv_t16 = lyapunov_z * du_dv_t14;
-        let du_dv_t17 = du_dv_t15 - du_dv_t16;
-        let du_dv_t18 = du_dv_t11 * du_dv_t10;
-        let du_dv_t19 = u_t0 * du_dv_t18;
-        let du_dv_t20 = u_d_sigma * u_t1;
-        let du_dv_t21 = du_dv_t20 - du_dv_t19;
-        let d2u_dp2_t17 = lyapunov_z * du_dp_t7;
-        let d2u_dp2_t18 = d2u_dp2_t15 - d2u_dp2_t17;
-        let d2u_dp2_t19 = du_dp_t9 * du_dp_t12;
-        let d2u_dp2_t20 = sigma_t3 * d2u_dp2_t18;
-        let d2u_dp2_t21 = d2u_dp2_t20 - d2u_dp2_t19;
-        let d2u_dp2_t22 = sigma_t3 * du_dp_t12;
-        let d2u_dp2_t23 = du_dp_t11 * d2u_dp2_t21;
-        let d2u_dp2_t24 = du_dp_t10 * d2u_dp2_t22;
-        let d2u_dp2_t25 = -2.0 * d2u_dp2_t24;
-        let d2u_dp2_t26 = d2u_dp2_t23 + d2u_dp2_t25;
-        let d2u_dp2_t27 = sigma_t3 * du_dp_t7;
-        let d2u_dp2_t28 = u_d_sigma * du_dp_t12;
-        let d2u_dp2_t29 = d2u_dp2_t27 + d2u_dp2_t28;
-        let d2u_dp2_t30 = lyapunov_z * d2u_dp2_t26;
-        let d2u_dp2_t31 = d2u_dp2_t28 + d2u_dp2_t30;
-        let d2u_dp2_t32 = d2u_dp2_t29 + d2u_dp2_t31;
-        let d2u_dp2_t33 = u_t1 * d2u_dp2_t16;
-        let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
-        let d2u_dpdv_t1 = du_dp_t9 * du_dv_t14;
-        let d2u_dpdv_t2 = sigma_t3 * d2u_dpdv_t0;
-        let d2u_dpdv_t3 = d2u_dpdv_t2 - d2u_dpdv_t1;
-        let d2u_dpdv_t4 = sigma_t3 * du_dv_t14;
-        let d2u_dpdv_t5 = du_dp_t11 * d2u_dpdv_t3;
-        let d2u_dpdv_t6 = du_dp_t10 * d2u_dpdv_t4;
-        let d2u_dpdv_t7 = -2.0 * d2u_dpdv_t6;
-        let d2u_dpdv_t8 = d2u_dpdv_t5 + d2u_dpdv_t7;
-        let d2u_dpdv_t9 = u_d_sigma * du_dv_t14;
-        let d2u_dpdv_t10 = u_d_omega * du_dp_t12;
-        let d2u_dpdv_t11 = lyapunov_z * d2u_dpdv_t8;
-        let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
-        let d2u_dpdv_t13 = d2u_dpdv_t9 + d2u_dpdv_t12;
-        let d2u_dpdv_t14 = du_dp_t8 * du_dv_t18;
-        let d2u_dpdv_t15 = u_t1 * du_dp_t7;
-        let d2u_dpdv_t16 = d2u_dpdv_t15 - d2u_dpdv_t14;
-        let d2u_dv2_t5 = u_t1 * du_dv_t18;
-        let d2u_dv2_t6 = lyapunov_z * du_dv_t10;
-        let d2u_dv2_t7 = u_d_omega * u_d_omega;
-        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
-        let d2u_dv2_t9 = du_dv_t12 * du_dv_t14;
-        let d2u_dv2_t10 = sigma_t3 * d2u_dv2_t8;
-        let d2u_dv2_t11 = d2u_dv2_t10 - d2u_dv2_t9;
-        let d2u_dv2_t12 = du_dv_t13 * d2u_dpdv_t4;
-        let d2u_dv2_t13 = -2.0 * d2u_dv2_t12;
-        let d2u_dv2_t14 = du_dp_t11 * d2u_dv2_t11;
-        let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
-        let d2u_dv2_t16 = sigma_t3 * du_dv_t10;
-        let d2u_dv2_t17 = u_d_omega * du_dv_t14;
-        let d2u_dv2_t18 = d2u_dv2_t16 - d2u_dv2_t17;
-        let d2u_dv2_t19 = lyapunov_z * d2u_dv2_t15;
-        let d2u_dv2_t20 = d2u_dv2_t17 + d2u_dv2_t19;
-        let d2u_dv2_t21 = d2u_dv2_t18 - d2u_dv2_t20;
+        let du_dp_t0 = u_d_sigma_t0 * u_d_sigma;
+        let du_dp_t1 = u_sigma_t3 * u_d_sigma_t1;
+        let du_dp_t2 = u_sigma * du_dp_t1;
+        let du_dp_t3 = -2.0 * du_dp_t2;
+        let du_dp_t4 = du_dp_t0 + du_dp_t3;
+        let du_dp_t5 = state.p * du_dp_t4;
+        let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
+        let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
         let (
             psi,
-            du_dp_t22,
-            du_dv_t27,
-            d2u_dp2_t45,
-            d2u_dpdv_t28,
-            d2u_dv2_t34,
+            du_dp_t13,
+            du_dv_t16,
+            d2u_dp2_t11,
+            d2u_dpdv_t11,
+            d2u_dv2_t17,
         ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -2567,51 +2479,51 @@ pub mod bounded_smooth {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t17 = psi_t1 * psi_t1;
-            let du_dp_t18 = u_d_sigma * du_dp_t17;
-            let du_dp_t19 = omega_1_excess * du_dp_t18;
-            let du_dp_t20 = psi_t4 * psi_t4;
-            let du_dp_t21 = du_dp_t19 * du_dp_t20;
-            let du_dv_t22 = u_d_omega_t16 * psi_t1;
-            let du_dv_t23 = omega_1_excess * du_dp_t17;
-            let du_dv_t24 = du_dv_t22 - du_dv_t23;
-            let du_dv_t25 = du_dp_t20 * du_dv_t24;
-            let du_dv_t26 = -du_dv_t25;
-            let d2u_dp2_t34 = psi_t1 * du_dp_t18;
-            let d2u_dp2_t35 = du_dp_t7 * du_dp_t17;
-            let d2u_dp2_t36 = u_d_sigma * d2u_dp2_t34;
-            let d2u_dp2_t37 = -2.0 * d2u_dp2_t36;
-            let d2u_dp2_t38 = d2u_dp2_t37 - d2u_dp2_t35;
-            let d2u_dp2_t39 = omega_1_excess * d2u_dp2_t38;
-            let d2u_dp2_t40 = psi_t4 * du_dp_t21;
-            let d2u_dp2_t41 = du_dp_t20 * d2u_dp2_t39;
-            let d2u_dp2_t42 = du_dp_t19 * d2u_dp2_t40;
-            let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
-            let d2u_dp2_t44 = d2u_dp2_t41 + d2u_dp2_t43;
-            let d2u_dpdv_t17 = psi_t1 * du_dp_t17;
-            let d2u_dpdv_t18 = u_d_sigma * d2u_dpdv_t17;
-            let d2u_dpdv_t19 = u_d_omega_t16 * du_dp_t18;
-            let d2u_dpdv_t20 = omega_1_excess * d2u_dpdv_t18;
-            let d2u_dpdv_t21 = -2.0 * d2u_dpdv_t20;
-            let d2u_dpdv_t22 = d2u_dpdv_t19 + d2u_dpdv_t21;
-            let d2u_dpdv_t23 = psi_t4 * du_dv_t25;
-            let d2u_dpdv_t24 = du_dp_t20 * d2u_dpdv_t22;
-            let d2u_dpdv_t25 = du_dp_t19 * d2u_dpdv_t23;
-            let d2u_dpdv_t26 = -2.0 * d2u_dpdv_t25;
-            let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
-            let d2u_dv2_t22 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t23 = u_d_omega_t16 * du_dp_t17;
-            let d2u_dv2_t24 = d2u_dv2_t22 - d2u_dv2_t23;
-            let d2u_dv2_t25 = omega_1_excess * d2u_dpdv_t17;
-            let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
-            let d2u_dv2_t27 = d2u_dv2_t23 + d2u_dv2_t26;
-            let d2u_dv2_t28 = d2u_dv2_t24 - d2u_dv2_t27;
-            let d2u_dv2_t29 = du_dv_t24 * d2u_dpdv_t23;
-            let d2u_dv2_t30 = -2.0 * d2u_dv2_t29;
-            let d2u_dv2_t31 = du_dp_t20 * d2u_dv2_t28;
-            let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
-            let d2u_dv2_t33 = -d2u_dv2_t32;
-            (psi_t4, du_dp_t21, du_dv_t26, d2u_dp2_t44, d2u_dpdv_t27, d2u_dv2_t33)
+            let du_dp_t8 = psi_t4 * psi_t4;
+            let du_dv_t11 = u_d_omega_t16 * psi_t1;
+            let du_dp_t9 = psi_t1 * psi_t1;
+            let du_dv_t12 = omega_1_excess * du_dp_t9;
+            let du_dv_t13 = du_dv_t11 - du_dv_t12;
+            let du_dv_t14 = du_dp_t8 * du_dv_t13;
+            let du_dv_t15 = -du_dv_t14;
+            let d2u_dp2_t0 = du_dp_t7 * du_dp_t9;
+            let du_dp_t10 = u_d_sigma * du_dp_t9;
+            let d2u_dp2_t1 = psi_t1 * du_dp_t10;
+            let d2u_dp2_t2 = u_d_sigma * d2u_dp2_t1;
+            let d2u_dp2_t3 = -2.0 * d2u_dp2_t2;
+            let d2u_dp2_t4 = d2u_dp2_t3 - d2u_dp2_t0;
+            let d2u_dp2_t5 = omega_1_excess * d2u_dp2_t4;
+            let d2u_dp2_t6 = du_dp_t8 * d2u_dp2_t5;
+            let du_dp_t11 = omega_1_excess * du_dp_t10;
+            let du_dp_t12 = du_dp_t11 * du_dp_t8;
+            let d2u_dp2_t7 = psi_t4 * du_dp_t12;
+            let d2u_dp2_t8 = du_dp_t11 * d2u_dp2_t7;
+            let d2u_dp2_t9 = 2.0 * d2u_dp2_t8;
+            let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
+            let d2u_dpdv_t0 = u_d_omega_t16 * du_dp_t10;
+            let d2u_dpdv_t1 = psi_t1 * du_dp_t9;
+            let d2u_dpdv_t2 = u_d_sigma * d2u_dpdv_t1;
+            let d2u_dpdv_t3 = omega_1_excess * d2u_dpdv_t2;
+            let d2u_dpdv_t4 = -2.0 * d2u_dpdv_t3;
+            let d2u_dpdv_t5 = d2u_dpdv_t0 + d2u_dpdv_t4;
+            let d2u_dpdv_t6 = du_dp_t8 * d2u_dpdv_t5;
+            let d2u_dpdv_t7 = psi_t4 * du_dv_t14;
+            let d2u_dpdv_t8 = du_dp_t11 * d2u_dpdv_t7;
+            let d2u_dpdv_t9 = -2.0 * d2u_dpdv_t8;
+            let d2u_dpdv_t10 = d2u_dpdv_t6 + d2u_dpdv_t9;
+            let d2u_dv2_t5 = du_dv_t13 * d2u_dpdv_t7;
+            let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
+            let d2u_dv2_t7 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t8 = u_d_omega_t16 * du_dp_t9;
+            let d2u_dv2_t9 = d2u_dv2_t7 - d2u_dv2_t8;
+            let d2u_dv2_t10 = omega_1_excess * d2u_dpdv_t1;
+            let d2u_dv2_t11 = -2.0 * d2u_dv2_t10;
+            let d2u_dv2_t12 = d2u_dv2_t8 + d2u_dv2_t11;
+            let d2u_dv2_t13 = d2u_dv2_t9 - d2u_dv2_t12;
+            let d2u_dv2_t14 = du_dp_t8 * d2u_dv2_t13;
+            let d2u_dv2_t15 = d2u_dv2_t6 + d2u_dv2_t14;
+            let d2u_dv2_t16 = -d2u_dv2_t15;
+            (psi_t4, du_dp_t12, du_dv_t15, d2u_dp2_t10, d2u_dpdv_t10, d2u_dv2_t16)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -2619,58 +2531,146 @@ pub mod bounded_smooth {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t23 = params.k * du_dp_t22;
-        let du_dp_t24 = u_d_sigma * u_t3;
-        let du_dp_t25 = u_sigma * du_dp_t23;
-        let du_dp_t26 = du_dp_t24 + du_dp_t25;
+        let du_dp_t14 = state.v * du_dp_t7;
+        let du_dp_t15 = u_t1 * du_dp_t14;
+        let du_dp_t16 = u_d_sigma * sigma_t3;
+        let du_dp_t17 = u_d_sigma * lyapunov_z;
+        let du_dp_t18 = sigma_t3 * du_dp_t17;
+        let du_dp_t19 = sigma_t3 * sigma_t3;
+        let du_dp_t20 = du_dp_t18 * du_dp_t19;
+        let du_dp_t21 = lyapunov_z * du_dp_t20;
+        let du_dp_t22 = du_dp_t16 - du_dp_t21;
+        let du_dp_t23 = u_d_sigma * u_t3;
+        let du_dp_t24 = params.k * du_dp_t13;
+        let du_dp_t25 = u_sigma * du_dp_t24;
+        let du_dp_t26 = du_dp_t23 + du_dp_t25;
         let du_dp_t27 = u_t1 * du_dp_t26;
-        let du_dp_t28 = du_dp_t15 + du_dp_t27;
-        let du_dp_t29 = du_dp_t28 - du_dp_t16;
+        let du_dp_t28 = du_dp_t22 + du_dp_t27;
+        let du_dp_t29 = du_dp_t28 - du_dp_t15;
         let du_dp = -du_dp_t29;
-        let du_dv_t28 = params.k * du_dv_t27;
+        let du_dv_t17 = u_t1 * u_t1;
+        let du_dv_t18 = du_dv_t17 * du_dv_t10;
+        let du_dv_t19 = u_t0 * du_dv_t18;
+        let du_dv_t20 = u_d_sigma * u_t1;
+        let du_dv_t21 = du_dv_t20 - du_dv_t19;
+        let du_dv_t22 = u_d_omega * sigma_t3;
+        let du_dv_t23 = u_d_omega * lyapunov_z;
+        let du_dv_t24 = sigma_t3 * du_dv_t23;
+        let du_dv_t25 = du_dp_t19 * du_dv_t24;
+        let du_dv_t26 = lyapunov_z * du_dv_t25;
+        let du_dv_t27 = du_dv_t22 - du_dv_t26;
+        let du_dv_t28 = params.k * du_dv_t16;
         let du_dv_t29 = u_sigma * du_dv_t28;
         let du_dv_t30 = u_t1 * du_dv_t29;
         let du_dv_t31 = u_t4 * du_dv_t18;
         let du_dv_t32 = du_dv_t30 - du_dv_t31;
-        let du_dv_t33 = du_dv_t17 + du_dv_t32;
+        let du_dv_t33 = du_dv_t27 + du_dv_t32;
         let du_dv_t34 = du_dv_t33 + du_dv_t21;
         let du_dv = -du_dv_t34;
-        let d2u_dp2_t46 = params.k * d2u_dp2_t45;
-        let d2u_dp2_t47 = u_t3 * du_dp_t7;
-        let d2u_dp2_t48 = u_d_sigma * du_dp_t23;
-        let d2u_dp2_t49 = d2u_dp2_t48 - d2u_dp2_t47;
-        let d2u_dp2_t50 = u_sigma * d2u_dp2_t46;
-        let d2u_dp2_t51 = d2u_dp2_t48 + d2u_dp2_t50;
-        let d2u_dp2_t52 = d2u_dp2_t49 + d2u_dp2_t51;
+        let d2u_dp2_t12 = u_d_sigma * du_dp_t1;
+        let d2u_dp2_t13 = -2.0 * d2u_dp2_t12;
+        let d2u_dp2_t14 = u_d_sigma_t0 * du_dp_t7;
+        let d2u_dp2_t15 = d2u_dp2_t13 - d2u_dp2_t14;
+        let d2u_dp2_t16 = u_d_sigma_t1 * u_d_sigma_t1;
+        let d2u_dp2_t17 = u_sigma_t3 * du_dp_t4;
+        let d2u_dp2_t18 = d2u_dp2_t17 - d2u_dp2_t16;
+        let d2u_dp2_t19 = u_sigma * d2u_dp2_t18;
+        let d2u_dp2_t20 = d2u_dp2_t12 + d2u_dp2_t19;
+        let d2u_dp2_t21 = -2.0 * d2u_dp2_t20;
+        let d2u_dp2_t22 = d2u_dp2_t15 + d2u_dp2_t21;
+        let d2u_dp2_t23 = state.p * d2u_dp2_t22;
+        let d2u_dp2_t24 = du_dp_t4 + d2u_dp2_t23;
+        let d2u_dp2_t25 = du_dp_t4 + d2u_dp2_t24;
+        let d2u_dp2_t26 = du_dp_t4 + d2u_dp2_t25;
+        let d2u_dp2_t27 = state.v * d2u_dp2_t26;
+        let d2u_dp2_t28 = u_t1 * d2u_dp2_t27;
+        let d2u_dp2_t29 = sigma_t3 * du_dp_t7;
+        let d2u_dp2_t30 = u_d_sigma * du_dp_t20;
+        let d2u_dp2_t31 = d2u_dp2_t29 + d2u_dp2_t30;
+        let d2u_dp2_t32 = du_dp_t17 * du_dp_t20;
+        let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
+        let d2u_dp2_t34 = lyapunov_z * du_dp_t7;
+        let d2u_dp2_t35 = d2u_dp2_t33 - d2u_dp2_t34;
+        let d2u_dp2_t36 = sigma_t3 * d2u_dp2_t35;
+        let d2u_dp2_t37 = d2u_dp2_t36 - d2u_dp2_t32;
+        let d2u_dp2_t38 = du_dp_t19 * d2u_dp2_t37;
+        let d2u_dp2_t39 = sigma_t3 * du_dp_t20;
+        let d2u_dp2_t40 = du_dp_t18 * d2u_dp2_t39;
+        let d2u_dp2_t41 = -2.0 * d2u_dp2_t40;
+        let d2u_dp2_t42 = d2u_dp2_t38 + d2u_dp2_t41;
+        let d2u_dp2_t43 = lyapunov_z * d2u_dp2_t42;
+        let d2u_dp2_t44 = d2u_dp2_t30 + d2u_dp2_t43;
+        let d2u_dp2_t45 = d2u_dp2_t31 + d2u_dp2_t44;
+        let d2u_dp2_t46 = u_t3 * du_dp_t7;
+        let d2u_dp2_t47 = u_d_sigma * du_dp_t24;
+        let d2u_dp2_t48 = d2u_dp2_t47 - d2u_dp2_t46;
+        let d2u_dp2_t49 = params.k * d2u_dp2_t11;
+        let d2u_dp2_t50 = u_sigma * d2u_dp2_t49;
+        let d2u_dp2_t51 = d2u_dp2_t47 + d2u_dp2_t50;
+        let d2u_dp2_t52 = d2u_dp2_t48 + d2u_dp2_t51;
         let d2u_dp2_t53 = u_t1 * d2u_dp2_t52;
-        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t32;
-        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t33;
+        let d2u_dp2_t54 = d2u_dp2_t53 - d2u_dp2_t45;
+        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t28;
         let d2u_dp2 = -d2u_dp2_t55;
-        let d2u_dpdv_t29 = params.k * d2u_dpdv_t28;
+        let d2u_dpdv_t12 = du_dp_t14 * du_dv_t18;
+        let d2u_dpdv_t13 = u_t1 * du_dp_t7;
+        let d2u_dpdv_t14 = d2u_dpdv_t13 - d2u_dpdv_t12;
+        let d2u_dpdv_t15 = u_d_sigma * du_dv_t25;
+        let d2u_dpdv_t16 = u_d_omega * du_dp_t20;
+        let d2u_dpdv_t17 = du_dp_t17 * du_dv_t25;
+        let d2u_dpdv_t18 = u_d_sigma * u_d_omega;
+        let d2u_dpdv_t19 = sigma_t3 * d2u_dpdv_t18;
+        let d2u_dpdv_t20 = d2u_dpdv_t19 - d2u_dpdv_t17;
+        let d2u_dpdv_t21 = du_dp_t19 * d2u_dpdv_t20;
+        let d2u_dpdv_t22 = sigma_t3 * du_dv_t25;
+        let d2u_dpdv_t23 = du_dp_t18 * d2u_dpdv_t22;
+        let d2u_dpdv_t24 = -2.0 * d2u_dpdv_t23;
+        let d2u_dpdv_t25 = d2u_dpdv_t21 + d2u_dpdv_t24;
+        let d2u_dpdv_t26 = lyapunov_z * d2u_dpdv_t25;
+        let d2u_dpdv_t27 = d2u_dpdv_t16 + d2u_dpdv_t26;
+        let d2u_dpdv_t28 = d2u_dpdv_t15 + d2u_dpdv_t27;
+        let d2u_dpdv_t29 = du_dp_t26 * du_dv_t18;
         let d2u_dpdv_t30 = u_d_sigma * du_dv_t28;
-        let d2u_dpdv_t31 = u_sigma * d2u_dpdv_t29;
-        let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
-        let d2u_dpdv_t33 = du_dp_t26 * du_dv_t18;
-        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t32;
-        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t33;
-        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t13;
-        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t16;
+        let d2u_dpdv_t31 = params.k * d2u_dpdv_t11;
+        let d2u_dpdv_t32 = u_sigma * d2u_dpdv_t31;
+        let d2u_dpdv_t33 = d2u_dpdv_t30 + d2u_dpdv_t32;
+        let d2u_dpdv_t34 = u_t1 * d2u_dpdv_t33;
+        let d2u_dpdv_t35 = d2u_dpdv_t34 - d2u_dpdv_t29;
+        let d2u_dpdv_t36 = d2u_dpdv_t35 - d2u_dpdv_t28;
+        let d2u_dpdv_t37 = d2u_dpdv_t36 - d2u_dpdv_t14;
         let d2u_dpdv = -d2u_dpdv_t37;
-        let d2u_dv2_t35 = params.k * d2u_dv2_t34;
+        let d2u_dv2_t18 = sigma_t3 * du_dv_t10;
+        let d2u_dv2_t19 = u_d_omega * du_dv_t25;
+        let d2u_dv2_t20 = d2u_dv2_t18 - d2u_dv2_t19;
+        let d2u_dv2_t21 = du_dv_t24 * d2u_dpdv_t22;
+        let d2u_dv2_t22 = -2.0 * d2u_dv2_t21;
+        let d2u_dv2_t23 = du_dv_t23 * du_dv_t25;
+        let d2u_dv2_t24 = lyapunov_z * du_dv_t10;
+        let d2u_dv2_t25 = u_d_omega * u_d_omega;
+        let d2u_dv2_t26 = d2u_dv2_t24 + d2u_dv2_t25;
+        let d2u_dv2_t27 = sigma_t3 * d2u_dv2_t26;
+        let d2u_dv2_t28 = d2u_dv2_t27 - d2u_dv2_t23;
+        let d2u_dv2_t29 = du_dp_t19 * d2u_dv2_t28;
+        let d2u_dv2_t30 = d2u_dv2_t22 + d2u_dv2_t29;
+        let d2u_dv2_t31 = lyapunov_z * d2u_dv2_t30;
+        let d2u_dv2_t32 = d2u_dv2_t19 + d2u_dv2_t31;
+        let d2u_dv2_t33 = d2u_dv2_t20 - d2u_dv2_t32;
+        let d2u_dv2_t34 = du_dv_t29 * du_dv_t18;
+        let d2u_dv2_t35 = params.k * d2u_dv2_t17;
         let d2u_dv2_t36 = u_sigma * d2u_dv2_t35;
-        let d2u_dv2_t37 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t38 = -2.0 * d2u_dv2_t37;
-        let d2u_dv2_t39 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t40 = d2u_dv2_t38 + d2u_dv2_t39;
-        let d2u_dv2_t41 = du_dv_t29 * du_dv_t18;
-        let d2u_dv2_t42 = u_t1 * d2u_dv2_t36;
-        let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t41;
-        let d2u_dv2_t44 = u_t4 * d2u_dv2_t40;
-        let d2u_dv2_t45 = d2u_dv2_t41 + d2u_dv2_t44;
-        let d2u_dv2_t46 = d2u_dv2_t43 - d2u_dv2_t45;
-        let d2u_dv2_t47 = d2u_dv2_t21 + d2u_dv2_t46;
+        let d2u_dv2_t37 = u_t1 * d2u_dv2_t36;
+        let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t34;
+        let d2u_dv2_t39 = u_t1 * du_dv_t18;
+        let d2u_dv2_t40 = du_dv_t10 * d2u_dv2_t39;
+        let d2u_dv2_t41 = -2.0 * d2u_dv2_t40;
+        let d2u_dv2_t42 = du_dv_t17 * d2u_dv2_t4;
+        let d2u_dv2_t43 = d2u_dv2_t41 + d2u_dv2_t42;
+        let d2u_dv2_t44 = u_t4 * d2u_dv2_t43;
+        let d2u_dv2_t45 = d2u_dv2_t34 + d2u_dv2_t44;
+        let d2u_dv2_t46 = d2u_dv2_t38 - d2u_dv2_t45;
+        let d2u_dv2_t47 = d2u_dv2_t33 + d2u_dv2_t46;
         let d2u_dv2_t48 = u_d_sigma * du_dv_t18;
-        let d2u_dv2_t49 = u_t0 * d2u_dv2_t40;
+        let d2u_dv2_t49 = u_t0 * d2u_dv2_t43;
         let d2u_dv2_t50 = d2u_dv2_t48 + d2u_dv2_t49;
         let d2u_dv2_t51 = d2u_dv2_t48 + d2u_dv2_t50;
         let d2u_dv2_t52 = d2u_dv2_t47 - d2u_dv2_t51;
@@ -2681,21 +2681,21 @@ pub mod bounded_smooth {
         let lyapunov = lyapunov_t0 + lyapunov_t1;
         let lie_derivative_formula_t0 = params.k * u_sigma;
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
-        let lie_derivative_formula_t2 = sigma * du_dv_t12;
+        let lie_derivative_formula_t2 = sigma * du_dv_t23;
         let lie_derivative_formula_t3 = lie_derivative_formula_t1
             + lie_derivative_formula_t2;
         let lie_derivative_formula = -lie_derivative_formula_t3;
-        let lie_derivative_t0 = state.p * state.v;
-        let lie_derivative_t1 = u_sigma_t3 * lie_derivative_t0;
-        let lie_derivative_t2 = u_d_sigma_t0 * lie_derivative_t1;
-        let lie_derivative_t3 = state.v * u_sigma_t3;
-        let lie_derivative_t4 = state.p * lie_derivative_t2;
-        let lie_derivative_t5 = lie_derivative_t3 - lie_derivative_t4;
+        let lie_derivative_t0 = state.v * u_sigma_t3;
+        let lie_derivative_t1 = state.p * state.v;
+        let lie_derivative_t2 = u_sigma_t3 * lie_derivative_t1;
+        let lie_derivative_t3 = u_d_sigma_t0 * lie_derivative_t2;
+        let lie_derivative_t4 = state.p * lie_derivative_t3;
+        let lie_derivative_t5 = lie_derivative_t0 - lie_derivative_t4;
         let lie_derivative_t6 = u_d_omega_t16 * u_t7;
         let lie_derivative_t7 = u_t7 + lie_derivative_t6;
         let lie_derivative_t8 = lie_derivative_t5 - lie_derivative_t7;
         let lie_derivative_t9 = lyapunov_z * lie_derivative_t8;
-        let lie_derivative_t10 = params.k * lie_derivative_t1;
+        let lie_derivative_t10 = params.k * lie_derivative_t2;
         let lie_derivative = lie_derivative_t9 + lie_derivative_t10;
         Outputs {
             u,
@@ -2819,16 +2819,8 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t11 = u_t0 * u_t0;
-        let du_dv_t12 = du_dv_t11 * du_dv_t10;
-        let d2u_dv2_t5 = u_t0 * du_dv_t12;
-        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
-        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
         let (
             u_sigma,
             u_d_sigma,
@@ -2859,14 +2851,13 @@ pub mod bounded_c3 {
                 let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = -2.0 * rise_t0;
-                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
-                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
-                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
-                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t4;
                 let du_dp_t1 = rise_t2 * rise_t6;
                 let du_dp_t2 = 3.0 * du_dp_t1;
                 let du_dp_t3 = du_dp_t0 + du_dp_t2;
@@ -2875,7 +2866,8 @@ pub mod bounded_c3 {
                 let du_dp_t6 = 2.0 * rise_t3;
                 let du_dp_t7 = du_dp_t5 + du_dp_t6;
                 let du_dp_t8 = du_dp_t4 + du_dp_t7;
-                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t2;
+                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
+                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t4;
                 let d2u_dp2_t2 = 3.0 * d2u_dp2_t1;
                 let d2u_dp2_t3 = d2u_dp2_t0 + d2u_dp2_t2;
                 let d2u_dp2_t4 = rise_t1 * rise_t6;
@@ -2960,14 +2952,14 @@ pub mod bounded_c3 {
                         let rise_t14 = rise_t10 * rise_t13;
                         let rise_2 = 1.0 - rise_t14;
                         let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = 2.0 * switch_2;
-                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
-                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
+                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
+                        let u_d_sigma_t10 = 2.0 * switch_2;
+                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
+                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t11;
                         let du_dp_t10 = rise_t9 * rise_t13;
                         let du_dp_t11 = -3.0 * du_dp_t10;
                         let du_dp_t12 = du_dp_t9 + du_dp_t11;
@@ -2977,7 +2969,7 @@ pub mod bounded_c3 {
                         let du_dp_t16 = du_dp_t14 + du_dp_t15;
                         let du_dp_t17 = du_dp_t13 + du_dp_t16;
                         let du_dp_t18 = -du_dp_t17;
-                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t9;
+                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t11;
                         let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
                         let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
                         let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
@@ -3064,39 +3056,30 @@ pub mod bounded_c3 {
                 lie_derivative_t37,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t23 = state.v * du_dp_t22;
-        let du_dp_t24 = u_t0 * du_dp_t23;
-        let du_dv_t13 = u_t1 * du_dv_t12;
-        let du_dv_t14 = u_d_sigma * u_t0;
-        let du_dv_t15 = du_dv_t14 - du_dv_t13;
-        let d2u_dp2_t33 = state.v * d2u_dp2_t32;
-        let d2u_dp2_t34 = u_t0 * d2u_dp2_t33;
-        let d2u_dpdv_t0 = du_dp_t23 * du_dv_t12;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t22;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_1_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t47,
-            du_dv_t38,
-            d2u_dp2_t76,
-            d2u_dpdv_t36,
-            d2u_dv2_t51,
+            du_dp_t45,
+            du_dv_t33,
+            d2u_dp2_t74,
+            d2u_dpdv_t33,
+            d2u_dv2_t46,
         ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t5 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t46,
-                du_dv_t37,
-                d2u_dp2_t75,
-                d2u_dpdv_t35,
-                d2u_dv2_t50,
+                du_dp_t44,
+                du_dv_t32,
+                d2u_dp2_t73,
+                d2u_dpdv_t32,
+                d2u_dv2_t45,
             ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
@@ -3108,93 +3091,93 @@ pub mod bounded_c3 {
                 let rise_t22 = rise_t18 * rise_t21;
                 let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let du_dp_t25 = u_d_sigma * rise_t16;
-                let du_dp_t26 = rise_t17 * du_dp_t25;
+                let du_dp_t23 = u_d_sigma * rise_t16;
+                let du_dp_t24 = rise_t17 * du_dp_t23;
+                let du_dp_t25 = rise_t21 * du_dp_t24;
+                let du_dp_t26 = 4.0 * du_dp_t25;
                 let du_dp_t27 = u_d_sigma * rise_t15;
                 let du_dp_t28 = -2.0 * du_dp_t27;
                 let du_dp_t29 = du_dp_t28 - u_d_sigma;
-                let du_dp_t30 = rise_t21 * du_dp_t26;
-                let du_dp_t31 = 4.0 * du_dp_t30;
-                let du_dp_t32 = rise_t18 * du_dp_t29;
-                let du_dp_t33 = du_dp_t31 + du_dp_t32;
-                let du_dv_t16 = u_d_omega * rise_t16;
-                let du_dv_t17 = rise_t17 * du_dv_t16;
-                let du_dv_t18 = u_d_omega * rise_t15;
-                let du_dv_t19 = -2.0 * du_dv_t18;
-                let du_dv_t20 = du_dv_t19 - u_d_omega;
-                let du_dv_t21 = rise_t21 * du_dv_t17;
-                let du_dv_t22 = 4.0 * du_dv_t21;
-                let du_dv_t23 = rise_t18 * du_dv_t20;
-                let du_dv_t24 = du_dv_t22 + du_dv_t23;
-                let d2u_dp2_t36 = rise_t16 * du_dp_t22;
-                let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
-                let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
-                let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
-                let d2u_dp2_t40 = rise_t17 * d2u_dp2_t37;
-                let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t15 * du_dp_t22;
-                let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
-                let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
-                let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
-                let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
-                let d2u_dp2_t47 = rise_t21 * d2u_dp2_t41;
-                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
-                let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
-                let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
-                let d2u_dp2_t51 = rise_t18 * d2u_dp2_t45;
-                let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
-                let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
-                let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
-                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t17 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
-                let d2u_dpdv_t9 = rise_t21 * d2u_dpdv_t7;
-                let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
-                let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
-                let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
-                let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
-                let d2u_dpdv_t14 = rise_t18 * d2u_dpdv_t3;
-                let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
-                let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
-                let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
-                let d2u_dv2_t11 = rise_t16 * du_dv_t10;
-                let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
-                let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
-                let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
-                let d2u_dv2_t15 = rise_t17 * d2u_dv2_t12;
-                let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
+                let du_dp_t30 = rise_t18 * du_dp_t29;
+                let du_dp_t31 = du_dp_t26 + du_dp_t30;
+                let du_dv_t11 = u_d_omega * rise_t16;
+                let du_dv_t12 = rise_t17 * du_dv_t11;
+                let du_dv_t13 = rise_t21 * du_dv_t12;
+                let du_dv_t14 = 4.0 * du_dv_t13;
+                let du_dv_t15 = u_d_omega * rise_t15;
+                let du_dv_t16 = -2.0 * du_dv_t15;
+                let du_dv_t17 = du_dv_t16 - u_d_omega;
+                let du_dv_t18 = rise_t18 * du_dv_t17;
+                let du_dv_t19 = du_dv_t14 + du_dv_t18;
+                let d2u_dp2_t34 = du_dp_t24 * du_dp_t29;
+                let d2u_dp2_t35 = du_dp_t23 * du_dp_t23;
+                let d2u_dp2_t36 = 2.0 * d2u_dp2_t35;
+                let d2u_dp2_t37 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t38 = d2u_dp2_t37 + d2u_dp2_t33;
+                let d2u_dp2_t39 = rise_t17 * d2u_dp2_t38;
+                let d2u_dp2_t40 = d2u_dp2_t36 + d2u_dp2_t39;
+                let d2u_dp2_t41 = rise_t21 * d2u_dp2_t40;
+                let d2u_dp2_t42 = d2u_dp2_t34 + d2u_dp2_t41;
+                let d2u_dp2_t43 = 4.0 * d2u_dp2_t42;
+                let d2u_dp2_t44 = 4.0 * d2u_dp2_t34;
+                let d2u_dp2_t45 = rise_t15 * du_dp_t22;
+                let d2u_dp2_t46 = d2u_dp2_t45 - d2u_dp2_t33;
+                let d2u_dp2_t47 = -2.0 * d2u_dp2_t46;
+                let d2u_dp2_t48 = d2u_dp2_t47 - du_dp_t22;
+                let d2u_dp2_t49 = rise_t18 * d2u_dp2_t48;
+                let d2u_dp2_t50 = d2u_dp2_t44 + d2u_dp2_t49;
+                let d2u_dp2_t51 = d2u_dp2_t43 + d2u_dp2_t50;
+                let d2u_dpdv_t1 = du_dp_t24 * du_dv_t17;
+                let d2u_dpdv_t2 = du_dp_t23 * du_dv_t11;
+                let d2u_dpdv_t3 = 2.0 * d2u_dpdv_t2;
+                let d2u_dpdv_t4 = rise_t17 * d2u_dpdv_t0;
+                let d2u_dpdv_t5 = d2u_dpdv_t3 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t21 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = d2u_dpdv_t1 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = 4.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = du_dp_t29 * du_dv_t12;
+                let d2u_dpdv_t10 = 4.0 * d2u_dpdv_t9;
+                let d2u_dpdv_t11 = rise_t18 * d2u_dpdv_t0;
+                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
+                let d2u_dpdv_t13 = d2u_dpdv_t10 + d2u_dpdv_t12;
+                let d2u_dpdv_t14 = d2u_dpdv_t8 + d2u_dpdv_t13;
+                let d2u_dv2_t6 = du_dv_t12 * du_dv_t17;
+                let d2u_dv2_t7 = du_dv_t11 * du_dv_t11;
+                let d2u_dv2_t8 = 2.0 * d2u_dv2_t7;
+                let d2u_dv2_t9 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t10 = d2u_dv2_t9 + d2u_dv2_t5;
+                let d2u_dv2_t11 = rise_t17 * d2u_dv2_t10;
+                let d2u_dv2_t12 = d2u_dv2_t8 + d2u_dv2_t11;
+                let d2u_dv2_t13 = rise_t21 * d2u_dv2_t12;
+                let d2u_dv2_t14 = d2u_dv2_t6 + d2u_dv2_t13;
+                let d2u_dv2_t15 = 4.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = 4.0 * d2u_dv2_t6;
                 let d2u_dv2_t17 = rise_t15 * du_dv_t10;
-                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t5;
                 let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
                 let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
-                let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
-                let d2u_dv2_t22 = rise_t21 * d2u_dv2_t16;
-                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
-                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
-                let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
-                let d2u_dv2_t26 = rise_t18 * d2u_dv2_t20;
-                let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
-                let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
-                (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
+                let d2u_dv2_t21 = rise_t18 * d2u_dv2_t20;
+                let d2u_dv2_t22 = d2u_dv2_t16 + d2u_dv2_t21;
+                let d2u_dv2_t23 = d2u_dv2_t15 + d2u_dv2_t22;
+                (sigma_t0, du_dp_t31, du_dv_t19, d2u_dp2_t51, d2u_dpdv_t14, d2u_dv2_t23)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t45,
-                    du_dv_t36,
-                    d2u_dp2_t74,
-                    d2u_dpdv_t34,
-                    d2u_dv2_t49,
+                    du_dp_t43,
+                    du_dv_t31,
+                    d2u_dp2_t72,
+                    d2u_dpdv_t31,
+                    d2u_dv2_t44,
                 ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t44,
-                        du_dv_t35,
-                        d2u_dp2_t73,
-                        d2u_dpdv_t33,
-                        d2u_dv2_t48,
+                        du_dp_t42,
+                        du_dv_t30,
+                        d2u_dp2_t71,
+                        d2u_dpdv_t30,
+                        d2u_dv2_t43,
                     ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_10 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_10;
@@ -3205,110 +3188,110 @@ pub mod bounded_c3 {
                         let rise_t28 = 0.5 + rise_t27;
                         let rise_t29 = rise_t25 * rise_t28;
                         let rise_4 = 1.0 - rise_t29;
-                        let du_dp_t34 = u_d_sigma * rise_t23;
-                        let du_dp_t35 = rise_t24 * du_dp_t34;
+                        let du_dp_t32 = u_d_sigma * rise_t23;
+                        let du_dp_t33 = rise_t24 * du_dp_t32;
+                        let du_dp_t34 = rise_t28 * du_dp_t33;
+                        let du_dp_t35 = -4.0 * du_dp_t34;
                         let du_dp_t36 = u_d_sigma * switch_10;
                         let du_dp_t37 = 2.0 * du_dp_t36;
                         let du_dp_t38 = u_d_sigma + du_dp_t37;
-                        let du_dp_t39 = rise_t28 * du_dp_t35;
-                        let du_dp_t40 = -4.0 * du_dp_t39;
-                        let du_dp_t41 = rise_t25 * du_dp_t38;
-                        let du_dp_t42 = du_dp_t40 + du_dp_t41;
-                        let du_dp_t43 = -du_dp_t42;
-                        let du_dv_t25 = u_d_omega * rise_t23;
-                        let du_dv_t26 = rise_t24 * du_dv_t25;
-                        let du_dv_t27 = u_d_omega * switch_10;
-                        let du_dv_t28 = 2.0 * du_dv_t27;
-                        let du_dv_t29 = u_d_omega + du_dv_t28;
-                        let du_dv_t30 = rise_t28 * du_dv_t26;
-                        let du_dv_t31 = -4.0 * du_dv_t30;
-                        let du_dv_t32 = rise_t25 * du_dv_t29;
-                        let du_dv_t33 = du_dv_t31 + du_dv_t32;
-                        let du_dv_t34 = -du_dv_t33;
-                        let d2u_dp2_t54 = rise_t23 * du_dp_t22;
-                        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
-                        let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
-                        let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
-                        let d2u_dp2_t58 = rise_t24 * d2u_dp2_t55;
-                        let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
-                        let d2u_dp2_t60 = switch_10 * du_dp_t22;
-                        let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
-                        let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
-                        let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
-                        let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
-                        let d2u_dp2_t65 = rise_t28 * d2u_dp2_t59;
-                        let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
-                        let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
-                        let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
-                        let d2u_dp2_t69 = rise_t25 * d2u_dp2_t63;
-                        let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
-                        let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
-                        let d2u_dp2_t72 = -d2u_dp2_t71;
-                        let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
-                        let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
-                        let d2u_dpdv_t20 = rise_t24 * d2u_dpdv_t3;
-                        let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
-                        let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
-                        let d2u_dpdv_t23 = rise_t28 * d2u_dpdv_t21;
-                        let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
-                        let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
-                        let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
-                        let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
-                        let d2u_dpdv_t28 = rise_t25 * d2u_dpdv_t3;
-                        let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
-                        let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
-                        let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
-                        let d2u_dpdv_t32 = -d2u_dpdv_t31;
-                        let d2u_dv2_t29 = rise_t23 * du_dv_t10;
-                        let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
-                        let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
-                        let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = rise_t24 * d2u_dv2_t30;
-                        let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
+                        let du_dp_t39 = rise_t25 * du_dp_t38;
+                        let du_dp_t40 = du_dp_t35 + du_dp_t39;
+                        let du_dp_t41 = -du_dp_t40;
+                        let du_dv_t20 = u_d_omega * rise_t23;
+                        let du_dv_t21 = rise_t24 * du_dv_t20;
+                        let du_dv_t22 = rise_t28 * du_dv_t21;
+                        let du_dv_t23 = -4.0 * du_dv_t22;
+                        let du_dv_t24 = u_d_omega * switch_10;
+                        let du_dv_t25 = 2.0 * du_dv_t24;
+                        let du_dv_t26 = u_d_omega + du_dv_t25;
+                        let du_dv_t27 = rise_t25 * du_dv_t26;
+                        let du_dv_t28 = du_dv_t23 + du_dv_t27;
+                        let du_dv_t29 = -du_dv_t28;
+                        let d2u_dp2_t52 = du_dp_t33 * du_dp_t38;
+                        let d2u_dp2_t53 = du_dp_t32 * du_dp_t32;
+                        let d2u_dp2_t54 = -2.0 * d2u_dp2_t53;
+                        let d2u_dp2_t55 = rise_t23 * du_dp_t22;
+                        let d2u_dp2_t56 = d2u_dp2_t55 - d2u_dp2_t33;
+                        let d2u_dp2_t57 = rise_t24 * d2u_dp2_t56;
+                        let d2u_dp2_t58 = d2u_dp2_t54 + d2u_dp2_t57;
+                        let d2u_dp2_t59 = rise_t28 * d2u_dp2_t58;
+                        let d2u_dp2_t60 = d2u_dp2_t52 + d2u_dp2_t59;
+                        let d2u_dp2_t61 = -4.0 * d2u_dp2_t60;
+                        let d2u_dp2_t62 = -4.0 * d2u_dp2_t52;
+                        let d2u_dp2_t63 = switch_10 * du_dp_t22;
+                        let d2u_dp2_t64 = d2u_dp2_t33 + d2u_dp2_t63;
+                        let d2u_dp2_t65 = 2.0 * d2u_dp2_t64;
+                        let d2u_dp2_t66 = du_dp_t22 + d2u_dp2_t65;
+                        let d2u_dp2_t67 = rise_t25 * d2u_dp2_t66;
+                        let d2u_dp2_t68 = d2u_dp2_t62 + d2u_dp2_t67;
+                        let d2u_dp2_t69 = d2u_dp2_t61 + d2u_dp2_t68;
+                        let d2u_dp2_t70 = -d2u_dp2_t69;
+                        let d2u_dpdv_t15 = du_dp_t33 * du_dv_t26;
+                        let d2u_dpdv_t16 = du_dp_t32 * du_dv_t20;
+                        let d2u_dpdv_t17 = -2.0 * d2u_dpdv_t16;
+                        let d2u_dpdv_t18 = rise_t24 * d2u_dpdv_t0;
+                        let d2u_dpdv_t19 = d2u_dpdv_t17 - d2u_dpdv_t18;
+                        let d2u_dpdv_t20 = rise_t28 * d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = d2u_dpdv_t15 + d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = -4.0 * d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = du_dp_t38 * du_dv_t21;
+                        let d2u_dpdv_t24 = -4.0 * d2u_dpdv_t23;
+                        let d2u_dpdv_t25 = rise_t25 * d2u_dpdv_t0;
+                        let d2u_dpdv_t26 = 2.0 * d2u_dpdv_t25;
+                        let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
+                        let d2u_dpdv_t28 = d2u_dpdv_t22 + d2u_dpdv_t27;
+                        let d2u_dpdv_t29 = -d2u_dpdv_t28;
+                        let d2u_dv2_t24 = du_dv_t21 * du_dv_t26;
+                        let d2u_dv2_t25 = du_dv_t20 * du_dv_t20;
+                        let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
+                        let d2u_dv2_t27 = rise_t23 * du_dv_t10;
+                        let d2u_dv2_t28 = d2u_dv2_t27 - d2u_dv2_t5;
+                        let d2u_dv2_t29 = rise_t24 * d2u_dv2_t28;
+                        let d2u_dv2_t30 = d2u_dv2_t26 + d2u_dv2_t29;
+                        let d2u_dv2_t31 = rise_t28 * d2u_dv2_t30;
+                        let d2u_dv2_t32 = d2u_dv2_t24 + d2u_dv2_t31;
+                        let d2u_dv2_t33 = -4.0 * d2u_dv2_t32;
+                        let d2u_dv2_t34 = -4.0 * d2u_dv2_t24;
                         let d2u_dv2_t35 = switch_10 * du_dv_t10;
-                        let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
+                        let d2u_dv2_t36 = d2u_dv2_t5 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
-                        let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
-                        let d2u_dv2_t40 = rise_t28 * d2u_dv2_t34;
-                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                        let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
-                        let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
-                        let d2u_dv2_t44 = rise_t25 * d2u_dv2_t38;
-                        let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
-                        let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
-                        let d2u_dv2_t47 = -d2u_dv2_t46;
+                        let d2u_dv2_t39 = rise_t25 * d2u_dv2_t38;
+                        let d2u_dv2_t40 = d2u_dv2_t34 + d2u_dv2_t39;
+                        let d2u_dv2_t41 = d2u_dv2_t33 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = -d2u_dv2_t41;
                         (
                             rise_4,
-                            du_dp_t43,
-                            du_dv_t34,
-                            d2u_dp2_t72,
-                            d2u_dpdv_t32,
-                            d2u_dv2_t47,
+                            du_dp_t41,
+                            du_dv_t29,
+                            d2u_dp2_t70,
+                            d2u_dpdv_t29,
+                            d2u_dv2_t42,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t44,
-                        du_dv_t35,
-                        d2u_dp2_t73,
-                        d2u_dpdv_t33,
-                        d2u_dv2_t48,
+                        du_dp_t42,
+                        du_dv_t30,
+                        d2u_dp2_t71,
+                        d2u_dpdv_t30,
+                        d2u_dv2_t43,
                     )
                 };
-                (sigma_t2, du_dp_t45, du_dv_t36, d2u_dp2_t74, d2u_dpdv_t34, d2u_dv2_t49)
+                (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44)
             };
-            (sigma_t3, du_dp_t46, du_dv_t37, d2u_dp2_t75, d2u_dpdv_t35, d2u_dv2_t50)
+            (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45)
         };
         let (
             psi,
-            du_dp_t53,
-            du_dv_t44,
-            d2u_dp2_t88,
-            d2u_dpdv_t48,
-            d2u_dv2_t64,
+            du_dp_t51,
+            du_dv_t39,
+            d2u_dp2_t86,
+            d2u_dpdv_t45,
+            d2u_dv2_t59,
         ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -3317,51 +3300,51 @@ pub mod bounded_c3 {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t48 = psi_t1 * psi_t1;
-            let du_dp_t49 = u_d_sigma * du_dp_t48;
-            let du_dp_t50 = omega_1_excess * du_dp_t49;
-            let du_dp_t51 = psi_t4 * psi_t4;
-            let du_dp_t52 = du_dp_t50 * du_dp_t51;
-            let du_dv_t39 = u_d_omega_t16 * psi_t1;
-            let du_dv_t40 = omega_1_excess * du_dp_t48;
-            let du_dv_t41 = du_dv_t39 - du_dv_t40;
-            let du_dv_t42 = du_dp_t51 * du_dv_t41;
-            let du_dv_t43 = -du_dv_t42;
-            let d2u_dp2_t77 = psi_t1 * du_dp_t49;
-            let d2u_dp2_t78 = du_dp_t22 * du_dp_t48;
-            let d2u_dp2_t79 = u_d_sigma * d2u_dp2_t77;
-            let d2u_dp2_t80 = -2.0 * d2u_dp2_t79;
-            let d2u_dp2_t81 = d2u_dp2_t78 + d2u_dp2_t80;
-            let d2u_dp2_t82 = omega_1_excess * d2u_dp2_t81;
-            let d2u_dp2_t83 = psi_t4 * du_dp_t52;
-            let d2u_dp2_t84 = du_dp_t51 * d2u_dp2_t82;
-            let d2u_dp2_t85 = du_dp_t50 * d2u_dp2_t83;
-            let d2u_dp2_t86 = 2.0 * d2u_dp2_t85;
-            let d2u_dp2_t87 = d2u_dp2_t84 + d2u_dp2_t86;
-            let d2u_dpdv_t37 = psi_t1 * du_dp_t48;
-            let d2u_dpdv_t38 = u_d_sigma * d2u_dpdv_t37;
-            let d2u_dpdv_t39 = u_d_omega_t16 * du_dp_t49;
-            let d2u_dpdv_t40 = omega_1_excess * d2u_dpdv_t38;
-            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
-            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
-            let d2u_dpdv_t43 = psi_t4 * du_dv_t42;
-            let d2u_dpdv_t44 = du_dp_t51 * d2u_dpdv_t42;
-            let d2u_dpdv_t45 = du_dp_t50 * d2u_dpdv_t43;
-            let d2u_dpdv_t46 = -2.0 * d2u_dpdv_t45;
-            let d2u_dpdv_t47 = d2u_dpdv_t44 + d2u_dpdv_t46;
-            let d2u_dv2_t52 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t53 = u_d_omega_t16 * du_dp_t48;
-            let d2u_dv2_t54 = d2u_dv2_t52 - d2u_dv2_t53;
-            let d2u_dv2_t55 = omega_1_excess * d2u_dpdv_t37;
-            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
-            let d2u_dv2_t57 = d2u_dv2_t53 + d2u_dv2_t56;
-            let d2u_dv2_t58 = d2u_dv2_t54 - d2u_dv2_t57;
-            let d2u_dv2_t59 = du_dv_t41 * d2u_dpdv_t43;
-            let d2u_dv2_t60 = -2.0 * d2u_dv2_t59;
-            let d2u_dv2_t61 = du_dp_t51 * d2u_dv2_t58;
-            let d2u_dv2_t62 = d2u_dv2_t60 + d2u_dv2_t61;
-            let d2u_dv2_t63 = -d2u_dv2_t62;
-            (psi_t4, du_dp_t52, du_dv_t43, d2u_dp2_t87, d2u_dpdv_t47, d2u_dv2_t63)
+            let du_dp_t46 = psi_t4 * psi_t4;
+            let du_dv_t34 = u_d_omega_t16 * psi_t1;
+            let du_dp_t47 = psi_t1 * psi_t1;
+            let du_dv_t35 = omega_1_excess * du_dp_t47;
+            let du_dv_t36 = du_dv_t34 - du_dv_t35;
+            let du_dv_t37 = du_dp_t46 * du_dv_t36;
+            let du_dv_t38 = -du_dv_t37;
+            let d2u_dp2_t75 = du_dp_t22 * du_dp_t47;
+            let du_dp_t48 = u_d_sigma * du_dp_t47;
+            let d2u_dp2_t76 = psi_t1 * du_dp_t48;
+            let d2u_dp2_t77 = u_d_sigma * d2u_dp2_t76;
+            let d2u_dp2_t78 = -2.0 * d2u_dp2_t77;
+            let d2u_dp2_t79 = d2u_dp2_t75 + d2u_dp2_t78;
+            let d2u_dp2_t80 = omega_1_excess * d2u_dp2_t79;
+            let d2u_dp2_t81 = du_dp_t46 * d2u_dp2_t80;
+            let du_dp_t49 = omega_1_excess * du_dp_t48;
+            let du_dp_t50 = du_dp_t49 * du_dp_t46;
+            let d2u_dp2_t82 = psi_t4 * du_dp_t50;
+            let d2u_dp2_t83 = du_dp_t49 * d2u_dp2_t82;
+            let d2u_dp2_t84 = 2.0 * d2u_dp2_t83;
+            let d2u_dp2_t85 = d2u_dp2_t81 + d2u_dp2_t84;
+            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t48;
+            let d2u_dpdv_t35 = psi_t1 * du_dp_t47;
+            let d2u_dpdv_t36 = u_d_sigma * d2u_dpdv_t35;
+            let d2u_dpdv_t37 = omega_1_excess * d2u_dpdv_t36;
+            let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = d2u_dpdv_t34 + d2u_dpdv_t38;
+            let d2u_dpdv_t40 = du_dp_t46 * d2u_dpdv_t39;
+            let d2u_dpdv_t41 = psi_t4 * du_dv_t37;
+            let d2u_dpdv_t42 = du_dp_t49 * d2u_dpdv_t41;
+            let d2u_dpdv_t43 = -2.0 * d2u_dpdv_t42;
+            let d2u_dpdv_t44 = d2u_dpdv_t40 + d2u_dpdv_t43;
+            let d2u_dv2_t47 = du_dv_t36 * d2u_dpdv_t41;
+            let d2u_dv2_t48 = -2.0 * d2u_dv2_t47;
+            let d2u_dv2_t49 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t50 = u_d_omega_t16 * du_dp_t47;
+            let d2u_dv2_t51 = d2u_dv2_t49 - d2u_dv2_t50;
+            let d2u_dv2_t52 = omega_1_excess * d2u_dpdv_t35;
+            let d2u_dv2_t53 = -2.0 * d2u_dv2_t52;
+            let d2u_dv2_t54 = d2u_dv2_t50 + d2u_dv2_t53;
+            let d2u_dv2_t55 = d2u_dv2_t51 - d2u_dv2_t54;
+            let d2u_dv2_t56 = du_dp_t46 * d2u_dv2_t55;
+            let d2u_dv2_t57 = d2u_dv2_t48 + d2u_dv2_t56;
+            let d2u_dv2_t58 = -d2u_dv2_t57;
+            (psi_t4, du_dp_t50, du_dv_t38, d2u_dp2_t85, d2u_dpdv_t44, d2u_dv2_t58)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -3369,54 +3352,71 @@ pub mod bounded_c3 {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t54 = params.k * du_dp_t53;
-        let du_dp_t55 = u_d_sigma * u_t3;
-        let du_dp_t56 = u_sigma * du_dp_t54;
-        let du_dp_t57 = du_dp_t55 + du_dp_t56;
+        let du_dp_t52 = state.v * du_dp_t22;
+        let du_dp_t53 = u_t0 * du_dp_t52;
+        let du_dp_t54 = u_d_sigma * u_t3;
+        let du_dp_t55 = params.k * du_dp_t51;
+        let du_dp_t56 = u_sigma * du_dp_t55;
+        let du_dp_t57 = du_dp_t54 + du_dp_t56;
         let du_dp_t58 = u_t0 * du_dp_t57;
-        let du_dp_t59 = du_dp_t47 + du_dp_t58;
-        let du_dp_t60 = du_dp_t59 + du_dp_t24;
+        let du_dp_t59 = du_dp_t45 + du_dp_t58;
+        let du_dp_t60 = du_dp_t59 + du_dp_t53;
         let du_dp = -du_dp_t60;
-        let du_dv_t45 = params.k * du_dv_t44;
+        let du_dv_t40 = u_t0 * u_t0;
+        let du_dv_t41 = du_dv_t40 * du_dv_t10;
+        let du_dv_t42 = u_t1 * du_dv_t41;
+        let du_dv_t43 = u_d_sigma * u_t0;
+        let du_dv_t44 = du_dv_t43 - du_dv_t42;
+        let du_dv_t45 = params.k * du_dv_t39;
         let du_dv_t46 = u_sigma * du_dv_t45;
         let du_dv_t47 = u_t0 * du_dv_t46;
-        let du_dv_t48 = u_t4 * du_dv_t12;
+        let du_dv_t48 = u_t4 * du_dv_t41;
         let du_dv_t49 = du_dv_t47 - du_dv_t48;
-        let du_dv_t50 = du_dv_t38 + du_dv_t49;
-        let du_dv_t51 = du_dv_t50 + du_dv_t15;
+        let du_dv_t50 = du_dv_t33 + du_dv_t49;
+        let du_dv_t51 = du_dv_t50 + du_dv_t44;
         let du_dv = -du_dv_t51;
-        let d2u_dp2_t89 = params.k * d2u_dp2_t88;
-        let d2u_dp2_t90 = u_t3 * du_dp_t22;
-        let d2u_dp2_t91 = u_d_sigma * du_dp_t54;
-        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
-        let d2u_dp2_t93 = u_sigma * d2u_dp2_t89;
-        let d2u_dp2_t94 = d2u_dp2_t91 + d2u_dp2_t93;
-        let d2u_dp2_t95 = d2u_dp2_t92 + d2u_dp2_t94;
+        let d2u_dp2_t87 = state.v * d2u_dp2_t32;
+        let d2u_dp2_t88 = u_t0 * d2u_dp2_t87;
+        let d2u_dp2_t89 = u_t3 * du_dp_t22;
+        let d2u_dp2_t90 = u_d_sigma * du_dp_t55;
+        let d2u_dp2_t91 = d2u_dp2_t89 + d2u_dp2_t90;
+        let d2u_dp2_t92 = params.k * d2u_dp2_t86;
+        let d2u_dp2_t93 = u_sigma * d2u_dp2_t92;
+        let d2u_dp2_t94 = d2u_dp2_t90 + d2u_dp2_t93;
+        let d2u_dp2_t95 = d2u_dp2_t91 + d2u_dp2_t94;
         let d2u_dp2_t96 = u_t0 * d2u_dp2_t95;
-        let d2u_dp2_t97 = d2u_dp2_t76 + d2u_dp2_t96;
-        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t34;
+        let d2u_dp2_t97 = d2u_dp2_t74 + d2u_dp2_t96;
+        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t88;
         let d2u_dp2 = -d2u_dp2_t98;
-        let d2u_dpdv_t49 = params.k * d2u_dpdv_t48;
+        let d2u_dpdv_t46 = du_dp_t52 * du_dv_t41;
+        let d2u_dpdv_t47 = u_t0 * du_dp_t22;
+        let d2u_dpdv_t48 = d2u_dpdv_t47 - d2u_dpdv_t46;
+        let d2u_dpdv_t49 = du_dp_t57 * du_dv_t41;
         let d2u_dpdv_t50 = u_d_sigma * du_dv_t45;
-        let d2u_dpdv_t51 = u_sigma * d2u_dpdv_t49;
-        let d2u_dpdv_t52 = d2u_dpdv_t50 + d2u_dpdv_t51;
-        let d2u_dpdv_t53 = du_dp_t57 * du_dv_t12;
-        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t52;
-        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t53;
-        let d2u_dpdv_t56 = d2u_dpdv_t36 + d2u_dpdv_t55;
-        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t2;
+        let d2u_dpdv_t51 = params.k * d2u_dpdv_t45;
+        let d2u_dpdv_t52 = u_sigma * d2u_dpdv_t51;
+        let d2u_dpdv_t53 = d2u_dpdv_t50 + d2u_dpdv_t52;
+        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t53;
+        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t49;
+        let d2u_dpdv_t56 = d2u_dpdv_t33 + d2u_dpdv_t55;
+        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t48;
         let d2u_dpdv = -d2u_dpdv_t57;
-        let d2u_dv2_t65 = params.k * d2u_dv2_t64;
-        let d2u_dv2_t66 = u_sigma * d2u_dv2_t65;
-        let d2u_dv2_t67 = du_dv_t46 * du_dv_t12;
-        let d2u_dv2_t68 = u_t0 * d2u_dv2_t66;
-        let d2u_dv2_t69 = d2u_dv2_t68 - d2u_dv2_t67;
-        let d2u_dv2_t70 = u_t4 * d2u_dv2_t9;
-        let d2u_dv2_t71 = d2u_dv2_t67 + d2u_dv2_t70;
-        let d2u_dv2_t72 = d2u_dv2_t69 - d2u_dv2_t71;
-        let d2u_dv2_t73 = d2u_dv2_t51 + d2u_dv2_t72;
-        let d2u_dv2_t74 = u_d_sigma * du_dv_t12;
-        let d2u_dv2_t75 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t60 = du_dv_t46 * du_dv_t41;
+        let d2u_dv2_t61 = params.k * d2u_dv2_t59;
+        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
+        let d2u_dv2_t63 = u_t0 * d2u_dv2_t62;
+        let d2u_dv2_t64 = d2u_dv2_t63 - d2u_dv2_t60;
+        let d2u_dv2_t65 = u_t0 * du_dv_t41;
+        let d2u_dv2_t66 = du_dv_t10 * d2u_dv2_t65;
+        let d2u_dv2_t67 = -2.0 * d2u_dv2_t66;
+        let d2u_dv2_t68 = du_dv_t40 * d2u_dv2_t4;
+        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_t4 * d2u_dv2_t69;
+        let d2u_dv2_t71 = d2u_dv2_t60 + d2u_dv2_t70;
+        let d2u_dv2_t72 = d2u_dv2_t64 - d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t46 + d2u_dv2_t72;
+        let d2u_dv2_t74 = u_d_sigma * du_dv_t41;
+        let d2u_dv2_t75 = u_t1 * d2u_dv2_t69;
         let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
         let d2u_dv2_t77 = d2u_dv2_t74 + d2u_dv2_t76;
         let d2u_dv2_t78 = d2u_dv2_t73 - d2u_dv2_t77;
@@ -3432,13 +3432,13 @@ pub mod bounded_c3 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t39 = u_d_omega_t16 * u_t7;
-        let lie_derivative_t40 = u_t7 + lie_derivative_t39;
-        let lie_derivative_t41 = u_t1 - lie_derivative_t40;
-        let lie_derivative_t42 = state.v * lie_derivative_t38;
-        let lie_derivative_t43 = params.k * lie_derivative_t42;
-        let lie_derivative_t44 = lyapunov_z * lie_derivative_t41;
-        let lie_derivative = lie_derivative_t43 + lie_derivative_t44;
+        let lie_derivative_t39 = state.v * lie_derivative_t38;
+        let lie_derivative_t40 = params.k * lie_derivative_t39;
+        let lie_derivative_t41 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t42 = u_t7 + lie_derivative_t41;
+        let lie_derivative_t43 = u_t1 - lie_derivative_t42;
+        let lie_derivative_t44 = lyapunov_z * lie_derivative_t43;
+        let lie_derivative = lie_derivative_t40 + lie_derivative_t44;
         Outputs {
             u,
             du_dp,
@@ -3536,16 +3536,8 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3)
         };
-        let u_omega = state.v + omega_1_excess;
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t11 = u_t0 * u_t0;
-        let du_dv_t12 = du_dv_t11 * du_dv_t10;
-        let d2u_dv2_t5 = u_t0 * du_dv_t12;
-        let d2u_dv2_t6 = du_dv_t10 * d2u_dv2_t5;
-        let d2u_dv2_t7 = -2.0 * d2u_dv2_t6;
-        let d2u_dv2_t8 = du_dv_t11 * d2u_dv2_t4;
-        let d2u_dv2_t9 = d2u_dv2_t7 + d2u_dv2_t8;
         let (
             u_sigma,
             u_d_sigma,
@@ -3576,14 +3568,13 @@ pub mod bounded_c3 {
                 let rise = 1.0 - rise_t7;
                 let u_sigma_t0 = -rise;
                 let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = -2.0 * rise_t0;
-                let u_d_sigma_t2 = u_d_sigma_t1 - 1.0;
-                let u_d_sigma_t3 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t2;
-                let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
-                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t2;
+                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let du_dp_t0 = u_d_sigma_t0 * u_d_sigma_t4;
                 let du_dp_t1 = rise_t2 * rise_t6;
                 let du_dp_t2 = 3.0 * du_dp_t1;
                 let du_dp_t3 = du_dp_t0 + du_dp_t2;
@@ -3592,7 +3583,8 @@ pub mod bounded_c3 {
                 let du_dp_t6 = 2.0 * rise_t3;
                 let du_dp_t7 = du_dp_t5 + du_dp_t6;
                 let du_dp_t8 = du_dp_t4 + du_dp_t7;
-                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t2;
+                let d2u_dp2_t0 = 2.0 * u_d_sigma_t0;
+                let d2u_dp2_t1 = rise_t2 * u_d_sigma_t4;
                 let d2u_dp2_t2 = 3.0 * d2u_dp2_t1;
                 let d2u_dp2_t3 = d2u_dp2_t0 + d2u_dp2_t2;
                 let d2u_dp2_t4 = rise_t1 * rise_t6;
@@ -3677,14 +3669,14 @@ pub mod bounded_c3 {
                         let rise_t14 = rise_t10 * rise_t13;
                         let rise_2 = 1.0 - rise_t14;
                         let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = 2.0 * switch_2;
-                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
-                        let u_d_sigma_t10 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t9;
-                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
+                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
+                        let u_d_sigma_t10 = 2.0 * switch_2;
+                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
+                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
                         let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let du_dp_t9 = u_d_sigma_t7 * u_d_sigma_t11;
                         let du_dp_t10 = rise_t9 * rise_t13;
                         let du_dp_t11 = -3.0 * du_dp_t10;
                         let du_dp_t12 = du_dp_t9 + du_dp_t11;
@@ -3694,7 +3686,7 @@ pub mod bounded_c3 {
                         let du_dp_t16 = du_dp_t14 + du_dp_t15;
                         let du_dp_t17 = du_dp_t13 + du_dp_t16;
                         let du_dp_t18 = -du_dp_t17;
-                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t9;
+                        let d2u_dp2_t14 = rise_t9 * u_d_sigma_t11;
                         let d2u_dp2_t15 = -3.0 * d2u_dp2_t14;
                         let d2u_dp2_t16 = 2.0 * u_d_sigma_t7;
                         let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
@@ -3780,39 +3772,30 @@ pub mod bounded_c3 {
                 lie_derivative_t37,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t23 = state.v * du_dp_t22;
-        let du_dp_t24 = u_t0 * du_dp_t23;
-        let du_dv_t13 = u_t1 * du_dv_t12;
-        let du_dv_t14 = u_d_sigma * u_t0;
-        let du_dv_t15 = du_dv_t14 - du_dv_t13;
-        let d2u_dp2_t33 = state.v * d2u_dp2_t32;
-        let d2u_dp2_t34 = u_t0 * d2u_dp2_t33;
-        let d2u_dpdv_t0 = du_dp_t23 * du_dv_t12;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t22;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_1_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t47,
-            du_dv_t38,
-            d2u_dp2_t76,
-            d2u_dpdv_t36,
-            d2u_dv2_t51,
+            du_dp_t45,
+            du_dv_t33,
+            d2u_dp2_t74,
+            d2u_dpdv_t33,
+            d2u_dv2_t46,
         ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t10 = u_d_omega * u_d_omega;
+            let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t5 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t46,
-                du_dv_t37,
-                d2u_dp2_t75,
-                d2u_dpdv_t35,
-                d2u_dv2_t50,
+                du_dp_t44,
+                du_dv_t32,
+                d2u_dp2_t73,
+                d2u_dpdv_t32,
+                d2u_dv2_t45,
             ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
@@ -3824,93 +3807,93 @@ pub mod bounded_c3 {
                 let rise_t22 = rise_t18 * rise_t21;
                 let rise_3 = 1.0 - rise_t22;
                 let sigma_t0 = -rise_3;
-                let du_dp_t25 = u_d_sigma * rise_t16;
-                let du_dp_t26 = rise_t17 * du_dp_t25;
+                let du_dp_t23 = u_d_sigma * rise_t16;
+                let du_dp_t24 = rise_t17 * du_dp_t23;
+                let du_dp_t25 = rise_t21 * du_dp_t24;
+                let du_dp_t26 = 4.0 * du_dp_t25;
                 let du_dp_t27 = u_d_sigma * rise_t15;
                 let du_dp_t28 = -2.0 * du_dp_t27;
                 let du_dp_t29 = du_dp_t28 - u_d_sigma;
-                let du_dp_t30 = rise_t21 * du_dp_t26;
-                let du_dp_t31 = 4.0 * du_dp_t30;
-                let du_dp_t32 = rise_t18 * du_dp_t29;
-                let du_dp_t33 = du_dp_t31 + du_dp_t32;
-                let du_dv_t16 = u_d_omega * rise_t16;
-                let du_dv_t17 = rise_t17 * du_dv_t16;
-                let du_dv_t18 = u_d_omega * rise_t15;
-                let du_dv_t19 = -2.0 * du_dv_t18;
-                let du_dv_t20 = du_dv_t19 - u_d_omega;
-                let du_dv_t21 = rise_t21 * du_dv_t17;
-                let du_dv_t22 = 4.0 * du_dv_t21;
-                let du_dv_t23 = rise_t18 * du_dv_t20;
-                let du_dv_t24 = du_dv_t22 + du_dv_t23;
-                let d2u_dp2_t36 = rise_t16 * du_dp_t22;
-                let d2u_dp2_t37 = d2u_dp2_t36 + d2u_dp2_t35;
-                let d2u_dp2_t38 = du_dp_t25 * du_dp_t25;
-                let d2u_dp2_t39 = 2.0 * d2u_dp2_t38;
-                let d2u_dp2_t40 = rise_t17 * d2u_dp2_t37;
-                let d2u_dp2_t41 = d2u_dp2_t39 + d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t15 * du_dp_t22;
-                let d2u_dp2_t43 = d2u_dp2_t42 - d2u_dp2_t35;
-                let d2u_dp2_t44 = -2.0 * d2u_dp2_t43;
-                let d2u_dp2_t45 = d2u_dp2_t44 - du_dp_t22;
-                let d2u_dp2_t46 = du_dp_t26 * du_dp_t29;
-                let d2u_dp2_t47 = rise_t21 * d2u_dp2_t41;
-                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
-                let d2u_dp2_t49 = 4.0 * d2u_dp2_t48;
-                let d2u_dp2_t50 = 4.0 * d2u_dp2_t46;
-                let d2u_dp2_t51 = rise_t18 * d2u_dp2_t45;
-                let d2u_dp2_t52 = d2u_dp2_t50 + d2u_dp2_t51;
-                let d2u_dp2_t53 = d2u_dp2_t49 + d2u_dp2_t52;
-                let d2u_dpdv_t4 = du_dp_t25 * du_dv_t16;
-                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t17 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = du_dp_t26 * du_dv_t20;
-                let d2u_dpdv_t9 = rise_t21 * d2u_dpdv_t7;
-                let d2u_dpdv_t10 = d2u_dpdv_t8 + d2u_dpdv_t9;
-                let d2u_dpdv_t11 = 4.0 * d2u_dpdv_t10;
-                let d2u_dpdv_t12 = du_dp_t29 * du_dv_t17;
-                let d2u_dpdv_t13 = 4.0 * d2u_dpdv_t12;
-                let d2u_dpdv_t14 = rise_t18 * d2u_dpdv_t3;
-                let d2u_dpdv_t15 = 2.0 * d2u_dpdv_t14;
-                let d2u_dpdv_t16 = d2u_dpdv_t13 + d2u_dpdv_t15;
-                let d2u_dpdv_t17 = d2u_dpdv_t11 + d2u_dpdv_t16;
-                let d2u_dv2_t11 = rise_t16 * du_dv_t10;
-                let d2u_dv2_t12 = d2u_dv2_t11 + d2u_dv2_t10;
-                let d2u_dv2_t13 = du_dv_t16 * du_dv_t16;
-                let d2u_dv2_t14 = 2.0 * d2u_dv2_t13;
-                let d2u_dv2_t15 = rise_t17 * d2u_dv2_t12;
-                let d2u_dv2_t16 = d2u_dv2_t14 + d2u_dv2_t15;
+                let du_dp_t30 = rise_t18 * du_dp_t29;
+                let du_dp_t31 = du_dp_t26 + du_dp_t30;
+                let du_dv_t11 = u_d_omega * rise_t16;
+                let du_dv_t12 = rise_t17 * du_dv_t11;
+                let du_dv_t13 = rise_t21 * du_dv_t12;
+                let du_dv_t14 = 4.0 * du_dv_t13;
+                let du_dv_t15 = u_d_omega * rise_t15;
+                let du_dv_t16 = -2.0 * du_dv_t15;
+                let du_dv_t17 = du_dv_t16 - u_d_omega;
+                let du_dv_t18 = rise_t18 * du_dv_t17;
+                let du_dv_t19 = du_dv_t14 + du_dv_t18;
+                let d2u_dp2_t34 = du_dp_t24 * du_dp_t29;
+                let d2u_dp2_t35 = du_dp_t23 * du_dp_t23;
+                let d2u_dp2_t36 = 2.0 * d2u_dp2_t35;
+                let d2u_dp2_t37 = rise_t16 * du_dp_t22;
+                let d2u_dp2_t38 = d2u_dp2_t37 + d2u_dp2_t33;
+                let d2u_dp2_t39 = rise_t17 * d2u_dp2_t38;
+                let d2u_dp2_t40 = d2u_dp2_t36 + d2u_dp2_t39;
+                let d2u_dp2_t41 = rise_t21 * d2u_dp2_t40;
+                let d2u_dp2_t42 = d2u_dp2_t34 + d2u_dp2_t41;
+                let d2u_dp2_t43 = 4.0 * d2u_dp2_t42;
+                let d2u_dp2_t44 = 4.0 * d2u_dp2_t34;
+                let d2u_dp2_t45 = rise_t15 * du_dp_t22;
+                let d2u_dp2_t46 = d2u_dp2_t45 - d2u_dp2_t33;
+                let d2u_dp2_t47 = -2.0 * d2u_dp2_t46;
+                let d2u_dp2_t48 = d2u_dp2_t47 - du_dp_t22;
+                let d2u_dp2_t49 = rise_t18 * d2u_dp2_t48;
+                let d2u_dp2_t50 = d2u_dp2_t44 + d2u_dp2_t49;
+                let d2u_dp2_t51 = d2u_dp2_t43 + d2u_dp2_t50;
+                let d2u_dpdv_t1 = du_dp_t24 * du_dv_t17;
+                let d2u_dpdv_t2 = du_dp_t23 * du_dv_t11;
+                let d2u_dpdv_t3 = 2.0 * d2u_dpdv_t2;
+                let d2u_dpdv_t4 = rise_t17 * d2u_dpdv_t0;
+                let d2u_dpdv_t5 = d2u_dpdv_t3 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = rise_t21 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = d2u_dpdv_t1 + d2u_dpdv_t6;
+                let d2u_dpdv_t8 = 4.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = du_dp_t29 * du_dv_t12;
+                let d2u_dpdv_t10 = 4.0 * d2u_dpdv_t9;
+                let d2u_dpdv_t11 = rise_t18 * d2u_dpdv_t0;
+                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
+                let d2u_dpdv_t13 = d2u_dpdv_t10 + d2u_dpdv_t12;
+                let d2u_dpdv_t14 = d2u_dpdv_t8 + d2u_dpdv_t13;
+                let d2u_dv2_t6 = du_dv_t12 * du_dv_t17;
+                let d2u_dv2_t7 = du_dv_t11 * du_dv_t11;
+                let d2u_dv2_t8 = 2.0 * d2u_dv2_t7;
+                let d2u_dv2_t9 = rise_t16 * du_dv_t10;
+                let d2u_dv2_t10 = d2u_dv2_t9 + d2u_dv2_t5;
+                let d2u_dv2_t11 = rise_t17 * d2u_dv2_t10;
+                let d2u_dv2_t12 = d2u_dv2_t8 + d2u_dv2_t11;
+                let d2u_dv2_t13 = rise_t21 * d2u_dv2_t12;
+                let d2u_dv2_t14 = d2u_dv2_t6 + d2u_dv2_t13;
+                let d2u_dv2_t15 = 4.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = 4.0 * d2u_dv2_t6;
                 let d2u_dv2_t17 = rise_t15 * du_dv_t10;
-                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t10;
+                let d2u_dv2_t18 = d2u_dv2_t17 - d2u_dv2_t5;
                 let d2u_dv2_t19 = -2.0 * d2u_dv2_t18;
                 let d2u_dv2_t20 = d2u_dv2_t19 - du_dv_t10;
-                let d2u_dv2_t21 = du_dv_t17 * du_dv_t20;
-                let d2u_dv2_t22 = rise_t21 * d2u_dv2_t16;
-                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
-                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
-                let d2u_dv2_t25 = 4.0 * d2u_dv2_t21;
-                let d2u_dv2_t26 = rise_t18 * d2u_dv2_t20;
-                let d2u_dv2_t27 = d2u_dv2_t25 + d2u_dv2_t26;
-                let d2u_dv2_t28 = d2u_dv2_t24 + d2u_dv2_t27;
-                (sigma_t0, du_dp_t33, du_dv_t24, d2u_dp2_t53, d2u_dpdv_t17, d2u_dv2_t28)
+                let d2u_dv2_t21 = rise_t18 * d2u_dv2_t20;
+                let d2u_dv2_t22 = d2u_dv2_t16 + d2u_dv2_t21;
+                let d2u_dv2_t23 = d2u_dv2_t15 + d2u_dv2_t22;
+                (sigma_t0, du_dp_t31, du_dv_t19, d2u_dp2_t51, d2u_dpdv_t14, d2u_dv2_t23)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t45,
-                    du_dv_t36,
-                    d2u_dp2_t74,
-                    d2u_dpdv_t34,
-                    d2u_dv2_t49,
+                    du_dp_t43,
+                    du_dv_t31,
+                    d2u_dp2_t72,
+                    d2u_dpdv_t31,
+                    d2u_dv2_t44,
                 ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t44,
-                        du_dv_t35,
-                        d2u_dp2_t73,
-                        d2u_dpdv_t33,
-                        d2u_dv2_t48,
+                        du_dp_t42,
+                        du_dv_t30,
+                        d2u_dp2_t71,
+                        d2u_dpdv_t30,
+                        d2u_dv2_t43,
                     ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_10 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_10;
@@ -3921,110 +3904,110 @@ pub mod bounded_c3 {
                         let rise_t28 = 0.5 + rise_t27;
                         let rise_t29 = rise_t25 * rise_t28;
                         let rise_4 = 1.0 - rise_t29;
-                        let du_dp_t34 = u_d_sigma * rise_t23;
-                        let du_dp_t35 = rise_t24 * du_dp_t34;
+                        let du_dp_t32 = u_d_sigma * rise_t23;
+                        let du_dp_t33 = rise_t24 * du_dp_t32;
+                        let du_dp_t34 = rise_t28 * du_dp_t33;
+                        let du_dp_t35 = -4.0 * du_dp_t34;
                         let du_dp_t36 = u_d_sigma * switch_10;
                         let du_dp_t37 = 2.0 * du_dp_t36;
                         let du_dp_t38 = u_d_sigma + du_dp_t37;
-                        let du_dp_t39 = rise_t28 * du_dp_t35;
-                        let du_dp_t40 = -4.0 * du_dp_t39;
-                        let du_dp_t41 = rise_t25 * du_dp_t38;
-                        let du_dp_t42 = du_dp_t40 + du_dp_t41;
-                        let du_dp_t43 = -du_dp_t42;
-                        let du_dv_t25 = u_d_omega * rise_t23;
-                        let du_dv_t26 = rise_t24 * du_dv_t25;
-                        let du_dv_t27 = u_d_omega * switch_10;
-                        let du_dv_t28 = 2.0 * du_dv_t27;
-                        let du_dv_t29 = u_d_omega + du_dv_t28;
-                        let du_dv_t30 = rise_t28 * du_dv_t26;
-                        let du_dv_t31 = -4.0 * du_dv_t30;
-                        let du_dv_t32 = rise_t25 * du_dv_t29;
-                        let du_dv_t33 = du_dv_t31 + du_dv_t32;
-                        let du_dv_t34 = -du_dv_t33;
-                        let d2u_dp2_t54 = rise_t23 * du_dp_t22;
-                        let d2u_dp2_t55 = d2u_dp2_t54 - d2u_dp2_t35;
-                        let d2u_dp2_t56 = du_dp_t34 * du_dp_t34;
-                        let d2u_dp2_t57 = -2.0 * d2u_dp2_t56;
-                        let d2u_dp2_t58 = rise_t24 * d2u_dp2_t55;
-                        let d2u_dp2_t59 = d2u_dp2_t57 + d2u_dp2_t58;
-                        let d2u_dp2_t60 = switch_10 * du_dp_t22;
-                        let d2u_dp2_t61 = d2u_dp2_t35 + d2u_dp2_t60;
-                        let d2u_dp2_t62 = 2.0 * d2u_dp2_t61;
-                        let d2u_dp2_t63 = du_dp_t22 + d2u_dp2_t62;
-                        let d2u_dp2_t64 = du_dp_t35 * du_dp_t38;
-                        let d2u_dp2_t65 = rise_t28 * d2u_dp2_t59;
-                        let d2u_dp2_t66 = d2u_dp2_t64 + d2u_dp2_t65;
-                        let d2u_dp2_t67 = -4.0 * d2u_dp2_t66;
-                        let d2u_dp2_t68 = -4.0 * d2u_dp2_t64;
-                        let d2u_dp2_t69 = rise_t25 * d2u_dp2_t63;
-                        let d2u_dp2_t70 = d2u_dp2_t68 + d2u_dp2_t69;
-                        let d2u_dp2_t71 = d2u_dp2_t67 + d2u_dp2_t70;
-                        let d2u_dp2_t72 = -d2u_dp2_t71;
-                        let d2u_dpdv_t18 = du_dp_t34 * du_dv_t25;
-                        let d2u_dpdv_t19 = -2.0 * d2u_dpdv_t18;
-                        let d2u_dpdv_t20 = rise_t24 * d2u_dpdv_t3;
-                        let d2u_dpdv_t21 = d2u_dpdv_t19 - d2u_dpdv_t20;
-                        let d2u_dpdv_t22 = du_dp_t35 * du_dv_t29;
-                        let d2u_dpdv_t23 = rise_t28 * d2u_dpdv_t21;
-                        let d2u_dpdv_t24 = d2u_dpdv_t22 + d2u_dpdv_t23;
-                        let d2u_dpdv_t25 = -4.0 * d2u_dpdv_t24;
-                        let d2u_dpdv_t26 = du_dp_t38 * du_dv_t26;
-                        let d2u_dpdv_t27 = -4.0 * d2u_dpdv_t26;
-                        let d2u_dpdv_t28 = rise_t25 * d2u_dpdv_t3;
-                        let d2u_dpdv_t29 = 2.0 * d2u_dpdv_t28;
-                        let d2u_dpdv_t30 = d2u_dpdv_t27 + d2u_dpdv_t29;
-                        let d2u_dpdv_t31 = d2u_dpdv_t25 + d2u_dpdv_t30;
-                        let d2u_dpdv_t32 = -d2u_dpdv_t31;
-                        let d2u_dv2_t29 = rise_t23 * du_dv_t10;
-                        let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t10;
-                        let d2u_dv2_t31 = du_dv_t25 * du_dv_t25;
-                        let d2u_dv2_t32 = -2.0 * d2u_dv2_t31;
-                        let d2u_dv2_t33 = rise_t24 * d2u_dv2_t30;
-                        let d2u_dv2_t34 = d2u_dv2_t32 + d2u_dv2_t33;
+                        let du_dp_t39 = rise_t25 * du_dp_t38;
+                        let du_dp_t40 = du_dp_t35 + du_dp_t39;
+                        let du_dp_t41 = -du_dp_t40;
+                        let du_dv_t20 = u_d_omega * rise_t23;
+                        let du_dv_t21 = rise_t24 * du_dv_t20;
+                        let du_dv_t22 = rise_t28 * du_dv_t21;
+                        let du_dv_t23 = -4.0 * du_dv_t22;
+                        let du_dv_t24 = u_d_omega * switch_10;
+                        let du_dv_t25 = 2.0 * du_dv_t24;
+                        let du_dv_t26 = u_d_omega + du_dv_t25;
+                        let du_dv_t27 = rise_t25 * du_dv_t26;
+                        let du_dv_t28 = du_dv_t23 + du_dv_t27;
+                        let du_dv_t29 = -du_dv_t28;
+                        let d2u_dp2_t52 = du_dp_t33 * du_dp_t38;
+                        let d2u_dp2_t53 = du_dp_t32 * du_dp_t32;
+                        let d2u_dp2_t54 = -2.0 * d2u_dp2_t53;
+                        let d2u_dp2_t55 = rise_t23 * du_dp_t22;
+                        let d2u_dp2_t56 = d2u_dp2_t55 - d2u_dp2_t33;
+                        let d2u_dp2_t57 = rise_t24 * d2u_dp2_t56;
+                        let d2u_dp2_t58 = d2u_dp2_t54 + d2u_dp2_t57;
+                        let d2u_dp2_t59 = rise_t28 * d2u_dp2_t58;
+                        let d2u_dp2_t60 = d2u_dp2_t52 + d2u_dp2_t59;
+                        let d2u_dp2_t61 = -4.0 * d2u_dp2_t60;
+                        let d2u_dp2_t62 = -4.0 * d2u_dp2_t52;
+                        let d2u_dp2_t63 = switch_10 * du_dp_t22;
+                        let d2u_dp2_t64 = d2u_dp2_t33 + d2u_dp2_t63;
+                        let d2u_dp2_t65 = 2.0 * d2u_dp2_t64;
+                        let d2u_dp2_t66 = du_dp_t22 + d2u_dp2_t65;
+                        let d2u_dp2_t67 = rise_t25 * d2u_dp2_t66;
+                        let d2u_dp2_t68 = d2u_dp2_t62 + d2u_dp2_t67;
+                        let d2u_dp2_t69 = d2u_dp2_t61 + d2u_dp2_t68;
+                        let d2u_dp2_t70 = -d2u_dp2_t69;
+                        let d2u_dpdv_t15 = du_dp_t33 * du_dv_t26;
+                        let d2u_dpdv_t16 = du_dp_t32 * du_dv_t20;
+                        let d2u_dpdv_t17 = -2.0 * d2u_dpdv_t16;
+                        let d2u_dpdv_t18 = rise_t24 * d2u_dpdv_t0;
+                        let d2u_dpdv_t19 = d2u_dpdv_t17 - d2u_dpdv_t18;
+                        let d2u_dpdv_t20 = rise_t28 * d2u_dpdv_t19;
+                        let d2u_dpdv_t21 = d2u_dpdv_t15 + d2u_dpdv_t20;
+                        let d2u_dpdv_t22 = -4.0 * d2u_dpdv_t21;
+                        let d2u_dpdv_t23 = du_dp_t38 * du_dv_t21;
+                        let d2u_dpdv_t24 = -4.0 * d2u_dpdv_t23;
+                        let d2u_dpdv_t25 = rise_t25 * d2u_dpdv_t0;
+                        let d2u_dpdv_t26 = 2.0 * d2u_dpdv_t25;
+                        let d2u_dpdv_t27 = d2u_dpdv_t24 + d2u_dpdv_t26;
+                        let d2u_dpdv_t28 = d2u_dpdv_t22 + d2u_dpdv_t27;
+                        let d2u_dpdv_t29 = -d2u_dpdv_t28;
+                        let d2u_dv2_t24 = du_dv_t21 * du_dv_t26;
+                        let d2u_dv2_t25 = du_dv_t20 * du_dv_t20;
+                        let d2u_dv2_t26 = -2.0 * d2u_dv2_t25;
+                        let d2u_dv2_t27 = rise_t23 * du_dv_t10;
+                        let d2u_dv2_t28 = d2u_dv2_t27 - d2u_dv2_t5;
+                        let d2u_dv2_t29 = rise_t24 * d2u_dv2_t28;
+                        let d2u_dv2_t30 = d2u_dv2_t26 + d2u_dv2_t29;
+                        let d2u_dv2_t31 = rise_t28 * d2u_dv2_t30;
+                        let d2u_dv2_t32 = d2u_dv2_t24 + d2u_dv2_t31;
+                        let d2u_dv2_t33 = -4.0 * d2u_dv2_t32;
+                        let d2u_dv2_t34 = -4.0 * d2u_dv2_t24;
                         let d2u_dv2_t35 = switch_10 * du_dv_t10;
-                        let d2u_dv2_t36 = d2u_dv2_t10 + d2u_dv2_t35;
+                        let d2u_dv2_t36 = d2u_dv2_t5 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = du_dv_t10 + d2u_dv2_t37;
-                        let d2u_dv2_t39 = du_dv_t26 * du_dv_t29;
-                        let d2u_dv2_t40 = rise_t28 * d2u_dv2_t34;
-                        let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                        let d2u_dv2_t42 = -4.0 * d2u_dv2_t41;
-                        let d2u_dv2_t43 = -4.0 * d2u_dv2_t39;
-                        let d2u_dv2_t44 = rise_t25 * d2u_dv2_t38;
-                        let d2u_dv2_t45 = d2u_dv2_t43 + d2u_dv2_t44;
-                        let d2u_dv2_t46 = d2u_dv2_t42 + d2u_dv2_t45;
-                        let d2u_dv2_t47 = -d2u_dv2_t46;
+                        let d2u_dv2_t39 = rise_t25 * d2u_dv2_t38;
+                        let d2u_dv2_t40 = d2u_dv2_t34 + d2u_dv2_t39;
+                        let d2u_dv2_t41 = d2u_dv2_t33 + d2u_dv2_t40;
+                        let d2u_dv2_t42 = -d2u_dv2_t41;
                         (
                             rise_4,
-                            du_dp_t43,
-                            du_dv_t34,
-                            d2u_dp2_t72,
-                            d2u_dpdv_t32,
-                            d2u_dv2_t47,
+                            du_dp_t41,
+                            du_dv_t29,
+                            d2u_dp2_t70,
+                            d2u_dpdv_t29,
+                            d2u_dv2_t42,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t44,
-                        du_dv_t35,
-                        d2u_dp2_t73,
-                        d2u_dpdv_t33,
-                        d2u_dv2_t48,
+                        du_dp_t42,
+                        du_dv_t30,
+                        d2u_dp2_t71,
+                        d2u_dpdv_t30,
+                        d2u_dv2_t43,
                     )
                 };
-                (sigma_t2, du_dp_t45, du_dv_t36, d2u_dp2_t74, d2u_dpdv_t34, d2u_dv2_t49)
+                (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44)
             };
-            (sigma_t3, du_dp_t46, du_dv_t37, d2u_dp2_t75, d2u_dpdv_t35, d2u_dv2_t50)
+            (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45)
         };
         let (
             psi,
-            du_dp_t53,
-            du_dv_t44,
-            d2u_dp2_t88,
-            d2u_dpdv_t48,
-            d2u_dv2_t64,
+            du_dp_t51,
+            du_dv_t39,
+            d2u_dp2_t86,
+            d2u_dpdv_t45,
+            d2u_dv2_t59,
         ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -4033,51 +4016,51 @@ pub mod bounded_c3 {
             let psi_t2 = omega_1_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t48 = psi_t1 * psi_t1;
-            let du_dp_t49 = u_d_sigma * du_dp_t48;
-            let du_dp_t50 = omega_1_excess * du_dp_t49;
-            let du_dp_t51 = psi_t4 * psi_t4;
-            let du_dp_t52 = du_dp_t50 * du_dp_t51;
-            let du_dv_t39 = u_d_omega_t16 * psi_t1;
-            let du_dv_t40 = omega_1_excess * du_dp_t48;
-            let du_dv_t41 = du_dv_t39 - du_dv_t40;
-            let du_dv_t42 = du_dp_t51 * du_dv_t41;
-            let du_dv_t43 = -du_dv_t42;
-            let d2u_dp2_t77 = psi_t1 * du_dp_t49;
-            let d2u_dp2_t78 = du_dp_t22 * du_dp_t48;
-            let d2u_dp2_t79 = u_d_sigma * d2u_dp2_t77;
-            let d2u_dp2_t80 = -2.0 * d2u_dp2_t79;
-            let d2u_dp2_t81 = d2u_dp2_t78 + d2u_dp2_t80;
-            let d2u_dp2_t82 = omega_1_excess * d2u_dp2_t81;
-            let d2u_dp2_t83 = psi_t4 * du_dp_t52;
-            let d2u_dp2_t84 = du_dp_t51 * d2u_dp2_t82;
-            let d2u_dp2_t85 = du_dp_t50 * d2u_dp2_t83;
-            let d2u_dp2_t86 = 2.0 * d2u_dp2_t85;
-            let d2u_dp2_t87 = d2u_dp2_t84 + d2u_dp2_t86;
-            let d2u_dpdv_t37 = psi_t1 * du_dp_t48;
-            let d2u_dpdv_t38 = u_d_sigma * d2u_dpdv_t37;
-            let d2u_dpdv_t39 = u_d_omega_t16 * du_dp_t49;
-            let d2u_dpdv_t40 = omega_1_excess * d2u_dpdv_t38;
-            let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
-            let d2u_dpdv_t42 = d2u_dpdv_t39 + d2u_dpdv_t41;
-            let d2u_dpdv_t43 = psi_t4 * du_dv_t42;
-            let d2u_dpdv_t44 = du_dp_t51 * d2u_dpdv_t42;
-            let d2u_dpdv_t45 = du_dp_t50 * d2u_dpdv_t43;
-            let d2u_dpdv_t46 = -2.0 * d2u_dpdv_t45;
-            let d2u_dpdv_t47 = d2u_dpdv_t44 + d2u_dpdv_t46;
-            let d2u_dv2_t52 = psi_t1 * du_dv_t10;
-            let d2u_dv2_t53 = u_d_omega_t16 * du_dp_t48;
-            let d2u_dv2_t54 = d2u_dv2_t52 - d2u_dv2_t53;
-            let d2u_dv2_t55 = omega_1_excess * d2u_dpdv_t37;
-            let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
-            let d2u_dv2_t57 = d2u_dv2_t53 + d2u_dv2_t56;
-            let d2u_dv2_t58 = d2u_dv2_t54 - d2u_dv2_t57;
-            let d2u_dv2_t59 = du_dv_t41 * d2u_dpdv_t43;
-            let d2u_dv2_t60 = -2.0 * d2u_dv2_t59;
-            let d2u_dv2_t61 = du_dp_t51 * d2u_dv2_t58;
-            let d2u_dv2_t62 = d2u_dv2_t60 + d2u_dv2_t61;
-            let d2u_dv2_t63 = -d2u_dv2_t62;
-            (psi_t4, du_dp_t52, du_dv_t43, d2u_dp2_t87, d2u_dpdv_t47, d2u_dv2_t63)
+            let du_dp_t46 = psi_t4 * psi_t4;
+            let du_dv_t34 = u_d_omega_t16 * psi_t1;
+            let du_dp_t47 = psi_t1 * psi_t1;
+            let du_dv_t35 = omega_1_excess * du_dp_t47;
+            let du_dv_t36 = du_dv_t34 - du_dv_t35;
+            let du_dv_t37 = du_dp_t46 * du_dv_t36;
+            let du_dv_t38 = -du_dv_t37;
+            let d2u_dp2_t75 = du_dp_t22 * du_dp_t47;
+            let du_dp_t48 = u_d_sigma * du_dp_t47;
+            let d2u_dp2_t76 = psi_t1 * du_dp_t48;
+            let d2u_dp2_t77 = u_d_sigma * d2u_dp2_t76;
+            let d2u_dp2_t78 = -2.0 * d2u_dp2_t77;
+            let d2u_dp2_t79 = d2u_dp2_t75 + d2u_dp2_t78;
+            let d2u_dp2_t80 = omega_1_excess * d2u_dp2_t79;
+            let d2u_dp2_t81 = du_dp_t46 * d2u_dp2_t80;
+            let du_dp_t49 = omega_1_excess * du_dp_t48;
+            let du_dp_t50 = du_dp_t49 * du_dp_t46;
+            let d2u_dp2_t82 = psi_t4 * du_dp_t50;
+            let d2u_dp2_t83 = du_dp_t49 * d2u_dp2_t82;
+            let d2u_dp2_t84 = 2.0 * d2u_dp2_t83;
+            let d2u_dp2_t85 = d2u_dp2_t81 + d2u_dp2_t84;
+            let d2u_dpdv_t34 = u_d_omega_t16 * du_dp_t48;
+            let d2u_dpdv_t35 = psi_t1 * du_dp_t47;
+            let d2u_dpdv_t36 = u_d_sigma * d2u_dpdv_t35;
+            let d2u_dpdv_t37 = omega_1_excess * d2u_dpdv_t36;
+            let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
+            let d2u_dpdv_t39 = d2u_dpdv_t34 + d2u_dpdv_t38;
+            let d2u_dpdv_t40 = du_dp_t46 * d2u_dpdv_t39;
+            let d2u_dpdv_t41 = psi_t4 * du_dv_t37;
+            let d2u_dpdv_t42 = du_dp_t49 * d2u_dpdv_t41;
+            let d2u_dpdv_t43 = -2.0 * d2u_dpdv_t42;
+            let d2u_dpdv_t44 = d2u_dpdv_t40 + d2u_dpdv_t43;
+            let d2u_dv2_t47 = du_dv_t36 * d2u_dpdv_t41;
+            let d2u_dv2_t48 = -2.0 * d2u_dv2_t47;
+            let d2u_dv2_t49 = psi_t1 * du_dv_t10;
+            let d2u_dv2_t50 = u_d_omega_t16 * du_dp_t47;
+            let d2u_dv2_t51 = d2u_dv2_t49 - d2u_dv2_t50;
+            let d2u_dv2_t52 = omega_1_excess * d2u_dpdv_t35;
+            let d2u_dv2_t53 = -2.0 * d2u_dv2_t52;
+            let d2u_dv2_t54 = d2u_dv2_t50 + d2u_dv2_t53;
+            let d2u_dv2_t55 = d2u_dv2_t51 - d2u_dv2_t54;
+            let d2u_dv2_t56 = du_dp_t46 * d2u_dv2_t55;
+            let d2u_dv2_t57 = d2u_dv2_t48 + d2u_dv2_t56;
+            let d2u_dv2_t58 = -d2u_dv2_t57;
+            (psi_t4, du_dp_t50, du_dv_t38, d2u_dp2_t85, d2u_dpdv_t44, d2u_dv2_t58)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -4085,54 +4068,71 @@ pub mod bounded_c3 {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t54 = params.k * du_dp_t53;
-        let du_dp_t55 = u_d_sigma * u_t3;
-        let du_dp_t56 = u_sigma * du_dp_t54;
-        let du_dp_t57 = du_dp_t55 + du_dp_t56;
+        let du_dp_t52 = state.v * du_dp_t22;
+        let du_dp_t53 = u_t0 * du_dp_t52;
+        let du_dp_t54 = u_d_sigma * u_t3;
+        let du_dp_t55 = params.k * du_dp_t51;
+        let du_dp_t56 = u_sigma * du_dp_t55;
+        let du_dp_t57 = du_dp_t54 + du_dp_t56;
         let du_dp_t58 = u_t0 * du_dp_t57;
-        let du_dp_t59 = du_dp_t47 + du_dp_t58;
-        let du_dp_t60 = du_dp_t59 + du_dp_t24;
+        let du_dp_t59 = du_dp_t45 + du_dp_t58;
+        let du_dp_t60 = du_dp_t59 + du_dp_t53;
         let du_dp = -du_dp_t60;
-        let du_dv_t45 = params.k * du_dv_t44;
+        let du_dv_t40 = u_t0 * u_t0;
+        let du_dv_t41 = du_dv_t40 * du_dv_t10;
+        let du_dv_t42 = u_t1 * du_dv_t41;
+        let du_dv_t43 = u_d_sigma * u_t0;
+        let du_dv_t44 = du_dv_t43 - du_dv_t42;
+        let du_dv_t45 = params.k * du_dv_t39;
         let du_dv_t46 = u_sigma * du_dv_t45;
         let du_dv_t47 = u_t0 * du_dv_t46;
-        let du_dv_t48 = u_t4 * du_dv_t12;
+        let du_dv_t48 = u_t4 * du_dv_t41;
         let du_dv_t49 = du_dv_t47 - du_dv_t48;
-        let du_dv_t50 = du_dv_t38 + du_dv_t49;
-        let du_dv_t51 = du_dv_t50 + du_dv_t15;
+        let du_dv_t50 = du_dv_t33 + du_dv_t49;
+        let du_dv_t51 = du_dv_t50 + du_dv_t44;
         let du_dv = -du_dv_t51;
-        let d2u_dp2_t89 = params.k * d2u_dp2_t88;
-        let d2u_dp2_t90 = u_t3 * du_dp_t22;
-        let d2u_dp2_t91 = u_d_sigma * du_dp_t54;
-        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
-        let d2u_dp2_t93 = u_sigma * d2u_dp2_t89;
-        let d2u_dp2_t94 = d2u_dp2_t91 + d2u_dp2_t93;
-        let d2u_dp2_t95 = d2u_dp2_t92 + d2u_dp2_t94;
+        let d2u_dp2_t87 = state.v * d2u_dp2_t32;
+        let d2u_dp2_t88 = u_t0 * d2u_dp2_t87;
+        let d2u_dp2_t89 = u_t3 * du_dp_t22;
+        let d2u_dp2_t90 = u_d_sigma * du_dp_t55;
+        let d2u_dp2_t91 = d2u_dp2_t89 + d2u_dp2_t90;
+        let d2u_dp2_t92 = params.k * d2u_dp2_t86;
+        let d2u_dp2_t93 = u_sigma * d2u_dp2_t92;
+        let d2u_dp2_t94 = d2u_dp2_t90 + d2u_dp2_t93;
+        let d2u_dp2_t95 = d2u_dp2_t91 + d2u_dp2_t94;
         let d2u_dp2_t96 = u_t0 * d2u_dp2_t95;
-        let d2u_dp2_t97 = d2u_dp2_t76 + d2u_dp2_t96;
-        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t34;
+        let d2u_dp2_t97 = d2u_dp2_t74 + d2u_dp2_t96;
+        let d2u_dp2_t98 = d2u_dp2_t97 + d2u_dp2_t88;
         let d2u_dp2 = -d2u_dp2_t98;
-        let d2u_dpdv_t49 = params.k * d2u_dpdv_t48;
+        let d2u_dpdv_t46 = du_dp_t52 * du_dv_t41;
+        let d2u_dpdv_t47 = u_t0 * du_dp_t22;
+        let d2u_dpdv_t48 = d2u_dpdv_t47 - d2u_dpdv_t46;
+        let d2u_dpdv_t49 = du_dp_t57 * du_dv_t41;
         let d2u_dpdv_t50 = u_d_sigma * du_dv_t45;
-        let d2u_dpdv_t51 = u_sigma * d2u_dpdv_t49;
-        let d2u_dpdv_t52 = d2u_dpdv_t50 + d2u_dpdv_t51;
-        let d2u_dpdv_t53 = du_dp_t57 * du_dv_t12;
-        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t52;
-        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t53;
-        let d2u_dpdv_t56 = d2u_dpdv_t36 + d2u_dpdv_t55;
-        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t2;
+        let d2u_dpdv_t51 = params.k * d2u_dpdv_t45;
+        let d2u_dpdv_t52 = u_sigma * d2u_dpdv_t51;
+        let d2u_dpdv_t53 = d2u_dpdv_t50 + d2u_dpdv_t52;
+        let d2u_dpdv_t54 = u_t0 * d2u_dpdv_t53;
+        let d2u_dpdv_t55 = d2u_dpdv_t54 - d2u_dpdv_t49;
+        let d2u_dpdv_t56 = d2u_dpdv_t33 + d2u_dpdv_t55;
+        let d2u_dpdv_t57 = d2u_dpdv_t56 + d2u_dpdv_t48;
         let d2u_dpdv = -d2u_dpdv_t57;
-        let d2u_dv2_t65 = params.k * d2u_dv2_t64;
-        let d2u_dv2_t66 = u_sigma * d2u_dv2_t65;
-        let d2u_dv2_t67 = du_dv_t46 * du_dv_t12;
-        let d2u_dv2_t68 = u_t0 * d2u_dv2_t66;
-        let d2u_dv2_t69 = d2u_dv2_t68 - d2u_dv2_t67;
-        let d2u_dv2_t70 = u_t4 * d2u_dv2_t9;
-        let d2u_dv2_t71 = d2u_dv2_t67 + d2u_dv2_t70;
-        let d2u_dv2_t72 = d2u_dv2_t69 - d2u_dv2_t71;
-        let d2u_dv2_t73 = d2u_dv2_t51 + d2u_dv2_t72;
-        let d2u_dv2_t74 = u_d_sigma * du_dv_t12;
-        let d2u_dv2_t75 = u_t1 * d2u_dv2_t9;
+        let d2u_dv2_t60 = du_dv_t46 * du_dv_t41;
+        let d2u_dv2_t61 = params.k * d2u_dv2_t59;
+        let d2u_dv2_t62 = u_sigma * d2u_dv2_t61;
+        let d2u_dv2_t63 = u_t0 * d2u_dv2_t62;
+        let d2u_dv2_t64 = d2u_dv2_t63 - d2u_dv2_t60;
+        let d2u_dv2_t65 = u_t0 * du_dv_t41;
+        let d2u_dv2_t66 = du_dv_t10 * d2u_dv2_t65;
+        let d2u_dv2_t67 = -2.0 * d2u_dv2_t66;
+        let d2u_dv2_t68 = du_dv_t40 * d2u_dv2_t4;
+        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
+        let d2u_dv2_t70 = u_t4 * d2u_dv2_t69;
+        let d2u_dv2_t71 = d2u_dv2_t60 + d2u_dv2_t70;
+        let d2u_dv2_t72 = d2u_dv2_t64 - d2u_dv2_t71;
+        let d2u_dv2_t73 = d2u_dv2_t46 + d2u_dv2_t72;
+        let d2u_dv2_t74 = u_d_sigma * du_dv_t41;
+        let d2u_dv2_t75 = u_t1 * d2u_dv2_t69;
         let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
         let d2u_dv2_t77 = d2u_dv2_t74 + d2u_dv2_t76;
         let d2u_dv2_t78 = d2u_dv2_t73 - d2u_dv2_t77;
@@ -4148,13 +4148,13 @@ pub mod bounded_c3 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t39 = u_d_omega_t16 * u_t7;
-        let lie_derivative_t40 = u_t7 + lie_derivative_t39;
-        let lie_derivative_t41 = u_t1 - lie_derivative_t40;
-        let lie_derivative_t42 = state.v * lie_derivative_t38;
-        let lie_derivative_t43 = params.k * lie_derivative_t42;
-        let lie_derivative_t44 = lyapunov_z * lie_derivative_t41;
-        let lie_derivative = lie_derivative_t43 + lie_derivative_t44;
+        let lie_derivative_t39 = state.v * lie_derivative_t38;
+        let lie_derivative_t40 = params.k * lie_derivative_t39;
+        let lie_derivative_t41 = u_d_omega_t16 * u_t7;
+        let lie_derivative_t42 = u_t7 + lie_derivative_t41;
+        let lie_derivative_t43 = u_t1 - lie_derivative_t42;
+        let lie_derivative_t44 = lyapunov_z * lie_derivative_t43;
+        let lie_derivative = lie_derivative_t40 + lie_derivative_t44;
         Outputs {
             u,
             du_dp,
@@ -4306,14 +4306,14 @@ pub mod bounded_c5 {
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
             let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
             let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_4 * omega_5_excess_t0;
-            let u_d_omega_t1 = switch_4 * omega_5_excess_t1;
-            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t0 = switch_4 * omega_5_excess_t1;
+            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
+            let u_d_omega_t2 = switch_4 * omega_5_excess_t0;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
             let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
             let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
-            let du_dv_t0 = switch_4 * u_d_omega_t0;
+            let du_dv_t0 = switch_4 * u_d_omega_t2;
             let du_dv_t1 = 4.0 * du_dv_t0;
             let du_dv_t2 = omega_5_excess_t1 + du_dv_t1;
             let du_dv_t3 = 2.0 * du_dv_t2;
@@ -4323,7 +4323,7 @@ pub mod bounded_c5 {
             let du_dv_t7 = 4.0 * du_dv_t6;
             let du_dv_t8 = du_dv_t3 + du_dv_t7;
             let du_dv_t9 = -0.001388888888888889 * du_dv_t8;
-            let d2u_dv2_t0 = -0.16666666666666669 * u_d_omega_t0;
+            let d2u_dv2_t0 = -0.16666666666666669 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
         } else {
             let (
@@ -4339,14 +4339,14 @@ pub mod bounded_c5 {
                 let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
                 let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
                 let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_5 * omega_5_excess_t4;
-                let u_d_omega_t8 = switch_5 * omega_5_excess_t5;
-                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t7 = switch_5 * omega_5_excess_t5;
+                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
+                let u_d_omega_t9 = switch_5 * omega_5_excess_t4;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
                 let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
                 let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
-                let du_dv_t10 = switch_5 * u_d_omega_t7;
+                let du_dv_t10 = switch_5 * u_d_omega_t9;
                 let du_dv_t11 = 4.0 * du_dv_t10;
                 let du_dv_t12 = omega_5_excess_t5 + du_dv_t11;
                 let du_dv_t13 = 2.0 * du_dv_t12;
@@ -4356,21 +4356,13 @@ pub mod bounded_c5 {
                 let du_dv_t17 = 4.0 * du_dv_t16;
                 let du_dv_t18 = du_dv_t13 + du_dv_t17;
                 let du_dv_t19 = 0.001388888888888889 * du_dv_t18;
-                let d2u_dv2_t1 = 0.16666666666666669 * u_d_omega_t7;
+                let d2u_dv2_t1 = 0.16666666666666669 * u_d_omega_t9;
                 (omega_5_excess_t7, u_d_omega_t13, du_dv_t19, d2u_dv2_t1)
             };
             (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2)
         };
-        let u_omega = state.v + omega_5_excess;
         let u_d_omega = 1.0 + u_d_omega_t15;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t22 = u_t0 * u_t0;
-        let du_dv_t23 = du_dv_t22 * du_dv_t21;
-        let d2u_dv2_t4 = u_t0 * du_dv_t23;
-        let d2u_dv2_t5 = du_dv_t21 * d2u_dv2_t4;
-        let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
-        let d2u_dv2_t7 = du_dv_t22 * d2u_dv2_t3;
-        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
         let (
             u_sigma,
             u_d_sigma,
@@ -4406,57 +4398,57 @@ pub mod bounded_c5 {
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t1 * rise_t3;
-                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t0 = rise_t1 * rise_t3;
+                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
+                let u_d_sigma_t2 = rise_t1 * rise_t2;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
                 let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
-                let u_d_sigma_t6 = -7.0 * rise_t0;
-                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
-                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
-                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
-                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
-                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
-                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
-                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
-                let du_dp_t0 = rise_t1 * u_d_sigma_t0;
-                let du_dp_t1 = 4.0 * du_dp_t0;
-                let du_dp_t2 = rise_t3 + du_dp_t1;
-                let du_dp_t3 = 2.0 * du_dp_t2;
-                let du_dp_t4 = 2.0 * du_dp_t0;
-                let du_dp_t5 = 3.0 * rise_t3;
-                let du_dp_t6 = du_dp_t4 + du_dp_t5;
-                let du_dp_t7 = 4.0 * du_dp_t6;
-                let du_dp_t8 = du_dp_t3 + du_dp_t7;
-                let du_dp_t9 = 14.0 * rise_t0;
-                let du_dp_t10 = du_dp_t9 - u_d_sigma_t7;
-                let du_dp_t11 = du_dp_t10 - u_d_sigma_t7;
-                let du_dp_t12 = rise_t0 * du_dp_t11;
-                let du_dp_t13 = du_dp_t12 - u_d_sigma_t9;
-                let du_dp_t14 = du_dp_t13 - u_d_sigma_t9;
-                let du_dp_t15 = u_d_sigma_t5 * u_d_sigma_t11;
-                let du_dp_t16 = rise_t12 * du_dp_t8;
-                let du_dp_t17 = du_dp_t15 + du_dp_t16;
-                let du_dp_t18 = rise_t4 * du_dp_t14;
-                let du_dp_t19 = du_dp_t15 + du_dp_t18;
-                let du_dp_t20 = du_dp_t17 + du_dp_t19;
-                let d2u_dp2_t0 = -42.0 * rise_t0;
-                let d2u_dp2_t1 = d2u_dp2_t0 - du_dp_t11;
-                let d2u_dp2_t2 = d2u_dp2_t1 - du_dp_t11;
-                let d2u_dp2_t3 = d2u_dp2_t2 - du_dp_t11;
-                let d2u_dp2_t4 = u_d_sigma_t11 * du_dp_t8;
-                let d2u_dp2_t5 = u_d_sigma_t5 * du_dp_t14;
-                let d2u_dp2_t6 = d2u_dp2_t4 + d2u_dp2_t5;
-                let d2u_dp2_t7 = rise_t12 * u_d_sigma_t0;
-                let d2u_dp2_t8 = 120.0 * d2u_dp2_t7;
-                let d2u_dp2_t9 = d2u_dp2_t4 + d2u_dp2_t8;
-                let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
-                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t3;
-                let d2u_dp2_t12 = d2u_dp2_t5 + d2u_dp2_t11;
-                let d2u_dp2_t13 = d2u_dp2_t6 + d2u_dp2_t12;
-                let d2u_dp2_t14 = d2u_dp2_t10 + d2u_dp2_t13;
+                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
+                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t7 = -7.0 * rise_t0;
+                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
+                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
+                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
+                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
+                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
+                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
+                let du_dp_t0 = u_d_sigma_t5 * u_d_sigma_t12;
+                let du_dp_t1 = rise_t1 * u_d_sigma_t2;
+                let du_dp_t2 = 4.0 * du_dp_t1;
+                let du_dp_t3 = rise_t3 + du_dp_t2;
+                let du_dp_t4 = 2.0 * du_dp_t3;
+                let du_dp_t5 = 2.0 * du_dp_t1;
+                let du_dp_t6 = 3.0 * rise_t3;
+                let du_dp_t7 = du_dp_t5 + du_dp_t6;
+                let du_dp_t8 = 4.0 * du_dp_t7;
+                let du_dp_t9 = du_dp_t4 + du_dp_t8;
+                let du_dp_t10 = rise_t12 * du_dp_t9;
+                let du_dp_t11 = du_dp_t0 + du_dp_t10;
+                let du_dp_t12 = 14.0 * rise_t0;
+                let du_dp_t13 = du_dp_t12 - u_d_sigma_t8;
+                let du_dp_t14 = du_dp_t13 - u_d_sigma_t8;
+                let du_dp_t15 = rise_t0 * du_dp_t14;
+                let du_dp_t16 = du_dp_t15 - u_d_sigma_t10;
+                let du_dp_t17 = du_dp_t16 - u_d_sigma_t10;
+                let du_dp_t18 = rise_t4 * du_dp_t17;
+                let du_dp_t19 = du_dp_t0 + du_dp_t18;
+                let du_dp_t20 = du_dp_t11 + du_dp_t19;
+                let d2u_dp2_t0 = u_d_sigma_t12 * du_dp_t9;
+                let d2u_dp2_t1 = u_d_sigma_t5 * du_dp_t17;
+                let d2u_dp2_t2 = d2u_dp2_t0 + d2u_dp2_t1;
+                let d2u_dp2_t3 = rise_t12 * u_d_sigma_t2;
+                let d2u_dp2_t4 = 120.0 * d2u_dp2_t3;
+                let d2u_dp2_t5 = d2u_dp2_t0 + d2u_dp2_t4;
+                let d2u_dp2_t6 = d2u_dp2_t2 + d2u_dp2_t5;
+                let d2u_dp2_t7 = -42.0 * rise_t0;
+                let d2u_dp2_t8 = d2u_dp2_t7 - du_dp_t14;
+                let d2u_dp2_t9 = d2u_dp2_t8 - du_dp_t14;
+                let d2u_dp2_t10 = d2u_dp2_t9 - du_dp_t14;
+                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t10;
+                let d2u_dp2_t12 = d2u_dp2_t1 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t2 + d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t6 + d2u_dp2_t13;
                 let rise_int_t0 = 0.5 * rise_t0;
                 let rise_int_t1 = 0.125 + rise_int_t0;
                 let rise_int_t2 = rise_t0 * rise_t0;
@@ -4550,58 +4542,58 @@ pub mod bounded_c5 {
                         let rise_t25 = 0.5 + rise_t24;
                         let rise_t26 = rise_t17 * rise_t25;
                         let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t15;
-                        let u_d_sigma_t16 = rise_t14 * rise_t16;
-                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t15 = rise_t14 * rise_t16;
+                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
+                        let u_d_sigma_t17 = rise_t14 * rise_t15;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
                         let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t18 + rise_t19;
-                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
-                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
-                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
-                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
-                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t22 = rise_t18 + rise_t19;
+                        let u_d_sigma_t23 = switch_2 * u_d_sigma_t22;
+                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
+                        let u_d_sigma_t25 = switch_2 * u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
+                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
                         let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let du_dp_t21 = rise_t14 * u_d_sigma_t15;
-                        let du_dp_t22 = -4.0 * du_dp_t21;
-                        let du_dp_t23 = du_dp_t22 - rise_t16;
-                        let du_dp_t24 = -2.0 * du_dp_t23;
-                        let du_dp_t25 = -2.0 * du_dp_t21;
-                        let du_dp_t26 = -3.0 * rise_t16;
-                        let du_dp_t27 = du_dp_t25 + du_dp_t26;
-                        let du_dp_t28 = -4.0 * du_dp_t27;
-                        let du_dp_t29 = du_dp_t24 + du_dp_t28;
-                        let du_dp_t30 = 14.0 * switch_2;
-                        let du_dp_t31 = u_d_sigma_t21 + du_dp_t30;
-                        let du_dp_t32 = u_d_sigma_t21 + du_dp_t31;
-                        let du_dp_t33 = switch_2 * du_dp_t32;
-                        let du_dp_t34 = u_d_sigma_t23 + du_dp_t33;
-                        let du_dp_t35 = u_d_sigma_t23 + du_dp_t34;
-                        let du_dp_t36 = u_d_sigma_t20 * u_d_sigma_t25;
-                        let du_dp_t37 = rise_t25 * du_dp_t29;
-                        let du_dp_t38 = du_dp_t36 + du_dp_t37;
-                        let du_dp_t39 = rise_t17 * du_dp_t35;
-                        let du_dp_t40 = du_dp_t36 + du_dp_t39;
-                        let du_dp_t41 = du_dp_t38 + du_dp_t40;
+                        let du_dp_t21 = u_d_sigma_t20 * u_d_sigma_t26;
+                        let du_dp_t22 = rise_t14 * u_d_sigma_t17;
+                        let du_dp_t23 = -4.0 * du_dp_t22;
+                        let du_dp_t24 = du_dp_t23 - rise_t16;
+                        let du_dp_t25 = -2.0 * du_dp_t24;
+                        let du_dp_t26 = -2.0 * du_dp_t22;
+                        let du_dp_t27 = -3.0 * rise_t16;
+                        let du_dp_t28 = du_dp_t26 + du_dp_t27;
+                        let du_dp_t29 = -4.0 * du_dp_t28;
+                        let du_dp_t30 = du_dp_t25 + du_dp_t29;
+                        let du_dp_t31 = rise_t25 * du_dp_t30;
+                        let du_dp_t32 = du_dp_t21 + du_dp_t31;
+                        let du_dp_t33 = 14.0 * switch_2;
+                        let du_dp_t34 = u_d_sigma_t22 + du_dp_t33;
+                        let du_dp_t35 = u_d_sigma_t22 + du_dp_t34;
+                        let du_dp_t36 = switch_2 * du_dp_t35;
+                        let du_dp_t37 = u_d_sigma_t24 + du_dp_t36;
+                        let du_dp_t38 = u_d_sigma_t24 + du_dp_t37;
+                        let du_dp_t39 = rise_t17 * du_dp_t38;
+                        let du_dp_t40 = du_dp_t21 + du_dp_t39;
+                        let du_dp_t41 = du_dp_t32 + du_dp_t40;
                         let du_dp_t42 = -du_dp_t41;
-                        let d2u_dp2_t15 = 42.0 * switch_2;
-                        let d2u_dp2_t16 = du_dp_t32 + d2u_dp2_t15;
-                        let d2u_dp2_t17 = du_dp_t32 + d2u_dp2_t16;
-                        let d2u_dp2_t18 = du_dp_t32 + d2u_dp2_t17;
-                        let d2u_dp2_t19 = u_d_sigma_t25 * du_dp_t29;
-                        let d2u_dp2_t20 = u_d_sigma_t20 * du_dp_t35;
-                        let d2u_dp2_t21 = d2u_dp2_t19 + d2u_dp2_t20;
-                        let d2u_dp2_t22 = rise_t25 * u_d_sigma_t15;
-                        let d2u_dp2_t23 = -120.0 * d2u_dp2_t22;
-                        let d2u_dp2_t24 = d2u_dp2_t19 + d2u_dp2_t23;
-                        let d2u_dp2_t25 = d2u_dp2_t21 + d2u_dp2_t24;
-                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t18;
-                        let d2u_dp2_t27 = d2u_dp2_t20 + d2u_dp2_t26;
-                        let d2u_dp2_t28 = d2u_dp2_t21 + d2u_dp2_t27;
-                        let d2u_dp2_t29 = d2u_dp2_t25 + d2u_dp2_t28;
+                        let d2u_dp2_t15 = u_d_sigma_t26 * du_dp_t30;
+                        let d2u_dp2_t16 = u_d_sigma_t20 * du_dp_t38;
+                        let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = rise_t25 * u_d_sigma_t17;
+                        let d2u_dp2_t19 = -120.0 * d2u_dp2_t18;
+                        let d2u_dp2_t20 = d2u_dp2_t15 + d2u_dp2_t19;
+                        let d2u_dp2_t21 = d2u_dp2_t17 + d2u_dp2_t20;
+                        let d2u_dp2_t22 = 42.0 * switch_2;
+                        let d2u_dp2_t23 = du_dp_t35 + d2u_dp2_t22;
+                        let d2u_dp2_t24 = du_dp_t35 + d2u_dp2_t23;
+                        let d2u_dp2_t25 = du_dp_t35 + d2u_dp2_t24;
+                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t25;
+                        let d2u_dp2_t27 = d2u_dp2_t16 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = d2u_dp2_t17 + d2u_dp2_t27;
+                        let d2u_dp2_t29 = d2u_dp2_t21 + d2u_dp2_t28;
                         let d2u_dp2_t30 = -d2u_dp2_t29;
                         let rise_int_t21 = 0.5 * switch_2;
                         let rise_int_t22 = 0.125 + rise_int_t21;
@@ -4691,39 +4683,30 @@ pub mod bounded_c5 {
                 lie_derivative_t55,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t47 = state.v * du_dp_t46;
-        let du_dp_t48 = u_t0 * du_dp_t47;
-        let du_dv_t24 = u_t1 * du_dv_t23;
-        let du_dv_t25 = u_d_sigma * u_t0;
-        let du_dv_t26 = du_dv_t25 - du_dv_t24;
-        let d2u_dp2_t35 = state.v * d2u_dp2_t34;
-        let d2u_dp2_t36 = u_t0 * d2u_dp2_t35;
-        let d2u_dpdv_t0 = du_dp_t47 * du_dv_t23;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t46;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t93,
-            du_dv_t71,
-            d2u_dp2_t124,
-            d2u_dpdv_t74,
-            d2u_dv2_t96,
+            du_dp_t91,
+            du_dv_t66,
+            d2u_dp2_t122,
+            d2u_dpdv_t71,
+            d2u_dv2_t91,
         ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t37 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t9 = u_d_omega * u_d_omega;
+            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t4 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t92,
-                du_dv_t70,
-                d2u_dp2_t123,
-                d2u_dpdv_t73,
-                d2u_dv2_t95,
+                du_dp_t90,
+                du_dv_t65,
+                d2u_dp2_t121,
+                d2u_dpdv_t70,
+                d2u_dv2_t90,
             ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
@@ -4741,180 +4724,180 @@ pub mod bounded_c5 {
                 let rise_t40 = rise_t31 * rise_t39;
                 let rise_3 = 1.0 - rise_t40;
                 let sigma_t0 = -rise_3;
-                let du_dp_t49 = u_d_sigma * rise_t28;
-                let du_dp_t50 = rise_t29 * du_dp_t49;
-                let du_dp_t51 = rise_t30 * du_dp_t49;
-                let du_dp_t52 = 2.0 * du_dp_t51;
-                let du_dp_t53 = rise_t29 * du_dp_t50;
-                let du_dp_t54 = 4.0 * du_dp_t53;
-                let du_dp_t55 = du_dp_t52 + du_dp_t54;
-                let du_dp_t56 = u_d_sigma * rise_t33;
-                let du_dp_t57 = u_d_sigma * rise_t27;
-                let du_dp_t58 = -7.0 * du_dp_t57;
-                let du_dp_t59 = du_dp_t58 - du_dp_t56;
-                let du_dp_t60 = u_d_sigma * rise_t35;
-                let du_dp_t61 = rise_t27 * du_dp_t59;
-                let du_dp_t62 = du_dp_t61 - du_dp_t60;
-                let du_dp_t63 = u_d_sigma * rise_t37;
-                let du_dp_t64 = rise_t27 * du_dp_t62;
-                let du_dp_t65 = du_dp_t64 - du_dp_t63;
-                let du_dp_t66 = rise_t39 * du_dp_t55;
-                let du_dp_t67 = rise_t31 * du_dp_t65;
-                let du_dp_t68 = du_dp_t66 + du_dp_t67;
-                let du_dv_t27 = u_d_omega * rise_t28;
-                let du_dv_t28 = rise_t29 * du_dv_t27;
-                let du_dv_t29 = rise_t30 * du_dv_t27;
-                let du_dv_t30 = 2.0 * du_dv_t29;
-                let du_dv_t31 = rise_t29 * du_dv_t28;
-                let du_dv_t32 = 4.0 * du_dv_t31;
-                let du_dv_t33 = du_dv_t30 + du_dv_t32;
-                let du_dv_t34 = u_d_omega * rise_t33;
-                let du_dv_t35 = u_d_omega * rise_t27;
-                let du_dv_t36 = -7.0 * du_dv_t35;
-                let du_dv_t37 = du_dv_t36 - du_dv_t34;
-                let du_dv_t38 = u_d_omega * rise_t35;
-                let du_dv_t39 = rise_t27 * du_dv_t37;
-                let du_dv_t40 = du_dv_t39 - du_dv_t38;
-                let du_dv_t41 = u_d_omega * rise_t37;
-                let du_dv_t42 = rise_t27 * du_dv_t40;
-                let du_dv_t43 = du_dv_t42 - du_dv_t41;
-                let du_dv_t44 = rise_t39 * du_dv_t33;
-                let du_dv_t45 = rise_t31 * du_dv_t43;
-                let du_dv_t46 = du_dv_t44 + du_dv_t45;
-                let d2u_dp2_t38 = rise_t28 * du_dp_t46;
-                let d2u_dp2_t39 = d2u_dp2_t38 + d2u_dp2_t37;
-                let d2u_dp2_t40 = du_dp_t49 * du_dp_t49;
-                let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t29 * d2u_dp2_t39;
-                let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
-                let d2u_dp2_t44 = du_dp_t49 * du_dp_t50;
-                let d2u_dp2_t45 = 4.0 * d2u_dp2_t44;
-                let d2u_dp2_t46 = rise_t30 * d2u_dp2_t39;
-                let d2u_dp2_t47 = d2u_dp2_t45 + d2u_dp2_t46;
-                let d2u_dp2_t48 = 2.0 * d2u_dp2_t47;
-                let d2u_dp2_t49 = 2.0 * d2u_dp2_t44;
-                let d2u_dp2_t50 = rise_t29 * d2u_dp2_t43;
-                let d2u_dp2_t51 = d2u_dp2_t49 + d2u_dp2_t50;
-                let d2u_dp2_t52 = 4.0 * d2u_dp2_t51;
-                let d2u_dp2_t53 = d2u_dp2_t48 + d2u_dp2_t52;
-                let d2u_dp2_t54 = rise_t33 * du_dp_t46;
-                let d2u_dp2_t55 = -7.0 * d2u_dp2_t37;
-                let d2u_dp2_t56 = d2u_dp2_t54 + d2u_dp2_t55;
-                let d2u_dp2_t57 = rise_t27 * du_dp_t46;
-                let d2u_dp2_t58 = d2u_dp2_t57 - d2u_dp2_t37;
-                let d2u_dp2_t59 = -7.0 * d2u_dp2_t58;
-                let d2u_dp2_t60 = d2u_dp2_t59 - d2u_dp2_t56;
-                let d2u_dp2_t61 = rise_t35 * du_dp_t46;
-                let d2u_dp2_t62 = u_d_sigma * du_dp_t59;
+                let du_dp_t47 = u_d_sigma * rise_t28;
+                let du_dp_t48 = rise_t30 * du_dp_t47;
+                let du_dp_t49 = 2.0 * du_dp_t48;
+                let du_dp_t50 = rise_t29 * du_dp_t47;
+                let du_dp_t51 = rise_t29 * du_dp_t50;
+                let du_dp_t52 = 4.0 * du_dp_t51;
+                let du_dp_t53 = du_dp_t49 + du_dp_t52;
+                let du_dp_t54 = rise_t39 * du_dp_t53;
+                let du_dp_t55 = u_d_sigma * rise_t37;
+                let du_dp_t56 = u_d_sigma * rise_t35;
+                let du_dp_t57 = u_d_sigma * rise_t33;
+                let du_dp_t58 = u_d_sigma * rise_t27;
+                let du_dp_t59 = -7.0 * du_dp_t58;
+                let du_dp_t60 = du_dp_t59 - du_dp_t57;
+                let du_dp_t61 = rise_t27 * du_dp_t60;
+                let du_dp_t62 = du_dp_t61 - du_dp_t56;
+                let du_dp_t63 = rise_t27 * du_dp_t62;
+                let du_dp_t64 = du_dp_t63 - du_dp_t55;
+                let du_dp_t65 = rise_t31 * du_dp_t64;
+                let du_dp_t66 = du_dp_t54 + du_dp_t65;
+                let du_dv_t22 = u_d_omega * rise_t28;
+                let du_dv_t23 = rise_t30 * du_dv_t22;
+                let du_dv_t24 = 2.0 * du_dv_t23;
+                let du_dv_t25 = rise_t29 * du_dv_t22;
+                let du_dv_t26 = rise_t29 * du_dv_t25;
+                let du_dv_t27 = 4.0 * du_dv_t26;
+                let du_dv_t28 = du_dv_t24 + du_dv_t27;
+                let du_dv_t29 = rise_t39 * du_dv_t28;
+                let du_dv_t30 = u_d_omega * rise_t37;
+                let du_dv_t31 = u_d_omega * rise_t35;
+                let du_dv_t32 = u_d_omega * rise_t33;
+                let du_dv_t33 = u_d_omega * rise_t27;
+                let du_dv_t34 = -7.0 * du_dv_t33;
+                let du_dv_t35 = du_dv_t34 - du_dv_t32;
+                let du_dv_t36 = rise_t27 * du_dv_t35;
+                let du_dv_t37 = du_dv_t36 - du_dv_t31;
+                let du_dv_t38 = rise_t27 * du_dv_t37;
+                let du_dv_t39 = du_dv_t38 - du_dv_t30;
+                let du_dv_t40 = rise_t31 * du_dv_t39;
+                let du_dv_t41 = du_dv_t29 + du_dv_t40;
+                let d2u_dp2_t36 = du_dp_t53 * du_dp_t64;
+                let d2u_dp2_t37 = du_dp_t47 * du_dp_t50;
+                let d2u_dp2_t38 = 4.0 * d2u_dp2_t37;
+                let d2u_dp2_t39 = rise_t28 * du_dp_t46;
+                let d2u_dp2_t40 = d2u_dp2_t39 + d2u_dp2_t35;
+                let d2u_dp2_t41 = rise_t30 * d2u_dp2_t40;
+                let d2u_dp2_t42 = d2u_dp2_t38 + d2u_dp2_t41;
+                let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
+                let d2u_dp2_t44 = 2.0 * d2u_dp2_t37;
+                let d2u_dp2_t45 = du_dp_t47 * du_dp_t47;
+                let d2u_dp2_t46 = 2.0 * d2u_dp2_t45;
+                let d2u_dp2_t47 = rise_t29 * d2u_dp2_t40;
+                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
+                let d2u_dp2_t49 = rise_t29 * d2u_dp2_t48;
+                let d2u_dp2_t50 = d2u_dp2_t44 + d2u_dp2_t49;
+                let d2u_dp2_t51 = 4.0 * d2u_dp2_t50;
+                let d2u_dp2_t52 = d2u_dp2_t43 + d2u_dp2_t51;
+                let d2u_dp2_t53 = rise_t39 * d2u_dp2_t52;
+                let d2u_dp2_t54 = d2u_dp2_t36 + d2u_dp2_t53;
+                let d2u_dp2_t55 = rise_t37 * du_dp_t46;
+                let d2u_dp2_t56 = u_d_sigma * du_dp_t62;
+                let d2u_dp2_t57 = d2u_dp2_t55 + d2u_dp2_t56;
+                let d2u_dp2_t58 = rise_t35 * du_dp_t46;
+                let d2u_dp2_t59 = u_d_sigma * du_dp_t60;
+                let d2u_dp2_t60 = d2u_dp2_t58 + d2u_dp2_t59;
+                let d2u_dp2_t61 = rise_t33 * du_dp_t46;
+                let d2u_dp2_t62 = -7.0 * d2u_dp2_t35;
                 let d2u_dp2_t63 = d2u_dp2_t61 + d2u_dp2_t62;
-                let d2u_dp2_t64 = rise_t27 * d2u_dp2_t60;
-                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t62;
-                let d2u_dp2_t66 = d2u_dp2_t65 - d2u_dp2_t63;
-                let d2u_dp2_t67 = rise_t37 * du_dp_t46;
-                let d2u_dp2_t68 = u_d_sigma * du_dp_t62;
-                let d2u_dp2_t69 = d2u_dp2_t67 + d2u_dp2_t68;
-                let d2u_dp2_t70 = rise_t27 * d2u_dp2_t66;
-                let d2u_dp2_t71 = d2u_dp2_t70 - d2u_dp2_t68;
-                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t69;
-                let d2u_dp2_t73 = du_dp_t55 * du_dp_t65;
-                let d2u_dp2_t74 = rise_t39 * d2u_dp2_t53;
-                let d2u_dp2_t75 = d2u_dp2_t73 + d2u_dp2_t74;
-                let d2u_dp2_t76 = rise_t31 * d2u_dp2_t72;
-                let d2u_dp2_t77 = d2u_dp2_t73 + d2u_dp2_t76;
-                let d2u_dp2_t78 = d2u_dp2_t75 + d2u_dp2_t77;
-                let d2u_dpdv_t4 = du_dp_t49 * du_dv_t27;
-                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t29 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = du_dp_t49 * du_dv_t28;
-                let d2u_dpdv_t9 = 4.0 * d2u_dpdv_t8;
-                let d2u_dpdv_t10 = rise_t30 * d2u_dpdv_t3;
-                let d2u_dpdv_t11 = d2u_dpdv_t9 + d2u_dpdv_t10;
-                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
-                let d2u_dpdv_t13 = du_dp_t50 * du_dv_t27;
-                let d2u_dpdv_t14 = 2.0 * d2u_dpdv_t13;
-                let d2u_dpdv_t15 = rise_t29 * d2u_dpdv_t7;
-                let d2u_dpdv_t16 = d2u_dpdv_t14 + d2u_dpdv_t15;
-                let d2u_dpdv_t17 = 4.0 * d2u_dpdv_t16;
-                let d2u_dpdv_t18 = d2u_dpdv_t12 + d2u_dpdv_t17;
-                let d2u_dpdv_t19 = u_d_sigma * du_dv_t37;
-                let d2u_dpdv_t20 = u_d_omega * du_dp_t59;
-                let d2u_dpdv_t21 = rise_t27 * d2u_dpdv_t3;
-                let d2u_dpdv_t22 = 14.0 * d2u_dpdv_t21;
-                let d2u_dpdv_t23 = d2u_dpdv_t22 - d2u_dpdv_t20;
-                let d2u_dpdv_t24 = d2u_dpdv_t23 - d2u_dpdv_t19;
-                let d2u_dpdv_t25 = u_d_sigma * du_dv_t40;
-                let d2u_dpdv_t26 = u_d_omega * du_dp_t62;
-                let d2u_dpdv_t27 = rise_t27 * d2u_dpdv_t24;
-                let d2u_dpdv_t28 = d2u_dpdv_t27 - d2u_dpdv_t26;
-                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t25;
-                let d2u_dpdv_t30 = du_dp_t55 * du_dv_t43;
-                let d2u_dpdv_t31 = rise_t39 * d2u_dpdv_t18;
-                let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
-                let d2u_dpdv_t33 = du_dp_t65 * du_dv_t33;
-                let d2u_dpdv_t34 = rise_t31 * d2u_dpdv_t29;
-                let d2u_dpdv_t35 = d2u_dpdv_t33 + d2u_dpdv_t34;
-                let d2u_dpdv_t36 = d2u_dpdv_t32 + d2u_dpdv_t35;
-                let d2u_dv2_t10 = rise_t28 * du_dv_t21;
-                let d2u_dv2_t11 = d2u_dv2_t10 + d2u_dv2_t9;
-                let d2u_dv2_t12 = du_dv_t27 * du_dv_t27;
-                let d2u_dv2_t13 = 2.0 * d2u_dv2_t12;
-                let d2u_dv2_t14 = rise_t29 * d2u_dv2_t11;
-                let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
-                let d2u_dv2_t16 = du_dv_t27 * du_dv_t28;
-                let d2u_dv2_t17 = 4.0 * d2u_dv2_t16;
-                let d2u_dv2_t18 = rise_t30 * d2u_dv2_t11;
-                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
-                let d2u_dv2_t20 = 2.0 * d2u_dv2_t19;
-                let d2u_dv2_t21 = 2.0 * d2u_dv2_t16;
-                let d2u_dv2_t22 = rise_t29 * d2u_dv2_t15;
-                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
-                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
-                let d2u_dv2_t25 = d2u_dv2_t20 + d2u_dv2_t24;
-                let d2u_dv2_t26 = rise_t33 * du_dv_t21;
-                let d2u_dv2_t27 = -7.0 * d2u_dv2_t9;
-                let d2u_dv2_t28 = d2u_dv2_t26 + d2u_dv2_t27;
-                let d2u_dv2_t29 = rise_t27 * du_dv_t21;
-                let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t9;
-                let d2u_dv2_t31 = -7.0 * d2u_dv2_t30;
-                let d2u_dv2_t32 = d2u_dv2_t31 - d2u_dv2_t28;
-                let d2u_dv2_t33 = rise_t35 * du_dv_t21;
-                let d2u_dv2_t34 = u_d_omega * du_dv_t37;
-                let d2u_dv2_t35 = d2u_dv2_t33 + d2u_dv2_t34;
-                let d2u_dv2_t36 = rise_t27 * d2u_dv2_t32;
-                let d2u_dv2_t37 = d2u_dv2_t36 - d2u_dv2_t34;
-                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t35;
-                let d2u_dv2_t39 = rise_t37 * du_dv_t21;
-                let d2u_dv2_t40 = u_d_omega * du_dv_t40;
-                let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                let d2u_dv2_t42 = rise_t27 * d2u_dv2_t38;
-                let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t40;
-                let d2u_dv2_t44 = d2u_dv2_t43 - d2u_dv2_t41;
-                let d2u_dv2_t45 = du_dv_t33 * du_dv_t43;
-                let d2u_dv2_t46 = rise_t39 * d2u_dv2_t25;
-                let d2u_dv2_t47 = d2u_dv2_t45 + d2u_dv2_t46;
-                let d2u_dv2_t48 = rise_t31 * d2u_dv2_t44;
-                let d2u_dv2_t49 = d2u_dv2_t45 + d2u_dv2_t48;
-                let d2u_dv2_t50 = d2u_dv2_t47 + d2u_dv2_t49;
-                (sigma_t0, du_dp_t68, du_dv_t46, d2u_dp2_t78, d2u_dpdv_t36, d2u_dv2_t50)
+                let d2u_dp2_t64 = rise_t27 * du_dp_t46;
+                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t35;
+                let d2u_dp2_t66 = -7.0 * d2u_dp2_t65;
+                let d2u_dp2_t67 = d2u_dp2_t66 - d2u_dp2_t63;
+                let d2u_dp2_t68 = rise_t27 * d2u_dp2_t67;
+                let d2u_dp2_t69 = d2u_dp2_t68 - d2u_dp2_t59;
+                let d2u_dp2_t70 = d2u_dp2_t69 - d2u_dp2_t60;
+                let d2u_dp2_t71 = rise_t27 * d2u_dp2_t70;
+                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t56;
+                let d2u_dp2_t73 = d2u_dp2_t72 - d2u_dp2_t57;
+                let d2u_dp2_t74 = rise_t31 * d2u_dp2_t73;
+                let d2u_dp2_t75 = d2u_dp2_t36 + d2u_dp2_t74;
+                let d2u_dp2_t76 = d2u_dp2_t54 + d2u_dp2_t75;
+                let d2u_dpdv_t1 = du_dp_t53 * du_dv_t39;
+                let d2u_dpdv_t2 = du_dp_t47 * du_dv_t25;
+                let d2u_dpdv_t3 = 4.0 * d2u_dpdv_t2;
+                let d2u_dpdv_t4 = rise_t30 * d2u_dpdv_t0;
+                let d2u_dpdv_t5 = d2u_dpdv_t3 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = 2.0 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = du_dp_t50 * du_dv_t22;
+                let d2u_dpdv_t8 = 2.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = du_dp_t47 * du_dv_t22;
+                let d2u_dpdv_t10 = 2.0 * d2u_dpdv_t9;
+                let d2u_dpdv_t11 = rise_t29 * d2u_dpdv_t0;
+                let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
+                let d2u_dpdv_t13 = rise_t29 * d2u_dpdv_t12;
+                let d2u_dpdv_t14 = d2u_dpdv_t8 + d2u_dpdv_t13;
+                let d2u_dpdv_t15 = 4.0 * d2u_dpdv_t14;
+                let d2u_dpdv_t16 = d2u_dpdv_t6 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = rise_t39 * d2u_dpdv_t16;
+                let d2u_dpdv_t18 = d2u_dpdv_t1 + d2u_dpdv_t17;
+                let d2u_dpdv_t19 = du_dp_t64 * du_dv_t28;
+                let d2u_dpdv_t20 = u_d_sigma * du_dv_t37;
+                let d2u_dpdv_t21 = u_d_omega * du_dp_t62;
+                let d2u_dpdv_t22 = u_d_sigma * du_dv_t35;
+                let d2u_dpdv_t23 = u_d_omega * du_dp_t60;
+                let d2u_dpdv_t24 = rise_t27 * d2u_dpdv_t0;
+                let d2u_dpdv_t25 = 14.0 * d2u_dpdv_t24;
+                let d2u_dpdv_t26 = d2u_dpdv_t25 - d2u_dpdv_t23;
+                let d2u_dpdv_t27 = d2u_dpdv_t26 - d2u_dpdv_t22;
+                let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t27;
+                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t21;
+                let d2u_dpdv_t30 = d2u_dpdv_t29 - d2u_dpdv_t20;
+                let d2u_dpdv_t31 = rise_t31 * d2u_dpdv_t30;
+                let d2u_dpdv_t32 = d2u_dpdv_t19 + d2u_dpdv_t31;
+                let d2u_dpdv_t33 = d2u_dpdv_t18 + d2u_dpdv_t32;
+                let d2u_dv2_t5 = du_dv_t28 * du_dv_t39;
+                let d2u_dv2_t6 = du_dv_t22 * du_dv_t25;
+                let d2u_dv2_t7 = 4.0 * d2u_dv2_t6;
+                let d2u_dv2_t8 = rise_t28 * du_dv_t21;
+                let d2u_dv2_t9 = d2u_dv2_t8 + d2u_dv2_t4;
+                let d2u_dv2_t10 = rise_t30 * d2u_dv2_t9;
+                let d2u_dv2_t11 = d2u_dv2_t7 + d2u_dv2_t10;
+                let d2u_dv2_t12 = 2.0 * d2u_dv2_t11;
+                let d2u_dv2_t13 = 2.0 * d2u_dv2_t6;
+                let d2u_dv2_t14 = du_dv_t22 * du_dv_t22;
+                let d2u_dv2_t15 = 2.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = rise_t29 * d2u_dv2_t9;
+                let d2u_dv2_t17 = d2u_dv2_t15 + d2u_dv2_t16;
+                let d2u_dv2_t18 = rise_t29 * d2u_dv2_t17;
+                let d2u_dv2_t19 = d2u_dv2_t13 + d2u_dv2_t18;
+                let d2u_dv2_t20 = 4.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = d2u_dv2_t12 + d2u_dv2_t20;
+                let d2u_dv2_t22 = rise_t39 * d2u_dv2_t21;
+                let d2u_dv2_t23 = d2u_dv2_t5 + d2u_dv2_t22;
+                let d2u_dv2_t24 = rise_t37 * du_dv_t21;
+                let d2u_dv2_t25 = u_d_omega * du_dv_t37;
+                let d2u_dv2_t26 = d2u_dv2_t24 + d2u_dv2_t25;
+                let d2u_dv2_t27 = rise_t35 * du_dv_t21;
+                let d2u_dv2_t28 = u_d_omega * du_dv_t35;
+                let d2u_dv2_t29 = d2u_dv2_t27 + d2u_dv2_t28;
+                let d2u_dv2_t30 = rise_t33 * du_dv_t21;
+                let d2u_dv2_t31 = -7.0 * d2u_dv2_t4;
+                let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
+                let d2u_dv2_t33 = rise_t27 * du_dv_t21;
+                let d2u_dv2_t34 = d2u_dv2_t33 - d2u_dv2_t4;
+                let d2u_dv2_t35 = -7.0 * d2u_dv2_t34;
+                let d2u_dv2_t36 = d2u_dv2_t35 - d2u_dv2_t32;
+                let d2u_dv2_t37 = rise_t27 * d2u_dv2_t36;
+                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t28;
+                let d2u_dv2_t39 = d2u_dv2_t38 - d2u_dv2_t29;
+                let d2u_dv2_t40 = rise_t27 * d2u_dv2_t39;
+                let d2u_dv2_t41 = d2u_dv2_t40 - d2u_dv2_t25;
+                let d2u_dv2_t42 = d2u_dv2_t41 - d2u_dv2_t26;
+                let d2u_dv2_t43 = rise_t31 * d2u_dv2_t42;
+                let d2u_dv2_t44 = d2u_dv2_t5 + d2u_dv2_t43;
+                let d2u_dv2_t45 = d2u_dv2_t23 + d2u_dv2_t44;
+                (sigma_t0, du_dp_t66, du_dv_t41, d2u_dp2_t76, d2u_dpdv_t33, d2u_dv2_t45)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t91,
-                    du_dv_t69,
-                    d2u_dp2_t122,
-                    d2u_dpdv_t72,
-                    d2u_dv2_t94,
+                    du_dp_t89,
+                    du_dv_t64,
+                    d2u_dp2_t120,
+                    d2u_dpdv_t69,
+                    d2u_dv2_t89,
                 ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t90,
-                        du_dv_t68,
-                        d2u_dp2_t121,
-                        d2u_dpdv_t71,
-                        d2u_dv2_t93,
+                        du_dp_t88,
+                        du_dv_t63,
+                        d2u_dp2_t119,
+                        d2u_dpdv_t68,
+                        d2u_dv2_t88,
                     ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_8 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_8;
@@ -4931,197 +4914,197 @@ pub mod bounded_c5 {
                         let rise_t52 = 0.5 + rise_t51;
                         let rise_t53 = rise_t44 * rise_t52;
                         let rise_4 = 1.0 - rise_t53;
-                        let du_dp_t69 = u_d_sigma * rise_t41;
-                        let du_dp_t70 = rise_t42 * du_dp_t69;
-                        let du_dp_t71 = rise_t43 * du_dp_t69;
-                        let du_dp_t72 = -2.0 * du_dp_t71;
-                        let du_dp_t73 = rise_t42 * du_dp_t70;
-                        let du_dp_t74 = -4.0 * du_dp_t73;
-                        let du_dp_t75 = du_dp_t72 + du_dp_t74;
-                        let du_dp_t76 = u_d_sigma * rise_t46;
-                        let du_dp_t77 = u_d_sigma * switch_8;
-                        let du_dp_t78 = 7.0 * du_dp_t77;
-                        let du_dp_t79 = du_dp_t76 + du_dp_t78;
-                        let du_dp_t80 = u_d_sigma * rise_t48;
-                        let du_dp_t81 = switch_8 * du_dp_t79;
-                        let du_dp_t82 = du_dp_t80 + du_dp_t81;
-                        let du_dp_t83 = u_d_sigma * rise_t50;
-                        let du_dp_t84 = switch_8 * du_dp_t82;
-                        let du_dp_t85 = du_dp_t83 + du_dp_t84;
-                        let du_dp_t86 = rise_t52 * du_dp_t75;
-                        let du_dp_t87 = rise_t44 * du_dp_t85;
-                        let du_dp_t88 = du_dp_t86 + du_dp_t87;
-                        let du_dp_t89 = -du_dp_t88;
-                        let du_dv_t47 = u_d_omega * rise_t41;
-                        let du_dv_t48 = rise_t42 * du_dv_t47;
-                        let du_dv_t49 = rise_t43 * du_dv_t47;
-                        let du_dv_t50 = -2.0 * du_dv_t49;
-                        let du_dv_t51 = rise_t42 * du_dv_t48;
-                        let du_dv_t52 = -4.0 * du_dv_t51;
-                        let du_dv_t53 = du_dv_t50 + du_dv_t52;
-                        let du_dv_t54 = u_d_omega * rise_t46;
-                        let du_dv_t55 = u_d_omega * switch_8;
-                        let du_dv_t56 = 7.0 * du_dv_t55;
-                        let du_dv_t57 = du_dv_t54 + du_dv_t56;
-                        let du_dv_t58 = u_d_omega * rise_t48;
-                        let du_dv_t59 = switch_8 * du_dv_t57;
-                        let du_dv_t60 = du_dv_t58 + du_dv_t59;
-                        let du_dv_t61 = u_d_omega * rise_t50;
-                        let du_dv_t62 = switch_8 * du_dv_t60;
-                        let du_dv_t63 = du_dv_t61 + du_dv_t62;
-                        let du_dv_t64 = rise_t52 * du_dv_t53;
-                        let du_dv_t65 = rise_t44 * du_dv_t63;
-                        let du_dv_t66 = du_dv_t64 + du_dv_t65;
-                        let du_dv_t67 = -du_dv_t66;
-                        let d2u_dp2_t79 = rise_t41 * du_dp_t46;
-                        let d2u_dp2_t80 = d2u_dp2_t79 - d2u_dp2_t37;
-                        let d2u_dp2_t81 = du_dp_t69 * du_dp_t69;
-                        let d2u_dp2_t82 = -2.0 * d2u_dp2_t81;
-                        let d2u_dp2_t83 = rise_t42 * d2u_dp2_t80;
-                        let d2u_dp2_t84 = d2u_dp2_t82 + d2u_dp2_t83;
-                        let d2u_dp2_t85 = du_dp_t69 * du_dp_t70;
-                        let d2u_dp2_t86 = -4.0 * d2u_dp2_t85;
-                        let d2u_dp2_t87 = rise_t43 * d2u_dp2_t80;
-                        let d2u_dp2_t88 = d2u_dp2_t86 + d2u_dp2_t87;
-                        let d2u_dp2_t89 = -2.0 * d2u_dp2_t88;
-                        let d2u_dp2_t90 = -2.0 * d2u_dp2_t85;
-                        let d2u_dp2_t91 = rise_t42 * d2u_dp2_t84;
-                        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
-                        let d2u_dp2_t93 = -4.0 * d2u_dp2_t92;
-                        let d2u_dp2_t94 = d2u_dp2_t89 + d2u_dp2_t93;
-                        let d2u_dp2_t95 = rise_t46 * du_dp_t46;
-                        let d2u_dp2_t96 = 7.0 * d2u_dp2_t37;
-                        let d2u_dp2_t97 = d2u_dp2_t95 + d2u_dp2_t96;
-                        let d2u_dp2_t98 = switch_8 * du_dp_t46;
-                        let d2u_dp2_t99 = d2u_dp2_t37 + d2u_dp2_t98;
-                        let d2u_dp2_t100 = 7.0 * d2u_dp2_t99;
-                        let d2u_dp2_t101 = d2u_dp2_t97 + d2u_dp2_t100;
-                        let d2u_dp2_t102 = rise_t48 * du_dp_t46;
-                        let d2u_dp2_t103 = u_d_sigma * du_dp_t79;
+                        let du_dp_t67 = u_d_sigma * rise_t41;
+                        let du_dp_t68 = rise_t43 * du_dp_t67;
+                        let du_dp_t69 = -2.0 * du_dp_t68;
+                        let du_dp_t70 = rise_t42 * du_dp_t67;
+                        let du_dp_t71 = rise_t42 * du_dp_t70;
+                        let du_dp_t72 = -4.0 * du_dp_t71;
+                        let du_dp_t73 = du_dp_t69 + du_dp_t72;
+                        let du_dp_t74 = rise_t52 * du_dp_t73;
+                        let du_dp_t75 = u_d_sigma * rise_t50;
+                        let du_dp_t76 = u_d_sigma * rise_t48;
+                        let du_dp_t77 = u_d_sigma * rise_t46;
+                        let du_dp_t78 = u_d_sigma * switch_8;
+                        let du_dp_t79 = 7.0 * du_dp_t78;
+                        let du_dp_t80 = du_dp_t77 + du_dp_t79;
+                        let du_dp_t81 = switch_8 * du_dp_t80;
+                        let du_dp_t82 = du_dp_t76 + du_dp_t81;
+                        let du_dp_t83 = switch_8 * du_dp_t82;
+                        let du_dp_t84 = du_dp_t75 + du_dp_t83;
+                        let du_dp_t85 = rise_t44 * du_dp_t84;
+                        let du_dp_t86 = du_dp_t74 + du_dp_t85;
+                        let du_dp_t87 = -du_dp_t86;
+                        let du_dv_t42 = u_d_omega * rise_t41;
+                        let du_dv_t43 = rise_t43 * du_dv_t42;
+                        let du_dv_t44 = -2.0 * du_dv_t43;
+                        let du_dv_t45 = rise_t42 * du_dv_t42;
+                        let du_dv_t46 = rise_t42 * du_dv_t45;
+                        let du_dv_t47 = -4.0 * du_dv_t46;
+                        let du_dv_t48 = du_dv_t44 + du_dv_t47;
+                        let du_dv_t49 = rise_t52 * du_dv_t48;
+                        let du_dv_t50 = u_d_omega * rise_t50;
+                        let du_dv_t51 = u_d_omega * rise_t48;
+                        let du_dv_t52 = u_d_omega * rise_t46;
+                        let du_dv_t53 = u_d_omega * switch_8;
+                        let du_dv_t54 = 7.0 * du_dv_t53;
+                        let du_dv_t55 = du_dv_t52 + du_dv_t54;
+                        let du_dv_t56 = switch_8 * du_dv_t55;
+                        let du_dv_t57 = du_dv_t51 + du_dv_t56;
+                        let du_dv_t58 = switch_8 * du_dv_t57;
+                        let du_dv_t59 = du_dv_t50 + du_dv_t58;
+                        let du_dv_t60 = rise_t44 * du_dv_t59;
+                        let du_dv_t61 = du_dv_t49 + du_dv_t60;
+                        let du_dv_t62 = -du_dv_t61;
+                        let d2u_dp2_t77 = du_dp_t73 * du_dp_t84;
+                        let d2u_dp2_t78 = du_dp_t67 * du_dp_t70;
+                        let d2u_dp2_t79 = -4.0 * d2u_dp2_t78;
+                        let d2u_dp2_t80 = rise_t41 * du_dp_t46;
+                        let d2u_dp2_t81 = d2u_dp2_t80 - d2u_dp2_t35;
+                        let d2u_dp2_t82 = rise_t43 * d2u_dp2_t81;
+                        let d2u_dp2_t83 = d2u_dp2_t79 + d2u_dp2_t82;
+                        let d2u_dp2_t84 = -2.0 * d2u_dp2_t83;
+                        let d2u_dp2_t85 = -2.0 * d2u_dp2_t78;
+                        let d2u_dp2_t86 = du_dp_t67 * du_dp_t67;
+                        let d2u_dp2_t87 = -2.0 * d2u_dp2_t86;
+                        let d2u_dp2_t88 = rise_t42 * d2u_dp2_t81;
+                        let d2u_dp2_t89 = d2u_dp2_t87 + d2u_dp2_t88;
+                        let d2u_dp2_t90 = rise_t42 * d2u_dp2_t89;
+                        let d2u_dp2_t91 = d2u_dp2_t85 + d2u_dp2_t90;
+                        let d2u_dp2_t92 = -4.0 * d2u_dp2_t91;
+                        let d2u_dp2_t93 = d2u_dp2_t84 + d2u_dp2_t92;
+                        let d2u_dp2_t94 = rise_t52 * d2u_dp2_t93;
+                        let d2u_dp2_t95 = d2u_dp2_t77 + d2u_dp2_t94;
+                        let d2u_dp2_t96 = rise_t50 * du_dp_t46;
+                        let d2u_dp2_t97 = u_d_sigma * du_dp_t82;
+                        let d2u_dp2_t98 = d2u_dp2_t96 + d2u_dp2_t97;
+                        let d2u_dp2_t99 = rise_t48 * du_dp_t46;
+                        let d2u_dp2_t100 = u_d_sigma * du_dp_t80;
+                        let d2u_dp2_t101 = d2u_dp2_t99 + d2u_dp2_t100;
+                        let d2u_dp2_t102 = rise_t46 * du_dp_t46;
+                        let d2u_dp2_t103 = 7.0 * d2u_dp2_t35;
                         let d2u_dp2_t104 = d2u_dp2_t102 + d2u_dp2_t103;
-                        let d2u_dp2_t105 = switch_8 * d2u_dp2_t101;
-                        let d2u_dp2_t106 = d2u_dp2_t103 + d2u_dp2_t105;
-                        let d2u_dp2_t107 = d2u_dp2_t104 + d2u_dp2_t106;
-                        let d2u_dp2_t108 = rise_t50 * du_dp_t46;
-                        let d2u_dp2_t109 = u_d_sigma * du_dp_t82;
-                        let d2u_dp2_t110 = d2u_dp2_t108 + d2u_dp2_t109;
-                        let d2u_dp2_t111 = switch_8 * d2u_dp2_t107;
-                        let d2u_dp2_t112 = d2u_dp2_t109 + d2u_dp2_t111;
-                        let d2u_dp2_t113 = d2u_dp2_t110 + d2u_dp2_t112;
-                        let d2u_dp2_t114 = du_dp_t75 * du_dp_t85;
-                        let d2u_dp2_t115 = rise_t52 * d2u_dp2_t94;
-                        let d2u_dp2_t116 = d2u_dp2_t114 + d2u_dp2_t115;
-                        let d2u_dp2_t117 = rise_t44 * d2u_dp2_t113;
-                        let d2u_dp2_t118 = d2u_dp2_t114 + d2u_dp2_t117;
-                        let d2u_dp2_t119 = d2u_dp2_t116 + d2u_dp2_t118;
-                        let d2u_dp2_t120 = -d2u_dp2_t119;
-                        let d2u_dpdv_t37 = du_dp_t69 * du_dv_t47;
-                        let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
-                        let d2u_dpdv_t39 = rise_t42 * d2u_dpdv_t3;
-                        let d2u_dpdv_t40 = d2u_dpdv_t38 - d2u_dpdv_t39;
-                        let d2u_dpdv_t41 = du_dp_t69 * du_dv_t48;
-                        let d2u_dpdv_t42 = -4.0 * d2u_dpdv_t41;
-                        let d2u_dpdv_t43 = rise_t43 * d2u_dpdv_t3;
-                        let d2u_dpdv_t44 = d2u_dpdv_t42 - d2u_dpdv_t43;
-                        let d2u_dpdv_t45 = -2.0 * d2u_dpdv_t44;
-                        let d2u_dpdv_t46 = du_dp_t70 * du_dv_t47;
-                        let d2u_dpdv_t47 = -2.0 * d2u_dpdv_t46;
-                        let d2u_dpdv_t48 = rise_t42 * d2u_dpdv_t40;
-                        let d2u_dpdv_t49 = d2u_dpdv_t47 + d2u_dpdv_t48;
-                        let d2u_dpdv_t50 = -4.0 * d2u_dpdv_t49;
-                        let d2u_dpdv_t51 = d2u_dpdv_t45 + d2u_dpdv_t50;
-                        let d2u_dpdv_t52 = u_d_sigma * du_dv_t57;
-                        let d2u_dpdv_t53 = u_d_omega * du_dp_t79;
-                        let d2u_dpdv_t54 = switch_8 * d2u_dpdv_t3;
-                        let d2u_dpdv_t55 = 14.0 * d2u_dpdv_t54;
-                        let d2u_dpdv_t56 = d2u_dpdv_t53 + d2u_dpdv_t55;
-                        let d2u_dpdv_t57 = d2u_dpdv_t52 + d2u_dpdv_t56;
-                        let d2u_dpdv_t58 = u_d_sigma * du_dv_t60;
-                        let d2u_dpdv_t59 = u_d_omega * du_dp_t82;
-                        let d2u_dpdv_t60 = switch_8 * d2u_dpdv_t57;
-                        let d2u_dpdv_t61 = d2u_dpdv_t59 + d2u_dpdv_t60;
-                        let d2u_dpdv_t62 = d2u_dpdv_t58 + d2u_dpdv_t61;
-                        let d2u_dpdv_t63 = du_dp_t75 * du_dv_t63;
-                        let d2u_dpdv_t64 = rise_t52 * d2u_dpdv_t51;
-                        let d2u_dpdv_t65 = d2u_dpdv_t63 + d2u_dpdv_t64;
-                        let d2u_dpdv_t66 = du_dp_t85 * du_dv_t53;
-                        let d2u_dpdv_t67 = rise_t44 * d2u_dpdv_t62;
-                        let d2u_dpdv_t68 = d2u_dpdv_t66 + d2u_dpdv_t67;
-                        let d2u_dpdv_t69 = d2u_dpdv_t65 + d2u_dpdv_t68;
-                        let d2u_dpdv_t70 = -d2u_dpdv_t69;
-                        let d2u_dv2_t51 = rise_t41 * du_dv_t21;
-                        let d2u_dv2_t52 = d2u_dv2_t51 - d2u_dv2_t9;
-                        let d2u_dv2_t53 = du_dv_t47 * du_dv_t47;
-                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t53;
-                        let d2u_dv2_t55 = rise_t42 * d2u_dv2_t52;
-                        let d2u_dv2_t56 = d2u_dv2_t54 + d2u_dv2_t55;
-                        let d2u_dv2_t57 = du_dv_t47 * du_dv_t48;
-                        let d2u_dv2_t58 = -4.0 * d2u_dv2_t57;
-                        let d2u_dv2_t59 = rise_t43 * d2u_dv2_t52;
-                        let d2u_dv2_t60 = d2u_dv2_t58 + d2u_dv2_t59;
-                        let d2u_dv2_t61 = -2.0 * d2u_dv2_t60;
-                        let d2u_dv2_t62 = -2.0 * d2u_dv2_t57;
-                        let d2u_dv2_t63 = rise_t42 * d2u_dv2_t56;
-                        let d2u_dv2_t64 = d2u_dv2_t62 + d2u_dv2_t63;
-                        let d2u_dv2_t65 = -4.0 * d2u_dv2_t64;
-                        let d2u_dv2_t66 = d2u_dv2_t61 + d2u_dv2_t65;
-                        let d2u_dv2_t67 = rise_t46 * du_dv_t21;
-                        let d2u_dv2_t68 = 7.0 * d2u_dv2_t9;
-                        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
-                        let d2u_dv2_t70 = switch_8 * du_dv_t21;
-                        let d2u_dv2_t71 = d2u_dv2_t9 + d2u_dv2_t70;
-                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t71;
-                        let d2u_dv2_t73 = d2u_dv2_t69 + d2u_dv2_t72;
-                        let d2u_dv2_t74 = rise_t48 * du_dv_t21;
-                        let d2u_dv2_t75 = u_d_omega * du_dv_t57;
-                        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
-                        let d2u_dv2_t77 = switch_8 * d2u_dv2_t73;
-                        let d2u_dv2_t78 = d2u_dv2_t75 + d2u_dv2_t77;
-                        let d2u_dv2_t79 = d2u_dv2_t76 + d2u_dv2_t78;
-                        let d2u_dv2_t80 = rise_t50 * du_dv_t21;
-                        let d2u_dv2_t81 = u_d_omega * du_dv_t60;
-                        let d2u_dv2_t82 = d2u_dv2_t80 + d2u_dv2_t81;
-                        let d2u_dv2_t83 = switch_8 * d2u_dv2_t79;
-                        let d2u_dv2_t84 = d2u_dv2_t81 + d2u_dv2_t83;
-                        let d2u_dv2_t85 = d2u_dv2_t82 + d2u_dv2_t84;
-                        let d2u_dv2_t86 = du_dv_t53 * du_dv_t63;
-                        let d2u_dv2_t87 = rise_t52 * d2u_dv2_t66;
-                        let d2u_dv2_t88 = d2u_dv2_t86 + d2u_dv2_t87;
-                        let d2u_dv2_t89 = rise_t44 * d2u_dv2_t85;
-                        let d2u_dv2_t90 = d2u_dv2_t86 + d2u_dv2_t89;
-                        let d2u_dv2_t91 = d2u_dv2_t88 + d2u_dv2_t90;
-                        let d2u_dv2_t92 = -d2u_dv2_t91;
+                        let d2u_dp2_t105 = switch_8 * du_dp_t46;
+                        let d2u_dp2_t106 = d2u_dp2_t35 + d2u_dp2_t105;
+                        let d2u_dp2_t107 = 7.0 * d2u_dp2_t106;
+                        let d2u_dp2_t108 = d2u_dp2_t104 + d2u_dp2_t107;
+                        let d2u_dp2_t109 = switch_8 * d2u_dp2_t108;
+                        let d2u_dp2_t110 = d2u_dp2_t100 + d2u_dp2_t109;
+                        let d2u_dp2_t111 = d2u_dp2_t101 + d2u_dp2_t110;
+                        let d2u_dp2_t112 = switch_8 * d2u_dp2_t111;
+                        let d2u_dp2_t113 = d2u_dp2_t97 + d2u_dp2_t112;
+                        let d2u_dp2_t114 = d2u_dp2_t98 + d2u_dp2_t113;
+                        let d2u_dp2_t115 = rise_t44 * d2u_dp2_t114;
+                        let d2u_dp2_t116 = d2u_dp2_t77 + d2u_dp2_t115;
+                        let d2u_dp2_t117 = d2u_dp2_t95 + d2u_dp2_t116;
+                        let d2u_dp2_t118 = -d2u_dp2_t117;
+                        let d2u_dpdv_t34 = du_dp_t73 * du_dv_t59;
+                        let d2u_dpdv_t35 = du_dp_t67 * du_dv_t45;
+                        let d2u_dpdv_t36 = -4.0 * d2u_dpdv_t35;
+                        let d2u_dpdv_t37 = rise_t43 * d2u_dpdv_t0;
+                        let d2u_dpdv_t38 = d2u_dpdv_t36 - d2u_dpdv_t37;
+                        let d2u_dpdv_t39 = -2.0 * d2u_dpdv_t38;
+                        let d2u_dpdv_t40 = du_dp_t70 * du_dv_t42;
+                        let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+                        let d2u_dpdv_t42 = du_dp_t67 * du_dv_t42;
+                        let d2u_dpdv_t43 = -2.0 * d2u_dpdv_t42;
+                        let d2u_dpdv_t44 = rise_t42 * d2u_dpdv_t0;
+                        let d2u_dpdv_t45 = d2u_dpdv_t43 - d2u_dpdv_t44;
+                        let d2u_dpdv_t46 = rise_t42 * d2u_dpdv_t45;
+                        let d2u_dpdv_t47 = d2u_dpdv_t41 + d2u_dpdv_t46;
+                        let d2u_dpdv_t48 = -4.0 * d2u_dpdv_t47;
+                        let d2u_dpdv_t49 = d2u_dpdv_t39 + d2u_dpdv_t48;
+                        let d2u_dpdv_t50 = rise_t52 * d2u_dpdv_t49;
+                        let d2u_dpdv_t51 = d2u_dpdv_t34 + d2u_dpdv_t50;
+                        let d2u_dpdv_t52 = du_dp_t84 * du_dv_t48;
+                        let d2u_dpdv_t53 = u_d_sigma * du_dv_t57;
+                        let d2u_dpdv_t54 = u_d_omega * du_dp_t82;
+                        let d2u_dpdv_t55 = u_d_sigma * du_dv_t55;
+                        let d2u_dpdv_t56 = u_d_omega * du_dp_t80;
+                        let d2u_dpdv_t57 = switch_8 * d2u_dpdv_t0;
+                        let d2u_dpdv_t58 = 14.0 * d2u_dpdv_t57;
+                        let d2u_dpdv_t59 = d2u_dpdv_t56 + d2u_dpdv_t58;
+                        let d2u_dpdv_t60 = d2u_dpdv_t55 + d2u_dpdv_t59;
+                        let d2u_dpdv_t61 = switch_8 * d2u_dpdv_t60;
+                        let d2u_dpdv_t62 = d2u_dpdv_t54 + d2u_dpdv_t61;
+                        let d2u_dpdv_t63 = d2u_dpdv_t53 + d2u_dpdv_t62;
+                        let d2u_dpdv_t64 = rise_t44 * d2u_dpdv_t63;
+                        let d2u_dpdv_t65 = d2u_dpdv_t52 + d2u_dpdv_t64;
+                        let d2u_dpdv_t66 = d2u_dpdv_t51 + d2u_dpdv_t65;
+                        let d2u_dpdv_t67 = -d2u_dpdv_t66;
+                        let d2u_dv2_t46 = du_dv_t48 * du_dv_t59;
+                        let d2u_dv2_t47 = du_dv_t42 * du_dv_t45;
+                        let d2u_dv2_t48 = -4.0 * d2u_dv2_t47;
+                        let d2u_dv2_t49 = rise_t41 * du_dv_t21;
+                        let d2u_dv2_t50 = d2u_dv2_t49 - d2u_dv2_t4;
+                        let d2u_dv2_t51 = rise_t43 * d2u_dv2_t50;
+                        let d2u_dv2_t52 = d2u_dv2_t48 + d2u_dv2_t51;
+                        let d2u_dv2_t53 = -2.0 * d2u_dv2_t52;
+                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t47;
+                        let d2u_dv2_t55 = du_dv_t42 * du_dv_t42;
+                        let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+                        let d2u_dv2_t57 = rise_t42 * d2u_dv2_t50;
+                        let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
+                        let d2u_dv2_t59 = rise_t42 * d2u_dv2_t58;
+                        let d2u_dv2_t60 = d2u_dv2_t54 + d2u_dv2_t59;
+                        let d2u_dv2_t61 = -4.0 * d2u_dv2_t60;
+                        let d2u_dv2_t62 = d2u_dv2_t53 + d2u_dv2_t61;
+                        let d2u_dv2_t63 = rise_t52 * d2u_dv2_t62;
+                        let d2u_dv2_t64 = d2u_dv2_t46 + d2u_dv2_t63;
+                        let d2u_dv2_t65 = rise_t50 * du_dv_t21;
+                        let d2u_dv2_t66 = u_d_omega * du_dv_t57;
+                        let d2u_dv2_t67 = d2u_dv2_t65 + d2u_dv2_t66;
+                        let d2u_dv2_t68 = rise_t48 * du_dv_t21;
+                        let d2u_dv2_t69 = u_d_omega * du_dv_t55;
+                        let d2u_dv2_t70 = d2u_dv2_t68 + d2u_dv2_t69;
+                        let d2u_dv2_t71 = rise_t46 * du_dv_t21;
+                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t4;
+                        let d2u_dv2_t73 = d2u_dv2_t71 + d2u_dv2_t72;
+                        let d2u_dv2_t74 = switch_8 * du_dv_t21;
+                        let d2u_dv2_t75 = d2u_dv2_t4 + d2u_dv2_t74;
+                        let d2u_dv2_t76 = 7.0 * d2u_dv2_t75;
+                        let d2u_dv2_t77 = d2u_dv2_t73 + d2u_dv2_t76;
+                        let d2u_dv2_t78 = switch_8 * d2u_dv2_t77;
+                        let d2u_dv2_t79 = d2u_dv2_t69 + d2u_dv2_t78;
+                        let d2u_dv2_t80 = d2u_dv2_t70 + d2u_dv2_t79;
+                        let d2u_dv2_t81 = switch_8 * d2u_dv2_t80;
+                        let d2u_dv2_t82 = d2u_dv2_t66 + d2u_dv2_t81;
+                        let d2u_dv2_t83 = d2u_dv2_t67 + d2u_dv2_t82;
+                        let d2u_dv2_t84 = rise_t44 * d2u_dv2_t83;
+                        let d2u_dv2_t85 = d2u_dv2_t46 + d2u_dv2_t84;
+                        let d2u_dv2_t86 = d2u_dv2_t64 + d2u_dv2_t85;
+                        let d2u_dv2_t87 = -d2u_dv2_t86;
                         (
                             rise_4,
-                            du_dp_t89,
-                            du_dv_t67,
-                            d2u_dp2_t120,
-                            d2u_dpdv_t70,
-                            d2u_dv2_t92,
+                            du_dp_t87,
+                            du_dv_t62,
+                            d2u_dp2_t118,
+                            d2u_dpdv_t67,
+                            d2u_dv2_t87,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t90,
-                        du_dv_t68,
-                        d2u_dp2_t121,
-                        d2u_dpdv_t71,
-                        d2u_dv2_t93,
+                        du_dp_t88,
+                        du_dv_t63,
+                        d2u_dp2_t119,
+                        d2u_dpdv_t68,
+                        d2u_dv2_t88,
                     )
                 };
-                (sigma_t2, du_dp_t91, du_dv_t69, d2u_dp2_t122, d2u_dpdv_t72, d2u_dv2_t94)
+                (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89)
             };
-            (sigma_t3, du_dp_t92, du_dv_t70, d2u_dp2_t123, d2u_dpdv_t73, d2u_dv2_t95)
+            (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90)
         };
         let (
             psi,
-            du_dp_t99,
-            du_dv_t77,
-            d2u_dp2_t136,
-            d2u_dpdv_t86,
-            d2u_dv2_t109,
+            du_dp_t97,
+            du_dv_t72,
+            d2u_dp2_t134,
+            d2u_dpdv_t83,
+            d2u_dv2_t104,
         ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -5130,51 +5113,51 @@ pub mod bounded_c5 {
             let psi_t2 = omega_5_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t94 = psi_t1 * psi_t1;
-            let du_dp_t95 = u_d_sigma * du_dp_t94;
-            let du_dp_t96 = omega_5_excess * du_dp_t95;
-            let du_dp_t97 = psi_t4 * psi_t4;
-            let du_dp_t98 = du_dp_t96 * du_dp_t97;
-            let du_dv_t72 = u_d_omega_t15 * psi_t1;
-            let du_dv_t73 = omega_5_excess * du_dp_t94;
-            let du_dv_t74 = du_dv_t72 - du_dv_t73;
-            let du_dv_t75 = du_dp_t97 * du_dv_t74;
-            let du_dv_t76 = -du_dv_t75;
-            let d2u_dp2_t125 = psi_t1 * du_dp_t95;
-            let d2u_dp2_t126 = du_dp_t46 * du_dp_t94;
-            let d2u_dp2_t127 = u_d_sigma * d2u_dp2_t125;
-            let d2u_dp2_t128 = -2.0 * d2u_dp2_t127;
-            let d2u_dp2_t129 = d2u_dp2_t126 + d2u_dp2_t128;
-            let d2u_dp2_t130 = omega_5_excess * d2u_dp2_t129;
-            let d2u_dp2_t131 = psi_t4 * du_dp_t98;
-            let d2u_dp2_t132 = du_dp_t97 * d2u_dp2_t130;
-            let d2u_dp2_t133 = du_dp_t96 * d2u_dp2_t131;
-            let d2u_dp2_t134 = 2.0 * d2u_dp2_t133;
-            let d2u_dp2_t135 = d2u_dp2_t132 + d2u_dp2_t134;
-            let d2u_dpdv_t75 = psi_t1 * du_dp_t94;
-            let d2u_dpdv_t76 = u_d_sigma * d2u_dpdv_t75;
-            let d2u_dpdv_t77 = u_d_omega_t15 * du_dp_t95;
-            let d2u_dpdv_t78 = omega_5_excess * d2u_dpdv_t76;
-            let d2u_dpdv_t79 = -2.0 * d2u_dpdv_t78;
-            let d2u_dpdv_t80 = d2u_dpdv_t77 + d2u_dpdv_t79;
-            let d2u_dpdv_t81 = psi_t4 * du_dv_t75;
-            let d2u_dpdv_t82 = du_dp_t97 * d2u_dpdv_t80;
-            let d2u_dpdv_t83 = du_dp_t96 * d2u_dpdv_t81;
-            let d2u_dpdv_t84 = -2.0 * d2u_dpdv_t83;
-            let d2u_dpdv_t85 = d2u_dpdv_t82 + d2u_dpdv_t84;
-            let d2u_dv2_t97 = psi_t1 * du_dv_t21;
-            let d2u_dv2_t98 = u_d_omega_t15 * du_dp_t94;
-            let d2u_dv2_t99 = d2u_dv2_t97 - d2u_dv2_t98;
-            let d2u_dv2_t100 = omega_5_excess * d2u_dpdv_t75;
-            let d2u_dv2_t101 = -2.0 * d2u_dv2_t100;
-            let d2u_dv2_t102 = d2u_dv2_t98 + d2u_dv2_t101;
-            let d2u_dv2_t103 = d2u_dv2_t99 - d2u_dv2_t102;
-            let d2u_dv2_t104 = du_dv_t74 * d2u_dpdv_t81;
-            let d2u_dv2_t105 = -2.0 * d2u_dv2_t104;
-            let d2u_dv2_t106 = du_dp_t97 * d2u_dv2_t103;
-            let d2u_dv2_t107 = d2u_dv2_t105 + d2u_dv2_t106;
-            let d2u_dv2_t108 = -d2u_dv2_t107;
-            (psi_t4, du_dp_t98, du_dv_t76, d2u_dp2_t135, d2u_dpdv_t85, d2u_dv2_t108)
+            let du_dp_t92 = psi_t4 * psi_t4;
+            let du_dv_t67 = u_d_omega_t15 * psi_t1;
+            let du_dp_t93 = psi_t1 * psi_t1;
+            let du_dv_t68 = omega_5_excess * du_dp_t93;
+            let du_dv_t69 = du_dv_t67 - du_dv_t68;
+            let du_dv_t70 = du_dp_t92 * du_dv_t69;
+            let du_dv_t71 = -du_dv_t70;
+            let d2u_dp2_t123 = du_dp_t46 * du_dp_t93;
+            let du_dp_t94 = u_d_sigma * du_dp_t93;
+            let d2u_dp2_t124 = psi_t1 * du_dp_t94;
+            let d2u_dp2_t125 = u_d_sigma * d2u_dp2_t124;
+            let d2u_dp2_t126 = -2.0 * d2u_dp2_t125;
+            let d2u_dp2_t127 = d2u_dp2_t123 + d2u_dp2_t126;
+            let d2u_dp2_t128 = omega_5_excess * d2u_dp2_t127;
+            let d2u_dp2_t129 = du_dp_t92 * d2u_dp2_t128;
+            let du_dp_t95 = omega_5_excess * du_dp_t94;
+            let du_dp_t96 = du_dp_t95 * du_dp_t92;
+            let d2u_dp2_t130 = psi_t4 * du_dp_t96;
+            let d2u_dp2_t131 = du_dp_t95 * d2u_dp2_t130;
+            let d2u_dp2_t132 = 2.0 * d2u_dp2_t131;
+            let d2u_dp2_t133 = d2u_dp2_t129 + d2u_dp2_t132;
+            let d2u_dpdv_t72 = u_d_omega_t15 * du_dp_t94;
+            let d2u_dpdv_t73 = psi_t1 * du_dp_t93;
+            let d2u_dpdv_t74 = u_d_sigma * d2u_dpdv_t73;
+            let d2u_dpdv_t75 = omega_5_excess * d2u_dpdv_t74;
+            let d2u_dpdv_t76 = -2.0 * d2u_dpdv_t75;
+            let d2u_dpdv_t77 = d2u_dpdv_t72 + d2u_dpdv_t76;
+            let d2u_dpdv_t78 = du_dp_t92 * d2u_dpdv_t77;
+            let d2u_dpdv_t79 = psi_t4 * du_dv_t70;
+            let d2u_dpdv_t80 = du_dp_t95 * d2u_dpdv_t79;
+            let d2u_dpdv_t81 = -2.0 * d2u_dpdv_t80;
+            let d2u_dpdv_t82 = d2u_dpdv_t78 + d2u_dpdv_t81;
+            let d2u_dv2_t92 = du_dv_t69 * d2u_dpdv_t79;
+            let d2u_dv2_t93 = -2.0 * d2u_dv2_t92;
+            let d2u_dv2_t94 = psi_t1 * du_dv_t21;
+            let d2u_dv2_t95 = u_d_omega_t15 * du_dp_t93;
+            let d2u_dv2_t96 = d2u_dv2_t94 - d2u_dv2_t95;
+            let d2u_dv2_t97 = omega_5_excess * d2u_dpdv_t73;
+            let d2u_dv2_t98 = -2.0 * d2u_dv2_t97;
+            let d2u_dv2_t99 = d2u_dv2_t95 + d2u_dv2_t98;
+            let d2u_dv2_t100 = d2u_dv2_t96 - d2u_dv2_t99;
+            let d2u_dv2_t101 = du_dp_t92 * d2u_dv2_t100;
+            let d2u_dv2_t102 = d2u_dv2_t93 + d2u_dv2_t101;
+            let d2u_dv2_t103 = -d2u_dv2_t102;
+            (psi_t4, du_dp_t96, du_dv_t71, d2u_dp2_t133, d2u_dpdv_t82, d2u_dv2_t103)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -5182,54 +5165,71 @@ pub mod bounded_c5 {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t100 = params.k * du_dp_t99;
-        let du_dp_t101 = u_d_sigma * u_t3;
-        let du_dp_t102 = u_sigma * du_dp_t100;
-        let du_dp_t103 = du_dp_t101 + du_dp_t102;
+        let du_dp_t98 = state.v * du_dp_t46;
+        let du_dp_t99 = u_t0 * du_dp_t98;
+        let du_dp_t100 = u_d_sigma * u_t3;
+        let du_dp_t101 = params.k * du_dp_t97;
+        let du_dp_t102 = u_sigma * du_dp_t101;
+        let du_dp_t103 = du_dp_t100 + du_dp_t102;
         let du_dp_t104 = u_t0 * du_dp_t103;
-        let du_dp_t105 = du_dp_t93 + du_dp_t104;
-        let du_dp_t106 = du_dp_t105 + du_dp_t48;
+        let du_dp_t105 = du_dp_t91 + du_dp_t104;
+        let du_dp_t106 = du_dp_t105 + du_dp_t99;
         let du_dp = -du_dp_t106;
-        let du_dv_t78 = params.k * du_dv_t77;
+        let du_dv_t73 = u_t0 * u_t0;
+        let du_dv_t74 = du_dv_t73 * du_dv_t21;
+        let du_dv_t75 = u_t1 * du_dv_t74;
+        let du_dv_t76 = u_d_sigma * u_t0;
+        let du_dv_t77 = du_dv_t76 - du_dv_t75;
+        let du_dv_t78 = params.k * du_dv_t72;
         let du_dv_t79 = u_sigma * du_dv_t78;
         let du_dv_t80 = u_t0 * du_dv_t79;
-        let du_dv_t81 = u_t4 * du_dv_t23;
+        let du_dv_t81 = u_t4 * du_dv_t74;
         let du_dv_t82 = du_dv_t80 - du_dv_t81;
-        let du_dv_t83 = du_dv_t71 + du_dv_t82;
-        let du_dv_t84 = du_dv_t83 + du_dv_t26;
+        let du_dv_t83 = du_dv_t66 + du_dv_t82;
+        let du_dv_t84 = du_dv_t83 + du_dv_t77;
         let du_dv = -du_dv_t84;
-        let d2u_dp2_t137 = params.k * d2u_dp2_t136;
-        let d2u_dp2_t138 = u_t3 * du_dp_t46;
-        let d2u_dp2_t139 = u_d_sigma * du_dp_t100;
-        let d2u_dp2_t140 = d2u_dp2_t138 + d2u_dp2_t139;
-        let d2u_dp2_t141 = u_sigma * d2u_dp2_t137;
-        let d2u_dp2_t142 = d2u_dp2_t139 + d2u_dp2_t141;
-        let d2u_dp2_t143 = d2u_dp2_t140 + d2u_dp2_t142;
+        let d2u_dp2_t135 = state.v * d2u_dp2_t34;
+        let d2u_dp2_t136 = u_t0 * d2u_dp2_t135;
+        let d2u_dp2_t137 = u_t3 * du_dp_t46;
+        let d2u_dp2_t138 = u_d_sigma * du_dp_t101;
+        let d2u_dp2_t139 = d2u_dp2_t137 + d2u_dp2_t138;
+        let d2u_dp2_t140 = params.k * d2u_dp2_t134;
+        let d2u_dp2_t141 = u_sigma * d2u_dp2_t140;
+        let d2u_dp2_t142 = d2u_dp2_t138 + d2u_dp2_t141;
+        let d2u_dp2_t143 = d2u_dp2_t139 + d2u_dp2_t142;
         let d2u_dp2_t144 = u_t0 * d2u_dp2_t143;
-        let d2u_dp2_t145 = d2u_dp2_t124 + d2u_dp2_t144;
-        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t36;
+        let d2u_dp2_t145 = d2u_dp2_t122 + d2u_dp2_t144;
+        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t136;
         let d2u_dp2 = -d2u_dp2_t146;
-        let d2u_dpdv_t87 = params.k * d2u_dpdv_t86;
+        let d2u_dpdv_t84 = du_dp_t98 * du_dv_t74;
+        let d2u_dpdv_t85 = u_t0 * du_dp_t46;
+        let d2u_dpdv_t86 = d2u_dpdv_t85 - d2u_dpdv_t84;
+        let d2u_dpdv_t87 = du_dp_t103 * du_dv_t74;
         let d2u_dpdv_t88 = u_d_sigma * du_dv_t78;
-        let d2u_dpdv_t89 = u_sigma * d2u_dpdv_t87;
-        let d2u_dpdv_t90 = d2u_dpdv_t88 + d2u_dpdv_t89;
-        let d2u_dpdv_t91 = du_dp_t103 * du_dv_t23;
-        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t90;
-        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t91;
-        let d2u_dpdv_t94 = d2u_dpdv_t74 + d2u_dpdv_t93;
-        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t2;
+        let d2u_dpdv_t89 = params.k * d2u_dpdv_t83;
+        let d2u_dpdv_t90 = u_sigma * d2u_dpdv_t89;
+        let d2u_dpdv_t91 = d2u_dpdv_t88 + d2u_dpdv_t90;
+        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t91;
+        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t87;
+        let d2u_dpdv_t94 = d2u_dpdv_t71 + d2u_dpdv_t93;
+        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t86;
         let d2u_dpdv = -d2u_dpdv_t95;
-        let d2u_dv2_t110 = params.k * d2u_dv2_t109;
-        let d2u_dv2_t111 = u_sigma * d2u_dv2_t110;
-        let d2u_dv2_t112 = du_dv_t79 * du_dv_t23;
-        let d2u_dv2_t113 = u_t0 * d2u_dv2_t111;
-        let d2u_dv2_t114 = d2u_dv2_t113 - d2u_dv2_t112;
-        let d2u_dv2_t115 = u_t4 * d2u_dv2_t8;
-        let d2u_dv2_t116 = d2u_dv2_t112 + d2u_dv2_t115;
-        let d2u_dv2_t117 = d2u_dv2_t114 - d2u_dv2_t116;
-        let d2u_dv2_t118 = d2u_dv2_t96 + d2u_dv2_t117;
-        let d2u_dv2_t119 = u_d_sigma * du_dv_t23;
-        let d2u_dv2_t120 = u_t1 * d2u_dv2_t8;
+        let d2u_dv2_t105 = du_dv_t79 * du_dv_t74;
+        let d2u_dv2_t106 = params.k * d2u_dv2_t104;
+        let d2u_dv2_t107 = u_sigma * d2u_dv2_t106;
+        let d2u_dv2_t108 = u_t0 * d2u_dv2_t107;
+        let d2u_dv2_t109 = d2u_dv2_t108 - d2u_dv2_t105;
+        let d2u_dv2_t110 = u_t0 * du_dv_t74;
+        let d2u_dv2_t111 = du_dv_t21 * d2u_dv2_t110;
+        let d2u_dv2_t112 = -2.0 * d2u_dv2_t111;
+        let d2u_dv2_t113 = du_dv_t73 * d2u_dv2_t3;
+        let d2u_dv2_t114 = d2u_dv2_t112 + d2u_dv2_t113;
+        let d2u_dv2_t115 = u_t4 * d2u_dv2_t114;
+        let d2u_dv2_t116 = d2u_dv2_t105 + d2u_dv2_t115;
+        let d2u_dv2_t117 = d2u_dv2_t109 - d2u_dv2_t116;
+        let d2u_dv2_t118 = d2u_dv2_t91 + d2u_dv2_t117;
+        let d2u_dv2_t119 = u_d_sigma * du_dv_t74;
+        let d2u_dv2_t120 = u_t1 * d2u_dv2_t114;
         let d2u_dv2_t121 = d2u_dv2_t119 + d2u_dv2_t120;
         let d2u_dv2_t122 = d2u_dv2_t119 + d2u_dv2_t121;
         let d2u_dv2_t123 = d2u_dv2_t118 - d2u_dv2_t122;
@@ -5245,13 +5245,13 @@ pub mod bounded_c5 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t57 = u_d_omega_t15 * u_t7;
-        let lie_derivative_t58 = u_t7 + lie_derivative_t57;
-        let lie_derivative_t59 = u_t1 - lie_derivative_t58;
-        let lie_derivative_t60 = state.v * lie_derivative_t56;
-        let lie_derivative_t61 = params.k * lie_derivative_t60;
-        let lie_derivative_t62 = lyapunov_z * lie_derivative_t59;
-        let lie_derivative = lie_derivative_t61 + lie_derivative_t62;
+        let lie_derivative_t57 = state.v * lie_derivative_t56;
+        let lie_derivative_t58 = params.k * lie_derivative_t57;
+        let lie_derivative_t59 = u_d_omega_t15 * u_t7;
+        let lie_derivative_t60 = u_t7 + lie_derivative_t59;
+        let lie_derivative_t61 = u_t1 - lie_derivative_t60;
+        let lie_derivative_t62 = lyapunov_z * lie_derivative_t61;
+        let lie_derivative = lie_derivative_t58 + lie_derivative_t62;
         Outputs {
             u,
             du_dp,
@@ -5277,14 +5277,14 @@ pub mod bounded_c5 {
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
             let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
             let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_4 * omega_5_excess_t0;
-            let u_d_omega_t1 = switch_4 * omega_5_excess_t1;
-            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t0 = switch_4 * omega_5_excess_t1;
+            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
+            let u_d_omega_t2 = switch_4 * omega_5_excess_t0;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
             let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
             let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
-            let du_dv_t0 = switch_4 * u_d_omega_t0;
+            let du_dv_t0 = switch_4 * u_d_omega_t2;
             let du_dv_t1 = 4.0 * du_dv_t0;
             let du_dv_t2 = omega_5_excess_t1 + du_dv_t1;
             let du_dv_t3 = 2.0 * du_dv_t2;
@@ -5294,7 +5294,7 @@ pub mod bounded_c5 {
             let du_dv_t7 = 4.0 * du_dv_t6;
             let du_dv_t8 = du_dv_t3 + du_dv_t7;
             let du_dv_t9 = -0.0013888889 * du_dv_t8;
-            let d2u_dv2_t0 = -0.16666667 * u_d_omega_t0;
+            let d2u_dv2_t0 = -0.16666667 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
         } else {
             let (
@@ -5310,14 +5310,14 @@ pub mod bounded_c5 {
                 let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
                 let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
                 let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_5 * omega_5_excess_t4;
-                let u_d_omega_t8 = switch_5 * omega_5_excess_t5;
-                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t7 = switch_5 * omega_5_excess_t5;
+                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
+                let u_d_omega_t9 = switch_5 * omega_5_excess_t4;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
                 let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
                 let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
-                let du_dv_t10 = switch_5 * u_d_omega_t7;
+                let du_dv_t10 = switch_5 * u_d_omega_t9;
                 let du_dv_t11 = 4.0 * du_dv_t10;
                 let du_dv_t12 = omega_5_excess_t5 + du_dv_t11;
                 let du_dv_t13 = 2.0 * du_dv_t12;
@@ -5327,21 +5327,13 @@ pub mod bounded_c5 {
                 let du_dv_t17 = 4.0 * du_dv_t16;
                 let du_dv_t18 = du_dv_t13 + du_dv_t17;
                 let du_dv_t19 = 0.0013888889 * du_dv_t18;
-                let d2u_dv2_t1 = 0.16666667 * u_d_omega_t7;
+                let d2u_dv2_t1 = 0.16666667 * u_d_omega_t9;
                 (omega_5_excess_t7, u_d_omega_t13, du_dv_t19, d2u_dv2_t1)
             };
             (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2)
         };
-        let u_omega = state.v + omega_5_excess;
         let u_d_omega = 1.0 + u_d_omega_t15;
         let u_t0 = 1.0 / u_d_omega;
-        let du_dv_t22 = u_t0 * u_t0;
-        let du_dv_t23 = du_dv_t22 * du_dv_t21;
-        let d2u_dv2_t4 = u_t0 * du_dv_t23;
-        let d2u_dv2_t5 = du_dv_t21 * d2u_dv2_t4;
-        let d2u_dv2_t6 = -2.0 * d2u_dv2_t5;
-        let d2u_dv2_t7 = du_dv_t22 * d2u_dv2_t3;
-        let d2u_dv2_t8 = d2u_dv2_t6 + d2u_dv2_t7;
         let (
             u_sigma,
             u_d_sigma,
@@ -5377,57 +5369,57 @@ pub mod bounded_c5 {
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t1 * rise_t3;
-                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t0 = rise_t1 * rise_t3;
+                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
+                let u_d_sigma_t2 = rise_t1 * rise_t2;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
                 let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
-                let u_d_sigma_t6 = -7.0 * rise_t0;
-                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
-                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
-                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
-                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
-                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
-                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
-                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
-                let du_dp_t0 = rise_t1 * u_d_sigma_t0;
-                let du_dp_t1 = 4.0 * du_dp_t0;
-                let du_dp_t2 = rise_t3 + du_dp_t1;
-                let du_dp_t3 = 2.0 * du_dp_t2;
-                let du_dp_t4 = 2.0 * du_dp_t0;
-                let du_dp_t5 = 3.0 * rise_t3;
-                let du_dp_t6 = du_dp_t4 + du_dp_t5;
-                let du_dp_t7 = 4.0 * du_dp_t6;
-                let du_dp_t8 = du_dp_t3 + du_dp_t7;
-                let du_dp_t9 = 14.0 * rise_t0;
-                let du_dp_t10 = du_dp_t9 - u_d_sigma_t7;
-                let du_dp_t11 = du_dp_t10 - u_d_sigma_t7;
-                let du_dp_t12 = rise_t0 * du_dp_t11;
-                let du_dp_t13 = du_dp_t12 - u_d_sigma_t9;
-                let du_dp_t14 = du_dp_t13 - u_d_sigma_t9;
-                let du_dp_t15 = u_d_sigma_t5 * u_d_sigma_t11;
-                let du_dp_t16 = rise_t12 * du_dp_t8;
-                let du_dp_t17 = du_dp_t15 + du_dp_t16;
-                let du_dp_t18 = rise_t4 * du_dp_t14;
-                let du_dp_t19 = du_dp_t15 + du_dp_t18;
-                let du_dp_t20 = du_dp_t17 + du_dp_t19;
-                let d2u_dp2_t0 = -42.0 * rise_t0;
-                let d2u_dp2_t1 = d2u_dp2_t0 - du_dp_t11;
-                let d2u_dp2_t2 = d2u_dp2_t1 - du_dp_t11;
-                let d2u_dp2_t3 = d2u_dp2_t2 - du_dp_t11;
-                let d2u_dp2_t4 = u_d_sigma_t11 * du_dp_t8;
-                let d2u_dp2_t5 = u_d_sigma_t5 * du_dp_t14;
-                let d2u_dp2_t6 = d2u_dp2_t4 + d2u_dp2_t5;
-                let d2u_dp2_t7 = rise_t12 * u_d_sigma_t0;
-                let d2u_dp2_t8 = 120.0 * d2u_dp2_t7;
-                let d2u_dp2_t9 = d2u_dp2_t4 + d2u_dp2_t8;
-                let d2u_dp2_t10 = d2u_dp2_t6 + d2u_dp2_t9;
-                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t3;
-                let d2u_dp2_t12 = d2u_dp2_t5 + d2u_dp2_t11;
-                let d2u_dp2_t13 = d2u_dp2_t6 + d2u_dp2_t12;
-                let d2u_dp2_t14 = d2u_dp2_t10 + d2u_dp2_t13;
+                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
+                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t7 = -7.0 * rise_t0;
+                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
+                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
+                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
+                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
+                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
+                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
+                let du_dp_t0 = u_d_sigma_t5 * u_d_sigma_t12;
+                let du_dp_t1 = rise_t1 * u_d_sigma_t2;
+                let du_dp_t2 = 4.0 * du_dp_t1;
+                let du_dp_t3 = rise_t3 + du_dp_t2;
+                let du_dp_t4 = 2.0 * du_dp_t3;
+                let du_dp_t5 = 2.0 * du_dp_t1;
+                let du_dp_t6 = 3.0 * rise_t3;
+                let du_dp_t7 = du_dp_t5 + du_dp_t6;
+                let du_dp_t8 = 4.0 * du_dp_t7;
+                let du_dp_t9 = du_dp_t4 + du_dp_t8;
+                let du_dp_t10 = rise_t12 * du_dp_t9;
+                let du_dp_t11 = du_dp_t0 + du_dp_t10;
+                let du_dp_t12 = 14.0 * rise_t0;
+                let du_dp_t13 = du_dp_t12 - u_d_sigma_t8;
+                let du_dp_t14 = du_dp_t13 - u_d_sigma_t8;
+                let du_dp_t15 = rise_t0 * du_dp_t14;
+                let du_dp_t16 = du_dp_t15 - u_d_sigma_t10;
+                let du_dp_t17 = du_dp_t16 - u_d_sigma_t10;
+                let du_dp_t18 = rise_t4 * du_dp_t17;
+                let du_dp_t19 = du_dp_t0 + du_dp_t18;
+                let du_dp_t20 = du_dp_t11 + du_dp_t19;
+                let d2u_dp2_t0 = u_d_sigma_t12 * du_dp_t9;
+                let d2u_dp2_t1 = u_d_sigma_t5 * du_dp_t17;
+                let d2u_dp2_t2 = d2u_dp2_t0 + d2u_dp2_t1;
+                let d2u_dp2_t3 = rise_t12 * u_d_sigma_t2;
+                let d2u_dp2_t4 = 120.0 * d2u_dp2_t3;
+                let d2u_dp2_t5 = d2u_dp2_t0 + d2u_dp2_t4;
+                let d2u_dp2_t6 = d2u_dp2_t2 + d2u_dp2_t5;
+                let d2u_dp2_t7 = -42.0 * rise_t0;
+                let d2u_dp2_t8 = d2u_dp2_t7 - du_dp_t14;
+                let d2u_dp2_t9 = d2u_dp2_t8 - du_dp_t14;
+                let d2u_dp2_t10 = d2u_dp2_t9 - du_dp_t14;
+                let d2u_dp2_t11 = rise_t4 * d2u_dp2_t10;
+                let d2u_dp2_t12 = d2u_dp2_t1 + d2u_dp2_t11;
+                let d2u_dp2_t13 = d2u_dp2_t2 + d2u_dp2_t12;
+                let d2u_dp2_t14 = d2u_dp2_t6 + d2u_dp2_t13;
                 let rise_int_t0 = 0.5 * rise_t0;
                 let rise_int_t1 = 0.125 + rise_int_t0;
                 let rise_int_t2 = rise_t0 * rise_t0;
@@ -5521,58 +5513,58 @@ pub mod bounded_c5 {
                         let rise_t25 = 0.5 + rise_t24;
                         let rise_t26 = rise_t17 * rise_t25;
                         let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t15;
-                        let u_d_sigma_t16 = rise_t14 * rise_t16;
-                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t15 = rise_t14 * rise_t16;
+                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
+                        let u_d_sigma_t17 = rise_t14 * rise_t15;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
                         let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t18 + rise_t19;
-                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
-                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
-                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
-                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
-                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
+                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t22 = rise_t18 + rise_t19;
+                        let u_d_sigma_t23 = switch_2 * u_d_sigma_t22;
+                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
+                        let u_d_sigma_t25 = switch_2 * u_d_sigma_t24;
+                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
+                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
                         let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let du_dp_t21 = rise_t14 * u_d_sigma_t15;
-                        let du_dp_t22 = -4.0 * du_dp_t21;
-                        let du_dp_t23 = du_dp_t22 - rise_t16;
-                        let du_dp_t24 = -2.0 * du_dp_t23;
-                        let du_dp_t25 = -2.0 * du_dp_t21;
-                        let du_dp_t26 = -3.0 * rise_t16;
-                        let du_dp_t27 = du_dp_t25 + du_dp_t26;
-                        let du_dp_t28 = -4.0 * du_dp_t27;
-                        let du_dp_t29 = du_dp_t24 + du_dp_t28;
-                        let du_dp_t30 = 14.0 * switch_2;
-                        let du_dp_t31 = u_d_sigma_t21 + du_dp_t30;
-                        let du_dp_t32 = u_d_sigma_t21 + du_dp_t31;
-                        let du_dp_t33 = switch_2 * du_dp_t32;
-                        let du_dp_t34 = u_d_sigma_t23 + du_dp_t33;
-                        let du_dp_t35 = u_d_sigma_t23 + du_dp_t34;
-                        let du_dp_t36 = u_d_sigma_t20 * u_d_sigma_t25;
-                        let du_dp_t37 = rise_t25 * du_dp_t29;
-                        let du_dp_t38 = du_dp_t36 + du_dp_t37;
-                        let du_dp_t39 = rise_t17 * du_dp_t35;
-                        let du_dp_t40 = du_dp_t36 + du_dp_t39;
-                        let du_dp_t41 = du_dp_t38 + du_dp_t40;
+                        let du_dp_t21 = u_d_sigma_t20 * u_d_sigma_t26;
+                        let du_dp_t22 = rise_t14 * u_d_sigma_t17;
+                        let du_dp_t23 = -4.0 * du_dp_t22;
+                        let du_dp_t24 = du_dp_t23 - rise_t16;
+                        let du_dp_t25 = -2.0 * du_dp_t24;
+                        let du_dp_t26 = -2.0 * du_dp_t22;
+                        let du_dp_t27 = -3.0 * rise_t16;
+                        let du_dp_t28 = du_dp_t26 + du_dp_t27;
+                        let du_dp_t29 = -4.0 * du_dp_t28;
+                        let du_dp_t30 = du_dp_t25 + du_dp_t29;
+                        let du_dp_t31 = rise_t25 * du_dp_t30;
+                        let du_dp_t32 = du_dp_t21 + du_dp_t31;
+                        let du_dp_t33 = 14.0 * switch_2;
+                        let du_dp_t34 = u_d_sigma_t22 + du_dp_t33;
+                        let du_dp_t35 = u_d_sigma_t22 + du_dp_t34;
+                        let du_dp_t36 = switch_2 * du_dp_t35;
+                        let du_dp_t37 = u_d_sigma_t24 + du_dp_t36;
+                        let du_dp_t38 = u_d_sigma_t24 + du_dp_t37;
+                        let du_dp_t39 = rise_t17 * du_dp_t38;
+                        let du_dp_t40 = du_dp_t21 + du_dp_t39;
+                        let du_dp_t41 = du_dp_t32 + du_dp_t40;
                         let du_dp_t42 = -du_dp_t41;
-                        let d2u_dp2_t15 = 42.0 * switch_2;
-                        let d2u_dp2_t16 = du_dp_t32 + d2u_dp2_t15;
-                        let d2u_dp2_t17 = du_dp_t32 + d2u_dp2_t16;
-                        let d2u_dp2_t18 = du_dp_t32 + d2u_dp2_t17;
-                        let d2u_dp2_t19 = u_d_sigma_t25 * du_dp_t29;
-                        let d2u_dp2_t20 = u_d_sigma_t20 * du_dp_t35;
-                        let d2u_dp2_t21 = d2u_dp2_t19 + d2u_dp2_t20;
-                        let d2u_dp2_t22 = rise_t25 * u_d_sigma_t15;
-                        let d2u_dp2_t23 = -120.0 * d2u_dp2_t22;
-                        let d2u_dp2_t24 = d2u_dp2_t19 + d2u_dp2_t23;
-                        let d2u_dp2_t25 = d2u_dp2_t21 + d2u_dp2_t24;
-                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t18;
-                        let d2u_dp2_t27 = d2u_dp2_t20 + d2u_dp2_t26;
-                        let d2u_dp2_t28 = d2u_dp2_t21 + d2u_dp2_t27;
-                        let d2u_dp2_t29 = d2u_dp2_t25 + d2u_dp2_t28;
+                        let d2u_dp2_t15 = u_d_sigma_t26 * du_dp_t30;
+                        let d2u_dp2_t16 = u_d_sigma_t20 * du_dp_t38;
+                        let d2u_dp2_t17 = d2u_dp2_t15 + d2u_dp2_t16;
+                        let d2u_dp2_t18 = rise_t25 * u_d_sigma_t17;
+                        let d2u_dp2_t19 = -120.0 * d2u_dp2_t18;
+                        let d2u_dp2_t20 = d2u_dp2_t15 + d2u_dp2_t19;
+                        let d2u_dp2_t21 = d2u_dp2_t17 + d2u_dp2_t20;
+                        let d2u_dp2_t22 = 42.0 * switch_2;
+                        let d2u_dp2_t23 = du_dp_t35 + d2u_dp2_t22;
+                        let d2u_dp2_t24 = du_dp_t35 + d2u_dp2_t23;
+                        let d2u_dp2_t25 = du_dp_t35 + d2u_dp2_t24;
+                        let d2u_dp2_t26 = rise_t17 * d2u_dp2_t25;
+                        let d2u_dp2_t27 = d2u_dp2_t16 + d2u_dp2_t26;
+                        let d2u_dp2_t28 = d2u_dp2_t17 + d2u_dp2_t27;
+                        let d2u_dp2_t29 = d2u_dp2_t21 + d2u_dp2_t28;
                         let d2u_dp2_t30 = -d2u_dp2_t29;
                         let rise_int_t21 = 0.5 * switch_2;
                         let rise_int_t22 = 0.125 + rise_int_t21;
@@ -5661,39 +5653,30 @@ pub mod bounded_c5 {
                 lie_derivative_t55,
             )
         };
-        let lyapunov_z = u_sigma + u_omega;
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
-        let du_dp_t47 = state.v * du_dp_t46;
-        let du_dp_t48 = u_t0 * du_dp_t47;
-        let du_dv_t24 = u_t1 * du_dv_t23;
-        let du_dv_t25 = u_d_sigma * u_t0;
-        let du_dv_t26 = du_dv_t25 - du_dv_t24;
-        let d2u_dp2_t35 = state.v * d2u_dp2_t34;
-        let d2u_dp2_t36 = u_t0 * d2u_dp2_t35;
-        let d2u_dpdv_t0 = du_dp_t47 * du_dv_t23;
-        let d2u_dpdv_t1 = u_t0 * du_dp_t46;
-        let d2u_dpdv_t2 = d2u_dpdv_t1 - d2u_dpdv_t0;
+        let u_omega = state.v + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
         let (
             sigma,
-            du_dp_t93,
-            du_dv_t71,
-            d2u_dp2_t124,
-            d2u_dpdv_t74,
-            d2u_dv2_t96,
+            du_dp_t91,
+            du_dv_t66,
+            d2u_dp2_t122,
+            d2u_dpdv_t71,
+            d2u_dv2_t91,
         ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let d2u_dp2_t37 = u_d_sigma * u_d_sigma;
-            let d2u_dpdv_t3 = u_d_sigma * u_d_omega;
-            let d2u_dv2_t9 = u_d_omega * u_d_omega;
+            let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
+            let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
+            let d2u_dv2_t4 = u_d_omega * u_d_omega;
             let (
                 sigma_t3,
-                du_dp_t92,
-                du_dv_t70,
-                d2u_dp2_t123,
-                d2u_dpdv_t73,
-                d2u_dv2_t95,
+                du_dp_t90,
+                du_dv_t65,
+                d2u_dp2_t121,
+                d2u_dpdv_t70,
+                d2u_dv2_t90,
             ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
@@ -5711,180 +5694,180 @@ pub mod bounded_c5 {
                 let rise_t40 = rise_t31 * rise_t39;
                 let rise_3 = 1.0 - rise_t40;
                 let sigma_t0 = -rise_3;
-                let du_dp_t49 = u_d_sigma * rise_t28;
-                let du_dp_t50 = rise_t29 * du_dp_t49;
-                let du_dp_t51 = rise_t30 * du_dp_t49;
-                let du_dp_t52 = 2.0 * du_dp_t51;
-                let du_dp_t53 = rise_t29 * du_dp_t50;
-                let du_dp_t54 = 4.0 * du_dp_t53;
-                let du_dp_t55 = du_dp_t52 + du_dp_t54;
-                let du_dp_t56 = u_d_sigma * rise_t33;
-                let du_dp_t57 = u_d_sigma * rise_t27;
-                let du_dp_t58 = -7.0 * du_dp_t57;
-                let du_dp_t59 = du_dp_t58 - du_dp_t56;
-                let du_dp_t60 = u_d_sigma * rise_t35;
-                let du_dp_t61 = rise_t27 * du_dp_t59;
-                let du_dp_t62 = du_dp_t61 - du_dp_t60;
-                let du_dp_t63 = u_d_sigma * rise_t37;
-                let du_dp_t64 = rise_t27 * du_dp_t62;
-                let du_dp_t65 = du_dp_t64 - du_dp_t63;
-                let du_dp_t66 = rise_t39 * du_dp_t55;
-                let du_dp_t67 = rise_t31 * du_dp_t65;
-                let du_dp_t68 = du_dp_t66 + du_dp_t67;
-                let du_dv_t27 = u_d_omega * rise_t28;
-                let du_dv_t28 = rise_t29 * du_dv_t27;
-                let du_dv_t29 = rise_t30 * du_dv_t27;
-                let du_dv_t30 = 2.0 * du_dv_t29;
-                let du_dv_t31 = rise_t29 * du_dv_t28;
-                let du_dv_t32 = 4.0 * du_dv_t31;
-                let du_dv_t33 = du_dv_t30 + du_dv_t32;
-                let du_dv_t34 = u_d_omega * rise_t33;
-                let du_dv_t35 = u_d_omega * rise_t27;
-                let du_dv_t36 = -7.0 * du_dv_t35;
-                let du_dv_t37 = du_dv_t36 - du_dv_t34;
-                let du_dv_t38 = u_d_omega * rise_t35;
-                let du_dv_t39 = rise_t27 * du_dv_t37;
-                let du_dv_t40 = du_dv_t39 - du_dv_t38;
-                let du_dv_t41 = u_d_omega * rise_t37;
-                let du_dv_t42 = rise_t27 * du_dv_t40;
-                let du_dv_t43 = du_dv_t42 - du_dv_t41;
-                let du_dv_t44 = rise_t39 * du_dv_t33;
-                let du_dv_t45 = rise_t31 * du_dv_t43;
-                let du_dv_t46 = du_dv_t44 + du_dv_t45;
-                let d2u_dp2_t38 = rise_t28 * du_dp_t46;
-                let d2u_dp2_t39 = d2u_dp2_t38 + d2u_dp2_t37;
-                let d2u_dp2_t40 = du_dp_t49 * du_dp_t49;
-                let d2u_dp2_t41 = 2.0 * d2u_dp2_t40;
-                let d2u_dp2_t42 = rise_t29 * d2u_dp2_t39;
-                let d2u_dp2_t43 = d2u_dp2_t41 + d2u_dp2_t42;
-                let d2u_dp2_t44 = du_dp_t49 * du_dp_t50;
-                let d2u_dp2_t45 = 4.0 * d2u_dp2_t44;
-                let d2u_dp2_t46 = rise_t30 * d2u_dp2_t39;
-                let d2u_dp2_t47 = d2u_dp2_t45 + d2u_dp2_t46;
-                let d2u_dp2_t48 = 2.0 * d2u_dp2_t47;
-                let d2u_dp2_t49 = 2.0 * d2u_dp2_t44;
-                let d2u_dp2_t50 = rise_t29 * d2u_dp2_t43;
-                let d2u_dp2_t51 = d2u_dp2_t49 + d2u_dp2_t50;
-                let d2u_dp2_t52 = 4.0 * d2u_dp2_t51;
-                let d2u_dp2_t53 = d2u_dp2_t48 + d2u_dp2_t52;
-                let d2u_dp2_t54 = rise_t33 * du_dp_t46;
-                let d2u_dp2_t55 = -7.0 * d2u_dp2_t37;
-                let d2u_dp2_t56 = d2u_dp2_t54 + d2u_dp2_t55;
-                let d2u_dp2_t57 = rise_t27 * du_dp_t46;
-                let d2u_dp2_t58 = d2u_dp2_t57 - d2u_dp2_t37;
-                let d2u_dp2_t59 = -7.0 * d2u_dp2_t58;
-                let d2u_dp2_t60 = d2u_dp2_t59 - d2u_dp2_t56;
-                let d2u_dp2_t61 = rise_t35 * du_dp_t46;
-                let d2u_dp2_t62 = u_d_sigma * du_dp_t59;
+                let du_dp_t47 = u_d_sigma * rise_t28;
+                let du_dp_t48 = rise_t30 * du_dp_t47;
+                let du_dp_t49 = 2.0 * du_dp_t48;
+                let du_dp_t50 = rise_t29 * du_dp_t47;
+                let du_dp_t51 = rise_t29 * du_dp_t50;
+                let du_dp_t52 = 4.0 * du_dp_t51;
+                let du_dp_t53 = du_dp_t49 + du_dp_t52;
+                let du_dp_t54 = rise_t39 * du_dp_t53;
+                let du_dp_t55 = u_d_sigma * rise_t37;
+                let du_dp_t56 = u_d_sigma * rise_t35;
+                let du_dp_t57 = u_d_sigma * rise_t33;
+                let du_dp_t58 = u_d_sigma * rise_t27;
+                let du_dp_t59 = -7.0 * du_dp_t58;
+                let du_dp_t60 = du_dp_t59 - du_dp_t57;
+                let du_dp_t61 = rise_t27 * du_dp_t60;
+                let du_dp_t62 = du_dp_t61 - du_dp_t56;
+                let du_dp_t63 = rise_t27 * du_dp_t62;
+                let du_dp_t64 = du_dp_t63 - du_dp_t55;
+                let du_dp_t65 = rise_t31 * du_dp_t64;
+                let du_dp_t66 = du_dp_t54 + du_dp_t65;
+                let du_dv_t22 = u_d_omega * rise_t28;
+                let du_dv_t23 = rise_t30 * du_dv_t22;
+                let du_dv_t24 = 2.0 * du_dv_t23;
+                let du_dv_t25 = rise_t29 * du_dv_t22;
+                let du_dv_t26 = rise_t29 * du_dv_t25;
+                let du_dv_t27 = 4.0 * du_dv_t26;
+                let du_dv_t28 = du_dv_t24 + du_dv_t27;
+                let du_dv_t29 = rise_t39 * du_dv_t28;
+                let du_dv_t30 = u_d_omega * rise_t37;
+                let du_dv_t31 = u_d_omega * rise_t35;
+                let du_dv_t32 = u_d_omega * rise_t33;
+                let du_dv_t33 = u_d_omega * rise_t27;
+                let du_dv_t34 = -7.0 * du_dv_t33;
+                let du_dv_t35 = du_dv_t34 - du_dv_t32;
+                let du_dv_t36 = rise_t27 * du_dv_t35;
+                let du_dv_t37 = du_dv_t36 - du_dv_t31;
+                let du_dv_t38 = rise_t27 * du_dv_t37;
+                let du_dv_t39 = du_dv_t38 - du_dv_t30;
+                let du_dv_t40 = rise_t31 * du_dv_t39;
+                let du_dv_t41 = du_dv_t29 + du_dv_t40;
+                let d2u_dp2_t36 = du_dp_t53 * du_dp_t64;
+                let d2u_dp2_t37 = du_dp_t47 * du_dp_t50;
+                let d2u_dp2_t38 = 4.0 * d2u_dp2_t37;
+                let d2u_dp2_t39 = rise_t28 * du_dp_t46;
+                let d2u_dp2_t40 = d2u_dp2_t39 + d2u_dp2_t35;
+                let d2u_dp2_t41 = rise_t30 * d2u_dp2_t40;
+                let d2u_dp2_t42 = d2u_dp2_t38 + d2u_dp2_t41;
+                let d2u_dp2_t43 = 2.0 * d2u_dp2_t42;
+                let d2u_dp2_t44 = 2.0 * d2u_dp2_t37;
+                let d2u_dp2_t45 = du_dp_t47 * du_dp_t47;
+                let d2u_dp2_t46 = 2.0 * d2u_dp2_t45;
+                let d2u_dp2_t47 = rise_t29 * d2u_dp2_t40;
+                let d2u_dp2_t48 = d2u_dp2_t46 + d2u_dp2_t47;
+                let d2u_dp2_t49 = rise_t29 * d2u_dp2_t48;
+                let d2u_dp2_t50 = d2u_dp2_t44 + d2u_dp2_t49;
+                let d2u_dp2_t51 = 4.0 * d2u_dp2_t50;
+                let d2u_dp2_t52 = d2u_dp2_t43 + d2u_dp2_t51;
+                let d2u_dp2_t53 = rise_t39 * d2u_dp2_t52;
+                let d2u_dp2_t54 = d2u_dp2_t36 + d2u_dp2_t53;
+                let d2u_dp2_t55 = rise_t37 * du_dp_t46;
+                let d2u_dp2_t56 = u_d_sigma * du_dp_t62;
+                let d2u_dp2_t57 = d2u_dp2_t55 + d2u_dp2_t56;
+                let d2u_dp2_t58 = rise_t35 * du_dp_t46;
+                let d2u_dp2_t59 = u_d_sigma * du_dp_t60;
+                let d2u_dp2_t60 = d2u_dp2_t58 + d2u_dp2_t59;
+                let d2u_dp2_t61 = rise_t33 * du_dp_t46;
+                let d2u_dp2_t62 = -7.0 * d2u_dp2_t35;
                 let d2u_dp2_t63 = d2u_dp2_t61 + d2u_dp2_t62;
-                let d2u_dp2_t64 = rise_t27 * d2u_dp2_t60;
-                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t62;
-                let d2u_dp2_t66 = d2u_dp2_t65 - d2u_dp2_t63;
-                let d2u_dp2_t67 = rise_t37 * du_dp_t46;
-                let d2u_dp2_t68 = u_d_sigma * du_dp_t62;
-                let d2u_dp2_t69 = d2u_dp2_t67 + d2u_dp2_t68;
-                let d2u_dp2_t70 = rise_t27 * d2u_dp2_t66;
-                let d2u_dp2_t71 = d2u_dp2_t70 - d2u_dp2_t68;
-                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t69;
-                let d2u_dp2_t73 = du_dp_t55 * du_dp_t65;
-                let d2u_dp2_t74 = rise_t39 * d2u_dp2_t53;
-                let d2u_dp2_t75 = d2u_dp2_t73 + d2u_dp2_t74;
-                let d2u_dp2_t76 = rise_t31 * d2u_dp2_t72;
-                let d2u_dp2_t77 = d2u_dp2_t73 + d2u_dp2_t76;
-                let d2u_dp2_t78 = d2u_dp2_t75 + d2u_dp2_t77;
-                let d2u_dpdv_t4 = du_dp_t49 * du_dv_t27;
-                let d2u_dpdv_t5 = 2.0 * d2u_dpdv_t4;
-                let d2u_dpdv_t6 = rise_t29 * d2u_dpdv_t3;
-                let d2u_dpdv_t7 = d2u_dpdv_t5 + d2u_dpdv_t6;
-                let d2u_dpdv_t8 = du_dp_t49 * du_dv_t28;
-                let d2u_dpdv_t9 = 4.0 * d2u_dpdv_t8;
-                let d2u_dpdv_t10 = rise_t30 * d2u_dpdv_t3;
-                let d2u_dpdv_t11 = d2u_dpdv_t9 + d2u_dpdv_t10;
-                let d2u_dpdv_t12 = 2.0 * d2u_dpdv_t11;
-                let d2u_dpdv_t13 = du_dp_t50 * du_dv_t27;
-                let d2u_dpdv_t14 = 2.0 * d2u_dpdv_t13;
-                let d2u_dpdv_t15 = rise_t29 * d2u_dpdv_t7;
-                let d2u_dpdv_t16 = d2u_dpdv_t14 + d2u_dpdv_t15;
-                let d2u_dpdv_t17 = 4.0 * d2u_dpdv_t16;
-                let d2u_dpdv_t18 = d2u_dpdv_t12 + d2u_dpdv_t17;
-                let d2u_dpdv_t19 = u_d_sigma * du_dv_t37;
-                let d2u_dpdv_t20 = u_d_omega * du_dp_t59;
-                let d2u_dpdv_t21 = rise_t27 * d2u_dpdv_t3;
-                let d2u_dpdv_t22 = 14.0 * d2u_dpdv_t21;
-                let d2u_dpdv_t23 = d2u_dpdv_t22 - d2u_dpdv_t20;
-                let d2u_dpdv_t24 = d2u_dpdv_t23 - d2u_dpdv_t19;
-                let d2u_dpdv_t25 = u_d_sigma * du_dv_t40;
-                let d2u_dpdv_t26 = u_d_omega * du_dp_t62;
-                let d2u_dpdv_t27 = rise_t27 * d2u_dpdv_t24;
-                let d2u_dpdv_t28 = d2u_dpdv_t27 - d2u_dpdv_t26;
-                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t25;
-                let d2u_dpdv_t30 = du_dp_t55 * du_dv_t43;
-                let d2u_dpdv_t31 = rise_t39 * d2u_dpdv_t18;
-                let d2u_dpdv_t32 = d2u_dpdv_t30 + d2u_dpdv_t31;
-                let d2u_dpdv_t33 = du_dp_t65 * du_dv_t33;
-                let d2u_dpdv_t34 = rise_t31 * d2u_dpdv_t29;
-                let d2u_dpdv_t35 = d2u_dpdv_t33 + d2u_dpdv_t34;
-                let d2u_dpdv_t36 = d2u_dpdv_t32 + d2u_dpdv_t35;
-                let d2u_dv2_t10 = rise_t28 * du_dv_t21;
-                let d2u_dv2_t11 = d2u_dv2_t10 + d2u_dv2_t9;
-                let d2u_dv2_t12 = du_dv_t27 * du_dv_t27;
-                let d2u_dv2_t13 = 2.0 * d2u_dv2_t12;
-                let d2u_dv2_t14 = rise_t29 * d2u_dv2_t11;
-                let d2u_dv2_t15 = d2u_dv2_t13 + d2u_dv2_t14;
-                let d2u_dv2_t16 = du_dv_t27 * du_dv_t28;
-                let d2u_dv2_t17 = 4.0 * d2u_dv2_t16;
-                let d2u_dv2_t18 = rise_t30 * d2u_dv2_t11;
-                let d2u_dv2_t19 = d2u_dv2_t17 + d2u_dv2_t18;
-                let d2u_dv2_t20 = 2.0 * d2u_dv2_t19;
-                let d2u_dv2_t21 = 2.0 * d2u_dv2_t16;
-                let d2u_dv2_t22 = rise_t29 * d2u_dv2_t15;
-                let d2u_dv2_t23 = d2u_dv2_t21 + d2u_dv2_t22;
-                let d2u_dv2_t24 = 4.0 * d2u_dv2_t23;
-                let d2u_dv2_t25 = d2u_dv2_t20 + d2u_dv2_t24;
-                let d2u_dv2_t26 = rise_t33 * du_dv_t21;
-                let d2u_dv2_t27 = -7.0 * d2u_dv2_t9;
-                let d2u_dv2_t28 = d2u_dv2_t26 + d2u_dv2_t27;
-                let d2u_dv2_t29 = rise_t27 * du_dv_t21;
-                let d2u_dv2_t30 = d2u_dv2_t29 - d2u_dv2_t9;
-                let d2u_dv2_t31 = -7.0 * d2u_dv2_t30;
-                let d2u_dv2_t32 = d2u_dv2_t31 - d2u_dv2_t28;
-                let d2u_dv2_t33 = rise_t35 * du_dv_t21;
-                let d2u_dv2_t34 = u_d_omega * du_dv_t37;
-                let d2u_dv2_t35 = d2u_dv2_t33 + d2u_dv2_t34;
-                let d2u_dv2_t36 = rise_t27 * d2u_dv2_t32;
-                let d2u_dv2_t37 = d2u_dv2_t36 - d2u_dv2_t34;
-                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t35;
-                let d2u_dv2_t39 = rise_t37 * du_dv_t21;
-                let d2u_dv2_t40 = u_d_omega * du_dv_t40;
-                let d2u_dv2_t41 = d2u_dv2_t39 + d2u_dv2_t40;
-                let d2u_dv2_t42 = rise_t27 * d2u_dv2_t38;
-                let d2u_dv2_t43 = d2u_dv2_t42 - d2u_dv2_t40;
-                let d2u_dv2_t44 = d2u_dv2_t43 - d2u_dv2_t41;
-                let d2u_dv2_t45 = du_dv_t33 * du_dv_t43;
-                let d2u_dv2_t46 = rise_t39 * d2u_dv2_t25;
-                let d2u_dv2_t47 = d2u_dv2_t45 + d2u_dv2_t46;
-                let d2u_dv2_t48 = rise_t31 * d2u_dv2_t44;
-                let d2u_dv2_t49 = d2u_dv2_t45 + d2u_dv2_t48;
-                let d2u_dv2_t50 = d2u_dv2_t47 + d2u_dv2_t49;
-                (sigma_t0, du_dp_t68, du_dv_t46, d2u_dp2_t78, d2u_dpdv_t36, d2u_dv2_t50)
+                let d2u_dp2_t64 = rise_t27 * du_dp_t46;
+                let d2u_dp2_t65 = d2u_dp2_t64 - d2u_dp2_t35;
+                let d2u_dp2_t66 = -7.0 * d2u_dp2_t65;
+                let d2u_dp2_t67 = d2u_dp2_t66 - d2u_dp2_t63;
+                let d2u_dp2_t68 = rise_t27 * d2u_dp2_t67;
+                let d2u_dp2_t69 = d2u_dp2_t68 - d2u_dp2_t59;
+                let d2u_dp2_t70 = d2u_dp2_t69 - d2u_dp2_t60;
+                let d2u_dp2_t71 = rise_t27 * d2u_dp2_t70;
+                let d2u_dp2_t72 = d2u_dp2_t71 - d2u_dp2_t56;
+                let d2u_dp2_t73 = d2u_dp2_t72 - d2u_dp2_t57;
+                let d2u_dp2_t74 = rise_t31 * d2u_dp2_t73;
+                let d2u_dp2_t75 = d2u_dp2_t36 + d2u_dp2_t74;
+                let d2u_dp2_t76 = d2u_dp2_t54 + d2u_dp2_t75;
+                let d2u_dpdv_t1 = du_dp_t53 * du_dv_t39;
+                let d2u_dpdv_t2 = du_dp_t47 * du_dv_t25;
+                let d2u_dpdv_t3 = 4.0 * d2u_dpdv_t2;
+                let d2u_dpdv_t4 = rise_t30 * d2u_dpdv_t0;
+                let d2u_dpdv_t5 = d2u_dpdv_t3 + d2u_dpdv_t4;
+                let d2u_dpdv_t6 = 2.0 * d2u_dpdv_t5;
+                let d2u_dpdv_t7 = du_dp_t50 * du_dv_t22;
+                let d2u_dpdv_t8 = 2.0 * d2u_dpdv_t7;
+                let d2u_dpdv_t9 = du_dp_t47 * du_dv_t22;
+                let d2u_dpdv_t10 = 2.0 * d2u_dpdv_t9;
+                let d2u_dpdv_t11 = rise_t29 * d2u_dpdv_t0;
+                let d2u_dpdv_t12 = d2u_dpdv_t10 + d2u_dpdv_t11;
+                let d2u_dpdv_t13 = rise_t29 * d2u_dpdv_t12;
+                let d2u_dpdv_t14 = d2u_dpdv_t8 + d2u_dpdv_t13;
+                let d2u_dpdv_t15 = 4.0 * d2u_dpdv_t14;
+                let d2u_dpdv_t16 = d2u_dpdv_t6 + d2u_dpdv_t15;
+                let d2u_dpdv_t17 = rise_t39 * d2u_dpdv_t16;
+                let d2u_dpdv_t18 = d2u_dpdv_t1 + d2u_dpdv_t17;
+                let d2u_dpdv_t19 = du_dp_t64 * du_dv_t28;
+                let d2u_dpdv_t20 = u_d_sigma * du_dv_t37;
+                let d2u_dpdv_t21 = u_d_omega * du_dp_t62;
+                let d2u_dpdv_t22 = u_d_sigma * du_dv_t35;
+                let d2u_dpdv_t23 = u_d_omega * du_dp_t60;
+                let d2u_dpdv_t24 = rise_t27 * d2u_dpdv_t0;
+                let d2u_dpdv_t25 = 14.0 * d2u_dpdv_t24;
+                let d2u_dpdv_t26 = d2u_dpdv_t25 - d2u_dpdv_t23;
+                let d2u_dpdv_t27 = d2u_dpdv_t26 - d2u_dpdv_t22;
+                let d2u_dpdv_t28 = rise_t27 * d2u_dpdv_t27;
+                let d2u_dpdv_t29 = d2u_dpdv_t28 - d2u_dpdv_t21;
+                let d2u_dpdv_t30 = d2u_dpdv_t29 - d2u_dpdv_t20;
+                let d2u_dpdv_t31 = rise_t31 * d2u_dpdv_t30;
+                let d2u_dpdv_t32 = d2u_dpdv_t19 + d2u_dpdv_t31;
+                let d2u_dpdv_t33 = d2u_dpdv_t18 + d2u_dpdv_t32;
+                let d2u_dv2_t5 = du_dv_t28 * du_dv_t39;
+                let d2u_dv2_t6 = du_dv_t22 * du_dv_t25;
+                let d2u_dv2_t7 = 4.0 * d2u_dv2_t6;
+                let d2u_dv2_t8 = rise_t28 * du_dv_t21;
+                let d2u_dv2_t9 = d2u_dv2_t8 + d2u_dv2_t4;
+                let d2u_dv2_t10 = rise_t30 * d2u_dv2_t9;
+                let d2u_dv2_t11 = d2u_dv2_t7 + d2u_dv2_t10;
+                let d2u_dv2_t12 = 2.0 * d2u_dv2_t11;
+                let d2u_dv2_t13 = 2.0 * d2u_dv2_t6;
+                let d2u_dv2_t14 = du_dv_t22 * du_dv_t22;
+                let d2u_dv2_t15 = 2.0 * d2u_dv2_t14;
+                let d2u_dv2_t16 = rise_t29 * d2u_dv2_t9;
+                let d2u_dv2_t17 = d2u_dv2_t15 + d2u_dv2_t16;
+                let d2u_dv2_t18 = rise_t29 * d2u_dv2_t17;
+                let d2u_dv2_t19 = d2u_dv2_t13 + d2u_dv2_t18;
+                let d2u_dv2_t20 = 4.0 * d2u_dv2_t19;
+                let d2u_dv2_t21 = d2u_dv2_t12 + d2u_dv2_t20;
+                let d2u_dv2_t22 = rise_t39 * d2u_dv2_t21;
+                let d2u_dv2_t23 = d2u_dv2_t5 + d2u_dv2_t22;
+                let d2u_dv2_t24 = rise_t37 * du_dv_t21;
+                let d2u_dv2_t25 = u_d_omega * du_dv_t37;
+                let d2u_dv2_t26 = d2u_dv2_t24 + d2u_dv2_t25;
+                let d2u_dv2_t27 = rise_t35 * du_dv_t21;
+                let d2u_dv2_t28 = u_d_omega * du_dv_t35;
+                let d2u_dv2_t29 = d2u_dv2_t27 + d2u_dv2_t28;
+                let d2u_dv2_t30 = rise_t33 * du_dv_t21;
+                let d2u_dv2_t31 = -7.0 * d2u_dv2_t4;
+                let d2u_dv2_t32 = d2u_dv2_t30 + d2u_dv2_t31;
+                let d2u_dv2_t33 = rise_t27 * du_dv_t21;
+                let d2u_dv2_t34 = d2u_dv2_t33 - d2u_dv2_t4;
+                let d2u_dv2_t35 = -7.0 * d2u_dv2_t34;
+                let d2u_dv2_t36 = d2u_dv2_t35 - d2u_dv2_t32;
+                let d2u_dv2_t37 = rise_t27 * d2u_dv2_t36;
+                let d2u_dv2_t38 = d2u_dv2_t37 - d2u_dv2_t28;
+                let d2u_dv2_t39 = d2u_dv2_t38 - d2u_dv2_t29;
+                let d2u_dv2_t40 = rise_t27 * d2u_dv2_t39;
+                let d2u_dv2_t41 = d2u_dv2_t40 - d2u_dv2_t25;
+                let d2u_dv2_t42 = d2u_dv2_t41 - d2u_dv2_t26;
+                let d2u_dv2_t43 = rise_t31 * d2u_dv2_t42;
+                let d2u_dv2_t44 = d2u_dv2_t5 + d2u_dv2_t43;
+                let d2u_dv2_t45 = d2u_dv2_t23 + d2u_dv2_t44;
+                (sigma_t0, du_dp_t66, du_dv_t41, d2u_dp2_t76, d2u_dpdv_t33, d2u_dv2_t45)
             } else {
                 let (
                     sigma_t2,
-                    du_dp_t91,
-                    du_dv_t69,
-                    d2u_dp2_t122,
-                    d2u_dpdv_t72,
-                    d2u_dv2_t94,
+                    du_dp_t89,
+                    du_dv_t64,
+                    d2u_dp2_t120,
+                    d2u_dpdv_t69,
+                    d2u_dv2_t89,
                 ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
                 } else {
                     let (
                         sigma_t1,
-                        du_dp_t90,
-                        du_dv_t68,
-                        d2u_dp2_t121,
-                        d2u_dpdv_t71,
-                        d2u_dv2_t93,
+                        du_dp_t88,
+                        du_dv_t63,
+                        d2u_dp2_t119,
+                        d2u_dpdv_t68,
+                        d2u_dv2_t88,
                     ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_8 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_8;
@@ -5901,197 +5884,197 @@ pub mod bounded_c5 {
                         let rise_t52 = 0.5 + rise_t51;
                         let rise_t53 = rise_t44 * rise_t52;
                         let rise_4 = 1.0 - rise_t53;
-                        let du_dp_t69 = u_d_sigma * rise_t41;
-                        let du_dp_t70 = rise_t42 * du_dp_t69;
-                        let du_dp_t71 = rise_t43 * du_dp_t69;
-                        let du_dp_t72 = -2.0 * du_dp_t71;
-                        let du_dp_t73 = rise_t42 * du_dp_t70;
-                        let du_dp_t74 = -4.0 * du_dp_t73;
-                        let du_dp_t75 = du_dp_t72 + du_dp_t74;
-                        let du_dp_t76 = u_d_sigma * rise_t46;
-                        let du_dp_t77 = u_d_sigma * switch_8;
-                        let du_dp_t78 = 7.0 * du_dp_t77;
-                        let du_dp_t79 = du_dp_t76 + du_dp_t78;
-                        let du_dp_t80 = u_d_sigma * rise_t48;
-                        let du_dp_t81 = switch_8 * du_dp_t79;
-                        let du_dp_t82 = du_dp_t80 + du_dp_t81;
-                        let du_dp_t83 = u_d_sigma * rise_t50;
-                        let du_dp_t84 = switch_8 * du_dp_t82;
-                        let du_dp_t85 = du_dp_t83 + du_dp_t84;
-                        let du_dp_t86 = rise_t52 * du_dp_t75;
-                        let du_dp_t87 = rise_t44 * du_dp_t85;
-                        let du_dp_t88 = du_dp_t86 + du_dp_t87;
-                        let du_dp_t89 = -du_dp_t88;
-                        let du_dv_t47 = u_d_omega * rise_t41;
-                        let du_dv_t48 = rise_t42 * du_dv_t47;
-                        let du_dv_t49 = rise_t43 * du_dv_t47;
-                        let du_dv_t50 = -2.0 * du_dv_t49;
-                        let du_dv_t51 = rise_t42 * du_dv_t48;
-                        let du_dv_t52 = -4.0 * du_dv_t51;
-                        let du_dv_t53 = du_dv_t50 + du_dv_t52;
-                        let du_dv_t54 = u_d_omega * rise_t46;
-                        let du_dv_t55 = u_d_omega * switch_8;
-                        let du_dv_t56 = 7.0 * du_dv_t55;
-                        let du_dv_t57 = du_dv_t54 + du_dv_t56;
-                        let du_dv_t58 = u_d_omega * rise_t48;
-                        let du_dv_t59 = switch_8 * du_dv_t57;
-                        let du_dv_t60 = du_dv_t58 + du_dv_t59;
-                        let du_dv_t61 = u_d_omega * rise_t50;
-                        let du_dv_t62 = switch_8 * du_dv_t60;
-                        let du_dv_t63 = du_dv_t61 + du_dv_t62;
-                        let du_dv_t64 = rise_t52 * du_dv_t53;
-                        let du_dv_t65 = rise_t44 * du_dv_t63;
-                        let du_dv_t66 = du_dv_t64 + du_dv_t65;
-                        let du_dv_t67 = -du_dv_t66;
-                        let d2u_dp2_t79 = rise_t41 * du_dp_t46;
-                        let d2u_dp2_t80 = d2u_dp2_t79 - d2u_dp2_t37;
-                        let d2u_dp2_t81 = du_dp_t69 * du_dp_t69;
-                        let d2u_dp2_t82 = -2.0 * d2u_dp2_t81;
-                        let d2u_dp2_t83 = rise_t42 * d2u_dp2_t80;
-                        let d2u_dp2_t84 = d2u_dp2_t82 + d2u_dp2_t83;
-                        let d2u_dp2_t85 = du_dp_t69 * du_dp_t70;
-                        let d2u_dp2_t86 = -4.0 * d2u_dp2_t85;
-                        let d2u_dp2_t87 = rise_t43 * d2u_dp2_t80;
-                        let d2u_dp2_t88 = d2u_dp2_t86 + d2u_dp2_t87;
-                        let d2u_dp2_t89 = -2.0 * d2u_dp2_t88;
-                        let d2u_dp2_t90 = -2.0 * d2u_dp2_t85;
-                        let d2u_dp2_t91 = rise_t42 * d2u_dp2_t84;
-                        let d2u_dp2_t92 = d2u_dp2_t90 + d2u_dp2_t91;
-                        let d2u_dp2_t93 = -4.0 * d2u_dp2_t92;
-                        let d2u_dp2_t94 = d2u_dp2_t89 + d2u_dp2_t93;
-                        let d2u_dp2_t95 = rise_t46 * du_dp_t46;
-                        let d2u_dp2_t96 = 7.0 * d2u_dp2_t37;
-                        let d2u_dp2_t97 = d2u_dp2_t95 + d2u_dp2_t96;
-                        let d2u_dp2_t98 = switch_8 * du_dp_t46;
-                        let d2u_dp2_t99 = d2u_dp2_t37 + d2u_dp2_t98;
-                        let d2u_dp2_t100 = 7.0 * d2u_dp2_t99;
-                        let d2u_dp2_t101 = d2u_dp2_t97 + d2u_dp2_t100;
-                        let d2u_dp2_t102 = rise_t48 * du_dp_t46;
-                        let d2u_dp2_t103 = u_d_sigma * du_dp_t79;
+                        let du_dp_t67 = u_d_sigma * rise_t41;
+                        let du_dp_t68 = rise_t43 * du_dp_t67;
+                        let du_dp_t69 = -2.0 * du_dp_t68;
+                        let du_dp_t70 = rise_t42 * du_dp_t67;
+                        let du_dp_t71 = rise_t42 * du_dp_t70;
+                        let du_dp_t72 = -4.0 * du_dp_t71;
+                        let du_dp_t73 = du_dp_t69 + du_dp_t72;
+                        let du_dp_t74 = rise_t52 * du_dp_t73;
+                        let du_dp_t75 = u_d_sigma * rise_t50;
+                        let du_dp_t76 = u_d_sigma * rise_t48;
+                        let du_dp_t77 = u_d_sigma * rise_t46;
+                        let du_dp_t78 = u_d_sigma * switch_8;
+                        let du_dp_t79 = 7.0 * du_dp_t78;
+                        let du_dp_t80 = du_dp_t77 + du_dp_t79;
+                        let du_dp_t81 = switch_8 * du_dp_t80;
+                        let du_dp_t82 = du_dp_t76 + du_dp_t81;
+                        let du_dp_t83 = switch_8 * du_dp_t82;
+                        let du_dp_t84 = du_dp_t75 + du_dp_t83;
+                        let du_dp_t85 = rise_t44 * du_dp_t84;
+                        let du_dp_t86 = du_dp_t74 + du_dp_t85;
+                        let du_dp_t87 = -du_dp_t86;
+                        let du_dv_t42 = u_d_omega * rise_t41;
+                        let du_dv_t43 = rise_t43 * du_dv_t42;
+                        let du_dv_t44 = -2.0 * du_dv_t43;
+                        let du_dv_t45 = rise_t42 * du_dv_t42;
+                        let du_dv_t46 = rise_t42 * du_dv_t45;
+                        let du_dv_t47 = -4.0 * du_dv_t46;
+                        let du_dv_t48 = du_dv_t44 + du_dv_t47;
+                        let du_dv_t49 = rise_t52 * du_dv_t48;
+                        let du_dv_t50 = u_d_omega * rise_t50;
+                        let du_dv_t51 = u_d_omega * rise_t48;
+                        let du_dv_t52 = u_d_omega * rise_t46;
+                        let du_dv_t53 = u_d_omega * switch_8;
+                        let du_dv_t54 = 7.0 * du_dv_t53;
+                        let du_dv_t55 = du_dv_t52 + du_dv_t54;
+                        let du_dv_t56 = switch_8 * du_dv_t55;
+                        let du_dv_t57 = du_dv_t51 + du_dv_t56;
+                        let du_dv_t58 = switch_8 * du_dv_t57;
+                        let du_dv_t59 = du_dv_t50 + du_dv_t58;
+                        let du_dv_t60 = rise_t44 * du_dv_t59;
+                        let du_dv_t61 = du_dv_t49 + du_dv_t60;
+                        let du_dv_t62 = -du_dv_t61;
+                        let d2u_dp2_t77 = du_dp_t73 * du_dp_t84;
+                        let d2u_dp2_t78 = du_dp_t67 * du_dp_t70;
+                        let d2u_dp2_t79 = -4.0 * d2u_dp2_t78;
+                        let d2u_dp2_t80 = rise_t41 * du_dp_t46;
+                        let d2u_dp2_t81 = d2u_dp2_t80 - d2u_dp2_t35;
+                        let d2u_dp2_t82 = rise_t43 * d2u_dp2_t81;
+                        let d2u_dp2_t83 = d2u_dp2_t79 + d2u_dp2_t82;
+                        let d2u_dp2_t84 = -2.0 * d2u_dp2_t83;
+                        let d2u_dp2_t85 = -2.0 * d2u_dp2_t78;
+                        let d2u_dp2_t86 = du_dp_t67 * du_dp_t67;
+                        let d2u_dp2_t87 = -2.0 * d2u_dp2_t86;
+                        let d2u_dp2_t88 = rise_t42 * d2u_dp2_t81;
+                        let d2u_dp2_t89 = d2u_dp2_t87 + d2u_dp2_t88;
+                        let d2u_dp2_t90 = rise_t42 * d2u_dp2_t89;
+                        let d2u_dp2_t91 = d2u_dp2_t85 + d2u_dp2_t90;
+                        let d2u_dp2_t92 = -4.0 * d2u_dp2_t91;
+                        let d2u_dp2_t93 = d2u_dp2_t84 + d2u_dp2_t92;
+                        let d2u_dp2_t94 = rise_t52 * d2u_dp2_t93;
+                        let d2u_dp2_t95 = d2u_dp2_t77 + d2u_dp2_t94;
+                        let d2u_dp2_t96 = rise_t50 * du_dp_t46;
+                        let d2u_dp2_t97 = u_d_sigma * du_dp_t82;
+                        let d2u_dp2_t98 = d2u_dp2_t96 + d2u_dp2_t97;
+                        let d2u_dp2_t99 = rise_t48 * du_dp_t46;
+                        let d2u_dp2_t100 = u_d_sigma * du_dp_t80;
+                        let d2u_dp2_t101 = d2u_dp2_t99 + d2u_dp2_t100;
+                        let d2u_dp2_t102 = rise_t46 * du_dp_t46;
+                        let d2u_dp2_t103 = 7.0 * d2u_dp2_t35;
                         let d2u_dp2_t104 = d2u_dp2_t102 + d2u_dp2_t103;
-                        let d2u_dp2_t105 = switch_8 * d2u_dp2_t101;
-                        let d2u_dp2_t106 = d2u_dp2_t103 + d2u_dp2_t105;
-                        let d2u_dp2_t107 = d2u_dp2_t104 + d2u_dp2_t106;
-                        let d2u_dp2_t108 = rise_t50 * du_dp_t46;
-                        let d2u_dp2_t109 = u_d_sigma * du_dp_t82;
-                        let d2u_dp2_t110 = d2u_dp2_t108 + d2u_dp2_t109;
-                        let d2u_dp2_t111 = switch_8 * d2u_dp2_t107;
-                        let d2u_dp2_t112 = d2u_dp2_t109 + d2u_dp2_t111;
-                        let d2u_dp2_t113 = d2u_dp2_t110 + d2u_dp2_t112;
-                        let d2u_dp2_t114 = du_dp_t75 * du_dp_t85;
-                        let d2u_dp2_t115 = rise_t52 * d2u_dp2_t94;
-                        let d2u_dp2_t116 = d2u_dp2_t114 + d2u_dp2_t115;
-                        let d2u_dp2_t117 = rise_t44 * d2u_dp2_t113;
-                        let d2u_dp2_t118 = d2u_dp2_t114 + d2u_dp2_t117;
-                        let d2u_dp2_t119 = d2u_dp2_t116 + d2u_dp2_t118;
-                        let d2u_dp2_t120 = -d2u_dp2_t119;
-                        let d2u_dpdv_t37 = du_dp_t69 * du_dv_t47;
-                        let d2u_dpdv_t38 = -2.0 * d2u_dpdv_t37;
-                        let d2u_dpdv_t39 = rise_t42 * d2u_dpdv_t3;
-                        let d2u_dpdv_t40 = d2u_dpdv_t38 - d2u_dpdv_t39;
-                        let d2u_dpdv_t41 = du_dp_t69 * du_dv_t48;
-                        let d2u_dpdv_t42 = -4.0 * d2u_dpdv_t41;
-                        let d2u_dpdv_t43 = rise_t43 * d2u_dpdv_t3;
-                        let d2u_dpdv_t44 = d2u_dpdv_t42 - d2u_dpdv_t43;
-                        let d2u_dpdv_t45 = -2.0 * d2u_dpdv_t44;
-                        let d2u_dpdv_t46 = du_dp_t70 * du_dv_t47;
-                        let d2u_dpdv_t47 = -2.0 * d2u_dpdv_t46;
-                        let d2u_dpdv_t48 = rise_t42 * d2u_dpdv_t40;
-                        let d2u_dpdv_t49 = d2u_dpdv_t47 + d2u_dpdv_t48;
-                        let d2u_dpdv_t50 = -4.0 * d2u_dpdv_t49;
-                        let d2u_dpdv_t51 = d2u_dpdv_t45 + d2u_dpdv_t50;
-                        let d2u_dpdv_t52 = u_d_sigma * du_dv_t57;
-                        let d2u_dpdv_t53 = u_d_omega * du_dp_t79;
-                        let d2u_dpdv_t54 = switch_8 * d2u_dpdv_t3;
-                        let d2u_dpdv_t55 = 14.0 * d2u_dpdv_t54;
-                        let d2u_dpdv_t56 = d2u_dpdv_t53 + d2u_dpdv_t55;
-                        let d2u_dpdv_t57 = d2u_dpdv_t52 + d2u_dpdv_t56;
-                        let d2u_dpdv_t58 = u_d_sigma * du_dv_t60;
-                        let d2u_dpdv_t59 = u_d_omega * du_dp_t82;
-                        let d2u_dpdv_t60 = switch_8 * d2u_dpdv_t57;
-                        let d2u_dpdv_t61 = d2u_dpdv_t59 + d2u_dpdv_t60;
-                        let d2u_dpdv_t62 = d2u_dpdv_t58 + d2u_dpdv_t61;
-                        let d2u_dpdv_t63 = du_dp_t75 * du_dv_t63;
-                        let d2u_dpdv_t64 = rise_t52 * d2u_dpdv_t51;
-                        let d2u_dpdv_t65 = d2u_dpdv_t63 + d2u_dpdv_t64;
-                        let d2u_dpdv_t66 = du_dp_t85 * du_dv_t53;
-                        let d2u_dpdv_t67 = rise_t44 * d2u_dpdv_t62;
-                        let d2u_dpdv_t68 = d2u_dpdv_t66 + d2u_dpdv_t67;
-                        let d2u_dpdv_t69 = d2u_dpdv_t65 + d2u_dpdv_t68;
-                        let d2u_dpdv_t70 = -d2u_dpdv_t69;
-                        let d2u_dv2_t51 = rise_t41 * du_dv_t21;
-                        let d2u_dv2_t52 = d2u_dv2_t51 - d2u_dv2_t9;
-                        let d2u_dv2_t53 = du_dv_t47 * du_dv_t47;
-                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t53;
-                        let d2u_dv2_t55 = rise_t42 * d2u_dv2_t52;
-                        let d2u_dv2_t56 = d2u_dv2_t54 + d2u_dv2_t55;
-                        let d2u_dv2_t57 = du_dv_t47 * du_dv_t48;
-                        let d2u_dv2_t58 = -4.0 * d2u_dv2_t57;
-                        let d2u_dv2_t59 = rise_t43 * d2u_dv2_t52;
-                        let d2u_dv2_t60 = d2u_dv2_t58 + d2u_dv2_t59;
-                        let d2u_dv2_t61 = -2.0 * d2u_dv2_t60;
-                        let d2u_dv2_t62 = -2.0 * d2u_dv2_t57;
-                        let d2u_dv2_t63 = rise_t42 * d2u_dv2_t56;
-                        let d2u_dv2_t64 = d2u_dv2_t62 + d2u_dv2_t63;
-                        let d2u_dv2_t65 = -4.0 * d2u_dv2_t64;
-                        let d2u_dv2_t66 = d2u_dv2_t61 + d2u_dv2_t65;
-                        let d2u_dv2_t67 = rise_t46 * du_dv_t21;
-                        let d2u_dv2_t68 = 7.0 * d2u_dv2_t9;
-                        let d2u_dv2_t69 = d2u_dv2_t67 + d2u_dv2_t68;
-                        let d2u_dv2_t70 = switch_8 * du_dv_t21;
-                        let d2u_dv2_t71 = d2u_dv2_t9 + d2u_dv2_t70;
-                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t71;
-                        let d2u_dv2_t73 = d2u_dv2_t69 + d2u_dv2_t72;
-                        let d2u_dv2_t74 = rise_t48 * du_dv_t21;
-                        let d2u_dv2_t75 = u_d_omega * du_dv_t57;
-                        let d2u_dv2_t76 = d2u_dv2_t74 + d2u_dv2_t75;
-                        let d2u_dv2_t77 = switch_8 * d2u_dv2_t73;
-                        let d2u_dv2_t78 = d2u_dv2_t75 + d2u_dv2_t77;
-                        let d2u_dv2_t79 = d2u_dv2_t76 + d2u_dv2_t78;
-                        let d2u_dv2_t80 = rise_t50 * du_dv_t21;
-                        let d2u_dv2_t81 = u_d_omega * du_dv_t60;
-                        let d2u_dv2_t82 = d2u_dv2_t80 + d2u_dv2_t81;
-                        let d2u_dv2_t83 = switch_8 * d2u_dv2_t79;
-                        let d2u_dv2_t84 = d2u_dv2_t81 + d2u_dv2_t83;
-                        let d2u_dv2_t85 = d2u_dv2_t82 + d2u_dv2_t84;
-                        let d2u_dv2_t86 = du_dv_t53 * du_dv_t63;
-                        let d2u_dv2_t87 = rise_t52 * d2u_dv2_t66;
-                        let d2u_dv2_t88 = d2u_dv2_t86 + d2u_dv2_t87;
-                        let d2u_dv2_t89 = rise_t44 * d2u_dv2_t85;
-                        let d2u_dv2_t90 = d2u_dv2_t86 + d2u_dv2_t89;
-                        let d2u_dv2_t91 = d2u_dv2_t88 + d2u_dv2_t90;
-                        let d2u_dv2_t92 = -d2u_dv2_t91;
+                        let d2u_dp2_t105 = switch_8 * du_dp_t46;
+                        let d2u_dp2_t106 = d2u_dp2_t35 + d2u_dp2_t105;
+                        let d2u_dp2_t107 = 7.0 * d2u_dp2_t106;
+                        let d2u_dp2_t108 = d2u_dp2_t104 + d2u_dp2_t107;
+                        let d2u_dp2_t109 = switch_8 * d2u_dp2_t108;
+                        let d2u_dp2_t110 = d2u_dp2_t100 + d2u_dp2_t109;
+                        let d2u_dp2_t111 = d2u_dp2_t101 + d2u_dp2_t110;
+                        let d2u_dp2_t112 = switch_8 * d2u_dp2_t111;
+                        let d2u_dp2_t113 = d2u_dp2_t97 + d2u_dp2_t112;
+                        let d2u_dp2_t114 = d2u_dp2_t98 + d2u_dp2_t113;
+                        let d2u_dp2_t115 = rise_t44 * d2u_dp2_t114;
+                        let d2u_dp2_t116 = d2u_dp2_t77 + d2u_dp2_t115;
+                        let d2u_dp2_t117 = d2u_dp2_t95 + d2u_dp2_t116;
+                        let d2u_dp2_t118 = -d2u_dp2_t117;
+                        let d2u_dpdv_t34 = du_dp_t73 * du_dv_t59;
+                        let d2u_dpdv_t35 = du_dp_t67 * du_dv_t45;
+                        let d2u_dpdv_t36 = -4.0 * d2u_dpdv_t35;
+                        let d2u_dpdv_t37 = rise_t43 * d2u_dpdv_t0;
+                        let d2u_dpdv_t38 = d2u_dpdv_t36 - d2u_dpdv_t37;
+                        let d2u_dpdv_t39 = -2.0 * d2u_dpdv_t38;
+                        let d2u_dpdv_t40 = du_dp_t70 * du_dv_t42;
+                        let d2u_dpdv_t41 = -2.0 * d2u_dpdv_t40;
+                        let d2u_dpdv_t42 = du_dp_t67 * du_dv_t42;
+                        let d2u_dpdv_t43 = -2.0 * d2u_dpdv_t42;
+                        let d2u_dpdv_t44 = rise_t42 * d2u_dpdv_t0;
+                        let d2u_dpdv_t45 = d2u_dpdv_t43 - d2u_dpdv_t44;
+                        let d2u_dpdv_t46 = rise_t42 * d2u_dpdv_t45;
+                        let d2u_dpdv_t47 = d2u_dpdv_t41 + d2u_dpdv_t46;
+                        let d2u_dpdv_t48 = -4.0 * d2u_dpdv_t47;
+                        let d2u_dpdv_t49 = d2u_dpdv_t39 + d2u_dpdv_t48;
+                        let d2u_dpdv_t50 = rise_t52 * d2u_dpdv_t49;
+                        let d2u_dpdv_t51 = d2u_dpdv_t34 + d2u_dpdv_t50;
+                        let d2u_dpdv_t52 = du_dp_t84 * du_dv_t48;
+                        let d2u_dpdv_t53 = u_d_sigma * du_dv_t57;
+                        let d2u_dpdv_t54 = u_d_omega * du_dp_t82;
+                        let d2u_dpdv_t55 = u_d_sigma * du_dv_t55;
+                        let d2u_dpdv_t56 = u_d_omega * du_dp_t80;
+                        let d2u_dpdv_t57 = switch_8 * d2u_dpdv_t0;
+                        let d2u_dpdv_t58 = 14.0 * d2u_dpdv_t57;
+                        let d2u_dpdv_t59 = d2u_dpdv_t56 + d2u_dpdv_t58;
+                        let d2u_dpdv_t60 = d2u_dpdv_t55 + d2u_dpdv_t59;
+                        let d2u_dpdv_t61 = switch_8 * d2u_dpdv_t60;
+                        let d2u_dpdv_t62 = d2u_dpdv_t54 + d2u_dpdv_t61;
+                        let d2u_dpdv_t63 = d2u_dpdv_t53 + d2u_dpdv_t62;
+                        let d2u_dpdv_t64 = rise_t44 * d2u_dpdv_t63;
+                        let d2u_dpdv_t65 = d2u_dpdv_t52 + d2u_dpdv_t64;
+                        let d2u_dpdv_t66 = d2u_dpdv_t51 + d2u_dpdv_t65;
+                        let d2u_dpdv_t67 = -d2u_dpdv_t66;
+                        let d2u_dv2_t46 = du_dv_t48 * du_dv_t59;
+                        let d2u_dv2_t47 = du_dv_t42 * du_dv_t45;
+                        let d2u_dv2_t48 = -4.0 * d2u_dv2_t47;
+                        let d2u_dv2_t49 = rise_t41 * du_dv_t21;
+                        let d2u_dv2_t50 = d2u_dv2_t49 - d2u_dv2_t4;
+                        let d2u_dv2_t51 = rise_t43 * d2u_dv2_t50;
+                        let d2u_dv2_t52 = d2u_dv2_t48 + d2u_dv2_t51;
+                        let d2u_dv2_t53 = -2.0 * d2u_dv2_t52;
+                        let d2u_dv2_t54 = -2.0 * d2u_dv2_t47;
+                        let d2u_dv2_t55 = du_dv_t42 * du_dv_t42;
+                        let d2u_dv2_t56 = -2.0 * d2u_dv2_t55;
+                        let d2u_dv2_t57 = rise_t42 * d2u_dv2_t50;
+                        let d2u_dv2_t58 = d2u_dv2_t56 + d2u_dv2_t57;
+                        let d2u_dv2_t59 = rise_t42 * d2u_dv2_t58;
+                        let d2u_dv2_t60 = d2u_dv2_t54 + d2u_dv2_t59;
+                        let d2u_dv2_t61 = -4.0 * d2u_dv2_t60;
+                        let d2u_dv2_t62 = d2u_dv2_t53 + d2u_dv2_t61;
+                        let d2u_dv2_t63 = rise_t52 * d2u_dv2_t62;
+                        let d2u_dv2_t64 = d2u_dv2_t46 + d2u_dv2_t63;
+                        let d2u_dv2_t65 = rise_t50 * du_dv_t21;
+                        let d2u_dv2_t66 = u_d_omega * du_dv_t57;
+                        let d2u_dv2_t67 = d2u_dv2_t65 + d2u_dv2_t66;
+                        let d2u_dv2_t68 = rise_t48 * du_dv_t21;
+                        let d2u_dv2_t69 = u_d_omega * du_dv_t55;
+                        let d2u_dv2_t70 = d2u_dv2_t68 + d2u_dv2_t69;
+                        let d2u_dv2_t71 = rise_t46 * du_dv_t21;
+                        let d2u_dv2_t72 = 7.0 * d2u_dv2_t4;
+                        let d2u_dv2_t73 = d2u_dv2_t71 + d2u_dv2_t72;
+                        let d2u_dv2_t74 = switch_8 * du_dv_t21;
+                        let d2u_dv2_t75 = d2u_dv2_t4 + d2u_dv2_t74;
+                        let d2u_dv2_t76 = 7.0 * d2u_dv2_t75;
+                        let d2u_dv2_t77 = d2u_dv2_t73 + d2u_dv2_t76;
+                        let d2u_dv2_t78 = switch_8 * d2u_dv2_t77;
+                        let d2u_dv2_t79 = d2u_dv2_t69 + d2u_dv2_t78;
+                        let d2u_dv2_t80 = d2u_dv2_t70 + d2u_dv2_t79;
+                        let d2u_dv2_t81 = switch_8 * d2u_dv2_t80;
+                        let d2u_dv2_t82 = d2u_dv2_t66 + d2u_dv2_t81;
+                        let d2u_dv2_t83 = d2u_dv2_t67 + d2u_dv2_t82;
+                        let d2u_dv2_t84 = rise_t44 * d2u_dv2_t83;
+                        let d2u_dv2_t85 = d2u_dv2_t46 + d2u_dv2_t84;
+                        let d2u_dv2_t86 = d2u_dv2_t64 + d2u_dv2_t85;
+                        let d2u_dv2_t87 = -d2u_dv2_t86;
                         (
                             rise_4,
-                            du_dp_t89,
-                            du_dv_t67,
-                            d2u_dp2_t120,
-                            d2u_dpdv_t70,
-                            d2u_dv2_t92,
+                            du_dp_t87,
+                            du_dv_t62,
+                            d2u_dp2_t118,
+                            d2u_dpdv_t67,
+                            d2u_dv2_t87,
                         )
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
                     (
                         sigma_t1,
-                        du_dp_t90,
-                        du_dv_t68,
-                        d2u_dp2_t121,
-                        d2u_dpdv_t71,
-                        d2u_dv2_t93,
+                        du_dp_t88,
+                        du_dv_t63,
+                        d2u_dp2_t119,
+                        d2u_dpdv_t68,
+                        d2u_dv2_t88,
                     )
                 };
-                (sigma_t2, du_dp_t91, du_dv_t69, d2u_dp2_t122, d2u_dpdv_t72, d2u_dv2_t94)
+                (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89)
             };
-            (sigma_t3, du_dp_t92, du_dv_t70, d2u_dp2_t123, d2u_dpdv_t73, d2u_dv2_t95)
+            (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90)
         };
         let (
             psi,
-            du_dp_t99,
-            du_dv_t77,
-            d2u_dp2_t136,
-            d2u_dpdv_t86,
-            d2u_dv2_t109,
+            du_dp_t97,
+            du_dv_t72,
+            d2u_dp2_t134,
+            d2u_dpdv_t83,
+            d2u_dv2_t104,
         ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
@@ -6100,51 +6083,51 @@ pub mod bounded_c5 {
             let psi_t2 = omega_5_excess * psi_t1;
             let psi_t3 = 1.0 + psi_t2;
             let psi_t4 = 1.0 / psi_t3;
-            let du_dp_t94 = psi_t1 * psi_t1;
-            let du_dp_t95 = u_d_sigma * du_dp_t94;
-            let du_dp_t96 = omega_5_excess * du_dp_t95;
-            let du_dp_t97 = psi_t4 * psi_t4;
-            let du_dp_t98 = du_dp_t96 * du_dp_t97;
-            let du_dv_t72 = u_d_omega_t15 * psi_t1;
-            let du_dv_t73 = omega_5_excess * du_dp_t94;
-            let du_dv_t74 = du_dv_t72 - du_dv_t73;
-            let du_dv_t75 = du_dp_t97 * du_dv_t74;
-            let du_dv_t76 = -du_dv_t75;
-            let d2u_dp2_t125 = psi_t1 * du_dp_t95;
-            let d2u_dp2_t126 = du_dp_t46 * du_dp_t94;
-            let d2u_dp2_t127 = u_d_sigma * d2u_dp2_t125;
-            let d2u_dp2_t128 = -2.0 * d2u_dp2_t127;
-            let d2u_dp2_t129 = d2u_dp2_t126 + d2u_dp2_t128;
-            let d2u_dp2_t130 = omega_5_excess * d2u_dp2_t129;
-            let d2u_dp2_t131 = psi_t4 * du_dp_t98;
-            let d2u_dp2_t132 = du_dp_t97 * d2u_dp2_t130;
-            let d2u_dp2_t133 = du_dp_t96 * d2u_dp2_t131;
-            let d2u_dp2_t134 = 2.0 * d2u_dp2_t133;
-            let d2u_dp2_t135 = d2u_dp2_t132 + d2u_dp2_t134;
-            let d2u_dpdv_t75 = psi_t1 * du_dp_t94;
-            let d2u_dpdv_t76 = u_d_sigma * d2u_dpdv_t75;
-            let d2u_dpdv_t77 = u_d_omega_t15 * du_dp_t95;
-            let d2u_dpdv_t78 = omega_5_excess * d2u_dpdv_t76;
-            let d2u_dpdv_t79 = -2.0 * d2u_dpdv_t78;
-            let d2u_dpdv_t80 = d2u_dpdv_t77 + d2u_dpdv_t79;
-            let d2u_dpdv_t81 = psi_t4 * du_dv_t75;
-            let d2u_dpdv_t82 = du_dp_t97 * d2u_dpdv_t80;
-            let d2u_dpdv_t83 = du_dp_t96 * d2u_dpdv_t81;
-            let d2u_dpdv_t84 = -2.0 * d2u_dpdv_t83;
-            let d2u_dpdv_t85 = d2u_dpdv_t82 + d2u_dpdv_t84;
-            let d2u_dv2_t97 = psi_t1 * du_dv_t21;
-            let d2u_dv2_t98 = u_d_omega_t15 * du_dp_t94;
-            let d2u_dv2_t99 = d2u_dv2_t97 - d2u_dv2_t98;
-            let d2u_dv2_t100 = omega_5_excess * d2u_dpdv_t75;
-            let d2u_dv2_t101 = -2.0 * d2u_dv2_t100;
-            let d2u_dv2_t102 = d2u_dv2_t98 + d2u_dv2_t101;
-            let d2u_dv2_t103 = d2u_dv2_t99 - d2u_dv2_t102;
-            let d2u_dv2_t104 = du_dv_t74 * d2u_dpdv_t81;
-            let d2u_dv2_t105 = -2.0 * d2u_dv2_t104;
-            let d2u_dv2_t106 = du_dp_t97 * d2u_dv2_t103;
-            let d2u_dv2_t107 = d2u_dv2_t105 + d2u_dv2_t106;
-            let d2u_dv2_t108 = -d2u_dv2_t107;
-            (psi_t4, du_dp_t98, du_dv_t76, d2u_dp2_t135, d2u_dpdv_t85, d2u_dv2_t108)
+            let du_dp_t92 = psi_t4 * psi_t4;
+            let du_dv_t67 = u_d_omega_t15 * psi_t1;
+            let du_dp_t93 = psi_t1 * psi_t1;
+            let du_dv_t68 = omega_5_excess * du_dp_t93;
+            let du_dv_t69 = du_dv_t67 - du_dv_t68;
+            let du_dv_t70 = du_dp_t92 * du_dv_t69;
+            let du_dv_t71 = -du_dv_t70;
+            let d2u_dp2_t123 = du_dp_t46 * du_dp_t93;
+            let du_dp_t94 = u_d_sigma * du_dp_t93;
+            let d2u_dp2_t124 = psi_t1 * du_dp_t94;
+            let d2u_dp2_t125 = u_d_sigma * d2u_dp2_t124;
+            let d2u_dp2_t126 = -2.0 * d2u_dp2_t125;
+            let d2u_dp2_t127 = d2u_dp2_t123 + d2u_dp2_t126;
+            let d2u_dp2_t128 = omega_5_excess * d2u_dp2_t127;
+            let d2u_dp2_t129 = du_dp_t92 * d2u_dp2_t128;
+            let du_dp_t95 = omega_5_excess * du_dp_t94;
+            let du_dp_t96 = du_dp_t95 * du_dp_t92;
+            let d2u_dp2_t130 = psi_t4 * du_dp_t96;
+            let d2u_dp2_t131 = du_dp_t95 * d2u_dp2_t130;
+            let d2u_dp2_t132 = 2.0 * d2u_dp2_t131;
+            let d2u_dp2_t133 = d2u_dp2_t129 + d2u_dp2_t132;
+            let d2u_dpdv_t72 = u_d_omega_t15 * du_dp_t94;
+            let d2u_dpdv_t73 = psi_t1 * du_dp_t93;
+            let d2u_dpdv_t74 = u_d_sigma * d2u_dpdv_t73;
+            let d2u_dpdv_t75 = omega_5_excess * d2u_dpdv_t74;
+            let d2u_dpdv_t76 = -2.0 * d2u_dpdv_t75;
+            let d2u_dpdv_t77 = d2u_dpdv_t72 + d2u_dpdv_t76;
+            let d2u_dpdv_t78 = du_dp_t92 * d2u_dpdv_t77;
+            let d2u_dpdv_t79 = psi_t4 * du_dv_t70;
+            let d2u_dpdv_t80 = du_dp_t95 * d2u_dpdv_t79;
+            let d2u_dpdv_t81 = -2.0 * d2u_dpdv_t80;
+            let d2u_dpdv_t82 = d2u_dpdv_t78 + d2u_dpdv_t81;
+            let d2u_dv2_t92 = du_dv_t69 * d2u_dpdv_t79;
+            let d2u_dv2_t93 = -2.0 * d2u_dv2_t92;
+            let d2u_dv2_t94 = psi_t1 * du_dv_t21;
+            let d2u_dv2_t95 = u_d_omega_t15 * du_dp_t93;
+            let d2u_dv2_t96 = d2u_dv2_t94 - d2u_dv2_t95;
+            let d2u_dv2_t97 = omega_5_excess * d2u_dpdv_t73;
+            let d2u_dv2_t98 = -2.0 * d2u_dv2_t97;
+            let d2u_dv2_t99 = d2u_dv2_t95 + d2u_dv2_t98;
+            let d2u_dv2_t100 = d2u_dv2_t96 - d2u_dv2_t99;
+            let d2u_dv2_t101 = du_dp_t92 * d2u_dv2_t100;
+            let d2u_dv2_t102 = d2u_dv2_t93 + d2u_dv2_t101;
+            let d2u_dv2_t103 = -d2u_dv2_t102;
+            (psi_t4, du_dp_t96, du_dv_t71, d2u_dp2_t133, d2u_dpdv_t82, d2u_dv2_t103)
         };
         let u_t3 = params.k * psi;
         let u_t4 = u_sigma * u_t3;
@@ -6152,54 +6135,71 @@ pub mod bounded_c5 {
         let u_t6 = sigma + u_t5;
         let u_t7 = u_t6 + u_t2;
         let u = -u_t7;
-        let du_dp_t100 = params.k * du_dp_t99;
-        let du_dp_t101 = u_d_sigma * u_t3;
-        let du_dp_t102 = u_sigma * du_dp_t100;
-        let du_dp_t103 = du_dp_t101 + du_dp_t102;
+        let du_dp_t98 = state.v * du_dp_t46;
+        let du_dp_t99 = u_t0 * du_dp_t98;
+        let du_dp_t100 = u_d_sigma * u_t3;
+        let du_dp_t101 = params.k * du_dp_t97;
+        let du_dp_t102 = u_sigma * du_dp_t101;
+        let du_dp_t103 = du_dp_t100 + du_dp_t102;
         let du_dp_t104 = u_t0 * du_dp_t103;
-        let du_dp_t105 = du_dp_t93 + du_dp_t104;
-        let du_dp_t106 = du_dp_t105 + du_dp_t48;
+        let du_dp_t105 = du_dp_t91 + du_dp_t104;
+        let du_dp_t106 = du_dp_t105 + du_dp_t99;
         let du_dp = -du_dp_t106;
-        let du_dv_t78 = params.k * du_dv_t77;
+        let du_dv_t73 = u_t0 * u_t0;
+        let du_dv_t74 = du_dv_t73 * du_dv_t21;
+        let du_dv_t75 = u_t1 * du_dv_t74;
+        let du_dv_t76 = u_d_sigma * u_t0;
+        let du_dv_t77 = du_dv_t76 - du_dv_t75;
+        let du_dv_t78 = params.k * du_dv_t72;
         let du_dv_t79 = u_sigma * du_dv_t78;
         let du_dv_t80 = u_t0 * du_dv_t79;
-        let du_dv_t81 = u_t4 * du_dv_t23;
+        let du_dv_t81 = u_t4 * du_dv_t74;
         let du_dv_t82 = du_dv_t80 - du_dv_t81;
-        let du_dv_t83 = du_dv_t71 + du_dv_t82;
-        let du_dv_t84 = du_dv_t83 + du_dv_t26;
+        let du_dv_t83 = du_dv_t66 + du_dv_t82;
+        let du_dv_t84 = du_dv_t83 + du_dv_t77;
         let du_dv = -du_dv_t84;
-        let d2u_dp2_t137 = params.k * d2u_dp2_t136;
-        let d2u_dp2_t138 = u_t3 * du_dp_t46;
-        let d2u_dp2_t139 = u_d_sigma * du_dp_t100;
-        let d2u_dp2_t140 = d2u_dp2_t138 + d2u_dp2_t139;
-        let d2u_dp2_t141 = u_sigma * d2u_dp2_t137;
-        let d2u_dp2_t142 = d2u_dp2_t139 + d2u_dp2_t141;
-        let d2u_dp2_t143 = d2u_dp2_t140 + d2u_dp2_t142;
+        let d2u_dp2_t135 = state.v * d2u_dp2_t34;
+        let d2u_dp2_t136 = u_t0 * d2u_dp2_t135;
+        let d2u_dp2_t137 = u_t3 * du_dp_t46;
+        let d2u_dp2_t138 = u_d_sigma * du_dp_t101;
+        let d2u_dp2_t139 = d2u_dp2_t137 + d2u_dp2_t138;
+        let d2u_dp2_t140 = params.k * d2u_dp2_t134;
+        let d2u_dp2_t141 = u_sigma * d2u_dp2_t140;
+        let d2u_dp2_t142 = d2u_dp2_t138 + d2u_dp2_t141;
+        let d2u_dp2_t143 = d2u_dp2_t139 + d2u_dp2_t142;
         let d2u_dp2_t144 = u_t0 * d2u_dp2_t143;
-        let d2u_dp2_t145 = d2u_dp2_t124 + d2u_dp2_t144;
-        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t36;
+        let d2u_dp2_t145 = d2u_dp2_t122 + d2u_dp2_t144;
+        let d2u_dp2_t146 = d2u_dp2_t145 + d2u_dp2_t136;
         let d2u_dp2 = -d2u_dp2_t146;
-        let d2u_dpdv_t87 = params.k * d2u_dpdv_t86;
+        let d2u_dpdv_t84 = du_dp_t98 * du_dv_t74;
+        let d2u_dpdv_t85 = u_t0 * du_dp_t46;
+        let d2u_dpdv_t86 = d2u_dpdv_t85 - d2u_dpdv_t84;
+        let d2u_dpdv_t87 = du_dp_t103 * du_dv_t74;
         let d2u_dpdv_t88 = u_d_sigma * du_dv_t78;
-        let d2u_dpdv_t89 = u_sigma * d2u_dpdv_t87;
-        let d2u_dpdv_t90 = d2u_dpdv_t88 + d2u_dpdv_t89;
-        let d2u_dpdv_t91 = du_dp_t103 * du_dv_t23;
-        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t90;
-        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t91;
-        let d2u_dpdv_t94 = d2u_dpdv_t74 + d2u_dpdv_t93;
-        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t2;
+        let d2u_dpdv_t89 = params.k * d2u_dpdv_t83;
+        let d2u_dpdv_t90 = u_sigma * d2u_dpdv_t89;
+        let d2u_dpdv_t91 = d2u_dpdv_t88 + d2u_dpdv_t90;
+        let d2u_dpdv_t92 = u_t0 * d2u_dpdv_t91;
+        let d2u_dpdv_t93 = d2u_dpdv_t92 - d2u_dpdv_t87;
+        let d2u_dpdv_t94 = d2u_dpdv_t71 + d2u_dpdv_t93;
+        let d2u_dpdv_t95 = d2u_dpdv_t94 + d2u_dpdv_t86;
         let d2u_dpdv = -d2u_dpdv_t95;
-        let d2u_dv2_t110 = params.k * d2u_dv2_t109;
-        let d2u_dv2_t111 = u_sigma * d2u_dv2_t110;
-        let d2u_dv2_t112 = du_dv_t79 * du_dv_t23;
-        let d2u_dv2_t113 = u_t0 * d2u_dv2_t111;
-        let d2u_dv2_t114 = d2u_dv2_t113 - d2u_dv2_t112;
-        let d2u_dv2_t115 = u_t4 * d2u_dv2_t8;
-        let d2u_dv2_t116 = d2u_dv2_t112 + d2u_dv2_t115;
-        let d2u_dv2_t117 = d2u_dv2_t114 - d2u_dv2_t116;
-        let d2u_dv2_t118 = d2u_dv2_t96 + d2u_dv2_t117;
-        let d2u_dv2_t119 = u_d_sigma * du_dv_t23;
-        let d2u_dv2_t120 = u_t1 * d2u_dv2_t8;
+        let d2u_dv2_t105 = du_dv_t79 * du_dv_t74;
+        let d2u_dv2_t106 = params.k * d2u_dv2_t104;
+        let d2u_dv2_t107 = u_sigma * d2u_dv2_t106;
+        let d2u_dv2_t108 = u_t0 * d2u_dv2_t107;
+        let d2u_dv2_t109 = d2u_dv2_t108 - d2u_dv2_t105;
+        let d2u_dv2_t110 = u_t0 * du_dv_t74;
+        let d2u_dv2_t111 = du_dv_t21 * d2u_dv2_t110;
+        let d2u_dv2_t112 = -2.0 * d2u_dv2_t111;
+        let d2u_dv2_t113 = du_dv_t73 * d2u_dv2_t3;
+        let d2u_dv2_t114 = d2u_dv2_t112 + d2u_dv2_t113;
+        let d2u_dv2_t115 = u_t4 * d2u_dv2_t114;
+        let d2u_dv2_t116 = d2u_dv2_t105 + d2u_dv2_t115;
+        let d2u_dv2_t117 = d2u_dv2_t109 - d2u_dv2_t116;
+        let d2u_dv2_t118 = d2u_dv2_t91 + d2u_dv2_t117;
+        let d2u_dv2_t119 = u_d_sigma * du_dv_t74;
+        let d2u_dv2_t120 = u_t1 * d2u_dv2_t114;
         let d2u_dv2_t121 = d2u_dv2_t119 + d2u_dv2_t120;
         let d2u_dv2_t122 = d2u_dv2_t119 + d2u_dv2_t121;
         let d2u_dv2_t123 = d2u_dv2_t118 - d2u_dv2_t122;
@@ -6215,13 +6215,13 @@ pub mod bounded_c5 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t1
             + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
-        let lie_derivative_t57 = u_d_omega_t15 * u_t7;
-        let lie_derivative_t58 = u_t7 + lie_derivative_t57;
-        let lie_derivative_t59 = u_t1 - lie_derivative_t58;
-        let lie_derivative_t60 = state.v * lie_derivative_t56;
-        let lie_derivative_t61 = params.k * lie_derivative_t60;
-        let lie_derivative_t62 = lyapunov_z * lie_derivative_t59;
-        let lie_derivative = lie_derivative_t61 + lie_derivative_t62;
+        let lie_derivative_t57 = state.v * lie_derivative_t56;
+        let lie_derivative_t58 = params.k * lie_derivative_t57;
+        let lie_derivative_t59 = u_d_omega_t15 * u_t7;
+        let lie_derivative_t60 = u_t7 + lie_derivative_t59;
+        let lie_derivative_t61 = u_t1 - lie_derivative_t60;
+        let lie_derivative_t62 = lyapunov_z * lie_derivative_t61;
+        let lie_derivative = lie_derivative_t58 + lie_derivative_t62;
         Outputs {
             u,
             du_dp,

@@ -262,7 +262,7 @@ pub fn order(
                 }
             }
             if sorted.len() == ids.len() {
-                Ok(sorted)
+                Ok(depth_first(&sorted, &after))
             } else {
                 let placed: BTreeSet<Id> = sorted.into_iter().collect();
                 Err(ids.into_iter().filter(|i| !placed.contains(i)).collect())
@@ -276,4 +276,40 @@ pub fn order(
                 .flat_map(|rep| s.members[&rep].clone())
                 .collect()
         })
+}
+
+/// `items` (in an order that respects `after`) reordered depth first: each item right after
+/// what it uses that is not yet written, starting from the items nothing uses. So a value is
+/// computed just before its first use, and what is live at once stays few: on the quadrotor's
+/// torque command, where the code far exceeds the registers, this is what keeps the spills and
+/// the stack frame small.
+fn depth_first(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
+    let mut before: HashMap<Id, Vec<Id>> = HashMap::new();
+    for &id in items {
+        for next in after.get(&id).into_iter().flatten() {
+            before.entry(*next).or_default().push(id);
+        }
+    }
+    let mut done: BTreeSet<Id> = BTreeSet::new();
+    let mut out = Vec::with_capacity(items.len());
+    for &sink in items.iter().filter(|id| !after.contains_key(id)) {
+        // (item, how many of its predecessors have been visited)
+        let mut stack = vec![(sink, 0usize)];
+        while let Some((id, k)) = stack.pop() {
+            if k == 0 && done.contains(&id) {
+                continue;
+            }
+            let preds = before.get(&id).map_or(&[][..], |v| &v[..]);
+            if let Some(&p) = preds.get(k) {
+                stack.push((id, k + 1));
+                if !done.contains(&p) {
+                    stack.push((p, 0));
+                }
+            } else if done.insert(id) {
+                out.push(id);
+            }
+        }
+    }
+    debug_assert_eq!(out.len(), items.len());
+    out
 }

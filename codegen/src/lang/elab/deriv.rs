@@ -1,4 +1,4 @@
-//! `dt` and `grad`: deferred time derivatives, their resolution along the dynamics with the
+//! `dt`, `grad` and `directional`: deferred time derivatives, their resolution along the dynamics with the
 //! algebraic-loop check, and partial derivatives.
 
 use super::scope::{Bound, Kind, Scope};
@@ -85,31 +85,8 @@ impl Elab<'_> {
     pub(super) fn grad_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
         self.expect_arity(c, "grad", 2, cx)?;
         let loc = self.loc(cx, c);
-        let var_loc = self.loc(cx, &c.args[1]);
-        let var = match &c.args[1] {
-            syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
-            _ => None,
-        };
-        let bound = var.as_ref().and_then(|v| sc.get(v).cloned());
-        let wrt =
-            match bound {
-                Some(Bound {
-                    value,
-                    kind: Kind::FnParam | Kind::State(_),
-                }) => value,
-                _ => return Err(self.err_help(
-                    var_loc,
-                    "grad() differentiates with respect to a function argument or a state variable",
-                    "not an argument or a state",
-                    "wrap the expression in a function of this variable and call grad inside it",
-                )),
-            };
-        let f = self.expr(&c.args[0], sc, cx)?;
-        let f = if cx.in_system {
-            self.resolve_value(&f)?
-        } else {
-            f
-        };
+        let wrt = self.variable_arg(c, sc, cx, "grad")?;
+        let f = self.resolved_arg(&c.args[0], sc, cx)?;
         match (f.shape, wrt.shape) {
             (Shape::Scalar, _) => {
                 let d = wrt.c.iter().map(|&x| self.partial(f.c[0], x)).collect();
@@ -120,6 +97,79 @@ impl Elab<'_> {
                 Ok(Value::new(f.shape, d))
             }
             _ => Err(self.err(loc, format!("grad of a {} by a {} would be a matrix of partials; only scalar-by-any and any-by-scalar are supported", f.shape.name(), wrt.shape.name()), "unsupported gradient")),
+        }
+    }
+
+    /// `directional(expr, x, d)`: (∂expr/∂x)·d, the derivative of expr along the direction d
+    /// of x, in one forward sweep. Where only one component of a gradient is needed, e.g.
+    /// r_lᵀ∂V/∂v_l in the quadrotor chain's coupling, this is a third of `dot(r_l, grad(V, v_l))`.
+    pub(super) fn directional_call(
+        &mut self,
+        c: &syn::ExprCall,
+        sc: &mut Scope,
+        cx: &Ctx,
+    ) -> R<Value> {
+        self.expect_arity(c, "directional", 3, cx)?;
+        let wrt = self.variable_arg(c, sc, cx, "directional")?;
+        let dir = self.resolved_arg(&c.args[2], sc, cx)?;
+        if dir.shape != wrt.shape {
+            let loc = self.loc(cx, &c.args[2]);
+            return Err(self.err(
+                loc,
+                format!(
+                    "the direction is a {} but the variable is a {}",
+                    dir.shape.name(),
+                    wrt.shape.name()
+                ),
+                "direction of another shape",
+            ));
+        }
+        let f = self.resolved_arg(&c.args[0], sc, cx)?;
+        let seeds: HashMap<Id, Id> = wrt.c.iter().copied().zip(dir.c.iter().copied()).collect();
+        let mut memo = HashMap::new();
+        let d =
+            f.c.iter()
+                .map(|&y| diff::directional(&mut self.g, y, &seeds, &mut memo))
+                .collect();
+        Ok(Value::new(f.shape, d))
+    }
+
+    /// The variable argument (the second) of `grad` or `directional`: a function argument or a
+    /// state.
+    fn variable_arg(
+        &mut self,
+        c: &syn::ExprCall,
+        sc: &mut Scope,
+        cx: &Ctx,
+        name: &str,
+    ) -> R<Value> {
+        let var_loc = self.loc(cx, &c.args[1]);
+        let var = match &c.args[1] {
+            syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+            _ => None,
+        };
+        match var.as_ref().and_then(|v| sc.get(v).cloned()) {
+            Some(Bound {
+                value,
+                kind: Kind::FnParam | Kind::State(_),
+            }) => Ok(value),
+            _ => Err(self.err_help(
+                var_loc,
+                format!("{name}() differentiates with respect to a function argument or a state variable"),
+                "not an argument or a state",
+                format!("wrap the expression in a function of this variable and call {name} inside it"),
+            )),
+        }
+    }
+
+    /// An argument with every deferred `dt` below it expanded (in a system body), so that its
+    /// derivatives see through them.
+    fn resolved_arg(&mut self, e: &syn::Expr, sc: &mut Scope, cx: &Ctx) -> R<Value> {
+        let f = self.expr(e, sc, cx)?;
+        if cx.in_system {
+            self.resolve_value(&f)
+        } else {
+            Ok(f)
         }
     }
 
