@@ -30,6 +30,7 @@ pub mod load;
 pub mod load_quadrotor;
 pub mod quad2d;
 pub mod quad3d;
+pub mod sizing;
 pub mod switches;
 pub mod validate;
 
