@@ -284,14 +284,27 @@ pub fn size_gain(
             max_tilt: vehicle.max_tilt,
         });
     }
-    Ok(Sizing {
-        k,
-        bounds: bounds(
+    // k is Δ_max solved for k; rounding may put its bounds an ulp past the limit, and
+    // "within the limit" must hold exactly for the gain returned.
+    let at = |k: f64| {
+        bounds(
             vehicle,
             shaping.upv_bound(k) + a,
             shaping.upv_bound(k),
             envelope,
-        ),
+        )
+    };
+    let within = |b: &Bounds| b.thrust <= vehicle.thrust_limit && b.tilt <= vehicle.max_tilt;
+    let mut k = k;
+    for _ in 0..16 {
+        if within(&at(k)) {
+            break;
+        }
+        k -= 4.0 * f64::EPSILON * k;
+    }
+    Ok(Sizing {
+        k,
+        bounds: at(k),
         limit,
     })
 }

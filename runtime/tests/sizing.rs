@@ -217,6 +217,7 @@ fn the_sized_gain_is_the_largest() {
     assert_eq!(s.limit, Limit::Tilt);
     let at = sizing::predict(&v, &c5, s.k, &CIRCLE).unwrap();
     assert!((at.tilt - v.max_tilt).abs() <= 1e-12, "{at:?}");
+    assert!(at.tilt <= v.max_tilt);
     assert!(at.thrust < v.thrust_limit);
     assert!(sizing::predict(&v, &c5, 1.01 * s.k, &CIRCLE).unwrap().tilt > v.max_tilt);
     // Without the rope term the tilt bound is arcsin(Δ/g) exactly.

@@ -19,6 +19,7 @@ mod figures;
 mod guarantees;
 mod progress;
 mod runner;
+mod sizing;
 mod summary;
 
 use clap::Args;
@@ -71,6 +72,13 @@ pub struct SimArgs {
     /// Controller rate under zero-order hold, sampling rate in continuous mode [default: 1000].
     #[arg(long, value_name = "HZ")]
     pub control_rate: Option<f64>,
+    /// Size the bounded law's gain k from the rotor limit 4 f_max and `[sizing] max_tilt_deg`
+    /// along the run's reference (docs/load_quadrotor.md, "Sizing from the thrust limit").
+    #[arg(long)]
+    pub size_gain: bool,
+    /// The largest tilt of the commanded thrust (deg) for the bound and the sizing [default: 60].
+    #[arg(long, value_name = "DEG")]
+    pub max_tilt: Option<f64>,
     /// Skip the PNG and SVG plots.
     #[arg(long)]
     pub no_plots: bool,
@@ -114,6 +122,12 @@ impl SimArgs {
         }
         if let Some(v) = self.control_rate {
             c.sim.control_rate = v;
+        }
+        if self.size_gain {
+            c.sizing.auto_gain = true;
+        }
+        if let Some(v) = self.max_tilt {
+            c.sizing.max_tilt_deg = v;
         }
         if self.no_plots {
             c.output.plots = false;
@@ -223,7 +237,7 @@ pub fn run(a: &SimArgs) -> i32 {
         },
         None => Config::default(),
     };
-    let st = match Settings::resolve(a.apply(cfg)) {
+    let mut st = match Settings::resolve(a.apply(cfg)) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("slung sim: {e}");
@@ -236,6 +250,17 @@ pub fn run(a: &SimArgs) -> i32 {
         return 1;
     }
     let traj = st.trajectory();
+    let sized = match sizing::size(&st, &*traj) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("slung sim: {e}");
+            return 2;
+        }
+    };
+    if let (Some(s), slung_runtime::PositionLaw::Bounded { shaping, .. }) = (&sized, st.law) {
+        st.law = slung_runtime::PositionLaw::Bounded { k: s.k, shaping };
+        st.cfg.controller.k = s.k;
+    }
     let specs = st.runs();
     let companion = st.cfg.consistency.enabled && !st.continuous_nominal();
     let total = st.duration * specs.len() as f64 * if companion { 2.0 } else { 1.0 };
@@ -319,7 +344,15 @@ pub fn run(a: &SimArgs) -> i32 {
     let names: Vec<String> = files.iter().map(|p| file_name(p)).collect();
     let outputs = write_start.elapsed().as_secs_f64();
     let wall = json!({"simulation": sim_wall, "consistency": cons_wall, "outputs": outputs});
-    let doc = summary::document(&st, runs, &names, wall, start.elapsed().as_secs_f64());
+    let sizing = sizing::json(&st, &*traj, sized.as_ref(), &traces);
+    let doc = summary::document(
+        &st,
+        runs,
+        sizing,
+        &names,
+        wall,
+        start.elapsed().as_secs_f64(),
+    );
     let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
     if let Err(e) = std::fs::write(&summary_path, text + "\n") {
         eprintln!("slung sim: cannot write {}: {e}", summary_path.display());

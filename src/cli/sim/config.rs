@@ -37,7 +37,7 @@
 //! w_omega = 0.5
 //! ```
 //!
-//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[tolerances]`,
+//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[sizing]`, `[tolerances]`,
 //! `[output]` as in [`Config`] (`configs/sim_default.toml` lists every key with its default).
 
 use clap::ValueEnum;
@@ -230,6 +230,7 @@ pub struct Config {
     pub consistency: ConsistencyCfg,
     pub attitude: AttitudeCfg,
     pub rotors: RotorsCfg,
+    pub sizing: SizingCfg,
     pub tolerances: TolerancesCfg,
     pub output: OutputCfg,
 }
@@ -250,6 +251,7 @@ impl Default for Config {
             consistency: ConsistencyCfg::default(),
             attitude: AttitudeCfg::default(),
             rotors: RotorsCfg::default(),
+            sizing: SizingCfg::default(),
             tolerances: TolerancesCfg::default(),
             output: OutputCfg::default(),
         }
@@ -540,6 +542,27 @@ impl Default for RotorsCfg {
             max_force: r.max_force,
             lag: r.lag,
             rate_time_constant: r.rate_time_constant,
+        }
+    }
+}
+
+/// The bounded law sized from the thrust limit (`slung_runtime::sizing`, docs/load_quadrotor.md):
+/// summary.json's `sizing` sets the bounds beside what the run commanded.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SizingCfg {
+    /// The largest tilt of the commanded thrust from e₃ (deg), in (0, 90).
+    pub max_tilt_deg: f64,
+    /// Replace `controller.k` by the largest gain whose bounds keep the thrust within 4 f_max
+    /// and the tilt within `max_tilt_deg` along the run's reference (rotors plant, bounded law).
+    pub auto_gain: bool,
+}
+
+impl Default for SizingCfg {
+    fn default() -> Self {
+        SizingCfg {
+            max_tilt_deg: 60.0,
+            auto_gain: false,
         }
     }
 }

@@ -18,7 +18,8 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde_json::{json, Value};
-use slung_runtime::{PositionLaw, Shaping};
+use slung_runtime::sizing::ShapingBounds;
+use slung_runtime::PositionLaw;
 use slung_sim::Trajectory;
 
 /// b(t) = g e_up + p̈*(t) over the run, sampled every `dt` (n = 3, or the b₁–b₃ plane for n = 2).
@@ -65,51 +66,17 @@ pub fn linear_weight(k1: f64, k2: f64, n: usize) -> DMatrix<f64> {
         .expect("A P⁻¹ Aᵀ is positive definite")
 }
 
-/// M = max |s/Ω′(s)| of a shaping set whose constants are proved, by its name in the
-/// derivations: Ω₁ (thesis, smooth, c3; ERRATA item 2) or Ω₅ (c5). Every one of these sets
-/// has ρ̄ = δ = σ̄′ = 1 (`tests/generated_laws.rs` checks both against the generated functions).
-/// `None` for a set of the user's: no guarantee rather than a wrong one.
-pub fn omega_ratio_bound(shaping: Shaping) -> Option<f64> {
-    match shaping.name() {
-        "thesis" | "smooth" | "c3" => Some(omega_1_ratio_bound()),
-        "c5" => Some(omega_5_ratio_bound()),
-        _ => None,
-    }
-}
-
-/// M₁ = max |s/Ω₁′(s)|, attained at s = √(13/3): 2√39/(26 − 3√39) (ERRATA item 2).
-pub fn omega_1_ratio_bound() -> f64 {
-    let r39 = 39.0_f64.sqrt();
-    2.0 * r39 / (26.0 - 3.0 * r39)
-}
-
-/// M₅ = max |s/Ω₅′(s)|, Ω₅′ = 1 + (|s| − 1)⁵/120: at x = |s| − 1 the root of
-/// 120 − 5x⁴ − 4x⁵ = 0 (between 1 and 2, found by bisection), M₅ = (1 + x)/(1 + x⁵/120).
-pub fn omega_5_ratio_bound() -> f64 {
-    let f = |x: f64| 120.0 - 5.0 * x.powi(4) - 4.0 * x.powi(5);
-    let (mut lo, mut hi) = (1.0_f64, 2.0_f64);
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let x = 0.5 * (lo + hi);
-    (1.0 + x) / (1.0 + x.powi(5) / 120.0)
-}
-
-/// The per-axis bound ρ̄ + kδ + M σ̄′ of the bounded law and its constants.
-pub fn bounded_axis_bound(k: f64, m: f64) -> (f64, [(&'static str, f64); 4]) {
-    let (rho, delta, sigma_p) = (1.0, 1.0, 1.0);
+/// The per-axis bound ρ̄ + kδ + M σ̄′ of the bounded law and its constants
+/// ([`ShapingBounds::of`]: known for thesis, smooth, c3 and c5; the tests below check them
+/// against the generated functions).
+pub fn bounded_axis_bound(k: f64, c: &ShapingBounds) -> (f64, [(&'static str, f64); 4]) {
     (
-        rho + k * delta + m * sigma_p,
+        c.axis_bound(k),
         [
-            ("rho_bar", rho),
-            ("delta", delta),
-            ("sigma_prime_bar", sigma_p),
-            ("M", m),
+            ("rho_bar", c.rho_bar),
+            ("delta", c.sigma_bar),
+            ("sigma_prime_bar", c.d_sigma_bar),
+            ("M", c.omega_ratio),
         ],
     )
 }
@@ -147,8 +114,9 @@ pub fn evaluate(
     out.insert("v0".into(), json!(v0));
     out.insert("observed_max_upv_norm".into(), json!(observed.max_upv));
     out.insert("observed_min_force_norm".into(), json!(observed.min_force));
-    let nonzero = match *law {
-        PositionLaw::Linear { k1, k2 } => {
+    let constants = law.shaping().and_then(ShapingBounds::of);
+    let nonzero = match (*law, constants) {
+        (PositionLaw::Linear { k1, k2 }, _) => {
             let w = linear_weight(k1, k2, n);
             let (c_inf, c_at) = b
                 .iter()
@@ -166,7 +134,7 @@ pub fn evaluate(
             out.insert("bounded".into(), Value::Null);
             holds
         }
-        PositionLaw::Bounded { k, shaping } if omega_ratio_bound(shaping).is_none() => {
+        (PositionLaw::Bounded { k, shaping }, None) => {
             // The constants ρ̄, δ, σ̄′, M are proved for the thesis's sets only; a set of the
             // user's gets no guarantee rather than a wrong one.
             out.insert("linear".into(), Value::Null);
@@ -182,9 +150,8 @@ pub fn evaluate(
             out.insert("force_nonzero_guaranteed".into(), Value::Null);
             return finish(out, w_r, observed, v0);
         }
-        PositionLaw::Bounded { k, shaping } => {
-            let m = omega_ratio_bound(shaping).unwrap_or(f64::NAN);
-            let (axis, constants) = bounded_axis_bound(k, m);
+        (PositionLaw::Bounded { k, .. }, Some(c)) => {
+            let (axis, constants) = bounded_axis_bound(k, &c);
             let norm = (n as f64).sqrt() * axis;
             let holds = norm < b_inf;
             let mut m = serde_json::Map::new();
@@ -236,6 +203,7 @@ fn finish(
 mod tests {
     use super::*;
     use slung_reference::hand;
+    use slung_runtime::sizing::{omega_1_ratio_bound, omega_5_ratio_bound};
     use slung_runtime::Shaping;
     use slung_sim::{Circle, Setpoint};
 
@@ -292,7 +260,9 @@ mod tests {
         );
         for inst in sf::Instance::ALL {
             let shaping = inst.shaping();
-            let m = omega_ratio_bound(shaping).expect("every set of the derivations is known");
+            let m = ShapingBounds::of(shaping)
+                .expect("every set of the derivations is known")
+                .omega_ratio;
             let mut ratio: f64 = 0.0;
             for i in -60_000..=60_000 {
                 let s = i as f64 * 1e-4;
@@ -326,7 +296,7 @@ mod tests {
     /// below it.
     #[test]
     fn bounded_constants_and_bound() {
-        let (_, c) = bounded_axis_bound(1.0, omega_1_ratio_bound());
+        let (_, c) = bounded_axis_bound(1.0, &ShapingBounds::of(Shaping::C3).unwrap());
         let m = c[3].1;
         assert!((m - 1.719_200).abs() < 1e-6);
         let mut ratio: f64 = 0.0;
@@ -345,7 +315,7 @@ mod tests {
         }
         assert!(ratio <= m && ratio > m - 1e-6, "{ratio} {m}");
         for k in [0.5, 1.0, 3.0] {
-            let (bound, _) = bounded_axis_bound(k, omega_1_ratio_bound());
+            let (bound, _) = bounded_axis_bound(k, &ShapingBounds::of(Shaping::C3).unwrap());
             for sh in [
                 hand::Shaping::C3,
                 hand::Shaping::Thesis,

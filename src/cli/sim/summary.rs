@@ -224,10 +224,12 @@ fn sum_of(runs: &[Value], key: &str) -> Value {
 }
 
 /// The whole summary: the settings, the aggregate figures (worst over the runs), the guarantees
-/// of the most demanding run (the largest V(0)), and every run.
+/// of the most demanding run (the largest V(0)), the bounded law's thrust and tilt bounds
+/// (`sizing`, from [`super::sizing::json`]), and every run.
 pub fn document(
     st: &Settings,
     runs: Vec<Value>,
+    sizing: Value,
     files: &[String],
     wall: Value,
     total: f64,
@@ -279,6 +281,7 @@ pub fn document(
         m.insert("run".into(), worst["label"].clone());
     }
     d.insert("guarantees".into(), g);
+    d.insert("sizing".into(), sizing);
     d.insert(
         "lyapunov_consistency".into(),
         runs.first()
@@ -420,6 +423,27 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
                 } else {
                     String::new()
                 }
+            ),
+        );
+    }
+    let z = &doc["sizing"];
+    if !z["predicted_max_thrust_n"].is_null() {
+        line(
+            &mut s,
+            if z["k_sized"] == true {
+                "thrust bound (k sized)"
+            } else {
+                "thrust bound"
+            },
+            format!(
+                "commanded ≤ {} N and {}° vs predicted {} N and {}° (limits {} N, {}°): holds: {}",
+                sci(&z["observed_max_thrust_n"]),
+                sci(&z["observed_max_tilt_deg"]),
+                sci(&z["predicted_max_thrust_n"]),
+                sci(&z["predicted_max_tilt_deg"]),
+                sci(&z["thrust_limit_n"]),
+                sci(&z["max_tilt_deg"]),
+                yes(&z["bound_holds"])
             ),
         );
     }

@@ -1,0 +1,164 @@
+//! The bounded law's thrust and tilt bounds for a run (`slung_runtime::sizing`,
+//! docs/load_quadrotor.md "Sizing from the thrust limit"): the reference's envelope sampled at
+//! every control step, the gain sized from `[rotors] max_force` and `[sizing] max_tilt_deg`
+//! when `auto_gain` is set, and summary.json's `sizing` object.
+
+use super::config::{PlantKind, SystemKind};
+use super::runner::{Settings, Trace};
+use nalgebra::Vector3;
+use serde_json::{json, Value};
+use slung_runtime::sizing::{self, Limit, ReferenceEnvelope, ShapingBounds, Sizing, Vehicle};
+use slung_runtime::PositionLaw;
+use slung_sim::Trajectory;
+
+/// Rotors of the X configuration: the thrust limit is 4 f_max.
+const ROTORS: f64 = 4.0;
+
+/// max‖p̈*‖ and max‖r̈*_l‖ on the reference, from its jet at every control step of the run: the
+/// references here have no closed form for these maxima (blends, figure eight).
+pub fn envelope(st: &Settings, traj: &dyn Trajectory) -> Result<ReferenceEnvelope, String> {
+    let (t_end, dt) = (st.duration, st.opts.dt);
+    let steps = (t_end / dt).ceil().max(0.0) as usize;
+    let samples = (0..=steps).map(|k| {
+        let jet = traj.jet((k as f64 * dt).min(t_end));
+        [jet[2], jet[3], jet[4]]
+    });
+    ReferenceEnvelope::from_samples(st.cfg.physical.g, samples)
+        .map_err(|e| format!("[sizing]: the reference: {e}"))
+}
+
+/// The vehicle with its limits; the thrust limit is infinite off the rotors plant.
+fn vehicle(st: &Settings) -> Vehicle {
+    let p = &st.cfg.physical;
+    Vehicle {
+        g: p.g,
+        m: p.m,
+        m_l: p.m_l,
+        rope_length: p.rope_length,
+        thrust_limit: thrust_limit(st).unwrap_or(f64::INFINITY),
+        max_tilt: st.cfg.sizing.max_tilt_deg.to_radians(),
+    }
+}
+
+fn thrust_limit(st: &Settings) -> Option<f64> {
+    let f = st.cfg.rotors.max_force;
+    (st.plant == PlantKind::Rotors && f.is_finite()).then_some(ROTORS * f)
+}
+
+/// The bounded law's gain and constants, on the systems its bound is derived for (the load
+/// chain of Chapter 5, below a fully actuated vehicle or a quadrotor).
+fn law(st: &Settings) -> Option<(f64, ShapingBounds)> {
+    match (st.cfg.system, st.law) {
+        (SystemKind::Load | SystemKind::LoadQuadrotor, PositionLaw::Bounded { k, shaping }) => {
+            ShapingBounds::of(shaping).map(|c| (k, c))
+        }
+        _ => None,
+    }
+}
+
+/// `[sizing] auto_gain`: the law with the largest admissible k, and how it was found; `None`
+/// when the switch is off. An error when it is on but cannot apply or no gain works.
+pub fn size(st: &Settings, traj: &dyn Trajectory) -> Result<Option<Sizing>, String> {
+    if !st.cfg.sizing.auto_gain {
+        return Ok(None);
+    }
+    let Some((_, constants)) = law(st) else {
+        return Err(
+            "[sizing] auto_gain: needs the bounded law with a shaping set of known \
+                    constants, on system load or load_quadrotor"
+                .into(),
+        );
+    };
+    if thrust_limit(st).is_none() {
+        return Err(
+            "[sizing] auto_gain: needs the rotors plant with a finite `rotors.max_force`".into(),
+        );
+    }
+    let e = envelope(st, traj)?;
+    sizing::size_gain(&vehicle(st), &constants, &e)
+        .map(Some)
+        .map_err(|e| format!("[sizing] auto_gain: {e}"))
+}
+
+/// What a run commanded: the largest thrust f (N) and tilt of U* from e₃ (deg), at the recorded
+/// samples.
+pub fn observed(tr: &Trace) -> (f64, f64) {
+    let thrust = match &tr.rotors {
+        Some(r) => r.thrust_n.iter().copied().fold(0.0, f64::max),
+        None => tr.force_n.iter().map(|f| f.norm()).fold(0.0, f64::max),
+    };
+    let tilt = tr.force_n.iter().map(tilt_deg).fold(0.0, f64::max);
+    (thrust, tilt)
+}
+
+fn tilt_deg(f: &Vector3<f64>) -> f64 {
+    let n = f.norm();
+    if n > 0.0 {
+        (f.z / n).clamp(-1.0, 1.0).acos().to_degrees()
+    } else {
+        0.0
+    }
+}
+
+/// summary.json's `sizing`: the bounds for the run's reference and gain, what the runs
+/// commanded (the worst over them), and whether the bound holds: observed ≤ predicted ≤ the
+/// limits. `null` where the bounded law's bound does not apply.
+pub fn json(
+    st: &Settings,
+    traj: &dyn Trajectory,
+    sized: Option<&Sizing>,
+    traces: &[Trace],
+) -> Value {
+    let Some((k, constants)) = law(st) else {
+        return Value::Null;
+    };
+    let v = vehicle(st);
+    let bounds = envelope(st, traj).and_then(|e| {
+        sizing::predict(&v, &constants, k, &e)
+            .map(|b| (e, b))
+            .map_err(|e| e.to_string())
+    });
+    let (e, b) = match bounds {
+        Ok(x) => x,
+        Err(reason) => return json!({ "k": k, "reason": reason }),
+    };
+    let (thrust, tilt) = traces
+        .iter()
+        .map(observed)
+        .fold((0.0, 0.0), |(a, b), (c, d)| {
+            (f64::max(a, c), f64::max(b, d))
+        });
+    let upv = traces
+        .iter()
+        .flat_map(|t| t.upv_norm.iter().copied())
+        .fold(0.0, f64::max);
+    let predicted_tilt = b.tilt.to_degrees();
+    let observed_ok = thrust <= b.thrust && tilt <= predicted_tilt && upv <= b.upv;
+    let within = thrust_limit(st).map(|f| b.thrust <= f && b.tilt <= v.max_tilt);
+    json!({
+        "k": k,
+        "k_sized": sized.is_some(),
+        "k_limited_by": sized.map(|s| match s.limit {
+            Limit::Thrust => "thrust",
+            Limit::Tilt => "tilt",
+        }),
+        "upv_norm_bound": b.upv,
+        "reference_max_acceleration": e.max_acceleration,
+        "reference_max_rope_acceleration": e.max_rope_acceleration,
+        "delta": b.delta,
+        "predicted_max_thrust_n": b.thrust,
+        "predicted_max_tilt_deg": predicted_tilt,
+        "predicted_max_force_l_tilt_deg": b.tilt_l.to_degrees(),
+        "thrust_limit_n": thrust_limit(st),
+        "max_tilt_deg": st.cfg.sizing.max_tilt_deg,
+        "observed_max_thrust_n": thrust,
+        "observed_max_tilt_deg": tilt,
+        "observed_max_upv_norm": upv,
+        "observed_within_prediction": observed_ok,
+        "prediction_within_limits": within,
+        "bound_holds": within.map(|w| w && observed_ok),
+        "note": "‖U_pv‖ ≤ B holds for every state; the thrust and tilt bounds add the rope term \
+                 m L max‖r̈*_l‖ of the reference, exact in steady rope motion (r_l = r*_l) on it, \
+                 not a bound in transients; observed values at the recorded samples",
+    })
+}
