@@ -150,7 +150,13 @@ pub fn rope_acceleration_on_reference(
     }
     let u = Vector3::z() * g + acceleration;
     let n = u.norm();
-    if !(n > 0.0) {
+    if !n.is_finite() {
+        return Err(SizingError::Invalid {
+            name: "‖g e₃ + p̈*‖",
+            value: n,
+        });
+    }
+    if n <= 0.0 {
         return Err(SizingError::FreeFall);
     }
     let r = u / n;
@@ -274,7 +280,7 @@ pub fn size_gain(
         });
     }
     let k = shaping.gain_for(delta - a);
-    if !(k > 0.0) {
+    if k.is_nan() || k <= 0.0 {
         let floor = bounds(vehicle, shaping.upv_bound(0.0) + a, 0.0, envelope);
         return Err(SizingError::LawFloorExceedsLimits {
             floor: shaping.upv_bound(0.0),
