@@ -126,7 +126,7 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
         let doc = &instances[idx[0]].doc;
         let text = emit::system_file(system, doc, &infos, shared.as_ref(), &registry, &modules)?;
         files.insert(format!("{system}.rs"), text);
-        reports.extend(modules.into_iter().map(|(_, r)| r));
+        reports.extend(modules.into_iter().map(|m| m.report));
     }
     let registry = emit::registry::registry(&aliases(&prog), &breakpoints(&instances));
     files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);

@@ -2,9 +2,11 @@
 
 use super::counts::{Op, OpCounts};
 use super::names::Namer;
+use super::pp::Printer;
+use super::syntax::{tail_print, Block, Expr, Let, Pat};
 use crate::graph::{CmpOp, Graph, Id, Node};
 use crate::lang::{CommandGroup, InputKind, Instance, Shape};
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use std::collections::{BTreeSet, HashMap};
 
@@ -23,34 +25,39 @@ impl Float {
         }
     }
 
-    fn libm(self, name: &str) -> TokenStream {
-        let n = match self {
-            Float::F64 => name.to_string(),
-            Float::F32 => format!("{name}f"),
-        };
-        let id = Ident::new(&n, Span::call_site());
-        quote!(libm::#id)
+    fn name(self) -> &'static str {
+        match self {
+            Float::F64 => "f64",
+            Float::F32 => "f32",
+        }
     }
 
-    fn literal(self, v: f64) -> TokenStream {
+    fn libm(self, name: &str) -> String {
+        match self {
+            Float::F64 => format!("libm::{name}"),
+            Float::F32 => format!("libm::{name}f"),
+        }
+    }
+
+    /// Written as proc_macro2's unsuffixed float literals are, which the files were made with.
+    fn literal(self, v: f64) -> Expr {
         let neg = v < 0.0;
         let a = v.abs();
-        let lit = match self {
-            Float::F64 if a.is_finite() => Literal::f64_unsuffixed(a),
-            Float::F32 if (a as f32).is_finite() => Literal::f32_unsuffixed(a as f32),
+        let mut lit = match self {
+            Float::F64 if a.is_finite() => a.to_string(),
+            Float::F32 if (a as f32).is_finite() => (a as f32).to_string(),
             _ => {
-                let ty = self.ty();
-                return if neg {
-                    quote!(#ty::NEG_INFINITY)
-                } else {
-                    quote!(#ty::INFINITY)
-                };
+                let inf = if neg { "NEG_INFINITY" } else { "INFINITY" };
+                return Expr::Word(format!("{}::{inf}", self.name()));
             }
         };
+        if !lit.contains('.') {
+            lit.push_str(".0");
+        }
         if neg {
-            quote!(-#lit)
+            Expr::Unary("-", Box::new(Expr::Word(lit)))
         } else {
-            quote!(#lit)
+            Expr::Word(lit)
         }
     }
 }
@@ -136,32 +143,28 @@ fn negative(g: &Graph, id: Id) -> bool {
 }
 
 /// Access path of an input leaf.
-fn input_tokens(inst: &Instance, slot: u32) -> TokenStream {
+fn input_expr(inst: &Instance, slot: u32) -> Expr {
     match inst.inputs[slot as usize] {
-        InputKind::Param(i) => {
-            let f = ident(&inst.params[i].name);
-            quote!(params.#f)
-        }
+        InputKind::Param(i) => Expr::Field {
+            base: "params",
+            field: inst.params[i].name.clone(),
+            index: None,
+        },
         InputKind::State(s, c) => {
             let st = &inst.states[s];
-            let f = ident(&st.name);
-            if st.shape == Shape::Scalar {
-                quote!(state.#f)
-            } else {
-                let c = Literal::usize_unsuffixed(c);
-                quote!(state.#f[#c])
+            Expr::Field {
+                base: "state",
+                field: st.name.clone(),
+                index: (st.shape != Shape::Scalar).then_some(c),
             }
         }
         InputKind::Reference { index, order, comp } => {
             let r = &inst.refs[index];
-            let f = ident(&r.name);
-            let o = Literal::usize_unsuffixed(order);
-            if r.shape == Shape::Scalar {
-                quote!(#f[#o])
+            Expr::Word(if r.shape == Shape::Scalar {
+                format!("{}[{order}]", r.name)
             } else {
-                let c = Literal::usize_unsuffixed(comp);
-                quote!(#f[#o][#c])
-            }
+                format!("{}[{order}][{comp}]", r.name)
+            })
         }
     }
 }
@@ -170,9 +173,13 @@ pub fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
+/// Indentation of a function body's statements in the generated files (a function in a module).
+pub const BODY_INDENT: usize = 8;
+
 /// The emitted body (the `let`s and the output struct) and what it costs.
 pub struct Body {
-    pub tokens: TokenStream,
+    /// The statements as formatted text, each line indented by [`BODY_INDENT`].
+    pub text: String,
     pub counts: OpCounts,
     /// Whether the body reads `params` (an unused argument is named `_params`).
     pub reads_params: bool,
@@ -181,94 +188,65 @@ pub struct Body {
 struct Writer<'a> {
     inst: &'a Instance,
     float: Float,
-    names: HashMap<Id, TokenStream>,
+    names: HashMap<Id, String>,
     namer: Namer<'a>,
 }
 
 impl Writer<'_> {
-    fn value(&self, id: Id) -> TokenStream {
+    fn value(&self, id: Id) -> Expr {
         let g = &self.inst.graph;
         if let Some(t) = self.names.get(&id) {
-            return t.clone();
+            return Expr::Word(t.clone());
         }
         match g.node(id) {
             Node::Const(bits) => self.float.literal(f64::from_bits(bits)),
-            Node::Input(slot) => input_tokens(self.inst, slot),
+            Node::Input(slot) => input_expr(self.inst, slot),
             _ => unreachable!("node {id:?} used before it is bound"),
         }
     }
 
-    fn condition(&self, id: Id) -> TokenStream {
+    fn condition(&self, id: Id) -> Expr {
         if let Some(t) = self.names.get(&id) {
-            return t.clone();
+            return Expr::Word(t.clone());
         }
+        let paren = |id: Id| Expr::Paren(Box::new(self.condition(id)));
         match self.inst.graph.node(id) {
-            Node::Bool(b) => quote!(#b),
+            Node::Bool(b) => Expr::Word(b.to_string()),
             Node::Cmp(op, a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                match op {
-                    CmpOp::Lt => quote!(#a < #b),
-                    CmpOp::Le => quote!(#a <= #b),
-                    CmpOp::Gt => quote!(#a > #b),
-                    CmpOp::Ge => quote!(#a >= #b),
-                    CmpOp::Eq => quote!(#a == #b),
-                    CmpOp::Ne => quote!(#a != #b),
-                }
+                let op = match op {
+                    CmpOp::Lt => "<",
+                    CmpOp::Le => "<=",
+                    CmpOp::Gt => ">",
+                    CmpOp::Ge => ">=",
+                    CmpOp::Eq => "==",
+                    CmpOp::Ne => "!=",
+                };
+                Expr::binary(self.value(a), op, self.value(b))
             }
-            Node::And(a, b) => {
-                let (a, b) = (self.condition(a), self.condition(b));
-                quote!((#a) && (#b))
-            }
-            Node::Or(a, b) => {
-                let (a, b) = (self.condition(a), self.condition(b));
-                quote!((#a) || (#b))
-            }
-            Node::Not(a) => {
-                let a = self.condition(a);
-                quote!(!(#a))
-            }
+            Node::And(a, b) => Expr::binary(paren(a), "&&", paren(b)),
+            Node::Or(a, b) => Expr::binary(paren(a), "||", paren(b)),
+            Node::Not(a) => Expr::Unary("!", Box::new(paren(a))),
             _ => unreachable!("not a condition"),
         }
     }
 
-    fn expr(&self, f: Form) -> TokenStream {
+    fn expr(&self, f: Form) -> Expr {
+        let bin = |a: Id, op, b: Id| Expr::binary(self.value(a), op, self.value(b));
         match f {
-            Form::Add(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a + #b)
-            }
-            Form::Sub(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a - #b)
-            }
+            Form::Add(a, b) => bin(a, "+", b),
+            Form::Sub(a, b) => bin(a, "-", b),
             Form::SubConst(a, c) => {
                 let c = -self.inst.graph.as_const(c).unwrap_or(0.0);
-                let (a, c) = (self.value(a), self.float.literal(c));
-                quote!(#a - #c)
+                Expr::binary(self.value(a), "-", self.float.literal(c))
             }
-            Form::Mul(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a * #b)
-            }
-            Form::Div(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a / #b)
-            }
-            Form::Recip(a) => {
-                let (one, a) = (self.float.literal(1.0), self.value(a));
-                quote!(#one / #a)
-            }
-            Form::Neg(a) => {
-                let a = self.value(a);
-                quote!(-#a)
-            }
-            Form::Call(f, a) => {
-                let (fun, a) = (self.float.libm(f.name()), self.value(a));
-                quote!(#fun(#a))
-            }
+            Form::Mul(a, b) => bin(a, "*", b),
+            Form::Div(a, b) => bin(a, "/", b),
+            Form::Recip(a) => Expr::binary(self.float.literal(1.0), "/", self.value(a)),
+            Form::Neg(a) => Expr::Unary("-", Box::new(self.value(a))),
+            Form::Call(f, a) => Expr::Call(self.float.libm(f.name()), Box::new(self.value(a))),
             Form::Select(c, a, b) => {
-                let (c, a, b) = (self.condition(c), self.value(a), self.value(b));
-                quote!(if #c { #a } else { #b })
+                let arm = |id| Box::new(Block { stmts: Vec::new(), tail: self.value(id) });
+                Expr::If(Box::new(self.condition(c)), arm(a), arm(b))
             }
         }
     }
@@ -344,37 +322,30 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
     let ret = match returns {
-        Returns::All => quote!(Outputs),
-        Returns::Command(g) => {
-            let s = ident(&g.struct_name());
-            quote!(#s)
-        }
+        Returns::All => "Outputs".to_string(),
+        Returns::Command(g) => g.struct_name(),
     };
     emit_roots(inst, float, &roots, |value| {
         let fields = outputs.iter().map(|o| {
-            let f = ident(&o.name);
-            let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| value(c)).collect();
-            if o.value.shape == Shape::Scalar {
-                let v = &vals[0];
-                // A value that keeps the output's name is written in shorthand.
-                if f == v.to_string() {
-                    quote!(#f)
-                } else {
-                    quote!(#f: #v)
-                }
+            let mut vals: Vec<Expr> = o.value.c.iter().map(|&c| value(c)).collect();
+            let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
+                vals.pop().filter(
+                    // A value that keeps the output's name is written in shorthand.
+                    |v| !matches!(v, Expr::Word(w) if *w == o.name),
+                )
             } else {
-                quote!(#f: [#(#vals),*])
-            }
+                Some(Expr::Array(vals))
+            };
+            (o.name.clone(), v)
         });
-        quote!(#ret { #(#fields),* })
+        Expr::Struct(ret, fields.collect())
     })
 }
 
 /// A body that returns the values of `roots` as one array (the switching functions).
 pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Body {
     emit_roots(inst, float, roots, |value| {
-        let vals = roots.iter().map(|&r| value(r));
-        quote!([#(#vals),*])
+        Expr::Array(roots.iter().map(|&r| value(r)).collect())
     })
 }
 
@@ -383,7 +354,7 @@ fn emit_roots(
     inst: &Instance,
     float: Float,
     roots: &[Id],
-    ret: impl FnOnce(&dyn Fn(Id) -> TokenStream) -> TokenStream,
+    ret: impl FnOnce(&dyn Fn(Id) -> Expr) -> Expr,
 ) -> Body {
     let g = &inst.graph;
     let roots = roots.to_vec();
@@ -457,12 +428,13 @@ fn emit_roots(
     let counts = e.counts;
     let result = ret(&|id| w.value(id));
     let reads_params = roots_read_params(inst, &roots);
-    let tokens = quote! {
-        #(#lets)*
-        #result
-    };
+    let mut p = Printer::at(BODY_INDENT);
+    for s in &lets {
+        s.print_at(&mut p, BODY_INDENT);
+    }
+    tail_print(&mut p, &result);
     Body {
-        tokens,
+        text: p.eof(),
         counts,
         reads_params,
     }
@@ -523,16 +495,19 @@ struct Emitter<'a, 'w> {
 }
 
 impl Emitter<'_, '_> {
-    fn scope(&mut self, s: usize) -> Vec<TokenStream> {
+    fn scope(&mut self, s: usize) -> Vec<Let> {
         let ids = self.by_scope.get(s).cloned().unwrap_or_default();
         let mut lets = Vec::with_capacity(ids.len());
         for id in ids {
             let Some(&f) = self.forms.get(&id) else {
                 // A condition shared by several selects.
-                let name = self.w.namer.condition(id);
-                let cond = self.w.condition(id);
-                lets.push(quote!(let #name: bool = #cond;));
-                self.w.names.insert(id, quote!(#name));
+                let name = self.w.namer.condition(id).to_string();
+                let init = self.w.condition(id);
+                lets.push(Let {
+                    pat: Pat::Typed(name.clone(), "bool"),
+                    init,
+                });
+                self.w.names.insert(id, name);
                 continue;
             };
             self.counts.record(f_kind(f));
@@ -542,18 +517,20 @@ impl Emitter<'_, '_> {
                 lets.push(self.group(c, then_s, else_s, &self.scopes.members[&id]));
                 continue;
             }
-            let name = self.w.namer.value(id);
-            let e = self.w.expr(f);
-            let stmt = quote!(let #name = #e;);
-            lets.push(stmt);
-            self.w.names.insert(id, quote!(#name));
+            let name = self.w.namer.value(id).to_string();
+            let init = self.w.expr(f);
+            lets.push(Let {
+                pat: Pat::Name(name.clone()),
+                init,
+            });
+            self.w.names.insert(id, name);
         }
         lets
     }
 
     /// The selects of one group as one `if`: each branch's statements, then the members' arms,
     /// a tuple when there are several.
-    fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> TokenStream {
+    fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> Let {
         let arms: Vec<(Id, Id)> = members
             .iter()
             .map(|m| match self.forms[m] {
@@ -563,24 +540,34 @@ impl Emitter<'_, '_> {
             .collect();
         let cond = self.w.condition(c);
         let then_lets = self.scope(then_s);
-        let a: Vec<TokenStream> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
+        let mut a: Vec<Expr> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
         let else_lets = self.scope(else_s);
-        let b: Vec<TokenStream> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
-        let names: Vec<Ident> = members.iter().map(|&m| self.w.namer.value(m)).collect();
+        let mut b: Vec<Expr> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
+        let mut names: Vec<String> = members
+            .iter()
+            .map(|&m| self.w.namer.value(m).to_string())
+            .collect();
         for (m, name) in members.iter().zip(&names) {
-            self.w.names.insert(*m, quote!(#name));
+            self.w.names.insert(*m, name.clone());
         }
-        let ty = self.w.float.ty();
-        if let ([name], [a], [b]) = (&names[..], &a[..], &b[..]) {
-            return quote!(let #name: #ty = if #cond { #(#then_lets)* #a } else { #(#else_lets)* #b };);
-        }
-        let tys = names.iter().map(|_| ty.clone());
-        quote! {
-            let (#(#names),*): (#(#tys),*) = if #cond {
-                #(#then_lets)* (#(#a),*)
-            } else {
-                #(#else_lets)* (#(#b),*)
-            };
+        let ty = self.w.float.name();
+        let (pat, then_tail, else_tail) = match (names.len(), a.pop(), b.pop()) {
+            (1, Some(a), Some(b)) => (Pat::Typed(names.remove(0), ty), a, b),
+            (_, Some(a_last), Some(b_last)) => {
+                a.push(a_last);
+                b.push(b_last);
+                (Pat::Tuple(names, ty), Expr::Tuple(a), Expr::Tuple(b))
+            }
+            _ => unreachable!("a group holds selects"),
+        };
+        let block = |stmts, tail| Box::new(Block { stmts, tail });
+        Let {
+            pat,
+            init: Expr::If(
+                Box::new(cond),
+                block(then_lets, then_tail),
+                block(else_lets, else_tail),
+            ),
         }
     }
 }

@@ -5,9 +5,11 @@
 pub mod body;
 pub mod counts;
 mod names;
+mod pp;
 pub mod registry;
 mod scope;
 pub mod switches;
+mod syntax;
 
 use crate::error::GenError;
 use crate::lang::{CommandGroup, Instance, Shape};
@@ -174,14 +176,28 @@ pub fn shared_layout(instances: &[&Instance]) -> Option<TokenStream> {
         .then(|| layout_types(first))
 }
 
+/// One instance's module: its items, with a [`BODY_MARKER`] call where each function body goes,
+/// and the bodies as formatted text, in the order of their markers.
+pub struct Module {
+    pub tokens: TokenStream,
+    pub bodies: Vec<String>,
+    pub report: InstanceReport,
+}
+
+/// The macro standing for a body in a module's items until the items are formatted: prettyplease
+/// prints `__slung_body!(i)` on a line of its own, which the `i`th body's text then replaces.
+const BODY_MARKER: &str = "__slung_body!";
+
 /// The module of one instance: its types and its `eval` / `eval_f32` functions, and
 /// `eval_switches` over the switching functions `switches` (see [`switches::surfaces`]). With
 /// `shared`, the state and output types come from the system's module.
-pub fn instance_module(
-    inst: &Instance,
-    shared: bool,
-    switches: &[crate::graph::Id],
-) -> (TokenStream, InstanceReport) {
+pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::Id]) -> Module {
+    let mut bodies: Vec<String> = Vec::new();
+    let mut marker = |text: String| {
+        let i = Literal::usize_unsuffixed(bodies.len());
+        bodies.push(text);
+        quote!(__slung_body!(#i))
+    };
     let module = ident(&inst.variant);
     let params = inst.params.iter().map(|p| {
         let n = ident(&p.name);
@@ -243,7 +259,7 @@ pub fn instance_module(
             let st = ident(&g.struct_name());
             let sig64 = signature(Float::F64, c64.reads_params, quote!(#st<f64>));
             let sig32 = signature(Float::F32, c32.reads_params, quote!(#st<f32>));
-            let (t64, t32) = (&c64.tokens, &c32.tokens);
+            let (t64, t32) = (marker(c64.text), marker(c32.text));
             let ops = Literal::usize_unsuffixed(c64.counts.total());
             let (f64_name, f32_name) = (g.fn_name(), format!("{}_f32", g.fn_name()));
             let roots: Vec<_> = inst
@@ -281,8 +297,8 @@ pub fn instance_module(
     let sw = body::emit_array(inst, Float::F64, switches);
     let n_sw = Literal::usize_unsuffixed(switches.len());
     let sig_sw = signature(Float::F64, sw.reads_params, quote!([f64; #n_sw]));
-    let t_sw = &sw.tokens;
-    let (t64, t32) = (&b64.tokens, &b32.tokens);
+    let t_sw = marker(sw.text);
+    let (t64, t32) = (marker(b64.text), marker(b32.text));
     let name = format!("{}::{}", inst.system, inst.variant);
     let bind_doc = if inst.bindings.is_empty() {
         format!(" `{}`.", inst.system)
@@ -341,7 +357,11 @@ pub fn instance_module(
             })
             .collect(),
     };
-    (tokens, report)
+    Module {
+        tokens,
+        bodies,
+        report,
+    }
 }
 
 fn render(template: &str, name: &str, ctx: &tera::Context) -> Result<String, GenError> {
@@ -366,12 +386,12 @@ pub fn system_file(
     files: &[SourceInfo],
     shared: Option<&TokenStream>,
     registry: &TokenStream,
-    modules: &[(TokenStream, InstanceReport)],
+    modules: &[Module],
 ) -> Result<String, GenError> {
     // A row per function: `eval` (named by the instance) and, below it, each command group's.
     let rows: Vec<rows::Row> = modules
         .iter()
-        .flat_map(|(_, r)| {
+        .flat_map(|Module { report: r, .. }| {
             let eval = rows::Row {
                 name: r.function.clone(),
                 c: r.counts,
@@ -419,17 +439,22 @@ pub fn system_file(
     ctx.insert("rows", &rows);
     let smooth: Vec<String> = modules
         .iter()
-        .flat_map(|(_, r)| r.smoothness.iter().cloned())
+        .flat_map(|m| m.report.smoothness.iter().cloned())
         .collect();
     ctx.insert("smoothness", &smooth);
     ctx.insert("body", "");
     let header = render(SYSTEM_TEMPLATE, "system.rs", &ctx)?;
     // As text: token streams cannot cross threads.
-    let parts: Vec<String> = shared
+    let no_bodies: &[String] = &[];
+    let parts: Vec<(String, &[String])> = shared
         .into_iter()
         .chain(std::iter::once(registry))
-        .chain(modules.iter().map(|(t, _)| t))
-        .map(|t| t.to_string())
+        .map(|t| (t.to_string(), no_bodies))
+        .chain(
+            modules
+                .iter()
+                .map(|m| (m.tokens.to_string(), m.bodies.as_slice())),
+        )
         .collect();
     let body = pretty_parts(&parts, system)?;
     Ok(format!("{}\n{body}", header.trim_end()))
@@ -439,14 +464,14 @@ pub fn system_file(
 /// deep as its select nesting.
 const FORMAT_STACK_BYTES: usize = 256 << 20;
 
-/// Formats token streams of whole items, each on a thread of its own, and joins them in
-/// order. Parsing the emitted code into a syntax tree for prettyplease is most of the cost of
-/// regeneration, and the modules are independent.
-fn pretty_parts(parts: &[String], name: &str) -> Result<String, GenError> {
-    let format = |src: &str| -> Result<String, GenError> {
+/// Formats token streams of whole items, each on a thread of its own, puts in the bodies their
+/// markers stand for, and joins them in order. The modules are independent.
+fn pretty_parts(parts: &[(String, &[String])], name: &str) -> Result<String, GenError> {
+    let format = |(src, bodies): &(String, &[String])| -> Result<String, GenError> {
         let file = syn::parse_file(src)
             .map_err(|e| GenError::Template(format!("generated {name} does not parse: {e}")))?;
-        Ok(prettyplease::unparse(&file))
+        splice_bodies(&prettyplease::unparse(&file), bodies)
+            .ok_or_else(|| GenError::Internal(format!("a body marker of {name} was misplaced")))
     };
     let texts: Vec<Result<String, GenError>> = std::thread::scope(|scope| {
         let workers: Vec<_> = parts
@@ -469,6 +494,29 @@ fn pretty_parts(parts: &[String], name: &str) -> Result<String, GenError> {
             .collect()
     });
     texts.into_iter().collect()
+}
+
+/// `skeleton` with each line `__slung_body!(i)` replaced by `bodies[i]`; `None` when a marker
+/// is not where a body's statements go, or a body has no marker or several.
+fn splice_bodies(skeleton: &str, bodies: &[String]) -> Option<String> {
+    let extra: usize = bodies.iter().map(String::len).sum();
+    let mut out = String::with_capacity(skeleton.len() + extra);
+    let mut spliced = 0;
+    for line in skeleton.split_inclusive('\n') {
+        let code = line.trim_start();
+        let Some(call) = code.strip_prefix(BODY_MARKER) else {
+            out.push_str(line);
+            continue;
+        };
+        let index = call.strip_prefix('(')?.trim_end().strip_suffix(')')?;
+        let body = bodies.get(index.parse::<usize>().ok()?)?;
+        if line.len() - code.len() != body::BODY_INDENT {
+            return None;
+        }
+        out.push_str(body);
+        spliced += 1;
+    }
+    (spliced == bodies.len()).then_some(out)
 }
 
 /// `registry.rs` of the generated crate: the alias enums ([`registry::alias_enums`]).
