@@ -89,6 +89,11 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             emit::switches::surfaces(&mut inst.graph, &roots)
         })
         .collect();
+    let mut bodies: Vec<Option<emit::bodies::InstanceBodies>> =
+        emit::bodies::emit_all(&instances, &switches)?
+            .into_iter()
+            .map(Some)
+            .collect();
     let mut by_system: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for (i, inst) in instances.iter().enumerate() {
         by_system.entry(inst.system.clone()).or_default().push(i);
@@ -111,10 +116,20 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             .collect();
         let group: Vec<&crate::lang::Instance> = idx.iter().map(|&i| &instances[i]).collect();
         let shared = emit::shared_layout(&group);
-        let modules: Vec<_> = idx
+        let modules = idx
             .iter()
-            .map(|&i| emit::instance_module(&instances[i], shared.is_some(), &switches[i]))
-            .collect();
+            .map(|&i| {
+                let b = bodies[i]
+                    .take()
+                    .ok_or_else(|| GenError::Internal("an instance in two systems".into()))?;
+                Ok(emit::instance_module(
+                    &instances[i],
+                    shared.is_some(),
+                    &switches[i],
+                    b,
+                ))
+            })
+            .collect::<Result<Vec<_>, GenError>>()?;
         let counts: Vec<usize> = idx.iter().map(|&i| switches[i].len()).collect();
         let registry = emit::registry::system_registry(
             system,

@@ -3,6 +3,7 @@
 //! give the same bytes.
 
 pub mod body;
+pub mod bodies;
 pub mod counts;
 mod names;
 mod pp;
@@ -189,13 +190,24 @@ pub struct Module {
 const BODY_MARKER: &str = "__slung_body!";
 
 /// The module of one instance: its types and its `eval` / `eval_f32` functions, and
-/// `eval_switches` over the switching functions `switches` (see [`switches::surfaces`]). With
-/// `shared`, the state and output types come from the system's module.
-pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::Id]) -> Module {
-    let mut bodies: Vec<String> = Vec::new();
+/// `eval_switches` over the switching functions `switches` (see [`switches::surfaces`]), with
+/// the function bodies `bodies` ([`bodies::emit_all`]). With `shared`, the state and output
+/// types come from the system's module.
+pub fn instance_module(
+    inst: &Instance,
+    shared: bool,
+    switches: &[crate::graph::Id],
+    bodies: bodies::InstanceBodies,
+) -> Module {
+    let bodies::InstanceBodies {
+        eval: [b64, b32],
+        commands,
+        switches: sw,
+    } = bodies;
+    let mut texts: Vec<String> = Vec::new();
     let mut marker = |text: String| {
-        let i = Literal::usize_unsuffixed(bodies.len());
-        bodies.push(text);
+        let i = Literal::usize_unsuffixed(texts.len());
+        texts.push(text);
         quote!(__slung_body!(#i))
     };
     let module = ident(&inst.variant);
@@ -215,8 +227,6 @@ pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::
     } else {
         layout_types(inst)
     };
-    let b64 = body::emit(inst, Float::F64);
-    let b32 = body::emit(inst, Float::F32);
     let signature = |fl: Float, reads_params: bool, ret: TokenStream| {
         let ty = fl.ty();
         let mut args = Vec::new();
@@ -253,9 +263,8 @@ pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::
     let mut command_reports = Vec::new();
     let command_fns: Vec<TokenStream> = groups
         .iter()
-        .map(|g| {
-            let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command(g));
-            let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command(g));
+        .zip(commands)
+        .map(|(g, [c64, c32])| {
             let st = ident(&g.struct_name());
             let sig64 = signature(Float::F64, c64.reads_params, quote!(#st<f64>));
             let sig32 = signature(Float::F32, c32.reads_params, quote!(#st<f32>));
@@ -294,7 +303,6 @@ pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::
             }
         })
         .collect();
-    let sw = body::emit_array(inst, Float::F64, switches);
     let n_sw = Literal::usize_unsuffixed(switches.len());
     let sig_sw = signature(Float::F64, sw.reads_params, quote!([f64; #n_sw]));
     let t_sw = marker(sw.text);
@@ -359,7 +367,7 @@ pub fn instance_module(inst: &Instance, shared: bool, switches: &[crate::graph::
     };
     Module {
         tokens,
-        bodies,
+        bodies: texts,
         report,
     }
 }
