@@ -8,7 +8,7 @@ use crate::graph::{CmpOp, Graph, Id, Node};
 use crate::lang::{CommandGroup, InputKind, Instance, Shape};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 
 /// The float type a body computes in: every literal and every libm call follows it.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -188,14 +188,14 @@ pub struct Body {
 struct Writer<'a> {
     inst: &'a Instance,
     float: Float,
-    names: HashMap<Id, String>,
+    names: ById<String>,
     namer: Namer<'a>,
 }
 
 impl Writer<'_> {
     fn value(&self, id: Id) -> Expr {
         let g = &self.inst.graph;
-        if let Some(t) = self.names.get(&id) {
+        if let Some(t) = self.names.get(id) {
             return Expr::Word(t.clone());
         }
         match g.node(id) {
@@ -206,7 +206,7 @@ impl Writer<'_> {
     }
 
     fn condition(&self, id: Id) -> Expr {
-        if let Some(t) = self.names.get(&id) {
+        if let Some(t) = self.names.get(id) {
             return Expr::Word(t.clone());
         }
         let paren = |id: Id| Expr::Paren(Box::new(self.condition(id)));
@@ -245,9 +245,34 @@ impl Writer<'_> {
             Form::Neg(a) => Expr::Unary("-", Box::new(self.value(a))),
             Form::Call(f, a) => Expr::Call(self.float.libm(f.name()), Box::new(self.value(a))),
             Form::Select(c, a, b) => {
-                let arm = |id| Box::new(Block { stmts: Vec::new(), tail: self.value(id) });
+                let arm = |id| {
+                    Box::new(Block {
+                        stmts: Vec::new(),
+                        tail: self.value(id),
+                    })
+                };
                 Expr::If(Box::new(self.condition(c)), arm(a), arm(b))
             }
+        }
+    }
+}
+
+/// Values by node, for the nodes of one graph: a vector over their indices, since hashing the
+/// ids was a good part of the cost of emission.
+struct ById<T>(Vec<Option<T>>);
+
+impl<T> ById<T> {
+    fn new(nodes: usize) -> Self {
+        ById((0..nodes).map(|_| None).collect())
+    }
+
+    fn get(&self, id: Id) -> Option<&T> {
+        self.0.get(id.index()).and_then(Option::as_ref)
+    }
+
+    fn insert(&mut self, id: Id, value: T) {
+        if let Some(slot) = self.0.get_mut(id.index()) {
+            *slot = Some(value);
         }
     }
 }
@@ -360,24 +385,24 @@ fn emit_roots(
     let roots = roots.to_vec();
     let order = schedule(g, &roots);
     let mut needed = vec![false; g.len()];
-    let mut forms: HashMap<Id, Form> = HashMap::with_capacity(order.len());
+    let mut forms: ById<Form> = ById::new(g.len());
     for &(id, f) in &order {
         needed[id.index()] = true;
         forms.insert(id, f);
     }
-    let operands = |id: Id| forms[&id].operands();
+    let operands = |id: Id| forms.get(id).map_or_else(Vec::new, |f| f.operands());
     let mut apart = BTreeSet::new();
     let (scopes, by_scope, emitted, shared_conds) = loop {
         let scopes = super::scope::assign(g, &roots, &needed, &operands, &apart);
         // A condition is bound to a name when several `if`s test it.
-        let mut if_uses: HashMap<Id, usize> = HashMap::new();
+        let mut if_uses = vec![0usize; g.len()];
         for rep in scopes.members.keys() {
-            if let Some(Form::Select(c, _, _)) = forms.get(rep) {
-                *if_uses.entry(*c).or_default() += 1;
+            if let Some(Form::Select(c, _, _)) = forms.get(*rep) {
+                if_uses[c.index()] += 1;
             }
         }
         let shared =
-            |id: Id| g.node(id).is_condition() && if_uses.get(&id).copied().unwrap_or(0) > 1;
+            |id: Id| g.node(id).is_condition() && if_uses[id.index()] > 1;
         let emitted: Vec<bool> = (0..g.len())
             .map(|i| needed[i] || shared(Id(i as u32)))
             .collect();
@@ -414,7 +439,7 @@ fn emit_roots(
     let mut w = Writer {
         inst,
         float,
-        names: HashMap::new(),
+        names: ById::new(g.len()),
         namer: Namer::new(g, &reads, arguments),
     };
     let mut e = Emitter {
@@ -445,7 +470,7 @@ fn emit_roots(
 /// is read through.
 fn statement_uses(
     g: &Graph,
-    forms: &HashMap<Id, Form>,
+    forms: &ById<Form>,
     scopes: &super::scope::Scopes,
     shared: &dyn Fn(Id) -> bool,
     id: Id,
@@ -464,7 +489,7 @@ fn statement_uses(
     let at = |ids: Vec<Id>, scope: usize, read: &mut Vec<(Id, usize)>| {
         read.extend(ids.into_iter().map(|x| (x, scope)));
     };
-    match forms.get(&id) {
+    match forms.get(id) {
         None => {
             let mut v = Vec::new();
             for x in g.node(id).children() {
@@ -488,7 +513,7 @@ fn statement_uses(
 /// Writes the nodes of each scope in order, a select's branches as blocks of their own.
 struct Emitter<'a, 'w> {
     w: &'a mut Writer<'w>,
-    forms: &'a HashMap<Id, Form>,
+    forms: &'a ById<Form>,
     scopes: &'a super::scope::Scopes,
     by_scope: &'a [Vec<Id>],
     counts: OpCounts,
@@ -499,9 +524,9 @@ impl Emitter<'_, '_> {
         let ids = self.by_scope.get(s).cloned().unwrap_or_default();
         let mut lets = Vec::with_capacity(ids.len());
         for id in ids {
-            let Some(&f) = self.forms.get(&id) else {
+            let Some(&f) = self.forms.get(id) else {
                 // A condition shared by several selects.
-                let name = self.w.namer.condition(id).to_string();
+                let name = self.w.namer.condition(id);
                 let init = self.w.condition(id);
                 lets.push(Let {
                     pat: Pat::Typed(name.clone(), "bool"),
@@ -517,7 +542,7 @@ impl Emitter<'_, '_> {
                 lets.push(self.group(c, then_s, else_s, &self.scopes.members[&id]));
                 continue;
             }
-            let name = self.w.namer.value(id).to_string();
+            let name = self.w.namer.value(id);
             let init = self.w.expr(f);
             lets.push(Let {
                 pat: Pat::Name(name.clone()),
@@ -533,8 +558,8 @@ impl Emitter<'_, '_> {
     fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> Let {
         let arms: Vec<(Id, Id)> = members
             .iter()
-            .map(|m| match self.forms[m] {
-                Form::Select(_, a, b) => (a, b),
+            .map(|&m| match self.forms.get(m) {
+                Some(&Form::Select(_, a, b)) => (a, b),
                 _ => unreachable!("a group holds selects"),
             })
             .collect();
@@ -545,7 +570,7 @@ impl Emitter<'_, '_> {
         let mut b: Vec<Expr> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
         let mut names: Vec<String> = members
             .iter()
-            .map(|&m| self.w.namer.value(m).to_string())
+            .map(|&m| self.w.namer.value(m))
             .collect();
         for (m, name) in members.iter().zip(&names) {
             self.w.names.insert(*m, name.clone());

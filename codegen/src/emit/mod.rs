@@ -2,8 +2,8 @@
 //! prettyplease. Emission reads the graph and never changes it, so the same instances always
 //! give the same bytes.
 
-pub mod body;
 pub mod bodies;
+pub mod body;
 pub mod counts;
 mod names;
 mod pp;

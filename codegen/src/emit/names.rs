@@ -5,8 +5,7 @@
 //! are numbered the same way (`sigma_c0`).
 
 use crate::graph::{Graph, Id};
-use proc_macro2::Ident;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Words that cannot name a `let`.
 const KEYWORDS: &[&str] = &[
@@ -53,7 +52,7 @@ pub struct Namer<'g> {
     owner: HashMap<Id, String>,
     /// Temporaries and conditions numbered so far, per owner.
     counters: BTreeMap<(String, char), usize>,
-    used: BTreeSet<String>,
+    used: HashSet<String>,
 }
 
 impl<'g> Namer<'g> {
@@ -100,7 +99,7 @@ impl<'g> Namer<'g> {
     }
 
     /// The name of the value `id`, bound now.
-    pub fn value(&mut self, id: Id) -> Ident {
+    pub fn value(&mut self, id: Id) -> String {
         let wanted = match self.g.name(id) {
             Some(n) => {
                 let base = sanitize(self.g.name_text(n));
@@ -115,7 +114,7 @@ impl<'g> Namer<'g> {
     }
 
     /// The name of the shared condition `id`, bound now.
-    pub fn condition(&mut self, id: Id) -> Ident {
+    pub fn condition(&mut self, id: Id) -> String {
         let wanted = self.numbered(id, 'c');
         self.fresh(wanted)
     }
@@ -137,7 +136,7 @@ impl<'g> Namer<'g> {
     }
 
     /// `wanted`, or `wanted_2`, `wanted_3`, … if it is taken.
-    fn fresh(&mut self, wanted: String) -> Ident {
+    fn fresh(&mut self, wanted: String) -> String {
         let mut name = wanted.clone();
         let mut n = 2;
         while self.used.contains(&name) {
@@ -145,7 +144,7 @@ impl<'g> Namer<'g> {
             n += 1;
         }
         self.used.insert(name.clone());
-        super::body::ident(&name)
+        name
     }
 }
 

@@ -291,7 +291,8 @@ impl Printer {
 
     fn print_begin(&mut self, offset: isize, breaks: Breaks, size: isize) {
         if size > self.space {
-            self.print_stack.push(PrintFrame::Broken(self.indent, breaks));
+            self.print_stack
+                .push(PrintFrame::Broken(self.indent, breaks));
             self.indent = (self.indent as isize + offset).max(0) as usize;
         } else {
             self.print_stack.push(PrintFrame::Fits);

@@ -339,7 +339,10 @@ impl Let {
     /// The statement, starting a line indented by `indent`. One that fits on its line is
     /// handed over as one word: every box in it would fit, so no break in it is taken.
     pub fn print_at(&self, p: &mut Printer, indent: usize) {
-        if let Some(line) = self.flat().filter(|l| l.len() as isize <= room(indent as isize)) {
+        if let Some(line) = self
+            .flat()
+            .filter(|l| l.len() as isize <= room(indent as isize))
+        {
             p.word(line);
             p.hardbreak();
             return;
