@@ -401,8 +401,7 @@ fn emit_roots(
                 if_uses[c.index()] += 1;
             }
         }
-        let shared =
-            |id: Id| g.node(id).is_condition() && if_uses[id.index()] > 1;
+        let shared = |id: Id| g.node(id).is_condition() && if_uses[id.index()] > 1;
         let emitted: Vec<bool> = (0..g.len())
             .map(|i| needed[i] || shared(Id(i as u32)))
             .collect();
@@ -568,10 +567,7 @@ impl Emitter<'_, '_> {
         let mut a: Vec<Expr> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
         let else_lets = self.scope(else_s);
         let mut b: Vec<Expr> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
-        let mut names: Vec<String> = members
-            .iter()
-            .map(|&m| self.w.namer.value(m))
-            .collect();
+        let mut names: Vec<String> = members.iter().map(|&m| self.w.namer.value(m)).collect();
         for (m, name) in members.iter().zip(&names) {
             self.w.names.insert(*m, name.clone());
         }

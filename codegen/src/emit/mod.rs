@@ -1,5 +1,8 @@
-//! Code emission: file skeletons from tera templates, function bodies from quote, formatted by
-//! prettyplease. Emission reads the graph and never changes it, so the same instances always
+//! Code emission: file skeletons from tera templates and quote, formatted by prettyplease, with
+//! a marker where each function body goes; the bodies are printed as text directly
+//! ([`syntax`], [`pp`]), as prettyplease would format them, and put in at the markers. Bodies
+//! are nearly all of the generated code, and parsing and re-printing them was most of the cost
+//! of regeneration. Emission reads the graph and never changes it, so the same instances always
 //! give the same bytes.
 
 pub mod bodies;

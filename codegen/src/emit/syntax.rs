@@ -382,3 +382,157 @@ fn if_print(p: &mut Printer, c: &Expr, then: &Block, els: &Block, inner: usize) 
     els.print_at(p, inner);
     p.end();
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn w(s: &str) -> Expr {
+        Expr::Word(s.to_string())
+    }
+
+    fn bin(a: Expr, op: &'static str, b: Expr) -> Expr {
+        Expr::binary(a, op, b)
+    }
+
+    fn name(s: &str) -> Pat {
+        Pat::Name(s.to_string())
+    }
+
+    fn state(field: &str, index: Option<usize>) -> Expr {
+        Expr::Field {
+            base: "state",
+            field: field.to_string(),
+            index,
+        }
+    }
+
+    fn ours(lets: &[Let], tail: &Expr) -> String {
+        let mut p = Printer::at(8);
+        for s in lets {
+            s.print_at(&mut p, 8);
+        }
+        tail_print(&mut p, tail);
+        p.eof()
+    }
+
+    /// What prettyplease makes of `body` as a function body in a module.
+    fn theirs(body: &str) -> String {
+        let src = format!("pub mod m {{ pub fn f() -> X {{ {body} }} }}");
+        let text = prettyplease::unparse(&syn::parse_file(&src).unwrap());
+        let lines: Vec<&str> = text.lines().collect();
+        let start = lines.iter().position(|l| l.contains("pub fn f")).unwrap() + 1;
+        let end = lines.iter().rposition(|l| *l == "    }").unwrap();
+        lines[start..end].iter().map(|l| format!("{l}\n")).collect()
+    }
+
+    #[test]
+    fn statements_are_printed_as_prettyplease_prints_them() {
+        let long = "omega_1_excess_t21_of_a_rather_long_name";
+        let cond = bin(
+            Expr::Paren(Box::new(bin(
+                state("e_v", Some(0)),
+                "<",
+                Expr::Unary("-", Box::new(w("2.0"))),
+            ))),
+            "&&",
+            Expr::Paren(Box::new(bin(w(long), ">=", w("0.5")))),
+        );
+        let inner = Let {
+            pat: Pat::Tuple(vec![format!("{long}_a"), format!("{long}_b")], "f64"),
+            init: Expr::If(
+                Box::new(cond),
+                Box::new(Block {
+                    stmts: vec![Let {
+                        pat: name("u_d_omega_t9"),
+                        init: bin(w("0.16666666666666666"), "*", w(long)),
+                    }],
+                    tail: Expr::Tuple(vec![w("u_d_omega_t9"), w("1.0")]),
+                }),
+                Box::new(Block {
+                    stmts: Vec::new(),
+                    tail: Expr::Tuple(vec![w("0.0"), w("0.0")]),
+                }),
+            ),
+        };
+        let lets = vec![
+            Let {
+                pat: name("a"),
+                init: bin(state("p", None), "*", Expr::Unary("-", Box::new(w("0.5")))),
+            },
+            Let {
+                pat: name("force_l_dot_t13_with_a_long_name"),
+                init: bin(w("0.041666666666666664"), "*", w(long)),
+            },
+            Let {
+                pat: Pat::Typed("sigma_c0".into(), "bool"),
+                init: bin(w(long), "<=", w("1.0")),
+            },
+            Let {
+                pat: name("s"),
+                init: Expr::Call("libm::sqrt".into(), Box::new(w("a"))),
+            },
+            Let {
+                pat: Pat::Typed("b".into(), "f64"),
+                init: Expr::If(
+                    Box::new(w("sigma_c0")),
+                    Box::new(Block {
+                        stmts: vec![inner],
+                        tail: w(&format!("{long}_a")),
+                    }),
+                    Box::new(Block {
+                        stmts: Vec::new(),
+                        tail: w("f64::INFINITY"),
+                    }),
+                ),
+            },
+            Let {
+                pat: name("c"),
+                init: Expr::If(
+                    Box::new(Expr::Unary(
+                        "!",
+                        Box::new(Expr::Paren(Box::new(w("sigma_c0")))),
+                    )),
+                    Box::new(Block {
+                        stmts: Vec::new(),
+                        tail: w("a"),
+                    }),
+                    Box::new(Block {
+                        stmts: Vec::new(),
+                        tail: w("s"),
+                    }),
+                ),
+            },
+        ];
+        let tail = Expr::Struct(
+            "Outputs".into(),
+            vec![
+                ("a".into(), None),
+                ("u".into(), Some(w("b"))),
+                (
+                    "force".into(),
+                    Some(Expr::Array(vec![w("c"), w("-1.0"), w(long)])),
+                ),
+            ],
+        );
+        let source = format!(
+            "let a = state.p * -0.5; \
+             let force_l_dot_t13_with_a_long_name = 0.041666666666666664 * {long}; \
+             let sigma_c0: bool = {long} <= 1.0; \
+             let s = libm::sqrt(a); \
+             let b: f64 = if sigma_c0 {{ \
+                 let ({long}_a, {long}_b): (f64, f64) = \
+                     if (state.e_v[0] < -2.0) && ({long} >= 0.5) {{ \
+                         let u_d_omega_t9 = 0.16666666666666666 * {long}; (u_d_omega_t9, 1.0) \
+                     }} else {{ (0.0, 0.0) }}; \
+                 {long}_a \
+             }} else {{ f64::INFINITY }}; \
+             let c = if !(sigma_c0) {{ a }} else {{ s }}; \
+             Outputs {{ a, u: b, force: [c, -1.0, {long}] }}"
+        );
+        assert_eq!(ours(&lets, &tail), theirs(&source));
+        let short = Expr::Struct("Outputs".into(), vec![("a".into(), None)]);
+        assert_eq!(ours(&[], &short), theirs("Outputs { a }"));
+        assert_eq!(ours(&[], &Expr::Array(Vec::new())), theirs("[]"));
+    }
+}
