@@ -19,16 +19,14 @@ pub struct InstanceBodies {
 
 #[derive(Clone, Copy)]
 enum Job {
-    Eval(Float),
+    Eval,
     /// The index of the group in [`command_groups`].
-    Command(usize, Float),
+    Command(usize),
     Switches,
 }
 
 /// Stack of each emitting thread: emission recurses on the nesting of grouped selects.
 const STACK_BYTES: usize = 512 << 20;
-
-const FLOATS: [Float; 2] = [Float::F64, Float::F32];
 
 /// The bodies of `instances`, whose switching functions are `switches`.
 pub fn emit_all(
@@ -41,21 +39,18 @@ pub fn emit_all(
         .iter()
         .enumerate()
         .flat_map(|(i, g)| {
-            let evals = FLOATS.map(Job::Eval);
-            let commands = (0..g.len()).flat_map(|c| FLOATS.map(|f| Job::Command(c, f)));
-            evals
-                .into_iter()
-                .chain(commands)
+            std::iter::once(Job::Eval)
+                .chain((0..g.len()).map(Job::Command))
                 .chain([Job::Switches])
                 .map(move |j| (i, j))
         })
         .collect();
-    let run = |(i, job): (usize, Job)| {
+    let run = |(i, job): (usize, Job)| -> Vec<Body> {
         let inst = &instances[i];
         match job {
-            Job::Eval(f) => body::emit(inst, f),
-            Job::Command(c, f) => body::emit_returning(inst, f, Returns::Command(&groups[i][c])),
-            Job::Switches => body::emit_array(inst, Float::F64, &switches[i]),
+            Job::Eval => body::emit(inst).into(),
+            Job::Command(c) => body::emit_returning(inst, Returns::Command(&groups[i][c])).into(),
+            Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])],
         }
     };
     let next = AtomicUsize::new(0);
@@ -73,7 +68,7 @@ pub fn emit_all(
         .map_or(1, |p| p.get())
         .min(jobs.len())
         .max(1);
-    let results: Vec<Result<Vec<(usize, Body)>, GenError>> = std::thread::scope(|scope| {
+    let results: Vec<Result<Vec<(usize, Vec<Body>)>, GenError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 std::thread::Builder::new()
@@ -92,7 +87,7 @@ pub fn emit_all(
             })
             .collect()
     });
-    let mut slots: Vec<Option<Body>> = jobs.iter().map(|_| None).collect();
+    let mut slots: Vec<Option<Vec<Body>>> = jobs.iter().map(|_| None).collect();
     for r in results {
         for (k, b) in r? {
             slots[k] = Some(b);
@@ -105,17 +100,23 @@ pub fn emit_all(
             .flatten()
             .ok_or_else(|| GenError::Internal("a body was not emitted".into()))
     };
+    let pair = |v: Vec<Body>| {
+        <[Body; 2]>::try_from(v).map_err(|_| GenError::Internal("not two bodies".into()))
+    };
     groups
         .iter()
         .map(|g| {
-            let eval = [take()?, take()?];
+            let eval = pair(take()?)?;
             let commands = (0..g.len())
-                .map(|_| Ok([take()?, take()?]))
+                .map(|_| pair(take()?))
                 .collect::<Result<_, GenError>>()?;
+            let switches = take()?
+                .pop()
+                .ok_or_else(|| GenError::Internal("no switches body".into()))?;
             Ok(InstanceBodies {
                 eval,
                 commands,
-                switches: take()?,
+                switches,
             })
         })
         .collect()

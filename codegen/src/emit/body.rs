@@ -329,11 +329,16 @@ pub enum Returns<'a> {
     Command(&'a CommandGroup),
 }
 
-pub fn emit(inst: &Instance, float: Float) -> Body {
-    emit_returning(inst, float, Returns::All)
+/// The two floats every output function is emitted in: `eval` and `eval_f32`.
+pub const FLOATS: [Float; 2] = [Float::F64, Float::F32];
+
+/// The bodies of `eval` and `eval_f32`.
+pub fn emit(inst: &Instance) -> [Body; 2] {
+    emit_returning(inst, Returns::All)
 }
 
-pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
+/// The bodies of a function returning `returns`, in `f64` and `f32`.
+pub fn emit_returning(inst: &Instance, returns: Returns) -> [Body; 2] {
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
@@ -350,7 +355,7 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         Returns::All => "Outputs".to_string(),
         Returns::Command(g) => g.struct_name(),
     };
-    emit_roots(inst, float, &roots, |value| {
+    emit_roots(inst, FLOATS, &roots, |value| {
         let fields = outputs.iter().map(|o| {
             let mut vals: Vec<Expr> = o.value.c.iter().map(|&c| value(c)).collect();
             let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
@@ -363,24 +368,27 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
             };
             (o.name.clone(), v)
         });
-        Expr::Struct(ret, fields.collect())
+        Expr::Struct(ret.clone(), fields.collect())
     })
 }
 
 /// A body that returns the values of `roots` as one array (the switching functions).
 pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Body {
-    emit_roots(inst, float, roots, |value| {
+    let [body] = emit_roots(inst, [float], roots, |value| {
         Expr::Array(roots.iter().map(|&r| value(r)).collect())
-    })
+    });
+    body
 }
 
-/// The `let`s that compute `roots`, followed by the expression `ret` makes of their values.
-fn emit_roots(
+/// The `let`s that compute `roots`, followed by the expression `ret` makes of their values, in
+/// each of `floats`. Where each value is bound and what it is named do not depend on the float
+/// type, so they are worked out once for all of them.
+fn emit_roots<const N: usize>(
     inst: &Instance,
-    float: Float,
+    floats: [Float; N],
     roots: &[Id],
-    ret: impl FnOnce(&dyn Fn(Id) -> Expr) -> Expr,
-) -> Body {
+    ret: impl Fn(&dyn Fn(Id) -> Expr) -> Expr,
+) -> [Body; N] {
     let g = &inst.graph;
     let roots = roots.to_vec();
     let order = schedule(g, &roots);
@@ -434,34 +442,36 @@ fn emit_roots(
             (id, uses.into_iter().map(|(x, _)| x).collect())
         })
         .collect();
-    let arguments = inst.refs.iter().map(|r| r.name.as_str());
-    let mut w = Writer {
-        inst,
-        float,
-        names: ById::new(g.len()),
-        namer: Namer::new(g, &reads, arguments),
-    };
-    let mut e = Emitter {
-        w: &mut w,
-        forms: &forms,
-        scopes: &scopes,
-        by_scope: &by_scope,
-        counts: OpCounts::default(),
-    };
-    let lets = e.scope(super::scope::ROOT);
-    let counts = e.counts;
-    let result = ret(&|id| w.value(id));
     let reads_params = roots_read_params(inst, &roots);
-    let mut p = Printer::at(BODY_INDENT);
-    for s in &lets {
-        s.print_at(&mut p, BODY_INDENT);
-    }
-    tail_print(&mut p, &result);
-    Body {
-        text: p.eof(),
-        counts,
-        reads_params,
-    }
+    floats.map(|float| {
+        let arguments = inst.refs.iter().map(|r| r.name.as_str());
+        let mut w = Writer {
+            inst,
+            float,
+            names: ById::new(g.len()),
+            namer: Namer::new(g, &reads, arguments),
+        };
+        let mut e = Emitter {
+            w: &mut w,
+            forms: &forms,
+            scopes: &scopes,
+            by_scope: &by_scope,
+            counts: OpCounts::default(),
+        };
+        let lets = e.scope(super::scope::ROOT);
+        let counts = e.counts;
+        let result = ret(&|id| w.value(id));
+        let mut p = Printer::at(BODY_INDENT);
+        for s in &lets {
+            s.print_at(&mut p, BODY_INDENT);
+        }
+        tail_print(&mut p, &result);
+        Body {
+            text: p.eof(),
+            counts,
+            reads_params,
+        }
+    })
 }
 
 /// What the statement of `id` reads, with the scope it reads it in: a select its condition's
