@@ -70,8 +70,9 @@ fn interrupted_regeneration_changes_nothing() {
 
 /// Regenerating every derivation takes at most 1.5 s in release (issue 11's budget once the
 /// quadrotor chain and the c5 set are in). Best of three runs: 0.94 s with the rates chain,
-/// 1.59 s with the torque chain too (idle machine) — over the budget, which stays the target.
-/// Debug builds only check the result.
+/// 1.59 s with the torque chain too (idle machine); 0.65 s (machine shared with another build)
+/// once function bodies are printed directly instead of parsed and re-printed. Debug builds
+/// only check the result.
 #[test]
 fn regeneration_takes_at_most_one_and_a_half_seconds_in_release() {
     let dir = workspace().join("derivations");

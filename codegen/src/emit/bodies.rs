@@ -25,6 +25,9 @@ enum Job {
     Switches,
 }
 
+/// What one thread emitted: each job's index and bodies.
+type Done = Vec<(usize, Vec<Body>)>;
+
 /// Stack of each emitting thread: emission recurses on the nesting of grouped selects.
 const STACK_BYTES: usize = 512 << 20;
 
@@ -68,7 +71,7 @@ pub fn emit_all(
         .map_or(1, |p| p.get())
         .min(jobs.len())
         .max(1);
-    let results: Vec<Result<Vec<(usize, Vec<Body>)>, GenError>> = std::thread::scope(|scope| {
+    let results: Vec<Result<Done, GenError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 std::thread::Builder::new()

@@ -471,8 +471,8 @@ pub fn system_file(
     Ok(format!("{}\n{body}", header.trim_end()))
 }
 
-/// Stack of each formatting thread: syn parses and drops the emitted code recursively, as
-/// deep as its select nesting.
+/// Stack of each formatting thread: syn parses and drops the items recursively (the bodies,
+/// with their deep select nesting, are not parsed any more; the margin is kept).
 const FORMAT_STACK_BYTES: usize = 256 << 20;
 
 /// Formats token streams of whole items, each on a thread of its own, puts in the bodies their
