@@ -48,23 +48,23 @@ pub fn emit_all(
                 .map(move |j| (i, j))
         })
         .collect();
-    let run = |(i, job): (usize, Job)| -> Vec<Body> {
+    let run = |(i, job): (usize, Job)| -> Result<Vec<Body>, GenError> {
         let inst = &instances[i];
-        match job {
-            Job::Eval => body::emit(inst).into(),
-            Job::Command(c) => body::emit_returning(inst, Returns::Command(&groups[i][c])).into(),
-            Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])],
-        }
+        Ok(match job {
+            Job::Eval => body::emit(inst)?.into(),
+            Job::Command(c) => body::emit_returning(inst, Returns::Command(&groups[i][c]))?.into(),
+            Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])?],
+        })
     };
     let next = AtomicUsize::new(0);
-    let work = || {
+    let work = || -> Result<Done, GenError> {
         let mut done = Vec::new();
         loop {
             let k = next.fetch_add(1, Ordering::Relaxed);
             let Some(&job) = jobs.get(k) else {
-                return done;
+                return Ok(done);
             };
-            done.push((k, run(job)));
+            done.push((k, run(job)?));
         }
     };
     let workers = std::thread::available_parallelism()
@@ -85,7 +85,8 @@ pub fn emit_all(
             .map(|h| match h {
                 Ok(h) => h
                     .join()
-                    .map_err(|_| GenError::Internal("an emitting thread panicked".into())),
+                    .map_err(|_| GenError::Internal("an emitting thread panicked".into()))
+                    .and_then(|done| done),
                 Err(e) => Err(GenError::io("starting an emitting thread", e)),
             })
             .collect()

@@ -2,9 +2,9 @@
 
 use super::counts::{Op, OpCounts};
 use super::names::Namer;
-use super::pp::Printer;
-use super::syntax::{tail_print, Block, Expr, Let, Pat};
-use crate::graph::{CmpOp, Graph, Id, Node};
+use super::syntax::{self, BinOp, Block, Expr, Let, Lit, Pat, Path, UnOp};
+use crate::error::GenError;
+use crate::graph::{Graph, Id, Node};
 use crate::lang::{CommandGroup, InputKind, Instance, Shape};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
@@ -32,32 +32,29 @@ impl Float {
         }
     }
 
-    fn libm(self, name: &str) -> String {
+    fn libm(self, name: &str) -> Path {
         match self {
-            Float::F64 => format!("libm::{name}"),
-            Float::F32 => format!("libm::{name}f"),
+            Float::F64 => Path("libm", name.to_string()),
+            Float::F32 => Path("libm", format!("{name}f")),
         }
     }
 
-    /// Written as proc_macro2's unsuffixed float literals are, which the files were made with.
+    /// An unsuffixed literal, negated when negative; an infinity is its type's constant.
     fn literal(self, v: f64) -> Expr {
         let neg = v < 0.0;
         let a = v.abs();
-        let mut lit = match self {
-            Float::F64 if a.is_finite() => a.to_string(),
-            Float::F32 if (a as f32).is_finite() => (a as f32).to_string(),
+        let lit = match self {
+            Float::F64 if a.is_finite() => Lit::F64(a),
+            Float::F32 if (a as f32).is_finite() => Lit::F32(a as f32),
             _ => {
                 let inf = if neg { "NEG_INFINITY" } else { "INFINITY" };
-                return Expr::Word(format!("{}::{inf}", self.name()));
+                return Expr::Path(Path(self.name(), inf.to_string()));
             }
         };
-        if !lit.contains('.') {
-            lit.push_str(".0");
-        }
         if neg {
-            Expr::Unary("-", Box::new(Expr::Word(lit)))
+            Expr::Unary(UnOp::Neg, Box::new(Expr::Lit(lit)))
         } else {
-            Expr::Word(lit)
+            Expr::Lit(lit)
         }
     }
 }
@@ -148,23 +145,27 @@ fn input_expr(inst: &Instance, slot: u32) -> Expr {
         InputKind::Param(i) => Expr::Field {
             base: "params",
             field: inst.params[i].name.clone(),
-            index: None,
         },
         InputKind::State(s, c) => {
             let st = &inst.states[s];
-            Expr::Field {
+            let field = Expr::Field {
                 base: "state",
                 field: st.name.clone(),
-                index: (st.shape != Shape::Scalar).then_some(c),
+            };
+            if st.shape == Shape::Scalar {
+                field
+            } else {
+                Expr::Index(Box::new(field), c)
             }
         }
         InputKind::Reference { index, order, comp } => {
             let r = &inst.refs[index];
-            Expr::Word(if r.shape == Shape::Scalar {
-                format!("{}[{order}]", r.name)
+            let jet = Expr::Index(Box::new(Expr::Name(r.name.clone())), order);
+            if r.shape == Shape::Scalar {
+                jet
             } else {
-                format!("{}[{order}][{comp}]", r.name)
-            })
+                Expr::Index(Box::new(jet), comp)
+            }
         }
     }
 }
@@ -196,7 +197,7 @@ impl Writer<'_> {
     fn value(&self, id: Id) -> Expr {
         let g = &self.inst.graph;
         if let Some(t) = self.names.get(id) {
-            return Expr::Word(t.clone());
+            return Expr::Name(t.clone());
         }
         match g.node(id) {
             Node::Const(bits) => self.float.literal(f64::from_bits(bits)),
@@ -207,25 +208,15 @@ impl Writer<'_> {
 
     fn condition(&self, id: Id) -> Expr {
         if let Some(t) = self.names.get(id) {
-            return Expr::Word(t.clone());
+            return Expr::Name(t.clone());
         }
         let paren = |id: Id| Expr::Paren(Box::new(self.condition(id)));
         match self.inst.graph.node(id) {
-            Node::Bool(b) => Expr::Word(b.to_string()),
-            Node::Cmp(op, a, b) => {
-                let op = match op {
-                    CmpOp::Lt => "<",
-                    CmpOp::Le => "<=",
-                    CmpOp::Gt => ">",
-                    CmpOp::Ge => ">=",
-                    CmpOp::Eq => "==",
-                    CmpOp::Ne => "!=",
-                };
-                Expr::binary(self.value(a), op, self.value(b))
-            }
-            Node::And(a, b) => Expr::binary(paren(a), "&&", paren(b)),
-            Node::Or(a, b) => Expr::binary(paren(a), "||", paren(b)),
-            Node::Not(a) => Expr::Unary("!", Box::new(paren(a))),
+            Node::Bool(b) => Expr::Lit(Lit::Bool(b)),
+            Node::Cmp(op, a, b) => Expr::binary(self.value(a), BinOp::Cmp(op), self.value(b)),
+            Node::And(a, b) => Expr::binary(paren(a), BinOp::And, paren(b)),
+            Node::Or(a, b) => Expr::binary(paren(a), BinOp::Or, paren(b)),
+            Node::Not(a) => Expr::Unary(UnOp::Not, Box::new(paren(a))),
             _ => unreachable!("not a condition"),
         }
     }
@@ -233,16 +224,16 @@ impl Writer<'_> {
     fn expr(&self, f: Form) -> Expr {
         let bin = |a: Id, op, b: Id| Expr::binary(self.value(a), op, self.value(b));
         match f {
-            Form::Add(a, b) => bin(a, "+", b),
-            Form::Sub(a, b) => bin(a, "-", b),
+            Form::Add(a, b) => bin(a, BinOp::Add, b),
+            Form::Sub(a, b) => bin(a, BinOp::Sub, b),
             Form::SubConst(a, c) => {
                 let c = -self.inst.graph.as_const(c).unwrap_or(0.0);
-                Expr::binary(self.value(a), "-", self.float.literal(c))
+                Expr::binary(self.value(a), BinOp::Sub, self.float.literal(c))
             }
-            Form::Mul(a, b) => bin(a, "*", b),
-            Form::Div(a, b) => bin(a, "/", b),
-            Form::Recip(a) => Expr::binary(self.float.literal(1.0), "/", self.value(a)),
-            Form::Neg(a) => Expr::Unary("-", Box::new(self.value(a))),
+            Form::Mul(a, b) => bin(a, BinOp::Mul, b),
+            Form::Div(a, b) => bin(a, BinOp::Div, b),
+            Form::Recip(a) => Expr::binary(self.float.literal(1.0), BinOp::Div, self.value(a)),
+            Form::Neg(a) => Expr::Unary(UnOp::Neg, Box::new(self.value(a))),
             Form::Call(f, a) => Expr::Call(self.float.libm(f.name()), Box::new(self.value(a))),
             Form::Select(c, a, b) => {
                 let arm = |id| {
@@ -333,12 +324,12 @@ pub enum Returns<'a> {
 pub const FLOATS: [Float; 2] = [Float::F64, Float::F32];
 
 /// The bodies of `eval` and `eval_f32`.
-pub fn emit(inst: &Instance) -> [Body; 2] {
+pub fn emit(inst: &Instance) -> Result<[Body; 2], GenError> {
     emit_returning(inst, Returns::All)
 }
 
 /// The bodies of a function returning `returns`, in `f64` and `f32`.
-pub fn emit_returning(inst: &Instance, returns: Returns) -> [Body; 2] {
+pub fn emit_returning(inst: &Instance, returns: Returns) -> Result<[Body; 2], GenError> {
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
@@ -361,7 +352,7 @@ pub fn emit_returning(inst: &Instance, returns: Returns) -> [Body; 2] {
             let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
                 vals.pop().filter(
                     // A value that keeps the output's name is written in shorthand.
-                    |v| !matches!(v, Expr::Word(w) if *w == o.name),
+                    |v| !matches!(v, Expr::Name(w) if *w == o.name),
                 )
             } else {
                 Some(Expr::Array(vals))
@@ -373,11 +364,11 @@ pub fn emit_returning(inst: &Instance, returns: Returns) -> [Body; 2] {
 }
 
 /// A body that returns the values of `roots` as one array (the switching functions).
-pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Body {
+pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Result<Body, GenError> {
     let [body] = emit_roots(inst, [float], roots, |value| {
         Expr::Array(roots.iter().map(|&r| value(r)).collect())
-    });
-    body
+    })?;
+    Ok(body)
 }
 
 /// The `let`s that compute `roots`, followed by the expression `ret` makes of their values, in
@@ -388,7 +379,7 @@ fn emit_roots<const N: usize>(
     floats: [Float; N],
     roots: &[Id],
     ret: impl Fn(&dyn Fn(Id) -> Expr) -> Expr,
-) -> [Body; N] {
+) -> Result<[Body; N], GenError> {
     let g = &inst.graph;
     let roots = roots.to_vec();
     let order = schedule(g, &roots);
@@ -443,7 +434,7 @@ fn emit_roots<const N: usize>(
         })
         .collect();
     let reads_params = roots_read_params(inst, &roots);
-    floats.map(|float| {
+    let bodies = floats.map(|float| {
         let arguments = inst.refs.iter().map(|r| r.name.as_str());
         let mut w = Writer {
             inst,
@@ -461,17 +452,16 @@ fn emit_roots<const N: usize>(
         let lets = e.scope(super::scope::ROOT);
         let counts = e.counts;
         let result = ret(&|id| w.value(id));
-        let mut p = Printer::at(BODY_INDENT);
-        for s in &lets {
-            s.print_at(&mut p, BODY_INDENT);
-        }
-        tail_print(&mut p, &result);
-        Body {
-            text: p.eof(),
+        Ok(Body {
+            text: syntax::print(&lets, &result)?,
             counts,
             reads_params,
-        }
-    })
+        })
+    });
+    let bodies: Vec<Body> = bodies.into_iter().collect::<Result<_, _>>()?;
+    bodies
+        .try_into()
+        .map_err(|_| GenError::Internal("not a body for each float type".into()))
 }
 
 /// What the statement of `id` reads, with the scope it reads it in: a select its condition's

@@ -1,15 +1,14 @@
 //! Code emission: file skeletons from tera templates and quote, formatted by prettyplease, with
-//! a marker where each function body goes; the bodies are printed as text directly
-//! ([`syntax`], [`pp`]), as prettyplease would format them, and put in at the markers. Bodies
-//! are nearly all of the generated code, and parsing and re-printing them was most of the cost
-//! of regeneration. Emission reads the graph and never changes it, so the same instances always
-//! give the same bytes.
+//! a marker where each function body goes; each body is built as a syn syntax tree directly
+//! ([`syntax`]), printed by prettyplease on the emitting threads and put in at its marker.
+//! Bodies are nearly all of the generated code, and parsing their token text was most of the
+//! cost of regeneration. Emission reads the graph and never changes it, so the same instances
+//! always give the same bytes.
 
 pub mod bodies;
 pub mod body;
 pub mod counts;
 mod names;
-mod pp;
 pub mod registry;
 mod scope;
 pub mod switches;

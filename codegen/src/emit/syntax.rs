@@ -1,30 +1,62 @@
-//! The few Rust forms a function body is made of, printed as prettyplease prints them: each form
-//! feeds [`Printer`] the boxes and breaks of prettyplease's function for it (`expr_binary`,
-//! `expr_if`, `small_block`, `stmt`, …), so the text is what formatting the parsed body would
-//! give, without building token streams, parsing them and printing the syntax tree.
+//! The few Rust forms a function body is made of, and the syn syntax tree each one stands for,
+//! built directly (no token text is parsed) and printed by prettyplease.
 
-use super::pp::{room, Printer, INDENT};
+use crate::error::GenError;
+use crate::graph::CmpOp;
+use proc_macro2::{Ident, Literal, Span};
+use syn::punctuated::Punctuated;
 
 pub enum Expr {
-    /// A name, a literal or a path: one word.
-    Word(String),
-    /// `base.field`, indexed when `index` is given (`params.k`, `state.x[1]`).
+    /// A name: a `let` binding or an argument.
+    Name(String),
+    /// A path of two segments (`f64::INFINITY`).
+    Path(Path),
+    Lit(Lit),
+    /// `base.field` (`params.k`, `state.x`).
     Field {
         base: &'static str,
         field: String,
-        index: Option<usize>,
     },
-    /// `-x`, `!x`.
-    Unary(&'static str, Box<Expr>),
-    Binary(Box<Expr>, &'static str, Box<Expr>),
+    /// `e[i]`.
+    Index(Box<Expr>, usize),
+    Unary(UnOp, Box<Expr>),
+    Binary(Box<Expr>, BinOp, Box<Expr>),
     Paren(Box<Expr>),
     /// A function of one argument (`libm::sqrt(x)`).
-    Call(String, Box<Expr>),
+    Call(Path, Box<Expr>),
     If(Box<Expr>, Box<Block>, Box<Block>),
     Tuple(Vec<Expr>),
     Array(Vec<Expr>),
     /// `Name { field, field: value, .. }`; a field without a value is written in shorthand.
     Struct(String, Vec<(String, Option<Expr>)>),
+}
+
+/// `module::item`
+pub struct Path(pub &'static str, pub String);
+
+/// A literal, written as proc_macro2's unsuffixed literals are.
+#[derive(Clone, Copy)]
+pub enum Lit {
+    F64(f64),
+    F32(f32),
+    Bool(bool),
+}
+
+#[derive(Clone, Copy)]
+pub enum UnOp {
+    Neg,
+    Not,
+}
+
+#[derive(Clone, Copy)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Cmp(CmpOp),
+    And,
+    Or,
 }
 
 /// `{ stmts tail }`
@@ -47,492 +79,391 @@ pub struct Let {
     pub init: Expr,
 }
 
+fn ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+fn path(segments: &[&str]) -> syn::Path {
+    syn::Path {
+        leading_colon: None,
+        segments: segments
+            .iter()
+            .map(|s| syn::PathSegment::from(ident(s)))
+            .collect(),
+    }
+}
+
+fn path_expr(segments: &[&str]) -> syn::Expr {
+    syn::Expr::Path(syn::ExprPath {
+        attrs: Vec::new(),
+        qself: None,
+        path: path(segments),
+    })
+}
+
+fn boxed(e: &Expr) -> Box<syn::Expr> {
+    Box::new(e.syn())
+}
+
+fn list(items: &[Expr]) -> Punctuated<syn::Expr, syn::Token![,]> {
+    items.iter().map(Expr::syn).collect()
+}
+
 impl Expr {
-    pub fn binary(a: Expr, op: &'static str, b: Expr) -> Expr {
+    pub fn binary(a: Expr, op: BinOp, b: Expr) -> Expr {
         Expr::Binary(Box::new(a), op, Box::new(b))
     }
 
-    /// The text on one line, or `None` if it cannot be (a block with statements).
-    fn flat(&self, out: &mut String) -> Option<()> {
+    fn syn(&self) -> syn::Expr {
         match self {
-            Expr::Word(w) => out.push_str(w),
-            Expr::Field { base, field, index } => {
-                out.push_str(base);
-                out.push('.');
-                out.push_str(field);
-                if let Some(i) = index {
-                    push_index(out, *i);
-                }
-            }
-            Expr::Unary(op, e) => {
-                out.push_str(op);
-                e.flat(out)?;
-            }
-            Expr::Binary(a, op, b) => {
-                a.flat(out)?;
-                out.push(' ');
-                out.push_str(op);
-                out.push(' ');
-                b.flat(out)?;
-            }
-            Expr::Paren(e) => {
-                out.push('(');
-                e.flat(out)?;
-                out.push(')');
-            }
-            Expr::Call(f, e) => {
-                out.push_str(f);
-                out.push('(');
-                e.flat(out)?;
-                out.push(')');
-            }
-            Expr::If(c, then, els) => {
-                out.push_str("if ");
-                c.flat(out)?;
-                out.push(' ');
-                then.flat(out)?;
-                out.push_str(" else ");
-                els.flat(out)?;
-            }
-            Expr::Tuple(items) => list_flat(out, "(", items, ")")?,
-            Expr::Array(items) => list_flat(out, "[", items, "]")?,
-            Expr::Struct(..) => return None,
+            Expr::Name(n) => path_expr(&[n]),
+            Expr::Path(Path(m, item)) => path_expr(&[m, item]),
+            Expr::Lit(l) => l.syn(),
+            Expr::Field { base, field } => syn::Expr::Field(syn::ExprField {
+                attrs: Vec::new(),
+                base: Box::new(path_expr(&[base])),
+                dot_token: Default::default(),
+                member: syn::Member::Named(ident(field)),
+            }),
+            Expr::Index(e, i) => syn::Expr::Index(syn::ExprIndex {
+                attrs: Vec::new(),
+                expr: boxed(e),
+                bracket_token: Default::default(),
+                index: Box::new(syn::Expr::Lit(syn::ExprLit {
+                    attrs: Vec::new(),
+                    lit: syn::Lit::Int(Literal::usize_unsuffixed(*i).into()),
+                })),
+            }),
+            Expr::Unary(op, e) => syn::Expr::Unary(syn::ExprUnary {
+                attrs: Vec::new(),
+                op: match op {
+                    UnOp::Neg => syn::UnOp::Neg(Default::default()),
+                    UnOp::Not => syn::UnOp::Not(Default::default()),
+                },
+                expr: boxed(e),
+            }),
+            Expr::Binary(a, op, b) => syn::Expr::Binary(syn::ExprBinary {
+                attrs: Vec::new(),
+                left: boxed(a),
+                op: op.syn(),
+                right: boxed(b),
+            }),
+            Expr::Paren(e) => syn::Expr::Paren(syn::ExprParen {
+                attrs: Vec::new(),
+                paren_token: Default::default(),
+                expr: boxed(e),
+            }),
+            Expr::Call(Path(m, f), e) => syn::Expr::Call(syn::ExprCall {
+                attrs: Vec::new(),
+                func: Box::new(path_expr(&[m, f])),
+                paren_token: Default::default(),
+                args: list(std::slice::from_ref(e)),
+            }),
+            Expr::If(c, then, els) => syn::Expr::If(syn::ExprIf {
+                attrs: Vec::new(),
+                if_token: Default::default(),
+                cond: boxed(c),
+                then_branch: then.syn(),
+                else_branch: Some((
+                    Default::default(),
+                    Box::new(syn::Expr::Block(syn::ExprBlock {
+                        attrs: Vec::new(),
+                        label: None,
+                        block: els.syn(),
+                    })),
+                )),
+            }),
+            Expr::Tuple(items) => syn::Expr::Tuple(syn::ExprTuple {
+                attrs: Vec::new(),
+                paren_token: Default::default(),
+                elems: list(items),
+            }),
+            Expr::Array(items) => syn::Expr::Array(syn::ExprArray {
+                attrs: Vec::new(),
+                bracket_token: Default::default(),
+                elems: list(items),
+            }),
+            Expr::Struct(name, fields) => syn::Expr::Struct(syn::ExprStruct {
+                attrs: Vec::new(),
+                qself: None,
+                path: path(&[name]),
+                brace_token: Default::default(),
+                fields: fields
+                    .iter()
+                    .map(|(member, value)| syn::FieldValue {
+                        attrs: Vec::new(),
+                        member: syn::Member::Named(ident(member)),
+                        colon_token: value.as_ref().map(|_| Default::default()),
+                        expr: value
+                            .as_ref()
+                            .map_or_else(|| path_expr(&[member]), Expr::syn),
+                    })
+                    .collect(),
+                dot2_token: None,
+                rest: None,
+            }),
         }
-        Some(())
     }
+}
 
-    fn print(&self, p: &mut Printer) {
+impl Lit {
+    fn syn(self) -> syn::Expr {
+        let float = |lit: Literal| syn::Lit::Float(lit.into());
+        let lit = match self {
+            Lit::F64(v) if v.is_finite() => float(Literal::f64_unsuffixed(v)),
+            Lit::F32(v) if v.is_finite() => float(Literal::f32_unsuffixed(v)),
+            // Not made by emission, which writes infinities as paths; kept from panicking.
+            Lit::F64(v) => return path_expr(&["f64", non_finite(v.is_nan(), v < 0.0)]),
+            Lit::F32(v) => return path_expr(&["f32", non_finite(v.is_nan(), v < 0.0)]),
+            Lit::Bool(b) => syn::Lit::Bool(syn::LitBool::new(b, Span::call_site())),
+        };
+        syn::Expr::Lit(syn::ExprLit {
+            attrs: Vec::new(),
+            lit,
+        })
+    }
+}
+
+fn non_finite(nan: bool, negative: bool) -> &'static str {
+    match (nan, negative) {
+        (true, _) => "NAN",
+        (false, true) => "NEG_INFINITY",
+        (false, false) => "INFINITY",
+    }
+}
+
+impl BinOp {
+    fn syn(self) -> syn::BinOp {
         match self {
-            Expr::Word(w) => p.word(w.as_str()),
-            Expr::Field { base, field, index } => {
-                // expr_field: the base in a box of its own, a break before the dot.
-                p.cbox(INDENT);
-                p.cbox(-INDENT);
-                p.word(*base);
-                p.end();
-                p.zerobreak();
-                p.word(format!(".{field}"));
-                p.end();
-                if let Some(i) = index {
-                    let mut s = String::new();
-                    push_index(&mut s, *i);
-                    p.word(s);
-                }
-            }
-            Expr::Unary(op, e) => {
-                p.word(*op);
-                e.print(p);
-            }
-            Expr::Binary(a, op, b) => {
-                p.ibox(INDENT);
-                p.ibox(-INDENT);
-                a.print(p);
-                p.end();
-                p.space();
-                p.word(format!("{op} "));
-                b.print(p);
-                p.end();
-            }
-            Expr::Paren(e) => {
-                p.word("(");
-                e.print(p);
-                p.word(")");
-            }
-            Expr::Call(f, e) => {
-                p.word(format!("{f}("));
-                p.cbox(INDENT);
-                p.zerobreak();
-                e.print(p);
-                p.trailing_comma(true, 0);
-                p.offset(-INDENT);
-                p.end();
-                p.word(")");
-            }
-            // Blocks inside an expression hold no statements, so their indent is not used.
-            Expr::If(c, then, els) => if_print(p, c, then, els, 0),
-            Expr::Tuple(items) => {
-                p.word("(");
-                list_print(p, items);
-                p.word(")");
-            }
-            Expr::Array(items) if items.is_empty() => p.word("[]"),
-            Expr::Array(items) => {
-                p.word("[");
-                list_print(p, items);
-                p.word("]");
-            }
-            Expr::Struct(name, fields) => {
-                p.cbox(INDENT);
-                p.ibox(-INDENT);
-                p.word(name.as_str());
-                p.end();
-                p.word(" {");
-                p.space_if_nonempty();
-                for (i, (member, value)) in fields.iter().enumerate() {
-                    p.word(member.as_str());
-                    if let Some(v) = value {
-                        p.word(": ");
-                        p.ibox(0);
-                        v.print(p);
-                        p.end();
-                    }
-                    p.trailing_comma(i + 1 == fields.len(), 1);
-                }
-                p.offset(-INDENT);
-                // prettyplease breaks every struct literal wider than this.
-                p.end_with_max_width(34);
-                p.word("}");
-            }
+            BinOp::Add => syn::BinOp::Add(Default::default()),
+            BinOp::Sub => syn::BinOp::Sub(Default::default()),
+            BinOp::Mul => syn::BinOp::Mul(Default::default()),
+            BinOp::Div => syn::BinOp::Div(Default::default()),
+            BinOp::Cmp(CmpOp::Lt) => syn::BinOp::Lt(Default::default()),
+            BinOp::Cmp(CmpOp::Le) => syn::BinOp::Le(Default::default()),
+            BinOp::Cmp(CmpOp::Gt) => syn::BinOp::Gt(Default::default()),
+            BinOp::Cmp(CmpOp::Ge) => syn::BinOp::Ge(Default::default()),
+            BinOp::Cmp(CmpOp::Eq) => syn::BinOp::Eq(Default::default()),
+            BinOp::Cmp(CmpOp::Ne) => syn::BinOp::Ne(Default::default()),
+            BinOp::And => syn::BinOp::And(Default::default()),
+            BinOp::Or => syn::BinOp::Or(Default::default()),
         }
     }
-
-    /// prettyplease's `needs_newline_if_wrap` for the forms here: whether a condition that
-    /// wraps puts its `{` on a line of its own.
-    fn newline_if_wrap(&self) -> bool {
-        match self {
-            Expr::Binary(..) | Expr::Field { .. } => true,
-            Expr::Unary(_, e) | Expr::Paren(e) => e.newline_if_wrap(),
-            Expr::Word(_)
-            | Expr::Call(..)
-            | Expr::If(..)
-            | Expr::Tuple(_)
-            | Expr::Array(_)
-            | Expr::Struct(..) => false,
-        }
-    }
-}
-
-fn push_index(out: &mut String, i: usize) {
-    out.push('[');
-    out.push_str(&i.to_string());
-    out.push(']');
-}
-
-fn list_flat(out: &mut String, open: &str, items: &[Expr], close: &str) -> Option<()> {
-    out.push_str(open);
-    for (i, e) in items.iter().enumerate() {
-        if i > 0 {
-            out.push_str(", ");
-        }
-        e.flat(out)?;
-    }
-    out.push_str(close);
-    Some(())
-}
-
-/// The items of a tuple or array, one a line with a trailing comma when they break.
-fn list_print(p: &mut Printer, items: &[Expr]) {
-    p.cbox(INDENT);
-    p.zerobreak();
-    for (i, e) in items.iter().enumerate() {
-        e.print(p);
-        p.trailing_comma(i + 1 == items.len(), 0);
-    }
-    p.offset(-INDENT);
-    p.end();
-}
-
-fn words_print(p: &mut Printer, words: &[&str]) {
-    p.cbox(INDENT);
-    p.zerobreak();
-    for (i, w) in words.iter().enumerate() {
-        p.word(*w);
-        p.trailing_comma(i + 1 == words.len(), 0);
-    }
-    p.offset(-INDENT);
-    p.end();
 }
 
 impl Block {
-    fn flat(&self, out: &mut String) -> Option<()> {
-        if !self.stmts.is_empty() {
-            return None;
-        }
-        out.push_str("{ ");
-        self.tail.flat(out)?;
-        out.push_str(" }");
-        Some(())
-    }
-
-    /// small_block; its statements start at `indent`.
-    fn print_at(&self, p: &mut Printer, indent: usize) {
-        p.word("{");
-        p.space();
-        if self.stmts.is_empty() {
-            p.ibox(0);
-            self.tail.print(p);
-            p.end();
-            p.space();
-        } else {
-            for s in &self.stmts {
-                s.print_at(p, indent);
-            }
-            tail_print(p, &self.tail);
-        }
-        p.offset(-INDENT);
-        p.word("}");
+    fn syn(&self) -> syn::Block {
+        body_block(&self.stmts, &self.tail)
     }
 }
 
-/// A block's final expression as a statement of its own.
-pub fn tail_print(p: &mut Printer, tail: &Expr) {
-    p.ibox(0);
-    tail.print(p);
-    p.end();
-    p.hardbreak();
+fn body_block(stmts: &[Let], tail: &Expr) -> syn::Block {
+    let mut out: Vec<syn::Stmt> = stmts.iter().map(Let::syn).collect();
+    out.push(syn::Stmt::Expr(tail.syn(), None));
+    syn::Block {
+        brace_token: Default::default(),
+        stmts: out,
+    }
+}
+
+fn type_path(ty: &str) -> syn::Type {
+    syn::Type::Path(syn::TypePath {
+        qself: None,
+        path: path(&[ty]),
+    })
+}
+
+fn pat_ident(name: &str) -> syn::Pat {
+    syn::Pat::Ident(syn::PatIdent {
+        attrs: Vec::new(),
+        by_ref: None,
+        mutability: None,
+        ident: ident(name),
+        subpat: None,
+    })
 }
 
 impl Pat {
-    fn flat(&self, out: &mut String) {
+    fn syn(&self) -> syn::Pat {
+        let typed = |pat: syn::Pat, ty: syn::Type| {
+            syn::Pat::Type(syn::PatType {
+                attrs: Vec::new(),
+                pat: Box::new(pat),
+                colon_token: Default::default(),
+                ty: Box::new(ty),
+            })
+        };
         match self {
-            Pat::Name(n) => out.push_str(n),
-            Pat::Typed(n, ty) => {
-                out.push_str(n);
-                out.push_str(": ");
-                out.push_str(ty);
-            }
-            Pat::Tuple(names, ty) => {
-                out.push('(');
-                out.push_str(&names.join(", "));
-                out.push_str("): (");
-                for i in 0..names.len() {
-                    if i > 0 {
-                        out.push_str(", ");
-                    }
-                    out.push_str(ty);
-                }
-                out.push(')');
-            }
-        }
-    }
-
-    fn print(&self, p: &mut Printer) {
-        match self {
-            Pat::Tuple(names, ty) => {
-                p.word("(");
-                let names: Vec<&str> = names.iter().map(String::as_str).collect();
-                words_print(p, &names);
-                p.word("): (");
-                words_print(p, &vec![*ty; names.len()]);
-                p.word(")");
-            }
-            _ => {
-                let mut s = String::new();
-                self.flat(&mut s);
-                p.word(s);
-            }
+            Pat::Name(n) => pat_ident(n),
+            Pat::Typed(n, ty) => typed(pat_ident(n), type_path(ty)),
+            Pat::Tuple(names, ty) => typed(
+                syn::Pat::Tuple(syn::PatTuple {
+                    attrs: Vec::new(),
+                    paren_token: Default::default(),
+                    elems: names.iter().map(|n| pat_ident(n)).collect(),
+                }),
+                syn::Type::Tuple(syn::TypeTuple {
+                    paren_token: Default::default(),
+                    elems: names.iter().map(|_| type_path(ty)).collect(),
+                }),
+            ),
         }
     }
 }
 
 impl Let {
-    fn flat(&self) -> Option<String> {
-        let mut out = String::with_capacity(64);
-        out.push_str("let ");
-        self.pat.flat(&mut out);
-        out.push_str(" = ");
-        self.init.flat(&mut out)?;
-        out.push(';');
-        Some(out)
-    }
-
-    /// The statement, starting a line indented by `indent`. One that fits on its line is
-    /// handed over as one word: every box in it would fit, so no break in it is taken.
-    pub fn print_at(&self, p: &mut Printer, indent: usize) {
-        if let Some(line) = self
-            .flat()
-            .filter(|l| l.len() as isize <= room(indent as isize))
-        {
-            p.word(line);
-            p.hardbreak();
-            return;
-        }
-        p.ibox(0);
-        p.word("let ");
-        self.pat.print(p);
-        p.word(" = ");
-        p.neverbreak();
-        match &self.init {
-            Expr::If(c, then, els) => if_print(p, c, then, els, indent + INDENT as usize),
-            e => e.print(p),
-        }
-        p.end();
-        p.word(";");
-        p.hardbreak();
+    fn syn(&self) -> syn::Stmt {
+        syn::Stmt::Local(syn::Local {
+            attrs: Vec::new(),
+            let_token: Default::default(),
+            pat: self.pat.syn(),
+            init: Some(syn::LocalInit {
+                eq_token: Default::default(),
+                expr: Box::new(self.init.syn()),
+                diverge: None,
+            }),
+            semi_token: Default::default(),
+        })
     }
 }
 
-/// expr_if; the statements of the branches start at `inner`.
-fn if_print(p: &mut Printer, c: &Expr, then: &Block, els: &Block, inner: usize) {
-    p.cbox(INDENT);
-    p.word("if ");
-    p.cbox(-INDENT);
-    // expr_condition
-    p.cbox(0);
-    c.print(p);
-    if c.newline_if_wrap() {
-        p.space();
-    } else {
-        p.word(" ");
+/// What prettyplease prints around a body in [`print`]'s wrapper.
+const WRAP_OPEN: &str = "mod m {\n    fn f() {\n";
+const WRAP_CLOSE: &str = "    }\n}\n";
+
+/// The statements `stmts` and the final expression `tail` of a function body as prettyplease
+/// prints them in a function in a module: each line indented by
+/// [`super::body::BODY_INDENT`].
+pub fn print(stmts: &[Let], tail: &Expr) -> Result<String, GenError> {
+    let text = prettyplease::unparse(&wrapper(stmts, tail));
+    text.strip_prefix(WRAP_OPEN)
+        .and_then(|t| t.strip_suffix(WRAP_CLOSE))
+        .map(str::to_string)
+        .ok_or_else(|| GenError::Internal("a body was not printed inside its function".into()))
+}
+
+/// `mod m { fn f() { stmts tail } }`
+fn wrapper(stmts: &[Let], tail: &Expr) -> syn::File {
+    let f = syn::ItemFn {
+        attrs: Vec::new(),
+        vis: syn::Visibility::Inherited,
+        sig: syn::Signature {
+            constness: None,
+            asyncness: None,
+            unsafety: None,
+            abi: None,
+            fn_token: Default::default(),
+            ident: ident("f"),
+            generics: Default::default(),
+            paren_token: Default::default(),
+            inputs: Punctuated::new(),
+            variadic: None,
+            output: syn::ReturnType::Default,
+        },
+        block: Box::new(body_block(stmts, tail)),
+    };
+    syn::File {
+        shebang: None,
+        attrs: Vec::new(),
+        items: vec![syn::Item::Mod(syn::ItemMod {
+            attrs: Vec::new(),
+            vis: syn::Visibility::Inherited,
+            unsafety: None,
+            mod_token: Default::default(),
+            ident: ident("m"),
+            content: Some((Default::default(), vec![syn::Item::Fn(f)])),
+            semi: None,
+        })],
     }
-    p.end();
-    p.end();
-    then.print_at(p, inner);
-    p.word(" else ");
-    els.print_at(p, inner);
-    p.end();
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn w(s: &str) -> Expr {
-        Expr::Word(s.to_string())
+    fn name(s: &str) -> Expr {
+        Expr::Name(s.to_string())
     }
 
-    fn bin(a: Expr, op: &'static str, b: Expr) -> Expr {
-        Expr::binary(a, op, b)
+    fn neg(v: f64) -> Expr {
+        Expr::Unary(UnOp::Neg, Box::new(Expr::Lit(Lit::F64(v))))
     }
 
-    fn name(s: &str) -> Pat {
-        Pat::Name(s.to_string())
-    }
-
-    fn state(field: &str, index: Option<usize>) -> Expr {
+    fn state(field: &str) -> Expr {
         Expr::Field {
             base: "state",
             field: field.to_string(),
-            index,
         }
     }
 
-    fn ours(lets: &[Let], tail: &Expr) -> String {
-        let mut p = Printer::at(8);
-        for s in lets {
-            s.print_at(&mut p, 8);
-        }
-        tail_print(&mut p, tail);
-        p.eof()
-    }
-
-    /// What prettyplease makes of `body` as a function body in a module.
-    fn theirs(body: &str) -> String {
-        let src = format!("pub mod m {{ pub fn f() -> X {{ {body} }} }}");
-        let text = prettyplease::unparse(&syn::parse_file(&src).unwrap());
-        let lines: Vec<&str> = text.lines().collect();
-        let start = lines.iter().position(|l| l.contains("pub fn f")).unwrap() + 1;
-        let end = lines.iter().rposition(|l| *l == "    }").unwrap();
-        lines[start..end].iter().map(|l| format!("{l}\n")).collect()
-    }
-
+    /// The trees built are the ones syn parses from their printed text (`-1.0` a negated
+    /// literal, `state.x[0]` an index of a field, parentheses only where written), so the
+    /// files read as they did when their bodies were parsed and printed. (Short enough that
+    /// nothing breaks: a broken list gains a trailing comma, which syn keeps.)
     #[test]
-    fn statements_are_printed_as_prettyplease_prints_them() {
-        let long = "omega_1_excess_t21_of_a_rather_long_name";
-        let cond = bin(
-            Expr::Paren(Box::new(bin(
-                state("e_v", Some(0)),
-                "<",
-                Expr::Unary("-", Box::new(w("2.0"))),
-            ))),
-            "&&",
-            Expr::Paren(Box::new(bin(w(long), ">=", w("0.5")))),
+    fn built_trees_are_what_syn_parses_from_the_printed_text() {
+        let paren = |e| Expr::Paren(Box::new(e));
+        let cond = Expr::binary(
+            paren(Expr::binary(
+                Expr::Index(Box::new(state("e_v")), 0),
+                BinOp::Cmp(CmpOp::Lt),
+                neg(2.0),
+            )),
+            BinOp::And,
+            paren(Expr::binary(
+                name("y"),
+                BinOp::Cmp(CmpOp::Ge),
+                Expr::Lit(Lit::F32(0.5)),
+            )),
         );
-        let inner = Let {
-            pat: Pat::Tuple(vec![format!("{long}_a"), format!("{long}_b")], "f64"),
-            init: Expr::If(
-                Box::new(cond),
-                Box::new(Block {
-                    stmts: vec![Let {
-                        pat: name("u_d_omega_t9"),
-                        init: bin(w("0.16666666666666666"), "*", w(long)),
-                    }],
-                    tail: Expr::Tuple(vec![w("u_d_omega_t9"), w("1.0")]),
-                }),
-                Box::new(Block {
-                    stmts: Vec::new(),
-                    tail: Expr::Tuple(vec![w("0.0"), w("0.0")]),
-                }),
-            ),
-        };
-        let lets = vec![
+        let stmts = vec![
             Let {
-                pat: name("a"),
-                init: bin(state("p", None), "*", Expr::Unary("-", Box::new(w("0.5")))),
+                pat: Pat::Name("a".into()),
+                init: Expr::binary(state("p"), BinOp::Mul, neg(0.5)),
             },
             Let {
-                pat: name("force_l_dot_t13_with_a_long_name"),
-                init: bin(w("0.041666666666666664"), "*", w(long)),
+                pat: Pat::Typed("c0".into(), "bool"),
+                init: Expr::Unary(UnOp::Not, Box::new(paren(Expr::Lit(Lit::Bool(true))))),
             },
             Let {
-                pat: Pat::Typed("sigma_c0".into(), "bool"),
-                init: bin(w(long), "<=", w("1.0")),
-            },
-            Let {
-                pat: name("s"),
-                init: Expr::Call("libm::sqrt".into(), Box::new(w("a"))),
-            },
-            Let {
-                pat: Pat::Typed("b".into(), "f64"),
+                pat: Pat::Tuple(vec!["p".into(), "q".into()], "f64"),
                 init: Expr::If(
-                    Box::new(w("sigma_c0")),
+                    Box::new(cond),
                     Box::new(Block {
-                        stmts: vec![inner],
-                        tail: w(&format!("{long}_a")),
+                        stmts: vec![Let {
+                            pat: Pat::Name("s".into()),
+                            init: Expr::Call(
+                                Path("libm", "sqrt".into()),
+                                Box::new(Expr::Index(
+                                    Box::new(Expr::Index(Box::new(name("r")), 1)),
+                                    2,
+                                )),
+                            ),
+                        }],
+                        tail: Expr::Tuple(vec![name("s"), Expr::Lit(Lit::F64(1.0))]),
                     }),
                     Box::new(Block {
                         stmts: Vec::new(),
-                        tail: w("f64::INFINITY"),
-                    }),
-                ),
-            },
-            Let {
-                pat: name("c"),
-                init: Expr::If(
-                    Box::new(Expr::Unary(
-                        "!",
-                        Box::new(Expr::Paren(Box::new(w("sigma_c0")))),
-                    )),
-                    Box::new(Block {
-                        stmts: Vec::new(),
-                        tail: w("a"),
-                    }),
-                    Box::new(Block {
-                        stmts: Vec::new(),
-                        tail: w("s"),
+                        tail: Expr::Tuple(vec![
+                            Expr::Path(Path("f64", "INFINITY".into())),
+                            Expr::Lit(Lit::F64(f64::NEG_INFINITY)),
+                        ]),
                     }),
                 ),
             },
         ];
         let tail = Expr::Struct(
-            "Outputs".into(),
+            "X".into(),
             vec![
                 ("a".into(), None),
-                ("u".into(), Some(w("b"))),
-                (
-                    "force".into(),
-                    Some(Expr::Array(vec![w("c"), w("-1.0"), w(long)])),
-                ),
+                ("u".into(), Some(name("p"))),
+                ("f".into(), Some(Expr::Array(vec![name("a"), neg(1.0)]))),
             ],
         );
-        let source = format!(
-            "let a = state.p * -0.5; \
-             let force_l_dot_t13_with_a_long_name = 0.041666666666666664 * {long}; \
-             let sigma_c0: bool = {long} <= 1.0; \
-             let s = libm::sqrt(a); \
-             let b: f64 = if sigma_c0 {{ \
-                 let ({long}_a, {long}_b): (f64, f64) = \
-                     if (state.e_v[0] < -2.0) && ({long} >= 0.5) {{ \
-                         let u_d_omega_t9 = 0.16666666666666666 * {long}; (u_d_omega_t9, 1.0) \
-                     }} else {{ (0.0, 0.0) }}; \
-                 {long}_a \
-             }} else {{ f64::INFINITY }}; \
-             let c = if !(sigma_c0) {{ a }} else {{ s }}; \
-             Outputs {{ a, u: b, force: [c, -1.0, {long}] }}"
-        );
-        assert_eq!(ours(&lets, &tail), theirs(&source));
-        let short = Expr::Struct("Outputs".into(), vec![("a".into(), None)]);
-        assert_eq!(ours(&[], &short), theirs("Outputs { a }"));
-        assert_eq!(ours(&[], &Expr::Array(Vec::new())), theirs("[]"));
+        let text = print(&stmts, &tail).unwrap();
+        assert!(text.contains("state.e_v[0] < -2.0"), "{text}");
+        let parsed = syn::parse_file(&format!("{WRAP_OPEN}{text}{WRAP_CLOSE}")).unwrap();
+        let built = wrapper(&stmts, &tail);
+        assert!(parsed == built, "{text}");
     }
 }
