@@ -89,6 +89,11 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             emit::switches::surfaces(&mut inst.graph, &roots)
         })
         .collect();
+    let mut bodies: Vec<Option<emit::bodies::InstanceBodies>> =
+        emit::bodies::emit_all(&instances, &switches)?
+            .into_iter()
+            .map(Some)
+            .collect();
     let mut by_system: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for (i, inst) in instances.iter().enumerate() {
         by_system.entry(inst.system.clone()).or_default().push(i);
@@ -111,10 +116,20 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             .collect();
         let group: Vec<&crate::lang::Instance> = idx.iter().map(|&i| &instances[i]).collect();
         let shared = emit::shared_layout(&group);
-        let modules: Vec<_> = idx
+        let modules = idx
             .iter()
-            .map(|&i| emit::instance_module(&instances[i], shared.is_some(), &switches[i]))
-            .collect();
+            .map(|&i| {
+                let b = bodies[i]
+                    .take()
+                    .ok_or_else(|| GenError::Internal("an instance in two systems".into()))?;
+                Ok(emit::instance_module(
+                    &instances[i],
+                    shared.is_some(),
+                    &switches[i],
+                    b,
+                ))
+            })
+            .collect::<Result<Vec<_>, GenError>>()?;
         let counts: Vec<usize> = idx.iter().map(|&i| switches[i].len()).collect();
         let registry = emit::registry::system_registry(
             system,
@@ -126,7 +141,7 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
         let doc = &instances[idx[0]].doc;
         let text = emit::system_file(system, doc, &infos, shared.as_ref(), &registry, &modules)?;
         files.insert(format!("{system}.rs"), text);
-        reports.extend(modules.into_iter().map(|(_, r)| r));
+        reports.extend(modules.into_iter().map(|m| m.report));
     }
     let registry = emit::registry::registry(&aliases(&prog), &breakpoints(&instances));
     files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);

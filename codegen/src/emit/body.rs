@@ -2,11 +2,13 @@
 
 use super::counts::{Op, OpCounts};
 use super::names::Namer;
-use crate::graph::{CmpOp, Graph, Id, Node};
+use super::syntax::{self, BinOp, Block, Expr, Let, Lit, Pat, Path, UnOp};
+use crate::error::GenError;
+use crate::graph::{Graph, Id, Node};
 use crate::lang::{CommandGroup, InputKind, Instance, Shape};
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 
 /// The float type a body computes in: every literal and every libm call follows it.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -23,34 +25,36 @@ impl Float {
         }
     }
 
-    fn libm(self, name: &str) -> TokenStream {
-        let n = match self {
-            Float::F64 => name.to_string(),
-            Float::F32 => format!("{name}f"),
-        };
-        let id = Ident::new(&n, Span::call_site());
-        quote!(libm::#id)
+    fn name(self) -> &'static str {
+        match self {
+            Float::F64 => "f64",
+            Float::F32 => "f32",
+        }
     }
 
-    fn literal(self, v: f64) -> TokenStream {
+    fn libm(self, name: &str) -> Path {
+        match self {
+            Float::F64 => Path("libm", name.to_string()),
+            Float::F32 => Path("libm", format!("{name}f")),
+        }
+    }
+
+    /// An unsuffixed literal, negated when negative; an infinity is its type's constant.
+    fn literal(self, v: f64) -> Expr {
         let neg = v < 0.0;
         let a = v.abs();
         let lit = match self {
-            Float::F64 if a.is_finite() => Literal::f64_unsuffixed(a),
-            Float::F32 if (a as f32).is_finite() => Literal::f32_unsuffixed(a as f32),
+            Float::F64 if a.is_finite() => Lit::F64(a),
+            Float::F32 if (a as f32).is_finite() => Lit::F32(a as f32),
             _ => {
-                let ty = self.ty();
-                return if neg {
-                    quote!(#ty::NEG_INFINITY)
-                } else {
-                    quote!(#ty::INFINITY)
-                };
+                let inf = if neg { "NEG_INFINITY" } else { "INFINITY" };
+                return Expr::Path(Path(self.name(), inf.to_string()));
             }
         };
         if neg {
-            quote!(-#lit)
+            Expr::Unary(UnOp::Neg, Box::new(Expr::Lit(lit)))
         } else {
-            quote!(#lit)
+            Expr::Lit(lit)
         }
     }
 }
@@ -136,31 +140,31 @@ fn negative(g: &Graph, id: Id) -> bool {
 }
 
 /// Access path of an input leaf.
-fn input_tokens(inst: &Instance, slot: u32) -> TokenStream {
+fn input_expr(inst: &Instance, slot: u32) -> Expr {
     match inst.inputs[slot as usize] {
-        InputKind::Param(i) => {
-            let f = ident(&inst.params[i].name);
-            quote!(params.#f)
-        }
+        InputKind::Param(i) => Expr::Field {
+            base: "params",
+            field: inst.params[i].name.clone(),
+        },
         InputKind::State(s, c) => {
             let st = &inst.states[s];
-            let f = ident(&st.name);
+            let field = Expr::Field {
+                base: "state",
+                field: st.name.clone(),
+            };
             if st.shape == Shape::Scalar {
-                quote!(state.#f)
+                field
             } else {
-                let c = Literal::usize_unsuffixed(c);
-                quote!(state.#f[#c])
+                Expr::Index(Box::new(field), c)
             }
         }
         InputKind::Reference { index, order, comp } => {
             let r = &inst.refs[index];
-            let f = ident(&r.name);
-            let o = Literal::usize_unsuffixed(order);
+            let jet = Expr::Index(Box::new(Expr::Name(r.name.clone())), order);
             if r.shape == Shape::Scalar {
-                quote!(#f[#o])
+                jet
             } else {
-                let c = Literal::usize_unsuffixed(comp);
-                quote!(#f[#o][#c])
+                Expr::Index(Box::new(jet), comp)
             }
         }
     }
@@ -170,9 +174,13 @@ pub fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
+/// Indentation of a function body's statements in the generated files (a function in a module).
+pub const BODY_INDENT: usize = 8;
+
 /// The emitted body (the `let`s and the output struct) and what it costs.
 pub struct Body {
-    pub tokens: TokenStream,
+    /// The statements as formatted text, each line indented by [`BODY_INDENT`].
+    pub text: String,
     pub counts: OpCounts,
     /// Whether the body reads `params` (an unused argument is named `_params`).
     pub reads_params: bool,
@@ -181,95 +189,81 @@ pub struct Body {
 struct Writer<'a> {
     inst: &'a Instance,
     float: Float,
-    names: HashMap<Id, TokenStream>,
+    names: ById<String>,
     namer: Namer<'a>,
 }
 
 impl Writer<'_> {
-    fn value(&self, id: Id) -> TokenStream {
+    fn value(&self, id: Id) -> Expr {
         let g = &self.inst.graph;
-        if let Some(t) = self.names.get(&id) {
-            return t.clone();
+        if let Some(t) = self.names.get(id) {
+            return Expr::Name(t.clone());
         }
         match g.node(id) {
             Node::Const(bits) => self.float.literal(f64::from_bits(bits)),
-            Node::Input(slot) => input_tokens(self.inst, slot),
+            Node::Input(slot) => input_expr(self.inst, slot),
             _ => unreachable!("node {id:?} used before it is bound"),
         }
     }
 
-    fn condition(&self, id: Id) -> TokenStream {
-        if let Some(t) = self.names.get(&id) {
-            return t.clone();
+    fn condition(&self, id: Id) -> Expr {
+        if let Some(t) = self.names.get(id) {
+            return Expr::Name(t.clone());
         }
+        let paren = |id: Id| Expr::Paren(Box::new(self.condition(id)));
         match self.inst.graph.node(id) {
-            Node::Bool(b) => quote!(#b),
-            Node::Cmp(op, a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                match op {
-                    CmpOp::Lt => quote!(#a < #b),
-                    CmpOp::Le => quote!(#a <= #b),
-                    CmpOp::Gt => quote!(#a > #b),
-                    CmpOp::Ge => quote!(#a >= #b),
-                    CmpOp::Eq => quote!(#a == #b),
-                    CmpOp::Ne => quote!(#a != #b),
-                }
-            }
-            Node::And(a, b) => {
-                let (a, b) = (self.condition(a), self.condition(b));
-                quote!((#a) && (#b))
-            }
-            Node::Or(a, b) => {
-                let (a, b) = (self.condition(a), self.condition(b));
-                quote!((#a) || (#b))
-            }
-            Node::Not(a) => {
-                let a = self.condition(a);
-                quote!(!(#a))
-            }
+            Node::Bool(b) => Expr::Lit(Lit::Bool(b)),
+            Node::Cmp(op, a, b) => Expr::binary(self.value(a), BinOp::Cmp(op), self.value(b)),
+            Node::And(a, b) => Expr::binary(paren(a), BinOp::And, paren(b)),
+            Node::Or(a, b) => Expr::binary(paren(a), BinOp::Or, paren(b)),
+            Node::Not(a) => Expr::Unary(UnOp::Not, Box::new(paren(a))),
             _ => unreachable!("not a condition"),
         }
     }
 
-    fn expr(&self, f: Form) -> TokenStream {
+    fn expr(&self, f: Form) -> Expr {
+        let bin = |a: Id, op, b: Id| Expr::binary(self.value(a), op, self.value(b));
         match f {
-            Form::Add(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a + #b)
-            }
-            Form::Sub(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a - #b)
-            }
+            Form::Add(a, b) => bin(a, BinOp::Add, b),
+            Form::Sub(a, b) => bin(a, BinOp::Sub, b),
             Form::SubConst(a, c) => {
                 let c = -self.inst.graph.as_const(c).unwrap_or(0.0);
-                let (a, c) = (self.value(a), self.float.literal(c));
-                quote!(#a - #c)
+                Expr::binary(self.value(a), BinOp::Sub, self.float.literal(c))
             }
-            Form::Mul(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a * #b)
-            }
-            Form::Div(a, b) => {
-                let (a, b) = (self.value(a), self.value(b));
-                quote!(#a / #b)
-            }
-            Form::Recip(a) => {
-                let (one, a) = (self.float.literal(1.0), self.value(a));
-                quote!(#one / #a)
-            }
-            Form::Neg(a) => {
-                let a = self.value(a);
-                quote!(-#a)
-            }
-            Form::Call(f, a) => {
-                let (fun, a) = (self.float.libm(f.name()), self.value(a));
-                quote!(#fun(#a))
-            }
+            Form::Mul(a, b) => bin(a, BinOp::Mul, b),
+            Form::Div(a, b) => bin(a, BinOp::Div, b),
+            Form::Recip(a) => Expr::binary(self.float.literal(1.0), BinOp::Div, self.value(a)),
+            Form::Neg(a) => Expr::Unary(UnOp::Neg, Box::new(self.value(a))),
+            Form::Call(f, a) => Expr::Call(self.float.libm(f.name()), Box::new(self.value(a))),
             Form::Select(c, a, b) => {
-                let (c, a, b) = (self.condition(c), self.value(a), self.value(b));
-                quote!(if #c { #a } else { #b })
+                let arm = |id| {
+                    Box::new(Block {
+                        stmts: Vec::new(),
+                        tail: self.value(id),
+                    })
+                };
+                Expr::If(Box::new(self.condition(c)), arm(a), arm(b))
             }
+        }
+    }
+}
+
+/// Values by node, for the nodes of one graph: a vector over their indices, since hashing the
+/// ids was a good part of the cost of emission.
+struct ById<T>(Vec<Option<T>>);
+
+impl<T> ById<T> {
+    fn new(nodes: usize) -> Self {
+        ById((0..nodes).map(|_| None).collect())
+    }
+
+    fn get(&self, id: Id) -> Option<&T> {
+        self.0.get(id.index()).and_then(Option::as_ref)
+    }
+
+    fn insert(&mut self, id: Id, value: T) {
+        if let Some(slot) = self.0.get_mut(id.index()) {
+            *slot = Some(value);
         }
     }
 }
@@ -326,11 +320,16 @@ pub enum Returns<'a> {
     Command(&'a CommandGroup),
 }
 
-pub fn emit(inst: &Instance, float: Float) -> Body {
-    emit_returning(inst, float, Returns::All)
+/// The two floats every output function is emitted in: `eval` and `eval_f32`.
+pub const FLOATS: [Float; 2] = [Float::F64, Float::F32];
+
+/// The bodies of `eval` and `eval_f32`.
+pub fn emit(inst: &Instance) -> Result<[Body; 2], GenError> {
+    emit_returning(inst, Returns::All)
 }
 
-pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
+/// The bodies of a function returning `returns`, in `f64` and `f32`.
+pub fn emit_returning(inst: &Instance, returns: Returns) -> Result<[Body; 2], GenError> {
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
@@ -344,69 +343,64 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
     let ret = match returns {
-        Returns::All => quote!(Outputs),
-        Returns::Command(g) => {
-            let s = ident(&g.struct_name());
-            quote!(#s)
-        }
+        Returns::All => "Outputs".to_string(),
+        Returns::Command(g) => g.struct_name(),
     };
-    emit_roots(inst, float, &roots, |value| {
+    emit_roots(inst, FLOATS, &roots, |value| {
         let fields = outputs.iter().map(|o| {
-            let f = ident(&o.name);
-            let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| value(c)).collect();
-            if o.value.shape == Shape::Scalar {
-                let v = &vals[0];
-                // A value that keeps the output's name is written in shorthand.
-                if f == v.to_string() {
-                    quote!(#f)
-                } else {
-                    quote!(#f: #v)
-                }
+            let mut vals: Vec<Expr> = o.value.c.iter().map(|&c| value(c)).collect();
+            let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
+                vals.pop().filter(
+                    // A value that keeps the output's name is written in shorthand.
+                    |v| !matches!(v, Expr::Name(w) if *w == o.name),
+                )
             } else {
-                quote!(#f: [#(#vals),*])
-            }
+                Some(Expr::Array(vals))
+            };
+            (o.name.clone(), v)
         });
-        quote!(#ret { #(#fields),* })
+        Expr::Struct(ret.clone(), fields.collect())
     })
 }
 
 /// A body that returns the values of `roots` as one array (the switching functions).
-pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Body {
-    emit_roots(inst, float, roots, |value| {
-        let vals = roots.iter().map(|&r| value(r));
-        quote!([#(#vals),*])
-    })
+pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Result<Body, GenError> {
+    let [body] = emit_roots(inst, [float], roots, |value| {
+        Expr::Array(roots.iter().map(|&r| value(r)).collect())
+    })?;
+    Ok(body)
 }
 
-/// The `let`s that compute `roots`, followed by the expression `ret` makes of their values.
-fn emit_roots(
+/// The `let`s that compute `roots`, followed by the expression `ret` makes of their values, in
+/// each of `floats`. Where each value is bound and what it is named do not depend on the float
+/// type, so they are worked out once for all of them.
+fn emit_roots<const N: usize>(
     inst: &Instance,
-    float: Float,
+    floats: [Float; N],
     roots: &[Id],
-    ret: impl FnOnce(&dyn Fn(Id) -> TokenStream) -> TokenStream,
-) -> Body {
+    ret: impl Fn(&dyn Fn(Id) -> Expr) -> Expr,
+) -> Result<[Body; N], GenError> {
     let g = &inst.graph;
     let roots = roots.to_vec();
     let order = schedule(g, &roots);
     let mut needed = vec![false; g.len()];
-    let mut forms: HashMap<Id, Form> = HashMap::with_capacity(order.len());
+    let mut forms: ById<Form> = ById::new(g.len());
     for &(id, f) in &order {
         needed[id.index()] = true;
         forms.insert(id, f);
     }
-    let operands = |id: Id| forms[&id].operands();
+    let operands = |id: Id| forms.get(id).map_or_else(Vec::new, |f| f.operands());
     let mut apart = BTreeSet::new();
     let (scopes, by_scope, emitted, shared_conds) = loop {
         let scopes = super::scope::assign(g, &roots, &needed, &operands, &apart);
         // A condition is bound to a name when several `if`s test it.
-        let mut if_uses: HashMap<Id, usize> = HashMap::new();
+        let mut if_uses = vec![0usize; g.len()];
         for rep in scopes.members.keys() {
-            if let Some(Form::Select(c, _, _)) = forms.get(rep) {
-                *if_uses.entry(*c).or_default() += 1;
+            if let Some(Form::Select(c, _, _)) = forms.get(*rep) {
+                if_uses[c.index()] += 1;
             }
         }
-        let shared =
-            |id: Id| g.node(id).is_condition() && if_uses.get(&id).copied().unwrap_or(0) > 1;
+        let shared = |id: Id| g.node(id).is_condition() && if_uses[id.index()] > 1;
         let emitted: Vec<bool> = (0..g.len())
             .map(|i| needed[i] || shared(Id(i as u32)))
             .collect();
@@ -439,33 +433,35 @@ fn emit_roots(
             (id, uses.into_iter().map(|(x, _)| x).collect())
         })
         .collect();
-    let arguments = inst.refs.iter().map(|r| r.name.as_str());
-    let mut w = Writer {
-        inst,
-        float,
-        names: HashMap::new(),
-        namer: Namer::new(g, &reads, arguments),
-    };
-    let mut e = Emitter {
-        w: &mut w,
-        forms: &forms,
-        scopes: &scopes,
-        by_scope: &by_scope,
-        counts: OpCounts::default(),
-    };
-    let lets = e.scope(super::scope::ROOT);
-    let counts = e.counts;
-    let result = ret(&|id| w.value(id));
     let reads_params = roots_read_params(inst, &roots);
-    let tokens = quote! {
-        #(#lets)*
-        #result
-    };
-    Body {
-        tokens,
-        counts,
-        reads_params,
-    }
+    let bodies = floats.map(|float| {
+        let arguments = inst.refs.iter().map(|r| r.name.as_str());
+        let mut w = Writer {
+            inst,
+            float,
+            names: ById::new(g.len()),
+            namer: Namer::new(g, &reads, arguments),
+        };
+        let mut e = Emitter {
+            w: &mut w,
+            forms: &forms,
+            scopes: &scopes,
+            by_scope: &by_scope,
+            counts: OpCounts::default(),
+        };
+        let lets = e.scope(super::scope::ROOT);
+        let counts = e.counts;
+        let result = ret(&|id| w.value(id));
+        Ok(Body {
+            text: syntax::print(&lets, &result)?,
+            counts,
+            reads_params,
+        })
+    });
+    let bodies: Vec<Body> = bodies.into_iter().collect::<Result<_, _>>()?;
+    bodies
+        .try_into()
+        .map_err(|_| GenError::Internal("not a body for each float type".into()))
 }
 
 /// What the statement of `id` reads, with the scope it reads it in: a select its condition's
@@ -473,7 +469,7 @@ fn emit_roots(
 /// is read through.
 fn statement_uses(
     g: &Graph,
-    forms: &HashMap<Id, Form>,
+    forms: &ById<Form>,
     scopes: &super::scope::Scopes,
     shared: &dyn Fn(Id) -> bool,
     id: Id,
@@ -492,7 +488,7 @@ fn statement_uses(
     let at = |ids: Vec<Id>, scope: usize, read: &mut Vec<(Id, usize)>| {
         read.extend(ids.into_iter().map(|x| (x, scope)));
     };
-    match forms.get(&id) {
+    match forms.get(id) {
         None => {
             let mut v = Vec::new();
             for x in g.node(id).children() {
@@ -516,23 +512,26 @@ fn statement_uses(
 /// Writes the nodes of each scope in order, a select's branches as blocks of their own.
 struct Emitter<'a, 'w> {
     w: &'a mut Writer<'w>,
-    forms: &'a HashMap<Id, Form>,
+    forms: &'a ById<Form>,
     scopes: &'a super::scope::Scopes,
     by_scope: &'a [Vec<Id>],
     counts: OpCounts,
 }
 
 impl Emitter<'_, '_> {
-    fn scope(&mut self, s: usize) -> Vec<TokenStream> {
+    fn scope(&mut self, s: usize) -> Vec<Let> {
         let ids = self.by_scope.get(s).cloned().unwrap_or_default();
         let mut lets = Vec::with_capacity(ids.len());
         for id in ids {
-            let Some(&f) = self.forms.get(&id) else {
+            let Some(&f) = self.forms.get(id) else {
                 // A condition shared by several selects.
                 let name = self.w.namer.condition(id);
-                let cond = self.w.condition(id);
-                lets.push(quote!(let #name: bool = #cond;));
-                self.w.names.insert(id, quote!(#name));
+                let init = self.w.condition(id);
+                lets.push(Let {
+                    pat: Pat::Typed(name.clone(), "bool"),
+                    init,
+                });
+                self.w.names.insert(id, name);
                 continue;
             };
             self.counts.record(f_kind(f));
@@ -543,44 +542,53 @@ impl Emitter<'_, '_> {
                 continue;
             }
             let name = self.w.namer.value(id);
-            let e = self.w.expr(f);
-            let stmt = quote!(let #name = #e;);
-            lets.push(stmt);
-            self.w.names.insert(id, quote!(#name));
+            let init = self.w.expr(f);
+            lets.push(Let {
+                pat: Pat::Name(name.clone()),
+                init,
+            });
+            self.w.names.insert(id, name);
         }
         lets
     }
 
     /// The selects of one group as one `if`: each branch's statements, then the members' arms,
     /// a tuple when there are several.
-    fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> TokenStream {
+    fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> Let {
         let arms: Vec<(Id, Id)> = members
             .iter()
-            .map(|m| match self.forms[m] {
-                Form::Select(_, a, b) => (a, b),
+            .map(|&m| match self.forms.get(m) {
+                Some(&Form::Select(_, a, b)) => (a, b),
                 _ => unreachable!("a group holds selects"),
             })
             .collect();
         let cond = self.w.condition(c);
         let then_lets = self.scope(then_s);
-        let a: Vec<TokenStream> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
+        let mut a: Vec<Expr> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
         let else_lets = self.scope(else_s);
-        let b: Vec<TokenStream> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
-        let names: Vec<Ident> = members.iter().map(|&m| self.w.namer.value(m)).collect();
+        let mut b: Vec<Expr> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
+        let mut names: Vec<String> = members.iter().map(|&m| self.w.namer.value(m)).collect();
         for (m, name) in members.iter().zip(&names) {
-            self.w.names.insert(*m, quote!(#name));
+            self.w.names.insert(*m, name.clone());
         }
-        let ty = self.w.float.ty();
-        if let ([name], [a], [b]) = (&names[..], &a[..], &b[..]) {
-            return quote!(let #name: #ty = if #cond { #(#then_lets)* #a } else { #(#else_lets)* #b };);
-        }
-        let tys = names.iter().map(|_| ty.clone());
-        quote! {
-            let (#(#names),*): (#(#tys),*) = if #cond {
-                #(#then_lets)* (#(#a),*)
-            } else {
-                #(#else_lets)* (#(#b),*)
-            };
+        let ty = self.w.float.name();
+        let (pat, then_tail, else_tail) = match (names.len(), a.pop(), b.pop()) {
+            (1, Some(a), Some(b)) => (Pat::Typed(names.remove(0), ty), a, b),
+            (_, Some(a_last), Some(b_last)) => {
+                a.push(a_last);
+                b.push(b_last);
+                (Pat::Tuple(names, ty), Expr::Tuple(a), Expr::Tuple(b))
+            }
+            _ => unreachable!("a group holds selects"),
+        };
+        let block = |stmts, tail| Box::new(Block { stmts, tail });
+        Let {
+            pat,
+            init: Expr::If(
+                Box::new(cond),
+                block(then_lets, then_tail),
+                block(else_lets, else_tail),
+            ),
         }
     }
 }

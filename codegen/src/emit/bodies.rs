@@ -1,0 +1,127 @@
+//! Every function body of every instance, emitted on up to one thread per core. Emitting the
+//! bodies is most of the cost of regeneration after elaboration, and each body depends only on
+//! its instance; the files' skeletons are built afterwards, in order, from the results.
+
+use super::body::{self, Body, Float, Returns};
+use super::command_groups;
+use crate::error::GenError;
+use crate::graph::Id;
+use crate::lang::{CommandGroup, Instance};
+
+/// The bodies of one instance's functions.
+pub struct InstanceBodies {
+    /// `eval` and `eval_f32`.
+    pub eval: [Body; 2],
+    /// Each command group's two functions, in the order of [`command_groups`].
+    pub commands: Vec<[Body; 2]>,
+    pub switches: Body,
+}
+
+#[derive(Clone, Copy)]
+enum Job {
+    Eval,
+    /// The index of the group in [`command_groups`].
+    Command(usize),
+    Switches,
+}
+
+/// What one thread emitted: each job's index and bodies.
+type Done = Vec<(usize, Vec<Body>)>;
+
+/// Stack of each emitting thread: emission recurses on the nesting of grouped selects.
+const STACK_BYTES: usize = 512 << 20;
+
+/// The bodies of `instances`, whose switching functions are `switches`.
+pub fn emit_all(
+    instances: &[Instance],
+    switches: &[Vec<Id>],
+) -> Result<Vec<InstanceBodies>, GenError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let groups: Vec<Vec<CommandGroup>> = instances.iter().map(command_groups).collect();
+    let jobs: Vec<(usize, Job)> = groups
+        .iter()
+        .enumerate()
+        .flat_map(|(i, g)| {
+            std::iter::once(Job::Eval)
+                .chain((0..g.len()).map(Job::Command))
+                .chain([Job::Switches])
+                .map(move |j| (i, j))
+        })
+        .collect();
+    let run = |(i, job): (usize, Job)| -> Result<Vec<Body>, GenError> {
+        let inst = &instances[i];
+        Ok(match job {
+            Job::Eval => body::emit(inst)?.into(),
+            Job::Command(c) => body::emit_returning(inst, Returns::Command(&groups[i][c]))?.into(),
+            Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])?],
+        })
+    };
+    let next = AtomicUsize::new(0);
+    let work = || -> Result<Done, GenError> {
+        let mut done = Vec::new();
+        loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let Some(&job) = jobs.get(k) else {
+                return Ok(done);
+            };
+            done.push((k, run(job)?));
+        }
+    };
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |p| p.get())
+        .min(jobs.len())
+        .max(1);
+    let results: Vec<Result<Done, GenError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                std::thread::Builder::new()
+                    .name("slung-emit".into())
+                    .stack_size(STACK_BYTES)
+                    .spawn_scoped(scope, work)
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| match h {
+                Ok(h) => h
+                    .join()
+                    .map_err(|_| GenError::Internal("an emitting thread panicked".into()))
+                    .and_then(|done| done),
+                Err(e) => Err(GenError::io("starting an emitting thread", e)),
+            })
+            .collect()
+    });
+    let mut slots: Vec<Option<Vec<Body>>> = jobs.iter().map(|_| None).collect();
+    for r in results {
+        for (k, b) in r? {
+            slots[k] = Some(b);
+        }
+    }
+    let mut slots = slots.into_iter();
+    let mut take = || {
+        slots
+            .next()
+            .flatten()
+            .ok_or_else(|| GenError::Internal("a body was not emitted".into()))
+    };
+    let pair = |v: Vec<Body>| {
+        <[Body; 2]>::try_from(v).map_err(|_| GenError::Internal("not two bodies".into()))
+    };
+    groups
+        .iter()
+        .map(|g| {
+            let eval = pair(take()?)?;
+            let commands = (0..g.len())
+                .map(|_| pair(take()?))
+                .collect::<Result<_, GenError>>()?;
+            let switches = take()?
+                .pop()
+                .ok_or_else(|| GenError::Internal("no switches body".into()))?;
+            Ok(InstanceBodies {
+                eval,
+                commands,
+                switches,
+            })
+        })
+        .collect()
+}
