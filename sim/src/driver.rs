@@ -187,8 +187,8 @@ pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadr
         v_l: s.v_l,
         r_l: s.r_l,
         omega_l: s.omega_l,
-        rot: x.rot,
-        omega: x.omega,
+        rot: x.body.rot,
+        omega: x.body.omega,
     }
 }
 

@@ -190,6 +190,71 @@ impl QuadrotorState {
         self.v_l = b.v_l;
     }
 
+    /// ẋ of the rigid body, rope and load: the vehicle's and the load's accelerations a, a_l
+    /// and the body's angular acceleration Ω̇ (what each plant's forces give).
+    pub(crate) fn tangent(
+        &self,
+        a: &Vector3<f64>,
+        a_l: &Vector3<f64>,
+        omega_dot: &Vector3<f64>,
+    ) -> QuadrotorTangent {
+        let mut d = QuadrotorTangent::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&self.v);
+        d.fixed_rows_mut::<3>(3).copy_from(a);
+        d.fixed_rows_mut::<3>(6).copy_from(&self.omega);
+        d.fixed_rows_mut::<3>(9).copy_from(omega_dot);
+        d.fixed_rows_mut::<3>(12).copy_from(&self.v_l);
+        d.fixed_rows_mut::<3>(15).copy_from(a_l);
+        d
+    }
+
+    /// Back onto SO(3) and, with a taut rope, onto ‖p − p_l‖ = L with no stretching speed.
+    pub(crate) fn project(&mut self, rope: &RopeModel) -> Drift {
+        let before = self.rot;
+        let so3 = so3::reorthonormalise(&mut self.rot);
+        let rot_change = (self.rot - before).amax();
+        let mut drift = if self.taut {
+            let mut b = self.bodies();
+            let d = rope.project(&mut b, true);
+            self.set_bodies(&b);
+            d
+        } else {
+            Drift::default()
+        };
+        drift.so3 = so3;
+        drift.projection = drift.projection.max(rot_change);
+        drift
+    }
+
+    /// The rope's event function under the (equivalent) vehicle force `force`.
+    pub(crate) fn event_value(&self, rope: &RopeModel, force: &Vector3<f64>) -> f64 {
+        rope.event_value(&self.bodies(), force, self.taut)
+    }
+
+    /// A rope event (slack or re-tensioning) under the (equivalent) vehicle force `force`.
+    pub(crate) fn rope_event(
+        &mut self,
+        rope: &RopeModel,
+        t: f64,
+        force: &Vector3<f64>,
+        log: &mut Vec<Event>,
+    ) {
+        let mut b = self.bodies();
+        let mut taut = self.taut;
+        rope.apply_event(t, &mut b, &mut taut, force, log);
+        self.set_bodies(&b);
+        self.taut = taut;
+    }
+
+    /// The rope tension under the (equivalent) vehicle force `force`; 0 when slack.
+    pub(crate) fn tension(&self, rope: &RopeModel, force: &Vector3<f64>) -> f64 {
+        if self.taut {
+            rope.tension(&self.bodies(), force)
+        } else {
+            0.0
+        }
+    }
+
     /// A taut rope with the given load state, the vehicle level with yaw ψ and at rest in
     /// rotation.
     pub fn from_load(model: &RopeModel, s: &load::State, yaw: f64) -> Self {
@@ -306,7 +371,7 @@ impl Quadrotor {
         let force = self
             .rope
             .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-        Some(self.rope.event_value(&x.bodies(), &force, x.taut))
+        Some(x.event_value(&self.rope, &force))
     }
 
     /// [`Plant::apply_event`] with an external force f_e on the load.
@@ -321,7 +386,7 @@ impl Quadrotor {
         let force = self
             .rope
             .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-        self.rope_event(t, x, &force, log);
+        x.rope_event(&self.rope, t, &force, log);
     }
 
     /// [`Plant::tension`] with an external force f_e on the load.
@@ -331,14 +396,10 @@ impl Quadrotor {
         u: &Vector3<f64>,
         load_force: &Vector3<f64>,
     ) -> Option<f64> {
-        Some(if x.taut {
-            let force = self
-                .rope
-                .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-            self.rope.tension(&x.bodies(), &force)
-        } else {
-            0.0
-        })
+        let force = self
+            .rope
+            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
+        Some(x.tension(&self.rope, &force))
     }
 
     /// ẋ, with the load force f_e if any.
@@ -364,29 +425,7 @@ impl Quadrotor {
         let w_star = self.attitude.desired_rate(&x.rot, &b3_star);
         let tau = self.attitude.torque(&x.omega, &w_star);
         let dw = rigid_body(&self.inertia, &self.inertia_inv, &x.omega, &tau);
-        let mut d = QuadrotorTangent::zeros();
-        d.fixed_rows_mut::<3>(0).copy_from(&x.v);
-        d.fixed_rows_mut::<3>(3).copy_from(&a);
-        d.fixed_rows_mut::<3>(6).copy_from(&x.omega);
-        d.fixed_rows_mut::<3>(9).copy_from(&dw);
-        d.fixed_rows_mut::<3>(12).copy_from(&x.v_l);
-        d.fixed_rows_mut::<3>(15).copy_from(&a_l);
-        d
-    }
-
-    /// A rope event under the (equivalent) vehicle force `force`.
-    fn rope_event(
-        &self,
-        t: f64,
-        x: &mut QuadrotorState,
-        force: &Vector3<f64>,
-        log: &mut Vec<Event>,
-    ) {
-        let mut b = x.bodies();
-        let mut taut = x.taut;
-        self.rope.apply_event(t, &mut b, &mut taut, force, log);
-        x.set_bodies(&b);
-        x.taut = taut;
+        x.tangent(&a, &a_l, &dw)
     }
 
     /// The force the rotors actually apply: T R e₃ with T = Uᵀ(R e₃) clipped.
@@ -410,38 +449,20 @@ impl Plant for Quadrotor {
     }
 
     fn project(&self, x: &mut QuadrotorState) -> Drift {
-        let before = x.rot;
-        let so3 = so3::reorthonormalise(&mut x.rot);
-        let rot_change = (x.rot - before).amax();
-        let mut drift = if x.taut {
-            let mut b = x.bodies();
-            let d = self.rope.project(&mut b, true);
-            x.set_bodies(&b);
-            d
-        } else {
-            Drift::default()
-        };
-        drift.so3 = so3;
-        drift.projection = drift.projection.max(rot_change);
-        drift
+        x.project(&self.rope)
     }
 
     fn event_value(&self, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
-        let force = self.thrust_force(x, u);
-        Some(self.rope.event_value(&x.bodies(), &force, x.taut))
+        Some(x.event_value(&self.rope, &self.thrust_force(x, u)))
     }
 
     fn apply_event(&self, t: f64, x: &mut QuadrotorState, u: &Vector3<f64>, log: &mut Vec<Event>) {
         let force = self.thrust_force(x, u);
-        self.rope_event(t, x, &force, log);
+        x.rope_event(&self.rope, t, &force, log);
     }
 
     fn tension(&self, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
-        Some(if x.taut {
-            self.rope.tension(&x.bodies(), &self.thrust_force(x, u))
-        } else {
-            0.0
-        })
+        Some(x.tension(&self.rope, &self.thrust_force(x, u)))
     }
 
     fn rope_taut(&self, x: &QuadrotorState) -> Option<bool> {

@@ -21,17 +21,14 @@
 
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
-use super::quadrotor::{check_inertia, inverse, rigid_body, AttitudeLoop, QuadrotorState};
-use super::rope::{Bodies, RopeModel};
-use super::so3;
+use super::quadrotor::{
+    check_inertia, inverse, rigid_body, AttitudeLoop, QuadrotorState, QuadrotorTangent,
+};
+use super::rope::RopeModel;
 use nalgebra::{Matrix3, Matrix4, SVector, Vector3, Vector4};
 use slung_runtime::error::ParamError;
 use slung_runtime::load;
 use slung_runtime::validate;
-
-fn finite3(v: &Vector3<f64>) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
 
 /// Body-frame x and y signs of the rotors (front-left, rear-left, rear-right, front-right)
 /// and their spin signs κᵢ (M_z = c Σ κᵢ fᵢ): neighbours spin in opposite directions so that
@@ -259,74 +256,47 @@ pub enum RotorQuadInput {
     Force(Vector3<f64>),
 }
 
-/// Tangent: (ṗ, v̇, Ω (rotation), Ω̇, ṗ_l, v̇_l, ḟ₁ … ḟ₄).
+/// Tangent: (ṗ, v̇, Ω (rotation), Ω̇, ṗ_l, v̇_l) of the body, then ḟ₁ … ḟ₄.
 pub type RotorQuadTangent = SVector<f64, 22>;
 
-/// State of the quadrotor with load: vehicle p, v, R (body → world), body rate Ω; load p_l,
-/// v_l; rope mode; and the actual rotor forces f₁ … f₄ (N), a state only with rotor lag
-/// (without lag they are ignored and stay as they are).
+/// Where the rotor forces start in [`RotorQuadTangent`]: after the body's
+/// [`QuadrotorTangent`].
+const ROTORS: usize = 18;
+
+/// The body's part of a tangent.
+fn body_part(d: &RotorQuadTangent) -> QuadrotorTangent {
+    d.fixed_rows::<ROTORS>(0).into_owned()
+}
+
+/// The body's tangent with the rotors' rates appended.
+fn with_rotors(body: &QuadrotorTangent, rotors: [f64; 4]) -> RotorQuadTangent {
+    let mut d = RotorQuadTangent::zeros();
+    d.fixed_rows_mut::<ROTORS>(0).copy_from(body);
+    for (i, r) in rotors.into_iter().enumerate() {
+        d[ROTORS + i] = r;
+    }
+    d
+}
+
+/// State of the quadrotor with load: the rigid body, rope and load of the [`Quadrotor`]
+/// plant (one type, so both plants integrate, project and fire rope events alike), and the
+/// actual rotor forces f₁ … f₄ (N), a state only with rotor lag (without lag they are
+/// ignored and stay as they are).
+///
+/// [`Quadrotor`]: super::quadrotor::Quadrotor
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RotorQuadState {
-    pub p: Vector3<f64>,
-    pub v: Vector3<f64>,
-    pub rot: Matrix3<f64>,
-    pub omega: Vector3<f64>,
-    pub p_l: Vector3<f64>,
-    pub v_l: Vector3<f64>,
-    pub taut: bool,
+    pub body: QuadrotorState,
     pub rotors: [f64; 4],
 }
 
 impl RotorQuadState {
-    pub fn bodies(&self) -> Bodies {
-        Bodies {
-            p: self.p,
-            v: self.v,
-            p_l: self.p_l,
-            v_l: self.v_l,
-        }
-    }
-
-    fn set_bodies(&mut self, b: &Bodies) {
-        self.p = b.p;
-        self.v = b.v;
-        self.p_l = b.p_l;
-        self.v_l = b.v_l;
-    }
-
     /// A taut rope with the given load state, the vehicle level with yaw ψ, at rest in
     /// rotation, each rotor carrying a quarter of the hover thrust (m + m_l) g.
     pub fn from_load(model: &RopeModel, s: &load::State, yaw: f64) -> Self {
-        Self::from_quadrotor(
-            &QuadrotorState::from_load(model, s, yaw),
-            [(model.m + model.m_l) * model.g / 4.0; 4],
-        )
-    }
-
-    /// The state of [`super::quadrotor::Quadrotor`] with the given rotor forces.
-    pub fn from_quadrotor(x: &QuadrotorState, rotors: [f64; 4]) -> Self {
         RotorQuadState {
-            p: x.p,
-            v: x.v,
-            rot: x.rot,
-            omega: x.omega,
-            p_l: x.p_l,
-            v_l: x.v_l,
-            taut: x.taut,
-            rotors,
-        }
-    }
-
-    /// The rigid body, rope and load, without the rotors.
-    pub fn quadrotor(&self) -> QuadrotorState {
-        QuadrotorState {
-            p: self.p,
-            v: self.v,
-            rot: self.rot,
-            omega: self.omega,
-            p_l: self.p_l,
-            v_l: self.v_l,
-            taut: self.taut,
+            body: QuadrotorState::from_load(model, s, yaw),
+            rotors: [(model.m + model.m_l) * model.g / 4.0; 4],
         }
     }
 }
@@ -335,45 +305,19 @@ impl OdeState for RotorQuadState {
     type Tangent = RotorQuadTangent;
     fn retract(&self, d: &RotorQuadTangent) -> Self {
         RotorQuadState {
-            p: self.p + d.fixed_rows::<3>(0),
-            v: self.v + d.fixed_rows::<3>(3),
-            rot: self.rot * so3::exp(&d.fixed_rows::<3>(6).into_owned()),
-            omega: self.omega + d.fixed_rows::<3>(9),
-            p_l: self.p_l + d.fixed_rows::<3>(12),
-            v_l: self.v_l + d.fixed_rows::<3>(15),
-            taut: self.taut,
-            rotors: core::array::from_fn(|i| self.rotors[i] + d[18 + i]),
+            body: self.body.retract(&body_part(d)),
+            rotors: core::array::from_fn(|i| self.rotors[i] + d[ROTORS + i]),
         }
     }
     fn dexp_inv(&self, d: &RotorQuadTangent, v: RotorQuadTangent) -> RotorQuadTangent {
-        let mut out = v;
-        let w = so3::right_jacobian_inv(
-            &d.fixed_rows::<3>(6).into_owned(),
-            &v.fixed_rows::<3>(6).into_owned(),
-        );
-        out.fixed_rows_mut::<3>(6).copy_from(&w);
-        out
+        let body = self.body.dexp_inv(&body_part(d), body_part(&v));
+        with_rotors(&body, core::array::from_fn(|i| v[ROTORS + i]))
     }
     fn magnitudes(&self) -> RotorQuadTangent {
-        let mut m = RotorQuadTangent::repeat(1.0);
-        m.fixed_rows_mut::<3>(0).copy_from(&self.p.abs());
-        m.fixed_rows_mut::<3>(3).copy_from(&self.v.abs());
-        m.fixed_rows_mut::<3>(9).copy_from(&self.omega.abs());
-        m.fixed_rows_mut::<3>(12).copy_from(&self.p_l.abs());
-        m.fixed_rows_mut::<3>(15).copy_from(&self.v_l.abs());
-        for i in 0..4 {
-            m[18 + i] = self.rotors[i].abs();
-        }
-        m
+        with_rotors(&self.body.magnitudes(), self.rotors.map(f64::abs))
     }
     fn is_finite(&self) -> bool {
-        finite3(&self.p)
-            && finite3(&self.v)
-            && self.rot.iter().all(|x| x.is_finite())
-            && finite3(&self.omega)
-            && finite3(&self.p_l)
-            && finite3(&self.v_l)
-            && self.rotors.iter().all(|x| x.is_finite())
+        self.body.is_finite() && self.rotors.iter().all(|x| x.is_finite())
     }
 }
 
@@ -424,6 +368,7 @@ impl RotorQuad {
     /// The thrust f (N) and torque M (N·m) the input asks of the rotors at x.
     pub fn demanded_wrench(&self, x: &RotorQuadState, u: &RotorQuadInput) -> (f64, Vector3<f64>) {
         let j = &self.inertia;
+        let x = &x.body;
         match *u {
             RotorQuadInput::Torque { thrust, torque } => (thrust, torque),
             RotorQuadInput::Rates { thrust, body_rates } => {
@@ -479,17 +424,17 @@ impl RotorQuad {
 
     /// The tilt: the angle between the thrust axis R e₃ and e₃ (rad).
     pub fn tilt(x: &RotorQuadState) -> f64 {
-        x.rot[(2, 2)].clamp(-1.0, 1.0).acos()
+        x.body.rot[(2, 2)].clamp(-1.0, 1.0).acos()
     }
 
     /// The force the rotors apply on the vehicle, (Σ fᵢ) R e₃ (N).
     pub fn thrust_force(&self, x: &RotorQuadState, u: &RotorQuadInput) -> Vector3<f64> {
-        x.rot.column(2).into_owned() * self.applied_wrench(x, u).0
+        x.body.rot.column(2).into_owned() * self.applied_wrench(x, u).0
     }
 
     /// The controller's load state (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L).
     pub fn load_state(&self, x: &RotorQuadState) -> load::State {
-        self.rope.load_state(&x.bodies())
+        self.rope.load_state(&x.body.bodies())
     }
 }
 
@@ -507,44 +452,24 @@ impl Plant for RotorQuad {
             allocation.forces
         };
         let (thrust, torque) = self.rotors.wrench(&forces);
-        let force = x.rot.column(2).into_owned() * thrust;
-        let (a, a_l) = self.rope.accelerations(&x.bodies(), &force, x.taut);
-        let dw = rigid_body(&self.inertia, &self.inertia_inv, &x.omega, &torque);
-        let mut d = RotorQuadTangent::zeros();
-        d.fixed_rows_mut::<3>(0).copy_from(&x.v);
-        d.fixed_rows_mut::<3>(3).copy_from(&a);
-        d.fixed_rows_mut::<3>(6).copy_from(&x.omega);
-        d.fixed_rows_mut::<3>(9).copy_from(&dw);
-        d.fixed_rows_mut::<3>(12).copy_from(&x.v_l);
-        d.fixed_rows_mut::<3>(15).copy_from(&a_l);
-        if lag > 0.0 {
-            for i in 0..4 {
-                d[18 + i] = (allocation.forces[i] - x.rotors[i]) / lag;
-            }
-        }
-        d
+        let body = &x.body;
+        let force = body.rot.column(2).into_owned() * thrust;
+        let (a, a_l) = self.rope.accelerations(&body.bodies(), &force, body.taut);
+        let dw = rigid_body(&self.inertia, &self.inertia_inv, &body.omega, &torque);
+        let rotor_rates = if lag > 0.0 {
+            core::array::from_fn(|i| (allocation.forces[i] - x.rotors[i]) / lag)
+        } else {
+            [0.0; 4]
+        };
+        with_rotors(&body.tangent(&a, &a_l, &dw), rotor_rates)
     }
 
     fn project(&self, x: &mut RotorQuadState) -> Drift {
-        let before = x.rot;
-        let so3 = so3::reorthonormalise(&mut x.rot);
-        let rot_change = (x.rot - before).amax();
-        let mut drift = if x.taut {
-            let mut b = x.bodies();
-            let d = self.rope.project(&mut b, true);
-            x.set_bodies(&b);
-            d
-        } else {
-            Drift::default()
-        };
-        drift.so3 = so3;
-        drift.projection = drift.projection.max(rot_change);
-        drift
+        x.body.project(&self.rope)
     }
 
     fn event_value(&self, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
-        let force = self.thrust_force(x, u);
-        Some(self.rope.event_value(&x.bodies(), &force, x.taut))
+        Some(x.body.event_value(&self.rope, &self.thrust_force(x, u)))
     }
 
     fn apply_event(
@@ -555,22 +480,14 @@ impl Plant for RotorQuad {
         log: &mut Vec<Event>,
     ) {
         let force = self.thrust_force(x, u);
-        let mut b = x.bodies();
-        let mut taut = x.taut;
-        self.rope.apply_event(t, &mut b, &mut taut, &force, log);
-        x.set_bodies(&b);
-        x.taut = taut;
+        x.body.rope_event(&self.rope, t, &force, log);
     }
 
     fn tension(&self, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
-        Some(if x.taut {
-            self.rope.tension(&x.bodies(), &self.thrust_force(x, u))
-        } else {
-            0.0
-        })
+        Some(x.body.tension(&self.rope, &self.thrust_force(x, u)))
     }
 
     fn rope_taut(&self, x: &RotorQuadState) -> Option<bool> {
-        Some(x.taut)
+        Some(x.body.taut)
     }
 }

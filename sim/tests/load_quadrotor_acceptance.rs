@@ -115,7 +115,7 @@ fn to_setpoint(
         "the run ended at {}",
         run.summary.t
     );
-    let err = |s: &Sample<RotorQuadState, InterfaceCommand>| (s.state.p_l - target).norm();
+    let err = |s: &Sample<RotorQuadState, InterfaceCommand>| (s.state.body.p_l - target).norm();
     let settled = run
         .samples
         .iter()
@@ -203,7 +203,7 @@ fn circle_rmse(l: &QuadrotorLaw, rq: &RotorQuad) -> f64 {
         .samples
         .iter()
         .filter(|s| s.t >= 8.0)
-        .map(|s| (s.state.p_l - s.reference[0]).norm_squared())
+        .map(|s| (s.state.body.p_l - s.reference[0]).norm_squared())
         .collect();
     (e.iter().sum::<f64>() / e.len() as f64).sqrt()
 }
@@ -304,10 +304,10 @@ fn lyapunov_consistency_of_the_torque_chain() {
     for _ in 0..3 {
         let cmd = l.command(&rq, 0.0, &x0, &c.jet(0.0)).unwrap().command;
         let b3 = cmd.force_star.normalize();
-        x0.rot = nalgebra::Rotation3::rotation_between(&Vector3::z(), &b3)
+        x0.body.rot = nalgebra::Rotation3::rotation_between(&Vector3::z(), &b3)
             .unwrap()
             .into_inner();
-        x0.omega = cmd.body_rates;
+        x0.body.omega = cmd.body_rates;
     }
     let run = simulate(&rq, &l, &c, x0, &opts).unwrap();
     let err = run.summary.max_lyapunov_error;

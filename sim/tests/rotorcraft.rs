@@ -335,7 +335,10 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
     )
     .unwrap();
     let input = RotorQuadInput::Force(u);
-    let y0 = RotorQuadState::from_quadrotor(&x0, [0.0; 4]);
+    let y0 = RotorQuadState {
+        body: x0,
+        rotors: [0.0; 4],
+    };
     let b = simulate(
         &rq,
         &Script(|_, _: &RotorQuadState| input),
@@ -349,7 +352,7 @@ fn force_input_with_ideal_rotors_is_the_quadrotor_plant() {
     let mut min_rotor = f64::INFINITY;
     let mut max_tilt: f64 = 0.0;
     for (sa, sb) in a.samples.iter().zip(&b.samples) {
-        let (x, y) = (&sa.state, &sb.state.quadrotor());
+        let (x, y) = (&sa.state, &sb.state.body);
         let diffs = [
             (x.p - y.p).amax(),
             (x.v - y.v).amax(),
@@ -407,7 +410,7 @@ fn rate_loop_and_rotor_lag_are_first_order() {
         &opts,
     )
     .unwrap();
-    let end = &run.samples.last().unwrap().state;
+    let end = &run.samples.last().unwrap().state.body;
     let expected = omega_cmd * (1.0 - (-1.0f64).exp());
     let rel = (end.omega - expected).amax() / expected.amax();
     println!(
@@ -501,7 +504,7 @@ fn rmse<C>(run: &Run<RotorQuadState, C>, t_from: f64) -> f64 {
         .samples
         .iter()
         .filter(|s| s.t >= t_from)
-        .map(|s| (s.state.p_l - s.reference[0]).norm_squared())
+        .map(|s| (s.state.body.p_l - s.reference[0]).norm_squared())
         .collect();
     (errs.iter().sum::<f64>() / errs.len() as f64).sqrt()
 }
@@ -590,7 +593,7 @@ fn cascade_stays_bounded_on_the_rotors() {
     let worst = run
         .samples
         .iter()
-        .map(|s| (s.state.p_l - s.reference[0]).norm())
+        .map(|s| (s.state.body.p_l - s.reference[0]).norm())
         .fold(0.0, f64::max);
     let saturated = run
         .samples
@@ -621,10 +624,14 @@ fn a_slack_rope_is_reported_as_events() {
     let j_x = inertia()[(0, 0)];
     // A PD roll loop on the torque that holds the vehicle rolled by 2.5 rad (143°).
     let flip = |_: f64, x: &RotorQuadState| {
-        let roll = x.rot[(2, 1)].atan2(x.rot[(2, 2)]);
+        let roll = x.body.rot[(2, 1)].atan2(x.body.rot[(2, 2)]);
         RotorQuadInput::Torque {
             thrust: 0.5 * hover_thrust(),
-            torque: Vector3::new(j_x * (100.0 * (2.5 - roll) - 20.0 * x.omega.x), 0.0, 0.0),
+            torque: Vector3::new(
+                j_x * (100.0 * (2.5 - roll) - 20.0 * x.body.omega.x),
+                0.0,
+                0.0,
+            ),
         }
     };
     let x0 = RotorQuadState::from_load(&model(), &hanging(Vector3::new(0.0, 0.0, 1.0)), 0.0);
@@ -660,7 +667,7 @@ fn a_slack_rope_is_reported_as_events() {
     assert!(run.summary.events.iter().any(
         |e| matches!(e.kind, EventKind::Retension { closing_speed, .. } if closing_speed > 0.0)
     ));
-    for s in run.samples.iter().filter(|s| !s.state.taut) {
+    for s in run.samples.iter().filter(|s| !s.state.body.taut) {
         assert_eq!(s.tension, Some(0.0));
     }
 }

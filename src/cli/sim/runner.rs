@@ -769,16 +769,16 @@ fn rotor_view<'a, L: Law<RotorQuad>>(
             let x = &s.state;
             let r = RotorSample::at(plant, x, &law.input(&s.command));
             out.push(s.t);
-            push3(out, &x.p);
-            push3(out, &x.v);
-            push_rigid_body(out, &x.rot, &x.omega, r.thrust_n);
+            push3(out, &x.body.p);
+            push3(out, &x.body.v);
+            push_rigid_body(out, &x.body.rot, &x.body.omega, r.thrust_n);
             out.extend_from_slice(&r.forces);
             out.extend_from_slice(&r.commanded);
             out.push(if r.saturated { 1.0 } else { 0.0 });
             let ls = plant.load_state(x);
-            push_load_common(out, &ls, s, Some(x.taut), m_l, command);
+            push_load_common(out, &ls, s, Some(x.body.taut), m_l, command);
         }),
-        tracked: Box::new(|x: &RotorQuadState| x.p_l),
+        tracked: Box::new(|x: &RotorQuadState| x.body.p_l),
         force_n,
         guard: Box::new(load_guard(plant.rope.g, force_l)),
         tension_mass: Some(m_l),
