@@ -30,6 +30,7 @@ use super::trajectory::{self, Jet, Trajectory};
 use core::cell::Cell;
 use core::fmt::Debug;
 use nalgebra::Vector3;
+use slung_runtime::controller::Reference;
 use slung_runtime::error::ControlError;
 use slung_runtime::load_quadrotor::{self, Interface};
 use slung_runtime::switches::Switches;
@@ -65,123 +66,88 @@ pub trait Law<P: Plant> {
     }
 }
 
-fn load_reference(jet: &Jet) -> load::Reference {
-    load::Reference {
+/// The reference of a chain that reads the first N entries of the jet.
+fn reference<const N: usize>(jet: &Jet) -> Reference<3, N> {
+    Reference {
         jet: trajectory::truncate(jet),
     }
 }
 
-impl Law<NominalLoad> for load::Controller {
-    type Command = load::Command;
+/// A plant with a load on a rope that the load chain (`load::Controller`) can drive: what
+/// the chain sees of its state, and how the chain's command becomes its input. The one
+/// [`Law`] impl of the chain below serves every such plant.
+pub trait LoadPlant: Plant {
+    /// The chain's state (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L).
+    fn observe(&self, x: &Self::State) -> load::State;
+    /// The plant input of the chain's command.
+    fn load_input(c: &load::Command) -> Self::Input;
+}
+
+impl LoadPlant for NominalLoad {
     /// On the nominal model the state is the controller's own, normalised onto
     /// ‖r_l‖ = 1, ω_l ⊥ r_l (Runge–Kutta stages leave it by O(h²)).
-    fn command(
-        &self,
-        _: &NominalLoad,
-        _t: f64,
-        x: &load::State,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&NominalLoad::projected(x), &load_reference(jet))
+    fn observe(&self, x: &load::State) -> load::State {
+        NominalLoad::projected(x)
     }
-    fn switches(&self, _: &NominalLoad, _t: f64, x: &load::State, jet: &Jet) -> Switches {
-        load::Controller::switches(self, &NominalLoad::projected(x), &load_reference(jet))
-    }
-    fn input(&self, c: &load::Command) -> LoadInput {
+    fn load_input(c: &load::Command) -> LoadInput {
         LoadInput::from_command(c)
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<RopePlant> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &RopePlant,
-        _t: f64,
-        x: &super::rope::RopeState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.model.load_state(&x.bodies), &load_reference(jet))
+impl LoadPlant for RopePlant {
+    fn observe(&self, x: &super::rope::RopeState) -> load::State {
+        self.model.load_state(&x.bodies)
     }
-    fn switches(
-        &self,
-        plant: &RopePlant,
-        _t: f64,
-        x: &super::rope::RopeState,
-        jet: &Jet,
-    ) -> Switches {
-        load::Controller::switches(
-            self,
-            &plant.model.load_state(&x.bodies),
-            &load_reference(jet),
-        )
-    }
-    fn input(&self, c: &load::Command) -> Vector3<f64> {
+    fn load_input(c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<Quadrotor> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &Quadrotor,
-        _t: f64,
-        x: &super::quadrotor::QuadrotorState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.load_state(x), &load_reference(jet))
+impl LoadPlant for Quadrotor {
+    fn observe(&self, x: &super::quadrotor::QuadrotorState) -> load::State {
+        self.load_state(x)
     }
-    fn switches(
-        &self,
-        plant: &Quadrotor,
-        _t: f64,
-        x: &super::quadrotor::QuadrotorState,
-        jet: &Jet,
-    ) -> Switches {
-        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
-    }
-    fn input(&self, c: &load::Command) -> Vector3<f64> {
+    fn load_input(c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<RotorQuad> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &RotorQuad,
-        _t: f64,
-        x: &RotorQuadState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.load_state(x), &load_reference(jet))
-    }
-    fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
-        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
+impl LoadPlant for RotorQuad {
+    fn observe(&self, x: &RotorQuadState) -> load::State {
+        self.load_state(x)
     }
     /// Through the plant's attitude cascade, as on [`Quadrotor`].
-    fn input(&self, c: &load::Command) -> RotorQuadInput {
+    fn load_input(c: &load::Command) -> RotorQuadInput {
         RotorQuadInput::Force(c.vehicle_force)
+    }
+}
+
+impl<P: LoadPlant> Law<P> for load::Controller {
+    type Command = load::Command;
+    fn command(
+        &self,
+        plant: &P,
+        _t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<load::Command, ControlError> {
+        self.control(&plant.observe(x), &reference(jet))
+    }
+    fn switches(&self, plant: &P, _t: f64, x: &P::State, jet: &Jet) -> Switches {
+        load::Controller::switches(self, &plant.observe(x), &reference(jet))
+    }
+    fn input(&self, c: &load::Command) -> P::Input {
+        P::load_input(c)
     }
     fn lyapunov(c: &load::Command) -> (f64, f64) {
         (c.lyapunov, c.lyapunov_dot)
     }
 }
 
-/// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load state of the rope
-/// (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L), the vehicle's R and body rate Ω.
+/// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load chain's state
+/// ([`LoadPlant::observe`]) with the vehicle's R and body rate Ω.
 pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadrotor::State {
-    let s = plant.load_state(x);
+    let s = plant.observe(x);
     load_quadrotor::State {
         p_l: s.p_l,
         v_l: s.v_l,
@@ -189,12 +155,6 @@ pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadr
         omega_l: s.omega_l,
         rot: x.body.rot,
         omega: x.body.omega,
-    }
-}
-
-fn load_quadrotor_reference(jet: &Jet) -> load_quadrotor::Reference {
-    load_quadrotor::Reference {
-        jet: trajectory::truncate(jet),
     }
 }
 
@@ -222,20 +182,17 @@ impl Law<RotorQuad> for QuadrotorLaw {
         x: &RotorQuadState,
         jet: &Jet,
     ) -> Result<InterfaceCommand, ControlError> {
-        let command = self.controller.control(
-            &load_quadrotor_state(plant, x),
-            &load_quadrotor_reference(jet),
-        )?;
+        let command = self
+            .controller
+            .control(&load_quadrotor_state(plant, x), &reference(jet))?;
         Ok(InterfaceCommand {
             command,
             interface: self.interface,
         })
     }
     fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
-        self.controller.switches(
-            &load_quadrotor_state(plant, x),
-            &load_quadrotor_reference(jet),
-        )
+        self.controller
+            .switches(&load_quadrotor_state(plant, x), &reference(jet))
     }
     fn input(&self, c: &InterfaceCommand) -> RotorQuadInput {
         let thrust = c.command.thrust;
@@ -257,12 +214,6 @@ impl Law<RotorQuad> for QuadrotorLaw {
     }
 }
 
-fn quad3d_reference(jet: &Jet) -> quad3d::Reference {
-    quad3d::Reference {
-        jet: trajectory::truncate(jet),
-    }
-}
-
 fn quad3d_input(c: &quad3d::Command) -> Quad3dInput {
     Quad3dInput {
         thrust: c.thrust,
@@ -279,10 +230,10 @@ impl Law<Quad3dPlant> for quad3d::Controller {
         x: &quad3d::State,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
-        self.control(x, &quad3d_reference(jet))
+        self.control(x, &reference(jet))
     }
     fn switches(&self, _: &Quad3dPlant, _t: f64, x: &quad3d::State, jet: &Jet) -> Switches {
-        quad3d::Controller::switches(self, x, &quad3d_reference(jet))
+        quad3d::Controller::switches(self, x, &reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)
@@ -301,7 +252,7 @@ impl Law<RateQuad> for quad3d::Controller {
         x: &super::quadrotor::RateQuadState,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
-        self.control(&x.kinematic(), &quad3d_reference(jet))
+        self.control(&x.kinematic(), &reference(jet))
     }
     fn switches(
         &self,
@@ -310,7 +261,7 @@ impl Law<RateQuad> for quad3d::Controller {
         x: &super::quadrotor::RateQuadState,
         jet: &Jet,
     ) -> Switches {
-        quad3d::Controller::switches(self, &x.kinematic(), &quad3d_reference(jet))
+        quad3d::Controller::switches(self, &x.kinematic(), &reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)

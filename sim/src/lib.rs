@@ -75,9 +75,9 @@ pub mod sweep;
 pub mod trajectory;
 
 pub use driver::{
-    load_quadrotor_state, simulate, simulate_partial, ControlMode, InterfaceCommand, Law, Method,
-    Perturbed, PerturbedCommand, QuadrotorLaw, Run, Sample, SimError, SimOptions, SlackInterval,
-    Summary,
+    load_quadrotor_state, simulate, simulate_partial, ControlMode, InterfaceCommand, Law,
+    LoadPlant, Method, Perturbed, PerturbedCommand, QuadrotorLaw, Run, Sample, SimError,
+    SimOptions, SlackInterval, Summary,
 };
 pub use nominal::{LoadInput, NominalLoad, Quad2dInput, Quad2dPlant, Quad3dInput, Quad3dPlant};
 pub use ode::{Adaptive, OdeState, Tangent};
