@@ -169,6 +169,36 @@ impl Command {
     }
 }
 
+/// The vehicle command of one interface alone: what a flight sends, without the diagnostics
+/// of [`Command`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlightCommand {
+    /// f (N) with Ω* = Rᵀω* (rad/s, body frame).
+    Rates {
+        thrust: f64,
+        body_rates: Vector3<f64>,
+    },
+    /// f (N) with M = J Rᵀω̇_des + Ω × JΩ (N m, body frame).
+    Torque { thrust: f64, torque: Vector3<f64> },
+}
+
+impl FlightCommand {
+    /// f = U*·b₃ (N).
+    pub fn thrust(&self) -> f64 {
+        match *self {
+            FlightCommand::Rates { thrust, .. } | FlightCommand::Torque { thrust, .. } => thrust,
+        }
+    }
+
+    /// The interface the command is for.
+    pub fn interface(&self) -> Interface {
+        match self {
+            FlightCommand::Rates { .. } => Interface::Rates,
+            FlightCommand::Torque { .. } => Interface::Torque,
+        }
+    }
+}
+
 impl crate::controller::Validate for Params {
     type Instance = gen::Instance;
     fn validate(&self) -> Result<gen::Instance, ParamError> {
@@ -242,6 +272,50 @@ impl crate::controller::Controller<Params> {
             lyapunov_torque: o.lyapunov_torque,
             lyapunov_torque_dot: o.lyapunov_torque_dot,
             lyapunov_torque_dot_formula: o.lyapunov_torque_dot_formula,
+        })
+    }
+}
+
+impl crate::controller::Controller<Params> {
+    /// The command of one interface through its generated command group
+    /// (`eval_rates_command`, `eval_torque_command`): a fraction of [`Self::control`]'s work
+    /// (which evaluates every output), with the same checks of the state and reference.
+    ///
+    /// The groups hold thrust with body rates or torque only, not U_l and U*, so the
+    /// near-zero guards of `control` on ‖U_l‖ and ‖U*‖ cannot be made here: a singular force
+    /// shows as a non-finite output and is refused as one ([`ControlError::NonFiniteOutput`]),
+    /// never passed on as a NaN command, but a force just above zero is not refused.
+    pub fn command(
+        &self,
+        interface: Interface,
+        s: &State,
+        reference: &Reference,
+    ) -> Result<FlightCommand, ControlError> {
+        self.check(s, reference)?;
+        let (state, jet) = generated_inputs(s, reference);
+        let params = any_params(&self.params);
+        let (thrust, name, vector) = match interface {
+            Interface::Rates => {
+                let c = gen::eval_rates_command(self.instance, &params, &state, &jet);
+                (c.thrust, "body_rates", c.body_rates)
+            }
+            Interface::Torque => {
+                let c = gen::eval_torque_command(self.instance, &params, &state, &jet);
+                (c.thrust, "torque", c.torque)
+            }
+        };
+        validate::finite_output("thrust", &[thrust])?;
+        validate::finite_output(name, &vector)?;
+        let vector = Vector3::from(vector);
+        Ok(match interface {
+            Interface::Rates => FlightCommand::Rates {
+                thrust,
+                body_rates: vector,
+            },
+            Interface::Torque => FlightCommand::Torque {
+                thrust,
+                torque: vector,
+            },
         })
     }
 }
