@@ -156,6 +156,15 @@ pub struct Command {
 }
 
 impl Command {
+    /// What of the command the vehicle is sent on an interface.
+    pub fn flight(&self, interface: Interface) -> FlightCommand {
+        let vector = match interface {
+            Interface::Rates => self.body_rates,
+            Interface::Torque => self.torque,
+        };
+        FlightCommand::of(interface, self.thrust, vector)
+    }
+
     /// (V, V̇, V̇ in closed form) of the interface.
     pub fn lyapunov_of(&self, interface: Interface) -> (f64, f64, f64) {
         match interface {
@@ -183,6 +192,20 @@ pub enum FlightCommand {
 }
 
 impl FlightCommand {
+    /// The command of an interface from its thrust and its body rates or torque.
+    fn of(interface: Interface, thrust: f64, vector: Vector3<f64>) -> Self {
+        match interface {
+            Interface::Rates => FlightCommand::Rates {
+                thrust,
+                body_rates: vector,
+            },
+            Interface::Torque => FlightCommand::Torque {
+                thrust,
+                torque: vector,
+            },
+        }
+    }
+
     /// f = U*·b₃ (N).
     pub fn thrust(&self) -> f64 {
         match *self {
@@ -306,17 +329,7 @@ impl crate::controller::Controller<Params> {
         };
         validate::finite_output("thrust", &[thrust])?;
         validate::finite_output(name, &vector)?;
-        let vector = Vector3::from(vector);
-        Ok(match interface {
-            Interface::Rates => FlightCommand::Rates {
-                thrust,
-                body_rates: vector,
-            },
-            Interface::Torque => FlightCommand::Torque {
-                thrust,
-                torque: vector,
-            },
-        })
+        Ok(FlightCommand::of(interface, thrust, Vector3::from(vector)))
     }
 }
 

@@ -32,7 +32,7 @@ use core::fmt::Debug;
 use nalgebra::Vector3;
 use slung_runtime::controller::Reference;
 use slung_runtime::error::ControlError;
-use slung_runtime::load_quadrotor::{self, Interface};
+use slung_runtime::load_quadrotor::{self, FlightCommand, Interface};
 use slung_runtime::switches::Switches;
 use slung_runtime::{load, quad2d, quad3d};
 use thiserror::Error;
@@ -56,6 +56,18 @@ pub trait Law<P: Plant> {
     ) -> Result<Self::Command, ControlError>;
     /// The plant input of a command.
     fn input(&self, c: &Self::Command) -> P::Input;
+    /// The plant input at (t, x) where nothing else of the command is read (the plant's
+    /// event function and its events inside a continuous step): `input(command(…))` unless
+    /// the law has a leaner way to it.
+    fn flight_input(
+        &self,
+        plant: &P,
+        t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<P::Input, ControlError> {
+        self.command(plant, t, x, jet).map(|c| self.input(&c))
+    }
     /// (V, V̇) of a command.
     fn lyapunov(c: &Self::Command) -> (f64, f64);
     /// The switching functions of the law at (t, x): where one changes sign the closed-loop
@@ -195,22 +207,35 @@ impl Law<RotorQuad> for QuadrotorLaw {
             .switches(&load_quadrotor_state(plant, x), &reference(jet))
     }
     fn input(&self, c: &InterfaceCommand) -> RotorQuadInput {
-        let thrust = c.command.thrust;
-        match c.interface {
-            Interface::Rates => RotorQuadInput::Rates {
-                thrust,
-                body_rates: c.command.body_rates,
-            },
-            Interface::Torque => RotorQuadInput::Torque {
-                thrust,
-                torque: c.command.torque,
-            },
-        }
+        rotor_input(c.command.flight(c.interface))
+    }
+    /// Through the interface's command group alone ([`load_quadrotor::Controller::command`]):
+    /// the event function needs no V.
+    fn flight_input(
+        &self,
+        plant: &RotorQuad,
+        _t: f64,
+        x: &RotorQuadState,
+        jet: &Jet,
+    ) -> Result<RotorQuadInput, ControlError> {
+        let state = load_quadrotor_state(plant, x);
+        let c = self
+            .controller
+            .command(self.interface, &state, &reference(jet))?;
+        Ok(rotor_input(c))
     }
     /// V and V̇ of the interface: V along Ṙ = R S(Ω*) for rates, V₃ for torque.
     fn lyapunov(c: &InterfaceCommand) -> (f64, f64) {
         let (v, dv, _) = c.command.lyapunov_of(c.interface);
         (v, dv)
+    }
+}
+
+/// The rotor plant's input of a `load_quadrotor` flight command.
+fn rotor_input(c: FlightCommand) -> RotorQuadInput {
+    match c {
+        FlightCommand::Rates { thrust, body_rates } => RotorQuadInput::Rates { thrust, body_rates },
+        FlightCommand::Torque { thrust, torque } => RotorQuadInput::Torque { thrust, torque },
     }
 }
 
@@ -341,6 +366,16 @@ where
     }
     fn input(&self, c: &Self::Command) -> P::Input {
         c.input
+    }
+    fn flight_input(
+        &self,
+        plant: &P,
+        t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<P::Input, ControlError> {
+        let u = self.law.flight_input(plant, t, x, jet)?;
+        Ok((self.perturb)(t, u))
     }
     fn lyapunov(c: &Self::Command) -> (f64, f64) {
         L::lyapunov(&c.command)
@@ -610,11 +645,23 @@ struct Closed<'a, P: Plant, L: Law<P>, T: Trajectory + ?Sized> {
 }
 
 impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Closed<'_, P, L, T> {
-    fn command(&self, t: f64, x: &P::State) -> Result<L::Command, SimError> {
+    /// One evaluation of the law at t on the reference there, counted.
+    fn evaluate<R>(
+        &self,
+        t: f64,
+        law: impl FnOnce(&Jet) -> Result<R, ControlError>,
+    ) -> Result<R, SimError> {
         self.evaluations.set(self.evaluations.get() + 1);
-        self.law
-            .command(self.plant, t, x, &self.traj.jet(t))
-            .map_err(|source| SimError::Control { t, source })
+        law(&self.traj.jet(t)).map_err(|source| SimError::Control { t, source })
+    }
+
+    fn command(&self, t: f64, x: &P::State) -> Result<L::Command, SimError> {
+        self.evaluate(t, |jet| self.law.command(self.plant, t, x, jet))
+    }
+
+    /// The plant input alone ([`Law::flight_input`]), where no V is read.
+    fn input(&self, t: f64, x: &P::State) -> Result<P::Input, SimError> {
+        self.evaluate(t, |jet| self.law.flight_input(self.plant, t, x, jet))
     }
 }
 
@@ -635,8 +682,8 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
         if !P::HAS_EVENTS {
             return Ok(None);
         }
-        let c = self.command(t, &y.x)?;
-        Ok(self.plant.event_value(&y.x, &self.law.input(&c)))
+        let u = self.input(t, &y.x)?;
+        Ok(self.plant.event_value(&y.x, &u))
     }
     fn apply_event(
         &self,
@@ -644,9 +691,8 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
         y: &mut Augmented<P::State>,
         log: &mut Vec<Event>,
     ) -> Result<(), SimError> {
-        let c = self.command(t, &y.x)?;
-        self.plant
-            .apply_event(t, &mut y.x, &self.law.input(&c), log);
+        let u = self.input(t, &y.x)?;
+        self.plant.apply_event(t, &mut y.x, &u, log);
         Ok(())
     }
     fn project(&self, y: &mut Augmented<P::State>) -> Drift {
