@@ -12,81 +12,19 @@
 //!
 //! Every test prints its figures (`-- --nocapture`); run in release (`cargo test --release`).
 
-use nalgebra::{Matrix3, Vector3};
-use slung_runtime::load_quadrotor::{self, Interface};
-use slung_runtime::{load, PositionLaw, Shaping};
+mod common;
+
+use common::{acceptance_params, circle, hanging_at, max_tilt, on_trajectory, opts_250hz, plant};
+use nalgebra::Vector3;
+use slung_runtime::load_quadrotor::Interface;
+use slung_runtime::Shaping;
 use slung_sim::driver::{simulate, Method, SimOptions};
 use slung_sim::trajectory::Setpoint;
 use slung_sim::*;
 
-const G: f64 = 9.81;
-const M: f64 = 0.75;
-const M_L: f64 = 0.15;
-const L: f64 = 1.0;
-const J: [f64; 3] = [0.0053, 0.0049, 0.0098];
-
-fn model() -> RopeModel {
-    RopeModel {
-        g: G,
-        m: M,
-        m_l: M_L,
-        rope_length: L,
-    }
-}
-
-fn plant(rotors: Rotors) -> RotorQuad {
-    let j = Matrix3::from_diagonal(&Vector3::from(J));
-    RotorQuad::new(model(), j, rotors).unwrap()
-}
-
-/// The gains of the acceptance runs (`configs/sim_load_quadrotor.toml`). The rope weight
-/// w_r is 10× the load's default: ω*_l carries −(‖U_l‖/w_r) r_l × ∂V_pv/∂e_v, which at
-/// w_r = 1.5 asks a 1 m step for rope rates of ~7 rad/s, and the vehicle flips trying (tilt
-/// 180°, 96–99 % of the control steps saturated, measured with these tests); a random search
-/// over the nine gains found every good set at w_r ≥ 4.
+/// The acceptance gains ([`acceptance_params`]) on an interface.
 fn law(shaping: Shaping, interface: Interface) -> QuadrotorLaw {
-    let params = load_quadrotor::Params {
-        g: G,
-        m: M,
-        m_l: M_L,
-        rope_length: L,
-        k_r: 2.0,
-        w_r: 15.0,
-        k_w: 3.0,
-        w_w: 1.0,
-        k_b: 10.0,
-        w_b: 3.0,
-        k_yaw: 1.0,
-        yaw: 0.0,
-        k_omega: 25.0,
-        w_omega: 0.5,
-        inertia: J,
-        law: PositionLaw::Bounded { k: 1.0, shaping },
-    };
-    QuadrotorLaw {
-        controller: load_quadrotor::Controller::new(params).unwrap(),
-        interface,
-    }
-}
-
-fn hanging_at(p_l: Vector3<f64>) -> RotorQuadState {
-    let s = load::State {
-        p_l,
-        v_l: Vector3::zeros(),
-        r_l: Vector3::z(),
-        omega_l: Vector3::zeros(),
-    };
-    RotorQuadState::from_load(&model(), &s, 0.0)
-}
-
-fn opts_250hz(t_end: f64) -> SimOptions {
-    SimOptions {
-        t_end,
-        dt: 0.004,
-        method: Method::Rk4 { substeps: 4 },
-        record_every: 1,
-        ..SimOptions::default()
-    }
+    common::quadrotor_law(acceptance_params(shaping), interface)
 }
 
 /// What a run of the load to a setpoint did.
@@ -129,11 +67,7 @@ fn to_setpoint(
         .count();
     Outcome {
         settled,
-        max_tilt_deg: run
-            .samples
-            .iter()
-            .map(|s| RotorQuad::tilt(&s.state).to_degrees())
-            .fold(0.0, f64::max),
+        max_tilt_deg: max_tilt(&run).to_degrees(),
         final_error: err(run.samples.last().unwrap()),
         saturated_fraction: saturated as f64 / run.samples.len() as f64,
         slack_events: run.summary.slack_count(),
@@ -189,23 +123,9 @@ fn offsets_converge_without_a_flip() {
 
 /// The load's RMS distance from the 1 m circle of period 8 s over its second half.
 fn circle_rmse(l: &QuadrotorLaw, rq: &RotorQuad) -> f64 {
-    let c = Circle::new(START, 1.0, 2.0 * core::f64::consts::PI / 8.0);
-    let jet = c.jet(0.0);
-    let s = load::State {
-        p_l: jet[0],
-        v_l: jet[1],
-        r_l: Vector3::z(),
-        omega_l: Vector3::zeros(),
-    };
-    let x0 = RotorQuadState::from_load(&model(), &s, 0.0);
-    let run = simulate(rq, l, &c, x0, &opts_250hz(16.0)).unwrap();
-    let e: Vec<f64> = run
-        .samples
-        .iter()
-        .filter(|s| s.t >= 8.0)
-        .map(|s| (s.state.body.p_l - s.reference[0]).norm_squared())
-        .collect();
-    (e.iter().sum::<f64>() / e.len() as f64).sqrt()
+    let c = circle(START);
+    let run = simulate(rq, l, &c, on_trajectory(&c), &opts_250hz(16.0)).unwrap();
+    common::rmse(&run, 8.0)
 }
 
 /// RMSE 5.5e-7 m (torque) and 7.5e-5 m (rates, 20 ms rate loop), smooth and c5 alike.
@@ -287,7 +207,7 @@ fn lyapunov_consistency_of_the_torque_chain() {
         max_force: f64::INFINITY,
         ..Rotors::default()
     });
-    let c = Circle::new(START, 1.0, 2.0 * core::f64::consts::PI / 8.0);
+    let c = circle(START);
     let opts = SimOptions {
         t_end: 60.0,
         dt: 1e-2,

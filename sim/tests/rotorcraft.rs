@@ -12,63 +12,20 @@
 //!
 //! Every test prints its figures (`-- --nocapture`).
 
+mod common;
+
+use common::{hanging, inertia, max_tilt, model, on_trajectory, opts_250hz, plant, rmse, Script};
+use common::{G, L, M, M_L};
 use nalgebra::{Matrix3, Vector3, Vector4};
-use slung_runtime::load_quadrotor::{self, Interface};
-use slung_runtime::{load, ControlError, PositionLaw, Shaping};
-use slung_sim::driver::{simulate, Law, Method, SimOptions};
+use slung_runtime::load_quadrotor::Interface;
+use slung_runtime::{load, PositionLaw, Shaping};
+use slung_sim::driver::{simulate, Law, SimOptions};
 use slung_sim::plant::{EventKind, Plant};
-use slung_sim::trajectory::{Jet, Setpoint, Trajectory};
+use slung_sim::trajectory::Setpoint;
 use slung_sim::*;
-
-const G: f64 = 9.81;
-const M: f64 = 0.75;
-const M_L: f64 = 0.15;
-const L: f64 = 1.0;
-
-fn model() -> RopeModel {
-    RopeModel {
-        g: G,
-        m: M,
-        m_l: M_L,
-        rope_length: L,
-    }
-}
-
-fn inertia() -> Matrix3<f64> {
-    Matrix3::from_diagonal(&Vector3::new(0.0053, 0.0049, 0.0098))
-}
-
-fn plant(rotors: Rotors) -> RotorQuad {
-    RotorQuad::new(model(), inertia(), rotors).unwrap()
-}
 
 fn hover_thrust() -> f64 {
     (M + M_L) * G
-}
-
-/// A "controller" that applies a scripted input u(t, x), with V = V̇ = 0.
-struct Script<F>(F);
-
-impl<P: Plant, F: Fn(f64, &P::State) -> P::Input> Law<P> for Script<F> {
-    type Command = P::Input;
-    fn command(&self, _: &P, t: f64, x: &P::State, _: &Jet) -> Result<P::Input, ControlError> {
-        Ok((self.0)(t, x))
-    }
-    fn input(&self, c: &P::Input) -> P::Input {
-        *c
-    }
-    fn lyapunov(_: &P::Input) -> (f64, f64) {
-        (0.0, 0.0)
-    }
-}
-
-fn hanging(p_l: Vector3<f64>) -> load::State {
-    load::State {
-        p_l,
-        v_l: Vector3::zeros(),
-        r_l: Vector3::z(),
-        omega_l: Vector3::zeros(),
-    }
 }
 
 /// A deterministic uniform generator on [0, 1) (xorshift64*).
@@ -469,51 +426,12 @@ fn rate_loop_and_rotor_lag_are_first_order() {
 
 /// The load's circle: 1 m radius, period 8 s, around (0, 0, 2).
 fn circle() -> Circle {
-    Circle::new(
-        Vector3::new(0.0, 0.0, 2.0),
-        1.0,
-        2.0 * core::f64::consts::PI / 8.0,
-    )
+    common::circle(Vector3::new(0.0, 0.0, 2.0))
 }
 
 /// The load on the circle with its velocity, hanging straight below a level vehicle.
 fn on_circle() -> RotorQuadState {
-    let jet = circle().jet(0.0);
-    let s = load::State {
-        p_l: jet[0],
-        v_l: jet[1],
-        r_l: Vector3::z(),
-        omega_l: Vector3::zeros(),
-    };
-    RotorQuadState::from_load(&model(), &s, 0.0)
-}
-
-fn opts_250hz(t_end: f64) -> SimOptions {
-    SimOptions {
-        t_end,
-        dt: 0.004,
-        method: Method::Rk4 { substeps: 4 },
-        record_every: 1,
-        ..SimOptions::default()
-    }
-}
-
-/// The load's RMS distance from p* over t ≥ t_from.
-fn rmse<C>(run: &Run<RotorQuadState, C>, t_from: f64) -> f64 {
-    let errs: Vec<f64> = run
-        .samples
-        .iter()
-        .filter(|s| s.t >= t_from)
-        .map(|s| (s.state.body.p_l - s.reference[0]).norm_squared())
-        .collect();
-    (errs.iter().sum::<f64>() / errs.len() as f64).sqrt()
-}
-
-fn max_tilt<C>(run: &Run<RotorQuadState, C>) -> f64 {
-    run.samples
-        .iter()
-        .map(|s| RotorQuad::tilt(&s.state))
-        .fold(0.0, f64::max)
+    on_trajectory(&circle())
 }
 
 #[test]
@@ -524,28 +442,16 @@ fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
         (Shaping::Smooth, Interface::Torque),
         (Shaping::C5, Interface::Torque),
     ] {
-        let params = load_quadrotor::Params {
-            g: G,
-            m: M,
-            m_l: M_L,
-            rope_length: L,
-            k_r: 2.0,
+        // The load's default rope weights, softer thrust-direction and rate gains.
+        let params = slung_runtime::load_quadrotor::Params {
             w_r: 1.5,
-            k_w: 3.0,
             w_w: 0.8,
             k_b: 6.0,
             w_b: 2.0,
-            k_yaw: 1.0,
-            yaw: 0.0,
             k_omega: 20.0,
-            w_omega: 0.5,
-            inertia: [0.0053, 0.0049, 0.0098],
-            law: PositionLaw::Bounded { k: 1.0, shaping },
+            ..common::acceptance_params(shaping)
         };
-        let controller = QuadrotorLaw {
-            controller: load_quadrotor::Controller::new(params).unwrap(),
-            interface,
-        };
+        let controller = common::quadrotor_law(params, interface);
         let rq = plant(Rotors::default());
         let run = simulate(&rq, &controller, &circle(), on_circle(), &opts_250hz(16.0)).unwrap();
         let e = rmse(&run, 8.0);

@@ -3,11 +3,14 @@
 //! energy, centre of mass), slack and re-tensioning with the analytic event times and closing
 //! speed, momentum conservation of the impulse, constraint drift, and the quadrotor's inner loop.
 
+mod common;
+
+use common::Script;
 use nalgebra::{Matrix3, Vector2, Vector3};
-use slung_runtime::{load, quad2d, quad3d, ControlError};
-use slung_sim::driver::{simulate, Law, SimOptions};
+use slung_runtime::{load, quad2d, quad3d};
+use slung_sim::driver::{simulate, SimOptions};
 use slung_sim::plant::{EventKind, Plant};
-use slung_sim::trajectory::{Jet, Setpoint};
+use slung_sim::trajectory::Setpoint;
 use slung_sim::*;
 use slung_testkit::{amax, nan_max};
 
@@ -22,22 +25,6 @@ fn model() -> RopeModel {
         m: M,
         m_l: M_L,
         rope_length: L,
-    }
-}
-
-/// A "controller" that applies a scripted input u(t, x), with V = V̇ = 0.
-struct Script<F>(F);
-
-impl<P: Plant, F: Fn(f64, &P::State) -> P::Input> Law<P> for Script<F> {
-    type Command = P::Input;
-    fn command(&self, _: &P, t: f64, x: &P::State, _: &Jet) -> Result<P::Input, ControlError> {
-        Ok((self.0)(t, x))
-    }
-    fn input(&self, c: &P::Input) -> P::Input {
-        *c
-    }
-    fn lyapunov(_: &P::Input) -> (f64, f64) {
-        (0.0, 0.0)
     }
 }
 
