@@ -30,8 +30,9 @@ use super::trajectory::{self, Jet, Trajectory};
 use core::cell::Cell;
 use core::fmt::Debug;
 use nalgebra::Vector3;
+use slung_runtime::controller::Reference;
 use slung_runtime::error::ControlError;
-use slung_runtime::load_quadrotor::{self, Interface};
+use slung_runtime::load_quadrotor::{self, FlightCommand, Interface};
 use slung_runtime::switches::Switches;
 use slung_runtime::{load, quad2d, quad3d};
 use thiserror::Error;
@@ -55,6 +56,18 @@ pub trait Law<P: Plant> {
     ) -> Result<Self::Command, ControlError>;
     /// The plant input of a command.
     fn input(&self, c: &Self::Command) -> P::Input;
+    /// The plant input at (t, x) where nothing else of the command is read (the plant's
+    /// event function and its events inside a continuous step): `input(command(…))` unless
+    /// the law has a leaner way to it.
+    fn flight_input(
+        &self,
+        plant: &P,
+        t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<P::Input, ControlError> {
+        self.command(plant, t, x, jet).map(|c| self.input(&c))
+    }
     /// (V, V̇) of a command.
     fn lyapunov(c: &Self::Command) -> (f64, f64);
     /// The switching functions of the law at (t, x): where one changes sign the closed-loop
@@ -65,136 +78,95 @@ pub trait Law<P: Plant> {
     }
 }
 
-fn load_reference(jet: &Jet) -> load::Reference {
-    load::Reference {
+/// The reference of a chain that reads the first N entries of the jet.
+fn reference<const N: usize>(jet: &Jet) -> Reference<3, N> {
+    Reference {
         jet: trajectory::truncate(jet),
     }
 }
 
-impl Law<NominalLoad> for load::Controller {
-    type Command = load::Command;
+/// A plant with a load on a rope that the load chain (`load::Controller`) can drive: what
+/// the chain sees of its state, and how the chain's command becomes its input. The one
+/// [`Law`] impl of the chain below serves every such plant.
+pub trait LoadPlant: Plant {
+    /// The chain's state (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L).
+    fn observe(&self, x: &Self::State) -> load::State;
+    /// The plant input of the chain's command.
+    fn load_input(c: &load::Command) -> Self::Input;
+}
+
+impl LoadPlant for NominalLoad {
     /// On the nominal model the state is the controller's own, normalised onto
     /// ‖r_l‖ = 1, ω_l ⊥ r_l (Runge–Kutta stages leave it by O(h²)).
-    fn command(
-        &self,
-        _: &NominalLoad,
-        _t: f64,
-        x: &load::State,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&NominalLoad::projected(x), &load_reference(jet))
+    fn observe(&self, x: &load::State) -> load::State {
+        NominalLoad::projected(x)
     }
-    fn switches(&self, _: &NominalLoad, _t: f64, x: &load::State, jet: &Jet) -> Switches {
-        load::Controller::switches(self, &NominalLoad::projected(x), &load_reference(jet))
-    }
-    fn input(&self, c: &load::Command) -> LoadInput {
+    fn load_input(c: &load::Command) -> LoadInput {
         LoadInput::from_command(c)
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<RopePlant> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &RopePlant,
-        _t: f64,
-        x: &super::rope::RopeState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.model.load_state(&x.bodies), &load_reference(jet))
+impl LoadPlant for RopePlant {
+    fn observe(&self, x: &super::rope::RopeState) -> load::State {
+        self.model.load_state(&x.bodies)
     }
-    fn switches(
-        &self,
-        plant: &RopePlant,
-        _t: f64,
-        x: &super::rope::RopeState,
-        jet: &Jet,
-    ) -> Switches {
-        load::Controller::switches(
-            self,
-            &plant.model.load_state(&x.bodies),
-            &load_reference(jet),
-        )
-    }
-    fn input(&self, c: &load::Command) -> Vector3<f64> {
+    fn load_input(c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<Quadrotor> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &Quadrotor,
-        _t: f64,
-        x: &super::quadrotor::QuadrotorState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.load_state(x), &load_reference(jet))
+impl LoadPlant for Quadrotor {
+    fn observe(&self, x: &super::quadrotor::QuadrotorState) -> load::State {
+        self.load_state(x)
     }
-    fn switches(
-        &self,
-        plant: &Quadrotor,
-        _t: f64,
-        x: &super::quadrotor::QuadrotorState,
-        jet: &Jet,
-    ) -> Switches {
-        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
-    }
-    fn input(&self, c: &load::Command) -> Vector3<f64> {
+    fn load_input(c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
     }
-    fn lyapunov(c: &load::Command) -> (f64, f64) {
-        (c.lyapunov, c.lyapunov_dot)
-    }
 }
 
-impl Law<RotorQuad> for load::Controller {
-    type Command = load::Command;
-    fn command(
-        &self,
-        plant: &RotorQuad,
-        _t: f64,
-        x: &RotorQuadState,
-        jet: &Jet,
-    ) -> Result<load::Command, ControlError> {
-        self.control(&plant.load_state(x), &load_reference(jet))
-    }
-    fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
-        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
+impl LoadPlant for RotorQuad {
+    fn observe(&self, x: &RotorQuadState) -> load::State {
+        self.load_state(x)
     }
     /// Through the plant's attitude cascade, as on [`Quadrotor`].
-    fn input(&self, c: &load::Command) -> RotorQuadInput {
+    fn load_input(c: &load::Command) -> RotorQuadInput {
         RotorQuadInput::Force(c.vehicle_force)
+    }
+}
+
+impl<P: LoadPlant> Law<P> for load::Controller {
+    type Command = load::Command;
+    fn command(
+        &self,
+        plant: &P,
+        _t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<load::Command, ControlError> {
+        self.control(&plant.observe(x), &reference(jet))
+    }
+    fn switches(&self, plant: &P, _t: f64, x: &P::State, jet: &Jet) -> Switches {
+        load::Controller::switches(self, &plant.observe(x), &reference(jet))
+    }
+    fn input(&self, c: &load::Command) -> P::Input {
+        P::load_input(c)
     }
     fn lyapunov(c: &load::Command) -> (f64, f64) {
         (c.lyapunov, c.lyapunov_dot)
     }
 }
 
-/// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load state of the rope
-/// (r_l = (p − p_l)/‖p − p_l‖, ω_l = r_l × (ṗ − ṗ_l)/L), the vehicle's R and body rate Ω.
+/// The `load_quadrotor` controller's state of a [`RotorQuad`]: the load chain's state
+/// ([`LoadPlant::observe`]) with the vehicle's R and body rate Ω.
 pub fn load_quadrotor_state(plant: &RotorQuad, x: &RotorQuadState) -> load_quadrotor::State {
-    let s = plant.load_state(x);
+    let s = plant.observe(x);
     load_quadrotor::State {
         p_l: s.p_l,
         v_l: s.v_l,
         r_l: s.r_l,
         omega_l: s.omega_l,
-        rot: x.rot,
-        omega: x.omega,
-    }
-}
-
-fn load_quadrotor_reference(jet: &Jet) -> load_quadrotor::Reference {
-    load_quadrotor::Reference {
-        jet: trajectory::truncate(jet),
+        rot: x.body.rot,
+        omega: x.body.omega,
     }
 }
 
@@ -222,33 +194,35 @@ impl Law<RotorQuad> for QuadrotorLaw {
         x: &RotorQuadState,
         jet: &Jet,
     ) -> Result<InterfaceCommand, ControlError> {
-        let command = self.controller.control(
-            &load_quadrotor_state(plant, x),
-            &load_quadrotor_reference(jet),
-        )?;
+        let command = self
+            .controller
+            .control(&load_quadrotor_state(plant, x), &reference(jet))?;
         Ok(InterfaceCommand {
             command,
             interface: self.interface,
         })
     }
     fn switches(&self, plant: &RotorQuad, _t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
-        self.controller.switches(
-            &load_quadrotor_state(plant, x),
-            &load_quadrotor_reference(jet),
-        )
+        self.controller
+            .switches(&load_quadrotor_state(plant, x), &reference(jet))
     }
     fn input(&self, c: &InterfaceCommand) -> RotorQuadInput {
-        let thrust = c.command.thrust;
-        match c.interface {
-            Interface::Rates => RotorQuadInput::Rates {
-                thrust,
-                body_rates: c.command.body_rates,
-            },
-            Interface::Torque => RotorQuadInput::Torque {
-                thrust,
-                torque: c.command.torque,
-            },
-        }
+        rotor_input(c.command.flight(c.interface))
+    }
+    /// Through the interface's command group alone ([`load_quadrotor::Controller::command`]):
+    /// the event function needs no V.
+    fn flight_input(
+        &self,
+        plant: &RotorQuad,
+        _t: f64,
+        x: &RotorQuadState,
+        jet: &Jet,
+    ) -> Result<RotorQuadInput, ControlError> {
+        let state = load_quadrotor_state(plant, x);
+        let c = self
+            .controller
+            .command(self.interface, &state, &reference(jet))?;
+        Ok(rotor_input(c))
     }
     /// V and V̇ of the interface: V along Ṙ = R S(Ω*) for rates, V₃ for torque.
     fn lyapunov(c: &InterfaceCommand) -> (f64, f64) {
@@ -257,9 +231,11 @@ impl Law<RotorQuad> for QuadrotorLaw {
     }
 }
 
-fn quad3d_reference(jet: &Jet) -> quad3d::Reference {
-    quad3d::Reference {
-        jet: trajectory::truncate(jet),
+/// The rotor plant's input of a `load_quadrotor` flight command.
+fn rotor_input(c: FlightCommand) -> RotorQuadInput {
+    match c {
+        FlightCommand::Rates { thrust, body_rates } => RotorQuadInput::Rates { thrust, body_rates },
+        FlightCommand::Torque { thrust, torque } => RotorQuadInput::Torque { thrust, torque },
     }
 }
 
@@ -279,10 +255,10 @@ impl Law<Quad3dPlant> for quad3d::Controller {
         x: &quad3d::State,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
-        self.control(x, &quad3d_reference(jet))
+        self.control(x, &reference(jet))
     }
     fn switches(&self, _: &Quad3dPlant, _t: f64, x: &quad3d::State, jet: &Jet) -> Switches {
-        quad3d::Controller::switches(self, x, &quad3d_reference(jet))
+        quad3d::Controller::switches(self, x, &reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)
@@ -301,7 +277,7 @@ impl Law<RateQuad> for quad3d::Controller {
         x: &super::quadrotor::RateQuadState,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
-        self.control(&x.kinematic(), &quad3d_reference(jet))
+        self.control(&x.kinematic(), &reference(jet))
     }
     fn switches(
         &self,
@@ -310,7 +286,7 @@ impl Law<RateQuad> for quad3d::Controller {
         x: &super::quadrotor::RateQuadState,
         jet: &Jet,
     ) -> Switches {
-        quad3d::Controller::switches(self, &x.kinematic(), &quad3d_reference(jet))
+        quad3d::Controller::switches(self, &x.kinematic(), &reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)
@@ -390,6 +366,16 @@ where
     }
     fn input(&self, c: &Self::Command) -> P::Input {
         c.input
+    }
+    fn flight_input(
+        &self,
+        plant: &P,
+        t: f64,
+        x: &P::State,
+        jet: &Jet,
+    ) -> Result<P::Input, ControlError> {
+        let u = self.law.flight_input(plant, t, x, jet)?;
+        Ok((self.perturb)(t, u))
     }
     fn lyapunov(c: &Self::Command) -> (f64, f64) {
         L::lyapunov(&c.command)
@@ -659,11 +645,23 @@ struct Closed<'a, P: Plant, L: Law<P>, T: Trajectory + ?Sized> {
 }
 
 impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Closed<'_, P, L, T> {
-    fn command(&self, t: f64, x: &P::State) -> Result<L::Command, SimError> {
+    /// One evaluation of the law at t on the reference there, counted.
+    fn evaluate<R>(
+        &self,
+        t: f64,
+        law: impl FnOnce(&Jet) -> Result<R, ControlError>,
+    ) -> Result<R, SimError> {
         self.evaluations.set(self.evaluations.get() + 1);
-        self.law
-            .command(self.plant, t, x, &self.traj.jet(t))
-            .map_err(|source| SimError::Control { t, source })
+        law(&self.traj.jet(t)).map_err(|source| SimError::Control { t, source })
+    }
+
+    fn command(&self, t: f64, x: &P::State) -> Result<L::Command, SimError> {
+        self.evaluate(t, |jet| self.law.command(self.plant, t, x, jet))
+    }
+
+    /// The plant input alone ([`Law::flight_input`]), where no V is read.
+    fn input(&self, t: f64, x: &P::State) -> Result<P::Input, SimError> {
+        self.evaluate(t, |jet| self.law.flight_input(self.plant, t, x, jet))
     }
 }
 
@@ -684,8 +682,8 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
         if !P::HAS_EVENTS {
             return Ok(None);
         }
-        let c = self.command(t, &y.x)?;
-        Ok(self.plant.event_value(&y.x, &self.law.input(&c)))
+        let u = self.input(t, &y.x)?;
+        Ok(self.plant.event_value(&y.x, &u))
     }
     fn apply_event(
         &self,
@@ -693,9 +691,8 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
         y: &mut Augmented<P::State>,
         log: &mut Vec<Event>,
     ) -> Result<(), SimError> {
-        let c = self.command(t, &y.x)?;
-        self.plant
-            .apply_event(t, &mut y.x, &self.law.input(&c), log);
+        let u = self.input(t, &y.x)?;
+        self.plant.apply_event(t, &mut y.x, &u, log);
         Ok(())
     }
     fn project(&self, y: &mut Augmented<P::State>) -> Drift {
