@@ -108,7 +108,11 @@ fn load_quadrotor() {
     let lyapunov_torque_dot = dt(lyapunov_torque);
     let lyapunov_torque_dot_formula = lyapunov_dot_formula - w_omega * k_omega * norm_squared(rate_err);
 
+    // In every command, so that a flight computer can refuse ‖U_l‖ or ‖U*‖ near zero (they
+    // are computed anyway: U* is the thrust's).
+    #[command(rates, torque)]
     output(force_l);
+    #[command(rates, torque)]
     output(force_star);
     // Ω* uses Ω⁽⁴⁾ of the shaping set and M uses Ω⁽⁵⁾: continuous with c5's Ω₅, not with
     // Ω₁ (C³).

@@ -302,12 +302,8 @@ impl crate::controller::Controller<Params> {
 impl crate::controller::Controller<Params> {
     /// The command of one interface through its generated command group
     /// (`eval_rates_command`, `eval_torque_command`): a fraction of [`Self::control`]'s work
-    /// (which evaluates every output), with the same checks of the state and reference.
-    ///
-    /// The groups hold thrust with body rates or torque only, not U_l and U*, so the
-    /// near-zero guards of `control` on ‖U_l‖ and ‖U*‖ cannot be made here: a singular force
-    /// shows as a non-finite output and is refused as one ([`ControlError::NonFiniteOutput`]),
-    /// never passed on as a NaN command, but a force just above zero is not refused.
+    /// (which evaluates every output), with the same checks: of the state and reference, and
+    /// of ‖U_l‖ and ‖U*‖ near zero, which the groups return for that purpose.
     pub fn command(
         &self,
         interface: Interface,
@@ -317,16 +313,26 @@ impl crate::controller::Controller<Params> {
         self.check(s, reference)?;
         let (state, jet) = generated_inputs(s, reference);
         let params = any_params(&self.params);
-        let (thrust, name, vector) = match interface {
+        let (thrust, name, vector, force_l, force_star) = match interface {
             Interface::Rates => {
                 let c = gen::eval_rates_command(self.instance, &params, &state, &jet);
-                (c.thrust, "body_rates", c.body_rates)
+                (
+                    c.thrust,
+                    "body_rates",
+                    c.body_rates,
+                    c.force_l,
+                    c.force_star,
+                )
             }
             Interface::Torque => {
                 let c = gen::eval_torque_command(self.instance, &params, &state, &jet);
-                (c.thrust, "torque", c.torque)
+                (c.thrust, "torque", c.torque, c.force_l, c.force_star)
             }
         };
+        validate::min_force("U_l", &force_l, &self.tolerances)?;
+        validate::min_force("U*", &force_star, &self.tolerances)?;
+        validate::finite_output("U_l", &force_l)?;
+        validate::finite_output("U*", &force_star)?;
         validate::finite_output("thrust", &[thrust])?;
         validate::finite_output(name, &vector)?;
         Ok(FlightCommand::of(interface, thrust, Vector3::from(vector)))

@@ -171,9 +171,9 @@ fn flight_command_refuses_what_control_refuses() {
     }
 }
 
-/// Free fall of the load (U_l = 0, and with it U*): `control` names the singular force; the
-/// command groups hold no force to check, so the lean command refuses the non-finite thrust
-/// it leads to. Both are typed errors, neither a NaN command.
+/// Free fall of the load (U_l = 0, and with it U*): `control` and the lean command both name
+/// the singular force, and so they do just above zero (inside the tolerance), where the
+/// command is still finite.
 #[test]
 fn flight_command_refuses_a_singular_force() {
     let falling = lq::Reference {
@@ -201,7 +201,20 @@ fn flight_command_refuses_a_singular_force() {
         for interface in Interface::ALL {
             let e = c.command(interface, &at_rest, &falling).unwrap_err();
             assert!(
-                matches!(e, ControlError::NonFiniteOutput { .. }),
+                matches!(e, ControlError::SingularForce { .. }),
+                "{interface}: {e}"
+            );
+        }
+        let mut nearly = falling;
+        nearly.jet[2].z = -9.81 + 1e-4;
+        assert!(matches!(
+            c.control(&at_rest, &nearly),
+            Err(ControlError::SingularForce { .. })
+        ));
+        for interface in Interface::ALL {
+            let e = c.command(interface, &at_rest, &nearly).unwrap_err();
+            assert!(
+                matches!(e, ControlError::SingularForce { .. }),
                 "{interface}: {e}"
             );
         }
