@@ -1,8 +1,9 @@
 //! The worked example of `derivations/README.md` generates, has the documented signature, and
 //! its derivatives are right (evaluated on the generator's own graph).
 
+mod common;
+
 use slung_codegen::error::SourceFile;
-use slung_codegen::graph::Node;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
 use slung_codegen::regen::generate;
 use std::path::PathBuf;
@@ -52,24 +53,17 @@ fn example_generates_the_documented_signature() {
 
 /// Evaluates an output of the instance at the given state, parameters and jet.
 fn eval(inst: &Instance, name: &str, params: [f64; 3], state: [f64; 2], jet: &[f64]) -> f64 {
-    let out = inst.outputs.iter().find(|o| o.name == name).unwrap();
-    let leaf = |n: Node| -> f64 {
-        let Node::Input(slot) = n else {
-            return f64::NAN;
-        };
-        match inst.inputs[slot as usize] {
-            InputKind::Param(i) => {
-                let names = ["c", "k", "d"];
-                params[names
-                    .iter()
-                    .position(|&p| p == inst.params[i].name)
-                    .unwrap()]
-            }
-            InputKind::State(s, _) => state[s],
-            InputKind::Reference { order, .. } => jet[order],
+    let names = ["c", "k", "d"];
+    common::output(inst, name, |input| match input {
+        InputKind::Param(i) => {
+            params[names
+                .iter()
+                .position(|&p| p == inst.params[i].name)
+                .unwrap()]
         }
-    };
-    inst.graph.eval(&out.value.c, &leaf)[0]
+        InputKind::State(s, _) => state[s],
+        InputKind::Reference { order, .. } => jet[order],
+    })[0]
 }
 
 #[test]

@@ -2,8 +2,9 @@
 //! `dot(grad(e, x), d)` for scalar e and to the column of partials times d for vector e, in
 //! fewer operations.
 
+mod common;
+
 use slung_codegen::error::SourceFile;
-use slung_codegen::graph::Node;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
 use slung_codegen::regen::generate;
 
@@ -35,19 +36,12 @@ fn instance(src: &str) -> Instance {
 }
 
 fn eval(inst: &Instance, name: &str, k: f64, x: [f64; 3], d: [f64; 3]) -> Vec<f64> {
-    let out = inst.outputs.iter().find(|o| o.name == name).unwrap();
-    let leaf = |n: Node| -> f64 {
-        let Node::Input(slot) = n else {
-            return f64::NAN;
-        };
-        match inst.inputs[slot as usize] {
-            InputKind::Param(_) => k,
-            InputKind::State(0, c) => x[c],
-            InputKind::State(_, c) => d[c],
-            InputKind::Reference { .. } => f64::NAN,
-        }
-    };
-    inst.graph.eval(&out.value.c, &leaf)
+    common::output(inst, name, |input| match input {
+        InputKind::Param(_) => k,
+        InputKind::State(0, c) => x[c],
+        InputKind::State(_, c) => d[c],
+        InputKind::Reference { .. } => f64::NAN,
+    })
 }
 
 #[test]

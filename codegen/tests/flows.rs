@@ -4,8 +4,9 @@
 //! used inside a system whose true loop contains it, and differentiated again along the true
 //! loop; with plain `dt` the same system is an algebraic loop.
 
+mod common;
+
 use slung_codegen::error::SourceFile;
-use slung_codegen::graph::Node;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
 use slung_codegen::regen::generate;
 
@@ -37,20 +38,13 @@ fn files(src: &str) -> Vec<SourceFile> {
 }
 
 fn eval(inst: &Instance, name: &str, k: f64, c: f64, x: f64, v: f64) -> f64 {
-    let out = inst.outputs.iter().find(|o| o.name == name).unwrap();
-    let leaf = |n: Node| -> f64 {
-        let Node::Input(slot) = n else {
-            return f64::NAN;
-        };
-        match inst.inputs[slot as usize] {
-            InputKind::Param(i) if inst.params[i].name == "k" => k,
-            InputKind::Param(_) => c,
-            InputKind::State(0, _) => x,
-            InputKind::State(_, _) => v,
-            InputKind::Reference { .. } => f64::NAN,
-        }
-    };
-    inst.graph.eval(&out.value.c, &leaf)[0]
+    common::output(inst, name, |input| match input {
+        InputKind::Param(i) if inst.params[i].name == "k" => k,
+        InputKind::Param(_) => c,
+        InputKind::State(0, _) => x,
+        InputKind::State(_, _) => v,
+        InputKind::Reference { .. } => f64::NAN,
+    })[0]
 }
 
 #[test]
