@@ -624,8 +624,8 @@ impl<P: Plant> Hooks<P::State> for Held<'_, P> {
     fn field(&self, t: f64, y: &P::State) -> Result<<P::State as OdeState>::Tangent, SimError> {
         Ok(self.plant.derivative(t, y, &self.u))
     }
-    fn event_value(&self, _t: f64, y: &P::State) -> Result<Option<f64>, SimError> {
-        Ok(self.plant.event_value(y, &self.u))
+    fn event_value(&self, t: f64, y: &P::State) -> Result<Option<f64>, SimError> {
+        Ok(self.plant.event_value_at(t, y, &self.u))
     }
     fn apply_event(&self, t: f64, y: &mut P::State, log: &mut Vec<Event>) -> Result<(), SimError> {
         self.plant.apply_event(t, y, &self.u, log);
@@ -683,7 +683,7 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
             return Ok(None);
         }
         let u = self.input(t, &y.x)?;
-        Ok(self.plant.event_value(&y.x, &u))
+        Ok(self.plant.event_value_at(t, &y.x, &u))
     }
     fn apply_event(
         &self,
@@ -951,7 +951,7 @@ where
             // A new command can contradict the plant's mode (e.g. a taut rope whose tension
             // turns negative under it): switch before recording.
             if plant
-                .event_value(&x, &law.input(&c))
+                .event_value_at(t, &x, &law.input(&c))
                 .is_some_and(|g| g < -EVENT_SLACK)
             {
                 plant.apply_event(t, &mut x, &law.input(&c), &mut run.summary.events);
@@ -971,7 +971,7 @@ where
             s.t = t;
             s.max_lyapunov_error = s.max_lyapunov_error.max((v - integral).abs());
             let u = law.input(&c);
-            let tension = plant.tension(&x, &u);
+            let tension = plant.tension_at(t, &x, &u);
             if let Some(tn) = tension {
                 if plant.rope_taut(&x) != Some(false) {
                     s.min_taut_tension = Some(s.min_taut_tension.map_or(tn, |m: f64| m.min(tn)));

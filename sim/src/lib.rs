@@ -30,7 +30,9 @@
 //! | `quad3d::Controller` | [`RateQuad`] | [`RateQuadState`] | (T, ω) → rate loop |
 //! | `quad2d::Controller` | [`Quad2dPlant`] | `quad2d::State` | [`Quad2dInput`] (T, θ̇) |
 //!
-//! [`Perturbed`] wraps any of them with a disturbance on the plant input.
+//! [`Perturbed`] wraps any of them with a disturbance on the plant input; [`disturbance`]: wind
+//! on the load and on the vehicle (constant and gusts, functions of time) of the plants with a
+//! vehicle body (`with_wind`).
 //!
 //! Conventions: SI units; b₃ up; R maps body to inertial coordinates and ω is the body rate
 //! (Ṙ = R S(ω)); tensions are per unit load mass (m/s², the T_l of (5.3)) like the load
@@ -63,6 +65,7 @@
 //! assert!(run.samples[100].lyapunov < run.samples[0].lyapunov);
 //! ```
 
+pub mod disturbance;
 pub mod driver;
 pub mod nominal;
 pub mod ode;
@@ -74,6 +77,7 @@ pub mod so3;
 pub mod sweep;
 pub mod trajectory;
 
+pub use disturbance::{BodyWind, ExternalForces, Gust, Wind};
 pub use driver::{
     load_quadrotor_state, simulate, simulate_partial, ControlMode, InterfaceCommand, Law,
     LoadPlant, Method, Perturbed, PerturbedCommand, QuadrotorLaw, Run, Sample, SimError,

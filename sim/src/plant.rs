@@ -84,6 +84,12 @@ pub trait Plant {
         None
     }
 
+    /// [`Plant::event_value`] at time t, for plants whose forces depend on time (wind); what
+    /// the driver calls.
+    fn event_value_at(&self, _t: f64, x: &Self::State, u: &Self::Input) -> Option<f64> {
+        self.event_value(x, u)
+    }
+
     /// Handle the event that fired at x (switch mode, apply an impulse), appending what happened.
     fn apply_event(&self, _t: f64, _x: &mut Self::State, _u: &Self::Input, _log: &mut Vec<Event>) {}
 
@@ -91,6 +97,11 @@ pub trait Plant {
     /// zero while the rope is slack.
     fn tension(&self, _x: &Self::State, _u: &Self::Input) -> Option<f64> {
         None
+    }
+
+    /// [`Plant::tension`] at time t (wind); what the driver calls.
+    fn tension_at(&self, _t: f64, x: &Self::State, u: &Self::Input) -> Option<f64> {
+        self.tension(x, u)
     }
 
     /// Whether the rope is taut, for plants with a rope that can go slack.

@@ -12,12 +12,13 @@
 //! controller), the outer controller at the driver's control rate.
 //!
 //! For robustness studies the [`Quadrotor`]'s actual inertia can differ from the attitude
-//! loop's model of it ([`Quadrotor::with_vehicle_inertia`]), and an external force can act on
-//! the load (the `*_with_load_force` methods, e.g. wind).
+//! loop's model of it ([`Quadrotor::with_vehicle_inertia`]), and wind can act on the load and on
+//! the vehicle ([`Quadrotor::with_wind`], the `*_with_forces` methods).
 
+use super::disturbance::{ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
-use super::rope::{Bodies, RopeModel};
+use super::rope::{checked_wind, Bodies, RopeModel};
 use super::so3;
 use nalgebra::{Matrix3, SVector, Vector3};
 use slung_runtime::error::ParamError;
@@ -321,6 +322,8 @@ pub struct Quadrotor {
     /// The vehicle's actual inertia (`attitude.inertia` unless set otherwise).
     inertia: Matrix3<f64>,
     inertia_inv: Matrix3<f64>,
+    /// The wind on the load and the vehicle (calm unless set).
+    wind: Wind,
 }
 
 impl Quadrotor {
@@ -332,7 +335,19 @@ impl Quadrotor {
             attitude,
             inertia: attitude.inertia,
             inertia_inv: inverse(&attitude.inertia),
+            wind: Wind::default(),
         })
+    }
+
+    /// The same quadrotor in the wind `wind` (forces on the load and the vehicle, N).
+    pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
+        self.wind = checked_wind(wind)?;
+        Ok(self)
+    }
+
+    /// The plant's wind.
+    pub fn wind(&self) -> Wind {
+        self.wind
     }
 
     /// The same quadrotor whose actual inertia is `inertia` while the rate loop's torque still
@@ -350,72 +365,18 @@ impl Quadrotor {
         self.inertia
     }
 
-    /// ẋ under the commanded force u and an external force f_e on the load (N, e.g. wind);
-    /// [`Plant::derivative`] is this with f_e = 0.
-    pub fn derivative_with_load_force(
+    /// ẋ under the commanded force u and the external forces `ext` (N; they replace the
+    /// plant's wind: [`Plant::derivative`] is this with the wind at t).
+    pub fn derivative_with_forces(
         &self,
         x: &QuadrotorState,
         u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
-    ) -> QuadrotorTangent {
-        self.field(x, u, Some(load_force))
-    }
-
-    /// [`Plant::event_value`] with an external force f_e on the load.
-    pub fn event_value_with_load_force(
-        &self,
-        x: &QuadrotorState,
-        u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
-    ) -> Option<f64> {
-        let force = self
-            .rope
-            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-        Some(x.event_value(&self.rope, &force))
-    }
-
-    /// [`Plant::apply_event`] with an external force f_e on the load.
-    pub fn apply_event_with_load_force(
-        &self,
-        t: f64,
-        x: &mut QuadrotorState,
-        u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
-        log: &mut Vec<Event>,
-    ) {
-        let force = self
-            .rope
-            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-        x.rope_event(&self.rope, t, &force, log);
-    }
-
-    /// [`Plant::tension`] with an external force f_e on the load.
-    pub fn tension_with_load_force(
-        &self,
-        x: &QuadrotorState,
-        u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
-    ) -> Option<f64> {
-        let force = self
-            .rope
-            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
-        Some(x.tension(&self.rope, &force))
-    }
-
-    /// ẋ, with the load force f_e if any.
-    fn field(
-        &self,
-        x: &QuadrotorState,
-        u: &Vector3<f64>,
-        load_force: Option<&Vector3<f64>>,
+        ext: &ExternalForces,
     ) -> QuadrotorTangent {
         let force = self.thrust_force(x, u);
-        let (a, a_l) = match load_force {
-            None => self.rope.accelerations(&x.bodies(), &force, x.taut),
-            Some(f) => self
-                .rope
-                .accelerations_with_load_force(&x.bodies(), &force, f, x.taut),
-        };
+        let (a, a_l) = self
+            .rope
+            .accelerations_under(&x.bodies(), &force, ext, x.taut);
         let n = u.norm();
         let b3_star = if n > 0.0 {
             u / n
@@ -426,6 +387,49 @@ impl Quadrotor {
         let tau = self.attitude.torque(&x.omega, &w_star);
         let dw = rigid_body(&self.inertia, &self.inertia_inv, &x.omega, &tau);
         x.tangent(&a, &a_l, &dw)
+    }
+
+    /// The rope's equivalent vehicle force at x under u and `ext`.
+    fn equivalent(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        ext: &ExternalForces,
+    ) -> Vector3<f64> {
+        self.rope.equivalent_force(&self.thrust_force(x, u), ext)
+    }
+
+    /// [`Plant::event_value`] under the external forces `ext`.
+    pub fn event_value_with_forces(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        ext: &ExternalForces,
+    ) -> Option<f64> {
+        Some(x.event_value(&self.rope, &self.equivalent(x, u, ext)))
+    }
+
+    /// [`Plant::apply_event`] under the external forces `ext`.
+    pub fn apply_event_with_forces(
+        &self,
+        t: f64,
+        x: &mut QuadrotorState,
+        u: &Vector3<f64>,
+        ext: &ExternalForces,
+        log: &mut Vec<Event>,
+    ) {
+        let force = self.equivalent(x, u, ext);
+        x.rope_event(&self.rope, t, &force, log);
+    }
+
+    /// [`Plant::tension`] under the external forces `ext`.
+    pub fn tension_with_forces(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        ext: &ExternalForces,
+    ) -> Option<f64> {
+        Some(x.tension(&self.rope, &self.equivalent(x, u, ext)))
     }
 
     /// The force the rotors actually apply: T R e₃ with T = Uᵀ(R e₃) clipped.
@@ -444,25 +448,34 @@ impl Plant for Quadrotor {
     type Input = Vector3<f64>;
     const HAS_EVENTS: bool = true;
 
-    fn derivative(&self, _t: f64, x: &QuadrotorState, u: &Vector3<f64>) -> QuadrotorTangent {
-        self.field(x, u, None)
+    fn derivative(&self, t: f64, x: &QuadrotorState, u: &Vector3<f64>) -> QuadrotorTangent {
+        self.derivative_with_forces(x, u, &self.wind.at(t))
     }
 
     fn project(&self, x: &mut QuadrotorState) -> Drift {
         x.project(&self.rope)
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::event_value_at`].
     fn event_value(&self, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
-        Some(x.event_value(&self.rope, &self.thrust_force(x, u)))
+        self.event_value_with_forces(x, u, &self.wind.steady())
+    }
+
+    fn event_value_at(&self, t: f64, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
+        self.event_value_with_forces(x, u, &self.wind.at(t))
     }
 
     fn apply_event(&self, t: f64, x: &mut QuadrotorState, u: &Vector3<f64>, log: &mut Vec<Event>) {
-        let force = self.thrust_force(x, u);
-        x.rope_event(&self.rope, t, &force, log);
+        self.apply_event_with_forces(t, x, u, &self.wind.at(t), log);
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::tension_at`].
     fn tension(&self, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
-        Some(x.tension(&self.rope, &self.thrust_force(x, u)))
+        self.tension_with_forces(x, u, &self.wind.steady())
+    }
+
+    fn tension_at(&self, t: f64, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {
+        self.tension_with_forces(x, u, &self.wind.at(t))
     }
 
     fn rope_taut(&self, x: &QuadrotorState) -> Option<bool> {

@@ -12,9 +12,11 @@
 //! free until ‖z‖ reaches L again, where an inelastic, momentum-conserving impulse removes the
 //! separating relative velocity along the rope ([`EventKind::Retension`]).
 //!
-//! An external force on the load (wind) enters through the `*_with_load_force` methods of
-//! [`RopePlant`] ([`RopeModel::equivalent_vehicle_force`]).
+//! External forces on the load and on the vehicle (wind, [`crate::disturbance`]) enter through
+//! the plant's own [`Wind`] ([`RopePlant::with_wind`]), a function of time, and the
+//! `*_with_forces` methods ([`RopeModel::equivalent_force`]).
 
+use super::disturbance::{ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, EventKind, Plant};
 use nalgebra::{SVector, Vector3};
@@ -99,21 +101,40 @@ impl RopeModel {
         (a, a_l)
     }
 
-    /// An external force f_e on the load besides gravity and the rope (wind), as a force on the
-    /// vehicle: the multiplier (5.9) sees the forces only through F/m − f_e/m_l, so for
-    /// F' = F − (m/m_l) f_e the tension, the event function and the re-tensioning under F' are
-    /// those under (F, f_e), and both bodies accelerate as under F' plus the common f_e/m_l
-    /// ([`RopeModel::accelerations_with_load_force`]).
+    /// External forces on the bodies (wind) as one force on the vehicle: f_v on the vehicle adds
+    /// to F, and the multiplier (5.9) sees the forces only through F/m − f_e/m_l, so for
+    /// F' = F + f_v − (m/m_l) f_e (f_e on the load) the tension, the event function and the
+    /// re-tensioning under F' are those under (F, f_v, f_e), and both bodies accelerate as under
+    /// F' plus the common f_e/m_l ([`RopeModel::accelerations_under`]).
+    pub fn equivalent_force(&self, force: &Vector3<f64>, ext: &ExternalForces) -> Vector3<f64> {
+        (force + ext.vehicle) - ext.load * (self.m / self.m_l)
+    }
+
+    /// [`RopeModel::equivalent_force`] with a force f_e on the load alone.
     pub fn equivalent_vehicle_force(
         &self,
         force: &Vector3<f64>,
         load_force: &Vector3<f64>,
     ) -> Vector3<f64> {
-        force - load_force * (self.m / self.m_l)
+        self.equivalent_force(force, &ExternalForces::on_load(*load_force))
     }
 
-    /// The accelerations (p̈, p̈_l) under the vehicle force F and an external force f_e on the
-    /// load (N): m p̈ = F − m g e₃ − f_t, m_l p̈_l = f_t + f_e − m_l g e₃.
+    /// The accelerations (p̈, p̈_l) under the vehicle force F and external forces f_v on the
+    /// vehicle and f_e on the load (N): m p̈ = F + f_v − m g e₃ − f_t,
+    /// m_l p̈_l = f_t + f_e − m_l g e₃.
+    pub fn accelerations_under(
+        &self,
+        b: &Bodies,
+        force: &Vector3<f64>,
+        ext: &ExternalForces,
+        taut: bool,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (a, a_l) = self.accelerations(b, &self.equivalent_force(force, ext), taut);
+        let common = ext.load / self.m_l;
+        (a + common, a_l + common)
+    }
+
+    /// [`RopeModel::accelerations_under`] with a force f_e on the load alone.
     pub fn accelerations_with_load_force(
         &self,
         b: &Bodies,
@@ -121,10 +142,7 @@ impl RopeModel {
         load_force: &Vector3<f64>,
         taut: bool,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let (a, a_l) =
-            self.accelerations(b, &self.equivalent_vehicle_force(force, load_force), taut);
-        let common = load_force / self.m_l;
-        (a + common, a_l + common)
+        self.accelerations_under(b, force, &ExternalForces::on_load(*load_force), taut)
     }
 
     /// Project onto ‖z‖ = L (if `positions`) and zᵀż = 0, keeping the centre of mass and the
@@ -290,64 +308,97 @@ impl OdeState for RopeState {
 }
 
 /// Load on a rope below a fully actuated vehicle: the input is the force U on the vehicle
-/// (`Command::vehicle_force`), m p̈ = U − m g e₃ − f_t, m_l p̈_l = f_t − m_l g e₃.
+/// (`Command::vehicle_force`), m p̈ = U + f_v − m g e₃ − f_t, m_l p̈_l = f_t + f_e − m_l g e₃,
+/// with the wind f_v(t), f_e(t) of [`RopePlant::with_wind`] (calm by default).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RopePlant {
     pub model: RopeModel,
+    wind: Wind,
 }
 
 impl RopePlant {
     pub fn new(model: RopeModel) -> Result<Self, ParamError> {
         model.validate()?;
-        Ok(RopePlant { model })
+        Ok(RopePlant {
+            model,
+            wind: Wind::default(),
+        })
     }
 
-    /// ẋ under the vehicle force u and an external force f_e on the load (N, e.g. wind);
-    /// [`Plant::derivative`] is this with f_e = 0.
-    pub fn derivative_with_load_force(
+    /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
+    pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
+        self.wind = checked_wind(wind)?;
+        Ok(self)
+    }
+
+    /// The plant's wind.
+    pub fn wind(&self) -> Wind {
+        self.wind
+    }
+
+    /// ẋ under the vehicle force u and the external forces `ext` (N; they replace the plant's
+    /// wind: [`Plant::derivative`] is this with the wind at t).
+    pub fn derivative_with_forces(
         &self,
         x: &RopeState,
         u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> RopeTangent {
         let b = &x.bodies;
-        let (a, a_l) = self
-            .model
-            .accelerations_with_load_force(b, u, load_force, x.taut);
+        let (a, a_l) = self.model.accelerations_under(b, u, ext, x.taut);
         tangent(b, &a, &a_l)
     }
 
-    /// [`Plant::event_value`] with an external force f_e on the load.
-    pub fn event_value_with_load_force(
+    /// [`Plant::event_value`] under the external forces `ext`.
+    pub fn event_value_with_forces(
         &self,
         x: &RopeState,
         u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> Option<f64> {
-        self.event_value(x, &self.model.equivalent_vehicle_force(u, load_force))
+        let f = self.model.equivalent_force(u, ext);
+        Some(self.model.event_value(&x.bodies, &f, x.taut))
     }
 
-    /// [`Plant::apply_event`] with an external force f_e on the load.
-    pub fn apply_event_with_load_force(
+    /// [`Plant::apply_event`] under the external forces `ext`.
+    pub fn apply_event_with_forces(
         &self,
         t: f64,
         x: &mut RopeState,
         u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
         log: &mut Vec<Event>,
     ) {
-        let f = self.model.equivalent_vehicle_force(u, load_force);
-        self.apply_event(t, x, &f, log);
+        let f = self.model.equivalent_force(u, ext);
+        self.model
+            .apply_event(t, &mut x.bodies, &mut x.taut, &f, log);
     }
 
-    /// [`Plant::tension`] with an external force f_e on the load.
-    pub fn tension_with_load_force(
+    /// [`Plant::tension`] under the external forces `ext`.
+    pub fn tension_with_forces(
         &self,
         x: &RopeState,
         u: &Vector3<f64>,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> Option<f64> {
-        self.tension(x, &self.model.equivalent_vehicle_force(u, load_force))
+        Some(if x.taut {
+            self.model
+                .tension(&x.bodies, &self.model.equivalent_force(u, ext))
+        } else {
+            0.0
+        })
+    }
+}
+
+/// `wind` if the plants accept it (finite, gust amplitudes ≥ 0).
+pub(crate) fn checked_wind(wind: Wind) -> Result<Wind, ParamError> {
+    match wind.invalid_value() {
+        None => Ok(wind),
+        Some(value) => Err(ParamError::Invalid {
+            name: "wind",
+            value,
+            requirement: "must be finite, with gust amplitudes ≥ 0",
+        }),
     }
 }
 
@@ -365,15 +416,8 @@ impl Plant for RopePlant {
     type Input = Vector3<f64>;
     const HAS_EVENTS: bool = true;
 
-    fn derivative(&self, _t: f64, x: &RopeState, u: &Vector3<f64>) -> RopeTangent {
-        let b = &x.bodies;
-        let (a, a_l) = self.model.accelerations(b, u, x.taut);
-        let mut d = RopeTangent::zeros();
-        d.fixed_rows_mut::<3>(0).copy_from(&b.v);
-        d.fixed_rows_mut::<3>(3).copy_from(&a);
-        d.fixed_rows_mut::<3>(6).copy_from(&b.v_l);
-        d.fixed_rows_mut::<3>(9).copy_from(&a_l);
-        d
+    fn derivative(&self, t: f64, x: &RopeState, u: &Vector3<f64>) -> RopeTangent {
+        self.derivative_with_forces(x, u, &self.wind.at(t))
     }
 
     fn project(&self, x: &mut RopeState) -> Drift {
@@ -384,21 +428,26 @@ impl Plant for RopePlant {
         }
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::event_value_at`].
     fn event_value(&self, x: &RopeState, u: &Vector3<f64>) -> Option<f64> {
-        Some(self.model.event_value(&x.bodies, u, x.taut))
+        self.event_value_with_forces(x, u, &self.wind.steady())
+    }
+
+    fn event_value_at(&self, t: f64, x: &RopeState, u: &Vector3<f64>) -> Option<f64> {
+        self.event_value_with_forces(x, u, &self.wind.at(t))
     }
 
     fn apply_event(&self, t: f64, x: &mut RopeState, u: &Vector3<f64>, log: &mut Vec<Event>) {
-        self.model
-            .apply_event(t, &mut x.bodies, &mut x.taut, u, log);
+        self.apply_event_with_forces(t, x, u, &self.wind.at(t), log);
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::tension_at`].
     fn tension(&self, x: &RopeState, u: &Vector3<f64>) -> Option<f64> {
-        Some(if x.taut {
-            self.model.tension(&x.bodies, u)
-        } else {
-            0.0
-        })
+        self.tension_with_forces(x, u, &self.wind.steady())
+    }
+
+    fn tension_at(&self, t: f64, x: &RopeState, u: &Vector3<f64>) -> Option<f64> {
+        self.tension_with_forces(x, u, &self.wind.at(t))
     }
 
     fn rope_taut(&self, x: &RopeState) -> Option<bool> {

@@ -18,13 +18,16 @@
 //! `load_quadrotor` controller outputs), or the force U of the load controller through the
 //! attitude cascade of [`AttitudeLoop`] (today's controller on the same plant, for
 //! comparison).
+//!
+//! Wind on the load and on the vehicle: [`RotorQuad::with_wind`] ([`crate::disturbance`]).
 
+use super::disturbance::{ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
 use super::quadrotor::{
     check_inertia, inverse, rigid_body, AttitudeLoop, QuadrotorState, QuadrotorTangent,
 };
-use super::rope::RopeModel;
+use super::rope::{checked_wind, RopeModel};
 use nalgebra::{Matrix3, Matrix4, SVector, Vector3, Vector4};
 use slung_runtime::error::ParamError;
 use slung_runtime::load;
@@ -331,6 +334,8 @@ pub struct RotorQuad {
     /// Vehicle inertia J (body frame).
     inertia: Matrix3<f64>,
     inertia_inv: Matrix3<f64>,
+    /// The wind on the load and the vehicle (calm unless set).
+    wind: Wind,
 }
 
 impl RotorQuad {
@@ -349,7 +354,29 @@ impl RotorQuad {
             },
             inertia,
             inertia_inv: inverse(&inertia),
+            wind: Wind::default(),
         })
+    }
+
+    /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
+    pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
+        self.wind = checked_wind(wind)?;
+        Ok(self)
+    }
+
+    /// The plant's wind.
+    pub fn wind(&self) -> Wind {
+        self.wind
+    }
+
+    /// The rope's equivalent vehicle force at x under u and the external forces `ext`.
+    fn equivalent(
+        &self,
+        x: &RotorQuadState,
+        u: &RotorQuadInput,
+        ext: &ExternalForces,
+    ) -> Vector3<f64> {
+        self.rope.equivalent_force(&self.thrust_force(x, u), ext)
     }
 
     /// The same plant with another cascade for the `Force` input (its inertia may differ from
@@ -438,12 +465,15 @@ impl RotorQuad {
     }
 }
 
-impl Plant for RotorQuad {
-    type State = RotorQuadState;
-    type Input = RotorQuadInput;
-    const HAS_EVENTS: bool = true;
-
-    fn derivative(&self, _t: f64, x: &RotorQuadState, u: &RotorQuadInput) -> RotorQuadTangent {
+impl RotorQuad {
+    /// ẋ under the input u and the external forces `ext` (N; they replace the plant's wind:
+    /// [`Plant::derivative`] is this with the wind at t).
+    pub fn derivative_with_forces(
+        &self,
+        x: &RotorQuadState,
+        u: &RotorQuadInput,
+        ext: &ExternalForces,
+    ) -> RotorQuadTangent {
         let allocation = self.allocation(x, u);
         let lag = self.rotors.lag;
         let forces = if lag > 0.0 {
@@ -454,7 +484,9 @@ impl Plant for RotorQuad {
         let (thrust, torque) = self.rotors.wrench(&forces);
         let body = &x.body;
         let force = body.rot.column(2).into_owned() * thrust;
-        let (a, a_l) = self.rope.accelerations(&body.bodies(), &force, body.taut);
+        let (a, a_l) = self
+            .rope
+            .accelerations_under(&body.bodies(), &force, ext, body.taut);
         let dw = rigid_body(&self.inertia, &self.inertia_inv, &body.omega, &torque);
         let rotor_rates = if lag > 0.0 {
             core::array::from_fn(|i| (allocation.forces[i] - x.rotors[i]) / lag)
@@ -463,13 +495,30 @@ impl Plant for RotorQuad {
         };
         with_rotors(&body.tangent(&a, &a_l, &dw), rotor_rates)
     }
+}
+
+impl Plant for RotorQuad {
+    type State = RotorQuadState;
+    type Input = RotorQuadInput;
+    const HAS_EVENTS: bool = true;
+
+    fn derivative(&self, t: f64, x: &RotorQuadState, u: &RotorQuadInput) -> RotorQuadTangent {
+        self.derivative_with_forces(x, u, &self.wind.at(t))
+    }
 
     fn project(&self, x: &mut RotorQuadState) -> Drift {
         x.body.project(&self.rope)
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::event_value_at`].
     fn event_value(&self, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
-        Some(x.body.event_value(&self.rope, &self.thrust_force(x, u)))
+        let force = self.equivalent(x, u, &self.wind.steady());
+        Some(x.body.event_value(&self.rope, &force))
+    }
+
+    fn event_value_at(&self, t: f64, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
+        let force = self.equivalent(x, u, &self.wind.at(t));
+        Some(x.body.event_value(&self.rope, &force))
     }
 
     fn apply_event(
@@ -479,12 +528,19 @@ impl Plant for RotorQuad {
         u: &RotorQuadInput,
         log: &mut Vec<Event>,
     ) {
-        let force = self.thrust_force(x, u);
+        let force = self.equivalent(x, u, &self.wind.at(t));
         x.body.rope_event(&self.rope, t, &force, log);
     }
 
+    /// Under the steady wind (no time); the driver calls [`Plant::tension_at`].
     fn tension(&self, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
-        Some(x.body.tension(&self.rope, &self.thrust_force(x, u)))
+        let force = self.equivalent(x, u, &self.wind.steady());
+        Some(x.body.tension(&self.rope, &force))
+    }
+
+    fn tension_at(&self, t: f64, x: &RotorQuadState, u: &RotorQuadInput) -> Option<f64> {
+        let force = self.equivalent(x, u, &self.wind.at(t));
+        Some(x.body.tension(&self.rope, &force))
     }
 
     fn rope_taut(&self, x: &RotorQuadState) -> Option<bool> {

@@ -39,8 +39,8 @@ pub mod wrappers;
 
 pub use report::{Curve, CurvePoint, Table};
 pub use wrappers::{
-    Delayed, Errors, LoadForcePlant, Measured, MeasurementNoise, NoiseKind, Noisy, WindInput,
-    WindLaw, Windy,
+    Delayed, Errors, ForcedPlant, LoadForcePlant, Measured, MeasurementNoise, NoiseKind, Noisy,
+    WindInput, WindLaw, Windy,
 };
 
 use crate::driver::{simulate_partial, ControlMode, Law, Method, SimError, SimOptions};
@@ -791,7 +791,7 @@ fn run_on<P>(
     x0: P::State,
 ) -> RunOutcome
 where
-    P: LoadForcePlant<Input = Vector3<f64>>,
+    P: ForcedPlant<Input = Vector3<f64>>,
     P::State: Measured + Clone,
     load::Controller: Law<P>,
 {

@@ -4,7 +4,8 @@
 //!   plant is not touched);
 //! - [`Delayed`]: the plant receives the command computed k control periods ago;
 //! - [`Windy`] and [`WindLaw`]: an external force on the load (wind), given as a function of
-//!   time and applied by the plant, not by the controller.
+//!   time and applied by the plant, not by the controller, on top of the plant's own wind
+//!   ([`crate::disturbance`], e.g. on the vehicle).
 //!
 //! They compose: `WindLaw { law: Delayed::new(Noisy { law: controller, noise }, k), wind }` on
 //! `Windy { plant }` is the loop of [`super::run_one`]. [`Delayed`] and [`WindLaw`] are meant for
@@ -14,6 +15,7 @@
 //! like the command.
 
 use super::random::{mix, Rng};
+use crate::disturbance::ExternalForces;
 use crate::driver::{Law, PerturbedCommand};
 use crate::ode::OdeState;
 use crate::plant::{Drift, Event, Plant};
@@ -230,81 +232,94 @@ where
 // Wind on the load
 // ---------------------------------------------------------------------------------------------
 
-/// A plant with a load on a rope that can take an external force on the load.
-pub trait LoadForcePlant: Plant {
-    fn derivative_with_load_force(
+/// A plant with a load on a rope and a vehicle that can take external forces on both bodies
+/// besides its own wind ([`crate::disturbance`]).
+pub trait ForcedPlant: Plant {
+    /// The plant's own wind at t (N).
+    fn wind_at(&self, t: f64) -> ExternalForces;
+    /// The constant part of the plant's wind (N).
+    fn steady_wind(&self) -> ExternalForces;
+    /// ẋ under the external forces `ext` (in place of the plant's wind).
+    fn derivative_with_forces(
         &self,
-        t: f64,
         x: &Self::State,
         u: &Self::Input,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> <Self::State as OdeState>::Tangent;
-    fn event_value_with_load_force(
+    fn event_value_with_forces(
         &self,
         x: &Self::State,
         u: &Self::Input,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> Option<f64>;
-    fn apply_event_with_load_force(
+    fn apply_event_with_forces(
         &self,
         t: f64,
         x: &mut Self::State,
         u: &Self::Input,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
         log: &mut Vec<Event>,
     );
-    fn tension_with_load_force(
+    fn tension_with_forces(
         &self,
         x: &Self::State,
         u: &Self::Input,
-        load_force: &Vector3<f64>,
+        ext: &ExternalForces,
     ) -> Option<f64>;
 }
 
-macro_rules! load_force_plant {
+/// The name the sweep had for [`ForcedPlant`] when it took a force on the load alone.
+pub use ForcedPlant as LoadForcePlant;
+
+macro_rules! forced_plant {
     ($plant:ty) => {
-        impl LoadForcePlant for $plant {
-            fn derivative_with_load_force(
+        impl ForcedPlant for $plant {
+            fn wind_at(&self, t: f64) -> ExternalForces {
+                self.wind().at(t)
+            }
+            fn steady_wind(&self) -> ExternalForces {
+                self.wind().steady()
+            }
+            fn derivative_with_forces(
                 &self,
-                _t: f64,
                 x: &Self::State,
-                u: &Vector3<f64>,
-                f: &Vector3<f64>,
+                u: &Self::Input,
+                ext: &ExternalForces,
             ) -> <Self::State as OdeState>::Tangent {
-                <$plant>::derivative_with_load_force(self, x, u, f)
+                <$plant>::derivative_with_forces(self, x, u, ext)
             }
-            fn event_value_with_load_force(
+            fn event_value_with_forces(
                 &self,
                 x: &Self::State,
-                u: &Vector3<f64>,
-                f: &Vector3<f64>,
+                u: &Self::Input,
+                ext: &ExternalForces,
             ) -> Option<f64> {
-                <$plant>::event_value_with_load_force(self, x, u, f)
+                <$plant>::event_value_with_forces(self, x, u, ext)
             }
-            fn apply_event_with_load_force(
+            fn apply_event_with_forces(
                 &self,
                 t: f64,
                 x: &mut Self::State,
-                u: &Vector3<f64>,
-                f: &Vector3<f64>,
+                u: &Self::Input,
+                ext: &ExternalForces,
                 log: &mut Vec<Event>,
             ) {
-                <$plant>::apply_event_with_load_force(self, t, x, u, f, log)
+                <$plant>::apply_event_with_forces(self, t, x, u, ext, log)
             }
-            fn tension_with_load_force(
+            fn tension_with_forces(
                 &self,
                 x: &Self::State,
-                u: &Vector3<f64>,
-                f: &Vector3<f64>,
+                u: &Self::Input,
+                ext: &ExternalForces,
             ) -> Option<f64> {
-                <$plant>::tension_with_load_force(self, x, u, f)
+                <$plant>::tension_with_forces(self, x, u, ext)
             }
         }
     };
 }
 
-load_force_plant!(RopePlant);
-load_force_plant!(Quadrotor);
+forced_plant!(RopePlant);
+forced_plant!(Quadrotor);
 
 /// The input of a [`Windy`] plant: the inner plant's input and the force on the load (N).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -320,29 +335,46 @@ pub struct Windy<P> {
     pub plant: P,
 }
 
-impl<P: LoadForcePlant> Plant for Windy<P> {
+impl<P: ForcedPlant> Windy<P> {
+    /// The plant's own wind (at t, or its steady part) with the input's force on the load.
+    fn forces(&self, t: Option<f64>, u: &WindInput<P::Input>) -> ExternalForces {
+        let own = t.map_or_else(|| self.plant.steady_wind(), |t| self.plant.wind_at(t));
+        own.plus(&ExternalForces::on_load(u.load_force))
+    }
+}
+
+impl<P: ForcedPlant> Plant for Windy<P> {
     type State = P::State;
     type Input = WindInput<P::Input>;
     const HAS_EVENTS: bool = P::HAS_EVENTS;
 
     fn derivative(&self, t: f64, x: &P::State, u: &Self::Input) -> <P::State as OdeState>::Tangent {
         self.plant
-            .derivative_with_load_force(t, x, &u.input, &u.load_force)
+            .derivative_with_forces(x, &u.input, &self.forces(Some(t), u))
     }
     fn project(&self, x: &mut P::State) -> Drift {
         self.plant.project(x)
     }
     fn event_value(&self, x: &P::State, u: &Self::Input) -> Option<f64> {
         self.plant
-            .event_value_with_load_force(x, &u.input, &u.load_force)
+            .event_value_with_forces(x, &u.input, &self.forces(None, u))
+    }
+    fn event_value_at(&self, t: f64, x: &P::State, u: &Self::Input) -> Option<f64> {
+        self.plant
+            .event_value_with_forces(x, &u.input, &self.forces(Some(t), u))
     }
     fn apply_event(&self, t: f64, x: &mut P::State, u: &Self::Input, log: &mut Vec<Event>) {
+        let ext = self.forces(Some(t), u);
         self.plant
-            .apply_event_with_load_force(t, x, &u.input, &u.load_force, log)
+            .apply_event_with_forces(t, x, &u.input, &ext, log)
     }
     fn tension(&self, x: &P::State, u: &Self::Input) -> Option<f64> {
         self.plant
-            .tension_with_load_force(x, &u.input, &u.load_force)
+            .tension_with_forces(x, &u.input, &self.forces(None, u))
+    }
+    fn tension_at(&self, t: f64, x: &P::State, u: &Self::Input) -> Option<f64> {
+        self.plant
+            .tension_with_forces(x, &u.input, &self.forces(Some(t), u))
     }
     fn rope_taut(&self, x: &P::State) -> Option<bool> {
         self.plant.rope_taut(x)
@@ -358,7 +390,7 @@ pub struct WindLaw<L, W> {
 
 impl<P, L, W> Law<Windy<P>> for WindLaw<L, W>
 where
-    P: LoadForcePlant,
+    P: ForcedPlant,
     L: Law<P>,
     W: Fn(f64) -> Vector3<f64>,
 {
