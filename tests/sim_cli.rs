@@ -1,7 +1,8 @@
 //! `slung sim`: the files of a short run (CSV, PNG with rendered text, SVG with the axis
 //! labels, summary.json with every required figure and the guarantees), the TOML configuration
 //! (honoured, overridden by flags, unknown keys refused with exit 2), the Lyapunov-consistency
-//! figure on the nominal model, and the offsets scenario of Fig. 6.2.
+//! figure on the nominal model, the offsets scenario of Fig. 6.2, and the plant's disturbances
+//! (`--wind-load`, `--wind-vehicle`, `--gust-*`, `--plant-mass-scale`, `[disturbance]`).
 
 use serde_json::Value;
 use std::path::Path;
@@ -525,4 +526,98 @@ fn bad_interfaces_and_rotor_keys_are_refused_with_exit_2() {
         assert!(err.contains(expect), "{file}: {err}");
     }
     assert!(!out.join("summary.json").exists());
+}
+
+/// A 20 s setpoint hold on the rope plant with `extra` flags: (final error (m), summary).
+fn setpoint_run(name: &str, extra: &[&str]) -> (f64, Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    let mut args = vec![
+        "--scenario",
+        "setpoint",
+        "--duration",
+        "20",
+        "--no-plots",
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    sim(&out, &args);
+    let s = summary(&out);
+    (num(&s, "final_position_error_m"), s)
+}
+
+/// The law has no integral action: 1 N on the vehicle leaves a steady error (measured 0.047 m;
+/// 1.9e-9 m without), a 10 % heavier load one of 0.11 m. Both reach the plant and summary.json.
+#[test]
+fn disturbances_reach_the_plant_and_the_summary() {
+    let (calm, s) = setpoint_run("calm", &[]);
+    assert!(calm < 1e-4, "calm final error {calm}");
+    let d = &s["disturbance"];
+    assert_eq!(d["wind_vehicle_n"], serde_json::json!([0.0, 0.0, 0.0]));
+    assert_eq!(num(&d["plant_masses_kg"], "m_l"), 0.3);
+
+    let (windy, s) = setpoint_run("windy", &["--wind-vehicle", "1,0,0"]);
+    assert!(
+        windy > 0.03 && windy > 1e3 * calm,
+        "1 N: {windy} vs calm {calm}"
+    );
+    assert_eq!(
+        s["disturbance"]["wind_vehicle_n"],
+        serde_json::json!([1.0, 0.0, 0.0])
+    );
+
+    let (heavy, s) = setpoint_run("heavy", &["--plant-mass-scale", "1.1,1"]);
+    assert!(heavy > 0.05 && heavy > 1e3 * calm, "m_l × 1.1: {heavy}");
+    let d = &s["disturbance"];
+    assert!((num(&d["plant_masses_kg"], "m_l") - 0.33).abs() < 1e-12);
+    assert_eq!(num(&d["model_masses_kg"], "m_l"), 0.3);
+}
+
+/// `[disturbance]` in the file, the flags on top of it.
+#[test]
+fn disturbance_table_and_flags_override_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("wind.toml");
+    std::fs::write(
+        &cfg,
+        "[disturbance]\nwind_vehicle = [0.0, 1.0, 0.0]\ngust_load = 0.2\n",
+    )
+    .unwrap();
+    let cfg = cfg.to_str().unwrap();
+    let (_, s) = setpoint_run("file", &["--config", cfg, "--wind-vehicle", "-1,0,0.5"]);
+    let d = &s["disturbance"];
+    assert_eq!(d["wind_vehicle_n"], serde_json::json!([-1.0, 0.0, 0.5]));
+    assert_eq!(num(d, "gust_load_n"), 0.2);
+    assert_eq!(num(d, "gust_vehicle_n"), 0.0);
+}
+
+/// Malformed values: exit 2 and a message naming the flag or key.
+#[test]
+fn malformed_disturbances_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let bad_file = dir.path().join("bad.toml");
+    std::fs::write(&bad_file, "[disturbance]\nplant_mass_scale = [1.0, -2.0]\n").unwrap();
+    let bad_file = bad_file.to_str().unwrap();
+    for (args, name) in [
+        (vec!["--wind-load", "1,2"], "--wind-load"),
+        (vec!["--wind-vehicle", "1,x,3"], "--wind-vehicle"),
+        (vec!["--wind-vehicle", "nan,0,0"], "--wind-vehicle"),
+        (vec!["--gust-load", "-1"], "--gust-load"),
+        (vec!["--gust-vehicle", "inf"], "--gust-vehicle"),
+        (vec!["--plant-mass-scale", "1,0"], "--plant-mass-scale"),
+        (vec!["--plant-mass-scale", "1.1"], "--plant-mass-scale"),
+        (vec!["--config", bad_file], "disturbance.plant_mass_scale"),
+        (
+            vec!["--plant", "nominal", "--wind-vehicle", "1,0,0"],
+            "[disturbance]",
+        ),
+    ] {
+        let mut all = vec!["sim", "--out", out, "--duration", "1", "--no-plots", "-q"];
+        all.extend_from_slice(&args);
+        let o = slung(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(name), "{args:?}: `{name}` not in {err}");
+    }
 }

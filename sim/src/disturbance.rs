@@ -58,7 +58,7 @@ pub const GUST_PERIODS_S: [f64; GUST_COMPONENTS] = [1.3, 3.7, 7.9, 17.3];
 
 /// The weights of the sinusoids (sum 1: the gust's norm is at most its amplitude); the slower
 /// components carry more, as in the spectra of atmospheric turbulence.
-const GUST_WEIGHTS: [f64; GUST_COMPONENTS] = [0.1, 0.2, 0.3, 0.4];
+pub const GUST_WEIGHTS: [f64; GUST_COMPONENTS] = [0.1, 0.2, 0.3, 0.4];
 
 /// A gust: g(t) = A Σₖ wₖ dₖ sin(2π t/Tₖ + φₖ), with the periods Tₖ of [`GUST_PERIODS_S`],
 /// weights wₖ summing to 1, unit directions dₖ and phases φₖ drawn from `seed`; so ‖g(t)‖ ≤ A

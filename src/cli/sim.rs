@@ -79,6 +79,23 @@ pub struct SimArgs {
     /// The largest tilt of the commanded thrust (deg) for the bound and the sizing [default: 60].
     #[arg(long, value_name = "DEG")]
     pub max_tilt: Option<f64>,
+    /// Constant force on the load (N, world frame) [default: 0,0,0; `[disturbance] wind_load`].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector3, allow_hyphen_values = true)]
+    pub wind_load: Option<[f64; 3]>,
+    /// Constant force on the vehicle (N, world frame) [default: 0,0,0].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector3, allow_hyphen_values = true)]
+    pub wind_vehicle: Option<[f64; 3]>,
+    /// Gust amplitude on the load (N): a fixed sum of sinusoids whose norm stays within it
+    /// [default: 0].
+    #[arg(long, value_name = "A", value_parser = parse_amplitude, allow_hyphen_values = true)]
+    pub gust_load: Option<f64>,
+    /// Gust amplitude on the vehicle (N) [default: 0].
+    #[arg(long, value_name = "A", value_parser = parse_amplitude, allow_hyphen_values = true)]
+    pub gust_vehicle: Option<f64>,
+    /// The plant's load and vehicle masses as multiples of the controller's model m_l and m
+    /// [default: 1,1].
+    #[arg(long, value_name = "M_L,M", value_parser = parse_mass_scale, allow_hyphen_values = true)]
+    pub plant_mass_scale: Option<[f64; 2]>,
     /// Skip the PNG and SVG plots.
     #[arg(long)]
     pub no_plots: bool,
@@ -132,7 +149,63 @@ impl SimArgs {
         if self.no_plots {
             c.output.plots = false;
         }
+        let d = &mut c.disturbance;
+        if let Some(v) = self.wind_load {
+            d.wind_load = v;
+        }
+        if let Some(v) = self.wind_vehicle {
+            d.wind_vehicle = v;
+        }
+        if let Some(v) = self.gust_load {
+            d.gust_load = v;
+        }
+        if let Some(v) = self.gust_vehicle {
+            d.gust_vehicle = v;
+        }
+        if let Some(v) = self.plant_mass_scale {
+            d.plant_mass_scale = v;
+        }
         c
+    }
+}
+
+/// `n` comma-separated finite numbers (clap names the flag in its message and exits with 2).
+fn parse_numbers<const N: usize>(s: &str) -> Result<[f64; N], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        return Err(format!(
+            "expected {N} comma-separated numbers, got {}",
+            parts.len()
+        ));
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{p}` is not a finite number"))?;
+    }
+    Ok(out)
+}
+
+fn parse_vector3(s: &str) -> Result<[f64; 3], String> {
+    parse_numbers::<3>(s)
+}
+
+fn parse_amplitude(s: &str) -> Result<f64, String> {
+    match parse_numbers::<1>(s)? {
+        [a] if a >= 0.0 => Ok(a),
+        [a] => Err(format!("{a}: an amplitude must be ≥ 0")),
+    }
+}
+
+fn parse_mass_scale(s: &str) -> Result<[f64; 2], String> {
+    let v = parse_numbers::<2>(s)?;
+    if v.iter().all(|x| *x > 0.0) {
+        Ok(v)
+    } else {
+        Err(format!("{v:?}: both factors must be > 0"))
     }
 }
 

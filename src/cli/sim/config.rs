@@ -35,6 +35,13 @@
 //! yaw = 0.0
 //! k_omega = 20.0
 //! w_omega = 0.5
+//!
+//! [disturbance]           # the plant only: the controller does not know
+//! wind_load = [0.0, 0.0, 0.0]     # constant force on the load (N, world frame)
+//! wind_vehicle = [0.0, 0.0, 0.0]  # constant force on the vehicle (N, world frame)
+//! gust_load = 0.0                 # gust amplitude on the load (N; slung_sim::disturbance::Gust)
+//! gust_vehicle = 0.0              # gust amplitude on the vehicle (N)
+//! plant_mass_scale = [1.0, 1.0]   # the plant's m_l and m = [physical] × these factors
 //! ```
 //!
 //! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[sizing]`, `[tolerances]`,
@@ -233,6 +240,7 @@ pub struct Config {
     pub sizing: SizingCfg,
     pub tolerances: TolerancesCfg,
     pub output: OutputCfg,
+    pub disturbance: DisturbanceCfg,
 }
 
 impl Default for Config {
@@ -254,6 +262,7 @@ impl Default for Config {
             sizing: SizingCfg::default(),
             tolerances: TolerancesCfg::default(),
             output: OutputCfg::default(),
+            disturbance: DisturbanceCfg::default(),
         }
     }
 }
@@ -612,6 +621,84 @@ impl Default for OutputCfg {
     }
 }
 
+/// What the plant has that the controller's model has not: wind on the load and on the vehicle
+/// (constant, and gusts of `slung_sim::disturbance::Gust`), and other masses. For the plants with
+/// a vehicle body and a rope (rope, quadrotor, rotors).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DisturbanceCfg {
+    /// Constant force on the load (N, world frame).
+    pub wind_load: [f64; 3],
+    /// Constant force on the vehicle (N, world frame).
+    pub wind_vehicle: [f64; 3],
+    /// Gust amplitude on the load (N, ≥ 0): the norm of the gust never exceeds it.
+    pub gust_load: f64,
+    /// Gust amplitude on the vehicle (N, ≥ 0).
+    pub gust_vehicle: f64,
+    /// The plant's load and vehicle masses as multiples of `[physical]` m_l and m (the
+    /// controller's model): [m_l factor, m factor], each > 0.
+    pub plant_mass_scale: [f64; 2],
+}
+
+impl Default for DisturbanceCfg {
+    fn default() -> Self {
+        DisturbanceCfg {
+            wind_load: [0.0; 3],
+            wind_vehicle: [0.0; 3],
+            gust_load: 0.0,
+            gust_vehicle: 0.0,
+            plant_mass_scale: [1.0, 1.0],
+        }
+    }
+}
+
+impl DisturbanceCfg {
+    /// Whether the plant differs from the model at all.
+    pub fn is_active(&self) -> bool {
+        *self != DisturbanceCfg::default()
+    }
+
+    /// The plants' wind.
+    pub fn wind(&self) -> slung_sim::Wind {
+        slung_sim::Wind::new(
+            self.wind_load.into(),
+            self.gust_load,
+            self.wind_vehicle.into(),
+            self.gust_vehicle,
+        )
+    }
+
+    /// Every value finite, gusts ≥ 0, mass factors > 0; the error names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let vectors = [
+            ("wind_load", &self.wind_load),
+            ("wind_vehicle", &self.wind_vehicle),
+        ];
+        for (name, v) in vectors {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(format!("`disturbance.{name}` = {v:?}: must be finite"));
+            }
+        }
+        for (name, a) in [
+            ("gust_load", self.gust_load),
+            ("gust_vehicle", self.gust_vehicle),
+        ] {
+            if !(a.is_finite() && a >= 0.0) {
+                return Err(format!(
+                    "`disturbance.{name}` = {a}: must be finite and ≥ 0"
+                ));
+            }
+        }
+        let s = self.plant_mass_scale;
+        if !s.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(format!(
+                "`disturbance.plant_mass_scale` = {s:?}: both factors must be finite and > 0"
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Every dotted key of `table` that the configuration does not know, in file order.
 fn unknown_keys(
     table: &toml::Table,
@@ -694,6 +781,36 @@ mod tests {
         assert_eq!(c.controller.law, LawKind::Linear);
         assert_eq!(c.controller.k1, 2.0);
         assert_eq!(c.attitude.max_thrust, Some(30.0));
+    }
+
+    #[test]
+    fn disturbance_table() {
+        let c = parse(
+            "[disturbance]\nwind_vehicle = [1.0, 0.0, 0.0]\ngust_load = 0.2\n\
+             plant_mass_scale = [1.1, 0.9]\n",
+            "x",
+        )
+        .unwrap();
+        let d = &c.disturbance;
+        assert_eq!(d.wind_vehicle, [1.0, 0.0, 0.0]);
+        assert_eq!(d.wind_load, [0.0; 3]);
+        assert_eq!((d.gust_load, d.plant_mass_scale), (0.2, [1.1, 0.9]));
+        assert!(d.is_active() && d.validate().is_ok());
+        assert!(!DisturbanceCfg::default().is_active());
+        let e = parse("[disturbance]\nwind_load = [1.0, 2.0]\n", "f.toml").unwrap_err();
+        assert!(e.contains("f.toml") && e.contains("wind_load"), "{e}");
+        let e = parse("[disturbance]\nwind = 1.0\n", "f.toml").unwrap_err();
+        assert!(e.contains("`disturbance.wind`"), "{e}");
+        let bad = DisturbanceCfg {
+            plant_mass_scale: [1.0, 0.0],
+            ..DisturbanceCfg::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("plant_mass_scale"));
+        let bad = DisturbanceCfg {
+            gust_vehicle: -1.0,
+            ..DisturbanceCfg::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("gust_vehicle"));
     }
 
     #[test]

@@ -15,7 +15,7 @@ use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, M
 use slung_sim::{Jet, Trajectory};
 use slung_sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
 use slung_sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
-use slung_sim::{RotorQuad, RotorQuadInput, RotorQuadState, Rotors};
+use slung_sim::{RotorQuad, RotorQuadInput, RotorQuadState, Rotors, Wind};
 use std::cell::Cell;
 use std::time::Instant;
 
@@ -94,6 +94,17 @@ impl Settings {
                 ))
             }
         };
+        cfg.disturbance.validate()?;
+        let has_rope = matches!(cfg.system, SystemKind::Load | SystemKind::LoadQuadrotor)
+            && plant != PlantKind::Nominal;
+        if cfg.disturbance.is_active() && !has_rope {
+            return Err(format!(
+                "`[disturbance]` (wind, plant masses) needs a plant with a vehicle and a rope \
+                 (rope, quadrotor, rotors), not system `{}` on plant `{}`",
+                cfg.system.name(),
+                plant.name()
+            ));
+        }
         if plant == PlantKind::Rotors {
             rotors_of(&cfg)
                 .validate()
@@ -174,7 +185,7 @@ impl Settings {
             }
             _ => self.plant == PlantKind::Nominal,
         };
-        nominal && self.opts.mode == ControlMode::Continuous
+        nominal && !self.cfg.disturbance.is_active() && self.opts.mode == ControlMode::Continuous
     }
 
     /// The reference of the scenario.
@@ -237,6 +248,7 @@ impl Settings {
         }
     }
 
+    /// The controller's model of the masses and the rope.
     fn rope_model(&self) -> RopeModel {
         let p = &self.cfg.physical;
         RopeModel {
@@ -247,23 +259,48 @@ impl Settings {
         }
     }
 
+    /// The simulated plant's masses and rope: the model's masses × `[disturbance]
+    /// plant_mass_scale`.
+    pub fn plant_model(&self) -> RopeModel {
+        let [scale_l, scale] = self.cfg.disturbance.plant_mass_scale;
+        let model = self.rope_model();
+        RopeModel {
+            m: model.m * scale,
+            m_l: model.m_l * scale_l,
+            ..model
+        }
+    }
+
+    /// The plant's wind (`[disturbance]`).
+    fn wind(&self) -> Wind {
+        self.cfg.disturbance.wind()
+    }
+
     pub fn rotors(&self) -> Rotors {
         rotors_of(&self.cfg)
     }
 
     /// The rotors plant with the vehicle's J and, for the load's force input, the cascade of
-    /// `[attitude]` (as on the quadrotor plant).
-    fn rotor_quad(&self, rotors: Rotors) -> Result<RotorQuad, String> {
+    /// `[attitude]` (as on the quadrotor plant); with the `[disturbance]` if `disturbed`, else
+    /// the controller's model.
+    fn rotor_quad(&self, rotors: Rotors, disturbed: bool) -> Result<RotorQuad, String> {
         let inertia = Matrix3::from_diagonal(&Vector3::from(self.cfg.attitude.inertia));
-        RotorQuad::new(self.rope_model(), inertia, rotors)
+        let plant = if disturbed {
+            RotorQuad::new(self.plant_model(), inertia, rotors)
+                .and_then(|p| p.with_wind(self.wind()))
+        } else {
+            RotorQuad::new(self.rope_model(), inertia, rotors)
+        };
+        plant
             .and_then(|p| p.with_attitude_loop(self.attitude()))
             .map_err(|e| e.to_string())
     }
 
-    /// The vehicle level above the load on a taut rope (the load state of `[initial]`).
+    /// The vehicle level above the load on a taut rope (the load state of `[initial]`), the
+    /// rotors carrying the plant's weight.
     fn rotor_state(&self, position: Vector3<f64>) -> RotorQuadState {
         RotorQuadState::from_load(
-            &self.rope_model(),
+            &self.plant_model(),
             &self.load_state(position),
             self.cfg.initial.yaw,
         )
@@ -951,9 +988,10 @@ pub fn run(
             let ctrl = load::Controller::new(params)
                 .map_err(perr)?
                 .with_tolerances(st.tolerances());
-            let model = st.rope_model();
+            let model = st.plant_model();
             let s0 = st.load_state(spec.position);
-            let m_l = params.m_l;
+            // The plant's load mass: the tension per unit mass is the plant's.
+            let m_l = model.m_l;
             let force = Box::new(|c: &load::Command| c.vehicle_force);
             match st.plant {
                 PlantKind::Nominal => {
@@ -974,7 +1012,9 @@ pub fn run(
                     run_view(&NominalLoad { g }, &ctrl, s0, view, &ctx)
                 }
                 PlantKind::Rope => {
-                    let plant = RopePlant::new(model).map_err(perr)?;
+                    let plant = RopePlant::new(model)
+                        .and_then(|p| p.with_wind(st.wind()))
+                        .map_err(perr)?;
                     let view = View {
                         columns: load_columns(Vehicle::PointMass, load_command_columns()),
                         row: Box::new(move |s: &Sample<RopeState, load::Command>, out| {
@@ -1004,7 +1044,9 @@ pub fn run(
                     run_view(&plant, &ctrl, x0, view, &ctx)
                 }
                 PlantKind::Quadrotor => {
-                    let plant = Quadrotor::new(model, st.attitude()).map_err(perr)?;
+                    let plant = Quadrotor::new(model, st.attitude())
+                        .and_then(|p| p.with_wind(st.wind()))
+                        .map_err(perr)?;
                     let att = plant.attitude;
                     let view = View {
                         columns: load_columns(Vehicle::RigidBody, load_command_columns()),
@@ -1030,7 +1072,7 @@ pub fn run(
                     run_view(&plant, &ctrl, x0, view, &ctx)
                 }
                 PlantKind::Rotors => {
-                    let plant = st.rotor_quad(st.rotors())?;
+                    let plant = st.rotor_quad(st.rotors(), true)?;
                     let view = rotor_view(
                         &plant,
                         &ctrl,
@@ -1045,7 +1087,7 @@ pub fn run(
         }
         SystemKind::LoadQuadrotor => {
             let law = st.quadrotor_law(st.interface.unwrap_or(Interface::Rates))?;
-            let plant = st.rotor_quad(st.rotors())?;
+            let plant = st.rotor_quad(st.rotors(), true)?;
             let view = rotor_view(
                 &plant,
                 &law,
@@ -1251,8 +1293,12 @@ pub fn consistency(
             // The rates interface's V assumes a perfect rate loop, which no plant has; its
             // figure is that of the chain's nominal model, the torque interface.
             let law = st.quadrotor_law(Interface::Torque)?;
-            let plant = st.rotor_quad(nominal_rotors(st.rotors()))?;
-            let x0 = st.rotor_state(spec.position);
+            let plant = st.rotor_quad(nominal_rotors(st.rotors()), false)?;
+            let x0 = RotorQuadState::from_load(
+                &st.rope_model(),
+                &st.load_state(spec.position),
+                st.cfg.initial.yaw,
+            );
             let (run, e) = simulate_partial(&plant, &law, &watched, x0, &opts);
             (run.summary, e)
         }

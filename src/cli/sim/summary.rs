@@ -226,6 +226,29 @@ fn sum_of(runs: &[Value], key: &str) -> Value {
 /// The whole summary: the settings, the aggregate figures (worst over the runs), the guarantees
 /// of the most demanding run (the largest V(0)), the bounded law's thrust and tilt bounds
 /// (`sizing`, from [`super::sizing::json`]), and every run.
+/// What the plant had that the controller's model had not: the wind (N, world frame) and the
+/// masses.
+fn disturbance_json(st: &Settings) -> Value {
+    let d = &st.cfg.disturbance;
+    let plant = st.plant_model();
+    json!({
+        "wind_load_n": d.wind_load,
+        "wind_vehicle_n": d.wind_vehicle,
+        "gust_load_n": d.gust_load,
+        "gust_vehicle_n": d.gust_vehicle,
+        "gust_model": format!(
+            "A Σ wₖ dₖ sin(2π t/Tₖ + φₖ), T = {:?} s, w = {:?}, dₖ, φₖ from seeds {} (load), {} (vehicle)",
+            slung_sim::disturbance::GUST_PERIODS_S,
+            slung_sim::disturbance::GUST_WEIGHTS,
+            slung_sim::Wind::LOAD_GUST_SEED,
+            slung_sim::Wind::VEHICLE_GUST_SEED,
+        ),
+        "plant_mass_scale": {"m_l": d.plant_mass_scale[0], "m": d.plant_mass_scale[1]},
+        "plant_masses_kg": {"m_l": plant.m_l, "m": plant.m},
+        "model_masses_kg": {"m_l": st.cfg.physical.m_l, "m": st.cfg.physical.m},
+    })
+}
+
 pub fn document(
     st: &Settings,
     runs: Vec<Value>,
@@ -252,6 +275,7 @@ pub fn document(
     d.insert("control_rate_hz".into(), json!(c.sim.control_rate));
     d.insert("mode".into(), json!(c.sim.mode.name()));
     d.insert("integrator".into(), json!(c.sim.integrator.name()));
+    d.insert("disturbance".into(), disturbance_json(st));
     for key in [
         "final_position_error_m",
         "max_position_error_last_10s_m",
