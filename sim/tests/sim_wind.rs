@@ -237,3 +237,39 @@ fn load_force_forms_agree_with_the_general_ones() {
         m.equivalent_force(&hover(), &ext)
     );
 }
+
+/// The sweep's `wind_vehicle` factor reaches the plant, and its column appears only when a
+/// setting has it (a study without it writes the tables it wrote before the factor existed).
+#[test]
+fn the_sweep_blows_on_the_vehicle_only_when_asked() {
+    use slung_sim::sweep::{run_sweep, Factor, Levels, PlantKind, SweepConfig};
+    let calm = SweepConfig {
+        seed: 7,
+        samples: 1,
+        duration: 8.0,
+        plants: vec![PlantKind::Rope, PlantKind::Quadrotor],
+        baseline: Levels::default()
+            .with(Factor::Offset, 0.0)
+            .with(Factor::Rate, 500.0),
+        ..SweepConfig::default()
+    };
+    let windy = SweepConfig {
+        factors: vec![(Factor::WindVehicle, vec![-1.0, 1.0])],
+        ..calm.clone()
+    };
+    let header = |c: &SweepConfig| run_sweep(c, &|| {}).unwrap().settings_table().header;
+    let key = Factor::WindVehicle.key().to_string();
+    assert!(!header(&calm).contains(&key));
+    let r = run_sweep(&windy, &|| {}).unwrap();
+    assert!(r.settings_table().header.contains(&key));
+    assert!(r.runs_table().header.contains(&key));
+    for s in &r.summaries {
+        let level = s.setting.levels.get(Factor::WindVehicle);
+        if level == 0.0 {
+            assert!(s.mean_error < 1e-3, "calm {}", s.mean_error);
+        } else {
+            // 1 N on a 1 kg vehicle: ~0.047 m of steady error (no integral action).
+            assert!(s.mean_error > 0.03, "{level} N: {}", s.mean_error);
+        }
+    }
+}

@@ -11,6 +11,7 @@
 //! | `noise_position`, `noise_velocity` | standard deviation (m, m/s) of the noise on every measured position / velocity component, vehicle and load, seen by the controller only |
 //! | `delay` | control periods between computing a command and applying it |
 //! | `wind`, `gust` | a constant force on the load (N) along `wind_direction`, and the amplitude (N) of the gusts on top of it |
+//! | `wind_vehicle` | a constant force on the vehicle (N) along `wind_direction` (the plant's [`crate::Wind`]); a column of the tables only when some setting has it |
 //! | `offset` | distance (m) of the load's start from p*(0), in a random direction, at rest |
 //! | `rate` | control rate (Hz) of the zero-order hold |
 //!
@@ -43,6 +44,7 @@ pub use wrappers::{
     WindInput, WindLaw, Windy,
 };
 
+use crate::disturbance::{BodyWind, Wind};
 use crate::driver::{simulate_partial, ControlMode, Law, Method, SimError, SimOptions};
 use crate::quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState};
 use crate::rope::{RopeModel, RopePlant, RopeState};
@@ -96,12 +98,14 @@ pub enum Factor {
     Delay,
     Wind,
     Gust,
+    /// Added after the tables' first layout: [`Factor::is_optional`].
+    WindVehicle,
     Offset,
     Rate,
 }
 
 impl Factor {
-    pub const COUNT: usize = 11;
+    pub const COUNT: usize = 12;
     pub const ALL: [Factor; Factor::COUNT] = [
         Factor::MismatchLoadMass,
         Factor::MismatchVehicleMass,
@@ -112,6 +116,7 @@ impl Factor {
         Factor::Delay,
         Factor::Wind,
         Factor::Gust,
+        Factor::WindVehicle,
         Factor::Offset,
         Factor::Rate,
     ];
@@ -128,6 +133,7 @@ impl Factor {
             Factor::Delay => "delay",
             Factor::Wind => "wind",
             Factor::Gust => "gust",
+            Factor::WindVehicle => "wind_vehicle",
             Factor::Offset => "offset",
             Factor::Rate => "rate",
         }
@@ -145,6 +151,7 @@ impl Factor {
             Factor::Delay => "control delay (control periods)",
             Factor::Wind => "constant wind force on the load (N)",
             Factor::Gust => "gust amplitude on the load (N)",
+            Factor::WindVehicle => "constant wind force on the vehicle (N)",
             Factor::Offset => "initial load offset (m)",
             Factor::Rate => "control rate (Hz)",
         }
@@ -160,7 +167,7 @@ impl Factor {
             Factor::NoisePosition | Factor::Offset => "m",
             Factor::NoiseVelocity => "m/s",
             Factor::Delay => "periods",
-            Factor::Wind | Factor::Gust => "N",
+            Factor::Wind | Factor::Gust | Factor::WindVehicle => "N",
             Factor::Rate => "Hz",
         }
     }
@@ -173,6 +180,13 @@ impl Factor {
     /// quadrotor).
     pub fn applies_to(self, plant: PlantKind) -> bool {
         !(self == Factor::MismatchInertia && plant == PlantKind::Rope)
+    }
+
+    /// Whether the tables show the factor only when some setting has it off zero: the factors
+    /// added after the tables' first layout, so that a study without them writes the same files
+    /// as before.
+    pub fn is_optional(self) -> bool {
+        self == Factor::WindVehicle
     }
 
     fn index(self) -> usize {
@@ -376,12 +390,10 @@ fn check_level(f: Factor, v: f64) -> Result<(), &'static str> {
                 return Err("must be > −1 (the plant's parameter is model × (1 + δ) > 0)");
             }
         }
-        Factor::NoisePosition
-        | Factor::NoiseVelocity
-        | Factor::Wind
-        | Factor::Gust
-        | Factor::Offset => {
-            if f != Factor::Wind && v < 0.0 {
+        // A constant wind can blow either way along its direction.
+        Factor::Wind | Factor::WindVehicle => {}
+        Factor::NoisePosition | Factor::NoiseVelocity | Factor::Gust | Factor::Offset => {
+            if v < 0.0 {
                 return Err("must be ≥ 0");
             }
         }
@@ -543,6 +555,16 @@ impl SweepConfig {
             }
         }
         out
+    }
+
+    /// The factors of the tables' columns: every factor but the optional ones
+    /// ([`Factor::is_optional`]) that are zero in every setting.
+    pub fn table_factors(&self) -> Vec<Factor> {
+        let settings = self.settings();
+        Factor::ALL
+            .into_iter()
+            .filter(|&f| !f.is_optional() || settings.iter().any(|s| s.levels.get(f) != 0.0))
+            .collect()
     }
 
     /// The factors that take more than one value over the settings, in the order of `factors`
@@ -759,8 +781,16 @@ pub fn run_one(config: &SweepConfig, index: usize, setting: &Setting, sample: us
         slack_events: 0,
         t_reached: 0.0,
     };
+    // Wind on the vehicle is the plant's own; the load's is carried with the command (Windy).
+    let wind = Wind {
+        vehicle: BodyWind {
+            constant: config.wind_direction.normalize() * setting.levels.get(Factor::WindVehicle),
+            gust: crate::disturbance::Gust::NONE,
+        },
+        ..Wind::default()
+    };
     match setting.plant {
-        PlantKind::Rope => match RopePlant::new(model) {
+        PlantKind::Rope => match RopePlant::new(model).and_then(|p| p.with_wind(wind)) {
             Ok(plant) => {
                 let x0 = RopeState::from_load(&model, &start);
                 run_on(config, index, setting, sample, &draw, plant, x0)
@@ -770,7 +800,10 @@ pub fn run_one(config: &SweepConfig, index: usize, setting: &Setting, sample: us
         PlantKind::Quadrotor => {
             let j =
                 config.attitude.inertia * scale(config, setting, &draw, Factor::MismatchInertia, 3);
-            match Quadrotor::new(model, config.attitude).and_then(|q| q.with_vehicle_inertia(j)) {
+            let plant = Quadrotor::new(model, config.attitude)
+                .and_then(|q| q.with_vehicle_inertia(j))
+                .and_then(|q| q.with_wind(wind));
+            match plant {
                 Ok(plant) => {
                     let x0 = QuadrotorState::from_load(&model, &start, 0.0);
                     run_on(config, index, setting, sample, &draw, plant, x0)

@@ -118,8 +118,12 @@ pub struct Curve {
 }
 
 impl SweepResult {
-    fn factor_cells(s: &Setting) -> Vec<String> {
-        Factor::ALL.iter().map(|&f| num(s.levels.get(f))).collect()
+    fn factor_cells(factors: &[Factor], s: &Setting) -> Vec<String> {
+        factors.iter().map(|&f| num(s.levels.get(f))).collect()
+    }
+
+    fn factor_keys(factors: &[Factor]) -> Vec<String> {
+        factors.iter().map(|f| f.key().to_string()).collect()
     }
 
     /// One row per setting: its plant and factor levels (SI units, relative mismatches), the
@@ -127,7 +131,8 @@ impl SweepResult {
     /// taut-rope tension (m/s²), the runs with slack, and the failures by reason.
     pub fn settings_table(&self) -> Table {
         let mut header: Vec<String> = vec!["setting".into(), "plant".into()];
-        header.extend(Factor::ALL.iter().map(|f| f.key().to_string()));
+        let factors = self.config.table_factors();
+        header.extend(Self::factor_keys(&factors));
         header.extend(
             [
                 "runs",
@@ -147,7 +152,7 @@ impl SweepResult {
             .enumerate()
             .map(|(i, s)| {
                 let mut r = vec![i.to_string(), s.setting.plant.name().to_string()];
-                r.extend(Self::factor_cells(&s.setting));
+                r.extend(Self::factor_cells(&factors, &s.setting));
                 r.extend([
                     s.runs.to_string(),
                     s.successes.to_string(),
@@ -169,7 +174,8 @@ impl SweepResult {
     /// (m/s²), the slack events and the time reached (s).
     pub fn runs_table(&self) -> Table {
         let mut header: Vec<String> = vec!["setting".into(), "sample".into(), "plant".into()];
-        header.extend(Factor::ALL.iter().map(|f| f.key().to_string()));
+        let factors = self.config.table_factors();
+        header.extend(Self::factor_keys(&factors));
         header.extend(
             [
                 "success",
@@ -194,7 +200,7 @@ impl SweepResult {
                     r.sample.to_string(),
                     s.plant.name().to_string(),
                 ];
-                row.extend(Self::factor_cells(s));
+                row.extend(Self::factor_cells(&factors, s));
                 row.extend([
                     r.success().to_string(),
                     r.failure
@@ -323,7 +329,8 @@ impl SweepResult {
             c.tolerance
         );
         let varied = c.varied_factors();
-        let fixed: Vec<String> = Factor::ALL
+        let fixed: Vec<String> = c
+            .table_factors()
             .iter()
             .filter(|f| !varied.contains(f))
             .map(|&f| format!("{} = {}", f.key(), level(f, c.baseline.get(f))))

@@ -23,6 +23,7 @@
 //! [factors]                    # the levels studied
 //! mismatch_m_l = [-0.3, -0.1, 0.1, 0.3]
 //! delay = [5, 10, 20]
+//! wind_vehicle = [0.5, 1.0]    # N on the vehicle along [wind] direction (wind: on the load)
 //! ```
 //!
 //! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
@@ -182,6 +183,7 @@ struct Values {
     delay: Option<Number>,
     wind: Option<Number>,
     gust: Option<Number>,
+    wind_vehicle: Option<Number>,
     offset: Option<Number>,
     rate: Option<Number>,
 }
@@ -199,6 +201,7 @@ struct LevelLists {
     delay: Option<Vec<Number>>,
     wind: Option<Vec<Number>>,
     gust: Option<Vec<Number>>,
+    wind_vehicle: Option<Vec<Number>>,
     offset: Option<Vec<Number>>,
     rate: Option<Vec<Number>>,
 }
@@ -215,6 +218,7 @@ impl Values {
             Factor::Delay => self.delay,
             Factor::Wind => self.wind,
             Factor::Gust => self.gust,
+            Factor::WindVehicle => self.wind_vehicle,
             Factor::Offset => self.offset,
             Factor::Rate => self.rate,
         };
@@ -243,6 +247,7 @@ impl LevelLists {
             Factor::Delay => self.delay.as_ref(),
             Factor::Wind => self.wind.as_ref(),
             Factor::Gust => self.gust.as_ref(),
+            Factor::WindVehicle => self.wind_vehicle.as_ref(),
             Factor::Offset => self.offset.as_ref(),
             Factor::Rate => self.rate.as_ref(),
         }
@@ -494,6 +499,19 @@ mod tests {
         // In the order of the factors, not of the file.
         assert_eq!(c.factors[0], (Factor::MismatchLoadMass, vec![-0.1, 0.1]));
         assert_eq!(c.factors[1], (Factor::Delay, vec![0.0, 4.0]));
+    }
+
+    #[test]
+    fn wind_on_the_vehicle_is_a_factor() {
+        let s = parse(
+            "[baseline]\nwind_vehicle = -0.5\n[factors]\nwind_vehicle = [1.0]\nwind = [0.5]\n",
+            "x",
+        )
+        .unwrap();
+        let c = s.config;
+        assert_eq!(c.baseline.get(Factor::WindVehicle), -0.5);
+        assert_eq!(c.factors[0], (Factor::Wind, vec![0.5]));
+        assert_eq!(c.factors[1], (Factor::WindVehicle, vec![1.0]));
     }
 
     #[test]
