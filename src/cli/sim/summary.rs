@@ -351,6 +351,27 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
     let mut s = String::new();
     let line = |s: &mut String, k: &str, v: String| s.push_str(&format!("  {k:<28} {v}\n"));
     s.push_str(&format!("slung sim: {headline}\n"));
+    let d = &doc["disturbance"];
+    let calm = d["wind_load_n"] == serde_json::json!([0.0, 0.0, 0.0])
+        && d["wind_vehicle_n"] == serde_json::json!([0.0, 0.0, 0.0])
+        && d["gust_load_n"].as_f64() == Some(0.0)
+        && d["gust_vehicle_n"].as_f64() == Some(0.0)
+        && d["plant_mass_scale"] == serde_json::json!({"m_l": 1.0, "m": 1.0});
+    if !calm && !d.is_null() {
+        line(
+            &mut s,
+            "disturbance (plant only)",
+            format!(
+                "wind load {} N, vehicle {} N; gusts {} N, {} N; masses m_l × {}, m × {}",
+                d["wind_load_n"],
+                d["wind_vehicle_n"],
+                d["gust_load_n"],
+                d["gust_vehicle_n"],
+                d["plant_mass_scale"]["m_l"],
+                d["plant_mass_scale"]["m"]
+            ),
+        );
+    }
     let runs = doc["runs"].as_array().cloned().unwrap_or_default();
     for r in &runs {
         let pre = if runs.len() > 1 {
