@@ -15,6 +15,7 @@
 use crate::sweep::random::Rng;
 use core::f64::consts::TAU;
 use nalgebra::Vector3;
+use slung_runtime::error::ParamError;
 
 /// The forces on the two bodies besides gravity, the rope and the vehicle's own thrust (N,
 /// world frame).
@@ -173,6 +174,18 @@ impl Wind {
         ExternalForces {
             load: self.load.constant,
             vehicle: self.vehicle.constant,
+        }
+    }
+
+    /// The wind if the plants accept it (finite, gust amplitudes ≥ 0).
+    pub fn checked(self) -> Result<Wind, ParamError> {
+        match self.invalid_value() {
+            None => Ok(self),
+            Some(value) => Err(ParamError::Invalid {
+                name: "wind",
+                value,
+                requirement: "must be finite, with gust amplitudes ≥ 0",
+            }),
         }
     }
 

@@ -77,7 +77,8 @@ pub mod so3;
 pub mod sweep;
 pub mod trajectory;
 
-pub use disturbance::{BodyWind, ExternalForces, Gust, Wind};
+// `disturbance::Gust` stays in its module: `sweep::Gust` is the sweep's gust profile.
+pub use disturbance::{BodyWind, ExternalForces, Wind};
 pub use driver::{
     load_quadrotor_state, simulate, simulate_partial, ControlMode, InterfaceCommand, Law,
     LoadPlant, Method, Perturbed, PerturbedCommand, QuadrotorLaw, Run, Sample, SimError,

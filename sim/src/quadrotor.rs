@@ -18,7 +18,7 @@
 use super::disturbance::{ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
-use super::rope::{checked_wind, Bodies, RopeModel};
+use super::rope::{Bodies, RopeModel};
 use super::so3;
 use nalgebra::{Matrix3, SVector, Vector3};
 use slung_runtime::error::ParamError;
@@ -341,7 +341,7 @@ impl Quadrotor {
 
     /// The same quadrotor in the wind `wind` (forces on the load and the vehicle, N).
     pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
-        self.wind = checked_wind(wind)?;
+        self.wind = wind.checked()?;
         Ok(self)
     }
 

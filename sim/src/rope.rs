@@ -327,7 +327,7 @@ impl RopePlant {
 
     /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
     pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
-        self.wind = checked_wind(wind)?;
+        self.wind = wind.checked()?;
         Ok(self)
     }
 
@@ -387,18 +387,6 @@ impl RopePlant {
         } else {
             0.0
         })
-    }
-}
-
-/// `wind` if the plants accept it (finite, gust amplitudes ≥ 0).
-pub(crate) fn checked_wind(wind: Wind) -> Result<Wind, ParamError> {
-    match wind.invalid_value() {
-        None => Ok(wind),
-        Some(value) => Err(ParamError::Invalid {
-            name: "wind",
-            value,
-            requirement: "must be finite, with gust amplitudes ≥ 0",
-        }),
     }
 }
 

@@ -27,7 +27,7 @@ use super::plant::{Drift, Event, Plant};
 use super::quadrotor::{
     check_inertia, inverse, rigid_body, AttitudeLoop, QuadrotorState, QuadrotorTangent,
 };
-use super::rope::{checked_wind, RopeModel};
+use super::rope::RopeModel;
 use nalgebra::{Matrix3, Matrix4, SVector, Vector3, Vector4};
 use slung_runtime::error::ParamError;
 use slung_runtime::load;
@@ -360,7 +360,7 @@ impl RotorQuad {
 
     /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
     pub fn with_wind(mut self, wind: Wind) -> Result<Self, ParamError> {
-        self.wind = checked_wind(wind)?;
+        self.wind = wind.checked()?;
         Ok(self)
     }
 
