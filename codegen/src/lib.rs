@@ -13,5 +13,6 @@ pub mod error;
 pub mod graph;
 pub mod lang;
 pub mod regen;
+mod workers;
 
 pub use error::GenError;

@@ -4,6 +4,7 @@
 use crate::emit::{self, InstanceReport, SourceInfo};
 use crate::error::{GenError, SourceFile};
 use crate::lang::{instantiate_system, Instance, Program};
+use crate::workers::Workers;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -224,61 +225,19 @@ fn instantiate_in_parallel(
     prog: &Program,
     sources: &[SourceFile],
 ) -> Result<Vec<Instance>, GenError> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let n = prog.systems.len();
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |p| p.get())
-        .min(n)
-        .max(1);
-    let next = AtomicUsize::new(0);
-    let mut slots: Vec<Option<Elaborated>> = (0..n).map(|_| None).collect();
-    let work = || -> Vec<(usize, Elaborated)> {
-        let mut done = Vec::new();
-        let prog = match Program::parse(sources.to_vec()) {
-            Ok(p) => p,
-            Err(e) => {
-                done.push((0, Err(e)));
-                return done;
-            }
-        };
-        loop {
-            let i = next.fetch_add(1, Ordering::Relaxed);
-            if i >= n {
-                return done;
-            }
-            done.push((i, instantiate_system(&prog, i)));
-        }
+    let elaborators = Workers {
+        name: "slung-elaborate",
+        what: "elaboration",
+        stack_bytes: STACK_BYTES,
     };
-    let results: Vec<Result<Vec<(usize, Elaborated)>, GenError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                std::thread::Builder::new()
-                    .name("slung-elaborate".into())
-                    .stack_size(STACK_BYTES)
-                    .spawn_scoped(scope, work)
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| match h {
-                Ok(h) => h
-                    .join()
-                    .map_err(|_| GenError::Internal("an elaboration thread panicked".into())),
-                Err(e) => Err(GenError::io("starting an elaboration thread", e)),
-            })
-            .collect()
-    });
-    for r in results {
-        for (i, inst) in r? {
-            slots[i] = Some(inst);
-        }
-    }
+    let slots: Vec<Elaborated> = elaborators.map_with(
+        prog.systems.len(),
+        || Program::parse(sources.to_vec()),
+        instantiate_system,
+    )?;
     let mut out = Vec::new();
-    for slot in slots {
-        match slot {
-            Some(r) => out.extend(r?),
-            None => return Err(GenError::Internal("a system was not elaborated".into())),
-        }
+    for r in slots {
+        out.extend(r?);
     }
     Ok(out)
 }

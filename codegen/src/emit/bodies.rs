@@ -7,6 +7,7 @@ use super::command_groups;
 use crate::error::GenError;
 use crate::graph::Id;
 use crate::lang::{CommandGroup, Instance};
+use crate::workers::Workers;
 
 /// The bodies of one instance's functions.
 pub struct InstanceBodies {
@@ -25,18 +26,18 @@ enum Job {
     Switches,
 }
 
-/// What one thread emitted: each job's index and bodies.
-type Done = Vec<(usize, Vec<Body>)>;
-
-/// Stack of each emitting thread: emission recurses on the nesting of grouped selects.
-const STACK_BYTES: usize = 512 << 20;
+/// The emitting threads: emission recurses on the nesting of grouped selects.
+const EMITTERS: Workers = Workers {
+    name: "slung-emit",
+    what: "emitting",
+    stack_bytes: 512 << 20,
+};
 
 /// The bodies of `instances`, whose switching functions are `switches`.
 pub fn emit_all(
     instances: &[Instance],
     switches: &[Vec<Id>],
 ) -> Result<Vec<InstanceBodies>, GenError> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
     let groups: Vec<Vec<CommandGroup>> = instances.iter().map(command_groups).collect();
     let jobs: Vec<(usize, Job)> = groups
         .iter()
@@ -56,53 +57,12 @@ pub fn emit_all(
             Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])?],
         })
     };
-    let next = AtomicUsize::new(0);
-    let work = || -> Result<Done, GenError> {
-        let mut done = Vec::new();
-        loop {
-            let k = next.fetch_add(1, Ordering::Relaxed);
-            let Some(&job) = jobs.get(k) else {
-                return Ok(done);
-            };
-            done.push((k, run(job)?));
-        }
-    };
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |p| p.get())
-        .min(jobs.len())
-        .max(1);
-    let results: Vec<Result<Done, GenError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                std::thread::Builder::new()
-                    .name("slung-emit".into())
-                    .stack_size(STACK_BYTES)
-                    .spawn_scoped(scope, work)
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| match h {
-                Ok(h) => h
-                    .join()
-                    .map_err(|_| GenError::Internal("an emitting thread panicked".into()))
-                    .and_then(|done| done),
-                Err(e) => Err(GenError::io("starting an emitting thread", e)),
-            })
-            .collect()
-    });
-    let mut slots: Vec<Option<Vec<Body>>> = jobs.iter().map(|_| None).collect();
-    for r in results {
-        for (k, b) in r? {
-            slots[k] = Some(b);
-        }
-    }
-    let mut slots = slots.into_iter();
+    let emitted = EMITTERS.map(jobs.len(), |k| run(jobs[k]))?;
+    let mut slots = emitted.into_iter();
     let mut take = || {
         slots
             .next()
-            .flatten()
-            .ok_or_else(|| GenError::Internal("a body was not emitted".into()))
+            .unwrap_or_else(|| Err(GenError::Internal("a body was not emitted".into())))
     };
     let pair = |v: Vec<Body>| {
         <[Body; 2]>::try_from(v).map_err(|_| GenError::Internal("not two bodies".into()))

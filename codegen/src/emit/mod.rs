@@ -16,6 +16,7 @@ mod syntax;
 
 use crate::error::GenError;
 use crate::lang::{CommandGroup, Instance, Shape};
+use crate::workers::Workers;
 use body::{ident, Float};
 use counts::{format_count, unshared_ops, OpCounts};
 use proc_macro2::{Literal, TokenStream};
@@ -483,26 +484,12 @@ fn pretty_parts(parts: &[(String, &[String])], name: &str) -> Result<String, Gen
         splice_bodies(&prettyplease::unparse(&file), bodies)
             .ok_or_else(|| GenError::Internal(format!("a body marker of {name} was misplaced")))
     };
-    let texts: Vec<Result<String, GenError>> = std::thread::scope(|scope| {
-        let workers: Vec<_> = parts
-            .iter()
-            .map(|src| {
-                std::thread::Builder::new()
-                    .name("slung-format".into())
-                    .stack_size(FORMAT_STACK_BYTES)
-                    .spawn_scoped(scope, move || format(src))
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| match w {
-                Ok(handle) => handle.join().unwrap_or_else(|_| {
-                    Err(GenError::Internal(format!("formatting {name} panicked")))
-                }),
-                Err(e) => Err(GenError::io("starting a formatting thread", e)),
-            })
-            .collect()
-    });
+    let formatters = Workers {
+        name: "slung-format",
+        what: "formatting",
+        stack_bytes: FORMAT_STACK_BYTES,
+    };
+    let texts = formatters.map(parts.len(), |i| format(&parts[i]))?;
     texts.into_iter().collect()
 }
 
