@@ -12,6 +12,10 @@ fn a3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
 fn load_command_equals_the_full_chain() {
     for (p, s, r) in load_inputs(Case::LoadBounded, 200, 5) {
         let state = load::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: a3(&s.p_l),
             v_l: a3(&s.v_l),
             r_l: a3(&s.r_l),
@@ -19,6 +23,10 @@ fn load_command_equals_the_full_chain() {
         };
         let jet: [[f64; 3]; 5] = core::array::from_fn(|k| a3(&r.jet[k]));
         let params = load::bounded_c3::Params {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: p.g,
             m: p.m,
             m_l: p.m_l,
@@ -38,10 +46,18 @@ fn load_command_equals_the_full_chain() {
             load::Command {
                 tension: full.tension,
                 tau: full.tau,
-                vehicle_force: full.vehicle_force
+                vehicle_force: full.vehicle_force,
+                d_hat: full.d_hat,
+                a_hat: full.a_hat,
+                z_d_dot: full.z_d_dot,
+                z_a_dot: full.z_a_dot,
             }
         );
         let params = load::linear::Params {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: p.g,
             m: p.m,
             m_l: p.m_l,

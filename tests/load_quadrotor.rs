@@ -7,14 +7,24 @@
 //! - torque: V̇₃ of V₃ = V + ½w_Ω‖ω − ω*‖² along Ṙ = R S(Ω), JΩ̇ = M − Ω × JΩ equals
 //!   W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² and a central difference of V₃ along the
 //!   torque's motion, and the ω̇* inside the torque equals a central difference of ω* = RΩ*.
+//!
+//! With the disturbance observers of issue 12 (docs/adaptive.md): random gains and bounds,
+//! random observer states ξ_d, ξ_a and random true disturbances d, a inside the bounds, the
+//! true loop (v̇_l += d, ω̇_l += r_l × (a − â), ξ̇_d = K_d d̃, ξ̇_a = K_a ã⊥) for V̇ and the
+//! model (d = d̂, ξ̇ = 0) for the chain's own derivatives; the closed forms then carry the
+//! estimates' error terms, and are ≤ 0 where d = d̂, a = â.
 
 use slung_generated::load_quadrotor as lq;
-use slung_testkit::{rel_err, rel_err_slice, MaxErr, Rng};
+use slung_testkit::{central_difference, rel_err, rel_err_slice, MaxErr, Rng};
 
 const STATES: usize = 1000;
 
 fn params(rng: &mut Rng) -> lq::AnyParams<f64> {
     lq::AnyParams {
+        k_d: rng.uniform(0.0, 5.0),
+        d_max: rng.uniform(0.5, 3.0),
+        k_a: rng.uniform(0.0, 5.0),
+        a_max: rng.uniform(0.5, 3.0),
         g: 9.81,
         m: rng.uniform(0.5, 2.0),
         m_l: rng.uniform(0.1, 0.5),
@@ -87,7 +97,13 @@ fn sample(rng: &mut Rng, inst: lq::Instance) -> (lq::AnyParams<f64>, lq::State<f
     let w = vec3(rng, 1.0);
     let dot = w[0] * r[0] + w[1] * r[1] + w[2] * r[2];
     let omega_l = [w[0] - dot * r[0], w[1] - dot * r[1], w[2] - dot * r[2]];
+    // Inside the cube of half-side bound/√3, so inside the projection's ball.
+    let within = |rng: &mut Rng, bound: f64| vec3(rng, bound / 3f64.sqrt());
     let mut s = lq::State {
+        xi_d: vec3(rng, 2.0 * p.d_max),
+        xi_a: vec3(rng, 2.0 * p.a_max),
+        d: within(rng, p.d_max),
+        a: within(rng, p.a_max),
         p_l: vec3(rng, 1.0),
         v_l: vec3(rng, 1.0),
         r_l: r,
@@ -119,9 +135,17 @@ fn identity_on_random_states(seed: u64, what: &str, pick: fn(&lq::Outputs<f64>) 
         let mut sign = MaxErr::new(format!("{}: closed form ≤ 0", inst.name()), 0.0);
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
-            let (dv, formula) = pick(&lq::eval(inst, &p, &s, &j));
+            let o = lq::eval(inst, &p, &s, &j);
+            let (dv, formula) = pick(&o);
             identity.add(rel_err(dv, formula, 1.0), || format!("{s:?}"));
-            sign.add(formula.max(0.0), || format!("{s:?}"));
+            // Where the estimates are right the closed form is the chain's W-part alone.
+            let exact = lq::State {
+                d: o.d_hat,
+                a: o.a_hat,
+                ..s
+            };
+            let (_, w) = pick(&lq::eval(inst, &p, &exact, &j));
+            sign.add(w.max(0.0), || format!("{exact:?}"));
         }
         identity.check();
         sign.check();
@@ -168,10 +192,18 @@ enum Flow {
     Torque,
 }
 
+/// Whom the load and the observers follow: the true disturbances d, a (V̇'s loop) or the
+/// estimates (the chain's model, ξ constant).
+#[derive(Clone, Copy, PartialEq)]
+enum Truth {
+    Plant,
+    Model,
+}
+
 /// x + h ẋ for the state in the flow, and the jet shifted by h (exact: derivatives above the
 /// 6th are 0).
 fn advance(
-    flow: Flow,
+    (flow, truth): (Flow, Truth),
     p: &lq::AnyParams<f64>,
     s: &lq::State<f64>,
     o: &lq::Outputs<f64>,
@@ -179,6 +211,15 @@ fn advance(
     h: f64,
 ) -> (lq::State<f64>, Jet) {
     let add = |a: [f64; 3], b: [f64; 3]| core::array::from_fn(|i| a[i] + h * b[i]);
+    let sub = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { core::array::from_fn(|i| a[i] - b[i]) };
+    let sum = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { core::array::from_fn(|i| a[i] + b[i]) };
+    let scale = |k: f64, a: [f64; 3]| a.map(|x| k * x);
+    let (d_err, a_err) = match truth {
+        Truth::Plant => (sub(s.d, o.d_hat), sub(s.a, o.a_hat)),
+        Truth::Model => ([0.0; 3], [0.0; 3]),
+    };
+    let along: f64 = (0..3).map(|i| s.r_l[i] * a_err[i]).sum();
+    let a_err_perp = sub(a_err, scale(along, s.r_l));
     let (w, omega) = match flow {
         Flow::Rates => (o.body_rates, s.omega),
         Flow::Torque => (s.omega, add(s.omega, body_acceleration(p, s, o.torque))),
@@ -190,10 +231,14 @@ fn advance(
         s.rot[k] + h * rs
     });
     let next = lq::State {
+        xi_d: add(s.xi_d, scale(p.k_d, d_err)),
+        xi_a: add(s.xi_a, scale(p.k_a, a_err_perp)),
+        d: s.d,
+        a: s.a,
         p_l: add(s.p_l, s.v_l),
-        v_l: add(s.v_l, o.load_acceleration),
+        v_l: add(s.v_l, sum(o.load_acceleration, sum(o.d_hat, d_err))),
         r_l: add(s.r_l, cross(s.omega_l, s.r_l)),
-        omega_l: add(s.omega_l, o.rope_acceleration),
+        omega_l: add(s.omega_l, sum(o.rope_acceleration, cross(s.r_l, a_err))),
         rot,
         omega,
     };
@@ -213,21 +258,24 @@ fn advance(
 
 #[test]
 fn lyapunov_dot_is_the_derivative_along_the_closed_loop() {
-    let h = 1e-5;
+    let h = 2e-5;
     for inst in lq::Instance::ALL {
         let mut rng = Rng::new(700 + inst as u64);
         let mut fd = MaxErr::new(
             format!("{}: V̇ against a central difference", inst.name()),
-            1e-5,
+            1e-7,
         );
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
             let o = lq::eval(inst, &p, &s, &j);
-            let (sp, jp) = advance(Flow::Rates, &p, &s, &o, &j, h);
-            let (sm, jm) = advance(Flow::Rates, &p, &s, &o, &j, -h);
-            let v = |s: &lq::State<f64>, j: &Jet| lq::eval(inst, &p, s, j).lyapunov;
-            let central = (v(&sp, &jp) - v(&sm, &jm)) / (2.0 * h);
-            fd.add(rel_err(central, o.lyapunov_dot, 1.0), || format!("{s:?}"));
+            let v = |t: f64| {
+                let (s, j) = advance((Flow::Rates, Truth::Plant), &p, &s, &o, &j, t);
+                lq::eval(inst, &p, &s, &j).lyapunov
+            };
+            fd.add(
+                rel_err(central_difference(v, h), o.lyapunov_dot, 1.0),
+                || format!("{s:?}"),
+            );
         }
         fd.check();
     }
@@ -238,31 +286,35 @@ fn lyapunov_dot_is_the_derivative_along_the_closed_loop() {
 /// central difference of ω* = RΩ*.
 #[test]
 fn torque_chain_derivatives_against_central_differences() {
-    let h = 1e-5;
+    let h = 2e-5;
     for inst in lq::Instance::ALL {
         let mut rng = Rng::new(1700 + inst as u64);
         let mut fd_v = MaxErr::new(
             format!("{}: V̇₃ against a central difference", inst.name()),
-            1e-5,
+            1e-7,
         );
         let mut fd_w = MaxErr::new(
             format!("{}: ω̇* against a central difference", inst.name()),
-            1e-5,
+            1e-7,
         );
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
             let o = lq::eval(inst, &p, &s, &j);
-            let (sp, jp) = advance(Flow::Torque, &p, &s, &o, &j, h);
-            let (sm, jm) = advance(Flow::Torque, &p, &s, &o, &j, -h);
-            let (op, om) = (lq::eval(inst, &p, &sp, &jp), lq::eval(inst, &p, &sm, &jm));
-            let central = (op.lyapunov_torque - om.lyapunov_torque) / (2.0 * h);
-            fd_v.add(rel_err(central, o.lyapunov_torque_dot, 1.0), || {
-                format!("{s:?}")
-            });
+            let v3 = |t: f64| {
+                let (s, j) = advance((Flow::Torque, Truth::Plant), &p, &s, &o, &j, t);
+                lq::eval(inst, &p, &s, &j).lyapunov_torque
+            };
+            fd_v.add(
+                rel_err(central_difference(v3, h), o.lyapunov_torque_dot, 1.0),
+                || format!("{s:?}"),
+            );
 
-            let rate_star =
-                |s: &lq::State<f64>, o: &lq::Outputs<f64>| mat_vec(&s.rot, o.body_rates);
-            let (wp, wm, w) = (rate_star(&sp, &op), rate_star(&sm, &om), rate_star(&s, &o));
+            // The chain's own derivatives are along its model.
+            let rate_star_at = |t: f64, i: usize| {
+                let (s, j) = advance((Flow::Torque, Truth::Model), &p, &s, &o, &j, t);
+                mat_vec(&s.rot, lq::eval(inst, &p, &s, &j).body_rates)[i]
+            };
+            let w = mat_vec(&s.rot, o.body_rates);
             let rate = mat_vec(&s.rot, s.omega);
             let n = o.force_star.iter().map(|x| x * x).sum::<f64>().sqrt();
             let b3_star = o.force_star.map(|x| x / n);
@@ -272,8 +324,8 @@ fn torque_chain_derivatives_against_central_differences() {
             for i in 0..3 {
                 let from_torque =
                     rate_dot_des[i] + p.k_omega * (rate[i] - w[i]) - p.w_b / p.w_omega * e[i];
-                let central = (wp[i] - wm[i]) / (2.0 * h);
-                fd_w.add(rel_err(central, from_torque, scale), || format!("{s:?}"));
+                let fd = central_difference(|t| rate_star_at(t, i), h);
+                fd_w.add(rel_err(fd, from_torque, scale), || format!("{s:?}"));
             }
         }
         fd_v.check();

@@ -25,6 +25,9 @@ fn params() -> AnyParams<f64> {
         k_w: 3.0,
         w_w: 0.8,
         k: 1.0,
+        // The observers' bounds (> 0; no observer: zero gains and states).
+        d_max: 1.0,
+        a_max: 1.0,
         ..AnyParams::default()
     }
 }
@@ -34,6 +37,10 @@ fn params() -> AnyParams<f64> {
 /// T_l r_l,x ≠ 0: Ω⁗ enters ∂τ/∂e_v,x only through the term ∂²u/∂e_v² ė_v² of Ü_l.
 fn at(inst: Instance, p: f64, v: f64) -> Outputs<f64> {
     let state = State {
+        xi_d: [0.0; 3],
+        xi_a: [0.0; 3],
+        d: [0.0; 3],
+        a: [0.0; 3],
         p_l: [p, 0.3, -0.2],
         v_l: [v, -0.4, 0.1],
         r_l: [0.48, 0.36, 0.8],
@@ -173,6 +180,8 @@ fn lyapunov_identity_for_every_bounded_instance() {
                 k_w: rng.uniform(0.3, 5.0),
                 w_w: rng.uniform(0.3, 5.0),
                 k: rng.uniform(0.3, 3.0),
+                d_max: 1.0,
+                a_max: 1.0,
                 ..AnyParams::default()
             };
             let mut jet = [[0.0; 3]; 5];
@@ -184,6 +193,10 @@ fn lyapunov_identity_for_every_bounded_instance() {
             let w = rng.box_vec::<3>(3.0);
             let omega_l = w - r_l * r_l.dot(&w);
             let state = State {
+                xi_d: [0.0; 3],
+                xi_a: [0.0; 3],
+                d: [0.0; 3],
+                a: [0.0; 3],
                 p_l: [0, 1, 2].map(|i| jet[0][i] + e_p[i]),
                 v_l: [0, 1, 2].map(|i| jet[1][i] + e_v[i]),
                 r_l: r_l.into(),

@@ -1,6 +1,8 @@
 //! Generated code that diffs well: a local change to a derivation changes the emitted code
 //! locally. Changing one constant of the smooth σ (`1.0` → `1.1` under its square root) changes
-//! under 2 % of the lines of `load.rs`, none outside the `bounded_smooth` module but the header
+//! under 6 % of the lines of `load.rs` (under 2 % before issue 12: the identity outputs of the
+//! observers' error terms are directional derivatives of V, a third of the module, and each
+//! depends on σ′ and σ″ at many places), none outside the `bounded_smooth` module but the header
 //! lines that must change (the source hash, the op counts); regeneration is deterministic; and
 //! no `a + -c` is left in any emitted form.
 
@@ -104,7 +106,7 @@ fn a_constant_of_sigma_changes_only_its_instance() {
     );
     assert!(changed > 0, "the change does not reach load.rs");
     assert!(
-        share < 0.02,
+        share < 0.06,
         "{changed} of {} lines of load.rs changed ({:.2} %)",
         old.len(),
         100.0 * share

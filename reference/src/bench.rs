@@ -124,6 +124,7 @@ pub fn load_inputs(
 ) -> Vec<(load::Params, load::State, load::Reference)> {
     let mut rng = Rng::new(seed);
     let params = load::Params {
+        observer: slung_runtime::Observer::OFF,
         g: 9.81,
         m: 1.0,
         m_l: 0.3,
@@ -231,6 +232,8 @@ pub struct Prepared {
     dual: Vec<Dual>,
 }
 
+// Built once per case before timing; the sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 enum Generated {
     Load(
         gen::load::State<f64>,
@@ -285,12 +288,20 @@ fn f32s<const N: usize>(a: [f64; N]) -> [f32; N] {
 fn load_generated(p: &load::Params, s: &load::State, r: &load::Reference) -> Generated {
     let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
     let s64 = gen::load::State {
+        xi_d: [0.0; 3],
+        xi_a: [0.0; 3],
+        d: [0.0; 3],
+        a: [0.0; 3],
         p_l: arr(&s.p_l),
         v_l: arr(&s.v_l),
         r_l: arr(&s.r_l),
         omega_l: arr(&s.omega_l),
     };
     let s32 = gen::load::State {
+        xi_d: [0.0; 3],
+        xi_a: [0.0; 3],
+        d: [0.0; 3],
+        a: [0.0; 3],
         p_l: f32s(s64.p_l),
         v_l: f32s(s64.v_l),
         r_l: f32s(s64.r_l),
@@ -302,6 +313,10 @@ fn load_generated(p: &load::Params, s: &load::State, r: &load::Reference) -> Gen
     macro_rules! params {
         ($m:ident, $t:ty, $($f:ident),*) => {
             gen::load::$m::Params::<$t> {
+                k_d: 0.0,
+                d_max: 1.0,
+                k_a: 0.0,
+                a_max: 1.0,
                 g: p.g as $t,
                 m: p.m as $t,
                 m_l: p.m_l as $t,
@@ -661,6 +676,10 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
         .map(|(p, s, r)| {
             let k = 1.0;
             let load = gen::load::bounded_smooth::Params {
+                k_d: 0.0,
+                d_max: 1.0,
+                k_a: 0.0,
+                a_max: 1.0,
                 g: p.g,
                 m: p.m,
                 m_l: p.m_l,
@@ -672,6 +691,10 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
                 k,
             };
             let quad = gen::load_quadrotor::bounded_smooth::Params {
+                k_d: 0.0,
+                d_max: 1.0,
+                k_a: 0.0,
+                a_max: 1.0,
                 g: p.g,
                 m: p.m,
                 m_l: p.m_l,
@@ -692,6 +715,10 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
                 k,
             };
             let ls = gen::load::State {
+                xi_d: [0.0; 3],
+                xi_a: [0.0; 3],
+                d: [0.0; 3],
+                a: [0.0; 3],
                 p_l: arr(&s.p_l),
                 v_l: arr(&s.v_l),
                 r_l: arr(&s.r_l),
@@ -699,6 +726,10 @@ fn growth_inputs(n: usize) -> Vec<GrowthInput> {
             };
             let rot = rng.rotation();
             let qs = gen::load_quadrotor::State {
+                xi_d: [0.0; 3],
+                xi_a: [0.0; 3],
+                d: [0.0; 3],
+                a: [0.0; 3],
                 p_l: ls.p_l,
                 v_l: ls.v_l,
                 r_l: ls.r_l,

@@ -96,6 +96,7 @@ fn random_load(
     let law: PositionLaw = law.try_into().expect("a set the derivations define");
     loop {
         let params = load::Params {
+            observer: slung_runtime::Observer::OFF,
             g: rng.uniform(5.0, 15.0),
             m: rng.uniform(0.3, 3.0),
             m_l: rng.uniform(0.1, 2.0),
@@ -119,7 +120,9 @@ fn random_load(
             omega_l: w - r_l * r_l.dot(&w),
         };
         let controller = load::Controller::new(params).expect("valid parameters");
-        let force_l = controller.evaluate(&state, &reference).force_l;
+        let force_l = controller
+            .evaluate(&state, &slung_runtime::Estimates::ZERO, &reference)
+            .force_l;
         if Vector3::from(force_l).norm() >= MIN_FORCE {
             let params = dual::WithLaw::load(params).expect("the thesis's sets");
             return (controller, params, state, reference);
@@ -189,7 +192,7 @@ fn check_load(law_index: usize) {
     for _ in 0..SAMPLES {
         let law = random_law(&mut rng, law_index);
         let (controller, params, state, reference) = random_load(&mut rng, law);
-        let g = controller.evaluate(&state, &reference);
+        let g = controller.evaluate(&state, &slung_runtime::Estimates::ZERO, &reference);
         let d = dual::load_outputs(&params, &state, &reference);
         let at = || format!("{params:?} {state:?} {reference:?}");
         let fields: [(&'static str, &[f64], &[f64]); 14] = [
@@ -333,7 +336,12 @@ fn time_per_call() {
     });
     let generated_ns = best_ns(&|i| {
         let (controller, _, state, reference) = &cases[i % cases.len()];
-        black_box(black_box(controller).evaluate(black_box(state), black_box(reference))).tau[0]
+        black_box(black_box(controller).evaluate(
+            black_box(state),
+            &slung_runtime::Estimates::ZERO,
+            black_box(reference),
+        ))
+        .tau[0]
     });
     println!(
         "load::bounded_thesis: dual {:.2} µs/call, generated {:.2} µs/call",

@@ -21,6 +21,10 @@ fn load_bounded_c3_f32_tracks_f64() {
     for (p, s, r) in load_inputs(Case::LoadBounded, 1000, 3) {
         let k = 1.0;
         let p64 = load::bounded_c3::Params {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: p.g,
             m: p.m,
             m_l: p.m_l,
@@ -32,6 +36,10 @@ fn load_bounded_c3_f32_tracks_f64() {
             k,
         };
         let p32 = load::bounded_c3::Params {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: p.g as f32,
             m: p.m as f32,
             m_l: p.m_l as f32,
@@ -44,12 +52,20 @@ fn load_bounded_c3_f32_tracks_f64() {
         };
         let a = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         let s64 = load::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: a(&s.p_l),
             v_l: a(&s.v_l),
             r_l: a(&s.r_l),
             omega_l: a(&s.omega_l),
         };
         let s32 = load::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: f32s(s64.p_l),
             v_l: f32s(s64.v_l),
             r_l: f32s(s64.r_l),

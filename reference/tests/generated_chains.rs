@@ -732,6 +732,10 @@ impl Chain for Load {
         let w = Vector3::from(rng.box_arr::<3>(3.0));
         let omega_l = w - r_l * r_l.dot(&w);
         let x = gl::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: add(&jet[0], &e_p),
             v_l: add(&jet[1], &e_v),
             r_l: r_l.into(),
@@ -745,6 +749,10 @@ impl Chain for Load {
             ($m:ident { $($f:ident),* }) => {
                 gl::$m::eval(
                     &gl::$m::Params {
+                        k_d: 0.0,
+                        d_max: 1.0,
+                        k_a: 0.0,
+                        a_max: 1.0,
                         g: self.g,
                         m: self.m,
                         m_l: self.m_l,
@@ -785,6 +793,10 @@ impl Chain for Load {
         ];
         let r_moved = Rotation3::new(Vector3::from(x.omega_l) * h) * Vector3::from(r);
         gl::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: axpy(&x.p_l, h, &x.v_l),
             v_l: axpy(&x.v_l, h, &dv),
             r_l: r_moved.into(),
@@ -866,6 +878,7 @@ impl Chain for Load {
     fn wrapper(&self, x: &Self::State, jet: &JetL) -> Self::Out {
         use slung_runtime::load as w;
         let controller = w::Controller::new(w::Params {
+            observer: slung_runtime::Observer::OFF,
             g: self.g,
             m: self.m,
             m_l: self.m_l,
@@ -886,7 +899,7 @@ impl Chain for Load {
         let reference = w::Reference {
             jet: jet.map(Vector3::from),
         };
-        controller.evaluate(&state, &reference)
+        controller.evaluate(&state, &slung_runtime::Estimates::ZERO, &reference)
     }
 
     fn hand(&self, x: &Self::State, jet: &JetL, out: &Self::Out) -> Vec<HandPair> {

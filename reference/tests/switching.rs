@@ -57,6 +57,7 @@ fn generated_switches_are_the_shaping_breakpoints() {
     let mut rng = Rng::new(41);
     for law in laws() {
         let controller = load::Controller::new(load::Params {
+            observer: slung_runtime::Observer::OFF,
             g: 9.81,
             m: 1.0,
             m_l: 0.3,
@@ -99,6 +100,10 @@ fn generated_switches_are_the_shaping_breakpoints() {
 #[test]
 fn dispatch_equals_the_instance_functions() {
     let p = gen::AnyParams {
+        k_d: 0.0,
+        d_max: 1.0,
+        k_a: 0.0,
+        a_max: 1.0,
         g: 9.81,
         m: 1.1,
         m_l: 0.3,
@@ -112,6 +117,10 @@ fn dispatch_equals_the_instance_functions() {
         k: 0.9,
     };
     let state = gen::State {
+        xi_d: [0.0; 3],
+        xi_a: [0.0; 3],
+        d: [0.0; 3],
+        a: [0.0; 3],
         p_l: [1.3, -0.7, 0.4],
         v_l: [0.2, 1.4, -0.3],
         r_l: [0.0, 0.6, 0.8],
@@ -119,6 +128,10 @@ fn dispatch_equals_the_instance_functions() {
     };
     let jet = [[0.1, 0.2, 0.3]; 5];
     let c3 = gen::bounded_c3::Params {
+        k_d: 0.0,
+        d_max: 1.0,
+        k_a: 0.0,
+        a_max: 1.0,
         g: p.g,
         m: p.m,
         m_l: p.m_l,
@@ -172,6 +185,10 @@ impl MapF32 for gen::AnyParams<f64> {
     fn map_f32(&self) -> Self::Out {
         let f = |x: f64| x as f32;
         gen::AnyParams {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: f(self.g),
             m: f(self.m),
             m_l: f(self.m_l),
@@ -192,6 +209,10 @@ impl MapF32 for gen::bounded_c3::Params<f64> {
     fn map_f32(&self) -> Self::Out {
         let f = |x: f64| x as f32;
         gen::bounded_c3::Params {
+            k_d: 0.0,
+            d_max: 1.0,
+            k_a: 0.0,
+            a_max: 1.0,
             g: f(self.g),
             m: f(self.m),
             m_l: f(self.m_l),
@@ -210,6 +231,10 @@ impl MapF32 for gen::State<f64> {
     fn map_f32(&self) -> Self::Out {
         let f = |a: [f64; 3]| a.map(|x| x as f32);
         gen::State {
+            xi_d: [0.0; 3],
+            xi_a: [0.0; 3],
+            d: [0.0; 3],
+            a: [0.0; 3],
             p_l: f(self.p_l),
             v_l: f(self.v_l),
             r_l: f(self.r_l),

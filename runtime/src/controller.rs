@@ -70,6 +70,32 @@ impl<P: Validate> Controller<P> {
 /// dispatch on the instance; expanded in each system's module, where `gen` is the generated
 /// system and `generated_inputs`, `any_params` convert the typed inputs.
 macro_rules! generated_chain {
+    // The load chains, whose generated state holds the observers' ξ: `generated_inputs` takes
+    // the observer and its states z as well.
+    (observed) => {
+        /// The generated chain at the observers' states z, unchecked.
+        pub fn evaluate(
+            &self,
+            s: &State,
+            z: &crate::Estimates,
+            reference: &Reference,
+        ) -> gen::Outputs<f64> {
+            let (state, jet) = generated_inputs(&self.params.observer, s, z, reference);
+            gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// The switching functions of the generated chain at this state
+        /// ([`crate::Switches`]): those of σ, ρ, Ω at e_p, e_v, which the estimates do not
+        /// move.
+        pub fn switches(&self, s: &State, reference: &Reference) -> crate::Switches {
+            let z = crate::Estimates::ZERO;
+            let (state, jet) = generated_inputs(&self.params.observer, s, &z, reference);
+            let mut out = [0.0; gen::MAX_SWITCHES];
+            let p = any_params(&self.params);
+            let n = gen::eval_switches(self.instance, &p, &state, &jet, &mut out);
+            crate::Switches::from_generated(&out, n)
+        }
+    };
     () => {
         /// The generated chain, unchecked.
         pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {

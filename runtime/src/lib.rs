@@ -4,13 +4,14 @@
 //!
 //! ```
 //! use nalgebra::Vector3;
-//! use slung_runtime::{load, PositionLaw, Shaping};
+//! use slung_runtime::{load, Observer, PositionLaw, Shaping};
 //!
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let ctrl = load::Controller::new(load::Params {
 //!     g: 9.81, m: 1.0, m_l: 0.3, rope_length: 1.2,
 //!     k_r: 2.0, w_r: 1.5, k_w: 3.0, w_w: 0.8,
 //!     law: PositionLaw::Bounded { k: 1.0, shaping: Shaping::C3 },
+//!     observer: Observer::OFF,
 //! })?;
 //! let state = load::State {
 //!     p_l: Vector3::new(0.1, -0.2, 0.3), v_l: Vector3::zeros(),
@@ -23,19 +24,23 @@
 //! # }
 //! ```
 
+pub mod adaptive;
 pub mod controller;
 pub mod error;
 pub mod law;
 pub mod load;
 pub mod load_quadrotor;
+pub mod observer;
 pub mod quad2d;
 pub mod quad3d;
 pub mod sizing;
 pub mod switches;
 pub mod validate;
 
+pub use adaptive::AdaptiveController;
 pub use controller::Validate;
 pub use error::{ControlError, ParamError};
 pub use law::{Law, PositionLaw, Shaping};
+pub use observer::{Estimate, Estimates, Observer};
 pub use switches::Switches;
 pub use validate::Tolerances;

@@ -2,6 +2,7 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::law::PositionLaw;
+use crate::observer::{Estimate, Estimates, Observer};
 use crate::validate;
 use nalgebra::Vector3;
 use slung_generated::load as gen;
@@ -24,6 +25,8 @@ pub struct Params {
     pub k_w: f64,
     pub w_w: f64,
     pub law: PositionLaw,
+    /// The disturbance observers ([`Observer::OFF`]: none).
+    pub observer: Observer,
 }
 
 impl Params {
@@ -39,6 +42,7 @@ impl Params {
         validate::positive("k_w", self.k_w)?;
         validate::positive("w_w", self.w_w)?;
         validate::law(&self.law)?;
+        self.observer.validate()?;
         let found = gen::Instance::find(self.law.law(), self.law.shaping());
         validate::instance("load", &self.law, found)
     }
@@ -81,8 +85,10 @@ pub struct Command {
     pub lyapunov: f64,
     /// V̇ from the generator.
     pub lyapunov_dot: f64,
-    /// V̇ from the thesis's closed form (5.7).
+    /// V̇ in closed form: (5.7) plus what the estimates' errors add (docs/adaptive.md).
     pub lyapunov_dot_formula: f64,
+    /// The observers' estimates and their states' rates.
+    pub estimate: Estimate,
 }
 
 impl crate::controller::Validate for Params {
@@ -100,7 +106,8 @@ fn to_array(v: &Vector3<f64>) -> [f64; 3] {
 }
 
 impl crate::controller::Controller<Params> {
-    fn check(&self, s: &State, reference: &Reference) -> Result<(), ControlError> {
+    fn check(&self, s: &State, z: &Estimates, reference: &Reference) -> Result<(), ControlError> {
+        z.check()?;
         validate::finite("p_l", &s.p_l)?;
         validate::finite("v_l", &s.v_l)?;
         validate::finite("r_l", &s.r_l)?;
@@ -112,14 +119,26 @@ impl crate::controller::Controller<Params> {
         validate::perpendicular(&s.omega_l, &s.r_l, &self.tolerances)
     }
 
-    crate::controller::generated_chain!();
+    crate::controller::generated_chain!(observed);
 
-    /// The command for a state, or why there is none.
+    /// The command for a state with the observers' states at zero ([`Self::control_with`]):
+    /// without observers, the thesis's chain.
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
-        self.check(s, reference)?;
-        let o = self.evaluate(s, reference);
+        self.control_with(s, &Estimates::ZERO, reference)
+    }
+
+    /// The command for a state with the observers' states z, or why there is none.
+    pub fn control_with(
+        &self,
+        s: &State,
+        z: &Estimates,
+        reference: &Reference,
+    ) -> Result<Command, ControlError> {
+        self.check(s, z, reference)?;
+        let o = self.evaluate(s, z, reference);
         validate::min_force("U_l", &o.force_l, &self.tolerances)?;
         check_outputs(&o)?;
+        let estimate = Estimate::from_outputs(&o.d_hat, &o.a_hat, &o.z_d_dot, &o.z_a_dot)?;
         let v = Vector3::from;
         Ok(Command {
             vehicle_force: v(o.vehicle_force),
@@ -137,6 +156,7 @@ impl crate::controller::Controller<Params> {
             lyapunov: o.lyapunov,
             lyapunov_dot: o.lyapunov_dot,
             lyapunov_dot_formula: o.lyapunov_dot_formula,
+            estimate,
         })
     }
 }
@@ -180,16 +200,31 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
         k1: k.k1,
         k2: k.k2,
         k: k.k,
+        k_d: p.observer.k_d,
+        d_max: p.observer.d_max,
+        k_a: p.observer.k_a,
+        a_max: p.observer.a_max,
     }
 }
 
-/// The state and reference jet in the generated code's types.
-fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+/// The state, the observers' ξ and the reference jet in the generated code's types (the
+/// plant's true d, a zero: the controller does not know them).
+fn generated_inputs(
+    observer: &Observer,
+    s: &State,
+    z: &Estimates,
+    reference: &Reference,
+) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+    let (xi_d, xi_a) = observer.xi(z, &s.v_l, &s.omega_l.cross(&s.r_l));
     let state = gen::State {
         p_l: to_array(&s.p_l),
         v_l: to_array(&s.v_l),
         r_l: to_array(&s.r_l),
         omega_l: to_array(&s.omega_l),
+        xi_d,
+        xi_a,
+        d: [0.0; 3],
+        a: [0.0; 3],
     };
     let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
     (state, jet)

@@ -4,6 +4,7 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::law::PositionLaw;
+use crate::observer::{Estimate, Estimates, Observer};
 use crate::validate;
 use nalgebra::{Matrix3, Vector3};
 use slung_generated::load_quadrotor as gen;
@@ -42,6 +43,8 @@ pub struct Params {
     /// Principal moments of inertia J = diag(J₁, J₂, J₃) (kg m², body frame).
     pub inertia: [f64; 3],
     pub law: PositionLaw,
+    /// The disturbance observers ([`Observer::OFF`]: none).
+    pub observer: Observer,
 }
 
 /// What the vehicle is commanded with besides the thrust.
@@ -100,6 +103,7 @@ impl Params {
         validate::finite_param("k_yaw", self.k_yaw)?;
         validate::finite_param("yaw", self.yaw)?;
         validate::law(&self.law)?;
+        self.observer.validate()?;
         let found = gen::Instance::find(self.law.law(), self.law.shaping());
         validate::instance("load_quadrotor", &self.law, found)
     }
@@ -145,14 +149,17 @@ pub struct Command {
     pub lyapunov: f64,
     /// V̇ from the generator, along the true loop with the rate loop tracking Ω*.
     pub lyapunov_dot: f64,
-    /// W − w_b k_b‖b₃ × b₃*‖² (≤ 0).
+    /// W − w_b k_b‖b₃ × b₃*‖² (≤ 0), plus the estimates' error terms (docs/adaptive.md;
+    /// the controller's own V̇ is along a plant without disturbance, d = a = 0).
     pub lyapunov_dot_formula: f64,
     /// V₃ = V + ½ w_Ω ‖ω − ω*‖² (torque interface).
     pub lyapunov_torque: f64,
     /// V̇₃ from the generator, along the true loop under the torque M.
     pub lyapunov_torque_dot: f64,
-    /// W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² (≤ 0).
+    /// W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² (≤ 0), plus the estimates' error terms.
     pub lyapunov_torque_dot_formula: f64,
+    /// The observers' estimates and their states' rates.
+    pub estimate: Estimate,
 }
 
 impl Command {
@@ -237,7 +244,8 @@ fn to_array(v: &Vector3<f64>) -> [f64; 3] {
 }
 
 impl crate::controller::Controller<Params> {
-    fn check(&self, s: &State, reference: &Reference) -> Result<(), ControlError> {
+    fn check(&self, s: &State, z: &Estimates, reference: &Reference) -> Result<(), ControlError> {
+        z.check()?;
         validate::finite("p_l", &s.p_l)?;
         validate::finite("v_l", &s.v_l)?;
         validate::finite("r_l", &s.r_l)?;
@@ -251,14 +259,24 @@ impl crate::controller::Controller<Params> {
         validate::rotation(&s.rot, &self.tolerances)
     }
 
-    crate::controller::generated_chain!();
+    crate::controller::generated_chain!(observed);
 
-    /// The command of both interfaces for a state, or why there is none: a non-finite input,
-    /// r_l not unit, ω_l not ⊥ r_l, R not a rotation, ‖U_l‖ or ‖U*‖ near zero, or an
-    /// overflow.
+    /// The command with the observers' states at zero ([`Self::control_with`]).
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
-        self.check(s, reference)?;
-        let o = self.evaluate(s, reference);
+        self.control_with(s, &Estimates::ZERO, reference)
+    }
+
+    /// The command of both interfaces for a state and the observers' states z, or why there
+    /// is none: a non-finite input, r_l not unit, ω_l not ⊥ r_l, R not a rotation, ‖U_l‖ or
+    /// ‖U*‖ near zero, or an overflow.
+    pub fn control_with(
+        &self,
+        s: &State,
+        z: &Estimates,
+        reference: &Reference,
+    ) -> Result<Command, ControlError> {
+        self.check(s, z, reference)?;
+        let o = self.evaluate(s, z, reference);
         validate::min_force("U_l", &o.force_l, &self.tolerances)?;
         validate::min_force("U*", &o.force_star, &self.tolerances)?;
         for (name, v) in [
@@ -280,6 +298,7 @@ impl crate::controller::Controller<Params> {
                 o.lyapunov_torque_dot_formula,
             ],
         )?;
+        let estimate = Estimate::from_outputs(&o.d_hat, &o.a_hat, &o.z_d_dot, &o.z_a_dot)?;
         let v = Vector3::from;
         Ok(Command {
             thrust: o.thrust,
@@ -295,6 +314,7 @@ impl crate::controller::Controller<Params> {
             lyapunov_torque: o.lyapunov_torque,
             lyapunov_torque_dot: o.lyapunov_torque_dot,
             lyapunov_torque_dot_formula: o.lyapunov_torque_dot_formula,
+            estimate,
         })
     }
 }
@@ -310,10 +330,22 @@ impl crate::controller::Controller<Params> {
         s: &State,
         reference: &Reference,
     ) -> Result<FlightCommand, ControlError> {
-        self.check(s, reference)?;
-        let (state, jet) = generated_inputs(s, reference);
+        self.command_with(interface, s, &Estimates::ZERO, reference)
+            .map(|(c, _)| c)
+    }
+
+    /// [`Self::command`] with the observers' states z, and what the observers give.
+    pub fn command_with(
+        &self,
+        interface: Interface,
+        s: &State,
+        z: &Estimates,
+        reference: &Reference,
+    ) -> Result<(FlightCommand, Estimate), ControlError> {
+        self.check(s, z, reference)?;
+        let (state, jet) = generated_inputs(&self.params.observer, s, z, reference);
         let params = any_params(&self.params);
-        let (thrust, name, vector, force_l, force_star) = match interface {
+        let (thrust, name, vector, force_l, force_star, estimate) = match interface {
             Interface::Rates => {
                 let c = gen::eval_rates_command(self.instance, &params, &state, &jet);
                 (
@@ -322,11 +354,19 @@ impl crate::controller::Controller<Params> {
                     c.body_rates,
                     c.force_l,
                     c.force_star,
+                    Estimate::from_outputs(&c.d_hat, &c.a_hat, &c.z_d_dot, &c.z_a_dot),
                 )
             }
             Interface::Torque => {
                 let c = gen::eval_torque_command(self.instance, &params, &state, &jet);
-                (c.thrust, "torque", c.torque, c.force_l, c.force_star)
+                (
+                    c.thrust,
+                    "torque",
+                    c.torque,
+                    c.force_l,
+                    c.force_star,
+                    Estimate::from_outputs(&c.d_hat, &c.a_hat, &c.z_d_dot, &c.z_a_dot),
+                )
             }
         };
         validate::min_force("U_l", &force_l, &self.tolerances)?;
@@ -335,7 +375,8 @@ impl crate::controller::Controller<Params> {
         validate::finite_output("U*", &force_star)?;
         validate::finite_output("thrust", &[thrust])?;
         validate::finite_output(name, &vector)?;
-        Ok(FlightCommand::of(interface, thrust, Vector3::from(vector)))
+        let c = FlightCommand::of(interface, thrust, Vector3::from(vector));
+        Ok((c, estimate?))
     }
 }
 
@@ -363,11 +404,22 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
         k1: k.k1,
         k2: k.k2,
         k: k.k,
+        k_d: p.observer.k_d,
+        d_max: p.observer.d_max,
+        k_a: p.observer.k_a,
+        a_max: p.observer.a_max,
     }
 }
 
-/// The state and reference jet in the generated code's types (R row-major).
-fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+/// The state, the observers' ξ and the reference jet in the generated code's types (R
+/// row-major; the plant's true d, a zero: the controller does not know them).
+fn generated_inputs(
+    observer: &Observer,
+    s: &State,
+    z: &Estimates,
+    reference: &Reference,
+) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+    let (xi_d, xi_a) = observer.xi(z, &s.v_l, &s.omega_l.cross(&s.r_l));
     let state = gen::State {
         p_l: to_array(&s.p_l),
         v_l: to_array(&s.v_l),
@@ -375,6 +427,10 @@ fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64
         omega_l: to_array(&s.omega_l),
         rot: core::array::from_fn(|k| s.rot[(k / 3, k % 3)]),
         omega: to_array(&s.omega),
+        xi_d,
+        xi_a,
+        d: [0.0; 3],
+        a: [0.0; 3],
     };
     let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
     (state, jet)

@@ -30,6 +30,7 @@ impl Rng {
 
 fn params(law: PositionLaw) -> lq::Params {
     lq::Params {
+        observer: slung_runtime::Observer::OFF,
         g: 9.81,
         m: 0.75,
         m_l: 0.15,

@@ -580,6 +580,7 @@ impl System for Load {
         )
             .prop_map(
                 |(g, m, m_l, rope_length, k_r, w_r, k_w, w_w, law)| load::Params {
+                    observer: slung_runtime::Observer::OFF,
                     g,
                     m,
                     m_l,
@@ -638,7 +639,7 @@ impl System for Load {
         let (s, r) = load_input(x);
         let result = c.control(&s, &r);
         let repr = format!("{result:?}");
-        let o = c.evaluate(&s, &r);
+        let o = c.evaluate(&s, &slung_runtime::Estimates::ZERO, &r);
         let outputs = vec![
             ("U_l", o.force_l.to_vec()),
             ("r_star", o.r_star.to_vec()),
@@ -1329,6 +1330,7 @@ fn psi_corner_regression() {
     for (shaping, e_p, e_v) in cases {
         let law = PositionLaw::Bounded { k: 1.0, shaping };
         let load = load::Controller::new(load::Params {
+            observer: slung_runtime::Observer::OFF,
             g: 9.81,
             m: 1.0,
             m_l: 0.3,
@@ -1392,6 +1394,7 @@ fn found_failures_stay_fixed() {
     // 1. ω_l not ⊥ r_l but accepted: ‖ω_l‖ overflowed to inf, and the tolerance with it
     //    (then NonFiniteOutput "ddU_l" = −inf). Found as ω_l = (f64::MAX, 0, 0).
     let c = load::Controller::new(load::Params {
+        observer: slung_runtime::Observer::OFF,
         g: 5.0,
         m: 0.05,
         m_l: 0.05,

@@ -29,6 +29,8 @@ fn params(k: f64) -> gen::AnyParams<f64> {
         k_w: 3.0,
         w_w: 1.0,
         k,
+        d_max: 1.0,
+        a_max: 1.0,
         ..Default::default()
     }
 }
@@ -43,6 +45,10 @@ fn bounded_instances() -> Vec<(gen::Instance, Shaping)> {
 /// U_pv = U_l − g e₃ − p̈* of the generated chain at errors (e_p, e_v), on a reference at rest.
 fn upv(inst: gen::Instance, k: f64, e_p: [f64; 3], e_v: [f64; 3]) -> Vector3<f64> {
     let s = gen::State {
+        xi_d: [0.0; 3],
+        xi_a: [0.0; 3],
+        d: [0.0; 3],
+        a: [0.0; 3],
         p_l: e_p,
         v_l: e_v,
         r_l: [0.0, 0.0, 1.0],
@@ -143,6 +149,10 @@ fn the_rope_term_on_the_reference_is_the_generated_chains() {
             sizing::predict(&v, &ShapingBounds::of(shaping).unwrap(), 1.0, &envelope).unwrap();
         for jet in &jets {
             let mut s = gen::State {
+                xi_d: [0.0; 3],
+                xi_a: [0.0; 3],
+                d: [0.0; 3],
+                a: [0.0; 3],
                 p_l: jet[0],
                 v_l: jet[1],
                 r_l: [0.0, 0.0, 1.0],

@@ -6,6 +6,7 @@ use slung_runtime::{load, quad2d, quad3d, ControlError, PositionLaw, Shaping};
 
 fn load_params(law: PositionLaw) -> load::Params {
     load::Params {
+        observer: slung_runtime::Observer::OFF,
         g: 9.81,
         m: 1.0,
         m_l: 0.3,
@@ -276,6 +277,7 @@ fn huge_states_never_give_a_non_finite_command() {
 
 fn quadrotor_params(law: PositionLaw) -> slung_runtime::load_quadrotor::Params {
     slung_runtime::load_quadrotor::Params {
+        observer: slung_runtime::Observer::OFF,
         g: 9.81,
         m: 0.75,
         m_l: 0.15,
@@ -330,7 +332,7 @@ fn load_quadrotor_is_validated_like_the_others() {
     };
     let reference = lq::Reference::setpoint(Vector3::zeros());
     let cmd = c.control(&state, &reference).unwrap();
-    let o = c.evaluate(&state, &reference);
+    let o = c.evaluate(&state, &slung_runtime::Estimates::ZERO, &reference);
     assert_eq!(cmd.thrust, o.thrust);
     assert_eq!(cmd.body_rates, Vector3::from(o.body_rates));
     assert_eq!(cmd.torque, Vector3::from(o.torque));

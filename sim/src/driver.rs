@@ -34,7 +34,7 @@ use slung_runtime::controller::Reference;
 use slung_runtime::error::ControlError;
 use slung_runtime::load_quadrotor::{self, FlightCommand, Interface};
 use slung_runtime::switches::Switches;
-use slung_runtime::{load, quad2d, quad3d};
+use slung_runtime::{load, quad2d, quad3d, Estimate, Estimates};
 use thiserror::Error;
 
 // ---------------------------------------------------------------------------------------------
@@ -45,13 +45,16 @@ use thiserror::Error;
 /// command becomes the plant's input.
 pub trait Law<P: Plant> {
     type Command: Copy + Debug;
-    /// The command at (t, x) for the reference jet p*(t) … p*⁽⁶⁾(t) (each controller takes
-    /// the entries it needs, [`trajectory::truncate`]).
+    /// The command at (t, x) with the law's observers at z, for the reference jet p*(t) …
+    /// p*⁽⁶⁾(t) (each controller takes the entries it needs, [`trajectory::truncate`]). The
+    /// driver integrates z with the plant at the rates [`Law::estimate`] gives; laws without
+    /// observers ignore it.
     fn command(
         &self,
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<Self::Command, ControlError>;
     /// The plant input of a command.
@@ -64,12 +67,17 @@ pub trait Law<P: Plant> {
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<P::Input, ControlError> {
-        self.command(plant, t, x, jet).map(|c| self.input(&c))
+        self.command(plant, t, x, z, jet).map(|c| self.input(&c))
     }
     /// (V, V̇) of a command.
     fn lyapunov(c: &Self::Command) -> (f64, f64);
+    /// The observers' estimates and rates of a command; `None` for a law without observers.
+    fn estimate(_c: &Self::Command) -> Option<Estimate> {
+        None
+    }
     /// The switching functions of the law at (t, x): where one changes sign the closed-loop
     /// vector field is not smooth, and the continuous mode ends a step there
     /// ([`Switches`]). None by default.
@@ -141,9 +149,10 @@ impl<P: LoadPlant> Law<P> for load::Controller {
         plant: &P,
         _t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<load::Command, ControlError> {
-        self.control(&plant.observe(x), &reference(jet))
+        self.control_with(&plant.observe(x), z, &reference(jet))
     }
     fn switches(&self, plant: &P, _t: f64, x: &P::State, jet: &Jet) -> Switches {
         load::Controller::switches(self, &plant.observe(x), &reference(jet))
@@ -153,6 +162,9 @@ impl<P: LoadPlant> Law<P> for load::Controller {
     }
     fn lyapunov(c: &load::Command) -> (f64, f64) {
         (c.lyapunov, c.lyapunov_dot)
+    }
+    fn estimate(c: &load::Command) -> Option<Estimate> {
+        Some(c.estimate)
     }
 }
 
@@ -192,11 +204,12 @@ impl Law<RotorQuad> for QuadrotorLaw {
         plant: &RotorQuad,
         _t: f64,
         x: &RotorQuadState,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<InterfaceCommand, ControlError> {
-        let command = self
-            .controller
-            .control(&load_quadrotor_state(plant, x), &reference(jet))?;
+        let command =
+            self.controller
+                .control_with(&load_quadrotor_state(plant, x), z, &reference(jet))?;
         Ok(InterfaceCommand {
             command,
             interface: self.interface,
@@ -216,18 +229,22 @@ impl Law<RotorQuad> for QuadrotorLaw {
         plant: &RotorQuad,
         _t: f64,
         x: &RotorQuadState,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<RotorQuadInput, ControlError> {
         let state = load_quadrotor_state(plant, x);
-        let c = self
+        let (c, _) = self
             .controller
-            .command(self.interface, &state, &reference(jet))?;
+            .command_with(self.interface, &state, z, &reference(jet))?;
         Ok(rotor_input(c))
     }
     /// V and V̇ of the interface: V along Ṙ = R S(Ω*) for rates, V₃ for torque.
     fn lyapunov(c: &InterfaceCommand) -> (f64, f64) {
         let (v, dv, _) = c.command.lyapunov_of(c.interface);
         (v, dv)
+    }
+    fn estimate(c: &InterfaceCommand) -> Option<Estimate> {
+        Some(c.command.estimate)
     }
 }
 
@@ -253,6 +270,7 @@ impl Law<Quad3dPlant> for quad3d::Controller {
         _: &Quad3dPlant,
         _t: f64,
         x: &quad3d::State,
+        _z: &Estimates,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
         self.control(x, &reference(jet))
@@ -275,6 +293,7 @@ impl Law<RateQuad> for quad3d::Controller {
         _: &RateQuad,
         _t: f64,
         x: &super::quadrotor::RateQuadState,
+        _z: &Estimates,
         jet: &Jet,
     ) -> Result<quad3d::Command, ControlError> {
         self.control(&x.kinematic(), &reference(jet))
@@ -305,6 +324,7 @@ impl Law<Quad2dPlant> for quad2d::Controller {
         _: &Quad2dPlant,
         _t: f64,
         x: &quad2d::State,
+        _z: &Estimates,
         jet: &Jet,
     ) -> Result<quad2d::Command, ControlError> {
         self.control(
@@ -358,9 +378,10 @@ where
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<Self::Command, ControlError> {
-        let command = self.law.command(plant, t, x, jet)?;
+        let command = self.law.command(plant, t, x, z, jet)?;
         let input = (self.perturb)(t, self.law.input(&command));
         Ok(PerturbedCommand { command, input })
     }
@@ -372,13 +393,17 @@ where
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<P::Input, ControlError> {
-        let u = self.law.flight_input(plant, t, x, jet)?;
+        let u = self.law.flight_input(plant, t, x, z, jet)?;
         Ok((self.perturb)(t, u))
     }
     fn lyapunov(c: &Self::Command) -> (f64, f64) {
         L::lyapunov(&c.command)
+    }
+    fn estimate(c: &Self::Command) -> Option<Estimate> {
+        L::estimate(&c.command)
     }
     fn switches(&self, plant: &P, t: f64, x: &P::State, jet: &Jet) -> Switches {
         self.law.switches(plant, t, x, jet)
@@ -448,6 +473,8 @@ pub struct Sample<X, C> {
     pub t: f64,
     /// The plant state.
     pub state: X,
+    /// The law's observers' states z_d, z_a (zero for a law without observers).
+    pub estimates: Estimates,
     /// p*(t) … p*⁽⁶⁾(t).
     pub reference: Jet,
     /// The controller's command at this sample (the held one under zero-order hold).
@@ -498,6 +525,8 @@ pub struct Summary {
     pub breakpoints: usize,
     /// The smallest rope tension (per unit load mass) over the samples with a taut rope.
     pub min_taut_tension: Option<f64>,
+    /// max ‖d̂‖ and max ‖â‖ over every control step, for a law with observers.
+    pub max_estimate: Option<(f64, f64)>,
 }
 
 impl Summary {
@@ -614,25 +643,39 @@ trait Hooks<Y: OdeState> {
     }
 }
 
-/// The plant under a held input.
+/// The plant and the observers' states under a held input and held observer rates ż (so
+/// that z advances by one forward-Euler step per period, as on a flight computer).
 struct Held<'a, P: Plant> {
     plant: &'a P,
     u: P::Input,
+    z_rate: Estimates,
 }
 
-impl<P: Plant> Hooks<P::State> for Held<'_, P> {
-    fn field(&self, t: f64, y: &P::State) -> Result<<P::State as OdeState>::Tangent, SimError> {
-        Ok(self.plant.derivative(t, y, &self.u))
+/// The plant's state with the law's observers' states.
+type Observed<X> = (X, Estimates);
+
+impl<P: Plant> Hooks<Observed<P::State>> for Held<'_, P> {
+    fn field(
+        &self,
+        t: f64,
+        y: &Observed<P::State>,
+    ) -> Result<<Observed<P::State> as OdeState>::Tangent, SimError> {
+        Ok((self.plant.derivative(t, &y.0, &self.u), self.z_rate))
     }
-    fn event_value(&self, t: f64, y: &P::State) -> Result<Option<f64>, SimError> {
-        Ok(self.plant.event_value_at(t, y, &self.u))
+    fn event_value(&self, t: f64, y: &Observed<P::State>) -> Result<Option<f64>, SimError> {
+        Ok(self.plant.event_value_at(t, &y.0, &self.u))
     }
-    fn apply_event(&self, t: f64, y: &mut P::State, log: &mut Vec<Event>) -> Result<(), SimError> {
-        self.plant.apply_event(t, y, &self.u, log);
+    fn apply_event(
+        &self,
+        t: f64,
+        y: &mut Observed<P::State>,
+        log: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        self.plant.apply_event(t, &mut y.0, &self.u, log);
         Ok(())
     }
-    fn project(&self, y: &mut P::State) -> Drift {
-        self.plant.project(y)
+    fn project(&self, y: &mut Observed<P::State>) -> Drift {
+        self.plant.project(&mut y.0)
     }
 }
 
@@ -655,51 +698,69 @@ impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Closed<'_, P, L, T> {
         law(&self.traj.jet(t)).map_err(|source| SimError::Control { t, source })
     }
 
-    fn command(&self, t: f64, x: &P::State) -> Result<L::Command, SimError> {
-        self.evaluate(t, |jet| self.law.command(self.plant, t, x, jet))
+    fn command(&self, t: f64, y: &Observed<P::State>) -> Result<L::Command, SimError> {
+        self.evaluate(t, |jet| self.law.command(self.plant, t, &y.0, &y.1, jet))
     }
 
     /// The plant input alone ([`Law::flight_input`]), where no V is read.
-    fn input(&self, t: f64, x: &P::State) -> Result<P::Input, SimError> {
-        self.evaluate(t, |jet| self.law.flight_input(self.plant, t, x, jet))
+    fn input(&self, t: f64, y: &Observed<P::State>) -> Result<P::Input, SimError> {
+        self.evaluate(t, |jet| {
+            self.law.flight_input(self.plant, t, &y.0, &y.1, jet)
+        })
     }
+}
+
+/// The observers' rates of a command (zero without observers).
+fn observer_rate<P: Plant, L: Law<P>>(c: &L::Command) -> Estimates {
+    L::estimate(c).map_or(Estimates::ZERO, |e| e.rate)
 }
 
 type AugTangent<X> = AugmentedTangent<<X as OdeState>::Tangent>;
 
-impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<P::State>>
+impl<P: Plant, L: Law<P>, T: Trajectory + ?Sized> Hooks<Augmented<Observed<P::State>>>
     for Closed<'_, P, L, T>
 {
-    fn field(&self, t: f64, y: &Augmented<P::State>) -> Result<AugTangent<P::State>, SimError> {
+    fn field(
+        &self,
+        t: f64,
+        y: &Augmented<Observed<P::State>>,
+    ) -> Result<AugTangent<Observed<P::State>>, SimError> {
         let c = self.command(t, &y.x)?;
         let u = self.law.input(&c);
         Ok(AugmentedTangent {
-            dx: self.plant.derivative(t, &y.x, &u),
+            dx: (
+                self.plant.derivative(t, &y.x.0, &u),
+                observer_rate::<P, L>(&c),
+            ),
             integrand: L::lyapunov(&c).1,
         })
     }
-    fn event_value(&self, t: f64, y: &Augmented<P::State>) -> Result<Option<f64>, SimError> {
+    fn event_value(
+        &self,
+        t: f64,
+        y: &Augmented<Observed<P::State>>,
+    ) -> Result<Option<f64>, SimError> {
         if !P::HAS_EVENTS {
             return Ok(None);
         }
         let u = self.input(t, &y.x)?;
-        Ok(self.plant.event_value_at(t, &y.x, &u))
+        Ok(self.plant.event_value_at(t, &y.x.0, &u))
     }
     fn apply_event(
         &self,
         t: f64,
-        y: &mut Augmented<P::State>,
+        y: &mut Augmented<Observed<P::State>>,
         log: &mut Vec<Event>,
     ) -> Result<(), SimError> {
         let u = self.input(t, &y.x)?;
-        self.plant.apply_event(t, &mut y.x, &u, log);
+        self.plant.apply_event(t, &mut y.x.0, &u, log);
         Ok(())
     }
-    fn project(&self, y: &mut Augmented<P::State>) -> Drift {
-        self.plant.project(&mut y.x)
+    fn project(&self, y: &mut Augmented<Observed<P::State>>) -> Drift {
+        self.plant.project(&mut y.x.0)
     }
-    fn switches(&self, t: f64, y: &Augmented<P::State>) -> Switches {
-        self.law.switches(self.plant, t, &y.x, &self.traj.jet(t))
+    fn switches(&self, t: f64, y: &Augmented<Observed<P::State>>) -> Switches {
+        self.law.switches(self.plant, t, &y.x.0, &self.traj.jet(t))
     }
 }
 
@@ -932,6 +993,8 @@ where
         evaluations: Cell::new(0),
     };
     let mut x = x0;
+    // The observers start at z = 0 (d̂ = π(K_d v_l), â = π(K_a ṙ_l)).
+    let mut z = Estimates::ZERO;
     run.summary.drift = plant.project(&mut x);
     if !x.is_finite() {
         return Err(SimError::NonFiniteState { t: 0.0 });
@@ -947,23 +1010,29 @@ where
         for k in 0..=n {
             let t = grid(k);
             let jet = traj.jet(t);
-            let mut c = closed.command(t, &x)?;
+            let mut y = (x, z);
+            let mut c = closed.command(t, &y)?;
             // A new command can contradict the plant's mode (e.g. a taut rope whose tension
             // turns negative under it): switch before recording.
             if plant
-                .event_value_at(t, &x, &law.input(&c))
+                .event_value_at(t, &y.0, &law.input(&c))
                 .is_some_and(|g| g < -EVENT_SLACK)
             {
-                plant.apply_event(t, &mut x, &law.input(&c), &mut run.summary.events);
+                plant.apply_event(t, &mut y.0, &law.input(&c), &mut run.summary.events);
                 if run.summary.events.len() > opts.max_events {
                     return Err(SimError::TooManyEvents {
                         t,
                         max: opts.max_events,
                     });
                 }
-                c = closed.command(t, &x)?;
+                c = closed.command(t, &y)?;
             }
+            (x, z) = y;
             let (v, v_dot) = L::lyapunov(&c);
+            if let Some(e) = L::estimate(&c) {
+                let (d, a) = run.summary.max_estimate.unwrap_or((0.0, 0.0));
+                run.summary.max_estimate = Some((d.max(e.d_hat.norm()), a.max(e.a_hat.norm())));
+            }
             if k == 0 {
                 integral = v;
             }
@@ -981,6 +1050,7 @@ where
                 run.samples.push(Sample {
                     t,
                     state: x.clone(),
+                    estimates: z,
                     reference: jet,
                     command: c,
                     lyapunov: v,
@@ -995,17 +1065,23 @@ where
             let t1 = grid(k + 1);
             match opts.mode {
                 ControlMode::ZeroOrderHold => {
-                    let held = Held { plant, u };
-                    stepper.advance(&held, opts, t, t1, &mut x, &mut run.summary)?;
+                    let held = Held {
+                        plant,
+                        u,
+                        z_rate: observer_rate::<P, L>(&c),
+                    };
+                    let mut y = (x, z);
+                    stepper.advance(&held, opts, t, t1, &mut y, &mut run.summary)?;
+                    (x, z) = y;
                     integral += v_dot * (t1 - t);
                 }
                 ControlMode::Continuous => {
                     let mut y = Augmented {
-                        x: x.clone(),
+                        x: (x, z),
                         integral,
                     };
                     stepper.advance(&closed, opts, t, t1, &mut y, &mut run.summary)?;
-                    x = y.x;
+                    (x, z) = y.x;
                     integral = y.integral;
                 }
             }

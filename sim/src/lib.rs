@@ -44,12 +44,13 @@
 //! ```
 //! use nalgebra::Vector3;
 //! use slung_sim::{simulate, Circle, NominalLoad, SimOptions};
-//! use slung_runtime::{load, PositionLaw, Shaping};
+//! use slung_runtime::{load, Observer, PositionLaw, Shaping};
 //!
 //! let params = load::Params {
 //!     g: 9.81, m: 1.0, m_l: 0.3, rope_length: 1.0,
 //!     k_r: 2.0, w_r: 1.5, k_w: 3.0, w_w: 0.8,
 //!     law: PositionLaw::Bounded { k: 1.0, shaping: Shaping::C3 },
+//!     observer: Observer::OFF,
 //! };
 //! let controller = load::Controller::new(params).unwrap();
 //! let circle = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 0.5);

@@ -10,6 +10,7 @@
 
 use core::fmt::Debug;
 use nalgebra::SVector;
+use slung_runtime::Estimates;
 
 /// A tangent vector (a derivative, or a step) of an [`OdeState`].
 pub trait Tangent: Copy + Debug {
@@ -32,6 +33,68 @@ impl<const N: usize> Tangent for SVector<f64, N> {
     }
     fn component(&self, i: usize) -> f64 {
         self[i]
+    }
+}
+
+/// The observers' states of a controller: a vector space of six components.
+impl Tangent for Estimates {
+    const DIM: usize = 6;
+    fn zero() -> Self {
+        Estimates::ZERO
+    }
+    fn axpy(&mut self, a: f64, x: &Self) {
+        *self = self.advanced(x, a);
+    }
+    fn component(&self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+}
+
+impl OdeState for Estimates {
+    type Tangent = Estimates;
+    fn retract(&self, delta: &Estimates) -> Self {
+        self.advanced(delta, 1.0)
+    }
+    fn magnitudes(&self) -> Estimates {
+        Estimates::from_array(self.to_array().map(f64::abs))
+    }
+    fn is_finite(&self) -> bool {
+        self.to_array().iter().all(|x| x.is_finite())
+    }
+}
+
+/// Two states side by side (a plant and its controller's memory).
+impl<A: Tangent, B: Tangent> Tangent for (A, B) {
+    const DIM: usize = A::DIM + B::DIM;
+    fn zero() -> Self {
+        (A::zero(), B::zero())
+    }
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.0.axpy(a, &x.0);
+        self.1.axpy(a, &x.1);
+    }
+    fn component(&self, i: usize) -> f64 {
+        if i < A::DIM {
+            self.0.component(i)
+        } else {
+            self.1.component(i - A::DIM)
+        }
+    }
+}
+
+impl<A: OdeState, B: OdeState> OdeState for (A, B) {
+    type Tangent = (A::Tangent, B::Tangent);
+    fn retract(&self, d: &Self::Tangent) -> Self {
+        (self.0.retract(&d.0), self.1.retract(&d.1))
+    }
+    fn dexp_inv(&self, d: &Self::Tangent, v: Self::Tangent) -> Self::Tangent {
+        (self.0.dexp_inv(&d.0, v.0), self.1.dexp_inv(&d.1, v.1))
+    }
+    fn magnitudes(&self) -> Self::Tangent {
+        (self.0.magnitudes(), self.1.magnitudes())
+    }
+    fn is_finite(&self) -> bool {
+        self.0.is_finite() && self.1.is_finite()
     }
 }
 

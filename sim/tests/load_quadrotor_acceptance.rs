@@ -17,7 +17,7 @@ mod common;
 use common::{acceptance_params, circle, hanging_at, max_tilt, on_trajectory, opts_250hz, plant};
 use nalgebra::Vector3;
 use slung_runtime::load_quadrotor::Interface;
-use slung_runtime::Shaping;
+use slung_runtime::{Estimates, Shaping};
 use slung_sim::driver::{simulate, Method, SimOptions};
 use slung_sim::trajectory::Setpoint;
 use slung_sim::*;
@@ -222,7 +222,10 @@ fn lyapunov_consistency_of_the_torque_chain() {
     let l = law(Shaping::C5, Interface::Torque);
     let mut x0 = hanging_at(c.jet(0.0)[0] + Vector3::new(0.2, 0.2, -0.1));
     for _ in 0..3 {
-        let cmd = l.command(&rq, 0.0, &x0, &c.jet(0.0)).unwrap().command;
+        let cmd = l
+            .command(&rq, 0.0, &x0, &Estimates::ZERO, &c.jet(0.0))
+            .unwrap()
+            .command;
         let b3 = cmd.force_star.normalize();
         x0.body.rot = nalgebra::Rotation3::rotation_between(&Vector3::z(), &b3)
             .unwrap()

@@ -479,6 +479,7 @@ fn load_quadrotor_controller_follows_a_circle_on_the_rotors() {
 #[test]
 fn cascade_stays_bounded_on_the_rotors() {
     let params = load::Params {
+        observer: slung_runtime::Observer::OFF,
         g: G,
         m: M,
         m_l: M_L,

@@ -29,6 +29,7 @@ const LAW: PositionLaw = PositionLaw::Bounded {
 
 fn load_params() -> load::Params {
     load::Params {
+        observer: slung_runtime::Observer::OFF,
         g: G,
         m: 1.0,
         m_l: 0.3,

@@ -15,7 +15,7 @@
 //! The figures are printed (`-- --nocapture`).
 
 use nalgebra::{Matrix3, Vector3};
-use slung_runtime::ControlError;
+use slung_runtime::{ControlError, Estimates};
 use slung_sim::driver::Law;
 use slung_sim::plant::Plant;
 use slung_sim::sweep::*;
@@ -334,9 +334,15 @@ fn noise_is_reproducible_with_the_requested_deviation() {
         },
     };
     let x = hanging();
-    let clean = controller.command(&plant, 0.5, &x, &jet).unwrap();
-    let a = noisy.command(&plant, 0.5, &x, &jet).unwrap();
-    let b = noisy.command(&plant, 0.5, &x, &jet).unwrap();
+    let clean = controller
+        .command(&plant, 0.5, &x, &Estimates::ZERO, &jet)
+        .unwrap();
+    let a = noisy
+        .command(&plant, 0.5, &x, &Estimates::ZERO, &jet)
+        .unwrap();
+    let b = noisy
+        .command(&plant, 0.5, &x, &Estimates::ZERO, &jet)
+        .unwrap();
     assert_eq!(a, b);
     let d = (a.vehicle_force - clean.vehicle_force).norm();
     println!("1 cm position noise changes U by {d:.3} N");
@@ -349,7 +355,12 @@ fn noise_is_reproducible_with_the_requested_deviation() {
             ..noisy.noise
         },
     };
-    assert_eq!(quiet.command(&plant, 0.5, &x, &jet).unwrap(), clean);
+    assert_eq!(
+        quiet
+            .command(&plant, 0.5, &x, &Estimates::ZERO, &jet)
+            .unwrap(),
+        clean
+    );
 }
 
 /// A "controller" whose input is (t, 0, 0) (the rope plant's vehicle force).
@@ -362,6 +373,7 @@ impl Law<RopePlant> for Clock {
         _: &RopePlant,
         t: f64,
         _: &RopeState,
+        _: &slung_runtime::Estimates,
         _: &Jet,
     ) -> Result<Vector3<f64>, ControlError> {
         Ok(Vector3::new(t, 0.0, 0.0))
@@ -383,16 +395,22 @@ fn delay_applies_the_command_of_k_periods_before() {
     let delayed = Delayed::new(Clock, 3);
     for k in 0..10 {
         let t = k as f64 * dt;
-        let c = delayed.command(&plant, t, &x, &jet).unwrap();
+        let c = delayed
+            .command(&plant, t, &x, &Estimates::ZERO, &jet)
+            .unwrap();
         // A second evaluation at the same instant (a rope event) replaces the first.
-        let c2 = delayed.command(&plant, t, &x, &jet).unwrap();
+        let c2 = delayed
+            .command(&plant, t, &x, &Estimates::ZERO, &jet)
+            .unwrap();
         assert_eq!(c, c2);
         assert_eq!(c.command.x, t);
         let expect = if k < 3 { 0.0 } else { (k - 3) as f64 * dt };
         assert_eq!(Law::<RopePlant>::input(&delayed, &c).x, expect, "k = {k}");
     }
     let none = Delayed::new(Clock, 0);
-    let c = none.command(&plant, 0.7, &x, &jet).unwrap();
+    let c = none
+        .command(&plant, 0.7, &x, &Estimates::ZERO, &jet)
+        .unwrap();
     assert_eq!(c.input.x, 0.7);
 
     // In closed loop: a delay changes the run, and at 0 it does not.

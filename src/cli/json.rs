@@ -3,7 +3,9 @@
 
 use nalgebra::{Matrix3, SVector, Vector2, Vector3};
 use serde_json::{Map, Value};
-use slung_runtime::{load, load_quadrotor, quad2d, quad3d, PositionLaw, Shaping};
+use slung_runtime::{
+    load, load_quadrotor, quad2d, quad3d, Estimate, Estimates, Observer, PositionLaw, Shaping,
+};
 
 type R<T> = Result<T, String>;
 
@@ -13,13 +15,81 @@ type R<T> = Result<T, String>;
 pub enum Case {
     Quad2d(quad2d::Params, quad2d::State, quad2d::Reference),
     Quad3d(quad3d::Params, quad3d::State, quad3d::Reference),
-    Load(load::Params, load::State, load::Reference),
+    Load(load::Params, load::State, load::Reference, Observed),
     LoadQuadrotor(
         load_quadrotor::Params,
         load_quadrotor::State,
         load_quadrotor::Reference,
         load_quadrotor::Interface,
+        Observed,
     ),
+}
+
+/// The observers' states of a load chain's line (`estimates`, default zero) and the control
+/// period to advance them by (`period`, optional). The answer reports the estimates when the
+/// line has any of these or an observer gain (so older lines get the answers they got).
+pub struct Observed {
+    z: Estimates,
+    period: Option<f64>,
+    report: bool,
+}
+
+impl Observed {
+    fn parse(obj: &Map<String, Value>) -> R<Observed> {
+        let params = object(obj, "params")?;
+        let report = ["estimates", "period"].iter().any(|k| obj.contains_key(*k))
+            || ["k_d", "k_a"].iter().any(|k| params.contains_key(*k));
+        let z = match obj.get("estimates") {
+            None => Estimates::ZERO,
+            Some(Value::Object(e)) => {
+                let part = |name: &str| match e.get(name) {
+                    None => Ok(nalgebra::Vector3::zeros()),
+                    Some(_) => vector::<3>(e, name, "estimates."),
+                };
+                Estimates {
+                    z_d: part("z_d")?,
+                    z_a: part("z_a")?,
+                }
+            }
+            Some(_) => return Err("`estimates` is not an object (`z_d`, `z_a`)".into()),
+        };
+        let period = match obj.get("period") {
+            None => None,
+            Some(v) => {
+                let h = number(v, "period")?;
+                if h <= 0.0 {
+                    return Err(format!("`period` = {h} must be > 0 (s)"));
+                }
+                Some(h)
+            }
+        };
+        Ok(Observed { z, period, report })
+    }
+}
+
+/// The observers' gains and bounds of a line: `k_d`, `k_a` (default 0: no estimate), each with
+/// its bound `d_max`, `a_max`, required where the gain is given.
+fn observer(params: &Map<String, Value>) -> R<Observer> {
+    let pair = |gain: &str, bound: &str, off: f64| -> R<(f64, f64)> {
+        match params.get(gain) {
+            None => Ok((0.0, param_or(params, bound, off)?)),
+            Some(v) => {
+                let k = number(v, &format!("params.{gain}"))?;
+                let b = params.get(bound).ok_or_else(|| {
+                    format!("missing field `params.{bound}` (the estimate's bound, needed with `{gain}`)")
+                })?;
+                Ok((k, number(b, &format!("params.{bound}"))?))
+            }
+        }
+    };
+    let (k_d, d_max) = pair("k_d", "d_max", Observer::OFF.d_max)?;
+    let (k_a, a_max) = pair("k_a", "a_max", Observer::OFF.a_max)?;
+    Ok(Observer {
+        k_d,
+        d_max,
+        k_a,
+        a_max,
+    })
 }
 
 /// A parameter that may be absent (then `default`).
@@ -198,6 +268,7 @@ impl Case {
                     k_w: param(params, "k_w")?,
                     w_w: param(params, "w_w")?,
                     law: law(obj, params)?,
+                    observer: observer(params)?,
                 };
                 let s = load::State {
                     p_l: vector::<3>(state, "p_l", "state.")?,
@@ -206,7 +277,12 @@ impl Case {
                     omega_l: vector::<3>(state, "omega_l", "state.")?,
                 };
                 let jet: [Vector3<f64>; load::JET_LEN] = jet(obj)?;
-                Ok(Case::Load(p, s, load::Reference { jet }))
+                Ok(Case::Load(
+                    p,
+                    s,
+                    load::Reference { jet },
+                    Observed::parse(obj)?,
+                ))
             }
             "load_quadrotor" => {
                 use load_quadrotor::Interface;
@@ -248,6 +324,7 @@ impl Case {
                     w_omega: own("w_Omega", 1.0)?,
                     inertia: [inertia[0], inertia[1], inertia[2]],
                     law: law(obj, params)?,
+                    observer: observer(params)?,
                 };
                 let omega = match (state.get("Omega"), torque) {
                     (Some(_), _) | (None, true) => vector::<3>(state, "Omega", "state.")?,
@@ -270,6 +347,7 @@ impl Case {
                     s,
                     load_quadrotor::Reference { jet },
                     interface,
+                    Observed::parse(obj)?,
                 ))
             }
             other => Err(format!(
@@ -308,9 +386,9 @@ impl Case {
                 });
                 m.vec("omega", c.omega.as_slice());
             }
-            Case::Load(p, s, r) => {
+            Case::Load(p, s, r, o) => {
                 let c = load::Controller::new(*p).map_err(|e| e.to_string())?;
-                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                let c = c.control_with(s, &o.z, r).map_err(|e| e.to_string())?;
                 m.vec("U_l", c.force_l.as_slice());
                 m.num("T_l", c.tension);
                 m.vec("r_star", c.r_star.as_slice());
@@ -324,10 +402,11 @@ impl Case {
                 m.vec("U", c.vehicle_force.as_slice());
                 m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
+                m.estimate(&c.estimate, o);
             }
-            Case::LoadQuadrotor(p, s, r, interface) => {
+            Case::LoadQuadrotor(p, s, r, interface, o) => {
                 let c = load_quadrotor::Controller::new(*p).map_err(|e| e.to_string())?;
-                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                let c = c.control_with(s, &o.z, r).map_err(|e| e.to_string())?;
                 m.num("thrust", c.thrust);
                 match interface {
                     load_quadrotor::Interface::Rates => {
@@ -341,6 +420,7 @@ impl Case {
                 let (v, dv, formula) = c.lyapunov_of(*interface);
                 m.lyapunov(v, dv, formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
+                m.estimate(&c.estimate, o);
             }
         }
         Ok(m.0)
@@ -381,6 +461,23 @@ impl Outputs {
         self.vec("dr_star", q.r_star_dot);
         let [v, dv, formula] = q.lyapunov;
         self.lyapunov(v, dv, formula);
+    }
+
+    /// d̂, â, the observers' rates and, with a `period`, their next states (one Euler step,
+    /// as `slung_runtime::AdaptiveController` takes).
+    fn estimate(&mut self, e: &Estimate, o: &Observed) {
+        if !o.report {
+            return;
+        }
+        self.vec("d_hat", e.d_hat.as_slice());
+        self.vec("a_hat", e.a_hat.as_slice());
+        self.vec("dz_d", e.rate.z_d.as_slice());
+        self.vec("dz_a", e.rate.z_a.as_slice());
+        if let Some(h) = o.period {
+            let next = o.z.advanced(&e.rate, h);
+            self.vec("z_d_next", next.z_d.as_slice());
+            self.vec("z_a_next", next.z_a.as_slice());
+        }
     }
 
     fn lyapunov(&mut self, v: f64, dv: f64, formula: f64) {

@@ -76,6 +76,10 @@ pub struct SimArgs {
     /// along the run's reference (docs/load_quadrotor.md, "Sizing from the thrust limit").
     #[arg(long)]
     pub size_gain: bool,
+    /// Run the disturbance observers of the load chains (`[controller] adaptive = true`;
+    /// gains k_d, k_a and bounds d_max, a_max in `[controller]`; docs/adaptive.md).
+    #[arg(long)]
+    pub adaptive: bool,
     /// The largest tilt of the commanded thrust (deg) for the bound and the sizing [default: 60].
     #[arg(long, value_name = "DEG")]
     pub max_tilt: Option<f64>,
@@ -142,6 +146,9 @@ impl SimArgs {
         }
         if self.size_gain {
             c.sizing.auto_gain = true;
+        }
+        if self.adaptive {
+            c.controller.adaptive = true;
         }
         if let Some(v) = self.max_tilt {
             c.sizing.max_tilt_deg = v;

@@ -9,6 +9,7 @@
 //!   failing on any error above its tolerance and on any NaN; [`Checks`], the named checks of
 //!   one test; [`assert_all`] reports several results;
 //! - [`assert_close!`], [`assert_all_close!`]: one comparison, failing on NaN;
+//! - [`central_difference`]: a fourth-order central difference of a derivative at 0;
 //! - [`Rng`]: the seeded xorshift64* generator of the tests (the same seed gives the same
 //!   samples in every file).
 //!
@@ -30,11 +31,13 @@
 //! ```
 
 mod err;
+mod fd;
 mod rng;
 
 pub use err::{
     amax, assert_all, nan_max, rel_err, rel_err_slice, scaled_err, within, worse, Checks, MaxErr,
 };
+pub use fd::central_difference;
 pub use rng::Rng;
 
 /// Asserts `rel_err(actual, expected, 1.0) <= tol`, i.e. |a − e| ≤ tol·max(1, |e|): fails when

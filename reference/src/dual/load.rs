@@ -165,6 +165,9 @@ pub fn load_command(params: &Params, state: &State, reference: &Reference) -> Co
         tension: c.tension,
         tau: c.tau.into(),
         vehicle_force: vehicle_force(params, state, &c).into(),
+        // The oracle has no observers: its chain is the generated one at ξ = 0 and zero
+        // gains, where d̂ = â = 0 and ż = 0.
+        ..Default::default()
     }
 }
 
@@ -208,5 +211,7 @@ pub fn load_outputs(params: &Params, state: &State, reference: &Reference) -> Ou
         lyapunov: lyapunov1.re,
         lyapunov_dot: lyapunov1.eps,
         lyapunov_dot_formula,
+        // As in `load_command`: no observers.
+        ..Default::default()
     }
 }

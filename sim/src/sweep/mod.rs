@@ -327,6 +327,7 @@ impl Default for SweepConfig {
             substeps: 1,
             record_rate: 100.0,
             params: load::Params {
+                observer: slung_runtime::Observer::OFF,
                 g: 9.81,
                 m: 1.0,
                 m_l: 0.3,

@@ -26,6 +26,7 @@ use core::cell::RefCell;
 use nalgebra::Vector3;
 use slung_runtime::error::ControlError;
 use slung_runtime::switches::Switches;
+use slung_runtime::{Estimate, Estimates};
 use std::collections::VecDeque;
 
 // ---------------------------------------------------------------------------------------------
@@ -151,15 +152,19 @@ where
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<L::Command, ControlError> {
-        self.law.command(plant, t, &self.measure(t, x), jet)
+        self.law.command(plant, t, &self.measure(t, x), z, jet)
     }
     fn input(&self, c: &L::Command) -> P::Input {
         self.law.input(c)
     }
     fn lyapunov(c: &L::Command) -> (f64, f64) {
         L::lyapunov(c)
+    }
+    fn estimate(c: &L::Command) -> Option<Estimate> {
+        L::estimate(c)
     }
     fn switches(&self, plant: &P, t: f64, x: &P::State, jet: &Jet) -> Switches {
         self.law.switches(plant, t, &self.measure(t, x), jet)
@@ -201,9 +206,10 @@ where
         plant: &P,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<Self::Command, ControlError> {
-        let command = self.law.command(plant, t, x, jet)?;
+        let command = self.law.command(plant, t, x, z, jet)?;
         let fresh = self.law.input(&command);
         let mut h = self.history.borrow_mut();
         // A second evaluation at the same instant replaces the first.
@@ -222,6 +228,9 @@ where
     }
     fn lyapunov(c: &Self::Command) -> (f64, f64) {
         L::lyapunov(&c.command)
+    }
+    fn estimate(c: &Self::Command) -> Option<Estimate> {
+        L::estimate(&c.command)
     }
     fn switches(&self, plant: &P, t: f64, x: &P::State, jet: &Jet) -> Switches {
         self.law.switches(plant, t, x, jet)
@@ -400,9 +409,10 @@ where
         plant: &Windy<P>,
         t: f64,
         x: &P::State,
+        z: &Estimates,
         jet: &Jet,
     ) -> Result<Self::Command, ControlError> {
-        let command = self.law.command(&plant.plant, t, x, jet)?;
+        let command = self.law.command(&plant.plant, t, x, z, jet)?;
         let input = WindInput {
             input: self.law.input(&command),
             load_force: (self.wind)(t),
@@ -414,6 +424,9 @@ where
     }
     fn lyapunov(c: &Self::Command) -> (f64, f64) {
         L::lyapunov(&c.command)
+    }
+    fn estimate(c: &Self::Command) -> Option<Estimate> {
+        L::estimate(&c.command)
     }
     fn switches(&self, plant: &Windy<P>, t: f64, x: &P::State, jet: &Jet) -> Switches {
         self.law.switches(&plant.plant, t, x, jet)

@@ -19,7 +19,14 @@ pub struct Script<F>(pub F);
 
 impl<P: Plant, F: Fn(f64, &P::State) -> P::Input> Law<P> for Script<F> {
     type Command = P::Input;
-    fn command(&self, _: &P, t: f64, x: &P::State, _: &Jet) -> Result<P::Input, ControlError> {
+    fn command(
+        &self,
+        _: &P,
+        t: f64,
+        x: &P::State,
+        _: &slung_runtime::Estimates,
+        _: &Jet,
+    ) -> Result<P::Input, ControlError> {
         Ok((self.0)(t, x))
     }
     fn input(&self, c: &P::Input) -> P::Input {
@@ -60,6 +67,7 @@ pub fn plant(rotors: Rotors) -> RotorQuad {
 /// search over the nine gains found every good set at w_r ≥ 4.
 pub fn acceptance_params(shaping: Shaping) -> load_quadrotor::Params {
     load_quadrotor::Params {
+        observer: slung_runtime::Observer::OFF,
         g: G,
         m: M,
         m_l: M_L,

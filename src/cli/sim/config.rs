@@ -35,6 +35,11 @@
 //! yaw = 0.0
 //! k_omega = 20.0
 //! w_omega = 0.5
+//! adaptive = false        # load, load_quadrotor: disturbance observers (docs/adaptive.md)
+//! k_d = 2.0               # load observer gain (1/s) and bound of ‖d̂‖ (m/s²)
+//! d_max = 2.5
+//! k_a = 2.0               # rope observer gain (1/s) and bound of ‖â‖ (1/s²)
+//! a_max = 3.0
 //!
 //! [disturbance]           # the plant only: the controller does not know
 //! wind_load = [0.0, 0.0, 0.0]     # constant force on the load (N, world frame)
@@ -325,6 +330,14 @@ pub struct ControllerCfg {
     /// load_quadrotor, torque interface: k_Ω (1/s), w_Ω of ω → ω*.
     pub k_omega: f64,
     pub w_omega: f64,
+    /// load, load_quadrotor: run the disturbance observers (`docs/adaptive.md`).
+    pub adaptive: bool,
+    /// The load observer's gain K_d (1/s) and the bound of ‖d̂‖ (m/s²).
+    pub k_d: f64,
+    pub d_max: f64,
+    /// The rope observer's gain K_a (1/s) and the bound of ‖â‖ (1/s²).
+    pub k_a: f64,
+    pub a_max: f64,
 }
 
 impl ControllerCfg {
@@ -359,6 +372,11 @@ impl Default for ControllerCfg {
             yaw: 0.0,
             k_omega: 25.0,
             w_omega: 0.5,
+            adaptive: false,
+            k_d: 2.0,
+            d_max: 2.5,
+            k_a: 2.0,
+            a_max: 3.0,
         }
     }
 }

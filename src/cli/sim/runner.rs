@@ -8,7 +8,7 @@ use super::progress::{Progress, Watched};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use slung_runtime::load_quadrotor::{self, Interface};
 use slung_runtime::switches::Switches;
-use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping, Tolerances};
+use slung_runtime::{load, quad2d, quad3d, Observer, PositionLaw, Shaping, Tolerances};
 use slung_sim::driver::{simulate_partial, Law, QuadrotorLaw, Sample, SimError, SimOptions};
 use slung_sim::driver::{InterfaceCommand, Summary};
 use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
@@ -326,6 +326,7 @@ impl Settings {
             w_omega: c.w_omega,
             inertia: self.cfg.attitude.inertia,
             law: self.law,
+            observer: l.observer,
         };
         let controller = load_quadrotor::Controller::new(params)
             .map_err(|e| e.to_string())?
@@ -354,6 +355,23 @@ impl Settings {
             k_w: c.k_w,
             w_w,
             law: self.law,
+            observer: self.observer(),
+        }
+    }
+
+    /// The disturbance observers: `[controller]`'s gains and bounds when adaptive, none
+    /// otherwise.
+    pub fn observer(&self) -> Observer {
+        let c = &self.cfg.controller;
+        if c.adaptive {
+            Observer {
+                k_d: c.k_d,
+                d_max: c.d_max,
+                k_a: c.k_a,
+                a_max: c.a_max,
+            }
+        } else {
+            Observer::OFF
         }
     }
 
@@ -593,9 +611,10 @@ impl<L: Law<RotorQuad>> Law<RotorQuad> for Counted<'_, L> {
         plant: &RotorQuad,
         t: f64,
         x: &RotorQuadState,
+        z: &slung_runtime::Estimates,
         jet: &Jet,
     ) -> Result<L::Command, slung_runtime::ControlError> {
-        let c = self.law.command(plant, t, x, jet)?;
+        let c = self.law.command(plant, t, x, z, jet)?;
         self.note(t, plant.saturated(x, &self.law.input(&c)));
         Ok(c)
     }
@@ -604,6 +623,9 @@ impl<L: Law<RotorQuad>> Law<RotorQuad> for Counted<'_, L> {
     }
     fn lyapunov(c: &L::Command) -> (f64, f64) {
         L::lyapunov(c)
+    }
+    fn estimate(c: &L::Command) -> Option<slung_runtime::Estimate> {
+        L::estimate(c)
     }
     fn switches(&self, plant: &RotorQuad, t: f64, x: &RotorQuadState, jet: &Jet) -> Switches {
         self.law.switches(plant, t, x, jet)

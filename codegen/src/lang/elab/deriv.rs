@@ -85,7 +85,7 @@ impl Elab<'_> {
     pub(super) fn grad_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
         self.expect_arity(c, "grad", 2, cx)?;
         let loc = self.loc(cx, c);
-        let wrt = self.variable_arg(c, sc, cx, "grad")?;
+        let wrt = self.variable(&c.args[1], sc, cx, "grad")?;
         let f = self.resolved_arg(&c.args[0], sc, cx)?;
         match (f.shape, wrt.shape) {
             (Shape::Scalar, _) => {
@@ -103,29 +103,54 @@ impl Elab<'_> {
     /// `directional(expr, x, d)`: (∂expr/∂x)·d, the derivative of expr along the direction d
     /// of x, in one forward sweep. Where only one component of a gradient is needed, e.g.
     /// r_lᵀ∂V/∂v_l in the quadrotor chain's coupling, this is a third of `dot(r_l, grad(V, v_l))`.
+    /// `directional(e, x, d)`, or `directional(e, x₁, d₁, x₂, d₂, …)` = Σᵢ (∂e/∂xᵢ)·dᵢ: one
+    /// forward sweep with every xᵢ seeded by its dᵢ.
     pub(super) fn directional_call(
         &mut self,
         c: &syn::ExprCall,
         sc: &mut Scope,
         cx: &Ctx,
     ) -> R<Value> {
-        self.expect_arity(c, "directional", 3, cx)?;
-        let wrt = self.variable_arg(c, sc, cx, "directional")?;
-        let dir = self.resolved_arg(&c.args[2], sc, cx)?;
-        if dir.shape != wrt.shape {
-            let loc = self.loc(cx, &c.args[2]);
+        if c.args.len() < 3 || c.args.len().is_multiple_of(2) {
+            let loc = self.loc(cx, c);
             return Err(self.err(
                 loc,
                 format!(
-                    "the direction is a {} but the variable is a {}",
-                    dir.shape.name(),
-                    wrt.shape.name()
+                    "`directional` takes an expression and variable–direction pairs (3, 5, … arguments), {} given",
+                    c.args.len()
                 ),
-                "direction of another shape",
+                "wrong number of arguments",
             ));
         }
+        let mut seeds: HashMap<Id, Id> = HashMap::new();
+        for pair in 0..(c.args.len() - 1) / 2 {
+            let (var, dir_arg) = (&c.args[1 + 2 * pair], &c.args[2 + 2 * pair]);
+            let wrt = self.variable(var, sc, cx, "directional")?;
+            let dir = self.resolved_arg(dir_arg, sc, cx)?;
+            if dir.shape != wrt.shape {
+                let loc = self.loc(cx, dir_arg);
+                return Err(self.err(
+                    loc,
+                    format!(
+                        "the direction is a {} but the variable is a {}",
+                        dir.shape.name(),
+                        wrt.shape.name()
+                    ),
+                    "direction of another shape",
+                ));
+            }
+            for (&x, &d) in wrt.c.iter().zip(&dir.c) {
+                if seeds.insert(x, d).is_some() {
+                    let loc = self.loc(cx, var);
+                    return Err(self.err(
+                        loc,
+                        "this variable is already given a direction",
+                        "second direction",
+                    ));
+                }
+            }
+        }
         let f = self.resolved_arg(&c.args[0], sc, cx)?;
-        let seeds: HashMap<Id, Id> = wrt.c.iter().copied().zip(dir.c.iter().copied()).collect();
         let mut memo = HashMap::new();
         let d =
             f.c.iter()
@@ -134,17 +159,10 @@ impl Elab<'_> {
         Ok(Value::new(f.shape, d))
     }
 
-    /// The variable argument (the second) of `grad` or `directional`: a function argument or a
-    /// state.
-    fn variable_arg(
-        &mut self,
-        c: &syn::ExprCall,
-        sc: &mut Scope,
-        cx: &Ctx,
-        name: &str,
-    ) -> R<Value> {
-        let var_loc = self.loc(cx, &c.args[1]);
-        let var = match &c.args[1] {
+    /// A variable argument of `grad` or `directional`: a function argument or a state.
+    fn variable(&mut self, arg: &syn::Expr, sc: &mut Scope, cx: &Ctx, name: &str) -> R<Value> {
+        let var_loc = self.loc(cx, arg);
+        let var = match arg {
             syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
             _ => None,
         };
