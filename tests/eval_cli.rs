@@ -340,3 +340,63 @@ fn load_quadrotor_interfaces_name_what_they_need() {
     assert_eq!(r["thrust"], t["thrust"]);
     assert_ne!(r["V"], t["V"], "V₃ includes the rate error");
 }
+
+/// The observers' states in and out (issue 12): `estimates` and `period` in, d̂ = π(z_d + K_d v_l)
+/// and â = π(z_a + K_a ṙ_l), the rates ż and the next states z + h ż out; a gain without its
+/// bound and a malformed estimate are errors naming the field.
+#[test]
+fn estimates_go_in_and_come_out() {
+    let line = r#"{"system":"load","law":"bounded","shaping":"c3","params":{"g":9.81,"m":1.0,"m_l":0.3,"L":1.0,"k":1.0,"k_r":2.0,"w_r":1.5,"k_w":3.0,"w_w":0.8,"k_d":2.0,"d_max":2.5,"k_a":3.0,"a_max":3.0},"state":{"p_l":[0.1,0.2,2.0],"v_l":[0.3,-0.1,0.0],"r_l":[0,0,1],"omega_l":[0.2,0.1,0]},"reference":[[0,0,2],[0,0,0],[0,0,0],[0,0,0],[0,0,0]],"estimates":{"z_d":[0.4,-0.2,0.1],"z_a":[0.0,0.5,0.0]},"period":0.01}"#;
+    let bad = [
+        (line.replace(r#","d_max":2.5"#, ""), "params.d_max"),
+        (
+            line.replace(r#""z_d":[0.4,-0.2,0.1]"#, r#""z_d":[0.4,-0.2]"#),
+            "estimates.z_d",
+        ),
+        (line.replace(r#""period":0.01"#, r#""period":-1"#), "period"),
+    ];
+    let plain = line.replace(
+        r#","estimates":{"z_d":[0.4,-0.2,0.1],"z_a":[0.0,0.5,0.0]},"period":0.01"#,
+        "",
+    );
+    let mut input = format!("{line}\n{plain}\n");
+    for (l, _) in &bad {
+        input.push_str(l);
+        input.push('\n');
+    }
+    let (code, out) = eval_lines(&input);
+    assert_eq!(code, Some(1));
+    let o = &out[0]["outputs"];
+    let v = |k: &str| flatten(&o[k]);
+    // ξ_d = z_d + K_d v_l = (1.0, −0.4, 0.1); ṙ_l = ω_l × r_l = (0.1, −0.2, 0), ξ_a = (0.3, −0.1, 0).
+    let project = |xi: [f64; 3], b: f64| {
+        let n2: f64 = xi.iter().map(|x| x * x).sum();
+        xi.map(|x| x / (1.0 + n2 / (b * b)).sqrt())
+    };
+    assert_all_close!(v("d_hat"), project([1.0, -0.4, 0.1], 2.5), 1e-14);
+    assert_all_close!(v("a_hat"), project([0.3, -0.1, 0.0], 3.0), 1e-14);
+    let next: Vec<f64> = [0.4, -0.2, 0.1]
+        .iter()
+        .zip(v("dz_d"))
+        .map(|(z, r)| z + 0.01 * r)
+        .collect();
+    assert_all_close!(v("z_d_next"), next, 1e-15);
+    assert_eq!(v("z_a_next").len(), 3);
+    // ż_d = −K_d v̇_l on the model: −K_d (T_l r_l − g e₃ + d̂).
+    let t = o["T_l"].as_f64().unwrap();
+    let d = v("d_hat");
+    let want = [-2.0 * d[0], -2.0 * d[1], -2.0 * (t - 9.81 + d[2])];
+    assert_all_close!(v("dz_d"), want, 1e-12);
+    // The same line without estimates: z = 0, so d̂ = π(K_d v_l), and no next states.
+    let p = &out[1]["outputs"];
+    assert_all_close!(flatten(&p["d_hat"]), project([0.6, -0.2, 0.0], 2.5), 1e-14);
+    assert!(p.get("z_d_next").is_none());
+    assert_ne!(p["tau"], o["tau"]);
+    for (i, (_, words)) in bad.iter().enumerate() {
+        let err = out[2 + i]["error"].as_str().unwrap_or_default();
+        assert!(
+            err.contains(words),
+            "case {i}: {err:?} does not say {words:?}"
+        );
+    }
+}

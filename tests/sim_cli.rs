@@ -573,6 +573,43 @@ fn disturbances_reach_the_plant_and_the_summary() {
     assert_eq!(num(&d["model_masses_kg"], "m_l"), 0.3);
 }
 
+/// `--adaptive` (and `[controller] adaptive = true`): the observers remove the steady error of
+/// wind and mass errors, summary.json reports the estimates against their bounds, and the
+/// bounded law's force guarantee takes d_max out of its margin.
+#[test]
+fn the_adaptive_law_removes_the_steady_error() {
+    let (thesis, _) = setpoint_run("thesis", &["--wind-load", "0.3,0,0"]);
+    let (adaptive, s) = setpoint_run("adaptive", &["--wind-load", "0.3,0,0", "--adaptive"]);
+    assert!(thesis > 0.1 && adaptive < 1e-4, "{thesis} {adaptive}");
+    let e = &s["runs"][0]["estimates"];
+    // d = 0.3 N / 0.3 kg = 1 m/s² along b₁ (less its share along the rope).
+    assert!(
+        (e["d_hat_final"][0].as_f64().unwrap() - 1.0).abs() < 0.05,
+        "{e}"
+    );
+    assert_eq!(e["d_max"], 2.5);
+    assert_eq!(e["within_bounds"], true);
+    assert!(num(e, "max_d_hat_norm") < 2.5 && num(e, "max_a_hat_norm") < 3.0);
+    let b = &s["guarantees"]["bounded"];
+    assert_eq!(b["d_max"], 2.5);
+    assert!(s["guarantees"]["tension_positive_guaranteed"].is_null());
+
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("adaptive.toml");
+    std::fs::write(
+        &cfg,
+        "[controller]\nadaptive = true\nk_d = 3.0\nd_max = 2.0\n",
+    )
+    .unwrap();
+    let cfg = cfg.to_str().unwrap();
+    let (heavy, s) = setpoint_run("file", &["--config", cfg, "--plant-mass-scale", "1.3,0.9"]);
+    assert!(heavy < 1e-4, "m_l × 1.3, m × 0.9: {heavy}");
+    assert_eq!(s["runs"][0]["estimates"]["d_max"], 2.0);
+    // Without the flag or the key: no observers, no estimates.
+    let (_, s) = setpoint_run("plain", &[]);
+    assert!(s["runs"][0]["estimates"].is_null());
+}
+
 /// `[disturbance]` in the file, the flags on top of it.
 #[test]
 fn disturbance_table_and_flags_override_it() {

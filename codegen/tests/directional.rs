@@ -116,3 +116,61 @@ fn directional_errors_point_at_the_argument() {
     let e = error_of("let a = directional(y, x);\n    output(a);");
     assert!(e.starts_with("t/s.rs:5:"), "{e}");
 }
+
+/// Several variable–direction pairs in one call: the sum of the single directional
+/// derivatives, in one sweep.
+const PAIRS: &str = r#"
+#[system]
+fn s() {
+    let k = param();
+    let x: Vec3 = state();
+    let d: Vec3 = state();
+    let y: f64 = state();
+    let e = k * norm(x) * x.x * y + dot(x, d) * sin(y);
+    let both = directional(e, x, d, y, k * x.z);
+    let sum = directional(e, x, d) + directional(e, y, k * x.z);
+    output(both);
+    output(sum);
+}
+"#;
+
+#[test]
+fn several_pairs_are_the_sum_of_single_directions() {
+    let inst = instance(PAIRS);
+    let (k, x, d, y) = (0.7, [0.3, -1.2, 0.8], [1.0, 0.5, -0.2], 0.4);
+    let at = |name: &str| {
+        common::output(&inst, name, |input| match input {
+            InputKind::Param(_) => k,
+            InputKind::State(0, c) => x[c],
+            InputKind::State(1, c) => d[c],
+            InputKind::State(_, _) => y,
+            InputKind::Reference { .. } => f64::NAN,
+        })[0]
+    };
+    let (both, sum) = (at("both"), at("sum"));
+    assert!(
+        (both - sum).abs() < 1e-13 * (1.0 + sum.abs()),
+        "{both} {sum}"
+    );
+    assert!(sum.abs() > 0.1, "{sum}");
+    // Never more than the two calls (on the load_quadrotor chain's V̇ terms, four calls to one
+    // took its evaluation from 28,140 to 20,819 operations; here hash-consing already shares
+    // the two sweeps).
+    let ops = |name: &str| {
+        let out = inst.outputs.iter().find(|o| o.name == name).unwrap();
+        inst.graph.live(&out.value.c).len()
+    };
+    assert!(ops("both") <= ops("sum"), "{} {}", ops("both"), ops("sum"));
+}
+
+#[test]
+fn pairs_must_be_whole_and_distinct() {
+    let e = error_of("let a = directional(y, x, x, y);\n    output(a);");
+    assert!(
+        e.contains("variable–direction pairs (3, 5, … arguments), 4 given"),
+        "{e}"
+    );
+    let e = error_of("let a = directional(y, x, x, x, x);\n    output(a);");
+    assert!(e.starts_with("t/s.rs:5:34: "), "{e}");
+    assert!(e.contains("already given a direction"), "{e}");
+}

@@ -115,6 +115,9 @@ pub struct ReferenceEnvelope {
     pub max_acceleration: f64,
     /// c = max‖r̈*_l‖ on the reference (1/s²).
     pub max_rope_acceleration: f64,
+    /// The bound d_max of the disturbance observers' ‖d̂‖ (m/s², 0 without them, docs/adaptive.md):
+    /// U_l = U_pv + g e₃ + p̈* − d̂, so it adds to Δ as a does.
+    pub estimate_bound: f64,
 }
 
 impl ReferenceEnvelope {
@@ -198,7 +201,7 @@ pub fn predict(
     let upv = shaping.upv_bound(k);
     Ok(bounds(
         vehicle,
-        upv + envelope.max_acceleration,
+        upv + envelope.max_acceleration + envelope.estimate_bound,
         upv,
         envelope,
     ))
@@ -269,7 +272,7 @@ pub fn size_gain(
     } else {
         (delta_tilt, Limit::Tilt)
     };
-    let a = envelope.max_acceleration;
+    let a = envelope.max_acceleration + envelope.estimate_bound;
     let reference = bounds(vehicle, a, 0.0, envelope);
     if delta <= a {
         return Err(SizingError::ReferenceExceedsLimits {
@@ -373,6 +376,7 @@ fn check_envelope(e: &ReferenceEnvelope) -> Result<(), SizingError> {
     for (name, value) in [
         ("max_acceleration", e.max_acceleration),
         ("max_rope_acceleration", e.max_rope_acceleration),
+        ("estimate_bound", e.estimate_bound),
     ] {
         if !(value.is_finite() && value >= 0.0) {
             return Err(SizingError::Invalid { name, value });

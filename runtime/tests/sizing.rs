@@ -199,6 +199,7 @@ fn vehicle(thrust_limit: f64, max_tilt_deg: f64) -> Vehicle {
 const CIRCLE: ReferenceEnvelope = ReferenceEnvelope {
     max_acceleration: 0.25,
     max_rope_acceleration: 0.0064,
+    estimate_bound: 0.0,
 };
 
 /// The sized gain meets the deciding limit with equality, and 1 % more violates it.
@@ -237,6 +238,16 @@ fn the_sized_gain_is_the_largest() {
     };
     let s = sizing::size_gain(&v, &c5, &still).unwrap();
     assert!((s.bounds.delta - 9.81 * 50f64.to_radians().sin()).abs() < 1e-12);
+    // The observers' d̂ takes its bound out of the same Δ: the same limit, a smaller B.
+    let observed = ReferenceEnvelope {
+        estimate_bound: 0.5,
+        ..still
+    };
+    let o = sizing::size_gain(&v, &c5, &observed).unwrap();
+    assert!((o.bounds.delta - s.bounds.delta).abs() < 1e-12);
+    assert!((o.bounds.upv - (s.bounds.upv - 0.5)).abs() < 1e-12 && o.k < s.k);
+    let at = sizing::predict(&v, &c5, s.k, &observed).unwrap();
+    assert!((at.delta - (s.bounds.delta + 0.5)).abs() < 1e-12);
     assert_eq!(s.bounds.tilt, s.bounds.tilt_l);
 }
 
@@ -291,6 +302,7 @@ fn infeasible_and_bad_inputs_are_typed_errors() {
     let wild = ReferenceEnvelope {
         max_acceleration: 20.0,
         max_rope_acceleration: 50.0,
+        estimate_bound: 0.0,
     };
     let b = sizing::predict(&vehicle(40.0, 60.0), &c5, 1.0, &wild).unwrap();
     assert!(b.thrust.is_finite() && b.tilt == std::f64::consts::PI);

@@ -949,8 +949,30 @@ where
         samples: Vec::new(),
         summary: Summary::default(),
     };
-    let error = run_into(plant, law, traj, x0, opts, &mut run).err();
+    let error = run_into(plant, law, traj, (x0, Estimates::ZERO), opts, &mut run).err();
     (run, error)
+}
+
+/// [`simulate`] with the law's observers starting at `z0` instead of zero (e.g. a previous
+/// flight's estimates).
+pub fn simulate_observed<P, L, T>(
+    plant: &P,
+    law: &L,
+    traj: &T,
+    x0: P::State,
+    z0: Estimates,
+    opts: &SimOptions,
+) -> Result<Run<P::State, L::Command>, SimError>
+where
+    P: Plant,
+    L: Law<P>,
+    T: Trajectory + ?Sized,
+{
+    let mut run = Run {
+        samples: Vec::new(),
+        summary: Summary::default(),
+    };
+    run_into(plant, law, traj, (x0, z0), opts, &mut run).map(|()| run)
 }
 
 /// Run `law` on `plant` from x0 along `traj` ([`simulate_partial`] without the partial run).
@@ -976,7 +998,7 @@ fn run_into<P, L, T>(
     plant: &P,
     law: &L,
     traj: &T,
-    x0: P::State,
+    (x0, z0): (P::State, Estimates),
     opts: &SimOptions,
     run: &mut Run<P::State, L::Command>,
 ) -> Result<(), SimError>
@@ -992,9 +1014,7 @@ where
         traj,
         evaluations: Cell::new(0),
     };
-    let mut x = x0;
-    // The observers start at z = 0 (d̂ = π(K_d v_l), â = π(K_a ṙ_l)).
-    let mut z = Estimates::ZERO;
+    let (mut x, mut z) = (x0, z0);
     run.summary.drift = plant.project(&mut x);
     if !x.is_finite() {
         return Err(SimError::NonFiniteState { t: 0.0 });

@@ -54,10 +54,12 @@ pub struct LoadInput {
 }
 
 impl LoadInput {
+    /// T_l and the τ the vehicle applies: (5.6)'s τ less the rope estimate â, which the
+    /// vehicle force U⊥ = mL(τ − â)⊥ carries (docs/adaptive.md; â = 0 without observers).
     pub fn from_command(c: &load::Command) -> Self {
         LoadInput {
             tension: c.tension,
-            tau: c.tau,
+            tau: c.tau - c.estimate.a_hat,
         }
     }
 }

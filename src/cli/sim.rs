@@ -416,7 +416,12 @@ pub fn run(a: &SimArgs) -> i32 {
         .zip(&checks)
         .map(|(tr, c)| {
             let m = summary::metrics(&st, tr, &*traj);
-            summary::run_json(tr, &m, summary::consistency_json(&st, tr, c))
+            summary::run_json(
+                tr,
+                &m,
+                summary::consistency_json(&st, tr, c),
+                st.estimate_bounds(),
+            )
         })
         .collect();
     let summary_path = out.join("summary.json");

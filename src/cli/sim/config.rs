@@ -36,9 +36,9 @@
 //! k_omega = 20.0
 //! w_omega = 0.5
 //! adaptive = false        # load, load_quadrotor: disturbance observers (docs/adaptive.md)
-//! k_d = 2.0               # load observer gain (1/s) and bound of ‖d̂‖ (m/s²)
+//! k_d = 5.0               # load observer gain (1/s) and bound of ‖d̂‖ (m/s²)
 //! d_max = 2.5
-//! k_a = 2.0               # rope observer gain (1/s) and bound of ‖â‖ (1/s²)
+//! k_a = 5.0               # rope observer gain (1/s) and bound of ‖â‖ (1/s²)
 //! a_max = 3.0
 //!
 //! [disturbance]           # the plant only: the controller does not know
@@ -373,9 +373,9 @@ impl Default for ControllerCfg {
             k_omega: 25.0,
             w_omega: 0.5,
             adaptive: false,
-            k_d: 2.0,
+            k_d: 5.0,
             d_max: 2.5,
-            k_a: 2.0,
+            k_a: 5.0,
             a_max: 3.0,
         }
     }

@@ -93,12 +93,16 @@ pub struct Observed {
     pub min_tension_n: Option<f64>,
 }
 
-/// The guarantees object of summary.json.
+/// The guarantees object of summary.json. With the disturbance observers (`d_max`: the bound
+/// of ‖d̂‖, docs/adaptive.md) U_l = U_pv + g e₃ + p̈* − d̂: the bounded law's condition becomes
+/// B + d_max < inf ‖b‖; the linear law's sublevel argument and the tension argument of §5.4
+/// (V decreasing) do not cover the estimates' transient, so they give no guarantee then.
 pub fn evaluate(
     law: &PositionLaw,
     b: &[(f64, DVector<f64>)],
     w_r: Option<f64>,
     observed: &Observed,
+    d_max: Option<f64>,
 ) -> Value {
     let n = b.first().map_or(3, |s| s.1.len());
     let (b_inf, b_inf_at) = b
@@ -122,7 +126,7 @@ pub fn evaluate(
                 .iter()
                 .map(|(t, b)| (0.5 * b.dot(&(&w * b)), *t))
                 .fold((f64::INFINITY, 0.0), |m, x| if x.0 < m.0 { x } else { m });
-            let holds = v0 < c_inf;
+            let holds = v0 < c_inf && d_max.is_none();
             out.insert(
                 "linear".into(),
                 json!({
@@ -132,6 +136,16 @@ pub fn evaluate(
                 }),
             );
             out.insert("bounded".into(), Value::Null);
+            if d_max.is_some() {
+                out.insert(
+                    "note".into(),
+                    json!(
+                        "with the observers the linear law's sublevel argument does not bound U_l"
+                    ),
+                );
+                out.insert("force_nonzero_guaranteed".into(), Value::Null);
+                return finish(out, w_r, observed, v0, d_max);
+            }
             holds
         }
         (PositionLaw::Bounded { k, shaping }, None) => {
@@ -148,14 +162,15 @@ pub fn evaluate(
                 }),
             );
             out.insert("force_nonzero_guaranteed".into(), Value::Null);
-            return finish(out, w_r, observed, v0);
+            return finish(out, w_r, observed, v0, d_max);
         }
         (PositionLaw::Bounded { k, .. }, Some(c)) => {
             let (axis, constants) = bounded_axis_bound(k, &c);
             let norm = (n as f64).sqrt() * axis;
-            let holds = norm < b_inf;
+            let holds = norm + d_max.unwrap_or(0.0) < b_inf;
             let mut m = serde_json::Map::new();
             m.insert("k".into(), json!(k));
+            m.insert("d_max".into(), json!(d_max));
             for (name, v) in constants {
                 m.insert(name.into(), json!(v));
             }
@@ -168,7 +183,7 @@ pub fn evaluate(
         }
     };
     out.insert("force_nonzero_guaranteed".into(), json!(nonzero));
-    finish(out, w_r, observed, v0)
+    finish(out, w_r, observed, v0, d_max)
 }
 
 /// The tension part of the guarantees (§5.4), which holds for every law.
@@ -177,6 +192,7 @@ fn finish(
     w_r: Option<f64>,
     observed: &Observed,
     v0: f64,
+    d_max: Option<f64>,
 ) -> Value {
     out.insert(
         "tension".into(),
@@ -189,11 +205,13 @@ fn finish(
             None => Value::Null,
         },
     );
+    // Along the true loop V̇ = W + ψ·(d̃, ã): V need not decrease while the estimates
+    // converge, and V(0) < w_r no longer keeps 1 − r_l·r* below 1.
     out.insert(
         "tension_positive_guaranteed".into(),
         match w_r {
-            Some(w_r) => json!(v0 < w_r),
-            None => Value::Null,
+            Some(w_r) if d_max.is_none() => json!(v0 < w_r),
+            _ => Value::Null,
         },
     );
     Value::Object(out)
@@ -288,6 +306,7 @@ mod tests {
             &b_samples(&circle, 9.81, 1.0, 0.1, 3),
             None,
             &Observed::default(),
+            None,
         );
         assert_eq!(g["bounded"]["M"], json!(omega_5_ratio_bound()));
     }
@@ -346,7 +365,7 @@ mod tests {
             k: 1.0,
             shaping: Shaping::C3,
         };
-        let g = evaluate(&law, &b, Some(1.5), &obs);
+        let g = evaluate(&law, &b, Some(1.5), &obs, None);
         // ‖b‖ = √(9.81² + (rΩ²)²) on a horizontal circle.
         let expect = (9.81f64.powi(2) + 0.25f64.powi(2)).sqrt();
         assert!((g["inf_b_norm"].as_f64().unwrap() - expect).abs() < 1e-12);
@@ -354,10 +373,18 @@ mod tests {
         assert_eq!(g["force_nonzero_guaranteed"], true);
         assert_eq!(g["tension_positive_guaranteed"], true);
         assert!(g["linear"].is_null());
+        // With observers the bound shrinks by d_max (B = 6.44 here, inf ‖b‖ = 9.81), and V
+        // need not decrease: no tension guarantee.
+        let norm = g["bounded"]["upv_norm_bound"].as_f64().unwrap();
+        let margin = expect - norm;
+        let with = |d_max: f64| evaluate(&law, &b, Some(1.5), &obs, Some(d_max));
+        assert_eq!(with(0.99 * margin)["force_nonzero_guaranteed"], true);
+        assert_eq!(with(1.01 * margin)["force_nonzero_guaranteed"], false);
+        assert!(with(0.5)["tension_positive_guaranteed"].is_null());
 
         let law = PositionLaw::Linear { k1: 1.0, k2: 1.5 };
         let b = b_samples(&Setpoint::new(Vector3::z()), 9.81, 1.0, 0.1, 2);
-        let g = evaluate(&law, &b, None, &Observed { v0: 30.0, ..obs });
+        let g = evaluate(&law, &b, None, &Observed { v0: 30.0, ..obs }, None);
         let c = g["linear"]["c_inf"].as_f64().unwrap();
         assert!((c - 9.81f64.powi(2) * 1.75 / 8.0).abs() < 1e-9);
         assert_eq!(g["force_nonzero_guaranteed"], false);

@@ -359,6 +359,12 @@ impl Settings {
         }
     }
 
+    /// (d_max, a_max) of the observers when they run.
+    pub fn estimate_bounds(&self) -> Option<(f64, f64)> {
+        let o = self.observer();
+        o.is_on().then_some((o.d_max, o.a_max))
+    }
+
     /// The disturbance observers: `[controller]`'s gains and bounds when adaptive, none
     /// otherwise.
     pub fn observer(&self) -> Observer {
@@ -493,6 +499,8 @@ pub struct Trace {
     pub min_tension_n: Option<f64>,
     /// The rotors plant's diagnostics.
     pub rotors: Option<RotorTrace>,
+    /// The observers' estimates at the last sample, for a law with observers.
+    pub final_estimate: Option<slung_runtime::Estimate>,
 }
 
 /// What the vehicle on the rotors plant is commanded with besides the thrust.
@@ -950,6 +958,7 @@ where
         summary: run.summary.clone(),
         error,
         wall_s,
+        final_estimate: run.samples.last().and_then(|s| L::estimate(&s.command)),
     };
     trace.min_tension_n = view
         .tension_mass

@@ -14,7 +14,7 @@ use slung_sim::Trajectory;
 /// Rotors of the X configuration: the thrust limit is 4 f_max.
 const ROTORS: f64 = 4.0;
 
-/// max‖p̈*‖ and max‖r̈*_l‖ on the reference, from its jet at every control step of the run: the
+/// max‖p̈*‖ and max‖r̈*_l‖ on the reference (and the observers' d_max), from its jet at every control step of the run: the
 /// references here have no closed form for these maxima (blends, figure eight).
 pub fn envelope(st: &Settings, traj: &dyn Trajectory) -> Result<ReferenceEnvelope, String> {
     let (t_end, dt) = (st.duration, st.opts.dt);
@@ -23,8 +23,13 @@ pub fn envelope(st: &Settings, traj: &dyn Trajectory) -> Result<ReferenceEnvelop
         let jet = traj.jet((k as f64 * dt).min(t_end));
         [jet[2], jet[3], jet[4]]
     });
-    ReferenceEnvelope::from_samples(st.cfg.physical.g, samples)
-        .map_err(|e| format!("[sizing]: the reference: {e}"))
+    let e = ReferenceEnvelope::from_samples(st.cfg.physical.g, samples)
+        .map_err(|e| format!("[sizing]: the reference: {e}"))?;
+    // With the observers, ‖d̂‖ < d_max is part of ‖U_l − g e₃‖ too.
+    Ok(ReferenceEnvelope {
+        estimate_bound: st.estimate_bounds().map_or(0.0, |(d, _)| d),
+        ..e
+    })
 }
 
 /// The vehicle with its limits; the thrust limit is infinite off the rotors plant.

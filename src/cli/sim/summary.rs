@@ -58,7 +58,13 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
         slack_events: tr.summary.slack_count(),
         max_force_n: tr.force_n.iter().map(|f| f.norm()).fold(0.0, f64::max),
         v0,
-        guarantees: guarantees::evaluate(&st.law, &b, w_r, &observed),
+        guarantees: guarantees::evaluate(
+            &st.law,
+            &b,
+            w_r,
+            &observed,
+            st.estimate_bounds().map(|(d, _)| d),
+        ),
         rotors: tr.rotors.as_ref().map(|r| {
             let tilt = r.tilt_deg.iter().copied().fold(0.0, f64::max);
             let fraction = r.saturated_steps as f64 / r.control_steps.max(1) as f64;
@@ -156,7 +162,12 @@ fn finite_or_null(v: f64) -> Value {
 
 /// The per-run object. On the rotors plant also `max_tilt_deg` (the angle of R e₃ from e₃,
 /// at the recorded samples) and `rotor_saturation_fraction` (over every control step).
-pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
+pub fn run_json(
+    tr: &Trace,
+    m: &Metrics,
+    consistency: (Value, Value),
+    bounds: Option<(f64, f64)>,
+) -> Value {
     let s = &tr.summary;
     let slack: Vec<Value> = s
         .slack_intervals()
@@ -192,6 +203,14 @@ pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
         "samples": tr.t.len(),
         "error": tr.error.as_ref().map(|e| e.to_string()),
     });
+    if let (Some(e), Some(max), Some(bounds), Value::Object(o)) = (
+        &tr.final_estimate,
+        tr.summary.max_estimate,
+        bounds,
+        &mut run,
+    ) {
+        o.insert("estimates".into(), estimates_json(e, max, bounds));
+    }
     if let (Some((tilt, fraction)), Some(r), Value::Object(o)) =
         (m.rotors, tr.rotors.as_ref(), &mut run)
     {
@@ -201,6 +220,25 @@ pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
         o.insert("saturated_steps".into(), json!(r.saturated_steps));
     }
     run
+}
+
+/// The observers' final estimates d̂, â and their largest norms over every control step,
+/// against their bounds (d_max, a_max).
+fn estimates_json(
+    e: &slung_runtime::Estimate,
+    (max_d, max_a): (f64, f64),
+    (d_max, a_max): (f64, f64),
+) -> Value {
+    let v = |x: &nalgebra::Vector3<f64>| json!([x.x, x.y, x.z]);
+    json!({
+        "d_hat_final": v(&e.d_hat),
+        "a_hat_final": v(&e.a_hat),
+        "max_d_hat_norm": max_d,
+        "max_a_hat_norm": max_a,
+        "d_max": d_max,
+        "a_max": a_max,
+        "within_bounds": max_d < d_max && max_a < a_max,
+    })
 }
 
 fn max_of(runs: &[Value], key: &str) -> Value {
@@ -394,6 +432,29 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
         if let Some(e) = r["error"].as_str() {
             line(&mut s, &format!("{pre}run ended early"), e.to_string());
         }
+        let e = &r["estimates"];
+        if !e["d_max"].is_null() {
+            let v = |k: &str| {
+                e[k].as_array().map_or(String::new(), |a| {
+                    let c: Vec<String> = a.iter().map(sci).collect();
+                    format!("({})", c.join(", "))
+                })
+            };
+            line(
+                &mut s,
+                &format!("{pre}estimates"),
+                format!(
+                    "d̂ {} m/s², â {} 1/s² at the end; max ‖d̂‖ {} < {}, max ‖â‖ {} < {}: {}",
+                    v("d_hat_final"),
+                    v("a_hat_final"),
+                    sci(&e["max_d_hat_norm"]),
+                    e["d_max"],
+                    sci(&e["max_a_hat_norm"]),
+                    e["a_max"],
+                    yes(&e["within_bounds"])
+                ),
+            );
+        }
     }
     let c = &doc["lyapunov_consistency"];
     line(
@@ -438,8 +499,12 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
     }
     let g = &doc["guarantees"];
     let force = if !g["bounded"].is_null() {
+        let estimate = match g["bounded"]["d_max"].as_f64() {
+            Some(d) => format!(" + d_max {}", sci(&json!(d))),
+            None => String::new(),
+        };
         format!(
-            "bounded law: ‖U_pv‖ ≤ {} vs inf ‖g {} + p̈*‖ = {}: U ≠ 0 guaranteed: {}",
+            "bounded law: ‖U_pv‖ ≤ {}{estimate} vs inf ‖g {} + p̈*‖ = {}: U ≠ 0 guaranteed: {}",
             sci(&g["bounded"]["upv_norm_bound"]),
             if g["dimension"] == 2 { "e2" } else { "e3" },
             sci(&g["inf_b_norm"]),
