@@ -945,24 +945,19 @@ where
     L: Law<P>,
     T: Trajectory + ?Sized,
 {
-    let mut run = Run {
-        samples: Vec::new(),
-        summary: Summary::default(),
-    };
-    let error = run_into(plant, law, traj, (x0, Estimates::ZERO), opts, &mut run).err();
-    (run, error)
+    simulate_partial_observed(plant, law, traj, x0, Estimates::ZERO, opts)
 }
 
-/// [`simulate`] with the law's observers starting at `z0` instead of zero (e.g. a previous
-/// flight's estimates).
-pub fn simulate_observed<P, L, T>(
+/// [`simulate_partial`] with the law's observers starting at `z0` instead of zero (e.g. a
+/// previous flight's estimates).
+pub fn simulate_partial_observed<P, L, T>(
     plant: &P,
     law: &L,
     traj: &T,
     x0: P::State,
     z0: Estimates,
     opts: &SimOptions,
-) -> Result<Run<P::State, L::Command>, SimError>
+) -> (Run<P::State, L::Command>, Option<SimError>)
 where
     P: Plant,
     L: Law<P>,
@@ -972,7 +967,8 @@ where
         samples: Vec::new(),
         summary: Summary::default(),
     };
-    run_into(plant, law, traj, (x0, z0), opts, &mut run).map(|()| run)
+    let error = run_into(plant, law, traj, (x0, z0), opts, &mut run).err();
+    (run, error)
 }
 
 /// Run `law` on `plant` from x0 along `traj` ([`simulate_partial`] without the partial run).
@@ -988,7 +984,24 @@ where
     L: Law<P>,
     T: Trajectory + ?Sized,
 {
-    match simulate_partial(plant, law, traj, x0, opts) {
+    simulate_observed(plant, law, traj, x0, Estimates::ZERO, opts)
+}
+
+/// [`simulate`] with the law's observers starting at `z0`.
+pub fn simulate_observed<P, L, T>(
+    plant: &P,
+    law: &L,
+    traj: &T,
+    x0: P::State,
+    z0: Estimates,
+    opts: &SimOptions,
+) -> Result<Run<P::State, L::Command>, SimError>
+where
+    P: Plant,
+    L: Law<P>,
+    T: Trajectory + ?Sized,
+{
+    match simulate_partial_observed(plant, law, traj, x0, z0, opts) {
         (run, None) => Ok(run),
         (_, Some(e)) => Err(e),
     }

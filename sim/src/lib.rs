@@ -81,9 +81,9 @@ pub mod trajectory;
 // `disturbance::Gust` stays in its module: `sweep::Gust` is the sweep's gust profile.
 pub use disturbance::{BodyWind, ExternalForces, Wind};
 pub use driver::{
-    load_quadrotor_state, simulate, simulate_observed, simulate_partial, ControlMode,
-    InterfaceCommand, Law, LoadPlant, Method, Perturbed, PerturbedCommand, QuadrotorLaw, Run,
-    Sample, SimError, SimOptions, SlackInterval, Summary,
+    load_quadrotor_state, simulate, simulate_observed, simulate_partial, simulate_partial_observed,
+    ControlMode, InterfaceCommand, Law, LoadPlant, Method, Perturbed, PerturbedCommand,
+    QuadrotorLaw, Run, Sample, SimError, SimOptions, SlackInterval, Summary,
 };
 pub use nominal::{LoadInput, NominalLoad, Quad2dInput, Quad2dPlant, Quad3dInput, Quad3dPlant};
 pub use ode::{Adaptive, OdeState, Tangent};
