@@ -1,6 +1,8 @@
 //! `slung sweep`: on `configs/sweep_tiny.toml` it exits 0 and writes the per-setting CSV, the
 //! per-run CSV, the Markdown summary and a PNG and an SVG of the error against each varied
-//! factor; a bad configuration is refused with a message that names the problem and exit 2.
+//! factor; with `laws = ["thesis", "adaptive"]` and a `wind_step` the tables gain the law, the
+//! estimates and the settling times; a bad configuration is refused with a message that names
+//! the problem and exit 2.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -94,6 +96,64 @@ fn tiny_sweep_writes_tables_and_plots() {
 }
 
 #[test]
+fn two_laws_and_a_wind_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let path = dir.path().join("laws.toml");
+    std::fs::write(
+        &path,
+        "seed = 3\nsamples = 1\nduration = 10.0\nplants = [\"rope\"]\n\
+         laws = [\"thesis\", \"adaptive\"]\nwind_step = 3.0\n\
+         [adaptive]\nk_d = 2.0\nd_max = 2.5\nk_a = 2.0\na_max = 3.0\n\
+         [criteria]\ntolerance = 0.02\n[baseline]\noffset = 0.3\nrate = 250\n\
+         [factors]\nwind = [0.3]\n",
+    )
+    .unwrap();
+    let o = sweep(&[
+        "--config",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    // 2 settings (calm, 0.3 N) × 2 laws.
+    let (header, settings) = csv_rows(&out.join("settings.csv"));
+    assert_eq!(settings.len(), 4);
+    let col = |h: &str| header.iter().position(|x| x == h).unwrap();
+    let (law, rate, wind) = (col("law"), col("success_rate"), col("wind"));
+    let laws: Vec<&str> = settings.iter().map(|r| r[law].as_str()).collect();
+    assert_eq!(laws, ["thesis", "adaptive", "thesis", "adaptive"]);
+    // Under 0.3 N the adaptive law converges within 2 cm, the thesis's does not.
+    assert_eq!(settings[2][wind], "0.3");
+    assert_eq!(
+        (settings[2][rate].as_str(), settings[3][rate].as_str()),
+        ("0", "1")
+    );
+    let d_hat: f64 = settings[3][col("max_d_hat_m_s2")].parse().unwrap();
+    assert!(d_hat > 0.5 && d_hat <= 2.5, "{d_hat}");
+    let (header, runs) = csv_rows(&out.join("runs.csv"));
+    let settle = header
+        .iter()
+        .position(|h| h == "settle_after_step_s")
+        .unwrap();
+    assert_eq!(runs[2][settle], "NaN", "the thesis's law never settles");
+    let t: f64 = runs[3][settle].parse().unwrap();
+    assert!(t > 0.5 && t < 5.0, "{t}");
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    for needle in [
+        "## Laws",
+        "## Wind step",
+        "within the bounds",
+        "adaptive: success",
+        "| rope | adaptive |",
+    ] {
+        assert!(md.contains(needle), "{needle}: {md}");
+    }
+}
+
+#[test]
 fn bad_configurations_exit_2_with_a_clear_message() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
@@ -104,6 +164,10 @@ fn bad_configurations_exit_2_with_a_clear_message() {
         ("[criteria]\ntolerance = -1.0\n", "criteria.tolerance"),
         ("design = \"list\"\n", "[[settings]]"),
         ("seed = \n", "bad.toml"),
+        ("[adaptive]\nk_b = 1.0\n", "k_b"),
+        ("laws = [\"pid\"]\n", "pid"),
+        ("laws = []\n", "laws"),
+        ("wind_step = -1.0\n", "wind_step"),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let path = dir.path().join("bad.toml");

@@ -449,10 +449,12 @@ fn wind_pushes_the_centre_of_mass_and_keeps_the_rope_constraint() {
     let still = WindInput {
         input: hover,
         load_force: Vector3::zeros(),
+        vehicle_force: Vector3::zeros(),
     };
     let blown = WindInput {
         input: hover,
         load_force: f,
+        vehicle_force: Vector3::zeros(),
     };
     let d0 = rope.derivative(0.0, &x, &hover);
     assert_eq!(windy.derivative(0.0, &x, &still), d0);
@@ -477,6 +479,7 @@ fn wind_pushes_the_centre_of_mass_and_keeps_the_rope_constraint() {
     let down = WindInput {
         input: hover,
         load_force: -Vector3::z(),
+        vehicle_force: Vector3::zeros(),
     };
     let t0 = windy.tension(&x, &still).unwrap();
     let t1 = windy.tension(&x, &down).unwrap();
@@ -540,4 +543,211 @@ fn inertia_mismatch_changes_only_the_rotation() {
     assert_eq!(d0.fixed_rows::<6>(12), d1.fixed_rows::<6>(12));
     assert!((d0.fixed_rows::<3>(9) - d1.fixed_rows::<3>(9)).norm() > 1e-3);
     assert!(quad.with_vehicle_inertia(-Matrix3::identity()).is_err());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The adaptive law beside the thesis's (issue 12)
+// ---------------------------------------------------------------------------------------------
+
+/// The rope plant, 8 s at 250 Hz from 0.3 m off the setpoint, 2 samples, 2 cm in the last 20 %,
+/// under both laws.
+fn two_laws() -> SweepConfig {
+    SweepConfig {
+        seed: 5,
+        samples: 2,
+        duration: 8.0,
+        tolerance: 0.02,
+        plants: vec![PlantKind::Rope],
+        laws: vec![LawKind::Thesis, LawKind::Adaptive],
+        baseline: Levels::default()
+            .with(Factor::Offset, 0.3)
+            .with(Factor::Rate, 250.0),
+        ..SweepConfig::default()
+    }
+}
+
+/// A run without the field that names its law, as text (NaN fields compare equal).
+fn lawless(r: &RunOutcome) -> String {
+    format!(
+        "{:?}",
+        RunOutcome {
+            law: LawKind::Thesis,
+            ..r.clone()
+        }
+    )
+}
+
+#[test]
+fn two_laws_in_one_sweep_share_the_random_draws() {
+    let noisy = SweepConfig {
+        duration: 3.0,
+        factors: vec![
+            (Factor::NoisePosition, vec![0.002]),
+            (Factor::Gust, vec![0.05]),
+            (Factor::MismatchLoadMass, vec![0.1]),
+        ],
+        ..two_laws()
+    };
+    let r = run_sweep(&noisy, &|| {}).unwrap();
+    assert_eq!(r.runs.len(), r.settings.len() * 2 * noisy.samples);
+    assert_eq!(r.runs.len(), run_count(&noisy));
+    // Setting by setting, law by law, sample by sample.
+    for (k, s) in r.summaries.iter().enumerate() {
+        assert_eq!(s.law, noisy.laws[k % 2]);
+        assert!(r.runs_of(k).iter().all(|run| run.law == s.law));
+    }
+    // The tables name the law; a thesis-only study's do not.
+    for t in [r.settings_table(), r.runs_table()] {
+        let law = t.header.iter().position(|h| h == "law").unwrap();
+        assert!(t.header.iter().any(|h| h == "max_d_hat_m_s2"));
+        let names: Vec<&str> = t.rows.iter().map(|row| row[law].as_str()).collect();
+        assert!(names.contains(&"thesis") && names.contains(&"adaptive"));
+    }
+    assert!(r.markdown().contains("thesis: success") && r.markdown().contains("## Laws"));
+    let alone = SweepConfig {
+        laws: vec![LawKind::Thesis],
+        ..noisy.clone()
+    };
+    let a = run_sweep(&alone, &|| {}).unwrap();
+    assert!(!a.runs_table().header.iter().any(|h| h == "law"));
+    assert!(!a.markdown().contains("## Laws"));
+    // Adding a law leaves the thesis's runs as they were.
+    let thesis: Vec<&RunOutcome> = r.runs.iter().filter(|x| x.law == LawKind::Thesis).collect();
+    assert_eq!(thesis.len(), a.runs.len());
+    for (x, y) in thesis.iter().zip(&a.runs) {
+        assert_eq!(format!("{x:?}"), format!("{y:?}"));
+    }
+    // An "adaptive" law without gains is the thesis's: with the same noise, gusts and offsets
+    // its runs are the thesis's bit for bit.
+    let off = SweepConfig {
+        adaptive: slung_runtime::Observer {
+            k_d: 0.0,
+            k_a: 0.0,
+            ..ADAPTIVE_OBSERVER
+        },
+        ..noisy
+    };
+    let z = run_sweep(&off, &|| {}).unwrap();
+    for pair in z.runs.chunks(2 * off.samples) {
+        let (t, ad) = pair.split_at(off.samples);
+        for (x, y) in t.iter().zip(ad) {
+            assert_eq!((x.law, y.law), (LawKind::Thesis, LawKind::Adaptive));
+            assert_eq!(lawless(x), lawless(y));
+        }
+    }
+    // With the gains the noisy runs differ.
+    assert_ne!(lawless(&r.runs[2 * 2]), lawless(&r.runs[2 * 2 + 2]));
+}
+
+#[test]
+fn adaptive_law_removes_the_steady_error_of_a_constant_wind_on_the_load() {
+    let c = SweepConfig {
+        factors: vec![(Factor::Wind, vec![0.3])],
+        ..two_laws()
+    };
+    let r = run_sweep(&c, &|| {}).unwrap();
+    let windy = |law| {
+        r.summaries
+            .iter()
+            .find(|s| s.law == law && s.setting.levels.get(Factor::Wind) == 0.3)
+            .unwrap()
+    };
+    let (thesis, adaptive) = (windy(LawKind::Thesis), windy(LawKind::Adaptive));
+    println!(
+        "0.3 N on the load: steady error {:.1} mm (thesis), {:.3} mm (adaptive)",
+        thesis.mean_error * 1e3,
+        adaptive.mean_error * 1e3
+    );
+    // 0.3 N on 0.3 kg: the thesis's law settles about 0.35 m off; the observer takes d̂ ≈ 1 m/s².
+    assert_eq!(thesis.successes, 0);
+    assert!(thesis.mean_error > 0.2, "{}", thesis.mean_error);
+    assert_eq!(adaptive.successes, adaptive.runs);
+    assert!(adaptive.max_error < 0.02, "{}", adaptive.max_error);
+    let (d, _) = adaptive.max_estimate.unwrap();
+    assert!((0.9..1.2).contains(&d), "max ‖d̂‖ = {d}");
+    assert_eq!(thesis.max_estimate, Some((0.0, 0.0)));
+}
+
+#[test]
+fn estimates_stay_within_their_bounds() {
+    // Winds beyond what the bounds can hold (1.5 N on 0.3 kg: 5 m/s² > d_max = 2.5 m/s²;
+    // 4 N on the 1 kg vehicle > a_max) push the estimates onto their bounds.
+    let c = SweepConfig {
+        duration: 4.0,
+        laws: vec![LawKind::Adaptive],
+        plants: PlantKind::ALL.to_vec(),
+        factors: vec![
+            (Factor::Wind, vec![-1.5, 0.5]),
+            (Factor::WindVehicle, vec![4.0]),
+            (Factor::Gust, vec![0.5]),
+            (Factor::MismatchLoadMass, vec![0.3]),
+        ],
+        ..two_laws()
+    };
+    let r = run_sweep(&c, &|| {}).unwrap();
+    let (d, a) = max_estimate(&r.runs).unwrap();
+    println!("max ‖d̂‖ = {d} (d_max = 2.5), max ‖â‖ = {a} (a_max = 3)");
+    assert!(r.runs.iter().all(|run| run.max_estimate.is_some()));
+    assert!(c.estimates_within_bounds((d, a)), "{d}, {a}");
+    assert!(
+        d > 0.9 * c.adaptive.d_max && a > 0.9 * c.adaptive.a_max,
+        "{d}, {a}"
+    );
+    assert!(r.markdown().contains("within the bounds"));
+    assert!(!c.estimates_within_bounds((c.adaptive.d_max * 1.001, 0.0)));
+}
+
+#[test]
+fn settling_time_after_a_step() {
+    let trace = |errors: &[f64]| -> Vec<(f64, f64)> {
+        errors
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| (i as f64, e))
+            .collect()
+    };
+    // Out at t = 3 and 4 after a step at t = 2, within from t = 5 on.
+    let t = trace(&[0.5, 0.0, 0.0, 0.3, 0.2, 0.01, 0.0]);
+    assert_eq!(settle_time(&t, 2.0, 0.1), Some(3.0));
+    // Never out after the step (before it does not count).
+    assert_eq!(settle_time(&t, 5.0, 0.1), Some(0.0));
+    // Out at the end: it never settles.
+    assert_eq!(settle_time(&trace(&[0.0, 0.3, 0.0, 0.3]), 1.0, 0.1), None);
+    assert_eq!(settle_time(&t, 10.0, 0.1), None);
+
+    // In closed loop: 0.3 N switched on at t = 3 s, once the load has come to the setpoint; the
+    // adaptive law gets back within 2 cm, the thesis's never does.
+    let c = SweepConfig {
+        duration: 10.0,
+        wind_step: Some(3.0),
+        factors: vec![(Factor::Wind, vec![0.3])],
+        ..two_laws()
+    };
+    let r = run_sweep(&c, &|| {}).unwrap();
+    for run in &r.runs {
+        let windy = r.settings[run.setting].levels.get(Factor::Wind) != 0.0;
+        match (windy, run.law) {
+            (false, _) => assert_eq!(run.settle_after_step, Some(0.0)),
+            (true, LawKind::Thesis) => assert_eq!(run.settle_after_step, None),
+            (true, LawKind::Adaptive) => {
+                let t = run.settle_after_step.unwrap();
+                println!(
+                    "adaptive: back within 2 cm {t:.2} s after the step (max error after it \
+                     {:.1} mm)",
+                    run.peak_after_step * 1e3
+                );
+                assert!(t > 0.5 && t < 5.0, "{t}");
+                assert!(run.peak_after_step > 0.02);
+            }
+        }
+    }
+    let t = r.runs_table();
+    assert!(t.header.iter().any(|h| h == "settle_after_step_s"));
+    assert!(r.markdown().contains("## Wind step"));
+    assert!(SweepConfig {
+        wind_step: Some(10.0),
+        ..c
+    }
+    .validate()
+    .is_err());
 }

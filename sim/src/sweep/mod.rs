@@ -11,7 +11,7 @@
 //! | `noise_position`, `noise_velocity` | standard deviation (m, m/s) of the noise on every measured position / velocity component, vehicle and load, seen by the controller only |
 //! | `delay` | control periods between computing a command and applying it |
 //! | `wind`, `gust` | a constant force on the load (N) along `wind_direction`, and the amplitude (N) of the gusts on top of it |
-//! | `wind_vehicle` | a constant force on the vehicle (N) along `wind_direction` (the plant's [`crate::Wind`]); a column of the tables only when some setting has it |
+//! | `wind_vehicle` | a constant force on the vehicle (N) along `wind_direction` (carried with the command like the load's, [`Windy`]); a column of the tables only when some setting has it |
 //! | `offset` | distance (m) of the load's start from p*(0), in a random direction, at rest |
 //! | `rate` | control rate (Hz) of the zero-order hold |
 //!
@@ -30,6 +30,13 @@
 //! `record_rate`. A run that fails (invalid plant parameters, a controller error, a non-finite
 //! state, too many rope events) is a failure with its reason, never a panic.
 //!
+//! Every setting runs under every **law** of `laws` ([`LawKind`]): the law of the thesis and
+//! the adaptive one (the same controller with its disturbance observers, gains `adaptive`),
+//! with the same Monte Carlo samples, so the laws differ by the law alone. With `wind_step`
+//! the constant wind (`wind`, `wind_vehicle`) is switched on at that time instead of t = 0, and
+//! each run reports how long the load took to get back within the tolerance
+//! ([`settle_time`]).
+//!
 //! The loop of a run is `WindLaw { Delayed { Noisy { load::Controller } } }` on
 //! `Windy { plant }` ([`wrappers`]), at the control rate under zero-order hold, RK4 with
 //! `substeps` steps per period.
@@ -44,7 +51,7 @@ pub use wrappers::{
     WindInput, WindLaw, Windy,
 };
 
-use crate::disturbance::{BodyWind, Wind};
+use crate::disturbance::ExternalForces;
 use crate::driver::{simulate_partial, ControlMode, Law, Method, SimError, SimOptions};
 use crate::quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState};
 use crate::rope::{RopeModel, RopePlant, RopeState};
@@ -55,7 +62,7 @@ use random::Rng;
 use rayon::prelude::*;
 use slung_runtime::error::ParamError;
 use slung_runtime::load;
-use slung_runtime::{PositionLaw, Shaping};
+use slung_runtime::{Observer, PositionLaw, Shaping};
 use std::fmt;
 
 // ---------------------------------------------------------------------------------------------
@@ -229,6 +236,41 @@ pub struct Setting {
     pub levels: Levels,
 }
 
+/// The control law of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LawKind {
+    /// The thesis's law: `params` without observers ([`Observer::OFF`]), a constant
+    /// disturbance leaves a steady error.
+    Thesis,
+    /// The same law with the disturbance observers of `SweepConfig::adaptive` (issue 12): it
+    /// estimates and compensates a constant disturbance of the load and of the rope.
+    Adaptive,
+}
+
+impl LawKind {
+    pub const ALL: [LawKind; 2] = [LawKind::Thesis, LawKind::Adaptive];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LawKind::Thesis => "thesis",
+            LawKind::Adaptive => "adaptive",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        LawKind::ALL.into_iter().find(|l| l.name() == s)
+    }
+}
+
+/// The observers of `slung sim --adaptive` (its defaults): d̂ follows the load's disturbance at
+/// 2 /s up to 2.5 m/s², â the rope's at 2 /s up to 3 /s².
+pub const ADAPTIVE_OBSERVER: Observer = Observer {
+    k_d: 2.0,
+    d_max: 2.5,
+    k_a: 2.0,
+    a_max: 3.0,
+};
+
 /// How the settings are formed from the factor levels.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Design {
@@ -314,6 +356,13 @@ pub struct SweepConfig {
     pub baseline: Levels,
     /// The factors studied and their levels, in order.
     pub factors: Vec<(Factor, Vec<f64>)>,
+    /// The laws every setting runs under, in order (distinct, at least one).
+    pub laws: Vec<LawKind>,
+    /// The observers of [`LawKind::Adaptive`].
+    pub adaptive: Observer,
+    /// The time (s) at which the constant wind (`wind`, `wind_vehicle`) switches on; `None`:
+    /// from t = 0. The gusts blow from t = 0 either way.
+    pub wind_step: Option<f64>,
 }
 
 impl Default for SweepConfig {
@@ -351,6 +400,9 @@ impl Default for SweepConfig {
             design: Design::OneAtATime,
             baseline: Levels::default(),
             factors: Vec::new(),
+            laws: vec![LawKind::Thesis],
+            adaptive: ADAPTIVE_OBSERVER,
+            wind_step: None,
         }
     }
 }
@@ -436,6 +488,7 @@ impl SweepConfig {
         if let Err(e) = self.params.validate() {
             return config_error(format!("controller/model `{}`", e.name()), e.to_string());
         }
+        self.validate_laws()?;
         if let Err(e) = self.attitude.validate() {
             return config_error(format!("attitude `{}`", e.name()), e.to_string());
         }
@@ -505,11 +558,58 @@ impl SweepConfig {
                 }
             }
         }
-        let runs = self.settings().len() * self.samples;
+        let runs = self.settings().len() * self.laws.len() * self.samples;
         if runs > 1_000_000 {
             return config_error("samples", format!("{runs} runs is too many (at most 10⁶)"));
         }
         Ok(())
+    }
+
+    /// The laws, the adaptive law's observers and the wind step.
+    fn validate_laws(&self) -> Result<(), ConfigError> {
+        if self.laws.is_empty() {
+            return config_error("laws", "needs at least one of \"thesis\", \"adaptive\"");
+        }
+        for (i, l) in self.laws.iter().enumerate() {
+            if self.laws[..i].contains(l) {
+                return config_error("laws", format!("\"{}\" listed twice", l.name()));
+            }
+        }
+        if let Err(e) = self
+            .adaptive
+            .validate()
+            .and_then(|()| self.params_of(LawKind::Adaptive).validate())
+        {
+            return config_error(format!("adaptive.{}", e.name()), e.to_string());
+        }
+        if let Some(t) = self.wind_step {
+            if !(t.is_finite() && t >= 0.0 && t < self.duration) {
+                return config_error("wind_step", "must be in [0, duration)");
+            }
+        }
+        Ok(())
+    }
+
+    /// The controller's parameters under `law`.
+    pub fn params_of(&self, law: LawKind) -> load::Params {
+        load::Params {
+            observer: match law {
+                LawKind::Thesis => Observer::OFF,
+                LawKind::Adaptive => self.adaptive,
+            },
+            ..self.params
+        }
+    }
+
+    /// Whether the tables name the law of each row: unless the study is the thesis's law
+    /// alone (then the files are those from before the laws).
+    pub fn shows_laws(&self) -> bool {
+        self.laws != [LawKind::Thesis]
+    }
+
+    /// Whether the tables report the observers' estimates (some law has them).
+    pub fn shows_estimates(&self) -> bool {
+        self.laws.contains(&LawKind::Adaptive)
     }
 
     /// The level combinations of the design (before crossing with the plants).
@@ -659,6 +759,7 @@ impl fmt::Display for Failure {
 pub struct RunOutcome {
     /// Index of the setting in [`SweepConfig::settings`].
     pub setting: usize,
+    pub law: LawKind,
     /// Monte Carlo sample (its random stream).
     pub sample: usize,
     /// `None` for a success.
@@ -675,9 +776,37 @@ pub struct RunOutcome {
     pub slack_events: usize,
     /// Time reached (s).
     pub t_reached: f64,
+    /// max ‖d̂‖ (m/s²) and max ‖â‖ (1/s²) over the control steps (0 without observers).
+    pub max_estimate: Option<(f64, f64)>,
+    /// With a wind step: the time (s) from the step until ‖p_l − p*‖ stays within the
+    /// tolerance to the end ([`settle_time`]); `None` if it never does (or the run ended
+    /// early, or there is no step).
+    pub settle_after_step: Option<f64>,
+    /// With a wind step: the largest ‖p_l − p*‖ (m) from the step to the end (how far the step
+    /// pushed the load); NaN without a step or if the run ended early.
+    pub peak_after_step: f64,
 }
 
 impl RunOutcome {
+    /// A run that did not get to simulate (its failure alone).
+    fn failed(index: usize, law: LawKind, sample: usize, failure: Failure) -> Self {
+        RunOutcome {
+            setting: index,
+            law,
+            sample,
+            failure: Some(failure),
+            mean_error: f64::NAN,
+            max_error: f64::NAN,
+            final_error: f64::NAN,
+            min_tension: f64::NAN,
+            slack_events: 0,
+            t_reached: 0.0,
+            max_estimate: None,
+            settle_after_step: None,
+            peak_after_step: f64::NAN,
+        }
+    }
+
     pub fn success(&self) -> bool {
         self.failure.is_none()
     }
@@ -767,68 +896,106 @@ fn scale(config: &SweepConfig, setting: &Setting, draw: &Draw, f: Factor, k: usi
     1.0 + setting.levels.get(f) + config.jitter * draw.jitter[k]
 }
 
-/// Run sample `sample` of `setting` (index `index` in the study).
+/// Run sample `sample` of `setting` (index `index` in the study) under the study's first law.
 pub fn run_one(config: &SweepConfig, index: usize, setting: &Setting, sample: usize) -> RunOutcome {
+    run_law(config, index, setting, config.laws[0], sample)
+}
+
+/// Run sample `sample` of `setting` (index `index` in the study) under `law`. The sample's
+/// random draws do not depend on the law (common random numbers).
+pub fn run_law(
+    config: &SweepConfig,
+    index: usize,
+    setting: &Setting,
+    law: LawKind,
+    sample: usize,
+) -> RunOutcome {
     let draw = Draw::new(config, sample);
     let (model, start) = plant_model(config, setting, &draw);
-    let invalid = |e: ParamError| RunOutcome {
-        setting: index,
+    let invalid = |e: ParamError| RunOutcome::failed(index, law, sample, Failure::InvalidPlant(e));
+    let run = Run {
+        config,
+        index,
+        setting,
+        law,
         sample,
-        failure: Some(Failure::InvalidPlant(e)),
-        mean_error: f64::NAN,
-        max_error: f64::NAN,
-        final_error: f64::NAN,
-        min_tension: f64::NAN,
-        slack_events: 0,
-        t_reached: 0.0,
+        draw: &draw,
     };
-    // Wind on the vehicle is the plant's own; the load's is carried with the command (Windy).
-    let wind = Wind {
-        vehicle: BodyWind {
-            constant: config.wind_direction.normalize() * setting.levels.get(Factor::WindVehicle),
-            gust: crate::disturbance::Gust::NONE,
-        },
-        ..Wind::default()
-    };
+    // Every wind is carried with the command (Windy), so that it can start at the wind step.
     match setting.plant {
-        PlantKind::Rope => match RopePlant::new(model).and_then(|p| p.with_wind(wind)) {
-            Ok(plant) => {
-                let x0 = RopeState::from_load(&model, &start);
-                run_on(config, index, setting, sample, &draw, plant, x0)
-            }
+        PlantKind::Rope => match RopePlant::new(model) {
+            Ok(plant) => run.on(plant, RopeState::from_load(&model, &start)),
             Err(e) => invalid(e),
         },
         PlantKind::Quadrotor => {
             let j =
                 config.attitude.inertia * scale(config, setting, &draw, Factor::MismatchInertia, 3);
-            let plant = Quadrotor::new(model, config.attitude)
-                .and_then(|q| q.with_vehicle_inertia(j))
-                .and_then(|q| q.with_wind(wind));
-            match plant {
-                Ok(plant) => {
-                    let x0 = QuadrotorState::from_load(&model, &start, 0.0);
-                    run_on(config, index, setting, sample, &draw, plant, x0)
-                }
+            match Quadrotor::new(model, config.attitude).and_then(|q| q.with_vehicle_inertia(j)) {
+                Ok(plant) => run.on(plant, QuadrotorState::from_load(&model, &start, 0.0)),
                 Err(e) => invalid(e),
             }
         }
     }
 }
 
-fn run_on<P>(
-    config: &SweepConfig,
+/// What one run is: the study, the setting, the law and the sample's draws.
+struct Run<'a> {
+    config: &'a SweepConfig,
     index: usize,
-    setting: &Setting,
+    setting: &'a Setting,
+    law: LawKind,
     sample: usize,
-    draw: &Draw,
-    plant: P,
-    x0: P::State,
-) -> RunOutcome
+    draw: &'a Draw,
+}
+
+impl Run<'_> {
+    /// The wind at t (N): the constant parts along the wind direction from the wind step on,
+    /// the gust on the load from t = 0.
+    fn wind(&self, t: f64) -> ExternalForces {
+        let l = &self.setting.levels;
+        let direction = self.config.wind_direction.normalize();
+        let blowing = self.config.wind_step.is_none_or(|t_step| t >= t_step);
+        let (mean, vehicle) = if blowing {
+            (l.get(Factor::Wind), l.get(Factor::WindVehicle))
+        } else {
+            (0.0, 0.0)
+        };
+        let gust = l.get(Factor::Gust);
+        let load = if gust == 0.0 {
+            direction * mean
+        } else {
+            direction * (mean + gust * self.draw.gust(t))
+        };
+        ExternalForces {
+            load,
+            vehicle: direction * vehicle,
+        }
+    }
+
+    fn on<P>(&self, plant: P, x0: P::State) -> RunOutcome
+    where
+        P: ForcedPlant<Input = Vector3<f64>>,
+        P::State: Measured + Clone,
+        load::Controller: Law<P>,
+    {
+        run_on(self, plant, x0)
+    }
+}
+
+fn run_on<P>(run_of: &Run<'_>, plant: P, x0: P::State) -> RunOutcome
 where
     P: ForcedPlant<Input = Vector3<f64>>,
     P::State: Measured + Clone,
     load::Controller: Law<P>,
 {
+    let Run {
+        config,
+        index,
+        setting,
+        law: law_kind,
+        sample,
+        draw,
+    } = *run_of;
     let l = &setting.levels;
     let rate = l.get(Factor::Rate);
     let opts = SimOptions {
@@ -841,15 +1008,14 @@ where
         record_every: ((rate / config.record_rate).round() as usize).max(1),
         ..SimOptions::default()
     };
-    let controller = load::Controller::new(config.params).expect("validated configuration");
+    let controller =
+        load::Controller::new(config.params_of(law_kind)).expect("validated configuration");
     let noise = MeasurementNoise {
         kind: config.noise,
         position: l.get(Factor::NoisePosition),
         velocity: l.get(Factor::NoiseVelocity),
         seed: draw.noise_seed,
     };
-    let direction = config.wind_direction.normalize();
-    let (mean, gust) = (l.get(Factor::Wind), l.get(Factor::Gust));
     let law = WindLaw {
         law: Delayed::new(
             Noisy {
@@ -858,18 +1024,13 @@ where
             },
             l.get(Factor::Delay) as usize,
         ),
-        wind: |t: f64| {
-            if gust == 0.0 {
-                direction * mean
-            } else {
-                direction * (mean + gust * draw.gust(t))
-            }
-        },
+        wind: |t: f64| run_of.wind(t),
     };
     let (run, error) = simulate_partial(&Windy { plant }, &law, &config.reference, x0, &opts);
     let s = &run.summary;
     let mut out = RunOutcome {
         setting: index,
+        law: law_kind,
         sample,
         failure: None,
         mean_error: f64::NAN,
@@ -878,6 +1039,9 @@ where
         min_tension: s.min_taut_tension.unwrap_or(f64::NAN),
         slack_events: s.slack_count(),
         t_reached: s.t,
+        max_estimate: s.max_estimate,
+        settle_after_step: None,
+        peak_after_step: f64::NAN,
     };
     if let Some(e) = error {
         out.failure = Some(Failure::Simulation(e));
@@ -893,6 +1057,19 @@ where
     out.mean_error = errors.iter().sum::<f64>() / errors.len() as f64;
     out.max_error = errors.iter().copied().fold(0.0, f64::max);
     out.final_error = errors.last().copied().unwrap_or(f64::NAN);
+    if let Some(t_step) = config.wind_step {
+        let trace: Vec<(f64, f64)> = run
+            .samples
+            .iter()
+            .map(|smp| (smp.t, (smp.state.load_position() - smp.reference[0]).norm()))
+            .collect();
+        out.settle_after_step = settle_time(&trace, t_step, config.tolerance);
+        out.peak_after_step = trace
+            .iter()
+            .filter(|&&(t, _)| t >= t_step - 1e-9)
+            .map(|&(_, e)| e)
+            .fold(f64::NAN, f64::max);
+    }
     let lasting = s
         .slack_intervals()
         .into_iter()
@@ -909,6 +1086,24 @@ where
     out
 }
 
+/// The time from `t_step` until the error stays within `tolerance` to the end of `trace`
+/// ((t, ‖p_l − p*‖) by increasing t): the first sample after the last one at or after the step
+/// that is out of the tolerance, less `t_step` (0 if none is out); `None` if the last sample is
+/// out (it never settles) or no sample is at or after the step.
+pub fn settle_time(trace: &[(f64, f64)], t_step: f64, tolerance: f64) -> Option<f64> {
+    let after: Vec<(f64, f64)> = trace
+        .iter()
+        .copied()
+        .filter(|&(t, _)| t >= t_step - 1e-9)
+        .collect();
+    let within = |e: f64| e <= tolerance;
+    match after.iter().rposition(|&(_, e)| !within(e)) {
+        None if after.is_empty() => None,
+        None => Some(0.0),
+        Some(i) => after.get(i + 1).map(|&(t, _)| (t - t_step).max(0.0)),
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The study
 // ---------------------------------------------------------------------------------------------
@@ -917,6 +1112,7 @@ where
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettingSummary {
     pub setting: Setting,
+    pub law: LawKind,
     pub runs: usize,
     pub successes: usize,
     /// Runs that went to the end (their steady-state error is defined).
@@ -931,6 +1127,13 @@ pub struct SettingSummary {
     pub slack_runs: usize,
     /// (label, count) of the failures, in the order of [`Failure::LABELS`], non-zero only.
     pub failures: Vec<(&'static str, usize)>,
+    /// max ‖d̂‖, max ‖â‖ over the runs; `None` if no run has them.
+    pub max_estimate: Option<(f64, f64)>,
+    /// Runs that settled after the wind step, and the longest of their times (s; NaN if none).
+    pub settled: usize,
+    pub max_settle: f64,
+    /// The largest error after the wind step over the runs (m; NaN if none).
+    pub max_peak_after_step: f64,
 }
 
 impl SettingSummary {
@@ -938,7 +1141,7 @@ impl SettingSummary {
         self.successes as f64 / self.runs as f64
     }
 
-    fn of(setting: Setting, runs: &[RunOutcome]) -> Self {
+    fn of(setting: Setting, law: LawKind, runs: &[RunOutcome]) -> Self {
         let done: Vec<&RunOutcome> = runs.iter().filter(|r| r.completed()).collect();
         let nan_if_empty = |v: f64| if done.is_empty() { f64::NAN } else { v };
         let mean_error =
@@ -960,8 +1163,10 @@ impl SettingSummary {
             })
             .filter(|&(_, n)| n > 0)
             .collect();
+        let settle: Vec<f64> = runs.iter().filter_map(|r| r.settle_after_step).collect();
         SettingSummary {
             setting,
+            law,
             runs: runs.len(),
             successes: runs.iter().filter(|r| r.success()).count(),
             completed: done.len(),
@@ -970,18 +1175,54 @@ impl SettingSummary {
             min_tension,
             slack_runs: runs.iter().filter(|r| r.slack_events > 0).count(),
             failures,
+            max_estimate: max_estimate(runs),
+            settled: settle.len(),
+            max_settle: settle.iter().copied().fold(f64::NAN, f64::max),
+            max_peak_after_step: runs
+                .iter()
+                .map(|r| r.peak_after_step)
+                .fold(f64::NAN, f64::max),
         }
     }
 }
 
-/// Every run of a study and the summaries per setting.
+/// Relative slack of [`SweepConfig::estimates_within_bounds`]: the projection onto the ball
+/// of radius d_max returns d_max up to rounding.
+pub const BOUND_ROUNDING: f64 = 1e-12;
+
+impl SweepConfig {
+    /// Whether estimates (max ‖d̂‖, max ‖â‖) respect the adaptive law's bounds d_max, a_max (up
+    /// to [`BOUND_ROUNDING`]).
+    pub fn estimates_within_bounds(&self, (d, a): (f64, f64)) -> bool {
+        let o = &self.adaptive;
+        d <= o.d_max * (1.0 + BOUND_ROUNDING) && a <= o.a_max * (1.0 + BOUND_ROUNDING)
+    }
+}
+
+/// The largest estimates over some runs (componentwise); `None` if no run has them.
+pub fn max_estimate(runs: &[RunOutcome]) -> Option<(f64, f64)> {
+    runs.iter()
+        .filter_map(|r| r.max_estimate)
+        .reduce(|(d, a), (e, b)| (d.max(e), a.max(b)))
+}
+
+/// Every run of a study and the summaries per setting and law.
 #[derive(Clone, Debug)]
 pub struct SweepResult {
     pub config: SweepConfig,
     pub settings: Vec<Setting>,
-    /// Setting by setting, sample by sample.
+    /// Setting by setting, law by law (in the order of `laws`), sample by sample.
     pub runs: Vec<RunOutcome>,
+    /// Setting by setting, law by law: summary k has the runs k·samples .. (k + 1)·samples.
     pub summaries: Vec<SettingSummary>,
+}
+
+impl SweepResult {
+    /// The runs of summary k.
+    pub fn runs_of(&self, k: usize) -> &[RunOutcome] {
+        let n = self.config.samples;
+        &self.runs[k * n..(k + 1) * n]
+    }
 }
 
 /// Run a study on the current rayon pool, calling `progress` after every run (from any
@@ -992,20 +1233,23 @@ pub fn run_sweep(
 ) -> Result<SweepResult, ConfigError> {
     config.validate()?;
     let settings = config.settings();
-    let n = config.samples;
-    let runs: Vec<RunOutcome> = (0..settings.len() * n)
+    let (n, laws) = (config.samples, &config.laws);
+    let cases = settings.len() * laws.len();
+    let runs: Vec<RunOutcome> = (0..cases * n)
         .into_par_iter()
         .map(|k| {
-            let (i, j) = (k / n, k % n);
-            let out = run_one(config, i, &settings[i], j);
+            let (case, j) = (k / n, k % n);
+            let (i, law) = (case / laws.len(), laws[case % laws.len()]);
+            let out = run_law(config, i, &settings[i], law, j);
             progress();
             out
         })
         .collect();
-    let summaries = settings
-        .iter()
-        .enumerate()
-        .map(|(i, s)| SettingSummary::of(*s, &runs[i * n..(i + 1) * n]))
+    let summaries = (0..cases)
+        .map(|case| {
+            let (i, law) = (case / laws.len(), laws[case % laws.len()]);
+            SettingSummary::of(settings[i], law, &runs[case * n..(case + 1) * n])
+        })
         .collect();
     Ok(SweepResult {
         config: config.clone(),
@@ -1030,5 +1274,5 @@ pub fn in_pool<R: Send>(
 
 /// The number of runs of a study.
 pub fn run_count(config: &SweepConfig) -> usize {
-    config.settings().len() * config.samples
+    config.settings().len() * config.laws.len() * config.samples
 }

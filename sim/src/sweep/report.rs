@@ -1,7 +1,11 @@
-//! Tables and curves of a study: per setting (CSV and Markdown), per run (CSV), and the error
-//! against each factor (for plots).
+//! Tables and curves of a study: per setting and law (CSV and Markdown), per run (CSV), and the
+//! error against each factor (for plots).
+//!
+//! A study of the thesis's law alone without a wind step writes the tables of before the laws
+//! (no `law` column, no estimates, no settling times), byte for byte.
 
-use super::{Factor, PlantKind, Setting, SettingSummary, SweepResult};
+use super::SweepResult;
+use super::{max_estimate, Factor, LawKind, PlantKind, RunOutcome, Setting, SettingSummary};
 use std::fmt::Write as _;
 
 /// A table of strings: a header and rows of the same length.
@@ -84,6 +88,25 @@ fn level(f: Factor, v: f64) -> String {
     }
 }
 
+/// An estimate's norm for reading, `–` for not available.
+fn norm(x: Option<f64>) -> String {
+    x.map_or("–".into(), |v| format!("{v:.3}"))
+}
+
+/// A time in seconds for reading, `–` for not available.
+fn seconds(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else {
+        format!("{x:.2}")
+    }
+}
+
+/// "k/n (p %)".
+fn rate(k: usize, n: usize) -> String {
+    format!("{k}/{n} ({:.0} %)", 100.0 * k as f64 / n.max(1) as f64)
+}
+
 fn failures(s: &SettingSummary) -> String {
     s.failures
         .iter()
@@ -109,6 +132,7 @@ pub struct CurvePoint {
 pub struct Curve {
     pub factor: Factor,
     pub plant: PlantKind,
+    pub law: LawKind,
     /// True: the settings with every other factor at its baseline (a slice through the
     /// baseline); false: no such slice has two levels (a grid without the baseline, a list), and
     /// the points average over the other factors (marginal means, runs weighted equally).
@@ -130,8 +154,12 @@ impl SweepResult {
     /// runs, successes, success rate, the mean and max final-window error (m), the minimum
     /// taut-rope tension (m/s²), the runs with slack, and the failures by reason.
     pub fn settings_table(&self) -> Table {
+        let c = &self.config;
         let mut header: Vec<String> = vec!["setting".into(), "plant".into()];
-        let factors = self.config.table_factors();
+        if c.shows_laws() {
+            header.push("law".into());
+        }
+        let factors = c.table_factors();
         header.extend(Self::factor_keys(&factors));
         header.extend(
             [
@@ -146,12 +174,29 @@ impl SweepResult {
             ]
             .map(String::from),
         );
+        if c.shows_estimates() {
+            header.extend(["max_d_hat_m_s2", "max_a_hat_1_s2"].map(String::from));
+        }
+        if c.wind_step.is_some() {
+            header.extend(
+                [
+                    "settled_after_step",
+                    "max_settle_after_step_s",
+                    "max_error_after_step_m",
+                ]
+                .map(String::from),
+            );
+        }
+        let laws = c.laws.len();
         let rows = self
             .summaries
             .iter()
             .enumerate()
-            .map(|(i, s)| {
-                let mut r = vec![i.to_string(), s.setting.plant.name().to_string()];
+            .map(|(k, s)| {
+                let mut r = vec![(k / laws).to_string(), s.setting.plant.name().to_string()];
+                if c.shows_laws() {
+                    r.push(s.law.name().to_string());
+                }
                 r.extend(Self::factor_cells(&factors, &s.setting));
                 r.extend([
                     s.runs.to_string(),
@@ -163,6 +208,16 @@ impl SweepResult {
                     s.slack_runs.to_string(),
                     failures(s),
                 ]);
+                if c.shows_estimates() {
+                    r.extend(estimate_cells(s.max_estimate));
+                }
+                if c.wind_step.is_some() {
+                    r.extend([
+                        s.settled.to_string(),
+                        num(s.max_settle),
+                        num(s.max_peak_after_step),
+                    ]);
+                }
                 r
             })
             .collect();
@@ -173,8 +228,12 @@ impl SweepResult {
     /// and message, the final-window errors (m), the final error (m), the minimum tension
     /// (m/s²), the slack events and the time reached (s).
     pub fn runs_table(&self) -> Table {
+        let c = &self.config;
         let mut header: Vec<String> = vec!["setting".into(), "sample".into(), "plant".into()];
-        let factors = self.config.table_factors();
+        if c.shows_laws() {
+            header.push("law".into());
+        }
+        let factors = c.table_factors();
         header.extend(Self::factor_keys(&factors));
         header.extend(
             [
@@ -190,6 +249,12 @@ impl SweepResult {
             ]
             .map(String::from),
         );
+        if c.shows_estimates() {
+            header.extend(["max_d_hat_m_s2", "max_a_hat_1_s2"].map(String::from));
+        }
+        if c.wind_step.is_some() {
+            header.extend(["settle_after_step_s", "max_error_after_step_m"].map(String::from));
+        }
         let rows = self
             .runs
             .iter()
@@ -200,6 +265,9 @@ impl SweepResult {
                     r.sample.to_string(),
                     s.plant.name().to_string(),
                 ];
+                if c.shows_laws() {
+                    row.push(r.law.name().to_string());
+                }
                 row.extend(Self::factor_cells(&factors, s));
                 row.extend([
                     r.success().to_string(),
@@ -214,14 +282,25 @@ impl SweepResult {
                     r.slack_events.to_string(),
                     num(r.t_reached),
                 ]);
+                if c.shows_estimates() {
+                    row.extend(estimate_cells(r.max_estimate));
+                }
+                if c.wind_step.is_some() {
+                    row.push(num(r.settle_after_step.unwrap_or(f64::NAN)));
+                    row.push(num(r.peak_after_step));
+                }
                 row
             })
             .collect();
         Table { header, rows }
     }
 
-    /// The per-setting table for reading: the varied factors only, errors in mm.
+    /// The per-setting table for reading: the varied factors only, errors in mm; with several
+    /// laws, one row per setting with the laws side by side ([`Self::laws_side_by_side`]).
     pub fn markdown_table(&self) -> Table {
+        if self.config.laws.len() > 1 {
+            return self.laws_side_by_side();
+        }
         let varied = self.config.varied_factors();
         let mut header: Vec<String> = vec!["#".into(), "plant".into()];
         header.extend(varied.iter().map(|f| f.key().to_string()));
@@ -266,6 +345,182 @@ impl SweepResult {
         Table { header, rows }
     }
 
+    /// One row per setting: its varied factors, then for each law the success rate, the mean
+    /// and max final-window error (mm) and the failures.
+    fn laws_side_by_side(&self) -> Table {
+        let c = &self.config;
+        let varied = c.varied_factors();
+        let mut header: Vec<String> = vec!["#".into(), "plant".into()];
+        header.extend(varied.iter().map(|f| f.key().to_string()));
+        for law in &c.laws {
+            let n = law.name();
+            header.extend([
+                format!("{n}: success"),
+                format!("{n}: mean e (mm)"),
+                format!("{n}: max e (mm)"),
+                format!("{n}: failures"),
+            ]);
+        }
+        let rows = self
+            .summaries
+            .chunks(c.laws.len())
+            .enumerate()
+            .map(|(i, by_law)| {
+                let setting = &by_law[0].setting;
+                let mut r = vec![i.to_string(), setting.plant.name().to_string()];
+                r.extend(varied.iter().map(|&f| level(f, setting.levels.get(f))));
+                for s in by_law {
+                    r.extend([
+                        rate(s.successes, s.runs),
+                        mm(s.mean_error),
+                        mm(s.max_error),
+                        failures(s),
+                    ]);
+                }
+                r
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// The runs of a plant under a law.
+    fn runs_on(&self, plant: PlantKind, law: LawKind) -> Vec<RunOutcome> {
+        self.runs
+            .iter()
+            .filter(|r| r.law == law && self.settings[r.setting].plant == plant)
+            .cloned()
+            .collect()
+    }
+
+    /// The laws compared, one row per plant and law over all its settings: runs, successes,
+    /// the mean and max final-window error (mm) over the completed runs, and with observers
+    /// the largest estimates against their bounds.
+    pub fn laws_table(&self) -> Table {
+        let c = &self.config;
+        let mut header: Vec<String> = ["plant", "law", "success", "mean e (mm)", "max e (mm)"]
+            .map(String::from)
+            .to_vec();
+        if c.shows_estimates() {
+            header.push(format!("max ‖d̂‖ (m/s², d_max = {})", c.adaptive.d_max));
+            header.push(format!("max ‖â‖ (1/s², a_max = {})", c.adaptive.a_max));
+        }
+        let mut rows = Vec::new();
+        for &plant in &c.plants {
+            for &law in &c.laws {
+                let runs = self.runs_on(plant, law);
+                let done: Vec<&RunOutcome> = runs.iter().filter(|r| r.completed()).collect();
+                let mean = done.iter().map(|r| r.mean_error).sum::<f64>() / done.len() as f64;
+                let max = done.iter().map(|r| r.max_error).fold(f64::NAN, f64::max);
+                let ok = runs.iter().filter(|r| r.success()).count();
+                let mut row = vec![
+                    plant.name().to_string(),
+                    law.name().to_string(),
+                    rate(ok, runs.len()),
+                    mm(mean),
+                    mm(max),
+                ];
+                if c.shows_estimates() {
+                    let e = max_estimate(&runs);
+                    row.push(norm(e.map(|e| e.0)));
+                    row.push(norm(e.map(|e| e.1)));
+                }
+                rows.push(row);
+            }
+        }
+        Table { header, rows }
+    }
+
+    /// The time to converge after the wind step, one row per setting with a constant wind:
+    /// for each law, the runs that settled and the longest time (s).
+    pub fn wind_step_table(&self) -> Table {
+        let c = &self.config;
+        let mut header: Vec<String> = vec!["#".into(), "plant".into()];
+        let winds = [Factor::Wind, Factor::WindVehicle];
+        header.extend(winds.iter().map(|f| format!("{} (N)", f.key())));
+        for law in &c.laws {
+            header.push(format!("{}: max e after (mm)", law.name()));
+            header.push(format!("{}: settled", law.name()));
+            header.push(format!("{}: max time (s)", law.name()));
+        }
+        let rows = self
+            .summaries
+            .chunks(c.laws.len())
+            .enumerate()
+            .filter(|(_, by_law)| {
+                winds
+                    .iter()
+                    .any(|&f| by_law[0].setting.levels.get(f) != 0.0)
+            })
+            .map(|(i, by_law)| {
+                let setting = &by_law[0].setting;
+                let mut r = vec![i.to_string(), setting.plant.name().to_string()];
+                r.extend(winds.iter().map(|&f| format!("{}", setting.levels.get(f))));
+                for s in by_law {
+                    r.push(mm(s.max_peak_after_step));
+                    r.push(rate(s.settled, s.runs));
+                    r.push(seconds(s.max_settle));
+                }
+                r
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// The laws' section of the summary (empty for the thesis's law alone without a wind
+    /// step).
+    fn laws_markdown(&self) -> String {
+        let c = &self.config;
+        let mut out = String::new();
+        if c.shows_laws() || c.shows_estimates() {
+            out.push_str(
+                "## Laws\n\nPer plant and law over all its settings: the runs that succeeded, the \
+                 mean and max final-window error over the completed runs",
+            );
+            if c.shows_estimates() {
+                let o = &c.adaptive;
+                let _ = write!(
+                    out,
+                    ", and the largest estimates of the observers over every control step and \
+                     run against their bounds (adaptive law: K_d = {}, d_max = {}, K_a = {}, \
+                     a_max = {})",
+                    o.k_d, o.d_max, o.k_a, o.a_max
+                );
+            }
+            out.push_str(".\n\n");
+            out.push_str(&self.laws_table().to_markdown());
+            out.push('\n');
+            if let Some((d, a)) = max_estimate(&self.runs) {
+                let o = &c.adaptive;
+                let _ = writeln!(
+                    out,
+                    "Estimates: max ‖d̂‖ = {d:.4} m/s² (d_max = {}), max ‖â‖ = {a:.4} 1/s² \
+                     (a_max = {}): {}.\n",
+                    o.d_max,
+                    o.a_max,
+                    if c.estimates_within_bounds((d, a)) {
+                        "within the bounds (up to rounding)"
+                    } else {
+                        "**beyond a bound**"
+                    }
+                );
+            }
+        }
+        if let Some(t_step) = c.wind_step {
+            let _ = writeln!(
+                out,
+                "## Wind step\n\nThe constant wind switches on at t = {t_step} s (the gusts blow \
+                 from t = 0). Per setting with a constant wind and per law: the largest \
+                 ‖p_l − p*‖ after the step, the runs whose error stays within {} m from some time \
+                 after the step to the end, and the longest of those times after the step (0: \
+                 the error never left the tolerance).\n",
+                c.tolerance
+            );
+            out.push_str(&self.wind_step_table().to_markdown());
+            out.push('\n');
+        }
+        out
+    }
+
     /// The robustness margins, one row per varied factor: for each plant, the range of levels
     /// around the baseline over which every run succeeded (on the factor's curve, contiguous
     /// from the level nearest the baseline), the largest mean final-window error within it,
@@ -273,9 +528,11 @@ impl SweepResult {
     pub fn margins_table(&self) -> Table {
         let curves = self.curves();
         let mut header: Vec<String> = vec!["factor".into(), "baseline".into()];
-        for p in &self.config.plants {
-            header.push(format!("{}: all runs succeed", p.name()));
-            header.push(format!("{}: beyond (success)", p.name()));
+        let cases = self.cases();
+        for (p, l) in &cases {
+            let name = self.case_name(*p, *l);
+            header.push(format!("{name}: all runs succeed"));
+            header.push(format!("{name}: beyond (success)"));
         }
         let mut rows = Vec::new();
         for f in self.config.varied_factors() {
@@ -284,8 +541,11 @@ impl SweepResult {
                 unit => format!("{} ({unit})", f.key()),
             };
             let mut row = vec![name, level(f, self.config.baseline.get(f))];
-            for &p in &self.config.plants {
-                match curves.iter().find(|c| c.factor == f && c.plant == p) {
+            for &(p, law) in &cases {
+                match curves
+                    .iter()
+                    .find(|c| c.factor == f && c.plant == p && c.law == law)
+                {
                     None => row.extend(["n/a".to_string(), String::new()]),
                     Some(c) => {
                         let (inside, beyond) = margin(c, self.config.baseline.get(f));
@@ -299,15 +559,40 @@ impl SweepResult {
         Table { header, rows }
     }
 
+    /// The plants and laws of the study, plant by plant.
+    fn cases(&self) -> Vec<(PlantKind, LawKind)> {
+        let c = &self.config;
+        c.plants
+            .iter()
+            .flat_map(|&p| c.laws.iter().map(move |&l| (p, l)))
+            .collect()
+    }
+
+    /// The name of a plant under a law in headers and legends: the plant's alone unless the
+    /// tables show the laws.
+    pub fn case_name(&self, plant: PlantKind, law: LawKind) -> String {
+        if self.config.shows_laws() {
+            format!("{} ({})", plant.name(), law.name())
+        } else {
+            plant.name().to_string()
+        }
+    }
+
     /// The Markdown summary: what was run, the success criteria, the baseline, the table.
     pub fn markdown(&self) -> String {
         let c = &self.config;
         let mut out = String::from("# Robustness sweep\n\n");
         let runs = self.runs.len();
         let ok = self.runs.iter().filter(|r| r.success()).count();
+        let laws = if c.shows_laws() {
+            let names: Vec<&str> = c.laws.iter().map(|l| l.name()).collect();
+            format!(" × {} laws ({})", c.laws.len(), names.join(", "))
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             out,
-            "{} settings × {} Monte Carlo samples = {runs} runs, seed {}; {ok} succeeded \
+            "{} settings{laws} × {} Monte Carlo samples = {runs} runs, seed {}; {ok} succeeded \
              ({:.1} %).\n",
             self.settings.len(),
             c.samples,
@@ -345,6 +630,7 @@ impl SweepResult {
         if !fixed.is_empty() {
             let _ = writeln!(out, "Fixed: {}.\n", fixed.join(", "));
         }
+        out.push_str(&self.laws_markdown());
         let margins = self.margins_table();
         if !margins.rows.is_empty() {
             out.push_str(
@@ -366,7 +652,7 @@ impl SweepResult {
         let base = self.config.baseline;
         let mut out = Vec::new();
         for factor in self.config.varied_factors() {
-            for &plant in &self.config.plants {
+            for (plant, law) in self.cases() {
                 if !factor.applies_to(plant) {
                     continue;
                 }
@@ -374,7 +660,7 @@ impl SweepResult {
                     .summaries
                     .iter()
                     .enumerate()
-                    .filter(|(_, s)| s.setting.plant == plant)
+                    .filter(|(_, s)| s.setting.plant == plant && s.law == law)
                     .collect();
                 let in_slice = |s: &SettingSummary| {
                     Factor::ALL
@@ -397,6 +683,7 @@ impl SweepResult {
                     out.push(Curve {
                         factor,
                         plant,
+                        law,
                         slice: is_slice,
                         points,
                     });
@@ -414,14 +701,13 @@ impl SweepResult {
             .collect();
         levels.sort_by(f64::total_cmp);
         levels.dedup();
-        let n = self.config.samples;
         levels
             .into_iter()
             .map(|lv| {
                 let runs: Vec<_> = chosen
                     .iter()
                     .filter(|(_, s)| s.setting.levels.get(factor) == lv)
-                    .flat_map(|(i, _)| &self.runs[i * n..(i + 1) * n])
+                    .flat_map(|(i, _)| self.runs_of(*i))
                     .collect();
                 let done: Vec<_> = runs.iter().filter(|r| r.completed()).collect();
                 let mean_error = if done.is_empty() {
@@ -445,6 +731,12 @@ impl SweepResult {
             })
             .collect()
     }
+}
+
+/// max ‖d̂‖ and max ‖â‖ for CSV, NaN if not available.
+fn estimate_cells(e: Option<(f64, f64)>) -> [String; 2] {
+    let (d, a) = e.unwrap_or((f64::NAN, f64::NAN));
+    [num(d), num(a)]
 }
 
 /// The success range of a curve around `baseline` ("lo … hi (mean e ≤ x mm)") and the first

@@ -3,9 +3,10 @@
 //! - [`Noisy`]: measurement noise on the positions and velocities the controller sees (the
 //!   plant is not touched);
 //! - [`Delayed`]: the plant receives the command computed k control periods ago;
-//! - [`Windy`] and [`WindLaw`]: an external force on the load (wind), given as a function of
-//!   time and applied by the plant, not by the controller, on top of the plant's own wind
-//!   ([`crate::disturbance`], e.g. on the vehicle).
+//! - [`Windy`] and [`WindLaw`]: external forces on the load and the vehicle (wind), given as a
+//!   function of time and applied by the plant, not by the controller, on top of the plant's own
+//!   wind ([`crate::disturbance`]). Being a function of time held with the command, it can
+//!   switch on mid-run (the sweep's wind step), which the plant's own constant wind cannot.
 //!
 //! They compose: `WindLaw { law: Delayed::new(Noisy { law: controller, noise }, k), wind }` on
 //! `Windy { plant }` is the loop of [`super::run_one`]. [`Delayed`] and [`WindLaw`] are meant for
@@ -330,15 +331,17 @@ macro_rules! forced_plant {
 forced_plant!(RopePlant);
 forced_plant!(Quadrotor);
 
-/// The input of a [`Windy`] plant: the inner plant's input and the force on the load (N).
+/// The input of a [`Windy`] plant: the inner plant's input and the forces on the load and on
+/// the vehicle (N), on top of the plant's own wind.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindInput<U> {
     pub input: U,
     pub load_force: Vector3<f64>,
+    pub vehicle_force: Vector3<f64>,
 }
 
-/// A plant with an external force on its load, carried by the input ([`WindInput`]) so that
-/// it is held with the command and the rope's event function sees it.
+/// A plant with external forces on its load and vehicle, carried by the input ([`WindInput`])
+/// so that they are held with the command and the rope's event function sees them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Windy<P> {
     pub plant: P,
@@ -348,7 +351,10 @@ impl<P: ForcedPlant> Windy<P> {
     /// The plant's own wind (at t, or its steady part) with the input's force on the load.
     fn forces(&self, t: Option<f64>, u: &WindInput<P::Input>) -> ExternalForces {
         let own = t.map_or_else(|| self.plant.steady_wind(), |t| self.plant.wind_at(t));
-        own.plus(&ExternalForces::on_load(u.load_force))
+        own.plus(&ExternalForces {
+            load: u.load_force,
+            vehicle: u.vehicle_force,
+        })
     }
 }
 
@@ -390,7 +396,7 @@ impl<P: ForcedPlant> Plant for Windy<P> {
     }
 }
 
-/// A law on the inner plant, driving a [`Windy`] plant whose load feels `wind(t)` (N). The
+/// A law on the inner plant, driving a [`Windy`] plant whose bodies feel `wind(t)` (N). The
 /// controller does not know about the wind.
 pub struct WindLaw<L, W> {
     pub law: L,
@@ -401,7 +407,7 @@ impl<P, L, W> Law<Windy<P>> for WindLaw<L, W>
 where
     P: ForcedPlant,
     L: Law<P>,
-    W: Fn(f64) -> Vector3<f64>,
+    W: Fn(f64) -> ExternalForces,
 {
     type Command = PerturbedCommand<L::Command, WindInput<P::Input>>;
     fn command(
@@ -413,9 +419,11 @@ where
         jet: &Jet,
     ) -> Result<Self::Command, ControlError> {
         let command = self.law.command(&plant.plant, t, x, z, jet)?;
+        let wind = (self.wind)(t);
         let input = WindInput {
             input: self.law.input(&command),
-            load_force: (self.wind)(t),
+            load_force: wind.load,
+            vehicle_force: wind.vehicle,
         };
         Ok(PerturbedCommand { command, input })
     }

@@ -11,6 +11,14 @@
 //! plants = ["rope", "quadrotor"]
 //! jitter = 0.0                 # per-sample uniform relative error on m_l, m, L, J
 //! output = "sweep-out"         # folder (--out overrides)
+//! laws = ["thesis", "adaptive"] # every setting under every law (default ["thesis"])
+//! wind_step = 10.0             # s: the constant wind switches on then (default: from t = 0)
+//!
+//! [adaptive]                   # the adaptive law's disturbance observers
+//! k_d = 2.0                    # 1/s, and the bound of ‖d̂‖ (m/s²)
+//! d_max = 2.5
+//! k_a = 2.0                    # 1/s, and the bound of ‖â‖ (1/s²)
+//! a_max = 3.0
 //!
 //! [criteria]
 //! window = 0.2                 # the final fraction of a run judged as steady state
@@ -34,7 +42,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 use slung_runtime::PositionLaw;
 use slung_sim::sweep::{
-    Design, Factor, Gust, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
+    Design, Factor, Gust, LawKind, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
 };
 use std::path::{Path, PathBuf};
 
@@ -68,6 +76,23 @@ enum DesignKind {
 enum PlantName {
     Rope,
     Quadrotor,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum LawName {
+    Thesis,
+    Adaptive,
+}
+
+/// The observers of the adaptive law (`slung sim --adaptive`'s keys).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Adaptive {
+    k_d: Option<f64>,
+    d_max: Option<f64>,
+    k_a: Option<f64>,
+    a_max: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -265,6 +290,10 @@ struct File {
     plants: Option<Vec<PlantName>>,
     jitter: Option<f64>,
     output: Option<PathBuf>,
+    laws: Option<Vec<LawName>>,
+    wind_step: Option<f64>,
+    #[serde(default)]
+    adaptive: Adaptive,
     #[serde(default)]
     criteria: Criteria,
     #[serde(default)]
@@ -328,6 +357,22 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
             })
             .collect();
     }
+
+    if let Some(laws) = file.laws {
+        c.laws = laws
+            .into_iter()
+            .map(|l| match l {
+                LawName::Thesis => LawKind::Thesis,
+                LawName::Adaptive => LawKind::Adaptive,
+            })
+            .collect();
+    }
+    c.wind_step = file.wind_step;
+    let o = &file.adaptive;
+    set(&mut c.adaptive.k_d, o.k_d);
+    set(&mut c.adaptive.d_max, o.d_max);
+    set(&mut c.adaptive.k_a, o.k_a);
+    set(&mut c.adaptive.a_max, o.a_max);
 
     let m = &file.model;
     set(&mut c.params.g, m.g);
@@ -512,6 +557,29 @@ mod tests {
         assert_eq!(c.baseline.get(Factor::WindVehicle), -0.5);
         assert_eq!(c.factors[0], (Factor::Wind, vec![0.5]));
         assert_eq!(c.factors[1], (Factor::WindVehicle, vec![1.0]));
+    }
+
+    #[test]
+    fn laws_adaptive_and_wind_step() {
+        let s = parse(
+            "laws = [\"thesis\", \"adaptive\"]\nwind_step = 10\n[adaptive]\nk_d = 1.5\n",
+            "x",
+        )
+        .unwrap();
+        let c = s.config;
+        assert_eq!(c.laws, vec![LawKind::Thesis, LawKind::Adaptive]);
+        assert_eq!(c.wind_step, Some(10.0));
+        assert_eq!((c.adaptive.k_d, c.adaptive.d_max), (1.5, 2.5));
+        let e = parse("[adaptive]\nk_b = 1.0\n", "f.toml").unwrap_err();
+        assert!(e.contains("k_b"), "{e}");
+        let e = parse("laws = [\"pid\"]\n", "f.toml").unwrap_err();
+        assert!(e.contains("pid"), "{e}");
+        let e = parse("laws = [\"adaptive\", \"adaptive\"]\n", "f.toml").unwrap_err();
+        assert!(e.contains("laws"), "{e}");
+        let e = parse("laws = [\"adaptive\"]\n[adaptive]\nd_max = 0\n", "f.toml").unwrap_err();
+        assert!(e.contains("adaptive.d_max"), "{e}");
+        let e = parse("wind_step = 30.0\n", "f.toml").unwrap_err();
+        assert!(e.contains("wind_step"), "{e}");
     }
 
     #[test]

@@ -4,11 +4,15 @@
 //! control rate.
 //!
 //! Writes to `--out` (default: the file's `output`, else `sweep-out/`):
-//! - `settings.csv`: one row per setting (plant, every factor level, success rate, mean and max
-//!   final-window error, minimum tension, slack runs, failures by reason);
+//! - `settings.csv`: one row per setting and law (plant, law when the study has several or the
+//!   adaptive one, every factor level, success rate, mean and max final-window error, minimum
+//!   tension, slack runs, failures by reason; the largest observer estimates with the adaptive
+//!   law; the settled runs and longest settling time with a `wind_step`);
 //! - `runs.csv`: one row per run (the same levels, success, reason and message, errors,
-//!   tension, slack events, time reached);
-//! - `summary.md`: the criteria and the per-setting table with the varied factors;
+//!   tension, slack events, time reached; max ‖d̂‖, max ‖â‖; the settling time after the step);
+//! - `summary.md`: the criteria, the laws compared (per plant), the estimates against their
+//!   bounds, the settling times after the wind step and the per-setting table with the varied
+//!   factors (the laws side by side);
 //! - `error_vs_<factor>.png` / `.svg` for every varied factor: the final-window error (mean
 //!   and max, log scale) and the success rate against the factor's level, one line per plant.
 //!
@@ -20,7 +24,9 @@ mod config;
 use crate::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use slung_sim::sweep::{in_pool, run_count, run_sweep, Curve, PlantKind, SweepResult, Table};
+use slung_sim::sweep::{
+    in_pool, run_count, run_sweep, Curve, LawKind, PlantKind, SweepResult, Table,
+};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -192,11 +198,18 @@ fn write_csv(path: &Path, t: &Table) -> Result<(), String> {
     w.flush().map_err(|e| e.to_string())
 }
 
-fn plant_color(p: PlantKind) -> plotters::style::RGBColor {
-    match p {
-        PlantKind::Rope => PALETTE[0],
-        PlantKind::Quadrotor => PALETTE[1],
-    }
+/// The colour of a plant under a law: the plants' colours of before for the thesis's law, two
+/// others for the adaptive law.
+fn plant_color(p: PlantKind, law: LawKind) -> plotters::style::RGBColor {
+    let plant = match p {
+        PlantKind::Rope => 0,
+        PlantKind::Quadrotor => 1,
+    };
+    let law = match law {
+        LawKind::Thesis => 0,
+        LawKind::Adaptive => 2,
+    };
+    PALETTE[plant + law]
 }
 
 /// `error_vs_<factor>.{png,svg}` for every factor with a curve; the paths written.
@@ -225,12 +238,12 @@ fn plot_curves(result: &SweepResult, out: &Path) -> Result<Vec<PathBuf>, String>
             .y_range(-0.05, 1.05)
             .legend(Legend::LowerLeft);
         for c in &mine {
-            let color = plant_color(c.plant);
+            let color = plant_color(c.plant, c.law);
             let x: Vec<f64> = c.points.iter().map(|p| p.level).collect();
             let mean: Vec<f64> = c.points.iter().map(|p| p.mean_error).collect();
             let max: Vec<f64> = c.points.iter().map(|p| p.max_error).collect();
             let rate: Vec<f64> = c.points.iter().map(|p| p.success_rate).collect();
-            let name = c.plant.name();
+            let name = result.case_name(c.plant, c.law);
             errors = errors
                 .series(Series::new(format!("{name}: mean"), &x, &mean).color(color))
                 .series(
@@ -238,7 +251,7 @@ fn plot_curves(result: &SweepResult, out: &Path) -> Result<Vec<PathBuf>, String>
                         .color(color)
                         .dash(Dash::Dashed),
                 );
-            success = success.series(Series::new(name, &x, &rate).color(color));
+            success = success.series(Series::new(name.as_str(), &x, &rate).color(color));
         }
         let (lo, hi) = mine
             .iter()
