@@ -39,6 +39,16 @@ impl Observer {
         a_max: 1.0,
     };
 
+    /// The gains and bounds of `slung sim --adaptive` and of `slung sweep`'s adaptive law: d̂
+    /// and â follow at 5 /s (docs/adaptive.md, "Choosing the gains"), up to 2.5 m/s² (0.5 N
+    /// on a 0.3 kg load is 1.67; below the bounded law's margin at k = 1) and 3 /s².
+    pub const DEFAULT: Observer = Observer {
+        k_d: 5.0,
+        d_max: 2.5,
+        k_a: 5.0,
+        a_max: 3.0,
+    };
+
     /// Whether either observer runs.
     pub fn is_on(&self) -> bool {
         self.k_d != 0.0 || self.k_a != 0.0

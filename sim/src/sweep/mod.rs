@@ -262,14 +262,8 @@ impl LawKind {
     }
 }
 
-/// The observers of `slung sim --adaptive` (its defaults): d̂ follows the load's disturbance at
-/// 2 /s up to 2.5 m/s², â the rope's at 2 /s up to 3 /s².
-pub const ADAPTIVE_OBSERVER: Observer = Observer {
-    k_d: 2.0,
-    d_max: 2.5,
-    k_a: 2.0,
-    a_max: 3.0,
-};
+/// The observers of `slung sim --adaptive` (its defaults, [`Observer::DEFAULT`]).
+pub const ADAPTIVE_OBSERVER: Observer = Observer::DEFAULT;
 
 /// How the settings are formed from the factor levels.
 #[derive(Clone, Debug, PartialEq)]

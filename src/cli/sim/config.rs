@@ -55,7 +55,7 @@
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 use slung_runtime::load_quadrotor::Interface;
-use slung_runtime::Shaping;
+use slung_runtime::{Observer, Shaping};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -373,10 +373,10 @@ impl Default for ControllerCfg {
             k_omega: 25.0,
             w_omega: 0.5,
             adaptive: false,
-            k_d: 5.0,
-            d_max: 2.5,
-            k_a: 5.0,
-            a_max: 3.0,
+            k_d: Observer::DEFAULT.k_d,
+            d_max: Observer::DEFAULT.d_max,
+            k_a: Observer::DEFAULT.k_a,
+            a_max: Observer::DEFAULT.a_max,
         }
     }
 }

@@ -15,9 +15,9 @@
 //! wind_step = 10.0             # s: the constant wind switches on then (default: from t = 0)
 //!
 //! [adaptive]                   # the adaptive law's disturbance observers
-//! k_d = 2.0                    # 1/s, and the bound of ‖d̂‖ (m/s²)
+//! k_d = 5.0                    # 1/s, and the bound of ‖d̂‖ (m/s²)
 //! d_max = 2.5
-//! k_a = 2.0                    # 1/s, and the bound of ‖â‖ (1/s²)
+//! k_a = 5.0                    # 1/s, and the bound of ‖â‖ (1/s²)
 //! a_max = 3.0
 //!
 //! [criteria]
