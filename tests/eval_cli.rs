@@ -400,3 +400,91 @@ fn estimates_go_in_and_come_out() {
         );
     }
 }
+
+/// Issue 13's hardening: NaN and Infinity tokens are read and refused naming the field,
+/// unknown keys anywhere are errors naming them, `id` is echoed and `--no-echo` answers with
+/// `id` and `outputs` only, a blank line gets an error line, and `--protocol` names the version.
+#[test]
+fn the_reader_is_strict_and_names_what_is_wrong() {
+    let line = std::fs::read_to_string(reference_dir().join("load_linear.cases.jsonl"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    let with = |from: &str, to: &str| {
+        assert!(line.contains(from), "{from}");
+        line.replacen(from, to, 1)
+    };
+    let cases = [
+        (with("\"g\":9.81", "\"g\":NaN"), "`params.g` is NaN"),
+        (
+            with("0.5349401359491051", "-Infinity"),
+            "`state.p_l[0]` is -Infinity",
+        ),
+        (with("\"k_r\"", "\"kr\""), "unknown key `params.kr`"),
+        (with("\"p_l\"", "\"pl\""), "unknown key `state.pl`"),
+        (
+            with("{\"system\"", "{\"colour\":1,\"system\""),
+            "unknown key `colour`",
+        ),
+        (
+            with("\"m_l\":0.46", "\"m_l\":0.46,\"k\":1"),
+            "unknown key `params.k`",
+        ),
+        (String::new(), "empty line"),
+    ];
+    let mut input = String::new();
+    for (l, _) in &cases {
+        input.push_str(l);
+        input.push('\n');
+    }
+    let tagged = with("{\"system\"", "{\"id\":\"step-7\",\"system\"");
+    input.push_str(&tagged);
+    input.push('\n');
+    let (code, out) = eval_lines(&input);
+    assert_eq!(code, Some(1));
+    assert_eq!(out.len(), cases.len() + 1);
+    for (i, (_, words)) in cases.iter().enumerate() {
+        let err = out[i]["error"].as_str().unwrap_or_default();
+        assert!(
+            err.contains(words),
+            "case {i}: {err:?} does not say {words:?}"
+        );
+    }
+    // The echo shows the token that was refused.
+    assert_eq!(out[0]["params"]["g"], "NaN");
+    assert_eq!(out[cases.len()]["id"], "step-7");
+    assert!(out[cases.len()]["outputs"]["tau"].is_array());
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "--no-echo", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(format!("{tagged}\n{line}\n").as_bytes())
+        .unwrap();
+    let text = String::from_utf8(child.wait_with_output().unwrap().stdout).unwrap();
+    let lines: Vec<Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&lines[0]), ["id", "outputs"]);
+    assert_eq!(keys(&lines[1]), ["outputs"]);
+    assert_eq!(lines[0]["outputs"], out[cases.len()]["outputs"]);
+
+    let v = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "--protocol"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        String::from_utf8(v.stdout).unwrap(),
+        "slung eval protocol 2\n"
+    );
+}

@@ -25,6 +25,73 @@ pub enum Case {
     ),
 }
 
+/// Every key of the line is one its system reads: a misspelt gain is an error, not a default.
+fn check_keys(obj: &Map<String, Value>, system: &str) -> R<()> {
+    let load = matches!(system, "load" | "load_quadrotor");
+    let mut top = vec![
+        "system",
+        "law",
+        "shaping",
+        "params",
+        "state",
+        "reference",
+        "id",
+    ];
+    if load {
+        top.extend(["estimates", "period"]);
+    }
+    if system == "load_quadrotor" {
+        top.push("interface");
+    }
+    known(obj, &top, "", &format!("a `{system}` line"))?;
+    let gains: &[&str] = match obj.get("law").and_then(Value::as_str) {
+        Some("linear") => &["k1", "k2"],
+        Some("bounded") => &["k"],
+        _ => &["k1", "k2", "k"],
+    };
+    let mut params = vec!["g"];
+    params.extend_from_slice(gains);
+    let mut state: Vec<&str> = Vec::new();
+    match system {
+        "quad2d" | "quad3d" => {
+            params.extend(["k_r", "w"]);
+            state.extend(["p", "v", if system == "quad2d" { "theta" } else { "R" }]);
+        }
+        _ => {
+            params.extend(["m", "m_l", "L", "k_r", "w_r", "k_w", "w_w"]);
+            params.extend(["k_d", "d_max", "k_a", "a_max"]);
+            state.extend(["p_l", "v_l", "r_l", "omega_l"]);
+        }
+    }
+    if system == "load_quadrotor" {
+        params.extend(["k_b", "w_b", "k_yaw", "yaw", "k_Omega", "w_Omega", "J"]);
+        state.extend(["R", "Omega"]);
+    }
+    let what = format!("`{system}` with this law");
+    known(object(obj, "params")?, &params, "params.", &what)?;
+    known(
+        object(obj, "state")?,
+        &state,
+        "state.",
+        &format!("`{system}`"),
+    )?;
+    if let Some(Value::Object(e)) = obj.get("estimates") {
+        known(e, &["z_d", "z_a"], "estimates.", "the observers")?;
+    }
+    Ok(())
+}
+
+/// The first key of `obj` not in `allowed`, as an error listing what is.
+fn known(obj: &Map<String, Value>, allowed: &[&str], path: &str, whose: &str) -> R<()> {
+    match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(format!(
+            "unknown key `{path}{k}` ({whose} takes {})",
+            allowed.join(", ")
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The observers' states of a load chain's line (`estimates`, default zero) and the control
 /// period to advance them by (`period`, optional). The answer reports the estimates when the
 /// line has any of these or an observer gain (so older lines get the answers they got).
@@ -111,7 +178,64 @@ fn object<'a>(obj: &'a Map<String, Value>, name: &str) -> R<&'a Map<String, Valu
         .ok_or_else(|| format!("`{name}` is not an object"))
 }
 
+/// What [`mark_non_finite`] puts where a line had a bare `NaN`, `Infinity` or `-Infinity`: a
+/// string no JSON writer emits (it starts with a NUL), so that the reader can name the field.
+const NON_FINITE: &str = "\u{0}non-finite:";
+
+/// The line with every bare `NaN`, `Infinity`, `-Infinity` token (outside strings; what
+/// Python's `json.dumps` writes by default) turned into a marker string, so that it parses
+/// and is then refused with the field's name.
+pub fn mark_non_finite(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let (mut in_string, mut escaped) = (false, false);
+    let mut rest = line;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            in_string = escaped || c != '"';
+            escaped = !escaped && c == '\\';
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(token) = ["NaN", "Infinity", "-Infinity"]
+            .into_iter()
+            .find(|t| rest.starts_with(t))
+        {
+            let after = rest[token.len()..].chars().next();
+            let before = out.trim_end().chars().last();
+            let delimited = |c: Option<char>, set: &str| c.is_none_or(|c| set.contains(c));
+            if delimited(before, "[,:") && delimited(after, " \t\r\n,]}") {
+                out.push_str(&format!("\"\\u0000non-finite:{token}\""));
+                rest = &rest[token.len()..];
+                continue;
+            }
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
+}
+
+/// The markers of [`mark_non_finite`] back to the tokens' names (as strings: JSON has no
+/// non-finite numbers), for echoing the input.
+pub fn unmark_non_finite(obj: &mut Map<String, Value>) {
+    fn walk(v: &mut Value) {
+        match v {
+            Value::String(s) => {
+                if let Some(token) = s.strip_prefix(NON_FINITE) {
+                    *s = token.to_string();
+                }
+            }
+            Value::Array(a) => a.iter_mut().for_each(walk),
+            Value::Object(o) => o.values_mut().for_each(walk),
+            _ => {}
+        }
+    }
+    obj.values_mut().for_each(walk);
+}
+
 fn number(v: &Value, path: &str) -> R<f64> {
+    if let Some(token) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
+        return Err(format!("`{path}` is {token}: every number must be finite"));
+    }
     let x = v
         .as_f64()
         .ok_or_else(|| format!("`{path}` is not a number"))?;
@@ -224,6 +348,7 @@ impl Case {
         }
         let params = object(obj, "params")?;
         let state = object(obj, "state")?;
+        check_keys(obj, system)?;
         match system {
             "quad2d" => {
                 let p = quad2d::Params {
