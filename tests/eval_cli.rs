@@ -14,8 +14,15 @@ fn reference_dir() -> PathBuf {
 }
 
 fn eval_lines(input: &str) -> (Option<i32>, Vec<Value>) {
+    eval_lines_with(&[], input)
+}
+
+/// `slung eval <flags> -` on `input`: the exit status and the answers.
+fn eval_lines_with(flags: &[&str], input: &str) -> (Option<i32>, Vec<Value>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
-        .args(["eval", "-"])
+        .arg("eval")
+        .args(flags)
+        .arg("-")
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -457,23 +464,7 @@ fn the_reader_is_strict_and_names_what_is_wrong() {
     assert_eq!(out[cases.len()]["id"], "step-7");
     assert!(out[cases.len()]["outputs"]["tau"].is_array());
 
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
-        .args(["eval", "--no-echo", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(format!("{tagged}\n{line}\n").as_bytes())
-        .unwrap();
-    let text = String::from_utf8(child.wait_with_output().unwrap().stdout).unwrap();
-    let lines: Vec<Value> = text
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let (_, lines) = eval_lines_with(&["--no-echo"], &format!("{tagged}\n{line}\n"));
     let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     assert_eq!(keys(&lines[0]), ["id", "outputs"]);
     assert_eq!(keys(&lines[1]), ["outputs"]);
