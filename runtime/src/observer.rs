@@ -54,7 +54,7 @@ impl Observer {
         self.k_d != 0.0 || self.k_a != 0.0
     }
 
-    /// Gains finite and ≥ 0, bounds finite and > 0.
+    /// Gains finite and ≥ 0, bounds finite and > 0 with a normal square.
     pub fn validate(&self) -> Result<(), ParamError> {
         for (name, value) in [("k_d", self.k_d), ("k_a", self.k_a)] {
             if !(value.is_finite() && value >= 0.0) {
@@ -65,8 +65,19 @@ impl Observer {
                 });
             }
         }
-        validate::positive("d_max", self.d_max)?;
-        validate::positive("a_max", self.a_max)
+        for (name, value) in [("d_max", self.d_max), ("a_max", self.a_max)] {
+            validate::positive(name, value)?;
+            // π divides by the bound's square: one that underflows would turn every estimate
+            // into 0/0.
+            if !(value * value).is_normal() {
+                return Err(ParamError::Invalid {
+                    name,
+                    value,
+                    requirement: "must be ≥ 1e-150 (the projection divides by its square)",
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The unprojected estimates (ξ_d, ξ_a) = (z_d + K_d v_l, z_a + K_a ṙ_l) the generated

@@ -132,6 +132,13 @@ fn bad_gains_bounds_and_periods_are_refused_by_name() {
             },
             "a_max",
         ),
+        (
+            Observer {
+                d_max: 1e-200,
+                ..OBSERVER
+            },
+            "d_max",
+        ),
     ] {
         let e = load::Controller::new(params(observer)).unwrap_err();
         assert_eq!(e.name(), name, "{e}");
