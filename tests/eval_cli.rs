@@ -361,6 +361,10 @@ fn estimates_go_in_and_come_out() {
             "estimates.z_d",
         ),
         (line.replace(r#""period":0.01"#, r#""period":-1"#), "period"),
+        (
+            line.replace(r#""period":0.01"#, r#""period":1e308"#),
+            "next states z + h ż overflow at `period` = 1e308",
+        ),
     ];
     let plain = line.replace(
         r#","estimates":{"z_d":[0.4,-0.2,0.1],"z_a":[0.0,0.5,0.0]},"period":0.01"#,

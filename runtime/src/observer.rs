@@ -69,11 +69,12 @@ impl Observer {
             validate::positive(name, value)?;
             // π divides by the bound's square: one that underflows would turn every estimate
             // into 0/0.
-            if !(value * value).is_normal() {
+            if !(value * value).is_normal() || value > 1e100 {
                 return Err(ParamError::Invalid {
                     name,
                     value,
-                    requirement: "must be ≥ 1e-150 (the projection divides by its square)",
+                    requirement:
+                        "must be in [1e-150, 1e100] (the projection divides by its square)",
                 });
             }
         }
@@ -88,9 +89,21 @@ impl Observer {
         v_l: &Vector3<f64>,
         r_l_dot: &Vector3<f64>,
     ) -> ([f64; 3], [f64; 3]) {
-        let xi_d = z.z_d + v_l * self.k_d;
-        let xi_a = z.z_a + r_l_dot * self.k_a;
+        let xi_d = tame(z.z_d + v_l * self.k_d, self.d_max);
+        let xi_a = tame(z.z_a + r_l_dot * self.k_a, self.a_max);
         ([xi_d.x, xi_d.y, xi_d.z], [xi_a.x, xi_a.y, xi_a.z])
+    }
+}
+
+/// ξ scaled down along itself where ‖ξ‖ ≥ 1e100 × bound: π(ξ) = bound · ξ/‖ξ‖ there to
+/// 1e-200, but ‖ξ‖²/bound² would overflow and π give 0. Non-finite ξ is left to fail the
+/// command's output checks.
+fn tame(xi: Vector3<f64>, bound: f64) -> Vector3<f64> {
+    let (m, cap) = (xi.amax(), 1e100 * bound);
+    if m.is_finite() && m > cap {
+        xi * (cap / m)
+    } else {
+        xi
     }
 }
 

@@ -73,6 +73,29 @@ fn a_step_is_the_command_then_one_euler_step() {
     assert_eq!(cmd, plain.control(&state(), &reference()).unwrap());
 }
 
+/// However large z grows (a disturbance beyond the bound winds it up), d̂ stays on the bound's
+/// sphere in z's direction: ‖ξ‖²/d_max² would overflow, so the runtime scales ξ first.
+#[test]
+fn wound_up_estimates_stay_on_their_bound() {
+    let c = load::Controller::new(params(OBSERVER)).unwrap();
+    for z in [1e3, 1e160, 1e300] {
+        let big = Estimates {
+            z_d: Vector3::new(z, -0.5 * z, 0.0),
+            ..Estimates::ZERO
+        };
+        let d = c
+            .control_with(&state(), &big, &reference())
+            .unwrap()
+            .estimate
+            .d_hat;
+        let unit = Vector3::new(1.0, -0.5, 0.0).normalize();
+        assert!(d.norm() <= OBSERVER.d_max, "{z}: {d}");
+        // K_d v_l tilts ξ by ~1e-3 at z = 1e3; beyond, z alone sets the direction.
+        let tol = if z < 1e10 { 1e-2 } else { 1e-12 };
+        assert!((d - unit * OBSERVER.d_max).norm() < tol, "{z}: {d}");
+    }
+}
+
 #[test]
 fn bad_estimates_are_typed_errors_and_change_nothing() {
     let c = load::Controller::new(params(OBSERVER)).unwrap();

@@ -527,7 +527,7 @@ impl Case {
                 m.vec("U", c.vehicle_force.as_slice());
                 m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
-                m.estimate(&c.estimate, o);
+                m.estimate(&c.estimate, o)?;
             }
             Case::LoadQuadrotor(p, s, r, interface, o) => {
                 let c = load_quadrotor::Controller::new(*p).map_err(|e| e.to_string())?;
@@ -545,7 +545,7 @@ impl Case {
                 let (v, dv, formula) = c.lyapunov_of(*interface);
                 m.lyapunov(v, dv, formula);
                 m.0.insert("slack".into(), Value::Bool(c.slack));
-                m.estimate(&c.estimate, o);
+                m.estimate(&c.estimate, o)?;
             }
         }
         Ok(m.0)
@@ -590,9 +590,9 @@ impl Outputs {
 
     /// d̂, â, the observers' rates and, with a `period`, their next states (one Euler step,
     /// as `slung_runtime::AdaptiveController` takes).
-    fn estimate(&mut self, e: &Estimate, o: &Observed) {
+    fn estimate(&mut self, e: &Estimate, o: &Observed) -> R<()> {
         if !o.report {
-            return;
+            return Ok(());
         }
         self.vec("d_hat", e.d_hat.as_slice());
         self.vec("a_hat", e.a_hat.as_slice());
@@ -600,9 +600,13 @@ impl Outputs {
         self.vec("dz_a", e.rate.z_a.as_slice());
         if let Some(h) = o.period {
             let next = o.z.advanced(&e.rate, h);
+            next.check().map_err(|_| {
+                format!("the observers' next states z + h ż overflow at `period` = {h:e}")
+            })?;
             self.vec("z_d_next", next.z_d.as_slice());
             self.vec("z_a_next", next.z_a.as_slice());
         }
+        Ok(())
     }
 
     fn lyapunov(&mut self, v: f64, dv: f64, formula: f64) {
