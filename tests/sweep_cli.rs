@@ -2,7 +2,8 @@
 //! per-run CSV, the Markdown summary and a PNG and an SVG of the error against each varied
 //! factor; with `laws = ["thesis", "adaptive"]` and a `wind_step` the tables gain the law, the
 //! estimates and the settling times; a bad configuration is refused with a message that names
-//! the problem and exit 2.
+//! the problem and exit 2; three shards run as separate processes and merged give the files
+//! of the unsharded study byte for byte, and merge refuses missing or mismatched shards.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -16,6 +17,17 @@ fn sweep(args: &[&str]) -> Output {
         .arg("sweep")
         .args(args)
         .output()
+        .unwrap()
+}
+
+/// `slung sweep` started, not waited for (shards run side by side).
+fn spawn_sweep(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_slung"))
+        .arg("sweep")
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .unwrap()
 }
 
@@ -194,4 +206,147 @@ fn bad_configurations_exit_2_with_a_clear_message() {
     let o = sweep(&["--config", tiny.to_str().unwrap(), "--samples", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("samples"));
+}
+
+/// The files of a folder by name (plain files only) with their bytes.
+fn files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect()
+}
+
+/// The tiny study as shard `i`/3 (or with other options) into `out`, in a process of its own.
+fn spawn_shard(out: &Path, shard: &str, extra: &[&str]) -> std::process::Child {
+    let config = workspace().join("configs/sweep_tiny.toml");
+    let mut args = vec![
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--shard",
+        shard,
+    ];
+    args.extend(extra);
+    spawn_sweep(&args)
+}
+
+fn merge(args: &[&Path]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_slung"));
+    c.args(["sweep", "merge"]).args(args);
+    c.output().unwrap()
+}
+
+#[test]
+fn three_shards_merge_into_the_unsharded_files_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full");
+    let config = workspace().join("configs/sweep_tiny.toml");
+    let o = sweep(&[
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+
+    let shard_dir = |i: usize| dir.path().join(format!("shard-{i}"));
+    let children: Vec<_> = (1..=3)
+        .map(|i| spawn_shard(&shard_dir(i), &format!("{i}/3"), &[]))
+        .collect();
+    for (i, c) in children.into_iter().enumerate() {
+        let o = c.wait_with_output().unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "shard {}: {stdout}", i + 1);
+        assert!(stdout.contains(&format!("shard {}/3", i + 1)), "{stdout}");
+    }
+    // 20 runs: run k in shard k mod 3 + 1, so 7, 7 and 6 runs.
+    for (i, n) in [(1, 7), (2, 7), (3, 6)] {
+        let (_, rows) = csv_rows(&shard_dir(i).join("shard-runs.csv"));
+        assert_eq!(rows.len(), n, "shard {i}");
+        assert!(shard_dir(i).join("shard.toml").is_file());
+    }
+
+    let merged = dir.path().join("merged");
+    let (s1, s2, s3) = (shard_dir(1), shard_dir(2), shard_dir(3));
+    // In any order.
+    let o = merge(&[&s3, &s1, &s2, Path::new("--out"), &merged]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("20 runs merged from 3 shards"), "{stdout}");
+    let (want, got) = (files(&full), files(&merged));
+    assert_eq!(
+        want.keys().collect::<Vec<_>>(),
+        got.keys().collect::<Vec<_>>()
+    );
+    assert!(want.len() >= 3 + 2 * 4, "{:?}", want.keys());
+    for (name, bytes) in &want {
+        assert!(&got[name] == bytes, "{name} differs");
+    }
+
+    // Refusals, exit 2 naming the problem: a shard missing, given twice, of another study
+    // (another seed), not a shard at all.
+    let other = dir.path().join("other-2");
+    let o = spawn_shard(&other, "2/3", &["--seed", "12"])
+        .wait_with_output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let cases: [(&[&Path], &str); 4] = [
+        (&[&s1, &s3], "shard 2/3 missing"),
+        (&[&s1, &s2, &s2, &s3], "shard 2/3 is given twice"),
+        (&[&s1, &other, &s3], "different studies"),
+        (&[&s1, &full], "not a shard's folder"),
+    ];
+    for (i, (dirs, needle)) in cases.into_iter().enumerate() {
+        let out = dir.path().join(format!("refused-{i}"));
+        let mut args = dirs.to_vec();
+        args.extend([Path::new("--out"), &out]);
+        let o = merge(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{needle}: {stderr}");
+        assert!(stderr.contains(needle), "{needle}: {stderr}");
+        assert!(!out.exists(), "{needle}: nothing is written");
+    }
+}
+
+#[test]
+fn malformed_shards_exit_2_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = workspace().join("configs/sweep_tiny.toml");
+    for bad in ["0/3", "4/3", "1/0", "2", "a/b", "1/3/5", ""] {
+        let out = dir.path().join("out");
+        let o = sweep(&[
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            bad,
+        ]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("--shard"), "{bad}: {stderr}");
+        assert!(!out.exists(), "{bad}: nothing is written");
+    }
+    // merge needs folders.
+    let o = merge(&[]);
+    assert_eq!(o.status.code(), Some(2));
 }

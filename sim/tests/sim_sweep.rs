@@ -10,7 +10,10 @@
 //!   standard deviation, the delay applies the command of k periods before, the wind moves the
 //!   centre of mass by f/(m + m_l) and leaves the rope's constraint alone, the inertia mismatch
 //!   changes only the rotational dynamics;
-//! - curves of the error against each factor come out of a one-at-a-time design.
+//! - curves of the error against each factor come out of a one-at-a-time design;
+//! - shards (run k in shard k mod N + 1) partition the runs evenly, and their runs written as
+//!   records and read back give the tables of the whole study exactly; putting together a
+//!   missing, doubled or misplaced run is refused.
 //!
 //! The figures are printed (`-- --nocapture`).
 
@@ -750,4 +753,121 @@ fn settling_time_after_a_step() {
     }
     .validate()
     .is_err());
+}
+
+#[test]
+fn shards_partition_the_runs_evenly() {
+    for n in 1..=5 {
+        for total in 0..23 {
+            let parts: Vec<Vec<usize>> = (1..=n)
+                .map(|i| Shard::new(i, n).unwrap().runs(total))
+                .collect();
+            let mut all: Vec<usize> = parts.concat();
+            all.sort();
+            assert_eq!(
+                all,
+                (0..total).collect::<Vec<_>>(),
+                "{n} shards, {total} runs"
+            );
+            let sizes: Vec<usize> = parts.iter().map(Vec::len).collect();
+            let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+            assert!(hi - lo <= 1, "{sizes:?}");
+            for (i, p) in parts.iter().enumerate() {
+                assert!(p.iter().all(|&k| Shard::new(i + 1, n).unwrap().contains(k)));
+            }
+        }
+    }
+    assert_eq!("2/3".parse::<Shard>(), Ok(Shard { index: 2, count: 3 }));
+    assert_eq!(Shard::new(2, 3).unwrap().to_string(), "2/3");
+    for bad in ["0/3", "4/3", "1/0", "3", "a/3", "1/3/1", "-1/3", ""] {
+        assert!(bad.parse::<Shard>().is_err(), "{bad}");
+    }
+}
+
+/// Both laws on the rope, a wind step, a setting that fails early: every kind of field.
+fn shardable() -> SweepConfig {
+    SweepConfig {
+        duration: 3.0,
+        wind_step: Some(1.0),
+        design: Design::List(vec![
+            Levels::default()
+                .with(Factor::Offset, 0.3)
+                .with(Factor::Rate, 250.0)
+                .with(Factor::Wind, 0.3),
+            Levels::default().with(Factor::Delay, 200.0),
+        ]),
+        ..two_laws()
+    }
+}
+
+#[test]
+fn shards_through_records_give_the_whole_study_exactly() {
+    let c = shardable();
+    let whole = run_sweep(&c, &|| {}).unwrap();
+    assert!(
+        whole.runs.iter().any(|r| !r.completed()),
+        "a run ends early"
+    );
+    assert!(whole.runs.iter().any(|r| r.settle_after_step.is_some()));
+    let total = run_count(&c);
+    let mut records: Vec<Vec<String>> = Vec::new();
+    for i in 1..=3 {
+        let indices = Shard::new(i, 3).unwrap().runs(total);
+        let runs = run_some(&c, &indices, &|| {}).unwrap();
+        for (&k, r) in indices.iter().zip(&runs) {
+            // As text: NaN fields compare equal.
+            assert_eq!(format!("{r:?}"), format!("{:?}", whole.runs[k]), "run {k}");
+            records.push(shard::record(k, r));
+        }
+    }
+    let back: Vec<(usize, RunOutcome)> = records
+        .iter()
+        .map(|rec| shard::from_record(rec).unwrap())
+        .collect();
+    for ((k, r), rec) in back.iter().zip(&records) {
+        assert_eq!(&shard::record(*k, r), rec, "a record reads back as itself");
+        assert_eq!(r.completed(), whole.runs[*k].completed());
+        assert_eq!(r.success(), whole.runs[*k].success());
+    }
+    let merged = shard::assemble(&c, back.clone()).unwrap();
+    assert_eq!(merged.settings_table(), whole.settings_table());
+    assert_eq!(merged.runs_table(), whole.runs_table());
+    assert_eq!(merged.markdown(), whole.markdown());
+    assert_eq!(
+        format!("{:?}", merged.curves()),
+        format!("{:?}", whole.curves())
+    );
+
+    let without = |k: usize| -> Vec<(usize, RunOutcome)> {
+        back.iter().filter(|(j, _)| *j != k).cloned().collect()
+    };
+    let e = shard::assemble(&c, without(3)).err().unwrap();
+    assert!(e.contains("run 3 of 8 is missing"), "{e}");
+    let e = shard::assemble(&c, without(total - 1)).err().unwrap();
+    assert!(e.contains("missing"), "{e}");
+    let mut twice = back.clone();
+    twice.push(back[0].clone());
+    let e = shard::assemble(&c, twice).err().unwrap();
+    assert!(e.contains("given twice"), "{e}");
+    let mut moved = without(1);
+    moved.push((1, back.iter().find(|(k, _)| *k == 0).unwrap().1.clone()));
+    let e = shard::assemble(&c, moved).err().unwrap();
+    assert!(e.contains("run 1 is not"), "{e}");
+}
+
+#[test]
+fn the_config_hash_tells_studies_apart() {
+    let c = shardable();
+    assert_eq!(config_hash(&c), config_hash(&c.clone()));
+    assert_eq!(config_hash(&c).len(), 16);
+    let other = SweepConfig {
+        seed: 6,
+        ..c.clone()
+    };
+    assert_ne!(config_hash(&c), config_hash(&other));
+    let other = SweepConfig {
+        tolerance: c.tolerance * (1.0 + f64::EPSILON),
+        ..c.clone()
+    };
+    assert_ne!(config_hash(&c), config_hash(&other));
 }

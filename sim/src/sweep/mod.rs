@@ -43,9 +43,11 @@
 
 pub mod random;
 pub mod report;
+pub mod shard;
 pub mod wrappers;
 
 pub use report::{Curve, CurvePoint, Table};
+pub use shard::{config_hash, Shard};
 pub use wrappers::{
     Delayed, Errors, ForcedPlant, LoadForcePlant, Measured, MeasurementNoise, NoiseKind, Noisy,
     WindInput, WindLaw, Windy,
@@ -701,6 +703,12 @@ pub enum Failure {
     LastingSlack { start: f64 },
     /// The error left the tolerance in the final window (its max there, m).
     NotConverged { max_error: f64 },
+    /// A failure as another process recorded it (a shard of the study, [`shard`]): its label
+    /// (one of [`Failure::LABELS`]) and its message, all the tables show of a failure.
+    Recorded {
+        label: &'static str,
+        message: String,
+    },
 }
 
 impl Failure {
@@ -724,8 +732,15 @@ impl Failure {
             Failure::Simulation(_) => 4,
             Failure::LastingSlack { .. } => 5,
             Failure::NotConverged { .. } => 6,
+            Failure::Recorded { label, .. } => return *label,
         };
         Failure::LABELS[i]
+    }
+
+    /// Whether the run ended before its end (no steady-state error): the failures before
+    /// "lasting slack" in [`Failure::LABELS`].
+    pub fn ended_early(&self) -> bool {
+        Failure::LABELS[..5].contains(&self.label())
     }
 }
 
@@ -744,6 +759,7 @@ impl fmt::Display for Failure {
                 f,
                 "max ‖p_l − p*‖ = {max_error:.4e} m in the final window exceeds the tolerance"
             ),
+            Failure::Recorded { message, .. } => f.write_str(message),
         }
     }
 }
@@ -807,10 +823,7 @@ impl RunOutcome {
 
     /// Whether the run went to the end (its steady-state error is defined).
     pub fn completed(&self) -> bool {
-        !matches!(
-            self.failure,
-            Some(Failure::InvalidPlant(_)) | Some(Failure::Simulation(_))
-        )
+        !self.failure.as_ref().is_some_and(Failure::ended_early)
     }
 }
 
@@ -1225,32 +1238,73 @@ pub fn run_sweep(
     config: &SweepConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ConfigError> {
+    let all: Vec<usize> = (0..run_count(config)).collect();
+    let runs = run_some(config, &all, progress)?;
+    Ok(SweepResult::of_runs(config, runs))
+}
+
+/// Run the runs of a study with the given indices (in that order) on the current rayon pool,
+/// calling `progress` after every run: a slice of the study ([`shard`]). Run k is the same
+/// whichever other runs are run beside it (its randomness is its sample's stream).
+pub fn run_some(
+    config: &SweepConfig,
+    indices: &[usize],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<RunOutcome>, ConfigError> {
     config.validate()?;
     let settings = config.settings();
-    let (n, laws) = (config.samples, &config.laws);
-    let cases = settings.len() * laws.len();
-    let runs: Vec<RunOutcome> = (0..cases * n)
-        .into_par_iter()
-        .map(|k| {
-            let (case, j) = (k / n, k % n);
-            let (i, law) = (case / laws.len(), laws[case % laws.len()]);
+    let total = settings.len() * config.laws.len() * config.samples;
+    if let Some(&k) = indices.iter().find(|&&k| k >= total) {
+        return config_error("runs", format!("run {k} is not one of the study's {total}"));
+    }
+    Ok(indices
+        .par_iter()
+        .map(|&k| {
+            let (i, law, j) = config.run_key(k);
             let out = run_law(config, i, &settings[i], law, j);
             progress();
             out
         })
-        .collect();
-    let summaries = (0..cases)
-        .map(|case| {
-            let (i, law) = (case / laws.len(), laws[case % laws.len()]);
-            SettingSummary::of(settings[i], law, &runs[case * n..(case + 1) * n])
-        })
-        .collect();
-    Ok(SweepResult {
-        config: config.clone(),
-        settings,
-        runs,
-        summaries,
-    })
+        .collect())
+}
+
+impl SweepConfig {
+    /// The setting index, law and sample of run k: runs go setting by setting, law by law (in
+    /// the order of `laws`), sample by sample.
+    pub fn run_key(&self, k: usize) -> (usize, LawKind, usize) {
+        let (n, laws) = (self.samples, &self.laws);
+        let (case, j) = (k / n, k % n);
+        (case / laws.len(), laws[case % laws.len()], j)
+    }
+
+    /// The index of a run with this setting, law and sample (the inverse of
+    /// [`SweepConfig::run_key`]); `None` if the study has no such law.
+    pub fn run_index(&self, setting: usize, law: LawKind, sample: usize) -> Option<usize> {
+        let l = self.laws.iter().position(|&x| x == law)?;
+        Some((setting * self.laws.len() + l) * self.samples + sample)
+    }
+}
+
+impl SweepResult {
+    /// The result of a study from all its runs, in the order of their indices (from
+    /// [`run_some`] over all of them, or put together from shards): the summaries are a
+    /// function of the runs alone.
+    pub fn of_runs(config: &SweepConfig, runs: Vec<RunOutcome>) -> SweepResult {
+        let settings = config.settings();
+        let (n, laws) = (config.samples, &config.laws);
+        let summaries = (0..settings.len() * laws.len())
+            .map(|case| {
+                let (i, law) = (case / laws.len(), laws[case % laws.len()]);
+                SettingSummary::of(settings[i], law, &runs[case * n..(case + 1) * n])
+            })
+            .collect();
+        SweepResult {
+            config: config.clone(),
+            settings,
+            runs,
+            summaries,
+        }
+    }
 }
 
 /// Run `f` on a pool of `threads` workers (0: one per core), for [`run_sweep`] inside it;

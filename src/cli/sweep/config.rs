@@ -44,7 +44,7 @@ use slung_runtime::PositionLaw;
 use slung_sim::sweep::{
     Design, Factor, Gust, LawKind, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// A number written as a TOML integer or float.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -488,13 +488,6 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
         config: c,
         output: file.output,
     })
-}
-
-/// Reads and parses a study.
-pub fn load(path: &Path) -> Result<Study, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse(&text, &path.display().to_string())
 }
 
 #[cfg(test)]

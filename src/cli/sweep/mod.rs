@@ -16,33 +16,61 @@
 //! - `error_vs_<factor>.png` / `.svg` for every varied factor: the final-window error (mean
 //!   and max, log scale) and the success rate against the factor's level, one line per plant.
 //!
+//! `--shard I/N` (1 ≤ I ≤ N) runs the runs k with k mod N = I − 1 and writes them with a
+//! manifest instead; `slung sweep merge DIR…` puts the N shards' folders together into the
+//! files above, the same bytes as the unsharded run ([`shard`]).
+//!
 //! Exit status: 0 (failed runs are results, not errors), 1 when a file could not be written,
-//! 2 for a bad configuration.
+//! 2 for a bad configuration, a malformed `--shard` or shards that do not make up one study.
 
 mod config;
+mod shard;
 
 use crate::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
-use clap::Args;
+use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slung_sim::sweep::{
-    in_pool, run_count, run_sweep, Curve, LawKind, PlantKind, SweepResult, Table,
+    in_pool, run_count, run_some, Curve, LawKind, PlantKind, Shard, SweepResult, Table,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Args, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
     /// The study (TOML): configs/sweep.toml lists every key, configs/sweep_tiny.toml runs in
     /// seconds.
-    #[arg(long, value_name = "FILE.toml")]
-    pub config: PathBuf,
-    /// Where the files go [default: the file's `output`, else sweep-out].
+    #[arg(long, value_name = "FILE.toml", required = true)]
+    pub config: Option<PathBuf>,
+    /// Where the files go [default: the file's `output`, else sweep-out; with --shard I/N,
+    /// shard-I-of-N inside it].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Worker threads [default: one per core].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub overrides: Overrides,
+    /// Run shard I of N only (I from 1 to N): the runs k with k mod N = I − 1, written with a
+    /// manifest for `slung sweep merge`, which puts the N shards' folders together into the
+    /// files of the whole study.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Skip the PNG and SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Print nothing but errors (and no progress bar).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The options that change the study itself: a shard records them, so that merging gives
+/// the study its shards ran.
+#[derive(Args, Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
     /// Overrides the file's seed.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -52,57 +80,82 @@ pub struct SweepArgs {
     /// Overrides the file's shaping set of the bounded law.
     #[arg(long, value_enum)]
     pub shaping: Option<crate::cli::sim::config::ShapingKind>,
-    /// Skip the PNG and SVG plots.
-    #[arg(long)]
-    pub no_plots: bool,
-    /// Print nothing but errors (and no progress bar).
-    #[arg(long, short)]
-    pub quiet: bool,
+}
+
+#[derive(Subcommand, Debug, Clone)]
+pub enum SweepCommand {
+    /// Put the folders of the shards of a study (`--shard I/N`, every I from 1 to N) together
+    /// into exactly the files the unsharded study writes. Exit 2 when a shard is missing,
+    /// doubled or of another study.
+    Merge(shard::MergeArgs),
+}
+
+/// A study read from its file with the command line's overrides applied, validated.
+fn load_study(text: &str, origin: &str, o: &Overrides) -> Result<config::Study, String> {
+    let mut study = config::parse(text, origin)?;
+    let c = &mut study.config;
+    if let Some(s) = o.seed {
+        c.seed = s;
+    }
+    if let Some(n) = o.samples {
+        c.samples = n;
+    }
+    if let (Some(s), slung_runtime::PositionLaw::Bounded { shaping, .. }) =
+        (o.shaping, &mut c.params.law)
+    {
+        *shaping = s.0;
+    }
+    c.validate().map_err(|e| e.to_string())?;
+    Ok(study)
 }
 
 pub fn run(a: &SweepArgs) -> i32 {
-    let mut study = match config::load(&a.config) {
+    if let Some(SweepCommand::Merge(m)) = &a.command {
+        return shard::merge(m);
+    }
+    let Some(path) = &a.config else {
+        eprintln!("slung sweep: `--config` is required");
+        return 2;
+    };
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("slung sweep: cannot read {}: {e}", path.display());
+            return 2;
+        }
+    };
+    let origin = path.display().to_string();
+    let study = match load_study(&text, &origin, &a.overrides) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("slung sweep: {e}");
             return 2;
         }
     };
-    let c = &mut study.config;
-    if let Some(s) = a.seed {
-        c.seed = s;
-    }
-    if let Some(n) = a.samples {
-        c.samples = n;
-    }
-    if let (Some(s), slung_runtime::PositionLaw::Bounded { shaping, .. }) =
-        (a.shaping, &mut c.params.law)
-    {
-        *shaping = s.0;
-    }
-    if let Err(e) = c.validate() {
-        eprintln!("slung sweep: {e}");
-        return 2;
-    }
     if a.threads == Some(0) {
         eprintln!("slung sweep: `--threads` must be ≥ 1");
         return 2;
     }
-    let out = a
+    let base = a
         .out
         .clone()
         .or(study.output.clone())
         .unwrap_or_else(|| PathBuf::from("sweep-out"));
+    let out = match (a.shard, &a.out) {
+        (Some(s), None) => base.join(format!("shard-{}-of-{}", s.index, s.count)),
+        _ => base,
+    };
     if let Err(e) = std::fs::create_dir_all(&out) {
         eprintln!("slung sweep: cannot create {}: {e}", out.display());
         return 1;
     }
     let config = &study.config;
     let total = run_count(config);
-    let bar = progress_bar(total as u64, a.quiet);
+    let indices = a.shard.unwrap_or(Shard::ALL).runs(total);
+    let bar = progress_bar(indices.len() as u64, a.quiet);
     let started = Instant::now();
     let threads = a.threads.unwrap_or(0);
-    let (result, workers) = match in_pool(threads, || run_sweep(config, &|| bar.inc(1))) {
+    let (runs, workers) = match in_pool(threads, || run_some(config, &indices, &|| bar.inc(1))) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("slung sweep: cannot start the worker threads: {e}");
@@ -111,14 +164,46 @@ pub fn run(a: &SweepArgs) -> i32 {
     };
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
-    let result = match result {
+    let runs = match runs {
         Ok(r) => r,
         Err(e) => {
             eprintln!("slung sweep: {e}");
             return 2;
         }
     };
+    let timing = format!("in {elapsed:.1} s on {workers} threads");
+    if let Some(s) = a.shard {
+        let source = shard::Source {
+            text: &text,
+            origin: &origin,
+            overrides: &a.overrides,
+        };
+        return match shard::write(&out, s, config, &source, &indices, &runs) {
+            Ok(()) => {
+                if !a.quiet {
+                    out!(
+                        "shard {s}: {} of {total} runs {timing}; wrote it to {} for \
+                         `slung sweep merge`",
+                        runs.len(),
+                        out.display()
+                    );
+                }
+                0
+            }
+            Err(e) => {
+                eprintln!("slung sweep: {e}");
+                1
+            }
+        };
+    }
+    let result = SweepResult::of_runs(config, runs);
+    let what = format!("{total} runs {timing}");
+    write_study(&result, &out, a.no_plots, a.quiet, &what)
+}
 
+/// The files of a whole study in `out` (and the summary on stdout unless `quiet`, ending with
+/// `what` was done); the exit status.
+fn write_study(result: &SweepResult, out: &Path, no_plots: bool, quiet: bool, what: &str) -> i32 {
     let mut written: Vec<PathBuf> = Vec::new();
     let mut write = |name: &str, what: Result<(), String>| match what {
         Ok(()) => {
@@ -147,8 +232,8 @@ pub fn run(a: &SweepArgs) -> i32 {
         std::fs::write(out.join("summary.md"), &markdown).map_err(|e| e.to_string()),
     );
     let mut plots = Vec::new();
-    if !a.no_plots {
-        match plot_curves(&result, &out) {
+    if !no_plots {
+        match plot_curves(result, out) {
             Ok(p) => plots = p,
             Err(e) => {
                 eprintln!("slung sweep: plots: {e}");
@@ -156,11 +241,10 @@ pub fn run(a: &SweepArgs) -> i32 {
             }
         }
     }
-    if !a.quiet {
+    if !quiet {
         out!("{markdown}");
         out!(
-            "{total} runs in {elapsed:.1} s on {} threads; wrote {} files and {} plots to {}",
-            workers,
+            "{what}; wrote {} files and {} plots to {}",
             written.len(),
             plots.len(),
             out.display()
