@@ -20,7 +20,8 @@
 //! samples; sample j draws its random quantities (offset direction, parameter jitter, gust
 //! phases and frequencies, the noise seed) from stream j of the seed, the same in every setting
 //! (common random numbers: settings differ by their factors, not by their luck), so a seed gives
-//! the same tables whatever the number of threads.
+//! the same tables whatever the number of threads — or of processes: [`shard`] splits the runs
+//! over processes and puts their outcomes back together bit for bit.
 //!
 //! A run **succeeds** when it completes, the rope has no *lasting slack* — no slack interval
 //! that reaches into the final window, the last `window` fraction of the run (20 % by default),
@@ -732,7 +733,7 @@ impl Failure {
             Failure::Simulation(_) => 4,
             Failure::LastingSlack { .. } => 5,
             Failure::NotConverged { .. } => 6,
-            Failure::Recorded { label, .. } => return *label,
+            Failure::Recorded { label, .. } => return label,
         };
         Failure::LABELS[i]
     }
