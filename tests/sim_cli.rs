@@ -658,3 +658,66 @@ fn malformed_disturbances_are_refused() {
         assert!(err.contains(name), "{args:?}: `{name}` not in {err}");
     }
 }
+
+/// A run that would keep more rows than fit in memory is refused before it starts (exit 2, no
+/// output directory), naming `--sample-every` and the smallest value that fits: 1e6 s at 1 kHz
+/// is 1e9 control steps, and every 1251st (plus the last, plus the companion consistency run's
+/// two) is the first to fit in 800 000 rows.
+#[test]
+fn a_run_too_long_for_memory_is_refused_with_the_sample_every_that_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let refused = |extra: &[&str]| {
+        let mut args = vec!["sim", "--out", out.to_str().unwrap(), "--duration", "1e6"];
+        args.extend_from_slice(extra);
+        let o = slung(&args);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        err
+    };
+    let err = refused(&[]);
+    assert!(err.contains("--sample-every 1251"), "{err}");
+    let err = refused(&["--sample-every", "1250"]);
+    assert!(err.contains("--sample-every 1251"), "{err}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+    let o = slung(&["sim", "--out", out.to_str().unwrap(), "--sample-every", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// `--sample-every N` records every N-th control step and the last (2 s at 1 kHz, N = 7: steps
+/// 0, 7, …, 1995 and 2000), overrides `[sim] sample_every` and `record_rate`, and summary.json
+/// says how the rows were taken.
+#[test]
+fn sample_every_decimates_the_rows_and_the_summary_records_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("sampled.toml");
+    std::fs::write(&cfg, "duration = 2.0\n[sim]\nsample_every = 20\n").unwrap();
+    let rows_of = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["--config", cfg.to_str().unwrap(), "--no-plots", "-q"];
+        args.extend_from_slice(extra);
+        sim(&out, &args);
+        let (header, rows) = read_csv(&out.join("timeseries.csv"));
+        (column(&header, &rows, "t"), summary(&out))
+    };
+    let (t, s) = rows_of("toml", &[]);
+    assert_eq!(t.len(), 101, "every 20th of 2000 steps, and step 0");
+    assert_eq!(s["sampling"]["sample_every"], 20);
+    assert_eq!(s["sampling"]["from"], "sample_every");
+
+    let (t, s) = rows_of("flag", &["--sample-every", "7"]);
+    assert_eq!(t.len(), 2000 / 7 + 2);
+    assert!((t[1] - 0.007).abs() < 1e-12, "{}", t[1]);
+    assert!((t[t.len() - 2] - 1.995).abs() < 1e-12);
+    assert_eq!(*t.last().unwrap(), 2.0);
+    let sampling = &s["sampling"];
+    assert_eq!(sampling["sample_every"], 7);
+    assert_eq!(sampling["rows_per_run"], t.len());
+    assert!((num(sampling, "record_rate_hz") - 1000.0 / 7.0).abs() < 1e-9);
+    assert_eq!(s["runs"][0]["samples"], t.len());
+
+    std::fs::write(&cfg, "duration = 2.0\n").unwrap();
+    let (t, s) = rows_of("default", &[]);
+    assert_eq!(t.len(), 201, "record_rate 100 Hz of 1 kHz: every 10th step");
+    assert_eq!(s["sampling"]["from"], "record_rate");
+}

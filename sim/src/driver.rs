@@ -963,12 +963,31 @@ where
     L: Law<P>,
     T: Trajectory + ?Sized,
 {
-    let mut run = Run {
-        samples: Vec::new(),
-        summary: Summary::default(),
-    };
-    let error = run_into(plant, law, traj, (x0, z0), opts, &mut run).err();
-    (run, error)
+    let mut samples = Vec::new();
+    let mut record = |s| samples.push(s);
+    let (summary, error) = simulate_streamed(plant, law, traj, x0, z0, opts, &mut record);
+    (Run { samples, summary }, error)
+}
+
+/// [`simulate_partial_observed`] handing each recorded sample to `record` instead of keeping
+/// it: memory stays bounded however long the run (the caller decides what to keep).
+pub fn simulate_streamed<P, L, T>(
+    plant: &P,
+    law: &L,
+    traj: &T,
+    x0: P::State,
+    z0: Estimates,
+    opts: &SimOptions,
+    record: &mut dyn FnMut(Sample<P::State, L::Command>),
+) -> (Summary, Option<SimError>)
+where
+    P: Plant,
+    L: Law<P>,
+    T: Trajectory + ?Sized,
+{
+    let mut summary = Summary::default();
+    let error = run_into(plant, law, traj, (x0, z0), opts, &mut summary, record).err();
+    (summary, error)
 }
 
 /// Run `law` on `plant` from x0 along `traj` ([`simulate_partial`] without the partial run).
@@ -1013,7 +1032,8 @@ fn run_into<P, L, T>(
     traj: &T,
     (x0, z0): (P::State, Estimates),
     opts: &SimOptions,
-    run: &mut Run<P::State, L::Command>,
+    summary: &mut Summary,
+    record: &mut dyn FnMut(Sample<P::State, L::Command>),
 ) -> Result<(), SimError>
 where
     P: Plant,
@@ -1028,7 +1048,7 @@ where
         evaluations: Cell::new(0),
     };
     let (mut x, mut z) = (x0, z0);
-    run.summary.drift = plant.project(&mut x);
+    summary.drift = plant.project(&mut x);
     if !x.is_finite() {
         return Err(SimError::NonFiniteState { t: 0.0 });
     }
@@ -1051,8 +1071,8 @@ where
                 .event_value_at(t, &y.0, &law.input(&c))
                 .is_some_and(|g| g < -EVENT_SLACK)
             {
-                plant.apply_event(t, &mut y.0, &law.input(&c), &mut run.summary.events);
-                if run.summary.events.len() > opts.max_events {
+                plant.apply_event(t, &mut y.0, &law.input(&c), &mut summary.events);
+                if summary.events.len() > opts.max_events {
                     return Err(SimError::TooManyEvents {
                         t,
                         max: opts.max_events,
@@ -1063,13 +1083,13 @@ where
             (x, z) = y;
             let (v, v_dot) = L::lyapunov(&c);
             if let Some(e) = L::estimate(&c) {
-                let (d, a) = run.summary.max_estimate.unwrap_or((0.0, 0.0));
-                run.summary.max_estimate = Some((d.max(e.d_hat.norm()), a.max(e.a_hat.norm())));
+                let (d, a) = summary.max_estimate.unwrap_or((0.0, 0.0));
+                summary.max_estimate = Some((d.max(e.d_hat.norm()), a.max(e.a_hat.norm())));
             }
             if k == 0 {
                 integral = v;
             }
-            let s = &mut run.summary;
+            let s = &mut *summary;
             s.t = t;
             s.max_lyapunov_error = s.max_lyapunov_error.max((v - integral).abs());
             let u = law.input(&c);
@@ -1080,7 +1100,7 @@ where
                 }
             }
             if k % opts.record_every == 0 || k == n {
-                run.samples.push(Sample {
+                record(Sample {
                     t,
                     state: x.clone(),
                     estimates: z,
@@ -1104,7 +1124,7 @@ where
                         z_rate: observer_rate::<P, L>(&c),
                     };
                     let mut y = (x, z);
-                    stepper.advance(&held, opts, t, t1, &mut y, &mut run.summary)?;
+                    stepper.advance(&held, opts, t, t1, &mut y, summary)?;
                     (x, z) = y;
                     integral += v_dot * (t1 - t);
                 }
@@ -1113,15 +1133,15 @@ where
                         x: (x, z),
                         integral,
                     };
-                    stepper.advance(&closed, opts, t, t1, &mut y, &mut run.summary)?;
+                    stepper.advance(&closed, opts, t, t1, &mut y, summary)?;
                     (x, z) = y.x;
                     integral = y.integral;
                 }
             }
-            run.summary.t = t1;
+            summary.t = t1;
         }
         Ok(())
     })();
-    run.summary.controller_evaluations = closed.evaluations.get();
+    summary.controller_evaluations = closed.evaluations.get();
     result
 }

@@ -11,6 +11,10 @@
 //! §3.3/§4.1/§5.4 ([`guarantees`]). Parameters come from defaults, then the TOML file
 //! (`--config`, [`config`]), then the flags.
 //!
+//! Memory is bounded whatever the duration: the CSV rows are written as the driver records
+//! them, and a run that would keep more than [`runner::MAX_ROWS`] rows of the plots' and the
+//! summary's series is refused before it starts with the `--sample-every` that fits.
+//!
 //! Exit status: 0, 1 when a run ended early (its samples up to then are written) or a file
 //! could not be written, 2 for a bad configuration.
 
@@ -28,7 +32,7 @@ use config::{
     SystemKind,
 };
 use progress::Progress;
-use runner::{Settings, Trace};
+use runner::Settings;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -100,6 +104,11 @@ pub struct SimArgs {
     /// [default: 1,1].
     #[arg(long, value_name = "M_L,M", value_parser = parse_mass_scale, allow_hyphen_values = true)]
     pub plant_mass_scale: Option<[f64; 2]>,
+    /// Record every N-th control step (CSV rows, plots, summary) instead of `[sim]
+    /// record_rate`; a run that would keep more rows than fit in about 200 MB is refused with
+    /// the smallest N that fits.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub sample_every: Option<u64>,
     /// Skip the PNG and SVG plots.
     #[arg(long)]
     pub no_plots: bool,
@@ -152,6 +161,9 @@ impl SimArgs {
         }
         if let Some(v) = self.max_tilt {
             c.sizing.max_tilt_deg = v;
+        }
+        if let Some(v) = self.sample_every {
+            c.sim.sample_every = Some(usize::try_from(v).unwrap_or(usize::MAX));
         }
         if self.no_plots {
             c.output.plots = false;
@@ -276,27 +288,13 @@ fn headline(st: &Settings) -> String {
     )
 }
 
-/// Numbers in the CSV: shortest round-trip form, exponent notation for the very small and large.
-fn csv_number(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-4..1e15).contains(&a) || !v.is_finite() {
-        format!("{v}")
+/// The CSV of a run: `timeseries.csv`, or `timeseries_<run>.csv` where there are several.
+fn csv_path(out: &Path, spec: &runner::RunSpec) -> PathBuf {
+    if spec.slug.is_empty() {
+        out.join("timeseries.csv")
     } else {
-        format!("{v:e}")
+        out.join(format!("timeseries_{}.csv", spec.slug))
     }
-}
-
-fn write_csv(path: &Path, tr: &Trace) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
-    let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
-    w.write_record(&tr.columns).map_err(|e| fail(&e))?;
-    for row in &tr.rows {
-        w.write_record(row.iter().map(|&v| csv_number(v)))
-            .map_err(|e| fail(&e))?;
-    }
-    w.flush().map_err(|e| fail(&e))
 }
 
 fn file_name(p: &Path) -> String {
@@ -324,6 +322,10 @@ pub fn run(a: &SimArgs) -> i32 {
             return 2;
         }
     };
+    if let Err(e) = st.check_rows() {
+        eprintln!("slung sim: {e}");
+        return 2;
+    }
     let out = st.cfg.out.clone();
     if let Err(e) = std::fs::create_dir_all(&out) {
         eprintln!("slung sim: cannot create {}: {e}", out.display());
@@ -342,7 +344,7 @@ pub fn run(a: &SimArgs) -> i32 {
         st.cfg.controller.k = s.k;
     }
     let specs = st.runs();
-    let companion = st.cfg.consistency.enabled && !st.continuous_nominal();
+    let companion = st.companion();
     let total = st.duration * specs.len() as f64 * if companion { 2.0 } else { 1.0 };
     let progress = Progress::new(total, a.quiet);
 
@@ -351,7 +353,8 @@ pub fn run(a: &SimArgs) -> i32 {
     let (mut sim_wall, mut cons_wall) = (0.0, 0.0);
     for spec in &specs {
         progress.begin(&format!("{}: {}", spec.label, st.plant.name()));
-        let tr = match runner::run(&st, &*traj, spec, &progress) {
+        let csv = st.cfg.output.csv.then(|| csv_path(&out, spec));
+        let tr = match runner::run(&st, &*traj, spec, &progress, csv.as_deref()) {
             Ok(t) => t,
             Err(e) => {
                 progress.finish();
@@ -384,20 +387,12 @@ pub fn run(a: &SimArgs) -> i32 {
     let write_start = Instant::now();
     let mut files: Vec<PathBuf> = Vec::new();
     let mut failed_io = false;
-    if st.cfg.output.csv {
-        for tr in &traces {
-            let name = if tr.slug.is_empty() {
-                "timeseries.csv".to_string()
-            } else {
-                format!("timeseries_{}.csv", tr.slug)
-            };
-            let path = out.join(name);
-            match write_csv(&path, tr) {
-                Ok(()) => files.push(path),
-                Err(e) => {
-                    eprintln!("slung sim: {e}");
-                    failed_io = true;
-                }
+    for (path, result) in traces.iter().filter_map(|t| t.csv.as_ref()) {
+        match result {
+            Ok(()) => files.push(path.clone()),
+            Err(e) => {
+                eprintln!("slung sim: {e}");
+                failed_io = true;
             }
         }
     }
@@ -427,7 +422,8 @@ pub fn run(a: &SimArgs) -> i32 {
     let summary_path = out.join("summary.json");
     files.push(summary_path.clone());
     let names: Vec<String> = files.iter().map(|p| file_name(p)).collect();
-    let outputs = write_start.elapsed().as_secs_f64();
+    let csv_s: f64 = traces.iter().map(|t| t.csv_s).sum();
+    let outputs = write_start.elapsed().as_secs_f64() + csv_s;
     let wall = json!({"simulation": sim_wall, "consistency": cons_wall, "outputs": outputs});
     let sizing = sizing::json(&st, &*traj, sized.as_ref(), &traces);
     let doc = summary::document(

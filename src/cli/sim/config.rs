@@ -461,6 +461,9 @@ pub struct SimCfg {
     pub control_rate: f64,
     /// Rate of the CSV rows and the plots (Hz; rounded to a divisor of the control rate).
     pub record_rate: f64,
+    /// Record every n-th control step instead (`--sample-every`): when set it replaces
+    /// `record_rate`, so a long run can be thinned to what fits in memory (default: none).
+    pub sample_every: Option<usize>,
     pub mode: ModeKind,
     pub integrator: IntegratorKind,
     /// RK4 steps per control period.
@@ -481,6 +484,7 @@ impl Default for SimCfg {
         SimCfg {
             control_rate: 1000.0,
             record_rate: 100.0,
+            sample_every: None,
             mode: ModeKind::Zoh,
             integrator: IntegratorKind::Rk4,
             substeps: 1,

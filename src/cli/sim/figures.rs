@@ -11,11 +11,18 @@
 //!   `tilt`.
 
 use super::runner::{RotorCommand, RotorTrace, Settings, Trace};
-use crate::plot::{Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
+use crate::plot::{decimate, Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
 const AXIS: [&str; 3] = ["x", "y", "z"];
+
+/// y against t, thinned as the figure would draw it: a long run's series are not copied whole
+/// into every figure (the figures' default of 2400 points, min/max per bucket).
+fn thin(label: impl Into<String>, t: &[f64], y: &[f64]) -> Series {
+    let points: Vec<(f64, f64)> = t.iter().copied().zip(y.iter().copied()).collect();
+    Series::from_points(label, decimate(&points, Figure::new("").max_points))
+}
 const BLACK: RGBColor = RGBColor(20, 20, 20);
 
 fn body(st: &Settings) -> &'static str {
@@ -29,7 +36,7 @@ fn body(st: &Settings) -> &'static str {
 fn per_run(mut p: Panel, traces: &[Trace], f: impl Fn(&RotorTrace) -> Vec<f64>) -> Panel {
     for (k, tr) in traces.iter().enumerate() {
         if let Some(r) = &tr.rotors {
-            p = p.series(Series::new(&tr.label, &tr.t, &f(r)).color(PALETTE[k % PALETTE.len()]));
+            p = p.series(thin(&tr.label, &tr.t, &f(r)).color(PALETTE[k % PALETTE.len()]));
         }
     }
     p
@@ -72,7 +79,7 @@ fn rotor_figures(
     } else {
         for a in 0..3 {
             let c: Vec<f64> = r.command.iter().map(|c| c[a]).collect();
-            p = p.series(Series::new(AXIS[a], &tr.t, &c).color(PALETTE[a]));
+            p = p.series(thin(AXIS[a], &tr.t, &c).color(PALETTE[a]));
         }
     }
     save(Figure::new(format!("{title} — {subtitle}")).panel(p), stem)?;
@@ -92,16 +99,12 @@ fn rotor_figures(
     } else {
         for i in 0..4 {
             let f: Vec<f64> = r.forces.iter().map(|f| f[i]).collect();
-            p = p.series(Series::new(format!("f{}", i + 1), &tr.t, &f).color(PALETTE[i]));
+            p = p.series(thin(format!("f{}", i + 1), &tr.t, &f).color(PALETTE[i]));
         }
     }
     if r.max_force.is_finite() {
         let limit = vec![r.max_force; tr.t.len()];
-        p = p.series(
-            Series::new("f_max", &tr.t, &limit)
-                .color(BLACK)
-                .dash(Dash::Dashed),
-        );
+        p = p.series(thin("f_max", &tr.t, &limit).color(BLACK).dash(Dash::Dashed));
     }
     save(
         Figure::new(format!("Rotor forces — {subtitle}")).panel(p),
@@ -150,13 +153,13 @@ pub fn write(
                 .zip(&tr.pos_ref)
                 .map(|(p, r)| (p.x - r.x).abs())
                 .collect();
-            upper = upper.series(Series::new(&tr.label, &tr.t, &x).color(c));
-            lower = lower.series(Series::new(&tr.label, &tr.t, &e).color(c));
+            upper = upper.series(thin(&tr.label, &tr.t, &x).color(c));
+            lower = lower.series(thin(&tr.label, &tr.t, &e).color(c));
         }
         if let Some(tr) = traces.first() {
             let xr: Vec<f64> = tr.pos_ref.iter().map(|p| p.x).collect();
             upper = upper.series(
-                Series::new("desired x*", &tr.t, &xr)
+                thin("desired x*", &tr.t, &xr)
                     .color(BLACK)
                     .dash(Dash::Dotted),
             );
@@ -174,18 +177,16 @@ pub fn write(
             let c = PALETTE[a];
             let p: Vec<f64> = tr.pos.iter().map(|p| p[a]).collect();
             let r: Vec<f64> = tr.pos_ref.iter().map(|p| p[a]).collect();
-            upper = upper
-                .series(Series::new(AXIS[a], &tr.t, &p).color(c))
-                .series(
-                    Series::new(format!("{}*", AXIS[a]), &tr.t, &r)
-                        .color(c)
-                        .dash(Dash::Dotted),
-                );
+            upper = upper.series(thin(AXIS[a], &tr.t, &p).color(c)).series(
+                thin(format!("{}*", AXIS[a]), &tr.t, &r)
+                    .color(c)
+                    .dash(Dash::Dotted),
+            );
         }
         let lower = Panel::new(time, "V, dV/dt")
             .caption("Lyapunov function V and its derivative along the closed loop")
-            .series(Series::new("V", &tr.t, &tr.lyap).color(PALETTE[0]))
-            .series(Series::new("dV/dt", &tr.t, &tr.lyap_dot).color(PALETTE[3]));
+            .series(thin("V", &tr.t, &tr.lyap).color(PALETTE[0]))
+            .series(thin("dV/dt", &tr.t, &tr.lyap_dot).color(PALETTE[3]));
         save(
             Figure::new(format!("Fig. 6.1 — {subtitle}"))
                 .panel(upper)
@@ -209,7 +210,7 @@ pub fn write(
         for (k, tr) in traces.iter().enumerate() {
             if let Some(tn) = &tr.tension_n {
                 let label = if many { tr.label.as_str() } else { "tension" };
-                p = p.series(Series::new(label, &tr.t, tn).color(PALETTE[k % PALETTE.len()]));
+                p = p.series(thin(label, &tr.t, tn).color(PALETTE[k % PALETTE.len()]));
             }
         }
         save(
@@ -227,19 +228,15 @@ pub fn write(
     if many {
         for (k, tr) in traces.iter().enumerate() {
             let n: Vec<f64> = tr.force_n.iter().map(|f| f.norm()).collect();
-            p = p.series(Series::new(&tr.label, &tr.t, &n).color(PALETTE[k % PALETTE.len()]));
+            p = p.series(thin(&tr.label, &tr.t, &n).color(PALETTE[k % PALETTE.len()]));
         }
     } else if let Some(tr) = traces.first() {
         for &a in tr.axes {
             let f: Vec<f64> = tr.force_n.iter().map(|f| f[a]).collect();
-            p = p.series(Series::new(format!("U_{}", AXIS[a]), &tr.t, &f).color(PALETTE[a]));
+            p = p.series(thin(format!("U_{}", AXIS[a]), &tr.t, &f).color(PALETTE[a]));
         }
         let n: Vec<f64> = tr.force_n.iter().map(|f| f.norm()).collect();
-        p = p.series(
-            Series::new("‖U‖", &tr.t, &n)
-                .color(BLACK)
-                .dash(Dash::Dashed),
-        );
+        p = p.series(thin("‖U‖", &tr.t, &n).color(BLACK).dash(Dash::Dashed));
     }
     save(
         Figure::new(format!("Vehicle force — {subtitle}")).panel(p),
@@ -253,7 +250,7 @@ pub fn write(
     for (k, tr) in traces.iter().enumerate() {
         let e: Vec<f64> = (0..tr.t.len()).map(|i| tr.error_norm(i)).collect();
         let label = if many { tr.label.as_str() } else { "‖e_p‖" };
-        p = p.series(Series::new(label, &tr.t, &e).color(PALETTE[k % PALETTE.len()]));
+        p = p.series(thin(label, &tr.t, &e).color(PALETTE[k % PALETTE.len()]));
     }
     save(
         Figure::new(format!("Position error — {subtitle}")).panel(p),

@@ -9,14 +9,16 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use slung_runtime::load_quadrotor::{self, Interface};
 use slung_runtime::switches::Switches;
 use slung_runtime::{load, quad2d, quad3d, Observer, PositionLaw, Shaping, Tolerances};
-use slung_sim::driver::{simulate_partial, Law, QuadrotorLaw, Sample, SimError, SimOptions};
+use slung_sim::driver::{simulate_partial, simulate_streamed, Law, QuadrotorLaw, Sample};
 use slung_sim::driver::{InterfaceCommand, Summary};
+use slung_sim::driver::{SimError, SimOptions};
 use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use slung_sim::{Jet, Trajectory};
 use slung_sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
 use slung_sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
 use slung_sim::{RotorQuad, RotorQuadInput, RotorQuadState, Rotors, Wind};
 use std::cell::Cell;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The configuration resolved: defaults that depend on the scenario filled in, checked.
@@ -140,7 +142,11 @@ impl Settings {
                 return Err(format!("`{name}` = {v}: must be between 200 and 8000"));
             }
         }
-        let record_every = (s.control_rate / s.record_rate).round().max(1.0) as usize;
+        let record_every = match s.sample_every {
+            Some(0) => return Err("`sim.sample_every` = 0: must be ≥ 1".into()),
+            Some(n) => n,
+            None => (s.control_rate / s.record_rate).round().max(1.0) as usize,
+        };
         let method = match s.integrator {
             IntegratorKind::Rk4 => Method::Rk4 {
                 substeps: s.substeps,
@@ -172,6 +178,60 @@ impl Settings {
             interface,
             opts,
         })
+    }
+
+    /// Whether each run has a companion consistency run (the main run cannot give the figure).
+    pub fn companion(&self) -> bool {
+        self.cfg.consistency.enabled && !self.continuous_nominal()
+    }
+
+    /// Refuses, before anything runs, a configuration that would record more than [`MAX_ROWS`]
+    /// rows over all its runs: the series of the plots and the summary are kept in memory, so
+    /// this is what bounds it. The message names the smallest `--sample-every` that fits.
+    pub fn check_rows(&self) -> Result<(), String> {
+        let runs = self.runs().len();
+        let total = self.total_rows(self.opts.record_every);
+        if total <= MAX_ROWS {
+            return Ok(());
+        }
+        let fit = self.smallest_fitting_every();
+        Err(format!(
+            "{runs} {} of {} s with a row every {} control steps would keep {total} rows in \
+             memory, more than the limit of {MAX_ROWS} (about {} MB): pass \
+             `--sample-every {fit}` or more (`[sim] sample_every`), or a shorter `--duration`",
+            if runs == 1 { "run" } else { "runs" },
+            self.duration,
+            self.opts.record_every,
+            MAX_ROWS * BYTES_PER_ROW / 1_000_000,
+        ))
+    }
+
+    /// Rows recorded over every run (and companion) with one row every `every` control steps.
+    fn total_rows(&self, every: usize) -> usize {
+        let per_run = recorded_rows(&SimOptions {
+            record_every: every,
+            ..self.opts
+        });
+        // A companion consistency run records its first and last samples only.
+        let companion = if self.companion() { 2 } else { 0 };
+        self.runs()
+            .len()
+            .saturating_mul(per_run.saturating_add(companion))
+    }
+
+    /// The smallest `record_every` whose rows fit in [`MAX_ROWS`] (a bisection: the rows fall
+    /// as `every` grows).
+    fn smallest_fitting_every(&self) -> usize {
+        let (mut lo, mut hi) = (self.opts.record_every, usize::MAX / 2);
+        while lo + 1 < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.total_rows(mid) <= MAX_ROWS {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
     }
 
     /// The main run is the system's nominal model in the continuous loop, so it gives the
@@ -434,6 +494,23 @@ impl Settings {
     }
 }
 
+/// The most rows a command keeps in memory over all its runs: at [`BYTES_PER_ROW`] and about
+/// 20 MB besides, a run stays within about 200 MB (README, sim section, "Long runs").
+pub const MAX_ROWS: usize = 800_000;
+
+/// The peak memory per kept row (the series of [`Trace`], preallocated, plus the plots'
+/// transient copies), measured on the rotors plant, the widest trace: 197 B (300 s of
+/// load_quadrotor, every step against every 1000th); the rope plant's is about 120 B.
+pub const BYTES_PER_ROW: usize = 200;
+
+/// The rows the driver records with `opts`: the control steps 0..=n, every `record_every`-th
+/// and the last.
+pub fn recorded_rows(opts: &SimOptions) -> usize {
+    let n = (opts.t_end / opts.dt - 1e-9).ceil().max(0.0) as usize;
+    let every = opts.record_every.max(1);
+    n / every + 1 + usize::from(!n.is_multiple_of(every))
+}
+
 fn rotors_of(cfg: &Config) -> Rotors {
     let r = &cfg.rotors;
     Rotors {
@@ -474,10 +551,11 @@ pub struct RunSpec {
 #[derive(Debug)]
 pub struct Trace {
     pub label: String,
-    pub slug: String,
     pub offset: Option<f64>,
-    pub columns: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
+    /// The CSV the rows were streamed to while the run went, and whether that worked.
+    pub csv: Option<(PathBuf, Result<(), String>)>,
+    /// Wall time of the CSV (s), not counted in `wall_s`.
+    pub csv_s: f64,
     /// Which components of the positions are meaningful (b₁, b₃ only in the plane).
     pub axes: &'static [usize],
     pub t: Vec<f64>,
@@ -908,6 +986,78 @@ struct Ctx<'a> {
     spec: &'a RunSpec,
     progress: &'a Progress,
     opts: &'a SimOptions,
+    /// Where to stream the rows (none: no CSV).
+    csv: Option<&'a Path>,
+}
+
+/// The CSV of a run, written row by row as the driver records them, so the rows never pile up
+/// in memory. The first failure is kept and ends the writing; the run goes on.
+struct CsvSink {
+    writer: Option<csv::Writer<std::fs::File>>,
+    path: PathBuf,
+    error: Option<String>,
+    /// Wall time spent writing, which belongs to the outputs, not to the simulation.
+    spent: std::time::Duration,
+}
+
+impl CsvSink {
+    fn open(path: &Path, columns: &[String]) -> CsvSink {
+        let mut sink = CsvSink {
+            writer: None,
+            path: path.to_path_buf(),
+            error: None,
+            spent: std::time::Duration::ZERO,
+        };
+        match csv::Writer::from_path(path) {
+            Ok(w) => sink.writer = Some(w),
+            Err(e) => sink.fail(&e),
+        }
+        sink.write(columns.iter().map(String::as_str));
+        sink
+    }
+
+    fn fail(&mut self, e: &dyn std::fmt::Display) {
+        self.error = Some(format!("cannot write {}: {e}", self.path.display()));
+        self.writer = None;
+    }
+
+    fn write<I: IntoIterator<Item = T>, T: AsRef<[u8]>>(&mut self, record: I) {
+        if let Some(w) = self.writer.as_mut() {
+            if let Err(e) = w.write_record(record) {
+                self.fail(&e);
+            }
+        }
+    }
+
+    fn row(&mut self, row: &[f64]) {
+        let start = Instant::now();
+        self.write(row.iter().map(|&v| csv_number(v)));
+        self.spent += start.elapsed();
+    }
+
+    /// The file and whether it was written, and the seconds spent writing it.
+    fn finish(mut self) -> ((PathBuf, Result<(), String>), f64) {
+        let start = Instant::now();
+        if let Some(mut w) = self.writer.take() {
+            if let Err(e) = w.flush() {
+                self.fail(&e);
+            }
+        }
+        let spent = (self.spent + start.elapsed()).as_secs_f64();
+        ((self.path, self.error.map_or(Ok(()), Err)), spent)
+    }
+}
+
+/// Numbers in the CSV: shortest round-trip form, exponent notation for the very small and large.
+fn csv_number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-4..1e15).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 fn run_view<P, L>(
@@ -921,19 +1071,56 @@ where
     P: Plant,
     L: Law<P>,
 {
-    let (traj, spec, progress, opts) = (ctx.traj, ctx.spec, ctx.progress, ctx.opts);
+    let (traj, progress, opts) = (ctx.traj, ctx.progress, ctx.opts);
     let watched = Watched::new(traj, progress);
+    let mut trace = empty_trace(&view, ctx);
+    let mut csv = ctx.csv.map(|p| CsvSink::open(p, &view.columns));
+    let mut row = Vec::with_capacity(view.columns.len());
+    let mut last_estimate = None;
     let start = Instant::now();
-    let (run, error) = simulate_partial(plant, law, &watched, x0, opts);
+    let (summary, error) = simulate_streamed(
+        plant,
+        law,
+        &watched,
+        x0,
+        slung_runtime::Estimates::ZERO,
+        opts,
+        &mut |s| {
+            row.clear();
+            (view.row)(&s, &mut row);
+            debug_assert_eq!(row.len(), view.columns.len());
+            if let Some(c) = csv.as_mut() {
+                c.row(&row);
+            }
+            last_estimate = L::estimate(&s.command);
+            push_sample(&mut trace, &view, &s);
+        },
+    );
     let wall_s = start.elapsed().as_secs_f64();
     progress.complete(opts.t_end);
-    let n = run.samples.len();
-    let mut trace = Trace {
+    let (file, csv_s) = csv.map(CsvSink::finish).unzip();
+    trace.csv_s = csv_s.unwrap_or(0.0);
+    trace.wall_s = wall_s - trace.csv_s;
+    trace.csv = file;
+    trace.final_estimate = last_estimate;
+    trace.min_tension_n = view
+        .tension_mass
+        .and_then(|m| summary.min_taut_tension.map(|t| t * m));
+    trace.summary = summary;
+    trace.error = error;
+    trace
+}
+
+/// A trace with no samples yet, its series sized for every row the run will record (no
+/// doubling of the vectors as they grow: the peak memory is what [`MAX_ROWS`] assumes).
+fn empty_trace<X, C>(view: &View<'_, X, C>, ctx: &Ctx<'_>) -> Trace {
+    let n = recorded_rows(ctx.opts).min(MAX_ROWS);
+    let spec = ctx.spec;
+    Trace {
         label: spec.label.clone(),
-        slug: spec.slug.clone(),
         offset: spec.offset,
-        columns: view.columns.clone(),
-        rows: Vec::with_capacity(n),
+        csv: None,
+        csv_s: 0.0,
         axes: view.axes,
         t: Vec::with_capacity(n),
         pos: Vec::with_capacity(n),
@@ -955,46 +1142,40 @@ where
             control_steps: 0,
             saturated_steps: 0,
         }),
-        summary: run.summary.clone(),
-        error,
-        wall_s,
-        final_estimate: run.samples.last().and_then(|s| L::estimate(&s.command)),
-    };
-    trace.min_tension_n = view
-        .tension_mass
-        .and_then(|m| run.summary.min_taut_tension.map(|t| t * m));
-    for s in &run.samples {
-        let mut row = Vec::with_capacity(view.columns.len());
-        (view.row)(s, &mut row);
-        debug_assert_eq!(row.len(), view.columns.len());
-        trace.rows.push(row);
-        trace.t.push(s.t);
-        trace.pos.push((view.tracked)(&s.state));
-        let r = s.reference[0];
-        trace.pos_ref.push(if view.planar {
-            Vector3::new(r.x, 0.0, r.z)
-        } else {
-            r
-        });
-        trace.lyap.push(s.lyapunov);
-        trace.lyap_dot.push(s.lyapunov_dot);
-        if let (Some(v), Some(m)) = (trace.tension_n.as_mut(), view.tension_mass) {
-            v.push(s.tension.unwrap_or(f64::NAN) * m);
-        }
-        trace.force_n.push((view.force_n)(&s.command));
-        let (upv, guard) = (view.guard)(s);
-        trace.upv_norm.push(upv);
-        trace.guard_norm.push(guard);
-        if let (Some(r), Some((_, at))) = (trace.rotors.as_mut(), view.rotors.as_ref()) {
-            let x = at(s);
-            r.kind = x.kind;
-            r.thrust_n.push(x.thrust_n);
-            r.command.push(x.command);
-            r.forces.push(x.forces);
-            r.tilt_deg.push(x.tilt_deg);
-        }
+        summary: Summary::default(),
+        error: None,
+        wall_s: 0.0,
+        final_estimate: None,
     }
-    trace
+}
+
+/// The series of the plots and the summary at one recorded sample.
+fn push_sample<X, C>(trace: &mut Trace, view: &View<'_, X, C>, s: &Sample<X, C>) {
+    trace.t.push(s.t);
+    trace.pos.push((view.tracked)(&s.state));
+    let r = s.reference[0];
+    trace.pos_ref.push(if view.planar {
+        Vector3::new(r.x, 0.0, r.z)
+    } else {
+        r
+    });
+    trace.lyap.push(s.lyapunov);
+    trace.lyap_dot.push(s.lyapunov_dot);
+    if let (Some(v), Some(m)) = (trace.tension_n.as_mut(), view.tension_mass) {
+        v.push(s.tension.unwrap_or(f64::NAN) * m);
+    }
+    trace.force_n.push((view.force_n)(&s.command));
+    let (upv, guard) = (view.guard)(s);
+    trace.upv_norm.push(upv);
+    trace.guard_norm.push(guard);
+    if let (Some(r), Some((_, at))) = (trace.rotors.as_mut(), view.rotors.as_ref()) {
+        let x = at(s);
+        r.kind = x.kind;
+        r.thrust_n.push(x.thrust_n);
+        r.command.push(x.command);
+        r.forces.push(x.forces);
+        r.tilt_deg.push(x.tilt_deg);
+    }
 }
 
 /// Runs `spec` on the configured system and plant.
@@ -1003,6 +1184,7 @@ pub fn run(
     traj: &dyn Trajectory,
     spec: &RunSpec,
     progress: &Progress,
+    csv: Option<&Path>,
 ) -> Result<Trace, String> {
     let g = st.cfg.physical.g;
     let m = st.vehicle_mass();
@@ -1011,6 +1193,7 @@ pub fn run(
         spec,
         progress,
         opts: &st.opts,
+        csv,
     };
     let perr = |e: slung_runtime::ParamError| e.to_string();
     Ok(match st.cfg.system {

@@ -24,6 +24,16 @@ pub struct Metrics {
     pub rotors: Option<(f64, f64)>,
 }
 
+/// The most samples of b(t) = g e₃ + p̈*(t) the guarantees are evaluated on (about 15 MB):
+/// every control step up to 200 s at 1 kHz, evenly fewer beyond, so a long run's memory does
+/// not grow with its duration here either.
+const MAX_B_SAMPLES: f64 = 200_000.0;
+
+/// The step of b(t)'s samples: the control period, or longer for a long run.
+fn b_step(st: &Settings) -> f64 {
+    st.opts.dt.max(st.duration / MAX_B_SAMPLES)
+}
+
 pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
     let n = tr.t.len();
     let t_last = tr.t.last().copied().unwrap_or(0.0);
@@ -41,7 +51,7 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
         min_tension_n: tr.min_tension_n,
     };
     let dims = tr.axes.len();
-    let b = guarantees::b_samples(traj, st.cfg.physical.g, st.duration, st.opts.dt, dims);
+    let b = guarantees::b_samples(traj, st.cfg.physical.g, st.duration, b_step(st), dims);
     // §5.4's tension guarantee is proved for the load chain with a fully actuated vehicle,
     // so load_quadrotor does not claim it.
     let w_r = matches!(st.cfg.system, super::config::SystemKind::Load)
@@ -287,6 +297,19 @@ fn disturbance_json(st: &Settings) -> Value {
     })
 }
 
+/// How the rows of the CSV, the plots and the metrics were taken: every n-th control step,
+/// from `sample_every` or from `record_rate`.
+fn sampling_json(st: &Settings) -> Value {
+    let every = st.opts.record_every;
+    json!({
+        "sample_every": every,
+        "from": if st.cfg.sim.sample_every.is_some() { "sample_every" } else { "record_rate" },
+        "record_rate_hz": st.cfg.sim.control_rate / every as f64,
+        "rows_per_run": super::runner::recorded_rows(&st.opts),
+        "max_rows": super::runner::MAX_ROWS,
+    })
+}
+
 pub fn document(
     st: &Settings,
     runs: Vec<Value>,
@@ -314,6 +337,7 @@ pub fn document(
     d.insert("mode".into(), json!(c.sim.mode.name()));
     d.insert("integrator".into(), json!(c.sim.integrator.name()));
     d.insert("disturbance".into(), disturbance_json(st));
+    d.insert("sampling".into(), sampling_json(st));
     for key in [
         "final_position_error_m",
         "max_position_error_last_10s_m",
