@@ -13,11 +13,20 @@ fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// The folder of this test's profile (target/debug or target/release), where cargo put the
-/// static library it built with the tests.
-fn profile_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent().unwrap().parent().unwrap().to_path_buf()
+/// The static library, built for this test: `cargo test` links the crate into the tests as an
+/// rlib and does not write its `staticlib`, so build it in a target folder of its own (a
+/// nested cargo cannot use the outer one's while that runs).
+fn static_library() -> PathBuf {
+    let target = root().join("target/capi-static");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--quiet", "-p", "slung-c", "--target-dir"])
+        .arg(&target)
+        .current_dir(root())
+        .status()
+        .expect("cargo");
+    assert!(status.success(), "cargo build -p slung-c failed");
+    target.join("debug/libslung_c.a")
 }
 
 fn compile(out: &Path) {
@@ -29,7 +38,7 @@ fn compile(out: &Path) {
         .arg("-I")
         .arg(root().join("capi/include"))
         .arg(&c)
-        .arg(profile_dir().join("libslung_c.a"))
+        .arg(static_library())
         .args(["-lm", "-lpthread", "-ldl", "-o"])
         .arg(out)
         .status()
