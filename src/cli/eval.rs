@@ -2,14 +2,11 @@
 //! order, each written in one write and flushed before the next line is read (so a simulator
 //! can close the loop through a pipe). Protocol version [`PROTOCOL`]: docs/eval.md.
 
-use super::json::{self, Case};
 use clap::Args;
-use serde_json::{Map, Value};
+use serde_json::Value;
+use slung_eval::{answer_bytes, PROTOCOL};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
-
-/// The version of the line format; docs/eval.md says what changed between versions.
-pub const PROTOCOL: u32 = 2;
 
 /// Where `slung eval --help` sends its reader for the format.
 pub const FORMAT_HELP: &str = "\
@@ -88,47 +85,6 @@ fn process(mut input: impl BufRead, out: &mut impl Write, no_echo: bool) -> std:
         out.write_all(&line)?;
         out.flush()?;
     }
-}
-
-fn answer_bytes(bytes: &[u8], no_echo: bool) -> Map<String, Value> {
-    let bytes = bytes.strip_suffix(b"\n").unwrap_or(bytes);
-    let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
-    match std::str::from_utf8(bytes) {
-        Ok(line) => answer(line, no_echo),
-        Err(e) => error_only(&format!(
-            "the line is not UTF-8 (invalid byte at {})",
-            e.valid_up_to()
-        )),
-    }
-}
-
-/// The input's fields with `outputs` (or `error`) added; with `no_echo` only `id` and those.
-fn answer(line: &str, no_echo: bool) -> Map<String, Value> {
-    if line.trim().is_empty() {
-        return error_only("empty line: one JSON object per line");
-    }
-    let mut obj = match serde_json::from_str::<Value>(&json::mark_non_finite(line)) {
-        Ok(Value::Object(o)) => o,
-        Ok(_) => return error_only("the line is not a JSON object"),
-        Err(e) => return error_only(&format!("not valid JSON: {e}")),
-    };
-    let result = Case::parse(&obj).and_then(|c| c.outputs());
-    if no_echo {
-        obj.retain(|k, _| k == "id");
-    } else {
-        json::unmark_non_finite(&mut obj);
-    }
-    match result {
-        Ok(outputs) => obj.insert("outputs".into(), Value::Object(outputs)),
-        Err(e) => obj.insert("error".into(), Value::String(e)),
-    };
-    obj
-}
-
-fn error_only(msg: &str) -> Map<String, Value> {
-    let mut m = Map::new();
-    m.insert("error".into(), Value::String(msg.to_string()));
-    m
 }
 
 #[cfg(test)]

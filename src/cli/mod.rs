@@ -10,7 +10,6 @@ macro_rules! out {
 
 mod bench;
 mod eval;
-mod json;
 mod regen;
 mod sim;
 mod sweep;
