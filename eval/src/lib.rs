@@ -48,6 +48,11 @@ pub fn answer(line: &str, no_echo: bool) -> Map<String, Value> {
     obj
 }
 
+/// [`answer`] as JSON text (one line, without its `\n`).
+pub fn answer_json(line: &str, no_echo: bool) -> String {
+    Value::Object(answer(line, no_echo)).to_string()
+}
+
 fn error_only(msg: &str) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("error".into(), Value::String(msg.to_string()));

@@ -1,0 +1,387 @@
+# Type stubs of the native module (python/src/*.rs); `python -m mypy.stubtest slung._native`
+# checks them against the built module (.ci/run does).
+from typing import Any, Optional, Tuple, Union, final
+
+
+import numpy as np
+import numpy.typing as npt
+
+# A float64 array or any sequence of numbers of the right length.
+_Vector = npt.ArrayLike
+_Array = npt.NDArray[np.float64]
+
+__all__ = [
+    "AdaptiveLoadController",
+    "AdaptiveLoadQuadrotorController",
+    "Bounded",
+    "Estimate",
+    "Estimates",
+    "FlightCommand",
+    "INTERFACES",
+    "Linear",
+    "LoadCommand",
+    "LoadController",
+    "LoadQuadrotorCommand",
+    "LoadQuadrotorController",
+    "Observer",
+    "PROTOCOL",
+    "Quad2dCommand",
+    "Quad2dController",
+    "Quad3dCommand",
+    "Quad3dController",
+    "SHAPINGS",
+    "Tolerances",
+    "evaluate_line",
+]
+
+PROTOCOL: int
+SHAPINGS: Tuple[str, ...]
+INTERFACES: Tuple[str, ...]
+
+def evaluate_line(line: str, no_echo: bool = False) -> str: ...
+
+@final
+class Linear:
+    def __new__(cls, k1: float, k2: float) -> Linear: ...
+    @property
+    def k1(self) -> float: ...
+    @property
+    def k2(self) -> float: ...
+
+@final
+class Bounded:
+    def __new__(cls, k: float, shaping: str) -> Bounded: ...
+    @property
+    def k(self) -> float: ...
+    @property
+    def shaping(self) -> str: ...
+
+_Law = Union[Linear, Bounded]
+
+@final
+class Observer:
+    OFF: Observer
+    DEFAULT: Observer
+    def __new__(
+        cls, k_d: float = ..., d_max: float = ..., k_a: float = ..., a_max: float = ...
+    ) -> Observer: ...
+    @property
+    def k_d(self) -> float: ...
+    @property
+    def d_max(self) -> float: ...
+    @property
+    def k_a(self) -> float: ...
+    @property
+    def a_max(self) -> float: ...
+
+@final
+class Tolerances:
+    def __new__(
+        cls,
+        unit: float = ...,
+        orthonormal: float = ...,
+        perpendicular: float = ...,
+        min_force: float = ...,
+    ) -> Tolerances: ...
+    @property
+    def unit(self) -> float: ...
+    @property
+    def orthonormal(self) -> float: ...
+    @property
+    def perpendicular(self) -> float: ...
+    @property
+    def min_force(self) -> float: ...
+
+@final
+class Estimates:
+    def __new__(cls, z_d: Optional[_Vector] = None, z_a: Optional[_Vector] = None) -> Estimates: ...
+    @property
+    def z_d(self) -> _Array: ...
+    @property
+    def z_a(self) -> _Array: ...
+    def advanced(self, rate: Estimates, h: float) -> Estimates: ...
+
+@final
+class Estimate:
+    @property
+    def d_hat(self) -> _Array: ...
+    @property
+    def a_hat(self) -> _Array: ...
+    @property
+    def rate(self) -> Estimates: ...
+
+@final
+class LoadCommand:
+    @property
+    def vehicle_force(self) -> _Array: ...
+    @property
+    def tau(self) -> _Array: ...
+    @property
+    def r_star(self) -> _Array: ...
+    @property
+    def force_l(self) -> _Array: ...
+    @property
+    def force_l_dot(self) -> _Array: ...
+    @property
+    def force_l_ddot(self) -> _Array: ...
+    @property
+    def r_star_dot(self) -> _Array: ...
+    @property
+    def r_star_ddot(self) -> _Array: ...
+    @property
+    def omega_star(self) -> _Array: ...
+    @property
+    def omega_star_dot(self) -> _Array: ...
+    @property
+    def tension(self) -> float: ...
+    @property
+    def lyapunov(self) -> float: ...
+    @property
+    def lyapunov_dot(self) -> float: ...
+    @property
+    def lyapunov_dot_formula(self) -> float: ...
+    @property
+    def slack(self) -> bool: ...
+    @property
+    def estimate(self) -> Estimate: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class LoadController:
+    JET_LEN: int
+    def __new__(
+        cls,
+        *,
+        g: float,
+        m: float,
+        m_l: float,
+        rope_length: float,
+        k_r: float,
+        w_r: float,
+        k_w: float,
+        w_w: float,
+        law: _Law,
+        observer: Optional[Observer] = None,
+        tolerances: Optional[Tolerances] = None,
+    ) -> LoadController: ...
+    @property
+    def instance(self) -> str: ...
+    def control(
+        self,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        reference: _Vector,
+        estimates: Optional[Estimates] = None,
+    ) -> LoadCommand: ...
+    def _seconds_per_call(
+        self,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        reference: _Vector,
+        calls: int,
+    ) -> float: ...
+
+@final
+class AdaptiveLoadController:
+    def __new__(cls, controller: LoadController, period: float) -> AdaptiveLoadController: ...
+    def step(
+        self, p_l: _Vector, v_l: _Vector, r_l: _Vector, omega_l: _Vector, reference: _Vector
+    ) -> LoadCommand: ...
+    @property
+    def estimates(self) -> Estimates: ...
+    @estimates.setter
+    def estimates(self, z: Estimates) -> None: ...
+    @property
+    def period(self) -> float: ...
+    def reset(self) -> None: ...
+
+@final
+class LoadQuadrotorCommand:
+    @property
+    def body_rates(self) -> _Array: ...
+    @property
+    def torque(self) -> _Array: ...
+    @property
+    def force_star(self) -> _Array: ...
+    @property
+    def force_l(self) -> _Array: ...
+    @property
+    def thrust(self) -> float: ...
+    @property
+    def tension(self) -> float: ...
+    @property
+    def lyapunov(self) -> float: ...
+    @property
+    def lyapunov_dot(self) -> float: ...
+    @property
+    def lyapunov_dot_formula(self) -> float: ...
+    @property
+    def lyapunov_torque(self) -> float: ...
+    @property
+    def lyapunov_torque_dot(self) -> float: ...
+    @property
+    def lyapunov_torque_dot_formula(self) -> float: ...
+    @property
+    def slack(self) -> bool: ...
+    @property
+    def estimate(self) -> Estimate: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class FlightCommand:
+    @property
+    def interface(self) -> str: ...
+    @property
+    def thrust(self) -> float: ...
+    @property
+    def vector(self) -> _Array: ...
+    @property
+    def estimate(self) -> Estimate: ...
+
+@final
+class LoadQuadrotorController:
+    JET_LEN: int
+    def __new__(
+        cls,
+        *,
+        g: float,
+        m: float,
+        m_l: float,
+        rope_length: float,
+        k_r: float,
+        w_r: float,
+        k_w: float,
+        w_w: float,
+        k_b: float,
+        w_b: float,
+        k_omega: float,
+        w_omega: float,
+        inertia: _Vector,
+        law: _Law,
+        k_yaw: float = 0.0,
+        yaw: float = 0.0,
+        observer: Optional[Observer] = None,
+        tolerances: Optional[Tolerances] = None,
+    ) -> LoadQuadrotorController: ...
+    @property
+    def instance(self) -> str: ...
+    def control(
+        self,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        R: _Vector,
+        Omega: _Vector,
+        reference: _Vector,
+        estimates: Optional[Estimates] = None,
+    ) -> LoadQuadrotorCommand: ...
+    def command(
+        self,
+        interface: str,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        R: _Vector,
+        Omega: _Vector,
+        reference: _Vector,
+        estimates: Optional[Estimates] = None,
+    ) -> FlightCommand: ...
+
+@final
+class AdaptiveLoadQuadrotorController:
+    def __new__(cls, controller: LoadQuadrotorController, period: float) -> AdaptiveLoadQuadrotorController: ...
+    def step(
+        self,
+        interface: str,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        R: _Vector,
+        Omega: _Vector,
+        reference: _Vector,
+    ) -> FlightCommand: ...
+    @property
+    def estimates(self) -> Estimates: ...
+    @estimates.setter
+    def estimates(self, z: Estimates) -> None: ...
+    @property
+    def period(self) -> float: ...
+    def reset(self) -> None: ...
+
+@final
+class Quad2dCommand:
+    @property
+    def force(self) -> _Array: ...
+    @property
+    def force_dot(self) -> _Array: ...
+    @property
+    def r_star(self) -> _Array: ...
+    @property
+    def r_star_dot(self) -> _Array: ...
+    @property
+    def thrust(self) -> float: ...
+    @property
+    def omega(self) -> float: ...
+    @property
+    def lyapunov(self) -> float: ...
+    @property
+    def lyapunov_dot(self) -> float: ...
+    @property
+    def lyapunov_dot_formula(self) -> float: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class Quad2dController:
+    JET_LEN: int
+    def __new__(
+        cls, *, g: float, k_r: float, w: float, law: _Law, tolerances: Optional[Tolerances] = None
+    ) -> Quad2dController: ...
+    @property
+    def instance(self) -> str: ...
+    def control(self, p: _Vector, v: _Vector, theta: float, reference: _Vector) -> Quad2dCommand: ...
+
+@final
+class Quad3dCommand:
+    @property
+    def omega(self) -> _Array: ...
+    @property
+    def force(self) -> _Array: ...
+    @property
+    def force_dot(self) -> _Array: ...
+    @property
+    def r_star(self) -> _Array: ...
+    @property
+    def r_star_dot(self) -> _Array: ...
+    @property
+    def thrust(self) -> float: ...
+    @property
+    def lyapunov(self) -> float: ...
+    @property
+    def lyapunov_dot(self) -> float: ...
+    @property
+    def lyapunov_dot_formula(self) -> float: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class Quad3dController:
+    JET_LEN: int
+    def __new__(
+        cls,
+        *,
+        g: float,
+        k_r: float,
+        w: float,
+        law: _Law,
+        yaw_rate: float = 0.0,
+        tolerances: Optional[Tolerances] = None,
+    ) -> Quad3dController: ...
+    @property
+    def instance(self) -> str: ...
+    def control(self, p: _Vector, v: _Vector, R: _Vector, reference: _Vector) -> Quad3dCommand: ...

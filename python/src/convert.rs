@@ -1,0 +1,110 @@
+//! NumPy arrays (or any sequences of numbers) in, NumPy arrays out.
+
+use nalgebra::{SMatrix, SVector};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// A vector of N numbers: a float64 array read in place, else any sequence of N numbers.
+pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
+    // Element by element without a borrow of the whole array: NumPy's borrow tracking costs
+    // more than the three reads.
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        if a.len() != N {
+            return Err(shape_error(
+                name,
+                &format!("({N},)"),
+                &format!("({},)", a.len()),
+            ));
+        }
+        return Ok(match a.to_vec() {
+            Ok(v) => SVector::from_column_slice(&v),
+            Err(_) => SVector::from_fn(|i, _| a.get_owned([i]).unwrap_or(f64::NAN)),
+        });
+    }
+    match obj.extract::<[f64; N]>() {
+        Ok(v) => Ok(SVector::from(v)),
+        Err(_) => Err(shape_error(name, &format!("({N},)"), &describe(obj))),
+    }
+}
+
+/// A 3 × 3 matrix (rows first, as NumPy indexes it).
+pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, 3, 3>> {
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        if a.shape() != [3, 3] {
+            return Err(shape_error(name, "(3, 3)", &format!("{:?}", a.shape())));
+        }
+        return Ok(match a.to_vec().ok().filter(|_| a.is_c_contiguous()) {
+            Some(v) => SMatrix::from_row_slice(&v),
+            None => SMatrix::from_fn(|i, j| a.get_owned([i, j]).unwrap_or(f64::NAN)),
+        });
+    }
+    match obj.extract::<[[f64; 3]; 3]>() {
+        Ok(rows) => Ok(SMatrix::from_fn(|i, j| rows[i][j])),
+        Err(_) => Err(shape_error(name, "(3, 3)", &describe(obj))),
+    }
+}
+
+/// The reference jet of K vectors of N numbers: the desired position and its derivatives, as
+/// a (K, N) array; or a position alone, shape (N,), to hold (its derivatives zero).
+pub fn jet<const N: usize, const K: usize>(
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<[SVector<f64, N>; K]> {
+    let wanted = format!("({K}, {N}) (the desired position and its derivatives up to order {}) or ({N},) (a position to hold)", K - 1);
+    let mut out = [SVector::<f64, N>::zeros(); K];
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        if a.shape() != [K, N] {
+            return Err(shape_error(
+                "reference",
+                &wanted,
+                &format!("{:?}", a.shape()),
+            ));
+        }
+        // C order (NumPy's default) in one copy; any other layout element by element.
+        let rows = a.to_vec().ok().filter(|_| a.is_c_contiguous());
+        for (k, d) in out.iter_mut().enumerate() {
+            *d = match &rows {
+                Some(v) => SVector::from_column_slice(&v[k * N..(k + 1) * N]),
+                None => SVector::from_fn(|i, _| a.get_owned([k, i]).unwrap_or(f64::NAN)),
+            };
+        }
+        return Ok(out);
+    }
+    if let Ok(p) = vector::<N>(obj, "reference") {
+        out[0] = p;
+        return Ok(out);
+    }
+    match obj.extract::<Vec<[f64; N]>>() {
+        Ok(rows) if rows.len() == K => {
+            for (d, row) in out.iter_mut().zip(rows) {
+                *d = SVector::from(row);
+            }
+            Ok(out)
+        }
+        _ => Err(shape_error("reference", &wanted, &describe(obj))),
+    }
+}
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    match obj.getattr("shape") {
+        Ok(shape) => format!("shape {shape}"),
+        Err(_) => format!(
+            "a {}",
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        ),
+    }
+}
+
+fn shape_error(name: &str, wanted: &str, got: &str) -> PyErr {
+    PyValueError::new_err(format!(
+        "`{name}` must have shape {wanted} of numbers, got {got}"
+    ))
+}
+
+/// A new float64 array holding the numbers.
+pub fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}

@@ -1,0 +1,109 @@
+//! The runtime's typed errors as the Python exceptions of `slung/errors.py`, with the same
+//! messages and their fields as attributes.
+
+use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
+use slung_runtime::{ControlError, ParamError};
+
+/// An exception of `slung.errors` by class name, with the message and attributes.
+fn raise(py: Python<'_>, class: &str, message: String, attrs: &[(&str, Py<PyAny>)]) -> PyErr {
+    let build = || -> PyResult<PyErr> {
+        let cls = py.import("slung.errors")?.getattr(class)?;
+        let e = cls.call1((message.clone(),))?;
+        for (name, value) in attrs {
+            e.setattr(*name, value)?;
+        }
+        Ok(PyErr::from_value(e))
+    };
+    build().unwrap_or_else(|e| e)
+}
+
+fn obj<'py, T: IntoPyObjectExt<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
+    v.into_py_any(py).unwrap_or_else(|_| py.None())
+}
+
+/// `slung.ParamError` with `name` (the parameter at fault), `value` and `requirement`.
+pub fn param(py: Python<'_>, e: ParamError) -> PyErr {
+    let (value, requirement) = match e {
+        ParamError::Invalid {
+            value, requirement, ..
+        } => (obj(py, value), obj(py, requirement)),
+        ParamError::NoInstance { .. } => (py.None(), py.None()),
+    };
+    let attrs = [
+        ("name", obj(py, e.name())),
+        ("value", value),
+        ("requirement", requirement),
+    ];
+    raise(py, "ParamError", e.to_string(), &attrs)
+}
+
+/// A parameter refused before it reaches the runtime (a shaping set or interface name).
+pub fn param_name(py: Python<'_>, name: &str, message: String) -> PyErr {
+    let attrs = [
+        ("name", obj(py, name)),
+        ("value", py.None()),
+        ("requirement", py.None()),
+    ];
+    raise(py, "ParamError", message, &attrs)
+}
+
+/// The subclass of `slung.ControlError` of the variant, with its fields as attributes.
+pub fn control(py: Python<'_>, e: ControlError) -> PyErr {
+    let (class, attrs) = match e {
+        ControlError::NonFinite { field, value } => (
+            "NonFiniteInput",
+            vec![("field", obj(py, field)), ("value", obj(py, value))],
+        ),
+        ControlError::SingularForce {
+            field,
+            norm,
+            threshold,
+        } => (
+            "SingularForce",
+            vec![
+                ("field", obj(py, field)),
+                ("norm", obj(py, norm)),
+                ("threshold", obj(py, threshold)),
+            ],
+        ),
+        ControlError::NotUnit {
+            field,
+            norm,
+            tolerance,
+        } => (
+            "NotUnit",
+            vec![
+                ("field", obj(py, field)),
+                ("norm", obj(py, norm)),
+                ("tolerance", obj(py, tolerance)),
+            ],
+        ),
+        ControlError::NotRotation {
+            deviation,
+            det,
+            tolerance,
+        } => (
+            "NotRotation",
+            vec![
+                ("field", obj(py, "R")),
+                ("deviation", obj(py, deviation)),
+                ("det", obj(py, det)),
+                ("tolerance", obj(py, tolerance)),
+            ],
+        ),
+        ControlError::NotPerpendicular { dot, tolerance } => (
+            "NotPerpendicular",
+            vec![
+                ("field", obj(py, "omega_l")),
+                ("dot", obj(py, dot)),
+                ("tolerance", obj(py, tolerance)),
+            ],
+        ),
+        ControlError::NonFiniteOutput { field, value } => (
+            "NonFiniteOutput",
+            vec![("field", obj(py, field)), ("value", obj(py, value))],
+        ),
+    };
+    raise(py, class, e.to_string(), &attrs)
+}

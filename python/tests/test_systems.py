@@ -1,0 +1,195 @@
+"""Every system, law, shaping set and interface of the runtime through the typed classes,
+checked against `slung.evaluate` (one implementation behind both, reached two ways), and the
+observers' stepping."""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List
+
+import numpy as np
+import pytest
+
+import slung
+from conftest import assert_close, random_unit, typed_outputs
+
+RNG = np.random.default_rng(7)
+
+
+def rotation(rng: np.random.Generator) -> np.ndarray:
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q @ np.diag(np.sign(np.diag(r)))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def load_state(rng: np.random.Generator) -> Dict[str, List[float]]:
+    r = random_unit(rng)
+    r[2] = abs(r[2]) + 0.5
+    r /= np.linalg.norm(r)
+    w = np.cross(r, rng.normal(size=3))
+    return {
+        "p_l": rng.normal(scale=0.5, size=3).tolist(), "v_l": rng.normal(scale=0.3, size=3).tolist(),
+        "r_l": r.tolist(), "omega_l": w.tolist(),
+    }
+
+
+def request(system: str, law: str, shaping: str, rng: np.random.Generator, interface: str = "rates") -> Dict[str, Any]:
+    params: Dict[str, Any] = {"g": 9.81}
+    params.update({"k1": 1.2, "k2": 1.6} if law == "linear" else {"k": 1.0})
+    if system in ("quad2d", "quad3d"):
+        params.update({"k_r": 1.3, "w": 2.0})
+        dim = 2 if system == "quad2d" else 3
+        state: Dict[str, Any] = {"p": rng.normal(size=dim).tolist(), "v": rng.normal(size=dim).tolist()}
+        if system == "quad2d":
+            state["theta"] = 0.2
+        else:
+            state["R"] = rotation(rng).reshape(-1).tolist()
+        jet = (slung.Quad2dController if system == "quad2d" else slung.Quad3dController).JET_LEN
+    else:
+        params.update({"m": 1.5, "m_l": 0.3, "L": 1.1, "k_r": 2.0, "w_r": 1.5, "k_w": 3.0, "w_w": 0.8})
+        params.update({"k_d": 5.0, "d_max": 2.5, "k_a": 5.0, "a_max": 3.0})
+        state = load_state(rng)
+        jet = slung.LoadController.JET_LEN
+        dim = 3
+        if system == "load_quadrotor":
+            params.update({"k_b": 4.0, "w_b": 2.0, "k_yaw": 0.5, "yaw": 0.3, "k_Omega": 6.0, "w_Omega": 0.5,
+                           "J": [0.02, 0.021, 0.04]})
+            state["R"] = rotation(rng).reshape(-1).tolist()
+            state["Omega"] = rng.normal(size=3).tolist()
+            # The rates outputs need p* to p*⁽⁵⁾, the torque p*⁽⁶⁾ as well (docs/eval.md).
+            jet = slung.LoadQuadrotorController.JET_LEN - (interface == "rates")
+    case: Dict[str, Any] = {
+        "system": system, "law": law, "shaping": shaping if law == "bounded" else "none",
+        "params": params, "state": state,
+        "reference": (rng.normal(scale=0.2, size=(jet, dim))).tolist(),
+    }
+    if system == "load_quadrotor":
+        case["interface"] = interface
+    if system in ("load", "load_quadrotor"):
+        case["estimates"] = {"z_d": rng.normal(size=3).tolist(), "z_a": rng.normal(size=3).tolist()}
+    return case
+
+
+LAWS = [("linear", "none")] + [("bounded", s) for s in slung.SHAPINGS]
+CASES = [
+    (system, law, shaping, interface)
+    for system in ("quad2d", "quad3d", "load", "load_quadrotor")
+    for law, shaping in LAWS
+    for interface in (slung.INTERFACES if system == "load_quadrotor" else ("rates",))
+]
+
+
+@pytest.mark.parametrize("system,law,shaping,interface", CASES)
+def test_typed_classes_and_evaluate_agree(system: str, law: str, shaping: str, interface: str) -> None:
+    for _ in range(5):
+        case = request(system, law, shaping, RNG, interface)
+        answer = slung.evaluate(case)
+        try:
+            got = typed_outputs(case)
+        except slung.ParamError as e:
+            # A system without this shaping set refuses it by name, in both ways.
+            assert e.name == "shaping" and answer["error"] == str(e)
+            return
+        assert "error" not in answer, answer["error"]
+        for name, value in answer["outputs"].items():
+            assert_close(f"{system} {law} {shaping} {name}", got[name], value, rel=1e-12)
+
+
+@pytest.mark.parametrize("law,shaping", LAWS)
+def test_lyapunov_identity_holds_through_python(law: str, shaping: str) -> None:
+    # V̇ from the generator equals its closed form (5.7) with the estimates' error terms.
+    for _ in range(20):
+        out = typed_outputs(request("load", law, shaping, RNG))
+        assert abs(out["dV"] - out["dV_formula"]) <= 1e-9 * max(1.0, abs(out["dV"]))
+
+
+def quadrotor() -> slung.LoadQuadrotorController:
+    return slung.LoadQuadrotorController(
+        g=9.81, m=1.5, m_l=0.3, rope_length=1.1, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8, k_b=4.0,
+        w_b=2.0, k_omega=6.0, w_omega=0.5, inertia=[0.02, 0.021, 0.04], law=slung.Bounded(k=1.0, shaping="c5"),
+        observer=slung.Observer.DEFAULT,
+    )
+
+
+@pytest.mark.parametrize("interface", slung.INTERFACES)
+def test_flight_command_is_the_full_commands_part(interface: str) -> None:
+    c = quadrotor()
+    s = load_state(RNG)
+    R, Omega = rotation(RNG), RNG.normal(size=3)
+    ref = RNG.normal(scale=0.2, size=(c.JET_LEN, 3))
+    z = slung.Estimates([0.1, 0.0, -0.2], [0.0, 0.3, 0.0])
+    full = c.control(*s.values(), R, Omega, ref, estimates=z)
+    flight = c.command(interface, *s.values(), R, Omega, ref, estimates=z)
+    assert flight.interface == interface
+    assert flight.thrust == pytest.approx(full.thrust, rel=1e-12)
+    expected = full.body_rates if interface == "rates" else full.torque
+    np.testing.assert_allclose(flight.vector, expected, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(flight.estimate.d_hat, full.estimate.d_hat, rtol=1e-12)
+    with pytest.raises(slung.ParamError) as info:
+        c.command("thrust", *s.values(), R, Omega, ref)
+    assert info.value.name == "interface"
+
+
+def test_adaptive_load_controller_advances_its_estimates_by_one_euler_step() -> None:
+    ctrl = slung.LoadController(
+        g=9.81, m=1.0, m_l=0.3, rope_length=1.2, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8,
+        law=slung.Bounded(k=1.0, shaping="c3"), observer=slung.Observer.DEFAULT,
+    )
+    adaptive = slung.AdaptiveLoadController(ctrl, 0.01)
+    s = load_state(RNG)
+    ref = np.zeros(3)
+    z0 = adaptive.estimates
+    cmd = adaptive.step(*s.values(), ref)
+    same = ctrl.control(*s.values(), ref, estimates=z0)
+    np.testing.assert_array_equal(cmd.tau, same.tau)
+    expected = z0.advanced(cmd.estimate.rate, 0.01)
+    np.testing.assert_array_equal(adaptive.estimates.z_d, expected.z_d)
+    np.testing.assert_array_equal(adaptive.estimates.z_a, expected.z_a)
+    assert np.any(adaptive.estimates.z_d != 0)
+    # An error changes nothing.
+    before = adaptive.estimates
+    with pytest.raises(slung.errors.NotUnit):
+        adaptive.step(s["p_l"], s["v_l"], [0.0, 0.0, 2.0], s["omega_l"], ref)
+    np.testing.assert_array_equal(adaptive.estimates.z_d, before.z_d)
+    adaptive.reset()
+    assert not np.any(adaptive.estimates.z_d)
+    with pytest.raises(slung.ParamError) as info:
+        slung.AdaptiveLoadController(ctrl, 0.0)
+    assert info.value.name == "period"
+
+
+def test_adaptive_quadrotor_matches_evaluate_with_a_period() -> None:
+    c = quadrotor()
+    adaptive = slung.AdaptiveLoadQuadrotorController(c, 0.005)
+    case = request("load_quadrotor", "bounded", "c5", RNG)
+    adaptive.estimates = slung.Estimates(case["estimates"]["z_d"], case["estimates"]["z_a"])
+    case["params"].update({"m": 1.5, "k_b": 4.0, "w_b": 2.0, "k_Omega": 6.0, "w_Omega": 0.5,
+                           "J": [0.02, 0.021, 0.04], "k_yaw": 0.0, "yaw": 0.0})
+    case["period"] = 0.005
+    s = case["state"]
+    ref = np.vstack([case["reference"], np.zeros((1, 3))])
+    flight = adaptive.step("rates", s["p_l"], s["v_l"], s["r_l"], s["omega_l"],
+                           np.reshape(s["R"], (3, 3)), s["Omega"], ref)
+    out = slung.evaluate(case)["outputs"]
+    assert_close("thrust", flight.thrust, out["thrust"], rel=1e-12)
+    assert_close("body_rates", flight.vector, out["body_rates"], rel=1e-12)
+    assert_close("z_d_next", adaptive.estimates.z_d, out["z_d_next"], rel=1e-12)
+    assert_close("z_a_next", adaptive.estimates.z_a, out["z_a_next"], rel=1e-12)
+
+
+def test_commands_convert_to_dicts_of_arrays() -> None:
+    ctrl = slung.LoadController(
+        g=9.81, m=1.0, m_l=0.3, rope_length=1.2, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8, law=slung.Linear(1.0, 1.5)
+    )
+    cmd = ctrl.control(*load_state(RNG).values(), np.zeros(3))
+    d = cmd.to_dict()
+    assert d["tension"] == cmd.tension and isinstance(d["tau"], np.ndarray)
+    np.testing.assert_array_equal(d["tau"], cmd.tau)
+    assert set(d) >= {"vehicle_force", "tau", "slack", "lyapunov_dot_formula"}
+    assert ctrl.instance == "linear"
+    assert "Linear(k1=1.0, k2=1.5)" == repr(slung.Linear(1.0, 1.5))
+
+
+def test_protocol_and_names_come_from_the_generator() -> None:
+    assert slung.PROTOCOL == 2
+    assert "c3" in slung.SHAPINGS and "thesis" in slung.SHAPINGS
+    assert slung.INTERFACES == ("rates", "torque")
