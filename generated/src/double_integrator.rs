@@ -79,13 +79,17 @@
 //! - `double_integrator::bounded_c5::lie_derivative_formula: continuous (uses c5::sigma to d⁰, omega_5_excess to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State<F> {
+#[repr(C)]
+pub struct DoubleIntegratorState<F> {
     pub p: F,
     pub v: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type State<F> = DoubleIntegratorState<F>;
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs<F> {
+#[repr(C)]
+pub struct DoubleIntegratorOutputs<F> {
     /// `u` (required to be continuous)
     pub u: F,
     /// `du_dp` (required to be continuous)
@@ -105,9 +109,12 @@ pub struct Outputs<F> {
     /// `lie_derivative_formula`
     pub lie_derivative_formula: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Outputs<F> = DoubleIntegratorOutputs<F>;
 /// The instances of `double_integrator`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Instance {
+#[repr(C)]
+pub enum DoubleIntegratorInstance {
     /// `double_integrator::linear`: law = `linear`.
     Linear,
     /// `double_integrator::linear_rule2`: law = `linear_rule2`.
@@ -121,6 +128,8 @@ pub enum Instance {
     /// `double_integrator::bounded_c5`: law = `bounded`, shaping = `c5`.
     BoundedC5,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Instance = DoubleIntegratorInstance;
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 12;
 impl Instance {
@@ -239,13 +248,16 @@ impl Instance {
 /// Every parameter of every instance, by name: an instance reads those its own
 /// `Params` declares and ignores the rest.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AnyParams<F> {
+#[repr(C)]
+pub struct DoubleIntegratorAnyParams<F> {
     pub k1: F,
     pub k2: F,
     pub w1: F,
     pub w2: F,
     pub k: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type AnyParams<F> = DoubleIntegratorAnyParams<F>;
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

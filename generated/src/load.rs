@@ -120,7 +120,8 @@
 //! - `load::bounded_c5::lyapunov_dot_formula: continuous (uses bounded::psi to d², c5::sigma to d², omega_5_excess to d³)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State<F> {
+#[repr(C)]
+pub struct LoadState<F> {
     pub p_l: [F; 3],
     pub v_l: [F; 3],
     pub r_l: [F; 3],
@@ -130,9 +131,12 @@ pub struct State<F> {
     pub d: [F; 3],
     pub a: [F; 3],
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type State<F> = LoadState<F>;
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs<F> {
+#[repr(C)]
+pub struct LoadOutputs<F> {
     /// `force_l`
     pub force_l: [F; 3],
     /// `tension`
@@ -170,9 +174,12 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Outputs<F> = LoadOutputs<F>;
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Command<F> {
+#[repr(C)]
+pub struct LoadCommand<F> {
     /// `tension`
     pub tension: F,
     /// `tau` (required to be continuous)
@@ -188,11 +195,14 @@ pub struct Command<F> {
     /// `z_a_dot`
     pub z_a_dot: [F; 3],
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Command<F> = LoadCommand<F>;
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 4;
 /// The instances of `load`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Instance {
+#[repr(C)]
+pub enum LoadInstance {
     /// `load::linear`: law = `linear`.
     Linear,
     /// `load::bounded_thesis`: law = `bounded`, shaping = `thesis`.
@@ -204,6 +214,8 @@ pub enum Instance {
     /// `load::bounded_c5`: law = `bounded`, shaping = `c5`.
     BoundedC5,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Instance = LoadInstance;
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 36;
 impl Instance {
@@ -312,7 +324,8 @@ impl Instance {
 /// Every parameter of every instance, by name: an instance reads those its own
 /// `Params` declares and ignores the rest.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AnyParams<F> {
+#[repr(C)]
+pub struct LoadAnyParams<F> {
     pub g: F,
     pub m: F,
     pub m_l: F,
@@ -329,6 +342,8 @@ pub struct AnyParams<F> {
     pub k2: F,
     pub k: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type AnyParams<F> = LoadAnyParams<F>;
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

@@ -75,14 +75,18 @@
 //! - `quad2d::bounded_c5::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State<F> {
+#[repr(C)]
+pub struct Quad2dState<F> {
     pub p: [F; 2],
     pub v: [F; 2],
     pub theta: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type State<F> = Quad2dState<F>;
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs<F> {
+#[repr(C)]
+pub struct Quad2dOutputs<F> {
     /// `force`
     pub force: [F; 2],
     /// `thrust`
@@ -102,19 +106,25 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Outputs<F> = Quad2dOutputs<F>;
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Command<F> {
+#[repr(C)]
+pub struct Quad2dCommand<F> {
     /// `thrust`
     pub thrust: F,
     /// `omega` (required to be continuous)
     pub omega: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Command<F> = Quad2dCommand<F>;
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// The instances of `quad2d`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Instance {
+#[repr(C)]
+pub enum Quad2dInstance {
     /// `quad2d::linear`: law = `linear`.
     Linear,
     /// `quad2d::bounded_thesis`: law = `bounded`, shaping = `thesis`.
@@ -126,6 +136,8 @@ pub enum Instance {
     /// `quad2d::bounded_c5`: law = `bounded`, shaping = `c5`.
     BoundedC5,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Instance = Quad2dInstance;
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 24;
 impl Instance {
@@ -234,7 +246,8 @@ impl Instance {
 /// Every parameter of every instance, by name: an instance reads those its own
 /// `Params` declares and ignores the rest.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AnyParams<F> {
+#[repr(C)]
+pub struct Quad2dAnyParams<F> {
     pub g: F,
     pub k_r: F,
     pub w: F,
@@ -242,6 +255,8 @@ pub struct AnyParams<F> {
     pub k2: F,
     pub k: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type AnyParams<F> = Quad2dAnyParams<F>;
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

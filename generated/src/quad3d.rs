@@ -75,14 +75,18 @@
 //! - `quad3d::bounded_c5::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c5::sigma to d¹, omega_5_excess to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State<F> {
+#[repr(C)]
+pub struct Quad3dState<F> {
     pub p: [F; 3],
     pub v: [F; 3],
     pub rot: [F; 9],
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type State<F> = Quad3dState<F>;
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs<F> {
+#[repr(C)]
+pub struct Quad3dOutputs<F> {
     /// `force`
     pub force: [F; 3],
     /// `thrust`
@@ -102,19 +106,25 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Outputs<F> = Quad3dOutputs<F>;
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Command<F> {
+#[repr(C)]
+pub struct Quad3dCommand<F> {
     /// `thrust`
     pub thrust: F,
     /// `omega` (required to be continuous)
     pub omega: [F; 3],
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Command<F> = Quad3dCommand<F>;
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// The instances of `quad3d`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Instance {
+#[repr(C)]
+pub enum Quad3dInstance {
     /// `quad3d::linear`: law = `linear`.
     Linear,
     /// `quad3d::bounded_thesis`: law = `bounded`, shaping = `thesis`.
@@ -126,6 +136,8 @@ pub enum Instance {
     /// `quad3d::bounded_c5`: law = `bounded`, shaping = `c5`.
     BoundedC5,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Instance = Quad3dInstance;
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 36;
 impl Instance {
@@ -234,7 +246,8 @@ impl Instance {
 /// Every parameter of every instance, by name: an instance reads those its own
 /// `Params` declares and ignores the rest.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AnyParams<F> {
+#[repr(C)]
+pub struct Quad3dAnyParams<F> {
     pub g: F,
     pub k_r: F,
     pub w: F,
@@ -243,6 +256,8 @@ pub struct AnyParams<F> {
     pub k2: F,
     pub k: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type AnyParams<F> = Quad3dAnyParams<F>;
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

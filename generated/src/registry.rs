@@ -6,6 +6,7 @@
 //! derivations and run `cargo regen`.
 /// The modules that `law` ranges over in the derivations' `#[system(…)]` lists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(C)]
 pub enum Law {
     /// `linear`: u = −k₁p − k₂v with the Lyapunov function of §3.2's first rule: w₁ = k₂/(2k₁), w₂ = 1/k₁, positive definite iff 4k₁ > k₂², and L_fV = −k₂V.
     Linear,
@@ -56,6 +57,7 @@ impl core::fmt::Display for Law {
 }
 /// The modules that `shaping` ranges over in the derivations' `#[system(…)]` lists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(C)]
 pub enum Shaping {
     /// `thesis`: The thesis's piecewise-polynomial σ = ρ (§4.2): identity on [−½, ½], ±1 beyond ±3/2. Only C²: its third derivative jumps at ±½ and ±3/2 (ERRATA item 5).
     Thesis,

@@ -98,12 +98,16 @@
 //! - `shaping_functions::c5::d5_omega: continuous (uses omega_5_excess to d⁵)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State<F> {
+#[repr(C)]
+pub struct ShapingFunctionsState<F> {
     pub s: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type State<F> = ShapingFunctionsState<F>;
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs<F> {
+#[repr(C)]
+pub struct ShapingFunctionsOutputs<F> {
     /// `sigma` (required to be continuous)
     pub sigma: F,
     /// `d_sigma` (required to be continuous)
@@ -143,9 +147,12 @@ pub struct Outputs<F> {
     /// `d5_omega` (required to be continuous)
     pub d5_omega: F,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Outputs<F> = ShapingFunctionsOutputs<F>;
 /// The instances of `shaping_functions`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Instance {
+#[repr(C)]
+pub enum ShapingFunctionsInstance {
     /// `shaping_functions::thesis`: shaping = `thesis`.
     Thesis,
     /// `shaping_functions::smooth`: shaping = `smooth`.
@@ -155,6 +162,8 @@ pub enum Instance {
     /// `shaping_functions::c5`: shaping = `c5`.
     C5,
 }
+/// The C ABI's name is the system's (cbindgen has one namespace).
+pub type Instance = ShapingFunctionsInstance;
 /// The most switching functions of any instance (`Instance::switches`).
 pub const MAX_SWITCHES: usize = 8;
 impl Instance {

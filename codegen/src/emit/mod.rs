@@ -85,6 +85,17 @@ pub fn command_groups(inst: &Instance) -> Vec<CommandGroup> {
     g
 }
 
+/// A type's Rust name and the name it is declared under: the same with the system's name in
+/// front (`quad2d::State` is `quad2d::Quad2dState`), unique across systems, so that cbindgen,
+/// which knows no modules, can put every system's types in one C header. `#[repr(C)]` on them
+/// makes them the C ABI's own types.
+pub fn c_named(inst: &Instance, name: &str) -> (proc_macro2::Ident, proc_macro2::Ident) {
+    (
+        ident(name),
+        ident(&format!("{}{name}", registry::camel(&inst.system))),
+    )
+}
+
 /// The state, reference-order and output declarations of an instance.
 fn layout_types(inst: &Instance) -> TokenStream {
     let f = quote!(F);
@@ -111,7 +122,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
     let outputs = inst.outputs.iter().map(field);
     let command_structs = command_groups(inst).into_iter().map(|g| {
         let fields = inst.outputs.iter().filter(|o| o.in_group(&g)).map(field);
-        let name = ident(&g.struct_name());
+        let (name, c_name) = c_named(inst, &g.struct_name());
         let doc = doc_attr(&format!(
             " The `{}` outputs alone: what `{}` computes.",
             g.attribute(),
@@ -120,7 +131,10 @@ fn layout_types(inst: &Instance) -> TokenStream {
         quote! {
             #doc
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct #name<F> { #(#fields),* }
+            #[repr(C)]
+            pub struct #c_name<F> { #(#fields),* }
+            #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+            pub type #name<F> = #c_name<F>;
         }
     });
     let order_consts = inst.refs.iter().map(|r| {
@@ -133,17 +147,25 @@ fn layout_types(inst: &Instance) -> TokenStream {
         quote!(#doc pub const #n: usize = #o;)
     });
     let state_struct = (!inst.states.is_empty()).then(|| {
+        let (name, c_name) = c_named(inst, "State");
         quote! {
             /// The state (matrices row-major).
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct State<F> { #(#states),* }
+            #[repr(C)]
+            pub struct #c_name<F> { #(#states),* }
+            #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+            pub type #name<F> = #c_name<F>;
         }
     });
+    let (outputs_name, outputs_c_name) = c_named(inst, "Outputs");
     quote! {
         #state_struct
         /// Everything the derivation outputs.
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
-        pub struct Outputs<F> { #(#outputs),* }
+        #[repr(C)]
+        pub struct #outputs_c_name<F> { #(#outputs),* }
+        #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+        pub type #outputs_name<F> = #outputs_c_name<F>;
         #(#command_structs)*
         #(#order_consts)*
     }

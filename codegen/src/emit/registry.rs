@@ -136,6 +136,7 @@ fn alias_enum(a: &Alias) -> TokenStream {
     quote! {
         #[doc = #head]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[repr(C)]
         pub enum #ty { #(#docs #variants),* }
         impl #ty {
             /// Every module, in declaration order.
@@ -221,10 +222,14 @@ pub fn system_registry(
     let max_sw = Literal::usize_unsuffixed(switches.iter().copied().max().unwrap_or(0));
     let dispatch = shared_layout.then(|| dispatch(instances, &variants, &modules));
     let doc = format!(" The instances of `{system}`: one emitted module each.");
+    let c_name = ident(&format!("{}Instance", camel(system)));
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-        pub enum Instance { #(#docs #variants),* }
+        #[repr(C)]
+        pub enum #c_name { #(#docs #variants),* }
+        #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+        pub type Instance = #c_name;
         /// The most switching functions of any instance (`Instance::switches`).
         pub const MAX_SWITCHES: usize = #max_sw;
         impl Instance {
@@ -355,11 +360,15 @@ fn dispatch(
         quote!(pub #f: F)
     });
     let any_params = has_params.then(|| {
+        let (name, c_name) = super::c_named(first, "AnyParams");
         quote! {
             /// Every parameter of every instance, by name: an instance reads those its own
             /// `Params` declares and ignores the rest.
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct AnyParams<F> { #(#fields),* }
+            #[repr(C)]
+            pub struct #c_name<F> { #(#fields),* }
+            #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+            pub type #name<F> = #c_name<F>;
         }
     });
     let args = |ty: TokenStream| {
