@@ -1,10 +1,21 @@
-//! A C program (`tests/c/load_cases.c`) compiled by the system C compiler against
-//! `include/slung.h` and the static library, run on the load reference cases of
-//! `tests/data/reference-cases/`: its U, τ, T_l, U_l and V equal the expected outputs to 1e-9,
-//! a NULL pointer is refused with its status and message, and a bad parameter is named.
+//! A C program (`tests/c/cases.c`) compiled by the system C compiler (`-std=c99 -Wall
+//! -Werror`) against `include/slung.h`, linked once to the static and once to the dynamic
+//! library, run on every case of `tests/data/reference-cases/` (load, quad2d, quad3d) and on
+//! load_quadrotor cases built from the load ones (there are no load_quadrotor reference cases;
+//! those are checked against `slung-runtime` called from Rust):
+//!
+//! - the typed controllers and the generated f64 chains give the expected outputs to 1e-9;
+//! - each command group gives what `eval` gives, the f32 chains the f64 commands to 1e-3;
+//! - every function of the header that takes pointers refuses NULL with its status and a
+//!   message naming it; a bad parameter is named, a NaN state gives a status and no number;
+//! - both programs print the same.
 
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde_json::Value;
+use slung_generated::{Law, Shaping};
+use slung_runtime::{load_quadrotor, Estimates, Observer, PositionLaw};
 use slung_testkit::assert_all_close;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -13,10 +24,11 @@ fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// The static library, built for this test: `cargo test` links the crate into the tests as an
-/// rlib and does not write its `staticlib`, so build it in a target folder of its own (a
-/// nested cargo cannot use the outer one's while that runs).
-fn static_library() -> PathBuf {
+/// The folder of the static and dynamic libraries, built for this test: `cargo test` links the
+/// crate into the tests as an rlib and writes neither its `staticlib` nor its `cdylib`, so build
+/// them in a target folder of their own (a nested cargo cannot use the outer one's while that
+/// runs).
+fn libraries() -> PathBuf {
     let target = root().join("target/capi-static");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
@@ -26,19 +38,35 @@ fn static_library() -> PathBuf {
         .status()
         .expect("cargo");
     assert!(status.success(), "cargo build -p slung-c failed");
-    target.join("debug/libslung_c.a")
+    target.join("debug")
 }
 
-fn compile(out: &Path) {
-    let c = root().join("capi/tests/c/load_cases.c");
-    let status = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
-        .arg("-std=c99")
-        .arg("-Wall")
-        .arg("-Werror")
-        .arg("-I")
+#[derive(Clone, Copy, PartialEq)]
+enum Link {
+    Static,
+    Dynamic,
+}
+
+fn compile(out: &Path, lib: &Path, link: Link) {
+    let mut cc = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
+    cc.args(["-std=c99", "-Wall", "-Werror", "-I"])
         .arg(root().join("capi/include"))
-        .arg(&c)
-        .arg(static_library())
+        .arg(root().join("capi/tests/c/cases.c"));
+    match link {
+        Link::Static => {
+            cc.arg(lib.join("libslung_c.a"));
+        }
+        Link::Dynamic => {
+            cc.arg("-L")
+                .arg(lib)
+                .arg("-l:libslung_c.so")
+                // DT_RPATH, which the loader searches before LD_LIBRARY_PATH (cargo test's
+                // holds target/debug, where another libslung_c.so may be).
+                .arg("-Wl,--disable-new-dtags")
+                .arg(format!("-Wl,-rpath,{}", lib.display()));
+        }
+    }
+    let status = cc
         .args(["-lm", "-lpthread", "-ldl", "-o"])
         .arg(out)
         .status()
@@ -46,39 +74,9 @@ fn compile(out: &Path) {
     assert!(status.success(), "cc failed");
 }
 
-/// The case's numbers in the program's order.
-fn numbers(case: &Value) -> Vec<f64> {
-    let p = &case["params"];
-    let f = |v: &Value| v.as_f64().unwrap_or(0.0);
-    let bounded = case["law"] == "bounded";
-    let shaping = match case["shaping"].as_str() {
-        Some("smooth") => 1.0,
-        Some("c3") => 2.0,
-        Some("c5") => 3.0,
-        _ => 0.0,
-    };
-    let mut out: Vec<f64> = ["g", "m", "m_l", "L", "k_r", "w_r", "k_w", "w_w"]
-        .iter()
-        .map(|k| f(&p[*k]))
-        .collect();
-    out.extend([
-        f64::from(u8::from(bounded)),
-        f(&p["k1"]),
-        f(&p["k2"]),
-        f(&p["k"]),
-        shaping,
-    ]);
-    for k in ["p_l", "v_l", "r_l", "omega_l"] {
-        out.extend(case["state"][k].as_array().unwrap().iter().map(f));
-    }
-    for row in case["reference"].as_array().unwrap() {
-        out.extend(row.as_array().unwrap().iter().map(f));
-    }
-    out
-}
-
-fn run(program: &Path, input: &str) -> Vec<String> {
+fn run(program: &Path, input: &str) -> String {
     let mut child = Command::new(program)
+        .env_remove("LD_LIBRARY_PATH")
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -90,88 +88,622 @@ fn run(program: &Path, input: &str) -> Vec<String> {
         .write_all(input.as_bytes())
         .unwrap();
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success());
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(String::from)
+    assert!(out.status.success(), "{} failed", program.display());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// What one call printed: its outputs by name, or its status and message.
+type Outcome = Result<BTreeMap<String, Vec<f64>>, (i32, String)>;
+
+/// The calls of one case by label.
+fn parse_block(lines: &[&str]) -> BTreeMap<String, Outcome> {
+    lines
+        .iter()
+        .map(|line| {
+            let (label, rest) = line.split_once(' ').unwrap_or((line, ""));
+            let outcome = if let Some(fields) = rest.strip_prefix("ok") {
+                Ok(fields
+                    .split_whitespace()
+                    .map(|f| {
+                        let (name, values) = f.split_once('=').unwrap();
+                        let values = values.split(',').map(|x| x.parse().unwrap()).collect();
+                        (name.to_string(), values)
+                    })
+                    .collect())
+            } else {
+                let rest = rest
+                    .strip_prefix("error ")
+                    .unwrap_or_else(|| panic!("{line}"));
+                let (status, message) = rest.split_once(' ').unwrap();
+                Err((status.parse().unwrap(), message.to_string()))
+            };
+            (label.to_string(), outcome)
+        })
         .collect()
 }
 
+/// The blocks a program printed for its cases, and the lines of its `null` calls.
+fn parse(out: &str) -> (Vec<BTreeMap<String, Outcome>>, Vec<String>) {
+    let (nulls, rest): (Vec<&str>, Vec<&str>) = out.lines().partition(|l| l.starts_with("null "));
+    let mut blocks = Vec::new();
+    let mut current = Vec::new();
+    for line in rest {
+        if line == "end" {
+            blocks.push(parse_block(&current));
+            current.clear();
+        } else {
+            current.push(line);
+        }
+    }
+    assert!(current.is_empty(), "unterminated case: {current:?}");
+    (blocks, nulls.into_iter().map(String::from).collect())
+}
+
+fn ok<'a>(block: &'a BTreeMap<String, Outcome>, label: &str) -> &'a BTreeMap<String, Vec<f64>> {
+    match block.get(label) {
+        Some(Ok(fields)) => fields,
+        other => panic!("{label}: {other:?} in {block:?}"),
+    }
+}
+
+fn err<'a>(block: &'a BTreeMap<String, Outcome>, label: &str) -> &'a (i32, String) {
+    match block.get(label) {
+        Some(Err(e)) => e,
+        other => panic!("{label} should fail: {other:?}"),
+    }
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(numbers).collect(),
+        v => vec![f(v)],
+    }
+}
+
+fn law_of(case: &Value) -> Law {
+    Law::from_name(case["law"].as_str().unwrap()).unwrap()
+}
+
+/// The case's shaping set; the linear law's "none" passes the first (which it ignores).
+fn shaping_of(case: &Value) -> Shaping {
+    case["shaping"]
+        .as_str()
+        .and_then(Shaping::from_name)
+        .unwrap_or(Shaping::ALL[0])
+}
+
+/// One line of the C program's input.
+fn line(system: &str, law: Law, shaping: Shaping, numbers: &[f64]) -> String {
+    let mut s = format!("{system} {} {}", law as i32, shaping as i32);
+    for x in numbers {
+        s.push_str(&format!(" {x:e}"));
+    }
+    s.push('\n');
+    s
+}
+
+/// A reference case's numbers in the C program's order (`tests/c/cases.c`).
+fn case_numbers(case: &Value) -> Vec<f64> {
+    let p = &case["params"];
+    let param = |k: &str| p.get(k).map_or(0.0, f);
+    let state = |k: &str| numbers(&case["state"][k]);
+    let mut out: Vec<f64>;
+    match case["system"].as_str().unwrap() {
+        "load" => {
+            out = [
+                "g", "m", "m_l", "L", "k_r", "w_r", "k_w", "w_w", "k1", "k2", "k",
+            ]
+            .map(param)
+            .to_vec();
+            out.extend([0.0, 1.0, 0.0, 1.0]); // no observers
+            for k in ["p_l", "v_l", "r_l", "omega_l"] {
+                out.extend(state(k));
+            }
+            out.extend([0.0; 6]); // z
+        }
+        "quad2d" => {
+            out = ["g", "k_r", "w", "k1", "k2", "k"].map(param).to_vec();
+            for k in ["p", "v", "theta"] {
+                out.extend(state(k));
+            }
+        }
+        "quad3d" => {
+            out = ["g", "k_r", "w", "yaw_rate", "k1", "k2", "k"]
+                .map(param)
+                .to_vec();
+            for k in ["p", "v", "R"] {
+                out.extend(state(k));
+            }
+        }
+        s => panic!("no C case for system {s}"),
+    }
+    out.extend(numbers(&case["reference"]));
+    out
+}
+
+/// The C names of the reference outputs.
+fn c_name(system: &str, output: &str) -> &'static str {
+    let names: &[(&str, &str)] = match system {
+        "load" => &[
+            ("U_l", "force_l"),
+            ("T_l", "tension"),
+            ("r_star", "r_star"),
+            ("dU_l", "force_l_dot"),
+            ("ddU_l", "force_l_ddot"),
+            ("dr_star", "r_star_dot"),
+            ("ddr_star", "r_star_ddot"),
+            ("omega_star", "omega_star"),
+            ("domega_star", "omega_star_dot"),
+            ("tau", "tau"),
+            ("U", "vehicle_force"),
+            ("V", "lyapunov"),
+            ("dV", "lyapunov_dot"),
+            ("dV_formula", "lyapunov_dot_formula"),
+        ],
+        _ => &[
+            ("U", "force"),
+            ("T", "thrust"),
+            ("r_star", "r_star"),
+            ("dU", "force_dot"),
+            ("dr_star", "r_star_dot"),
+            ("omega", "omega"),
+            ("V", "lyapunov"),
+            ("dV", "lyapunov_dot"),
+            ("dV_formula", "lyapunov_dot_formula"),
+        ],
+    };
+    names
+        .iter()
+        .find(|(o, _)| *o == output)
+        .unwrap_or_else(|| panic!("{system}: no C name for the reference output {output}"))
+        .1
+}
+
+/// Every field of `part` equals the field of that name of `whole`.
+fn same_fields(
+    part: &BTreeMap<String, Vec<f64>>,
+    whole: &BTreeMap<String, Vec<f64>>,
+    tol: f64,
+    what: &str,
+) {
+    assert!(!part.is_empty(), "{what}: no fields");
+    for (name, v) in part {
+        let w = whole
+            .get(name)
+            .unwrap_or_else(|| panic!("{what}: {name} missing"));
+        assert_all_close!(v, w, tol, "{what}: {name}");
+    }
+}
+
+/// The f32 chain's command against the f64 one: relative 1e-3 (of max(1, |x|)).
+const F32_TOL: f64 = 1e-3;
+
+/// The f64 labels of a system's generated command groups and of `eval`.
+fn command_labels(system: &str) -> &'static [&'static str] {
+    match system {
+        "load_quadrotor" => &["eval_rates_command", "eval_torque_command"],
+        _ => &["eval_command"],
+    }
+}
+
+/// The generated layer of a block: the command groups give what `eval` gives, and the f32
+/// chains what the f64 ones give. Returns the worst f32 error of a command.
+fn check_generated(system: &str, block: &BTreeMap<String, Outcome>, what: &str) -> f64 {
+    let eval = ok(block, "eval");
+    let mut worst: f64 = 0.0;
+    for label in command_labels(system) {
+        let command = ok(block, label);
+        same_fields(command, eval, 1e-12, &format!("{what} {label}"));
+        let command32 = ok(block, &format!("{label}_f32"));
+        same_fields(command32, command, F32_TOL, &format!("{what} {label}_f32"));
+        for (name, v) in command32 {
+            let e = slung_testkit::rel_err_slice(v, &command[name], 1.0);
+            worst = worst.max(e);
+        }
+    }
+    // Every f32 output is there and finite.
+    let eval32 = ok(block, "eval_f32");
+    assert_eq!(
+        eval32.keys().collect::<Vec<_>>(),
+        eval.keys().collect::<Vec<_>>()
+    );
+    assert!(eval32.values().flatten().all(|x| x.is_finite()));
+    worst
+}
+
+/// The load cases' numbers turned into load_quadrotor ones: the vehicle tilted and turning,
+/// the reference's fifth and sixth derivatives, a heading, an inertia, and observers on.
+fn load_quadrotor_numbers(load: &[f64]) -> Vec<f64> {
+    let (params, rest) = load.split_at(15);
+    let (state, rest) = rest.split_at(12);
+    let reference = &rest[6..];
+    let mut p = params[..8].to_vec();
+    p.extend([2.0, 1.0, 1.0, 0.3, 25.0, 0.5, 0.0053, 0.0049, 0.0098]);
+    p.extend(&params[8..11]);
+    p.extend([0.5, 2.0, 0.3, 3.0]);
+    let mut s = state.to_vec();
+    let rot = Rotation3::from_euler_angles(0.1, -0.2, 0.3);
+    s.extend(rot.matrix().transpose().iter()); // row-major
+    s.extend([0.1, -0.2, 0.05]);
+    let mut numbers = p;
+    numbers.extend(s);
+    numbers.extend([0.01, -0.02, 0.03, 0.1, 0.05, -0.02]); // z
+    numbers.extend(reference);
+    numbers.extend([0.02, -0.01, 0.005, -0.003, 0.004, 0.001]);
+    numbers
+}
+
+/// What `slung-runtime` computes for a load_quadrotor line's numbers.
+fn runtime_load_quadrotor(
+    law: Law,
+    shaping: Shaping,
+    n: &[f64],
+) -> Result<load_quadrotor::Command, String> {
+    let v = |i: usize| Vector3::new(n[i], n[i + 1], n[i + 2]);
+    let position = match law {
+        Law::Linear => PositionLaw::Linear {
+            k1: n[17],
+            k2: n[18],
+        },
+        _ => PositionLaw::Bounded { k: n[19], shaping },
+    };
+    let params = load_quadrotor::Params {
+        g: n[0],
+        m: n[1],
+        m_l: n[2],
+        rope_length: n[3],
+        k_r: n[4],
+        w_r: n[5],
+        k_w: n[6],
+        w_w: n[7],
+        k_b: n[8],
+        w_b: n[9],
+        k_yaw: n[10],
+        yaw: n[11],
+        k_omega: n[12],
+        w_omega: n[13],
+        inertia: [n[14], n[15], n[16]],
+        law: position,
+        observer: Observer {
+            k_d: n[20],
+            d_max: n[21],
+            k_a: n[22],
+            a_max: n[23],
+        },
+    };
+    let state = load_quadrotor::State {
+        p_l: v(24),
+        v_l: v(27),
+        r_l: v(30),
+        omega_l: v(33),
+        rot: Matrix3::from_row_slice(&n[36..45]),
+        omega: v(45),
+    };
+    let z = Estimates {
+        z_d: v(48),
+        z_a: v(51),
+    };
+    let reference = load_quadrotor::Reference {
+        jet: core::array::from_fn(|k| v(54 + 3 * k)),
+    };
+    let c = load_quadrotor::Controller::new(params).map_err(|e| e.to_string())?;
+    c.control_with(&state, &z, &reference)
+        .map_err(|e| e.to_string())
+}
+
+/// One load_quadrotor block against the runtime.
+fn check_load_quadrotor(block: &BTreeMap<String, Outcome>, law: Law, shaping: Shaping, n: &[f64]) {
+    let want = match runtime_load_quadrotor(law, shaping, n) {
+        Ok(c) => c,
+        Err(message) => {
+            // No instance (bounded × thesis): the typed controller and the instance lookup
+            // say so in the runtime's words.
+            assert_eq!(err(block, "typed"), &(2, message.clone()));
+            assert_eq!(err(block, "find"), &(2, message));
+            return;
+        }
+    };
+    let typed = ok(block, "typed");
+    let a = |v: &Vector3<f64>| vec![v.x, v.y, v.z];
+    let expected: [(&str, Vec<f64>); 16] = [
+        ("thrust", vec![want.thrust]),
+        ("body_rates", a(&want.body_rates)),
+        ("torque", a(&want.torque)),
+        ("force_star", a(&want.force_star)),
+        ("force_l", a(&want.force_l)),
+        ("tension", vec![want.tension]),
+        ("lyapunov", vec![want.lyapunov]),
+        ("lyapunov_dot", vec![want.lyapunov_dot]),
+        ("lyapunov_dot_formula", vec![want.lyapunov_dot_formula]),
+        ("lyapunov_torque", vec![want.lyapunov_torque]),
+        ("lyapunov_torque_dot", vec![want.lyapunov_torque_dot]),
+        (
+            "lyapunov_torque_dot_formula",
+            vec![want.lyapunov_torque_dot_formula],
+        ),
+        ("d_hat", a(&want.estimate.d_hat)),
+        ("a_hat", a(&want.estimate.a_hat)),
+        ("z_d_dot", a(&want.estimate.rate.z_d)),
+        ("z_a_dot", a(&want.estimate.rate.z_a)),
+    ];
+    for (name, v) in &expected {
+        assert_all_close!(typed[*name], v, 1e-14, "load_quadrotor typed {name}");
+    }
+    assert_eq!(typed["slack"], [f64::from(u8::from(want.slack))]);
+    // Each interface's command alone.
+    for (label, vector, interface) in [("rates", "body_rates", 0.0), ("torque", "torque", 1.0)] {
+        let c = ok(block, label);
+        assert_eq!(c["interface"], [interface]);
+        assert_all_close!(c["thrust"], typed["thrust"], 1e-12, "{label} thrust");
+        assert_all_close!(c["vector"], typed[vector], 1e-12, "{label} {vector}");
+        for e in ["d_hat", "a_hat", "z_d_dot", "z_a_dot"] {
+            assert_all_close!(c[e], typed[e], 1e-12, "{label} {e}");
+        }
+    }
+    // The generated chain, fed by C with the observers' ξ, gives the typed command.
+    let eval = ok(block, "eval");
+    for (name, _) in &expected {
+        assert_all_close!(
+            eval[*name],
+            typed[*name],
+            1e-12,
+            "load_quadrotor eval {name}"
+        );
+    }
+}
+
 #[test]
-fn a_c_program_reproduces_the_reference_cases() {
+fn a_c_program_reproduces_the_reference_cases_through_both_libraries() {
     let dir = std::env::temp_dir().join(format!("slung-c-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let program = dir.join("load_cases");
-    compile(&program);
-
-    let cases_dir = root().join("tests/data/reference-cases");
-    let mut compared = 0;
-    for stem in ["load_linear", "load_bounded_thesis", "load_bounded_smooth"] {
-        let read =
-            |ext: &str| std::fs::read_to_string(cases_dir.join(format!("{stem}.{ext}.jsonl")));
-        let (cases, expected) = (read("cases").unwrap(), read("expected").unwrap());
-        let cases: Vec<Value> = cases
-            .lines()
-            .map(|l| serde_json::from_str(l).unwrap())
-            .collect();
-        let mut input = String::new();
-        for c in &cases {
-            let n: Vec<String> = numbers(c).iter().map(|x| format!("{x:e}")).collect();
-            input.push_str(&n.join(" "));
-            input.push('\n');
-        }
-        let lines = run(&program, &input);
-        assert!(
-            lines[0].starts_with("null 1 a pointer argument"),
-            "{}",
-            lines[0]
-        );
-        for (line, want) in lines[1..].iter().zip(expected.lines()) {
-            let want: Value = serde_json::from_str(want).unwrap();
-            let o = &want["outputs"];
-            let got: Vec<f64> = line
-                .strip_prefix("ok ")
-                .unwrap_or_else(|| panic!("{stem}: {line}"))
-                .split(' ')
-                .map(|x| x.parse().unwrap())
-                .collect();
-            let v = |k: &str| -> Vec<f64> {
-                o[k].as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|x| x.as_f64().unwrap())
-                    .collect()
-            };
-            assert_all_close!(got[0..3], v("U"), 1e-9, "{stem} U");
-            assert_all_close!(got[3..6], v("tau"), 1e-9, "{stem} tau");
-            assert_all_close!(got[6..7], [o["T_l"].as_f64().unwrap()], 1e-9, "{stem} T_l");
-            assert_all_close!(got[7..10], v("U_l"), 1e-9, "{stem} U_l");
-            assert_all_close!(got[10..11], [o["V"].as_f64().unwrap()], 1e-9, "{stem} V");
-            compared += 1;
-        }
-        assert_eq!(lines.len(), cases.len() + 1);
-    }
-    assert_eq!(compared, 9);
-
-    // A bad parameter is named through the status and the message.
-    let mut bad = numbers(
-        &serde_json::from_str::<Value>(
-            std::fs::read_to_string(cases_dir.join("load_linear.cases.jsonl"))
-                .unwrap()
-                .lines()
-                .next()
-                .unwrap(),
-        )
-        .unwrap(),
-    );
-    bad[1] = -1.0;
-    let n: Vec<String> = bad.iter().map(|x| format!("{x:e}")).collect();
-    let lines = run(&program, &n.join(" "));
+    let lib = libraries();
+    let (static_program, dynamic_program) = (dir.join("cases_static"), dir.join("cases_dynamic"));
+    compile(&static_program, &lib, Link::Static);
+    compile(&dynamic_program, &lib, Link::Dynamic);
+    // The dynamic program holds none of the library: it is a fraction of the static one.
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
     assert!(
-        lines[1].starts_with("error 2 invalid parameter `m`"),
-        "{}",
-        lines[1]
+        size(&dynamic_program) * 10 < size(&static_program),
+        "{} bytes linked dynamically, {} statically",
+        size(&dynamic_program),
+        size(&static_program)
     );
+
+    // Every reference case; after each load case the same with the observers on, and a
+    // load_quadrotor case built from it.
+    enum Check {
+        Reference(Value, Value),
+        Observed,
+        LoadQuadrotor(Law, Shaping, Vec<f64>),
+    }
+    let mut input = String::from("null\n");
+    let mut checks = Vec::new();
+    let cases_dir = root().join("tests/data/reference-cases");
+    let mut stems: Vec<String> = std::fs::read_dir(&cases_dir)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            name.strip_suffix(".cases.jsonl").map(String::from)
+        })
+        .collect();
+    stems.sort();
+    let mut systems = BTreeSet::new();
+    for stem in &stems {
+        let read = |ext: &str| {
+            std::fs::read_to_string(cases_dir.join(format!("{stem}.{ext}.jsonl"))).unwrap()
+        };
+        for (case, want) in read("cases").lines().zip(read("expected").lines()) {
+            let case: Value = serde_json::from_str(case).unwrap();
+            let want: Value = serde_json::from_str(want).unwrap();
+            let system = case["system"].as_str().unwrap().to_string();
+            let (law, shaping) = (law_of(&case), shaping_of(&case));
+            let n = case_numbers(&case);
+            input.push_str(&line(&system, law, shaping, &n));
+            if system == "load" {
+                let mut observed = n.clone();
+                observed[11..15].copy_from_slice(&[0.5, 2.0, 0.3, 3.0]);
+                observed[27..33].copy_from_slice(&[0.01, -0.02, 0.03, 0.1, 0.05, -0.02]);
+                input.push_str(&line("load", law, shaping, &observed));
+                let mut shapings = vec![shaping];
+                if law == Law::Bounded && !shapings.contains(&Shaping::C5) {
+                    shapings.push(Shaping::C5);
+                }
+                checks.push(Check::Reference(case, want));
+                checks.push(Check::Observed);
+                for s in shapings {
+                    let q = load_quadrotor_numbers(&n);
+                    input.push_str(&line("load_quadrotor", law, s, &q));
+                    checks.push(Check::LoadQuadrotor(law, s, q));
+                }
+            } else {
+                checks.push(Check::Reference(case, want));
+            }
+            systems.insert(system);
+        }
+    }
+    assert_eq!(
+        systems.into_iter().collect::<Vec<_>>(),
+        ["load", "quad2d", "quad3d"],
+        "the systems of the reference cases"
+    );
+
+    let out = run(&static_program, &input);
+    assert_eq!(
+        run(&dynamic_program, &input),
+        out,
+        "the dynamically linked program differs"
+    );
+    let (blocks, nulls) = parse(&out);
+    assert_eq!(blocks.len(), checks.len());
+
+    let (mut references, mut f32_worst) = (0, 0.0f64);
+    for (block, check) in blocks.iter().zip(&checks) {
+        match check {
+            Check::Reference(case, want) => {
+                let system = case["system"].as_str().unwrap();
+                let (typed, eval) = (ok(block, "typed"), ok(block, "eval"));
+                let outputs = want["outputs"].as_object().unwrap();
+                assert!(!outputs.is_empty());
+                for (name, value) in outputs {
+                    let c = c_name(system, name);
+                    let v = numbers(value);
+                    assert_all_close!(typed[c], v, 1e-9, "{system} typed {name}");
+                    assert_all_close!(eval[c], v, 1e-9, "{system} eval {name}");
+                }
+                f32_worst = f32_worst.max(check_generated(system, block, system));
+                references += 1;
+            }
+            Check::Observed => {
+                // With observers on, the typed controller and the chain fed the ξ by C agree.
+                let (typed, eval) = (ok(block, "typed"), ok(block, "eval"));
+                let mut compared = 0;
+                for (name, v) in typed {
+                    if let Some(e) = eval.get(name) {
+                        assert_all_close!(v, e, 1e-12, "load observed {name}");
+                        compared += 1;
+                    }
+                }
+                assert!(compared >= 15, "{compared} outputs compared");
+                assert!(typed["d_hat"].iter().any(|x| *x != 0.0), "observers off?");
+                f32_worst = f32_worst.max(check_generated("load", block, "load observed"));
+            }
+            Check::LoadQuadrotor(law, shaping, n) => {
+                check_load_quadrotor(block, *law, *shaping, n);
+                if block.get("find").is_some_and(|f| f.is_ok()) {
+                    f32_worst =
+                        f32_worst.max(check_generated("load_quadrotor", block, "load_quadrotor"));
+                }
+            }
+        }
+    }
+    assert_eq!(references, 24);
+    println!("worst relative error of an f32 command against f64: {f32_worst:e}");
+
+    // NULL: every function of the header that takes pointers refuses it, naming itself.
+    let header = std::fs::read_to_string(root().join("capi/include/slung.h")).unwrap();
+    let declared: BTreeSet<String> = header
+        .match_indices("slung_")
+        .map(|(i, _)| &header[i..])
+        .filter_map(|rest| {
+            let end = rest.find(|c: char| !(c.is_alphanumeric() || c == '_'))?;
+            rest[end..].starts_with('(').then(|| &rest[..end])
+        })
+        .filter(|w| *w != "slung_last_error" && !w.ends_with("_p_star_rows"))
+        .map(String::from)
+        .collect();
+    let mut refused = BTreeSet::new();
+    for l in &nulls {
+        let call = l.strip_prefix("null ").unwrap();
+        let function = call.split('(').next().unwrap();
+        let message = format!("1 a pointer argument of {function} is NULL");
+        assert!(l.ends_with(&message), "{l}");
+        refused.insert(function.to_string());
+    }
+    assert_eq!(
+        refused, declared,
+        "the functions the C program calls with NULL"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A system, its case and its numbers, the index of a parameter and its name, the index of a
+/// state number and its name in the typed controller's message.
+type BadCase<'a> = (&'a str, &'a Value, Vec<f64>, usize, &'a str, usize, &'a str);
+
+#[test]
+fn bad_input_gives_a_status_and_a_message_never_a_number() {
+    let dir = std::env::temp_dir().join(format!("slung-c-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let program = dir.join("cases");
+    compile(&program, &libraries(), Link::Static);
+    let cases_dir = root().join("tests/data/reference-cases");
+    let first = |stem: &str| -> Value {
+        let text = std::fs::read_to_string(cases_dir.join(format!("{stem}.cases.jsonl"))).unwrap();
+        serde_json::from_str(text.lines().next().unwrap()).unwrap()
+    };
+    let (load, quad2d, quad3d) = (
+        first("load_linear"),
+        first("quad2d_bounded_thesis"),
+        first("quad3d_linear"),
+    );
+    let load_n = case_numbers(&load);
+    let lq_n = load_quadrotor_numbers(&load_n);
+    let systems: [BadCase; 4] = [
+        ("load", &load, load_n.clone(), 1, "m", 15, "p_l"),
+        ("load_quadrotor", &load, lq_n, 15, "J2", 24, "p_l"),
+        ("quad2d", &quad2d, case_numbers(&quad2d), 2, "w", 6, "p"),
+        ("quad3d", &quad3d, case_numbers(&quad3d), 1, "k_r", 7, "p"),
+    ];
+    let mut input = String::new();
+    for (system, case, n, param, _, state, _) in &systems {
+        let (law, shaping) = (law_of(case), shaping_of(case));
+        let mut bad = n.clone();
+        bad[*param] = -1.0;
+        input.push_str(&line(system, law, shaping, &bad));
+        let mut nan = n.clone();
+        nan[*state] = f64::NAN;
+        input.push_str(&line(system, law, shaping, &nan));
+        input.push_str(&line(system, Law::LinearRule2, shaping, n));
+    }
+    let (blocks, _) = parse(&run(&program, &input));
+    assert_eq!(blocks.len(), 3 * systems.len());
+    for (k, (system, _, _, _, param, _, state)) in systems.iter().enumerate() {
+        let [bad, nan, rule2] = [&blocks[3 * k], &blocks[3 * k + 1], &blocks[3 * k + 2]];
+        // A bad parameter is named by the typed controller (the chains take it as it is).
+        let (status, message) = err(bad, "typed");
+        assert_eq!(*status, 2, "{system}: {message}");
+        assert!(
+            message.starts_with(&format!("invalid parameter `{param}`")),
+            "{system}: {message}"
+        );
+        // A NaN state: the runtime's message from the typed controller, the element from
+        // the chains, and no numbers from either.
+        let (status, message) = err(nan, "typed");
+        assert_eq!(
+            (*status, message.as_str()),
+            (3, format!("non-finite input `{state}` = NaN").as_str()),
+            "{system}"
+        );
+        let mut labels = vec!["eval", "eval_f32"];
+        for l in command_labels(system) {
+            labels.push(l);
+        }
+        let f32_labels: Vec<String> = command_labels(system)
+            .iter()
+            .map(|l| format!("{l}_f32"))
+            .collect();
+        labels.extend(f32_labels.iter().map(String::as_str));
+        for label in labels {
+            let (status, message) = err(nan, label);
+            let function = format!("slung_{system}_{label}");
+            assert_eq!(*status, 3, "{function}: {message}");
+            assert_eq!(
+                message,
+                &format!("non-finite input of {function}: element 0 of `state` = NaN")
+            );
+        }
+        for (label, outcome) in nan {
+            assert!(label == "find" || outcome.is_err(), "{system} {label}");
+        }
+        // A law without a typed controller, and (here) without an instance.
+        let (status, message) = err(rule2, "typed");
+        assert_eq!(*status, 2);
+        assert!(
+            message.starts_with("invalid parameter `law` = linear_rule2"),
+            "{message}"
+        );
+        let (status, message) = err(rule2, "find");
+        assert_eq!(*status, 2);
+        assert!(
+            message.starts_with(&format!(
+                "`{system}` has no instance for law `linear_rule2`"
+            )),
+            "{message}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,6 +1,7 @@
 //! `include/slung.h` is what cbindgen makes of `src/lib.rs` today ("sourcegen": the header is
 //! committed, and this test fails when it is stale). `SLUNG_BLESS=1` rewrites it.
 
+use slung_generated::{load, load_quadrotor, quad2d, quad3d, Law, Shaping};
 use std::path::PathBuf;
 
 #[test]
@@ -25,11 +26,64 @@ fn the_header_is_fresh() {
     );
     let text = String::from_utf8(fresh).unwrap();
     for name in [
-        "slung_load_control",
         "slung_last_error",
-        "SlungLoadParams",
         "SLUNG_STATUS_OK",
+        "slung_load_control",
+        "SlungLoadControlParams",
+        "slung_load_quadrotor_control",
+        "slung_load_quadrotor_command",
+        "slung_quad2d_control",
+        "slung_quad3d_control",
+        "slung_quad2d_eval_command_f32",
+        "slung_load_quadrotor_eval_torque_command_f32",
+        "SlungQuad3dOutputsF64",
+        "SlungLoadQuadrotorRatesCommandF32",
     ] {
         assert!(text.contains(name), "{name} missing from the header");
     }
+    // The generator's instances, laws and shaping sets are the header's, by construction.
+    let upper = |s: &str| s.to_uppercase();
+    let mut enumerators: Vec<String> = Vec::new();
+    enumerators.extend(
+        Law::ALL
+            .iter()
+            .map(|l| format!("SLUNG_LAW_{}", upper(l.name()))),
+    );
+    enumerators.extend(
+        Shaping::ALL
+            .iter()
+            .map(|s| format!("SLUNG_SHAPING_{}", upper(s.name()))),
+    );
+    let instances = |system: &str, names: &mut dyn Iterator<Item = &'static str>| {
+        names
+            .map(|n| format!("SLUNG_{}_INSTANCE_{}", upper(system), upper(n)))
+            .collect::<Vec<_>>()
+    };
+    enumerators.extend(instances(
+        "load",
+        &mut load::Instance::ALL.iter().map(|i| i.name()),
+    ));
+    enumerators.extend(instances(
+        "load_quadrotor",
+        &mut load_quadrotor::Instance::ALL.iter().map(|i| i.name()),
+    ));
+    enumerators.extend(instances(
+        "quad2d",
+        &mut quad2d::Instance::ALL.iter().map(|i| i.name()),
+    ));
+    enumerators.extend(instances(
+        "quad3d",
+        &mut quad3d::Instance::ALL.iter().map(|i| i.name()),
+    ));
+    for e in &enumerators {
+        assert!(
+            text.contains(&format!("  {e},")),
+            "{e} missing from the header"
+        );
+    }
+    // No test-only system, no constant of the generated crate.
+    for absent in ["DOUBLE_INTEGRATOR", "SHAPING_FUNCTIONS"] {
+        assert!(!text.contains(absent), "{absent} in the header");
+    }
+    assert_eq!(text.matches("#define").count(), 1, "only the include guard");
 }

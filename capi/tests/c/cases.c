@@ -1,0 +1,471 @@
+/* Runs cases read from stdin through slung's C ABI (see capi/tests/c_program.rs, which writes
+ * them and checks what this prints). A line is
+ *
+ *   null                                  every function with NULL pointers
+ *   <system> <law> <shaping> <numbers…>   one case: law and shaping as SlungLaw, SlungShaping
+ *
+ * with the numbers of each system below. For a case it prints one line per call, "<label> ok"
+ * and name=value[,value…] per output, or "<label> error <status> <message>", then "end": the
+ * typed controller, then the generated chain's instance and functions in double and float. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "slung.h"
+
+static char message[512];
+
+static void put_d(const char *name, const double *x, size_t n) {
+  printf(" %s=", name);
+  for (size_t i = 0; i < n; i++) printf("%s%.17g", i ? "," : "", x[i]);
+}
+
+static void put_f(const char *name, const float *x, size_t n) {
+  printf(" %s=", name);
+  for (size_t i = 0; i < n; i++) printf("%s%.9g", i ? "," : "", (double)x[i]);
+}
+
+/* A field of a struct of doubles or of floats, scalar or array, by name. */
+#define PD(s, f) put_d(#f, (const double *)&(s).f, sizeof((s).f) / sizeof(double));
+#define PF(s, f) put_f(#f, (const float *)&(s).f, sizeof((s).f) / sizeof(float));
+#define PI(s, f) printf(" %s=%d", #f, (int)(s).f);
+
+/* "label ok" and 1, or "label error <status> <message>" and 0. */
+static int ok(const char *label, SlungStatus st) {
+  if (st != SLUNG_STATUS_OK) {
+    slung_last_error(message, sizeof message);
+    printf("%s error %d %s\n", label, (int)st, message);
+    return 0;
+  }
+  printf("%s ok", label);
+  return 1;
+}
+
+static void read_doubles(double *x, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    if (scanf("%lf", &x[i]) != 1) {
+      fprintf(stderr, "expected %zu numbers\n", n);
+      exit(2);
+    }
+  }
+}
+
+/* The generated structs hold doubles (F64) or floats (F32) alone, in the same order. */
+static void to_float(const double *x, float *y, size_t n) {
+  for (size_t i = 0; i < n; i++) y[i] = (float)x[i];
+}
+#define TO_FLOAT(d, f) to_float((const double *)&(d), (float *)&(f), sizeof(d) / sizeof(double))
+
+static void copy3(double *to, const double *from) { memcpy(to, from, 3 * sizeof(double)); }
+
+/* The observers' unprojected estimates ξ_d = z_d + k_d v_l, ξ_a = z_a + k_a (ω_l × r_l), which
+ * the generated load chains read in their state (slung_runtime::Observer::xi). */
+static void xi(const double *z, double k_d, double k_a, const double *v_l, const double *omega_l,
+               const double *r_l, double *xi_d, double *xi_a) {
+  double r_dot[3] = {
+    omega_l[1] * r_l[2] - omega_l[2] * r_l[1],
+    omega_l[2] * r_l[0] - omega_l[0] * r_l[2],
+    omega_l[0] * r_l[1] - omega_l[1] * r_l[0],
+  };
+  for (int i = 0; i < 3; i++) {
+    xi_d[i] = z[i] + k_d * v_l[i];
+    xi_a[i] = z[3 + i] + k_a * r_dot[i];
+  }
+}
+
+#define LOAD_OUTPUTS(X, s) \
+  X(s, force_l) X(s, tension) X(s, r_star) X(s, force_l_dot) X(s, force_l_ddot) \
+  X(s, r_star_dot) X(s, r_star_ddot) X(s, omega_star) X(s, omega_star_dot) X(s, tau) \
+  X(s, vehicle_force) X(s, d_hat) X(s, a_hat) X(s, z_d_dot) X(s, z_a_dot) X(s, lyapunov) \
+  X(s, lyapunov_dot) X(s, lyapunov_dot_formula)
+#define LOAD_COMMAND(X, s) \
+  X(s, tension) X(s, tau) X(s, vehicle_force) X(s, d_hat) X(s, a_hat) X(s, z_d_dot) \
+  X(s, z_a_dot)
+
+/* load: g m m_l L k_r w_r k_w w_w k1 k2 k k_d d_max k_a a_max | p_l v_l r_l omega_l |
+ * z_d z_a | reference 5 × 3 */
+static void load_case(SlungLaw law, SlungShaping shaping) {
+  double p[15], s[12], z[6], ref[5][3];
+  read_doubles(p, 15);
+  read_doubles(s, 12);
+  read_doubles(z, 6);
+  read_doubles(&ref[0][0], 15);
+  const double (*jet)[3] = (const double (*)[3])ref;
+
+  SlungLoadControlParams params = {
+    .g = p[0], .m = p[1], .m_l = p[2], .rope_length = p[3], .k_r = p[4], .w_r = p[5],
+    .k_w = p[6], .w_w = p[7], .law = law, .k1 = p[8], .k2 = p[9], .k = p[10],
+    .shaping = shaping, .k_d = p[11], .d_max = p[12], .k_a = p[13], .a_max = p[14],
+  };
+  SlungLoadControlState state;
+  copy3(state.p_l, s);
+  copy3(state.v_l, s + 3);
+  copy3(state.r_l, s + 6);
+  copy3(state.omega_l, s + 9);
+  SlungEstimates est;
+  copy3(est.z_d, z);
+  copy3(est.z_a, z + 3);
+  SlungLoadControlCommand c;
+  if (ok("typed", slung_load_control(&params, &state, &est, jet, &c))) {
+    PD(c, vehicle_force) PD(c, tau) PD(c, tension) PI(c, slack) PD(c, r_star) PD(c, force_l)
+    PD(c, force_l_dot) PD(c, force_l_ddot) PD(c, r_star_dot) PD(c, r_star_ddot)
+    PD(c, omega_star) PD(c, omega_star_dot) PD(c, lyapunov) PD(c, lyapunov_dot)
+    PD(c, lyapunov_dot_formula) PD(c, d_hat) PD(c, a_hat) PD(c, z_d_dot) PD(c, z_a_dot)
+    printf("\n");
+  }
+
+  SlungLoadInstance instance;
+  if (!ok("find", slung_load_find_instance(law, shaping, &instance))) return;
+  printf(" instance=%d\n", (int)instance);
+  if (slung_load_p_star_rows() != 5) printf("rows error %zu\n", slung_load_p_star_rows());
+  SlungLoadAnyParamsF64 gp = {
+    .g = p[0], .m = p[1], .m_l = p[2], .rope_length = p[3], .k_r = p[4], .w_r = p[5],
+    .k_w = p[6], .w_w = p[7], .k_d = p[11], .d_max = p[12], .k_a = p[13], .a_max = p[14],
+    .k1 = p[8], .k2 = p[9], .k = p[10],
+  };
+  SlungLoadStateF64 gs = {{0}};
+  copy3(gs.p_l, s);
+  copy3(gs.v_l, s + 3);
+  copy3(gs.r_l, s + 6);
+  copy3(gs.omega_l, s + 9);
+  xi(z, gp.k_d, gp.k_a, gs.v_l, gs.omega_l, gs.r_l, gs.xi_d, gs.xi_a);
+  SlungLoadOutputsF64 o;
+  if (ok("eval", slung_load_eval(instance, &gp, &gs, jet, &o))) {
+    LOAD_OUTPUTS(PD, o)
+    printf("\n");
+  }
+  SlungLoadCommandF64 k;
+  if (ok("eval_command", slung_load_eval_command(instance, &gp, &gs, jet, &k))) {
+    LOAD_COMMAND(PD, k)
+    printf("\n");
+  }
+  SlungLoadAnyParamsF32 gp32;
+  SlungLoadStateF32 gs32;
+  float ref32[5][3];
+  TO_FLOAT(gp, gp32);
+  TO_FLOAT(gs, gs32);
+  TO_FLOAT(ref, ref32);
+  const float (*jet32)[3] = (const float (*)[3])ref32;
+  SlungLoadOutputsF32 o32;
+  if (ok("eval_f32", slung_load_eval_f32(instance, &gp32, &gs32, jet32, &o32))) {
+    LOAD_OUTPUTS(PF, o32)
+    printf("\n");
+  }
+  SlungLoadCommandF32 k32;
+  if (ok("eval_command_f32", slung_load_eval_command_f32(instance, &gp32, &gs32, jet32, &k32))) {
+    LOAD_COMMAND(PF, k32)
+    printf("\n");
+  }
+}
+
+#define LQ_OUTPUTS(X, s) \
+  X(s, force_l) X(s, force_star) X(s, thrust) X(s, body_rates) X(s, d_hat) X(s, a_hat) \
+  X(s, z_d_dot) X(s, z_a_dot) X(s, torque) X(s, tension) X(s, load_acceleration) \
+  X(s, rope_acceleration) X(s, lyapunov) X(s, lyapunov_dot) X(s, lyapunov_dot_formula) \
+  X(s, lyapunov_torque) X(s, lyapunov_torque_dot) X(s, lyapunov_torque_dot_formula)
+#define LQ_RATES(X, s) \
+  X(s, force_l) X(s, force_star) X(s, thrust) X(s, body_rates) X(s, d_hat) X(s, a_hat) \
+  X(s, z_d_dot) X(s, z_a_dot)
+#define LQ_TORQUE(X, s) \
+  X(s, force_l) X(s, force_star) X(s, thrust) X(s, d_hat) X(s, a_hat) X(s, z_d_dot) \
+  X(s, z_a_dot) X(s, torque)
+
+/* load_quadrotor: g m m_l L k_r w_r k_w w_w k_b w_b k_yaw yaw k_omega w_omega J1 J2 J3 k1 k2 k
+ * k_d d_max k_a a_max | p_l v_l r_l omega_l R (row-major) Omega | z_d z_a | reference 7 × 3 */
+static void load_quadrotor_case(SlungLaw law, SlungShaping shaping) {
+  double p[24], s[24], z[6], ref[7][3];
+  read_doubles(p, 24);
+  read_doubles(s, 24);
+  read_doubles(z, 6);
+  read_doubles(&ref[0][0], 21);
+  const double (*jet)[3] = (const double (*)[3])ref;
+
+  SlungLoadQuadrotorControlParams params = {
+    .g = p[0], .m = p[1], .m_l = p[2], .rope_length = p[3], .k_r = p[4], .w_r = p[5],
+    .k_w = p[6], .w_w = p[7], .k_b = p[8], .w_b = p[9], .k_yaw = p[10], .yaw = p[11],
+    .k_omega = p[12], .w_omega = p[13], .inertia = {p[14], p[15], p[16]}, .law = law,
+    .k1 = p[17], .k2 = p[18], .k = p[19], .shaping = shaping, .k_d = p[20], .d_max = p[21],
+    .k_a = p[22], .a_max = p[23],
+  };
+  SlungLoadQuadrotorControlState state;
+  copy3(state.p_l, s);
+  copy3(state.v_l, s + 3);
+  copy3(state.r_l, s + 6);
+  copy3(state.omega_l, s + 9);
+  memcpy(state.rot, s + 12, 9 * sizeof(double));
+  copy3(state.omega, s + 21);
+  SlungEstimates est;
+  copy3(est.z_d, z);
+  copy3(est.z_a, z + 3);
+  SlungLoadQuadrotorControlCommand c;
+  if (ok("typed", slung_load_quadrotor_control(&params, &state, &est, jet, &c))) {
+    PD(c, thrust) PD(c, body_rates) PD(c, torque) PD(c, force_star) PD(c, force_l)
+    PD(c, tension) PI(c, slack) PD(c, lyapunov) PD(c, lyapunov_dot) PD(c, lyapunov_dot_formula)
+    PD(c, lyapunov_torque) PD(c, lyapunov_torque_dot) PD(c, lyapunov_torque_dot_formula)
+    PD(c, d_hat) PD(c, a_hat) PD(c, z_d_dot) PD(c, z_a_dot)
+    printf("\n");
+  }
+  const SlungLoadQuadrotorInterface interfaces[2] = {
+    SLUNG_LOAD_QUADROTOR_INTERFACE_RATES, SLUNG_LOAD_QUADROTOR_INTERFACE_TORQUE,
+  };
+  const char *labels[2] = {"rates", "torque"};
+  for (int i = 0; i < 2; i++) {
+    SlungLoadQuadrotorFlightCommand f;
+    SlungStatus st = slung_load_quadrotor_command(&params, interfaces[i], &state, &est, jet, &f);
+    if (ok(labels[i], st)) {
+      PI(f, interface) PD(f, thrust) PD(f, vector) PD(f, d_hat) PD(f, a_hat) PD(f, z_d_dot)
+      PD(f, z_a_dot)
+      printf("\n");
+    }
+  }
+
+  SlungLoadQuadrotorInstance instance;
+  if (!ok("find", slung_load_quadrotor_find_instance(law, shaping, &instance))) return;
+  printf(" instance=%d\n", (int)instance);
+  if (slung_load_quadrotor_p_star_rows() != 7) printf("rows error\n");
+  SlungLoadQuadrotorAnyParamsF64 gp = {
+    .g = p[0], .m = p[1], .m_l = p[2], .rope_length = p[3], .k_r = p[4], .w_r = p[5],
+    .k_w = p[6], .w_w = p[7], .k_b = p[8], .w_b = p[9], .k_yaw = p[10], .yaw = p[11],
+    .k_omega = p[12], .w_omega = p[13], .j1 = p[14], .j2 = p[15], .j3 = p[16],
+    .k_d = p[20], .d_max = p[21], .k_a = p[22], .a_max = p[23],
+    .k1 = p[17], .k2 = p[18], .k = p[19],
+  };
+  SlungLoadQuadrotorStateF64 gs = {{0}};
+  copy3(gs.p_l, s);
+  copy3(gs.v_l, s + 3);
+  copy3(gs.r_l, s + 6);
+  copy3(gs.omega_l, s + 9);
+  memcpy(gs.rot, s + 12, 9 * sizeof(double));
+  copy3(gs.omega, s + 21);
+  xi(z, gp.k_d, gp.k_a, gs.v_l, gs.omega_l, gs.r_l, gs.xi_d, gs.xi_a);
+  SlungLoadQuadrotorOutputsF64 o;
+  if (ok("eval", slung_load_quadrotor_eval(instance, &gp, &gs, jet, &o))) {
+    LQ_OUTPUTS(PD, o)
+    printf("\n");
+  }
+  SlungLoadQuadrotorRatesCommandF64 r;
+  if (ok("eval_rates_command", slung_load_quadrotor_eval_rates_command(instance, &gp, &gs, jet, &r))) {
+    LQ_RATES(PD, r)
+    printf("\n");
+  }
+  SlungLoadQuadrotorTorqueCommandF64 t;
+  if (ok("eval_torque_command",
+         slung_load_quadrotor_eval_torque_command(instance, &gp, &gs, jet, &t))) {
+    LQ_TORQUE(PD, t)
+    printf("\n");
+  }
+  SlungLoadQuadrotorAnyParamsF32 gp32;
+  SlungLoadQuadrotorStateF32 gs32;
+  float ref32[7][3];
+  TO_FLOAT(gp, gp32);
+  TO_FLOAT(gs, gs32);
+  TO_FLOAT(ref, ref32);
+  const float (*jet32)[3] = (const float (*)[3])ref32;
+  SlungLoadQuadrotorOutputsF32 o32;
+  if (ok("eval_f32", slung_load_quadrotor_eval_f32(instance, &gp32, &gs32, jet32, &o32))) {
+    LQ_OUTPUTS(PF, o32)
+    printf("\n");
+  }
+  SlungLoadQuadrotorRatesCommandF32 r32;
+  if (ok("eval_rates_command_f32",
+         slung_load_quadrotor_eval_rates_command_f32(instance, &gp32, &gs32, jet32, &r32))) {
+    LQ_RATES(PF, r32)
+    printf("\n");
+  }
+  SlungLoadQuadrotorTorqueCommandF32 t32;
+  if (ok("eval_torque_command_f32",
+         slung_load_quadrotor_eval_torque_command_f32(instance, &gp32, &gs32, jet32, &t32))) {
+    LQ_TORQUE(PF, t32)
+    printf("\n");
+  }
+}
+
+#define QUAD_OUTPUTS(X, s) \
+  X(s, force) X(s, thrust) X(s, r_star) X(s, force_dot) X(s, r_star_dot) X(s, omega) \
+  X(s, lyapunov) X(s, lyapunov_dot) X(s, lyapunov_dot_formula)
+#define QUAD_COMMAND(X, s) X(s, thrust) X(s, omega)
+
+/* quad2d: g k_r w k1 k2 k | p v theta | reference 4 × 2 */
+static void quad2d_case(SlungLaw law, SlungShaping shaping) {
+  double p[6], s[5], ref[4][2];
+  read_doubles(p, 6);
+  read_doubles(s, 5);
+  read_doubles(&ref[0][0], 8);
+  const double (*jet)[2] = (const double (*)[2])ref;
+
+  SlungQuad2dControlParams params = {
+    .g = p[0], .k_r = p[1], .w = p[2], .law = law, .k1 = p[3], .k2 = p[4], .k = p[5],
+    .shaping = shaping,
+  };
+  SlungQuad2dControlState state = {.p = {s[0], s[1]}, .v = {s[2], s[3]}, .theta = s[4]};
+  SlungQuad2dControlCommand c;
+  if (ok("typed", slung_quad2d_control(&params, &state, jet, &c))) {
+    QUAD_OUTPUTS(PD, c)
+    printf("\n");
+  }
+
+  SlungQuad2dInstance instance;
+  if (!ok("find", slung_quad2d_find_instance(law, shaping, &instance))) return;
+  printf(" instance=%d\n", (int)instance);
+  if (slung_quad2d_p_star_rows() != 4) printf("rows error\n");
+  SlungQuad2dAnyParamsF64 gp = {
+    .g = p[0], .k_r = p[1], .w = p[2], .k1 = p[3], .k2 = p[4], .k = p[5],
+  };
+  SlungQuad2dStateF64 gs = {.p = {s[0], s[1]}, .v = {s[2], s[3]}, .theta = s[4]};
+  SlungQuad2dOutputsF64 o;
+  if (ok("eval", slung_quad2d_eval(instance, &gp, &gs, jet, &o))) {
+    QUAD_OUTPUTS(PD, o)
+    printf("\n");
+  }
+  SlungQuad2dCommandF64 k;
+  if (ok("eval_command", slung_quad2d_eval_command(instance, &gp, &gs, jet, &k))) {
+    QUAD_COMMAND(PD, k)
+    printf("\n");
+  }
+  SlungQuad2dAnyParamsF32 gp32;
+  SlungQuad2dStateF32 gs32;
+  float ref32[4][2];
+  TO_FLOAT(gp, gp32);
+  TO_FLOAT(gs, gs32);
+  TO_FLOAT(ref, ref32);
+  const float (*jet32)[2] = (const float (*)[2])ref32;
+  SlungQuad2dOutputsF32 o32;
+  if (ok("eval_f32", slung_quad2d_eval_f32(instance, &gp32, &gs32, jet32, &o32))) {
+    QUAD_OUTPUTS(PF, o32)
+    printf("\n");
+  }
+  SlungQuad2dCommandF32 k32;
+  if (ok("eval_command_f32", slung_quad2d_eval_command_f32(instance, &gp32, &gs32, jet32, &k32))) {
+    QUAD_COMMAND(PF, k32)
+    printf("\n");
+  }
+}
+
+/* quad3d: g k_r w yaw_rate k1 k2 k | p v R (row-major) | reference 4 × 3 */
+static void quad3d_case(SlungLaw law, SlungShaping shaping) {
+  double p[7], s[15], ref[4][3];
+  read_doubles(p, 7);
+  read_doubles(s, 15);
+  read_doubles(&ref[0][0], 12);
+  const double (*jet)[3] = (const double (*)[3])ref;
+
+  SlungQuad3dControlParams params = {
+    .g = p[0], .k_r = p[1], .w = p[2], .yaw_rate = p[3], .law = law, .k1 = p[4], .k2 = p[5],
+    .k = p[6], .shaping = shaping,
+  };
+  SlungQuad3dControlState state;
+  copy3(state.p, s);
+  copy3(state.v, s + 3);
+  memcpy(state.rot, s + 6, 9 * sizeof(double));
+  SlungQuad3dControlCommand c;
+  if (ok("typed", slung_quad3d_control(&params, &state, jet, &c))) {
+    QUAD_OUTPUTS(PD, c)
+    printf("\n");
+  }
+
+  SlungQuad3dInstance instance;
+  if (!ok("find", slung_quad3d_find_instance(law, shaping, &instance))) return;
+  printf(" instance=%d\n", (int)instance);
+  if (slung_quad3d_p_star_rows() != 4) printf("rows error\n");
+  SlungQuad3dAnyParamsF64 gp = {
+    .g = p[0], .k_r = p[1], .w = p[2], .yaw_rate = p[3], .k1 = p[4], .k2 = p[5], .k = p[6],
+  };
+  SlungQuad3dStateF64 gs;
+  copy3(gs.p, s);
+  copy3(gs.v, s + 3);
+  memcpy(gs.rot, s + 6, 9 * sizeof(double));
+  SlungQuad3dOutputsF64 o;
+  if (ok("eval", slung_quad3d_eval(instance, &gp, &gs, jet, &o))) {
+    QUAD_OUTPUTS(PD, o)
+    printf("\n");
+  }
+  SlungQuad3dCommandF64 k;
+  if (ok("eval_command", slung_quad3d_eval_command(instance, &gp, &gs, jet, &k))) {
+    QUAD_COMMAND(PD, k)
+    printf("\n");
+  }
+  SlungQuad3dAnyParamsF32 gp32;
+  SlungQuad3dStateF32 gs32;
+  float ref32[4][3];
+  TO_FLOAT(gp, gp32);
+  TO_FLOAT(gs, gs32);
+  TO_FLOAT(ref, ref32);
+  const float (*jet32)[3] = (const float (*)[3])ref32;
+  SlungQuad3dOutputsF32 o32;
+  if (ok("eval_f32", slung_quad3d_eval_f32(instance, &gp32, &gs32, jet32, &o32))) {
+    QUAD_OUTPUTS(PF, o32)
+    printf("\n");
+  }
+  SlungQuad3dCommandF32 k32;
+  if (ok("eval_command_f32", slung_quad3d_eval_command_f32(instance, &gp32, &gs32, jet32, &k32))) {
+    QUAD_COMMAND(PF, k32)
+    printf("\n");
+  }
+}
+
+/* Prints "null <call> <status> <message>". */
+#define NULL_CALL(call)                                                \
+  do {                                                                 \
+    SlungStatus st_ = call;                                            \
+    slung_last_error(message, sizeof message);                         \
+    printf("null %s %d %s\n", #call, (int)st_, message);               \
+  } while (0)
+
+static void null_calls(void) {
+  const SlungLaw l = SLUNG_LAW_LINEAR;
+  const SlungShaping s = SLUNG_SHAPING_THESIS;
+  NULL_CALL(slung_load_control(NULL, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_control(NULL, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_command(NULL, SLUNG_LOAD_QUADROTOR_INTERFACE_RATES, NULL, NULL,
+                                         NULL, NULL));
+  NULL_CALL(slung_quad2d_control(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad3d_control(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_find_instance(l, s, NULL));
+  NULL_CALL(slung_load_eval(SLUNG_LOAD_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_eval_f32(SLUNG_LOAD_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_eval_command(SLUNG_LOAD_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_eval_command_f32(SLUNG_LOAD_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_find_instance(l, s, NULL));
+  const SlungLoadQuadrotorInstance q = SLUNG_LOAD_QUADROTOR_INSTANCE_LINEAR;
+  NULL_CALL(slung_load_quadrotor_eval(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_eval_f32(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_eval_rates_command(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_eval_rates_command_f32(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_eval_torque_command(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_load_quadrotor_eval_torque_command_f32(q, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad2d_find_instance(l, s, NULL));
+  NULL_CALL(slung_quad2d_eval(SLUNG_QUAD2D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad2d_eval_f32(SLUNG_QUAD2D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad2d_eval_command(SLUNG_QUAD2D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad2d_eval_command_f32(SLUNG_QUAD2D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad3d_find_instance(l, s, NULL));
+  NULL_CALL(slung_quad3d_eval(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad3d_eval_f32(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad3d_eval_command(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_quad3d_eval_command_f32(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+}
+
+int main(void) {
+  char system[32];
+  while (scanf("%31s", system) == 1) {
+    if (strcmp(system, "null") == 0) {
+      null_calls();
+      continue;
+    }
+    int law, shaping;
+    if (scanf("%d %d", &law, &shaping) != 2) return 2;
+    if (strcmp(system, "load") == 0) {
+      load_case((SlungLaw)law, (SlungShaping)shaping);
+    } else if (strcmp(system, "load_quadrotor") == 0) {
+      load_quadrotor_case((SlungLaw)law, (SlungShaping)shaping);
+    } else if (strcmp(system, "quad2d") == 0) {
+      quad2d_case((SlungLaw)law, (SlungShaping)shaping);
+    } else if (strcmp(system, "quad3d") == 0) {
+      quad3d_case((SlungLaw)law, (SlungShaping)shaping);
+    } else {
+      fprintf(stderr, "unknown system %s\n", system);
+      return 2;
+    }
+    printf("end\n");
+  }
+  return 0;
+}
