@@ -751,3 +751,47 @@ pub unsafe extern "C" fn slung_quad3d_eval_command_f32(
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `floats` reads the generated structs as arrays of F: each must be made of F alone, so
+    /// twice as large in f64 as in f32 and without padding (a field of another type, such as
+    /// a flag or a count, fails this).
+    #[test]
+    fn the_generated_structs_are_made_of_floats_alone() {
+        macro_rules! check {
+            ($($t:ident)::+) => {{
+                let (a, b) = (size_of::<$($t)::+<f64>>(), size_of::<$($t)::+<f32>>());
+                assert_eq!(a, 2 * b, "{}", stringify!($($t)::+));
+                assert_eq!(a % 8, 0);
+            }};
+        }
+        check!(load::LoadAnyParams);
+        check!(load::LoadState);
+        check!(load::LoadOutputs);
+        check!(load::LoadCommand);
+        check!(load_quadrotor::LoadQuadrotorAnyParams);
+        check!(load_quadrotor::LoadQuadrotorState);
+        check!(load_quadrotor::LoadQuadrotorOutputs);
+        check!(load_quadrotor::LoadQuadrotorRatesCommand);
+        check!(load_quadrotor::LoadQuadrotorTorqueCommand);
+        check!(quad2d::Quad2dAnyParams);
+        check!(quad2d::Quad2dState);
+        check!(quad2d::Quad2dOutputs);
+        check!(quad2d::Quad2dCommand);
+        check!(quad3d::Quad3dAnyParams);
+        check!(quad3d::Quad3dState);
+        check!(quad3d::Quad3dOutputs);
+        check!(quad3d::Quad3dCommand);
+    }
+
+    #[test]
+    fn a_non_finite_number_is_found_by_its_index() {
+        let mut s = quad2d::State::<f32>::default();
+        assert_eq!(first_non_finite::<_, f32>(&s), None);
+        s.theta = f32::INFINITY;
+        assert_eq!(first_non_finite::<_, f32>(&s), Some((4, f32::INFINITY)));
+    }
+}
