@@ -24,7 +24,7 @@ fn copy_tree(from: &Path, to: &Path) {
         let name = name.to_string_lossy();
         if matches!(
             name.as_ref(),
-            "target" | ".git" | "out" | "sweep-out" | "sweep-tiny"
+            "target" | ".git" | ".venv" | "out" | "sweep-out" | "sweep-tiny"
         ) {
             continue;
         }
