@@ -17,7 +17,7 @@ pub enum ParamError {
     /// does not instantiate them together.
     #[error(
         "`{system}` has no instance for law `{law}`{}: add it to the system's lists in derivations/ and run `cargo regen`",
-        shaping.map(|s| format!(" with shaping set `{s}`")).unwrap_or_default()
+        WithShaping(*shaping)
     )]
     NoInstance {
         system: &'static str,
@@ -36,6 +36,19 @@ impl ParamError {
                 shaping: Some(_), ..
             } => "shaping",
             ParamError::NoInstance { shaping: None, .. } => "law",
+        }
+    }
+}
+
+/// ` with shaping set `s`` when there is a shaping set, nothing otherwise: the part of
+/// [`ParamError::NoInstance`]'s message that depends on it, written without allocating.
+struct WithShaping(Option<Shaping>);
+
+impl core::fmt::Display for WithShaping {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.0 {
+            Some(s) => write!(f, " with shaping set `{s}`"),
+            None => Ok(()),
         }
     }
 }

@@ -13,6 +13,9 @@
 use crate::law::Shaping;
 use nalgebra::Vector3;
 
+#[cfg(not(feature = "std"))]
+use crate::float::F64Ext as _;
+
 /// The constants of the bounded law's bound (§4.1) for one shaping set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapingBounds {

@@ -4,6 +4,9 @@ use crate::error::{ControlError, ParamError};
 use crate::law::{Law, PositionLaw, Shaping};
 use nalgebra::{Matrix3, SVector, Vector3};
 
+#[cfg(not(feature = "std"))]
+use crate::float::F64Ext as _;
+
 /// Tolerances and thresholds of the input checks.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances {
