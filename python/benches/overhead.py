@@ -9,8 +9,10 @@ times depend on the machine):
   whole chain evaluated (every output, the Lyapunov identity terms included), and the command's
   τ read back as an array;
 - flight: `LoadQuadrotorController.command("rates", …)`, the rates command group only;
-- evaluate: `slung.evaluate(request)`, the dict through JSON as one `slung eval` line;
-- pipe: one line written to `slung eval --no-echo` and its answer read back, in lock step.
+- evaluate: `slung.evaluate(request, no_echo=True)`, the dict through JSON as one `slung eval`
+  line (json.dumps, the Rust answer, json.loads);
+- pipe: the same request written to `slung eval --no-echo` and its answer read back and parsed,
+  in lock step (json.dumps, a write, a read, json.loads).
 """
 
 from __future__ import annotations
@@ -72,14 +74,13 @@ def main() -> None:
         "native": statistics.median(ctrl._seconds_per_call(*s, ref, 20000) for _ in range(15)),
         "typed": per_call(lambda: ctrl.control(*s, ref).tau, 20000),
         "flight": per_call(lambda: quad.command("rates", *s, R, np.zeros(3), quad_ref).vector, 20000),
-        "evaluate": per_call(lambda: slung.evaluate(request), 2000),
+        "evaluate": per_call(lambda: slung.evaluate(request, no_echo=True), 2000),
     }
     # The same answer both ways, or the comparison means nothing.
     expected = ctrl.control(*s, ref).tau
     assert np.allclose(slung.evaluate(request)["outputs"]["tau"], expected, rtol=1e-14)
 
     if args.slung.exists():
-        line = (json.dumps(request) + "\n").encode()
         with subprocess.Popen(
             [str(args.slung), "eval", "--no-echo", "-"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
         ) as pipe:
@@ -87,11 +88,13 @@ def main() -> None:
             stdin, stdout = pipe.stdin, pipe.stdout
 
             def round_trip() -> object:
-                stdin.write(line)
+                # What a client of the pipe does per step: the request out, the answer in.
+                stdin.write((json.dumps(request) + "\n").encode())
                 stdin.flush()
-                return stdout.readline()
+                return json.loads(stdout.readline())
 
-            answer = json.loads(round_trip())
+            answer = round_trip()
+            assert isinstance(answer, dict)
             assert np.allclose(answer["outputs"]["tau"], expected, rtol=1e-14)
             results["pipe"] = per_call(round_trip, 500)
             stdin.close()
