@@ -23,19 +23,16 @@
 //! # Ok(())
 //! # }
 //! ```
-
 //!
 //! Without the default `std` feature the crate is `#![no_std]` and allocates nothing: every
 //! controller is there, the errors implement `core::error::Error`, and the few `f64` functions
-//! that core lacks come from `libm` (docs/flight.md).
+//! that core lacks are nalgebra's `ComplexField` on libm (docs/flight.md).
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod adaptive;
 pub mod controller;
 pub mod error;
-#[cfg(not(feature = "std"))]
-mod float;
 pub mod law;
 pub mod load;
 pub mod load_quadrotor;

@@ -13,8 +13,10 @@
 use crate::law::Shaping;
 use nalgebra::Vector3;
 
+// Without std, f64's sqrt, powi and asin are ComplexField's (libm through simba); with std
+// the inherent methods take precedence.
 #[cfg(not(feature = "std"))]
-use crate::float::F64Ext as _;
+use nalgebra::ComplexField as _;
 
 /// The constants of the bounded law's bound (§4.1) for one shaping set.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,8 +4,10 @@ use crate::error::{ControlError, ParamError};
 use crate::law::{Law, PositionLaw, Shaping};
 use nalgebra::{Matrix3, SVector, Vector3};
 
+// Without std, f64's sqrt, powi and asin are ComplexField's (libm through simba); with std
+// the inherent methods take precedence.
 #[cfg(not(feature = "std"))]
-use crate::float::F64Ext as _;
+use nalgebra::ComplexField as _;
 
 /// Tolerances and thresholds of the input checks.
 #[derive(Clone, Copy, Debug, PartialEq)]
