@@ -4,9 +4,10 @@
 use crate::adaptive::adaptive_class;
 use crate::command::command_class;
 use crate::config::{self, Observer, Tolerances};
-use crate::convert::{jet, vector};
+use crate::convert::{array, jet, vector};
 use crate::errors;
 use crate::estimates::{self, Estimate, Estimates};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use slung_runtime::load;
 
@@ -134,6 +135,25 @@ impl LoadController {
             .control_with(&s, &estimates::states(estimates), &reference)
             .map(LoadCommand)
             .map_err(|e| errors::control(py, e))
+    }
+
+    /// The values of the chain's switching functions at this state (x − c of every comparison
+    /// the generated code branches on, those of σ, ρ, Ω): a sign change between two steps
+    /// means a piece boundary was crossed, where an ODE solver should stop.
+    fn switches<'py>(
+        &self,
+        py: Python<'py>,
+        p_l: &Bound<'_, PyAny>,
+        v_l: &Bound<'_, PyAny>,
+        r_l: &Bound<'_, PyAny>,
+        omega_l: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = state(p_l, v_l, r_l, omega_l)?;
+        let reference = load::Reference {
+            jet: jet(reference)?,
+        };
+        Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 
     /// Seconds per call of the Rust `control` alone on these inputs (mean of `calls`, inputs

@@ -227,6 +227,28 @@ impl LoadQuadrotorController {
             .map_err(|e| errors::control(py, e))
     }
 
+    /// The values of the chain's switching functions at this state (x − c of every comparison
+    /// the generated code branches on, those of σ, ρ, Ω): a sign change between two steps
+    /// means a piece boundary was crossed, where an ODE solver should stop.
+    #[allow(non_snake_case)]
+    fn switches<'py>(
+        &self,
+        py: Python<'py>,
+        p_l: &Bound<'_, PyAny>,
+        v_l: &Bound<'_, PyAny>,
+        r_l: &Bound<'_, PyAny>,
+        omega_l: &Bound<'_, PyAny>,
+        R: &Bound<'_, PyAny>,
+        Omega: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = state(p_l, v_l, r_l, omega_l, R, Omega)?;
+        let reference = lq::Reference {
+            jet: jet(reference)?,
+        };
+        Ok(array(py, self.0.switches(&s, &reference).values()))
+    }
+
     /// The command of one interface (`rates` or `torque`) alone, through its generated
     /// command group: a fraction of `control`'s work, with the same checks.
     #[pyo3(signature = (interface, p_l, v_l, r_l, omega_l, R, Omega, reference, estimates = None))]

@@ -3,8 +3,9 @@
 
 use crate::command::command_class;
 use crate::config::{self, Tolerances};
-use crate::convert::{jet, matrix3, vector};
+use crate::convert::{array, jet, matrix3, vector};
 use crate::errors;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use slung_runtime::{quad2d, quad3d};
 
@@ -104,6 +105,28 @@ impl Quad2dController {
             .map(Quad2dCommand)
             .map_err(|e| errors::control(py, e))
     }
+
+    /// The values of the chain's switching functions at this state (x − c of every comparison
+    /// the generated code branches on, those of σ, ρ, Ω): a sign change between two steps
+    /// means a piece boundary was crossed, where an ODE solver should stop.
+    fn switches<'py>(
+        &self,
+        py: Python<'py>,
+        p: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        theta: f64,
+        reference: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = quad2d::State {
+            p: vector::<2>(p, "p")?,
+            v: vector::<2>(v, "v")?,
+            theta,
+        };
+        let reference = quad2d::Reference {
+            jet: jet(reference)?,
+        };
+        Ok(array(py, self.0.switches(&s, &reference).values()))
+    }
 }
 
 /// The quadcopter in space of thesis Chapter 2 (§2.2): thrust and body rates.
@@ -168,5 +191,28 @@ impl Quad3dController {
             .control(&s, &reference)
             .map(Quad3dCommand)
             .map_err(|e| errors::control(py, e))
+    }
+
+    /// The values of the chain's switching functions at this state (x − c of every comparison
+    /// the generated code branches on, those of σ, ρ, Ω): a sign change between two steps
+    /// means a piece boundary was crossed, where an ODE solver should stop.
+    #[allow(non_snake_case)]
+    fn switches<'py>(
+        &self,
+        py: Python<'py>,
+        p: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        R: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = quad3d::State {
+            p: vector::<3>(p, "p")?,
+            v: vector::<3>(v, "v")?,
+            rot: matrix3(R, "R")?,
+        };
+        let reference = quad3d::Reference {
+            jet: jet(reference)?,
+        };
+        Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 }

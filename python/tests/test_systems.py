@@ -193,3 +193,25 @@ def test_protocol_and_names_come_from_the_generator() -> None:
     assert slung.PROTOCOL == 2
     assert "c3" in slung.SHAPINGS and "thesis" in slung.SHAPINGS
     assert slung.INTERFACES == ("rates", "torque")
+
+
+def test_switches_change_sign_where_the_bounded_law_changes_piece() -> None:
+    # Near the reference every σ is on its inner piece; 3 m off, saturated: some switching
+    # function x − c changes sign between the two, and the linear law has none.
+    kw = dict(g=9.81, m=1.0, m_l=0.3, rope_length=1.2, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8)
+    bounded = slung.LoadController(**kw, law=slung.Bounded(k=1.0, shaping="thesis"))
+    linear = slung.LoadController(**kw, law=slung.Linear(1.0, 1.5))
+    r, z = [0.0, 0.0, 1.0], np.zeros(3)
+    near = bounded.switches([0.01, 0.0, 0.0], z, r, z, np.zeros(3))
+    far = bounded.switches([3.0, 0.0, 0.0], z, r, z, np.zeros(3))
+    assert near.shape == far.shape and near.size > 0 and np.all(np.isfinite(near))
+    assert np.any(np.sign(near) != np.sign(far))
+    assert linear.switches([3.0, 0.0, 0.0], z, r, z, np.zeros(3)).size == 0
+    quad = slung.Quad3dController(g=9.81, k_r=1.0, w=1.0, law=slung.Bounded(k=1.0, shaping="c3"))
+    q_near = quad.switches([0.01, 0.0, 0.0], z, np.eye(3), np.zeros(3))
+    q_far = quad.switches([3.0, 0.0, 0.0], z, np.eye(3), np.zeros(3))
+    assert np.any(np.sign(q_near) != np.sign(q_far))
+    quad2 = slung.Quad2dController(g=9.81, k_r=1.0, w=1.0, law=slung.Bounded(k=1.0, shaping="c3"))
+    assert quad2.switches([3.0, 0.0], [0.0, 0.0], 0.0, np.zeros(2)).size > 0
+    lq = quadrotor()
+    assert lq.switches([3.0, 0.0, 0.0], z, r, z, np.eye(3), z, np.zeros(3)).size > 0

@@ -175,6 +175,9 @@ class LoadController:
         reference: _Vector,
         estimates: Optional[Estimates] = None,
     ) -> LoadCommand: ...
+    def switches(
+        self, p_l: _Vector, v_l: _Vector, r_l: _Vector, omega_l: _Vector, reference: _Vector
+    ) -> _Array: ...
     def _seconds_per_call(
         self,
         p_l: _Vector,
@@ -280,6 +283,16 @@ class LoadQuadrotorController:
         reference: _Vector,
         estimates: Optional[Estimates] = None,
     ) -> LoadQuadrotorCommand: ...
+    def switches(
+        self,
+        p_l: _Vector,
+        v_l: _Vector,
+        r_l: _Vector,
+        omega_l: _Vector,
+        R: _Vector,
+        Omega: _Vector,
+        reference: _Vector,
+    ) -> _Array: ...
     def command(
         self,
         interface: str,
@@ -346,6 +359,7 @@ class Quad2dController:
     @property
     def instance(self) -> str: ...
     def control(self, p: _Vector, v: _Vector, theta: float, reference: _Vector) -> Quad2dCommand: ...
+    def switches(self, p: _Vector, v: _Vector, theta: float, reference: _Vector) -> _Array: ...
 
 @final
 class Quad3dCommand:
@@ -385,3 +399,4 @@ class Quad3dController:
     @property
     def instance(self) -> str: ...
     def control(self, p: _Vector, v: _Vector, R: _Vector, reference: _Vector) -> Quad3dCommand: ...
+    def switches(self, p: _Vector, v: _Vector, R: _Vector, reference: _Vector) -> _Array: ...
