@@ -8,11 +8,12 @@
 //!
 //! These are the chains alone: unlike the typed controllers they do not check that r_l is a
 //! unit vector, R a rotation, the parameters positive. They do refuse a non-finite input and
-//! a non-finite output (`SLUNG_STATUS_CONTROL_FAILED`, the element named in the message), so
-//! they never give a NaN either; on an error `out` is left as it was.
+//! a non-finite output (`SLUNG_STATUS_CONTROL_FAILED`, the field and index named in the
+//! message, e.g. `state.p_l[0]`, through the generator's `Fields`), so they never give a NaN
+//! either; on an error `out` is left as it was.
 
 use crate::{fail, null, Status};
-use slung_generated::{load, load_quadrotor, quad2d, quad3d, Law, Shaping};
+use slung_generated::{load, load_quadrotor, quad2d, quad3d, Fields, Law, Shaping};
 use slung_runtime::ParamError;
 
 /// `f64` or `f32`.
@@ -32,43 +33,59 @@ impl Float for f32 {
     }
 }
 
-/// The numbers of a value made of `F`s alone: a generated struct (`#[repr(C)]`, every field
-/// `F` or an array of `F`s, as the generator emits them) or an array of them.
-fn floats<T, F: Float>(x: &T) -> &[F] {
-    const {
-        assert!(
-            size_of::<T>().is_multiple_of(size_of::<F>()) && align_of::<T>() == align_of::<F>()
-        );
-    }
-    // SAFETY: T is a `#[repr(C)]` struct (or array) of F fields (the generator's layout; the
-    // size and alignment are checked above), so its bytes are size_of::<T>() / size_of::<F>()
-    // initialised F values without padding.
-    unsafe {
-        std::slice::from_raw_parts((x as *const T).cast::<F>(), size_of::<T>() / size_of::<F>())
-    }
+/// The first non-finite number of a generated struct, as `field[index]` (a scalar field by its
+/// name alone) with its value: the generator's [`Fields`] lists the fields.
+fn first_non_finite<T: Fields<F>, F: Float>(x: &T) -> Option<(String, F)> {
+    let mut found = None;
+    x.visit(|name, i, v| {
+        if found.is_none() && !v.finite() {
+            found = Some((name, i, v));
+        }
+    });
+    let scalar = |name: &str| {
+        let mut n = 0;
+        x.visit(|field, _, _| n += usize::from(field == name));
+        n == 1
+    };
+    found.map(|(name, i, v)| {
+        let at = if scalar(name) {
+            name.to_string()
+        } else {
+            format!("{name}[{i}]")
+        };
+        (at, v)
+    })
 }
 
-/// The index and value of the first non-finite number of `x`.
-fn first_non_finite<T, F: Float>(x: &T) -> Option<(usize, F)> {
-    floats::<T, F>(x)
-        .iter()
-        .copied()
-        .enumerate()
-        .find(|(_, v)| !v.finite())
+/// The first non-finite number of the reference jet, as `p_star[k][i]`.
+fn first_non_finite_jet<R: AsRef<[F]>, F: Float>(jet: &[R]) -> Option<(String, F)> {
+    jet.iter().enumerate().find_map(|(k, row)| {
+        let row = row.as_ref();
+        row.iter()
+            .position(|v| !v.finite())
+            .map(|i| (format!("p_star[{k}][{i}]"), row[i]))
+    })
 }
 
 /// Reads the inputs, checks them finite, evaluates, checks the outputs finite and writes them.
 ///
 /// # Safety
 /// Each pointer must be NULL or point to a valid value of its type (`p_star` to `N` rows).
-unsafe fn evaluate<P, S, R, O, F: Float, const N: usize>(
+unsafe fn evaluate<P, S, R, O, F, const N: usize>(
     function: &str,
     params: *const P,
     state: *const S,
     p_star: *const R,
     out: *mut O,
     eval: impl FnOnce(&P, &S, &[R; N]) -> O,
-) -> Status {
+) -> Status
+where
+    P: Fields<F>,
+    S: Fields<F>,
+    R: AsRef<[F]>,
+    O: Fields<F>,
+    F: Float,
+{
     // SAFETY: the caller guarantees each non-null pointer points to a valid value of its
     // type, `p_star` to N rows.
     let (params, state, p_star, out) = unsafe {
@@ -83,23 +100,21 @@ unsafe fn evaluate<P, S, R, O, F: Float, const N: usize>(
         return null(function);
     };
     let inputs = [
-        ("params", first_non_finite::<P, F>(params)),
-        ("state", first_non_finite::<S, F>(state)),
-        ("p_star", first_non_finite::<[R; N], F>(p_star)),
+        first_non_finite(params).map(|(at, v)| (format!("params.{at}"), v)),
+        first_non_finite(state).map(|(at, v)| (format!("state.{at}"), v)),
+        first_non_finite_jet(p_star),
     ];
-    for (name, bad) in inputs {
-        if let Some((i, v)) = bad {
-            return fail(
-                Status::ControlFailed,
-                format!("non-finite input of {function}: element {i} of `{name}` = {v}"),
-            );
-        }
-    }
-    let value = eval(params, state, p_star);
-    if let Some((i, v)) = first_non_finite::<O, F>(&value) {
+    if let Some((at, v)) = inputs.into_iter().flatten().next() {
         return fail(
             Status::ControlFailed,
-            format!("the output of {function} overflowed: element {i} = {v}"),
+            format!("non-finite input of {function}: `{at}` = {v}"),
+        );
+    }
+    let value = eval(params, state, p_star);
+    if let Some((at, v)) = first_non_finite(&value) {
+        return fail(
+            Status::ControlFailed,
+            format!("the output of {function} overflowed: `{at}` = {v}"),
         );
     }
     *out = value;
@@ -756,42 +771,22 @@ pub unsafe extern "C" fn slung_quad3d_eval_command_f32(
 mod tests {
     use super::*;
 
-    /// `floats` reads the generated structs as arrays of F: each must be made of F alone, so
-    /// twice as large in f64 as in f32 and without padding (a field of another type, such as
-    /// a flag or a count, fails this).
-    #[test]
-    fn the_generated_structs_are_made_of_floats_alone() {
-        macro_rules! check {
-            ($($t:ident)::+) => {{
-                let (a, b) = (size_of::<$($t)::+<f64>>(), size_of::<$($t)::+<f32>>());
-                assert_eq!(a, 2 * b, "{}", stringify!($($t)::+));
-                assert_eq!(a % 8, 0);
-            }};
-        }
-        check!(load::LoadAnyParams);
-        check!(load::LoadState);
-        check!(load::LoadOutputs);
-        check!(load::LoadCommand);
-        check!(load_quadrotor::LoadQuadrotorAnyParams);
-        check!(load_quadrotor::LoadQuadrotorState);
-        check!(load_quadrotor::LoadQuadrotorOutputs);
-        check!(load_quadrotor::LoadQuadrotorRatesCommand);
-        check!(load_quadrotor::LoadQuadrotorTorqueCommand);
-        check!(quad2d::Quad2dAnyParams);
-        check!(quad2d::Quad2dState);
-        check!(quad2d::Quad2dOutputs);
-        check!(quad2d::Quad2dCommand);
-        check!(quad3d::Quad3dAnyParams);
-        check!(quad3d::Quad3dState);
-        check!(quad3d::Quad3dOutputs);
-        check!(quad3d::Quad3dCommand);
-    }
-
     #[test]
     fn a_non_finite_number_is_found_by_its_index() {
         let mut s = quad2d::State::<f32>::default();
         assert_eq!(first_non_finite::<_, f32>(&s), None);
         s.theta = f32::INFINITY;
-        assert_eq!(first_non_finite::<_, f32>(&s), Some((4, f32::INFINITY)));
+        assert_eq!(
+            first_non_finite(&s),
+            Some(("theta".to_string(), f32::INFINITY))
+        );
+        s.v[1] = f32::NAN;
+        let (at, v) = first_non_finite::<_, f32>(&s).unwrap();
+        assert!(at == "v[1]" && v.is_nan());
+        let jet = [[0.0f64; 3], [0.0, 0.0, f64::NEG_INFINITY]];
+        assert_eq!(
+            first_non_finite_jet(&jet),
+            Some(("p_star[1][2]".to_string(), f64::NEG_INFINITY))
+        );
     }
 }

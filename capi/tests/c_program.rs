@@ -660,8 +660,8 @@ fn bad_input_gives_a_status_and_a_message_never_a_number() {
             message.starts_with(&format!("invalid parameter `{param}`")),
             "{system}: {message}"
         );
-        // A NaN state: the runtime's message from the typed controller, the element from
-        // the chains, and no numbers from either.
+        // A NaN state: the runtime's message from the typed controller, the field and index
+        // from the chains, and no numbers from either.
         let (status, message) = err(nan, "typed");
         assert_eq!(
             (*status, message.as_str()),
@@ -683,7 +683,7 @@ fn bad_input_gives_a_status_and_a_message_never_a_number() {
             assert_eq!(*status, 3, "{function}: {message}");
             assert_eq!(
                 message,
-                &format!("non-finite input of {function}: element 0 of `state` = NaN")
+                &format!("non-finite input of {function}: `state.{state}[0]` = NaN")
             );
         }
         for (label, outcome) in nan {

@@ -86,6 +86,13 @@ pub struct DoubleIntegratorState<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type State<F> = DoubleIntegratorState<F>;
+impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorState<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("p", 0, self.p);
+        f("v", 0, self.v);
+    }
+}
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -111,6 +118,20 @@ pub struct DoubleIntegratorOutputs<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Outputs<F> = DoubleIntegratorOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorOutputs<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("u", 0, self.u);
+        f("du_dp", 0, self.du_dp);
+        f("du_dv", 0, self.du_dv);
+        f("d2u_dp2", 0, self.d2u_dp2);
+        f("d2u_dpdv", 0, self.d2u_dpdv);
+        f("d2u_dv2", 0, self.d2u_dv2);
+        f("lyapunov", 0, self.lyapunov);
+        f("lie_derivative", 0, self.lie_derivative);
+        f("lie_derivative_formula", 0, self.lie_derivative_formula);
+    }
+}
 /// The instances of `double_integrator`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(C)]
@@ -258,6 +279,16 @@ pub struct DoubleIntegratorAnyParams<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type AnyParams<F> = DoubleIntegratorAnyParams<F>;
+impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorAnyParams<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("k1", 0, self.k1);
+        f("k2", 0, self.k2);
+        f("w1", 0, self.w1);
+        f("w2", 0, self.w2);
+        f("k", 0, self.k);
+    }
+}
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

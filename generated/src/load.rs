@@ -133,6 +133,35 @@ pub struct LoadState<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type State<F> = LoadState<F>;
+impl<F: Copy> crate::registry::Fields<F> for LoadState<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.p_l.iter().enumerate() {
+            f("p_l", i, *x);
+        }
+        for (i, x) in self.v_l.iter().enumerate() {
+            f("v_l", i, *x);
+        }
+        for (i, x) in self.r_l.iter().enumerate() {
+            f("r_l", i, *x);
+        }
+        for (i, x) in self.omega_l.iter().enumerate() {
+            f("omega_l", i, *x);
+        }
+        for (i, x) in self.xi_d.iter().enumerate() {
+            f("xi_d", i, *x);
+        }
+        for (i, x) in self.xi_a.iter().enumerate() {
+            f("xi_a", i, *x);
+        }
+        for (i, x) in self.d.iter().enumerate() {
+            f("d", i, *x);
+        }
+        for (i, x) in self.a.iter().enumerate() {
+            f("a", i, *x);
+        }
+    }
+}
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -176,6 +205,57 @@ pub struct LoadOutputs<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Outputs<F> = LoadOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for LoadOutputs<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.force_l.iter().enumerate() {
+            f("force_l", i, *x);
+        }
+        f("tension", 0, self.tension);
+        for (i, x) in self.r_star.iter().enumerate() {
+            f("r_star", i, *x);
+        }
+        for (i, x) in self.force_l_dot.iter().enumerate() {
+            f("force_l_dot", i, *x);
+        }
+        for (i, x) in self.force_l_ddot.iter().enumerate() {
+            f("force_l_ddot", i, *x);
+        }
+        for (i, x) in self.r_star_dot.iter().enumerate() {
+            f("r_star_dot", i, *x);
+        }
+        for (i, x) in self.r_star_ddot.iter().enumerate() {
+            f("r_star_ddot", i, *x);
+        }
+        for (i, x) in self.omega_star.iter().enumerate() {
+            f("omega_star", i, *x);
+        }
+        for (i, x) in self.omega_star_dot.iter().enumerate() {
+            f("omega_star_dot", i, *x);
+        }
+        for (i, x) in self.tau.iter().enumerate() {
+            f("tau", i, *x);
+        }
+        for (i, x) in self.vehicle_force.iter().enumerate() {
+            f("vehicle_force", i, *x);
+        }
+        for (i, x) in self.d_hat.iter().enumerate() {
+            f("d_hat", i, *x);
+        }
+        for (i, x) in self.a_hat.iter().enumerate() {
+            f("a_hat", i, *x);
+        }
+        for (i, x) in self.z_d_dot.iter().enumerate() {
+            f("z_d_dot", i, *x);
+        }
+        for (i, x) in self.z_a_dot.iter().enumerate() {
+            f("z_a_dot", i, *x);
+        }
+        f("lyapunov", 0, self.lyapunov);
+        f("lyapunov_dot", 0, self.lyapunov_dot);
+        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+    }
+}
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -197,6 +277,30 @@ pub struct LoadCommand<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Command<F> = LoadCommand<F>;
+impl<F: Copy> crate::registry::Fields<F> for LoadCommand<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("tension", 0, self.tension);
+        for (i, x) in self.tau.iter().enumerate() {
+            f("tau", i, *x);
+        }
+        for (i, x) in self.vehicle_force.iter().enumerate() {
+            f("vehicle_force", i, *x);
+        }
+        for (i, x) in self.d_hat.iter().enumerate() {
+            f("d_hat", i, *x);
+        }
+        for (i, x) in self.a_hat.iter().enumerate() {
+            f("a_hat", i, *x);
+        }
+        for (i, x) in self.z_d_dot.iter().enumerate() {
+            f("z_d_dot", i, *x);
+        }
+        for (i, x) in self.z_a_dot.iter().enumerate() {
+            f("z_a_dot", i, *x);
+        }
+    }
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 4;
 /// The instances of `load`: one emitted module each.
@@ -344,6 +448,26 @@ pub struct LoadAnyParams<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type AnyParams<F> = LoadAnyParams<F>;
+impl<F: Copy> crate::registry::Fields<F> for LoadAnyParams<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("g", 0, self.g);
+        f("m", 0, self.m);
+        f("m_l", 0, self.m_l);
+        f("rope_length", 0, self.rope_length);
+        f("k_r", 0, self.k_r);
+        f("w_r", 0, self.w_r);
+        f("k_w", 0, self.k_w);
+        f("w_w", 0, self.w_w);
+        f("k_d", 0, self.k_d);
+        f("d_max", 0, self.d_max);
+        f("k_a", 0, self.k_a);
+        f("a_max", 0, self.a_max);
+        f("k1", 0, self.k1);
+        f("k2", 0, self.k2);
+        f("k", 0, self.k);
+    }
+}
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

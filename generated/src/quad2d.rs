@@ -83,6 +83,18 @@ pub struct Quad2dState<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type State<F> = Quad2dState<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad2dState<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.p.iter().enumerate() {
+            f("p", i, *x);
+        }
+        for (i, x) in self.v.iter().enumerate() {
+            f("v", i, *x);
+        }
+        f("theta", 0, self.theta);
+    }
+}
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -108,6 +120,28 @@ pub struct Quad2dOutputs<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Outputs<F> = Quad2dOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad2dOutputs<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.force.iter().enumerate() {
+            f("force", i, *x);
+        }
+        f("thrust", 0, self.thrust);
+        for (i, x) in self.r_star.iter().enumerate() {
+            f("r_star", i, *x);
+        }
+        for (i, x) in self.force_dot.iter().enumerate() {
+            f("force_dot", i, *x);
+        }
+        for (i, x) in self.r_star_dot.iter().enumerate() {
+            f("r_star_dot", i, *x);
+        }
+        f("omega", 0, self.omega);
+        f("lyapunov", 0, self.lyapunov);
+        f("lyapunov_dot", 0, self.lyapunov_dot);
+        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+    }
+}
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -119,6 +153,13 @@ pub struct Quad2dCommand<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Command<F> = Quad2dCommand<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad2dCommand<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("thrust", 0, self.thrust);
+        f("omega", 0, self.omega);
+    }
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// The instances of `quad2d`: one emitted module each.
@@ -257,6 +298,17 @@ pub struct Quad2dAnyParams<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type AnyParams<F> = Quad2dAnyParams<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad2dAnyParams<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("g", 0, self.g);
+        f("k_r", 0, self.k_r);
+        f("w", 0, self.w);
+        f("k1", 0, self.k1);
+        f("k2", 0, self.k2);
+        f("k", 0, self.k);
+    }
+}
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

@@ -83,6 +83,20 @@ pub struct Quad3dState<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type State<F> = Quad3dState<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad3dState<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.p.iter().enumerate() {
+            f("p", i, *x);
+        }
+        for (i, x) in self.v.iter().enumerate() {
+            f("v", i, *x);
+        }
+        for (i, x) in self.rot.iter().enumerate() {
+            f("rot", i, *x);
+        }
+    }
+}
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -108,6 +122,30 @@ pub struct Quad3dOutputs<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Outputs<F> = Quad3dOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad3dOutputs<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        for (i, x) in self.force.iter().enumerate() {
+            f("force", i, *x);
+        }
+        f("thrust", 0, self.thrust);
+        for (i, x) in self.r_star.iter().enumerate() {
+            f("r_star", i, *x);
+        }
+        for (i, x) in self.force_dot.iter().enumerate() {
+            f("force_dot", i, *x);
+        }
+        for (i, x) in self.r_star_dot.iter().enumerate() {
+            f("r_star_dot", i, *x);
+        }
+        for (i, x) in self.omega.iter().enumerate() {
+            f("omega", i, *x);
+        }
+        f("lyapunov", 0, self.lyapunov);
+        f("lyapunov_dot", 0, self.lyapunov_dot);
+        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+    }
+}
 /// The `#[command]` outputs alone: what `eval_command` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -119,6 +157,15 @@ pub struct Quad3dCommand<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type Command<F> = Quad3dCommand<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad3dCommand<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("thrust", 0, self.thrust);
+        for (i, x) in self.omega.iter().enumerate() {
+            f("omega", i, *x);
+        }
+    }
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// The instances of `quad3d`: one emitted module each.
@@ -258,6 +305,18 @@ pub struct Quad3dAnyParams<F> {
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type AnyParams<F> = Quad3dAnyParams<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad3dAnyParams<F> {
+    #[allow(unused_mut, unused_variables)]
+    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+        f("g", 0, self.g);
+        f("k_r", 0, self.k_r);
+        f("w", 0, self.w);
+        f("yaw_rate", 0, self.yaw_rate);
+        f("k1", 0, self.k1);
+        f("k2", 0, self.k2);
+        f("k", 0, self.k);
+    }
+}
 /// Every output of the instance in `f64`.
 pub fn eval(
     instance: Instance,

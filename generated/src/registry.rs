@@ -118,9 +118,16 @@ impl core::fmt::Display for Shaping {
         f.write_str(self.name())
     }
 }
-/// Every alias enum, for `use slung_generated::registry::*`.
+/// Every number of a generated struct (parameters, state, outputs, a command group)
+/// with its field's name and its index in the field (0 for a scalar; matrices row by
+/// row), in declaration order: for checks that name what they find, without a list of
+/// the fields by hand.
+pub trait Fields<F> {
+    fn visit(&self, f: impl FnMut(&'static str, usize, F));
+}
+/// Every alias enum and [`Fields`], for `use slung_generated::registry::*`.
 pub mod all {
-    pub use super::{Law, Shaping};
+    pub use super::{Law, Shaping, Fields};
 }
 /// The breakpoints of every piecewise function that a system's outputs use, as the
 /// continuity analysis finds them (each `argument <op> constant` of its conditions).

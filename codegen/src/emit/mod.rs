@@ -96,6 +96,29 @@ pub fn c_named(inst: &Instance, name: &str) -> (proc_macro2::Ident, proc_macro2:
     )
 }
 
+/// `impl Fields<F>` of a generated struct: each field's numbers with its name and index.
+pub fn fields_impl(c_name: &proc_macro2::Ident, fields: &[(String, Shape)]) -> TokenStream {
+    let calls = fields.iter().map(|(name, shape)| {
+        let n = ident(name);
+        match shape {
+            Shape::Scalar => quote!(f(#name, 0, self.#n);),
+            _ => quote! {
+                for (i, x) in self.#n.iter().enumerate() {
+                    f(#name, i, *x);
+                }
+            },
+        }
+    });
+    quote! {
+        impl<F: Copy> crate::registry::Fields<F> for #c_name<F> {
+            #[allow(unused_mut, unused_variables)]
+            fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+                #(#calls)*
+            }
+        }
+    }
+}
+
 /// The state, reference-order and output declarations of an instance.
 fn layout_types(inst: &Instance) -> TokenStream {
     let f = quote!(F);
@@ -120,8 +143,19 @@ fn layout_types(inst: &Instance) -> TokenStream {
         quote!(#doc pub #n: #t)
     };
     let outputs = inst.outputs.iter().map(field);
+    let shapes = |outputs: Vec<&crate::lang::Output>| -> Vec<(String, Shape)> {
+        outputs
+            .into_iter()
+            .map(|o| (o.name.clone(), o.value.shape))
+            .collect()
+    };
     let command_structs = command_groups(inst).into_iter().map(|g| {
-        let fields = inst.outputs.iter().filter(|o| o.in_group(&g)).map(field);
+        let in_group: Vec<_> = inst.outputs.iter().filter(|o| o.in_group(&g)).collect();
+        let fields_of = fields_impl(
+            &c_named(inst, &g.struct_name()).1,
+            &shapes(in_group.clone()),
+        );
+        let fields = in_group.into_iter().map(field);
         let (name, c_name) = c_named(inst, &g.struct_name());
         let doc = doc_attr(&format!(
             " The `{}` outputs alone: what `{}` computes.",
@@ -135,6 +169,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
             pub struct #c_name<F> { #(#fields),* }
             #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
             pub type #name<F> = #c_name<F>;
+            #fields_of
         }
     });
     let order_consts = inst.refs.iter().map(|r| {
@@ -148,6 +183,12 @@ fn layout_types(inst: &Instance) -> TokenStream {
     });
     let state_struct = (!inst.states.is_empty()).then(|| {
         let (name, c_name) = c_named(inst, "State");
+        let state_shapes: Vec<(String, Shape)> = inst
+            .states
+            .iter()
+            .map(|s| (s.name.clone(), s.shape))
+            .collect();
+        let fields_of = fields_impl(&c_name, &state_shapes);
         quote! {
             /// The state (matrices row-major).
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -155,9 +196,11 @@ fn layout_types(inst: &Instance) -> TokenStream {
             pub struct #c_name<F> { #(#states),* }
             #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
             pub type #name<F> = #c_name<F>;
+            #fields_of
         }
     });
     let (outputs_name, outputs_c_name) = c_named(inst, "Outputs");
+    let outputs_fields = fields_impl(&outputs_c_name, &shapes(inst.outputs.iter().collect()));
     quote! {
         #state_struct
         /// Everything the derivation outputs.
@@ -166,6 +209,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
         pub struct #outputs_c_name<F> { #(#outputs),* }
         #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
         pub type #outputs_name<F> = #outputs_c_name<F>;
+        #outputs_fields
         #(#command_structs)*
         #(#order_consts)*
     }
