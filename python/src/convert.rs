@@ -4,6 +4,7 @@ use nalgebra::{SMatrix, SVector};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use slung_runtime::controller::Reference;
 
 /// A vector of N numbers: a float64 array read in place, else any sequence of N numbers.
 pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
@@ -45,11 +46,15 @@ pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, 3, 3
     }
 }
 
-/// The reference jet of K vectors of N numbers: the desired position and its derivatives, as
-/// a (K, N) array; or a position alone, shape (N,), to hold (its derivatives zero).
-pub fn jet<const N: usize, const K: usize>(
+/// The reference of a `reference=` argument: the desired position and its K − 1 derivatives
+/// as a (K, N) array, or a position alone, shape (N,), to hold (its derivatives zero).
+pub fn to_reference<const N: usize, const K: usize>(
     obj: &Bound<'_, PyAny>,
-) -> PyResult<[SVector<f64, N>; K]> {
+) -> PyResult<Reference<N, K>> {
+    jet(obj).map(|jet| Reference { jet })
+}
+
+fn jet<const N: usize, const K: usize>(obj: &Bound<'_, PyAny>) -> PyResult<[SVector<f64, N>; K]> {
     let wanted = format!("({K}, {N}) (the desired position and its derivatives up to order {}) or ({N},) (a position to hold)", K - 1);
     let mut out = [SVector::<f64, N>::zeros(); K];
     if let Ok(a) = obj.cast::<PyArray2<f64>>() {

@@ -4,7 +4,7 @@
 use crate::adaptive::adaptive_class;
 use crate::command::command_class;
 use crate::config::{self, Observer, Tolerances};
-use crate::convert::{array, jet, vector};
+use crate::convert::{array, to_reference, vector};
 use crate::errors;
 use crate::estimates::{self, Estimate, Estimates};
 use numpy::PyArray1;
@@ -128,9 +128,7 @@ impl LoadController {
         estimates: Option<&Bound<'_, Estimates>>,
     ) -> PyResult<LoadCommand> {
         let s = state(p_l, v_l, r_l, omega_l)?;
-        let reference = load::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         self.0
             .control_with(&s, &estimates::states(estimates), &reference)
             .map(LoadCommand)
@@ -150,9 +148,7 @@ impl LoadController {
         reference: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = state(p_l, v_l, r_l, omega_l)?;
-        let reference = load::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 
@@ -172,9 +168,7 @@ impl LoadController {
     ) -> PyResult<f64> {
         use std::hint::black_box;
         let s = state(p_l, v_l, r_l, omega_l)?;
-        let reference = load::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         let c = &self.0;
         let z = slung_runtime::Estimates::ZERO;
         let calls = calls.max(1);
@@ -206,7 +200,7 @@ adaptive_class! {
             reference: &Bound<'_, PyAny>,
         ) -> PyResult<LoadCommand> {
             let s = state(p_l, v_l, r_l, omega_l)?;
-            let reference = load::Reference { jet: jet(reference)? };
+            let reference = to_reference(reference)?;
             self.0
                 .step(&s, &reference)
                 .map(LoadCommand)

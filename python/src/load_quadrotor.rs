@@ -4,7 +4,7 @@
 use crate::adaptive::adaptive_class;
 use crate::command::command_class;
 use crate::config::{self, Observer, Tolerances};
-use crate::convert::{array, jet, matrix3, vector};
+use crate::convert::{array, matrix3, to_reference, vector};
 use crate::errors;
 use crate::estimates::{self, Estimate, Estimates};
 use numpy::PyArray1;
@@ -218,9 +218,7 @@ impl LoadQuadrotorController {
         estimates: Option<&Bound<'_, Estimates>>,
     ) -> PyResult<LoadQuadrotorCommand> {
         let s = state(p_l, v_l, r_l, omega_l, R, Omega)?;
-        let reference = lq::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         self.0
             .control_with(&s, &estimates::states(estimates), &reference)
             .map(LoadQuadrotorCommand)
@@ -243,9 +241,7 @@ impl LoadQuadrotorController {
         reference: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = state(p_l, v_l, r_l, omega_l, R, Omega)?;
-        let reference = lq::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 
@@ -268,9 +264,7 @@ impl LoadQuadrotorController {
     ) -> PyResult<FlightCommand> {
         let i = self::interface(py, interface)?;
         let s = state(p_l, v_l, r_l, omega_l, R, Omega)?;
-        let reference = lq::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         self.0
             .command_with(i, &s, &estimates::states(estimates), &reference)
             .map(|(command, estimate)| FlightCommand { command, estimate })
@@ -300,7 +294,7 @@ adaptive_class! {
         ) -> PyResult<FlightCommand> {
             let i = self::interface(py, interface)?;
             let s = state(p_l, v_l, r_l, omega_l, R, Omega)?;
-            let reference = lq::Reference { jet: jet(reference)? };
+            let reference = to_reference(reference)?;
             self.0
                 .step(i, &s, &reference)
                 .map(|(command, estimate)| FlightCommand { command, estimate })

@@ -3,7 +3,7 @@
 
 use crate::command::command_class;
 use crate::config::{self, Tolerances};
-use crate::convert::{array, jet, matrix3, vector};
+use crate::convert::{array, matrix3, to_reference, vector};
 use crate::errors;
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -97,9 +97,7 @@ impl Quad2dController {
             v: vector::<2>(v, "v")?,
             theta,
         };
-        let reference = quad2d::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         self.0
             .control(&s, &reference)
             .map(Quad2dCommand)
@@ -122,9 +120,7 @@ impl Quad2dController {
             v: vector::<2>(v, "v")?,
             theta,
         };
-        let reference = quad2d::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 }
@@ -184,9 +180,7 @@ impl Quad3dController {
             v: vector::<3>(v, "v")?,
             rot: matrix3(R, "R")?,
         };
-        let reference = quad3d::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         self.0
             .control(&s, &reference)
             .map(Quad3dCommand)
@@ -210,9 +204,7 @@ impl Quad3dController {
             v: vector::<3>(v, "v")?,
             rot: matrix3(R, "R")?,
         };
-        let reference = quad3d::Reference {
-            jet: jet(reference)?,
-        };
+        let reference = to_reference(reference)?;
         Ok(array(py, self.0.switches(&s, &reference).values()))
     }
 }
