@@ -39,22 +39,11 @@ fn first_non_finite<T: Fields<F>, F: Float>(x: &T) -> Option<(String, F)> {
     let mut found = None;
     x.visit(|name, i, v| {
         if found.is_none() && !v.finite() {
-            found = Some((name, i, v));
+            let at = i.map_or_else(|| name.to_string(), |i| format!("{name}[{i}]"));
+            found = Some((at, v));
         }
     });
-    let scalar = |name: &str| {
-        let mut n = 0;
-        x.visit(|field, _, _| n += usize::from(field == name));
-        n == 1
-    };
-    found.map(|(name, i, v)| {
-        let at = if scalar(name) {
-            name.to_string()
-        } else {
-            format!("{name}[{i}]")
-        };
-        (at, v)
-    })
+    found
 }
 
 /// The first non-finite number of the reference jet, as `p_star[k][i]`.

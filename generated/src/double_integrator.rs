@@ -88,9 +88,9 @@ pub struct DoubleIntegratorState<F> {
 pub type State<F> = DoubleIntegratorState<F>;
 impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorState<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("p", 0, self.p);
-        f("v", 0, self.v);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("p", None, self.p);
+        f("v", None, self.v);
     }
 }
 /// Everything the derivation outputs.
@@ -120,16 +120,16 @@ pub struct DoubleIntegratorOutputs<F> {
 pub type Outputs<F> = DoubleIntegratorOutputs<F>;
 impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorOutputs<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("u", 0, self.u);
-        f("du_dp", 0, self.du_dp);
-        f("du_dv", 0, self.du_dv);
-        f("d2u_dp2", 0, self.d2u_dp2);
-        f("d2u_dpdv", 0, self.d2u_dpdv);
-        f("d2u_dv2", 0, self.d2u_dv2);
-        f("lyapunov", 0, self.lyapunov);
-        f("lie_derivative", 0, self.lie_derivative);
-        f("lie_derivative_formula", 0, self.lie_derivative_formula);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("u", None, self.u);
+        f("du_dp", None, self.du_dp);
+        f("du_dv", None, self.du_dv);
+        f("d2u_dp2", None, self.d2u_dp2);
+        f("d2u_dpdv", None, self.d2u_dpdv);
+        f("d2u_dv2", None, self.d2u_dv2);
+        f("lyapunov", None, self.lyapunov);
+        f("lie_derivative", None, self.lie_derivative);
+        f("lie_derivative_formula", None, self.lie_derivative_formula);
     }
 }
 /// The instances of `double_integrator`: one emitted module each.
@@ -281,12 +281,12 @@ pub struct DoubleIntegratorAnyParams<F> {
 pub type AnyParams<F> = DoubleIntegratorAnyParams<F>;
 impl<F: Copy> crate::registry::Fields<F> for DoubleIntegratorAnyParams<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("k1", 0, self.k1);
-        f("k2", 0, self.k2);
-        f("w1", 0, self.w1);
-        f("w2", 0, self.w2);
-        f("k", 0, self.k);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("k1", None, self.k1);
+        f("k2", None, self.k2);
+        f("w1", None, self.w1);
+        f("w2", None, self.w2);
+        f("k", None, self.k);
     }
 }
 /// Every output of the instance in `f64`.

@@ -135,30 +135,30 @@ pub struct LoadState<F> {
 pub type State<F> = LoadState<F>;
 impl<F: Copy> crate::registry::Fields<F> for LoadState<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.p_l.iter().enumerate() {
-            f("p_l", i, *x);
+            f("p_l", Some(i), *x);
         }
         for (i, x) in self.v_l.iter().enumerate() {
-            f("v_l", i, *x);
+            f("v_l", Some(i), *x);
         }
         for (i, x) in self.r_l.iter().enumerate() {
-            f("r_l", i, *x);
+            f("r_l", Some(i), *x);
         }
         for (i, x) in self.omega_l.iter().enumerate() {
-            f("omega_l", i, *x);
+            f("omega_l", Some(i), *x);
         }
         for (i, x) in self.xi_d.iter().enumerate() {
-            f("xi_d", i, *x);
+            f("xi_d", Some(i), *x);
         }
         for (i, x) in self.xi_a.iter().enumerate() {
-            f("xi_a", i, *x);
+            f("xi_a", Some(i), *x);
         }
         for (i, x) in self.d.iter().enumerate() {
-            f("d", i, *x);
+            f("d", Some(i), *x);
         }
         for (i, x) in self.a.iter().enumerate() {
-            f("a", i, *x);
+            f("a", Some(i), *x);
         }
     }
 }
@@ -207,53 +207,53 @@ pub struct LoadOutputs<F> {
 pub type Outputs<F> = LoadOutputs<F>;
 impl<F: Copy> crate::registry::Fields<F> for LoadOutputs<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.force_l.iter().enumerate() {
-            f("force_l", i, *x);
+            f("force_l", Some(i), *x);
         }
-        f("tension", 0, self.tension);
+        f("tension", None, self.tension);
         for (i, x) in self.r_star.iter().enumerate() {
-            f("r_star", i, *x);
+            f("r_star", Some(i), *x);
         }
         for (i, x) in self.force_l_dot.iter().enumerate() {
-            f("force_l_dot", i, *x);
+            f("force_l_dot", Some(i), *x);
         }
         for (i, x) in self.force_l_ddot.iter().enumerate() {
-            f("force_l_ddot", i, *x);
+            f("force_l_ddot", Some(i), *x);
         }
         for (i, x) in self.r_star_dot.iter().enumerate() {
-            f("r_star_dot", i, *x);
+            f("r_star_dot", Some(i), *x);
         }
         for (i, x) in self.r_star_ddot.iter().enumerate() {
-            f("r_star_ddot", i, *x);
+            f("r_star_ddot", Some(i), *x);
         }
         for (i, x) in self.omega_star.iter().enumerate() {
-            f("omega_star", i, *x);
+            f("omega_star", Some(i), *x);
         }
         for (i, x) in self.omega_star_dot.iter().enumerate() {
-            f("omega_star_dot", i, *x);
+            f("omega_star_dot", Some(i), *x);
         }
         for (i, x) in self.tau.iter().enumerate() {
-            f("tau", i, *x);
+            f("tau", Some(i), *x);
         }
         for (i, x) in self.vehicle_force.iter().enumerate() {
-            f("vehicle_force", i, *x);
+            f("vehicle_force", Some(i), *x);
         }
         for (i, x) in self.d_hat.iter().enumerate() {
-            f("d_hat", i, *x);
+            f("d_hat", Some(i), *x);
         }
         for (i, x) in self.a_hat.iter().enumerate() {
-            f("a_hat", i, *x);
+            f("a_hat", Some(i), *x);
         }
         for (i, x) in self.z_d_dot.iter().enumerate() {
-            f("z_d_dot", i, *x);
+            f("z_d_dot", Some(i), *x);
         }
         for (i, x) in self.z_a_dot.iter().enumerate() {
-            f("z_a_dot", i, *x);
+            f("z_a_dot", Some(i), *x);
         }
-        f("lyapunov", 0, self.lyapunov);
-        f("lyapunov_dot", 0, self.lyapunov_dot);
-        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+        f("lyapunov", None, self.lyapunov);
+        f("lyapunov_dot", None, self.lyapunov_dot);
+        f("lyapunov_dot_formula", None, self.lyapunov_dot_formula);
     }
 }
 /// The `#[command]` outputs alone: what `eval_command` computes.
@@ -279,25 +279,25 @@ pub struct LoadCommand<F> {
 pub type Command<F> = LoadCommand<F>;
 impl<F: Copy> crate::registry::Fields<F> for LoadCommand<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("tension", 0, self.tension);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("tension", None, self.tension);
         for (i, x) in self.tau.iter().enumerate() {
-            f("tau", i, *x);
+            f("tau", Some(i), *x);
         }
         for (i, x) in self.vehicle_force.iter().enumerate() {
-            f("vehicle_force", i, *x);
+            f("vehicle_force", Some(i), *x);
         }
         for (i, x) in self.d_hat.iter().enumerate() {
-            f("d_hat", i, *x);
+            f("d_hat", Some(i), *x);
         }
         for (i, x) in self.a_hat.iter().enumerate() {
-            f("a_hat", i, *x);
+            f("a_hat", Some(i), *x);
         }
         for (i, x) in self.z_d_dot.iter().enumerate() {
-            f("z_d_dot", i, *x);
+            f("z_d_dot", Some(i), *x);
         }
         for (i, x) in self.z_a_dot.iter().enumerate() {
-            f("z_a_dot", i, *x);
+            f("z_a_dot", Some(i), *x);
         }
     }
 }
@@ -450,22 +450,22 @@ pub struct LoadAnyParams<F> {
 pub type AnyParams<F> = LoadAnyParams<F>;
 impl<F: Copy> crate::registry::Fields<F> for LoadAnyParams<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("g", 0, self.g);
-        f("m", 0, self.m);
-        f("m_l", 0, self.m_l);
-        f("rope_length", 0, self.rope_length);
-        f("k_r", 0, self.k_r);
-        f("w_r", 0, self.w_r);
-        f("k_w", 0, self.k_w);
-        f("w_w", 0, self.w_w);
-        f("k_d", 0, self.k_d);
-        f("d_max", 0, self.d_max);
-        f("k_a", 0, self.k_a);
-        f("a_max", 0, self.a_max);
-        f("k1", 0, self.k1);
-        f("k2", 0, self.k2);
-        f("k", 0, self.k);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("g", None, self.g);
+        f("m", None, self.m);
+        f("m_l", None, self.m_l);
+        f("rope_length", None, self.rope_length);
+        f("k_r", None, self.k_r);
+        f("w_r", None, self.w_r);
+        f("k_w", None, self.k_w);
+        f("w_w", None, self.w_w);
+        f("k_d", None, self.k_d);
+        f("d_max", None, self.d_max);
+        f("k_a", None, self.k_a);
+        f("a_max", None, self.a_max);
+        f("k1", None, self.k1);
+        f("k2", None, self.k2);
+        f("k", None, self.k);
     }
 }
 /// Every output of the instance in `f64`.

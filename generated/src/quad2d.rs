@@ -85,14 +85,14 @@ pub struct Quad2dState<F> {
 pub type State<F> = Quad2dState<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad2dState<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.p.iter().enumerate() {
-            f("p", i, *x);
+            f("p", Some(i), *x);
         }
         for (i, x) in self.v.iter().enumerate() {
-            f("v", i, *x);
+            f("v", Some(i), *x);
         }
-        f("theta", 0, self.theta);
+        f("theta", None, self.theta);
     }
 }
 /// Everything the derivation outputs.
@@ -122,24 +122,24 @@ pub struct Quad2dOutputs<F> {
 pub type Outputs<F> = Quad2dOutputs<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad2dOutputs<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.force.iter().enumerate() {
-            f("force", i, *x);
+            f("force", Some(i), *x);
         }
-        f("thrust", 0, self.thrust);
+        f("thrust", None, self.thrust);
         for (i, x) in self.r_star.iter().enumerate() {
-            f("r_star", i, *x);
+            f("r_star", Some(i), *x);
         }
         for (i, x) in self.force_dot.iter().enumerate() {
-            f("force_dot", i, *x);
+            f("force_dot", Some(i), *x);
         }
         for (i, x) in self.r_star_dot.iter().enumerate() {
-            f("r_star_dot", i, *x);
+            f("r_star_dot", Some(i), *x);
         }
-        f("omega", 0, self.omega);
-        f("lyapunov", 0, self.lyapunov);
-        f("lyapunov_dot", 0, self.lyapunov_dot);
-        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+        f("omega", None, self.omega);
+        f("lyapunov", None, self.lyapunov);
+        f("lyapunov_dot", None, self.lyapunov_dot);
+        f("lyapunov_dot_formula", None, self.lyapunov_dot_formula);
     }
 }
 /// The `#[command]` outputs alone: what `eval_command` computes.
@@ -155,9 +155,9 @@ pub struct Quad2dCommand<F> {
 pub type Command<F> = Quad2dCommand<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad2dCommand<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("thrust", 0, self.thrust);
-        f("omega", 0, self.omega);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("thrust", None, self.thrust);
+        f("omega", None, self.omega);
     }
 }
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
@@ -300,13 +300,13 @@ pub struct Quad2dAnyParams<F> {
 pub type AnyParams<F> = Quad2dAnyParams<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad2dAnyParams<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("g", 0, self.g);
-        f("k_r", 0, self.k_r);
-        f("w", 0, self.w);
-        f("k1", 0, self.k1);
-        f("k2", 0, self.k2);
-        f("k", 0, self.k);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("g", None, self.g);
+        f("k_r", None, self.k_r);
+        f("w", None, self.w);
+        f("k1", None, self.k1);
+        f("k2", None, self.k2);
+        f("k", None, self.k);
     }
 }
 /// Every output of the instance in `f64`.

@@ -85,15 +85,15 @@ pub struct Quad3dState<F> {
 pub type State<F> = Quad3dState<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad3dState<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.p.iter().enumerate() {
-            f("p", i, *x);
+            f("p", Some(i), *x);
         }
         for (i, x) in self.v.iter().enumerate() {
-            f("v", i, *x);
+            f("v", Some(i), *x);
         }
         for (i, x) in self.rot.iter().enumerate() {
-            f("rot", i, *x);
+            f("rot", Some(i), *x);
         }
     }
 }
@@ -124,26 +124,26 @@ pub struct Quad3dOutputs<F> {
 pub type Outputs<F> = Quad3dOutputs<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad3dOutputs<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.force.iter().enumerate() {
-            f("force", i, *x);
+            f("force", Some(i), *x);
         }
-        f("thrust", 0, self.thrust);
+        f("thrust", None, self.thrust);
         for (i, x) in self.r_star.iter().enumerate() {
-            f("r_star", i, *x);
+            f("r_star", Some(i), *x);
         }
         for (i, x) in self.force_dot.iter().enumerate() {
-            f("force_dot", i, *x);
+            f("force_dot", Some(i), *x);
         }
         for (i, x) in self.r_star_dot.iter().enumerate() {
-            f("r_star_dot", i, *x);
+            f("r_star_dot", Some(i), *x);
         }
         for (i, x) in self.omega.iter().enumerate() {
-            f("omega", i, *x);
+            f("omega", Some(i), *x);
         }
-        f("lyapunov", 0, self.lyapunov);
-        f("lyapunov_dot", 0, self.lyapunov_dot);
-        f("lyapunov_dot_formula", 0, self.lyapunov_dot_formula);
+        f("lyapunov", None, self.lyapunov);
+        f("lyapunov_dot", None, self.lyapunov_dot);
+        f("lyapunov_dot_formula", None, self.lyapunov_dot_formula);
     }
 }
 /// The `#[command]` outputs alone: what `eval_command` computes.
@@ -159,10 +159,10 @@ pub struct Quad3dCommand<F> {
 pub type Command<F> = Quad3dCommand<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad3dCommand<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("thrust", 0, self.thrust);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("thrust", None, self.thrust);
         for (i, x) in self.omega.iter().enumerate() {
-            f("omega", i, *x);
+            f("omega", Some(i), *x);
         }
     }
 }
@@ -307,14 +307,14 @@ pub struct Quad3dAnyParams<F> {
 pub type AnyParams<F> = Quad3dAnyParams<F>;
 impl<F: Copy> crate::registry::Fields<F> for Quad3dAnyParams<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("g", 0, self.g);
-        f("k_r", 0, self.k_r);
-        f("w", 0, self.w);
-        f("yaw_rate", 0, self.yaw_rate);
-        f("k1", 0, self.k1);
-        f("k2", 0, self.k2);
-        f("k", 0, self.k);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("g", None, self.g);
+        f("k_r", None, self.k_r);
+        f("w", None, self.w);
+        f("yaw_rate", None, self.yaw_rate);
+        f("k1", None, self.k1);
+        f("k2", None, self.k2);
+        f("k", None, self.k);
     }
 }
 /// Every output of the instance in `f64`.

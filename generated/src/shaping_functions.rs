@@ -106,8 +106,8 @@ pub struct ShapingFunctionsState<F> {
 pub type State<F> = ShapingFunctionsState<F>;
 impl<F: Copy> crate::registry::Fields<F> for ShapingFunctionsState<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("s", 0, self.s);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("s", None, self.s);
     }
 }
 /// Everything the derivation outputs.
@@ -157,26 +157,26 @@ pub struct ShapingFunctionsOutputs<F> {
 pub type Outputs<F> = ShapingFunctionsOutputs<F>;
 impl<F: Copy> crate::registry::Fields<F> for ShapingFunctionsOutputs<F> {
     #[allow(unused_mut, unused_variables)]
-    fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
-        f("sigma", 0, self.sigma);
-        f("d_sigma", 0, self.d_sigma);
-        f("d2_sigma", 0, self.d2_sigma);
-        f("d3_sigma", 0, self.d3_sigma);
-        f("d4_sigma", 0, self.d4_sigma);
-        f("d5_sigma", 0, self.d5_sigma);
-        f("sigma_int", 0, self.sigma_int);
-        f("rho", 0, self.rho);
-        f("d_rho", 0, self.d_rho);
-        f("d2_rho", 0, self.d2_rho);
-        f("d3_rho", 0, self.d3_rho);
-        f("d4_rho", 0, self.d4_rho);
-        f("d5_rho", 0, self.d5_rho);
-        f("omega", 0, self.omega);
-        f("d_omega", 0, self.d_omega);
-        f("d2_omega", 0, self.d2_omega);
-        f("d3_omega", 0, self.d3_omega);
-        f("d4_omega", 0, self.d4_omega);
-        f("d5_omega", 0, self.d5_omega);
+    fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
+        f("sigma", None, self.sigma);
+        f("d_sigma", None, self.d_sigma);
+        f("d2_sigma", None, self.d2_sigma);
+        f("d3_sigma", None, self.d3_sigma);
+        f("d4_sigma", None, self.d4_sigma);
+        f("d5_sigma", None, self.d5_sigma);
+        f("sigma_int", None, self.sigma_int);
+        f("rho", None, self.rho);
+        f("d_rho", None, self.d_rho);
+        f("d2_rho", None, self.d2_rho);
+        f("d3_rho", None, self.d3_rho);
+        f("d4_rho", None, self.d4_rho);
+        f("d5_rho", None, self.d5_rho);
+        f("omega", None, self.omega);
+        f("d_omega", None, self.d_omega);
+        f("d2_omega", None, self.d2_omega);
+        f("d3_omega", None, self.d3_omega);
+        f("d4_omega", None, self.d4_omega);
+        f("d5_omega", None, self.d5_omega);
     }
 }
 /// The instances of `shaping_functions`: one emitted module each.

@@ -101,10 +101,10 @@ pub fn fields_impl(c_name: &proc_macro2::Ident, fields: &[(String, Shape)]) -> T
     let calls = fields.iter().map(|(name, shape)| {
         let n = ident(name);
         match shape {
-            Shape::Scalar => quote!(f(#name, 0, self.#n);),
+            Shape::Scalar => quote!(f(#name, None, self.#n);),
             _ => quote! {
                 for (i, x) in self.#n.iter().enumerate() {
-                    f(#name, i, *x);
+                    f(#name, Some(i), *x);
                 }
             },
         }
@@ -112,7 +112,7 @@ pub fn fields_impl(c_name: &proc_macro2::Ident, fields: &[(String, Shape)]) -> T
     quote! {
         impl<F: Copy> crate::registry::Fields<F> for #c_name<F> {
             #[allow(unused_mut, unused_variables)]
-            fn visit(&self, mut f: impl FnMut(&'static str, usize, F)) {
+            fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
                 #(#calls)*
             }
         }

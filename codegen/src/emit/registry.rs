@@ -57,11 +57,11 @@ pub fn registry(aliases: &[Alias], breakpoints: &[Breakpoints]) -> TokenStream {
         //! derivations and run `cargo regen`.
         #(#enums)*
         /// Every number of a generated struct (parameters, state, outputs, a command group)
-        /// with its field's name and its index in the field (0 for a scalar; matrices row by
-        /// row), in declaration order: for checks that name what they find, without a list of
-        /// the fields by hand.
+        /// with its field's name and its index in the field (None for a scalar; matrices row
+        /// by row), in declaration order: for checks that name what they find, without a list
+        /// of the fields by hand.
         pub trait Fields<F> {
-            fn visit(&self, f: impl FnMut(&'static str, usize, F));
+            fn visit(&self, f: impl FnMut(&'static str, Option<usize>, F));
         }
         /// Every alias enum and [`Fields`], for `use slung_generated::registry::*`.
         pub mod all { pub use super::{#(#names,)* Fields}; }
