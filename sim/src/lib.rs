@@ -68,6 +68,7 @@
 
 pub mod disturbance;
 pub mod driver;
+pub mod experiment;
 pub mod nominal;
 pub mod ode;
 pub mod plant;

@@ -18,22 +18,18 @@
 //! Exit status: 0, 1 when a run ended early (its samples up to then are written) or a file
 //! could not be written, 2 for a bad configuration.
 
-pub mod config;
+mod csv;
 mod figures;
-mod guarantees;
+mod human;
 mod progress;
-mod runner;
-mod sizing;
-mod summary;
 
 use clap::Args;
-use config::{
-    Config, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind,
-    SystemKind,
-};
 use progress::Progress;
-use runner::Settings;
-use serde_json::json;
+use slung_sim::experiment::config::{
+    Experiment, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind, ScenarioKind,
+    ShapingKind, SystemKind,
+};
+use slung_sim::experiment::{self, Plan};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -119,7 +115,7 @@ pub struct SimArgs {
 
 impl SimArgs {
     /// The flags on top of the file's settings.
-    fn apply(&self, mut c: Config) -> Config {
+    fn apply(&self, mut c: Experiment) -> Experiment {
         if let Some(v) = self.scenario {
             c.scenario = v;
         }
@@ -229,7 +225,7 @@ fn parse_mass_scale(s: &str) -> Result<[f64; 2], String> {
 }
 
 /// What was simulated: scenario, system on plant, law (the plots' subtitle).
-fn subtitle(st: &Settings) -> String {
+fn subtitle(st: &Plan) -> String {
     let c = &st.cfg;
     let t = &c.trajectory;
     let scenario = match c.scenario {
@@ -273,7 +269,7 @@ fn subtitle(st: &Settings) -> String {
 }
 
 /// One line naming what was simulated and how.
-fn headline(st: &Settings) -> String {
+fn headline(st: &Plan) -> String {
     let c = &st.cfg;
     let mode = match c.sim.mode {
         ModeKind::Zoh => "zero-order hold",
@@ -288,106 +284,52 @@ fn headline(st: &Settings) -> String {
     )
 }
 
-/// The CSV of a run: `timeseries.csv`, or `timeseries_<run>.csv` where there are several.
-fn csv_path(out: &Path, spec: &runner::RunSpec) -> PathBuf {
-    if spec.slug.is_empty() {
-        out.join("timeseries.csv")
-    } else {
-        out.join(format!("timeseries_{}.csv", spec.slug))
-    }
-}
-
 fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
 
+/// The file's description with the flags on top, checked; exit status 2 when refused.
+fn plan(a: &SimArgs) -> Result<Plan, String> {
+    let file = match &a.config {
+        Some(p) => Experiment::load(p).map_err(|e| e.to_string())?,
+        None => Experiment::default(),
+    };
+    let plan = Plan::resolve(a.apply(file)).map_err(|e| e.to_string())?;
+    plan.check_rows()?;
+    Ok(plan)
+}
+
 pub fn run(a: &SimArgs) -> i32 {
     let start = Instant::now();
-    let cfg = match &a.config {
-        Some(p) => match config::load(p) {
-            Ok(c) => c,
-            Err(e) => {
-                eprintln!("slung sim: {e}");
-                return 2;
-            }
-        },
-        None => Config::default(),
-    };
-    let mut st = match Settings::resolve(a.apply(cfg)) {
-        Ok(s) => s,
+    let plan = match plan(a) {
+        Ok(p) => p,
         Err(e) => {
             eprintln!("slung sim: {e}");
             return 2;
         }
     };
-    if let Err(e) = st.check_rows() {
-        eprintln!("slung sim: {e}");
-        return 2;
-    }
-    let out = st.cfg.out.clone();
+    let out = plan.cfg.out.clone();
     if let Err(e) = std::fs::create_dir_all(&out) {
         eprintln!("slung sim: cannot create {}: {e}", out.display());
         return 1;
     }
-    let traj = st.trajectory();
-    let sized = match sizing::size(&st, &*traj) {
-        Ok(s) => s,
+    let progress = Progress::new(plan.simulated_seconds(), a.quiet);
+    let mut csv = csv::CsvFiles::new(&out, plan.cfg.output.csv);
+    let result = experiment::run(plan, &mut csv, &progress);
+    progress.finish();
+    let outcome = match result {
+        Ok(o) => o,
         Err(e) => {
             eprintln!("slung sim: {e}");
             return 2;
         }
     };
-    if let (Some(s), slung_runtime::PositionLaw::Bounded { shaping, .. }) = (&sized, st.law) {
-        st.law = slung_runtime::PositionLaw::Bounded { k: s.k, shaping };
-        st.cfg.controller.k = s.k;
-    }
-    let specs = st.runs();
-    let companion = st.companion();
-    let total = st.duration * specs.len() as f64 * if companion { 2.0 } else { 1.0 };
-    let progress = Progress::new(total, a.quiet);
-
-    let mut traces = Vec::new();
-    let mut checks = Vec::new();
-    let (mut sim_wall, mut cons_wall) = (0.0, 0.0);
-    for spec in &specs {
-        progress.begin(&format!("{}: {}", spec.label, st.plant.name()));
-        let csv = st.cfg.output.csv.then(|| csv_path(&out, spec));
-        let tr = match runner::run(&st, &*traj, spec, &progress, csv.as_deref()) {
-            Ok(t) => t,
-            Err(e) => {
-                progress.finish();
-                eprintln!("slung sim: {e}");
-                return 2;
-            }
-        };
-        sim_wall += tr.wall_s;
-        let check = if companion {
-            progress.begin(&format!("{}: consistency (nominal)", spec.label));
-            match runner::consistency(&st, &*traj, spec, &progress) {
-                Ok(c) => {
-                    cons_wall += c.wall_s;
-                    Some(c)
-                }
-                Err(e) => {
-                    progress.finish();
-                    eprintln!("slung sim: {e}");
-                    return 2;
-                }
-            }
-        } else {
-            None
-        };
-        traces.push(tr);
-        checks.push(check);
-    }
-    progress.finish();
-
     let write_start = Instant::now();
     let mut files: Vec<PathBuf> = Vec::new();
     let mut failed_io = false;
-    for (path, result) in traces.iter().filter_map(|t| t.csv.as_ref()) {
+    for (path, result) in &csv.written {
         match result {
             Ok(()) => files.push(path.clone()),
             Err(e) => {
@@ -396,9 +338,9 @@ pub fn run(a: &SimArgs) -> i32 {
             }
         }
     }
-    let head = headline(&st);
+    let st = &outcome.plan;
     if st.cfg.output.plots {
-        match figures::write(&st, &traces, &out, &subtitle(&st)) {
+        match figures::write(st, &outcome.traces, &out, &subtitle(st)) {
             Ok(f) => files.extend(f),
             Err(e) => {
                 eprintln!("slung sim: plots: {e}");
@@ -406,34 +348,11 @@ pub fn run(a: &SimArgs) -> i32 {
             }
         }
     }
-    let runs: Vec<serde_json::Value> = traces
-        .iter()
-        .zip(&checks)
-        .map(|(tr, c)| {
-            let m = summary::metrics(&st, tr, &*traj);
-            summary::run_json(
-                tr,
-                &m,
-                summary::consistency_json(&st, tr, c),
-                st.estimate_bounds(),
-            )
-        })
-        .collect();
     let summary_path = out.join("summary.json");
     files.push(summary_path.clone());
     let names: Vec<String> = files.iter().map(|p| file_name(p)).collect();
-    let csv_s: f64 = traces.iter().map(|t| t.csv_s).sum();
-    let outputs = write_start.elapsed().as_secs_f64() + csv_s;
-    let wall = json!({"simulation": sim_wall, "consistency": cons_wall, "outputs": outputs});
-    let sizing = sizing::json(&st, &*traj, sized.as_ref(), &traces);
-    let doc = summary::document(
-        &st,
-        runs,
-        sizing,
-        &names,
-        wall,
-        start.elapsed().as_secs_f64(),
-    );
+    let outputs = write_start.elapsed().as_secs_f64();
+    let doc = outcome.summary(&names, outputs, start.elapsed().as_secs_f64());
     let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
     if let Err(e) = std::fs::write(&summary_path, text + "\n") {
         eprintln!("slung sim: cannot write {}: {e}", summary_path.display());
@@ -442,18 +361,17 @@ pub fn run(a: &SimArgs) -> i32 {
     if !a.quiet {
         print!(
             "{}",
-            summary::human(&doc, &head, &out.display().to_string())
+            human::human(&doc, &headline(st), &out.display().to_string())
         );
     }
-    let ended_early = traces.iter().any(|t| t.error.is_some());
-    for t in traces.iter().filter(|t| t.error.is_some()) {
+    for t in outcome.traces.iter().filter(|t| t.error.is_some()) {
         eprintln!(
             "slung sim: {}: {}",
             t.label,
             t.error.as_ref().map(|e| e.to_string()).unwrap_or_default()
         );
     }
-    if ended_early || failed_io {
+    if outcome.ended_early() || failed_io {
         1
     } else {
         0

@@ -10,9 +10,9 @@
 //!   with), `rotor_forces` (with f_max; the largest per run where there are several) and
 //!   `tilt`.
 
-use super::runner::{RotorCommand, RotorTrace, Settings, Trace};
 use crate::plot::{decimate, Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use plotters::style::RGBColor;
+use slung_sim::experiment::{Plan, RotorCommand, RotorTrace, Trace};
 use std::path::{Path, PathBuf};
 
 const AXIS: [&str; 3] = ["x", "y", "z"];
@@ -25,9 +25,10 @@ fn thin(label: impl Into<String>, t: &[f64], y: &[f64]) -> Series {
 }
 const BLACK: RGBColor = RGBColor(20, 20, 20);
 
-fn body(st: &Settings) -> &'static str {
+fn body(st: &Plan) -> &'static str {
     match st.cfg.system {
-        super::config::SystemKind::Load | super::config::SystemKind::LoadQuadrotor => "load",
+        slung_sim::experiment::config::SystemKind::Load
+        | slung_sim::experiment::config::SystemKind::LoadQuadrotor => "load",
         _ => "vehicle",
     }
 }
@@ -121,7 +122,7 @@ fn rotor_figures(
 
 /// Writes every plot of the runs into `dir`; returns the files written.
 pub fn write(
-    st: &Settings,
+    st: &Plan,
     traces: &[Trace],
     dir: &Path,
     subtitle: &str,
@@ -196,7 +197,7 @@ pub fn write(
     }
 
     if traces.iter().any(|t| t.tension_n.is_some()) {
-        let nominal = st.plant == super::config::PlantKind::Nominal;
+        let nominal = st.plant == slung_sim::experiment::config::PlantKind::Nominal;
         let y = if nominal {
             "commanded tension T_l·m_l (N)"
         } else {
@@ -220,8 +221,10 @@ pub fn write(
     }
 
     let force_label = match st.cfg.system {
-        super::config::SystemKind::Load => "force on the vehicle U (N)",
-        super::config::SystemKind::LoadQuadrotor => "force U* asked of the vehicle (N)",
+        slung_sim::experiment::config::SystemKind::Load => "force on the vehicle U (N)",
+        slung_sim::experiment::config::SystemKind::LoadQuadrotor => {
+            "force U* asked of the vehicle (N)"
+        }
         _ => "vehicle force m·U (N)",
     };
     let mut p = Panel::new(time, force_label).caption("commanded vehicle force");

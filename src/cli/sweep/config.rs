@@ -37,10 +37,10 @@
 //! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
 //! `[wind]`, `[[settings]]` as below.
 
-use crate::cli::sim::config::ShapingKind;
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 use slung_runtime::PositionLaw;
+use slung_sim::experiment::config::ShapingKind;
 use slung_sim::sweep::{
     Design, Factor, Gust, LawKind, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
 };

@@ -79,7 +79,7 @@ pub struct Overrides {
     pub samples: Option<usize>,
     /// Overrides the file's shaping set of the bounded law.
     #[arg(long, value_enum)]
-    pub shaping: Option<crate::cli::sim::config::ShapingKind>,
+    pub shaping: Option<slung_sim::experiment::config::ShapingKind>,
 }
 
 #[derive(Subcommand, Debug, Clone)]

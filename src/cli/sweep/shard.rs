@@ -71,7 +71,7 @@ struct Manifest {
     #[serde(skip_serializing_if = "Option::is_none")]
     samples: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    shaping: Option<crate::cli::sim::config::ShapingKind>,
+    shaping: Option<slung_sim::experiment::config::ShapingKind>,
     /// The shard's runs, by index in the whole study.
     indices: Vec<usize>,
     /// The configuration file's text.

@@ -44,21 +44,21 @@
 //! [disturbance]           # the plant only: the controller does not know
 //! wind_load = [0.0, 0.0, 0.0]     # constant force on the load (N, world frame)
 //! wind_vehicle = [0.0, 0.0, 0.0]  # constant force on the vehicle (N, world frame)
-//! gust_load = 0.0                 # gust amplitude on the load (N; slung_sim::disturbance::Gust)
+//! gust_load = 0.0                 # gust amplitude on the load (N; crate::disturbance::Gust)
 //! gust_vehicle = 0.0              # gust amplitude on the vehicle (N)
 //! plant_mass_scale = [1.0, 1.0]   # the plant's m_l and m = [physical] × these factors
 //! ```
 //!
 //! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[sizing]`, `[tolerances]`,
-//! `[output]` as in [`Config`] (`configs/sim_default.toml` lists every key with its default).
+//! `[output]` as in [`Experiment`] (`configs/sim_default.toml` lists every key with its default).
 
-use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::{Observer, Shaping};
 use std::path::{Path, PathBuf};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ScenarioKind {
     /// The horizontal circle of Fig. 6.1.
@@ -69,11 +69,12 @@ pub enum ScenarioKind {
     Setpoint,
     /// A horizontal figure eight (lemniscate of Gerono).
     #[serde(rename = "figure8")]
-    #[value(name = "figure8")]
+    #[cfg_attr(feature = "clap", value(name = "figure8"))]
     Figure8,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum SystemKind {
     /// The load on a rope below the vehicle (Chapter 5).
@@ -84,13 +85,14 @@ pub enum SystemKind {
     Quad2d,
     /// The load below an ordinary quadrotor: thrust with body rates or torque (issue 11).
     #[serde(rename = "load_quadrotor")]
-    #[value(name = "load_quadrotor")]
+    #[cfg_attr(feature = "clap", value(name = "load_quadrotor"))]
     LoadQuadrotor,
 }
 
 /// What the `load_quadrotor` controller commands besides the thrust
 /// ([`slung_runtime::load_quadrotor::Interface`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum InterfaceKind {
     /// Body rates Ω* for the vehicle's rate loop.
@@ -108,7 +110,8 @@ impl InterfaceKind {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum LawKind {
     Bounded,
@@ -132,11 +135,13 @@ impl ShapingKind {
     }
 }
 
+#[cfg(feature = "clap")]
 /// The sets in declaration order, for clap (which wants a `'static` slice of values).
 static SHAPING_KINDS: std::sync::LazyLock<Vec<ShapingKind>> =
     std::sync::LazyLock::new(|| Shaping::ALL.iter().map(|&s| ShapingKind(s)).collect());
 
-impl ValueEnum for ShapingKind {
+#[cfg(feature = "clap")]
+impl clap::ValueEnum for ShapingKind {
     fn value_variants<'a>() -> &'a [Self] {
         &SHAPING_KINDS
     }
@@ -147,6 +152,7 @@ impl ValueEnum for ShapingKind {
 }
 
 /// The first sentence of a doc comment, for `--help`.
+#[cfg(feature = "clap")]
 fn first_sentence(doc: &'static str) -> &'static str {
     doc.find(". ").map_or(doc, |i| &doc[..=i])
 }
@@ -169,7 +175,8 @@ impl<'de> Deserialize<'de> for ShapingKind {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
     /// The model the controller was designed for.
@@ -185,7 +192,8 @@ pub enum PlantKind {
     Rotors,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ModeKind {
     /// The controller at the control rate, its command held in between.
@@ -194,7 +202,8 @@ pub enum ModeKind {
     Continuous,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum IntegratorKind {
     Rk4,
@@ -225,7 +234,7 @@ names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
 /// The whole file. Every section and key may be left out.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct Config {
+pub struct Experiment {
     pub scenario: ScenarioKind,
     pub system: SystemKind,
     /// Default: rope (load), nominal (quad3d, quad2d); quadrotor for the offsets scenario;
@@ -248,9 +257,9 @@ pub struct Config {
     pub disturbance: DisturbanceCfg,
 }
 
-impl Default for Config {
+impl Default for Experiment {
     fn default() -> Self {
-        Config {
+        Experiment {
             scenario: ScenarioKind::Circle,
             system: SystemKind::Load,
             plant: None,
@@ -548,7 +557,7 @@ impl Default for AttitudeCfg {
     }
 }
 
-/// The rotors plant ([`slung_sim::Rotors`]): an X configuration of four rotors.
+/// The rotors plant ([`crate::Rotors`]): an X configuration of four rotors.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RotorsCfg {
@@ -566,7 +575,7 @@ pub struct RotorsCfg {
 
 impl Default for RotorsCfg {
     fn default() -> Self {
-        let r = slung_sim::Rotors::default();
+        let r = crate::Rotors::default();
         RotorsCfg {
             arm: r.arm,
             yaw_moment: r.yaw_moment,
@@ -644,7 +653,7 @@ impl Default for OutputCfg {
 }
 
 /// What the plant has that the controller's model has not: wind on the load and on the vehicle
-/// (constant, and gusts of `slung_sim::disturbance::Gust`), and other masses. For the plants with
+/// (constant, and gusts of `crate::disturbance::Gust`), and other masses. For the plants with
 /// a vehicle body and a rope (rope, quadrotor, rotors).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -681,8 +690,8 @@ impl DisturbanceCfg {
     }
 
     /// The plants' wind.
-    pub fn wind(&self) -> slung_sim::Wind {
-        slung_sim::Wind::new(
+    pub fn wind(&self) -> crate::Wind {
+        crate::Wind::new(
             self.wind_load.into(),
             self.gust_load,
             self.wind_vehicle.into(),
@@ -746,14 +755,26 @@ fn unknown_keys(
 /// The keys (dotted) the configuration knows: those of the default, serialised (options
 /// included, as null).
 fn known_keys() -> serde_json::Map<String, serde_json::Value> {
-    match serde_json::to_value(Config::default()) {
+    match serde_json::to_value(Experiment::default()) {
         Ok(serde_json::Value::Object(m)) => m,
-        _ => unreachable!("Config serialises to an object"),
+        _ => unreachable!("Experiment serialises to an object"),
+    }
+}
+
+impl Experiment {
+    /// Parses a TOML description (`origin` names it in messages: a file's path).
+    pub fn from_toml(text: &str, origin: &str) -> Result<Experiment, super::ExperimentError> {
+        parse(text, origin).map_err(super::ExperimentError::from)
+    }
+
+    /// Reads and parses a TOML file.
+    pub fn load(path: &Path) -> Result<Experiment, super::ExperimentError> {
+        load(path).map_err(super::ExperimentError::from)
     }
 }
 
 /// Parses a configuration file's text (`origin` names it in messages).
-pub fn parse(text: &str, origin: &str) -> Result<Config, String> {
+pub fn parse(text: &str, origin: &str) -> Result<Experiment, String> {
     let table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))?;
@@ -773,7 +794,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Config, String> {
 }
 
 /// Reads and parses a configuration file.
-pub fn load(path: &Path) -> Result<Config, String> {
+pub fn load(path: &Path) -> Result<Experiment, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     parse(&text, &path.display().to_string())
@@ -785,7 +806,7 @@ mod tests {
 
     #[test]
     fn empty_file_is_the_default() {
-        assert_eq!(parse("", "x").unwrap(), Config::default());
+        assert_eq!(parse("", "x").unwrap(), Experiment::default());
     }
 
     #[test]
@@ -857,14 +878,14 @@ mod tests {
     }
 
     fn configs_dir() -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
     }
 
     /// configs/sim_default.toml documents exactly the built-in defaults.
     #[test]
     fn default_toml_is_the_default() {
         let c = load(&configs_dir().join("sim_default.toml")).unwrap();
-        assert_eq!(c, Config::default());
+        assert_eq!(c, Experiment::default());
     }
 
     /// Every example configuration of `slung sim` (configs/sim_*.toml) parses.
@@ -883,8 +904,10 @@ mod tests {
     }
 
     /// `name()` agrees with the TOML (serde) and command-line (clap) spellings.
+    #[cfg(feature = "clap")]
     #[test]
     fn names_agree_with_serde_and_clap() {
+        use clap::ValueEnum;
         fn check<T: ValueEnum + Serialize + Copy>(name: impl Fn(T) -> &'static str) {
             for v in T::value_variants() {
                 let clap = v.to_possible_value().unwrap();

@@ -4,19 +4,20 @@
 //! when `auto_gain` is set, and summary.json's `sizing` object.
 
 use super::config::{PlantKind, SystemKind};
-use super::runner::{Settings, Trace};
+use super::plan::Plan;
+use super::record::Trace;
+use crate::Trajectory;
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 use slung_runtime::sizing::{self, Limit, ReferenceEnvelope, ShapingBounds, Sizing, Vehicle};
 use slung_runtime::PositionLaw;
-use slung_sim::Trajectory;
 
 /// Rotors of the X configuration: the thrust limit is 4 f_max.
 const ROTORS: f64 = 4.0;
 
 /// max‖p̈*‖ and max‖r̈*_l‖ on the reference (and the observers' d_max), from its jet at every control step of the run: the
 /// references here have no closed form for these maxima (blends, figure eight).
-pub fn envelope(st: &Settings, traj: &dyn Trajectory) -> Result<ReferenceEnvelope, String> {
+pub fn envelope(st: &Plan, traj: &dyn Trajectory) -> Result<ReferenceEnvelope, String> {
     let (t_end, dt) = (st.duration, st.opts.dt);
     let steps = (t_end / dt).ceil().max(0.0) as usize;
     let samples = (0..=steps).map(|k| {
@@ -33,7 +34,7 @@ pub fn envelope(st: &Settings, traj: &dyn Trajectory) -> Result<ReferenceEnvelop
 }
 
 /// The vehicle with its limits; the thrust limit is infinite off the rotors plant.
-fn vehicle(st: &Settings) -> Vehicle {
+fn vehicle(st: &Plan) -> Vehicle {
     let p = &st.cfg.physical;
     Vehicle {
         g: p.g,
@@ -45,14 +46,14 @@ fn vehicle(st: &Settings) -> Vehicle {
     }
 }
 
-fn thrust_limit(st: &Settings) -> Option<f64> {
+fn thrust_limit(st: &Plan) -> Option<f64> {
     let f = st.cfg.rotors.max_force;
     (st.plant == PlantKind::Rotors && f.is_finite()).then_some(ROTORS * f)
 }
 
 /// The bounded law's gain and constants, on the systems its bound is derived for (the load
 /// chain of Chapter 5, below a fully actuated vehicle or a quadrotor).
-fn law(st: &Settings) -> Option<(f64, ShapingBounds)> {
+fn law(st: &Plan) -> Option<(f64, ShapingBounds)> {
     match (st.cfg.system, st.law) {
         (SystemKind::Load | SystemKind::LoadQuadrotor, PositionLaw::Bounded { k, shaping }) => {
             ShapingBounds::of(shaping).map(|c| (k, c))
@@ -63,7 +64,7 @@ fn law(st: &Settings) -> Option<(f64, ShapingBounds)> {
 
 /// `[sizing] auto_gain`: the law with the largest admissible k, and how it was found; `None`
 /// when the switch is off. An error when it is on but cannot apply or no gain works.
-pub fn size(st: &Settings, traj: &dyn Trajectory) -> Result<Option<Sizing>, String> {
+pub fn size(st: &Plan, traj: &dyn Trajectory) -> Result<Option<Sizing>, String> {
     if !st.cfg.sizing.auto_gain {
         return Ok(None);
     }
@@ -108,12 +109,7 @@ fn tilt_deg(f: &Vector3<f64>) -> f64 {
 /// summary.json's `sizing`: the bounds for the run's reference and gain, what the runs
 /// commanded (the worst over them), and whether the bound holds: observed ≤ predicted ≤ the
 /// limits. `null` where the bounded law's bound does not apply.
-pub fn json(
-    st: &Settings,
-    traj: &dyn Trajectory,
-    sized: Option<&Sizing>,
-    traces: &[Trace],
-) -> Value {
+pub fn json(st: &Plan, traj: &dyn Trajectory, sized: Option<&Sizing>, traces: &[Trace]) -> Value {
     let Some((k, constants)) = law(st) else {
         return Value::Null;
     };

@@ -16,11 +16,11 @@
 //!
 //! All three are sufficient conditions: a run can keep U ≠ 0 and a taut rope without them.
 
+use crate::Trajectory;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde_json::{json, Value};
 use slung_runtime::sizing::ShapingBounds;
 use slung_runtime::PositionLaw;
-use slung_sim::Trajectory;
 
 /// b(t) = g e_up + p̈*(t) over the run, sampled every `dt` (n = 3, or the b₁–b₃ plane for n = 2).
 pub fn b_samples(
@@ -220,10 +220,10 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Circle, Setpoint};
     use slung_reference::hand;
     use slung_runtime::sizing::{omega_1_ratio_bound, omega_5_ratio_bound};
     use slung_runtime::Shaping;
-    use slung_sim::{Circle, Setpoint};
 
     /// The matrix form against the closed form c = ‖b‖² (4k1 − k2²)/(8k1³).
     #[test]

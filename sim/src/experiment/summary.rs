@@ -1,9 +1,10 @@
 //! The figures of a run: summary.json and the lines printed at the end.
 
 use super::guarantees::{self, Observed};
-use super::runner::{Consistency, Settings, Trace};
+use super::record::Trace;
+use super::{Consistency, Outcome, Plan};
+use crate::Trajectory;
 use serde_json::{json, Map, Value};
-use slung_sim::Trajectory;
 
 /// The window of `max_position_error_last_10s_m` (s).
 pub const LAST_WINDOW: f64 = 10.0;
@@ -30,11 +31,11 @@ pub struct Metrics {
 const MAX_B_SAMPLES: f64 = 200_000.0;
 
 /// The step of b(t)'s samples: the control period, or longer for a long run.
-fn b_step(st: &Settings) -> f64 {
+fn b_step(st: &Plan) -> f64 {
     st.opts.dt.max(st.duration / MAX_B_SAMPLES)
 }
 
-pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
+pub fn metrics(st: &Plan, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
     let n = tr.t.len();
     let t_last = tr.t.last().copied().unwrap_or(0.0);
     let from = t_last - LAST_WINDOW;
@@ -84,7 +85,7 @@ pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
 }
 
 /// The consistency figure of a run and the object that says where it comes from.
-pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (Value, Value) {
+pub fn consistency_json(st: &Plan, tr: &Trace, c: &Option<Consistency>) -> (Value, Value) {
     let held = json!({
         "mode": st.cfg.sim.mode.name(),
         "max_abs": tr.summary.max_lyapunov_error,
@@ -142,7 +143,7 @@ pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (
 }
 
 /// What the companion run simulates.
-fn nominal_model(st: &Settings) -> &'static str {
+fn nominal_model(st: &Plan) -> &'static str {
     match st.cfg.system {
         super::config::SystemKind::LoadQuadrotor => {
             "load_quadrotor's torque interface (V₃) on the rotors plant with no upper rotor limit \
@@ -154,8 +155,8 @@ fn nominal_model(st: &Settings) -> &'static str {
     }
 }
 
-fn main_run_note(st: &Settings) -> &'static str {
-    if st.opts.mode == slung_sim::ControlMode::ZeroOrderHold {
+fn main_run_note(st: &Plan) -> &'static str {
+    if st.opts.mode == crate::ControlMode::ZeroOrderHold {
         "zero-order hold: ∫V̇ of the held V̇, not a consistency check"
     } else {
         "continuous loop on a plant other than the nominal model"
@@ -271,12 +272,9 @@ fn sum_of(runs: &[Value], key: &str) -> Value {
     json!(runs.iter().filter_map(|r| r[key].as_u64()).sum::<u64>())
 }
 
-/// The whole summary: the settings, the aggregate figures (worst over the runs), the guarantees
-/// of the most demanding run (the largest V(0)), the bounded law's thrust and tilt bounds
-/// (`sizing`, from [`super::sizing::json`]), and every run.
 /// What the plant had that the controller's model had not: the wind (N, world frame) and the
 /// masses.
-fn disturbance_json(st: &Settings) -> Value {
+fn disturbance_json(st: &Plan) -> Value {
     let d = &st.cfg.disturbance;
     let plant = st.plant_model();
     json!({
@@ -286,10 +284,10 @@ fn disturbance_json(st: &Settings) -> Value {
         "gust_vehicle_n": d.gust_vehicle,
         "gust_model": format!(
             "A Σ wₖ dₖ sin(2π t/Tₖ + φₖ), T = {:?} s, w = {:?}, dₖ, φₖ from seeds {} (load), {} (vehicle)",
-            slung_sim::disturbance::GUST_PERIODS_S,
-            slung_sim::disturbance::GUST_WEIGHTS,
-            slung_sim::Wind::LOAD_GUST_SEED,
-            slung_sim::Wind::VEHICLE_GUST_SEED,
+            crate::disturbance::GUST_PERIODS_S,
+            crate::disturbance::GUST_WEIGHTS,
+            crate::Wind::LOAD_GUST_SEED,
+            crate::Wind::VEHICLE_GUST_SEED,
         ),
         "plant_mass_scale": {"m_l": d.plant_mass_scale[0], "m": d.plant_mass_scale[1]},
         "plant_masses_kg": {"m_l": plant.m_l, "m": plant.m},
@@ -299,25 +297,39 @@ fn disturbance_json(st: &Settings) -> Value {
 
 /// How the rows of the CSV, the plots and the metrics were taken: every n-th control step,
 /// from `sample_every` or from `record_rate`.
-fn sampling_json(st: &Settings) -> Value {
+fn sampling_json(st: &Plan) -> Value {
     let every = st.opts.record_every;
     json!({
         "sample_every": every,
         "from": if st.cfg.sim.sample_every.is_some() { "sample_every" } else { "record_rate" },
         "record_rate_hz": st.cfg.sim.control_rate / every as f64,
-        "rows_per_run": super::runner::recorded_rows(&st.opts),
-        "max_rows": super::runner::MAX_ROWS,
+        "rows_per_run": super::plan::recorded_rows(&st.opts),
+        "max_rows": super::plan::MAX_ROWS,
     })
 }
 
-pub fn document(
-    st: &Settings,
-    runs: Vec<Value>,
-    sizing: Value,
-    files: &[String],
-    wall: Value,
-    total: f64,
-) -> Value {
+/// The whole summary: the settings, the aggregate figures (worst over the runs), the guarantees
+/// of the most demanding run (the largest V(0)), the bounded law's thrust and tilt bounds
+/// (`sizing`, from [`super::sizing::json`]), and every run.
+pub fn document(out: &Outcome, files: &[String], outputs_s: f64, total: f64) -> Value {
+    let st = &out.plan;
+    let traj = st.trajectory();
+    let runs: Vec<Value> = out
+        .traces
+        .iter()
+        .zip(&out.checks)
+        .map(|(tr, c)| {
+            let m = metrics(st, tr, &*traj);
+            run_json(tr, &m, consistency_json(st, tr, c), st.estimate_bounds())
+        })
+        .collect();
+    let sizing = super::sizing::json(st, &*traj, out.sized.as_ref(), &out.traces);
+    let recorder_s: f64 = out.traces.iter().map(|t| t.recorder_s).sum();
+    let wall = json!({
+        "simulation": out.simulation_s,
+        "consistency": out.consistency_s,
+        "outputs": outputs_s + recorder_s,
+    });
     let mut d = Map::new();
     let c = &st.cfg;
     d.insert("scenario".into(), json!(c.scenario.name()));
@@ -390,222 +402,4 @@ pub fn document(
         serde_json::to_value(&st.cfg).unwrap_or(Value::Null),
     );
     Value::Object(d)
-}
-
-fn sci(v: &Value) -> String {
-    match v.as_f64() {
-        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e5) => format!("{x:.2e}"),
-        Some(x) => format!("{x:.4}"),
-        None => "—".into(),
-    }
-}
-
-fn yes(v: &Value) -> &'static str {
-    match v.as_bool() {
-        Some(true) => "yes",
-        Some(false) => "no",
-        None => "n/a",
-    }
-}
-
-/// The lines printed at the end of the command.
-pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
-    let mut s = String::new();
-    let line = |s: &mut String, k: &str, v: String| s.push_str(&format!("  {k:<28} {v}\n"));
-    s.push_str(&format!("slung sim: {headline}\n"));
-    let d = &doc["disturbance"];
-    let calm = d["wind_load_n"] == serde_json::json!([0.0, 0.0, 0.0])
-        && d["wind_vehicle_n"] == serde_json::json!([0.0, 0.0, 0.0])
-        && d["gust_load_n"].as_f64() == Some(0.0)
-        && d["gust_vehicle_n"].as_f64() == Some(0.0)
-        && d["plant_mass_scale"] == serde_json::json!({"m_l": 1.0, "m": 1.0});
-    if !calm && !d.is_null() {
-        line(
-            &mut s,
-            "disturbance (plant only)",
-            format!(
-                "wind load {} N, vehicle {} N; gusts {} N, {} N; masses m_l × {}, m × {}",
-                d["wind_load_n"],
-                d["wind_vehicle_n"],
-                d["gust_load_n"],
-                d["gust_vehicle_n"],
-                d["plant_mass_scale"]["m_l"],
-                d["plant_mass_scale"]["m"]
-            ),
-        );
-    }
-    let runs = doc["runs"].as_array().cloned().unwrap_or_default();
-    for r in &runs {
-        let pre = if runs.len() > 1 {
-            format!("[{}] ", r["label"].as_str().unwrap_or(""))
-        } else {
-            String::new()
-        };
-        line(
-            &mut s,
-            &format!("{pre}position error"),
-            format!(
-                "{} m at the end, ≤ {} m over the last {} s",
-                sci(&r["final_position_error_m"]),
-                sci(&r["max_position_error_last_10s_m"]),
-                r["error_window_s"]
-                    .as_f64()
-                    .map_or("?".into(), |w| format!("{w:.0}"))
-            ),
-        );
-        if let Some(e) = r["error"].as_str() {
-            line(&mut s, &format!("{pre}run ended early"), e.to_string());
-        }
-        let e = &r["estimates"];
-        if !e["d_max"].is_null() {
-            let v = |k: &str| {
-                e[k].as_array().map_or(String::new(), |a| {
-                    let c: Vec<String> = a.iter().map(sci).collect();
-                    format!("({})", c.join(", "))
-                })
-            };
-            line(
-                &mut s,
-                &format!("{pre}estimates"),
-                format!(
-                    "d̂ {} m/s², â {} 1/s² at the end; max ‖d̂‖ {} < {}, max ‖â‖ {} < {}: {}",
-                    v("d_hat_final"),
-                    v("a_hat_final"),
-                    sci(&e["max_d_hat_norm"]),
-                    e["d_max"],
-                    sci(&e["max_a_hat_norm"]),
-                    e["a_max"],
-                    yes(&e["within_bounds"])
-                ),
-            );
-        }
-    }
-    let c = &doc["lyapunov_consistency"];
-    line(
-        &mut s,
-        "Lyapunov consistency",
-        match doc["lyapunov_consistency_max_abs"].as_f64() {
-            Some(v) => format!(
-                "max |V − V(0) − ∫V̇| = {v:.2e} ({})",
-                c["source"]
-                    .as_str()
-                    .map_or("", |x| x.split(':').next().unwrap_or(""))
-            ),
-            None => format!("n/a: {}", c["reason"].as_str().unwrap_or("")),
-        },
-    );
-    if !doc["min_tension_n"].is_null() {
-        line(
-            &mut s,
-            "rope tension",
-            format!(
-                "min {} N, {} slack event(s)",
-                sci(&doc["min_tension_n"]),
-                doc["slack_events"]
-            ),
-        );
-    }
-    line(
-        &mut s,
-        "vehicle force",
-        format!("max {} N", sci(&doc["max_vehicle_force_n"])),
-    );
-    if !doc["rotor_saturation_fraction"].is_null() {
-        line(
-            &mut s,
-            "rotors",
-            format!(
-                "max tilt {}°, commanded rotor forces outside [0, f_max] in {} of the control steps",
-                sci(&doc["max_tilt_deg"]),
-                sci(&doc["rotor_saturation_fraction"])
-            ),
-        );
-    }
-    let g = &doc["guarantees"];
-    let force = if !g["bounded"].is_null() {
-        let estimate = match g["bounded"]["d_max"].as_f64() {
-            Some(d) => format!(" + d_max {}", sci(&json!(d))),
-            None => String::new(),
-        };
-        format!(
-            "bounded law: ‖U_pv‖ ≤ {}{estimate} vs inf ‖g {} + p̈*‖ = {}: U ≠ 0 guaranteed: {}",
-            sci(&g["bounded"]["upv_norm_bound"]),
-            if g["dimension"] == 2 { "e2" } else { "e3" },
-            sci(&g["inf_b_norm"]),
-            yes(&g["force_nonzero_guaranteed"])
-        )
-    } else {
-        format!(
-            "linear law: V(0) = {} vs inf c(t) = {}: U ≠ 0 guaranteed: {}",
-            sci(&g["v0"]),
-            sci(&g["linear"]["c_inf"]),
-            yes(&g["force_nonzero_guaranteed"])
-        )
-    };
-    line(&mut s, "guarantee (§3.3, §4.1)", force);
-    if !g["tension"].is_null() {
-        line(
-            &mut s,
-            "guarantee (§5.4)",
-            format!(
-                "V(0) = {} vs w_r = {}: positive tension guaranteed: {}{}",
-                sci(&g["v0"]),
-                sci(&g["tension"]["w_r"]),
-                yes(&g["tension_positive_guaranteed"]),
-                if runs.len() > 1 {
-                    format!(" (run: {})", g["run"].as_str().unwrap_or(""))
-                } else {
-                    String::new()
-                }
-            ),
-        );
-    }
-    let z = &doc["sizing"];
-    if !z["predicted_max_thrust_n"].is_null() {
-        line(
-            &mut s,
-            if z["k_sized"] == true {
-                "thrust bound (k sized)"
-            } else {
-                "thrust bound"
-            },
-            format!(
-                "commanded ≤ {} N and {}° vs predicted {} N and {}° (limits {} N, {}°): holds: {}",
-                sci(&z["observed_max_thrust_n"]),
-                sci(&z["observed_max_tilt_deg"]),
-                sci(&z["predicted_max_thrust_n"]),
-                sci(&z["predicted_max_tilt_deg"]),
-                sci(&z["thrust_limit_n"]),
-                sci(&z["max_tilt_deg"]),
-                yes(&z["bound_holds"])
-            ),
-        );
-    }
-    let w = &doc["wall_time_breakdown_s"];
-    line(
-        &mut s,
-        "controller evaluations",
-        format!(
-            "{} ({} s simulating, {} s consistency, {} s writing; {} s in all)",
-            doc["controller_evals"],
-            sci(&w["simulation"]),
-            sci(&w["consistency"]),
-            sci(&w["outputs"]),
-            sci(&doc["wall_time_s"])
-        ),
-    );
-    let files: Vec<String> = doc["files"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|f| f.as_str().map(str::to_owned))
-                .collect()
-        })
-        .unwrap_or_default();
-    s.push_str(&format!(
-        "wrote {} files to {out_dir}/: {}\n",
-        files.len(),
-        files.join(", ")
-    ));
-    s
 }

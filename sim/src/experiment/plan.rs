@@ -1,0 +1,568 @@
+//! An experiment resolved into a [`Plan`]: the defaults that depend on the scenario filled in,
+//! every value checked, and the parts of a run (controller parameters, plant, initial state,
+//! reference, the runs of the scenario) built from it.
+
+use super::config::{Experiment, InterfaceKind, SystemKind};
+use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
+use crate::driver::{QuadrotorLaw, SimOptions};
+use crate::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
+use crate::{RopeModel, RotorQuad, RotorQuadState, Rotors, Setpoint, Trajectory, Wind};
+use nalgebra::{Matrix3, Vector2, Vector3};
+use slung_runtime::load_quadrotor::{self, Interface};
+use slung_runtime::{load, quad2d, quad3d, Observer, PositionLaw, Shaping, Tolerances};
+
+/// The configuration resolved: defaults that depend on the scenario filled in, checked.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub cfg: Experiment,
+    pub plant: PlantKind,
+    pub duration: f64,
+    pub law: PositionLaw,
+    /// What load_quadrotor commands besides the thrust (`None` for the other systems).
+    pub interface: Option<Interface>,
+    pub opts: SimOptions,
+}
+
+pub fn law_of(cfg: &Experiment) -> PositionLaw {
+    let c = &cfg.controller;
+    // load_quadrotor's chain is generated for smooth and c5 only (c5: the C^k family of c3).
+    let default = match cfg.system {
+        SystemKind::LoadQuadrotor => Shaping::C5,
+        _ => Shaping::C3,
+    };
+    match c.law {
+        LawKind::Linear => PositionLaw::Linear { k1: c.k1, k2: c.k2 },
+        LawKind::Bounded => PositionLaw::Bounded {
+            k: c.k,
+            shaping: c.shaping.map_or(default, |s| s.0),
+        },
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("`{name}` = {v}: must be finite and > 0"))
+    }
+}
+
+impl Plan {
+    pub fn resolve(cfg: Experiment) -> Result<Plan, String> {
+        let plant = cfg.plant.unwrap_or(match (cfg.scenario, cfg.system) {
+            (_, SystemKind::LoadQuadrotor) => PlantKind::Rotors,
+            (ScenarioKind::Offsets, SystemKind::Quad2d) => PlantKind::Nominal,
+            (ScenarioKind::Offsets, _) => PlantKind::Quadrotor,
+            (_, SystemKind::Load) => PlantKind::Rope,
+            _ => PlantKind::Nominal,
+        });
+        match (cfg.system, plant) {
+            (SystemKind::Load, _) => {}
+            (SystemKind::Quad3d, PlantKind::Nominal | PlantKind::Quadrotor) => {}
+            (SystemKind::Quad2d, PlantKind::Nominal) => {}
+            (SystemKind::LoadQuadrotor, PlantKind::Rotors) => {}
+            (s, p) => {
+                let has = match s {
+                    SystemKind::Quad3d => "nominal, quadrotor",
+                    SystemKind::LoadQuadrotor => "rotors",
+                    _ => "nominal",
+                };
+                return Err(format!(
+                    "plant `{}` is not available for system `{}` (it has: {has})",
+                    p.name(),
+                    s.name()
+                ));
+            }
+        }
+        let interface = match (cfg.system, cfg.controller.interface) {
+            (SystemKind::LoadQuadrotor, i) => Some(i.unwrap_or(InterfaceKind::Rates).interface()),
+            (_, None) => None,
+            (s, Some(i)) => {
+                return Err(format!(
+                    "interface `{}`: system `{}` has no interfaces (load_quadrotor has: rates, \
+                     torque)",
+                    i.name(),
+                    s.name()
+                ))
+            }
+        };
+        cfg.disturbance.validate()?;
+        let has_rope = matches!(cfg.system, SystemKind::Load | SystemKind::LoadQuadrotor)
+            && plant != PlantKind::Nominal;
+        if cfg.disturbance.is_active() && !has_rope {
+            return Err(format!(
+                "`[disturbance]` (wind, plant masses) needs a plant with a vehicle and a rope \
+                 (rope, quadrotor, rotors), not system `{}` on plant `{}`",
+                cfg.system.name(),
+                plant.name()
+            ));
+        }
+        if plant == PlantKind::Rotors {
+            rotors_of(&cfg)
+                .validate()
+                .map_err(|e| format!("[rotors]: {e}"))?;
+        }
+        let duration = cfg.duration.unwrap_or(match cfg.scenario {
+            ScenarioKind::Setpoint => 30.0,
+            ScenarioKind::Offsets => 150.0,
+            _ => 60.0,
+        });
+        positive("duration", duration)?;
+        let s = &cfg.sim;
+        positive("sim.control_rate", s.control_rate)?;
+        positive("sim.record_rate", s.record_rate)?;
+        positive("sim.event_tolerance", s.event_tolerance)?;
+        positive("consistency.sample_rate", cfg.consistency.sample_rate)?;
+        if s.substeps == 0 {
+            return Err("`sim.substeps` = 0: must be ≥ 1".into());
+        }
+        if let Some(h) = s.h_max {
+            positive("sim.h_max", h)?;
+        }
+        if cfg.scenario == ScenarioKind::Offsets && cfg.initial.offsets.is_empty() {
+            return Err(
+                "`initial.offsets` is empty: the offsets scenario needs at least one".into(),
+            );
+        }
+        for (name, v) in [
+            ("output.width", cfg.output.width),
+            ("output.height", cfg.output.height),
+        ] {
+            if !(200..=8000).contains(&v) {
+                return Err(format!("`{name}` = {v}: must be between 200 and 8000"));
+            }
+        }
+        let record_every = match s.sample_every {
+            Some(0) => return Err("`sim.sample_every` = 0: must be ≥ 1".into()),
+            Some(n) => n,
+            None => (s.control_rate / s.record_rate).round().max(1.0) as usize,
+        };
+        let method = match s.integrator {
+            IntegratorKind::Rk4 => Method::Rk4 {
+                substeps: s.substeps,
+            },
+            IntegratorKind::Dopri5 => Method::Dopri5(Adaptive {
+                h_max: s.h_max.unwrap_or(f64::INFINITY),
+                ..Adaptive::with_tolerances(s.rtol, s.atol)
+            }),
+        };
+        let opts = SimOptions {
+            t_end: duration,
+            dt: 1.0 / s.control_rate,
+            mode: match s.mode {
+                ModeKind::Zoh => ControlMode::ZeroOrderHold,
+                ModeKind::Continuous => ControlMode::Continuous,
+            },
+            method,
+            record_every,
+            event_tolerance: s.event_tolerance,
+            max_events: s.max_events,
+        };
+        opts.validate().map_err(|e| e.to_string())?;
+        let law = law_of(&cfg);
+        Ok(Plan {
+            cfg,
+            plant,
+            duration,
+            law,
+            interface,
+            opts,
+        })
+    }
+
+    /// Whether each run has a companion consistency run (the main run cannot give the figure).
+    pub fn has_companion(&self) -> bool {
+        self.cfg.consistency.enabled && !self.continuous_nominal()
+    }
+
+    /// The plan of the companion consistency runs, where there are any: the system's nominal
+    /// model (load_quadrotor's is the torque interface on rotors without an upper limit or
+    /// lag: the rates interface's V assumes a rate loop that tracks Ω* exactly, which no
+    /// plant has), no disturbance, the continuous loop of [`super::check_options`].
+    pub fn companion(&self) -> Option<Plan> {
+        if !self.has_companion() {
+            return None;
+        }
+        let mut c = self.clone();
+        c.cfg.disturbance = super::config::DisturbanceCfg::default();
+        if self.cfg.system == SystemKind::LoadQuadrotor {
+            c.interface = Some(Interface::Torque);
+            c.cfg.rotors.max_force = f64::INFINITY;
+            c.cfg.rotors.lag = 0.0;
+        } else {
+            c.plant = PlantKind::Nominal;
+        }
+        c.opts = super::check_options(self);
+        Some(c)
+    }
+
+    /// Simulated seconds of every run and its companion (what a progress bar counts).
+    pub fn simulated_seconds(&self) -> f64 {
+        let companion = if self.has_companion() { 2.0 } else { 1.0 };
+        self.duration * self.runs().len() as f64 * companion
+    }
+
+    /// The bounded law's gain replaced by a sized one (`[sizing] auto_gain`).
+    pub fn size_gain(&mut self, k: f64) {
+        if let PositionLaw::Bounded { shaping, .. } = self.law {
+            self.law = PositionLaw::Bounded { k, shaping };
+            self.cfg.controller.k = k;
+        }
+    }
+
+    /// Refuses, before anything runs, a configuration that would record more than [`MAX_ROWS`]
+    /// rows over all its runs: the series of the plots and the summary are kept in memory, so
+    /// this is what bounds it. The message names the smallest `--sample-every` that fits.
+    pub fn check_rows(&self) -> Result<(), String> {
+        let runs = self.runs().len();
+        let total = self.total_rows(self.opts.record_every);
+        if total <= MAX_ROWS {
+            return Ok(());
+        }
+        let fit = self.smallest_fitting_every();
+        Err(format!(
+            "{runs} {} of {} s with a row every {} control steps would keep {total} rows in \
+             memory, more than the limit of {MAX_ROWS} (about {} MB): pass \
+             `--sample-every {fit}` or more (`[sim] sample_every`), or a shorter `--duration`",
+            if runs == 1 { "run" } else { "runs" },
+            self.duration,
+            self.opts.record_every,
+            MAX_ROWS * BYTES_PER_ROW / 1_000_000,
+        ))
+    }
+
+    /// Rows recorded over every run (and companion) with one row every `every` control steps.
+    pub(crate) fn total_rows(&self, every: usize) -> usize {
+        let per_run = recorded_rows(&SimOptions {
+            record_every: every,
+            ..self.opts
+        });
+        // A companion consistency run records its first and last samples only.
+        let companion = if self.has_companion() { 2 } else { 0 };
+        self.runs()
+            .len()
+            .saturating_mul(per_run.saturating_add(companion))
+    }
+
+    /// The smallest `record_every` whose rows fit in [`MAX_ROWS`] (a bisection: the rows fall
+    /// as `every` grows).
+    pub(crate) fn smallest_fitting_every(&self) -> usize {
+        let (mut lo, mut hi) = (self.opts.record_every, usize::MAX / 2);
+        while lo + 1 < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.total_rows(mid) <= MAX_ROWS {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+
+    /// The main run is the system's nominal model in the continuous loop, so it gives the
+    /// Lyapunov-consistency figure itself. load_quadrotor's nominal model is the torque
+    /// interface on rotors without an upper limit or lag.
+    pub fn continuous_nominal(&self) -> bool {
+        let nominal = match self.cfg.system {
+            SystemKind::LoadQuadrotor => {
+                self.interface == Some(Interface::Torque)
+                    && self.rotors() == nominal_rotors(self.rotors())
+            }
+            _ => self.plant == PlantKind::Nominal,
+        };
+        nominal && !self.cfg.disturbance.is_active() && self.opts.mode == ControlMode::Continuous
+    }
+
+    /// The reference of the scenario.
+    pub fn trajectory(&self) -> Box<dyn Trajectory> {
+        let t = &self.cfg.trajectory;
+        let center = Vector3::new(t.center[0], t.center[1], t.height);
+        match self.cfg.scenario {
+            ScenarioKind::Circle => Box::new(Circle {
+                phase: t.phase,
+                ..Circle::new(center, t.radius, t.rate)
+            }),
+            ScenarioKind::Figure8 => Box::new(FigureEight {
+                phase: t.phase,
+                ..FigureEight::new(center, t.eight_a, t.eight_b, t.rate)
+            }),
+            ScenarioKind::Setpoint | ScenarioKind::Offsets => {
+                Box::new(Setpoint::new(self.setpoint()))
+            }
+        }
+    }
+
+    pub fn setpoint(&self) -> Vector3<f64> {
+        let t = &self.cfg.trajectory;
+        t.setpoint
+            .map(Vector3::from)
+            .unwrap_or(Vector3::new(t.center[0], t.center[1], t.height))
+    }
+
+    /// The runs of the scenario: (label, initial position, offset along b₁).
+    pub fn runs(&self) -> Vec<RunSpec> {
+        match self.cfg.scenario {
+            ScenarioKind::Offsets => self
+                .cfg
+                .initial
+                .offsets
+                .iter()
+                .map(|&d| RunSpec {
+                    label: format!("start {} m along b1", fmt_num(d)),
+                    slug: format!("b1_{}m", fmt_num(d).replace('.', "p").replace('-', "minus")),
+                    position: self.setpoint() + Vector3::x() * d,
+                    offset: Some(d),
+                })
+                .collect(),
+            _ => vec![RunSpec {
+                label: self.cfg.scenario.name().into(),
+                slug: String::new(),
+                position: Vector3::from(self.cfg.initial.position),
+                offset: None,
+            }],
+        }
+    }
+
+    pub(crate) fn tolerances(&self) -> Tolerances {
+        let t = &self.cfg.tolerances;
+        Tolerances {
+            unit: t.unit,
+            orthonormal: t.orthonormal,
+            perpendicular: t.perpendicular,
+            min_force: t.min_force,
+        }
+    }
+
+    /// The controller's model of the masses and the rope.
+    pub(crate) fn rope_model(&self) -> RopeModel {
+        let p = &self.cfg.physical;
+        RopeModel {
+            g: p.g,
+            m: p.m,
+            m_l: p.m_l,
+            rope_length: p.rope_length,
+        }
+    }
+
+    /// The simulated plant's masses and rope: the model's masses × `[disturbance]
+    /// plant_mass_scale`.
+    pub fn plant_model(&self) -> RopeModel {
+        let [scale_l, scale] = self.cfg.disturbance.plant_mass_scale;
+        let model = self.rope_model();
+        RopeModel {
+            m: model.m * scale,
+            m_l: model.m_l * scale_l,
+            ..model
+        }
+    }
+
+    /// The plant's wind (`[disturbance]`).
+    pub(crate) fn wind(&self) -> Wind {
+        self.cfg.disturbance.wind()
+    }
+
+    pub fn rotors(&self) -> Rotors {
+        rotors_of(&self.cfg)
+    }
+
+    /// The rotors plant with the vehicle's J and, for the load's force input, the cascade of
+    /// `[attitude]` (as on the quadrotor plant); with the `[disturbance]` if `disturbed`, else
+    /// the controller's model.
+    pub(crate) fn rotor_quad(&self, rotors: Rotors, disturbed: bool) -> Result<RotorQuad, String> {
+        let inertia = Matrix3::from_diagonal(&Vector3::from(self.cfg.attitude.inertia));
+        let plant = if disturbed {
+            RotorQuad::new(self.plant_model(), inertia, rotors)
+                .and_then(|p| p.with_wind(self.wind()))
+        } else {
+            RotorQuad::new(self.rope_model(), inertia, rotors)
+        };
+        plant
+            .and_then(|p| p.with_attitude_loop(self.attitude()))
+            .map_err(|e| e.to_string())
+    }
+
+    /// The vehicle level above the load on a taut rope (the load state of `[initial]`), the
+    /// rotors carrying the plant's weight.
+    pub(crate) fn rotor_state(&self, position: Vector3<f64>) -> RotorQuadState {
+        RotorQuadState::from_load(
+            &self.plant_model(),
+            &self.load_state(position),
+            self.cfg.initial.yaw,
+        )
+    }
+
+    pub(crate) fn quadrotor_law(&self, interface: Interface) -> Result<QuadrotorLaw, String> {
+        let c = &self.cfg.controller;
+        let l = self.rope_params(SystemKind::LoadQuadrotor);
+        let params = load_quadrotor::Params {
+            g: l.g,
+            m: l.m,
+            m_l: l.m_l,
+            rope_length: l.rope_length,
+            k_r: l.k_r,
+            w_r: l.w_r,
+            k_w: l.k_w,
+            w_w: l.w_w,
+            k_b: c.k_b,
+            w_b: c.w_b,
+            k_yaw: c.k_yaw,
+            yaw: c.yaw,
+            k_omega: c.k_omega,
+            w_omega: c.w_omega,
+            inertia: self.cfg.attitude.inertia,
+            law: self.law,
+            observer: l.observer,
+        };
+        let controller = load_quadrotor::Controller::new(params)
+            .map_err(|e| e.to_string())?
+            .with_tolerances(self.tolerances());
+        Ok(QuadrotorLaw {
+            controller,
+            interface,
+        })
+    }
+
+    pub(crate) fn load_params(&self) -> load::Params {
+        self.rope_params(SystemKind::Load)
+    }
+
+    /// The load chain's parameters with the rope weights of `system`.
+    pub(crate) fn rope_params(&self, system: SystemKind) -> load::Params {
+        let (p, c) = (&self.cfg.physical, &self.cfg.controller);
+        let (w_r, w_w) = c.rope_weights(system);
+        load::Params {
+            g: p.g,
+            m: p.m,
+            m_l: p.m_l,
+            rope_length: p.rope_length,
+            k_r: c.k_r,
+            w_r,
+            k_w: c.k_w,
+            w_w,
+            law: self.law,
+            observer: self.observer(),
+        }
+    }
+
+    /// (d_max, a_max) of the observers when they run.
+    pub fn estimate_bounds(&self) -> Option<(f64, f64)> {
+        let o = self.observer();
+        o.is_on().then_some((o.d_max, o.a_max))
+    }
+
+    /// The disturbance observers: `[controller]`'s gains and bounds when adaptive, none
+    /// otherwise.
+    pub fn observer(&self) -> Observer {
+        let c = &self.cfg.controller;
+        if c.adaptive {
+            Observer {
+                k_d: c.k_d,
+                d_max: c.d_max,
+                k_a: c.k_a,
+                a_max: c.a_max,
+            }
+        } else {
+            Observer::OFF
+        }
+    }
+
+    pub(crate) fn attitude(&self) -> AttitudeLoop {
+        let a = &self.cfg.attitude;
+        AttitudeLoop {
+            inertia: Matrix3::from_diagonal(&Vector3::from(a.inertia)),
+            k_att: a.k_att,
+            k_rate: a.k_rate,
+            k_yaw: a.k_yaw,
+            yaw_ref: a.yaw_ref,
+            max_thrust: a.max_thrust.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    pub(crate) fn load_state(&self, position: Vector3<f64>) -> load::State {
+        let i = &self.cfg.initial;
+        let r = Vector3::from(i.rope_direction);
+        let r = if r.norm() > 0.0 {
+            r / r.norm()
+        } else {
+            Vector3::z()
+        };
+        let w = Vector3::from(i.rope_rate);
+        load::State {
+            p_l: position,
+            v_l: Vector3::from(i.velocity),
+            r_l: r,
+            omega_l: w - r * w.dot(&r),
+        }
+    }
+
+    pub(crate) fn quad3d_state(&self, position: Vector3<f64>) -> quad3d::State {
+        let i = &self.cfg.initial;
+        quad3d::State {
+            p: position,
+            v: Vector3::from(i.velocity),
+            rot: so3::from_euler(i.roll, i.pitch, i.yaw),
+        }
+    }
+
+    pub(crate) fn quad2d_state(&self, position: Vector3<f64>) -> quad2d::State {
+        let i = &self.cfg.initial;
+        quad2d::State {
+            p: Vector2::new(position.x, position.z),
+            v: Vector2::new(i.velocity[0], i.velocity[2]),
+            theta: i.theta,
+        }
+    }
+}
+
+/// The most rows a command keeps in memory over all its runs: at [`BYTES_PER_ROW`] and about
+/// 20 MB besides, a run stays within about 200 MB (README, sim section, "Long runs").
+pub const MAX_ROWS: usize = 800_000;
+
+/// The peak memory per kept row (the series of [`Trace`], preallocated, plus the plots'
+/// transient copies), measured on the rotors plant, the widest trace: 197 B (300 s of
+/// load_quadrotor, every step against every 1000th); the rope plant's is about 120 B.
+pub const BYTES_PER_ROW: usize = 200;
+
+/// The rows the driver records with `opts`: the control steps 0..=n, every `record_every`-th
+/// and the last.
+pub fn recorded_rows(opts: &SimOptions) -> usize {
+    let n = (opts.t_end / opts.dt - 1e-9).ceil().max(0.0) as usize;
+    let every = opts.record_every.max(1);
+    n / every + 1 + usize::from(!n.is_multiple_of(every))
+}
+
+pub(crate) fn rotors_of(cfg: &Experiment) -> Rotors {
+    let r = &cfg.rotors;
+    Rotors {
+        arm: r.arm,
+        yaw_moment: r.yaw_moment,
+        max_force: r.max_force,
+        lag: r.lag,
+        rate_time_constant: r.rate_time_constant,
+    }
+}
+
+/// The rotors of load_quadrotor's nominal model: no upper limit, no lag (what the torque
+/// interface's V₃ is derived for).
+pub(crate) fn nominal_rotors(r: Rotors) -> Rotors {
+    Rotors {
+        max_force: f64::INFINITY,
+        lag: 0.0,
+        ..r
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    let s = format!("{v}");
+    s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
+}
+
+/// One run of a scenario.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub label: String,
+    /// File-name suffix ("" for a single run).
+    pub slug: String,
+    pub position: Vector3<f64>,
+    pub offset: Option<f64>,
+}
