@@ -6,6 +6,9 @@
 //! - [`trajectory`]: references with analytic derivatives up to p*⁽⁶⁾ (setpoint, circle,
 //!   figure eight, smooth transitions of selectable continuity (C⁵ by default, C⁶ for the
 //!   whole jet), sums, offsets, time shifts, sequences).
+//! - [`waypoints`]: the reference through timed waypoints that minimizes ∫‖p*⁽⁷⁾‖² (degree-13
+//!   segments, C¹² at the waypoints, at rest and C⁶ at both ends), timed from a speed limit or
+//!   read from a CSV file.
 //! - Plants ([`plant::Plant`]): [`nominal`] (the load model (5.3), the quadcopters of §2.1 and
 //!   §2.3), [`rope`] (two point masses on a rope that can go slack, (5.1), (5.2), (5.9)),
 //!   [`quadrotor`] (an underactuated quadrotor with rigid-body attitude and an inner loop,
@@ -77,6 +80,7 @@ pub mod rotorcraft;
 pub mod so3;
 pub mod sweep;
 pub mod trajectory;
+pub mod waypoints;
 
 // `disturbance::Gust` stays in its module: `sweep::Gust` is the sweep's gust profile.
 pub use disturbance::{BodyWind, ExternalForces, Wind};
@@ -95,3 +99,4 @@ pub use trajectory::{
     Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
     Trajectory,
 };
+pub use waypoints::{WaypointError, Waypoints};
