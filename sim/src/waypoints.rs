@@ -310,9 +310,10 @@ impl Waypoints {
     ///
     /// Two consecutive equal points are refused ([`WaypointError::RepeatedPoint`]): a leg of
     /// zero length gets no duration in proportion to its length, and a loop away from the
-    /// point and back would have no length to be timed by. (A pause is a point at rest; the
-    /// trajectory is at rest only at its ends, so a pause is the end of one `Waypoints` and
-    /// the start of the next.)
+    /// point and back would have no length to be timed by. A pause at p is not a repeated
+    /// point either (p* is at rest only at its ends): it is one `Waypoints` ending at p at t_a
+    /// and another starting there at t_b ≥ t_a, as a + b − p ([`Sum`](crate::trajectory::Sum)
+    /// with b [`Offset`](crate::trajectory::Offset) by −p), which is a until t_a, p, then b.
     pub fn with_speed_limit(
         start_time: f64,
         points: &[Vector3<f64>],

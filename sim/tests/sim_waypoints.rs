@@ -24,7 +24,7 @@ use nalgebra::Vector3;
 use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::Shaping;
 use slung_sim::driver::simulate;
-use slung_sim::trajectory::{transition_c6, Trajectory, JET_LEN};
+use slung_sim::trajectory::{transition_c6, Offset, Sum, Trajectory, JET_LEN};
 use slung_sim::{Rotors, WaypointError, Waypoints};
 use slung_testkit::{amax, central_difference, MaxErr, Rng};
 
@@ -556,7 +556,7 @@ fn csv_errors_name_the_line() {
     }
 }
 
-/// Durations in proportion to the leg lengths; the largest speed, sampled densely (2000
+/// Durations in proportion to the leg lengths; the largest speed, sampled densely (10⁴
 /// samples a segment), is v_max to 1e-6.
 #[test]
 fn speed_limit_sets_the_top_speed() {
@@ -576,8 +576,8 @@ fn speed_limit_sets_the_top_speed() {
         }
         let mut sampled = 0.0f64;
         for (t0, t1) in w.segments() {
-            for i in 0..=2000 {
-                sampled = sampled.max(w.jet(t0 + (t1 - t0) * i as f64 / 2000.0)[1].norm());
+            for i in 0..=10_000 {
+                sampled = sampled.max(w.jet(t0 + (t1 - t0) * i as f64 / 10_000.0)[1].norm());
             }
         }
         let (max, rel) = (w.max_speed(), sampled / v_max - 1.0);
@@ -659,4 +659,34 @@ fn closed_loop_passes_every_waypoint_within_two_centimetres() {
     );
     assert!(worst < 0.02, "{misses:?}");
     assert_eq!(run.summary.slack_count(), 0);
+}
+
+/// A pause: one `Waypoints` ending at p, another starting there later, summed less p, is the
+/// first, then p at rest, then the second, with the whole jet continuous.
+#[test]
+fn a_pause_joins_two_waypoint_references() {
+    let (p0, p1, p2) = (Vector3::zeros(), Vector3::new(1.0, 0.5, 0.0), Vector3::z());
+    let a = Waypoints::with_speed_limit(0.0, &[p0, p1], 1.0).unwrap();
+    let b = Waypoints::with_speed_limit(a.end() + 2.0, &[p1, p2], 1.0).unwrap();
+    let (t_a, t_b) = (a.end(), b.start());
+    let joined = Sum(vec![
+        Box::new(a.clone()),
+        Box::new(Offset {
+            inner: b.clone(),
+            offset: -p1,
+        }),
+    ]);
+    for i in 0..=400 {
+        let t = -1.0 + (b.end() + 2.0) * i as f64 / 400.0;
+        let want = if t <= t_b { a.jet(t) } else { b.jet(t) };
+        let got = joined.jet(t);
+        for k in 0..JET_LEN {
+            assert!((got[k] - want[k]).amax() <= 1e-12, "t = {t}, p*⁽{k}⁾");
+        }
+    }
+    for t in [t_a, t_b] {
+        let (before, after) = (joined.jet(t - 1e-9), joined.jet(t + 1e-9));
+        assert!((before[0] - p1).amax() < 1e-12 && (after[0] - p1).amax() < 1e-12);
+        assert!((1..JET_LEN).all(|k| before[k].amax() < 1e-5 && after[k].amax() < 1e-5));
+    }
 }
