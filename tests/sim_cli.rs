@@ -272,6 +272,14 @@ fn unknown_keys_and_bad_settings_are_refused_with_exit_2() {
         ),
         ("system = \"quad2d\"\nplant = \"rope\"\n", "not available"),
         ("duration = -1.0\n", "duration"),
+        // Values that used to pass the check and fail inside the run, naming a symptom.
+        (
+            "[initial]\nvelocity = [inf, inf, inf]\n",
+            "`initial.velocity`",
+        ),
+        ("[tolerances]\nmin_force = nan\n", "`tolerances.min_force`"),
+        ("[tolerances]\nunit = -9.2e18\n", "`tolerances.unit`"),
+        ("[initial]\nroll = nan\n", "`initial.roll`"),
     ] {
         std::fs::write(&cfg, file).unwrap();
         let o = slung(&[
@@ -284,6 +292,7 @@ fn unknown_keys_and_bad_settings_are_refused_with_exit_2() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{file}: {err}");
         assert!(err.contains(expect), "{file}: {err}");
+        assert!(!out.join("summary.json").exists(), "{file}: nothing runs");
     }
     let o = slung(&[
         "sim",

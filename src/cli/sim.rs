@@ -296,9 +296,7 @@ fn plan(a: &SimArgs) -> Result<Plan, String> {
         Some(p) => Experiment::load(p).map_err(|e| e.to_string())?,
         None => Experiment::default(),
     };
-    let plan = Plan::resolve(a.apply(file)).map_err(|e| e.to_string())?;
-    plan.check_rows()?;
-    Ok(plan)
+    Plan::resolve(a.apply(file)).map_err(|e| e.to_string())
 }
 
 pub fn run(a: &SimArgs) -> i32 {

@@ -698,36 +698,6 @@ impl DisturbanceCfg {
             self.gust_vehicle,
         )
     }
-
-    /// Every value finite, gusts ≥ 0, mass factors > 0; the error names the key.
-    pub fn validate(&self) -> Result<(), String> {
-        let vectors = [
-            ("wind_load", &self.wind_load),
-            ("wind_vehicle", &self.wind_vehicle),
-        ];
-        for (name, v) in vectors {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err(format!("`disturbance.{name}` = {v:?}: must be finite"));
-            }
-        }
-        for (name, a) in [
-            ("gust_load", self.gust_load),
-            ("gust_vehicle", self.gust_vehicle),
-        ] {
-            if !(a.is_finite() && a >= 0.0) {
-                return Err(format!(
-                    "`disturbance.{name}` = {a}: must be finite and ≥ 0"
-                ));
-            }
-        }
-        let s = self.plant_mass_scale;
-        if !s.iter().all(|x| x.is_finite() && *x > 0.0) {
-            return Err(format!(
-                "`disturbance.plant_mass_scale` = {s:?}: both factors must be finite and > 0"
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// Every dotted key of `table` that the configuration does not know, in file order.
@@ -838,22 +808,29 @@ mod tests {
         assert_eq!(d.wind_vehicle, [1.0, 0.0, 0.0]);
         assert_eq!(d.wind_load, [0.0; 3]);
         assert_eq!((d.gust_load, d.plant_mass_scale), (0.2, [1.1, 0.9]));
-        assert!(d.is_active() && d.validate().is_ok());
+        assert!(d.is_active() && super::super::validate::values(&c).is_ok());
         assert!(!DisturbanceCfg::default().is_active());
         let e = parse("[disturbance]\nwind_load = [1.0, 2.0]\n", "f.toml").unwrap_err();
         assert!(e.contains("f.toml") && e.contains("wind_load"), "{e}");
         let e = parse("[disturbance]\nwind = 1.0\n", "f.toml").unwrap_err();
         assert!(e.contains("`disturbance.wind`"), "{e}");
-        let bad = DisturbanceCfg {
+        let refused = |disturbance| {
+            let e = Experiment {
+                disturbance,
+                ..Experiment::default()
+            };
+            super::super::validate::values(&e).unwrap_err().to_string()
+        };
+        assert!(refused(DisturbanceCfg {
             plant_mass_scale: [1.0, 0.0],
             ..DisturbanceCfg::default()
-        };
-        assert!(bad.validate().unwrap_err().contains("plant_mass_scale"));
-        let bad = DisturbanceCfg {
+        })
+        .contains("disturbance.plant_mass_scale"));
+        assert!(refused(DisturbanceCfg {
             gust_vehicle: -1.0,
             ..DisturbanceCfg::default()
-        };
-        assert!(bad.validate().unwrap_err().contains("gust_vehicle"));
+        })
+        .contains("disturbance.gust_vehicle"));
     }
 
     #[test]

@@ -29,6 +29,7 @@ pub mod plan;
 mod record;
 mod sizing;
 pub mod summary;
+mod validate;
 
 pub use channels::{Channel, RecordedCommand, RecordedPlant, RotorCommand, RotorSample};
 pub use config::Experiment;

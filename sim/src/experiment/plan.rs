@@ -4,6 +4,7 @@
 
 use super::config::{Experiment, InterfaceKind, SystemKind};
 use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
+use super::ExperimentError;
 use crate::driver::{QuadrotorLaw, SimOptions};
 use crate::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use crate::{RopeModel, RotorQuad, RotorQuadState, Rotors, Setpoint, Trajectory, Wind};
@@ -39,16 +40,11 @@ pub fn law_of(cfg: &Experiment) -> PositionLaw {
     }
 }
 
-fn positive(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("`{name}` = {v}: must be finite and > 0"))
-    }
-}
-
 impl Plan {
-    pub fn resolve(cfg: Experiment) -> Result<Plan, String> {
+    /// The experiment checked ([`super::validate::values`], then what depends on several
+    /// keys) and its defaults filled in.
+    pub fn resolve(cfg: Experiment) -> Result<Plan, ExperimentError> {
+        super::validate::values(&cfg)?;
         let plant = cfg.plant.unwrap_or(match (cfg.scenario, cfg.system) {
             (_, SystemKind::LoadQuadrotor) => PlantKind::Rotors,
             (ScenarioKind::Offsets, SystemKind::Quad2d) => PlantKind::Nominal,
@@ -67,10 +63,13 @@ impl Plan {
                     SystemKind::LoadQuadrotor => "rotors",
                     _ => "nominal",
                 };
-                return Err(format!(
-                    "plant `{}` is not available for system `{}` (it has: {has})",
-                    p.name(),
-                    s.name()
+                return Err(ExperimentError::invalid(
+                    "plant",
+                    format!(
+                        "plant `{}` is not available for system `{}` (it has: {has})",
+                        p.name(),
+                        s.name()
+                    ),
                 ));
             }
         }
@@ -78,62 +77,60 @@ impl Plan {
             (SystemKind::LoadQuadrotor, i) => Some(i.unwrap_or(InterfaceKind::Rates).interface()),
             (_, None) => None,
             (s, Some(i)) => {
-                return Err(format!(
-                    "interface `{}`: system `{}` has no interfaces (load_quadrotor has: rates, \
-                     torque)",
-                    i.name(),
-                    s.name()
+                return Err(ExperimentError::invalid(
+                    "controller.interface",
+                    format!(
+                        "interface `{}`: system `{}` has no interfaces (load_quadrotor has: \
+                         rates, torque)",
+                        i.name(),
+                        s.name()
+                    ),
                 ))
             }
         };
-        cfg.disturbance.validate()?;
         let has_rope = matches!(cfg.system, SystemKind::Load | SystemKind::LoadQuadrotor)
             && plant != PlantKind::Nominal;
         if cfg.disturbance.is_active() && !has_rope {
-            return Err(format!(
-                "`[disturbance]` (wind, plant masses) needs a plant with a vehicle and a rope \
-                 (rope, quadrotor, rotors), not system `{}` on plant `{}`",
-                cfg.system.name(),
-                plant.name()
+            return Err(ExperimentError::invalid(
+                "disturbance",
+                format!(
+                    "`[disturbance]` (wind, plant masses) needs a plant with a vehicle and a rope \
+                     (rope, quadrotor, rotors), not system `{}` on plant `{}`",
+                    cfg.system.name(),
+                    plant.name()
+                ),
             ));
-        }
-        if plant == PlantKind::Rotors {
-            rotors_of(&cfg)
-                .validate()
-                .map_err(|e| format!("[rotors]: {e}"))?;
         }
         let duration = cfg.duration.unwrap_or(match cfg.scenario {
             ScenarioKind::Setpoint => 30.0,
             ScenarioKind::Offsets => 150.0,
             _ => 60.0,
         });
-        positive("duration", duration)?;
         let s = &cfg.sim;
-        positive("sim.control_rate", s.control_rate)?;
-        positive("sim.record_rate", s.record_rate)?;
-        positive("sim.event_tolerance", s.event_tolerance)?;
-        positive("consistency.sample_rate", cfg.consistency.sample_rate)?;
-        if s.substeps == 0 {
-            return Err("`sim.substeps` = 0: must be ≥ 1".into());
-        }
-        if let Some(h) = s.h_max {
-            positive("sim.h_max", h)?;
-        }
         if cfg.scenario == ScenarioKind::Offsets && cfg.initial.offsets.is_empty() {
-            return Err(
-                "`initial.offsets` is empty: the offsets scenario needs at least one".into(),
-            );
+            return Err(ExperimentError::invalid(
+                "initial.offsets",
+                "`initial.offsets` is empty: the offsets scenario needs at least one",
+            ));
         }
         for (name, v) in [
             ("output.width", cfg.output.width),
             ("output.height", cfg.output.height),
         ] {
             if !(200..=8000).contains(&v) {
-                return Err(format!("`{name}` = {v}: must be between 200 and 8000"));
+                return Err(ExperimentError::invalid(
+                    name,
+                    format!("`{name}` = {v}: must be between 200 and 8000"),
+                ));
             }
         }
         let record_every = match s.sample_every {
-            Some(0) => return Err("`sim.sample_every` = 0: must be ≥ 1".into()),
+            Some(0) => {
+                return Err(ExperimentError::invalid(
+                    "sim.sample_every",
+                    "`sim.sample_every` = 0: must be ≥ 1",
+                ))
+            }
             Some(n) => n,
             None => (s.control_rate / s.record_rate).round().max(1.0) as usize,
         };
@@ -158,16 +155,20 @@ impl Plan {
             event_tolerance: s.event_tolerance,
             max_events: s.max_events,
         };
-        opts.validate().map_err(|e| e.to_string())?;
+        opts.validate()
+            .map_err(|e| ExperimentError::from(e.to_string()))?;
         let law = law_of(&cfg);
-        Ok(Plan {
+        let plan = Plan {
             cfg,
             plant,
             duration,
             law,
             interface,
             opts,
-        })
+        };
+        plan.check_rows()
+            .map_err(|m| ExperimentError::invalid("sim.sample_every", m))?;
+        Ok(plan)
     }
 
     /// Whether each run has a companion consistency run (the main run cannot give the figure).
@@ -213,7 +214,7 @@ impl Plan {
     /// Refuses, before anything runs, a configuration that would record more than [`MAX_ROWS`]
     /// rows over all its runs: the series of the plots and the summary are kept in memory, so
     /// this is what bounds it. The message names the smallest `--sample-every` that fits.
-    pub fn check_rows(&self) -> Result<(), String> {
+    fn check_rows(&self) -> Result<(), String> {
         let runs = self.runs().len();
         let total = self.total_rows(self.opts.record_every);
         if total <= MAX_ROWS {
