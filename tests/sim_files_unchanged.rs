@@ -42,7 +42,10 @@ const VARIANTS: &[(&str, &str)] = &[
         "load_quadrotor_sized",
         "--config configs/sim_load_quadrotor.toml --size-gain --gust-load 0.1",
     ),
-    ("load_nominal_continuous", "--plant nominal --mode continuous"),
+    (
+        "load_nominal_continuous",
+        "--plant nominal --mode continuous",
+    ),
     (
         "load_quadrotor_plant_dopri5",
         "--system load --plant quadrotor --scenario figure8 --integrator dopri5",
@@ -126,8 +129,7 @@ fn every_file_is_as_recorded() {
         return;
     }
     let text = std::fs::read_to_string(&golden).expect("tests/data/sim_files.json");
-    let recorded: BTreeMap<String, BTreeMap<String, String>> =
-        serde_json::from_str(&text).unwrap();
+    let recorded: BTreeMap<String, BTreeMap<String, String>> = serde_json::from_str(&text).unwrap();
     let mut differ = Vec::new();
     for (name, files) in &recorded {
         let got = now.get(name).cloned().unwrap_or_default();
