@@ -20,6 +20,7 @@ const VARIANTS: &[(&str, &str)] = &[
     ("linear_quad3d", "--config configs/sim_linear_quad3d.toml"),
     ("load_quadrotor", "--config configs/sim_load_quadrotor.toml"),
     ("wind", "--config configs/sim_wind.toml"),
+    ("waypoints", "--config configs/sim_waypoints.toml"),
     (
         "load_quadrotor_torque_setpoint",
         "--config configs/sim_load_quadrotor.toml --interface torque --scenario setpoint",

@@ -212,6 +212,19 @@ pub fn predict(
     ))
 }
 
+/// What the reference alone asks of the vehicle, at zero tracking error in steady rope motion
+/// (r_l = r*_l): the bounds of [`predict`] without the feedback term B, Δ = max‖p̈*‖ (+ the
+/// observers' d_max). A reference whose demand breaks a limit cannot be flown by any gain.
+pub fn reference_demand(
+    vehicle: &Vehicle,
+    envelope: &ReferenceEnvelope,
+) -> Result<Bounds, SizingError> {
+    check_vehicle(vehicle, false)?;
+    check_envelope(envelope)?;
+    let delta = envelope.max_acceleration + envelope.estimate_bound;
+    Ok(bounds(vehicle, delta, 0.0, envelope))
+}
+
 fn bounds(v: &Vehicle, delta: f64, upv: f64, e: &ReferenceEnvelope) -> Bounds {
     let (g, mass) = (v.g, v.m + v.m_l);
     let rope = v.m * v.rope_length * e.max_rope_acceleration;

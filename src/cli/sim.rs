@@ -83,6 +83,14 @@ pub struct SimArgs {
     /// The largest tilt of the commanded thrust (deg) for the bound and the sizing [default: 60].
     #[arg(long, value_name = "DEG")]
     pub max_tilt: Option<f64>,
+    /// A CSV file of waypoints t, x, y, z for the waypoints scenario (`[trajectory]
+    /// waypoints_file`; implies `--scenario waypoints`).
+    #[arg(long, value_name = "FILE.csv")]
+    pub waypoints: Option<PathBuf>,
+    /// Time the waypoints for this top speed (m/s) instead of their own times (`[trajectory]
+    /// speed_limit`).
+    #[arg(long, value_name = "M/S")]
+    pub speed_limit: Option<f64>,
     /// Constant force on the load (N, world frame) [default: 0,0,0; `[disturbance] wind_load`].
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector3, allow_hyphen_values = true)]
     pub wind_load: Option<[f64; 3]>,
@@ -157,6 +165,16 @@ impl SimArgs {
         }
         if let Some(v) = self.max_tilt {
             c.sizing.max_tilt_deg = v;
+        }
+        if let Some(v) = &self.waypoints {
+            c.trajectory.waypoints_file = Some(v.clone());
+            c.trajectory.waypoints = None;
+            if self.scenario.is_none() {
+                c.scenario = ScenarioKind::Waypoints;
+            }
+        }
+        if let Some(v) = self.speed_limit {
+            c.trajectory.speed_limit = Some(v);
         }
         if let Some(v) = self.sample_every {
             c.sim.sample_every = Some(usize::try_from(v).unwrap_or(usize::MAX));
@@ -243,6 +261,15 @@ fn subtitle(st: &Plan) -> String {
         ScenarioKind::Offsets => {
             format!("setpoint from {} offsets along b1", c.initial.offsets.len())
         }
+        ScenarioKind::Waypoints => match &st.waypoints {
+            Some(w) => format!(
+                "{} waypoints ({} to {} s)",
+                w.points().len(),
+                w.start(),
+                w.end()
+            ),
+            None => "waypoints".to_string(),
+        },
     };
     let system = match st.interface {
         Some(i) => format!("{} ({} interface)", c.system.name(), i.name()),

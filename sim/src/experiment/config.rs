@@ -2,7 +2,7 @@
 //! their dotted names), defaults for what it leaves out, and the command-line flags on top.
 //!
 //! ```toml
-//! scenario = "circle"     # circle | offsets | setpoint | figure8
+//! scenario = "circle"     # circle | offsets | setpoint | figure8 | waypoints
 //! system = "load"         # load | quad3d | quad2d | load_quadrotor
 //! plant = "rope"          # nominal | rope | quadrotor | rotors (default: rope; quadrotor for
 //!                         # offsets; rotors for load_quadrotor)
@@ -49,8 +49,10 @@
 //! plant_mass_scale = [1.0, 1.0]   # the plant's m_l and m = [physical] × these factors
 //! ```
 //!
-//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[rotors]`, `[sizing]`, `[tolerances]`,
-//! `[output]` as in [`Experiment`] (`configs/sim_default.toml` lists every key with its default).
+//! and `[trajectory]` (also spelled `[reference]`; the waypoints scenario's `waypoints`,
+//! `waypoints_file`, `speed_limit`), `[initial]`, `[sim]`, `[consistency]`, `[attitude]`,
+//! `[rotors]`, `[sizing]`, `[tolerances]`, `[output]`, `[estimator]` as in [`Experiment`]
+//! (`configs/sim_default.toml` lists every key with its default).
 
 use serde::{Deserialize, Serialize};
 use slung_runtime::load_quadrotor::Interface;
@@ -71,6 +73,9 @@ pub enum ScenarioKind {
     #[serde(rename = "figure8")]
     #[cfg_attr(feature = "clap", value(name = "figure8"))]
     Figure8,
+    /// Through the waypoints of `[trajectory]` (`waypoints` or `waypoints_file`), from the
+    /// first, at rest.
+    Waypoints,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,7 +88,7 @@ pub enum SystemKind {
     Quad3d,
     /// The planar quadcopter (Proposition 2.1).
     Quad2d,
-    /// The load below an ordinary quadrotor: thrust with body rates or torque (issue 11).
+    /// The load below an ordinary quadrotor: thrust with body rates or torque.
     #[serde(rename = "load_quadrotor")]
     #[cfg_attr(feature = "clap", value(name = "load_quadrotor"))]
     LoadQuadrotor,
@@ -223,7 +228,7 @@ macro_rules! names {
     };
 }
 
-names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8" });
+names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8", Waypoints => "waypoints" });
 names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d", LoadQuadrotor => "load_quadrotor" });
 names!(InterfaceKind { Rates => "rates", Torque => "torque" });
 names!(LawKind { Bounded => "bounded", Linear => "linear" });
@@ -245,6 +250,8 @@ pub struct Experiment {
     pub out: PathBuf,
     pub physical: Physical,
     pub controller: ControllerCfg,
+    /// The reference (also spelled `[reference]`).
+    #[serde(alias = "reference")]
     pub trajectory: TrajectoryCfg,
     pub initial: InitialCfg,
     pub sim: SimCfg,
@@ -255,6 +262,30 @@ pub struct Experiment {
     pub tolerances: TolerancesCfg,
     pub output: OutputCfg,
     pub disturbance: DisturbanceCfg,
+    pub estimator: EstimatorCfg,
+}
+
+/// What the controller reads of the plant's state. Today the truth; the slot where sensor
+/// models and an estimator between plant and controller will sit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EstimatorCfg {
+    pub kind: EstimatorKind,
+}
+
+impl Default for EstimatorCfg {
+    fn default() -> Self {
+        EstimatorCfg {
+            kind: EstimatorKind::Truth,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorKind {
+    /// The controller reads the plant's state exactly.
+    Truth,
 }
 
 impl Default for Experiment {
@@ -277,6 +308,7 @@ impl Default for Experiment {
             tolerances: TolerancesCfg::default(),
             output: OutputCfg::default(),
             disturbance: DisturbanceCfg::default(),
+            estimator: EstimatorCfg::default(),
         }
     }
 }
@@ -409,6 +441,15 @@ pub struct TrajectoryCfg {
     pub eight_b: f64,
     /// The setpoint of the setpoint and offsets scenarios (default: centre at the height).
     pub setpoint: Option<[f64; 3]>,
+    /// The waypoints scenario's points: rows [t, x, y, z] (s, m), or [x, y, z] with
+    /// `speed_limit`.
+    pub waypoints: Option<Vec<Vec<f64>>>,
+    /// Or a CSV file of rows t, x, y, z (a relative path is taken from the configuration
+    /// file's folder).
+    pub waypoints_file: Option<PathBuf>,
+    /// The top speed (m/s) the waypoints are timed for, from the first one's time (0 for
+    /// untimed rows); without it the rows' own times.
+    pub speed_limit: Option<f64>,
 }
 
 impl Default for TrajectoryCfg {
@@ -422,6 +463,9 @@ impl Default for TrajectoryCfg {
             eight_a: 1.0,
             eight_b: 1.0,
             setpoint: None,
+            waypoints: None,
+            waypoints_file: None,
+            speed_limit: None,
         }
     }
 }
@@ -707,7 +751,11 @@ fn unknown_keys(
 ) -> Vec<String> {
     let mut out = Vec::new();
     for (k, v) in table {
-        match (known.get(k), v) {
+        let known_as = match k.as_str() {
+            "reference" => "trajectory",
+            k => k,
+        };
+        match (known.get(known_as), v) {
             (None, _) => out.push(k.clone()),
             (Some(serde_json::Value::Object(inner)), toml::Value::Table(t)) => {
                 out.extend(
@@ -741,14 +789,19 @@ impl Experiment {
     pub fn load(path: &Path) -> Result<Experiment, super::ExperimentError> {
         load(path).map_err(super::ExperimentError::from)
     }
+
+    /// The description of a table of the TOML file's keys.
+    pub fn from_table(
+        table: toml::Table,
+        origin: &str,
+    ) -> Result<Experiment, super::ExperimentError> {
+        from_table(table, origin).map_err(super::ExperimentError::from)
+    }
 }
 
-/// Parses a configuration file's text (`origin` names it in messages).
-pub fn parse(text: &str, origin: &str) -> Result<Experiment, String> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))?;
-    let unknown = unknown_keys(&table, &known_keys());
+/// Refuses a table with keys the description does not know, naming every one.
+fn check_keys(table: &toml::Table, origin: &str) -> Result<(), String> {
+    let unknown = unknown_keys(table, &known_keys());
     if !unknown.is_empty() {
         let list = unknown
             .iter()
@@ -760,14 +813,38 @@ pub fn parse(text: &str, origin: &str) -> Result<Experiment, String> {
             "{origin}: unknown key{s} {list} (the keys and their defaults: configs/sim_default.toml)"
         ));
     }
+    Ok(())
+}
+
+/// Parses a configuration file's text (`origin` names it in messages).
+pub fn parse(text: &str, origin: &str) -> Result<Experiment, String> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))?;
+    check_keys(&table, origin)?;
+    // From the text, not the table: the errors then point at the line.
     toml::from_str(text).map_err(|e| format!("{origin}: {}", e.to_string().trim_end()))
+}
+
+/// The description of a table (the same keys as the TOML file's; Python's dicts).
+pub fn from_table(table: toml::Table, origin: &str) -> Result<Experiment, String> {
+    check_keys(&table, origin)?;
+    table
+        .try_into()
+        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))
 }
 
 /// Reads and parses a configuration file.
 pub fn load(path: &Path) -> Result<Experiment, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse(&text, &path.display().to_string())
+    let mut e = parse(&text, &path.display().to_string())?;
+    if let (Some(f), Some(dir)) = (&mut e.trajectory.waypoints_file, path.parent()) {
+        if f.is_relative() {
+            *f = dir.join(&*f);
+        }
+    }
+    Ok(e)
 }
 
 #[cfg(test)]

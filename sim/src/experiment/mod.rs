@@ -197,6 +197,7 @@ pub fn run(
     if let Some(s) = &sized {
         plan.size_gain(s.k);
     }
+    sizing::preflight(&plan, &*traj)?;
     let specs = plan.runs();
     let tracker = Tracker::new(progress, plan.simulated_seconds());
     let companion = plan.companion();

@@ -2,10 +2,11 @@
 //! every value checked, and the parts of a run (controller parameters, plant, initial state,
 //! reference, the runs of the scenario) built from it.
 
-use super::config::{Experiment, InterfaceKind, SystemKind};
+use super::config::{Experiment, InterfaceKind, SystemKind, TrajectoryCfg};
 use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::ExperimentError;
 use crate::driver::{QuadrotorLaw, SimOptions};
+use crate::waypoints::{WaypointError, Waypoints};
 use crate::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use crate::{RopeModel, RotorQuad, RotorQuadState, Rotors, Setpoint, Trajectory, Wind};
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -22,6 +23,61 @@ pub struct Plan {
     /// What load_quadrotor commands besides the thrust (`None` for the other systems).
     pub interface: Option<Interface>,
     pub opts: SimOptions,
+    /// The waypoints scenario's reference, built (and checked) once.
+    pub waypoints: Option<Waypoints>,
+}
+
+/// The waypoints scenario's reference from `[trajectory]`: the rows or the CSV file, timed by
+/// them or by the speed limit.
+fn waypoints(t: &TrajectoryCfg) -> Result<Waypoints, ExperimentError> {
+    let key =
+        match (&t.waypoints, &t.waypoints_file) {
+            (Some(_), Some(_)) => return Err(ExperimentError::invalid(
+                "trajectory.waypoints",
+                "`trajectory.waypoints` and `trajectory.waypoints_file` are both given: give one",
+            )),
+            (None, None) => {
+                return Err(ExperimentError::invalid(
+                    "trajectory.waypoints",
+                    "the waypoints scenario needs `trajectory.waypoints` (rows [t, x, y, z]) or \
+                 `trajectory.waypoints_file` (a CSV file of them)",
+                ))
+            }
+            (Some(_), None) => "trajectory.waypoints",
+            (None, Some(_)) => "trajectory.waypoints_file",
+        };
+    let fail = |e: WaypointError| ExperimentError::invalid(key, format!("`{key}`: {e}"));
+    let timed: Vec<(Option<f64>, Vector3<f64>)> = match (&t.waypoints, &t.waypoints_file) {
+        (Some(rows), _) => rows
+            .iter()
+            .map(|r| match r.as_slice() {
+                [t, x, y, z] => (Some(*t), Vector3::new(*x, *y, *z)),
+                [x, y, z] => (None, Vector3::new(*x, *y, *z)),
+                _ => (None, Vector3::from_element(f64::NAN)),
+            })
+            .collect(),
+        (None, Some(f)) => {
+            let w = Waypoints::from_csv_path(f).map_err(|e| {
+                ExperimentError::invalid(key, format!("`{key}` = {}: {e}", f.display()))
+            })?;
+            w.waypoints().map(|(t, p)| (Some(t), p)).collect()
+        }
+        (None, None) => Vec::new(),
+    };
+    match t.speed_limit {
+        Some(v) => {
+            let start = timed.first().and_then(|w| w.0).unwrap_or(0.0);
+            let points: Vec<Vector3<f64>> = timed.iter().map(|w| w.1).collect();
+            Waypoints::with_speed_limit(start, &points, v).map_err(fail)
+        }
+        None => {
+            let rows: Vec<(f64, Vector3<f64>)> = timed
+                .iter()
+                .map(|(t, p)| (t.unwrap_or(f64::NAN), *p))
+                .collect();
+            Waypoints::new(&rows).map_err(fail)
+        }
+    }
 }
 
 pub fn law_of(cfg: &Experiment) -> PositionLaw {
@@ -158,6 +214,22 @@ impl Plan {
         opts.validate()
             .map_err(|e| ExperimentError::from(e.to_string()))?;
         let law = law_of(&cfg);
+        let t = &cfg.trajectory;
+        let given = t.waypoints.is_some() || t.waypoints_file.is_some() || t.speed_limit.is_some();
+        let waypoints = match cfg.scenario {
+            ScenarioKind::Waypoints => Some(waypoints(t)?),
+            _ if given => {
+                return Err(ExperimentError::invalid(
+                    "scenario",
+                    format!(
+                        "`trajectory.waypoints`, `waypoints_file` or `speed_limit` is given but \
+                         the scenario is `{}`: set `scenario = \"waypoints\"`",
+                        cfg.scenario.name()
+                    ),
+                ))
+            }
+            _ => None,
+        };
         let plan = Plan {
             cfg,
             plant,
@@ -165,6 +237,7 @@ impl Plan {
             law,
             interface,
             opts,
+            waypoints,
         };
         plan.check_rows()
             .map_err(|m| ExperimentError::invalid("sim.sample_every", m))?;
@@ -290,6 +363,10 @@ impl Plan {
             ScenarioKind::Setpoint | ScenarioKind::Offsets => {
                 Box::new(Setpoint::new(self.setpoint()))
             }
+            ScenarioKind::Waypoints => match &self.waypoints {
+                Some(w) => Box::new(w.clone()),
+                None => Box::new(Setpoint::new(self.setpoint())),
+            },
         }
     }
 
@@ -318,7 +395,11 @@ impl Plan {
             _ => vec![RunSpec {
                 label: self.cfg.scenario.name().into(),
                 slug: String::new(),
-                position: Vector3::from(self.cfg.initial.position),
+                // Through waypoints: from the first, at rest there.
+                position: match &self.waypoints {
+                    Some(w) => w.points()[0],
+                    None => Vector3::from(self.cfg.initial.position),
+                },
                 offset: None,
             }],
         }

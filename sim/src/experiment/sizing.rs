@@ -6,6 +6,7 @@
 use super::config::{PlantKind, SystemKind};
 use super::plan::Plan;
 use super::record::Trace;
+use super::ExperimentError;
 use crate::Trajectory;
 use nalgebra::Vector3;
 use serde_json::{json, Value};
@@ -15,13 +16,24 @@ use slung_runtime::PositionLaw;
 /// Rotors of the X configuration: the thrust limit is 4 f_max.
 const ROTORS: f64 = 4.0;
 
-/// max‖p̈*‖ and max‖r̈*_l‖ on the reference (and the observers' d_max), from its jet at every control step of the run: the
-/// references here have no closed form for these maxima (blends, figure eight).
+/// max‖p̈*‖ and max‖r̈*_l‖ on the reference (and the observers' d_max), from its jet at every
+/// control step of the run: the references here have no closed form for these maxima (blends,
+/// figure eight).
 pub fn envelope(st: &Plan, traj: &dyn Trajectory) -> Result<ReferenceEnvelope, String> {
-    let (t_end, dt) = (st.duration, st.opts.dt);
-    let steps = (t_end / dt).ceil().max(0.0) as usize;
+    envelope_over(st, traj, 0.0, st.duration)
+}
+
+/// The envelope over [t0, t1] of the run, at the control steps in it and its ends.
+fn envelope_over(
+    st: &Plan,
+    traj: &dyn Trajectory,
+    t0: f64,
+    t1: f64,
+) -> Result<ReferenceEnvelope, String> {
+    let dt = st.opts.dt;
+    let steps = ((t1 - t0) / dt).ceil().max(0.0) as usize;
     let samples = (0..=steps).map(|k| {
-        let jet = traj.jet((k as f64 * dt).min(t_end));
+        let jet = traj.jet((t0 + k as f64 * dt).min(t1));
         [jet[2], jet[3], jet[4]]
     });
     let e = ReferenceEnvelope::from_samples(st.cfg.physical.g, samples)
@@ -84,6 +96,57 @@ pub fn size(st: &Plan, traj: &dyn Trajectory) -> Result<Option<Sizing>, String> 
     sizing::size_gain(&vehicle(st), &constants, &e)
         .map(Some)
         .map_err(|e| format!("[sizing] auto_gain: {e}"))
+}
+
+/// Before flight through waypoints: the segment whose reference alone asks more thrust or tilt
+/// than the limits (4 f_max, `[sizing] max_tilt_deg`) in steady rope motion
+/// ([`sizing::reference_demand`]: no gain can fly it), named. The bounded law's full bound,
+/// with its feedback term, is summary.json's `sizing`, as for every scenario.
+pub fn preflight(st: &Plan, traj: &dyn Trajectory) -> Result<(), ExperimentError> {
+    let (Some(w), Some(limit)) = (&st.waypoints, thrust_limit(st)) else {
+        return Ok(());
+    };
+    if !matches!(st.cfg.system, SystemKind::Load | SystemKind::LoadQuadrotor) {
+        return Ok(());
+    }
+    let v = vehicle(st);
+    let estimate_bound = st.estimate_bounds().map_or(0.0, |(d, _)| d);
+    let demand = |t0: f64, t1: f64| -> Result<sizing::Bounds, String> {
+        let e = envelope_over(st, traj, t0, t1)?;
+        let e = ReferenceEnvelope {
+            estimate_bound,
+            ..e
+        };
+        sizing::reference_demand(&v, &e).map_err(|e| e.to_string())
+    };
+    // The segments the run flies (the reference may begin before t = 0 or end after it).
+    let flown = w
+        .segments()
+        .enumerate()
+        .filter(|(_, (t0, t1))| *t1 > 0.0 && *t0 < st.duration);
+    for (i, (t0, t1)) in flown {
+        let why = match demand(t0.max(0.0), t1.min(st.duration)) {
+            Ok(b) if b.thrust <= limit && b.tilt <= v.max_tilt => continue,
+            Ok(b) => format!(
+                "{:.2} N of thrust (limit {limit:.2} N) and a tilt of {:.1}° (limit {:.1}°) in \
+                 steady rope motion along it, with no tracking error",
+                b.thrust,
+                b.tilt.to_degrees(),
+                v.max_tilt.to_degrees()
+            ),
+            Err(e) => e,
+        };
+        return Err(ExperimentError::invalid(
+            "trajectory.waypoints",
+            format!(
+                "segment {i} (waypoint {i} → {}, t = {t0:.3}–{t1:.3} s) asks more than the \
+                 vehicle has: {why}; give it more time (`trajectory.speed_limit`, the rows' \
+                 times)",
+                i + 1
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// What a run commanded: the largest thrust f (N) and tilt of U* from e₃ (deg), at the recorded

@@ -86,6 +86,43 @@ fn tolerance(key: &str, v: f64) -> Result<(), ExperimentError> {
     }
 }
 
+/// Rows of [t, x, y, z] (s, m), or of [x, y, z] when a speed limit times them.
+fn waypoint_rows(rows: &[Vec<f64>], timed_by_limit: bool) -> Result<(), ExperimentError> {
+    let key = "trajectory.waypoints";
+    let widths: &[usize] = if timed_by_limit { &[3, 4] } else { &[4] };
+    for (i, row) in rows.iter().enumerate() {
+        if !widths.contains(&row.len()) {
+            let want = if timed_by_limit {
+                "[t, x, y, z] or [x, y, z]"
+            } else {
+                "[t, x, y, z] (or [x, y, z] with `trajectory.speed_limit`)"
+            };
+            return Err(ExperimentError::invalid(
+                key,
+                format!("`{key}` row {i} = {row:?}: expected {want}"),
+            ));
+        }
+        if rows[0].len() != row.len() {
+            return Err(ExperimentError::invalid(
+                key,
+                format!("`{key}` row {i} = {row:?}: every row must have the length of the first"),
+            ));
+        }
+        let max = if row.len() == 4 { DURATION } else { LENGTH };
+        check(key, row[0], Sign::Any, max)
+            .and_then(|_| each(key, &row[1..], Sign::Any, LENGTH))
+            .map_err(|_| {
+                ExperimentError::invalid(
+                    key,
+                    format!(
+                        "`{key}` row {i} = {row:?}: every entry must be finite and within range"
+                    ),
+                )
+            })?;
+    }
+    Ok(())
+}
+
 /// Every value of `e` in its range.
 pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     use Sign::{Any, NonNegative, Positive};
@@ -136,6 +173,12 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     check("trajectory.eight_b", t.eight_b, Any, LENGTH)?;
     if let Some(s) = &t.setpoint {
         each("trajectory.setpoint", s, Any, LENGTH)?;
+    }
+    if let Some(v) = t.speed_limit {
+        check("trajectory.speed_limit", v, Positive, RATE)?;
+    }
+    if let Some(rows) = &t.waypoints {
+        waypoint_rows(rows, t.speed_limit.is_some())?;
     }
 
     let i = &e.initial;
