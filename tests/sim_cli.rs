@@ -730,3 +730,48 @@ fn sample_every_decimates_the_rows_and_the_summary_records_it() {
     assert_eq!(t.len(), 201, "record_rate 100 Hz of 1 kHz: every 10th step");
     assert_eq!(s["sampling"]["from"], "record_rate");
 }
+
+/// The thrust-bound line says plainly what happened: the default run's commanded tilt passes
+/// both the prediction and the 60° limit at the start, and the line says so with the time; the
+/// acceptance vehicle's run stays within both.
+#[test]
+fn the_thrust_bound_line_says_what_happened() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("default");
+    let o = sim(&out, &["--duration", "2", "--no-plots"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("thrust bound"))
+        .expect("a thrust-bound line");
+    assert!(line.contains("no thrust limit; tilt limit 60"), "{line}");
+    assert!(
+        line.contains("the commanded tilt passed its limit"),
+        "{line}"
+    );
+    assert!(
+        line.contains("exceeded the prediction in the transient"),
+        "{line}"
+    );
+    let z = &summary(&out)["sizing"];
+    assert!(num(z, "observed_max_tilt_deg") > 60.0);
+    assert!(line.contains(&format!("at t = {:.2} s", num(z, "observed_max_tilt_t_s"))));
+
+    let out = dir.path().join("vehicle");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/sim_load_quadrotor.toml");
+    let o = sim(
+        &out,
+        &[
+            "--config",
+            config.to_str().unwrap(),
+            "--duration",
+            "2",
+            "--no-plots",
+        ],
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("within the prediction and the limits"),
+        "{text}"
+    );
+}

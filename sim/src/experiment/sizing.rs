@@ -151,13 +151,46 @@ pub fn preflight(st: &Plan, traj: &dyn Trajectory) -> Result<(), ExperimentError
 
 /// What a run commanded: the largest thrust f (N) and tilt of U* from e₃ (deg), at the recorded
 /// samples.
-pub fn observed(tr: &Trace) -> (f64, f64) {
+pub fn observed(tr: &Trace) -> (Peak, Peak) {
     let thrust = match &tr.rotors {
-        Some(r) => r.thrust_n.iter().copied().fold(0.0, f64::max),
-        None => tr.force_n.iter().map(|f| f.norm()).fold(0.0, f64::max),
+        Some(r) => Peak::of(tr, r.thrust_n.iter().copied()),
+        None => Peak::of(tr, tr.force_n.iter().map(|f| f.norm())),
     };
-    let tilt = tr.force_n.iter().map(tilt_deg).fold(0.0, f64::max);
+    let tilt = Peak::of(tr, tr.force_n.iter().map(tilt_deg));
     (thrust, tilt)
+}
+
+/// The largest of a recorded series (0 for none) and when it was reached.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Peak {
+    pub value: f64,
+    pub t: Option<f64>,
+}
+
+impl Peak {
+    fn of(tr: &Trace, values: impl Iterator<Item = f64>) -> Peak {
+        let mut p = Peak {
+            value: 0.0,
+            t: None,
+        };
+        for (&t, v) in tr.t.iter().zip(values) {
+            if v > p.value {
+                p = Peak {
+                    value: v,
+                    t: Some(t),
+                };
+            }
+        }
+        p
+    }
+
+    fn max(self, other: Peak) -> Peak {
+        if other.value > self.value {
+            other
+        } else {
+            self
+        }
+    }
 }
 
 fn tilt_deg(f: &Vector3<f64>) -> f64 {
@@ -186,12 +219,15 @@ pub fn json(st: &Plan, traj: &dyn Trajectory, sized: Option<&Sizing>, traces: &[
         Ok(x) => x,
         Err(reason) => return json!({ "k": k, "reason": reason }),
     };
-    let (thrust, tilt) = traces
+    let none = Peak {
+        value: 0.0,
+        t: None,
+    };
+    let (thrust_at, tilt_at) = traces
         .iter()
         .map(observed)
-        .fold((0.0, 0.0), |(a, b), (c, d)| {
-            (f64::max(a, c), f64::max(b, d))
-        });
+        .fold((none, none), |(a, b), (c, d)| (a.max(c), b.max(d)));
+    let (thrust, tilt) = (thrust_at.value, tilt_at.value);
     let upv = traces
         .iter()
         .flat_map(|t| t.upv_norm.iter().copied())
@@ -216,7 +252,9 @@ pub fn json(st: &Plan, traj: &dyn Trajectory, sized: Option<&Sizing>, traces: &[
         "thrust_limit_n": thrust_limit(st),
         "max_tilt_deg": st.cfg.sizing.max_tilt_deg,
         "observed_max_thrust_n": thrust,
+        "observed_max_thrust_t_s": thrust_at.t,
         "observed_max_tilt_deg": tilt,
+        "observed_max_tilt_t_s": tilt_at.t,
         "observed_max_upv_norm": upv,
         "observed_within_prediction": observed_ok,
         "prediction_within_limits": within,

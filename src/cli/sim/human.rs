@@ -18,20 +18,68 @@ fn yes(v: &Value) -> &'static str {
     }
 }
 
+/// The lines printed at the end of the command, built as summary.json's sections are read.
+struct Lines(String);
+
+impl Lines {
+    fn line(&mut self, k: &str, v: String) {
+        self.0.push_str(&format!("  {k:<28} {v}\n"));
+    }
+}
+
 /// The lines printed at the end of the command.
 pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
-    let mut s = String::new();
-    let line = |s: &mut String, k: &str, v: String| s.push_str(&format!("  {k:<28} {v}\n"));
-    s.push_str(&format!("slung sim: {headline}\n"));
-    let d = &doc["disturbance"];
-    let calm = d["wind_load_n"] == serde_json::json!([0.0, 0.0, 0.0])
-        && d["wind_vehicle_n"] == serde_json::json!([0.0, 0.0, 0.0])
+    let mut s = Lines(format!("slung sim: {headline}\n"));
+    disturbance(&mut s, &doc["disturbance"]);
+    let runs = doc["runs"].as_array().cloned().unwrap_or_default();
+    for r in &runs {
+        run(&mut s, r, runs.len() > 1);
+    }
+    figures(&mut s, doc);
+    guarantees(&mut s, &doc["guarantees"], runs.len() > 1);
+    let z = &doc["sizing"];
+    if !z["predicted_max_thrust_n"].is_null() {
+        let key = if z["k_sized"] == true {
+            "thrust bound (k sized)"
+        } else {
+            "thrust bound"
+        };
+        s.line(key, thrust_bound(z));
+    }
+    let w = &doc["wall_time_breakdown_s"];
+    s.line(
+        "controller evaluations",
+        format!(
+            "{} ({} s simulating, {} s consistency, {} s writing; {} s in all)",
+            doc["controller_evals"],
+            sci(&w["simulation"]),
+            sci(&w["consistency"]),
+            sci(&w["outputs"]),
+            sci(&doc["wall_time_s"])
+        ),
+    );
+    let files: Vec<&str> = doc["files"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|f| f.as_str()).collect())
+        .unwrap_or_default();
+    let mut out = s.0;
+    out.push_str(&format!(
+        "wrote {} files to {out_dir}/: {}\n",
+        files.len(),
+        files.join(", ")
+    ));
+    out
+}
+
+/// What the plant had that the model had not, when it had anything.
+fn disturbance(s: &mut Lines, d: &Value) {
+    let calm = d["wind_load_n"] == json!([0.0, 0.0, 0.0])
+        && d["wind_vehicle_n"] == json!([0.0, 0.0, 0.0])
         && d["gust_load_n"].as_f64() == Some(0.0)
         && d["gust_vehicle_n"].as_f64() == Some(0.0)
-        && d["plant_mass_scale"] == serde_json::json!({"m_l": 1.0, "m": 1.0});
+        && d["plant_mass_scale"] == json!({"m_l": 1.0, "m": 1.0});
     if !calm && !d.is_null() {
-        line(
-            &mut s,
+        s.line(
             "disturbance (plant only)",
             format!(
                 "wind load {} N, vehicle {} N; gusts {} N, {} N; masses m_l × {}, m × {}",
@@ -44,55 +92,57 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
             ),
         );
     }
-    let runs = doc["runs"].as_array().cloned().unwrap_or_default();
-    for r in &runs {
-        let pre = if runs.len() > 1 {
-            format!("[{}] ", r["label"].as_str().unwrap_or(""))
-        } else {
-            String::new()
+}
+
+/// One run's error, early end and estimates (labelled where there are several).
+fn run(s: &mut Lines, r: &Value, labelled: bool) {
+    let pre = if labelled {
+        format!("[{}] ", r["label"].as_str().unwrap_or(""))
+    } else {
+        String::new()
+    };
+    s.line(
+        &format!("{pre}position error"),
+        format!(
+            "{} m at the end, ≤ {} m over the last {} s",
+            sci(&r["final_position_error_m"]),
+            sci(&r["max_position_error_last_10s_m"]),
+            r["error_window_s"]
+                .as_f64()
+                .map_or("?".into(), |w| format!("{w:.0}"))
+        ),
+    );
+    if let Some(e) = r["error"].as_str() {
+        s.line(&format!("{pre}run ended early"), e.to_string());
+    }
+    let e = &r["estimates"];
+    if !e["d_max"].is_null() {
+        let v = |k: &str| {
+            e[k].as_array().map_or(String::new(), |a| {
+                let c: Vec<String> = a.iter().map(sci).collect();
+                format!("({})", c.join(", "))
+            })
         };
-        line(
-            &mut s,
-            &format!("{pre}position error"),
+        s.line(
+            &format!("{pre}estimates"),
             format!(
-                "{} m at the end, ≤ {} m over the last {} s",
-                sci(&r["final_position_error_m"]),
-                sci(&r["max_position_error_last_10s_m"]),
-                r["error_window_s"]
-                    .as_f64()
-                    .map_or("?".into(), |w| format!("{w:.0}"))
+                "d̂ {} m/s², â {} 1/s² at the end; max ‖d̂‖ {} < {}, max ‖â‖ {} < {}: {}",
+                v("d_hat_final"),
+                v("a_hat_final"),
+                sci(&e["max_d_hat_norm"]),
+                e["d_max"],
+                sci(&e["max_a_hat_norm"]),
+                e["a_max"],
+                yes(&e["within_bounds"])
             ),
         );
-        if let Some(e) = r["error"].as_str() {
-            line(&mut s, &format!("{pre}run ended early"), e.to_string());
-        }
-        let e = &r["estimates"];
-        if !e["d_max"].is_null() {
-            let v = |k: &str| {
-                e[k].as_array().map_or(String::new(), |a| {
-                    let c: Vec<String> = a.iter().map(sci).collect();
-                    format!("({})", c.join(", "))
-                })
-            };
-            line(
-                &mut s,
-                &format!("{pre}estimates"),
-                format!(
-                    "d̂ {} m/s², â {} 1/s² at the end; max ‖d̂‖ {} < {}, max ‖â‖ {} < {}: {}",
-                    v("d_hat_final"),
-                    v("a_hat_final"),
-                    sci(&e["max_d_hat_norm"]),
-                    e["d_max"],
-                    sci(&e["max_a_hat_norm"]),
-                    e["a_max"],
-                    yes(&e["within_bounds"])
-                ),
-            );
-        }
     }
+}
+
+/// The run's figures: consistency, tension, force, rotors.
+fn figures(s: &mut Lines, doc: &Value) {
     let c = &doc["lyapunov_consistency"];
-    line(
-        &mut s,
+    s.line(
         "Lyapunov consistency",
         match doc["lyapunov_consistency_max_abs"].as_f64() {
             Some(v) => format!(
@@ -105,8 +155,7 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
         },
     );
     if !doc["min_tension_n"].is_null() {
-        line(
-            &mut s,
+        s.line(
             "rope tension",
             format!(
                 "min {} N, {} slack event(s)",
@@ -115,14 +164,12 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
             ),
         );
     }
-    line(
-        &mut s,
+    s.line(
         "vehicle force",
         format!("max {} N", sci(&doc["max_vehicle_force_n"])),
     );
     if !doc["rotor_saturation_fraction"].is_null() {
-        line(
-            &mut s,
+        s.line(
             "rotors",
             format!(
                 "max tilt {}°, commanded rotor forces outside [0, f_max] in {} of the control steps",
@@ -131,7 +178,10 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
             ),
         );
     }
-    let g = &doc["guarantees"];
+}
+
+/// What the thesis guarantees for the run (§3.3, §4.1, §5.4).
+fn guarantees(s: &mut Lines, g: &Value, labelled: bool) {
     let force = if !g["bounded"].is_null() {
         let estimate = match g["bounded"]["d_max"].as_f64() {
             Some(d) => format!(" + d_max {}", sci(&json!(d))),
@@ -152,17 +202,16 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
             yes(&g["force_nonzero_guaranteed"])
         )
     };
-    line(&mut s, "guarantee (§3.3, §4.1)", force);
+    s.line("guarantee (§3.3, §4.1)", force);
     if !g["tension"].is_null() {
-        line(
-            &mut s,
+        s.line(
             "guarantee (§5.4)",
             format!(
                 "V(0) = {} vs w_r = {}: positive tension guaranteed: {}{}",
                 sci(&g["v0"]),
                 sci(&g["tension"]["w_r"]),
                 yes(&g["tension_positive_guaranteed"]),
-                if runs.len() > 1 {
+                if labelled {
                     format!(" (run: {})", g["run"].as_str().unwrap_or(""))
                 } else {
                     String::new()
@@ -170,52 +219,54 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
             ),
         );
     }
-    let z = &doc["sizing"];
-    if !z["predicted_max_thrust_n"].is_null() {
-        line(
-            &mut s,
-            if z["k_sized"] == true {
-                "thrust bound (k sized)"
-            } else {
-                "thrust bound"
-            },
-            format!(
-                "commanded ≤ {} N and {}° vs predicted {} N and {}° (limits {} N, {}°): holds: {}",
-                sci(&z["observed_max_thrust_n"]),
-                sci(&z["observed_max_tilt_deg"]),
-                sci(&z["predicted_max_thrust_n"]),
-                sci(&z["predicted_max_tilt_deg"]),
-                sci(&z["thrust_limit_n"]),
-                sci(&z["max_tilt_deg"]),
-                yes(&z["bound_holds"])
-            ),
+}
+
+/// summary.json's `sizing` in words: the bounded law's prediction in steady rope motion, what
+/// was commanded and when, and plainly which of them passed what.
+fn thrust_bound(z: &Value) -> String {
+    let at = |k: &str| {
+        z[k].as_f64()
+            .map_or(String::new(), |t| format!(" at t = {t:.2} s"))
+    };
+    let (thrust, tilt) = (&z["observed_max_thrust_n"], &z["observed_max_tilt_deg"]);
+    let mut said = format!(
+        "predicted ≤ {} N and {}° in steady rope motion ({}); commanded ≤ {} N{} and {}°{}",
+        sci(&z["predicted_max_thrust_n"]),
+        sci(&z["predicted_max_tilt_deg"]),
+        match z["thrust_limit_n"].as_f64() {
+            Some(f) => format!("limits {} N, {}°", sci(&json!(f)), sci(&z["max_tilt_deg"])),
+            None => format!("no thrust limit; tilt limit {}°", sci(&z["max_tilt_deg"])),
+        },
+        sci(thrust),
+        at("observed_max_thrust_t_s"),
+        sci(tilt),
+        at("observed_max_tilt_t_s"),
+    );
+    let above =
+        |a: &Value, b: &Value| matches!((a.as_f64(), b.as_f64()), (Some(x), Some(y)) if x > y);
+    let mut broke = Vec::new();
+    for (what, v, limit) in [
+        ("thrust", thrust, "thrust_limit_n"),
+        ("tilt", tilt, "max_tilt_deg"),
+    ] {
+        if above(v, &z[limit]) {
+            broke.push(format!("the commanded {what} passed its limit"));
+        }
+    }
+    if z["prediction_within_limits"] == false {
+        broke.push("the prediction itself is beyond the limits".into());
+    }
+    if z["observed_within_prediction"] == false {
+        broke.push(
+            "the commands exceeded the prediction in the transient (it covers steady rope \
+             motion along the reference)"
+                .into(),
         );
     }
-    let w = &doc["wall_time_breakdown_s"];
-    line(
-        &mut s,
-        "controller evaluations",
-        format!(
-            "{} ({} s simulating, {} s consistency, {} s writing; {} s in all)",
-            doc["controller_evals"],
-            sci(&w["simulation"]),
-            sci(&w["consistency"]),
-            sci(&w["outputs"]),
-            sci(&doc["wall_time_s"])
-        ),
-    );
-    let files: Vec<String> = doc["files"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|f| f.as_str().map(str::to_owned))
-                .collect()
-        })
-        .unwrap_or_default();
-    s.push_str(&format!(
-        "wrote {} files to {out_dir}/: {}\n",
-        files.len(),
-        files.join(", ")
-    ));
-    s
+    if broke.is_empty() {
+        said.push_str(": within the prediction and the limits");
+    } else {
+        said.push_str(&format!(": {}", broke.join("; ")));
+    }
+    said
 }
