@@ -16,6 +16,7 @@ use slung_sim::experiment::{Plan, RotorCommand, RotorTrace, Trace};
 use std::path::{Path, PathBuf};
 
 const AXIS: [&str; 3] = ["x", "y", "z"];
+const TIME: &str = "time (s)";
 
 /// y against t, thinned as the figure would draw it: a long run's series are not copied whole
 /// into every figure (the figures' default of 2400 points, min/max per bucket).
@@ -44,11 +45,7 @@ fn per_run(mut p: Panel, traces: &[Trace], f: impl Fn(&RotorTrace) -> Vec<f64>) 
 }
 
 /// The rotors plant's plots.
-fn rotor_figures(
-    traces: &[Trace],
-    subtitle: &str,
-    save: &mut dyn FnMut(Figure, &str) -> Result<(), PlotError>,
-) -> Result<(), PlotError> {
+fn rotor_figures(traces: &[Trace], subtitle: &str, save: &mut Save<'_>) -> Result<(), PlotError> {
     let Some((tr, r)) = traces
         .first()
         .and_then(|t| t.rotors.as_ref().map(|r| (t, r)))
@@ -56,9 +53,9 @@ fn rotor_figures(
         return Ok(());
     };
     let many = traces.len() > 1;
-    let time = "time (s)";
+
     let p = per_run(
-        Panel::new(time, "thrust f (N)").caption("commanded thrust along b3"),
+        Panel::new(TIME, "thrust f (N)").caption("commanded thrust along b3"),
         traces,
         |r| r.thrust_n.clone(),
     );
@@ -71,7 +68,7 @@ fn rotor_figures(
         RotorCommand::Torque => ("torque", "Body torque", "M (N m)"),
         RotorCommand::Rates => ("body_rates", "Body rates", "Ω* (rad/s)"),
     };
-    let mut p = Panel::new(time, unit).caption(match r.kind {
+    let mut p = Panel::new(TIME, unit).caption(match r.kind {
         RotorCommand::Torque => "body torque demanded of the rotors (body frame)",
         RotorCommand::Rates => "body rates commanded to the vehicle's rate loop (body frame)",
     });
@@ -85,7 +82,7 @@ fn rotor_figures(
     }
     save(Figure::new(format!("{title} — {subtitle}")).panel(p), stem)?;
 
-    let mut p = Panel::new(time, "rotor force (N)").caption(if many {
+    let mut p = Panel::new(TIME, "rotor force (N)").caption(if many {
         "the largest rotor force of each run (dashed: f_max)"
     } else {
         "force of each rotor, each within [0, f_max] (dashed: f_max)"
@@ -113,12 +110,15 @@ fn rotor_figures(
     )?;
 
     let p = per_run(
-        Panel::new(time, "tilt (deg)").caption("angle of the thrust axis R e3 from e3"),
+        Panel::new(TIME, "tilt (deg)").caption("angle of the thrust axis R e3 from e3"),
         traces,
         |r| r.tilt_deg.clone(),
     );
     save(Figure::new(format!("Tilt — {subtitle}")).panel(p), "tilt")
 }
+
+/// Saves a figure under a stem (PNG and SVG).
+type Save<'a> = dyn FnMut(Figure, &str) -> Result<(), PlotError> + 'a;
 
 /// Writes every plot of the runs into `dir`; returns the files written.
 pub fn write(
@@ -128,107 +128,188 @@ pub fn write(
     subtitle: &str,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let (w, h) = (st.cfg.output.width, st.cfg.output.height);
-    let many = traces.len() > 1;
     let mut files = Vec::new();
     let mut save = |fig: Figure, stem: &str| -> Result<(), PlotError> {
         files.extend(fig.size(w, h).save(dir, stem)?);
         Ok(())
     };
-    let time = "time (s)";
     let body = body(st);
-
-    if many {
-        let mut upper = Panel::new(time, format!("{body} position x (m)")).caption(format!(
-            "first coordinate of the {body} position, from offsets along b1"
-        ));
-        let mut lower = Panel::new(time, "|x − x*| (m)")
-            .caption("distance to the setpoint along b1")
-            .log_y()
-            .legend(Legend::LowerLeft);
-        for (k, tr) in traces.iter().enumerate() {
-            let c = PALETTE[k % PALETTE.len()];
-            let x: Vec<f64> = tr.pos.iter().map(|p| p.x).collect();
-            let e: Vec<f64> = tr
-                .pos
-                .iter()
-                .zip(&tr.pos_ref)
-                .map(|(p, r)| (p.x - r.x).abs())
-                .collect();
-            upper = upper.series(thin(&tr.label, &tr.t, &x).color(c));
-            lower = lower.series(thin(&tr.label, &tr.t, &e).color(c));
+    if traces.len() > 1 {
+        offsets_figure(traces, body, subtitle, &mut save)?;
+    } else if let Some(tr) = traces.first() {
+        tracking_figure(tr, body, subtitle, &mut save)?;
+        if let Some(w) = &st.waypoints {
+            path_figure(tr, w, body, subtitle, &mut save)?;
         }
-        if let Some(tr) = traces.first() {
-            let xr: Vec<f64> = tr.pos_ref.iter().map(|p| p.x).collect();
-            upper = upper.series(
-                thin("desired x*", &tr.t, &xr)
+    }
+    if traces.iter().any(|t| t.tension_n.is_some()) {
+        tension_figure(st, traces, subtitle, &mut save)?;
+    }
+    force_figure(st, traces, subtitle, &mut save)?;
+    error_figure(traces, body, subtitle, &mut save)?;
+    rotor_figures(traces, subtitle, &mut save)?;
+    Ok(files)
+}
+
+/// Fig. 6.2: the first coordinate from each offset, and its distance to the setpoint.
+fn offsets_figure(
+    traces: &[Trace],
+    body: &str,
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let mut upper = Panel::new(TIME, format!("{body} position x (m)")).caption(format!(
+        "first coordinate of the {body} position, from offsets along b1"
+    ));
+    let mut lower = Panel::new(TIME, "|x − x*| (m)")
+        .caption("distance to the setpoint along b1")
+        .log_y()
+        .legend(Legend::LowerLeft);
+    for (k, tr) in traces.iter().enumerate() {
+        let c = PALETTE[k % PALETTE.len()];
+        let x: Vec<f64> = tr.pos.iter().map(|p| p.x).collect();
+        let e: Vec<f64> = tr
+            .pos
+            .iter()
+            .zip(&tr.pos_ref)
+            .map(|(p, r)| (p.x - r.x).abs())
+            .collect();
+        upper = upper.series(thin(&tr.label, &tr.t, &x).color(c));
+        lower = lower.series(thin(&tr.label, &tr.t, &e).color(c));
+    }
+    if let Some(tr) = traces.first() {
+        let xr: Vec<f64> = tr.pos_ref.iter().map(|p| p.x).collect();
+        upper = upper.series(
+            thin("desired x*", &tr.t, &xr)
+                .color(BLACK)
+                .dash(Dash::Dotted),
+        );
+    }
+    save(
+        Figure::new(format!("Fig. 6.2 — {subtitle}"))
+            .panel(upper)
+            .panel(lower),
+        "fig6_2_offsets",
+    )
+}
+
+/// Fig. 6.1: each coordinate against the desired one; V and V̇.
+fn tracking_figure(
+    tr: &Trace,
+    body: &str,
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let mut upper = Panel::new(TIME, format!("{body} position (m)"))
+        .caption(format!("{body} position per axis (dotted: desired)"));
+    for &a in tr.axes {
+        let c = PALETTE[a];
+        let p: Vec<f64> = tr.pos.iter().map(|p| p[a]).collect();
+        let r: Vec<f64> = tr.pos_ref.iter().map(|p| p[a]).collect();
+        upper = upper.series(thin(AXIS[a], &tr.t, &p).color(c)).series(
+            thin(format!("{}*", AXIS[a]), &tr.t, &r)
+                .color(c)
+                .dash(Dash::Dotted),
+        );
+    }
+    let lower = Panel::new(TIME, "V, dV/dt")
+        .caption("Lyapunov function V and its derivative along the closed loop")
+        .series(thin("V", &tr.t, &tr.lyap).color(PALETTE[0]))
+        .series(thin("dV/dt", &tr.t, &tr.lyap_dot).color(PALETTE[3]));
+    save(
+        Figure::new(format!("Fig. 6.1 — {subtitle}"))
+            .panel(upper)
+            .panel(lower),
+        "fig6_1_tracking",
+    )
+}
+
+/// Through waypoints: the path from above (b₁–b₂) and from the side (b₁–b₃), the reference
+/// dotted and the straight legs between the waypoints dashed, so a swing wide of them shows.
+fn path_figure(
+    tr: &Trace,
+    w: &slung_sim::Waypoints,
+    body: &str,
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let stride = tr.t.len().div_ceil(Figure::new("").max_points).max(1);
+    let plane = |pts: &[nalgebra::Vector3<f64>], a: usize, b: usize| -> Vec<(f64, f64)> {
+        pts.iter().step_by(stride).map(|p| (p[a], p[b])).collect()
+    };
+    let view = |a: usize, b: usize, caption: &str| {
+        let legs: Vec<(f64, f64)> = w.points().iter().map(|p| (p[a], p[b])).collect();
+        Panel::new(format!("{} (m)", AXIS[a]), format!("{} (m)", AXIS[b]))
+            .caption(caption)
+            .series(Series::from_points(body, plane(&tr.pos, a, b)).color(PALETTE[0]))
+            .series(
+                Series::from_points("desired", plane(&tr.pos_ref, a, b))
                     .color(BLACK)
                     .dash(Dash::Dotted),
-            );
-        }
-        save(
-            Figure::new(format!("Fig. 6.2 — {subtitle}"))
-                .panel(upper)
-                .panel(lower),
-            "fig6_2_offsets",
-        )?;
-    } else if let Some(tr) = traces.first() {
-        let mut upper = Panel::new(time, format!("{body} position (m)"))
-            .caption(format!("{body} position per axis (dotted: desired)"));
-        for &a in tr.axes {
-            let c = PALETTE[a];
-            let p: Vec<f64> = tr.pos.iter().map(|p| p[a]).collect();
-            let r: Vec<f64> = tr.pos_ref.iter().map(|p| p[a]).collect();
-            upper = upper.series(thin(AXIS[a], &tr.t, &p).color(c)).series(
-                thin(format!("{}*", AXIS[a]), &tr.t, &r)
-                    .color(c)
-                    .dash(Dash::Dotted),
-            );
-        }
-        let lower = Panel::new(time, "V, dV/dt")
-            .caption("Lyapunov function V and its derivative along the closed loop")
-            .series(thin("V", &tr.t, &tr.lyap).color(PALETTE[0]))
-            .series(thin("dV/dt", &tr.t, &tr.lyap_dot).color(PALETTE[3]));
-        save(
-            Figure::new(format!("Fig. 6.1 — {subtitle}"))
-                .panel(upper)
-                .panel(lower),
-            "fig6_1_tracking",
-        )?;
-    }
+            )
+            .series(
+                Series::from_points("legs between the waypoints", legs)
+                    .color(PALETTE[7])
+                    .dash(Dash::Dashed),
+            )
+    };
+    save(
+        Figure::new(format!("Path — {subtitle}"))
+            .panel(view(0, 1, &format!("{body} path from above")))
+            .panel(view(0, 2, &format!("{body} path from the side"))),
+        "path",
+    )
+}
 
-    if traces.iter().any(|t| t.tension_n.is_some()) {
-        let nominal = st.plant == slung_sim::experiment::config::PlantKind::Nominal;
-        let y = if nominal {
-            "commanded tension T_l·m_l (N)"
-        } else {
-            "rope tension (N)"
-        };
-        let mut p = Panel::new(time, y).caption(if nominal {
-            "rope tension the nominal model asks for (≤ 0: a real rope would go slack)"
-        } else {
-            "rope tension (0 while slack)"
-        });
-        for (k, tr) in traces.iter().enumerate() {
-            if let Some(tn) = &tr.tension_n {
-                let label = if many { tr.label.as_str() } else { "tension" };
-                p = p.series(thin(label, &tr.t, tn).color(PALETTE[k % PALETTE.len()]));
-            }
+/// The rope tension (or, on the nominal model, the tension it asks for), per run.
+fn tension_figure(
+    st: &Plan,
+    traces: &[Trace],
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let nominal = st.plant == slung_sim::experiment::config::PlantKind::Nominal;
+    let y = if nominal {
+        "commanded tension T_l·m_l (N)"
+    } else {
+        "rope tension (N)"
+    };
+    let mut p = Panel::new(TIME, y).caption(if nominal {
+        "rope tension the nominal model asks for (≤ 0: a real rope would go slack)"
+    } else {
+        "rope tension (0 while slack)"
+    });
+    for (k, tr) in traces.iter().enumerate() {
+        if let Some(tn) = &tr.tension_n {
+            let label = if traces.len() > 1 {
+                tr.label.as_str()
+            } else {
+                "tension"
+            };
+            p = p.series(thin(label, &tr.t, tn).color(PALETTE[k % PALETTE.len()]));
         }
-        save(
-            Figure::new(format!("Rope tension — {subtitle}")).panel(p),
-            "tension",
-        )?;
     }
+    save(
+        Figure::new(format!("Rope tension — {subtitle}")).panel(p),
+        "tension",
+    )
+}
 
+/// The commanded vehicle force: its components and norm, or the norm per run.
+fn force_figure(
+    st: &Plan,
+    traces: &[Trace],
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    use slung_sim::experiment::config::SystemKind;
     let force_label = match st.cfg.system {
-        slung_sim::experiment::config::SystemKind::Load => "force on the vehicle U (N)",
-        slung_sim::experiment::config::SystemKind::LoadQuadrotor => {
-            "force U* asked of the vehicle (N)"
-        }
+        SystemKind::Load => "force on the vehicle U (N)",
+        SystemKind::LoadQuadrotor => "force U* asked of the vehicle (N)",
         _ => "vehicle force m·U (N)",
     };
-    let mut p = Panel::new(time, force_label).caption("commanded vehicle force");
-    if many {
+    let mut p = Panel::new(TIME, force_label).caption("commanded vehicle force");
+    if traces.len() > 1 {
         for (k, tr) in traces.iter().enumerate() {
             let n: Vec<f64> = tr.force_n.iter().map(|f| f.norm()).collect();
             p = p.series(thin(&tr.label, &tr.t, &n).color(PALETTE[k % PALETTE.len()]));
@@ -244,21 +325,31 @@ pub fn write(
     save(
         Figure::new(format!("Vehicle force — {subtitle}")).panel(p),
         "vehicle_force",
-    )?;
+    )
+}
 
-    let mut p = Panel::new(time, "‖p − p*‖ (m)")
+/// ‖p − p*‖ on a log scale, per run.
+fn error_figure(
+    traces: &[Trace],
+    body: &str,
+    subtitle: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let mut p = Panel::new(TIME, "‖p − p*‖ (m)")
         .caption(format!("{body} position error"))
         .log_y()
         .legend(Legend::LowerLeft);
     for (k, tr) in traces.iter().enumerate() {
         let e: Vec<f64> = (0..tr.t.len()).map(|i| tr.error_norm(i)).collect();
-        let label = if many { tr.label.as_str() } else { "‖e_p‖" };
+        let label = if traces.len() > 1 {
+            tr.label.as_str()
+        } else {
+            "‖e_p‖"
+        };
         p = p.series(thin(label, &tr.t, &e).color(PALETTE[k % PALETTE.len()]));
     }
     save(
         Figure::new(format!("Position error — {subtitle}")).panel(p),
         "position_error",
-    )?;
-    rotor_figures(traces, subtitle, &mut save)?;
-    Ok(files)
+    )
 }
