@@ -595,14 +595,7 @@ fn speed_limit_sets_the_top_speed() {
 /// every waypoint at its time (the load position interpolated between the 4 ms samples).
 #[test]
 fn closed_loop_passes_every_waypoint_within_two_centimetres() {
-    let points = [
-        Vector3::new(0.0, 0.0, 2.0),
-        Vector3::new(1.5, 0.0, 2.0),
-        Vector3::new(1.5, 1.5, 2.5),
-        Vector3::new(0.0, 1.5, 3.0),
-        Vector3::new(0.0, 0.0, 2.5),
-        Vector3::new(1.0, 0.5, 2.0),
-    ];
+    let points = BOX;
     let reference = Waypoints::with_speed_limit(0.0, &points, 0.5).unwrap();
     let rq = plant(Rotors::default());
     let law = quadrotor_law(acceptance_params(Shaping::C5), Interface::Rates);
@@ -690,3 +683,73 @@ fn a_pause_joins_two_waypoint_references() {
         assert!((1..JET_LEN).all(|k| before[k].amax() < 1e-5 && after[k].amax() < 1e-5));
     }
 }
+
+/// The references whose jets were recorded on the code that minimized ∫‖p*⁽⁷⁾‖² alone
+/// (`tests/data/waypoints_order7_jets.txt`): three random paths with given times and the box
+/// of the closed-loop test timed in proportion to its legs at 0.5 m/s; each with the times it
+/// was sampled at (12 a segment, the knots and ±1e-3 s about them).
+fn recorded_order7() -> Vec<(String, Waypoints, Vec<f64>)> {
+    let mut cases: Vec<(String, Waypoints)> = (1..=3)
+        .map(|seed| (format!("random {seed}"), path(seed).1))
+        .collect();
+    cases.push((
+        "box at 0.5 m/s".into(),
+        Waypoints::with_speed_limit(0.0, &BOX, 0.5).unwrap(),
+    ));
+    cases
+        .into_iter()
+        .map(|(name, w)| {
+            let mut ts = Vec::new();
+            for (t0, t1) in w.segments() {
+                ts.extend((0..12).map(|i| t0 + (t1 - t0) * i as f64 / 12.0));
+                ts.extend([t0 - 1e-3, t1 + 1e-3]);
+            }
+            ts.push(w.end());
+            (name, w, ts)
+        })
+        .collect()
+}
+
+const RECORDED_ORDER7: &str = "tests/data/waypoints_order7_jets.txt";
+
+/// Writes the recording: run once on the code before the cost order became a choice
+/// (`cargo test -p slung-sim --test sim_waypoints -- --ignored record_order7_jets`); the knot
+/// times first (k = `knot`), then p* … p*⁽⁶⁾ at each sample: case, t, k, x, y, z (f64 bits).
+#[test]
+#[ignore]
+fn record_order7_jets() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED_ORDER7);
+    let mut text = String::from(
+        "# p* … p*⁽⁶⁾ of sim/tests/sim_waypoints.rs recorded_order7(), as written by\n\
+         # record_order7_jets on the code that minimized ∫‖p*⁽⁷⁾‖² alone: case, t, k, x, y, z\n\
+         # (f64 bits); rows with k = knot give the knot times\n",
+    );
+    let bits = |x: f64| format!("{:016x}", x.to_bits());
+    for (name, w, ts) in recorded_order7() {
+        for &t in w.times() {
+            text.push_str(&format!("{name}\t{}\tknot\t0\t0\t0\n", bits(t)));
+        }
+        for t in ts {
+            for (k, d) in w.jet(t).iter().enumerate() {
+                text.push_str(&format!(
+                    "{name}\t{}\t{k}\t{}\t{}\t{}\n",
+                    bits(t),
+                    bits(d.x),
+                    bits(d.y),
+                    bits(d.z)
+                ));
+            }
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// The box with climbs of the closed-loop test.
+const BOX: [Vector3<f64>; 6] = [
+    Vector3::new(0.0, 0.0, 2.0),
+    Vector3::new(1.5, 0.0, 2.0),
+    Vector3::new(1.5, 1.5, 2.5),
+    Vector3::new(0.0, 1.5, 3.0),
+    Vector3::new(0.0, 0.0, 2.5),
+    Vector3::new(1.0, 0.5, 2.0),
+];
