@@ -100,4 +100,4 @@ pub use trajectory::{
     Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
     Trajectory,
 };
-pub use waypoints::{WaypointError, Waypoints};
+pub use waypoints::{TimeAllocation, WaypointError, WaypointOptions, Waypoints};

@@ -1,51 +1,69 @@
-//! A reference through timed waypoints: the piecewise polynomial p*(t) through pᵢ at tᵢ
-//! (i = 0 … N) that minimizes
+//! A reference through timed waypoints pᵢ at tᵢ (i = 0 … N): at rest at both ends and held
+//! there (p* = p₀ before t₀, p_N after t_N), p*, …, p*⁽⁶⁾ continuous at every knot, every
+//! waypoint hit. Two shapes ([`WaypointOptions`]):
+//! - at rest at every waypoint (the default): each segment the C⁶ smoothstep from pᵢ to pᵢ₊₁,
+//!   so p* runs along the straight legs;
+//! - passing through: among the piecewise polynomials of degree 13 with p … p⁽⁶⁾ continuous,
+//!   through the waypoints and at rest at the ends, the one that minimizes
+//!   J = ∫ ‖p*⁽ʳ⁾(t)‖² dt over [t₀, t_N], r ∈ 4 … 7 (snap … the seventh derivative).
 //!
-//! J = ∫ ‖p*⁽⁷⁾(t)‖² dt over [t₀, t_N],
-//!
-//! at rest at both ends (ṗ*, …, p*⁽⁶⁾ = 0 at t₀ and t_N) and held there: p* = p₀ before t₀
-//! and p_N after t_N, so the whole jet, p*⁽⁶⁾ included, is continuous at every knot.
-//!
-//! The minimizer, per axis (the axes decouple):
-//! - between knots the Euler–Lagrange equation p⁽¹⁴⁾ = 0: a polynomial of degree 13 on each
-//!   segment [tᵢ, tᵢ₊₁];
-//! - at an interior knot only the position is imposed, and the natural conditions of the
-//!   variation make p⁽⁷⁾ … p⁽¹²⁾ continuous there: with p … p⁽⁶⁾ continuous (J is finite only
-//!   for those) the minimizer is C¹² at the interior knots; p⁽¹³⁾ jumps (the force of the
-//!   interpolation constraint);
-//! - at the ends p, ṗ … p⁽⁶⁾ are imposed (7 conditions each).
-//!
-//! Solution: each segment's polynomial is the Hermite interpolant of p, ṗ, …, p⁽⁶⁾ at its two
-//! ends (14 values, degree 13), so p … p⁽⁶⁾ are continuous by construction; the unknowns are
-//! ṗ … p⁽⁶⁾ at the N − 1 interior knots and the equations p⁽⁷⁾ … p⁽¹²⁾ continuous there: a
-//! block-tridiagonal system of 6×6 blocks, solved by block elimination in O(N) (three
-//! right-hand sides, one per axis). Integrating by parts seven times,
-//! ∂J/∂p⁽ʲ⁾(t_k) = 2 (−1)^{6−j} [p⁽¹³⁻ʲ⁾(t_k⁻) − p⁽¹³⁻ʲ⁾(t_k⁺)], so the system's matrix is the
-//! Hessian of J up to row signs, a row order and diagonal scalings. The Hessian is positive
-//! definite (a variation with zero quadratic cost has δ⁽⁷⁾ ≡ 0: degree ≤ 6 on each segment,
-//! C⁶, zero at the knots and at rest at t₀, so zero), the elimination needs no pivoting
-//! across blocks, and J, strictly convex in the unknowns, has its minimum where it is
-//! stationary.
+//! Passing through, per axis (the axes decouple): each segment's polynomial is the Hermite
+//! interpolant of p, ṗ, …, p⁽⁶⁾ at its two ends (14 values), so the jet is continuous by
+//! construction; the unknowns are ṗ … p⁽⁶⁾ at the N − 1 interior knots. With segment i's data
+//! dᵢ (its 14 end values in normalized time), its cost is Tᵢ^{1−2r} dᵢᵀ Q_r dᵢ, Q_r = M⁻ᵀ G_r M⁻¹
+//! the Gram matrix of the r-th derivatives of the 14 Hermite basis polynomials (G_r that of the
+//! monomials, in closed form; M the Hermite conditions). J is then a quadratic in the unknowns
+//! coupling only neighbouring knots: its stationarity is a block-tridiagonal system of 6×6
+//! blocks, solved by block elimination in O(N) (three right-hand sides, one per axis). The
+//! Hessian is positive definite (a variation of zero cost has δ⁽ʳ⁾ ≡ 0: degree < r on each
+//! segment and C^{r−1} across the knots, so one polynomial, zero and at rest at t₀, so zero),
+//! the elimination needs no pivoting across blocks, and J, strictly convex, has its minimum
+//! where it is stationary. For r = 7 the class holds the minimizer over all functions
+//! (p⁽¹⁴⁾ = 0 between knots, the natural conditions make it C¹² at the interior knots and
+//! p⁽¹³⁾ jumps there); for r < 7 that one would be of degree 2r − 1 between knots, and p* is the
+//! minimizer within the degree-13 C⁶ class.
 //!
 //! Conditioning: every segment is stored in its normalized time τ = (t − tᵢ)/Tᵢ ∈ [0, 1],
 //! Tᵢ = tᵢ₊₁ − tᵢ, as q(u) = Σₖ cₖ uᵏ in the centred u = τ − ½ ∈ [−½, ½] (monomials in t over
 //! seconds-long segments, or in τ about one end, would have large alternating coefficients),
 //! relative to pᵢ; p*⁽ʲ⁾(t) = q⁽ʲ⁾(u)/Tᵢʲ by Horner. The unknowns are scaled to
-//! hₖʲ p⁽ʲ⁾(t_k)/j! with hₖ the geometric mean of the two durations at knot k, the equations to
-//! Taylor coefficients and then equilibrated. After the solve, every knot's position is
+//! hₖʲ p⁽ʲ⁾(t_k)/j! with hₖ the geometric mean of the two durations at knot k, the equations
+//! divided by hₖ^{1−2r} and then equilibrated. After the solve, every knot's position is
 //! checked (to 1e-9 of the path's extent) and every derivative bound of the jet must be finite.
 //!
-//! Time allocation from a speed limit ([`Waypoints::with_speed_limit`]): durations in
-//! proportion to the leg lengths, then scaled uniformly so that the largest speed is v_max.
-//! Scaling every duration by α maps the minimizer to p(t₀ + (t − t₀)/α) exactly (the
-//! normalized polynomials do not change), so the speeds scale by 1/α: one solve at the
-//! proportional durations, one measurement of its top speed, one scaling.
+//! Timing from a speed limit ([`Waypoints::with_speed_limit_and`]): durations from the leg
+//! lengths dᵢ (at rest at the waypoints each leg's fastest smoothstep within v_max and a_max;
+//! passing through by a [`TimeAllocation`]), then all scaled by one factor so that the top
+//! speed is v_max, or the top acceleration a_max where that needs more time. Scaling every
+//! duration by α maps p* to p*(t₀ + (t − t₀)/α) exactly (the normalized polynomials do not
+//! change), so the speeds scale by 1/α and the accelerations by 1/α²: one measurement, one
+//! scaling. The shape depends on the durations only through their ratios.
 //!
-//! Shape: the path depends on the durations only through their ratios. The minimizer of so
-//! high a derivative turns slowly and swings wide of sharp corners: on a box of 1.5 m legs
-//! with 90° turns and durations in proportion to the legs it strays up to 3.2 m from the
-//! straight legs, and far more where short and long durations alternate. Intermediate
-//! waypoints hold it nearer (on that box, 4 more per leg: 0.76 m; 9 more: 0.18 m).
+//! The defaults, from `cargo run -p slung-sim --release --example waypoint_study` (v_max =
+//! 1 m/s, a_max = 1 m/s²; the box of the closed-loop test, 1.5 m legs and 90° turns; 20 random
+//! paths of 8 waypoints, legs 0.3–4 m, turns 30–170°, climbs ≤ 35°): dev, the largest distance
+//! from the polyline ([`Waypoints::max_deviation`]); rel, the median over the random paths of
+//! each one's largest deviation over the shortest adjacent leg; T, the total time under both
+//! limits (at v_max alone in brackets); d the leg lengths.
+//!
+//! | shape, durations          | box dev | box T          | random: worst dev | rel  | ΣT               |
+//! |---------------------------|---------|----------------|-------------------|------|------------------|
+//! | at rest at every waypoint | 0       | 22.4 s (21.9)  | 0                 | 0    | 712 s (647)      |
+//! | r = 4, Tᵢ ∝ √dᵢ           | 0.80 m  | 16.2 s         | 1.6 m             | 1.5  | 602 s            |
+//! | r = 4, ∝ dᵢ               | 1.02 m  | 18.5 s         | 18 m              | 3.9  | 1242 s           |
+//! | r = 4, trapezoid          | 0.82 m  | 16.5 s         | 2.0 m             | 1.7  | 610 s            |
+//! | r = 5, √dᵢ                | 1.09 m  | 20.8 s         | 2.9 m             | 2.2  | 770 s            |
+//! | r = 7, √dᵢ                | 2.10 m  | 38.5 s         | 19 m              | 7.5  | 2343 s           |
+//! | r = 7, ∝ dᵢ (before)      | 3.23 m  | 58.2 s         | 7125 m            | 42   | 128048 s         |
+//!
+//! Passing through, every order and allocation swings wide of the corners: at best (snap,
+//! √dᵢ) 0.8 m on the box's 1.5 m legs and a median 1.5 times the shortest adjacent leg on the
+//! random paths. The box's legs are nearly equal, so no allocation from the lengths changes it
+//! there (intermediate waypoints do); rescaling each segment's duration by its own top speed
+//! and solving again diverges (3 rounds fail for 2 of the 21 paths at r = 4, all 21 at r = 7).
+//! At rest at every waypoint nothing swings and the time is within 8 % (v_max alone) or 18 %
+//! (both limits) of the fastest pass-through: that is the default. Passing through, the
+//! defaults are the best of the figures: r = 4 and Tᵢ ∝ √dᵢ.
 //!
 //! CSV form ([`Waypoints::from_csv_reader`], [`Waypoints::from_csv_path`]): rows `t, x, y, z`,
 //! an optional header line `t,x,y,z`, lines starting with `#` are comments.
@@ -53,20 +71,21 @@
 use crate::trajectory::{Jet, Trajectory, JET_LEN};
 use nalgebra::{Const, SMatrix, SVector, Vector3, LU};
 use std::io::Read;
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use thiserror::Error;
 
-/// The cost's derivative: J = ∫‖p*⁽⁷⁾‖².
-const COST_ORDER: usize = JET_LEN;
+/// Derivatives fixed at each end of a segment by the Hermite data: p … p⁽⁶⁾, the jet.
+const HALF: usize = JET_LEN;
 /// Coefficients of a segment polynomial: degree 2·7 − 1 = 13.
-const NCOEF: usize = 2 * COST_ORDER;
-/// Derivatives fixed at each end of a segment by the Hermite data: p … p⁽⁶⁾.
-const HALF: usize = COST_ORDER;
+const NCOEF: usize = 2 * HALF;
 /// Unknowns per interior knot and axis: ṗ … p⁽⁶⁾.
-const FREE: usize = COST_ORDER - 1;
+const FREE: usize = HALF - 1;
 /// Highest derivative of a segment polynomial that is not identically zero.
 pub const DEGREE: usize = NCOEF - 1;
+/// The derivatives r the cost ∫‖p*⁽ʳ⁾‖² may minimize: snap (4) … p⁽⁷⁾.
+pub const COST_ORDERS: RangeInclusive<usize> = 4..=7;
 
 /// Relative tolerance of the knot positions after the solve (of the path's extent).
 const POSITION_TOLERANCE: f64 = 1e-9;
@@ -99,6 +118,14 @@ pub enum WaypointError {
     SpeedLimit { value: f64 },
     #[error("start time {value} is not finite")]
     StartTime { value: f64 },
+    #[error(
+        "cost order {value} is not one of 4 (snap) … 7: the cost ∫‖p*⁽ʳ⁾‖² needs r in 4 ..= 7"
+    )]
+    CostOrder { value: usize },
+    #[error("acceleration limit a_max = {value} must be finite and > 0")]
+    AccelerationLimit { value: f64 },
+    #[error("the trapezoidal time allocation needs an acceleration limit a_max")]
+    TrapezoidWithoutAcceleration,
     /// The interpolation is out of floating-point reach for these times (durations of wildly
     /// different lengths, or so short that the derivatives overflow).
     #[error("the interpolation through the waypoints failed at waypoint {index}: {reason}")]
@@ -124,6 +151,118 @@ pub enum WaypointError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// How a reference through waypoints is shaped and, from a speed limit, timed. Serde-free:
+/// the configuration layers map their keys to it. The default: at rest at every waypoint,
+/// each leg timed by its own limits (the module documentation has the figures it was chosen
+/// by).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WaypointOptions {
+    /// At rest at every waypoint (ṗ* … p*⁽⁶⁾ = 0 there): straight legs, each the C⁶ smoothstep
+    /// from one waypoint to the next, timed from a speed limit as the fastest within v_max and
+    /// a_max. Otherwise p* passes through the waypoints minimizing ∫‖p*⁽ʳ⁾‖², r =
+    /// [`cost_order`](Self::cost_order), timed by [`allocation`](Self::allocation).
+    pub stop_at_waypoints: bool,
+    /// r of the cost ∫‖p*⁽ʳ⁾‖² when passing through, in [`COST_ORDERS`] (4: snap … 7). Every
+    /// order keeps the degree-13 segments and p*, …, p*⁽⁶⁾ continuous at every knot.
+    pub cost_order: usize,
+    /// How [`Waypoints::with_speed_limit_and`] chooses the durations when passing through,
+    /// before its one scaling.
+    pub allocation: TimeAllocation,
+    /// An acceleration limit: max ‖p̈*‖ ≤ a_max from [`Waypoints::with_speed_limit_and`]
+    /// (where it needs more time than v_max), and the trapezoid's of
+    /// [`TimeAllocation::Trapezoid`]. Finite and > 0.
+    pub a_max: Option<f64>,
+}
+
+impl Default for WaypointOptions {
+    fn default() -> Self {
+        WaypointOptions {
+            stop_at_waypoints: true,
+            cost_order: 4,
+            allocation: TimeAllocation::SquareRoot,
+            a_max: None,
+        }
+    }
+}
+
+impl WaypointOptions {
+    /// The options' own errors: the cost order out of [`COST_ORDERS`], a_max not finite > 0,
+    /// a trapezoid without a_max (whether or not they would be used).
+    pub fn check(&self) -> Result<(), WaypointError> {
+        if !COST_ORDERS.contains(&self.cost_order) {
+            return Err(WaypointError::CostOrder {
+                value: self.cost_order,
+            });
+        }
+        if let Some(value) = self.a_max {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(WaypointError::AccelerationLimit { value });
+            }
+        }
+        if self.allocation == TimeAllocation::Trapezoid && self.a_max.is_none() {
+            return Err(WaypointError::TrapezoidWithoutAcceleration);
+        }
+        Ok(())
+    }
+
+    /// The durations of legs of lengths dᵢ before the one scaling: with rest at the waypoints
+    /// each leg's own fastest, max(ŝ′ dᵢ/v_max, √(ŝ″ dᵢ/a_max)) with ŝ′, ŝ″ the largest speed
+    /// and acceleration of the unit smoothstep over 1 s; passing through, the allocation's.
+    fn durations(&self, lengths: &[f64], v_max: f64) -> Result<Vec<f64>, WaypointError> {
+        let a_max = self.a_max;
+        if self.stop_at_waypoints {
+            let (speed, acceleration) = unit_smoothstep_peaks()?;
+            return Ok(lengths
+                .iter()
+                .map(|&d| {
+                    let at_v = speed * d / v_max;
+                    a_max.map_or(at_v, |a| at_v.max((acceleration * d / a).sqrt()))
+                })
+                .collect());
+        }
+        let duration = |d: f64| match (self.allocation, a_max) {
+            (TimeAllocation::Distance, _) => d / v_max,
+            (TimeAllocation::SquareRoot, _) => d.sqrt() / v_max,
+            (TimeAllocation::Trapezoid, Some(a)) if d >= v_max * v_max / a => d / v_max + v_max / a,
+            (TimeAllocation::Trapezoid, Some(a)) => 2.0 * (d / a).sqrt(),
+            // Refused by `check`.
+            (TimeAllocation::Trapezoid, None) => d / v_max,
+        };
+        Ok(lengths.iter().map(|&d| duration(d)).collect())
+    }
+}
+
+/// The largest speed and acceleration of the C⁶ smoothstep from 0 to 1 m over 1 s (ŝ′ =
+/// 12012/4096 = 2.93 m/s; ŝ″ = 144144 x (¼ − x²)⁵ at x² = 1/44, x = τ − ½: 13.18 m/s²), by
+/// [`Waypoints::peak`] as the final scaling measures them.
+fn unit_smoothstep_peaks() -> Result<(f64, f64), WaypointError> {
+    static PEAKS: OnceLock<Option<(f64, f64)>> = OnceLock::new();
+    let peaks = PEAKS.get_or_init(|| {
+        let options = WaypointOptions {
+            stop_at_waypoints: true,
+            ..WaypointOptions::default()
+        };
+        let unit = [Vector3::zeros(), Vector3::x()];
+        let w = Waypoints::solve(vec![0.0, 1.0], unit.to_vec(), &options).ok()?;
+        Some((w.peak(0, 1)?.1, w.peak(0, 2)?.1))
+    });
+    peaks.ok_or_else(|| solve_failed(1, "the unit smoothstep"))
+}
+
+/// The durations of the legs (of lengths dᵢ) when passing through the waypoints, before
+/// [`Waypoints::with_speed_limit_and`] scales them all by one factor: only their ratios shape
+/// the path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimeAllocation {
+    /// Tᵢ = dᵢ/v_max.
+    Distance,
+    /// Tᵢ = √(dᵢ · 1 m)/v_max.
+    SquareRoot,
+    /// The time of a trapezoidal speed profile at rest at both ends with v_max and a_max:
+    /// dᵢ/v_max + v_max/a_max for dᵢ ≥ v_max²/a_max, else 2√(dᵢ/a_max).
+    Trapezoid,
 }
 
 impl WaypointError {
@@ -194,11 +333,22 @@ type Knot = Option<(f64, Rhs)>;
 /// d = (q(−½), q′(−½), …, q⁽⁶⁾(−½)/6!, q(½), …, q⁽⁶⁾(½)/6!) (row r = 7s + j holds q⁽ʲ⁾/j! at
 /// end s) determine the coefficients c by M c = d, M[7s + j][k] = C(k, j) u_sᵏ⁻ʲ.
 struct Hermite {
+    /// For the coefficients: its solutions reproduce the data to rounding, where the exact
+    /// inverse's products are off by its cancellations (1e-11 of p⁽⁶⁾ measured).
     lu: LU<f64, Const<NCOEF>, Const<NCOEF>>,
-    /// high[s][m − 7]·d = q⁽ᵐ⁾(u_s)/m! for m = 7 … 12: the derivatives whose continuity at an
-    /// interior knot makes the minimizer.
-    high: [[SVector<f64, NCOEF>; FREE]; 2],
+    /// costs[r − 4] = M⁻ᵀ G_r M⁻¹, G_r[a][b] = ∫_{−½}^{½} (uᵃ)⁽ʳ⁾ (uᵇ)⁽ʳ⁾ du: the cost
+    /// ∫ (q⁽ʳ⁾)² du = dᵀ costs[r − 4] d of the data d, for r ∈ [`COST_ORDERS`]. M⁻¹ is exact:
+    /// its entries are multiples of 2⁻¹³ below 2¹⁴ in magnitude (the basis polynomials'
+    /// coefficients), so the inverse from an LU rounded to the nearest multiple is exact, and
+    /// M M⁻¹ = I holds exactly in floating point (checked). From the LU's inverse unrounded,
+    /// the cancellations in the product (entries of M⁻¹ up to 1638, of G₇ up to 1.4e9, of Q₇
+    /// up to 5.8e12) made the solved p⁽⁷⁾ … p⁽¹²⁾ continuity at r = 7 80 times worse (1.7e-7
+    /// of the scale against 2.2e-9).
+    costs: [Square; 4],
 }
+
+/// The denominator of M⁻¹'s entries.
+const INVERSE_DENOMINATOR: f64 = 8192.0;
 
 fn hermite() -> Option<&'static Hermite> {
     static HERMITE: OnceLock<Option<Hermite>> = OnceLock::new();
@@ -212,16 +362,32 @@ fn hermite() -> Option<&'static Hermite> {
                 }
             };
             let m = Square::from_fn(|r, k| taylor(r % HALF, ENDS[r / HALF], k));
-            let inverse = m.try_inverse()?;
-            let high = ENDS.map(|u| {
-                core::array::from_fn(|i| {
-                    let row = SVector::<f64, NCOEF>::from_fn(|k, _| taylor(HALF + i, u, k));
-                    inverse.transpose() * row
-                })
+            let inverse = m
+                .try_inverse()?
+                .map(|x| (x * INVERSE_DENOMINATOR).round() / INVERSE_DENOMINATOR);
+            if m * inverse != Square::identity() {
+                return None;
+            }
+            let costs = core::array::from_fn(|i| {
+                let q = inverse.transpose() * gram(*COST_ORDERS.start() + i) * inverse;
+                (q + q.transpose()) * 0.5
             });
-            Some(Hermite { lu: m.lu(), high })
+            Some(Hermite { lu: m.lu(), costs })
         })
         .as_ref()
+}
+
+/// G[a][b] = ∫_{−½}^{½} (uᵃ)⁽ʳ⁾ (uᵇ)⁽ʳ⁾ du = a!/(a−r)! · b!/(b−r)! · ∫ uⁿ du, n = a + b − 2r,
+/// the integral 2⁻ⁿ/(n + 1) for n even and 0 for n odd (the products of falling factorials are
+/// integers below 2⁵³, so each entry is one rounding from exact).
+fn gram(r: usize) -> Square {
+    Square::from_fn(|a, b| {
+        if a < r || b < r || (a + b) % 2 == 1 {
+            return 0.0;
+        }
+        let n = a + b - 2 * r;
+        FALLING[a][r] * FALLING[b][r] * 0.5f64.powi(n as i32) / (n + 1) as f64
+    })
 }
 
 fn solve_failed(index: usize, reason: impl Into<String>) -> WaypointError {
@@ -231,9 +397,10 @@ fn solve_failed(index: usize, reason: impl Into<String>) -> WaypointError {
     }
 }
 
-/// A reference through timed waypoints, the minimizer of ∫‖p*⁽⁷⁾‖² at rest at both ends (see
-/// the module documentation for the mathematics). Before the first waypoint's time it holds
-/// the first point, after the last the last one; p*, …, p*⁽⁶⁾ are continuous everywhere.
+/// A reference through timed waypoints, at rest at every waypoint or passing through them as
+/// the minimizer of ∫‖p*⁽ʳ⁾‖² (see the module documentation for the mathematics). Before the
+/// first waypoint's time it holds the first point, after the last the last one; p*, …, p*⁽⁶⁾
+/// are continuous everywhere.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Waypoints {
     times: Vec<f64>,
@@ -243,9 +410,20 @@ pub struct Waypoints {
 }
 
 impl Waypoints {
-    /// The minimizer through `waypoints` = [(tᵢ, pᵢ)]: at least 2, times strictly increasing,
-    /// everything finite.
+    /// The reference through `waypoints` = [(tᵢ, pᵢ)] with the default options
+    /// ([`Waypoints::with_options`]).
     pub fn new(waypoints: &[(f64, Vector3<f64>)]) -> Result<Self, WaypointError> {
+        Waypoints::with_options(waypoints, &WaypointOptions::default())
+    }
+
+    /// The reference through `waypoints` = [(tᵢ, pᵢ)] shaped by `options` (the cost order,
+    /// or rest at every waypoint; the time allocation is not used, the times are given): at
+    /// least 2 waypoints, times strictly increasing, everything finite, the options valid.
+    pub fn with_options(
+        waypoints: &[(f64, Vector3<f64>)],
+        options: &WaypointOptions,
+    ) -> Result<Self, WaypointError> {
+        options.check()?;
         if waypoints.len() < 2 {
             return Err(WaypointError::TooFew {
                 count: waypoints.len(),
@@ -267,6 +445,15 @@ impl Waypoints {
         }
         let times: Vec<f64> = waypoints.iter().map(|w| w.0).collect();
         let points: Vec<Vector3<f64>> = waypoints.iter().map(|w| w.1).collect();
+        Waypoints::solve(times, points, options)
+    }
+
+    /// The solve for checked waypoints and options.
+    fn solve(
+        times: Vec<f64>,
+        points: Vec<Vector3<f64>>,
+        options: &WaypointOptions,
+    ) -> Result<Self, WaypointError> {
         let durations: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
         if let Some(i) = durations.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
             let reason = format!(
@@ -275,8 +462,12 @@ impl Waypoints {
             );
             return Err(solve_failed(i + 1, reason));
         }
-        let hermite = hermite().ok_or_else(|| solve_failed(0, "singular Hermite matrix"))?;
-        let knots = knot_derivatives(hermite, &durations, &points)?;
+        let hermite = hermite().ok_or_else(|| solve_failed(0, "inexact Hermite basis"))?;
+        let knots = if options.stop_at_waypoints {
+            vec![None; points.len()]
+        } else {
+            knot_derivatives(hermite, options.cost_order, &durations, &points)?
+        };
         let mut coefficients = Vec::with_capacity(durations.len());
         for (i, &duration) in durations.iter().enumerate() {
             let data = Data::from_fn(|r, axis| {
@@ -304,21 +495,41 @@ impl Waypoints {
         Ok(w)
     }
 
-    /// The minimizer through `points` from `start_time` on, with durations allocated from the
-    /// speed limit `v_max`: first in proportion to the leg lengths, Tᵢ ∝ ‖pᵢ₊₁ − pᵢ‖, then all
-    /// scaled by one factor so that the largest speed max ‖ṗ*‖ is v_max (to rounding).
+    /// The reference through `points` from `start_time` on with the default options
+    /// ([`Waypoints::with_speed_limit_and`]).
     ///
     /// Two consecutive equal points are refused ([`WaypointError::RepeatedPoint`]): a leg of
-    /// zero length gets no duration in proportion to its length, and a loop away from the
-    /// point and back would have no length to be timed by. A pause at p is not a repeated
-    /// point either (p* is at rest only at its ends): it is one `Waypoints` ending at p at t_a
-    /// and another starting there at t_b ≥ t_a, as a + b − p ([`Sum`](crate::trajectory::Sum)
-    /// with b [`Offset`](crate::trajectory::Offset) by −p), which is a until t_a, p, then b.
+    /// zero length gets no duration from its length, and a loop away from the point and back
+    /// would have no length to be timed by. A pause at p is not a repeated point either: it
+    /// is one `Waypoints` ending at p at t_a and another starting there at t_b ≥ t_a, as
+    /// a + b − p ([`Sum`](crate::trajectory::Sum) with b
+    /// [`Offset`](crate::trajectory::Offset) by −p), which is a until t_a, p, then b (or
+    /// [`WaypointOptions::stop_at_waypoints`], at rest at every waypoint for an instant).
     pub fn with_speed_limit(
         start_time: f64,
         points: &[Vector3<f64>],
         v_max: f64,
     ) -> Result<Self, WaypointError> {
+        Waypoints::with_speed_limit_and(start_time, points, v_max, &WaypointOptions::default())
+    }
+
+    /// The reference through `points` from `start_time` on, shaped by `options`, with
+    /// durations from the speed limit `v_max` (at rest at the waypoints each leg's fastest
+    /// smoothstep within v_max and a_max; passing through by [`WaypointOptions::allocation`]),
+    /// then all scaled by one factor so that the largest speed max ‖ṗ*‖ is v_max (to rounding),
+    /// or, with [`WaypointOptions::a_max`], the largest acceleration max ‖p̈*‖ a_max where that
+    /// needs more time.
+    ///
+    /// Scaling every duration by α maps the reference to p(t₀ + (t − t₀)/α) exactly (the
+    /// normalized polynomials do not change), so the speeds scale by 1/α and the accelerations
+    /// by 1/α²: one solve at the allocated durations, one measurement, one scaling.
+    pub fn with_speed_limit_and(
+        start_time: f64,
+        points: &[Vector3<f64>],
+        v_max: f64,
+        options: &WaypointOptions,
+    ) -> Result<Self, WaypointError> {
+        options.check()?;
         if !start_time.is_finite() {
             return Err(WaypointError::StartTime { value: start_time });
         }
@@ -336,18 +547,23 @@ impl Waypoints {
                 return Err(WaypointError::RepeatedPoint { index });
             }
         }
-        // Leg lengths as durations (at 1 m/s), then the time axis scaled once.
-        let timed = |scale: f64| {
+        let solve = |durations: &[f64], scale: f64| {
             let mut t = start_time;
-            let mut out = vec![(t, points[0])];
-            for w in points.windows(2) {
-                t += scale * (w[1] - w[0]).norm();
-                out.push((t, w[1]));
+            let mut times = vec![t];
+            for d in durations {
+                t += scale * d;
+                times.push(t);
             }
-            out
+            Waypoints::solve(times, points.to_vec(), options)
         };
-        let proportional = Waypoints::new(&timed(1.0))?;
-        Waypoints::new(&timed(proportional.max_speed() / v_max))
+        let lengths: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+        let durations = options.durations(&lengths, v_max)?;
+        let allocated = solve(&durations, 1.0)?;
+        let mut scale = allocated.max_speed() / v_max;
+        if let Some(a_max) = options.a_max {
+            scale = scale.max((allocated.max_acceleration() / a_max).sqrt());
+        }
+        solve(&durations, scale)
     }
 
     /// Waypoints from CSV rows `t, x, y, z` (see [`Waypoints::from_csv_path`]).
@@ -493,13 +709,68 @@ impl Waypoints {
     /// golden-section search. For a pre-flight check: the acceleration (k = 2) a segment asks
     /// for against a thrust or tilt limit. None for a segment that does not exist.
     pub fn peak(&self, segment: usize, order: usize) -> Option<(f64, f64)> {
-        let (t0, t1) = self.segments().nth(segment)?;
-        let norm = |tau: f64| {
+        self.segment_max(segment, |tau| {
             self.segment_derivative(segment, tau, order)
                 .map_or(f64::NAN, |v| v.norm())
-        };
+        })
+    }
+
+    /// max ‖ṗ*‖ over the whole trajectory ([`Waypoints::peak`] of every segment).
+    pub fn max_speed(&self) -> f64 {
+        self.max_over_segments(|i| self.peak(i, 1))
+    }
+
+    /// max ‖p̈*‖ over the whole trajectory ([`Waypoints::peak`] of every segment).
+    pub fn max_acceleration(&self) -> f64 {
+        self.max_over_segments(|i| self.peak(i, 2))
+    }
+
+    /// How far segment `segment` strays from the polyline through the waypoints, and where
+    /// (t, distance): the largest distance from p*(t) to the nearest point of any straight
+    /// leg pᵢpᵢ₊₁, found as [`Waypoints::peak`] finds its maxima. None for a segment that does
+    /// not exist.
+    pub fn deviation(&self, segment: usize) -> Option<(f64, f64)> {
+        self.segment_max(segment, |tau| {
+            self.segment_derivative(segment, tau, 0)
+                .map_or(f64::NAN, |p| self.distance_to_legs(segment, p))
+        })
+    }
+
+    /// The largest distance of p* from the polyline through the waypoints
+    /// ([`Waypoints::deviation`] of every segment); 0 with rest at every waypoint (straight
+    /// legs).
+    pub fn max_deviation(&self) -> f64 {
+        self.max_over_segments(|i| self.deviation(i))
+    }
+
+    fn max_over_segments(&self, f: impl Fn(usize) -> Option<(f64, f64)>) -> f64 {
+        (0..self.coefficients.len())
+            .filter_map(f)
+            .fold(0.0, |m, (_, v)| m.max(v))
+    }
+
+    /// The distance from p to the nearest leg, starting from leg `own` (the bound that lets
+    /// the others be skipped by their bounding spheres).
+    fn distance_to_legs(&self, own: usize, p: Vector3<f64>) -> f64 {
+        let leg = |i: usize| (self.points[i], self.points[i + 1]);
+        let (a, b) = leg(own);
+        let mut best = distance_to_leg(p, a, b);
+        for i in 0..self.coefficients.len() {
+            let (a, b) = leg(i);
+            let (centre, radius) = ((a + b) * 0.5, 0.5 * (b - a).norm());
+            if i != own && (p - centre).norm() - radius < best {
+                best = best.min(distance_to_leg(p, a, b));
+            }
+        }
+        best
+    }
+
+    /// The maximum of f(τ) over segment `segment` as (t, value): a sampling at 129 points,
+    /// each local maximum among them refined by golden-section search.
+    fn segment_max(&self, segment: usize, f: impl Fn(f64) -> f64) -> Option<(f64, f64)> {
+        let (t0, t1) = self.segments().nth(segment)?;
         let tau_at = |i: usize| i as f64 / PEAK_SAMPLES as f64;
-        let samples: Vec<f64> = (0..=PEAK_SAMPLES).map(|i| norm(tau_at(i))).collect();
+        let samples: Vec<f64> = (0..=PEAK_SAMPLES).map(|i| f(tau_at(i))).collect();
         let mut best = (0.0, samples[0]);
         for i in 0..=PEAK_SAMPLES {
             let left = if i == 0 {
@@ -513,20 +784,13 @@ impl Waypoints {
             }
             let lo = tau_at(i.saturating_sub(1));
             let hi = tau_at((i + 1).min(PEAK_SAMPLES));
-            for (tau, value) in [(tau_at(i), samples[i]), golden_max(&norm, lo, hi)] {
+            for (tau, value) in [(tau_at(i), samples[i]), golden_max(&f, lo, hi)] {
                 if value > best.1 {
                     best = (tau, value);
                 }
             }
         }
         Some((t0 + best.0 * (t1 - t0), best.1))
-    }
-
-    /// max ‖ṗ*‖ over the whole trajectory ([`Waypoints::peak`] of every segment).
-    pub fn max_speed(&self) -> f64 {
-        (0..self.coefficients.len())
-            .filter_map(|i| self.peak(i, 1))
-            .fold(0.0, |m, (_, v)| m.max(v))
     }
 
     /// The checks after the solve: every knot's position to [`POSITION_TOLERANCE`] of the
@@ -623,6 +887,17 @@ fn check_point(index: usize, p: &Vector3<f64>) -> Result<(), WaypointError> {
     Ok(())
 }
 
+/// The distance from p to the straight leg from a to b.
+fn distance_to_leg(p: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let s = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    if s.is_nan() {
+        (p - a).norm()
+    } else {
+        (p - (a + ab * s)).norm()
+    }
+}
+
 /// The maximum of f on [lo, hi] by golden-section search (f unimodal there), with its value.
 fn golden_max(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> (f64, f64) {
     let r = 0.5 * (5f64.sqrt() - 1.0);
@@ -653,11 +928,17 @@ fn golden_max(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> (f64, f64) {
 /// y[(j − 1, axis)] = hₖʲ p⁽ʲ⁾(t_k)/j!, hₖ = √(T_{k−1} Tₖ); None at the two ends, where they
 /// are zero.
 ///
-/// Equation (k, m), m = 7 … 12, the continuity of p⁽ᵐ⁾ at t_k in Taylor-scaled form:
-/// (hₖ/T_{k−1})ᵐ q_{k−1}⁽ᵐ⁾(½)/m! − (hₖ/Tₖ)ᵐ qₖ⁽ᵐ⁾(−½)/m! = 0, where a segment's Hermite
-/// data at knot l are (Tᵢ/h_l)ʲ y_l: A_k y_{k−1} + B_k y_k + C_k y_{k+1} = r_k.
+/// Segment i's cost is Tᵢ^{1−2r} dᵢᵀ Q dᵢ (Q = [`Hermite::costs`]) with its data
+/// dᵢ = (0, Dᵢ₀ yᵢ, Δpᵢ, Dᵢ₁ yᵢ₊₁), D_{is} = diag((Tᵢ/h_{i+s})ʲ), j = 1 … 6. Equation (k, m) is
+/// ∂J/∂y_k^m = 0 (divided by 2 hₖ^{1−2r}): with L = k − 1, R = k, w_i = (Tᵢ/hₖ)^{1−2r} and
+/// Q_{ss'} the 6×6 block of Q between the derivatives at ends s and s′, q_s its column of the
+/// position at the segment's end,
+/// A_k = w_L D_{L1} Q₁₀ D_{L0}, B_k = w_L D_{L1} Q₁₁ D_{L1} + w_R D_{R0} Q₀₀ D_{R0},
+/// C_k = w_R D_{R0} Q₀₁ D_{R1}, r_k = −(w_L D_{L1} q₁ Δp_Lᵀ + w_R D_{R0} q₀ Δp_Rᵀ);
+/// each row is then divided by its largest coefficient.
 fn knot_derivatives(
     hermite: &Hermite,
+    cost_order: usize,
     durations: &[f64],
     points: &[Vector3<f64>],
 ) -> Result<Vec<Knot>, WaypointError> {
@@ -672,51 +953,55 @@ fn knot_derivatives(
             }
         })
         .collect();
-    // The coefficient of y_l^j in the high derivative row `row` of segment i's data at its end
-    // `end` (0: knot i, 1: knot i + 1).
-    let coupling = |row: &SVector<f64, NCOEF>, i: usize, end: usize| {
-        let l = i + end;
-        SVector::<f64, FREE>::from_fn(|j, _| {
-            row[HALF * end + j + 1] * (durations[i] / h[l]).powi(j as i32 + 1)
-        })
+    let q = &hermite.costs[cost_order - COST_ORDERS.start()];
+    let block =
+        |s: usize, s2: usize| Block::from_fn(|a, b| q[(HALF * s + a + 1, HALF * s2 + b + 1)]);
+    let (q00, q01, q10, q11) = (block(0, 0), block(0, 1), block(1, 0), block(1, 1));
+    let column = |s: usize| SVector::<f64, FREE>::from_fn(|a, _| q[(HALF * s + a + 1, HALF)]);
+    let (q0, q1) = (column(0), column(1));
+    // D_{is}: the data of segment i at its end s from the scaled unknowns of knot i + s.
+    let scaling = |i: usize, end: usize| {
+        Block::from_diagonal(&SVector::<f64, FREE>::from_fn(|j, _| {
+            (durations[i] / h[i + end]).powi(j as i32 + 1)
+        }))
     };
-    let delta = |i: usize| points[i + 1] - points[i];
+    let weight = 1 - 2 * cost_order as i32;
+    let delta = |i: usize| (points[i + 1] - points[i]).transpose();
     let mut system = Tridiagonal::default();
     for (left, right) in (1..=interior).map(|k| (k - 1, k)) {
         let k = right;
-        let mut a = Block::zeros();
-        let mut b = Block::zeros();
-        let mut c = Block::zeros();
-        let mut r = Rhs::zeros();
+        let wl = (durations[left] / h[k]).powi(weight);
+        let wr = (durations[right] / h[k]).powi(weight);
+        let (dl0, dl1, dr0, dr1) = (
+            scaling(left, 0),
+            scaling(left, 1),
+            scaling(right, 0),
+            scaling(right, 1),
+        );
+        // The ends' derivatives are zero, not unknowns: no A₁, no C_{N−1}.
+        let mut a = if k > 1 {
+            dl1 * q10 * dl0 * wl
+        } else {
+            Block::zeros()
+        };
+        let mut b = dl1 * q11 * dl1 * wl + dr0 * q00 * dr0 * wr;
+        let mut c = if k < interior {
+            dr0 * q01 * dr1 * wr
+        } else {
+            Block::zeros()
+        };
+        // The positions enter only through the segments' steps (a constant has no
+        // derivatives), which keeps the offsets of far-away paths out of the sums.
+        let mut r = -(dl1 * q1 * delta(left) * wl + dr0 * q0 * delta(right) * wr);
         for m in 0..FREE {
-            let order = (HALF + m) as i32;
-            let fl = (h[k] / durations[left]).powi(order);
-            let fr = (h[k] / durations[right]).powi(order);
-            let at_end = &hermite.high[1][m];
-            let at_start = &hermite.high[0][m];
-            // The ends' derivatives are zero, not unknowns: no A₁, no C_{N−1}.
-            let row_a = if k > 1 {
-                coupling(at_end, left, 0) * fl
-            } else {
-                SVector::zeros()
-            };
-            let row_b = coupling(at_end, left, 1) * fl - coupling(at_start, right, 0) * fr;
-            let row_c = if k < interior {
-                coupling(at_start, right, 1) * (-fr)
-            } else {
-                SVector::zeros()
-            };
-            // The positions enter only through the segments' steps (a constant has no
-            // derivatives), which keeps the offsets of far-away paths out of the sums.
-            let rhs = -(delta(left) * (fl * at_end[HALF]) - delta(right) * (fr * at_start[HALF]));
-            let scale = row_a.amax().max(row_b.amax()).max(row_c.amax());
+            let scale = a.row(m).amax().max(b.row(m).amax()).max(c.row(m).amax());
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(solve_failed(k, format!("equation scale {scale:e}")));
             }
-            a.set_row(m, &(row_a / scale).transpose());
-            b.set_row(m, &(row_b / scale).transpose());
-            c.set_row(m, &(row_c / scale).transpose());
-            r.set_row(m, &(rhs / scale).transpose());
+            for matrix in [&mut a, &mut b, &mut c] {
+                matrix.row_mut(m).unscale_mut(scale);
+            }
+            r.row_mut(m).unscale_mut(scale);
         }
         system.rows.push((a, b, c));
         system.rhs.push(r);

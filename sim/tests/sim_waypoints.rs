@@ -2,18 +2,27 @@
 //!
 //! - every jet entry against a fourth-order central difference of the one below, inside the
 //!   segments of a random 3-D path with durations from 0.5 to 3 s (a wrong chain factor 1/Tʲ
-//!   is off by a factor of up to 3);
-//! - continuity: the jet to p*⁽⁶⁾ across every knot, the ends with their holds included; the
-//!   segment polynomials C¹² at the interior knots (the minimizer's natural conditions) and
-//!   p*⁽¹³⁾ jumping there; the waypoints hit;
-//! - optimality: ∫ p*⁽⁷⁾·δ⁽⁷⁾ = 0 for admissible variations δ (vanishing at every knot), so no
-//!   admissible p* + εδ costs less, while a δ that moves a waypoint is seen; with two
-//!   waypoints the minimizer is the C⁶ smoothstep (`transition_c6`);
+//!   is off by a factor of up to 3), for snap, the seventh derivative and rest at the waypoints;
+//! - continuity: the jet to p*⁽⁶⁾ across every knot, the ends with their holds included, for
+//!   every cost order and at rest; for r = 7 the segment polynomials C¹² at the interior knots
+//!   (the minimizer's natural conditions) and p*⁽¹³⁾ jumping there; the waypoints hit;
+//! - optimality: for r = 7, ∫ p*⁽⁷⁾·δ⁽⁷⁾ = 0 for smooth admissible variations δ (vanishing at
+//!   every knot), so no admissible p* + εδ costs less, while a δ that moves a waypoint is seen;
+//!   for every r, ∫ p*⁽ʳ⁾·δ⁽ʳ⁾ = 0 for the variations of the degree-13 C⁶ class, and the
+//!   minimizer of another order fails it; with two waypoints every shape is the C⁶ smoothstep
+//!   (`transition_c6`); r = 7 gives the jets recorded on the solve before the order was a
+//!   choice;
+//! - rest at every waypoint: each segment `transition_c6` from one waypoint to the next, no
+//!   deviation from the legs;
+//! - `deviation`, `max_deviation` against a dense sampling of the distance to the polyline;
 //! - errors: too few points, NaN and infinity, times not increasing, a bad speed limit, a
-//!   repeated point, CSV lines that are not rows or whose waypoint is wrong (named by line);
-//! - the speed limit: durations in proportion to the leg lengths, the top speed = v_max;
+//!   repeated point, bad options (cost order, a_max, a trapezoid without a_max), CSV lines
+//!   that are not rows or whose waypoint is wrong (named by line);
+//! - the speed limit: each allocation's durations, the top speed = v_max, with a_max the top
+//!   acceleration ≤ a_max (= where it binds), at rest each leg at its own limit;
 //! - closed loop: the load below the acceptance quadrotor (rotor plant, rates interface)
-//!   through a 3-D path of six waypoints timed at 0.5 m/s passes every waypoint within 2 cm.
+//!   through a 3-D path of six waypoints, with the default options at 0.5 m/s, passes every
+//!   waypoint within 2 cm.
 //!
 //! Every test prints its figures (`-- --nocapture`).
 
@@ -25,7 +34,8 @@ use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::Shaping;
 use slung_sim::driver::simulate;
 use slung_sim::trajectory::{transition_c6, Offset, Sum, Trajectory, JET_LEN};
-use slung_sim::{Rotors, WaypointError, Waypoints};
+use slung_sim::waypoints::COST_ORDERS;
+use slung_sim::{Rotors, TimeAllocation, WaypointError, WaypointOptions, Waypoints};
 use slung_testkit::{amax, central_difference, MaxErr, Rng};
 
 /// A random 3-D path of `n` waypoints: steps of up to 2 m along each axis, durations in
@@ -42,9 +52,40 @@ fn random_path(rng: &mut Rng, n: usize) -> Vec<(f64, Vector3<f64>)> {
     out
 }
 
+/// Passing through the waypoints, minimizing ∫‖p*⁽ʳ⁾‖².
+fn passing(cost_order: usize) -> WaypointOptions {
+    WaypointOptions {
+        stop_at_waypoints: false,
+        cost_order,
+        ..WaypointOptions::default()
+    }
+}
+
+/// At rest at every waypoint.
+fn stopping() -> WaypointOptions {
+    WaypointOptions {
+        stop_at_waypoints: true,
+        ..WaypointOptions::default()
+    }
+}
+
+/// Every shape: each cost order passing through, and at rest at the waypoints.
+fn shapes() -> Vec<(String, WaypointOptions)> {
+    let mut out: Vec<_> = COST_ORDERS
+        .map(|r| (format!("r = {r}"), passing(r)))
+        .collect();
+    out.push(("at rest".into(), stopping()));
+    out
+}
+
+/// The random path of `seed` (7 waypoints) and its minimizer of ∫‖p*⁽⁷⁾‖².
 fn path(seed: u64) -> (Vec<(f64, Vector3<f64>)>, Waypoints) {
+    path_with(seed, &passing(7))
+}
+
+fn path_with(seed: u64, options: &WaypointOptions) -> (Vec<(f64, Vector3<f64>)>, Waypoints) {
     let points = random_path(&mut Rng::new(seed), 7);
-    let w = Waypoints::new(&points).unwrap();
+    let w = Waypoints::with_options(&points, options).unwrap();
     (points, w)
 }
 
@@ -65,15 +106,28 @@ fn scales(w: &Waypoints) -> [f64; 14] {
 
 #[test]
 fn derivatives_match_finite_differences() {
-    for seed in [1, 2, 3] {
-        let (_, w) = path(seed);
+    // (seed, options, tolerance): snap's higher derivatives are larger against the lower ones,
+    // and so is the differences' truncation error (1.4e-8 and 1.1e-8 measured at seed 3).
+    let cases = [
+        (1, passing(7), 1e-8),
+        (2, passing(7), 1e-8),
+        (3, passing(4), 5e-8),
+        (3, stopping(), 5e-8),
+    ];
+    for (seed, options, tolerance) in cases {
+        let (_, w) = path_with(seed, &options);
         let s = scales(&w);
         let mut rng = Rng::new(100 + seed);
+        let shape = if options.stop_at_waypoints {
+            "at rest".to_string()
+        } else {
+            format!("r = {}", options.cost_order)
+        };
         let mut checks: Vec<MaxErr> = (1..JET_LEN)
             .map(|k| {
                 MaxErr::new(
-                    format!("seed {seed}: p*⁽{k}⁾ against FD of p*⁽{}⁾", k - 1),
-                    1e-8,
+                    format!("seed {seed}, {shape}: p*⁽{k}⁾ against FD of p*⁽{}⁾", k - 1),
+                    tolerance,
                 )
             })
             .collect();
@@ -99,22 +153,36 @@ fn derivatives_match_finite_differences() {
 
 #[test]
 fn continuous_jet_at_every_knot_and_c12_inside() {
+    // The public jet across each knot, t_k ± ε: p* … p*⁽⁶⁾ move by up to 2ε |p*⁽ᵐ⁺¹⁾|, ε =
+    // 1e-9 s (plus rounding); a jump would be of the order of |p*⁽ᵐ⁾|. And through every
+    // waypoint.
+    for (shape, options) in shapes() {
+        let (points, w) = path_with(4, &options);
+        let s = scales(&w);
+        let mut jet_check = MaxErr::new(
+            format!("{shape}: |jet(t_k + ε) − jet(t_k − ε)| / (3ε |p⁽ᵐ⁺¹⁾| + 1e-13 |p⁽ᵐ⁾|)"),
+            1.0,
+        );
+        let mut hit = MaxErr::new(format!("{shape}: |p*(tᵢ) − pᵢ| / extent"), 1e-13);
+        for (k, &(t, p)) in points.iter().enumerate() {
+            let eps = 1e-9 * t.abs().max(1.0);
+            let (before, after) = (w.jet(t - eps), w.jet(t + eps));
+            for m in 0..JET_LEN {
+                let bound = 3.0 * eps * s[m + 1] + 1e-13 * s[m];
+                jet_check.add(amax((after[m] - before[m]).as_slice()) / bound, || {
+                    format!("knot {k}, p*⁽{m}⁾")
+                });
+            }
+            hit.add(amax((w.jet(t)[0] - p).as_slice()) / s[0], || {
+                format!("waypoint {k}")
+            });
+        }
+        jet_check.check();
+        hit.check();
+    }
     let (points, w) = path(4);
     let s = scales(&w);
     let n = points.len();
-    // The public jet across each knot, t_k ± ε: p* … p*⁽⁶⁾ move by ~2ε |p*⁽ᵏ⁺¹⁾| (10⁻⁹ of the
-    // scale); a jump would be of the order of the scale.
-    let mut jet_check = MaxErr::new("jet(t_k + ε) − jet(t_k − ε), ε = 1e-9 s, / scale", 1e-7);
-    for (k, &(t, _)) in points.iter().enumerate() {
-        let eps = 1e-9 * t.abs().max(1.0);
-        let (before, after) = (w.jet(t - eps), w.jet(t + eps));
-        for m in 0..JET_LEN {
-            jet_check.add(amax((after[m] - before[m]).as_slice()) / s[m], || {
-                format!("knot {k}, p*⁽{m}⁾")
-            });
-        }
-    }
-    jet_check.check();
     // The segment polynomials at their ends: p⁽⁰⁾ … p⁽¹²⁾ continuous at the interior knots,
     // ṗ … p⁽⁶⁾ zero at the two ends. Up to p⁽⁶⁾ the knot data are shared (rounding only);
     // p⁽⁷⁾ … p⁽¹²⁾ are the solved conditions, as accurate as the degree-13 coefficients let
@@ -196,17 +264,6 @@ fn bump(odd: bool) -> Vec<f64> {
     c
 }
 
-/// The 7th derivative at s of the polynomial with coefficients c.
-fn seventh(c: &[f64], s: f64) -> f64 {
-    c.iter()
-        .enumerate()
-        .skip(7)
-        .rev()
-        .fold(0.0, |acc, (k, ck)| {
-            acc * s + ck * (k - 6..=k).map(|m| m as f64).product::<f64>()
-        })
-}
-
 /// ∫ p*⁽⁷⁾·e δ⁽⁷⁾, ∫‖p*⁽⁷⁾‖² and ∫ (δ⁽⁷⁾)² over the support [c − a, c + a] of
 /// δ(t) = a⁷ P((t − c)/a) e (so δ⁽⁷⁾ = P⁽⁷⁾), by composite Simpson on 4000 intervals (p*⁽⁷⁾ is
 /// C⁵ across a knot, so the rule keeps its order there).
@@ -219,13 +276,17 @@ fn inner_products(w: &Waypoints, c: f64, a: f64, poly: &[f64], e: Vector3<f64>) 
         let seg = w.segment_at(t).unwrap();
         let (t0, t1) = w.segments().nth(seg).unwrap();
         let g = w.segment_derivative(seg, (t - t0) / (t1 - t0), 7).unwrap();
-        let d = seventh(poly, s);
-        let weight = simpson_weight(i, n) * 2.0 * a / n as f64;
-        acc[0] += weight * g.dot(&e) * d;
-        acc[1] += weight * g.norm_squared();
-        acc[2] += weight * d * d;
+        let d = poly_derivative(poly, s, 7);
+        add_products(&mut acc, simpson_weight(i, n) * 2.0 * a / n as f64, g, e, d);
     }
     acc
+}
+
+/// One quadrature node of (∫ g·e d, ∫‖g‖², ∫ d²).
+fn add_products(acc: &mut [f64; 3], weight: f64, g: Vector3<f64>, e: Vector3<f64>, d: f64) {
+    acc[0] += weight * g.dot(&e) * d;
+    acc[1] += weight * g.norm_squared();
+    acc[2] += weight * d * d;
 }
 
 /// p*⁽⁷⁾ is orthogonal (in L²) to δ⁽⁷⁾ for every admissible δ, so J(p* + εδ) − J(p*) =
@@ -330,13 +391,16 @@ fn simpson_weight(q: usize, n: usize) -> f64 {
     w / 3.0
 }
 
-/// With two waypoints the minimizer is the rest-to-rest polynomial of degree 13, the C⁶
-/// smoothstep 1716 s⁷ − 9009 s⁸ + … + 924 s¹³.
+/// With two waypoints every shape is the rest-to-rest polynomial of degree 13, the C⁶
+/// smoothstep 1716 s⁷ − 9009 s⁸ + … + 924 s¹³ (there is nothing to minimize over).
 #[test]
 fn two_waypoints_give_the_c6_smoothstep() {
     let (a, b) = (Vector3::new(0.3, -1.0, 2.0), Vector3::new(1.8, 0.5, 1.2));
-    for (t0, t1) in [(0.0, 1.0), (2.0, 6.5), (-3.0, -2.75)] {
-        let w = Waypoints::new(&[(t0, a), (t1, b)]).unwrap();
+    for ((t0, t1), (shape, options)) in [(0.0, 1.0), (2.0, 6.5), (-3.0, -2.75)]
+        .into_iter()
+        .flat_map(|span| shapes().into_iter().map(move |shape| (span, shape)))
+    {
+        let w = Waypoints::with_options(&[(t0, a), (t1, b)], &options).unwrap();
         let blend = transition_c6(a, b, t0, t1 - t0).unwrap();
         let scale: Vec<f64> = (0..JET_LEN)
             .map(|k| {
@@ -346,7 +410,7 @@ fn two_waypoints_give_the_c6_smoothstep() {
             })
             .collect();
         let mut check = MaxErr::new(
-            format!("[{t0}, {t1}]: Waypoints − transition_c6, / scale"),
+            format!("[{t0}, {t1}], {shape}: Waypoints − transition_c6, / scale"),
             1e-12,
         );
         for i in -20..=420 {
@@ -436,6 +500,51 @@ fn invalid_waypoints_are_refused() {
             ..
         })
     ));
+    // Bad options, refused by both constructors whether or not they would be used.
+    let timed = [(0.0, p(0.0)), (1.0, p(1.0))];
+    let refused = |options: WaypointOptions, expected: &dyn Fn(&WaypointError) -> bool| {
+        for e in [
+            Waypoints::with_options(&timed, &options).unwrap_err(),
+            Waypoints::with_speed_limit_and(0.0, &points, 1.0, &options).unwrap_err(),
+        ] {
+            println!("{options:?}: {e}");
+            assert!(expected(&e), "{options:?}: {e:?}");
+        }
+    };
+    for value in [0, 3, 8, 13] {
+        for stop_at_waypoints in [false, true] {
+            let options = WaypointOptions {
+                cost_order: value,
+                stop_at_waypoints,
+                ..WaypointOptions::default()
+            };
+            refused(
+                options,
+                &|e| matches!(e, WaypointError::CostOrder { value: v } if *v == value),
+            );
+        }
+    }
+    for value in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let options = WaypointOptions {
+            a_max: Some(value),
+            ..WaypointOptions::default()
+        };
+        refused(
+            options,
+            &|e| matches!(e, WaypointError::AccelerationLimit { value: v } if v.to_bits() == value.to_bits()),
+        );
+    }
+    let options = WaypointOptions {
+        allocation: TimeAllocation::Trapezoid,
+        ..passing(4)
+    };
+    refused(options, &|e| {
+        matches!(e, WaypointError::TrapezoidWithoutAcceleration)
+    });
+    assert_eq!(
+        WaypointError::CostOrder { value: 8 }.to_string(),
+        "cost order 8 is not one of 4 (snap) … 7: the cost ∫‖p*⁽ʳ⁾‖² needs r in 4 ..= 7"
+    );
     // Every message names what is wrong.
     let msg = Waypoints::new(&[(0.0, p(0.0)), (0.0, p(1.0))])
         .unwrap_err()
@@ -556,43 +665,271 @@ fn csv_errors_name_the_line() {
     }
 }
 
-/// Durations in proportion to the leg lengths; the largest speed, sampled densely (10⁴
-/// samples a segment), is v_max to 1e-6.
+/// Each allocation's durations (their ratios: the one scaling keeps them), and the limits: the
+/// largest speed, sampled densely (10⁴ samples a segment), at most v_max to 1e-6 and
+/// `max_speed()` to 1e-9; with a_max, `max_acceleration()` at most a_max to 1e-9; one of the
+/// two at its limit to 1e-9 (the speed without a_max).
 #[test]
 fn speed_limit_sets_the_top_speed() {
     let mut rng = Rng::new(9);
-    for v_max in [0.5, 2.0, 7.0] {
-        let points: Vec<Vector3<f64>> = (0..6).map(|_| rng.box_vec::<3>(3.0)).collect();
-        let w = Waypoints::with_speed_limit(1.5, &points, v_max).unwrap();
-        assert_eq!(w.start(), 1.5);
-        assert_eq!(w.points(), &points[..]);
-        let per_metre: Vec<f64> = w
-            .segments()
-            .zip(points.windows(2))
-            .map(|((t0, t1), p)| (t1 - t0) / (p[1] - p[0]).norm())
-            .collect();
-        for r in &per_metre {
-            assert!((r / per_metre[0] - 1.0).abs() < 1e-12, "{per_metre:?}");
-        }
-        let mut sampled = 0.0f64;
-        for (t0, t1) in w.segments() {
-            for i in 0..=10_000 {
-                sampled = sampled.max(w.jet(t0 + (t1 - t0) * i as f64 / 10_000.0)[1].norm());
+    let trapezoid = |a: f64| {
+        move |d: f64, v: f64| {
+            if d >= v * v / a {
+                d / v + v / a
+            } else {
+                2.0 * (d / a).sqrt()
             }
         }
-        let (max, rel) = (w.max_speed(), sampled / v_max - 1.0);
-        println!(
-            "v_max {v_max}: sampled top speed {sampled:.9} (rel {rel:.1e}), max_speed() {max:.12}, {:.3} s a metre",
-            per_metre[0]
-        );
-        assert!(rel.abs() < 1e-6, "{sampled} against {v_max}");
-        assert!((max / v_max - 1.0).abs() < 1e-9, "{max}");
+    };
+    type Shape = Box<dyn Fn(f64, f64) -> f64>;
+    // (name, options, the durations up to one factor from (d, v_max))
+    let cases: Vec<(&str, WaypointOptions, Shape)> = vec![
+        (
+            "at rest (default)",
+            WaypointOptions::default(),
+            Box::new(|d, _| d),
+        ),
+        (
+            "r = 4, ∝ d",
+            WaypointOptions {
+                allocation: TimeAllocation::Distance,
+                ..passing(4)
+            },
+            Box::new(|d, _| d),
+        ),
+        ("r = 5, √d", passing(5), Box::new(|d, _| d.sqrt())),
+        (
+            "r = 4, √d, a_max 0.05",
+            WaypointOptions {
+                a_max: Some(0.05),
+                ..passing(4)
+            },
+            Box::new(|d, _| d.sqrt()),
+        ),
+        (
+            "r = 7, trapezoid a_max 0.8",
+            WaypointOptions {
+                allocation: TimeAllocation::Trapezoid,
+                a_max: Some(0.8),
+                ..passing(7)
+            },
+            Box::new(trapezoid(0.8)),
+        ),
+    ];
+    for v_max in [0.5, 2.0, 7.0] {
+        let points: Vec<Vector3<f64>> = (0..6).map(|_| rng.box_vec::<3>(3.0)).collect();
+        for (name, options, shape) in &cases {
+            let w = Waypoints::with_speed_limit_and(1.5, &points, v_max, options).unwrap();
+            assert_eq!(w.start(), 1.5);
+            assert_eq!(w.points(), &points[..]);
+            let ratio: Vec<f64> = w
+                .segments()
+                .zip(points.windows(2))
+                .map(|((t0, t1), p)| (t1 - t0) / shape((p[1] - p[0]).norm(), v_max))
+                .collect();
+            for r in &ratio {
+                assert!((r / ratio[0] - 1.0).abs() < 1e-12, "{name}: {ratio:?}");
+            }
+            let mut sampled = 0.0f64;
+            for segment in 0..w.segments().len() {
+                for i in 0..=10_000 {
+                    let tau = i as f64 / 10_000.0;
+                    let v = w.segment_derivative(segment, tau, 1).unwrap();
+                    sampled = sampled.max(v.norm());
+                }
+            }
+            let (speed, rel) = (w.max_speed() / v_max, sampled / v_max - 1.0);
+            let acceleration = options.a_max.map_or(0.0, |a| w.max_acceleration() / a);
+            println!(
+                "v_max {v_max}, {name}: sampled top speed {sampled:.9} (rel {rel:.1e}), \
+                 max_speed()/v_max {speed:.12}, max_acceleration()/a_max {acceleration:.12}, \
+                 {:.2} s",
+                w.end() - w.start()
+            );
+            assert!(rel < 1e-6, "{name}: {sampled} against {v_max}");
+            assert!(speed < 1.0 + 1e-9 && acceleration < 1.0 + 1e-9, "{name}");
+            assert!((speed.max(acceleration) - 1.0).abs() < 1e-9, "{name}");
+            if options.a_max.is_none() {
+                assert!(rel.abs() < 1e-6, "{name}: {sampled} against {v_max}");
+            }
+        }
     }
 }
 
+/// The defaults: at rest at every waypoint, each leg timed by its own limits; passing
+/// through, snap with durations ∝ √d; `new` and `with_speed_limit` use them.
+#[test]
+fn new_and_with_speed_limit_use_the_defaults() {
+    let default = WaypointOptions::default();
+    assert_eq!(
+        default,
+        WaypointOptions {
+            stop_at_waypoints: true,
+            cost_order: 4,
+            allocation: TimeAllocation::SquareRoot,
+            a_max: None,
+        }
+    );
+    let (points, w) = path_with(8, &default);
+    assert_eq!(Waypoints::new(&points).unwrap(), w);
+    let positions: Vec<_> = points.iter().map(|p| p.1).collect();
+    assert_eq!(
+        Waypoints::with_speed_limit(0.5, &positions, 1.3).unwrap(),
+        Waypoints::with_speed_limit_and(0.5, &positions, 1.3, &default).unwrap()
+    );
+    // At rest: no derivative at any knot (to rounding, 1e-12 of its scale).
+    let s = scales(&w);
+    for segment in 0..w.segments().len() {
+        for (m, scale) in s.iter().enumerate().take(JET_LEN).skip(1) {
+            for tau in [0.0, 1.0] {
+                let d = w.segment_derivative(segment, tau, m).unwrap();
+                assert!(
+                    d.amax() < 1e-12 * scale,
+                    "segment {segment}, τ = {tau}, p*⁽{m}⁾ = {d}"
+                );
+            }
+        }
+    }
+}
+
+/// At rest at every waypoint each segment is `transition_c6` from one waypoint to the next (to
+/// 1e-12 of each derivative's scale), so p* stays on the legs (`max_deviation` 1e-12 of the
+/// extent); passing through, the same waypoints are left by up to a leg's length.
+#[test]
+fn at_rest_every_segment_is_the_c6_smoothstep_along_its_leg() {
+    let (points, w) = path_with(6, &stopping());
+    let s = scales(&w);
+    let mut check = MaxErr::new(
+        "at rest: Waypoints − transition_c6 of its leg, / scale",
+        1e-12,
+    );
+    for (i, (t0, t1)) in w.segments().enumerate() {
+        let blend = transition_c6(points[i].1, points[i + 1].1, t0, t1 - t0).unwrap();
+        for q in 0..=200 {
+            let tau = q as f64 / 200.0;
+            let t = t0 + (t1 - t0) * tau;
+            let expected = blend.jet(t);
+            for (k, e) in expected.iter().enumerate() {
+                let got = w.segment_derivative(i, tau, k).unwrap();
+                check.add(amax((got - e).as_slice()) / s[k], || {
+                    format!("segment {i}, τ = {tau}, p*⁽{k}⁾")
+                });
+            }
+        }
+    }
+    check.check();
+    let deviation = w.max_deviation();
+    let passing = path_with(6, &passing(4)).1.max_deviation();
+    println!("at rest: max deviation {deviation:.2e} m; passing through (r = 4) {passing:.3} m");
+    assert!(deviation < 1e-12 * s[0], "{deviation}");
+    assert!(passing > 0.1, "{passing}");
+}
+
+/// At rest at every waypoint each leg is the fastest smoothstep within both limits: its own
+/// top speed is v_max, or its top acceleration a_max, to 1e-9; the short legs (below
+/// ŝ″/ŝ′² · v_max²/a_max = 1.53 m at 1 m/s and 1 m/s², ŝ′ = 2.93 and ŝ″ = 13.18 the unit
+/// smoothstep's) at a_max, the long ones at v_max.
+#[test]
+fn at_rest_every_leg_reaches_its_own_limit() {
+    let (v_max, a_max) = (1.0, 1.0);
+    let lengths = [0.1, 0.5, 1.4, 1.7, 3.0, 6.0];
+    let mut rng = Rng::new(21);
+    let mut points = vec![Vector3::new(0.0, 0.0, 2.0)];
+    for d in lengths {
+        let last = points[points.len() - 1];
+        points.push(last + rng.unit_vec::<3>() * d);
+    }
+    let options = WaypointOptions {
+        a_max: Some(a_max),
+        ..stopping()
+    };
+    let w = Waypoints::with_speed_limit_and(0.0, &points, v_max, &options).unwrap();
+    let mut at_speed = 0;
+    for (i, d) in lengths.iter().enumerate() {
+        let speed = w.peak(i, 1).unwrap().1 / v_max;
+        let acceleration = w.peak(i, 2).unwrap().1 / a_max;
+        println!("leg {i}, {d} m: top speed/v_max {speed:.12}, top acceleration/a_max {acceleration:.12}");
+        assert!((speed.max(acceleration) - 1.0).abs() < 1e-9, "leg {i}");
+        assert!(speed < 1.0 + 1e-9 && acceleration < 1.0 + 1e-9, "leg {i}");
+        let binding = if *d < 1.53 { acceleration } else { speed };
+        assert!((binding - 1.0).abs() < 1e-9, "leg {i}");
+        at_speed += usize::from(*d >= 1.53);
+    }
+    assert_eq!(at_speed, 3);
+}
+
+/// `deviation` and `max_deviation` against a dense sampling (2000 points a segment) of the
+/// distance from p* to the nearest point of every leg, on a serpentine of 4 m legs 0.3 m apart
+/// passed through (r = 7, durations ∝ d, so that it strays): the refined maximum is at least
+/// the sampled one and above it by at most 1e-5 of it. There the nearest leg is not always the
+/// segment's own (their maxima differ), which a distance to the own leg alone would miss.
+#[test]
+fn deviation_is_the_distance_to_the_nearest_leg() {
+    let corners = [
+        (0.0, 0.0),
+        (4.0, 0.0),
+        (4.0, 0.3),
+        (0.0, 0.3),
+        (0.0, 0.6),
+        (4.0, 0.6),
+    ];
+    let positions: Vec<Vector3<f64>> = corners
+        .iter()
+        .map(|&(x, y)| Vector3::new(x, y, 2.0))
+        .collect();
+    let options = WaypointOptions {
+        allocation: TimeAllocation::Distance,
+        ..passing(7)
+    };
+    let w = Waypoints::with_speed_limit_and(0.0, &positions, 1.0, &options).unwrap();
+    let points: Vec<(f64, Vector3<f64>)> = w.waypoints().collect();
+    let legs: Vec<(Vector3<f64>, Vector3<f64>)> =
+        points.windows(2).map(|p| (p[0].1, p[1].1)).collect();
+    let to_leg = |p: Vector3<f64>, (a, b): (Vector3<f64>, Vector3<f64>)| {
+        let s = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+        (p - (a + (b - a) * s)).norm()
+    };
+    let mut own_differs = false;
+    let mut worst = 0.0f64;
+    for (i, (t0, t1)) in w.segments().enumerate() {
+        let (mut sampled, mut own) = (0.0f64, 0.0f64);
+        for q in 0..=2000 {
+            let p = w.jet(t0 + (t1 - t0) * q as f64 / 2000.0)[0];
+            let nearest = legs
+                .iter()
+                .map(|&l| to_leg(p, l))
+                .fold(f64::INFINITY, f64::min);
+            sampled = sampled.max(nearest);
+            own = own.max(to_leg(p, legs[i]));
+        }
+        let (t, found) = w.deviation(i).unwrap();
+        let p = w.jet(t)[0];
+        let at_t = legs
+            .iter()
+            .map(|&l| to_leg(p, l))
+            .fold(f64::INFINITY, f64::min);
+        println!("segment {i}: deviation {found:.9} m at t = {t:.4} (sampled {sampled:.9}, own leg {own:.6})");
+        assert!(
+            found >= sampled * (1.0 - 1e-12) && found <= sampled * (1.0 + 1e-5),
+            "segment {i}"
+        );
+        assert!(
+            (at_t - found).abs() <= 1e-12 * found,
+            "segment {i}: {at_t} at t"
+        );
+        assert!(t0 <= t && t <= t1);
+        own_differs |= own > sampled * (1.0 + 1e-3);
+        worst = worst.max(found);
+    }
+    assert!(own_differs);
+    assert_eq!(w.max_deviation(), worst);
+    assert_eq!(w.deviation(points.len()), None);
+}
+
 /// The load below the acceptance vehicle (rotor plant, 20 ms rate loop, rates interface, c5)
-/// through six waypoints of a box with climbs, timed at 0.5 m/s: the load is within 2 cm of
-/// every waypoint at its time (the load position interpolated between the 4 ms samples).
+/// through six waypoints of a box with climbs, with the default options (at rest at every
+/// waypoint) at 0.5 m/s: the load is within 2 cm of every waypoint at its time (the load
+/// position interpolated between the 4 ms samples).
 #[test]
 fn closed_loop_passes_every_waypoint_within_two_centimetres() {
     let points = BOX;
@@ -629,18 +966,10 @@ fn closed_loop_passes_every_waypoint_within_two_centimetres() {
         misses.push((p_l - p).norm());
     }
     let worst = misses.iter().copied().fold(0.0, f64::max);
-    // How far p* strays from the straight legs: the minimizer of a high derivative turns
-    // slowly and swings wide of the corners.
-    let mut stray = 0.0f64;
-    for (i, (t0, t1)) in reference.segments().enumerate() {
-        let (a, b) = (points[i], points[i + 1]);
-        for q in 0..=500 {
-            let p = reference.jet(t0 + (t1 - t0) * q as f64 / 500.0)[0];
-            let s = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
-            stray = stray.max((p - (a + (b - a) * s)).norm());
-        }
-    }
-    println!("p* strays up to {stray:.3} m from the legs between the waypoints");
+    println!(
+        "p* strays up to {:.2e} m from the legs between the waypoints",
+        reference.max_deviation()
+    );
     println!(
         "waypoints at 0.5 m/s over {:.2} s: misses {:?} mm, worst {:.3} mm; tracking RMSE {:.3e} m, max tilt {:.1}°, {} slack events",
         reference.end(),
@@ -694,7 +1023,16 @@ fn recorded_order7() -> Vec<(String, Waypoints, Vec<f64>)> {
         .collect();
     cases.push((
         "box at 0.5 m/s".into(),
-        Waypoints::with_speed_limit(0.0, &BOX, 0.5).unwrap(),
+        Waypoints::with_speed_limit_and(
+            0.0,
+            &BOX,
+            0.5,
+            &WaypointOptions {
+                allocation: TimeAllocation::Distance,
+                ..passing(7)
+            },
+        )
+        .unwrap(),
     ));
     cases
         .into_iter()
@@ -753,3 +1091,213 @@ const BOX: [Vector3<f64>; 6] = [
     Vector3::new(0.0, 0.0, 2.5),
     Vector3::new(1.0, 0.5, 2.0),
 ];
+
+/// The cost order 7 of the Gram-matrix solve gives what the solve of the natural conditions
+/// (p⁽⁷⁾ … p⁽¹²⁾ continuous) gave: the recorded knot times to 1e-11 of the span (the top speed
+/// they were scaled by, measured again), and every recorded jet entry to 1e-8 of that
+/// derivative's largest recorded value in its case. The two differ by up to 7.6e-9 (measured):
+/// against an exact rational solve of the same problem (done once, outside the tests) the
+/// recorded jets are off by up to 7.5e-9, those of the Gram-matrix solve by up to 3.8e-9.
+#[test]
+fn order_7_gives_the_recorded_jets() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(RECORDED_ORDER7);
+    let text = std::fs::read_to_string(path).unwrap();
+    let value = |s: &str| f64::from_bits(u64::from_str_radix(s, 16).unwrap());
+    let options = WaypointOptions {
+        allocation: TimeAllocation::Distance,
+        ..passing(7)
+    };
+    let mut knots = MaxErr::new("recorded knot times − now, / duration", 1e-11);
+    let mut jets: Vec<MaxErr> = (0..JET_LEN)
+        .map(|k| MaxErr::new(format!("recorded p*⁽{k}⁾ − now, / largest recorded"), 1e-8))
+        .collect();
+    for (name, _, _) in recorded_order7() {
+        let rows: Vec<Vec<&str>> = text
+            .lines()
+            .filter(|l| l.split('\t').next() == Some(name.as_str()))
+            .map(|l| l.split('\t').collect())
+            .collect();
+        let times: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[2] == "knot")
+            .map(|r| value(r[1]))
+            .collect();
+        let now = if name.starts_with("box") {
+            let w = Waypoints::with_speed_limit_and(0.0, &BOX, 0.5, &options).unwrap();
+            let span = w.end() - w.start();
+            for (a, b) in w.times().iter().zip(&times) {
+                knots.add((a - b).abs() / span, || format!("{name}: t = {b}"));
+            }
+            w
+        } else {
+            let points: Vec<_> = times.iter().copied().zip(path_points(&name)).collect();
+            Waypoints::with_options(&points, &options).unwrap()
+        };
+        let samples: Vec<(f64, usize, Vector3<f64>)> = rows
+            .iter()
+            .filter(|r| r[2] != "knot")
+            .map(|r| {
+                let v = Vector3::new(value(r[3]), value(r[4]), value(r[5]));
+                (value(r[1]), r[2].parse().unwrap(), v)
+            })
+            .collect();
+        let mut scale = [0.0f64; JET_LEN];
+        for (_, k, v) in &samples {
+            scale[*k] = scale[*k].max(v.amax());
+        }
+        assert!(samples.len() > 400, "{name}: {} samples", samples.len());
+        for (t, k, v) in samples {
+            jets[k].add((now.jet(t)[k] - v).amax() / scale[k], || {
+                format!("{name}: t = {t}, p*⁽{k}⁾")
+            });
+        }
+    }
+    knots.check();
+    jets.iter().for_each(MaxErr::check);
+}
+
+/// The positions of recorded case `name` ("random <seed>").
+fn path_points(name: &str) -> Vec<Vector3<f64>> {
+    let seed = name.trim_start_matches("random ").parse().unwrap();
+    path(seed).0.into_iter().map(|(_, p)| p).collect()
+}
+
+/// A polynomial in s with coefficients c (lowest power first): its `order`-th derivative at s.
+fn poly_derivative(c: &[f64], s: f64, order: usize) -> f64 {
+    c.iter()
+        .enumerate()
+        .skip(order)
+        .rev()
+        .fold(0.0, |acc, (k, ck)| {
+            acc * s + ck * (k + 1 - order..=k).map(|m| m as f64).product::<f64>()
+        })
+}
+
+/// The product of two polynomials (coefficients lowest power first).
+fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut c = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            c[i + j] += x * y;
+        }
+    }
+    c
+}
+
+/// The two pieces of a variation inside the class the solve minimizes over, in s = (t − t_k)/h:
+/// on [−l, 0] the polynomial (s + l)⁷ P(s) and on [0, r] the polynomial (r − s)⁷ Q(s) (degree
+/// 13, their value and derivatives to the 6th zero at −l and r), with P, Q of degree 6 such
+/// that both start with the Taylor coefficients `jet` = (0, j₁, …, j₆) at s = 0. So the
+/// variation is C⁶, zero at every waypoint and at rest at the ends, like the difference of two
+/// admissible references: δ moves only the derivatives of knot k.
+fn knot_variation(jet: &[f64; 7], l: f64, r: f64) -> [Vec<f64>; 2] {
+    let binomial =
+        |n: usize, k: usize| (0..k).fold(1.0, |b, i| b * (n - i) as f64 / (i + 1) as f64);
+    // (s + l)⁷ and (r − s)⁷; their inverses as series to s⁶: (s + l)⁻⁷ = l⁻⁷ Σ C(6+m, m) (−s/l)ᵐ.
+    let power = |a: f64, sign: f64| -> Vec<f64> {
+        (0..=7)
+            .map(|i| binomial(7, i) * a.powi(7 - i as i32) * sign.powi(i as i32))
+            .collect()
+    };
+    let inverse = |a: f64, sign: f64| -> Vec<f64> {
+        (0..7)
+            .map(|m| binomial(6 + m, m) * (-sign / a).powi(m as i32) / a.powi(7))
+            .collect()
+    };
+    [(l, 1.0), (r, -1.0)].map(|(a, sign)| {
+        let mut p = poly_mul(jet, &inverse(a, sign));
+        p.truncate(7);
+        poly_mul(&power(a, sign), &p)
+    })
+}
+
+/// ∫ p*⁽ʳ⁾·e δ⁽ʳ⁾, ∫‖p*⁽ʳ⁾‖² and ∫ (δ⁽ʳ⁾)² over the two segments beside knot k, for the
+/// variation δ(t) = e [`knot_variation`]((t − t_k)/h), by composite Simpson on 2000 intervals a
+/// segment (the integrands are polynomials of degree ≤ 18 there).
+fn knot_inner_products(
+    w: &Waypoints,
+    k: usize,
+    order: usize,
+    pieces: &[Vec<f64>; 2],
+    h: f64,
+    e: Vector3<f64>,
+) -> [f64; 3] {
+    let n = 2000;
+    let mut acc = [0.0; 3];
+    for (segment, piece) in [(k - 1, &pieces[0]), (k, &pieces[1])] {
+        let (t0, t1) = w.segments().nth(segment).unwrap();
+        let tk = w.times()[k];
+        for q in 0..=n {
+            let tau = q as f64 / n as f64;
+            let t = t0 + (t1 - t0) * tau;
+            let g = w.segment_derivative(segment, tau, order).unwrap();
+            let d = poly_derivative(piece, (t - tk) / h, order) / h.powi(order as i32);
+            add_products(
+                &mut acc,
+                simpson_weight(q, n) * (t1 - t0) / n as f64,
+                g,
+                e,
+                d,
+            );
+        }
+    }
+    acc
+}
+
+/// For every cost order r: p*⁽ʳ⁾ is orthogonal (in L²) to δ⁽ʳ⁾ for the variations δ that move
+/// one interior knot's derivatives ṗ … p⁽⁶⁾ along a random direction (`knot_variation`): these
+/// span the class the solve minimizes over (degree 13, C⁶, through the waypoints, at rest at the
+/// ends), so J(p* + εδ) − J(p*) = ε² ∫(δ⁽ʳ⁾)² > 0 for all of them. The test sees a wrong order:
+/// the minimizer of another order is not orthogonal (at least 1e-3 where 1e-9 is allowed).
+#[test]
+fn no_variation_in_the_class_lowers_the_cost_of_any_order() {
+    let (points, _) = path(5);
+    let mut rng = Rng::new(57);
+    let durations: Vec<f64> = points.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    // (knot, jet, direction) shared by every order.
+    let variations: Vec<(usize, [f64; 7], Vector3<f64>)> = (1..points.len() - 1)
+        .flat_map(|k| [k, k])
+        .map(|k| {
+            let mut jet = [0.0; 7];
+            for j in jet.iter_mut().skip(1) {
+                *j = rng.uniform(-1.0, 1.0);
+            }
+            (k, jet, rng.unit_vec::<3>())
+        })
+        .collect();
+    let orthogonality = |w: &Waypoints, order: usize| {
+        let mut worst = 0.0f64;
+        let mut least_gain = f64::INFINITY;
+        for &(k, jet, e) in &variations {
+            let h = durations[k - 1].min(durations[k]);
+            let pieces = knot_variation(&jet, durations[k - 1] / h, durations[k] / h);
+            let [cross, gg, dd] = knot_inner_products(w, k, order, &pieces, h, e);
+            worst = worst.max(cross.abs() / (gg * dd).sqrt());
+            for eps in [1e-3, -1e-3] {
+                let eps = eps * (gg / dd).sqrt();
+                least_gain = least_gain.min((2.0 * eps * cross + eps * eps * dd) / gg);
+            }
+        }
+        (worst, least_gain)
+    };
+    let solved: Vec<(usize, Waypoints)> = COST_ORDERS
+        .map(|r| (r, Waypoints::with_options(&points, &passing(r)).unwrap()))
+        .collect();
+    for (r, w) in &solved {
+        let (worst, least_gain) = orthogonality(w, *r);
+        println!(
+            "r = {r}: |∫p⁽ʳ⁾·δ⁽ʳ⁾| / (‖p⁽ʳ⁾‖ ‖δ⁽ʳ⁾‖) ≤ {worst:.2e}; least ΔJ/J at ε = ±1e-3 {least_gain:.3e}"
+        );
+        assert!(worst < 1e-9, "r = {r}: {worst:e}");
+        assert!(least_gain > 0.0, "r = {r}: {least_gain:e}");
+        for (other, v) in &solved {
+            if other != r {
+                let (wrong, _) = orthogonality(v, *r);
+                println!(
+                    "    the minimizer of order {other} against order {r}'s cost: {wrong:.2e}"
+                );
+                assert!(wrong > 1e-3, "r = {r}, order {other}: {wrong:e}");
+            }
+        }
+    }
+}
