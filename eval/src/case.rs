@@ -269,12 +269,44 @@ fn vector<const N: usize>(obj: &Map<String, Value>, name: &str, path: &str) -> R
     Ok(SVector::from_column_slice(&v))
 }
 
+/// A 3 × 3 matrix (`R`): 9 numbers row by row, or 3 rows of 3 numbers (what JSON writers and
+/// NumPy's `tolist()` give for a matrix); both forms are the same matrix.
+fn matrix3(obj: &Map<String, Value>, name: &str, path: &str) -> R<Matrix3<f64>> {
+    let full = format!("{path}{name}");
+    let forms = "9 numbers row by row or 3 rows of 3 numbers";
+    let a = field(obj, name, path)?
+        .as_array()
+        .ok_or_else(|| format!("`{full}` is not an array ({forms})"))?;
+    let mut m = [0.0; 9];
+    if a.iter().any(Value::is_array) {
+        if a.len() != 3 {
+            return Err(format!("`{full}` has {} rows, expected {forms}", a.len()));
+        }
+        for (i, row) in a.iter().enumerate() {
+            m[3 * i..3 * i + 3].copy_from_slice(&array(row, 3, &format!("{full}[{i}]"))?);
+        }
+    } else {
+        if a.len() != 9 {
+            return Err(format!(
+                "`{full}` has {} entries, expected {forms}",
+                a.len()
+            ));
+        }
+        for (i, x) in a.iter().enumerate() {
+            m[i] = number(x, &format!("{full}[{i}]"))?;
+        }
+    }
+    Ok(Matrix3::from_row_slice(&m))
+}
+
 fn jet<const N: usize, const K: usize>(obj: &Map<String, Value>) -> R<[SVector<f64, N>; K]> {
     jet_of_len(obj, K)
 }
 
-/// The reference jet of `needed` vectors (≤ K; the derivatives beyond are zero: they do not
-/// reach the outputs the answer holds).
+/// The reference jet: at least `needed` vectors (≤ K) of N numbers each. The chain uses the
+/// first `needed`, the derivatives beyond are zero (they do not reach the outputs the answer
+/// holds); longer jets are read (each entry must still be N finite numbers) and their further
+/// entries ignored, so that a client can send one jet to every system and interface.
 fn jet_of_len<const N: usize, const K: usize>(
     obj: &Map<String, Value>,
     needed: usize,
@@ -282,16 +314,19 @@ fn jet_of_len<const N: usize, const K: usize>(
     let r = field(obj, "reference", "")?
         .as_array()
         .ok_or("`reference` is not an array of vectors")?;
-    if r.len() != needed {
+    if r.len() < needed {
         return Err(format!(
-            "`reference` has {} vectors, expected {needed} (the desired position and its derivatives up to order {})",
+            "`reference` has {} vectors, expected {needed} (the desired position and its derivatives up to order {}; more are ignored)",
             r.len(),
             needed - 1
         ));
     }
     let mut out = [SVector::<f64, N>::zeros(); K];
     for (k, d) in r.iter().enumerate() {
-        out[k] = SVector::from_column_slice(&array(d, N, &format!("reference[{k}]"))?);
+        let v = SVector::from_column_slice(&array(d, N, &format!("reference[{k}]"))?);
+        if k < needed {
+            out[k] = v;
+        }
     }
     Ok(out)
 }
@@ -373,11 +408,10 @@ impl Case {
                     yaw_rate: 0.0,
                     law: law(obj, params)?,
                 };
-                let rot = array(field(state, "R", "state.")?, 9, "state.R")?;
                 let s = quad3d::State {
                     p: vector::<3>(state, "p", "state.")?,
                     v: vector::<3>(state, "v", "state.")?,
-                    rot: Matrix3::from_row_slice(&rot),
+                    rot: matrix3(state, "R", "state.")?,
                 };
                 let jet: [Vector3<f64>; quad3d::JET_LEN] = jet(obj)?;
                 Ok(Case::Quad3d(p, s, quad3d::Reference { jet }))
@@ -455,13 +489,13 @@ impl Case {
                     (Some(_), _) | (None, true) => vector::<3>(state, "Omega", "state.")?,
                     (None, false) => Vector3::zeros(),
                 };
-                let rot = array(field(state, "R", "state.")?, 9, "state.R")?;
+                let rot = matrix3(state, "R", "state.")?;
                 let s = load_quadrotor::State {
                     p_l: vector::<3>(state, "p_l", "state.")?,
                     v_l: vector::<3>(state, "v_l", "state.")?,
                     r_l: vector::<3>(state, "r_l", "state.")?,
                     omega_l: vector::<3>(state, "omega_l", "state.")?,
-                    rot: Matrix3::from_row_slice(&rot),
+                    rot,
                     omega,
                 };
                 // The rates outputs need p* to p*⁽⁵⁾, the torque p*⁽⁶⁾ as well.

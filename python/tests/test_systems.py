@@ -215,3 +215,35 @@ def test_switches_change_sign_where_the_bounded_law_changes_piece() -> None:
     assert quad2.switches([3.0, 0.0], [0.0, 0.0], 0.0, np.zeros(2)).size > 0
     lq = quadrotor()
     assert lq.switches([3.0, 0.0, 0.0], z, r, z, np.eye(3), z, np.zeros(3)).size > 0
+
+
+@pytest.mark.parametrize("system", ["quad3d", "load_quadrotor"])
+def test_evaluate_takes_numpy_rotations_and_one_long_jet(system: str) -> None:
+    # `R` as a (3, 3) NumPy array reaches `slung eval` as three rows (`tolist()`): the matrix
+    # its 9 numbers give row by row. A jet of 7 vectors, sent to every system and interface,
+    # gives the answer of the entries each chain needs (docs/eval.md).
+    for interface in slung.INTERFACES if system == "load_quadrotor" else ("rates",):
+        case = request(system, "bounded", "c5" if system == "load_quadrotor" else "c3", RNG, interface)
+        rot = np.reshape(case["state"]["R"], (3, 3))
+        assert not np.allclose(rot, rot.T), "a rotation that is not symmetric"
+        want = slung.evaluate(case)["outputs"]
+        as_rows = dict(case, state=dict(case["state"], R=rot))
+        assert slung.evaluate(as_rows)["outputs"] == want
+        transposed = dict(case, state=dict(case["state"], R=rot.T))
+        assert slung.evaluate(transposed)["outputs"] != want
+        jet = np.asarray(case["reference"])
+        seven = np.vstack([jet, RNG.normal(scale=0.2, size=(7 - len(jet), 3))])
+        assert slung.evaluate(dict(as_rows, reference=seven))["outputs"] == want
+        short = slung.evaluate(dict(case, reference=jet[:-1]))["error"]
+        assert f"`reference` has {len(jet) - 1} vectors, expected {len(jet)}" in short
+        bad = slung.evaluate(dict(case, state=dict(case["state"], R=rot[:2])))["error"]
+        assert "`state.R` has 2 rows" in bad
+
+
+@pytest.mark.parametrize("system", ["quad2d", "load"])
+def test_evaluate_uses_the_entries_of_a_long_jet_the_chain_needs(system: str) -> None:
+    for _ in range(3):
+        case = request(system, "linear", "none", RNG)
+        dim = 2 if system == "quad2d" else 3
+        seven = np.vstack([case["reference"], RNG.normal(size=(7 - len(case["reference"]), dim))])
+        assert slung.evaluate(dict(case, reference=seven))["outputs"] == slung.evaluate(case)["outputs"]
