@@ -1,10 +1,101 @@
 //! NumPy arrays (or any sequences of numbers) in, NumPy arrays out.
 
 use nalgebra::{SMatrix, SVector};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescr, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyComplex, PyFloat, PyInt, PyList, PyString, PyTuple};
 use slung_runtime::controller::Reference;
+
+/// Refuses what would become a number only by losing something, with a `TypeError` naming
+/// where: complex numbers (their imaginary part; NumPy only warns) and bools (`True` read as
+/// 1), as an array's dtype, as a NumPy or Python scalar, or as an element of a list, tuple or
+/// object array down to `depth` levels (1 for a vector, 2 for a matrix or a jet). Everything
+/// else is left to the extraction after it (which refuses what is not a number).
+fn real(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<()> {
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(()); // float and np.float64: the common elements first
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let dtype = a.dtype();
+        return match dtype.kind() {
+            b'c' | b'b' => Err(PyTypeError::new_err(format!(
+                "`{path}` must hold real numbers, got an array of dtype {dtype}{}",
+                why(dtype.kind())
+            ))),
+            b'O' if depth > 0 => elements(obj, path, depth),
+            _ => Ok(()),
+        };
+    }
+    let kind = if obj.is_instance_of::<PyBool>() {
+        Some(b'b')
+    } else if obj.is_instance_of::<PyInt>() {
+        None
+    } else if obj.is_instance_of::<PyComplex>() {
+        Some(b'c') // Python's complex and np.complex128
+    } else if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        return if depth > 0 {
+            elements(obj, path, depth)
+        } else {
+            Ok(())
+        };
+    } else if obj.is_instance_of::<PyString>() {
+        None
+    } else {
+        // Other NumPy scalars (np.bool_, np.complex64, …) carry their dtype.
+        obj.getattr(intern!(obj.py(), "dtype"))
+            .ok()
+            .and_then(|d| d.cast::<PyArrayDescr>().ok().map(|d| d.kind()))
+            .filter(|k| matches!(k, b'b' | b'c'))
+    };
+    match kind {
+        Some(k) => Err(PyTypeError::new_err(format!(
+            "`{path}` must be a real number, got {} {}{}",
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default(),
+            obj.repr().map(|r| r.to_string()).unwrap_or_default(),
+            why(k)
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// [`real`] on each element of a sequence.
+fn elements(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<()> {
+    for (i, x) in obj.try_iter()?.enumerate() {
+        real(&x?, &format!("{path}[{i}]"), depth - 1)?;
+    }
+    Ok(())
+}
+
+/// What reading a bool or a complex number as a real one would do.
+fn why(kind: u8) -> &'static str {
+    if kind == b'c' {
+        " (its imaginary part would be dropped)"
+    } else {
+        " (True would be read as 1)"
+    }
+}
+
+/// A number: a real Python or NumPy scalar (not a bool, not complex).
+pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        return Ok(f.value());
+    }
+    real(obj, name, 0)?;
+    obj.extract::<f64>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "`{name}` must be a real number, got {}",
+            describe(obj)
+        ))
+    })
+}
 
 /// A vector of N numbers: a float64 array read in place, else any sequence of N numbers.
 pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
@@ -23,6 +114,7 @@ pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SV
             Err(_) => SVector::from_fn(|i, _| a.get_owned([i]).unwrap_or(f64::NAN)),
         });
     }
+    real(obj, name, 1)?;
     match obj.extract::<[f64; N]>() {
         Ok(v) => Ok(SVector::from(v)),
         Err(_) => Err(shape_error(name, &format!("({N},)"), &describe(obj))),
@@ -40,6 +132,7 @@ pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, 3, 3
             None => SMatrix::from_fn(|i, j| a.get_owned([i, j]).unwrap_or(f64::NAN)),
         });
     }
+    real(obj, name, 2)?;
     match obj.extract::<[[f64; 3]; 3]>() {
         Ok(rows) => Ok(SMatrix::from_fn(|i, j| rows[i][j])),
         Err(_) => Err(shape_error(name, "(3, 3)", &describe(obj))),
@@ -75,6 +168,7 @@ fn jet<const N: usize, const K: usize>(obj: &Bound<'_, PyAny>) -> PyResult<[SVec
         }
         return Ok(out);
     }
+    real(obj, "reference", 2)?;
     if let Ok(p) = vector::<N>(obj, "reference") {
         out[0] = p;
         return Ok(out);

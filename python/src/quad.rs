@@ -3,7 +3,7 @@
 
 use crate::command::command_class;
 use crate::config::{self, Tolerances};
-use crate::convert::{array, matrix3, to_reference, vector};
+use crate::convert::{array, matrix3, scalar, to_reference, vector};
 use crate::errors;
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -89,13 +89,13 @@ impl Quad2dController {
         py: Python<'_>,
         p: &Bound<'_, PyAny>,
         v: &Bound<'_, PyAny>,
-        theta: f64,
+        theta: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
     ) -> PyResult<Quad2dCommand> {
         let s = quad2d::State {
             p: vector::<2>(p, "p")?,
             v: vector::<2>(v, "v")?,
-            theta,
+            theta: scalar(theta, "theta")?,
         };
         let reference = to_reference(reference)?;
         self.0
@@ -112,13 +112,13 @@ impl Quad2dController {
         py: Python<'py>,
         p: &Bound<'_, PyAny>,
         v: &Bound<'_, PyAny>,
-        theta: f64,
+        theta: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = quad2d::State {
             p: vector::<2>(p, "p")?,
             v: vector::<2>(v, "v")?,
-            theta,
+            theta: scalar(theta, "theta")?,
         };
         let reference = to_reference(reference)?;
         Ok(array(py, self.0.switches(&s, &reference).values()))

@@ -6,7 +6,8 @@ from typing import Any, Optional, Tuple, Union, final
 import numpy as np
 import numpy.typing as npt
 
-# A float64 array or any sequence of numbers of the right length.
+# A float64 array or any array or sequence of real numbers of the right length (complex
+# numbers and bools, which ArrayLike admits, are refused at run time with a TypeError).
 _Vector = npt.ArrayLike
 _Array = npt.NDArray[np.float64]
 
