@@ -96,8 +96,9 @@ impl Estimates {
 // load
 
 /// The load controller's parameters (thesis Chapter 5; names as in the thesis, `rope_length`
-/// is L). The observer gains `k_d`, `k_a` at 0 give the thesis's chain; their bounds must be
-/// > 0 all the same.
+/// is L). An observer gain `k_d`, `k_a` at 0 turns its estimate off, and its bound `d_max`,
+/// `a_max` is then ignored: a zeroed struct (`= {0}`) with the physical parameters and the law
+/// filled in is the thesis's chain. A bound with a gain > 0 must be > 0.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoadControlParams {
@@ -263,7 +264,8 @@ pub unsafe extern "C" fn slung_load_control(
 /// The load below an ordinary quadrotor (`docs/load_quadrotor.md`): the load's parameters, the
 /// thrust direction's gain k_b and weight w_b, the heading gain k_yaw (1/s) and heading yaw
 /// (rad), the rate loop's gain k_omega and weight w_omega (torque interface), the principal
-/// moments of inertia J₁, J₂, J₃ (kg m², body frame), the law and the observers.
+/// moments of inertia J₁, J₂, J₃ (kg m², body frame), the law and the observers (as in
+/// `SlungLoadControlParams`: a gain at 0 turns its estimate off and its bound is ignored).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoadQuadrotorControlParams {

@@ -707,3 +707,28 @@ fn bad_input_gives_a_status_and_a_message_never_a_number() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A zeroed parameter struct (`= {0}` in C) with the physical parameters and the law filled in
+/// and the observers at 0, gains and bounds, is accepted by the typed controllers, and its
+/// commands (with observer states that would move the estimates) are those of
+/// `Observer::OFF` (bounds 1, no states) to the last bit: a zero gain turns its estimate off.
+#[test]
+fn a_zeroed_params_struct_gives_the_observers_off_command() {
+    let dir = std::env::temp_dir().join(format!("slung-c-zeroed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let program = dir.join("cases");
+    compile(&program, &libraries(), Link::Static);
+    let (blocks, _) = parse(&run(&program, "zeroed\n"));
+    let [block] = &blocks[..] else {
+        panic!("one block: {blocks:?}")
+    };
+    for system in ["load", "load_quadrotor", "rates", "torque"] {
+        let zeroed = ok(block, &format!("{system}_zeroed"));
+        let off = ok(block, &format!("{system}_off"));
+        assert_eq!(zeroed, off, "{system}");
+        for e in ["d_hat", "a_hat", "z_d_dot", "z_a_dot"] {
+            assert_eq!(zeroed[e], [0.0; 3], "{system} {e}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

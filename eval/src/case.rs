@@ -135,18 +135,17 @@ impl Observed {
 }
 
 /// The observers' gains and bounds of a line: `k_d`, `k_a` (default 0: no estimate), each with
-/// its bound `d_max`, `a_max`, required where the gain is given.
+/// its bound `d_max`, `a_max`, required where the gain is given and not 0 (a zero gain turns
+/// its estimate off and its bound is ignored: [`Observer`]).
 fn observer(params: &Map<String, Value>) -> R<Observer> {
     let pair = |gain: &str, bound: &str, off: f64| -> R<(f64, f64)> {
-        match params.get(gain) {
-            None => Ok((0.0, param_or(params, bound, off)?)),
-            Some(v) => {
-                let k = number(v, &format!("params.{gain}"))?;
-                let b = params.get(bound).ok_or_else(|| {
-                    format!("missing field `params.{bound}` (the estimate's bound, needed with `{gain}`)")
-                })?;
-                Ok((k, number(b, &format!("params.{bound}"))?))
-            }
+        let k = param_or(params, gain, 0.0)?;
+        match params.get(bound) {
+            Some(b) => Ok((k, number(b, &format!("params.{bound}"))?)),
+            None if k == 0.0 => Ok((k, off)),
+            None => Err(format!(
+                "missing field `params.{bound}` (the estimate's bound, needed with `{gain}` ≠ 0)"
+            )),
         }
     };
     let (k_d, d_max) = pair("k_d", "d_max", Observer::OFF.d_max)?;

@@ -87,8 +87,9 @@ pub fn law(obj: &Bound<'_, PyAny>) -> PyResult<PositionLaw> {
     ))
 }
 
-/// The disturbance observers (docs/adaptive.md): gains k_d, k_a (0: no estimate) and the
-/// bounds d_max, a_max of the estimates d̂, â.
+/// The disturbance observers (docs/adaptive.md): gains k_d, k_a (0: no estimate, whatever the
+/// observer's state, and its bound is ignored) and the bounds d_max, a_max of the estimates d̂,
+/// â.
 #[pyclass(frozen, module = "slung")]
 #[derive(Clone, Copy)]
 pub struct Observer(pub RtObserver);

@@ -247,3 +247,39 @@ def test_evaluate_uses_the_entries_of_a_long_jet_the_chain_needs(system: str) ->
         dim = 2 if system == "quad2d" else 3
         seven = np.vstack([case["reference"], RNG.normal(size=(7 - len(case["reference"]), dim))])
         assert slung.evaluate(dict(case, reference=seven))["outputs"] == slung.evaluate(case)["outputs"]
+
+
+def test_a_zero_observer_gain_turns_its_estimate_off_and_needs_no_bound() -> None:
+    # Observer(k_d=0, d_max=0, …): accepted, and the commands are Observer.OFF's for that
+    # estimate whatever its observer state; a bound with its gain on is still checked.
+    z = slung.Estimates([0.3, -0.1, 0.2], [0.0, 0.4, -0.1])
+    s = load_state(RNG)
+    ref = np.array([0.0, 0.0, 0.5])
+    lq_kw: Dict[str, Any] = dict(g=9.81, m=1.5, m_l=0.3, rope_length=1.1, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8,
+                                 k_b=4.0, w_b=2.0, k_omega=6.0, w_omega=0.5, inertia=[0.02, 0.021, 0.04],
+                                 law=slung.Bounded(k=1.0, shaping="c5"))
+    load_kw = {k: lq_kw[k] for k in ("g", "m", "m_l", "rope_length", "k_r", "w_r", "k_w", "w_w", "law")}
+
+    def commands(observer: slung.Observer, estimates: slung.Estimates) -> List[Dict[str, Any]]:
+        load = slung.LoadController(**load_kw, observer=observer)
+        lq = slung.LoadQuadrotorController(**lq_kw, observer=observer)
+        out = []
+        for c in (load.control(*s.values(), ref, estimates=estimates),
+                  lq.control(*s.values(), np.eye(3), np.zeros(3), ref, estimates=estimates)):
+            e = c.estimate
+            out.append(dict(c.to_dict(), d_hat=e.d_hat, a_hat=e.a_hat, dz_d=e.rate.z_d, dz_a=e.rate.z_a))
+        return out
+
+    def same(a: List[Dict[str, Any]], b: List[Dict[str, Any]]) -> bool:
+        return all(set(x) == set(y) and all(np.array_equal(x[k], y[k]) for k in x) for x, y in zip(a, b))
+
+    both_off = commands(slung.Observer(k_d=0.0, d_max=0.0, k_a=0.0, a_max=0.0), z)
+    assert same(both_off, commands(slung.Observer.OFF, slung.Estimates()))
+    assert all(not np.any(c[k]) for c in both_off for k in ("d_hat", "a_hat", "dz_d", "dz_a"))
+    load_off = commands(slung.Observer(k_d=0.0, d_max=0.0, k_a=5.0, a_max=3.0), z)
+    want = commands(slung.Observer(k_d=0.0, d_max=1.0, k_a=5.0, a_max=3.0), slung.Estimates(None, z.z_a))
+    assert same(load_off, want)
+    assert not same(load_off, both_off), "the rope estimate is on"
+    with pytest.raises(slung.ParamError) as info:
+        slung.LoadController(**load_kw, observer=slung.Observer(k_d=5.0, d_max=0.0, k_a=0.0, a_max=0.0))
+    assert info.value.name == "d_max" and str(info.value) == "invalid parameter `d_max` = 0: must be finite and > 0"

@@ -188,6 +188,7 @@ fn check_outputs(o: &gen::Outputs<f64>) -> Result<(), ControlError> {
 /// The parameters of every instance, with the law's gains.
 fn any_params(p: &Params) -> gen::AnyParams<f64> {
     let k = p.law.gains();
+    let observer = p.observer.effective();
     gen::AnyParams {
         g: p.g,
         m: p.m,
@@ -200,10 +201,10 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
         k1: k.k1,
         k2: k.k2,
         k: k.k,
-        k_d: p.observer.k_d,
-        d_max: p.observer.d_max,
-        k_a: p.observer.k_a,
-        a_max: p.observer.a_max,
+        k_d: observer.k_d,
+        d_max: observer.d_max,
+        k_a: observer.k_a,
+        a_max: observer.a_max,
     }
 }
 

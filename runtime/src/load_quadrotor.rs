@@ -383,6 +383,7 @@ impl crate::controller::Controller<Params> {
 /// The parameters of every instance, with the law's gains.
 fn any_params(p: &Params) -> gen::AnyParams<f64> {
     let k = p.law.gains();
+    let observer = p.observer.effective();
     gen::AnyParams {
         g: p.g,
         m: p.m,
@@ -404,10 +405,10 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
         k1: k.k1,
         k2: k.k2,
         k: k.k,
-        k_d: p.observer.k_d,
-        d_max: p.observer.d_max,
-        k_a: p.observer.k_a,
-        a_max: p.observer.a_max,
+        k_d: observer.k_d,
+        d_max: observer.d_max,
+        k_a: observer.k_a,
+        a_max: observer.a_max,
     }
 }
 

@@ -16,15 +16,18 @@ use crate::error::{ControlError, ParamError};
 use crate::validate;
 use nalgebra::Vector3;
 
-/// The observers' gains and bounds.
+/// The observers' gains and bounds. A gain of 0 turns its estimate off: d̂ = 0 and ż_d = 0
+/// (k_d = 0), â = 0 and ż_a = 0 (k_a = 0), whatever the observer's state z, and the chain is
+/// [`Observer::OFF`]'s for that estimate; the bound of an estimate that is off is ignored (any
+/// value, 0 as in a zeroed C struct included, is accepted and gives the same commands).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Observer {
-    /// K_d (1/s): the rate at which d̂ follows d (0: no load estimate).
+    /// K_d (1/s): the rate at which d̂ follows d (0: no load estimate, d_max ignored).
     pub k_d: f64,
     /// Bound of ‖d̂‖ (m/s²). The bounded law keeps U_l ≠ 0 while its bound on ‖u_pv‖ plus
     /// d_max stays below g − ‖p̈*‖.
     pub d_max: f64,
-    /// K_a (1/s): the rate at which â follows a (0: no rope estimate).
+    /// K_a (1/s): the rate at which â follows a (0: no rope estimate, a_max ignored).
     pub k_a: f64,
     /// Bound of ‖â‖ (1/s²).
     pub a_max: f64,
@@ -54,7 +57,10 @@ impl Observer {
         self.k_d != 0.0 || self.k_a != 0.0
     }
 
-    /// Gains finite and ≥ 0, bounds finite and > 0 with a normal square.
+    /// Gains finite and ≥ 0; the bound of each estimate whose gain is not 0 finite and > 0
+    /// with a normal square (the bound of an estimate that is off is not checked: it is not
+    /// used). Every front end (runtime, `slung eval`, Python, C) builds its controllers
+    /// through this one check.
     pub fn validate(&self) -> Result<(), ParamError> {
         for (name, value) in [("k_d", self.k_d), ("k_a", self.k_a)] {
             if !(value.is_finite() && value >= 0.0) {
@@ -65,7 +71,13 @@ impl Observer {
                 });
             }
         }
-        for (name, value) in [("d_max", self.d_max), ("a_max", self.a_max)] {
+        for (gain, name, value) in [
+            (self.k_d, "d_max", self.d_max),
+            (self.k_a, "a_max", self.a_max),
+        ] {
+            if gain == 0.0 {
+                continue;
+            }
             validate::positive(name, value)?;
             // π divides by the bound's square: one that underflows would turn every estimate
             // into 0/0.
@@ -82,16 +94,38 @@ impl Observer {
     }
 
     /// The unprojected estimates (ξ_d, ξ_a) = (z_d + K_d v_l, z_a + K_a ṙ_l) the generated
-    /// chain reads.
+    /// chain reads; 0 for an estimate whose gain is 0 (off, whatever z).
     pub fn xi(
         &self,
         z: &Estimates,
         v_l: &Vector3<f64>,
         r_l_dot: &Vector3<f64>,
     ) -> ([f64; 3], [f64; 3]) {
-        let xi_d = tame(z.z_d + v_l * self.k_d, self.d_max);
-        let xi_a = tame(z.z_a + r_l_dot * self.k_a, self.a_max);
-        ([xi_d.x, xi_d.y, xi_d.z], [xi_a.x, xi_a.y, xi_a.z])
+        let o = self.effective();
+        let xi = |k: f64, z: &Vector3<f64>, rate: &Vector3<f64>, bound: f64| {
+            let xi = if k == 0.0 {
+                Vector3::zeros()
+            } else {
+                tame(z + rate * k, bound)
+            };
+            [xi.x, xi.y, xi.z]
+        };
+        (
+            xi(o.k_d, &z.z_d, v_l, o.d_max),
+            xi(o.k_a, &z.z_a, r_l_dot, o.a_max),
+        )
+    }
+
+    /// The observer as the generated chain runs it: the bound of an estimate that is off (gain
+    /// 0) replaced by [`Observer::OFF`]'s, so that whatever bound comes with a zero gain the
+    /// chain is exactly OFF's for that estimate.
+    pub fn effective(&self) -> Observer {
+        let bound = |gain: f64, bound: f64, off: f64| if gain == 0.0 { off } else { bound };
+        Observer {
+            d_max: bound(self.k_d, self.d_max, Observer::OFF.d_max),
+            a_max: bound(self.k_a, self.a_max, Observer::OFF.a_max),
+            ..*self
+        }
     }
 }
 

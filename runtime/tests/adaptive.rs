@@ -1,11 +1,14 @@
 //! `AdaptiveController`: the command with the current observer states, then one Euler step of
 //! them; typed errors for bad estimates, gains, bounds and periods, and nothing changed by a
-//! failed step.
+//! failed step. A zero gain turns its estimate off: its bound is then not required (a zeroed
+//! parameter struct, the idiomatic defaults in C, is accepted), and the commands are those of
+//! `Observer::OFF` for that estimate, bit for bit, whatever the bound and the observer's state.
 
 use nalgebra::{Matrix3, Vector3};
 use slung_runtime::load_quadrotor::{self as lq, Interface};
 use slung_runtime::{
-    load, AdaptiveController, ControlError, Estimates, Observer, ParamError, PositionLaw, Shaping,
+    load, AdaptiveController, ControlError, Estimate, Estimates, Observer, ParamError, PositionLaw,
+    Shaping,
 };
 
 const OBSERVER: Observer = Observer {
@@ -46,6 +49,43 @@ fn state() -> load::State {
 
 fn reference() -> load::Reference {
     load::Reference::setpoint(Vector3::new(0.0, 0.0, 2.0))
+}
+
+fn lq_params(observer: Observer) -> lq::Params {
+    lq::Params {
+        g: 9.81,
+        m: 0.75,
+        m_l: 0.15,
+        rope_length: 1.0,
+        k_r: 2.0,
+        w_r: 15.0,
+        k_w: 3.0,
+        w_w: 1.0,
+        k_b: 10.0,
+        w_b: 3.0,
+        k_yaw: 1.0,
+        yaw: 0.0,
+        k_omega: 25.0,
+        w_omega: 0.5,
+        inertia: [0.0053, 0.0049, 0.0098],
+        law: PositionLaw::Bounded {
+            k: 1.0,
+            shaping: Shaping::C5,
+        },
+        observer,
+    }
+}
+
+fn lq_state() -> lq::State {
+    let s = state();
+    lq::State {
+        p_l: s.p_l,
+        v_l: s.v_l,
+        r_l: s.r_l,
+        omega_l: s.omega_l,
+        rot: Matrix3::identity(),
+        omega: Vector3::new(0.1, 0.0, -0.2),
+    }
 }
 
 #[test]
@@ -176,38 +216,8 @@ fn bad_gains_bounds_and_periods_are_refused_by_name() {
 /// The quadrotor chain's flight command carries the same estimates as its full evaluation.
 #[test]
 fn load_quadrotor_steps_through_its_command_group() {
-    let p = lq::Params {
-        g: 9.81,
-        m: 0.75,
-        m_l: 0.15,
-        rope_length: 1.0,
-        k_r: 2.0,
-        w_r: 15.0,
-        k_w: 3.0,
-        w_w: 1.0,
-        k_b: 10.0,
-        w_b: 3.0,
-        k_yaw: 1.0,
-        yaw: 0.0,
-        k_omega: 25.0,
-        w_omega: 0.5,
-        inertia: [0.0053, 0.0049, 0.0098],
-        law: PositionLaw::Bounded {
-            k: 1.0,
-            shaping: Shaping::C5,
-        },
-        observer: OBSERVER,
-    };
-    let c = lq::Controller::new(p).unwrap();
-    let s = state();
-    let qs = lq::State {
-        p_l: s.p_l,
-        v_l: s.v_l,
-        r_l: s.r_l,
-        omega_l: s.omega_l,
-        rot: Matrix3::identity(),
-        omega: Vector3::new(0.1, 0.0, -0.2),
-    };
+    let c = lq::Controller::new(lq_params(OBSERVER)).unwrap();
+    let qs = lq_state();
     let r = lq::Reference::setpoint(Vector3::new(0.0, 0.0, 2.0));
     let z0 = Estimates {
         z_d: Vector3::new(0.2, 0.1, 0.0),
@@ -223,5 +233,187 @@ fn load_quadrotor_steps_through_its_command_group() {
         assert!(rel(&estimate.rate.z_a, &full.estimate.rate.z_a) < 1e-12);
         assert!((cmd.thrust() - full.thrust).abs() < 1e-12 * full.thrust);
         assert_eq!(*a.estimates(), z0.advanced(&estimate.rate, 0.004));
+    }
+}
+
+/// Bounds that a zero gain ignores: 0 (a zeroed struct), others valid and invalid.
+const IGNORED: [f64; 6] = [0.0, -1.0, 0.5, 7.0, f64::NAN, f64::INFINITY];
+
+/// Observer states that move the estimates when their gains are on.
+const Z: Estimates = Estimates {
+    z_d: Vector3::new(0.3, -0.1, 0.2),
+    z_a: Vector3::new(0.0, 0.4, -0.1),
+};
+
+/// [`OBSERVER`] with the load estimate off (k_d = 0, bound `b`), and the same with
+/// `Observer::OFF`'s gain and bound; likewise the rope estimate; and both off.
+fn offs(b: f64) -> [(Observer, Observer); 3] {
+    let off = Observer::OFF;
+    [
+        (
+            Observer {
+                k_d: 0.0,
+                d_max: b,
+                ..OBSERVER
+            },
+            Observer {
+                k_d: off.k_d,
+                d_max: off.d_max,
+                ..OBSERVER
+            },
+        ),
+        (
+            Observer {
+                k_a: 0.0,
+                a_max: b,
+                ..OBSERVER
+            },
+            Observer {
+                k_a: off.k_a,
+                a_max: off.a_max,
+                ..OBSERVER
+            },
+        ),
+        (
+            Observer {
+                k_d: 0.0,
+                d_max: b,
+                k_a: 0.0,
+                a_max: b,
+            },
+            off,
+        ),
+    ]
+}
+
+/// z with the states of the estimates that `o` turns off set to zero.
+fn without_off_states(o: &Observer, z: &Estimates) -> Estimates {
+    let keep = |k: f64, v: Vector3<f64>| if k == 0.0 { Vector3::zeros() } else { v };
+    Estimates {
+        z_d: keep(o.k_d, z.z_d),
+        z_a: keep(o.k_a, z.z_a),
+    }
+}
+
+/// The estimates that `o` turns off are zero, and so are their states' rates.
+fn assert_off(o: &Observer, e: &Estimate) {
+    if o.k_d == 0.0 {
+        assert_eq!(
+            (e.d_hat, e.rate.z_d),
+            (Vector3::zeros(), Vector3::zeros()),
+            "{o:?}"
+        );
+    }
+    if o.k_a == 0.0 {
+        assert_eq!(
+            (e.a_hat, e.rate.z_a),
+            (Vector3::zeros(), Vector3::zeros()),
+            "{o:?}"
+        );
+    }
+}
+
+#[test]
+fn a_zeroed_observer_is_accepted_and_a_bound_is_required_only_with_its_gain() {
+    let zeroed = Observer {
+        k_d: 0.0,
+        d_max: 0.0,
+        k_a: 0.0,
+        a_max: 0.0,
+    };
+    load::Controller::new(params(zeroed)).unwrap();
+    lq::Controller::new(lq_params(zeroed)).unwrap();
+    for b in IGNORED {
+        for (o, _) in offs(b) {
+            load::Controller::new(params(o)).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+            lq::Controller::new(lq_params(o)).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+        }
+    }
+    // With its gain on, a bound is checked as before.
+    for (o, name, value) in [
+        (
+            Observer {
+                d_max: 0.0,
+                k_a: 0.0,
+                ..OBSERVER
+            },
+            "d_max",
+            "0",
+        ),
+        (
+            Observer {
+                a_max: f64::NAN,
+                k_d: 0.0,
+                ..OBSERVER
+            },
+            "a_max",
+            "NaN",
+        ),
+    ] {
+        let message = format!("invalid parameter `{name}` = {value}: must be finite and > 0");
+        let e = load::Controller::new(params(o)).unwrap_err();
+        assert_eq!((e.name(), e.to_string()), (name, message.clone()));
+        let e = lq::Controller::new(lq_params(o)).unwrap_err();
+        assert_eq!((e.name(), e.to_string()), (name, message));
+    }
+}
+
+#[test]
+fn a_zero_gain_gives_the_commands_of_observer_off_for_that_estimate_load() {
+    let (s, r) = (state(), reference());
+    let with_on = load::Controller::new(params(OBSERVER))
+        .unwrap()
+        .control_with(&s, &Z, &r)
+        .unwrap();
+    for b in IGNORED {
+        for (zero, off) in offs(b) {
+            let c = load::Controller::new(params(zero)).unwrap();
+            let want = load::Controller::new(params(off))
+                .unwrap()
+                .control_with(&s, &without_off_states(&zero, &Z), &r)
+                .unwrap();
+            let got = c.control_with(&s, &Z, &r).unwrap();
+            assert_eq!(got, want, "{zero:?}");
+            assert_ne!(got, with_on, "{zero:?}: the estimate matters here");
+            assert_off(&zero, &got.estimate);
+        }
+        // Both off: the thesis's chain, as `control` gives it without estimates.
+        let [.., (both, _)] = offs(b);
+        let c = load::Controller::new(params(both)).unwrap();
+        let plain = load::Controller::new(params(Observer::OFF)).unwrap();
+        assert_eq!(
+            c.control_with(&s, &Z, &r).unwrap(),
+            plain.control(&s, &r).unwrap()
+        );
+    }
+}
+
+#[test]
+fn a_zero_gain_gives_the_commands_of_observer_off_for_that_estimate_load_quadrotor() {
+    let (s, r) = (
+        lq_state(),
+        lq::Reference::setpoint(Vector3::new(0.0, 0.0, 2.0)),
+    );
+    let with_on = lq::Controller::new(lq_params(OBSERVER))
+        .unwrap()
+        .control_with(&s, &Z, &r)
+        .unwrap();
+    for b in IGNORED {
+        for (zero, off) in offs(b) {
+            let c = lq::Controller::new(lq_params(zero)).unwrap();
+            let o = lq::Controller::new(lq_params(off)).unwrap();
+            let z_off = without_off_states(&zero, &Z);
+            let got = c.control_with(&s, &Z, &r).unwrap();
+            assert_eq!(got, o.control_with(&s, &z_off, &r).unwrap(), "{zero:?}");
+            assert_ne!(got, with_on, "{zero:?}: the estimate matters here");
+            assert_off(&zero, &got.estimate);
+            for interface in Interface::ALL {
+                assert_eq!(
+                    c.command_with(interface, &s, &Z, &r).unwrap(),
+                    o.command_with(interface, &s, &z_off, &r).unwrap(),
+                    "{zero:?} {interface:?}"
+                );
+            }
+        }
     }
 }

@@ -2,6 +2,7 @@
  * them and checks what this prints). A line is
  *
  *   null                                  every function with NULL pointers
+ *   zeroed                                the typed load controllers with zeroed parameters
  *   <system> <law> <shaping> <numbers…>   one case: law and shaping as SlungLaw, SlungShaping
  *
  * with the numbers of each system below. For a case it prints one line per call, "<label> ok"
@@ -58,7 +59,8 @@ static void to_float(const double *x, float *y, size_t n) {
 static void copy3(double *to, const double *from) { memcpy(to, from, 3 * sizeof(double)); }
 
 /* The observers' unprojected estimates ξ_d = z_d + k_d v_l, ξ_a = z_a + k_a (ω_l × r_l), which
- * the generated load chains read in their state (slung_runtime::Observer::xi). */
+ * the generated load chains read in their state (slung_runtime::Observer::xi); 0 for an
+ * estimate whose gain is 0 (off, whatever z). */
 static void xi(const double *z, double k_d, double k_a, const double *v_l, const double *omega_l,
                const double *r_l, double *xi_d, double *xi_a) {
   double r_dot[3] = {
@@ -67,10 +69,48 @@ static void xi(const double *z, double k_d, double k_a, const double *v_l, const
     omega_l[0] * r_l[1] - omega_l[1] * r_l[0],
   };
   for (int i = 0; i < 3; i++) {
-    xi_d[i] = z[i] + k_d * v_l[i];
-    xi_a[i] = z[3 + i] + k_a * r_dot[i];
+    xi_d[i] = k_d == 0.0 ? 0.0 : z[i] + k_d * v_l[i];
+    xi_a[i] = k_a == 0.0 ? 0.0 : z[3 + i] + k_a * r_dot[i];
   }
 }
+
+/* "<label> ok" and every field of the typed commands, or the error. */
+static void put_load_command(const char *label, SlungStatus st, const SlungLoadControlCommand *c) {
+  if (ok(label, st)) {
+    PD(*c, vehicle_force) PD(*c, tau) PD(*c, tension) PI(*c, slack) PD(*c, r_star)
+    PD(*c, force_l) PD(*c, force_l_dot) PD(*c, force_l_ddot) PD(*c, r_star_dot)
+    PD(*c, r_star_ddot) PD(*c, omega_star) PD(*c, omega_star_dot) PD(*c, lyapunov)
+    PD(*c, lyapunov_dot) PD(*c, lyapunov_dot_formula) PD(*c, d_hat) PD(*c, a_hat)
+    PD(*c, z_d_dot) PD(*c, z_a_dot)
+    printf("\n");
+  }
+}
+
+static void put_lq_command(const char *label, SlungStatus st,
+                           const SlungLoadQuadrotorControlCommand *c) {
+  if (ok(label, st)) {
+    PD(*c, thrust) PD(*c, body_rates) PD(*c, torque) PD(*c, force_star) PD(*c, force_l)
+    PD(*c, tension) PI(*c, slack) PD(*c, lyapunov) PD(*c, lyapunov_dot)
+    PD(*c, lyapunov_dot_formula) PD(*c, lyapunov_torque) PD(*c, lyapunov_torque_dot)
+    PD(*c, lyapunov_torque_dot_formula) PD(*c, d_hat) PD(*c, a_hat) PD(*c, z_d_dot)
+    PD(*c, z_a_dot)
+    printf("\n");
+  }
+}
+
+static void put_flight_command(const char *label, SlungStatus st,
+                               const SlungLoadQuadrotorFlightCommand *f) {
+  if (ok(label, st)) {
+    PI(*f, interface) PD(*f, thrust) PD(*f, vector) PD(*f, d_hat) PD(*f, a_hat)
+    PD(*f, z_d_dot) PD(*f, z_a_dot)
+    printf("\n");
+  }
+}
+
+static const SlungLoadQuadrotorInterface INTERFACES[2] = {
+  SLUNG_LOAD_QUADROTOR_INTERFACE_RATES, SLUNG_LOAD_QUADROTOR_INTERFACE_TORQUE,
+};
+static const char *INTERFACE_LABELS[2] = {"rates", "torque"};
 
 #define LOAD_OUTPUTS(X, s) \
   X(s, force_l) X(s, tension) X(s, r_star) X(s, force_l_dot) X(s, force_l_ddot) \
@@ -105,13 +145,7 @@ static void load_case(SlungLaw law, SlungShaping shaping) {
   copy3(est.z_d, z);
   copy3(est.z_a, z + 3);
   SlungLoadControlCommand c;
-  if (ok("typed", slung_load_control(&params, &state, &est, jet, &c))) {
-    PD(c, vehicle_force) PD(c, tau) PD(c, tension) PI(c, slack) PD(c, r_star) PD(c, force_l)
-    PD(c, force_l_dot) PD(c, force_l_ddot) PD(c, r_star_dot) PD(c, r_star_ddot)
-    PD(c, omega_star) PD(c, omega_star_dot) PD(c, lyapunov) PD(c, lyapunov_dot)
-    PD(c, lyapunov_dot_formula) PD(c, d_hat) PD(c, a_hat) PD(c, z_d_dot) PD(c, z_a_dot)
-    printf("\n");
-  }
+  put_load_command("typed", slung_load_control(&params, &state, &est, jet, &c), &c);
 
   SlungLoadInstance instance;
   if (!ok("find", slung_load_find_instance(law, shaping, &instance))) return;
@@ -197,25 +231,11 @@ static void load_quadrotor_case(SlungLaw law, SlungShaping shaping) {
   copy3(est.z_d, z);
   copy3(est.z_a, z + 3);
   SlungLoadQuadrotorControlCommand c;
-  if (ok("typed", slung_load_quadrotor_control(&params, &state, &est, jet, &c))) {
-    PD(c, thrust) PD(c, body_rates) PD(c, torque) PD(c, force_star) PD(c, force_l)
-    PD(c, tension) PI(c, slack) PD(c, lyapunov) PD(c, lyapunov_dot) PD(c, lyapunov_dot_formula)
-    PD(c, lyapunov_torque) PD(c, lyapunov_torque_dot) PD(c, lyapunov_torque_dot_formula)
-    PD(c, d_hat) PD(c, a_hat) PD(c, z_d_dot) PD(c, z_a_dot)
-    printf("\n");
-  }
-  const SlungLoadQuadrotorInterface interfaces[2] = {
-    SLUNG_LOAD_QUADROTOR_INTERFACE_RATES, SLUNG_LOAD_QUADROTOR_INTERFACE_TORQUE,
-  };
-  const char *labels[2] = {"rates", "torque"};
+  put_lq_command("typed", slung_load_quadrotor_control(&params, &state, &est, jet, &c), &c);
   for (int i = 0; i < 2; i++) {
     SlungLoadQuadrotorFlightCommand f;
-    SlungStatus st = slung_load_quadrotor_command(&params, interfaces[i], &state, &est, jet, &f);
-    if (ok(labels[i], st)) {
-      PI(f, interface) PD(f, thrust) PD(f, vector) PD(f, d_hat) PD(f, a_hat) PD(f, z_d_dot)
-      PD(f, z_a_dot)
-      printf("\n");
-    }
+    SlungStatus st = slung_load_quadrotor_command(&params, INTERFACES[i], &state, &est, jet, &f);
+    put_flight_command(INTERFACE_LABELS[i], st, &f);
   }
 
   SlungLoadQuadrotorInstance instance;
@@ -444,11 +464,69 @@ static void null_calls(void) {
   NULL_CALL(slung_quad3d_eval_command_f32(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
 }
 
+/* A zeroed parameter struct (`= {0}`, the idiomatic defaults in C) with the physical
+ * parameters and the law filled in and the observers left at 0, gains and bounds, with
+ * observer states that would move the estimates: "<system>_zeroed" lines; and the same with
+ * slung_runtime::Observer::OFF (gains 0, bounds 1) and no observer states: "<system>_off". */
+static void zeroed_calls(void) {
+  const double z[6] = {0.3, -0.1, 0.2, 0.0, 0.4, -0.1};
+  const double jet[7][3] = {{0.0, 0.0, 2.0}, {0.1, 0.0, 0.0}};
+  SlungEstimates est;
+  copy3(est.z_d, z);
+  copy3(est.z_a, z + 3);
+
+  SlungLoadControlParams load = {0};
+  load.g = 9.81; load.m = 1.0; load.m_l = 0.3; load.rope_length = 1.2;
+  load.k_r = 2.0; load.w_r = 1.5; load.k_w = 3.0; load.w_w = 0.8;
+  load.law = SLUNG_LAW_BOUNDED; load.k = 1.0; load.shaping = SLUNG_SHAPING_C3;
+  SlungLoadControlState ls = {
+    {0.3, -0.2, 1.8}, {0.2, 0.1, -0.1}, {0.0, 0.0, 1.0}, {0.2, 0.3, 0.0},
+  };
+  SlungLoadControlCommand c;
+  put_load_command("load_zeroed", slung_load_control(&load, &ls, &est, jet, &c), &c);
+  load.d_max = 1.0; load.a_max = 1.0;
+  put_load_command("load_off", slung_load_control(&load, &ls, NULL, jet, &c), &c);
+
+  SlungLoadQuadrotorControlParams lq = {0};
+  lq.g = 9.81; lq.m = 0.75; lq.m_l = 0.15; lq.rope_length = 1.0;
+  lq.k_r = 2.0; lq.w_r = 15.0; lq.k_w = 3.0; lq.w_w = 1.0; lq.k_b = 10.0; lq.w_b = 3.0;
+  lq.k_omega = 25.0; lq.w_omega = 0.5;
+  lq.inertia[0] = 0.0053; lq.inertia[1] = 0.0049; lq.inertia[2] = 0.0098;
+  lq.law = SLUNG_LAW_BOUNDED; lq.k = 1.0; lq.shaping = SLUNG_SHAPING_C5;
+  SlungLoadQuadrotorControlState qs = {
+    {0.3, -0.2, 1.8}, {0.2, 0.1, -0.1}, {0.0, 0.0, 1.0}, {0.2, 0.3, 0.0},
+    {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}, {0.1, 0.0, -0.2},
+  };
+  const char *labels[2][3] = {
+    {"load_quadrotor_zeroed", "rates_zeroed", "torque_zeroed"},
+    {"load_quadrotor_off", "rates_off", "torque_off"},
+  };
+  for (int off = 0; off < 2; off++) {
+    if (off) {
+      lq.d_max = 1.0;
+      lq.a_max = 1.0;
+    }
+    const SlungEstimates *e = off ? NULL : &est;
+    SlungLoadQuadrotorControlCommand q;
+    put_lq_command(labels[off][0], slung_load_quadrotor_control(&lq, &qs, e, jet, &q), &q);
+    for (int i = 0; i < 2; i++) {
+      SlungLoadQuadrotorFlightCommand f;
+      SlungStatus st = slung_load_quadrotor_command(&lq, INTERFACES[i], &qs, e, jet, &f);
+      put_flight_command(labels[off][1 + i], st, &f);
+    }
+  }
+}
+
 int main(void) {
   char system[32];
   while (scanf("%31s", system) == 1) {
     if (strcmp(system, "null") == 0) {
       null_calls();
+      continue;
+    }
+    if (strcmp(system, "zeroed") == 0) {
+      zeroed_calls();
+      printf("end\n");
       continue;
     }
     int law, shaping;
