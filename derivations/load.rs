@@ -1,9 +1,10 @@
 //! A load on a rope below a fully actuated vehicle, thesis Chapter 5, in the transformed
 //! model (5.3): the load's position and velocity, the rope direction r_l (load → vehicle) and
 //! its angular velocity ω_l ⊥ r_l, driven by the tension T_l and the input τ. With the
-//! disturbance estimates of issue 12 (`docs/adaptive.md`): an unknown constant acceleration d
+//! disturbance estimates of `docs/adaptive.md`: an unknown constant acceleration d
 //! of the load and a of the rope (v̇_l = T_l r_l − g e₃ + d, ω̇_l = r_l × (τ + a)), estimated by
-//! observers whose states the chain reads as ξ_d, ξ_a (zero gains and states: today's chain).
+//! observers whose states the chain reads as ξ_d, ξ_a (ξ = 0, which the runtime gives for zero
+//! gains: the thesis's chain).
 
 /// The smooth projection of an estimate into the open ball of radius `bound`:
 /// π(ξ) = ξ/√(1 + ‖ξ‖²/bound²), analytic, π(ξ) ≈ ξ for ‖ξ‖ ≪ bound and ‖π(ξ)‖ < bound always.

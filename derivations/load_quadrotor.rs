@@ -2,10 +2,10 @@
 //! b₃ = R e₃ only: the load chain's vehicle force U* becomes the desired thrust vector, and
 //! the thrust direction is backstepped to body rates (the rates interface) and one step further,
 //! through the rate, to body torque (the torque interface). The disturbance estimates d̂, â
-//! enter as in `derivations/load.rs` (issue 12, `docs/adaptive.md`).
+//! enter as in `derivations/load.rs` (`docs/adaptive.md`).
 
-/// Issue 11: thrust f = U*·b₃ with body rates Ω* = Rᵀω* (`rates`) or body torque
-/// M = J Rᵀω̇_des + Ω × JΩ (`torque`).
+/// The load below an ordinary quadrotor: thrust f = U*·b₃ with body rates Ω* = Rᵀω*
+/// (`rates`) or body torque M = J Rᵀω̇_des + Ω × JΩ (`torque`).
 #[system(law(linear, bounded), shaping(smooth, c5))]
 fn load_quadrotor() {
     let g = param();

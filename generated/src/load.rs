@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load.rs` (sha256 `db4883b0bdaf27ebc59fb4fa9cc9a0e067d2e927ae34c41923020ae8deb5b939`)
+//! - `derivations/load.rs` (sha256 `9cf0c18f30c1f03362f3564538ef51c299ce662d0277e425f15ba2fa0ce989b1`)
 //! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
 //! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
 //!

@@ -629,8 +629,8 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// The chains below an ordinary quadrotor against the load chain they extend (issue 11: the
-/// rates interface should take at most 4×, the torque interface at most 12× the load command):
+/// The chains below an ordinary quadrotor against the load chain they extend (the targets: the
+/// rates interface at most 4×, the torque interface at most 12× the load command's time):
 /// the generated commands of `load::bounded_smooth` and `load_quadrotor::bounded_smooth`
 /// (thrust with body rates, thrust with torque) on the same load states, timed in the same
 /// rounds.

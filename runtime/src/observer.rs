@@ -1,4 +1,4 @@
-//! The disturbance observers of the load chains (issue 12, `docs/adaptive.md`): an unknown,
+//! The disturbance observers of the load chains (`docs/adaptive.md`): an unknown,
 //! slowly varying acceleration d of the load (wind on the load, a wrong load mass, the part of
 //! the vehicle's disturbance felt along the rope) and a of the rope (ω̇_l = r_l × (τ + a): wind
 //! on the vehicle, a wrong vehicle mass), estimated as

@@ -1,6 +1,6 @@
-//! The load on a rope below an ordinary quadrotor with four rotors (issue 11): the vehicle's
-//! rigid body (p, v, R, Ω), the rope and the load of [`super::rope`], and the four rotor
-//! forces f₁ … f₄ that are all the vehicle can push with.
+//! The load on a rope below an ordinary quadrotor with four rotors (for `load_quadrotor`): the
+//! vehicle's rigid body (p, v, R, Ω), the rope and the load of [`super::rope`], and the four
+//! rotor forces f₁ … f₄ that are all the vehicle can push with.
 //!
 //! - Allocation ([`Rotors`]): an X configuration, rotors at (±a/√2, ±a/√2, 0) in the body
 //!   frame with alternating spin, so [f, M_x, M_y, M_z] = A [f₁ … f₄]. The commanded rotor

@@ -245,8 +245,9 @@ pub enum LawKind {
     /// The thesis's law: `params` without observers ([`Observer::OFF`]), a constant
     /// disturbance leaves a steady error.
     Thesis,
-    /// The same law with the disturbance observers of `SweepConfig::adaptive` (issue 12): it
-    /// estimates and compensates a constant disturbance of the load and of the rope.
+    /// The same law with the disturbance observers of `SweepConfig::adaptive`
+    /// (docs/adaptive.md): it estimates and compensates a constant disturbance of the load and
+    /// of the rope.
     Adaptive,
 }
 
