@@ -215,3 +215,71 @@ def test_switches_change_sign_where_the_bounded_law_changes_piece() -> None:
     assert quad2.switches([3.0, 0.0], [0.0, 0.0], 0.0, np.zeros(2)).size > 0
     lq = quadrotor()
     assert lq.switches([3.0, 0.0, 0.0], z, r, z, np.eye(3), z, np.zeros(3)).size > 0
+
+
+@pytest.mark.parametrize("system", ["quad3d", "load_quadrotor"])
+def test_evaluate_takes_numpy_rotations_and_one_long_jet(system: str) -> None:
+    # `R` as a (3, 3) NumPy array reaches `slung eval` as three rows (`tolist()`): the matrix
+    # its 9 numbers give row by row. A jet of 7 vectors, sent to every system and interface,
+    # gives the answer of the entries each chain needs (docs/eval.md).
+    for interface in slung.INTERFACES if system == "load_quadrotor" else ("rates",):
+        case = request(system, "bounded", "c5" if system == "load_quadrotor" else "c3", RNG, interface)
+        rot = np.reshape(case["state"]["R"], (3, 3))
+        assert not np.allclose(rot, rot.T), "a rotation that is not symmetric"
+        want = slung.evaluate(case)["outputs"]
+        as_rows = dict(case, state=dict(case["state"], R=rot))
+        assert slung.evaluate(as_rows)["outputs"] == want
+        transposed = dict(case, state=dict(case["state"], R=rot.T))
+        assert slung.evaluate(transposed)["outputs"] != want
+        jet = np.asarray(case["reference"])
+        seven = np.vstack([jet, RNG.normal(scale=0.2, size=(7 - len(jet), 3))])
+        assert slung.evaluate(dict(as_rows, reference=seven))["outputs"] == want
+        short = slung.evaluate(dict(case, reference=jet[:-1]))["error"]
+        assert f"`reference` has {len(jet) - 1} vectors, expected {len(jet)}" in short
+        bad = slung.evaluate(dict(case, state=dict(case["state"], R=rot[:2])))["error"]
+        assert "`state.R` has 2 rows" in bad
+
+
+@pytest.mark.parametrize("system", ["quad2d", "load"])
+def test_evaluate_uses_the_entries_of_a_long_jet_the_chain_needs(system: str) -> None:
+    for _ in range(3):
+        case = request(system, "linear", "none", RNG)
+        dim = 2 if system == "quad2d" else 3
+        seven = np.vstack([case["reference"], RNG.normal(size=(7 - len(case["reference"]), dim))])
+        assert slung.evaluate(dict(case, reference=seven))["outputs"] == slung.evaluate(case)["outputs"]
+
+
+def test_a_zero_observer_gain_turns_its_estimate_off_and_needs_no_bound() -> None:
+    # Observer(k_d=0, d_max=0, …): accepted, and the commands are Observer.OFF's for that
+    # estimate whatever its observer state; a bound with its gain on is still checked.
+    z = slung.Estimates([0.3, -0.1, 0.2], [0.0, 0.4, -0.1])
+    s = load_state(RNG)
+    ref = np.array([0.0, 0.0, 0.5])
+    lq_kw: Dict[str, Any] = dict(g=9.81, m=1.5, m_l=0.3, rope_length=1.1, k_r=2.0, w_r=1.5, k_w=3.0, w_w=0.8,
+                                 k_b=4.0, w_b=2.0, k_omega=6.0, w_omega=0.5, inertia=[0.02, 0.021, 0.04],
+                                 law=slung.Bounded(k=1.0, shaping="c5"))
+    load_kw = {k: lq_kw[k] for k in ("g", "m", "m_l", "rope_length", "k_r", "w_r", "k_w", "w_w", "law")}
+
+    def commands(observer: slung.Observer, estimates: slung.Estimates) -> List[Dict[str, Any]]:
+        load = slung.LoadController(**load_kw, observer=observer)
+        lq = slung.LoadQuadrotorController(**lq_kw, observer=observer)
+        out = []
+        for c in (load.control(*s.values(), ref, estimates=estimates),
+                  lq.control(*s.values(), np.eye(3), np.zeros(3), ref, estimates=estimates)):
+            e = c.estimate
+            out.append(dict(c.to_dict(), d_hat=e.d_hat, a_hat=e.a_hat, dz_d=e.rate.z_d, dz_a=e.rate.z_a))
+        return out
+
+    def same(a: List[Dict[str, Any]], b: List[Dict[str, Any]]) -> bool:
+        return all(set(x) == set(y) and all(np.array_equal(x[k], y[k]) for k in x) for x, y in zip(a, b))
+
+    both_off = commands(slung.Observer(k_d=0.0, d_max=0.0, k_a=0.0, a_max=0.0), z)
+    assert same(both_off, commands(slung.Observer.OFF, slung.Estimates()))
+    assert all(not np.any(c[k]) for c in both_off for k in ("d_hat", "a_hat", "dz_d", "dz_a"))
+    load_off = commands(slung.Observer(k_d=0.0, d_max=0.0, k_a=5.0, a_max=3.0), z)
+    want = commands(slung.Observer(k_d=0.0, d_max=1.0, k_a=5.0, a_max=3.0), slung.Estimates(None, z.z_a))
+    assert same(load_off, want)
+    assert not same(load_off, both_off), "the rope estimate is on"
+    with pytest.raises(slung.ParamError) as info:
+        slung.LoadController(**load_kw, observer=slung.Observer(k_d=5.0, d_max=0.0, k_a=0.0, a_max=0.0))
+    assert info.value.name == "d_max" and str(info.value) == "invalid parameter `d_max` = 0: must be finite and > 0"
