@@ -179,3 +179,26 @@ fn the_preflight_check_names_the_segment_that_breaks_a_limit() {
     e.duration = Some(1.0);
     run(e);
 }
+
+/// Stopping at every waypoint (the default) keeps to the straight legs; passing through them is
+/// a choice, with the cost order of the description, and it leaves them.
+#[test]
+fn passing_through_is_a_choice_of_the_description() {
+    let stops = Plan::resolve(config()).unwrap();
+    let w = stops.waypoints.as_ref().unwrap();
+    assert!(w.max_deviation() < 1e-9, "{}", w.max_deviation());
+    for order in [4, 7] {
+        let mut e = config();
+        e.trajectory.stop_at_waypoints = false;
+        e.trajectory.cost_order = order;
+        let plan = Plan::resolve(e).unwrap();
+        let w = plan.waypoints.as_ref().unwrap();
+        assert!(w.max_deviation() > 0.05, "r = {order}: {}", w.max_deviation());
+    }
+    let mut e = config();
+    e.trajectory.cost_order = 3;
+    assert_eq!(refused(e).key(), Some("trajectory.cost_order"));
+    let mut e = config();
+    e.trajectory.acceleration_limit = Some(1.0);
+    assert_eq!(refused(e).key(), Some("trajectory.acceleration_limit"));
+}

@@ -450,6 +450,14 @@ pub struct TrajectoryCfg {
     /// The top speed (m/s) the waypoints are timed for, from the first one's time (0 for
     /// untimed rows); without it the rows' own times.
     pub speed_limit: Option<f64>,
+    /// With `speed_limit`: the top acceleration (m/s²) too.
+    pub acceleration_limit: Option<f64>,
+    /// At rest at every waypoint (straight legs, each a C⁶ smoothstep); otherwise p* passes
+    /// through them, minimizing ∫‖p*⁽ʳ⁾‖² with r = `cost_order` (it may swing wide of the
+    /// straight legs: the path figure shows by how much).
+    pub stop_at_waypoints: bool,
+    /// r of the cost when passing through: 4 (snap) … 7.
+    pub cost_order: usize,
 }
 
 impl Default for TrajectoryCfg {
@@ -466,6 +474,9 @@ impl Default for TrajectoryCfg {
             waypoints: None,
             waypoints_file: None,
             speed_limit: None,
+            acceleration_limit: None,
+            stop_at_waypoints: true,
+            cost_order: 4,
         }
     }
 }

@@ -6,7 +6,7 @@ use super::config::{Experiment, InterfaceKind, SystemKind, TrajectoryCfg};
 use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::ExperimentError;
 use crate::driver::{QuadrotorLaw, SimOptions};
-use crate::waypoints::{WaypointError, Waypoints};
+use crate::waypoints::{WaypointError, WaypointOptions, Waypoints};
 use crate::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use crate::{RopeModel, RotorQuad, RotorQuadState, Rotors, Setpoint, Trajectory, Wind};
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -47,6 +47,12 @@ fn waypoints(t: &TrajectoryCfg) -> Result<Waypoints, ExperimentError> {
             (None, Some(_)) => "trajectory.waypoints_file",
         };
     let fail = |e: WaypointError| ExperimentError::invalid(key, format!("`{key}`: {e}"));
+    let options = WaypointOptions {
+        stop_at_waypoints: t.stop_at_waypoints,
+        cost_order: t.cost_order,
+        a_max: t.acceleration_limit,
+        ..WaypointOptions::default()
+    };
     let timed: Vec<(Option<f64>, Vector3<f64>)> = match (&t.waypoints, &t.waypoints_file) {
         (Some(rows), _) => rows
             .iter()
@@ -68,14 +74,14 @@ fn waypoints(t: &TrajectoryCfg) -> Result<Waypoints, ExperimentError> {
         Some(v) => {
             let start = timed.first().and_then(|w| w.0).unwrap_or(0.0);
             let points: Vec<Vector3<f64>> = timed.iter().map(|w| w.1).collect();
-            Waypoints::with_speed_limit(start, &points, v).map_err(fail)
+            Waypoints::with_speed_limit_and(start, &points, v, &options).map_err(fail)
         }
         None => {
             let rows: Vec<(f64, Vector3<f64>)> = timed
                 .iter()
                 .map(|(t, p)| (t.unwrap_or(f64::NAN), *p))
                 .collect();
-            Waypoints::new(&rows).map_err(fail)
+            Waypoints::with_options(&rows, &options).map_err(fail)
         }
     }
 }
@@ -215,14 +221,18 @@ impl Plan {
             .map_err(|e| ExperimentError::from(e.to_string()))?;
         let law = law_of(&cfg);
         let t = &cfg.trajectory;
-        let given = t.waypoints.is_some() || t.waypoints_file.is_some() || t.speed_limit.is_some();
+        let given = t.waypoints.is_some()
+            || t.waypoints_file.is_some()
+            || t.speed_limit.is_some()
+            || t.acceleration_limit.is_some();
         let waypoints = match cfg.scenario {
             ScenarioKind::Waypoints => Some(waypoints(t)?),
             _ if given => {
                 return Err(ExperimentError::invalid(
                     "scenario",
                     format!(
-                        "`trajectory.waypoints`, `waypoints_file` or `speed_limit` is given but \
+                        "`trajectory.waypoints`, `waypoints_file`, `speed_limit` or \
+                         `acceleration_limit` is given but \
                          the scenario is `{}`: set `scenario = \"waypoints\"`",
                         cfg.scenario.name()
                     ),

@@ -177,6 +177,24 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     if let Some(v) = t.speed_limit {
         check("trajectory.speed_limit", v, Positive, RATE)?;
     }
+    if let Some(v) = t.acceleration_limit {
+        check("trajectory.acceleration_limit", v, Positive, RATE)?;
+        if t.speed_limit.is_none() {
+            return Err(ExperimentError::invalid(
+                "trajectory.acceleration_limit",
+                "`trajectory.acceleration_limit` times the waypoints with `speed_limit`: give both",
+            ));
+        }
+    }
+    if !(4..=7).contains(&t.cost_order) {
+        return Err(ExperimentError::invalid(
+            "trajectory.cost_order",
+            format!(
+                "`trajectory.cost_order` = {}: must be 4 (snap), 5, 6 or 7",
+                t.cost_order
+            ),
+        ));
+    }
     if let Some(rows) = &t.waypoints {
         waypoint_rows(rows, t.speed_limit.is_some())?;
     }
