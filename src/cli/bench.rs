@@ -3,7 +3,9 @@
 
 use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
-use slung_reference::bench::{growth_operations, measure, measure_growth, Case, Timed, Timing};
+use slung_reference::bench::{
+    growth_operations, measure, measure_growth, Case, Growth, Timed, Timing,
+};
 use std::time::Duration;
 
 #[derive(Args, Debug)]
@@ -56,44 +58,55 @@ pub fn run(a: &BenchArgs) -> i32 {
         }
     };
     let growth = measure_growth(per_trial, a.trials.max(1));
-    let (load_ops, rates_ops, torque_ops) = growth_operations();
     if a.json {
-        let mut m = Map::new();
-        for (c, t) in &results {
-            m.insert(
-                c.name().into(),
-                json!({
-                    "generated_f64": t.generated_f64,
-                    "generated_f32": t.generated_f32,
-                    "hand": t.hand,
-                    "num_dual": t.num_dual,
-                }),
-            );
-        }
-        for (name, t, ratio) in [
-            (
-                "load_quadrotor_rates",
-                growth.load_quadrotor_rates,
-                growth.rates_ratio,
-            ),
-            (
-                "load_quadrotor_torque",
-                growth.load_quadrotor_torque,
-                growth.torque_ratio,
-            ),
-        ] {
-            m.insert(
-                name.into(),
-                json!({
-                    "generated_f64": t,
-                    "load_command": growth.load,
-                    "over_load_command": ratio,
-                }),
-            );
-        }
-        out!("{}", Value::Object(m));
-        return 0;
+        print_json(&results, &growth);
+    } else {
+        print_table(a, &results, &growth);
     }
+    0
+}
+
+/// The figures as one JSON object.
+fn print_json(results: &[(Case, Timing)], growth: &Growth) {
+    let mut m = Map::new();
+    for (c, t) in results {
+        m.insert(
+            c.name().into(),
+            json!({
+                "generated_f64": t.generated_f64,
+                "generated_f32": t.generated_f32,
+                "hand": t.hand,
+                "num_dual": t.num_dual,
+            }),
+        );
+    }
+    for (name, t, ratio) in [
+        (
+            "load_quadrotor_rates",
+            growth.load_quadrotor_rates,
+            growth.rates_ratio,
+        ),
+        (
+            "load_quadrotor_torque",
+            growth.load_quadrotor_torque,
+            growth.torque_ratio,
+        ),
+    ] {
+        m.insert(
+            name.into(),
+            json!({
+                "generated_f64": t,
+                "load_command": growth.load,
+                "over_load_command": ratio,
+            }),
+        );
+    }
+    out!("{}", Value::Object(m));
+}
+
+/// The figures as a table, with the load_quadrotor commands against the load command.
+fn print_table(a: &BenchArgs, results: &[(Case, Timing)], growth: &Growth) {
+    let (load_ops, rates_ops, torque_ops) = growth_operations();
     out!(
         "{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>8}",
         "controller",
@@ -105,7 +118,7 @@ pub fn run(a: &BenchArgs) -> i32 {
         "gen/num-dual",
         "ops"
     );
-    for (c, t) in &results {
+    for (c, t) in results {
         out!(
             "{:<16} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.3} {:>12.4} {:>8}",
             c.name(),
@@ -146,5 +159,4 @@ pub fn run(a: &BenchArgs) -> i32 {
         a.trials,
         a.trial_ms
     );
-    0
 }

@@ -348,7 +348,39 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
     set(&mut c.tolerance, file.criteria.tolerance);
     set(&mut c.substeps, file.simulation.substeps);
     set(&mut c.record_rate, file.simulation.record_rate);
-    if let Some(p) = file.plants {
+    models(&file, &mut c);
+    c.reference = reference(&file.trajectory, origin)?;
+    if let Some(n) = file.noise.kind {
+        c.noise = match n {
+            NoiseName::Gaussian => NoiseKind::Gaussian,
+            NoiseName::Uniform => NoiseKind::Uniform,
+        };
+    }
+    let w = &file.wind;
+    if let Some(d) = w.direction {
+        c.wind_direction = vector(d);
+    }
+    c.gust = gust(&file.wind, origin)?;
+    c.baseline = file.baseline.over(Levels::default());
+    c.factors = Factor::ALL
+        .iter()
+        .filter_map(|&f| {
+            file.factors
+                .get(f)
+                .map(|v| (f, v.iter().map(|n| n.get()).collect()))
+        })
+        .collect();
+    c.design = design(&file, &c, origin)?;
+    c.validate().map_err(|e| format!("{origin}: {e}"))?;
+    Ok(Study {
+        config: c,
+        output: file.output,
+    })
+}
+
+/// The plants, laws, observers, model, controller and attitude loop of the file over `c`.
+fn models(file: &File, c: &mut SweepConfig) {
+    if let Some(p) = file.plants.clone() {
         c.plants = p
             .into_iter()
             .map(|p| match p {
@@ -358,7 +390,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
             .collect();
     }
 
-    if let Some(laws) = file.laws {
+    if let Some(laws) = file.laws.clone() {
         c.laws = laws
             .into_iter()
             .map(|l| match l {
@@ -396,9 +428,11 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
     set(&mut c.attitude.k_rate, a.k_rate);
     set(&mut c.attitude.k_yaw, a.k_yaw);
     set(&mut c.attitude.max_thrust, a.max_thrust);
+}
 
-    let t = &file.trajectory;
-    c.reference = match t.kind.unwrap_or(TrajectoryKind::Setpoint) {
+/// The reference of `[trajectory]`.
+fn reference(t: &TrajectoryTable, origin: &str) -> Result<Reference, String> {
+    Ok(match t.kind.unwrap_or(TrajectoryKind::Setpoint) {
         TrajectoryKind::Setpoint => {
             if t.center.is_some() || t.radius.is_some() || t.rate.is_some() {
                 return Err(format!(
@@ -420,18 +454,12 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
                 rate: t.rate.unwrap_or(0.5),
             }
         }
-    };
-    if let Some(n) = file.noise.kind {
-        c.noise = match n {
-            NoiseName::Gaussian => NoiseKind::Gaussian,
-            NoiseName::Uniform => NoiseKind::Uniform,
-        };
-    }
-    let w = &file.wind;
-    if let Some(d) = w.direction {
-        c.wind_direction = vector(d);
-    }
-    c.gust = match w.gust.unwrap_or(GustName::Sine) {
+    })
+}
+
+/// The gust of `[wind]`.
+fn gust(w: &WindTable, origin: &str) -> Result<Gust, String> {
+    Ok(match w.gust.unwrap_or(GustName::Sine) {
         GustName::Sine => {
             if w.band.is_some() || w.components.is_some() {
                 return Err(format!(
@@ -454,40 +482,34 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
                 components: w.components.unwrap_or(8),
             }
         }
-    };
-
-    c.baseline = file.baseline.over(Levels::default());
-    c.factors = Factor::ALL
-        .iter()
-        .filter_map(|&f| {
-            file.factors
-                .get(f)
-                .map(|v| (f, v.iter().map(|n| n.get()).collect()))
-        })
-        .collect();
-    c.design = match (file.design.unwrap_or(DesignKind::OneAtATime), file.settings) {
-        (DesignKind::List, Some(list)) => {
-            Design::List(list.iter().map(|v| v.over(c.baseline)).collect())
-        }
-        (DesignKind::List, None) => {
-            return Err(format!(
-                "{origin}: design = \"list\" needs [[settings]] tables"
-            ))
-        }
-        (_, Some(_)) => {
-            return Err(format!(
-                "{origin}: [[settings]] is for design = \"list\" (here the settings come from \
-                 [factors])"
-            ))
-        }
-        (DesignKind::OneAtATime, None) => Design::OneAtATime,
-        (DesignKind::Grid, None) => Design::Grid,
-    };
-    c.validate().map_err(|e| format!("{origin}: {e}"))?;
-    Ok(Study {
-        config: c,
-        output: file.output,
     })
+}
+
+/// The design of the settings: one factor at a time, a grid, or the `[[settings]]` list.
+fn design(file: &File, c: &SweepConfig, origin: &str) -> Result<Design, String> {
+    Ok(
+        match (
+            file.design.unwrap_or(DesignKind::OneAtATime),
+            &file.settings,
+        ) {
+            (DesignKind::List, Some(list)) => {
+                Design::List(list.iter().map(|v| v.over(c.baseline)).collect())
+            }
+            (DesignKind::List, None) => {
+                return Err(format!(
+                    "{origin}: design = \"list\" needs [[settings]] tables"
+                ))
+            }
+            (_, Some(_)) => {
+                return Err(format!(
+                    "{origin}: [[settings]] is for design = \"list\" (here the settings come from \
+                 [factors])"
+                ))
+            }
+            (DesignKind::OneAtATime, None) => Design::OneAtATime,
+            (DesignKind::Grid, None) => Design::Grid,
+        },
+    )
 }
 
 #[cfg(test)]

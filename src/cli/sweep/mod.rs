@@ -30,7 +30,8 @@ use crate::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slung_sim::sweep::{
-    in_pool, run_count, run_some, Curve, LawKind, PlantKind, Shard, SweepResult, Table,
+    in_pool, run_count, run_some, Curve, LawKind, PlantKind, RunOutcome, Shard, SweepConfig,
+    SweepResult, Table,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -113,20 +114,8 @@ pub fn run(a: &SweepArgs) -> i32 {
     if let Some(SweepCommand::Merge(m)) = &a.command {
         return shard::merge(m);
     }
-    let Some(path) = &a.config else {
-        eprintln!("slung sweep: `--config` is required");
-        return 2;
-    };
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("slung sweep: cannot read {}: {e}", path.display());
-            return 2;
-        }
-    };
-    let origin = path.display().to_string();
-    let study = match load_study(&text, &origin, &a.overrides) {
-        Ok(s) => s,
+    let (text, origin, study) = match read_study(a) {
+        Ok(x) => x,
         Err(e) => {
             eprintln!("slung sweep: {e}");
             return 2;
@@ -178,27 +167,53 @@ pub fn run(a: &SweepArgs) -> i32 {
             origin: &origin,
             overrides: &a.overrides,
         };
-        return match shard::write(&out, s, config, &source, &indices, &runs) {
-            Ok(()) => {
-                if !a.quiet {
-                    out!(
-                        "shard {s}: {} of {total} runs {timing}; wrote it to {} for \
-                         `slung sweep merge`",
-                        runs.len(),
-                        out.display()
-                    );
-                }
-                0
-            }
-            Err(e) => {
-                eprintln!("slung sweep: {e}");
-                1
-            }
-        };
+        let done = format!("{} of {total} runs {timing}", runs.len());
+        return finish_shard(a, &out, s, config, &source, &indices, &runs, &done);
     }
     let result = SweepResult::of_runs(config, runs);
     let what = format!("{total} runs {timing}");
     write_study(&result, &out, a.no_plots, a.quiet, &what)
+}
+
+/// The study of `--config` with the flags on top: (its text, its name, the study).
+fn read_study(a: &SweepArgs) -> Result<(String, String, config::Study), String> {
+    let Some(path) = &a.config else {
+        return Err("`--config` is required".into());
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let origin = path.display().to_string();
+    let study = load_study(&text, &origin, &a.overrides)?;
+    Ok((text, origin, study))
+}
+
+/// A shard's runs and manifest written for `slung sweep merge`; the exit status.
+#[allow(clippy::too_many_arguments)]
+fn finish_shard(
+    a: &SweepArgs,
+    out: &Path,
+    s: Shard,
+    config: &SweepConfig,
+    source: &shard::Source<'_>,
+    indices: &[usize],
+    runs: &[RunOutcome],
+    done: &str,
+) -> i32 {
+    match shard::write(out, s, config, source, indices, runs) {
+        Ok(()) => {
+            if !a.quiet {
+                out!(
+                    "shard {s}: {done}; wrote it to {} for `slung sweep merge`",
+                    out.display()
+                );
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("slung sweep: {e}");
+            1
+        }
+    }
 }
 
 /// The files of a whole study in `out` (and the summary on stdout unless `quiet`, ending with
