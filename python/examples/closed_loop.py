@@ -45,10 +45,10 @@ def rk4(x: np.ndarray, h: float, *u: object) -> np.ndarray:
     k2 = derivative(x + h / 2 * k1, *u)  # type: ignore[arg-type]
     k3 = derivative(x + h / 2 * k2, *u)  # type: ignore[arg-type]
     k4 = derivative(x + h * k3, *u)  # type: ignore[arg-type]
-    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    r = x[6:9] / np.linalg.norm(x[6:9])  # back onto ‖r_l‖ = 1, ω_l ⊥ r_l
-    x[6:9], x[9:12] = r, x[9:12] - r * np.dot(x[9:12], r)
-    return x
+    y: np.ndarray = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    r = y[6:9] / np.linalg.norm(y[6:9])  # back onto ‖r_l‖ = 1, ω_l ⊥ r_l
+    y[6:9], y[9:12] = r, y[9:12] - r * np.dot(y[9:12], r)
+    return y
 
 
 def run(adaptive: bool, duration: float = 20.0, wind_newton: float = 0.3) -> Tuple[float, float]:
