@@ -4,6 +4,7 @@
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 use slung_runtime::{ControlError, ParamError};
+use slung_sim::experiment::ExperimentError;
 
 /// An exception of `slung.errors` by class name, with the message and attributes.
 fn raise(py: Python<'_>, class: &str, message: String, attrs: &[(&str, Py<PyAny>)]) -> PyErr {
@@ -46,6 +47,19 @@ pub fn param_name(py: Python<'_>, name: &str, message: String) -> PyErr {
         ("requirement", py.None()),
     ];
     raise(py, "ParamError", message, &attrs)
+}
+
+/// An experiment refused (`slung.simulate`, `slung.Experiment`): `slung.ParamError` with the
+/// library's message, `name` the dotted key where the library names one (None otherwise: an
+/// unknown key or a value of the wrong type, which the message names, or a controller that
+/// refuses its parameters).
+pub fn experiment(py: Python<'_>, e: ExperimentError) -> PyErr {
+    let attrs = [
+        ("name", obj(py, e.key())),
+        ("value", py.None()),
+        ("requirement", py.None()),
+    ];
+    raise(py, "ParamError", e.to_string(), &attrs)
 }
 
 /// The subclass of `slung.ControlError` of the variant, with its fields as attributes.

@@ -1,6 +1,7 @@
 //! The native module `slung._native` of the Python package `slung` (python/slung/): the
 //! runtime's typed controllers with NumPy arrays in and out, the typed errors as the
-//! exceptions of `slung.errors`, and `evaluate_line`, the answer of one `slung eval` line.
+//! exceptions of `slung.errors`, `evaluate_line`, the answer of one `slung eval` line, and
+//! `simulate_experiment`, a `slung sim` experiment run on a dict of its TOML file's keys.
 
 // A Python method takes the state's parts as its arguments, as the thesis names them.
 #![allow(clippy::too_many_arguments)]
@@ -14,6 +15,7 @@ mod estimates;
 mod load;
 mod load_quadrotor;
 mod quad;
+mod simulate;
 
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -34,6 +36,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         PyTuple::new(m.py(), load_quadrotor::interface_names())?,
     )?;
     m.add_function(wrap_pyfunction!(evaluate_line, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::check_experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_experiment, m)?)?;
     m.add_class::<config::Linear>()?;
     m.add_class::<config::Bounded>()?;
     m.add_class::<config::Observer>()?;

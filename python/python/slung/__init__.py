@@ -3,7 +3,9 @@
 The controllers are slung's generated chains (thesis Chapters 2–5, with the disturbance
 observers of docs/adaptive.md), called through the Rust runtime: NumPy arrays (or sequences of
 numbers) in, NumPy arrays out, the runtime's typed errors as the exceptions of
-:mod:`slung.errors`. :func:`evaluate` answers one ``slung eval`` request as a dict.
+:mod:`slung.errors`. :func:`evaluate` answers one ``slung eval`` request as a dict;
+:func:`simulate` runs a ``slung sim`` experiment (an :class:`Experiment`, or a dict of its TOML
+file's keys) and returns its channels as NumPy arrays and its summary.
 
 >>> import numpy as np, slung
 >>> ctrl = slung.LoadController(g=9.81, m=1.0, m_l=0.3, rope_length=1.2, k_r=2.0, w_r=1.5,
@@ -54,6 +56,7 @@ from .errors import (
     SingularForce,
     SlungError,
 )
+from .simulation import Experiment, Run, Simulation, simulate
 
 
 def _plain(value: Any) -> Any:
@@ -90,6 +93,7 @@ __all__ = [
     "ControlError",
     "Estimate",
     "Estimates",
+    "Experiment",
     "FlightCommand",
     "Linear",
     "LoadCommand",
@@ -107,10 +111,13 @@ __all__ = [
     "Quad2dController",
     "Quad3dCommand",
     "Quad3dController",
+    "Run",
+    "Simulation",
     "SingularForce",
     "SlungError",
     "Tolerances",
     "errors",
     "evaluate",
     "evaluate_line",
+    "simulate",
 ]

@@ -1,6 +1,6 @@
 # Type stubs of the native module (python/src/*.rs); `python -m mypy.stubtest slung._native`
 # checks them against the built module (.ci/run does).
-from typing import Any, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
 
 
 import numpy as np
@@ -31,7 +31,9 @@ __all__ = [
     "Quad3dController",
     "SHAPINGS",
     "Tolerances",
+    "check_experiment",
     "evaluate_line",
+    "simulate_experiment",
 ]
 
 PROTOCOL: int
@@ -39,6 +41,14 @@ SHAPINGS: Tuple[str, ...]
 INTERFACES: Tuple[str, ...]
 
 def evaluate_line(line: str, no_echo: bool = False) -> str: ...
+
+# slung.simulate's native part (python/src/simulate.rs): a dict of the TOML file's keys checked,
+# or run with the GIL released into (per run: label, channel names, units, one array per
+# channel), summary.json's document as JSON text, and whether a run ended early.
+def check_experiment(config: Dict[str, Any]) -> None: ...
+def simulate_experiment(
+    config: Dict[str, Any], progress: Optional[Callable[[float, float], None]] = None
+) -> Tuple[List[Tuple[str, List[str], List[str], List[_Array]]], str, bool]: ...
 
 @final
 class Linear:

@@ -17,9 +17,12 @@ class SlungError(Exception):
 
 
 class ParamError(SlungError, ValueError):
-    """A parameter that cannot give a working controller (``name`` says which)."""
+    """A parameter that cannot give a working controller (``name`` says which), or a refused
+    experiment of :func:`slung.simulate` (``name`` its dotted key, e.g. ``controller.k``; None
+    where the library names none: an unknown key or a value of the wrong type, which the
+    message names, or a controller that refuses its parameters)."""
 
-    name: str
+    name: Optional[str]
     value: Optional[float]
     requirement: Optional[str]
 
