@@ -189,11 +189,11 @@ def test_a_waypoints_file_is_read_as_given(slung_binary: Path, tmp_path: Path) -
 
 # (keys, exception, the dotted key its message names, its `.name` for a ParamError)
 REFUSED = [
-    ({"physical": {"mass": 2.0}, "speed": 3}, errors.ParamError, "physical.mass", None),
+    ({"physical": {"mass": 2.0}, "speed": 3}, errors.ParamError, "physical.mass", "physical.mass"),
     ({"controller": {"k": math.nan}}, errors.ParamError, "controller.k", "controller.k"),
     ({"controller": {"k_r": -math.inf}}, errors.ParamError, "controller.k_r", "controller.k_r"),
-    ({"physical": {"g": "high"}}, errors.ParamError, "physical.g", None),
-    ({"sim": {"substeps": True}}, errors.ParamError, "sim.substeps", None),  # a bool is not 1
+    ({"physical": {"g": "high"}}, errors.ParamError, "physical.g", "physical.g"),
+    ({"sim": {"substeps": True}}, errors.ParamError, "sim.substeps", "sim.substeps"),  # not 1
     ({"sim": {"max_events": 10**30}}, errors.ParamError, "sim.max_events", "sim.max_events"),
     ({"controller": {"k": 1 + 2j}}, TypeError, "controller.k", None),
     ({"controller": {"k": np.complex128(1)}}, TypeError, "controller.k", None),
@@ -223,21 +223,31 @@ def test_a_refused_description_names_its_key_and_runs_nothing(
 
 
 @pytest.mark.parametrize(
-    "keys,message",
+    "keys,message,name",
     [
-        ({"controller": {"law": "linear", "k1": 0.1, "k2": 1.5}}, "invalid parameter `k2` = 1.5"),
-        ({"system": "load_quadrotor", "controller": {"shaping": "thesis"}}, "shaping set `thesis`"),
+        (
+            {"controller": {"law": "linear", "k1": 0.1, "k2": 1.5}},
+            "invalid parameter `k2` = 1.5",
+            "controller.k2",
+        ),
+        (
+            {"system": "load_quadrotor", "controller": {"shaping": "thesis"}},
+            "shaping set `thesis`",
+            "controller.shaping",
+        ),
     ],
 )
-def test_a_controller_that_refuses_its_parameters_raises_before_a_step(
-    keys: Dict[str, Any], message: str
+def test_a_controller_that_refuses_its_parameters_is_refused_up_front(
+    keys: Dict[str, Any], message: str, name: str
 ) -> None:
-    # The plan is fine (Experiment accepts it); the controller is built when the run starts.
-    slung.Experiment(**keys)
+    # The plan builds the controllers once: what they refuse comes out before anything runs.
+    with pytest.raises(errors.ParamError) as built:
+        slung.Experiment(**keys)
+    assert message in str(built.value) and built.value.name == name
     calls: List[float] = []
     with pytest.raises(errors.ParamError) as info:
         slung.simulate(keys, progress=lambda done, total: calls.append(done))
-    assert message in str(info.value) and info.value.name is None and calls == []
+    assert message in str(info.value) and info.value.name == name and calls == []
 
 
 def test_unknown_keys_are_all_named() -> None:

@@ -189,3 +189,36 @@ fn the_reported_cases_are_refused_up_front() {
         assert!(m.contains(&format!("`{key}`")), "{key}: {m}");
     }
 }
+
+/// The error names the dotted key, whatever finds the fault: the unknown-key check (its first
+/// key), serde (a value of the wrong type), or the controller built once by the check (a
+/// combination of values it refuses), all before anything runs.
+#[test]
+fn every_refusal_carries_its_key() {
+    let key_of = |text: &str| -> Option<String> {
+        let e = match Experiment::from_toml(text, "t.toml") {
+            Ok(e) => Plan::resolve(e).err().expect("refused"),
+            Err(e) => e,
+        };
+        assert!(e.to_string().contains("t.toml") || e.key().is_some(), "{e}");
+        e.key().map(str::to_owned)
+    };
+    let cases = [
+        ("[physical]\nmass = 2.0\n", "physical.mass"),
+        ("[physical]\ng = \"high\"\n", "physical.g"),
+        ("[sim]\nsubsteps = true\n", "sim.substeps"),
+        ("[sim]\nmax_events = -1\n", "sim.max_events"),
+        ("scenario = \"spiral\"\n", "scenario"),
+        (
+            "[controller]\nlaw = \"linear\"\nk1 = 0.1\nk2 = 1.5\n",
+            "controller.k2",
+        ),
+        (
+            "system = \"load_quadrotor\"\n[controller]\nshaping = \"thesis\"\n",
+            "controller.shaping",
+        ),
+    ];
+    for (text, key) in cases {
+        assert_eq!(key_of(text).as_deref(), Some(key), "{text}");
+    }
+}

@@ -69,8 +69,7 @@ class Experiment:
     Values are bools, ints, floats (NaN and infinities too), strs, lists or tuples, NumPy
     arrays and scalars. It is checked at once, as ``slung sim`` checks a file before it runs:
     a key it does not know, a value out of range or of the wrong type raises
-    :class:`slung.ParamError` (``name`` the dotted key where the library names one; the
-    message always does), a value with no TOML form (a complex number, an object) a
+    :class:`slung.ParamError` (``name`` the dotted key, the message naming it too), a value with no TOML form (a complex number, an object) a
     :class:`TypeError` naming the dotted key. A relative ``trajectory.waypoints_file`` is read
     from the working directory; ``out`` is accepted and unused (nothing is written).
     """
@@ -181,9 +180,9 @@ def simulate(
     called again, and the exception is raised when the run has ended.
 
     A refused description raises :class:`slung.ParamError` or :class:`TypeError` before
-    anything runs (see :class:`Experiment`), and so does a controller that refuses its
-    parameters (``name`` None, the runtime's message), built when the run starts; a run that
-    ends early does not raise: see ``ended_early`` and ``errors``.
+    anything runs (see :class:`Experiment`; the check builds the controllers and plants once,
+    so one that refuses its parameters is refused there too); a run that ends early does not
+    raise: see ``ended_early`` and ``errors``.
     """
     keys = config._keys if isinstance(config, Experiment) else _copy(config)
     if not isinstance(keys, dict):

@@ -54,6 +54,7 @@
 //! `[rotors]`, `[sizing]`, `[tolerances]`, `[output]`, `[estimator]` as in [`Experiment`]
 //! (`configs/sim_default.toml` lists every key with its default).
 
+use super::ExperimentError;
 use serde::{Deserialize, Serialize};
 use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::{Observer, Shaping};
@@ -792,63 +793,74 @@ fn known_keys() -> serde_json::Map<String, serde_json::Value> {
 
 impl Experiment {
     /// Parses a TOML description (`origin` names it in messages: a file's path).
-    pub fn from_toml(text: &str, origin: &str) -> Result<Experiment, super::ExperimentError> {
-        parse(text, origin).map_err(super::ExperimentError::from)
+    pub fn from_toml(text: &str, origin: &str) -> Result<Experiment, ExperimentError> {
+        parse(text, origin)
     }
 
     /// Reads and parses a TOML file.
-    pub fn load(path: &Path) -> Result<Experiment, super::ExperimentError> {
-        load(path).map_err(super::ExperimentError::from)
+    pub fn load(path: &Path) -> Result<Experiment, ExperimentError> {
+        load(path)
     }
 
     /// The description of a table of the TOML file's keys.
-    pub fn from_table(
-        table: toml::Table,
-        origin: &str,
-    ) -> Result<Experiment, super::ExperimentError> {
-        from_table(table, origin).map_err(super::ExperimentError::from)
+    pub fn from_table(table: toml::Table, origin: &str) -> Result<Experiment, ExperimentError> {
+        from_table(table, origin)
     }
 }
 
-/// Refuses a table with keys the description does not know, naming every one.
-fn check_keys(table: &toml::Table, origin: &str) -> Result<(), String> {
+/// Refuses a table with keys the description does not know, naming every one (the error's key
+/// is the first).
+fn check_keys(table: &toml::Table, origin: &str) -> Result<(), ExperimentError> {
     let unknown = unknown_keys(table, &known_keys());
-    if !unknown.is_empty() {
-        let list = unknown
-            .iter()
-            .map(|k| format!("`{k}`"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let s = if unknown.len() == 1 { "" } else { "s" };
-        return Err(format!(
+    let Some(first) = unknown.first() else {
+        return Ok(());
+    };
+    let list = unknown
+        .iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let s = if unknown.len() == 1 { "" } else { "s" };
+    Err(ExperimentError::invalid(
+        first.clone(),
+        format!(
             "{origin}: unknown key{s} {list} (the keys and their defaults: configs/sim_default.toml)"
-        ));
+        ),
+    ))
+}
+
+/// A value of the wrong type or name, with the dotted key serde reached when it failed.
+fn type_error(e: serde_path_to_error::Error<toml::de::Error>, origin: &str) -> ExperimentError {
+    let key = e.path().to_string();
+    let message = format!("{origin}: {}", e.inner().to_string().trim_end());
+    ExperimentError::Invalid {
+        key: (key != ".").then_some(key),
+        message,
     }
-    Ok(())
 }
 
 /// Parses a configuration file's text (`origin` names it in messages).
-pub fn parse(text: &str, origin: &str) -> Result<Experiment, String> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))?;
+pub fn parse(text: &str, origin: &str) -> Result<Experiment, ExperimentError> {
+    let syntax = |e: toml::de::Error| {
+        ExperimentError::from(format!("{origin}: {}", e.to_string().trim_end()))
+    };
+    let table: toml::Table = text.parse().map_err(syntax)?;
     check_keys(&table, origin)?;
     // From the text, not the table: the errors then point at the line.
-    toml::from_str(text).map_err(|e| format!("{origin}: {}", e.to_string().trim_end()))
+    let de = toml::Deserializer::parse(text).map_err(syntax)?;
+    serde_path_to_error::deserialize(de).map_err(|e| type_error(e, origin))
 }
 
 /// The description of a table (the same keys as the TOML file's; Python's dicts).
-pub fn from_table(table: toml::Table, origin: &str) -> Result<Experiment, String> {
+pub fn from_table(table: toml::Table, origin: &str) -> Result<Experiment, ExperimentError> {
     check_keys(&table, origin)?;
-    table
-        .try_into()
-        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))
+    serde_path_to_error::deserialize(table).map_err(|e| type_error(e, origin))
 }
 
 /// Reads and parses a configuration file.
-pub fn load(path: &Path) -> Result<Experiment, String> {
+pub fn load(path: &Path) -> Result<Experiment, ExperimentError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(|e| ExperimentError::from(format!("cannot read {}: {e}", path.display())))?;
     let mut e = parse(&text, &path.display().to_string())?;
     if let (Some(f), Some(dir)) = (&mut e.trajectory.waypoints_file, path.parent()) {
         if f.is_relative() {
@@ -898,9 +910,13 @@ mod tests {
         assert_eq!((d.gust_load, d.plant_mass_scale), (0.2, [1.1, 0.9]));
         assert!(d.is_active() && super::super::validate::values(&c).is_ok());
         assert!(!DisturbanceCfg::default().is_active());
-        let e = parse("[disturbance]\nwind_load = [1.0, 2.0]\n", "f.toml").unwrap_err();
+        let e = parse("[disturbance]\nwind_load = [1.0, 2.0]\n", "f.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("f.toml") && e.contains("wind_load"), "{e}");
-        let e = parse("[disturbance]\nwind = 1.0\n", "f.toml").unwrap_err();
+        let e = parse("[disturbance]\nwind = 1.0\n", "f.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`disturbance.wind`"), "{e}");
         let refused = |disturbance| {
             let e = Experiment {
@@ -927,7 +943,8 @@ mod tests {
             "speed = 3\n[physical]\nmass = 2.0\ng = 9.8\n[sim.inner]\nx = 1\n[bogus]\ny = 1\n",
             "f.toml",
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         for k in ["`speed`", "`physical.mass`", "`sim.inner`", "`bogus`"] {
             assert!(e.contains(k), "{k} not in {e}");
         }
@@ -936,9 +953,13 @@ mod tests {
 
     #[test]
     fn wrong_types_and_values_are_refused() {
-        let e = parse("[physical]\ng = \"high\"\n", "f.toml").unwrap_err();
+        let e = parse("[physical]\ng = \"high\"\n", "f.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("f.toml") && e.contains("g"), "{e}");
-        let e = parse("system = \"plane\"\n", "f.toml").unwrap_err();
+        let e = parse("system = \"plane\"\n", "f.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("plane"), "{e}");
     }
 

@@ -24,8 +24,41 @@ pub trait Visit {
         L::Command: RecordedCommand;
 }
 
-fn param(e: slung_runtime::ParamError) -> ExperimentError {
-    ExperimentError::Controller(e.to_string())
+/// A controller's or plant's refusal, under the description's key for the parameter where it
+/// has one (the runtime names its parameters as the thesis does: `rope_length` is `physical.L`).
+pub(crate) fn param(e: slung_runtime::ParamError) -> ExperimentError {
+    let key = match e.name() {
+        "g" | "m" | "m_l" => Some(format!("physical.{}", e.name())),
+        "L" | "rope_length" => Some("physical.L".to_string()),
+        "shaping" | "law" | "k" | "k1" | "k2" | "k_r" | "w_r" | "k_w" | "w_w" | "w"
+        | "yaw_rate" | "k_b" | "w_b" | "k_yaw" | "yaw" | "k_omega" | "w_omega" | "k_d"
+        | "d_max" | "k_a" | "a_max" => Some(format!("controller.{}", e.name())),
+        "inertia" | "k_att" | "k_rate" | "max_thrust" => Some(format!("attitude.{}", e.name())),
+        "arm" | "yaw_moment" | "max_force" | "lag" | "rate_time_constant" => {
+            Some(format!("rotors.{}", e.name()))
+        }
+        "wind" => Some("disturbance".to_string()),
+        _ => None,
+    };
+    match key {
+        Some(key) => ExperimentError::invalid(key, e.to_string()),
+        None => ExperimentError::Controller(e.to_string()),
+    }
+}
+
+/// Builds the parts of a run and nothing more, so that what a controller or a plant refuses
+/// comes out of [`Plan::resolve`], before anything runs.
+pub struct Probe;
+
+impl Visit for Probe {
+    type Output = ();
+    fn visit<P, L>(self, _: &P, _: &L, _: P::State)
+    where
+        P: RecordedPlant,
+        L: Law<P>,
+        L::Command: RecordedCommand,
+    {
+    }
 }
 
 /// Builds the controller, plant and initial state of `spec` and visits them.

@@ -251,6 +251,12 @@ impl Plan {
         };
         plan.check_rows()
             .map_err(|m| ExperimentError::invalid("sim.sample_every", m))?;
+        // What the controllers and plants refuse, before anything runs.
+        let first = &plan.runs()[0];
+        super::dispatch::dispatch(&plan, first, super::dispatch::Probe)?;
+        if let Some(c) = plan.companion() {
+            super::dispatch::dispatch(&c, first, super::dispatch::Probe)?;
+        }
         Ok(plan)
     }
 
@@ -460,7 +466,11 @@ impl Plan {
     /// The rotors plant with the vehicle's J and, for the load's force input, the cascade of
     /// `[attitude]` (as on the quadrotor plant); with the `[disturbance]` if `disturbed`, else
     /// the controller's model.
-    pub(crate) fn rotor_quad(&self, rotors: Rotors, disturbed: bool) -> Result<RotorQuad, String> {
+    pub(crate) fn rotor_quad(
+        &self,
+        rotors: Rotors,
+        disturbed: bool,
+    ) -> Result<RotorQuad, ExperimentError> {
         let inertia = Matrix3::from_diagonal(&Vector3::from(self.cfg.attitude.inertia));
         let plant = if disturbed {
             RotorQuad::new(self.plant_model(), inertia, rotors)
@@ -470,7 +480,7 @@ impl Plan {
         };
         plant
             .and_then(|p| p.with_attitude_loop(self.attitude()))
-            .map_err(|e| e.to_string())
+            .map_err(super::dispatch::param)
     }
 
     /// The vehicle level above the load on a taut rope (the load state of `[initial]`), the
@@ -483,7 +493,10 @@ impl Plan {
         )
     }
 
-    pub(crate) fn quadrotor_law(&self, interface: Interface) -> Result<QuadrotorLaw, String> {
+    pub(crate) fn quadrotor_law(
+        &self,
+        interface: Interface,
+    ) -> Result<QuadrotorLaw, ExperimentError> {
         let c = &self.cfg.controller;
         let l = self.rope_params(SystemKind::LoadQuadrotor);
         let params = load_quadrotor::Params {
@@ -506,7 +519,7 @@ impl Plan {
             observer: l.observer,
         };
         let controller = load_quadrotor::Controller::new(params)
-            .map_err(|e| e.to_string())?
+            .map_err(super::dispatch::param)?
             .with_tolerances(self.tolerances());
         Ok(QuadrotorLaw {
             controller,
