@@ -197,7 +197,7 @@ fn the_reported_cases_are_refused_up_front() {
 fn every_refusal_carries_its_key() {
     let key_of = |text: &str| -> Option<String> {
         let e = match Experiment::from_toml(text, "t.toml") {
-            Ok(e) => Plan::resolve(e).err().expect("refused"),
+            Ok(e) => Plan::resolve(e).expect_err("refused"),
             Err(e) => e,
         };
         assert!(e.to_string().contains("t.toml") || e.key().is_some(), "{e}");
