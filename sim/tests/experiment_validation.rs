@@ -169,6 +169,10 @@ fn mutate_every_key(base: &Table, what: &str) {
             }
         }
     }
+    eprintln!(
+        "{what}: {} numbers, {refused} values refused naming the key, {ran} run",
+        cases.len()
+    );
     assert!(failures.is_empty(), "{what}:\n{}", failures.join("\n"));
     assert!(
         refused > 300 && ran > 50,
