@@ -193,7 +193,11 @@ fn passing_through_is_a_choice_of_the_description() {
         e.trajectory.cost_order = order;
         let plan = Plan::resolve(e).unwrap();
         let w = plan.waypoints.as_ref().unwrap();
-        assert!(w.max_deviation() > 0.05, "r = {order}: {}", w.max_deviation());
+        assert!(
+            w.max_deviation() > 0.05,
+            "r = {order}: {}",
+            w.max_deviation()
+        );
     }
     let mut e = config();
     e.trajectory.cost_order = 3;
