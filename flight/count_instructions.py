@@ -3,10 +3,13 @@
 
 Loads the ELF that `cd flight && cargo build --release` writes, calls each `slung_flight_*`
 function of flight/src/main.rs on each of its input cases in Unicorn 2, counts every
-instruction executed from the call to the return (the callee's own, libm's, the software double precision of compiler-builtins, memcpy,
-...), checks that the returned tension is bit for bit the host's (SLUNG_FLIGHT_EXPECTED_BITS in
-flight/src/lib.rs, which `cd flight && cargo test --target x86_64-unknown-linux-gnu` checks on
-the host: so the emulation computed what the host computes), and prints the counts, per call and per group of functions.
+instruction executed from the call to the return (the callee's own, libm's, the software double
+precision of compiler-builtins, memcpy, ...), checks that the returned number (a tension, a body
+rate, a torque) is bit for bit the host's (SLUNG_FLIGHT_EXPECTED_BITS in flight/src/lib.rs, which
+`cd flight && cargo test --target x86_64-unknown-linux-gnu` checks on the host: so the emulation
+computed what the host computes), and prints the counts, per call and per group of functions,
+and the code size of each call: the bytes of every function it executed in either case (its
+entry function with what LTO inlined into it, the generated functions it calls, libm, ...).
 
     python3 -m venv /tmp/flight-venv && /tmp/flight-venv/bin/pip install unicorn pyelftools
     (cd flight && cargo build --release)
@@ -52,13 +55,17 @@ RAM = (0x2000_0000, 128 << 10)
 RETURN = FLASH[0] + FLASH[1] - 0x100
 CASES = (0, 1)
 
-# The calls, in the order of SLUNG_FLIGHT_EXPECTED_BITS (flight/src/lib.rs: the tensions that
+# The calls, in the order of SLUNG_FLIGHT_EXPECTED_BITS (flight/src/lib.rs: the numbers that
 # they return on the host, as to_bits), and the type each returns.
 CALLS = [
     ("slung_flight_gen_c3_f32", "f32"),
     ("slung_flight_gen_linear_f32", "f32"),
     ("slung_flight_runtime_c3_f64", "f64"),
     ("slung_flight_runtime_linear_f64", "f64"),
+    ("slung_flight_gen_lq_c5_rates_f32", "f32"),
+    ("slung_flight_gen_lq_c5_torque_f32", "f32"),
+    ("slung_flight_gen_lq_smooth_rates_f32", "f32"),
+    ("slung_flight_gen_lq_smooth_torque_f32", "f32"),
 ]
 
 
@@ -76,8 +83,8 @@ def group_of(name):
         if "float" in name or "__aeabi_d" in name or "__aeabi_f" in name:
             return "soft float (compiler-builtins)"
         return "memcpy/memset (compiler-builtins)"
-    # slung_flight_*: the entry functions of flight/src/main.rs, with what LTO inlined into
-    # them (all of the generated f32 command: eval_command_f32 is inlined).
+    # slung_flight_*: the entry functions of flight/src/lib.rs, with what LTO inlined into
+    # them (the generated f32 command, where it is inlined).
     return "entry function and what it inlined"
 
 
@@ -198,6 +205,7 @@ def main():
 
     results = []
     failed = False
+    executed = collections.defaultdict(set)
     for name, kind in CALLS:
         for case in CASES:
             counts = call(uc, image, name, case)
@@ -210,6 +218,7 @@ def main():
             functions = collections.Counter()
             for address, n in counts.items():
                 f = image.function_at(address)
+                executed[name].add(f)
                 functions[f] += n
                 groups[group_of(f)] += n
             ok = bits == expected[(name, case)]
@@ -219,7 +228,7 @@ def main():
                     "function": name,
                     "case": case,
                     "instructions": total,
-                    "tension": value(bits, kind),
+                    "result": value(bits, kind),
                     "matches_host": ok,
                     "groups": dict(groups.most_common()),
                     "functions": dict(functions.most_common(args.top)) if args.top else {},
@@ -227,27 +236,38 @@ def main():
             )
 
     sizes = {name: image.sizes[name] for name, _ in CALLS}
+    # Per call, the code it runs: every function it executed in either case, by group.
+    code = {}
+    for name, _ in CALLS:
+        groups = collections.Counter()
+        for f in executed[name]:
+            groups[group_of(f)] += image.sizes.get(f, 0)
+        code[name] = {"bytes": sum(groups.values()), "groups": dict(groups.most_common())}
     if args.json:
         print(json.dumps({"cpu": args.cpu, "elf": args.elf, "init_instructions":
                           sum(init.values()), "calls": results, "sizes": sizes,
-                          "group_sizes": dict(image.group_sizes())}, indent=2))
+                          "code": code, "group_sizes": dict(image.group_sizes())}, indent=2))
     else:
         print(f"{args.cpu} (Unicorn), {os.path.relpath(args.elf)}")
         print(f"slung_flight_init (two Controller::new): {sum(init.values())} instructions")
         for r in results:
             mark = "bit-exact with the host" if r["matches_host"] else "DIFFERS FROM THE HOST"
             print(f"{r['function']}({r['case']}): {r['instructions']} instructions, "
-                  f"T_l = {r['tension']!r} ({mark})")
+                  f"returns {r['result']!r} ({mark})")
             for g, n in r["groups"].items():
                 print(f"    {n:>9}  {g}")
             for f, n in r["functions"].items():
                 print(f"    {n:>9}    {f}")
         print("code size of the entry functions (bytes, callees not included): "
               + ", ".join(f"{k} {v}" for k, v in sizes.items()))
+        print("code size per call (bytes of every function it executed in either case):")
+        for name, c in code.items():
+            print(f"    {c['bytes']:>9}  {name}: "
+                  + ", ".join(f"{g} {n}" for g, n in c["groups"].items()))
         print("code size of all functions by group (bytes): "
               + ", ".join(f"{g} {n}" for g, n in image.group_sizes().most_common()))
     if failed:
-        sys.exit("a returned tension differs from the host's (SLUNG_FLIGHT_EXPECTED_BITS)")
+        sys.exit("a returned number differs from the host's (SLUNG_FLIGHT_EXPECTED_BITS)")
 
 
 if __name__ == "__main__":

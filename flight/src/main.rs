@@ -19,7 +19,7 @@ extern "C" {
     static mut _ebss: u32;
 }
 
-/// The reset handler: initialises RAM, builds the controllers, then runs the four calls for
+/// The reset handler: initialises RAM, builds the controllers, then runs the eight calls for
 /// ever (a stand-in for the control loop).
 #[no_mangle]
 pub extern "C" fn slung_flight_reset() -> ! {
@@ -55,6 +55,10 @@ pub extern "C" fn slung_flight_reset() -> ! {
             black_box(slung_flight_gen_linear_f32(black_box(case)));
             black_box(slung_flight_runtime_c3_f64(black_box(case)));
             black_box(slung_flight_runtime_linear_f64(black_box(case)));
+            black_box(slung_flight_gen_lq_c5_rates_f32(black_box(case)));
+            black_box(slung_flight_gen_lq_c5_torque_f32(black_box(case)));
+            black_box(slung_flight_gen_lq_smooth_rates_f32(black_box(case)));
+            black_box(slung_flight_gen_lq_smooth_torque_f32(black_box(case)));
         }
     }
 }
