@@ -631,7 +631,12 @@ pub struct RotorsCfg {
 
 impl Default for RotorsCfg {
     fn default() -> Self {
-        let r = crate::Rotors::default();
+        crate::Rotors::default().into()
+    }
+}
+
+impl From<crate::Rotors> for RotorsCfg {
+    fn from(r: crate::Rotors) -> Self {
         RotorsCfg {
             arm: r.arm,
             yaw_moment: r.yaw_moment,

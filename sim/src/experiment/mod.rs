@@ -37,8 +37,7 @@ pub use plan::{Plan, RunSpec, MAX_ROWS};
 pub use record::{RotorTrace, Trace};
 
 use crate::driver::{simulate_partial, Law, SimError, SimOptions};
-use crate::ode::Adaptive;
-use crate::{ControlMode, Method, Trajectory};
+use crate::Trajectory;
 use dispatch::{dispatch, Visit};
 use record::{Ctx, Tracker, Watched};
 use serde_json::Value;
@@ -291,20 +290,5 @@ impl Visit for Check<'_> {
             wall_s: start.elapsed().as_secs_f64(),
             error,
         }
-    }
-}
-
-/// The options of a consistency check: Dormand–Prince at the check's tolerances, the
-/// controller inside every stage, the figure sampled at its rate; nothing recorded but the
-/// first and last samples.
-pub(crate) fn check_options(plan: &Plan) -> SimOptions {
-    let c = &plan.cfg.consistency;
-    SimOptions {
-        t_end: plan.duration,
-        dt: 1.0 / c.sample_rate,
-        mode: ControlMode::Continuous,
-        method: Method::Dopri5(Adaptive::with_tolerances(c.rtol, c.atol)),
-        record_every: usize::MAX,
-        ..plan.opts
     }
 }

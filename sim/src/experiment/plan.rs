@@ -268,7 +268,7 @@ impl Plan {
     /// The plan of the companion consistency runs, where there are any: the system's nominal
     /// model (load_quadrotor's is the torque interface on rotors without an upper limit or
     /// lag: the rates interface's V assumes a rate loop that tracks Ω* exactly, which no
-    /// plant has), no disturbance, the continuous loop of [`super::check_options`].
+    /// plant has), no disturbance, the continuous loop of [`Plan::check_options`].
     pub fn companion(&self) -> Option<Plan> {
         if !self.has_companion() {
             return None;
@@ -277,13 +277,27 @@ impl Plan {
         c.cfg.disturbance = super::config::DisturbanceCfg::default();
         if self.cfg.system == SystemKind::LoadQuadrotor {
             c.interface = Some(Interface::Torque);
-            c.cfg.rotors.max_force = f64::INFINITY;
-            c.cfg.rotors.lag = 0.0;
+            c.cfg.rotors = nominal_rotors(self.rotors()).into();
         } else {
             c.plant = PlantKind::Nominal;
         }
-        c.opts = super::check_options(self);
+        c.opts = self.check_options();
         Some(c)
+    }
+
+    /// The options of a consistency check: Dormand–Prince at the check's tolerances, the
+    /// controller inside every stage, the figure sampled at its rate; nothing recorded but the
+    /// first and last samples.
+    fn check_options(&self) -> SimOptions {
+        let c = &self.cfg.consistency;
+        SimOptions {
+            t_end: self.duration,
+            dt: 1.0 / c.sample_rate,
+            mode: ControlMode::Continuous,
+            method: Method::Dopri5(Adaptive::with_tolerances(c.rtol, c.atol)),
+            record_every: usize::MAX,
+            ..self.opts
+        }
     }
 
     /// Simulated seconds of every run and its companion (what a progress bar counts).
