@@ -13,6 +13,7 @@ fn project(xi: Vec3, bound: f64) -> Vec3 {
 }
 
 /// Chapter 5: backstepping through U_l, r*_l, ω*_l to τ, and the force on the vehicle (§5.3).
+#[f32]
 #[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn load() {
     let g = param();

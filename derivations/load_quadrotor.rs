@@ -6,6 +6,7 @@
 
 /// The load below an ordinary quadrotor: thrust f = U*·b₃ with body rates Ω* = Rᵀω*
 /// (`rates`) or body torque M = J Rᵀω̇_des + Ω × JΩ (`torque`).
+#[f32(commands)]
 #[system(law(linear, bounded), shaping(smooth, c5))]
 fn load_quadrotor() {
     let g = param();

@@ -91,6 +91,7 @@ mod bounded {
 /// A scalar double integrator under each position law: the law, its partial derivatives up to
 /// the second order (the chains use them through dt), V and L_fV.
 #[test_system]
+#[f32]
 #[system(law(linear, linear_rule2, bounded), shaping(thesis, smooth, c3, c5))]
 fn double_integrator() {
     let p: f64 = state();

@@ -1,6 +1,7 @@
 //! The planar quadcopter of thesis §2.1–2.2 (Proposition 2.1), unit mass, b₂ up.
 
 /// Proposition 2.1: backstepping for the two-dimensional quadcopter model.
+#[f32]
 #[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn quad2d() {
     let g = param();

@@ -1,6 +1,7 @@
 //! The quadcopter in three dimensions, thesis §2.3 (Proposition 2.2), unit mass, b₃ up.
 
 /// Proposition 2.2: backstepping for the three-dimensional quadcopter model.
+#[f32]
 #[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn quad3d() {
     let g = param();

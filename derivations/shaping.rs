@@ -245,6 +245,7 @@ mod c5 {
 /// Each shaping set with the derivatives the chains use, for tests and plots: σ and ρ to the
 /// fifth derivative, Ω to the fifth (the c5 set is required continuous in all of them).
 #[test_system]
+#[f32]
 #[system(shaping(thesis, smooth, c3, c5))]
 fn shaping_functions() {
     let s: f64 = input();

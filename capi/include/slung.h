@@ -605,6 +605,44 @@ typedef struct SlungLoadQuadrotorOutputsF64 {
 } SlungLoadQuadrotorOutputsF64;
 
 /**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadQuadrotorRatesCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `force_star`
+   */
+  double force_star[3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust;
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  double body_rates[3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[3];
+} SlungLoadQuadrotorRatesCommandF64;
+
+/**
  * Every parameter of every instance, by name: an instance reads those its own
  * `Params` declares and ignores the rest.
  */
@@ -650,122 +688,6 @@ typedef struct SlungLoadQuadrotorStateF32 {
   float d[3];
   float a[3];
 } SlungLoadQuadrotorStateF32;
-
-/**
- * Everything the derivation outputs.
- */
-typedef struct SlungLoadQuadrotorOutputsF32 {
-  /**
-   * `force_l`
-   */
-  float force_l[3];
-  /**
-   * `force_star`
-   */
-  float force_star[3];
-  /**
-   * `thrust` (required to be continuous)
-   */
-  float thrust;
-  /**
-   * `body_rates` (required to be continuous)
-   */
-  float body_rates[3];
-  /**
-   * `d_hat`
-   */
-  float d_hat[3];
-  /**
-   * `a_hat`
-   */
-  float a_hat[3];
-  /**
-   * `z_d_dot`
-   */
-  float z_d_dot[3];
-  /**
-   * `z_a_dot`
-   */
-  float z_a_dot[3];
-  /**
-   * `torque` (required to be continuous)
-   */
-  float torque[3];
-  /**
-   * `tension`
-   */
-  float tension;
-  /**
-   * `load_acceleration`
-   */
-  float load_acceleration[3];
-  /**
-   * `rope_acceleration`
-   */
-  float rope_acceleration[3];
-  /**
-   * `lyapunov`
-   */
-  float lyapunov;
-  /**
-   * `lyapunov_dot`
-   */
-  float lyapunov_dot;
-  /**
-   * `lyapunov_dot_formula`
-   */
-  float lyapunov_dot_formula;
-  /**
-   * `lyapunov_torque`
-   */
-  float lyapunov_torque;
-  /**
-   * `lyapunov_torque_dot`
-   */
-  float lyapunov_torque_dot;
-  /**
-   * `lyapunov_torque_dot_formula`
-   */
-  float lyapunov_torque_dot_formula;
-} SlungLoadQuadrotorOutputsF32;
-
-/**
- * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
- */
-typedef struct SlungLoadQuadrotorRatesCommandF64 {
-  /**
-   * `force_l`
-   */
-  double force_l[3];
-  /**
-   * `force_star`
-   */
-  double force_star[3];
-  /**
-   * `thrust` (required to be continuous)
-   */
-  double thrust;
-  /**
-   * `body_rates` (required to be continuous)
-   */
-  double body_rates[3];
-  /**
-   * `d_hat`
-   */
-  double d_hat[3];
-  /**
-   * `a_hat`
-   */
-  double a_hat[3];
-  /**
-   * `z_d_dot`
-   */
-  double z_d_dot[3];
-  /**
-   * `z_a_dot`
-   */
-  double z_a_dot[3];
-} SlungLoadQuadrotorRatesCommandF64;
 
 /**
  * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
@@ -1626,21 +1548,6 @@ enum SlungStatus slung_load_quadrotor_eval(enum SlungLoadQuadrotorInstance insta
                                            const struct SlungLoadQuadrotorStateF64 *state,
                                            const double (*p_star)[3],
                                            struct SlungLoadQuadrotorOutputsF64 *out);
-
-/**
- * Every output of a `load_quadrotor` instance in `f32` (`slung_generated::load_quadrotor::eval_f32`), for the
- * parameters, the state and the reference jet `p_star`
- * (`slung_load_quadrotor_p_star_rows()` rows of 3).
- *
- * # Safety
- * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
- * (`p_star` to its rows).
- */
-enum SlungStatus slung_load_quadrotor_eval_f32(enum SlungLoadQuadrotorInstance instance,
-                                               const struct SlungLoadQuadrotorAnyParamsF32 *params,
-                                               const struct SlungLoadQuadrotorStateF32 *state,
-                                               const float (*p_star)[3],
-                                               struct SlungLoadQuadrotorOutputsF32 *out);
 
 /**
  * The `#[command(rates)]` outputs of a `load_quadrotor` instance in `f64` (`slung_generated::load_quadrotor::eval_rates_command`), for the

@@ -1,7 +1,9 @@
 //! The generated chains of `slung-generated` in `f64` and `f32`, over its own types: for each
 //! system `slung_<system>_find_instance` (the instance of a law and a shaping set),
 //! `slung_<system>_eval` (every output) and the command groups' `slung_<system>_eval_…command`,
-//! each with an `_f32` twin computing in `float` throughout. The parameter, state, output and
+//! each with an `_f32` twin computing in `float` throughout where the derivation asks for one
+//! (`#[f32]`; `load_quadrotor` is `#[f32(commands)]`: its full `eval`, whose outputs are
+//! mostly the V̇ identities, is `f64` only). The parameter, state, output and
 //! command structs and the instance enums are the generated ones (`#[repr(C)]`, named after
 //! their system; cbindgen reads them from `slung-generated`), so they change with the
 //! derivations and nothing here lists their fields or instances.
@@ -338,34 +340,6 @@ pub unsafe extern "C" fn slung_load_quadrotor_eval(
             p_star,
             out,
             |p, s, j| load_quadrotor::eval(instance, p, s, j),
-        )
-    }
-}
-
-/// Every output of a `load_quadrotor` instance in `f32` (`slung_generated::load_quadrotor::eval_f32`), for the
-/// parameters, the state and the reference jet `p_star`
-/// (`slung_load_quadrotor_p_star_rows()` rows of 3).
-///
-/// # Safety
-/// `instance` must be an enumerator of its type; every pointer NULL or valid for its type
-/// (`p_star` to its rows).
-#[no_mangle]
-pub unsafe extern "C" fn slung_load_quadrotor_eval_f32(
-    instance: load_quadrotor::LoadQuadrotorInstance,
-    params: *const load_quadrotor::LoadQuadrotorAnyParams<f32>,
-    state: *const load_quadrotor::LoadQuadrotorState<f32>,
-    p_star: *const [f32; 3],
-    out: *mut load_quadrotor::LoadQuadrotorOutputs<f32>,
-) -> Status {
-    // SAFETY: as this function's.
-    unsafe {
-        evaluate::<_, _, _, _, f32, { load_quadrotor::P_STAR_ORDER + 1 }>(
-            "slung_load_quadrotor_eval_f32",
-            params,
-            state,
-            p_star,
-            out,
-            |p, s, j| load_quadrotor::eval_f32(instance, p, s, j),
         )
     }
 }

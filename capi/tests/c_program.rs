@@ -290,6 +290,12 @@ fn command_labels(system: &str) -> &'static [&'static str] {
     }
 }
 
+/// Whether the system's full `eval` has an `f32` twin: `#[f32]` in its derivation, where
+/// `load_quadrotor` is `#[f32(commands)]` (cases.c calls what exists, or it would not link).
+fn has_eval_f32(system: &str) -> bool {
+    system != "load_quadrotor"
+}
+
 /// The generated layer of a block: the command groups give what `eval` gives, and the f32
 /// chains what the f64 ones give. Returns the worst f32 error of a command.
 fn check_generated(system: &str, block: &BTreeMap<String, Outcome>, what: &str) -> f64 {
@@ -306,12 +312,16 @@ fn check_generated(system: &str, block: &BTreeMap<String, Outcome>, what: &str) 
         }
     }
     // Every f32 output is there and finite.
-    let eval32 = ok(block, "eval_f32");
-    assert_eq!(
-        eval32.keys().collect::<Vec<_>>(),
-        eval.keys().collect::<Vec<_>>()
-    );
-    assert!(eval32.values().flatten().all(|x| x.is_finite()));
+    if has_eval_f32(system) {
+        let eval32 = ok(block, "eval_f32");
+        assert_eq!(
+            eval32.keys().collect::<Vec<_>>(),
+            eval.keys().collect::<Vec<_>>()
+        );
+        assert!(eval32.values().flatten().all(|x| x.is_finite()));
+    } else {
+        assert!(!block.contains_key("eval_f32"), "{what}: eval_f32");
+    }
     worst
 }
 
@@ -668,7 +678,10 @@ fn bad_input_gives_a_status_and_a_message_never_a_number() {
             (3, format!("non-finite input `{state}` = NaN").as_str()),
             "{system}"
         );
-        let mut labels = vec!["eval", "eval_f32"];
+        let mut labels = vec!["eval"];
+        if has_eval_f32(system) {
+            labels.push("eval_f32");
+        }
         for l in command_labels(system) {
             labels.push(l);
         }

@@ -139,8 +139,15 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             shared.is_some(),
             &counts,
         );
-        let doc = &instances[idx[0]].doc;
-        let text = emit::system_file(system, doc, &infos, shared.as_ref(), &registry, &modules)?;
+        let first = &instances[idx[0]];
+        let text = emit::system_file(
+            system,
+            (&first.doc, first.f32),
+            &infos,
+            shared.as_ref(),
+            &registry,
+            &modules,
+        )?;
         files.insert(format!("{system}.rs"), text);
         reports.extend(modules.into_iter().map(|m| m.report));
     }

@@ -15,7 +15,8 @@ fn generated(name: &str, text: &str) -> String {
 fn eval_body(file: &str) -> &str {
     let module = file.find("\npub mod ").unwrap();
     let start = module + file[module..].find("pub fn eval(").unwrap();
-    let end = file[start..].find("pub fn eval_f32(").unwrap();
+    // The next function: the switching functions (the systems here have no `#[f32]`).
+    let end = file[start..].find("pub const SWITCHES").unwrap();
     &file[start..start + end]
 }
 

@@ -222,7 +222,7 @@ fn odd() {
         assert!(text.contains(want), "missing `{want}` in\n{text}");
     }
     // The whole file parses (generation formats it through syn) and no name is bound twice.
-    let body = &text[text.find("pub fn eval(").unwrap()..text.find("pub fn eval_f32(").unwrap()];
+    let body = &text[text.find("pub fn eval(").unwrap()..text.find("pub const SWITCHES").unwrap()];
     let mut names: Vec<&str> = body
         .lines()
         .filter_map(|l| l.trim().strip_prefix("let "))

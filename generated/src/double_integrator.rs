@@ -4,13 +4,12 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
-//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
+//! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
+//! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
-//! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
-//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
-//! sharing:
+//! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
+//! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
+//! outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -333,6 +332,7 @@ pub fn eval(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// Every output of the instance in `f32`.
 pub fn eval_f32(
     instance: Instance,
@@ -493,6 +493,7 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let du_dp = -params.k1;
         let u_t0 = state.p * params.k1;
@@ -614,6 +615,7 @@ pub mod linear_rule2 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let k1_t0 = params.w1 * params.k2;
         let k1_t1 = 1.0 - k1_t0;
@@ -1301,6 +1303,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let omega_1_excess_t0 = state.v * state.v;
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
@@ -2395,6 +2398,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let u_sigma_t0 = state.p * state.p;
         let u_sigma_t1 = 1.0 + u_sigma_t0;
@@ -3495,6 +3499,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let omega_1_excess_t0 = state.v * state.v;
         let omega_1_excess_t1 = state.v * omega_1_excess_t0;
@@ -5308,6 +5313,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let (
             omega_5_excess,

@@ -4,14 +4,13 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load.rs` (sha256 `9cf0c18f30c1f03362f3564538ef51c299ce662d0277e425f15ba2fa0ce989b1`)
-//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
-//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
+//! - `derivations/load.rs` (sha256 `7c462e01a92c97bb3044db6ae359625d800b4d5411c4636cd2ca576d0f05d698`)
+//! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
+//! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
-//! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
-//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
-//! sharing:
+//! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
+//! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
+//! outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -569,6 +568,7 @@ pub fn eval(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// Every output of the instance in `f32`.
 pub fn eval_f32(
     instance: Instance,
@@ -771,6 +771,7 @@ pub fn eval_command(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// The `#[command]` outputs of the instance in `f32`.
 pub fn eval_command_f32(
     instance: Instance,
@@ -2099,6 +2100,7 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -3643,6 +3645,7 @@ pub mod linear {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -7646,6 +7649,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -12591,6 +12595,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -17519,6 +17524,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -21929,6 +21935,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -27234,6 +27241,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -32861,6 +32869,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -39492,6 +39501,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -45993,6 +46003,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,

@@ -4,14 +4,13 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
-//! - `derivations/quad2d.rs` (sha256 `7b5dad38384140491341dde4f76343fc0acb9a1f4b50c6ac5b2e7dc00309840a`)
-//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
+//! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
+//! - `derivations/quad2d.rs` (sha256 `b6b672c42e9ae7fff1f049ff0bf9016d20eeec06e14fbdd34b5b20988df4d287`)
+//! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
-//! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
-//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
-//! sharing:
+//! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
+//! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
+//! outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -365,6 +364,7 @@ pub fn eval(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// Every output of the instance in `f32`.
 pub fn eval_f32(
     instance: Instance,
@@ -477,6 +477,7 @@ pub fn eval_command(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// The `#[command]` outputs of the instance in `f32`.
 pub fn eval_command_f32(
     instance: Instance,
@@ -772,6 +773,7 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -1011,6 +1013,7 @@ pub mod linear {
         Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -1833,6 +1836,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -3057,6 +3061,7 @@ pub mod bounded_thesis {
         Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -4244,6 +4249,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -5076,6 +5082,7 @@ pub mod bounded_smooth {
         Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -6356,6 +6363,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -7802,6 +7810,7 @@ pub mod bounded_c3 {
         Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -9673,6 +9682,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -11427,6 +11437,7 @@ pub mod bounded_c5 {
         Command { thrust, omega }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,

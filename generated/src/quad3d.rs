@@ -4,14 +4,13 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `88fa27fe53e5ba8c8fc8aa5d1f94cf1649db41f98ea7667822da5161f1bc012f`)
-//! - `derivations/quad3d.rs` (sha256 `113a82086c2fb12c511f184b0fe414f760335b180bb58fcff9f53902bb2dc068`)
-//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
+//! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
+//! - `derivations/quad3d.rs` (sha256 `a69a626a93033079c09c2b2b1042301ff44eb6acdce07539b7d4da1295f13292`)
+//! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
-//! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
-//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
-//! sharing:
+//! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
+//! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
+//! outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -378,6 +377,7 @@ pub fn eval(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// Every output of the instance in `f32`.
 pub fn eval_f32(
     instance: Instance,
@@ -500,6 +500,7 @@ pub fn eval_command(
         }
     }
 }
+#[cfg(feature = "f32")]
 /// The `#[command]` outputs of the instance in `f32`.
 pub fn eval_command_f32(
     instance: Instance,
@@ -913,6 +914,7 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -1327,6 +1329,7 @@ pub mod linear {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -2620,6 +2623,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -4530,6 +4534,7 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -6364,6 +6369,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -7678,6 +7684,7 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -9669,6 +9676,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -11906,6 +11914,7 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -14777,6 +14786,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -17484,6 +17494,7 @@ pub mod bounded_c5 {
         }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
+    #[cfg(feature = "f32")]
     pub fn eval_command_f32(
         params: &Params<f32>,
         state: &State<f32>,

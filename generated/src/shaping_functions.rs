@@ -4,12 +4,11 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/shaping.rs` (sha256 `847cb55b807a71440a03d386a4b6ddcc3d2a789e5c59a885778fe6c743e2d9e3`)
+//! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
-//! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
-//! `f32`; `…::eval_command` computes the `#[command]` outputs alone, `…::eval_torque_command`
-//! those of `#[command(torque)]`), and what the same outputs would cost written as trees without
-//! sharing:
+//! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
+//! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
+//! outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
@@ -278,6 +277,7 @@ pub fn eval(instance: Instance, state: &State<f64>) -> Outputs<f64> {
         Instance::C5 => c5::eval(state),
     }
 }
+#[cfg(feature = "f32")]
 /// Every output of the instance in `f32`.
 pub fn eval_f32(instance: Instance, state: &State<f32>) -> Outputs<f32> {
     match instance {
@@ -565,6 +565,7 @@ pub mod thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let sigma_int_t0 = state.s * state.s;
         let sigma_int_t1 = state.s * sigma_int_t0;
@@ -1040,6 +1041,7 @@ pub mod smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let sigma_t0 = state.s * state.s;
         let sigma_t1 = 1.0 + sigma_t0;
@@ -1653,6 +1655,7 @@ pub mod c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let sigma_int_t0 = state.s * state.s;
         let (
@@ -2540,6 +2543,7 @@ pub mod c5 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
+    #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let (
             sigma,

@@ -280,11 +280,6 @@ static void load_quadrotor_case(SlungLaw law, SlungShaping shaping) {
   TO_FLOAT(gs, gs32);
   TO_FLOAT(ref, ref32);
   const float (*jet32)[3] = (const float (*)[3])ref32;
-  SlungLoadQuadrotorOutputsF32 o32;
-  if (ok("eval_f32", slung_load_quadrotor_eval_f32(instance, &gp32, &gs32, jet32, &o32))) {
-    LQ_OUTPUTS(PF, o32)
-    printf("\n");
-  }
   SlungLoadQuadrotorRatesCommandF32 r32;
   if (ok("eval_rates_command_f32",
          slung_load_quadrotor_eval_rates_command_f32(instance, &gp32, &gs32, jet32, &r32))) {
@@ -447,7 +442,6 @@ static void null_calls(void) {
   NULL_CALL(slung_load_quadrotor_find_instance(l, s, NULL));
   const SlungLoadQuadrotorInstance q = SLUNG_LOAD_QUADROTOR_INSTANCE_LINEAR;
   NULL_CALL(slung_load_quadrotor_eval(q, NULL, NULL, NULL, NULL));
-  NULL_CALL(slung_load_quadrotor_eval_f32(q, NULL, NULL, NULL, NULL));
   NULL_CALL(slung_load_quadrotor_eval_rates_command(q, NULL, NULL, NULL, NULL));
   NULL_CALL(slung_load_quadrotor_eval_rates_command_f32(q, NULL, NULL, NULL, NULL));
   NULL_CALL(slung_load_quadrotor_eval_torque_command(q, NULL, NULL, NULL, NULL));

@@ -2,7 +2,7 @@
 //! bodies is most of the cost of regeneration after elaboration, and each body depends only on
 //! its instance; the files' skeletons are built afterwards, in order, from the results.
 
-use super::body::{self, Body, Float, Returns};
+use super::body::{self, Bodies, Body, Float, Returns};
 use super::command_groups;
 use crate::error::GenError;
 use crate::graph::Id;
@@ -11,11 +11,17 @@ use crate::workers::Workers;
 
 /// The bodies of one instance's functions.
 pub struct InstanceBodies {
-    /// `eval` and `eval_f32`.
-    pub eval: [Body; 2],
-    /// Each command group's two functions, in the order of [`command_groups`].
-    pub commands: Vec<[Body; 2]>,
+    /// `eval` (and `eval_f32`).
+    pub eval: Bodies,
+    /// Each command group's functions, in the order of [`command_groups`].
+    pub commands: Vec<Bodies>,
     pub switches: Body,
+}
+
+/// What one job emits.
+enum Emitted {
+    Output(Bodies),
+    Switches(Body),
 }
 
 #[derive(Clone, Copy)]
@@ -49,12 +55,16 @@ pub fn emit_all(
                 .map(move |j| (i, j))
         })
         .collect();
-    let run = |(i, job): (usize, Job)| -> Result<Vec<Body>, GenError> {
+    let run = |(i, job): (usize, Job)| -> Result<Emitted, GenError> {
         let inst = &instances[i];
         Ok(match job {
-            Job::Eval => body::emit(inst)?.into(),
-            Job::Command(c) => body::emit_returning(inst, Returns::Command(&groups[i][c]))?.into(),
-            Job::Switches => vec![body::emit_array(inst, Float::F64, &switches[i])?],
+            Job::Eval => Emitted::Output(body::emit(inst, inst.f32.eval())?),
+            Job::Command(c) => Emitted::Output(body::emit_returning(
+                inst,
+                Returns::Command(&groups[i][c]),
+                inst.f32.commands(),
+            )?),
+            Job::Switches => Emitted::Switches(body::emit_array(inst, Float::F64, &switches[i])?),
         })
     };
     let emitted = EMITTERS.map(jobs.len(), |k| run(jobs[k]))?;
@@ -64,19 +74,22 @@ pub fn emit_all(
             .next()
             .unwrap_or_else(|| Err(GenError::Internal("a body was not emitted".into())))
     };
-    let pair = |v: Vec<Body>| {
-        <[Body; 2]>::try_from(v).map_err(|_| GenError::Internal("not two bodies".into()))
-    };
+    let missing = || GenError::Internal("a body was not emitted in order".into());
     groups
         .iter()
         .map(|g| {
-            let eval = pair(take()?)?;
+            let mut output = || match take()? {
+                Emitted::Output(b) => Ok(b),
+                Emitted::Switches(_) => Err(missing()),
+            };
+            let eval = output()?;
             let commands = (0..g.len())
-                .map(|_| pair(take()?))
+                .map(|_| output())
                 .collect::<Result<_, GenError>>()?;
-            let switches = take()?
-                .pop()
-                .ok_or_else(|| GenError::Internal("no switches body".into()))?;
+            let switches = match take()? {
+                Emitted::Switches(b) => b,
+                Emitted::Output(_) => return Err(missing()),
+            };
             Ok(InstanceBodies {
                 eval,
                 commands,

@@ -320,16 +320,22 @@ pub enum Returns<'a> {
     Command(&'a CommandGroup),
 }
 
-/// The two floats every output function is emitted in: `eval` and `eval_f32`.
-pub const FLOATS: [Float; 2] = [Float::F64, Float::F32];
+/// The floats an output function is emitted in: `f64`, and `f32` where the system asks for it.
+const FLOATS: [Float; 2] = [Float::F64, Float::F32];
 
-/// The bodies of `eval` and `eval_f32`.
-pub fn emit(inst: &Instance) -> Result<[Body; 2], GenError> {
-    emit_returning(inst, Returns::All)
+/// A function's body in `f64`, and in `f32` when asked for.
+pub struct Bodies {
+    pub f64: Body,
+    pub f32: Option<Body>,
 }
 
-/// The bodies of a function returning `returns`, in `f64` and `f32`.
-pub fn emit_returning(inst: &Instance, returns: Returns) -> Result<[Body; 2], GenError> {
+/// The bodies of `eval` (and `eval_f32` with `f32`).
+pub fn emit(inst: &Instance, f32: bool) -> Result<Bodies, GenError> {
+    emit_returning(inst, Returns::All, f32)
+}
+
+/// The bodies of a function returning `returns`, in `f64` (and `f32` with `f32`).
+pub fn emit_returning(inst: &Instance, returns: Returns, f32: bool) -> Result<Bodies, GenError> {
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
@@ -346,7 +352,7 @@ pub fn emit_returning(inst: &Instance, returns: Returns) -> Result<[Body; 2], Ge
         Returns::All => "Outputs".to_string(),
         Returns::Command(g) => g.struct_name(),
     };
-    emit_roots(inst, FLOATS, &roots, |value| {
+    let value_struct = |value: &dyn Fn(Id) -> Expr| {
         let fields = outputs.iter().map(|o| {
             let mut vals: Vec<Expr> = o.value.c.iter().map(|&c| value(c)).collect();
             let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
@@ -360,6 +366,16 @@ pub fn emit_returning(inst: &Instance, returns: Returns) -> Result<[Body; 2], Ge
             (o.name.clone(), v)
         });
         Expr::Struct(ret.clone(), fields.collect())
+    };
+    Ok(if f32 {
+        let [f64, f32] = emit_roots(inst, FLOATS, &roots, value_struct)?;
+        Bodies {
+            f64,
+            f32: Some(f32),
+        }
+    } else {
+        let [f64] = emit_roots(inst, [Float::F64], &roots, value_struct)?;
+        Bodies { f64, f32: None }
     })
 }
 

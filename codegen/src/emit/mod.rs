@@ -269,12 +269,14 @@ pub fn instance_module(
     bodies: bodies::InstanceBodies,
 ) -> Module {
     let bodies::InstanceBodies {
-        eval: [b64, b32],
+        eval,
         commands,
         switches: sw,
     } = bodies;
-    let mut texts: Vec<String> = Vec::new();
-    let mut marker = |text: String| {
+    // The bodies' texts, each stood for by a marker in the module's tokens.
+    let texts: std::cell::RefCell<Vec<String>> = Default::default();
+    let marker = |text: String| {
+        let mut texts = texts.borrow_mut();
         let i = Literal::usize_unsuffixed(texts.len());
         texts.push(text);
         quote!(__slung_body!(#i))
@@ -325,21 +327,38 @@ pub fn instance_module(
             pub struct Params<F> { #(#params),* }
         }
     });
-    let (s64, s32) = (
-        signature(Float::F64, b64.reads_params, quote!(Outputs<f64>)),
-        signature(Float::F32, b32.reads_params, quote!(Outputs<f32>)),
+    // An `f32` twin, behind the generated crate's `f32` feature.
+    let twin32 = |b: Option<body::Body>, ret: TokenStream, name: &str, doc: &str| {
+        b.map(|b| {
+            let sig = signature(Float::F32, b.reads_params, ret);
+            let (id, doc, text) = (ident(name), doc_attr(doc), marker(b.text));
+            quote! {
+                #doc
+                #[cfg(feature = "f32")]
+                pub fn #id #sig { #text }
+            }
+        })
+    };
+    let b64 = eval.f64;
+    let s64 = signature(Float::F64, b64.reads_params, quote!(Outputs<f64>));
+    let t64 = marker(b64.text);
+    let eval32 = twin32(
+        eval.f32,
+        quote!(Outputs<f32>),
+        "eval_f32",
+        " Evaluates every output in `f32`, computing in `f32` throughout.",
     );
     let mut command_reports = Vec::new();
     let command_fns: Vec<TokenStream> = groups
         .iter()
         .zip(commands)
-        .map(|(g, [c64, c32])| {
+        .map(|(g, c)| {
             let st = ident(&g.struct_name());
+            let c64 = c.f64;
             let sig64 = signature(Float::F64, c64.reads_params, quote!(#st<f64>));
-            let sig32 = signature(Float::F32, c32.reads_params, quote!(#st<f32>));
-            let (t64, t32) = (marker(c64.text), marker(c32.text));
+            let t64 = marker(c64.text);
             let ops = Literal::usize_unsuffixed(c64.counts.total());
-            let (f64_name, f32_name) = (g.fn_name(), format!("{}_f32", g.fn_name()));
+            let f64_name = g.fn_name();
             let roots: Vec<_> = inst
                 .outputs
                 .iter()
@@ -351,31 +370,30 @@ pub fn instance_module(
                 c64.counts,
                 unshared_ops(&inst.graph, &roots),
             ));
-            let docs = [
-                format!(" Operations per call of `{f64_name}`."),
-                format!(
-                    " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
-                    g.attribute()
-                ),
-                format!(" Evaluates only the `{}` outputs in `f32`.", g.attribute()),
-            ];
-            let [d_ops, d64, d32] = docs.map(|d| doc_attr(&d));
-            let (c_ops, f64_id, f32_id) =
-                (ident(&g.ops_const()), ident(&f64_name), ident(&f32_name));
+            let d_ops = doc_attr(&format!(" Operations per call of `{f64_name}`."));
+            let d64 = doc_attr(&format!(
+                " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
+                g.attribute()
+            ));
+            let c32 = twin32(
+                c.f32,
+                quote!(#st<f32>),
+                &format!("{f64_name}_f32"),
+                &format!(" Evaluates only the `{}` outputs in `f32`.", g.attribute()),
+            );
+            let (c_ops, f64_id) = (ident(&g.ops_const()), ident(&f64_name));
             quote! {
                 #d_ops
                 pub const #c_ops: usize = #ops;
                 #d64
                 pub fn #f64_id #sig64 { #t64 }
-                #d32
-                pub fn #f32_id #sig32 { #t32 }
+                #c32
             }
         })
         .collect();
     let n_sw = Literal::usize_unsuffixed(switches.len());
     let sig_sw = signature(Float::F64, sw.reads_params, quote!([f64; #n_sw]));
     let t_sw = marker(sw.text);
-    let (t64, t32) = (marker(b64.text), marker(b32.text));
     let name = format!("{}::{}", inst.system, inst.variant);
     let bind_doc = if inst.bindings.is_empty() {
         format!(" `{}`.", inst.system)
@@ -397,8 +415,7 @@ pub fn instance_module(
             pub const OPERATIONS: usize = #ops;
             /// Evaluates every output in `f64`.
             pub fn eval #s64 { #t64 }
-            /// Evaluates every output in `f32`, computing in `f32` throughout.
-            pub fn eval_f32 #s32 { #t32 }
+            #eval32
             #(#command_fns)*
             /// Number of switching functions: the comparisons the outputs branch on.
             pub const SWITCHES: usize = #n_sw;
@@ -436,7 +453,7 @@ pub fn instance_module(
     };
     Module {
         tokens,
-        bodies: texts,
+        bodies: texts.into_inner(),
         report,
     }
 }
@@ -456,10 +473,10 @@ fn pretty(src: &str, name: &str) -> Result<String, GenError> {
     Ok(prettyplease::unparse(&file))
 }
 
-/// The file of one system, with all its instances.
+/// The file of one system, with all its instances; `about` is its doc comment and `#[f32]`.
 pub fn system_file(
     system: &str,
-    doc: &str,
+    (doc, f32): (&str, crate::lang::F32),
     files: &[SourceInfo],
     shared: Option<&TokenStream>,
     registry: &TokenStream,
@@ -485,6 +502,16 @@ pub fn system_file(
     let mut ctx = tera::Context::new();
     ctx.insert("system", system);
     ctx.insert("doc", doc);
+    let twins = match f32 {
+        crate::lang::F32::None => "",
+        crate::lang::F32::Commands => {
+            "the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; "
+        }
+        crate::lang::F32::All => {
+            "`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; "
+        }
+    };
+    ctx.insert("twins", twins);
     let fl: Vec<std::collections::BTreeMap<&str, String>> = files
         .iter()
         .map(|f| {

@@ -434,12 +434,17 @@ fn dispatch(
         quote!(Outputs<f64>),
         " Every output of the instance in `f64`.",
     );
-    let eval32 = func(
-        "eval_f32",
-        quote!(f32),
-        quote!(Outputs<f32>),
-        " Every output of the instance in `f32`.",
-    );
+    // The system's `#[f32]`: the same for all its instances.
+    let cfg32 = quote!(#[cfg(feature = "f32")]);
+    let eval32 = first.f32.eval().then(|| {
+        let f = func(
+            "eval_f32",
+            quote!(f32),
+            quote!(Outputs<f32>),
+            " Every output of the instance in `f32`.",
+        );
+        quote!(#cfg32 #f)
+    });
     let commands = super::command_groups(first).into_iter().map(|g| {
         let st = ident(&g.struct_name());
         let c64 = func(
@@ -448,12 +453,15 @@ fn dispatch(
             quote!(#st<f64>),
             &format!(" The `{}` outputs of the instance in `f64`.", g.attribute()),
         );
-        let c32 = func(
-            &format!("{}_f32", g.fn_name()),
-            quote!(f32),
-            quote!(#st<f32>),
-            &format!(" The `{}` outputs of the instance in `f32`.", g.attribute()),
-        );
+        let c32 = first.f32.commands().then(|| {
+            let f = func(
+                &format!("{}_f32", g.fn_name()),
+                quote!(f32),
+                quote!(#st<f32>),
+                &format!(" The `{}` outputs of the instance in `f32`.", g.attribute()),
+            );
+            quote!(#cfg32 #f)
+        });
         quote!(#c64 #c32)
     });
     let (a, call) = args(quote!(f64));

@@ -43,6 +43,29 @@ pub struct SystemDef {
     /// `#[test_system]`: emitted behind the generated crate's `test-systems` feature, out of
     /// what flight code links.
     pub test_only: bool,
+    /// Which functions have an `f32` twin (`#[f32]`, `#[f32(commands)]`).
+    pub f32: F32,
+}
+
+/// The functions of a system's instances that are also emitted in `f32` (behind the
+/// generated crate's `f32` feature): none without the attribute, the command groups with
+/// `#[f32(commands)]`, `eval` and the command groups with `#[f32]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum F32 {
+    #[default]
+    None,
+    Commands,
+    All,
+}
+
+impl F32 {
+    pub fn eval(self) -> bool {
+        self == F32::All
+    }
+
+    pub fn commands(self) -> bool {
+        self != F32::None
+    }
 }
 
 /// All derivation files, merged into one namespace.
@@ -370,6 +393,7 @@ impl Program {
         }
         let doc = doc_of(&f.attrs);
         let test_only = f.attrs.iter().any(|a| a.path().is_ident("test_system"));
+        let f32 = self.f32_attr(file, &f.attrs)?;
         self.systems.push(SystemDef {
             name,
             aliases,
@@ -377,8 +401,41 @@ impl Program {
             loc,
             doc,
             test_only,
+            f32,
         });
         Ok(())
+    }
+
+    /// `#[f32]` or `#[f32(commands)]` of a system ([`F32`]).
+    fn f32_attr(&self, file: usize, attrs: &[syn::Attribute]) -> Result<F32, GenError> {
+        let Some(attr) = attrs.iter().find(|a| a.path().is_ident("f32")) else {
+            return Ok(F32::None);
+        };
+        if matches!(attr.meta, syn::Meta::Path(_)) {
+            return Ok(F32::All);
+        }
+        let mut scope: Option<F32> = None;
+        let parsed = attr.parse_nested_meta(|meta| {
+            if meta.path.is_ident("commands") && scope.is_none() {
+                scope = Some(F32::Commands);
+                Ok(())
+            } else {
+                Err(meta.error("expected `commands`"))
+            }
+        });
+        match (parsed, scope) {
+            (Ok(()), Some(s)) => Ok(s),
+            (Err(e), _) => Err(self.err(
+                loc_of(&self.files, file, e.span()),
+                format!("malformed #[f32(…)]: {e}"),
+                "expected `#[f32]` (every function) or `#[f32(commands)]` (the command groups)",
+            )),
+            (Ok(()), None) => Err(self.err(
+                spanned_loc(&self.files, file, attr),
+                "empty #[f32()]",
+                "expected `#[f32]` (every function) or `#[f32(commands)]` (the command groups)",
+            )),
+        }
     }
 }
 

@@ -9,7 +9,7 @@ pub mod smooth;
 mod system;
 
 pub use elab::{InputKind, Slot};
-pub use items::{FnDef, ParamDecl, Program, SystemDef};
+pub use items::{FnDef, ParamDecl, Program, SystemDef, F32};
 pub use system::{
     instantiate_all, instantiate_system, CommandGroup, Instance, InstanceStats, Output, ParamSlot,
     RefSlot, StateSlot,

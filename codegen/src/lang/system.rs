@@ -123,6 +123,8 @@ pub struct Instance {
     pub outputs: Vec<Output>,
     pub files: Vec<usize>,
     pub stats: InstanceStats,
+    /// Which functions are emitted in `f32` too (the system's `#[f32]`).
+    pub f32: super::F32,
 }
 
 /// Every instance of every system, in file and declaration order.
@@ -273,6 +275,7 @@ fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
         files,
         stats,
         graph,
+        f32: sys.f32,
     })
 }
 
