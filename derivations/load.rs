@@ -14,6 +14,10 @@ fn project(xi: Vec3, bound: f64) -> Vec3 {
 
 /// Chapter 5: backstepping through U_l, r*_l, ω*_l to τ, and the force on the vehicle (§5.3).
 #[f32]
+// The observers off (docs/adaptive.md): ξ = 0 and K = 0 give d̂ = â = 0 and ż = 0, the
+// thesis's chain, and every command group gets a twin (`eval_…command_unobserved`) that costs
+// what that chain costs.
+#[specialize(unobserved, xi_d = 0, xi_a = 0, k_d = 0, k_a = 0)]
 #[system(law(linear, bounded), shaping(thesis, smooth, c3, c5))]
 fn load() {
     let g = param();

@@ -7,6 +7,10 @@
 /// The load below an ordinary quadrotor: thrust f = U*·b₃ with body rates Ω* = Rᵀω*
 /// (`rates`) or body torque M = J Rᵀω̇_des + Ω × JΩ (`torque`).
 #[f32(commands)]
+// The observers off (docs/adaptive.md): ξ = 0 and K = 0 give d̂ = â = 0 and ż = 0, the
+// thesis's chain, and every command group gets a twin (`eval_…command_unobserved`) that costs
+// what that chain costs.
+#[specialize(unobserved, xi_d = 0, xi_a = 0, k_d = 0, k_a = 0)]
 #[system(law(linear, bounded), shaping(smooth, c5))]
 fn load_quadrotor() {
     let g = param();

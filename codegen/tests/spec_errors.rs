@@ -161,3 +161,47 @@ fn builtin_shapes_are_checked_in_both_forms() {
         assert!(e.contains("shape mismatch"), "{e}");
     }
 }
+
+#[test]
+fn specialize_errors_name_their_place() {
+    let body = "fn s() {\n    let k = param();\n    let x: Vec3 = state();\n    dynamics(x, -k * x);\n    let u = -k * x;\n    #[command]\n    output(u);\n}\n";
+    let with = |attr: &str| format!("{attr}\n#[system]\n{body}");
+    assert_error(
+        &with("#[specialize(off, q = 0)]"),
+        "1:19",
+        "`q` is neither a parameter nor a state",
+    );
+    assert_error(
+        &with("#[specialize(off, x = 1)]"),
+        "1:19",
+        "`x` is a Vec3: it can only be specialized to 0",
+    );
+    assert_error(
+        &with("#[specialize(off, k = a)]"),
+        "1:23",
+        "expected a number",
+    );
+    assert_error(&with("#[specialize(off)]"), "1:1", "takes no slot");
+    assert_error(
+        &with("#[specialize(k = 0)]"),
+        "1:14",
+        "the first item names the specialization",
+    );
+    assert_error(
+        &with("#[specialize(off, k = 0)]\n#[specialize(off, k = 1)]"),
+        "2:1",
+        "`off` is specialized twice",
+    );
+}
+
+#[test]
+fn a_specialized_command_reads_none_of_its_constants() {
+    let src = "#[specialize(off, k = 0)]\n#[system]\nfn s() {\n    let k = param();\n    let c = param();\n    let x: f64 = state();\n    dynamics(x, -k * x);\n    let u = -k * x + c;\n    #[command]\n    output(u);\n}\n";
+    let files = vec![SourceFile::new("derivations/s.rs".into(), src.into())];
+    let text = generate(files).unwrap().files["s.rs"].clone();
+    let start = text.find("    pub fn eval_command_off(").unwrap();
+    let body = &text[start..start + text[start..].find("\n    }\n").unwrap()];
+    assert!(body.contains("Command { u: params.c }"), "{body}");
+    assert!(!body.contains("params.k"), "{body}");
+    assert!(text.contains("pub const COMMAND_OFF_OPERATIONS: usize = 0;"));
+}

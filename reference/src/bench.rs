@@ -96,9 +96,9 @@ impl Case {
         use gen::load::{bounded_thesis as lb, linear as ll};
         use gen::quad3d::bounded_thesis as qb;
         match (self, timed) {
-            (Case::LoadBounded, Timed::Command) => lb::COMMAND_OPERATIONS,
+            (Case::LoadBounded, Timed::Command) => lb::COMMAND_UNOBSERVED_OPERATIONS,
             (Case::LoadBounded, Timed::AllOutputs) => lb::OPERATIONS,
-            (Case::LoadLinear, Timed::Command) => ll::COMMAND_OPERATIONS,
+            (Case::LoadLinear, Timed::Command) => ll::COMMAND_UNOBSERVED_OPERATIONS,
             (Case::LoadLinear, Timed::AllOutputs) => ll::OPERATIONS,
             (Case::Quad3dBounded, Timed::Command) => qb::COMMAND_OPERATIONS,
             (Case::Quad3dBounded, Timed::AllOutputs) => qb::OPERATIONS,
@@ -109,7 +109,9 @@ impl Case {
 /// What each implementation computes per call.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Timed {
-    /// The controller from state to command: what a flight computer runs.
+    /// The controller from state to command: what a flight computer runs. For the load, the
+    /// command without observers (`eval_command_unobserved`), which is what the hand-written
+    /// and num-dual sides compute.
     #[default]
     Command,
     /// Every output, with V, V̇ and the closed form of V̇.
@@ -436,10 +438,10 @@ impl Prepared {
                         load_all(black_box(ll::eval(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Bounded(p, _), false) => {
-                        load_command(black_box(lb::eval_command(black_box(p), s, j)))
+                        load_command(black_box(lb::eval_command_unobserved(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Linear(p, _), false) => {
-                        load_command(black_box(ll::eval_command(black_box(p), s, j)))
+                        load_command(black_box(ll::eval_command_unobserved(black_box(p), s, j)))
                     }
                 };
                 tau + force + dv
@@ -472,12 +474,12 @@ impl Prepared {
                     (LoadParamsGen::Linear(_, p), true) => {
                         load_all(black_box(ll::eval_f32(black_box(p), s, j)))
                     }
-                    (LoadParamsGen::Bounded(_, p), false) => {
-                        load_command(black_box(lb::eval_command_f32(black_box(p), s, j)))
-                    }
-                    (LoadParamsGen::Linear(_, p), false) => {
-                        load_command(black_box(ll::eval_command_f32(black_box(p), s, j)))
-                    }
+                    (LoadParamsGen::Bounded(_, p), false) => load_command(black_box(
+                        lb::eval_command_unobserved_f32(black_box(p), s, j),
+                    )),
+                    (LoadParamsGen::Linear(_, p), false) => load_command(black_box(
+                        ll::eval_command_unobserved_f32(black_box(p), s, j),
+                    )),
                 };
                 f64::from(tau + force + dv)
             }

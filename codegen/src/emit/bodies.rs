@@ -3,17 +3,17 @@
 //! its instance; the files' skeletons are built afterwards, in order, from the results.
 
 use super::body::{self, Bodies, Body, Float, Returns};
-use super::command_groups;
+use super::{command_fns, CommandFn};
 use crate::error::GenError;
 use crate::graph::Id;
-use crate::lang::{CommandGroup, Instance};
+use crate::lang::Instance;
 use crate::workers::Workers;
 
 /// The bodies of one instance's functions.
 pub struct InstanceBodies {
     /// `eval` (and `eval_f32`).
     pub eval: Bodies,
-    /// Each command group's functions, in the order of [`command_groups`].
+    /// Each command function's bodies, in the order of [`command_fns`].
     pub commands: Vec<Bodies>,
     pub switches: Body,
 }
@@ -27,7 +27,7 @@ enum Emitted {
 #[derive(Clone, Copy)]
 enum Job {
     Eval,
-    /// The index of the group in [`command_groups`].
+    /// The index of the function in [`command_fns`].
     Command(usize),
     Switches,
 }
@@ -44,7 +44,7 @@ pub fn emit_all(
     instances: &[Instance],
     switches: &[Vec<Id>],
 ) -> Result<Vec<InstanceBodies>, GenError> {
-    let groups: Vec<Vec<CommandGroup>> = instances.iter().map(command_groups).collect();
+    let groups: Vec<Vec<CommandFn>> = instances.iter().map(command_fns).collect();
     let jobs: Vec<(usize, Job)> = groups
         .iter()
         .enumerate()

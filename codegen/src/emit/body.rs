@@ -5,7 +5,7 @@ use super::names::Namer;
 use super::syntax::{self, BinOp, Block, Expr, Let, Lit, Pat, Path, UnOp};
 use crate::error::GenError;
 use crate::graph::{Graph, Id, Node};
-use crate::lang::{CommandGroup, InputKind, Instance, Shape};
+use crate::lang::{InputKind, Instance, Shape};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use std::collections::BTreeSet;
@@ -316,8 +316,9 @@ fn shared_reciprocals(g: &Graph, roots: &[Id]) -> Vec<bool> {
 pub enum Returns<'a> {
     /// Every output, in `Outputs`.
     All,
-    /// The outputs of one command group, in its struct (`Command`, `TorqueCommand`).
-    Command(&'a CommandGroup),
+    /// The outputs of one command function, in its group's struct (`Command`,
+    /// `TorqueCommand`).
+    Command(&'a super::CommandFn),
 }
 
 /// The floats an output function is emitted in: `f64`, and `f32` where the system asks for it.
@@ -341,21 +342,23 @@ pub fn emit_returning(inst: &Instance, returns: Returns, f32: bool) -> Result<Bo
         .iter()
         .filter(|o| match returns {
             Returns::All => true,
-            Returns::Command(g) => o.in_group(g),
+            Returns::Command(f) => o.in_group(&f.group),
         })
         .collect();
-    let roots: Vec<Id> = outputs
-        .iter()
-        .flat_map(|o| o.value.c.iter().copied())
-        .collect();
+    let value_of = |o: &crate::lang::Output| match returns {
+        Returns::All => o.value.clone(),
+        Returns::Command(f) => f.value(o).clone(),
+    };
+    let values: Vec<crate::lang::Value> = outputs.iter().map(|o| value_of(o)).collect();
+    let roots: Vec<Id> = values.iter().flat_map(|v| v.c.iter().copied()).collect();
     let ret = match returns {
         Returns::All => "Outputs".to_string(),
-        Returns::Command(g) => g.struct_name(),
+        Returns::Command(f) => f.group.struct_name(),
     };
     let value_struct = |value: &dyn Fn(Id) -> Expr| {
-        let fields = outputs.iter().map(|o| {
-            let mut vals: Vec<Expr> = o.value.c.iter().map(|&c| value(c)).collect();
-            let v = if o.value.shape == Shape::Scalar && vals.len() == 1 {
+        let fields = outputs.iter().zip(&values).map(|(o, ov)| {
+            let mut vals: Vec<Expr> = ov.c.iter().map(|&c| value(c)).collect();
+            let v = if ov.shape == Shape::Scalar && vals.len() == 1 {
                 vals.pop().filter(
                     // A value that keeps the output's name is written in shorthand.
                     |v| !matches!(v, Expr::Name(w) if *w == o.name),

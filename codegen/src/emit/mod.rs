@@ -85,6 +85,89 @@ pub fn command_groups(inst: &Instance) -> Vec<CommandGroup> {
     g
 }
 
+/// One command function of an instance: a group's outputs, as derived or under one of the
+/// system's `#[specialize]`s (the index into `Instance::specializations`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CommandFn {
+    pub group: CommandGroup,
+    pub spec: Option<usize>,
+}
+
+impl CommandFn {
+    /// `eval_command`, `eval_rates_command_unobserved`, …
+    pub fn fn_name(&self, inst: &Instance) -> String {
+        match self.spec {
+            None => self.group.fn_name(),
+            Some(k) => format!("{}_{}", self.group.fn_name(), inst.specializations[k].name),
+        }
+    }
+
+    /// `COMMAND_OPERATIONS`, `RATES_COMMAND_UNOBSERVED_OPERATIONS`, …
+    pub fn ops_const(&self, inst: &Instance) -> String {
+        let base = self.group.ops_const();
+        match self.spec {
+            None => base,
+            Some(k) => {
+                let stem = base.strip_suffix("_OPERATIONS").unwrap_or(&base);
+                let spec = inst.specializations[k].name.to_uppercase();
+                format!("{stem}_{spec}_OPERATIONS")
+            }
+        }
+    }
+
+    /// The doc comment of the function in `float`: `lead` (what it evaluates) then the
+    /// specialization's constants.
+    pub fn doc(&self, inst: &Instance, lead: &str, float: &str) -> String {
+        let group = self.group.attribute();
+        let lead = lead.replace("{group}", &group);
+        match self.spec {
+            None => format!(" {lead} in `{float}`."),
+            Some(k) => {
+                let s = &inst.specializations[k];
+                format!(
+                    " {lead} in `{float}`, taking {} (`#[specialize({})]`): it reads none of them.",
+                    s.describe(),
+                    s.name
+                )
+            }
+        }
+    }
+
+    /// The output's value in this function.
+    pub fn value<'a>(&self, o: &'a crate::lang::Output) -> &'a crate::lang::Value {
+        match self.spec {
+            None => &o.value,
+            Some(k) => &o.specialized[k],
+        }
+    }
+
+    /// The components of the group's outputs in this function.
+    pub fn roots(&self, inst: &Instance) -> Vec<crate::graph::Id> {
+        inst.outputs
+            .iter()
+            .filter(|o| o.in_group(&self.group))
+            .flat_map(|o| self.value(o).c.iter().copied())
+            .collect()
+    }
+}
+
+/// The command functions of an instance: each group (in the order of [`command_groups`]) as
+/// derived, then under each specialization.
+pub fn command_fns(inst: &Instance) -> Vec<CommandFn> {
+    command_groups(inst)
+        .into_iter()
+        .flat_map(|group| {
+            let n = inst.specializations.len();
+            std::iter::once(None)
+                .chain((0..n).map(Some))
+                .map(move |spec| CommandFn {
+                    group: group.clone(),
+                    spec,
+                })
+        })
+        .collect()
+}
+
 /// A type's Rust name and the name it is declared under: the same with the system's name in
 /// front (`quad2d::State` is `quad2d::Quad2dState`), unique across systems, so that cbindgen,
 /// which knows no modules, can put every system's types in one C header. `#[repr(C)]` on them
@@ -349,39 +432,37 @@ pub fn instance_module(
         " Evaluates every output in `f32`, computing in `f32` throughout.",
     );
     let mut command_reports = Vec::new();
-    let command_fns: Vec<TokenStream> = groups
+    let command_fns: Vec<TokenStream> = command_fns(inst)
         .iter()
         .zip(commands)
-        .map(|(g, c)| {
-            let st = ident(&g.struct_name());
+        .map(|(f, c)| {
+            let st = ident(&f.group.struct_name());
             let c64 = c.f64;
             let sig64 = signature(Float::F64, c64.reads_params, quote!(#st<f64>));
             let t64 = marker(c64.text);
             let ops = Literal::usize_unsuffixed(c64.counts.total());
-            let f64_name = g.fn_name();
-            let roots: Vec<_> = inst
-                .outputs
-                .iter()
-                .filter(|o| o.in_group(g))
-                .flat_map(|o| o.value.c.iter().copied())
-                .collect();
+            let f64_name = f.fn_name(inst);
             command_reports.push((
                 f64_name.clone(),
                 c64.counts,
-                unshared_ops(&inst.graph, &roots),
+                unshared_ops(&inst.graph, &f.roots(inst)),
             ));
             let d_ops = doc_attr(&format!(" Operations per call of `{f64_name}`."));
-            let d64 = doc_attr(&format!(
-                " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
-                g.attribute()
-            ));
+            let d64 = match f.spec {
+                None => format!(
+                    " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
+                    f.group.attribute()
+                ),
+                Some(_) => f.doc(inst, "Evaluates only the `{group}` outputs", "f64"),
+            };
+            let d64 = doc_attr(&d64);
             let c32 = twin32(
                 c.f32,
                 quote!(#st<f32>),
                 &format!("{f64_name}_f32"),
-                &format!(" Evaluates only the `{}` outputs in `f32`.", g.attribute()),
+                &f.doc(inst, "Evaluates only the `{group}` outputs", "f32"),
             );
-            let (c_ops, f64_id) = (ident(&g.ops_const()), ident(&f64_name));
+            let (c_ops, f64_id) = (ident(&f.ops_const(inst)), ident(&f64_name));
             quote! {
                 #d_ops
                 pub const #c_ops: usize = #ops;

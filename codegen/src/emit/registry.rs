@@ -445,20 +445,22 @@ fn dispatch(
         );
         quote!(#cfg32 #f)
     });
-    let commands = super::command_groups(first).into_iter().map(|g| {
-        let st = ident(&g.struct_name());
+    let commands = super::command_fns(first).into_iter().map(|c| {
+        let st = ident(&c.group.struct_name());
+        let name = c.fn_name(first);
+        let lead = "The `{group}` outputs of the instance";
         let c64 = func(
-            &g.fn_name(),
+            &name,
             quote!(f64),
             quote!(#st<f64>),
-            &format!(" The `{}` outputs of the instance in `f64`.", g.attribute()),
+            &c.doc(first, lead, "f64"),
         );
         let c32 = first.f32.commands().then(|| {
             let f = func(
-                &format!("{}_f32", g.fn_name()),
+                &format!("{name}_f32"),
                 quote!(f32),
                 quote!(#st<f32>),
-                &format!(" The `{}` outputs of the instance in `f32`.", g.attribute()),
+                &c.doc(first, lead, "f32"),
             );
             quote!(#cfg32 #f)
         });

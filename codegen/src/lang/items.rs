@@ -45,6 +45,8 @@ pub struct SystemDef {
     pub test_only: bool,
     /// Which functions have an `f32` twin (`#[f32]`, `#[f32(commands)]`).
     pub f32: F32,
+    /// `#[specialize(name, slot = value, …)]`: twins of the command groups.
+    pub specializations: Vec<super::specialize::Specialization>,
 }
 
 /// The functions of a system's instances that are also emitted in `f32` (behind the
@@ -394,6 +396,8 @@ impl Program {
         let doc = doc_of(&f.attrs);
         let test_only = f.attrs.iter().any(|a| a.path().is_ident("test_system"));
         let f32 = self.f32_attr(file, &f.attrs)?;
+        let specializations = super::specialize::parse_all(&self.files, file, &f.attrs)
+            .map_err(|e| super::specialize::error(&self.files, e))?;
         self.systems.push(SystemDef {
             name,
             aliases,
@@ -402,6 +406,7 @@ impl Program {
             doc,
             test_only,
             f32,
+            specializations,
         });
         Ok(())
     }

@@ -6,10 +6,12 @@
 mod elab;
 mod items;
 pub mod smooth;
+mod specialize;
 mod system;
 
 pub use elab::{InputKind, Slot};
 pub use items::{FnDef, ParamDecl, Program, SystemDef, F32};
+pub use specialize::Specialization;
 pub use system::{
     instantiate_all, instantiate_system, CommandGroup, Instance, InstanceStats, Output, ParamSlot,
     RefSlot, StateSlot,

@@ -30,6 +30,9 @@ pub struct Output {
     pub commands: Vec<CommandGroup>,
     /// Filled in after resolution.
     pub continuity: Continuity,
+    /// The output under each of the instance's specializations, in order (outputs of a
+    /// command group only; `#[specialize]`).
+    pub specialized: Vec<Value>,
 }
 
 /// A set of outputs that a vehicle interface needs, emitted alone in a function of its own that
@@ -125,6 +128,8 @@ pub struct Instance {
     pub stats: InstanceStats,
     /// Which functions are emitted in `f32` too (the system's `#[f32]`).
     pub f32: super::F32,
+    /// The system's `#[specialize(…)]`s: each command group has a twin per specialization.
+    pub specializations: Vec<super::Specialization>,
 }
 
 /// Every instance of every system, in file and declaration order.
@@ -173,10 +178,38 @@ fn instantiate(prog: &Program, sys: &SystemDef) -> R<Vec<Instance>> {
         combos = next;
     }
     let mut out: Vec<Instance> = Vec::new();
+    // Which slots of each specialization some instance has.
+    let mut found: Vec<Vec<bool>> = sys
+        .specializations
+        .iter()
+        .map(|s| vec![false; s.values.len()])
+        .collect();
     for combo in combos {
-        let inst = build(prog, sys, combo)?;
-        if !out.iter().any(|o| o.variant == inst.variant) {
-            out.push(inst);
+        let mut inst = build(prog, sys, combo)?;
+        if out.iter().any(|o| o.variant == inst.variant) {
+            continue;
+        }
+        let seen = super::specialize::apply(&mut inst, &sys.specializations)
+            .map_err(|e| super::specialize::error(&prog.files, e))?;
+        for (f, s) in found.iter_mut().zip(seen) {
+            for (a, b) in f.iter_mut().zip(s) {
+                *a |= b;
+            }
+        }
+        out.push(inst);
+    }
+    for (spec, f) in sys.specializations.iter().zip(&found) {
+        if let Some(k) = f.iter().position(|hit| !hit) {
+            let (slot, _, loc) = &spec.values[k];
+            return Err(prog.reporter().error(
+                *loc,
+                format!(
+                    "`{slot}` is neither a parameter nor a state that the outputs of `{}` read",
+                    sys.name
+                ),
+                "unknown slot",
+                None,
+            ));
         }
     }
     Ok(out)
@@ -276,6 +309,7 @@ fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
         stats,
         graph,
         f32: sys.f32,
+        specializations: sys.specializations.clone(),
     })
 }
 
@@ -546,6 +580,7 @@ fn output(
         loc: aloc,
         commands,
         continuity: Continuity::default(),
+        specialized: Vec::new(),
     });
     Ok(())
 }
