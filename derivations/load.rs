@@ -138,6 +138,8 @@ fn load() {
     #[command]
     output(z_a_dot);
     output(lyapunov);
+    #[verification]
     output(lyapunov_dot);
+    #[verification]
     output(lyapunov_dot_formula);
 }

@@ -178,9 +178,13 @@ fn load_quadrotor() {
     output(load_acceleration);
     output(rope_acceleration);
     output(lyapunov);
+    #[verification]
     output(lyapunov_dot);
+    #[verification]
     output(lyapunov_dot_formula);
     output(lyapunov_torque);
+    #[verification]
     output(lyapunov_torque_dot);
+    #[verification]
     output(lyapunov_torque_dot_formula);
 }

@@ -53,6 +53,8 @@ fn quad2d() {
     output(omega);
     output(lyapunov);
     #[continuous]
+    #[verification]
     output(lyapunov_dot);
+    #[verification]
     output(lyapunov_dot_formula);
 }

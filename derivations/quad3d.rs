@@ -55,6 +55,8 @@ fn quad3d() {
     output(omega);
     output(lyapunov);
     #[continuous]
+    #[verification]
     output(lyapunov_dot);
+    #[verification]
     output(lyapunov_dot_formula);
 }

@@ -1,5 +1,6 @@
 //! `eval_command` computes the `#[command]` outputs alone, bit for bit the values of `eval`,
-//! with fewer operations.
+//! with fewer operations; and `eval` (the flight part, without the `#[verification]` outputs)
+//! gives bit for bit what the verification part's `eval` gives for the same outputs.
 
 use slung_generated::{load, quad2d, quad3d};
 use slung_reference::bench::{load_inputs, quad3d_inputs, Case};
@@ -42,6 +43,10 @@ fn load_command_equals_the_full_chain() {
             load::bounded_c3::eval_command(&params, &state, &jet),
         );
         assert_eq!(
+            full,
+            load::Outputs::from(&load::verification::bounded_c3::eval(&params, &state, &jet))
+        );
+        assert_eq!(
             cmd,
             load::Command {
                 tension: full.tension,
@@ -74,6 +79,10 @@ fn load_command_equals_the_full_chain() {
             load::linear::eval_command(&params, &state, &jet),
         );
         assert_eq!(
+            full,
+            load::Outputs::from(&load::verification::linear::eval(&params, &state, &jet))
+        );
+        assert_eq!(
             (cmd.tension, cmd.tau, cmd.vehicle_force),
             (full.tension, full.tau, full.vehicle_force)
         );
@@ -103,6 +112,12 @@ fn quadcopter_commands_equal_the_full_chains() {
             quad3d::bounded_thesis::eval_command(&params, &state, &jet),
         );
         assert_eq!(
+            full,
+            quad3d::Outputs::from(&quad3d::verification::bounded_thesis::eval(
+                &params, &state, &jet
+            ))
+        );
+        assert_eq!(
             cmd,
             quad3d::Command {
                 thrust: full.thrust,
@@ -125,6 +140,12 @@ fn quadcopter_commands_equal_the_full_chains() {
         let (full, cmd) = (
             quad2d::linear::eval(&params2, &state2, &jet2),
             quad2d::linear::eval_command(&params2, &state2, &jet2),
+        );
+        assert_eq!(
+            full,
+            quad2d::Outputs::from(&quad2d::verification::linear::eval(
+                &params2, &state2, &jet2
+            ))
         );
         assert_eq!((cmd.thrust, cmd.omega), (full.thrust, full.omega));
     }

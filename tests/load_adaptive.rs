@@ -92,7 +92,7 @@ fn advance(
     truth: Truth,
     p: &gl::AnyParams<f64>,
     s: &gl::State<f64>,
-    o: &gl::Outputs<f64>,
+    o: &gl::verification::Outputs<f64>,
     j: &Jet,
     h: f64,
 ) -> (gl::State<f64>, Jet) {
@@ -147,7 +147,7 @@ fn lyapunov_rate_is_the_closed_form_with_the_estimates_error_terms() {
         let mut terms = 0.0f64;
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng);
-            let o = gl::eval(inst, &p, &s, &j);
+            let o = gl::verification::eval(inst, &p, &s, &j);
             identity.add(rel_err(o.lyapunov_dot, o.lyapunov_dot_formula, 1.0), || {
                 format!("{s:?}")
             });
@@ -156,12 +156,12 @@ fn lyapunov_rate_is_the_closed_form_with_the_estimates_error_terms() {
                 a: o.a_hat,
                 ..s
             };
-            let w = gl::eval(inst, &p, &exact, &j).lyapunov_dot_formula;
+            let w = gl::verification::eval(inst, &p, &exact, &j).lyapunov_dot_formula;
             sign.add(w.max(0.0), || format!("{exact:?}"));
             terms = terms.max((o.lyapunov_dot_formula - w).abs() / (1.0 + w.abs()));
             let v = |t: f64| {
                 let (s, j) = advance(Truth::Plant, &p, &s, &o, &j, t);
-                gl::eval(inst, &p, &s, &j).lyapunov
+                gl::verification::eval(inst, &p, &s, &j).lyapunov
             };
             fd.add(
                 rel_err(central_difference(v, 2e-5), o.lyapunov_dot, 1.0),
@@ -178,7 +178,7 @@ fn lyapunov_rate_is_the_closed_form_with_the_estimates_error_terms() {
 }
 
 /// An output of the chain, picked from the outputs.
-type Pick = fn(&gl::Outputs<f64>) -> [f64; 3];
+type Pick = fn(&gl::verification::Outputs<f64>) -> [f64; 3];
 
 #[test]
 fn the_chains_derivatives_are_along_its_model() {
@@ -201,10 +201,10 @@ fn the_chains_derivatives_are_along_its_model() {
         );
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng);
-            let o = gl::eval(inst, &p, &s, &j);
+            let o = gl::verification::eval(inst, &p, &s, &j);
             let at = |t: f64| {
                 let (s, j) = advance(Truth::Model, &p, &s, &o, &j, t);
-                gl::eval(inst, &p, &s, &j)
+                gl::verification::eval(inst, &p, &s, &j)
             };
             let pairs: [(Pick, [f64; 3]); 5] = [
                 (|o| o.force_l, o.force_l_dot),
@@ -236,7 +236,7 @@ fn estimates_stay_inside_their_bounds_and_observers_follow_the_design() {
                 s.xi_d = vec3(&mut rng, 1e6);
                 s.xi_a = vec3(&mut rng, 1e6);
             }
-            let o = gl::eval(inst, &p, &s, &j);
+            let o = gl::verification::eval(inst, &p, &s, &j);
             assert!(norm(o.d_hat) < p.d_max && norm(o.a_hat) < p.a_max, "{s:?}");
             // ż_d = −K_d v̇_l and ż_a = −K_a r̈_l along the model.
             let v_dot: [f64; 3] = core::array::from_fn(|i| {
@@ -265,7 +265,7 @@ fn without_observers_the_chain_is_the_theses() {
             let (mut p, mut s, j) = sample(&mut rng);
             (p.k_d, p.k_a) = (0.0, 0.0);
             (s.xi_d, s.xi_a, s.d, s.a) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
-            let o = gl::eval(inst, &p, &s, &j);
+            let o = gl::verification::eval(inst, &p, &s, &j);
             assert_eq!((o.d_hat, o.a_hat), ([0.0; 3], [0.0; 3]));
             assert_eq!((o.z_d_dot, o.z_a_dot), ([0.0; 3], [0.0; 3]));
             let other = gl::AnyParams {
@@ -273,7 +273,7 @@ fn without_observers_the_chain_is_the_theses() {
                 a_max: p.a_max * 0.1,
                 ..p
             };
-            assert_eq!(gl::eval(inst, &other, &s, &j).tau, o.tau);
+            assert_eq!(gl::verification::eval(inst, &other, &s, &j).tau, o.tau);
         }
     }
 }

@@ -111,7 +111,7 @@ fn sample(rng: &mut Rng, inst: lq::Instance) -> (lq::AnyParams<f64>, lq::State<f
         rot: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
         omega: vec3(rng, 2.0),
     };
-    let u = lq::eval(inst, &p, &s, &j).force_star;
+    let u = lq::verification::eval(inst, &p, &s, &j).force_star;
     let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
     let (c, sn) = rng.uniform(-3.0, 3.0).sin_cos();
     let yaw = [c, -sn, 0.0, sn, c, 0.0, 0.0, 0.0, 1.0];
@@ -128,14 +128,18 @@ fn jet(rng: &mut Rng) -> Jet {
 
 /// dt(V) = closed form ≤ 0 on random states of every instance, for the (V̇, closed form) pair
 /// that `pick` reads. Relative errors: away from b₃* the rates reach 1e4 rad/s and V̇₃ −1e9.
-fn identity_on_random_states(seed: u64, what: &str, pick: fn(&lq::Outputs<f64>) -> (f64, f64)) {
+fn identity_on_random_states(
+    seed: u64,
+    what: &str,
+    pick: fn(&lq::verification::Outputs<f64>) -> (f64, f64),
+) {
     for inst in lq::Instance::ALL {
         let mut rng = Rng::new(seed + inst as u64);
         let mut identity = MaxErr::new(format!("{}: {what} = closed form", inst.name()), 1e-9);
         let mut sign = MaxErr::new(format!("{}: closed form ≤ 0", inst.name()), 0.0);
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
-            let o = lq::eval(inst, &p, &s, &j);
+            let o = lq::verification::eval(inst, &p, &s, &j);
             let (dv, formula) = pick(&o);
             identity.add(rel_err(dv, formula, 1.0), || format!("{s:?}"));
             // Where the estimates are right the closed form is the chain's W-part alone.
@@ -144,7 +148,7 @@ fn identity_on_random_states(seed: u64, what: &str, pick: fn(&lq::Outputs<f64>) 
                 a: o.a_hat,
                 ..s
             };
-            let (_, w) = pick(&lq::eval(inst, &p, &exact, &j));
+            let (_, w) = pick(&lq::verification::eval(inst, &p, &exact, &j));
             sign.add(w.max(0.0), || format!("{exact:?}"));
         }
         identity.check();
@@ -206,7 +210,7 @@ fn advance(
     (flow, truth): (Flow, Truth),
     p: &lq::AnyParams<f64>,
     s: &lq::State<f64>,
-    o: &lq::Outputs<f64>,
+    o: &lq::verification::Outputs<f64>,
     j: &Jet,
     h: f64,
 ) -> (lq::State<f64>, Jet) {
@@ -267,10 +271,10 @@ fn lyapunov_dot_is_the_derivative_along_the_closed_loop() {
         );
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
-            let o = lq::eval(inst, &p, &s, &j);
+            let o = lq::verification::eval(inst, &p, &s, &j);
             let v = |t: f64| {
                 let (s, j) = advance((Flow::Rates, Truth::Plant), &p, &s, &o, &j, t);
-                lq::eval(inst, &p, &s, &j).lyapunov
+                lq::verification::eval(inst, &p, &s, &j).lyapunov
             };
             fd.add(
                 rel_err(central_difference(v, h), o.lyapunov_dot, 1.0),
@@ -299,10 +303,10 @@ fn torque_chain_derivatives_against_central_differences() {
         );
         for _ in 0..STATES {
             let (p, s, j) = sample(&mut rng, inst);
-            let o = lq::eval(inst, &p, &s, &j);
+            let o = lq::verification::eval(inst, &p, &s, &j);
             let v3 = |t: f64| {
                 let (s, j) = advance((Flow::Torque, Truth::Plant), &p, &s, &o, &j, t);
-                lq::eval(inst, &p, &s, &j).lyapunov_torque
+                lq::verification::eval(inst, &p, &s, &j).lyapunov_torque
             };
             fd_v.add(
                 rel_err(central_difference(v3, h), o.lyapunov_torque_dot, 1.0),
@@ -312,7 +316,7 @@ fn torque_chain_derivatives_against_central_differences() {
             // The chain's own derivatives are along its model.
             let rate_star_at = |t: f64, i: usize| {
                 let (s, j) = advance((Flow::Torque, Truth::Model), &p, &s, &o, &j, t);
-                mat_vec(&s.rot, lq::eval(inst, &p, &s, &j).body_rates)[i]
+                mat_vec(&s.rot, lq::verification::eval(inst, &p, &s, &j).body_rates)[i]
             };
             let w = mat_vec(&s.rot, o.body_rates);
             let rate = mat_vec(&s.rot, s.omega);
@@ -339,7 +343,7 @@ fn the_command_is_the_full_evaluation_and_the_thrust_is_along_b3() {
     for inst in lq::Instance::ALL {
         for _ in 0..50 {
             let (p, s, j) = sample(&mut rng, inst);
-            let full = lq::eval(inst, &p, &s, &j);
+            let full = lq::verification::eval(inst, &p, &s, &j);
             // The same graph, emitted alone: a reciprocal shared in `eval` but used once in a
             // command is a division there, so the last bits may differ.
             let rates = lq::eval_rates_command(inst, &p, &s, &j);

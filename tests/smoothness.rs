@@ -202,7 +202,7 @@ fn lyapunov_identity_for_every_bounded_instance() {
                 r_l: r_l.into(),
                 omega_l: omega_l.into(),
             };
-            let o = load::eval(inst, &params, &state, &jet);
+            let o = load::verification::eval(inst, &params, &state, &jet);
             let scale = o.lyapunov_dot_formula.abs().max(1.0);
             check.close(o.lyapunov_dot, o.lyapunov_dot_formula, scale, || {
                 format!("e_p={e_p:?} e_v={e_v:?}: {:e}", o.lyapunov_dot)

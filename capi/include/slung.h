@@ -240,7 +240,7 @@ typedef struct SlungLoadOutputsF64 {
    */
   double force_l_dot[3];
   /**
-   * `force_l_ddot` (required to be continuous)
+   * `force_l_ddot`
    */
   double force_l_ddot[3];
   /**
@@ -256,15 +256,15 @@ typedef struct SlungLoadOutputsF64 {
    */
   double omega_star[3];
   /**
-   * `omega_star_dot` (required to be continuous)
+   * `omega_star_dot`
    */
   double omega_star_dot[3];
   /**
-   * `tau` (required to be continuous)
+   * `tau`
    */
   double tau[3];
   /**
-   * `vehicle_force` (required to be continuous)
+   * `vehicle_force`
    */
   double vehicle_force[3];
   /**
@@ -288,11 +288,11 @@ typedef struct SlungLoadOutputsF64 {
    */
   double lyapunov;
   /**
-   * `lyapunov_dot`
+   * `lyapunov_dot` (`#[verification]`)
    */
   double lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   double lyapunov_dot_formula;
 } SlungLoadOutputsF64;
@@ -354,7 +354,7 @@ typedef struct SlungLoadOutputsF32 {
    */
   float force_l_dot[3];
   /**
-   * `force_l_ddot` (required to be continuous)
+   * `force_l_ddot`
    */
   float force_l_ddot[3];
   /**
@@ -370,15 +370,15 @@ typedef struct SlungLoadOutputsF32 {
    */
   float omega_star[3];
   /**
-   * `omega_star_dot` (required to be continuous)
+   * `omega_star_dot`
    */
   float omega_star_dot[3];
   /**
-   * `tau` (required to be continuous)
+   * `tau`
    */
   float tau[3];
   /**
-   * `vehicle_force` (required to be continuous)
+   * `vehicle_force`
    */
   float vehicle_force[3];
   /**
@@ -402,11 +402,11 @@ typedef struct SlungLoadOutputsF32 {
    */
   float lyapunov;
   /**
-   * `lyapunov_dot`
+   * `lyapunov_dot` (`#[verification]`)
    */
   float lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   float lyapunov_dot_formula;
 } SlungLoadOutputsF32;
@@ -539,11 +539,11 @@ typedef struct SlungLoadQuadrotorOutputsF64 {
    */
   double force_star[3];
   /**
-   * `thrust` (required to be continuous)
+   * `thrust`
    */
   double thrust;
   /**
-   * `body_rates` (required to be continuous)
+   * `body_rates`
    */
   double body_rates[3];
   /**
@@ -563,7 +563,7 @@ typedef struct SlungLoadQuadrotorOutputsF64 {
    */
   double z_a_dot[3];
   /**
-   * `torque` (required to be continuous)
+   * `torque`
    */
   double torque[3];
   /**
@@ -583,11 +583,11 @@ typedef struct SlungLoadQuadrotorOutputsF64 {
    */
   double lyapunov;
   /**
-   * `lyapunov_dot`
+   * `lyapunov_dot` (`#[verification]`)
    */
   double lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   double lyapunov_dot_formula;
   /**
@@ -595,11 +595,11 @@ typedef struct SlungLoadQuadrotorOutputsF64 {
    */
   double lyapunov_torque;
   /**
-   * `lyapunov_torque_dot`
+   * `lyapunov_torque_dot` (`#[verification]`)
    */
   double lyapunov_torque_dot;
   /**
-   * `lyapunov_torque_dot_formula`
+   * `lyapunov_torque_dot_formula` (`#[verification]`)
    */
   double lyapunov_torque_dot_formula;
 } SlungLoadQuadrotorOutputsF64;
@@ -842,15 +842,15 @@ typedef struct SlungQuad2dOutputsF64 {
    */
   double r_star[2];
   /**
-   * `force_dot` (required to be continuous)
+   * `force_dot`
    */
   double force_dot[2];
   /**
-   * `r_star_dot` (required to be continuous)
+   * `r_star_dot`
    */
   double r_star_dot[2];
   /**
-   * `omega` (required to be continuous)
+   * `omega`
    */
   double omega;
   /**
@@ -858,11 +858,11 @@ typedef struct SlungQuad2dOutputsF64 {
    */
   double lyapunov;
   /**
-   * `lyapunov_dot` (required to be continuous)
+   * `lyapunov_dot` (`#[verification]`)
    */
   double lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   double lyapunov_dot_formula;
 } SlungQuad2dOutputsF64;
@@ -906,15 +906,15 @@ typedef struct SlungQuad2dOutputsF32 {
    */
   float r_star[2];
   /**
-   * `force_dot` (required to be continuous)
+   * `force_dot`
    */
   float force_dot[2];
   /**
-   * `r_star_dot` (required to be continuous)
+   * `r_star_dot`
    */
   float r_star_dot[2];
   /**
-   * `omega` (required to be continuous)
+   * `omega`
    */
   float omega;
   /**
@@ -922,11 +922,11 @@ typedef struct SlungQuad2dOutputsF32 {
    */
   float lyapunov;
   /**
-   * `lyapunov_dot` (required to be continuous)
+   * `lyapunov_dot` (`#[verification]`)
    */
   float lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   float lyapunov_dot_formula;
 } SlungQuad2dOutputsF32;
@@ -999,15 +999,15 @@ typedef struct SlungQuad3dOutputsF64 {
    */
   double r_star[3];
   /**
-   * `force_dot` (required to be continuous)
+   * `force_dot`
    */
   double force_dot[3];
   /**
-   * `r_star_dot` (required to be continuous)
+   * `r_star_dot`
    */
   double r_star_dot[3];
   /**
-   * `omega` (required to be continuous)
+   * `omega`
    */
   double omega[3];
   /**
@@ -1015,11 +1015,11 @@ typedef struct SlungQuad3dOutputsF64 {
    */
   double lyapunov;
   /**
-   * `lyapunov_dot` (required to be continuous)
+   * `lyapunov_dot` (`#[verification]`)
    */
   double lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   double lyapunov_dot_formula;
 } SlungQuad3dOutputsF64;
@@ -1064,15 +1064,15 @@ typedef struct SlungQuad3dOutputsF32 {
    */
   float r_star[3];
   /**
-   * `force_dot` (required to be continuous)
+   * `force_dot`
    */
   float force_dot[3];
   /**
-   * `r_star_dot` (required to be continuous)
+   * `r_star_dot`
    */
   float r_star_dot[3];
   /**
-   * `omega` (required to be continuous)
+   * `omega`
    */
   float omega[3];
   /**
@@ -1080,11 +1080,11 @@ typedef struct SlungQuad3dOutputsF32 {
    */
   float lyapunov;
   /**
-   * `lyapunov_dot` (required to be continuous)
+   * `lyapunov_dot` (`#[verification]`)
    */
   float lyapunov_dot;
   /**
-   * `lyapunov_dot_formula`
+   * `lyapunov_dot_formula` (`#[verification]`)
    */
   float lyapunov_dot_formula;
 } SlungQuad3dOutputsF32;
@@ -1459,7 +1459,7 @@ enum SlungStatus slung_load_find_instance(enum SlungLaw law,
                                           enum SlungLoadInstance *out);
 
 /**
- * Every output of a `load` instance in `f64` (`slung_generated::load::eval`), for the
+ * Every output of a `load` instance in `f64` (`slung_generated::load::verification::eval`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_load_p_star_rows()` rows of 3).
  *
@@ -1474,7 +1474,7 @@ enum SlungStatus slung_load_eval(enum SlungLoadInstance instance,
                                  struct SlungLoadOutputsF64 *out);
 
 /**
- * Every output of a `load` instance in `f32` (`slung_generated::load::eval_f32`), for the
+ * Every output of a `load` instance in `f32` (`slung_generated::load::verification::eval_f32`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_load_p_star_rows()` rows of 3).
  *
@@ -1535,7 +1535,7 @@ enum SlungStatus slung_load_quadrotor_find_instance(enum SlungLaw law,
                                                     enum SlungLoadQuadrotorInstance *out);
 
 /**
- * Every output of a `load_quadrotor` instance in `f64` (`slung_generated::load_quadrotor::eval`), for the
+ * Every output of a `load_quadrotor` instance in `f64` (`slung_generated::load_quadrotor::verification::eval`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_load_quadrotor_p_star_rows()` rows of 3).
  *
@@ -1626,7 +1626,7 @@ enum SlungStatus slung_quad2d_find_instance(enum SlungLaw law,
                                             enum SlungQuad2dInstance *out);
 
 /**
- * Every output of a `quad2d` instance in `f64` (`slung_generated::quad2d::eval`), for the
+ * Every output of a `quad2d` instance in `f64` (`slung_generated::quad2d::verification::eval`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_quad2d_p_star_rows()` rows of 2).
  *
@@ -1641,7 +1641,7 @@ enum SlungStatus slung_quad2d_eval(enum SlungQuad2dInstance instance,
                                    struct SlungQuad2dOutputsF64 *out);
 
 /**
- * Every output of a `quad2d` instance in `f32` (`slung_generated::quad2d::eval_f32`), for the
+ * Every output of a `quad2d` instance in `f32` (`slung_generated::quad2d::verification::eval_f32`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_quad2d_p_star_rows()` rows of 2).
  *
@@ -1702,7 +1702,7 @@ enum SlungStatus slung_quad3d_find_instance(enum SlungLaw law,
                                             enum SlungQuad3dInstance *out);
 
 /**
- * Every output of a `quad3d` instance in `f64` (`slung_generated::quad3d::eval`), for the
+ * Every output of a `quad3d` instance in `f64` (`slung_generated::quad3d::verification::eval`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_quad3d_p_star_rows()` rows of 3).
  *
@@ -1717,7 +1717,7 @@ enum SlungStatus slung_quad3d_eval(enum SlungQuad3dInstance instance,
                                    struct SlungQuad3dOutputsF64 *out);
 
 /**
- * Every output of a `quad3d` instance in `f32` (`slung_generated::quad3d::eval_f32`), for the
+ * Every output of a `quad3d` instance in `f32` (`slung_generated::quad3d::verification::eval_f32`), for the
  * parameters, the state and the reference jet `p_star`
  * (`slung_quad3d_p_star_rows()` rows of 3).
  *

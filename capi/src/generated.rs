@@ -1,6 +1,7 @@
 //! The generated chains of `slung-generated` in `f64` and `f32`, over its own types: for each
 //! system `slung_<system>_find_instance` (the instance of a law and a shaping set),
-//! `slung_<system>_eval` (every output) and the command groups' `slung_<system>_eval_…command`,
+//! `slung_<system>_eval` (every output, the V̇ identities among them: the generated
+//! verification part) and the command groups' `slung_<system>_eval_…command`,
 //! each with an `_f32` twin computing in `float` throughout where the derivation asks for one
 //! (`#[f32]`; `load_quadrotor` is `#[f32(commands)]`: its full `eval`, whose outputs are
 //! mostly the V̇ identities, is `f64` only). The parameter, state, output and
@@ -170,7 +171,7 @@ pub unsafe extern "C" fn slung_load_find_instance(
     unsafe { found("slung_load_find_instance", "load", i, law, shaping, out) }
 }
 
-/// Every output of a `load` instance in `f64` (`slung_generated::load::eval`), for the
+/// Every output of a `load` instance in `f64` (`slung_generated::load::verification::eval`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_load_p_star_rows()` rows of 3).
 ///
@@ -183,7 +184,7 @@ pub unsafe extern "C" fn slung_load_eval(
     params: *const load::LoadAnyParams<f64>,
     state: *const load::LoadState<f64>,
     p_star: *const [f64; 3],
-    out: *mut load::LoadOutputs<f64>,
+    out: *mut load::verification::LoadOutputs<f64>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -193,12 +194,12 @@ pub unsafe extern "C" fn slung_load_eval(
             state,
             p_star,
             out,
-            |p, s, j| load::eval(instance, p, s, j),
+            |p, s, j| load::verification::eval(instance, p, s, j),
         )
     }
 }
 
-/// Every output of a `load` instance in `f32` (`slung_generated::load::eval_f32`), for the
+/// Every output of a `load` instance in `f32` (`slung_generated::load::verification::eval_f32`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_load_p_star_rows()` rows of 3).
 ///
@@ -211,7 +212,7 @@ pub unsafe extern "C" fn slung_load_eval_f32(
     params: *const load::LoadAnyParams<f32>,
     state: *const load::LoadState<f32>,
     p_star: *const [f32; 3],
-    out: *mut load::LoadOutputs<f32>,
+    out: *mut load::verification::LoadOutputs<f32>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -221,7 +222,7 @@ pub unsafe extern "C" fn slung_load_eval_f32(
             state,
             p_star,
             out,
-            |p, s, j| load::eval_f32(instance, p, s, j),
+            |p, s, j| load::verification::eval_f32(instance, p, s, j),
         )
     }
 }
@@ -316,7 +317,7 @@ pub unsafe extern "C" fn slung_load_quadrotor_find_instance(
     }
 }
 
-/// Every output of a `load_quadrotor` instance in `f64` (`slung_generated::load_quadrotor::eval`), for the
+/// Every output of a `load_quadrotor` instance in `f64` (`slung_generated::load_quadrotor::verification::eval`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_load_quadrotor_p_star_rows()` rows of 3).
 ///
@@ -329,7 +330,7 @@ pub unsafe extern "C" fn slung_load_quadrotor_eval(
     params: *const load_quadrotor::LoadQuadrotorAnyParams<f64>,
     state: *const load_quadrotor::LoadQuadrotorState<f64>,
     p_star: *const [f64; 3],
-    out: *mut load_quadrotor::LoadQuadrotorOutputs<f64>,
+    out: *mut load_quadrotor::verification::LoadQuadrotorOutputs<f64>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -339,7 +340,7 @@ pub unsafe extern "C" fn slung_load_quadrotor_eval(
             state,
             p_star,
             out,
-            |p, s, j| load_quadrotor::eval(instance, p, s, j),
+            |p, s, j| load_quadrotor::verification::eval(instance, p, s, j),
         )
     }
 }
@@ -481,7 +482,7 @@ pub unsafe extern "C" fn slung_quad2d_find_instance(
     unsafe { found("slung_quad2d_find_instance", "quad2d", i, law, shaping, out) }
 }
 
-/// Every output of a `quad2d` instance in `f64` (`slung_generated::quad2d::eval`), for the
+/// Every output of a `quad2d` instance in `f64` (`slung_generated::quad2d::verification::eval`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_quad2d_p_star_rows()` rows of 2).
 ///
@@ -494,7 +495,7 @@ pub unsafe extern "C" fn slung_quad2d_eval(
     params: *const quad2d::Quad2dAnyParams<f64>,
     state: *const quad2d::Quad2dState<f64>,
     p_star: *const [f64; 2],
-    out: *mut quad2d::Quad2dOutputs<f64>,
+    out: *mut quad2d::verification::Quad2dOutputs<f64>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -504,12 +505,12 @@ pub unsafe extern "C" fn slung_quad2d_eval(
             state,
             p_star,
             out,
-            |p, s, j| quad2d::eval(instance, p, s, j),
+            |p, s, j| quad2d::verification::eval(instance, p, s, j),
         )
     }
 }
 
-/// Every output of a `quad2d` instance in `f32` (`slung_generated::quad2d::eval_f32`), for the
+/// Every output of a `quad2d` instance in `f32` (`slung_generated::quad2d::verification::eval_f32`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_quad2d_p_star_rows()` rows of 2).
 ///
@@ -522,7 +523,7 @@ pub unsafe extern "C" fn slung_quad2d_eval_f32(
     params: *const quad2d::Quad2dAnyParams<f32>,
     state: *const quad2d::Quad2dState<f32>,
     p_star: *const [f32; 2],
-    out: *mut quad2d::Quad2dOutputs<f32>,
+    out: *mut quad2d::verification::Quad2dOutputs<f32>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -532,7 +533,7 @@ pub unsafe extern "C" fn slung_quad2d_eval_f32(
             state,
             p_star,
             out,
-            |p, s, j| quad2d::eval_f32(instance, p, s, j),
+            |p, s, j| quad2d::verification::eval_f32(instance, p, s, j),
         )
     }
 }
@@ -618,7 +619,7 @@ pub unsafe extern "C" fn slung_quad3d_find_instance(
     unsafe { found("slung_quad3d_find_instance", "quad3d", i, law, shaping, out) }
 }
 
-/// Every output of a `quad3d` instance in `f64` (`slung_generated::quad3d::eval`), for the
+/// Every output of a `quad3d` instance in `f64` (`slung_generated::quad3d::verification::eval`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_quad3d_p_star_rows()` rows of 3).
 ///
@@ -631,7 +632,7 @@ pub unsafe extern "C" fn slung_quad3d_eval(
     params: *const quad3d::Quad3dAnyParams<f64>,
     state: *const quad3d::Quad3dState<f64>,
     p_star: *const [f64; 3],
-    out: *mut quad3d::Quad3dOutputs<f64>,
+    out: *mut quad3d::verification::Quad3dOutputs<f64>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -641,12 +642,12 @@ pub unsafe extern "C" fn slung_quad3d_eval(
             state,
             p_star,
             out,
-            |p, s, j| quad3d::eval(instance, p, s, j),
+            |p, s, j| quad3d::verification::eval(instance, p, s, j),
         )
     }
 }
 
-/// Every output of a `quad3d` instance in `f32` (`slung_generated::quad3d::eval_f32`), for the
+/// Every output of a `quad3d` instance in `f32` (`slung_generated::quad3d::verification::eval_f32`), for the
 /// parameters, the state and the reference jet `p_star`
 /// (`slung_quad3d_p_star_rows()` rows of 3).
 ///
@@ -659,7 +660,7 @@ pub unsafe extern "C" fn slung_quad3d_eval_f32(
     params: *const quad3d::Quad3dAnyParams<f32>,
     state: *const quad3d::Quad3dState<f32>,
     p_star: *const [f32; 3],
-    out: *mut quad3d::Quad3dOutputs<f32>,
+    out: *mut quad3d::verification::Quad3dOutputs<f32>,
 ) -> Status {
     // SAFETY: as this function's.
     unsafe {
@@ -669,7 +670,7 @@ pub unsafe extern "C" fn slung_quad3d_eval_f32(
             state,
             p_star,
             out,
-            |p, s, j| quad3d::eval_f32(instance, p, s, j),
+            |p, s, j| quad3d::verification::eval_f32(instance, p, s, j),
         )
     }
 }

@@ -116,7 +116,17 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             })
             .collect();
         let group: Vec<&crate::lang::Instance> = idx.iter().map(|&i| &instances[i]).collect();
+        let first = &instances[idx[0]];
         let shared = emit::shared_layout(&group);
+        if first.has_verification() && shared.is_none() {
+            return Err(GenError::Internal(format!(
+                "`{system}` has #[verification] outputs but no layout shared by its instances"
+            )));
+        }
+        let declaration = first
+            .has_verification()
+            .then(|| emit::verification::declaration(system));
+        let shared = shared.map(|s| quote::quote!(#s #declaration));
         let modules = idx
             .iter()
             .map(|&i| {
@@ -132,14 +142,23 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             })
             .collect::<Result<Vec<_>, GenError>>()?;
         let counts: Vec<usize> = idx.iter().map(|&i| switches[i].len()).collect();
-        let registry = emit::registry::system_registry(
+        let (registry, full_dispatch) = emit::registry::system_registry(
             system,
             &system_aliases(&prog, system),
             &group,
             shared.is_some(),
             &counts,
         );
-        let first = &instances[idx[0]];
+        if first.has_verification() {
+            let text = emit::verification_file(
+                system,
+                &infos,
+                &emit::verification::types(first),
+                full_dispatch.as_ref(),
+                &modules,
+            )?;
+            files.insert(emit::verification::file_name(system), text);
+        }
         let text = emit::system_file(
             system,
             (&first.doc, first.f32),

@@ -97,20 +97,28 @@ fn a_constant_of_sigma_changes_only_its_instance() {
     let old: Vec<&str> = before.files["load.rs"].lines().collect();
     let new: Vec<&str> = after.files["load.rs"].lines().collect();
 
-    let changed = edit_distance(&old, &new);
-    let share = changed as f64 / old.len() as f64;
-    println!(
-        "{changed} of {} lines of load.rs changed ({:.2} %)",
-        old.len(),
-        100.0 * share
-    );
-    assert!(changed > 0, "the change does not reach load.rs");
-    assert!(
-        share < 0.06,
-        "{changed} of {} lines of load.rs changed ({:.2} %)",
-        old.len(),
-        100.0 * share
-    );
+    // The flight file (the commands and `eval`) and the verification part (the V̇ identities,
+    // whose closed forms reuse σ's pieces, so more of it renumbers).
+    for (file, bound) in [("load.rs", 0.02), ("load_verification.rs", 0.10)] {
+        let (a, b): (Vec<&str>, Vec<&str>) = (
+            before.files[file].lines().collect(),
+            after.files[file].lines().collect(),
+        );
+        let changed = edit_distance(&a, &b);
+        let share = changed as f64 / a.len() as f64;
+        println!(
+            "{changed} of {} lines of {file} changed ({:.2} %)",
+            a.len(),
+            100.0 * share
+        );
+        assert!(changed > 0, "the change does not reach {file}");
+        assert!(
+            share < bound,
+            "{changed} of {} lines of {file} changed ({:.2} %)",
+            a.len(),
+            100.0 * share
+        );
+    }
 
     let (old_head, old_module, old_tail) = split_module(&old, "bounded_smooth");
     let (new_head, new_module, new_tail) = split_module(&new, "bounded_smooth");
@@ -119,8 +127,8 @@ fn a_constant_of_sigma_changes_only_its_instance() {
     assert_eq!(old_head.len(), new_head.len());
     for (o, n) in old_head.iter().zip(&new_head) {
         let allowed = o.starts_with("//! - `derivations/shaping.rs` (sha256 ")
-            || o.starts_with("//! | `load::bounded_smooth` |")
-            || o.starts_with("//! | `load::bounded_smooth::eval_command` |");
+            || o.starts_with("//! | `load::bounded_smooth")
+            || o.starts_with("//! | `load::verification::bounded_smooth::eval` |");
         assert!(
             o == n || allowed,
             "a line outside bounded_smooth changed:\n{o}\n{n}"

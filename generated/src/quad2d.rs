@@ -5,7 +5,7 @@
 //!
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
-//! - `derivations/quad2d.rs` (sha256 `b6b672c42e9ae7fff1f049ff0bf9016d20eeec06e14fbdd34b5b20988df4d287`)
+//! - `derivations/quad2d.rs` (sha256 `988f95be625f93cc315784fcd3ed9a1b20b31d67e4d8585f4f685cdd08348d59`)
 //! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
 //! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
@@ -14,15 +14,20 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `quad2d::linear` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
+//! | `quad2d::linear` | 36 | 51 | 4 | 0 | 1 | 2 | 0 | 94 | 1978 |
+//! | `quad2d::verification::linear::eval` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
 //! | `quad2d::linear::eval_command` | 28 | 38 | 4 | 0 | 1 | 2 | 0 | 73 | 967 |
-//! | `quad2d::bounded_thesis` | 171 | 258 | 8 | 10 | 1 | 2 | 28 | 478 | 3217974 |
+//! | `quad2d::bounded_thesis` | 146 | 222 | 8 | 9 | 1 | 2 | 28 | 416 | 1334340 |
+//! | `quad2d::verification::bounded_thesis::eval` | 171 | 258 | 8 | 10 | 1 | 2 | 28 | 478 | 3217974 |
 //! | `quad2d::bounded_thesis::eval_command` | 120 | 189 | 8 | 9 | 1 | 2 | 28 | 357 | 614625 |
-//! | `quad2d::bounded_smooth` | 119 | 206 | 12 | 2 | 5 | 2 | 12 | 358 | 676070 |
+//! | `quad2d::bounded_smooth` | 108 | 188 | 12 | 1 | 5 | 2 | 12 | 328 | 283836 |
+//! | `quad2d::verification::bounded_smooth::eval` | 119 | 206 | 12 | 2 | 5 | 2 | 12 | 358 | 676070 |
 //! | `quad2d::bounded_smooth::eval_command` | 100 | 181 | 12 | 1 | 5 | 2 | 12 | 313 | 128627 |
-//! | `quad2d::bounded_c3` | 219 | 352 | 8 | 12 | 1 | 2 | 28 | 622 | 3703074 |
+//! | `quad2d::bounded_c3` | 182 | 286 | 8 | 11 | 1 | 2 | 28 | 518 | 1537536 |
+//! | `quad2d::verification::bounded_c3::eval` | 219 | 352 | 8 | 12 | 1 | 2 | 28 | 622 | 3703074 |
 //! | `quad2d::bounded_c3::eval_command` | 152 | 233 | 8 | 11 | 1 | 2 | 28 | 435 | 706835 |
-//! | `quad2d::bounded_c5` | 299 | 496 | 8 | 12 | 1 | 2 | 24 | 842 | 5370450 |
+//! | `quad2d::bounded_c5` | 250 | 406 | 8 | 11 | 1 | 2 | 24 | 702 | 2234730 |
+//! | `quad2d::verification::bounded_c5::eval` | 299 | 496 | 8 | 12 | 1 | 2 | 24 | 842 | 5370450 |
 //! | `quad2d::bounded_c5::eval_command` | 212 | 333 | 8 | 11 | 1 | 2 | 24 | 591 | 1024199 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
@@ -94,10 +99,10 @@ impl<F: Copy> crate::registry::Fields<F> for Quad2dState<F> {
         f("theta", None, self.theta);
     }
 }
-/// Everything the derivation outputs.
+/// Every output but the `#[verification]` ones (in `verification::Outputs`): what `eval` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
-pub struct Quad2dOutputs<F> {
+pub struct Quad2dFlightOutputs<F> {
     /// `force`
     pub force: [F; 2],
     /// `thrust`
@@ -112,14 +117,10 @@ pub struct Quad2dOutputs<F> {
     pub omega: F,
     /// `lyapunov`
     pub lyapunov: F,
-    /// `lyapunov_dot` (required to be continuous)
-    pub lyapunov_dot: F,
-    /// `lyapunov_dot_formula`
-    pub lyapunov_dot_formula: F,
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
-pub type Outputs<F> = Quad2dOutputs<F>;
-impl<F: Copy> crate::registry::Fields<F> for Quad2dOutputs<F> {
+pub type Outputs<F> = Quad2dFlightOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad2dFlightOutputs<F> {
     #[allow(unused_mut, unused_variables)]
     fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.force.iter().enumerate() {
@@ -137,8 +138,6 @@ impl<F: Copy> crate::registry::Fields<F> for Quad2dOutputs<F> {
         }
         f("omega", None, self.omega);
         f("lyapunov", None, self.lyapunov);
-        f("lyapunov_dot", None, self.lyapunov_dot);
-        f("lyapunov_dot_formula", None, self.lyapunov_dot_formula);
     }
 }
 /// The `#[command]` outputs alone: what `eval_command` computes.
@@ -161,6 +160,11 @@ impl<F: Copy> crate::registry::Fields<F> for Quad2dCommand<F> {
 }
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
+/// Every output, the `#[verification]` ones (the V̇ identities) among them: what tests,
+/// the simulator and `slung eval` read; behind the `verification` feature.
+#[cfg(feature = "verification")]
+#[path = "quad2d_verification.rs"]
+pub mod verification;
 /// The instances of `quad2d`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(C)]
@@ -615,46 +619,24 @@ pub mod linear {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 138;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 94;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
+        let r_1 = libm::cos(state.theta);
         let e_p_0 = state.p[0] - p_star[0][0];
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let lyapunov_t6 = e_p_1 * e_p_1;
-        let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
         let force_t0 = e_p_0 * params.k1;
+        let e_v_0 = state.v[0] - p_star[1][0];
         let force_t1 = params.k2 * e_v_0;
         let force_t2 = force_t0 + force_t1;
         let force_0 = p_star[2][0] - force_t2;
         let r_star_t0 = force_0 * force_0;
+        let e_p_1 = state.p[1] - p_star[0][1];
         let force_t3 = e_p_1 * params.k1;
+        let e_v_1 = state.v[1] - p_star[1][1];
         let force_t4 = params.k2 * e_v_1;
         let force_t5 = force_t3 + force_t4;
         let force_t6 = params.g - force_t5;
@@ -664,60 +646,29 @@ pub mod linear {
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t12 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t13 = r_1 * r_star_1;
-        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
-        let lyapunov_t15 = 1.0 - lyapunov_t14;
-        let lyapunov_t16 = params.w * lyapunov_t15;
-        let lyapunov_3 = v_pv2 + lyapunov_t16;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t0 = thrust_t0 * thrust;
-        let force_dot_t1 = p_star[2][0] + force_dot_t0;
-        let lyapunov_dot_t3 = dv_pv_de_v2_t0 * force_dot_t1;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 - lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t1 * dv_pv_de_v2_t1;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t1;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = -0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let force_dot_t2 = r_1 * thrust;
-        let force_dot_t3 = force_dot_t2 - params.g;
-        let force_dot_t4 = force_dot_t3 - p_star[2][1];
-        let lyapunov_dot_t15 = dv_pv_de_v2_t2 * force_dot_t4;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t4 * dv_pv_de_v2_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t4;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sin(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t5 = params.k1 * e_v_1;
-        let force_dot_t6 = params.k2 * force_dot_t4;
-        let force_dot_t7 = force_dot_t5 + force_dot_t6;
-        let force_dot_1 = p_star[3][1] - force_dot_t7;
+        let force_dot_t0 = params.k1 * e_v_1;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t1 = r_1 * thrust;
+        let force_dot_t2 = force_dot_t1 - params.g;
+        let force_dot_t3 = force_dot_t2 - p_star[2][1];
+        let force_dot_t4 = params.k2 * force_dot_t3;
+        let force_dot_t5 = force_dot_t0 + force_dot_t4;
+        let force_dot_1 = p_star[3][1] - force_dot_t5;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t8 = params.k1 * e_v_0;
-        let force_dot_t9 = params.k2 * force_dot_t1;
-        let force_dot_t10 = force_dot_t8 - force_dot_t9;
+        let force_dot_t6 = params.k1 * e_v_0;
+        let force_dot_t7 = thrust_t0 * thrust;
+        let force_dot_t8 = p_star[2][0] + force_dot_t7;
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t6 - force_dot_t9;
         let force_dot_0 = p_star[3][0] - force_dot_t10;
         let r_star_dot_t2 = force_0 * force_dot_0;
         let r_star_dot_t3 = force_1 * force_dot_1;
@@ -734,32 +685,41 @@ pub mod linear {
         let omega_t6 = omega_t5 - omega_t4;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t3 / params.w;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
         let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t1;
         let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
         let dv_pv_de_v2_1 = dv_pv_de_v2_t2 + dv_pv_de_v2_t3;
         let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t25 = r_1 * omega;
-        let lyapunov_dot_t26 = r_star_0 * lyapunov_dot_t25;
-        let lyapunov_dot_t27 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t28 = lyapunov_dot_t26 + lyapunov_dot_t27;
-        let lyapunov_dot_t29 = thrust_t0 * omega;
-        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t29;
-        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
-        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t28;
-        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
-        let lyapunov_dot = lyapunov_dot_t24 - lyapunov_dot_t34;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k_r * params.w;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t3 * omega_t2;
-        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
+        let lyapunov_t0 = e_p_0 * e_p_0;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
+        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov = lyapunov_t3 + lyapunov_t5;
+        let lyapunov_t6 = e_p_1 * e_p_1;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
+        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
+        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t12 = thrust_t0 * r_star_0;
+        let lyapunov_t13 = r_1 * r_star_1;
+        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
+        let lyapunov_t15 = 1.0 - lyapunov_t14;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -768,50 +728,26 @@ pub mod linear {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
+        let r_1 = libm::cosf(state.theta);
         let e_p_0 = state.p[0] - p_star[0][0];
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let lyapunov_t6 = e_p_1 * e_p_1;
-        let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
         let force_t0 = e_p_0 * params.k1;
+        let e_v_0 = state.v[0] - p_star[1][0];
         let force_t1 = params.k2 * e_v_0;
         let force_t2 = force_t0 + force_t1;
         let force_0 = p_star[2][0] - force_t2;
         let r_star_t0 = force_0 * force_0;
+        let e_p_1 = state.p[1] - p_star[0][1];
         let force_t3 = e_p_1 * params.k1;
+        let e_v_1 = state.v[1] - p_star[1][1];
         let force_t4 = params.k2 * e_v_1;
         let force_t5 = force_t3 + force_t4;
         let force_t6 = params.g - force_t5;
@@ -821,60 +757,29 @@ pub mod linear {
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t12 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t13 = r_1 * r_star_1;
-        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
-        let lyapunov_t15 = 1.0 - lyapunov_t14;
-        let lyapunov_t16 = params.w * lyapunov_t15;
-        let lyapunov_3 = v_pv2 + lyapunov_t16;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t0 = thrust_t0 * thrust;
-        let force_dot_t1 = p_star[2][0] + force_dot_t0;
-        let lyapunov_dot_t3 = dv_pv_de_v2_t0 * force_dot_t1;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 - lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t1 * dv_pv_de_v2_t1;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t1;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = -0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let force_dot_t2 = r_1 * thrust;
-        let force_dot_t3 = force_dot_t2 - params.g;
-        let force_dot_t4 = force_dot_t3 - p_star[2][1];
-        let lyapunov_dot_t15 = dv_pv_de_v2_t2 * force_dot_t4;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t4 * dv_pv_de_v2_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t4;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t5 = params.k1 * e_v_1;
-        let force_dot_t6 = params.k2 * force_dot_t4;
-        let force_dot_t7 = force_dot_t5 + force_dot_t6;
-        let force_dot_1 = p_star[3][1] - force_dot_t7;
+        let force_dot_t0 = params.k1 * e_v_1;
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t1 = r_1 * thrust;
+        let force_dot_t2 = force_dot_t1 - params.g;
+        let force_dot_t3 = force_dot_t2 - p_star[2][1];
+        let force_dot_t4 = params.k2 * force_dot_t3;
+        let force_dot_t5 = force_dot_t0 + force_dot_t4;
+        let force_dot_1 = p_star[3][1] - force_dot_t5;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t8 = params.k1 * e_v_0;
-        let force_dot_t9 = params.k2 * force_dot_t1;
-        let force_dot_t10 = force_dot_t8 - force_dot_t9;
+        let force_dot_t6 = params.k1 * e_v_0;
+        let force_dot_t7 = thrust_t0 * thrust;
+        let force_dot_t8 = p_star[2][0] + force_dot_t7;
+        let force_dot_t9 = params.k2 * force_dot_t8;
+        let force_dot_t10 = force_dot_t6 - force_dot_t9;
         let force_dot_0 = p_star[3][0] - force_dot_t10;
         let r_star_dot_t2 = force_0 * force_dot_0;
         let r_star_dot_t3 = force_1 * force_dot_1;
@@ -891,32 +796,41 @@ pub mod linear {
         let omega_t6 = omega_t5 - omega_t4;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t3 / params.w;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
         let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t1;
         let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
         let dv_pv_de_v2_1 = dv_pv_de_v2_t2 + dv_pv_de_v2_t3;
         let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t25 = r_1 * omega;
-        let lyapunov_dot_t26 = r_star_0 * lyapunov_dot_t25;
-        let lyapunov_dot_t27 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t28 = lyapunov_dot_t26 + lyapunov_dot_t27;
-        let lyapunov_dot_t29 = thrust_t0 * omega;
-        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t29;
-        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
-        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t28;
-        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
-        let lyapunov_dot = lyapunov_dot_t24 - lyapunov_dot_t34;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k_r * params.w;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t3 * omega_t2;
-        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
+        let lyapunov_t0 = e_p_0 * e_p_0;
+        let lyapunov_t1 = 0.5 * lyapunov_t0;
+        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
+        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov = lyapunov_t3 + lyapunov_t5;
+        let lyapunov_t6 = e_p_1 * e_p_1;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
+        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
+        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t12 = thrust_t0 * r_star_0;
+        let lyapunov_t13 = r_1 * r_star_1;
+        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
+        let lyapunov_t15 = 1.0 - lyapunov_t14;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -925,8 +839,6 @@ pub mod linear {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -1119,40 +1031,33 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 478;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 416;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
+        let r_1 = libm::cos(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t7,
-            lyapunov_dot_t17,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let sigma_int_t1 = e_p_0 * e_p_0;
             let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
             let (
                 u_sigma_t3,
                 u_d_sigma_t9,
                 sigma_int_t24,
                 force_dot_t6,
-                lyapunov_dot_t16,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1174,30 +1079,23 @@ pub mod bounded_thesis {
                 let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
                 let force_dot_t0 = knee_u + knee_t0;
                 let force_dot_t1 = -6.0 * force_dot_t0;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t8,
                     sigma_int_t23,
                     force_dot_t5,
-                    lyapunov_dot_t15,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t13, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t7,
                         sigma_int_t22,
                         force_dot_t4,
-                        lyapunov_dot_t14,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1217,36 +1115,18 @@ pub mod bounded_thesis {
                         let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
                         let force_dot_t2 = knee_u_2 + knee_t5;
                         let force_dot_t3 = 6.0 * force_dot_t2;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t3,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t21, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4)
                 };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5)
             };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16)
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let omega_1_excess_t0 = e_v_0 * e_v_0;
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
@@ -1323,48 +1203,96 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
         };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t26,
-            lyapunov_dot_t35,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        let (sigma, force_dot_t29): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let sigma_int_t26 = e_p_1 * e_p_1;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_1 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_1 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t25,
-                lyapunov_dot_t34,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let knee_u_3 = -1.5 - e_p_1;
+            let (sigma_t3, force_dot_t28): (f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
                 let knee_t12 = 1.0 + knee_t11;
                 let knee_t13 = knee_t10 * knee_t10;
                 let knee_t14 = 0.5 * knee_t13;
                 let knee_3 = knee_t12 + knee_t14;
-                let u_sigma_t4 = -knee_3;
-                let u_d_sigma_t10 = -3.0 * knee_t10;
-                let u_d_sigma_t11 = -2.0 * knee_t11;
+                let sigma_t0 = -knee_3;
+                let force_dot_t19 = -3.0 * knee_t10;
+                let force_dot_t20 = -2.0 * knee_t11;
+                let force_dot_t21 = force_dot_t19 + force_dot_t20;
+                let force_dot_t22 = -force_dot_t21;
+                (sigma_t0, force_dot_t22)
+            } else {
+                let (sigma_t2, force_dot_t27): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t26): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t23 = 3.0 * knee_t15;
+                        let force_dot_t24 = 2.0 * knee_t16;
+                        let force_dot_t25 = force_dot_t23 + force_dot_t24;
+                        (knee_4, force_dot_t25)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t26)
+                };
+                (sigma_t2, force_dot_t27)
+            };
+            (sigma_t3, force_dot_t28)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_1
+            < -1.5
+        {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
+            let sigma_int_t28 = e_p_1 * sigma_int_t27;
+            let sigma_int_t29 = -0.5 * sigma_int_t27;
+            let sigma_int_t30 = e_p_1 * sigma_int_t26;
+            let (
+                u_sigma_t7,
+                u_d_sigma_t19,
+                sigma_int_t49,
+                force_dot_t36,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
                 let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
                 let u_d_sigma_t13 = -u_d_sigma_t12;
                 let sigma_int_t31 = -0.1 * sigma_int_t28;
@@ -1374,47 +1302,34 @@ pub mod bounded_thesis {
                 let sigma_int_t35 = -0.15625 * e_p_1;
                 let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
                 let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
-                let force_dot_t19 = knee_u_3 + knee_t10;
-                let force_dot_t20 = -6.0 * force_dot_t19;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t20,
-                    lyapunov_dot_t26,
-                )
+                let force_dot_t30 = knee_u_5 + knee_t20;
+                let force_dot_t31 = -6.0 * force_dot_t30;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t18,
                     sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t35,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t38, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t17,
                         sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let knee_u_4 = e_p_1 - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let u_d_sigma_t14 = 3.0 * knee_t15;
-                        let u_d_sigma_t15 = 2.0 * knee_t16;
+                        force_dot_t34,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
                         let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
                         let sigma_int_t39 = 0.15625 * e_p_1;
                         let sigma_int_t40 = 0.75 * sigma_int_t30;
@@ -1423,51 +1338,27 @@ pub mod bounded_thesis {
                         let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
                         let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
                         let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
-                        let force_dot_t21 = knee_u_4 + knee_t15;
-                        let force_dot_t22 = 6.0 * force_dot_t21;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t22,
-                            lyapunov_dot_t31,
-                        )
+                        let force_dot_t32 = knee_u_6 + knee_t25;
+                        let force_dot_t33 = 6.0 * force_dot_t32;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t33)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t46, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35)
             };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t8 = u_d_sigma_2 * e_v_1;
         let omega_1_excess_t23 = e_v_1 * e_v_1;
         let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f64, f64, f64) = if e_v_1
+        let force_dot_t38 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_1
             < -2.0
         {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
@@ -1479,11 +1370,11 @@ pub mod bounded_thesis {
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t28 = 36.0 + force_dot_t27;
-            let force_dot_t29 = 0.041666666666666664 * force_dot_t28;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
+            let force_dot_t39 = 36.0 + force_dot_t38;
+            let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
                 let switch_17 = 1.0 + e_v_1;
@@ -1492,20 +1383,20 @@ pub mod bounded_thesis {
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
                 let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t30 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
+                let force_dot_t41 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
                 let (
                     omega_1_excess_t44,
                     u_d_omega_t31,
-                    force_dot_t35,
+                    force_dot_t46,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
                         omega_1_excess_t43,
                         u_d_omega_t30,
-                        force_dot_t34,
+                        force_dot_t45,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
@@ -1514,8 +1405,8 @@ pub mod bounded_thesis {
                             * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t31 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t31)
+                        let force_dot_t42 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t42)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
@@ -1527,87 +1418,19 @@ pub mod bounded_thesis {
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t32 = force_dot_t27 - 36.0;
-                        let force_dot_t33 = 0.041666666666666664 * force_dot_t32;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t33)
+                        let force_dot_t43 = force_dot_t38 - 36.0;
+                        let force_dot_t44 = 0.041666666666666664 * force_dot_t43;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t44)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t34)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t45)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t35)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t46)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t36)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t47)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t48): (f64, f64) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t47): (f64, f64) = if lyapunov_z < -0.5 {
-                let knee_u_5 = -1.5 - lyapunov_z;
-                let knee_t20 = knee_u_5 * knee_u_5;
-                let knee_t21 = knee_u_5 * knee_t20;
-                let knee_t22 = 1.0 + knee_t21;
-                let knee_t23 = knee_t20 * knee_t20;
-                let knee_t24 = 0.5 * knee_t23;
-                let knee_5 = knee_t22 + knee_t24;
-                let sigma_t0 = -knee_5;
-                let force_dot_t38 = -3.0 * knee_t20;
-                let force_dot_t39 = -2.0 * knee_t21;
-                let force_dot_t40 = force_dot_t38 + force_dot_t39;
-                let force_dot_t41 = -force_dot_t40;
-                (sigma_t0, force_dot_t41)
-            } else {
-                let (sigma_t2, force_dot_t46): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t45): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let knee_u_6 = lyapunov_z - 1.5;
-                        let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let force_dot_t42 = 3.0 * knee_t25;
-                        let force_dot_t43 = 2.0 * knee_t26;
-                        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-                        (knee_6, force_dot_t44)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t45)
-                };
-                (sigma_t2, force_dot_t46)
-            };
-            (sigma_t3, force_dot_t47)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -1617,7 +1440,9 @@ pub mod bounded_thesis {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t59): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -1669,87 +1494,72 @@ pub mod bounded_thesis {
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t36 = e_v_0 * lyapunov_dot_t17;
-        let lyapunov_dot_t37 = params.k * lyapunov_dot_t36;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t60 = thrust_t0 * thrust;
-        let force_dot_t61 = p_star[2][0] + force_dot_t60;
-        let force_dot_t62 = u_d_omega_t16 * force_dot_t61;
-        let force_dot_t63 = force_dot_t61 + force_dot_t62;
-        let force_dot_t64 = force_t1 - force_dot_t63;
-        let lyapunov_dot_t38 = lyapunov_z * force_dot_t64;
-        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
-        let lyapunov_dot_t40 = e_v_1 * lyapunov_dot_t35;
-        let lyapunov_dot_t41 = params.k * lyapunov_dot_t40;
-        let force_dot_t65 = r_1 * thrust;
-        let force_dot_t66 = force_dot_t65 - params.g;
-        let force_dot_t67 = force_dot_t66 - p_star[2][1];
-        let force_dot_t68 = u_d_omega_t33 * force_dot_t67;
-        let force_dot_t69 = force_dot_t67 + force_dot_t68;
-        let force_dot_t70 = force_t9 + force_dot_t69;
-        let lyapunov_dot_t42 = lyapunov_z_2 * force_dot_t70;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sin(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t71 = force_dot_t59 * force_dot_t70;
-        let force_dot_t72 = force_t11 * force_t9;
-        let force_dot_t82: f64 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t60 = r_1 * thrust;
+        let force_dot_t61 = force_dot_t60 - params.g;
+        let force_dot_t62 = force_dot_t61 - p_star[2][1];
+        let force_dot_t63 = u_d_omega_t33 * force_dot_t62;
+        let force_dot_t64 = force_dot_t62 + force_dot_t63;
+        let force_dot_t65 = force_t8 + force_dot_t64;
+        let force_dot_t66 = force_dot_t59 * force_dot_t65;
+        let force_dot_t67 = force_t11 * force_t8;
+        let force_dot_t77: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t73 = psi_t9 * psi_t9;
-            let force_dot_t74 = psi_t6 * force_dot_t68;
-            let force_dot_t75 = psi_t6 * psi_t6;
-            let force_dot_t76 = force_t9 + force_dot_t67;
-            let force_dot_t77 = force_dot_t75 * force_dot_t76;
-            let force_dot_t78 = omega_1_excess_2 * force_dot_t77;
-            let force_dot_t79 = force_dot_t74 - force_dot_t78;
-            let force_dot_t80 = force_dot_t73 * force_dot_t79;
-            let force_dot_t81 = -force_dot_t80;
-            force_dot_t81
+            let force_dot_t68 = psi_t9 * psi_t9;
+            let force_dot_t69 = psi_t6 * force_dot_t63;
+            let force_dot_t70 = psi_t6 * psi_t6;
+            let force_dot_t71 = force_t8 + force_dot_t62;
+            let force_dot_t72 = force_dot_t70 * force_dot_t71;
+            let force_dot_t73 = omega_1_excess_2 * force_dot_t72;
+            let force_dot_t74 = force_dot_t69 - force_dot_t73;
+            let force_dot_t75 = force_dot_t68 * force_dot_t74;
+            let force_dot_t76 = -force_dot_t75;
+            force_dot_t76
         };
-        let force_dot_t83 = params.k * force_dot_t82;
-        let force_dot_t84 = u_sigma_2 * force_dot_t83;
-        let force_dot_t85 = force_dot_t72 + force_dot_t84;
-        let force_dot_t86 = force_t8 * force_dot_t85;
-        let force_dot_t87 = force_t8 * force_t8;
-        let force_dot_t88 = force_dot_t37 * force_dot_t67;
-        let force_dot_t89 = force_dot_t87 * force_dot_t88;
-        let force_dot_t90 = force_t12 * force_dot_t89;
-        let force_dot_t91 = force_dot_t86 - force_dot_t90;
-        let force_dot_t92 = force_dot_t71 + force_dot_t91;
-        let force_dot_t93 = force_t9 * force_dot_t89;
-        let force_dot_t94 = e_v_1 * force_dot_t26;
-        let force_dot_t95 = e_v_1 * force_dot_t94;
-        let force_dot_t96 = u_d_sigma_2 * force_dot_t67;
-        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-        let force_dot_t98 = force_t8 * force_dot_t97;
-        let force_dot_t99 = force_dot_t98 - force_dot_t93;
-        let force_dot_t100 = force_dot_t92 + force_dot_t99;
-        let force_dot_1 = p_star[3][1] - force_dot_t100;
+        let force_dot_t78 = params.k * force_dot_t77;
+        let force_dot_t79 = u_sigma_2 * force_dot_t78;
+        let force_dot_t80 = force_dot_t67 + force_dot_t79;
+        let force_dot_t81 = force_t9 * force_dot_t80;
+        let force_dot_t82 = force_t9 * force_t9;
+        let force_dot_t83 = force_dot_t48 * force_dot_t62;
+        let force_dot_t84 = force_dot_t82 * force_dot_t83;
+        let force_dot_t85 = force_t12 * force_dot_t84;
+        let force_dot_t86 = force_dot_t81 - force_dot_t85;
+        let force_dot_t87 = force_dot_t66 + force_dot_t86;
+        let force_dot_t88 = force_t8 * force_dot_t84;
+        let force_dot_t89 = e_v_1 * force_dot_t37;
+        let force_dot_t90 = e_v_1 * force_dot_t89;
+        let force_dot_t91 = u_d_sigma_2 * force_dot_t62;
+        let force_dot_t92 = force_dot_t90 + force_dot_t91;
+        let force_dot_t93 = force_t9 * force_dot_t92;
+        let force_dot_t94 = force_dot_t93 - force_dot_t88;
+        let force_dot_t95 = force_dot_t87 + force_dot_t94;
+        let force_dot_1 = p_star[3][1] - force_dot_t95;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t101 = force_dot_t48 * force_dot_t64;
-        let force_dot_t102 = force_t3 * force_t1;
+        let force_dot_t96 = thrust_t0 * thrust;
+        let force_dot_t97 = p_star[2][0] + force_dot_t96;
+        let force_dot_t98 = u_d_omega_t16 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_t0 - force_dot_t99;
+        let force_dot_t101 = force_dot_t29 * force_dot_t100;
+        let force_dot_t102 = force_t3 * force_t0;
         let force_dot_t111: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t103 = psi_t4 * psi_t4;
-            let force_dot_t104 = psi_t1 * force_dot_t62;
+            let force_dot_t104 = psi_t1 * force_dot_t98;
             let force_dot_t105 = psi_t1 * psi_t1;
-            let force_dot_t106 = force_t1 - force_dot_t61;
+            let force_dot_t106 = force_t0 - force_dot_t97;
             let force_dot_t107 = force_dot_t105 * force_dot_t106;
             let force_dot_t108 = omega_1_excess * force_dot_t107;
             let force_dot_t109 = force_dot_t104 + force_dot_t108;
@@ -1759,19 +1569,19 @@ pub mod bounded_thesis {
         let force_dot_t112 = params.k * force_dot_t111;
         let force_dot_t113 = u_sigma * force_dot_t112;
         let force_dot_t114 = force_dot_t102 + force_dot_t113;
-        let force_dot_t115 = force_t0 * force_dot_t114;
-        let force_dot_t116 = force_t0 * force_t0;
-        let force_dot_t117 = force_dot_t18 * force_dot_t61;
+        let force_dot_t115 = force_t1 * force_dot_t114;
+        let force_dot_t116 = force_t1 * force_t1;
+        let force_dot_t117 = force_dot_t18 * force_dot_t97;
         let force_dot_t118 = force_dot_t116 * force_dot_t117;
         let force_dot_t119 = force_t4 * force_dot_t118;
         let force_dot_t120 = force_dot_t115 + force_dot_t119;
         let force_dot_t121 = force_dot_t101 + force_dot_t120;
-        let force_dot_t122 = force_t1 * force_dot_t118;
+        let force_dot_t122 = force_t0 * force_dot_t118;
         let force_dot_t123 = e_v_0 * force_dot_t7;
         let force_dot_t124 = e_v_0 * force_dot_t123;
-        let force_dot_t125 = u_d_sigma * force_dot_t61;
+        let force_dot_t125 = u_d_sigma * force_dot_t97;
         let force_dot_t126 = force_dot_t124 - force_dot_t125;
-        let force_dot_t127 = force_t0 * force_dot_t126;
+        let force_dot_t127 = force_t1 * force_dot_t126;
         let force_dot_t128 = force_dot_t122 + force_dot_t127;
         let force_dot_t129 = force_dot_t121 + force_dot_t128;
         let force_dot_0 = p_star[3][0] - force_dot_t129;
@@ -1797,32 +1607,21 @@ pub mod bounded_thesis {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t45 = r_1 * omega;
-        let lyapunov_dot_t46 = r_star_0 * lyapunov_dot_t45;
-        let lyapunov_dot_t47 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t48 = lyapunov_dot_t46 + lyapunov_dot_t47;
-        let lyapunov_dot_t49 = thrust_t0 * omega;
-        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t49;
-        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
-        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t48;
-        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
-        let lyapunov_dot = lyapunov_dot_t44 - lyapunov_dot_t54;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -1831,44 +1630,35 @@ pub mod bounded_thesis {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
+        let r_1 = libm::cosf(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t7,
-            lyapunov_dot_t17,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let sigma_int_t1 = e_p_0 * e_p_0;
             let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
             let (
                 u_sigma_t3,
                 u_d_sigma_t9,
                 sigma_int_t24,
                 force_dot_t6,
-                lyapunov_dot_t16,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1890,30 +1680,23 @@ pub mod bounded_thesis {
                 let sigma_int_t12 = sigma_int_t11 - 0.01875;
                 let force_dot_t0 = knee_u + knee_t0;
                 let force_dot_t1 = -6.0 * force_dot_t0;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t8,
                     sigma_int_t23,
                     force_dot_t5,
-                    lyapunov_dot_t15,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t13, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t7,
                         sigma_int_t22,
                         force_dot_t4,
-                        lyapunov_dot_t14,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1933,36 +1716,18 @@ pub mod bounded_thesis {
                         let sigma_int_t20 = sigma_int_t19 - 0.01875;
                         let force_dot_t2 = knee_u_2 + knee_t5;
                         let force_dot_t3 = 6.0 * force_dot_t2;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t3,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t21, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4)
                 };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5)
             };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16)
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let omega_1_excess_t0 = e_v_0 * e_v_0;
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
@@ -2037,48 +1802,96 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
         };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t26,
-            lyapunov_dot_t35,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        let (sigma, force_dot_t29): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let sigma_int_t26 = e_p_1 * e_p_1;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_1 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_1 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t25,
-                lyapunov_dot_t34,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let knee_u_3 = -1.5 - e_p_1;
+            let (sigma_t3, force_dot_t28): (f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
                 let knee_t12 = 1.0 + knee_t11;
                 let knee_t13 = knee_t10 * knee_t10;
                 let knee_t14 = 0.5 * knee_t13;
                 let knee_3 = knee_t12 + knee_t14;
-                let u_sigma_t4 = -knee_3;
-                let u_d_sigma_t10 = -3.0 * knee_t10;
-                let u_d_sigma_t11 = -2.0 * knee_t11;
+                let sigma_t0 = -knee_3;
+                let force_dot_t19 = -3.0 * knee_t10;
+                let force_dot_t20 = -2.0 * knee_t11;
+                let force_dot_t21 = force_dot_t19 + force_dot_t20;
+                let force_dot_t22 = -force_dot_t21;
+                (sigma_t0, force_dot_t22)
+            } else {
+                let (sigma_t2, force_dot_t27): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t26): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = 1.0 + knee_t16;
+                        let knee_t18 = knee_t15 * knee_t15;
+                        let knee_t19 = 0.5 * knee_t18;
+                        let knee_4 = knee_t17 + knee_t19;
+                        let force_dot_t23 = 3.0 * knee_t15;
+                        let force_dot_t24 = 2.0 * knee_t16;
+                        let force_dot_t25 = force_dot_t23 + force_dot_t24;
+                        (knee_4, force_dot_t25)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t26)
+                };
+                (sigma_t2, force_dot_t27)
+            };
+            (sigma_t3, force_dot_t28)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_1
+            < -1.5
+        {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
+            let sigma_int_t28 = e_p_1 * sigma_int_t27;
+            let sigma_int_t29 = -0.5 * sigma_int_t27;
+            let sigma_int_t30 = e_p_1 * sigma_int_t26;
+            let (
+                u_sigma_t7,
+                u_d_sigma_t19,
+                sigma_int_t49,
+                force_dot_t36,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t10 = -3.0 * knee_t20;
+                let u_d_sigma_t11 = -2.0 * knee_t21;
                 let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
                 let u_d_sigma_t13 = -u_d_sigma_t12;
                 let sigma_int_t31 = -0.1 * sigma_int_t28;
@@ -2088,47 +1901,34 @@ pub mod bounded_thesis {
                 let sigma_int_t35 = -0.15625 * e_p_1;
                 let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
                 let sigma_int_t37 = sigma_int_t36 - 0.01875;
-                let force_dot_t19 = knee_u_3 + knee_t10;
-                let force_dot_t20 = -6.0 * force_dot_t19;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t20,
-                    lyapunov_dot_t26,
-                )
+                let force_dot_t30 = knee_u_5 + knee_t20;
+                let force_dot_t31 = -6.0 * force_dot_t30;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t18,
                     sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t35,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t38, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t17,
                         sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let knee_u_4 = e_p_1 - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let u_d_sigma_t14 = 3.0 * knee_t15;
-                        let u_d_sigma_t15 = 2.0 * knee_t16;
+                        force_dot_t34,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_u_6 * knee_t25;
+                        let knee_t27 = 1.0 + knee_t26;
+                        let knee_t28 = knee_t25 * knee_t25;
+                        let knee_t29 = 0.5 * knee_t28;
+                        let knee_6 = knee_t27 + knee_t29;
+                        let u_d_sigma_t14 = 3.0 * knee_t25;
+                        let u_d_sigma_t15 = 2.0 * knee_t26;
                         let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
                         let sigma_int_t39 = 0.15625 * e_p_1;
                         let sigma_int_t40 = 0.75 * sigma_int_t30;
@@ -2137,51 +1937,27 @@ pub mod bounded_thesis {
                         let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
                         let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
                         let sigma_int_t45 = sigma_int_t44 - 0.01875;
-                        let force_dot_t21 = knee_u_4 + knee_t15;
-                        let force_dot_t22 = 6.0 * force_dot_t21;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t22,
-                            lyapunov_dot_t31,
-                        )
+                        let force_dot_t32 = knee_u_6 + knee_t25;
+                        let force_dot_t33 = 6.0 * force_dot_t32;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t33)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t46, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35)
             };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t8 = u_d_sigma_2 * e_v_1;
         let omega_1_excess_t23 = e_v_1 * e_v_1;
         let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f32, f32, f32) = if e_v_1
+        let force_dot_t38 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_1
             < -2.0
         {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
@@ -2193,11 +1969,11 @@ pub mod bounded_thesis {
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t28 = 36.0 + force_dot_t27;
-            let force_dot_t29 = 0.041666668 * force_dot_t28;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
+            let force_dot_t39 = 36.0 + force_dot_t38;
+            let force_dot_t40 = 0.041666668 * force_dot_t39;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
                 let switch_17 = 1.0 + e_v_1;
@@ -2206,20 +1982,20 @@ pub mod bounded_thesis {
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
                 let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t30 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
+                let force_dot_t41 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
                 let (
                     omega_1_excess_t44,
                     u_d_omega_t31,
-                    force_dot_t35,
+                    force_dot_t46,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
                         omega_1_excess_t43,
                         u_d_omega_t30,
-                        force_dot_t34,
+                        force_dot_t45,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
@@ -2227,8 +2003,8 @@ pub mod bounded_thesis {
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t31 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t31)
+                        let force_dot_t42 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t42)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
@@ -2239,87 +2015,19 @@ pub mod bounded_thesis {
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t32 = force_dot_t27 - 36.0;
-                        let force_dot_t33 = 0.041666668 * force_dot_t32;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t33)
+                        let force_dot_t43 = force_dot_t38 - 36.0;
+                        let force_dot_t44 = 0.041666668 * force_dot_t43;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t44)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t34)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t45)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t35)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t46)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t36)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t47)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t48): (f32, f32) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t47): (f32, f32) = if lyapunov_z < -0.5 {
-                let knee_u_5 = -1.5 - lyapunov_z;
-                let knee_t20 = knee_u_5 * knee_u_5;
-                let knee_t21 = knee_u_5 * knee_t20;
-                let knee_t22 = 1.0 + knee_t21;
-                let knee_t23 = knee_t20 * knee_t20;
-                let knee_t24 = 0.5 * knee_t23;
-                let knee_5 = knee_t22 + knee_t24;
-                let sigma_t0 = -knee_5;
-                let force_dot_t38 = -3.0 * knee_t20;
-                let force_dot_t39 = -2.0 * knee_t21;
-                let force_dot_t40 = force_dot_t38 + force_dot_t39;
-                let force_dot_t41 = -force_dot_t40;
-                (sigma_t0, force_dot_t41)
-            } else {
-                let (sigma_t2, force_dot_t46): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t45): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let knee_u_6 = lyapunov_z - 1.5;
-                        let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let force_dot_t42 = 3.0 * knee_t25;
-                        let force_dot_t43 = 2.0 * knee_t26;
-                        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-                        (knee_6, force_dot_t44)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t45)
-                };
-                (sigma_t2, force_dot_t46)
-            };
-            (sigma_t3, force_dot_t47)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -2329,7 +2037,9 @@ pub mod bounded_thesis {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t59): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -2381,87 +2091,72 @@ pub mod bounded_thesis {
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t36 = e_v_0 * lyapunov_dot_t17;
-        let lyapunov_dot_t37 = params.k * lyapunov_dot_t36;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t60 = thrust_t0 * thrust;
-        let force_dot_t61 = p_star[2][0] + force_dot_t60;
-        let force_dot_t62 = u_d_omega_t16 * force_dot_t61;
-        let force_dot_t63 = force_dot_t61 + force_dot_t62;
-        let force_dot_t64 = force_t1 - force_dot_t63;
-        let lyapunov_dot_t38 = lyapunov_z * force_dot_t64;
-        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
-        let lyapunov_dot_t40 = e_v_1 * lyapunov_dot_t35;
-        let lyapunov_dot_t41 = params.k * lyapunov_dot_t40;
-        let force_dot_t65 = r_1 * thrust;
-        let force_dot_t66 = force_dot_t65 - params.g;
-        let force_dot_t67 = force_dot_t66 - p_star[2][1];
-        let force_dot_t68 = u_d_omega_t33 * force_dot_t67;
-        let force_dot_t69 = force_dot_t67 + force_dot_t68;
-        let force_dot_t70 = force_t9 + force_dot_t69;
-        let lyapunov_dot_t42 = lyapunov_z_2 * force_dot_t70;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t71 = force_dot_t59 * force_dot_t70;
-        let force_dot_t72 = force_t11 * force_t9;
-        let force_dot_t82: f32 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t60 = r_1 * thrust;
+        let force_dot_t61 = force_dot_t60 - params.g;
+        let force_dot_t62 = force_dot_t61 - p_star[2][1];
+        let force_dot_t63 = u_d_omega_t33 * force_dot_t62;
+        let force_dot_t64 = force_dot_t62 + force_dot_t63;
+        let force_dot_t65 = force_t8 + force_dot_t64;
+        let force_dot_t66 = force_dot_t59 * force_dot_t65;
+        let force_dot_t67 = force_t11 * force_t8;
+        let force_dot_t77: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t73 = psi_t9 * psi_t9;
-            let force_dot_t74 = psi_t6 * force_dot_t68;
-            let force_dot_t75 = psi_t6 * psi_t6;
-            let force_dot_t76 = force_t9 + force_dot_t67;
-            let force_dot_t77 = force_dot_t75 * force_dot_t76;
-            let force_dot_t78 = omega_1_excess_2 * force_dot_t77;
-            let force_dot_t79 = force_dot_t74 - force_dot_t78;
-            let force_dot_t80 = force_dot_t73 * force_dot_t79;
-            let force_dot_t81 = -force_dot_t80;
-            force_dot_t81
+            let force_dot_t68 = psi_t9 * psi_t9;
+            let force_dot_t69 = psi_t6 * force_dot_t63;
+            let force_dot_t70 = psi_t6 * psi_t6;
+            let force_dot_t71 = force_t8 + force_dot_t62;
+            let force_dot_t72 = force_dot_t70 * force_dot_t71;
+            let force_dot_t73 = omega_1_excess_2 * force_dot_t72;
+            let force_dot_t74 = force_dot_t69 - force_dot_t73;
+            let force_dot_t75 = force_dot_t68 * force_dot_t74;
+            let force_dot_t76 = -force_dot_t75;
+            force_dot_t76
         };
-        let force_dot_t83 = params.k * force_dot_t82;
-        let force_dot_t84 = u_sigma_2 * force_dot_t83;
-        let force_dot_t85 = force_dot_t72 + force_dot_t84;
-        let force_dot_t86 = force_t8 * force_dot_t85;
-        let force_dot_t87 = force_t8 * force_t8;
-        let force_dot_t88 = force_dot_t37 * force_dot_t67;
-        let force_dot_t89 = force_dot_t87 * force_dot_t88;
-        let force_dot_t90 = force_t12 * force_dot_t89;
-        let force_dot_t91 = force_dot_t86 - force_dot_t90;
-        let force_dot_t92 = force_dot_t71 + force_dot_t91;
-        let force_dot_t93 = force_t9 * force_dot_t89;
-        let force_dot_t94 = e_v_1 * force_dot_t26;
-        let force_dot_t95 = e_v_1 * force_dot_t94;
-        let force_dot_t96 = u_d_sigma_2 * force_dot_t67;
-        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-        let force_dot_t98 = force_t8 * force_dot_t97;
-        let force_dot_t99 = force_dot_t98 - force_dot_t93;
-        let force_dot_t100 = force_dot_t92 + force_dot_t99;
-        let force_dot_1 = p_star[3][1] - force_dot_t100;
+        let force_dot_t78 = params.k * force_dot_t77;
+        let force_dot_t79 = u_sigma_2 * force_dot_t78;
+        let force_dot_t80 = force_dot_t67 + force_dot_t79;
+        let force_dot_t81 = force_t9 * force_dot_t80;
+        let force_dot_t82 = force_t9 * force_t9;
+        let force_dot_t83 = force_dot_t48 * force_dot_t62;
+        let force_dot_t84 = force_dot_t82 * force_dot_t83;
+        let force_dot_t85 = force_t12 * force_dot_t84;
+        let force_dot_t86 = force_dot_t81 - force_dot_t85;
+        let force_dot_t87 = force_dot_t66 + force_dot_t86;
+        let force_dot_t88 = force_t8 * force_dot_t84;
+        let force_dot_t89 = e_v_1 * force_dot_t37;
+        let force_dot_t90 = e_v_1 * force_dot_t89;
+        let force_dot_t91 = u_d_sigma_2 * force_dot_t62;
+        let force_dot_t92 = force_dot_t90 + force_dot_t91;
+        let force_dot_t93 = force_t9 * force_dot_t92;
+        let force_dot_t94 = force_dot_t93 - force_dot_t88;
+        let force_dot_t95 = force_dot_t87 + force_dot_t94;
+        let force_dot_1 = p_star[3][1] - force_dot_t95;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t101 = force_dot_t48 * force_dot_t64;
-        let force_dot_t102 = force_t3 * force_t1;
+        let force_dot_t96 = thrust_t0 * thrust;
+        let force_dot_t97 = p_star[2][0] + force_dot_t96;
+        let force_dot_t98 = u_d_omega_t16 * force_dot_t97;
+        let force_dot_t99 = force_dot_t97 + force_dot_t98;
+        let force_dot_t100 = force_t0 - force_dot_t99;
+        let force_dot_t101 = force_dot_t29 * force_dot_t100;
+        let force_dot_t102 = force_t3 * force_t0;
         let force_dot_t111: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t103 = psi_t4 * psi_t4;
-            let force_dot_t104 = psi_t1 * force_dot_t62;
+            let force_dot_t104 = psi_t1 * force_dot_t98;
             let force_dot_t105 = psi_t1 * psi_t1;
-            let force_dot_t106 = force_t1 - force_dot_t61;
+            let force_dot_t106 = force_t0 - force_dot_t97;
             let force_dot_t107 = force_dot_t105 * force_dot_t106;
             let force_dot_t108 = omega_1_excess * force_dot_t107;
             let force_dot_t109 = force_dot_t104 + force_dot_t108;
@@ -2471,19 +2166,19 @@ pub mod bounded_thesis {
         let force_dot_t112 = params.k * force_dot_t111;
         let force_dot_t113 = u_sigma * force_dot_t112;
         let force_dot_t114 = force_dot_t102 + force_dot_t113;
-        let force_dot_t115 = force_t0 * force_dot_t114;
-        let force_dot_t116 = force_t0 * force_t0;
-        let force_dot_t117 = force_dot_t18 * force_dot_t61;
+        let force_dot_t115 = force_t1 * force_dot_t114;
+        let force_dot_t116 = force_t1 * force_t1;
+        let force_dot_t117 = force_dot_t18 * force_dot_t97;
         let force_dot_t118 = force_dot_t116 * force_dot_t117;
         let force_dot_t119 = force_t4 * force_dot_t118;
         let force_dot_t120 = force_dot_t115 + force_dot_t119;
         let force_dot_t121 = force_dot_t101 + force_dot_t120;
-        let force_dot_t122 = force_t1 * force_dot_t118;
+        let force_dot_t122 = force_t0 * force_dot_t118;
         let force_dot_t123 = e_v_0 * force_dot_t7;
         let force_dot_t124 = e_v_0 * force_dot_t123;
-        let force_dot_t125 = u_d_sigma * force_dot_t61;
+        let force_dot_t125 = u_d_sigma * force_dot_t97;
         let force_dot_t126 = force_dot_t124 - force_dot_t125;
-        let force_dot_t127 = force_t0 * force_dot_t126;
+        let force_dot_t127 = force_t1 * force_dot_t126;
         let force_dot_t128 = force_dot_t122 + force_dot_t127;
         let force_dot_t129 = force_dot_t121 + force_dot_t128;
         let force_dot_0 = p_star[3][0] - force_dot_t129;
@@ -2509,32 +2204,21 @@ pub mod bounded_thesis {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t45 = r_1 * omega;
-        let lyapunov_dot_t46 = r_star_0 * lyapunov_dot_t45;
-        let lyapunov_dot_t47 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t48 = lyapunov_dot_t46 + lyapunov_dot_t47;
-        let lyapunov_dot_t49 = thrust_t0 * omega;
-        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t49;
-        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
-        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t48;
-        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
-        let lyapunov_dot = lyapunov_dot_t44 - lyapunov_dot_t54;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -2543,8 +2227,6 @@ pub mod bounded_thesis {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -3802,19 +3484,18 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 358;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 328;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
+        let r_1 = libm::cos(state.theta);
         let e_p_0 = state.p[0] - p_star[0][0];
         let u_sigma_t0 = e_p_0 * e_p_0;
         let u_sigma_t1 = 1.0 + u_sigma_t0;
         let u_sigma_t2 = libm::sqrt(u_sigma_t1);
-        let sigma_int = u_sigma_t2 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
         let u_sigma_t3 = 1.0 / u_sigma_t2;
         let u_sigma = e_p_0 * u_sigma_t3;
         let e_v_0 = state.v[0] - p_star[1][0];
@@ -3895,14 +3576,36 @@ pub mod bounded_smooth {
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let sigma_t0 = lyapunov_z * lyapunov_z;
-        let lyapunov_t1 = 0.5 * sigma_t0;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let force_t4 = sigma + force_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
         let e_p_1 = state.p[1] - p_star[0][1];
         let u_sigma_t4 = e_p_1 * e_p_1;
         let u_sigma_t5 = 1.0 + u_sigma_t4;
         let u_sigma_t6 = libm::sqrt(u_sigma_t5);
-        let sigma_int_2 = u_sigma_t6 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
         let u_sigma_t7 = 1.0 / u_sigma_t6;
         let u_sigma_2 = e_p_1 * u_sigma_t7;
         let e_v_1 = state.v[1] - p_star[1][1];
@@ -3984,38 +3687,8 @@ pub mod bounded_smooth {
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t3 = 0.5 * sigma_t1;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let sigma_t2 = 1.0 + sigma_t0;
-        let sigma_t3 = libm::sqrt(sigma_t2);
-        let sigma_t4 = 1.0 / sigma_t3;
-        let sigma = lyapunov_z * sigma_t4;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t0 = params.k * psi;
-        let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t2 = 1.0 / u_d_omega;
-        let force_t3 = force_t1 * force_t2;
-        let force_t4 = sigma + force_t3;
-        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
-        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
-        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
-        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
-        let force_t5 = u_d_sigma * e_v_0;
-        let force_t6 = force_t2 * force_t5;
-        let force_t7 = force_t4 + force_t6;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let sigma_t5 = 1.0 + sigma_t1;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
         let sigma_t6 = libm::sqrt(sigma_t5);
         let sigma_t7 = 1.0 / sigma_t6;
         let sigma_2 = lyapunov_z_2 * sigma_t7;
@@ -4046,115 +3719,104 @@ pub mod bounded_smooth {
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t4 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
+        let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sin(state.theta);
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t5 = r_1 * r_star_1;
-        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
-        let lyapunov_t7 = 1.0 - lyapunov_t6;
-        let lyapunov_t8 = params.w * lyapunov_t7;
-        let lyapunov_3 = v_pv2 + lyapunov_t8;
-        let force_dot_t22 = u_sigma_t3 * e_v_0;
-        let force_dot_t23 = e_p_0 * e_v_0;
-        let force_dot_t24 = u_sigma_t3 * force_dot_t23;
-        let force_dot_t25 = u_d_sigma_t0 * force_dot_t24;
-        let force_dot_t26 = e_p_0 * force_dot_t25;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let force_dot_t22 = u_sigma_t7 * e_v_1;
+        let force_dot_t23 = e_p_1 * e_v_1;
+        let force_dot_t24 = u_sigma_t7 * force_dot_t23;
+        let force_dot_t25 = u_d_sigma_t3 * force_dot_t24;
+        let force_dot_t26 = e_p_1 * force_dot_t25;
         let force_dot_t27 = force_dot_t22 - force_dot_t26;
         let thrust_t1 = thrust_t0 * force_0;
         let thrust_t2 = r_1 * force_1;
         let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t28 = thrust_t0 * thrust;
-        let force_dot_t29 = p_star[2][0] + force_dot_t28;
-        let force_dot_t30 = u_d_omega_t16 * force_dot_t29;
-        let force_dot_t31 = force_dot_t29 + force_dot_t30;
-        let force_dot_t32 = force_dot_t27 - force_dot_t31;
-        let force_dot_t33 = lyapunov_z * force_dot_t32;
-        let lyapunov_dot_t0 = params.k * force_dot_t24;
-        let lyapunov_dot_t1 = force_dot_t33 + lyapunov_dot_t0;
-        let force_dot_t34 = u_sigma_t7 * e_v_1;
-        let force_dot_t35 = e_p_1 * e_v_1;
-        let force_dot_t36 = u_sigma_t7 * force_dot_t35;
-        let force_dot_t37 = u_d_sigma_t3 * force_dot_t36;
-        let force_dot_t38 = e_p_1 * force_dot_t37;
-        let force_dot_t39 = force_dot_t34 - force_dot_t38;
-        let force_dot_t40 = r_1 * thrust;
-        let force_dot_t41 = force_dot_t40 - params.g;
-        let force_dot_t42 = force_dot_t41 - p_star[2][1];
-        let force_dot_t43 = u_d_omega_t33 * force_dot_t42;
-        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-        let force_dot_t45 = force_dot_t39 + force_dot_t44;
-        let force_dot_t46 = lyapunov_z_2 * force_dot_t45;
-        let lyapunov_dot_t2 = params.k * force_dot_t36;
-        let lyapunov_dot_t3 = force_dot_t46 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t47 = sigma_t7 * force_dot_t45;
-        let force_dot_t48 = sigma_t7 * sigma_t7;
-        let force_dot_t49 = sigma_t7 * force_dot_t46;
-        let force_dot_t50 = force_dot_t48 * force_dot_t49;
-        let force_dot_t51 = lyapunov_z_2 * force_dot_t50;
-        let force_dot_t52 = force_dot_t47 - force_dot_t51;
-        let force_dot_t53 = force_t8 * force_dot_t39;
-        let force_dot_t63: f64 = if psi_c1 {
+        let force_dot_t28 = r_1 * thrust;
+        let force_dot_t29 = force_dot_t28 - params.g;
+        let force_dot_t30 = force_dot_t29 - p_star[2][1];
+        let force_dot_t31 = u_d_omega_t33 * force_dot_t30;
+        let force_dot_t32 = force_dot_t30 + force_dot_t31;
+        let force_dot_t33 = force_dot_t27 + force_dot_t32;
+        let force_dot_t34 = sigma_t7 * force_dot_t33;
+        let force_dot_t35 = sigma_t7 * sigma_t7;
+        let force_dot_t36 = lyapunov_z_2 * force_dot_t33;
+        let force_dot_t37 = sigma_t7 * force_dot_t36;
+        let force_dot_t38 = force_dot_t35 * force_dot_t37;
+        let force_dot_t39 = lyapunov_z_2 * force_dot_t38;
+        let force_dot_t40 = force_dot_t34 - force_dot_t39;
+        let force_dot_t41 = force_t8 * force_dot_t27;
+        let force_dot_t51: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t54 = psi_t9 * psi_t9;
-            let force_dot_t55 = psi_t6 * force_dot_t43;
-            let force_dot_t56 = psi_t6 * psi_t6;
-            let force_dot_t57 = force_dot_t39 + force_dot_t42;
-            let force_dot_t58 = force_dot_t56 * force_dot_t57;
-            let force_dot_t59 = omega_1_excess_2 * force_dot_t58;
-            let force_dot_t60 = force_dot_t55 - force_dot_t59;
-            let force_dot_t61 = force_dot_t54 * force_dot_t60;
-            let force_dot_t62 = -force_dot_t61;
-            force_dot_t62
+            let force_dot_t42 = psi_t9 * psi_t9;
+            let force_dot_t43 = psi_t6 * force_dot_t31;
+            let force_dot_t44 = psi_t6 * psi_t6;
+            let force_dot_t45 = force_dot_t27 + force_dot_t30;
+            let force_dot_t46 = force_dot_t44 * force_dot_t45;
+            let force_dot_t47 = omega_1_excess_2 * force_dot_t46;
+            let force_dot_t48 = force_dot_t43 - force_dot_t47;
+            let force_dot_t49 = force_dot_t42 * force_dot_t48;
+            let force_dot_t50 = -force_dot_t49;
+            force_dot_t50
         };
-        let force_dot_t64 = params.k * force_dot_t63;
-        let force_dot_t65 = u_sigma_2 * force_dot_t64;
-        let force_dot_t66 = force_dot_t53 + force_dot_t65;
-        let force_dot_t67 = force_t10 * force_dot_t66;
-        let force_dot_t68 = force_t10 * force_t10;
-        let force_dot_t69 = force_dot_t21 * force_dot_t42;
-        let force_dot_t70 = force_dot_t68 * force_dot_t69;
-        let force_dot_t71 = force_t9 * force_dot_t70;
-        let force_dot_t72 = force_dot_t67 - force_dot_t71;
-        let force_dot_t73 = force_dot_t52 + force_dot_t72;
-        let force_dot_t74 = force_t13 * force_dot_t70;
-        let force_dot_t75 = u_d_sigma_t4 * e_v_1;
-        let force_dot_t76 = u_d_sigma_t3 * force_dot_t39;
-        let force_dot_t77 = u_sigma_t7 * force_dot_t37;
-        let force_dot_t78 = u_sigma_2 * force_dot_t77;
-        let force_dot_t79 = -2.0 * force_dot_t78;
-        let force_dot_t80 = force_dot_t76 + force_dot_t79;
-        let force_dot_t81 = e_p_1 * force_dot_t80;
-        let force_dot_t82 = force_dot_t75 + force_dot_t81;
-        let force_dot_t83 = force_dot_t37 + force_dot_t82;
-        let force_dot_t84 = e_v_1 * force_dot_t83;
-        let force_dot_t85 = u_d_sigma_2 * force_dot_t42;
-        let force_dot_t86 = force_dot_t85 - force_dot_t84;
-        let force_dot_t87 = force_t10 * force_dot_t86;
-        let force_dot_t88 = force_dot_t87 - force_dot_t74;
-        let force_dot_t89 = force_dot_t73 + force_dot_t88;
-        let force_dot_1 = p_star[3][1] - force_dot_t89;
+        let force_dot_t52 = params.k * force_dot_t51;
+        let force_dot_t53 = u_sigma_2 * force_dot_t52;
+        let force_dot_t54 = force_dot_t41 + force_dot_t53;
+        let force_dot_t55 = force_t10 * force_dot_t54;
+        let force_dot_t56 = force_t10 * force_t10;
+        let force_dot_t57 = force_dot_t21 * force_dot_t30;
+        let force_dot_t58 = force_dot_t56 * force_dot_t57;
+        let force_dot_t59 = force_t9 * force_dot_t58;
+        let force_dot_t60 = force_dot_t55 - force_dot_t59;
+        let force_dot_t61 = force_dot_t40 + force_dot_t60;
+        let force_dot_t62 = force_t13 * force_dot_t58;
+        let force_dot_t63 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t64 = u_d_sigma_t3 * force_dot_t27;
+        let force_dot_t65 = u_sigma_t7 * force_dot_t25;
+        let force_dot_t66 = u_sigma_2 * force_dot_t65;
+        let force_dot_t67 = -2.0 * force_dot_t66;
+        let force_dot_t68 = force_dot_t64 + force_dot_t67;
+        let force_dot_t69 = e_p_1 * force_dot_t68;
+        let force_dot_t70 = force_dot_t63 + force_dot_t69;
+        let force_dot_t71 = force_dot_t25 + force_dot_t70;
+        let force_dot_t72 = e_v_1 * force_dot_t71;
+        let force_dot_t73 = u_d_sigma_2 * force_dot_t30;
+        let force_dot_t74 = force_dot_t73 - force_dot_t72;
+        let force_dot_t75 = force_t10 * force_dot_t74;
+        let force_dot_t76 = force_dot_t75 - force_dot_t62;
+        let force_dot_t77 = force_dot_t61 + force_dot_t76;
+        let force_dot_1 = p_star[3][1] - force_dot_t77;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t90 = sigma_t4 * force_dot_t32;
-        let force_dot_t91 = sigma_t4 * sigma_t4;
-        let force_dot_t92 = sigma_t4 * force_dot_t33;
-        let force_dot_t93 = force_dot_t91 * force_dot_t92;
+        let force_dot_t78 = u_sigma_t3 * e_v_0;
+        let force_dot_t79 = e_p_0 * e_v_0;
+        let force_dot_t80 = u_sigma_t3 * force_dot_t79;
+        let force_dot_t81 = u_d_sigma_t0 * force_dot_t80;
+        let force_dot_t82 = e_p_0 * force_dot_t81;
+        let force_dot_t83 = force_dot_t78 - force_dot_t82;
+        let force_dot_t84 = thrust_t0 * thrust;
+        let force_dot_t85 = p_star[2][0] + force_dot_t84;
+        let force_dot_t86 = u_d_omega_t16 * force_dot_t85;
+        let force_dot_t87 = force_dot_t85 + force_dot_t86;
+        let force_dot_t88 = force_dot_t83 - force_dot_t87;
+        let force_dot_t89 = sigma_t3 * force_dot_t88;
+        let force_dot_t90 = sigma_t3 * sigma_t3;
+        let force_dot_t91 = lyapunov_z * force_dot_t88;
+        let force_dot_t92 = sigma_t3 * force_dot_t91;
+        let force_dot_t93 = force_dot_t90 * force_dot_t92;
         let force_dot_t94 = lyapunov_z * force_dot_t93;
-        let force_dot_t95 = force_dot_t90 - force_dot_t94;
-        let force_dot_t96 = force_t0 * force_dot_t27;
+        let force_dot_t95 = force_dot_t89 - force_dot_t94;
+        let force_dot_t96 = force_t0 * force_dot_t83;
         let force_dot_t105: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t97 = psi_t4 * psi_t4;
-            let force_dot_t98 = psi_t1 * force_dot_t30;
+            let force_dot_t98 = psi_t1 * force_dot_t86;
             let force_dot_t99 = psi_t1 * psi_t1;
-            let force_dot_t100 = force_dot_t27 - force_dot_t29;
+            let force_dot_t100 = force_dot_t83 - force_dot_t85;
             let force_dot_t101 = force_dot_t99 * force_dot_t100;
             let force_dot_t102 = omega_1_excess * force_dot_t101;
             let force_dot_t103 = force_dot_t98 + force_dot_t102;
@@ -4166,23 +3828,23 @@ pub mod bounded_smooth {
         let force_dot_t108 = force_dot_t96 + force_dot_t107;
         let force_dot_t109 = force_t2 * force_dot_t108;
         let force_dot_t110 = force_t2 * force_t2;
-        let force_dot_t111 = force_dot_t10 * force_dot_t29;
+        let force_dot_t111 = force_dot_t10 * force_dot_t85;
         let force_dot_t112 = force_dot_t110 * force_dot_t111;
         let force_dot_t113 = force_t1 * force_dot_t112;
         let force_dot_t114 = force_dot_t109 + force_dot_t113;
         let force_dot_t115 = force_dot_t95 + force_dot_t114;
         let force_dot_t116 = force_t5 * force_dot_t112;
         let force_dot_t117 = u_d_sigma_t1 * e_v_0;
-        let force_dot_t118 = u_d_sigma_t0 * force_dot_t27;
-        let force_dot_t119 = u_sigma_t3 * force_dot_t25;
+        let force_dot_t118 = u_d_sigma_t0 * force_dot_t83;
+        let force_dot_t119 = u_sigma_t3 * force_dot_t81;
         let force_dot_t120 = u_sigma * force_dot_t119;
         let force_dot_t121 = -2.0 * force_dot_t120;
         let force_dot_t122 = force_dot_t118 + force_dot_t121;
         let force_dot_t123 = e_p_0 * force_dot_t122;
         let force_dot_t124 = force_dot_t117 + force_dot_t123;
-        let force_dot_t125 = force_dot_t25 + force_dot_t124;
+        let force_dot_t125 = force_dot_t81 + force_dot_t124;
         let force_dot_t126 = e_v_0 * force_dot_t125;
-        let force_dot_t127 = u_d_sigma * force_dot_t29;
+        let force_dot_t127 = u_d_sigma * force_dot_t85;
         let force_dot_t128 = force_dot_t126 + force_dot_t127;
         let force_dot_t129 = force_t2 * force_dot_t128;
         let force_dot_t130 = force_dot_t116 - force_dot_t129;
@@ -4210,32 +3872,21 @@ pub mod bounded_smooth {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t5 = r_1 * omega;
-        let lyapunov_dot_t6 = r_star_0 * lyapunov_dot_t5;
-        let lyapunov_dot_t7 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t8 = lyapunov_dot_t6 + lyapunov_dot_t7;
-        let lyapunov_dot_t9 = thrust_t0 * omega;
-        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
-        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t8;
-        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
-        let lyapunov_dot = lyapunov_dot_t4 - lyapunov_dot_t14;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t2 = params.k * sigma_int_2;
+        let lyapunov_t3 = 0.5 * sigma_t4;
+        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t4 = thrust_t0 * r_star_0;
+        let lyapunov_t5 = r_1 * r_star_1;
+        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
+        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let lyapunov_t8 = params.w * lyapunov_t7;
+        let lyapunov_3 = v_pv2 + lyapunov_t8;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -4244,23 +3895,20 @@ pub mod bounded_smooth {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
+        let r_1 = libm::cosf(state.theta);
         let e_p_0 = state.p[0] - p_star[0][0];
         let u_sigma_t0 = e_p_0 * e_p_0;
         let u_sigma_t1 = 1.0 + u_sigma_t0;
         let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
-        let sigma_int = u_sigma_t2 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
         let u_sigma_t3 = 1.0 / u_sigma_t2;
         let u_sigma = e_p_0 * u_sigma_t3;
         let e_v_0 = state.v[0] - p_star[1][0];
@@ -4339,14 +3987,36 @@ pub mod bounded_smooth {
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let sigma_t0 = lyapunov_z * lyapunov_z;
-        let lyapunov_t1 = 0.5 * sigma_t0;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let force_t4 = sigma + force_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
         let e_p_1 = state.p[1] - p_star[0][1];
         let u_sigma_t4 = e_p_1 * e_p_1;
         let u_sigma_t5 = 1.0 + u_sigma_t4;
         let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
-        let sigma_int_2 = u_sigma_t6 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
         let u_sigma_t7 = 1.0 / u_sigma_t6;
         let u_sigma_2 = e_p_1 * u_sigma_t7;
         let e_v_1 = state.v[1] - p_star[1][1];
@@ -4426,38 +4096,8 @@ pub mod bounded_smooth {
         };
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t3 = 0.5 * sigma_t1;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let sigma_t2 = 1.0 + sigma_t0;
-        let sigma_t3 = libm::sqrtf(sigma_t2);
-        let sigma_t4 = 1.0 / sigma_t3;
-        let sigma = lyapunov_z * sigma_t4;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t0 = params.k * psi;
-        let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t2 = 1.0 / u_d_omega;
-        let force_t3 = force_t1 * force_t2;
-        let force_t4 = sigma + force_t3;
-        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
-        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
-        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
-        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
-        let force_t5 = u_d_sigma * e_v_0;
-        let force_t6 = force_t2 * force_t5;
-        let force_t7 = force_t4 + force_t6;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let sigma_t5 = 1.0 + sigma_t1;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
         let sigma_t6 = libm::sqrtf(sigma_t5);
         let sigma_t7 = 1.0 / sigma_t6;
         let sigma_2 = lyapunov_z_2 * sigma_t7;
@@ -4488,115 +4128,104 @@ pub mod bounded_smooth {
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t4 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
+        let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sinf(state.theta);
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t5 = r_1 * r_star_1;
-        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
-        let lyapunov_t7 = 1.0 - lyapunov_t6;
-        let lyapunov_t8 = params.w * lyapunov_t7;
-        let lyapunov_3 = v_pv2 + lyapunov_t8;
-        let force_dot_t22 = u_sigma_t3 * e_v_0;
-        let force_dot_t23 = e_p_0 * e_v_0;
-        let force_dot_t24 = u_sigma_t3 * force_dot_t23;
-        let force_dot_t25 = u_d_sigma_t0 * force_dot_t24;
-        let force_dot_t26 = e_p_0 * force_dot_t25;
+        let omega_t1 = thrust_t0 * r_star_1;
+        let omega_t2 = omega_t0 + omega_t1;
+        let omega_t3 = params.k_r * omega_t2;
+        let force_dot_t22 = u_sigma_t7 * e_v_1;
+        let force_dot_t23 = e_p_1 * e_v_1;
+        let force_dot_t24 = u_sigma_t7 * force_dot_t23;
+        let force_dot_t25 = u_d_sigma_t3 * force_dot_t24;
+        let force_dot_t26 = e_p_1 * force_dot_t25;
         let force_dot_t27 = force_dot_t22 - force_dot_t26;
         let thrust_t1 = thrust_t0 * force_0;
         let thrust_t2 = r_1 * force_1;
         let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t28 = thrust_t0 * thrust;
-        let force_dot_t29 = p_star[2][0] + force_dot_t28;
-        let force_dot_t30 = u_d_omega_t16 * force_dot_t29;
-        let force_dot_t31 = force_dot_t29 + force_dot_t30;
-        let force_dot_t32 = force_dot_t27 - force_dot_t31;
-        let force_dot_t33 = lyapunov_z * force_dot_t32;
-        let lyapunov_dot_t0 = params.k * force_dot_t24;
-        let lyapunov_dot_t1 = force_dot_t33 + lyapunov_dot_t0;
-        let force_dot_t34 = u_sigma_t7 * e_v_1;
-        let force_dot_t35 = e_p_1 * e_v_1;
-        let force_dot_t36 = u_sigma_t7 * force_dot_t35;
-        let force_dot_t37 = u_d_sigma_t3 * force_dot_t36;
-        let force_dot_t38 = e_p_1 * force_dot_t37;
-        let force_dot_t39 = force_dot_t34 - force_dot_t38;
-        let force_dot_t40 = r_1 * thrust;
-        let force_dot_t41 = force_dot_t40 - params.g;
-        let force_dot_t42 = force_dot_t41 - p_star[2][1];
-        let force_dot_t43 = u_d_omega_t33 * force_dot_t42;
-        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-        let force_dot_t45 = force_dot_t39 + force_dot_t44;
-        let force_dot_t46 = lyapunov_z_2 * force_dot_t45;
-        let lyapunov_dot_t2 = params.k * force_dot_t36;
-        let lyapunov_dot_t3 = force_dot_t46 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t47 = sigma_t7 * force_dot_t45;
-        let force_dot_t48 = sigma_t7 * sigma_t7;
-        let force_dot_t49 = sigma_t7 * force_dot_t46;
-        let force_dot_t50 = force_dot_t48 * force_dot_t49;
-        let force_dot_t51 = lyapunov_z_2 * force_dot_t50;
-        let force_dot_t52 = force_dot_t47 - force_dot_t51;
-        let force_dot_t53 = force_t8 * force_dot_t39;
-        let force_dot_t63: f32 = if psi_c1 {
+        let force_dot_t28 = r_1 * thrust;
+        let force_dot_t29 = force_dot_t28 - params.g;
+        let force_dot_t30 = force_dot_t29 - p_star[2][1];
+        let force_dot_t31 = u_d_omega_t33 * force_dot_t30;
+        let force_dot_t32 = force_dot_t30 + force_dot_t31;
+        let force_dot_t33 = force_dot_t27 + force_dot_t32;
+        let force_dot_t34 = sigma_t7 * force_dot_t33;
+        let force_dot_t35 = sigma_t7 * sigma_t7;
+        let force_dot_t36 = lyapunov_z_2 * force_dot_t33;
+        let force_dot_t37 = sigma_t7 * force_dot_t36;
+        let force_dot_t38 = force_dot_t35 * force_dot_t37;
+        let force_dot_t39 = lyapunov_z_2 * force_dot_t38;
+        let force_dot_t40 = force_dot_t34 - force_dot_t39;
+        let force_dot_t41 = force_t8 * force_dot_t27;
+        let force_dot_t51: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t54 = psi_t9 * psi_t9;
-            let force_dot_t55 = psi_t6 * force_dot_t43;
-            let force_dot_t56 = psi_t6 * psi_t6;
-            let force_dot_t57 = force_dot_t39 + force_dot_t42;
-            let force_dot_t58 = force_dot_t56 * force_dot_t57;
-            let force_dot_t59 = omega_1_excess_2 * force_dot_t58;
-            let force_dot_t60 = force_dot_t55 - force_dot_t59;
-            let force_dot_t61 = force_dot_t54 * force_dot_t60;
-            let force_dot_t62 = -force_dot_t61;
-            force_dot_t62
+            let force_dot_t42 = psi_t9 * psi_t9;
+            let force_dot_t43 = psi_t6 * force_dot_t31;
+            let force_dot_t44 = psi_t6 * psi_t6;
+            let force_dot_t45 = force_dot_t27 + force_dot_t30;
+            let force_dot_t46 = force_dot_t44 * force_dot_t45;
+            let force_dot_t47 = omega_1_excess_2 * force_dot_t46;
+            let force_dot_t48 = force_dot_t43 - force_dot_t47;
+            let force_dot_t49 = force_dot_t42 * force_dot_t48;
+            let force_dot_t50 = -force_dot_t49;
+            force_dot_t50
         };
-        let force_dot_t64 = params.k * force_dot_t63;
-        let force_dot_t65 = u_sigma_2 * force_dot_t64;
-        let force_dot_t66 = force_dot_t53 + force_dot_t65;
-        let force_dot_t67 = force_t10 * force_dot_t66;
-        let force_dot_t68 = force_t10 * force_t10;
-        let force_dot_t69 = force_dot_t21 * force_dot_t42;
-        let force_dot_t70 = force_dot_t68 * force_dot_t69;
-        let force_dot_t71 = force_t9 * force_dot_t70;
-        let force_dot_t72 = force_dot_t67 - force_dot_t71;
-        let force_dot_t73 = force_dot_t52 + force_dot_t72;
-        let force_dot_t74 = force_t13 * force_dot_t70;
-        let force_dot_t75 = u_d_sigma_t4 * e_v_1;
-        let force_dot_t76 = u_d_sigma_t3 * force_dot_t39;
-        let force_dot_t77 = u_sigma_t7 * force_dot_t37;
-        let force_dot_t78 = u_sigma_2 * force_dot_t77;
-        let force_dot_t79 = -2.0 * force_dot_t78;
-        let force_dot_t80 = force_dot_t76 + force_dot_t79;
-        let force_dot_t81 = e_p_1 * force_dot_t80;
-        let force_dot_t82 = force_dot_t75 + force_dot_t81;
-        let force_dot_t83 = force_dot_t37 + force_dot_t82;
-        let force_dot_t84 = e_v_1 * force_dot_t83;
-        let force_dot_t85 = u_d_sigma_2 * force_dot_t42;
-        let force_dot_t86 = force_dot_t85 - force_dot_t84;
-        let force_dot_t87 = force_t10 * force_dot_t86;
-        let force_dot_t88 = force_dot_t87 - force_dot_t74;
-        let force_dot_t89 = force_dot_t73 + force_dot_t88;
-        let force_dot_1 = p_star[3][1] - force_dot_t89;
+        let force_dot_t52 = params.k * force_dot_t51;
+        let force_dot_t53 = u_sigma_2 * force_dot_t52;
+        let force_dot_t54 = force_dot_t41 + force_dot_t53;
+        let force_dot_t55 = force_t10 * force_dot_t54;
+        let force_dot_t56 = force_t10 * force_t10;
+        let force_dot_t57 = force_dot_t21 * force_dot_t30;
+        let force_dot_t58 = force_dot_t56 * force_dot_t57;
+        let force_dot_t59 = force_t9 * force_dot_t58;
+        let force_dot_t60 = force_dot_t55 - force_dot_t59;
+        let force_dot_t61 = force_dot_t40 + force_dot_t60;
+        let force_dot_t62 = force_t13 * force_dot_t58;
+        let force_dot_t63 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t64 = u_d_sigma_t3 * force_dot_t27;
+        let force_dot_t65 = u_sigma_t7 * force_dot_t25;
+        let force_dot_t66 = u_sigma_2 * force_dot_t65;
+        let force_dot_t67 = -2.0 * force_dot_t66;
+        let force_dot_t68 = force_dot_t64 + force_dot_t67;
+        let force_dot_t69 = e_p_1 * force_dot_t68;
+        let force_dot_t70 = force_dot_t63 + force_dot_t69;
+        let force_dot_t71 = force_dot_t25 + force_dot_t70;
+        let force_dot_t72 = e_v_1 * force_dot_t71;
+        let force_dot_t73 = u_d_sigma_2 * force_dot_t30;
+        let force_dot_t74 = force_dot_t73 - force_dot_t72;
+        let force_dot_t75 = force_t10 * force_dot_t74;
+        let force_dot_t76 = force_dot_t75 - force_dot_t62;
+        let force_dot_t77 = force_dot_t61 + force_dot_t76;
+        let force_dot_1 = p_star[3][1] - force_dot_t77;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t90 = sigma_t4 * force_dot_t32;
-        let force_dot_t91 = sigma_t4 * sigma_t4;
-        let force_dot_t92 = sigma_t4 * force_dot_t33;
-        let force_dot_t93 = force_dot_t91 * force_dot_t92;
+        let force_dot_t78 = u_sigma_t3 * e_v_0;
+        let force_dot_t79 = e_p_0 * e_v_0;
+        let force_dot_t80 = u_sigma_t3 * force_dot_t79;
+        let force_dot_t81 = u_d_sigma_t0 * force_dot_t80;
+        let force_dot_t82 = e_p_0 * force_dot_t81;
+        let force_dot_t83 = force_dot_t78 - force_dot_t82;
+        let force_dot_t84 = thrust_t0 * thrust;
+        let force_dot_t85 = p_star[2][0] + force_dot_t84;
+        let force_dot_t86 = u_d_omega_t16 * force_dot_t85;
+        let force_dot_t87 = force_dot_t85 + force_dot_t86;
+        let force_dot_t88 = force_dot_t83 - force_dot_t87;
+        let force_dot_t89 = sigma_t3 * force_dot_t88;
+        let force_dot_t90 = sigma_t3 * sigma_t3;
+        let force_dot_t91 = lyapunov_z * force_dot_t88;
+        let force_dot_t92 = sigma_t3 * force_dot_t91;
+        let force_dot_t93 = force_dot_t90 * force_dot_t92;
         let force_dot_t94 = lyapunov_z * force_dot_t93;
-        let force_dot_t95 = force_dot_t90 - force_dot_t94;
-        let force_dot_t96 = force_t0 * force_dot_t27;
+        let force_dot_t95 = force_dot_t89 - force_dot_t94;
+        let force_dot_t96 = force_t0 * force_dot_t83;
         let force_dot_t105: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t97 = psi_t4 * psi_t4;
-            let force_dot_t98 = psi_t1 * force_dot_t30;
+            let force_dot_t98 = psi_t1 * force_dot_t86;
             let force_dot_t99 = psi_t1 * psi_t1;
-            let force_dot_t100 = force_dot_t27 - force_dot_t29;
+            let force_dot_t100 = force_dot_t83 - force_dot_t85;
             let force_dot_t101 = force_dot_t99 * force_dot_t100;
             let force_dot_t102 = omega_1_excess * force_dot_t101;
             let force_dot_t103 = force_dot_t98 + force_dot_t102;
@@ -4608,23 +4237,23 @@ pub mod bounded_smooth {
         let force_dot_t108 = force_dot_t96 + force_dot_t107;
         let force_dot_t109 = force_t2 * force_dot_t108;
         let force_dot_t110 = force_t2 * force_t2;
-        let force_dot_t111 = force_dot_t10 * force_dot_t29;
+        let force_dot_t111 = force_dot_t10 * force_dot_t85;
         let force_dot_t112 = force_dot_t110 * force_dot_t111;
         let force_dot_t113 = force_t1 * force_dot_t112;
         let force_dot_t114 = force_dot_t109 + force_dot_t113;
         let force_dot_t115 = force_dot_t95 + force_dot_t114;
         let force_dot_t116 = force_t5 * force_dot_t112;
         let force_dot_t117 = u_d_sigma_t1 * e_v_0;
-        let force_dot_t118 = u_d_sigma_t0 * force_dot_t27;
-        let force_dot_t119 = u_sigma_t3 * force_dot_t25;
+        let force_dot_t118 = u_d_sigma_t0 * force_dot_t83;
+        let force_dot_t119 = u_sigma_t3 * force_dot_t81;
         let force_dot_t120 = u_sigma * force_dot_t119;
         let force_dot_t121 = -2.0 * force_dot_t120;
         let force_dot_t122 = force_dot_t118 + force_dot_t121;
         let force_dot_t123 = e_p_0 * force_dot_t122;
         let force_dot_t124 = force_dot_t117 + force_dot_t123;
-        let force_dot_t125 = force_dot_t25 + force_dot_t124;
+        let force_dot_t125 = force_dot_t81 + force_dot_t124;
         let force_dot_t126 = e_v_0 * force_dot_t125;
-        let force_dot_t127 = u_d_sigma * force_dot_t29;
+        let force_dot_t127 = u_d_sigma * force_dot_t85;
         let force_dot_t128 = force_dot_t126 + force_dot_t127;
         let force_dot_t129 = force_t2 * force_dot_t128;
         let force_dot_t130 = force_dot_t116 - force_dot_t129;
@@ -4652,32 +4281,21 @@ pub mod bounded_smooth {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t5 = r_1 * omega;
-        let lyapunov_dot_t6 = r_star_0 * lyapunov_dot_t5;
-        let lyapunov_dot_t7 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t8 = lyapunov_dot_t6 + lyapunov_dot_t7;
-        let lyapunov_dot_t9 = thrust_t0 * omega;
-        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
-        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t8;
-        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
-        let lyapunov_dot = lyapunov_dot_t4 - lyapunov_dot_t14;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = 0.5 * sigma_t0;
+        let lyapunov = lyapunov_t0 + lyapunov_t1;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t2 = params.k * sigma_int_2;
+        let lyapunov_t3 = 0.5 * sigma_t4;
+        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t4 = thrust_t0 * r_star_0;
+        let lyapunov_t5 = r_1 * r_star_1;
+        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
+        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let lyapunov_t8 = params.w * lyapunov_t7;
+        let lyapunov_3 = v_pv2 + lyapunov_t8;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -4686,8 +4304,6 @@ pub mod bounded_smooth {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -5502,31 +5118,28 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 622;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 518;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
+        let r_1 = libm::cos(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t22,
-            lyapunov_dot_t38,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.5178571428571429 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t17,
                 sigma_int_t6,
                 force_dot_t21,
-                lyapunov_dot_t37,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5568,44 +5181,24 @@ pub mod bounded_c3 {
                 let force_dot_t6 = 2.0 * rise_t3;
                 let force_dot_t7 = force_dot_t5 + force_dot_t6;
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t16,
                     sigma_int_t5,
                     force_dot_t20,
-                    lyapunov_dot_t36,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t15,
                         sigma_int_t4,
                         force_dot_t19,
-                        lyapunov_dot_t35,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -5648,54 +5241,18 @@ pub mod bounded_c3 {
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
-                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t18,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20)
             };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let omega_1_excess_t0 = e_v_0 * e_v_0;
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
@@ -5772,30 +5329,26 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
         };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t56,
-            lyapunov_dot_t77,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        let (sigma, force_dot_t52): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t55,
-                lyapunov_dot_t76,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t15 = -0.5 - e_p_1;
+            let (sigma_t3, force_dot_t51): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
@@ -5804,173 +5357,185 @@ pub mod bounded_c3 {
                 let rise_t21 = 0.5 + rise_t20;
                 let rise_t22 = rise_t18 * rise_t21;
                 let rise_3 = 1.0 - rise_t22;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t18 = rise_t16 * rise_t17;
-                let u_d_sigma_t19 = rise_t21 * u_d_sigma_t18;
+                let sigma_t0 = -rise_3;
+                let force_dot_t34 = rise_t16 * rise_t17;
+                let force_dot_t35 = rise_t21 * force_dot_t34;
+                let force_dot_t36 = 4.0 * force_dot_t35;
+                let force_dot_t37 = -2.0 * rise_t15;
+                let force_dot_t38 = force_dot_t37 - 1.0;
+                let force_dot_t39 = rise_t18 * force_dot_t38;
+                let force_dot_t40 = force_dot_t36 + force_dot_t39;
+                (sigma_t0, force_dot_t40)
+            } else {
+                let (sigma_t2, force_dot_t50): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t49): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t41 = rise_t23 * rise_t24;
+                        let force_dot_t42 = rise_t28 * force_dot_t41;
+                        let force_dot_t43 = -4.0 * force_dot_t42;
+                        let force_dot_t44 = 2.0 * switch_14;
+                        let force_dot_t45 = 1.0 + force_dot_t44;
+                        let force_dot_t46 = rise_t25 * force_dot_t45;
+                        let force_dot_t47 = force_dot_t43 + force_dot_t46;
+                        let force_dot_t48 = -force_dot_t47;
+                        (rise_4, force_dot_t48)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t49)
+                };
+                (sigma_t2, force_dot_t50)
+            };
+            (sigma_t3, force_dot_t51)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_1
+            < -1.5
+        {
+            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t35,
+                sigma_int_t13,
+                force_dot_t74,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t15;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
                 let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t18 * u_d_sigma_t22;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t22;
                 let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t15;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t19;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t19 * rise_t19;
-                let rise_int_t33 = rise_t15 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t19 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t15 * rise_t19;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t34 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t35 = rise_t17 * rise_t21;
-                let force_dot_t36 = 3.0 * force_dot_t35;
-                let force_dot_t37 = force_dot_t34 + force_dot_t36;
-                let force_dot_t38 = 4.0 * force_dot_t37;
-                let force_dot_t39 = 4.0 * force_dot_t34;
-                let force_dot_t40 = 2.0 * rise_t18;
-                let force_dot_t41 = force_dot_t39 + force_dot_t40;
-                let force_dot_t42 = force_dot_t38 + force_dot_t41;
-                let lyapunov_dot_t39 = -0.5 - rise_t15;
-                let lyapunov_dot_t40 = rise_t15 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t19 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
+                let force_dot_t53 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t54 = rise_t32 * rise_t36;
+                let force_dot_t55 = 3.0 * force_dot_t54;
+                let force_dot_t56 = force_dot_t53 + force_dot_t55;
+                let force_dot_t57 = 4.0 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t53;
+                let force_dot_t59 = 2.0 * rise_t33;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = force_dot_t57 + force_dot_t60;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t34,
                     sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t73,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t33,
                         sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        force_dot_t72,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
-                        let rise_t23 = 1.0 - switch_6;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_6 * switch_6;
-                        let rise_t27 = switch_6 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let u_d_sigma_t25 = rise_t23 * rise_t24;
-                        let u_d_sigma_t26 = rise_t28 * u_d_sigma_t25;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
                         let u_d_sigma_t28 = 2.0 * switch_6;
                         let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t25 * u_d_sigma_t29;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t29;
                         let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t26;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t26 * rise_t26;
+                        let rise_int_t46 = rise_t41 * rise_t41;
                         let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t26 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_6 * rise_t26;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t43 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t44 = rise_t24 * rise_t28;
-                        let force_dot_t45 = -3.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t43 + force_dot_t45;
-                        let force_dot_t47 = -4.0 * force_dot_t46;
-                        let force_dot_t48 = -4.0 * force_dot_t43;
-                        let force_dot_t49 = 2.0 * rise_t25;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = force_dot_t47 + force_dot_t50;
-                        let force_dot_t52 = -force_dot_t51;
-                        let lyapunov_dot_t57 = switch_6 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_1 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t26 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t52,
-                            lyapunov_dot_t73,
-                        )
+                        let force_dot_t62 = u_d_sigma_t25 * u_d_sigma_t29;
+                        let force_dot_t63 = rise_t39 * rise_t43;
+                        let force_dot_t64 = -3.0 * force_dot_t63;
+                        let force_dot_t65 = force_dot_t62 + force_dot_t64;
+                        let force_dot_t66 = -4.0 * force_dot_t65;
+                        let force_dot_t67 = -4.0 * force_dot_t62;
+                        let force_dot_t68 = 2.0 * rise_t40;
+                        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+                        let force_dot_t70 = force_dot_t66 + force_dot_t69;
+                        let force_dot_t71 = -force_dot_t70;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t71)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73)
             };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t8 = u_d_sigma_2 * e_v_1;
         let omega_1_excess_t23 = e_v_1 * e_v_1;
         let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f64, f64, f64) = if e_v_1
+        let force_dot_t76 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_1
             < -2.0
         {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
@@ -5982,11 +5547,11 @@ pub mod bounded_c3 {
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t58 = 36.0 + force_dot_t57;
-            let force_dot_t59 = 0.041666666666666664 * force_dot_t58;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
+            let force_dot_t77 = 36.0 + force_dot_t76;
+            let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f64, f64, f64) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_1
                 < -1.0
             {
                 let switch_17 = 1.0 + e_v_1;
@@ -5995,20 +5560,20 @@ pub mod bounded_c3 {
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
                 let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t60 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
+                let force_dot_t79 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
                 let (
                     omega_1_excess_t44,
                     u_d_omega_t31,
-                    force_dot_t65,
+                    force_dot_t84,
                 ): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
                         omega_1_excess_t43,
                         u_d_omega_t30,
-                        force_dot_t64,
+                        force_dot_t83,
                     ): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
@@ -6017,8 +5582,8 @@ pub mod bounded_c3 {
                             * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t61 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t61)
+                        let force_dot_t80 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t80)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
@@ -6030,99 +5595,19 @@ pub mod bounded_c3 {
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t62 = force_dot_t57 - 36.0;
-                        let force_dot_t63 = 0.041666666666666664 * force_dot_t62;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t63)
+                        let force_dot_t81 = force_dot_t76 - 36.0;
+                        let force_dot_t82 = 0.041666666666666664 * force_dot_t81;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t82)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t64)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t83)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t65)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t84)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t66)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t85)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t86): (f64, f64) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t85): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t30 = -0.5 - lyapunov_z;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let sigma_t0 = -rise_5;
-                let force_dot_t68 = rise_t31 * rise_t32;
-                let force_dot_t69 = rise_t36 * force_dot_t68;
-                let force_dot_t70 = 4.0 * force_dot_t69;
-                let force_dot_t71 = -2.0 * rise_t30;
-                let force_dot_t72 = force_dot_t71 - 1.0;
-                let force_dot_t73 = rise_t33 * force_dot_t72;
-                let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                (sigma_t0, force_dot_t74)
-            } else {
-                let (sigma_t2, force_dot_t84): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t83): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let switch_14 = lyapunov_z - 0.5;
-                        let rise_t38 = 1.0 - switch_14;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_14 * switch_14;
-                        let rise_t42 = switch_14 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let force_dot_t75 = rise_t38 * rise_t39;
-                        let force_dot_t76 = rise_t43 * force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = 2.0 * switch_14;
-                        let force_dot_t79 = 1.0 + force_dot_t78;
-                        let force_dot_t80 = rise_t40 * force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        (rise_6, force_dot_t82)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t83)
-                };
-                (sigma_t2, force_dot_t84)
-            };
-            (sigma_t3, force_dot_t85)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -6132,7 +5617,9 @@ pub mod bounded_c3 {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t105): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -6196,87 +5683,72 @@ pub mod bounded_c3 {
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t78 = e_v_0 * lyapunov_dot_t38;
-        let lyapunov_dot_t79 = params.k * lyapunov_dot_t78;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t106 = thrust_t0 * thrust;
-        let force_dot_t107 = p_star[2][0] + force_dot_t106;
-        let force_dot_t108 = u_d_omega_t16 * force_dot_t107;
-        let force_dot_t109 = force_dot_t107 + force_dot_t108;
-        let force_dot_t110 = force_t1 - force_dot_t109;
-        let lyapunov_dot_t80 = lyapunov_z * force_dot_t110;
-        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
-        let lyapunov_dot_t82 = e_v_1 * lyapunov_dot_t77;
-        let lyapunov_dot_t83 = params.k * lyapunov_dot_t82;
-        let force_dot_t111 = r_1 * thrust;
-        let force_dot_t112 = force_dot_t111 - params.g;
-        let force_dot_t113 = force_dot_t112 - p_star[2][1];
-        let force_dot_t114 = u_d_omega_t33 * force_dot_t113;
-        let force_dot_t115 = force_dot_t113 + force_dot_t114;
-        let force_dot_t116 = force_t9 + force_dot_t115;
-        let lyapunov_dot_t84 = lyapunov_z_2 * force_dot_t116;
-        let lyapunov_dot_t85 = lyapunov_dot_t83 + lyapunov_dot_t84;
-        let lyapunov_dot_t86 = lyapunov_dot_t81 + lyapunov_dot_t85;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sin(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t117 = force_dot_t105 * force_dot_t116;
-        let force_dot_t118 = force_t11 * force_t9;
-        let force_dot_t128: f64 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t106 = r_1 * thrust;
+        let force_dot_t107 = force_dot_t106 - params.g;
+        let force_dot_t108 = force_dot_t107 - p_star[2][1];
+        let force_dot_t109 = u_d_omega_t33 * force_dot_t108;
+        let force_dot_t110 = force_dot_t108 + force_dot_t109;
+        let force_dot_t111 = force_t8 + force_dot_t110;
+        let force_dot_t112 = force_dot_t105 * force_dot_t111;
+        let force_dot_t113 = force_t11 * force_t8;
+        let force_dot_t123: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t119 = psi_t9 * psi_t9;
-            let force_dot_t120 = psi_t6 * force_dot_t114;
-            let force_dot_t121 = psi_t6 * psi_t6;
-            let force_dot_t122 = force_t9 + force_dot_t113;
-            let force_dot_t123 = force_dot_t121 * force_dot_t122;
-            let force_dot_t124 = omega_1_excess_2 * force_dot_t123;
-            let force_dot_t125 = force_dot_t120 - force_dot_t124;
-            let force_dot_t126 = force_dot_t119 * force_dot_t125;
-            let force_dot_t127 = -force_dot_t126;
-            force_dot_t127
+            let force_dot_t114 = psi_t9 * psi_t9;
+            let force_dot_t115 = psi_t6 * force_dot_t109;
+            let force_dot_t116 = psi_t6 * psi_t6;
+            let force_dot_t117 = force_t8 + force_dot_t108;
+            let force_dot_t118 = force_dot_t116 * force_dot_t117;
+            let force_dot_t119 = omega_1_excess_2 * force_dot_t118;
+            let force_dot_t120 = force_dot_t115 - force_dot_t119;
+            let force_dot_t121 = force_dot_t114 * force_dot_t120;
+            let force_dot_t122 = -force_dot_t121;
+            force_dot_t122
         };
-        let force_dot_t129 = params.k * force_dot_t128;
-        let force_dot_t130 = u_sigma_2 * force_dot_t129;
-        let force_dot_t131 = force_dot_t118 + force_dot_t130;
-        let force_dot_t132 = force_t8 * force_dot_t131;
-        let force_dot_t133 = force_t8 * force_t8;
-        let force_dot_t134 = force_dot_t67 * force_dot_t113;
-        let force_dot_t135 = force_dot_t133 * force_dot_t134;
-        let force_dot_t136 = force_t12 * force_dot_t135;
-        let force_dot_t137 = force_dot_t132 - force_dot_t136;
-        let force_dot_t138 = force_dot_t117 + force_dot_t137;
-        let force_dot_t139 = force_t9 * force_dot_t135;
-        let force_dot_t140 = e_v_1 * force_dot_t56;
-        let force_dot_t141 = e_v_1 * force_dot_t140;
-        let force_dot_t142 = u_d_sigma_2 * force_dot_t113;
-        let force_dot_t143 = force_dot_t141 + force_dot_t142;
-        let force_dot_t144 = force_t8 * force_dot_t143;
-        let force_dot_t145 = force_dot_t144 - force_dot_t139;
-        let force_dot_t146 = force_dot_t138 + force_dot_t145;
-        let force_dot_1 = p_star[3][1] - force_dot_t146;
+        let force_dot_t124 = params.k * force_dot_t123;
+        let force_dot_t125 = u_sigma_2 * force_dot_t124;
+        let force_dot_t126 = force_dot_t113 + force_dot_t125;
+        let force_dot_t127 = force_t9 * force_dot_t126;
+        let force_dot_t128 = force_t9 * force_t9;
+        let force_dot_t129 = force_dot_t86 * force_dot_t108;
+        let force_dot_t130 = force_dot_t128 * force_dot_t129;
+        let force_dot_t131 = force_t12 * force_dot_t130;
+        let force_dot_t132 = force_dot_t127 - force_dot_t131;
+        let force_dot_t133 = force_dot_t112 + force_dot_t132;
+        let force_dot_t134 = force_t8 * force_dot_t130;
+        let force_dot_t135 = e_v_1 * force_dot_t75;
+        let force_dot_t136 = e_v_1 * force_dot_t135;
+        let force_dot_t137 = u_d_sigma_2 * force_dot_t108;
+        let force_dot_t138 = force_dot_t136 + force_dot_t137;
+        let force_dot_t139 = force_t9 * force_dot_t138;
+        let force_dot_t140 = force_dot_t139 - force_dot_t134;
+        let force_dot_t141 = force_dot_t133 + force_dot_t140;
+        let force_dot_1 = p_star[3][1] - force_dot_t141;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t147 = force_dot_t86 * force_dot_t110;
-        let force_dot_t148 = force_t3 * force_t1;
+        let force_dot_t142 = thrust_t0 * thrust;
+        let force_dot_t143 = p_star[2][0] + force_dot_t142;
+        let force_dot_t144 = u_d_omega_t16 * force_dot_t143;
+        let force_dot_t145 = force_dot_t143 + force_dot_t144;
+        let force_dot_t146 = force_t0 - force_dot_t145;
+        let force_dot_t147 = force_dot_t52 * force_dot_t146;
+        let force_dot_t148 = force_t3 * force_t0;
         let force_dot_t157: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t149 = psi_t4 * psi_t4;
-            let force_dot_t150 = psi_t1 * force_dot_t108;
+            let force_dot_t150 = psi_t1 * force_dot_t144;
             let force_dot_t151 = psi_t1 * psi_t1;
-            let force_dot_t152 = force_t1 - force_dot_t107;
+            let force_dot_t152 = force_t0 - force_dot_t143;
             let force_dot_t153 = force_dot_t151 * force_dot_t152;
             let force_dot_t154 = omega_1_excess * force_dot_t153;
             let force_dot_t155 = force_dot_t150 + force_dot_t154;
@@ -6286,19 +5758,19 @@ pub mod bounded_c3 {
         let force_dot_t158 = params.k * force_dot_t157;
         let force_dot_t159 = u_sigma * force_dot_t158;
         let force_dot_t160 = force_dot_t148 + force_dot_t159;
-        let force_dot_t161 = force_t0 * force_dot_t160;
-        let force_dot_t162 = force_t0 * force_t0;
-        let force_dot_t163 = force_dot_t33 * force_dot_t107;
+        let force_dot_t161 = force_t1 * force_dot_t160;
+        let force_dot_t162 = force_t1 * force_t1;
+        let force_dot_t163 = force_dot_t33 * force_dot_t143;
         let force_dot_t164 = force_dot_t162 * force_dot_t163;
         let force_dot_t165 = force_t4 * force_dot_t164;
         let force_dot_t166 = force_dot_t161 + force_dot_t165;
         let force_dot_t167 = force_dot_t147 + force_dot_t166;
-        let force_dot_t168 = force_t1 * force_dot_t164;
+        let force_dot_t168 = force_t0 * force_dot_t164;
         let force_dot_t169 = e_v_0 * force_dot_t22;
         let force_dot_t170 = e_v_0 * force_dot_t169;
-        let force_dot_t171 = u_d_sigma * force_dot_t107;
+        let force_dot_t171 = u_d_sigma * force_dot_t143;
         let force_dot_t172 = force_dot_t170 - force_dot_t171;
-        let force_dot_t173 = force_t0 * force_dot_t172;
+        let force_dot_t173 = force_t1 * force_dot_t172;
         let force_dot_t174 = force_dot_t168 + force_dot_t173;
         let force_dot_t175 = force_dot_t167 + force_dot_t174;
         let force_dot_0 = p_star[3][0] - force_dot_t175;
@@ -6324,32 +5796,21 @@ pub mod bounded_c3 {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t87 = r_1 * omega;
-        let lyapunov_dot_t88 = r_star_0 * lyapunov_dot_t87;
-        let lyapunov_dot_t89 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t90 = lyapunov_dot_t88 + lyapunov_dot_t89;
-        let lyapunov_dot_t91 = thrust_t0 * omega;
-        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t91;
-        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
-        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t90;
-        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
-        let lyapunov_dot = lyapunov_dot_t86 - lyapunov_dot_t96;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -6358,35 +5819,30 @@ pub mod bounded_c3 {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
+        let r_1 = libm::cosf(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t22,
-            lyapunov_dot_t38,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.51785713 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t17,
                 sigma_int_t6,
                 force_dot_t21,
-                lyapunov_dot_t37,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -6428,44 +5884,24 @@ pub mod bounded_c3 {
                 let force_dot_t6 = 2.0 * rise_t3;
                 let force_dot_t7 = force_dot_t5 + force_dot_t6;
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t16,
                     sigma_int_t5,
                     force_dot_t20,
-                    lyapunov_dot_t36,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t15,
                         sigma_int_t4,
                         force_dot_t19,
-                        lyapunov_dot_t35,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -6508,54 +5944,18 @@ pub mod bounded_c3 {
                         let force_dot_t16 = force_dot_t14 + force_dot_t15;
                         let force_dot_t17 = force_dot_t13 + force_dot_t16;
                         let force_dot_t18 = -force_dot_t17;
-                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t18,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20)
             };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let omega_1_excess_t0 = e_v_0 * e_v_0;
         let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
@@ -6630,30 +6030,26 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
         };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t56,
-            lyapunov_dot_t77,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.51785713 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        let (sigma, force_dot_t52): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t55,
-                lyapunov_dot_t76,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t15 = -0.5 - e_p_1;
+            let (sigma_t3, force_dot_t51): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
                 let rise_t18 = rise_t17 * rise_t17;
@@ -6662,173 +6058,185 @@ pub mod bounded_c3 {
                 let rise_t21 = 0.5 + rise_t20;
                 let rise_t22 = rise_t18 * rise_t21;
                 let rise_3 = 1.0 - rise_t22;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t18 = rise_t16 * rise_t17;
-                let u_d_sigma_t19 = rise_t21 * u_d_sigma_t18;
+                let sigma_t0 = -rise_3;
+                let force_dot_t34 = rise_t16 * rise_t17;
+                let force_dot_t35 = rise_t21 * force_dot_t34;
+                let force_dot_t36 = 4.0 * force_dot_t35;
+                let force_dot_t37 = -2.0 * rise_t15;
+                let force_dot_t38 = force_dot_t37 - 1.0;
+                let force_dot_t39 = rise_t18 * force_dot_t38;
+                let force_dot_t40 = force_dot_t36 + force_dot_t39;
+                (sigma_t0, force_dot_t40)
+            } else {
+                let (sigma_t2, force_dot_t50): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t49): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_14 = lyapunov_z - 0.5;
+                        let rise_t23 = 1.0 - switch_14;
+                        let rise_t24 = rise_t23 * rise_t23;
+                        let rise_t25 = rise_t24 * rise_t24;
+                        let rise_t26 = switch_14 * switch_14;
+                        let rise_t27 = switch_14 + rise_t26;
+                        let rise_t28 = 0.5 + rise_t27;
+                        let rise_t29 = rise_t25 * rise_t28;
+                        let rise_4 = 1.0 - rise_t29;
+                        let force_dot_t41 = rise_t23 * rise_t24;
+                        let force_dot_t42 = rise_t28 * force_dot_t41;
+                        let force_dot_t43 = -4.0 * force_dot_t42;
+                        let force_dot_t44 = 2.0 * switch_14;
+                        let force_dot_t45 = 1.0 + force_dot_t44;
+                        let force_dot_t46 = rise_t25 * force_dot_t45;
+                        let force_dot_t47 = force_dot_t43 + force_dot_t46;
+                        let force_dot_t48 = -force_dot_t47;
+                        (rise_4, force_dot_t48)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t49)
+                };
+                (sigma_t2, force_dot_t50)
+            };
+            (sigma_t3, force_dot_t51)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_1
+            < -1.5
+        {
+            let sigma_int_t7 = -0.51785713 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t35,
+                sigma_int_t13,
+                force_dot_t74,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = 1.0 - rise_t30;
+                let rise_t32 = rise_t31 * rise_t31;
+                let rise_t33 = rise_t32 * rise_t32;
+                let rise_t34 = rise_t30 * rise_t30;
+                let rise_t35 = rise_t30 + rise_t34;
+                let rise_t36 = 0.5 + rise_t35;
+                let rise_t37 = rise_t33 * rise_t36;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t18 = rise_t31 * rise_t32;
+                let u_d_sigma_t19 = rise_t36 * u_d_sigma_t18;
                 let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t15;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
                 let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t18 * u_d_sigma_t22;
+                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t22;
                 let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t15;
+                let rise_int_t28 = 0.5 * rise_t30;
                 let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t19;
+                let rise_int_t30 = 0.5 * rise_t34;
                 let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t19 * rise_t19;
-                let rise_int_t33 = rise_t15 * rise_int_t32;
+                let rise_int_t32 = rise_t34 * rise_t34;
+                let rise_int_t33 = rise_t30 * rise_int_t32;
                 let rise_int_t34 = -0.5 * rise_int_t33;
                 let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t19 * rise_int_t32;
+                let rise_int_t36 = rise_t34 * rise_int_t32;
                 let rise_int_t37 = 0.5 * rise_int_t36;
                 let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t15 * rise_t19;
+                let rise_int_t39 = rise_t30 * rise_t34;
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285715 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t34 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t35 = rise_t17 * rise_t21;
-                let force_dot_t36 = 3.0 * force_dot_t35;
-                let force_dot_t37 = force_dot_t34 + force_dot_t36;
-                let force_dot_t38 = 4.0 * force_dot_t37;
-                let force_dot_t39 = 4.0 * force_dot_t34;
-                let force_dot_t40 = 2.0 * rise_t18;
-                let force_dot_t41 = force_dot_t39 + force_dot_t40;
-                let force_dot_t42 = force_dot_t38 + force_dot_t41;
-                let lyapunov_dot_t39 = -0.5 - rise_t15;
-                let lyapunov_dot_t40 = rise_t15 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t19 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
+                let force_dot_t53 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t54 = rise_t32 * rise_t36;
+                let force_dot_t55 = 3.0 * force_dot_t54;
+                let force_dot_t56 = force_dot_t53 + force_dot_t55;
+                let force_dot_t57 = 4.0 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t53;
+                let force_dot_t59 = 2.0 * rise_t33;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = force_dot_t57 + force_dot_t60;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t34,
                     sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t73,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t33,
                         sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        force_dot_t72,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
-                        let rise_t23 = 1.0 - switch_6;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_6 * switch_6;
-                        let rise_t27 = switch_6 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let u_d_sigma_t25 = rise_t23 * rise_t24;
-                        let u_d_sigma_t26 = rise_t28 * u_d_sigma_t25;
+                        let rise_t38 = 1.0 - switch_6;
+                        let rise_t39 = rise_t38 * rise_t38;
+                        let rise_t40 = rise_t39 * rise_t39;
+                        let rise_t41 = switch_6 * switch_6;
+                        let rise_t42 = switch_6 + rise_t41;
+                        let rise_t43 = 0.5 + rise_t42;
+                        let rise_t44 = rise_t40 * rise_t43;
+                        let rise_6 = 1.0 - rise_t44;
+                        let u_d_sigma_t25 = rise_t38 * rise_t39;
+                        let u_d_sigma_t26 = rise_t43 * u_d_sigma_t25;
                         let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
                         let u_d_sigma_t28 = 2.0 * switch_6;
                         let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t25 * u_d_sigma_t29;
+                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t29;
                         let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
                         let u_d_sigma_t32 = -u_d_sigma_t31;
                         let rise_int_t42 = 0.5 * switch_6;
                         let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t26;
+                        let rise_int_t44 = 0.5 * rise_t41;
                         let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t26 * rise_t26;
+                        let rise_int_t46 = rise_t41 * rise_t41;
                         let rise_int_t47 = switch_6 * rise_int_t46;
                         let rise_int_t48 = -0.5 * rise_int_t47;
                         let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t26 * rise_int_t46;
+                        let rise_int_t50 = rise_t41 * rise_int_t46;
                         let rise_int_t51 = 0.5 * rise_int_t50;
                         let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_6 * rise_t26;
+                        let rise_int_t53 = switch_6 * rise_t41;
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285715 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t43 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t44 = rise_t24 * rise_t28;
-                        let force_dot_t45 = -3.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t43 + force_dot_t45;
-                        let force_dot_t47 = -4.0 * force_dot_t46;
-                        let force_dot_t48 = -4.0 * force_dot_t43;
-                        let force_dot_t49 = 2.0 * rise_t25;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = force_dot_t47 + force_dot_t50;
-                        let force_dot_t52 = -force_dot_t51;
-                        let lyapunov_dot_t57 = switch_6 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_1 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t26 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t52,
-                            lyapunov_dot_t73,
-                        )
+                        let force_dot_t62 = u_d_sigma_t25 * u_d_sigma_t29;
+                        let force_dot_t63 = rise_t39 * rise_t43;
+                        let force_dot_t64 = -3.0 * force_dot_t63;
+                        let force_dot_t65 = force_dot_t62 + force_dot_t64;
+                        let force_dot_t66 = -4.0 * force_dot_t65;
+                        let force_dot_t67 = -4.0 * force_dot_t62;
+                        let force_dot_t68 = 2.0 * rise_t40;
+                        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+                        let force_dot_t70 = force_dot_t66 + force_dot_t69;
+                        let force_dot_t71 = -force_dot_t70;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t71)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73)
             };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
+        let force_t8 = u_d_sigma_2 * e_v_1;
         let omega_1_excess_t23 = e_v_1 * e_v_1;
         let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f32, f32, f32) = if e_v_1
+        let force_dot_t76 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_1
             < -2.0
         {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
@@ -6840,11 +6248,11 @@ pub mod bounded_c3 {
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t58 = 36.0 + force_dot_t57;
-            let force_dot_t59 = 0.041666668 * force_dot_t58;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
+            let force_dot_t77 = 36.0 + force_dot_t76;
+            let force_dot_t78 = 0.041666668 * force_dot_t77;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f32, f32, f32) = if e_v_1
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_1
                 < -1.0
             {
                 let switch_17 = 1.0 + e_v_1;
@@ -6853,20 +6261,20 @@ pub mod bounded_c3 {
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
                 let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
                 let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t60 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
+                let force_dot_t79 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
                 let (
                     omega_1_excess_t44,
                     u_d_omega_t31,
-                    force_dot_t65,
+                    force_dot_t84,
                 ): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
                     let (
                         omega_1_excess_t43,
                         u_d_omega_t30,
-                        force_dot_t64,
+                        force_dot_t83,
                     ): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
@@ -6874,8 +6282,8 @@ pub mod bounded_c3 {
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t61 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t61)
+                        let force_dot_t80 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t80)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
@@ -6886,99 +6294,19 @@ pub mod bounded_c3 {
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t62 = force_dot_t57 - 36.0;
-                        let force_dot_t63 = 0.041666668 * force_dot_t62;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t63)
+                        let force_dot_t81 = force_dot_t76 - 36.0;
+                        let force_dot_t82 = 0.041666668 * force_dot_t81;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t82)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t64)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t83)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t65)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t84)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t66)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t85)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t86): (f32, f32) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t85): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t30 = -0.5 - lyapunov_z;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let sigma_t0 = -rise_5;
-                let force_dot_t68 = rise_t31 * rise_t32;
-                let force_dot_t69 = rise_t36 * force_dot_t68;
-                let force_dot_t70 = 4.0 * force_dot_t69;
-                let force_dot_t71 = -2.0 * rise_t30;
-                let force_dot_t72 = force_dot_t71 - 1.0;
-                let force_dot_t73 = rise_t33 * force_dot_t72;
-                let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                (sigma_t0, force_dot_t74)
-            } else {
-                let (sigma_t2, force_dot_t84): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t83): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let switch_14 = lyapunov_z - 0.5;
-                        let rise_t38 = 1.0 - switch_14;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_14 * switch_14;
-                        let rise_t42 = switch_14 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let force_dot_t75 = rise_t38 * rise_t39;
-                        let force_dot_t76 = rise_t43 * force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = 2.0 * switch_14;
-                        let force_dot_t79 = 1.0 + force_dot_t78;
-                        let force_dot_t80 = rise_t40 * force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        (rise_6, force_dot_t82)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t83)
-                };
-                (sigma_t2, force_dot_t84)
-            };
-            (sigma_t3, force_dot_t85)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -6988,7 +6316,9 @@ pub mod bounded_c3 {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t105): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -7052,87 +6382,72 @@ pub mod bounded_c3 {
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t78 = e_v_0 * lyapunov_dot_t38;
-        let lyapunov_dot_t79 = params.k * lyapunov_dot_t78;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t106 = thrust_t0 * thrust;
-        let force_dot_t107 = p_star[2][0] + force_dot_t106;
-        let force_dot_t108 = u_d_omega_t16 * force_dot_t107;
-        let force_dot_t109 = force_dot_t107 + force_dot_t108;
-        let force_dot_t110 = force_t1 - force_dot_t109;
-        let lyapunov_dot_t80 = lyapunov_z * force_dot_t110;
-        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
-        let lyapunov_dot_t82 = e_v_1 * lyapunov_dot_t77;
-        let lyapunov_dot_t83 = params.k * lyapunov_dot_t82;
-        let force_dot_t111 = r_1 * thrust;
-        let force_dot_t112 = force_dot_t111 - params.g;
-        let force_dot_t113 = force_dot_t112 - p_star[2][1];
-        let force_dot_t114 = u_d_omega_t33 * force_dot_t113;
-        let force_dot_t115 = force_dot_t113 + force_dot_t114;
-        let force_dot_t116 = force_t9 + force_dot_t115;
-        let lyapunov_dot_t84 = lyapunov_z_2 * force_dot_t116;
-        let lyapunov_dot_t85 = lyapunov_dot_t83 + lyapunov_dot_t84;
-        let lyapunov_dot_t86 = lyapunov_dot_t81 + lyapunov_dot_t85;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t117 = force_dot_t105 * force_dot_t116;
-        let force_dot_t118 = force_t11 * force_t9;
-        let force_dot_t128: f32 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t106 = r_1 * thrust;
+        let force_dot_t107 = force_dot_t106 - params.g;
+        let force_dot_t108 = force_dot_t107 - p_star[2][1];
+        let force_dot_t109 = u_d_omega_t33 * force_dot_t108;
+        let force_dot_t110 = force_dot_t108 + force_dot_t109;
+        let force_dot_t111 = force_t8 + force_dot_t110;
+        let force_dot_t112 = force_dot_t105 * force_dot_t111;
+        let force_dot_t113 = force_t11 * force_t8;
+        let force_dot_t123: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t119 = psi_t9 * psi_t9;
-            let force_dot_t120 = psi_t6 * force_dot_t114;
-            let force_dot_t121 = psi_t6 * psi_t6;
-            let force_dot_t122 = force_t9 + force_dot_t113;
-            let force_dot_t123 = force_dot_t121 * force_dot_t122;
-            let force_dot_t124 = omega_1_excess_2 * force_dot_t123;
-            let force_dot_t125 = force_dot_t120 - force_dot_t124;
-            let force_dot_t126 = force_dot_t119 * force_dot_t125;
-            let force_dot_t127 = -force_dot_t126;
-            force_dot_t127
+            let force_dot_t114 = psi_t9 * psi_t9;
+            let force_dot_t115 = psi_t6 * force_dot_t109;
+            let force_dot_t116 = psi_t6 * psi_t6;
+            let force_dot_t117 = force_t8 + force_dot_t108;
+            let force_dot_t118 = force_dot_t116 * force_dot_t117;
+            let force_dot_t119 = omega_1_excess_2 * force_dot_t118;
+            let force_dot_t120 = force_dot_t115 - force_dot_t119;
+            let force_dot_t121 = force_dot_t114 * force_dot_t120;
+            let force_dot_t122 = -force_dot_t121;
+            force_dot_t122
         };
-        let force_dot_t129 = params.k * force_dot_t128;
-        let force_dot_t130 = u_sigma_2 * force_dot_t129;
-        let force_dot_t131 = force_dot_t118 + force_dot_t130;
-        let force_dot_t132 = force_t8 * force_dot_t131;
-        let force_dot_t133 = force_t8 * force_t8;
-        let force_dot_t134 = force_dot_t67 * force_dot_t113;
-        let force_dot_t135 = force_dot_t133 * force_dot_t134;
-        let force_dot_t136 = force_t12 * force_dot_t135;
-        let force_dot_t137 = force_dot_t132 - force_dot_t136;
-        let force_dot_t138 = force_dot_t117 + force_dot_t137;
-        let force_dot_t139 = force_t9 * force_dot_t135;
-        let force_dot_t140 = e_v_1 * force_dot_t56;
-        let force_dot_t141 = e_v_1 * force_dot_t140;
-        let force_dot_t142 = u_d_sigma_2 * force_dot_t113;
-        let force_dot_t143 = force_dot_t141 + force_dot_t142;
-        let force_dot_t144 = force_t8 * force_dot_t143;
-        let force_dot_t145 = force_dot_t144 - force_dot_t139;
-        let force_dot_t146 = force_dot_t138 + force_dot_t145;
-        let force_dot_1 = p_star[3][1] - force_dot_t146;
+        let force_dot_t124 = params.k * force_dot_t123;
+        let force_dot_t125 = u_sigma_2 * force_dot_t124;
+        let force_dot_t126 = force_dot_t113 + force_dot_t125;
+        let force_dot_t127 = force_t9 * force_dot_t126;
+        let force_dot_t128 = force_t9 * force_t9;
+        let force_dot_t129 = force_dot_t86 * force_dot_t108;
+        let force_dot_t130 = force_dot_t128 * force_dot_t129;
+        let force_dot_t131 = force_t12 * force_dot_t130;
+        let force_dot_t132 = force_dot_t127 - force_dot_t131;
+        let force_dot_t133 = force_dot_t112 + force_dot_t132;
+        let force_dot_t134 = force_t8 * force_dot_t130;
+        let force_dot_t135 = e_v_1 * force_dot_t75;
+        let force_dot_t136 = e_v_1 * force_dot_t135;
+        let force_dot_t137 = u_d_sigma_2 * force_dot_t108;
+        let force_dot_t138 = force_dot_t136 + force_dot_t137;
+        let force_dot_t139 = force_t9 * force_dot_t138;
+        let force_dot_t140 = force_dot_t139 - force_dot_t134;
+        let force_dot_t141 = force_dot_t133 + force_dot_t140;
+        let force_dot_1 = p_star[3][1] - force_dot_t141;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t147 = force_dot_t86 * force_dot_t110;
-        let force_dot_t148 = force_t3 * force_t1;
+        let force_dot_t142 = thrust_t0 * thrust;
+        let force_dot_t143 = p_star[2][0] + force_dot_t142;
+        let force_dot_t144 = u_d_omega_t16 * force_dot_t143;
+        let force_dot_t145 = force_dot_t143 + force_dot_t144;
+        let force_dot_t146 = force_t0 - force_dot_t145;
+        let force_dot_t147 = force_dot_t52 * force_dot_t146;
+        let force_dot_t148 = force_t3 * force_t0;
         let force_dot_t157: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t149 = psi_t4 * psi_t4;
-            let force_dot_t150 = psi_t1 * force_dot_t108;
+            let force_dot_t150 = psi_t1 * force_dot_t144;
             let force_dot_t151 = psi_t1 * psi_t1;
-            let force_dot_t152 = force_t1 - force_dot_t107;
+            let force_dot_t152 = force_t0 - force_dot_t143;
             let force_dot_t153 = force_dot_t151 * force_dot_t152;
             let force_dot_t154 = omega_1_excess * force_dot_t153;
             let force_dot_t155 = force_dot_t150 + force_dot_t154;
@@ -7142,19 +6457,19 @@ pub mod bounded_c3 {
         let force_dot_t158 = params.k * force_dot_t157;
         let force_dot_t159 = u_sigma * force_dot_t158;
         let force_dot_t160 = force_dot_t148 + force_dot_t159;
-        let force_dot_t161 = force_t0 * force_dot_t160;
-        let force_dot_t162 = force_t0 * force_t0;
-        let force_dot_t163 = force_dot_t33 * force_dot_t107;
+        let force_dot_t161 = force_t1 * force_dot_t160;
+        let force_dot_t162 = force_t1 * force_t1;
+        let force_dot_t163 = force_dot_t33 * force_dot_t143;
         let force_dot_t164 = force_dot_t162 * force_dot_t163;
         let force_dot_t165 = force_t4 * force_dot_t164;
         let force_dot_t166 = force_dot_t161 + force_dot_t165;
         let force_dot_t167 = force_dot_t147 + force_dot_t166;
-        let force_dot_t168 = force_t1 * force_dot_t164;
+        let force_dot_t168 = force_t0 * force_dot_t164;
         let force_dot_t169 = e_v_0 * force_dot_t22;
         let force_dot_t170 = e_v_0 * force_dot_t169;
-        let force_dot_t171 = u_d_sigma * force_dot_t107;
+        let force_dot_t171 = u_d_sigma * force_dot_t143;
         let force_dot_t172 = force_dot_t170 - force_dot_t171;
-        let force_dot_t173 = force_t0 * force_dot_t172;
+        let force_dot_t173 = force_t1 * force_dot_t172;
         let force_dot_t174 = force_dot_t168 + force_dot_t173;
         let force_dot_t175 = force_dot_t167 + force_dot_t174;
         let force_dot_0 = p_star[3][0] - force_dot_t175;
@@ -7180,32 +6495,21 @@ pub mod bounded_c3 {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t87 = r_1 * omega;
-        let lyapunov_dot_t88 = r_star_0 * lyapunov_dot_t87;
-        let lyapunov_dot_t89 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t90 = lyapunov_dot_t88 + lyapunov_dot_t89;
-        let lyapunov_dot_t91 = thrust_t0 * omega;
-        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t91;
-        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
-        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t90;
-        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
-        let lyapunov_dot = lyapunov_dot_t86 - lyapunov_dot_t96;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -7214,8 +6518,6 @@ pub mod bounded_c3 {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -8637,31 +7939,28 @@ pub mod bounded_c5 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 842;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 702;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
+        let r_1 = libm::cos(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t46,
-            lyapunov_dot_t56,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.5113636363636364 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t32,
                 sigma_int_t6,
                 force_dot_t45,
-                lyapunov_dot_t55,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8736,53 +8035,24 @@ pub mod bounded_c5 {
                 let force_dot_t18 = rise_t4 * force_dot_t17;
                 let force_dot_t19 = force_dot_t0 + force_dot_t18;
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t31,
                     sigma_int_t5,
                     force_dot_t44,
-                    lyapunov_dot_t54,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t30,
                         sigma_int_t4,
                         force_dot_t43,
-                        lyapunov_dot_t53,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -8857,63 +8127,18 @@ pub mod bounded_c5 {
                         let force_dot_t40 = force_dot_t21 + force_dot_t39;
                         let force_dot_t41 = force_dot_t32 + force_dot_t40;
                         let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
-                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
-                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
-                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
-                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
-                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
-                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
-                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
-                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
-                        let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
-                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t42,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0
             < -1.0
         {
@@ -8972,30 +8197,26 @@ pub mod bounded_c5 {
             };
             (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
         };
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t115,
-            lyapunov_dot_t113,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        let (sigma, force_dot_t102): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t114,
-                lyapunov_dot_t112,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t27 = -0.5 - e_p_1;
+            let (sigma_t3, force_dot_t101): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
                 let rise_t30 = rise_t29 * rise_t29;
@@ -9010,28 +8231,126 @@ pub mod bounded_c5 {
                 let rise_t39 = 0.5 + rise_t38;
                 let rise_t40 = rise_t31 * rise_t39;
                 let rise_3 = 1.0 - rise_t40;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t33 = rise_t28 * rise_t30;
+                let sigma_t0 = -rise_3;
+                let force_dot_t69 = rise_t28 * rise_t30;
+                let force_dot_t70 = 2.0 * force_dot_t69;
+                let force_dot_t71 = rise_t28 * rise_t29;
+                let force_dot_t72 = rise_t29 * force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                let force_dot_t75 = rise_t39 * force_dot_t74;
+                let force_dot_t76 = -7.0 * rise_t27;
+                let force_dot_t77 = force_dot_t76 - rise_t33;
+                let force_dot_t78 = rise_t27 * force_dot_t77;
+                let force_dot_t79 = force_dot_t78 - rise_t35;
+                let force_dot_t80 = rise_t27 * force_dot_t79;
+                let force_dot_t81 = force_dot_t80 - rise_t37;
+                let force_dot_t82 = rise_t31 * force_dot_t81;
+                let force_dot_t83 = force_dot_t75 + force_dot_t82;
+                (sigma_t0, force_dot_t83)
+            } else {
+                let (sigma_t2, force_dot_t100): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t99): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t84 = rise_t41 * rise_t43;
+                        let force_dot_t85 = -2.0 * force_dot_t84;
+                        let force_dot_t86 = rise_t41 * rise_t42;
+                        let force_dot_t87 = rise_t42 * force_dot_t86;
+                        let force_dot_t88 = -4.0 * force_dot_t87;
+                        let force_dot_t89 = force_dot_t85 + force_dot_t88;
+                        let force_dot_t90 = rise_t52 * force_dot_t89;
+                        let force_dot_t91 = rise_t45 + rise_t46;
+                        let force_dot_t92 = switch_12 * force_dot_t91;
+                        let force_dot_t93 = rise_t48 + force_dot_t92;
+                        let force_dot_t94 = switch_12 * force_dot_t93;
+                        let force_dot_t95 = rise_t50 + force_dot_t94;
+                        let force_dot_t96 = rise_t44 * force_dot_t95;
+                        let force_dot_t97 = force_dot_t90 + force_dot_t96;
+                        let force_dot_t98 = -force_dot_t97;
+                        (rise_4, force_dot_t98)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t99)
+                };
+                (sigma_t2, force_dot_t100)
+            };
+            (sigma_t3, force_dot_t101)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t149,
+        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_dot_t148,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t57;
                 let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t28 * rise_t29;
-                let u_d_sigma_t36 = rise_t29 * u_d_sigma_t35;
+                let u_d_sigma_t35 = rise_t55 * rise_t56;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t35;
                 let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
                 let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t39 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t27;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t33;
-                let u_d_sigma_t42 = rise_t27 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t35;
-                let u_d_sigma_t44 = rise_t27 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t37;
-                let u_d_sigma_t46 = rise_t31 * u_d_sigma_t45;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t40 = -7.0 * rise_t54;
+                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t60;
+                let u_d_sigma_t42 = rise_t54 * u_d_sigma_t41;
+                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t62;
+                let u_d_sigma_t44 = rise_t54 * u_d_sigma_t43;
+                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t64;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t45;
                 let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t27;
+                let rise_int_t42 = 0.5 * rise_t54;
                 let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t27 * rise_t27;
+                let rise_int_t44 = rise_t54 * rise_t54;
                 let rise_int_t45 = 0.5 * rise_int_t44;
                 let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t27 * rise_int_t44;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
                 let rise_int_t48 = rise_int_t44 * rise_int_t44;
                 let rise_int_t49 = rise_int_t47 * rise_int_t48;
                 let rise_int_t50 = -3.0 * rise_int_t49;
@@ -9039,7 +8358,7 @@ pub mod bounded_c5 {
                 let rise_int_t52 = rise_int_t48 * rise_int_t48;
                 let rise_int_t53 = 7.5 * rise_int_t52;
                 let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t27 * rise_int_t52;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
                 let rise_int_t56 = -7.5 * rise_int_t55;
                 let rise_int_t57 = rise_int_t54 + rise_int_t56;
                 let rise_int_t58 = rise_int_t44 * rise_int_t52;
@@ -9048,102 +8367,73 @@ pub mod bounded_c5 {
                 let rise_int_t61 = rise_int_t47 * rise_int_t52;
                 let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
                 let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t69 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t70 = rise_t28 * u_d_sigma_t35;
-                let force_dot_t71 = 4.0 * force_dot_t70;
-                let force_dot_t72 = rise_t30 + force_dot_t71;
-                let force_dot_t73 = 2.0 * force_dot_t72;
-                let force_dot_t74 = 2.0 * force_dot_t70;
-                let force_dot_t75 = 3.0 * rise_t30;
-                let force_dot_t76 = force_dot_t74 + force_dot_t75;
-                let force_dot_t77 = 4.0 * force_dot_t76;
-                let force_dot_t78 = force_dot_t73 + force_dot_t77;
-                let force_dot_t79 = rise_t39 * force_dot_t78;
-                let force_dot_t80 = force_dot_t69 + force_dot_t79;
-                let force_dot_t81 = 14.0 * rise_t27;
-                let force_dot_t82 = force_dot_t81 - u_d_sigma_t41;
-                let force_dot_t83 = force_dot_t82 - u_d_sigma_t41;
-                let force_dot_t84 = rise_t27 * force_dot_t83;
-                let force_dot_t85 = force_dot_t84 - u_d_sigma_t43;
-                let force_dot_t86 = force_dot_t85 - u_d_sigma_t43;
-                let force_dot_t87 = rise_t31 * force_dot_t86;
-                let force_dot_t88 = force_dot_t69 + force_dot_t87;
-                let force_dot_t89 = force_dot_t80 + force_dot_t88;
-                let lyapunov_dot_t57 = -0.5 - rise_t27;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t27 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
+                let force_dot_t103 = u_d_sigma_t38 * u_d_sigma_t45;
+                let force_dot_t104 = rise_t55 * u_d_sigma_t35;
+                let force_dot_t105 = 4.0 * force_dot_t104;
+                let force_dot_t106 = rise_t57 + force_dot_t105;
+                let force_dot_t107 = 2.0 * force_dot_t106;
+                let force_dot_t108 = 2.0 * force_dot_t104;
+                let force_dot_t109 = 3.0 * rise_t57;
+                let force_dot_t110 = force_dot_t108 + force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t110;
+                let force_dot_t112 = force_dot_t107 + force_dot_t111;
+                let force_dot_t113 = rise_t66 * force_dot_t112;
+                let force_dot_t114 = force_dot_t103 + force_dot_t113;
+                let force_dot_t115 = 14.0 * rise_t54;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t41;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t41;
+                let force_dot_t118 = rise_t54 * force_dot_t117;
+                let force_dot_t119 = force_dot_t118 - u_d_sigma_t43;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t43;
+                let force_dot_t121 = rise_t58 * force_dot_t120;
+                let force_dot_t122 = force_dot_t103 + force_dot_t121;
+                let force_dot_t123 = force_dot_t114 + force_dot_t122;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t64,
                     sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t147,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t63,
                         sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        force_dot_t146,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - switch_6;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_6;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_6 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_6 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_6 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
-                        let u_d_sigma_t48 = rise_t41 * rise_t43;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t70;
                         let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t41 * rise_t42;
-                        let u_d_sigma_t51 = rise_t42 * u_d_sigma_t50;
+                        let u_d_sigma_t50 = rise_t68 * rise_t69;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t50;
                         let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
                         let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t52 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t45 + rise_t46;
+                        let u_d_sigma_t54 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t55 = rise_t72 + rise_t73;
                         let u_d_sigma_t56 = switch_6 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t48 + u_d_sigma_t56;
+                        let u_d_sigma_t57 = rise_t75 + u_d_sigma_t56;
                         let u_d_sigma_t58 = switch_6 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t50 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t44 * u_d_sigma_t59;
+                        let u_d_sigma_t59 = rise_t77 + u_d_sigma_t58;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t59;
                         let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
                         let u_d_sigma_t62 = -u_d_sigma_t61;
                         let rise_int_t63 = 0.5 * switch_6;
@@ -9168,86 +8458,41 @@ pub mod bounded_c5 {
                         let rise_int_t82 = rise_int_t68 * rise_int_t73;
                         let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
                         let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t90 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t91 = rise_t41 * u_d_sigma_t50;
-                        let force_dot_t92 = -4.0 * force_dot_t91;
-                        let force_dot_t93 = force_dot_t92 - rise_t43;
-                        let force_dot_t94 = -2.0 * force_dot_t93;
-                        let force_dot_t95 = -2.0 * force_dot_t91;
-                        let force_dot_t96 = -3.0 * rise_t43;
-                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-                        let force_dot_t98 = -4.0 * force_dot_t97;
-                        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-                        let force_dot_t100 = rise_t52 * force_dot_t99;
-                        let force_dot_t101 = force_dot_t90 + force_dot_t100;
-                        let force_dot_t102 = 14.0 * switch_6;
-                        let force_dot_t103 = u_d_sigma_t55 + force_dot_t102;
-                        let force_dot_t104 = u_d_sigma_t55 + force_dot_t103;
-                        let force_dot_t105 = switch_6 * force_dot_t104;
-                        let force_dot_t106 = u_d_sigma_t57 + force_dot_t105;
-                        let force_dot_t107 = u_d_sigma_t57 + force_dot_t106;
-                        let force_dot_t108 = rise_t44 * force_dot_t107;
-                        let force_dot_t109 = force_dot_t90 + force_dot_t108;
-                        let force_dot_t110 = force_dot_t101 + force_dot_t109;
-                        let force_dot_t111 = -force_dot_t110;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_6 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t111,
-                            lyapunov_dot_t109,
-                        )
+                        let force_dot_t124 = u_d_sigma_t53 * u_d_sigma_t59;
+                        let force_dot_t125 = rise_t68 * u_d_sigma_t50;
+                        let force_dot_t126 = -4.0 * force_dot_t125;
+                        let force_dot_t127 = force_dot_t126 - rise_t70;
+                        let force_dot_t128 = -2.0 * force_dot_t127;
+                        let force_dot_t129 = -2.0 * force_dot_t125;
+                        let force_dot_t130 = -3.0 * rise_t70;
+                        let force_dot_t131 = force_dot_t129 + force_dot_t130;
+                        let force_dot_t132 = -4.0 * force_dot_t131;
+                        let force_dot_t133 = force_dot_t128 + force_dot_t132;
+                        let force_dot_t134 = rise_t79 * force_dot_t133;
+                        let force_dot_t135 = force_dot_t124 + force_dot_t134;
+                        let force_dot_t136 = 14.0 * switch_6;
+                        let force_dot_t137 = u_d_sigma_t55 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t55 + force_dot_t137;
+                        let force_dot_t139 = switch_6 * force_dot_t138;
+                        let force_dot_t140 = u_d_sigma_t57 + force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t57 + force_dot_t140;
+                        let force_dot_t142 = rise_t71 * force_dot_t141;
+                        let force_dot_t143 = force_dot_t124 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t135 + force_dot_t143;
+                        let force_dot_t145 = -force_dot_t144;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f64, f64, f64) = if e_v_1
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1
             < -1.0
         {
             let switch_14 = 1.0 + e_v_1;
@@ -9262,19 +8507,19 @@ pub mod bounded_c5 {
             let u_d_omega_t20 = 4.0 * u_d_omega_t19;
             let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
             let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
-            let force_dot_t116 = switch_14 * u_d_omega_t18;
-            let force_dot_t117 = 4.0 * force_dot_t116;
-            let force_dot_t118 = omega_5_excess_t10 + force_dot_t117;
-            let force_dot_t119 = 2.0 * force_dot_t118;
-            let force_dot_t120 = 2.0 * force_dot_t116;
-            let force_dot_t121 = 3.0 * omega_5_excess_t10;
-            let force_dot_t122 = force_dot_t120 + force_dot_t121;
-            let force_dot_t123 = 4.0 * force_dot_t122;
-            let force_dot_t124 = force_dot_t119 + force_dot_t123;
-            let force_dot_t125 = -0.001388888888888889 * force_dot_t124;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
+            let force_dot_t150 = switch_14 * u_d_omega_t18;
+            let force_dot_t151 = 4.0 * force_dot_t150;
+            let force_dot_t152 = omega_5_excess_t10 + force_dot_t151;
+            let force_dot_t153 = 2.0 * force_dot_t152;
+            let force_dot_t154 = 2.0 * force_dot_t150;
+            let force_dot_t155 = 3.0 * omega_5_excess_t10;
+            let force_dot_t156 = force_dot_t154 + force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t156;
+            let force_dot_t158 = force_dot_t153 + force_dot_t157;
+            let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f64, f64, f64) = if e_v_1
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1
                 <= 1.0
             {
                 (0.0, 0.0, 0.0)
@@ -9291,130 +8536,23 @@ pub mod bounded_c5 {
                 let u_d_omega_t27 = 4.0 * u_d_omega_t26;
                 let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
                 let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
-                let force_dot_t126 = switch_15 * u_d_omega_t25;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = omega_5_excess_t14 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * omega_5_excess_t14;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = 0.001388888888888889 * force_dot_t134;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t135)
+                let force_dot_t160 = switch_15 * u_d_omega_t25;
+                let force_dot_t161 = 4.0 * force_dot_t160;
+                let force_dot_t162 = omega_5_excess_t14 + force_dot_t161;
+                let force_dot_t163 = 2.0 * force_dot_t162;
+                let force_dot_t164 = 2.0 * force_dot_t160;
+                let force_dot_t165 = 3.0 * omega_5_excess_t14;
+                let force_dot_t166 = force_dot_t164 + force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t166;
+                let force_dot_t168 = force_dot_t163 + force_dot_t167;
+                let force_dot_t169 = 0.001388888888888889 * force_dot_t168;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
             };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t136)
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
         };
-        let u_omega_2 = e_v_1 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_5_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t171): (f64, f64) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t170): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t54 = -0.5 - lyapunov_z;
-                let rise_t55 = 1.0 - rise_t54;
-                let rise_t56 = rise_t55 * rise_t55;
-                let rise_t57 = rise_t56 * rise_t56;
-                let rise_t58 = rise_t56 * rise_t57;
-                let rise_t59 = 7.0 * rise_t54;
-                let rise_t60 = 7.0 + rise_t59;
-                let rise_t61 = rise_t54 * rise_t60;
-                let rise_t62 = 4.5 + rise_t61;
-                let rise_t63 = rise_t54 * rise_t62;
-                let rise_t64 = 2.0 + rise_t63;
-                let rise_t65 = rise_t54 * rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t58 * rise_t66;
-                let rise_5 = 1.0 - rise_t67;
-                let sigma_t0 = -rise_5;
-                let force_dot_t138 = rise_t55 * rise_t57;
-                let force_dot_t139 = 2.0 * force_dot_t138;
-                let force_dot_t140 = rise_t55 * rise_t56;
-                let force_dot_t141 = rise_t56 * force_dot_t140;
-                let force_dot_t142 = 4.0 * force_dot_t141;
-                let force_dot_t143 = force_dot_t139 + force_dot_t142;
-                let force_dot_t144 = rise_t66 * force_dot_t143;
-                let force_dot_t145 = -7.0 * rise_t54;
-                let force_dot_t146 = force_dot_t145 - rise_t60;
-                let force_dot_t147 = rise_t54 * force_dot_t146;
-                let force_dot_t148 = force_dot_t147 - rise_t62;
-                let force_dot_t149 = rise_t54 * force_dot_t148;
-                let force_dot_t150 = force_dot_t149 - rise_t64;
-                let force_dot_t151 = rise_t58 * force_dot_t150;
-                let force_dot_t152 = force_dot_t144 + force_dot_t151;
-                (sigma_t0, force_dot_t152)
-            } else {
-                let (sigma_t2, force_dot_t169): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t168): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let switch_12 = lyapunov_z - 0.5;
-                        let rise_t68 = 1.0 - switch_12;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_12;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_12 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_12 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_12 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let force_dot_t153 = rise_t68 * rise_t70;
-                        let force_dot_t154 = -2.0 * force_dot_t153;
-                        let force_dot_t155 = rise_t68 * rise_t69;
-                        let force_dot_t156 = rise_t69 * force_dot_t155;
-                        let force_dot_t157 = -4.0 * force_dot_t156;
-                        let force_dot_t158 = force_dot_t154 + force_dot_t157;
-                        let force_dot_t159 = rise_t79 * force_dot_t158;
-                        let force_dot_t160 = rise_t72 + rise_t73;
-                        let force_dot_t161 = switch_12 * force_dot_t160;
-                        let force_dot_t162 = rise_t75 + force_dot_t161;
-                        let force_dot_t163 = switch_12 * force_dot_t162;
-                        let force_dot_t164 = rise_t77 + force_dot_t163;
-                        let force_dot_t165 = rise_t71 * force_dot_t164;
-                        let force_dot_t166 = force_dot_t159 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        (rise_6, force_dot_t167)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t168)
-                };
-                (sigma_t2, force_dot_t169)
-            };
-            (sigma_t3, force_dot_t170)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -9424,7 +8562,9 @@ pub mod bounded_c5 {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t205): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -9515,87 +8655,72 @@ pub mod bounded_c5 {
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t114 = e_v_0 * lyapunov_dot_t56;
-        let lyapunov_dot_t115 = params.k * lyapunov_dot_t114;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t206 = thrust_t0 * thrust;
-        let force_dot_t207 = p_star[2][0] + force_dot_t206;
-        let force_dot_t208 = u_d_omega_t15 * force_dot_t207;
-        let force_dot_t209 = force_dot_t207 + force_dot_t208;
-        let force_dot_t210 = force_t1 - force_dot_t209;
-        let lyapunov_dot_t116 = lyapunov_z * force_dot_t210;
-        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
-        let lyapunov_dot_t118 = e_v_1 * lyapunov_dot_t113;
-        let lyapunov_dot_t119 = params.k * lyapunov_dot_t118;
-        let force_dot_t211 = r_1 * thrust;
-        let force_dot_t212 = force_dot_t211 - params.g;
-        let force_dot_t213 = force_dot_t212 - p_star[2][1];
-        let force_dot_t214 = u_d_omega_t31 * force_dot_t213;
-        let force_dot_t215 = force_dot_t213 + force_dot_t214;
-        let force_dot_t216 = force_t9 + force_dot_t215;
-        let lyapunov_dot_t120 = lyapunov_z_2 * force_dot_t216;
-        let lyapunov_dot_t121 = lyapunov_dot_t119 + lyapunov_dot_t120;
-        let lyapunov_dot_t122 = lyapunov_dot_t117 + lyapunov_dot_t121;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sin(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t217 = force_dot_t205 * force_dot_t216;
-        let force_dot_t218 = force_t11 * force_t9;
-        let force_dot_t228: f64 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t206 = r_1 * thrust;
+        let force_dot_t207 = force_dot_t206 - params.g;
+        let force_dot_t208 = force_dot_t207 - p_star[2][1];
+        let force_dot_t209 = u_d_omega_t31 * force_dot_t208;
+        let force_dot_t210 = force_dot_t208 + force_dot_t209;
+        let force_dot_t211 = force_t8 + force_dot_t210;
+        let force_dot_t212 = force_dot_t205 * force_dot_t211;
+        let force_dot_t213 = force_t11 * force_t8;
+        let force_dot_t223: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t219 = psi_t9 * psi_t9;
-            let force_dot_t220 = psi_t6 * force_dot_t214;
-            let force_dot_t221 = psi_t6 * psi_t6;
-            let force_dot_t222 = force_t9 + force_dot_t213;
-            let force_dot_t223 = force_dot_t221 * force_dot_t222;
-            let force_dot_t224 = omega_5_excess_2 * force_dot_t223;
-            let force_dot_t225 = force_dot_t220 - force_dot_t224;
-            let force_dot_t226 = force_dot_t219 * force_dot_t225;
-            let force_dot_t227 = -force_dot_t226;
-            force_dot_t227
+            let force_dot_t214 = psi_t9 * psi_t9;
+            let force_dot_t215 = psi_t6 * force_dot_t209;
+            let force_dot_t216 = psi_t6 * psi_t6;
+            let force_dot_t217 = force_t8 + force_dot_t208;
+            let force_dot_t218 = force_dot_t216 * force_dot_t217;
+            let force_dot_t219 = omega_5_excess_2 * force_dot_t218;
+            let force_dot_t220 = force_dot_t215 - force_dot_t219;
+            let force_dot_t221 = force_dot_t214 * force_dot_t220;
+            let force_dot_t222 = -force_dot_t221;
+            force_dot_t222
         };
-        let force_dot_t229 = params.k * force_dot_t228;
-        let force_dot_t230 = u_sigma_2 * force_dot_t229;
-        let force_dot_t231 = force_dot_t218 + force_dot_t230;
-        let force_dot_t232 = force_t8 * force_dot_t231;
-        let force_dot_t233 = force_t8 * force_t8;
-        let force_dot_t234 = force_dot_t137 * force_dot_t213;
-        let force_dot_t235 = force_dot_t233 * force_dot_t234;
-        let force_dot_t236 = force_t12 * force_dot_t235;
-        let force_dot_t237 = force_dot_t232 - force_dot_t236;
-        let force_dot_t238 = force_dot_t217 + force_dot_t237;
-        let force_dot_t239 = force_t9 * force_dot_t235;
-        let force_dot_t240 = e_v_1 * force_dot_t115;
-        let force_dot_t241 = e_v_1 * force_dot_t240;
-        let force_dot_t242 = u_d_sigma_2 * force_dot_t213;
-        let force_dot_t243 = force_dot_t241 + force_dot_t242;
-        let force_dot_t244 = force_t8 * force_dot_t243;
-        let force_dot_t245 = force_dot_t244 - force_dot_t239;
-        let force_dot_t246 = force_dot_t238 + force_dot_t245;
-        let force_dot_1 = p_star[3][1] - force_dot_t246;
+        let force_dot_t224 = params.k * force_dot_t223;
+        let force_dot_t225 = u_sigma_2 * force_dot_t224;
+        let force_dot_t226 = force_dot_t213 + force_dot_t225;
+        let force_dot_t227 = force_t9 * force_dot_t226;
+        let force_dot_t228 = force_t9 * force_t9;
+        let force_dot_t229 = force_dot_t171 * force_dot_t208;
+        let force_dot_t230 = force_dot_t228 * force_dot_t229;
+        let force_dot_t231 = force_t12 * force_dot_t230;
+        let force_dot_t232 = force_dot_t227 - force_dot_t231;
+        let force_dot_t233 = force_dot_t212 + force_dot_t232;
+        let force_dot_t234 = force_t8 * force_dot_t230;
+        let force_dot_t235 = e_v_1 * force_dot_t149;
+        let force_dot_t236 = e_v_1 * force_dot_t235;
+        let force_dot_t237 = u_d_sigma_2 * force_dot_t208;
+        let force_dot_t238 = force_dot_t236 + force_dot_t237;
+        let force_dot_t239 = force_t9 * force_dot_t238;
+        let force_dot_t240 = force_dot_t239 - force_dot_t234;
+        let force_dot_t241 = force_dot_t233 + force_dot_t240;
+        let force_dot_1 = p_star[3][1] - force_dot_t241;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t247 = force_dot_t171 * force_dot_t210;
-        let force_dot_t248 = force_t3 * force_t1;
+        let force_dot_t242 = thrust_t0 * thrust;
+        let force_dot_t243 = p_star[2][0] + force_dot_t242;
+        let force_dot_t244 = u_d_omega_t15 * force_dot_t243;
+        let force_dot_t245 = force_dot_t243 + force_dot_t244;
+        let force_dot_t246 = force_t0 - force_dot_t245;
+        let force_dot_t247 = force_dot_t102 * force_dot_t246;
+        let force_dot_t248 = force_t3 * force_t0;
         let force_dot_t257: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t249 = psi_t4 * psi_t4;
-            let force_dot_t250 = psi_t1 * force_dot_t208;
+            let force_dot_t250 = psi_t1 * force_dot_t244;
             let force_dot_t251 = psi_t1 * psi_t1;
-            let force_dot_t252 = force_t1 - force_dot_t207;
+            let force_dot_t252 = force_t0 - force_dot_t243;
             let force_dot_t253 = force_dot_t251 * force_dot_t252;
             let force_dot_t254 = omega_5_excess * force_dot_t253;
             let force_dot_t255 = force_dot_t250 + force_dot_t254;
@@ -9605,19 +8730,19 @@ pub mod bounded_c5 {
         let force_dot_t258 = params.k * force_dot_t257;
         let force_dot_t259 = u_sigma * force_dot_t258;
         let force_dot_t260 = force_dot_t248 + force_dot_t259;
-        let force_dot_t261 = force_t0 * force_dot_t260;
-        let force_dot_t262 = force_t0 * force_t0;
-        let force_dot_t263 = force_dot_t68 * force_dot_t207;
+        let force_dot_t261 = force_t1 * force_dot_t260;
+        let force_dot_t262 = force_t1 * force_t1;
+        let force_dot_t263 = force_dot_t68 * force_dot_t243;
         let force_dot_t264 = force_dot_t262 * force_dot_t263;
         let force_dot_t265 = force_t4 * force_dot_t264;
         let force_dot_t266 = force_dot_t261 + force_dot_t265;
         let force_dot_t267 = force_dot_t247 + force_dot_t266;
-        let force_dot_t268 = force_t1 * force_dot_t264;
+        let force_dot_t268 = force_t0 * force_dot_t264;
         let force_dot_t269 = e_v_0 * force_dot_t46;
         let force_dot_t270 = e_v_0 * force_dot_t269;
-        let force_dot_t271 = u_d_sigma * force_dot_t207;
+        let force_dot_t271 = u_d_sigma * force_dot_t243;
         let force_dot_t272 = force_dot_t270 - force_dot_t271;
-        let force_dot_t273 = force_t0 * force_dot_t272;
+        let force_dot_t273 = force_t1 * force_dot_t272;
         let force_dot_t274 = force_dot_t268 + force_dot_t273;
         let force_dot_t275 = force_dot_t267 + force_dot_t274;
         let force_dot_0 = p_star[3][0] - force_dot_t275;
@@ -9643,32 +8768,21 @@ pub mod bounded_c5 {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t123 = r_1 * omega;
-        let lyapunov_dot_t124 = r_star_0 * lyapunov_dot_t123;
-        let lyapunov_dot_t125 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t126 = lyapunov_dot_t124 + lyapunov_dot_t125;
-        let lyapunov_dot_t127 = thrust_t0 * omega;
-        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t127;
-        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
-        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t126;
-        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
-        let lyapunov_dot = lyapunov_dot_t122 - lyapunov_dot_t132;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -9677,35 +8791,30 @@ pub mod bounded_c5 {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
+        let r_1 = libm::cosf(state.theta);
+        let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t46,
-            lyapunov_dot_t56,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t0 = -0.5113636 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t32,
                 sigma_int_t6,
                 force_dot_t45,
-                lyapunov_dot_t55,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -9780,53 +8889,24 @@ pub mod bounded_c5 {
                 let force_dot_t18 = rise_t4 * force_dot_t17;
                 let force_dot_t19 = force_dot_t0 + force_dot_t18;
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t31,
                     sigma_int_t5,
                     force_dot_t44,
-                    lyapunov_dot_t54,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t30,
                         sigma_int_t4,
                         force_dot_t43,
-                        lyapunov_dot_t53,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -9901,63 +8981,18 @@ pub mod bounded_c5 {
                         let force_dot_t40 = force_dot_t21 + force_dot_t39;
                         let force_dot_t41 = force_dot_t32 + force_dot_t40;
                         let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
-                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
-                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
-                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
-                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
-                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
-                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
-                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
-                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
-                        let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
-                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t42,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
+        let force_t0 = u_d_sigma * e_v_0;
         let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0
             < -1.0
         {
@@ -10016,30 +9051,26 @@ pub mod bounded_c5 {
             };
             (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
         };
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_5_excess * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let force_t3 = params.k * psi;
+        let force_t4 = u_sigma * force_t3;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t115,
-            lyapunov_dot_t113,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5113636 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        let (sigma, force_dot_t102): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t114,
-                lyapunov_dot_t112,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t27 = -0.5 - e_p_1;
+            let (sigma_t3, force_dot_t101): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
                 let rise_t30 = rise_t29 * rise_t29;
@@ -10054,28 +9085,126 @@ pub mod bounded_c5 {
                 let rise_t39 = 0.5 + rise_t38;
                 let rise_t40 = rise_t31 * rise_t39;
                 let rise_3 = 1.0 - rise_t40;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t33 = rise_t28 * rise_t30;
+                let sigma_t0 = -rise_3;
+                let force_dot_t69 = rise_t28 * rise_t30;
+                let force_dot_t70 = 2.0 * force_dot_t69;
+                let force_dot_t71 = rise_t28 * rise_t29;
+                let force_dot_t72 = rise_t29 * force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                let force_dot_t75 = rise_t39 * force_dot_t74;
+                let force_dot_t76 = -7.0 * rise_t27;
+                let force_dot_t77 = force_dot_t76 - rise_t33;
+                let force_dot_t78 = rise_t27 * force_dot_t77;
+                let force_dot_t79 = force_dot_t78 - rise_t35;
+                let force_dot_t80 = rise_t27 * force_dot_t79;
+                let force_dot_t81 = force_dot_t80 - rise_t37;
+                let force_dot_t82 = rise_t31 * force_dot_t81;
+                let force_dot_t83 = force_dot_t75 + force_dot_t82;
+                (sigma_t0, force_dot_t83)
+            } else {
+                let (sigma_t2, force_dot_t100): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t99): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_12 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let rise_4 = 1.0 - rise_t53;
+                        let force_dot_t84 = rise_t41 * rise_t43;
+                        let force_dot_t85 = -2.0 * force_dot_t84;
+                        let force_dot_t86 = rise_t41 * rise_t42;
+                        let force_dot_t87 = rise_t42 * force_dot_t86;
+                        let force_dot_t88 = -4.0 * force_dot_t87;
+                        let force_dot_t89 = force_dot_t85 + force_dot_t88;
+                        let force_dot_t90 = rise_t52 * force_dot_t89;
+                        let force_dot_t91 = rise_t45 + rise_t46;
+                        let force_dot_t92 = switch_12 * force_dot_t91;
+                        let force_dot_t93 = rise_t48 + force_dot_t92;
+                        let force_dot_t94 = switch_12 * force_dot_t93;
+                        let force_dot_t95 = rise_t50 + force_dot_t94;
+                        let force_dot_t96 = rise_t44 * force_dot_t95;
+                        let force_dot_t97 = force_dot_t90 + force_dot_t96;
+                        let force_dot_t98 = -force_dot_t97;
+                        (rise_4, force_dot_t98)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t99)
+                };
+                (sigma_t2, force_dot_t100)
+            };
+            (sigma_t3, force_dot_t101)
+        };
+        let force_t6 = sigma + force_t5;
+        let force_t7 = force_t6 + force_t2;
+        let force_0 = p_star[2][0] - force_t7;
+        let r_star_t0 = force_0 * force_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (
+            u_sigma_2,
+            u_d_sigma_2,
+            sigma_int_2,
+            force_dot_t149,
+        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0)
+        } else {
+            let (
+                u_sigma_t7,
+                u_d_sigma_t65,
+                sigma_int_t13,
+                force_dot_t148,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let rise_t57 = rise_t56 * rise_t56;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                let u_d_sigma_t33 = rise_t55 * rise_t57;
                 let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t28 * rise_t29;
-                let u_d_sigma_t36 = rise_t29 * u_d_sigma_t35;
+                let u_d_sigma_t35 = rise_t55 * rise_t56;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t35;
                 let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
                 let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t39 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t27;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t33;
-                let u_d_sigma_t42 = rise_t27 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t35;
-                let u_d_sigma_t44 = rise_t27 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t37;
-                let u_d_sigma_t46 = rise_t31 * u_d_sigma_t45;
+                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t40 = -7.0 * rise_t54;
+                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t60;
+                let u_d_sigma_t42 = rise_t54 * u_d_sigma_t41;
+                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t62;
+                let u_d_sigma_t44 = rise_t54 * u_d_sigma_t43;
+                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t64;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t45;
                 let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t27;
+                let rise_int_t42 = 0.5 * rise_t54;
                 let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t27 * rise_t27;
+                let rise_int_t44 = rise_t54 * rise_t54;
                 let rise_int_t45 = 0.5 * rise_int_t44;
                 let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t27 * rise_int_t44;
+                let rise_int_t47 = rise_t54 * rise_int_t44;
                 let rise_int_t48 = rise_int_t44 * rise_int_t44;
                 let rise_int_t49 = rise_int_t47 * rise_int_t48;
                 let rise_int_t50 = -3.0 * rise_int_t49;
@@ -10083,7 +9212,7 @@ pub mod bounded_c5 {
                 let rise_int_t52 = rise_int_t48 * rise_int_t48;
                 let rise_int_t53 = 7.5 * rise_int_t52;
                 let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t27 * rise_int_t52;
+                let rise_int_t55 = rise_t54 * rise_int_t52;
                 let rise_int_t56 = -7.5 * rise_int_t55;
                 let rise_int_t57 = rise_int_t54 + rise_int_t56;
                 let rise_int_t58 = rise_int_t44 * rise_int_t52;
@@ -10092,102 +9221,73 @@ pub mod bounded_c5 {
                 let rise_int_t61 = rise_int_t47 * rise_int_t52;
                 let rise_int_t62 = -0.6363636 * rise_int_t61;
                 let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t69 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t70 = rise_t28 * u_d_sigma_t35;
-                let force_dot_t71 = 4.0 * force_dot_t70;
-                let force_dot_t72 = rise_t30 + force_dot_t71;
-                let force_dot_t73 = 2.0 * force_dot_t72;
-                let force_dot_t74 = 2.0 * force_dot_t70;
-                let force_dot_t75 = 3.0 * rise_t30;
-                let force_dot_t76 = force_dot_t74 + force_dot_t75;
-                let force_dot_t77 = 4.0 * force_dot_t76;
-                let force_dot_t78 = force_dot_t73 + force_dot_t77;
-                let force_dot_t79 = rise_t39 * force_dot_t78;
-                let force_dot_t80 = force_dot_t69 + force_dot_t79;
-                let force_dot_t81 = 14.0 * rise_t27;
-                let force_dot_t82 = force_dot_t81 - u_d_sigma_t41;
-                let force_dot_t83 = force_dot_t82 - u_d_sigma_t41;
-                let force_dot_t84 = rise_t27 * force_dot_t83;
-                let force_dot_t85 = force_dot_t84 - u_d_sigma_t43;
-                let force_dot_t86 = force_dot_t85 - u_d_sigma_t43;
-                let force_dot_t87 = rise_t31 * force_dot_t86;
-                let force_dot_t88 = force_dot_t69 + force_dot_t87;
-                let force_dot_t89 = force_dot_t80 + force_dot_t88;
-                let lyapunov_dot_t57 = -0.5 - rise_t27;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t27 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
+                let force_dot_t103 = u_d_sigma_t38 * u_d_sigma_t45;
+                let force_dot_t104 = rise_t55 * u_d_sigma_t35;
+                let force_dot_t105 = 4.0 * force_dot_t104;
+                let force_dot_t106 = rise_t57 + force_dot_t105;
+                let force_dot_t107 = 2.0 * force_dot_t106;
+                let force_dot_t108 = 2.0 * force_dot_t104;
+                let force_dot_t109 = 3.0 * rise_t57;
+                let force_dot_t110 = force_dot_t108 + force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t110;
+                let force_dot_t112 = force_dot_t107 + force_dot_t111;
+                let force_dot_t113 = rise_t66 * force_dot_t112;
+                let force_dot_t114 = force_dot_t103 + force_dot_t113;
+                let force_dot_t115 = 14.0 * rise_t54;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t41;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t41;
+                let force_dot_t118 = rise_t54 * force_dot_t117;
+                let force_dot_t119 = force_dot_t118 - u_d_sigma_t43;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t43;
+                let force_dot_t121 = rise_t58 * force_dot_t120;
+                let force_dot_t122 = force_dot_t103 + force_dot_t121;
+                let force_dot_t123 = force_dot_t114 + force_dot_t122;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t64,
                     sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t147,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t63,
                         sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        force_dot_t146,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - switch_6;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_6;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_6 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_6 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_6 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
-                        let u_d_sigma_t48 = rise_t41 * rise_t43;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let rise_6 = 1.0 - rise_t80;
+                        let u_d_sigma_t48 = rise_t68 * rise_t70;
                         let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t41 * rise_t42;
-                        let u_d_sigma_t51 = rise_t42 * u_d_sigma_t50;
+                        let u_d_sigma_t50 = rise_t68 * rise_t69;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t50;
                         let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
                         let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t52 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t45 + rise_t46;
+                        let u_d_sigma_t54 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t55 = rise_t72 + rise_t73;
                         let u_d_sigma_t56 = switch_6 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t48 + u_d_sigma_t56;
+                        let u_d_sigma_t57 = rise_t75 + u_d_sigma_t56;
                         let u_d_sigma_t58 = switch_6 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t50 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t44 * u_d_sigma_t59;
+                        let u_d_sigma_t59 = rise_t77 + u_d_sigma_t58;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t59;
                         let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
                         let u_d_sigma_t62 = -u_d_sigma_t61;
                         let rise_int_t63 = 0.5 * switch_6;
@@ -10212,86 +9312,41 @@ pub mod bounded_c5 {
                         let rise_int_t82 = rise_int_t68 * rise_int_t73;
                         let rise_int_t83 = -0.6363636 * rise_int_t82;
                         let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t90 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t91 = rise_t41 * u_d_sigma_t50;
-                        let force_dot_t92 = -4.0 * force_dot_t91;
-                        let force_dot_t93 = force_dot_t92 - rise_t43;
-                        let force_dot_t94 = -2.0 * force_dot_t93;
-                        let force_dot_t95 = -2.0 * force_dot_t91;
-                        let force_dot_t96 = -3.0 * rise_t43;
-                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-                        let force_dot_t98 = -4.0 * force_dot_t97;
-                        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-                        let force_dot_t100 = rise_t52 * force_dot_t99;
-                        let force_dot_t101 = force_dot_t90 + force_dot_t100;
-                        let force_dot_t102 = 14.0 * switch_6;
-                        let force_dot_t103 = u_d_sigma_t55 + force_dot_t102;
-                        let force_dot_t104 = u_d_sigma_t55 + force_dot_t103;
-                        let force_dot_t105 = switch_6 * force_dot_t104;
-                        let force_dot_t106 = u_d_sigma_t57 + force_dot_t105;
-                        let force_dot_t107 = u_d_sigma_t57 + force_dot_t106;
-                        let force_dot_t108 = rise_t44 * force_dot_t107;
-                        let force_dot_t109 = force_dot_t90 + force_dot_t108;
-                        let force_dot_t110 = force_dot_t101 + force_dot_t109;
-                        let force_dot_t111 = -force_dot_t110;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_6 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t111,
-                            lyapunov_dot_t109,
-                        )
+                        let force_dot_t124 = u_d_sigma_t53 * u_d_sigma_t59;
+                        let force_dot_t125 = rise_t68 * u_d_sigma_t50;
+                        let force_dot_t126 = -4.0 * force_dot_t125;
+                        let force_dot_t127 = force_dot_t126 - rise_t70;
+                        let force_dot_t128 = -2.0 * force_dot_t127;
+                        let force_dot_t129 = -2.0 * force_dot_t125;
+                        let force_dot_t130 = -3.0 * rise_t70;
+                        let force_dot_t131 = force_dot_t129 + force_dot_t130;
+                        let force_dot_t132 = -4.0 * force_dot_t131;
+                        let force_dot_t133 = force_dot_t128 + force_dot_t132;
+                        let force_dot_t134 = rise_t79 * force_dot_t133;
+                        let force_dot_t135 = force_dot_t124 + force_dot_t134;
+                        let force_dot_t136 = 14.0 * switch_6;
+                        let force_dot_t137 = u_d_sigma_t55 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t55 + force_dot_t137;
+                        let force_dot_t139 = switch_6 * force_dot_t138;
+                        let force_dot_t140 = u_d_sigma_t57 + force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t57 + force_dot_t140;
+                        let force_dot_t142 = rise_t71 * force_dot_t141;
+                        let force_dot_t143 = force_dot_t124 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t135 + force_dot_t143;
+                        let force_dot_t145 = -force_dot_t144;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f32, f32, f32) = if e_v_1
+        let force_t8 = u_d_sigma_2 * e_v_1;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1
             < -1.0
         {
             let switch_14 = 1.0 + e_v_1;
@@ -10306,19 +9361,19 @@ pub mod bounded_c5 {
             let u_d_omega_t20 = 4.0 * u_d_omega_t19;
             let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
             let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
-            let force_dot_t116 = switch_14 * u_d_omega_t18;
-            let force_dot_t117 = 4.0 * force_dot_t116;
-            let force_dot_t118 = omega_5_excess_t10 + force_dot_t117;
-            let force_dot_t119 = 2.0 * force_dot_t118;
-            let force_dot_t120 = 2.0 * force_dot_t116;
-            let force_dot_t121 = 3.0 * omega_5_excess_t10;
-            let force_dot_t122 = force_dot_t120 + force_dot_t121;
-            let force_dot_t123 = 4.0 * force_dot_t122;
-            let force_dot_t124 = force_dot_t119 + force_dot_t123;
-            let force_dot_t125 = -0.0013888889 * force_dot_t124;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
+            let force_dot_t150 = switch_14 * u_d_omega_t18;
+            let force_dot_t151 = 4.0 * force_dot_t150;
+            let force_dot_t152 = omega_5_excess_t10 + force_dot_t151;
+            let force_dot_t153 = 2.0 * force_dot_t152;
+            let force_dot_t154 = 2.0 * force_dot_t150;
+            let force_dot_t155 = 3.0 * omega_5_excess_t10;
+            let force_dot_t156 = force_dot_t154 + force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t156;
+            let force_dot_t158 = force_dot_t153 + force_dot_t157;
+            let force_dot_t159 = -0.0013888889 * force_dot_t158;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f32, f32, f32) = if e_v_1
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1
                 <= 1.0
             {
                 (0.0, 0.0, 0.0)
@@ -10335,130 +9390,23 @@ pub mod bounded_c5 {
                 let u_d_omega_t27 = 4.0 * u_d_omega_t26;
                 let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
                 let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
-                let force_dot_t126 = switch_15 * u_d_omega_t25;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = omega_5_excess_t14 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * omega_5_excess_t14;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = 0.0013888889 * force_dot_t134;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t135)
+                let force_dot_t160 = switch_15 * u_d_omega_t25;
+                let force_dot_t161 = 4.0 * force_dot_t160;
+                let force_dot_t162 = omega_5_excess_t14 + force_dot_t161;
+                let force_dot_t163 = 2.0 * force_dot_t162;
+                let force_dot_t164 = 2.0 * force_dot_t160;
+                let force_dot_t165 = 3.0 * omega_5_excess_t14;
+                let force_dot_t166 = force_dot_t164 + force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t166;
+                let force_dot_t168 = force_dot_t163 + force_dot_t167;
+                let force_dot_t169 = 0.0013888889 * force_dot_t168;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
             };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t136)
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
         };
-        let u_omega_2 = e_v_1 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t0 = u_sigma + e_v_0;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_5_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t171): (f32, f32) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t170): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t54 = -0.5 - lyapunov_z;
-                let rise_t55 = 1.0 - rise_t54;
-                let rise_t56 = rise_t55 * rise_t55;
-                let rise_t57 = rise_t56 * rise_t56;
-                let rise_t58 = rise_t56 * rise_t57;
-                let rise_t59 = 7.0 * rise_t54;
-                let rise_t60 = 7.0 + rise_t59;
-                let rise_t61 = rise_t54 * rise_t60;
-                let rise_t62 = 4.5 + rise_t61;
-                let rise_t63 = rise_t54 * rise_t62;
-                let rise_t64 = 2.0 + rise_t63;
-                let rise_t65 = rise_t54 * rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t58 * rise_t66;
-                let rise_5 = 1.0 - rise_t67;
-                let sigma_t0 = -rise_5;
-                let force_dot_t138 = rise_t55 * rise_t57;
-                let force_dot_t139 = 2.0 * force_dot_t138;
-                let force_dot_t140 = rise_t55 * rise_t56;
-                let force_dot_t141 = rise_t56 * force_dot_t140;
-                let force_dot_t142 = 4.0 * force_dot_t141;
-                let force_dot_t143 = force_dot_t139 + force_dot_t142;
-                let force_dot_t144 = rise_t66 * force_dot_t143;
-                let force_dot_t145 = -7.0 * rise_t54;
-                let force_dot_t146 = force_dot_t145 - rise_t60;
-                let force_dot_t147 = rise_t54 * force_dot_t146;
-                let force_dot_t148 = force_dot_t147 - rise_t62;
-                let force_dot_t149 = rise_t54 * force_dot_t148;
-                let force_dot_t150 = force_dot_t149 - rise_t64;
-                let force_dot_t151 = rise_t58 * force_dot_t150;
-                let force_dot_t152 = force_dot_t144 + force_dot_t151;
-                (sigma_t0, force_dot_t152)
-            } else {
-                let (sigma_t2, force_dot_t169): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t168): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let switch_12 = lyapunov_z - 0.5;
-                        let rise_t68 = 1.0 - switch_12;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_12;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_12 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_12 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_12 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let force_dot_t153 = rise_t68 * rise_t70;
-                        let force_dot_t154 = -2.0 * force_dot_t153;
-                        let force_dot_t155 = rise_t68 * rise_t69;
-                        let force_dot_t156 = rise_t69 * force_dot_t155;
-                        let force_dot_t157 = -4.0 * force_dot_t156;
-                        let force_dot_t158 = force_dot_t154 + force_dot_t157;
-                        let force_dot_t159 = rise_t79 * force_dot_t158;
-                        let force_dot_t160 = rise_t72 + rise_t73;
-                        let force_dot_t161 = switch_12 * force_dot_t160;
-                        let force_dot_t162 = rise_t75 + force_dot_t161;
-                        let force_dot_t163 = switch_12 * force_dot_t162;
-                        let force_dot_t164 = rise_t77 + force_dot_t163;
-                        let force_dot_t165 = rise_t71 * force_dot_t164;
-                        let force_dot_t166 = force_dot_t159 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        (rise_6, force_dot_t167)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t168)
-                };
-                (sigma_t2, force_dot_t169)
-            };
-            (sigma_t3, force_dot_t170)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
         let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = force_t9 * force_t8;
         let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
@@ -10468,7 +9416,9 @@ pub mod bounded_c5 {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t13 = force_t12 * force_t9;
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t205): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -10559,87 +9509,72 @@ pub mod bounded_c5 {
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
         let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
-        let lyapunov_t10 = params.w * lyapunov_t9;
-        let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t114 = e_v_0 * lyapunov_dot_t56;
-        let lyapunov_dot_t115 = params.k * lyapunov_dot_t114;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t206 = thrust_t0 * thrust;
-        let force_dot_t207 = p_star[2][0] + force_dot_t206;
-        let force_dot_t208 = u_d_omega_t15 * force_dot_t207;
-        let force_dot_t209 = force_dot_t207 + force_dot_t208;
-        let force_dot_t210 = force_t1 - force_dot_t209;
-        let lyapunov_dot_t116 = lyapunov_z * force_dot_t210;
-        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
-        let lyapunov_dot_t118 = e_v_1 * lyapunov_dot_t113;
-        let lyapunov_dot_t119 = params.k * lyapunov_dot_t118;
-        let force_dot_t211 = r_1 * thrust;
-        let force_dot_t212 = force_dot_t211 - params.g;
-        let force_dot_t213 = force_dot_t212 - p_star[2][1];
-        let force_dot_t214 = u_d_omega_t31 * force_dot_t213;
-        let force_dot_t215 = force_dot_t213 + force_dot_t214;
-        let force_dot_t216 = force_t9 + force_dot_t215;
-        let lyapunov_dot_t120 = lyapunov_z_2 * force_dot_t216;
-        let lyapunov_dot_t121 = lyapunov_dot_t119 + lyapunov_dot_t120;
-        let lyapunov_dot_t122 = lyapunov_dot_t117 + lyapunov_dot_t121;
         let omega_t0 = r_1 * r_star_0;
+        let thrust_t0 = libm::sinf(state.theta);
+        let r_star_1 = force_1 * r_star_t4;
         let omega_t1 = thrust_t0 * r_star_1;
         let omega_t2 = omega_t0 + omega_t1;
         let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t217 = force_dot_t205 * force_dot_t216;
-        let force_dot_t218 = force_t11 * force_t9;
-        let force_dot_t228: f32 = if psi_c1 {
+        let thrust_t1 = thrust_t0 * force_0;
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t206 = r_1 * thrust;
+        let force_dot_t207 = force_dot_t206 - params.g;
+        let force_dot_t208 = force_dot_t207 - p_star[2][1];
+        let force_dot_t209 = u_d_omega_t31 * force_dot_t208;
+        let force_dot_t210 = force_dot_t208 + force_dot_t209;
+        let force_dot_t211 = force_t8 + force_dot_t210;
+        let force_dot_t212 = force_dot_t205 * force_dot_t211;
+        let force_dot_t213 = force_t11 * force_t8;
+        let force_dot_t223: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t219 = psi_t9 * psi_t9;
-            let force_dot_t220 = psi_t6 * force_dot_t214;
-            let force_dot_t221 = psi_t6 * psi_t6;
-            let force_dot_t222 = force_t9 + force_dot_t213;
-            let force_dot_t223 = force_dot_t221 * force_dot_t222;
-            let force_dot_t224 = omega_5_excess_2 * force_dot_t223;
-            let force_dot_t225 = force_dot_t220 - force_dot_t224;
-            let force_dot_t226 = force_dot_t219 * force_dot_t225;
-            let force_dot_t227 = -force_dot_t226;
-            force_dot_t227
+            let force_dot_t214 = psi_t9 * psi_t9;
+            let force_dot_t215 = psi_t6 * force_dot_t209;
+            let force_dot_t216 = psi_t6 * psi_t6;
+            let force_dot_t217 = force_t8 + force_dot_t208;
+            let force_dot_t218 = force_dot_t216 * force_dot_t217;
+            let force_dot_t219 = omega_5_excess_2 * force_dot_t218;
+            let force_dot_t220 = force_dot_t215 - force_dot_t219;
+            let force_dot_t221 = force_dot_t214 * force_dot_t220;
+            let force_dot_t222 = -force_dot_t221;
+            force_dot_t222
         };
-        let force_dot_t229 = params.k * force_dot_t228;
-        let force_dot_t230 = u_sigma_2 * force_dot_t229;
-        let force_dot_t231 = force_dot_t218 + force_dot_t230;
-        let force_dot_t232 = force_t8 * force_dot_t231;
-        let force_dot_t233 = force_t8 * force_t8;
-        let force_dot_t234 = force_dot_t137 * force_dot_t213;
-        let force_dot_t235 = force_dot_t233 * force_dot_t234;
-        let force_dot_t236 = force_t12 * force_dot_t235;
-        let force_dot_t237 = force_dot_t232 - force_dot_t236;
-        let force_dot_t238 = force_dot_t217 + force_dot_t237;
-        let force_dot_t239 = force_t9 * force_dot_t235;
-        let force_dot_t240 = e_v_1 * force_dot_t115;
-        let force_dot_t241 = e_v_1 * force_dot_t240;
-        let force_dot_t242 = u_d_sigma_2 * force_dot_t213;
-        let force_dot_t243 = force_dot_t241 + force_dot_t242;
-        let force_dot_t244 = force_t8 * force_dot_t243;
-        let force_dot_t245 = force_dot_t244 - force_dot_t239;
-        let force_dot_t246 = force_dot_t238 + force_dot_t245;
-        let force_dot_1 = p_star[3][1] - force_dot_t246;
+        let force_dot_t224 = params.k * force_dot_t223;
+        let force_dot_t225 = u_sigma_2 * force_dot_t224;
+        let force_dot_t226 = force_dot_t213 + force_dot_t225;
+        let force_dot_t227 = force_t9 * force_dot_t226;
+        let force_dot_t228 = force_t9 * force_t9;
+        let force_dot_t229 = force_dot_t171 * force_dot_t208;
+        let force_dot_t230 = force_dot_t228 * force_dot_t229;
+        let force_dot_t231 = force_t12 * force_dot_t230;
+        let force_dot_t232 = force_dot_t227 - force_dot_t231;
+        let force_dot_t233 = force_dot_t212 + force_dot_t232;
+        let force_dot_t234 = force_t8 * force_dot_t230;
+        let force_dot_t235 = e_v_1 * force_dot_t149;
+        let force_dot_t236 = e_v_1 * force_dot_t235;
+        let force_dot_t237 = u_d_sigma_2 * force_dot_t208;
+        let force_dot_t238 = force_dot_t236 + force_dot_t237;
+        let force_dot_t239 = force_t9 * force_dot_t238;
+        let force_dot_t240 = force_dot_t239 - force_dot_t234;
+        let force_dot_t241 = force_dot_t233 + force_dot_t240;
+        let force_dot_1 = p_star[3][1] - force_dot_t241;
         let r_star_dot_t0 = r_star_t4 * force_dot_1;
         let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t247 = force_dot_t171 * force_dot_t210;
-        let force_dot_t248 = force_t3 * force_t1;
+        let force_dot_t242 = thrust_t0 * thrust;
+        let force_dot_t243 = p_star[2][0] + force_dot_t242;
+        let force_dot_t244 = u_d_omega_t15 * force_dot_t243;
+        let force_dot_t245 = force_dot_t243 + force_dot_t244;
+        let force_dot_t246 = force_t0 - force_dot_t245;
+        let force_dot_t247 = force_dot_t102 * force_dot_t246;
+        let force_dot_t248 = force_t3 * force_t0;
         let force_dot_t257: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t249 = psi_t4 * psi_t4;
-            let force_dot_t250 = psi_t1 * force_dot_t208;
+            let force_dot_t250 = psi_t1 * force_dot_t244;
             let force_dot_t251 = psi_t1 * psi_t1;
-            let force_dot_t252 = force_t1 - force_dot_t207;
+            let force_dot_t252 = force_t0 - force_dot_t243;
             let force_dot_t253 = force_dot_t251 * force_dot_t252;
             let force_dot_t254 = omega_5_excess * force_dot_t253;
             let force_dot_t255 = force_dot_t250 + force_dot_t254;
@@ -10649,19 +9584,19 @@ pub mod bounded_c5 {
         let force_dot_t258 = params.k * force_dot_t257;
         let force_dot_t259 = u_sigma * force_dot_t258;
         let force_dot_t260 = force_dot_t248 + force_dot_t259;
-        let force_dot_t261 = force_t0 * force_dot_t260;
-        let force_dot_t262 = force_t0 * force_t0;
-        let force_dot_t263 = force_dot_t68 * force_dot_t207;
+        let force_dot_t261 = force_t1 * force_dot_t260;
+        let force_dot_t262 = force_t1 * force_t1;
+        let force_dot_t263 = force_dot_t68 * force_dot_t243;
         let force_dot_t264 = force_dot_t262 * force_dot_t263;
         let force_dot_t265 = force_t4 * force_dot_t264;
         let force_dot_t266 = force_dot_t261 + force_dot_t265;
         let force_dot_t267 = force_dot_t247 + force_dot_t266;
-        let force_dot_t268 = force_t1 * force_dot_t264;
+        let force_dot_t268 = force_t0 * force_dot_t264;
         let force_dot_t269 = e_v_0 * force_dot_t46;
         let force_dot_t270 = e_v_0 * force_dot_t269;
-        let force_dot_t271 = u_d_sigma * force_dot_t207;
+        let force_dot_t271 = u_d_sigma * force_dot_t243;
         let force_dot_t272 = force_dot_t270 - force_dot_t271;
-        let force_dot_t273 = force_t0 * force_dot_t272;
+        let force_dot_t273 = force_t1 * force_dot_t272;
         let force_dot_t274 = force_dot_t268 + force_dot_t273;
         let force_dot_t275 = force_dot_t267 + force_dot_t274;
         let force_dot_0 = p_star[3][0] - force_dot_t275;
@@ -10687,32 +9622,21 @@ pub mod bounded_c5 {
         let omega_t11 = omega_t9 + omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t123 = r_1 * omega;
-        let lyapunov_dot_t124 = r_star_0 * lyapunov_dot_t123;
-        let lyapunov_dot_t125 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t126 = lyapunov_dot_t124 + lyapunov_dot_t125;
-        let lyapunov_dot_t127 = thrust_t0 * omega;
-        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t127;
-        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
-        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t126;
-        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
-        let lyapunov_dot = lyapunov_dot_t122 - lyapunov_dot_t132;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
+        let lyapunov_t0 = params.k * sigma_int;
+        let lyapunov_t1 = lyapunov_z * lyapunov_z;
+        let lyapunov_t2 = 0.5 * lyapunov_t1;
+        let lyapunov = lyapunov_t0 + lyapunov_t2;
+        let lyapunov_t3 = params.k * sigma_int_2;
+        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t6 = thrust_t0 * r_star_0;
+        let lyapunov_t7 = r_1 * r_star_1;
+        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
+        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let lyapunov_t10 = params.w * lyapunov_t9;
+        let lyapunov_3 = v_pv2 + lyapunov_t10;
         Outputs {
             force: [force_0, force_1],
             thrust,
@@ -10721,8 +9645,6 @@ pub mod bounded_c5 {
             r_star_dot: [r_star_dot_0, r_star_dot_1],
             omega,
             lyapunov: lyapunov_3,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.

@@ -5,7 +5,7 @@
 //!
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `d9cad044075444b7edf6674e28f88192294b7c8fffc3df196f4ca38547a1bc4e`)
-//! - `derivations/quad3d.rs` (sha256 `a69a626a93033079c09c2b2b1042301ff44eb6acdce07539b7d4da1295f13292`)
+//! - `derivations/quad3d.rs` (sha256 `3e7942384259b28f0fbc4705232daa2ff7a7938f1b83828204f1adb82eddba01`)
 //! - `derivations/shaping.rs` (sha256 `9c8188b26180808a92ad9275becc2f7fd7939d6b23cb31abc2c2cf89275fb379`)
 //!
 //! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
@@ -14,15 +14,20 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `quad3d::linear` | 97 | 140 | 4 | 1 | 1 | 0 | 0 | 243 | 41704 |
+//! | `quad3d::linear` | 69 | 95 | 4 | 0 | 1 | 0 | 0 | 169 | 14297 |
+//! | `quad3d::verification::linear::eval` | 97 | 140 | 4 | 1 | 1 | 0 | 0 | 243 | 41704 |
 //! | `quad3d::linear::eval_command` | 57 | 76 | 4 | 0 | 1 | 0 | 0 | 138 | 12184 |
-//! | `quad3d::bounded_thesis` | 277 | 409 | 11 | 16 | 1 | 0 | 42 | 756 | 32310632 |
+//! | `quad3d::bounded_thesis` | 234 | 352 | 11 | 15 | 1 | 0 | 42 | 655 | 11368940 |
+//! | `quad3d::verification::bounded_thesis::eval` | 277 | 409 | 11 | 16 | 1 | 0 | 42 | 756 | 32310632 |
 //! | `quad3d::bounded_thesis::eval_command` | 195 | 303 | 11 | 15 | 1 | 0 | 42 | 567 | 9540349 |
-//! | `quad3d::bounded_smooth` | 199 | 331 | 17 | 4 | 7 | 0 | 18 | 576 | 6716018 |
+//! | `quad3d::bounded_smooth` | 177 | 301 | 17 | 3 | 7 | 0 | 18 | 523 | 2372170 |
+//! | `quad3d::verification::bounded_smooth::eval` | 199 | 331 | 17 | 4 | 7 | 0 | 18 | 576 | 6716018 |
 //! | `quad3d::bounded_smooth::eval_command` | 165 | 291 | 17 | 3 | 7 | 0 | 18 | 501 | 1984615 |
-//! | `quad3d::bounded_c3` | 349 | 550 | 11 | 19 | 1 | 0 | 42 | 972 | 36952475 |
+//! | `quad3d::bounded_c3` | 288 | 448 | 11 | 18 | 1 | 0 | 42 | 808 | 13006520 |
+//! | `quad3d::verification::bounded_c3::eval` | 349 | 550 | 11 | 19 | 1 | 0 | 42 | 972 | 36952475 |
 //! | `quad3d::bounded_c3::eval_command` | 243 | 369 | 11 | 18 | 1 | 0 | 42 | 684 | 10911379 |
-//! | `quad3d::bounded_c5` | 469 | 766 | 11 | 19 | 1 | 0 | 36 | 1302 | 53055377 |
+//! | `quad3d::bounded_c5` | 390 | 628 | 11 | 18 | 1 | 0 | 36 | 1084 | 18684617 |
+//! | `quad3d::verification::bounded_c5::eval` | 469 | 766 | 11 | 19 | 1 | 0 | 36 | 1302 | 53055377 |
 //! | `quad3d::bounded_c5::eval_command` | 333 | 519 | 11 | 18 | 1 | 0 | 36 | 918 | 15667660 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
@@ -96,10 +101,10 @@ impl<F: Copy> crate::registry::Fields<F> for Quad3dState<F> {
         }
     }
 }
-/// Everything the derivation outputs.
+/// Every output but the `#[verification]` ones (in `verification::Outputs`): what `eval` computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
-pub struct Quad3dOutputs<F> {
+pub struct Quad3dFlightOutputs<F> {
     /// `force`
     pub force: [F; 3],
     /// `thrust`
@@ -114,14 +119,10 @@ pub struct Quad3dOutputs<F> {
     pub omega: [F; 3],
     /// `lyapunov`
     pub lyapunov: F,
-    /// `lyapunov_dot` (required to be continuous)
-    pub lyapunov_dot: F,
-    /// `lyapunov_dot_formula`
-    pub lyapunov_dot_formula: F,
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
-pub type Outputs<F> = Quad3dOutputs<F>;
-impl<F: Copy> crate::registry::Fields<F> for Quad3dOutputs<F> {
+pub type Outputs<F> = Quad3dFlightOutputs<F>;
+impl<F: Copy> crate::registry::Fields<F> for Quad3dFlightOutputs<F> {
     #[allow(unused_mut, unused_variables)]
     fn visit(&self, mut f: impl FnMut(&'static str, Option<usize>, F)) {
         for (i, x) in self.force.iter().enumerate() {
@@ -141,8 +142,6 @@ impl<F: Copy> crate::registry::Fields<F> for Quad3dOutputs<F> {
             f("omega", Some(i), *x);
         }
         f("lyapunov", None, self.lyapunov);
-        f("lyapunov_dot", None, self.lyapunov_dot);
-        f("lyapunov_dot_formula", None, self.lyapunov_dot_formula);
     }
 }
 /// The `#[command]` outputs alone: what `eval_command` computes.
@@ -167,6 +166,11 @@ impl<F: Copy> crate::registry::Fields<F> for Quad3dCommand<F> {
 }
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
+/// Every output, the `#[verification]` ones (the V̇ identities) among them: what tests,
+/// the simulator and `slung eval` read; behind the `verification` feature.
+#[cfg(feature = "verification")]
+#[path = "quad3d_verification.rs"]
+pub mod verification;
 /// The instances of `quad3d`: one emitted module each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(C)]
@@ -649,8 +653,8 @@ pub mod linear {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 243;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 169;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -745,7 +749,7 @@ pub mod linear {
         let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -766,7 +770,7 @@ pub mod linear {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -781,9 +785,19 @@ pub mod linear {
         let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = e_p_0 * e_p_0;
         let lyapunov_t1 = 0.5 * lyapunov_t0;
         let lyapunov_t2 = dv_pv_de_v3_t4 * e_v_0;
@@ -815,92 +829,6 @@ pub mod linear {
         let lyapunov_t23 = 1.0 - lyapunov_t22;
         let lyapunov_t24 = params.w * lyapunov_t23;
         let lyapunov_4 = v_pv3 + lyapunov_t24;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let lyapunov_dot_t3 = dv_pv_de_v3_t4 * force_dot_t8;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t8 * dv_pv_de_v3_t5;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t8;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let lyapunov_dot_t15 = dv_pv_de_v3_t2 * force_dot_t13;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t13 * dv_pv_de_v3_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t13;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let lyapunov_dot_t25 = e_p_2 * e_v_2;
-        let lyapunov_dot_t26 = lyapunov_w1 * e_v_2;
-        let lyapunov_dot_t27 = e_v_2 * lyapunov_dot_t26;
-        let lyapunov_dot_t28 = dv_pv_de_v3_t0 * force_dot_t3;
-        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
-        let lyapunov_dot_t30 = lyapunov_dot_t25 + lyapunov_dot_t29;
-        let lyapunov_dot_t31 = force_dot_t3 * dv_pv_de_v3_t1;
-        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t3;
-        let lyapunov_dot_t33 = e_v_2 * lyapunov_dot_t32;
-        let lyapunov_dot_t34 = lyapunov_dot_t31 + lyapunov_dot_t33;
-        let lyapunov_dot_t35 = 0.5 * lyapunov_dot_t34;
-        let lyapunov_dot_t36 = lyapunov_dot_t30 + lyapunov_dot_t35;
-        let lyapunov_dot_t37 = lyapunov_dot_t24 + lyapunov_dot_t36;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t38 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t39 = state.rot[1] * omega_0;
-        let lyapunov_dot_t40 = lyapunov_dot_t38 - lyapunov_dot_t39;
-        let lyapunov_dot_t41 = r_star_0 * lyapunov_dot_t40;
-        let lyapunov_dot_t42 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = state.rot[3] * omega_1;
-        let lyapunov_dot_t45 = state.rot[4] * omega_0;
-        let lyapunov_dot_t46 = lyapunov_dot_t44 - lyapunov_dot_t45;
-        let lyapunov_dot_t47 = r_star_1 * lyapunov_dot_t46;
-        let lyapunov_dot_t48 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
-        let lyapunov_dot_t50 = lyapunov_dot_t43 + lyapunov_dot_t49;
-        let lyapunov_dot_t51 = state.rot[6] * omega_1;
-        let lyapunov_dot_t52 = state.rot[7] * omega_0;
-        let lyapunov_dot_t53 = lyapunov_dot_t51 - lyapunov_dot_t52;
-        let lyapunov_dot_t54 = r_star_2 * lyapunov_dot_t53;
-        let lyapunov_dot_t55 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
-        let lyapunov_dot_t57 = lyapunov_dot_t50 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = params.w * lyapunov_dot_t57;
-        let lyapunov_dot = lyapunov_dot_t37 - lyapunov_dot_t58;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k2 * lyapunov_3;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
-        let lyapunov_dot_formula_t5 = params.k_r * params.w;
-        let lyapunov_dot_formula_t6 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t7 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
-            * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -909,11 +837,9 @@ pub mod linear {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
@@ -1009,7 +935,7 @@ pub mod linear {
         let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -1030,7 +956,7 @@ pub mod linear {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -1045,9 +971,19 @@ pub mod linear {
         let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = e_p_0 * e_p_0;
         let lyapunov_t1 = 0.5 * lyapunov_t0;
         let lyapunov_t2 = dv_pv_de_v3_t4 * e_v_0;
@@ -1079,92 +1015,6 @@ pub mod linear {
         let lyapunov_t23 = 1.0 - lyapunov_t22;
         let lyapunov_t24 = params.w * lyapunov_t23;
         let lyapunov_4 = v_pv3 + lyapunov_t24;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let lyapunov_dot_t3 = dv_pv_de_v3_t4 * force_dot_t8;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t8 * dv_pv_de_v3_t5;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t8;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let lyapunov_dot_t15 = dv_pv_de_v3_t2 * force_dot_t13;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t13 * dv_pv_de_v3_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t13;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let lyapunov_dot_t25 = e_p_2 * e_v_2;
-        let lyapunov_dot_t26 = lyapunov_w1 * e_v_2;
-        let lyapunov_dot_t27 = e_v_2 * lyapunov_dot_t26;
-        let lyapunov_dot_t28 = dv_pv_de_v3_t0 * force_dot_t3;
-        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
-        let lyapunov_dot_t30 = lyapunov_dot_t25 + lyapunov_dot_t29;
-        let lyapunov_dot_t31 = force_dot_t3 * dv_pv_de_v3_t1;
-        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t3;
-        let lyapunov_dot_t33 = e_v_2 * lyapunov_dot_t32;
-        let lyapunov_dot_t34 = lyapunov_dot_t31 + lyapunov_dot_t33;
-        let lyapunov_dot_t35 = 0.5 * lyapunov_dot_t34;
-        let lyapunov_dot_t36 = lyapunov_dot_t30 + lyapunov_dot_t35;
-        let lyapunov_dot_t37 = lyapunov_dot_t24 + lyapunov_dot_t36;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t38 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t39 = state.rot[1] * omega_0;
-        let lyapunov_dot_t40 = lyapunov_dot_t38 - lyapunov_dot_t39;
-        let lyapunov_dot_t41 = r_star_0 * lyapunov_dot_t40;
-        let lyapunov_dot_t42 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = state.rot[3] * omega_1;
-        let lyapunov_dot_t45 = state.rot[4] * omega_0;
-        let lyapunov_dot_t46 = lyapunov_dot_t44 - lyapunov_dot_t45;
-        let lyapunov_dot_t47 = r_star_1 * lyapunov_dot_t46;
-        let lyapunov_dot_t48 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
-        let lyapunov_dot_t50 = lyapunov_dot_t43 + lyapunov_dot_t49;
-        let lyapunov_dot_t51 = state.rot[6] * omega_1;
-        let lyapunov_dot_t52 = state.rot[7] * omega_0;
-        let lyapunov_dot_t53 = lyapunov_dot_t51 - lyapunov_dot_t52;
-        let lyapunov_dot_t54 = r_star_2 * lyapunov_dot_t53;
-        let lyapunov_dot_t55 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
-        let lyapunov_dot_t57 = lyapunov_dot_t50 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = params.w * lyapunov_dot_t57;
-        let lyapunov_dot = lyapunov_dot_t37 - lyapunov_dot_t58;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k2 * lyapunov_3;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
-        let lyapunov_dot_formula_t5 = params.k_r * params.w;
-        let lyapunov_dot_formula_t6 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t7 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
-            * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -1173,8 +1023,6 @@ pub mod linear {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -1504,117 +1352,32 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 756;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 655;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t0 = e_v_2 * e_v_2;
-        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
-        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_2;
-        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
-            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
-            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
-            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
-            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_2;
-            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
-            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
-            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
-            let force_dot_t1 = 36.0 + force_dot_t0;
-            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
-        } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
-                let switch_29 = 1.0 + e_v_2;
-                let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let force_dot_t3 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
-            } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let switch_30 = e_v_2 - 1.0;
-                        let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
-                    } else {
-                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_2;
-                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
-                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
-                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
-                        let force_dot_t5 = force_dot_t0 - 36.0;
-                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
-                    };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
-                };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
-            };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t18,
-            lyapunov_dot_t17,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.525 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let sigma_int_t1 = e_p_2 * e_p_2;
             let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
             let sigma_int_t3 = e_p_2 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_2 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
             let (
                 u_sigma_t3,
                 u_d_sigma_t9,
                 sigma_int_t24,
-                force_dot_t17,
-                lyapunov_dot_t16,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                force_dot_t6,
+            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1634,32 +1397,25 @@ pub mod bounded_thesis {
                 let sigma_int_t10 = -0.15625 * e_p_2;
                 let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
                 let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
-                let force_dot_t11 = knee_u + knee_t0;
-                let force_dot_t12 = -6.0 * force_dot_t11;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
+                let force_dot_t0 = knee_u + knee_t0;
+                let force_dot_t1 = -6.0 * force_dot_t0;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t8,
                     sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    force_dot_t5,
+                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t13, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t7,
                         sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        force_dot_t4,
+                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1677,44 +1433,99 @@ pub mod bounded_thesis {
                         let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
                         let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
-                        let force_dot_t13 = knee_u_2 + knee_t5;
-                        let force_dot_t14 = 6.0 * force_dot_t13;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t14,
-                            lyapunov_dot_t13,
-                        )
+                        let force_dot_t2 = knee_u_2 + knee_t5;
+                        let force_dot_t3 = 6.0 * force_dot_t2;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3)
                     } else {
                         let sigma_int_t21 = e_p_2 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t21, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5)
             };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let omega_1_excess_t0 = e_v_2 * e_v_2;
+        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_2;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let force_dot_t8 = 24.0 * e_v_2;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_2
+            < -2.0
+        {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * e_v_2;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
+            let force_dot_t9 = 36.0 + force_dot_t8;
+            let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
+        } else {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_2
+                < -1.0
+            {
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t9 = switch_29 * switch_29;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let force_dot_t11 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
+            } else {
+                let (
+                    omega_1_excess_t21,
+                    u_d_omega_t14,
+                    force_dot_t16,
+                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t20,
+                        u_d_omega_t13,
+                        force_dot_t15,
+                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t12 = switch_30 * switch_30;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let force_dot_t12 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t12)
+                    } else {
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        let u_d_omega_t9 = -36.0 * e_v_2;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
+                        let force_dot_t13 = force_dot_t8 - 36.0;
+                        let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t14)
+                    };
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t15)
+                };
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t16)
+            };
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -1724,7 +1535,7 @@ pub mod bounded_thesis {
         let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t29): (f64, f64) = if lyapunov_z < -1.5 {
@@ -1774,111 +1585,24 @@ pub mod bounded_thesis {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
-        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
-        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
-            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
-            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
-            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
-            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
-            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
-            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
-            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
-            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t31 = 36.0 + force_dot_t30;
-            let force_dot_t32 = 0.041666666666666664 * force_dot_t31;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
-        } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
-                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
-                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t33 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
-            } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t38,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t37,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
-                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t34 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t34)
-                    } else {
-                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
-                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
-                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
-                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
-                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
-                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t35 = force_dot_t30 - 36.0;
-                        let force_dot_t36 = 0.041666666666666664 * force_dot_t35;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t36)
-                    };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t37)
-                };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t38)
-            };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t39)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t48,
-            lyapunov_dot_t35,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t25 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
             let sigma_int_t26 = e_p_0 * e_p_0;
             let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
             let sigma_int_t28 = e_p_0 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_0 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
             let (
                 u_sigma_t7,
                 u_d_sigma_t19,
                 sigma_int_t49,
-                force_dot_t47,
-                lyapunov_dot_t34,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                force_dot_t36,
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -1898,38 +1622,25 @@ pub mod bounded_thesis {
                 let sigma_int_t35 = -0.15625 * e_p_0;
                 let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
                 let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
-                let force_dot_t41 = knee_u_5 + knee_t20;
-                let force_dot_t42 = -6.0 * force_dot_t41;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t42,
-                    lyapunov_dot_t26,
-                )
+                let force_dot_t30 = knee_u_5 + knee_t20;
+                let force_dot_t31 = -6.0 * force_dot_t30;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t18,
                     sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    force_dot_t35,
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t38, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t17,
                         sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        force_dot_t34,
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -1947,44 +1658,99 @@ pub mod bounded_thesis {
                         let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
                         let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
                         let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
-                        let force_dot_t43 = knee_u_6 + knee_t25;
-                        let force_dot_t44 = 6.0 * force_dot_t43;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_6,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t44,
-                            lyapunov_dot_t31,
-                        )
+                        let force_dot_t32 = knee_u_6 + knee_t25;
+                        let force_dot_t33 = 6.0 * force_dot_t32;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t33)
                     } else {
                         let sigma_int_t46 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t46, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35)
             };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
+        let force_dot_t38 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t39 = 36.0 + force_dot_t38;
+            let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
+        } else {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_13 * switch_13;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t41 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
+            } else {
+                let (
+                    omega_1_excess_t44,
+                    u_d_omega_t31,
+                    force_dot_t46,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t43,
+                        u_d_omega_t30,
+                        force_dot_t45,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_14 * switch_14;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t42 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t42)
+                    } else {
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t43 = force_dot_t38 - 36.0;
+                        let force_dot_t44 = 0.041666666666666664 * force_dot_t43;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t44)
+                    };
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t45)
+                };
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t46)
+            };
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t47)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -1994,7 +1760,7 @@ pub mod bounded_thesis {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t59): (f64, f64) = if lyapunov_z_2 < -1.5 {
@@ -2044,111 +1810,24 @@ pub mod bounded_thesis {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
-        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
-        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
-            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
-            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
-            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
-            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
-            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
-            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
-            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
-            let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
-            let force_dot_t61 = 36.0 + force_dot_t60;
-            let force_dot_t62 = 0.041666666666666664 * force_dot_t61;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
-        } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
-                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
-                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t63 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
-            } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t68,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t67,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
-                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t64 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t64)
-                    } else {
-                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
-                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
-                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
-                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
-                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
-                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
-                        let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
-                        let force_dot_t65 = force_dot_t60 - 36.0;
-                        let force_dot_t66 = 0.041666666666666664 * force_dot_t65;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t66)
-                    };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t67)
-                };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t68)
-            };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t69)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t78,
-            lyapunov_dot_t53,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f64, f64, f64, f64) = if e_p_1
+            < -1.5
+        {
             let sigma_int_t50 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t50, 0.0)
         } else {
             let sigma_int_t51 = e_p_1 * e_p_1;
             let sigma_int_t52 = sigma_int_t51 * sigma_int_t51;
             let sigma_int_t53 = e_p_1 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let lyapunov_dot_t36 = e_p_1 * sigma_int_t55;
-            let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
-            let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
-            let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
             let (
                 u_sigma_t11,
                 u_d_sigma_t29,
                 sigma_int_t74,
-                force_dot_t77,
-                lyapunov_dot_t52,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                force_dot_t66,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -2168,38 +1847,25 @@ pub mod bounded_thesis {
                 let sigma_int_t60 = -0.15625 * e_p_1;
                 let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
                 let sigma_int_t62 = sigma_int_t61 - 0.018750000000000003;
-                let force_dot_t71 = knee_u_9 + knee_t40;
-                let force_dot_t72 = -6.0 * force_dot_t71;
-                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
-                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
-                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
-                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_dot_t72,
-                    lyapunov_dot_t44,
-                )
+                let force_dot_t60 = knee_u_9 + knee_t40;
+                let force_dot_t61 = -6.0 * force_dot_t60;
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t61)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t28,
                     sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t65,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
-                    (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t63, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t27,
                         sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        force_dot_t64,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -2217,44 +1883,99 @@ pub mod bounded_thesis {
                         let sigma_int_t68 = sigma_int_t65 + sigma_int_t67;
                         let sigma_int_t69 = sigma_int_t64 + sigma_int_t68;
                         let sigma_int_t70 = sigma_int_t69 - 0.018750000000000003;
-                        let force_dot_t73 = knee_u_10 + knee_t45;
-                        let force_dot_t74 = 6.0 * force_dot_t73;
-                        let lyapunov_dot_t45 = 2.25 * sigma_int_t51;
-                        let lyapunov_dot_t46 = 0.1 * lyapunov_dot_t38;
-                        let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
-                        let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                        let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
-                        (
-                            knee_10,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_dot_t74,
-                            lyapunov_dot_t49,
-                        )
+                        let force_dot_t62 = knee_u_10 + knee_t45;
+                        let force_dot_t63 = 6.0 * force_dot_t62;
+                        (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t63)
                     } else {
                         let sigma_int_t71 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t71, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t64)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t65)
             };
-            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
+            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t66)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let omega_1_excess_t46 = e_v_1 * e_v_1;
+        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
+        let force_dot_t68 = 24.0 * e_v_1;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
+            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
+            let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
+            let force_dot_t69 = 36.0 + force_dot_t68;
+            let force_dot_t70 = 0.041666666666666664 * force_dot_t69;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
+        } else {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t55 = switch_21 * switch_21;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
+                let force_dot_t71 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
+            } else {
+                let (
+                    omega_1_excess_t67,
+                    u_d_omega_t48,
+                    force_dot_t76,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t66,
+                        u_d_omega_t47,
+                        force_dot_t75,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t58 = switch_22 * switch_22;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
+                        let force_dot_t72 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t72)
+                    } else {
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
+                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
+                        let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
+                        let force_dot_t73 = force_dot_t68 - 36.0;
+                        let force_dot_t74 = 0.041666666666666664 * force_dot_t73;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t74)
+                    };
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t75)
+                };
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t76)
+            };
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t77)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t50;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -2264,7 +1985,7 @@ pub mod bounded_thesis {
         let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t89): (f64, f64) = if lyapunov_z_3 < -1.5 {
@@ -2334,16 +2055,16 @@ pub mod bounded_thesis {
         let force_dot_t92 = force_dot_t91 - p_star[2][2];
         let force_dot_t93 = u_d_omega_t16 * force_dot_t92;
         let force_dot_t94 = force_dot_t92 + force_dot_t93;
-        let force_dot_t95 = force_t1 + force_dot_t94;
+        let force_dot_t95 = force_t0 + force_dot_t94;
         let force_dot_t96 = force_dot_t29 * force_dot_t95;
-        let force_dot_t97 = force_t3 * force_t1;
+        let force_dot_t97 = force_t3 * force_t0;
         let force_dot_t107: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t98 = psi_t4 * psi_t4;
             let force_dot_t99 = psi_t1 * force_dot_t93;
             let force_dot_t100 = psi_t1 * psi_t1;
-            let force_dot_t101 = force_t1 + force_dot_t92;
+            let force_dot_t101 = force_t0 + force_dot_t92;
             let force_dot_t102 = force_dot_t100 * force_dot_t101;
             let force_dot_t103 = omega_1_excess * force_dot_t102;
             let force_dot_t104 = force_dot_t99 - force_dot_t103;
@@ -2354,19 +2075,19 @@ pub mod bounded_thesis {
         let force_dot_t108 = params.k * force_dot_t107;
         let force_dot_t109 = u_sigma * force_dot_t108;
         let force_dot_t110 = force_dot_t97 + force_dot_t109;
-        let force_dot_t111 = force_t0 * force_dot_t110;
-        let force_dot_t112 = force_t0 * force_t0;
-        let force_dot_t113 = force_dot_t10 * force_dot_t92;
+        let force_dot_t111 = force_t1 * force_dot_t110;
+        let force_dot_t112 = force_t1 * force_t1;
+        let force_dot_t113 = force_dot_t18 * force_dot_t92;
         let force_dot_t114 = force_dot_t112 * force_dot_t113;
         let force_dot_t115 = force_t4 * force_dot_t114;
         let force_dot_t116 = force_dot_t111 - force_dot_t115;
         let force_dot_t117 = force_dot_t96 + force_dot_t116;
-        let force_dot_t118 = force_t1 * force_dot_t114;
-        let force_dot_t119 = e_v_2 * force_dot_t18;
+        let force_dot_t118 = force_t0 * force_dot_t114;
+        let force_dot_t119 = e_v_2 * force_dot_t7;
         let force_dot_t120 = e_v_2 * force_dot_t119;
         let force_dot_t121 = u_d_sigma * force_dot_t92;
         let force_dot_t122 = force_dot_t120 + force_dot_t121;
-        let force_dot_t123 = force_t0 * force_dot_t122;
+        let force_dot_t123 = force_t1 * force_dot_t122;
         let force_dot_t124 = force_dot_t123 - force_dot_t118;
         let force_dot_t125 = force_dot_t117 + force_dot_t124;
         let force_dot_2 = p_star[3][2] - force_dot_t125;
@@ -2376,16 +2097,16 @@ pub mod bounded_thesis {
         let force_dot_t127 = force_dot_t126 - p_star[2][0];
         let force_dot_t128 = u_d_omega_t33 * force_dot_t127;
         let force_dot_t129 = force_dot_t127 + force_dot_t128;
-        let force_dot_t130 = force_t10 + force_dot_t129;
+        let force_dot_t130 = force_t9 + force_dot_t129;
         let force_dot_t131 = force_dot_t59 * force_dot_t130;
-        let force_dot_t132 = force_t12 * force_t10;
+        let force_dot_t132 = force_t12 * force_t9;
         let force_dot_t142: f64 = if psi_c1 {
             0.0
         } else {
             let force_dot_t133 = psi_t9 * psi_t9;
             let force_dot_t134 = psi_t6 * force_dot_t128;
             let force_dot_t135 = psi_t6 * psi_t6;
-            let force_dot_t136 = force_t10 + force_dot_t127;
+            let force_dot_t136 = force_t9 + force_dot_t127;
             let force_dot_t137 = force_dot_t135 * force_dot_t136;
             let force_dot_t138 = omega_1_excess_2 * force_dot_t137;
             let force_dot_t139 = force_dot_t134 - force_dot_t138;
@@ -2396,19 +2117,19 @@ pub mod bounded_thesis {
         let force_dot_t143 = params.k * force_dot_t142;
         let force_dot_t144 = u_sigma_2 * force_dot_t143;
         let force_dot_t145 = force_dot_t132 + force_dot_t144;
-        let force_dot_t146 = force_t9 * force_dot_t145;
-        let force_dot_t147 = force_t9 * force_t9;
-        let force_dot_t148 = force_dot_t40 * force_dot_t127;
+        let force_dot_t146 = force_t10 * force_dot_t145;
+        let force_dot_t147 = force_t10 * force_t10;
+        let force_dot_t148 = force_dot_t48 * force_dot_t127;
         let force_dot_t149 = force_dot_t147 * force_dot_t148;
         let force_dot_t150 = force_t13 * force_dot_t149;
         let force_dot_t151 = force_dot_t146 - force_dot_t150;
         let force_dot_t152 = force_dot_t131 + force_dot_t151;
-        let force_dot_t153 = force_t10 * force_dot_t149;
-        let force_dot_t154 = e_v_0 * force_dot_t48;
+        let force_dot_t153 = force_t9 * force_dot_t149;
+        let force_dot_t154 = e_v_0 * force_dot_t37;
         let force_dot_t155 = e_v_0 * force_dot_t154;
         let force_dot_t156 = u_d_sigma_2 * force_dot_t127;
         let force_dot_t157 = force_dot_t155 + force_dot_t156;
-        let force_dot_t158 = force_t9 * force_dot_t157;
+        let force_dot_t158 = force_t10 * force_dot_t157;
         let force_dot_t159 = force_dot_t158 - force_dot_t153;
         let force_dot_t160 = force_dot_t152 + force_dot_t159;
         let force_dot_0 = p_star[3][0] - force_dot_t160;
@@ -2417,16 +2138,16 @@ pub mod bounded_thesis {
         let force_dot_t162 = force_dot_t161 - p_star[2][1];
         let force_dot_t163 = u_d_omega_t50 * force_dot_t162;
         let force_dot_t164 = force_dot_t162 + force_dot_t163;
-        let force_dot_t165 = force_t18 + force_dot_t164;
+        let force_dot_t165 = force_t17 + force_dot_t164;
         let force_dot_t166 = force_dot_t89 * force_dot_t165;
-        let force_dot_t167 = force_t20 * force_t18;
+        let force_dot_t167 = force_t20 * force_t17;
         let force_dot_t177: f64 = if psi_c2 {
             0.0
         } else {
             let force_dot_t168 = psi_t14 * psi_t14;
             let force_dot_t169 = psi_t11 * force_dot_t163;
             let force_dot_t170 = psi_t11 * psi_t11;
-            let force_dot_t171 = force_t18 + force_dot_t162;
+            let force_dot_t171 = force_t17 + force_dot_t162;
             let force_dot_t172 = force_dot_t170 * force_dot_t171;
             let force_dot_t173 = omega_1_excess_3 * force_dot_t172;
             let force_dot_t174 = force_dot_t169 - force_dot_t173;
@@ -2437,19 +2158,19 @@ pub mod bounded_thesis {
         let force_dot_t178 = params.k * force_dot_t177;
         let force_dot_t179 = u_sigma_3 * force_dot_t178;
         let force_dot_t180 = force_dot_t167 + force_dot_t179;
-        let force_dot_t181 = force_t17 * force_dot_t180;
-        let force_dot_t182 = force_t17 * force_t17;
-        let force_dot_t183 = force_dot_t70 * force_dot_t162;
+        let force_dot_t181 = force_t18 * force_dot_t180;
+        let force_dot_t182 = force_t18 * force_t18;
+        let force_dot_t183 = force_dot_t78 * force_dot_t162;
         let force_dot_t184 = force_dot_t182 * force_dot_t183;
         let force_dot_t185 = force_t21 * force_dot_t184;
         let force_dot_t186 = force_dot_t181 - force_dot_t185;
         let force_dot_t187 = force_dot_t166 + force_dot_t186;
-        let force_dot_t188 = force_t18 * force_dot_t184;
-        let force_dot_t189 = e_v_1 * force_dot_t78;
+        let force_dot_t188 = force_t17 * force_dot_t184;
+        let force_dot_t189 = e_v_1 * force_dot_t67;
         let force_dot_t190 = e_v_1 * force_dot_t189;
         let force_dot_t191 = u_d_sigma_3 * force_dot_t162;
         let force_dot_t192 = force_dot_t190 + force_dot_t191;
-        let force_dot_t193 = force_t17 * force_dot_t192;
+        let force_dot_t193 = force_t18 * force_dot_t192;
         let force_dot_t194 = force_dot_t193 - force_dot_t188;
         let force_dot_t195 = force_dot_t187 + force_dot_t194;
         let force_dot_1 = p_star[3][1] - force_dot_t195;
@@ -2469,14 +2190,14 @@ pub mod bounded_thesis {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -2495,7 +2216,7 @@ pub mod bounded_thesis {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -2505,14 +2226,24 @@ pub mod bounded_thesis {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -2535,81 +2266,6 @@ pub mod bounded_thesis {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t54 = e_v_0 * lyapunov_dot_t35;
-        let lyapunov_dot_t55 = params.k * lyapunov_dot_t54;
-        let lyapunov_dot_t56 = lyapunov_z_2 * force_dot_t130;
-        let lyapunov_dot_t57 = lyapunov_dot_t55 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = e_v_1 * lyapunov_dot_t53;
-        let lyapunov_dot_t59 = params.k * lyapunov_dot_t58;
-        let lyapunov_dot_t60 = lyapunov_z_3 * force_dot_t165;
-        let lyapunov_dot_t61 = lyapunov_dot_t59 + lyapunov_dot_t60;
-        let lyapunov_dot_t62 = lyapunov_dot_t57 + lyapunov_dot_t61;
-        let lyapunov_dot_t63 = e_v_2 * lyapunov_dot_t17;
-        let lyapunov_dot_t64 = params.k * lyapunov_dot_t63;
-        let lyapunov_dot_t65 = lyapunov_z * force_dot_t95;
-        let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-        let lyapunov_dot_t67 = lyapunov_dot_t62 + lyapunov_dot_t66;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t68 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t69 = state.rot[1] * omega_0;
-        let lyapunov_dot_t70 = lyapunov_dot_t68 - lyapunov_dot_t69;
-        let lyapunov_dot_t71 = r_star_0 * lyapunov_dot_t70;
-        let lyapunov_dot_t72 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
-        let lyapunov_dot_t74 = state.rot[3] * omega_1;
-        let lyapunov_dot_t75 = state.rot[4] * omega_0;
-        let lyapunov_dot_t76 = lyapunov_dot_t74 - lyapunov_dot_t75;
-        let lyapunov_dot_t77 = r_star_1 * lyapunov_dot_t76;
-        let lyapunov_dot_t78 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t79 = lyapunov_dot_t77 + lyapunov_dot_t78;
-        let lyapunov_dot_t80 = lyapunov_dot_t73 + lyapunov_dot_t79;
-        let lyapunov_dot_t81 = state.rot[6] * omega_1;
-        let lyapunov_dot_t82 = state.rot[7] * omega_0;
-        let lyapunov_dot_t83 = lyapunov_dot_t81 - lyapunov_dot_t82;
-        let lyapunov_dot_t84 = r_star_2 * lyapunov_dot_t83;
-        let lyapunov_dot_t85 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t86 = lyapunov_dot_t84 + lyapunov_dot_t85;
-        let lyapunov_dot_t87 = lyapunov_dot_t80 + lyapunov_dot_t86;
-        let lyapunov_dot_t88 = params.w * lyapunov_dot_t87;
-        let lyapunov_dot = lyapunov_dot_t67 - lyapunov_dot_t88;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -2618,11 +2274,9 @@ pub mod bounded_thesis {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
@@ -2630,107 +2284,24 @@ pub mod bounded_thesis {
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t0 = e_v_2 * e_v_2;
-        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
-        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_2;
-        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
-            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
-            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
-            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
-            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_2;
-            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
-            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
-            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
-            let force_dot_t1 = 36.0 + force_dot_t0;
-            let force_dot_t2 = 0.041666668 * force_dot_t1;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
-        } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
-                let switch_29 = 1.0 + e_v_2;
-                let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let force_dot_t3 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
-            } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let switch_30 = e_v_2 - 1.0;
-                        let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
-                    } else {
-                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_2;
-                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
-                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
-                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
-                        let force_dot_t5 = force_dot_t0 - 36.0;
-                        let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
-                    };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
-                };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
-            };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t18,
-            lyapunov_dot_t17,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.525 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let sigma_int_t1 = e_p_2 * e_p_2;
             let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
             let sigma_int_t3 = e_p_2 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_2 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
             let (
                 u_sigma_t3,
                 u_d_sigma_t9,
                 sigma_int_t24,
-                force_dot_t17,
-                lyapunov_dot_t16,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                force_dot_t6,
+            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -2750,32 +2321,25 @@ pub mod bounded_thesis {
                 let sigma_int_t10 = -0.15625 * e_p_2;
                 let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
                 let sigma_int_t12 = sigma_int_t11 - 0.01875;
-                let force_dot_t11 = knee_u + knee_t0;
-                let force_dot_t12 = -6.0 * force_dot_t11;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
+                let force_dot_t0 = knee_u + knee_t0;
+                let force_dot_t1 = -6.0 * force_dot_t0;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t8,
                     sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    force_dot_t5,
+                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t13, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t7,
                         sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        force_dot_t4,
+                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -2793,44 +2357,97 @@ pub mod bounded_thesis {
                         let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
                         let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.01875;
-                        let force_dot_t13 = knee_u_2 + knee_t5;
-                        let force_dot_t14 = 6.0 * force_dot_t13;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t14,
-                            lyapunov_dot_t13,
-                        )
+                        let force_dot_t2 = knee_u_2 + knee_t5;
+                        let force_dot_t3 = 6.0 * force_dot_t2;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3)
                     } else {
                         let sigma_int_t21 = e_p_2 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t21, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5)
             };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let omega_1_excess_t0 = e_v_2 * e_v_2;
+        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_2;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let force_dot_t8 = 24.0 * e_v_2;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_2
+            < -2.0
+        {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * e_v_2;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
+            let force_dot_t9 = 36.0 + force_dot_t8;
+            let force_dot_t10 = 0.041666668 * force_dot_t9;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
+        } else {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_2
+                < -1.0
+            {
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t9 = switch_29 * switch_29;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let force_dot_t11 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
+            } else {
+                let (
+                    omega_1_excess_t21,
+                    u_d_omega_t14,
+                    force_dot_t16,
+                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t20,
+                        u_d_omega_t13,
+                        force_dot_t15,
+                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t12 = switch_30 * switch_30;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let force_dot_t12 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t12)
+                    } else {
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
+                        let u_d_omega_t9 = -36.0 * e_v_2;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
+                        let force_dot_t13 = force_dot_t8 - 36.0;
+                        let force_dot_t14 = 0.041666668 * force_dot_t13;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t14)
+                    };
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t15)
+                };
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t16)
+            };
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -2840,7 +2457,7 @@ pub mod bounded_thesis {
         let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t29): (f32, f32) = if lyapunov_z < -1.5 {
@@ -2890,109 +2507,24 @@ pub mod bounded_thesis {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
-        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
-        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
-            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
-            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
-            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
-            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
-            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
-            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
-            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
-            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t31 = 36.0 + force_dot_t30;
-            let force_dot_t32 = 0.041666668 * force_dot_t31;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
-        } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
-                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
-                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t33 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
-            } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t38,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t37,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
-                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t34 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t34)
-                    } else {
-                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
-                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
-                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
-                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
-                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
-                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t35 = force_dot_t30 - 36.0;
-                        let force_dot_t36 = 0.041666668 * force_dot_t35;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t36)
-                    };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t37)
-                };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t38)
-            };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t39)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t48,
-            lyapunov_dot_t35,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t25 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
             let sigma_int_t26 = e_p_0 * e_p_0;
             let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
             let sigma_int_t28 = e_p_0 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_0 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
             let (
                 u_sigma_t7,
                 u_d_sigma_t19,
                 sigma_int_t49,
-                force_dot_t47,
-                lyapunov_dot_t34,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                force_dot_t36,
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -3012,38 +2544,25 @@ pub mod bounded_thesis {
                 let sigma_int_t35 = -0.15625 * e_p_0;
                 let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
                 let sigma_int_t37 = sigma_int_t36 - 0.01875;
-                let force_dot_t41 = knee_u_5 + knee_t20;
-                let force_dot_t42 = -6.0 * force_dot_t41;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t42,
-                    lyapunov_dot_t26,
-                )
+                let force_dot_t30 = knee_u_5 + knee_t20;
+                let force_dot_t31 = -6.0 * force_dot_t30;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t18,
                     sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    force_dot_t35,
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t38, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t17,
                         sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        force_dot_t34,
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -3061,44 +2580,97 @@ pub mod bounded_thesis {
                         let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
                         let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
                         let sigma_int_t45 = sigma_int_t44 - 0.01875;
-                        let force_dot_t43 = knee_u_6 + knee_t25;
-                        let force_dot_t44 = 6.0 * force_dot_t43;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_6,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t44,
-                            lyapunov_dot_t31,
-                        )
+                        let force_dot_t32 = knee_u_6 + knee_t25;
+                        let force_dot_t33 = 6.0 * force_dot_t32;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t33)
                     } else {
                         let sigma_int_t46 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t46, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35)
             };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
+        let force_dot_t38 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
+            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t39 = 36.0 + force_dot_t38;
+            let force_dot_t40 = 0.041666668 * force_dot_t39;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
+        } else {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_13 * switch_13;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t41 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
+            } else {
+                let (
+                    omega_1_excess_t44,
+                    u_d_omega_t31,
+                    force_dot_t46,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t43,
+                        u_d_omega_t30,
+                        force_dot_t45,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_14 * switch_14;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t42 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t42)
+                    } else {
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t43 = force_dot_t38 - 36.0;
+                        let force_dot_t44 = 0.041666668 * force_dot_t43;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t44)
+                    };
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t45)
+                };
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t46)
+            };
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t47)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -3108,7 +2680,7 @@ pub mod bounded_thesis {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t59): (f32, f32) = if lyapunov_z_2 < -1.5 {
@@ -3158,109 +2730,24 @@ pub mod bounded_thesis {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
-        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
-        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
-            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
-            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
-            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
-            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
-            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
-            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
-            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
-            let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
-            let force_dot_t61 = 36.0 + force_dot_t60;
-            let force_dot_t62 = 0.041666668 * force_dot_t61;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
-        } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
-                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
-                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t63 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
-            } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t68,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t67,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
-                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t64 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t64)
-                    } else {
-                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
-                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
-                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
-                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
-                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
-                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
-                        let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
-                        let force_dot_t65 = force_dot_t60 - 36.0;
-                        let force_dot_t66 = 0.041666668 * force_dot_t65;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t66)
-                    };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t67)
-                };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t68)
-            };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t69)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t78,
-            lyapunov_dot_t53,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f32, f32, f32, f32) = if e_p_1
+            < -1.5
+        {
             let sigma_int_t50 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t50, 0.0)
         } else {
             let sigma_int_t51 = e_p_1 * e_p_1;
             let sigma_int_t52 = sigma_int_t51 * sigma_int_t51;
             let sigma_int_t53 = e_p_1 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let lyapunov_dot_t36 = e_p_1 * sigma_int_t55;
-            let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
-            let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
-            let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
             let (
                 u_sigma_t11,
                 u_d_sigma_t29,
                 sigma_int_t74,
-                force_dot_t77,
-                lyapunov_dot_t52,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                force_dot_t66,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -3280,38 +2767,25 @@ pub mod bounded_thesis {
                 let sigma_int_t60 = -0.15625 * e_p_1;
                 let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
                 let sigma_int_t62 = sigma_int_t61 - 0.01875;
-                let force_dot_t71 = knee_u_9 + knee_t40;
-                let force_dot_t72 = -6.0 * force_dot_t71;
-                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
-                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
-                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
-                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_dot_t72,
-                    lyapunov_dot_t44,
-                )
+                let force_dot_t60 = knee_u_9 + knee_t40;
+                let force_dot_t61 = -6.0 * force_dot_t60;
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t61)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t28,
                     sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t65,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
-                    (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t63, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t27,
                         sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        force_dot_t64,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -3329,44 +2803,97 @@ pub mod bounded_thesis {
                         let sigma_int_t68 = sigma_int_t65 + sigma_int_t67;
                         let sigma_int_t69 = sigma_int_t64 + sigma_int_t68;
                         let sigma_int_t70 = sigma_int_t69 - 0.01875;
-                        let force_dot_t73 = knee_u_10 + knee_t45;
-                        let force_dot_t74 = 6.0 * force_dot_t73;
-                        let lyapunov_dot_t45 = 2.25 * sigma_int_t51;
-                        let lyapunov_dot_t46 = 0.1 * lyapunov_dot_t38;
-                        let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
-                        let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                        let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
-                        (
-                            knee_10,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_dot_t74,
-                            lyapunov_dot_t49,
-                        )
+                        let force_dot_t62 = knee_u_10 + knee_t45;
+                        let force_dot_t63 = 6.0 * force_dot_t62;
+                        (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t63)
                     } else {
                         let sigma_int_t71 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t71, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t64)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t65)
             };
-            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
+            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t66)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let omega_1_excess_t46 = e_v_1 * e_v_1;
+        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
+        let force_dot_t68 = 24.0 * e_v_1;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
+            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
+            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
+            let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
+            let force_dot_t69 = 36.0 + force_dot_t68;
+            let force_dot_t70 = 0.041666668 * force_dot_t69;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
+        } else {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t55 = switch_21 * switch_21;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
+                let force_dot_t71 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
+            } else {
+                let (
+                    omega_1_excess_t67,
+                    u_d_omega_t48,
+                    force_dot_t76,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t66,
+                        u_d_omega_t47,
+                        force_dot_t75,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t58 = switch_22 * switch_22;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
+                        let force_dot_t72 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t72)
+                    } else {
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
+                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
+                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
+                        let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
+                        let force_dot_t73 = force_dot_t68 - 36.0;
+                        let force_dot_t74 = 0.041666668 * force_dot_t73;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t74)
+                    };
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t75)
+                };
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t76)
+            };
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t77)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t50;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -3376,7 +2903,7 @@ pub mod bounded_thesis {
         let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t89): (f32, f32) = if lyapunov_z_3 < -1.5 {
@@ -3446,16 +2973,16 @@ pub mod bounded_thesis {
         let force_dot_t92 = force_dot_t91 - p_star[2][2];
         let force_dot_t93 = u_d_omega_t16 * force_dot_t92;
         let force_dot_t94 = force_dot_t92 + force_dot_t93;
-        let force_dot_t95 = force_t1 + force_dot_t94;
+        let force_dot_t95 = force_t0 + force_dot_t94;
         let force_dot_t96 = force_dot_t29 * force_dot_t95;
-        let force_dot_t97 = force_t3 * force_t1;
+        let force_dot_t97 = force_t3 * force_t0;
         let force_dot_t107: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t98 = psi_t4 * psi_t4;
             let force_dot_t99 = psi_t1 * force_dot_t93;
             let force_dot_t100 = psi_t1 * psi_t1;
-            let force_dot_t101 = force_t1 + force_dot_t92;
+            let force_dot_t101 = force_t0 + force_dot_t92;
             let force_dot_t102 = force_dot_t100 * force_dot_t101;
             let force_dot_t103 = omega_1_excess * force_dot_t102;
             let force_dot_t104 = force_dot_t99 - force_dot_t103;
@@ -3466,19 +2993,19 @@ pub mod bounded_thesis {
         let force_dot_t108 = params.k * force_dot_t107;
         let force_dot_t109 = u_sigma * force_dot_t108;
         let force_dot_t110 = force_dot_t97 + force_dot_t109;
-        let force_dot_t111 = force_t0 * force_dot_t110;
-        let force_dot_t112 = force_t0 * force_t0;
-        let force_dot_t113 = force_dot_t10 * force_dot_t92;
+        let force_dot_t111 = force_t1 * force_dot_t110;
+        let force_dot_t112 = force_t1 * force_t1;
+        let force_dot_t113 = force_dot_t18 * force_dot_t92;
         let force_dot_t114 = force_dot_t112 * force_dot_t113;
         let force_dot_t115 = force_t4 * force_dot_t114;
         let force_dot_t116 = force_dot_t111 - force_dot_t115;
         let force_dot_t117 = force_dot_t96 + force_dot_t116;
-        let force_dot_t118 = force_t1 * force_dot_t114;
-        let force_dot_t119 = e_v_2 * force_dot_t18;
+        let force_dot_t118 = force_t0 * force_dot_t114;
+        let force_dot_t119 = e_v_2 * force_dot_t7;
         let force_dot_t120 = e_v_2 * force_dot_t119;
         let force_dot_t121 = u_d_sigma * force_dot_t92;
         let force_dot_t122 = force_dot_t120 + force_dot_t121;
-        let force_dot_t123 = force_t0 * force_dot_t122;
+        let force_dot_t123 = force_t1 * force_dot_t122;
         let force_dot_t124 = force_dot_t123 - force_dot_t118;
         let force_dot_t125 = force_dot_t117 + force_dot_t124;
         let force_dot_2 = p_star[3][2] - force_dot_t125;
@@ -3488,16 +3015,16 @@ pub mod bounded_thesis {
         let force_dot_t127 = force_dot_t126 - p_star[2][0];
         let force_dot_t128 = u_d_omega_t33 * force_dot_t127;
         let force_dot_t129 = force_dot_t127 + force_dot_t128;
-        let force_dot_t130 = force_t10 + force_dot_t129;
+        let force_dot_t130 = force_t9 + force_dot_t129;
         let force_dot_t131 = force_dot_t59 * force_dot_t130;
-        let force_dot_t132 = force_t12 * force_t10;
+        let force_dot_t132 = force_t12 * force_t9;
         let force_dot_t142: f32 = if psi_c1 {
             0.0
         } else {
             let force_dot_t133 = psi_t9 * psi_t9;
             let force_dot_t134 = psi_t6 * force_dot_t128;
             let force_dot_t135 = psi_t6 * psi_t6;
-            let force_dot_t136 = force_t10 + force_dot_t127;
+            let force_dot_t136 = force_t9 + force_dot_t127;
             let force_dot_t137 = force_dot_t135 * force_dot_t136;
             let force_dot_t138 = omega_1_excess_2 * force_dot_t137;
             let force_dot_t139 = force_dot_t134 - force_dot_t138;
@@ -3508,19 +3035,19 @@ pub mod bounded_thesis {
         let force_dot_t143 = params.k * force_dot_t142;
         let force_dot_t144 = u_sigma_2 * force_dot_t143;
         let force_dot_t145 = force_dot_t132 + force_dot_t144;
-        let force_dot_t146 = force_t9 * force_dot_t145;
-        let force_dot_t147 = force_t9 * force_t9;
-        let force_dot_t148 = force_dot_t40 * force_dot_t127;
+        let force_dot_t146 = force_t10 * force_dot_t145;
+        let force_dot_t147 = force_t10 * force_t10;
+        let force_dot_t148 = force_dot_t48 * force_dot_t127;
         let force_dot_t149 = force_dot_t147 * force_dot_t148;
         let force_dot_t150 = force_t13 * force_dot_t149;
         let force_dot_t151 = force_dot_t146 - force_dot_t150;
         let force_dot_t152 = force_dot_t131 + force_dot_t151;
-        let force_dot_t153 = force_t10 * force_dot_t149;
-        let force_dot_t154 = e_v_0 * force_dot_t48;
+        let force_dot_t153 = force_t9 * force_dot_t149;
+        let force_dot_t154 = e_v_0 * force_dot_t37;
         let force_dot_t155 = e_v_0 * force_dot_t154;
         let force_dot_t156 = u_d_sigma_2 * force_dot_t127;
         let force_dot_t157 = force_dot_t155 + force_dot_t156;
-        let force_dot_t158 = force_t9 * force_dot_t157;
+        let force_dot_t158 = force_t10 * force_dot_t157;
         let force_dot_t159 = force_dot_t158 - force_dot_t153;
         let force_dot_t160 = force_dot_t152 + force_dot_t159;
         let force_dot_0 = p_star[3][0] - force_dot_t160;
@@ -3529,16 +3056,16 @@ pub mod bounded_thesis {
         let force_dot_t162 = force_dot_t161 - p_star[2][1];
         let force_dot_t163 = u_d_omega_t50 * force_dot_t162;
         let force_dot_t164 = force_dot_t162 + force_dot_t163;
-        let force_dot_t165 = force_t18 + force_dot_t164;
+        let force_dot_t165 = force_t17 + force_dot_t164;
         let force_dot_t166 = force_dot_t89 * force_dot_t165;
-        let force_dot_t167 = force_t20 * force_t18;
+        let force_dot_t167 = force_t20 * force_t17;
         let force_dot_t177: f32 = if psi_c2 {
             0.0
         } else {
             let force_dot_t168 = psi_t14 * psi_t14;
             let force_dot_t169 = psi_t11 * force_dot_t163;
             let force_dot_t170 = psi_t11 * psi_t11;
-            let force_dot_t171 = force_t18 + force_dot_t162;
+            let force_dot_t171 = force_t17 + force_dot_t162;
             let force_dot_t172 = force_dot_t170 * force_dot_t171;
             let force_dot_t173 = omega_1_excess_3 * force_dot_t172;
             let force_dot_t174 = force_dot_t169 - force_dot_t173;
@@ -3549,19 +3076,19 @@ pub mod bounded_thesis {
         let force_dot_t178 = params.k * force_dot_t177;
         let force_dot_t179 = u_sigma_3 * force_dot_t178;
         let force_dot_t180 = force_dot_t167 + force_dot_t179;
-        let force_dot_t181 = force_t17 * force_dot_t180;
-        let force_dot_t182 = force_t17 * force_t17;
-        let force_dot_t183 = force_dot_t70 * force_dot_t162;
+        let force_dot_t181 = force_t18 * force_dot_t180;
+        let force_dot_t182 = force_t18 * force_t18;
+        let force_dot_t183 = force_dot_t78 * force_dot_t162;
         let force_dot_t184 = force_dot_t182 * force_dot_t183;
         let force_dot_t185 = force_t21 * force_dot_t184;
         let force_dot_t186 = force_dot_t181 - force_dot_t185;
         let force_dot_t187 = force_dot_t166 + force_dot_t186;
-        let force_dot_t188 = force_t18 * force_dot_t184;
-        let force_dot_t189 = e_v_1 * force_dot_t78;
+        let force_dot_t188 = force_t17 * force_dot_t184;
+        let force_dot_t189 = e_v_1 * force_dot_t67;
         let force_dot_t190 = e_v_1 * force_dot_t189;
         let force_dot_t191 = u_d_sigma_3 * force_dot_t162;
         let force_dot_t192 = force_dot_t190 + force_dot_t191;
-        let force_dot_t193 = force_t17 * force_dot_t192;
+        let force_dot_t193 = force_t18 * force_dot_t192;
         let force_dot_t194 = force_dot_t193 - force_dot_t188;
         let force_dot_t195 = force_dot_t187 + force_dot_t194;
         let force_dot_1 = p_star[3][1] - force_dot_t195;
@@ -3581,14 +3108,14 @@ pub mod bounded_thesis {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -3607,7 +3134,7 @@ pub mod bounded_thesis {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -3617,14 +3144,24 @@ pub mod bounded_thesis {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -3647,81 +3184,6 @@ pub mod bounded_thesis {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t54 = e_v_0 * lyapunov_dot_t35;
-        let lyapunov_dot_t55 = params.k * lyapunov_dot_t54;
-        let lyapunov_dot_t56 = lyapunov_z_2 * force_dot_t130;
-        let lyapunov_dot_t57 = lyapunov_dot_t55 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = e_v_1 * lyapunov_dot_t53;
-        let lyapunov_dot_t59 = params.k * lyapunov_dot_t58;
-        let lyapunov_dot_t60 = lyapunov_z_3 * force_dot_t165;
-        let lyapunov_dot_t61 = lyapunov_dot_t59 + lyapunov_dot_t60;
-        let lyapunov_dot_t62 = lyapunov_dot_t57 + lyapunov_dot_t61;
-        let lyapunov_dot_t63 = e_v_2 * lyapunov_dot_t17;
-        let lyapunov_dot_t64 = params.k * lyapunov_dot_t63;
-        let lyapunov_dot_t65 = lyapunov_z * force_dot_t95;
-        let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-        let lyapunov_dot_t67 = lyapunov_dot_t62 + lyapunov_dot_t66;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t68 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t69 = state.rot[1] * omega_0;
-        let lyapunov_dot_t70 = lyapunov_dot_t68 - lyapunov_dot_t69;
-        let lyapunov_dot_t71 = r_star_0 * lyapunov_dot_t70;
-        let lyapunov_dot_t72 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
-        let lyapunov_dot_t74 = state.rot[3] * omega_1;
-        let lyapunov_dot_t75 = state.rot[4] * omega_0;
-        let lyapunov_dot_t76 = lyapunov_dot_t74 - lyapunov_dot_t75;
-        let lyapunov_dot_t77 = r_star_1 * lyapunov_dot_t76;
-        let lyapunov_dot_t78 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t79 = lyapunov_dot_t77 + lyapunov_dot_t78;
-        let lyapunov_dot_t80 = lyapunov_dot_t73 + lyapunov_dot_t79;
-        let lyapunov_dot_t81 = state.rot[6] * omega_1;
-        let lyapunov_dot_t82 = state.rot[7] * omega_0;
-        let lyapunov_dot_t83 = lyapunov_dot_t81 - lyapunov_dot_t82;
-        let lyapunov_dot_t84 = r_star_2 * lyapunov_dot_t83;
-        let lyapunov_dot_t85 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t86 = lyapunov_dot_t84 + lyapunov_dot_t85;
-        let lyapunov_dot_t87 = lyapunov_dot_t80 + lyapunov_dot_t86;
-        let lyapunov_dot_t88 = params.w * lyapunov_dot_t87;
-        let lyapunov_dot = lyapunov_dot_t67 - lyapunov_dot_t88;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -3730,8 +3192,6 @@ pub mod bounded_thesis {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -5664,8 +5124,8 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 576;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 523;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -6228,7 +5688,7 @@ pub mod bounded_smooth {
         let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -6247,7 +5707,7 @@ pub mod bounded_smooth {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -6262,9 +5722,19 @@ pub mod bounded_smooth {
         let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let sigma_int = u_sigma_t6 - 1.0;
         let lyapunov_t0 = params.k * sigma_int;
         let lyapunov_t1 = 0.5 * sigma_t4;
@@ -6287,75 +5757,6 @@ pub mod bounded_smooth {
         let lyapunov_t11 = 1.0 - lyapunov_t10;
         let lyapunov_t12 = params.w * lyapunov_t11;
         let lyapunov_4 = v_pv3 + lyapunov_t12;
-        let lyapunov_dot_t0 = params.k * force_dot_t91;
-        let lyapunov_dot_t1 = force_dot_t102 + lyapunov_dot_t0;
-        let lyapunov_dot_t2 = params.k * force_dot_t146;
-        let lyapunov_dot_t3 = force_dot_t157 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = params.k * force_dot_t35;
-        let lyapunov_dot_t6 = force_dot_t47 + lyapunov_dot_t5;
-        let lyapunov_dot_t7 = lyapunov_dot_t4 + lyapunov_dot_t6;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t8 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t9 = state.rot[1] * omega_0;
-        let lyapunov_dot_t10 = lyapunov_dot_t8 - lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_star_0 * lyapunov_dot_t10;
-        let lyapunov_dot_t12 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t13 = lyapunov_dot_t11 + lyapunov_dot_t12;
-        let lyapunov_dot_t14 = state.rot[3] * omega_1;
-        let lyapunov_dot_t15 = state.rot[4] * omega_0;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 - lyapunov_dot_t15;
-        let lyapunov_dot_t17 = r_star_1 * lyapunov_dot_t16;
-        let lyapunov_dot_t18 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t19 = lyapunov_dot_t17 + lyapunov_dot_t18;
-        let lyapunov_dot_t20 = lyapunov_dot_t13 + lyapunov_dot_t19;
-        let lyapunov_dot_t21 = state.rot[6] * omega_1;
-        let lyapunov_dot_t22 = state.rot[7] * omega_0;
-        let lyapunov_dot_t23 = lyapunov_dot_t21 - lyapunov_dot_t22;
-        let lyapunov_dot_t24 = r_star_2 * lyapunov_dot_t23;
-        let lyapunov_dot_t25 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t26 = lyapunov_dot_t24 + lyapunov_dot_t25;
-        let lyapunov_dot_t27 = lyapunov_dot_t20 + lyapunov_dot_t26;
-        let lyapunov_dot_t28 = params.w * lyapunov_dot_t27;
-        let lyapunov_dot = lyapunov_dot_t7 - lyapunov_dot_t28;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -6364,11 +5765,9 @@ pub mod bounded_smooth {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
@@ -6926,7 +6325,7 @@ pub mod bounded_smooth {
         let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -6945,7 +6344,7 @@ pub mod bounded_smooth {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -6960,9 +6359,19 @@ pub mod bounded_smooth {
         let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let sigma_int = u_sigma_t6 - 1.0;
         let lyapunov_t0 = params.k * sigma_int;
         let lyapunov_t1 = 0.5 * sigma_t4;
@@ -6985,75 +6394,6 @@ pub mod bounded_smooth {
         let lyapunov_t11 = 1.0 - lyapunov_t10;
         let lyapunov_t12 = params.w * lyapunov_t11;
         let lyapunov_4 = v_pv3 + lyapunov_t12;
-        let lyapunov_dot_t0 = params.k * force_dot_t91;
-        let lyapunov_dot_t1 = force_dot_t102 + lyapunov_dot_t0;
-        let lyapunov_dot_t2 = params.k * force_dot_t146;
-        let lyapunov_dot_t3 = force_dot_t157 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = params.k * force_dot_t35;
-        let lyapunov_dot_t6 = force_dot_t47 + lyapunov_dot_t5;
-        let lyapunov_dot_t7 = lyapunov_dot_t4 + lyapunov_dot_t6;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t8 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t9 = state.rot[1] * omega_0;
-        let lyapunov_dot_t10 = lyapunov_dot_t8 - lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_star_0 * lyapunov_dot_t10;
-        let lyapunov_dot_t12 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t13 = lyapunov_dot_t11 + lyapunov_dot_t12;
-        let lyapunov_dot_t14 = state.rot[3] * omega_1;
-        let lyapunov_dot_t15 = state.rot[4] * omega_0;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 - lyapunov_dot_t15;
-        let lyapunov_dot_t17 = r_star_1 * lyapunov_dot_t16;
-        let lyapunov_dot_t18 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t19 = lyapunov_dot_t17 + lyapunov_dot_t18;
-        let lyapunov_dot_t20 = lyapunov_dot_t13 + lyapunov_dot_t19;
-        let lyapunov_dot_t21 = state.rot[6] * omega_1;
-        let lyapunov_dot_t22 = state.rot[7] * omega_0;
-        let lyapunov_dot_t23 = lyapunov_dot_t21 - lyapunov_dot_t22;
-        let lyapunov_dot_t24 = r_star_2 * lyapunov_dot_t23;
-        let lyapunov_dot_t25 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t26 = lyapunov_dot_t24 + lyapunov_dot_t25;
-        let lyapunov_dot_t27 = lyapunov_dot_t20 + lyapunov_dot_t26;
-        let lyapunov_dot_t28 = params.w * lyapunov_dot_t27;
-        let lyapunov_dot = lyapunov_dot_t7 - lyapunov_dot_t28;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -7062,8 +6402,6 @@ pub mod bounded_smooth {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -8347,108 +7685,27 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 972;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 808;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t0 = e_v_2 * e_v_2;
-        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
-        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_2;
-        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
-            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
-            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
-            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
-            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_2;
-            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
-            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
-            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
-            let force_dot_t1 = 36.0 + force_dot_t0;
-            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
-        } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
-                let switch_29 = 1.0 + e_v_2;
-                let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let force_dot_t3 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
-            } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
-                        let switch_30 = e_v_2 - 1.0;
-                        let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
-                    } else {
-                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_2;
-                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
-                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
-                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
-                        let force_dot_t5 = force_dot_t0 - 36.0;
-                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
-                    };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
-                };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
-            };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t33,
-            lyapunov_dot_t38,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.5178571428571429 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t17,
                 sigma_int_t6,
-                force_dot_t32,
-                lyapunov_dot_t37,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                force_dot_t21,
+            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8481,53 +7738,33 @@ pub mod bounded_c3 {
                 let rise_int_t12 = rise_int_t4 * rise_int_t11;
                 let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
                 let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t11 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t12 = rise_t2 * rise_t6;
-                let force_dot_t13 = 3.0 * force_dot_t12;
-                let force_dot_t14 = force_dot_t11 + force_dot_t13;
-                let force_dot_t15 = 4.0 * force_dot_t14;
-                let force_dot_t16 = 4.0 * force_dot_t11;
-                let force_dot_t17 = 2.0 * rise_t3;
-                let force_dot_t18 = force_dot_t16 + force_dot_t17;
-                let force_dot_t19 = force_dot_t15 + force_dot_t18;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
+                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t1 = rise_t2 * rise_t6;
+                let force_dot_t2 = 3.0 * force_dot_t1;
+                let force_dot_t3 = force_dot_t0 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t3;
+                let force_dot_t5 = 4.0 * force_dot_t0;
+                let force_dot_t6 = 2.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = force_dot_t4 + force_dot_t7;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t16,
                     sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    force_dot_t20,
+                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t15,
                         sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        force_dot_t19,
+                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -8560,64 +7797,107 @@ pub mod bounded_c3 {
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t20 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t21 = rise_t9 * rise_t13;
-                        let force_dot_t22 = -3.0 * force_dot_t21;
-                        let force_dot_t23 = force_dot_t20 + force_dot_t22;
-                        let force_dot_t24 = -4.0 * force_dot_t23;
-                        let force_dot_t25 = -4.0 * force_dot_t20;
-                        let force_dot_t26 = 2.0 * rise_t10;
-                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
-                        let force_dot_t28 = force_dot_t24 + force_dot_t27;
-                        let force_dot_t29 = -force_dot_t28;
-                        let lyapunov_dot_t18 = switch_10 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_2 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t29,
-                            lyapunov_dot_t34,
-                        )
+                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t11;
+                        let force_dot_t10 = rise_t9 * rise_t13;
+                        let force_dot_t11 = -3.0 * force_dot_t10;
+                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
+                        let force_dot_t13 = -4.0 * force_dot_t12;
+                        let force_dot_t14 = -4.0 * force_dot_t9;
+                        let force_dot_t15 = 2.0 * rise_t10;
+                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
+                        let force_dot_t18 = -force_dot_t17;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20)
             };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let omega_1_excess_t0 = e_v_2 * e_v_2;
+        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_2;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let force_dot_t23 = 24.0 * e_v_2;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_2
+            < -2.0
+        {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * e_v_2;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
+            let force_dot_t24 = 36.0 + force_dot_t23;
+            let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
+        } else {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_2
+                < -1.0
+            {
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t9 = switch_29 * switch_29;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let force_dot_t26 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
+            } else {
+                let (
+                    omega_1_excess_t21,
+                    u_d_omega_t14,
+                    force_dot_t31,
+                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t20,
+                        u_d_omega_t13,
+                        force_dot_t30,
+                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t12 = switch_30 * switch_30;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664
+                            * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let force_dot_t27 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t27)
+                    } else {
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666666666666664
+                            * omega_1_excess_t18;
+                        let u_d_omega_t9 = -36.0 * e_v_2;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
+                        let force_dot_t28 = force_dot_t23 - 36.0;
+                        let force_dot_t29 = 0.041666666666666664 * force_dot_t28;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t29)
+                    };
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t30)
+                };
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t31)
+            };
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -8627,7 +7907,7 @@ pub mod bounded_c3 {
         let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t52): (f64, f64) = if lyapunov_z < -1.5 {
@@ -8689,102 +7969,19 @@ pub mod bounded_c3 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
-        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
-        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
-            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
-            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
-            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
-            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
-            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
-            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
-            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
-            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t54 = 36.0 + force_dot_t53;
-            let force_dot_t55 = 0.041666666666666664 * force_dot_t54;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
-        } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
-                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
-                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t56 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
-            } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t61,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t60,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
-                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t57 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t57)
-                    } else {
-                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
-                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
-                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
-                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
-                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
-                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t58 = force_dot_t53 - 36.0;
-                        let force_dot_t59 = 0.041666666666666664 * force_dot_t58;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t59)
-                    };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t60)
-                };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t61)
-            };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t62)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t86,
-            lyapunov_dot_t77,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t7 = -0.5178571428571429 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
             let (
                 u_sigma_t7,
                 u_d_sigma_t35,
                 sigma_int_t13,
-                force_dot_t85,
-                lyapunov_dot_t76,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                force_dot_t74,
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -8817,53 +8014,33 @@ pub mod bounded_c3 {
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t65 = rise_t32 * rise_t36;
-                let force_dot_t66 = 3.0 * force_dot_t65;
-                let force_dot_t67 = force_dot_t64 + force_dot_t66;
-                let force_dot_t68 = 4.0 * force_dot_t67;
-                let force_dot_t69 = 4.0 * force_dot_t64;
-                let force_dot_t70 = 2.0 * rise_t33;
-                let force_dot_t71 = force_dot_t69 + force_dot_t70;
-                let force_dot_t72 = force_dot_t68 + force_dot_t71;
-                let lyapunov_dot_t39 = -0.5 - rise_t30;
-                let lyapunov_dot_t40 = rise_t30 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t34 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
+                let force_dot_t53 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t54 = rise_t32 * rise_t36;
+                let force_dot_t55 = 3.0 * force_dot_t54;
+                let force_dot_t56 = force_dot_t53 + force_dot_t55;
+                let force_dot_t57 = 4.0 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t53;
+                let force_dot_t59 = 2.0 * rise_t33;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = force_dot_t57 + force_dot_t60;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t34,
                     sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    force_dot_t73,
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t33,
                         sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        force_dot_t72,
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -8896,64 +8073,107 @@ pub mod bounded_c3 {
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t73 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t74 = rise_t39 * rise_t43;
-                        let force_dot_t75 = -3.0 * force_dot_t74;
-                        let force_dot_t76 = force_dot_t73 + force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = -4.0 * force_dot_t73;
-                        let force_dot_t79 = 2.0 * rise_t40;
-                        let force_dot_t80 = force_dot_t78 + force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        let lyapunov_dot_t57 = switch_2 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_0 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t41 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_6,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t82,
-                            lyapunov_dot_t73,
-                        )
+                        let force_dot_t62 = u_d_sigma_t25 * u_d_sigma_t29;
+                        let force_dot_t63 = rise_t39 * rise_t43;
+                        let force_dot_t64 = -3.0 * force_dot_t63;
+                        let force_dot_t65 = force_dot_t62 + force_dot_t64;
+                        let force_dot_t66 = -4.0 * force_dot_t65;
+                        let force_dot_t67 = -4.0 * force_dot_t62;
+                        let force_dot_t68 = 2.0 * rise_t40;
+                        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+                        let force_dot_t70 = force_dot_t66 + force_dot_t69;
+                        let force_dot_t71 = -force_dot_t70;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t71)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73)
             };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
+        let force_dot_t76 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
+            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
+            let force_dot_t77 = 36.0 + force_dot_t76;
+            let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
+        } else {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_0
+                < -1.0
+            {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_13 * switch_13;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
+                let force_dot_t79 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
+            } else {
+                let (
+                    omega_1_excess_t44,
+                    u_d_omega_t31,
+                    force_dot_t84,
+                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t43,
+                        u_d_omega_t30,
+                        force_dot_t83,
+                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_14 * switch_14;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666666666666664
+                            * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
+                        let force_dot_t80 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t80)
+                    } else {
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666666666666664
+                            * omega_1_excess_t41;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
+                        let force_dot_t81 = force_dot_t76 - 36.0;
+                        let force_dot_t82 = 0.041666666666666664 * force_dot_t81;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t82)
+                    };
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t83)
+                };
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t84)
+            };
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t85)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -8963,7 +8183,7 @@ pub mod bounded_c3 {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t105): (f64, f64) = if lyapunov_z_2 < -1.5 {
@@ -9025,102 +8245,22 @@ pub mod bounded_c3 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
-        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
-        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
-            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
-            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
-            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
-            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
-            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
-            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
-            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
-            let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
-            let force_dot_t107 = 36.0 + force_dot_t106;
-            let force_dot_t108 = 0.041666666666666664 * force_dot_t107;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
-        } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
-                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
-                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t109 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
-            } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t114,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t113,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
-                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t110 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t110)
-                    } else {
-                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
-                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
-                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
-                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
-                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
-                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
-                        let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
-                        let force_dot_t111 = force_dot_t106 - 36.0;
-                        let force_dot_t112 = 0.041666666666666664 * force_dot_t111;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t112)
-                    };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t113)
-                };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t114)
-            };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t115)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
         let (
             u_sigma_3,
             u_d_sigma_3,
             sigma_int_3,
-            force_dot_t139,
-            lyapunov_dot_t116,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            force_dot_t128,
+        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5178571428571429 - e_p_1;
-            (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
             let (
                 u_sigma_t11,
                 u_d_sigma_t53,
                 sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                force_dot_t127,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -9153,53 +8293,33 @@ pub mod bounded_c3 {
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285714285714285 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
-                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
-                let force_dot_t118 = rise_t62 * rise_t66;
-                let force_dot_t119 = 3.0 * force_dot_t118;
-                let force_dot_t120 = force_dot_t117 + force_dot_t119;
-                let force_dot_t121 = 4.0 * force_dot_t120;
-                let force_dot_t122 = 4.0 * force_dot_t117;
-                let force_dot_t123 = 2.0 * rise_t63;
-                let force_dot_t124 = force_dot_t122 + force_dot_t123;
-                let force_dot_t125 = force_dot_t121 + force_dot_t124;
-                let lyapunov_dot_t78 = -0.5 - rise_t60;
-                let lyapunov_dot_t79 = rise_t60 * rise_int_t67;
-                let lyapunov_dot_t80 = -4.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t80 - rise_int_t60;
-                let lyapunov_dot_t82 = -0.5 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t78 + lyapunov_dot_t82;
-                let lyapunov_dot_t84 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t85 = rise_t64 * rise_int_t67;
-                let lyapunov_dot_t86 = -4.0 * lyapunov_dot_t85;
-                let lyapunov_dot_t87 = lyapunov_dot_t84 + lyapunov_dot_t86;
-                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t87;
-                let lyapunov_dot_t89 = lyapunov_dot_t83 + lyapunov_dot_t88;
-                let lyapunov_dot_t90 = rise_int_t67 * rise_int_t67;
-                let lyapunov_dot_t91 = -4.0 * lyapunov_dot_t90;
-                let lyapunov_dot_t92 = -3.0 * rise_int_t64;
-                let lyapunov_dot_t93 = lyapunov_dot_t91 + lyapunov_dot_t92;
-                let lyapunov_dot_t94 = -0.14285714285714285 * lyapunov_dot_t93;
-                let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
-                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
+                let force_dot_t106 = u_d_sigma_t36 * u_d_sigma_t40;
+                let force_dot_t107 = rise_t62 * rise_t66;
+                let force_dot_t108 = 3.0 * force_dot_t107;
+                let force_dot_t109 = force_dot_t106 + force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t106;
+                let force_dot_t112 = 2.0 * rise_t63;
+                let force_dot_t113 = force_dot_t111 + force_dot_t112;
+                let force_dot_t114 = force_dot_t110 + force_dot_t113;
+                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t114)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t52,
                     sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t126,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t51,
                         sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        force_dot_t125,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -9232,70 +8352,107 @@ pub mod bounded_c3 {
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285714285714285 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
-                        let force_dot_t126 = u_d_sigma_t43 * u_d_sigma_t47;
-                        let force_dot_t127 = rise_t69 * rise_t73;
-                        let force_dot_t128 = -3.0 * force_dot_t127;
-                        let force_dot_t129 = force_dot_t126 + force_dot_t128;
-                        let force_dot_t130 = -4.0 * force_dot_t129;
-                        let force_dot_t131 = -4.0 * force_dot_t126;
-                        let force_dot_t132 = 2.0 * rise_t70;
-                        let force_dot_t133 = force_dot_t131 + force_dot_t132;
-                        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                        let force_dot_t135 = -force_dot_t134;
-                        let lyapunov_dot_t96 = switch_6 * rise_int_t81;
-                        let lyapunov_dot_t97 = 4.0 * lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = rise_int_t74 + lyapunov_dot_t97;
-                        let lyapunov_dot_t99 = -0.5 * lyapunov_dot_t98;
-                        let lyapunov_dot_t100 = e_p_1 + lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t102 = rise_t71 * rise_int_t81;
-                        let lyapunov_dot_t103 = 4.0 * lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = lyapunov_dot_t101 + lyapunov_dot_t103;
-                        let lyapunov_dot_t105 = 0.5 * lyapunov_dot_t104;
-                        let lyapunov_dot_t106 = lyapunov_dot_t100 + lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = rise_int_t81 * rise_int_t81;
-                        let lyapunov_dot_t108 = 4.0 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = 3.0 * rise_int_t78;
-                        let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
-                        let lyapunov_dot_t111 = -0.14285714285714285 * lyapunov_dot_t110;
-                        let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
-                        (
-                            rise_10,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_dot_t135,
-                            lyapunov_dot_t112,
-                        )
+                        let force_dot_t115 = u_d_sigma_t43 * u_d_sigma_t47;
+                        let force_dot_t116 = rise_t69 * rise_t73;
+                        let force_dot_t117 = -3.0 * force_dot_t116;
+                        let force_dot_t118 = force_dot_t115 + force_dot_t117;
+                        let force_dot_t119 = -4.0 * force_dot_t118;
+                        let force_dot_t120 = -4.0 * force_dot_t115;
+                        let force_dot_t121 = 2.0 * rise_t70;
+                        let force_dot_t122 = force_dot_t120 + force_dot_t121;
+                        let force_dot_t123 = force_dot_t119 + force_dot_t122;
+                        let force_dot_t124 = -force_dot_t123;
+                        (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t124)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t17, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t125)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t126)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t127)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let omega_1_excess_t46 = e_v_1 * e_v_1;
+        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
+        let force_dot_t129 = 24.0 * e_v_1;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f64, f64, f64) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
+            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
+            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
+            let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
+            let force_dot_t130 = 36.0 + force_dot_t129;
+            let force_dot_t131 = 0.041666666666666664 * force_dot_t130;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
+        } else {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f64, f64, f64) = if e_v_1
+                < -1.0
+            {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t55 = switch_21 * switch_21;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
+                let force_dot_t132 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
+            } else {
+                let (
+                    omega_1_excess_t67,
+                    u_d_omega_t48,
+                    force_dot_t137,
+                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t66,
+                        u_d_omega_t47,
+                        force_dot_t136,
+                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t58 = switch_22 * switch_22;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666666666666664
+                            * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
+                        let force_dot_t133 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t133)
+                    } else {
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666666666666664
+                            * omega_1_excess_t64;
+                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
+                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
+                        let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
+                        let force_dot_t134 = force_dot_t129 - 36.0;
+                        let force_dot_t135 = 0.041666666666666664 * force_dot_t134;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t135)
+                    };
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t136)
+                };
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t137)
+            };
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t138)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t50;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -9305,7 +8462,7 @@ pub mod bounded_c3 {
         let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t158): (f64, f64) = if lyapunov_z_3 < -1.5 {
@@ -9387,16 +8544,16 @@ pub mod bounded_c3 {
         let force_dot_t161 = force_dot_t160 - p_star[2][2];
         let force_dot_t162 = u_d_omega_t16 * force_dot_t161;
         let force_dot_t163 = force_dot_t161 + force_dot_t162;
-        let force_dot_t164 = force_t1 + force_dot_t163;
+        let force_dot_t164 = force_t0 + force_dot_t163;
         let force_dot_t165 = force_dot_t52 * force_dot_t164;
-        let force_dot_t166 = force_t3 * force_t1;
+        let force_dot_t166 = force_t3 * force_t0;
         let force_dot_t176: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t167 = psi_t4 * psi_t4;
             let force_dot_t168 = psi_t1 * force_dot_t162;
             let force_dot_t169 = psi_t1 * psi_t1;
-            let force_dot_t170 = force_t1 + force_dot_t161;
+            let force_dot_t170 = force_t0 + force_dot_t161;
             let force_dot_t171 = force_dot_t169 * force_dot_t170;
             let force_dot_t172 = omega_1_excess * force_dot_t171;
             let force_dot_t173 = force_dot_t168 - force_dot_t172;
@@ -9407,19 +8564,19 @@ pub mod bounded_c3 {
         let force_dot_t177 = params.k * force_dot_t176;
         let force_dot_t178 = u_sigma * force_dot_t177;
         let force_dot_t179 = force_dot_t166 + force_dot_t178;
-        let force_dot_t180 = force_t0 * force_dot_t179;
-        let force_dot_t181 = force_t0 * force_t0;
-        let force_dot_t182 = force_dot_t10 * force_dot_t161;
+        let force_dot_t180 = force_t1 * force_dot_t179;
+        let force_dot_t181 = force_t1 * force_t1;
+        let force_dot_t182 = force_dot_t33 * force_dot_t161;
         let force_dot_t183 = force_dot_t181 * force_dot_t182;
         let force_dot_t184 = force_t4 * force_dot_t183;
         let force_dot_t185 = force_dot_t180 - force_dot_t184;
         let force_dot_t186 = force_dot_t165 + force_dot_t185;
-        let force_dot_t187 = force_t1 * force_dot_t183;
-        let force_dot_t188 = e_v_2 * force_dot_t33;
+        let force_dot_t187 = force_t0 * force_dot_t183;
+        let force_dot_t188 = e_v_2 * force_dot_t22;
         let force_dot_t189 = e_v_2 * force_dot_t188;
         let force_dot_t190 = u_d_sigma * force_dot_t161;
         let force_dot_t191 = force_dot_t189 + force_dot_t190;
-        let force_dot_t192 = force_t0 * force_dot_t191;
+        let force_dot_t192 = force_t1 * force_dot_t191;
         let force_dot_t193 = force_dot_t192 - force_dot_t187;
         let force_dot_t194 = force_dot_t186 + force_dot_t193;
         let force_dot_2 = p_star[3][2] - force_dot_t194;
@@ -9429,16 +8586,16 @@ pub mod bounded_c3 {
         let force_dot_t196 = force_dot_t195 - p_star[2][0];
         let force_dot_t197 = u_d_omega_t33 * force_dot_t196;
         let force_dot_t198 = force_dot_t196 + force_dot_t197;
-        let force_dot_t199 = force_t10 + force_dot_t198;
+        let force_dot_t199 = force_t9 + force_dot_t198;
         let force_dot_t200 = force_dot_t105 * force_dot_t199;
-        let force_dot_t201 = force_t12 * force_t10;
+        let force_dot_t201 = force_t12 * force_t9;
         let force_dot_t211: f64 = if psi_c1 {
             0.0
         } else {
             let force_dot_t202 = psi_t9 * psi_t9;
             let force_dot_t203 = psi_t6 * force_dot_t197;
             let force_dot_t204 = psi_t6 * psi_t6;
-            let force_dot_t205 = force_t10 + force_dot_t196;
+            let force_dot_t205 = force_t9 + force_dot_t196;
             let force_dot_t206 = force_dot_t204 * force_dot_t205;
             let force_dot_t207 = omega_1_excess_2 * force_dot_t206;
             let force_dot_t208 = force_dot_t203 - force_dot_t207;
@@ -9449,19 +8606,19 @@ pub mod bounded_c3 {
         let force_dot_t212 = params.k * force_dot_t211;
         let force_dot_t213 = u_sigma_2 * force_dot_t212;
         let force_dot_t214 = force_dot_t201 + force_dot_t213;
-        let force_dot_t215 = force_t9 * force_dot_t214;
-        let force_dot_t216 = force_t9 * force_t9;
-        let force_dot_t217 = force_dot_t63 * force_dot_t196;
+        let force_dot_t215 = force_t10 * force_dot_t214;
+        let force_dot_t216 = force_t10 * force_t10;
+        let force_dot_t217 = force_dot_t86 * force_dot_t196;
         let force_dot_t218 = force_dot_t216 * force_dot_t217;
         let force_dot_t219 = force_t13 * force_dot_t218;
         let force_dot_t220 = force_dot_t215 - force_dot_t219;
         let force_dot_t221 = force_dot_t200 + force_dot_t220;
-        let force_dot_t222 = force_t10 * force_dot_t218;
-        let force_dot_t223 = e_v_0 * force_dot_t86;
+        let force_dot_t222 = force_t9 * force_dot_t218;
+        let force_dot_t223 = e_v_0 * force_dot_t75;
         let force_dot_t224 = e_v_0 * force_dot_t223;
         let force_dot_t225 = u_d_sigma_2 * force_dot_t196;
         let force_dot_t226 = force_dot_t224 + force_dot_t225;
-        let force_dot_t227 = force_t9 * force_dot_t226;
+        let force_dot_t227 = force_t10 * force_dot_t226;
         let force_dot_t228 = force_dot_t227 - force_dot_t222;
         let force_dot_t229 = force_dot_t221 + force_dot_t228;
         let force_dot_0 = p_star[3][0] - force_dot_t229;
@@ -9470,16 +8627,16 @@ pub mod bounded_c3 {
         let force_dot_t231 = force_dot_t230 - p_star[2][1];
         let force_dot_t232 = u_d_omega_t50 * force_dot_t231;
         let force_dot_t233 = force_dot_t231 + force_dot_t232;
-        let force_dot_t234 = force_t18 + force_dot_t233;
+        let force_dot_t234 = force_t17 + force_dot_t233;
         let force_dot_t235 = force_dot_t158 * force_dot_t234;
-        let force_dot_t236 = force_t20 * force_t18;
+        let force_dot_t236 = force_t20 * force_t17;
         let force_dot_t246: f64 = if psi_c2 {
             0.0
         } else {
             let force_dot_t237 = psi_t14 * psi_t14;
             let force_dot_t238 = psi_t11 * force_dot_t232;
             let force_dot_t239 = psi_t11 * psi_t11;
-            let force_dot_t240 = force_t18 + force_dot_t231;
+            let force_dot_t240 = force_t17 + force_dot_t231;
             let force_dot_t241 = force_dot_t239 * force_dot_t240;
             let force_dot_t242 = omega_1_excess_3 * force_dot_t241;
             let force_dot_t243 = force_dot_t238 - force_dot_t242;
@@ -9490,19 +8647,19 @@ pub mod bounded_c3 {
         let force_dot_t247 = params.k * force_dot_t246;
         let force_dot_t248 = u_sigma_3 * force_dot_t247;
         let force_dot_t249 = force_dot_t236 + force_dot_t248;
-        let force_dot_t250 = force_t17 * force_dot_t249;
-        let force_dot_t251 = force_t17 * force_t17;
-        let force_dot_t252 = force_dot_t116 * force_dot_t231;
+        let force_dot_t250 = force_t18 * force_dot_t249;
+        let force_dot_t251 = force_t18 * force_t18;
+        let force_dot_t252 = force_dot_t139 * force_dot_t231;
         let force_dot_t253 = force_dot_t251 * force_dot_t252;
         let force_dot_t254 = force_t21 * force_dot_t253;
         let force_dot_t255 = force_dot_t250 - force_dot_t254;
         let force_dot_t256 = force_dot_t235 + force_dot_t255;
-        let force_dot_t257 = force_t18 * force_dot_t253;
-        let force_dot_t258 = e_v_1 * force_dot_t139;
+        let force_dot_t257 = force_t17 * force_dot_t253;
+        let force_dot_t258 = e_v_1 * force_dot_t128;
         let force_dot_t259 = e_v_1 * force_dot_t258;
         let force_dot_t260 = u_d_sigma_3 * force_dot_t231;
         let force_dot_t261 = force_dot_t259 + force_dot_t260;
-        let force_dot_t262 = force_t17 * force_dot_t261;
+        let force_dot_t262 = force_t18 * force_dot_t261;
         let force_dot_t263 = force_dot_t262 - force_dot_t257;
         let force_dot_t264 = force_dot_t256 + force_dot_t263;
         let force_dot_1 = p_star[3][1] - force_dot_t264;
@@ -9522,14 +8679,14 @@ pub mod bounded_c3 {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -9548,7 +8705,7 @@ pub mod bounded_c3 {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -9558,14 +8715,24 @@ pub mod bounded_c3 {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -9588,81 +8755,6 @@ pub mod bounded_c3 {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t117 = e_v_0 * lyapunov_dot_t77;
-        let lyapunov_dot_t118 = params.k * lyapunov_dot_t117;
-        let lyapunov_dot_t119 = lyapunov_z_2 * force_dot_t199;
-        let lyapunov_dot_t120 = lyapunov_dot_t118 + lyapunov_dot_t119;
-        let lyapunov_dot_t121 = e_v_1 * lyapunov_dot_t116;
-        let lyapunov_dot_t122 = params.k * lyapunov_dot_t121;
-        let lyapunov_dot_t123 = lyapunov_z_3 * force_dot_t234;
-        let lyapunov_dot_t124 = lyapunov_dot_t122 + lyapunov_dot_t123;
-        let lyapunov_dot_t125 = lyapunov_dot_t120 + lyapunov_dot_t124;
-        let lyapunov_dot_t126 = e_v_2 * lyapunov_dot_t38;
-        let lyapunov_dot_t127 = params.k * lyapunov_dot_t126;
-        let lyapunov_dot_t128 = lyapunov_z * force_dot_t164;
-        let lyapunov_dot_t129 = lyapunov_dot_t127 + lyapunov_dot_t128;
-        let lyapunov_dot_t130 = lyapunov_dot_t125 + lyapunov_dot_t129;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t131 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t132 = state.rot[1] * omega_0;
-        let lyapunov_dot_t133 = lyapunov_dot_t131 - lyapunov_dot_t132;
-        let lyapunov_dot_t134 = r_star_0 * lyapunov_dot_t133;
-        let lyapunov_dot_t135 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t136 = lyapunov_dot_t134 + lyapunov_dot_t135;
-        let lyapunov_dot_t137 = state.rot[3] * omega_1;
-        let lyapunov_dot_t138 = state.rot[4] * omega_0;
-        let lyapunov_dot_t139 = lyapunov_dot_t137 - lyapunov_dot_t138;
-        let lyapunov_dot_t140 = r_star_1 * lyapunov_dot_t139;
-        let lyapunov_dot_t141 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t142 = lyapunov_dot_t140 + lyapunov_dot_t141;
-        let lyapunov_dot_t143 = lyapunov_dot_t136 + lyapunov_dot_t142;
-        let lyapunov_dot_t144 = state.rot[6] * omega_1;
-        let lyapunov_dot_t145 = state.rot[7] * omega_0;
-        let lyapunov_dot_t146 = lyapunov_dot_t144 - lyapunov_dot_t145;
-        let lyapunov_dot_t147 = r_star_2 * lyapunov_dot_t146;
-        let lyapunov_dot_t148 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-        let lyapunov_dot_t150 = lyapunov_dot_t143 + lyapunov_dot_t149;
-        let lyapunov_dot_t151 = params.w * lyapunov_dot_t150;
-        let lyapunov_dot = lyapunov_dot_t130 - lyapunov_dot_t151;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -9671,11 +8763,9 @@ pub mod bounded_c3 {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
@@ -9683,98 +8773,19 @@ pub mod bounded_c3 {
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let omega_1_excess_t0 = e_v_2 * e_v_2;
-        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
-        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_2;
-        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
-            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
-            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
-            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
-            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
-            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_2;
-            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
-            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
-            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
-            let force_dot_t1 = 36.0 + force_dot_t0;
-            let force_dot_t2 = 0.041666668 * force_dot_t1;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
-        } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
-                let switch_29 = 1.0 + e_v_2;
-                let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let force_dot_t3 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
-            } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
-                        let switch_30 = e_v_2 - 1.0;
-                        let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
-                    } else {
-                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
-                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
-                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
-                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_2;
-                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
-                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
-                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
-                        let force_dot_t5 = force_dot_t0 - 36.0;
-                        let force_dot_t6 = 0.041666668 * force_dot_t5;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
-                    };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
-                };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
-            };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t33,
-            lyapunov_dot_t38,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.51785713 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t17,
                 sigma_int_t6,
-                force_dot_t32,
-                lyapunov_dot_t37,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                force_dot_t21,
+            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -9807,53 +8818,33 @@ pub mod bounded_c3 {
                 let rise_int_t12 = rise_int_t4 * rise_int_t11;
                 let rise_int_t13 = -0.14285715 * rise_int_t12;
                 let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t11 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t12 = rise_t2 * rise_t6;
-                let force_dot_t13 = 3.0 * force_dot_t12;
-                let force_dot_t14 = force_dot_t11 + force_dot_t13;
-                let force_dot_t15 = 4.0 * force_dot_t14;
-                let force_dot_t16 = 4.0 * force_dot_t11;
-                let force_dot_t17 = 2.0 * rise_t3;
-                let force_dot_t18 = force_dot_t16 + force_dot_t17;
-                let force_dot_t19 = force_dot_t15 + force_dot_t18;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
+                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t1 = rise_t2 * rise_t6;
+                let force_dot_t2 = 3.0 * force_dot_t1;
+                let force_dot_t3 = force_dot_t0 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t3;
+                let force_dot_t5 = 4.0 * force_dot_t0;
+                let force_dot_t6 = 2.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = force_dot_t4 + force_dot_t7;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t16,
                     sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    force_dot_t20,
+                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t15,
                         sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        force_dot_t19,
+                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -9886,64 +8877,105 @@ pub mod bounded_c3 {
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t20 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t21 = rise_t9 * rise_t13;
-                        let force_dot_t22 = -3.0 * force_dot_t21;
-                        let force_dot_t23 = force_dot_t20 + force_dot_t22;
-                        let force_dot_t24 = -4.0 * force_dot_t23;
-                        let force_dot_t25 = -4.0 * force_dot_t20;
-                        let force_dot_t26 = 2.0 * rise_t10;
-                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
-                        let force_dot_t28 = force_dot_t24 + force_dot_t27;
-                        let force_dot_t29 = -force_dot_t28;
-                        let lyapunov_dot_t18 = switch_10 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_2 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t29,
-                            lyapunov_dot_t34,
-                        )
+                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t11;
+                        let force_dot_t10 = rise_t9 * rise_t13;
+                        let force_dot_t11 = -3.0 * force_dot_t10;
+                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
+                        let force_dot_t13 = -4.0 * force_dot_t12;
+                        let force_dot_t14 = -4.0 * force_dot_t9;
+                        let force_dot_t15 = 2.0 * rise_t10;
+                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
+                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
+                        let force_dot_t18 = -force_dot_t17;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20)
             };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let omega_1_excess_t0 = e_v_2 * e_v_2;
+        let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
+        let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
+        let omega_1_excess_t3 = 28.0 * e_v_2;
+        let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
+        let force_dot_t23 = 24.0 * e_v_2;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_2
+            < -2.0
+        {
+            let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
+            let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
+            let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
+            let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
+            let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
+            let u_d_omega_t1 = 36.0 * e_v_2;
+            let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
+            let u_d_omega_t3 = 28.0 + u_d_omega_t2;
+            let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
+            let force_dot_t24 = 36.0 + force_dot_t23;
+            let force_dot_t25 = 0.041666668 * force_dot_t24;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
+        } else {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_2
+                < -1.0
+            {
+                let switch_29 = 1.0 + e_v_2;
+                let omega_1_excess_t9 = switch_29 * switch_29;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
+                let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let force_dot_t26 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
+            } else {
+                let (
+                    omega_1_excess_t21,
+                    u_d_omega_t14,
+                    force_dot_t31,
+                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t20,
+                        u_d_omega_t13,
+                        force_dot_t30,
+                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                        let switch_30 = e_v_2 - 1.0;
+                        let omega_1_excess_t12 = switch_30 * switch_30;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
+                        let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let force_dot_t27 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t27)
+                    } else {
+                        let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
+                        let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
+                        let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
+                        let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
+                        let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
+                        let u_d_omega_t9 = -36.0 * e_v_2;
+                        let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
+                        let u_d_omega_t11 = 28.0 + u_d_omega_t10;
+                        let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
+                        let force_dot_t28 = force_dot_t23 - 36.0;
+                        let force_dot_t29 = 0.041666668 * force_dot_t28;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t29)
+                    };
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t30)
+                };
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t31)
+            };
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t16;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -9953,7 +8985,7 @@ pub mod bounded_c3 {
         let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t52): (f32, f32) = if lyapunov_z < -1.5 {
@@ -10015,100 +9047,19 @@ pub mod bounded_c3 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
-        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
-        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
-            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
-            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
-            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
-            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
-            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
-            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
-            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
-            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t54 = 36.0 + force_dot_t53;
-            let force_dot_t55 = 0.041666668 * force_dot_t54;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
-        } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
-                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
-                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t56 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
-            } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t61,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t60,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
-                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t57 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t57)
-                    } else {
-                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
-                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
-                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
-                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
-                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
-                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
-                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t58 = force_dot_t53 - 36.0;
-                        let force_dot_t59 = 0.041666668 * force_dot_t58;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t59)
-                    };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t60)
-                };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t61)
-            };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t62)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t86,
-            lyapunov_dot_t77,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_0
+            < -1.5
+        {
             let sigma_int_t7 = -0.51785713 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
             let (
                 u_sigma_t7,
                 u_d_sigma_t35,
                 sigma_int_t13,
-                force_dot_t85,
-                lyapunov_dot_t76,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                force_dot_t74,
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -10141,53 +9092,33 @@ pub mod bounded_c3 {
                 let rise_int_t40 = rise_int_t32 * rise_int_t39;
                 let rise_int_t41 = -0.14285715 * rise_int_t40;
                 let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t65 = rise_t32 * rise_t36;
-                let force_dot_t66 = 3.0 * force_dot_t65;
-                let force_dot_t67 = force_dot_t64 + force_dot_t66;
-                let force_dot_t68 = 4.0 * force_dot_t67;
-                let force_dot_t69 = 4.0 * force_dot_t64;
-                let force_dot_t70 = 2.0 * rise_t33;
-                let force_dot_t71 = force_dot_t69 + force_dot_t70;
-                let force_dot_t72 = force_dot_t68 + force_dot_t71;
-                let lyapunov_dot_t39 = -0.5 - rise_t30;
-                let lyapunov_dot_t40 = rise_t30 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t34 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
+                let force_dot_t53 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t54 = rise_t32 * rise_t36;
+                let force_dot_t55 = 3.0 * force_dot_t54;
+                let force_dot_t56 = force_dot_t53 + force_dot_t55;
+                let force_dot_t57 = 4.0 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t53;
+                let force_dot_t59 = 2.0 * rise_t33;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = force_dot_t57 + force_dot_t60;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t34,
                     sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    force_dot_t73,
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t33,
                         sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        force_dot_t72,
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -10220,64 +9151,105 @@ pub mod bounded_c3 {
                         let rise_int_t54 = rise_int_t46 * rise_int_t53;
                         let rise_int_t55 = -0.14285715 * rise_int_t54;
                         let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t73 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t74 = rise_t39 * rise_t43;
-                        let force_dot_t75 = -3.0 * force_dot_t74;
-                        let force_dot_t76 = force_dot_t73 + force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = -4.0 * force_dot_t73;
-                        let force_dot_t79 = 2.0 * rise_t40;
-                        let force_dot_t80 = force_dot_t78 + force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        let lyapunov_dot_t57 = switch_2 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_0 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t41 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_6,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t82,
-                            lyapunov_dot_t73,
-                        )
+                        let force_dot_t62 = u_d_sigma_t25 * u_d_sigma_t29;
+                        let force_dot_t63 = rise_t39 * rise_t43;
+                        let force_dot_t64 = -3.0 * force_dot_t63;
+                        let force_dot_t65 = force_dot_t62 + force_dot_t64;
+                        let force_dot_t66 = -4.0 * force_dot_t65;
+                        let force_dot_t67 = -4.0 * force_dot_t62;
+                        let force_dot_t68 = 2.0 * rise_t40;
+                        let force_dot_t69 = force_dot_t67 + force_dot_t68;
+                        let force_dot_t70 = force_dot_t66 + force_dot_t69;
+                        let force_dot_t71 = -force_dot_t70;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t71)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73)
             };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
+        let force_dot_t76 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_0
+            < -2.0
+        {
+            let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
+            let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
+            let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
+            let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
+            let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
+            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
+            let u_d_omega_t20 = 28.0 + u_d_omega_t19;
+            let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
+            let force_dot_t77 = 36.0 + force_dot_t76;
+            let force_dot_t78 = 0.041666668 * force_dot_t77;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
+        } else {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_0
+                < -1.0
+            {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_13 * switch_13;
+                let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
+                let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
+                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
+                let force_dot_t79 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
+            } else {
+                let (
+                    omega_1_excess_t44,
+                    u_d_omega_t31,
+                    force_dot_t84,
+                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t43,
+                        u_d_omega_t30,
+                        force_dot_t83,
+                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_14 * switch_14;
+                        let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
+                        let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
+                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
+                        let force_dot_t80 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t80)
+                    } else {
+                        let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
+                        let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
+                        let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
+                        let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
+                        let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
+                        let u_d_omega_t28 = 28.0 + u_d_omega_t27;
+                        let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
+                        let force_dot_t81 = force_dot_t76 - 36.0;
+                        let force_dot_t82 = 0.041666668 * force_dot_t81;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t82)
+                    };
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t83)
+                };
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t84)
+            };
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t85)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -10287,7 +9259,7 @@ pub mod bounded_c3 {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t105): (f32, f32) = if lyapunov_z_2 < -1.5 {
@@ -10349,100 +9321,22 @@ pub mod bounded_c3 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
-        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
-        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
-            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
-            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
-            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
-            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
-            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
-            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
-            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
-            let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
-            let force_dot_t107 = 36.0 + force_dot_t106;
-            let force_dot_t108 = 0.041666668 * force_dot_t107;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
-        } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
-                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
-                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t109 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
-            } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t114,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
-                    (0.0, 0.0, 0.0)
-                } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t113,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
-                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t110 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t110)
-                    } else {
-                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
-                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
-                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
-                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
-                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
-                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
-                        let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
-                        let force_dot_t111 = force_dot_t106 - 36.0;
-                        let force_dot_t112 = 0.041666668 * force_dot_t111;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t112)
-                    };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t113)
-                };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t114)
-            };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t115)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
         let (
             u_sigma_3,
             u_d_sigma_3,
             sigma_int_3,
-            force_dot_t139,
-            lyapunov_dot_t116,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            force_dot_t128,
+        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.51785713 - e_p_1;
-            (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
             let (
                 u_sigma_t11,
                 u_d_sigma_t53,
                 sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                force_dot_t127,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -10475,53 +9369,33 @@ pub mod bounded_c3 {
                 let rise_int_t68 = rise_int_t60 * rise_int_t67;
                 let rise_int_t69 = -0.14285715 * rise_int_t68;
                 let rise_int_5 = rise_int_t66 + rise_int_t69;
-                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
-                let force_dot_t118 = rise_t62 * rise_t66;
-                let force_dot_t119 = 3.0 * force_dot_t118;
-                let force_dot_t120 = force_dot_t117 + force_dot_t119;
-                let force_dot_t121 = 4.0 * force_dot_t120;
-                let force_dot_t122 = 4.0 * force_dot_t117;
-                let force_dot_t123 = 2.0 * rise_t63;
-                let force_dot_t124 = force_dot_t122 + force_dot_t123;
-                let force_dot_t125 = force_dot_t121 + force_dot_t124;
-                let lyapunov_dot_t78 = -0.5 - rise_t60;
-                let lyapunov_dot_t79 = rise_t60 * rise_int_t67;
-                let lyapunov_dot_t80 = -4.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t80 - rise_int_t60;
-                let lyapunov_dot_t82 = -0.5 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t78 + lyapunov_dot_t82;
-                let lyapunov_dot_t84 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t85 = rise_t64 * rise_int_t67;
-                let lyapunov_dot_t86 = -4.0 * lyapunov_dot_t85;
-                let lyapunov_dot_t87 = lyapunov_dot_t84 + lyapunov_dot_t86;
-                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t87;
-                let lyapunov_dot_t89 = lyapunov_dot_t83 + lyapunov_dot_t88;
-                let lyapunov_dot_t90 = rise_int_t67 * rise_int_t67;
-                let lyapunov_dot_t91 = -4.0 * lyapunov_dot_t90;
-                let lyapunov_dot_t92 = -3.0 * rise_int_t64;
-                let lyapunov_dot_t93 = lyapunov_dot_t91 + lyapunov_dot_t92;
-                let lyapunov_dot_t94 = -0.14285715 * lyapunov_dot_t93;
-                let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
-                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
+                let force_dot_t106 = u_d_sigma_t36 * u_d_sigma_t40;
+                let force_dot_t107 = rise_t62 * rise_t66;
+                let force_dot_t108 = 3.0 * force_dot_t107;
+                let force_dot_t109 = force_dot_t106 + force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t106;
+                let force_dot_t112 = 2.0 * rise_t63;
+                let force_dot_t113 = force_dot_t111 + force_dot_t112;
+                let force_dot_t114 = force_dot_t110 + force_dot_t113;
+                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t114)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t52,
                     sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t126,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t51,
                         sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        force_dot_t125,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -10554,70 +9428,105 @@ pub mod bounded_c3 {
                         let rise_int_t82 = rise_int_t74 * rise_int_t81;
                         let rise_int_t83 = -0.14285715 * rise_int_t82;
                         let rise_int_6 = rise_int_t80 + rise_int_t83;
-                        let force_dot_t126 = u_d_sigma_t43 * u_d_sigma_t47;
-                        let force_dot_t127 = rise_t69 * rise_t73;
-                        let force_dot_t128 = -3.0 * force_dot_t127;
-                        let force_dot_t129 = force_dot_t126 + force_dot_t128;
-                        let force_dot_t130 = -4.0 * force_dot_t129;
-                        let force_dot_t131 = -4.0 * force_dot_t126;
-                        let force_dot_t132 = 2.0 * rise_t70;
-                        let force_dot_t133 = force_dot_t131 + force_dot_t132;
-                        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                        let force_dot_t135 = -force_dot_t134;
-                        let lyapunov_dot_t96 = switch_6 * rise_int_t81;
-                        let lyapunov_dot_t97 = 4.0 * lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = rise_int_t74 + lyapunov_dot_t97;
-                        let lyapunov_dot_t99 = -0.5 * lyapunov_dot_t98;
-                        let lyapunov_dot_t100 = e_p_1 + lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t102 = rise_t71 * rise_int_t81;
-                        let lyapunov_dot_t103 = 4.0 * lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = lyapunov_dot_t101 + lyapunov_dot_t103;
-                        let lyapunov_dot_t105 = 0.5 * lyapunov_dot_t104;
-                        let lyapunov_dot_t106 = lyapunov_dot_t100 + lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = rise_int_t81 * rise_int_t81;
-                        let lyapunov_dot_t108 = 4.0 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = 3.0 * rise_int_t78;
-                        let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
-                        let lyapunov_dot_t111 = -0.14285715 * lyapunov_dot_t110;
-                        let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
-                        (
-                            rise_10,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_dot_t135,
-                            lyapunov_dot_t112,
-                        )
+                        let force_dot_t115 = u_d_sigma_t43 * u_d_sigma_t47;
+                        let force_dot_t116 = rise_t69 * rise_t73;
+                        let force_dot_t117 = -3.0 * force_dot_t116;
+                        let force_dot_t118 = force_dot_t115 + force_dot_t117;
+                        let force_dot_t119 = -4.0 * force_dot_t118;
+                        let force_dot_t120 = -4.0 * force_dot_t115;
+                        let force_dot_t121 = 2.0 * rise_t70;
+                        let force_dot_t122 = force_dot_t120 + force_dot_t121;
+                        let force_dot_t123 = force_dot_t119 + force_dot_t122;
+                        let force_dot_t124 = -force_dot_t123;
+                        (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t124)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t17, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t125)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t126)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t127)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let omega_1_excess_t46 = e_v_1 * e_v_1;
+        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
+        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
+        let force_dot_t129 = 24.0 * e_v_1;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f32, f32, f32) = if e_v_1
+            < -2.0
+        {
+            let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
+            let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
+            let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
+            let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
+            let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
+            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
+            let u_d_omega_t37 = 28.0 + u_d_omega_t36;
+            let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
+            let force_dot_t130 = 36.0 + force_dot_t129;
+            let force_dot_t131 = 0.041666668 * force_dot_t130;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
+        } else {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f32, f32, f32) = if e_v_1
+                < -1.0
+            {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t55 = switch_21 * switch_21;
+                let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
+                let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
+                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
+                let force_dot_t132 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
+            } else {
+                let (
+                    omega_1_excess_t67,
+                    u_d_omega_t48,
+                    force_dot_t137,
+                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    let (
+                        omega_1_excess_t66,
+                        u_d_omega_t47,
+                        force_dot_t136,
+                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t58 = switch_22 * switch_22;
+                        let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
+                        let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
+                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
+                        let force_dot_t133 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t133)
+                    } else {
+                        let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
+                        let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
+                        let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
+                        let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
+                        let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
+                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
+                        let u_d_omega_t45 = 28.0 + u_d_omega_t44;
+                        let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
+                        let force_dot_t134 = force_dot_t129 - 36.0;
+                        let force_dot_t135 = 0.041666668 * force_dot_t134;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t135)
+                    };
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t136)
+                };
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t137)
+            };
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t138)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t50;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -10627,7 +9536,7 @@ pub mod bounded_c3 {
         let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t158): (f32, f32) = if lyapunov_z_3 < -1.5 {
@@ -10709,16 +9618,16 @@ pub mod bounded_c3 {
         let force_dot_t161 = force_dot_t160 - p_star[2][2];
         let force_dot_t162 = u_d_omega_t16 * force_dot_t161;
         let force_dot_t163 = force_dot_t161 + force_dot_t162;
-        let force_dot_t164 = force_t1 + force_dot_t163;
+        let force_dot_t164 = force_t0 + force_dot_t163;
         let force_dot_t165 = force_dot_t52 * force_dot_t164;
-        let force_dot_t166 = force_t3 * force_t1;
+        let force_dot_t166 = force_t3 * force_t0;
         let force_dot_t176: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t167 = psi_t4 * psi_t4;
             let force_dot_t168 = psi_t1 * force_dot_t162;
             let force_dot_t169 = psi_t1 * psi_t1;
-            let force_dot_t170 = force_t1 + force_dot_t161;
+            let force_dot_t170 = force_t0 + force_dot_t161;
             let force_dot_t171 = force_dot_t169 * force_dot_t170;
             let force_dot_t172 = omega_1_excess * force_dot_t171;
             let force_dot_t173 = force_dot_t168 - force_dot_t172;
@@ -10729,19 +9638,19 @@ pub mod bounded_c3 {
         let force_dot_t177 = params.k * force_dot_t176;
         let force_dot_t178 = u_sigma * force_dot_t177;
         let force_dot_t179 = force_dot_t166 + force_dot_t178;
-        let force_dot_t180 = force_t0 * force_dot_t179;
-        let force_dot_t181 = force_t0 * force_t0;
-        let force_dot_t182 = force_dot_t10 * force_dot_t161;
+        let force_dot_t180 = force_t1 * force_dot_t179;
+        let force_dot_t181 = force_t1 * force_t1;
+        let force_dot_t182 = force_dot_t33 * force_dot_t161;
         let force_dot_t183 = force_dot_t181 * force_dot_t182;
         let force_dot_t184 = force_t4 * force_dot_t183;
         let force_dot_t185 = force_dot_t180 - force_dot_t184;
         let force_dot_t186 = force_dot_t165 + force_dot_t185;
-        let force_dot_t187 = force_t1 * force_dot_t183;
-        let force_dot_t188 = e_v_2 * force_dot_t33;
+        let force_dot_t187 = force_t0 * force_dot_t183;
+        let force_dot_t188 = e_v_2 * force_dot_t22;
         let force_dot_t189 = e_v_2 * force_dot_t188;
         let force_dot_t190 = u_d_sigma * force_dot_t161;
         let force_dot_t191 = force_dot_t189 + force_dot_t190;
-        let force_dot_t192 = force_t0 * force_dot_t191;
+        let force_dot_t192 = force_t1 * force_dot_t191;
         let force_dot_t193 = force_dot_t192 - force_dot_t187;
         let force_dot_t194 = force_dot_t186 + force_dot_t193;
         let force_dot_2 = p_star[3][2] - force_dot_t194;
@@ -10751,16 +9660,16 @@ pub mod bounded_c3 {
         let force_dot_t196 = force_dot_t195 - p_star[2][0];
         let force_dot_t197 = u_d_omega_t33 * force_dot_t196;
         let force_dot_t198 = force_dot_t196 + force_dot_t197;
-        let force_dot_t199 = force_t10 + force_dot_t198;
+        let force_dot_t199 = force_t9 + force_dot_t198;
         let force_dot_t200 = force_dot_t105 * force_dot_t199;
-        let force_dot_t201 = force_t12 * force_t10;
+        let force_dot_t201 = force_t12 * force_t9;
         let force_dot_t211: f32 = if psi_c1 {
             0.0
         } else {
             let force_dot_t202 = psi_t9 * psi_t9;
             let force_dot_t203 = psi_t6 * force_dot_t197;
             let force_dot_t204 = psi_t6 * psi_t6;
-            let force_dot_t205 = force_t10 + force_dot_t196;
+            let force_dot_t205 = force_t9 + force_dot_t196;
             let force_dot_t206 = force_dot_t204 * force_dot_t205;
             let force_dot_t207 = omega_1_excess_2 * force_dot_t206;
             let force_dot_t208 = force_dot_t203 - force_dot_t207;
@@ -10771,19 +9680,19 @@ pub mod bounded_c3 {
         let force_dot_t212 = params.k * force_dot_t211;
         let force_dot_t213 = u_sigma_2 * force_dot_t212;
         let force_dot_t214 = force_dot_t201 + force_dot_t213;
-        let force_dot_t215 = force_t9 * force_dot_t214;
-        let force_dot_t216 = force_t9 * force_t9;
-        let force_dot_t217 = force_dot_t63 * force_dot_t196;
+        let force_dot_t215 = force_t10 * force_dot_t214;
+        let force_dot_t216 = force_t10 * force_t10;
+        let force_dot_t217 = force_dot_t86 * force_dot_t196;
         let force_dot_t218 = force_dot_t216 * force_dot_t217;
         let force_dot_t219 = force_t13 * force_dot_t218;
         let force_dot_t220 = force_dot_t215 - force_dot_t219;
         let force_dot_t221 = force_dot_t200 + force_dot_t220;
-        let force_dot_t222 = force_t10 * force_dot_t218;
-        let force_dot_t223 = e_v_0 * force_dot_t86;
+        let force_dot_t222 = force_t9 * force_dot_t218;
+        let force_dot_t223 = e_v_0 * force_dot_t75;
         let force_dot_t224 = e_v_0 * force_dot_t223;
         let force_dot_t225 = u_d_sigma_2 * force_dot_t196;
         let force_dot_t226 = force_dot_t224 + force_dot_t225;
-        let force_dot_t227 = force_t9 * force_dot_t226;
+        let force_dot_t227 = force_t10 * force_dot_t226;
         let force_dot_t228 = force_dot_t227 - force_dot_t222;
         let force_dot_t229 = force_dot_t221 + force_dot_t228;
         let force_dot_0 = p_star[3][0] - force_dot_t229;
@@ -10792,16 +9701,16 @@ pub mod bounded_c3 {
         let force_dot_t231 = force_dot_t230 - p_star[2][1];
         let force_dot_t232 = u_d_omega_t50 * force_dot_t231;
         let force_dot_t233 = force_dot_t231 + force_dot_t232;
-        let force_dot_t234 = force_t18 + force_dot_t233;
+        let force_dot_t234 = force_t17 + force_dot_t233;
         let force_dot_t235 = force_dot_t158 * force_dot_t234;
-        let force_dot_t236 = force_t20 * force_t18;
+        let force_dot_t236 = force_t20 * force_t17;
         let force_dot_t246: f32 = if psi_c2 {
             0.0
         } else {
             let force_dot_t237 = psi_t14 * psi_t14;
             let force_dot_t238 = psi_t11 * force_dot_t232;
             let force_dot_t239 = psi_t11 * psi_t11;
-            let force_dot_t240 = force_t18 + force_dot_t231;
+            let force_dot_t240 = force_t17 + force_dot_t231;
             let force_dot_t241 = force_dot_t239 * force_dot_t240;
             let force_dot_t242 = omega_1_excess_3 * force_dot_t241;
             let force_dot_t243 = force_dot_t238 - force_dot_t242;
@@ -10812,19 +9721,19 @@ pub mod bounded_c3 {
         let force_dot_t247 = params.k * force_dot_t246;
         let force_dot_t248 = u_sigma_3 * force_dot_t247;
         let force_dot_t249 = force_dot_t236 + force_dot_t248;
-        let force_dot_t250 = force_t17 * force_dot_t249;
-        let force_dot_t251 = force_t17 * force_t17;
-        let force_dot_t252 = force_dot_t116 * force_dot_t231;
+        let force_dot_t250 = force_t18 * force_dot_t249;
+        let force_dot_t251 = force_t18 * force_t18;
+        let force_dot_t252 = force_dot_t139 * force_dot_t231;
         let force_dot_t253 = force_dot_t251 * force_dot_t252;
         let force_dot_t254 = force_t21 * force_dot_t253;
         let force_dot_t255 = force_dot_t250 - force_dot_t254;
         let force_dot_t256 = force_dot_t235 + force_dot_t255;
-        let force_dot_t257 = force_t18 * force_dot_t253;
-        let force_dot_t258 = e_v_1 * force_dot_t139;
+        let force_dot_t257 = force_t17 * force_dot_t253;
+        let force_dot_t258 = e_v_1 * force_dot_t128;
         let force_dot_t259 = e_v_1 * force_dot_t258;
         let force_dot_t260 = u_d_sigma_3 * force_dot_t231;
         let force_dot_t261 = force_dot_t259 + force_dot_t260;
-        let force_dot_t262 = force_t17 * force_dot_t261;
+        let force_dot_t262 = force_t18 * force_dot_t261;
         let force_dot_t263 = force_dot_t262 - force_dot_t257;
         let force_dot_t264 = force_dot_t256 + force_dot_t263;
         let force_dot_1 = p_star[3][1] - force_dot_t264;
@@ -10844,14 +9753,14 @@ pub mod bounded_c3 {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -10870,7 +9779,7 @@ pub mod bounded_c3 {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -10880,14 +9789,24 @@ pub mod bounded_c3 {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -10910,81 +9829,6 @@ pub mod bounded_c3 {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t117 = e_v_0 * lyapunov_dot_t77;
-        let lyapunov_dot_t118 = params.k * lyapunov_dot_t117;
-        let lyapunov_dot_t119 = lyapunov_z_2 * force_dot_t199;
-        let lyapunov_dot_t120 = lyapunov_dot_t118 + lyapunov_dot_t119;
-        let lyapunov_dot_t121 = e_v_1 * lyapunov_dot_t116;
-        let lyapunov_dot_t122 = params.k * lyapunov_dot_t121;
-        let lyapunov_dot_t123 = lyapunov_z_3 * force_dot_t234;
-        let lyapunov_dot_t124 = lyapunov_dot_t122 + lyapunov_dot_t123;
-        let lyapunov_dot_t125 = lyapunov_dot_t120 + lyapunov_dot_t124;
-        let lyapunov_dot_t126 = e_v_2 * lyapunov_dot_t38;
-        let lyapunov_dot_t127 = params.k * lyapunov_dot_t126;
-        let lyapunov_dot_t128 = lyapunov_z * force_dot_t164;
-        let lyapunov_dot_t129 = lyapunov_dot_t127 + lyapunov_dot_t128;
-        let lyapunov_dot_t130 = lyapunov_dot_t125 + lyapunov_dot_t129;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t131 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t132 = state.rot[1] * omega_0;
-        let lyapunov_dot_t133 = lyapunov_dot_t131 - lyapunov_dot_t132;
-        let lyapunov_dot_t134 = r_star_0 * lyapunov_dot_t133;
-        let lyapunov_dot_t135 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t136 = lyapunov_dot_t134 + lyapunov_dot_t135;
-        let lyapunov_dot_t137 = state.rot[3] * omega_1;
-        let lyapunov_dot_t138 = state.rot[4] * omega_0;
-        let lyapunov_dot_t139 = lyapunov_dot_t137 - lyapunov_dot_t138;
-        let lyapunov_dot_t140 = r_star_1 * lyapunov_dot_t139;
-        let lyapunov_dot_t141 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t142 = lyapunov_dot_t140 + lyapunov_dot_t141;
-        let lyapunov_dot_t143 = lyapunov_dot_t136 + lyapunov_dot_t142;
-        let lyapunov_dot_t144 = state.rot[6] * omega_1;
-        let lyapunov_dot_t145 = state.rot[7] * omega_0;
-        let lyapunov_dot_t146 = lyapunov_dot_t144 - lyapunov_dot_t145;
-        let lyapunov_dot_t147 = r_star_2 * lyapunov_dot_t146;
-        let lyapunov_dot_t148 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-        let lyapunov_dot_t150 = lyapunov_dot_t143 + lyapunov_dot_t149;
-        let lyapunov_dot_t151 = params.w * lyapunov_dot_t150;
-        let lyapunov_dot = lyapunov_dot_t130 - lyapunov_dot_t151;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -10993,8 +9837,6 @@ pub mod bounded_c3 {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.
@@ -13173,92 +12015,27 @@ pub mod bounded_c5 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1302;
-    /// Evaluates every output in `f64`.
+    pub const OPERATIONS: usize = 1084;
+    /// Evaluates every output but the `#[verification]` ones in `f64`.
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f64, f64, f64) = if e_v_2
-            < -1.0
-        {
-            let switch_24 = 1.0 + e_v_2;
-            let omega_5_excess_t0 = switch_24 * switch_24;
-            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
-            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
-            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
-            let force_dot_t0 = switch_24 * u_d_omega_t2;
-            let force_dot_t1 = 4.0 * force_dot_t0;
-            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
-            let force_dot_t3 = 2.0 * force_dot_t2;
-            let force_dot_t4 = 2.0 * force_dot_t0;
-            let force_dot_t5 = 3.0 * omega_5_excess_t1;
-            let force_dot_t6 = force_dot_t4 + force_dot_t5;
-            let force_dot_t7 = 4.0 * force_dot_t6;
-            let force_dot_t8 = force_dot_t3 + force_dot_t7;
-            let force_dot_t9 = -0.001388888888888889 * force_dot_t8;
-            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
-        } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f64, f64, f64) = if e_v_2
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_25 = e_v_2 - 1.0;
-                let omega_5_excess_t4 = switch_25 * switch_25;
-                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
-                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
-                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
-                let force_dot_t10 = switch_25 * u_d_omega_t9;
-                let force_dot_t11 = 4.0 * force_dot_t10;
-                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
-                let force_dot_t13 = 2.0 * force_dot_t12;
-                let force_dot_t14 = 2.0 * force_dot_t10;
-                let force_dot_t15 = 3.0 * omega_5_excess_t5;
-                let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                let force_dot_t17 = 4.0 * force_dot_t16;
-                let force_dot_t18 = force_dot_t13 + force_dot_t17;
-                let force_dot_t19 = 0.001388888888888889 * force_dot_t18;
-                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
-            };
-            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t68,
-            lyapunov_dot_t56,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.5113636363636364 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t32,
                 sigma_int_t6,
-                force_dot_t67,
-                lyapunov_dot_t55,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                force_dot_t45,
+            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -13312,74 +12089,45 @@ pub mod bounded_c5 {
                 let rise_int_t19 = rise_int_t5 * rise_int_t10;
                 let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
                 let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t22 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t23 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t24 = 4.0 * force_dot_t23;
-                let force_dot_t25 = rise_t3 + force_dot_t24;
-                let force_dot_t26 = 2.0 * force_dot_t25;
-                let force_dot_t27 = 2.0 * force_dot_t23;
-                let force_dot_t28 = 3.0 * rise_t3;
-                let force_dot_t29 = force_dot_t27 + force_dot_t28;
-                let force_dot_t30 = 4.0 * force_dot_t29;
-                let force_dot_t31 = force_dot_t26 + force_dot_t30;
-                let force_dot_t32 = rise_t12 * force_dot_t31;
-                let force_dot_t33 = force_dot_t22 + force_dot_t32;
-                let force_dot_t34 = 14.0 * rise_t0;
-                let force_dot_t35 = force_dot_t34 - u_d_sigma_t8;
-                let force_dot_t36 = force_dot_t35 - u_d_sigma_t8;
-                let force_dot_t37 = rise_t0 * force_dot_t36;
-                let force_dot_t38 = force_dot_t37 - u_d_sigma_t10;
-                let force_dot_t39 = force_dot_t38 - u_d_sigma_t10;
-                let force_dot_t40 = rise_t4 * force_dot_t39;
-                let force_dot_t41 = force_dot_t22 + force_dot_t40;
-                let force_dot_t42 = force_dot_t33 + force_dot_t41;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
+                let force_dot_t0 = u_d_sigma_t5 * u_d_sigma_t12;
+                let force_dot_t1 = rise_t1 * u_d_sigma_t2;
+                let force_dot_t2 = 4.0 * force_dot_t1;
+                let force_dot_t3 = rise_t3 + force_dot_t2;
+                let force_dot_t4 = 2.0 * force_dot_t3;
+                let force_dot_t5 = 2.0 * force_dot_t1;
+                let force_dot_t6 = 3.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = 4.0 * force_dot_t7;
+                let force_dot_t9 = force_dot_t4 + force_dot_t8;
+                let force_dot_t10 = rise_t12 * force_dot_t9;
+                let force_dot_t11 = force_dot_t0 + force_dot_t10;
+                let force_dot_t12 = 14.0 * rise_t0;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t8;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t8;
+                let force_dot_t15 = rise_t0 * force_dot_t14;
+                let force_dot_t16 = force_dot_t15 - u_d_sigma_t10;
+                let force_dot_t17 = force_dot_t16 - u_d_sigma_t10;
+                let force_dot_t18 = rise_t4 * force_dot_t17;
+                let force_dot_t19 = force_dot_t0 + force_dot_t18;
+                let force_dot_t20 = force_dot_t11 + force_dot_t19;
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t31,
                     sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    force_dot_t44,
+                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t30,
                         sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        force_dot_t43,
+                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -13432,85 +12180,101 @@ pub mod bounded_c5 {
                         let rise_int_t40 = rise_int_t26 * rise_int_t31;
                         let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
                         let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t43 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t44 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t45 = -4.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t45 - rise_t16;
-                        let force_dot_t47 = -2.0 * force_dot_t46;
-                        let force_dot_t48 = -2.0 * force_dot_t44;
-                        let force_dot_t49 = -3.0 * rise_t16;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = -4.0 * force_dot_t50;
-                        let force_dot_t52 = force_dot_t47 + force_dot_t51;
-                        let force_dot_t53 = rise_t25 * force_dot_t52;
-                        let force_dot_t54 = force_dot_t43 + force_dot_t53;
-                        let force_dot_t55 = 14.0 * switch_10;
-                        let force_dot_t56 = u_d_sigma_t22 + force_dot_t55;
-                        let force_dot_t57 = u_d_sigma_t22 + force_dot_t56;
-                        let force_dot_t58 = switch_10 * force_dot_t57;
-                        let force_dot_t59 = u_d_sigma_t24 + force_dot_t58;
-                        let force_dot_t60 = u_d_sigma_t24 + force_dot_t59;
-                        let force_dot_t61 = rise_t17 * force_dot_t60;
-                        let force_dot_t62 = force_dot_t43 + force_dot_t61;
-                        let force_dot_t63 = force_dot_t54 + force_dot_t62;
-                        let force_dot_t64 = -force_dot_t63;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
-                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
-                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_2 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
-                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_10 * rise_int_t28;
-                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
-                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
-                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
-                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
-                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
-                        let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
-                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t64,
-                            lyapunov_dot_t52,
-                        )
+                        let force_dot_t21 = u_d_sigma_t20 * u_d_sigma_t26;
+                        let force_dot_t22 = rise_t14 * u_d_sigma_t17;
+                        let force_dot_t23 = -4.0 * force_dot_t22;
+                        let force_dot_t24 = force_dot_t23 - rise_t16;
+                        let force_dot_t25 = -2.0 * force_dot_t24;
+                        let force_dot_t26 = -2.0 * force_dot_t22;
+                        let force_dot_t27 = -3.0 * rise_t16;
+                        let force_dot_t28 = force_dot_t26 + force_dot_t27;
+                        let force_dot_t29 = -4.0 * force_dot_t28;
+                        let force_dot_t30 = force_dot_t25 + force_dot_t29;
+                        let force_dot_t31 = rise_t25 * force_dot_t30;
+                        let force_dot_t32 = force_dot_t21 + force_dot_t31;
+                        let force_dot_t33 = 14.0 * switch_10;
+                        let force_dot_t34 = u_d_sigma_t22 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t22 + force_dot_t34;
+                        let force_dot_t36 = switch_10 * force_dot_t35;
+                        let force_dot_t37 = u_d_sigma_t24 + force_dot_t36;
+                        let force_dot_t38 = u_d_sigma_t24 + force_dot_t37;
+                        let force_dot_t39 = rise_t17 * force_dot_t38;
+                        let force_dot_t40 = force_dot_t21 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t32 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_2
+            < -1.0
+        {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t0 = switch_24 * switch_24;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
+            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
+            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_dot_t47 = switch_24 * u_d_omega_t2;
+            let force_dot_t48 = 4.0 * force_dot_t47;
+            let force_dot_t49 = omega_5_excess_t1 + force_dot_t48;
+            let force_dot_t50 = 2.0 * force_dot_t49;
+            let force_dot_t51 = 2.0 * force_dot_t47;
+            let force_dot_t52 = 3.0 * omega_5_excess_t1;
+            let force_dot_t53 = force_dot_t51 + force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t53;
+            let force_dot_t55 = force_dot_t50 + force_dot_t54;
+            let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_2
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t4 = switch_25 * switch_25;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
+                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
+                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_dot_t57 = switch_25 * u_d_omega_t9;
+                let force_dot_t58 = 4.0 * force_dot_t57;
+                let force_dot_t59 = omega_5_excess_t5 + force_dot_t58;
+                let force_dot_t60 = 2.0 * force_dot_t59;
+                let force_dot_t61 = 2.0 * force_dot_t57;
+                let force_dot_t62 = 3.0 * omega_5_excess_t5;
+                let force_dot_t63 = force_dot_t61 + force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t63;
+                let force_dot_t65 = force_dot_t60 + force_dot_t64;
+                let force_dot_t66 = 0.001388888888888889 * force_dot_t65;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -13520,7 +12284,7 @@ pub mod bounded_c5 {
         let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t102): (f64, f64) = if lyapunov_z < -1.5 {
@@ -13609,84 +12373,22 @@ pub mod bounded_c5 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
-            let switch_12 = 1.0 + e_v_0;
-            let omega_5_excess_t9 = switch_12 * switch_12;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
-            let force_dot_t103 = switch_12 * u_d_omega_t18;
-            let force_dot_t104 = 4.0 * force_dot_t103;
-            let force_dot_t105 = omega_5_excess_t10 + force_dot_t104;
-            let force_dot_t106 = 2.0 * force_dot_t105;
-            let force_dot_t107 = 2.0 * force_dot_t103;
-            let force_dot_t108 = 3.0 * omega_5_excess_t10;
-            let force_dot_t109 = force_dot_t107 + force_dot_t108;
-            let force_dot_t110 = 4.0 * force_dot_t109;
-            let force_dot_t111 = force_dot_t106 + force_dot_t110;
-            let force_dot_t112 = -0.001388888888888889 * force_dot_t111;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_13 = e_v_0 - 1.0;
-                let omega_5_excess_t13 = switch_13 * switch_13;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
-                let force_dot_t113 = switch_13 * u_d_omega_t25;
-                let force_dot_t114 = 4.0 * force_dot_t113;
-                let force_dot_t115 = omega_5_excess_t14 + force_dot_t114;
-                let force_dot_t116 = 2.0 * force_dot_t115;
-                let force_dot_t117 = 2.0 * force_dot_t113;
-                let force_dot_t118 = 3.0 * omega_5_excess_t14;
-                let force_dot_t119 = force_dot_t117 + force_dot_t118;
-                let force_dot_t120 = 4.0 * force_dot_t119;
-                let force_dot_t121 = force_dot_t116 + force_dot_t120;
-                let force_dot_t122 = 0.001388888888888889 * force_dot_t121;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t122)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t123)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
         let (
             u_sigma_2,
             u_d_sigma_2,
             sigma_int_2,
-            force_dot_t171,
-            lyapunov_dot_t113,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            force_dot_t149,
+        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
             let (
                 u_sigma_t7,
                 u_d_sigma_t65,
                 sigma_int_t13,
-                force_dot_t170,
-                lyapunov_dot_t112,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                force_dot_t148,
+            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -13740,74 +12442,45 @@ pub mod bounded_c5 {
                 let rise_int_t61 = rise_int_t47 * rise_int_t52;
                 let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
                 let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t125 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t126 = rise_t55 * u_d_sigma_t35;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = rise_t57 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * rise_t57;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = rise_t66 * force_dot_t134;
-                let force_dot_t136 = force_dot_t125 + force_dot_t135;
-                let force_dot_t137 = 14.0 * rise_t54;
-                let force_dot_t138 = force_dot_t137 - u_d_sigma_t41;
-                let force_dot_t139 = force_dot_t138 - u_d_sigma_t41;
-                let force_dot_t140 = rise_t54 * force_dot_t139;
-                let force_dot_t141 = force_dot_t140 - u_d_sigma_t43;
-                let force_dot_t142 = force_dot_t141 - u_d_sigma_t43;
-                let force_dot_t143 = rise_t58 * force_dot_t142;
-                let force_dot_t144 = force_dot_t125 + force_dot_t143;
-                let force_dot_t145 = force_dot_t136 + force_dot_t144;
-                let lyapunov_dot_t57 = -0.5 - rise_t54;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t54 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
+                let force_dot_t103 = u_d_sigma_t38 * u_d_sigma_t45;
+                let force_dot_t104 = rise_t55 * u_d_sigma_t35;
+                let force_dot_t105 = 4.0 * force_dot_t104;
+                let force_dot_t106 = rise_t57 + force_dot_t105;
+                let force_dot_t107 = 2.0 * force_dot_t106;
+                let force_dot_t108 = 2.0 * force_dot_t104;
+                let force_dot_t109 = 3.0 * rise_t57;
+                let force_dot_t110 = force_dot_t108 + force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t110;
+                let force_dot_t112 = force_dot_t107 + force_dot_t111;
+                let force_dot_t113 = rise_t66 * force_dot_t112;
+                let force_dot_t114 = force_dot_t103 + force_dot_t113;
+                let force_dot_t115 = 14.0 * rise_t54;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t41;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t41;
+                let force_dot_t118 = rise_t54 * force_dot_t117;
+                let force_dot_t119 = force_dot_t118 - u_d_sigma_t43;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t43;
+                let force_dot_t121 = rise_t58 * force_dot_t120;
+                let force_dot_t122 = force_dot_t103 + force_dot_t121;
+                let force_dot_t123 = force_dot_t114 + force_dot_t122;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t64,
                     sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    force_dot_t147,
+                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t63,
                         sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        force_dot_t146,
+                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -13860,85 +12533,101 @@ pub mod bounded_c5 {
                         let rise_int_t82 = rise_int_t68 * rise_int_t73;
                         let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
                         let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t146 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t147 = rise_t68 * u_d_sigma_t50;
-                        let force_dot_t148 = -4.0 * force_dot_t147;
-                        let force_dot_t149 = force_dot_t148 - rise_t70;
-                        let force_dot_t150 = -2.0 * force_dot_t149;
-                        let force_dot_t151 = -2.0 * force_dot_t147;
-                        let force_dot_t152 = -3.0 * rise_t70;
-                        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-                        let force_dot_t154 = -4.0 * force_dot_t153;
-                        let force_dot_t155 = force_dot_t150 + force_dot_t154;
-                        let force_dot_t156 = rise_t79 * force_dot_t155;
-                        let force_dot_t157 = force_dot_t146 + force_dot_t156;
-                        let force_dot_t158 = 14.0 * switch_2;
-                        let force_dot_t159 = u_d_sigma_t55 + force_dot_t158;
-                        let force_dot_t160 = u_d_sigma_t55 + force_dot_t159;
-                        let force_dot_t161 = switch_2 * force_dot_t160;
-                        let force_dot_t162 = u_d_sigma_t57 + force_dot_t161;
-                        let force_dot_t163 = u_d_sigma_t57 + force_dot_t162;
-                        let force_dot_t164 = rise_t71 * force_dot_t163;
-                        let force_dot_t165 = force_dot_t146 + force_dot_t164;
-                        let force_dot_t166 = force_dot_t157 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_0 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_2 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_6,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t167,
-                            lyapunov_dot_t109,
-                        )
+                        let force_dot_t124 = u_d_sigma_t53 * u_d_sigma_t59;
+                        let force_dot_t125 = rise_t68 * u_d_sigma_t50;
+                        let force_dot_t126 = -4.0 * force_dot_t125;
+                        let force_dot_t127 = force_dot_t126 - rise_t70;
+                        let force_dot_t128 = -2.0 * force_dot_t127;
+                        let force_dot_t129 = -2.0 * force_dot_t125;
+                        let force_dot_t130 = -3.0 * rise_t70;
+                        let force_dot_t131 = force_dot_t129 + force_dot_t130;
+                        let force_dot_t132 = -4.0 * force_dot_t131;
+                        let force_dot_t133 = force_dot_t128 + force_dot_t132;
+                        let force_dot_t134 = rise_t79 * force_dot_t133;
+                        let force_dot_t135 = force_dot_t124 + force_dot_t134;
+                        let force_dot_t136 = 14.0 * switch_2;
+                        let force_dot_t137 = u_d_sigma_t55 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t55 + force_dot_t137;
+                        let force_dot_t139 = switch_2 * force_dot_t138;
+                        let force_dot_t140 = u_d_sigma_t57 + force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t57 + force_dot_t140;
+                        let force_dot_t142 = rise_t71 * force_dot_t141;
+                        let force_dot_t143 = force_dot_t124 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t135 + force_dot_t143;
+                        let force_dot_t145 = -force_dot_t144;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_0
+            < -1.0
+        {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t9 = switch_12 * switch_12;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
+            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
+            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_dot_t150 = switch_12 * u_d_omega_t18;
+            let force_dot_t151 = 4.0 * force_dot_t150;
+            let force_dot_t152 = omega_5_excess_t10 + force_dot_t151;
+            let force_dot_t153 = 2.0 * force_dot_t152;
+            let force_dot_t154 = 2.0 * force_dot_t150;
+            let force_dot_t155 = 3.0 * omega_5_excess_t10;
+            let force_dot_t156 = force_dot_t154 + force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t156;
+            let force_dot_t158 = force_dot_t153 + force_dot_t157;
+            let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t13 = switch_13 * switch_13;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
+                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
+                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_dot_t160 = switch_13 * u_d_omega_t25;
+                let force_dot_t161 = 4.0 * force_dot_t160;
+                let force_dot_t162 = omega_5_excess_t14 + force_dot_t161;
+                let force_dot_t163 = 2.0 * force_dot_t162;
+                let force_dot_t164 = 2.0 * force_dot_t160;
+                let force_dot_t165 = 3.0 * omega_5_excess_t14;
+                let force_dot_t166 = force_dot_t164 + force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t166;
+                let force_dot_t168 = force_dot_t163 + force_dot_t167;
+                let force_dot_t169 = 0.001388888888888889 * force_dot_t168;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -13948,7 +12637,7 @@ pub mod bounded_c5 {
         let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t205): (f64, f64) = if lyapunov_z_2 < -1.5 {
@@ -14037,84 +12726,22 @@ pub mod bounded_c5 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
-            let switch_18 = 1.0 + e_v_1;
-            let omega_5_excess_t18 = switch_18 * switch_18;
-            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
-            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
-            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
-            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
-            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
-            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
-            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
-            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
-            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
-            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
-            let force_dot_t206 = switch_18 * u_d_omega_t34;
-            let force_dot_t207 = 4.0 * force_dot_t206;
-            let force_dot_t208 = omega_5_excess_t19 + force_dot_t207;
-            let force_dot_t209 = 2.0 * force_dot_t208;
-            let force_dot_t210 = 2.0 * force_dot_t206;
-            let force_dot_t211 = 3.0 * omega_5_excess_t19;
-            let force_dot_t212 = force_dot_t210 + force_dot_t211;
-            let force_dot_t213 = 4.0 * force_dot_t212;
-            let force_dot_t214 = force_dot_t209 + force_dot_t213;
-            let force_dot_t215 = -0.001388888888888889 * force_dot_t214;
-            (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
-        } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_19 = e_v_1 - 1.0;
-                let omega_5_excess_t22 = switch_19 * switch_19;
-                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
-                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
-                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
-                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
-                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
-                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
-                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
-                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
-                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
-                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
-                let force_dot_t216 = switch_19 * u_d_omega_t41;
-                let force_dot_t217 = 4.0 * force_dot_t216;
-                let force_dot_t218 = omega_5_excess_t23 + force_dot_t217;
-                let force_dot_t219 = 2.0 * force_dot_t218;
-                let force_dot_t220 = 2.0 * force_dot_t216;
-                let force_dot_t221 = 3.0 * omega_5_excess_t23;
-                let force_dot_t222 = force_dot_t220 + force_dot_t221;
-                let force_dot_t223 = 4.0 * force_dot_t222;
-                let force_dot_t224 = force_dot_t219 + force_dot_t223;
-                let force_dot_t225 = 0.001388888888888889 * force_dot_t224;
-                (omega_5_excess_t25, u_d_omega_t45, force_dot_t225)
-            };
-            (omega_5_excess_t26, u_d_omega_t46, force_dot_t226)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t47;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
         let (
             u_sigma_3,
             u_d_sigma_3,
             sigma_int_3,
-            force_dot_t274,
-            lyapunov_dot_t170,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            force_dot_t252,
+        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636363636364 - e_p_1;
-            (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
             let (
                 u_sigma_t11,
                 u_d_sigma_t98,
                 sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                force_dot_t251,
+            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -14168,80 +12795,45 @@ pub mod bounded_c5 {
                 let rise_int_t103 = rise_int_t89 * rise_int_t94;
                 let rise_int_t104 = -0.6363636363636364 * rise_int_t103;
                 let rise_int_5 = rise_int_t102 + rise_int_t104;
-                let force_dot_t228 = u_d_sigma_t71 * u_d_sigma_t78;
-                let force_dot_t229 = rise_t109 * u_d_sigma_t68;
-                let force_dot_t230 = 4.0 * force_dot_t229;
-                let force_dot_t231 = rise_t111 + force_dot_t230;
-                let force_dot_t232 = 2.0 * force_dot_t231;
-                let force_dot_t233 = 2.0 * force_dot_t229;
-                let force_dot_t234 = 3.0 * rise_t111;
-                let force_dot_t235 = force_dot_t233 + force_dot_t234;
-                let force_dot_t236 = 4.0 * force_dot_t235;
-                let force_dot_t237 = force_dot_t232 + force_dot_t236;
-                let force_dot_t238 = rise_t120 * force_dot_t237;
-                let force_dot_t239 = force_dot_t228 + force_dot_t238;
-                let force_dot_t240 = 14.0 * rise_t108;
-                let force_dot_t241 = force_dot_t240 - u_d_sigma_t74;
-                let force_dot_t242 = force_dot_t241 - u_d_sigma_t74;
-                let force_dot_t243 = rise_t108 * force_dot_t242;
-                let force_dot_t244 = force_dot_t243 - u_d_sigma_t76;
-                let force_dot_t245 = force_dot_t244 - u_d_sigma_t76;
-                let force_dot_t246 = rise_t112 * force_dot_t245;
-                let force_dot_t247 = force_dot_t228 + force_dot_t246;
-                let force_dot_t248 = force_dot_t239 + force_dot_t247;
-                let lyapunov_dot_t114 = -0.5 - rise_t108;
-                let lyapunov_dot_t115 = rise_int_t86 * rise_int_t90;
-                let lyapunov_dot_t116 = -3.0 * lyapunov_dot_t115;
-                let lyapunov_dot_t117 = rise_int_t89 * rise_int_t89;
-                let lyapunov_dot_t118 = -4.0 * lyapunov_dot_t117;
-                let lyapunov_dot_t119 = lyapunov_dot_t116 + lyapunov_dot_t118;
-                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
-                let lyapunov_dot_t121 = lyapunov_dot_t114 + lyapunov_dot_t120;
-                let lyapunov_dot_t122 = -60.0 * rise_int_t91;
-                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
-                let lyapunov_dot_t124 = rise_t108 * rise_int_t91;
-                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
-                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t94;
-                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
-                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
-                let lyapunov_dot_t129 = -2.0 * rise_int_t97;
-                let lyapunov_dot_t130 = rise_int_t86 * rise_int_t91;
-                let lyapunov_dot_t131 = -8.0 * lyapunov_dot_t130;
-                let lyapunov_dot_t132 = lyapunov_dot_t129 + lyapunov_dot_t131;
-                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
-                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
-                let lyapunov_dot_t135 = -3.0 * rise_int_t100;
-                let lyapunov_dot_t136 = rise_int_t89 * rise_int_t91;
-                let lyapunov_dot_t137 = -8.0 * lyapunov_dot_t136;
-                let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
-                let lyapunov_dot_t139 = -0.6363636363636364 * lyapunov_dot_t138;
-                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_dot_t248,
-                    lyapunov_dot_t140,
-                )
+                let force_dot_t206 = u_d_sigma_t71 * u_d_sigma_t78;
+                let force_dot_t207 = rise_t109 * u_d_sigma_t68;
+                let force_dot_t208 = 4.0 * force_dot_t207;
+                let force_dot_t209 = rise_t111 + force_dot_t208;
+                let force_dot_t210 = 2.0 * force_dot_t209;
+                let force_dot_t211 = 2.0 * force_dot_t207;
+                let force_dot_t212 = 3.0 * rise_t111;
+                let force_dot_t213 = force_dot_t211 + force_dot_t212;
+                let force_dot_t214 = 4.0 * force_dot_t213;
+                let force_dot_t215 = force_dot_t210 + force_dot_t214;
+                let force_dot_t216 = rise_t120 * force_dot_t215;
+                let force_dot_t217 = force_dot_t206 + force_dot_t216;
+                let force_dot_t218 = 14.0 * rise_t108;
+                let force_dot_t219 = force_dot_t218 - u_d_sigma_t74;
+                let force_dot_t220 = force_dot_t219 - u_d_sigma_t74;
+                let force_dot_t221 = rise_t108 * force_dot_t220;
+                let force_dot_t222 = force_dot_t221 - u_d_sigma_t76;
+                let force_dot_t223 = force_dot_t222 - u_d_sigma_t76;
+                let force_dot_t224 = rise_t112 * force_dot_t223;
+                let force_dot_t225 = force_dot_t206 + force_dot_t224;
+                let force_dot_t226 = force_dot_t217 + force_dot_t225;
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t97,
                     sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    force_dot_t250,
+                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t96,
                         sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        force_dot_t249,
+                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -14294,91 +12886,101 @@ pub mod bounded_c5 {
                         let rise_int_t124 = rise_int_t110 * rise_int_t115;
                         let rise_int_t125 = -0.6363636363636364 * rise_int_t124;
                         let rise_int_6 = rise_int_t123 + rise_int_t125;
-                        let force_dot_t249 = u_d_sigma_t86 * u_d_sigma_t92;
-                        let force_dot_t250 = rise_t122 * u_d_sigma_t83;
-                        let force_dot_t251 = -4.0 * force_dot_t250;
-                        let force_dot_t252 = force_dot_t251 - rise_t124;
-                        let force_dot_t253 = -2.0 * force_dot_t252;
-                        let force_dot_t254 = -2.0 * force_dot_t250;
-                        let force_dot_t255 = -3.0 * rise_t124;
-                        let force_dot_t256 = force_dot_t254 + force_dot_t255;
-                        let force_dot_t257 = -4.0 * force_dot_t256;
-                        let force_dot_t258 = force_dot_t253 + force_dot_t257;
-                        let force_dot_t259 = rise_t133 * force_dot_t258;
-                        let force_dot_t260 = force_dot_t249 + force_dot_t259;
-                        let force_dot_t261 = 14.0 * switch_6;
-                        let force_dot_t262 = u_d_sigma_t88 + force_dot_t261;
-                        let force_dot_t263 = u_d_sigma_t88 + force_dot_t262;
-                        let force_dot_t264 = switch_6 * force_dot_t263;
-                        let force_dot_t265 = u_d_sigma_t90 + force_dot_t264;
-                        let force_dot_t266 = u_d_sigma_t90 + force_dot_t265;
-                        let force_dot_t267 = rise_t125 * force_dot_t266;
-                        let force_dot_t268 = force_dot_t249 + force_dot_t267;
-                        let force_dot_t269 = force_dot_t260 + force_dot_t268;
-                        let force_dot_t270 = -force_dot_t269;
-                        let lyapunov_dot_t141 = rise_int_t107 * rise_int_t111;
-                        let lyapunov_dot_t142 = 3.0 * lyapunov_dot_t141;
-                        let lyapunov_dot_t143 = rise_int_t110 * rise_int_t110;
-                        let lyapunov_dot_t144 = 4.0 * lyapunov_dot_t143;
-                        let lyapunov_dot_t145 = lyapunov_dot_t142 + lyapunov_dot_t144;
-                        let lyapunov_dot_t146 = -3.0 * lyapunov_dot_t145;
-                        let lyapunov_dot_t147 = e_p_1 + lyapunov_dot_t146;
-                        let lyapunov_dot_t148 = 60.0 * rise_int_t112;
-                        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-                        let lyapunov_dot_t150 = switch_6 * rise_int_t112;
-                        let lyapunov_dot_t151 = 8.0 * lyapunov_dot_t150;
-                        let lyapunov_dot_t152 = rise_int_t115 + lyapunov_dot_t151;
-                        let lyapunov_dot_t153 = -7.5 * lyapunov_dot_t152;
-                        let lyapunov_dot_t154 = lyapunov_dot_t149 + lyapunov_dot_t153;
-                        let lyapunov_dot_t155 = 2.0 * rise_int_t118;
-                        let lyapunov_dot_t156 = rise_int_t107 * rise_int_t112;
-                        let lyapunov_dot_t157 = 8.0 * lyapunov_dot_t156;
-                        let lyapunov_dot_t158 = lyapunov_dot_t155 + lyapunov_dot_t157;
-                        let lyapunov_dot_t159 = 3.5 * lyapunov_dot_t158;
-                        let lyapunov_dot_t160 = lyapunov_dot_t154 + lyapunov_dot_t159;
-                        let lyapunov_dot_t161 = 3.0 * rise_int_t121;
-                        let lyapunov_dot_t162 = rise_int_t110 * rise_int_t112;
-                        let lyapunov_dot_t163 = 8.0 * lyapunov_dot_t162;
-                        let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
-                        let lyapunov_dot_t165 = -0.6363636363636364 * lyapunov_dot_t164;
-                        let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (
-                            rise_10,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_dot_t270,
-                            lyapunov_dot_t166,
-                        )
+                        let force_dot_t227 = u_d_sigma_t86 * u_d_sigma_t92;
+                        let force_dot_t228 = rise_t122 * u_d_sigma_t83;
+                        let force_dot_t229 = -4.0 * force_dot_t228;
+                        let force_dot_t230 = force_dot_t229 - rise_t124;
+                        let force_dot_t231 = -2.0 * force_dot_t230;
+                        let force_dot_t232 = -2.0 * force_dot_t228;
+                        let force_dot_t233 = -3.0 * rise_t124;
+                        let force_dot_t234 = force_dot_t232 + force_dot_t233;
+                        let force_dot_t235 = -4.0 * force_dot_t234;
+                        let force_dot_t236 = force_dot_t231 + force_dot_t235;
+                        let force_dot_t237 = rise_t133 * force_dot_t236;
+                        let force_dot_t238 = force_dot_t227 + force_dot_t237;
+                        let force_dot_t239 = 14.0 * switch_6;
+                        let force_dot_t240 = u_d_sigma_t88 + force_dot_t239;
+                        let force_dot_t241 = u_d_sigma_t88 + force_dot_t240;
+                        let force_dot_t242 = switch_6 * force_dot_t241;
+                        let force_dot_t243 = u_d_sigma_t90 + force_dot_t242;
+                        let force_dot_t244 = u_d_sigma_t90 + force_dot_t243;
+                        let force_dot_t245 = rise_t125 * force_dot_t244;
+                        let force_dot_t246 = force_dot_t227 + force_dot_t245;
+                        let force_dot_t247 = force_dot_t238 + force_dot_t246;
+                        let force_dot_t248 = -force_dot_t247;
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t248)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t17, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_1
+            < -1.0
+        {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t18 = switch_18 * switch_18;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
+            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
+            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
+            let force_dot_t253 = switch_18 * u_d_omega_t34;
+            let force_dot_t254 = 4.0 * force_dot_t253;
+            let force_dot_t255 = omega_5_excess_t19 + force_dot_t254;
+            let force_dot_t256 = 2.0 * force_dot_t255;
+            let force_dot_t257 = 2.0 * force_dot_t253;
+            let force_dot_t258 = 3.0 * omega_5_excess_t19;
+            let force_dot_t259 = force_dot_t257 + force_dot_t258;
+            let force_dot_t260 = 4.0 * force_dot_t259;
+            let force_dot_t261 = force_dot_t256 + force_dot_t260;
+            let force_dot_t262 = -0.001388888888888889 * force_dot_t261;
+            (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
+        } else {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t22 = switch_19 * switch_19;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
+                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
+                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
+                let force_dot_t263 = switch_19 * u_d_omega_t41;
+                let force_dot_t264 = 4.0 * force_dot_t263;
+                let force_dot_t265 = omega_5_excess_t23 + force_dot_t264;
+                let force_dot_t266 = 2.0 * force_dot_t265;
+                let force_dot_t267 = 2.0 * force_dot_t263;
+                let force_dot_t268 = 3.0 * omega_5_excess_t23;
+                let force_dot_t269 = force_dot_t267 + force_dot_t268;
+                let force_dot_t270 = 4.0 * force_dot_t269;
+                let force_dot_t271 = force_dot_t266 + force_dot_t270;
+                let force_dot_t272 = 0.001388888888888889 * force_dot_t271;
+                (omega_5_excess_t25, u_d_omega_t45, force_dot_t272)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_dot_t273)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -14388,7 +12990,7 @@ pub mod bounded_c5 {
         let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t308): (f64, f64) = if lyapunov_z_3 < -1.5 {
@@ -14497,16 +13099,16 @@ pub mod bounded_c5 {
         let force_dot_t311 = force_dot_t310 - p_star[2][2];
         let force_dot_t312 = u_d_omega_t15 * force_dot_t311;
         let force_dot_t313 = force_dot_t311 + force_dot_t312;
-        let force_dot_t314 = force_t1 + force_dot_t313;
+        let force_dot_t314 = force_t0 + force_dot_t313;
         let force_dot_t315 = force_dot_t102 * force_dot_t314;
-        let force_dot_t316 = force_t3 * force_t1;
+        let force_dot_t316 = force_t3 * force_t0;
         let force_dot_t326: f64 = if psi_c0 {
             0.0
         } else {
             let force_dot_t317 = psi_t4 * psi_t4;
             let force_dot_t318 = psi_t1 * force_dot_t312;
             let force_dot_t319 = psi_t1 * psi_t1;
-            let force_dot_t320 = force_t1 + force_dot_t311;
+            let force_dot_t320 = force_t0 + force_dot_t311;
             let force_dot_t321 = force_dot_t319 * force_dot_t320;
             let force_dot_t322 = omega_5_excess * force_dot_t321;
             let force_dot_t323 = force_dot_t318 - force_dot_t322;
@@ -14517,19 +13119,19 @@ pub mod bounded_c5 {
         let force_dot_t327 = params.k * force_dot_t326;
         let force_dot_t328 = u_sigma * force_dot_t327;
         let force_dot_t329 = force_dot_t316 + force_dot_t328;
-        let force_dot_t330 = force_t0 * force_dot_t329;
-        let force_dot_t331 = force_t0 * force_t0;
-        let force_dot_t332 = force_dot_t21 * force_dot_t311;
+        let force_dot_t330 = force_t1 * force_dot_t329;
+        let force_dot_t331 = force_t1 * force_t1;
+        let force_dot_t332 = force_dot_t68 * force_dot_t311;
         let force_dot_t333 = force_dot_t331 * force_dot_t332;
         let force_dot_t334 = force_t4 * force_dot_t333;
         let force_dot_t335 = force_dot_t330 - force_dot_t334;
         let force_dot_t336 = force_dot_t315 + force_dot_t335;
-        let force_dot_t337 = force_t1 * force_dot_t333;
-        let force_dot_t338 = e_v_2 * force_dot_t68;
+        let force_dot_t337 = force_t0 * force_dot_t333;
+        let force_dot_t338 = e_v_2 * force_dot_t46;
         let force_dot_t339 = e_v_2 * force_dot_t338;
         let force_dot_t340 = u_d_sigma * force_dot_t311;
         let force_dot_t341 = force_dot_t339 + force_dot_t340;
-        let force_dot_t342 = force_t0 * force_dot_t341;
+        let force_dot_t342 = force_t1 * force_dot_t341;
         let force_dot_t343 = force_dot_t342 - force_dot_t337;
         let force_dot_t344 = force_dot_t336 + force_dot_t343;
         let force_dot_2 = p_star[3][2] - force_dot_t344;
@@ -14539,16 +13141,16 @@ pub mod bounded_c5 {
         let force_dot_t346 = force_dot_t345 - p_star[2][0];
         let force_dot_t347 = u_d_omega_t31 * force_dot_t346;
         let force_dot_t348 = force_dot_t346 + force_dot_t347;
-        let force_dot_t349 = force_t10 + force_dot_t348;
+        let force_dot_t349 = force_t9 + force_dot_t348;
         let force_dot_t350 = force_dot_t205 * force_dot_t349;
-        let force_dot_t351 = force_t12 * force_t10;
+        let force_dot_t351 = force_t12 * force_t9;
         let force_dot_t361: f64 = if psi_c1 {
             0.0
         } else {
             let force_dot_t352 = psi_t9 * psi_t9;
             let force_dot_t353 = psi_t6 * force_dot_t347;
             let force_dot_t354 = psi_t6 * psi_t6;
-            let force_dot_t355 = force_t10 + force_dot_t346;
+            let force_dot_t355 = force_t9 + force_dot_t346;
             let force_dot_t356 = force_dot_t354 * force_dot_t355;
             let force_dot_t357 = omega_5_excess_2 * force_dot_t356;
             let force_dot_t358 = force_dot_t353 - force_dot_t357;
@@ -14559,19 +13161,19 @@ pub mod bounded_c5 {
         let force_dot_t362 = params.k * force_dot_t361;
         let force_dot_t363 = u_sigma_2 * force_dot_t362;
         let force_dot_t364 = force_dot_t351 + force_dot_t363;
-        let force_dot_t365 = force_t9 * force_dot_t364;
-        let force_dot_t366 = force_t9 * force_t9;
-        let force_dot_t367 = force_dot_t124 * force_dot_t346;
+        let force_dot_t365 = force_t10 * force_dot_t364;
+        let force_dot_t366 = force_t10 * force_t10;
+        let force_dot_t367 = force_dot_t171 * force_dot_t346;
         let force_dot_t368 = force_dot_t366 * force_dot_t367;
         let force_dot_t369 = force_t13 * force_dot_t368;
         let force_dot_t370 = force_dot_t365 - force_dot_t369;
         let force_dot_t371 = force_dot_t350 + force_dot_t370;
-        let force_dot_t372 = force_t10 * force_dot_t368;
-        let force_dot_t373 = e_v_0 * force_dot_t171;
+        let force_dot_t372 = force_t9 * force_dot_t368;
+        let force_dot_t373 = e_v_0 * force_dot_t149;
         let force_dot_t374 = e_v_0 * force_dot_t373;
         let force_dot_t375 = u_d_sigma_2 * force_dot_t346;
         let force_dot_t376 = force_dot_t374 + force_dot_t375;
-        let force_dot_t377 = force_t9 * force_dot_t376;
+        let force_dot_t377 = force_t10 * force_dot_t376;
         let force_dot_t378 = force_dot_t377 - force_dot_t372;
         let force_dot_t379 = force_dot_t371 + force_dot_t378;
         let force_dot_0 = p_star[3][0] - force_dot_t379;
@@ -14580,16 +13182,16 @@ pub mod bounded_c5 {
         let force_dot_t381 = force_dot_t380 - p_star[2][1];
         let force_dot_t382 = u_d_omega_t47 * force_dot_t381;
         let force_dot_t383 = force_dot_t381 + force_dot_t382;
-        let force_dot_t384 = force_t18 + force_dot_t383;
+        let force_dot_t384 = force_t17 + force_dot_t383;
         let force_dot_t385 = force_dot_t308 * force_dot_t384;
-        let force_dot_t386 = force_t20 * force_t18;
+        let force_dot_t386 = force_t20 * force_t17;
         let force_dot_t396: f64 = if psi_c2 {
             0.0
         } else {
             let force_dot_t387 = psi_t14 * psi_t14;
             let force_dot_t388 = psi_t11 * force_dot_t382;
             let force_dot_t389 = psi_t11 * psi_t11;
-            let force_dot_t390 = force_t18 + force_dot_t381;
+            let force_dot_t390 = force_t17 + force_dot_t381;
             let force_dot_t391 = force_dot_t389 * force_dot_t390;
             let force_dot_t392 = omega_5_excess_3 * force_dot_t391;
             let force_dot_t393 = force_dot_t388 - force_dot_t392;
@@ -14600,19 +13202,19 @@ pub mod bounded_c5 {
         let force_dot_t397 = params.k * force_dot_t396;
         let force_dot_t398 = u_sigma_3 * force_dot_t397;
         let force_dot_t399 = force_dot_t386 + force_dot_t398;
-        let force_dot_t400 = force_t17 * force_dot_t399;
-        let force_dot_t401 = force_t17 * force_t17;
-        let force_dot_t402 = force_dot_t227 * force_dot_t381;
+        let force_dot_t400 = force_t18 * force_dot_t399;
+        let force_dot_t401 = force_t18 * force_t18;
+        let force_dot_t402 = force_dot_t274 * force_dot_t381;
         let force_dot_t403 = force_dot_t401 * force_dot_t402;
         let force_dot_t404 = force_t21 * force_dot_t403;
         let force_dot_t405 = force_dot_t400 - force_dot_t404;
         let force_dot_t406 = force_dot_t385 + force_dot_t405;
-        let force_dot_t407 = force_t18 * force_dot_t403;
-        let force_dot_t408 = e_v_1 * force_dot_t274;
+        let force_dot_t407 = force_t17 * force_dot_t403;
+        let force_dot_t408 = e_v_1 * force_dot_t252;
         let force_dot_t409 = e_v_1 * force_dot_t408;
         let force_dot_t410 = u_d_sigma_3 * force_dot_t381;
         let force_dot_t411 = force_dot_t409 + force_dot_t410;
-        let force_dot_t412 = force_t17 * force_dot_t411;
+        let force_dot_t412 = force_t18 * force_dot_t411;
         let force_dot_t413 = force_dot_t412 - force_dot_t407;
         let force_dot_t414 = force_dot_t406 + force_dot_t413;
         let force_dot_1 = p_star[3][1] - force_dot_t414;
@@ -14632,14 +13234,14 @@ pub mod bounded_c5 {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -14658,7 +13260,7 @@ pub mod bounded_c5 {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -14668,14 +13270,24 @@ pub mod bounded_c5 {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -14698,81 +13310,6 @@ pub mod bounded_c5 {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t171 = e_v_0 * lyapunov_dot_t113;
-        let lyapunov_dot_t172 = params.k * lyapunov_dot_t171;
-        let lyapunov_dot_t173 = lyapunov_z_2 * force_dot_t349;
-        let lyapunov_dot_t174 = lyapunov_dot_t172 + lyapunov_dot_t173;
-        let lyapunov_dot_t175 = e_v_1 * lyapunov_dot_t170;
-        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
-        let lyapunov_dot_t177 = lyapunov_z_3 * force_dot_t384;
-        let lyapunov_dot_t178 = lyapunov_dot_t176 + lyapunov_dot_t177;
-        let lyapunov_dot_t179 = lyapunov_dot_t174 + lyapunov_dot_t178;
-        let lyapunov_dot_t180 = e_v_2 * lyapunov_dot_t56;
-        let lyapunov_dot_t181 = params.k * lyapunov_dot_t180;
-        let lyapunov_dot_t182 = lyapunov_z * force_dot_t314;
-        let lyapunov_dot_t183 = lyapunov_dot_t181 + lyapunov_dot_t182;
-        let lyapunov_dot_t184 = lyapunov_dot_t179 + lyapunov_dot_t183;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t185 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t186 = state.rot[1] * omega_0;
-        let lyapunov_dot_t187 = lyapunov_dot_t185 - lyapunov_dot_t186;
-        let lyapunov_dot_t188 = r_star_0 * lyapunov_dot_t187;
-        let lyapunov_dot_t189 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t190 = lyapunov_dot_t188 + lyapunov_dot_t189;
-        let lyapunov_dot_t191 = state.rot[3] * omega_1;
-        let lyapunov_dot_t192 = state.rot[4] * omega_0;
-        let lyapunov_dot_t193 = lyapunov_dot_t191 - lyapunov_dot_t192;
-        let lyapunov_dot_t194 = r_star_1 * lyapunov_dot_t193;
-        let lyapunov_dot_t195 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t196 = lyapunov_dot_t194 + lyapunov_dot_t195;
-        let lyapunov_dot_t197 = lyapunov_dot_t190 + lyapunov_dot_t196;
-        let lyapunov_dot_t198 = state.rot[6] * omega_1;
-        let lyapunov_dot_t199 = state.rot[7] * omega_0;
-        let lyapunov_dot_t200 = lyapunov_dot_t198 - lyapunov_dot_t199;
-        let lyapunov_dot_t201 = r_star_2 * lyapunov_dot_t200;
-        let lyapunov_dot_t202 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t203 = lyapunov_dot_t201 + lyapunov_dot_t202;
-        let lyapunov_dot_t204 = lyapunov_dot_t197 + lyapunov_dot_t203;
-        let lyapunov_dot_t205 = params.w * lyapunov_dot_t204;
-        let lyapunov_dot = lyapunov_dot_t184 - lyapunov_dot_t205;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -14781,11 +13318,9 @@ pub mod bounded_c5 {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
-    /// Evaluates every output in `f32`, computing in `f32` throughout.
+    /// Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(
         params: &Params<f32>,
@@ -14793,84 +13328,19 @@ pub mod bounded_c5 {
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f32, f32, f32) = if e_v_2
-            < -1.0
-        {
-            let switch_24 = 1.0 + e_v_2;
-            let omega_5_excess_t0 = switch_24 * switch_24;
-            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
-            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
-            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
-            let force_dot_t0 = switch_24 * u_d_omega_t2;
-            let force_dot_t1 = 4.0 * force_dot_t0;
-            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
-            let force_dot_t3 = 2.0 * force_dot_t2;
-            let force_dot_t4 = 2.0 * force_dot_t0;
-            let force_dot_t5 = 3.0 * omega_5_excess_t1;
-            let force_dot_t6 = force_dot_t4 + force_dot_t5;
-            let force_dot_t7 = 4.0 * force_dot_t6;
-            let force_dot_t8 = force_dot_t3 + force_dot_t7;
-            let force_dot_t9 = -0.0013888889 * force_dot_t8;
-            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
-        } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f32, f32, f32) = if e_v_2
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_25 = e_v_2 - 1.0;
-                let omega_5_excess_t4 = switch_25 * switch_25;
-                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
-                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
-                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
-                let force_dot_t10 = switch_25 * u_d_omega_t9;
-                let force_dot_t11 = 4.0 * force_dot_t10;
-                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
-                let force_dot_t13 = 2.0 * force_dot_t12;
-                let force_dot_t14 = 2.0 * force_dot_t10;
-                let force_dot_t15 = 3.0 * omega_5_excess_t5;
-                let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                let force_dot_t17 = 4.0 * force_dot_t16;
-                let force_dot_t18 = force_dot_t13 + force_dot_t17;
-                let force_dot_t19 = 0.0013888889 * force_dot_t18;
-                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
-            };
-            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t68,
-            lyapunov_dot_t56,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_2
+            < -1.5
+        {
             let sigma_int_t0 = -0.5113636 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
             let (
                 u_sigma_t3,
                 u_d_sigma_t32,
                 sigma_int_t6,
-                force_dot_t67,
-                lyapunov_dot_t55,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                force_dot_t45,
+            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -14924,74 +13394,45 @@ pub mod bounded_c5 {
                 let rise_int_t19 = rise_int_t5 * rise_int_t10;
                 let rise_int_t20 = -0.6363636 * rise_int_t19;
                 let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t22 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t23 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t24 = 4.0 * force_dot_t23;
-                let force_dot_t25 = rise_t3 + force_dot_t24;
-                let force_dot_t26 = 2.0 * force_dot_t25;
-                let force_dot_t27 = 2.0 * force_dot_t23;
-                let force_dot_t28 = 3.0 * rise_t3;
-                let force_dot_t29 = force_dot_t27 + force_dot_t28;
-                let force_dot_t30 = 4.0 * force_dot_t29;
-                let force_dot_t31 = force_dot_t26 + force_dot_t30;
-                let force_dot_t32 = rise_t12 * force_dot_t31;
-                let force_dot_t33 = force_dot_t22 + force_dot_t32;
-                let force_dot_t34 = 14.0 * rise_t0;
-                let force_dot_t35 = force_dot_t34 - u_d_sigma_t8;
-                let force_dot_t36 = force_dot_t35 - u_d_sigma_t8;
-                let force_dot_t37 = rise_t0 * force_dot_t36;
-                let force_dot_t38 = force_dot_t37 - u_d_sigma_t10;
-                let force_dot_t39 = force_dot_t38 - u_d_sigma_t10;
-                let force_dot_t40 = rise_t4 * force_dot_t39;
-                let force_dot_t41 = force_dot_t22 + force_dot_t40;
-                let force_dot_t42 = force_dot_t33 + force_dot_t41;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
+                let force_dot_t0 = u_d_sigma_t5 * u_d_sigma_t12;
+                let force_dot_t1 = rise_t1 * u_d_sigma_t2;
+                let force_dot_t2 = 4.0 * force_dot_t1;
+                let force_dot_t3 = rise_t3 + force_dot_t2;
+                let force_dot_t4 = 2.0 * force_dot_t3;
+                let force_dot_t5 = 2.0 * force_dot_t1;
+                let force_dot_t6 = 3.0 * rise_t3;
+                let force_dot_t7 = force_dot_t5 + force_dot_t6;
+                let force_dot_t8 = 4.0 * force_dot_t7;
+                let force_dot_t9 = force_dot_t4 + force_dot_t8;
+                let force_dot_t10 = rise_t12 * force_dot_t9;
+                let force_dot_t11 = force_dot_t0 + force_dot_t10;
+                let force_dot_t12 = 14.0 * rise_t0;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t8;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t8;
+                let force_dot_t15 = rise_t0 * force_dot_t14;
+                let force_dot_t16 = force_dot_t15 - u_d_sigma_t10;
+                let force_dot_t17 = force_dot_t16 - u_d_sigma_t10;
+                let force_dot_t18 = rise_t4 * force_dot_t17;
+                let force_dot_t19 = force_dot_t0 + force_dot_t18;
+                let force_dot_t20 = force_dot_t11 + force_dot_t19;
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
                 let (
                     u_sigma_t2,
                     u_d_sigma_t31,
                     sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    force_dot_t44,
+                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
                     let (
                         u_sigma_t1,
                         u_d_sigma_t30,
                         sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        force_dot_t43,
+                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -15044,85 +13485,101 @@ pub mod bounded_c5 {
                         let rise_int_t40 = rise_int_t26 * rise_int_t31;
                         let rise_int_t41 = -0.6363636 * rise_int_t40;
                         let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t43 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t44 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t45 = -4.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t45 - rise_t16;
-                        let force_dot_t47 = -2.0 * force_dot_t46;
-                        let force_dot_t48 = -2.0 * force_dot_t44;
-                        let force_dot_t49 = -3.0 * rise_t16;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = -4.0 * force_dot_t50;
-                        let force_dot_t52 = force_dot_t47 + force_dot_t51;
-                        let force_dot_t53 = rise_t25 * force_dot_t52;
-                        let force_dot_t54 = force_dot_t43 + force_dot_t53;
-                        let force_dot_t55 = 14.0 * switch_10;
-                        let force_dot_t56 = u_d_sigma_t22 + force_dot_t55;
-                        let force_dot_t57 = u_d_sigma_t22 + force_dot_t56;
-                        let force_dot_t58 = switch_10 * force_dot_t57;
-                        let force_dot_t59 = u_d_sigma_t24 + force_dot_t58;
-                        let force_dot_t60 = u_d_sigma_t24 + force_dot_t59;
-                        let force_dot_t61 = rise_t17 * force_dot_t60;
-                        let force_dot_t62 = force_dot_t43 + force_dot_t61;
-                        let force_dot_t63 = force_dot_t54 + force_dot_t62;
-                        let force_dot_t64 = -force_dot_t63;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
-                        let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
-                        let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_2 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
-                        let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_10 * rise_int_t28;
-                        let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
-                        let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
-                        let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
-                        let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
-                        let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
-                        let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
-                        let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t64,
-                            lyapunov_dot_t52,
-                        )
+                        let force_dot_t21 = u_d_sigma_t20 * u_d_sigma_t26;
+                        let force_dot_t22 = rise_t14 * u_d_sigma_t17;
+                        let force_dot_t23 = -4.0 * force_dot_t22;
+                        let force_dot_t24 = force_dot_t23 - rise_t16;
+                        let force_dot_t25 = -2.0 * force_dot_t24;
+                        let force_dot_t26 = -2.0 * force_dot_t22;
+                        let force_dot_t27 = -3.0 * rise_t16;
+                        let force_dot_t28 = force_dot_t26 + force_dot_t27;
+                        let force_dot_t29 = -4.0 * force_dot_t28;
+                        let force_dot_t30 = force_dot_t25 + force_dot_t29;
+                        let force_dot_t31 = rise_t25 * force_dot_t30;
+                        let force_dot_t32 = force_dot_t21 + force_dot_t31;
+                        let force_dot_t33 = 14.0 * switch_10;
+                        let force_dot_t34 = u_d_sigma_t22 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t22 + force_dot_t34;
+                        let force_dot_t36 = switch_10 * force_dot_t35;
+                        let force_dot_t37 = u_d_sigma_t24 + force_dot_t36;
+                        let force_dot_t38 = u_d_sigma_t24 + force_dot_t37;
+                        let force_dot_t39 = rise_t17 * force_dot_t38;
+                        let force_dot_t40 = force_dot_t21 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t32 + force_dot_t40;
+                        let force_dot_t42 = -force_dot_t41;
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t3, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
+        let force_t0 = u_d_sigma * e_v_2;
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_2
+            < -1.0
+        {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t0 = switch_24 * switch_24;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
+            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
+            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_dot_t47 = switch_24 * u_d_omega_t2;
+            let force_dot_t48 = 4.0 * force_dot_t47;
+            let force_dot_t49 = omega_5_excess_t1 + force_dot_t48;
+            let force_dot_t50 = 2.0 * force_dot_t49;
+            let force_dot_t51 = 2.0 * force_dot_t47;
+            let force_dot_t52 = 3.0 * omega_5_excess_t1;
+            let force_dot_t53 = force_dot_t51 + force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t53;
+            let force_dot_t55 = force_dot_t50 + force_dot_t54;
+            let force_dot_t56 = -0.0013888889 * force_dot_t55;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_2
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t4 = switch_25 * switch_25;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
+                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
+                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_dot_t57 = switch_25 * u_d_omega_t9;
+                let force_dot_t58 = 4.0 * force_dot_t57;
+                let force_dot_t59 = omega_5_excess_t5 + force_dot_t58;
+                let force_dot_t60 = 2.0 * force_dot_t59;
+                let force_dot_t61 = 2.0 * force_dot_t57;
+                let force_dot_t62 = 3.0 * omega_5_excess_t5;
+                let force_dot_t63 = force_dot_t61 + force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t63;
+                let force_dot_t65 = force_dot_t60 + force_dot_t64;
+                let force_dot_t66 = 0.0013888889 * force_dot_t65;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
+        };
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = force_t1 * force_t0;
         let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_t0 = u_sigma + e_v_2;
         let psi_t1 = 1.0 / psi_t0;
@@ -15132,7 +13589,7 @@ pub mod bounded_c5 {
         let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
+        let force_t5 = force_t4 * force_t1;
         let u_omega = e_v_2 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
         let (sigma, force_dot_t102): (f32, f32) = if lyapunov_z < -1.5 {
@@ -15221,84 +13678,22 @@ pub mod bounded_c5 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
-            let switch_12 = 1.0 + e_v_0;
-            let omega_5_excess_t9 = switch_12 * switch_12;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
-            let force_dot_t103 = switch_12 * u_d_omega_t18;
-            let force_dot_t104 = 4.0 * force_dot_t103;
-            let force_dot_t105 = omega_5_excess_t10 + force_dot_t104;
-            let force_dot_t106 = 2.0 * force_dot_t105;
-            let force_dot_t107 = 2.0 * force_dot_t103;
-            let force_dot_t108 = 3.0 * omega_5_excess_t10;
-            let force_dot_t109 = force_dot_t107 + force_dot_t108;
-            let force_dot_t110 = 4.0 * force_dot_t109;
-            let force_dot_t111 = force_dot_t106 + force_dot_t110;
-            let force_dot_t112 = -0.0013888889 * force_dot_t111;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_13 = e_v_0 - 1.0;
-                let omega_5_excess_t13 = switch_13 * switch_13;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
-                let force_dot_t113 = switch_13 * u_d_omega_t25;
-                let force_dot_t114 = 4.0 * force_dot_t113;
-                let force_dot_t115 = omega_5_excess_t14 + force_dot_t114;
-                let force_dot_t116 = 2.0 * force_dot_t115;
-                let force_dot_t117 = 2.0 * force_dot_t113;
-                let force_dot_t118 = 3.0 * omega_5_excess_t14;
-                let force_dot_t119 = force_dot_t117 + force_dot_t118;
-                let force_dot_t120 = 4.0 * force_dot_t119;
-                let force_dot_t121 = force_dot_t116 + force_dot_t120;
-                let force_dot_t122 = 0.0013888889 * force_dot_t121;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t122)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t123)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
         let (
             u_sigma_2,
             u_d_sigma_2,
             sigma_int_2,
-            force_dot_t171,
-            lyapunov_dot_t113,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            force_dot_t149,
+        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
             let (
                 u_sigma_t7,
                 u_d_sigma_t65,
                 sigma_int_t13,
-                force_dot_t170,
-                lyapunov_dot_t112,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                force_dot_t148,
+            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -15352,74 +13747,45 @@ pub mod bounded_c5 {
                 let rise_int_t61 = rise_int_t47 * rise_int_t52;
                 let rise_int_t62 = -0.6363636 * rise_int_t61;
                 let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t125 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t126 = rise_t55 * u_d_sigma_t35;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = rise_t57 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * rise_t57;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = rise_t66 * force_dot_t134;
-                let force_dot_t136 = force_dot_t125 + force_dot_t135;
-                let force_dot_t137 = 14.0 * rise_t54;
-                let force_dot_t138 = force_dot_t137 - u_d_sigma_t41;
-                let force_dot_t139 = force_dot_t138 - u_d_sigma_t41;
-                let force_dot_t140 = rise_t54 * force_dot_t139;
-                let force_dot_t141 = force_dot_t140 - u_d_sigma_t43;
-                let force_dot_t142 = force_dot_t141 - u_d_sigma_t43;
-                let force_dot_t143 = rise_t58 * force_dot_t142;
-                let force_dot_t144 = force_dot_t125 + force_dot_t143;
-                let force_dot_t145 = force_dot_t136 + force_dot_t144;
-                let lyapunov_dot_t57 = -0.5 - rise_t54;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t54 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
+                let force_dot_t103 = u_d_sigma_t38 * u_d_sigma_t45;
+                let force_dot_t104 = rise_t55 * u_d_sigma_t35;
+                let force_dot_t105 = 4.0 * force_dot_t104;
+                let force_dot_t106 = rise_t57 + force_dot_t105;
+                let force_dot_t107 = 2.0 * force_dot_t106;
+                let force_dot_t108 = 2.0 * force_dot_t104;
+                let force_dot_t109 = 3.0 * rise_t57;
+                let force_dot_t110 = force_dot_t108 + force_dot_t109;
+                let force_dot_t111 = 4.0 * force_dot_t110;
+                let force_dot_t112 = force_dot_t107 + force_dot_t111;
+                let force_dot_t113 = rise_t66 * force_dot_t112;
+                let force_dot_t114 = force_dot_t103 + force_dot_t113;
+                let force_dot_t115 = 14.0 * rise_t54;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t41;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t41;
+                let force_dot_t118 = rise_t54 * force_dot_t117;
+                let force_dot_t119 = force_dot_t118 - u_d_sigma_t43;
+                let force_dot_t120 = force_dot_t119 - u_d_sigma_t43;
+                let force_dot_t121 = rise_t58 * force_dot_t120;
+                let force_dot_t122 = force_dot_t103 + force_dot_t121;
+                let force_dot_t123 = force_dot_t114 + force_dot_t122;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
                 let (
                     u_sigma_t6,
                     u_d_sigma_t64,
                     sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    force_dot_t147,
+                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
                     let (
                         u_sigma_t5,
                         u_d_sigma_t63,
                         sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        force_dot_t146,
+                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -15472,85 +13838,101 @@ pub mod bounded_c5 {
                         let rise_int_t82 = rise_int_t68 * rise_int_t73;
                         let rise_int_t83 = -0.6363636 * rise_int_t82;
                         let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t146 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t147 = rise_t68 * u_d_sigma_t50;
-                        let force_dot_t148 = -4.0 * force_dot_t147;
-                        let force_dot_t149 = force_dot_t148 - rise_t70;
-                        let force_dot_t150 = -2.0 * force_dot_t149;
-                        let force_dot_t151 = -2.0 * force_dot_t147;
-                        let force_dot_t152 = -3.0 * rise_t70;
-                        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-                        let force_dot_t154 = -4.0 * force_dot_t153;
-                        let force_dot_t155 = force_dot_t150 + force_dot_t154;
-                        let force_dot_t156 = rise_t79 * force_dot_t155;
-                        let force_dot_t157 = force_dot_t146 + force_dot_t156;
-                        let force_dot_t158 = 14.0 * switch_2;
-                        let force_dot_t159 = u_d_sigma_t55 + force_dot_t158;
-                        let force_dot_t160 = u_d_sigma_t55 + force_dot_t159;
-                        let force_dot_t161 = switch_2 * force_dot_t160;
-                        let force_dot_t162 = u_d_sigma_t57 + force_dot_t161;
-                        let force_dot_t163 = u_d_sigma_t57 + force_dot_t162;
-                        let force_dot_t164 = rise_t71 * force_dot_t163;
-                        let force_dot_t165 = force_dot_t146 + force_dot_t164;
-                        let force_dot_t166 = force_dot_t157 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_0 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_2 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_6,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t167,
-                            lyapunov_dot_t109,
-                        )
+                        let force_dot_t124 = u_d_sigma_t53 * u_d_sigma_t59;
+                        let force_dot_t125 = rise_t68 * u_d_sigma_t50;
+                        let force_dot_t126 = -4.0 * force_dot_t125;
+                        let force_dot_t127 = force_dot_t126 - rise_t70;
+                        let force_dot_t128 = -2.0 * force_dot_t127;
+                        let force_dot_t129 = -2.0 * force_dot_t125;
+                        let force_dot_t130 = -3.0 * rise_t70;
+                        let force_dot_t131 = force_dot_t129 + force_dot_t130;
+                        let force_dot_t132 = -4.0 * force_dot_t131;
+                        let force_dot_t133 = force_dot_t128 + force_dot_t132;
+                        let force_dot_t134 = rise_t79 * force_dot_t133;
+                        let force_dot_t135 = force_dot_t124 + force_dot_t134;
+                        let force_dot_t136 = 14.0 * switch_2;
+                        let force_dot_t137 = u_d_sigma_t55 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t55 + force_dot_t137;
+                        let force_dot_t139 = switch_2 * force_dot_t138;
+                        let force_dot_t140 = u_d_sigma_t57 + force_dot_t139;
+                        let force_dot_t141 = u_d_sigma_t57 + force_dot_t140;
+                        let force_dot_t142 = rise_t71 * force_dot_t141;
+                        let force_dot_t143 = force_dot_t124 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t135 + force_dot_t143;
+                        let force_dot_t145 = -force_dot_t144;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t10, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
+        let force_t9 = u_d_sigma_2 * e_v_0;
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_0
+            < -1.0
+        {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t9 = switch_12 * switch_12;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
+            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
+            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_dot_t150 = switch_12 * u_d_omega_t18;
+            let force_dot_t151 = 4.0 * force_dot_t150;
+            let force_dot_t152 = omega_5_excess_t10 + force_dot_t151;
+            let force_dot_t153 = 2.0 * force_dot_t152;
+            let force_dot_t154 = 2.0 * force_dot_t150;
+            let force_dot_t155 = 3.0 * omega_5_excess_t10;
+            let force_dot_t156 = force_dot_t154 + force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t156;
+            let force_dot_t158 = force_dot_t153 + force_dot_t157;
+            let force_dot_t159 = -0.0013888889 * force_dot_t158;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_0
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t13 = switch_13 * switch_13;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
+                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
+                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_dot_t160 = switch_13 * u_d_omega_t25;
+                let force_dot_t161 = 4.0 * force_dot_t160;
+                let force_dot_t162 = omega_5_excess_t14 + force_dot_t161;
+                let force_dot_t163 = 2.0 * force_dot_t162;
+                let force_dot_t164 = 2.0 * force_dot_t160;
+                let force_dot_t165 = 3.0 * omega_5_excess_t14;
+                let force_dot_t166 = force_dot_t164 + force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t166;
+                let force_dot_t168 = force_dot_t163 + force_dot_t167;
+                let force_dot_t169 = 0.0013888889 * force_dot_t168;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t10 * force_t9;
         let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t5 = u_sigma_2 + e_v_0;
         let psi_t6 = 1.0 / psi_t5;
@@ -15560,7 +13942,7 @@ pub mod bounded_c5 {
         let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
+        let force_t14 = force_t13 * force_t10;
         let u_omega_2 = e_v_0 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let (sigma_2, force_dot_t205): (f32, f32) = if lyapunov_z_2 < -1.5 {
@@ -15649,84 +14031,22 @@ pub mod bounded_c5 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
-            let switch_18 = 1.0 + e_v_1;
-            let omega_5_excess_t18 = switch_18 * switch_18;
-            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
-            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
-            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
-            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
-            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
-            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
-            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
-            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
-            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
-            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
-            let force_dot_t206 = switch_18 * u_d_omega_t34;
-            let force_dot_t207 = 4.0 * force_dot_t206;
-            let force_dot_t208 = omega_5_excess_t19 + force_dot_t207;
-            let force_dot_t209 = 2.0 * force_dot_t208;
-            let force_dot_t210 = 2.0 * force_dot_t206;
-            let force_dot_t211 = 3.0 * omega_5_excess_t19;
-            let force_dot_t212 = force_dot_t210 + force_dot_t211;
-            let force_dot_t213 = 4.0 * force_dot_t212;
-            let force_dot_t214 = force_dot_t209 + force_dot_t213;
-            let force_dot_t215 = -0.0013888889 * force_dot_t214;
-            (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
-        } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_19 = e_v_1 - 1.0;
-                let omega_5_excess_t22 = switch_19 * switch_19;
-                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
-                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
-                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
-                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
-                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
-                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
-                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
-                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
-                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
-                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
-                let force_dot_t216 = switch_19 * u_d_omega_t41;
-                let force_dot_t217 = 4.0 * force_dot_t216;
-                let force_dot_t218 = omega_5_excess_t23 + force_dot_t217;
-                let force_dot_t219 = 2.0 * force_dot_t218;
-                let force_dot_t220 = 2.0 * force_dot_t216;
-                let force_dot_t221 = 3.0 * omega_5_excess_t23;
-                let force_dot_t222 = force_dot_t220 + force_dot_t221;
-                let force_dot_t223 = 4.0 * force_dot_t222;
-                let force_dot_t224 = force_dot_t219 + force_dot_t223;
-                let force_dot_t225 = 0.0013888889 * force_dot_t224;
-                (omega_5_excess_t25, u_d_omega_t45, force_dot_t225)
-            };
-            (omega_5_excess_t26, u_d_omega_t46, force_dot_t226)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t47;
-        let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
         let (
             u_sigma_3,
             u_d_sigma_3,
             sigma_int_3,
-            force_dot_t274,
-            lyapunov_dot_t170,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            force_dot_t252,
+        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636 - e_p_1;
-            (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
+            (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
             let (
                 u_sigma_t11,
                 u_d_sigma_t98,
                 sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                force_dot_t251,
+            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -15780,80 +14100,45 @@ pub mod bounded_c5 {
                 let rise_int_t103 = rise_int_t89 * rise_int_t94;
                 let rise_int_t104 = -0.6363636 * rise_int_t103;
                 let rise_int_5 = rise_int_t102 + rise_int_t104;
-                let force_dot_t228 = u_d_sigma_t71 * u_d_sigma_t78;
-                let force_dot_t229 = rise_t109 * u_d_sigma_t68;
-                let force_dot_t230 = 4.0 * force_dot_t229;
-                let force_dot_t231 = rise_t111 + force_dot_t230;
-                let force_dot_t232 = 2.0 * force_dot_t231;
-                let force_dot_t233 = 2.0 * force_dot_t229;
-                let force_dot_t234 = 3.0 * rise_t111;
-                let force_dot_t235 = force_dot_t233 + force_dot_t234;
-                let force_dot_t236 = 4.0 * force_dot_t235;
-                let force_dot_t237 = force_dot_t232 + force_dot_t236;
-                let force_dot_t238 = rise_t120 * force_dot_t237;
-                let force_dot_t239 = force_dot_t228 + force_dot_t238;
-                let force_dot_t240 = 14.0 * rise_t108;
-                let force_dot_t241 = force_dot_t240 - u_d_sigma_t74;
-                let force_dot_t242 = force_dot_t241 - u_d_sigma_t74;
-                let force_dot_t243 = rise_t108 * force_dot_t242;
-                let force_dot_t244 = force_dot_t243 - u_d_sigma_t76;
-                let force_dot_t245 = force_dot_t244 - u_d_sigma_t76;
-                let force_dot_t246 = rise_t112 * force_dot_t245;
-                let force_dot_t247 = force_dot_t228 + force_dot_t246;
-                let force_dot_t248 = force_dot_t239 + force_dot_t247;
-                let lyapunov_dot_t114 = -0.5 - rise_t108;
-                let lyapunov_dot_t115 = rise_int_t86 * rise_int_t90;
-                let lyapunov_dot_t116 = -3.0 * lyapunov_dot_t115;
-                let lyapunov_dot_t117 = rise_int_t89 * rise_int_t89;
-                let lyapunov_dot_t118 = -4.0 * lyapunov_dot_t117;
-                let lyapunov_dot_t119 = lyapunov_dot_t116 + lyapunov_dot_t118;
-                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
-                let lyapunov_dot_t121 = lyapunov_dot_t114 + lyapunov_dot_t120;
-                let lyapunov_dot_t122 = -60.0 * rise_int_t91;
-                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
-                let lyapunov_dot_t124 = rise_t108 * rise_int_t91;
-                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
-                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t94;
-                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
-                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
-                let lyapunov_dot_t129 = -2.0 * rise_int_t97;
-                let lyapunov_dot_t130 = rise_int_t86 * rise_int_t91;
-                let lyapunov_dot_t131 = -8.0 * lyapunov_dot_t130;
-                let lyapunov_dot_t132 = lyapunov_dot_t129 + lyapunov_dot_t131;
-                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
-                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
-                let lyapunov_dot_t135 = -3.0 * rise_int_t100;
-                let lyapunov_dot_t136 = rise_int_t89 * rise_int_t91;
-                let lyapunov_dot_t137 = -8.0 * lyapunov_dot_t136;
-                let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
-                let lyapunov_dot_t139 = -0.6363636 * lyapunov_dot_t138;
-                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_dot_t248,
-                    lyapunov_dot_t140,
-                )
+                let force_dot_t206 = u_d_sigma_t71 * u_d_sigma_t78;
+                let force_dot_t207 = rise_t109 * u_d_sigma_t68;
+                let force_dot_t208 = 4.0 * force_dot_t207;
+                let force_dot_t209 = rise_t111 + force_dot_t208;
+                let force_dot_t210 = 2.0 * force_dot_t209;
+                let force_dot_t211 = 2.0 * force_dot_t207;
+                let force_dot_t212 = 3.0 * rise_t111;
+                let force_dot_t213 = force_dot_t211 + force_dot_t212;
+                let force_dot_t214 = 4.0 * force_dot_t213;
+                let force_dot_t215 = force_dot_t210 + force_dot_t214;
+                let force_dot_t216 = rise_t120 * force_dot_t215;
+                let force_dot_t217 = force_dot_t206 + force_dot_t216;
+                let force_dot_t218 = 14.0 * rise_t108;
+                let force_dot_t219 = force_dot_t218 - u_d_sigma_t74;
+                let force_dot_t220 = force_dot_t219 - u_d_sigma_t74;
+                let force_dot_t221 = rise_t108 * force_dot_t220;
+                let force_dot_t222 = force_dot_t221 - u_d_sigma_t76;
+                let force_dot_t223 = force_dot_t222 - u_d_sigma_t76;
+                let force_dot_t224 = rise_t112 * force_dot_t223;
+                let force_dot_t225 = force_dot_t206 + force_dot_t224;
+                let force_dot_t226 = force_dot_t217 + force_dot_t225;
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226)
             } else {
                 let (
                     u_sigma_t10,
                     u_d_sigma_t97,
                     sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    force_dot_t250,
+                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
                     let (
                         u_sigma_t9,
                         u_d_sigma_t96,
                         sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        force_dot_t249,
+                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -15906,91 +14191,101 @@ pub mod bounded_c5 {
                         let rise_int_t124 = rise_int_t110 * rise_int_t115;
                         let rise_int_t125 = -0.6363636 * rise_int_t124;
                         let rise_int_6 = rise_int_t123 + rise_int_t125;
-                        let force_dot_t249 = u_d_sigma_t86 * u_d_sigma_t92;
-                        let force_dot_t250 = rise_t122 * u_d_sigma_t83;
-                        let force_dot_t251 = -4.0 * force_dot_t250;
-                        let force_dot_t252 = force_dot_t251 - rise_t124;
-                        let force_dot_t253 = -2.0 * force_dot_t252;
-                        let force_dot_t254 = -2.0 * force_dot_t250;
-                        let force_dot_t255 = -3.0 * rise_t124;
-                        let force_dot_t256 = force_dot_t254 + force_dot_t255;
-                        let force_dot_t257 = -4.0 * force_dot_t256;
-                        let force_dot_t258 = force_dot_t253 + force_dot_t257;
-                        let force_dot_t259 = rise_t133 * force_dot_t258;
-                        let force_dot_t260 = force_dot_t249 + force_dot_t259;
-                        let force_dot_t261 = 14.0 * switch_6;
-                        let force_dot_t262 = u_d_sigma_t88 + force_dot_t261;
-                        let force_dot_t263 = u_d_sigma_t88 + force_dot_t262;
-                        let force_dot_t264 = switch_6 * force_dot_t263;
-                        let force_dot_t265 = u_d_sigma_t90 + force_dot_t264;
-                        let force_dot_t266 = u_d_sigma_t90 + force_dot_t265;
-                        let force_dot_t267 = rise_t125 * force_dot_t266;
-                        let force_dot_t268 = force_dot_t249 + force_dot_t267;
-                        let force_dot_t269 = force_dot_t260 + force_dot_t268;
-                        let force_dot_t270 = -force_dot_t269;
-                        let lyapunov_dot_t141 = rise_int_t107 * rise_int_t111;
-                        let lyapunov_dot_t142 = 3.0 * lyapunov_dot_t141;
-                        let lyapunov_dot_t143 = rise_int_t110 * rise_int_t110;
-                        let lyapunov_dot_t144 = 4.0 * lyapunov_dot_t143;
-                        let lyapunov_dot_t145 = lyapunov_dot_t142 + lyapunov_dot_t144;
-                        let lyapunov_dot_t146 = -3.0 * lyapunov_dot_t145;
-                        let lyapunov_dot_t147 = e_p_1 + lyapunov_dot_t146;
-                        let lyapunov_dot_t148 = 60.0 * rise_int_t112;
-                        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-                        let lyapunov_dot_t150 = switch_6 * rise_int_t112;
-                        let lyapunov_dot_t151 = 8.0 * lyapunov_dot_t150;
-                        let lyapunov_dot_t152 = rise_int_t115 + lyapunov_dot_t151;
-                        let lyapunov_dot_t153 = -7.5 * lyapunov_dot_t152;
-                        let lyapunov_dot_t154 = lyapunov_dot_t149 + lyapunov_dot_t153;
-                        let lyapunov_dot_t155 = 2.0 * rise_int_t118;
-                        let lyapunov_dot_t156 = rise_int_t107 * rise_int_t112;
-                        let lyapunov_dot_t157 = 8.0 * lyapunov_dot_t156;
-                        let lyapunov_dot_t158 = lyapunov_dot_t155 + lyapunov_dot_t157;
-                        let lyapunov_dot_t159 = 3.5 * lyapunov_dot_t158;
-                        let lyapunov_dot_t160 = lyapunov_dot_t154 + lyapunov_dot_t159;
-                        let lyapunov_dot_t161 = 3.0 * rise_int_t121;
-                        let lyapunov_dot_t162 = rise_int_t110 * rise_int_t112;
-                        let lyapunov_dot_t163 = 8.0 * lyapunov_dot_t162;
-                        let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
-                        let lyapunov_dot_t165 = -0.6363636 * lyapunov_dot_t164;
-                        let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (
-                            rise_10,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_dot_t270,
-                            lyapunov_dot_t166,
-                        )
+                        let force_dot_t227 = u_d_sigma_t86 * u_d_sigma_t92;
+                        let force_dot_t228 = rise_t122 * u_d_sigma_t83;
+                        let force_dot_t229 = -4.0 * force_dot_t228;
+                        let force_dot_t230 = force_dot_t229 - rise_t124;
+                        let force_dot_t231 = -2.0 * force_dot_t230;
+                        let force_dot_t232 = -2.0 * force_dot_t228;
+                        let force_dot_t233 = -3.0 * rise_t124;
+                        let force_dot_t234 = force_dot_t232 + force_dot_t233;
+                        let force_dot_t235 = -4.0 * force_dot_t234;
+                        let force_dot_t236 = force_dot_t231 + force_dot_t235;
+                        let force_dot_t237 = rise_t133 * force_dot_t236;
+                        let force_dot_t238 = force_dot_t227 + force_dot_t237;
+                        let force_dot_t239 = 14.0 * switch_6;
+                        let force_dot_t240 = u_d_sigma_t88 + force_dot_t239;
+                        let force_dot_t241 = u_d_sigma_t88 + force_dot_t240;
+                        let force_dot_t242 = switch_6 * force_dot_t241;
+                        let force_dot_t243 = u_d_sigma_t90 + force_dot_t242;
+                        let force_dot_t244 = u_d_sigma_t90 + force_dot_t243;
+                        let force_dot_t245 = rise_t125 * force_dot_t244;
+                        let force_dot_t246 = force_dot_t227 + force_dot_t245;
+                        let force_dot_t247 = force_dot_t238 + force_dot_t246;
+                        let force_dot_t248 = -force_dot_t247;
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t248)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
+                        (1.0, 0.0, sigma_int_t17, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
+        let force_t17 = u_d_sigma_3 * e_v_1;
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_1
+            < -1.0
+        {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t18 = switch_18 * switch_18;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
+            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
+            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
+            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
+            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
+            let force_dot_t253 = switch_18 * u_d_omega_t34;
+            let force_dot_t254 = 4.0 * force_dot_t253;
+            let force_dot_t255 = omega_5_excess_t19 + force_dot_t254;
+            let force_dot_t256 = 2.0 * force_dot_t255;
+            let force_dot_t257 = 2.0 * force_dot_t253;
+            let force_dot_t258 = 3.0 * omega_5_excess_t19;
+            let force_dot_t259 = force_dot_t257 + force_dot_t258;
+            let force_dot_t260 = 4.0 * force_dot_t259;
+            let force_dot_t261 = force_dot_t256 + force_dot_t260;
+            let force_dot_t262 = -0.0013888889 * force_dot_t261;
+            (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
+        } else {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_1
+                <= 1.0
+            {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t22 = switch_19 * switch_19;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
+                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
+                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
+                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
+                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
+                let force_dot_t263 = switch_19 * u_d_omega_t41;
+                let force_dot_t264 = 4.0 * force_dot_t263;
+                let force_dot_t265 = omega_5_excess_t23 + force_dot_t264;
+                let force_dot_t266 = 2.0 * force_dot_t265;
+                let force_dot_t267 = 2.0 * force_dot_t263;
+                let force_dot_t268 = 3.0 * omega_5_excess_t23;
+                let force_dot_t269 = force_dot_t267 + force_dot_t268;
+                let force_dot_t270 = 4.0 * force_dot_t269;
+                let force_dot_t271 = force_dot_t266 + force_dot_t270;
+                let force_dot_t272 = 0.0013888889 * force_dot_t271;
+                (omega_5_excess_t25, u_d_omega_t45, force_dot_t272)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_dot_t273)
+        };
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t18 * force_t17;
         let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_t10 = u_sigma_3 + e_v_1;
         let psi_t11 = 1.0 / psi_t10;
@@ -16000,7 +14295,7 @@ pub mod bounded_c5 {
         let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
+        let force_t22 = force_t21 * force_t18;
         let u_omega_3 = e_v_1 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let (sigma_3, force_dot_t308): (f32, f32) = if lyapunov_z_3 < -1.5 {
@@ -16109,16 +14404,16 @@ pub mod bounded_c5 {
         let force_dot_t311 = force_dot_t310 - p_star[2][2];
         let force_dot_t312 = u_d_omega_t15 * force_dot_t311;
         let force_dot_t313 = force_dot_t311 + force_dot_t312;
-        let force_dot_t314 = force_t1 + force_dot_t313;
+        let force_dot_t314 = force_t0 + force_dot_t313;
         let force_dot_t315 = force_dot_t102 * force_dot_t314;
-        let force_dot_t316 = force_t3 * force_t1;
+        let force_dot_t316 = force_t3 * force_t0;
         let force_dot_t326: f32 = if psi_c0 {
             0.0
         } else {
             let force_dot_t317 = psi_t4 * psi_t4;
             let force_dot_t318 = psi_t1 * force_dot_t312;
             let force_dot_t319 = psi_t1 * psi_t1;
-            let force_dot_t320 = force_t1 + force_dot_t311;
+            let force_dot_t320 = force_t0 + force_dot_t311;
             let force_dot_t321 = force_dot_t319 * force_dot_t320;
             let force_dot_t322 = omega_5_excess * force_dot_t321;
             let force_dot_t323 = force_dot_t318 - force_dot_t322;
@@ -16129,19 +14424,19 @@ pub mod bounded_c5 {
         let force_dot_t327 = params.k * force_dot_t326;
         let force_dot_t328 = u_sigma * force_dot_t327;
         let force_dot_t329 = force_dot_t316 + force_dot_t328;
-        let force_dot_t330 = force_t0 * force_dot_t329;
-        let force_dot_t331 = force_t0 * force_t0;
-        let force_dot_t332 = force_dot_t21 * force_dot_t311;
+        let force_dot_t330 = force_t1 * force_dot_t329;
+        let force_dot_t331 = force_t1 * force_t1;
+        let force_dot_t332 = force_dot_t68 * force_dot_t311;
         let force_dot_t333 = force_dot_t331 * force_dot_t332;
         let force_dot_t334 = force_t4 * force_dot_t333;
         let force_dot_t335 = force_dot_t330 - force_dot_t334;
         let force_dot_t336 = force_dot_t315 + force_dot_t335;
-        let force_dot_t337 = force_t1 * force_dot_t333;
-        let force_dot_t338 = e_v_2 * force_dot_t68;
+        let force_dot_t337 = force_t0 * force_dot_t333;
+        let force_dot_t338 = e_v_2 * force_dot_t46;
         let force_dot_t339 = e_v_2 * force_dot_t338;
         let force_dot_t340 = u_d_sigma * force_dot_t311;
         let force_dot_t341 = force_dot_t339 + force_dot_t340;
-        let force_dot_t342 = force_t0 * force_dot_t341;
+        let force_dot_t342 = force_t1 * force_dot_t341;
         let force_dot_t343 = force_dot_t342 - force_dot_t337;
         let force_dot_t344 = force_dot_t336 + force_dot_t343;
         let force_dot_2 = p_star[3][2] - force_dot_t344;
@@ -16151,16 +14446,16 @@ pub mod bounded_c5 {
         let force_dot_t346 = force_dot_t345 - p_star[2][0];
         let force_dot_t347 = u_d_omega_t31 * force_dot_t346;
         let force_dot_t348 = force_dot_t346 + force_dot_t347;
-        let force_dot_t349 = force_t10 + force_dot_t348;
+        let force_dot_t349 = force_t9 + force_dot_t348;
         let force_dot_t350 = force_dot_t205 * force_dot_t349;
-        let force_dot_t351 = force_t12 * force_t10;
+        let force_dot_t351 = force_t12 * force_t9;
         let force_dot_t361: f32 = if psi_c1 {
             0.0
         } else {
             let force_dot_t352 = psi_t9 * psi_t9;
             let force_dot_t353 = psi_t6 * force_dot_t347;
             let force_dot_t354 = psi_t6 * psi_t6;
-            let force_dot_t355 = force_t10 + force_dot_t346;
+            let force_dot_t355 = force_t9 + force_dot_t346;
             let force_dot_t356 = force_dot_t354 * force_dot_t355;
             let force_dot_t357 = omega_5_excess_2 * force_dot_t356;
             let force_dot_t358 = force_dot_t353 - force_dot_t357;
@@ -16171,19 +14466,19 @@ pub mod bounded_c5 {
         let force_dot_t362 = params.k * force_dot_t361;
         let force_dot_t363 = u_sigma_2 * force_dot_t362;
         let force_dot_t364 = force_dot_t351 + force_dot_t363;
-        let force_dot_t365 = force_t9 * force_dot_t364;
-        let force_dot_t366 = force_t9 * force_t9;
-        let force_dot_t367 = force_dot_t124 * force_dot_t346;
+        let force_dot_t365 = force_t10 * force_dot_t364;
+        let force_dot_t366 = force_t10 * force_t10;
+        let force_dot_t367 = force_dot_t171 * force_dot_t346;
         let force_dot_t368 = force_dot_t366 * force_dot_t367;
         let force_dot_t369 = force_t13 * force_dot_t368;
         let force_dot_t370 = force_dot_t365 - force_dot_t369;
         let force_dot_t371 = force_dot_t350 + force_dot_t370;
-        let force_dot_t372 = force_t10 * force_dot_t368;
-        let force_dot_t373 = e_v_0 * force_dot_t171;
+        let force_dot_t372 = force_t9 * force_dot_t368;
+        let force_dot_t373 = e_v_0 * force_dot_t149;
         let force_dot_t374 = e_v_0 * force_dot_t373;
         let force_dot_t375 = u_d_sigma_2 * force_dot_t346;
         let force_dot_t376 = force_dot_t374 + force_dot_t375;
-        let force_dot_t377 = force_t9 * force_dot_t376;
+        let force_dot_t377 = force_t10 * force_dot_t376;
         let force_dot_t378 = force_dot_t377 - force_dot_t372;
         let force_dot_t379 = force_dot_t371 + force_dot_t378;
         let force_dot_0 = p_star[3][0] - force_dot_t379;
@@ -16192,16 +14487,16 @@ pub mod bounded_c5 {
         let force_dot_t381 = force_dot_t380 - p_star[2][1];
         let force_dot_t382 = u_d_omega_t47 * force_dot_t381;
         let force_dot_t383 = force_dot_t381 + force_dot_t382;
-        let force_dot_t384 = force_t18 + force_dot_t383;
+        let force_dot_t384 = force_t17 + force_dot_t383;
         let force_dot_t385 = force_dot_t308 * force_dot_t384;
-        let force_dot_t386 = force_t20 * force_t18;
+        let force_dot_t386 = force_t20 * force_t17;
         let force_dot_t396: f32 = if psi_c2 {
             0.0
         } else {
             let force_dot_t387 = psi_t14 * psi_t14;
             let force_dot_t388 = psi_t11 * force_dot_t382;
             let force_dot_t389 = psi_t11 * psi_t11;
-            let force_dot_t390 = force_t18 + force_dot_t381;
+            let force_dot_t390 = force_t17 + force_dot_t381;
             let force_dot_t391 = force_dot_t389 * force_dot_t390;
             let force_dot_t392 = omega_5_excess_3 * force_dot_t391;
             let force_dot_t393 = force_dot_t388 - force_dot_t392;
@@ -16212,19 +14507,19 @@ pub mod bounded_c5 {
         let force_dot_t397 = params.k * force_dot_t396;
         let force_dot_t398 = u_sigma_3 * force_dot_t397;
         let force_dot_t399 = force_dot_t386 + force_dot_t398;
-        let force_dot_t400 = force_t17 * force_dot_t399;
-        let force_dot_t401 = force_t17 * force_t17;
-        let force_dot_t402 = force_dot_t227 * force_dot_t381;
+        let force_dot_t400 = force_t18 * force_dot_t399;
+        let force_dot_t401 = force_t18 * force_t18;
+        let force_dot_t402 = force_dot_t274 * force_dot_t381;
         let force_dot_t403 = force_dot_t401 * force_dot_t402;
         let force_dot_t404 = force_t21 * force_dot_t403;
         let force_dot_t405 = force_dot_t400 - force_dot_t404;
         let force_dot_t406 = force_dot_t385 + force_dot_t405;
-        let force_dot_t407 = force_t18 * force_dot_t403;
-        let force_dot_t408 = e_v_1 * force_dot_t274;
+        let force_dot_t407 = force_t17 * force_dot_t403;
+        let force_dot_t408 = e_v_1 * force_dot_t252;
         let force_dot_t409 = e_v_1 * force_dot_t408;
         let force_dot_t410 = u_d_sigma_3 * force_dot_t381;
         let force_dot_t411 = force_dot_t409 + force_dot_t410;
-        let force_dot_t412 = force_t17 * force_dot_t411;
+        let force_dot_t412 = force_t18 * force_dot_t411;
         let force_dot_t413 = force_dot_t412 - force_dot_t407;
         let force_dot_t414 = force_dot_t406 + force_dot_t413;
         let force_dot_1 = p_star[3][1] - force_dot_t414;
@@ -16244,14 +14539,14 @@ pub mod bounded_c5 {
         let omega_t6 = omega_t4 - omega_t5;
         let omega_t7 = omega_t3 + omega_t6;
         let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
         let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
+        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
+        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t11 = omega_t9 - omega_t10;
         let omega_t12 = omega_t8 * omega_t11;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let omega_t14 = state.rot[0] * omega_t13;
         let r_star_0 = force_0 * r_star_t6;
         let omega_t15 = state.rot[8] * r_star_0;
         let omega_t16 = state.rot[2] * r_star_2;
@@ -16270,7 +14565,7 @@ pub mod bounded_c5 {
         let omega_t25 = omega_t23 - omega_t24;
         let omega_t26 = omega_t8 * omega_t25;
         let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
+        let omega_t28 = state.rot[3] * omega_t27;
         let omega_t29 = omega_t14 + omega_t28;
         let omega_t30 = state.rot[2] * r_star_1;
         let omega_t31 = state.rot[5] * r_star_0;
@@ -16280,14 +14575,24 @@ pub mod bounded_c5 {
         let omega_t35 = r_star_1 * r_star_dot_0;
         let omega_t36 = omega_t34 - omega_t35;
         let omega_t37 = omega_t33 + omega_t36;
-        let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
-        let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
-        let omega_t40 = omega_t39 - omega_t38;
+        let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
+        let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
+        let omega_t40 = omega_t38 - omega_t39;
         let omega_t41 = omega_t8 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t13;
+        let omega_t45 = state.rot[4] * omega_t27;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let omega_t48 = state.rot[2] * omega_t13;
+        let omega_t49 = state.rot[5] * omega_t27;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_t0 = params.k * sigma_int_2;
         let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
         let lyapunov_t2 = 0.5 * lyapunov_t1;
@@ -16310,81 +14615,6 @@ pub mod bounded_c5 {
         let lyapunov_t14 = 1.0 - lyapunov_t13;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t171 = e_v_0 * lyapunov_dot_t113;
-        let lyapunov_dot_t172 = params.k * lyapunov_dot_t171;
-        let lyapunov_dot_t173 = lyapunov_z_2 * force_dot_t349;
-        let lyapunov_dot_t174 = lyapunov_dot_t172 + lyapunov_dot_t173;
-        let lyapunov_dot_t175 = e_v_1 * lyapunov_dot_t170;
-        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
-        let lyapunov_dot_t177 = lyapunov_z_3 * force_dot_t384;
-        let lyapunov_dot_t178 = lyapunov_dot_t176 + lyapunov_dot_t177;
-        let lyapunov_dot_t179 = lyapunov_dot_t174 + lyapunov_dot_t178;
-        let lyapunov_dot_t180 = e_v_2 * lyapunov_dot_t56;
-        let lyapunov_dot_t181 = params.k * lyapunov_dot_t180;
-        let lyapunov_dot_t182 = lyapunov_z * force_dot_t314;
-        let lyapunov_dot_t183 = lyapunov_dot_t181 + lyapunov_dot_t182;
-        let lyapunov_dot_t184 = lyapunov_dot_t179 + lyapunov_dot_t183;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t185 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t186 = state.rot[1] * omega_0;
-        let lyapunov_dot_t187 = lyapunov_dot_t185 - lyapunov_dot_t186;
-        let lyapunov_dot_t188 = r_star_0 * lyapunov_dot_t187;
-        let lyapunov_dot_t189 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t190 = lyapunov_dot_t188 + lyapunov_dot_t189;
-        let lyapunov_dot_t191 = state.rot[3] * omega_1;
-        let lyapunov_dot_t192 = state.rot[4] * omega_0;
-        let lyapunov_dot_t193 = lyapunov_dot_t191 - lyapunov_dot_t192;
-        let lyapunov_dot_t194 = r_star_1 * lyapunov_dot_t193;
-        let lyapunov_dot_t195 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t196 = lyapunov_dot_t194 + lyapunov_dot_t195;
-        let lyapunov_dot_t197 = lyapunov_dot_t190 + lyapunov_dot_t196;
-        let lyapunov_dot_t198 = state.rot[6] * omega_1;
-        let lyapunov_dot_t199 = state.rot[7] * omega_0;
-        let lyapunov_dot_t200 = lyapunov_dot_t198 - lyapunov_dot_t199;
-        let lyapunov_dot_t201 = r_star_2 * lyapunov_dot_t200;
-        let lyapunov_dot_t202 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t203 = lyapunov_dot_t201 + lyapunov_dot_t202;
-        let lyapunov_dot_t204 = lyapunov_dot_t197 + lyapunov_dot_t203;
-        let lyapunov_dot_t205 = params.w * lyapunov_dot_t204;
-        let lyapunov_dot = lyapunov_dot_t184 - lyapunov_dot_t205;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
-        let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
             thrust,
@@ -16393,8 +14623,6 @@ pub mod bounded_c5 {
             r_star_dot: [r_star_dot_0, r_star_dot_1, r_star_dot_2],
             omega: [omega_0, omega_1, omega_2],
             lyapunov: lyapunov_4,
-            lyapunov_dot,
-            lyapunov_dot_formula,
         }
     }
     /// Operations per call of `eval_command`.

@@ -93,15 +93,16 @@ impl Case {
 
     /// Operations per call of the generated function that computes `timed`.
     pub fn operations(self, timed: Timed) -> usize {
+        use gen::load::verification::{bounded_thesis as lbv, linear as llv};
         use gen::load::{bounded_thesis as lb, linear as ll};
-        use gen::quad3d::bounded_thesis as qb;
+        use gen::quad3d::{bounded_thesis as qb, verification::bounded_thesis as qbv};
         match (self, timed) {
             (Case::LoadBounded, Timed::Command) => lb::COMMAND_UNOBSERVED_OPERATIONS,
-            (Case::LoadBounded, Timed::AllOutputs) => lb::OPERATIONS,
+            (Case::LoadBounded, Timed::AllOutputs) => lbv::OPERATIONS,
             (Case::LoadLinear, Timed::Command) => ll::COMMAND_UNOBSERVED_OPERATIONS,
-            (Case::LoadLinear, Timed::AllOutputs) => ll::OPERATIONS,
+            (Case::LoadLinear, Timed::AllOutputs) => llv::OPERATIONS,
             (Case::Quad3dBounded, Timed::Command) => qb::COMMAND_OPERATIONS,
-            (Case::Quad3dBounded, Timed::AllOutputs) => qb::OPERATIONS,
+            (Case::Quad3dBounded, Timed::AllOutputs) => qbv::OPERATIONS,
         }
     }
 }
@@ -424,18 +425,19 @@ impl Prepared {
     /// `black_box`, so no part of it can be optimised away even where the call is inlined.
     #[inline]
     pub fn generated_f64(&self, i: usize) -> f64 {
+        use gen::load::verification::{bounded_thesis as lbv, linear as llv};
         use gen::load::{bounded_thesis as lb, linear as ll};
-        use gen::quad3d::bounded_thesis as qb;
+        use gen::quad3d::{bounded_thesis as qb, verification::bounded_thesis as qbv};
         let all = self.timed == Timed::AllOutputs;
         match &self.generated[i] {
             Generated::Load(s, _, j, _, params) => {
                 let (s, j) = (black_box(s), black_box(j));
                 let (tau, force, dv) = match (params, all) {
                     (LoadParamsGen::Bounded(p, _), true) => {
-                        load_all(black_box(lb::eval(black_box(p), s, j)))
+                        load_all(black_box(lbv::eval(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Linear(p, _), true) => {
-                        load_all(black_box(ll::eval(black_box(p), s, j)))
+                        load_all(black_box(llv::eval(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Bounded(p, _), false) => {
                         load_command(black_box(lb::eval_command_unobserved(black_box(p), s, j)))
@@ -449,7 +451,7 @@ impl Prepared {
             Generated::Quad(s, _, j, _, (p, _)) => {
                 let (p, s, j) = (black_box(p), black_box(s), black_box(j));
                 if all {
-                    let o = black_box(qb::eval(p, s, j));
+                    let o = black_box(qbv::eval(p, s, j));
                     o.omega[0] + o.thrust + o.lyapunov_dot
                 } else {
                     let o = black_box(qb::eval_command(p, s, j));
@@ -461,18 +463,19 @@ impl Prepared {
 
     #[inline]
     pub fn generated_f32(&self, i: usize) -> f64 {
+        use gen::load::verification::{bounded_thesis as lbv, linear as llv};
         use gen::load::{bounded_thesis as lb, linear as ll};
-        use gen::quad3d::bounded_thesis as qb;
+        use gen::quad3d::{bounded_thesis as qb, verification::bounded_thesis as qbv};
         let all = self.timed == Timed::AllOutputs;
         match &self.generated[i] {
             Generated::Load(_, s, _, j, params) => {
                 let (s, j) = (black_box(s), black_box(j));
                 let (tau, force, dv) = match (params, all) {
                     (LoadParamsGen::Bounded(_, p), true) => {
-                        load_all(black_box(lb::eval_f32(black_box(p), s, j)))
+                        load_all(black_box(lbv::eval_f32(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Linear(_, p), true) => {
-                        load_all(black_box(ll::eval_f32(black_box(p), s, j)))
+                        load_all(black_box(llv::eval_f32(black_box(p), s, j)))
                     }
                     (LoadParamsGen::Bounded(_, p), false) => load_command(black_box(
                         lb::eval_command_unobserved_f32(black_box(p), s, j),
@@ -486,7 +489,7 @@ impl Prepared {
             Generated::Quad(_, s, _, j, (_, p)) => {
                 let (p, s, j) = (black_box(p), black_box(s), black_box(j));
                 if all {
-                    let o = black_box(qb::eval_f32(p, s, j));
+                    let o = black_box(qbv::eval_f32(p, s, j));
                     f64::from(o.omega[0] + o.thrust + o.lyapunov_dot)
                 } else {
                     let o = black_box(qb::eval_command_f32(p, s, j));
@@ -553,7 +556,7 @@ impl Prepared {
 }
 
 /// (τ₁, U₃, V̇) of the load's outputs: one value per part of the chain, so none is elided.
-fn load_all<F: Copy>(o: gen::load::Outputs<F>) -> (F, F, F) {
+fn load_all<F: Copy>(o: gen::load::verification::Outputs<F>) -> (F, F, F) {
     (o.tau[0], o.vehicle_force[2], o.lyapunov_dot)
 }
 

@@ -121,7 +121,7 @@ fn random_load(
         };
         let controller = load::Controller::new(params).expect("valid parameters");
         let force_l = controller
-            .evaluate(&state, &slung_runtime::Estimates::ZERO, &reference)
+            .evaluate_verification(&state, &slung_runtime::Estimates::ZERO, &reference)
             .force_l;
         if Vector3::from(force_l).norm() >= MIN_FORCE {
             let params = dual::WithLaw::load(params).expect("the thesis's sets");
@@ -158,7 +158,7 @@ fn random_quad3d(
             rot: rng.rotation(),
         };
         let controller = quad3d::Controller::new(params).expect("valid parameters");
-        let force = controller.evaluate(&state, &reference).force;
+        let force = controller.evaluate_verification(&state, &reference).force;
         if Vector3::from(force).norm() >= MIN_FORCE {
             let params = dual::WithLaw::quad3d(params).expect("the thesis's sets");
             return (controller, params, state, reference);
@@ -192,7 +192,8 @@ fn check_load(law_index: usize) {
     for _ in 0..SAMPLES {
         let law = random_law(&mut rng, law_index);
         let (controller, params, state, reference) = random_load(&mut rng, law);
-        let g = controller.evaluate(&state, &slung_runtime::Estimates::ZERO, &reference);
+        let g =
+            controller.evaluate_verification(&state, &slung_runtime::Estimates::ZERO, &reference);
         let d = dual::load_outputs(&params, &state, &reference);
         let at = || format!("{params:?} {state:?} {reference:?}");
         let fields: [(&'static str, &[f64], &[f64]); 14] = [
@@ -231,7 +232,7 @@ fn check_quad3d(law_index: usize) {
     for _ in 0..SAMPLES {
         let law = random_law(&mut rng, law_index);
         let (controller, params, state, reference) = random_quad3d(&mut rng, law);
-        let g = controller.evaluate(&state, &reference);
+        let g = controller.evaluate_verification(&state, &reference);
         let d = dual::quad3d_outputs(&params, &state, &reference);
         let at = || format!("{params:?} {state:?} {reference:?}");
         let fields: [(&'static str, &[f64], &[f64]); 9] = [
@@ -336,7 +337,7 @@ fn time_per_call() {
     });
     let generated_ns = best_ns(&|i| {
         let (controller, _, state, reference) = &cases[i % cases.len()];
-        black_box(black_box(controller).evaluate(
+        black_box(black_box(controller).evaluate_verification(
             black_box(state),
             &slung_runtime::Estimates::ZERO,
             black_box(reference),

@@ -73,8 +73,8 @@ fn load_bounded_c3_f32_tracks_f64() {
         };
         let j64: [[f64; 3]; 5] = core::array::from_fn(|k| a(&r.jet[k]));
         let (o64, o32) = (
-            load::bounded_c3::eval(&p64, &s64, &j64),
-            load::bounded_c3::eval_f32(&p32, &s32, &j64.map(f32s)),
+            load::verification::bounded_c3::eval(&p64, &s64, &j64),
+            load::verification::bounded_c3::eval_f32(&p32, &s32, &j64.map(f32s)),
         );
         let rows = [
             ("force_l", rel(&o32.force_l, &o64.force_l)),

@@ -270,7 +270,7 @@ impl Chain for Quad2d {
     const FD_NAMES: &'static [&'static str] = &["dU ~ FD U", "dr* ~ FD r*", "dV ~ FD V"];
     type State = g2::State<f64>;
     type Jet = Jet2;
-    type Out = g2::Outputs<f64>;
+    type Out = g2::verification::Outputs<f64>;
 
     fn law(&self) -> PositionLaw {
         self.law
@@ -297,18 +297,24 @@ impl Chain for Quad2d {
         let (g, k_r, w) = (self.g, self.k_r, self.w);
         match self.law {
             PositionLaw::Linear { k1, k2 } => {
-                g2::linear::eval(&g2::linear::Params { g, k_r, w, k1, k2 }, x, jet)
+                g2::verification::linear::eval(&g2::linear::Params { g, k_r, w, k1, k2 }, x, jet)
             }
             PositionLaw::Bounded { k, shaping } => match shaping {
-                Shaping::Thesis => {
-                    g2::bounded_thesis::eval(&g2::bounded_thesis::Params { g, k_r, w, k }, x, jet)
-                }
-                Shaping::Smooth => {
-                    g2::bounded_smooth::eval(&g2::bounded_smooth::Params { g, k_r, w, k }, x, jet)
-                }
-                Shaping::C3 => {
-                    g2::bounded_c3::eval(&g2::bounded_c3::Params { g, k_r, w, k }, x, jet)
-                }
+                Shaping::Thesis => g2::verification::bounded_thesis::eval(
+                    &g2::bounded_thesis::Params { g, k_r, w, k },
+                    x,
+                    jet,
+                ),
+                Shaping::Smooth => g2::verification::bounded_smooth::eval(
+                    &g2::bounded_smooth::Params { g, k_r, w, k },
+                    x,
+                    jet,
+                ),
+                Shaping::C3 => g2::verification::bounded_c3::eval(
+                    &g2::bounded_c3::Params { g, k_r, w, k },
+                    x,
+                    jet,
+                ),
             },
         }
     }
@@ -389,7 +395,7 @@ impl Chain for Quad2d {
         let reference = w::Reference {
             jet: jet.map(Vector2::from),
         };
-        controller.evaluate(&state, &reference)
+        controller.evaluate_verification(&state, &reference)
     }
 
     fn hand(&self, x: &Self::State, jet: &Jet2, out: &Self::Out) -> Vec<HandPair> {
@@ -470,7 +476,7 @@ impl Chain for Quad3d {
     const FD_NAMES: &'static [&'static str] = &["dU ~ FD U", "dr* ~ FD r*", "dV ~ FD V"];
     type State = g3::State<f64>;
     type Jet = Jet3;
-    type Out = g3::Outputs<f64>;
+    type Out = g3::verification::Outputs<f64>;
 
     fn law(&self) -> PositionLaw {
         self.law
@@ -501,7 +507,7 @@ impl Chain for Quad3d {
     fn eval(&self, x: &Self::State, jet: &Jet3) -> Self::Out {
         let (g, k_r, w, yaw_rate) = (self.g, self.k_r, self.w, self.yaw_rate);
         match self.law {
-            PositionLaw::Linear { k1, k2 } => g3::linear::eval(
+            PositionLaw::Linear { k1, k2 } => g3::verification::linear::eval(
                 &g3::linear::Params {
                     g,
                     k_r,
@@ -514,7 +520,7 @@ impl Chain for Quad3d {
                 jet,
             ),
             PositionLaw::Bounded { k, shaping } => match shaping {
-                Shaping::Thesis => g3::bounded_thesis::eval(
+                Shaping::Thesis => g3::verification::bounded_thesis::eval(
                     &g3::bounded_thesis::Params {
                         g,
                         k_r,
@@ -525,7 +531,7 @@ impl Chain for Quad3d {
                     x,
                     jet,
                 ),
-                Shaping::Smooth => g3::bounded_smooth::eval(
+                Shaping::Smooth => g3::verification::bounded_smooth::eval(
                     &g3::bounded_smooth::Params {
                         g,
                         k_r,
@@ -536,7 +542,7 @@ impl Chain for Quad3d {
                     x,
                     jet,
                 ),
-                Shaping::C3 => g3::bounded_c3::eval(
+                Shaping::C3 => g3::verification::bounded_c3::eval(
                     &g3::bounded_c3::Params {
                         g,
                         k_r,
@@ -635,7 +641,7 @@ impl Chain for Quad3d {
         let reference = w::Reference {
             jet: jet.map(Vector3::from),
         };
-        controller.evaluate(&state, &reference)
+        controller.evaluate_verification(&state, &reference)
     }
 
     fn hand(&self, x: &Self::State, jet: &Jet3, out: &Self::Out) -> Vec<HandPair> {
@@ -708,7 +714,7 @@ impl Chain for Load {
     ];
     type State = gl::State<f64>;
     type Jet = JetL;
-    type Out = gl::Outputs<f64>;
+    type Out = gl::verification::Outputs<f64>;
 
     fn law(&self) -> PositionLaw {
         self.law
@@ -747,7 +753,7 @@ impl Chain for Load {
     fn eval(&self, x: &Self::State, jet: &JetL) -> Self::Out {
         macro_rules! call {
             ($m:ident { $($f:ident),* }) => {
-                gl::$m::eval(
+                gl::verification::$m::eval(
                     &gl::$m::Params {
                         k_d: 0.0,
                         d_max: 1.0,
@@ -899,7 +905,7 @@ impl Chain for Load {
         let reference = w::Reference {
             jet: jet.map(Vector3::from),
         };
-        controller.evaluate(&state, &slung_runtime::Estimates::ZERO, &reference)
+        controller.evaluate_verification(&state, &slung_runtime::Estimates::ZERO, &reference)
     }
 
     fn hand(&self, x: &Self::State, jet: &JetL, out: &Self::Out) -> Vec<HandPair> {

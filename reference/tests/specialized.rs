@@ -2,6 +2,7 @@
 //! gives what the group gives with the observers off (ξ_d = ξ_a = 0, K_d = K_a = 0), for every
 //! instance of `load` and `load_quadrotor`, in f64 and f32; it reads none of those slots (the
 //! same answer whatever they hold); and it costs fewer operations than the group it specializes.
+//! On the same states, load_quadrotor's flight `eval` is its verification part's without V̇.
 
 use slung_generated::registry::Fields;
 use slung_generated::{load, load_quadrotor};
@@ -190,6 +191,13 @@ fn the_unobserved_quadrotor_commands_are_the_commands_with_the_observers_off() {
             };
             let jet: [[f64; 3]; load_quadrotor::P_STAR_ORDER + 1] =
                 core::array::from_fn(|_| vec3(&mut rng, 0.5));
+            // The flight part's `eval` is the verification part's without the V̇ identities.
+            assert_eq!(
+                load_quadrotor::eval(inst, &p, &s, &jet),
+                load_quadrotor::Outputs::from(&load_quadrotor::verification::eval(
+                    inst, &p, &s, &jet
+                ))
+            );
             let rates = numbers(&load_quadrotor::eval_rates_command(inst, &p, &s, &jet));
             let torque = numbers(&load_quadrotor::eval_torque_command(inst, &p, &s, &jet));
             (p.k_d, p.k_a) = (rng.uniform(0.5, 3.0), rng.uniform(0.5, 3.0));

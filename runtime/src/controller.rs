@@ -73,7 +73,8 @@ macro_rules! generated_chain {
     // The load chains, whose generated state holds the observers' ξ: `generated_inputs` takes
     // the observer and its states z as well.
     (observed) => {
-        /// The generated chain at the observers' states z, unchecked.
+        /// The generated chain at the observers' states z, unchecked: every output but the
+        /// V̇ identities.
         pub fn evaluate(
             &self,
             s: &State,
@@ -82,6 +83,38 @@ macro_rules! generated_chain {
         ) -> gen::Outputs<f64> {
             let (state, jet) = generated_inputs(&self.params.observer, s, z, reference);
             gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// Every output of the generated chain at the observers' states z, the V̇ identities
+        /// among them (the generated verification part), unchecked.
+        #[cfg(feature = "verification")]
+        pub fn evaluate_verification(
+            &self,
+            s: &State,
+            z: &crate::Estimates,
+            reference: &Reference,
+        ) -> gen::verification::Outputs<f64> {
+            let (state, jet) = generated_inputs(&self.params.observer, s, z, reference);
+            gen::verification::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// The chain's outputs at the observers' states z, and with the `verification`
+        /// feature every output (computed once, by the verification part).
+        fn outputs(
+            &self,
+            s: &State,
+            z: &crate::Estimates,
+            reference: &Reference,
+        ) -> (gen::Outputs<f64>, Verified) {
+            #[cfg(feature = "verification")]
+            {
+                let full = self.evaluate_verification(s, z, reference);
+                (gen::Outputs::from(&full), full)
+            }
+            #[cfg(not(feature = "verification"))]
+            {
+                (self.evaluate(s, z, reference), ())
+            }
         }
 
         /// The switching functions of the generated chain at this state
@@ -97,10 +130,36 @@ macro_rules! generated_chain {
         }
     };
     () => {
-        /// The generated chain, unchecked.
+        /// The generated chain, unchecked: every output but the V̇ identities.
         pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
             let (state, jet) = generated_inputs(s, reference);
             gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// Every output of the generated chain, the V̇ identities among them (the generated
+        /// verification part), unchecked.
+        #[cfg(feature = "verification")]
+        pub fn evaluate_verification(
+            &self,
+            s: &State,
+            reference: &Reference,
+        ) -> gen::verification::Outputs<f64> {
+            let (state, jet) = generated_inputs(s, reference);
+            gen::verification::eval(self.instance, &any_params(&self.params), &state, &jet)
+        }
+
+        /// The chain's outputs, and with the `verification` feature every output (computed
+        /// once, by the verification part).
+        fn outputs(&self, s: &State, reference: &Reference) -> (gen::Outputs<f64>, Verified) {
+            #[cfg(feature = "verification")]
+            {
+                let full = self.evaluate_verification(s, reference);
+                (gen::Outputs::from(&full), full)
+            }
+            #[cfg(not(feature = "verification"))]
+            {
+                (self.evaluate(s, reference), ())
+            }
         }
 
         /// The switching functions of the generated chain at this state
@@ -115,3 +174,15 @@ macro_rules! generated_chain {
     };
 }
 pub(crate) use generated_chain;
+
+/// `Verified`, what [`generated_chain`]'s `outputs` returns beside the chain's outputs: every
+/// output with the `verification` feature (the V̇ identities among them), else nothing.
+macro_rules! verified {
+    () => {
+        #[cfg(feature = "verification")]
+        type Verified = gen::verification::Outputs<f64>;
+        #[cfg(not(feature = "verification"))]
+        type Verified = ();
+    };
+}
+pub(crate) use verified;

@@ -83,9 +83,12 @@ pub struct Command {
     pub omega_star_dot: Vector3<f64>,
     /// V (5.5).
     pub lyapunov: f64,
-    /// V̇ from the generator.
+    /// V̇ from the generator (the `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot: f64,
-    /// V̇ in closed form: (5.7) plus what the estimates' errors add (docs/adaptive.md).
+    /// V̇ in closed form: (5.7) plus what the estimates' errors add (docs/adaptive.md; the
+    /// `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot_formula: f64,
     /// The observers' estimates and their states' rates.
     pub estimate: Estimate,
@@ -100,6 +103,8 @@ impl crate::controller::Validate for Params {
 
 /// The controller: `Controller::new(params)?.control(&state, &reference)`.
 pub type Controller = crate::controller::Controller<Params>;
+
+crate::controller::verified!();
 
 fn to_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
@@ -135,9 +140,14 @@ impl crate::controller::Controller<Params> {
         reference: &Reference,
     ) -> Result<Command, ControlError> {
         self.check(s, z, reference)?;
-        let o = self.evaluate(s, z, reference);
+        let (o, _full) = self.outputs(s, z, reference);
         validate::min_force("U_l", &o.force_l, &self.tolerances)?;
         check_outputs(&o)?;
+        #[cfg(feature = "verification")]
+        {
+            validate::finite_output("dV", &[_full.lyapunov_dot])?;
+            validate::finite_output("dV_formula", &[_full.lyapunov_dot_formula])?;
+        }
         let estimate = Estimate::from_outputs(&o.d_hat, &o.a_hat, &o.z_d_dot, &o.z_a_dot)?;
         let v = Vector3::from;
         Ok(Command {
@@ -154,8 +164,10 @@ impl crate::controller::Controller<Params> {
             omega_star: v(o.omega_star),
             omega_star_dot: v(o.omega_star_dot),
             lyapunov: o.lyapunov,
-            lyapunov_dot: o.lyapunov_dot,
-            lyapunov_dot_formula: o.lyapunov_dot_formula,
+            #[cfg(feature = "verification")]
+            lyapunov_dot: _full.lyapunov_dot,
+            #[cfg(feature = "verification")]
+            lyapunov_dot_formula: _full.lyapunov_dot_formula,
             estimate,
         })
     }
@@ -180,9 +192,7 @@ fn check_outputs(o: &gen::Outputs<f64>) -> Result<(), ControlError> {
         validate::finite_output(name, v)?;
     }
     validate::finite_output("T_l", &[o.tension])?;
-    validate::finite_output("V", &[o.lyapunov])?;
-    validate::finite_output("dV", &[o.lyapunov_dot])?;
-    validate::finite_output("dV_formula", &[o.lyapunov_dot_formula])
+    validate::finite_output("V", &[o.lyapunov])
 }
 
 /// The parameters of every instance, with the law's gains.

@@ -147,16 +147,24 @@ pub struct Command {
     pub slack: bool,
     /// V = V_l + w_b(1 − b₃·b₃*) (rates interface).
     pub lyapunov: f64,
-    /// V̇ from the generator, along the true loop with the rate loop tracking Ω*.
+    /// V̇ from the generator, along the true loop with the rate loop tracking Ω* (the
+    /// `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot: f64,
     /// W − w_b k_b‖b₃ × b₃*‖² (≤ 0), plus the estimates' error terms (docs/adaptive.md;
-    /// the controller's own V̇ is along a plant without disturbance, d = a = 0).
+    /// the controller's own V̇ is along a plant without disturbance, d = a = 0; the
+    /// `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot_formula: f64,
     /// V₃ = V + ½ w_Ω ‖ω − ω*‖² (torque interface).
     pub lyapunov_torque: f64,
-    /// V̇₃ from the generator, along the true loop under the torque M.
+    /// V̇₃ from the generator, along the true loop under the torque M (the `verification`
+    /// feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_torque_dot: f64,
-    /// W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² (≤ 0), plus the estimates' error terms.
+    /// W − w_b k_b‖b₃ × b₃*‖² − w_Ω k_Ω‖ω − ω*‖² (≤ 0), plus the estimates' error terms (the
+    /// `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_torque_dot_formula: f64,
     /// The observers' estimates and their states' rates.
     pub estimate: Estimate,
@@ -173,6 +181,7 @@ impl Command {
     }
 
     /// (V, V̇, V̇ in closed form) of the interface.
+    #[cfg(feature = "verification")]
     pub fn lyapunov_of(&self, interface: Interface) -> (f64, f64, f64) {
         match interface {
             Interface::Rates => (self.lyapunov, self.lyapunov_dot, self.lyapunov_dot_formula),
@@ -239,6 +248,8 @@ impl crate::controller::Validate for Params {
 /// The controller: `Controller::new(params)?.control(&state, &reference)`.
 pub type Controller = crate::controller::Controller<Params>;
 
+crate::controller::verified!();
+
 fn to_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
@@ -276,7 +287,7 @@ impl crate::controller::Controller<Params> {
         reference: &Reference,
     ) -> Result<Command, ControlError> {
         self.check(s, z, reference)?;
-        let o = self.evaluate(s, z, reference);
+        let (o, _full) = self.outputs(s, z, reference);
         validate::min_force("U_l", &o.force_l, &self.tolerances)?;
         validate::min_force("U*", &o.force_star, &self.tolerances)?;
         for (name, v) in [
@@ -289,15 +300,15 @@ impl crate::controller::Controller<Params> {
         }
         validate::finite_output("thrust", &[o.thrust])?;
         validate::finite_output("T_l", &[o.tension])?;
-        validate::finite_output("V", &[o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula])?;
-        validate::finite_output(
-            "V3",
-            &[
-                o.lyapunov_torque,
-                o.lyapunov_torque_dot,
-                o.lyapunov_torque_dot_formula,
-            ],
-        )?;
+        validate::finite_output("V", &[o.lyapunov])?;
+        validate::finite_output("V3", &[o.lyapunov_torque])?;
+        #[cfg(feature = "verification")]
+        {
+            let f = &_full;
+            validate::finite_output("V", &[f.lyapunov_dot, f.lyapunov_dot_formula])?;
+            let torque = [f.lyapunov_torque_dot, f.lyapunov_torque_dot_formula];
+            validate::finite_output("V3", &torque)?;
+        }
         let estimate = Estimate::from_outputs(&o.d_hat, &o.a_hat, &o.z_d_dot, &o.z_a_dot)?;
         let v = Vector3::from;
         Ok(Command {
@@ -309,11 +320,15 @@ impl crate::controller::Controller<Params> {
             tension: o.tension,
             slack: o.tension <= 0.0,
             lyapunov: o.lyapunov,
-            lyapunov_dot: o.lyapunov_dot,
-            lyapunov_dot_formula: o.lyapunov_dot_formula,
+            #[cfg(feature = "verification")]
+            lyapunov_dot: _full.lyapunov_dot,
+            #[cfg(feature = "verification")]
+            lyapunov_dot_formula: _full.lyapunov_dot_formula,
             lyapunov_torque: o.lyapunov_torque,
-            lyapunov_torque_dot: o.lyapunov_torque_dot,
-            lyapunov_torque_dot_formula: o.lyapunov_torque_dot_formula,
+            #[cfg(feature = "verification")]
+            lyapunov_torque_dot: _full.lyapunov_torque_dot,
+            #[cfg(feature = "verification")]
+            lyapunov_torque_dot_formula: _full.lyapunov_torque_dot_formula,
             estimate,
         })
     }

@@ -54,7 +54,11 @@ pub struct Command {
     pub r_star: Vector2<f64>,
     pub r_star_dot: Vector2<f64>,
     pub lyapunov: f64,
+    /// V̇ from the generator (the `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot: f64,
+    /// V̇ in closed form (the `verification` feature).
+    #[cfg(feature = "verification")]
     pub lyapunov_dot_formula: f64,
 }
 
@@ -68,6 +72,8 @@ impl crate::controller::Validate for Params {
 /// The controller: `Controller::new(params)?.control(&state, &reference)`.
 pub type Controller = crate::controller::Controller<Params>;
 
+crate::controller::verified!();
+
 impl crate::controller::Controller<Params> {
     crate::controller::generated_chain!();
 
@@ -78,7 +84,7 @@ impl crate::controller::Controller<Params> {
         for d in &reference.jet {
             validate::finite("reference", d)?;
         }
-        let o = self.evaluate(s, reference);
+        let (o, _full) = self.outputs(s, reference);
         validate::min_force("U", &o.force, &self.tolerances)?;
         for (name, v) in [
             ("U", &o.force),
@@ -89,7 +95,9 @@ impl crate::controller::Controller<Params> {
             validate::finite_output(name, v)?;
         }
         validate::finite_output("T", &[o.thrust, o.omega])?;
-        validate::finite_output("V", &[o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula])?;
+        validate::finite_output("V", &[o.lyapunov])?;
+        #[cfg(feature = "verification")]
+        validate::finite_output("V", &[_full.lyapunov_dot, _full.lyapunov_dot_formula])?;
         let v = Vector2::from;
         Ok(Command {
             thrust: o.thrust,
@@ -99,8 +107,10 @@ impl crate::controller::Controller<Params> {
             r_star: v(o.r_star),
             r_star_dot: v(o.r_star_dot),
             lyapunov: o.lyapunov,
-            lyapunov_dot: o.lyapunov_dot,
-            lyapunov_dot_formula: o.lyapunov_dot_formula,
+            #[cfg(feature = "verification")]
+            lyapunov_dot: _full.lyapunov_dot,
+            #[cfg(feature = "verification")]
+            lyapunov_dot_formula: _full.lyapunov_dot_formula,
         })
     }
 }

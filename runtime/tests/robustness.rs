@@ -39,6 +39,21 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::fmt::Debug;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// V, and with the verification part the V̇ identities (generated and closed form) that
+/// `control` then checks too.
+macro_rules! v_outputs {
+    ($o:expr, $c:expr, $($arg:expr),*) => {{
+        #[allow(unused_mut)]
+        let mut v = vec![$o.lyapunov];
+        #[cfg(feature = "verification")]
+        {
+            let f = $c.evaluate_verification($($arg),*);
+            v.extend([f.lyapunov_dot, f.lyapunov_dot_formula]);
+        }
+        v
+    }};
+}
 use std::time::Instant;
 
 /// Cases of each fuzzing property (one per controller).
@@ -653,9 +668,16 @@ impl System for Load {
             ("U", o.vehicle_force.to_vec()),
             ("T_l", vec![o.tension]),
             ("V", vec![o.lyapunov]),
-            ("dV", vec![o.lyapunov_dot]),
-            ("dV_formula", vec![o.lyapunov_dot_formula]),
         ];
+        // With the verification part, the V̇ identities that `control` then checks too.
+        #[cfg(feature = "verification")]
+        let outputs = {
+            let f = c.evaluate_verification(&s, &slung_runtime::Estimates::ZERO, &r);
+            let mut outputs = outputs;
+            outputs.push(("dV", vec![f.lyapunov_dot]));
+            outputs.push(("dV_formula", vec![f.lyapunov_dot_formula]));
+            outputs
+        };
         let result = result.map(|c| {
             let mut f = Vec::new();
             push(&mut f, "vehicle_force", &c.vehicle_force);
@@ -670,8 +692,11 @@ impl System for Load {
             push(&mut f, "omega_star", &c.omega_star);
             push(&mut f, "omega_star_dot", &c.omega_star_dot);
             push(&mut f, "lyapunov", [&c.lyapunov]);
-            push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
-            push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            #[cfg(feature = "verification")]
+            {
+                push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
+                push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            }
             Summary {
                 fields: f,
                 r_star: c.r_star.as_slice().to_vec(),
@@ -865,10 +890,7 @@ impl System for Quad3d {
             ("dr_star", o.r_star_dot.to_vec()),
             ("omega", o.omega.to_vec()),
             ("T", vec![o.thrust]),
-            (
-                "V",
-                vec![o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula],
-            ),
+            ("V", v_outputs!(o, c, &s, &r)),
         ];
         let result = result.map(|c| {
             let mut f = Vec::new();
@@ -879,8 +901,11 @@ impl System for Quad3d {
             push(&mut f, "r_star", &c.r_star);
             push(&mut f, "r_star_dot", &c.r_star_dot);
             push(&mut f, "lyapunov", [&c.lyapunov]);
-            push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
-            push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            #[cfg(feature = "verification")]
+            {
+                push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
+                push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            }
             Summary {
                 fields: f,
                 r_star: c.r_star.as_slice().to_vec(),
@@ -1011,10 +1036,7 @@ impl System for Quad2d {
             ("r_star", o.r_star.to_vec()),
             ("dr_star", o.r_star_dot.to_vec()),
             ("T", vec![o.thrust, o.omega]),
-            (
-                "V",
-                vec![o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula],
-            ),
+            ("V", v_outputs!(o, c, &s, &r)),
         ];
         let result = result.map(|c| {
             let mut f = Vec::new();
@@ -1025,8 +1047,11 @@ impl System for Quad2d {
             push(&mut f, "r_star", &c.r_star);
             push(&mut f, "r_star_dot", &c.r_star_dot);
             push(&mut f, "lyapunov", [&c.lyapunov]);
-            push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
-            push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            #[cfg(feature = "verification")]
+            {
+                push(&mut f, "lyapunov_dot", [&c.lyapunov_dot]);
+                push(&mut f, "lyapunov_dot_formula", [&c.lyapunov_dot_formula]);
+            }
             Summary {
                 fields: f,
                 r_star: c.r_star.as_slice().to_vec(),

@@ -268,7 +268,9 @@ fn huge_states_never_give_a_non_finite_command() {
                     .iter()
                     .chain(cmd.vehicle_force.iter())
                     .all(|x| x.is_finite()));
-                assert!(cmd.lyapunov.is_finite() && cmd.lyapunov_dot.is_finite());
+                assert!(cmd.lyapunov.is_finite());
+                #[cfg(feature = "verification")]
+                assert!(cmd.lyapunov_dot.is_finite());
             }
             Err(e) => assert!(matches!(e, ControlError::NonFiniteOutput { .. }), "{e}"),
         }
@@ -336,8 +338,12 @@ fn load_quadrotor_is_validated_like_the_others() {
     assert_eq!(cmd.thrust, o.thrust);
     assert_eq!(cmd.body_rates, Vector3::from(o.body_rates));
     assert_eq!(cmd.torque, Vector3::from(o.torque));
-    assert!(!cmd.slack && cmd.lyapunov_dot_formula <= 0.0);
-    assert!(cmd.lyapunov_torque_dot_formula <= cmd.lyapunov_dot_formula);
+    assert!(!cmd.slack);
+    #[cfg(feature = "verification")]
+    {
+        assert!(cmd.lyapunov_dot_formula <= 0.0);
+        assert!(cmd.lyapunov_torque_dot_formula <= cmd.lyapunov_dot_formula);
+    }
     let spinning = lq::State {
         omega: Vector3::new(0.0, f64::INFINITY, 0.0),
         ..state

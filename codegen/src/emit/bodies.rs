@@ -13,6 +13,9 @@ use crate::workers::Workers;
 pub struct InstanceBodies {
     /// `eval` (and `eval_f32`).
     pub eval: Bodies,
+    /// The verification part's `eval` (every output), for a system with `#[verification]`
+    /// outputs.
+    pub verification: Option<Bodies>,
     /// Each command function's bodies, in the order of [`command_fns`].
     pub commands: Vec<Bodies>,
     pub switches: Body,
@@ -27,6 +30,7 @@ enum Emitted {
 #[derive(Clone, Copy)]
 enum Job {
     Eval,
+    Verification,
     /// The index of the function in [`command_fns`].
     Command(usize),
     Switches,
@@ -50,6 +54,7 @@ pub fn emit_all(
         .enumerate()
         .flat_map(|(i, g)| {
             std::iter::once(Job::Eval)
+                .chain(instances[i].has_verification().then_some(Job::Verification))
                 .chain((0..g.len()).map(Job::Command))
                 .chain([Job::Switches])
                 .map(move |j| (i, j))
@@ -58,7 +63,14 @@ pub fn emit_all(
     let run = |(i, job): (usize, Job)| -> Result<Emitted, GenError> {
         let inst = &instances[i];
         Ok(match job {
-            Job::Eval => Emitted::Output(body::emit(inst, inst.f32.eval())?),
+            Job::Eval => Emitted::Output(body::emit_returning(
+                inst,
+                Returns::Flight,
+                inst.f32.eval(),
+            )?),
+            Job::Verification => {
+                Emitted::Output(body::emit_returning(inst, Returns::All, inst.f32.eval())?)
+            }
             Job::Command(c) => Emitted::Output(body::emit_returning(
                 inst,
                 Returns::Command(&groups[i][c]),
@@ -77,12 +89,17 @@ pub fn emit_all(
     let missing = || GenError::Internal("a body was not emitted in order".into());
     groups
         .iter()
-        .map(|g| {
+        .zip(instances)
+        .map(|(g, inst)| {
             let mut output = || match take()? {
                 Emitted::Output(b) => Ok(b),
                 Emitted::Switches(_) => Err(missing()),
             };
             let eval = output()?;
+            let verification = match inst.has_verification() {
+                true => Some(output()?),
+                false => None,
+            };
             let commands = (0..g.len())
                 .map(|_| output())
                 .collect::<Result<_, GenError>>()?;
@@ -92,6 +109,7 @@ pub fn emit_all(
             };
             Ok(InstanceBodies {
                 eval,
+                verification,
                 commands,
                 switches,
             })

@@ -314,8 +314,10 @@ fn shared_reciprocals(g: &Graph, roots: &[Id]) -> Vec<bool> {
 /// Which outputs a function returns, and the struct it returns them in.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum Returns<'a> {
-    /// Every output, in `Outputs`.
+    /// Every output, in the verification part's `Outputs`.
     All,
+    /// Every output but the `#[verification]` ones, in `Outputs`: what `eval` computes.
+    Flight,
     /// The outputs of one command function, in its group's struct (`Command`,
     /// `TorqueCommand`).
     Command(&'a super::CommandFn),
@@ -330,11 +332,6 @@ pub struct Bodies {
     pub f32: Option<Body>,
 }
 
-/// The bodies of `eval` (and `eval_f32` with `f32`).
-pub fn emit(inst: &Instance, f32: bool) -> Result<Bodies, GenError> {
-    emit_returning(inst, Returns::All, f32)
-}
-
 /// The bodies of a function returning `returns`, in `f64` (and `f32` with `f32`).
 pub fn emit_returning(inst: &Instance, returns: Returns, f32: bool) -> Result<Bodies, GenError> {
     let outputs: Vec<&crate::lang::Output> = inst
@@ -342,17 +339,18 @@ pub fn emit_returning(inst: &Instance, returns: Returns, f32: bool) -> Result<Bo
         .iter()
         .filter(|o| match returns {
             Returns::All => true,
+            Returns::Flight => !o.verification,
             Returns::Command(f) => o.in_group(&f.group),
         })
         .collect();
     let value_of = |o: &crate::lang::Output| match returns {
-        Returns::All => o.value.clone(),
+        Returns::All | Returns::Flight => o.value.clone(),
         Returns::Command(f) => f.value(o).clone(),
     };
     let values: Vec<crate::lang::Value> = outputs.iter().map(|o| value_of(o)).collect();
     let roots: Vec<Id> = values.iter().flat_map(|v| v.c.iter().copied()).collect();
     let ret = match returns {
-        Returns::All => "Outputs".to_string(),
+        Returns::All | Returns::Flight => "Outputs".to_string(),
         Returns::Command(f) => f.group.struct_name(),
     };
     let value_struct = |value: &dyn Fn(Id) -> Expr| {

@@ -13,6 +13,7 @@ pub mod registry;
 mod scope;
 pub mod switches;
 mod syntax;
+pub mod verification;
 
 use crate::error::GenError;
 use crate::lang::{CommandGroup, Instance, Shape};
@@ -24,6 +25,7 @@ use quote::quote;
 
 const SYSTEM_TEMPLATE: &str = include_str!("../../templates/system.rs.tera");
 const LIB_TEMPLATE: &str = include_str!("../../templates/lib.rs.tera");
+const VERIFICATION_TEMPLATE: &str = include_str!("../../templates/verification.rs.tera");
 
 /// Lints that generated code trips by construction (folded constants, long flat bodies).
 pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines, clippy::let_and_return)]";
@@ -44,6 +46,8 @@ pub struct InstanceReport {
     /// Each command group's function (`eval_command`, `eval_torque_command`), its operations
     /// and unshared tree size.
     pub commands: Vec<(String, OpCounts, f64)>,
+    /// The verification part's `eval` (every output): its operations and unshared tree size.
+    pub verification: Option<(OpCounts, f64)>,
     pub nodes_total: usize,
     pub nodes_live: usize,
     pub nodes_per_dt_level: Vec<(usize, usize)>,
@@ -179,6 +183,27 @@ pub fn c_named(inst: &Instance, name: &str) -> (proc_macro2::Ident, proc_macro2:
     )
 }
 
+/// A generated struct over the float `F`: `#[repr(C)]`, declared under its C name with the
+/// Rust name as an alias ([`c_named`]), with its doc comment, fields and `Fields` impl.
+pub fn c_struct(
+    doc: &str,
+    (name, c_name): (&proc_macro2::Ident, &proc_macro2::Ident),
+    fields: Vec<TokenStream>,
+    shapes: &[(String, Shape)],
+) -> TokenStream {
+    let doc = doc_attr(doc);
+    let fields_of = fields_impl(c_name, shapes);
+    quote! {
+        #doc
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        #[repr(C)]
+        pub struct #c_name<F> { #(#fields),* }
+        #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
+        pub type #name<F> = #c_name<F>;
+        #fields_of
+    }
+}
+
 /// `impl Fields<F>` of a generated struct: each field's numbers with its name and index.
 pub fn fields_impl(c_name: &proc_macro2::Ident, fields: &[(String, Shape)]) -> TokenStream {
     let calls = fields.iter().map(|(name, shape)| {
@@ -225,7 +250,10 @@ fn layout_types(inst: &Instance) -> TokenStream {
         let doc = doc_attr(&text);
         quote!(#doc pub #n: #t)
     };
-    let outputs = inst.outputs.iter().map(field);
+    // `eval`'s outputs: all but the verification part's.
+    let flight: Vec<&crate::lang::Output> =
+        inst.outputs.iter().filter(|o| !o.verification).collect();
+    let outputs = flight.iter().copied().map(field);
     let shapes = |outputs: Vec<&crate::lang::Output>| -> Vec<(String, Shape)> {
         outputs
             .into_iter()
@@ -234,26 +262,14 @@ fn layout_types(inst: &Instance) -> TokenStream {
     };
     let command_structs = command_groups(inst).into_iter().map(|g| {
         let in_group: Vec<_> = inst.outputs.iter().filter(|o| o.in_group(&g)).collect();
-        let fields_of = fields_impl(
-            &c_named(inst, &g.struct_name()).1,
-            &shapes(in_group.clone()),
-        );
-        let fields = in_group.into_iter().map(field);
         let (name, c_name) = c_named(inst, &g.struct_name());
-        let doc = doc_attr(&format!(
+        let doc = format!(
             " The `{}` outputs alone: what `{}` computes.",
             g.attribute(),
             g.fn_name()
-        ));
-        quote! {
-            #doc
-            #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            #[repr(C)]
-            pub struct #c_name<F> { #(#fields),* }
-            #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
-            pub type #name<F> = #c_name<F>;
-            #fields_of
-        }
+        );
+        let fields = in_group.iter().copied().map(field).collect();
+        c_struct(&doc, (&name, &c_name), fields, &shapes(in_group))
     });
     let order_consts = inst.refs.iter().map(|r| {
         let n = ident(&format!("{}_ORDER", r.name.to_uppercase()));
@@ -271,28 +287,24 @@ fn layout_types(inst: &Instance) -> TokenStream {
             .iter()
             .map(|s| (s.name.clone(), s.shape))
             .collect();
-        let fields_of = fields_impl(&c_name, &state_shapes);
-        quote! {
-            /// The state (matrices row-major).
-            #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            #[repr(C)]
-            pub struct #c_name<F> { #(#states),* }
-            #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
-            pub type #name<F> = #c_name<F>;
-            #fields_of
-        }
+        let doc = " The state (matrices row-major).";
+        c_struct(doc, (&name, &c_name), states.collect(), &state_shapes)
     });
-    let (outputs_name, outputs_c_name) = c_named(inst, "Outputs");
-    let outputs_fields = fields_impl(&outputs_c_name, &shapes(inst.outputs.iter().collect()));
+    // With a verification part, whose `Outputs` is the C ABI's `<System>Outputs` (every
+    // output, as before the part existed), these are `<System>FlightOutputs`.
+    let (outputs_name, outputs_c_name) = match inst.has_verification() {
+        true => (ident("Outputs"), c_named(inst, "FlightOutputs").1),
+        false => c_named(inst, "Outputs"),
+    };
+    let outputs_doc = match inst.has_verification() {
+        true => " Every output but the `#[verification]` ones (in `verification::Outputs`): what `eval` computes.",
+        false => " Everything the derivation outputs.",
+    };
+    let names = (&outputs_name, &outputs_c_name);
+    let outputs_struct = c_struct(outputs_doc, names, outputs.collect(), &shapes(flight));
     quote! {
         #state_struct
-        /// Everything the derivation outputs.
-        #[derive(Clone, Copy, Debug, Default, PartialEq)]
-        #[repr(C)]
-        pub struct #outputs_c_name<F> { #(#outputs),* }
-        #[doc = " The C ABI's name is the system's (cbindgen has one namespace)."]
-        pub type #outputs_name<F> = #outputs_c_name<F>;
-        #outputs_fields
+        #outputs_struct
         #(#command_structs)*
         #(#order_consts)*
     }
@@ -335,11 +347,38 @@ pub struct Module {
     pub tokens: TokenStream,
     pub bodies: Vec<String>,
     pub report: InstanceReport,
+    /// The instance's module in the system's verification part, with its bodies.
+    pub verification: Option<(TokenStream, Vec<String>)>,
 }
 
 /// The macro standing for a body in a module's items until the items are formatted: prettyplease
 /// prints `__slung_body!(i)` on a line of its own, which the `i`th body's text then replaces.
 const BODY_MARKER: &str = "__slung_body!";
+
+/// The arguments and return type of one of an instance's functions in `fl`: its `Params`
+/// (`_params` when the body reads none), `State` and reference jets, returning `ret`.
+fn signature(inst: &Instance, fl: Float, reads_params: bool, ret: TokenStream) -> TokenStream {
+    let ty = fl.ty();
+    let mut args = Vec::new();
+    if !inst.params.is_empty() {
+        let n = if reads_params {
+            quote!(params)
+        } else {
+            quote!(_params)
+        };
+        args.push(quote!(#n: &Params<#ty>));
+    }
+    if !inst.states.is_empty() {
+        args.push(quote!(state: &State<#ty>));
+    }
+    for r in &inst.refs {
+        let n = ident(&r.name);
+        let len = Literal::usize_unsuffixed(r.order + 1);
+        let elem = rust_type(r.shape, &ty);
+        args.push(quote!(#n: &[#elem; #len]));
+    }
+    quote!((#(#args),*) -> #ret)
+}
 
 /// The module of one instance: its types and its `eval` / `eval_f32` functions, and
 /// `eval_switches` over the switching functions `switches` (see [`switches::surfaces`]), with
@@ -353,6 +392,7 @@ pub fn instance_module(
 ) -> Module {
     let bodies::InstanceBodies {
         eval,
+        verification: full,
         commands,
         switches: sw,
     } = bodies;
@@ -381,28 +421,8 @@ pub fn instance_module(
     } else {
         layout_types(inst)
     };
-    let signature = |fl: Float, reads_params: bool, ret: TokenStream| {
-        let ty = fl.ty();
-        let mut args = Vec::new();
-        if !inst.params.is_empty() {
-            let n = if reads_params {
-                quote!(params)
-            } else {
-                quote!(_params)
-            };
-            args.push(quote!(#n: &Params<#ty>));
-        }
-        if !inst.states.is_empty() {
-            args.push(quote!(state: &State<#ty>));
-        }
-        for r in &inst.refs {
-            let n = ident(&r.name);
-            let len = Literal::usize_unsuffixed(r.order + 1);
-            let elem = rust_type(r.shape, &ty);
-            args.push(quote!(#n: &[#elem; #len]));
-        }
-        quote!((#(#args),*) -> #ret)
-    };
+    let signature =
+        |fl: Float, reads_params: bool, ret: TokenStream| signature(inst, fl, reads_params, ret);
     let params_struct = (!inst.params.is_empty()).then(|| {
         quote! {
             /// Runtime parameters.
@@ -423,13 +443,20 @@ pub fn instance_module(
         })
     };
     let b64 = eval.f64;
+    let eval_doc = doc_attr(match inst.has_verification() {
+        true => " Evaluates every output but the `#[verification]` ones in `f64`.",
+        false => " Evaluates every output in `f64`.",
+    });
     let s64 = signature(Float::F64, b64.reads_params, quote!(Outputs<f64>));
     let t64 = marker(b64.text);
     let eval32 = twin32(
         eval.f32,
         quote!(Outputs<f32>),
         "eval_f32",
-        " Evaluates every output in `f32`, computing in `f32` throughout.",
+        match inst.has_verification() {
+            true => " Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.",
+            false => " Evaluates every output in `f32`, computing in `f32` throughout.",
+        },
     );
     let mut command_reports = Vec::new();
     let command_fns: Vec<TokenStream> = command_fns(inst)
@@ -494,7 +521,7 @@ pub fn instance_module(
             #layout
             /// Arithmetic operations, square roots, trigonometric calls and branches per call.
             pub const OPERATIONS: usize = #ops;
-            /// Evaluates every output in `f64`.
+            #eval_doc
             pub fn eval #s64 { #t64 }
             #eval32
             #(#command_fns)*
@@ -506,16 +533,22 @@ pub fn instance_module(
             pub fn eval_switches #sig_sw { #t_sw }
         }
     };
-    let roots: Vec<_> = inst
-        .outputs
-        .iter()
-        .flat_map(|o| o.value.c.iter().copied())
-        .collect();
+    let roots_of = |outputs: &mut dyn Iterator<Item = &crate::lang::Output>| -> Vec<_> {
+        outputs.flat_map(|o| o.value.c.iter().copied()).collect()
+    };
+    let flight_roots = roots_of(&mut inst.outputs.iter().filter(|o| !o.verification));
+    let all_roots = roots_of(&mut inst.outputs.iter());
+    let full_counts = full.as_ref().map(|b| b.f64.counts);
+    let verification = full.map(|b| {
+        let (tokens, texts, _) = verification::instance_module(inst, b);
+        (tokens, texts)
+    });
     let report = InstanceReport {
         function: name.clone(),
         counts: b64.counts,
-        unshared: unshared_ops(&inst.graph, &roots),
+        unshared: unshared_ops(&inst.graph, &flight_roots),
         commands: command_reports,
+        verification: full_counts.map(|c| (c, unshared_ops(&inst.graph, &all_roots))),
         nodes_total: inst.stats.nodes_total,
         nodes_live: inst.stats.nodes_live,
         nodes_per_dt_level: inst.stats.nodes_per_dt_level.clone(),
@@ -536,6 +569,7 @@ pub fn instance_module(
         tokens,
         bodies: texts.into_inner(),
         report,
+        verification,
     }
 }
 
@@ -577,7 +611,12 @@ pub fn system_file(
                 c: *c,
                 tree: format_count(*tree),
             });
-            std::iter::once(eval).chain(commands)
+            let full = r.verification.map(|(c, tree)| rows::Row {
+                name: r.function.replacen("::", "::verification::", 1) + "::eval",
+                c,
+                tree: format_count(tree),
+            });
+            std::iter::once(eval).chain(full).chain(commands)
         })
         .collect();
     let mut ctx = tera::Context::new();
@@ -593,15 +632,7 @@ pub fn system_file(
         }
     };
     ctx.insert("twins", twins);
-    let fl: Vec<std::collections::BTreeMap<&str, String>> = files
-        .iter()
-        .map(|f| {
-            [("path", f.path.clone()), ("hash", f.hash.clone())]
-                .into_iter()
-                .collect()
-        })
-        .collect();
-    ctx.insert("files", &fl);
+    ctx.insert("files", &source_list(files));
     let rows: Vec<std::collections::BTreeMap<&str, String>> = rows
         .iter()
         .map(|r| {
@@ -640,6 +671,45 @@ pub fn system_file(
                 .iter()
                 .map(|m| (m.tokens.to_string(), m.bodies.as_slice())),
         )
+        .collect();
+    let body = pretty_parts(&parts, system)?;
+    Ok(format!("{}\n{body}", header.trim_end()))
+}
+
+/// The derivation files of a header, as the templates list them.
+fn source_list(files: &[SourceInfo]) -> Vec<std::collections::BTreeMap<&'static str, String>> {
+    files
+        .iter()
+        .map(|f| {
+            [("path", f.path.clone()), ("hash", f.hash.clone())]
+                .into_iter()
+                .collect()
+        })
+        .collect()
+}
+
+/// The verification part of a system ([`verification`]): its header, types, dispatch and the
+/// instances' modules.
+pub fn verification_file(
+    system: &str,
+    files: &[SourceInfo],
+    types: &TokenStream,
+    dispatch: Option<&TokenStream>,
+    modules: &[Module],
+) -> Result<String, GenError> {
+    let mut ctx = tera::Context::new();
+    ctx.insert("system", system);
+    ctx.insert("files", &source_list(files));
+    let header = render(VERIFICATION_TEMPLATE, "verification.rs", &ctx)?;
+    let no_bodies: &[String] = &[];
+    let parts: Vec<(String, &[String])> = std::iter::once(types)
+        .chain(dispatch)
+        .map(|t| (t.to_string(), no_bodies))
+        .chain(modules.iter().filter_map(|m| {
+            m.verification
+                .as_ref()
+                .map(|(t, b)| (t.to_string(), b.as_slice()))
+        }))
         .collect();
     let body = pretty_parts(&parts, system)?;
     Ok(format!("{}\n{body}", header.trim_end()))

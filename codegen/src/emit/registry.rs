@@ -178,14 +178,14 @@ struct AliasUse<'a> {
 
 /// The registry part of a system's file. `layout` tells whether every instance shares the
 /// system's `State`/`Outputs` (the dispatch needs one signature); `switches[i]` is the number
-/// of switching functions of instance i.
+/// of switching functions of instance i. With a verification part, also its dispatch.
 pub fn system_registry(
     system: &str,
     system_aliases: &[String],
     instances: &[&Instance],
     shared_layout: bool,
     switches: &[usize],
-) -> TokenStream {
+) -> (TokenStream, Option<TokenStream>) {
     let variants: Vec<_> = instances
         .iter()
         .map(|i| ident(&camel(&i.variant)))
@@ -227,10 +227,16 @@ pub fn system_registry(
     let v = &variants;
     let sw = switches.iter().map(|&s| Literal::usize_unsuffixed(s));
     let max_sw = Literal::usize_unsuffixed(switches.iter().copied().max().unwrap_or(0));
-    let dispatch = shared_layout.then(|| dispatch(instances, &variants, &modules));
+    let (dispatch, verification) = match shared_layout {
+        true => {
+            let (d, v) = dispatch(instances, &variants, &modules);
+            (Some(d), v)
+        }
+        false => (None, None),
+    };
     let doc = format!(" The instances of `{system}`: one emitted module each.");
     let c_name = ident(&format!("{}Instance", camel(system)));
-    quote! {
+    let registry = quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         #[repr(C)]
@@ -262,7 +268,8 @@ pub fn system_registry(
             #find
         }
         #dispatch
-    }
+    };
+    (registry, verification)
 }
 
 fn binding<'a>(inst: &'a Instance, alias: &str) -> Option<&'a str> {
@@ -351,7 +358,7 @@ fn dispatch(
     instances: &[&Instance],
     variants: &[proc_macro2::Ident],
     modules: &[proc_macro2::Ident],
-) -> TokenStream {
+) -> (TokenStream, Option<TokenStream>) {
     let mut names: Vec<&str> = Vec::new();
     for i in instances {
         for p in &i.params {
@@ -480,7 +487,27 @@ fn dispatch(
                 s.len()
             })
         });
-    quote! {
+    // The verification part's `eval` over the instances: the same dispatch, read inside the
+    // part, where `Outputs` has every output and each instance module re-exports its `Params`.
+    let verification = first.has_verification().then(|| {
+        let full = func(
+            "eval",
+            quote!(f64),
+            quote!(Outputs<f64>),
+            " Every output of the instance in `f64`, the `#[verification]` ones among them.",
+        );
+        let full32 = first.f32.eval().then(|| {
+            let f = func(
+                "eval_f32",
+                quote!(f32),
+                quote!(Outputs<f32>),
+                " Every output of the instance in `f32`, the `#[verification]` ones among them.",
+            );
+            quote!(#cfg32 #f)
+        });
+        quote!(#full #full32)
+    });
+    let main = quote! {
         #any_params
         #any_params_fields
         #eval
@@ -491,7 +518,8 @@ fn dispatch(
         pub fn eval_switches(instance: Instance, #(#a,)* out: &mut [f64; MAX_SWITCHES]) -> usize {
             match instance { #(#sw_arms),* }
         }
-    }
+    };
+    (main, verification)
 }
 
 /// `let p = module::Params { … }` from the `AnyParams` named `params`.

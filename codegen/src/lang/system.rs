@@ -33,6 +33,9 @@ pub struct Output {
     /// The output under each of the instance's specializations, in order (outputs of a
     /// command group only; `#[specialize]`).
     pub specialized: Vec<Value>,
+    /// `#[verification]`: an output only tests read (a V̇ identity), emitted into the system's
+    /// verification part (behind the generated crate's `verification` feature), not its `eval`.
+    pub verification: bool,
 }
 
 /// A set of outputs that a vehicle interface needs, emitted alone in a function of its own that
@@ -130,6 +133,13 @@ pub struct Instance {
     pub f32: super::F32,
     /// The system's `#[specialize(…)]`s: each command group has a twin per specialization.
     pub specializations: Vec<super::Specialization>,
+}
+
+impl Instance {
+    /// Whether some output is `#[verification]`: then the system has a verification part.
+    pub fn has_verification(&self) -> bool {
+        self.outputs.iter().any(|o| o.verification)
+    }
 }
 
 /// Every instance of every system, in file and declaration order.
@@ -573,6 +583,14 @@ fn output(
     let value = b.value.clone();
     let continuous = continuity_requirement(e, c, cx)?;
     let commands = command_groups(e, c, cx)?;
+    let verification = c.attrs.iter().any(|a| a.path().is_ident("verification"));
+    if verification && !commands.is_empty() {
+        return Err(e.err(
+            aloc,
+            format!("`{name}` is both a command and #[verification]"),
+            "a command flies; a verification output does not",
+        ));
+    }
     outputs.push(Output {
         name,
         value,
@@ -581,6 +599,7 @@ fn output(
         commands,
         continuity: Continuity::default(),
         specialized: Vec::new(),
+        verification,
     });
     Ok(())
 }

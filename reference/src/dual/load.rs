@@ -11,7 +11,8 @@
 
 use nalgebra::Vector3;
 use num_dual::{Dual2_64, Dual64};
-use slung_generated::load::{Command, Outputs};
+use slung_generated::load::verification::Outputs;
+use slung_generated::load::Command;
 
 use super::jet::{self, norm};
 use super::law;

@@ -7,7 +7,8 @@
 
 use nalgebra::Vector3;
 use num_dual::Dual64;
-use slung_generated::quad3d::{Command, Outputs};
+use slung_generated::quad3d::verification::Outputs;
+use slung_generated::quad3d::Command;
 
 use super::jet::{self, norm};
 use super::law;
