@@ -71,8 +71,19 @@ fn steep_module(c3: &str) -> String {
     )
 }
 
+/// The crates the regen makes cargo build again, at the default debug level in the scratch
+/// workspace: the workspace optimises them in debug builds for the tests' closed loops, which
+/// this test barely runs, while it compiles them twice.
+const UNOPTIMISED: [&str; 4] = [
+    "--config",
+    "profile.dev.package.slung-sim.opt-level=0",
+    "--config",
+    "profile.dev.package.slung-runtime.opt-level=0",
+];
+
 fn run(dir: &Path, target: &Path, args: &[&str]) -> std::process::Output {
     let o = Command::new(env!("CARGO"))
+        .args(UNOPTIMISED)
         .args(args)
         .current_dir(dir)
         .env("CARGO_TARGET_DIR", target)
