@@ -11,6 +11,7 @@ use crate::diff::substitute;
 use crate::error::{GenError, Loc, SourceFile};
 use crate::graph::{Graph, Id, Node};
 use std::collections::HashMap;
+use std::convert::Infallible;
 
 /// One `#[specialize(…)]` of a system.
 #[derive(Clone, Debug)]
@@ -142,15 +143,16 @@ pub(crate) fn apply(
         let mut memo = HashMap::new();
         let graph: &mut Graph = &mut inst.graph;
         for o in inst.outputs.iter_mut().filter(|o| !o.commands.is_empty()) {
-            let mut leaf =
-                |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> { Ok(leaves.get(&n).copied()) };
-            let c = o
+            // A constant replaces a leaf, and nothing else can fail.
+            let mut leaf = |_: &mut Graph, n: Node| -> Result<Option<Id>, Infallible> {
+                Ok(leaves.get(&n).copied())
+            };
+            let Ok(c) = o
                 .value
                 .c
                 .iter()
                 .map(|&id| substitute(graph, id, &mut memo, &mut leaf))
-                .collect::<Result<Vec<Id>, ()>>()
-                .map_err(|()| (spec.loc, "substitution failed".to_string()))?;
+                .collect::<Result<Vec<Id>, Infallible>>();
             o.specialized.push(Value::new(o.value.shape, c));
         }
     }
