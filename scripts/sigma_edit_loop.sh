@@ -4,7 +4,7 @@
 #
 #     scripts/sigma_edit_loop.sh
 #
-# 1. Warm-up, not part of the loop: `cargo build -p slung` (what `cargo regen` runs),
+# 1. Warm-up, not part of the loop: `cargo build --release -p slung-codegen` (what `cargo regen` runs),
 #    `cargo build --release -p slung` and the flight build, so that the loop starts from a warm
 #    target directory (close to 0 s when it already is; a first run builds everything).
 # 2. The edit, in a scratch copy of derivations/ (the tree's derivations/ is never touched):
@@ -105,9 +105,9 @@ LOAD_START="$(loadavg)"
 TOTAL_START="$(now)"
 
 if [ -z "$STOP" ]; then
-  echo "== warm-up (not part of the loop): cargo build -p slung, --release -p slung, flight/"
+  echo "== warm-up (not part of the loop): cargo build --release -p slung-codegen, -p slung, flight/"
   t0="$(now)"
-  cargo build --quiet -p slung
+  cargo build --quiet --release -p slung-codegen
   cargo build --quiet --release -p slung
   (cd flight && cargo build --quiet --locked --release)
   WARM="$(seconds "$t0" "$(now)")"

@@ -73,7 +73,7 @@ fn steep_module(c3: &str) -> String {
 
 /// The crates the regen makes cargo build again, at the default debug level in the scratch
 /// workspace: the workspace optimises them in debug builds for the tests' closed loops, which
-/// this test barely runs, while it compiles them twice.
+/// this test barely runs.
 const UNOPTIMISED: [&str; 4] = [
     "--config",
     "profile.dev.package.slung-sim.opt-level=0",
@@ -81,12 +81,17 @@ const UNOPTIMISED: [&str; 4] = [
     "profile.dev.package.slung-runtime.opt-level=0",
 ];
 
+/// `cargo args` in the scratch workspace `dir`. Its final artifacts (the `slung` binary) go to
+/// `target`, apart from the workspace's own; its intermediate ones to the workspace's build
+/// folder, so that the dependencies `cargo test` has already compiled are reused (cargo has
+/// released that folder's lock when the tests run).
 fn run(dir: &Path, target: &Path, args: &[&str]) -> std::process::Output {
     let o = Command::new(env!("CARGO"))
         .args(UNOPTIMISED)
         .args(args)
         .current_dir(dir)
         .env("CARGO_TARGET_DIR", target)
+        .env("CARGO_BUILD_BUILD_DIR", root().join("target"))
         .output()
         .expect("cargo runs");
     assert!(
@@ -125,7 +130,6 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     let scratch = tempfile::tempdir().unwrap();
     let ws = scratch.path().join("slung");
     copy_tree(&root(), &ws);
-    // Artifacts beside the main build, so that CI's later runs reuse the dependencies.
     let target = root().join("target").join("new-shaping-set");
 
     let shaping = ws.join("derivations/shaping.rs");
@@ -142,7 +146,12 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     assert_ne!(edited, text, "the load system's shaping list");
     std::fs::write(&load, edited).unwrap();
 
-    run(&ws, &target, &["run", "-q", "-p", "slung", "--", "regen"]);
+    // What `cargo regen` runs (the generator's own binary), in this test's debug profile.
+    run(
+        &ws,
+        &target,
+        &["run", "-q", "-p", "slung-codegen", "--", "--quiet"],
+    );
     let generated = std::fs::read_to_string(ws.join("generated/src/load.rs")).unwrap();
     assert!(generated.contains("pub mod bounded_steep"));
     run(&ws, &target, &["build", "-q", "-p", "slung"]);

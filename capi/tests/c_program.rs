@@ -24,21 +24,25 @@ fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// The folder of the static and dynamic libraries, built for this test: `cargo test` links the
-/// crate into the tests as an rlib and writes neither its `staticlib` nor its `cdylib`, so build
-/// them in a target folder of their own (a nested cargo cannot use the outer one's while that
-/// runs).
+/// The folder of the static and dynamic libraries: building this test builds the crate's
+/// library target with every crate type it declares, and cargo writes the `staticlib` and the
+/// `cdylib` beside the test binary (`target/<profile>/deps/`, unhashed names), from the same
+/// compilation as the rlib the test links — so they are never stale, and no nested cargo build
+/// is needed (it took 40 of the workspace tests' 126 s).
 fn libraries() -> PathBuf {
-    let target = root().join("target/capi-static");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .args(["build", "--quiet", "-p", "slung-c", "--target-dir"])
-        .arg(&target)
-        .current_dir(root())
-        .status()
-        .expect("cargo");
-    assert!(status.success(), "cargo build -p slung-c failed");
-    target.join("debug")
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let deps = exe
+        .parent()
+        .expect("the test binary's folder")
+        .to_path_buf();
+    for lib in ["libslung_c.a", "libslung_c.so"] {
+        assert!(
+            deps.join(lib).is_file(),
+            "{lib} not beside the test binary in {}",
+            deps.display()
+        );
+    }
+    deps
 }
 
 #[derive(Clone, Copy, PartialEq)]

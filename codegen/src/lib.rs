@@ -6,7 +6,9 @@
 //! - [`lang`]: the derivation language (syn-parsed Rust syntax) and system instantiation.
 //! - [`emit`]: tera skeletons, quote bodies, prettyplease formatting, op counts.
 //! - [`regen`]: generate in memory, check for staleness, swap into place atomically.
+//! - [`cli`]: the regen command (`cargo regen`, `slung regen`) and its op-count report.
 
+pub mod cli;
 pub mod diff;
 pub mod emit;
 pub mod error;

@@ -1,7 +1,7 @@
 //! The worked example of `derivations/README.md` generates, has the documented signature, and
 //! its derivatives are right (evaluated on the generator's own graph).
 
-mod common;
+use crate::common;
 
 use slung_codegen::error::SourceFile;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};

@@ -2,7 +2,7 @@
 //! `dot(grad(e, x), d)` for scalar e and to the column of partials times d for vector e, in
 //! fewer operations.
 
-mod common;
+use crate::common;
 
 use slung_codegen::error::SourceFile;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};

@@ -4,7 +4,7 @@
 //! used inside a system whose true loop contains it, and differentiated again along the true
 //! loop; with plain `dt` the same system is an algebraic loop.
 
-mod common;
+use crate::common;
 
 use slung_codegen::error::SourceFile;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};

@@ -1,6 +1,6 @@
 //! The generator takes any input without crashing: mutated real derivation files and random
 //! token streams either generate or give an error; never a panic, never a hang.
-//! `cargo test --release --test fuzz_generator -- --ignored` runs a longer campaign.
+//! `cargo test --release -p slung-codegen --test codegen -- --ignored fuzz_generator::` runs a longer campaign.
 
 use proptest::prelude::*;
 use slung_codegen::error::SourceFile;

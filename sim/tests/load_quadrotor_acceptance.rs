@@ -12,7 +12,7 @@
 //!
 //! Every test prints its figures (`-- --nocapture`); run in release (`cargo test --release`).
 
-mod common;
+use crate::common;
 
 use common::{acceptance_params, circle, hanging_at, max_tilt, on_trajectory, opts_250hz, plant};
 use nalgebra::Vector3;

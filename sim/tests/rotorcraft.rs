@@ -12,7 +12,7 @@
 //!
 //! Every test prints its figures (`-- --nocapture`).
 
-mod common;
+use crate::common;
 
 use common::{hanging, inertia, max_tilt, model, on_trajectory, opts_250hz, plant, rmse, Script};
 use common::{G, L, M, M_L};

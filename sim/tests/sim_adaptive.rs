@@ -4,7 +4,7 @@
 //! disturbance the adaptive law is as good as the thesis's; the estimates stay inside their
 //! bounds; and in continuous mode V(t) − V(0) − ∫V̇ stays at the integration error.
 
-mod common;
+use crate::common;
 
 use common::{acceptance_params, quadrotor_law, G, L, M, M_L};
 use nalgebra::Vector3;

@@ -132,7 +132,7 @@ fn lyapunov_consistency_nominal_load_circle() {
 }
 
 /// Lyapunov consistency per integrator (release: `cargo test --release -p slung-sim
-/// --test sim_closed_loop -- --ignored --nocapture`).
+/// --test sim -- --ignored --nocapture sim_closed_loop::`).
 #[test]
 #[ignore]
 fn lyapunov_consistency_table() {
@@ -568,7 +568,7 @@ fn a_failing_controller_ends_the_run_with_a_typed_error() {
 // Speed
 // ---------------------------------------------------------------------------------------------
 
-/// `cargo test --release -p slung-sim --test sim_closed_loop -- --ignored --nocapture speed`
+/// `cargo test --release -p slung-sim --test sim -- --ignored --nocapture sim_closed_loop::speed`
 #[test]
 #[ignore]
 fn speed_60_s_at_1_khz() {

@@ -3,7 +3,7 @@
 //! energy, centre of mass), slack and re-tensioning with the analytic event times and closing
 //! speed, momentum conservation of the impulse, constraint drift, and the quadrotor's inner loop.
 
-mod common;
+use crate::common;
 
 use common::Script;
 use nalgebra::{Matrix3, Vector2, Vector3};

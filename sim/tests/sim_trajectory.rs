@@ -628,7 +628,7 @@ fn record_lines() -> Vec<String> {
 
 /// Writes the recording. It was run once, on the code before the jets grew (committed with the
 /// recording in 2f7025b, on the trajectories of 951fb1f):
-/// `cargo test -p slung-sim --test sim_trajectory -- --ignored record_old_jets`. Run now, it
+/// `cargo test -p slung-sim --test sim -- --ignored sim_trajectory::record_old_jets`. Run now, it
 /// would only rewrite the file with the current values.
 #[test]
 #[ignore]

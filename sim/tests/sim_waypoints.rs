@@ -26,7 +26,7 @@
 //!
 //! Every test prints its figures (`-- --nocapture`).
 
-mod common;
+use crate::common;
 
 use common::{acceptance_params, hanging_at, max_tilt, opts_250hz, plant, quadrotor_law};
 use nalgebra::Vector3;
@@ -1051,7 +1051,7 @@ fn recorded_order7() -> Vec<(String, Waypoints, Vec<f64>)> {
 const RECORDED_ORDER7: &str = "tests/data/waypoints_order7_jets.txt";
 
 /// Writes the recording: run once on the code before the cost order became a choice
-/// (`cargo test -p slung-sim --test sim_waypoints -- --ignored record_order7_jets`); the knot
+/// (`cargo test -p slung-sim --test sim -- --ignored sim_waypoints::record_order7_jets`); the knot
 /// times first (k = `knot`), then p* … p*⁽⁶⁾ at each sample: case, t, k, x, y, z (f64 bits).
 #[test]
 #[ignore]

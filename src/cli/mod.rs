@@ -1,7 +1,8 @@
 //! Subcommands of the `slung` binary.
 
 /// `println!` that survives a reader closing the pipe early (`slung bench | head`): the rest of
-/// the output is dropped instead of panicking; other write errors are reported on stderr.
+/// the output is dropped instead of panicking; other write errors are reported on stderr
+/// ([`write_line`], shared with the generator's regen command).
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::cli::write_line(format_args!($($arg)*))
@@ -10,7 +11,6 @@ macro_rules! out {
 
 mod bench;
 mod eval;
-mod regen;
 mod sim;
 mod sweep;
 
@@ -30,7 +30,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Regenerate `generated/src` from `derivations/` (or check that it is up to date).
-    Regen(regen::RegenArgs),
+    Regen(slung_codegen::cli::RegenArgs),
     /// Evaluate controllers on JSON Lines (file or `-` for stdin), one answer per line.
     #[command(after_help = eval::FORMAT_HELP)]
     Eval(eval::EvalArgs),
@@ -44,23 +44,12 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
 }
 
-pub fn write_line(args: std::fmt::Arguments) {
-    use std::io::Write;
-    let mut stdout = std::io::stdout().lock();
-    if let Err(e) = stdout
-        .write_fmt(args)
-        .and_then(|()| stdout.write_all(b"\n"))
-    {
-        if e.kind() != std::io::ErrorKind::BrokenPipe {
-            eprintln!("slung: cannot write to stdout: {e}");
-        }
-    }
-}
+pub use slung_codegen::cli::write_line;
 
 /// Runs a command; returns the process exit status.
 pub fn run(cli: Cli) -> i32 {
     match cli.command {
-        Some(Command::Regen(a)) => regen::run(&a),
+        Some(Command::Regen(a)) => slung_codegen::cli::run(&a),
         Some(Command::Eval(a)) => eval::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Sim(a)) => sim::run(&a),

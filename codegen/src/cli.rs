@@ -1,9 +1,35 @@
-//! `slung regen`: derivations → generated code, with the op-count report.
+//! The regen command: derivations → generated code, with the op-count report. `cargo regen`
+//! runs it as this crate's binary (`slung-regen`, which needs only the generator, so a fresh
+//! clone or a stale generated crate regenerates without building the product), and `slung
+//! regen` as a subcommand of the CLI.
 
+use crate::emit::counts::{format_count, OpCounts};
+use crate::regen::{generate_dir, stale_files, write_atomically, Generated};
 use clap::Args;
-use slung_codegen::emit::counts::{format_count, OpCounts};
-use slung_codegen::regen::{generate_dir, stale_files, write_atomically, Generated};
 use std::path::PathBuf;
+
+/// `println!` that survives a reader closing the pipe early (`slung regen | head`): the rest of
+/// the output is dropped instead of panicking; other write errors are reported on stderr.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_line(format_args!($($arg)*))
+    };
+}
+
+/// One line to stdout; a closed pipe ends the output quietly (slung's commands write through it
+/// too).
+pub fn write_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.write_all(b"\n"))
+    {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("slung: cannot write to stdout: {e}");
+        }
+    }
+}
 
 #[derive(Args, Debug, Default)]
 pub struct RegenArgs {
@@ -21,8 +47,10 @@ pub struct RegenArgs {
     pub quiet: bool,
 }
 
+/// The workspace this crate belongs to (its `derivations/` and `generated/src` are the defaults).
 fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let codegen = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    codegen.parent().unwrap_or(codegen).to_path_buf()
 }
 
 pub fn run(a: &RegenArgs) -> i32 {
