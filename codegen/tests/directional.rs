@@ -5,7 +5,7 @@
 use crate::common;
 
 use slung_codegen::error::SourceFile;
-use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
+use slung_codegen::lang::{InputKind, Instance};
 use slung_codegen::regen::generate;
 
 /// e(x, y) with x, d ∈ R³, a nonlinear scalar and a vector, their directional derivatives and
@@ -29,12 +29,6 @@ fn s() {
 }
 "#;
 
-fn instance(src: &str) -> Instance {
-    let files = vec![SourceFile::new("t/s.rs".into(), src.into())];
-    let prog = Program::parse(files).unwrap();
-    instantiate_all(&prog).unwrap().remove(0)
-}
-
 fn eval(inst: &Instance, name: &str, k: f64, x: [f64; 3], d: [f64; 3]) -> Vec<f64> {
     common::output(inst, name, |input| match input {
         InputKind::Param(_) => k,
@@ -46,7 +40,7 @@ fn eval(inst: &Instance, name: &str, k: f64, x: [f64; 3], d: [f64; 3]) -> Vec<f6
 
 #[test]
 fn directional_derivatives_equal_central_differences_and_grad() {
-    let inst = instance(SRC);
+    let inst = common::instance(SRC);
     let k = 0.7;
     for (x, d) in [
         ([0.3, -1.2, 0.8], [1.0, 0.5, -0.2]),
@@ -78,7 +72,7 @@ fn directional_derivatives_equal_central_differences_and_grad() {
 
 #[test]
 fn a_directional_derivative_costs_less_than_the_gradient_it_replaces() {
-    let inst = instance(SRC);
+    let inst = common::instance(SRC);
     let ops = |name: &str| {
         let out = inst.outputs.iter().find(|o| o.name == name).unwrap();
         inst.graph.live(&out.value.c).len()
@@ -136,7 +130,7 @@ fn s() {
 
 #[test]
 fn several_pairs_are_the_sum_of_single_directions() {
-    let inst = instance(PAIRS);
+    let inst = common::instance(PAIRS);
     let (k, x, d, y) = (0.7, [0.3, -1.2, 0.8], [1.0, 0.5, -0.2], 0.4);
     let at = |name: &str| {
         common::output(&inst, name, |input| match input {

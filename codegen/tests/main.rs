@@ -10,6 +10,7 @@ mod f32_twins;
 mod flows;
 mod fuzz_generator;
 mod grouped_branches;
+mod jacobian;
 mod local_change;
 mod smoothness;
 mod sourcegen;

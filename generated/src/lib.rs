@@ -28,6 +28,8 @@ pub mod load_quadrotor;
 pub mod quad2d;
 #[rustfmt::skip]
 pub mod quad3d;
+#[rustfmt::skip]
+pub mod rope_estimator;
 /// Used by tests only (`#[test_system]`): behind the `test-systems` feature.
 #[cfg(feature = "test-systems")]
 #[rustfmt::skip]

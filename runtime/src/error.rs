@@ -83,3 +83,31 @@ pub enum ControlError {
     )]
     NonFiniteOutput { field: &'static str, value: f64 },
 }
+
+/// Why the rope estimator refused a call; the filter is then as it was before it.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum EstimatorError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// A non-finite number, a rotation that is not one, a direction that is not unit.
+    #[error(transparent)]
+    Input(#[from] ControlError),
+    #[error("the step dt = {dt} s must be finite and > 0")]
+    Step { dt: f64 },
+    #[error("the covariance is not symmetric positive semi-definite: asymmetry {asymmetry:e}, smallest eigenvalue {smallest_eigenvalue:e} (both relative to its largest entry)")]
+    Covariance {
+        asymmetry: f64,
+        smallest_eigenvalue: f64,
+    },
+    /// An innovation too unlikely for the covariance: an outlier, or a filter gone wrong.
+    #[error("{sensor} measurement refused: its NIS {nis:e} is above the gate {gate}")]
+    Rejected {
+        sensor: crate::estimator::Sensor,
+        nis: f64,
+        gate: f64,
+    },
+    #[error("{sensor} update: the innovation covariance is not positive definite")]
+    Singular { sensor: crate::estimator::Sensor },
+    #[error("{during}: the result is not finite")]
+    Diverged { during: &'static str },
+}

@@ -33,6 +33,7 @@
 pub mod adaptive;
 pub mod controller;
 pub mod error;
+pub mod estimator;
 pub mod law;
 pub mod load;
 pub mod load_quadrotor;
@@ -45,7 +46,7 @@ pub mod validate;
 
 pub use adaptive::AdaptiveController;
 pub use controller::Validate;
-pub use error::{ControlError, ParamError};
+pub use error::{ControlError, EstimatorError, ParamError};
 pub use law::{Law, PositionLaw, Shaping};
 pub use observer::{Estimate, Estimates, Observer};
 pub use switches::Switches;

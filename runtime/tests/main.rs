@@ -5,6 +5,7 @@
 
 mod adaptive;
 mod error_messages;
+mod estimator;
 mod flight_command;
 mod robustness;
 mod sizing;

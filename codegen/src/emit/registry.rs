@@ -321,7 +321,9 @@ fn find_fn(
             quote!(#n: Option<#ty>)
         }
     });
-    let tests = instances.iter().zip(variants).map(|(i, v)| {
+    let mut tests: Vec<TokenStream> = Vec::new();
+    let mut otherwise = quote!(None);
+    for (i, v) in instances.iter().zip(variants) {
         let conds: Vec<TokenStream> = uses
             .iter()
             .filter_map(|u| {
@@ -337,18 +339,19 @@ fn find_fn(
             })
             .collect();
         if conds.is_empty() {
-            quote!(return Some(Instance::#v);)
-        } else {
-            quote!(if #(#conds)&&* { return Some(Instance::#v); })
+            // Binds nothing (a system without aliases): the answer, and no test after it.
+            otherwise = quote!(Some(Instance::#v));
+            break;
         }
-    });
+        tests.push(quote!(if #(#conds)&&* { return Some(Instance::#v); }));
+    }
     quote! {
         /// The instance that binds these modules (an alias it does not use is ignored), if
         /// the system has one.
         #[allow(unused_variables)]
         pub fn find(#(#args),*) -> Option<Instance> {
             #(#tests)*
-            None
+            #otherwise
         }
     }
 }

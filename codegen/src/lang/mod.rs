@@ -13,8 +13,8 @@ pub use elab::{InputKind, Slot};
 pub use items::{FnDef, ParamDecl, Program, SystemDef, F32};
 pub use specialize::Specialization;
 pub use system::{
-    instantiate_all, instantiate_system, CommandGroup, Instance, InstanceStats, Output, ParamSlot,
-    RefSlot, StateSlot,
+    instantiate_all, instantiate_system, CommandGroup, GroupKind, Instance, InstanceStats, Output,
+    ParamSlot, RefSlot, StateSlot,
 };
 
 use crate::error::{GenError, Loc, Reporter};

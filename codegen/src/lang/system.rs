@@ -38,42 +38,71 @@ pub struct Output {
     pub verification: bool,
 }
 
-/// A set of outputs that a vehicle interface needs, emitted alone in a function of its own that
-/// computes nothing else: the default group of `#[command]` (`Command`, `eval_command`) or a
-/// named one of `#[command(torque)]` (`TorqueCommand`, `eval_torque_command`).
+/// A set of outputs emitted alone, in a function of its own that computes nothing else: what a
+/// vehicle interface needs — the default group of `#[command]` (`Command`, `eval_command`) or
+/// a named one of `#[command(torque)]` (`TorqueCommand`, `eval_torque_command`) — or one model
+/// of an estimator, `#[model(process)]` (`ProcessModel`, `eval_process_model`).
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct CommandGroup(pub Option<String>);
+pub struct CommandGroup {
+    pub kind: GroupKind,
+    /// `None`: the default group of `#[command]`.
+    pub name: Option<String>,
+}
+
+/// What a group is, which its attribute says and its names carry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum GroupKind {
+    /// `#[command(…)]`: what a vehicle interface flies.
+    Command,
+    /// `#[model(…)]`: a model of an estimator (a process or measurement model and its
+    /// Jacobians).
+    Model,
+}
+
+impl GroupKind {
+    /// The attribute, and the word of the group's names.
+    pub fn word(self) -> &'static str {
+        match self {
+            GroupKind::Command => "command",
+            GroupKind::Model => "model",
+        }
+    }
+}
 
 impl CommandGroup {
     /// The struct the group's function returns.
     pub fn struct_name(&self) -> String {
-        match &self.0 {
-            None => "Command".into(),
-            Some(g) => format!("{}Command", camel(g)),
+        let word = camel(self.kind.word());
+        match &self.name {
+            None => word,
+            Some(g) => format!("{}{word}", camel(g)),
         }
     }
 
     /// The `f64` function; the `f32` one appends `_f32`.
     pub fn fn_name(&self) -> String {
-        match &self.0 {
-            None => "eval_command".into(),
-            Some(g) => format!("eval_{g}_command"),
+        let word = self.kind.word();
+        match &self.name {
+            None => format!("eval_{word}"),
+            Some(g) => format!("eval_{g}_{word}"),
         }
     }
 
     /// The constant holding the operations per call.
     pub fn ops_const(&self) -> String {
-        match &self.0 {
-            None => "COMMAND_OPERATIONS".into(),
-            Some(g) => format!("{}_COMMAND_OPERATIONS", g.to_uppercase()),
+        let word = self.kind.word().to_uppercase();
+        match &self.name {
+            None => format!("{word}_OPERATIONS"),
+            Some(g) => format!("{}_{word}_OPERATIONS", g.to_uppercase()),
         }
     }
 
     /// How the derivations write it.
     pub fn attribute(&self) -> String {
-        match &self.0 {
-            None => "#[command]".into(),
-            Some(g) => format!("#[command({g})]"),
+        let word = self.kind.word();
+        match &self.name {
+            None => format!("#[{word}]"),
+            Some(g) => format!("#[{word}({g})]"),
         }
     }
 }
@@ -547,6 +576,9 @@ fn dynamics(
     Ok(())
 }
 
+/// The attributes an `output(…)` statement takes.
+const OUTPUT_ATTRIBUTES: [&str; 4] = ["command", "model", "continuous", "verification"];
+
 fn output(
     e: &mut Elab<'_>,
     c: &syn::ExprCall,
@@ -581,13 +613,25 @@ fn output(
         return Err(e.err(aloc, format!("`{name}` is output twice"), "second output"));
     }
     let value = b.value.clone();
+    if let Some(a) = c
+        .attrs
+        .iter()
+        .find(|a| !OUTPUT_ATTRIBUTES.iter().any(|w| a.path().is_ident(w)))
+    {
+        return Err(e.err_help(
+            e.loc(cx, a),
+            "unknown attribute of an output",
+            "not an output attribute",
+            format!("an output takes #[{}]", OUTPUT_ATTRIBUTES.join("], #[")),
+        ));
+    }
     let continuous = continuity_requirement(e, c, cx)?;
     let commands = command_groups(e, c, cx)?;
     let verification = c.attrs.iter().any(|a| a.path().is_ident("verification"));
     if verification && !commands.is_empty() {
         return Err(e.err(
             aloc,
-            format!("`{name}` is both a command and #[verification]"),
+            format!("`{name}` is both in a group and #[verification]"),
             "a command flies; a verification output does not",
         ));
     }
@@ -604,33 +648,46 @@ fn output(
     Ok(())
 }
 
-/// `#[command]` or `#[command(group, …)]` on an `output(…)` statement.
+/// `#[command]`, `#[command(group, …)]` or `#[model(group, …)]` on an `output(…)` statement.
 fn command_groups(e: &Elab<'_>, c: &syn::ExprCall, cx: &Ctx) -> R<Vec<CommandGroup>> {
     let mut groups = Vec::new();
-    for attr in c.attrs.iter().filter(|a| a.path().is_ident("command")) {
-        let loc = e.loc(cx, attr);
-        if matches!(attr.meta, syn::Meta::Path(_)) {
-            groups.push(CommandGroup(None));
-            continue;
-        }
-        let mut names = Vec::new();
-        let parsed = attr.parse_nested_meta(|m| {
-            match m.path.get_ident() {
-                Some(id) => names.push(id.to_string()),
-                None => return Err(m.error("expected a group name")),
+    for kind in [GroupKind::Command, GroupKind::Model] {
+        let word = kind.word();
+        for attr in c.attrs.iter().filter(|a| a.path().is_ident(word)) {
+            let loc = e.loc(cx, attr);
+            if matches!(attr.meta, syn::Meta::Path(_)) {
+                if kind == GroupKind::Model {
+                    return Err(e.err(
+                        loc,
+                        "a model is named, as in #[model(process)]",
+                        "which model?",
+                    ));
+                }
+                groups.push(CommandGroup { kind, name: None });
+                continue;
             }
-            Ok(())
-        });
-        if let Err(err) = parsed {
-            return Err(e.err(
-                loc,
-                format!("malformed #[command(…)]: {err}"),
-                "expected group names",
-            ));
-        }
-        for n in names {
-            check_snake_case(&e.prog().reporter(), &n, loc)?;
-            groups.push(CommandGroup(Some(n)));
+            let mut names = Vec::new();
+            let parsed = attr.parse_nested_meta(|m| {
+                match m.path.get_ident() {
+                    Some(id) => names.push(id.to_string()),
+                    None => return Err(m.error("expected a group name")),
+                }
+                Ok(())
+            });
+            if let Err(err) = parsed {
+                return Err(e.err(
+                    loc,
+                    format!("malformed #[{word}(…)]: {err}"),
+                    "expected group names",
+                ));
+            }
+            for n in names {
+                check_snake_case(&e.prog().reporter(), &n, loc)?;
+                groups.push(CommandGroup {
+                    kind,
+                    name: Some(n),
+                });
+            }
         }
     }
     groups.sort();

@@ -1,4 +1,4 @@
-//! `dt`, `grad` and `directional`: deferred time derivatives, their resolution along the dynamics with the
+//! `dt`, `grad`, `jacobian` and `directional`: deferred time derivatives, their resolution along the dynamics with the
 //! algebraic-loop check, and partial derivatives.
 
 use super::scope::{Bound, Kind, Scope};
@@ -88,16 +88,66 @@ impl Elab<'_> {
         let wrt = self.variable(&c.args[1], sc, cx, "grad")?;
         let f = self.resolved_arg(&c.args[0], sc, cx)?;
         match (f.shape, wrt.shape) {
-            (Shape::Scalar, _) => {
-                let d = wrt.c.iter().map(|&x| self.partial(f.c[0], x)).collect();
-                Ok(Value::new(wrt.shape, d))
-            }
-            (_, Shape::Scalar) => {
-                let d = f.c.iter().map(|&y| self.partial(y, wrt.c[0])).collect();
-                Ok(Value::new(f.shape, d))
-            }
-            _ => Err(self.err(loc, format!("grad of a {} by a {} would be a matrix of partials; only scalar-by-any and any-by-scalar are supported", f.shape.name(), wrt.shape.name()), "unsupported gradient")),
+            (Shape::Scalar, _) | (_, Shape::Scalar) => Ok(self.partials(&f, &wrt)),
+            _ => Err(self.err_help(
+                loc,
+                format!(
+                    "grad of a {} by a {} is a matrix of partials: jacobian(e, x)",
+                    f.shape.name(),
+                    wrt.shape.name()
+                ),
+                "not a gradient",
+                "write `jacobian(e, x)` for the matrix ∂e/∂x (a Mat3 for a Vec3 by a Vec3)",
+            )),
         }
+    }
+
+    /// `jacobian(e, x)`: the matrix of partials ∂eᵢ/∂xⱼ, row i for component i of e (a Mat3
+    /// for a Vec3 by a Vec3, row-major like every Mat3); by a scalar, or of a scalar, it is
+    /// `grad`. The estimator's models (`derivations/rope_estimator.rs`) are written with it.
+    pub(super) fn jacobian_call(
+        &mut self,
+        c: &syn::ExprCall,
+        sc: &mut Scope,
+        cx: &Ctx,
+    ) -> R<Value> {
+        self.expect_arity(c, "jacobian", 2, cx)?;
+        let loc = self.loc(cx, c);
+        let wrt = self.variable(&c.args[1], sc, cx, "jacobian")?;
+        let f = self.resolved_arg(&c.args[0], sc, cx)?;
+        match (f.shape, wrt.shape) {
+            (Shape::Scalar, _) | (_, Shape::Scalar) | (Shape::Vec3, Shape::Vec3) => {
+                Ok(self.partials(&f, &wrt))
+            }
+            _ => Err(self.err_help(
+                loc,
+                format!(
+                    "the jacobian of a {} by a {} has no type in the language (f64, Vec2, Vec3, Mat3)",
+                    f.shape.name(),
+                    wrt.shape.name()
+                ),
+                "no matrix of this shape",
+                "take it by the components: `grad(e.x, x)` for a row, `grad(e, x.x)` for a column",
+            )),
+        }
+    }
+
+    /// ∂f/∂x of the shapes `grad` and `jacobian` accept: component i·dim(x) + j is ∂fᵢ/∂xⱼ.
+    /// Forward mode, one sweep per component of x (seeded 1 there), whose memo every
+    /// component of f shares; hash-consing shares what the sweeps have in common.
+    fn partials(&mut self, f: &Value, wrt: &Value) -> Value {
+        let shape = match (f.shape, wrt.shape) {
+            (Shape::Scalar, s) | (s, Shape::Scalar) => s,
+            _ => Shape::Mat3,
+        };
+        let mut d = vec![Id(0); f.c.len() * wrt.c.len()];
+        for (j, &x) in wrt.c.iter().enumerate() {
+            let mut memo = HashMap::new();
+            for (i, &y) in f.c.iter().enumerate() {
+                d[i * wrt.c.len() + j] = diff::partial_memo(&mut self.g, y, x, &mut memo);
+            }
+        }
+        Value::new(shape, d)
     }
 
     /// `directional(expr, x, d)`: (∂expr/∂x)·d, the derivative of expr along the direction d
@@ -189,10 +239,6 @@ impl Elab<'_> {
         } else {
             Ok(f)
         }
-    }
-
-    fn partial(&mut self, root: Id, wrt: Id) -> Id {
-        diff::partial(&mut self.g, root, wrt)
     }
 
     // ---------------------------------------------------------------- resolution of dt

@@ -46,6 +46,7 @@ impl Elab<'_> {
                 "dt" => return self.dt_call(c, sc, cx),
                 "dt_in" => return self.dt_in_call(c, sc, cx),
                 "grad" => return self.grad_call(c, sc, cx),
+                "jacobian" => return self.jacobian_call(c, sc, cx),
                 "directional" => return self.directional_call(c, sc, cx),
                 "param" | "state" | "input" | "reference" | "dynamics" | "dynamics_in"
                 | "output" => {

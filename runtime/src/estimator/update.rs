@@ -1,0 +1,87 @@
+//! The measurement update: Joseph form, gated by the innovation's NIS, committed only when
+//! every number of the result is finite; and the injection of the error into the state.
+
+use super::{sphere, Covariance, ErrorVector, Errors, RopeEstimator, Sensor, State, ERROR_DIM};
+use crate::error::EstimatorError;
+use nalgebra::{SMatrix, SVector};
+
+/// What an update saw: the residual (measurement − prediction) and its normalized square
+/// yᵀS⁻¹y (NIS), χ²-distributed with M degrees of freedom when the filter is consistent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Innovation<const M: usize> {
+    pub residual: SVector<f64, M>,
+    pub nis: f64,
+}
+
+impl RopeEstimator {
+    /// The update by a residual y = z − h(x̂) with Jacobian H and noise covariance R:
+    /// S = HPHᵀ + R, K = PHᵀS⁻¹, δx = K y, P = (I − KH) P (I − KH)ᵀ + K R Kᵀ (Joseph's form,
+    /// which keeps P symmetric positive semi-definite where the short form loses it to
+    /// rounding), then δx injected. Refused, with the filter unchanged, when S is not positive
+    /// definite, the NIS exceeds the gate or the result is not finite.
+    pub(super) fn update<const M: usize>(
+        &mut self,
+        residual: SVector<f64, M>,
+        h: &SMatrix<f64, M, ERROR_DIM>,
+        r: &SMatrix<f64, M, M>,
+        sensor: Sensor,
+    ) -> Result<Innovation<M>, EstimatorError> {
+        let p = &self.covariance;
+        let s = h * p * h.transpose() + r;
+        let s = (s + s.transpose()) * 0.5;
+        let chol = s.cholesky().ok_or(EstimatorError::Singular { sensor })?;
+        let nis = residual.dot(&chol.solve(&residual));
+        if !nis.is_finite() {
+            return Err(EstimatorError::Diverged { during: "update" });
+        }
+        if nis > self.params.gate {
+            return Err(EstimatorError::Rejected {
+                sensor,
+                nis,
+                gate: self.params.gate,
+            });
+        }
+        // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S symmetric.
+        let gain = chol.solve(&(h * p)).transpose();
+        let delta = gain * residual;
+        let i_kh = Covariance::identity() - gain * h;
+        let posterior = i_kh * p * i_kh.transpose() + gain * r * gain.transpose();
+        let mut next = self.clone();
+        next.covariance = (posterior + posterior.transpose()) * 0.5;
+        next.inject(&delta);
+        if !next.covariance.iter().all(|x| x.is_finite()) || !super::finite_state(&next.state) {
+            return Err(EstimatorError::Diverged { during: "update" });
+        }
+        *self = next;
+        Ok(Innovation { residual, nis })
+    }
+
+    /// x̂ ← x̂ ⊕ δ, and the covariance carried to the new estimate's error coordinates,
+    /// P ← J P Jᵀ with J = T(x̂ ⊕ δ) E(x̂) (the reset Jacobian: the tangent bases differ
+    /// between the two).
+    fn inject(&mut self, delta: &ErrorVector) {
+        let before = self.errors();
+        self.state = self.retract(delta);
+        let j = Errors::at(&self.state).inverse() * before.matrix();
+        let p = j * self.covariance * j.transpose();
+        self.covariance = (p + p.transpose()) * 0.5;
+    }
+
+    /// x̂ ⊕ δ: additive for p, v, b_a, s, d; r_l turned by B δθ (exactly unit), ω_l moved by
+    /// B δw and made ⊥ the new r_l. The state an error δ describes (see [`RopeEstimator::error_to`], its inverse
+    /// to first order).
+    pub fn retract(&self, delta: &ErrorVector) -> State {
+        use super::index::*;
+        let basis = sphere::tangent_basis(&self.state.r_l);
+        let mut x = self.state;
+        x.p += delta.fixed_rows::<3>(P);
+        x.v += delta.fixed_rows::<3>(V);
+        x.r_l = sphere::rotate(&x.r_l, &(basis * delta.fixed_rows::<2>(ROPE)));
+        let omega = x.omega_l + basis * delta.fixed_rows::<2>(RATE);
+        x.omega_l = sphere::tangent_part(&omega, &x.r_l);
+        x.accel_bias += delta.fixed_rows::<3>(BIAS);
+        x.thrust_scale += delta[SCALE];
+        x.d += delta.fixed_rows::<3>(DISTURBANCE);
+        x
+    }
+}
