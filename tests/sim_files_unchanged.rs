@@ -30,6 +30,10 @@ const VARIANTS: &[(&str, &str)] = &[
         "--config configs/sim_load_quadrotor.toml --system load --plant rotors",
     ),
     ("quad2d_figure8", "--system quad2d --scenario figure8"),
+    (
+        "load_quadrotor_ekf_rtk",
+        "--config configs/sim_load_quadrotor.toml --estimator ekf --sensors rtk",
+    ),
     ("quad3d_nominal_linear", "--system quad3d --law linear"),
     (
         "adaptive_setpoint",

@@ -155,6 +155,23 @@ def test_simulate_gives_what_slung_sim_writes(
     assert sim.units["t"] == "s" and sim.channels["t"][-1] == duration
 
 
+def test_the_rope_estimator_flies_the_same_in_python(slung_binary: Path, tmp_path: Path) -> None:
+    """`[estimator] kind = "ekf"` with RTK: the same seeded run as `slung sim`, bit for bit,
+    and summary.json's `estimation` object."""
+    keys = with_keys(toml_keys("sim_load_quadrotor.toml"), estimator={"kind": "ekf", "sensors": "rtk"})
+    config = tmp_path / "ekf.toml"
+    text = (CONFIGS / "sim_load_quadrotor.toml").read_text()
+    config.write_text(text + '\n[estimator]\nkind = "ekf"\nsensors = "rtk"\n')
+    sim = assert_same_as_cli(slung_binary, config, keys, 2.0, tmp_path / "out")
+    e = sim.summary["estimation"]
+    assert e["estimator"] == "ekf" and e["sensors"] == "rtk", e
+    assert 0.0 < e["rope_angle_rms_deg"] < 2.0, e
+    assert "rope_angle_error_deg" in sim.channels
+    with pytest.raises(errors.ParamError) as info:
+        slung.Experiment(**with_keys(keys, estimator={"imu_rate": 300.0}))
+    assert info.value.name == "estimator.imu_rate"
+
+
 FILE_FLIGHT = """
 system = "load_quadrotor"
 scenario = "waypoints"

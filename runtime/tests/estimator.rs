@@ -437,6 +437,7 @@ fn sigmas() -> Sigmas {
         accel_bias: 0.05,
         thrust_scale: 0.03,
         d: 0.2,
+        d_vertical: 0.0,
     }
 }
 
@@ -747,14 +748,15 @@ fn the_filter_follows_a_swinging_load_from_the_vehicle_alone() {
         if k > 2500 {
             worst_late = worst_late.max(angle.to_degrees());
             square_sum += angle.to_degrees().powi(2);
-            nees_sum += f.nees(&truth.state()).unwrap();
+            // d's vertical component is held (zero variance): the NEES of the other 14.
+            nees_sum += f.nees_of::<14>(&truth.state(), 0).unwrap();
             n += 1;
         }
     }
     let nees = nees_sum / f64::from(n);
     let rms = (square_sum / f64::from(n)).sqrt();
     println!(
-        "rope angle error over 5–10 s: RMS {rms:.3}°, worst {worst_late:.3}°; mean NEES {nees:.1}"
+        "rope angle error over 5–10 s: RMS {rms:.3}°, worst {worst_late:.3}°; mean NEES {nees:.1} (14)"
     );
     // The limit: per axis, θ̈ = w (intensity q/L² from the load's noise) seen through the
     // accelerometer with angle noise m σ_a /(T √500 Hz) ≈ 1.1e-3 rad/√Hz (T = m_l g): the

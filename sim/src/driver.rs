@@ -87,7 +87,7 @@ pub trait Law<P: Plant> {
 }
 
 /// The reference of a chain that reads the first N entries of the jet.
-fn reference<const N: usize>(jet: &Jet) -> Reference<3, N> {
+pub(crate) fn reference<const N: usize>(jet: &Jet) -> Reference<3, N> {
     Reference {
         jet: trajectory::truncate(jet),
     }
@@ -249,7 +249,7 @@ impl Law<RotorQuad> for QuadrotorLaw {
 }
 
 /// The rotor plant's input of a `load_quadrotor` flight command.
-fn rotor_input(c: FlightCommand) -> RotorQuadInput {
+pub(crate) fn rotor_input(c: FlightCommand) -> RotorQuadInput {
     match c {
         FlightCommand::Rates { thrust, body_rates } => RotorQuadInput::Rates { thrust, body_rates },
         FlightCommand::Torque { thrust, torque } => RotorQuadInput::Torque { thrust, torque },

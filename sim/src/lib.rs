@@ -71,6 +71,7 @@
 
 pub mod disturbance;
 pub mod driver;
+pub mod estimation;
 pub mod experiment;
 pub mod nominal;
 pub mod ode;

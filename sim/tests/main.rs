@@ -4,6 +4,7 @@
 //! Cargo.toml). Run one file's tests with `cargo test -p slung-sim --test sim <file>::`.
 
 mod common;
+mod experiment_estimation;
 mod experiment_validation;
 mod experiment_waypoints;
 mod load_quadrotor_acceptance;

@@ -26,8 +26,8 @@ mod progress;
 use clap::Args;
 use progress::Progress;
 use slung_sim::experiment::config::{
-    Experiment, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind, ScenarioKind,
-    ShapingKind, SystemKind,
+    EstimatorKind, Experiment, IntegratorKind, InterfaceKind, LawKind, ModeKind, PlantKind,
+    ScenarioKind, SensorsKind, ShapingKind, SystemKind,
 };
 use slung_sim::experiment::{self, Plan};
 use std::path::{Path, PathBuf};
@@ -80,6 +80,14 @@ pub struct SimArgs {
     /// gains k_d, k_a and bounds d_max, a_max in `[controller]`; docs/adaptive.md).
     #[arg(long)]
     pub adaptive: bool,
+    /// What the controller reads: the plant's true state, or the rope estimator's estimate
+    /// from the vehicle's sensors (`[estimator] kind`; load_quadrotor; docs/estimation.md)
+    /// [default: truth].
+    #[arg(long, value_enum)]
+    pub estimator: Option<EstimatorKind>,
+    /// The vehicle's position sensor for the estimator (`[estimator] sensors`) [default: mocap].
+    #[arg(long, value_enum)]
+    pub sensors: Option<SensorsKind>,
     /// The largest tilt of the commanded thrust (deg) for the bound and the sizing [default: 60].
     #[arg(long, value_name = "DEG")]
     pub max_tilt: Option<f64>,
@@ -162,6 +170,12 @@ impl SimArgs {
         }
         if self.adaptive {
             c.controller.adaptive = true;
+        }
+        if let Some(v) = self.estimator {
+            c.estimator.kind = v;
+        }
+        if let Some(v) = self.sensors {
+            c.estimator.sensors = v;
         }
         if let Some(v) = self.max_tilt {
             c.sizing.max_tilt_deg = v;

@@ -12,10 +12,12 @@
 //! below `slack_tension` is slack: the accelerometer then says nothing of r_l, the rope's
 //! covariance grows, and at re-tension r_l is taken again from the pull.
 
+mod attitude;
 mod models;
 pub mod sphere;
 mod update;
 
+pub use attitude::AttitudeSmoother;
 pub use update::Innovation;
 
 use crate::error::{ControlError, EstimatorError, ParamError};
@@ -132,8 +134,13 @@ pub struct Noise {
     pub accel_bias_walk: f64,
     /// Random walk of s (1/√s).
     pub thrust_scale_walk: f64,
-    /// Random walk of d (m/s²/√s).
+    /// Random walk of d's horizontal components (m/s²/√s).
     pub disturbance_walk: f64,
+    /// Random walk of d's vertical component (m/s²/√s). Zero by default: at hover the
+    /// accelerometer and the position see the thrust scale and the load's vertical force only
+    /// as s f + m_l d_z, so estimating both makes the filter claim a split it cannot see
+    /// (noise in the attitude's Jacobians then feeds it); s takes the vertical alone.
+    pub disturbance_walk_vertical: f64,
     /// Random walk of ω_l while the rope is slack (rad/s/√s): how fast the filter stops
     /// believing its r_l.
     pub slack_rope_rate: f64,
@@ -152,6 +159,7 @@ impl Default for Noise {
             accel_bias_walk: 1e-3,
             thrust_scale_walk: 1e-3,
             disturbance_walk: 0.05,
+            disturbance_walk_vertical: 0.0,
             slack_rope_rate: 3.0,
         }
     }
@@ -223,6 +231,10 @@ impl Params {
             ("noise.accel_bias_walk", n.accel_bias_walk),
             ("noise.thrust_scale_walk", n.thrust_scale_walk),
             ("noise.disturbance_walk", n.disturbance_walk),
+            (
+                "noise.disturbance_walk_vertical",
+                n.disturbance_walk_vertical,
+            ),
             ("noise.slack_rope_rate", n.slack_rope_rate),
         ] {
             if !(value.is_finite() && value >= 0.0) {
@@ -287,14 +299,15 @@ impl RopeEstimator {
     /// A diagonal covariance from the standard deviations of each part of the error.
     pub fn diagonal(sigmas: &Sigmas) -> Covariance {
         let mut p = Covariance::zeros();
-        let parts: [(usize, usize, f64); 7] = [
+        let parts: [(usize, usize, f64); 8] = [
             (index::P, 3, sigmas.p),
             (index::V, 3, sigmas.v),
             (index::ROPE, 2, sigmas.rope_angle),
             (index::RATE, 2, sigmas.rope_rate),
             (index::BIAS, 3, sigmas.accel_bias),
             (index::SCALE, 1, sigmas.thrust_scale),
-            (index::DISTURBANCE, 3, sigmas.d),
+            (index::DISTURBANCE, 2, sigmas.d),
+            (index::DISTURBANCE + 2, 1, sigmas.d_vertical),
         ];
         for (start, len, s) in parts {
             for i in start..start + len {
@@ -374,8 +387,22 @@ impl RopeEstimator {
     /// Monte Carlo runs is the error's dimension when the covariance tells the truth. `None`
     /// when the covariance is singular (a part held fixed).
     pub fn nees(&self, truth: &State) -> Option<f64> {
-        let e = self.error_to(truth);
-        let chol = self.covariance.cholesky()?;
+        self.nees_of::<ERROR_DIM>(truth, 0)
+    }
+
+    /// The NEES of the K error components from `start` (e.g. `nees_of::<14>(truth, 0)`:
+    /// every part but d, whose truth a simulation may not define), with their marginal
+    /// covariance. `None` when that block is singular or out of range.
+    pub fn nees_of<const K: usize>(&self, truth: &State, start: usize) -> Option<f64> {
+        if start + K > ERROR_DIM {
+            return None;
+        }
+        let e = self.error_to(truth).fixed_rows::<K>(start).into_owned();
+        let p = self
+            .covariance
+            .fixed_view::<K, K>(start, start)
+            .into_owned();
+        let chol = p.cholesky()?;
         Some(e.dot(&chol.solve(&e)))
     }
 
@@ -616,7 +643,7 @@ impl RopeEstimator {
             n.thrust_scale_walk,
             n.disturbance_walk,
             n.disturbance_walk,
-            n.disturbance_walk,
+            n.disturbance_walk_vertical,
         ];
         SMatrix::<f64, NOISES, NOISES>::from_diagonal(&SVector::from(sigmas.map(|s| s * s)))
     }
@@ -654,7 +681,11 @@ pub struct Sigmas {
     pub rope_rate: f64,
     pub accel_bias: f64,
     pub thrust_scale: f64,
+    /// d's horizontal components (m/s²).
     pub d: f64,
+    /// d's vertical component (m/s²); zero holds it at its start (see
+    /// [`Noise::disturbance_walk_vertical`]).
+    pub d_vertical: f64,
 }
 
 /// The sensor of an update, in errors.

@@ -137,6 +137,10 @@ pub trait RecordedCommand: Copy {
     /// (‖U_pv‖, ‖U‖) with U the chain's force (U_l for the load chains) and
     /// U_pv = U − g e_up − p̈*: what the guarantees of §3.3, §4.1 bound.
     fn guard(&self, g: f64, jet: &Jet) -> (f64, f64);
+    /// The rope estimator's figures, for a law on the estimate.
+    fn estimation(&self) -> Option<crate::estimation::EstimationSample> {
+        None
+    }
 }
 
 /// The columns of a run: `t`, the plant's, the reference's, the command's, V, and the tension.
@@ -468,6 +472,40 @@ impl RecordedCommand for InterfaceCommand {
     }
     fn guard(&self, g: f64, jet: &Jet) -> (f64, f64) {
         guard3(&self.command.force_l, g, jet)
+    }
+}
+
+impl RecordedCommand for crate::estimation::EstimatedCommand {
+    /// The controller's, and the estimate's errors against the truth: the rope's angle, the
+    /// load's position, the NEES, and whether the filter finds the rope slack.
+    fn channels() -> Vec<Channel> {
+        let mut c = InterfaceCommand::channels();
+        c.extend([
+            Channel::new("rope_angle_error_deg", "deg"),
+            Channel::new("load_position_error_m", "m"),
+            Channel::new("nees", "1"),
+            Channel::new("estimated_slack", "1"),
+        ]);
+        c
+    }
+    fn record(&self, out: &mut Vec<f64>) {
+        self.command.record(out);
+        let e = &self.estimation;
+        out.extend([
+            e.rope_angle_error_deg,
+            e.load_position_error_m,
+            e.nees,
+            f64::from(u8::from(e.slack)),
+        ]);
+    }
+    fn force_n(&self, m: f64) -> Vector3<f64> {
+        self.command.force_n(m)
+    }
+    fn guard(&self, g: f64, jet: &Jet) -> (f64, f64) {
+        self.command.guard(g, jet)
+    }
+    fn estimation(&self) -> Option<crate::estimation::EstimationSample> {
+        Some(self.estimation)
     }
 }
 

@@ -266,27 +266,84 @@ pub struct Experiment {
     pub estimator: EstimatorCfg,
 }
 
-/// What the controller reads of the plant's state. Today the truth; the slot where sensor
-/// models and an estimator between plant and controller will sit.
+/// What the controller reads of the plant's state: the truth, or the rope estimator's
+/// estimate from the vehicle's own sensors (docs/estimation.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EstimatorCfg {
     pub kind: EstimatorKind,
+    /// The vehicle's position sensor (and its rate and latency).
+    pub sensors: SensorsKind,
+    /// The seed of every sensor's noise.
+    pub seed: u64,
+    /// The accelerometer's rate (Hz): a multiple of `[sim] control_rate`.
+    pub imu_rate: f64,
+    /// σ of one accelerometer sample (m/s²).
+    pub accel_noise: f64,
+    /// The accelerometer bias's random walk (m/s²/√s), from zero.
+    pub accel_bias_walk: f64,
+    /// σ of the vehicle's own attitude estimate, per sample and axis (deg).
+    pub attitude_noise_deg: f64,
+    /// The plant's thrust is (1 + this) × the commanded, unknown to the filter.
+    pub thrust_scale_error: f64,
+    /// The unmodelled accelerations of the vehicle and the load the filter allows for
+    /// (m/s²/√Hz).
+    pub process_noise: f64,
 }
 
 impl Default for EstimatorCfg {
     fn default() -> Self {
         EstimatorCfg {
             kind: EstimatorKind::Truth,
+            sensors: SensorsKind::Mocap,
+            seed: 1,
+            imu_rate: 500.0,
+            accel_noise: 0.05,
+            accel_bias_walk: 1e-3,
+            attitude_noise_deg: 0.5,
+            thrust_scale_error: 0.05,
+            process_noise: crate::estimation::PROCESS_NOISE,
         }
     }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum EstimatorKind {
     /// The controller reads the plant's state exactly.
     Truth,
+    /// The rope estimator (error-state EKF) on the vehicle's sensors; load_quadrotor only.
+    Ekf,
+}
+
+impl EstimatorKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimatorKind::Truth => "truth",
+            EstimatorKind::Ekf => "ekf",
+        }
+    }
+}
+
+/// The vehicle's position sensor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum SensorsKind {
+    /// Motion capture: σ 1 mm, 100 Hz, 10 ms latency.
+    Mocap,
+    /// RTK GNSS: σ 2 cm, 10 Hz, 50 ms latency.
+    Rtk,
+}
+
+impl SensorsKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorsKind::Mocap => "mocap",
+            SensorsKind::Rtk => "rtk",
+        }
+    }
 }
 
 impl Default for Experiment {

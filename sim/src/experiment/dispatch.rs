@@ -4,7 +4,7 @@
 //! [`RecordedPlant`]/[`RecordedCommand`] implementations, nothing else.
 
 use super::channels::{RecordedCommand, RecordedPlant};
-use super::config::{PlantKind, SystemKind};
+use super::config::{EstimatorKind, PlantKind, SystemKind};
 use super::plan::{Plan, RunSpec};
 use super::ExperimentError;
 use crate::driver::Law;
@@ -96,7 +96,14 @@ pub fn dispatch<V: Visit>(plan: &Plan, spec: &RunSpec, v: V) -> Result<V::Output
         (SystemKind::LoadQuadrotor, _) => {
             let law = plan.quadrotor_law(plan.interface.unwrap_or(Interface::Rates))?;
             let p = plan.rotor_quad(plan.rotors(), true)?;
-            v.visit(&p, &law, plan.rotor_state(spec.position))
+            let x0 = plan.rotor_state(spec.position);
+            match cfg.estimator.kind {
+                EstimatorKind::Truth => v.visit(&p, &law, x0),
+                EstimatorKind::Ekf => {
+                    let estimated = plan.estimated_law(law, &p, &x0, spec)?;
+                    v.visit(&p, &estimated, x0)
+                }
+            }
         }
         (SystemKind::Quad3d, plant) => {
             let c = &cfg.controller;

@@ -2,8 +2,9 @@
 //! every value checked, and the parts of a run (controller parameters, plant, initial state,
 //! reference, the runs of the scenario) built from it.
 
+use super::config::SensorsKind;
+use super::config::{EstimatorKind, IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::config::{Experiment, InterfaceKind, SystemKind, TrajectoryCfg};
-use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::ExperimentError;
 use crate::driver::{QuadrotorLaw, SimOptions};
 use crate::waypoints::{WaypointError, WaypointOptions, Waypoints};
@@ -186,6 +187,7 @@ impl Plan {
                 ));
             }
         }
+        let imu_per_control = imu_per_control(&cfg)?;
         let record_every = match s.sample_every {
             Some(0) => {
                 return Err(ExperimentError::invalid(
@@ -194,7 +196,7 @@ impl Plan {
                 ))
             }
             Some(n) => n,
-            None => (s.control_rate / s.record_rate).round().max(1.0) as usize,
+            None => (s.control_rate / s.record_rate).round().max(1.0) as usize * imu_per_control,
         };
         let method = match s.integrator {
             IntegratorKind::Rk4 => Method::Rk4 {
@@ -207,7 +209,9 @@ impl Plan {
         };
         let opts = SimOptions {
             t_end: duration,
-            dt: 1.0 / s.control_rate,
+            // With the estimator the driver steps at the accelerometer's rate and the law
+            // holds the controller's command for `imu_per_control` of them.
+            dt: 1.0 / (s.control_rate * imu_per_control as f64),
             mode: match s.mode {
                 ModeKind::Zoh => ControlMode::ZeroOrderHold,
                 ModeKind::Continuous => ControlMode::Continuous,
@@ -275,6 +279,11 @@ impl Plan {
         }
         let mut c = self.clone();
         c.cfg.disturbance = super::config::DisturbanceCfg::default();
+        // The consistency of the chain: on the true state.
+        if c.cfg.estimator.kind != EstimatorKind::Truth {
+            c.cfg.estimator = super::config::EstimatorCfg::default();
+            c.opts.dt = 1.0 / c.cfg.sim.control_rate;
+        }
         if self.cfg.system == SystemKind::LoadQuadrotor {
             c.interface = Some(Interface::Torque);
             c.cfg.rotors = nominal_rotors(self.rotors()).into();
@@ -507,6 +516,55 @@ impl Plan {
         )
     }
 
+    /// Sensors and filter parameters of `[estimator]` (kind = "ekf").
+    pub fn sensors(&self) -> crate::estimation::Sensors {
+        let e = &self.cfg.estimator;
+        let base = match e.sensors {
+            SensorsKind::Mocap => crate::estimation::Sensors::mocap(),
+            SensorsKind::Rtk => crate::estimation::Sensors::rtk(),
+        };
+        crate::estimation::Sensors {
+            imu_rate: e.imu_rate,
+            accel_noise: e.accel_noise,
+            accel_bias_walk: e.accel_bias_walk,
+            attitude_noise: e.attitude_noise_deg.to_radians(),
+            thrust_scale_error: e.thrust_scale_error,
+            process_noise: e.process_noise,
+            ..base
+        }
+    }
+
+    /// The `load_quadrotor` law on the rope estimator's estimate, its filter started at x0,
+    /// the sensors' noise seeded by `[estimator] seed` and the run.
+    pub(crate) fn estimated_law(
+        &self,
+        law: QuadrotorLaw,
+        plant: &crate::RotorQuad,
+        x0: &crate::RotorQuadState,
+        spec: &RunSpec,
+    ) -> Result<crate::estimation::Estimated, ExperimentError> {
+        use crate::sweep::random::mix;
+        let sensors = self.sensors();
+        let p = &self.cfg.physical;
+        let filter = sensors.filter_params(p.g, p.m, p.m_l, p.rope_length);
+        let decimation = (sensors.imu_rate / self.cfg.sim.control_rate).round() as usize;
+        let settle = 2.0f64.min(0.5 * self.duration);
+        let nees_from = (self.duration - 10.0).max(settle);
+        crate::estimation::Estimated::new(
+            law,
+            sensors,
+            filter,
+            plant,
+            x0,
+            (decimation, settle, nees_from),
+            // Each run of the plan (the offsets) its own noise.
+            spec.slug
+                .bytes()
+                .fold(mix(self.cfg.estimator.seed), |h, b| mix(h ^ u64::from(b))),
+        )
+        .map_err(|m| ExperimentError::invalid("estimator", m))
+    }
+
     pub(crate) fn quadrotor_law(
         &self,
         interface: Interface,
@@ -684,4 +742,65 @@ pub struct RunSpec {
     pub slug: String,
     pub position: Vector3<f64>,
     pub offset: Option<f64>,
+}
+
+/// Accelerometer samples per control period: 1 without the estimator; with it, `[estimator]
+/// imu_rate` / `[sim] control_rate`, which must be a whole number (and the system
+/// load_quadrotor, the loop under zero-order hold).
+fn imu_per_control(cfg: &Experiment) -> Result<usize, ExperimentError> {
+    let e = &cfg.estimator;
+    for (key, v, lo) in [
+        ("estimator.imu_rate", e.imu_rate, f64::MIN_POSITIVE),
+        ("estimator.accel_noise", e.accel_noise, f64::MIN_POSITIVE),
+        ("estimator.accel_bias_walk", e.accel_bias_walk, 0.0),
+        ("estimator.attitude_noise_deg", e.attitude_noise_deg, 0.0),
+        ("estimator.process_noise", e.process_noise, 0.0),
+    ] {
+        if !(v.is_finite() && v >= lo) {
+            let bound = if lo > 0.0 { "> 0" } else { "≥ 0" };
+            return Err(ExperimentError::invalid(
+                key,
+                format!("`{key}` = {v}: must be finite and {bound}"),
+            ));
+        }
+    }
+    let k = e.thrust_scale_error;
+    if !(k.is_finite() && k > -0.5 && k < 0.5) {
+        return Err(ExperimentError::invalid(
+            "estimator.thrust_scale_error",
+            format!("`estimator.thrust_scale_error` = {k}: must be within (−0.5, 0.5)"),
+        ));
+    }
+    if e.kind == EstimatorKind::Truth {
+        return Ok(1);
+    }
+    if cfg.system != SystemKind::LoadQuadrotor {
+        return Err(ExperimentError::invalid(
+            "estimator.kind",
+            format!(
+                "`estimator.kind` = \"{}\" needs system load_quadrotor (the vehicle whose \
+                 sensors the rope estimator reads), not `{}`",
+                e.kind.name(),
+                cfg.system.name()
+            ),
+        ));
+    }
+    if cfg.sim.mode != ModeKind::Zoh {
+        return Err(ExperimentError::invalid(
+            "sim.mode",
+            "the rope estimator runs at its samples: `[sim] mode` must be \"zoh\"",
+        ));
+    }
+    let ratio = e.imu_rate / cfg.sim.control_rate;
+    let n = ratio.round();
+    if !(n >= 1.0 && (ratio - n).abs() < 1e-9 * n && n <= 1000.0) {
+        return Err(ExperimentError::invalid(
+            "estimator.imu_rate",
+            format!(
+                "`estimator.imu_rate` = {} Hz must be a whole multiple of `sim.control_rate` = {} Hz",
+                e.imu_rate, cfg.sim.control_rate
+            ),
+        ));
+    }
+    Ok(n as usize)
 }

@@ -44,6 +44,8 @@ pub struct Trace {
     pub rotors: Option<RotorTrace>,
     /// The observers' estimates at the last sample, for a law with observers.
     pub final_estimate: Option<slung_runtime::Estimate>,
+    /// The rope estimator's figures over the run, for a law on the estimate.
+    pub estimation: Option<crate::estimation::EstimationStats>,
 }
 
 impl Trace {
@@ -240,6 +242,7 @@ where
     in_recorder += started.elapsed();
     let mut row = Vec::with_capacity(trace.channels.len());
     let mut last_estimate = None;
+    let mut last_estimation = None;
     let start = Instant::now();
     let (m, g, recorder) = (ctx.m, ctx.g, &mut *ctx.recorder);
     let (summary, error) = simulate_streamed(
@@ -258,6 +261,7 @@ where
             recorder.row(&row);
             in_recorder += started.elapsed();
             last_estimate = L::estimate(&s.command);
+            last_estimation = s.command.estimation().map(|e| e.stats);
             push_sample(&mut trace, plant, &s, &u, tension_mass, m, g);
         },
     );
@@ -269,6 +273,7 @@ where
     trace.recorder_s = in_recorder.as_secs_f64();
     trace.wall_s = wall_s - trace.recorder_s;
     trace.final_estimate = last_estimate;
+    trace.estimation = last_estimation;
     trace.min_tension_n = tension_mass.and_then(|m| summary.min_taut_tension.map(|t| t * m));
     if let Some(r) = trace.rotors.as_mut() {
         r.control_steps = counted.steps.get();
@@ -314,6 +319,7 @@ fn empty_trace<P: RecordedPlant>(plant: &P, channels: Vec<Channel>, ctx: &Ctx<'_
         error: None,
         wall_s: 0.0,
         final_estimate: None,
+        estimation: None,
     }
 }
 

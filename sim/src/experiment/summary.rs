@@ -214,6 +214,9 @@ pub fn run_json(
         "samples": tr.t.len(),
         "error": tr.error.as_ref().map(|e| e.to_string()),
     });
+    if let Some(e) = &tr.estimation {
+        run["estimation"] = estimation_json(e);
+    }
     if let (Some(e), Some(max), Some(bounds), Value::Object(o)) = (
         &tr.final_estimate,
         tr.summary.max_estimate,
@@ -379,6 +382,27 @@ pub fn document(out: &Outcome, files: &[String], outputs_s: f64, total: f64) -> 
         m.insert("run".into(), worst["label"].clone());
     }
     d.insert("guarantees".into(), g);
+    if c.estimator.kind != super::config::EstimatorKind::Truth {
+        // The worst run's figures (by the rope angle), with the sensors'.
+        let worst = runs
+            .iter()
+            .filter_map(|r| r.get("estimation"))
+            .max_by(|a, b| {
+                let v = |r: &Value| r["rope_angle_rms_deg"].as_f64().unwrap_or(f64::INFINITY);
+                v(a).total_cmp(&v(b))
+            })
+            .cloned()
+            .unwrap_or(Value::Null);
+        let mut e = json!({
+            "estimator": c.estimator.kind.name(),
+            "sensors": c.estimator.sensors.name(),
+            "sensor_set": sensors_json(st),
+        });
+        if let (Value::Object(m), Value::Object(w)) = (&mut e, worst) {
+            m.extend(w);
+        }
+        d.insert("estimation".into(), e);
+    }
     d.insert("sizing".into(), sizing);
     d.insert(
         "lyapunov_consistency".into(),
@@ -402,4 +426,35 @@ pub fn document(out: &Outcome, files: &[String], outputs_s: f64, total: f64) -> 
         serde_json::to_value(&st.cfg).unwrap_or(Value::Null),
     );
     Value::Object(d)
+}
+
+/// The rope estimator's figures of one run (docs/estimation.md): the rope angle's and the
+/// load position's errors against the truth after the settling time, the NEES over the last
+/// 10 s (of the 14 error components with a truth: all but d).
+fn estimation_json(e: &crate::estimation::EstimationStats) -> Value {
+    json!({
+        "rope_angle_rms_deg": finite_or_null(e.rope_angle_rms_deg()),
+        "rope_angle_max_deg": finite_or_null(e.angle_max_deg),
+        "load_position_rms_m": finite_or_null(e.load_position_rms_m()),
+        "nees_mean": finite_or_null(e.nees_mean()),
+        "nees_dimension": crate::estimation::NEES_DIMENSION,
+        "nees_samples": e.nees_samples,
+        "refused_updates": e.refused,
+        "slack_fraction": e.slack_samples as f64 / e.total_samples.max(1) as f64,
+    })
+}
+
+/// The sensors of the run, as the estimator was told them.
+fn sensors_json(st: &Plan) -> Value {
+    let s = st.sensors();
+    json!({
+        "imu_rate_hz": s.imu_rate,
+        "accel_noise": s.accel_noise,
+        "accel_bias_walk": s.accel_bias_walk,
+        "attitude_noise_deg": s.attitude_noise.to_degrees(),
+        "position_noise_m": s.position_noise,
+        "position_rate_hz": s.position_rate,
+        "position_latency_s": s.position_latency,
+        "thrust_scale_error": s.thrust_scale_error,
+    })
 }

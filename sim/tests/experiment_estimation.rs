@@ -1,0 +1,179 @@
+//! The rope estimator in the closed loop (`[estimator] kind = "ekf"`, docs/estimation.md): the
+//! acceptance vehicle of `configs/sim_load_quadrotor.toml` on its circle with mocap and with RTK
+//! (the estimate's errors, its NEES, the true load's tracking), seeded runs that repeat, and
+//! the description's refusals.
+
+use serde_json::Value;
+use slung_sim::experiment::config::{EstimatorKind, ModeKind, SensorsKind, SystemKind};
+use slung_sim::experiment::{self, Columns, Discard, Experiment, ExperimentError, Plan, Quiet};
+use std::path::Path;
+
+fn config(sensors: SensorsKind) -> Experiment {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/sim_load_quadrotor.toml");
+    let mut e = Experiment::load(&path).unwrap();
+    e.consistency.enabled = false;
+    e.duration = Some(16.0);
+    e.estimator.kind = EstimatorKind::Ekf;
+    e.estimator.sensors = sensors;
+    e
+}
+
+fn summary(e: Experiment) -> (Value, Columns) {
+    let mut rows = Columns::default();
+    let out = experiment::run(Plan::resolve(e).unwrap(), &mut rows, &Quiet).unwrap();
+    assert!(!out.ended_early(), "{:?}", out.traces[0].error);
+    (out.summary(&[], 0.0, 0.0), rows)
+}
+
+fn figure(s: &Value, key: &str) -> f64 {
+    s["estimation"][key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no estimation.{key} in {}", s["estimation"]))
+}
+
+/// The true load against the reference, RMS over t ≥ from.
+fn tracking_rms(rows: &Columns, from: f64) -> f64 {
+    let r = &rows.runs[0];
+    let col = |n: &str| &r.columns[r.channels.iter().position(|c| c.name == n).unwrap()];
+    let t = col("t");
+    let (mut sum, mut n) = (0.0, 0);
+    for i in (0..t.len()).filter(|&i| t[i] >= from) {
+        let e2: f64 = ["x", "y", "z"]
+            .iter()
+            .map(|a| (col(&format!("p_l_{a}"))[i] - col(&format!("ref_{a}"))[i]).powi(2))
+            .sum();
+        sum += e2;
+        n += 1;
+    }
+    (sum / f64::from(n)).sqrt()
+}
+
+#[test]
+fn the_circle_flies_on_the_estimate_with_mocap_and_with_rtk() {
+    for (sensors, angle, load, tracking) in [
+        (SensorsKind::Mocap, 0.3, 0.005, 0.01),
+        (SensorsKind::Rtk, 1.0, 0.03, 0.03),
+    ] {
+        let (s, rows) = summary(config(sensors));
+        let e = &s["estimation"];
+        assert_eq!(e["sensors"], sensors.name(), "{e}");
+        assert!(figure(&s, "rope_angle_rms_deg") < angle, "{sensors:?}: {e}");
+        assert!(figure(&s, "load_position_rms_m") < load, "{sensors:?}: {e}");
+        // One run, errors correlated in time: a band around the 14 dimensions.
+        let nees = figure(&s, "nees_mean");
+        assert!((5.0..40.0).contains(&nees), "{sensors:?}: NEES {nees}");
+        assert_eq!(figure(&s, "refused_updates"), 0.0, "{e}");
+        assert_eq!(figure(&s, "slack_fraction"), 0.0, "{e}");
+        let rms = tracking_rms(&rows, 8.0);
+        assert!(
+            rms < tracking,
+            "{sensors:?}: the true load {rms} m RMS off the reference"
+        );
+        // The estimate's columns are recorded.
+        let r = &rows.runs[0];
+        for c in [
+            "rope_angle_error_deg",
+            "load_position_error_m",
+            "nees",
+            "estimated_slack",
+        ] {
+            assert!(r.channels.iter().any(|ch| ch.name == c), "no column {c}");
+        }
+    }
+}
+
+#[test]
+fn a_seed_repeats_its_run_and_another_seed_does_not() {
+    let short = |seed: u64| {
+        let mut e = config(SensorsKind::Rtk);
+        e.duration = Some(3.0);
+        e.estimator.seed = seed;
+        let plan = Plan::resolve(e).unwrap();
+        let out = experiment::run(plan, &mut Discard, &Quiet).unwrap();
+        out.summary(&[], 0.0, 0.0)["estimation"].clone()
+    };
+    let (a, b, c) = (short(7), short(7), short(8));
+    assert_eq!(a, b);
+    assert_ne!(a["rope_angle_rms_deg"], c["rope_angle_rms_deg"]);
+}
+
+#[test]
+fn a_truth_fed_run_has_no_estimation_and_flies_as_before() {
+    let mut e = config(SensorsKind::Mocap);
+    e.estimator.kind = EstimatorKind::Truth;
+    let (s, rows) = summary(e);
+    assert!(s.get("estimation").is_none(), "{}", s["estimation"]);
+    assert!(tracking_rms(&rows, 8.0) < 1e-4);
+}
+
+fn refused(e: Experiment) -> ExperimentError {
+    match Plan::resolve(e) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn what_the_estimator_refuses_names_its_key() {
+    let mut e = config(SensorsKind::Mocap);
+    e.system = SystemKind::Load;
+    e.plant = None;
+    assert_eq!(refused(e).key(), Some("estimator.kind"));
+    let mut e = config(SensorsKind::Mocap);
+    e.estimator.imu_rate = 300.0; // not a multiple of 250 Hz
+    let err = refused(e);
+    assert_eq!(err.key(), Some("estimator.imu_rate"), "{err}");
+    let mut e = config(SensorsKind::Mocap);
+    e.sim.mode = ModeKind::Continuous;
+    assert_eq!(refused(e).key(), Some("sim.mode"));
+    let mut e = config(SensorsKind::Mocap);
+    e.estimator.thrust_scale_error = 0.7;
+    assert_eq!(refused(e).key(), Some("estimator.thrust_scale_error"));
+    let mut e = config(SensorsKind::Mocap);
+    e.estimator.accel_noise = f64::NAN;
+    assert_eq!(refused(e).key(), Some("estimator.accel_noise"));
+}
+
+/// The χ² interval of a mean NEES: N runs × n dimensions, N·ε̄ ~ χ²(N n), two-sided 95 %
+/// (Wilson–Hilferty's approximation of the quantiles).
+fn nees_interval(runs: usize, n: usize) -> (f64, f64) {
+    let k = (runs * n) as f64;
+    let q = |z: f64| k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
+    (q(-1.959_964) / runs as f64, q(1.959_964) / runs as f64)
+}
+
+/// Issue 22's consistency test: 50 seeded runs of the circle per sensor set, the run-averaged
+/// NEES over the last 10 s within its two-sided 95 % χ² interval; with the errors' spread.
+/// Long (100 runs): `cargo test --release -p slung-sim --test sim -- --ignored
+/// experiment_estimation::fifty --nocapture`.
+#[test]
+#[ignore = "100 closed-loop runs; run in release"]
+fn fifty_seeded_circles_per_sensor_set_are_consistent() {
+    let runs = 50;
+    let (lo, hi) = nees_interval(runs, slung_sim::estimation::NEES_DIMENSION);
+    for sensors in [SensorsKind::Mocap, SensorsKind::Rtk] {
+        let (mut nees, mut angle, mut load, mut tracking) = (0.0, Vec::new(), Vec::new(), Vec::new());
+        for seed in 0..runs as u64 {
+            let mut e = config(sensors);
+            e.duration = Some(20.0);
+            e.estimator.seed = seed;
+            let (s, rows) = summary(e);
+            nees += figure(&s, "nees_mean") / runs as f64;
+            angle.push(figure(&s, "rope_angle_rms_deg"));
+            load.push(figure(&s, "load_position_rms_m"));
+            tracking.push(tracking_rms(&rows, 10.0));
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "{sensors:?}: NEES {nees:.2} in [{lo:.2}, {hi:.2}]; rope angle RMS mean {:.3}° max {:.3}°; \
+             load estimate RMS mean {:.2} mm; true load RMSE (10–20 s) mean {:.2} mm max {:.2} mm",
+            mean(&angle),
+            max(&angle),
+            1e3 * mean(&load),
+            1e3 * mean(&tracking),
+            1e3 * max(&tracking)
+        );
+        assert!((lo..=hi).contains(&nees), "{sensors:?}: mean NEES {nees} outside [{lo}, {hi}]");
+    }
+}
