@@ -348,7 +348,15 @@ impl Estimated {
         let commanded = held.command.thrust / scale;
         let mut input = driver::rotor_input(held.command.flight(held.interface));
         scale_thrust(&mut input, (1.0 + s.thrust_scale_error) / scale);
-        run.last_input = Some(Input::new(commanded, rot_estimate));
+        // The filter reads what the mixer gives the rotors (within their limits), as an
+        // autopilot knows its motor commands: a saturated step does not thrust as commanded.
+        let mixed: f64 = plant.allocation(x, &input).forces.iter().sum();
+        let realized = if mixed.is_finite() {
+            mixed / (1.0 + s.thrust_scale_error)
+        } else {
+            commanded
+        };
+        run.last_input = Some(Input::new(realized, rot_estimate));
         run.plant_input = Some(input);
         run.samples += 1;
         let estimation = self.figures(run, plant, t, x);

@@ -152,7 +152,8 @@ fn fifty_seeded_circles_per_sensor_set_are_consistent() {
     let runs = 50;
     let (lo, hi) = nees_interval(runs, slung_sim::estimation::NEES_DIMENSION);
     for sensors in [SensorsKind::Mocap, SensorsKind::Rtk] {
-        let (mut nees, mut angle, mut load, mut tracking) = (0.0, Vec::new(), Vec::new(), Vec::new());
+        let (mut nees, mut angle, mut load, mut tracking) =
+            (0.0, Vec::new(), Vec::new(), Vec::new());
         for seed in 0..runs as u64 {
             let mut e = config(sensors);
             e.duration = Some(20.0);
@@ -174,6 +175,9 @@ fn fifty_seeded_circles_per_sensor_set_are_consistent() {
             1e3 * mean(&tracking),
             1e3 * max(&tracking)
         );
-        assert!((lo..=hi).contains(&nees), "{sensors:?}: mean NEES {nees} outside [{lo}, {hi}]");
+        assert!(
+            (lo..=hi).contains(&nees),
+            "{sensors:?}: mean NEES {nees} outside [{lo}, {hi}]"
+        );
     }
 }

@@ -10,11 +10,12 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 #[cfg(not(feature = "std"))]
 use nalgebra::ComplexField as _;
 
-/// R̂ ← R̂ exp(Ω dt), then R̂ ← R̂ exp(α log(R̂ᵀ R_measured)) with α = 1 − e^(−2π f_c dt).
+/// R̂ ← R̂ exp(½(Ωₖ₋₁ + Ωₖ) dt), then R̂ ← R̂ exp(α log(R̂ᵀ R_measured)) with α = 1 − e^(−2π f_c dt).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeSmoother {
     cutoff_hz: f64,
-    attitude: Option<Rotation3<f64>>,
+    /// The smoothed attitude and the gyro's rate at the last call.
+    last: Option<(Rotation3<f64>, Vector3<f64>)>,
 }
 
 impl AttitudeSmoother {
@@ -22,7 +23,7 @@ impl AttitudeSmoother {
     pub fn new(cutoff_hz: f64) -> Self {
         AttitudeSmoother {
             cutoff_hz,
-            attitude: None,
+            last: None,
         }
     }
 
@@ -36,16 +37,18 @@ impl AttitudeSmoother {
         measured: &Matrix3<f64>,
     ) -> Matrix3<f64> {
         let measured = Rotation3::from_matrix_unchecked(*measured);
-        let next = match self.attitude {
+        let next = match self.last {
             None => measured,
-            Some(r) => {
-                let predicted = r * Rotation3::from_scaled_axis(gyro * dt);
+            Some((r, previous)) => {
+                // The rate over the step by the trapezoid rule: the rate at its end alone
+                // leaves a drift of Ω̇ dt/2 that a low cut-off lets pile up.
+                let predicted = r * Rotation3::from_scaled_axis((previous + gyro) * (0.5 * dt));
                 let alpha = 1.0 - (-core::f64::consts::TAU * self.cutoff_hz * dt).exp();
                 let pull = (predicted.inverse() * measured).scaled_axis() * alpha;
                 predicted * Rotation3::from_scaled_axis(pull)
             }
         };
-        self.attitude = Some(next);
+        self.last = Some((next, *gyro));
         *next.matrix()
     }
 }
