@@ -6,7 +6,7 @@
 //! system that does not list it refuses it by name.
 //!
 //! It builds the scratch workspace from scratch (a few minutes), so it is `#[ignore]`d here
-//! and run by `.ci/run`: `cargo test --workspace --test new_shaping_set -- --ignored`.
+//! and run by `.ci/run`: `cargo test --workspace --tests -- --ignored new_shaping_set`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

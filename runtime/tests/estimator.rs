@@ -789,6 +789,11 @@ fn a_slack_rope_is_reported_and_recovered() {
     let mut f = filter_at(State::hanging(Vector3::zeros()));
     let input = hover_input();
     let free = Vector3::new(0.0, 0.0, input.thrust / 0.75); // no rope pull
+    let samples = f.params().mode_samples;
+    for _ in 1..samples {
+        f.update_accelerometer(&input, &free).unwrap();
+        assert!(!f.is_slack(), "slack before {samples} samples in a row");
+    }
     f.update_accelerometer(&input, &free).unwrap();
     assert!(f.is_slack() && f.load().slack && f.load().tension == 0.0);
     let angle_var = |f: &RopeEstimator| f.covariance()[(index::ROPE, index::ROPE)];
@@ -814,6 +819,10 @@ fn a_slack_rope_is_reported_and_recovered() {
         [0.0; 3],
     );
     let a_m = Vector3::from(acc(&x).specific_force);
+    for _ in 1..samples {
+        f.update_accelerometer(&input, &a_m).unwrap();
+        assert!(f.is_slack());
+    }
     f.update_accelerometer(&input, &a_m).unwrap();
     assert!(!f.is_slack());
     let off = sphere::rotation_between(&f.state().r_l, &r)

@@ -180,6 +180,8 @@ pub struct Params {
     pub noise: Noise,
     /// A measured pull below this (N) is a slack rope; above 1.5 times it, taut again.
     pub slack_tension: f64,
+    /// Accelerometer samples in a row that must call for the other mode before it changes.
+    pub mode_samples: u32,
     /// An innovation whose normalized square (NIS) exceeds this is refused.
     pub gate: f64,
     /// The rope's direction σ (rad) when it is taken from the pull at re-tension.
@@ -200,6 +202,7 @@ impl Params {
             position_delay: 0.0,
             noise: Noise::default(),
             slack_tension: 0.2 * m_l * g,
+            mode_samples: 5,
             gate: 100.0,
             retension_angle: 0.1,
             retension_rate: 1.0,
@@ -223,6 +226,13 @@ impl Params {
             ("noise.load_position", n.load_position),
         ] {
             validate::positive(name, value)?;
+        }
+        if self.mode_samples == 0 {
+            return Err(ParamError::Invalid {
+                name: "mode_samples",
+                value: 0.0,
+                requirement: "must be ≥ 1",
+            });
         }
         for (name, value) in [
             ("position_delay", self.position_delay),
@@ -272,6 +282,8 @@ pub struct RopeEstimator {
     covariance: Covariance,
     slack: bool,
     tension: f64,
+    /// Samples in a row that call for the other mode, and the sum of their pulls.
+    streak: (u32, Vector3<f64>),
 }
 
 impl RopeEstimator {
@@ -293,6 +305,7 @@ impl RopeEstimator {
             covariance,
             slack: false,
             tension: params.m_l * params.g,
+            streak: (0, Vector3::zeros()),
         })
     }
 
@@ -442,9 +455,10 @@ impl RopeEstimator {
     }
 
     /// The accelerometer's specific force (body frame, m/s²). Its pull T r_l = s f b₃ + m a_v −
-    /// m R (a_m − b̂_a) decides slack or taut first (below `slack_tension` slack; above 1.5
-    /// times it taut again, r_l then taken from the pull's direction); then the update with
-    /// the model of that mode.
+    /// m R (a_m − b̂_a) decides slack or taut first (below `slack_tension` for `mode_samples`
+    /// samples in a row: slack; above 1.5 times it as long: taut again, r_l then taken from
+    /// those samples' mean pull); then the update with the model of that mode. A sample that
+    /// calls for the other mode before it changes is not applied (`Innovation::applied`).
     pub fn update_accelerometer(
         &mut self,
         input: &Input,
@@ -457,16 +471,33 @@ impl RopeEstimator {
             + input.vehicle_accel * self.params.m
             - input.rot * (specific_force - x.accel_bias) * self.params.m;
         let tension = pull.norm();
-        let slack = if self.slack {
-            tension < 1.5 * self.params.slack_tension
+        let other_mode = if self.slack {
+            tension >= 1.5 * self.params.slack_tension
         } else {
             tension < self.params.slack_tension
         };
         let mut next = self.clone();
-        if next.slack && !slack {
-            next.retension(&(pull / tension));
+        // A change of mode needs `mode_samples` samples in a row that call for it: one
+        // sample of a vibrating accelerometer can fall below the threshold, and a re-tension
+        // taken from one noisy pull put the rope tens of degrees off.
+        if other_mode {
+            next.streak.0 += 1;
+            next.streak.1 += pull;
+        } else {
+            next.streak = (0, Vector3::zeros());
         }
-        next.slack = slack;
+        if next.streak.0 >= self.params.mode_samples {
+            if next.slack {
+                let direction = next.streak.1.normalize();
+                next.retension(&direction);
+            }
+            next.slack = !next.slack;
+            next.streak = (0, Vector3::zeros());
+        }
+        // While the mode is in question the sample is not applied: a slack rope's first
+        // samples would otherwise be explained by the bias and the thrust scale.
+        let apply = next.streak.0 == 0;
+        let slack = next.slack;
         next.tension = if slack { 0.0 } else { tension };
         let g = models::state(&next.state, input);
         let noise = self.params.noise.accel;
@@ -493,7 +524,8 @@ impl RopeEstimator {
                 .copy_from(&models::mat(o.specific_force_wrt_d));
             models::vec(o.specific_force)
         };
-        let innovation = next.update(specific_force - predicted, &h, &r, Sensor::Accelerometer)?;
+        let residual = specific_force - predicted;
+        let innovation = next.update_if(residual, &h, &r, Sensor::Accelerometer, apply)?;
         *self = next;
         Ok(innovation)
     }

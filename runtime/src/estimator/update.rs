@@ -11,6 +11,9 @@ use nalgebra::{SMatrix, SVector};
 pub struct Innovation<const M: usize> {
     pub residual: SVector<f64, M>,
     pub nis: f64,
+    /// Whether the update was applied: an accelerometer sample that calls for the other
+    /// mode of the rope (slack or taut) is held until `mode_samples` in a row have.
+    pub applied: bool,
 }
 
 impl RopeEstimator {
@@ -26,6 +29,18 @@ impl RopeEstimator {
         r: &SMatrix<f64, M, M>,
         sensor: Sensor,
     ) -> Result<Innovation<M>, EstimatorError> {
+        self.update_if(residual, h, r, sensor, true)
+    }
+
+    /// [`update`](Self::update), or with `apply` false only its innovation (nothing changes).
+    pub(super) fn update_if<const M: usize>(
+        &mut self,
+        residual: SVector<f64, M>,
+        h: &SMatrix<f64, M, ERROR_DIM>,
+        r: &SMatrix<f64, M, M>,
+        sensor: Sensor,
+        apply: bool,
+    ) -> Result<Innovation<M>, EstimatorError> {
         let p = &self.covariance;
         let s = h * p * h.transpose() + r;
         let s = (s + s.transpose()) * 0.5;
@@ -33,6 +48,13 @@ impl RopeEstimator {
         let nis = residual.dot(&chol.solve(&residual));
         if !nis.is_finite() {
             return Err(EstimatorError::Diverged { during: "update" });
+        }
+        if !apply {
+            return Ok(Innovation {
+                residual,
+                nis,
+                applied: false,
+            });
         }
         if nis > self.params.gate {
             return Err(EstimatorError::Rejected {
@@ -53,7 +75,11 @@ impl RopeEstimator {
             return Err(EstimatorError::Diverged { during: "update" });
         }
         *self = next;
-        Ok(Innovation { residual, nis })
+        Ok(Innovation {
+            residual,
+            nis,
+            applied: true,
+        })
     }
 
     /// x̂ ← x̂ ⊕ δ, and the covariance carried to the new estimate's error coordinates,
