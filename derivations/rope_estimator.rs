@@ -31,8 +31,9 @@ fn rope_estimator() {
     let d: Vec3 = state(); // the load's disturbance acceleration (m/s²)
     let thrust: f64 = input(); // f, the commanded thrust (N)
     let rot: Mat3 = input(); // R, body → world, from the vehicle's attitude estimate
-    // An unmodelled force on the vehicle per unit mass (m/s²): zero in the filter's prediction
-    // (or a known wind force); the Jacobians by it carry the vehicle's process noise.
+    // A force on the vehicle per unit mass (m/s²) the thrust does not explain: the filter's
+    // estimate of it (a state of its own, which may be held at zero) plus any known part; the
+    // Jacobians by it also carry the vehicle's process noise.
     let vehicle_accel: Vec3 = input();
 
     // The two bodies on the rope: m v̇ = F − T r_l − m g e₃, m_l v̇_l = T r_l − m_l g e₃ + m_l d,
@@ -74,17 +75,21 @@ fn rope_estimator() {
     let v_dot_slack_wrt_thrust_scale = jacobian(v_dot_slack, thrust_scale);
     let specific_force_slack_wrt_thrust_scale = jacobian(specific_force_slack, thrust_scale);
     let position_fix_slack_wrt_thrust_scale = jacobian(position_fix_slack, thrust_scale);
+    let specific_force_slack_wrt_vehicle_accel = jacobian(specific_force_slack, vehicle_accel);
+    let position_fix_slack_wrt_vehicle_accel = jacobian(position_fix_slack, vehicle_accel);
 
     let specific_force_wrt_r_l = jacobian(specific_force, r_l);
     let specific_force_wrt_omega_l = jacobian(specific_force, omega_l);
     let specific_force_wrt_thrust_scale = jacobian(specific_force, thrust_scale);
     let specific_force_wrt_d = jacobian(specific_force, d);
+    let specific_force_wrt_vehicle_accel = jacobian(specific_force, vehicle_accel);
 
     let position_fix_wrt_v = jacobian(position_fix, v);
     let position_fix_wrt_r_l = jacobian(position_fix, r_l);
     let position_fix_wrt_omega_l = jacobian(position_fix, omega_l);
     let position_fix_wrt_thrust_scale = jacobian(position_fix, thrust_scale);
     let position_fix_wrt_d = jacobian(position_fix, d);
+    let position_fix_wrt_vehicle_accel = jacobian(position_fix, vehicle_accel);
 
     let rope_dir_body_wrt_r_l = jacobian(rope_dir_body, r_l);
     let load_position_wrt_r_l = jacobian(load_position, r_l);
@@ -123,7 +128,7 @@ fn rope_estimator() {
     output(omega_l_dot_wrt_vehicle_accel);
 
     // The slack rope: the vehicle's rate, the accelerometer and the position fix, by the thrust
-    // scale (by p, v, a_v and b_a they are constant, and the filter writes them itself).
+    // scale and a_v (by p, v and b_a they are constant, and the filter writes them itself).
     #[model(slack)]
     output(v_dot_slack);
     #[model(slack)]
@@ -136,6 +141,10 @@ fn rope_estimator() {
     output(position_fix_slack);
     #[model(slack)]
     output(position_fix_slack_wrt_thrust_scale);
+    #[model(slack)]
+    output(specific_force_slack_wrt_vehicle_accel);
+    #[model(slack)]
+    output(position_fix_slack_wrt_vehicle_accel);
 
     #[model(accelerometer)]
     output(specific_force);
@@ -147,6 +156,8 @@ fn rope_estimator() {
     output(specific_force_wrt_thrust_scale);
     #[model(accelerometer)]
     output(specific_force_wrt_d);
+    #[model(accelerometer)]
+    output(specific_force_wrt_vehicle_accel);
 
     #[model(position)]
     output(position_fix);
@@ -160,6 +171,8 @@ fn rope_estimator() {
     output(position_fix_wrt_thrust_scale);
     #[model(position)]
     output(position_fix_wrt_d);
+    #[model(position)]
+    output(position_fix_wrt_vehicle_accel);
 
     #[model(hook)]
     output(rope_dir_body);

@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/rope_estimator.rs` (sha256 `60768e6d4a16a51f756fbc84e5469cd35f184152d22e99b65619b08095456325`)
+//! - `derivations/rope_estimator.rs` (sha256 `1c3422d7258a1a9eb58f41867240d750721dd5719636a53f60359d5183a9b528`)
 //!
 //! Operations per call of each function (`eval_f32` and the `…_f32` twins of the commands, behind the `f32` feature, are the same code in `f32`; `…::eval_command` computes the `#[command]`
 //! outputs alone, `…::eval_torque_command` those of `#[command(torque)]`), and what the same
@@ -12,13 +12,13 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `rope_estimator::default` | 145 | 405 | 3 | 56 | 0 | 0 | 0 | 609 | 4036 |
-//! | `rope_estimator::default::eval_accelerometer_model` | 95 | 217 | 2 | 9 | 0 | 0 | 0 | 323 | 2040 |
+//! | `rope_estimator::default` | 163 | 470 | 3 | 56 | 0 | 0 | 0 | 692 | 4585 |
+//! | `rope_estimator::default::eval_accelerometer_model` | 116 | 271 | 2 | 9 | 0 | 0 | 0 | 398 | 2415 |
 //! | `rope_estimator::default::eval_hook_model` | 6 | 9 | 0 | 0 | 0 | 0 | 0 | 15 | 15 |
 //! | `rope_estimator::default::eval_load_model` | 9 | 15 | 0 | 7 | 0 | 0 | 0 | 31 | 51 |
-//! | `rope_estimator::default::eval_position_model` | 33 | 170 | 2 | 10 | 0 | 0 | 0 | 215 | 734 |
+//! | `rope_estimator::default::eval_position_model` | 36 | 215 | 2 | 10 | 0 | 0 | 0 | 263 | 866 |
 //! | `rope_estimator::default::eval_process_model` | 39 | 185 | 3 | 30 | 0 | 0 | 0 | 257 | 1018 |
-//! | `rope_estimator::default::eval_slack_model` | 25 | 56 | 1 | 0 | 0 | 0 | 0 | 82 | 178 |
+//! | `rope_estimator::default::eval_slack_model` | 25 | 77 | 1 | 0 | 0 | 0 | 0 | 103 | 220 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -43,17 +43,21 @@
 //! - `rope_estimator::default::specific_force_slack_wrt_thrust_scale: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_slack: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_slack_wrt_thrust_scale: continuous (no piecewise functions)`
+//! - `rope_estimator::default::specific_force_slack_wrt_vehicle_accel: continuous (no piecewise functions)`
+//! - `rope_estimator::default::position_fix_slack_wrt_vehicle_accel: continuous (no piecewise functions)`
 //! - `rope_estimator::default::specific_force: continuous (no piecewise functions)`
 //! - `rope_estimator::default::specific_force_wrt_r_l: continuous (no piecewise functions)`
 //! - `rope_estimator::default::specific_force_wrt_omega_l: continuous (no piecewise functions)`
 //! - `rope_estimator::default::specific_force_wrt_thrust_scale: continuous (no piecewise functions)`
 //! - `rope_estimator::default::specific_force_wrt_d: continuous (no piecewise functions)`
+//! - `rope_estimator::default::specific_force_wrt_vehicle_accel: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_wrt_v: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_wrt_r_l: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_wrt_omega_l: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_wrt_thrust_scale: continuous (no piecewise functions)`
 //! - `rope_estimator::default::position_fix_wrt_d: continuous (no piecewise functions)`
+//! - `rope_estimator::default::position_fix_wrt_vehicle_accel: continuous (no piecewise functions)`
 //! - `rope_estimator::default::rope_dir_body: continuous (no piecewise functions)`
 //! - `rope_estimator::default::rope_dir_body_wrt_r_l: continuous (no piecewise functions)`
 //! - `rope_estimator::default::load_position: continuous (no piecewise functions)`
@@ -155,6 +159,10 @@ pub struct RopeEstimatorOutputs<F> {
     pub position_fix_slack: [F; 3],
     /// `position_fix_slack_wrt_thrust_scale`
     pub position_fix_slack_wrt_thrust_scale: [F; 3],
+    /// `specific_force_slack_wrt_vehicle_accel`
+    pub specific_force_slack_wrt_vehicle_accel: [F; 9],
+    /// `position_fix_slack_wrt_vehicle_accel`
+    pub position_fix_slack_wrt_vehicle_accel: [F; 9],
     /// `specific_force`
     pub specific_force: [F; 3],
     /// `specific_force_wrt_r_l`
@@ -165,6 +173,8 @@ pub struct RopeEstimatorOutputs<F> {
     pub specific_force_wrt_thrust_scale: [F; 3],
     /// `specific_force_wrt_d`
     pub specific_force_wrt_d: [F; 9],
+    /// `specific_force_wrt_vehicle_accel`
+    pub specific_force_wrt_vehicle_accel: [F; 9],
     /// `position_fix`
     pub position_fix: [F; 3],
     /// `position_fix_wrt_v`
@@ -177,6 +187,8 @@ pub struct RopeEstimatorOutputs<F> {
     pub position_fix_wrt_thrust_scale: [F; 3],
     /// `position_fix_wrt_d`
     pub position_fix_wrt_d: [F; 9],
+    /// `position_fix_wrt_vehicle_accel`
+    pub position_fix_wrt_vehicle_accel: [F; 9],
     /// `rope_dir_body`
     pub rope_dir_body: [F; 3],
     /// `rope_dir_body_wrt_r_l`
@@ -258,6 +270,12 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorOutputs<F> {
         for (i, x) in self.position_fix_slack_wrt_thrust_scale.iter().enumerate() {
             f("position_fix_slack_wrt_thrust_scale", Some(i), *x);
         }
+        for (i, x) in self.specific_force_slack_wrt_vehicle_accel.iter().enumerate() {
+            f("specific_force_slack_wrt_vehicle_accel", Some(i), *x);
+        }
+        for (i, x) in self.position_fix_slack_wrt_vehicle_accel.iter().enumerate() {
+            f("position_fix_slack_wrt_vehicle_accel", Some(i), *x);
+        }
         for (i, x) in self.specific_force.iter().enumerate() {
             f("specific_force", Some(i), *x);
         }
@@ -272,6 +290,9 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorOutputs<F> {
         }
         for (i, x) in self.specific_force_wrt_d.iter().enumerate() {
             f("specific_force_wrt_d", Some(i), *x);
+        }
+        for (i, x) in self.specific_force_wrt_vehicle_accel.iter().enumerate() {
+            f("specific_force_wrt_vehicle_accel", Some(i), *x);
         }
         for (i, x) in self.position_fix.iter().enumerate() {
             f("position_fix", Some(i), *x);
@@ -290,6 +311,9 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorOutputs<F> {
         }
         for (i, x) in self.position_fix_wrt_d.iter().enumerate() {
             f("position_fix_wrt_d", Some(i), *x);
+        }
+        for (i, x) in self.position_fix_wrt_vehicle_accel.iter().enumerate() {
+            f("position_fix_wrt_vehicle_accel", Some(i), *x);
         }
         for (i, x) in self.rope_dir_body.iter().enumerate() {
             f("rope_dir_body", Some(i), *x);
@@ -328,6 +352,8 @@ pub struct RopeEstimatorAccelerometerModel<F> {
     pub specific_force_wrt_thrust_scale: [F; 3],
     /// `specific_force_wrt_d`
     pub specific_force_wrt_d: [F; 9],
+    /// `specific_force_wrt_vehicle_accel`
+    pub specific_force_wrt_vehicle_accel: [F; 9],
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type AccelerometerModel<F> = RopeEstimatorAccelerometerModel<F>;
@@ -348,6 +374,9 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorAccelerometerModel<F> 
         }
         for (i, x) in self.specific_force_wrt_d.iter().enumerate() {
             f("specific_force_wrt_d", Some(i), *x);
+        }
+        for (i, x) in self.specific_force_wrt_vehicle_accel.iter().enumerate() {
+            f("specific_force_wrt_vehicle_accel", Some(i), *x);
         }
     }
 }
@@ -426,6 +455,8 @@ pub struct RopeEstimatorPositionModel<F> {
     pub position_fix_wrt_thrust_scale: [F; 3],
     /// `position_fix_wrt_d`
     pub position_fix_wrt_d: [F; 9],
+    /// `position_fix_wrt_vehicle_accel`
+    pub position_fix_wrt_vehicle_accel: [F; 9],
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type PositionModel<F> = RopeEstimatorPositionModel<F>;
@@ -449,6 +480,9 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorPositionModel<F> {
         }
         for (i, x) in self.position_fix_wrt_d.iter().enumerate() {
             f("position_fix_wrt_d", Some(i), *x);
+        }
+        for (i, x) in self.position_fix_wrt_vehicle_accel.iter().enumerate() {
+            f("position_fix_wrt_vehicle_accel", Some(i), *x);
         }
     }
 }
@@ -553,6 +587,10 @@ pub struct RopeEstimatorSlackModel<F> {
     pub position_fix_slack: [F; 3],
     /// `position_fix_slack_wrt_thrust_scale`
     pub position_fix_slack_wrt_thrust_scale: [F; 3],
+    /// `specific_force_slack_wrt_vehicle_accel`
+    pub specific_force_slack_wrt_vehicle_accel: [F; 9],
+    /// `position_fix_slack_wrt_vehicle_accel`
+    pub position_fix_slack_wrt_vehicle_accel: [F; 9],
 }
 /// The C ABI's name is the system's (cbindgen has one namespace).
 pub type SlackModel<F> = RopeEstimatorSlackModel<F>;
@@ -576,6 +614,12 @@ impl<F: Copy> crate::registry::Fields<F> for RopeEstimatorSlackModel<F> {
         }
         for (i, x) in self.position_fix_slack_wrt_thrust_scale.iter().enumerate() {
             f("position_fix_slack_wrt_thrust_scale", Some(i), *x);
+        }
+        for (i, x) in self.specific_force_slack_wrt_vehicle_accel.iter().enumerate() {
+            f("specific_force_slack_wrt_vehicle_accel", Some(i), *x);
+        }
+        for (i, x) in self.position_fix_slack_wrt_vehicle_accel.iter().enumerate() {
+            f("position_fix_slack_wrt_vehicle_accel", Some(i), *x);
         }
     }
 }
@@ -960,7 +1004,7 @@ pub mod default {
         ProcessModel, SlackModel,
     };
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 609;
+    pub const OPERATIONS: usize = 692;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let force_t0 = state.thrust_scale * state.thrust;
@@ -1204,39 +1248,30 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
         let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
         let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
-        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
-        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
-        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = tension_t0 * v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_3 = -v_dot_wrt_vehicle_accel_t4;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t6 = tension_t0 * v_dot_wrt_vehicle_accel_t5;
-        let v_dot_wrt_vehicle_accel_3 = -v_dot_wrt_vehicle_accel_t6;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_6 = -v_dot_wrt_vehicle_accel_t6;
+        let v_dot_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
         let v_dot_wrt_vehicle_accel_t8 = tension_t0 * v_dot_wrt_vehicle_accel_t7;
-        let v_dot_wrt_vehicle_accel_6 = -v_dot_wrt_vehicle_accel_t8;
-        let v_dot_wrt_vehicle_accel_t9 = params.m * state.r_l[1];
-        let v_dot_wrt_vehicle_accel_t10 = tension_t0 * v_dot_wrt_vehicle_accel_t9;
-        let v_dot_wrt_vehicle_accel_t11 = reduced_mass * v_dot_wrt_vehicle_accel_t10;
-        let v_dot_wrt_vehicle_accel_t12 = state.r_l[0] * v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t9 = reduced_mass * v_dot_wrt_vehicle_accel_t8;
+        let v_dot_wrt_vehicle_accel_t10 = state.r_l[0] * v_dot_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t11 = tension_t0 * v_dot_wrt_vehicle_accel_t10;
+        let v_dot_wrt_vehicle_accel_1 = -v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t12 = state.r_l[2] * v_dot_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t13 = tension_t0 * v_dot_wrt_vehicle_accel_t12;
-        let v_dot_wrt_vehicle_accel_1 = -v_dot_wrt_vehicle_accel_t13;
-        let v_dot_wrt_vehicle_accel_t14 = state.r_l[1] * v_dot_wrt_vehicle_accel_t11;
-        let v_dot_wrt_vehicle_accel_t15 = params.m - v_dot_wrt_vehicle_accel_t14;
-        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t15;
-        let v_dot_wrt_vehicle_accel_t16 = state.r_l[2] * v_dot_wrt_vehicle_accel_t11;
-        let v_dot_wrt_vehicle_accel_t17 = tension_t0 * v_dot_wrt_vehicle_accel_t16;
-        let v_dot_wrt_vehicle_accel_7 = -v_dot_wrt_vehicle_accel_t17;
-        let v_dot_wrt_vehicle_accel_t18 = params.m * state.r_l[2];
-        let v_dot_wrt_vehicle_accel_t19 = tension_t0 * v_dot_wrt_vehicle_accel_t18;
-        let v_dot_wrt_vehicle_accel_t20 = reduced_mass * v_dot_wrt_vehicle_accel_t19;
-        let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t22 = tension_t0 * v_dot_wrt_vehicle_accel_t21;
-        let v_dot_wrt_vehicle_accel_2 = -v_dot_wrt_vehicle_accel_t22;
-        let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t24 = tension_t0 * v_dot_wrt_vehicle_accel_t23;
-        let v_dot_wrt_vehicle_accel_5 = -v_dot_wrt_vehicle_accel_t24;
-        let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
-        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
+        let v_dot_wrt_vehicle_accel_7 = -v_dot_wrt_vehicle_accel_t13;
+        let v_dot_wrt_vehicle_accel_t14 = params.m * state.r_l[2];
+        let v_dot_wrt_vehicle_accel_t15 = tension_t0 * v_dot_wrt_vehicle_accel_t14;
+        let v_dot_wrt_vehicle_accel_t16 = reduced_mass * v_dot_wrt_vehicle_accel_t15;
+        let v_dot_wrt_vehicle_accel_t17 = state.r_l[0] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t18 = tension_t0 * v_dot_wrt_vehicle_accel_t17;
+        let v_dot_wrt_vehicle_accel_2 = -v_dot_wrt_vehicle_accel_t18;
+        let v_dot_wrt_vehicle_accel_t19 = state.r_l[1] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t20 = tension_t0 * v_dot_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_5 = -v_dot_wrt_vehicle_accel_t20;
         let r_l_dot_wrt_r_l_6 = -state.omega_l[1];
         let r_l_dot_wrt_r_l_1 = -state.omega_l[2];
         let r_l_dot_wrt_r_l_5 = -state.omega_l[0];
@@ -1346,6 +1381,37 @@ pub mod default {
             * v_dot_slack_wrt_thrust_scale_2;
         let position_fix_slack_wrt_thrust_scale_2 = 0.5
             * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
+        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
+        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
+        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
+        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
+        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
+        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
+        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
+        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
+        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2
+            * omega_l_dot_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
+            * position_fix_slack_wrt_vehicle_accel_t0;
         let specific_force_wrt_r_l_t0 = state.rot[0] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t1 = state.rot[3] * v_dot_wrt_r_l_t5;
         let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0
@@ -1605,6 +1671,105 @@ pub mod default {
             + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
+        let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t22 = params.m - v_dot_wrt_vehicle_accel_t21;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t22;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0
+            - specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2
+            - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t4 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t5 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4
+            - specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6
+            - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
+            - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10
+            - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t24 = params.m - v_dot_wrt_vehicle_accel_t23;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13
+            - specific_force_wrt_vehicle_accel_t12;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14
+            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t17 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17
+            - specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t19 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18
+            - specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t20 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21
+            - specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t23 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22
+            - specific_force_wrt_vehicle_accel_t23;
+        let specific_force_wrt_vehicle_accel_t24 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24
+            + specific_force_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27
+            - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t29 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28
+            + specific_force_wrt_vehicle_accel_t29;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31
+            - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t33 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32
+            + specific_force_wrt_vehicle_accel_t33;
+        let specific_force_wrt_vehicle_accel_t35 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35
+            - specific_force_wrt_vehicle_accel_t34;
         let position_fix_wrt_v_0 = -params.delay;
         let position_fix_wrt_r_l_t0 = position_fix_slack_t2 * v_dot_wrt_r_l_t3;
         let position_fix_wrt_r_l_0 = -0.5 * position_fix_wrt_r_l_t0;
@@ -1669,6 +1834,33 @@ pub mod default {
         let position_fix_wrt_d_5 = 0.5 * position_fix_wrt_d_t7;
         let position_fix_wrt_d_t8 = position_fix_slack_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
+        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t3;
+        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t8;
         let load_position_wrt_r_l_0 = -params.rope_length;
         let load_velocity_wrt_r_l_3 = -load_velocity_wrt_r_l_1;
         let load_velocity_wrt_r_l_2 = -load_velocity_wrt_r_l_6;
@@ -1813,6 +2005,28 @@ pub mod default {
                 position_fix_slack_wrt_thrust_scale_1,
                 position_fix_slack_wrt_thrust_scale_2,
             ],
+            specific_force_slack_wrt_vehicle_accel: [
+                specific_force_slack_wrt_vehicle_accel_0,
+                specific_force_slack_wrt_vehicle_accel_1,
+                specific_force_slack_wrt_vehicle_accel_2,
+                specific_force_slack_wrt_vehicle_accel_3,
+                specific_force_slack_wrt_vehicle_accel_4,
+                specific_force_slack_wrt_vehicle_accel_5,
+                specific_force_slack_wrt_vehicle_accel_6,
+                specific_force_slack_wrt_vehicle_accel_7,
+                specific_force_slack_wrt_vehicle_accel_8,
+            ],
+            position_fix_slack_wrt_vehicle_accel: [
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+            ],
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
             specific_force_wrt_r_l: [
                 specific_force_wrt_r_l_0,
@@ -1851,6 +2065,17 @@ pub mod default {
                 specific_force_wrt_d_6,
                 specific_force_wrt_d_7,
                 specific_force_wrt_d_8,
+            ],
+            specific_force_wrt_vehicle_accel: [
+                specific_force_wrt_vehicle_accel_0,
+                specific_force_wrt_vehicle_accel_1,
+                specific_force_wrt_vehicle_accel_2,
+                specific_force_wrt_vehicle_accel_3,
+                specific_force_wrt_vehicle_accel_4,
+                specific_force_wrt_vehicle_accel_5,
+                specific_force_wrt_vehicle_accel_6,
+                specific_force_wrt_vehicle_accel_7,
+                specific_force_wrt_vehicle_accel_8,
             ],
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
             position_fix_wrt_v: [
@@ -1901,6 +2126,17 @@ pub mod default {
                 position_fix_wrt_d_6,
                 position_fix_wrt_d_7,
                 position_fix_wrt_d_8,
+            ],
+            position_fix_wrt_vehicle_accel: [
+                position_fix_wrt_vehicle_accel_0,
+                position_fix_wrt_vehicle_accel_1,
+                position_fix_wrt_vehicle_accel_2,
+                position_fix_wrt_vehicle_accel_3,
+                position_fix_wrt_vehicle_accel_4,
+                position_fix_wrt_vehicle_accel_5,
+                position_fix_wrt_vehicle_accel_6,
+                position_fix_wrt_vehicle_accel_7,
+                position_fix_wrt_vehicle_accel_8,
             ],
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
             rope_dir_body_wrt_r_l: [
@@ -2195,39 +2431,30 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
         let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
         let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
-        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
-        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
-        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = tension_t0 * v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_3 = -v_dot_wrt_vehicle_accel_t4;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t6 = tension_t0 * v_dot_wrt_vehicle_accel_t5;
-        let v_dot_wrt_vehicle_accel_3 = -v_dot_wrt_vehicle_accel_t6;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_6 = -v_dot_wrt_vehicle_accel_t6;
+        let v_dot_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
         let v_dot_wrt_vehicle_accel_t8 = tension_t0 * v_dot_wrt_vehicle_accel_t7;
-        let v_dot_wrt_vehicle_accel_6 = -v_dot_wrt_vehicle_accel_t8;
-        let v_dot_wrt_vehicle_accel_t9 = params.m * state.r_l[1];
-        let v_dot_wrt_vehicle_accel_t10 = tension_t0 * v_dot_wrt_vehicle_accel_t9;
-        let v_dot_wrt_vehicle_accel_t11 = reduced_mass * v_dot_wrt_vehicle_accel_t10;
-        let v_dot_wrt_vehicle_accel_t12 = state.r_l[0] * v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t9 = reduced_mass * v_dot_wrt_vehicle_accel_t8;
+        let v_dot_wrt_vehicle_accel_t10 = state.r_l[0] * v_dot_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t11 = tension_t0 * v_dot_wrt_vehicle_accel_t10;
+        let v_dot_wrt_vehicle_accel_1 = -v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t12 = state.r_l[2] * v_dot_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t13 = tension_t0 * v_dot_wrt_vehicle_accel_t12;
-        let v_dot_wrt_vehicle_accel_1 = -v_dot_wrt_vehicle_accel_t13;
-        let v_dot_wrt_vehicle_accel_t14 = state.r_l[1] * v_dot_wrt_vehicle_accel_t11;
-        let v_dot_wrt_vehicle_accel_t15 = params.m - v_dot_wrt_vehicle_accel_t14;
-        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t15;
-        let v_dot_wrt_vehicle_accel_t16 = state.r_l[2] * v_dot_wrt_vehicle_accel_t11;
-        let v_dot_wrt_vehicle_accel_t17 = tension_t0 * v_dot_wrt_vehicle_accel_t16;
-        let v_dot_wrt_vehicle_accel_7 = -v_dot_wrt_vehicle_accel_t17;
-        let v_dot_wrt_vehicle_accel_t18 = params.m * state.r_l[2];
-        let v_dot_wrt_vehicle_accel_t19 = tension_t0 * v_dot_wrt_vehicle_accel_t18;
-        let v_dot_wrt_vehicle_accel_t20 = reduced_mass * v_dot_wrt_vehicle_accel_t19;
-        let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t22 = tension_t0 * v_dot_wrt_vehicle_accel_t21;
-        let v_dot_wrt_vehicle_accel_2 = -v_dot_wrt_vehicle_accel_t22;
-        let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t24 = tension_t0 * v_dot_wrt_vehicle_accel_t23;
-        let v_dot_wrt_vehicle_accel_5 = -v_dot_wrt_vehicle_accel_t24;
-        let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
-        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
+        let v_dot_wrt_vehicle_accel_7 = -v_dot_wrt_vehicle_accel_t13;
+        let v_dot_wrt_vehicle_accel_t14 = params.m * state.r_l[2];
+        let v_dot_wrt_vehicle_accel_t15 = tension_t0 * v_dot_wrt_vehicle_accel_t14;
+        let v_dot_wrt_vehicle_accel_t16 = reduced_mass * v_dot_wrt_vehicle_accel_t15;
+        let v_dot_wrt_vehicle_accel_t17 = state.r_l[0] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t18 = tension_t0 * v_dot_wrt_vehicle_accel_t17;
+        let v_dot_wrt_vehicle_accel_2 = -v_dot_wrt_vehicle_accel_t18;
+        let v_dot_wrt_vehicle_accel_t19 = state.r_l[1] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t20 = tension_t0 * v_dot_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_5 = -v_dot_wrt_vehicle_accel_t20;
         let r_l_dot_wrt_r_l_6 = -state.omega_l[1];
         let r_l_dot_wrt_r_l_1 = -state.omega_l[2];
         let r_l_dot_wrt_r_l_5 = -state.omega_l[0];
@@ -2337,6 +2564,37 @@ pub mod default {
             * v_dot_slack_wrt_thrust_scale_2;
         let position_fix_slack_wrt_thrust_scale_2 = 0.5
             * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
+        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
+        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
+        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
+        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
+        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
+        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
+        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
+        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
+        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0
+            * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2
+            * omega_l_dot_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
+            * position_fix_slack_wrt_vehicle_accel_t0;
         let specific_force_wrt_r_l_t0 = state.rot[0] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t1 = state.rot[3] * v_dot_wrt_r_l_t5;
         let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0
@@ -2596,6 +2854,105 @@ pub mod default {
             + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
+        let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t22 = params.m - v_dot_wrt_vehicle_accel_t21;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t22;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0
+            - specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2
+            - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t4 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t5 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4
+            - specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6
+            - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
+            - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10
+            - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_t11;
+        let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t24 = params.m - v_dot_wrt_vehicle_accel_t23;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13
+            - specific_force_wrt_vehicle_accel_t12;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14
+            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t17 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17
+            - specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t19 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18
+            - specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t20 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21
+            - specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t23 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22
+            - specific_force_wrt_vehicle_accel_t23;
+        let specific_force_wrt_vehicle_accel_t24 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24
+            + specific_force_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t16;
+        let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27
+            - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t29 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28
+            + specific_force_wrt_vehicle_accel_t29;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31
+            - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t33 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32
+            + specific_force_wrt_vehicle_accel_t33;
+        let specific_force_wrt_vehicle_accel_t35 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35
+            - specific_force_wrt_vehicle_accel_t34;
         let position_fix_wrt_v_0 = -params.delay;
         let position_fix_wrt_r_l_t0 = position_fix_slack_t2 * v_dot_wrt_r_l_t3;
         let position_fix_wrt_r_l_0 = -0.5 * position_fix_wrt_r_l_t0;
@@ -2660,6 +3017,33 @@ pub mod default {
         let position_fix_wrt_d_5 = 0.5 * position_fix_wrt_d_t7;
         let position_fix_wrt_d_t8 = position_fix_slack_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
+        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t3;
+        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2
+            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t8;
         let load_position_wrt_r_l_0 = -params.rope_length;
         let load_velocity_wrt_r_l_3 = -load_velocity_wrt_r_l_1;
         let load_velocity_wrt_r_l_2 = -load_velocity_wrt_r_l_6;
@@ -2804,6 +3188,28 @@ pub mod default {
                 position_fix_slack_wrt_thrust_scale_1,
                 position_fix_slack_wrt_thrust_scale_2,
             ],
+            specific_force_slack_wrt_vehicle_accel: [
+                specific_force_slack_wrt_vehicle_accel_0,
+                specific_force_slack_wrt_vehicle_accel_1,
+                specific_force_slack_wrt_vehicle_accel_2,
+                specific_force_slack_wrt_vehicle_accel_3,
+                specific_force_slack_wrt_vehicle_accel_4,
+                specific_force_slack_wrt_vehicle_accel_5,
+                specific_force_slack_wrt_vehicle_accel_6,
+                specific_force_slack_wrt_vehicle_accel_7,
+                specific_force_slack_wrt_vehicle_accel_8,
+            ],
+            position_fix_slack_wrt_vehicle_accel: [
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+            ],
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
             specific_force_wrt_r_l: [
                 specific_force_wrt_r_l_0,
@@ -2842,6 +3248,17 @@ pub mod default {
                 specific_force_wrt_d_6,
                 specific_force_wrt_d_7,
                 specific_force_wrt_d_8,
+            ],
+            specific_force_wrt_vehicle_accel: [
+                specific_force_wrt_vehicle_accel_0,
+                specific_force_wrt_vehicle_accel_1,
+                specific_force_wrt_vehicle_accel_2,
+                specific_force_wrt_vehicle_accel_3,
+                specific_force_wrt_vehicle_accel_4,
+                specific_force_wrt_vehicle_accel_5,
+                specific_force_wrt_vehicle_accel_6,
+                specific_force_wrt_vehicle_accel_7,
+                specific_force_wrt_vehicle_accel_8,
             ],
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
             position_fix_wrt_v: [
@@ -2893,6 +3310,17 @@ pub mod default {
                 position_fix_wrt_d_7,
                 position_fix_wrt_d_8,
             ],
+            position_fix_wrt_vehicle_accel: [
+                position_fix_wrt_vehicle_accel_0,
+                position_fix_wrt_vehicle_accel_1,
+                position_fix_wrt_vehicle_accel_2,
+                position_fix_wrt_vehicle_accel_3,
+                position_fix_wrt_vehicle_accel_4,
+                position_fix_wrt_vehicle_accel_5,
+                position_fix_wrt_vehicle_accel_6,
+                position_fix_wrt_vehicle_accel_7,
+                position_fix_wrt_vehicle_accel_8,
+            ],
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
             rope_dir_body_wrt_r_l: [
                 state.rot[0],
@@ -2943,7 +3371,7 @@ pub mod default {
         }
     }
     /// Operations per call of `eval_accelerometer_model`.
-    pub const ACCELEROMETER_MODEL_OPERATIONS: usize = 323;
+    pub const ACCELEROMETER_MODEL_OPERATIONS: usize = 398;
     /// Evaluates only the `#[model(accelerometer)]` outputs in `f64` (the same values as `eval`).
     pub fn eval_accelerometer_model(
         params: &Params<f64>,
@@ -3357,6 +3785,144 @@ pub mod default {
             + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
+        let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
+        let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
+        let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1]
+            * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t2 = tension_t0
+            * specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[3]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0
+            - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2]
+            * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t6 = tension_t0
+            * specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[6]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4
+            - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[4]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
+            - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[7]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10
+            - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[5]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12
+            - specific_force_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[8]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14
+            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = params.m * state.r_l[1];
+        let specific_force_wrt_vehicle_accel_t17 = tension_t0
+            * specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t18 = reduced_mass
+            * specific_force_wrt_vehicle_accel_t17;
+        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0]
+            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t20 = tension_t0
+            * specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[0]
+            * specific_force_wrt_vehicle_accel_t20;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
+            * specific_force_wrt_vehicle_accel_t18;
+        let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_t22 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22
+            - specific_force_wrt_vehicle_accel_t21;
+        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2]
+            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = tension_t0
+            * specific_force_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t26 = state.rot[6]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23
+            - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[1]
+            * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28
+            - specific_force_wrt_vehicle_accel_t27;
+        let specific_force_wrt_vehicle_accel_t30 = state.rot[7]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29
+            - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[2]
+            * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32
+            - specific_force_wrt_vehicle_accel_t31;
+        let specific_force_wrt_vehicle_accel_t34 = state.rot[8]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33
+            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t35 = params.m * state.r_l[2];
+        let specific_force_wrt_vehicle_accel_t36 = tension_t0
+            * specific_force_wrt_vehicle_accel_t35;
+        let specific_force_wrt_vehicle_accel_t37 = reduced_mass
+            * specific_force_wrt_vehicle_accel_t36;
+        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0]
+            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t39 = tension_t0
+            * specific_force_wrt_vehicle_accel_t38;
+        let specific_force_wrt_vehicle_accel_t40 = state.rot[0]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1]
+            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t42 = tension_t0
+            * specific_force_wrt_vehicle_accel_t41;
+        let specific_force_wrt_vehicle_accel_t43 = state.rot[3]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40
+            + specific_force_wrt_vehicle_accel_t43;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
+            * specific_force_wrt_vehicle_accel_t37;
+        let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
+        let specific_force_wrt_vehicle_accel_t45 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45
+            - specific_force_wrt_vehicle_accel_t44;
+        let specific_force_wrt_vehicle_accel_t46 = state.rot[1]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t47 = state.rot[4]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46
+            + specific_force_wrt_vehicle_accel_t47;
+        let specific_force_wrt_vehicle_accel_t49 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49
+            - specific_force_wrt_vehicle_accel_t48;
+        let specific_force_wrt_vehicle_accel_t50 = state.rot[2]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t51 = state.rot[5]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50
+            + specific_force_wrt_vehicle_accel_t51;
+        let specific_force_wrt_vehicle_accel_t53 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53
+            - specific_force_wrt_vehicle_accel_t52;
         AccelerometerModel {
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
             specific_force_wrt_r_l: [
@@ -3396,6 +3962,17 @@ pub mod default {
                 specific_force_wrt_d_6,
                 specific_force_wrt_d_7,
                 specific_force_wrt_d_8,
+            ],
+            specific_force_wrt_vehicle_accel: [
+                specific_force_wrt_vehicle_accel_0,
+                specific_force_wrt_vehicle_accel_1,
+                specific_force_wrt_vehicle_accel_2,
+                specific_force_wrt_vehicle_accel_3,
+                specific_force_wrt_vehicle_accel_4,
+                specific_force_wrt_vehicle_accel_5,
+                specific_force_wrt_vehicle_accel_6,
+                specific_force_wrt_vehicle_accel_7,
+                specific_force_wrt_vehicle_accel_8,
             ],
         }
     }
@@ -3813,6 +4390,144 @@ pub mod default {
             + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
+        let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
+        let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
+        let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1]
+            * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t2 = tension_t0
+            * specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[3]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0
+            - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2]
+            * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t6 = tension_t0
+            * specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[6]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4
+            - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[1]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[4]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
+            - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[7]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10
+            - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[2]
+            * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[5]
+            * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12
+            - specific_force_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[8]
+            * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14
+            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = params.m * state.r_l[1];
+        let specific_force_wrt_vehicle_accel_t17 = tension_t0
+            * specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t18 = reduced_mass
+            * specific_force_wrt_vehicle_accel_t17;
+        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0]
+            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t20 = tension_t0
+            * specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[0]
+            * specific_force_wrt_vehicle_accel_t20;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
+            * specific_force_wrt_vehicle_accel_t18;
+        let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_t22 = state.rot[3]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22
+            - specific_force_wrt_vehicle_accel_t21;
+        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2]
+            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = tension_t0
+            * specific_force_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t26 = state.rot[6]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23
+            - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[1]
+            * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[4]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28
+            - specific_force_wrt_vehicle_accel_t27;
+        let specific_force_wrt_vehicle_accel_t30 = state.rot[7]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29
+            - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[2]
+            * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[5]
+            * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32
+            - specific_force_wrt_vehicle_accel_t31;
+        let specific_force_wrt_vehicle_accel_t34 = state.rot[8]
+            * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33
+            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t35 = params.m * state.r_l[2];
+        let specific_force_wrt_vehicle_accel_t36 = tension_t0
+            * specific_force_wrt_vehicle_accel_t35;
+        let specific_force_wrt_vehicle_accel_t37 = reduced_mass
+            * specific_force_wrt_vehicle_accel_t36;
+        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0]
+            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t39 = tension_t0
+            * specific_force_wrt_vehicle_accel_t38;
+        let specific_force_wrt_vehicle_accel_t40 = state.rot[0]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1]
+            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t42 = tension_t0
+            * specific_force_wrt_vehicle_accel_t41;
+        let specific_force_wrt_vehicle_accel_t43 = state.rot[3]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40
+            + specific_force_wrt_vehicle_accel_t43;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
+            * specific_force_wrt_vehicle_accel_t37;
+        let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
+        let specific_force_wrt_vehicle_accel_t45 = state.rot[6]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45
+            - specific_force_wrt_vehicle_accel_t44;
+        let specific_force_wrt_vehicle_accel_t46 = state.rot[1]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t47 = state.rot[4]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46
+            + specific_force_wrt_vehicle_accel_t47;
+        let specific_force_wrt_vehicle_accel_t49 = state.rot[7]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49
+            - specific_force_wrt_vehicle_accel_t48;
+        let specific_force_wrt_vehicle_accel_t50 = state.rot[2]
+            * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t51 = state.rot[5]
+            * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50
+            + specific_force_wrt_vehicle_accel_t51;
+        let specific_force_wrt_vehicle_accel_t53 = state.rot[8]
+            * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53
+            - specific_force_wrt_vehicle_accel_t52;
         AccelerometerModel {
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
             specific_force_wrt_r_l: [
@@ -3852,6 +4567,17 @@ pub mod default {
                 specific_force_wrt_d_6,
                 specific_force_wrt_d_7,
                 specific_force_wrt_d_8,
+            ],
+            specific_force_wrt_vehicle_accel: [
+                specific_force_wrt_vehicle_accel_0,
+                specific_force_wrt_vehicle_accel_1,
+                specific_force_wrt_vehicle_accel_2,
+                specific_force_wrt_vehicle_accel_3,
+                specific_force_wrt_vehicle_accel_4,
+                specific_force_wrt_vehicle_accel_5,
+                specific_force_wrt_vehicle_accel_6,
+                specific_force_wrt_vehicle_accel_7,
+                specific_force_wrt_vehicle_accel_8,
             ],
         }
     }
@@ -4074,7 +4800,7 @@ pub mod default {
         }
     }
     /// Operations per call of `eval_position_model`.
-    pub const POSITION_MODEL_OPERATIONS: usize = 215;
+    pub const POSITION_MODEL_OPERATIONS: usize = 263;
     /// Evaluates only the `#[model(position)]` outputs in `f64` (the same values as `eval`).
     pub fn eval_position_model(
         params: &Params<f64>,
@@ -4309,6 +5035,81 @@ pub mod default {
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let position_fix_wrt_d_t8 = position_fix_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
+        let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
+        let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
+        let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
+        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1]
+            * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t2 = tension_t0
+            * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t3;
+        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2]
+            * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t5 = tension_t0
+            * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
+        let position_fix_wrt_vehicle_accel_t8 = tension_t0
+            * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t9 = reduced_mass
+            * position_fix_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0]
+            * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t11 = tension_t0
+            * position_fix_wrt_vehicle_accel_t10;
+        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t12;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
+            * position_fix_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2]
+            * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t15 = tension_t0
+            * position_fix_wrt_vehicle_accel_t14;
+        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t15;
+        let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t16;
+        let position_fix_wrt_vehicle_accel_t17 = params.m * state.r_l[2];
+        let position_fix_wrt_vehicle_accel_t18 = tension_t0
+            * position_fix_wrt_vehicle_accel_t17;
+        let position_fix_wrt_vehicle_accel_t19 = reduced_mass
+            * position_fix_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0]
+            * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t21 = tension_t0
+            * position_fix_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t21;
+        let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t22;
+        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1]
+            * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t24 = tension_t0
+            * position_fix_wrt_vehicle_accel_t23;
+        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t24;
+        let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
+            * position_fix_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t26;
         PositionModel {
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
             position_fix_wrt_v: [
@@ -4359,6 +5160,17 @@ pub mod default {
                 position_fix_wrt_d_6,
                 position_fix_wrt_d_7,
                 position_fix_wrt_d_8,
+            ],
+            position_fix_wrt_vehicle_accel: [
+                position_fix_wrt_vehicle_accel_0,
+                position_fix_wrt_vehicle_accel_1,
+                position_fix_wrt_vehicle_accel_2,
+                position_fix_wrt_vehicle_accel_3,
+                position_fix_wrt_vehicle_accel_4,
+                position_fix_wrt_vehicle_accel_5,
+                position_fix_wrt_vehicle_accel_6,
+                position_fix_wrt_vehicle_accel_7,
+                position_fix_wrt_vehicle_accel_8,
             ],
         }
     }
@@ -4597,6 +5409,81 @@ pub mod default {
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let position_fix_wrt_d_t8 = position_fix_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
+        let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
+        let v_dot_wrt_vehicle_accel_t1 = tension_t0 * v_dot_wrt_vehicle_accel_t0;
+        let v_dot_wrt_vehicle_accel_t2 = reduced_mass * v_dot_wrt_vehicle_accel_t1;
+        let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
+        let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
+        let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
+        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1]
+            * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t2 = tension_t0
+            * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t3;
+        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2]
+            * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t5 = tension_t0
+            * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
+        let position_fix_wrt_vehicle_accel_t8 = tension_t0
+            * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t9 = reduced_mass
+            * position_fix_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0]
+            * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t11 = tension_t0
+            * position_fix_wrt_vehicle_accel_t10;
+        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t12;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
+            * position_fix_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
+        let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2]
+            * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t15 = tension_t0
+            * position_fix_wrt_vehicle_accel_t14;
+        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t15;
+        let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t16;
+        let position_fix_wrt_vehicle_accel_t17 = params.m * state.r_l[2];
+        let position_fix_wrt_vehicle_accel_t18 = tension_t0
+            * position_fix_wrt_vehicle_accel_t17;
+        let position_fix_wrt_vehicle_accel_t19 = reduced_mass
+            * position_fix_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0]
+            * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t21 = tension_t0
+            * position_fix_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t21;
+        let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t22;
+        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1]
+            * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t24 = tension_t0
+            * position_fix_wrt_vehicle_accel_t23;
+        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2
+            * position_fix_wrt_vehicle_accel_t24;
+        let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t25;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
+            * position_fix_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
+        let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2
+            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t26;
         PositionModel {
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
             position_fix_wrt_v: [
@@ -4647,6 +5534,17 @@ pub mod default {
                 position_fix_wrt_d_6,
                 position_fix_wrt_d_7,
                 position_fix_wrt_d_8,
+            ],
+            position_fix_wrt_vehicle_accel: [
+                position_fix_wrt_vehicle_accel_0,
+                position_fix_wrt_vehicle_accel_1,
+                position_fix_wrt_vehicle_accel_2,
+                position_fix_wrt_vehicle_accel_3,
+                position_fix_wrt_vehicle_accel_4,
+                position_fix_wrt_vehicle_accel_5,
+                position_fix_wrt_vehicle_accel_6,
+                position_fix_wrt_vehicle_accel_7,
+                position_fix_wrt_vehicle_accel_8,
             ],
         }
     }
@@ -5456,7 +6354,7 @@ pub mod default {
         }
     }
     /// Operations per call of `eval_slack_model`.
-    pub const SLACK_MODEL_OPERATIONS: usize = 82;
+    pub const SLACK_MODEL_OPERATIONS: usize = 103;
     /// Evaluates only the `#[model(slack)]` outputs in `f64` (the same values as `eval`).
     pub fn eval_slack_model(
         params: &Params<f64>,
@@ -5573,6 +6471,38 @@ pub mod default {
             * v_dot_slack_wrt_thrust_scale_2;
         let position_fix_slack_wrt_thrust_scale_2 = 0.5
             * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
+        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
+        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
+        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
+        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
+        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
+        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
+        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
+        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
+        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = params.m * v_dot_slack_t0;
+        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2
+            * position_fix_slack_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
+            * position_fix_slack_wrt_vehicle_accel_t1;
         SlackModel {
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
             v_dot_slack_wrt_thrust_scale: [
@@ -5599,6 +6529,28 @@ pub mod default {
                 position_fix_slack_wrt_thrust_scale_0,
                 position_fix_slack_wrt_thrust_scale_1,
                 position_fix_slack_wrt_thrust_scale_2,
+            ],
+            specific_force_slack_wrt_vehicle_accel: [
+                specific_force_slack_wrt_vehicle_accel_0,
+                specific_force_slack_wrt_vehicle_accel_1,
+                specific_force_slack_wrt_vehicle_accel_2,
+                specific_force_slack_wrt_vehicle_accel_3,
+                specific_force_slack_wrt_vehicle_accel_4,
+                specific_force_slack_wrt_vehicle_accel_5,
+                specific_force_slack_wrt_vehicle_accel_6,
+                specific_force_slack_wrt_vehicle_accel_7,
+                specific_force_slack_wrt_vehicle_accel_8,
+            ],
+            position_fix_slack_wrt_vehicle_accel: [
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
             ],
         }
     }
@@ -5719,6 +6671,38 @@ pub mod default {
             * v_dot_slack_wrt_thrust_scale_2;
         let position_fix_slack_wrt_thrust_scale_2 = 0.5
             * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
+        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
+        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
+        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
+        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
+        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
+        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
+        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
+        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
+        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0
+            * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = params.m * v_dot_slack_t0;
+        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2
+            * position_fix_slack_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
+            * position_fix_slack_wrt_vehicle_accel_t1;
         SlackModel {
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
             v_dot_slack_wrt_thrust_scale: [
@@ -5745,6 +6729,28 @@ pub mod default {
                 position_fix_slack_wrt_thrust_scale_0,
                 position_fix_slack_wrt_thrust_scale_1,
                 position_fix_slack_wrt_thrust_scale_2,
+            ],
+            specific_force_slack_wrt_vehicle_accel: [
+                specific_force_slack_wrt_vehicle_accel_0,
+                specific_force_slack_wrt_vehicle_accel_1,
+                specific_force_slack_wrt_vehicle_accel_2,
+                specific_force_slack_wrt_vehicle_accel_3,
+                specific_force_slack_wrt_vehicle_accel_4,
+                specific_force_slack_wrt_vehicle_accel_5,
+                specific_force_slack_wrt_vehicle_accel_6,
+                specific_force_slack_wrt_vehicle_accel_7,
+                specific_force_slack_wrt_vehicle_accel_8,
+            ],
+            position_fix_slack_wrt_vehicle_accel: [
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
+                0.0,
+                0.0,
+                0.0,
+                position_fix_slack_wrt_vehicle_accel_0,
             ],
         }
     }

@@ -438,6 +438,7 @@ fn sigmas() -> Sigmas {
         thrust_scale: 0.03,
         d: 0.2,
         d_vertical: 0.0,
+        vehicle_accel: 0.0,
     }
 }
 
@@ -663,6 +664,7 @@ impl Truth {
             accel_bias: self.x.accel_bias.into(),
             thrust_scale: self.x.thrust_scale,
             d: self.x.d.into(),
+            vehicle_accel: Vector3::zeros(),
         }
     }
 }

@@ -40,6 +40,8 @@ pub struct Sensors {
     /// The unmodelled accelerations of the vehicle and of the load the filter allows for
     /// (m/s²/√Hz).
     pub process_noise: f64,
+    /// Whether the filter estimates a constant force on the load (d) and on the vehicle (a_v).
+    pub force_states: (bool, bool),
 }
 
 impl Sensors {
@@ -55,6 +57,7 @@ impl Sensors {
             position_latency: 0.01,
             thrust_scale_error: 0.05,
             process_noise: PROCESS_NOISE,
+            force_states: (true, false),
         }
     }
 
@@ -85,7 +88,9 @@ impl Sensors {
         n.vehicle_accel = (self.process_noise * self.process_noise + white).sqrt();
         n.load_accel = self.process_noise;
         n.thrust_scale_walk = 1e-4;
-        n.disturbance_walk = 0.02;
+        let (load, vehicle) = self.force_states;
+        n.disturbance_walk = if load { FORCE_WALK } else { 0.0 };
+        n.vehicle_accel_walk = if vehicle { FORCE_WALK } else { 0.0 };
         p.gate = 1e3;
         p
     }
@@ -99,6 +104,12 @@ impl Sensors {
         self.attitude_noise * (alpha / (2.0 - alpha)).sqrt()
     }
 }
+
+/// The random walk of the force states the filter estimates (m/s²/√s).
+const FORCE_WALK: f64 = 0.02;
+
+/// The prior σ of an estimated force state (m/s²).
+const FORCE_SIGMA: f64 = 0.2;
 
 /// The default of [`Sensors::process_noise`]: with it the NEES of the acceptance circle is
 /// its dimension (14.6 for 14 with mocap and RTK); 0.02 made the filter twice as cautious
@@ -227,8 +238,17 @@ impl Estimated {
             rope_rate: 0.1,
             accel_bias: 0.05,
             thrust_scale: 0.05,
-            d: 0.2,
+            d: if sensors.force_states.0 {
+                FORCE_SIGMA
+            } else {
+                0.0
+            },
             d_vertical: 0.0,
+            vehicle_accel: if sensors.force_states.1 {
+                FORCE_SIGMA
+            } else {
+                0.0
+            },
         };
         let filter = RopeEstimator::new(filter, start, RopeEstimator::diagonal(&sigmas))
             .map_err(|e| format!("the rope estimator: {e}"))?;

@@ -181,3 +181,24 @@ fn fifty_seeded_circles_per_sensor_set_are_consistent() {
         );
     }
 }
+
+/// A constant force on the vehicle is seen by the accelerometer as the rope's pull: a filter
+/// that estimates the load's force (the default) puts the rope off by F_v/T, one that estimates
+/// the vehicle's force does not (docs/estimation.md's table of force states and winds).
+#[test]
+fn a_force_on_the_vehicle_needs_a_vehicle_force_state() {
+    use slung_sim::experiment::config::{ForceStatesKind, ScenarioKind};
+    let run = |states: ForceStatesKind| {
+        let mut e = config(SensorsKind::Mocap);
+        e.scenario = ScenarioKind::Setpoint;
+        e.duration = Some(25.0);
+        e.controller.adaptive = true;
+        e.disturbance.wind_vehicle = [0.3, 0.0, 0.0];
+        e.estimator.force_states = states;
+        figure(&summary(e).0, "rope_angle_rms_deg")
+    };
+    let (load, vehicle) = (run(ForceStatesKind::Load), run(ForceStatesKind::Vehicle));
+    // F_v/T = 0.3/1.47 N: 11.5°.
+    assert!(load > 8.0, "load-force state: {load}°");
+    assert!(vehicle < 3.0, "vehicle-force state: {vehicle}°");
+}

@@ -30,8 +30,8 @@ use slung_generated::rope_estimator::default as model;
 use nalgebra::ComplexField as _;
 
 /// Dimension of the error state: δp, δv (3 each), δθ (r_l's tangent error, 2), δw (ω_l's, 2),
-/// δb_a (3), δs (1), δd (3).
-pub const ERROR_DIM: usize = 17;
+/// δb_a (3), δs (1), δd (3), δa_v (3).
+pub const ERROR_DIM: usize = 20;
 
 /// The filter's covariance, over the error state.
 pub type Covariance = SMatrix<f64, ERROR_DIM, ERROR_DIM>;
@@ -49,15 +49,17 @@ pub mod index {
     pub const BIAS: usize = 10;
     pub const SCALE: usize = 13;
     pub const DISTURBANCE: usize = 14;
+    /// The vehicle's unexplained acceleration a_v.
+    pub const VEHICLE: usize = 17;
 }
 
-/// Dimension of the ambient state (p, v, r_l, ω_l, b_a, d as 3-vectors, s), in which the
+/// Dimension of the ambient state (p, v, r_l, ω_l, b_a, d, a_v as 3-vectors, s), in which the
 /// generated Jacobians are written.
-const AMBIENT: usize = 19;
+const AMBIENT: usize = 22;
 type Ambient = SMatrix<f64, AMBIENT, AMBIENT>;
 /// The continuous white noises: the vehicle's and the load's accelerations (3 each), the
-/// random walks of b_a (3), s (1) and d (3).
-const NOISES: usize = 13;
+/// random walks of b_a (3), s (1), d (3) and a_v (3).
+const NOISES: usize = 16;
 
 /// The estimate: the vehicle's position and velocity, the rope, the accelerometer's bias, the
 /// thrust scale and the load's disturbance acceleration.
@@ -75,6 +77,8 @@ pub struct State {
     pub thrust_scale: f64,
     /// The load's disturbance acceleration (m/s²), the load observer's d̂.
     pub d: Vector3<f64>,
+    /// The vehicle's acceleration (m/s², world frame) that the thrust does not explain (wind).
+    pub vehicle_accel: Vector3<f64>,
 }
 
 impl State {
@@ -88,6 +92,7 @@ impl State {
             accel_bias: Vector3::zeros(),
             thrust_scale: 1.0,
             d: Vector3::zeros(),
+            vehicle_accel: Vector3::zeros(),
         }
     }
 }
@@ -100,7 +105,8 @@ pub struct Input {
     pub thrust: f64,
     /// R, body → world.
     pub rot: Matrix3<f64>,
-    /// A known force on the vehicle per unit mass (m/s²), usually zero.
+    /// A known force on the vehicle per unit mass (m/s²), usually zero; the filter adds its
+    /// estimate (`State::vehicle_accel`).
     pub vehicle_accel: Vector3<f64>,
 }
 
@@ -141,6 +147,13 @@ pub struct Noise {
     /// as s f + m_l d_z, so estimating both makes the filter claim a split it cannot see
     /// (noise in the attitude's Jacobians then feeds it); s takes the vertical alone.
     pub disturbance_walk_vertical: f64,
+    /// Random walk of the horizontal components of the vehicle's unexplained acceleration a_v
+    /// (m/s²/√s; the vertical one is held: at hover it is the thrust scale's, s f + m a_v,z).
+    /// Zero by default (a_v held at its start): the accelerometer reads T r_l − m a_v and, at a steady state,
+    /// only the sum of the forces on both bodies is observable, so a filter with d and a_v
+    /// splits that sum by their walks. Which force a vehicle estimates is a choice of what it
+    /// expects: wind on the load (d), on itself (a_v), or both (their sum).
+    pub vehicle_accel_walk: f64,
     /// Random walk of ω_l while the rope is slack (rad/s/√s): how fast the filter stops
     /// believing its r_l.
     pub slack_rope_rate: f64,
@@ -160,6 +173,7 @@ impl Default for Noise {
             thrust_scale_walk: 1e-3,
             disturbance_walk: 0.05,
             disturbance_walk_vertical: 0.0,
+            vehicle_accel_walk: 0.0,
             slack_rope_rate: 3.0,
         }
     }
@@ -245,6 +259,7 @@ impl Params {
                 "noise.disturbance_walk_vertical",
                 n.disturbance_walk_vertical,
             ),
+            ("noise.vehicle_accel_walk", n.vehicle_accel_walk),
             ("noise.slack_rope_rate", n.slack_rope_rate),
         ] {
             if !(value.is_finite() && value >= 0.0) {
@@ -312,7 +327,7 @@ impl RopeEstimator {
     /// A diagonal covariance from the standard deviations of each part of the error.
     pub fn diagonal(sigmas: &Sigmas) -> Covariance {
         let mut p = Covariance::zeros();
-        let parts: [(usize, usize, f64); 8] = [
+        let parts: [(usize, usize, f64); 9] = [
             (index::P, 3, sigmas.p),
             (index::V, 3, sigmas.v),
             (index::ROPE, 2, sigmas.rope_angle),
@@ -321,6 +336,7 @@ impl RopeEstimator {
             (index::SCALE, 1, sigmas.thrust_scale),
             (index::DISTURBANCE, 2, sigmas.d),
             (index::DISTURBANCE + 2, 1, sigmas.d_vertical),
+            (index::VEHICLE, 2, sigmas.vehicle_accel),
         ];
         for (start, len, s) in parts {
             for i in start..start + len {
@@ -393,6 +409,8 @@ impl RopeEstimator {
         e[index::SCALE] = truth.thrust_scale - x.thrust_scale;
         e.fixed_rows_mut::<3>(index::DISTURBANCE)
             .copy_from(&(truth.d - x.d));
+        e.fixed_rows_mut::<3>(index::VEHICLE)
+            .copy_from(&(truth.vehicle_accel - x.vehicle_accel));
         e
     }
 
@@ -468,7 +486,7 @@ impl RopeEstimator {
         validate::finite("specific_force", specific_force)?;
         let x = &self.state;
         let pull = input.rot.column(2) * (x.thrust_scale * input.thrust)
-            + input.vehicle_accel * self.params.m
+            + (input.vehicle_accel + x.vehicle_accel) * self.params.m
             - input.rot * (specific_force - x.accel_bias) * self.params.m;
         let tension = pull.norm();
         let other_mode = if self.slack {
@@ -509,6 +527,8 @@ impl RopeEstimator {
             let s = model::eval_slack_model(&next.model, &g);
             h.fixed_view_mut::<3, 1>(0, index::SCALE)
                 .copy_from(&models::vec(s.specific_force_slack_wrt_thrust_scale));
+            h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
+                .copy_from(&models::mat(s.specific_force_slack_wrt_vehicle_accel));
             models::vec(s.specific_force_slack)
         } else {
             let o = model::eval_accelerometer_model(&next.model, &g);
@@ -522,6 +542,8 @@ impl RopeEstimator {
                 .copy_from(&models::vec(o.specific_force_wrt_thrust_scale));
             h.fixed_view_mut::<3, 3>(0, index::DISTURBANCE)
                 .copy_from(&models::mat(o.specific_force_wrt_d));
+            h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
+                .copy_from(&models::mat(o.specific_force_wrt_vehicle_accel));
             models::vec(o.specific_force)
         };
         let residual = specific_force - predicted;
@@ -550,6 +572,8 @@ impl RopeEstimator {
             let s = model::eval_slack_model(&self.model, &g);
             h.fixed_view_mut::<3, 1>(0, index::SCALE)
                 .copy_from(&models::vec(s.position_fix_slack_wrt_thrust_scale));
+            h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
+                .copy_from(&models::mat(s.position_fix_slack_wrt_vehicle_accel));
             models::vec(s.position_fix_slack)
         } else {
             let o = model::eval_position_model(&self.model, &g);
@@ -565,6 +589,8 @@ impl RopeEstimator {
                 .copy_from(&models::vec(o.position_fix_wrt_thrust_scale));
             h.fixed_view_mut::<3, 3>(0, index::DISTURBANCE)
                 .copy_from(&models::mat(o.position_fix_wrt_d));
+            h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
+                .copy_from(&models::mat(o.position_fix_wrt_vehicle_accel));
             models::vec(o.position_fix)
         };
         self.update(position - predicted, &h, &r, Sensor::Position)
@@ -651,6 +677,8 @@ impl RopeEstimator {
         g[(15, 9)] = 1.0;
         g.fixed_view_mut::<3, 3>(16, 10)
             .copy_from(&Matrix3::identity());
+        g.fixed_view_mut::<3, 3>(19, 13)
+            .copy_from(&Matrix3::identity());
         g
     }
 
@@ -676,6 +704,10 @@ impl RopeEstimator {
             n.disturbance_walk,
             n.disturbance_walk,
             n.disturbance_walk_vertical,
+            n.vehicle_accel_walk,
+            n.vehicle_accel_walk,
+            // Vertical a_v is the thrust scale's (s f + m a_v,z): held, as d's.
+            0.0,
         ];
         SMatrix::<f64, NOISES, NOISES>::from_diagonal(&SVector::from(sigmas.map(|s| s * s)))
     }
@@ -718,6 +750,9 @@ pub struct Sigmas {
     /// d's vertical component (m/s²); zero holds it at its start (see
     /// [`Noise::disturbance_walk_vertical`]).
     pub d_vertical: f64,
+    /// a_v's horizontal components (m/s²; the vertical one starts exact); zero holds it at its
+    /// start (see [`Noise::vehicle_accel_walk`]).
+    pub vehicle_accel: f64,
 }
 
 /// The sensor of an update, in errors.
@@ -775,7 +810,7 @@ impl Errors {
         -self.r * (self.omega.transpose() * self.rope)
     }
 
-    /// E (19 × 17).
+    /// E (22 × 20).
     fn matrix(&self) -> SMatrix<f64, AMBIENT, ERROR_DIM> {
         let mut e = SMatrix::<f64, AMBIENT, ERROR_DIM>::zeros();
         let i3 = Matrix3::identity();
@@ -791,10 +826,11 @@ impl Errors {
         e[(15, index::SCALE)] = 1.0;
         e.fixed_view_mut::<3, 3>(16, index::DISTURBANCE)
             .copy_from(&i3);
+        e.fixed_view_mut::<3, 3>(19, index::VEHICLE).copy_from(&i3);
         e
     }
 
-    /// T (17 × 19): δθ = Bᵀ(r̂ × δr), δw = Bᵀ δω (its normal part is δθ's).
+    /// T (20 × 22): δθ = Bᵀ(r̂ × δr), δw = Bᵀ δω (its normal part is δθ's).
     fn inverse(&self) -> SMatrix<f64, ERROR_DIM, AMBIENT> {
         let mut t = SMatrix::<f64, ERROR_DIM, AMBIENT>::zeros();
         let i3 = Matrix3::identity();
@@ -808,6 +844,7 @@ impl Errors {
         t[(index::SCALE, 15)] = 1.0;
         t.fixed_view_mut::<3, 3>(index::DISTURBANCE, 16)
             .copy_from(&i3);
+        t.fixed_view_mut::<3, 3>(index::VEHICLE, 19).copy_from(&i3);
         t
     }
 
@@ -826,7 +863,7 @@ impl Errors {
     }
 }
 
-/// F: the ambient Jacobian of the rates (ṗ = v, v̇, ṙ_l, ω̇_l; b_a, s, d constant).
+/// F: the ambient Jacobian of the rates (ṗ = v, v̇, ṙ_l, ω̇_l; b_a, s, d, a_v constant).
 fn ambient_jacobian(f: &models::Process) -> Ambient {
     let mut a = Ambient::zeros();
     a.fixed_view_mut::<3, 3>(0, 3)
@@ -846,6 +883,10 @@ fn ambient_jacobian(f: &models::Process) -> Ambient {
         .copy_from(&f.omega_l_dot_wrt_thrust_scale);
     a.fixed_view_mut::<3, 3>(9, 16)
         .copy_from(&f.omega_l_dot_wrt_d);
+    a.fixed_view_mut::<3, 3>(3, 19)
+        .copy_from(&f.v_dot_wrt_vehicle_accel);
+    a.fixed_view_mut::<3, 3>(9, 19)
+        .copy_from(&f.omega_l_dot_wrt_vehicle_accel);
     a
 }
 
@@ -917,7 +958,8 @@ fn finite_state(x: &State) -> bool {
             .chain(x.r_l.iter())
             .chain(x.omega_l.iter())
             .chain(x.accel_bias.iter())
-            .chain(x.d.iter()),
+            .chain(x.d.iter())
+            .chain(x.vehicle_accel.iter()),
     ) && x.thrust_scale.is_finite()
 }
 
@@ -936,6 +978,7 @@ fn checked_state(x: &State) -> Result<State, ControlError> {
         ("omega_l", &x.omega_l),
         ("accel_bias", &x.accel_bias),
         ("d", &x.d),
+        ("vehicle_accel", &x.vehicle_accel),
     ] {
         validate::finite(field, v)?;
     }

@@ -35,7 +35,7 @@ pub fn state(x: &State, u: &Input) -> gen::State<f64> {
         d: x.d.into(),
         thrust: u.thrust,
         rot,
-        vehicle_accel: u.vehicle_accel.into(),
+        vehicle_accel: (u.vehicle_accel + x.vehicle_accel).into(),
     }
 }
 

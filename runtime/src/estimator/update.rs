@@ -108,6 +108,7 @@ impl RopeEstimator {
         x.accel_bias += delta.fixed_rows::<3>(BIAS);
         x.thrust_scale += delta[SCALE];
         x.d += delta.fixed_rows::<3>(DISTURBANCE);
+        x.vehicle_accel += delta.fixed_rows::<3>(VEHICLE);
         x
     }
 }

@@ -289,6 +289,31 @@ pub struct EstimatorCfg {
     /// The unmodelled accelerations of the vehicle and the load the filter allows for
     /// (m/s²/√Hz).
     pub process_noise: f64,
+    /// Which constant forces the filter estimates: on the load (d), on the vehicle (a_v), or
+    /// both (then only their sum is observable at a steady state).
+    pub force_states: ForceStatesKind,
+}
+
+/// The force states of the rope estimator (docs/estimation.md, "What it does not cover").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ForceStatesKind {
+    /// d: wind on the load.
+    Load,
+    /// a_v: wind on the vehicle.
+    Vehicle,
+    /// Both, split by their random walks.
+    Both,
+}
+
+impl ForceStatesKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ForceStatesKind::Load => "load",
+            ForceStatesKind::Vehicle => "vehicle",
+            ForceStatesKind::Both => "both",
+        }
+    }
 }
 
 impl Default for EstimatorCfg {
@@ -303,6 +328,7 @@ impl Default for EstimatorCfg {
             attitude_noise_deg: 0.5,
             thrust_scale_error: 0.05,
             process_noise: crate::estimation::PROCESS_NOISE,
+            force_states: ForceStatesKind::Load,
         }
     }
 }

@@ -2,9 +2,9 @@
 //! every value checked, and the parts of a run (controller parameters, plant, initial state,
 //! reference, the runs of the scenario) built from it.
 
-use super::config::SensorsKind;
 use super::config::{EstimatorKind, IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::config::{Experiment, InterfaceKind, SystemKind, TrajectoryCfg};
+use super::config::{ForceStatesKind, SensorsKind};
 use super::ExperimentError;
 use crate::driver::{QuadrotorLaw, SimOptions};
 use crate::waypoints::{WaypointError, WaypointOptions, Waypoints};
@@ -530,6 +530,11 @@ impl Plan {
             attitude_noise: e.attitude_noise_deg.to_radians(),
             thrust_scale_error: e.thrust_scale_error,
             process_noise: e.process_noise,
+            force_states: match e.force_states {
+                ForceStatesKind::Load => (true, false),
+                ForceStatesKind::Vehicle => (false, true),
+                ForceStatesKind::Both => (true, true),
+            },
             ..base
         }
     }
