@@ -114,18 +114,39 @@ impl Default for Gust {
     }
 }
 
-/// The wind on one body: a constant force and a gust on top of it.
+/// A force for a while (N, world frame): on from `start` for `duration` seconds (a jerk of
+/// the vehicle, a slung load's snatch).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Push {
+    pub start: f64,
+    pub duration: f64,
+    pub force: Vector3<f64>,
+}
+
+impl Push {
+    /// The force at t: `force` on [start, start + duration), zero elsewhere.
+    pub fn at(&self, t: f64) -> Vector3<f64> {
+        if t >= self.start && t < self.start + self.duration {
+            self.force
+        } else {
+            Vector3::zeros()
+        }
+    }
+}
+
+/// The wind on one body: a constant force, a gust on top of it, and a push.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BodyWind {
     /// The constant force (N, world frame).
     pub constant: Vector3<f64>,
     pub gust: Gust,
+    pub push: Push,
 }
 
 impl BodyWind {
     /// The force at t (N).
     pub fn at(&self, t: f64) -> Vector3<f64> {
-        self.constant + self.gust.at(t)
+        self.constant + self.gust.at(t) + self.push.at(t)
     }
 }
 
@@ -153,10 +174,12 @@ impl Wind {
             load: BodyWind {
                 constant: load,
                 gust: Gust::new(load_gust, Wind::LOAD_GUST_SEED),
+                push: Push::default(),
             },
             vehicle: BodyWind {
                 constant: vehicle,
                 gust: Gust::new(vehicle_gust, Wind::VEHICLE_GUST_SEED),
+                push: Push::default(),
             },
         }
     }
@@ -177,7 +200,7 @@ impl Wind {
         }
     }
 
-    /// The wind if the plants accept it (finite, gust amplitudes ≥ 0).
+    /// The wind if the plants accept it (finite, gust amplitudes and push durations ≥ 0).
     pub fn checked(self) -> Result<Wind, ParamError> {
         match self.invalid_value() {
             None => Ok(self),
@@ -198,11 +221,15 @@ impl Wind {
     pub fn invalid_value(&self) -> Option<f64> {
         [&self.load, &self.vehicle].iter().find_map(|b| {
             let a = b.gust.amplitude;
+            let p = &b.push;
             b.constant
                 .iter()
+                .chain(p.force.iter())
+                .chain([p.start].iter())
                 .copied()
                 .find(|x| !x.is_finite())
                 .or((!(a.is_finite() && a >= 0.0)).then_some(a))
+                .or((!(p.duration.is_finite() && p.duration >= 0.0)).then_some(p.duration))
         })
     }
 }

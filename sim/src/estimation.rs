@@ -410,13 +410,15 @@ impl Estimated {
         if f.is_slack() {
             st.slack_samples += 1;
         }
-        if t >= self.settle {
+        // The rope's direction is the truth's only while its rope is taut (slack, the load
+        // may be anywhere within L): the figures leave those samples out.
+        if t >= self.settle && x.body.taut {
             st.samples += 1;
             st.angle_sq_sum += angle * angle;
             st.angle_max_deg = st.angle_max_deg.max(angle);
             st.load_sq_sum += load_error * load_error;
         }
-        if t >= self.nees_from && nees.is_finite() {
+        if t >= self.nees_from && nees.is_finite() && x.body.taut {
             st.nees_sum += nees;
             st.nees_samples += 1;
         }

@@ -202,3 +202,44 @@ fn a_force_on_the_vehicle_needs_a_vehicle_force_state() {
     assert!(load > 8.0, "load-force state: {load}°");
     assert!(vehicle < 3.0, "vehicle-force state: {vehicle}°");
 }
+
+/// A downward push on the vehicle (20 N for 0.3 s) slackens the rope: nothing escapes the
+/// loop (the filter's refusals are counted), the filter finds the rope slack, and within 2 s of
+/// the re-tension its rope angle error is back under 2°.
+#[test]
+fn after_a_jerk_that_slackens_the_rope_the_filter_recovers() {
+    use slung_sim::experiment::config::ScenarioKind;
+    let mut e = config(SensorsKind::Mocap);
+    e.scenario = ScenarioKind::Setpoint;
+    e.duration = Some(10.0);
+    e.disturbance.push_vehicle = [4.0, 0.3, 0.0, 0.0, -20.0];
+    let (s, rows) = summary(e);
+    assert!(
+        s["errors"].as_array().unwrap().is_empty(),
+        "{}",
+        s["errors"]
+    );
+    let slack = &s["runs"][0]["slack_intervals"][0];
+    let retension = slack["end_s"].as_f64().expect("re-tensioned");
+    assert!((4.0..6.0).contains(&retension), "{slack}");
+    let r = &rows.runs[0];
+    let col = |n: &str| &r.columns[r.channels.iter().position(|c| c.name == n).unwrap()];
+    let (t, angle, found) = (
+        col("t"),
+        col("rope_angle_error_deg"),
+        col("estimated_slack"),
+    );
+    assert!(
+        found.iter().any(|&x| x > 0.5),
+        "the filter never found the rope slack"
+    );
+    let late: f64 = (0..t.len())
+        .filter(|&i| t[i] >= retension + 2.0)
+        .map(|i| angle[i])
+        .fold(0.0, f64::max);
+    assert!(
+        late < 2.0,
+        "rope angle error {late}° 2 s after the re-tension"
+    );
+    assert!(angle.iter().all(|a| a.is_finite()));
+}

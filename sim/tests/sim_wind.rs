@@ -129,6 +129,7 @@ fn gusts_act_at_the_time_of_the_stage() {
             vehicle: BodyWind {
                 constant: horizontal,
                 gust: Gust::NONE,
+                ..BodyWind::default()
             },
             ..Wind::default()
         };

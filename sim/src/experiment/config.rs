@@ -813,6 +813,9 @@ pub struct DisturbanceCfg {
     /// The plant's load and vehicle masses as multiples of `[physical]` m_l and m (the
     /// controller's model): [m_l factor, m factor], each > 0.
     pub plant_mass_scale: [f64; 2],
+    /// A push on the vehicle: [start (s), duration (s), force x, y, z (N, world frame)]; a
+    /// downward one slackens the rope. Zero duration: none.
+    pub push_vehicle: [f64; 5],
 }
 
 impl Default for DisturbanceCfg {
@@ -823,6 +826,7 @@ impl Default for DisturbanceCfg {
             gust_load: 0.0,
             gust_vehicle: 0.0,
             plant_mass_scale: [1.0, 1.0],
+            push_vehicle: [0.0; 5],
         }
     }
 }
@@ -835,12 +839,19 @@ impl DisturbanceCfg {
 
     /// The plants' wind.
     pub fn wind(&self) -> crate::Wind {
-        crate::Wind::new(
+        let mut w = crate::Wind::new(
             self.wind_load.into(),
             self.gust_load,
             self.wind_vehicle.into(),
             self.gust_vehicle,
-        )
+        );
+        let [start, duration, x, y, z] = self.push_vehicle;
+        w.vehicle.push = crate::disturbance::Push {
+            start,
+            duration,
+            force: nalgebra::Vector3::new(x, y, z),
+        };
+        w
     }
 }
 

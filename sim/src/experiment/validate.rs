@@ -295,5 +295,9 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
         Positive,
         1e3,
     )?;
+    let [start, duration, ..] = d.push_vehicle;
+    check("disturbance.push_vehicle", start, NonNegative, 1e6)?;
+    check("disturbance.push_vehicle", duration, NonNegative, 1e6)?;
+    each("disturbance.push_vehicle", &d.push_vehicle, Any, MASS)?;
     Ok(())
 }
