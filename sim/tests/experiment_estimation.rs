@@ -142,7 +142,7 @@ fn nees_interval(runs: usize, n: usize) -> (f64, f64) {
     (q(-1.959_964) / runs as f64, q(1.959_964) / runs as f64)
 }
 
-/// Issue 22's consistency test: 50 seeded runs of the circle per sensor set, the run-averaged
+/// The estimator's consistency: 50 seeded runs of the circle per sensor set, the run-averaged
 /// NEES over the last 10 s within its two-sided 95 % χ² interval; with the errors' spread.
 /// Long (100 runs): `cargo test --release -p slung-sim --test sim -- --ignored
 /// experiment_estimation::fifty --nocapture`.
