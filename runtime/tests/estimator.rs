@@ -690,13 +690,19 @@ impl Noise {
     }
 }
 
+/// What a run of [`swinging`] measured over its second half.
+struct Tracked {
+    rms_deg: f64,
+    worst_deg: f64,
+    nees: f64,
+    load_error_m: f64,
+}
+
 /// A swinging load below a hovering vehicle, both pushed by white accelerations, watched
-/// through the accelerometer at 500 Hz and a mocap fix at 100 Hz (no delay): the filter finds
-/// the rope from a wrong start (r_l 6° off, ω_l and b_a zero) and follows it near the limit
-/// the noise sets, and its covariance is honest (the NEES averaged over the run near the
-/// error's dimension).
-#[test]
-fn the_filter_follows_a_swinging_load_from_the_vehicle_alone() {
+/// through the accelerometer at 500 Hz and a mocap fix at 100 Hz (no delay), and, if asked, a
+/// hook encoder (σ 0.01 rad) and a load position fix (σ 1 mm), each at 100 Hz; the filter
+/// starts wrong (r_l 6° off, ω_l and b_a zero). 10 s at 2 ms.
+fn swinging_run(hook: bool, load_fix: bool) -> Tracked {
     let mut p = params();
     p.position_delay = 0.0;
     // The truth's unmodelled accelerations, which the filter is told (d is white here, so
@@ -735,7 +741,7 @@ fn the_filter_follows_a_swinging_load_from_the_vehicle_alone() {
     let input = Input::new(truth.x.thrust, Matrix3::identity());
     let mut noise = Noise(0x5eed);
     let dt = 0.002;
-    let (mut worst_late, mut square_sum, mut nees_sum, mut n) = (0.0f64, 0.0, 0.0, 0);
+    let (mut worst, mut square_sum, mut nees_sum, mut n) = (0.0f64, 0.0, 0.0, 0);
     for k in 0..5000 {
         truth.step(dt, &mut noise, q_vehicle, q_load);
         f.predict(&input, dt).unwrap();
@@ -744,44 +750,86 @@ fn the_filter_follows_a_swinging_load_from_the_vehicle_alone() {
         if k % 5 == 0 {
             let fix = Vector3::from(truth.x.p) + noise.vector(p.noise.position);
             f.update_position(&input, &fix).unwrap();
+            let r = Vector3::from(truth.x.r_l);
+            if hook {
+                // The direction turned by σ per axis in its tangent plane.
+                let turn = sphere::tangent_basis(&r)
+                    * nalgebra::Vector2::new(noise.normal(), noise.normal())
+                    * p.noise.hook;
+                f.update_hook(&input, &sphere::rotate(&r, &turn)).unwrap();
+            }
+            if load_fix {
+                let at = Vector3::from(truth.x.p) - r + noise.vector(p.noise.load_position);
+                f.update_load_position(&at).unwrap();
+            }
         }
         assert_invariants(&f);
         let angle = sphere::rotation_between(&f.state().r_l, &truth.state().r_l).norm();
         if k > 2500 {
-            worst_late = worst_late.max(angle.to_degrees());
+            worst = worst.max(angle.to_degrees());
             square_sum += angle.to_degrees().powi(2);
             // d's vertical component is held (zero variance): the NEES of the other 14.
             nees_sum += f.nees_of::<14>(&truth.state(), 0).unwrap();
             n += 1;
         }
     }
-    let nees = nees_sum / f64::from(n);
-    let rms = (square_sum / f64::from(n)).sqrt();
+    assert!(!f.is_slack());
+    let truth_load = Vector3::from(truth.x.p) - Vector3::from(truth.x.r_l);
+    Tracked {
+        rms_deg: (square_sum / f64::from(n)).sqrt(),
+        worst_deg: worst,
+        nees: nees_sum / f64::from(n),
+        load_error_m: (f.load().p_l - truth_load).norm(),
+    }
+}
+
+/// From the vehicle alone the filter finds the rope and follows it near the limit the noise
+/// sets, and its covariance is honest (the NEES averaged over the run near the dimension).
+#[test]
+fn the_filter_follows_a_swinging_load_from_the_vehicle_alone() {
+    let t = swinging_run(false, false);
     println!(
-        "rope angle error over 5–10 s: RMS {rms:.3}°, worst {worst_late:.3}°; mean NEES {nees:.1} (14)"
+        "rope angle error over 5–10 s: RMS {:.3}°, worst {:.3}°; mean NEES {:.1} (14)",
+        t.rms_deg, t.worst_deg, t.nees
     );
     // The limit: per axis, θ̈ = w (intensity q/L² from the load's noise) seen through the
     // accelerometer with angle noise m σ_a /(T √500 Hz) ≈ 1.1e-3 rad/√Hz (T = m_l g): the
     // steady-state Kalman variance √2 q_θ^¼ r^¾ gives σ ≈ 0.20° per axis, 0.28° in all, from
-    // the load's noise alone (measured 0.33° with the vehicle's too).
+    // the load's noise alone (measured 0.32° with the vehicle's too).
     assert!(
-        rms < 0.4 && worst_late < 1.0,
-        "rope angle error RMS {rms}°, worst {worst_late}°"
+        t.rms_deg < 0.4 && t.worst_deg < 1.0,
+        "rope angle error RMS {}°, worst {}°",
+        t.rms_deg,
+        t.worst_deg
     );
-    // One run, time-correlated errors: a band around 17 (s and d stay at their priors, so
-    // below 17; the 50-run test of the consistency is the simulator's).
-    assert!(
-        (8.0..30.0).contains(&nees),
-        "mean NEES {nees} for 17 dimensions"
-    );
-    assert!(!f.is_slack());
-    let load = f.load();
-    let truth_load = Vector3::from(truth.x.p) - Vector3::from(truth.x.r_l);
-    assert!(
-        (load.p_l - truth_load).norm() < 0.01,
-        "{}",
-        (load.p_l - truth_load).norm()
-    );
+    // One run, time-correlated errors: a band around the 14 dimensions (s stays near its
+    // prior, so below; the 50-run test of the consistency is the simulator's).
+    assert!((6.0..25.0).contains(&t.nees), "mean NEES {} for 14", t.nees);
+    assert!(t.load_error_m < 0.01, "{}", t.load_error_m);
+}
+
+/// A load-side sensor through the same filter: a hook encoder (σ 0.01 rad at 100 Hz) or a load
+/// position fix (σ 1 mm) sees the rope directly and beats the accelerometer's inference, with
+/// the covariance still honest.
+#[test]
+fn a_hook_encoder_or_a_load_fix_sharpens_the_rope() {
+    let alone = swinging_run(false, false);
+    for (what, t) in [
+        ("hook encoder", swinging_run(true, false)),
+        ("load position fix", swinging_run(false, true)),
+    ] {
+        println!(
+            "{what}: rope angle RMS {:.3}° (vehicle alone {:.3}°), NEES {:.1}",
+            t.rms_deg, alone.rms_deg, t.nees
+        );
+        assert!(
+            t.rms_deg < 0.7 * alone.rms_deg,
+            "{what}: {}° against {}° alone",
+            t.rms_deg,
+            alone.rms_deg
+        );
+        assert!((6.0..25.0).contains(&t.nees), "{what}: NEES {}", t.nees);
+    }
 }
 
 /// A rope gone slack (the accelerometer reads the thrust alone): the filter says slack, stops
