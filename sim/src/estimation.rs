@@ -190,8 +190,6 @@ pub struct Estimated {
     /// The figures' windows (s).
     pub settle: f64,
     pub nees_from: f64,
-    g: f64,
-    seed: u64,
     run: RefCell<Run>,
     /// The run as it was before the sample at this time, to redo it when the driver asks for
     /// the command at the same time again (after a rope event).
@@ -258,8 +256,6 @@ impl Estimated {
             decimation: decimation.max(1),
             settle,
             nees_from,
-            g: plant.rope.g,
-            seed,
             run: RefCell::new(Run {
                 filter,
                 rng: Rng::stream(seed, 0),
@@ -275,11 +271,6 @@ impl Estimated {
             }),
             before: RefCell::new(None),
         })
-    }
-
-    /// The seed of the sensors' noise.
-    pub fn seed(&self) -> u64 {
-        self.seed
     }
 
     /// One accelerometer sample at t: the filter advanced to it and updated, the controller
@@ -315,7 +306,7 @@ impl Estimated {
         if let (Some(u), Some(input)) = (run.plant_input, run.last_input) {
             let tangent = plant.derivative(t, x, &u);
             let accel = Vector3::new(tangent[3], tangent[4], tangent[5]);
-            let measured = rot.transpose() * (accel + Vector3::new(0.0, 0.0, self.g))
+            let measured = rot.transpose() * (accel + Vector3::new(0.0, 0.0, plant.rope.g))
                 + run.bias
                 + noise(&mut run.rng, s.accel_noise);
             let at = Input::new(input.thrust, rot_estimate);
