@@ -881,3 +881,40 @@ fn a_slack_rope_is_reported_and_recovered() {
     assert!(off < 1.0, "r_l {off}° off after re-tension");
     assert_invariants(&f);
 }
+
+/// A client that keeps the filter's memory (state, covariance, mode) and rebuilds the filter
+/// each period gets the filter it would have had: here across the slack transition, where
+/// the mode and the streak matter.
+#[test]
+fn a_filter_rebuilt_from_its_state_covariance_and_mode_runs_the_same() {
+    let input = hover_input();
+    let free = Vector3::new(0.0, 0.0, input.thrust / 0.75);
+    let mut kept = filter_at(State::hanging(Vector3::zeros()));
+    let mut rebuilt = kept.clone();
+    for k in 0..12 {
+        let z = if k < 3 {
+            Vector3::new(0.0, 0.0, 9.81)
+        } else {
+            free
+        };
+        kept.predict(&input, 0.004).unwrap();
+        kept.update_accelerometer(&input, &z).unwrap();
+        let mut f = RopeEstimator::new(params(), *rebuilt.state(), *rebuilt.covariance())
+            .unwrap()
+            .with_mode(rebuilt.mode())
+            .unwrap();
+        f.predict(&input, 0.004).unwrap();
+        f.update_accelerometer(&input, &z).unwrap();
+        rebuilt = f;
+        assert_eq!(kept.mode(), rebuilt.mode(), "sample {k}");
+        assert_eq!(kept.state(), rebuilt.state(), "sample {k}");
+    }
+    assert!(kept.is_slack() && rebuilt.is_slack());
+    // A mode the filter could not have reached is refused.
+    let mut bad = kept.mode();
+    bad.streak = kept.params().mode_samples;
+    assert!(kept.clone().with_mode(bad).is_err());
+    bad = kept.mode();
+    bad.tension = f64::NAN;
+    assert!(kept.clone().with_mode(bad).is_err());
+}

@@ -288,6 +288,20 @@ pub struct Load {
     pub slack: bool,
 }
 
+/// What the filter remembers besides the state and the covariance: the rope's mode and the
+/// samples that call for the other one. A client that keeps the filter's memory itself
+/// (`slung eval`, a lock-step simulator) passes it back with the state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mode {
+    pub slack: bool,
+    /// The rope's tension (N) from the last accelerometer sample (0 while slack).
+    pub tension: f64,
+    /// Accelerometer samples in a row that called for the other mode (< `mode_samples`).
+    pub streak: u32,
+    /// The sum of their pulls (N), whose direction is r_l at re-tension.
+    pub streak_pull: Vector3<f64>,
+}
+
 /// The error-state EKF (see the module's documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RopeEstimator {
@@ -344,6 +358,42 @@ impl RopeEstimator {
             }
         }
         p
+    }
+
+    /// The filter with its mode set (a fresh filter is taut, with the load's weight as its
+    /// tension). Refused, the filter unchanged, unless the tension is finite and ≥ 0, the
+    /// streak below `mode_samples` and its pull finite.
+    pub fn with_mode(mut self, mode: Mode) -> Result<Self, EstimatorError> {
+        validate::finite("streak_pull", &mode.streak_pull)?;
+        if !(mode.tension.is_finite() && mode.tension >= 0.0) {
+            return Err(ParamError::Invalid {
+                name: "tension",
+                value: mode.tension,
+                requirement: "must be finite and ≥ 0",
+            }
+            .into());
+        }
+        if mode.streak >= self.params.mode_samples {
+            return Err(ParamError::Invalid {
+                name: "streak",
+                value: f64::from(mode.streak),
+                requirement: "must be below mode_samples",
+            }
+            .into());
+        }
+        self.slack = mode.slack;
+        self.tension = mode.tension;
+        self.streak = (mode.streak, mode.streak_pull);
+        Ok(self)
+    }
+
+    pub fn mode(&self) -> Mode {
+        Mode {
+            slack: self.slack,
+            tension: self.tension,
+            streak: self.streak.0,
+            streak_pull: self.streak.1,
+        }
     }
 
     pub fn params(&self) -> &Params {
