@@ -3,7 +3,7 @@
 
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
-use slung_runtime::{ControlError, ParamError};
+use slung_runtime::{ControlError, EstimatorError, ParamError};
 use slung_sim::experiment::ExperimentError;
 
 /// An exception of `slung.errors` by class name, with the message and attributes.
@@ -120,4 +120,51 @@ pub fn control(py: Python<'_>, e: ControlError) -> PyErr {
         ),
     };
     raise(py, class, e.to_string(), &attrs)
+}
+
+/// The rope estimator's refusals: a parameter or a step (`dt`) as `slung.ParamError`, an input
+/// as the `slung.ControlError` of its kind, a covariance that is not one as
+/// `slung.InvalidCovariance`, a measurement beyond the gate as `slung.MeasurementRejected`
+/// (`sensor`, `nis`, `gate`), a singular innovation or a result that is not finite as
+/// `slung.EstimatorError`. The filter is unchanged after each.
+pub fn estimator(py: Python<'_>, e: EstimatorError) -> PyErr {
+    let message = e.to_string();
+    match e {
+        EstimatorError::Param(p) => param(py, p),
+        EstimatorError::Input(c) => control(py, c),
+        EstimatorError::Step { dt } => {
+            let attrs = [
+                ("name", obj(py, "dt")),
+                ("value", obj(py, dt)),
+                ("requirement", obj(py, "must be finite and > 0")),
+            ];
+            raise(py, "ParamError", message, &attrs)
+        }
+        EstimatorError::Covariance {
+            asymmetry,
+            smallest_eigenvalue,
+        } => {
+            let attrs = [
+                ("asymmetry", obj(py, asymmetry)),
+                ("smallest_eigenvalue", obj(py, smallest_eigenvalue)),
+            ];
+            raise(py, "InvalidCovariance", message, &attrs)
+        }
+        EstimatorError::Rejected { sensor, nis, gate } => {
+            let attrs = [
+                ("sensor", obj(py, sensor.to_string())),
+                ("nis", obj(py, nis)),
+                ("gate", obj(py, gate)),
+            ];
+            raise(py, "MeasurementRejected", message, &attrs)
+        }
+        EstimatorError::Singular { sensor } => {
+            let attrs = [("sensor", obj(py, sensor.to_string()))];
+            raise(py, "EstimatorError", message, &attrs)
+        }
+        EstimatorError::Diverged { during } => {
+            let attrs = [("during", obj(py, during))];
+            raise(py, "EstimatorError", message, &attrs)
+        }
+    }
 }

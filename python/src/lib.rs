@@ -15,6 +15,7 @@ mod estimates;
 mod load;
 mod load_quadrotor;
 mod quad;
+mod rope_estimator;
 mod simulate;
 
 use pyo3::prelude::*;
@@ -51,6 +52,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<load_quadrotor::LoadQuadrotorCommand>()?;
     m.add_class::<load_quadrotor::FlightCommand>()?;
     m.add_class::<load_quadrotor::AdaptiveLoadQuadrotorController>()?;
+    m.add_class::<rope_estimator::RopeEstimator>()?;
+    m.add_class::<rope_estimator::Innovation>()?;
+    m.add_class::<rope_estimator::EstimatedLoad>()?;
+    m.add_function(wrap_pyfunction!(rope_estimator::hook_direction, m)?)?;
     m.add_class::<quad::Quad2dController>()?;
     m.add_class::<quad::Quad2dCommand>()?;
     m.add_class::<quad::Quad3dController>()?;

@@ -15,10 +15,12 @@ __all__ = [
     "AdaptiveLoadController",
     "AdaptiveLoadQuadrotorController",
     "Bounded",
+    "EstimatedLoad",
     "Estimate",
     "Estimates",
     "FlightCommand",
     "INTERFACES",
+    "Innovation",
     "Linear",
     "LoadCommand",
     "LoadController",
@@ -30,10 +32,12 @@ __all__ = [
     "Quad2dController",
     "Quad3dCommand",
     "Quad3dController",
+    "RopeEstimator",
     "SHAPINGS",
     "Tolerances",
     "check_experiment",
     "evaluate_line",
+    "hook_direction",
     "simulate_experiment",
 ]
 
@@ -411,3 +415,91 @@ class Quad3dController:
     def instance(self) -> str: ...
     def control(self, p: _Vector, v: _Vector, R: _Vector, reference: _Vector) -> Quad3dCommand: ...
     def switches(self, p: _Vector, v: _Vector, R: _Vector, reference: _Vector) -> _Array: ...
+
+# The rope estimator (python/src/rope_estimator.rs, docs/estimation.md).
+_Matrix = npt.NDArray[np.float64]
+
+def hook_direction(about_x: float, about_y: float) -> _Array: ...
+@final
+class Innovation:
+    @property
+    def residual(self) -> _Array: ...
+    @property
+    def nis(self) -> float: ...
+    @property
+    def applied(self) -> bool: ...
+
+@final
+class EstimatedLoad:
+    @property
+    def p_l(self) -> _Array: ...
+    @property
+    def v_l(self) -> _Array: ...
+    @property
+    def r_l(self) -> _Array: ...
+    @property
+    def omega_l(self) -> _Array: ...
+    @property
+    def d(self) -> _Array: ...
+    @property
+    def tension(self) -> float: ...
+    @property
+    def slack(self) -> bool: ...
+
+@final
+class RopeEstimator:
+    ERROR_DIM: int
+    def __new__(
+        cls,
+        g: float,
+        m: float,
+        m_l: float,
+        rope_length: float,
+        *,
+        position_delay: float = 0.0,
+        noise: Optional[Dict[str, float]] = None,
+        slack_tension: Optional[float] = None,
+        mode_samples: int = 5,
+        gate: float = 100.0,
+        retension_angle: float = 0.1,
+        retension_rate: float = 1.0,
+        state: Optional[Dict[str, Any]] = None,
+        sigmas: Optional[Dict[str, float]] = None,
+        covariance: Optional[_Vector] = None,
+    ) -> RopeEstimator: ...
+    def predict(
+        self, thrust: float, R: _Vector, dt: float, vehicle_accel: Optional[_Vector] = None
+    ) -> None: ...
+    def update_accelerometer(
+        self,
+        thrust: float,
+        R: _Vector,
+        specific_force: _Vector,
+        vehicle_accel: Optional[_Vector] = None,
+    ) -> Innovation: ...
+    def update_position(
+        self,
+        thrust: float,
+        R: _Vector,
+        position: _Vector,
+        vehicle_accel: Optional[_Vector] = None,
+    ) -> Innovation: ...
+    def update_hook(self, R: _Vector, rope_dir_body: _Vector) -> Innovation: ...
+    def update_load_position(self, load_position: _Vector) -> Innovation: ...
+    @property
+    def load(self) -> EstimatedLoad: ...
+    @property
+    def state(self) -> Dict[str, Any]: ...
+    @property
+    def covariance(self) -> _Matrix: ...
+    def load_position_covariance(self) -> _Matrix: ...
+    @property
+    def is_slack(self) -> bool: ...
+    @property
+    def mode(self) -> Dict[str, Any]: ...
+    def with_mode(self, mode: Dict[str, Any]) -> RopeEstimator: ...
+    def nees(self, truth: Dict[str, Any], start: int = 0, dim: int = 20) -> Optional[float]: ...
+    @staticmethod
+    def index() -> Dict[str, int]: ...
+    def copy(self) -> RopeEstimator: ...
+    def __copy__(self) -> RopeEstimator: ...

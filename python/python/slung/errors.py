@@ -74,6 +74,33 @@ class NonFiniteOutput(ControlError):
     value: float
 
 
+class EstimatorError(SlungError):
+    """The rope estimator refused a step or a measurement, and is as it was before the call:
+    an innovation covariance that is not positive definite (``sensor``), or a result that is
+    not finite (``during``). Its non-finite inputs raise :class:`NonFiniteInput`, its
+    parameters (and a step ``dt`` ≤ 0) :class:`ParamError`."""
+
+    sensor: str
+    during: str
+
+
+class MeasurementRejected(EstimatorError):
+    """A measurement too unlikely for the filter's covariance (an outlier, or a filter gone
+    wrong): its NIS ``nis`` is above the ``gate``. ``sensor`` is ``"accelerometer"``,
+    ``"position"``, ``"hook encoder"`` or ``"load position"``."""
+
+    nis: float
+    gate: float
+
+
+class InvalidCovariance(EstimatorError, ValueError):
+    """A covariance that is not symmetric positive semi-definite (``asymmetry``,
+    ``smallest_eigenvalue``, both relative to its largest entry)."""
+
+    asymmetry: float
+    smallest_eigenvalue: float
+
+
 __all__ = [
     "SlungError",
     "ParamError",
@@ -84,4 +111,7 @@ __all__ = [
     "NotRotation",
     "NotPerpendicular",
     "NonFiniteOutput",
+    "EstimatorError",
+    "MeasurementRejected",
+    "InvalidCovariance",
 ]

@@ -805,6 +805,25 @@ pub struct Sigmas {
     pub vehicle_accel: f64,
 }
 
+impl Default for Sigmas {
+    /// A vehicle that knows where it is to a centimetre and its load to be hanging near the
+    /// vertical (1.7°, 0.1 rad/s), a MEMS bias of 0.05 m/s², the thrust to 5 %; d and a_v held
+    /// at zero.
+    fn default() -> Self {
+        Sigmas {
+            p: 0.01,
+            v: 0.05,
+            rope_angle: 0.03,
+            rope_rate: 0.1,
+            accel_bias: 0.05,
+            thrust_scale: 0.05,
+            d: 0.0,
+            d_vertical: 0.0,
+            vehicle_accel: 0.0,
+        }
+    }
+}
+
 /// The sensor of an update, in errors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sensor {
