@@ -483,3 +483,124 @@ fn the_reader_is_strict_and_names_what_is_wrong() {
         "slung eval protocol 2\n"
     );
 }
+
+/// The rope estimator in lock step through a pipe: a client writes a period's line, reads the
+/// answer, and sends its `state`, `covariance` and `mode` back with the next period's input and
+/// measurements; the answers are bit for bit a filter rebuilt in Rust from the same memory each
+/// period, across a slack rope and back. The first line is the example of docs/eval.md.
+#[test]
+fn the_rope_estimator_runs_in_lock_step_through_a_pipe() {
+    use nalgebra::{Matrix3, Vector3};
+    use slung_runtime::estimator::{Covariance, Input, Params, RopeEstimator, Sigmas, State};
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/eval.md")).unwrap();
+    let first: Value = doc_blocks(&doc, "eval-request")
+        .into_iter()
+        .flat_map(str::lines)
+        .find(|l| l.contains(r#""system":"rope_estimator""#))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .expect("a rope_estimator example in docs/eval.md");
+    let vec3 = |v: &Value| Vector3::from_iterator(flatten(v));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "--no-echo", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let params = Params::new(9.81, 0.75, 0.15, 1.0);
+    let sigmas = Sigmas {
+        p: 0.01,
+        rope_angle: 0.03,
+        ..Sigmas::default()
+    };
+    let mut filter = RopeEstimator::new(
+        params,
+        State::hanging(Vector3::new(0.0, 0.0, 2.0)),
+        RopeEstimator::diagonal(&sigmas),
+    )
+    .unwrap();
+    let input = Input::new(8.829, Matrix3::identity());
+    let mut line = first.clone();
+    let mut slack_seen = 0;
+    for k in 0..120 {
+        if k > 0 {
+            // The period's measurements: the load's pull, gone for 20 periods (a slack rope).
+            let t = k as f64 * 0.002;
+            let free = (40..60).contains(&k);
+            let a_m = if free {
+                [0.0, 0.0, 8.829 / 0.75]
+            } else {
+                [0.05 * (7.0 * t).sin(), -0.03 * (5.0 * t).cos(), 9.81]
+            };
+            let mut m = serde_json::json!({ "accelerometer": a_m });
+            if k % 5 == 0 {
+                m["position"] = serde_json::json!([0.0, 0.0, 2.0]);
+            }
+            line["measurements"] = m;
+            line["id"] = k.into();
+        }
+        writeln!(stdin, "{line}").unwrap();
+        stdin.flush().unwrap();
+        let mut text = String::new();
+        stdout.read_line(&mut text).unwrap();
+        let answer: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(answer["id"], line["id"]);
+        let o = &answer["outputs"];
+
+        let mut f = if k == 0 {
+            filter.clone()
+        } else {
+            RopeEstimator::new(params, *filter.state(), *filter.covariance())
+                .unwrap()
+                .with_mode(filter.mode())
+                .unwrap()
+        };
+        f.predict(&input, 0.002).unwrap();
+        let z = &line["measurements"];
+        f.update_accelerometer(&input, &vec3(&z["accelerometer"]))
+            .unwrap();
+        if let Some(p) = z.get("position") {
+            f.update_position(&input, &vec3(p)).unwrap();
+        }
+        if k == 0 {
+            // The example's load fix 40 cm off: refused by the gate, the filter goes on.
+            assert!(f.update_load_position(&vec3(&z["load_position"])).is_err());
+            assert_eq!(o["innovations"][2]["applied"], false);
+        }
+        filter = f;
+        let s = &o["state"];
+        assert_eq!(vec3(&s["p"]), filter.state().p, "period {k}");
+        assert_eq!(vec3(&s["r_l"]), filter.state().r_l, "period {k}");
+        assert_eq!(vec3(&s["omega_l"]), filter.state().omega_l, "period {k}");
+        assert_eq!(
+            s["thrust_scale"].as_f64(),
+            Some(filter.state().thrust_scale)
+        );
+        let c = flatten(&o["covariance"]);
+        assert_eq!(
+            Covariance::from_row_slice(&c),
+            *filter.covariance(),
+            "period {k}"
+        );
+        assert_eq!(o["mode"]["slack"].as_bool(), Some(filter.mode().slack));
+        assert_eq!(
+            o["mode"]["streak"].as_u64(),
+            Some(filter.mode().streak.into())
+        );
+        slack_seen += usize::from(filter.mode().slack);
+
+        line.as_object_mut().unwrap().remove("sigmas");
+        for key in ["state", "covariance", "mode"] {
+            line[key] = o[key].clone();
+        }
+    }
+    assert!((15..25).contains(&slack_seen), "{slack_seen} periods slack");
+    assert!(!filter.mode().slack, "taut again");
+    drop(stdin);
+    assert!(
+        child.wait().unwrap().success(),
+        "a refused measurement fails no line"
+    );
+}

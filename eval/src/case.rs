@@ -1,13 +1,16 @@
 //! The JSON form of a controller evaluation: parsing an input line into typed parameters,
 //! state and reference, and the outputs under the names of the reference files.
 
-use nalgebra::{Matrix3, SVector, Vector2, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3};
 use serde_json::{Map, Value};
 use slung_runtime::{
     load, load_quadrotor, quad2d, quad3d, Estimate, Estimates, Observer, PositionLaw, Shaping,
 };
 
-type R<T> = Result<T, String>;
+pub(crate) type R<T> = Result<T, String>;
+
+/// The systems a line may name, for messages.
+const SYSTEMS: &str = "quad2d, quad3d, load, load_quadrotor or rope_estimator";
 
 /// One parsed input line.
 // One value per input line, parsed and evaluated at once: the size does not matter.
@@ -23,6 +26,8 @@ pub enum Case {
         load_quadrotor::Interface,
         Observed,
     ),
+    /// One period of the rope estimator (`crate::estimator`).
+    RopeEstimator(Box<crate::estimator::Request>),
 }
 
 /// Every key of the line is one its system reads: a misspelt gain is an error, not a default.
@@ -82,7 +87,7 @@ fn check_keys(obj: &Map<String, Value>, system: &str) -> R<()> {
 }
 
 /// The first key of `obj` not in `allowed`, as an error listing what is.
-fn known(obj: &Map<String, Value>, allowed: &[&str], path: &str, whose: &str) -> R<()> {
+pub(crate) fn known(obj: &Map<String, Value>, allowed: &[&str], path: &str, whose: &str) -> R<()> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => Err(format!(
             "unknown key `{path}{k}` ({whose} takes {})",
@@ -166,7 +171,7 @@ fn param_or(params: &Map<String, Value>, name: &str, default: f64) -> R<f64> {
     }
 }
 
-fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> R<&'a Value> {
+pub(crate) fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> R<&'a Value> {
     obj.get(name)
         .ok_or_else(|| format!("missing field `{path}{name}`"))
 }
@@ -231,7 +236,7 @@ pub fn unmark_non_finite(obj: &mut Map<String, Value>) {
     obj.values_mut().for_each(walk);
 }
 
-fn number(v: &Value, path: &str) -> R<f64> {
+pub(crate) fn number(v: &Value, path: &str) -> R<f64> {
     if let Some(token) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
         return Err(format!("`{path}` is {token}: every number must be finite"));
     }
@@ -262,7 +267,11 @@ fn array(v: &Value, len: usize, path: &str) -> R<Vec<f64>> {
         .collect()
 }
 
-fn vector<const N: usize>(obj: &Map<String, Value>, name: &str, path: &str) -> R<SVector<f64, N>> {
+pub(crate) fn vector<const N: usize>(
+    obj: &Map<String, Value>,
+    name: &str,
+    path: &str,
+) -> R<SVector<f64, N>> {
     let full = format!("{path}{name}");
     let v = array(field(obj, name, path)?, N, &full)?;
     Ok(SVector::from_column_slice(&v))
@@ -271,21 +280,31 @@ fn vector<const N: usize>(obj: &Map<String, Value>, name: &str, path: &str) -> R
 /// A 3 × 3 matrix (`R`): 9 numbers row by row, or 3 rows of 3 numbers (what JSON writers and
 /// NumPy's `tolist()` give for a matrix); both forms are the same matrix.
 fn matrix3(obj: &Map<String, Value>, name: &str, path: &str) -> R<Matrix3<f64>> {
+    square(obj, name, path)
+}
+
+/// An N × N matrix: N² numbers row by row, or N rows of N numbers; both forms are the same
+/// matrix.
+pub(crate) fn square<const N: usize>(
+    obj: &Map<String, Value>,
+    name: &str,
+    path: &str,
+) -> R<SMatrix<f64, N, N>> {
     let full = format!("{path}{name}");
-    let forms = "9 numbers row by row or 3 rows of 3 numbers";
+    let forms = format!("{} numbers row by row or {N} rows of {N} numbers", N * N);
     let a = field(obj, name, path)?
         .as_array()
         .ok_or_else(|| format!("`{full}` is not an array ({forms})"))?;
-    let mut m = [0.0; 9];
+    let mut m = vec![0.0; N * N];
     if a.iter().any(Value::is_array) {
-        if a.len() != 3 {
+        if a.len() != N {
             return Err(format!("`{full}` has {} rows, expected {forms}", a.len()));
         }
         for (i, row) in a.iter().enumerate() {
-            m[3 * i..3 * i + 3].copy_from_slice(&array(row, 3, &format!("{full}[{i}]"))?);
+            m[N * i..N * i + N].copy_from_slice(&array(row, N, &format!("{full}[{i}]"))?);
         }
     } else {
-        if a.len() != 9 {
+        if a.len() != N * N {
             return Err(format!(
                 "`{full}` has {} entries, expected {forms}",
                 a.len()
@@ -295,7 +314,7 @@ fn matrix3(obj: &Map<String, Value>, name: &str, path: &str) -> R<Matrix3<f64>> 
             m[i] = number(x, &format!("{full}[{i}]"))?;
         }
     }
-    Ok(Matrix3::from_row_slice(&m))
+    Ok(SMatrix::from_row_slice(&m))
 }
 
 fn jet<const N: usize, const K: usize>(obj: &Map<String, Value>) -> R<[SVector<f64, N>; K]> {
@@ -375,10 +394,11 @@ impl Case {
         let system = field(obj, "system", "")?
             .as_str()
             .ok_or("`system` is not a string")?;
+        if system == "rope_estimator" {
+            return crate::estimator::Request::parse(obj).map(|r| Case::RopeEstimator(Box::new(r)));
+        }
         if !matches!(system, "quad2d" | "quad3d" | "load" | "load_quadrotor") {
-            return Err(format!(
-                "unknown system `{system}` (quad2d, quad3d, load or load_quadrotor)"
-            ));
+            return Err(format!("unknown system `{system}` ({SYSTEMS})"));
         }
         let params = object(obj, "params")?;
         let state = object(obj, "state")?;
@@ -508,9 +528,7 @@ impl Case {
                     Observed::parse(obj)?,
                 ))
             }
-            other => Err(format!(
-                "unknown system `{other}` (quad2d, quad3d, load or load_quadrotor)"
-            )),
+            other => Err(format!("unknown system `{other}` ({SYSTEMS})")),
         }
     }
 
@@ -518,6 +536,7 @@ impl Case {
     pub fn outputs(&self) -> R<Map<String, Value>> {
         let mut m = Outputs::default();
         match self {
+            Case::RopeEstimator(r) => return r.outputs(),
             Case::Quad2d(p, s, r) => {
                 let c = quad2d::Controller::new(*p).map_err(|e| e.to_string())?;
                 let c = c.control(s, r).map_err(|e| e.to_string())?;

@@ -3,6 +3,7 @@
 //! `slung.evaluate` calls the same function, so the two give the same answers.
 
 mod case;
+mod estimator;
 
 pub use case::Case;
 use serde_json::{Map, Value};
