@@ -66,6 +66,8 @@ CALLS = [
     ("slung_flight_gen_lq_c5_torque_f32", "f32"),
     ("slung_flight_gen_lq_smooth_rates_f32", "f32"),
     ("slung_flight_gen_lq_smooth_torque_f32", "f32"),
+    ("slung_flight_estimator_period_f64", "f64"),
+    ("slung_flight_gen_estimator_models_f32", "f32"),
 ]
 
 

@@ -25,6 +25,9 @@
 
 use core::hint::black_box;
 
+mod estimator;
+pub use estimator::{slung_flight_estimator_period_f64, slung_flight_gen_estimator_models_f32};
+
 use nalgebra::Vector3;
 use slung_generated::load as gen;
 use slung_generated::load_quadrotor as lq;
@@ -184,7 +187,7 @@ const LQ_INERTIA: [f64; 3] = [0.0053, 0.0049, 0.0098];
 
 /// The vehicle's attitude in both cases (row-major): the rotation of the unit quaternion
 /// (20, 1, 2, 6)/21, tilted 12°, every entry non-zero.
-const ROT: [f64; 9] = [
+pub(crate) const ROT: [f64; 9] = [
     361.0 / 441.0,
     -236.0 / 441.0,
     92.0 / 441.0,
@@ -355,7 +358,7 @@ pub extern "C" fn slung_flight_init() -> bool {
     };
     // SAFETY: single-threaded, no interrupt reads CONTROLLERS.
     unsafe { CONTROLLERS = built };
-    built.is_some()
+    estimator::init() && built.is_some()
 }
 
 fn runtime_control(which: usize, case: usize) -> f64 {
@@ -398,14 +401,14 @@ pub extern "C" fn slung_flight_runtime_linear_f64(case: usize) -> f64 {
 
 /// The number that each call returns on the host, as `to_bits` (the f32 ones widened):
 /// `[gen_c3_f32, gen_linear_f32, runtime_c3_f64, runtime_linear_f64, gen_lq_c5_rates_f32,
-/// gen_lq_c5_torque_f32, gen_lq_smooth_rates_f32, gen_lq_smooth_torque_f32]`, each for case 0
-/// and 1.
+/// gen_lq_c5_torque_f32, gen_lq_smooth_rates_f32, gen_lq_smooth_torque_f32,
+/// estimator_period_f64, gen_estimator_models_f32]`, each for case 0 and 1.
 /// `flight/count_instructions.py` reads it from the ELF and wants the same bits from the
 /// emulated calls; `cargo test --target x86_64-unknown-linux-gnu` (in flight/) checks it on
 /// the host and prints the bits to put here when the generated chains change.
 #[no_mangle]
 #[used]
-pub static SLUNG_FLIGHT_EXPECTED_BITS: [[u64; 2]; 8] = [
+pub static SLUNG_FLIGHT_EXPECTED_BITS: [[u64; 2]; 10] = [
     [0x41020C4B, 0x40F007E6],
     [0x41011688, 0x4107CEDA],
     [0x40204189374BC6A8, 0x401E00FC83DFD594],
@@ -414,6 +417,8 @@ pub static SLUNG_FLIGHT_EXPECTED_BITS: [[u64; 2]; 8] = [
     [0xC0739647, 0xBFE44391],
     [0xC1D84EDB, 0xC15827C2],
     [0xC06739F7, 0xC006B2BE],
+    [0xBF6117551C8C277B, 0x3FE553424CEBC1C6],
+    [0xBFFB2D52, 0xBE9AF334],
 ];
 
 #[cfg(test)]
@@ -423,7 +428,7 @@ mod tests {
     #[test]
     fn the_host_computes_the_expected_results() {
         assert!(slung_flight_init());
-        let host: [[u64; 2]; 8] = core::array::from_fn(|call| {
+        let host: [[u64; 2]; 10] = core::array::from_fn(|call| {
             core::array::from_fn(|case| match call {
                 0 => slung_flight_gen_c3_f32(case).to_bits() as u64,
                 1 => slung_flight_gen_linear_f32(case).to_bits() as u64,
@@ -432,7 +437,9 @@ mod tests {
                 4 => slung_flight_gen_lq_c5_rates_f32(case).to_bits() as u64,
                 5 => slung_flight_gen_lq_c5_torque_f32(case).to_bits() as u64,
                 6 => slung_flight_gen_lq_smooth_rates_f32(case).to_bits() as u64,
-                _ => slung_flight_gen_lq_smooth_torque_f32(case).to_bits() as u64,
+                7 => slung_flight_gen_lq_smooth_torque_f32(case).to_bits() as u64,
+                8 => slung_flight_estimator_period_f64(case).to_bits(),
+                _ => slung_flight_gen_estimator_models_f32(case).to_bits() as u64,
             })
         });
         assert_eq!(

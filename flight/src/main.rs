@@ -19,7 +19,7 @@ extern "C" {
     static mut _ebss: u32;
 }
 
-/// The reset handler: initialises RAM, builds the controllers, then runs the eight calls for
+/// The reset handler: initialises RAM, builds the controllers, then runs the ten calls for
 /// ever (a stand-in for the control loop).
 #[no_mangle]
 pub extern "C" fn slung_flight_reset() -> ! {
@@ -59,6 +59,8 @@ pub extern "C" fn slung_flight_reset() -> ! {
             black_box(slung_flight_gen_lq_c5_torque_f32(black_box(case)));
             black_box(slung_flight_gen_lq_smooth_rates_f32(black_box(case)));
             black_box(slung_flight_gen_lq_smooth_torque_f32(black_box(case)));
+            black_box(slung_flight_estimator_period_f64(black_box(case)));
+            black_box(slung_flight_gen_estimator_models_f32(black_box(case)));
         }
     }
 }

@@ -789,3 +789,142 @@ pub fn measure_growth(per_trial: Duration, trials: usize) -> Growth {
         torque_ratio,
     }
 }
+
+/// One period of the rope estimator (predict 2 ms, an accelerometer update, a position
+/// update) with the generated models against the same filter with num-dual Jacobians
+/// ([`crate::dual::rope_estimator::DualModels`]), on the same filters and measurements.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimatorTiming {
+    /// ns per period, generated models.
+    pub generated: f64,
+    /// ns per period, num-dual models.
+    pub num_dual: f64,
+    /// Median over rounds of the within-round ratio generated / num-dual.
+    pub ratio: f64,
+    /// Operations of one call of each generated model the period evaluates (process × 4
+    /// stages, accelerometer, position).
+    pub model_operations: usize,
+}
+
+/// The period's filters and measurements: 32 filters at swinging states with their
+/// (noise-free) accelerometer and position readings.
+pub struct EstimatorPeriod {
+    filters: Vec<slung_runtime::estimator::RopeEstimator>,
+    dual: Vec<slung_runtime::estimator::RopeEstimator<crate::dual::rope_estimator::DualModels>>,
+    inputs: Vec<(slung_runtime::estimator::Input, Vector3<f64>, Vector3<f64>)>,
+}
+
+/// The period's step (s): the IMU's 500 Hz.
+pub const ESTIMATOR_DT: f64 = 0.002;
+
+impl EstimatorPeriod {
+    pub fn new(n: usize) -> Result<Self, slung_runtime::EstimatorError> {
+        use slung_runtime::estimator::{Input, Params, RopeEstimator, Sigmas, State};
+        let mut rng = Rng::new(31);
+        let params = {
+            let mut p = Params::new(9.81, 0.75, 0.15, 1.0);
+            p.position_delay = 0.01;
+            p
+        };
+        let model = slung_runtime::estimator::model_params(&params);
+        let mut out = EstimatorPeriod {
+            filters: Vec::new(),
+            dual: Vec::new(),
+            inputs: Vec::new(),
+        };
+        for _ in 0..n {
+            let r_l = (Vector3::z() + rng.vector(0.3)).normalize();
+            let w = rng.vector(1.0);
+            let state = State {
+                v: rng.vector(1.0),
+                r_l,
+                omega_l: w - r_l * r_l.dot(&w),
+                ..State::hanging(rng.vector(2.0))
+            };
+            let tilt = nalgebra::Rotation3::from_scaled_axis(rng.vector(0.2));
+            let input = Input::new(rng.uniform(7.0, 11.0), *tilt.matrix());
+            let cov = RopeEstimator::diagonal(&Sigmas::default());
+            let filter = RopeEstimator::new(params, state, cov)?;
+            let x = slung_runtime::estimator::model_state(&state, &input);
+            let acc = gen::rope_estimator::default::eval_accelerometer_model(&model, &x);
+            let pos = gen::rope_estimator::default::eval_position_model(&model, &x);
+            let readings = (
+                input,
+                Vector3::from(acc.specific_force),
+                Vector3::from(pos.position_fix),
+            );
+            // Both sides run once here, so that a refusal is an error of the benchmark and
+            // not a cheap early return inside the timing.
+            let dual = RopeEstimator::with_models(params, state, cov)?;
+            period(&mut filter.clone(), &readings)?;
+            period(&mut dual.clone(), &readings)?;
+            out.filters.push(filter);
+            out.dual.push(dual);
+            out.inputs.push(readings);
+        }
+        Ok(out)
+    }
+
+    pub fn len(&self) -> usize {
+        self.inputs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.inputs.is_empty()
+    }
+
+    /// One period of filter i with the generated models; a sum of the result's numbers.
+    pub fn generated(&self, i: usize) -> f64 {
+        let mut f = self.filters[i].clone();
+        checksum(period(&mut f, &self.inputs[i]).map(|()| (*f.state(), f.covariance()[(6, 6)])))
+    }
+
+    /// The same with the num-dual models.
+    pub fn num_dual(&self, i: usize) -> f64 {
+        let mut f = self.dual[i].clone();
+        checksum(period(&mut f, &self.inputs[i]).map(|()| (*f.state(), f.covariance()[(6, 6)])))
+    }
+}
+
+fn period<M: slung_runtime::estimator::Models>(
+    f: &mut slung_runtime::estimator::RopeEstimator<M>,
+    (input, acc, pos): &(slung_runtime::estimator::Input, Vector3<f64>, Vector3<f64>),
+) -> Result<(), slung_runtime::EstimatorError> {
+    f.predict(input, ESTIMATOR_DT)?;
+    f.update_accelerometer(input, acc)?;
+    f.update_position(input, pos)?;
+    Ok(())
+}
+
+fn checksum(
+    r: Result<(slung_runtime::estimator::State, f64), slung_runtime::EstimatorError>,
+) -> f64 {
+    match r {
+        Ok((x, p)) => x.p.x + x.r_l.x + x.omega_l.y + p,
+        Err(_) => f64::NAN,
+    }
+}
+
+/// Times [`EstimatorPeriod`]'s two sides in `trials` rounds of `per_trial` each.
+pub fn measure_estimator(
+    per_trial: Duration,
+    trials: usize,
+) -> Result<EstimatorTiming, slung_runtime::EstimatorError> {
+    use gen::rope_estimator::default as model;
+    let p = EstimatorPeriod::new(32)?;
+    let n = p.len();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for _ in 0..trials.max(1) {
+        a.push(time_ns(n, per_trial, 1, |i| p.generated(i)));
+        b.push(time_ns(n, per_trial, 1, |i| p.num_dual(i)));
+    }
+    let ratio = median(a.iter().zip(&b).map(|(g, d)| g / d).collect());
+    Ok(EstimatorTiming {
+        generated: median(a),
+        num_dual: median(b),
+        ratio,
+        model_operations: 4 * model::PROCESS_MODEL_OPERATIONS
+            + model::ACCELEROMETER_MODEL_OPERATIONS
+            + model::POSITION_MODEL_OPERATIONS,
+    })
+}

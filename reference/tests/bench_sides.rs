@@ -80,3 +80,19 @@ fn quad3d_command_entry_points_equal_the_full_evaluations() {
         assert_eq!(cmd.thrust, full.t);
     }
 }
+
+/// The rope estimator's period: the filter with generated models and the one with num-dual
+/// Jacobians end each period at the same estimate (the checksum of p, r_l, ω_l and a variance).
+#[test]
+fn both_estimator_periods_compute_the_same_filter() {
+    let p = slung_reference::bench::EstimatorPeriod::new(64).unwrap();
+    let mut sides = Checks::new("rope estimator period: num-dual against generated");
+    for i in 0..p.len() {
+        let (g, d) = (p.generated(i), p.num_dual(i));
+        assert!(g.is_finite(), "input {i}: {g}");
+        sides.add("num-dual", 1e-12, rel_err(d, g, 1.0), || {
+            format!("input {i}")
+        });
+    }
+    sides.check();
+}

@@ -350,3 +350,105 @@ fn time_per_call() {
         generated_ns / 1e3
     );
 }
+
+/// Every field of the rope estimator's models (values and Jacobians) with num-dual
+/// (`dual::rope_estimator::DualModels`) against the generated ones, at random states: an
+/// independent check of the generated Jacobians, and the condition for the benchmark's two
+/// filters to be the same filter.
+#[test]
+fn the_rope_estimators_num_dual_models_equal_the_generated_ones() {
+    use slung_generated::registry::Fields;
+    use slung_generated::rope_estimator::{self as gen, default as model};
+    use slung_reference::dual::rope_estimator::DualModels;
+    use slung_runtime::estimator::{Generated, Models};
+
+    fn fields<F: Fields<f64>>(o: &F) -> Vec<(String, f64)> {
+        let mut v = Vec::new();
+        o.visit(|name, i, x| {
+            v.push((
+                format!("{name}{}", i.map_or(String::new(), |i| format!("[{i}]"))),
+                x,
+            ))
+        });
+        v
+    }
+    fn compare<F: Fields<f64>>(checks: &mut Checks, model: &str, a: &F, b: &F, at: usize) {
+        for ((name, x), (_, y)) in fields(a).into_iter().zip(fields(b)) {
+            checks.add(
+                &format!("{model}.{name}"),
+                1e-12,
+                rel_err(x, y, 1.0),
+                || format!("sample {at}"),
+            );
+        }
+    }
+    let mut rng = Rng::new(41);
+    let mut checks = Checks::new("rope estimator models: num-dual against generated");
+    for at in 0..500 {
+        let k = model::Params {
+            g: 9.81,
+            m: rng.uniform(0.3, 3.0),
+            m_l: rng.uniform(0.05, 2.0),
+            rope_length: rng.uniform(0.3, 3.0),
+            delay: rng.uniform(0.0, 0.1),
+        };
+        let r = rng.unit_vec::<3>();
+        let w = rng.box_vec::<3>(2.0);
+        let rot = rng.rotation();
+        let x = gen::State {
+            p: rng.box_arr(5.0),
+            v: rng.box_arr(3.0),
+            r_l: r.into(),
+            omega_l: (w - r * r.dot(&w)).into(),
+            accel_bias: rng.box_arr(0.3),
+            thrust_scale: rng.uniform(0.8, 1.2),
+            d: rng.box_arr(2.0),
+            thrust: rng.uniform(0.0, 40.0),
+            rot: core::array::from_fn(|i| rot[(i / 3, i % 3)]),
+            vehicle_accel: rng.box_arr(2.0),
+        };
+        compare(
+            &mut checks,
+            "process",
+            &DualModels::process(&k, &x),
+            &Generated::process(&k, &x),
+            at,
+        );
+        compare(
+            &mut checks,
+            "slack",
+            &DualModels::slack(&k, &x),
+            &Generated::slack(&k, &x),
+            at,
+        );
+        compare(
+            &mut checks,
+            "accelerometer",
+            &DualModels::accelerometer(&k, &x),
+            &Generated::accelerometer(&k, &x),
+            at,
+        );
+        compare(
+            &mut checks,
+            "position",
+            &DualModels::position(&k, &x),
+            &Generated::position(&k, &x),
+            at,
+        );
+        compare(
+            &mut checks,
+            "hook",
+            &DualModels::hook(&k, &x),
+            &Generated::hook(&k, &x),
+            at,
+        );
+        compare(
+            &mut checks,
+            "load",
+            &DualModels::load(&k, &x),
+            &Generated::load(&k, &x),
+            at,
+        );
+    }
+    checks.check();
+}

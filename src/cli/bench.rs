@@ -4,7 +4,8 @@
 use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
 use slung_reference::bench::{
-    growth_operations, measure, measure_growth, Case, Growth, Timed, Timing,
+    growth_operations, measure, measure_estimator, measure_growth, Case, EstimatorTiming, Growth,
+    Timed, Timing,
 };
 use std::time::Duration;
 
@@ -58,16 +59,23 @@ pub fn run(a: &BenchArgs) -> i32 {
         }
     };
     let growth = measure_growth(per_trial, a.trials.max(1));
+    let estimator = match measure_estimator(per_trial, a.trials.max(1)) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("slung bench: the rope estimator refused its inputs: {e}");
+            return 1;
+        }
+    };
     if a.json {
-        print_json(&results, &growth);
+        print_json(&results, &growth, &estimator);
     } else {
-        print_table(a, &results, &growth);
+        print_table(a, &results, &growth, &estimator);
     }
     0
 }
 
 /// The figures as one JSON object.
-fn print_json(results: &[(Case, Timing)], growth: &Growth) {
+fn print_json(results: &[(Case, Timing)], growth: &Growth, estimator: &EstimatorTiming) {
     let mut m = Map::new();
     for (c, t) in results {
         m.insert(
@@ -101,11 +109,25 @@ fn print_json(results: &[(Case, Timing)], growth: &Growth) {
             }),
         );
     }
+    m.insert(
+        "rope_estimator_period".into(),
+        json!({
+            "generated_f64": estimator.generated,
+            "num_dual": estimator.num_dual,
+            "generated_over_num_dual": estimator.ratio,
+            "model_operations": estimator.model_operations,
+        }),
+    );
     out!("{}", Value::Object(m));
 }
 
 /// The figures as a table, with the load_quadrotor commands against the load command.
-fn print_table(a: &BenchArgs, results: &[(Case, Timing)], growth: &Growth) {
+fn print_table(
+    a: &BenchArgs,
+    results: &[(Case, Timing)],
+    growth: &Growth,
+    estimator: &EstimatorTiming,
+) {
     let (load_ops, rates_ops, torque_ops) = growth_operations();
     out!(
         "{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>8}",
@@ -150,6 +172,13 @@ fn print_table(a: &BenchArgs, results: &[(Case, Timing)], growth: &Growth) {
             growth.load
         );
     }
+    out!(
+        "rope estimator period (predict 2 ms + accelerometer + position update), generated models against num-dual Jacobians: {:.3}× ({:.0} / {:.0} ns; {} generated ops)",
+        estimator.ratio,
+        estimator.generated,
+        estimator.num_dual,
+        estimator.model_operations
+    );
     let what = match a.outputs {
         Outputs::Command => "state to command",
         Outputs::All => "every output, V and V̇ included",

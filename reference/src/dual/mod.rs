@@ -26,6 +26,7 @@ pub mod jet;
 pub mod law;
 pub mod load;
 pub mod quad3d;
+pub mod rope_estimator;
 pub mod shaping;
 
 use num_dual::DualNum;

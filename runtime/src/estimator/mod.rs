@@ -13,15 +13,20 @@
 //! covariance grows, and at re-tension r_l is taken again from the pull.
 
 mod attitude;
+mod covariance;
 mod models;
 pub mod sphere;
 mod update;
 
 pub use attitude::AttitudeSmoother;
+pub use models::{params as model_params, state as model_state, Generated, Models};
 pub use update::Innovation;
 
 use crate::error::{ControlError, EstimatorError, ParamError};
 use crate::validate::{self, Tolerances};
+use core::marker::PhantomData;
+#[cfg(test)]
+use covariance::AMBIENT;
 use nalgebra::{Matrix3, Matrix3x2, SMatrix, SVector, Vector3};
 use slung_generated::rope_estimator::default as model;
 
@@ -53,10 +58,6 @@ pub mod index {
     pub const VEHICLE: usize = 17;
 }
 
-/// Dimension of the ambient state (p, v, r_l, ω_l, b_a, d, a_v as 3-vectors, s), in which the
-/// generated Jacobians are written.
-const AMBIENT: usize = 22;
-type Ambient = SMatrix<f64, AMBIENT, AMBIENT>;
 /// The continuous white noises: the vehicle's and the load's accelerations (3 each), the
 /// random walks of b_a (3), s (1), d (3) and a_v (3).
 const NOISES: usize = 16;
@@ -302,9 +303,10 @@ pub struct Mode {
     pub streak_pull: Vector3<f64>,
 }
 
-/// The error-state EKF (see the module's documentation).
+/// The error-state EKF (see the module's documentation), with its models and their Jacobians
+/// from `M` ([`Generated`] unless a comparison asks otherwise).
 #[derive(Clone, Debug, PartialEq)]
-pub struct RopeEstimator {
+pub struct RopeEstimator<M = Generated> {
     params: Params,
     model: model::Params<f64>,
     state: State,
@@ -313,6 +315,7 @@ pub struct RopeEstimator {
     tension: f64,
     /// Samples in a row that call for the other mode, and the sum of their pulls.
     streak: (u32, Vector3<f64>),
+    models: PhantomData<M>,
 }
 
 impl RopeEstimator {
@@ -324,18 +327,7 @@ impl RopeEstimator {
         state: State,
         covariance: Covariance,
     ) -> Result<Self, EstimatorError> {
-        params.validate()?;
-        let state = checked_state(&state)?;
-        check_covariance(&covariance)?;
-        Ok(RopeEstimator {
-            params,
-            model: models::params(&params),
-            state,
-            covariance,
-            slack: false,
-            tension: params.m_l * params.g,
-            streak: (0, Vector3::zeros()),
-        })
+        Self::with_models(params, state, covariance)
     }
 
     /// A diagonal covariance from the standard deviations of each part of the error.
@@ -358,6 +350,29 @@ impl RopeEstimator {
             }
         }
         p
+    }
+}
+
+impl<M: Models> RopeEstimator<M> {
+    /// [`RopeEstimator::new`] with the models of `M`.
+    pub fn with_models(
+        params: Params,
+        state: State,
+        covariance: Covariance,
+    ) -> Result<Self, EstimatorError> {
+        params.validate()?;
+        let state = checked_state(&state)?;
+        check_covariance(&covariance)?;
+        Ok(RopeEstimator {
+            params,
+            model: models::params(&params),
+            state,
+            covariance,
+            slack: false,
+            tension: params.m_l * params.g,
+            streak: (0, Vector3::zeros()),
+            models: PhantomData,
+        })
     }
 
     /// The filter with its mode set (a fresh filter is taut, with the load's weight as its
@@ -416,7 +431,7 @@ impl RopeEstimator {
     /// The load's state from the estimate, with d and the tension.
     pub fn load(&self) -> Load {
         let x = models::state(&self.state, &Input::new(0.0, Matrix3::identity()));
-        let l = model::eval_load_model(&self.model, &x);
+        let l = M::load(&self.model, &x);
         Load {
             p_l: models::vec(l.load_position),
             v_l: models::vec(l.load_velocity),
@@ -431,7 +446,7 @@ impl RopeEstimator {
     /// The covariance of the load's position p_l = p − L r_l.
     pub fn load_position_covariance(&self) -> Matrix3<f64> {
         let x = models::state(&self.state, &Input::new(0.0, Matrix3::identity()));
-        let l = model::eval_load_model(&self.model, &x);
+        let l = M::load(&self.model, &x);
         let mut h = SMatrix::<f64, 3, ERROR_DIM>::zeros();
         h.fixed_view_mut::<3, 3>(0, index::P)
             .copy_from(&Matrix3::identity());
@@ -506,14 +521,15 @@ impl RopeEstimator {
         let (x1, f_mid) = rk4(&x0, dt, &f0, rates);
         // F at the step's midpoint (RK4's second stage): the midpoint rule for Φ, whose
         // error is third order in dt where F at the start leaves ½Ḟdt².
-        let a = ambient_jacobian(&f_mid);
-        let e0 = self.errors();
-        let t1 = Errors::at(&x1).inverse();
-        let step = a * dt;
-        let transition = t1 * (Ambient::identity() + step + step * step * 0.5) * e0.matrix();
-        let g = self.noise_input(&f0);
-        let q = t1 * g * self.noise_intensity() * g.transpose() * t1.transpose() * dt;
-        let p = symmetric(transition * self.covariance * transition.transpose() + q);
+        let (e0, e1) = (self.errors(), Errors::at(&x1));
+        let rows = covariance::transition_rows(&ambient_rows(&f_mid), dt, &e0, &e1);
+        let q = covariance::ProcessNoise::new(
+            &self.driving_input(&f0),
+            &self.noise_intensities(),
+            &e1,
+            dt,
+        );
+        let p = covariance::propagate(&self.covariance, &rows, &q);
         if !finite_all(p.iter()) || !finite_state(&x1) {
             return Err(EstimatorError::Diverged { during: "predict" });
         }
@@ -544,45 +560,74 @@ impl RopeEstimator {
         } else {
             tension < self.params.slack_tension
         };
-        let mut next = self.clone();
         // A change of mode needs `mode_samples` samples in a row that call for it: one
         // sample of a vibrating accelerometer can fall below the threshold, and a re-tension
         // taken from one noisy pull put the rope tens of degrees off.
-        if other_mode {
-            next.streak.0 += 1;
-            next.streak.1 += pull;
+        let mut streak = if other_mode {
+            (self.streak.0 + 1, self.streak.1 + pull)
         } else {
-            next.streak = (0, Vector3::zeros());
-        }
-        if next.streak.0 >= self.params.mode_samples {
-            if next.slack {
-                let direction = next.streak.1.normalize();
-                next.retension(&direction);
+            (0, Vector3::zeros())
+        };
+        let mut slack = self.slack;
+        let mut retension = None;
+        if streak.0 >= self.params.mode_samples {
+            if slack {
+                retension = Some(streak.1.normalize());
             }
-            next.slack = !next.slack;
-            next.streak = (0, Vector3::zeros());
+            slack = !slack;
+            streak = (0, Vector3::zeros());
         }
         // While the mode is in question the sample is not applied: a slack rope's first
         // samples would otherwise be explained by the bias and the thrust scale.
-        let apply = next.streak.0 == 0;
-        let slack = next.slack;
-        next.tension = if slack { 0.0 } else { tension };
-        let g = models::state(&next.state, input);
+        let apply = streak.0 == 0;
+        let mode = Mode {
+            slack,
+            tension: if slack { 0.0 } else { tension },
+            streak: streak.0,
+            streak_pull: streak.1,
+        };
+        // The filter is changed only when the update succeeds: a re-tension (rare) on a copy.
+        let innovation = match retension {
+            Some(direction) => {
+                let mut next = self.clone();
+                next.retension(&direction);
+                let innovation = next.accelerometer(input, specific_force, slack, apply)?;
+                *self = next;
+                innovation
+            }
+            None => self.accelerometer(input, specific_force, slack, apply)?,
+        };
+        self.slack = mode.slack;
+        self.tension = mode.tension;
+        self.streak = (mode.streak, mode.streak_pull);
+        Ok(innovation)
+    }
+
+    /// The accelerometer's update (or with `apply` false its innovation) with the model of
+    /// the rope's mode `slack`.
+    fn accelerometer(
+        &mut self,
+        input: &Input,
+        specific_force: &Vector3<f64>,
+        slack: bool,
+        apply: bool,
+    ) -> Result<Innovation<3>, EstimatorError> {
+        let g = models::state(&self.state, input);
         let noise = self.params.noise.accel;
         let r = Matrix3::identity() * (noise * noise);
         let mut h = SMatrix::<f64, 3, ERROR_DIM>::zeros();
         h.fixed_view_mut::<3, 3>(0, index::BIAS)
             .copy_from(&Matrix3::identity());
         let predicted = if slack {
-            let s = model::eval_slack_model(&next.model, &g);
+            let s = M::slack(&self.model, &g);
             h.fixed_view_mut::<3, 1>(0, index::SCALE)
                 .copy_from(&models::vec(s.specific_force_slack_wrt_thrust_scale));
             h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
                 .copy_from(&models::mat(s.specific_force_slack_wrt_vehicle_accel));
             models::vec(s.specific_force_slack)
         } else {
-            let o = model::eval_accelerometer_model(&next.model, &g);
-            let e = next.errors();
+            let o = M::accelerometer(&self.model, &g);
+            let e = self.errors();
             e.write(
                 &mut h,
                 &models::mat(o.specific_force_wrt_r_l),
@@ -597,9 +642,7 @@ impl RopeEstimator {
             models::vec(o.specific_force)
         };
         let residual = specific_force - predicted;
-        let innovation = next.update_if(residual, &h, &r, Sensor::Accelerometer, apply)?;
-        *self = next;
-        Ok(innovation)
+        self.update_if(residual, &h, &r, Sensor::Accelerometer, apply)
     }
 
     /// A fix of the vehicle's position (m), taken `position_delay` before now.
@@ -619,14 +662,14 @@ impl RopeEstimator {
         h.fixed_view_mut::<3, 3>(0, index::V)
             .copy_from(&(Matrix3::identity() * -self.params.position_delay));
         let predicted = if self.slack {
-            let s = model::eval_slack_model(&self.model, &g);
+            let s = M::slack(&self.model, &g);
             h.fixed_view_mut::<3, 1>(0, index::SCALE)
                 .copy_from(&models::vec(s.position_fix_slack_wrt_thrust_scale));
             h.fixed_view_mut::<3, 3>(0, index::VEHICLE)
                 .copy_from(&models::mat(s.position_fix_slack_wrt_vehicle_accel));
             models::vec(s.position_fix_slack)
         } else {
-            let o = model::eval_position_model(&self.model, &g);
+            let o = M::position(&self.model, &g);
             h.fixed_view_mut::<3, 3>(0, index::V)
                 .copy_from(&models::mat(o.position_fix_wrt_v));
             let e = self.errors();
@@ -657,7 +700,7 @@ impl RopeEstimator {
         validate::finite("rope_dir_body", rope_dir_body)?;
         validate::unit("rope_dir_body", rope_dir_body, &Tolerances::default())?;
         let g = models::state(&self.state, input);
-        let o = model::eval_hook_model(&self.model, &g);
+        let o = M::hook(&self.model, &g);
         let predicted = models::vec(o.rope_dir_body);
         // The tangent basis of the prediction, in the body frame.
         let basis = input.rot.transpose() * sphere::tangent_basis(&self.state.r_l);
@@ -678,7 +721,7 @@ impl RopeEstimator {
     ) -> Result<Innovation<3>, EstimatorError> {
         validate::finite("load_position", load_position)?;
         let g = models::state(&self.state, &Input::new(0.0, Matrix3::identity()));
-        let o = model::eval_load_model(&self.model, &g);
+        let o = M::load(&self.model, &g);
         let mut h = SMatrix::<f64, 3, ERROR_DIM>::zeros();
         h.fixed_view_mut::<3, 3>(0, index::P)
             .copy_from(&Matrix3::identity());
@@ -695,9 +738,9 @@ impl RopeEstimator {
     fn process(&self, x: &State, input: &Input) -> models::Process {
         let g = models::state(x, input);
         if self.slack {
-            models::slack(&self.model, &g)
+            models::slack::<M>(&self.model, &g)
         } else {
-            models::taut(&self.model, &g)
+            models::taut::<M>(&self.model, &g)
         }
     }
 
@@ -706,34 +749,24 @@ impl RopeEstimator {
         Errors::at(&self.state)
     }
 
-    /// G: how the continuous noises enter the ambient rates.
-    fn noise_input(&self, f: &models::Process) -> SMatrix<f64, AMBIENT, NOISES> {
-        let mut g = SMatrix::<f64, AMBIENT, NOISES>::zeros();
-        g.fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&f.v_dot_wrt_vehicle_accel);
-        g.fixed_view_mut::<3, 3>(9, 0)
-            .copy_from(&f.omega_l_dot_wrt_vehicle_accel);
+    /// How the driving noises (the vehicle's and the load's accelerations) enter the rates of
+    /// p, v, r_l, ω_l; the walks of b_a, s, d, a_v enter their own components alone.
+    fn driving_input(&self, f: &models::Process) -> covariance::DrivingInput {
+        let mut g = covariance::DrivingInput::zeros();
+        covariance::put(&mut g, 3, 0, &f.v_dot_wrt_vehicle_accel);
+        covariance::put(&mut g, 9, 0, &f.omega_l_dot_wrt_vehicle_accel);
         if self.slack {
             // A slack rope: ω_l wanders, which is how r_l's covariance grows.
-            g.fixed_view_mut::<3, 3>(9, 3)
-                .copy_from(&Matrix3::identity());
+            covariance::put(&mut g, 9, 3, &Matrix3::identity());
         } else {
-            g.fixed_view_mut::<3, 3>(3, 3).copy_from(&f.v_dot_wrt_d);
-            g.fixed_view_mut::<3, 3>(9, 3)
-                .copy_from(&f.omega_l_dot_wrt_d);
+            covariance::put(&mut g, 3, 3, &f.v_dot_wrt_d);
+            covariance::put(&mut g, 9, 3, &f.omega_l_dot_wrt_d);
         }
-        g.fixed_view_mut::<3, 3>(12, 6)
-            .copy_from(&Matrix3::identity());
-        g[(15, 9)] = 1.0;
-        g.fixed_view_mut::<3, 3>(16, 10)
-            .copy_from(&Matrix3::identity());
-        g.fixed_view_mut::<3, 3>(19, 13)
-            .copy_from(&Matrix3::identity());
         g
     }
 
-    /// Q_c: the intensities of the continuous noises.
-    fn noise_intensity(&self) -> SMatrix<f64, NOISES, NOISES> {
+    /// Q_c: the intensities of the driving noises, then of the walks (in the error's order).
+    fn noise_intensities(&self) -> SVector<f64, NOISES> {
         let n = &self.params.noise;
         let second = if self.slack {
             n.slack_rope_rate
@@ -759,7 +792,7 @@ impl RopeEstimator {
             // Vertical a_v is the thrust scale's (s f + m a_v,z): held, as d's.
             0.0,
         ];
-        SMatrix::<f64, NOISES, NOISES>::from_diagonal(&SVector::from(sigmas.map(|s| s * s)))
+        SVector::from(sigmas.map(|s| s * s))
     }
 
     /// The rope taken again from the accelerometer's pull at re-tension: r_l its direction,
@@ -879,7 +912,8 @@ impl Errors {
         -self.r * (self.omega.transpose() * self.rope)
     }
 
-    /// E (22 × 20).
+    /// E (22 × 20), dense: what `covariance` applies in its structure (its tests compare).
+    #[cfg(test)]
     fn matrix(&self) -> SMatrix<f64, AMBIENT, ERROR_DIM> {
         let mut e = SMatrix::<f64, AMBIENT, ERROR_DIM>::zeros();
         let i3 = Matrix3::identity();
@@ -900,6 +934,7 @@ impl Errors {
     }
 
     /// T (20 × 22): δθ = Bᵀ(r̂ × δr), δw = Bᵀ δω (its normal part is δθ's).
+    #[cfg(test)]
     fn inverse(&self) -> SMatrix<f64, ERROR_DIM, AMBIENT> {
         let mut t = SMatrix::<f64, ERROR_DIM, AMBIENT>::zeros();
         let i3 = Matrix3::identity();
@@ -932,9 +967,10 @@ impl Errors {
     }
 }
 
-/// F: the ambient Jacobian of the rates (ṗ = v, v̇, ṙ_l, ω̇_l; b_a, s, d, a_v constant).
-fn ambient_jacobian(f: &models::Process) -> Ambient {
-    let mut a = Ambient::zeros();
+/// The rows of F, the ambient Jacobian of the rates, that are not zero: those of ṗ = v, v̇, ṙ_l,
+/// ω̇_l (b_a, s, d, a_v are constant).
+fn ambient_rows(f: &models::Process) -> covariance::AmbientRows {
+    let mut a = covariance::AmbientRows::zeros();
     a.fixed_view_mut::<3, 3>(0, 3)
         .copy_from(&Matrix3::identity());
     a.fixed_view_mut::<3, 3>(3, 6).copy_from(&f.v_dot_wrt_r_l);
@@ -1012,10 +1048,6 @@ impl Derivative {
     }
 }
 
-fn symmetric(p: Covariance) -> Covariance {
-    (p + p.transpose()) * 0.5
-}
-
 fn finite_all<'a>(mut xs: impl Iterator<Item = &'a f64>) -> bool {
     xs.all(|x| x.is_finite())
 }
@@ -1073,7 +1105,7 @@ fn check_covariance(p: &Covariance) -> Result<(), EstimatorError> {
     }
     let scale = p.amax().max(f64::MIN_POSITIVE);
     let asymmetry = (p - p.transpose()).amax() / scale;
-    let eigen = symmetric(*p).symmetric_eigenvalues();
+    let eigen = covariance::symmetric(*p).symmetric_eigenvalues();
     let smallest = eigen.min() / scale;
     if asymmetry > 1e-9 || smallest < -1e-12 {
         return Err(EstimatorError::Covariance {

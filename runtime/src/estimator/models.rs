@@ -1,10 +1,53 @@
-//! The generated models of `derivations/rope_estimator.rs`, called on the filter's state and
-//! read into nalgebra: the rates and the ambient Jacobians of the process (taut or slack), and
-//! each sensor's prediction with its Jacobians.
+//! The models of `derivations/rope_estimator.rs`, called on the filter's state and read into
+//! nalgebra: the rates and the ambient Jacobians of the process (taut or slack), and each
+//! sensor's prediction with its Jacobians. The generated functions give them ([`Generated`]);
+//! another implementation that fills the same structs ([`Models`]) runs the same filter, which
+//! is how the benchmark compares the generated Jacobians with automatic differentiation.
 
 use super::{Input, Params, State};
 use nalgebra::{Matrix3, Vector3};
 use slung_generated::rope_estimator::{self as gen, default as model};
+
+/// Where the filter's models come from: each a function of the generated model's parameters
+/// and state (the filter's state with the input), returning the generated output struct.
+/// (A type with no data: the filter derives Clone, Debug and PartialEq over it.)
+pub trait Models: Clone + core::fmt::Debug + PartialEq {
+    fn process(p: &model::Params<f64>, x: &gen::State<f64>) -> model::ProcessModel<f64>;
+    fn slack(p: &model::Params<f64>, x: &gen::State<f64>) -> model::SlackModel<f64>;
+    fn accelerometer(p: &model::Params<f64>, x: &gen::State<f64>)
+        -> model::AccelerometerModel<f64>;
+    fn position(p: &model::Params<f64>, x: &gen::State<f64>) -> model::PositionModel<f64>;
+    fn hook(p: &model::Params<f64>, x: &gen::State<f64>) -> model::HookModel<f64>;
+    fn load(p: &model::Params<f64>, x: &gen::State<f64>) -> model::LoadModel<f64>;
+}
+
+/// The generated models (`generated/src/rope_estimator.rs`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Generated;
+
+impl Models for Generated {
+    fn process(p: &model::Params<f64>, x: &gen::State<f64>) -> model::ProcessModel<f64> {
+        model::eval_process_model(p, x)
+    }
+    fn slack(p: &model::Params<f64>, x: &gen::State<f64>) -> model::SlackModel<f64> {
+        model::eval_slack_model(p, x)
+    }
+    fn accelerometer(
+        p: &model::Params<f64>,
+        x: &gen::State<f64>,
+    ) -> model::AccelerometerModel<f64> {
+        model::eval_accelerometer_model(p, x)
+    }
+    fn position(p: &model::Params<f64>, x: &gen::State<f64>) -> model::PositionModel<f64> {
+        model::eval_position_model(p, x)
+    }
+    fn hook(p: &model::Params<f64>, x: &gen::State<f64>) -> model::HookModel<f64> {
+        model::eval_hook_model(p, x)
+    }
+    fn load(p: &model::Params<f64>, x: &gen::State<f64>) -> model::LoadModel<f64> {
+        model::eval_load_model(p, x)
+    }
+}
 
 /// The generated model's parameters (the position fix's delay among them).
 pub fn params(p: &Params) -> model::Params<f64> {
@@ -68,8 +111,8 @@ pub struct Process {
 }
 
 /// The process with a taut rope (the generated `process` model).
-pub fn taut(p: &model::Params<f64>, x: &gen::State<f64>) -> Process {
-    let o = model::eval_process_model(p, x);
+pub fn taut<M: Models>(p: &model::Params<f64>, x: &gen::State<f64>) -> Process {
+    let o = M::process(p, x);
     Process {
         v_dot: vec(o.v_dot),
         r_l_dot: vec(o.r_l_dot),
@@ -91,9 +134,9 @@ pub fn taut(p: &model::Params<f64>, x: &gen::State<f64>) -> Process {
 /// The process with a slack rope: the vehicle on its thrust alone (the generated `slack`
 /// model), the rope's direction turning with ω_l (its kinematics, from the `process` model),
 /// ω_l constant but for the noise the filter adds while the rope is slack.
-pub fn slack(p: &model::Params<f64>, x: &gen::State<f64>) -> Process {
-    let s = model::eval_slack_model(p, x);
-    let t = model::eval_process_model(p, x);
+pub fn slack<M: Models>(p: &model::Params<f64>, x: &gen::State<f64>) -> Process {
+    let s = M::slack(p, x);
+    let t = M::process(p, x);
     let zero = Matrix3::zeros();
     Process {
         v_dot: vec(s.v_dot_slack),

@@ -1,7 +1,9 @@
 //! The measurement update: Joseph form, gated by the innovation's NIS, committed only when
 //! every number of the result is finite; and the injection of the error into the state.
 
-use super::{sphere, Covariance, ErrorVector, Errors, RopeEstimator, Sensor, State, ERROR_DIM};
+use super::{
+    covariance, sphere, ErrorVector, Errors, Models, RopeEstimator, Sensor, State, ERROR_DIM,
+};
 use crate::error::EstimatorError;
 use nalgebra::{SMatrix, SVector};
 
@@ -16,7 +18,7 @@ pub struct Innovation<const M: usize> {
     pub applied: bool,
 }
 
-impl RopeEstimator {
+impl<Src: Models> RopeEstimator<Src> {
     /// The update by a residual y = z − h(x̂) with Jacobian H and noise covariance R:
     /// S = HPHᵀ + R, K = PHᵀS⁻¹, δx = K y, P = (I − KH) P (I − KH)ᵀ + K R Kᵀ (Joseph's form,
     /// which keeps P symmetric positive semi-definite where the short form loses it to
@@ -42,7 +44,8 @@ impl RopeEstimator {
         apply: bool,
     ) -> Result<Innovation<M>, EstimatorError> {
         let p = &self.covariance;
-        let s = h * p * h.transpose() + r;
+        let ph = p * h.transpose();
+        let s = h * ph + r;
         let s = (s + s.transpose()) * 0.5;
         let chol = s.cholesky().ok_or(EstimatorError::Singular { sensor })?;
         let nis = residual.dot(&chol.solve(&residual));
@@ -63,34 +66,24 @@ impl RopeEstimator {
                 gate: self.params.gate,
             });
         }
-        // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S symmetric.
-        let gain = chol.solve(&(h * p)).transpose();
+        let (gain, posterior) = covariance::joseph(p, &ph, h, r, &chol);
         let delta = gain * residual;
-        let i_kh = Covariance::identity() - gain * h;
-        let posterior = i_kh * p * i_kh.transpose() + gain * r * gain.transpose();
-        let mut next = self.clone();
-        next.covariance = (posterior + posterior.transpose()) * 0.5;
-        next.inject(&delta);
-        if !next.covariance.iter().all(|x| x.is_finite()) || !super::finite_state(&next.state) {
+        // x̂ ⊕ δ, and the covariance carried to the new estimate's error coordinates,
+        // P ← J P Jᵀ with J = T(x̂ ⊕ δ) E(x̂) (the reset Jacobian: the tangent bases differ
+        // between the two). Committed only when every number is finite.
+        let state = self.retract(&delta);
+        let block = covariance::reset_block(&self.errors(), &Errors::at(&state));
+        let posterior = covariance::reset(&posterior, &block);
+        if !posterior.iter().all(|x| x.is_finite()) || !super::finite_state(&state) {
             return Err(EstimatorError::Diverged { during: "update" });
         }
-        *self = next;
+        self.state = state;
+        self.covariance = posterior;
         Ok(Innovation {
             residual,
             nis,
             applied: true,
         })
-    }
-
-    /// x̂ ← x̂ ⊕ δ, and the covariance carried to the new estimate's error coordinates,
-    /// P ← J P Jᵀ with J = T(x̂ ⊕ δ) E(x̂) (the reset Jacobian: the tangent bases differ
-    /// between the two).
-    fn inject(&mut self, delta: &ErrorVector) {
-        let before = self.errors();
-        self.state = self.retract(delta);
-        let j = Errors::at(&self.state).inverse() * before.matrix();
-        let p = j * self.covariance * j.transpose();
-        self.covariance = (p + p.transpose()) * 0.5;
     }
 
     /// x̂ ⊕ δ: additive for p, v, b_a, s, d; r_l turned by B δθ (exactly unit), ω_l moved by
