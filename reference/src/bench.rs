@@ -801,6 +801,12 @@ pub struct EstimatorTiming {
     pub num_dual: f64,
     /// Median over rounds of the within-round ratio generated / num-dual.
     pub ratio: f64,
+    /// The models alone (what differs between the two: the process model four times, the
+    /// accelerometer and the position models), ns per period, generated and num-dual, and
+    /// the median of their within-round ratios.
+    pub models_generated: f64,
+    pub models_num_dual: f64,
+    pub models_ratio: f64,
     /// Operations of one call of each generated model the period evaluates (process × 4
     /// stages, accelerometer, position).
     pub model_operations: usize,
@@ -812,6 +818,10 @@ pub struct EstimatorPeriod {
     filters: Vec<slung_runtime::estimator::RopeEstimator>,
     dual: Vec<slung_runtime::estimator::RopeEstimator<crate::dual::rope_estimator::DualModels>>,
     inputs: Vec<(slung_runtime::estimator::Input, Vector3<f64>, Vector3<f64>)>,
+    models: Vec<(
+        gen::rope_estimator::default::Params<f64>,
+        gen::rope_estimator::State<f64>,
+    )>,
 }
 
 /// The period's step (s): the IMU's 500 Hz.
@@ -831,6 +841,7 @@ impl EstimatorPeriod {
             filters: Vec::new(),
             dual: Vec::new(),
             inputs: Vec::new(),
+            models: Vec::new(),
         };
         for _ in 0..n {
             let r_l = (Vector3::z() + rng.vector(0.3)).normalize();
@@ -861,6 +872,7 @@ impl EstimatorPeriod {
             out.filters.push(filter);
             out.dual.push(dual);
             out.inputs.push(readings);
+            out.models.push((model, x));
         }
         Ok(out)
     }
@@ -883,6 +895,17 @@ impl EstimatorPeriod {
     pub fn num_dual(&self, i: usize) -> f64 {
         let mut f = self.dual[i].clone();
         checksum(period(&mut f, &self.inputs[i]).map(|()| (*f.state(), f.covariance()[(6, 6)])))
+    }
+
+    /// The models a period evaluates, alone, with `M`'s: a sum of one Jacobian entry of each.
+    pub fn models<M: slung_runtime::estimator::Models>(&self, i: usize) -> f64 {
+        let (k, x) = &self.models[i];
+        let mut sum = 0.0;
+        for _ in 0..4 {
+            sum += black_box(M::process(k, x)).omega_l_dot_wrt_r_l[1];
+        }
+        sum += black_box(M::accelerometer(k, x)).specific_force_wrt_r_l[1];
+        sum + black_box(M::position(k, x)).position_fix_wrt_r_l[1]
     }
 }
 
@@ -913,16 +936,23 @@ pub fn measure_estimator(
     use gen::rope_estimator::default as model;
     let p = EstimatorPeriod::new(32)?;
     let n = p.len();
-    let (mut a, mut b) = (Vec::new(), Vec::new());
+    use crate::dual::rope_estimator::DualModels;
+    use slung_runtime::estimator::Generated;
+    let [mut a, mut b, mut c, mut d] = [(); 4].map(|()| Vec::new());
     for _ in 0..trials.max(1) {
         a.push(time_ns(n, per_trial, 1, |i| p.generated(i)));
         b.push(time_ns(n, per_trial, 1, |i| p.num_dual(i)));
+        c.push(time_ns(n, per_trial, 1, |i| p.models::<Generated>(i)));
+        d.push(time_ns(n, per_trial, 1, |i| p.models::<DualModels>(i)));
     }
-    let ratio = median(a.iter().zip(&b).map(|(g, d)| g / d).collect());
+    let ratio = |x: &[f64], y: &[f64]| median(x.iter().zip(y).map(|(g, d)| g / d).collect());
     Ok(EstimatorTiming {
+        ratio: ratio(&a, &b),
+        models_ratio: ratio(&c, &d),
         generated: median(a),
         num_dual: median(b),
-        ratio,
+        models_generated: median(c),
+        models_num_dual: median(d),
         model_operations: 4 * model::PROCESS_MODEL_OPERATIONS
             + model::ACCELEROMETER_MODEL_OPERATIONS
             + model::POSITION_MODEL_OPERATIONS,

@@ -115,6 +115,9 @@ fn print_json(results: &[(Case, Timing)], growth: &Growth, estimator: &Estimator
             "generated_f64": estimator.generated,
             "num_dual": estimator.num_dual,
             "generated_over_num_dual": estimator.ratio,
+            "models_generated_f64": estimator.models_generated,
+            "models_num_dual": estimator.models_num_dual,
+            "models_generated_over_num_dual": estimator.models_ratio,
             "model_operations": estimator.model_operations,
         }),
     );
@@ -178,6 +181,12 @@ fn print_table(
         estimator.generated,
         estimator.num_dual,
         estimator.model_operations
+    );
+    out!(
+        "  the models alone (process ×4, accelerometer, position): {:.3}× ({:.0} / {:.0} ns); the rest of the period, the filter's own arithmetic, is the same on both sides",
+        estimator.models_ratio,
+        estimator.models_generated,
+        estimator.models_num_dual
     );
     let what = match a.outputs {
         Outputs::Command => "state to command",
