@@ -55,6 +55,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<rope_estimator::RopeEstimator>()?;
     m.add_class::<rope_estimator::Innovation>()?;
     m.add_class::<rope_estimator::EstimatedLoad>()?;
+    m.add_class::<rope_estimator::AttitudeSmoother>()?;
     m.add_function(wrap_pyfunction!(rope_estimator::hook_direction, m)?)?;
     m.add_class::<quad::Quad2dController>()?;
     m.add_class::<quad::Quad2dCommand>()?;

@@ -573,3 +573,45 @@ pub fn hook_direction<'py>(
 ) -> Bound<'py, PyArray1<f64>> {
     array(py, estimator::hook_direction(about_x, about_y).as_slice())
 }
+
+/// The vehicle's attitude for the rope estimator: the gyro's rate integrated on SO(3), pulled
+/// towards the attitude the vehicle reports below the cut-off `cutoff_hz` (white attitude
+/// jitter in the filter's Jacobians would otherwise read as information). `update` takes the
+/// body rate (rad/s), the step (s) and the reported R, and returns the smoothed R; the first
+/// call returns the reported R itself.
+#[pyclass(module = "slung")]
+#[derive(Clone)]
+pub struct AttitudeSmoother(estimator::AttitudeSmoother);
+
+#[pymethods]
+impl AttitudeSmoother {
+    #[new]
+    fn new(py: Python<'_>, cutoff_hz: f64) -> PyResult<Self> {
+        slung_runtime::validate::positive("cutoff_hz", cutoff_hz)
+            .map_err(|e| errors::param(py, e))?;
+        Ok(AttitudeSmoother(estimator::AttitudeSmoother::new(
+            cutoff_hz,
+        )))
+    }
+
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        gyro: &Bound<'_, PyAny>,
+        dt: f64,
+        R: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let w = vector::<3>(gyro, "gyro")?;
+        let rot = matrix3(R, "R")?;
+        slung_runtime::validate::finite("gyro", &w).map_err(|e| errors::control(py, e))?;
+        slung_runtime::validate::rotation(&rot, &slung_runtime::Tolerances::default())
+            .map_err(|e| errors::control(py, e))?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(estimator_error(
+                py,
+                slung_runtime::EstimatorError::Step { dt },
+            ));
+        }
+        square(py, &self.0.update(&w, dt, &rot))
+    }
+}

@@ -95,27 +95,6 @@ def so3_log(r: Array) -> Array:
     return theta / (2.0 * math.sin(theta)) * v
 
 
-class AttitudeSmoother:
-    """The reported attitude below the cut-off, the gyro above it (slung sim's
-    `estimator::AttitudeSmoother`): white attitude jitter in the filter's Jacobians would
-    otherwise read as information."""
-
-    def __init__(self, cutoff_hz: float) -> None:
-        self.cutoff_hz = cutoff_hz
-        self.last: Optional[Tuple[Array, Array]] = None
-
-    def update(self, gyro: Array, dt: float, measured: Array) -> Array:
-        if self.last is None:
-            smoothed = measured
-        else:
-            r, previous = self.last
-            predicted = r @ so3_exp((previous + gyro) * (0.5 * dt))
-            alpha = 1.0 - math.exp(-2.0 * math.pi * self.cutoff_hz * dt)
-            smoothed = predicted @ so3_exp(so3_log(predicted.T @ measured) * alpha)
-        self.last = (smoothed, gyro.copy())
-        return smoothed
-
-
 def angle_deg(a: Array, b: Array) -> float:
     return float(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a @ b)))
 
@@ -321,7 +300,7 @@ def fly(filtered: bool, seed: int = SEED) -> Flight:
     assert per_control % per_imu == 0 and abs(per_imu * dt * plant.imu_rate - 1.0) < 1e-12
 
     est = rope_estimator(plant, m, m_l, plant.read("position"), v0) if filtered else None
-    smoother = AttitudeSmoother(ATTITUDE_CUTOFF_HZ)
+    smoother = slung.AttitudeSmoother(ATTITUDE_CUTOFF_HZ)
     fixes: Deque[Tuple[int, Array]] = deque()
     refused: Dict[str, int] = {}
     accel_updates = 0

@@ -36,7 +36,7 @@ def step(x: np.ndarray, f: float, h: float) -> np.ndarray:
     k2 = rates(x + h / 2 * k1, f)[0]
     k3 = rates(x + h / 2 * k2, f)[0]
     k4 = rates(x + h * k3, f)[0]
-    y = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    y: np.ndarray = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     y[6:9] /= np.linalg.norm(y[6:9])
     y[9:12] -= (y[9:12] @ y[6:9]) * y[6:9]
     return y
@@ -45,7 +45,8 @@ def step(x: np.ndarray, f: float, h: float) -> np.ndarray:
 def specific_force(x: np.ndarray, f: float) -> np.ndarray:
     """What the vehicle's accelerometer reads: (f e₃ − T r)/m, body = world here."""
     _, tension = rates(x, f)
-    return (f * np.array([0.0, 0.0, 1.0]) - tension * x[6:9]) / M
+    force: np.ndarray = (f * np.array([0.0, 0.0, 1.0]) - tension * x[6:9]) / M
+    return force
 
 
 def truth(x: np.ndarray) -> Dict[str, Any]:
@@ -195,3 +196,34 @@ def test_a_hook_encoder_sharpens_the_rope() -> None:
     assert angle_deg(est.load.r_l, x[6:9]) < 1.0
     d = slung.hook_direction(0.0, 0.0)
     assert np.allclose(d, [0.0, 0.0, 1.0])
+
+
+def test_the_attitude_smoother_follows_the_gyro_and_refuses_what_is_not_an_attitude() -> None:
+    """A constant rate about z with a reported attitude that jitters by 0.5°: the smoothed
+    attitude stays within 0.1° of the truth (the gyro carries it, the reports only pull it
+    slowly); a NaN rate, a matrix that is not a rotation and a step ≤ 0 are refused."""
+    rng = np.random.default_rng(3)
+    smoother = slung.AttitudeSmoother(0.5)
+    rate = np.array([0.0, 0.0, 0.4])
+    worst = 0.0
+    for k in range(1000):
+        t = k * 0.002
+        c, s = np.cos(0.4 * t), np.sin(0.4 * t)
+        truth = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        w = rng.normal(0.0, np.radians(0.5), 3)
+        jitter = np.eye(3) + np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+        u, _, vt = np.linalg.svd(jitter)
+        reported = truth @ (u @ vt) if k > 0 else truth  # the first report is exact
+        smoothed = smoother.update(rate, 0.002, reported)
+        if k > 0:
+            off = np.degrees(np.arccos(np.clip((np.trace(truth.T @ smoothed) - 1) / 2, -1, 1)))
+            worst = max(worst, float(off))
+    assert worst < 0.1, worst
+    with pytest.raises(errors.NonFiniteInput):
+        smoother.update([float("nan"), 0.0, 0.0], 0.002, np.eye(3))
+    with pytest.raises(errors.NotRotation):
+        smoother.update(rate, 0.002, 2.0 * np.eye(3))
+    with pytest.raises(errors.ParamError):
+        smoother.update(rate, 0.0, np.eye(3))
+    with pytest.raises(errors.ParamError):
+        slung.AttitudeSmoother(-1.0)

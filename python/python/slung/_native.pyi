@@ -13,6 +13,7 @@ _Array = npt.NDArray[np.float64]
 
 __all__ = [
     "AdaptiveLoadController",
+    "AttitudeSmoother",
     "AdaptiveLoadQuadrotorController",
     "Bounded",
     "EstimatedLoad",
@@ -503,3 +504,8 @@ class RopeEstimator:
     def index() -> Dict[str, int]: ...
     def copy(self) -> RopeEstimator: ...
     def __copy__(self) -> RopeEstimator: ...
+
+@final
+class AttitudeSmoother:
+    def __new__(cls, cutoff_hz: float) -> AttitudeSmoother: ...
+    def update(self, gyro: _Vector, dt: float, R: _Vector) -> _Matrix: ...
