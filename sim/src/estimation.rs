@@ -105,8 +105,13 @@ impl Sensors {
     }
 }
 
-/// The random walk of the force states the filter estimates (m/s²/√s).
-const FORCE_WALK: f64 = 0.02;
+/// The random walk of the force states the filter estimates (m/s²/√s). A horizontal d of δ
+/// moves the rope's equilibrium by δ/g, so the walk is also how far the filter lets the rope
+/// wander: over 50 seeds of the mocap circle the true load's RMSE is 5.18 mm at 0.02,
+/// 4.98 mm at 0.01, 4.57 mm at 0.005 (NEES 14.6 mocap, 14.9 RTK, of 14: inside the 95 %
+/// interval), and a 0.3 N wind on the load with the controller's observers is within 2 cm
+/// after 5.1 s (7.1 s at 0.02).
+const FORCE_WALK: f64 = 0.005;
 
 /// The prior σ of an estimated force state (m/s²).
 const FORCE_SIGMA: f64 = 0.2;
