@@ -26,10 +26,18 @@ typedef enum SlungStatus {
    */
   SLUNG_STATUS_INVALID_PARAMS = 2,
   /**
-   * No command for this state: non-finite input, r_l not unit, ω_l not ⊥ r_l, R not a
-   * rotation, free fall, an overflow (named in the message).
+   * No command or estimate for this input: non-finite input, r_l not unit, ω_l not ⊥ r_l,
+   * R not a rotation, free fall, an overflow; for the rope estimator also dt ≤ 0, a
+   * covariance not symmetric positive semi-definite, a result that is not finite (named in
+   * the message; the estimator's struct is as it was).
    */
   SLUNG_STATUS_CONTROL_FAILED = 3,
+  /**
+   * A measurement the rope estimator refused: its innovation's normalized square (NIS) is
+   * above the gate (an outlier, or a filter gone wrong; in the message). The filter is as
+   * it was: carry on with the next measurement.
+   */
+  SLUNG_STATUS_REJECTED = 4,
 } SlungStatus;
 
 /**
@@ -182,6 +190,289 @@ typedef enum SlungLoadQuadrotorInterface {
    */
   SLUNG_LOAD_QUADROTOR_INTERFACE_TORQUE = 1,
 } SlungLoadQuadrotorInterface;
+
+/**
+ * Where each part of the error state starts in the covariance's rows and columns
+ * (`slung_runtime::estimator::index`): δp, δv (3 each, world frame), δθ (the rope's 2-D
+ * tangent error, rad), δw (ω_l's, rad/s), δb_a (3, body frame), δs (1), δd (3), δa_v (3);
+ * `DIM` is the error's dimension, 20.
+ */
+typedef enum SlungRopeEstimatorIndex {
+  SLUNG_ROPE_ESTIMATOR_INDEX_P = 0,
+  SLUNG_ROPE_ESTIMATOR_INDEX_V = 3,
+  SLUNG_ROPE_ESTIMATOR_INDEX_ROPE = 6,
+  SLUNG_ROPE_ESTIMATOR_INDEX_RATE = 8,
+  SLUNG_ROPE_ESTIMATOR_INDEX_BIAS = 10,
+  SLUNG_ROPE_ESTIMATOR_INDEX_SCALE = 13,
+  SLUNG_ROPE_ESTIMATOR_INDEX_DISTURBANCE = 14,
+  SLUNG_ROPE_ESTIMATOR_INDEX_VEHICLE = 17,
+  SLUNG_ROPE_ESTIMATOR_INDEX_DIM = 20,
+} SlungRopeEstimatorIndex;
+
+/**
+ * The sensors' noise and the process noise (`slung_runtime::estimator::Noise`): measurement
+ * noises are standard deviations per sample, process noises the square roots of white-noise
+ * intensities.
+ */
+typedef struct SlungRopeEstimatorNoise {
+  /**
+   * σ of one accelerometer sample (m/s²).
+   */
+  double accel;
+  /**
+   * σ of one vehicle position fix (m).
+   */
+  double position;
+  /**
+   * σ of the hook encoder's direction (rad).
+   */
+  double hook;
+  /**
+   * σ of one load position fix (m).
+   */
+  double load_position;
+  /**
+   * Unmodelled acceleration of the vehicle (m/s²/√Hz).
+   */
+  double vehicle_accel;
+  /**
+   * Unmodelled acceleration of the load (m/s²/√Hz).
+   */
+  double load_accel;
+  /**
+   * Random walk of b_a (m/s²/√s).
+   */
+  double accel_bias_walk;
+  /**
+   * Random walk of s (1/√s).
+   */
+  double thrust_scale_walk;
+  /**
+   * Random walk of d's horizontal components (m/s²/√s).
+   */
+  double disturbance_walk;
+  /**
+   * Random walk of d's vertical component (m/s²/√s; 0 by default: s takes the vertical).
+   */
+  double disturbance_walk_vertical;
+  /**
+   * Random walk of a_v's horizontal components (m/s²/√s; 0 by default: a_v held).
+   */
+  double vehicle_accel_walk;
+  /**
+   * Random walk of ω_l while the rope is slack (rad/s/√s).
+   */
+  double slack_rope_rate;
+} SlungRopeEstimatorNoise;
+
+/**
+ * The vehicle, the rope and the filter's settings (`slung_runtime::estimator::Params`;
+ * `slung_rope_estimator_params_default` fills them in).
+ */
+typedef struct SlungRopeEstimatorParams {
+  double g;
+  /**
+   * Vehicle mass (kg).
+   */
+  double m;
+  /**
+   * Load mass (kg).
+   */
+  double m_l;
+  /**
+   * L (m).
+   */
+  double rope_length;
+  /**
+   * τ (s): a position fix describes the vehicle τ before it arrives.
+   */
+  double position_delay;
+  struct SlungRopeEstimatorNoise noise;
+  /**
+   * A measured pull below this (N) is a slack rope; above 1.5 times it, taut again.
+   */
+  double slack_tension;
+  /**
+   * Accelerometer samples in a row that must call for the other mode before it changes (≥ 1).
+   */
+  uint32_t mode_samples;
+  /**
+   * An innovation whose normalized square (NIS) exceeds this is refused.
+   */
+  double gate;
+  /**
+   * The rope's direction σ (rad) when it is taken from the pull at re-tension.
+   */
+  double retension_angle;
+  /**
+   * ω_l's σ (rad/s) at re-tension.
+   */
+  double retension_rate;
+} SlungRopeEstimatorParams;
+
+/**
+ * The estimate (`slung_runtime::estimator::State`): the vehicle's position and velocity
+ * (world frame, z up), the rope, the accelerometer's bias, the thrust scale, the load's
+ * disturbance acceleration and the vehicle's unexplained acceleration.
+ */
+typedef struct SlungRopeEstimate {
+  double p[3];
+  double v[3];
+  /**
+   * Unit (to 1e-6), from the load to the vehicle.
+   */
+  double r_l[3];
+  /**
+   * ⊥ r_l (to 1e-6).
+   */
+  double omega_l[3];
+  /**
+   * Body frame (m/s²).
+   */
+  double accel_bias[3];
+  /**
+   * The thrust is s·f.
+   */
+  double thrust_scale;
+  /**
+   * The load's disturbance acceleration (m/s²), the load observer's d̂.
+   */
+  double d[3];
+  /**
+   * The vehicle's acceleration (m/s², world frame) that the thrust does not explain.
+   */
+  double vehicle_accel[3];
+} SlungRopeEstimate;
+
+/**
+ * The initial standard deviations of each part of the error (`slung_runtime::estimator::
+ * Sigmas`, for a diagonal covariance; each finite and ≥ 0).
+ */
+typedef struct SlungRopeEstimatorSigmas {
+  double p;
+  double v;
+  /**
+   * rad.
+   */
+  double rope_angle;
+  /**
+   * rad/s.
+   */
+  double rope_rate;
+  double accel_bias;
+  double thrust_scale;
+  /**
+   * d's horizontal components (m/s²).
+   */
+  double d;
+  /**
+   * d's vertical component (m/s²); 0 holds it at its start.
+   */
+  double d_vertical;
+  /**
+   * a_v's horizontal components (m/s²; the vertical one starts exact); 0 holds it.
+   */
+  double vehicle_accel;
+} SlungRopeEstimatorSigmas;
+
+/**
+ * What the filter remembers besides the estimate and the covariance
+ * (`slung_runtime::estimator::Mode`).
+ */
+typedef struct SlungRopeEstimatorMode {
+  /**
+   * 1 when the rope is slack, 0 when taut.
+   */
+  int32_t slack;
+  /**
+   * The rope's tension (N) from the last accelerometer sample (0 while slack; ≥ 0).
+   */
+  double tension;
+  /**
+   * Accelerometer samples in a row that called for the other mode (< `mode_samples`).
+   */
+  uint32_t streak;
+  /**
+   * The sum of their pulls (N), whose direction is r_l at re-tension.
+   */
+  double streak_pull[3];
+} SlungRopeEstimatorMode;
+
+/**
+ * The whole filter, owned by the caller: `slung_rope_estimator_init` fills it in, every
+ * other call reads it (and checks it) and writes it back when it succeeds. The covariance is
+ * over the 20-D error state (`SlungRopeEstimatorIndex`), symmetric positive semi-definite;
+ * `covariance[i][j]` is row i, column j.
+ */
+typedef struct SlungRopeEstimator {
+  struct SlungRopeEstimatorParams params;
+  struct SlungRopeEstimate state;
+  double covariance[20][20];
+  struct SlungRopeEstimatorMode mode;
+} SlungRopeEstimator;
+
+/**
+ * What the vehicle does during a step and at a measurement
+ * (`slung_runtime::estimator::Input`).
+ */
+typedef struct SlungRopeEstimatorInput {
+  /**
+   * f (N), along b₃.
+   */
+  double thrust;
+  /**
+   * R, body → world, row-major (a rotation to 1e-6).
+   */
+  double rot[9];
+  /**
+   * A known force on the vehicle per unit mass (m/s², world frame), usually zero.
+   */
+  double vehicle_accel[3];
+} SlungRopeEstimatorInput;
+
+/**
+ * What an update saw (`slung_runtime::estimator::Innovation`).
+ */
+typedef struct SlungRopeEstimatorInnovation {
+  /**
+   * Measurement − prediction: `dim` numbers, the rest 0.
+   */
+  double residual[3];
+  /**
+   * 3, or 2 for the hook encoder (its residual is the direction's tangent error).
+   */
+  uint32_t dim;
+  /**
+   * The residual's normalized square yᵀS⁻¹y.
+   */
+  double nis;
+  /**
+   * 0 when the update was not applied: an accelerometer sample that calls for the other
+   * mode of the rope is held until `mode_samples` in a row have.
+   */
+  int32_t applied;
+} SlungRopeEstimatorInnovation;
+
+/**
+ * The load as the controllers read it, from the estimate (`slung_runtime::estimator::Load`;
+ * `p_l`, `v_l`, `r_l`, `omega_l` and `d` are what `SlungLoadControlState` and the
+ * controllers' d̂ take).
+ */
+typedef struct SlungRopeEstimatorLoad {
+  double p_l[3];
+  double v_l[3];
+  double r_l[3];
+  double omega_l[3];
+  double d[3];
+  /**
+   * The rope's tension (N) from the last accelerometer sample.
+   */
+  double tension;
+  /**
+   * 1 when the rope is slack.
+   */
+  int32_t slack;
+} SlungRopeEstimatorLoad;
 
 /**
  * Every parameter of every instance, by name: an instance reads those its own
@@ -1441,6 +1732,143 @@ extern "C" {
  * `buf` must be NULL or point to `len` writable bytes.
  */
 size_t slung_last_error(char *buf, size_t len);
+
+/**
+ * The parameters of `slung_runtime::estimator::Params::new`: the vehicle and rope with the
+ * default noise (a MEMS accelerometer at 500 Hz, a motion-capture position fix), no delay,
+ * slack below a fifth of the load's weight, 5 samples to change mode, a gate of NIS 100, the
+ * re-tension σ's 0.1 rad and 1 rad/s. Refused unless g, m, m_l, rope_length are finite and
+ * > 0.
+ *
+ * # Safety
+ * `out` must be NULL or point to a writable `SlungRopeEstimatorParams`.
+ */
+enum SlungStatus slung_rope_estimator_params_default(double g,
+                                                     double m,
+                                                     double m_l,
+                                                     double rope_length,
+                                                     struct SlungRopeEstimatorParams *out);
+
+/**
+ * The estimate at rest at `p` (3 doubles), the load hanging below it: r_l = (0, 0, 1), no
+ * bias, s = 1, d = 0, a_v = 0 (`slung_runtime::estimator::State::hanging`).
+ *
+ * # Safety
+ * `p` must be NULL or point to 3 doubles; `out` NULL or writable.
+ */
+enum SlungStatus slung_rope_estimator_state_hanging(const double *p, struct SlungRopeEstimate *out);
+
+/**
+ * The unit rope direction in the body frame of a two-axis encoder at the hook
+ * (`slung_runtime::estimator::hook_direction`): the rope hangs along −b₃ turned by `about_x`
+ * about b₁, then by `about_y` about the turned b₂ (rad), so that r_l is +b₃ at zero angles.
+ * Writes 3 doubles to `out`.
+ *
+ * # Safety
+ * `out` must be NULL or point to 3 writable doubles.
+ */
+enum SlungStatus slung_rope_estimator_hook_direction(double about_x, double about_y, double *out);
+
+/**
+ * A filter at `state` with the diagonal covariance of `sigmas`, the rope taut with the load's
+ * weight as its tension: every part checked (the parameters, the σ's finite and ≥ 0, the
+ * estimate finite with r_l unit and ω_l ⊥ r_l, both to 1e-6, then made exact). A caller
+ * may instead fill the struct in itself (a covariance of its own, a mode kept from before);
+ * `slung_rope_estimator_check` checks it, as every call does.
+ *
+ * # Safety
+ * Each pointer must be NULL or point to a valid value of its type (`out` writable).
+ */
+enum SlungStatus slung_rope_estimator_init(const struct SlungRopeEstimatorParams *params,
+                                           const struct SlungRopeEstimate *state,
+                                           const struct SlungRopeEstimatorSigmas *sigmas,
+                                           struct SlungRopeEstimator *out);
+
+/**
+ * Whether the struct describes a filter (what every other call checks, unless the struct is
+ * what a call on this thread wrote; this one checks in full whatever it is): the
+ * parameters, the estimate (finite, r_l unit, ω_l ⊥ r_l), the covariance (finite, symmetric,
+ * positive semi-definite) and the mode (`slack` 0 or 1, the tension finite and ≥ 0, the
+ * streak below `mode_samples`, its pull finite). Nothing is written.
+ *
+ * # Safety
+ * `estimator` must be NULL or point to a valid `SlungRopeEstimator`.
+ */
+enum SlungStatus slung_rope_estimator_check(const struct SlungRopeEstimator *estimator);
+
+/**
+ * One step of `dt` seconds (> 0) with the vehicle's `input` held
+ * (the runtime's `RopeEstimator::predict`).
+ *
+ * # Safety
+ * `estimator` must be NULL or point to a valid, writable `SlungRopeEstimator`, `input` NULL or
+ * to a valid `SlungRopeEstimatorInput`.
+ */
+enum SlungStatus slung_rope_estimator_predict(struct SlungRopeEstimator *estimator,
+                                              const struct SlungRopeEstimatorInput *input,
+                                              double dt);
+
+/**
+ * The accelerometer's specific force (3 doubles, body frame, m/s²): decides slack or taut,
+ * then the update with that mode's model (the runtime's
+ * `RopeEstimator::update_accelerometer`; a sample that calls for the other mode before it
+ * changes is not applied: `out->applied` = 0).
+ *
+ * # Safety
+ * `estimator` must be NULL or point to a valid, writable `SlungRopeEstimator`, `input` NULL or
+ * to a valid input, `specific_force` NULL or to 3 doubles, `out` NULL or writable; none may
+ * overlap `*estimator` or `*out`.
+ */
+enum SlungStatus slung_rope_estimator_update_accelerometer(struct SlungRopeEstimator *estimator,
+                                                           const struct SlungRopeEstimatorInput *input,
+                                                           const double *specific_force,
+                                                           struct SlungRopeEstimatorInnovation *out);
+
+/**
+ * A fix of the vehicle's position (3 doubles, m), taken `params.position_delay` before now
+ * (the runtime's `RopeEstimator::update_position`).
+ *
+ * # Safety
+ * As `slung_rope_estimator_update_accelerometer` (`position` 3 doubles).
+ */
+enum SlungStatus slung_rope_estimator_update_position(struct SlungRopeEstimator *estimator,
+                                                      const struct SlungRopeEstimatorInput *input,
+                                                      const double *position,
+                                                      struct SlungRopeEstimatorInnovation *out);
+
+/**
+ * The hook encoder's rope direction in the body frame (3 doubles, unit to 1e-6; see
+ * `slung_rope_estimator_hook_direction`); the residual is its 2-D tangent error
+ * (the runtime's `RopeEstimator::update_hook`).
+ *
+ * # Safety
+ * As `slung_rope_estimator_update_accelerometer` (`rope_dir_body` 3 doubles).
+ */
+enum SlungStatus slung_rope_estimator_update_hook(struct SlungRopeEstimator *estimator,
+                                                  const struct SlungRopeEstimatorInput *input,
+                                                  const double *rope_dir_body,
+                                                  struct SlungRopeEstimatorInnovation *out);
+
+/**
+ * A fix of the load's position (3 doubles, m; the runtime's
+ * `RopeEstimator::update_load_position`).
+ *
+ * # Safety
+ * As `slung_rope_estimator_update_accelerometer` (`load_position` 3 doubles).
+ */
+enum SlungStatus slung_rope_estimator_update_load_position(struct SlungRopeEstimator *estimator,
+                                                           const double *load_position,
+                                                           struct SlungRopeEstimatorInnovation *out);
+
+/**
+ * The load's state from the estimate, with d and the tension (the runtime's
+ * `RopeEstimator::load`), for the controllers. Nothing is written to the filter.
+ *
+ * # Safety
+ * `estimator` must be NULL or point to a valid `SlungRopeEstimator`, `out` NULL or writable.
+ */
+enum SlungStatus slung_rope_estimator_load(const struct SlungRopeEstimator *estimator,
+                                           struct SlungRopeEstimatorLoad *out);
 
 /**
  * The rows of the reference jet `p_star` that the `load` functions read: p*, ṗ*, … up to

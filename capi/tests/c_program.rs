@@ -8,12 +8,14 @@
 //! - each command group gives what `eval` gives, the f32 chains the f64 commands to 1e-3;
 //! - every function of the header that takes pointers refuses NULL with its status and a
 //!   message naming it; a bad parameter is named, a NaN state gives a status and no number;
-//! - both programs print the same.
+//! - both programs print the same;
+//! - the rope estimator run from C, its filter a struct on the C stack, gives what the
+//!   runtime's filter run in Rust gives, call by call, to 1e-12.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde_json::Value;
 use slung_generated::{Law, Shaping};
-use slung_runtime::{load_quadrotor, Estimates, Observer, PositionLaw};
+use slung_runtime::{estimator, load_quadrotor, Estimates, EstimatorError, Observer, PositionLaw};
 use slung_testkit::assert_all_close;
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
@@ -85,13 +87,13 @@ fn run(program: &Path, input: &str) -> String {
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    // Written from a thread: a program that prints as it reads would otherwise fill its
+    // stdout's pipe while this one still writes its stdin.
+    let mut stdin = child.stdin.take().unwrap();
+    let input = input.to_string();
+    let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
     let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
     assert!(out.status.success(), "{} failed", program.display());
     String::from_utf8(out.stdout).unwrap()
 }
@@ -747,5 +749,395 @@ fn a_zeroed_params_struct_gives_the_observers_off_command() {
             assert_eq!(zeroed[e], [0.0; 3], "{system} {e}");
         }
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The rope estimator's run: the parameters, the initial σ's and estimate, the step, and each
+/// period's input and measurements.
+struct EstimatorRun {
+    params: estimator::Params,
+    sigmas: estimator::Sigmas,
+    start: estimator::State,
+    dt: f64,
+    periods: Vec<Period>,
+}
+
+struct Period {
+    input: estimator::Input,
+    specific_force: Vector3<f64>,
+    position: Option<Vector3<f64>>,
+    hook: Option<Vector3<f64>>,
+    load_position: Option<Vector3<f64>>,
+}
+
+/// A load hanging below a hovering vehicle (tilted 0.01 rad), 300 periods at 250 Hz with
+/// accelerometer noise of 0.05 m/s² and position noise of 1 mm: the filter starts with the rope
+/// 3° off, a fix of the vehicle's position every 5th period, of the hook's direction every
+/// 10th, of the load's position every 25th; the rope goes slack for periods 120–139 (the
+/// accelerometer reads the thrust alone) and is taken again from the pull after them; the
+/// position fix of period 200 is 5 m off (an outlier the gate refuses).
+fn estimator_run() -> EstimatorRun {
+    let (g, m, m_l, l) = (9.81, 0.75, 0.15, 1.0);
+    let mut params = estimator::Params::new(g, m, m_l, l);
+    params.position_delay = 0.01;
+    let sigmas = estimator::Sigmas {
+        p: 0.01,
+        v: 0.05,
+        rope_angle: 0.05,
+        rope_rate: 0.1,
+        accel_bias: 0.05,
+        thrust_scale: 0.03,
+        d: 0.2,
+        d_vertical: 0.0,
+        vehicle_accel: 0.0,
+    };
+    let mut start = estimator::State::hanging(Vector3::zeros());
+    start.r_l = estimator::hook_direction(0.05, -0.02);
+    start.omega_l = Vector3::new(0.01, 0.02, 0.0);
+    start.omega_l -= start.r_l * start.r_l.dot(&start.omega_l);
+    // A deterministic noise in [−1, 1].
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut n3 = |s: f64| Vector3::new(noise() * s, noise() * s, noise() * s);
+    let rot = *Rotation3::from_euler_angles(0.01, -0.005, 0.0).matrix();
+    let thrust = (m + m_l) * g;
+    let input = estimator::Input::new(thrust, rot);
+    let periods = (0..300)
+        .map(|k| {
+            let slack = (120..140).contains(&k);
+            let along = if slack { thrust / m } else { g };
+            let specific_force = rot.transpose() * Vector3::new(0.0, 0.0, along) + n3(0.05);
+            let mut position = (k % 5 == 0).then(|| n3(1e-3));
+            if k == 200 {
+                position = Some(Vector3::new(5.0, 0.0, 0.0));
+            }
+            let hook = (k % 10 == 3).then(|| {
+                let r = rot.transpose() * Vector3::z() + n3(0.005);
+                r.normalize()
+            });
+            let load_position = (k % 25 == 7).then(|| Vector3::new(0.0, 0.0, -l) + n3(1e-3));
+            Period {
+                input,
+                specific_force,
+                position,
+                hook,
+                load_position,
+            }
+        })
+        .collect();
+    EstimatorRun {
+        params,
+        sigmas,
+        start,
+        dt: 0.004,
+        periods,
+    }
+}
+
+/// The C program's input line of a run.
+fn estimator_line(run: &EstimatorRun) -> String {
+    let p = &run.params;
+    let s = &run.sigmas;
+    let x = &run.start;
+    let mut n = vec![p.g, p.m, p.m_l, p.rope_length, p.position_delay];
+    n.extend([
+        s.p,
+        s.v,
+        s.rope_angle,
+        s.rope_rate,
+        s.accel_bias,
+        s.thrust_scale,
+        s.d,
+        s.d_vertical,
+        s.vehicle_accel,
+    ]);
+    for v in [&x.p, &x.v, &x.r_l, &x.omega_l, &x.accel_bias] {
+        n.extend(v.iter());
+    }
+    n.push(x.thrust_scale);
+    n.extend(x.d.iter().chain(x.vehicle_accel.iter()));
+    n.extend([run.dt, run.periods.len() as f64]);
+    for k in &run.periods {
+        n.push(k.input.thrust);
+        n.extend(k.input.rot.transpose().iter()); // row-major
+        n.extend(k.input.vehicle_accel.iter());
+        n.extend(k.specific_force.iter());
+        for z in [&k.position, &k.hook, &k.load_position] {
+            n.push(f64::from(u8::from(z.is_some())));
+            n.extend(z.unwrap_or_else(Vector3::zeros).iter());
+        }
+    }
+    let mut line = String::from("rope_estimator");
+    for x in n {
+        line.push_str(&format!(" {x:e}"));
+    }
+    line.push('\n');
+    line
+}
+
+fn outcome(fields: Vec<(&str, Vec<f64>)>) -> Outcome {
+    Ok(fields
+        .into_iter()
+        .map(|(n, v)| (n.to_string(), v))
+        .collect())
+}
+
+fn v(x: &Vector3<f64>) -> Vec<f64> {
+    x.iter().copied().collect()
+}
+
+/// What `put_estimator` prints of a filter.
+fn filter_outcome(f: &estimator::RopeEstimator, full: bool) -> Outcome {
+    let x = f.state();
+    let mode = f.mode();
+    let p = f.covariance();
+    let mut fields = vec![
+        ("p", v(&x.p)),
+        ("v", v(&x.v)),
+        ("r_l", v(&x.r_l)),
+        ("omega_l", v(&x.omega_l)),
+        ("accel_bias", v(&x.accel_bias)),
+        ("thrust_scale", vec![x.thrust_scale]),
+        ("d", v(&x.d)),
+        ("vehicle_accel", v(&x.vehicle_accel)),
+        ("slack", vec![f64::from(u8::from(mode.slack))]),
+        ("tension", vec![mode.tension]),
+        ("streak", vec![f64::from(mode.streak)]),
+        ("streak_pull", v(&mode.streak_pull)),
+        ("diagonal", p.diagonal().iter().copied().collect()),
+    ];
+    if full {
+        // Row-major.
+        fields.push(("covariance", p.transpose().iter().copied().collect()));
+        let rope = estimator::index::ROPE;
+        fields.push(("rope_sigma", vec![p[(rope, rope)].sqrt()]));
+    }
+    outcome(fields)
+}
+
+/// The status the C ABI gives for a refusal of the filter.
+fn estimator_status(e: &EstimatorError) -> i32 {
+    match e {
+        EstimatorError::Param(_) => 2,
+        EstimatorError::Rejected { .. } => 4,
+        _ => 3,
+    }
+}
+
+/// An update's outcome as `put_update` prints it (and the `_kept` line of an error).
+fn update_outcome<const M: usize>(
+    block: &mut BTreeMap<String, Outcome>,
+    label: &str,
+    r: Result<estimator::Innovation<M>, EstimatorError>,
+) {
+    match r {
+        Ok(i) => {
+            let mut residual = v(&Vector3::zeros());
+            residual[..M].copy_from_slice(i.residual.as_slice());
+            block.insert(
+                label.to_string(),
+                outcome(vec![
+                    ("residual", residual),
+                    ("dim", vec![M as f64]),
+                    ("nis", vec![i.nis]),
+                    ("applied", vec![f64::from(u8::from(i.applied))]),
+                ]),
+            );
+        }
+        Err(e) => {
+            block.insert(
+                label.to_string(),
+                Err((estimator_status(&e), e.to_string())),
+            );
+            block.insert(
+                format!("{label}_kept"),
+                outcome(vec![("same", vec![1.0]), ("out_same", vec![1.0])]),
+            );
+        }
+    }
+}
+
+/// What the C program should print for a run: the runtime's filter run directly, kept from
+/// one call to the next (where the C struct is rebuilt into a filter at every call).
+fn expected_estimator_blocks(run: &EstimatorRun) -> Vec<BTreeMap<String, Outcome>> {
+    let p = &run.params;
+    let n = &p.noise;
+    let mut first = BTreeMap::new();
+    let noise = vec![
+        n.accel,
+        n.position,
+        n.hook,
+        n.load_position,
+        n.vehicle_accel,
+        n.load_accel,
+        n.accel_bias_walk,
+        n.thrust_scale_walk,
+        n.disturbance_walk,
+        n.disturbance_walk_vertical,
+        n.vehicle_accel_walk,
+        n.slack_rope_rate,
+    ];
+    first.insert(
+        "params".into(),
+        outcome(vec![
+            ("g", vec![p.g]),
+            ("m", vec![p.m]),
+            ("m_l", vec![p.m_l]),
+            ("rope_length", vec![p.rope_length]),
+            ("position_delay", vec![p.position_delay]),
+            ("noise", noise),
+            ("slack_tension", vec![p.slack_tension]),
+            ("mode_samples", vec![f64::from(p.mode_samples)]),
+            ("gate", vec![p.gate]),
+            ("retension_angle", vec![p.retension_angle]),
+            ("retension_rate", vec![p.retension_rate]),
+        ]),
+    );
+    let h = estimator::State::hanging(run.start.p);
+    first.insert(
+        "hanging".into(),
+        outcome(vec![
+            ("p", v(&h.p)),
+            ("v", v(&h.v)),
+            ("r_l", v(&h.r_l)),
+            ("omega_l", v(&h.omega_l)),
+            ("accel_bias", v(&h.accel_bias)),
+            ("thrust_scale", vec![h.thrust_scale]),
+            ("d", v(&h.d)),
+            ("vehicle_accel", v(&h.vehicle_accel)),
+        ]),
+    );
+    first.insert(
+        "hook_direction".into(),
+        outcome(vec![(
+            "direction",
+            v(&estimator::hook_direction(0.1, -0.2)),
+        )]),
+    );
+    let covariance = estimator::RopeEstimator::diagonal(&run.sigmas);
+    let mut f = estimator::RopeEstimator::new(*p, run.start, covariance).unwrap();
+    first.insert("init".into(), outcome(vec![]));
+    first.insert("filter".into(), filter_outcome(&f, true));
+    first.insert("check".into(), outcome(vec![]));
+    let mut blocks = vec![first];
+    for k in &run.periods {
+        let mut block = BTreeMap::new();
+        match f.predict(&k.input, run.dt) {
+            Ok(()) => {
+                block.insert("predict".into(), outcome(vec![]));
+            }
+            Err(e) => {
+                block.insert("predict".into(), Err((estimator_status(&e), e.to_string())));
+                block.insert("predict_kept".into(), outcome(vec![("same", vec![1.0])]));
+            }
+        }
+        let r = f.update_accelerometer(&k.input, &k.specific_force);
+        update_outcome(&mut block, "accelerometer", r);
+        if let Some(z) = &k.position {
+            let r = f.update_position(&k.input, z);
+            update_outcome(&mut block, "position", r);
+        }
+        if let Some(z) = &k.hook {
+            let r = f.update_hook(&k.input, z);
+            update_outcome(&mut block, "hook", r);
+        }
+        if let Some(z) = &k.load_position {
+            let r = f.update_load_position(z);
+            update_outcome(&mut block, "load_position", r);
+        }
+        block.insert("filter".into(), filter_outcome(&f, false));
+        blocks.push(block);
+    }
+    let l = f.load();
+    let mut last = BTreeMap::new();
+    last.insert(
+        "load".into(),
+        outcome(vec![
+            ("p_l", v(&l.p_l)),
+            ("v_l", v(&l.v_l)),
+            ("r_l", v(&l.r_l)),
+            ("omega_l", v(&l.omega_l)),
+            ("d", v(&l.d)),
+            ("tension", vec![l.tension]),
+            ("slack", vec![f64::from(u8::from(l.slack))]),
+        ]),
+    );
+    last.insert("filter".into(), filter_outcome(&f, true));
+    blocks.push(last);
+    blocks
+}
+
+/// The rope estimator run from C — the filter a struct on the C program's stack, rebuilt from
+/// it by every call — gives what the runtime's filter run directly in Rust gives, to 1e-12
+/// (relative to max(1, |x|)) at every call of 300 periods of predict and the accelerometer
+/// with fixes of the vehicle's position, the hook's direction and the load's position, across
+/// a slack rope and its re-tension and an outlier the gate refuses (the same status and
+/// message, and the struct and the innovation left as they were, byte for byte).
+#[test]
+fn a_c_program_runs_the_rope_estimator_as_the_runtime_does() {
+    let dir = std::env::temp_dir().join(format!("slung-c-estimator-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let program = dir.join("cases");
+    compile(&program, &libraries(), Link::Static);
+    let run_ = estimator_run();
+    let out = run(&program, &estimator_line(&run_));
+    let (blocks, _) = parse(&out);
+    let expected = expected_estimator_blocks(&run_);
+    assert_eq!(blocks.len(), expected.len());
+    let mut worst: f64 = 0.0;
+    let mut counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for (k, (block, want)) in blocks.iter().zip(&expected).enumerate() {
+        assert_eq!(
+            block.keys().collect::<Vec<_>>(),
+            want.keys().collect::<Vec<_>>(),
+            "block {k}"
+        );
+        for (label, w) in want {
+            let c = &block[label];
+            let count = counts.entry(label.clone()).or_default();
+            match (c, w) {
+                (Ok(c), Ok(w)) => {
+                    count.0 += 1;
+                    assert_eq!(c.keys().collect::<Vec<_>>(), w.keys().collect::<Vec<_>>());
+                    for (name, x) in w {
+                        assert_all_close!(c[name], x, 1e-12, "block {k} {label} {name}");
+                        worst = worst.max(slung_testkit::rel_err_slice(&c[name], x, 1.0));
+                    }
+                }
+                (Err(c), Err(w)) => {
+                    count.1 += 1;
+                    assert_eq!(c, w, "block {k} {label}");
+                }
+                _ => panic!("block {k} {label}: C {c:?}, Rust {w:?}"),
+            }
+        }
+    }
+    println!("rope estimator from C against Rust: worst relative error {worst:e}; {counts:?}");
+    // The run did what it is for: every update applied many times, the outlier refused, the
+    // rope slack (and the samples held while the mode was in question), then taut again.
+    for label in ["accelerometer", "position", "hook", "load_position"] {
+        assert!(counts[label].0 >= 10, "{label}: {:?}", counts[label]);
+    }
+    let refused = |label: &str, status: i32| {
+        blocks
+            .iter()
+            .any(|b| matches!(b.get(label), Some(Err((s, _))) if *s == status))
+    };
+    assert!(refused("position", 4), "no outlier refused");
+    let slack: Vec<f64> = blocks[1..blocks.len() - 1]
+        .iter()
+        .map(|b| ok(b, "filter")["slack"][0])
+        .collect();
+    assert!(slack[..120].iter().all(|s| *s == 0.0));
+    assert!(slack[130..140].iter().all(|s| *s == 1.0));
+    assert!(slack[150..].iter().all(|s| *s == 0.0));
+    assert!(blocks.iter().any(|b| b
+        .get("accelerometer")
+        .is_some_and(|a| a.as_ref().is_ok_and(|a| a["applied"] == [0.0]))));
     std::fs::remove_dir_all(&dir).ok();
 }

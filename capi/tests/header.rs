@@ -38,6 +38,14 @@ fn the_header_is_fresh() {
         "slung_load_quadrotor_eval_torque_command_f32",
         "SlungQuad3dOutputsF64",
         "SlungLoadQuadrotorRatesCommandF32",
+        "SLUNG_STATUS_REJECTED",
+        "SlungRopeEstimator;",
+        "slung_rope_estimator_init",
+        "slung_rope_estimator_update_hook",
+        // The covariance's layout, which no function takes (`[export] include`).
+        "SLUNG_ROPE_ESTIMATOR_INDEX_ROPE = 6,",
+        "SLUNG_ROPE_ESTIMATOR_INDEX_DIM = 20,",
+        "double covariance[20][20];",
     ] {
         assert!(text.contains(name), "{name} missing from the header");
     }

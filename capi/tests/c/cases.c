@@ -3,11 +3,13 @@
  *
  *   null                                  every function with NULL pointers
  *   zeroed                                the typed load controllers with zeroed parameters
+ *   rope_estimator <numbers…>             a run of the rope estimator (rope_estimator_run)
  *   <system> <law> <shaping> <numbers…>   one case: law and shaping as SlungLaw, SlungShaping
  *
  * with the numbers of each system below. For a case it prints one line per call, "<label> ok"
  * and name=value[,value…] per output, or "<label> error <status> <message>", then "end": the
  * typed controller, then the generated chain's instance and functions in double and float. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -417,6 +419,145 @@ static void quad3d_case(SlungLaw law, SlungShaping shaping) {
   }
 }
 
+/* The rope estimator's estimate and mode, the covariance's diagonal, and with `full` the whole
+ * covariance (row-major) and the rope angle's σ read through the index enum. */
+static void put_estimator(const char *label, const SlungRopeEstimator *e, int full) {
+  printf("%s ok", label);
+  PD(e->state, p) PD(e->state, v) PD(e->state, r_l) PD(e->state, omega_l)
+  PD(e->state, accel_bias) PD(e->state, thrust_scale) PD(e->state, d)
+  PD(e->state, vehicle_accel)
+  PI(e->mode, slack) PD(e->mode, tension) PI(e->mode, streak) PD(e->mode, streak_pull)
+  double diagonal[SLUNG_ROPE_ESTIMATOR_INDEX_DIM];
+  for (int i = 0; i < SLUNG_ROPE_ESTIMATOR_INDEX_DIM; i++) diagonal[i] = e->covariance[i][i];
+  put_d("diagonal", diagonal, SLUNG_ROPE_ESTIMATOR_INDEX_DIM);
+  if (full) {
+    PD(*e, covariance)
+    const int rope = SLUNG_ROPE_ESTIMATOR_INDEX_ROPE;
+    double sigma = sqrt(e->covariance[rope][rope]);
+    put_d("rope_sigma", &sigma, 1);
+  }
+  printf("\n");
+}
+
+/* An update's innovation; on an error, whether the filter and the innovation were left as they
+ * were, byte for byte: "<label>_kept ok same=… out_same=…". */
+static void put_update(const char *label, SlungStatus st, const SlungRopeEstimator *before,
+                       const SlungRopeEstimator *after, const SlungRopeEstimatorInnovation *inn,
+                       const SlungRopeEstimatorInnovation *sentinel) {
+  if (ok(label, st)) {
+    PD(*inn, residual) PI(*inn, dim) PD(*inn, nis) PI(*inn, applied)
+    printf("\n");
+  } else {
+    printf("%s_kept ok same=%d out_same=%d\n", label, memcmp(before, after, sizeof *after) == 0,
+           memcmp(inn, sentinel, sizeof *inn) == 0);
+  }
+}
+
+/* rope_estimator: g m m_l L position_delay | sigmas (9, in SlungRopeEstimatorSigmas' order) |
+ * the initial estimate p v r_l omega_l accel_bias thrust_scale d vehicle_accel (22) | dt n |
+ * n periods of: thrust, R (row-major), vehicle_accel, specific_force, has_position, position,
+ * has_hook, rope_dir_body, has_load, load_position (28 numbers). Prints a block with the
+ * parameters, slung_rope_estimator_state_hanging at p, the hook direction of (0.1, −0.2) and the
+ * filter after init; one per period with predict and each update (the innovation, or the
+ * error and whether everything was kept) and the filter after them ("filter"); and a last one
+ * with the load and the whole filter. */
+static void rope_estimator_run(void) {
+  double p[5], sg[9], x[22], dt_n[2];
+  read_doubles(p, 5);
+  read_doubles(sg, 9);
+  read_doubles(x, 22);
+  read_doubles(dt_n, 2);
+  SlungRopeEstimatorParams params;
+  if (ok("params", slung_rope_estimator_params_default(p[0], p[1], p[2], p[3], &params))) {
+    params.position_delay = p[4];
+    PD(params, g) PD(params, m) PD(params, m_l) PD(params, rope_length)
+    PD(params, position_delay) PD(params, noise) PD(params, slack_tension)
+    PI(params, mode_samples) PD(params, gate) PD(params, retension_angle)
+    PD(params, retension_rate)
+    printf("\n");
+  }
+  SlungRopeEstimate hanging;
+  if (ok("hanging", slung_rope_estimator_state_hanging(x, &hanging))) {
+    PD(hanging, p) PD(hanging, v) PD(hanging, r_l) PD(hanging, omega_l) PD(hanging, accel_bias)
+    PD(hanging, thrust_scale) PD(hanging, d) PD(hanging, vehicle_accel)
+    printf("\n");
+  }
+  double hook[3];
+  if (ok("hook_direction", slung_rope_estimator_hook_direction(0.1, -0.2, hook))) {
+    put_d("direction", hook, 3);
+    printf("\n");
+  }
+  SlungRopeEstimate start = hanging;
+  copy3(start.p, x);
+  copy3(start.v, x + 3);
+  copy3(start.r_l, x + 6);
+  copy3(start.omega_l, x + 9);
+  copy3(start.accel_bias, x + 12);
+  start.thrust_scale = x[15];
+  copy3(start.d, x + 16);
+  copy3(start.vehicle_accel, x + 19);
+  SlungRopeEstimatorSigmas sigmas = {
+    .p = sg[0], .v = sg[1], .rope_angle = sg[2], .rope_rate = sg[3], .accel_bias = sg[4],
+    .thrust_scale = sg[5], .d = sg[6], .d_vertical = sg[7], .vehicle_accel = sg[8],
+  };
+  /* Caller-owned, no allocation: the filter lives here, on the stack. */
+  SlungRopeEstimator est;
+  if (ok("init", slung_rope_estimator_init(&params, &start, &sigmas, &est))) printf("\n");
+  put_estimator("filter", &est, 1);
+  if (ok("check", slung_rope_estimator_check(&est))) printf("\n");
+  printf("end\n");
+
+  const double dt = dt_n[0];
+  const long n = (long)dt_n[1];
+  SlungRopeEstimator before;
+  SlungRopeEstimatorInnovation inn, sentinel;
+  memset(&sentinel, 0xA5, sizeof sentinel);
+  for (long k = 0; k < n; k++) {
+    double r[28];
+    read_doubles(r, 28);
+    SlungRopeEstimatorInput u;
+    u.thrust = r[0];
+    memcpy(u.rot, r + 1, sizeof u.rot);
+    copy3(u.vehicle_accel, r + 10);
+
+    memcpy(&before, &est, sizeof est);
+    SlungStatus st = slung_rope_estimator_predict(&est, &u, dt);
+    if (ok("predict", st)) {
+      printf("\n");
+    } else {
+      printf("predict_kept ok same=%d\n", memcmp(&before, &est, sizeof est) == 0);
+    }
+#define UPDATE(label, call)                              \
+    do {                                                 \
+      memcpy(&before, &est, sizeof est);                 \
+      memcpy(&inn, &sentinel, sizeof inn);               \
+      put_update(label, call, &before, &est, &inn, &sentinel); \
+    } while (0)
+    UPDATE("accelerometer", slung_rope_estimator_update_accelerometer(&est, &u, r + 13, &inn));
+    if (r[16] != 0.0) {
+      UPDATE("position", slung_rope_estimator_update_position(&est, &u, r + 17, &inn));
+    }
+    if (r[20] != 0.0) {
+      UPDATE("hook", slung_rope_estimator_update_hook(&est, &u, r + 21, &inn));
+    }
+    if (r[24] != 0.0) {
+      UPDATE("load_position", slung_rope_estimator_update_load_position(&est, r + 25, &inn));
+    }
+#undef UPDATE
+    put_estimator("filter", &est, 0);
+    printf("end\n");
+  }
+
+  SlungRopeEstimatorLoad load;
+  if (ok("load", slung_rope_estimator_load(&est, &load))) {
+    PD(load, p_l) PD(load, v_l) PD(load, r_l) PD(load, omega_l) PD(load, d) PD(load, tension)
+    PI(load, slack)
+    printf("\n");
+  }
+  put_estimator("filter", &est, 1);
+  printf("end\n");
+}
+
 /* Prints "null <call> <status> <message>". */
 #define NULL_CALL(call)                                                \
   do {                                                                 \
@@ -456,6 +597,17 @@ static void null_calls(void) {
   NULL_CALL(slung_quad3d_eval_f32(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
   NULL_CALL(slung_quad3d_eval_command(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
   NULL_CALL(slung_quad3d_eval_command_f32(SLUNG_QUAD3D_INSTANCE_LINEAR, NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_params_default(9.81, 1.0, 0.2, 1.0, NULL));
+  NULL_CALL(slung_rope_estimator_state_hanging(NULL, NULL));
+  NULL_CALL(slung_rope_estimator_hook_direction(0.0, 0.0, NULL));
+  NULL_CALL(slung_rope_estimator_init(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_check(NULL));
+  NULL_CALL(slung_rope_estimator_predict(NULL, NULL, 0.01));
+  NULL_CALL(slung_rope_estimator_update_accelerometer(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_update_position(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_update_hook(NULL, NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_update_load_position(NULL, NULL, NULL));
+  NULL_CALL(slung_rope_estimator_load(NULL, NULL));
 }
 
 /* A zeroed parameter struct (`= {0}`, the idiomatic defaults in C) with the physical
@@ -516,6 +668,10 @@ int main(void) {
   while (scanf("%31s", system) == 1) {
     if (strcmp(system, "null") == 0) {
       null_calls();
+      continue;
+    }
+    if (strcmp(system, "rope_estimator") == 0) {
+      rope_estimator_run();
       continue;
     }
     if (strcmp(system, "zeroed") == 0) {
