@@ -918,3 +918,33 @@ fn a_filter_rebuilt_from_its_state_covariance_and_mode_runs_the_same() {
     bad.tension = f64::NAN;
     assert!(kept.clone().with_mode(bad).is_err());
 }
+
+/// The covariance check's threshold: an eigenvalue of −1e-14 of the largest entry is rounding
+/// (accepted), one of −1e-10 is a covariance that is not one (refused, naming it).
+#[test]
+fn a_covariance_is_refused_below_its_rounding_threshold_only() {
+    let with_eigenvalue = |lambda: f64| {
+        let mut p = RopeEstimator::diagonal(&sigmas());
+        let scale = p.amax();
+        // A rotated pair of components (5, 6) with eigenvalues scale and λ·scale.
+        let (c, s) = (0.6f64, 0.8f64);
+        let (a, b) = (scale, lambda * scale);
+        p[(5, 5)] = c * c * a + s * s * b;
+        p[(6, 6)] = s * s * a + c * c * b;
+        p[(5, 6)] = c * s * (a - b);
+        p[(6, 5)] = p[(5, 6)];
+        RopeEstimator::new(params(), State::hanging(Vector3::zeros()), p)
+    };
+    assert!(with_eigenvalue(-1e-14).is_ok());
+    assert!(with_eigenvalue(0.0).is_ok());
+    match with_eigenvalue(-1e-10) {
+        Err(EstimatorError::Covariance {
+            smallest_eigenvalue,
+            ..
+        }) => assert!(
+            (smallest_eigenvalue + 1e-10).abs() < 1e-12,
+            "{smallest_eigenvalue}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 pub const FORMAT_HELP: &str = "\
 Protocol 2. Each input line is one JSON object: system, law, shaping (bounded law), interface
 (load_quadrotor), params, state, reference, and optionally estimates and period (load chains)
-and id (echoed). Unknown keys are errors naming them; NaN and Infinity are read and refused
+and id (echoed); or, for system rope_estimator (one period of the rope estimator), params,
+state, covariance or sigmas, mode, input, period and measurements. Unknown keys are errors naming them; NaN and Infinity are read and refused
 naming the field; a blank line or a line that is not JSON gets an error line. Each answer is
 one line: the input object with `outputs` (or `error`) added, or with --no-echo only `id` and
 `outputs` (or `error`). The whole format with examples: docs/eval.md in the slung repository;

@@ -1105,13 +1105,17 @@ fn check_covariance(p: &Covariance) -> Result<(), EstimatorError> {
     }
     let scale = p.amax().max(f64::MIN_POSITIVE);
     let asymmetry = (p - p.transpose()).amax() / scale;
-    let eigen = covariance::symmetric(*p).symmetric_eigenvalues();
-    let smallest = eigen.min() / scale;
-    if asymmetry > 1e-9 || smallest < -1e-12 {
-        return Err(EstimatorError::Covariance {
-            asymmetry,
-            smallest_eigenvalue: smallest,
-        });
+    let symmetric = covariance::symmetric(*p);
+    // Smallest eigenvalue ≥ −1e-12 of the largest entry ⇔ P + 1e-12·max|P|·I positive
+    // definite, which a Cholesky factorisation decides in a tenth of the eigenvalues' time
+    // (a client that rebuilds the filter each period pays this check each period); the
+    // eigenvalues only for the message.
+    let shifted = symmetric + Covariance::identity() * (1e-12 * scale);
+    if asymmetry <= 1e-9 && shifted.cholesky().is_some() {
+        return Ok(());
     }
-    Ok(())
+    Err(EstimatorError::Covariance {
+        asymmetry,
+        smallest_eigenvalue: symmetric.symmetric_eigenvalues().min() / scale,
+    })
 }
