@@ -44,6 +44,27 @@ fn json_has_every_case_and_side() {
             let ratio = g["over_load_command"].as_f64().unwrap();
             assert!(ratio.is_finite() && ratio > 0.0, "{interface}: {ratio}");
         }
+        let period = cases
+            .remove("rope_estimator_period")
+            .expect("the rope estimator's period");
+        let p = period.as_object().unwrap();
+        let keys: Vec<&str> = p.keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            [
+                "generated_f64",
+                "num_dual",
+                "generated_over_num_dual",
+                "models_generated_f64",
+                "models_num_dual",
+                "models_generated_over_num_dual",
+                "model_operations"
+            ]
+        );
+        for key in ["generated_over_num_dual", "models_generated_over_num_dual"] {
+            let ratio = p[key].as_f64().unwrap();
+            assert!(ratio.is_finite() && ratio > 0.0, "{key}: {ratio}");
+        }
         let names: Vec<&str> = cases.keys().map(String::as_str).collect();
         assert_eq!(names, ["load_bounded", "load_linear", "quad3d_bounded"]);
         for (case, sides) in &cases {
