@@ -116,24 +116,27 @@ impl ProcessNoise {
     }
 }
 
-/// Φ P Φᵀ + Q for Φ = [rows; 0 I].
-pub fn propagate(p: &Covariance, rows: &TransitionRows, q: &ProcessNoise) -> Covariance {
-    let a = rows * p; // the moving rows of Φ P
-    let mut next = *p;
+/// P ← Φ P Φᵀ + Q for Φ = [rows; 0 I], in place; false (P unchanged) when the result would
+/// not be finite.
+pub fn propagate(p: &mut Covariance, rows: &TransitionRows, q: &ProcessNoise) -> bool {
+    let a = rows * &*p; // the moving rows of Φ P
     let moving = a * rows.transpose() + q.moving;
-    next.fixed_view_mut::<MOVING, MOVING>(0, 0)
-        .copy_from(&moving);
+    let walks = SVector::<f64, WALKS>::from_fn(|i, _| p[(MOVING + i, MOVING + i)] + q.walks[i]);
+    if !(a.iter().chain(moving.iter()).chain(walks.iter())).all(|x| x.is_finite()) {
+        return false;
+    }
+    p.fixed_view_mut::<MOVING, MOVING>(0, 0).copy_from(&moving);
     let cross = a.fixed_view::<MOVING, WALKS>(0, MOVING);
-    next.fixed_view_mut::<MOVING, WALKS>(0, MOVING)
+    p.fixed_view_mut::<MOVING, WALKS>(0, MOVING)
         .copy_from(&cross);
-    next.fixed_view_mut::<WALKS, MOVING>(MOVING, 0)
+    p.fixed_view_mut::<WALKS, MOVING>(MOVING, 0)
         .copy_from(&cross.transpose());
     for i in 0..WALKS {
-        next[(MOVING + i, MOVING + i)] += q.walks[i];
+        p[(MOVING + i, MOVING + i)] = walks[i];
     }
     // Only the moving block is not symmetric to the last bit (the cross blocks are mirrors).
-    symmetrize(&mut next, 0..MOVING);
-    next
+    symmetrize(p, 0..MOVING);
+    true
 }
 
 /// The Joseph-form update (I − KH) P (I − KH)ᵀ + K R Kᵀ with K = P Hᵀ S⁻¹, evaluated as
@@ -149,21 +152,37 @@ pub fn joseph<const M: usize>(
 ) -> (SMatrix<f64, ERROR_DIM, M>, Covariance) {
     // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S and P symmetric.
     let gain = s.solve(&ph.transpose()).transpose();
-    let w = p - gain * ph.transpose();
-    // W(I − KH)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ.
-    let posterior = w - (w * h.transpose() - gain * r) * gain.transpose();
-    (gain, symmetric(posterior))
+    let mut posterior = p - gain * ph.transpose(); // W
+                                                   // W(I − KH)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ, symmetric: its lower triangle, mirrored.
+    let x = &posterior * h.transpose() - gain * r;
+    let n = ERROR_DIM;
+    let (x, k) = (x.as_slice(), gain.as_slice());
+    let out = posterior.as_mut_slice();
+    for j in 0..n {
+        for m in 0..M {
+            let c = k[m * n + j];
+            let column = &mut out[j * n + j..(j + 1) * n];
+            for (o, xi) in column.iter_mut().zip(&x[m * n + j..(m + 1) * n]) {
+                *o -= xi * c;
+            }
+        }
+    }
+    for j in 0..n {
+        for i in j + 1..n {
+            out[i * n + j] = out[j * n + i];
+        }
+    }
+    (gain, posterior)
 }
 
-/// J P Jᵀ for a J that is the identity but in the rope's 4 × 4 block (the reset Jacobian).
-pub fn reset(p: &Covariance, block: &SMatrix<f64, 4, 4>) -> Covariance {
-    let mut next = *p;
+/// P ← J P Jᵀ, in place, for a J that is the identity but in the rope's 4 × 4 block (the
+/// reset Jacobian).
+pub fn reset(p: &mut Covariance, block: &SMatrix<f64, 4, 4>) {
     let rows = block * p.fixed_view::<4, ERROR_DIM>(6, 0);
-    next.fixed_view_mut::<4, ERROR_DIM>(6, 0).copy_from(&rows);
-    let cols = next.fixed_view::<ERROR_DIM, 4>(0, 6) * block.transpose();
-    next.fixed_view_mut::<ERROR_DIM, 4>(0, 6).copy_from(&cols);
-    symmetrize(&mut next, 6..MOVING);
-    next
+    p.fixed_view_mut::<4, ERROR_DIM>(6, 0).copy_from(&rows);
+    let cols = p.fixed_view::<ERROR_DIM, 4>(0, 6) * block.transpose();
+    p.fixed_view_mut::<ERROR_DIM, 4>(0, 6).copy_from(&cols);
+    symmetrize(p, 6..MOVING);
 }
 
 /// The rope's block of the reset Jacobian T(x̂ ⊕ δ) E(x̂).
@@ -287,7 +306,9 @@ mod tests {
             let q = t1 * gd * qc * gd.transpose() * t1.transpose() * dt;
             let noise = ProcessNoise::new(&g, &intensities, &e1, dt);
             let dense = phi * p * phi.transpose() + q;
-            close(&propagate(&p, &rows, &noise), &dense);
+            let mut structured = p;
+            assert!(propagate(&mut structured, &rows, &noise));
+            close(&structured, &dense);
         }
     }
 
@@ -311,10 +332,11 @@ mod tests {
             );
             let (before, after) = (rng.errors(), rng.errors());
             let j = after.inverse() * before.matrix();
-            close(
-                &reset(&p, &reset_block(&before, &after)),
-                &(j * p * j.transpose()),
-            );
+            let mut structured = p;
+            reset(&mut structured, &reset_block(&before, &after));
+            close(&structured, &(j * p * j.transpose()));
+            // Joseph's result is symmetric to the last bit.
+            assert_eq!(posterior, posterior.transpose());
         }
     }
 }

@@ -529,12 +529,10 @@ impl<M: Models> RopeEstimator<M> {
             &e1,
             dt,
         );
-        let p = covariance::propagate(&self.covariance, &rows, &q);
-        if !finite_all(p.iter()) || !finite_state(&x1) {
+        if !finite_state(&x1) || !covariance::propagate(&mut self.covariance, &rows, &q) {
             return Err(EstimatorError::Diverged { during: "predict" });
         }
         self.state = x1;
-        self.covariance = p;
         Ok(())
     }
 

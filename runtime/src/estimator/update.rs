@@ -66,14 +66,14 @@ impl<Src: Models> RopeEstimator<Src> {
                 gate: self.params.gate,
             });
         }
-        let (gain, posterior) = covariance::joseph(p, &ph, h, r, &chol);
+        let (gain, mut posterior) = covariance::joseph(p, &ph, h, r, &chol);
         let delta = gain * residual;
         // x̂ ⊕ δ, and the covariance carried to the new estimate's error coordinates,
         // P ← J P Jᵀ with J = T(x̂ ⊕ δ) E(x̂) (the reset Jacobian: the tangent bases differ
         // between the two). Committed only when every number is finite.
         let state = self.retract(&delta);
         let block = covariance::reset_block(&self.errors(), &Errors::at(&state));
-        let posterior = covariance::reset(&posterior, &block);
+        covariance::reset(&mut posterior, &block);
         if !posterior.iter().all(|x| x.is_finite()) || !super::finite_state(&state) {
             return Err(EstimatorError::Diverged { during: "update" });
         }
