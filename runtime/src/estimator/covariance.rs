@@ -119,7 +119,8 @@ impl ProcessNoise {
 /// P ← Φ P Φᵀ + Q for Φ = [rows; 0 I], in place; false (P unchanged) when the result would
 /// not be finite.
 pub fn propagate(p: &mut Covariance, rows: &TransitionRows, q: &ProcessNoise) -> bool {
-    let a = rows * &*p; // the moving rows of Φ P
+    let before: &Covariance = p;
+    let a = rows * before; // the moving rows of Φ P
     let moving = a * rows.transpose() + q.moving;
     let walks = SVector::<f64, WALKS>::from_fn(|i, _| p[(MOVING + i, MOVING + i)] + q.walks[i]);
     if !(a.iter().chain(moving.iter()).chain(walks.iter())).all(|x| x.is_finite()) {
