@@ -155,7 +155,7 @@ pub fn joseph<const M: usize>(
     let gain = s.solve(&ph.transpose()).transpose();
     let mut posterior = p - gain * ph.transpose(); // W
                                                    // W(I − KH)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ, symmetric: its lower triangle, mirrored.
-    let x = &posterior * h.transpose() - gain * r;
+    let x = posterior * h.transpose() - gain * r;
     let n = ERROR_DIM;
     let (x, k) = (x.as_slice(), gain.as_slice());
     let out = posterior.as_mut_slice();
