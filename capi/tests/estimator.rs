@@ -746,8 +746,9 @@ fn a_struct_the_library_wrote_runs_on_its_kept_filter_bit_for_bit() {
 /// The cost of a call through the C struct against the runtime's filter kept in Rust: with
 /// the struct the last call wrote (it runs on the kept filter), and checked in full at every
 /// call (one bit of p changed before each); and the parts of the full check
-/// (`slung_rope_estimator_check`: the finiteness pass, the runtime's `new` and `with_mode`,
-/// of which the covariance's symmetric eigenvalues). Release only:
+/// (`slung_rope_estimator_check`: the finiteness pass, the runtime's `new` and `with_mode`, whose
+/// positive semi-definiteness check is a Cholesky factorisation; the covariance's symmetric
+/// eigenvalues, what it used to take, for scale). Release only:
 /// `cargo test -p slung-c --release --test estimator -- --ignored --nocapture`.
 #[test]
 #[ignore = "timing; run in release"]
@@ -825,7 +826,7 @@ fn the_cost_of_checking_the_struct_at_every_call() {
         black_box(f.with_mode(rmode).unwrap());
     });
     let eigen = time(
-        "  of which the covariance's symmetric eigenvalues",
+        "  the covariance's symmetric eigenvalues, for scale",
         &mut |_| {
             black_box(black_box(rcov).symmetric_eigenvalues());
         },
