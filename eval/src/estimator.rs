@@ -8,7 +8,7 @@ use crate::case::{field, known, number, square, vector, R};
 use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value};
 use slung_runtime::estimator::{
-    Covariance, Input, Mode, Params, RopeEstimator, Sigmas, State, ERROR_DIM,
+    Covariance, Input, Mode, Noise, Params, RopeEstimator, Sigmas, State, ERROR_DIM,
 };
 use slung_runtime::{validate, ControlError, EstimatorError, ParamError, Tolerances};
 
@@ -37,20 +37,7 @@ const PARAMS: &[&str] = &[
     "retension_rate",
     "noise",
 ];
-const NOISE: &[&str] = &[
-    "accel",
-    "position",
-    "hook",
-    "load_position",
-    "vehicle_accel",
-    "load_accel",
-    "accel_bias_walk",
-    "thrust_scale_walk",
-    "disturbance_walk",
-    "disturbance_walk_vertical",
-    "vehicle_accel_walk",
-    "slack_rope_rate",
-];
+const NOISE: &[&str] = &Noise::NAMES;
 const STATE: &[&str] = &[
     "p",
     "v",
@@ -61,17 +48,7 @@ const STATE: &[&str] = &[
     "d",
     "vehicle_accel",
 ];
-const SIGMAS: &[&str] = &[
-    "p",
-    "v",
-    "rope_angle",
-    "rope_rate",
-    "accel_bias",
-    "thrust_scale",
-    "d",
-    "d_vertical",
-    "vehicle_accel",
-];
+const SIGMAS: &[&str] = &Sigmas::NAMES;
 const MODE: &[&str] = &["slack", "tension", "streak", "streak_pull"];
 const INPUT: &[&str] = &["thrust", "R", "vehicle_accel"];
 
@@ -438,24 +415,7 @@ fn parse_params(p: &Map<String, Value>, noise: Option<&Map<String, Value>>) -> R
         params.mode_samples = whole(v, "params.mode_samples")?;
     }
     if let Some(n) = noise {
-        let s = &mut params.noise;
-        for (name, slot) in [
-            ("accel", &mut s.accel),
-            ("position", &mut s.position),
-            ("hook", &mut s.hook),
-            ("load_position", &mut s.load_position),
-            ("vehicle_accel", &mut s.vehicle_accel),
-            ("load_accel", &mut s.load_accel),
-            ("accel_bias_walk", &mut s.accel_bias_walk),
-            ("thrust_scale_walk", &mut s.thrust_scale_walk),
-            ("disturbance_walk", &mut s.disturbance_walk),
-            (
-                "disturbance_walk_vertical",
-                &mut s.disturbance_walk_vertical,
-            ),
-            ("vehicle_accel_walk", &mut s.vehicle_accel_walk),
-            ("slack_rope_rate", &mut s.slack_rope_rate),
-        ] {
+        for (name, slot) in params.noise.fields_mut() {
             *slot = number_or(n, name, "params.noise.", *slot)?;
         }
     }
@@ -485,17 +445,7 @@ fn parse_state(s: &Map<String, Value>) -> R<State> {
 /// Any subset; the rest `Sigmas::default()`'s. Each ≥ 0 (0 holds that part at its start).
 fn parse_sigmas(s: &Map<String, Value>) -> R<Sigmas> {
     let mut sigmas = Sigmas::default();
-    for (name, slot) in [
-        ("p", &mut sigmas.p),
-        ("v", &mut sigmas.v),
-        ("rope_angle", &mut sigmas.rope_angle),
-        ("rope_rate", &mut sigmas.rope_rate),
-        ("accel_bias", &mut sigmas.accel_bias),
-        ("thrust_scale", &mut sigmas.thrust_scale),
-        ("d", &mut sigmas.d),
-        ("d_vertical", &mut sigmas.d_vertical),
-        ("vehicle_accel", &mut sigmas.vehicle_accel),
-    ] {
+    for (name, slot) in sigmas.fields_mut() {
         *slot = number_or(s, name, "sigmas.", *slot)?;
         if *slot < 0.0 {
             return Err(format!("`sigmas.{name}` = {} must be ≥ 0", *slot));

@@ -40,49 +40,13 @@ fn fields<const N: usize>(
 
 fn noise(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Noise> {
     let mut n = Noise::default();
-    fields(
-        py,
-        dict,
-        "noise",
-        [
-            ("accel", &mut n.accel),
-            ("position", &mut n.position),
-            ("hook", &mut n.hook),
-            ("load_position", &mut n.load_position),
-            ("vehicle_accel", &mut n.vehicle_accel),
-            ("load_accel", &mut n.load_accel),
-            ("accel_bias_walk", &mut n.accel_bias_walk),
-            ("thrust_scale_walk", &mut n.thrust_scale_walk),
-            ("disturbance_walk", &mut n.disturbance_walk),
-            (
-                "disturbance_walk_vertical",
-                &mut n.disturbance_walk_vertical,
-            ),
-            ("vehicle_accel_walk", &mut n.vehicle_accel_walk),
-            ("slack_rope_rate", &mut n.slack_rope_rate),
-        ],
-    )?;
+    fields(py, dict, "noise", n.fields_mut())?;
     Ok(n)
 }
 
 fn sigmas(py: Python<'_>, dict: Option<&Bound<'_, PyDict>>) -> PyResult<Sigmas> {
     let mut s = Sigmas::default();
-    fields(
-        py,
-        dict,
-        "sigmas",
-        [
-            ("p", &mut s.p),
-            ("v", &mut s.v),
-            ("rope_angle", &mut s.rope_angle),
-            ("rope_rate", &mut s.rope_rate),
-            ("accel_bias", &mut s.accel_bias),
-            ("thrust_scale", &mut s.thrust_scale),
-            ("d", &mut s.d),
-            ("d_vertical", &mut s.d_vertical),
-            ("vehicle_accel", &mut s.vehicle_accel),
-        ],
-    )?;
+    fields(py, dict, "sigmas", s.fields_mut())?;
     Ok(s)
 }
 

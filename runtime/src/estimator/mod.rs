@@ -160,6 +160,44 @@ pub struct Noise {
     pub slack_rope_rate: f64,
 }
 
+impl Noise {
+    /// The fields' names, in [`Noise::fields_mut`]'s order: the keys a front end reads them by
+    /// (Python's `noise=`, `slung eval`'s `params.noise`).
+    pub const NAMES: [&'static str; 12] = [
+        "accel",
+        "position",
+        "hook",
+        "load_position",
+        "vehicle_accel",
+        "load_accel",
+        "accel_bias_walk",
+        "thrust_scale_walk",
+        "disturbance_walk",
+        "disturbance_walk_vertical",
+        "vehicle_accel_walk",
+        "slack_rope_rate",
+    ];
+
+    /// Each field with its name.
+    pub fn fields_mut(&mut self) -> [(&'static str, &mut f64); 12] {
+        let [a, b, c, d, e, f, g, h, i, j, k, l] = Self::NAMES;
+        [
+            (a, &mut self.accel),
+            (b, &mut self.position),
+            (c, &mut self.hook),
+            (d, &mut self.load_position),
+            (e, &mut self.vehicle_accel),
+            (f, &mut self.load_accel),
+            (g, &mut self.accel_bias_walk),
+            (h, &mut self.thrust_scale_walk),
+            (i, &mut self.disturbance_walk),
+            (j, &mut self.disturbance_walk_vertical),
+            (k, &mut self.vehicle_accel_walk),
+            (l, &mut self.slack_rope_rate),
+        ]
+    }
+}
+
 impl Default for Noise {
     /// A MEMS accelerometer at 500 Hz, a motion-capture position fix, light unmodelled forces.
     fn default() -> Self {
@@ -834,6 +872,37 @@ pub struct Sigmas {
     /// a_v's horizontal components (m/s²; the vertical one starts exact); zero holds it at its
     /// start (see [`Noise::vehicle_accel_walk`]).
     pub vehicle_accel: f64,
+}
+
+impl Sigmas {
+    /// The fields' names, in [`Sigmas::fields_mut`]'s order.
+    pub const NAMES: [&'static str; 9] = [
+        "p",
+        "v",
+        "rope_angle",
+        "rope_rate",
+        "accel_bias",
+        "thrust_scale",
+        "d",
+        "d_vertical",
+        "vehicle_accel",
+    ];
+
+    /// Each field with its name.
+    pub fn fields_mut(&mut self) -> [(&'static str, &mut f64); 9] {
+        let [a, b, c, d, e, f, g, h, i] = Self::NAMES;
+        [
+            (a, &mut self.p),
+            (b, &mut self.v),
+            (c, &mut self.rope_angle),
+            (d, &mut self.rope_rate),
+            (e, &mut self.accel_bias),
+            (f, &mut self.thrust_scale),
+            (g, &mut self.d),
+            (h, &mut self.d_vertical),
+            (i, &mut self.vehicle_accel),
+        ]
+    }
 }
 
 impl Default for Sigmas {
