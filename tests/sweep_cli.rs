@@ -4,6 +4,8 @@
 //! estimates and the settling times; a bad configuration is refused with a message that names
 //! the problem and exit 2; three shards run as separate processes and merged give the files
 //! of the unsharded study byte for byte, and merge refuses missing or mismatched shards.
+//! The sensors factor on the load_quadrotor plant writes the levels' names and the rope
+//! estimator's figures to the tables; bad levels are refused with exit 2.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -349,4 +351,71 @@ fn malformed_shards_exit_2_naming_the_flag() {
     // merge needs folders.
     let o = merge(&[]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn sensors_factor_reaches_the_tables_with_names_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sensors.toml");
+    std::fs::write(
+        &path,
+        "seed = 3\nsamples = 1\nduration = 3.0\nplants = [\"load_quadrotor\"]\n\
+         [criteria]\nwindow = 0.3\ntolerance = 0.1\n[trajectory]\nkind = \"circle\"\n\
+         [baseline]\noffset = 0.1\nrate = 250\n[factors]\nsensors = [0, 1]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = sweep(&[
+        "--config",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let (header, rows) = csv_rows(&out.join("settings.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0][col("plant")], "load_quadrotor");
+    assert_eq!(rows[0][col("sensors")], "truth");
+    assert_eq!(rows[1][col("sensors")], "mocap");
+    assert_eq!(rows[0][col("nees_mean")], "NaN");
+    let angle: f64 = rows[1][col("rope_angle_rms_deg")].parse().unwrap();
+    let nees: f64 = rows[1][col("nees_mean")].parse().unwrap();
+    assert!(angle > 0.0 && angle < 2.0 && nees > 0.0, "{angle} {nees}");
+    let (header, rows) = csv_rows(&out.join("runs.csv"));
+    assert!(header.iter().any(|h| h == "load_position_rms_m"));
+    assert_eq!(
+        rows[1][header.iter().position(|h| h == "sensors").unwrap()],
+        "mocap"
+    );
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        md.contains("| mocap |") && md.contains("rope angle RMS (°)"),
+        "{md}"
+    );
+
+    // Levels other than 0, 1, 2 and sensors without their plant are refused with the key.
+    for (text, needle) in [
+        ("[factors]\nsensors = [0, 4]\n", "factors.sensors"),
+        (
+            "plants = [\"rope\"]\n[factors]\nsensors = [1]\n",
+            "load_quadrotor",
+        ),
+        (
+            "plants = [\"load_quadrotor\"]\ndesign = \"grid\"\n[baseline]\nrate = 250\n\
+             [factors]\nsensors = [2]\nnoise_position = [0.01]\n",
+            "noise_position",
+        ),
+    ] {
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, text).unwrap();
+        let o = sweep(&["--config", bad.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{text}: {stderr}");
+        assert!(
+            stderr.contains(needle) && stderr.contains("bad.toml"),
+            "{text}: {stderr}"
+        );
+    }
 }

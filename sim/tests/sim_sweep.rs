@@ -14,6 +14,11 @@
 //! - shards (run k in shard k mod N + 1) partition the runs evenly, and their runs written as
 //!   records and read back give the tables of the whole study exactly; putting together a
 //!   missing, doubled or misplaced run is refused.
+//! - the load_quadrotor plant: its runs are `slung sim`'s (the experiment's final error and
+//!   estimation figures, truth-fed and on mocap); the sensors factor's truth level is the study
+//!   without it to the bit, its mocap level carries the estimator's figures into the outcomes,
+//!   tables (with the levels' names) and shard records; bad levels and combinations are refused
+//!   with their key.
 //!
 //! The figures are printed (`-- --nocapture`).
 
@@ -870,4 +875,211 @@ fn the_config_hash_tells_studies_apart() {
         ..c.clone()
     };
     assert_ne!(config_hash(&c), config_hash(&other));
+}
+
+/// The load_quadrotor plant on a circle at 250 Hz, 6 s from 0.1 m off, one sample.
+fn sensing() -> SweepConfig {
+    SweepConfig {
+        seed: 3,
+        samples: 1,
+        duration: 6.0,
+        window: 0.3,
+        tolerance: 0.1,
+        record_rate: 50.0,
+        plants: vec![PlantKind::LoadQuadrotor],
+        reference: Reference::Circle {
+            center: Vector3::new(0.0, 0.0, 2.0),
+            radius: 1.0,
+            rate: 0.5,
+        },
+        baseline: Levels::default()
+            .with(Factor::Offset, 0.1)
+            .with(Factor::Rate, 250.0),
+        factors: vec![(Factor::Sensors, vec![0.0, 1.0])],
+        ..SweepConfig::default()
+    }
+}
+
+#[test]
+fn sensors_factor_runs_the_rope_estimator_and_reports_its_figures() {
+    let c = sensing();
+    let r = run_sweep(&c, &|| {}).unwrap();
+    assert_eq!(r.settings.len(), 2, "truth (the baseline) and mocap");
+    let (truth, mocap) = (&r.runs[0], &r.runs[1]);
+    println!("truth: {truth:?}\nmocap: {mocap:?}");
+    assert!(truth.success() && mocap.success(), "{truth:?}\n{mocap:?}");
+    assert_eq!(truth.estimation, None, "a truth-fed run has no estimator");
+    let e = mocap.estimation.expect("the estimator's figures");
+    assert!(
+        e.rope_angle_rms_deg > 0.0 && e.rope_angle_rms_deg < 2.0,
+        "{e:?}"
+    );
+    assert!(
+        e.load_position_rms_m > 0.0 && e.load_position_rms_m < 0.05,
+        "{e:?}"
+    );
+    assert!(e.nees_mean.is_finite() && e.nees_mean > 0.0, "{e:?}");
+    assert_eq!(r.summaries[1].estimation, Some(e), "one run: its figures");
+    // The estimate is worse than the truth, but the load still follows.
+    assert!(mocap.mean_error > truth.mean_error, "{mocap:?}");
+
+    // The truth level is the study without the factor: the same numbers to the bit.
+    let plain = SweepConfig {
+        factors: Vec::new(),
+        ..c.clone()
+    };
+    let p = run_sweep(&plain, &|| {}).unwrap();
+    assert_eq!(p.runs.len(), 1);
+    // (Debug: every number to the bit, NaN too.)
+    assert_eq!(format!("{:?}", p.runs[0]), format!("{truth:?}"));
+    assert!(!plain.shows_estimation() && c.shows_estimation());
+
+    // The tables name the levels and carry the figures.
+    let t = r.settings_table();
+    let col = |name: &str| t.header.iter().position(|h| h == name).unwrap();
+    assert_eq!(t.rows[0][col("sensors")], "truth");
+    assert_eq!(t.rows[1][col("sensors")], "mocap");
+    assert_eq!(t.rows[0][col("rope_angle_rms_deg")], "NaN");
+    assert_eq!(
+        t.rows[1][col("rope_angle_rms_deg")],
+        format!("{}", e.rope_angle_rms_deg)
+    );
+    assert_eq!(t.rows[1][col("nees_mean")], format!("{}", e.nees_mean));
+    let runs = r.runs_table();
+    assert!(runs.header.iter().any(|h| h == "load_position_rms_m"));
+    let md = r.markdown();
+    assert!(md.contains("| mocap |") && md.contains("| truth |"), "{md}");
+    assert!(
+        md.contains("rope angle RMS (°)") && md.contains("NEES"),
+        "{md}"
+    );
+    // A study without the sensors has none of it.
+    let t = p.settings_table();
+    assert!(!t.header.iter().any(|h| h == "sensors" || h == "nees_mean"));
+
+    // Its records read back with the figures.
+    for (k, run) in r.runs.iter().enumerate() {
+        let rec = shard::record_of(&c, k, run);
+        assert_eq!(rec.len(), shard::record_header(&c).len());
+        let (k2, back) = shard::from_record(&rec).unwrap();
+        assert_eq!((k2, back.estimation), (k, run.estimation));
+    }
+    assert_eq!(
+        shard::record_header(&plain).len(),
+        shard::RECORD_HEADER.len()
+    );
+}
+
+#[test]
+fn sensors_levels_and_combinations_are_refused_with_the_key() {
+    let err = |c: SweepConfig| c.validate().unwrap_err();
+    let c = sensing();
+    let e = err(SweepConfig {
+        factors: vec![(Factor::Sensors, vec![0.0, 3.0])],
+        ..c.clone()
+    });
+    assert_eq!(e.key, "factors.sensors", "{e}");
+    assert!(e.message.contains("0 (truth), 1 (mocap) or 2 (rtk)"), "{e}");
+    let e = err(SweepConfig {
+        factors: vec![(Factor::Sensors, vec![0.5])],
+        ..c.clone()
+    });
+    assert_eq!(e.key, "factors.sensors", "{e}");
+    // The sensors are the load_quadrotor plant's.
+    let e = err(SweepConfig {
+        plants: vec![PlantKind::Rope],
+        ..c.clone()
+    });
+    assert_eq!(e.key, "factors.sensors", "{e}");
+    let e = err(SweepConfig {
+        plants: vec![PlantKind::Rope, PlantKind::LoadQuadrotor],
+        baseline: c.baseline.with(Factor::Sensors, 1.0),
+        ..c.clone()
+    });
+    assert_eq!(e.key, "baseline.sensors", "{e}");
+    // Noise and delay are the truth-fed runs'.
+    for f in [Factor::NoisePosition, Factor::NoiseVelocity, Factor::Delay] {
+        let e = err(SweepConfig {
+            design: Design::Grid,
+            factors: vec![(Factor::Sensors, vec![1.0]), (f, vec![1.0])],
+            ..c.clone()
+        });
+        assert_eq!(e.key, "factors.sensors", "{e}");
+        assert!(e.message.contains(f.key()), "{e}");
+    }
+    // The estimator's 500 Hz IMU needs a control rate that divides it.
+    let e = err(SweepConfig {
+        baseline: c.baseline.with(Factor::Rate, 300.0),
+        ..c.clone()
+    });
+    assert_eq!(e.key, "rate", "{e}");
+    // Truth-fed: any rate, noise and delay.
+    SweepConfig {
+        design: Design::Grid,
+        baseline: c.baseline.with(Factor::Rate, 300.0),
+        factors: vec![
+            (Factor::NoisePosition, vec![0.001]),
+            (Factor::Delay, vec![2.0]),
+        ],
+        ..c.clone()
+    }
+    .validate()
+    .unwrap();
+}
+
+/// The sweep's load_quadrotor runs are `slung sim`'s: the experiment of
+/// `configs/sim_load_quadrotor.toml` from the sweep's start (at rest on p*(0), no offset) with
+/// its wind, on the truth and on the mocap estimator seeded as the sweep's sample 0, gives the
+/// same final error and estimation figures.
+#[test]
+fn load_quadrotor_runs_are_the_experiments() {
+    let c = SweepConfig {
+        duration: 3.0,
+        baseline: sensing()
+            .baseline
+            .with(Factor::Offset, 0.0)
+            .with(Factor::Wind, 0.3),
+        factors: vec![(Factor::Sensors, vec![1.0])],
+        ..sensing()
+    };
+    let r = run_sweep(&c, &|| {}).unwrap();
+    let seed = Draw::new(&c, 0).sensor_seed;
+    for (run, ekf) in [(&r.runs[0], false), (&r.runs[1], true)] {
+        // The vehicle's file ends in its [sim] table.
+        assert!(LOAD_QUADROTOR_VEHICLE.trim_end().ends_with("substeps = 4"));
+        let mut text = format!(
+            "scenario = \"circle\"\nduration = 3.0\n{LOAD_QUADROTOR_VEHICLE}control_rate = 250.0\n\
+             [initial]\nposition = [1.0, 0.0, 2.0]\n[disturbance]\nwind_load = [0.3, 0.0, 0.0]\n\
+             [consistency]\nenabled = false\n"
+        );
+        if ekf {
+            text += &format!("[estimator]\nkind = \"ekf\"\nsensors = \"mocap\"\nseed = {seed}\n");
+        }
+        let e = experiment::Experiment::from_toml(&text, "test").unwrap();
+        let plan = experiment::Plan::resolve(e).unwrap();
+        let out = experiment::run(plan, &mut experiment::Discard, &experiment::Quiet).unwrap();
+        let s = out.summary(&[], 0.0, 0.0);
+        let final_error = s["final_position_error_m"].as_f64().unwrap();
+        println!(
+            "ekf {ekf}: sweep {} m, sim {final_error} m",
+            run.final_error
+        );
+        assert!(
+            (run.final_error - final_error).abs() <= 1e-12 * final_error,
+            "ekf {ekf}: {} against {final_error}",
+            run.final_error
+        );
+        if ekf {
+            let est = &s["estimation"];
+            let e = run.estimation.unwrap();
+            println!("{est}\n{e:?}");
+            let angle = est["rope_angle_rms_deg"].as_f64().unwrap();
+            assert!(
+                (e.rope_angle_rms_deg - angle).abs() <= 1e-12 * angle,
+                "{e:?} {est}"
+            );
+            let nees = est["nees_mean"].as_f64().unwrap();
+            assert!((e.nees_mean - nees).abs() <= 1e-12 * nees, "{e:?} {est}");
+        }
+    }
 }

@@ -3,7 +3,8 @@
 //! delays and inaccurate parameters").
 //!
 //! A study ([`SweepConfig`]) is a set of **settings**, each a plant ([`PlantKind`]: the rope
-//! plant or the underactuated quadrotor) and one level of every [`Factor`]:
+//! plant or the underactuated quadrotor under the load controller, or the load below an
+//! ordinary quadrotor under the `load_quadrotor` chain) and one level of every [`Factor`]:
 //!
 //! | factor | meaning |
 //! |---|---|
@@ -14,6 +15,7 @@
 //! | `wind_vehicle` | a constant force on the vehicle (N) along `wind_direction` (carried with the command like the load's, [`Windy`]); a column of the tables only when some setting has it |
 //! | `offset` | distance (m) of the load's start from p*(0), in a random direction, at rest |
 //! | `rate` | control rate (Hz) of the zero-order hold |
+//! | `sensors` | load_quadrotor plant: what the controller reads, 0 the true state, 1 the rope estimator on the vehicle's IMU and motion capture, 2 on its IMU and RTK GNSS ([`SensorSet`]); a column of the tables, with the estimator's figures, only when some setting has it |
 //!
 //! The settings come from the factor levels by a [`Design`]: one factor at a time around the
 //! baseline, the full grid, or an explicit list. Each setting runs `samples` Monte Carlo
@@ -41,6 +43,25 @@
 //! The loop of a run is `WindLaw { Delayed { Noisy { load::Controller } } }` on
 //! `Windy { plant }` ([`wrappers`]), at the control rate under zero-order hold, RK4 with
 //! `substeps` steps per period.
+//!
+//! **The load_quadrotor plant** ([`PlantKind::LoadQuadrotor`]) is not a second copy of the
+//! experiment's wiring: each run builds the experiment's [`Plan`] of
+//! `configs/sim_load_quadrotor.toml`'s vehicle ([`LOAD_QUADROTOR_VEHICLE`]) at the setting's
+//! rate, sensors and law ([`load_quadrotor_plan`]) and takes from it what `slung sim` flies:
+//! the controller (rates interface), the rotors and attitude loop, the driver's options (RK4 ×4
+//! per step; with the sensors the step is the 500 Hz IMU's) and, with the sensors, the rope
+//! estimator's law ([`crate::estimation::Estimated`], seeded by the sample's `sensor_seed`:
+//! common random numbers across settings). The sweep builds the plant itself, for its
+//! mismatches (m_l, m, L, J, with the jitter) and its wind, which is the plant's own
+//! ([`crate::disturbance::Wind`]) so that the vehicle's accelerometer feels it: `wind` and
+//! `wind_vehicle` constant (from the wind step on, as a push), `gust` the plant's gust of that
+//! amplitude on the load (four sinusoids in directions drawn per sample, not `[wind]`'s
+//! profile). Truth-fed, the loop is `Delayed { Noisy { law } }`; on the sensors the
+//! measurement noise and the delay are refused (the estimator's sensors have their own noise
+//! and it runs at their samples), and the rate must divide the IMU's 500 Hz. The sweep's
+//! `[model]`, `[controller]`, `[attitude]` and `--shaping` are the load controller's and do not
+//! reach this plant. A run on the sensors carries the estimator's figures
+//! ([`EstimationFigures`], summary.json's `estimation`).
 
 pub mod random;
 pub mod report;
@@ -54,17 +75,23 @@ pub use wrappers::{
     WindInput, WindLaw, Windy,
 };
 
-use crate::disturbance::ExternalForces;
+use crate::disturbance::{BodyWind, ExternalForces, Gust as PlantGust, Push, Wind};
+use crate::driver::Run as DriverRun;
 use crate::driver::{simulate_partial, ControlMode, Law, Method, SimError, SimOptions};
+use crate::experiment::config::{EstimatorKind, SensorsKind};
+use crate::experiment::{Experiment, ExperimentError, Plan};
 use crate::quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState};
 use crate::rope::{RopeModel, RopePlant, RopeState};
+use crate::rotorcraft::{RotorQuad, RotorQuadState};
 use crate::trajectory::{Circle, Jet, Setpoint, Trajectory};
 use core::f64::consts::TAU;
+use nalgebra::Matrix3;
 use nalgebra::Vector3;
 use random::Rng;
 use rayon::prelude::*;
 use slung_runtime::error::ParamError;
 use slung_runtime::load;
+use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::{Observer, PositionLaw, Shaping};
 use std::fmt;
 
@@ -79,20 +106,33 @@ pub enum PlantKind {
     Rope,
     /// [`Quadrotor`]: the same below an underactuated quadrotor with an inner attitude loop.
     Quadrotor,
+    /// [`RotorQuad`]: the load below an ordinary quadrotor on four rotors flown by the
+    /// `load_quadrotor` chain through its body rates, the vehicle and controller of
+    /// `configs/sim_load_quadrotor.toml` ([`LOAD_QUADROTOR_VEHICLE`]), built by the
+    /// experiment's [`Plan`]; the only plant of the [`Factor::Sensors`] factor.
+    LoadQuadrotor,
 }
 
 impl PlantKind {
+    /// The load controller's plants (the default `plants`).
     pub const ALL: [PlantKind; 2] = [PlantKind::Rope, PlantKind::Quadrotor];
+    /// Every plant of the sweep.
+    pub const EVERY: [PlantKind; 3] = [
+        PlantKind::Rope,
+        PlantKind::Quadrotor,
+        PlantKind::LoadQuadrotor,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             PlantKind::Rope => "rope",
             PlantKind::Quadrotor => "quadrotor",
+            PlantKind::LoadQuadrotor => "load_quadrotor",
         }
     }
 
     pub fn from_name(s: &str) -> Option<Self> {
-        PlantKind::ALL.into_iter().find(|p| p.name() == s)
+        PlantKind::EVERY.into_iter().find(|p| p.name() == s)
     }
 }
 
@@ -112,10 +152,12 @@ pub enum Factor {
     WindVehicle,
     Offset,
     Rate,
+    /// Added after the tables' first layout: [`Factor::is_optional`].
+    Sensors,
 }
 
 impl Factor {
-    pub const COUNT: usize = 12;
+    pub const COUNT: usize = 13;
     pub const ALL: [Factor; Factor::COUNT] = [
         Factor::MismatchLoadMass,
         Factor::MismatchVehicleMass,
@@ -129,6 +171,7 @@ impl Factor {
         Factor::WindVehicle,
         Factor::Offset,
         Factor::Rate,
+        Factor::Sensors,
     ];
 
     /// The key of the factor in configurations and tables.
@@ -146,6 +189,7 @@ impl Factor {
             Factor::WindVehicle => "wind_vehicle",
             Factor::Offset => "offset",
             Factor::Rate => "rate",
+            Factor::Sensors => "sensors",
         }
     }
 
@@ -164,6 +208,7 @@ impl Factor {
             Factor::WindVehicle => "constant wind force on the vehicle (N)",
             Factor::Offset => "initial load offset (m)",
             Factor::Rate => "control rate (Hz)",
+            Factor::Sensors => "the controller's sensors (0 truth, 1 mocap, 2 rtk)",
         }
     }
 
@@ -179,6 +224,7 @@ impl Factor {
             Factor::Delay => "periods",
             Factor::Wind | Factor::Gust | Factor::WindVehicle => "N",
             Factor::Rate => "Hz",
+            Factor::Sensors => "sensor set",
         }
     }
 
@@ -187,16 +233,20 @@ impl Factor {
     }
 
     /// Whether the factor changes anything on the plant (the inertia only exists on the
-    /// quadrotor).
+    /// quadrotors; the sensors are the load_quadrotor plant's).
     pub fn applies_to(self, plant: PlantKind) -> bool {
-        !(self == Factor::MismatchInertia && plant == PlantKind::Rope)
+        match self {
+            Factor::MismatchInertia => plant != PlantKind::Rope,
+            Factor::Sensors => plant == PlantKind::LoadQuadrotor,
+            _ => true,
+        }
     }
 
     /// Whether the tables show the factor only when some setting has it off zero: the factors
     /// added after the tables' first layout, so that a study without them writes the same files
     /// as before.
     pub fn is_optional(self) -> bool {
-        self == Factor::WindVehicle
+        matches!(self, Factor::WindVehicle | Factor::Sensors)
     }
 
     fn index(self) -> usize {
@@ -205,8 +255,52 @@ impl Factor {
 }
 
 /// One level of every factor.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 pub struct Levels(pub [f64; Factor::COUNT]);
+
+impl fmt::Debug for Levels {
+    /// The levels as an array, without the sensors while they are the truth: the text of a
+    /// study without them (its [`config_hash`]) is that of before the sensors.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = if self.get(Factor::Sensors) == 0.0 {
+            Factor::COUNT - 1
+        } else {
+            Factor::COUNT
+        };
+        f.debug_tuple("Levels").field(&&self.0[..n]).finish()
+    }
+}
+
+/// The sensor sets of [`Factor::Sensors`], by level: 0 the truth (the controller reads the
+/// plant's state), 1 motion capture, 2 RTK GNSS (the rope estimator on the vehicle's IMU and
+/// that position sensor, [`crate::estimation::Sensors`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SensorSet {
+    Truth,
+    Mocap,
+    Rtk,
+}
+
+impl SensorSet {
+    pub const ALL: [SensorSet; 3] = [SensorSet::Truth, SensorSet::Mocap, SensorSet::Rtk];
+
+    /// The set of a level (0, 1, 2); `None` for any other number.
+    pub fn of_level(v: f64) -> Option<Self> {
+        SensorSet::ALL.into_iter().find(|s| s.level() == v)
+    }
+
+    pub fn level(self) -> f64 {
+        self as usize as f64
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorSet::Truth => "truth",
+            SensorSet::Mocap => "mocap",
+            SensorSet::Rtk => "rtk",
+        }
+    }
+}
 
 impl Levels {
     pub fn get(&self, f: Factor) -> f64 {
@@ -458,6 +552,11 @@ fn check_level(f: Factor, v: f64) -> Result<(), &'static str> {
                 return Err("must be > 0");
             }
         }
+        Factor::Sensors => {
+            if SensorSet::of_level(v).is_none() {
+                return Err("must be 0 (truth), 1 (mocap) or 2 (rtk)");
+            }
+        }
     }
     Ok(())
 }
@@ -560,6 +659,84 @@ impl SweepConfig {
         if runs > 1_000_000 {
             return config_error("samples", format!("{runs} runs is too many (at most 10⁶)"));
         }
+        self.validate_sensors()
+    }
+
+    /// The sensors factor and the load_quadrotor plant: the sensors are that plant's; the
+    /// measurement noise and the delay are the truth-fed runs' (the estimator's sensors have
+    /// noise of their own, and it runs at their samples); the estimator's IMU rate is a whole
+    /// multiple of the control rate; and the experiment's plan of each setting resolves.
+    fn validate_sensors(&self) -> Result<(), ConfigError> {
+        let loads = self.plants.iter().any(|&p| p != PlantKind::LoadQuadrotor);
+        if loads && self.baseline.get(Factor::Sensors) != 0.0 {
+            return config_error(
+                "baseline.sensors",
+                "the sensors are the load_quadrotor plant's: with the plants rope or quadrotor \
+                 in the study the baseline is 0 (truth)",
+            );
+        }
+        let sensing = self
+            .factors
+            .iter()
+            .any(|(f, levels)| *f == Factor::Sensors && levels.iter().any(|&v| v != 0.0))
+            || matches!(&self.design, Design::List(list)
+            if list.iter().any(|l| l.get(Factor::Sensors) != 0.0));
+        if sensing && !self.plants.contains(&PlantKind::LoadQuadrotor) {
+            return config_error(
+                "factors.sensors",
+                "the sensors are the load_quadrotor plant's (the rope estimator reads its \
+                 vehicle's IMU and position sensor): add \"load_quadrotor\" to `plants`",
+            );
+        }
+        let mut checked: Vec<(f64, f64, LawKind)> = Vec::new();
+        for s in self.settings() {
+            if s.plant != PlantKind::LoadQuadrotor {
+                continue;
+            }
+            let l = &s.levels;
+            let sensors = SensorSet::of_level(l.get(Factor::Sensors)).unwrap_or(SensorSet::Truth);
+            if sensors != SensorSet::Truth {
+                for f in [Factor::NoisePosition, Factor::NoiseVelocity, Factor::Delay] {
+                    if l.get(f) != 0.0 {
+                        return config_error(
+                            format!("factors.{}", Factor::Sensors.key()),
+                            format!(
+                                "sensors = {} with {} = {}: {} is for truth-fed runs (sensors = \
+                                 0); the rope estimator's sensors have their own noise and it \
+                                 runs at their samples",
+                                sensors.name(),
+                                f.key(),
+                                l.get(f),
+                                f.key()
+                            ),
+                        );
+                    }
+                }
+            }
+            for &law in &self.laws {
+                let key = (l.get(Factor::Rate), l.get(Factor::Sensors), law);
+                if checked.contains(&key) {
+                    continue;
+                }
+                checked.push(key);
+                if let Err(e) = load_quadrotor_plan(self, &s, law, 0) {
+                    let key = match e.key() {
+                        Some("estimator.imu_rate") | Some("sim.control_rate") => "rate".into(),
+                        Some(k) => format!("load_quadrotor plant: {k}"),
+                        None => "load_quadrotor plant".into(),
+                    };
+                    return config_error(
+                        key,
+                        format!(
+                            "rate {} Hz, sensors {}, law {}: {e}",
+                            l.get(Factor::Rate),
+                            sensors.name(),
+                            law.name()
+                        ),
+                    );
+                }
+            }
+        }
         Ok(())
     }
 
@@ -608,6 +785,14 @@ impl SweepConfig {
     /// Whether the tables report the observers' estimates (some law has them).
     pub fn shows_estimates(&self) -> bool {
         self.laws.contains(&LawKind::Adaptive)
+    }
+
+    /// Whether the tables report the rope estimator's figures (some setting reads the
+    /// sensors).
+    pub fn shows_estimation(&self) -> bool {
+        self.settings()
+            .iter()
+            .any(|s| s.levels.get(Factor::Sensors) != 0.0)
     }
 
     /// The level combinations of the design (before crossing with the plants).
@@ -797,6 +982,53 @@ pub struct RunOutcome {
     /// With a wind step: the largest ‖p_l − p*‖ (m) from the step to the end (how far the step
     /// pushed the load); NaN without a step or if the run ended early.
     pub peak_after_step: f64,
+    /// The rope estimator's figures of a run on the sensors ([`Factor::Sensors`] ≠ truth);
+    /// `None` for a truth-fed run.
+    pub estimation: Option<EstimationFigures>,
+}
+
+/// What the rope estimator made of a run ([`crate::estimation::EstimationStats`], as
+/// summary.json's `estimation` has them): over the taut samples from 2 s (or half the run)
+/// on, the RMS of the rope direction's error (deg) and of the load position's (m); the mean
+/// NEES over the last 10 s (of [`crate::estimation::NEES_DIMENSION`] components).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimationFigures {
+    pub rope_angle_rms_deg: f64,
+    pub load_position_rms_m: f64,
+    pub nees_mean: f64,
+}
+
+impl EstimationFigures {
+    fn of(s: &crate::estimation::EstimationStats) -> Self {
+        let nan_if = |empty: bool, v: f64| if empty { f64::NAN } else { v };
+        EstimationFigures {
+            rope_angle_rms_deg: nan_if(s.samples == 0, s.rope_angle_rms_deg()),
+            load_position_rms_m: nan_if(s.samples == 0, s.load_position_rms_m()),
+            nees_mean: nan_if(s.nees_samples == 0, s.nees_mean()),
+        }
+    }
+
+    /// The mean of each figure over some runs (NaN figures left out); `None` if no run has
+    /// them.
+    pub fn mean<'a>(figures: impl Iterator<Item = &'a EstimationFigures>) -> Option<Self> {
+        let all: Vec<&EstimationFigures> = figures.collect();
+        if all.is_empty() {
+            return None;
+        }
+        let mean = |f: fn(&EstimationFigures) -> f64| {
+            let v: Vec<f64> = all.iter().map(|e| f(e)).filter(|x| !x.is_nan()).collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        Some(EstimationFigures {
+            rope_angle_rms_deg: mean(|e| e.rope_angle_rms_deg),
+            load_position_rms_m: mean(|e| e.load_position_rms_m),
+            nees_mean: mean(|e| e.nees_mean),
+        })
+    }
 }
 
 impl RunOutcome {
@@ -816,6 +1048,7 @@ impl RunOutcome {
             max_estimate: None,
             settle_after_step: None,
             peak_after_step: f64::NAN,
+            estimation: None,
         }
     }
 
@@ -840,6 +1073,11 @@ pub struct Draw {
     pub gusts: Vec<(f64, f64, f64)>,
     /// Seed of the measurement noise.
     pub noise_seed: u64,
+    /// Seed of the load_quadrotor plant's sensors (drawn after the others, which are those of
+    /// before it).
+    pub sensor_seed: u64,
+    /// Seed of the load_quadrotor plant's gust ([`crate::disturbance::Gust`]).
+    pub plant_gust_seed: u64,
 }
 
 impl Draw {
@@ -863,11 +1101,16 @@ impl Draw {
             }
         };
         let noise_seed = rng.next_u64();
+        // 63 bits: a TOML integer, so that `[estimator] seed` of `slung sim` can name it.
+        let sensor_seed = rng.next_u64() >> 1;
+        let plant_gust_seed = rng.next_u64();
         Draw {
             offset_direction,
             jitter,
             gusts,
             noise_seed,
+            sensor_seed,
+            plant_gust_seed,
         }
     }
 
@@ -882,8 +1125,24 @@ impl Draw {
 
 /// The plant's rope model (the mismatched masses and length) and the load's initial state.
 fn plant_model(config: &SweepConfig, setting: &Setting, draw: &Draw) -> (RopeModel, load::State) {
-    let l = &setting.levels;
     let p = &config.params;
+    let nominal = RopeModel {
+        g: p.g,
+        m_l: p.m_l,
+        m: p.m,
+        rope_length: p.rope_length,
+    };
+    mismatched(config, setting, draw, &nominal)
+}
+
+/// The rope model `p` with the setting's mismatches, and the load's initial state.
+fn mismatched(
+    config: &SweepConfig,
+    setting: &Setting,
+    draw: &Draw,
+    p: &RopeModel,
+) -> (RopeModel, load::State) {
+    let l = &setting.levels;
     let model = RopeModel {
         g: p.g,
         m_l: p.m_l * scale(config, setting, draw, Factor::MismatchLoadMass, 0),
@@ -944,6 +1203,7 @@ pub fn run_law(
                 Err(e) => invalid(e),
             }
         }
+        PlantKind::LoadQuadrotor => run_load_quadrotor(&run),
     }
 }
 
@@ -981,6 +1241,41 @@ impl Run<'_> {
         }
     }
 
+    /// The sweep's wind as the load_quadrotor plant's own ([`crate::disturbance::Wind`]): the
+    /// constant parts along the wind direction, from the wind step on as a push that lasts to
+    /// the end, and on the load the plant's gust of amplitude `gust` (four sinusoids in
+    /// directions drawn per sample, [`crate::disturbance::Gust`]: not `[wind]`'s profile).
+    fn plant_wind(&self) -> Wind {
+        let l = &self.setting.levels;
+        let direction = self.config.wind_direction.normalize();
+        let body = |force: f64, gust: PlantGust| {
+            let force = direction * force;
+            match self.config.wind_step {
+                None => BodyWind {
+                    constant: force,
+                    gust,
+                    push: Push::default(),
+                },
+                Some(start) => BodyWind {
+                    constant: Vector3::zeros(),
+                    gust,
+                    push: Push {
+                        start,
+                        duration: self.config.duration,
+                        force,
+                    },
+                },
+            }
+        };
+        Wind {
+            load: body(
+                l.get(Factor::Wind),
+                PlantGust::new(l.get(Factor::Gust), self.draw.plant_gust_seed),
+            ),
+            vehicle: body(l.get(Factor::WindVehicle), PlantGust::NONE),
+        }
+    }
+
     fn on<P>(&self, plant: P, x0: P::State) -> RunOutcome
     where
         P: ForcedPlant<Input = Vector3<f64>>,
@@ -999,11 +1294,10 @@ where
 {
     let Run {
         config,
-        index,
         setting,
         law: law_kind,
-        sample,
         draw,
+        ..
     } = *run_of;
     let l = &setting.levels;
     let rate = l.get(Factor::Rate);
@@ -1036,6 +1330,23 @@ where
         wind: |t: f64| run_of.wind(t),
     };
     let (run, error) = simulate_partial(&Windy { plant }, &law, &config.reference, x0, &opts);
+    judge(run_of, &run, error)
+}
+
+/// The outcome of a simulated run: its errors in the final window, the settling after the wind
+/// step, its slack and whether it succeeded.
+fn judge<X: Measured, C>(
+    run_of: &Run<'_>,
+    run: &DriverRun<X, C>,
+    error: Option<SimError>,
+) -> RunOutcome {
+    let Run {
+        config,
+        index,
+        law: law_kind,
+        sample,
+        ..
+    } = *run_of;
     let s = &run.summary;
     let mut out = RunOutcome {
         setting: index,
@@ -1051,6 +1362,7 @@ where
         max_estimate: s.max_estimate,
         settle_after_step: None,
         peak_after_step: f64::NAN,
+        estimation: None,
     };
     if let Some(e) = error {
         out.failure = Some(Failure::Simulation(e));
@@ -1092,6 +1404,153 @@ where
     } else {
         None
     };
+    out
+}
+
+/// The vehicle and controller of the load_quadrotor plant: `configs/sim_load_quadrotor.toml`'s
+/// (the acceptance vehicle: m = 0.75 kg, m_l = 0.15 kg, L = 1 m, four rotors of 0–10 N with a
+/// 20 ms rate loop, the c5 shaping set, the rates interface, RK4 ×4 per driver step). The
+/// sweep's `[model]`, `[controller]` and `[attitude]` are the load controller's (plants rope
+/// and quadrotor); this plant's factors are the sweep's.
+pub const LOAD_QUADROTOR_VEHICLE: &str = r#"
+system = "load_quadrotor"
+[physical]
+m = 0.75
+m_l = 0.15
+L = 1.0
+[controller]
+shaping = "c5"
+[attitude]
+inertia = [0.0053, 0.0049, 0.0098]
+[rotors]
+max_force = 10.0
+[sim]
+substeps = 4
+"#;
+
+/// The experiment's plan of a load_quadrotor run of `setting` under `law`: the vehicle of
+/// [`LOAD_QUADROTOR_VEHICLE`] at the setting's control rate, its sensors ([`Factor::Sensors`]:
+/// the rope estimator on mocap or RTK, seeded by `sensor_seed`) and the adaptive law's
+/// observers. Its controller, rotors, attitude loop, estimator and options are what `slung
+/// sim --system load_quadrotor [--estimator ekf --sensors …]` flies.
+pub fn load_quadrotor_plan(
+    config: &SweepConfig,
+    setting: &Setting,
+    law: LawKind,
+    sensor_seed: u64,
+) -> Result<Plan, ExperimentError> {
+    let l = &setting.levels;
+    let mut e = Experiment::from_toml(LOAD_QUADROTOR_VEHICLE, "the load_quadrotor plant")?;
+    e.duration = Some(config.duration);
+    e.consistency.enabled = false;
+    e.sim.control_rate = l.get(Factor::Rate);
+    e.sim.record_rate = config.record_rate.min(l.get(Factor::Rate));
+    let o = &config.adaptive;
+    let c = &mut e.controller;
+    c.adaptive = law == LawKind::Adaptive;
+    (c.k_d, c.d_max, c.k_a, c.a_max) = (o.k_d, o.d_max, o.k_a, o.a_max);
+    let set = SensorSet::of_level(l.get(Factor::Sensors)).unwrap_or(SensorSet::Truth);
+    e.estimator.kind = match set {
+        SensorSet::Truth => EstimatorKind::Truth,
+        SensorSet::Mocap | SensorSet::Rtk => EstimatorKind::Ekf,
+    };
+    if set == SensorSet::Rtk {
+        e.estimator.sensors = SensorsKind::Rtk;
+    } else {
+        e.estimator.sensors = SensorsKind::Mocap;
+    }
+    e.estimator.seed = sensor_seed;
+    Plan::resolve(e)
+}
+
+/// One run on the load_quadrotor plant: the plan's controller (and estimator) on a rotors
+/// plant with the setting's mismatches and wind (the plant's own, so that the vehicle's
+/// accelerometer feels it), under the plan's options.
+fn run_load_quadrotor(run_of: &Run<'_>) -> RunOutcome {
+    let Run {
+        config,
+        index,
+        setting,
+        law: law_kind,
+        sample,
+        draw,
+    } = *run_of;
+    let failed = |f: Failure| RunOutcome::failed(index, law_kind, sample, f);
+    let plan = match load_quadrotor_plan(config, setting, law_kind, draw.sensor_seed) {
+        Ok(p) => p,
+        // validate() resolved every setting's plan; a mismatch is the plant's.
+        Err(e) => {
+            return failed(Failure::Recorded {
+                label: Failure::LABELS[0],
+                message: format!("the load_quadrotor plan: {e}"),
+            })
+        }
+    };
+    let p = &plan.cfg.physical;
+    let nominal = RopeModel {
+        g: p.g,
+        m: p.m,
+        m_l: p.m_l,
+        rope_length: p.rope_length,
+    };
+    let (model, start) = mismatched(config, setting, draw, &nominal);
+    let j = Matrix3::from_diagonal(&Vector3::from(plan.cfg.attitude.inertia))
+        * scale(config, setting, draw, Factor::MismatchInertia, 3);
+    let plant = match RotorQuad::new(model, j, plan.rotors())
+        .and_then(|q| q.with_wind(run_of.plant_wind()))
+        .and_then(|q| q.with_attitude_loop(plan.attitude()))
+    {
+        Ok(q) => q,
+        Err(e) => return failed(Failure::InvalidPlant(e)),
+    };
+    let x0 = RotorQuadState::from_load(&model, &start, 0.0);
+    let mut opts = plan.opts;
+    opts.t_end = config.duration;
+    opts.record_every = ((1.0 / (opts.dt * config.record_rate)).round() as usize).max(1);
+    let controller = match plan.quadrotor_law(Interface::Rates) {
+        Ok(c) => c,
+        Err(e) => {
+            return failed(Failure::Recorded {
+                label: Failure::LABELS[1],
+                message: e.to_string(),
+            })
+        }
+    };
+    let reference = &config.reference;
+    if plan.cfg.estimator.kind == EstimatorKind::Truth {
+        let l = &setting.levels;
+        let noise = MeasurementNoise {
+            kind: config.noise,
+            position: l.get(Factor::NoisePosition),
+            velocity: l.get(Factor::NoiseVelocity),
+            seed: draw.noise_seed,
+        };
+        let law = Delayed::new(
+            Noisy {
+                law: controller,
+                noise,
+            },
+            l.get(Factor::Delay) as usize,
+        );
+        let (run, error) = simulate_partial(&plant, &law, reference, x0, &opts);
+        return judge(run_of, &run, error);
+    }
+    let spec = &plan.runs()[0];
+    let estimated = match plan.estimated_law(controller, &plant, &x0, spec) {
+        Ok(law) => law,
+        Err(e) => {
+            return failed(Failure::Recorded {
+                label: Failure::LABELS[1],
+                message: e.to_string(),
+            })
+        }
+    };
+    let (run, error) = simulate_partial(&plant, &estimated, reference, x0, &opts);
+    let mut out = judge(run_of, &run, error);
+    out.estimation = run
+        .samples
+        .last()
+        .map(|smp| EstimationFigures::of(&smp.command.estimation.stats));
     out
 }
 
@@ -1143,6 +1602,9 @@ pub struct SettingSummary {
     pub max_settle: f64,
     /// The largest error after the wind step over the runs (m; NaN if none).
     pub max_peak_after_step: f64,
+    /// The rope estimator's figures, each the mean over the runs that have them; `None` for
+    /// a truth-fed setting.
+    pub estimation: Option<EstimationFigures>,
 }
 
 impl SettingSummary {
@@ -1191,6 +1653,7 @@ impl SettingSummary {
                 .iter()
                 .map(|r| r.peak_after_step)
                 .fold(f64::NAN, f64::max),
+            estimation: EstimationFigures::mean(runs.iter().filter_map(|r| r.estimation.as_ref())),
         }
     }
 }

@@ -6,6 +6,7 @@
 
 use super::SweepResult;
 use super::{max_estimate, Factor, LawKind, PlantKind, RunOutcome, Setting, SettingSummary};
+use super::{EstimationFigures, SensorSet};
 use std::fmt::Write as _;
 
 /// A table of strings: a header and rows of the same length.
@@ -84,7 +85,55 @@ fn level(f: Factor, v: f64) -> String {
             }
         }
         Factor::Delay | Factor::Rate => format!("{v}"),
+        Factor::Sensors => sensor_name(v),
         _ => format!("{v}"),
+    }
+}
+
+/// The name of a sensors level (`truth`, `mocap`, `rtk`).
+pub fn sensor_name(v: f64) -> String {
+    SensorSet::of_level(v).map_or_else(|| format!("{v}"), |s| s.name().to_string())
+}
+
+/// A factor's level in a CSV cell: the number, or the sensor set's name.
+fn cell(f: Factor, v: f64) -> String {
+    if f == Factor::Sensors {
+        sensor_name(v)
+    } else {
+        num(v)
+    }
+}
+
+/// The estimation's cells for CSV (rope angle RMS, load position RMS, NEES mean), NaN for a
+/// truth-fed run.
+fn estimation_cells(e: Option<EstimationFigures>) -> [String; 3] {
+    let e = e.unwrap_or(EstimationFigures {
+        rope_angle_rms_deg: f64::NAN,
+        load_position_rms_m: f64::NAN,
+        nees_mean: f64::NAN,
+    });
+    [
+        num(e.rope_angle_rms_deg),
+        num(e.load_position_rms_m),
+        num(e.nees_mean),
+    ]
+}
+
+/// The estimation's columns of the CSV tables.
+const ESTIMATION_HEADER: [&str; 3] = ["rope_angle_rms_deg", "load_position_rms_m", "nees_mean"];
+
+/// The rope angle RMS (°) and NEES for reading, `–` for a truth-fed setting.
+fn estimation_markdown(e: Option<EstimationFigures>) -> [String; 2] {
+    let fmt = |x: f64, digits: usize| {
+        if x.is_nan() {
+            "–".to_string()
+        } else {
+            format!("{x:.digits$}")
+        }
+    };
+    match e {
+        None => ["–".into(), "–".into()],
+        Some(e) => [fmt(e.rope_angle_rms_deg, 3), fmt(e.nees_mean, 1)],
     }
 }
 
@@ -143,7 +192,7 @@ pub struct Curve {
 
 impl SweepResult {
     fn factor_cells(factors: &[Factor], s: &Setting) -> Vec<String> {
-        factors.iter().map(|&f| num(s.levels.get(f))).collect()
+        factors.iter().map(|&f| cell(f, s.levels.get(f))).collect()
     }
 
     fn factor_keys(factors: &[Factor]) -> Vec<String> {
@@ -187,6 +236,10 @@ impl SweepResult {
                 .map(String::from),
             );
         }
+        let estimation = c.shows_estimation();
+        if estimation {
+            header.extend(ESTIMATION_HEADER.map(String::from));
+        }
         let laws = c.laws.len();
         let rows = self
             .summaries
@@ -217,6 +270,9 @@ impl SweepResult {
                         num(s.max_settle),
                         num(s.max_peak_after_step),
                     ]);
+                }
+                if estimation {
+                    r.extend(estimation_cells(s.estimation));
                 }
                 r
             })
@@ -255,6 +311,10 @@ impl SweepResult {
         if c.wind_step.is_some() {
             header.extend(["settle_after_step_s", "max_error_after_step_m"].map(String::from));
         }
+        let estimation = c.shows_estimation();
+        if estimation {
+            header.extend(ESTIMATION_HEADER.map(String::from));
+        }
         let rows = self
             .runs
             .iter()
@@ -289,6 +349,9 @@ impl SweepResult {
                     row.push(num(r.settle_after_step.unwrap_or(f64::NAN)));
                     row.push(num(r.peak_after_step));
                 }
+                if estimation {
+                    row.extend(estimation_cells(r.estimation));
+                }
                 row
             })
             .collect();
@@ -315,6 +378,10 @@ impl SweepResult {
             ]
             .map(String::from),
         );
+        let estimation = self.config.shows_estimation();
+        if estimation {
+            header.extend(["rope angle RMS (°)", "NEES"].map(String::from));
+        }
         let rows = self
             .summaries
             .iter()
@@ -339,6 +406,9 @@ impl SweepResult {
                     s.slack_runs.to_string(),
                     failures(s),
                 ]);
+                if estimation {
+                    r.extend(estimation_markdown(s.estimation));
+                }
                 r
             })
             .collect();
@@ -360,6 +430,9 @@ impl SweepResult {
                 format!("{n}: max e (mm)"),
                 format!("{n}: failures"),
             ]);
+            if c.shows_estimation() {
+                header.extend([format!("{n}: rope angle RMS (°)"), format!("{n}: NEES")]);
+            }
         }
         let rows = self
             .summaries
@@ -376,6 +449,9 @@ impl SweepResult {
                         mm(s.max_error),
                         failures(s),
                     ]);
+                    if c.shows_estimation() {
+                        r.extend(estimation_markdown(s.estimation));
+                    }
                 }
                 r
             })
@@ -613,6 +689,29 @@ impl SweepResult {
             c.duration * (1.0 - c.window),
             c.tolerance
         );
+        if c.plants.contains(&PlantKind::LoadQuadrotor) {
+            out.push_str(
+                "The plant load_quadrotor is `configs/sim_load_quadrotor.toml`'s vehicle and \
+                 controller (rates interface, RK4 ×4 per driver step; with the sensors the \
+                 driver steps at the 500 Hz IMU and the controller at the setting's rate); its \
+                 gust is the plant's own (four sinusoids in directions drawn per sample).\n\n",
+            );
+        }
+        if c.shows_estimation() {
+            let _ = writeln!(
+                out,
+                "*sensors*: truth (the controller reads the plant's state), mocap or rtk (the \
+                 rope estimator on the vehicle's IMU and that position sensor, seeded per \
+                 sample). *rope angle RMS*: the mean over the runs of the RMS error of the \
+                 estimated rope direction (taut samples from {:.1} s on); *NEES*: the mean over \
+                 the runs of the mean NEES over the last {:.1} s ({} components: consistent \
+                 near {}).\n",
+                2.0f64.min(0.5 * c.duration),
+                c.duration - (c.duration - 10.0).max(2.0f64.min(0.5 * c.duration)),
+                crate::estimation::NEES_DIMENSION,
+                crate::estimation::NEES_DIMENSION
+            );
+        }
         let varied = c.varied_factors();
         let fixed: Vec<String> = c
             .table_factors()

@@ -98,6 +98,36 @@ pub const RECORD_HEADER: [&str; 16] = [
     "peak_after_step",
 ];
 
+/// The columns a [record] of a study with the sensors ([`SweepConfig::shows_estimation`])
+/// has after [`RECORD_HEADER`]'s: the rope estimator's figures, empty for a truth-fed run.
+pub const ESTIMATION_COLUMNS: [&str; 3] =
+    ["rope_angle_rms_deg", "load_position_rms_m", "nees_mean"];
+
+/// The columns of the records of `config`'s runs: [`RECORD_HEADER`], and
+/// [`ESTIMATION_COLUMNS`] when the study reads the sensors (a study without them writes the
+/// records of before them).
+pub fn record_header(config: &SweepConfig) -> Vec<&'static str> {
+    let mut h = RECORD_HEADER.to_vec();
+    if config.shows_estimation() {
+        h.extend(ESTIMATION_COLUMNS);
+    }
+    h
+}
+
+/// Run `k` of `config` as text ([`record_header`]).
+pub fn record_of(config: &SweepConfig, k: usize, r: &RunOutcome) -> Vec<String> {
+    let mut out = record(k, r);
+    if config.shows_estimation() {
+        let e = r.estimation;
+        out.extend([
+            exact_or_empty(e.map(|e| e.rope_angle_rms_deg)),
+            exact_or_empty(e.map(|e| e.load_position_rms_m)),
+            exact_or_empty(e.map(|e| e.nees_mean)),
+        ]);
+    }
+    out
+}
+
 /// `{:?}` of an f64: the shortest text that parses back to the same number (NaN, inf too).
 fn exact(x: f64) -> String {
     format!("{x:?}")
@@ -130,24 +160,32 @@ pub fn record(k: usize, r: &RunOutcome) -> Vec<String> {
     ]
 }
 
-/// A run back from its [record]: its index and outcome (a failure as [`Failure::Recorded`]),
-/// or what is wrong with the fields.
+/// A run back from its [record] (or [record_of]: with the estimation's columns): its index and
+/// outcome (a failure as [`Failure::Recorded`]), or what is wrong with the fields.
 pub fn from_record<S: AsRef<str>>(fields: &[S]) -> Result<(usize, RunOutcome), String> {
-    if fields.len() != RECORD_HEADER.len() {
+    let n = RECORD_HEADER.len();
+    if fields.len() != n && fields.len() != n + ESTIMATION_COLUMNS.len() {
         return Err(format!(
-            "{} fields instead of {}",
+            "{} fields instead of {n} (or {} with the estimation's)",
             fields.len(),
-            RECORD_HEADER.len()
+            n + ESTIMATION_COLUMNS.len()
         ));
     }
     let f = |i: usize| fields[i].as_ref();
+    let column = |i: usize| {
+        RECORD_HEADER
+            .get(i)
+            .or_else(|| i.checked_sub(n).and_then(|j| ESTIMATION_COLUMNS.get(j)))
+            .copied()
+            .unwrap_or("")
+    };
     let int = |i: usize| -> Result<usize, String> {
         f(i).parse()
             .map_err(|_| format!("`{}` = {:?} is not a whole number", RECORD_HEADER[i], f(i)))
     };
     let real = |i: usize| -> Result<f64, String> {
         f(i).parse()
-            .map_err(|_| format!("`{}` = {:?} is not a number", RECORD_HEADER[i], f(i)))
+            .map_err(|_| format!("`{}` = {:?} is not a number", column(i), f(i)))
     };
     let optional = |i: usize| -> Result<Option<f64>, String> {
         if f(i).is_empty() {
@@ -186,7 +224,21 @@ pub fn from_record<S: AsRef<str>>(fields: &[S]) -> Result<(usize, RunOutcome), S
         max_estimate,
         settle_after_step: optional(14)?,
         peak_after_step: real(15)?,
+        estimation: None,
     };
+    let mut run = run;
+    if fields.len() > n {
+        let e = [optional(n)?, optional(n + 1)?, optional(n + 2)?];
+        run.estimation = match e {
+            [Some(a), Some(p), Some(nees)] => Some(super::EstimationFigures {
+                rope_angle_rms_deg: a,
+                load_position_rms_m: p,
+                nees_mean: nees,
+            }),
+            [None, None, None] => None,
+            _ => return Err("the estimation's columns must be all given or all empty".into()),
+        };
+    }
     Ok((int(0)?, run))
 }
 

@@ -22,6 +22,7 @@ use crate::ode::OdeState;
 use crate::plant::{Drift, Event, Plant};
 use crate::quadrotor::{Quadrotor, QuadrotorState};
 use crate::rope::{RopePlant, RopeState};
+use crate::rotorcraft::RotorQuadState;
 use crate::trajectory::Jet;
 use core::cell::RefCell;
 use nalgebra::Vector3;
@@ -106,6 +107,17 @@ impl Measured for RopeState {
     }
     fn load_position(&self) -> Vector3<f64> {
         self.bodies.p_l
+    }
+}
+
+impl Measured for RotorQuadState {
+    fn measured(&self, e: &Errors) -> Self {
+        let mut y = *self;
+        y.body = y.body.measured(e);
+        y
+    }
+    fn load_position(&self) -> Vector3<f64> {
+        self.body.p_l
     }
 }
 

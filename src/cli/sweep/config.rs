@@ -32,6 +32,7 @@
 //! mismatch_m_l = [-0.3, -0.1, 0.1, 0.3]
 //! delay = [5, 10, 20]
 //! wind_vehicle = [0.5, 1.0]    # N on the vehicle along [wind] direction (wind: on the load)
+//! sensors = [0, 1, 2]          # load_quadrotor plant: 0 truth, 1 mocap, 2 rtk (rope estimator)
 //! ```
 //!
 //! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
@@ -76,6 +77,8 @@ enum DesignKind {
 enum PlantName {
     Rope,
     Quadrotor,
+    #[serde(rename = "load_quadrotor")]
+    LoadQuadrotor,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -211,6 +214,8 @@ struct Values {
     wind_vehicle: Option<Number>,
     offset: Option<Number>,
     rate: Option<Number>,
+    /// 0 truth, 1 mocap, 2 rtk (the load_quadrotor plant's).
+    sensors: Option<Number>,
 }
 
 /// The levels of each factor studied.
@@ -229,6 +234,7 @@ struct LevelLists {
     wind_vehicle: Option<Vec<Number>>,
     offset: Option<Vec<Number>>,
     rate: Option<Vec<Number>>,
+    sensors: Option<Vec<Number>>,
 }
 
 impl Values {
@@ -246,6 +252,7 @@ impl Values {
             Factor::WindVehicle => self.wind_vehicle,
             Factor::Offset => self.offset,
             Factor::Rate => self.rate,
+            Factor::Sensors => self.sensors,
         };
         v.map(Number::get)
     }
@@ -275,6 +282,7 @@ impl LevelLists {
             Factor::WindVehicle => self.wind_vehicle.as_ref(),
             Factor::Offset => self.offset.as_ref(),
             Factor::Rate => self.rate.as_ref(),
+            Factor::Sensors => self.sensors.as_ref(),
         }
     }
 }
@@ -386,6 +394,7 @@ fn models(file: &File, c: &mut SweepConfig) {
             .map(|p| match p {
                 PlantName::Rope => PlantKind::Rope,
                 PlantName::Quadrotor => PlantKind::Quadrotor,
+                PlantName::LoadQuadrotor => PlantKind::LoadQuadrotor,
             })
             .collect();
     }

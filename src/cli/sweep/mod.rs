@@ -303,6 +303,7 @@ fn plant_color(p: PlantKind, law: LawKind) -> plotters::style::RGBColor {
     let plant = match p {
         PlantKind::Rope => 0,
         PlantKind::Quadrotor => 1,
+        PlantKind::LoadQuadrotor => 4,
     };
     let law = match law {
         LawKind::Thesis => 0,

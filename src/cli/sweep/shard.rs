@@ -17,7 +17,8 @@
 use super::{load_study, write_study, Overrides};
 use clap::Args;
 use serde::{Deserialize, Serialize};
-use slung_sim::sweep::shard::{assemble, from_record, record, RECORD_HEADER};
+use slung_sim::sweep::shard::{assemble, from_record, record_header, record_of};
+use slung_sim::sweep::shard::{ESTIMATION_COLUMNS, RECORD_HEADER};
 use slung_sim::sweep::{config_hash, RunOutcome, Shard, SweepConfig, SweepResult};
 use std::path::{Path, PathBuf};
 
@@ -108,9 +109,10 @@ pub fn write(
     let path = out.join(RUNS);
     let io = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
     let mut w = csv::Writer::from_path(&path).map_err(|e| io(&e))?;
-    w.write_record(RECORD_HEADER).map_err(|e| io(&e))?;
+    w.write_record(record_header(config)).map_err(|e| io(&e))?;
     for (&k, r) in indices.iter().zip(runs) {
-        w.write_record(record(k, r)).map_err(|e| io(&e))?;
+        w.write_record(record_of(config, k, r))
+            .map_err(|e| io(&e))?;
     }
     w.flush().map_err(|e| io(&e))?;
     let o = source.overrides;
@@ -245,7 +247,8 @@ fn read_runs(r: &Read) -> Result<Vec<(usize, RunOutcome)>, String> {
     }
     let mut reader = csv::Reader::from_path(&path).map_err(|e| at(&e))?;
     let header = reader.headers().map_err(|e| at(&e))?;
-    if header.iter().ne(RECORD_HEADER) {
+    let with_estimation = RECORD_HEADER.iter().chain(ESTIMATION_COLUMNS.iter());
+    if header.iter().ne(RECORD_HEADER) && header.iter().ne(with_estimation.copied()) {
         return Err(at(&"unexpected columns"));
     }
     let mut runs = Vec::with_capacity(r.manifest.indices.len());
