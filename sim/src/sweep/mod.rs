@@ -623,7 +623,10 @@ impl SweepConfig {
             return config_error("jitter", "must be in [0, 1)");
         }
         if self.plants.is_empty() {
-            return config_error("plants", "needs at least one of \"rope\", \"quadrotor\"");
+            return config_error(
+                "plants",
+                "needs at least one of \"rope\", \"quadrotor\", \"load_quadrotor\"",
+            );
         }
         for f in Factor::ALL {
             if let Err(m) = check_level(f, self.baseline.get(f)) {

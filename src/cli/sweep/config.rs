@@ -607,6 +607,37 @@ mod tests {
     }
 
     #[test]
+    fn sensors_are_a_factor_of_the_load_quadrotor_plant() {
+        let s = parse(
+            "plants = [\"load_quadrotor\"]\n[baseline]\nrate = 250\n[factors]\n\
+             sensors = [0, 1, 2]\n",
+            "x",
+        )
+        .unwrap();
+        let c = s.config;
+        assert_eq!(c.plants, vec![PlantKind::LoadQuadrotor]);
+        assert_eq!(c.factors, vec![(Factor::Sensors, vec![0.0, 1.0, 2.0])]);
+        assert!(c.shows_estimation());
+        let e = parse(
+            "plants = [\"load_quadrotor\"]\n[factors]\nsensors = [1.5]\n",
+            "f.toml",
+        )
+        .unwrap_err();
+        assert!(e.contains("f.toml") && e.contains("factors.sensors"), "{e}");
+        let e = parse("[factors]\nsensors = [1]\n", "f.toml").unwrap_err();
+        assert!(
+            e.contains("factors.sensors") && e.contains("load_quadrotor"),
+            "{e}"
+        );
+        let e = parse(
+            "plants = [\"load_quadrotor\"]\n[factors]\nsensors = [1]\n",
+            "f.toml",
+        )
+        .unwrap_err();
+        assert!(e.contains("`rate`") && e.contains("500"), "{e}");
+    }
+
+    #[test]
     fn errors_name_the_key() {
         let e = parse("[factors]\ndelya = [1]", "f.toml").unwrap_err();
         assert!(e.contains("f.toml") && e.contains("delya"), "{e}");
