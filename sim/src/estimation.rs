@@ -146,6 +146,8 @@ pub struct EstimationStats {
     pub refused: usize,
     /// Accelerometer samples that found the rope slack, over the whole run.
     pub slack_samples: usize,
+    /// Accelerometer samples not applied because the mixer clipped a rotor, over the whole run.
+    pub saturated_samples: usize,
     pub total_samples: usize,
 }
 
@@ -314,9 +316,19 @@ impl Estimated {
             let measured = rot.transpose() * (accel + Vector3::new(0.0, 0.0, plant.rope.g))
                 + run.bias
                 + noise(&mut run.rng, s.accel_noise);
-            let at = Input::new(input.thrust, rot_estimate);
-            let ok = run.filter.update_accelerometer(&at, &measured).is_ok();
-            refused(run, ok);
+            // While the mixer clips a rotor the thrust is not the one the filter reads: the
+            // clipping depends on the rate loop's torque, which changes with the body rate
+            // within the step. The accelerometer then reads a thrust the model does not have,
+            // and the filter took it for the rope (from rest into a saturated turn, RTK:
+            // NEES 28,000 in the first second, the rope 19° off; with these samples held,
+            // 52 and 5.4°). Held and counted, as an autopilot distrusts a saturated thrust.
+            if plant.saturated(x, &u) {
+                run.stats.saturated_samples += 1;
+            } else {
+                let at = Input::new(input.thrust, rot_estimate);
+                let ok = run.filter.update_accelerometer(&at, &measured).is_ok();
+                refused(run, ok);
+            }
         }
         run.bias += noise(&mut run.rng, s.accel_bias_walk * dt.sqrt());
         while t + 1e-9 >= run.next_fix {

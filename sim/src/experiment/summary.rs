@@ -440,6 +440,7 @@ fn estimation_json(e: &crate::estimation::EstimationStats) -> Value {
         "nees_dimension": crate::estimation::NEES_DIMENSION,
         "nees_samples": e.nees_samples,
         "refused_updates": e.refused,
+        "saturated_samples": e.saturated_samples,
         "slack_fraction": e.slack_samples as f64 / e.total_samples.max(1) as f64,
     })
 }
