@@ -749,7 +749,7 @@ fn a_struct_the_library_wrote_runs_on_its_kept_filter_bit_for_bit() {
 /// (`slung_rope_estimator_check`: the finiteness pass, the runtime's `new` and `with_mode`, whose
 /// positive semi-definiteness check is a Cholesky factorisation; the covariance's symmetric
 /// eigenvalues, what it used to take, for scale). Release only:
-/// `cargo test -p slung-c --release --test estimator -- --ignored --nocapture`.
+/// `cargo test -p slung-c --release --test capi estimator:: -- --ignored --nocapture`.
 #[test]
 #[ignore = "timing; run in release"]
 fn the_cost_of_checking_the_struct_at_every_call() {

@@ -22,7 +22,7 @@ fn the_header_is_fresh() {
     let committed = std::fs::read(&path).unwrap_or_default();
     assert!(
         committed == fresh,
-        "include/slung.h is stale: run `SLUNG_BLESS=1 cargo test -p slung-c --test header`"
+        "include/slung.h is stale: run `SLUNG_BLESS=1 cargo test -p slung-c --test capi header::`"
     );
     let text = String::from_utf8(fresh).unwrap();
     for name in [

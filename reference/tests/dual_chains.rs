@@ -14,12 +14,10 @@
 //!    (5.7)) to `LYAPUNOV_TOL` relative to max(1, |closed form|).
 //!
 //! Each combination is its own test and prints the worst error of every output
-//! (`cargo test -p slung-reference --test dual_chains -- --nocapture`). The ignored test
+//! (`cargo test -p slung-reference --test reference dual_chains:: -- --nocapture`). The ignored test
 //! `time_per_call` prints a rough time per call (`--release -- --ignored --nocapture`).
 
-mod common;
-
-use common::{random_law, Rng, LAW_NAMES};
+use crate::common::{random_law, Rng, LAW_NAMES};
 use nalgebra::Vector3;
 use slung_reference::dual;
 use slung_reference::hand;
@@ -299,7 +297,7 @@ fn quad3d_bounded_c3() {
 
 /// A rough time per call of `dual::load_outputs` and of the generated chain, load with the
 /// bounded law and the thesis's σ: the best of 5 rounds of 10 000 calls. Run with
-/// `cargo test --release -p slung-reference --test dual_chains -- --ignored --nocapture`.
+/// `cargo test --release -p slung-reference --test reference dual_chains:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn time_per_call() {

@@ -30,13 +30,11 @@
 //! exactly the outputs of the direct call.
 //!
 //! Each combination is its own `#[test]` (they run in parallel) and prints one block with the
-//! worst error of every check (`cargo test -p slung-reference --test generated_chains --
-//! --nocapture`). `SAMPLES` states per combination: 5000 in debug builds (a few seconds), 20000
+//! worst error of every check (`cargo test -p slung-reference --test reference
+//! generated_chains:: -- --nocapture`). `SAMPLES` states per combination: 5000 in debug builds (a few seconds), 20000
 //! with `--release`.
 
-mod common;
-
-use common::{random_law, Rng, LAW_NAMES};
+use crate::common::{random_law, Rng, LAW_NAMES};
 use nalgebra::{Rotation3, SVector, Vector2, Vector3};
 use slung_generated::{load as gl, quad2d as g2, quad3d as g3};
 use slung_reference::hand::{

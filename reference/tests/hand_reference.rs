@@ -2,9 +2,7 @@
 //! of `slung eval` (`tests/data/reference-cases`), the Lyapunov identities, finite differences
 //! along the closed loop, and the shaping functions.
 
-mod common;
-
-use common::{random_law, Rng, LAW_NAMES};
+use crate::common::{random_law, Rng, LAW_NAMES};
 use slung_testkit::{amax, nan_max, rel_err, rel_err_slice, MaxErr};
 use std::path::Path;
 

@@ -5,9 +5,7 @@
 //! dispatch gives the same values as the instance's own function. The references refuse a
 //! set they do not implement, by name.
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 use nalgebra::Vector3;
 use slung_generated::load as gen;
 use slung_reference::hand;
