@@ -1083,3 +1083,30 @@ fn load_quadrotor_runs_are_the_experiments() {
         }
     }
 }
+
+/// The sweep's load_quadrotor plant is the acceptance vehicle of
+/// `configs/sim_load_quadrotor.toml`: every key of `LOAD_QUADROTOR_VEHICLE` has the file's
+/// value (a change of the file's vehicle fails here until the sweep's copy follows).
+#[test]
+fn the_load_quadrotor_plant_is_the_config_files_vehicle() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/sim_load_quadrotor.toml");
+    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    let ours: toml::Table = LOAD_QUADROTOR_VEHICLE.parse().unwrap();
+    let mut keys = 0;
+    for (key, value) in &ours {
+        match value {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    assert_eq!(file[key].get(k), Some(v), "{key}.{k}");
+                    keys += 1;
+                }
+            }
+            v => {
+                assert_eq!(file.get(key), Some(v), "{key}");
+                keys += 1;
+            }
+        }
+    }
+    assert!(keys >= 8, "{keys} keys compared");
+}
