@@ -81,6 +81,7 @@ pub mod rope;
 pub mod rotorcraft;
 pub mod so3;
 pub mod sweep;
+pub mod team;
 pub mod trajectory;
 pub mod waypoints;
 

@@ -14,6 +14,7 @@ mod sim_closed_loop;
 mod sim_ode;
 mod sim_plants;
 mod sim_sweep;
+mod sim_team;
 mod sim_trajectory;
 mod sim_waypoints;
 mod sim_wind;

@@ -1,0 +1,702 @@
+//! The team plant (`slung_sim::team`): N quadrotors carrying one point-mass load on N ropes.
+//! Hover statics, free flight (momentum and constraint drift), slack and re-tension with the
+//! joint impulse, simultaneous events, and N = 2, 3, 4 on the driver.
+
+use crate::common::Script;
+use core::f64::consts::PI;
+use nalgebra::{Matrix3, Vector3};
+use slung_sim::driver::{simulate, SimOptions};
+use slung_sim::ode::integrate_rk4;
+use slung_sim::plant::{EventKind, Plant};
+use slung_sim::team::{
+    min_vehicle_separation, Team, TeamEvent, TeamForces, TeamInput, TeamState, TeamWind,
+    VehicleParams, VehicleState,
+};
+use slung_sim::trajectory::Setpoint;
+use slung_sim::{so3, RotorQuadInput, Rotors};
+
+const G: f64 = 9.81;
+const M_L: f64 = 0.3;
+const MASSES: [f64; 4] = [0.7, 0.9, 1.1, 0.8];
+const LENGTHS: [f64; 4] = [1.0, 1.2, 0.9, 1.1];
+
+fn inertia() -> Matrix3<f64> {
+    Matrix3::from_diagonal(&Vector3::new(0.0053, 0.0049, 0.0098))
+}
+
+fn rotors() -> Rotors {
+    Rotors {
+        max_force: 1e3,
+        ..Rotors::default()
+    }
+}
+
+fn team<const N: usize>(masses: [f64; N], lengths: [f64; N]) -> Team<N> {
+    let vehicles =
+        core::array::from_fn(|i| VehicleParams::new(masses[i], lengths[i], inertia(), rotors()));
+    Team::new(G, M_L, vehicles).unwrap()
+}
+
+fn first<const N: usize>(a: &[f64; 4]) -> [f64; N] {
+    core::array::from_fn(|i| a[i])
+}
+
+/// The corners of a regular polygon on a cone of half-angle β about e₃.
+fn directions<const N: usize>(beta: f64) -> [Vector3<f64>; N] {
+    core::array::from_fn(|i| {
+        let phi = 2.0 * PI * i as f64 / N as f64;
+        Vector3::new(beta.sin() * phi.cos(), beta.sin() * phi.sin(), beta.cos())
+    })
+}
+
+/// The rotation turning e₃ onto b/‖b‖ about e₃ × b.
+fn rotation_to(b: &Vector3<f64>) -> Matrix3<f64> {
+    let b = b.normalize();
+    let axis = Vector3::z().cross(&b);
+    let s = axis.norm();
+    if s < 1e-15 {
+        return Matrix3::identity();
+    }
+    so3::exp(&(axis * (s.atan2(b.z) / s)))
+}
+
+/// At rest on taut ropes in the directions `dirs` with the tensions `tensions` (N): each
+/// vehicle's thrust vector by hand, mᵢ g e₃ + Tᵢ rᵢ − wᵢ, its attitude along it and its
+/// thrust ‖·‖ with zero torque.
+fn hover<const N: usize>(
+    team: &Team<N>,
+    p_l: Vector3<f64>,
+    dirs: &[Vector3<f64>; N],
+    tensions: &[f64; N],
+    wind: &[Vector3<f64>; N],
+) -> (TeamState<N>, TeamInput<N>) {
+    let mut inputs = [RotorQuadInput::Torque {
+        thrust: 0.0,
+        torque: Vector3::zeros(),
+    }; N];
+    let vehicles = core::array::from_fn(|i| {
+        let vp = &team.vehicles[i];
+        let b = Vector3::z() * (vp.m * G) + dirs[i] * tensions[i] - wind[i];
+        inputs[i] = RotorQuadInput::Torque {
+            thrust: b.norm(),
+            torque: Vector3::zeros(),
+        };
+        VehicleState {
+            p: p_l + dirs[i] * vp.rope_length,
+            v: Vector3::zeros(),
+            rot: rotation_to(&b),
+            omega: Vector3::zeros(),
+            rotors: [b.norm() / 4.0; 4],
+        }
+    });
+    let state = TeamState {
+        p_l,
+        v_l: Vector3::zeros(),
+        vehicles,
+        taut: [true; N],
+        slack_events: [0; N],
+        retensions: [0; N],
+    };
+    (state, inputs)
+}
+
+/// The symmetric hover on a regular polygon: Tᵢ = m_l g/(N cos β).
+fn polygon_hover<const N: usize>(team: &Team<N>, beta: f64) -> (TeamState<N>, TeamInput<N>) {
+    let t = M_L * G / (N as f64 * beta.cos());
+    hover(
+        team,
+        Vector3::new(0.2, -0.1, 1.5),
+        &directions(beta),
+        &[t; N],
+        &[Vector3::zeros(); N],
+    )
+}
+
+fn thrust_of(u: &RotorQuadInput) -> f64 {
+    match *u {
+        RotorQuadInput::Torque { thrust, .. } | RotorQuadInput::Rates { thrust, .. } => thrust,
+        RotorQuadInput::Force(f) => f.norm(),
+    }
+}
+
+/// The largest |component| of every acceleration and rate in a derivative.
+fn max_acceleration<const N: usize>(team: &Team<N>, x: &TeamState<N>, u: &TeamInput<N>) -> f64 {
+    let d = team.derivative(0.0, x, u);
+    let mut m = d.load.fixed_rows::<3>(3).amax();
+    for v in &d.vehicles {
+        m = m
+            .max(v.fixed_rows::<3>(3).amax())
+            .max(v.fixed_rows::<3>(9).amax());
+        // ṗ = v = 0 and Ω = 0 at rest, so the rest is zero by construction.
+        m = m
+            .max(v.fixed_rows::<3>(0).amax())
+            .max(v.fixed_rows::<3>(6).amax());
+    }
+    m
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn check_polygon_hover<const N: usize>() {
+    let team = team::<N>(first(&MASSES), first(&LENGTHS));
+    let beta = 0.5;
+    let (x, u) = polygon_hover(&team, beta);
+    let acc = max_acceleration(&team, &x, &u);
+    let expected = M_L * G / (N as f64 * beta.cos());
+    let tensions = team.tensions_at(0.0, &x, &u);
+    let worst = tensions
+        .iter()
+        .map(|t| rel(*t, expected))
+        .fold(0.0, f64::max);
+    println!("N = {N}: max |acceleration| {acc:.2e}, tensions {tensions:?} (statics {expected:.12}), worst rel {worst:.2e}");
+    assert!(acc < 1e-12, "N = {N}: acceleration {acc:e}");
+    assert!(
+        worst < 1e-12,
+        "N = {N}: tensions {tensions:?} vs {expected}"
+    );
+    // The trait's tension is the least one per unit load mass.
+    let least = team.tension_at(0.0, &x, &u).unwrap();
+    assert!(rel(least, expected / M_L) < 1e-12);
+    assert_eq!(team.rope_taut(&x), Some(true));
+    assert!(team.event_value_at(0.0, &x, &u).unwrap() > 0.0);
+}
+
+#[test]
+fn hover_on_a_regular_polygon_is_an_equilibrium_with_the_static_tensions() {
+    check_polygon_hover::<2>();
+    check_polygon_hover::<3>();
+    check_polygon_hover::<4>();
+}
+
+#[test]
+fn hover_in_wind_with_unequal_ropes_matches_the_statics() {
+    // Three unequal directions, wind on the load and on each vehicle, the rate interface:
+    // Σ Tᵢ rᵢ = m_l g e₃ − w_l solved by hand (3×3), each vehicle's thrust vector from its own
+    // balance mᵢ g e₃ + Tᵢ rᵢ − wᵢ.
+    let w_l = Vector3::new(0.4, -0.2, 0.1);
+    let w = [
+        Vector3::new(0.3, 0.1, 0.0),
+        Vector3::new(-0.2, 0.5, 0.05),
+        Vector3::new(0.1, -0.3, -0.1),
+    ];
+    let team = team::<3>(first(&MASSES), first(&LENGTHS))
+        .with_wind(TeamWind::constant(w_l, w))
+        .unwrap();
+    let dirs = [
+        Vector3::new(0.5, 0.1, 0.9).normalize(),
+        Vector3::new(-0.3, 0.6, 0.8).normalize(),
+        Vector3::new(-0.2, -0.7, 0.75).normalize(),
+    ];
+    let a = Matrix3::from_columns(&dirs);
+    let t = a.try_inverse().unwrap() * (Vector3::z() * (M_L * G) - w_l);
+    assert!(t.iter().all(|t| *t > 0.0), "{t}");
+    let (x, u) = hover(
+        &team,
+        Vector3::new(1.0, 2.0, 3.0),
+        &dirs,
+        &[t.x, t.y, t.z],
+        &w,
+    );
+    let u = u.map(|u| RotorQuadInput::Rates {
+        thrust: thrust_of(&u),
+        body_rates: Vector3::zeros(),
+    });
+    let acc = max_acceleration(&team, &x, &u);
+    let tensions = team.tensions_at(0.0, &x, &u);
+    let worst = (0..3).map(|i| rel(tensions[i], t[i])).fold(0.0, f64::max);
+    println!("wind hover: max |acceleration| {acc:.2e}, tensions {tensions:?}, statics {t}, worst rel {worst:.2e}");
+    assert!(acc < 1e-12, "acceleration {acc:e}");
+    assert!(worst < 1e-12);
+    // Without the wind the same inputs do not hold it.
+    let calm = team.with_wind(TeamWind::default()).unwrap();
+    assert!(max_acceleration(&calm, &x, &u) > 0.1);
+}
+
+/// Σ mᵢ v̇ᵢ + m_l v̇_l, which must equal the external force: the rope forces are internal.
+fn momentum_rate<const N: usize>(
+    team: &Team<N>,
+    x: &TeamState<N>,
+    u: &TeamInput<N>,
+) -> Vector3<f64> {
+    let d = team.derivative(0.0, x, u);
+    let mut p = d.load.fixed_rows::<3>(3) * M_L;
+    for (v, vp) in d.vehicles.iter().zip(&team.vehicles) {
+        p += v.fixed_rows::<3>(3) * vp.m;
+    }
+    p
+}
+
+fn external_force<const N: usize>(
+    team: &Team<N>,
+    x: &TeamState<N>,
+    u: &TeamInput<N>,
+) -> Vector3<f64> {
+    let w = team.wind().at(0.0);
+    team.thrust_forces(x, u)
+        .iter()
+        .zip(&w.vehicles)
+        .fold(w.load, |acc, (f, wv)| acc + f + wv)
+        - Vector3::z() * (team.total_mass() * G)
+}
+
+/// The polygon hover, swinging: the load moving, each rope turning at ωᵢ ⊥ rᵢ, thrusts ×`k`.
+fn swinging<const N: usize>(team: &Team<N>, beta: f64, k: f64) -> (TeamState<N>, TeamInput<N>) {
+    let (x, u) = polygon_hover(team, beta);
+    let mut view = x.view(team);
+    view.v_l = Vector3::new(0.3, -0.2, 0.1);
+    for (i, w) in view.omega_rope.iter_mut().enumerate() {
+        let a = Vector3::new(0.4, -0.3 + 0.1 * i as f64, 0.2);
+        *w = a - view.r[i] * view.r[i].dot(&a);
+    }
+    let mut x = TeamState::from_view(team, &view);
+    for (v, v0) in x
+        .vehicles
+        .iter_mut()
+        .zip(&polygon_hover(team, beta).0.vehicles)
+    {
+        v.rot = v0.rot;
+    }
+    let u = u.map(|u| RotorQuadInput::Torque {
+        thrust: k * thrust_of(&u),
+        torque: Vector3::zeros(),
+    });
+    (x, u)
+}
+
+#[test]
+fn free_flight_conserves_momentum_and_keeps_the_ropes() {
+    let team = team::<3>(first(&MASSES), first(&LENGTHS))
+        .with_wind(TeamWind::constant(
+            Vector3::new(0.2, 0.0, 0.0),
+            [Vector3::new(0.0, 0.1, 0.0); 3],
+        ))
+        .unwrap();
+    let (x0, u) = swinging(&team, 0.7, 1.2);
+    // The momentum rate is the external force at every state, taut or slack.
+    let mut slack = x0;
+    slack.taut = [true, false, true];
+    for x in [&x0, &slack] {
+        let e = (momentum_rate(&team, x, &u) - external_force(&team, x, &u)).amax();
+        println!("momentum rate − external force: {e:.2e}");
+        assert!(e < 1e-12, "{e:e}");
+    }
+    // Integrated without any projection: the ropes' lengths stay (RK4, h = 1 ms, 3 s) and the
+    // momentum grows at exactly the (constant: Ω = 0, no torque) external force.
+    let f_ext = external_force(&team, &x0, &u);
+    let mut x = x0;
+    let (mut worst, mut min_tension) = (0.0f64, f64::INFINITY);
+    let h = 1e-3;
+    for step in 0..3000 {
+        let t = step as f64 * h;
+        x = integrate_rk4(
+            &mut |t: f64, x: &TeamState<3>| Ok::<_, ()>(team.derivative(t, x, &u)),
+            t,
+            &x,
+            t + h,
+            1,
+        )
+        .unwrap();
+        for (i, d) in x.distances().iter().enumerate() {
+            worst = worst.max((d - team.vehicles[i].rope_length).abs());
+        }
+        let tensions = team.tensions_at(t + h, &x, &u);
+        min_tension = tensions.iter().copied().fold(min_tension, f64::min);
+    }
+    let p_exact = x0.momentum(&team) + f_ext * 3.0;
+    let p_err = (x.momentum(&team) - p_exact).amax() / p_exact.amax();
+    println!("3 s free flight: max |‖pᵢ − p_l‖ − Lᵢ| {worst:.2e}, momentum rel err {p_err:.2e}, min tension {min_tension:.3} N");
+    assert!(
+        min_tension > 0.0,
+        "a rope went slack: the test needs them taut"
+    );
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(p_err < 1e-12, "{p_err:e}");
+    // On the driver (with its projection): the drift per step and none left after.
+    let law = Script(move |_t: f64, _x: &TeamState<3>| u);
+    let opts = SimOptions {
+        t_end: 3.0,
+        dt: 1e-3,
+        ..SimOptions::default()
+    };
+    let run = simulate(&team, &law, &Setpoint::new(Vector3::zeros()), x0, &opts).unwrap();
+    let last = run.samples.last().unwrap().state;
+    let left = (0..3)
+        .map(|i| (last.distances()[i] - team.vehicles[i].rope_length).abs())
+        .fold(0.0, f64::max);
+    let rates = last
+        .separating_speeds()
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.abs()));
+    let p_err = (last.momentum(&team) - p_exact).amax() / p_exact.amax();
+    println!(
+        "driver: drift {:?}, after projection {left:.2e} m, {rates:.2e} m/s, momentum rel err {p_err:.2e}",
+        run.summary.drift
+    );
+    assert!(run.summary.events.is_empty(), "{:?}", run.summary.events);
+    assert!(run.summary.drift.constraint < 1e-11 && run.summary.drift.rate < 1e-11);
+    assert!(left < 1e-14 && rates < 1e-14);
+    assert!(p_err < 1e-12, "{p_err:e}");
+}
+
+fn kinetic<const N: usize>(team: &Team<N>, x: &TeamState<N>) -> f64 {
+    0.5 * (M_L * x.v_l.norm_squared()
+        + x.vehicles
+            .iter()
+            .zip(&team.vehicles)
+            .map(|(v, p)| p.m * v.v.norm_squared())
+            .sum::<f64>())
+}
+
+/// Rope 0 slack at its length, vehicle 0 separating at `speed` along it; resolve; the events.
+fn snatch(beta: f64, speed: f64) -> (Team<3>, TeamState<3>, TeamState<3>, Vec<TeamEvent>) {
+    let team = team::<3>(first(&MASSES), first(&LENGTHS));
+    let (mut x, u) = polygon_hover(&team, beta);
+    x.taut[0] = false;
+    let r0 = x.view(&team).r[0];
+    x.vehicles[0].v += r0 * speed;
+    let before = x;
+    let mut log = Vec::new();
+    team.resolve(0.0, &mut x, &u, &TeamForces::zero(), &mut log);
+    (team, before, x, log)
+}
+
+fn momentum_error<const N: usize>(team: &Team<N>, a: &TeamState<N>, b: &TeamState<N>) -> f64 {
+    let (pa, pb) = (a.momentum(team), b.momentum(team));
+    (pa - pb).amax() / pa.amax()
+}
+
+#[test]
+fn retension_impulse_is_joint_conserves_momentum_and_never_pushes() {
+    // A wide cone: the snatch of rope 0 drags the load away from vehicles 1 and 2, so all three
+    // ropes take an impulse and stay taut.
+    let (team, before, x, log) = snatch(1.05, 1.5);
+    println!("wide cone: {log:?}");
+    let s = x.separating_speeds();
+    let impulses: [f64; 3] = core::array::from_fn(|i| {
+        let dv = x.vehicles[i].v - before.vehicles[i].v;
+        -team.vehicles[i].m * before.view(&team).r[i].dot(&dv)
+    });
+    let dp = momentum_error(&team, &before, &x);
+    println!("impulses {impulses:?} N·s, separating speeds after {s:?}, momentum rel err {dp:.2e}");
+    assert!(dp < 1e-12, "{dp:e}");
+    assert_eq!(x.taut, [true; 3]);
+    assert!(s.iter().all(|s| s.abs() < 1e-12), "{s:?}");
+    assert!(impulses.iter().all(|p| *p > 0.0), "{impulses:?}");
+    assert!(kinetic(&team, &x) < kinetic(&team, &before));
+    assert_eq!(log.len(), 1);
+    assert_eq!(log[0].rope, 0);
+    let EventKind::Retension {
+        closing_speed,
+        impulse,
+    } = log[0].kind
+    else {
+        panic!("{log:?}");
+    };
+    assert!((closing_speed - 1.5).abs() < 1e-12);
+    assert!(rel(impulse, impulses[0]) < 1e-9);
+    assert_eq!((x.retensions, x.slack_events), ([1, 0, 0], [0; 3]));
+
+    // A narrow cone: the load is jerked up towards vehicles 1 and 2 as well, whose ropes
+    // cannot push: they go slack (closing), rope 0 alone takes the impulse.
+    let (team, before, x, log) = snatch(0.3, 1.5);
+    println!("narrow cone: {log:?}");
+    let s = x.separating_speeds();
+    let dp = momentum_error(&team, &before, &x);
+    println!("separating speeds after {s:?}, momentum rel err {dp:.2e}");
+    assert!(dp < 1e-12, "{dp:e}");
+    assert_eq!(x.taut, [true, false, false]);
+    assert!(s[0].abs() < 1e-12 && s[1] < -1e-3 && s[2] < -1e-3, "{s:?}");
+    for i in 1..3 {
+        assert!(x.vehicles[i].v == before.vehicles[i].v, "rope {i} pushed");
+    }
+    let ropes: Vec<(usize, bool)> = log
+        .iter()
+        .map(|e| (e.rope, matches!(e.kind, EventKind::Retension { .. })))
+        .collect();
+    assert_eq!(ropes, [(0, true), (1, false), (2, false)]);
+    assert_eq!(x.slack_events, [0, 1, 1]);
+    // The slack ropes are slack by the event function too (closing, at their length).
+    let u = polygon_hover(&team, 0.3).1;
+    assert!(team.event_value(&x, &u).unwrap() >= 0.0);
+}
+
+#[test]
+fn two_ropes_retensioning_at_once_share_the_impulse() {
+    // N = 2, mirror-symmetric: both ropes slack at their length, both vehicles separating at
+    // 1 m/s. By symmetry P₀ = P₁ = s/(1/m + (1 + cos 2β)/m_l) (the load moves vertically).
+    let team = team::<2>([0.8, 0.8], [1.0, 1.0]);
+    let beta = 0.6;
+    let (mut x, u) = polygon_hover(&team, beta);
+    x.taut = [false; 2];
+    let r = x.view(&team).r;
+    for (v, r) in x.vehicles.iter_mut().zip(&r) {
+        v.v += r;
+    }
+    let before = x;
+    let mut log = Vec::new();
+    team.resolve(0.0, &mut x, &u, &TeamForces::zero(), &mut log);
+    println!("{log:?}");
+    let impulse = |e: &TeamEvent| match e.kind {
+        EventKind::Retension { impulse, .. } => impulse,
+        _ => panic!("{e:?}"),
+    };
+    assert_eq!(log.len(), 2);
+    let (p0, p1) = (impulse(&log[0]), impulse(&log[1]));
+    let exact = 1.0 / (1.0 / 0.8 + (1.0 + (2.0 * beta).cos()) / M_L);
+    let dp = momentum_error(&team, &before, &x);
+    let s = x.separating_speeds();
+    println!("impulses {p0:.15} {p1:.15} (exact {exact:.15}), momentum rel err {dp:.2e}, s {s:?}");
+    assert!(rel(p0, p1) < 1e-12 && rel(p0, exact) < 1e-12);
+    assert!(dp < 1e-12, "{dp:e}");
+    assert!(s.iter().all(|s| s.abs() < 1e-12));
+    assert_eq!(x.taut, [true; 2]);
+    // One after the other would not do: rope 0's impulse alone, then rope 1's, leaves rope 0
+    // separating again.
+    let mut seq = before;
+    seq.vehicles[1].p -= r[1] * 1e-3; // rope 1 not yet at its length
+    let mut log = Vec::new();
+    team.resolve(0.0, &mut seq, &u, &TeamForces::zero(), &mut log);
+    assert_eq!(log.len(), 1);
+    seq.vehicles[1].p += r[1] * 1e-3;
+    let mut log = Vec::new();
+    team.resolve(0.0, &mut seq, &u, &TeamForces::zero(), &mut log);
+    let s_seq = seq.separating_speeds();
+    println!("sequential: {log:?}, s {s_seq:?}");
+    assert!(s_seq[0].abs() > 1e-3 || !seq.taut[0], "{s_seq:?}");
+}
+
+/// Vehicle thrusts scaled per vehicle on a schedule (zero-order hold on the grid).
+fn scheduled<const N: usize>(
+    hover_u: TeamInput<N>,
+    scale: impl Fn(f64, usize) -> f64,
+) -> impl Fn(f64, &TeamState<N>) -> TeamInput<N> {
+    move |t: f64, _x: &TeamState<N>| {
+        core::array::from_fn(|i| RotorQuadInput::Torque {
+            thrust: scale(t, i) * thrust_of(&hover_u[i]),
+            torque: Vector3::zeros(),
+        })
+    }
+}
+
+/// ∫ external force dt on the 1 ms grid for a thrust schedule (Ω = 0, no torque: R constant).
+fn momentum_change<const N: usize>(
+    team: &Team<N>,
+    x: &TeamState<N>,
+    input: &impl Fn(f64, &TeamState<N>) -> TeamInput<N>,
+    steps: usize,
+    dt: f64,
+) -> Vector3<f64> {
+    (0..steps).fold(Vector3::zeros(), |acc, k| {
+        acc + external_force(team, x, &input(k as f64 * dt, x)) * dt
+    })
+}
+
+#[test]
+fn a_vehicle_dropped_slackens_its_rope_and_snatches_it_taut_again() {
+    // N = 3 hovering; vehicle 0's rotors cut on [0.1, 0.2) s, then 1.6× its hover thrust.
+    let team = team::<3>(first(&MASSES), first(&LENGTHS));
+    let (x0, hover_u) = polygon_hover(&team, 0.5);
+    let input = scheduled(hover_u, |t, i| match (i, t) {
+        (0, t) if (0.1 - 1e-9..0.2 - 1e-9).contains(&t) => 0.0,
+        (0, t) if t >= 0.2 - 1e-9 => 1.6,
+        _ => 1.0,
+    });
+    let opts = SimOptions {
+        t_end: 0.6,
+        dt: 1e-3,
+        ..SimOptions::default()
+    };
+    let law = Script(&input);
+    let run = simulate(&team, &law, &Setpoint::new(Vector3::zeros()), x0, &opts).unwrap();
+    let events = &run.summary.events;
+    println!("events: {events:?}");
+    let last = run.samples.last().unwrap().state;
+    println!(
+        "slack events {:?}, re-tensions {:?}",
+        last.slack_events, last.retensions
+    );
+    assert!(matches!(events[0].kind, EventKind::Slack { tension } if tension < 0.0));
+    assert!((events[0].t - 0.1).abs() < 1e-9);
+    assert_eq!(last.slack_events[0], 1);
+    assert_eq!(last.retensions[0], 1);
+    let re = events
+        .iter()
+        .find(|e| matches!(e.kind, EventKind::Retension { .. }))
+        .unwrap();
+    let EventKind::Retension { closing_speed, .. } = re.kind else {
+        unreachable!()
+    };
+    println!(
+        "re-tension at {:.6} s closing at {closing_speed:.4} m/s",
+        re.t
+    );
+    assert!(re.t > 0.2 && closing_speed > 0.1);
+    // Right after it rope 0 is taut at its length with no separating speed.
+    let after = run.samples.iter().find(|s| s.t > re.t).unwrap().state;
+    assert!(after.taut[0]);
+    // Momentum: the impulses are internal; the external force is piecewise constant.
+    let p_exact = x0.momentum(&team) + momentum_change(&team, &x0, &input, 600, 1e-3);
+    let p_err = (last.momentum(&team) - p_exact).amax() / p_exact.amax();
+    println!("momentum at 0.6 s: rel err {p_err:.2e}");
+    assert!(p_err < 1e-10, "{p_err:e}");
+    // The per-rope figures of the run.
+    let stats = team.rope_stats(run.samples.iter().map(|s| (s.t, &s.state, &s.command)));
+    println!("{stats:?}");
+    assert!(stats[0].slack_samples > 50 && stats[0].slack_events == 1);
+    assert!(stats
+        .iter()
+        .all(|s| s.min_tension >= 0.0 && s.max_tension > s.min_tension));
+}
+
+#[test]
+fn two_ropes_slacken_and_retension_at_the_same_instant_on_the_driver() {
+    // N = 2, mirror-symmetric, a steady 1 N up on the load (so that the free fall is not
+    // one of the whole team): both vehicles' rotors cut on [0.1, 0.2) s, then 1.5× hover.
+    let w_l = Vector3::z();
+    let team = team::<2>([0.8, 0.8], [1.0, 1.0])
+        .with_wind(TeamWind::constant(w_l, [Vector3::zeros(); 2]))
+        .unwrap();
+    let beta: f64 = 0.6;
+    let t = (M_L * G - w_l.z) / (2.0 * beta.cos());
+    let (x0, hover_u) = hover(
+        &team,
+        Vector3::new(0.2, -0.1, 1.5),
+        &directions(beta),
+        &[t; 2],
+        &[Vector3::zeros(); 2],
+    );
+    assert!(max_acceleration(&team, &x0, &hover_u) < 1e-12);
+    let input = scheduled(hover_u, |t, _| {
+        if (0.1 - 1e-9..0.2 - 1e-9).contains(&t) {
+            0.0
+        } else if t >= 0.2 - 1e-9 {
+            1.5
+        } else {
+            1.0
+        }
+    });
+    let opts = SimOptions {
+        t_end: 0.6,
+        dt: 1e-3,
+        ..SimOptions::default()
+    };
+    let run = simulate(
+        &team,
+        &Script(&input),
+        &Setpoint::new(Vector3::zeros()),
+        x0,
+        &opts,
+    )
+    .unwrap();
+    let ev = &run.summary.events;
+    println!("events: {ev:?}");
+    let last = run.samples.last().unwrap().state;
+    assert!(ev.len() >= 4, "{ev:?}");
+    assert!(
+        matches!(ev[0].kind, EventKind::Slack { .. })
+            && matches!(ev[1].kind, EventKind::Slack { .. })
+    );
+    assert_eq!(ev[0].t, ev[1].t);
+    let (EventKind::Retension { impulse: p0, .. }, EventKind::Retension { impulse: p1, .. }) =
+        (ev[2].kind, ev[3].kind)
+    else {
+        panic!("{ev:?}");
+    };
+    assert_eq!(ev[2].t, ev[3].t);
+    println!(
+        "joint re-tension at {:.9} s: impulses {p0:.12}, {p1:.12}",
+        ev[2].t
+    );
+    assert!(rel(p0, p1) < 1e-9 && p0 > 0.0);
+    assert_eq!(last.retensions, [1, 1]);
+    let p_exact = x0.momentum(&team) + momentum_change(&team, &x0, &input, 600, 1e-3);
+    let p_err = (last.momentum(&team) - p_exact).amax() / p_exact.amax();
+    println!("momentum at 0.6 s: rel err {p_err:.2e}");
+    assert!(p_err < 1e-10, "{p_err:e}");
+}
+
+fn stepped<const N: usize>(beta: f64) {
+    // Every interface: vehicle 0 torque, vehicle 1 rates (with rotor lag), the rest force.
+    let mut vehicles: [VehicleParams; N] =
+        core::array::from_fn(|i| VehicleParams::new(MASSES[i], 1.0, inertia(), rotors()));
+    vehicles[1 % N].rotors.lag = 0.02;
+    let team = Team::new(G, M_L, vehicles).unwrap();
+    let (x0, u0) = polygon_hover(&team, beta);
+    let side = 2.0 * beta.sin() * (PI / N as f64).sin();
+    let sep = min_vehicle_separation(&x0);
+    println!("N = {N}: min separation {sep:.12} (polygon side {side:.12})");
+    assert!(rel(sep, side) < 1e-12);
+    let u: TeamInput<N> = core::array::from_fn(|i| match i {
+        0 => u0[0],
+        1 => RotorQuadInput::Rates {
+            thrust: thrust_of(&u0[1]),
+            body_rates: Vector3::new(0.01, 0.0, 0.0),
+        },
+        _ => RotorQuadInput::Force(x0.vehicles[i].rot.column(2) * thrust_of(&u0[i])),
+    });
+    let law = Script(move |_t: f64, _x: &TeamState<N>| u);
+    let opts = SimOptions {
+        t_end: 0.5,
+        dt: 2e-3,
+        ..SimOptions::default()
+    };
+    let run = simulate(&team, &law, &Setpoint::new(Vector3::zeros()), x0, &opts).unwrap();
+    let last = run.samples.last().unwrap().state;
+    let moved = (last.p_l - x0.p_l).norm();
+    println!(
+        "N = {N}: {} samples, load moved {moved:.3e} m, drift {:?}",
+        run.samples.len(),
+        run.summary.drift
+    );
+    assert_eq!(run.samples.len(), 251);
+    assert!(run.summary.events.is_empty(), "{:?}", run.summary.events);
+    assert!(moved > 0.0 && moved < 0.5);
+    assert!(run.summary.drift.constraint < 1e-9 && run.summary.drift.so3 < 1e-12);
+    assert!(run.summary.min_taut_tension.unwrap() > 0.0);
+    let view = last.view(&team);
+    for i in 0..N {
+        assert!(
+            (view.r[i].norm() - 1.0).abs() < 1e-14
+                && view.r[i].dot(&view.omega_rope[i]).abs() < 1e-12
+        );
+    }
+    // The view round-trips to the state's bodies.
+    let back = TeamState::from_view(&team, &view);
+    for i in 0..N {
+        assert!((back.vehicles[i].p - last.vehicles[i].p).amax() < 1e-12);
+        assert!((back.vehicles[i].v - last.vehicles[i].v).amax() < 1e-12);
+    }
+}
+
+#[test]
+fn teams_of_two_three_and_four_are_built_and_stepped() {
+    stepped::<2>(0.6);
+    stepped::<3>(0.5);
+    stepped::<4>(0.5);
+}
+
+#[test]
+fn invalid_team_parameters_are_refused() {
+    let v = VehicleParams::new(1.0, 1.0, inertia(), rotors());
+    assert!(Team::<0>::new(G, M_L, []).is_err());
+    assert!(Team::new(G, 0.0, [v]).is_err());
+    assert!(Team::new(
+        G,
+        M_L,
+        [
+            v,
+            VehicleParams {
+                rope_length: -1.0,
+                ..v
+            }
+        ]
+    )
+    .is_err());
+    assert!(Team::new(G, M_L, [v, VehicleParams { m: f64::NAN, ..v }]).is_err());
+    let team = Team::new(G, M_L, [v, v]).unwrap();
+    let mut wind = TeamWind::<2>::default();
+    wind.vehicles[1].constant.x = f64::INFINITY;
+    assert!(team.with_wind(wind).is_err());
+}
