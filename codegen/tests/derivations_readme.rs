@@ -55,7 +55,7 @@ fn example_generates_the_documented_signature() {
 fn eval(inst: &Instance, name: &str, params: [f64; 3], state: [f64; 2], jet: &[f64]) -> f64 {
     let names = ["c", "k", "d"];
     common::output(inst, name, |input| match input {
-        InputKind::Param(i) => {
+        InputKind::Param(i, _) => {
             params[names
                 .iter()
                 .position(|&p| p == inst.params[i].name)

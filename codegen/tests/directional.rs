@@ -31,7 +31,7 @@ fn s() {
 
 fn eval(inst: &Instance, name: &str, k: f64, x: [f64; 3], d: [f64; 3]) -> Vec<f64> {
     common::output(inst, name, |input| match input {
-        InputKind::Param(_) => k,
+        InputKind::Param(..) => k,
         InputKind::State(0, c) => x[c],
         InputKind::State(_, c) => d[c],
         InputKind::Reference { .. } => f64::NAN,
@@ -134,7 +134,7 @@ fn several_pairs_are_the_sum_of_single_directions() {
     let (k, x, d, y) = (0.7, [0.3, -1.2, 0.8], [1.0, 0.5, -0.2], 0.4);
     let at = |name: &str| {
         common::output(&inst, name, |input| match input {
-            InputKind::Param(_) => k,
+            InputKind::Param(..) => k,
             InputKind::State(0, c) => x[c],
             InputKind::State(1, c) => d[c],
             InputKind::State(_, _) => y,

@@ -39,8 +39,8 @@ fn files(src: &str) -> Vec<SourceFile> {
 
 fn eval(inst: &Instance, name: &str, k: f64, c: f64, x: f64, v: f64) -> f64 {
     common::output(inst, name, |input| match input {
-        InputKind::Param(i) if inst.params[i].name == "k" => k,
-        InputKind::Param(_) => c,
+        InputKind::Param(i, _) if inst.params[i].name == "k" => k,
+        InputKind::Param(..) => c,
         InputKind::State(0, _) => x,
         InputKind::State(_, _) => v,
         InputKind::Reference { .. } => f64::NAN,

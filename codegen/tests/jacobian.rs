@@ -40,7 +40,7 @@ fn s() {
 
 fn eval(inst: &Instance, name: &str, x: [f64; 3], s: f64) -> Vec<f64> {
     common::output(inst, name, |input| match input {
-        InputKind::Param(_) => 0.7,
+        InputKind::Param(..) => 0.7,
         InputKind::State(0, c) => x[c],
         InputKind::State(_, _) => s,
         InputKind::Reference { .. } => f64::NAN,

@@ -7,6 +7,7 @@ mod common;
 mod derivations_readme;
 mod directional;
 mod f32_twins;
+mod families;
 mod flows;
 mod fuzz_generator;
 mod grouped_branches;

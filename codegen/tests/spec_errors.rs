@@ -1,26 +1,9 @@
 //! Every kind of spec error is refused with `file:line:col`, a clear message, exit status 2,
 //! and no change to the output folder.
 
+use crate::common::{assert_error, error_of};
 use slung_codegen::error::SourceFile;
 use slung_codegen::regen::generate;
-
-/// Generates from one file and returns the error's first line (`file:line:col: message`).
-fn error_of(src: &str) -> String {
-    let files = vec![SourceFile::new("derivations/bad.rs".into(), src.into())];
-    match generate(files) {
-        Ok(_) => panic!("expected an error for:\n{src}"),
-        Err(e) => e.to_string(),
-    }
-}
-
-fn assert_error(src: &str, location: &str, words: &str) {
-    let e = error_of(src);
-    assert!(
-        e.starts_with(&format!("derivations/bad.rs:{location}: ")),
-        "wrong location in {e:?}, expected {location}"
-    );
-    assert!(e.contains(words), "{e:?} does not say {words:?}");
-}
 
 #[test]
 fn algebraic_loop() {

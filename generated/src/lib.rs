@@ -25,6 +25,12 @@ pub mod load;
 #[rustfmt::skip]
 pub mod load_quadrotor;
 #[rustfmt::skip]
+pub mod load_team_n2;
+#[rustfmt::skip]
+pub mod load_team_n3;
+#[rustfmt::skip]
+pub mod load_team_n4;
+#[rustfmt::skip]
 pub mod quad2d;
 #[rustfmt::skip]
 pub mod quad3d;

@@ -141,32 +141,52 @@ fn negative(g: &Graph, id: Id) -> bool {
 
 /// Access path of an input leaf.
 fn input_expr(inst: &Instance, slot: u32) -> Expr {
+    let field = |base: &'static str, slot: &crate::lang::Slot| Expr::Field {
+        base,
+        field: slot.name.clone(),
+    };
     match inst.inputs[slot as usize] {
-        InputKind::Param(i) => Expr::Field {
-            base: "params",
-            field: inst.params[i].name.clone(),
-        },
+        InputKind::Param(i, c) => {
+            component(field("params", &inst.params[i]), inst.params[i].shape, c)
+        }
         InputKind::State(s, c) => {
-            let st = &inst.states[s];
-            let field = Expr::Field {
-                base: "state",
-                field: st.name.clone(),
-            };
-            if st.shape == Shape::Scalar {
-                field
-            } else {
-                Expr::Index(Box::new(field), c)
-            }
+            component(field("state", &inst.states[s]), inst.states[s].shape, c)
         }
         InputKind::Reference { index, order, comp } => {
             let r = &inst.refs[index];
             let jet = Expr::Index(Box::new(Expr::Name(r.name.clone())), order);
-            if r.shape == Shape::Scalar {
-                jet
-            } else {
-                Expr::Index(Box::new(jet), comp)
-            }
+            component(jet, r.shape, comp)
         }
+    }
+}
+
+/// The components of an output as its field's value: `[a, b, c]`, nested for an array of
+/// vectors or matrices (`[[a, b, c], …]`).
+fn array_value(shape: Shape, vals: Vec<Expr>) -> Expr {
+    match shape {
+        Shape::Array(elem, _) if *elem != Shape::Scalar => {
+            let w = elem.len();
+            let mut members = Vec::new();
+            let mut it = vals.into_iter().peekable();
+            while it.peek().is_some() {
+                members.push(Expr::Array(it.by_ref().take(w).collect()));
+            }
+            Expr::Array(members)
+        }
+        _ => Expr::Array(vals),
+    }
+}
+
+/// Component `c` of a value of `shape` at `base`: itself for a scalar, `base[c]` for a vector
+/// or matrix, `base[member][c]` for an array (emitted nested: `[[F; 3]; N]`).
+fn component(base: Expr, shape: Shape, c: usize) -> Expr {
+    match shape {
+        Shape::Scalar => base,
+        Shape::Array(elem, _) if *elem != Shape::Scalar => {
+            let w = elem.len();
+            Expr::Index(Box::new(Expr::Index(Box::new(base), c / w)), c % w)
+        }
+        _ => Expr::Index(Box::new(base), c),
     }
 }
 
@@ -362,7 +382,7 @@ pub fn emit_returning(inst: &Instance, returns: Returns, f32: bool) -> Result<Bo
                     |v| !matches!(v, Expr::Name(w) if *w == o.name),
                 )
             } else {
-                Some(Expr::Array(vals))
+                Some(array_value(ov.shape, vals))
             };
             (o.name.clone(), v)
         });
@@ -612,7 +632,7 @@ impl Emitter<'_, '_> {
 
 fn roots_read_params(inst: &Instance, roots: &[Id]) -> bool {
     inst.graph.live(roots).into_iter().any(|id| {
-        matches!(inst.graph.node(id), Node::Input(s) if matches!(inst.inputs[s as usize], InputKind::Param(_)))
+        matches!(inst.graph.node(id), Node::Input(s) if matches!(inst.inputs[s as usize], InputKind::Param(..)))
     })
 }
 

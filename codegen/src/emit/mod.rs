@@ -63,9 +63,14 @@ mod rows {
     }
 }
 
-fn rust_type(shape: Shape, ty: &TokenStream) -> TokenStream {
+pub(crate) fn rust_type(shape: Shape, ty: &TokenStream) -> TokenStream {
     match shape {
         Shape::Scalar => quote!(#ty),
+        Shape::Array(elem, n) => {
+            let e = rust_type(*elem, ty);
+            let n = Literal::usize_unsuffixed(n);
+            quote!([#e; #n])
+        }
         s => {
             let n = Literal::usize_unsuffixed(s.len());
             quote!([#ty; #n])
@@ -210,6 +215,12 @@ pub fn fields_impl(c_name: &proc_macro2::Ident, fields: &[(String, Shape)]) -> T
         let n = ident(name);
         match shape {
             Shape::Scalar => quote!(f(#name, None, self.#n);),
+            // An array of vectors: the components numbered through (member · width + k).
+            Shape::Array(elem, _) if **elem != Shape::Scalar => quote! {
+                for (i, x) in self.#n.iter().flatten().enumerate() {
+                    f(#name, Some(i), *x);
+                }
+            },
             _ => quote! {
                 for (i, x) in self.#n.iter().enumerate() {
                     f(#name, Some(i), *x);
@@ -407,7 +418,8 @@ pub fn instance_module(
     let module = ident(&inst.variant);
     let params = inst.params.iter().map(|p| {
         let n = ident(&p.name);
-        quote!(pub #n: F)
+        let t = rust_type(p.shape, &quote!(F));
+        quote!(pub #n: #t)
     });
     let groups = command_groups(inst);
     let layout = if shared {

@@ -362,19 +362,21 @@ fn dispatch(
     variants: &[proc_macro2::Ident],
     modules: &[proc_macro2::Ident],
 ) -> (TokenStream, Option<TokenStream>) {
-    let mut names: Vec<&str> = Vec::new();
+    // Every parameter once, with its shape (an array `[f64; N]` of a family member).
+    let mut names: Vec<(&str, Shape)> = Vec::new();
     for i in instances {
         for p in &i.params {
-            if !names.contains(&p.name.as_str()) {
-                names.push(&p.name);
+            if !names.iter().any(|(n, _)| *n == p.name) {
+                names.push((&p.name, p.shape));
             }
         }
     }
     let first = instances[0];
     let has_params = !names.is_empty();
-    let fields = names.iter().map(|n| {
+    let fields = names.iter().map(|(n, shape)| {
         let f = ident(n);
-        quote!(pub #f: F)
+        let t = super::rust_type(*shape, &quote!(F));
+        quote!(pub #f: #t)
     });
     let any_params = has_params.then(|| {
         let (name, c_name) = super::c_named(first, "AnyParams");
@@ -390,9 +392,9 @@ fn dispatch(
     });
     let any_params_fields = has_params.then(|| {
         let (_, c_name) = super::c_named(first, "AnyParams");
-        let fields: Vec<(String, crate::lang::Shape)> = names
+        let fields: Vec<(String, Shape)> = names
             .iter()
-            .map(|n| (n.to_string(), crate::lang::Shape::Scalar))
+            .map(|(n, shape)| (n.to_string(), *shape))
             .collect();
         super::fields_impl(&c_name, &fields)
     });

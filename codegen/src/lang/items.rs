@@ -45,6 +45,10 @@ pub struct SystemDef {
     pub test_only: bool,
     /// Which functions have an `f32` twin (`#[f32]`, `#[f32(commands)]`).
     pub f32: F32,
+    /// The family size N of `#[system(n(2, 3, 4), …)]`: each N is a system of its own,
+    /// named `<name>_n<N>` (its states and outputs have N-element arrays, so its types are
+    /// its own), whose body reads N and declares `[T; N]` slots.
+    pub family: Option<usize>,
     /// `#[specialize(name, slot = value, …)]`: twins of the command groups.
     pub specializations: Vec<super::specialize::Specialization>,
 }
@@ -82,6 +86,11 @@ pub struct Program {
 }
 
 /// Span → location within file `file`.
+/// The key of `#[system(n(2, 3, 4))]`, the family sizes.
+const FAMILY_KEY: &str = "n";
+/// The largest family size (each member is elaborated and emitted on its own).
+pub const MAX_FAMILY: usize = 16;
+
 pub fn loc_of(files: &[SourceFile], file: usize, span: Span) -> Loc {
     let f = &files[file];
     let (s, e) = (span.start(), span.end());
@@ -362,6 +371,7 @@ impl Program {
             return Err(self.err(loc, "a system takes no arguments: declare `param()`, `state()` and `reference(n)` in its body", "arguments"));
         }
         let mut aliases: Vec<(String, Vec<(String, Loc)>)> = Vec::new();
+        let mut sizes: Vec<(usize, Loc)> = Vec::new();
         if !matches!(attr.meta, syn::Meta::Path(_)) {
             let files = &self.files;
             let mut bad: Option<Loc> = None;
@@ -371,6 +381,16 @@ impl Program {
                     bad = Some(spanned_loc(files, file, &meta.path));
                     return Ok(());
                 };
+                if alias == FAMILY_KEY {
+                    let content;
+                    syn::parenthesized!(content in meta.input);
+                    let list = syn::punctuated::Punctuated::<syn::LitInt, syn::Token![,]>::parse_terminated(&content)?;
+                    for lit in list {
+                        let n: usize = lit.base10_parse()?;
+                        sizes.push((n, loc_of(files, file, lit.span())));
+                    }
+                    return Ok(());
+                }
                 let mut modules = Vec::new();
                 meta.parse_nested_meta(|inner| {
                     match inner.path.get_ident() {
@@ -398,7 +418,7 @@ impl Program {
         let f32 = self.f32_attr(file, &f.attrs)?;
         let specializations = super::specialize::parse_all(&self.files, file, &f.attrs)
             .map_err(|e| super::specialize::error(&self.files, e))?;
-        self.systems.push(SystemDef {
+        let def = SystemDef {
             name,
             aliases,
             body: (*f.block).clone(),
@@ -406,8 +426,39 @@ impl Program {
             doc,
             test_only,
             f32,
+            family: None,
             specializations,
-        });
+        };
+        if sizes.is_empty() {
+            self.systems.push(def);
+            return Ok(());
+        }
+        for (k, &(n, nloc)) in sizes.iter().enumerate() {
+            if !(1..=MAX_FAMILY).contains(&n) {
+                return Err(self.err(
+                    nloc,
+                    format!("a family has 1 to {MAX_FAMILY} members"),
+                    "family size out of range",
+                ));
+            }
+            if sizes[..k].iter().any(|&(m, _)| m == n) {
+                return Err(self.err(nloc, format!("N = {n} is named twice"), "second time"));
+            }
+            let name = format!("{}_n{n}", def.name);
+            if self.systems.iter().any(|s| s.name == name) {
+                return Err(self.err(
+                    nloc,
+                    format!("system `{name}` is defined twice"),
+                    "this instance's name is taken",
+                ));
+            }
+            self.systems.push(SystemDef {
+                name,
+                doc: format!("{} (N = {n})", def.doc),
+                family: Some(n),
+                ..def.clone()
+            });
+        }
         Ok(())
     }
 

@@ -20,13 +20,16 @@ pub use system::{
 use crate::error::{GenError, Loc, Reporter};
 use crate::graph::Id;
 
-/// The shape of a value: scalar, 2- or 3-vector, or 3×3 matrix (row-major).
+/// The shape of a value: scalar, 2- or 3-vector, or 3×3 matrix (row-major), or an array of
+/// one of them over a system's family (`[Vec3; N]`, one per vehicle: `#[system(n(…))]`).
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Hash, PartialOrd, Ord)]
 pub enum Shape {
     Scalar,
     Vec2,
     Vec3,
     Mat3,
+    /// `[elem; n]`, the elements' components one after another; never nested.
+    Array(&'static Shape, usize),
 }
 
 impl Shape {
@@ -40,22 +43,44 @@ impl Shape {
         })
     }
 
-    #[allow(clippy::len_without_is_empty)] // a shape is never empty
+    /// `[elem; n]`; `None` for an array of arrays, which the language does not have.
+    pub fn array(elem: Shape, n: usize) -> Option<Shape> {
+        let e: &'static Shape = match elem {
+            Shape::Scalar => &Shape::Scalar,
+            Shape::Vec2 => &Shape::Vec2,
+            Shape::Vec3 => &Shape::Vec3,
+            Shape::Mat3 => &Shape::Mat3,
+            Shape::Array(..) => return None,
+        };
+        Some(Shape::Array(e, n))
+    }
+
+    /// The element shape and count of an array.
+    pub fn elements(self) -> Option<(Shape, usize)> {
+        match self {
+            Shape::Array(e, n) => Some((*e, n)),
+            _ => None,
+        }
+    }
+
+    #[allow(clippy::len_without_is_empty)] // a shape is never empty (an array has n ≥ 1)
     pub fn len(self) -> usize {
         match self {
             Shape::Scalar => 1,
             Shape::Vec2 => 2,
             Shape::Vec3 => 3,
             Shape::Mat3 => 9,
+            Shape::Array(e, n) => e.len() * n,
         }
     }
 
-    pub fn name(self) -> &'static str {
+    pub fn name(self) -> String {
         match self {
-            Shape::Scalar => "f64",
-            Shape::Vec2 => "Vec2",
-            Shape::Vec3 => "Vec3",
-            Shape::Mat3 => "Mat3",
+            Shape::Scalar => "f64".into(),
+            Shape::Vec2 => "Vec2".into(),
+            Shape::Vec3 => "Vec3".into(),
+            Shape::Mat3 => "Mat3".into(),
+            Shape::Array(e, n) => format!("[{}; {n}]", e.name()),
         }
     }
 

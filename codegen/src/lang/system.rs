@@ -255,7 +255,7 @@ fn instantiate(prog: &Program, sys: &SystemDef) -> R<Vec<Instance>> {
 }
 
 fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> R<Instance> {
-    let mut e = Elab::new(prog, aliases, sys.loc.file);
+    let mut e = Elab::new(prog, aliases, sys.loc.file).with_family(sys.family);
     let cx = Ctx {
         module: String::new(),
         file: sys.loc.file,
@@ -459,6 +459,14 @@ fn declare(
         return Err(e.err(cloc, msg, "wrong number of arguments"));
     }
     check_snake_case(&e.prog().reporter(), &name, nloc)?;
+    if kind == "reference" && shape.elements().is_some() {
+        let tloc = ty.map_or(nloc, |(_, l)| l);
+        return Err(e.err(
+            tloc,
+            "a reference is the system's, not one per member",
+            "an array reference",
+        ));
+    }
     if sc.get(&name).is_some() || e.is_state(&name) {
         return Err(e.err(
             nloc,
@@ -468,11 +476,17 @@ fn declare(
     }
     let value = match kind {
         "param" => {
-            if shape != Shape::Scalar {
-                return Err(e.err(nloc, "parameters are scalars", "expected f64"));
+            let scalars =
+                shape == Shape::Scalar || matches!(shape.elements(), Some((Shape::Scalar, _)));
+            if !scalars {
+                return Err(e.err(
+                    nloc,
+                    "parameters are scalars, or one scalar per member (`[f64; N]`)",
+                    "expected f64",
+                ));
             }
             let module = format!("#{}", sys.name);
-            e.param_input(&module, &name, nloc)?
+            e.system_param(&module, &name, shape, nloc)?
         }
         "state" => {
             e.declare_state(name, shape, sc);

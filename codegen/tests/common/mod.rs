@@ -4,6 +4,7 @@
 use slung_codegen::error::SourceFile;
 use slung_codegen::graph::Node;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
+use slung_codegen::regen::generate;
 
 /// The first instance of the systems of one derivation file `src`.
 pub fn instance(src: &str) -> Instance {
@@ -27,4 +28,24 @@ pub fn output(inst: &Instance, name: &str, input: impl Fn(InputKind) -> f64) -> 
         }
     };
     inst.graph.eval(&out.value.c, &leaf)
+}
+
+/// Generates from one file, `derivations/bad.rs`, and returns the error's first line
+/// (`file:line:col: message`).
+pub fn error_of(src: &str) -> String {
+    let files = vec![SourceFile::new("derivations/bad.rs".into(), src.into())];
+    match generate(files) {
+        Ok(_) => panic!("expected an error for:\n{src}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The error of `src` is at `location` (`line:col`) and says `words`.
+pub fn assert_error(src: &str, location: &str, words: &str) {
+    let e = error_of(src);
+    assert!(
+        e.starts_with(&format!("derivations/bad.rs:{location}: ")),
+        "wrong location in {e:?}, expected {location}"
+    );
+    assert!(e.contains(words), "{e:?} does not say {words:?}");
 }

@@ -159,6 +159,26 @@ static BUILTINS: &[Builtin] = &[
             )
         },
     ),
+    builtin(
+        "inverse",
+        Form::Both,
+        1,
+        Takes::Each(Shape::Mat3),
+        |e, a, _| {
+            // The adjugate over the determinant: the columns of M⁻¹ are the cross products of
+            // M's rows (a₁ × a₂, a₂ × a₀, a₀ × a₁) over a₀·(a₁ × a₂). Singular M gives inf/NaN,
+            // which the caller's checks see (a mass matrix m_l I + Σ mᵢ rᵢrᵢᵀ never is).
+            let row = |k: usize| Value::new(Shape::Vec3, a[0].c[3 * k..3 * k + 3].to_vec());
+            let (r0, r1, r2) = (row(0), row(1), row(2));
+            let cols = [e.cross(&r1, &r2), e.cross(&r2, &r0), e.cross(&r0, &r1)];
+            let det = e.dot_ids(&r0.c, &cols[0].c);
+            let inv_det = e.g.recip(det);
+            let c = (0..9)
+                .map(|k| e.g.mul(cols[k % 3].c[k / 3], inv_det))
+                .collect();
+            Value::new(Shape::Mat3, c)
+        },
+    ),
     builtin("sqrt", Form::Both, 1, SCALAR, |e, a, _| {
         Value::scalar(e.g.sqrt(a[0].c[0]))
     }),

@@ -413,7 +413,7 @@ impl Rates<'_> {
             return Ok(g.constant(0.0));
         };
         match self.inputs[slot as usize] {
-            InputKind::Param(_) => Ok(g.constant(0.0)),
+            InputKind::Param(..) => Ok(g.constant(0.0)),
             InputKind::State(s, i) => self.state(s, i),
             InputKind::Reference { index, order, comp } => self.reference(g, index, order, comp),
         }

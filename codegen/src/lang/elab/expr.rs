@@ -1,7 +1,7 @@
 //! Expressions: literals, names, arithmetic on shapes, components, blocks and `let`.
 
 use super::scope::{Bound, Kind, Scope};
-use super::{int_literal, Ctx, Elab, LetTarget, MAX_EXPR_DEPTH, R};
+use super::{Ctx, Elab, LetTarget, MAX_EXPR_DEPTH, R};
 use crate::graph::{Graph, Id};
 use crate::lang::{Shape, Value};
 
@@ -80,6 +80,9 @@ impl Elab<'_> {
         if module.is_none() {
             if let Some(b) = sc.get(&name) {
                 return Ok(b.value.clone());
+            }
+            if let Some(n) = self.family_constant(&name, loc)? {
+                return Ok(n);
             }
         }
         for m in Self::candidate_modules(&module, cx) {
@@ -224,17 +227,9 @@ impl Elab<'_> {
     }
 
     fn index(&mut self, ix: &syn::ExprIndex, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = (cx, ix);
         let v = self.expr(&ix.expr, sc, cx)?;
-        let i = int_literal(&ix.index).and_then(|i| usize::try_from(i).ok());
-        match i {
-            Some(i) if v.shape.is_vector() && i < v.shape.len() => Ok(Value::scalar(v.c[i])),
-            _ => Err(self.err(
-                loc,
-                "index out of range (vectors take a literal index 0, 1 or 2)",
-                "bad index",
-            )),
-        }
+        let k = self.const_index(&ix.index, sc, cx)?;
+        self.index_into(&v, k, (cx, &*ix.index))
     }
 
     pub(super) fn block(&mut self, b: &syn::Block, sc: &mut Scope, cx: &Ctx) -> R<Value> {
@@ -328,7 +323,7 @@ impl Elab<'_> {
                 let syn::Pat::Ident(pi) = &*pt.pat else {
                     return Err(bad());
                 };
-                let shape = self.prog.shape(cx.file, &pt.ty)?;
+                let shape = self.shape_of(&pt.ty, cx)?;
                 Ok((
                     pi.ident.to_string(),
                     Some((shape, self.loc(cx, &pt.ty))),

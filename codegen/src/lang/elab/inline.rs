@@ -48,6 +48,7 @@ impl Elab<'_> {
                 "grad" => return self.grad_call(c, sc, cx),
                 "jacobian" => return self.jacobian_call(c, sc, cx),
                 "directional" => return self.directional_call(c, sc, cx),
+                "each" | "sum" => return self.family_call(&name, c, sc, cx),
                 "param" | "state" | "input" | "reference" | "dynamics" | "dynamics_in"
                 | "output" => {
                     return Err(self.err_help(

@@ -13,6 +13,7 @@ mod builtins;
 mod cond;
 mod deriv;
 mod expr;
+mod family;
 mod inline;
 mod scope;
 mod slots;
@@ -69,7 +70,8 @@ pub(crate) struct Ctx {
 /// What an input leaf of the graph is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputKind {
-    Param(usize),
+    /// Parameter slot and component (0 but in an array parameter `[f64; N]`).
+    Param(usize, usize),
     State(usize, usize),
     Reference {
         index: usize,
@@ -136,6 +138,8 @@ pub(crate) struct Elab<'p> {
     dt_memo: HashMap<Id, Id>,
     /// One memo for every substitution of resolved `dt`s.
     subst_memo: HashMap<Id, Id>,
+    /// The family size N of a `#[system(n(…))]` member: `[T; N]` slots, `each`, `sum`.
+    family: Option<usize>,
 }
 
 impl<'p> Elab<'p> {
@@ -163,7 +167,14 @@ impl<'p> Elab<'p> {
             depth: 0,
             dt_memo: HashMap::new(),
             subst_memo: HashMap::new(),
+            family: None,
         }
+    }
+
+    /// Elaborates a member of a family (`#[system(n(…))]`) of size `n`.
+    pub fn with_family(mut self, n: Option<usize>) -> Self {
+        self.family = n;
+        self
     }
 
     pub fn prog(&self) -> &'p Program {

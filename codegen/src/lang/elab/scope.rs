@@ -9,6 +9,8 @@ pub(crate) enum Kind {
     FnParam,
     State(usize),
     Reference,
+    /// The index of `each(|i| …)` or `sum(|i| …)`, bound to this member.
+    Index(usize),
 }
 
 #[derive(Clone)]

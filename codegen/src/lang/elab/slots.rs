@@ -51,9 +51,22 @@ pub(crate) struct Elaborated {
 impl Elab<'_> {
     /// The input node of a parameter, creating its slot on first use.
     pub(crate) fn param_input(&mut self, module: &str, name: &str, loc: Loc) -> R<Value> {
+        self.system_param(module, name, Shape::Scalar, loc)
+    }
+
+    /// A parameter's input nodes, its slot created on first use: a `const` of a file or a
+    /// `let k = param();` / `let m: [f64; N] = param();` of a system body.
+    pub(crate) fn system_param(
+        &mut self,
+        module: &str,
+        name: &str,
+        shape: Shape,
+        loc: Loc,
+    ) -> R<Value> {
         let key = (module.to_string(), name.to_string());
         if let Some(&i) = self.param_index.get(&key) {
-            return Ok(Value::scalar(self.params[i].c()[0]));
+            let p = &self.params[i];
+            return Ok(Value::new(p.shape, p.c().to_vec()));
         }
         if let Some(i) = self.params.iter().position(|p| p.name == name) {
             let other = self.param_locs[i];
@@ -68,17 +81,23 @@ impl Elab<'_> {
                 ),
             ));
         }
+        self.declare_param(key, shape, loc)
+    }
+
+    fn declare_param(&mut self, key: (String, String), shape: Shape, loc: Loc) -> R<Value> {
         let index = self.params.len();
-        let id = self.new_input(InputKind::Param(index));
+        let c: Vec<Id> = (0..shape.len())
+            .map(|i| self.new_input(InputKind::Param(index, i)))
+            .collect();
         self.params.push(Slot {
-            name: name.to_string(),
-            shape: Shape::Scalar,
+            name: key.1.clone(),
+            shape,
             order: 0,
-            jets: vec![vec![id]],
+            jets: vec![c.clone()],
         });
         self.param_locs.push(loc);
         self.param_index.insert(key, index);
-        Ok(Value::scalar(id))
+        Ok(Value::new(shape, c))
     }
 
     /// Declares state `name` and binds it in `sc`.
