@@ -9,11 +9,12 @@ use slung_sim::driver::{simulate, SimOptions};
 use slung_sim::ode::integrate_rk4;
 use slung_sim::plant::{EventKind, Plant};
 use slung_sim::team::{
-    min_vehicle_separation, Team, TeamEvent, TeamForces, TeamInput, TeamState, TeamWind,
+    lcp, min_vehicle_separation, Team, TeamEvent, TeamForces, TeamInput, TeamState, TeamWind,
     VehicleParams, VehicleState,
 };
 use slung_sim::trajectory::Setpoint;
 use slung_sim::{so3, RotorQuadInput, Rotors};
+use slung_testkit::Rng;
 
 const G: f64 = 9.81;
 const M_L: f64 = 0.3;
@@ -221,7 +222,7 @@ fn momentum_rate<const N: usize>(
     u: &TeamInput<N>,
 ) -> Vector3<f64> {
     let d = team.derivative(0.0, x, u);
-    let mut p = d.load.fixed_rows::<3>(3) * M_L;
+    let mut p = d.load.fixed_rows::<3>(3) * team.m_l;
     for (v, vp) in d.vehicles.iter().zip(&team.vehicles) {
         p += v.fixed_rows::<3>(3) * vp.m;
     }
@@ -341,7 +342,7 @@ fn free_flight_conserves_momentum_and_keeps_the_ropes() {
 }
 
 fn kinetic<const N: usize>(team: &Team<N>, x: &TeamState<N>) -> f64 {
-    0.5 * (M_L * x.v_l.norm_squared()
+    0.5 * (team.m_l * x.v_l.norm_squared()
         + x.vehicles
             .iter()
             .zip(&team.vehicles)
@@ -699,4 +700,170 @@ fn invalid_team_parameters_are_refused() {
     let mut wind = TeamWind::<2>::default();
     wind.vehicles[1].constant.x = f64::INFINITY;
     assert!(team.with_wind(wind).is_err());
+}
+
+/// K = diag(1/mᵢ) + G/m_l of random directions (upper half-space) and masses.
+fn random_k(rng: &mut Rng) -> ([f64; 4], [Vector3<f64>; 4], lcp::Mat<4>) {
+    let m: [f64; 4] = core::array::from_fn(|_| rng.uniform(0.3, 2.0));
+    let r: [Vector3<f64>; 4] = core::array::from_fn(|_| {
+        let mut v: Vector3<f64> = rng.unit_vec();
+        v.z = v.z.abs() + 0.1;
+        v.normalize()
+    });
+    let m_l = rng.uniform(0.1, 1.0);
+    let k = core::array::from_fn(|i| {
+        core::array::from_fn(|j| if i == j { 1.0 / m[i] } else { 0.0 } + r[i].dot(&r[j]) / m_l)
+    });
+    (m, r, k)
+}
+
+#[test]
+fn the_rope_lcp_matches_enumeration_and_is_complementary() {
+    // Murty's pivoting against every active set, on random K and q (some entries negative, so
+    // that removing one rope can turn another's force negative), from every start.
+    let mut rng = Rng::new(23);
+    let (mut worst, mut pivots, mut mixed) = (0.0f64, 0usize, 0usize);
+    for case in 0..2000 {
+        let (_, _, k) = random_k(&mut rng);
+        let q: [f64; 4] = core::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+        let within = [true, true, case % 3 != 0, true];
+        let start: [bool; 4] = core::array::from_fn(|_| rng.unit() < 0.5);
+        let sol = lcp::lcp(&k, &q, &within, &start);
+        pivots = pivots.max(sol.pivots);
+        let scale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let w = lcp::residual(&k, &sol.x, &q, &within);
+        for i in 0..4 {
+            if !within[i] {
+                assert_eq!(sol.x[i], 0.0);
+                continue;
+            }
+            assert!(
+                sol.x[i] >= 0.0 && w[i] >= -1e-12 * scale,
+                "case {case}: {sol:?}"
+            );
+            worst = worst.max((sol.x[i] * w[i]).abs() / (scale * scale));
+        }
+        // The one solution of a P-matrix LCP: the active set that satisfies every sign.
+        let mut found = 0;
+        for mask in 0..16u32 {
+            let active: [bool; 4] = core::array::from_fn(|i| within[i] && mask >> i & 1 == 1);
+            if (0..4).any(|i| !within[i] && mask >> i & 1 == 1) {
+                continue;
+            }
+            let x = lcp::solve_on(&k, &active, &q);
+            let w = lcp::residual(&k, &x, &q, &within);
+            if (0..4).all(|i| !within[i] || if active[i] { x[i] >= 0.0 } else { w[i] >= 0.0 }) {
+                found += 1;
+                let d = (0..4).map(|i| (x[i] - sol.x[i]).abs()).fold(0.0, f64::max);
+                assert!(d < 1e-12 * scale.max(1.0), "case {case}: {x:?} vs {sol:?}");
+            }
+        }
+        assert!(found >= 1, "case {case}");
+        if sol.active.iter().any(|&a| a) && sol.active.iter().zip(&within).any(|(a, w)| *w && !a) {
+            mixed += 1;
+        }
+    }
+    println!("2000 LCPs: worst |xᵢwᵢ|/q² {worst:.2e}, at most {pivots} pivots, {mixed} with both taut and slack ropes");
+    assert!(worst < 1e-12);
+    assert!(mixed > 500);
+}
+
+#[test]
+fn random_snatches_conserve_momentum_and_leave_no_rope_separating() {
+    // N = 4 in random directions with random velocities; a random set of ropes slack at their
+    // length and separating: after the joint resolve no rope at its length separates, every
+    // impulse pulls (vehicle i's velocity changes by −Pᵢ rᵢ/mᵢ with Pᵢ ≥ 0), the momentum is
+    // unchanged and the kinetic energy does not grow.
+    let mut rng = Rng::new(7);
+    let (mut worst_p, mut worst_s) = (0.0f64, 0.0f64);
+    let mut jerked = 0;
+    for case in 0..300 {
+        let (m, r, _) = random_k(&mut rng);
+        let lengths: [f64; 4] = core::array::from_fn(|_| rng.uniform(0.5, 1.5));
+        let team = team::<4>(m, lengths);
+        let team = Team::new(G, rng.uniform(0.1, 1.0), team.vehicles).unwrap();
+        let mut view = TeamState::from_view(&team, &{
+            let (x, _) = polygon_hover(&team, 0.5);
+            let mut v = x.view(&team);
+            v.r = r;
+            v.v_l = rng.unit_vec::<3>() * rng.uniform(0.0, 2.0);
+            for (w, r) in v.omega_rope.iter_mut().zip(&r) {
+                let a: Vector3<f64> = rng.unit_vec();
+                *w = (a - r * r.dot(&a)) * rng.uniform(0.0, 2.0);
+            }
+            v
+        });
+        let slack: [bool; 4] = core::array::from_fn(|_| rng.unit() < 0.5);
+        for i in 0..4 {
+            if slack[i] {
+                view.taut[i] = false;
+                view.vehicles[i].v += r[i] * rng.uniform(0.1, 3.0);
+            }
+        }
+        let before = view;
+        let u = [RotorQuadInput::Torque {
+            thrust: 10.0,
+            torque: Vector3::zeros(),
+        }; 4];
+        let mut x = before;
+        let mut log = Vec::new();
+        team.resolve(0.0, &mut x, &u, &TeamForces::zero(), &mut log);
+        worst_p = worst_p.max(momentum_error(&team, &before, &x));
+        let s = x.separating_speeds();
+        let d = x.distances();
+        for i in 0..4 {
+            let dv = x.vehicles[i].v - before.vehicles[i].v;
+            let p = -team.vehicles[i].m * r[i].dot(&dv);
+            assert!(p >= -1e-14, "case {case}: rope {i} pushed ({p})");
+            assert!((dv + r[i] * (p / team.vehicles[i].m)).amax() < 1e-14);
+            if (d[i] - lengths[i]).abs() < 1e-12 {
+                worst_s = worst_s.max(s[i]);
+            }
+            if x.taut[i] {
+                assert!(s[i].abs() < 1e-12 && (d[i] - lengths[i]).abs() < 1e-12);
+            }
+            if !slack[i] && !x.taut[i] {
+                jerked += 1;
+            }
+        }
+        assert!(kinetic(&team, &x) <= kinetic(&team, &before) * (1.0 + 1e-14));
+        // Consistent with the event function: nothing fires again at once.
+        assert!(
+            team.event_value(&x, &u).unwrap() >= -1e-9,
+            "case {case}: {log:?}"
+        );
+    }
+    println!("300 random snatches: momentum rel err ≤ {worst_p:.2e}, separating speed ≤ {worst_s:.2e} m/s, {jerked} taut ropes jerked slack");
+    assert!(worst_p < 1e-12 && worst_s < 1e-12);
+    assert!(jerked > 0);
+}
+
+#[test]
+fn masses_other_than_the_controllers_are_the_plants() {
+    // The hover inputs of the nominal masses on a plant whose load is 20 % heavier and whose
+    // vehicles are 10 % lighter: the team accelerates at (Σ fᵢ Rᵢe₃ − M' g e₃)/M' as a whole,
+    // and the tensions follow the plant's masses, not the statics of the nominal ones.
+    let nominal = team::<3>(first(&MASSES), first(&LENGTHS));
+    let (x, u) = polygon_hover(&nominal, 0.5);
+    let actual = Team::new(
+        G,
+        1.2 * M_L,
+        nominal
+            .vehicles
+            .map(|v| VehicleParams { m: 0.9 * v.m, ..v }),
+    )
+    .unwrap();
+    let rate = momentum_rate(&actual, &x, &u);
+    let force = external_force(&actual, &x, &u);
+    let expected_z = MASSES[..3].iter().map(|m| 0.1 * m * G).sum::<f64>() - 0.2 * M_L * G;
+    println!(
+        "momentum rate {rate}, external force z {:.12} (by hand {expected_z:.12})",
+        force.z
+    );
+    assert!((rate - force).amax() < 1e-12);
+    assert!((force.z - expected_z).abs() < 1e-12 && force.xy().amax() < 1e-12);
+    let t_nominal = nominal.tensions_at(0.0, &x, &u);
+    let t_actual = actual.tensions_at(0.0, &x, &u);
+    println!("tensions nominal {t_nominal:?}, actual {t_actual:?}");
+    assert!((0..3).all(|i| (t_actual[i] - t_nominal[i]).abs() > 1e-3));
 }

@@ -442,6 +442,15 @@ pub struct RopeStats {
     pub retensions: u32,
 }
 
+/// What one vehicle's rotors do at a state.
+struct Applied {
+    allocation: Allocation,
+    /// (Σ fᵢ) R e₃ (N).
+    force: Vector3<f64>,
+    /// The torque of the actual rotor forces (N·m).
+    torque: Vector3<f64>,
+}
+
 /// The rope geometry at a state: directions, lengths and K = diag(1/mᵢ) + G/m_l.
 struct Geometry<const N: usize> {
     r: [Vector3<f64>; N],
@@ -552,15 +561,29 @@ impl<const N: usize> Team<N> {
         self.allocation(i, x, u).saturated
     }
 
-    /// The rotors' force on each vehicle, (Σ fᵢ) Rᵢ e₃ (N).
-    pub fn thrust_forces(&self, x: &TeamState<N>, u: &TeamInput<N>) -> [Vector3<f64>; N] {
+    /// Each vehicle's allocation and the wrench its rotors apply at x (once per evaluation).
+    fn applied(&self, x: &TeamState<N>, u: &TeamInput<N>) -> [Applied; N] {
         core::array::from_fn(|i| {
             let v = &x.vehicles[i];
-            let (f, _) = self.vehicles[i]
-                .rotors
-                .wrench(&self.rotor_forces(i, v, &u[i]));
-            v.rot.column(2) * f
+            let rotors = &self.vehicles[i].rotors;
+            let allocation = self.allocation(i, v, &u[i]);
+            let forces = if rotors.lag > 0.0 {
+                v.rotors
+            } else {
+                allocation.forces
+            };
+            let (thrust, torque) = rotors.wrench(&forces);
+            Applied {
+                allocation,
+                force: v.rot.column(2) * thrust,
+                torque,
+            }
         })
+    }
+
+    /// The rotors' force on each vehicle, (Σ fᵢ) Rᵢ e₃ (N).
+    pub fn thrust_forces(&self, x: &TeamState<N>, u: &TeamInput<N>) -> [Vector3<f64>; N] {
+        self.applied(x, u).map(|a| a.force)
     }
 
     /// The non-gravity, non-rope force on each vehicle: rotors and wind (N).
@@ -632,12 +655,21 @@ impl<const N: usize> Team<N> {
         u: &TeamInput<N>,
         ext: &TeamForces<N>,
     ) -> (Vector3<f64>, [Vector3<f64>; N]) {
-        let forces = self.vehicle_forces(x, u, ext);
+        self.accelerations_from(x, &self.vehicle_forces(x, u, ext), &ext.load)
+    }
+
+    /// The accelerations under the vehicles' non-rope forces Uᵢ (N) and the load's U_l.
+    fn accelerations_from(
+        &self,
+        x: &TeamState<N>,
+        forces: &[Vector3<f64>; N],
+        load_force: &Vector3<f64>,
+    ) -> (Vector3<f64>, [Vector3<f64>; N]) {
         let geo = self.geometry(x);
-        let q = self.tension_rhs(x, &geo, &forces, &ext.load);
+        let q = self.tension_rhs(x, &geo, forces, load_force);
         let t = lcp::solve_on(&geo.k, &x.taut, &q);
         let pull = (0..N).fold(Vector3::zeros(), |acc, i| acc + geo.r[i] * t[i]);
-        let a_l = (ext.load + pull) / self.m_l - e3() * self.g;
+        let a_l = (load_force + pull) / self.m_l - e3() * self.g;
         let a = core::array::from_fn(|i| {
             (forces[i] - geo.r[i] * t[i]) / self.vehicles[i].m - e3() * self.g
         });
@@ -652,30 +684,30 @@ impl<const N: usize> Team<N> {
         u: &TeamInput<N>,
         ext: &TeamForces<N>,
     ) -> TeamTangent<N> {
-        let (a_l, a) = self.accelerations_with_forces(x, u, ext);
+        let applied = self.applied(x, u);
+        let forces = core::array::from_fn(|i| applied[i].force + ext.vehicles[i]);
+        let (a_l, a) = self.accelerations_from(x, &forces, &ext.load);
         let mut load = SVector::<f64, 6>::zeros();
         load.fixed_rows_mut::<3>(0).copy_from(&x.v_l);
         load.fixed_rows_mut::<3>(3).copy_from(&a_l);
         let vehicles = core::array::from_fn(|i| {
             let vp = &self.vehicles[i];
             let v = &x.vehicles[i];
-            let allocation = self.allocation(i, v, &u[i]);
-            let lag = vp.rotors.lag;
-            let forces = if lag > 0.0 {
-                v.rotors
-            } else {
-                allocation.forces
-            };
-            let (_, torque) = vp.rotors.wrench(&forces);
-            let dw = rigid_body(&vp.inertia, &self.inertia_inv[i], &v.omega, &torque);
+            let dw = rigid_body(
+                &vp.inertia,
+                &self.inertia_inv[i],
+                &v.omega,
+                &applied[i].torque,
+            );
             let mut d = VehicleTangent::zeros();
             d.fixed_rows_mut::<3>(0).copy_from(&v.v);
             d.fixed_rows_mut::<3>(3).copy_from(&a[i]);
             d.fixed_rows_mut::<3>(6).copy_from(&v.omega);
             d.fixed_rows_mut::<3>(9).copy_from(&dw);
+            let lag = vp.rotors.lag;
             if lag > 0.0 {
                 for k in 0..4 {
-                    d[12 + k] = (allocation.forces[k] - v.rotors[k]) / lag;
+                    d[12 + k] = (applied[i].allocation.forces[k] - v.rotors[k]) / lag;
                 }
             }
             d
