@@ -9,8 +9,8 @@ use slung_sim::driver::{simulate, SimOptions};
 use slung_sim::ode::integrate_rk4;
 use slung_sim::plant::{EventKind, Plant};
 use slung_sim::team::{
-    lcp, min_vehicle_separation, Team, TeamEvent, TeamForces, TeamInput, TeamState, TeamWind,
-    VehicleParams, VehicleState,
+    lcp, min_vehicle_separation, ForceTeam, Team, TeamEvent, TeamForces, TeamInput, TeamState,
+    TeamWind, VehicleParams, VehicleState,
 };
 use slung_sim::trajectory::Setpoint;
 use slung_sim::{so3, RotorQuadInput, Rotors};
@@ -866,4 +866,94 @@ fn masses_other_than_the_controllers_are_the_plants() {
     let t_actual = actual.tensions_at(0.0, &x, &u);
     println!("tensions nominal {t_nominal:?}, actual {t_actual:?}");
     assert!((0..3).all(|i| (t_actual[i] - t_nominal[i]).abs() > 1e-3));
+}
+
+#[test]
+fn fully_actuated_team_agrees_with_the_rotor_team_and_snatches_alike() {
+    // The point-mass plant under the rotor plant's thrust forces Uᵢ = fᵢ Rᵢ e₃ gives the same
+    // load and vehicle accelerations and tensions (a swinging state with wind).
+    let wind = TeamWind::constant(
+        Vector3::new(0.2, 0.1, 0.0),
+        [Vector3::new(0.0, 0.3, -0.1); 3],
+    );
+    let rotor = team::<3>(first(&MASSES), first(&LENGTHS))
+        .with_wind(wind)
+        .unwrap();
+    let point = ForceTeam::new(rotor);
+    let (x, u) = swinging(&rotor, 0.7, 1.1);
+    let forces = rotor.thrust_forces(&x, &u);
+    let (dr, dp) = (
+        rotor.derivative(0.3, &x, &u),
+        point.derivative(0.3, &x, &forces),
+    );
+    let mut e = (dr.load - dp.load).amax();
+    for (a, b) in dr.vehicles.iter().zip(&dp.vehicles) {
+        e = e.max((a.fixed_rows::<6>(0) - b.fixed_rows::<6>(0)).amax());
+    }
+    let (tr, tp) = (
+        rotor.tensions_at(0.3, &x, &u),
+        point.tensions_at(0.3, &x, &forces),
+    );
+    println!("rotor vs point-mass team: accelerations differ by {e:.2e}, tensions {tr:?} / {tp:?}");
+    assert!(e < 1e-13);
+    assert!((0..3).all(|i| (tr[i] - tp[i]).abs() < 1e-13));
+    assert!(dp
+        .vehicles
+        .iter()
+        .all(|v| v.fixed_rows::<10>(6).amax() == 0.0));
+
+    // Hover of point masses, vehicle 0 pushed down at 5 N on [0.1, 0.2) s, then 1.5× its hover
+    // force: slack at 0.1, one re-tension, and the momentum ∫(Σ Uᵢ − M g e₃) dt exactly.
+    let point = ForceTeam::point_masses(G, M_L, first(&MASSES), first(&LENGTHS)).unwrap();
+    let beta: f64 = 0.5;
+    let t = M_L * G / (3.0 * beta.cos());
+    let (x0, _) = hover(
+        &point.team,
+        Vector3::new(0.0, 0.0, 2.0),
+        &directions(beta),
+        &[t; 3],
+        &[Vector3::zeros(); 3],
+    );
+    let dirs = directions::<3>(beta);
+    let hover_force: [Vector3<f64>; 3] =
+        core::array::from_fn(|i| Vector3::z() * (MASSES[i] * G) + dirs[i] * t);
+    assert!(point.derivative(0.0, &x0, &hover_force).load.amax() < 1e-12);
+    let input = move |t: f64, _x: &TeamState<3>| -> [Vector3<f64>; 3] {
+        let mut u = hover_force;
+        if (0.1 - 1e-9..0.2 - 1e-9).contains(&t) {
+            u[0] = Vector3::z() * -5.0;
+        } else if t >= 0.2 - 1e-9 {
+            u[0] *= 1.5;
+        }
+        u
+    };
+    let opts = SimOptions {
+        t_end: 0.6,
+        dt: 1e-3,
+        ..SimOptions::default()
+    };
+    let run = simulate(
+        &point,
+        &Script(input),
+        &Setpoint::new(Vector3::zeros()),
+        x0,
+        &opts,
+    )
+    .unwrap();
+    let last = run.samples.last().unwrap().state;
+    println!("point masses: events {:?}", run.summary.events);
+    assert!(matches!(
+        run.summary.events[0].kind,
+        EventKind::Slack { .. }
+    ));
+    assert!((run.summary.events[0].t - 0.1).abs() < 1e-9);
+    assert_eq!((last.slack_events[0], last.retensions[0]), (1, 1));
+    let impulse = (0..600).fold(Vector3::zeros(), |acc, k| {
+        let u = input(k as f64 * 1e-3, &x0);
+        acc + (u.iter().sum::<Vector3<f64>>() - Vector3::z() * (point.team.total_mass() * G)) * 1e-3
+    });
+    let p_exact = x0.momentum(&point.team) + impulse;
+    let p_err = (last.momentum(&point.team) - p_exact).amax() / p_exact.amax();
+    println!("momentum at 0.6 s: rel err {p_err:.2e}");
+    assert!(p_err < 1e-10);
 }

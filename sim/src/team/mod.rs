@@ -34,12 +34,18 @@
 //! body rates for the rate loop (what the `load_quadrotor` controllers output), or a force
 //! through the vehicle's [`AttitudeLoop`].
 //!
+//! [`ForceTeam`]: the same ropes and load below fully actuated point-mass vehicles whose input
+//! is the force Uᵢ on each (a force-interface controller's `vehicle_force`).
+//!
 //! What a controller loop calls: [`TeamState::view`] (the controller's coordinates: load,
 //! rope directions rᵢ and rope rates ωᵢ = rᵢ × (vᵢ − v_l)/Lᵢ, attitudes and body rates),
 //! [`TeamState::from_view`] (back), [`Team::tensions_at`] (Tᵢ, N), [`min_vehicle_separation`],
 //! and [`Team::rope_stats`] over a run's samples.
 
+pub mod force;
 pub mod lcp;
+
+pub use force::{ForceInput, ForceTeam};
 
 use super::disturbance::{BodyWind, Wind};
 use super::ode::{OdeState, Tangent};
@@ -637,9 +643,19 @@ impl<const N: usize> Team<N> {
         u: &TeamInput<N>,
         ext: &TeamForces<N>,
     ) -> [f64; N] {
-        let forces = self.vehicle_forces(x, u, ext);
+        self.tensions_under(x, &self.vehicle_forces(x, u, ext), &ext.load)
+    }
+
+    /// The tensions (N) of the taut model under the vehicles' non-rope forces Uᵢ and the
+    /// load's U_l (N).
+    pub fn tensions_under(
+        &self,
+        x: &TeamState<N>,
+        forces: &[Vector3<f64>; N],
+        load_force: &Vector3<f64>,
+    ) -> [f64; N] {
         let geo = self.geometry(x);
-        let q = self.tension_rhs(x, &geo, &forces, &ext.load);
+        let q = self.tension_rhs(x, &geo, forces, load_force);
         lcp::solve_on(&geo.k, &x.taut, &q)
     }
 
@@ -658,8 +674,9 @@ impl<const N: usize> Team<N> {
         self.accelerations_from(x, &self.vehicle_forces(x, u, ext), &ext.load)
     }
 
-    /// The accelerations under the vehicles' non-rope forces Uᵢ (N) and the load's U_l.
-    fn accelerations_from(
+    /// The accelerations (p̈_l, [p̈ᵢ]) under the vehicles' non-rope forces Uᵢ and the load's
+    /// U_l (N).
+    pub fn accelerations_from(
         &self,
         x: &TeamState<N>,
         forces: &[Vector3<f64>; N],
@@ -817,7 +834,17 @@ impl<const N: usize> Team<N> {
         u: &TeamInput<N>,
         ext: &TeamForces<N>,
     ) -> [f64; N] {
-        let t = self.tensions_with_forces(x, u, ext);
+        self.event_values_under(x, &self.vehicle_forces(x, u, ext), &ext.load)
+    }
+
+    /// [`Team::event_values`] under the vehicles' non-rope forces Uᵢ and the load's U_l (N).
+    pub fn event_values_under(
+        &self,
+        x: &TeamState<N>,
+        forces: &[Vector3<f64>; N],
+        load_force: &Vector3<f64>,
+    ) -> [f64; N] {
+        let t = self.tensions_under(x, forces, load_force);
         let d = x.distances();
         core::array::from_fn(|i| {
             if x.taut[i] {
@@ -837,6 +864,20 @@ impl<const N: usize> Team<N> {
         x: &mut TeamState<N>,
         u: &TeamInput<N>,
         ext: &TeamForces<N>,
+        log: &mut Vec<TeamEvent>,
+    ) {
+        // The forces do not depend on the velocities the impulses change.
+        let forces = self.vehicle_forces(x, u, ext);
+        self.resolve_under(t, x, &forces, &ext.load, log);
+    }
+
+    /// [`Team::resolve`] under the vehicles' non-rope forces Uᵢ and the load's U_l (N).
+    pub fn resolve_under(
+        &self,
+        t: f64,
+        x: &mut TeamState<N>,
+        forces: &[Vector3<f64>; N],
+        load_force: &Vector3<f64>,
         log: &mut Vec<TeamEvent>,
     ) {
         let was_taut = x.taut;
@@ -885,9 +926,8 @@ impl<const N: usize> Team<N> {
             // Rounding of the impulses, on the ropes that stay at their length.
             self.project_velocities(x, &at_length);
         }
-        let forces = self.vehicle_forces(x, u, ext);
         let geo = self.geometry(x);
-        let q = self.tension_rhs(x, &geo, &forces, &ext.load);
+        let q = self.tension_rhs(x, &geo, forces, load_force);
         let model = lcp::solve_on(&geo.k, &at_length, &q);
         let sol = lcp::lcp(&geo.k, &q, &at_length, &at_length);
         for i in 0..N {
