@@ -98,6 +98,7 @@ pub use plant::{Drift, Event, EventKind, Plant};
 pub use quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState, RateQuad, RateQuadState};
 pub use rope::{Bodies, RopeModel, RopePlant, RopeState};
 pub use rotorcraft::{Allocation, RotorQuad, RotorQuadInput, RotorQuadState, Rotors};
+pub use team::{ForceTeam, Team, TeamState, TeamView, TeamWind, VehicleParams};
 pub use trajectory::{
     Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
     Trajectory,

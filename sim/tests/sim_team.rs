@@ -957,3 +957,51 @@ fn fully_actuated_team_agrees_with_the_rotor_team_and_snatches_alike() {
     println!("momentum at 0.6 s: rel err {p_err:.2e}");
     assert!(p_err < 1e-10);
 }
+
+/// The largest difference of positions and velocities of two team states.
+fn state_diff<const N: usize>(a: &TeamState<N>, b: &TeamState<N>) -> f64 {
+    let mut d = (a.p_l - b.p_l).amax().max((a.v_l - b.v_l).amax());
+    for (x, y) in a.vehicles.iter().zip(&b.vehicles) {
+        d = d
+            .max((x.p - y.p).amax())
+            .max((x.v - y.v).amax())
+            .max((x.rot - y.rot).amax())
+            .max((x.omega - y.omega).amax());
+    }
+    d
+}
+
+#[test]
+fn rk4_on_the_team_converges_at_fourth_order() {
+    // Swinging, the vehicles tumbling slowly (Ω ≠ 0 with zero torque: the thrust directions
+    // turn), in a gusty wind; 1 s at h, h/2, h/4 without projection: the differences shrink 16×.
+    let wind = TeamWind::uniform(&slung_sim::Wind::new(
+        Vector3::new(0.1, 0.0, 0.0),
+        0.2,
+        Vector3::new(0.0, 0.05, 0.0),
+        0.1,
+    ));
+    let team = team::<3>(first(&MASSES), first(&LENGTHS))
+        .with_wind(wind)
+        .unwrap();
+    let (mut x0, u) = swinging(&team, 0.6, 1.1);
+    for (i, v) in x0.vehicles.iter_mut().enumerate() {
+        v.omega = Vector3::new(0.3, -0.2 + 0.1 * i as f64, 0.4);
+    }
+    let run = |n: usize| {
+        integrate_rk4(
+            &mut |t: f64, x: &TeamState<3>| Ok::<_, ()>(team.derivative(t, x, &u)),
+            0.0,
+            &x0,
+            1.0,
+            n,
+        )
+        .unwrap()
+    };
+    let (a, b, c) = (run(100), run(200), run(400));
+    let (e1, e2) = (state_diff(&a, &b), state_diff(&b, &c));
+    let tensions = team.tensions_at(1.0, &c, &u);
+    println!("RK4 differences {e1:.3e}, {e2:.3e}: ratio {:.2} (order {:.2}); tensions at 1 s {tensions:?}", e1 / e2, (e1 / e2).log2());
+    assert!(tensions.iter().all(|t| *t > 0.0));
+    assert!((e1 / e2).log2() > 3.7, "{e1:e} {e2:e}");
+}
