@@ -5,8 +5,9 @@
 use crate::common::Script;
 use core::f64::consts::PI;
 use nalgebra::{Matrix3, Vector3};
-use slung_sim::driver::{simulate, SimOptions};
+use slung_sim::driver::{simulate, Method, SimOptions};
 use slung_sim::ode::integrate_rk4;
+use slung_sim::ode::Adaptive;
 use slung_sim::plant::{EventKind, Plant};
 use slung_sim::team::{
     lcp, min_vehicle_separation, ForceTeam, Team, TeamEvent, TeamForces, TeamInput, TeamState,
@@ -616,6 +617,28 @@ fn two_ropes_slacken_and_retension_at_the_same_instant_on_the_driver() {
     let p_err = (last.momentum(&team) - p_exact).amax() / p_exact.amax();
     println!("momentum at 0.6 s: rel err {p_err:.2e}");
     assert!(p_err < 1e-10, "{p_err:e}");
+    // Adaptive Dormand–Prince finds the same events.
+    let adaptive = SimOptions {
+        method: Method::Dopri5(Adaptive::with_tolerances(1e-11, 1e-13)),
+        ..opts
+    };
+    let run_a = simulate(
+        &team,
+        &Script(&input),
+        &Setpoint::new(Vector3::zeros()),
+        x0,
+        &adaptive,
+    )
+    .unwrap();
+    let ev_a = &run_a.summary.events;
+    let dt = (ev_a[2].t - ev[2].t).abs();
+    println!(
+        "Dormand–Prince: {} events, joint re-tension {dt:.2e} s from RK4's",
+        ev_a.len()
+    );
+    assert_eq!(ev_a.len(), ev.len());
+    assert_eq!(ev_a[2].t, ev_a[3].t);
+    assert!(dt < 1e-8);
 }
 
 fn stepped<const N: usize>(beta: f64) {
