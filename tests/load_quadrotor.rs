@@ -15,6 +15,7 @@
 //! estimates' error terms, and are ≤ 0 where d = d̂, a = â.
 
 use slung_generated::load_quadrotor as lq;
+use slung_testkit::rotation::{aligned, mat_mul, small_rotation};
 use slung_testkit::{central_difference, rel_err, rel_err_slice, MaxErr, Rng};
 
 const STATES: usize = 1000;
@@ -50,39 +51,6 @@ fn params(rng: &mut Rng) -> lq::AnyParams<f64> {
 
 fn vec3(rng: &mut Rng, s: f64) -> [f64; 3] {
     [rng.uniform(-s, s), rng.uniform(-s, s), rng.uniform(-s, s)]
-}
-
-/// A rotation by a random angle in [−a, a] about a random axis (Rodrigues), row-major.
-fn small_rotation(rng: &mut Rng, a: f64) -> [f64; 9] {
-    let axis = vec3(rng, 1.0);
-    let an = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-    let k = axis.map(|x| x / an);
-    let (s, c) = rng.uniform(-a, a).sin_cos();
-    let kx = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
-    core::array::from_fn(|n| {
-        let (i, j) = (n / 3, n % 3);
-        let kk: f64 = (0..3).map(|l| kx[i][l] * kx[l][j]).sum();
-        f64::from(u8::from(i == j)) + s * kx[i][j] + (1.0 - c) * kk
-    })
-}
-
-fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
-    core::array::from_fn(|n| {
-        let (i, j) = (n / 3, n % 3);
-        (0..3).map(|l| a[3 * i + l] * b[3 * l + j]).sum()
-    })
-}
-
-/// A rotation whose thrust axis R e₃ is `b3` and whose b₁ is as near e₁ as it can be.
-fn aligned(b3: [f64; 3]) -> [f64; 9] {
-    let d = b3[0];
-    let b1 = [1.0 - d * b3[0], -d * b3[1], -d * b3[2]];
-    let n = (b1[0] * b1[0] + b1[1] * b1[1] + b1[2] * b1[2]).sqrt();
-    let b1 = b1.map(|x| x / n);
-    let b2 = cross(b3, b1);
-    [
-        b1[0], b2[0], b3[0], b1[1], b2[1], b3[1], b1[2], b2[2], b3[2],
-    ]
 }
 
 /// A random state of a flying vehicle: unit r_l within ~25° of up, ω_l ⊥ r_l, the thrust axis

@@ -8,10 +8,17 @@
 //!   vehicles and a load on rigid ropes (solved here with nalgebra, independently of the
 //!   chain) give back the designed tensions T_i*, the load acceleration a* and the ropes'
 //!   ω̇_i = r_i × (τ_i − â_i);
-//! - hover: at rest on the reference with r_i = r_i*, each vehicle's force is its weight plus
-//!   its rope's tension, and the tensions carry the load's weight.
+//! - quadrotors (rates and torque interfaces): V̇ of V + Σ w_b(1 − b₃,i·b₃,i*) along the true loop
+//!   in which every vehicle thrusts along its own b₃,i (Ṙ_i = R_i S(Ω_i*)) equals
+//!   W − Σ w_b k_b‖b₃,i × b₃,i*‖² (+ the error terms), and V̇₃ of V₃ = V + ½w_Ω Σ‖ω_i − ω_i*‖² along
+//!   Ṙ_i = R_i S(Ω_i), Ω̇_i = ω̇_des,i equals that − w_Ω k_Ω Σ‖ω_i − ω_i*‖², each ≤ 0 where the
+//!   estimates are right, with every vehicle's thrust axis within 0.4 rad of its b₃,i*;
+//! - hover: at rest on the reference with r_i = r_i*, each vehicle's force (and a quadrotor's
+//!   thrust, its axis along it) is its weight plus its rope's tension, the tensions carry the
+//!   load's weight, and the load does not accelerate.
 
 use nalgebra::{Matrix3, Vector3};
+use slung_testkit::rotation::{aligned, mat_mul, small_rotation};
 use slung_testkit::{rel_err, MaxErr, Rng};
 
 const STATES: usize = 1000;
@@ -108,6 +115,15 @@ macro_rules! team_tests {
                     k1: rng.uniform(0.5, 2.0),
                     k2: rng.uniform(1.0, 1.4),
                     k: rng.uniform(0.5, 2.0),
+                    k_b: rng.uniform(0.5, 3.0),
+                    w_b: rng.uniform(0.5, 3.0),
+                    k_yaw: rng.uniform(0.0, 2.0),
+                    yaw: rng.uniform(-3.0, 3.0),
+                    k_omega: rng.uniform(0.5, 20.0),
+                    w_omega: rng.uniform(0.1, 3.0),
+                    j1: rng.uniform(0.002, 0.02),
+                    j2: rng.uniform(0.002, 0.02),
+                    j3: rng.uniform(0.004, 0.04),
                 }
             }
 
@@ -129,33 +145,70 @@ macro_rules! team_tests {
                     s.a[i] = within(rng, p.a_max);
                 }
                 let jet = core::array::from_fn(|k| vec3(rng, if k == 0 { 1.0 } else { 0.5 }));
+                // Each thrust axis near the direction b₃,i* = U_i/‖U_i‖ (U_i does not depend
+                // on R), any heading, body rates up to 2 rad/s (tests/load_quadrotor.rs).
+                let force =
+                    team::verification::eval(team::Instance::ALL[0], &p, &s, &jet).vehicle_force;
+                for (i, u) in force.iter().enumerate() {
+                    let n = v(*u).norm();
+                    let (c, sn) = rng.uniform(-3.0, 3.0).sin_cos();
+                    let yaw = [c, -sn, 0.0, sn, c, 0.0, 0.0, 0.0, 1.0];
+                    let tilt = small_rotation(rng, 0.4);
+                    s.rot[i] = mat_mul(&aligned(u.map(|x| x / n)), &mat_mul(&yaw, &tilt));
+                    s.omega_body[i] = vec3(rng, 2.0);
+                }
                 (p, s, jet)
             }
 
-            #[test]
-            fn lyapunov_identity_on_random_states() {
+            /// dt(V) = closed form ≤ 0 on random states of every instance, for the pair that
+            /// `pick` reads.
+            fn identity_on_random_states(
+                seed: u64,
+                what: &str,
+                pick: fn(&team::verification::Outputs<f64>) -> (f64, f64),
+            ) {
                 for inst in team::Instance::ALL {
-                    let mut rng = Rng::new($seed + inst as u64);
+                    let mut rng = Rng::new(seed + inst as u64);
                     let name = format!("{}::{}", stringify!($module), inst.name());
-                    let mut identity = MaxErr::new(format!("{name}: dt(V) = closed form"), 1e-9);
+                    let mut identity = MaxErr::new(format!("{name}: {what} = closed form"), 1e-9);
                     let mut sign = MaxErr::new(format!("{name}: closed form ≤ 0"), 0.0);
                     for _ in 0..STATES {
                         let (p, s, j) = sample(&mut rng);
                         let o = team::verification::eval(inst, &p, &s, &j);
-                        identity.add(rel_err(o.lyapunov_dot, o.lyapunov_dot_formula, 1.0), || {
-                            format!("{s:?}")
-                        });
+                        let (dv, formula) = pick(&o);
+                        identity.add(rel_err(dv, formula, 1.0), || format!("{s:?}"));
                         let exact = team::State {
                             d: o.d_hat,
                             a: o.a_hat,
                             ..s
                         };
-                        let w = team::verification::eval(inst, &p, &exact, &j).lyapunov_dot_formula;
+                        let (_, w) = pick(&team::verification::eval(inst, &p, &exact, &j));
                         sign.add(w.max(0.0), || format!("{exact:?}"));
                     }
                     identity.check();
                     sign.check();
                 }
+            }
+
+            #[test]
+            fn lyapunov_identity_on_random_states() {
+                identity_on_random_states($seed, "dt(V)", |o| {
+                    (o.lyapunov_dot, o.lyapunov_dot_formula)
+                });
+            }
+
+            #[test]
+            fn rates_lyapunov_identity_on_random_states() {
+                identity_on_random_states($seed + 10, "dt(V₂)", |o| {
+                    (o.lyapunov_rates_dot, o.lyapunov_rates_dot_formula)
+                });
+            }
+
+            #[test]
+            fn torque_lyapunov_identity_on_random_states() {
+                identity_on_random_states($seed + 20, "dt(V₃)", |o| {
+                    (o.lyapunov_torque_dot, o.lyapunov_torque_dot_formula)
+                });
             }
 
             #[test]
@@ -191,7 +244,7 @@ macro_rules! team_tests {
                                 || format!("rope {i}"),
                             );
                         }
-                        let want = v(o.load_acceleration);
+                        let want = v(o.acceleration_star);
                         load.add(
                             (got.load_acceleration - want).norm() / want.norm().max(1.0),
                             || format!("{s:?}"),
@@ -217,6 +270,11 @@ macro_rules! team_tests {
                     // r_i* does not depend on r: read it at any state, then hang the ropes there.
                     let r_star = team::eval(inst, &p, &s, &jet).r_star;
                     s.r = r_star;
+                    // Each quadrotor's thrust axis along its force.
+                    let force = team::eval(inst, &p, &s, &jet).vehicle_force;
+                    for (rot, u) in s.rot.iter_mut().zip(force) {
+                        *rot = aligned(v(u).normalize().into());
+                    }
                     let o = team::eval(inst, &p, &s, &jet);
                     let e3 = Vector3::z();
                     let mut carried = Vector3::zeros();
@@ -230,6 +288,7 @@ macro_rules! team_tests {
                             o.vehicle_force[i]
                         );
                         assert!(o.tension[i] > 0.0);
+                        assert!((o.thrust[i] - want.norm()).abs() < 1e-12 * want.norm());
                         carried += o.tension[i] * v(s.r[i]);
                     }
                     let weight = p.m_l * p.g * e3;
@@ -237,11 +296,9 @@ macro_rules! team_tests {
                         (carried - weight).norm() < 1e-12 * weight.norm(),
                         "{carried:?}"
                     );
-                    assert!(
-                        v(o.load_acceleration).norm() < 1e-12,
-                        "{:?}",
-                        o.load_acceleration
-                    );
+                    for a in [o.acceleration_star, o.load_acceleration] {
+                        assert!(v(a).norm() < 1e-12, "{a:?}");
+                    }
                 }
             }
         }

@@ -5,12 +5,12 @@
 //! graph, not to the expanded expression tree.
 
 use crate::graph::{Graph, Id, Node};
-use std::collections::HashMap;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::convert::Infallible;
 
 /// Nodes below `root` not yet in `memo`, in topological order; memoised nodes are not entered.
 fn pending(g: &Graph, root: Id, memo: &HashMap<Id, Id>) -> Vec<Id> {
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = HashSet::default();
     let mut stack = vec![root];
     let mut out = Vec::new();
     while let Some(id) = stack.pop() {
@@ -80,7 +80,7 @@ fn sole_variable(g: &Graph, s: Id) -> Option<Id> {
     if matches!(g.node(x), Node::Const(_)) {
         return None;
     }
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = HashSet::default();
     let mut stack = vec![a, b];
     while let Some(n) = stack.pop() {
         if n == x || !seen.insert(n) {
@@ -177,7 +177,7 @@ fn tangent_with<E>(
 /// ∂root/∂x for a node x that `root` reaches leaves only through (see [`sole_variable`]).
 fn partial_by_node(g: &mut Graph, root: Id, x: Id) -> Id {
     let one = g.constant(1.0);
-    let mut memo = HashMap::from([(x, one)]);
+    let mut memo = HashMap::from_iter([(x, one)]);
     let mut zero = |g: &mut Graph, _: Node| -> Result<Id, Infallible> { Ok(g.constant(0.0)) };
     infallible(tangent_with(g, root, &mut memo, &mut zero, false))
 }
@@ -191,7 +191,7 @@ fn infallible(r: Result<Id, Infallible>) -> Id {
 
 /// The partial derivative of `root` with respect to the leaf `wrt`.
 pub fn partial(g: &mut Graph, root: Id, wrt: Id) -> Id {
-    partial_memo(g, root, wrt, &mut HashMap::new())
+    partial_memo(g, root, wrt, &mut HashMap::default())
 }
 
 /// [`partial`] with the caller's memo (node → its partial), e.g. to follow nodes through it.
@@ -313,9 +313,9 @@ mod tests {
         };
         g.mark_piece(f, 7);
         for root in [f, mixed] {
-            let plain = tangent(&mut g, root, &mut HashMap::new(), &mut { rates }).unwrap();
+            let plain = tangent(&mut g, root, &mut HashMap::default(), &mut { rates }).unwrap();
             let factored =
-                tangent_factored(&mut g, root, &mut HashMap::new(), &mut { rates }).unwrap();
+                tangent_factored(&mut g, root, &mut HashMap::default(), &mut { rates }).unwrap();
             for x0 in [-0.3, 0.2, 0.45, 0.7, 1.9] {
                 let at = |id: Id| g.eval(&[id], &|n| if n == Node::Input(0) { x0 } else { 2.0 })[0];
                 assert!((at(plain) - at(factored)).abs() < 1e-12, "at x = {x0}");
@@ -323,7 +323,7 @@ mod tests {
         }
         // f: its tangent is a product, not a select whose arms need the rate; the select of
         // the product (f′(u)) is one derivative from f's `if`.
-        let t = tangent_factored(&mut g, f, &mut HashMap::new(), &mut { rates }).unwrap();
+        let t = tangent_factored(&mut g, f, &mut HashMap::default(), &mut { rates }).unwrap();
         let Node::Mul(p, q) = g.node(t) else {
             panic!("the factored tangent of f is a product");
         };
@@ -348,7 +348,7 @@ mod tests {
         let f = g.select(cond, sq, s);
         g.mark_piece(f, 3);
         g.set_name(f, "sigma", None);
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         let mut map = |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> {
             Ok(matches!(n, Node::Sym(0)).then_some(y))
         };
@@ -377,7 +377,7 @@ mod tests {
         let x = g.sym(0);
         let y = g.input(1);
         let e = g.mul(x, y);
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         let one = g.constant(1.0);
         let mut map = |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> {
             Ok(matches!(n, Node::Sym(0)).then_some(one))

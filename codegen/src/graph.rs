@@ -12,8 +12,7 @@
 //! cannot lose them (this is egg's `Analysis`, computed from the node a new node is made from
 //! rather than from its children: a derivative order is not a function of the children).
 
-use std::collections::HashMap;
-
+use rustc_hash::FxHashMap as HashMap;
 /// A node of the graph; ids are dense, in creation (= topological) order.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct Id(pub u32);
@@ -670,7 +669,8 @@ impl Graph {
     /// Evaluates scalar `roots` numerically (leaves through `leaf`); conditions give 1 or 0.
     pub fn eval(&self, roots: &[Id], leaf: &dyn Fn(Node) -> f64) -> Vec<f64> {
         let live = self.live(roots);
-        let mut val: HashMap<Id, f64> = HashMap::with_capacity(live.len());
+        let mut val: HashMap<Id, f64> =
+            HashMap::with_capacity_and_hasher(live.len(), Default::default());
         for id in live {
             let n = self.node(id);
             let c = |k: Id| val[&k];

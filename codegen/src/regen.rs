@@ -172,11 +172,15 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
     }
     let registry = emit::registry::registry(&aliases(&prog), &breakpoints(&instances));
     files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);
-    let modules: Vec<(String, bool)> = by_system
+    let modules: Vec<(String, Option<String>)> = by_system
         .keys()
         .map(|name| {
-            let test_only = prog.systems.iter().any(|s| &s.name == name && s.test_only);
-            (name.clone(), test_only)
+            let feature = prog
+                .systems
+                .iter()
+                .find(|s| &s.name == name)
+                .and_then(|s| s.feature.clone());
+            (name.clone(), feature)
         })
         .collect();
     files.insert("lib.rs".to_string(), emit::lib_file(&modules)?);

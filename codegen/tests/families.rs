@@ -245,3 +245,34 @@ fn families_are_declared_once_with_sizes_in_range() {
     assert_error(&sized("3, 3"), "1:15", "N = 3 is named twice");
     assert_error(&sized("17"), "1:12", "1 to 16");
 }
+
+/// What a large family needs to stay lean: `#[feature(name)]` puts the systems behind a
+/// feature of the generated crate, `#[f32(group)]` gives only that group an `f32` twin, and
+/// `#[specialize(name(group), …)]` only that group a specialized twin; a group they name must
+/// exist.
+#[test]
+fn features_and_per_group_twins() {
+    let src = "#[feature(team)]\n#[f32(rates)]\n#[specialize(off(rates), k = 0)]\n#[system(n(2))]\nfn s() {\n    let k = param();\n    let x: [f64; N] = state();\n    dynamics(x, -k * x);\n    let u = -k * x;\n    let w = sum(|i| x[i]);\n    #[command(rates)]\n    output(u);\n    #[command(torque)]\n    output(w);\n}\n";
+    let files = vec![SourceFile::new("derivations/s.rs".into(), src.into())];
+    let gen = generate(files).unwrap();
+    let lib = &gen.files["lib.rs"];
+    assert!(lib.contains("#[cfg(feature = \"team\")]\n#[rustfmt::skip]\npub mod s_n2;"), "{lib}");
+    let text = &gen.files["s_n2.rs"];
+    for (f, present) in [
+        ("pub fn eval_rates_command(", true),
+        ("pub fn eval_rates_command_f32(", true),
+        ("pub fn eval_rates_command_off(", true),
+        ("pub fn eval_rates_command_off_f32(", true),
+        ("pub fn eval_torque_command(", true),
+        ("pub fn eval_torque_command_f32(", false),
+        ("pub fn eval_torque_command_off(", false),
+    ] {
+        assert_eq!(text.contains(f), present, "{f}");
+    }
+    let bad = src.replace("#[f32(rates)]", "#[f32(rate)]");
+    assert_error(&bad, "2:7", "`rate` is not a command group of `s_n2`");
+    let bad = src.replace("off(rates)", "off(force)");
+    assert_error(&bad, "3:1", "`force` is not a command group of `s_n2`");
+    let bad = src.replace("#[feature(team)]", "#[feature(team)]\n#[test_system]");
+    assert_error(&bad, "1:1", "a system is behind one feature");
+}

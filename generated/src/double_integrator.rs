@@ -587,8 +587,7 @@ pub mod linear_rule2 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t3 - params.w1;
         let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t4;
         let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
-        let lie_derivative_formula_t7 = lie_derivative_formula_t2
-            + lie_derivative_formula_t6;
+        let lie_derivative_formula_t7 = lie_derivative_formula_t2 + lie_derivative_formula_t6;
         let lie_derivative_formula = -lie_derivative_formula_t7;
         let lie_derivative_t0 = state.p * state.v;
         let lie_derivative_t1 = u_t2 * lyapunov_t2;
@@ -642,8 +641,7 @@ pub mod linear_rule2 {
         let lie_derivative_formula_t4 = lie_derivative_formula_t3 - params.w1;
         let lie_derivative_formula_t5 = state.v * lie_derivative_formula_t4;
         let lie_derivative_formula_t6 = state.v * lie_derivative_formula_t5;
-        let lie_derivative_formula_t7 = lie_derivative_formula_t2
-            + lie_derivative_formula_t6;
+        let lie_derivative_formula_t7 = lie_derivative_formula_t2 + lie_derivative_formula_t6;
         let lie_derivative_formula = -lie_derivative_formula_t7;
         let lie_derivative_t0 = state.p * state.v;
         let lie_derivative_t1 = u_t2 * lyapunov_t2;
@@ -696,12 +694,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f64, f64, f64, f64) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -715,12 +708,7 @@ pub mod bounded_thesis {
             let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f64, f64, f64, f64) = if state.v < -1.0 {
                 let switch_5 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -731,25 +719,14 @@ pub mod bounded_thesis {
                 let d2u_dv2_t0 = -switch_5;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f64, f64, f64, f64) = if state.v <= 2.0 {
                         let switch_6 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let du_dv_t4 = 0.5 * omega_1_excess_t12;
@@ -759,8 +736,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -777,14 +753,7 @@ pub mod bounded_thesis {
         };
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t7,
-            d2u_dp2_t9,
-            sigma_int,
-            lie_derivative_t17,
-        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t7, d2u_dp2_t9, sigma_int, lie_derivative_t17): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
             let sigma_int_t0 = -0.525 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
@@ -797,14 +766,7 @@ pub mod bounded_thesis {
             let lie_derivative_t1 = 4.0 * lie_derivative_t0;
             let lie_derivative_t2 = sigma_int_t2 + lie_derivative_t1;
             let lie_derivative_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                du_dp_t6,
-                d2u_dp2_t8,
-                sigma_int_t24,
-                lie_derivative_t16,
-            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, du_dp_t6, d2u_dp2_t8, sigma_int_t24, lie_derivative_t16): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
                 let knee_u = -1.5 - state.p;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -834,34 +796,13 @@ pub mod bounded_thesis {
                 let lie_derivative_t6 = -2.25 * sigma_int_t1;
                 let lie_derivative_t7 = lie_derivative_t5 + lie_derivative_t6;
                 let lie_derivative_t8 = lie_derivative_t7 - 0.15625;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t3,
-                    du_dp_t1,
-                    d2u_dp2_t2,
-                    sigma_int_t12,
-                    lie_derivative_t8,
-                )
+                (u_sigma_t0, u_d_sigma_t3, du_dp_t1, d2u_dp2_t2, sigma_int_t12, lie_derivative_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    du_dp_t5,
-                    d2u_dp2_t7,
-                    sigma_int_t23,
-                    lie_derivative_t15,
-                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, du_dp_t5, d2u_dp2_t7, sigma_int_t23, lie_derivative_t15): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t13, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        du_dp_t4,
-                        d2u_dp2_t6,
-                        sigma_int_t22,
-                        lie_derivative_t14,
-                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, du_dp_t4, d2u_dp2_t6, sigma_int_t22, lie_derivative_t14): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
                         let knee_u_2 = state.p - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -889,70 +830,28 @@ pub mod bounded_thesis {
                         let lie_derivative_t11 = lie_derivative_t3 + lie_derivative_t10;
                         let lie_derivative_t12 = lie_derivative_t9 + lie_derivative_t11;
                         let lie_derivative_t13 = 0.15625 + lie_derivative_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            du_dp_t3,
-                            d2u_dp2_t5,
-                            sigma_int_t20,
-                            lie_derivative_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, du_dp_t3, d2u_dp2_t5, sigma_int_t20, lie_derivative_t13)
                     } else {
                         let sigma_int_t21 = state.p - 0.525;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t21, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        du_dp_t4,
-                        d2u_dp2_t6,
-                        sigma_int_t22,
-                        lie_derivative_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, du_dp_t4, d2u_dp2_t6, sigma_int_t22, lie_derivative_t14)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    du_dp_t5,
-                    d2u_dp2_t7,
-                    sigma_int_t23,
-                    lie_derivative_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, du_dp_t5, d2u_dp2_t7, sigma_int_t23, lie_derivative_t15)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                du_dp_t6,
-                d2u_dp2_t8,
-                sigma_int_t24,
-                lie_derivative_t16,
-            )
+            (u_sigma_t3, u_d_sigma_t9, du_dp_t6, d2u_dp2_t8, sigma_int_t24, lie_derivative_t16)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t28,
-            du_dv_t31,
-            d2u_dp2_t47,
-            d2u_dpdv_t28,
-            d2u_dv2_t42,
-        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t28, du_dv_t31, d2u_dp2_t47, d2u_dpdv_t28, d2u_dv2_t42): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t10 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t5 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t27,
-                du_dv_t30,
-                d2u_dp2_t46,
-                d2u_dpdv_t27,
-                d2u_dv2_t41,
-            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -1028,24 +927,10 @@ pub mod bounded_thesis {
                 let d2u_dv2_t22 = -d2u_dv2_t21;
                 (sigma_t0, du_dp_t16, du_dv_t19, d2u_dp2_t27, d2u_dpdv_t13, d2u_dv2_t22)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t26,
-                    du_dv_t29,
-                    d2u_dp2_t45,
-                    d2u_dpdv_t26,
-                    d2u_dv2_t40,
-                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t25,
-                        du_dv_t28,
-                        d2u_dp2_t44,
-                        d2u_dpdv_t25,
-                        d2u_dv2_t39,
-                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t25, du_dv_t28, d2u_dp2_t44, d2u_dpdv_t25, d2u_dv2_t39): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -1112,38 +997,17 @@ pub mod bounded_thesis {
                         let d2u_dv2_t36 = d2u_dv2_t34 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = d2u_dv2_t32 + d2u_dv2_t37;
-                        (
-                            knee_4,
-                            du_dp_t24,
-                            du_dv_t27,
-                            d2u_dp2_t43,
-                            d2u_dpdv_t24,
-                            d2u_dv2_t38,
-                        )
+                        (knee_4, du_dp_t24, du_dv_t27, d2u_dp2_t43, d2u_dpdv_t24, d2u_dv2_t38)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t25,
-                        du_dv_t28,
-                        d2u_dp2_t44,
-                        d2u_dpdv_t25,
-                        d2u_dv2_t39,
-                    )
+                    (sigma_t1, du_dp_t25, du_dv_t28, d2u_dp2_t44, d2u_dpdv_t25, d2u_dv2_t39)
                 };
                 (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40)
             };
             (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41)
         };
-        let (
-            psi,
-            du_dp_t34,
-            du_dv_t37,
-            d2u_dp2_t59,
-            d2u_dpdv_t40,
-            d2u_dv2_t55,
-        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t34, du_dv_t37, d2u_dp2_t59, d2u_dpdv_t40, d2u_dv2_t55): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -1280,8 +1144,7 @@ pub mod bounded_thesis {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t18 = state.v * lie_derivative_t17;
         let lie_derivative_t19 = params.k * lie_derivative_t18;
@@ -1311,12 +1174,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f32, f32, f32, f32) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1330,12 +1188,7 @@ pub mod bounded_thesis {
             let du_dv_t2 = 0.041666668 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f32, f32, f32, f32) = if state.v < -1.0 {
                 let switch_5 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1346,20 +1199,10 @@ pub mod bounded_thesis {
                 let d2u_dv2_t0 = -switch_5;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f32, f32, f32, f32) = if state.v <= 2.0 {
                         let switch_6 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -1390,14 +1233,7 @@ pub mod bounded_thesis {
         };
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t7,
-            d2u_dp2_t9,
-            sigma_int,
-            lie_derivative_t17,
-        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t7, d2u_dp2_t9, sigma_int, lie_derivative_t17): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
             let sigma_int_t0 = -0.525 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
@@ -1410,14 +1246,7 @@ pub mod bounded_thesis {
             let lie_derivative_t1 = 4.0 * lie_derivative_t0;
             let lie_derivative_t2 = sigma_int_t2 + lie_derivative_t1;
             let lie_derivative_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                du_dp_t6,
-                d2u_dp2_t8,
-                sigma_int_t24,
-                lie_derivative_t16,
-            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, du_dp_t6, d2u_dp2_t8, sigma_int_t24, lie_derivative_t16): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
                 let knee_u = -1.5 - state.p;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1447,34 +1276,13 @@ pub mod bounded_thesis {
                 let lie_derivative_t6 = -2.25 * sigma_int_t1;
                 let lie_derivative_t7 = lie_derivative_t5 + lie_derivative_t6;
                 let lie_derivative_t8 = lie_derivative_t7 - 0.15625;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t3,
-                    du_dp_t1,
-                    d2u_dp2_t2,
-                    sigma_int_t12,
-                    lie_derivative_t8,
-                )
+                (u_sigma_t0, u_d_sigma_t3, du_dp_t1, d2u_dp2_t2, sigma_int_t12, lie_derivative_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    du_dp_t5,
-                    d2u_dp2_t7,
-                    sigma_int_t23,
-                    lie_derivative_t15,
-                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, du_dp_t5, d2u_dp2_t7, sigma_int_t23, lie_derivative_t15): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t13, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        du_dp_t4,
-                        d2u_dp2_t6,
-                        sigma_int_t22,
-                        lie_derivative_t14,
-                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, du_dp_t4, d2u_dp2_t6, sigma_int_t22, lie_derivative_t14): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
                         let knee_u_2 = state.p - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1502,70 +1310,28 @@ pub mod bounded_thesis {
                         let lie_derivative_t11 = lie_derivative_t3 + lie_derivative_t10;
                         let lie_derivative_t12 = lie_derivative_t9 + lie_derivative_t11;
                         let lie_derivative_t13 = 0.15625 + lie_derivative_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            du_dp_t3,
-                            d2u_dp2_t5,
-                            sigma_int_t20,
-                            lie_derivative_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, du_dp_t3, d2u_dp2_t5, sigma_int_t20, lie_derivative_t13)
                     } else {
                         let sigma_int_t21 = state.p - 0.525;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t21, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        du_dp_t4,
-                        d2u_dp2_t6,
-                        sigma_int_t22,
-                        lie_derivative_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, du_dp_t4, d2u_dp2_t6, sigma_int_t22, lie_derivative_t14)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    du_dp_t5,
-                    d2u_dp2_t7,
-                    sigma_int_t23,
-                    lie_derivative_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, du_dp_t5, d2u_dp2_t7, sigma_int_t23, lie_derivative_t15)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                du_dp_t6,
-                d2u_dp2_t8,
-                sigma_int_t24,
-                lie_derivative_t16,
-            )
+            (u_sigma_t3, u_d_sigma_t9, du_dp_t6, d2u_dp2_t8, sigma_int_t24, lie_derivative_t16)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t28,
-            du_dv_t31,
-            d2u_dp2_t47,
-            d2u_dpdv_t28,
-            d2u_dv2_t42,
-        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t28, du_dv_t31, d2u_dp2_t47, d2u_dpdv_t28, d2u_dv2_t42): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t10 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t5 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t27,
-                du_dv_t30,
-                d2u_dp2_t46,
-                d2u_dpdv_t27,
-                d2u_dv2_t41,
-            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -1641,24 +1407,10 @@ pub mod bounded_thesis {
                 let d2u_dv2_t22 = -d2u_dv2_t21;
                 (sigma_t0, du_dp_t16, du_dv_t19, d2u_dp2_t27, d2u_dpdv_t13, d2u_dv2_t22)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t26,
-                    du_dv_t29,
-                    d2u_dp2_t45,
-                    d2u_dpdv_t26,
-                    d2u_dv2_t40,
-                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t7, 0.0, du_dv_t10)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t25,
-                        du_dv_t28,
-                        d2u_dp2_t44,
-                        d2u_dpdv_t25,
-                        d2u_dv2_t39,
-                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t25, du_dv_t28, d2u_dp2_t44, d2u_dpdv_t25, d2u_dv2_t39): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -1725,38 +1477,17 @@ pub mod bounded_thesis {
                         let d2u_dv2_t36 = d2u_dv2_t34 + d2u_dv2_t35;
                         let d2u_dv2_t37 = 2.0 * d2u_dv2_t36;
                         let d2u_dv2_t38 = d2u_dv2_t32 + d2u_dv2_t37;
-                        (
-                            knee_4,
-                            du_dp_t24,
-                            du_dv_t27,
-                            d2u_dp2_t43,
-                            d2u_dpdv_t24,
-                            d2u_dv2_t38,
-                        )
+                        (knee_4, du_dp_t24, du_dv_t27, d2u_dp2_t43, d2u_dpdv_t24, d2u_dv2_t38)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t25,
-                        du_dv_t28,
-                        d2u_dp2_t44,
-                        d2u_dpdv_t25,
-                        d2u_dv2_t39,
-                    )
+                    (sigma_t1, du_dp_t25, du_dv_t28, d2u_dp2_t44, d2u_dpdv_t25, d2u_dv2_t39)
                 };
                 (sigma_t2, du_dp_t26, du_dv_t29, d2u_dp2_t45, d2u_dpdv_t26, d2u_dv2_t40)
             };
             (sigma_t3, du_dp_t27, du_dv_t30, d2u_dp2_t46, d2u_dpdv_t27, d2u_dv2_t41)
         };
-        let (
-            psi,
-            du_dp_t34,
-            du_dv_t37,
-            d2u_dp2_t59,
-            d2u_dpdv_t40,
-            d2u_dv2_t55,
-        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t34, du_dv_t37, d2u_dp2_t59, d2u_dpdv_t40, d2u_dv2_t55): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -1893,8 +1624,7 @@ pub mod bounded_thesis {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t18 = state.v * lie_derivative_t17;
         let lie_derivative_t19 = params.k * lie_derivative_t18;
@@ -1982,16 +1712,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t20: f64 = if state.v <= 2.0 {
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -2011,20 +1739,7 @@ pub mod bounded_thesis {
         let switch_8 = 1.5 + lyapunov_z;
         let switch_9 = 0.5 + lyapunov_z;
         let switch_10 = lyapunov_z - 0.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            knee_u,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            knee_u_3,
-        ]
+        [switch_0, switch_1, switch_2, knee_u, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, knee_u_3]
     }
 }
 /// `double_integrator` with law = `bounded`, shaping = `smooth`.
@@ -2055,12 +1770,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f64, f64, f64, f64) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2074,12 +1784,7 @@ pub mod bounded_smooth {
             let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f64, f64, f64, f64) = if state.v < -1.0 {
                 let switch_1 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2090,25 +1795,14 @@ pub mod bounded_smooth {
                 let d2u_dv2_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f64, f64, f64, f64) = if state.v <= 2.0 {
                         let switch_2 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let du_dv_t4 = 0.5 * omega_1_excess_t12;
@@ -2118,8 +1812,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -2152,14 +1845,7 @@ pub mod bounded_smooth {
         let du_dp_t5 = state.p * du_dp_t4;
         let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
         let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
-        let (
-            psi,
-            du_dp_t13,
-            du_dv_t16,
-            d2u_dp2_t11,
-            d2u_dpdv_t11,
-            d2u_dv2_t17,
-        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t13, du_dv_t16, d2u_dp2_t11, d2u_dpdv_t11, d2u_dv2_t17): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -2370,8 +2056,7 @@ pub mod bounded_smooth {
         let lie_derivative_formula_t0 = params.k * u_sigma;
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = sigma * du_dv_t23;
-        let lie_derivative_formula_t3 = lie_derivative_formula_t1
-            + lie_derivative_formula_t2;
+        let lie_derivative_formula_t3 = lie_derivative_formula_t1 + lie_derivative_formula_t2;
         let lie_derivative_formula = -lie_derivative_formula_t3;
         let lie_derivative_t0 = state.v * u_sigma_t3;
         let lie_derivative_t1 = state.p * state.v;
@@ -2416,12 +2101,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f32, f32, f32, f32) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2435,12 +2115,7 @@ pub mod bounded_smooth {
             let du_dv_t2 = 0.041666668 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f32, f32, f32, f32) = if state.v < -1.0 {
                 let switch_1 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2451,20 +2126,10 @@ pub mod bounded_smooth {
                 let d2u_dv2_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f32, f32, f32, f32) = if state.v <= 2.0 {
                         let switch_2 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -2511,14 +2176,7 @@ pub mod bounded_smooth {
         let du_dp_t5 = state.p * du_dp_t4;
         let du_dp_t6 = u_d_sigma_t1 + du_dp_t5;
         let du_dp_t7 = u_d_sigma_t1 + du_dp_t6;
-        let (
-            psi,
-            du_dp_t13,
-            du_dv_t16,
-            d2u_dp2_t11,
-            d2u_dpdv_t11,
-            d2u_dv2_t17,
-        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t13, du_dv_t16, d2u_dp2_t11, d2u_dpdv_t11, d2u_dv2_t17): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -2729,8 +2387,7 @@ pub mod bounded_smooth {
         let lie_derivative_formula_t0 = params.k * u_sigma;
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = sigma * du_dv_t23;
-        let lie_derivative_formula_t3 = lie_derivative_formula_t1
-            + lie_derivative_formula_t2;
+        let lie_derivative_formula_t3 = lie_derivative_formula_t1 + lie_derivative_formula_t2;
         let lie_derivative_formula = -lie_derivative_formula_t3;
         let lie_derivative_t0 = state.v * u_sigma_t3;
         let lie_derivative_t1 = state.p * state.v;
@@ -2787,12 +2444,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f64, f64, f64, f64) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f64, f64, f64, f64) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2806,12 +2458,7 @@ pub mod bounded_c3 {
             let du_dv_t2 = 0.041666666666666664 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f64, f64, f64, f64) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f64, f64, f64, f64) = if state.v < -1.0 {
                 let switch_5 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2822,25 +2469,14 @@ pub mod bounded_c3 {
                 let d2u_dv2_t0 = -switch_5;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f64, f64, f64, f64) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f64, f64, f64, f64) = if state.v <= 2.0 {
                         let switch_6 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let du_dv_t4 = 0.5 * omega_1_excess_t12;
@@ -2850,8 +2486,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * state.v;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -2868,25 +2503,11 @@ pub mod bounded_c3 {
         };
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t22,
-            d2u_dp2_t32,
-            sigma_int,
-            lie_derivative_t38,
-        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t22, d2u_dp2_t32, sigma_int, lie_derivative_t38): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                du_dp_t21,
-                d2u_dp2_t31,
-                sigma_int_t6,
-                lie_derivative_t37,
-            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, du_dp_t21, d2u_dp2_t31, sigma_int_t6, lie_derivative_t37): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
                 let rise_t0 = -0.5 - state.p;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -2960,35 +2581,14 @@ pub mod bounded_c3 {
                 let lie_derivative_t15 = lie_derivative_t13 + lie_derivative_t14;
                 let lie_derivative_t16 = -0.14285714285714285 * lie_derivative_t15;
                 let lie_derivative_t17 = lie_derivative_t11 + lie_derivative_t16;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t6,
-                    du_dp_t8,
-                    d2u_dp2_t13,
-                    rise_int,
-                    lie_derivative_t17,
-                )
+                (u_sigma_t0, u_d_sigma_t6, du_dp_t8, d2u_dp2_t13, rise_int, lie_derivative_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    du_dp_t20,
-                    d2u_dp2_t30,
-                    sigma_int_t5,
-                    lie_derivative_t36,
-                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, du_dp_t20, d2u_dp2_t30, sigma_int_t5, lie_derivative_t36): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
                     let sigma_int_t1 = state.p * state.p;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        du_dp_t19,
-                        d2u_dp2_t29,
-                        sigma_int_t4,
-                        lie_derivative_t35,
-                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, du_dp_t19, d2u_dp2_t29, sigma_int_t4, lie_derivative_t35): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
                         let switch_2 = state.p - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -3061,73 +2661,30 @@ pub mod bounded_c3 {
                         let lie_derivative_t30 = 4.0 * lie_derivative_t29;
                         let lie_derivative_t31 = 3.0 * rise_int_t22;
                         let lie_derivative_t32 = lie_derivative_t30 + lie_derivative_t31;
-                        let lie_derivative_t33 = -0.14285714285714285
-                            * lie_derivative_t32;
+                        let lie_derivative_t33 = -0.14285714285714285 * lie_derivative_t32;
                         let lie_derivative_t34 = lie_derivative_t28 + lie_derivative_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            du_dp_t18,
-                            d2u_dp2_t28,
-                            rise_int_2,
-                            lie_derivative_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, du_dp_t18, d2u_dp2_t28, rise_int_2, lie_derivative_t34)
                     } else {
                         let sigma_int_t3 = state.p - 0.5178571428571429;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        du_dp_t19,
-                        d2u_dp2_t29,
-                        sigma_int_t4,
-                        lie_derivative_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, du_dp_t19, d2u_dp2_t29, sigma_int_t4, lie_derivative_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    du_dp_t20,
-                    d2u_dp2_t30,
-                    sigma_int_t5,
-                    lie_derivative_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, du_dp_t20, d2u_dp2_t30, sigma_int_t5, lie_derivative_t36)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                du_dp_t21,
-                d2u_dp2_t31,
-                sigma_int_t6,
-                lie_derivative_t37,
-            )
+            (u_sigma_t3, u_d_sigma_t17, du_dp_t21, d2u_dp2_t31, sigma_int_t6, lie_derivative_t37)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t45,
-            du_dv_t33,
-            d2u_dp2_t74,
-            d2u_dpdv_t33,
-            d2u_dv2_t46,
-        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t45, du_dv_t33, d2u_dp2_t74, d2u_dpdv_t33, d2u_dv2_t46): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t5 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t44,
-                du_dv_t32,
-                d2u_dp2_t73,
-                d2u_dpdv_t32,
-                d2u_dv2_t45,
-            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -3208,24 +2765,10 @@ pub mod bounded_c3 {
                 let d2u_dv2_t23 = d2u_dv2_t15 + d2u_dv2_t22;
                 (sigma_t0, du_dp_t31, du_dv_t19, d2u_dp2_t51, d2u_dpdv_t14, d2u_dv2_t23)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t43,
-                    du_dv_t31,
-                    d2u_dp2_t72,
-                    d2u_dpdv_t31,
-                    d2u_dv2_t44,
-                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t42,
-                        du_dv_t30,
-                        d2u_dp2_t71,
-                        d2u_dpdv_t30,
-                        d2u_dv2_t43,
-                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t42, du_dv_t30, d2u_dp2_t71, d2u_dpdv_t30, d2u_dv2_t43): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_10 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_10;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -3308,38 +2851,17 @@ pub mod bounded_c3 {
                         let d2u_dv2_t40 = d2u_dv2_t34 + d2u_dv2_t39;
                         let d2u_dv2_t41 = d2u_dv2_t33 + d2u_dv2_t40;
                         let d2u_dv2_t42 = -d2u_dv2_t41;
-                        (
-                            rise_4,
-                            du_dp_t41,
-                            du_dv_t29,
-                            d2u_dp2_t70,
-                            d2u_dpdv_t29,
-                            d2u_dv2_t42,
-                        )
+                        (rise_4, du_dp_t41, du_dv_t29, d2u_dp2_t70, d2u_dpdv_t29, d2u_dv2_t42)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t42,
-                        du_dv_t30,
-                        d2u_dp2_t71,
-                        d2u_dpdv_t30,
-                        d2u_dv2_t43,
-                    )
+                    (sigma_t1, du_dp_t42, du_dv_t30, d2u_dp2_t71, d2u_dpdv_t30, d2u_dv2_t43)
                 };
                 (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44)
             };
             (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45)
         };
-        let (
-            psi,
-            du_dp_t51,
-            du_dv_t39,
-            d2u_dp2_t86,
-            d2u_dpdv_t45,
-            d2u_dv2_t59,
-        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t51, du_dv_t39, d2u_dp2_t86, d2u_dpdv_t45, d2u_dv2_t59): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -3476,8 +2998,7 @@ pub mod bounded_c3 {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t39 = state.v * lie_derivative_t38;
         let lie_derivative_t40 = params.k * lie_derivative_t39;
@@ -3507,12 +3028,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * state.v;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let du_dv_t0 = 24.0 * state.v;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            du_dv_t10,
-            d2u_dv2_t4,
-        ): (f32, f32, f32, f32) = if state.v < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, du_dv_t10, d2u_dv2_t4): (f32, f32, f32, f32) = if state.v < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3526,12 +3042,7 @@ pub mod bounded_c3 {
             let du_dv_t2 = 0.041666668 * du_dv_t1;
             (omega_1_excess_t8, u_d_omega_t4, du_dv_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                du_dv_t9,
-                d2u_dv2_t3,
-            ): (f32, f32, f32, f32) = if state.v < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, du_dv_t9, d2u_dv2_t3): (f32, f32, f32, f32) = if state.v < -1.0 {
                 let switch_5 = state.v + 1.0;
                 let omega_1_excess_t9 = switch_5 * switch_5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3542,20 +3053,10 @@ pub mod bounded_c3 {
                 let d2u_dv2_t0 = -switch_5;
                 (omega_1_excess_t11, u_d_omega_t6, du_dv_t3, d2u_dv2_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    du_dv_t8,
-                    d2u_dv2_t2,
-                ): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, du_dv_t8, d2u_dv2_t2): (f32, f32, f32, f32) = if state.v <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        du_dv_t7,
-                        d2u_dv2_t1,
-                    ): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, du_dv_t7, d2u_dv2_t1): (f32, f32, f32, f32) = if state.v <= 2.0 {
                         let switch_6 = state.v - 1.0;
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -3586,25 +3087,11 @@ pub mod bounded_c3 {
         };
         let u_d_omega = 1.0 + u_d_omega_t16;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t22,
-            d2u_dp2_t32,
-            sigma_int,
-            lie_derivative_t38,
-        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t22, d2u_dp2_t32, sigma_int, lie_derivative_t38): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
             let sigma_int_t0 = -0.51785713 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                du_dp_t21,
-                d2u_dp2_t31,
-                sigma_int_t6,
-                lie_derivative_t37,
-            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, du_dp_t21, d2u_dp2_t31, sigma_int_t6, lie_derivative_t37): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
                 let rise_t0 = -0.5 - state.p;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -3678,35 +3165,14 @@ pub mod bounded_c3 {
                 let lie_derivative_t15 = lie_derivative_t13 + lie_derivative_t14;
                 let lie_derivative_t16 = -0.14285715 * lie_derivative_t15;
                 let lie_derivative_t17 = lie_derivative_t11 + lie_derivative_t16;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t6,
-                    du_dp_t8,
-                    d2u_dp2_t13,
-                    rise_int,
-                    lie_derivative_t17,
-                )
+                (u_sigma_t0, u_d_sigma_t6, du_dp_t8, d2u_dp2_t13, rise_int, lie_derivative_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    du_dp_t20,
-                    d2u_dp2_t30,
-                    sigma_int_t5,
-                    lie_derivative_t36,
-                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, du_dp_t20, d2u_dp2_t30, sigma_int_t5, lie_derivative_t36): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
                     let sigma_int_t1 = state.p * state.p;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        du_dp_t19,
-                        d2u_dp2_t29,
-                        sigma_int_t4,
-                        lie_derivative_t35,
-                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, du_dp_t19, d2u_dp2_t29, sigma_int_t4, lie_derivative_t35): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
                         let switch_2 = state.p - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -3781,70 +3247,28 @@ pub mod bounded_c3 {
                         let lie_derivative_t32 = lie_derivative_t30 + lie_derivative_t31;
                         let lie_derivative_t33 = -0.14285715 * lie_derivative_t32;
                         let lie_derivative_t34 = lie_derivative_t28 + lie_derivative_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            du_dp_t18,
-                            d2u_dp2_t28,
-                            rise_int_2,
-                            lie_derivative_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, du_dp_t18, d2u_dp2_t28, rise_int_2, lie_derivative_t34)
                     } else {
                         let sigma_int_t3 = state.p - 0.51785713;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        du_dp_t19,
-                        d2u_dp2_t29,
-                        sigma_int_t4,
-                        lie_derivative_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, du_dp_t19, d2u_dp2_t29, sigma_int_t4, lie_derivative_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    du_dp_t20,
-                    d2u_dp2_t30,
-                    sigma_int_t5,
-                    lie_derivative_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, du_dp_t20, d2u_dp2_t30, sigma_int_t5, lie_derivative_t36)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                du_dp_t21,
-                d2u_dp2_t31,
-                sigma_int_t6,
-                lie_derivative_t37,
-            )
+            (u_sigma_t3, u_d_sigma_t17, du_dp_t21, d2u_dp2_t31, sigma_int_t6, lie_derivative_t37)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t45,
-            du_dv_t33,
-            d2u_dp2_t74,
-            d2u_dpdv_t33,
-            d2u_dv2_t46,
-        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t45, du_dv_t33, d2u_dp2_t74, d2u_dpdv_t33, d2u_dv2_t46): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t33 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t5 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t44,
-                du_dv_t32,
-                d2u_dp2_t73,
-                d2u_dpdv_t32,
-                d2u_dv2_t45,
-            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -3925,24 +3349,10 @@ pub mod bounded_c3 {
                 let d2u_dv2_t23 = d2u_dv2_t15 + d2u_dv2_t22;
                 (sigma_t0, du_dp_t31, du_dv_t19, d2u_dp2_t51, d2u_dpdv_t14, d2u_dv2_t23)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t43,
-                    du_dv_t31,
-                    d2u_dp2_t72,
-                    d2u_dpdv_t31,
-                    d2u_dv2_t44,
-                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t22, 0.0, du_dv_t10)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t42,
-                        du_dv_t30,
-                        d2u_dp2_t71,
-                        d2u_dpdv_t30,
-                        d2u_dv2_t43,
-                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t42, du_dv_t30, d2u_dp2_t71, d2u_dpdv_t30, d2u_dv2_t43): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_10 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_10;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -4025,38 +3435,17 @@ pub mod bounded_c3 {
                         let d2u_dv2_t40 = d2u_dv2_t34 + d2u_dv2_t39;
                         let d2u_dv2_t41 = d2u_dv2_t33 + d2u_dv2_t40;
                         let d2u_dv2_t42 = -d2u_dv2_t41;
-                        (
-                            rise_4,
-                            du_dp_t41,
-                            du_dv_t29,
-                            d2u_dp2_t70,
-                            d2u_dpdv_t29,
-                            d2u_dv2_t42,
-                        )
+                        (rise_4, du_dp_t41, du_dv_t29, d2u_dp2_t70, d2u_dpdv_t29, d2u_dv2_t42)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t42,
-                        du_dv_t30,
-                        d2u_dp2_t71,
-                        d2u_dpdv_t30,
-                        d2u_dv2_t43,
-                    )
+                    (sigma_t1, du_dp_t42, du_dv_t30, d2u_dp2_t71, d2u_dpdv_t30, d2u_dv2_t43)
                 };
                 (sigma_t2, du_dp_t43, du_dv_t31, d2u_dp2_t72, d2u_dpdv_t31, d2u_dv2_t44)
             };
             (sigma_t3, du_dp_t44, du_dv_t32, d2u_dp2_t73, d2u_dpdv_t32, d2u_dv2_t45)
         };
-        let (
-            psi,
-            du_dp_t51,
-            du_dv_t39,
-            d2u_dp2_t86,
-            d2u_dpdv_t45,
-            d2u_dv2_t59,
-        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t51, du_dv_t39, d2u_dp2_t86, d2u_dpdv_t45, d2u_dv2_t59): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -4193,8 +3582,7 @@ pub mod bounded_c3 {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t39 = state.v * lie_derivative_t38;
         let lie_derivative_t40 = params.k * lie_derivative_t39;
@@ -4286,16 +3674,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t20: f64 = if state.v <= 2.0 {
                         let omega_1_excess_t12 = switch_6 * switch_6;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -4315,20 +3701,7 @@ pub mod bounded_c3 {
         let switch_8 = 1.5 + lyapunov_z;
         let switch_9 = 0.5 + lyapunov_z;
         let switch_11 = lyapunov_z - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11]
     }
 }
 /// `double_integrator` with law = `bounded`, shaping = `c5`.
@@ -4343,12 +3716,7 @@ pub mod bounded_c5 {
     pub const OPERATIONS: usize = 789;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            du_dv_t21,
-            d2u_dv2_t3,
-        ): (f64, f64, f64, f64) = if state.v < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, du_dv_t21, d2u_dv2_t3): (f64, f64, f64, f64) = if state.v < -1.0 {
             let switch_4 = state.v + 1.0;
             let omega_5_excess_t0 = switch_4 * switch_4;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -4374,12 +3742,7 @@ pub mod bounded_c5 {
             let d2u_dv2_t0 = -0.16666666666666669 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                du_dv_t20,
-                d2u_dv2_t2,
-            ): (f64, f64, f64, f64) = if state.v <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2): (f64, f64, f64, f64) = if state.v <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_5 = state.v - 1.0;
@@ -4411,25 +3774,11 @@ pub mod bounded_c5 {
         };
         let u_d_omega = 1.0 + u_d_omega_t15;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t46,
-            d2u_dp2_t34,
-            sigma_int,
-            lie_derivative_t56,
-        ): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t46, d2u_dp2_t34, sigma_int, lie_derivative_t56): (f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                du_dp_t45,
-                d2u_dp2_t33,
-                sigma_int_t6,
-                lie_derivative_t55,
-            ): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, du_dp_t45, d2u_dp2_t33, sigma_int_t6, lie_derivative_t55): (f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
                 let rise_t0 = -0.5 - state.p;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -4546,35 +3895,14 @@ pub mod bounded_c5 {
                 let lie_derivative_t24 = lie_derivative_t21 + lie_derivative_t23;
                 let lie_derivative_t25 = -0.6363636363636364 * lie_derivative_t24;
                 let lie_derivative_t26 = lie_derivative_t20 + lie_derivative_t25;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t14,
-                    du_dp_t20,
-                    d2u_dp2_t14,
-                    rise_int,
-                    lie_derivative_t26,
-                )
+                (u_sigma_t0, u_d_sigma_t14, du_dp_t20, d2u_dp2_t14, rise_int, lie_derivative_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    du_dp_t44,
-                    d2u_dp2_t32,
-                    sigma_int_t5,
-                    lie_derivative_t54,
-                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, du_dp_t44, d2u_dp2_t32, sigma_int_t5, lie_derivative_t54): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
                     let sigma_int_t1 = state.p * state.p;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        du_dp_t43,
-                        d2u_dp2_t31,
-                        sigma_int_t4,
-                        lie_derivative_t53,
-                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, du_dp_t43, d2u_dp2_t31, sigma_int_t4, lie_derivative_t53): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
                         let switch_2 = state.p - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -4689,73 +4017,30 @@ pub mod bounded_c5 {
                         let lie_derivative_t48 = rise_int_t26 * rise_int_t28;
                         let lie_derivative_t49 = 8.0 * lie_derivative_t48;
                         let lie_derivative_t50 = lie_derivative_t47 + lie_derivative_t49;
-                        let lie_derivative_t51 = -0.6363636363636364
-                            * lie_derivative_t50;
+                        let lie_derivative_t51 = -0.6363636363636364 * lie_derivative_t50;
                         let lie_derivative_t52 = lie_derivative_t46 + lie_derivative_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            du_dp_t42,
-                            d2u_dp2_t30,
-                            rise_int_2,
-                            lie_derivative_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, du_dp_t42, d2u_dp2_t30, rise_int_2, lie_derivative_t52)
                     } else {
                         let sigma_int_t3 = state.p - 0.5113636363636364;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        du_dp_t43,
-                        d2u_dp2_t31,
-                        sigma_int_t4,
-                        lie_derivative_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, du_dp_t43, d2u_dp2_t31, sigma_int_t4, lie_derivative_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    du_dp_t44,
-                    d2u_dp2_t32,
-                    sigma_int_t5,
-                    lie_derivative_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, du_dp_t44, d2u_dp2_t32, sigma_int_t5, lie_derivative_t54)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                du_dp_t45,
-                d2u_dp2_t33,
-                sigma_int_t6,
-                lie_derivative_t55,
-            )
+            (u_sigma_t3, u_d_sigma_t32, du_dp_t45, d2u_dp2_t33, sigma_int_t6, lie_derivative_t55)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t91,
-            du_dv_t66,
-            d2u_dp2_t122,
-            d2u_dpdv_t71,
-            d2u_dv2_t91,
-        ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t91, du_dv_t66, d2u_dp2_t122, d2u_dpdv_t71, d2u_dv2_t91): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t4 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t90,
-                du_dv_t65,
-                d2u_dp2_t121,
-                d2u_dpdv_t70,
-                d2u_dv2_t90,
-            ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90): (f64, f64, f64, f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -4929,24 +4214,10 @@ pub mod bounded_c5 {
                 let d2u_dv2_t45 = d2u_dv2_t23 + d2u_dv2_t44;
                 (sigma_t0, du_dp_t66, du_dv_t41, d2u_dp2_t76, d2u_dpdv_t33, d2u_dv2_t45)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t89,
-                    du_dv_t64,
-                    d2u_dp2_t120,
-                    d2u_dpdv_t69,
-                    d2u_dv2_t89,
-                ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t88,
-                        du_dv_t63,
-                        d2u_dp2_t119,
-                        d2u_dpdv_t68,
-                        d2u_dv2_t88,
-                    ): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t88, du_dv_t63, d2u_dp2_t119, d2u_dpdv_t68, d2u_dv2_t88): (f64, f64, f64, f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_8 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_8;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -5122,38 +4393,17 @@ pub mod bounded_c5 {
                         let d2u_dv2_t85 = d2u_dv2_t46 + d2u_dv2_t84;
                         let d2u_dv2_t86 = d2u_dv2_t64 + d2u_dv2_t85;
                         let d2u_dv2_t87 = -d2u_dv2_t86;
-                        (
-                            rise_4,
-                            du_dp_t87,
-                            du_dv_t62,
-                            d2u_dp2_t118,
-                            d2u_dpdv_t67,
-                            d2u_dv2_t87,
-                        )
+                        (rise_4, du_dp_t87, du_dv_t62, d2u_dp2_t118, d2u_dpdv_t67, d2u_dv2_t87)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t88,
-                        du_dv_t63,
-                        d2u_dp2_t119,
-                        d2u_dpdv_t68,
-                        d2u_dv2_t88,
-                    )
+                    (sigma_t1, du_dp_t88, du_dv_t63, d2u_dp2_t119, d2u_dpdv_t68, d2u_dv2_t88)
                 };
                 (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89)
             };
             (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90)
         };
-        let (
-            psi,
-            du_dp_t97,
-            du_dv_t72,
-            d2u_dp2_t134,
-            d2u_dpdv_t83,
-            d2u_dv2_t104,
-        ): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t97, du_dv_t72, d2u_dp2_t134, d2u_dpdv_t83, d2u_dv2_t104): (f64, f64, f64, f64, f64, f64) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -5290,8 +4540,7 @@ pub mod bounded_c5 {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t57 = state.v * lie_derivative_t56;
         let lie_derivative_t58 = params.k * lie_derivative_t57;
@@ -5315,12 +4564,7 @@ pub mod bounded_c5 {
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            du_dv_t21,
-            d2u_dv2_t3,
-        ): (f32, f32, f32, f32) = if state.v < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, du_dv_t21, d2u_dv2_t3): (f32, f32, f32, f32) = if state.v < -1.0 {
             let switch_4 = state.v + 1.0;
             let omega_5_excess_t0 = switch_4 * switch_4;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -5346,12 +4590,7 @@ pub mod bounded_c5 {
             let d2u_dv2_t0 = -0.16666667 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, du_dv_t9, d2u_dv2_t0)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                du_dv_t20,
-                d2u_dv2_t2,
-            ): (f32, f32, f32, f32) = if state.v <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, du_dv_t20, d2u_dv2_t2): (f32, f32, f32, f32) = if state.v <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_5 = state.v - 1.0;
@@ -5383,25 +4622,11 @@ pub mod bounded_c5 {
         };
         let u_d_omega = 1.0 + u_d_omega_t15;
         let u_t0 = 1.0 / u_d_omega;
-        let (
-            u_sigma,
-            u_d_sigma,
-            du_dp_t46,
-            d2u_dp2_t34,
-            sigma_int,
-            lie_derivative_t56,
-        ): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+        let (u_sigma, u_d_sigma, du_dp_t46, d2u_dp2_t34, sigma_int, lie_derivative_t56): (f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
             let sigma_int_t0 = -0.5113636 - state.p;
             (-1.0, 0.0, 0.0, 0.0, sigma_int_t0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                du_dp_t45,
-                d2u_dp2_t33,
-                sigma_int_t6,
-                lie_derivative_t55,
-            ): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, du_dp_t45, d2u_dp2_t33, sigma_int_t6, lie_derivative_t55): (f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
                 let rise_t0 = -0.5 - state.p;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5518,35 +4743,14 @@ pub mod bounded_c5 {
                 let lie_derivative_t24 = lie_derivative_t21 + lie_derivative_t23;
                 let lie_derivative_t25 = -0.6363636 * lie_derivative_t24;
                 let lie_derivative_t26 = lie_derivative_t20 + lie_derivative_t25;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t14,
-                    du_dp_t20,
-                    d2u_dp2_t14,
-                    rise_int,
-                    lie_derivative_t26,
-                )
+                (u_sigma_t0, u_d_sigma_t14, du_dp_t20, d2u_dp2_t14, rise_int, lie_derivative_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    du_dp_t44,
-                    d2u_dp2_t32,
-                    sigma_int_t5,
-                    lie_derivative_t54,
-                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, du_dp_t44, d2u_dp2_t32, sigma_int_t5, lie_derivative_t54): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
                     let sigma_int_t1 = state.p * state.p;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.p, 1.0, 0.0, 0.0, sigma_int_t2, state.p)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        du_dp_t43,
-                        d2u_dp2_t31,
-                        sigma_int_t4,
-                        lie_derivative_t53,
-                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, du_dp_t43, d2u_dp2_t31, sigma_int_t4, lie_derivative_t53): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
                         let switch_2 = state.p - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -5663,70 +4867,28 @@ pub mod bounded_c5 {
                         let lie_derivative_t50 = lie_derivative_t47 + lie_derivative_t49;
                         let lie_derivative_t51 = -0.6363636 * lie_derivative_t50;
                         let lie_derivative_t52 = lie_derivative_t46 + lie_derivative_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            du_dp_t42,
-                            d2u_dp2_t30,
-                            rise_int_2,
-                            lie_derivative_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, du_dp_t42, d2u_dp2_t30, rise_int_2, lie_derivative_t52)
                     } else {
                         let sigma_int_t3 = state.p - 0.5113636;
                         (1.0, 0.0, 0.0, 0.0, sigma_int_t3, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        du_dp_t43,
-                        d2u_dp2_t31,
-                        sigma_int_t4,
-                        lie_derivative_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, du_dp_t43, d2u_dp2_t31, sigma_int_t4, lie_derivative_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    du_dp_t44,
-                    d2u_dp2_t32,
-                    sigma_int_t5,
-                    lie_derivative_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, du_dp_t44, d2u_dp2_t32, sigma_int_t5, lie_derivative_t54)
             };
-            (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                du_dp_t45,
-                d2u_dp2_t33,
-                sigma_int_t6,
-                lie_derivative_t55,
-            )
+            (u_sigma_t3, u_d_sigma_t32, du_dp_t45, d2u_dp2_t33, sigma_int_t6, lie_derivative_t55)
         };
         let u_t1 = state.v * u_d_sigma;
         let u_t2 = u_t0 * u_t1;
         let u_omega = state.v + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (
-            sigma,
-            du_dp_t91,
-            du_dv_t66,
-            d2u_dp2_t122,
-            d2u_dpdv_t71,
-            d2u_dv2_t91,
-        ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
+        let (sigma, du_dp_t91, du_dv_t66, d2u_dp2_t122, d2u_dpdv_t71, d2u_dv2_t91): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let d2u_dp2_t35 = u_d_sigma * u_d_sigma;
             let d2u_dpdv_t0 = u_d_sigma * u_d_omega;
             let d2u_dv2_t4 = u_d_omega * u_d_omega;
-            let (
-                sigma_t3,
-                du_dp_t90,
-                du_dv_t65,
-                d2u_dp2_t121,
-                d2u_dpdv_t70,
-                d2u_dv2_t90,
-            ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
+            let (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90): (f32, f32, f32, f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -5900,24 +5062,10 @@ pub mod bounded_c5 {
                 let d2u_dv2_t45 = d2u_dv2_t23 + d2u_dv2_t44;
                 (sigma_t0, du_dp_t66, du_dv_t41, d2u_dp2_t76, d2u_dpdv_t33, d2u_dv2_t45)
             } else {
-                let (
-                    sigma_t2,
-                    du_dp_t89,
-                    du_dv_t64,
-                    d2u_dp2_t120,
-                    d2u_dpdv_t69,
-                    d2u_dv2_t89,
-                ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, u_d_sigma, u_d_omega, du_dp_t46, 0.0, du_dv_t21)
                 } else {
-                    let (
-                        sigma_t1,
-                        du_dp_t88,
-                        du_dv_t63,
-                        d2u_dp2_t119,
-                        d2u_dpdv_t68,
-                        d2u_dv2_t88,
-                    ): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, du_dp_t88, du_dv_t63, d2u_dp2_t119, d2u_dpdv_t68, d2u_dv2_t88): (f32, f32, f32, f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_8 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_8;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -6093,38 +5241,17 @@ pub mod bounded_c5 {
                         let d2u_dv2_t85 = d2u_dv2_t46 + d2u_dv2_t84;
                         let d2u_dv2_t86 = d2u_dv2_t64 + d2u_dv2_t85;
                         let d2u_dv2_t87 = -d2u_dv2_t86;
-                        (
-                            rise_4,
-                            du_dp_t87,
-                            du_dv_t62,
-                            d2u_dp2_t118,
-                            d2u_dpdv_t67,
-                            d2u_dv2_t87,
-                        )
+                        (rise_4, du_dp_t87, du_dv_t62, d2u_dp2_t118, d2u_dpdv_t67, d2u_dv2_t87)
                     } else {
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    (
-                        sigma_t1,
-                        du_dp_t88,
-                        du_dv_t63,
-                        d2u_dp2_t119,
-                        d2u_dpdv_t68,
-                        d2u_dv2_t88,
-                    )
+                    (sigma_t1, du_dp_t88, du_dv_t63, d2u_dp2_t119, d2u_dpdv_t68, d2u_dv2_t88)
                 };
                 (sigma_t2, du_dp_t89, du_dv_t64, d2u_dp2_t120, d2u_dpdv_t69, d2u_dv2_t89)
             };
             (sigma_t3, du_dp_t90, du_dv_t65, d2u_dp2_t121, d2u_dpdv_t70, d2u_dv2_t90)
         };
-        let (
-            psi,
-            du_dp_t97,
-            du_dv_t72,
-            d2u_dp2_t134,
-            d2u_dpdv_t83,
-            d2u_dv2_t104,
-        ): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
+        let (psi, du_dp_t97, du_dv_t72, d2u_dp2_t134, d2u_dpdv_t83, d2u_dv2_t104): (f32, f32, f32, f32, f32, f32) = if (state.v >= -1.0) && (state.v <= 1.0) {
             (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
             let psi_t0 = state.v + u_sigma;
@@ -6261,8 +5388,7 @@ pub mod bounded_c5 {
         let lie_derivative_formula_t1 = u_sigma * lie_derivative_formula_t0;
         let lie_derivative_formula_t2 = u_d_omega * lyapunov_z;
         let lie_derivative_formula_t3 = sigma * lie_derivative_formula_t2;
-        let lie_derivative_formula_t4 = lie_derivative_formula_t1
-            + lie_derivative_formula_t3;
+        let lie_derivative_formula_t4 = lie_derivative_formula_t1 + lie_derivative_formula_t3;
         let lie_derivative_formula = -lie_derivative_formula_t4;
         let lie_derivative_t57 = state.v * lie_derivative_t56;
         let lie_derivative_t58 = params.k * lie_derivative_t57;
@@ -6369,17 +5495,6 @@ pub mod bounded_c5 {
         let switch_6 = 1.5 + lyapunov_z;
         let switch_7 = 0.5 + lyapunov_z;
         let switch_9 = lyapunov_z - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9]
     }
 }

@@ -24,10 +24,16 @@ pub mod double_integrator;
 pub mod load;
 #[rustfmt::skip]
 pub mod load_quadrotor;
+/// Behind the `team` feature (`#[feature(team)]`).
+#[cfg(feature = "team")]
 #[rustfmt::skip]
 pub mod load_team_n2;
+/// Behind the `team` feature (`#[feature(team)]`).
+#[cfg(feature = "team")]
 #[rustfmt::skip]
 pub mod load_team_n3;
+/// Behind the `team` feature (`#[feature(team)]`).
+#[cfg(feature = "team")]
 #[rustfmt::skip]
 pub mod load_team_n4;
 #[rustfmt::skip]

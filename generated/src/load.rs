@@ -3924,13 +3924,7 @@ pub mod bounded_thesis {
         p_star: &[[f64; 3]; 5],
     ) -> Outputs<f64> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t7, force_l_ddot_t9): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
@@ -3939,13 +3933,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_l_dot_t6, force_l_ddot_t8): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -3970,31 +3958,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t0 = -2.0 * knee_u;
                 let force_l_ddot_t1 = force_l_ddot_t0 - 1.0;
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t3,
-                    sigma_int_t12,
-                    force_l_dot_t1,
-                    force_l_ddot_t2,
-                )
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_l_dot_t5, force_l_ddot_t7): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_l_dot_t4, force_l_ddot_t6): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -4017,32 +3987,14 @@ pub mod bounded_thesis {
                         let force_l_ddot_t3 = 2.0 * knee_u_2;
                         let force_l_ddot_t4 = 1.0 + force_l_ddot_t3;
                         let force_l_ddot_t5 = 6.0 * force_l_ddot_t4;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_l_dot_t3,
-                            force_l_ddot_t5,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_l_dot_t3, force_l_ddot_t5)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_l_dot_t4, force_l_ddot_t6)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_l_dot_t5, force_l_ddot_t7)
             };
             (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_l_dot_t6, force_l_ddot_t8)
         };
@@ -4054,12 +4006,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -4073,12 +4020,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666666666666664 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -4089,25 +4031,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -4117,8 +4048,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -4127,12 +4057,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666666666666664 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -4144,13 +4069,7 @@ pub mod bounded_thesis {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t26,
-            force_l_ddot_t24,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t26, force_l_ddot_t24): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0, 0.0)
         } else {
@@ -4159,13 +4078,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_1 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_l_dot_t25,
-                force_l_ddot_t23,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_l_dot_t25, force_l_ddot_t23): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_3 = -1.5 - e_p_1;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -4190,31 +4103,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t15 = -2.0 * knee_u_3;
                 let force_l_ddot_t16 = force_l_ddot_t15 - 1.0;
                 let force_l_ddot_t17 = -6.0 * force_l_ddot_t16;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_l_dot_t20,
-                    force_l_ddot_t17,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_l_dot_t20, force_l_ddot_t17)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_l_dot_t24,
-                    force_l_ddot_t22,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_l_dot_t24, force_l_ddot_t22): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_l_dot_t23,
-                        force_l_ddot_t21,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_l_dot_t23, force_l_ddot_t21): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_4 = e_p_1 - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -4237,32 +4132,14 @@ pub mod bounded_thesis {
                         let force_l_ddot_t18 = 2.0 * knee_u_4;
                         let force_l_ddot_t19 = 1.0 + force_l_ddot_t18;
                         let force_l_ddot_t20 = 6.0 * force_l_ddot_t19;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_l_dot_t22,
-                            force_l_ddot_t20,
-                        )
+                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_l_dot_t22, force_l_ddot_t20)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_l_dot_t23,
-                        force_l_ddot_t21,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_l_dot_t23, force_l_ddot_t21)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_l_dot_t24,
-                    force_l_ddot_t22,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_l_dot_t24, force_l_ddot_t22)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_l_dot_t25, force_l_ddot_t23)
         };
@@ -4274,12 +4151,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t27 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t37,
-            force_l_ddot_t29,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t37, force_l_ddot_t29): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4293,12 +4165,7 @@ pub mod bounded_thesis {
             let force_l_dot_t29 = 0.041666666666666664 * force_l_dot_t28;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t29, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t36,
-                force_l_ddot_t28,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t36, force_l_ddot_t28): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4309,25 +4176,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t30, force_l_ddot_t25)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t35,
-                    force_l_ddot_t27,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t35, force_l_ddot_t27): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t34,
-                        force_l_ddot_t26,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t34, force_l_ddot_t26): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t31 = 0.5 * omega_1_excess_t35;
@@ -4337,8 +4193,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -4347,12 +4202,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t33 = 0.041666666666666664 * force_l_dot_t32;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t33, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t34,
-                        force_l_ddot_t26,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t34, force_l_ddot_t26)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t35, force_l_ddot_t27)
             };
@@ -4365,13 +4215,7 @@ pub mod bounded_thesis {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t45,
-            force_l_ddot_t39,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t45, force_l_ddot_t39): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t50, 0.0, 0.0)
         } else {
@@ -4380,13 +4224,7 @@ pub mod bounded_thesis {
             let sigma_int_t53 = e_p_2 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_2 * sigma_int_t51;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_l_dot_t44,
-                force_l_ddot_t38,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_l_dot_t44, force_l_ddot_t38): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_2;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -4411,31 +4249,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t30 = -2.0 * knee_u_5;
                 let force_l_ddot_t31 = force_l_ddot_t30 - 1.0;
                 let force_l_ddot_t32 = -6.0 * force_l_ddot_t31;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_l_dot_t39,
-                    force_l_ddot_t32,
-                )
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_l_dot_t39, force_l_ddot_t32)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_l_dot_t43,
-                    force_l_ddot_t37,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_l_dot_t43, force_l_ddot_t37): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_2, 1.0, sigma_int_t63, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_l_dot_t42,
-                        force_l_ddot_t36,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_l_dot_t42, force_l_ddot_t36): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_6 = e_p_2 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -4458,40 +4278,16 @@ pub mod bounded_thesis {
                         let force_l_ddot_t33 = 2.0 * knee_u_6;
                         let force_l_ddot_t34 = 1.0 + force_l_ddot_t33;
                         let force_l_ddot_t35 = 6.0 * force_l_ddot_t34;
-                        (
-                            knee_6,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_l_dot_t41,
-                            force_l_ddot_t35,
-                        )
+                        (knee_6, u_d_sigma_t26, sigma_int_t70, force_l_dot_t41, force_l_ddot_t35)
                     } else {
                         let sigma_int_t71 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_l_dot_t42,
-                        force_l_ddot_t36,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_l_dot_t42, force_l_ddot_t36)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_l_dot_t43,
-                    force_l_ddot_t37,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_l_dot_t43, force_l_ddot_t37)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_l_dot_t44,
-                force_l_ddot_t38,
-            )
+            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_l_dot_t44, force_l_ddot_t38)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
@@ -4501,12 +4297,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t46 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t56,
-            force_l_ddot_t44,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t56, force_l_ddot_t44): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -4520,12 +4311,7 @@ pub mod bounded_thesis {
             let force_l_dot_t48 = 0.041666666666666664 * force_l_dot_t47;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t48, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t55,
-                force_l_ddot_t43,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t55, force_l_ddot_t43): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -4536,25 +4322,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t40 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t49, force_l_ddot_t40)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t54,
-                    force_l_ddot_t42,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t54, force_l_ddot_t42): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t53,
-                        force_l_ddot_t41,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t53, force_l_ddot_t41): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t50 = 0.5 * omega_1_excess_t58;
@@ -4564,8 +4339,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -4574,12 +4348,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t52 = 0.041666666666666664 * force_l_dot_t51;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t52, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t53,
-                        force_l_ddot_t41,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t53, force_l_ddot_t41)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t54, force_l_ddot_t42)
             };
@@ -4612,18 +4381,18 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t67, force_l_ddot_t52): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t67, force_l_ddot_t52): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t66, force_l_ddot_t51): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t66, force_l_ddot_t51): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -4640,14 +4409,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t46 = -6.0 * force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t60, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t65, force_l_ddot_t50): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t65, force_l_ddot_t50): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t64, force_l_ddot_t49): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t64, force_l_ddot_t49): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let knee_u_8 = lyapunov_z - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -4686,18 +4451,18 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t78, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t78, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t77, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t77, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let knee_u_9 = -1.5 - lyapunov_z_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -4714,14 +4479,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t54 = -6.0 * force_l_ddot_t53;
                 (sigma_t4, force_l_dot_t71, force_l_ddot_t54)
             } else {
-                let (sigma_t6, force_l_dot_t76, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t76, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t75, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t75, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_10 = lyapunov_z_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -4762,18 +4523,18 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -4790,14 +4551,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -5565,13 +5322,7 @@ pub mod bounded_thesis {
         p_star: &[[f32; 3]; 5],
     ) -> Outputs<f32> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t7, force_l_ddot_t9): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
@@ -5580,13 +5331,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_l_dot_t6, force_l_ddot_t8): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -5611,31 +5356,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t0 = -2.0 * knee_u;
                 let force_l_ddot_t1 = force_l_ddot_t0 - 1.0;
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
-                (
-                    u_sigma_t0,
-                    u_d_sigma_t3,
-                    sigma_int_t12,
-                    force_l_dot_t1,
-                    force_l_ddot_t2,
-                )
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_l_dot_t5, force_l_ddot_t7): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_l_dot_t4, force_l_ddot_t6): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -5658,32 +5385,14 @@ pub mod bounded_thesis {
                         let force_l_ddot_t3 = 2.0 * knee_u_2;
                         let force_l_ddot_t4 = 1.0 + force_l_ddot_t3;
                         let force_l_ddot_t5 = 6.0 * force_l_ddot_t4;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_l_dot_t3,
-                            force_l_ddot_t5,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_l_dot_t3, force_l_ddot_t5)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_l_dot_t4, force_l_ddot_t6)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_l_dot_t5, force_l_ddot_t7)
             };
             (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_l_dot_t6, force_l_ddot_t8)
         };
@@ -5695,12 +5404,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5714,12 +5418,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666668 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5730,20 +5429,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -5766,12 +5455,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666668 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -5783,13 +5467,7 @@ pub mod bounded_thesis {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t26,
-            force_l_ddot_t24,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t26, force_l_ddot_t24): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0, 0.0)
         } else {
@@ -5798,13 +5476,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_1 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_l_dot_t25,
-                force_l_ddot_t23,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_l_dot_t25, force_l_ddot_t23): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_3 = -1.5 - e_p_1;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -5829,31 +5501,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t15 = -2.0 * knee_u_3;
                 let force_l_ddot_t16 = force_l_ddot_t15 - 1.0;
                 let force_l_ddot_t17 = -6.0 * force_l_ddot_t16;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_l_dot_t20,
-                    force_l_ddot_t17,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_l_dot_t20, force_l_ddot_t17)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_l_dot_t24,
-                    force_l_ddot_t22,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_l_dot_t24, force_l_ddot_t22): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_l_dot_t23,
-                        force_l_ddot_t21,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_l_dot_t23, force_l_ddot_t21): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_4 = e_p_1 - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -5876,32 +5530,14 @@ pub mod bounded_thesis {
                         let force_l_ddot_t18 = 2.0 * knee_u_4;
                         let force_l_ddot_t19 = 1.0 + force_l_ddot_t18;
                         let force_l_ddot_t20 = 6.0 * force_l_ddot_t19;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_l_dot_t22,
-                            force_l_ddot_t20,
-                        )
+                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_l_dot_t22, force_l_ddot_t20)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_l_dot_t23,
-                        force_l_ddot_t21,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_l_dot_t23, force_l_ddot_t21)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_l_dot_t24,
-                    force_l_ddot_t22,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_l_dot_t24, force_l_ddot_t22)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_l_dot_t25, force_l_ddot_t23)
         };
@@ -5913,12 +5549,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t27 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t37,
-            force_l_ddot_t29,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t37, force_l_ddot_t29): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -5932,12 +5563,7 @@ pub mod bounded_thesis {
             let force_l_dot_t29 = 0.041666668 * force_l_dot_t28;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t29, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t36,
-                force_l_ddot_t28,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t36, force_l_ddot_t28): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -5948,20 +5574,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t30, force_l_ddot_t25)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t35,
-                    force_l_ddot_t27,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t35, force_l_ddot_t27): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t34,
-                        force_l_ddot_t26,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t34, force_l_ddot_t26): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -5984,12 +5600,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t33 = 0.041666668 * force_l_dot_t32;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t33, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t34,
-                        force_l_ddot_t26,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t34, force_l_ddot_t26)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t35, force_l_ddot_t27)
             };
@@ -6002,13 +5613,7 @@ pub mod bounded_thesis {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t45,
-            force_l_ddot_t39,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t45, force_l_ddot_t39): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t50, 0.0, 0.0)
         } else {
@@ -6017,13 +5622,7 @@ pub mod bounded_thesis {
             let sigma_int_t53 = e_p_2 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_2 * sigma_int_t51;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_l_dot_t44,
-                force_l_ddot_t38,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_l_dot_t44, force_l_ddot_t38): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_2;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -6048,31 +5647,13 @@ pub mod bounded_thesis {
                 let force_l_ddot_t30 = -2.0 * knee_u_5;
                 let force_l_ddot_t31 = force_l_ddot_t30 - 1.0;
                 let force_l_ddot_t32 = -6.0 * force_l_ddot_t31;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_l_dot_t39,
-                    force_l_ddot_t32,
-                )
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_l_dot_t39, force_l_ddot_t32)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_l_dot_t43,
-                    force_l_ddot_t37,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_l_dot_t43, force_l_ddot_t37): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_2, 1.0, sigma_int_t63, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_l_dot_t42,
-                        force_l_ddot_t36,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_l_dot_t42, force_l_ddot_t36): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_6 = e_p_2 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -6095,40 +5676,16 @@ pub mod bounded_thesis {
                         let force_l_ddot_t33 = 2.0 * knee_u_6;
                         let force_l_ddot_t34 = 1.0 + force_l_ddot_t33;
                         let force_l_ddot_t35 = 6.0 * force_l_ddot_t34;
-                        (
-                            knee_6,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_l_dot_t41,
-                            force_l_ddot_t35,
-                        )
+                        (knee_6, u_d_sigma_t26, sigma_int_t70, force_l_dot_t41, force_l_ddot_t35)
                     } else {
                         let sigma_int_t71 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_l_dot_t42,
-                        force_l_ddot_t36,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_l_dot_t42, force_l_ddot_t36)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_l_dot_t43,
-                    force_l_ddot_t37,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_l_dot_t43, force_l_ddot_t37)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_l_dot_t44,
-                force_l_ddot_t38,
-            )
+            (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_l_dot_t44, force_l_ddot_t38)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
@@ -6138,12 +5695,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t46 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t56,
-            force_l_ddot_t44,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t56, force_l_ddot_t44): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -6157,12 +5709,7 @@ pub mod bounded_thesis {
             let force_l_dot_t48 = 0.041666668 * force_l_dot_t47;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t48, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t55,
-                force_l_ddot_t43,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t55, force_l_ddot_t43): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -6173,20 +5720,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t40 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t49, force_l_ddot_t40)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t54,
-                    force_l_ddot_t42,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t54, force_l_ddot_t42): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t53,
-                        force_l_ddot_t41,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t53, force_l_ddot_t41): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -6209,12 +5746,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t52 = 0.041666668 * force_l_dot_t51;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t52, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t53,
-                        force_l_ddot_t41,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t53, force_l_ddot_t41)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t54, force_l_ddot_t42)
             };
@@ -6247,18 +5779,18 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t67, force_l_ddot_t52): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t67, force_l_ddot_t52): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t66, force_l_ddot_t51): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t66, force_l_ddot_t51): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -6275,14 +5807,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t46 = -6.0 * force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t60, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t65, force_l_ddot_t50): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t65, force_l_ddot_t50): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t64, force_l_ddot_t49): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t64, force_l_ddot_t49): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let knee_u_8 = lyapunov_z - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -6321,18 +5849,18 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t78, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t78, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t77, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t77, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let knee_u_9 = -1.5 - lyapunov_z_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -6349,14 +5877,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t54 = -6.0 * force_l_ddot_t53;
                 (sigma_t4, force_l_dot_t71, force_l_ddot_t54)
             } else {
-                let (sigma_t6, force_l_dot_t76, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t76, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t75, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t75, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_10 = lyapunov_z_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -6397,18 +5921,18 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -6425,14 +5949,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -7226,20 +6746,10 @@ pub mod bounded_thesis {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t7, force_l_ddot_t9): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, force_l_dot_t6, force_l_ddot_t8): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -7259,20 +6769,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
                 (u_sigma_t0, u_d_sigma_t3, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, force_l_dot_t5, force_l_ddot_t7): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, force_l_dot_t4, force_l_ddot_t6): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -7305,12 +6805,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -7324,12 +6819,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666666666666664 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -7340,25 +6830,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -7368,8 +6847,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -7378,12 +6856,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666666666666664 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -7398,20 +6871,20 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -7428,14 +6901,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t16 = -6.0 * force_l_ddot_t15;
                 (sigma_t0, force_l_dot_t22, force_l_ddot_t16)
             } else {
-                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -7466,20 +6935,10 @@ pub mod bounded_thesis {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t37,
-            force_l_ddot_t32,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t37, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                force_l_dot_t36,
-                force_l_ddot_t31,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, force_l_dot_t36, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -7499,20 +6958,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -6.0 * force_l_ddot_t24;
                 (u_sigma_t4, u_d_sigma_t13, force_l_dot_t31, force_l_ddot_t25)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    force_l_dot_t35,
-                    force_l_ddot_t30,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, force_l_dot_t35, force_l_ddot_t30): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        force_l_dot_t34,
-                        force_l_ddot_t29,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, force_l_dot_t34, force_l_ddot_t29): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -7545,12 +6994,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t38 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t48,
-            force_l_ddot_t37,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t48, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -7564,12 +7008,7 @@ pub mod bounded_thesis {
             let force_l_dot_t40 = 0.041666666666666664 * force_l_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t40, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t47,
-                force_l_ddot_t36,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t47, force_l_ddot_t36): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -7580,25 +7019,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t33 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t41, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t46,
-                    force_l_ddot_t35,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -7608,8 +7036,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -7618,12 +7045,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t44 = 0.041666666666666664 * force_l_dot_t43;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t44, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35)
             };
@@ -7638,20 +7060,20 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -7668,14 +7090,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t39 = -6.0 * force_l_ddot_t38;
                 (sigma_t4, force_l_dot_t52, force_l_ddot_t39)
             } else {
-                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f64, f64, f64) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -7708,20 +7126,10 @@ pub mod bounded_thesis {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t67,
-            force_l_ddot_t55,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t67, force_l_ddot_t55): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                force_l_dot_t66,
-                force_l_ddot_t54,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, force_l_dot_t66, force_l_ddot_t54): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -7741,20 +7149,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t48 = -6.0 * force_l_ddot_t47;
                 (u_sigma_t8, u_d_sigma_t23, force_l_dot_t61, force_l_ddot_t48)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    force_l_dot_t65,
-                    force_l_ddot_t53,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, force_l_dot_t65, force_l_ddot_t53): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        force_l_dot_t64,
-                        force_l_ddot_t52,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, force_l_dot_t64, force_l_ddot_t52): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -7787,12 +7185,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t68 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t78,
-            force_l_ddot_t60,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t78, force_l_ddot_t60): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -7806,12 +7199,7 @@ pub mod bounded_thesis {
             let force_l_dot_t70 = 0.041666666666666664 * force_l_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t70, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t77,
-                force_l_ddot_t59,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t77, force_l_ddot_t59): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -7822,25 +7210,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t56 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t71, force_l_ddot_t56)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t76,
-                    force_l_ddot_t58,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t72 = 0.5 * omega_1_excess_t58;
@@ -7850,8 +7227,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -7860,12 +7236,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t74 = 0.041666666666666664 * force_l_dot_t73;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t74, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58)
             };
@@ -7880,20 +7251,20 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -7910,14 +7281,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -8672,20 +8039,10 @@ pub mod bounded_thesis {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t7, force_l_ddot_t9): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, force_l_dot_t6, force_l_ddot_t8): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -8705,20 +8062,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
                 (u_sigma_t0, u_d_sigma_t3, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, force_l_dot_t5, force_l_ddot_t7): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, force_l_dot_t4, force_l_ddot_t6): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -8751,12 +8098,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -8770,12 +8112,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666668 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -8786,20 +8123,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -8822,12 +8149,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666668 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -8842,20 +8164,20 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -8872,14 +8194,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t16 = -6.0 * force_l_ddot_t15;
                 (sigma_t0, force_l_dot_t22, force_l_ddot_t16)
             } else {
-                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -8910,20 +8228,10 @@ pub mod bounded_thesis {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t37,
-            force_l_ddot_t32,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t37, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                force_l_dot_t36,
-                force_l_ddot_t31,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, force_l_dot_t36, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -8943,20 +8251,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -6.0 * force_l_ddot_t24;
                 (u_sigma_t4, u_d_sigma_t13, force_l_dot_t31, force_l_ddot_t25)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    force_l_dot_t35,
-                    force_l_ddot_t30,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, force_l_dot_t35, force_l_ddot_t30): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        force_l_dot_t34,
-                        force_l_ddot_t29,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, force_l_dot_t34, force_l_ddot_t29): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -8989,12 +8287,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t38 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t48,
-            force_l_ddot_t37,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t48, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -9008,12 +8301,7 @@ pub mod bounded_thesis {
             let force_l_dot_t40 = 0.041666668 * force_l_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t40, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t47,
-                force_l_ddot_t36,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t47, force_l_ddot_t36): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -9024,20 +8312,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t33 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t41, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t46,
-                    force_l_ddot_t35,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -9060,12 +8338,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t44 = 0.041666668 * force_l_dot_t43;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t44, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35)
             };
@@ -9080,20 +8353,20 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -9110,14 +8383,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t39 = -6.0 * force_l_ddot_t38;
                 (sigma_t4, force_l_dot_t52, force_l_ddot_t39)
             } else {
-                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f32, f32, f32) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -9150,20 +8419,10 @@ pub mod bounded_thesis {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t67,
-            force_l_ddot_t55,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t67, force_l_ddot_t55): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                force_l_dot_t66,
-                force_l_ddot_t54,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, force_l_dot_t66, force_l_ddot_t54): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -9183,20 +8442,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t48 = -6.0 * force_l_ddot_t47;
                 (u_sigma_t8, u_d_sigma_t23, force_l_dot_t61, force_l_ddot_t48)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    force_l_dot_t65,
-                    force_l_ddot_t53,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, force_l_dot_t65, force_l_ddot_t53): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        force_l_dot_t64,
-                        force_l_ddot_t52,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, force_l_dot_t64, force_l_ddot_t52): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -9229,12 +8478,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t68 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t78,
-            force_l_ddot_t60,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t78, force_l_ddot_t60): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -9248,12 +8492,7 @@ pub mod bounded_thesis {
             let force_l_dot_t70 = 0.041666668 * force_l_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t70, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t77,
-                force_l_ddot_t59,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t77, force_l_ddot_t59): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -9264,20 +8503,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t56 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t71, force_l_ddot_t56)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t76,
-                    force_l_ddot_t58,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -9300,12 +8529,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t74 = 0.041666668 * force_l_dot_t73;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t74, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58)
             };
@@ -9320,20 +8544,20 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -9350,14 +8574,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -10091,20 +9311,10 @@ pub mod bounded_thesis {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t7, force_l_ddot_t9): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, force_l_dot_t6, force_l_ddot_t8): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -10124,20 +9334,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
                 (u_sigma_t0, u_d_sigma_t3, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, force_l_dot_t5, force_l_ddot_t7): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, force_l_dot_t4, force_l_ddot_t6): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -10170,12 +9370,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -10189,12 +9384,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666666666666664 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -10205,25 +9395,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -10233,8 +9412,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -10243,12 +9421,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666666666666664 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -10263,20 +9436,20 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -10293,14 +9466,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t16 = -6.0 * force_l_ddot_t15;
                 (sigma_t0, force_l_dot_t22, force_l_ddot_t16)
             } else {
-                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -10329,20 +9498,10 @@ pub mod bounded_thesis {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t37,
-            force_l_ddot_t32,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t37, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                force_l_dot_t36,
-                force_l_ddot_t31,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, force_l_dot_t36, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -10362,20 +9521,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -6.0 * force_l_ddot_t24;
                 (u_sigma_t4, u_d_sigma_t13, force_l_dot_t31, force_l_ddot_t25)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    force_l_dot_t35,
-                    force_l_ddot_t30,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, force_l_dot_t35, force_l_ddot_t30): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        force_l_dot_t34,
-                        force_l_ddot_t29,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, force_l_dot_t34, force_l_ddot_t29): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -10408,12 +9557,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t38 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t48,
-            force_l_ddot_t37,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t48, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -10427,12 +9571,7 @@ pub mod bounded_thesis {
             let force_l_dot_t40 = 0.041666666666666664 * force_l_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t40, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t47,
-                force_l_ddot_t36,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t47, force_l_ddot_t36): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -10443,25 +9582,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t33 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t41, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t46,
-                    force_l_ddot_t35,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -10471,8 +9599,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -10481,12 +9608,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t44 = 0.041666666666666664 * force_l_dot_t43;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t44, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35)
             };
@@ -10501,20 +9623,20 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -10531,14 +9653,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t39 = -6.0 * force_l_ddot_t38;
                 (sigma_t4, force_l_dot_t52, force_l_ddot_t39)
             } else {
-                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f64, f64, f64) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -10569,20 +9687,10 @@ pub mod bounded_thesis {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t67,
-            force_l_ddot_t55,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t67, force_l_ddot_t55): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                force_l_dot_t66,
-                force_l_ddot_t54,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, force_l_dot_t66, force_l_ddot_t54): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -10602,20 +9710,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t48 = -6.0 * force_l_ddot_t47;
                 (u_sigma_t8, u_d_sigma_t23, force_l_dot_t61, force_l_ddot_t48)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    force_l_dot_t65,
-                    force_l_ddot_t53,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, force_l_dot_t65, force_l_ddot_t53): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        force_l_dot_t64,
-                        force_l_ddot_t52,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, force_l_dot_t64, force_l_ddot_t52): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -10648,12 +9746,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t68 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t78,
-            force_l_ddot_t60,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t78, force_l_ddot_t60): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -10667,12 +9760,7 @@ pub mod bounded_thesis {
             let force_l_dot_t70 = 0.041666666666666664 * force_l_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t70, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t77,
-                force_l_ddot_t59,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t77, force_l_ddot_t59): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -10683,25 +9771,14 @@ pub mod bounded_thesis {
                 let force_l_ddot_t56 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t71, force_l_ddot_t56)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t76,
-                    force_l_ddot_t58,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t72 = 0.5 * omega_1_excess_t58;
@@ -10711,8 +9788,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -10721,12 +9797,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t74 = 0.041666666666666664 * force_l_dot_t73;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t74, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58)
             };
@@ -10741,20 +9812,20 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -10771,14 +9842,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -11460,20 +10527,10 @@ pub mod bounded_thesis {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t7,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t7, force_l_ddot_t9): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                force_l_dot_t6,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, force_l_dot_t6, force_l_ddot_t8): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -11493,20 +10550,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t2 = -6.0 * force_l_ddot_t1;
                 (u_sigma_t0, u_d_sigma_t3, force_l_dot_t1, force_l_ddot_t2)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    force_l_dot_t5,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, force_l_dot_t5, force_l_ddot_t7): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        force_l_dot_t4,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, force_l_dot_t4, force_l_ddot_t6): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -11539,12 +10586,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t8 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t18,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t18, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -11558,12 +10600,7 @@ pub mod bounded_thesis {
             let force_l_dot_t10 = 0.041666668 * force_l_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t10, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t17,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t17, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -11574,20 +10611,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t10 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t11, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t16,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -11610,12 +10637,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t14 = 0.041666668 * force_l_dot_t13;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t14, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t15,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t15, force_l_ddot_t11)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t16, force_l_ddot_t12)
             };
@@ -11630,20 +10652,20 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t29, force_l_ddot_t22): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t28, force_l_ddot_t21): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let knee_u_3 = -1.5 - lyapunov_z;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -11660,14 +10682,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t16 = -6.0 * force_l_ddot_t15;
                 (sigma_t0, force_l_dot_t22, force_l_ddot_t16)
             } else {
-                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t27, force_l_ddot_t20): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t26, force_l_ddot_t19): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let knee_u_4 = lyapunov_z - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -11696,20 +10714,10 @@ pub mod bounded_thesis {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t37,
-            force_l_ddot_t32,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t37, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                force_l_dot_t36,
-                force_l_ddot_t31,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, force_l_dot_t36, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -11729,20 +10737,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t25 = -6.0 * force_l_ddot_t24;
                 (u_sigma_t4, u_d_sigma_t13, force_l_dot_t31, force_l_ddot_t25)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    force_l_dot_t35,
-                    force_l_ddot_t30,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, force_l_dot_t35, force_l_ddot_t30): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        force_l_dot_t34,
-                        force_l_ddot_t29,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, force_l_dot_t34, force_l_ddot_t29): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -11775,12 +10773,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t38 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t48,
-            force_l_ddot_t37,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t48, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -11794,12 +10787,7 @@ pub mod bounded_thesis {
             let force_l_dot_t40 = 0.041666668 * force_l_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t40, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t47,
-                force_l_ddot_t36,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t47, force_l_ddot_t36): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -11810,20 +10798,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t33 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t41, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t46,
-                    force_l_ddot_t35,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -11846,12 +10824,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t44 = 0.041666668 * force_l_dot_t43;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t44, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t45,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t45, force_l_ddot_t34)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t46, force_l_ddot_t35)
             };
@@ -11866,20 +10839,20 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t59, force_l_ddot_t45): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t58, force_l_ddot_t44): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
@@ -11896,14 +10869,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t39 = -6.0 * force_l_ddot_t38;
                 (sigma_t4, force_l_dot_t52, force_l_ddot_t39)
             } else {
-                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t57, force_l_ddot_t43): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f32, f32, f32) = if lyapunov_z_2
-                        <= 1.5
-                    {
+                    let (sigma_t5, force_l_dot_t56, force_l_ddot_t42): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
@@ -11934,20 +10903,10 @@ pub mod bounded_thesis {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t67,
-            force_l_ddot_t55,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t67, force_l_ddot_t55): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                force_l_dot_t66,
-                force_l_ddot_t54,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, force_l_dot_t66, force_l_ddot_t54): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -11967,20 +10926,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t48 = -6.0 * force_l_ddot_t47;
                 (u_sigma_t8, u_d_sigma_t23, force_l_dot_t61, force_l_ddot_t48)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    force_l_dot_t65,
-                    force_l_ddot_t53,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, force_l_dot_t65, force_l_ddot_t53): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        force_l_dot_t64,
-                        force_l_ddot_t52,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, force_l_dot_t64, force_l_ddot_t52): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -12013,12 +10962,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t68 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t78,
-            force_l_ddot_t60,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t78, force_l_ddot_t60): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -12032,12 +10976,7 @@ pub mod bounded_thesis {
             let force_l_dot_t70 = 0.041666668 * force_l_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t70, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t77,
-                force_l_ddot_t59,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t77, force_l_ddot_t59): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -12048,20 +10987,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t56 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t71, force_l_ddot_t56)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t76,
-                    force_l_ddot_t58,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -12084,12 +11013,7 @@ pub mod bounded_thesis {
                         let force_l_dot_t74 = 0.041666668 * force_l_dot_t73;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t74, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t75,
-                        force_l_ddot_t57,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t75, force_l_ddot_t57)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t76, force_l_ddot_t58)
             };
@@ -12104,20 +11028,20 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t89, force_l_ddot_t68): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t88, force_l_ddot_t67): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
@@ -12134,14 +11058,10 @@ pub mod bounded_thesis {
                 let force_l_ddot_t62 = -6.0 * force_l_ddot_t61;
                 (sigma_t8, force_l_dot_t82, force_l_ddot_t62)
             } else {
-                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t87, force_l_ddot_t66): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3
-                        <= 1.5
-                    {
+                    let (sigma_t9, force_l_dot_t86, force_l_ddot_t65): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
@@ -12885,16 +11805,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -12969,16 +11887,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -13053,16 +11969,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         omega_1_excess_t60
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         omega_1_excess_t65
                     };
                     omega_1_excess_t66
@@ -13098,44 +12012,7 @@ pub mod bounded_thesis {
         let switch_32 = 1.5 + lyapunov_z_3;
         let switch_33 = 0.5 + lyapunov_z_3;
         let switch_34 = lyapunov_z_3 - 0.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            knee_u,
-            switch_4,
-            switch_5,
-            switch_6,
-            knee_u_4,
-            switch_8,
-            switch_9,
-            switch_10,
-            knee_u_7,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            knee_u_3,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            knee_u_6,
-            switch_28,
-            switch_29,
-            switch_30,
-            switch_31,
-            switch_32,
-            switch_33,
-            switch_34,
-            knee_u_9,
-        ]
+        [switch_0, switch_1, switch_2, knee_u, switch_4, switch_5, switch_6, knee_u_4, switch_8, switch_9, switch_10, knee_u_7, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, knee_u_3, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, knee_u_6, switch_28, switch_29, switch_30, switch_31, switch_32, switch_33, switch_34, knee_u_9]
     }
 }
 /// `load` with law = `bounded`, shaping = `smooth`.
@@ -13181,12 +12058,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -13200,12 +12072,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666666666666664 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -13216,25 +12083,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -13244,8 +12100,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -13280,12 +12135,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -13299,12 +12149,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666666666666664 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -13315,25 +12160,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -13343,8 +12177,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -13380,12 +12213,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -13399,12 +12227,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666666666666664 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -13415,25 +12238,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -13443,8 +12255,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -13453,12 +12264,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666666666666664 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -13491,7 +12297,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -13519,7 +12329,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -13549,7 +12363,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -14506,12 +13324,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -14525,12 +13338,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666668 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -14541,20 +13349,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -14603,12 +13401,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -14622,12 +13415,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666668 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -14638,20 +13426,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -14701,12 +13479,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -14720,12 +13493,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666668 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -14736,20 +13504,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -14772,12 +13530,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666668 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -14810,7 +13563,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -14838,7 +13595,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -14868,7 +13629,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -15848,12 +14613,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -15867,12 +14627,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666666666666664 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -15883,25 +14638,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -15911,8 +14655,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -15940,7 +14683,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -15971,12 +14718,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -15990,12 +14732,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666666666666664 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -16006,25 +14743,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -16034,8 +14760,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -16063,7 +14788,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -16096,12 +14825,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -16115,12 +14839,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666666666666664 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -16131,25 +14850,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -16159,8 +14867,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -16169,12 +14876,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666666666666664 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -16193,7 +14895,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -17134,12 +15840,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -17153,12 +15854,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666668 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -17169,20 +15865,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -17224,7 +15910,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -17255,12 +15945,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -17274,12 +15959,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666668 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -17290,20 +15970,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -17345,7 +16015,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -17378,12 +16052,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -17397,12 +16066,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666668 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -17413,20 +16077,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -17449,12 +16103,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666668 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -17473,7 +16122,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -18393,12 +17046,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -18412,12 +17060,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666666666666664 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -18428,25 +17071,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -18456,8 +17088,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -18485,7 +17116,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -18514,12 +17149,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -18533,12 +17163,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666666666666664 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -18549,25 +17174,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -18577,8 +17191,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -18606,7 +17219,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -18637,12 +17254,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -18656,12 +17268,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666666666666664 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -18672,25 +17279,14 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_10 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -18700,8 +17296,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -18710,12 +17305,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666666666666664 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -18734,7 +17324,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -19602,12 +18196,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t0 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t10,
-            force_l_ddot_t4,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t10, force_l_ddot_t4): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -19621,12 +18210,7 @@ pub mod bounded_smooth {
             let force_l_dot_t2 = 0.041666668 * force_l_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t2, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t9,
-                force_l_ddot_t3,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t9, force_l_ddot_t3): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -19637,20 +18221,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t0 = -switch_1;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t3, force_l_ddot_t0)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t8,
-                    force_l_ddot_t2,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t8, force_l_ddot_t2): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t7,
-                        force_l_ddot_t1,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t7, force_l_ddot_t1): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -19692,7 +18266,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t0 = params.k * psi;
         let force_l_t1 = u_sigma * force_l_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -19721,12 +18299,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t11 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t21,
-            force_l_ddot_t9,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t21, force_l_ddot_t9): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -19740,12 +18313,7 @@ pub mod bounded_smooth {
             let force_l_dot_t13 = 0.041666668 * force_l_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t13, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t20,
-                force_l_ddot_t8,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t20, force_l_ddot_t8): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -19756,20 +18324,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t5 = -switch_5;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t14, force_l_ddot_t5)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t19,
-                    force_l_ddot_t7,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t19, force_l_ddot_t7): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t18,
-                        force_l_ddot_t6,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t18, force_l_ddot_t6): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -19811,7 +18369,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t8 = params.k * psi_2;
         let force_l_t9 = u_sigma_2 * force_l_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -19842,12 +18404,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t22 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t32,
-            force_l_ddot_t14,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t32, force_l_ddot_t14): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -19861,12 +18418,7 @@ pub mod bounded_smooth {
             let force_l_dot_t24 = 0.041666668 * force_l_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t24, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t31,
-                force_l_ddot_t13,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t31, force_l_ddot_t13): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_9 * switch_9;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -19877,20 +18429,10 @@ pub mod bounded_smooth {
                 let force_l_ddot_t10 = -switch_9;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t25, force_l_ddot_t10)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t30,
-                    force_l_ddot_t12,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_10 * switch_10;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -19913,12 +18455,7 @@ pub mod bounded_smooth {
                         let force_l_dot_t28 = 0.041666668 * force_l_dot_t27;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t28, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t29,
-                        force_l_ddot_t11,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t29, force_l_ddot_t11)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t30, force_l_ddot_t12)
             };
@@ -19937,7 +18474,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t16 = params.k * psi_3;
         let force_l_t17 = u_sigma_3 * force_l_t16;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -20808,20 +19349,7 @@ pub mod bounded_smooth {
         let switch_7 = e_v_1 - 2.0;
         let switch_8 = 2.0 + e_v_2;
         let switch_11 = e_v_2 - 2.0;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11]
     }
 }
 /// `load` with law = `bounded`, shaping = `c3`.
@@ -20853,23 +19381,11 @@ pub mod bounded_c3 {
         p_star: &[[f64; 3]; 5],
     ) -> Outputs<f64> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t22, force_l_ddot_t32): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_l_dot_t21, force_l_ddot_t31): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -20927,24 +19443,12 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_l_dot_t20, force_l_ddot_t30): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_l_dot_t19, force_l_ddot_t29): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -21002,32 +19506,14 @@ pub mod bounded_c3 {
                         let force_l_ddot_t26 = force_l_ddot_t24 + force_l_ddot_t25;
                         let force_l_ddot_t27 = force_l_ddot_t23 + force_l_ddot_t26;
                         let force_l_ddot_t28 = -force_l_ddot_t27;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_l_dot_t18,
-                            force_l_ddot_t28,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_l_dot_t18, force_l_ddot_t28)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t3, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_l_dot_t19, force_l_ddot_t29)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_l_dot_t20, force_l_ddot_t30)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_l_dot_t21, force_l_ddot_t31)
         };
@@ -21039,12 +19525,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -21058,12 +19539,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666666666666664 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -21074,25 +19550,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -21102,8 +19567,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -21112,12 +19576,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666666666666664 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -21129,23 +19588,11 @@ pub mod bounded_c3 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t56,
-            force_l_ddot_t70,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t56, force_l_ddot_t70): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5178571428571429 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_l_dot_t55,
-                force_l_ddot_t69,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_l_dot_t55, force_l_ddot_t69): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t15 = -0.5 - e_p_1;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -21201,32 +19648,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t49 = 8.0 * u_d_sigma_t18;
                 let force_l_ddot_t50 = force_l_ddot_t48 + force_l_ddot_t49;
                 let force_l_ddot_t51 = force_l_ddot_t47 + force_l_ddot_t50;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t24,
-                    rise_int_3,
-                    force_l_dot_t42,
-                    force_l_ddot_t51,
-                )
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_l_dot_t42, force_l_ddot_t51)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_l_dot_t54,
-                    force_l_ddot_t68,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_l_dot_t54, force_l_ddot_t68): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_l_dot_t53,
-                        force_l_ddot_t67,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_l_dot_t53, force_l_ddot_t67): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t23 = 1.0 - switch_6;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -21284,32 +19713,14 @@ pub mod bounded_c3 {
                         let force_l_ddot_t64 = force_l_ddot_t62 + force_l_ddot_t63;
                         let force_l_ddot_t65 = force_l_ddot_t61 + force_l_ddot_t64;
                         let force_l_ddot_t66 = -force_l_ddot_t65;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_l_dot_t52,
-                            force_l_ddot_t66,
-                        )
+                        (rise_4, u_d_sigma_t32, rise_int_4, force_l_dot_t52, force_l_ddot_t66)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t10, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_l_dot_t53,
-                        force_l_ddot_t67,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_l_dot_t53, force_l_ddot_t67)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_l_dot_t54,
-                    force_l_ddot_t68,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_l_dot_t54, force_l_ddot_t68)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_l_dot_t55, force_l_ddot_t69)
         };
@@ -21321,12 +19732,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t57 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t67,
-            force_l_ddot_t75,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t67, force_l_ddot_t75): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -21340,12 +19746,7 @@ pub mod bounded_c3 {
             let force_l_dot_t59 = 0.041666666666666664 * force_l_dot_t58;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t59, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t66,
-                force_l_ddot_t74,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t66, force_l_ddot_t74): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -21356,25 +19757,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t71 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t60, force_l_ddot_t71)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t65,
-                    force_l_ddot_t73,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t65, force_l_ddot_t73): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t64,
-                        force_l_ddot_t72,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t64, force_l_ddot_t72): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t61 = 0.5 * omega_1_excess_t35;
@@ -21384,8 +19774,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -21394,12 +19783,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t63 = 0.041666666666666664 * force_l_dot_t62;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t63, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t64,
-                        force_l_ddot_t72,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t64, force_l_ddot_t72)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t65, force_l_ddot_t73)
             };
@@ -21412,23 +19796,11 @@ pub mod bounded_c3 {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t90,
-            force_l_ddot_t108,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t90, force_l_ddot_t108): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t14 = -0.5178571428571429 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_l_dot_t89,
-                force_l_ddot_t107,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_l_dot_t89, force_l_ddot_t107): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t30 = -0.5 - e_p_2;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -21484,32 +19856,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t87 = 8.0 * u_d_sigma_t36;
                 let force_l_ddot_t88 = force_l_ddot_t86 + force_l_ddot_t87;
                 let force_l_ddot_t89 = force_l_ddot_t85 + force_l_ddot_t88;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t42,
-                    rise_int_5,
-                    force_l_dot_t76,
-                    force_l_ddot_t89,
-                )
+                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_l_dot_t76, force_l_ddot_t89)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_l_dot_t88,
-                    force_l_ddot_t106,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_l_dot_t88, force_l_ddot_t106): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_l_dot_t87,
-                        force_l_ddot_t105,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_l_dot_t87, force_l_ddot_t105): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t38 = 1.0 - switch_10;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -21567,40 +19921,16 @@ pub mod bounded_c3 {
                         let force_l_ddot_t102 = force_l_ddot_t100 + force_l_ddot_t101;
                         let force_l_ddot_t103 = force_l_ddot_t99 + force_l_ddot_t102;
                         let force_l_ddot_t104 = -force_l_ddot_t103;
-                        (
-                            rise_6,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_l_dot_t86,
-                            force_l_ddot_t104,
-                        )
+                        (rise_6, u_d_sigma_t50, rise_int_6, force_l_dot_t86, force_l_ddot_t104)
                     } else {
                         let sigma_int_t17 = e_p_2 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t17, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_l_dot_t87,
-                        force_l_ddot_t105,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_l_dot_t87, force_l_ddot_t105)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_l_dot_t88,
-                    force_l_ddot_t106,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_l_dot_t88, force_l_ddot_t106)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_l_dot_t89,
-                force_l_ddot_t107,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_l_dot_t89, force_l_ddot_t107)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
@@ -21610,12 +19940,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t91 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t101,
-            force_l_ddot_t113,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t101, force_l_ddot_t113): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -21629,12 +19954,7 @@ pub mod bounded_c3 {
             let force_l_dot_t93 = 0.041666666666666664 * force_l_dot_t92;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t93, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t100,
-                force_l_ddot_t112,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t100, force_l_ddot_t112): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -21645,25 +19965,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t109 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t94, force_l_ddot_t109)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t99,
-                    force_l_ddot_t111,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t99, force_l_ddot_t111): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t98,
-                        force_l_ddot_t110,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t98, force_l_ddot_t110): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t95 = 0.5 * omega_1_excess_t58;
@@ -21673,8 +19982,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -21683,12 +19991,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t97 = 0.041666666666666664 * force_l_dot_t96;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t97, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t98,
-                        force_l_ddot_t110,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t98, force_l_ddot_t110)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t99, force_l_ddot_t111)
             };
@@ -21721,18 +20024,18 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t120, force_l_ddot_t136): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t120, force_l_ddot_t136): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t119, force_l_ddot_t135): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t119, force_l_ddot_t135): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -21761,16 +20064,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t122 = force_l_ddot_t118 + force_l_ddot_t121;
                 (sigma_t0, force_l_dot_t108, force_l_ddot_t122)
             } else {
-                let (sigma_t2, force_l_dot_t118, force_l_ddot_t134): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t118, force_l_ddot_t134): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t1,
-                        force_l_dot_t117,
-                        force_l_ddot_t133,
-                    ): (f64, f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_l_dot_t117, force_l_ddot_t133): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t53 = 1.0 - switch_18;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -21824,18 +20121,18 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t139, force_l_ddot_t159): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t139, force_l_ddot_t159): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t138, force_l_ddot_t158): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t138, force_l_ddot_t158): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t60 = -0.5 - lyapunov_z_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -21864,16 +20161,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t145 = force_l_ddot_t141 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t127, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t137, force_l_ddot_t157): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t137, force_l_ddot_t157): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t136, force_l_ddot_t156): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t68 = 1.0 - switch_26;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -21929,18 +20220,18 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -21969,16 +20260,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -22761,23 +21046,11 @@ pub mod bounded_c3 {
         p_star: &[[f32; 3]; 5],
     ) -> Outputs<f32> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t22, force_l_ddot_t32): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.51785713 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_l_dot_t21, force_l_ddot_t31): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -22835,24 +21108,12 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_l_dot_t20, force_l_ddot_t30): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_l_dot_t19, force_l_ddot_t29): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -22910,32 +21171,14 @@ pub mod bounded_c3 {
                         let force_l_ddot_t26 = force_l_ddot_t24 + force_l_ddot_t25;
                         let force_l_ddot_t27 = force_l_ddot_t23 + force_l_ddot_t26;
                         let force_l_ddot_t28 = -force_l_ddot_t27;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_l_dot_t18,
-                            force_l_ddot_t28,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_l_dot_t18, force_l_ddot_t28)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.51785713;
                         (1.0, 0.0, sigma_int_t3, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_l_dot_t19, force_l_ddot_t29)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_l_dot_t20, force_l_ddot_t30)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_l_dot_t21, force_l_ddot_t31)
         };
@@ -22947,12 +21190,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -22966,12 +21204,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666668 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -22982,20 +21215,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -23018,12 +21241,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666668 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -23035,23 +21253,11 @@ pub mod bounded_c3 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t56,
-            force_l_ddot_t70,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t56, force_l_ddot_t70): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.51785713 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_l_dot_t55,
-                force_l_ddot_t69,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_l_dot_t55, force_l_ddot_t69): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t15 = -0.5 - e_p_1;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -23107,32 +21313,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t49 = 8.0 * u_d_sigma_t18;
                 let force_l_ddot_t50 = force_l_ddot_t48 + force_l_ddot_t49;
                 let force_l_ddot_t51 = force_l_ddot_t47 + force_l_ddot_t50;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t24,
-                    rise_int_3,
-                    force_l_dot_t42,
-                    force_l_ddot_t51,
-                )
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_l_dot_t42, force_l_ddot_t51)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_l_dot_t54,
-                    force_l_ddot_t68,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_l_dot_t54, force_l_ddot_t68): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_l_dot_t53,
-                        force_l_ddot_t67,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_l_dot_t53, force_l_ddot_t67): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t23 = 1.0 - switch_6;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -23190,32 +21378,14 @@ pub mod bounded_c3 {
                         let force_l_ddot_t64 = force_l_ddot_t62 + force_l_ddot_t63;
                         let force_l_ddot_t65 = force_l_ddot_t61 + force_l_ddot_t64;
                         let force_l_ddot_t66 = -force_l_ddot_t65;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_l_dot_t52,
-                            force_l_ddot_t66,
-                        )
+                        (rise_4, u_d_sigma_t32, rise_int_4, force_l_dot_t52, force_l_ddot_t66)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.51785713;
                         (1.0, 0.0, sigma_int_t10, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_l_dot_t53,
-                        force_l_ddot_t67,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_l_dot_t53, force_l_ddot_t67)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_l_dot_t54,
-                    force_l_ddot_t68,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_l_dot_t54, force_l_ddot_t68)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_l_dot_t55, force_l_ddot_t69)
         };
@@ -23227,12 +21397,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t57 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t67,
-            force_l_ddot_t75,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t67, force_l_ddot_t75): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -23246,12 +21411,7 @@ pub mod bounded_c3 {
             let force_l_dot_t59 = 0.041666668 * force_l_dot_t58;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t59, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t66,
-                force_l_ddot_t74,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t66, force_l_ddot_t74): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -23262,20 +21422,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t71 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t60, force_l_ddot_t71)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t65,
-                    force_l_ddot_t73,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t65, force_l_ddot_t73): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t64,
-                        force_l_ddot_t72,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t64, force_l_ddot_t72): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -23298,12 +21448,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t63 = 0.041666668 * force_l_dot_t62;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t63, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t64,
-                        force_l_ddot_t72,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t64, force_l_ddot_t72)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t65, force_l_ddot_t73)
             };
@@ -23316,23 +21461,11 @@ pub mod bounded_c3 {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t90,
-            force_l_ddot_t108,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t90, force_l_ddot_t108): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t14 = -0.51785713 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_l_dot_t89,
-                force_l_ddot_t107,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_l_dot_t89, force_l_ddot_t107): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t30 = -0.5 - e_p_2;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -23388,32 +21521,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t87 = 8.0 * u_d_sigma_t36;
                 let force_l_ddot_t88 = force_l_ddot_t86 + force_l_ddot_t87;
                 let force_l_ddot_t89 = force_l_ddot_t85 + force_l_ddot_t88;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t42,
-                    rise_int_5,
-                    force_l_dot_t76,
-                    force_l_ddot_t89,
-                )
+                (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_l_dot_t76, force_l_ddot_t89)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_l_dot_t88,
-                    force_l_ddot_t106,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_l_dot_t88, force_l_ddot_t106): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_l_dot_t87,
-                        force_l_ddot_t105,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_l_dot_t87, force_l_ddot_t105): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t38 = 1.0 - switch_10;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -23471,40 +21586,16 @@ pub mod bounded_c3 {
                         let force_l_ddot_t102 = force_l_ddot_t100 + force_l_ddot_t101;
                         let force_l_ddot_t103 = force_l_ddot_t99 + force_l_ddot_t102;
                         let force_l_ddot_t104 = -force_l_ddot_t103;
-                        (
-                            rise_6,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_l_dot_t86,
-                            force_l_ddot_t104,
-                        )
+                        (rise_6, u_d_sigma_t50, rise_int_6, force_l_dot_t86, force_l_ddot_t104)
                     } else {
                         let sigma_int_t17 = e_p_2 - 0.51785713;
                         (1.0, 0.0, sigma_int_t17, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_l_dot_t87,
-                        force_l_ddot_t105,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_l_dot_t87, force_l_ddot_t105)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_l_dot_t88,
-                    force_l_ddot_t106,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_l_dot_t88, force_l_ddot_t106)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_l_dot_t89,
-                force_l_ddot_t107,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_l_dot_t89, force_l_ddot_t107)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
@@ -23514,12 +21605,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t91 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t101,
-            force_l_ddot_t113,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t101, force_l_ddot_t113): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -23533,12 +21619,7 @@ pub mod bounded_c3 {
             let force_l_dot_t93 = 0.041666668 * force_l_dot_t92;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t93, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t100,
-                force_l_ddot_t112,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t100, force_l_ddot_t112): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -23549,20 +21630,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t109 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t94, force_l_ddot_t109)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t99,
-                    force_l_ddot_t111,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t99, force_l_ddot_t111): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t98,
-                        force_l_ddot_t110,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t98, force_l_ddot_t110): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -23585,12 +21656,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t97 = 0.041666668 * force_l_dot_t96;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t97, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t98,
-                        force_l_ddot_t110,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t98, force_l_ddot_t110)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t99, force_l_ddot_t111)
             };
@@ -23623,18 +21689,18 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t120, force_l_ddot_t136): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t120, force_l_ddot_t136): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t119, force_l_ddot_t135): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t119, force_l_ddot_t135): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -23663,16 +21729,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t122 = force_l_ddot_t118 + force_l_ddot_t121;
                 (sigma_t0, force_l_dot_t108, force_l_ddot_t122)
             } else {
-                let (sigma_t2, force_l_dot_t118, force_l_ddot_t134): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t118, force_l_ddot_t134): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t1,
-                        force_l_dot_t117,
-                        force_l_ddot_t133,
-                    ): (f32, f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_l_dot_t117, force_l_ddot_t133): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t53 = 1.0 - switch_18;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -23726,18 +21786,18 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t139, force_l_ddot_t159): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t139, force_l_ddot_t159): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t138, force_l_ddot_t158): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t138, force_l_ddot_t158): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t60 = -0.5 - lyapunov_z_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -23766,16 +21826,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t145 = force_l_ddot_t141 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t127, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t137, force_l_ddot_t157): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t137, force_l_ddot_t157): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t136, force_l_ddot_t156): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t68 = 1.0 - switch_26;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -23831,18 +21885,18 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -23871,16 +21925,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -24689,20 +22737,10 @@ pub mod bounded_c3 {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t22, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, force_l_dot_t21, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -24745,20 +22783,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, force_l_dot_t20, force_l_ddot_t30): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, force_l_dot_t19, force_l_ddot_t29): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -24818,12 +22846,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -24837,12 +22860,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666666666666664 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -24853,25 +22871,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -24881,8 +22888,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -24891,12 +22897,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666666666666664 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -24911,20 +22912,20 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -24953,14 +22954,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t46 = force_l_ddot_t42 + force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t40, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_18;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -25006,20 +23003,10 @@ pub mod bounded_c3 {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t75,
-            force_l_ddot_t93,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t75, force_l_ddot_t93): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                force_l_dot_t74,
-                force_l_ddot_t92,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, force_l_dot_t74, force_l_ddot_t92): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -25062,20 +23049,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t74 = force_l_ddot_t70 + force_l_ddot_t73;
                 (u_sigma_t4, u_d_sigma_t24, force_l_dot_t61, force_l_ddot_t74)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    force_l_dot_t73,
-                    force_l_ddot_t91,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, force_l_dot_t73, force_l_ddot_t91): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        force_l_dot_t72,
-                        force_l_ddot_t90,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, force_l_dot_t72, force_l_ddot_t90): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -25135,12 +23112,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t76 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t86,
-            force_l_ddot_t98,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t86, force_l_ddot_t98): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -25154,12 +23126,7 @@ pub mod bounded_c3 {
             let force_l_dot_t78 = 0.041666666666666664 * force_l_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t78, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t85,
-                force_l_ddot_t97,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t85, force_l_ddot_t97): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -25170,25 +23137,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t94 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t79, force_l_ddot_t94)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t84,
-                    force_l_ddot_t96,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -25198,8 +23154,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -25208,12 +23163,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t82 = 0.041666666666666664 * force_l_dot_t81;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t82, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96)
             };
@@ -25228,20 +23178,20 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -25270,16 +23220,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
                 (sigma_t4, force_l_dot_t93, force_l_ddot_t107)
             } else {
-                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t102,
-                        force_l_ddot_t118,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t102, force_l_ddot_t118): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t53 = 1.0 - switch_26;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -25327,20 +23271,10 @@ pub mod bounded_c3 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t128,
-            force_l_ddot_t154,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t128, force_l_ddot_t154): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                force_l_dot_t127,
-                force_l_ddot_t153,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, force_l_dot_t127, force_l_ddot_t153): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t60 = -0.5 - e_p_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -25383,20 +23317,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t135 = force_l_ddot_t131 + force_l_ddot_t134;
                 (u_sigma_t8, u_d_sigma_t42, force_l_dot_t114, force_l_ddot_t135)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    force_l_dot_t126,
-                    force_l_ddot_t152,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, force_l_dot_t126, force_l_ddot_t152): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        force_l_dot_t125,
-                        force_l_ddot_t151,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, force_l_dot_t125, force_l_ddot_t151): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -25456,12 +23380,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t129 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t139,
-            force_l_ddot_t159,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t139, force_l_ddot_t159): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -25475,12 +23394,7 @@ pub mod bounded_c3 {
             let force_l_dot_t131 = 0.041666666666666664 * force_l_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t131, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t138,
-                force_l_ddot_t158,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t138, force_l_ddot_t158): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -25491,25 +23405,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t155 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t132, force_l_ddot_t155)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t137,
-                    force_l_ddot_t157,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t133 = 0.5 * omega_1_excess_t58;
@@ -25519,8 +23422,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -25529,12 +23431,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t135 = 0.041666666666666664 * force_l_dot_t134;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t135, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157)
             };
@@ -25549,20 +23446,20 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -25591,16 +23488,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -26370,20 +24261,10 @@ pub mod bounded_c3 {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t22, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, force_l_dot_t21, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -26426,20 +24307,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, force_l_dot_t20, force_l_ddot_t30): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, force_l_dot_t19, force_l_ddot_t29): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -26499,12 +24370,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -26518,12 +24384,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666668 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -26534,20 +24395,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -26570,12 +24421,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666668 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -26590,20 +24436,20 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -26632,14 +24478,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t46 = force_l_ddot_t42 + force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t40, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_18;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -26685,20 +24527,10 @@ pub mod bounded_c3 {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t75,
-            force_l_ddot_t93,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t75, force_l_ddot_t93): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                force_l_dot_t74,
-                force_l_ddot_t92,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, force_l_dot_t74, force_l_ddot_t92): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -26741,20 +24573,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t74 = force_l_ddot_t70 + force_l_ddot_t73;
                 (u_sigma_t4, u_d_sigma_t24, force_l_dot_t61, force_l_ddot_t74)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    force_l_dot_t73,
-                    force_l_ddot_t91,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, force_l_dot_t73, force_l_ddot_t91): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        force_l_dot_t72,
-                        force_l_ddot_t90,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, force_l_dot_t72, force_l_ddot_t90): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -26814,12 +24636,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t76 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t86,
-            force_l_ddot_t98,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t86, force_l_ddot_t98): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -26833,12 +24650,7 @@ pub mod bounded_c3 {
             let force_l_dot_t78 = 0.041666668 * force_l_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t78, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t85,
-                force_l_ddot_t97,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t85, force_l_ddot_t97): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -26849,20 +24661,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t94 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t79, force_l_ddot_t94)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t84,
-                    force_l_ddot_t96,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -26885,12 +24687,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t82 = 0.041666668 * force_l_dot_t81;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t82, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96)
             };
@@ -26905,20 +24702,20 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -26947,16 +24744,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
                 (sigma_t4, force_l_dot_t93, force_l_ddot_t107)
             } else {
-                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t102,
-                        force_l_ddot_t118,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t102, force_l_ddot_t118): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t53 = 1.0 - switch_26;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -27004,20 +24795,10 @@ pub mod bounded_c3 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t128,
-            force_l_ddot_t154,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t128, force_l_ddot_t154): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                force_l_dot_t127,
-                force_l_ddot_t153,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, force_l_dot_t127, force_l_ddot_t153): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t60 = -0.5 - e_p_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -27060,20 +24841,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t135 = force_l_ddot_t131 + force_l_ddot_t134;
                 (u_sigma_t8, u_d_sigma_t42, force_l_dot_t114, force_l_ddot_t135)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    force_l_dot_t126,
-                    force_l_ddot_t152,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, force_l_dot_t126, force_l_ddot_t152): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        force_l_dot_t125,
-                        force_l_ddot_t151,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, force_l_dot_t125, force_l_ddot_t151): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -27133,12 +24904,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t129 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t139,
-            force_l_ddot_t159,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t139, force_l_ddot_t159): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -27152,12 +24918,7 @@ pub mod bounded_c3 {
             let force_l_dot_t131 = 0.041666668 * force_l_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t131, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t138,
-                force_l_ddot_t158,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t138, force_l_ddot_t158): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -27168,20 +24929,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t155 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t132, force_l_ddot_t155)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t137,
-                    force_l_ddot_t157,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -27204,12 +24955,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t135 = 0.041666668 * force_l_dot_t134;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t135, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157)
             };
@@ -27224,20 +24970,20 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -27266,16 +25012,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -28024,20 +25764,10 @@ pub mod bounded_c3 {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t22, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, force_l_dot_t21, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -28080,20 +25810,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, force_l_dot_t20, force_l_ddot_t30): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, force_l_dot_t19, force_l_ddot_t29): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -28153,12 +25873,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -28172,12 +25887,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666666666666664 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -28188,25 +25898,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f64, f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_14 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_l_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -28216,8 +25915,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -28226,12 +25924,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666666666666664 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -28246,20 +25939,20 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -28288,14 +25981,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t46 = force_l_ddot_t42 + force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t40, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_18;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -28339,20 +26028,10 @@ pub mod bounded_c3 {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t75,
-            force_l_ddot_t93,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t75, force_l_ddot_t93): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                force_l_dot_t74,
-                force_l_ddot_t92,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, force_l_dot_t74, force_l_ddot_t92): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -28395,20 +26074,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t74 = force_l_ddot_t70 + force_l_ddot_t73;
                 (u_sigma_t4, u_d_sigma_t24, force_l_dot_t61, force_l_ddot_t74)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    force_l_dot_t73,
-                    force_l_ddot_t91,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, force_l_dot_t73, force_l_ddot_t91): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        force_l_dot_t72,
-                        force_l_ddot_t90,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, force_l_dot_t72, force_l_ddot_t90): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -28468,12 +26137,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t76 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t86,
-            force_l_ddot_t98,
-        ): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t86, force_l_ddot_t98): (f64, f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -28487,12 +26151,7 @@ pub mod bounded_c3 {
             let force_l_dot_t78 = 0.041666666666666664 * force_l_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t78, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t85,
-                force_l_ddot_t97,
-            ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t85, force_l_ddot_t97): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -28503,25 +26162,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t94 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t79, force_l_ddot_t94)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t84,
-                    force_l_ddot_t96,
-                ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    ): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95): (f64, f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_l_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -28531,8 +26179,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -28541,12 +26188,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t82 = 0.041666666666666664 * force_l_dot_t81;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t82, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96)
             };
@@ -28561,20 +26203,20 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -28603,16 +26245,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
                 (sigma_t4, force_l_dot_t93, force_l_ddot_t107)
             } else {
-                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t102,
-                        force_l_ddot_t118,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t102, force_l_ddot_t118): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t53 = 1.0 - switch_26;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -28658,20 +26294,10 @@ pub mod bounded_c3 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t128,
-            force_l_ddot_t154,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t128, force_l_ddot_t154): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                force_l_dot_t127,
-                force_l_ddot_t153,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, force_l_dot_t127, force_l_ddot_t153): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t60 = -0.5 - e_p_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -28714,20 +26340,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t135 = force_l_ddot_t131 + force_l_ddot_t134;
                 (u_sigma_t8, u_d_sigma_t42, force_l_dot_t114, force_l_ddot_t135)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    force_l_dot_t126,
-                    force_l_ddot_t152,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, force_l_dot_t126, force_l_ddot_t152): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        force_l_dot_t125,
-                        force_l_ddot_t151,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, force_l_dot_t125, force_l_ddot_t151): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -28787,12 +26403,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t129 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t139,
-            force_l_ddot_t159,
-        ): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t139, force_l_ddot_t159): (f64, f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -28806,12 +26417,7 @@ pub mod bounded_c3 {
             let force_l_dot_t131 = 0.041666666666666664 * force_l_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t131, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t138,
-                force_l_ddot_t158,
-            ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t138, force_l_ddot_t158): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -28822,25 +26428,14 @@ pub mod bounded_c3 {
                 let force_l_ddot_t155 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t132, force_l_ddot_t155)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t137,
-                    force_l_ddot_t157,
-                ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156): (f64, f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_30 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_l_dot_t133 = 0.5 * omega_1_excess_t58;
@@ -28850,8 +26445,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_2;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -28860,12 +26454,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t135 = 0.041666666666666664 * force_l_dot_t134;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t135, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157)
             };
@@ -28880,20 +26469,20 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -28922,16 +26511,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -29628,20 +27211,10 @@ pub mod bounded_c3 {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t22,
-            force_l_ddot_t32,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t22, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                force_l_dot_t21,
-                force_l_ddot_t31,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, force_l_dot_t21, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -29684,20 +27257,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t13 = force_l_ddot_t9 + force_l_ddot_t12;
                 (u_sigma_t0, u_d_sigma_t6, force_l_dot_t8, force_l_ddot_t13)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    force_l_dot_t20,
-                    force_l_ddot_t30,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, force_l_dot_t20, force_l_ddot_t30): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        force_l_dot_t19,
-                        force_l_ddot_t29,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, force_l_dot_t19, force_l_ddot_t29): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -29757,12 +27320,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_l_dot_t23 = 24.0 * e_v_0;
-        let (
-            omega_1_excess,
-            u_d_omega_t16,
-            force_l_dot_t33,
-            force_l_ddot_t37,
-        ): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
+        let (omega_1_excess, u_d_omega_t16, force_l_dot_t33, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -29776,12 +27334,7 @@ pub mod bounded_c3 {
             let force_l_dot_t25 = 0.041666668 * force_l_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_l_dot_t25, 1.0)
         } else {
-            let (
-                omega_1_excess_t22,
-                u_d_omega_t15,
-                force_l_dot_t32,
-                force_l_ddot_t36,
-            ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+            let (omega_1_excess_t22, u_d_omega_t15, force_l_dot_t32, force_l_ddot_t36): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_13 * switch_13;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -29792,20 +27345,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t33 = -switch_13;
                 (omega_1_excess_t11, u_d_omega_t6, force_l_dot_t26, force_l_ddot_t33)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_l_dot_t31,
-                    force_l_ddot_t35,
-                ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    ): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34): (f32, f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -29828,12 +27371,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t29 = 0.041666668 * force_l_dot_t28;
                         (omega_1_excess_t19, u_d_omega_t12, force_l_dot_t29, 1.0)
                     };
-                    (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_l_dot_t30,
-                        force_l_ddot_t34,
-                    )
+                    (omega_1_excess_t20, u_d_omega_t13, force_l_dot_t30, force_l_ddot_t34)
                 };
                 (omega_1_excess_t21, u_d_omega_t14, force_l_dot_t31, force_l_ddot_t35)
             };
@@ -29848,20 +27386,20 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_1_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t52, force_l_ddot_t60): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t51, force_l_ddot_t59): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t15 = -0.5 - lyapunov_z;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -29890,14 +27428,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t46 = force_l_ddot_t42 + force_l_ddot_t45;
                 (sigma_t0, force_l_dot_t40, force_l_ddot_t46)
             } else {
-                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t50, force_l_ddot_t58): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t49, force_l_ddot_t57): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_18 = lyapunov_z - 0.5;
                         let rise_t23 = 1.0 - switch_18;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -29941,20 +27475,10 @@ pub mod bounded_c3 {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t75,
-            force_l_ddot_t93,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t75, force_l_ddot_t93): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                force_l_dot_t74,
-                force_l_ddot_t92,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, force_l_dot_t74, force_l_ddot_t92): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -29997,20 +27521,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t74 = force_l_ddot_t70 + force_l_ddot_t73;
                 (u_sigma_t4, u_d_sigma_t24, force_l_dot_t61, force_l_ddot_t74)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    force_l_dot_t73,
-                    force_l_ddot_t91,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, force_l_dot_t73, force_l_ddot_t91): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        force_l_dot_t72,
-                        force_l_ddot_t90,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, force_l_dot_t72, force_l_ddot_t90): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -30070,12 +27584,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_l_dot_t76 = 24.0 * e_v_1;
-        let (
-            omega_1_excess_2,
-            u_d_omega_t33,
-            force_l_dot_t86,
-            force_l_ddot_t98,
-        ): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
+        let (omega_1_excess_2, u_d_omega_t33, force_l_dot_t86, force_l_ddot_t98): (f32, f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -30089,12 +27598,7 @@ pub mod bounded_c3 {
             let force_l_dot_t78 = 0.041666668 * force_l_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_l_dot_t78, 1.0)
         } else {
-            let (
-                omega_1_excess_t45,
-                u_d_omega_t32,
-                force_l_dot_t85,
-                force_l_ddot_t97,
-            ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+            let (omega_1_excess_t45, u_d_omega_t32, force_l_dot_t85, force_l_ddot_t97): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_21 * switch_21;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -30105,20 +27609,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t94 = -switch_21;
                 (omega_1_excess_t34, u_d_omega_t23, force_l_dot_t79, force_l_ddot_t94)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_l_dot_t84,
-                    force_l_ddot_t96,
-                ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    ): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95): (f32, f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -30141,12 +27635,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t82 = 0.041666668 * force_l_dot_t81;
                         (omega_1_excess_t42, u_d_omega_t29, force_l_dot_t82, 1.0)
                     };
-                    (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_l_dot_t83,
-                        force_l_ddot_t95,
-                    )
+                    (omega_1_excess_t43, u_d_omega_t30, force_l_dot_t83, force_l_ddot_t95)
                 };
                 (omega_1_excess_t44, u_d_omega_t31, force_l_dot_t84, force_l_ddot_t96)
             };
@@ -30161,20 +27650,20 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_1_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t105, force_l_ddot_t121): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t104, force_l_ddot_t120): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
                 let rise_t46 = 1.0 - rise_t45;
                 let rise_t47 = rise_t46 * rise_t46;
@@ -30203,16 +27692,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t107 = force_l_ddot_t103 + force_l_ddot_t106;
                 (sigma_t4, force_l_dot_t93, force_l_ddot_t107)
             } else {
-                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t103, force_l_ddot_t119): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t102,
-                        force_l_ddot_t118,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t102, force_l_ddot_t118): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_26 = lyapunov_z_2 - 0.5;
                         let rise_t53 = 1.0 - switch_26;
                         let rise_t54 = rise_t53 * rise_t53;
@@ -30258,20 +27741,10 @@ pub mod bounded_c3 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t128,
-            force_l_ddot_t154,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t128, force_l_ddot_t154): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                force_l_dot_t127,
-                force_l_ddot_t153,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, force_l_dot_t127, force_l_ddot_t153): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t60 = -0.5 - e_p_2;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -30314,20 +27787,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t135 = force_l_ddot_t131 + force_l_ddot_t134;
                 (u_sigma_t8, u_d_sigma_t42, force_l_dot_t114, force_l_ddot_t135)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    force_l_dot_t126,
-                    force_l_ddot_t152,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, force_l_dot_t126, force_l_ddot_t152): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        force_l_dot_t125,
-                        force_l_ddot_t151,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, force_l_dot_t125, force_l_ddot_t151): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -30387,12 +27850,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_2;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_l_dot_t129 = 24.0 * e_v_2;
-        let (
-            omega_1_excess_3,
-            u_d_omega_t50,
-            force_l_dot_t139,
-            force_l_ddot_t159,
-        ): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
+        let (omega_1_excess_3, u_d_omega_t50, force_l_dot_t139, force_l_ddot_t159): (f32, f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -30406,12 +27864,7 @@ pub mod bounded_c3 {
             let force_l_dot_t131 = 0.041666668 * force_l_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_l_dot_t131, 1.0)
         } else {
-            let (
-                omega_1_excess_t68,
-                u_d_omega_t49,
-                force_l_dot_t138,
-                force_l_ddot_t158,
-            ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+            let (omega_1_excess_t68, u_d_omega_t49, force_l_dot_t138, force_l_ddot_t158): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t55 = switch_29 * switch_29;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -30422,20 +27875,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t155 = -switch_29;
                 (omega_1_excess_t57, u_d_omega_t40, force_l_dot_t132, force_l_ddot_t155)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_l_dot_t137,
-                    force_l_ddot_t157,
-                ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    ): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156): (f32, f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -30458,12 +27901,7 @@ pub mod bounded_c3 {
                         let force_l_dot_t135 = 0.041666668 * force_l_dot_t134;
                         (omega_1_excess_t65, u_d_omega_t46, force_l_dot_t135, 1.0)
                     };
-                    (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_l_dot_t136,
-                        force_l_ddot_t156,
-                    )
+                    (omega_1_excess_t66, u_d_omega_t47, force_l_dot_t136, force_l_ddot_t156)
                 };
                 (omega_1_excess_t67, u_d_omega_t48, force_l_dot_t137, force_l_ddot_t157)
             };
@@ -30478,20 +27916,20 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_1_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t158, force_l_ddot_t182): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t157, force_l_ddot_t181): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
                 let rise_t76 = 1.0 - rise_t75;
                 let rise_t77 = rise_t76 * rise_t76;
@@ -30520,16 +27958,10 @@ pub mod bounded_c3 {
                 let force_l_ddot_t168 = force_l_ddot_t164 + force_l_ddot_t167;
                 (sigma_t8, force_l_dot_t146, force_l_ddot_t168)
             } else {
-                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t156, force_l_ddot_t180): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t155,
-                        force_l_ddot_t179,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t155, force_l_ddot_t179): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_34 = lyapunov_z_3 - 0.5;
                         let rise_t83 = 1.0 - switch_34;
                         let rise_t84 = rise_t83 * rise_t83;
@@ -31292,16 +28724,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -31380,16 +28810,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -31468,16 +28896,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         omega_1_excess_t60
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         omega_1_excess_t65
                     };
                     omega_1_excess_t66
@@ -31513,44 +28939,7 @@ pub mod bounded_c3 {
         let switch_32 = 1.5 + lyapunov_z_3;
         let switch_33 = 0.5 + lyapunov_z_3;
         let switch_35 = lyapunov_z_3 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            switch_27,
-            switch_28,
-            switch_29,
-            switch_30,
-            switch_31,
-            switch_32,
-            switch_33,
-            switch_34,
-            switch_35,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, switch_27, switch_28, switch_29, switch_30, switch_31, switch_32, switch_33, switch_34, switch_35]
     }
 }
 /// `load` with law = `bounded`, shaping = `c5`.
@@ -31582,23 +28971,11 @@ pub mod bounded_c5 {
         p_star: &[[f64; 3]; 5],
     ) -> Outputs<f64> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t46, force_l_ddot_t34): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_l_dot_t45, force_l_ddot_t33): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -31690,24 +29067,12 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_l_dot_t44, force_l_ddot_t32): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_l_dot_t43, force_l_ddot_t31): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -31798,43 +29163,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t28 = force_l_ddot_t17 + force_l_ddot_t27;
                         let force_l_ddot_t29 = force_l_ddot_t21 + force_l_ddot_t28;
                         let force_l_ddot_t30 = -force_l_ddot_t29;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_l_dot_t42,
-                            force_l_ddot_t30,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_l_dot_t42, force_l_ddot_t30)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t3, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_l_dot_t43, force_l_ddot_t31)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_l_dot_t44, force_l_ddot_t32)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_l_dot_t45, force_l_ddot_t33)
         };
         let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v_l[0] - p_star[1][0];
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -31860,12 +29202,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666666666666669 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -31901,23 +29238,11 @@ pub mod bounded_c5 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t115,
-            force_l_ddot_t73,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t115, force_l_ddot_t73): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_l_dot_t114,
-                force_l_ddot_t72,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_l_dot_t114, force_l_ddot_t72): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t27 = -0.5 - e_p_1;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -32007,32 +29332,14 @@ pub mod bounded_c5 {
                 let force_l_ddot_t51 = force_l_ddot_t40 + force_l_ddot_t50;
                 let force_l_ddot_t52 = force_l_ddot_t41 + force_l_ddot_t51;
                 let force_l_ddot_t53 = force_l_ddot_t45 + force_l_ddot_t52;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t47,
-                    rise_int_3,
-                    force_l_dot_t89,
-                    force_l_ddot_t53,
-                )
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_l_dot_t89, force_l_ddot_t53)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_l_dot_t113,
-                    force_l_ddot_t71,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_l_dot_t113, force_l_ddot_t71): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_l_dot_t112,
-                        force_l_ddot_t70,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_l_dot_t112, force_l_ddot_t70): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t41 = 1.0 - switch_6;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -32123,49 +29430,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t67 = force_l_ddot_t56 + force_l_ddot_t66;
                         let force_l_ddot_t68 = force_l_ddot_t60 + force_l_ddot_t67;
                         let force_l_ddot_t69 = -force_l_ddot_t68;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_l_dot_t111,
-                            force_l_ddot_t69,
-                        )
+                        (rise_4, u_d_sigma_t62, rise_int_4, force_l_dot_t111, force_l_ddot_t69)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t10, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_l_dot_t112,
-                        force_l_ddot_t70,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_l_dot_t112, force_l_ddot_t70)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_l_dot_t113,
-                    force_l_ddot_t71,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_l_dot_t113, force_l_ddot_t71)
             };
-            (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_l_dot_t114,
-                force_l_ddot_t72,
-            )
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_l_dot_t114, force_l_ddot_t72)
         };
         let lyapunov_t3 = params.k * sigma_int_2;
         let e_v_1 = state.v_l[1] - p_star[1][1];
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t137,
-            force_l_ddot_t77,
-        ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t137, force_l_ddot_t77): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -32191,12 +29469,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t74 = -0.16666666666666669 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t125, force_l_ddot_t74)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t136,
-                force_l_ddot_t76,
-            ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t136, force_l_ddot_t76): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -32233,23 +29506,11 @@ pub mod bounded_c5 {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t184,
-            force_l_ddot_t112,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t184, force_l_ddot_t112): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t14 = -0.5113636363636364 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_l_dot_t183,
-                force_l_ddot_t111,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_l_dot_t183, force_l_ddot_t111): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t54 = -0.5 - e_p_2;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -32339,32 +29600,14 @@ pub mod bounded_c5 {
                 let force_l_ddot_t90 = force_l_ddot_t79 + force_l_ddot_t89;
                 let force_l_ddot_t91 = force_l_ddot_t80 + force_l_ddot_t90;
                 let force_l_ddot_t92 = force_l_ddot_t84 + force_l_ddot_t91;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_l_dot_t158,
-                    force_l_ddot_t92,
-                )
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_l_dot_t158, force_l_ddot_t92)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_l_dot_t182,
-                    force_l_ddot_t110,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_l_dot_t182, force_l_ddot_t110): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_l_dot_t181,
-                        force_l_ddot_t109,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_l_dot_t181, force_l_ddot_t109): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -32455,49 +29698,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t106 = force_l_ddot_t95 + force_l_ddot_t105;
                         let force_l_ddot_t107 = force_l_ddot_t99 + force_l_ddot_t106;
                         let force_l_ddot_t108 = -force_l_ddot_t107;
-                        (
-                            rise_6,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_l_dot_t180,
-                            force_l_ddot_t108,
-                        )
+                        (rise_6, u_d_sigma_t95, rise_int_6, force_l_dot_t180, force_l_ddot_t108)
                     } else {
                         let sigma_int_t17 = e_p_2 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t17, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_l_dot_t181,
-                        force_l_ddot_t109,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_l_dot_t181, force_l_ddot_t109)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_l_dot_t182,
-                    force_l_ddot_t110,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_l_dot_t182, force_l_ddot_t110)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_l_dot_t183,
-                force_l_ddot_t111,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_l_dot_t183, force_l_ddot_t111)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t206,
-            force_l_ddot_t116,
-        ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t206, force_l_ddot_t116): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -32523,12 +29737,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t113 = -0.16666666666666669 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t194, force_l_ddot_t113)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t205,
-                force_l_ddot_t115,
-            ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t205, force_l_ddot_t115): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -32585,18 +29794,18 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t240, force_l_ddot_t163): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t240, force_l_ddot_t163): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t239, force_l_ddot_t162): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t239, force_l_ddot_t162): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -32651,16 +29860,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t137 = force_l_ddot_t128 + force_l_ddot_t136;
                 (sigma_t0, force_l_dot_t221, force_l_ddot_t137)
             } else {
-                let (sigma_t2, force_l_dot_t238, force_l_ddot_t161): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t238, force_l_ddot_t161): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t1,
-                        force_l_dot_t237,
-                        force_l_ddot_t160,
-                    ): (f64, f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_l_dot_t237, force_l_ddot_t160): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t95 = 1.0 - switch_16;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -32739,18 +29942,18 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t274, force_l_ddot_t210): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t274, force_l_ddot_t210): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t273, force_l_ddot_t209): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t273, force_l_ddot_t209): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t108 = -0.5 - lyapunov_z_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -32805,16 +30008,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t184 = force_l_ddot_t175 + force_l_ddot_t183;
                 (sigma_t4, force_l_dot_t255, force_l_ddot_t184)
             } else {
-                let (sigma_t6, force_l_dot_t272, force_l_ddot_t208): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t272, force_l_ddot_t208): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t271,
-                        force_l_ddot_t207,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t271, force_l_ddot_t207): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t122 = 1.0 - switch_22;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -32895,18 +30092,18 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -32961,16 +30158,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -33778,23 +30969,11 @@ pub mod bounded_c5 {
         p_star: &[[f32; 3]; 5],
     ) -> Outputs<f32> {
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_l_dot_t46, force_l_ddot_t34): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_l_dot_t45, force_l_ddot_t33): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -33886,24 +31065,12 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_l_dot_t44, force_l_ddot_t32): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_l_dot_t43, force_l_ddot_t31): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -33994,43 +31161,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t28 = force_l_ddot_t17 + force_l_ddot_t27;
                         let force_l_ddot_t29 = force_l_ddot_t21 + force_l_ddot_t28;
                         let force_l_ddot_t30 = -force_l_ddot_t29;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_l_dot_t42,
-                            force_l_ddot_t30,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_l_dot_t42, force_l_ddot_t30)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636;
                         (1.0, 0.0, sigma_int_t3, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_l_dot_t43, force_l_ddot_t31)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_l_dot_t44, force_l_ddot_t32)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_l_dot_t45, force_l_ddot_t33)
         };
         let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v_l[0] - p_star[1][0];
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -34056,12 +31200,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666667 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -34097,23 +31236,11 @@ pub mod bounded_c5 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_l_dot_t115,
-            force_l_ddot_t73,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_l_dot_t115, force_l_ddot_t73): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_l_dot_t114,
-                force_l_ddot_t72,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_l_dot_t114, force_l_ddot_t72): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t27 = -0.5 - e_p_1;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -34203,32 +31330,14 @@ pub mod bounded_c5 {
                 let force_l_ddot_t51 = force_l_ddot_t40 + force_l_ddot_t50;
                 let force_l_ddot_t52 = force_l_ddot_t41 + force_l_ddot_t51;
                 let force_l_ddot_t53 = force_l_ddot_t45 + force_l_ddot_t52;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t47,
-                    rise_int_3,
-                    force_l_dot_t89,
-                    force_l_ddot_t53,
-                )
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_l_dot_t89, force_l_ddot_t53)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_l_dot_t113,
-                    force_l_ddot_t71,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_l_dot_t113, force_l_ddot_t71): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_l_dot_t112,
-                        force_l_ddot_t70,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_l_dot_t112, force_l_ddot_t70): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t41 = 1.0 - switch_6;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -34319,49 +31428,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t67 = force_l_ddot_t56 + force_l_ddot_t66;
                         let force_l_ddot_t68 = force_l_ddot_t60 + force_l_ddot_t67;
                         let force_l_ddot_t69 = -force_l_ddot_t68;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_l_dot_t111,
-                            force_l_ddot_t69,
-                        )
+                        (rise_4, u_d_sigma_t62, rise_int_4, force_l_dot_t111, force_l_ddot_t69)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636;
                         (1.0, 0.0, sigma_int_t10, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_l_dot_t112,
-                        force_l_ddot_t70,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_l_dot_t112, force_l_ddot_t70)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_l_dot_t113,
-                    force_l_ddot_t71,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_l_dot_t113, force_l_ddot_t71)
             };
-            (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_l_dot_t114,
-                force_l_ddot_t72,
-            )
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_l_dot_t114, force_l_ddot_t72)
         };
         let lyapunov_t3 = params.k * sigma_int_2;
         let e_v_1 = state.v_l[1] - p_star[1][1];
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t137,
-            force_l_ddot_t77,
-        ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t137, force_l_ddot_t77): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -34387,12 +31467,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t74 = -0.16666667 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t125, force_l_ddot_t74)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t136,
-                force_l_ddot_t76,
-            ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t136, force_l_ddot_t76): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -34429,23 +31504,11 @@ pub mod bounded_c5 {
         let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
         let v_pv3_t0 = lyapunov + lyapunov_2;
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_l_dot_t184,
-            force_l_ddot_t112,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_l_dot_t184, force_l_ddot_t112): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t14 = -0.5113636 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_l_dot_t183,
-                force_l_ddot_t111,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_l_dot_t183, force_l_ddot_t111): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t54 = -0.5 - e_p_2;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -34535,32 +31598,14 @@ pub mod bounded_c5 {
                 let force_l_ddot_t90 = force_l_ddot_t79 + force_l_ddot_t89;
                 let force_l_ddot_t91 = force_l_ddot_t80 + force_l_ddot_t90;
                 let force_l_ddot_t92 = force_l_ddot_t84 + force_l_ddot_t91;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_l_dot_t158,
-                    force_l_ddot_t92,
-                )
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_l_dot_t158, force_l_ddot_t92)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_l_dot_t182,
-                    force_l_ddot_t110,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_l_dot_t182, force_l_ddot_t110): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_2, 1.0, sigma_int_t16, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_l_dot_t181,
-                        force_l_ddot_t109,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_l_dot_t181, force_l_ddot_t109): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t68 = 1.0 - switch_10;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -34651,49 +31696,20 @@ pub mod bounded_c5 {
                         let force_l_ddot_t106 = force_l_ddot_t95 + force_l_ddot_t105;
                         let force_l_ddot_t107 = force_l_ddot_t99 + force_l_ddot_t106;
                         let force_l_ddot_t108 = -force_l_ddot_t107;
-                        (
-                            rise_6,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_l_dot_t180,
-                            force_l_ddot_t108,
-                        )
+                        (rise_6, u_d_sigma_t95, rise_int_6, force_l_dot_t180, force_l_ddot_t108)
                     } else {
                         let sigma_int_t17 = e_p_2 - 0.5113636;
                         (1.0, 0.0, sigma_int_t17, 0.0, 0.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_l_dot_t181,
-                        force_l_ddot_t109,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_l_dot_t181, force_l_ddot_t109)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_l_dot_t182,
-                    force_l_ddot_t110,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_l_dot_t182, force_l_ddot_t110)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_l_dot_t183,
-                force_l_ddot_t111,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_l_dot_t183, force_l_ddot_t111)
         };
         let lyapunov_t6 = params.k * sigma_int_3;
         let e_v_2 = state.v_l[2] - p_star[1][2];
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t206,
-            force_l_ddot_t116,
-        ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t206, force_l_ddot_t116): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -34719,12 +31735,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t113 = -0.16666667 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t194, force_l_ddot_t113)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t205,
-                force_l_ddot_t115,
-            ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t205, force_l_ddot_t115): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -34781,18 +31792,18 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
-        let (sigma, force_l_dot_t240, force_l_ddot_t163): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t240, force_l_ddot_t163): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t239, force_l_ddot_t162): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t239, force_l_ddot_t162): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -34847,16 +31858,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t137 = force_l_ddot_t128 + force_l_ddot_t136;
                 (sigma_t0, force_l_dot_t221, force_l_ddot_t137)
             } else {
-                let (sigma_t2, force_l_dot_t238, force_l_ddot_t161): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t238, force_l_ddot_t161): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t1,
-                        force_l_dot_t237,
-                        force_l_ddot_t160,
-                    ): (f32, f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_l_dot_t237, force_l_ddot_t160): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t95 = 1.0 - switch_16;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -34935,18 +31940,18 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
-        let (sigma_2, force_l_dot_t274, force_l_ddot_t210): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t274, force_l_ddot_t210): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t273, force_l_ddot_t209): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t273, force_l_ddot_t209): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t108 = -0.5 - lyapunov_z_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -35001,16 +32006,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t184 = force_l_ddot_t175 + force_l_ddot_t183;
                 (sigma_t4, force_l_dot_t255, force_l_ddot_t184)
             } else {
-                let (sigma_t6, force_l_dot_t272, force_l_ddot_t208): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t272, force_l_ddot_t208): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t271,
-                        force_l_ddot_t207,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t271, force_l_ddot_t207): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t122 = 1.0 - switch_22;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -35091,18 +32090,18 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -35157,16 +32156,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -36000,20 +32993,10 @@ pub mod bounded_c5 {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t46, force_l_ddot_t34): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -36083,20 +33066,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -36176,12 +33149,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
         };
         let force_l_t0 = u_d_sigma * e_v_0;
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -36207,12 +33175,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666666666666669 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -36251,20 +33214,20 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -36319,14 +33282,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t59 = force_l_ddot_t50 + force_l_ddot_t58;
                 (sigma_t0, force_l_dot_t83, force_l_ddot_t59)
             } else {
-                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -36397,20 +33356,10 @@ pub mod bounded_c5 {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t149,
-            force_l_ddot_t120,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t149, force_l_ddot_t120): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                force_l_dot_t148,
-                force_l_ddot_t119,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -36480,20 +33429,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t100 = force_l_ddot_t92 + force_l_ddot_t99;
                 (u_sigma_t4, u_d_sigma_t47, force_l_dot_t123, force_l_ddot_t100)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    force_l_dot_t147,
-                    force_l_ddot_t118,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, force_l_dot_t147, force_l_ddot_t118): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        force_l_dot_t146,
-                        force_l_ddot_t117,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, force_l_dot_t146, force_l_ddot_t117): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -36573,12 +33512,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119)
         };
         let force_l_t8 = u_d_sigma_2 * e_v_1;
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t171,
-            force_l_ddot_t124,
-        ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t171, force_l_ddot_t124): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -36604,12 +33538,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t121 = -0.16666666666666669 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t159, force_l_ddot_t121)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t170,
-                force_l_ddot_t123,
-            ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t170, force_l_ddot_t123): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -36648,20 +33577,20 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z_2;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -36716,16 +33645,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t145 = force_l_ddot_t136 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t186, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t202,
-                        force_l_ddot_t168,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t202, force_l_ddot_t168): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -36798,20 +33721,10 @@ pub mod bounded_c5 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t252,
-            force_l_ddot_t206,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t252, force_l_ddot_t206): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                force_l_dot_t251,
-                force_l_ddot_t205,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -36881,20 +33794,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t186 = force_l_ddot_t178 + force_l_ddot_t185;
                 (u_sigma_t8, u_d_sigma_t80, force_l_dot_t226, force_l_ddot_t186)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    force_l_dot_t250,
-                    force_l_ddot_t204,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, force_l_dot_t250, force_l_ddot_t204): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        force_l_dot_t249,
-                        force_l_ddot_t203,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, force_l_dot_t249, force_l_ddot_t203): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -36974,12 +33877,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205)
         };
         let force_l_t16 = u_d_sigma_3 * e_v_2;
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t274,
-            force_l_ddot_t210,
-        ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t274, force_l_ddot_t210): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -37005,12 +33903,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t207 = -0.16666666666666669 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t262, force_l_ddot_t207)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t273,
-                force_l_ddot_t209,
-            ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t273, force_l_ddot_t209): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -37049,20 +33942,20 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -37117,16 +34010,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -37921,20 +34808,10 @@ pub mod bounded_c5 {
         let d_hat_0 = state.xi_d[0] * d_hat_t9;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t46, force_l_ddot_t34): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -38004,20 +34881,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -38097,12 +34964,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
         };
         let force_l_t0 = u_d_sigma * e_v_0;
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -38128,12 +34990,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666667 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -38172,20 +35029,20 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -38240,14 +35097,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t59 = force_l_ddot_t50 + force_l_ddot_t58;
                 (sigma_t0, force_l_dot_t83, force_l_ddot_t59)
             } else {
-                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -38318,20 +35171,10 @@ pub mod bounded_c5 {
         let d_hat_1 = state.xi_d[1] * d_hat_t9;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t149,
-            force_l_ddot_t120,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t149, force_l_ddot_t120): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                force_l_dot_t148,
-                force_l_ddot_t119,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -38401,20 +35244,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t100 = force_l_ddot_t92 + force_l_ddot_t99;
                 (u_sigma_t4, u_d_sigma_t47, force_l_dot_t123, force_l_ddot_t100)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    force_l_dot_t147,
-                    force_l_ddot_t118,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, force_l_dot_t147, force_l_ddot_t118): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        force_l_dot_t146,
-                        force_l_ddot_t117,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, force_l_dot_t146, force_l_ddot_t117): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -38494,12 +35327,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119)
         };
         let force_l_t8 = u_d_sigma_2 * e_v_1;
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t171,
-            force_l_ddot_t124,
-        ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t171, force_l_ddot_t124): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -38525,12 +35353,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t121 = -0.16666667 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t159, force_l_ddot_t121)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t170,
-                force_l_ddot_t123,
-            ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t170, force_l_ddot_t123): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -38569,20 +35392,20 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z_2;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -38637,16 +35460,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t145 = force_l_ddot_t136 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t186, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t202,
-                        force_l_ddot_t168,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t202, force_l_ddot_t168): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -38719,20 +35536,10 @@ pub mod bounded_c5 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t252,
-            force_l_ddot_t206,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t252, force_l_ddot_t206): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                force_l_dot_t251,
-                force_l_ddot_t205,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -38802,20 +35609,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t186 = force_l_ddot_t178 + force_l_ddot_t185;
                 (u_sigma_t8, u_d_sigma_t80, force_l_dot_t226, force_l_ddot_t186)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    force_l_dot_t250,
-                    force_l_ddot_t204,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, force_l_dot_t250, force_l_ddot_t204): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        force_l_dot_t249,
-                        force_l_ddot_t203,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, force_l_dot_t249, force_l_ddot_t203): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -38895,12 +35692,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205)
         };
         let force_l_t16 = u_d_sigma_3 * e_v_2;
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t274,
-            force_l_ddot_t210,
-        ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t274, force_l_ddot_t210): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -38926,12 +35718,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t207 = -0.16666667 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t262, force_l_ddot_t207)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t273,
-                force_l_ddot_t209,
-            ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t273, force_l_ddot_t209): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -38970,20 +35757,20 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -39038,16 +35825,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -39821,20 +36602,10 @@ pub mod bounded_c5 {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t46, force_l_ddot_t34): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -39904,20 +36675,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -39997,12 +36758,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
         };
         let force_l_t0 = u_d_sigma * e_v_0;
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f64, f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -40028,12 +36784,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666666666666669 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f64, f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -40072,20 +36823,20 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f64, f64, f64) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f64, f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f64, f64, f64) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f64, f64, f64) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -40140,14 +36891,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t59 = force_l_ddot_t50 + force_l_ddot_t58;
                 (sigma_t0, force_l_dot_t83, force_l_ddot_t59)
             } else {
-                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f64, f64, f64) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f64, f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f64, f64, f64) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f64, f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -40216,20 +36963,10 @@ pub mod bounded_c5 {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t149,
-            force_l_ddot_t120,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t149, force_l_ddot_t120): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                force_l_dot_t148,
-                force_l_ddot_t119,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -40299,20 +37036,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t100 = force_l_ddot_t92 + force_l_ddot_t99;
                 (u_sigma_t4, u_d_sigma_t47, force_l_dot_t123, force_l_ddot_t100)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    force_l_dot_t147,
-                    force_l_ddot_t118,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, force_l_dot_t147, force_l_ddot_t118): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        force_l_dot_t146,
-                        force_l_ddot_t117,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, force_l_dot_t146, force_l_ddot_t117): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -40392,12 +37119,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119)
         };
         let force_l_t8 = u_d_sigma_2 * e_v_1;
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t171,
-            force_l_ddot_t124,
-        ): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t171, force_l_ddot_t124): (f64, f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -40423,12 +37145,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t121 = -0.16666666666666669 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t159, force_l_ddot_t121)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t170,
-                force_l_ddot_t123,
-            ): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t170, force_l_ddot_t123): (f64, f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -40467,20 +37184,20 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f64, f64, f64) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f64, f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f64, f64, f64) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f64, f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z_2;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -40535,16 +37252,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t145 = force_l_ddot_t136 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t186, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f64, f64, f64) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f64, f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t202,
-                        force_l_ddot_t168,
-                    ): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t202, force_l_ddot_t168): (f64, f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -40615,20 +37326,10 @@ pub mod bounded_c5 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t252,
-            force_l_ddot_t206,
-        ): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t252, force_l_ddot_t206): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                force_l_dot_t251,
-                force_l_ddot_t205,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -40698,20 +37399,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t186 = force_l_ddot_t178 + force_l_ddot_t185;
                 (u_sigma_t8, u_d_sigma_t80, force_l_dot_t226, force_l_ddot_t186)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    force_l_dot_t250,
-                    force_l_ddot_t204,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, force_l_dot_t250, force_l_ddot_t204): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        force_l_dot_t249,
-                        force_l_ddot_t203,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, force_l_dot_t249, force_l_ddot_t203): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -40791,12 +37482,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205)
         };
         let force_l_t16 = u_d_sigma_3 * e_v_2;
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t274,
-            force_l_ddot_t210,
-        ): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t274, force_l_ddot_t210): (f64, f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -40822,12 +37508,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t207 = -0.16666666666666669 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t262, force_l_ddot_t207)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t273,
-                force_l_ddot_t209,
-            ): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t273, force_l_ddot_t209): (f64, f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -40866,20 +37547,20 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f64, f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f64, f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -40934,16 +37615,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f64, f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f64, f64, f64) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -41665,20 +38340,10 @@ pub mod bounded_c5 {
         let tau_t0 = params.w_r / params.w_w;
         let e_v_0 = state.v_l[0] - p_star[1][0];
         let e_p_0 = state.p_l[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            force_l_dot_t46,
-            force_l_ddot_t34,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, force_l_dot_t46, force_l_ddot_t34): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                force_l_dot_t45,
-                force_l_ddot_t33,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -41748,20 +38413,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t14 = force_l_ddot_t6 + force_l_ddot_t13;
                 (u_sigma_t0, u_d_sigma_t14, force_l_dot_t20, force_l_ddot_t14)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    force_l_dot_t44,
-                    force_l_ddot_t32,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, force_l_dot_t44, force_l_ddot_t32): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        force_l_dot_t43,
-                        force_l_ddot_t31,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, force_l_dot_t43, force_l_ddot_t31): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -41841,12 +38496,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_l_dot_t45, force_l_ddot_t33)
         };
         let force_l_t0 = u_d_sigma * e_v_0;
-        let (
-            omega_5_excess,
-            u_d_omega_t15,
-            force_l_dot_t68,
-            force_l_ddot_t38,
-        ): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
+        let (omega_5_excess, u_d_omega_t15, force_l_dot_t68, force_l_ddot_t38): (f32, f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_12 * switch_12;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -41872,12 +38522,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t35 = -0.16666667 * u_d_omega_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_l_dot_t56, force_l_ddot_t35)
         } else {
-            let (
-                omega_5_excess_t8,
-                u_d_omega_t14,
-                force_l_dot_t67,
-                force_l_ddot_t37,
-            ): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
+            let (omega_5_excess_t8, u_d_omega_t14, force_l_dot_t67, force_l_ddot_t37): (f32, f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -41916,20 +38561,20 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_l_t3 = params.k * psi;
         let force_l_t4 = u_sigma * force_l_t3;
         let force_l_t5 = force_l_t4 * force_l_t1;
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f32, f32, f32) = if lyapunov_z
-            < -1.5
-        {
+        let (sigma, force_l_dot_t102, force_l_ddot_t85): (f32, f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f32, f32, f32) = if lyapunov_z
-                < -0.5
-            {
+            let (sigma_t3, force_l_dot_t101, force_l_ddot_t84): (f32, f32, f32) = if lyapunov_z < -0.5 {
                 let rise_t27 = -0.5 - lyapunov_z;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -41984,14 +38629,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t59 = force_l_ddot_t50 + force_l_ddot_t58;
                 (sigma_t0, force_l_dot_t83, force_l_ddot_t59)
             } else {
-                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f32, f32, f32) = if lyapunov_z
-                    <= 0.5
-                {
+                let (sigma_t2, force_l_dot_t100, force_l_ddot_t83): (f32, f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0, 0.0)
                 } else {
-                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f32, f32, f32) = if lyapunov_z
-                        <= 1.5
-                    {
+                    let (sigma_t1, force_l_dot_t99, force_l_ddot_t82): (f32, f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_16 = lyapunov_z - 0.5;
                         let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -42060,20 +38701,10 @@ pub mod bounded_c5 {
         let r_star_t0 = force_l_0 * force_l_0;
         let e_v_1 = state.v_l[1] - p_star[1][1];
         let e_p_1 = state.p_l[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            force_l_dot_t149,
-            force_l_ddot_t120,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, force_l_dot_t149, force_l_ddot_t120): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                force_l_dot_t148,
-                force_l_ddot_t119,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -42143,20 +38774,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t100 = force_l_ddot_t92 + force_l_ddot_t99;
                 (u_sigma_t4, u_d_sigma_t47, force_l_dot_t123, force_l_ddot_t100)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    force_l_dot_t147,
-                    force_l_ddot_t118,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, force_l_dot_t147, force_l_ddot_t118): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        force_l_dot_t146,
-                        force_l_ddot_t117,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, force_l_dot_t146, force_l_ddot_t117): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -42236,12 +38857,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_l_dot_t148, force_l_ddot_t119)
         };
         let force_l_t8 = u_d_sigma_2 * e_v_1;
-        let (
-            omega_5_excess_2,
-            u_d_omega_t31,
-            force_l_dot_t171,
-            force_l_ddot_t124,
-        ): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
+        let (omega_5_excess_2, u_d_omega_t31, force_l_dot_t171, force_l_ddot_t124): (f32, f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_18 * switch_18;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -42267,12 +38883,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t121 = -0.16666667 * u_d_omega_t18;
             (omega_5_excess_t12, u_d_omega_t22, force_l_dot_t159, force_l_ddot_t121)
         } else {
-            let (
-                omega_5_excess_t17,
-                u_d_omega_t30,
-                force_l_dot_t170,
-                force_l_ddot_t123,
-            ): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
+            let (omega_5_excess_t17, u_d_omega_t30, force_l_dot_t170, force_l_ddot_t123): (f32, f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -42311,20 +38922,20 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_l_t11 = params.k * psi_2;
         let force_l_t12 = u_sigma_2 * force_l_t11;
         let force_l_t13 = force_l_t12 * force_l_t9;
         let u_omega_2 = e_v_1 + omega_5_excess_2;
         let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f32, f32, f32) = if lyapunov_z_2
-            < -1.5
-        {
+        let (sigma_2, force_l_dot_t205, force_l_ddot_t171): (f32, f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f32, f32, f32) = if lyapunov_z_2
-                < -0.5
-            {
+            let (sigma_t7, force_l_dot_t204, force_l_ddot_t170): (f32, f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t81 = -0.5 - lyapunov_z_2;
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
@@ -42379,16 +38990,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t145 = force_l_ddot_t136 + force_l_ddot_t144;
                 (sigma_t4, force_l_dot_t186, force_l_ddot_t145)
             } else {
-                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f32, f32, f32) = if lyapunov_z_2
-                    <= 0.5
-                {
+                let (sigma_t6, force_l_dot_t203, force_l_ddot_t169): (f32, f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t5,
-                        force_l_dot_t202,
-                        force_l_ddot_t168,
-                    ): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
+                    let (sigma_t5, force_l_dot_t202, force_l_ddot_t168): (f32, f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
                         let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
@@ -42459,20 +39064,10 @@ pub mod bounded_c5 {
         let g_star_2 = params.g + p_star[2][2];
         let e_v_2 = state.v_l[2] - p_star[1][2];
         let e_p_2 = state.p_l[2] - p_star[0][2];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            force_l_dot_t252,
-            force_l_ddot_t206,
-        ): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, force_l_dot_t252, force_l_ddot_t206): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                force_l_dot_t251,
-                force_l_ddot_t205,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -42542,20 +39137,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t186 = force_l_ddot_t178 + force_l_ddot_t185;
                 (u_sigma_t8, u_d_sigma_t80, force_l_dot_t226, force_l_ddot_t186)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    force_l_dot_t250,
-                    force_l_ddot_t204,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, force_l_dot_t250, force_l_ddot_t204): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        force_l_dot_t249,
-                        force_l_ddot_t203,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, force_l_dot_t249, force_l_ddot_t203): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -42635,12 +39220,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_l_dot_t251, force_l_ddot_t205)
         };
         let force_l_t16 = u_d_sigma_3 * e_v_2;
-        let (
-            omega_5_excess_3,
-            u_d_omega_t47,
-            force_l_dot_t274,
-            force_l_ddot_t210,
-        ): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
+        let (omega_5_excess_3, u_d_omega_t47, force_l_dot_t274, force_l_ddot_t210): (f32, f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t18 = switch_24 * switch_24;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -42666,12 +39246,7 @@ pub mod bounded_c5 {
             let force_l_ddot_t207 = -0.16666667 * u_d_omega_t34;
             (omega_5_excess_t21, u_d_omega_t38, force_l_dot_t262, force_l_ddot_t207)
         } else {
-            let (
-                omega_5_excess_t26,
-                u_d_omega_t46,
-                force_l_dot_t273,
-                force_l_ddot_t209,
-            ): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
+            let (omega_5_excess_t26, u_d_omega_t46, force_l_dot_t273, force_l_ddot_t209): (f32, f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -42710,20 +39285,20 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_l_t19 = params.k * psi_3;
         let force_l_t20 = u_sigma_3 * force_l_t19;
         let force_l_t21 = force_l_t20 * force_l_t17;
         let u_omega_3 = e_v_2 + omega_5_excess_3;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
-        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3
-            < -1.5
-        {
+        let (sigma_3, force_l_dot_t308, force_l_ddot_t257): (f32, f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3
-                < -0.5
-            {
+            let (sigma_t11, force_l_dot_t307, force_l_ddot_t256): (f32, f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t135 = -0.5 - lyapunov_z_3;
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
@@ -42778,16 +39353,10 @@ pub mod bounded_c5 {
                 let force_l_ddot_t231 = force_l_ddot_t222 + force_l_ddot_t230;
                 (sigma_t8, force_l_dot_t289, force_l_ddot_t231)
             } else {
-                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3
-                    <= 0.5
-                {
+                let (sigma_t10, force_l_dot_t306, force_l_ddot_t255): (f32, f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0, 0.0)
                 } else {
-                    let (
-                        sigma_t9,
-                        force_l_dot_t305,
-                        force_l_ddot_t254,
-                    ): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
+                    let (sigma_t9, force_l_dot_t305, force_l_ddot_t254): (f32, f32, f32) = if lyapunov_z_3 <= 1.5 {
                         let switch_28 = lyapunov_z_3 - 0.5;
                         let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
@@ -43754,37 +40323,6 @@ pub mod bounded_c5 {
         let switch_26 = 1.5 + lyapunov_z_3;
         let switch_27 = 0.5 + lyapunov_z_3;
         let switch_29 = lyapunov_z_3 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            switch_27,
-            switch_28,
-            switch_29,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, switch_27, switch_28, switch_29]
     }
 }

@@ -1041,9 +1041,7 @@ pub mod bounded_thesis {
         let r_1 = libm::cos(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
@@ -1052,12 +1050,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1081,21 +1074,11 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1133,9 +1116,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1149,9 +1130,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1161,23 +1140,14 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -1187,8 +1157,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -1212,7 +1181,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -1266,9 +1239,7 @@ pub mod bounded_thesis {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
@@ -1277,12 +1248,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_1 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t36,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -1306,21 +1272,11 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t35,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t34,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -1358,9 +1314,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -1374,9 +1328,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -1386,23 +1338,14 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -1412,8 +1355,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -1437,7 +1379,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -1642,9 +1588,7 @@ pub mod bounded_thesis {
         let r_1 = libm::cosf(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
@@ -1653,12 +1597,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_0 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1682,21 +1621,11 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1734,9 +1663,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1750,9 +1677,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666668 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1762,18 +1687,10 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -1811,7 +1728,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -1865,9 +1786,7 @@ pub mod bounded_thesis {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
@@ -1876,12 +1795,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_1 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t36,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -1905,21 +1819,11 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t35,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t34,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -1957,9 +1861,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -1973,9 +1875,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666668 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -1985,18 +1885,10 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -2034,7 +1926,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -2243,9 +2139,7 @@ pub mod bounded_thesis {
         let (u_sigma, u_d_sigma, force_dot_t7): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -2262,14 +2156,10 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -2299,9 +2189,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2315,9 +2203,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2327,23 +2213,14 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -2353,8 +2230,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -2378,7 +2254,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -2435,9 +2315,7 @@ pub mod bounded_thesis {
         let (u_sigma_2, u_d_sigma_2, force_dot_t37): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -2454,14 +2332,10 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, force_dot_t31)
             } else {
-                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -2491,9 +2365,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -2507,9 +2379,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -2519,23 +2389,14 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -2545,8 +2406,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -2570,7 +2430,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -2755,9 +2619,7 @@ pub mod bounded_thesis {
         let (u_sigma, u_d_sigma, force_dot_t7): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -2774,14 +2636,10 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -2811,9 +2669,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2827,9 +2683,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666668 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2839,18 +2693,10 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -2888,7 +2734,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -2945,9 +2795,7 @@ pub mod bounded_thesis {
         let (u_sigma_2, u_d_sigma_2, force_dot_t37): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -2964,14 +2812,10 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, force_dot_t31)
             } else {
-                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -3001,9 +2845,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3017,9 +2859,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666668 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3029,18 +2869,10 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -3078,7 +2910,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -3323,16 +3159,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -3407,16 +3241,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -3444,32 +3276,7 @@ pub mod bounded_thesis {
         let switch_20 = 1.5 + lyapunov_z_2;
         let switch_21 = 0.5 + lyapunov_z_2;
         let switch_22 = lyapunov_z_2 - 0.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            knee_u,
-            switch_4,
-            switch_5,
-            switch_6,
-            knee_u_4,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            knee_u_3,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            knee_u_6,
-        ]
+        [switch_0, switch_1, switch_2, knee_u, switch_4, switch_5, switch_6, knee_u_4, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, knee_u_3, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, knee_u_6]
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `smooth`.
@@ -3505,9 +3312,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3521,9 +3326,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3533,21 +3336,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -3557,8 +3353,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -3586,7 +3381,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -3615,9 +3414,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3631,9 +3428,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3643,23 +3438,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -3669,8 +3455,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -3698,7 +3483,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -3918,9 +3707,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3934,9 +3721,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3946,16 +3731,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -3997,7 +3776,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -4026,9 +3809,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4042,9 +3823,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4054,18 +3833,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -4107,7 +3878,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -4328,9 +4103,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -4344,9 +4117,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -4356,21 +4127,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -4380,8 +4144,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -4409,7 +4172,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -4438,9 +4205,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4454,9 +4219,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4466,23 +4229,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -4492,8 +4246,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -4521,7 +4274,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -4718,9 +4475,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -4734,9 +4489,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -4746,16 +4499,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -4797,7 +4544,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -4826,9 +4577,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4842,9 +4591,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4854,18 +4601,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -4907,7 +4646,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -5128,18 +4871,11 @@ pub mod bounded_c3 {
         let r_1 = libm::cos(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5183,22 +4919,12 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -5259,9 +4985,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5275,9 +4999,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5287,23 +5009,14 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -5313,8 +5026,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -5338,7 +5050,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -5404,18 +5120,11 @@ pub mod bounded_c3 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5178571428571429 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t74,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -5459,22 +5168,12 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t73,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t72,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -5535,9 +5234,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -5551,9 +5248,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -5563,23 +5258,14 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -5589,8 +5275,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -5614,7 +5299,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -5831,18 +5520,11 @@ pub mod bounded_c3 {
         let r_1 = libm::cosf(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.51785713 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5886,22 +5568,12 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -5962,9 +5634,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5978,9 +5648,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666668 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5990,18 +5658,10 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -6039,7 +5699,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -6105,18 +5769,11 @@ pub mod bounded_c3 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.51785713 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t74,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -6160,22 +5817,12 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t73,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t72,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -6236,9 +5883,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -6252,9 +5897,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666668 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -6264,18 +5907,10 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -6313,7 +5948,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -6534,9 +6173,7 @@ pub mod bounded_c3 {
         let (u_sigma, u_d_sigma, force_dot_t22): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -6565,14 +6202,10 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -6617,9 +6250,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -6633,9 +6264,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -6645,23 +6274,14 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -6671,8 +6291,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -6696,7 +6315,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -6765,9 +6388,7 @@ pub mod bounded_c3 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t75): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -6796,14 +6417,10 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t61)
             } else {
-                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -6848,9 +6465,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -6864,9 +6479,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -6876,23 +6489,14 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -6902,8 +6506,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -6927,7 +6530,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -7124,9 +6731,7 @@ pub mod bounded_c3 {
         let (u_sigma, u_d_sigma, force_dot_t22): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -7155,14 +6760,10 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -7207,9 +6808,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -7223,9 +6822,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666668 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -7235,18 +6832,10 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -7284,7 +6873,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -7353,9 +6946,7 @@ pub mod bounded_c3 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t75): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t30 = -0.5 - e_p_1;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -7384,14 +6975,10 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t61)
             } else {
-                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t38 = 1.0 - switch_6;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -7436,9 +7023,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -7452,9 +7037,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666668 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -7464,18 +7047,10 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -7513,7 +7088,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -7774,16 +7353,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -7862,16 +7439,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -7899,32 +7474,7 @@ pub mod bounded_c3 {
         let switch_20 = 1.5 + lyapunov_z_2;
         let switch_21 = 0.5 + lyapunov_z_2;
         let switch_23 = lyapunov_z_2 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, switch_23]
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `c5`.
@@ -7949,18 +7499,11 @@ pub mod bounded_c5 {
         let r_1 = libm::cos(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8037,22 +7580,12 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -8139,9 +7672,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_0;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -8166,9 +7697,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -8206,7 +7735,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -8299,21 +7832,11 @@ pub mod bounded_c5 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t149,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t148,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -8390,22 +7913,12 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t147,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t146,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -8492,9 +8005,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
         let force_t8 = u_d_sigma_2 * e_v_1;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -8519,9 +8030,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -8559,7 +8068,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -8803,18 +8316,11 @@ pub mod bounded_c5 {
         let r_1 = libm::cosf(state.theta);
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8891,22 +8397,12 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -8993,9 +8489,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_0;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -9020,9 +8514,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -9060,7 +8552,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -9153,21 +8649,11 @@ pub mod bounded_c5 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t149,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t148,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -9244,22 +8730,12 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t147,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t146,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -9346,9 +8822,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
         let force_t8 = u_d_sigma_2 * e_v_1;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -9373,9 +8847,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.0013888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -9413,7 +8885,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -9661,9 +9137,7 @@ pub mod bounded_c5 {
         let (u_sigma, u_d_sigma, force_dot_t46): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -9718,14 +9192,10 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -9789,9 +9259,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_0;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -9816,9 +9284,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -9856,7 +9322,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -9952,9 +9422,7 @@ pub mod bounded_c5 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t149): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -10009,14 +9477,10 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, force_dot_t123)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -10080,9 +9544,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_dot_t148)
         };
         let force_t8 = u_d_sigma_2 * e_v_1;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -10107,9 +9569,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -10147,7 +9607,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -10371,9 +9835,7 @@ pub mod bounded_c5 {
         let (u_sigma, u_d_sigma, force_dot_t46): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -10428,14 +9890,10 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -10499,9 +9957,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_0;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -10526,9 +9982,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -10566,7 +10020,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -10662,9 +10120,7 @@ pub mod bounded_c5 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t149): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -10719,14 +10175,10 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, force_dot_t123)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -10790,9 +10242,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_dot_t148)
         };
         let force_t8 = u_d_sigma_2 * e_v_1;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -10817,9 +10267,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.0013888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -10857,7 +10305,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t9;
@@ -11242,27 +10694,6 @@ pub mod bounded_c5 {
         let switch_16 = 1.5 + lyapunov_z_2;
         let switch_17 = 0.5 + lyapunov_z_2;
         let switch_19 = lyapunov_z_2 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19]
     }
 }

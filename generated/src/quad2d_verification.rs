@@ -520,13 +520,7 @@ pub mod bounded_thesis {
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t7,
-            lyapunov_dot_t17,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
@@ -539,13 +533,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
             let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
             let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-                lyapunov_dot_t16,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -574,23 +562,11 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                    lyapunov_dot_t15,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -615,24 +591,12 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
                         let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
                         let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t3,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3, lyapunov_dot_t13)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14)
                 };
                 (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
             };
@@ -646,9 +610,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -662,9 +624,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -674,23 +634,14 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -700,8 +651,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -722,13 +672,7 @@ pub mod bounded_thesis {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t26,
-            lyapunov_dot_t35,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t26, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
@@ -741,13 +685,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
             let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
             let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t25,
-                lyapunov_dot_t34,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_3 = -1.5 - e_p_1;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -774,31 +712,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
                 let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
                 let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t20,
-                    lyapunov_dot_t26,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_4 = e_p_1 - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -823,32 +743,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
                         let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
                         let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t22,
-                            lyapunov_dot_t31,
-                        )
+                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_dot_t22, lyapunov_dot_t31)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
         };
@@ -860,9 +762,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -876,9 +776,7 @@ pub mod bounded_thesis {
             let force_dot_t29 = 0.041666666666666664 * force_dot_t28;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -888,23 +786,14 @@ pub mod bounded_thesis {
                 let force_dot_t30 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t35,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t35): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t34,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t34): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t31 = 0.5 * omega_1_excess_t35;
@@ -914,8 +803,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -947,7 +835,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -1007,7 +899,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -1213,8 +1109,7 @@ pub mod bounded_thesis {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -1236,13 +1131,7 @@ pub mod bounded_thesis {
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t7,
-            lyapunov_dot_t17,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
@@ -1255,13 +1144,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
             let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
             let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-                lyapunov_dot_t16,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u = -1.5 - e_p_0;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1290,23 +1173,11 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                    lyapunov_dot_t15,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_2 = e_p_0 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1331,24 +1202,12 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
                         let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
                         let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t3,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3, lyapunov_dot_t13)
                     } else {
                         let sigma_int_t21 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14)
                 };
                 (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
             };
@@ -1362,9 +1221,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1378,9 +1235,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666668 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1390,18 +1245,10 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -1436,13 +1283,7 @@ pub mod bounded_thesis {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t26,
-            lyapunov_dot_t35,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t26, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
@@ -1455,13 +1296,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
             let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
             let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t25,
-                lyapunov_dot_t34,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_3 = -1.5 - e_p_1;
                 let knee_t10 = knee_u_3 * knee_u_3;
                 let knee_t11 = knee_u_3 * knee_t10;
@@ -1488,31 +1323,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
                 let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
                 let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t20,
-                    lyapunov_dot_t26,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_4 = e_p_1 - 1.5;
                         let knee_t15 = knee_u_4 * knee_u_4;
                         let knee_t16 = knee_u_4 * knee_t15;
@@ -1537,32 +1354,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
                         let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
                         let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_4,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t22,
-                            lyapunov_dot_t31,
-                        )
+                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_dot_t22, lyapunov_dot_t31)
                     } else {
                         let sigma_int_t46 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t23,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t24,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
         };
@@ -1574,9 +1373,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -1590,9 +1387,7 @@ pub mod bounded_thesis {
             let force_dot_t29 = 0.041666668 * force_dot_t28;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -1602,18 +1397,10 @@ pub mod bounded_thesis {
                 let force_dot_t30 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t35,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t35): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t34,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t34): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -1659,7 +1446,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -1719,7 +1510,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -1925,8 +1720,7 @@ pub mod bounded_thesis {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -1969,9 +1763,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1985,9 +1777,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1997,21 +1787,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -2021,8 +1804,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -2057,9 +1839,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -2073,9 +1853,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -2085,23 +1863,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -2111,8 +1880,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -2144,7 +1912,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -2170,7 +1942,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -2378,8 +2154,7 @@ pub mod bounded_smooth {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -2415,9 +2190,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2431,9 +2204,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_1 * switch_1;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2443,16 +2214,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_2 * switch_2;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -2501,9 +2266,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -2517,9 +2280,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_5 * switch_5;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -2529,18 +2290,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_6 * switch_6;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -2586,7 +2339,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -2612,7 +2369,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t8 = params.k * psi_2;
         let force_t9 = u_sigma_2 * force_t8;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -2820,8 +2581,7 @@ pub mod bounded_smooth {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -2850,23 +2610,11 @@ pub mod bounded_c3 {
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t22,
-            lyapunov_dot_t38,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-                lyapunov_dot_t37,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -2928,24 +2676,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -3005,32 +2741,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
                         let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
                         let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t18,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18, lyapunov_dot_t34)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
         };
@@ -3042,9 +2760,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3058,9 +2774,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3070,23 +2784,14 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -3096,8 +2801,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_0;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -3118,23 +2822,11 @@ pub mod bounded_c3 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t56,
-            lyapunov_dot_t77,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t56, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5178571428571429 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t55,
-                lyapunov_dot_t76,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t15 = -0.5 - e_p_1;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -3196,24 +2888,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t23 = 1.0 - switch_6;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -3273,32 +2953,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
                         let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
                         let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t52,
-                            lyapunov_dot_t73,
-                        )
+                        (rise_4, u_d_sigma_t32, rise_int_4, force_dot_t52, lyapunov_dot_t73)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
         };
@@ -3310,9 +2972,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3326,9 +2986,7 @@ pub mod bounded_c3 {
             let force_dot_t59 = 0.041666666666666664 * force_dot_t58;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3338,23 +2996,14 @@ pub mod bounded_c3 {
                 let force_dot_t60 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t65,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t65): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t64,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t64): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t61 = 0.5 * omega_1_excess_t35;
@@ -3364,8 +3013,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -3397,7 +3045,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -3469,7 +3121,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -3687,8 +3343,7 @@ pub mod bounded_c3 {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -3710,23 +3365,11 @@ pub mod bounded_c3 {
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t22,
-            lyapunov_dot_t38,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.51785713 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-                lyapunov_dot_t37,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -3788,24 +3431,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -3865,32 +3496,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
                         let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
                         let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t18,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18, lyapunov_dot_t34)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.51785713;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
         };
@@ -3902,9 +3515,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_0;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3918,9 +3529,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666668 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_9 = 1.0 + e_v_0;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3930,18 +3539,10 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_10 = e_v_0 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -3976,23 +3577,11 @@ pub mod bounded_c3 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t56,
-            lyapunov_dot_t77,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t56, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.51785713 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t55,
-                lyapunov_dot_t76,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t15 = -0.5 - e_p_1;
                 let rise_t16 = 1.0 - rise_t15;
                 let rise_t17 = rise_t16 * rise_t16;
@@ -4054,24 +3643,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t23 = 1.0 - switch_6;
                         let rise_t24 = rise_t23 * rise_t23;
@@ -4131,32 +3708,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
                         let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
                         let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_4,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t52,
-                            lyapunov_dot_t73,
-                        )
+                        (rise_4, u_d_sigma_t32, rise_int_4, force_dot_t52, lyapunov_dot_t73)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.51785713;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t53,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t54,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
         };
@@ -4168,9 +3727,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4184,9 +3741,7 @@ pub mod bounded_c3 {
             let force_dot_t59 = 0.041666668 * force_dot_t58;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_17 = 1.0 + e_v_1;
                 let omega_1_excess_t32 = switch_17 * switch_17;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4196,18 +3751,10 @@ pub mod bounded_c3 {
                 let force_dot_t60 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t65,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t65): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t64,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t64): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_18 = e_v_1 - 1.0;
                         let omega_1_excess_t35 = switch_18 * switch_18;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -4253,7 +3800,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -4325,7 +3876,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -4543,8 +4098,7 @@ pub mod bounded_c3 {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -4573,23 +4127,11 @@ pub mod bounded_c5 {
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t46,
-            lyapunov_dot_t56,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46, lyapunov_dot_t56): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-                lyapunov_dot_t55,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -4693,24 +4235,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -4811,40 +4341,20 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                         let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t42,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
         let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -4869,9 +4379,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -4906,23 +4414,11 @@ pub mod bounded_c5 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t115,
-            lyapunov_dot_t113,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t115, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t114,
-                lyapunov_dot_t112,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t27 = -0.5 - e_p_1;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -5026,24 +4522,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t41 = 1.0 - switch_6;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -5144,40 +4628,20 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
                         let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t111,
-                            lyapunov_dot_t109,
-                        )
+                        (rise_4, u_d_sigma_t62, rise_int_4, force_dot_t111, lyapunov_dot_t109)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111)
             };
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
         };
         let lyapunov_t3 = params.k * sigma_int_2;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -5202,9 +4666,7 @@ pub mod bounded_c5 {
             let force_dot_t125 = -0.001388888888888889 * force_dot_t124;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -5250,7 +4712,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -5349,7 +4815,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -5594,8 +5064,7 @@ pub mod bounded_c5 {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -5617,23 +5086,11 @@ pub mod bounded_c5 {
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t46,
-            lyapunov_dot_t56,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46, lyapunov_dot_t56): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t0 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-                lyapunov_dot_t55,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5737,24 +5194,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -5855,40 +5300,20 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                         let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t42,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
         let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -5913,9 +5338,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_9 = e_v_0 - 1.0;
@@ -5950,23 +5373,11 @@ pub mod bounded_c5 {
         let lyapunov_t2 = 0.5 * lyapunov_t1;
         let lyapunov = lyapunov_t0 + lyapunov_t2;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t115,
-            lyapunov_dot_t113,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t115, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t114,
-                lyapunov_dot_t112,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t27 = -0.5 - e_p_1;
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
@@ -6070,24 +5481,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t41 = 1.0 - switch_6;
                         let rise_t42 = rise_t41 * rise_t41;
@@ -6188,40 +5587,20 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
                         let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_4,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t111,
-                            lyapunov_dot_t109,
-                        )
+                        (rise_4, u_d_sigma_t62, rise_int_4, force_dot_t111, lyapunov_dot_t109)
                     } else {
                         let sigma_int_t10 = e_p_1 - 0.5113636;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t112,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t113,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111)
             };
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
         };
         let lyapunov_t3 = params.k * sigma_int_2;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_14 = 1.0 + e_v_1;
             let omega_5_excess_t9 = switch_14 * switch_14;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -6246,9 +5625,7 @@ pub mod bounded_c5 {
             let force_dot_t125 = -0.0013888889 * force_dot_t124;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_15 = e_v_1 - 1.0;
@@ -6294,7 +5671,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -6393,7 +5774,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t11 = params.k * psi_2;
         let force_t12 = u_sigma_2 * force_t11;
         let force_t13 = force_t12 * force_t8;
@@ -6638,8 +6023,7 @@ pub mod bounded_c5 {
         let lyapunov_dot_formula_t9 = params.k_r * params.w;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
         let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],

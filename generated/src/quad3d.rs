@@ -1171,10 +1171,7 @@ pub mod linear {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     #[cfg(feature = "f32")]
@@ -1321,10 +1318,7 @@ pub mod linear {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Number of switching functions: the comparisons the outputs branch on.
     pub const SWITCHES: usize = 0;
@@ -1361,9 +1355,7 @@ pub mod bounded_thesis {
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
@@ -1372,12 +1364,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_2 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1401,21 +1388,11 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t13, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -1453,9 +1430,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1469,9 +1444,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1481,23 +1454,14 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -1507,8 +1471,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -1532,7 +1495,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -1586,9 +1553,7 @@ pub mod bounded_thesis {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
@@ -1597,12 +1562,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_0 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t36,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -1626,21 +1586,11 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t35,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_0, 1.0, sigma_int_t38, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t34,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -1678,9 +1628,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -1694,9 +1642,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -1706,23 +1652,14 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -1732,8 +1669,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -1757,7 +1693,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -1811,9 +1751,7 @@ pub mod bounded_thesis {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f64, f64, f64, f64) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t50, 0.0)
         } else {
@@ -1822,12 +1760,7 @@ pub mod bounded_thesis {
             let sigma_int_t53 = e_p_1 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_dot_t66,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t66): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -1851,21 +1784,11 @@ pub mod bounded_thesis {
                 let force_dot_t61 = -6.0 * force_dot_t60;
                 (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t65,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t65): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_1, 1.0, sigma_int_t63, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t64,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t64): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -1903,9 +1826,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t68 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -1919,9 +1840,7 @@ pub mod bounded_thesis {
             let force_dot_t70 = 0.041666666666666664 * force_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -1931,23 +1850,14 @@ pub mod bounded_thesis {
                 let force_dot_t71 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t76,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t76): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t75,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t75): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t72 = 0.5 * omega_1_excess_t58;
@@ -1957,8 +1867,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -1982,7 +1891,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -2285,9 +2198,7 @@ pub mod bounded_thesis {
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
@@ -2296,12 +2207,7 @@ pub mod bounded_thesis {
             let sigma_int_t3 = e_p_2 * sigma_int_t2;
             let sigma_int_t4 = -0.5 * sigma_int_t2;
             let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t6,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -2325,21 +2231,11 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t5,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t13, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t4,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -2377,9 +2273,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -2393,9 +2287,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666668 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -2405,18 +2297,10 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -2454,7 +2338,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -2508,9 +2396,7 @@ pub mod bounded_thesis {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t37): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t25, 0.0)
         } else {
@@ -2519,12 +2405,7 @@ pub mod bounded_thesis {
             let sigma_int_t28 = e_p_0 * sigma_int_t27;
             let sigma_int_t29 = -0.5 * sigma_int_t27;
             let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t36,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t36): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -2548,21 +2429,11 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t31)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t35,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t35): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_0, 1.0, sigma_int_t38, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t34,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t34): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -2600,9 +2471,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -2616,9 +2485,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666668 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -2628,18 +2495,10 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -2677,7 +2536,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -2731,9 +2594,7 @@ pub mod bounded_thesis {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f32, f32, f32, f32) = if e_p_1
-            < -1.5
-        {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t67): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t50, 0.0)
         } else {
@@ -2742,12 +2603,7 @@ pub mod bounded_thesis {
             let sigma_int_t53 = e_p_1 * sigma_int_t52;
             let sigma_int_t54 = -0.5 * sigma_int_t52;
             let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_dot_t66,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t66): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -2771,21 +2627,11 @@ pub mod bounded_thesis {
                 let force_dot_t61 = -6.0 * force_dot_t60;
                 (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t65,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t65): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_1, 1.0, sigma_int_t63, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t64,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t64): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -2823,9 +2669,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t68 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -2839,9 +2683,7 @@ pub mod bounded_thesis {
             let force_dot_t70 = 0.041666668 * force_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -2851,18 +2693,10 @@ pub mod bounded_thesis {
                 let force_dot_t71 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t76,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t76): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t75,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t75): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -2900,7 +2734,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -3207,9 +3045,7 @@ pub mod bounded_thesis {
         let (u_sigma, u_d_sigma, force_dot_t7): (f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f64, f64, f64) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -3226,14 +3062,10 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f64, f64, f64) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f64, f64, f64) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -3263,9 +3095,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3279,9 +3109,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3291,23 +3119,14 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t12 = 0.5 * omega_1_excess_t12;
@@ -3317,8 +3136,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -3342,7 +3160,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -3399,9 +3221,7 @@ pub mod bounded_thesis {
         let (u_sigma_2, u_d_sigma_2, force_dot_t37): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -3418,14 +3238,10 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, force_dot_t31)
             } else {
-                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -3455,9 +3271,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3471,9 +3285,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666666666666664 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3483,23 +3295,14 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t42 = 0.5 * omega_1_excess_t35;
@@ -3509,8 +3312,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -3534,7 +3336,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -3591,9 +3397,7 @@ pub mod bounded_thesis {
         let (u_sigma_3, u_d_sigma_3, force_dot_t67): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t29, force_dot_t66): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t29, force_dot_t66): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -3610,14 +3414,10 @@ pub mod bounded_thesis {
                 let force_dot_t61 = -6.0 * force_dot_t60;
                 (u_sigma_t8, u_d_sigma_t23, force_dot_t61)
             } else {
-                let (u_sigma_t10, u_d_sigma_t28, force_dot_t65): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t28, force_dot_t65): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t27, force_dot_t64): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t27, force_dot_t64): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -3647,9 +3447,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t68 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -3663,9 +3461,7 @@ pub mod bounded_thesis {
             let force_dot_t70 = 0.041666666666666664 * force_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -3675,23 +3471,14 @@ pub mod bounded_thesis {
                 let force_dot_t71 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t76,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t76): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t75,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t75): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t72 = 0.5 * omega_1_excess_t58;
@@ -3701,8 +3488,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -3726,7 +3512,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -3988,10 +3778,7 @@ pub mod bounded_thesis {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     #[cfg(feature = "f32")]
@@ -4005,9 +3792,7 @@ pub mod bounded_thesis {
         let (u_sigma, u_d_sigma, force_dot_t7): (f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f32, f32, f32) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t9, force_dot_t6): (f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -4024,14 +3809,10 @@ pub mod bounded_thesis {
                 let force_dot_t1 = -6.0 * force_dot_t0;
                 (u_sigma_t0, u_d_sigma_t3, force_dot_t1)
             } else {
-                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f32, f32, f32) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t8, force_dot_t5): (f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f32, f32, f32) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t7, force_dot_t4): (f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -4061,9 +3842,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t8 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -4077,9 +3856,7 @@ pub mod bounded_thesis {
             let force_dot_t10 = 0.041666668 * force_dot_t9;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -4089,18 +3866,10 @@ pub mod bounded_thesis {
                 let force_dot_t11 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t16,
-                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t15,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -4138,7 +3907,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -4195,9 +3968,7 @@ pub mod bounded_thesis {
         let (u_sigma_2, u_d_sigma_2, force_dot_t37): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t19, force_dot_t36): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -4214,14 +3985,10 @@ pub mod bounded_thesis {
                 let force_dot_t31 = -6.0 * force_dot_t30;
                 (u_sigma_t4, u_d_sigma_t13, force_dot_t31)
             } else {
-                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t18, force_dot_t35): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t17, force_dot_t34): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -4251,9 +4018,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t38 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t48): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4267,9 +4032,7 @@ pub mod bounded_thesis {
             let force_dot_t40 = 0.041666668 * force_dot_t39;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t40)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t47): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4279,18 +4042,10 @@ pub mod bounded_thesis {
                 let force_dot_t41 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t41)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t46,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t46): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t45,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t45): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -4328,7 +4083,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -4385,9 +4144,7 @@ pub mod bounded_thesis {
         let (u_sigma_3, u_d_sigma_3, force_dot_t67): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t29, force_dot_t66): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t29, force_dot_t66): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -4404,14 +4161,10 @@ pub mod bounded_thesis {
                 let force_dot_t61 = -6.0 * force_dot_t60;
                 (u_sigma_t8, u_d_sigma_t23, force_dot_t61)
             } else {
-                let (u_sigma_t10, u_d_sigma_t28, force_dot_t65): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t28, force_dot_t65): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t27, force_dot_t64): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t27, force_dot_t64): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -4441,9 +4194,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t68 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t78): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -4457,9 +4208,7 @@ pub mod bounded_thesis {
             let force_dot_t70 = 0.041666668 * force_dot_t69;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t70)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t77): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -4469,18 +4218,10 @@ pub mod bounded_thesis {
                 let force_dot_t71 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t71)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t76,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t76): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t75,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t75): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -4518,7 +4259,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -4780,10 +4525,7 @@ pub mod bounded_thesis {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Number of switching functions: the comparisons the outputs branch on.
     pub const SWITCHES: usize = 36;
@@ -4858,16 +4600,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -4942,16 +4682,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -5026,16 +4764,14 @@ pub mod bounded_thesis {
                     let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         omega_1_excess_t60
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         omega_1_excess_t65
                     };
                     omega_1_excess_t66
@@ -5071,44 +4807,7 @@ pub mod bounded_thesis {
         let switch_32 = 1.5 + lyapunov_z_3;
         let switch_33 = 0.5 + lyapunov_z_3;
         let switch_34 = lyapunov_z_3 - 0.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            knee_u,
-            switch_4,
-            switch_5,
-            switch_6,
-            knee_u_4,
-            switch_8,
-            switch_9,
-            switch_10,
-            knee_u_7,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            knee_u_3,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            knee_u_6,
-            switch_28,
-            switch_29,
-            switch_30,
-            switch_31,
-            switch_32,
-            switch_33,
-            switch_34,
-            knee_u_9,
-        ]
+        [switch_0, switch_1, switch_2, knee_u, switch_4, switch_5, switch_6, knee_u_4, switch_8, switch_9, switch_10, knee_u_7, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, knee_u_3, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, knee_u_6, switch_28, switch_29, switch_30, switch_31, switch_32, switch_33, switch_34, knee_u_9]
     }
 }
 /// `quad3d` with law = `bounded`, shaping = `smooth`.
@@ -5144,9 +4843,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5160,9 +4857,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5172,21 +4867,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -5196,8 +4884,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -5225,7 +4912,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -5254,9 +4945,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -5270,9 +4959,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -5282,23 +4969,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -5308,8 +4986,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -5337,7 +5014,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -5366,9 +5047,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -5382,9 +5061,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -5394,23 +5071,14 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_6 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -5420,8 +5088,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -5449,7 +5116,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -5787,9 +5458,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5803,9 +5472,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5815,16 +5482,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -5866,7 +5527,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -5895,9 +5560,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -5911,9 +5574,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -5923,18 +5584,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -5976,7 +5629,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -6005,9 +5662,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -6021,9 +5676,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666668 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -6033,18 +5686,10 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -6086,7 +5731,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -6425,9 +6074,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -6441,9 +6088,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -6453,21 +6098,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -6477,8 +6115,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -6506,7 +6143,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -6535,9 +6176,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -6551,9 +6190,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -6563,23 +6200,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -6589,8 +6217,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -6618,7 +6245,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -6647,9 +6278,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -6663,9 +6292,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -6675,23 +6302,14 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_6 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -6701,8 +6319,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -6730,7 +6347,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -7016,10 +6637,7 @@ pub mod bounded_smooth {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     #[cfg(feature = "f32")]
@@ -7041,9 +6659,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -7057,9 +6673,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -7069,16 +6683,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -7120,7 +6728,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -7149,9 +6761,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -7165,9 +6775,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -7177,18 +6785,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -7230,7 +6830,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -7259,9 +6863,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -7275,9 +6877,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666668 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -7287,18 +6887,10 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -7340,7 +6932,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -7626,10 +7222,7 @@ pub mod bounded_smooth {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Number of switching functions: the comparisons the outputs branch on.
     pub const SWITCHES: usize = 12;
@@ -7656,20 +7249,7 @@ pub mod bounded_smooth {
         let switch_7 = e_v_1 - 2.0;
         let switch_8 = 2.0 + e_v_2;
         let switch_11 = e_v_2 - 2.0;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11]
     }
 }
 /// `quad3d` with law = `bounded`, shaping = `c3`.
@@ -7694,18 +7274,11 @@ pub mod bounded_c3 {
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -7749,22 +7322,12 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -7825,9 +7388,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -7841,9 +7402,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -7853,23 +7412,14 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -7879,8 +7429,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -7904,7 +7453,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -7970,18 +7523,11 @@ pub mod bounded_c3 {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5178571428571429 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t74,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -8025,22 +7571,12 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t73,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t72,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -8101,9 +7637,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -8117,9 +7651,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -8129,23 +7661,14 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -8155,8 +7678,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -8180,7 +7702,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -8246,21 +7772,11 @@ pub mod bounded_c3 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t128,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t128): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5178571428571429 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t127,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t127): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -8304,22 +7820,12 @@ pub mod bounded_c3 {
                 let force_dot_t114 = force_dot_t110 + force_dot_t113;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t114)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t126,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t126): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t125,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t125): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -8380,9 +7886,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t129 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -8396,9 +7900,7 @@ pub mod bounded_c3 {
             let force_dot_t131 = 0.041666666666666664 * force_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -8408,23 +7910,14 @@ pub mod bounded_c3 {
                 let force_dot_t132 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t137,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t137): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t136,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t136): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t133 = 0.5 * omega_1_excess_t58;
@@ -8434,8 +7927,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -8459,7 +7951,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -8774,18 +8270,11 @@ pub mod bounded_c3 {
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.51785713 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t21,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8829,22 +8318,12 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t20,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t19,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -8905,9 +8384,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -8921,9 +8398,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666668 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -8933,18 +8408,10 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -8982,7 +8449,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -9048,18 +8519,11 @@ pub mod bounded_c3 {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_0
-            < -1.5
-        {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t75): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.51785713 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t74,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t74): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -9103,22 +8567,12 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t61)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t73,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t73): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t72,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t72): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -9179,9 +8633,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -9195,9 +8647,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666668 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -9207,18 +8657,10 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -9256,7 +8698,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -9322,21 +8768,11 @@ pub mod bounded_c3 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t128,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t128): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.51785713 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t127,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t127): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -9380,22 +8816,12 @@ pub mod bounded_c3 {
                 let force_dot_t114 = force_dot_t110 + force_dot_t113;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t114)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t126,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t126): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t125,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t125): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -9456,9 +8882,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t129 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -9472,9 +8896,7 @@ pub mod bounded_c3 {
             let force_dot_t131 = 0.041666668 * force_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -9484,18 +8906,10 @@ pub mod bounded_c3 {
                 let force_dot_t132 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t137,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t137): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t136,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t136): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -9533,7 +8947,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -9852,9 +9270,7 @@ pub mod bounded_c3 {
         let (u_sigma, u_d_sigma, force_dot_t22): (f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f64, f64, f64) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -9883,14 +9299,10 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f64, f64, f64) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -9935,9 +9347,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -9951,9 +9361,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -9963,23 +9371,14 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t27 = 0.5 * omega_1_excess_t12;
@@ -9989,8 +9388,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -10014,7 +9412,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -10083,9 +9485,7 @@ pub mod bounded_c3 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t75): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -10114,14 +9514,10 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t61)
             } else {
-                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -10166,9 +9562,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -10182,9 +9576,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666666666666664 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -10194,23 +9586,14 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t80 = 0.5 * omega_1_excess_t35;
@@ -10220,8 +9603,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -10245,7 +9627,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -10314,9 +9700,7 @@ pub mod bounded_c3 {
         let (u_sigma_3, u_d_sigma_3, force_dot_t128): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t53, force_dot_t127): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t53, force_dot_t127): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -10345,14 +9729,10 @@ pub mod bounded_c3 {
                 let force_dot_t114 = force_dot_t110 + force_dot_t113;
                 (u_sigma_t8, u_d_sigma_t42, force_dot_t114)
             } else {
-                let (u_sigma_t10, u_d_sigma_t52, force_dot_t126): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t52, force_dot_t126): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t51, force_dot_t125): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t51, force_dot_t125): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -10397,9 +9777,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t129 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -10413,9 +9791,7 @@ pub mod bounded_c3 {
             let force_dot_t131 = 0.041666666666666664 * force_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -10425,23 +9801,14 @@ pub mod bounded_c3 {
                 let force_dot_t132 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t137,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t137): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t136,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t136): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t133 = 0.5 * omega_1_excess_t58;
@@ -10451,8 +9818,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -10476,7 +9842,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -10750,10 +10120,7 @@ pub mod bounded_c3 {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     #[cfg(feature = "f32")]
@@ -10767,9 +10134,7 @@ pub mod bounded_c3 {
         let (u_sigma, u_d_sigma, force_dot_t22): (f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f32, f32, f32) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t17, force_dot_t21): (f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -10798,14 +10163,10 @@ pub mod bounded_c3 {
                 let force_dot_t8 = force_dot_t4 + force_dot_t7;
                 (u_sigma_t0, u_d_sigma_t6, force_dot_t8)
             } else {
-                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f32, f32, f32) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t16, force_dot_t20): (f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t15, force_dot_t19): (f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -10850,9 +10211,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t23 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -10866,9 +10225,7 @@ pub mod bounded_c3 {
             let force_dot_t25 = 0.041666668 * force_dot_t24;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -10878,18 +10235,10 @@ pub mod bounded_c3 {
                 let force_dot_t26 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
             } else {
-                let (
-                    omega_1_excess_t21,
-                    u_d_omega_t14,
-                    force_dot_t31,
-                ): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t30,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -10927,7 +10276,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -10996,9 +10349,7 @@ pub mod bounded_c3 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t75): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t35, force_dot_t74): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -11027,14 +10378,10 @@ pub mod bounded_c3 {
                 let force_dot_t61 = force_dot_t57 + force_dot_t60;
                 (u_sigma_t4, u_d_sigma_t24, force_dot_t61)
             } else {
-                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t34, force_dot_t73): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t33, force_dot_t72): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -11079,9 +10426,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t76 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t86): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -11095,9 +10440,7 @@ pub mod bounded_c3 {
             let force_dot_t78 = 0.041666668 * force_dot_t77;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t78)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t85): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -11107,18 +10450,10 @@ pub mod bounded_c3 {
                 let force_dot_t79 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t79)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t84,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t84): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t83,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t83): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -11156,7 +10491,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -11225,9 +10564,7 @@ pub mod bounded_c3 {
         let (u_sigma_3, u_d_sigma_3, force_dot_t128): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t53, force_dot_t127): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t53, force_dot_t127): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -11256,14 +10593,10 @@ pub mod bounded_c3 {
                 let force_dot_t114 = force_dot_t110 + force_dot_t113;
                 (u_sigma_t8, u_d_sigma_t42, force_dot_t114)
             } else {
-                let (u_sigma_t10, u_d_sigma_t52, force_dot_t126): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t52, force_dot_t126): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t51, force_dot_t125): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t51, force_dot_t125): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -11308,9 +10641,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t129 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t139): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -11324,9 +10655,7 @@ pub mod bounded_c3 {
             let force_dot_t131 = 0.041666668 * force_dot_t130;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t131)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t138): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -11336,18 +10665,10 @@ pub mod bounded_c3 {
                 let force_dot_t132 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t132)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t137,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t137): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t136,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t136): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -11385,7 +10706,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -11659,10 +10984,7 @@ pub mod bounded_c3 {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Number of switching functions: the comparisons the outputs branch on.
     pub const SWITCHES: usize = 36;
@@ -11741,16 +11063,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t20: f64 = if e_v_0 <= 2.0 {
                         let omega_1_excess_t12 = switch_14 * switch_14;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         omega_1_excess_t14
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         omega_1_excess_t19
                     };
                     omega_1_excess_t20
@@ -11829,16 +11149,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t43: f64 = if e_v_1 <= 2.0 {
                         let omega_1_excess_t35 = switch_22 * switch_22;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         omega_1_excess_t37
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         omega_1_excess_t42
                     };
                     omega_1_excess_t43
@@ -11917,16 +11235,14 @@ pub mod bounded_c3 {
                     let omega_1_excess_t66: f64 = if e_v_2 <= 2.0 {
                         let omega_1_excess_t58 = switch_30 * switch_30;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         omega_1_excess_t60
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         omega_1_excess_t65
                     };
                     omega_1_excess_t66
@@ -11962,44 +11278,7 @@ pub mod bounded_c3 {
         let switch_32 = 1.5 + lyapunov_z_3;
         let switch_33 = 0.5 + lyapunov_z_3;
         let switch_35 = lyapunov_z_3 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            switch_27,
-            switch_28,
-            switch_29,
-            switch_30,
-            switch_31,
-            switch_32,
-            switch_33,
-            switch_34,
-            switch_35,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, switch_27, switch_28, switch_29, switch_30, switch_31, switch_32, switch_33, switch_34, switch_35]
     }
 }
 /// `quad3d` with law = `bounded`, shaping = `c5`.
@@ -12024,18 +11303,11 @@ pub mod bounded_c5 {
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-            ): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45): (f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -12112,22 +11384,12 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                ): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44): (f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                    ): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43): (f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -12214,9 +11476,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_2;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -12241,9 +11501,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -12281,7 +11539,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -12374,21 +11636,11 @@ pub mod bounded_c5 {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t149,
-        ): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149): (f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t148,
-            ): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148): (f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -12465,22 +11717,12 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t147,
-                ): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147): (f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t146,
-                    ): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146): (f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -12567,9 +11809,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
         let force_t9 = u_d_sigma_2 * e_v_0;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -12594,9 +11834,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -12634,7 +11872,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -12727,21 +11969,11 @@ pub mod bounded_c5 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t252,
-        ): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t252): (f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t251,
-            ): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251): (f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -12818,22 +12050,12 @@ pub mod bounded_c5 {
                 let force_dot_t226 = force_dot_t217 + force_dot_t225;
                 (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t250,
-                ): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250): (f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t249,
-                    ): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249): (f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -12920,9 +12142,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251)
         };
         let force_t17 = u_d_sigma_3 * e_v_1;
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -12947,9 +12167,7 @@ pub mod bounded_c5 {
             let force_dot_t262 = -0.001388888888888889 * force_dot_t261;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -12987,7 +12205,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -13329,18 +12551,11 @@ pub mod bounded_c5 {
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_2
-            < -1.5
-        {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46): (f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5113636 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t45,
-            ): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45): (f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -13417,22 +12632,12 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t44,
-                ): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44): (f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t43,
-                    ): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43): (f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -13519,9 +12724,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_2;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -13546,9 +12749,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -13586,7 +12787,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -13679,21 +12884,11 @@ pub mod bounded_c5 {
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t149,
-        ): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149): (f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t148,
-            ): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148): (f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -13770,22 +12965,12 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t147,
-                ): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147): (f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t146,
-                    ): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146): (f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -13872,9 +13057,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148)
         };
         let force_t9 = u_d_sigma_2 * e_v_0;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -13899,9 +13082,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.0013888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -13939,7 +13120,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -14032,21 +13217,11 @@ pub mod bounded_c5 {
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t252,
-        ): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t252): (f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t251,
-            ): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251): (f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -14123,22 +13298,12 @@ pub mod bounded_c5 {
                 let force_dot_t226 = force_dot_t217 + force_dot_t225;
                 (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t250,
-                ): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250): (f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t249,
-                    ): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249): (f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -14225,9 +13390,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251)
         };
         let force_t17 = u_d_sigma_3 * e_v_1;
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -14252,9 +13415,7 @@ pub mod bounded_c5 {
             let force_dot_t262 = -0.0013888889 * force_dot_t261;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -14292,7 +13453,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -14638,9 +13803,7 @@ pub mod bounded_c5 {
         let (u_sigma, u_d_sigma, force_dot_t46): (f64, f64, f64) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f64, f64, f64) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -14695,14 +13858,10 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f64, f64, f64) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f64, f64, f64) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f64, f64, f64) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -14766,9 +13925,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_2;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -14793,9 +13950,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -14833,7 +13988,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -14929,9 +14088,7 @@ pub mod bounded_c5 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t149): (f64, f64, f64) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f64, f64, f64) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -14986,14 +14143,10 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, force_dot_t123)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f64, f64, f64) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f64, f64, f64) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f64, f64, f64) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -15057,9 +14210,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_dot_t148)
         };
         let force_t9 = u_d_sigma_2 * e_v_0;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -15084,9 +14235,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -15124,7 +14273,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -15220,9 +14373,7 @@ pub mod bounded_c5 {
         let (u_sigma_3, u_d_sigma_3, force_dot_t252): (f64, f64, f64) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t98, force_dot_t251): (f64, f64, f64) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t98, force_dot_t251): (f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -15277,14 +14428,10 @@ pub mod bounded_c5 {
                 let force_dot_t226 = force_dot_t217 + force_dot_t225;
                 (u_sigma_t8, u_d_sigma_t80, force_dot_t226)
             } else {
-                let (u_sigma_t10, u_d_sigma_t97, force_dot_t250): (f64, f64, f64) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t97, force_dot_t250): (f64, f64, f64) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t96, force_dot_t249): (f64, f64, f64) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t96, force_dot_t249): (f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -15348,9 +14495,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_dot_t251)
         };
         let force_t17 = u_d_sigma_3 * e_v_1;
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -15375,9 +14520,7 @@ pub mod bounded_c5 {
             let force_dot_t262 = -0.001388888888888889 * force_dot_t261;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -15415,7 +14558,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -15716,10 +14863,7 @@ pub mod bounded_c5 {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Evaluates only the `#[command]` outputs in `f32`.
     #[cfg(feature = "f32")]
@@ -15733,9 +14877,7 @@ pub mod bounded_c5 {
         let (u_sigma, u_d_sigma, force_dot_t46): (f32, f32, f32) = if e_p_2 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f32, f32, f32) = if e_p_2
-                < -0.5
-            {
+            let (u_sigma_t3, u_d_sigma_t32, force_dot_t45): (f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -15790,14 +14932,10 @@ pub mod bounded_c5 {
                 let force_dot_t20 = force_dot_t11 + force_dot_t19;
                 (u_sigma_t0, u_d_sigma_t14, force_dot_t20)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f32, f32, f32) = if e_p_2
-                    <= 0.5
-                {
+                let (u_sigma_t2, u_d_sigma_t31, force_dot_t44): (f32, f32, f32) = if e_p_2 <= 0.5 {
                     (e_p_2, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f32, f32, f32) = if e_p_2
-                        <= 1.5
-                    {
+                    let (u_sigma_t1, u_d_sigma_t30, force_dot_t43): (f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -15861,9 +14999,7 @@ pub mod bounded_c5 {
             (u_sigma_t3, u_d_sigma_t32, force_dot_t45)
         };
         let force_t0 = u_d_sigma * e_v_2;
-        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -15888,9 +15024,7 @@ pub mod bounded_c5 {
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -15928,7 +15062,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t1;
@@ -16024,9 +15162,7 @@ pub mod bounded_c5 {
         let (u_sigma_2, u_d_sigma_2, force_dot_t149): (f32, f32, f32) = if e_p_0 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f32, f32, f32) = if e_p_0
-                < -0.5
-            {
+            let (u_sigma_t7, u_d_sigma_t65, force_dot_t148): (f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -16081,14 +15217,10 @@ pub mod bounded_c5 {
                 let force_dot_t123 = force_dot_t114 + force_dot_t122;
                 (u_sigma_t4, u_d_sigma_t47, force_dot_t123)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f32, f32, f32) = if e_p_0
-                    <= 0.5
-                {
+                let (u_sigma_t6, u_d_sigma_t64, force_dot_t147): (f32, f32, f32) = if e_p_0 <= 0.5 {
                     (e_p_0, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f32, f32, f32) = if e_p_0
-                        <= 1.5
-                    {
+                    let (u_sigma_t5, u_d_sigma_t63, force_dot_t146): (f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -16152,9 +15284,7 @@ pub mod bounded_c5 {
             (u_sigma_t7, u_d_sigma_t65, force_dot_t148)
         };
         let force_t9 = u_d_sigma_2 * e_v_0;
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -16179,9 +15309,7 @@ pub mod bounded_c5 {
             let force_dot_t159 = -0.0013888889 * force_dot_t158;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -16219,7 +15347,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t10;
@@ -16315,9 +15447,7 @@ pub mod bounded_c5 {
         let (u_sigma_3, u_d_sigma_3, force_dot_t252): (f32, f32, f32) = if e_p_1 < -1.5 {
             (-1.0, 0.0, 0.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t98, force_dot_t251): (f32, f32, f32) = if e_p_1
-                < -0.5
-            {
+            let (u_sigma_t11, u_d_sigma_t98, force_dot_t251): (f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -16372,14 +15502,10 @@ pub mod bounded_c5 {
                 let force_dot_t226 = force_dot_t217 + force_dot_t225;
                 (u_sigma_t8, u_d_sigma_t80, force_dot_t226)
             } else {
-                let (u_sigma_t10, u_d_sigma_t97, force_dot_t250): (f32, f32, f32) = if e_p_1
-                    <= 0.5
-                {
+                let (u_sigma_t10, u_d_sigma_t97, force_dot_t250): (f32, f32, f32) = if e_p_1 <= 0.5 {
                     (e_p_1, 1.0, 0.0)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t96, force_dot_t249): (f32, f32, f32) = if e_p_1
-                        <= 1.5
-                    {
+                    let (u_sigma_t9, u_d_sigma_t96, force_dot_t249): (f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -16443,9 +15569,7 @@ pub mod bounded_c5 {
             (u_sigma_t11, u_d_sigma_t98, force_dot_t251)
         };
         let force_t17 = u_d_sigma_3 * e_v_1;
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -16470,9 +15594,7 @@ pub mod bounded_c5 {
             let force_dot_t262 = -0.0013888889 * force_dot_t261;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -16510,7 +15632,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t18;
@@ -16811,10 +15937,7 @@ pub mod bounded_c5 {
         let omega_t51 = state.rot[8] * omega_t42;
         let omega_t52 = omega_t50 + omega_t51;
         let omega_2 = params.yaw_rate + omega_t52;
-        Command {
-            thrust,
-            omega: [omega_0, omega_1, omega_2],
-        }
+        Command { thrust, omega: [omega_0, omega_1, omega_2] }
     }
     /// Number of switching functions: the comparisons the outputs branch on.
     pub const SWITCHES: usize = 30;
@@ -17072,37 +16195,6 @@ pub mod bounded_c5 {
         let switch_26 = 1.5 + lyapunov_z_3;
         let switch_27 = 0.5 + lyapunov_z_3;
         let switch_29 = lyapunov_z_3 - 1.5;
-        [
-            switch_0,
-            switch_1,
-            switch_2,
-            switch_3,
-            switch_4,
-            switch_5,
-            switch_6,
-            switch_7,
-            switch_8,
-            switch_9,
-            switch_10,
-            switch_11,
-            switch_12,
-            switch_13,
-            switch_14,
-            switch_15,
-            switch_16,
-            switch_17,
-            switch_18,
-            switch_19,
-            switch_20,
-            switch_21,
-            switch_22,
-            switch_23,
-            switch_24,
-            switch_25,
-            switch_26,
-            switch_27,
-            switch_28,
-            switch_29,
-        ]
+        [switch_0, switch_1, switch_2, switch_3, switch_4, switch_5, switch_6, switch_7, switch_8, switch_9, switch_10, switch_11, switch_12, switch_13, switch_14, switch_15, switch_16, switch_17, switch_18, switch_19, switch_20, switch_21, switch_22, switch_23, switch_24, switch_25, switch_26, switch_27, switch_28, switch_29]
     }
 }

@@ -450,10 +450,8 @@ pub mod linear {
         let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
         let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
-            * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -714,10 +712,8 @@ pub mod linear {
         let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
         let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
         let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5
-            * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4
-            + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -752,9 +748,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -768,9 +762,7 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -780,21 +772,14 @@ pub mod bounded_thesis {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -804,8 +789,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -823,13 +807,7 @@ pub mod bounded_thesis {
         let u_d_omega = 1.0 + u_d_omega_t16;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t18,
-            lyapunov_dot_t17,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t18, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
@@ -842,13 +820,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
             let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
             let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t17,
-                lyapunov_dot_t16,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -877,23 +849,11 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -918,32 +878,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
                         let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
                         let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t14,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t14, lyapunov_dot_t13)
                     } else {
                         let sigma_int_t21 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15)
             };
             (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
         };
@@ -955,7 +897,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -1014,9 +960,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -1030,9 +974,7 @@ pub mod bounded_thesis {
             let force_dot_t32 = 0.041666666666666664 * force_dot_t31;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -1042,23 +984,14 @@ pub mod bounded_thesis {
                 let force_dot_t33 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t38,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t38): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t37,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t37): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t34 = 0.5 * omega_1_excess_t35;
@@ -1068,8 +1001,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -1087,13 +1019,7 @@ pub mod bounded_thesis {
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t48,
-            lyapunov_dot_t35,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
@@ -1106,13 +1032,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
             let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
             let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t47,
-                lyapunov_dot_t34,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -1139,31 +1059,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
                 let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
                 let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t42,
-                    lyapunov_dot_t26,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -1188,32 +1090,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
                         let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
                         let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_6,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t44,
-                            lyapunov_dot_t31,
-                        )
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
                     } else {
                         let sigma_int_t46 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
         };
@@ -1225,7 +1109,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -1284,9 +1172,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -1300,9 +1186,7 @@ pub mod bounded_thesis {
             let force_dot_t62 = 0.041666666666666664 * force_dot_t61;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -1312,23 +1196,14 @@ pub mod bounded_thesis {
                 let force_dot_t63 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t68,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t68): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t67,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t67): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t64 = 0.5 * omega_1_excess_t58;
@@ -1338,8 +1213,7 @@ pub mod bounded_thesis {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -1357,13 +1231,7 @@ pub mod bounded_thesis {
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t78,
-            lyapunov_dot_t53,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
         } else {
@@ -1376,13 +1244,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
             let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
             let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_dot_t77,
-                lyapunov_dot_t52,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -1409,31 +1271,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
                 let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_dot_t72,
-                    lyapunov_dot_t44,
-                )
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t72, lyapunov_dot_t44)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -1458,32 +1302,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
                         let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
                         let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
-                        (
-                            knee_10,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_dot_t74,
-                            lyapunov_dot_t49,
-                        )
+                        (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t74, lyapunov_dot_t49)
                     } else {
                         let sigma_int_t71 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51)
             };
             (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
         };
@@ -1495,7 +1321,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -1827,22 +1657,16 @@ pub mod bounded_thesis {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -1870,9 +1694,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -1886,9 +1708,7 @@ pub mod bounded_thesis {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -1898,16 +1718,10 @@ pub mod bounded_thesis {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -1939,13 +1753,7 @@ pub mod bounded_thesis {
         let u_d_omega = 1.0 + u_d_omega_t16;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t18,
-            lyapunov_dot_t17,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t18, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
@@ -1958,13 +1766,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
             let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
             let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (
-                u_sigma_t3,
-                u_d_sigma_t9,
-                sigma_int_t24,
-                force_dot_t17,
-                lyapunov_dot_t16,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let knee_u = -1.5 - e_p_2;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -1993,23 +1795,11 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
                 (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let knee_u_2 = e_p_2 - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -2034,32 +1824,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
                         let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
                         let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (
-                            knee_2,
-                            u_d_sigma_t6,
-                            sigma_int_t20,
-                            force_dot_t14,
-                            lyapunov_dot_t13,
-                        )
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t14, lyapunov_dot_t13)
                     } else {
                         let sigma_int_t21 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t7,
-                        sigma_int_t22,
-                        force_dot_t15,
-                        lyapunov_dot_t14,
-                    )
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t8,
-                    sigma_int_t23,
-                    force_dot_t16,
-                    lyapunov_dot_t15,
-                )
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15)
             };
             (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
         };
@@ -2071,7 +1843,11 @@ pub mod bounded_thesis {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -2130,9 +1906,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -2146,9 +1920,7 @@ pub mod bounded_thesis {
             let force_dot_t32 = 0.041666668 * force_dot_t31;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -2158,18 +1930,10 @@ pub mod bounded_thesis {
                 let force_dot_t33 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t38,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t38): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t37,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t37): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -2201,13 +1965,7 @@ pub mod bounded_thesis {
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t48,
-            lyapunov_dot_t35,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t25 = -0.525 - e_p_0;
             (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
         } else {
@@ -2220,13 +1978,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
             let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
             let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (
-                u_sigma_t7,
-                u_d_sigma_t19,
-                sigma_int_t49,
-                force_dot_t47,
-                lyapunov_dot_t34,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let knee_u_5 = -1.5 - e_p_0;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
@@ -2253,31 +2005,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
                 let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
                 let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (
-                    u_sigma_t4,
-                    u_d_sigma_t13,
-                    sigma_int_t37,
-                    force_dot_t42,
-                    lyapunov_dot_t26,
-                )
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t38 = 0.5 * sigma_int_t26;
                     (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let knee_u_6 = e_p_0 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
                         let knee_t26 = knee_u_6 * knee_t25;
@@ -2302,32 +2036,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
                         let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
                         let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (
-                            knee_6,
-                            u_d_sigma_t16,
-                            sigma_int_t45,
-                            force_dot_t44,
-                            lyapunov_dot_t31,
-                        )
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
                     } else {
                         let sigma_int_t46 = e_p_0 - 0.525;
                         (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t17,
-                        sigma_int_t47,
-                        force_dot_t45,
-                        lyapunov_dot_t32,
-                    )
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t18,
-                    sigma_int_t48,
-                    force_dot_t46,
-                    lyapunov_dot_t33,
-                )
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
             };
             (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
         };
@@ -2339,7 +2055,11 @@ pub mod bounded_thesis {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -2398,9 +2118,7 @@ pub mod bounded_thesis {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -2414,9 +2132,7 @@ pub mod bounded_thesis {
             let force_dot_t62 = 0.041666668 * force_dot_t61;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -2426,18 +2142,10 @@ pub mod bounded_thesis {
                 let force_dot_t63 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t68,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t68): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t67,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t67): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -2469,13 +2177,7 @@ pub mod bounded_thesis {
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t78,
-            lyapunov_dot_t53,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t50 = -0.525 - e_p_1;
             (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
         } else {
@@ -2488,13 +2190,7 @@ pub mod bounded_thesis {
             let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
             let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
             let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
-            let (
-                u_sigma_t11,
-                u_d_sigma_t29,
-                sigma_int_t74,
-                force_dot_t77,
-                lyapunov_dot_t52,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let knee_u_9 = -1.5 - e_p_1;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
@@ -2521,31 +2217,13 @@ pub mod bounded_thesis {
                 let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
                 let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t23,
-                    sigma_int_t62,
-                    force_dot_t72,
-                    lyapunov_dot_t44,
-                )
+                (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t72, lyapunov_dot_t44)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
                     (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let knee_u_10 = e_p_1 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
                         let knee_t46 = knee_u_10 * knee_t45;
@@ -2570,32 +2248,14 @@ pub mod bounded_thesis {
                         let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
                         let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
                         let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
-                        (
-                            knee_10,
-                            u_d_sigma_t26,
-                            sigma_int_t70,
-                            force_dot_t74,
-                            lyapunov_dot_t49,
-                        )
+                        (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t74, lyapunov_dot_t49)
                     } else {
                         let sigma_int_t71 = e_p_1 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t27,
-                        sigma_int_t72,
-                        force_dot_t75,
-                        lyapunov_dot_t50,
-                    )
+                    (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t28,
-                    sigma_int_t73,
-                    force_dot_t76,
-                    lyapunov_dot_t51,
-                )
+                (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51)
             };
             (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
         };
@@ -2607,7 +2267,11 @@ pub mod bounded_thesis {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -2939,22 +2603,16 @@ pub mod bounded_thesis {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -2995,9 +2653,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3011,9 +2667,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3023,21 +2677,14 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -3047,8 +2694,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -3076,7 +2722,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -3105,9 +2755,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3121,9 +2769,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3133,23 +2779,14 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
@@ -3159,8 +2796,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -3188,7 +2824,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -3217,9 +2857,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -3233,9 +2871,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -3245,23 +2881,14 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_6 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t26 = 0.5 * omega_1_excess_t58;
@@ -3271,8 +2898,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -3300,7 +2926,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -3650,22 +3280,16 @@ pub mod bounded_smooth {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -3699,9 +3323,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -3715,9 +3337,7 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -3727,16 +3347,10 @@ pub mod bounded_smooth {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -3778,7 +3392,11 @@ pub mod bounded_smooth {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t0 = params.k * psi;
         let force_t1 = u_sigma * force_t0;
         let u_d_omega = 1.0 + u_d_omega_t16;
@@ -3807,9 +3425,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -3823,9 +3439,7 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_1 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_1 * switch_1;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -3835,18 +3449,10 @@ pub mod bounded_smooth {
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t19,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t18,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_2 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_2 * switch_2;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -3888,7 +3494,11 @@ pub mod bounded_smooth {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t9 = params.k * psi_2;
         let force_t10 = u_sigma_2 * force_t9;
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
@@ -3917,9 +3527,7 @@ pub mod bounded_smooth {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -3933,9 +3541,7 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666668 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_5 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_5 * switch_5;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -3945,18 +3551,10 @@ pub mod bounded_smooth {
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t30,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t29,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_6 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_6 * switch_6;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -3998,7 +3596,11 @@ pub mod bounded_smooth {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t17 = params.k * psi_3;
         let force_t18 = u_sigma_3 * force_t17;
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
@@ -4348,22 +3950,16 @@ pub mod bounded_smooth {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -4398,9 +3994,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -4414,9 +4008,7 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -4426,21 +4018,14 @@ pub mod bounded_c3 {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f64, f64, f64) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664
-                            * omega_1_excess_t13;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
@@ -4450,8 +4035,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
-                        let omega_1_excess_t19 = 0.041666666666666664
-                            * omega_1_excess_t18;
+                        let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
                         let u_d_omega_t9 = -36.0 * e_v_2;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
@@ -4469,23 +4053,11 @@ pub mod bounded_c3 {
         let u_d_omega = 1.0 + u_d_omega_t16;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t33,
-            lyapunov_dot_t38,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t33, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5178571428571429 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t32,
-                lyapunov_dot_t37,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -4547,24 +4119,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -4624,32 +4184,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
                         let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
                         let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t29,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t29, lyapunov_dot_t34)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
         };
@@ -4661,7 +4203,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -4732,9 +4278,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f64, f64, f64) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -4748,9 +4292,7 @@ pub mod bounded_c3 {
             let force_dot_t55 = 0.041666666666666664 * force_dot_t54;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f64, f64, f64) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f64, f64, f64) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -4760,23 +4302,14 @@ pub mod bounded_c3 {
                 let force_dot_t56 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t61,
-                ): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t61): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t60,
-                    ): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t60): (f64, f64, f64) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
-                        let omega_1_excess_t37 = 0.041666666666666664
-                            * omega_1_excess_t36;
+                        let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
                         let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
                         let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t57 = 0.5 * omega_1_excess_t35;
@@ -4786,8 +4319,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
-                        let omega_1_excess_t42 = 0.041666666666666664
-                            * omega_1_excess_t41;
+                        let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
                         let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
@@ -4805,23 +4337,11 @@ pub mod bounded_c3 {
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t86,
-            lyapunov_dot_t77,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5178571428571429 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t85,
-                lyapunov_dot_t76,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -4883,24 +4403,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -4960,32 +4468,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
                         let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
                         let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_6,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t82,
-                            lyapunov_dot_t73,
-                        )
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
         };
@@ -4997,7 +4487,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -5068,9 +4562,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f64, f64, f64) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -5084,9 +4576,7 @@ pub mod bounded_c3 {
             let force_dot_t108 = 0.041666666666666664 * force_dot_t107;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f64, f64, f64) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f64, f64, f64) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -5096,23 +4586,14 @@ pub mod bounded_c3 {
                 let force_dot_t109 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t114,
-                ): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t114): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t113,
-                    ): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t113): (f64, f64, f64) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
-                        let omega_1_excess_t60 = 0.041666666666666664
-                            * omega_1_excess_t59;
+                        let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
                         let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
                         let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t110 = 0.5 * omega_1_excess_t58;
@@ -5122,8 +4603,7 @@ pub mod bounded_c3 {
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
-                        let omega_1_excess_t65 = 0.041666666666666664
-                            * omega_1_excess_t64;
+                        let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
                         let u_d_omega_t43 = -36.0 * e_v_1;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
@@ -5141,23 +4621,11 @@ pub mod bounded_c3 {
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t139,
-            lyapunov_dot_t116,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5178571428571429 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -5219,24 +4687,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -5296,40 +4752,16 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
                         let lyapunov_dot_t111 = -0.14285714285714285 * lyapunov_dot_t110;
                         let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
-                        (
-                            rise_10,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_dot_t135,
-                            lyapunov_dot_t112,
-                        )
+                        (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t135, lyapunov_dot_t112)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115)
         };
         let force_t18 = u_d_sigma_3 * e_v_1;
         let force_t19 = force_t17 * force_t18;
@@ -5339,7 +4771,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -5683,22 +5119,16 @@ pub mod bounded_c3 {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -5726,9 +5156,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t3 = 28.0 * e_v_2;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
         let force_dot_t0 = 24.0 * e_v_2;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2
-            < -2.0
-        {
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_2 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
@@ -5742,9 +5170,7 @@ pub mod bounded_c3 {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2
-                < -1.0
-            {
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
@@ -5754,16 +5180,10 @@ pub mod bounded_c3 {
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2
-                    <= 1.0
-                {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_2 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t20,
-                        u_d_omega_t13,
-                        force_dot_t7,
-                    ): (f32, f32, f32) = if e_v_2 <= 2.0 {
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
@@ -5795,23 +5215,11 @@ pub mod bounded_c3 {
         let u_d_omega = 1.0 + u_d_omega_t16;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t33,
-            lyapunov_dot_t38,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t33, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.51785713 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t17,
-                sigma_int_t6,
-                force_dot_t32,
-                lyapunov_dot_t37,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -5873,24 +5281,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
                 (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t8 = 1.0 - switch_10;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -5950,32 +5346,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
                         let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
                         let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (
-                            rise_2,
-                            u_d_sigma_t14,
-                            rise_int_2,
-                            force_dot_t29,
-                            lyapunov_dot_t34,
-                        )
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t29, lyapunov_dot_t34)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.51785713;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t15,
-                        sigma_int_t4,
-                        force_dot_t30,
-                        lyapunov_dot_t35,
-                    )
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t16,
-                    sigma_int_t5,
-                    force_dot_t31,
-                    lyapunov_dot_t36,
-                )
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36)
             };
             (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
         };
@@ -5987,7 +5365,11 @@ pub mod bounded_c3 {
         let psi_t2 = omega_1_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -6058,9 +5440,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
         let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f32, f32, f32) = if e_v_0
-            < -2.0
-        {
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
@@ -6074,9 +5454,7 @@ pub mod bounded_c3 {
             let force_dot_t55 = 0.041666668 * force_dot_t54;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f32, f32, f32) = if e_v_0
-                < -1.0
-            {
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f32, f32, f32) = if e_v_0 < -1.0 {
                 let switch_13 = 1.0 + e_v_0;
                 let omega_1_excess_t32 = switch_13 * switch_13;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
@@ -6086,18 +5464,10 @@ pub mod bounded_c3 {
                 let force_dot_t56 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
             } else {
-                let (
-                    omega_1_excess_t44,
-                    u_d_omega_t31,
-                    force_dot_t61,
-                ): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t61): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t43,
-                        u_d_omega_t30,
-                        force_dot_t60,
-                    ): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t60): (f32, f32, f32) = if e_v_0 <= 2.0 {
                         let switch_14 = e_v_0 - 1.0;
                         let omega_1_excess_t35 = switch_14 * switch_14;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
@@ -6129,23 +5499,11 @@ pub mod bounded_c3 {
         let u_d_omega_2 = 1.0 + u_d_omega_t33;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t86,
-            lyapunov_dot_t77,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.51785713 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t35,
-                sigma_int_t13,
-                force_dot_t85,
-                lyapunov_dot_t76,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t30 = -0.5 - e_p_0;
                 let rise_t31 = 1.0 - rise_t30;
                 let rise_t32 = rise_t31 * rise_t31;
@@ -6207,24 +5565,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
                 (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t38 = 1.0 - switch_2;
                         let rise_t39 = rise_t38 * rise_t38;
@@ -6284,32 +5630,14 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
                         let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
                         let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (
-                            rise_6,
-                            u_d_sigma_t32,
-                            rise_int_4,
-                            force_dot_t82,
-                            lyapunov_dot_t73,
-                        )
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.51785713;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t33,
-                        sigma_int_t11,
-                        force_dot_t83,
-                        lyapunov_dot_t74,
-                    )
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t34,
-                    sigma_int_t12,
-                    force_dot_t84,
-                    lyapunov_dot_t75,
-                )
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
             };
             (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
         };
@@ -6321,7 +5649,11 @@ pub mod bounded_c3 {
         let psi_t7 = omega_1_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -6392,9 +5724,7 @@ pub mod bounded_c3 {
         let omega_1_excess_t49 = 28.0 * e_v_1;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
         let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f32, f32, f32) = if e_v_1
-            < -2.0
-        {
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
@@ -6408,9 +5738,7 @@ pub mod bounded_c3 {
             let force_dot_t108 = 0.041666668 * force_dot_t107;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f32, f32, f32) = if e_v_1
-                < -1.0
-            {
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f32, f32, f32) = if e_v_1 < -1.0 {
                 let switch_21 = 1.0 + e_v_1;
                 let omega_1_excess_t55 = switch_21 * switch_21;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
@@ -6420,18 +5748,10 @@ pub mod bounded_c3 {
                 let force_dot_t109 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
             } else {
-                let (
-                    omega_1_excess_t67,
-                    u_d_omega_t48,
-                    force_dot_t114,
-                ): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t114): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t66,
-                        u_d_omega_t47,
-                        force_dot_t113,
-                    ): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t113): (f32, f32, f32) = if e_v_1 <= 2.0 {
                         let switch_22 = e_v_1 - 1.0;
                         let omega_1_excess_t58 = switch_22 * switch_22;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
@@ -6463,23 +5783,11 @@ pub mod bounded_c3 {
         let u_d_omega_3 = 1.0 + u_d_omega_t50;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t139,
-            lyapunov_dot_t116,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.51785713 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t60 = -0.5 - e_p_1;
                 let rise_t61 = 1.0 - rise_t60;
                 let rise_t62 = rise_t61 * rise_t61;
@@ -6541,24 +5849,12 @@ pub mod bounded_c3 {
                 let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -6618,40 +5914,16 @@ pub mod bounded_c3 {
                         let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
                         let lyapunov_dot_t111 = -0.14285715 * lyapunov_dot_t110;
                         let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
-                        (
-                            rise_10,
-                            u_d_sigma_t50,
-                            rise_int_6,
-                            force_dot_t135,
-                            lyapunov_dot_t112,
-                        )
+                        (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t135, lyapunov_dot_t112)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.51785713;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t51,
-                        sigma_int_t18,
-                        force_dot_t136,
-                        lyapunov_dot_t113,
-                    )
+                    (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t52,
-                    sigma_int_t19,
-                    force_dot_t137,
-                    lyapunov_dot_t114,
-                )
+                (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t53,
-                sigma_int_t20,
-                force_dot_t138,
-                lyapunov_dot_t115,
-            )
+            (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115)
         };
         let force_t18 = u_d_sigma_3 * e_v_1;
         let force_t19 = force_t17 * force_t18;
@@ -6661,7 +5933,11 @@ pub mod bounded_c3 {
         let psi_t12 = omega_1_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -7005,22 +6281,16 @@ pub mod bounded_c3 {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -7049,9 +6319,7 @@ pub mod bounded_c5 {
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f64, f64, f64) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f64, f64, f64) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -7076,9 +6344,7 @@ pub mod bounded_c5 {
             let force_dot_t9 = -0.001388888888888889 * force_dot_t8;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f64, f64, f64) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f64, f64, f64) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -7110,23 +6376,11 @@ pub mod bounded_c5 {
         let u_d_omega = 1.0 + u_d_omega_t15;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t68,
-            lyapunov_dot_t56,
-        ): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t68, lyapunov_dot_t56): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t67,
-                lyapunov_dot_t55,
-            ): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -7230,24 +6484,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                ): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    ): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -7348,32 +6590,14 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                         let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t64,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t64, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
         };
@@ -7385,7 +6609,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -7477,9 +6705,7 @@ pub mod bounded_c5 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f64, f64, f64) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -7504,9 +6730,7 @@ pub mod bounded_c5 {
             let force_dot_t112 = -0.001388888888888889 * force_dot_t111;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f64, f64, f64) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f64, f64, f64) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -7538,23 +6762,11 @@ pub mod bounded_c5 {
         let u_d_omega_2 = 1.0 + u_d_omega_t31;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t171,
-            lyapunov_dot_t113,
-        ): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t171, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t170,
-                lyapunov_dot_t112,
-            ): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -7658,24 +6870,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                ): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    ): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -7776,32 +6976,14 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
                         let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_6,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t167,
-                            lyapunov_dot_t109,
-                        )
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t167, lyapunov_dot_t109)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111)
             };
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
         };
@@ -7813,7 +6995,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -7905,9 +7091,7 @@ pub mod bounded_c5 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f64, f64, f64) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f64, f64, f64) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -7932,9 +7116,7 @@ pub mod bounded_c5 {
             let force_dot_t215 = -0.001388888888888889 * force_dot_t214;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f64, f64, f64) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f64, f64, f64) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -7966,23 +7148,11 @@ pub mod bounded_c5 {
         let u_d_omega_3 = 1.0 + u_d_omega_t47;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t274,
-            lyapunov_dot_t170,
-        ): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t274, lyapunov_dot_t170): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            ): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -8084,32 +7254,14 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
                 let lyapunov_dot_t139 = -0.6363636363636364 * lyapunov_dot_t138;
                 let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_dot_t248,
-                    lyapunov_dot_t140,
-                )
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t248, lyapunov_dot_t140)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                ): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    ): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -8210,40 +7362,16 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
                         let lyapunov_dot_t165 = -0.6363636363636364 * lyapunov_dot_t164;
                         let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (
-                            rise_10,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_dot_t270,
-                            lyapunov_dot_t166,
-                        )
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t270, lyapunov_dot_t166)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169)
         };
         let force_t18 = u_d_sigma_3 * e_v_1;
         let force_t19 = force_t17 * force_t18;
@@ -8253,7 +7381,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -8624,22 +7756,16 @@ pub mod bounded_c5 {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -8661,9 +7787,7 @@ pub mod bounded_c5 {
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
         let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f32, f32, f32) = if e_v_2
-            < -1.0
-        {
+        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f32, f32, f32) = if e_v_2 < -1.0 {
             let switch_24 = 1.0 + e_v_2;
             let omega_5_excess_t0 = switch_24 * switch_24;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -8688,9 +7812,7 @@ pub mod bounded_c5 {
             let force_dot_t9 = -0.0013888889 * force_dot_t8;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
         } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f32, f32, f32) = if e_v_2
-                <= 1.0
-            {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f32, f32, f32) = if e_v_2 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_25 = e_v_2 - 1.0;
@@ -8722,23 +7844,11 @@ pub mod bounded_c5 {
         let u_d_omega = 1.0 + u_d_omega_t15;
         let force_t0 = 1.0 / u_d_omega;
         let e_p_2 = state.p[2] - p_star[0][2];
-        let (
-            u_sigma,
-            u_d_sigma,
-            sigma_int,
-            force_dot_t68,
-            lyapunov_dot_t56,
-        ): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t68, lyapunov_dot_t56): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
             let sigma_int_t0 = -0.5113636 - e_p_2;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t3,
-                u_d_sigma_t32,
-                sigma_int_t6,
-                force_dot_t67,
-                lyapunov_dot_t55,
-            ): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
                 let rise_t0 = -0.5 - e_p_2;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -8842,24 +7952,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                ): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t1 = e_p_2 * e_p_2;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
                 } else {
-                    let (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    ): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
                         let switch_10 = e_p_2 - 0.5;
                         let rise_t14 = 1.0 - switch_10;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -8960,32 +8058,14 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
                         let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (
-                            rise_2,
-                            u_d_sigma_t29,
-                            rise_int_2,
-                            force_dot_t64,
-                            lyapunov_dot_t52,
-                        )
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t64, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_2 - 0.5113636;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t1,
-                        u_d_sigma_t30,
-                        sigma_int_t4,
-                        force_dot_t65,
-                        lyapunov_dot_t53,
-                    )
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53)
                 };
-                (
-                    u_sigma_t2,
-                    u_d_sigma_t31,
-                    sigma_int_t5,
-                    force_dot_t66,
-                    lyapunov_dot_t54,
-                )
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54)
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
         };
@@ -8997,7 +8077,11 @@ pub mod bounded_c5 {
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 { 1.0 } else { psi_t4 };
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
         let force_t3 = params.k * psi;
         let force_t4 = u_sigma * force_t3;
         let force_t5 = force_t4 * force_t0;
@@ -9089,9 +8173,7 @@ pub mod bounded_c5 {
         let force_t8 = params.g - force_t7;
         let force_2 = p_star[2][2] + force_t8;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f32, f32, f32) = if e_v_0
-            < -1.0
-        {
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_12 = 1.0 + e_v_0;
             let omega_5_excess_t9 = switch_12 * switch_12;
             let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
@@ -9116,9 +8198,7 @@ pub mod bounded_c5 {
             let force_dot_t112 = -0.0013888889 * force_dot_t111;
             (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
         } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f32, f32, f32) = if e_v_0
-                <= 1.0
-            {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f32, f32, f32) = if e_v_0 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_13 = e_v_0 - 1.0;
@@ -9150,23 +8230,11 @@ pub mod bounded_c5 {
         let u_d_omega_2 = 1.0 + u_d_omega_t31;
         let force_t9 = 1.0 / u_d_omega_2;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let (
-            u_sigma_2,
-            u_d_sigma_2,
-            sigma_int_2,
-            force_dot_t171,
-            lyapunov_dot_t113,
-        ): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t171, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
             let sigma_int_t7 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t7,
-                u_d_sigma_t65,
-                sigma_int_t13,
-                force_dot_t170,
-                lyapunov_dot_t112,
-            ): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
                 let rise_t54 = -0.5 - e_p_0;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
@@ -9270,24 +8338,12 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
                 (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
             } else {
-                let (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                ): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
                     let sigma_int_t8 = e_p_0 * e_p_0;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
                     (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
                 } else {
-                    let (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    ): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t68 = 1.0 - switch_2;
                         let rise_t69 = rise_t68 * rise_t68;
@@ -9388,32 +8444,14 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
                         let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (
-                            rise_6,
-                            u_d_sigma_t62,
-                            rise_int_4,
-                            force_dot_t167,
-                            lyapunov_dot_t109,
-                        )
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t167, lyapunov_dot_t109)
                     } else {
                         let sigma_int_t10 = e_p_0 - 0.5113636;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t5,
-                        u_d_sigma_t63,
-                        sigma_int_t11,
-                        force_dot_t168,
-                        lyapunov_dot_t110,
-                    )
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110)
                 };
-                (
-                    u_sigma_t6,
-                    u_d_sigma_t64,
-                    sigma_int_t12,
-                    force_dot_t169,
-                    lyapunov_dot_t111,
-                )
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111)
             };
             (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
         };
@@ -9425,7 +8463,11 @@ pub mod bounded_c5 {
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 { 1.0 } else { psi_t9 };
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
         let force_t12 = params.k * psi_2;
         let force_t13 = u_sigma_2 * force_t12;
         let force_t14 = force_t13 * force_t9;
@@ -9517,9 +8559,7 @@ pub mod bounded_c5 {
         let force_0 = p_star[2][0] - force_t16;
         let r_star_t0 = force_0 * force_0;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f32, f32, f32) = if e_v_1
-            < -1.0
-        {
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f32, f32, f32) = if e_v_1 < -1.0 {
             let switch_18 = 1.0 + e_v_1;
             let omega_5_excess_t18 = switch_18 * switch_18;
             let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
@@ -9544,9 +8584,7 @@ pub mod bounded_c5 {
             let force_dot_t215 = -0.0013888889 * force_dot_t214;
             (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
         } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f32, f32, f32) = if e_v_1
-                <= 1.0
-            {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f32, f32, f32) = if e_v_1 <= 1.0 {
                 (0.0, 0.0, 0.0)
             } else {
                 let switch_19 = e_v_1 - 1.0;
@@ -9578,23 +8616,11 @@ pub mod bounded_c5 {
         let u_d_omega_3 = 1.0 + u_d_omega_t47;
         let force_t17 = 1.0 / u_d_omega_3;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (
-            u_sigma_3,
-            u_d_sigma_3,
-            sigma_int_3,
-            force_dot_t274,
-            lyapunov_dot_t170,
-        ): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t274, lyapunov_dot_t170): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
             let sigma_int_t14 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            ): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
                 let rise_t108 = -0.5 - e_p_1;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
@@ -9696,32 +8722,14 @@ pub mod bounded_c5 {
                 let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
                 let lyapunov_dot_t139 = -0.6363636 * lyapunov_dot_t138;
                 let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (
-                    u_sigma_t8,
-                    u_d_sigma_t80,
-                    rise_int_5,
-                    force_dot_t248,
-                    lyapunov_dot_t140,
-                )
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t248, lyapunov_dot_t140)
             } else {
-                let (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                ): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
                     let sigma_int_t15 = e_p_1 * e_p_1;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
                     (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
                 } else {
-                    let (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    ): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
                         let switch_6 = e_p_1 - 0.5;
                         let rise_t122 = 1.0 - switch_6;
                         let rise_t123 = rise_t122 * rise_t122;
@@ -9822,40 +8830,16 @@ pub mod bounded_c5 {
                         let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
                         let lyapunov_dot_t165 = -0.6363636 * lyapunov_dot_t164;
                         let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (
-                            rise_10,
-                            u_d_sigma_t95,
-                            rise_int_6,
-                            force_dot_t270,
-                            lyapunov_dot_t166,
-                        )
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t270, lyapunov_dot_t166)
                     } else {
                         let sigma_int_t17 = e_p_1 - 0.5113636;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (
-                        u_sigma_t9,
-                        u_d_sigma_t96,
-                        sigma_int_t18,
-                        force_dot_t271,
-                        lyapunov_dot_t167,
-                    )
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167)
                 };
-                (
-                    u_sigma_t10,
-                    u_d_sigma_t97,
-                    sigma_int_t19,
-                    force_dot_t272,
-                    lyapunov_dot_t168,
-                )
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168)
             };
-            (
-                u_sigma_t11,
-                u_d_sigma_t98,
-                sigma_int_t20,
-                force_dot_t273,
-                lyapunov_dot_t169,
-            )
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169)
         };
         let force_t18 = u_d_sigma_3 * e_v_1;
         let force_t19 = force_t17 * force_t18;
@@ -9865,7 +8849,11 @@ pub mod bounded_c5 {
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 { 1.0 } else { psi_t14 };
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
         let force_t20 = params.k * psi_3;
         let force_t21 = u_sigma_3 * force_t20;
         let force_t22 = force_t21 * force_t17;
@@ -10236,22 +9224,16 @@ pub mod bounded_c5 {
         let lyapunov_dot_formula_t9 = params.k * u_sigma;
         let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
         let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10
-            + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8
-            + lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
         let lyapunov_dot_formula_t14 = params.k_r * params.w;
         let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
         let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15
-            + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
         let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17
-            + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14
-            * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13
-            + lyapunov_dot_formula_t20;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],

@@ -1053,11 +1053,9 @@ pub mod default {
         let specific_force_slack_1 = state.accel_bias[1] + specific_force_slack_t11;
         let specific_force_slack_t12 = state.rot[2] * force_0;
         let specific_force_slack_t13 = state.rot[5] * force_1;
-        let specific_force_slack_t14 = specific_force_slack_t12
-            + specific_force_slack_t13;
+        let specific_force_slack_t14 = specific_force_slack_t12 + specific_force_slack_t13;
         let specific_force_slack_t15 = state.rot[8] * force_2;
-        let specific_force_slack_t16 = specific_force_slack_t14
-            + specific_force_slack_t15;
+        let specific_force_slack_t16 = specific_force_slack_t14 + specific_force_slack_t15;
         let specific_force_slack_t17 = tension_t0 * specific_force_slack_t16;
         let specific_force_slack_2 = state.accel_bias[2] + specific_force_slack_t17;
         let position_fix_slack_t0 = params.delay * state.v[0];
@@ -1283,34 +1281,22 @@ pub mod default {
         let omega_l_dot_wrt_r_l_2 = -omega_l_dot_wrt_r_l_6;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[8];
         let v_dot_slack_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t0;
-        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_2;
         let v_dot_wrt_thrust_scale_t1 = state.thrust * state.rot[5];
         let v_dot_slack_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0
-            - omega_l_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t2;
+        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0 - omega_l_dot_wrt_thrust_scale_t1;
+        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t2;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[2];
         let v_dot_slack_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t2;
-        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_2;
-        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3
-            - omega_l_dot_wrt_thrust_scale_t4;
-        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6
-            - omega_l_dot_wrt_thrust_scale_t7;
-        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t8;
+        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3 - omega_l_dot_wrt_thrust_scale_t4;
+        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t5;
+        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6 - omega_l_dot_wrt_thrust_scale_t7;
+        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t8;
         let omega_l_dot_wrt_d_1 = state.r_l[2] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_3 = -omega_l_dot_wrt_d_1;
         let omega_l_dot_wrt_d_5 = state.r_l[0] * omega_l_dot_t6;
@@ -1318,287 +1304,198 @@ pub mod default {
         let omega_l_dot_wrt_d_6 = state.r_l[1] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_2 = -omega_l_dot_wrt_d_6;
         let omega_l_dot_wrt_vehicle_accel_t0 = params.m * tension_t0;
-        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t1;
+        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t1;
         let omega_l_dot_wrt_vehicle_accel_6 = -omega_l_dot_wrt_vehicle_accel_2;
-        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t2;
+        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t2;
         let omega_l_dot_wrt_vehicle_accel_1 = -omega_l_dot_wrt_vehicle_accel_3;
-        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t3;
+        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t3;
         let omega_l_dot_wrt_vehicle_accel_5 = -omega_l_dot_wrt_vehicle_accel_7;
-        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0
-            + specific_force_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2
-            + specific_force_slack_wrt_thrust_scale_t3;
-        let specific_force_slack_wrt_thrust_scale_0 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t4;
-        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5
-            + specific_force_slack_wrt_thrust_scale_t6;
-        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7
-            + specific_force_slack_wrt_thrust_scale_t8;
-        let specific_force_slack_wrt_thrust_scale_1 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t9;
-        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10
-            + specific_force_slack_wrt_thrust_scale_t11;
-        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12
-            + specific_force_slack_wrt_thrust_scale_t13;
-        let specific_force_slack_wrt_thrust_scale_2 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t14;
-        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_0;
-        let position_fix_slack_wrt_thrust_scale_0 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t0;
-        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_1;
-        let position_fix_slack_wrt_thrust_scale_1 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t1;
-        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_2;
-        let position_fix_slack_wrt_thrust_scale_2 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0 + specific_force_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2 + specific_force_slack_wrt_thrust_scale_t3;
+        let specific_force_slack_wrt_thrust_scale_0 = tension_t0 * specific_force_slack_wrt_thrust_scale_t4;
+        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5 + specific_force_slack_wrt_thrust_scale_t6;
+        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7 + specific_force_slack_wrt_thrust_scale_t8;
+        let specific_force_slack_wrt_thrust_scale_1 = tension_t0 * specific_force_slack_wrt_thrust_scale_t9;
+        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10 + specific_force_slack_wrt_thrust_scale_t11;
+        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12 + specific_force_slack_wrt_thrust_scale_t13;
+        let specific_force_slack_wrt_thrust_scale_2 = tension_t0 * specific_force_slack_wrt_thrust_scale_t14;
+        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_0;
+        let position_fix_slack_wrt_thrust_scale_0 = 0.5 * position_fix_slack_wrt_thrust_scale_t0;
+        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_1;
+        let position_fix_slack_wrt_thrust_scale_1 = 0.5 * position_fix_slack_wrt_thrust_scale_t1;
+        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_2;
+        let position_fix_slack_wrt_thrust_scale_2 = 0.5 * position_fix_slack_wrt_thrust_scale_t2;
         let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
-        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t0;
         let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
-        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t1;
         let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
-        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t2;
         let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
-        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t3;
         let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
-        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t4;
         let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
-        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t5;
         let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
-        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t6;
         let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
-        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t7;
         let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
-        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t8;
-        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
-            * position_fix_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2 * omega_l_dot_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5 * position_fix_slack_wrt_vehicle_accel_t0;
         let specific_force_wrt_r_l_t0 = state.rot[0] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t1 = state.rot[3] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0
-            + specific_force_wrt_r_l_t1;
+        let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0 + specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t3 = state.rot[6] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t4 = specific_force_wrt_r_l_t2
-            + specific_force_wrt_r_l_t3;
+        let specific_force_wrt_r_l_t4 = specific_force_wrt_r_l_t2 + specific_force_wrt_r_l_t3;
         let specific_force_wrt_r_l_0 = -specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t5 = state.rot[1] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t6 = state.rot[4] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t7 = specific_force_wrt_r_l_t5
-            + specific_force_wrt_r_l_t6;
+        let specific_force_wrt_r_l_t7 = specific_force_wrt_r_l_t5 + specific_force_wrt_r_l_t6;
         let specific_force_wrt_r_l_t8 = state.rot[7] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t7
-            + specific_force_wrt_r_l_t8;
+        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t7 + specific_force_wrt_r_l_t8;
         let specific_force_wrt_r_l_3 = -specific_force_wrt_r_l_t9;
         let specific_force_wrt_r_l_t10 = state.rot[2] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t11 = state.rot[5] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t12 = specific_force_wrt_r_l_t10
-            + specific_force_wrt_r_l_t11;
+        let specific_force_wrt_r_l_t12 = specific_force_wrt_r_l_t10 + specific_force_wrt_r_l_t11;
         let specific_force_wrt_r_l_t13 = state.rot[8] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t14 = specific_force_wrt_r_l_t12
-            + specific_force_wrt_r_l_t13;
+        let specific_force_wrt_r_l_t14 = specific_force_wrt_r_l_t12 + specific_force_wrt_r_l_t13;
         let specific_force_wrt_r_l_6 = -specific_force_wrt_r_l_t14;
         let specific_force_wrt_r_l_t15 = state.rot[0] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t16 = state.rot[3] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t17 = specific_force_wrt_r_l_t15
-            + specific_force_wrt_r_l_t16;
+        let specific_force_wrt_r_l_t17 = specific_force_wrt_r_l_t15 + specific_force_wrt_r_l_t16;
         let specific_force_wrt_r_l_t18 = state.rot[6] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t19 = specific_force_wrt_r_l_t17
-            + specific_force_wrt_r_l_t18;
+        let specific_force_wrt_r_l_t19 = specific_force_wrt_r_l_t17 + specific_force_wrt_r_l_t18;
         let specific_force_wrt_r_l_1 = -specific_force_wrt_r_l_t19;
         let specific_force_wrt_r_l_t20 = state.rot[1] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t21 = state.rot[4] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t22 = specific_force_wrt_r_l_t20
-            + specific_force_wrt_r_l_t21;
+        let specific_force_wrt_r_l_t22 = specific_force_wrt_r_l_t20 + specific_force_wrt_r_l_t21;
         let specific_force_wrt_r_l_t23 = state.rot[7] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t24 = specific_force_wrt_r_l_t22
-            + specific_force_wrt_r_l_t23;
+        let specific_force_wrt_r_l_t24 = specific_force_wrt_r_l_t22 + specific_force_wrt_r_l_t23;
         let specific_force_wrt_r_l_4 = -specific_force_wrt_r_l_t24;
         let specific_force_wrt_r_l_t25 = state.rot[2] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t26 = state.rot[5] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t27 = specific_force_wrt_r_l_t25
-            + specific_force_wrt_r_l_t26;
+        let specific_force_wrt_r_l_t27 = specific_force_wrt_r_l_t25 + specific_force_wrt_r_l_t26;
         let specific_force_wrt_r_l_t28 = state.rot[8] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t29 = specific_force_wrt_r_l_t27
-            + specific_force_wrt_r_l_t28;
+        let specific_force_wrt_r_l_t29 = specific_force_wrt_r_l_t27 + specific_force_wrt_r_l_t28;
         let specific_force_wrt_r_l_7 = -specific_force_wrt_r_l_t29;
         let specific_force_wrt_r_l_t30 = state.rot[0] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t31 = state.rot[3] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t32 = specific_force_wrt_r_l_t30
-            + specific_force_wrt_r_l_t31;
+        let specific_force_wrt_r_l_t32 = specific_force_wrt_r_l_t30 + specific_force_wrt_r_l_t31;
         let specific_force_wrt_r_l_t33 = state.rot[6] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t34 = specific_force_wrt_r_l_t32
-            + specific_force_wrt_r_l_t33;
+        let specific_force_wrt_r_l_t34 = specific_force_wrt_r_l_t32 + specific_force_wrt_r_l_t33;
         let specific_force_wrt_r_l_2 = -specific_force_wrt_r_l_t34;
         let specific_force_wrt_r_l_t35 = state.rot[1] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t36 = state.rot[4] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t35
-            + specific_force_wrt_r_l_t36;
+        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t35 + specific_force_wrt_r_l_t36;
         let specific_force_wrt_r_l_t38 = state.rot[7] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t39 = specific_force_wrt_r_l_t37
-            + specific_force_wrt_r_l_t38;
+        let specific_force_wrt_r_l_t39 = specific_force_wrt_r_l_t37 + specific_force_wrt_r_l_t38;
         let specific_force_wrt_r_l_5 = -specific_force_wrt_r_l_t39;
         let specific_force_wrt_r_l_t40 = state.rot[2] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t41 = state.rot[5] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40
-            + specific_force_wrt_r_l_t41;
+        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40 + specific_force_wrt_r_l_t41;
         let specific_force_wrt_r_l_t43 = state.rot[8] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t44 = specific_force_wrt_r_l_t42
-            + specific_force_wrt_r_l_t43;
+        let specific_force_wrt_r_l_t44 = specific_force_wrt_r_l_t42 + specific_force_wrt_r_l_t43;
         let specific_force_wrt_r_l_8 = -specific_force_wrt_r_l_t44;
         let specific_force_wrt_omega_l_t0 = state.rot[0] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t1 = state.rot[3] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t2 = specific_force_wrt_omega_l_t0
-            + specific_force_wrt_omega_l_t1;
+        let specific_force_wrt_omega_l_t2 = specific_force_wrt_omega_l_t0 + specific_force_wrt_omega_l_t1;
         let specific_force_wrt_omega_l_t3 = state.rot[6] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t4 = specific_force_wrt_omega_l_t2
-            + specific_force_wrt_omega_l_t3;
+        let specific_force_wrt_omega_l_t4 = specific_force_wrt_omega_l_t2 + specific_force_wrt_omega_l_t3;
         let specific_force_wrt_omega_l_0 = -2.0 * specific_force_wrt_omega_l_t4;
         let specific_force_wrt_omega_l_t5 = state.rot[1] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t6 = state.rot[4] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t5
-            + specific_force_wrt_omega_l_t6;
+        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t5 + specific_force_wrt_omega_l_t6;
         let specific_force_wrt_omega_l_t8 = state.rot[7] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t9 = specific_force_wrt_omega_l_t7
-            + specific_force_wrt_omega_l_t8;
+        let specific_force_wrt_omega_l_t9 = specific_force_wrt_omega_l_t7 + specific_force_wrt_omega_l_t8;
         let specific_force_wrt_omega_l_3 = -2.0 * specific_force_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t10 = state.rot[2] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t11 = state.rot[5] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t12 = specific_force_wrt_omega_l_t10
-            + specific_force_wrt_omega_l_t11;
+        let specific_force_wrt_omega_l_t12 = specific_force_wrt_omega_l_t10 + specific_force_wrt_omega_l_t11;
         let specific_force_wrt_omega_l_t13 = state.rot[8] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12
-            + specific_force_wrt_omega_l_t13;
+        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12 + specific_force_wrt_omega_l_t13;
         let specific_force_wrt_omega_l_6 = -2.0 * specific_force_wrt_omega_l_t14;
         let specific_force_wrt_omega_l_t15 = state.rot[0] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t16 = state.rot[3] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t17 = specific_force_wrt_omega_l_t15
-            + specific_force_wrt_omega_l_t16;
+        let specific_force_wrt_omega_l_t17 = specific_force_wrt_omega_l_t15 + specific_force_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t18 = state.rot[6] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17
-            + specific_force_wrt_omega_l_t18;
+        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17 + specific_force_wrt_omega_l_t18;
         let specific_force_wrt_omega_l_1 = -2.0 * specific_force_wrt_omega_l_t19;
         let specific_force_wrt_omega_l_t20 = state.rot[1] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t21 = state.rot[4] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t22 = specific_force_wrt_omega_l_t20
-            + specific_force_wrt_omega_l_t21;
+        let specific_force_wrt_omega_l_t22 = specific_force_wrt_omega_l_t20 + specific_force_wrt_omega_l_t21;
         let specific_force_wrt_omega_l_t23 = state.rot[7] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t24 = specific_force_wrt_omega_l_t22
-            + specific_force_wrt_omega_l_t23;
+        let specific_force_wrt_omega_l_t24 = specific_force_wrt_omega_l_t22 + specific_force_wrt_omega_l_t23;
         let specific_force_wrt_omega_l_4 = -2.0 * specific_force_wrt_omega_l_t24;
         let specific_force_wrt_omega_l_t25 = state.rot[2] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t26 = state.rot[5] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t27 = specific_force_wrt_omega_l_t25
-            + specific_force_wrt_omega_l_t26;
+        let specific_force_wrt_omega_l_t27 = specific_force_wrt_omega_l_t25 + specific_force_wrt_omega_l_t26;
         let specific_force_wrt_omega_l_t28 = state.rot[8] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t27
-            + specific_force_wrt_omega_l_t28;
+        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t27 + specific_force_wrt_omega_l_t28;
         let specific_force_wrt_omega_l_7 = -2.0 * specific_force_wrt_omega_l_t29;
         let specific_force_wrt_omega_l_t30 = state.rot[0] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t31 = state.rot[3] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t32 = specific_force_wrt_omega_l_t30
-            + specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t32 = specific_force_wrt_omega_l_t30 + specific_force_wrt_omega_l_t31;
         let specific_force_wrt_omega_l_t33 = state.rot[6] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t34 = specific_force_wrt_omega_l_t32
-            + specific_force_wrt_omega_l_t33;
+        let specific_force_wrt_omega_l_t34 = specific_force_wrt_omega_l_t32 + specific_force_wrt_omega_l_t33;
         let specific_force_wrt_omega_l_2 = -2.0 * specific_force_wrt_omega_l_t34;
         let specific_force_wrt_omega_l_t35 = state.rot[1] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t36 = state.rot[4] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t37 = specific_force_wrt_omega_l_t35
-            + specific_force_wrt_omega_l_t36;
+        let specific_force_wrt_omega_l_t37 = specific_force_wrt_omega_l_t35 + specific_force_wrt_omega_l_t36;
         let specific_force_wrt_omega_l_t38 = state.rot[7] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t39 = specific_force_wrt_omega_l_t37
-            + specific_force_wrt_omega_l_t38;
+        let specific_force_wrt_omega_l_t39 = specific_force_wrt_omega_l_t37 + specific_force_wrt_omega_l_t38;
         let specific_force_wrt_omega_l_5 = -2.0 * specific_force_wrt_omega_l_t39;
         let specific_force_wrt_omega_l_t40 = state.rot[2] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t41 = state.rot[5] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t42 = specific_force_wrt_omega_l_t40
-            + specific_force_wrt_omega_l_t41;
+        let specific_force_wrt_omega_l_t42 = specific_force_wrt_omega_l_t40 + specific_force_wrt_omega_l_t41;
         let specific_force_wrt_omega_l_t43 = state.rot[8] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t44 = specific_force_wrt_omega_l_t42
-            + specific_force_wrt_omega_l_t43;
+        let specific_force_wrt_omega_l_t44 = specific_force_wrt_omega_l_t42 + specific_force_wrt_omega_l_t43;
         let specific_force_wrt_omega_l_8 = -2.0 * specific_force_wrt_omega_l_t44;
         let v_dot_wrt_thrust_scale_t3 = state.r_l[0] * v_dot_wrt_thrust_scale_t2;
         let v_dot_wrt_thrust_scale_t4 = state.r_l[1] * v_dot_wrt_thrust_scale_t1;
-        let v_dot_wrt_thrust_scale_t5 = v_dot_wrt_thrust_scale_t3
-            + v_dot_wrt_thrust_scale_t4;
+        let v_dot_wrt_thrust_scale_t5 = v_dot_wrt_thrust_scale_t3 + v_dot_wrt_thrust_scale_t4;
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t0;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t5
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t5 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let specific_force_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t1
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t1 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let specific_force_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0
-            + specific_force_wrt_thrust_scale_t1;
+        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0 + specific_force_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let specific_force_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2
-            + specific_force_wrt_thrust_scale_t3;
+        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2 + specific_force_wrt_thrust_scale_t3;
         let specific_force_wrt_thrust_scale_t4 = state.rot[1] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t5 = state.rot[4] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4
-            + specific_force_wrt_thrust_scale_t5;
+        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4 + specific_force_wrt_thrust_scale_t5;
         let specific_force_wrt_thrust_scale_t7 = state.rot[7] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6
-            + specific_force_wrt_thrust_scale_t7;
+        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6 + specific_force_wrt_thrust_scale_t7;
         let specific_force_wrt_thrust_scale_t8 = state.rot[2] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t9 = state.rot[5] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8
-            + specific_force_wrt_thrust_scale_t9;
-        let specific_force_wrt_thrust_scale_t11 = state.rot[8]
-            * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10
-            + specific_force_wrt_thrust_scale_t11;
+        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8 + specific_force_wrt_thrust_scale_t9;
+        let specific_force_wrt_thrust_scale_t11 = state.rot[8] * v_dot_wrt_thrust_scale_2;
+        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10 + specific_force_wrt_thrust_scale_t11;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
         let v_dot_wrt_d_0 = tension_t0 * v_dot_wrt_d_t1;
@@ -1628,22 +1525,19 @@ pub mod default {
         let v_dot_wrt_d_t6 = state.r_l[1] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_4 = tension_t0 * v_dot_wrt_d_t6;
         let specific_force_wrt_d_t13 = state.rot[3] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12
-            + specific_force_wrt_d_t13;
+        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12 + specific_force_wrt_d_t13;
         let v_dot_wrt_d_t7 = state.r_l[2] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_7 = tension_t0 * v_dot_wrt_d_t7;
         let specific_force_wrt_d_t15 = state.rot[6] * v_dot_wrt_d_7;
         let specific_force_wrt_d_1 = specific_force_wrt_d_t14 + specific_force_wrt_d_t15;
         let specific_force_wrt_d_t16 = state.rot[1] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t17 = state.rot[4] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16
-            + specific_force_wrt_d_t17;
+        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16 + specific_force_wrt_d_t17;
         let specific_force_wrt_d_t19 = state.rot[7] * v_dot_wrt_d_7;
         let specific_force_wrt_d_4 = specific_force_wrt_d_t18 + specific_force_wrt_d_t19;
         let specific_force_wrt_d_t20 = state.rot[2] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t21 = state.rot[5] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20
-            + specific_force_wrt_d_t21;
+        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20 + specific_force_wrt_d_t21;
         let specific_force_wrt_d_t23 = state.rot[8] * v_dot_wrt_d_7;
         let specific_force_wrt_d_7 = specific_force_wrt_d_t22 + specific_force_wrt_d_t23;
         let v_dot_wrt_d_t8 = state.r_l[2] * reduced_mass;
@@ -1653,123 +1547,75 @@ pub mod default {
         let v_dot_wrt_d_t10 = state.r_l[1] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_5 = tension_t0 * v_dot_wrt_d_t10;
         let specific_force_wrt_d_t25 = state.rot[3] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24
-            + specific_force_wrt_d_t25;
+        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24 + specific_force_wrt_d_t25;
         let v_dot_wrt_d_t11 = state.r_l[2] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let specific_force_wrt_d_t27 = state.rot[6] * v_dot_wrt_d_8;
         let specific_force_wrt_d_2 = specific_force_wrt_d_t26 + specific_force_wrt_d_t27;
         let specific_force_wrt_d_t28 = state.rot[1] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t29 = state.rot[4] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28
-            + specific_force_wrt_d_t29;
+        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28 + specific_force_wrt_d_t29;
         let specific_force_wrt_d_t31 = state.rot[7] * v_dot_wrt_d_8;
         let specific_force_wrt_d_5 = specific_force_wrt_d_t30 + specific_force_wrt_d_t31;
         let specific_force_wrt_d_t32 = state.rot[2] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t33 = state.rot[5] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32
-            + specific_force_wrt_d_t33;
+        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32 + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
         let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t22 = params.m - v_dot_wrt_vehicle_accel_t21;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t22;
-        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t1 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0
-            - specific_force_wrt_vehicle_accel_t1;
-        let specific_force_wrt_vehicle_accel_t3 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2
-            - specific_force_wrt_vehicle_accel_t3;
-        let specific_force_wrt_vehicle_accel_t4 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t5 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4
-            - specific_force_wrt_vehicle_accel_t5;
-        let specific_force_wrt_vehicle_accel_t7 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6
-            - specific_force_wrt_vehicle_accel_t7;
-        let specific_force_wrt_vehicle_accel_t8 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t9 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
-            - specific_force_wrt_vehicle_accel_t9;
-        let specific_force_wrt_vehicle_accel_t11 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10
-            - specific_force_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t12 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.rot[3] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0 - specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[6] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2 - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t4 = state.rot[1] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t5 = state.rot[4] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4 - specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[7] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6 - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[2] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[5] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8 - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[8] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10 - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[0] * v_dot_wrt_vehicle_accel_t11;
         let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t24 = params.m - v_dot_wrt_vehicle_accel_t23;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t24;
-        let specific_force_wrt_vehicle_accel_t13 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13
-            - specific_force_wrt_vehicle_accel_t12;
-        let specific_force_wrt_vehicle_accel_t15 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14
-            - specific_force_wrt_vehicle_accel_t15;
-        let specific_force_wrt_vehicle_accel_t16 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t17 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17
-            - specific_force_wrt_vehicle_accel_t16;
-        let specific_force_wrt_vehicle_accel_t19 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18
-            - specific_force_wrt_vehicle_accel_t19;
-        let specific_force_wrt_vehicle_accel_t20 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t21 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21
-            - specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t23 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22
-            - specific_force_wrt_vehicle_accel_t23;
-        let specific_force_wrt_vehicle_accel_t24 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t25 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24
-            + specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[3] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13 - specific_force_wrt_vehicle_accel_t12;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[6] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14 - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = state.rot[1] * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t17 = state.rot[4] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17 - specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t19 = state.rot[7] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18 - specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t20 = state.rot[2] * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[5] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21 - specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t23 = state.rot[8] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22 - specific_force_wrt_vehicle_accel_t23;
+        let specific_force_wrt_vehicle_accel_t24 = state.rot[0] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = state.rot[3] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24 + specific_force_wrt_vehicle_accel_t25;
         let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t16;
         let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t27 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27
-            - specific_force_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t28 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t29 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28
-            + specific_force_wrt_vehicle_accel_t29;
-        let specific_force_wrt_vehicle_accel_t31 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31
-            - specific_force_wrt_vehicle_accel_t30;
-        let specific_force_wrt_vehicle_accel_t32 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t33 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32
-            + specific_force_wrt_vehicle_accel_t33;
-        let specific_force_wrt_vehicle_accel_t35 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35
-            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[6] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27 - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[1] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t29 = state.rot[4] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28 + specific_force_wrt_vehicle_accel_t29;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[7] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31 - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[2] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t33 = state.rot[5] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32 + specific_force_wrt_vehicle_accel_t33;
+        let specific_force_wrt_vehicle_accel_t35 = state.rot[8] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35 - specific_force_wrt_vehicle_accel_t34;
         let position_fix_wrt_v_0 = -params.delay;
         let position_fix_wrt_r_l_t0 = position_fix_slack_t2 * v_dot_wrt_r_l_t3;
         let position_fix_wrt_r_l_0 = -0.5 * position_fix_wrt_r_l_t0;
@@ -1807,14 +1653,11 @@ pub mod default {
         let position_fix_wrt_omega_l_5 = -position_fix_wrt_omega_l_t7;
         let position_fix_wrt_omega_l_t8 = position_fix_slack_t2 * v_dot_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_8 = -position_fix_wrt_omega_l_t8;
-        let position_fix_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_0;
+        let position_fix_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_0;
         let position_fix_wrt_thrust_scale_0 = 0.5 * position_fix_wrt_thrust_scale_t0;
-        let position_fix_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_1;
+        let position_fix_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_1;
         let position_fix_wrt_thrust_scale_1 = 0.5 * position_fix_wrt_thrust_scale_t1;
-        let position_fix_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_2;
+        let position_fix_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_2;
         let position_fix_wrt_thrust_scale_2 = 0.5 * position_fix_wrt_thrust_scale_t2;
         let position_fix_wrt_d_t0 = position_fix_slack_t2 * v_dot_wrt_d_0;
         let position_fix_wrt_d_0 = 0.5 * position_fix_wrt_d_t0;
@@ -1834,32 +1677,23 @@ pub mod default {
         let position_fix_wrt_d_5 = 0.5 * position_fix_wrt_d_t7;
         let position_fix_wrt_d_t8 = position_fix_slack_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
-        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_0;
         let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
-        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t4;
         let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t1;
-        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t6;
         let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t11;
         let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t3;
-        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_4;
         let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t13;
         let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t5;
-        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t18;
         let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t6;
-        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t20;
         let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t7;
-        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_8;
         let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t8;
         let load_position_wrt_r_l_0 = -params.rope_length;
         let load_velocity_wrt_r_l_3 = -load_velocity_wrt_r_l_1;
@@ -1870,321 +1704,45 @@ pub mod default {
             v_dot: [v_dot_0, v_dot_1, v_dot_2],
             r_l_dot: [r_l_dot_0, r_l_dot_1, r_l_dot_2],
             omega_l_dot: [omega_l_dot_0, omega_l_dot_1, omega_l_dot_2],
-            v_dot_wrt_r_l: [
-                v_dot_wrt_r_l_0,
-                v_dot_wrt_r_l_1,
-                v_dot_wrt_r_l_2,
-                v_dot_wrt_r_l_3,
-                v_dot_wrt_r_l_4,
-                v_dot_wrt_r_l_5,
-                v_dot_wrt_r_l_6,
-                v_dot_wrt_r_l_7,
-                v_dot_wrt_r_l_8,
-            ],
-            v_dot_wrt_omega_l: [
-                v_dot_wrt_omega_l_0,
-                v_dot_wrt_omega_l_1,
-                v_dot_wrt_omega_l_2,
-                v_dot_wrt_omega_l_3,
-                v_dot_wrt_omega_l_4,
-                v_dot_wrt_omega_l_5,
-                v_dot_wrt_omega_l_6,
-                v_dot_wrt_omega_l_7,
-                v_dot_wrt_omega_l_8,
-            ],
-            v_dot_wrt_thrust_scale: [
-                v_dot_wrt_thrust_scale_0,
-                v_dot_wrt_thrust_scale_1,
-                v_dot_wrt_thrust_scale_2,
-            ],
-            v_dot_wrt_d: [
-                v_dot_wrt_d_0,
-                v_dot_wrt_d_1,
-                v_dot_wrt_d_2,
-                v_dot_wrt_d_3,
-                v_dot_wrt_d_4,
-                v_dot_wrt_d_5,
-                v_dot_wrt_d_6,
-                v_dot_wrt_d_7,
-                v_dot_wrt_d_8,
-            ],
-            v_dot_wrt_vehicle_accel: [
-                v_dot_wrt_vehicle_accel_0,
-                v_dot_wrt_vehicle_accel_1,
-                v_dot_wrt_vehicle_accel_2,
-                v_dot_wrt_vehicle_accel_3,
-                v_dot_wrt_vehicle_accel_4,
-                v_dot_wrt_vehicle_accel_5,
-                v_dot_wrt_vehicle_accel_6,
-                v_dot_wrt_vehicle_accel_7,
-                v_dot_wrt_vehicle_accel_8,
-            ],
-            r_l_dot_wrt_r_l: [
-                0.0,
-                r_l_dot_wrt_r_l_1,
-                state.omega_l[1],
-                state.omega_l[2],
-                0.0,
-                r_l_dot_wrt_r_l_5,
-                r_l_dot_wrt_r_l_6,
-                state.omega_l[0],
-                0.0,
-            ],
-            r_l_dot_wrt_omega_l: [
-                0.0,
-                state.r_l[2],
-                r_l_dot_wrt_omega_l_2,
-                r_l_dot_wrt_omega_l_3,
-                0.0,
-                state.r_l[0],
-                state.r_l[1],
-                r_l_dot_wrt_omega_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_r_l: [
-                0.0,
-                omega_l_dot_wrt_r_l_1,
-                omega_l_dot_wrt_r_l_2,
-                omega_l_dot_wrt_r_l_3,
-                0.0,
-                omega_l_dot_wrt_r_l_5,
-                omega_l_dot_wrt_r_l_6,
-                omega_l_dot_wrt_r_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_thrust_scale: [
-                omega_l_dot_wrt_thrust_scale_0,
-                omega_l_dot_wrt_thrust_scale_1,
-                omega_l_dot_wrt_thrust_scale_2,
-            ],
-            omega_l_dot_wrt_d: [
-                0.0,
-                omega_l_dot_wrt_d_1,
-                omega_l_dot_wrt_d_2,
-                omega_l_dot_wrt_d_3,
-                0.0,
-                omega_l_dot_wrt_d_5,
-                omega_l_dot_wrt_d_6,
-                omega_l_dot_wrt_d_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_vehicle_accel: [
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_1,
-                omega_l_dot_wrt_vehicle_accel_2,
-                omega_l_dot_wrt_vehicle_accel_3,
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_5,
-                omega_l_dot_wrt_vehicle_accel_6,
-                omega_l_dot_wrt_vehicle_accel_7,
-                0.0,
-            ],
+            v_dot_wrt_r_l: [v_dot_wrt_r_l_0, v_dot_wrt_r_l_1, v_dot_wrt_r_l_2, v_dot_wrt_r_l_3, v_dot_wrt_r_l_4, v_dot_wrt_r_l_5, v_dot_wrt_r_l_6, v_dot_wrt_r_l_7, v_dot_wrt_r_l_8],
+            v_dot_wrt_omega_l: [v_dot_wrt_omega_l_0, v_dot_wrt_omega_l_1, v_dot_wrt_omega_l_2, v_dot_wrt_omega_l_3, v_dot_wrt_omega_l_4, v_dot_wrt_omega_l_5, v_dot_wrt_omega_l_6, v_dot_wrt_omega_l_7, v_dot_wrt_omega_l_8],
+            v_dot_wrt_thrust_scale: [v_dot_wrt_thrust_scale_0, v_dot_wrt_thrust_scale_1, v_dot_wrt_thrust_scale_2],
+            v_dot_wrt_d: [v_dot_wrt_d_0, v_dot_wrt_d_1, v_dot_wrt_d_2, v_dot_wrt_d_3, v_dot_wrt_d_4, v_dot_wrt_d_5, v_dot_wrt_d_6, v_dot_wrt_d_7, v_dot_wrt_d_8],
+            v_dot_wrt_vehicle_accel: [v_dot_wrt_vehicle_accel_0, v_dot_wrt_vehicle_accel_1, v_dot_wrt_vehicle_accel_2, v_dot_wrt_vehicle_accel_3, v_dot_wrt_vehicle_accel_4, v_dot_wrt_vehicle_accel_5, v_dot_wrt_vehicle_accel_6, v_dot_wrt_vehicle_accel_7, v_dot_wrt_vehicle_accel_8],
+            r_l_dot_wrt_r_l: [0.0, r_l_dot_wrt_r_l_1, state.omega_l[1], state.omega_l[2], 0.0, r_l_dot_wrt_r_l_5, r_l_dot_wrt_r_l_6, state.omega_l[0], 0.0],
+            r_l_dot_wrt_omega_l: [0.0, state.r_l[2], r_l_dot_wrt_omega_l_2, r_l_dot_wrt_omega_l_3, 0.0, state.r_l[0], state.r_l[1], r_l_dot_wrt_omega_l_7, 0.0],
+            omega_l_dot_wrt_r_l: [0.0, omega_l_dot_wrt_r_l_1, omega_l_dot_wrt_r_l_2, omega_l_dot_wrt_r_l_3, 0.0, omega_l_dot_wrt_r_l_5, omega_l_dot_wrt_r_l_6, omega_l_dot_wrt_r_l_7, 0.0],
+            omega_l_dot_wrt_thrust_scale: [omega_l_dot_wrt_thrust_scale_0, omega_l_dot_wrt_thrust_scale_1, omega_l_dot_wrt_thrust_scale_2],
+            omega_l_dot_wrt_d: [0.0, omega_l_dot_wrt_d_1, omega_l_dot_wrt_d_2, omega_l_dot_wrt_d_3, 0.0, omega_l_dot_wrt_d_5, omega_l_dot_wrt_d_6, omega_l_dot_wrt_d_7, 0.0],
+            omega_l_dot_wrt_vehicle_accel: [0.0, omega_l_dot_wrt_vehicle_accel_1, omega_l_dot_wrt_vehicle_accel_2, omega_l_dot_wrt_vehicle_accel_3, 0.0, omega_l_dot_wrt_vehicle_accel_5, omega_l_dot_wrt_vehicle_accel_6, omega_l_dot_wrt_vehicle_accel_7, 0.0],
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
-            v_dot_slack_wrt_thrust_scale: [
-                v_dot_slack_wrt_thrust_scale_0,
-                v_dot_slack_wrt_thrust_scale_1,
-                v_dot_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack: [
-                specific_force_slack_0,
-                specific_force_slack_1,
-                specific_force_slack_2,
-            ],
-            specific_force_slack_wrt_thrust_scale: [
-                specific_force_slack_wrt_thrust_scale_0,
-                specific_force_slack_wrt_thrust_scale_1,
-                specific_force_slack_wrt_thrust_scale_2,
-            ],
-            position_fix_slack: [
-                position_fix_slack_0,
-                position_fix_slack_1,
-                position_fix_slack_2,
-            ],
-            position_fix_slack_wrt_thrust_scale: [
-                position_fix_slack_wrt_thrust_scale_0,
-                position_fix_slack_wrt_thrust_scale_1,
-                position_fix_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack_wrt_vehicle_accel: [
-                specific_force_slack_wrt_vehicle_accel_0,
-                specific_force_slack_wrt_vehicle_accel_1,
-                specific_force_slack_wrt_vehicle_accel_2,
-                specific_force_slack_wrt_vehicle_accel_3,
-                specific_force_slack_wrt_vehicle_accel_4,
-                specific_force_slack_wrt_vehicle_accel_5,
-                specific_force_slack_wrt_vehicle_accel_6,
-                specific_force_slack_wrt_vehicle_accel_7,
-                specific_force_slack_wrt_vehicle_accel_8,
-            ],
-            position_fix_slack_wrt_vehicle_accel: [
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-            ],
+            v_dot_slack_wrt_thrust_scale: [v_dot_slack_wrt_thrust_scale_0, v_dot_slack_wrt_thrust_scale_1, v_dot_slack_wrt_thrust_scale_2],
+            specific_force_slack: [specific_force_slack_0, specific_force_slack_1, specific_force_slack_2],
+            specific_force_slack_wrt_thrust_scale: [specific_force_slack_wrt_thrust_scale_0, specific_force_slack_wrt_thrust_scale_1, specific_force_slack_wrt_thrust_scale_2],
+            position_fix_slack: [position_fix_slack_0, position_fix_slack_1, position_fix_slack_2],
+            position_fix_slack_wrt_thrust_scale: [position_fix_slack_wrt_thrust_scale_0, position_fix_slack_wrt_thrust_scale_1, position_fix_slack_wrt_thrust_scale_2],
+            specific_force_slack_wrt_vehicle_accel: [specific_force_slack_wrt_vehicle_accel_0, specific_force_slack_wrt_vehicle_accel_1, specific_force_slack_wrt_vehicle_accel_2, specific_force_slack_wrt_vehicle_accel_3, specific_force_slack_wrt_vehicle_accel_4, specific_force_slack_wrt_vehicle_accel_5, specific_force_slack_wrt_vehicle_accel_6, specific_force_slack_wrt_vehicle_accel_7, specific_force_slack_wrt_vehicle_accel_8],
+            position_fix_slack_wrt_vehicle_accel: [position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0],
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
-            specific_force_wrt_r_l: [
-                specific_force_wrt_r_l_0,
-                specific_force_wrt_r_l_1,
-                specific_force_wrt_r_l_2,
-                specific_force_wrt_r_l_3,
-                specific_force_wrt_r_l_4,
-                specific_force_wrt_r_l_5,
-                specific_force_wrt_r_l_6,
-                specific_force_wrt_r_l_7,
-                specific_force_wrt_r_l_8,
-            ],
-            specific_force_wrt_omega_l: [
-                specific_force_wrt_omega_l_0,
-                specific_force_wrt_omega_l_1,
-                specific_force_wrt_omega_l_2,
-                specific_force_wrt_omega_l_3,
-                specific_force_wrt_omega_l_4,
-                specific_force_wrt_omega_l_5,
-                specific_force_wrt_omega_l_6,
-                specific_force_wrt_omega_l_7,
-                specific_force_wrt_omega_l_8,
-            ],
-            specific_force_wrt_thrust_scale: [
-                specific_force_wrt_thrust_scale_0,
-                specific_force_wrt_thrust_scale_1,
-                specific_force_wrt_thrust_scale_2,
-            ],
-            specific_force_wrt_d: [
-                specific_force_wrt_d_0,
-                specific_force_wrt_d_1,
-                specific_force_wrt_d_2,
-                specific_force_wrt_d_3,
-                specific_force_wrt_d_4,
-                specific_force_wrt_d_5,
-                specific_force_wrt_d_6,
-                specific_force_wrt_d_7,
-                specific_force_wrt_d_8,
-            ],
-            specific_force_wrt_vehicle_accel: [
-                specific_force_wrt_vehicle_accel_0,
-                specific_force_wrt_vehicle_accel_1,
-                specific_force_wrt_vehicle_accel_2,
-                specific_force_wrt_vehicle_accel_3,
-                specific_force_wrt_vehicle_accel_4,
-                specific_force_wrt_vehicle_accel_5,
-                specific_force_wrt_vehicle_accel_6,
-                specific_force_wrt_vehicle_accel_7,
-                specific_force_wrt_vehicle_accel_8,
-            ],
+            specific_force_wrt_r_l: [specific_force_wrt_r_l_0, specific_force_wrt_r_l_1, specific_force_wrt_r_l_2, specific_force_wrt_r_l_3, specific_force_wrt_r_l_4, specific_force_wrt_r_l_5, specific_force_wrt_r_l_6, specific_force_wrt_r_l_7, specific_force_wrt_r_l_8],
+            specific_force_wrt_omega_l: [specific_force_wrt_omega_l_0, specific_force_wrt_omega_l_1, specific_force_wrt_omega_l_2, specific_force_wrt_omega_l_3, specific_force_wrt_omega_l_4, specific_force_wrt_omega_l_5, specific_force_wrt_omega_l_6, specific_force_wrt_omega_l_7, specific_force_wrt_omega_l_8],
+            specific_force_wrt_thrust_scale: [specific_force_wrt_thrust_scale_0, specific_force_wrt_thrust_scale_1, specific_force_wrt_thrust_scale_2],
+            specific_force_wrt_d: [specific_force_wrt_d_0, specific_force_wrt_d_1, specific_force_wrt_d_2, specific_force_wrt_d_3, specific_force_wrt_d_4, specific_force_wrt_d_5, specific_force_wrt_d_6, specific_force_wrt_d_7, specific_force_wrt_d_8],
+            specific_force_wrt_vehicle_accel: [specific_force_wrt_vehicle_accel_0, specific_force_wrt_vehicle_accel_1, specific_force_wrt_vehicle_accel_2, specific_force_wrt_vehicle_accel_3, specific_force_wrt_vehicle_accel_4, specific_force_wrt_vehicle_accel_5, specific_force_wrt_vehicle_accel_6, specific_force_wrt_vehicle_accel_7, specific_force_wrt_vehicle_accel_8],
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
-            position_fix_wrt_v: [
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-            ],
-            position_fix_wrt_r_l: [
-                position_fix_wrt_r_l_0,
-                position_fix_wrt_r_l_1,
-                position_fix_wrt_r_l_2,
-                position_fix_wrt_r_l_3,
-                position_fix_wrt_r_l_4,
-                position_fix_wrt_r_l_5,
-                position_fix_wrt_r_l_6,
-                position_fix_wrt_r_l_7,
-                position_fix_wrt_r_l_8,
-            ],
-            position_fix_wrt_omega_l: [
-                position_fix_wrt_omega_l_0,
-                position_fix_wrt_omega_l_1,
-                position_fix_wrt_omega_l_2,
-                position_fix_wrt_omega_l_3,
-                position_fix_wrt_omega_l_4,
-                position_fix_wrt_omega_l_5,
-                position_fix_wrt_omega_l_6,
-                position_fix_wrt_omega_l_7,
-                position_fix_wrt_omega_l_8,
-            ],
-            position_fix_wrt_thrust_scale: [
-                position_fix_wrt_thrust_scale_0,
-                position_fix_wrt_thrust_scale_1,
-                position_fix_wrt_thrust_scale_2,
-            ],
-            position_fix_wrt_d: [
-                position_fix_wrt_d_0,
-                position_fix_wrt_d_1,
-                position_fix_wrt_d_2,
-                position_fix_wrt_d_3,
-                position_fix_wrt_d_4,
-                position_fix_wrt_d_5,
-                position_fix_wrt_d_6,
-                position_fix_wrt_d_7,
-                position_fix_wrt_d_8,
-            ],
-            position_fix_wrt_vehicle_accel: [
-                position_fix_wrt_vehicle_accel_0,
-                position_fix_wrt_vehicle_accel_1,
-                position_fix_wrt_vehicle_accel_2,
-                position_fix_wrt_vehicle_accel_3,
-                position_fix_wrt_vehicle_accel_4,
-                position_fix_wrt_vehicle_accel_5,
-                position_fix_wrt_vehicle_accel_6,
-                position_fix_wrt_vehicle_accel_7,
-                position_fix_wrt_vehicle_accel_8,
-            ],
+            position_fix_wrt_v: [position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0],
+            position_fix_wrt_r_l: [position_fix_wrt_r_l_0, position_fix_wrt_r_l_1, position_fix_wrt_r_l_2, position_fix_wrt_r_l_3, position_fix_wrt_r_l_4, position_fix_wrt_r_l_5, position_fix_wrt_r_l_6, position_fix_wrt_r_l_7, position_fix_wrt_r_l_8],
+            position_fix_wrt_omega_l: [position_fix_wrt_omega_l_0, position_fix_wrt_omega_l_1, position_fix_wrt_omega_l_2, position_fix_wrt_omega_l_3, position_fix_wrt_omega_l_4, position_fix_wrt_omega_l_5, position_fix_wrt_omega_l_6, position_fix_wrt_omega_l_7, position_fix_wrt_omega_l_8],
+            position_fix_wrt_thrust_scale: [position_fix_wrt_thrust_scale_0, position_fix_wrt_thrust_scale_1, position_fix_wrt_thrust_scale_2],
+            position_fix_wrt_d: [position_fix_wrt_d_0, position_fix_wrt_d_1, position_fix_wrt_d_2, position_fix_wrt_d_3, position_fix_wrt_d_4, position_fix_wrt_d_5, position_fix_wrt_d_6, position_fix_wrt_d_7, position_fix_wrt_d_8],
+            position_fix_wrt_vehicle_accel: [position_fix_wrt_vehicle_accel_0, position_fix_wrt_vehicle_accel_1, position_fix_wrt_vehicle_accel_2, position_fix_wrt_vehicle_accel_3, position_fix_wrt_vehicle_accel_4, position_fix_wrt_vehicle_accel_5, position_fix_wrt_vehicle_accel_6, position_fix_wrt_vehicle_accel_7, position_fix_wrt_vehicle_accel_8],
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
-            rope_dir_body_wrt_r_l: [
-                state.rot[0],
-                state.rot[3],
-                state.rot[6],
-                state.rot[1],
-                state.rot[4],
-                state.rot[7],
-                state.rot[2],
-                state.rot[5],
-                state.rot[8],
-            ],
+            rope_dir_body_wrt_r_l: [state.rot[0], state.rot[3], state.rot[6], state.rot[1], state.rot[4], state.rot[7], state.rot[2], state.rot[5], state.rot[8]],
             load_position: [load_position_0, load_position_1, load_position_2],
             load_velocity: [load_velocity_0, load_velocity_1, load_velocity_2],
-            load_position_wrt_r_l: [
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-            ],
-            load_velocity_wrt_r_l: [
-                0.0,
-                load_velocity_wrt_r_l_1,
-                load_velocity_wrt_r_l_2,
-                load_velocity_wrt_r_l_3,
-                0.0,
-                load_velocity_wrt_r_l_5,
-                load_velocity_wrt_r_l_6,
-                load_velocity_wrt_r_l_7,
-                0.0,
-            ],
-            load_velocity_wrt_omega_l: [
-                0.0,
-                load_velocity_wrt_omega_l_1,
-                load_velocity_wrt_omega_l_2,
-                load_velocity_wrt_omega_l_3,
-                0.0,
-                load_velocity_wrt_omega_l_5,
-                load_velocity_wrt_omega_l_6,
-                load_velocity_wrt_omega_l_7,
-                0.0,
-            ],
+            load_position_wrt_r_l: [load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0],
+            load_velocity_wrt_r_l: [0.0, load_velocity_wrt_r_l_1, load_velocity_wrt_r_l_2, load_velocity_wrt_r_l_3, 0.0, load_velocity_wrt_r_l_5, load_velocity_wrt_r_l_6, load_velocity_wrt_r_l_7, 0.0],
+            load_velocity_wrt_omega_l: [0.0, load_velocity_wrt_omega_l_1, load_velocity_wrt_omega_l_2, load_velocity_wrt_omega_l_3, 0.0, load_velocity_wrt_omega_l_5, load_velocity_wrt_omega_l_6, load_velocity_wrt_omega_l_7, 0.0],
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -2236,11 +1794,9 @@ pub mod default {
         let specific_force_slack_1 = state.accel_bias[1] + specific_force_slack_t11;
         let specific_force_slack_t12 = state.rot[2] * force_0;
         let specific_force_slack_t13 = state.rot[5] * force_1;
-        let specific_force_slack_t14 = specific_force_slack_t12
-            + specific_force_slack_t13;
+        let specific_force_slack_t14 = specific_force_slack_t12 + specific_force_slack_t13;
         let specific_force_slack_t15 = state.rot[8] * force_2;
-        let specific_force_slack_t16 = specific_force_slack_t14
-            + specific_force_slack_t15;
+        let specific_force_slack_t16 = specific_force_slack_t14 + specific_force_slack_t15;
         let specific_force_slack_t17 = tension_t0 * specific_force_slack_t16;
         let specific_force_slack_2 = state.accel_bias[2] + specific_force_slack_t17;
         let position_fix_slack_t0 = params.delay * state.v[0];
@@ -2466,34 +2022,22 @@ pub mod default {
         let omega_l_dot_wrt_r_l_2 = -omega_l_dot_wrt_r_l_6;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[8];
         let v_dot_slack_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t0;
-        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_2;
         let v_dot_wrt_thrust_scale_t1 = state.thrust * state.rot[5];
         let v_dot_slack_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0
-            - omega_l_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t2;
+        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0 - omega_l_dot_wrt_thrust_scale_t1;
+        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t2;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[2];
         let v_dot_slack_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t2;
-        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_2;
-        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3
-            - omega_l_dot_wrt_thrust_scale_t4;
-        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6
-            - omega_l_dot_wrt_thrust_scale_t7;
-        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t8;
+        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3 - omega_l_dot_wrt_thrust_scale_t4;
+        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t5;
+        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6 - omega_l_dot_wrt_thrust_scale_t7;
+        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t8;
         let omega_l_dot_wrt_d_1 = state.r_l[2] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_3 = -omega_l_dot_wrt_d_1;
         let omega_l_dot_wrt_d_5 = state.r_l[0] * omega_l_dot_t6;
@@ -2501,287 +2045,198 @@ pub mod default {
         let omega_l_dot_wrt_d_6 = state.r_l[1] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_2 = -omega_l_dot_wrt_d_6;
         let omega_l_dot_wrt_vehicle_accel_t0 = params.m * tension_t0;
-        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t1;
+        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t1;
         let omega_l_dot_wrt_vehicle_accel_6 = -omega_l_dot_wrt_vehicle_accel_2;
-        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t2;
+        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t2;
         let omega_l_dot_wrt_vehicle_accel_1 = -omega_l_dot_wrt_vehicle_accel_3;
-        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t3;
+        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t3;
         let omega_l_dot_wrt_vehicle_accel_5 = -omega_l_dot_wrt_vehicle_accel_7;
-        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0
-            + specific_force_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2
-            + specific_force_slack_wrt_thrust_scale_t3;
-        let specific_force_slack_wrt_thrust_scale_0 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t4;
-        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5
-            + specific_force_slack_wrt_thrust_scale_t6;
-        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7
-            + specific_force_slack_wrt_thrust_scale_t8;
-        let specific_force_slack_wrt_thrust_scale_1 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t9;
-        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2]
-            * v_dot_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5]
-            * v_dot_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10
-            + specific_force_slack_wrt_thrust_scale_t11;
-        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8]
-            * v_dot_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12
-            + specific_force_slack_wrt_thrust_scale_t13;
-        let specific_force_slack_wrt_thrust_scale_2 = tension_t0
-            * specific_force_slack_wrt_thrust_scale_t14;
-        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_0;
-        let position_fix_slack_wrt_thrust_scale_0 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t0;
-        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_1;
-        let position_fix_slack_wrt_thrust_scale_1 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t1;
-        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_2;
-        let position_fix_slack_wrt_thrust_scale_2 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0 + specific_force_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2 + specific_force_slack_wrt_thrust_scale_t3;
+        let specific_force_slack_wrt_thrust_scale_0 = tension_t0 * specific_force_slack_wrt_thrust_scale_t4;
+        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5 + specific_force_slack_wrt_thrust_scale_t6;
+        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7 + specific_force_slack_wrt_thrust_scale_t8;
+        let specific_force_slack_wrt_thrust_scale_1 = tension_t0 * specific_force_slack_wrt_thrust_scale_t9;
+        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2] * v_dot_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5] * v_dot_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10 + specific_force_slack_wrt_thrust_scale_t11;
+        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8] * v_dot_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12 + specific_force_slack_wrt_thrust_scale_t13;
+        let specific_force_slack_wrt_thrust_scale_2 = tension_t0 * specific_force_slack_wrt_thrust_scale_t14;
+        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_0;
+        let position_fix_slack_wrt_thrust_scale_0 = 0.5 * position_fix_slack_wrt_thrust_scale_t0;
+        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_1;
+        let position_fix_slack_wrt_thrust_scale_1 = 0.5 * position_fix_slack_wrt_thrust_scale_t1;
+        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_2;
+        let position_fix_slack_wrt_thrust_scale_2 = 0.5 * position_fix_slack_wrt_thrust_scale_t2;
         let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
-        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_0 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t0;
         let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
-        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_3 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t1;
         let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
-        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_6 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t2;
         let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
-        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_1 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t3;
         let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
-        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_4 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t4;
         let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
-        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_7 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t5;
         let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
-        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_2 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t6;
         let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
-        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_5 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t7;
         let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
-        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0
-            * specific_force_slack_wrt_vehicle_accel_t8;
-        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
-            * position_fix_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_8 = tension_t0 * specific_force_slack_wrt_vehicle_accel_t8;
+        let position_fix_slack_wrt_vehicle_accel_t0 = position_fix_slack_t2 * omega_l_dot_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5 * position_fix_slack_wrt_vehicle_accel_t0;
         let specific_force_wrt_r_l_t0 = state.rot[0] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t1 = state.rot[3] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0
-            + specific_force_wrt_r_l_t1;
+        let specific_force_wrt_r_l_t2 = specific_force_wrt_r_l_t0 + specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t3 = state.rot[6] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t4 = specific_force_wrt_r_l_t2
-            + specific_force_wrt_r_l_t3;
+        let specific_force_wrt_r_l_t4 = specific_force_wrt_r_l_t2 + specific_force_wrt_r_l_t3;
         let specific_force_wrt_r_l_0 = -specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t5 = state.rot[1] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t6 = state.rot[4] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t7 = specific_force_wrt_r_l_t5
-            + specific_force_wrt_r_l_t6;
+        let specific_force_wrt_r_l_t7 = specific_force_wrt_r_l_t5 + specific_force_wrt_r_l_t6;
         let specific_force_wrt_r_l_t8 = state.rot[7] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t7
-            + specific_force_wrt_r_l_t8;
+        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t7 + specific_force_wrt_r_l_t8;
         let specific_force_wrt_r_l_3 = -specific_force_wrt_r_l_t9;
         let specific_force_wrt_r_l_t10 = state.rot[2] * v_dot_wrt_r_l_t3;
         let specific_force_wrt_r_l_t11 = state.rot[5] * v_dot_wrt_r_l_t5;
-        let specific_force_wrt_r_l_t12 = specific_force_wrt_r_l_t10
-            + specific_force_wrt_r_l_t11;
+        let specific_force_wrt_r_l_t12 = specific_force_wrt_r_l_t10 + specific_force_wrt_r_l_t11;
         let specific_force_wrt_r_l_t13 = state.rot[8] * v_dot_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t14 = specific_force_wrt_r_l_t12
-            + specific_force_wrt_r_l_t13;
+        let specific_force_wrt_r_l_t14 = specific_force_wrt_r_l_t12 + specific_force_wrt_r_l_t13;
         let specific_force_wrt_r_l_6 = -specific_force_wrt_r_l_t14;
         let specific_force_wrt_r_l_t15 = state.rot[0] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t16 = state.rot[3] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t17 = specific_force_wrt_r_l_t15
-            + specific_force_wrt_r_l_t16;
+        let specific_force_wrt_r_l_t17 = specific_force_wrt_r_l_t15 + specific_force_wrt_r_l_t16;
         let specific_force_wrt_r_l_t18 = state.rot[6] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t19 = specific_force_wrt_r_l_t17
-            + specific_force_wrt_r_l_t18;
+        let specific_force_wrt_r_l_t19 = specific_force_wrt_r_l_t17 + specific_force_wrt_r_l_t18;
         let specific_force_wrt_r_l_1 = -specific_force_wrt_r_l_t19;
         let specific_force_wrt_r_l_t20 = state.rot[1] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t21 = state.rot[4] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t22 = specific_force_wrt_r_l_t20
-            + specific_force_wrt_r_l_t21;
+        let specific_force_wrt_r_l_t22 = specific_force_wrt_r_l_t20 + specific_force_wrt_r_l_t21;
         let specific_force_wrt_r_l_t23 = state.rot[7] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t24 = specific_force_wrt_r_l_t22
-            + specific_force_wrt_r_l_t23;
+        let specific_force_wrt_r_l_t24 = specific_force_wrt_r_l_t22 + specific_force_wrt_r_l_t23;
         let specific_force_wrt_r_l_4 = -specific_force_wrt_r_l_t24;
         let specific_force_wrt_r_l_t25 = state.rot[2] * v_dot_wrt_r_l_t10;
         let specific_force_wrt_r_l_t26 = state.rot[5] * v_dot_wrt_r_l_t13;
-        let specific_force_wrt_r_l_t27 = specific_force_wrt_r_l_t25
-            + specific_force_wrt_r_l_t26;
+        let specific_force_wrt_r_l_t27 = specific_force_wrt_r_l_t25 + specific_force_wrt_r_l_t26;
         let specific_force_wrt_r_l_t28 = state.rot[8] * v_dot_wrt_r_l_t15;
-        let specific_force_wrt_r_l_t29 = specific_force_wrt_r_l_t27
-            + specific_force_wrt_r_l_t28;
+        let specific_force_wrt_r_l_t29 = specific_force_wrt_r_l_t27 + specific_force_wrt_r_l_t28;
         let specific_force_wrt_r_l_7 = -specific_force_wrt_r_l_t29;
         let specific_force_wrt_r_l_t30 = state.rot[0] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t31 = state.rot[3] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t32 = specific_force_wrt_r_l_t30
-            + specific_force_wrt_r_l_t31;
+        let specific_force_wrt_r_l_t32 = specific_force_wrt_r_l_t30 + specific_force_wrt_r_l_t31;
         let specific_force_wrt_r_l_t33 = state.rot[6] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t34 = specific_force_wrt_r_l_t32
-            + specific_force_wrt_r_l_t33;
+        let specific_force_wrt_r_l_t34 = specific_force_wrt_r_l_t32 + specific_force_wrt_r_l_t33;
         let specific_force_wrt_r_l_2 = -specific_force_wrt_r_l_t34;
         let specific_force_wrt_r_l_t35 = state.rot[1] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t36 = state.rot[4] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t35
-            + specific_force_wrt_r_l_t36;
+        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t35 + specific_force_wrt_r_l_t36;
         let specific_force_wrt_r_l_t38 = state.rot[7] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t39 = specific_force_wrt_r_l_t37
-            + specific_force_wrt_r_l_t38;
+        let specific_force_wrt_r_l_t39 = specific_force_wrt_r_l_t37 + specific_force_wrt_r_l_t38;
         let specific_force_wrt_r_l_5 = -specific_force_wrt_r_l_t39;
         let specific_force_wrt_r_l_t40 = state.rot[2] * v_dot_wrt_r_l_t18;
         let specific_force_wrt_r_l_t41 = state.rot[5] * v_dot_wrt_r_l_t20;
-        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40
-            + specific_force_wrt_r_l_t41;
+        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40 + specific_force_wrt_r_l_t41;
         let specific_force_wrt_r_l_t43 = state.rot[8] * v_dot_wrt_r_l_t23;
-        let specific_force_wrt_r_l_t44 = specific_force_wrt_r_l_t42
-            + specific_force_wrt_r_l_t43;
+        let specific_force_wrt_r_l_t44 = specific_force_wrt_r_l_t42 + specific_force_wrt_r_l_t43;
         let specific_force_wrt_r_l_8 = -specific_force_wrt_r_l_t44;
         let specific_force_wrt_omega_l_t0 = state.rot[0] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t1 = state.rot[3] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t2 = specific_force_wrt_omega_l_t0
-            + specific_force_wrt_omega_l_t1;
+        let specific_force_wrt_omega_l_t2 = specific_force_wrt_omega_l_t0 + specific_force_wrt_omega_l_t1;
         let specific_force_wrt_omega_l_t3 = state.rot[6] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t4 = specific_force_wrt_omega_l_t2
-            + specific_force_wrt_omega_l_t3;
+        let specific_force_wrt_omega_l_t4 = specific_force_wrt_omega_l_t2 + specific_force_wrt_omega_l_t3;
         let specific_force_wrt_omega_l_0 = -2.0 * specific_force_wrt_omega_l_t4;
         let specific_force_wrt_omega_l_t5 = state.rot[1] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t6 = state.rot[4] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t5
-            + specific_force_wrt_omega_l_t6;
+        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t5 + specific_force_wrt_omega_l_t6;
         let specific_force_wrt_omega_l_t8 = state.rot[7] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t9 = specific_force_wrt_omega_l_t7
-            + specific_force_wrt_omega_l_t8;
+        let specific_force_wrt_omega_l_t9 = specific_force_wrt_omega_l_t7 + specific_force_wrt_omega_l_t8;
         let specific_force_wrt_omega_l_3 = -2.0 * specific_force_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t10 = state.rot[2] * v_dot_wrt_omega_l_t2;
         let specific_force_wrt_omega_l_t11 = state.rot[5] * v_dot_wrt_omega_l_t4;
-        let specific_force_wrt_omega_l_t12 = specific_force_wrt_omega_l_t10
-            + specific_force_wrt_omega_l_t11;
+        let specific_force_wrt_omega_l_t12 = specific_force_wrt_omega_l_t10 + specific_force_wrt_omega_l_t11;
         let specific_force_wrt_omega_l_t13 = state.rot[8] * v_dot_wrt_omega_l_t6;
-        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12
-            + specific_force_wrt_omega_l_t13;
+        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12 + specific_force_wrt_omega_l_t13;
         let specific_force_wrt_omega_l_6 = -2.0 * specific_force_wrt_omega_l_t14;
         let specific_force_wrt_omega_l_t15 = state.rot[0] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t16 = state.rot[3] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t17 = specific_force_wrt_omega_l_t15
-            + specific_force_wrt_omega_l_t16;
+        let specific_force_wrt_omega_l_t17 = specific_force_wrt_omega_l_t15 + specific_force_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t18 = state.rot[6] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17
-            + specific_force_wrt_omega_l_t18;
+        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17 + specific_force_wrt_omega_l_t18;
         let specific_force_wrt_omega_l_1 = -2.0 * specific_force_wrt_omega_l_t19;
         let specific_force_wrt_omega_l_t20 = state.rot[1] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t21 = state.rot[4] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t22 = specific_force_wrt_omega_l_t20
-            + specific_force_wrt_omega_l_t21;
+        let specific_force_wrt_omega_l_t22 = specific_force_wrt_omega_l_t20 + specific_force_wrt_omega_l_t21;
         let specific_force_wrt_omega_l_t23 = state.rot[7] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t24 = specific_force_wrt_omega_l_t22
-            + specific_force_wrt_omega_l_t23;
+        let specific_force_wrt_omega_l_t24 = specific_force_wrt_omega_l_t22 + specific_force_wrt_omega_l_t23;
         let specific_force_wrt_omega_l_4 = -2.0 * specific_force_wrt_omega_l_t24;
         let specific_force_wrt_omega_l_t25 = state.rot[2] * v_dot_wrt_omega_l_t9;
         let specific_force_wrt_omega_l_t26 = state.rot[5] * v_dot_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t27 = specific_force_wrt_omega_l_t25
-            + specific_force_wrt_omega_l_t26;
+        let specific_force_wrt_omega_l_t27 = specific_force_wrt_omega_l_t25 + specific_force_wrt_omega_l_t26;
         let specific_force_wrt_omega_l_t28 = state.rot[8] * v_dot_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t27
-            + specific_force_wrt_omega_l_t28;
+        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t27 + specific_force_wrt_omega_l_t28;
         let specific_force_wrt_omega_l_7 = -2.0 * specific_force_wrt_omega_l_t29;
         let specific_force_wrt_omega_l_t30 = state.rot[0] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t31 = state.rot[3] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t32 = specific_force_wrt_omega_l_t30
-            + specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t32 = specific_force_wrt_omega_l_t30 + specific_force_wrt_omega_l_t31;
         let specific_force_wrt_omega_l_t33 = state.rot[6] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t34 = specific_force_wrt_omega_l_t32
-            + specific_force_wrt_omega_l_t33;
+        let specific_force_wrt_omega_l_t34 = specific_force_wrt_omega_l_t32 + specific_force_wrt_omega_l_t33;
         let specific_force_wrt_omega_l_2 = -2.0 * specific_force_wrt_omega_l_t34;
         let specific_force_wrt_omega_l_t35 = state.rot[1] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t36 = state.rot[4] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t37 = specific_force_wrt_omega_l_t35
-            + specific_force_wrt_omega_l_t36;
+        let specific_force_wrt_omega_l_t37 = specific_force_wrt_omega_l_t35 + specific_force_wrt_omega_l_t36;
         let specific_force_wrt_omega_l_t38 = state.rot[7] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t39 = specific_force_wrt_omega_l_t37
-            + specific_force_wrt_omega_l_t38;
+        let specific_force_wrt_omega_l_t39 = specific_force_wrt_omega_l_t37 + specific_force_wrt_omega_l_t38;
         let specific_force_wrt_omega_l_5 = -2.0 * specific_force_wrt_omega_l_t39;
         let specific_force_wrt_omega_l_t40 = state.rot[2] * v_dot_wrt_omega_l_t16;
         let specific_force_wrt_omega_l_t41 = state.rot[5] * v_dot_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t42 = specific_force_wrt_omega_l_t40
-            + specific_force_wrt_omega_l_t41;
+        let specific_force_wrt_omega_l_t42 = specific_force_wrt_omega_l_t40 + specific_force_wrt_omega_l_t41;
         let specific_force_wrt_omega_l_t43 = state.rot[8] * v_dot_wrt_omega_l_t20;
-        let specific_force_wrt_omega_l_t44 = specific_force_wrt_omega_l_t42
-            + specific_force_wrt_omega_l_t43;
+        let specific_force_wrt_omega_l_t44 = specific_force_wrt_omega_l_t42 + specific_force_wrt_omega_l_t43;
         let specific_force_wrt_omega_l_8 = -2.0 * specific_force_wrt_omega_l_t44;
         let v_dot_wrt_thrust_scale_t3 = state.r_l[0] * v_dot_wrt_thrust_scale_t2;
         let v_dot_wrt_thrust_scale_t4 = state.r_l[1] * v_dot_wrt_thrust_scale_t1;
-        let v_dot_wrt_thrust_scale_t5 = v_dot_wrt_thrust_scale_t3
-            + v_dot_wrt_thrust_scale_t4;
+        let v_dot_wrt_thrust_scale_t5 = v_dot_wrt_thrust_scale_t3 + v_dot_wrt_thrust_scale_t4;
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t0;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t5
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t5 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let specific_force_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t1
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t1 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let specific_force_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0
-            + specific_force_wrt_thrust_scale_t1;
+        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0 + specific_force_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let specific_force_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2
-            + specific_force_wrt_thrust_scale_t3;
+        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2 + specific_force_wrt_thrust_scale_t3;
         let specific_force_wrt_thrust_scale_t4 = state.rot[1] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t5 = state.rot[4] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4
-            + specific_force_wrt_thrust_scale_t5;
+        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4 + specific_force_wrt_thrust_scale_t5;
         let specific_force_wrt_thrust_scale_t7 = state.rot[7] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6
-            + specific_force_wrt_thrust_scale_t7;
+        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6 + specific_force_wrt_thrust_scale_t7;
         let specific_force_wrt_thrust_scale_t8 = state.rot[2] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t9 = state.rot[5] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8
-            + specific_force_wrt_thrust_scale_t9;
-        let specific_force_wrt_thrust_scale_t11 = state.rot[8]
-            * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10
-            + specific_force_wrt_thrust_scale_t11;
+        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8 + specific_force_wrt_thrust_scale_t9;
+        let specific_force_wrt_thrust_scale_t11 = state.rot[8] * v_dot_wrt_thrust_scale_2;
+        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10 + specific_force_wrt_thrust_scale_t11;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
         let v_dot_wrt_d_0 = tension_t0 * v_dot_wrt_d_t1;
@@ -2811,22 +2266,19 @@ pub mod default {
         let v_dot_wrt_d_t6 = state.r_l[1] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_4 = tension_t0 * v_dot_wrt_d_t6;
         let specific_force_wrt_d_t13 = state.rot[3] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12
-            + specific_force_wrt_d_t13;
+        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12 + specific_force_wrt_d_t13;
         let v_dot_wrt_d_t7 = state.r_l[2] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_7 = tension_t0 * v_dot_wrt_d_t7;
         let specific_force_wrt_d_t15 = state.rot[6] * v_dot_wrt_d_7;
         let specific_force_wrt_d_1 = specific_force_wrt_d_t14 + specific_force_wrt_d_t15;
         let specific_force_wrt_d_t16 = state.rot[1] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t17 = state.rot[4] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16
-            + specific_force_wrt_d_t17;
+        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16 + specific_force_wrt_d_t17;
         let specific_force_wrt_d_t19 = state.rot[7] * v_dot_wrt_d_7;
         let specific_force_wrt_d_4 = specific_force_wrt_d_t18 + specific_force_wrt_d_t19;
         let specific_force_wrt_d_t20 = state.rot[2] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t21 = state.rot[5] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20
-            + specific_force_wrt_d_t21;
+        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20 + specific_force_wrt_d_t21;
         let specific_force_wrt_d_t23 = state.rot[8] * v_dot_wrt_d_7;
         let specific_force_wrt_d_7 = specific_force_wrt_d_t22 + specific_force_wrt_d_t23;
         let v_dot_wrt_d_t8 = state.r_l[2] * reduced_mass;
@@ -2836,123 +2288,75 @@ pub mod default {
         let v_dot_wrt_d_t10 = state.r_l[1] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_5 = tension_t0 * v_dot_wrt_d_t10;
         let specific_force_wrt_d_t25 = state.rot[3] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24
-            + specific_force_wrt_d_t25;
+        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24 + specific_force_wrt_d_t25;
         let v_dot_wrt_d_t11 = state.r_l[2] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let specific_force_wrt_d_t27 = state.rot[6] * v_dot_wrt_d_8;
         let specific_force_wrt_d_2 = specific_force_wrt_d_t26 + specific_force_wrt_d_t27;
         let specific_force_wrt_d_t28 = state.rot[1] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t29 = state.rot[4] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28
-            + specific_force_wrt_d_t29;
+        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28 + specific_force_wrt_d_t29;
         let specific_force_wrt_d_t31 = state.rot[7] * v_dot_wrt_d_8;
         let specific_force_wrt_d_5 = specific_force_wrt_d_t30 + specific_force_wrt_d_t31;
         let specific_force_wrt_d_t32 = state.rot[2] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t33 = state.rot[5] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32
-            + specific_force_wrt_d_t33;
+        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32 + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
         let v_dot_wrt_vehicle_accel_t21 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t22 = params.m - v_dot_wrt_vehicle_accel_t21;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t22;
-        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t1 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0
-            - specific_force_wrt_vehicle_accel_t1;
-        let specific_force_wrt_vehicle_accel_t3 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2
-            - specific_force_wrt_vehicle_accel_t3;
-        let specific_force_wrt_vehicle_accel_t4 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t5 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4
-            - specific_force_wrt_vehicle_accel_t5;
-        let specific_force_wrt_vehicle_accel_t7 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6
-            - specific_force_wrt_vehicle_accel_t7;
-        let specific_force_wrt_vehicle_accel_t8 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t9 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
-            - specific_force_wrt_vehicle_accel_t9;
-        let specific_force_wrt_vehicle_accel_t11 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10
-            - specific_force_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t12 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.rot[3] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t2 = specific_force_wrt_vehicle_accel_t0 - specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[6] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t2 - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t4 = state.rot[1] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t5 = state.rot[4] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t6 = specific_force_wrt_vehicle_accel_t4 - specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[7] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t6 - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[2] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[5] * v_dot_wrt_vehicle_accel_t4;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8 - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[8] * v_dot_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t10 - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[0] * v_dot_wrt_vehicle_accel_t11;
         let v_dot_wrt_vehicle_accel_t23 = state.r_l[1] * v_dot_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t24 = params.m - v_dot_wrt_vehicle_accel_t23;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t24;
-        let specific_force_wrt_vehicle_accel_t13 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13
-            - specific_force_wrt_vehicle_accel_t12;
-        let specific_force_wrt_vehicle_accel_t15 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14
-            - specific_force_wrt_vehicle_accel_t15;
-        let specific_force_wrt_vehicle_accel_t16 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t17 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17
-            - specific_force_wrt_vehicle_accel_t16;
-        let specific_force_wrt_vehicle_accel_t19 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18
-            - specific_force_wrt_vehicle_accel_t19;
-        let specific_force_wrt_vehicle_accel_t20 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t21 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21
-            - specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t23 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22
-            - specific_force_wrt_vehicle_accel_t23;
-        let specific_force_wrt_vehicle_accel_t24 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t25 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24
-            + specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[3] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t13 - specific_force_wrt_vehicle_accel_t12;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[6] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t14 - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t16 = state.rot[1] * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t17 = state.rot[4] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t18 = specific_force_wrt_vehicle_accel_t17 - specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t19 = state.rot[7] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t18 - specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t20 = state.rot[2] * v_dot_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[5] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t22 = specific_force_wrt_vehicle_accel_t21 - specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t23 = state.rot[8] * v_dot_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t22 - specific_force_wrt_vehicle_accel_t23;
+        let specific_force_wrt_vehicle_accel_t24 = state.rot[0] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = state.rot[3] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t26 = specific_force_wrt_vehicle_accel_t24 + specific_force_wrt_vehicle_accel_t25;
         let v_dot_wrt_vehicle_accel_t25 = state.r_l[2] * v_dot_wrt_vehicle_accel_t16;
         let v_dot_wrt_vehicle_accel_t26 = params.m - v_dot_wrt_vehicle_accel_t25;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t27 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27
-            - specific_force_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t28 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t29 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28
-            + specific_force_wrt_vehicle_accel_t29;
-        let specific_force_wrt_vehicle_accel_t31 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31
-            - specific_force_wrt_vehicle_accel_t30;
-        let specific_force_wrt_vehicle_accel_t32 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t33 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32
-            + specific_force_wrt_vehicle_accel_t33;
-        let specific_force_wrt_vehicle_accel_t35 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35
-            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[6] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t27 - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[1] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t29 = state.rot[4] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t30 = specific_force_wrt_vehicle_accel_t28 + specific_force_wrt_vehicle_accel_t29;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[7] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t31 - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[2] * v_dot_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t33 = state.rot[5] * v_dot_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t34 = specific_force_wrt_vehicle_accel_t32 + specific_force_wrt_vehicle_accel_t33;
+        let specific_force_wrt_vehicle_accel_t35 = state.rot[8] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t35 - specific_force_wrt_vehicle_accel_t34;
         let position_fix_wrt_v_0 = -params.delay;
         let position_fix_wrt_r_l_t0 = position_fix_slack_t2 * v_dot_wrt_r_l_t3;
         let position_fix_wrt_r_l_0 = -0.5 * position_fix_wrt_r_l_t0;
@@ -2990,14 +2394,11 @@ pub mod default {
         let position_fix_wrt_omega_l_5 = -position_fix_wrt_omega_l_t7;
         let position_fix_wrt_omega_l_t8 = position_fix_slack_t2 * v_dot_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_8 = -position_fix_wrt_omega_l_t8;
-        let position_fix_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_0;
+        let position_fix_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_0;
         let position_fix_wrt_thrust_scale_0 = 0.5 * position_fix_wrt_thrust_scale_t0;
-        let position_fix_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_1;
+        let position_fix_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_1;
         let position_fix_wrt_thrust_scale_1 = 0.5 * position_fix_wrt_thrust_scale_t1;
-        let position_fix_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_wrt_thrust_scale_2;
+        let position_fix_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_wrt_thrust_scale_2;
         let position_fix_wrt_thrust_scale_2 = 0.5 * position_fix_wrt_thrust_scale_t2;
         let position_fix_wrt_d_t0 = position_fix_slack_t2 * v_dot_wrt_d_0;
         let position_fix_wrt_d_0 = 0.5 * position_fix_wrt_d_t0;
@@ -3017,32 +2418,23 @@ pub mod default {
         let position_fix_wrt_d_5 = 0.5 * position_fix_wrt_d_t7;
         let position_fix_wrt_d_t8 = position_fix_slack_t2 * v_dot_wrt_d_8;
         let position_fix_wrt_d_8 = 0.5 * position_fix_wrt_d_t8;
-        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_0;
         let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
-        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t1 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t4;
         let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t1;
-        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t6;
+        let position_fix_wrt_vehicle_accel_t2 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t6;
         let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t11;
         let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t3;
-        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_t4 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_4;
         let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t13;
+        let position_fix_wrt_vehicle_accel_t5 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t13;
         let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t5;
-        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t18;
         let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t6;
-        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t7 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_t20;
         let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t7;
-        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2
-            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_t8 = position_fix_slack_t2 * v_dot_wrt_vehicle_accel_8;
         let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t8;
         let load_position_wrt_r_l_0 = -params.rope_length;
         let load_velocity_wrt_r_l_3 = -load_velocity_wrt_r_l_1;
@@ -3053,321 +2445,45 @@ pub mod default {
             v_dot: [v_dot_0, v_dot_1, v_dot_2],
             r_l_dot: [r_l_dot_0, r_l_dot_1, r_l_dot_2],
             omega_l_dot: [omega_l_dot_0, omega_l_dot_1, omega_l_dot_2],
-            v_dot_wrt_r_l: [
-                v_dot_wrt_r_l_0,
-                v_dot_wrt_r_l_1,
-                v_dot_wrt_r_l_2,
-                v_dot_wrt_r_l_3,
-                v_dot_wrt_r_l_4,
-                v_dot_wrt_r_l_5,
-                v_dot_wrt_r_l_6,
-                v_dot_wrt_r_l_7,
-                v_dot_wrt_r_l_8,
-            ],
-            v_dot_wrt_omega_l: [
-                v_dot_wrt_omega_l_0,
-                v_dot_wrt_omega_l_1,
-                v_dot_wrt_omega_l_2,
-                v_dot_wrt_omega_l_3,
-                v_dot_wrt_omega_l_4,
-                v_dot_wrt_omega_l_5,
-                v_dot_wrt_omega_l_6,
-                v_dot_wrt_omega_l_7,
-                v_dot_wrt_omega_l_8,
-            ],
-            v_dot_wrt_thrust_scale: [
-                v_dot_wrt_thrust_scale_0,
-                v_dot_wrt_thrust_scale_1,
-                v_dot_wrt_thrust_scale_2,
-            ],
-            v_dot_wrt_d: [
-                v_dot_wrt_d_0,
-                v_dot_wrt_d_1,
-                v_dot_wrt_d_2,
-                v_dot_wrt_d_3,
-                v_dot_wrt_d_4,
-                v_dot_wrt_d_5,
-                v_dot_wrt_d_6,
-                v_dot_wrt_d_7,
-                v_dot_wrt_d_8,
-            ],
-            v_dot_wrt_vehicle_accel: [
-                v_dot_wrt_vehicle_accel_0,
-                v_dot_wrt_vehicle_accel_1,
-                v_dot_wrt_vehicle_accel_2,
-                v_dot_wrt_vehicle_accel_3,
-                v_dot_wrt_vehicle_accel_4,
-                v_dot_wrt_vehicle_accel_5,
-                v_dot_wrt_vehicle_accel_6,
-                v_dot_wrt_vehicle_accel_7,
-                v_dot_wrt_vehicle_accel_8,
-            ],
-            r_l_dot_wrt_r_l: [
-                0.0,
-                r_l_dot_wrt_r_l_1,
-                state.omega_l[1],
-                state.omega_l[2],
-                0.0,
-                r_l_dot_wrt_r_l_5,
-                r_l_dot_wrt_r_l_6,
-                state.omega_l[0],
-                0.0,
-            ],
-            r_l_dot_wrt_omega_l: [
-                0.0,
-                state.r_l[2],
-                r_l_dot_wrt_omega_l_2,
-                r_l_dot_wrt_omega_l_3,
-                0.0,
-                state.r_l[0],
-                state.r_l[1],
-                r_l_dot_wrt_omega_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_r_l: [
-                0.0,
-                omega_l_dot_wrt_r_l_1,
-                omega_l_dot_wrt_r_l_2,
-                omega_l_dot_wrt_r_l_3,
-                0.0,
-                omega_l_dot_wrt_r_l_5,
-                omega_l_dot_wrt_r_l_6,
-                omega_l_dot_wrt_r_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_thrust_scale: [
-                omega_l_dot_wrt_thrust_scale_0,
-                omega_l_dot_wrt_thrust_scale_1,
-                omega_l_dot_wrt_thrust_scale_2,
-            ],
-            omega_l_dot_wrt_d: [
-                0.0,
-                omega_l_dot_wrt_d_1,
-                omega_l_dot_wrt_d_2,
-                omega_l_dot_wrt_d_3,
-                0.0,
-                omega_l_dot_wrt_d_5,
-                omega_l_dot_wrt_d_6,
-                omega_l_dot_wrt_d_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_vehicle_accel: [
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_1,
-                omega_l_dot_wrt_vehicle_accel_2,
-                omega_l_dot_wrt_vehicle_accel_3,
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_5,
-                omega_l_dot_wrt_vehicle_accel_6,
-                omega_l_dot_wrt_vehicle_accel_7,
-                0.0,
-            ],
+            v_dot_wrt_r_l: [v_dot_wrt_r_l_0, v_dot_wrt_r_l_1, v_dot_wrt_r_l_2, v_dot_wrt_r_l_3, v_dot_wrt_r_l_4, v_dot_wrt_r_l_5, v_dot_wrt_r_l_6, v_dot_wrt_r_l_7, v_dot_wrt_r_l_8],
+            v_dot_wrt_omega_l: [v_dot_wrt_omega_l_0, v_dot_wrt_omega_l_1, v_dot_wrt_omega_l_2, v_dot_wrt_omega_l_3, v_dot_wrt_omega_l_4, v_dot_wrt_omega_l_5, v_dot_wrt_omega_l_6, v_dot_wrt_omega_l_7, v_dot_wrt_omega_l_8],
+            v_dot_wrt_thrust_scale: [v_dot_wrt_thrust_scale_0, v_dot_wrt_thrust_scale_1, v_dot_wrt_thrust_scale_2],
+            v_dot_wrt_d: [v_dot_wrt_d_0, v_dot_wrt_d_1, v_dot_wrt_d_2, v_dot_wrt_d_3, v_dot_wrt_d_4, v_dot_wrt_d_5, v_dot_wrt_d_6, v_dot_wrt_d_7, v_dot_wrt_d_8],
+            v_dot_wrt_vehicle_accel: [v_dot_wrt_vehicle_accel_0, v_dot_wrt_vehicle_accel_1, v_dot_wrt_vehicle_accel_2, v_dot_wrt_vehicle_accel_3, v_dot_wrt_vehicle_accel_4, v_dot_wrt_vehicle_accel_5, v_dot_wrt_vehicle_accel_6, v_dot_wrt_vehicle_accel_7, v_dot_wrt_vehicle_accel_8],
+            r_l_dot_wrt_r_l: [0.0, r_l_dot_wrt_r_l_1, state.omega_l[1], state.omega_l[2], 0.0, r_l_dot_wrt_r_l_5, r_l_dot_wrt_r_l_6, state.omega_l[0], 0.0],
+            r_l_dot_wrt_omega_l: [0.0, state.r_l[2], r_l_dot_wrt_omega_l_2, r_l_dot_wrt_omega_l_3, 0.0, state.r_l[0], state.r_l[1], r_l_dot_wrt_omega_l_7, 0.0],
+            omega_l_dot_wrt_r_l: [0.0, omega_l_dot_wrt_r_l_1, omega_l_dot_wrt_r_l_2, omega_l_dot_wrt_r_l_3, 0.0, omega_l_dot_wrt_r_l_5, omega_l_dot_wrt_r_l_6, omega_l_dot_wrt_r_l_7, 0.0],
+            omega_l_dot_wrt_thrust_scale: [omega_l_dot_wrt_thrust_scale_0, omega_l_dot_wrt_thrust_scale_1, omega_l_dot_wrt_thrust_scale_2],
+            omega_l_dot_wrt_d: [0.0, omega_l_dot_wrt_d_1, omega_l_dot_wrt_d_2, omega_l_dot_wrt_d_3, 0.0, omega_l_dot_wrt_d_5, omega_l_dot_wrt_d_6, omega_l_dot_wrt_d_7, 0.0],
+            omega_l_dot_wrt_vehicle_accel: [0.0, omega_l_dot_wrt_vehicle_accel_1, omega_l_dot_wrt_vehicle_accel_2, omega_l_dot_wrt_vehicle_accel_3, 0.0, omega_l_dot_wrt_vehicle_accel_5, omega_l_dot_wrt_vehicle_accel_6, omega_l_dot_wrt_vehicle_accel_7, 0.0],
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
-            v_dot_slack_wrt_thrust_scale: [
-                v_dot_slack_wrt_thrust_scale_0,
-                v_dot_slack_wrt_thrust_scale_1,
-                v_dot_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack: [
-                specific_force_slack_0,
-                specific_force_slack_1,
-                specific_force_slack_2,
-            ],
-            specific_force_slack_wrt_thrust_scale: [
-                specific_force_slack_wrt_thrust_scale_0,
-                specific_force_slack_wrt_thrust_scale_1,
-                specific_force_slack_wrt_thrust_scale_2,
-            ],
-            position_fix_slack: [
-                position_fix_slack_0,
-                position_fix_slack_1,
-                position_fix_slack_2,
-            ],
-            position_fix_slack_wrt_thrust_scale: [
-                position_fix_slack_wrt_thrust_scale_0,
-                position_fix_slack_wrt_thrust_scale_1,
-                position_fix_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack_wrt_vehicle_accel: [
-                specific_force_slack_wrt_vehicle_accel_0,
-                specific_force_slack_wrt_vehicle_accel_1,
-                specific_force_slack_wrt_vehicle_accel_2,
-                specific_force_slack_wrt_vehicle_accel_3,
-                specific_force_slack_wrt_vehicle_accel_4,
-                specific_force_slack_wrt_vehicle_accel_5,
-                specific_force_slack_wrt_vehicle_accel_6,
-                specific_force_slack_wrt_vehicle_accel_7,
-                specific_force_slack_wrt_vehicle_accel_8,
-            ],
-            position_fix_slack_wrt_vehicle_accel: [
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-            ],
+            v_dot_slack_wrt_thrust_scale: [v_dot_slack_wrt_thrust_scale_0, v_dot_slack_wrt_thrust_scale_1, v_dot_slack_wrt_thrust_scale_2],
+            specific_force_slack: [specific_force_slack_0, specific_force_slack_1, specific_force_slack_2],
+            specific_force_slack_wrt_thrust_scale: [specific_force_slack_wrt_thrust_scale_0, specific_force_slack_wrt_thrust_scale_1, specific_force_slack_wrt_thrust_scale_2],
+            position_fix_slack: [position_fix_slack_0, position_fix_slack_1, position_fix_slack_2],
+            position_fix_slack_wrt_thrust_scale: [position_fix_slack_wrt_thrust_scale_0, position_fix_slack_wrt_thrust_scale_1, position_fix_slack_wrt_thrust_scale_2],
+            specific_force_slack_wrt_vehicle_accel: [specific_force_slack_wrt_vehicle_accel_0, specific_force_slack_wrt_vehicle_accel_1, specific_force_slack_wrt_vehicle_accel_2, specific_force_slack_wrt_vehicle_accel_3, specific_force_slack_wrt_vehicle_accel_4, specific_force_slack_wrt_vehicle_accel_5, specific_force_slack_wrt_vehicle_accel_6, specific_force_slack_wrt_vehicle_accel_7, specific_force_slack_wrt_vehicle_accel_8],
+            position_fix_slack_wrt_vehicle_accel: [position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0],
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
-            specific_force_wrt_r_l: [
-                specific_force_wrt_r_l_0,
-                specific_force_wrt_r_l_1,
-                specific_force_wrt_r_l_2,
-                specific_force_wrt_r_l_3,
-                specific_force_wrt_r_l_4,
-                specific_force_wrt_r_l_5,
-                specific_force_wrt_r_l_6,
-                specific_force_wrt_r_l_7,
-                specific_force_wrt_r_l_8,
-            ],
-            specific_force_wrt_omega_l: [
-                specific_force_wrt_omega_l_0,
-                specific_force_wrt_omega_l_1,
-                specific_force_wrt_omega_l_2,
-                specific_force_wrt_omega_l_3,
-                specific_force_wrt_omega_l_4,
-                specific_force_wrt_omega_l_5,
-                specific_force_wrt_omega_l_6,
-                specific_force_wrt_omega_l_7,
-                specific_force_wrt_omega_l_8,
-            ],
-            specific_force_wrt_thrust_scale: [
-                specific_force_wrt_thrust_scale_0,
-                specific_force_wrt_thrust_scale_1,
-                specific_force_wrt_thrust_scale_2,
-            ],
-            specific_force_wrt_d: [
-                specific_force_wrt_d_0,
-                specific_force_wrt_d_1,
-                specific_force_wrt_d_2,
-                specific_force_wrt_d_3,
-                specific_force_wrt_d_4,
-                specific_force_wrt_d_5,
-                specific_force_wrt_d_6,
-                specific_force_wrt_d_7,
-                specific_force_wrt_d_8,
-            ],
-            specific_force_wrt_vehicle_accel: [
-                specific_force_wrt_vehicle_accel_0,
-                specific_force_wrt_vehicle_accel_1,
-                specific_force_wrt_vehicle_accel_2,
-                specific_force_wrt_vehicle_accel_3,
-                specific_force_wrt_vehicle_accel_4,
-                specific_force_wrt_vehicle_accel_5,
-                specific_force_wrt_vehicle_accel_6,
-                specific_force_wrt_vehicle_accel_7,
-                specific_force_wrt_vehicle_accel_8,
-            ],
+            specific_force_wrt_r_l: [specific_force_wrt_r_l_0, specific_force_wrt_r_l_1, specific_force_wrt_r_l_2, specific_force_wrt_r_l_3, specific_force_wrt_r_l_4, specific_force_wrt_r_l_5, specific_force_wrt_r_l_6, specific_force_wrt_r_l_7, specific_force_wrt_r_l_8],
+            specific_force_wrt_omega_l: [specific_force_wrt_omega_l_0, specific_force_wrt_omega_l_1, specific_force_wrt_omega_l_2, specific_force_wrt_omega_l_3, specific_force_wrt_omega_l_4, specific_force_wrt_omega_l_5, specific_force_wrt_omega_l_6, specific_force_wrt_omega_l_7, specific_force_wrt_omega_l_8],
+            specific_force_wrt_thrust_scale: [specific_force_wrt_thrust_scale_0, specific_force_wrt_thrust_scale_1, specific_force_wrt_thrust_scale_2],
+            specific_force_wrt_d: [specific_force_wrt_d_0, specific_force_wrt_d_1, specific_force_wrt_d_2, specific_force_wrt_d_3, specific_force_wrt_d_4, specific_force_wrt_d_5, specific_force_wrt_d_6, specific_force_wrt_d_7, specific_force_wrt_d_8],
+            specific_force_wrt_vehicle_accel: [specific_force_wrt_vehicle_accel_0, specific_force_wrt_vehicle_accel_1, specific_force_wrt_vehicle_accel_2, specific_force_wrt_vehicle_accel_3, specific_force_wrt_vehicle_accel_4, specific_force_wrt_vehicle_accel_5, specific_force_wrt_vehicle_accel_6, specific_force_wrt_vehicle_accel_7, specific_force_wrt_vehicle_accel_8],
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
-            position_fix_wrt_v: [
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-            ],
-            position_fix_wrt_r_l: [
-                position_fix_wrt_r_l_0,
-                position_fix_wrt_r_l_1,
-                position_fix_wrt_r_l_2,
-                position_fix_wrt_r_l_3,
-                position_fix_wrt_r_l_4,
-                position_fix_wrt_r_l_5,
-                position_fix_wrt_r_l_6,
-                position_fix_wrt_r_l_7,
-                position_fix_wrt_r_l_8,
-            ],
-            position_fix_wrt_omega_l: [
-                position_fix_wrt_omega_l_0,
-                position_fix_wrt_omega_l_1,
-                position_fix_wrt_omega_l_2,
-                position_fix_wrt_omega_l_3,
-                position_fix_wrt_omega_l_4,
-                position_fix_wrt_omega_l_5,
-                position_fix_wrt_omega_l_6,
-                position_fix_wrt_omega_l_7,
-                position_fix_wrt_omega_l_8,
-            ],
-            position_fix_wrt_thrust_scale: [
-                position_fix_wrt_thrust_scale_0,
-                position_fix_wrt_thrust_scale_1,
-                position_fix_wrt_thrust_scale_2,
-            ],
-            position_fix_wrt_d: [
-                position_fix_wrt_d_0,
-                position_fix_wrt_d_1,
-                position_fix_wrt_d_2,
-                position_fix_wrt_d_3,
-                position_fix_wrt_d_4,
-                position_fix_wrt_d_5,
-                position_fix_wrt_d_6,
-                position_fix_wrt_d_7,
-                position_fix_wrt_d_8,
-            ],
-            position_fix_wrt_vehicle_accel: [
-                position_fix_wrt_vehicle_accel_0,
-                position_fix_wrt_vehicle_accel_1,
-                position_fix_wrt_vehicle_accel_2,
-                position_fix_wrt_vehicle_accel_3,
-                position_fix_wrt_vehicle_accel_4,
-                position_fix_wrt_vehicle_accel_5,
-                position_fix_wrt_vehicle_accel_6,
-                position_fix_wrt_vehicle_accel_7,
-                position_fix_wrt_vehicle_accel_8,
-            ],
+            position_fix_wrt_v: [position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0],
+            position_fix_wrt_r_l: [position_fix_wrt_r_l_0, position_fix_wrt_r_l_1, position_fix_wrt_r_l_2, position_fix_wrt_r_l_3, position_fix_wrt_r_l_4, position_fix_wrt_r_l_5, position_fix_wrt_r_l_6, position_fix_wrt_r_l_7, position_fix_wrt_r_l_8],
+            position_fix_wrt_omega_l: [position_fix_wrt_omega_l_0, position_fix_wrt_omega_l_1, position_fix_wrt_omega_l_2, position_fix_wrt_omega_l_3, position_fix_wrt_omega_l_4, position_fix_wrt_omega_l_5, position_fix_wrt_omega_l_6, position_fix_wrt_omega_l_7, position_fix_wrt_omega_l_8],
+            position_fix_wrt_thrust_scale: [position_fix_wrt_thrust_scale_0, position_fix_wrt_thrust_scale_1, position_fix_wrt_thrust_scale_2],
+            position_fix_wrt_d: [position_fix_wrt_d_0, position_fix_wrt_d_1, position_fix_wrt_d_2, position_fix_wrt_d_3, position_fix_wrt_d_4, position_fix_wrt_d_5, position_fix_wrt_d_6, position_fix_wrt_d_7, position_fix_wrt_d_8],
+            position_fix_wrt_vehicle_accel: [position_fix_wrt_vehicle_accel_0, position_fix_wrt_vehicle_accel_1, position_fix_wrt_vehicle_accel_2, position_fix_wrt_vehicle_accel_3, position_fix_wrt_vehicle_accel_4, position_fix_wrt_vehicle_accel_5, position_fix_wrt_vehicle_accel_6, position_fix_wrt_vehicle_accel_7, position_fix_wrt_vehicle_accel_8],
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
-            rope_dir_body_wrt_r_l: [
-                state.rot[0],
-                state.rot[3],
-                state.rot[6],
-                state.rot[1],
-                state.rot[4],
-                state.rot[7],
-                state.rot[2],
-                state.rot[5],
-                state.rot[8],
-            ],
+            rope_dir_body_wrt_r_l: [state.rot[0], state.rot[3], state.rot[6], state.rot[1], state.rot[4], state.rot[7], state.rot[2], state.rot[5], state.rot[8]],
             load_position: [load_position_0, load_position_1, load_position_2],
             load_velocity: [load_velocity_0, load_velocity_1, load_velocity_2],
-            load_position_wrt_r_l: [
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-            ],
-            load_velocity_wrt_r_l: [
-                0.0,
-                load_velocity_wrt_r_l_1,
-                load_velocity_wrt_r_l_2,
-                load_velocity_wrt_r_l_3,
-                0.0,
-                load_velocity_wrt_r_l_5,
-                load_velocity_wrt_r_l_6,
-                load_velocity_wrt_r_l_7,
-                0.0,
-            ],
-            load_velocity_wrt_omega_l: [
-                0.0,
-                load_velocity_wrt_omega_l_1,
-                load_velocity_wrt_omega_l_2,
-                load_velocity_wrt_omega_l_3,
-                0.0,
-                load_velocity_wrt_omega_l_5,
-                load_velocity_wrt_omega_l_6,
-                load_velocity_wrt_omega_l_7,
-                0.0,
-            ],
+            load_position_wrt_r_l: [load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0],
+            load_velocity_wrt_r_l: [0.0, load_velocity_wrt_r_l_1, load_velocity_wrt_r_l_2, load_velocity_wrt_r_l_3, 0.0, load_velocity_wrt_r_l_5, load_velocity_wrt_r_l_6, load_velocity_wrt_r_l_7, 0.0],
+            load_velocity_wrt_omega_l: [0.0, load_velocity_wrt_omega_l_1, load_velocity_wrt_omega_l_2, load_velocity_wrt_omega_l_3, 0.0, load_velocity_wrt_omega_l_5, load_velocity_wrt_omega_l_6, load_velocity_wrt_omega_l_7, 0.0],
         }
     }
     /// Operations per call of `eval_accelerometer_model`.
@@ -3448,29 +2564,23 @@ pub mod default {
         let specific_force_wrt_r_l_t6 = state.r_l[1] * specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t7 = tension_t0 * specific_force_wrt_r_l_t6;
         let specific_force_wrt_r_l_t8 = state.rot[3] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t5
-            + specific_force_wrt_r_l_t8;
+        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t5 + specific_force_wrt_r_l_t8;
         let specific_force_wrt_r_l_t10 = state.r_l[2] * specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t11 = tension_t0 * specific_force_wrt_r_l_t10;
         let specific_force_wrt_r_l_t12 = state.rot[6] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t13 = specific_force_wrt_r_l_t9
-            + specific_force_wrt_r_l_t12;
+        let specific_force_wrt_r_l_t13 = specific_force_wrt_r_l_t9 + specific_force_wrt_r_l_t12;
         let specific_force_wrt_r_l_0 = -specific_force_wrt_r_l_t13;
         let specific_force_wrt_r_l_t14 = state.rot[1] * specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t15 = state.rot[4] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t16 = specific_force_wrt_r_l_t14
-            + specific_force_wrt_r_l_t15;
+        let specific_force_wrt_r_l_t16 = specific_force_wrt_r_l_t14 + specific_force_wrt_r_l_t15;
         let specific_force_wrt_r_l_t17 = state.rot[7] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t18 = specific_force_wrt_r_l_t16
-            + specific_force_wrt_r_l_t17;
+        let specific_force_wrt_r_l_t18 = specific_force_wrt_r_l_t16 + specific_force_wrt_r_l_t17;
         let specific_force_wrt_r_l_3 = -specific_force_wrt_r_l_t18;
         let specific_force_wrt_r_l_t19 = state.rot[2] * specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t20 = state.rot[5] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t21 = specific_force_wrt_r_l_t19
-            + specific_force_wrt_r_l_t20;
+        let specific_force_wrt_r_l_t21 = specific_force_wrt_r_l_t19 + specific_force_wrt_r_l_t20;
         let specific_force_wrt_r_l_t22 = state.rot[8] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t23 = specific_force_wrt_r_l_t21
-            + specific_force_wrt_r_l_t22;
+        let specific_force_wrt_r_l_t23 = specific_force_wrt_r_l_t21 + specific_force_wrt_r_l_t22;
         let specific_force_wrt_r_l_6 = -specific_force_wrt_r_l_t23;
         let v_dot_slack_1 = force_1 * tension_t0;
         let specific_force_wrt_r_l_t24 = v_dot_slack_1 - state.d[1];
@@ -3482,29 +2592,23 @@ pub mod default {
         let specific_force_wrt_r_l_t30 = tension + specific_force_wrt_r_l_t29;
         let specific_force_wrt_r_l_t31 = tension_t0 * specific_force_wrt_r_l_t30;
         let specific_force_wrt_r_l_t32 = state.rot[3] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t33 = specific_force_wrt_r_l_t28
-            + specific_force_wrt_r_l_t32;
+        let specific_force_wrt_r_l_t33 = specific_force_wrt_r_l_t28 + specific_force_wrt_r_l_t32;
         let specific_force_wrt_r_l_t34 = state.r_l[2] * specific_force_wrt_r_l_t25;
         let specific_force_wrt_r_l_t35 = tension_t0 * specific_force_wrt_r_l_t34;
         let specific_force_wrt_r_l_t36 = state.rot[6] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t33
-            + specific_force_wrt_r_l_t36;
+        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t33 + specific_force_wrt_r_l_t36;
         let specific_force_wrt_r_l_1 = -specific_force_wrt_r_l_t37;
         let specific_force_wrt_r_l_t38 = state.rot[1] * specific_force_wrt_r_l_t27;
         let specific_force_wrt_r_l_t39 = state.rot[4] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t40 = specific_force_wrt_r_l_t38
-            + specific_force_wrt_r_l_t39;
+        let specific_force_wrt_r_l_t40 = specific_force_wrt_r_l_t38 + specific_force_wrt_r_l_t39;
         let specific_force_wrt_r_l_t41 = state.rot[7] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40
-            + specific_force_wrt_r_l_t41;
+        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40 + specific_force_wrt_r_l_t41;
         let specific_force_wrt_r_l_4 = -specific_force_wrt_r_l_t42;
         let specific_force_wrt_r_l_t43 = state.rot[2] * specific_force_wrt_r_l_t27;
         let specific_force_wrt_r_l_t44 = state.rot[5] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t45 = specific_force_wrt_r_l_t43
-            + specific_force_wrt_r_l_t44;
+        let specific_force_wrt_r_l_t45 = specific_force_wrt_r_l_t43 + specific_force_wrt_r_l_t44;
         let specific_force_wrt_r_l_t46 = state.rot[8] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t47 = specific_force_wrt_r_l_t45
-            + specific_force_wrt_r_l_t46;
+        let specific_force_wrt_r_l_t47 = specific_force_wrt_r_l_t45 + specific_force_wrt_r_l_t46;
         let specific_force_wrt_r_l_7 = -specific_force_wrt_r_l_t47;
         let specific_force_wrt_r_l_t48 = force_2 * tension_t0;
         let specific_force_wrt_r_l_t49 = specific_force_wrt_r_l_t48 - state.d[2];
@@ -3515,30 +2619,24 @@ pub mod default {
         let specific_force_wrt_r_l_t54 = state.r_l[1] * specific_force_wrt_r_l_t50;
         let specific_force_wrt_r_l_t55 = tension_t0 * specific_force_wrt_r_l_t54;
         let specific_force_wrt_r_l_t56 = state.rot[3] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t57 = specific_force_wrt_r_l_t53
-            + specific_force_wrt_r_l_t56;
+        let specific_force_wrt_r_l_t57 = specific_force_wrt_r_l_t53 + specific_force_wrt_r_l_t56;
         let specific_force_wrt_r_l_t58 = state.r_l[2] * specific_force_wrt_r_l_t50;
         let specific_force_wrt_r_l_t59 = tension + specific_force_wrt_r_l_t58;
         let specific_force_wrt_r_l_t60 = tension_t0 * specific_force_wrt_r_l_t59;
         let specific_force_wrt_r_l_t61 = state.rot[6] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t62 = specific_force_wrt_r_l_t57
-            + specific_force_wrt_r_l_t61;
+        let specific_force_wrt_r_l_t62 = specific_force_wrt_r_l_t57 + specific_force_wrt_r_l_t61;
         let specific_force_wrt_r_l_2 = -specific_force_wrt_r_l_t62;
         let specific_force_wrt_r_l_t63 = state.rot[1] * specific_force_wrt_r_l_t52;
         let specific_force_wrt_r_l_t64 = state.rot[4] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t65 = specific_force_wrt_r_l_t63
-            + specific_force_wrt_r_l_t64;
+        let specific_force_wrt_r_l_t65 = specific_force_wrt_r_l_t63 + specific_force_wrt_r_l_t64;
         let specific_force_wrt_r_l_t66 = state.rot[7] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t67 = specific_force_wrt_r_l_t65
-            + specific_force_wrt_r_l_t66;
+        let specific_force_wrt_r_l_t67 = specific_force_wrt_r_l_t65 + specific_force_wrt_r_l_t66;
         let specific_force_wrt_r_l_5 = -specific_force_wrt_r_l_t67;
         let specific_force_wrt_r_l_t68 = state.rot[2] * specific_force_wrt_r_l_t52;
         let specific_force_wrt_r_l_t69 = state.rot[5] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t70 = specific_force_wrt_r_l_t68
-            + specific_force_wrt_r_l_t69;
+        let specific_force_wrt_r_l_t70 = specific_force_wrt_r_l_t68 + specific_force_wrt_r_l_t69;
         let specific_force_wrt_r_l_t71 = state.rot[8] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t72 = specific_force_wrt_r_l_t70
-            + specific_force_wrt_r_l_t71;
+        let specific_force_wrt_r_l_t72 = specific_force_wrt_r_l_t70 + specific_force_wrt_r_l_t71;
         let specific_force_wrt_r_l_8 = -specific_force_wrt_r_l_t72;
         let load_velocity_wrt_r_l_5 = params.rope_length * state.omega_l[0];
         let specific_force_wrt_omega_l_t0 = reduced_mass * load_velocity_wrt_r_l_5;
@@ -3548,171 +2646,110 @@ pub mod default {
         let specific_force_wrt_omega_l_t4 = state.r_l[1] * specific_force_wrt_omega_l_t0;
         let specific_force_wrt_omega_l_t5 = tension_t0 * specific_force_wrt_omega_l_t4;
         let specific_force_wrt_omega_l_t6 = state.rot[3] * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t3
-            + specific_force_wrt_omega_l_t6;
+        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t3 + specific_force_wrt_omega_l_t6;
         let specific_force_wrt_omega_l_t8 = state.r_l[2] * specific_force_wrt_omega_l_t0;
         let specific_force_wrt_omega_l_t9 = tension_t0 * specific_force_wrt_omega_l_t8;
-        let specific_force_wrt_omega_l_t10 = state.rot[6]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t11 = specific_force_wrt_omega_l_t7
-            + specific_force_wrt_omega_l_t10;
+        let specific_force_wrt_omega_l_t10 = state.rot[6] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t11 = specific_force_wrt_omega_l_t7 + specific_force_wrt_omega_l_t10;
         let specific_force_wrt_omega_l_0 = -2.0 * specific_force_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t12 = state.rot[1]
-            * specific_force_wrt_omega_l_t2;
-        let specific_force_wrt_omega_l_t13 = state.rot[4]
-            * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12
-            + specific_force_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t15 = state.rot[7]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t16 = specific_force_wrt_omega_l_t14
-            + specific_force_wrt_omega_l_t15;
+        let specific_force_wrt_omega_l_t12 = state.rot[1] * specific_force_wrt_omega_l_t2;
+        let specific_force_wrt_omega_l_t13 = state.rot[4] * specific_force_wrt_omega_l_t5;
+        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12 + specific_force_wrt_omega_l_t13;
+        let specific_force_wrt_omega_l_t15 = state.rot[7] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t16 = specific_force_wrt_omega_l_t14 + specific_force_wrt_omega_l_t15;
         let specific_force_wrt_omega_l_3 = -2.0 * specific_force_wrt_omega_l_t16;
-        let specific_force_wrt_omega_l_t17 = state.rot[2]
-            * specific_force_wrt_omega_l_t2;
-        let specific_force_wrt_omega_l_t18 = state.rot[5]
-            * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17
-            + specific_force_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t20 = state.rot[8]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t21 = specific_force_wrt_omega_l_t19
-            + specific_force_wrt_omega_l_t20;
+        let specific_force_wrt_omega_l_t17 = state.rot[2] * specific_force_wrt_omega_l_t2;
+        let specific_force_wrt_omega_l_t18 = state.rot[5] * specific_force_wrt_omega_l_t5;
+        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17 + specific_force_wrt_omega_l_t18;
+        let specific_force_wrt_omega_l_t20 = state.rot[8] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t21 = specific_force_wrt_omega_l_t19 + specific_force_wrt_omega_l_t20;
         let specific_force_wrt_omega_l_6 = -2.0 * specific_force_wrt_omega_l_t21;
         let load_velocity_wrt_r_l_6 = params.rope_length * state.omega_l[1];
         let specific_force_wrt_omega_l_t22 = reduced_mass * load_velocity_wrt_r_l_6;
-        let specific_force_wrt_omega_l_t23 = state.r_l[0]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t23 = state.r_l[0] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t24 = tension_t0 * specific_force_wrt_omega_l_t23;
-        let specific_force_wrt_omega_l_t25 = state.rot[0]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t26 = state.r_l[1]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t25 = state.rot[0] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t26 = state.r_l[1] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t27 = tension_t0 * specific_force_wrt_omega_l_t26;
-        let specific_force_wrt_omega_l_t28 = state.rot[3]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t25
-            + specific_force_wrt_omega_l_t28;
-        let specific_force_wrt_omega_l_t30 = state.r_l[2]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t28 = state.rot[3] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t25 + specific_force_wrt_omega_l_t28;
+        let specific_force_wrt_omega_l_t30 = state.r_l[2] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t31 = tension_t0 * specific_force_wrt_omega_l_t30;
-        let specific_force_wrt_omega_l_t32 = state.rot[6]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t33 = specific_force_wrt_omega_l_t29
-            + specific_force_wrt_omega_l_t32;
+        let specific_force_wrt_omega_l_t32 = state.rot[6] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t33 = specific_force_wrt_omega_l_t29 + specific_force_wrt_omega_l_t32;
         let specific_force_wrt_omega_l_1 = -2.0 * specific_force_wrt_omega_l_t33;
-        let specific_force_wrt_omega_l_t34 = state.rot[1]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t35 = state.rot[4]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t36 = specific_force_wrt_omega_l_t34
-            + specific_force_wrt_omega_l_t35;
-        let specific_force_wrt_omega_l_t37 = state.rot[7]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t38 = specific_force_wrt_omega_l_t36
-            + specific_force_wrt_omega_l_t37;
+        let specific_force_wrt_omega_l_t34 = state.rot[1] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t35 = state.rot[4] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t36 = specific_force_wrt_omega_l_t34 + specific_force_wrt_omega_l_t35;
+        let specific_force_wrt_omega_l_t37 = state.rot[7] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t38 = specific_force_wrt_omega_l_t36 + specific_force_wrt_omega_l_t37;
         let specific_force_wrt_omega_l_4 = -2.0 * specific_force_wrt_omega_l_t38;
-        let specific_force_wrt_omega_l_t39 = state.rot[2]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t40 = state.rot[5]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t41 = specific_force_wrt_omega_l_t39
-            + specific_force_wrt_omega_l_t40;
-        let specific_force_wrt_omega_l_t42 = state.rot[8]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t43 = specific_force_wrt_omega_l_t41
-            + specific_force_wrt_omega_l_t42;
+        let specific_force_wrt_omega_l_t39 = state.rot[2] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t40 = state.rot[5] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t41 = specific_force_wrt_omega_l_t39 + specific_force_wrt_omega_l_t40;
+        let specific_force_wrt_omega_l_t42 = state.rot[8] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t43 = specific_force_wrt_omega_l_t41 + specific_force_wrt_omega_l_t42;
         let specific_force_wrt_omega_l_7 = -2.0 * specific_force_wrt_omega_l_t43;
         let load_velocity_wrt_r_l_1 = params.rope_length * state.omega_l[2];
         let specific_force_wrt_omega_l_t44 = reduced_mass * load_velocity_wrt_r_l_1;
-        let specific_force_wrt_omega_l_t45 = state.r_l[0]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t45 = state.r_l[0] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t46 = tension_t0 * specific_force_wrt_omega_l_t45;
-        let specific_force_wrt_omega_l_t47 = state.rot[0]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t48 = state.r_l[1]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t47 = state.rot[0] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t48 = state.r_l[1] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t49 = tension_t0 * specific_force_wrt_omega_l_t48;
-        let specific_force_wrt_omega_l_t50 = state.rot[3]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t51 = specific_force_wrt_omega_l_t47
-            + specific_force_wrt_omega_l_t50;
-        let specific_force_wrt_omega_l_t52 = state.r_l[2]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t50 = state.rot[3] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t51 = specific_force_wrt_omega_l_t47 + specific_force_wrt_omega_l_t50;
+        let specific_force_wrt_omega_l_t52 = state.r_l[2] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t53 = tension_t0 * specific_force_wrt_omega_l_t52;
-        let specific_force_wrt_omega_l_t54 = state.rot[6]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t55 = specific_force_wrt_omega_l_t51
-            + specific_force_wrt_omega_l_t54;
+        let specific_force_wrt_omega_l_t54 = state.rot[6] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t55 = specific_force_wrt_omega_l_t51 + specific_force_wrt_omega_l_t54;
         let specific_force_wrt_omega_l_2 = -2.0 * specific_force_wrt_omega_l_t55;
-        let specific_force_wrt_omega_l_t56 = state.rot[1]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t57 = state.rot[4]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t58 = specific_force_wrt_omega_l_t56
-            + specific_force_wrt_omega_l_t57;
-        let specific_force_wrt_omega_l_t59 = state.rot[7]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t60 = specific_force_wrt_omega_l_t58
-            + specific_force_wrt_omega_l_t59;
+        let specific_force_wrt_omega_l_t56 = state.rot[1] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t57 = state.rot[4] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t58 = specific_force_wrt_omega_l_t56 + specific_force_wrt_omega_l_t57;
+        let specific_force_wrt_omega_l_t59 = state.rot[7] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t60 = specific_force_wrt_omega_l_t58 + specific_force_wrt_omega_l_t59;
         let specific_force_wrt_omega_l_5 = -2.0 * specific_force_wrt_omega_l_t60;
-        let specific_force_wrt_omega_l_t61 = state.rot[2]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t62 = state.rot[5]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t63 = specific_force_wrt_omega_l_t61
-            + specific_force_wrt_omega_l_t62;
-        let specific_force_wrt_omega_l_t64 = state.rot[8]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t65 = specific_force_wrt_omega_l_t63
-            + specific_force_wrt_omega_l_t64;
+        let specific_force_wrt_omega_l_t61 = state.rot[2] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t62 = state.rot[5] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t63 = specific_force_wrt_omega_l_t61 + specific_force_wrt_omega_l_t62;
+        let specific_force_wrt_omega_l_t64 = state.rot[8] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t65 = specific_force_wrt_omega_l_t63 + specific_force_wrt_omega_l_t64;
         let specific_force_wrt_omega_l_8 = -2.0 * specific_force_wrt_omega_l_t65;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let specific_force_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let specific_force_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0
-            + specific_force_wrt_thrust_scale_t1;
+        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0 + specific_force_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let specific_force_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2
-            + specific_force_wrt_thrust_scale_t3;
+        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2 + specific_force_wrt_thrust_scale_t3;
         let specific_force_wrt_thrust_scale_t4 = state.rot[1] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t5 = state.rot[4] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4
-            + specific_force_wrt_thrust_scale_t5;
+        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4 + specific_force_wrt_thrust_scale_t5;
         let specific_force_wrt_thrust_scale_t7 = state.rot[7] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6
-            + specific_force_wrt_thrust_scale_t7;
+        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6 + specific_force_wrt_thrust_scale_t7;
         let specific_force_wrt_thrust_scale_t8 = state.rot[2] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t9 = state.rot[5] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8
-            + specific_force_wrt_thrust_scale_t9;
-        let specific_force_wrt_thrust_scale_t11 = state.rot[8]
-            * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10
-            + specific_force_wrt_thrust_scale_t11;
+        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8 + specific_force_wrt_thrust_scale_t9;
+        let specific_force_wrt_thrust_scale_t11 = state.rot[8] * v_dot_wrt_thrust_scale_2;
+        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10 + specific_force_wrt_thrust_scale_t11;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
         let v_dot_wrt_d_0 = tension_t0 * v_dot_wrt_d_t1;
@@ -3742,22 +2779,19 @@ pub mod default {
         let v_dot_wrt_d_t6 = state.r_l[1] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_4 = tension_t0 * v_dot_wrt_d_t6;
         let specific_force_wrt_d_t13 = state.rot[3] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12
-            + specific_force_wrt_d_t13;
+        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12 + specific_force_wrt_d_t13;
         let v_dot_wrt_d_t7 = state.r_l[2] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_7 = tension_t0 * v_dot_wrt_d_t7;
         let specific_force_wrt_d_t15 = state.rot[6] * v_dot_wrt_d_7;
         let specific_force_wrt_d_1 = specific_force_wrt_d_t14 + specific_force_wrt_d_t15;
         let specific_force_wrt_d_t16 = state.rot[1] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t17 = state.rot[4] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16
-            + specific_force_wrt_d_t17;
+        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16 + specific_force_wrt_d_t17;
         let specific_force_wrt_d_t19 = state.rot[7] * v_dot_wrt_d_7;
         let specific_force_wrt_d_4 = specific_force_wrt_d_t18 + specific_force_wrt_d_t19;
         let specific_force_wrt_d_t20 = state.rot[2] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t21 = state.rot[5] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20
-            + specific_force_wrt_d_t21;
+        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20 + specific_force_wrt_d_t21;
         let specific_force_wrt_d_t23 = state.rot[8] * v_dot_wrt_d_7;
         let specific_force_wrt_d_7 = specific_force_wrt_d_t22 + specific_force_wrt_d_t23;
         let v_dot_wrt_d_t8 = state.r_l[2] * reduced_mass;
@@ -3767,22 +2801,19 @@ pub mod default {
         let v_dot_wrt_d_t10 = state.r_l[1] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_5 = tension_t0 * v_dot_wrt_d_t10;
         let specific_force_wrt_d_t25 = state.rot[3] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24
-            + specific_force_wrt_d_t25;
+        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24 + specific_force_wrt_d_t25;
         let v_dot_wrt_d_t11 = state.r_l[2] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let specific_force_wrt_d_t27 = state.rot[6] * v_dot_wrt_d_8;
         let specific_force_wrt_d_2 = specific_force_wrt_d_t26 + specific_force_wrt_d_t27;
         let specific_force_wrt_d_t28 = state.rot[1] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t29 = state.rot[4] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28
-            + specific_force_wrt_d_t29;
+        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28 + specific_force_wrt_d_t29;
         let specific_force_wrt_d_t31 = state.rot[7] * v_dot_wrt_d_8;
         let specific_force_wrt_d_5 = specific_force_wrt_d_t30 + specific_force_wrt_d_t31;
         let specific_force_wrt_d_t32 = state.rot[2] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t33 = state.rot[5] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32
-            + specific_force_wrt_d_t33;
+        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32 + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
         let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
@@ -3791,189 +2822,82 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1]
-            * v_dot_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t2 = tension_t0
-            * specific_force_wrt_vehicle_accel_t1;
-        let specific_force_wrt_vehicle_accel_t3 = state.rot[3]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0
-            - specific_force_wrt_vehicle_accel_t3;
-        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2]
-            * v_dot_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t6 = tension_t0
-            * specific_force_wrt_vehicle_accel_t5;
-        let specific_force_wrt_vehicle_accel_t7 = state.rot[6]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4
-            - specific_force_wrt_vehicle_accel_t7;
-        let specific_force_wrt_vehicle_accel_t8 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t9 = state.rot[4]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
-            - specific_force_wrt_vehicle_accel_t9;
-        let specific_force_wrt_vehicle_accel_t11 = state.rot[7]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10
-            - specific_force_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t12 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t13 = state.rot[5]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12
-            - specific_force_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_t15 = state.rot[8]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14
-            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t2 = tension_t0 * specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[3] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0 - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t6 = tension_t0 * specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[6] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4 - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[1] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[4] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8 - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[7] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10 - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[2] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[5] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12 - specific_force_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[8] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14 - specific_force_wrt_vehicle_accel_t15;
         let specific_force_wrt_vehicle_accel_t16 = params.m * state.r_l[1];
-        let specific_force_wrt_vehicle_accel_t17 = tension_t0
-            * specific_force_wrt_vehicle_accel_t16;
-        let specific_force_wrt_vehicle_accel_t18 = reduced_mass
-            * specific_force_wrt_vehicle_accel_t17;
-        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0]
-            * specific_force_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t20 = tension_t0
-            * specific_force_wrt_vehicle_accel_t19;
-        let specific_force_wrt_vehicle_accel_t21 = state.rot[0]
-            * specific_force_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
-            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t17 = tension_t0 * specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t18 = reduced_mass * specific_force_wrt_vehicle_accel_t17;
+        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0] * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t20 = tension_t0 * specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[0] * specific_force_wrt_vehicle_accel_t20;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * specific_force_wrt_vehicle_accel_t18;
         let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_t22 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22
-            - specific_force_wrt_vehicle_accel_t21;
-        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2]
-            * specific_force_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t25 = tension_t0
-            * specific_force_wrt_vehicle_accel_t24;
-        let specific_force_wrt_vehicle_accel_t26 = state.rot[6]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23
-            - specific_force_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t27 = state.rot[1]
-            * specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t28 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28
-            - specific_force_wrt_vehicle_accel_t27;
-        let specific_force_wrt_vehicle_accel_t30 = state.rot[7]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29
-            - specific_force_wrt_vehicle_accel_t30;
-        let specific_force_wrt_vehicle_accel_t31 = state.rot[2]
-            * specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t32 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32
-            - specific_force_wrt_vehicle_accel_t31;
-        let specific_force_wrt_vehicle_accel_t34 = state.rot[8]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33
-            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t22 = state.rot[3] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22 - specific_force_wrt_vehicle_accel_t21;
+        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2] * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = tension_t0 * specific_force_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t26 = state.rot[6] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23 - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[1] * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[4] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28 - specific_force_wrt_vehicle_accel_t27;
+        let specific_force_wrt_vehicle_accel_t30 = state.rot[7] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29 - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[2] * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[5] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32 - specific_force_wrt_vehicle_accel_t31;
+        let specific_force_wrt_vehicle_accel_t34 = state.rot[8] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33 - specific_force_wrt_vehicle_accel_t34;
         let specific_force_wrt_vehicle_accel_t35 = params.m * state.r_l[2];
-        let specific_force_wrt_vehicle_accel_t36 = tension_t0
-            * specific_force_wrt_vehicle_accel_t35;
-        let specific_force_wrt_vehicle_accel_t37 = reduced_mass
-            * specific_force_wrt_vehicle_accel_t36;
-        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0]
-            * specific_force_wrt_vehicle_accel_t37;
-        let specific_force_wrt_vehicle_accel_t39 = tension_t0
-            * specific_force_wrt_vehicle_accel_t38;
-        let specific_force_wrt_vehicle_accel_t40 = state.rot[0]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1]
-            * specific_force_wrt_vehicle_accel_t37;
-        let specific_force_wrt_vehicle_accel_t42 = tension_t0
-            * specific_force_wrt_vehicle_accel_t41;
-        let specific_force_wrt_vehicle_accel_t43 = state.rot[3]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40
-            + specific_force_wrt_vehicle_accel_t43;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
-            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t36 = tension_t0 * specific_force_wrt_vehicle_accel_t35;
+        let specific_force_wrt_vehicle_accel_t37 = reduced_mass * specific_force_wrt_vehicle_accel_t36;
+        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0] * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t39 = tension_t0 * specific_force_wrt_vehicle_accel_t38;
+        let specific_force_wrt_vehicle_accel_t40 = state.rot[0] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1] * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t42 = tension_t0 * specific_force_wrt_vehicle_accel_t41;
+        let specific_force_wrt_vehicle_accel_t43 = state.rot[3] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40 + specific_force_wrt_vehicle_accel_t43;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * specific_force_wrt_vehicle_accel_t37;
         let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
-        let specific_force_wrt_vehicle_accel_t45 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45
-            - specific_force_wrt_vehicle_accel_t44;
-        let specific_force_wrt_vehicle_accel_t46 = state.rot[1]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t47 = state.rot[4]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46
-            + specific_force_wrt_vehicle_accel_t47;
-        let specific_force_wrt_vehicle_accel_t49 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49
-            - specific_force_wrt_vehicle_accel_t48;
-        let specific_force_wrt_vehicle_accel_t50 = state.rot[2]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t51 = state.rot[5]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50
-            + specific_force_wrt_vehicle_accel_t51;
-        let specific_force_wrt_vehicle_accel_t53 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53
-            - specific_force_wrt_vehicle_accel_t52;
+        let specific_force_wrt_vehicle_accel_t45 = state.rot[6] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45 - specific_force_wrt_vehicle_accel_t44;
+        let specific_force_wrt_vehicle_accel_t46 = state.rot[1] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t47 = state.rot[4] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46 + specific_force_wrt_vehicle_accel_t47;
+        let specific_force_wrt_vehicle_accel_t49 = state.rot[7] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49 - specific_force_wrt_vehicle_accel_t48;
+        let specific_force_wrt_vehicle_accel_t50 = state.rot[2] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t51 = state.rot[5] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50 + specific_force_wrt_vehicle_accel_t51;
+        let specific_force_wrt_vehicle_accel_t53 = state.rot[8] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53 - specific_force_wrt_vehicle_accel_t52;
         AccelerometerModel {
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
-            specific_force_wrt_r_l: [
-                specific_force_wrt_r_l_0,
-                specific_force_wrt_r_l_1,
-                specific_force_wrt_r_l_2,
-                specific_force_wrt_r_l_3,
-                specific_force_wrt_r_l_4,
-                specific_force_wrt_r_l_5,
-                specific_force_wrt_r_l_6,
-                specific_force_wrt_r_l_7,
-                specific_force_wrt_r_l_8,
-            ],
-            specific_force_wrt_omega_l: [
-                specific_force_wrt_omega_l_0,
-                specific_force_wrt_omega_l_1,
-                specific_force_wrt_omega_l_2,
-                specific_force_wrt_omega_l_3,
-                specific_force_wrt_omega_l_4,
-                specific_force_wrt_omega_l_5,
-                specific_force_wrt_omega_l_6,
-                specific_force_wrt_omega_l_7,
-                specific_force_wrt_omega_l_8,
-            ],
-            specific_force_wrt_thrust_scale: [
-                specific_force_wrt_thrust_scale_0,
-                specific_force_wrt_thrust_scale_1,
-                specific_force_wrt_thrust_scale_2,
-            ],
-            specific_force_wrt_d: [
-                specific_force_wrt_d_0,
-                specific_force_wrt_d_1,
-                specific_force_wrt_d_2,
-                specific_force_wrt_d_3,
-                specific_force_wrt_d_4,
-                specific_force_wrt_d_5,
-                specific_force_wrt_d_6,
-                specific_force_wrt_d_7,
-                specific_force_wrt_d_8,
-            ],
-            specific_force_wrt_vehicle_accel: [
-                specific_force_wrt_vehicle_accel_0,
-                specific_force_wrt_vehicle_accel_1,
-                specific_force_wrt_vehicle_accel_2,
-                specific_force_wrt_vehicle_accel_3,
-                specific_force_wrt_vehicle_accel_4,
-                specific_force_wrt_vehicle_accel_5,
-                specific_force_wrt_vehicle_accel_6,
-                specific_force_wrt_vehicle_accel_7,
-                specific_force_wrt_vehicle_accel_8,
-            ],
+            specific_force_wrt_r_l: [specific_force_wrt_r_l_0, specific_force_wrt_r_l_1, specific_force_wrt_r_l_2, specific_force_wrt_r_l_3, specific_force_wrt_r_l_4, specific_force_wrt_r_l_5, specific_force_wrt_r_l_6, specific_force_wrt_r_l_7, specific_force_wrt_r_l_8],
+            specific_force_wrt_omega_l: [specific_force_wrt_omega_l_0, specific_force_wrt_omega_l_1, specific_force_wrt_omega_l_2, specific_force_wrt_omega_l_3, specific_force_wrt_omega_l_4, specific_force_wrt_omega_l_5, specific_force_wrt_omega_l_6, specific_force_wrt_omega_l_7, specific_force_wrt_omega_l_8],
+            specific_force_wrt_thrust_scale: [specific_force_wrt_thrust_scale_0, specific_force_wrt_thrust_scale_1, specific_force_wrt_thrust_scale_2],
+            specific_force_wrt_d: [specific_force_wrt_d_0, specific_force_wrt_d_1, specific_force_wrt_d_2, specific_force_wrt_d_3, specific_force_wrt_d_4, specific_force_wrt_d_5, specific_force_wrt_d_6, specific_force_wrt_d_7, specific_force_wrt_d_8],
+            specific_force_wrt_vehicle_accel: [specific_force_wrt_vehicle_accel_0, specific_force_wrt_vehicle_accel_1, specific_force_wrt_vehicle_accel_2, specific_force_wrt_vehicle_accel_3, specific_force_wrt_vehicle_accel_4, specific_force_wrt_vehicle_accel_5, specific_force_wrt_vehicle_accel_6, specific_force_wrt_vehicle_accel_7, specific_force_wrt_vehicle_accel_8],
         }
     }
     /// Evaluates only the `#[model(accelerometer)]` outputs in `f32`.
@@ -4053,29 +2977,23 @@ pub mod default {
         let specific_force_wrt_r_l_t6 = state.r_l[1] * specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t7 = tension_t0 * specific_force_wrt_r_l_t6;
         let specific_force_wrt_r_l_t8 = state.rot[3] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t5
-            + specific_force_wrt_r_l_t8;
+        let specific_force_wrt_r_l_t9 = specific_force_wrt_r_l_t5 + specific_force_wrt_r_l_t8;
         let specific_force_wrt_r_l_t10 = state.r_l[2] * specific_force_wrt_r_l_t1;
         let specific_force_wrt_r_l_t11 = tension_t0 * specific_force_wrt_r_l_t10;
         let specific_force_wrt_r_l_t12 = state.rot[6] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t13 = specific_force_wrt_r_l_t9
-            + specific_force_wrt_r_l_t12;
+        let specific_force_wrt_r_l_t13 = specific_force_wrt_r_l_t9 + specific_force_wrt_r_l_t12;
         let specific_force_wrt_r_l_0 = -specific_force_wrt_r_l_t13;
         let specific_force_wrt_r_l_t14 = state.rot[1] * specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t15 = state.rot[4] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t16 = specific_force_wrt_r_l_t14
-            + specific_force_wrt_r_l_t15;
+        let specific_force_wrt_r_l_t16 = specific_force_wrt_r_l_t14 + specific_force_wrt_r_l_t15;
         let specific_force_wrt_r_l_t17 = state.rot[7] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t18 = specific_force_wrt_r_l_t16
-            + specific_force_wrt_r_l_t17;
+        let specific_force_wrt_r_l_t18 = specific_force_wrt_r_l_t16 + specific_force_wrt_r_l_t17;
         let specific_force_wrt_r_l_3 = -specific_force_wrt_r_l_t18;
         let specific_force_wrt_r_l_t19 = state.rot[2] * specific_force_wrt_r_l_t4;
         let specific_force_wrt_r_l_t20 = state.rot[5] * specific_force_wrt_r_l_t7;
-        let specific_force_wrt_r_l_t21 = specific_force_wrt_r_l_t19
-            + specific_force_wrt_r_l_t20;
+        let specific_force_wrt_r_l_t21 = specific_force_wrt_r_l_t19 + specific_force_wrt_r_l_t20;
         let specific_force_wrt_r_l_t22 = state.rot[8] * specific_force_wrt_r_l_t11;
-        let specific_force_wrt_r_l_t23 = specific_force_wrt_r_l_t21
-            + specific_force_wrt_r_l_t22;
+        let specific_force_wrt_r_l_t23 = specific_force_wrt_r_l_t21 + specific_force_wrt_r_l_t22;
         let specific_force_wrt_r_l_6 = -specific_force_wrt_r_l_t23;
         let v_dot_slack_1 = force_1 * tension_t0;
         let specific_force_wrt_r_l_t24 = v_dot_slack_1 - state.d[1];
@@ -4087,29 +3005,23 @@ pub mod default {
         let specific_force_wrt_r_l_t30 = tension + specific_force_wrt_r_l_t29;
         let specific_force_wrt_r_l_t31 = tension_t0 * specific_force_wrt_r_l_t30;
         let specific_force_wrt_r_l_t32 = state.rot[3] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t33 = specific_force_wrt_r_l_t28
-            + specific_force_wrt_r_l_t32;
+        let specific_force_wrt_r_l_t33 = specific_force_wrt_r_l_t28 + specific_force_wrt_r_l_t32;
         let specific_force_wrt_r_l_t34 = state.r_l[2] * specific_force_wrt_r_l_t25;
         let specific_force_wrt_r_l_t35 = tension_t0 * specific_force_wrt_r_l_t34;
         let specific_force_wrt_r_l_t36 = state.rot[6] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t33
-            + specific_force_wrt_r_l_t36;
+        let specific_force_wrt_r_l_t37 = specific_force_wrt_r_l_t33 + specific_force_wrt_r_l_t36;
         let specific_force_wrt_r_l_1 = -specific_force_wrt_r_l_t37;
         let specific_force_wrt_r_l_t38 = state.rot[1] * specific_force_wrt_r_l_t27;
         let specific_force_wrt_r_l_t39 = state.rot[4] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t40 = specific_force_wrt_r_l_t38
-            + specific_force_wrt_r_l_t39;
+        let specific_force_wrt_r_l_t40 = specific_force_wrt_r_l_t38 + specific_force_wrt_r_l_t39;
         let specific_force_wrt_r_l_t41 = state.rot[7] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40
-            + specific_force_wrt_r_l_t41;
+        let specific_force_wrt_r_l_t42 = specific_force_wrt_r_l_t40 + specific_force_wrt_r_l_t41;
         let specific_force_wrt_r_l_4 = -specific_force_wrt_r_l_t42;
         let specific_force_wrt_r_l_t43 = state.rot[2] * specific_force_wrt_r_l_t27;
         let specific_force_wrt_r_l_t44 = state.rot[5] * specific_force_wrt_r_l_t31;
-        let specific_force_wrt_r_l_t45 = specific_force_wrt_r_l_t43
-            + specific_force_wrt_r_l_t44;
+        let specific_force_wrt_r_l_t45 = specific_force_wrt_r_l_t43 + specific_force_wrt_r_l_t44;
         let specific_force_wrt_r_l_t46 = state.rot[8] * specific_force_wrt_r_l_t35;
-        let specific_force_wrt_r_l_t47 = specific_force_wrt_r_l_t45
-            + specific_force_wrt_r_l_t46;
+        let specific_force_wrt_r_l_t47 = specific_force_wrt_r_l_t45 + specific_force_wrt_r_l_t46;
         let specific_force_wrt_r_l_7 = -specific_force_wrt_r_l_t47;
         let specific_force_wrt_r_l_t48 = force_2 * tension_t0;
         let specific_force_wrt_r_l_t49 = specific_force_wrt_r_l_t48 - state.d[2];
@@ -4120,30 +3032,24 @@ pub mod default {
         let specific_force_wrt_r_l_t54 = state.r_l[1] * specific_force_wrt_r_l_t50;
         let specific_force_wrt_r_l_t55 = tension_t0 * specific_force_wrt_r_l_t54;
         let specific_force_wrt_r_l_t56 = state.rot[3] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t57 = specific_force_wrt_r_l_t53
-            + specific_force_wrt_r_l_t56;
+        let specific_force_wrt_r_l_t57 = specific_force_wrt_r_l_t53 + specific_force_wrt_r_l_t56;
         let specific_force_wrt_r_l_t58 = state.r_l[2] * specific_force_wrt_r_l_t50;
         let specific_force_wrt_r_l_t59 = tension + specific_force_wrt_r_l_t58;
         let specific_force_wrt_r_l_t60 = tension_t0 * specific_force_wrt_r_l_t59;
         let specific_force_wrt_r_l_t61 = state.rot[6] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t62 = specific_force_wrt_r_l_t57
-            + specific_force_wrt_r_l_t61;
+        let specific_force_wrt_r_l_t62 = specific_force_wrt_r_l_t57 + specific_force_wrt_r_l_t61;
         let specific_force_wrt_r_l_2 = -specific_force_wrt_r_l_t62;
         let specific_force_wrt_r_l_t63 = state.rot[1] * specific_force_wrt_r_l_t52;
         let specific_force_wrt_r_l_t64 = state.rot[4] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t65 = specific_force_wrt_r_l_t63
-            + specific_force_wrt_r_l_t64;
+        let specific_force_wrt_r_l_t65 = specific_force_wrt_r_l_t63 + specific_force_wrt_r_l_t64;
         let specific_force_wrt_r_l_t66 = state.rot[7] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t67 = specific_force_wrt_r_l_t65
-            + specific_force_wrt_r_l_t66;
+        let specific_force_wrt_r_l_t67 = specific_force_wrt_r_l_t65 + specific_force_wrt_r_l_t66;
         let specific_force_wrt_r_l_5 = -specific_force_wrt_r_l_t67;
         let specific_force_wrt_r_l_t68 = state.rot[2] * specific_force_wrt_r_l_t52;
         let specific_force_wrt_r_l_t69 = state.rot[5] * specific_force_wrt_r_l_t55;
-        let specific_force_wrt_r_l_t70 = specific_force_wrt_r_l_t68
-            + specific_force_wrt_r_l_t69;
+        let specific_force_wrt_r_l_t70 = specific_force_wrt_r_l_t68 + specific_force_wrt_r_l_t69;
         let specific_force_wrt_r_l_t71 = state.rot[8] * specific_force_wrt_r_l_t60;
-        let specific_force_wrt_r_l_t72 = specific_force_wrt_r_l_t70
-            + specific_force_wrt_r_l_t71;
+        let specific_force_wrt_r_l_t72 = specific_force_wrt_r_l_t70 + specific_force_wrt_r_l_t71;
         let specific_force_wrt_r_l_8 = -specific_force_wrt_r_l_t72;
         let load_velocity_wrt_r_l_5 = params.rope_length * state.omega_l[0];
         let specific_force_wrt_omega_l_t0 = reduced_mass * load_velocity_wrt_r_l_5;
@@ -4153,171 +3059,110 @@ pub mod default {
         let specific_force_wrt_omega_l_t4 = state.r_l[1] * specific_force_wrt_omega_l_t0;
         let specific_force_wrt_omega_l_t5 = tension_t0 * specific_force_wrt_omega_l_t4;
         let specific_force_wrt_omega_l_t6 = state.rot[3] * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t3
-            + specific_force_wrt_omega_l_t6;
+        let specific_force_wrt_omega_l_t7 = specific_force_wrt_omega_l_t3 + specific_force_wrt_omega_l_t6;
         let specific_force_wrt_omega_l_t8 = state.r_l[2] * specific_force_wrt_omega_l_t0;
         let specific_force_wrt_omega_l_t9 = tension_t0 * specific_force_wrt_omega_l_t8;
-        let specific_force_wrt_omega_l_t10 = state.rot[6]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t11 = specific_force_wrt_omega_l_t7
-            + specific_force_wrt_omega_l_t10;
+        let specific_force_wrt_omega_l_t10 = state.rot[6] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t11 = specific_force_wrt_omega_l_t7 + specific_force_wrt_omega_l_t10;
         let specific_force_wrt_omega_l_0 = -2.0 * specific_force_wrt_omega_l_t11;
-        let specific_force_wrt_omega_l_t12 = state.rot[1]
-            * specific_force_wrt_omega_l_t2;
-        let specific_force_wrt_omega_l_t13 = state.rot[4]
-            * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12
-            + specific_force_wrt_omega_l_t13;
-        let specific_force_wrt_omega_l_t15 = state.rot[7]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t16 = specific_force_wrt_omega_l_t14
-            + specific_force_wrt_omega_l_t15;
+        let specific_force_wrt_omega_l_t12 = state.rot[1] * specific_force_wrt_omega_l_t2;
+        let specific_force_wrt_omega_l_t13 = state.rot[4] * specific_force_wrt_omega_l_t5;
+        let specific_force_wrt_omega_l_t14 = specific_force_wrt_omega_l_t12 + specific_force_wrt_omega_l_t13;
+        let specific_force_wrt_omega_l_t15 = state.rot[7] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t16 = specific_force_wrt_omega_l_t14 + specific_force_wrt_omega_l_t15;
         let specific_force_wrt_omega_l_3 = -2.0 * specific_force_wrt_omega_l_t16;
-        let specific_force_wrt_omega_l_t17 = state.rot[2]
-            * specific_force_wrt_omega_l_t2;
-        let specific_force_wrt_omega_l_t18 = state.rot[5]
-            * specific_force_wrt_omega_l_t5;
-        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17
-            + specific_force_wrt_omega_l_t18;
-        let specific_force_wrt_omega_l_t20 = state.rot[8]
-            * specific_force_wrt_omega_l_t9;
-        let specific_force_wrt_omega_l_t21 = specific_force_wrt_omega_l_t19
-            + specific_force_wrt_omega_l_t20;
+        let specific_force_wrt_omega_l_t17 = state.rot[2] * specific_force_wrt_omega_l_t2;
+        let specific_force_wrt_omega_l_t18 = state.rot[5] * specific_force_wrt_omega_l_t5;
+        let specific_force_wrt_omega_l_t19 = specific_force_wrt_omega_l_t17 + specific_force_wrt_omega_l_t18;
+        let specific_force_wrt_omega_l_t20 = state.rot[8] * specific_force_wrt_omega_l_t9;
+        let specific_force_wrt_omega_l_t21 = specific_force_wrt_omega_l_t19 + specific_force_wrt_omega_l_t20;
         let specific_force_wrt_omega_l_6 = -2.0 * specific_force_wrt_omega_l_t21;
         let load_velocity_wrt_r_l_6 = params.rope_length * state.omega_l[1];
         let specific_force_wrt_omega_l_t22 = reduced_mass * load_velocity_wrt_r_l_6;
-        let specific_force_wrt_omega_l_t23 = state.r_l[0]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t23 = state.r_l[0] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t24 = tension_t0 * specific_force_wrt_omega_l_t23;
-        let specific_force_wrt_omega_l_t25 = state.rot[0]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t26 = state.r_l[1]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t25 = state.rot[0] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t26 = state.r_l[1] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t27 = tension_t0 * specific_force_wrt_omega_l_t26;
-        let specific_force_wrt_omega_l_t28 = state.rot[3]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t25
-            + specific_force_wrt_omega_l_t28;
-        let specific_force_wrt_omega_l_t30 = state.r_l[2]
-            * specific_force_wrt_omega_l_t22;
+        let specific_force_wrt_omega_l_t28 = state.rot[3] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t29 = specific_force_wrt_omega_l_t25 + specific_force_wrt_omega_l_t28;
+        let specific_force_wrt_omega_l_t30 = state.r_l[2] * specific_force_wrt_omega_l_t22;
         let specific_force_wrt_omega_l_t31 = tension_t0 * specific_force_wrt_omega_l_t30;
-        let specific_force_wrt_omega_l_t32 = state.rot[6]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t33 = specific_force_wrt_omega_l_t29
-            + specific_force_wrt_omega_l_t32;
+        let specific_force_wrt_omega_l_t32 = state.rot[6] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t33 = specific_force_wrt_omega_l_t29 + specific_force_wrt_omega_l_t32;
         let specific_force_wrt_omega_l_1 = -2.0 * specific_force_wrt_omega_l_t33;
-        let specific_force_wrt_omega_l_t34 = state.rot[1]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t35 = state.rot[4]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t36 = specific_force_wrt_omega_l_t34
-            + specific_force_wrt_omega_l_t35;
-        let specific_force_wrt_omega_l_t37 = state.rot[7]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t38 = specific_force_wrt_omega_l_t36
-            + specific_force_wrt_omega_l_t37;
+        let specific_force_wrt_omega_l_t34 = state.rot[1] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t35 = state.rot[4] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t36 = specific_force_wrt_omega_l_t34 + specific_force_wrt_omega_l_t35;
+        let specific_force_wrt_omega_l_t37 = state.rot[7] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t38 = specific_force_wrt_omega_l_t36 + specific_force_wrt_omega_l_t37;
         let specific_force_wrt_omega_l_4 = -2.0 * specific_force_wrt_omega_l_t38;
-        let specific_force_wrt_omega_l_t39 = state.rot[2]
-            * specific_force_wrt_omega_l_t24;
-        let specific_force_wrt_omega_l_t40 = state.rot[5]
-            * specific_force_wrt_omega_l_t27;
-        let specific_force_wrt_omega_l_t41 = specific_force_wrt_omega_l_t39
-            + specific_force_wrt_omega_l_t40;
-        let specific_force_wrt_omega_l_t42 = state.rot[8]
-            * specific_force_wrt_omega_l_t31;
-        let specific_force_wrt_omega_l_t43 = specific_force_wrt_omega_l_t41
-            + specific_force_wrt_omega_l_t42;
+        let specific_force_wrt_omega_l_t39 = state.rot[2] * specific_force_wrt_omega_l_t24;
+        let specific_force_wrt_omega_l_t40 = state.rot[5] * specific_force_wrt_omega_l_t27;
+        let specific_force_wrt_omega_l_t41 = specific_force_wrt_omega_l_t39 + specific_force_wrt_omega_l_t40;
+        let specific_force_wrt_omega_l_t42 = state.rot[8] * specific_force_wrt_omega_l_t31;
+        let specific_force_wrt_omega_l_t43 = specific_force_wrt_omega_l_t41 + specific_force_wrt_omega_l_t42;
         let specific_force_wrt_omega_l_7 = -2.0 * specific_force_wrt_omega_l_t43;
         let load_velocity_wrt_r_l_1 = params.rope_length * state.omega_l[2];
         let specific_force_wrt_omega_l_t44 = reduced_mass * load_velocity_wrt_r_l_1;
-        let specific_force_wrt_omega_l_t45 = state.r_l[0]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t45 = state.r_l[0] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t46 = tension_t0 * specific_force_wrt_omega_l_t45;
-        let specific_force_wrt_omega_l_t47 = state.rot[0]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t48 = state.r_l[1]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t47 = state.rot[0] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t48 = state.r_l[1] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t49 = tension_t0 * specific_force_wrt_omega_l_t48;
-        let specific_force_wrt_omega_l_t50 = state.rot[3]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t51 = specific_force_wrt_omega_l_t47
-            + specific_force_wrt_omega_l_t50;
-        let specific_force_wrt_omega_l_t52 = state.r_l[2]
-            * specific_force_wrt_omega_l_t44;
+        let specific_force_wrt_omega_l_t50 = state.rot[3] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t51 = specific_force_wrt_omega_l_t47 + specific_force_wrt_omega_l_t50;
+        let specific_force_wrt_omega_l_t52 = state.r_l[2] * specific_force_wrt_omega_l_t44;
         let specific_force_wrt_omega_l_t53 = tension_t0 * specific_force_wrt_omega_l_t52;
-        let specific_force_wrt_omega_l_t54 = state.rot[6]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t55 = specific_force_wrt_omega_l_t51
-            + specific_force_wrt_omega_l_t54;
+        let specific_force_wrt_omega_l_t54 = state.rot[6] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t55 = specific_force_wrt_omega_l_t51 + specific_force_wrt_omega_l_t54;
         let specific_force_wrt_omega_l_2 = -2.0 * specific_force_wrt_omega_l_t55;
-        let specific_force_wrt_omega_l_t56 = state.rot[1]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t57 = state.rot[4]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t58 = specific_force_wrt_omega_l_t56
-            + specific_force_wrt_omega_l_t57;
-        let specific_force_wrt_omega_l_t59 = state.rot[7]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t60 = specific_force_wrt_omega_l_t58
-            + specific_force_wrt_omega_l_t59;
+        let specific_force_wrt_omega_l_t56 = state.rot[1] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t57 = state.rot[4] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t58 = specific_force_wrt_omega_l_t56 + specific_force_wrt_omega_l_t57;
+        let specific_force_wrt_omega_l_t59 = state.rot[7] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t60 = specific_force_wrt_omega_l_t58 + specific_force_wrt_omega_l_t59;
         let specific_force_wrt_omega_l_5 = -2.0 * specific_force_wrt_omega_l_t60;
-        let specific_force_wrt_omega_l_t61 = state.rot[2]
-            * specific_force_wrt_omega_l_t46;
-        let specific_force_wrt_omega_l_t62 = state.rot[5]
-            * specific_force_wrt_omega_l_t49;
-        let specific_force_wrt_omega_l_t63 = specific_force_wrt_omega_l_t61
-            + specific_force_wrt_omega_l_t62;
-        let specific_force_wrt_omega_l_t64 = state.rot[8]
-            * specific_force_wrt_omega_l_t53;
-        let specific_force_wrt_omega_l_t65 = specific_force_wrt_omega_l_t63
-            + specific_force_wrt_omega_l_t64;
+        let specific_force_wrt_omega_l_t61 = state.rot[2] * specific_force_wrt_omega_l_t46;
+        let specific_force_wrt_omega_l_t62 = state.rot[5] * specific_force_wrt_omega_l_t49;
+        let specific_force_wrt_omega_l_t63 = specific_force_wrt_omega_l_t61 + specific_force_wrt_omega_l_t62;
+        let specific_force_wrt_omega_l_t64 = state.rot[8] * specific_force_wrt_omega_l_t53;
+        let specific_force_wrt_omega_l_t65 = specific_force_wrt_omega_l_t63 + specific_force_wrt_omega_l_t64;
         let specific_force_wrt_omega_l_8 = -2.0 * specific_force_wrt_omega_l_t65;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let specific_force_wrt_thrust_scale_t0 = state.rot[0] * v_dot_wrt_thrust_scale_0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let specific_force_wrt_thrust_scale_t1 = state.rot[3] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0
-            + specific_force_wrt_thrust_scale_t1;
+        let specific_force_wrt_thrust_scale_t2 = specific_force_wrt_thrust_scale_t0 + specific_force_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let specific_force_wrt_thrust_scale_t3 = state.rot[6] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2
-            + specific_force_wrt_thrust_scale_t3;
+        let specific_force_wrt_thrust_scale_0 = specific_force_wrt_thrust_scale_t2 + specific_force_wrt_thrust_scale_t3;
         let specific_force_wrt_thrust_scale_t4 = state.rot[1] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t5 = state.rot[4] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4
-            + specific_force_wrt_thrust_scale_t5;
+        let specific_force_wrt_thrust_scale_t6 = specific_force_wrt_thrust_scale_t4 + specific_force_wrt_thrust_scale_t5;
         let specific_force_wrt_thrust_scale_t7 = state.rot[7] * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6
-            + specific_force_wrt_thrust_scale_t7;
+        let specific_force_wrt_thrust_scale_1 = specific_force_wrt_thrust_scale_t6 + specific_force_wrt_thrust_scale_t7;
         let specific_force_wrt_thrust_scale_t8 = state.rot[2] * v_dot_wrt_thrust_scale_0;
         let specific_force_wrt_thrust_scale_t9 = state.rot[5] * v_dot_wrt_thrust_scale_1;
-        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8
-            + specific_force_wrt_thrust_scale_t9;
-        let specific_force_wrt_thrust_scale_t11 = state.rot[8]
-            * v_dot_wrt_thrust_scale_2;
-        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10
-            + specific_force_wrt_thrust_scale_t11;
+        let specific_force_wrt_thrust_scale_t10 = specific_force_wrt_thrust_scale_t8 + specific_force_wrt_thrust_scale_t9;
+        let specific_force_wrt_thrust_scale_t11 = state.rot[8] * v_dot_wrt_thrust_scale_2;
+        let specific_force_wrt_thrust_scale_2 = specific_force_wrt_thrust_scale_t10 + specific_force_wrt_thrust_scale_t11;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
         let v_dot_wrt_d_0 = tension_t0 * v_dot_wrt_d_t1;
@@ -4347,22 +3192,19 @@ pub mod default {
         let v_dot_wrt_d_t6 = state.r_l[1] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_4 = tension_t0 * v_dot_wrt_d_t6;
         let specific_force_wrt_d_t13 = state.rot[3] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12
-            + specific_force_wrt_d_t13;
+        let specific_force_wrt_d_t14 = specific_force_wrt_d_t12 + specific_force_wrt_d_t13;
         let v_dot_wrt_d_t7 = state.r_l[2] * v_dot_wrt_d_t4;
         let v_dot_wrt_d_7 = tension_t0 * v_dot_wrt_d_t7;
         let specific_force_wrt_d_t15 = state.rot[6] * v_dot_wrt_d_7;
         let specific_force_wrt_d_1 = specific_force_wrt_d_t14 + specific_force_wrt_d_t15;
         let specific_force_wrt_d_t16 = state.rot[1] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t17 = state.rot[4] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16
-            + specific_force_wrt_d_t17;
+        let specific_force_wrt_d_t18 = specific_force_wrt_d_t16 + specific_force_wrt_d_t17;
         let specific_force_wrt_d_t19 = state.rot[7] * v_dot_wrt_d_7;
         let specific_force_wrt_d_4 = specific_force_wrt_d_t18 + specific_force_wrt_d_t19;
         let specific_force_wrt_d_t20 = state.rot[2] * v_dot_wrt_d_1;
         let specific_force_wrt_d_t21 = state.rot[5] * v_dot_wrt_d_4;
-        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20
-            + specific_force_wrt_d_t21;
+        let specific_force_wrt_d_t22 = specific_force_wrt_d_t20 + specific_force_wrt_d_t21;
         let specific_force_wrt_d_t23 = state.rot[8] * v_dot_wrt_d_7;
         let specific_force_wrt_d_7 = specific_force_wrt_d_t22 + specific_force_wrt_d_t23;
         let v_dot_wrt_d_t8 = state.r_l[2] * reduced_mass;
@@ -4372,22 +3214,19 @@ pub mod default {
         let v_dot_wrt_d_t10 = state.r_l[1] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_5 = tension_t0 * v_dot_wrt_d_t10;
         let specific_force_wrt_d_t25 = state.rot[3] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24
-            + specific_force_wrt_d_t25;
+        let specific_force_wrt_d_t26 = specific_force_wrt_d_t24 + specific_force_wrt_d_t25;
         let v_dot_wrt_d_t11 = state.r_l[2] * v_dot_wrt_d_t8;
         let v_dot_wrt_d_8 = tension_t0 * v_dot_wrt_d_t11;
         let specific_force_wrt_d_t27 = state.rot[6] * v_dot_wrt_d_8;
         let specific_force_wrt_d_2 = specific_force_wrt_d_t26 + specific_force_wrt_d_t27;
         let specific_force_wrt_d_t28 = state.rot[1] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t29 = state.rot[4] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28
-            + specific_force_wrt_d_t29;
+        let specific_force_wrt_d_t30 = specific_force_wrt_d_t28 + specific_force_wrt_d_t29;
         let specific_force_wrt_d_t31 = state.rot[7] * v_dot_wrt_d_8;
         let specific_force_wrt_d_5 = specific_force_wrt_d_t30 + specific_force_wrt_d_t31;
         let specific_force_wrt_d_t32 = state.rot[2] * v_dot_wrt_d_2;
         let specific_force_wrt_d_t33 = state.rot[5] * v_dot_wrt_d_5;
-        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32
-            + specific_force_wrt_d_t33;
+        let specific_force_wrt_d_t34 = specific_force_wrt_d_t32 + specific_force_wrt_d_t33;
         let specific_force_wrt_d_t35 = state.rot[8] * v_dot_wrt_d_8;
         let specific_force_wrt_d_8 = specific_force_wrt_d_t34 + specific_force_wrt_d_t35;
         let v_dot_wrt_vehicle_accel_t0 = params.m * state.r_l[0];
@@ -4396,189 +3235,82 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let specific_force_wrt_vehicle_accel_t0 = state.rot[0]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1]
-            * v_dot_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t2 = tension_t0
-            * specific_force_wrt_vehicle_accel_t1;
-        let specific_force_wrt_vehicle_accel_t3 = state.rot[3]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0
-            - specific_force_wrt_vehicle_accel_t3;
-        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2]
-            * v_dot_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t6 = tension_t0
-            * specific_force_wrt_vehicle_accel_t5;
-        let specific_force_wrt_vehicle_accel_t7 = state.rot[6]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4
-            - specific_force_wrt_vehicle_accel_t7;
-        let specific_force_wrt_vehicle_accel_t8 = state.rot[1]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t9 = state.rot[4]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8
-            - specific_force_wrt_vehicle_accel_t9;
-        let specific_force_wrt_vehicle_accel_t11 = state.rot[7]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10
-            - specific_force_wrt_vehicle_accel_t11;
-        let specific_force_wrt_vehicle_accel_t12 = state.rot[2]
-            * v_dot_wrt_vehicle_accel_0;
-        let specific_force_wrt_vehicle_accel_t13 = state.rot[5]
-            * specific_force_wrt_vehicle_accel_t2;
-        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12
-            - specific_force_wrt_vehicle_accel_t13;
-        let specific_force_wrt_vehicle_accel_t15 = state.rot[8]
-            * specific_force_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14
-            - specific_force_wrt_vehicle_accel_t15;
+        let specific_force_wrt_vehicle_accel_t0 = state.rot[0] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t1 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t2 = tension_t0 * specific_force_wrt_vehicle_accel_t1;
+        let specific_force_wrt_vehicle_accel_t3 = state.rot[3] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t4 = specific_force_wrt_vehicle_accel_t0 - specific_force_wrt_vehicle_accel_t3;
+        let specific_force_wrt_vehicle_accel_t5 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t6 = tension_t0 * specific_force_wrt_vehicle_accel_t5;
+        let specific_force_wrt_vehicle_accel_t7 = state.rot[6] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_0 = specific_force_wrt_vehicle_accel_t4 - specific_force_wrt_vehicle_accel_t7;
+        let specific_force_wrt_vehicle_accel_t8 = state.rot[1] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t9 = state.rot[4] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t10 = specific_force_wrt_vehicle_accel_t8 - specific_force_wrt_vehicle_accel_t9;
+        let specific_force_wrt_vehicle_accel_t11 = state.rot[7] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_3 = specific_force_wrt_vehicle_accel_t10 - specific_force_wrt_vehicle_accel_t11;
+        let specific_force_wrt_vehicle_accel_t12 = state.rot[2] * v_dot_wrt_vehicle_accel_0;
+        let specific_force_wrt_vehicle_accel_t13 = state.rot[5] * specific_force_wrt_vehicle_accel_t2;
+        let specific_force_wrt_vehicle_accel_t14 = specific_force_wrt_vehicle_accel_t12 - specific_force_wrt_vehicle_accel_t13;
+        let specific_force_wrt_vehicle_accel_t15 = state.rot[8] * specific_force_wrt_vehicle_accel_t6;
+        let specific_force_wrt_vehicle_accel_6 = specific_force_wrt_vehicle_accel_t14 - specific_force_wrt_vehicle_accel_t15;
         let specific_force_wrt_vehicle_accel_t16 = params.m * state.r_l[1];
-        let specific_force_wrt_vehicle_accel_t17 = tension_t0
-            * specific_force_wrt_vehicle_accel_t16;
-        let specific_force_wrt_vehicle_accel_t18 = reduced_mass
-            * specific_force_wrt_vehicle_accel_t17;
-        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0]
-            * specific_force_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t20 = tension_t0
-            * specific_force_wrt_vehicle_accel_t19;
-        let specific_force_wrt_vehicle_accel_t21 = state.rot[0]
-            * specific_force_wrt_vehicle_accel_t20;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
-            * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t17 = tension_t0 * specific_force_wrt_vehicle_accel_t16;
+        let specific_force_wrt_vehicle_accel_t18 = reduced_mass * specific_force_wrt_vehicle_accel_t17;
+        let specific_force_wrt_vehicle_accel_t19 = state.r_l[0] * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t20 = tension_t0 * specific_force_wrt_vehicle_accel_t19;
+        let specific_force_wrt_vehicle_accel_t21 = state.rot[0] * specific_force_wrt_vehicle_accel_t20;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * specific_force_wrt_vehicle_accel_t18;
         let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
-        let specific_force_wrt_vehicle_accel_t22 = state.rot[3]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22
-            - specific_force_wrt_vehicle_accel_t21;
-        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2]
-            * specific_force_wrt_vehicle_accel_t18;
-        let specific_force_wrt_vehicle_accel_t25 = tension_t0
-            * specific_force_wrt_vehicle_accel_t24;
-        let specific_force_wrt_vehicle_accel_t26 = state.rot[6]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23
-            - specific_force_wrt_vehicle_accel_t26;
-        let specific_force_wrt_vehicle_accel_t27 = state.rot[1]
-            * specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t28 = state.rot[4]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28
-            - specific_force_wrt_vehicle_accel_t27;
-        let specific_force_wrt_vehicle_accel_t30 = state.rot[7]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29
-            - specific_force_wrt_vehicle_accel_t30;
-        let specific_force_wrt_vehicle_accel_t31 = state.rot[2]
-            * specific_force_wrt_vehicle_accel_t20;
-        let specific_force_wrt_vehicle_accel_t32 = state.rot[5]
-            * v_dot_wrt_vehicle_accel_4;
-        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32
-            - specific_force_wrt_vehicle_accel_t31;
-        let specific_force_wrt_vehicle_accel_t34 = state.rot[8]
-            * specific_force_wrt_vehicle_accel_t25;
-        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33
-            - specific_force_wrt_vehicle_accel_t34;
+        let specific_force_wrt_vehicle_accel_t22 = state.rot[3] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t23 = specific_force_wrt_vehicle_accel_t22 - specific_force_wrt_vehicle_accel_t21;
+        let specific_force_wrt_vehicle_accel_t24 = state.r_l[2] * specific_force_wrt_vehicle_accel_t18;
+        let specific_force_wrt_vehicle_accel_t25 = tension_t0 * specific_force_wrt_vehicle_accel_t24;
+        let specific_force_wrt_vehicle_accel_t26 = state.rot[6] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_1 = specific_force_wrt_vehicle_accel_t23 - specific_force_wrt_vehicle_accel_t26;
+        let specific_force_wrt_vehicle_accel_t27 = state.rot[1] * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t28 = state.rot[4] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t29 = specific_force_wrt_vehicle_accel_t28 - specific_force_wrt_vehicle_accel_t27;
+        let specific_force_wrt_vehicle_accel_t30 = state.rot[7] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_4 = specific_force_wrt_vehicle_accel_t29 - specific_force_wrt_vehicle_accel_t30;
+        let specific_force_wrt_vehicle_accel_t31 = state.rot[2] * specific_force_wrt_vehicle_accel_t20;
+        let specific_force_wrt_vehicle_accel_t32 = state.rot[5] * v_dot_wrt_vehicle_accel_4;
+        let specific_force_wrt_vehicle_accel_t33 = specific_force_wrt_vehicle_accel_t32 - specific_force_wrt_vehicle_accel_t31;
+        let specific_force_wrt_vehicle_accel_t34 = state.rot[8] * specific_force_wrt_vehicle_accel_t25;
+        let specific_force_wrt_vehicle_accel_7 = specific_force_wrt_vehicle_accel_t33 - specific_force_wrt_vehicle_accel_t34;
         let specific_force_wrt_vehicle_accel_t35 = params.m * state.r_l[2];
-        let specific_force_wrt_vehicle_accel_t36 = tension_t0
-            * specific_force_wrt_vehicle_accel_t35;
-        let specific_force_wrt_vehicle_accel_t37 = reduced_mass
-            * specific_force_wrt_vehicle_accel_t36;
-        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0]
-            * specific_force_wrt_vehicle_accel_t37;
-        let specific_force_wrt_vehicle_accel_t39 = tension_t0
-            * specific_force_wrt_vehicle_accel_t38;
-        let specific_force_wrt_vehicle_accel_t40 = state.rot[0]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1]
-            * specific_force_wrt_vehicle_accel_t37;
-        let specific_force_wrt_vehicle_accel_t42 = tension_t0
-            * specific_force_wrt_vehicle_accel_t41;
-        let specific_force_wrt_vehicle_accel_t43 = state.rot[3]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40
-            + specific_force_wrt_vehicle_accel_t43;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
-            * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t36 = tension_t0 * specific_force_wrt_vehicle_accel_t35;
+        let specific_force_wrt_vehicle_accel_t37 = reduced_mass * specific_force_wrt_vehicle_accel_t36;
+        let specific_force_wrt_vehicle_accel_t38 = state.r_l[0] * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t39 = tension_t0 * specific_force_wrt_vehicle_accel_t38;
+        let specific_force_wrt_vehicle_accel_t40 = state.rot[0] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t41 = state.r_l[1] * specific_force_wrt_vehicle_accel_t37;
+        let specific_force_wrt_vehicle_accel_t42 = tension_t0 * specific_force_wrt_vehicle_accel_t41;
+        let specific_force_wrt_vehicle_accel_t43 = state.rot[3] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t44 = specific_force_wrt_vehicle_accel_t40 + specific_force_wrt_vehicle_accel_t43;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * specific_force_wrt_vehicle_accel_t37;
         let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
-        let specific_force_wrt_vehicle_accel_t45 = state.rot[6]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45
-            - specific_force_wrt_vehicle_accel_t44;
-        let specific_force_wrt_vehicle_accel_t46 = state.rot[1]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t47 = state.rot[4]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46
-            + specific_force_wrt_vehicle_accel_t47;
-        let specific_force_wrt_vehicle_accel_t49 = state.rot[7]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49
-            - specific_force_wrt_vehicle_accel_t48;
-        let specific_force_wrt_vehicle_accel_t50 = state.rot[2]
-            * specific_force_wrt_vehicle_accel_t39;
-        let specific_force_wrt_vehicle_accel_t51 = state.rot[5]
-            * specific_force_wrt_vehicle_accel_t42;
-        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50
-            + specific_force_wrt_vehicle_accel_t51;
-        let specific_force_wrt_vehicle_accel_t53 = state.rot[8]
-            * v_dot_wrt_vehicle_accel_8;
-        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53
-            - specific_force_wrt_vehicle_accel_t52;
+        let specific_force_wrt_vehicle_accel_t45 = state.rot[6] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_2 = specific_force_wrt_vehicle_accel_t45 - specific_force_wrt_vehicle_accel_t44;
+        let specific_force_wrt_vehicle_accel_t46 = state.rot[1] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t47 = state.rot[4] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t48 = specific_force_wrt_vehicle_accel_t46 + specific_force_wrt_vehicle_accel_t47;
+        let specific_force_wrt_vehicle_accel_t49 = state.rot[7] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_5 = specific_force_wrt_vehicle_accel_t49 - specific_force_wrt_vehicle_accel_t48;
+        let specific_force_wrt_vehicle_accel_t50 = state.rot[2] * specific_force_wrt_vehicle_accel_t39;
+        let specific_force_wrt_vehicle_accel_t51 = state.rot[5] * specific_force_wrt_vehicle_accel_t42;
+        let specific_force_wrt_vehicle_accel_t52 = specific_force_wrt_vehicle_accel_t50 + specific_force_wrt_vehicle_accel_t51;
+        let specific_force_wrt_vehicle_accel_t53 = state.rot[8] * v_dot_wrt_vehicle_accel_8;
+        let specific_force_wrt_vehicle_accel_8 = specific_force_wrt_vehicle_accel_t53 - specific_force_wrt_vehicle_accel_t52;
         AccelerometerModel {
             specific_force: [specific_force_0, specific_force_1, specific_force_2],
-            specific_force_wrt_r_l: [
-                specific_force_wrt_r_l_0,
-                specific_force_wrt_r_l_1,
-                specific_force_wrt_r_l_2,
-                specific_force_wrt_r_l_3,
-                specific_force_wrt_r_l_4,
-                specific_force_wrt_r_l_5,
-                specific_force_wrt_r_l_6,
-                specific_force_wrt_r_l_7,
-                specific_force_wrt_r_l_8,
-            ],
-            specific_force_wrt_omega_l: [
-                specific_force_wrt_omega_l_0,
-                specific_force_wrt_omega_l_1,
-                specific_force_wrt_omega_l_2,
-                specific_force_wrt_omega_l_3,
-                specific_force_wrt_omega_l_4,
-                specific_force_wrt_omega_l_5,
-                specific_force_wrt_omega_l_6,
-                specific_force_wrt_omega_l_7,
-                specific_force_wrt_omega_l_8,
-            ],
-            specific_force_wrt_thrust_scale: [
-                specific_force_wrt_thrust_scale_0,
-                specific_force_wrt_thrust_scale_1,
-                specific_force_wrt_thrust_scale_2,
-            ],
-            specific_force_wrt_d: [
-                specific_force_wrt_d_0,
-                specific_force_wrt_d_1,
-                specific_force_wrt_d_2,
-                specific_force_wrt_d_3,
-                specific_force_wrt_d_4,
-                specific_force_wrt_d_5,
-                specific_force_wrt_d_6,
-                specific_force_wrt_d_7,
-                specific_force_wrt_d_8,
-            ],
-            specific_force_wrt_vehicle_accel: [
-                specific_force_wrt_vehicle_accel_0,
-                specific_force_wrt_vehicle_accel_1,
-                specific_force_wrt_vehicle_accel_2,
-                specific_force_wrt_vehicle_accel_3,
-                specific_force_wrt_vehicle_accel_4,
-                specific_force_wrt_vehicle_accel_5,
-                specific_force_wrt_vehicle_accel_6,
-                specific_force_wrt_vehicle_accel_7,
-                specific_force_wrt_vehicle_accel_8,
-            ],
+            specific_force_wrt_r_l: [specific_force_wrt_r_l_0, specific_force_wrt_r_l_1, specific_force_wrt_r_l_2, specific_force_wrt_r_l_3, specific_force_wrt_r_l_4, specific_force_wrt_r_l_5, specific_force_wrt_r_l_6, specific_force_wrt_r_l_7, specific_force_wrt_r_l_8],
+            specific_force_wrt_omega_l: [specific_force_wrt_omega_l_0, specific_force_wrt_omega_l_1, specific_force_wrt_omega_l_2, specific_force_wrt_omega_l_3, specific_force_wrt_omega_l_4, specific_force_wrt_omega_l_5, specific_force_wrt_omega_l_6, specific_force_wrt_omega_l_7, specific_force_wrt_omega_l_8],
+            specific_force_wrt_thrust_scale: [specific_force_wrt_thrust_scale_0, specific_force_wrt_thrust_scale_1, specific_force_wrt_thrust_scale_2],
+            specific_force_wrt_d: [specific_force_wrt_d_0, specific_force_wrt_d_1, specific_force_wrt_d_2, specific_force_wrt_d_3, specific_force_wrt_d_4, specific_force_wrt_d_5, specific_force_wrt_d_6, specific_force_wrt_d_7, specific_force_wrt_d_8],
+            specific_force_wrt_vehicle_accel: [specific_force_wrt_vehicle_accel_0, specific_force_wrt_vehicle_accel_1, specific_force_wrt_vehicle_accel_2, specific_force_wrt_vehicle_accel_3, specific_force_wrt_vehicle_accel_4, specific_force_wrt_vehicle_accel_5, specific_force_wrt_vehicle_accel_6, specific_force_wrt_vehicle_accel_7, specific_force_wrt_vehicle_accel_8],
         }
     }
     /// Operations per call of `eval_hook_model`.
@@ -4602,17 +3334,7 @@ pub mod default {
         let rope_dir_body_2 = rope_dir_body_t10 + rope_dir_body_t11;
         HookModel {
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
-            rope_dir_body_wrt_r_l: [
-                state.rot[0],
-                state.rot[3],
-                state.rot[6],
-                state.rot[1],
-                state.rot[4],
-                state.rot[7],
-                state.rot[2],
-                state.rot[5],
-                state.rot[8],
-            ],
+            rope_dir_body_wrt_r_l: [state.rot[0], state.rot[3], state.rot[6], state.rot[1], state.rot[4], state.rot[7], state.rot[2], state.rot[5], state.rot[8]],
         }
     }
     /// Evaluates only the `#[model(hook)]` outputs in `f32`.
@@ -4638,17 +3360,7 @@ pub mod default {
         let rope_dir_body_2 = rope_dir_body_t10 + rope_dir_body_t11;
         HookModel {
             rope_dir_body: [rope_dir_body_0, rope_dir_body_1, rope_dir_body_2],
-            rope_dir_body_wrt_r_l: [
-                state.rot[0],
-                state.rot[3],
-                state.rot[6],
-                state.rot[1],
-                state.rot[4],
-                state.rot[7],
-                state.rot[2],
-                state.rot[5],
-                state.rot[8],
-            ],
+            rope_dir_body_wrt_r_l: [state.rot[0], state.rot[3], state.rot[6], state.rot[1], state.rot[4], state.rot[7], state.rot[2], state.rot[5], state.rot[8]],
         }
     }
     /// Operations per call of `eval_load_model`.
@@ -4689,39 +3401,9 @@ pub mod default {
         LoadModel {
             load_position: [load_position_0, load_position_1, load_position_2],
             load_velocity: [load_velocity_0, load_velocity_1, load_velocity_2],
-            load_position_wrt_r_l: [
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-            ],
-            load_velocity_wrt_r_l: [
-                0.0,
-                load_velocity_wrt_r_l_1,
-                load_velocity_wrt_r_l_2,
-                load_velocity_wrt_r_l_3,
-                0.0,
-                load_velocity_wrt_r_l_5,
-                load_velocity_wrt_r_l_6,
-                load_velocity_wrt_r_l_7,
-                0.0,
-            ],
-            load_velocity_wrt_omega_l: [
-                0.0,
-                load_velocity_wrt_omega_l_1,
-                load_velocity_wrt_omega_l_2,
-                load_velocity_wrt_omega_l_3,
-                0.0,
-                load_velocity_wrt_omega_l_5,
-                load_velocity_wrt_omega_l_6,
-                load_velocity_wrt_omega_l_7,
-                0.0,
-            ],
+            load_position_wrt_r_l: [load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0],
+            load_velocity_wrt_r_l: [0.0, load_velocity_wrt_r_l_1, load_velocity_wrt_r_l_2, load_velocity_wrt_r_l_3, 0.0, load_velocity_wrt_r_l_5, load_velocity_wrt_r_l_6, load_velocity_wrt_r_l_7, 0.0],
+            load_velocity_wrt_omega_l: [0.0, load_velocity_wrt_omega_l_1, load_velocity_wrt_omega_l_2, load_velocity_wrt_omega_l_3, 0.0, load_velocity_wrt_omega_l_5, load_velocity_wrt_omega_l_6, load_velocity_wrt_omega_l_7, 0.0],
         }
     }
     /// Evaluates only the `#[model(load)]` outputs in `f32`.
@@ -4764,39 +3446,9 @@ pub mod default {
         LoadModel {
             load_position: [load_position_0, load_position_1, load_position_2],
             load_velocity: [load_velocity_0, load_velocity_1, load_velocity_2],
-            load_position_wrt_r_l: [
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-                0.0,
-                0.0,
-                0.0,
-                load_position_wrt_r_l_0,
-            ],
-            load_velocity_wrt_r_l: [
-                0.0,
-                load_velocity_wrt_r_l_1,
-                load_velocity_wrt_r_l_2,
-                load_velocity_wrt_r_l_3,
-                0.0,
-                load_velocity_wrt_r_l_5,
-                load_velocity_wrt_r_l_6,
-                load_velocity_wrt_r_l_7,
-                0.0,
-            ],
-            load_velocity_wrt_omega_l: [
-                0.0,
-                load_velocity_wrt_omega_l_1,
-                load_velocity_wrt_omega_l_2,
-                load_velocity_wrt_omega_l_3,
-                0.0,
-                load_velocity_wrt_omega_l_5,
-                load_velocity_wrt_omega_l_6,
-                load_velocity_wrt_omega_l_7,
-                0.0,
-            ],
+            load_position_wrt_r_l: [load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0, 0.0, 0.0, 0.0, load_position_wrt_r_l_0],
+            load_velocity_wrt_r_l: [0.0, load_velocity_wrt_r_l_1, load_velocity_wrt_r_l_2, load_velocity_wrt_r_l_3, 0.0, load_velocity_wrt_r_l_5, load_velocity_wrt_r_l_6, load_velocity_wrt_r_l_7, 0.0],
+            load_velocity_wrt_omega_l: [0.0, load_velocity_wrt_omega_l_1, load_velocity_wrt_omega_l_2, load_velocity_wrt_omega_l_3, 0.0, load_velocity_wrt_omega_l_5, load_velocity_wrt_omega_l_6, load_velocity_wrt_omega_l_7, 0.0],
         }
     }
     /// Operations per call of `eval_position_model`.
@@ -4933,68 +3585,54 @@ pub mod default {
         let position_fix_wrt_omega_l_t10 = reduced_mass * load_velocity_wrt_r_l_6;
         let position_fix_wrt_omega_l_t11 = state.r_l[0] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t12 = tension_t0 * position_fix_wrt_omega_l_t11;
-        let position_fix_wrt_omega_l_t13 = position_fix_t2
-            * position_fix_wrt_omega_l_t12;
+        let position_fix_wrt_omega_l_t13 = position_fix_t2 * position_fix_wrt_omega_l_t12;
         let position_fix_wrt_omega_l_1 = -position_fix_wrt_omega_l_t13;
         let position_fix_wrt_omega_l_t14 = state.r_l[1] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t15 = tension_t0 * position_fix_wrt_omega_l_t14;
-        let position_fix_wrt_omega_l_t16 = position_fix_t2
-            * position_fix_wrt_omega_l_t15;
+        let position_fix_wrt_omega_l_t16 = position_fix_t2 * position_fix_wrt_omega_l_t15;
         let position_fix_wrt_omega_l_4 = -position_fix_wrt_omega_l_t16;
         let position_fix_wrt_omega_l_t17 = state.r_l[2] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t18 = tension_t0 * position_fix_wrt_omega_l_t17;
-        let position_fix_wrt_omega_l_t19 = position_fix_t2
-            * position_fix_wrt_omega_l_t18;
+        let position_fix_wrt_omega_l_t19 = position_fix_t2 * position_fix_wrt_omega_l_t18;
         let position_fix_wrt_omega_l_7 = -position_fix_wrt_omega_l_t19;
         let load_velocity_wrt_r_l_1 = params.rope_length * state.omega_l[2];
         let position_fix_wrt_omega_l_t20 = reduced_mass * load_velocity_wrt_r_l_1;
         let position_fix_wrt_omega_l_t21 = state.r_l[0] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t22 = tension_t0 * position_fix_wrt_omega_l_t21;
-        let position_fix_wrt_omega_l_t23 = position_fix_t2
-            * position_fix_wrt_omega_l_t22;
+        let position_fix_wrt_omega_l_t23 = position_fix_t2 * position_fix_wrt_omega_l_t22;
         let position_fix_wrt_omega_l_2 = -position_fix_wrt_omega_l_t23;
         let position_fix_wrt_omega_l_t24 = state.r_l[1] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t25 = tension_t0 * position_fix_wrt_omega_l_t24;
-        let position_fix_wrt_omega_l_t26 = position_fix_t2
-            * position_fix_wrt_omega_l_t25;
+        let position_fix_wrt_omega_l_t26 = position_fix_t2 * position_fix_wrt_omega_l_t25;
         let position_fix_wrt_omega_l_5 = -position_fix_wrt_omega_l_t26;
         let position_fix_wrt_omega_l_t27 = state.r_l[2] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t28 = tension_t0 * position_fix_wrt_omega_l_t27;
-        let position_fix_wrt_omega_l_t29 = position_fix_t2
-            * position_fix_wrt_omega_l_t28;
+        let position_fix_wrt_omega_l_t29 = position_fix_t2 * position_fix_wrt_omega_l_t28;
         let position_fix_wrt_omega_l_8 = -position_fix_wrt_omega_l_t29;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
-        let position_fix_wrt_thrust_scale_t0 = position_fix_t2
-            * v_dot_wrt_thrust_scale_0;
+        let position_fix_wrt_thrust_scale_t0 = position_fix_t2 * v_dot_wrt_thrust_scale_0;
         let position_fix_wrt_thrust_scale_0 = 0.5 * position_fix_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
-        let position_fix_wrt_thrust_scale_t1 = position_fix_t2
-            * v_dot_wrt_thrust_scale_1;
+        let position_fix_wrt_thrust_scale_t1 = position_fix_t2 * v_dot_wrt_thrust_scale_1;
         let position_fix_wrt_thrust_scale_1 = 0.5 * position_fix_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
-        let position_fix_wrt_thrust_scale_t2 = position_fix_t2
-            * v_dot_wrt_thrust_scale_2;
+        let position_fix_wrt_thrust_scale_t2 = position_fix_t2 * v_dot_wrt_thrust_scale_2;
         let position_fix_wrt_thrust_scale_2 = 0.5 * position_fix_wrt_thrust_scale_t2;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
@@ -5041,137 +3679,56 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2 * v_dot_wrt_vehicle_accel_0;
         let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
-        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1]
-            * v_dot_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t2 = tension_t0
-            * position_fix_wrt_vehicle_accel_t1;
-        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t2 = tension_t0 * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2 * position_fix_wrt_vehicle_accel_t2;
         let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t3;
-        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2]
-            * v_dot_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t5 = tension_t0
-            * position_fix_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t5 = tension_t0 * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2 * position_fix_wrt_vehicle_accel_t5;
         let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t6;
         let position_fix_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
-        let position_fix_wrt_vehicle_accel_t8 = tension_t0
-            * position_fix_wrt_vehicle_accel_t7;
-        let position_fix_wrt_vehicle_accel_t9 = reduced_mass
-            * position_fix_wrt_vehicle_accel_t8;
-        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0]
-            * position_fix_wrt_vehicle_accel_t9;
-        let position_fix_wrt_vehicle_accel_t11 = tension_t0
-            * position_fix_wrt_vehicle_accel_t10;
-        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_t8 = tension_t0 * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t9 = reduced_mass * position_fix_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0] * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t11 = tension_t0 * position_fix_wrt_vehicle_accel_t10;
+        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2 * position_fix_wrt_vehicle_accel_t11;
         let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t12;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
-            * position_fix_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * position_fix_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
-        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2 * v_dot_wrt_vehicle_accel_4;
         let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t13;
-        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2]
-            * position_fix_wrt_vehicle_accel_t9;
-        let position_fix_wrt_vehicle_accel_t15 = tension_t0
-            * position_fix_wrt_vehicle_accel_t14;
-        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t15;
+        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2] * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t15 = tension_t0 * position_fix_wrt_vehicle_accel_t14;
+        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2 * position_fix_wrt_vehicle_accel_t15;
         let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t16;
         let position_fix_wrt_vehicle_accel_t17 = params.m * state.r_l[2];
-        let position_fix_wrt_vehicle_accel_t18 = tension_t0
-            * position_fix_wrt_vehicle_accel_t17;
-        let position_fix_wrt_vehicle_accel_t19 = reduced_mass
-            * position_fix_wrt_vehicle_accel_t18;
-        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0]
-            * position_fix_wrt_vehicle_accel_t19;
-        let position_fix_wrt_vehicle_accel_t21 = tension_t0
-            * position_fix_wrt_vehicle_accel_t20;
-        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t21;
+        let position_fix_wrt_vehicle_accel_t18 = tension_t0 * position_fix_wrt_vehicle_accel_t17;
+        let position_fix_wrt_vehicle_accel_t19 = reduced_mass * position_fix_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0] * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t21 = tension_t0 * position_fix_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2 * position_fix_wrt_vehicle_accel_t21;
         let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t22;
-        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1]
-            * position_fix_wrt_vehicle_accel_t19;
-        let position_fix_wrt_vehicle_accel_t24 = tension_t0
-            * position_fix_wrt_vehicle_accel_t23;
-        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t24;
+        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1] * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t24 = tension_t0 * position_fix_wrt_vehicle_accel_t23;
+        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2 * position_fix_wrt_vehicle_accel_t24;
         let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t25;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
-            * position_fix_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * position_fix_wrt_vehicle_accel_t19;
         let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
-        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2 * v_dot_wrt_vehicle_accel_8;
         let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t26;
         PositionModel {
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
-            position_fix_wrt_v: [
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-            ],
-            position_fix_wrt_r_l: [
-                position_fix_wrt_r_l_0,
-                position_fix_wrt_r_l_1,
-                position_fix_wrt_r_l_2,
-                position_fix_wrt_r_l_3,
-                position_fix_wrt_r_l_4,
-                position_fix_wrt_r_l_5,
-                position_fix_wrt_r_l_6,
-                position_fix_wrt_r_l_7,
-                position_fix_wrt_r_l_8,
-            ],
-            position_fix_wrt_omega_l: [
-                position_fix_wrt_omega_l_0,
-                position_fix_wrt_omega_l_1,
-                position_fix_wrt_omega_l_2,
-                position_fix_wrt_omega_l_3,
-                position_fix_wrt_omega_l_4,
-                position_fix_wrt_omega_l_5,
-                position_fix_wrt_omega_l_6,
-                position_fix_wrt_omega_l_7,
-                position_fix_wrt_omega_l_8,
-            ],
-            position_fix_wrt_thrust_scale: [
-                position_fix_wrt_thrust_scale_0,
-                position_fix_wrt_thrust_scale_1,
-                position_fix_wrt_thrust_scale_2,
-            ],
-            position_fix_wrt_d: [
-                position_fix_wrt_d_0,
-                position_fix_wrt_d_1,
-                position_fix_wrt_d_2,
-                position_fix_wrt_d_3,
-                position_fix_wrt_d_4,
-                position_fix_wrt_d_5,
-                position_fix_wrt_d_6,
-                position_fix_wrt_d_7,
-                position_fix_wrt_d_8,
-            ],
-            position_fix_wrt_vehicle_accel: [
-                position_fix_wrt_vehicle_accel_0,
-                position_fix_wrt_vehicle_accel_1,
-                position_fix_wrt_vehicle_accel_2,
-                position_fix_wrt_vehicle_accel_3,
-                position_fix_wrt_vehicle_accel_4,
-                position_fix_wrt_vehicle_accel_5,
-                position_fix_wrt_vehicle_accel_6,
-                position_fix_wrt_vehicle_accel_7,
-                position_fix_wrt_vehicle_accel_8,
-            ],
+            position_fix_wrt_v: [position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0],
+            position_fix_wrt_r_l: [position_fix_wrt_r_l_0, position_fix_wrt_r_l_1, position_fix_wrt_r_l_2, position_fix_wrt_r_l_3, position_fix_wrt_r_l_4, position_fix_wrt_r_l_5, position_fix_wrt_r_l_6, position_fix_wrt_r_l_7, position_fix_wrt_r_l_8],
+            position_fix_wrt_omega_l: [position_fix_wrt_omega_l_0, position_fix_wrt_omega_l_1, position_fix_wrt_omega_l_2, position_fix_wrt_omega_l_3, position_fix_wrt_omega_l_4, position_fix_wrt_omega_l_5, position_fix_wrt_omega_l_6, position_fix_wrt_omega_l_7, position_fix_wrt_omega_l_8],
+            position_fix_wrt_thrust_scale: [position_fix_wrt_thrust_scale_0, position_fix_wrt_thrust_scale_1, position_fix_wrt_thrust_scale_2],
+            position_fix_wrt_d: [position_fix_wrt_d_0, position_fix_wrt_d_1, position_fix_wrt_d_2, position_fix_wrt_d_3, position_fix_wrt_d_4, position_fix_wrt_d_5, position_fix_wrt_d_6, position_fix_wrt_d_7, position_fix_wrt_d_8],
+            position_fix_wrt_vehicle_accel: [position_fix_wrt_vehicle_accel_0, position_fix_wrt_vehicle_accel_1, position_fix_wrt_vehicle_accel_2, position_fix_wrt_vehicle_accel_3, position_fix_wrt_vehicle_accel_4, position_fix_wrt_vehicle_accel_5, position_fix_wrt_vehicle_accel_6, position_fix_wrt_vehicle_accel_7, position_fix_wrt_vehicle_accel_8],
         }
     }
     /// Evaluates only the `#[model(position)]` outputs in `f32`.
@@ -5307,68 +3864,54 @@ pub mod default {
         let position_fix_wrt_omega_l_t10 = reduced_mass * load_velocity_wrt_r_l_6;
         let position_fix_wrt_omega_l_t11 = state.r_l[0] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t12 = tension_t0 * position_fix_wrt_omega_l_t11;
-        let position_fix_wrt_omega_l_t13 = position_fix_t2
-            * position_fix_wrt_omega_l_t12;
+        let position_fix_wrt_omega_l_t13 = position_fix_t2 * position_fix_wrt_omega_l_t12;
         let position_fix_wrt_omega_l_1 = -position_fix_wrt_omega_l_t13;
         let position_fix_wrt_omega_l_t14 = state.r_l[1] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t15 = tension_t0 * position_fix_wrt_omega_l_t14;
-        let position_fix_wrt_omega_l_t16 = position_fix_t2
-            * position_fix_wrt_omega_l_t15;
+        let position_fix_wrt_omega_l_t16 = position_fix_t2 * position_fix_wrt_omega_l_t15;
         let position_fix_wrt_omega_l_4 = -position_fix_wrt_omega_l_t16;
         let position_fix_wrt_omega_l_t17 = state.r_l[2] * position_fix_wrt_omega_l_t10;
         let position_fix_wrt_omega_l_t18 = tension_t0 * position_fix_wrt_omega_l_t17;
-        let position_fix_wrt_omega_l_t19 = position_fix_t2
-            * position_fix_wrt_omega_l_t18;
+        let position_fix_wrt_omega_l_t19 = position_fix_t2 * position_fix_wrt_omega_l_t18;
         let position_fix_wrt_omega_l_7 = -position_fix_wrt_omega_l_t19;
         let load_velocity_wrt_r_l_1 = params.rope_length * state.omega_l[2];
         let position_fix_wrt_omega_l_t20 = reduced_mass * load_velocity_wrt_r_l_1;
         let position_fix_wrt_omega_l_t21 = state.r_l[0] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t22 = tension_t0 * position_fix_wrt_omega_l_t21;
-        let position_fix_wrt_omega_l_t23 = position_fix_t2
-            * position_fix_wrt_omega_l_t22;
+        let position_fix_wrt_omega_l_t23 = position_fix_t2 * position_fix_wrt_omega_l_t22;
         let position_fix_wrt_omega_l_2 = -position_fix_wrt_omega_l_t23;
         let position_fix_wrt_omega_l_t24 = state.r_l[1] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t25 = tension_t0 * position_fix_wrt_omega_l_t24;
-        let position_fix_wrt_omega_l_t26 = position_fix_t2
-            * position_fix_wrt_omega_l_t25;
+        let position_fix_wrt_omega_l_t26 = position_fix_t2 * position_fix_wrt_omega_l_t25;
         let position_fix_wrt_omega_l_5 = -position_fix_wrt_omega_l_t26;
         let position_fix_wrt_omega_l_t27 = state.r_l[2] * position_fix_wrt_omega_l_t20;
         let position_fix_wrt_omega_l_t28 = tension_t0 * position_fix_wrt_omega_l_t27;
-        let position_fix_wrt_omega_l_t29 = position_fix_t2
-            * position_fix_wrt_omega_l_t28;
+        let position_fix_wrt_omega_l_t29 = position_fix_t2 * position_fix_wrt_omega_l_t28;
         let position_fix_wrt_omega_l_8 = -position_fix_wrt_omega_l_t29;
         let v_dot_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
-        let position_fix_wrt_thrust_scale_t0 = position_fix_t2
-            * v_dot_wrt_thrust_scale_0;
+        let position_fix_wrt_thrust_scale_t0 = position_fix_t2 * v_dot_wrt_thrust_scale_0;
         let position_fix_wrt_thrust_scale_0 = 0.5 * position_fix_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
-        let position_fix_wrt_thrust_scale_t1 = position_fix_t2
-            * v_dot_wrt_thrust_scale_1;
+        let position_fix_wrt_thrust_scale_t1 = position_fix_t2 * v_dot_wrt_thrust_scale_1;
         let position_fix_wrt_thrust_scale_1 = 0.5 * position_fix_wrt_thrust_scale_t1;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
-        let position_fix_wrt_thrust_scale_t2 = position_fix_t2
-            * v_dot_wrt_thrust_scale_2;
+        let position_fix_wrt_thrust_scale_t2 = position_fix_t2 * v_dot_wrt_thrust_scale_2;
         let position_fix_wrt_thrust_scale_2 = 0.5 * position_fix_wrt_thrust_scale_t2;
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
         let v_dot_wrt_d_t1 = state.r_l[0] * v_dot_wrt_d_t0;
@@ -5415,137 +3958,56 @@ pub mod default {
         let v_dot_wrt_vehicle_accel_t3 = state.r_l[0] * v_dot_wrt_vehicle_accel_t2;
         let v_dot_wrt_vehicle_accel_t4 = params.m - v_dot_wrt_vehicle_accel_t3;
         let v_dot_wrt_vehicle_accel_0 = tension_t0 * v_dot_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_0;
+        let position_fix_wrt_vehicle_accel_t0 = position_fix_t2 * v_dot_wrt_vehicle_accel_0;
         let position_fix_wrt_vehicle_accel_0 = 0.5 * position_fix_wrt_vehicle_accel_t0;
-        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1]
-            * v_dot_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t2 = tension_t0
-            * position_fix_wrt_vehicle_accel_t1;
-        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t1 = state.r_l[1] * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t2 = tension_t0 * position_fix_wrt_vehicle_accel_t1;
+        let position_fix_wrt_vehicle_accel_t3 = position_fix_t2 * position_fix_wrt_vehicle_accel_t2;
         let position_fix_wrt_vehicle_accel_3 = -0.5 * position_fix_wrt_vehicle_accel_t3;
-        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2]
-            * v_dot_wrt_vehicle_accel_t2;
-        let position_fix_wrt_vehicle_accel_t5 = tension_t0
-            * position_fix_wrt_vehicle_accel_t4;
-        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t5;
+        let position_fix_wrt_vehicle_accel_t4 = state.r_l[2] * v_dot_wrt_vehicle_accel_t2;
+        let position_fix_wrt_vehicle_accel_t5 = tension_t0 * position_fix_wrt_vehicle_accel_t4;
+        let position_fix_wrt_vehicle_accel_t6 = position_fix_t2 * position_fix_wrt_vehicle_accel_t5;
         let position_fix_wrt_vehicle_accel_6 = -0.5 * position_fix_wrt_vehicle_accel_t6;
         let position_fix_wrt_vehicle_accel_t7 = params.m * state.r_l[1];
-        let position_fix_wrt_vehicle_accel_t8 = tension_t0
-            * position_fix_wrt_vehicle_accel_t7;
-        let position_fix_wrt_vehicle_accel_t9 = reduced_mass
-            * position_fix_wrt_vehicle_accel_t8;
-        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0]
-            * position_fix_wrt_vehicle_accel_t9;
-        let position_fix_wrt_vehicle_accel_t11 = tension_t0
-            * position_fix_wrt_vehicle_accel_t10;
-        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t11;
+        let position_fix_wrt_vehicle_accel_t8 = tension_t0 * position_fix_wrt_vehicle_accel_t7;
+        let position_fix_wrt_vehicle_accel_t9 = reduced_mass * position_fix_wrt_vehicle_accel_t8;
+        let position_fix_wrt_vehicle_accel_t10 = state.r_l[0] * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t11 = tension_t0 * position_fix_wrt_vehicle_accel_t10;
+        let position_fix_wrt_vehicle_accel_t12 = position_fix_t2 * position_fix_wrt_vehicle_accel_t11;
         let position_fix_wrt_vehicle_accel_1 = -0.5 * position_fix_wrt_vehicle_accel_t12;
-        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1]
-            * position_fix_wrt_vehicle_accel_t9;
+        let v_dot_wrt_vehicle_accel_t5 = state.r_l[1] * position_fix_wrt_vehicle_accel_t9;
         let v_dot_wrt_vehicle_accel_t6 = params.m - v_dot_wrt_vehicle_accel_t5;
         let v_dot_wrt_vehicle_accel_4 = tension_t0 * v_dot_wrt_vehicle_accel_t6;
-        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_4;
+        let position_fix_wrt_vehicle_accel_t13 = position_fix_t2 * v_dot_wrt_vehicle_accel_4;
         let position_fix_wrt_vehicle_accel_4 = 0.5 * position_fix_wrt_vehicle_accel_t13;
-        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2]
-            * position_fix_wrt_vehicle_accel_t9;
-        let position_fix_wrt_vehicle_accel_t15 = tension_t0
-            * position_fix_wrt_vehicle_accel_t14;
-        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t15;
+        let position_fix_wrt_vehicle_accel_t14 = state.r_l[2] * position_fix_wrt_vehicle_accel_t9;
+        let position_fix_wrt_vehicle_accel_t15 = tension_t0 * position_fix_wrt_vehicle_accel_t14;
+        let position_fix_wrt_vehicle_accel_t16 = position_fix_t2 * position_fix_wrt_vehicle_accel_t15;
         let position_fix_wrt_vehicle_accel_7 = -0.5 * position_fix_wrt_vehicle_accel_t16;
         let position_fix_wrt_vehicle_accel_t17 = params.m * state.r_l[2];
-        let position_fix_wrt_vehicle_accel_t18 = tension_t0
-            * position_fix_wrt_vehicle_accel_t17;
-        let position_fix_wrt_vehicle_accel_t19 = reduced_mass
-            * position_fix_wrt_vehicle_accel_t18;
-        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0]
-            * position_fix_wrt_vehicle_accel_t19;
-        let position_fix_wrt_vehicle_accel_t21 = tension_t0
-            * position_fix_wrt_vehicle_accel_t20;
-        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t21;
+        let position_fix_wrt_vehicle_accel_t18 = tension_t0 * position_fix_wrt_vehicle_accel_t17;
+        let position_fix_wrt_vehicle_accel_t19 = reduced_mass * position_fix_wrt_vehicle_accel_t18;
+        let position_fix_wrt_vehicle_accel_t20 = state.r_l[0] * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t21 = tension_t0 * position_fix_wrt_vehicle_accel_t20;
+        let position_fix_wrt_vehicle_accel_t22 = position_fix_t2 * position_fix_wrt_vehicle_accel_t21;
         let position_fix_wrt_vehicle_accel_2 = -0.5 * position_fix_wrt_vehicle_accel_t22;
-        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1]
-            * position_fix_wrt_vehicle_accel_t19;
-        let position_fix_wrt_vehicle_accel_t24 = tension_t0
-            * position_fix_wrt_vehicle_accel_t23;
-        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2
-            * position_fix_wrt_vehicle_accel_t24;
+        let position_fix_wrt_vehicle_accel_t23 = state.r_l[1] * position_fix_wrt_vehicle_accel_t19;
+        let position_fix_wrt_vehicle_accel_t24 = tension_t0 * position_fix_wrt_vehicle_accel_t23;
+        let position_fix_wrt_vehicle_accel_t25 = position_fix_t2 * position_fix_wrt_vehicle_accel_t24;
         let position_fix_wrt_vehicle_accel_5 = -0.5 * position_fix_wrt_vehicle_accel_t25;
-        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2]
-            * position_fix_wrt_vehicle_accel_t19;
+        let v_dot_wrt_vehicle_accel_t7 = state.r_l[2] * position_fix_wrt_vehicle_accel_t19;
         let v_dot_wrt_vehicle_accel_t8 = params.m - v_dot_wrt_vehicle_accel_t7;
         let v_dot_wrt_vehicle_accel_8 = tension_t0 * v_dot_wrt_vehicle_accel_t8;
-        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2
-            * v_dot_wrt_vehicle_accel_8;
+        let position_fix_wrt_vehicle_accel_t26 = position_fix_t2 * v_dot_wrt_vehicle_accel_8;
         let position_fix_wrt_vehicle_accel_8 = 0.5 * position_fix_wrt_vehicle_accel_t26;
         PositionModel {
             position_fix: [position_fix_0, position_fix_1, position_fix_2],
-            position_fix_wrt_v: [
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_wrt_v_0,
-            ],
-            position_fix_wrt_r_l: [
-                position_fix_wrt_r_l_0,
-                position_fix_wrt_r_l_1,
-                position_fix_wrt_r_l_2,
-                position_fix_wrt_r_l_3,
-                position_fix_wrt_r_l_4,
-                position_fix_wrt_r_l_5,
-                position_fix_wrt_r_l_6,
-                position_fix_wrt_r_l_7,
-                position_fix_wrt_r_l_8,
-            ],
-            position_fix_wrt_omega_l: [
-                position_fix_wrt_omega_l_0,
-                position_fix_wrt_omega_l_1,
-                position_fix_wrt_omega_l_2,
-                position_fix_wrt_omega_l_3,
-                position_fix_wrt_omega_l_4,
-                position_fix_wrt_omega_l_5,
-                position_fix_wrt_omega_l_6,
-                position_fix_wrt_omega_l_7,
-                position_fix_wrt_omega_l_8,
-            ],
-            position_fix_wrt_thrust_scale: [
-                position_fix_wrt_thrust_scale_0,
-                position_fix_wrt_thrust_scale_1,
-                position_fix_wrt_thrust_scale_2,
-            ],
-            position_fix_wrt_d: [
-                position_fix_wrt_d_0,
-                position_fix_wrt_d_1,
-                position_fix_wrt_d_2,
-                position_fix_wrt_d_3,
-                position_fix_wrt_d_4,
-                position_fix_wrt_d_5,
-                position_fix_wrt_d_6,
-                position_fix_wrt_d_7,
-                position_fix_wrt_d_8,
-            ],
-            position_fix_wrt_vehicle_accel: [
-                position_fix_wrt_vehicle_accel_0,
-                position_fix_wrt_vehicle_accel_1,
-                position_fix_wrt_vehicle_accel_2,
-                position_fix_wrt_vehicle_accel_3,
-                position_fix_wrt_vehicle_accel_4,
-                position_fix_wrt_vehicle_accel_5,
-                position_fix_wrt_vehicle_accel_6,
-                position_fix_wrt_vehicle_accel_7,
-                position_fix_wrt_vehicle_accel_8,
-            ],
+            position_fix_wrt_v: [position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0, 0.0, 0.0, 0.0, position_fix_wrt_v_0],
+            position_fix_wrt_r_l: [position_fix_wrt_r_l_0, position_fix_wrt_r_l_1, position_fix_wrt_r_l_2, position_fix_wrt_r_l_3, position_fix_wrt_r_l_4, position_fix_wrt_r_l_5, position_fix_wrt_r_l_6, position_fix_wrt_r_l_7, position_fix_wrt_r_l_8],
+            position_fix_wrt_omega_l: [position_fix_wrt_omega_l_0, position_fix_wrt_omega_l_1, position_fix_wrt_omega_l_2, position_fix_wrt_omega_l_3, position_fix_wrt_omega_l_4, position_fix_wrt_omega_l_5, position_fix_wrt_omega_l_6, position_fix_wrt_omega_l_7, position_fix_wrt_omega_l_8],
+            position_fix_wrt_thrust_scale: [position_fix_wrt_thrust_scale_0, position_fix_wrt_thrust_scale_1, position_fix_wrt_thrust_scale_2],
+            position_fix_wrt_d: [position_fix_wrt_d_0, position_fix_wrt_d_1, position_fix_wrt_d_2, position_fix_wrt_d_3, position_fix_wrt_d_4, position_fix_wrt_d_5, position_fix_wrt_d_6, position_fix_wrt_d_7, position_fix_wrt_d_8],
+            position_fix_wrt_vehicle_accel: [position_fix_wrt_vehicle_accel_0, position_fix_wrt_vehicle_accel_1, position_fix_wrt_vehicle_accel_2, position_fix_wrt_vehicle_accel_3, position_fix_wrt_vehicle_accel_4, position_fix_wrt_vehicle_accel_5, position_fix_wrt_vehicle_accel_6, position_fix_wrt_vehicle_accel_7, position_fix_wrt_vehicle_accel_8],
         }
     }
     /// Operations per call of `eval_process_model`.
@@ -5697,25 +4159,20 @@ pub mod default {
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let r_l_dot_wrt_omega_l_7 = -state.r_l[0];
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
@@ -5787,32 +4244,20 @@ pub mod default {
         let omega_l_dot_wrt_r_l_6 = omega_l_dot_t3 * omega_l_dot_t6;
         let omega_l_dot_wrt_r_l_2 = -omega_l_dot_wrt_r_l_6;
         let v_dot_slack_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_2;
         let v_dot_slack_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t2;
-        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0
-            - omega_l_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t2;
+        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0 - omega_l_dot_wrt_thrust_scale_t1;
+        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t2;
         let v_dot_slack_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t0;
-        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_2;
-        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3
-            - omega_l_dot_wrt_thrust_scale_t4;
-        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6
-            - omega_l_dot_wrt_thrust_scale_t7;
-        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t8;
+        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3 - omega_l_dot_wrt_thrust_scale_t4;
+        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t5;
+        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6 - omega_l_dot_wrt_thrust_scale_t7;
+        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t8;
         let omega_l_dot_wrt_d_1 = state.r_l[2] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_3 = -omega_l_dot_wrt_d_1;
         let omega_l_dot_wrt_d_5 = state.r_l[0] * omega_l_dot_t6;
@@ -5820,135 +4265,31 @@ pub mod default {
         let omega_l_dot_wrt_d_6 = state.r_l[1] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_2 = -omega_l_dot_wrt_d_6;
         let omega_l_dot_wrt_vehicle_accel_t0 = params.m * tension_t0;
-        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t1;
+        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t1;
         let omega_l_dot_wrt_vehicle_accel_6 = -omega_l_dot_wrt_vehicle_accel_2;
-        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t2;
+        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t2;
         let omega_l_dot_wrt_vehicle_accel_1 = -omega_l_dot_wrt_vehicle_accel_3;
-        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t3;
+        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t3;
         let omega_l_dot_wrt_vehicle_accel_5 = -omega_l_dot_wrt_vehicle_accel_7;
         ProcessModel {
             tension,
             v_dot: [v_dot_0, v_dot_1, v_dot_2],
             r_l_dot: [r_l_dot_0, r_l_dot_1, r_l_dot_2],
             omega_l_dot: [omega_l_dot_0, omega_l_dot_1, omega_l_dot_2],
-            v_dot_wrt_r_l: [
-                v_dot_wrt_r_l_0,
-                v_dot_wrt_r_l_1,
-                v_dot_wrt_r_l_2,
-                v_dot_wrt_r_l_3,
-                v_dot_wrt_r_l_4,
-                v_dot_wrt_r_l_5,
-                v_dot_wrt_r_l_6,
-                v_dot_wrt_r_l_7,
-                v_dot_wrt_r_l_8,
-            ],
-            v_dot_wrt_omega_l: [
-                v_dot_wrt_omega_l_0,
-                v_dot_wrt_omega_l_1,
-                v_dot_wrt_omega_l_2,
-                v_dot_wrt_omega_l_3,
-                v_dot_wrt_omega_l_4,
-                v_dot_wrt_omega_l_5,
-                v_dot_wrt_omega_l_6,
-                v_dot_wrt_omega_l_7,
-                v_dot_wrt_omega_l_8,
-            ],
-            v_dot_wrt_thrust_scale: [
-                v_dot_wrt_thrust_scale_0,
-                v_dot_wrt_thrust_scale_1,
-                v_dot_wrt_thrust_scale_2,
-            ],
-            v_dot_wrt_d: [
-                v_dot_wrt_d_0,
-                v_dot_wrt_d_1,
-                v_dot_wrt_d_2,
-                v_dot_wrt_d_3,
-                v_dot_wrt_d_4,
-                v_dot_wrt_d_5,
-                v_dot_wrt_d_6,
-                v_dot_wrt_d_7,
-                v_dot_wrt_d_8,
-            ],
-            v_dot_wrt_vehicle_accel: [
-                v_dot_wrt_vehicle_accel_0,
-                v_dot_wrt_vehicle_accel_1,
-                v_dot_wrt_vehicle_accel_2,
-                v_dot_wrt_vehicle_accel_3,
-                v_dot_wrt_vehicle_accel_4,
-                v_dot_wrt_vehicle_accel_5,
-                v_dot_wrt_vehicle_accel_6,
-                v_dot_wrt_vehicle_accel_7,
-                v_dot_wrt_vehicle_accel_8,
-            ],
-            r_l_dot_wrt_r_l: [
-                0.0,
-                r_l_dot_wrt_r_l_1,
-                state.omega_l[1],
-                state.omega_l[2],
-                0.0,
-                r_l_dot_wrt_r_l_5,
-                r_l_dot_wrt_r_l_6,
-                state.omega_l[0],
-                0.0,
-            ],
-            r_l_dot_wrt_omega_l: [
-                0.0,
-                state.r_l[2],
-                r_l_dot_wrt_omega_l_2,
-                r_l_dot_wrt_omega_l_3,
-                0.0,
-                state.r_l[0],
-                state.r_l[1],
-                r_l_dot_wrt_omega_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_r_l: [
-                0.0,
-                omega_l_dot_wrt_r_l_1,
-                omega_l_dot_wrt_r_l_2,
-                omega_l_dot_wrt_r_l_3,
-                0.0,
-                omega_l_dot_wrt_r_l_5,
-                omega_l_dot_wrt_r_l_6,
-                omega_l_dot_wrt_r_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_thrust_scale: [
-                omega_l_dot_wrt_thrust_scale_0,
-                omega_l_dot_wrt_thrust_scale_1,
-                omega_l_dot_wrt_thrust_scale_2,
-            ],
-            omega_l_dot_wrt_d: [
-                0.0,
-                omega_l_dot_wrt_d_1,
-                omega_l_dot_wrt_d_2,
-                omega_l_dot_wrt_d_3,
-                0.0,
-                omega_l_dot_wrt_d_5,
-                omega_l_dot_wrt_d_6,
-                omega_l_dot_wrt_d_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_vehicle_accel: [
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_1,
-                omega_l_dot_wrt_vehicle_accel_2,
-                omega_l_dot_wrt_vehicle_accel_3,
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_5,
-                omega_l_dot_wrt_vehicle_accel_6,
-                omega_l_dot_wrt_vehicle_accel_7,
-                0.0,
-            ],
+            v_dot_wrt_r_l: [v_dot_wrt_r_l_0, v_dot_wrt_r_l_1, v_dot_wrt_r_l_2, v_dot_wrt_r_l_3, v_dot_wrt_r_l_4, v_dot_wrt_r_l_5, v_dot_wrt_r_l_6, v_dot_wrt_r_l_7, v_dot_wrt_r_l_8],
+            v_dot_wrt_omega_l: [v_dot_wrt_omega_l_0, v_dot_wrt_omega_l_1, v_dot_wrt_omega_l_2, v_dot_wrt_omega_l_3, v_dot_wrt_omega_l_4, v_dot_wrt_omega_l_5, v_dot_wrt_omega_l_6, v_dot_wrt_omega_l_7, v_dot_wrt_omega_l_8],
+            v_dot_wrt_thrust_scale: [v_dot_wrt_thrust_scale_0, v_dot_wrt_thrust_scale_1, v_dot_wrt_thrust_scale_2],
+            v_dot_wrt_d: [v_dot_wrt_d_0, v_dot_wrt_d_1, v_dot_wrt_d_2, v_dot_wrt_d_3, v_dot_wrt_d_4, v_dot_wrt_d_5, v_dot_wrt_d_6, v_dot_wrt_d_7, v_dot_wrt_d_8],
+            v_dot_wrt_vehicle_accel: [v_dot_wrt_vehicle_accel_0, v_dot_wrt_vehicle_accel_1, v_dot_wrt_vehicle_accel_2, v_dot_wrt_vehicle_accel_3, v_dot_wrt_vehicle_accel_4, v_dot_wrt_vehicle_accel_5, v_dot_wrt_vehicle_accel_6, v_dot_wrt_vehicle_accel_7, v_dot_wrt_vehicle_accel_8],
+            r_l_dot_wrt_r_l: [0.0, r_l_dot_wrt_r_l_1, state.omega_l[1], state.omega_l[2], 0.0, r_l_dot_wrt_r_l_5, r_l_dot_wrt_r_l_6, state.omega_l[0], 0.0],
+            r_l_dot_wrt_omega_l: [0.0, state.r_l[2], r_l_dot_wrt_omega_l_2, r_l_dot_wrt_omega_l_3, 0.0, state.r_l[0], state.r_l[1], r_l_dot_wrt_omega_l_7, 0.0],
+            omega_l_dot_wrt_r_l: [0.0, omega_l_dot_wrt_r_l_1, omega_l_dot_wrt_r_l_2, omega_l_dot_wrt_r_l_3, 0.0, omega_l_dot_wrt_r_l_5, omega_l_dot_wrt_r_l_6, omega_l_dot_wrt_r_l_7, 0.0],
+            omega_l_dot_wrt_thrust_scale: [omega_l_dot_wrt_thrust_scale_0, omega_l_dot_wrt_thrust_scale_1, omega_l_dot_wrt_thrust_scale_2],
+            omega_l_dot_wrt_d: [0.0, omega_l_dot_wrt_d_1, omega_l_dot_wrt_d_2, omega_l_dot_wrt_d_3, 0.0, omega_l_dot_wrt_d_5, omega_l_dot_wrt_d_6, omega_l_dot_wrt_d_7, 0.0],
+            omega_l_dot_wrt_vehicle_accel: [0.0, omega_l_dot_wrt_vehicle_accel_1, omega_l_dot_wrt_vehicle_accel_2, omega_l_dot_wrt_vehicle_accel_3, 0.0, omega_l_dot_wrt_vehicle_accel_5, omega_l_dot_wrt_vehicle_accel_6, omega_l_dot_wrt_vehicle_accel_7, 0.0],
         }
     }
     /// Evaluates only the `#[model(process)]` outputs in `f32`.
@@ -6099,25 +4440,20 @@ pub mod default {
         let v_dot_wrt_thrust_scale_t1 = state.r_l[0] * v_dot_wrt_thrust_scale_t0;
         let v_dot_wrt_thrust_scale_t2 = state.thrust * state.rot[5];
         let v_dot_wrt_thrust_scale_t3 = state.r_l[1] * v_dot_wrt_thrust_scale_t2;
-        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1
-            + v_dot_wrt_thrust_scale_t3;
+        let v_dot_wrt_thrust_scale_t4 = v_dot_wrt_thrust_scale_t1 + v_dot_wrt_thrust_scale_t3;
         let v_dot_wrt_thrust_scale_t5 = state.thrust * state.rot[8];
         let v_dot_wrt_thrust_scale_t6 = state.r_l[2] * v_dot_wrt_thrust_scale_t5;
-        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4
-            + v_dot_wrt_thrust_scale_t6;
+        let v_dot_wrt_thrust_scale_t7 = v_dot_wrt_thrust_scale_t4 + v_dot_wrt_thrust_scale_t6;
         let v_dot_wrt_thrust_scale_t8 = tension_t0 * v_dot_wrt_thrust_scale_t7;
         let v_dot_wrt_thrust_scale_t9 = reduced_mass * v_dot_wrt_thrust_scale_t8;
         let v_dot_wrt_thrust_scale_t10 = state.r_l[0] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0
-            - v_dot_wrt_thrust_scale_t10;
+        let v_dot_wrt_thrust_scale_t11 = v_dot_wrt_thrust_scale_t0 - v_dot_wrt_thrust_scale_t10;
         let v_dot_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t11;
         let v_dot_wrt_thrust_scale_t12 = state.r_l[1] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2
-            - v_dot_wrt_thrust_scale_t12;
+        let v_dot_wrt_thrust_scale_t13 = v_dot_wrt_thrust_scale_t2 - v_dot_wrt_thrust_scale_t12;
         let v_dot_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t13;
         let v_dot_wrt_thrust_scale_t14 = state.r_l[2] * v_dot_wrt_thrust_scale_t9;
-        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5
-            - v_dot_wrt_thrust_scale_t14;
+        let v_dot_wrt_thrust_scale_t15 = v_dot_wrt_thrust_scale_t5 - v_dot_wrt_thrust_scale_t14;
         let v_dot_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t15;
         let r_l_dot_wrt_omega_l_7 = -state.r_l[0];
         let v_dot_wrt_d_t0 = state.r_l[0] * reduced_mass;
@@ -6189,32 +4525,20 @@ pub mod default {
         let omega_l_dot_wrt_r_l_6 = omega_l_dot_t3 * omega_l_dot_t6;
         let omega_l_dot_wrt_r_l_2 = -omega_l_dot_wrt_r_l_6;
         let v_dot_slack_wrt_thrust_scale_2 = tension_t0 * v_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t0 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_2;
         let v_dot_slack_wrt_thrust_scale_1 = tension_t0 * v_dot_wrt_thrust_scale_t2;
-        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0
-            - omega_l_dot_wrt_thrust_scale_t1;
-        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t2;
+        let omega_l_dot_wrt_thrust_scale_t1 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t2 = omega_l_dot_wrt_thrust_scale_t0 - omega_l_dot_wrt_thrust_scale_t1;
+        let omega_l_dot_wrt_thrust_scale_0 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t2;
         let v_dot_slack_wrt_thrust_scale_0 = tension_t0 * v_dot_wrt_thrust_scale_t0;
-        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_2;
-        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3
-            - omega_l_dot_wrt_thrust_scale_t4;
-        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t5;
-        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0]
-            * v_dot_slack_wrt_thrust_scale_1;
-        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1]
-            * v_dot_slack_wrt_thrust_scale_0;
-        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6
-            - omega_l_dot_wrt_thrust_scale_t7;
-        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_thrust_scale_t8;
+        let omega_l_dot_wrt_thrust_scale_t3 = state.r_l[2] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t4 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_2;
+        let omega_l_dot_wrt_thrust_scale_t5 = omega_l_dot_wrt_thrust_scale_t3 - omega_l_dot_wrt_thrust_scale_t4;
+        let omega_l_dot_wrt_thrust_scale_1 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t5;
+        let omega_l_dot_wrt_thrust_scale_t6 = state.r_l[0] * v_dot_slack_wrt_thrust_scale_1;
+        let omega_l_dot_wrt_thrust_scale_t7 = state.r_l[1] * v_dot_slack_wrt_thrust_scale_0;
+        let omega_l_dot_wrt_thrust_scale_t8 = omega_l_dot_wrt_thrust_scale_t6 - omega_l_dot_wrt_thrust_scale_t7;
+        let omega_l_dot_wrt_thrust_scale_2 = omega_l_dot_t6 * omega_l_dot_wrt_thrust_scale_t8;
         let omega_l_dot_wrt_d_1 = state.r_l[2] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_3 = -omega_l_dot_wrt_d_1;
         let omega_l_dot_wrt_d_5 = state.r_l[0] * omega_l_dot_t6;
@@ -6222,135 +4546,31 @@ pub mod default {
         let omega_l_dot_wrt_d_6 = state.r_l[1] * omega_l_dot_t6;
         let omega_l_dot_wrt_d_2 = -omega_l_dot_wrt_d_6;
         let omega_l_dot_wrt_vehicle_accel_t0 = params.m * tension_t0;
-        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t1;
+        let omega_l_dot_wrt_vehicle_accel_t1 = state.r_l[1] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_2 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t1;
         let omega_l_dot_wrt_vehicle_accel_6 = -omega_l_dot_wrt_vehicle_accel_2;
-        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t2;
+        let omega_l_dot_wrt_vehicle_accel_t2 = state.r_l[2] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_3 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t2;
         let omega_l_dot_wrt_vehicle_accel_1 = -omega_l_dot_wrt_vehicle_accel_3;
-        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0]
-            * omega_l_dot_wrt_vehicle_accel_t0;
-        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6
-            * omega_l_dot_wrt_vehicle_accel_t3;
+        let omega_l_dot_wrt_vehicle_accel_t3 = state.r_l[0] * omega_l_dot_wrt_vehicle_accel_t0;
+        let omega_l_dot_wrt_vehicle_accel_7 = omega_l_dot_t6 * omega_l_dot_wrt_vehicle_accel_t3;
         let omega_l_dot_wrt_vehicle_accel_5 = -omega_l_dot_wrt_vehicle_accel_7;
         ProcessModel {
             tension,
             v_dot: [v_dot_0, v_dot_1, v_dot_2],
             r_l_dot: [r_l_dot_0, r_l_dot_1, r_l_dot_2],
             omega_l_dot: [omega_l_dot_0, omega_l_dot_1, omega_l_dot_2],
-            v_dot_wrt_r_l: [
-                v_dot_wrt_r_l_0,
-                v_dot_wrt_r_l_1,
-                v_dot_wrt_r_l_2,
-                v_dot_wrt_r_l_3,
-                v_dot_wrt_r_l_4,
-                v_dot_wrt_r_l_5,
-                v_dot_wrt_r_l_6,
-                v_dot_wrt_r_l_7,
-                v_dot_wrt_r_l_8,
-            ],
-            v_dot_wrt_omega_l: [
-                v_dot_wrt_omega_l_0,
-                v_dot_wrt_omega_l_1,
-                v_dot_wrt_omega_l_2,
-                v_dot_wrt_omega_l_3,
-                v_dot_wrt_omega_l_4,
-                v_dot_wrt_omega_l_5,
-                v_dot_wrt_omega_l_6,
-                v_dot_wrt_omega_l_7,
-                v_dot_wrt_omega_l_8,
-            ],
-            v_dot_wrt_thrust_scale: [
-                v_dot_wrt_thrust_scale_0,
-                v_dot_wrt_thrust_scale_1,
-                v_dot_wrt_thrust_scale_2,
-            ],
-            v_dot_wrt_d: [
-                v_dot_wrt_d_0,
-                v_dot_wrt_d_1,
-                v_dot_wrt_d_2,
-                v_dot_wrt_d_3,
-                v_dot_wrt_d_4,
-                v_dot_wrt_d_5,
-                v_dot_wrt_d_6,
-                v_dot_wrt_d_7,
-                v_dot_wrt_d_8,
-            ],
-            v_dot_wrt_vehicle_accel: [
-                v_dot_wrt_vehicle_accel_0,
-                v_dot_wrt_vehicle_accel_1,
-                v_dot_wrt_vehicle_accel_2,
-                v_dot_wrt_vehicle_accel_3,
-                v_dot_wrt_vehicle_accel_4,
-                v_dot_wrt_vehicle_accel_5,
-                v_dot_wrt_vehicle_accel_6,
-                v_dot_wrt_vehicle_accel_7,
-                v_dot_wrt_vehicle_accel_8,
-            ],
-            r_l_dot_wrt_r_l: [
-                0.0,
-                r_l_dot_wrt_r_l_1,
-                state.omega_l[1],
-                state.omega_l[2],
-                0.0,
-                r_l_dot_wrt_r_l_5,
-                r_l_dot_wrt_r_l_6,
-                state.omega_l[0],
-                0.0,
-            ],
-            r_l_dot_wrt_omega_l: [
-                0.0,
-                state.r_l[2],
-                r_l_dot_wrt_omega_l_2,
-                r_l_dot_wrt_omega_l_3,
-                0.0,
-                state.r_l[0],
-                state.r_l[1],
-                r_l_dot_wrt_omega_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_r_l: [
-                0.0,
-                omega_l_dot_wrt_r_l_1,
-                omega_l_dot_wrt_r_l_2,
-                omega_l_dot_wrt_r_l_3,
-                0.0,
-                omega_l_dot_wrt_r_l_5,
-                omega_l_dot_wrt_r_l_6,
-                omega_l_dot_wrt_r_l_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_thrust_scale: [
-                omega_l_dot_wrt_thrust_scale_0,
-                omega_l_dot_wrt_thrust_scale_1,
-                omega_l_dot_wrt_thrust_scale_2,
-            ],
-            omega_l_dot_wrt_d: [
-                0.0,
-                omega_l_dot_wrt_d_1,
-                omega_l_dot_wrt_d_2,
-                omega_l_dot_wrt_d_3,
-                0.0,
-                omega_l_dot_wrt_d_5,
-                omega_l_dot_wrt_d_6,
-                omega_l_dot_wrt_d_7,
-                0.0,
-            ],
-            omega_l_dot_wrt_vehicle_accel: [
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_1,
-                omega_l_dot_wrt_vehicle_accel_2,
-                omega_l_dot_wrt_vehicle_accel_3,
-                0.0,
-                omega_l_dot_wrt_vehicle_accel_5,
-                omega_l_dot_wrt_vehicle_accel_6,
-                omega_l_dot_wrt_vehicle_accel_7,
-                0.0,
-            ],
+            v_dot_wrt_r_l: [v_dot_wrt_r_l_0, v_dot_wrt_r_l_1, v_dot_wrt_r_l_2, v_dot_wrt_r_l_3, v_dot_wrt_r_l_4, v_dot_wrt_r_l_5, v_dot_wrt_r_l_6, v_dot_wrt_r_l_7, v_dot_wrt_r_l_8],
+            v_dot_wrt_omega_l: [v_dot_wrt_omega_l_0, v_dot_wrt_omega_l_1, v_dot_wrt_omega_l_2, v_dot_wrt_omega_l_3, v_dot_wrt_omega_l_4, v_dot_wrt_omega_l_5, v_dot_wrt_omega_l_6, v_dot_wrt_omega_l_7, v_dot_wrt_omega_l_8],
+            v_dot_wrt_thrust_scale: [v_dot_wrt_thrust_scale_0, v_dot_wrt_thrust_scale_1, v_dot_wrt_thrust_scale_2],
+            v_dot_wrt_d: [v_dot_wrt_d_0, v_dot_wrt_d_1, v_dot_wrt_d_2, v_dot_wrt_d_3, v_dot_wrt_d_4, v_dot_wrt_d_5, v_dot_wrt_d_6, v_dot_wrt_d_7, v_dot_wrt_d_8],
+            v_dot_wrt_vehicle_accel: [v_dot_wrt_vehicle_accel_0, v_dot_wrt_vehicle_accel_1, v_dot_wrt_vehicle_accel_2, v_dot_wrt_vehicle_accel_3, v_dot_wrt_vehicle_accel_4, v_dot_wrt_vehicle_accel_5, v_dot_wrt_vehicle_accel_6, v_dot_wrt_vehicle_accel_7, v_dot_wrt_vehicle_accel_8],
+            r_l_dot_wrt_r_l: [0.0, r_l_dot_wrt_r_l_1, state.omega_l[1], state.omega_l[2], 0.0, r_l_dot_wrt_r_l_5, r_l_dot_wrt_r_l_6, state.omega_l[0], 0.0],
+            r_l_dot_wrt_omega_l: [0.0, state.r_l[2], r_l_dot_wrt_omega_l_2, r_l_dot_wrt_omega_l_3, 0.0, state.r_l[0], state.r_l[1], r_l_dot_wrt_omega_l_7, 0.0],
+            omega_l_dot_wrt_r_l: [0.0, omega_l_dot_wrt_r_l_1, omega_l_dot_wrt_r_l_2, omega_l_dot_wrt_r_l_3, 0.0, omega_l_dot_wrt_r_l_5, omega_l_dot_wrt_r_l_6, omega_l_dot_wrt_r_l_7, 0.0],
+            omega_l_dot_wrt_thrust_scale: [omega_l_dot_wrt_thrust_scale_0, omega_l_dot_wrt_thrust_scale_1, omega_l_dot_wrt_thrust_scale_2],
+            omega_l_dot_wrt_d: [0.0, omega_l_dot_wrt_d_1, omega_l_dot_wrt_d_2, omega_l_dot_wrt_d_3, 0.0, omega_l_dot_wrt_d_5, omega_l_dot_wrt_d_6, omega_l_dot_wrt_d_7, 0.0],
+            omega_l_dot_wrt_vehicle_accel: [0.0, omega_l_dot_wrt_vehicle_accel_1, omega_l_dot_wrt_vehicle_accel_2, omega_l_dot_wrt_vehicle_accel_3, 0.0, omega_l_dot_wrt_vehicle_accel_5, omega_l_dot_wrt_vehicle_accel_6, omega_l_dot_wrt_vehicle_accel_7, 0.0],
         }
     }
     /// Operations per call of `eval_slack_model`.
@@ -6387,11 +4607,9 @@ pub mod default {
         let specific_force_slack_1 = state.accel_bias[1] + specific_force_slack_t11;
         let specific_force_slack_t12 = state.rot[2] * force_0;
         let specific_force_slack_t13 = state.rot[5] * force_1;
-        let specific_force_slack_t14 = specific_force_slack_t12
-            + specific_force_slack_t13;
+        let specific_force_slack_t14 = specific_force_slack_t12 + specific_force_slack_t13;
         let specific_force_slack_t15 = state.rot[8] * force_2;
-        let specific_force_slack_t16 = specific_force_slack_t14
-            + specific_force_slack_t15;
+        let specific_force_slack_t16 = specific_force_slack_t14 + specific_force_slack_t15;
         let specific_force_slack_t17 = v_dot_slack_t0 * specific_force_slack_t16;
         let specific_force_slack_2 = state.accel_bias[2] + specific_force_slack_t17;
         let position_fix_slack_t0 = params.delay * state.v[0];
@@ -6415,143 +4633,65 @@ pub mod default {
         let position_fix_slack_t12 = 0.5 * position_fix_slack_t11;
         let position_fix_slack_2 = position_fix_slack_t10 + position_fix_slack_t12;
         let v_dot_slack_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
-        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0]
-            * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0] * v_dot_slack_wrt_thrust_scale_t0;
         let v_dot_slack_wrt_thrust_scale_t1 = state.thrust * state.rot[5];
-        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0
-            + specific_force_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0 + specific_force_slack_wrt_thrust_scale_t1;
         let v_dot_slack_wrt_thrust_scale_t2 = state.thrust * state.rot[8];
-        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2
-            + specific_force_slack_wrt_thrust_scale_t3;
-        let specific_force_slack_wrt_thrust_scale_0 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t4;
-        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1]
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5
-            + specific_force_slack_wrt_thrust_scale_t6;
-        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7
-            + specific_force_slack_wrt_thrust_scale_t8;
-        let specific_force_slack_wrt_thrust_scale_1 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t9;
-        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2]
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10
-            + specific_force_slack_wrt_thrust_scale_t11;
-        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12
-            + specific_force_slack_wrt_thrust_scale_t13;
-        let specific_force_slack_wrt_thrust_scale_2 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t14;
-        let v_dot_slack_wrt_thrust_scale_0 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_0;
-        let position_fix_slack_wrt_thrust_scale_0 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t0;
-        let v_dot_slack_wrt_thrust_scale_1 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_1;
-        let position_fix_slack_wrt_thrust_scale_1 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t1;
-        let v_dot_slack_wrt_thrust_scale_2 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_2;
-        let position_fix_slack_wrt_thrust_scale_2 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2 + specific_force_slack_wrt_thrust_scale_t3;
+        let specific_force_slack_wrt_thrust_scale_0 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t4;
+        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1] * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5 + specific_force_slack_wrt_thrust_scale_t6;
+        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7 + specific_force_slack_wrt_thrust_scale_t8;
+        let specific_force_slack_wrt_thrust_scale_1 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t9;
+        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2] * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10 + specific_force_slack_wrt_thrust_scale_t11;
+        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12 + specific_force_slack_wrt_thrust_scale_t13;
+        let specific_force_slack_wrt_thrust_scale_2 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t14;
+        let v_dot_slack_wrt_thrust_scale_0 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t0;
+        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_0;
+        let position_fix_slack_wrt_thrust_scale_0 = 0.5 * position_fix_slack_wrt_thrust_scale_t0;
+        let v_dot_slack_wrt_thrust_scale_1 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t1;
+        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_1;
+        let position_fix_slack_wrt_thrust_scale_1 = 0.5 * position_fix_slack_wrt_thrust_scale_t1;
+        let v_dot_slack_wrt_thrust_scale_2 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t2;
+        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_2;
+        let position_fix_slack_wrt_thrust_scale_2 = 0.5 * position_fix_slack_wrt_thrust_scale_t2;
         let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
-        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t0;
         let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
-        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t1;
         let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
-        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t2;
         let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
-        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t3;
         let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
-        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t4;
         let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
-        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t5;
         let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
-        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t6;
         let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
-        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t7;
         let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
-        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t8;
+        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t8;
         let position_fix_slack_wrt_vehicle_accel_t0 = params.m * v_dot_slack_t0;
-        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2
-            * position_fix_slack_wrt_vehicle_accel_t0;
-        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
-            * position_fix_slack_wrt_vehicle_accel_t1;
+        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2 * position_fix_slack_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5 * position_fix_slack_wrt_vehicle_accel_t1;
         SlackModel {
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
-            v_dot_slack_wrt_thrust_scale: [
-                v_dot_slack_wrt_thrust_scale_0,
-                v_dot_slack_wrt_thrust_scale_1,
-                v_dot_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack: [
-                specific_force_slack_0,
-                specific_force_slack_1,
-                specific_force_slack_2,
-            ],
-            specific_force_slack_wrt_thrust_scale: [
-                specific_force_slack_wrt_thrust_scale_0,
-                specific_force_slack_wrt_thrust_scale_1,
-                specific_force_slack_wrt_thrust_scale_2,
-            ],
-            position_fix_slack: [
-                position_fix_slack_0,
-                position_fix_slack_1,
-                position_fix_slack_2,
-            ],
-            position_fix_slack_wrt_thrust_scale: [
-                position_fix_slack_wrt_thrust_scale_0,
-                position_fix_slack_wrt_thrust_scale_1,
-                position_fix_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack_wrt_vehicle_accel: [
-                specific_force_slack_wrt_vehicle_accel_0,
-                specific_force_slack_wrt_vehicle_accel_1,
-                specific_force_slack_wrt_vehicle_accel_2,
-                specific_force_slack_wrt_vehicle_accel_3,
-                specific_force_slack_wrt_vehicle_accel_4,
-                specific_force_slack_wrt_vehicle_accel_5,
-                specific_force_slack_wrt_vehicle_accel_6,
-                specific_force_slack_wrt_vehicle_accel_7,
-                specific_force_slack_wrt_vehicle_accel_8,
-            ],
-            position_fix_slack_wrt_vehicle_accel: [
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-            ],
+            v_dot_slack_wrt_thrust_scale: [v_dot_slack_wrt_thrust_scale_0, v_dot_slack_wrt_thrust_scale_1, v_dot_slack_wrt_thrust_scale_2],
+            specific_force_slack: [specific_force_slack_0, specific_force_slack_1, specific_force_slack_2],
+            specific_force_slack_wrt_thrust_scale: [specific_force_slack_wrt_thrust_scale_0, specific_force_slack_wrt_thrust_scale_1, specific_force_slack_wrt_thrust_scale_2],
+            position_fix_slack: [position_fix_slack_0, position_fix_slack_1, position_fix_slack_2],
+            position_fix_slack_wrt_thrust_scale: [position_fix_slack_wrt_thrust_scale_0, position_fix_slack_wrt_thrust_scale_1, position_fix_slack_wrt_thrust_scale_2],
+            specific_force_slack_wrt_vehicle_accel: [specific_force_slack_wrt_vehicle_accel_0, specific_force_slack_wrt_vehicle_accel_1, specific_force_slack_wrt_vehicle_accel_2, specific_force_slack_wrt_vehicle_accel_3, specific_force_slack_wrt_vehicle_accel_4, specific_force_slack_wrt_vehicle_accel_5, specific_force_slack_wrt_vehicle_accel_6, specific_force_slack_wrt_vehicle_accel_7, specific_force_slack_wrt_vehicle_accel_8],
+            position_fix_slack_wrt_vehicle_accel: [position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0],
         }
     }
     /// Evaluates only the `#[model(slack)]` outputs in `f32`.
@@ -6587,11 +4727,9 @@ pub mod default {
         let specific_force_slack_1 = state.accel_bias[1] + specific_force_slack_t11;
         let specific_force_slack_t12 = state.rot[2] * force_0;
         let specific_force_slack_t13 = state.rot[5] * force_1;
-        let specific_force_slack_t14 = specific_force_slack_t12
-            + specific_force_slack_t13;
+        let specific_force_slack_t14 = specific_force_slack_t12 + specific_force_slack_t13;
         let specific_force_slack_t15 = state.rot[8] * force_2;
-        let specific_force_slack_t16 = specific_force_slack_t14
-            + specific_force_slack_t15;
+        let specific_force_slack_t16 = specific_force_slack_t14 + specific_force_slack_t15;
         let specific_force_slack_t17 = v_dot_slack_t0 * specific_force_slack_t16;
         let specific_force_slack_2 = state.accel_bias[2] + specific_force_slack_t17;
         let position_fix_slack_t0 = params.delay * state.v[0];
@@ -6615,143 +4753,65 @@ pub mod default {
         let position_fix_slack_t12 = 0.5 * position_fix_slack_t11;
         let position_fix_slack_2 = position_fix_slack_t10 + position_fix_slack_t12;
         let v_dot_slack_wrt_thrust_scale_t0 = state.thrust * state.rot[2];
-        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0]
-            * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t0 = state.rot[0] * v_dot_slack_wrt_thrust_scale_t0;
         let v_dot_slack_wrt_thrust_scale_t1 = state.thrust * state.rot[5];
-        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0
-            + specific_force_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t1 = state.rot[3] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t2 = specific_force_slack_wrt_thrust_scale_t0 + specific_force_slack_wrt_thrust_scale_t1;
         let v_dot_slack_wrt_thrust_scale_t2 = state.thrust * state.rot[8];
-        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2
-            + specific_force_slack_wrt_thrust_scale_t3;
-        let specific_force_slack_wrt_thrust_scale_0 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t4;
-        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1]
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5
-            + specific_force_slack_wrt_thrust_scale_t6;
-        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7
-            + specific_force_slack_wrt_thrust_scale_t8;
-        let specific_force_slack_wrt_thrust_scale_1 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t9;
-        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2]
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5]
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10
-            + specific_force_slack_wrt_thrust_scale_t11;
-        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8]
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12
-            + specific_force_slack_wrt_thrust_scale_t13;
-        let specific_force_slack_wrt_thrust_scale_2 = v_dot_slack_t0
-            * specific_force_slack_wrt_thrust_scale_t14;
-        let v_dot_slack_wrt_thrust_scale_0 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t0;
-        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_0;
-        let position_fix_slack_wrt_thrust_scale_0 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t0;
-        let v_dot_slack_wrt_thrust_scale_1 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t1;
-        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_1;
-        let position_fix_slack_wrt_thrust_scale_1 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t1;
-        let v_dot_slack_wrt_thrust_scale_2 = v_dot_slack_t0
-            * v_dot_slack_wrt_thrust_scale_t2;
-        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2
-            * v_dot_slack_wrt_thrust_scale_2;
-        let position_fix_slack_wrt_thrust_scale_2 = 0.5
-            * position_fix_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t3 = state.rot[6] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t4 = specific_force_slack_wrt_thrust_scale_t2 + specific_force_slack_wrt_thrust_scale_t3;
+        let specific_force_slack_wrt_thrust_scale_0 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t4;
+        let specific_force_slack_wrt_thrust_scale_t5 = state.rot[1] * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t6 = state.rot[4] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t7 = specific_force_slack_wrt_thrust_scale_t5 + specific_force_slack_wrt_thrust_scale_t6;
+        let specific_force_slack_wrt_thrust_scale_t8 = state.rot[7] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t9 = specific_force_slack_wrt_thrust_scale_t7 + specific_force_slack_wrt_thrust_scale_t8;
+        let specific_force_slack_wrt_thrust_scale_1 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t9;
+        let specific_force_slack_wrt_thrust_scale_t10 = state.rot[2] * v_dot_slack_wrt_thrust_scale_t0;
+        let specific_force_slack_wrt_thrust_scale_t11 = state.rot[5] * v_dot_slack_wrt_thrust_scale_t1;
+        let specific_force_slack_wrt_thrust_scale_t12 = specific_force_slack_wrt_thrust_scale_t10 + specific_force_slack_wrt_thrust_scale_t11;
+        let specific_force_slack_wrt_thrust_scale_t13 = state.rot[8] * v_dot_slack_wrt_thrust_scale_t2;
+        let specific_force_slack_wrt_thrust_scale_t14 = specific_force_slack_wrt_thrust_scale_t12 + specific_force_slack_wrt_thrust_scale_t13;
+        let specific_force_slack_wrt_thrust_scale_2 = v_dot_slack_t0 * specific_force_slack_wrt_thrust_scale_t14;
+        let v_dot_slack_wrt_thrust_scale_0 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t0;
+        let position_fix_slack_wrt_thrust_scale_t0 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_0;
+        let position_fix_slack_wrt_thrust_scale_0 = 0.5 * position_fix_slack_wrt_thrust_scale_t0;
+        let v_dot_slack_wrt_thrust_scale_1 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t1;
+        let position_fix_slack_wrt_thrust_scale_t1 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_1;
+        let position_fix_slack_wrt_thrust_scale_1 = 0.5 * position_fix_slack_wrt_thrust_scale_t1;
+        let v_dot_slack_wrt_thrust_scale_2 = v_dot_slack_t0 * v_dot_slack_wrt_thrust_scale_t2;
+        let position_fix_slack_wrt_thrust_scale_t2 = position_fix_slack_t2 * v_dot_slack_wrt_thrust_scale_2;
+        let position_fix_slack_wrt_thrust_scale_2 = 0.5 * position_fix_slack_wrt_thrust_scale_t2;
         let specific_force_slack_wrt_vehicle_accel_t0 = params.m * state.rot[0];
-        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t0;
+        let specific_force_slack_wrt_vehicle_accel_0 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t0;
         let specific_force_slack_wrt_vehicle_accel_t1 = params.m * state.rot[1];
-        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t1;
+        let specific_force_slack_wrt_vehicle_accel_3 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t1;
         let specific_force_slack_wrt_vehicle_accel_t2 = params.m * state.rot[2];
-        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t2;
+        let specific_force_slack_wrt_vehicle_accel_6 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t2;
         let specific_force_slack_wrt_vehicle_accel_t3 = params.m * state.rot[3];
-        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t3;
+        let specific_force_slack_wrt_vehicle_accel_1 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t3;
         let specific_force_slack_wrt_vehicle_accel_t4 = params.m * state.rot[4];
-        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t4;
+        let specific_force_slack_wrt_vehicle_accel_4 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t4;
         let specific_force_slack_wrt_vehicle_accel_t5 = params.m * state.rot[5];
-        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t5;
+        let specific_force_slack_wrt_vehicle_accel_7 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t5;
         let specific_force_slack_wrt_vehicle_accel_t6 = params.m * state.rot[6];
-        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t6;
+        let specific_force_slack_wrt_vehicle_accel_2 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t6;
         let specific_force_slack_wrt_vehicle_accel_t7 = params.m * state.rot[7];
-        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t7;
+        let specific_force_slack_wrt_vehicle_accel_5 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t7;
         let specific_force_slack_wrt_vehicle_accel_t8 = params.m * state.rot[8];
-        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0
-            * specific_force_slack_wrt_vehicle_accel_t8;
+        let specific_force_slack_wrt_vehicle_accel_8 = v_dot_slack_t0 * specific_force_slack_wrt_vehicle_accel_t8;
         let position_fix_slack_wrt_vehicle_accel_t0 = params.m * v_dot_slack_t0;
-        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2
-            * position_fix_slack_wrt_vehicle_accel_t0;
-        let position_fix_slack_wrt_vehicle_accel_0 = 0.5
-            * position_fix_slack_wrt_vehicle_accel_t1;
+        let position_fix_slack_wrt_vehicle_accel_t1 = position_fix_slack_t2 * position_fix_slack_wrt_vehicle_accel_t0;
+        let position_fix_slack_wrt_vehicle_accel_0 = 0.5 * position_fix_slack_wrt_vehicle_accel_t1;
         SlackModel {
             v_dot_slack: [v_dot_slack_0, v_dot_slack_1, v_dot_slack_2],
-            v_dot_slack_wrt_thrust_scale: [
-                v_dot_slack_wrt_thrust_scale_0,
-                v_dot_slack_wrt_thrust_scale_1,
-                v_dot_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack: [
-                specific_force_slack_0,
-                specific_force_slack_1,
-                specific_force_slack_2,
-            ],
-            specific_force_slack_wrt_thrust_scale: [
-                specific_force_slack_wrt_thrust_scale_0,
-                specific_force_slack_wrt_thrust_scale_1,
-                specific_force_slack_wrt_thrust_scale_2,
-            ],
-            position_fix_slack: [
-                position_fix_slack_0,
-                position_fix_slack_1,
-                position_fix_slack_2,
-            ],
-            position_fix_slack_wrt_thrust_scale: [
-                position_fix_slack_wrt_thrust_scale_0,
-                position_fix_slack_wrt_thrust_scale_1,
-                position_fix_slack_wrt_thrust_scale_2,
-            ],
-            specific_force_slack_wrt_vehicle_accel: [
-                specific_force_slack_wrt_vehicle_accel_0,
-                specific_force_slack_wrt_vehicle_accel_1,
-                specific_force_slack_wrt_vehicle_accel_2,
-                specific_force_slack_wrt_vehicle_accel_3,
-                specific_force_slack_wrt_vehicle_accel_4,
-                specific_force_slack_wrt_vehicle_accel_5,
-                specific_force_slack_wrt_vehicle_accel_6,
-                specific_force_slack_wrt_vehicle_accel_7,
-                specific_force_slack_wrt_vehicle_accel_8,
-            ],
-            position_fix_slack_wrt_vehicle_accel: [
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-                0.0,
-                0.0,
-                0.0,
-                position_fix_slack_wrt_vehicle_accel_0,
-            ],
+            v_dot_slack_wrt_thrust_scale: [v_dot_slack_wrt_thrust_scale_0, v_dot_slack_wrt_thrust_scale_1, v_dot_slack_wrt_thrust_scale_2],
+            specific_force_slack: [specific_force_slack_0, specific_force_slack_1, specific_force_slack_2],
+            specific_force_slack_wrt_thrust_scale: [specific_force_slack_wrt_thrust_scale_0, specific_force_slack_wrt_thrust_scale_1, specific_force_slack_wrt_thrust_scale_2],
+            position_fix_slack: [position_fix_slack_0, position_fix_slack_1, position_fix_slack_2],
+            position_fix_slack_wrt_thrust_scale: [position_fix_slack_wrt_thrust_scale_0, position_fix_slack_wrt_thrust_scale_1, position_fix_slack_wrt_thrust_scale_2],
+            specific_force_slack_wrt_vehicle_accel: [specific_force_slack_wrt_vehicle_accel_0, specific_force_slack_wrt_vehicle_accel_1, specific_force_slack_wrt_vehicle_accel_2, specific_force_slack_wrt_vehicle_accel_3, specific_force_slack_wrt_vehicle_accel_4, specific_force_slack_wrt_vehicle_accel_5, specific_force_slack_wrt_vehicle_accel_6, specific_force_slack_wrt_vehicle_accel_7, specific_force_slack_wrt_vehicle_accel_8],
+            position_fix_slack_wrt_vehicle_accel: [position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0, 0.0, 0.0, 0.0, position_fix_slack_wrt_vehicle_accel_0],
         }
     }
     /// Number of switching functions: the comparisons the outputs branch on.

@@ -326,28 +326,14 @@ pub mod thesis {
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let sigma_int_t0 = state.s * state.s;
         let sigma_int_t1 = state.s * sigma_int_t0;
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            sigma_int,
-        ): (f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, sigma_int): (f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
             let sigma_int_t2 = -0.525 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
         } else {
             let sigma_int_t3 = sigma_int_t0 * sigma_int_t0;
             let sigma_int_t4 = state.s * sigma_int_t3;
             let sigma_int_t5 = -0.5 * sigma_int_t3;
-            let (
-                sigma_t3,
-                d_sigma_t9,
-                d2_sigma_t6,
-                d3_sigma_t8,
-                d4_sigma_t2,
-                sigma_int_t24,
-            ): (f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, d4_sigma_t2, sigma_int_t24): (f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
                 let knee_u = -1.5 - state.s;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -374,25 +360,11 @@ pub mod thesis {
                 let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
                 (sigma_t0, d_sigma_t3, d2_sigma_t1, d3_sigma_t2, -12.0, sigma_int_t12)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t8,
-                    d2_sigma_t5,
-                    d3_sigma_t7,
-                    d4_sigma_t1,
-                    sigma_int_t23,
-                ): (f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, d4_sigma_t1, sigma_int_t23): (f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t0;
                     (state.s, 1.0, 0.0, 0.0, 0.0, sigma_int_t13)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t7,
-                        d2_sigma_t4,
-                        d3_sigma_t6,
-                        d4_sigma_t0,
-                        sigma_int_t22,
-                    ): (f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, d4_sigma_t0, sigma_int_t22): (f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
                         let knee_u_2 = state.s - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -415,35 +387,14 @@ pub mod thesis {
                         let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
                         let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
-                        (
-                            knee_2,
-                            d_sigma_t6,
-                            d2_sigma_t3,
-                            d3_sigma_t5,
-                            12.0,
-                            sigma_int_t20,
-                        )
+                        (knee_2, d_sigma_t6, d2_sigma_t3, d3_sigma_t5, 12.0, sigma_int_t20)
                     } else {
                         let sigma_int_t21 = state.s - 0.525;
                         (1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t21)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t7,
-                        d2_sigma_t4,
-                        d3_sigma_t6,
-                        d4_sigma_t0,
-                        sigma_int_t22,
-                    )
+                    (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, d4_sigma_t0, sigma_int_t22)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t8,
-                    d2_sigma_t5,
-                    d3_sigma_t7,
-                    d4_sigma_t1,
-                    sigma_int_t23,
-                )
+                (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, d4_sigma_t1, sigma_int_t23)
             };
             (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, d4_sigma_t2, sigma_int_t24)
         };
@@ -451,13 +402,7 @@ pub mod thesis {
         let omega_1_excess_t1 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_int_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
             let omega_1_excess_t2 = 18.0 * sigma_int_t0;
             let omega_1_excess_t3 = omega_1_excess_t0 + omega_1_excess_t2;
             let omega_1_excess_t4 = omega_1_excess_t3 + omega_1_excess_t1;
@@ -471,13 +416,7 @@ pub mod thesis {
             let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
             (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t20,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
+            let (omega_1_excess_t20, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
                 let switch_5 = state.s + 1.0;
                 let omega_1_excess_t7 = switch_5 * switch_5;
                 let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
@@ -488,27 +427,14 @@ pub mod thesis {
                 let d3_omega_t0 = -switch_5;
                 (omega_1_excess_t9, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t19,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t18,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
+                    let (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
                         let switch_6 = state.s - 1.0;
                         let omega_1_excess_t10 = switch_6 * switch_6;
                         let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
-                        let omega_1_excess_t12 = 0.041666666666666664
-                            * omega_1_excess_t11;
+                        let omega_1_excess_t12 = 0.041666666666666664 * omega_1_excess_t11;
                         let d_omega_t7 = switch_6 * omega_1_excess_t10;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
                         let d2_omega_t4 = 0.5 * omega_1_excess_t10;
@@ -518,8 +444,7 @@ pub mod thesis {
                         let omega_1_excess_t14 = omega_1_excess_t0 + omega_1_excess_t13;
                         let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
                         let omega_1_excess_t16 = omega_1_excess_t15 - 15.0;
-                        let omega_1_excess_t17 = 0.041666666666666664
-                            * omega_1_excess_t16;
+                        let omega_1_excess_t17 = 0.041666666666666664 * omega_1_excess_t16;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
@@ -528,13 +453,7 @@ pub mod thesis {
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
                         (omega_1_excess_t17, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t18,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -569,28 +488,14 @@ pub mod thesis {
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let sigma_int_t0 = state.s * state.s;
         let sigma_int_t1 = state.s * sigma_int_t0;
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            sigma_int,
-        ): (f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, sigma_int): (f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
             let sigma_int_t2 = -0.525 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
         } else {
             let sigma_int_t3 = sigma_int_t0 * sigma_int_t0;
             let sigma_int_t4 = state.s * sigma_int_t3;
             let sigma_int_t5 = -0.5 * sigma_int_t3;
-            let (
-                sigma_t3,
-                d_sigma_t9,
-                d2_sigma_t6,
-                d3_sigma_t8,
-                d4_sigma_t2,
-                sigma_int_t24,
-            ): (f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, d4_sigma_t2, sigma_int_t24): (f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
                 let knee_u = -1.5 - state.s;
                 let knee_t0 = knee_u * knee_u;
                 let knee_t1 = knee_u * knee_t0;
@@ -617,25 +522,11 @@ pub mod thesis {
                 let sigma_int_t12 = sigma_int_t11 - 0.01875;
                 (sigma_t0, d_sigma_t3, d2_sigma_t1, d3_sigma_t2, -12.0, sigma_int_t12)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t8,
-                    d2_sigma_t5,
-                    d3_sigma_t7,
-                    d4_sigma_t1,
-                    sigma_int_t23,
-                ): (f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, d4_sigma_t1, sigma_int_t23): (f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
                     let sigma_int_t13 = 0.5 * sigma_int_t0;
                     (state.s, 1.0, 0.0, 0.0, 0.0, sigma_int_t13)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t7,
-                        d2_sigma_t4,
-                        d3_sigma_t6,
-                        d4_sigma_t0,
-                        sigma_int_t22,
-                    ): (f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, d4_sigma_t0, sigma_int_t22): (f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
                         let knee_u_2 = state.s - 1.5;
                         let knee_t5 = knee_u_2 * knee_u_2;
                         let knee_t6 = knee_u_2 * knee_t5;
@@ -658,35 +549,14 @@ pub mod thesis {
                         let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
                         let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
                         let sigma_int_t20 = sigma_int_t19 - 0.01875;
-                        (
-                            knee_2,
-                            d_sigma_t6,
-                            d2_sigma_t3,
-                            d3_sigma_t5,
-                            12.0,
-                            sigma_int_t20,
-                        )
+                        (knee_2, d_sigma_t6, d2_sigma_t3, d3_sigma_t5, 12.0, sigma_int_t20)
                     } else {
                         let sigma_int_t21 = state.s - 0.525;
                         (1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t21)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t7,
-                        d2_sigma_t4,
-                        d3_sigma_t6,
-                        d4_sigma_t0,
-                        sigma_int_t22,
-                    )
+                    (sigma_t1, d_sigma_t7, d2_sigma_t4, d3_sigma_t6, d4_sigma_t0, sigma_int_t22)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t8,
-                    d2_sigma_t5,
-                    d3_sigma_t7,
-                    d4_sigma_t1,
-                    sigma_int_t23,
-                )
+                (sigma_t2, d_sigma_t8, d2_sigma_t5, d3_sigma_t7, d4_sigma_t1, sigma_int_t23)
             };
             (sigma_t3, d_sigma_t9, d2_sigma_t6, d3_sigma_t8, d4_sigma_t2, sigma_int_t24)
         };
@@ -694,13 +564,7 @@ pub mod thesis {
         let omega_1_excess_t1 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_int_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
             let omega_1_excess_t2 = 18.0 * sigma_int_t0;
             let omega_1_excess_t3 = omega_1_excess_t0 + omega_1_excess_t2;
             let omega_1_excess_t4 = omega_1_excess_t3 + omega_1_excess_t1;
@@ -714,13 +578,7 @@ pub mod thesis {
             let d2_omega_t2 = 0.041666668 * d2_omega_t1;
             (omega_1_excess_t6, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t20,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
+            let (omega_1_excess_t20, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
                 let switch_5 = state.s + 1.0;
                 let omega_1_excess_t7 = switch_5 * switch_5;
                 let omega_1_excess_t8 = omega_1_excess_t7 * omega_1_excess_t7;
@@ -731,22 +589,10 @@ pub mod thesis {
                 let d3_omega_t0 = -switch_5;
                 (omega_1_excess_t9, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t19,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t18,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
+                    let (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
                         let switch_6 = state.s - 1.0;
                         let omega_1_excess_t10 = switch_6 * switch_6;
                         let omega_1_excess_t11 = omega_1_excess_t10 * omega_1_excess_t10;
@@ -769,13 +615,7 @@ pub mod thesis {
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
                         (omega_1_excess_t17, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t18,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t18, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t19, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -927,13 +767,7 @@ pub mod smooth {
         let omega_1_excess_t2 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
             let omega_1_excess_t3 = 18.0 * sigma_t0;
             let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
             let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
@@ -947,13 +781,7 @@ pub mod smooth {
             let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t21,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
+            let (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
                 let switch_1 = state.s + 1.0;
                 let omega_1_excess_t8 = switch_1 * switch_1;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
@@ -964,27 +792,14 @@ pub mod smooth {
                 let d3_omega_t0 = -switch_1;
                 (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t20,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
+                    let (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
                         let switch_2 = state.s - 1.0;
                         let omega_1_excess_t11 = switch_2 * switch_2;
                         let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                        let omega_1_excess_t13 = 0.041666666666666664
-                            * omega_1_excess_t12;
+                        let omega_1_excess_t13 = 0.041666666666666664 * omega_1_excess_t12;
                         let d_omega_t7 = switch_2 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
                         let d2_omega_t4 = 0.5 * omega_1_excess_t11;
@@ -994,8 +809,7 @@ pub mod smooth {
                         let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
-                        let omega_1_excess_t18 = 0.041666666666666664
-                            * omega_1_excess_t17;
+                        let omega_1_excess_t18 = 0.041666666666666664 * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
@@ -1004,13 +818,7 @@ pub mod smooth {
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
                         (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -1141,13 +949,7 @@ pub mod smooth {
         let omega_1_excess_t2 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
             let omega_1_excess_t3 = 18.0 * sigma_t0;
             let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
             let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
@@ -1161,13 +963,7 @@ pub mod smooth {
             let d2_omega_t2 = 0.041666668 * d2_omega_t1;
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t21,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
+            let (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
                 let switch_1 = state.s + 1.0;
                 let omega_1_excess_t8 = switch_1 * switch_1;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
@@ -1178,22 +974,10 @@ pub mod smooth {
                 let d3_omega_t0 = -switch_1;
                 (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t20,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
+                    let (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
                         let switch_2 = state.s - 1.0;
                         let omega_1_excess_t11 = switch_2 * switch_2;
                         let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
@@ -1216,13 +1000,7 @@ pub mod smooth {
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
                         (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -1273,27 +1051,11 @@ pub mod c3 {
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let sigma_int_t0 = state.s * state.s;
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            d5_sigma,
-            sigma_int,
-        ): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, d5_sigma, sigma_int): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
             let sigma_int_t1 = -0.5178571428571429 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t1)
         } else {
-            let (
-                sigma_t3,
-                d_sigma_t16,
-                d2_sigma_t21,
-                d3_sigma_t32,
-                d4_sigma_t29,
-                d5_sigma_t31,
-                sigma_int_t6,
-            ): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, d4_sigma_t29, d5_sigma_t31, sigma_int_t6): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
                 let rise_t0 = -0.5 - state.s;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -1368,37 +1130,13 @@ pub mod c3 {
                 let rise_int_t12 = rise_int_t4 * rise_int_t11;
                 let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
                 let rise_int = rise_int_t10 + rise_int_t13;
-                (
-                    sigma_t0,
-                    d_sigma_t5,
-                    d2_sigma_t8,
-                    d3_sigma_t14,
-                    d4_sigma_t8,
-                    d5_sigma_t9,
-                    rise_int,
-                )
+                (sigma_t0, d_sigma_t5, d2_sigma_t8, d3_sigma_t14, d4_sigma_t8, d5_sigma_t9, rise_int)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t15,
-                    d2_sigma_t20,
-                    d3_sigma_t31,
-                    d4_sigma_t28,
-                    d5_sigma_t30,
-                    sigma_int_t5,
-                ): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, d4_sigma_t28, d5_sigma_t30, sigma_int_t5): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
                     let sigma_int_t2 = 0.5 * sigma_int_t0;
                     (state.s, 1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t14,
-                        d2_sigma_t19,
-                        d3_sigma_t30,
-                        d4_sigma_t27,
-                        d5_sigma_t29,
-                        sigma_int_t4,
-                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, d4_sigma_t27, d5_sigma_t29, sigma_int_t4): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
                         let switch_2 = state.s - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -1493,61 +1231,23 @@ pub mod c3 {
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        (
-                            rise_2,
-                            d_sigma_t13,
-                            d2_sigma_t18,
-                            d3_sigma_t29,
-                            d4_sigma_t26,
-                            d5_sigma_t28,
-                            rise_int_2,
-                        )
+                        (rise_2, d_sigma_t13, d2_sigma_t18, d3_sigma_t29, d4_sigma_t26, d5_sigma_t28, rise_int_2)
                     } else {
                         let sigma_int_t3 = state.s - 0.5178571428571429;
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t14,
-                        d2_sigma_t19,
-                        d3_sigma_t30,
-                        d4_sigma_t27,
-                        d5_sigma_t29,
-                        sigma_int_t4,
-                    )
+                    (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, d4_sigma_t27, d5_sigma_t29, sigma_int_t4)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t15,
-                    d2_sigma_t20,
-                    d3_sigma_t31,
-                    d4_sigma_t28,
-                    d5_sigma_t30,
-                    sigma_int_t5,
-                )
+                (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, d4_sigma_t28, d5_sigma_t30, sigma_int_t5)
             };
-            (
-                sigma_t3,
-                d_sigma_t16,
-                d2_sigma_t21,
-                d3_sigma_t32,
-                d4_sigma_t29,
-                d5_sigma_t31,
-                sigma_int_t6,
-            )
+            (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, d4_sigma_t29, d5_sigma_t31, sigma_int_t6)
         };
         let omega_1_excess_t0 = state.s * sigma_int_t0;
         let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_int_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f64, f64, f64, f64, f64) = if state.s < -2.0 {
             let omega_1_excess_t3 = 18.0 * sigma_int_t0;
             let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
             let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
@@ -1561,13 +1261,7 @@ pub mod c3 {
             let d2_omega_t2 = 0.041666666666666664 * d2_omega_t1;
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t21,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
+            let (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f64, f64, f64, f64, f64) = if state.s < -1.0 {
                 let switch_5 = state.s + 1.0;
                 let omega_1_excess_t8 = switch_5 * switch_5;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
@@ -1578,27 +1272,14 @@ pub mod c3 {
                 let d3_omega_t0 = -switch_5;
                 (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t20,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
+                let (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f64, f64, f64, f64, f64) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
+                    let (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f64, f64, f64, f64, f64) = if state.s <= 2.0 {
                         let switch_6 = state.s - 1.0;
                         let omega_1_excess_t11 = switch_6 * switch_6;
                         let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
-                        let omega_1_excess_t13 = 0.041666666666666664
-                            * omega_1_excess_t12;
+                        let omega_1_excess_t13 = 0.041666666666666664 * omega_1_excess_t12;
                         let d_omega_t7 = switch_6 * omega_1_excess_t11;
                         let d_omega_t8 = 0.16666666666666666 * d_omega_t7;
                         let d2_omega_t4 = 0.5 * omega_1_excess_t11;
@@ -1608,8 +1289,7 @@ pub mod c3 {
                         let omega_1_excess_t15 = omega_1_excess_t1 + omega_1_excess_t14;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t16 - 15.0;
-                        let omega_1_excess_t18 = 0.041666666666666664
-                            * omega_1_excess_t17;
+                        let omega_1_excess_t18 = 0.041666666666666664 * omega_1_excess_t17;
                         let d_omega_t9 = -36.0 * state.s;
                         let d_omega_t10 = d_omega_t0 + d_omega_t9;
                         let d_omega_t11 = 28.0 + d_omega_t10;
@@ -1618,13 +1298,7 @@ pub mod c3 {
                         let d2_omega_t6 = 0.041666666666666664 * d2_omega_t5;
                         (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -1658,27 +1332,11 @@ pub mod c3 {
     #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let sigma_int_t0 = state.s * state.s;
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            d5_sigma,
-            sigma_int,
-        ): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, d5_sigma, sigma_int): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
             let sigma_int_t1 = -0.51785713 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t1)
         } else {
-            let (
-                sigma_t3,
-                d_sigma_t16,
-                d2_sigma_t21,
-                d3_sigma_t32,
-                d4_sigma_t29,
-                d5_sigma_t31,
-                sigma_int_t6,
-            ): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, d4_sigma_t29, d5_sigma_t31, sigma_int_t6): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
                 let rise_t0 = -0.5 - state.s;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -1753,37 +1411,13 @@ pub mod c3 {
                 let rise_int_t12 = rise_int_t4 * rise_int_t11;
                 let rise_int_t13 = -0.14285715 * rise_int_t12;
                 let rise_int = rise_int_t10 + rise_int_t13;
-                (
-                    sigma_t0,
-                    d_sigma_t5,
-                    d2_sigma_t8,
-                    d3_sigma_t14,
-                    d4_sigma_t8,
-                    d5_sigma_t9,
-                    rise_int,
-                )
+                (sigma_t0, d_sigma_t5, d2_sigma_t8, d3_sigma_t14, d4_sigma_t8, d5_sigma_t9, rise_int)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t15,
-                    d2_sigma_t20,
-                    d3_sigma_t31,
-                    d4_sigma_t28,
-                    d5_sigma_t30,
-                    sigma_int_t5,
-                ): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, d4_sigma_t28, d5_sigma_t30, sigma_int_t5): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
                     let sigma_int_t2 = 0.5 * sigma_int_t0;
                     (state.s, 1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t14,
-                        d2_sigma_t19,
-                        d3_sigma_t30,
-                        d4_sigma_t27,
-                        d5_sigma_t29,
-                        sigma_int_t4,
-                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, d4_sigma_t27, d5_sigma_t29, sigma_int_t4): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
                         let switch_2 = state.s - 0.5;
                         let rise_t8 = 1.0 - switch_2;
                         let rise_t9 = rise_t8 * rise_t8;
@@ -1878,61 +1512,23 @@ pub mod c3 {
                         let rise_int_t26 = rise_int_t18 * rise_int_t25;
                         let rise_int_t27 = -0.14285715 * rise_int_t26;
                         let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        (
-                            rise_2,
-                            d_sigma_t13,
-                            d2_sigma_t18,
-                            d3_sigma_t29,
-                            d4_sigma_t26,
-                            d5_sigma_t28,
-                            rise_int_2,
-                        )
+                        (rise_2, d_sigma_t13, d2_sigma_t18, d3_sigma_t29, d4_sigma_t26, d5_sigma_t28, rise_int_2)
                     } else {
                         let sigma_int_t3 = state.s - 0.51785713;
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t14,
-                        d2_sigma_t19,
-                        d3_sigma_t30,
-                        d4_sigma_t27,
-                        d5_sigma_t29,
-                        sigma_int_t4,
-                    )
+                    (sigma_t1, d_sigma_t14, d2_sigma_t19, d3_sigma_t30, d4_sigma_t27, d5_sigma_t29, sigma_int_t4)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t15,
-                    d2_sigma_t20,
-                    d3_sigma_t31,
-                    d4_sigma_t28,
-                    d5_sigma_t30,
-                    sigma_int_t5,
-                )
+                (sigma_t2, d_sigma_t15, d2_sigma_t20, d3_sigma_t31, d4_sigma_t28, d5_sigma_t30, sigma_int_t5)
             };
-            (
-                sigma_t3,
-                d_sigma_t16,
-                d2_sigma_t21,
-                d3_sigma_t32,
-                d4_sigma_t29,
-                d5_sigma_t31,
-                sigma_int_t6,
-            )
+            (sigma_t3, d_sigma_t16, d2_sigma_t21, d3_sigma_t32, d4_sigma_t29, d5_sigma_t31, sigma_int_t6)
         };
         let omega_1_excess_t0 = state.s * sigma_int_t0;
         let omega_1_excess_t1 = 4.0 * omega_1_excess_t0;
         let omega_1_excess_t2 = 28.0 * state.s;
         let d_omega_t0 = 12.0 * sigma_int_t0;
         let d2_omega_t0 = 24.0 * state.s;
-        let (
-            omega_1_excess,
-            d_omega_t16,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-        ): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
+        let (omega_1_excess, d_omega_t16, d2_omega, d3_omega, d4_omega): (f32, f32, f32, f32, f32) = if state.s < -2.0 {
             let omega_1_excess_t3 = 18.0 * sigma_int_t0;
             let omega_1_excess_t4 = omega_1_excess_t1 + omega_1_excess_t3;
             let omega_1_excess_t5 = omega_1_excess_t4 + omega_1_excess_t2;
@@ -1946,13 +1542,7 @@ pub mod c3 {
             let d2_omega_t2 = 0.041666668 * d2_omega_t1;
             (omega_1_excess_t7, d_omega_t4, d2_omega_t2, 1.0, 0.0)
         } else {
-            let (
-                omega_1_excess_t21,
-                d_omega_t15,
-                d2_omega_t9,
-                d3_omega_t3,
-                d4_omega_t2,
-            ): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
+            let (omega_1_excess_t21, d_omega_t15, d2_omega_t9, d3_omega_t3, d4_omega_t2): (f32, f32, f32, f32, f32) = if state.s < -1.0 {
                 let switch_5 = state.s + 1.0;
                 let omega_1_excess_t8 = switch_5 * switch_5;
                 let omega_1_excess_t9 = omega_1_excess_t8 * omega_1_excess_t8;
@@ -1963,22 +1553,10 @@ pub mod c3 {
                 let d3_omega_t0 = -switch_5;
                 (omega_1_excess_t10, d_omega_t6, d2_omega_t3, d3_omega_t0, -1.0)
             } else {
-                let (
-                    omega_1_excess_t20,
-                    d_omega_t14,
-                    d2_omega_t8,
-                    d3_omega_t2,
-                    d4_omega_t1,
-                ): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
+                let (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1): (f32, f32, f32, f32, f32) = if state.s <= 1.0 {
                     (0.0, 0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    ): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
+                    let (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0): (f32, f32, f32, f32, f32) = if state.s <= 2.0 {
                         let switch_6 = state.s - 1.0;
                         let omega_1_excess_t11 = switch_6 * switch_6;
                         let omega_1_excess_t12 = omega_1_excess_t11 * omega_1_excess_t11;
@@ -2001,13 +1579,7 @@ pub mod c3 {
                         let d2_omega_t6 = 0.041666668 * d2_omega_t5;
                         (omega_1_excess_t18, d_omega_t12, d2_omega_t6, 1.0, 0.0)
                     };
-                    (
-                        omega_1_excess_t19,
-                        d_omega_t13,
-                        d2_omega_t7,
-                        d3_omega_t1,
-                        d4_omega_t0,
-                    )
+                    (omega_1_excess_t19, d_omega_t13, d2_omega_t7, d3_omega_t1, d4_omega_t0)
                 };
                 (omega_1_excess_t20, d_omega_t14, d2_omega_t8, d3_omega_t2, d4_omega_t1)
             };
@@ -2061,27 +1633,11 @@ pub mod c5 {
     pub const OPERATIONS: usize = 328;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            d5_sigma,
-            sigma_int,
-        ): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, d5_sigma, sigma_int): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -1.5 {
             let sigma_int_t0 = -0.5113636363636364 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t0)
         } else {
-            let (
-                sigma_t3,
-                d_sigma_t32,
-                d2_sigma_t45,
-                d3_sigma_t33,
-                d4_sigma_t39,
-                d5_sigma_t53,
-                sigma_int_t6,
-            ): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t32, d2_sigma_t45, d3_sigma_t33, d4_sigma_t39, d5_sigma_t53, sigma_int_t6): (f64, f64, f64, f64, f64, f64, f64) = if state.s < -0.5 {
                 let rise_t0 = -0.5 - state.s;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -2214,38 +1770,14 @@ pub mod c5 {
                 let rise_int_t19 = rise_int_t5 * rise_int_t10;
                 let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
                 let rise_int = rise_int_t18 + rise_int_t20;
-                (
-                    sigma_t0,
-                    d_sigma_t14,
-                    d2_sigma_t20,
-                    d3_sigma_t14,
-                    d4_sigma_t17,
-                    d5_sigma_t24,
-                    rise_int,
-                )
+                (sigma_t0, d_sigma_t14, d2_sigma_t20, d3_sigma_t14, d4_sigma_t17, d5_sigma_t24, rise_int)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t31,
-                    d2_sigma_t44,
-                    d3_sigma_t32,
-                    d4_sigma_t38,
-                    d5_sigma_t52,
-                    sigma_int_t5,
-                ): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t31, d2_sigma_t44, d3_sigma_t32, d4_sigma_t38, d5_sigma_t52, sigma_int_t5): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 0.5 {
                     let sigma_int_t1 = state.s * state.s;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.s, 1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t30,
-                        d2_sigma_t43,
-                        d3_sigma_t31,
-                        d4_sigma_t37,
-                        d5_sigma_t51,
-                        sigma_int_t4,
-                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t30, d2_sigma_t43, d3_sigma_t31, d4_sigma_t37, d5_sigma_t51, sigma_int_t4): (f64, f64, f64, f64, f64, f64, f64) = if state.s <= 1.5 {
                         let switch_2 = state.s - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -2381,57 +1913,18 @@ pub mod c5 {
                         let rise_int_t40 = rise_int_t26 * rise_int_t31;
                         let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
                         let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        (
-                            rise_2,
-                            d_sigma_t29,
-                            d2_sigma_t42,
-                            d3_sigma_t30,
-                            d4_sigma_t36,
-                            d5_sigma_t50,
-                            rise_int_2,
-                        )
+                        (rise_2, d_sigma_t29, d2_sigma_t42, d3_sigma_t30, d4_sigma_t36, d5_sigma_t50, rise_int_2)
                     } else {
                         let sigma_int_t3 = state.s - 0.5113636363636364;
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t30,
-                        d2_sigma_t43,
-                        d3_sigma_t31,
-                        d4_sigma_t37,
-                        d5_sigma_t51,
-                        sigma_int_t4,
-                    )
+                    (sigma_t1, d_sigma_t30, d2_sigma_t43, d3_sigma_t31, d4_sigma_t37, d5_sigma_t51, sigma_int_t4)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t31,
-                    d2_sigma_t44,
-                    d3_sigma_t32,
-                    d4_sigma_t38,
-                    d5_sigma_t52,
-                    sigma_int_t5,
-                )
+                (sigma_t2, d_sigma_t31, d2_sigma_t44, d3_sigma_t32, d4_sigma_t38, d5_sigma_t52, sigma_int_t5)
             };
-            (
-                sigma_t3,
-                d_sigma_t32,
-                d2_sigma_t45,
-                d3_sigma_t33,
-                d4_sigma_t39,
-                d5_sigma_t53,
-                sigma_int_t6,
-            )
+            (sigma_t3, d_sigma_t32, d2_sigma_t45, d3_sigma_t33, d4_sigma_t39, d5_sigma_t53, sigma_int_t6)
         };
-        let (
-            omega_5_excess,
-            d_omega_t15,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-            d5_omega,
-        ): (f64, f64, f64, f64, f64, f64) = if state.s < -1.0 {
+        let (omega_5_excess, d_omega_t15, d2_omega, d3_omega, d4_omega, d5_omega): (f64, f64, f64, f64, f64, f64) = if state.s < -1.0 {
             let switch_4 = state.s + 1.0;
             let omega_5_excess_t0 = switch_4 * switch_4;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -2457,23 +1950,9 @@ pub mod c5 {
             let d3_omega_t0 = -0.16666666666666669 * d_omega_t2;
             let d4_omega_t0 = -0.5 * omega_5_excess_t0;
             let d5_omega_t0 = -switch_4;
-            (
-                omega_5_excess_t3,
-                d_omega_t6,
-                d2_omega_t9,
-                d3_omega_t0,
-                d4_omega_t0,
-                d5_omega_t0,
-            )
+            (omega_5_excess_t3, d_omega_t6, d2_omega_t9, d3_omega_t0, d4_omega_t0, d5_omega_t0)
         } else {
-            let (
-                omega_5_excess_t8,
-                d_omega_t14,
-                d2_omega_t20,
-                d3_omega_t2,
-                d4_omega_t2,
-                d5_omega_t1,
-            ): (f64, f64, f64, f64, f64, f64) = if state.s <= 1.0 {
+            let (omega_5_excess_t8, d_omega_t14, d2_omega_t20, d3_omega_t2, d4_omega_t2, d5_omega_t1): (f64, f64, f64, f64, f64, f64) = if state.s <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_5 = state.s - 1.0;
@@ -2500,23 +1979,9 @@ pub mod c5 {
                 let d2_omega_t19 = 0.001388888888888889 * d2_omega_t18;
                 let d3_omega_t1 = 0.16666666666666669 * d_omega_t9;
                 let d4_omega_t1 = 0.5 * omega_5_excess_t4;
-                (
-                    omega_5_excess_t7,
-                    d_omega_t13,
-                    d2_omega_t19,
-                    d3_omega_t1,
-                    d4_omega_t1,
-                    switch_5,
-                )
+                (omega_5_excess_t7, d_omega_t13, d2_omega_t19, d3_omega_t1, d4_omega_t1, switch_5)
             };
-            (
-                omega_5_excess_t8,
-                d_omega_t14,
-                d2_omega_t20,
-                d3_omega_t2,
-                d4_omega_t2,
-                d5_omega_t1,
-            )
+            (omega_5_excess_t8, d_omega_t14, d2_omega_t20, d3_omega_t2, d4_omega_t2, d5_omega_t1)
         };
         let omega = state.s + omega_5_excess;
         let d_omega = 1.0 + d_omega_t15;
@@ -2545,27 +2010,11 @@ pub mod c5 {
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[cfg(feature = "f32")]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let (
-            sigma,
-            d_sigma,
-            d2_sigma,
-            d3_sigma,
-            d4_sigma,
-            d5_sigma,
-            sigma_int,
-        ): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
+        let (sigma, d_sigma, d2_sigma, d3_sigma, d4_sigma, d5_sigma, sigma_int): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -1.5 {
             let sigma_int_t0 = -0.5113636 - state.s;
             (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t0)
         } else {
-            let (
-                sigma_t3,
-                d_sigma_t32,
-                d2_sigma_t45,
-                d3_sigma_t33,
-                d4_sigma_t39,
-                d5_sigma_t53,
-                sigma_int_t6,
-            ): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
+            let (sigma_t3, d_sigma_t32, d2_sigma_t45, d3_sigma_t33, d4_sigma_t39, d5_sigma_t53, sigma_int_t6): (f32, f32, f32, f32, f32, f32, f32) = if state.s < -0.5 {
                 let rise_t0 = -0.5 - state.s;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
@@ -2698,38 +2147,14 @@ pub mod c5 {
                 let rise_int_t19 = rise_int_t5 * rise_int_t10;
                 let rise_int_t20 = -0.6363636 * rise_int_t19;
                 let rise_int = rise_int_t18 + rise_int_t20;
-                (
-                    sigma_t0,
-                    d_sigma_t14,
-                    d2_sigma_t20,
-                    d3_sigma_t14,
-                    d4_sigma_t17,
-                    d5_sigma_t24,
-                    rise_int,
-                )
+                (sigma_t0, d_sigma_t14, d2_sigma_t20, d3_sigma_t14, d4_sigma_t17, d5_sigma_t24, rise_int)
             } else {
-                let (
-                    sigma_t2,
-                    d_sigma_t31,
-                    d2_sigma_t44,
-                    d3_sigma_t32,
-                    d4_sigma_t38,
-                    d5_sigma_t52,
-                    sigma_int_t5,
-                ): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
+                let (sigma_t2, d_sigma_t31, d2_sigma_t44, d3_sigma_t32, d4_sigma_t38, d5_sigma_t52, sigma_int_t5): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 0.5 {
                     let sigma_int_t1 = state.s * state.s;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
                     (state.s, 1.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t2)
                 } else {
-                    let (
-                        sigma_t1,
-                        d_sigma_t30,
-                        d2_sigma_t43,
-                        d3_sigma_t31,
-                        d4_sigma_t37,
-                        d5_sigma_t51,
-                        sigma_int_t4,
-                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
+                    let (sigma_t1, d_sigma_t30, d2_sigma_t43, d3_sigma_t31, d4_sigma_t37, d5_sigma_t51, sigma_int_t4): (f32, f32, f32, f32, f32, f32, f32) = if state.s <= 1.5 {
                         let switch_2 = state.s - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
@@ -2865,57 +2290,18 @@ pub mod c5 {
                         let rise_int_t40 = rise_int_t26 * rise_int_t31;
                         let rise_int_t41 = -0.6363636 * rise_int_t40;
                         let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        (
-                            rise_2,
-                            d_sigma_t29,
-                            d2_sigma_t42,
-                            d3_sigma_t30,
-                            d4_sigma_t36,
-                            d5_sigma_t50,
-                            rise_int_2,
-                        )
+                        (rise_2, d_sigma_t29, d2_sigma_t42, d3_sigma_t30, d4_sigma_t36, d5_sigma_t50, rise_int_2)
                     } else {
                         let sigma_int_t3 = state.s - 0.5113636;
                         (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, sigma_int_t3)
                     };
-                    (
-                        sigma_t1,
-                        d_sigma_t30,
-                        d2_sigma_t43,
-                        d3_sigma_t31,
-                        d4_sigma_t37,
-                        d5_sigma_t51,
-                        sigma_int_t4,
-                    )
+                    (sigma_t1, d_sigma_t30, d2_sigma_t43, d3_sigma_t31, d4_sigma_t37, d5_sigma_t51, sigma_int_t4)
                 };
-                (
-                    sigma_t2,
-                    d_sigma_t31,
-                    d2_sigma_t44,
-                    d3_sigma_t32,
-                    d4_sigma_t38,
-                    d5_sigma_t52,
-                    sigma_int_t5,
-                )
+                (sigma_t2, d_sigma_t31, d2_sigma_t44, d3_sigma_t32, d4_sigma_t38, d5_sigma_t52, sigma_int_t5)
             };
-            (
-                sigma_t3,
-                d_sigma_t32,
-                d2_sigma_t45,
-                d3_sigma_t33,
-                d4_sigma_t39,
-                d5_sigma_t53,
-                sigma_int_t6,
-            )
+            (sigma_t3, d_sigma_t32, d2_sigma_t45, d3_sigma_t33, d4_sigma_t39, d5_sigma_t53, sigma_int_t6)
         };
-        let (
-            omega_5_excess,
-            d_omega_t15,
-            d2_omega,
-            d3_omega,
-            d4_omega,
-            d5_omega,
-        ): (f32, f32, f32, f32, f32, f32) = if state.s < -1.0 {
+        let (omega_5_excess, d_omega_t15, d2_omega, d3_omega, d4_omega, d5_omega): (f32, f32, f32, f32, f32, f32) = if state.s < -1.0 {
             let switch_4 = state.s + 1.0;
             let omega_5_excess_t0 = switch_4 * switch_4;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
@@ -2941,23 +2327,9 @@ pub mod c5 {
             let d3_omega_t0 = -0.16666667 * d_omega_t2;
             let d4_omega_t0 = -0.5 * omega_5_excess_t0;
             let d5_omega_t0 = -switch_4;
-            (
-                omega_5_excess_t3,
-                d_omega_t6,
-                d2_omega_t9,
-                d3_omega_t0,
-                d4_omega_t0,
-                d5_omega_t0,
-            )
+            (omega_5_excess_t3, d_omega_t6, d2_omega_t9, d3_omega_t0, d4_omega_t0, d5_omega_t0)
         } else {
-            let (
-                omega_5_excess_t8,
-                d_omega_t14,
-                d2_omega_t20,
-                d3_omega_t2,
-                d4_omega_t2,
-                d5_omega_t1,
-            ): (f32, f32, f32, f32, f32, f32) = if state.s <= 1.0 {
+            let (omega_5_excess_t8, d_omega_t14, d2_omega_t20, d3_omega_t2, d4_omega_t2, d5_omega_t1): (f32, f32, f32, f32, f32, f32) = if state.s <= 1.0 {
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             } else {
                 let switch_5 = state.s - 1.0;
@@ -2984,23 +2356,9 @@ pub mod c5 {
                 let d2_omega_t19 = 0.0013888889 * d2_omega_t18;
                 let d3_omega_t1 = 0.16666667 * d_omega_t9;
                 let d4_omega_t1 = 0.5 * omega_5_excess_t4;
-                (
-                    omega_5_excess_t7,
-                    d_omega_t13,
-                    d2_omega_t19,
-                    d3_omega_t1,
-                    d4_omega_t1,
-                    switch_5,
-                )
+                (omega_5_excess_t7, d_omega_t13, d2_omega_t19, d3_omega_t1, d4_omega_t1, switch_5)
             };
-            (
-                omega_5_excess_t8,
-                d_omega_t14,
-                d2_omega_t20,
-                d3_omega_t2,
-                d4_omega_t2,
-                d5_omega_t1,
-            )
+            (omega_5_excess_t8, d_omega_t14, d2_omega_t20, d3_omega_t2, d4_omega_t2, d5_omega_t1)
         };
         let omega = state.s + omega_5_excess;
         let d_omega = 1.0 + d_omega_t15;

@@ -11,7 +11,8 @@
 //! - [`assert_close!`], [`assert_all_close!`]: one comparison, failing on NaN;
 //! - [`central_difference`]: a fourth-order central difference of a derivative at 0;
 //! - [`Rng`]: the seeded xorshift64* generator of the tests (the same seed gives the same
-//!   samples in every file).
+//!   samples in every file);
+//! - [`rotation`]: random small rotations, one with a given thrust axis, their product.
 //!
 //! ```
 //! use slung_testkit::{assert_close, rel_err, MaxErr, Rng};
@@ -33,6 +34,7 @@
 mod err;
 mod fd;
 mod rng;
+pub mod rotation;
 
 pub use err::{
     amax, assert_all, nan_max, rel_err, rel_err_slice, scaled_err, within, worse, Checks, MaxErr,

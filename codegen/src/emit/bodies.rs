@@ -74,7 +74,7 @@ pub fn emit_all(
             Job::Command(c) => Emitted::Output(body::emit_returning(
                 inst,
                 Returns::Command(&groups[i][c]),
-                inst.f32.commands(),
+                inst.f32_group(&groups[i][c].group),
             )?),
             Job::Switches => Emitted::Switches(body::emit_array(inst, Float::F64, &switches[i])?),
         })

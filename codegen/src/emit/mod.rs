@@ -167,8 +167,11 @@ pub fn command_fns(inst: &Instance) -> Vec<CommandFn> {
         .into_iter()
         .flat_map(|group| {
             let n = inst.specializations.len();
+            let name = group.name.clone();
+            let twins =
+                (0..n).filter(move |&k| inst.specializations[k].applies_to(name.as_deref()));
             std::iter::once(None)
-                .chain((0..n).map(Some))
+                .chain(twins.map(Some))
                 .map(move |spec| CommandFn {
                     group: group.clone(),
                     spec,
@@ -777,16 +780,19 @@ pub fn registry_file(tokens: &TokenStream) -> Result<String, GenError> {
     pretty(&tokens.to_string(), "registry.rs")
 }
 
-/// `lib.rs` of the generated crate: one module per system, `#[test_system]`s behind the
-/// `test-systems` feature.
-pub fn lib_file(modules: &[(String, bool)]) -> Result<String, GenError> {
+/// `lib.rs` of the generated crate: one module per system, each behind its feature if it has
+/// one (`#[test_system]`: `test-systems`; `#[feature(name)]`).
+pub fn lib_file(modules: &[(String, Option<String>)]) -> Result<String, GenError> {
     let mut ctx = tera::Context::new();
     let modules: Vec<std::collections::BTreeMap<&str, String>> = modules
         .iter()
-        .map(|(name, test_only)| {
-            [("name", name.clone()), ("test_only", test_only.to_string())]
-                .into_iter()
-                .collect()
+        .map(|(name, feature)| {
+            [
+                ("name", name.clone()),
+                ("feature", feature.clone().unwrap_or_default()),
+            ]
+            .into_iter()
+            .collect()
         })
         .collect();
     ctx.insert("modules", &modules);

@@ -5,7 +5,8 @@
 //! are numbered the same way (`sigma_c0`).
 
 use crate::graph::{Graph, Id};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
+use std::collections::BTreeMap;
 
 /// Words that cannot name a `let`.
 const KEYWORDS: &[&str] = &[
@@ -63,7 +64,7 @@ impl<'g> Namer<'g> {
         emitted: &[(Id, Vec<Id>)],
         reserved: impl IntoIterator<Item = &'r str>,
     ) -> Self {
-        let mut first_user: HashMap<Id, Id> = HashMap::new();
+        let mut first_user: HashMap<Id, Id> = HashMap::default();
         for (user, reads) in emitted {
             for &x in reads {
                 record_use(g, x, *user, &mut first_user);
@@ -71,7 +72,8 @@ impl<'g> Namer<'g> {
         }
         let mut ids: Vec<Id> = emitted.iter().map(|(id, _)| *id).collect();
         ids.sort_unstable_by(|a, b| b.cmp(a));
-        let mut owner: HashMap<Id, String> = HashMap::with_capacity(ids.len());
+        let mut owner: HashMap<Id, String> =
+            HashMap::with_capacity_and_hasher(ids.len(), Default::default());
         // Users have higher ids than what they use: in decreasing order a user's owner is
         // known before the nodes it reads.
         for id in ids {

@@ -467,7 +467,7 @@ fn dispatch(
             quote!(#st<f64>),
             &c.doc(first, lead, "f64"),
         );
-        let c32 = first.f32.commands().then(|| {
+        let c32 = first.f32_group(&c.group).then(|| {
             let f = func(
                 &format!("{name}_f32"),
                 quote!(f32),

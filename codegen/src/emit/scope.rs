@@ -10,7 +10,10 @@
 //! inside its branches, comes after what it uses.
 
 use crate::graph::{Graph, Id, Node};
-use std::collections::{BTreeSet, HashMap};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
+use std::cmp::Reverse;
+use std::collections::BTreeSet;
+use std::collections::BinaryHeap;
 
 pub const ROOT: usize = 0;
 
@@ -87,7 +90,7 @@ pub fn assign(
         of: vec![None; n],
         branches: vec![None; n],
         group_of: vec![None; n],
-        members: HashMap::new(),
+        members: HashMap::default(),
     };
     let mut uses: Vec<Option<usize>> = vec![None; n];
     let add = |uses: &mut Vec<Option<usize>>, s: &Scopes, id: Id, scope: usize| {
@@ -98,7 +101,7 @@ pub fn assign(
         add(&mut uses, &s, *r, ROOT);
     }
     // (scope, condition) → representative of the open group.
-    let mut groups: HashMap<(usize, Id), Id> = HashMap::new();
+    let mut groups: HashMap<(usize, Id), Id> = HashMap::default();
     for i in (0..n).rev() {
         let id = Id(i as u32);
         let Some(scope) = uses[i] else { continue };
@@ -160,7 +163,7 @@ fn group_depends_on(
     select: Id,
     operands: &dyn Fn(Id) -> Vec<Id>,
 ) -> bool {
-    let mut seen = BTreeSet::new();
+    let mut seen = HashSet::default();
     let mut stack: Vec<Id> = members.to_vec();
     while let Some(x) = stack.pop() {
         if seen.len() > MERGE_CHECK_BUDGET {
@@ -206,8 +209,8 @@ pub fn order(
     let n = emitted.len();
     let mut items: Vec<Vec<Id>> = vec![Vec::new(); s.count()];
     // Edges between items of one scope: before → after.
-    let mut after: HashMap<Id, Vec<Id>> = HashMap::new();
-    let mut waiting: HashMap<Id, usize> = HashMap::new();
+    let mut after: HashMap<Id, Vec<Id>> = HashMap::default();
+    let mut waiting: HashMap<Id, usize> = HashMap::default();
     for i in 0..n {
         let id = Id(i as u32);
         let (true, Some(scope)) = (emitted[i], s.of[i]) else {
@@ -245,19 +248,21 @@ pub fn order(
     items
         .into_iter()
         .map(|ids| {
-            let mut ready: BTreeSet<Id> = ids
+            // The smallest ready id first (a min-heap), as a sorted set would give it.
+            let mut ready: BinaryHeap<Reverse<Id>> = ids
                 .iter()
                 .copied()
                 .filter(|id| !waiting.contains_key(id))
+                .map(Reverse)
                 .collect();
             let mut sorted = Vec::with_capacity(ids.len());
-            while let Some(id) = ready.pop_first() {
+            while let Some(Reverse(id)) = ready.pop() {
                 sorted.push(id);
                 for next in after.get(&id).into_iter().flatten() {
                     let w = waiting.get_mut(next).expect("counted");
                     *w -= 1;
                     if *w == 0 {
-                        ready.insert(*next);
+                        ready.push(Reverse(*next));
                     }
                 }
             }
@@ -284,13 +289,13 @@ pub fn order(
 /// torque command, where the code far exceeds the registers, this is what keeps the spills and
 /// the stack frame small.
 fn depth_first(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
-    let mut before: HashMap<Id, Vec<Id>> = HashMap::new();
+    let mut before: HashMap<Id, Vec<Id>> = HashMap::default();
     for &id in items {
         for next in after.get(&id).into_iter().flatten() {
             before.entry(*next).or_default().push(id);
         }
     }
-    let mut done: BTreeSet<Id> = BTreeSet::new();
+    let mut done: HashSet<Id> = HashSet::default();
     let mut out = Vec::with_capacity(items.len());
     for &sink in items.iter().filter(|id| !after.contains_key(id)) {
         // (item, how many of its predecessors have been visited)

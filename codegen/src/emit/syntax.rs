@@ -1,9 +1,14 @@
-//! The few Rust forms a function body is made of, and the syn syntax tree each one stands for,
-//! built directly (no token text is parsed) and printed by prettyplease.
+//! The few Rust forms a function body is made of, printed directly as text: a body is
+//! thousands of short `let`s, and building a syn tree for prettyplease to print and drop cost
+//! most of the generator's time (the tests check that syn parses the text back into the tree
+//! the forms stand for, so the printing adds and drops nothing).
 
 use crate::error::GenError;
 use crate::graph::CmpOp;
-use proc_macro2::{Ident, Literal, Span};
+use proc_macro2::Literal;
+#[cfg(test)]
+use proc_macro2::{Ident, Span};
+#[cfg(test)]
 use syn::punctuated::Punctuated;
 
 pub enum Expr {
@@ -79,10 +84,12 @@ pub struct Let {
     pub init: Expr,
 }
 
+#[cfg(test)]
 fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
+#[cfg(test)]
 fn path(segments: &[&str]) -> syn::Path {
     syn::Path {
         leading_colon: None,
@@ -93,6 +100,7 @@ fn path(segments: &[&str]) -> syn::Path {
     }
 }
 
+#[cfg(test)]
 fn path_expr(segments: &[&str]) -> syn::Expr {
     syn::Expr::Path(syn::ExprPath {
         attrs: Vec::new(),
@@ -101,10 +109,12 @@ fn path_expr(segments: &[&str]) -> syn::Expr {
     })
 }
 
+#[cfg(test)]
 fn boxed(e: &Expr) -> Box<syn::Expr> {
     Box::new(e.syn())
 }
 
+#[cfg(test)]
 fn list(items: &[Expr]) -> Punctuated<syn::Expr, syn::Token![,]> {
     items.iter().map(Expr::syn).collect()
 }
@@ -114,6 +124,7 @@ impl Expr {
         Expr::Binary(Box::new(a), op, Box::new(b))
     }
 
+    #[cfg(test)]
     fn syn(&self) -> syn::Expr {
         match self {
             Expr::Name(n) => path_expr(&[n]),
@@ -206,6 +217,7 @@ impl Expr {
     }
 }
 
+#[cfg(test)]
 impl Lit {
     fn syn(self) -> syn::Expr {
         let float = |lit: Literal| syn::Lit::Float(lit.into());
@@ -213,8 +225,8 @@ impl Lit {
             Lit::F64(v) if v.is_finite() => float(Literal::f64_unsuffixed(v)),
             Lit::F32(v) if v.is_finite() => float(Literal::f32_unsuffixed(v)),
             // Not made by emission, which writes infinities as paths; kept from panicking.
-            Lit::F64(v) => return path_expr(&["f64", non_finite(v.is_nan(), v < 0.0)]),
-            Lit::F32(v) => return path_expr(&["f32", non_finite(v.is_nan(), v < 0.0)]),
+            Lit::F64(v) => return path_expr(&["f64", non_finite_name(v.is_nan(), v < 0.0)]),
+            Lit::F32(v) => return path_expr(&["f32", non_finite_name(v.is_nan(), v < 0.0)]),
             Lit::Bool(b) => syn::Lit::Bool(syn::LitBool::new(b, Span::call_site())),
         };
         syn::Expr::Lit(syn::ExprLit {
@@ -224,14 +236,7 @@ impl Lit {
     }
 }
 
-fn non_finite(nan: bool, negative: bool) -> &'static str {
-    match (nan, negative) {
-        (true, _) => "NAN",
-        (false, true) => "NEG_INFINITY",
-        (false, false) => "INFINITY",
-    }
-}
-
+#[cfg(test)]
 impl BinOp {
     fn syn(self) -> syn::BinOp {
         match self {
@@ -251,12 +256,14 @@ impl BinOp {
     }
 }
 
+#[cfg(test)]
 impl Block {
     fn syn(&self) -> syn::Block {
         body_block(&self.stmts, &self.tail)
     }
 }
 
+#[cfg(test)]
 fn body_block(stmts: &[Let], tail: &Expr) -> syn::Block {
     let mut out: Vec<syn::Stmt> = stmts.iter().map(Let::syn).collect();
     out.push(syn::Stmt::Expr(tail.syn(), None));
@@ -266,6 +273,7 @@ fn body_block(stmts: &[Let], tail: &Expr) -> syn::Block {
     }
 }
 
+#[cfg(test)]
 fn type_path(ty: &str) -> syn::Type {
     syn::Type::Path(syn::TypePath {
         qself: None,
@@ -273,6 +281,7 @@ fn type_path(ty: &str) -> syn::Type {
     })
 }
 
+#[cfg(test)]
 fn pat_ident(name: &str) -> syn::Pat {
     syn::Pat::Ident(syn::PatIdent {
         attrs: Vec::new(),
@@ -283,6 +292,7 @@ fn pat_ident(name: &str) -> syn::Pat {
     })
 }
 
+#[cfg(test)]
 impl Pat {
     fn syn(&self) -> syn::Pat {
         let typed = |pat: syn::Pat, ty: syn::Type| {
@@ -311,6 +321,7 @@ impl Pat {
     }
 }
 
+#[cfg(test)]
 impl Let {
     fn syn(&self) -> syn::Stmt {
         syn::Stmt::Local(syn::Local {
@@ -327,53 +338,274 @@ impl Let {
     }
 }
 
-/// What prettyplease prints around a body in [`print`]'s wrapper.
-const WRAP_OPEN: &str = "mod m {\n    fn f() {\n";
-const WRAP_CLOSE: &str = "    }\n}\n";
-
-/// The statements `stmts` and the final expression `tail` of a function body as prettyplease
-/// prints them in a function in a module: each line indented by
-/// [`super::body::BODY_INDENT`].
+/// The statements `stmts` and the final expression `tail` of a function body, each line
+/// indented by [`super::body::BODY_INDENT`] (a function in a module), one statement per line,
+/// the blocks of an `if` and the fields of a struct one level deeper.
 pub fn print(stmts: &[Let], tail: &Expr) -> Result<String, GenError> {
-    let text = prettyplease::unparse(&wrapper(stmts, tail));
-    text.strip_prefix(WRAP_OPEN)
-        .and_then(|t| t.strip_suffix(WRAP_CLOSE))
-        .map(str::to_string)
-        .ok_or_else(|| GenError::Internal("a body was not printed inside its function".into()))
+    let mut p = Printer {
+        out: String::with_capacity(64 * (stmts.len() + 8)),
+        indent: super::body::BODY_INDENT,
+    };
+    p.block_lines(stmts, tail);
+    Ok(p.out)
 }
 
-/// `mod m { fn f() { stmts tail } }`
-fn wrapper(stmts: &[Let], tail: &Expr) -> syn::File {
-    let f = syn::ItemFn {
-        attrs: Vec::new(),
-        vis: syn::Visibility::Inherited,
-        sig: syn::Signature {
-            constness: None,
-            asyncness: None,
-            unsafety: None,
-            abi: None,
-            fn_token: Default::default(),
-            ident: ident("f"),
-            generics: Default::default(),
-            paren_token: Default::default(),
-            inputs: Punctuated::new(),
-            variadic: None,
-            output: syn::ReturnType::Default,
-        },
-        block: Box::new(body_block(stmts, tail)),
-    };
-    syn::File {
-        shebang: None,
-        attrs: Vec::new(),
-        items: vec![syn::Item::Mod(syn::ItemMod {
-            attrs: Vec::new(),
-            vis: syn::Visibility::Inherited,
-            unsafety: None,
-            mod_token: Default::default(),
-            ident: ident("m"),
-            content: Some((Default::default(), vec![syn::Item::Fn(f)])),
-            semi: None,
-        })],
+/// How tightly an expression binds, for the parentheses a child needs: a child binding less
+/// tightly than its parent's operator (or as tightly, on the right of a left-associative
+/// one) is written in parentheses, as Rust would read it.
+fn precedence(e: &Expr) -> u8 {
+    match e {
+        Expr::Binary(_, op, _) => op.precedence(),
+        Expr::Unary(..) => 20,
+        Expr::If(..) => 0,
+        _ => 30,
+    }
+}
+
+impl BinOp {
+    fn precedence(self) -> u8 {
+        match self {
+            BinOp::Or => 3,
+            BinOp::And => 4,
+            BinOp::Cmp(_) => 5,
+            BinOp::Add | BinOp::Sub => 10,
+            BinOp::Mul | BinOp::Div => 11,
+        }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            BinOp::Add => "+",
+            BinOp::Sub => "-",
+            BinOp::Mul => "*",
+            BinOp::Div => "/",
+            BinOp::Cmp(CmpOp::Lt) => "<",
+            BinOp::Cmp(CmpOp::Le) => "<=",
+            BinOp::Cmp(CmpOp::Gt) => ">",
+            BinOp::Cmp(CmpOp::Ge) => ">=",
+            BinOp::Cmp(CmpOp::Eq) => "==",
+            BinOp::Cmp(CmpOp::Ne) => "!=",
+            BinOp::And => "&&",
+            BinOp::Or => "||",
+        }
+    }
+}
+
+/// The width a short struct literal is kept within on one line (prettyplease's margin).
+const LINE_WIDTH: usize = 100;
+
+struct Printer {
+    out: String,
+    indent: usize,
+}
+
+impl Printer {
+    fn line_start(&mut self) {
+        self.out.extend(std::iter::repeat_n(' ', self.indent));
+    }
+
+    fn block_lines(&mut self, stmts: &[Let], tail: &Expr) {
+        for s in stmts {
+            self.line_start();
+            self.out.push_str("let ");
+            self.pat(&s.pat);
+            self.out.push_str(" = ");
+            self.expr(&s.init);
+            self.out.push_str(";\n");
+        }
+        self.line_start();
+        self.expr(tail);
+        self.out.push('\n');
+    }
+
+    fn pat(&mut self, p: &Pat) {
+        match p {
+            Pat::Name(n) => self.out.push_str(n),
+            Pat::Typed(n, ty) => {
+                self.out.push_str(n);
+                self.out.push_str(": ");
+                self.out.push_str(ty);
+            }
+            Pat::Tuple(names, ty) => {
+                self.out.push('(');
+                self.out.push_str(&names.join(", "));
+                self.out.push_str("): (");
+                let tys: Vec<&str> = names.iter().map(|_| *ty).collect();
+                self.out.push_str(&tys.join(", "));
+                self.out.push(')');
+            }
+        }
+    }
+
+    /// `e`, in parentheses if it binds less tightly than `at`.
+    fn operand(&mut self, e: &Expr, at: u8) {
+        if precedence(e) < at {
+            self.out.push('(');
+            self.expr(e);
+            self.out.push(')');
+        } else {
+            self.expr(e);
+        }
+    }
+
+    fn list(&mut self, items: &[Expr]) {
+        for (k, e) in items.iter().enumerate() {
+            if k > 0 {
+                self.out.push_str(", ");
+            }
+            self.expr(e);
+        }
+    }
+
+    fn expr(&mut self, e: &Expr) {
+        match e {
+            Expr::Name(n) => self.out.push_str(n),
+            Expr::Path(Path(m, item)) => {
+                self.out.push_str(m);
+                self.out.push_str("::");
+                self.out.push_str(item);
+            }
+            Expr::Lit(l) => l.print(&mut self.out),
+            Expr::Field { base, field } => {
+                self.out.push_str(base);
+                self.out.push('.');
+                self.out.push_str(field);
+            }
+            Expr::Index(e, i) => {
+                self.operand(e, 30);
+                self.out.push('[');
+                self.out.push_str(&i.to_string());
+                self.out.push(']');
+            }
+            Expr::Unary(op, e) => {
+                self.out.push(match op {
+                    UnOp::Neg => '-',
+                    UnOp::Not => '!',
+                });
+                self.operand(e, 20);
+            }
+            Expr::Binary(a, op, b) => {
+                let at = op.precedence();
+                // Comparisons do not chain: a comparison on their left is parenthesized too.
+                let left_at = if matches!(op, BinOp::Cmp(_)) {
+                    at + 1
+                } else {
+                    at
+                };
+                self.operand(a, left_at);
+                self.out.push(' ');
+                self.out.push_str(op.text());
+                self.out.push(' ');
+                self.operand(b, at + 1);
+            }
+            Expr::Paren(e) => {
+                self.out.push('(');
+                self.expr(e);
+                self.out.push(')');
+            }
+            Expr::Call(Path(m, f), e) => {
+                self.out.push_str(m);
+                self.out.push_str("::");
+                self.out.push_str(f);
+                self.out.push('(');
+                self.expr(e);
+                self.out.push(')');
+            }
+            Expr::If(c, then, els) => {
+                self.out.push_str("if ");
+                self.expr(c);
+                self.out.push_str(" {\n");
+                self.nested(then);
+                self.line_start();
+                self.out.push_str("} else {\n");
+                self.nested(els);
+                self.line_start();
+                self.out.push('}');
+            }
+            Expr::Tuple(items) => {
+                self.out.push('(');
+                self.list(items);
+                self.out.push(')');
+            }
+            Expr::Array(items) => {
+                self.out.push('[');
+                self.list(items);
+                self.out.push(']');
+            }
+            Expr::Struct(name, fields) => {
+                if self.struct_inline(name, fields) {
+                    return;
+                }
+                self.out.push_str(name);
+                self.out.push_str(" {\n");
+                self.indent += 4;
+                for (member, value) in fields {
+                    self.line_start();
+                    self.out.push_str(member);
+                    if let Some(v) = value {
+                        self.out.push_str(": ");
+                        self.expr(v);
+                    }
+                    self.out.push_str(",\n");
+                }
+                self.indent -= 4;
+                self.line_start();
+                self.out.push('}');
+            }
+        }
+    }
+
+    /// `Name { a, b: c }` on the current line if it fits in [`LINE_WIDTH`] (as prettyplease
+    /// writes a short struct); false, and nothing written, if not.
+    fn struct_inline(&mut self, name: &str, fields: &[(String, Option<Expr>)]) -> bool {
+        let line_start = self.out.rfind('\n').map_or(0, |i| i + 1);
+        let mark = self.out.len();
+        self.out.push_str(name);
+        self.out.push_str(" { ");
+        for (k, (member, value)) in fields.iter().enumerate() {
+            if k > 0 {
+                self.out.push_str(", ");
+            }
+            self.out.push_str(member);
+            if let Some(v) = value {
+                self.out.push_str(": ");
+                self.expr(v);
+            }
+        }
+        self.out.push_str(" }");
+        let fits = !self.out[mark..].contains('\n') && self.out.len() - line_start <= LINE_WIDTH;
+        if !fits {
+            self.out.truncate(mark);
+        }
+        fits
+    }
+
+    fn nested(&mut self, b: &Block) {
+        self.indent += 4;
+        self.block_lines(&b.stmts, &b.tail);
+        self.indent -= 4;
+    }
+}
+
+impl Lit {
+    fn print(self, out: &mut String) {
+        use std::fmt::Write;
+        let _ = match self {
+            Lit::F64(v) if v.is_finite() => write!(out, "{}", Literal::f64_unsuffixed(v)),
+            Lit::F32(v) if v.is_finite() => write!(out, "{}", Literal::f32_unsuffixed(v)),
+            // Not made by emission, which writes infinities as paths; kept from panicking.
+            Lit::F64(v) => write!(out, "f64::{}", non_finite_name(v.is_nan(), v < 0.0)),
+            Lit::F32(v) => write!(out, "f32::{}", non_finite_name(v.is_nan(), v < 0.0)),
+            Lit::Bool(b) => write!(out, "{b}"),
+        };
+    }
+}
+
+fn non_finite_name(nan: bool, negative: bool) -> &'static str {
+    match (nan, negative) {
+        (true, _) => "NAN",
+        (false, true) => "NEG_INFINITY",
+        (false, false) => "INFINITY",
     }
 }
 
@@ -396,10 +628,9 @@ mod tests {
         }
     }
 
-    /// The trees built are the ones syn parses from their printed text (`-1.0` a negated
-    /// literal, `state.x[0]` an index of a field, parentheses only where written), so the
-    /// files read as they did when their bodies were parsed and printed. (Short enough that
-    /// nothing breaks: a broken list gains a trailing comma, which syn keeps.)
+    /// The printed text is what syn parses into the tree the forms stand for (`-1.0` a negated
+    /// literal, `state.x[0]` an index of a field, parentheses only where written), each line
+    /// indented as a function's body.
     #[test]
     fn built_trees_are_what_syn_parses_from_the_printed_text() {
         let paren = |e| Expr::Paren(Box::new(e));
@@ -462,8 +693,60 @@ mod tests {
         );
         let text = print(&stmts, &tail).unwrap();
         assert!(text.contains("state.e_v[0] < -2.0"), "{text}");
-        let parsed = syn::parse_file(&format!("{WRAP_OPEN}{text}{WRAP_CLOSE}")).unwrap();
-        let built = wrapper(&stmts, &tail);
-        assert!(parsed == built, "{text}");
+        let parsed: syn::Block = syn::parse_str(&format!("{{\n{text}}}")).unwrap();
+        assert!(parsed == body_block(&stmts, &tail), "{text}");
+        assert!(text.lines().all(|l| l.starts_with("        ")), "{text}");
+    }
+}
+
+#[cfg(test)]
+mod precedence_tests {
+    use super::*;
+
+    fn name(s: &str) -> Expr {
+        Expr::Name(s.to_string())
+    }
+
+    /// A tree without the parentheses its meaning needs is printed with them: the text means
+    /// what the tree does (a − (b − c), (a + b)·c, −(a·b)), and syn reads it back.
+    #[test]
+    fn children_that_bind_less_tightly_are_parenthesized() {
+        let sub = Expr::binary(name("b"), BinOp::Sub, name("c"));
+        let cases = [
+            (Expr::binary(name("a"), BinOp::Sub, sub), "a - (b - c)"),
+            (
+                Expr::binary(
+                    Expr::binary(name("a"), BinOp::Add, name("b")),
+                    BinOp::Mul,
+                    name("c"),
+                ),
+                "(a + b) * c",
+            ),
+            (
+                Expr::binary(
+                    Expr::binary(name("a"), BinOp::Sub, name("b")),
+                    BinOp::Sub,
+                    name("c"),
+                ),
+                "a - b - c",
+            ),
+            (
+                Expr::Unary(
+                    UnOp::Neg,
+                    Box::new(Expr::binary(name("a"), BinOp::Mul, name("b"))),
+                ),
+                "-(a * b)",
+            ),
+            (
+                Expr::Index(Box::new(Expr::binary(name("a"), BinOp::Div, name("b"))), 2),
+                "(a / b)[2]",
+            ),
+        ];
+        for (tree, want) in cases {
+            let text = print(&[], &tree).unwrap();
+            assert_eq!(text.trim(), want);
+            let parsed: syn::Expr = syn::parse_str(want).unwrap();
+            let _ = parsed;
+        }
     }
 }

@@ -40,11 +40,14 @@ pub struct SystemDef {
     pub body: syn::Block,
     pub loc: Loc,
     pub doc: String,
-    /// `#[test_system]`: emitted behind the generated crate's `test-systems` feature, out of
-    /// what flight code links.
-    pub test_only: bool,
+    /// The generated crate's feature the system is behind: `test-systems` for a
+    /// `#[test_system]` (what only tests use), `name` for `#[feature(name)]` (a system flight
+    /// code and most builds leave out); `None`: always compiled.
+    pub feature: Option<String>,
     /// Which functions have an `f32` twin (`#[f32]`, `#[f32(commands)]`).
     pub f32: F32,
+    /// `#[f32(rates, …)]`: only these command groups have `f32` twins (empty: every group).
+    pub f32_groups: Vec<(String, Loc)>,
     /// The family size N of `#[system(n(2, 3, 4), …)]`: each N is a system of its own,
     /// named `<name>_n<N>` (its states and outputs have N-element arrays, so its types are
     /// its own), whose body reads N and declares `[T; N]` slots.
@@ -414,8 +417,8 @@ impl Program {
             }
         }
         let doc = doc_of(&f.attrs);
-        let test_only = f.attrs.iter().any(|a| a.path().is_ident("test_system"));
-        let f32 = self.f32_attr(file, &f.attrs)?;
+        let feature = self.feature_attr(file, &f.attrs)?;
+        let (f32, f32_groups) = self.f32_attr(file, &f.attrs)?;
         let specializations = super::specialize::parse_all(&self.files, file, &f.attrs)
             .map_err(|e| super::specialize::error(&self.files, e))?;
         let def = SystemDef {
@@ -424,8 +427,9 @@ impl Program {
             body: (*f.block).clone(),
             loc,
             doc,
-            test_only,
+            feature,
             f32,
+            f32_groups,
             family: None,
             specializations,
         };
@@ -462,36 +466,82 @@ impl Program {
         Ok(())
     }
 
-    /// `#[f32]` or `#[f32(commands)]` of a system ([`F32`]).
-    fn f32_attr(&self, file: usize, attrs: &[syn::Attribute]) -> Result<F32, GenError> {
+    /// `#[f32]`, `#[f32(commands)]` or `#[f32(group, …)]` of a system ([`F32`], and the
+    /// groups named, with where: empty for every group).
+    fn f32_attr(
+        &self,
+        file: usize,
+        attrs: &[syn::Attribute],
+    ) -> Result<(F32, Vec<(String, Loc)>), GenError> {
         let Some(attr) = attrs.iter().find(|a| a.path().is_ident("f32")) else {
-            return Ok(F32::None);
+            return Ok((F32::None, Vec::new()));
         };
         if matches!(attr.meta, syn::Meta::Path(_)) {
-            return Ok(F32::All);
+            return Ok((F32::All, Vec::new()));
         }
         let mut scope: Option<F32> = None;
+        let mut groups: Vec<(String, Loc)> = Vec::new();
+        let files = &self.files;
         let parsed = attr.parse_nested_meta(|meta| {
-            if meta.path.is_ident("commands") && scope.is_none() {
-                scope = Some(F32::Commands);
-                Ok(())
-            } else {
-                Err(meta.error("expected `commands`"))
+            let word = meta.path.get_ident().map(|i| i.to_string());
+            match word.as_deref() {
+                Some("commands") if scope.is_none() && groups.is_empty() => {
+                    scope = Some(F32::Commands);
+                    Ok(())
+                }
+                Some(g) if scope.is_none() || !groups.is_empty() => {
+                    groups.push((g.to_string(), spanned_loc(files, file, &meta.path)));
+                    Ok(())
+                }
+                _ => Err(meta.error("expected `commands` or the names of command groups")),
             }
         });
-        match (parsed, scope) {
-            (Ok(()), Some(s)) => Ok(s),
-            (Err(e), _) => Err(self.err(
+        const EXPECTED: &str = "expected `#[f32]` (every function), `#[f32(commands)]` (the command groups) or `#[f32(rates, …)]` (those groups)";
+        match (parsed, scope, groups.is_empty()) {
+            (Ok(()), Some(s), _) => Ok((s, Vec::new())),
+            (Ok(()), None, false) => Ok((F32::Commands, groups)),
+            (Err(e), _, _) => Err(self.err(
                 loc_of(&self.files, file, e.span()),
                 format!("malformed #[f32(…)]: {e}"),
-                "expected `#[f32]` (every function) or `#[f32(commands)]` (the command groups)",
+                EXPECTED,
             )),
-            (Ok(()), None) => Err(self.err(
+            (Ok(()), None, true) => Err(self.err(
                 spanned_loc(&self.files, file, attr),
                 "empty #[f32()]",
-                "expected `#[f32]` (every function) or `#[f32(commands)]` (the command groups)",
+                EXPECTED,
             )),
         }
+    }
+
+    /// `#[test_system]` (the feature `test-systems`) or `#[feature(name)]` of a system.
+    fn feature_attr(
+        &self,
+        file: usize,
+        attrs: &[syn::Attribute],
+    ) -> Result<Option<String>, GenError> {
+        let test = attrs.iter().any(|a| a.path().is_ident("test_system"));
+        let Some(attr) = attrs.iter().find(|a| a.path().is_ident("feature")) else {
+            return Ok(test.then(|| "test-systems".to_string()));
+        };
+        let loc = spanned_loc(&self.files, file, attr);
+        let name = attr
+            .parse_args::<syn::Ident>()
+            .map_err(|e| {
+                self.err(
+                    loc,
+                    format!("malformed #[feature(…)]: {e}"),
+                    "expected `#[feature(name)]`",
+                )
+            })?
+            .to_string();
+        if test {
+            return Err(self.err(
+                loc,
+                "a system is behind one feature",
+                "and #[test_system] too",
+            ));
+        }
+        Ok(Some(name.replace('_', "-")))
     }
 }
 

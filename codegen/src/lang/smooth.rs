@@ -9,7 +9,8 @@
 
 use super::elab::Elab;
 use crate::graph::{Id, Node, Piece};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Values at which the other arguments of a multi-argument piecewise function are sampled.
 const SAMPLES: [f64; 5] = [0.37, -1.21, 2.9, -0.05, 7.3];
@@ -166,7 +167,7 @@ fn function_name((module, name): &(String, String)) -> String {
 /// The name of each placeholder of a function (`s`, or `v[1]` for a component).
 fn argument_names(e: &Elab<'_>, key: &(String, String), syms: &[Id]) -> HashMap<Id, String> {
     let def = &e.prog().fns[key];
-    let mut names: HashMap<Id, String> = HashMap::new();
+    let mut names: HashMap<Id, String> = HashMap::default();
     let mut k = 0;
     for (pname, shape, _) in &def.params {
         for c in 0..shape.len() {
@@ -258,7 +259,7 @@ fn check_piece(e: &mut Elab<'_>, piece: &Piece) -> (Vec<Jump>, bool) {
 
 /// The continuity of each of `roots` (one entry per output).
 pub(super) fn continuity(e: &mut Elab<'_>, outputs: &[Vec<Id>]) -> Vec<Continuity> {
-    let mut memo: HashMap<(Id, u32), (Vec<Jump>, bool)> = HashMap::new();
+    let mut memo: HashMap<(Id, u32), (Vec<Jump>, bool)> = HashMap::default();
     let mut result = Vec::with_capacity(outputs.len());
     for roots in outputs {
         let g = e.graph();

@@ -10,7 +10,7 @@ use super::{Instance, Value};
 use crate::diff::substitute;
 use crate::error::{GenError, Loc, SourceFile};
 use crate::graph::{Graph, Id, Node};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::convert::Infallible;
 
 /// One `#[specialize(…)]` of a system.
@@ -21,6 +21,16 @@ pub struct Specialization {
     /// Each slot (a parameter or a state) and the constant it is taken as.
     pub values: Vec<(String, f64, Loc)>,
     pub loc: Loc,
+    /// `#[specialize(name(rates, …), …)]`: only these command groups get the twin (empty:
+    /// every group).
+    pub groups: Vec<String>,
+}
+
+impl Specialization {
+    /// Whether the command group named `group` (`None`: the default group) gets this twin.
+    pub fn applies_to(&self, group: Option<&str>) -> bool {
+        self.groups.is_empty() || group.is_some_and(|g| self.groups.iter().any(|x| x == g))
+    }
 }
 
 impl Specialization {
@@ -44,6 +54,7 @@ pub(crate) fn parse_all(
     for attr in attrs.iter().filter(|a| a.path().is_ident("specialize")) {
         let loc = spanned_loc(files, file, attr);
         let mut name: Option<String> = None;
+        let mut groups: Vec<String> = Vec::new();
         let mut values = Vec::new();
         let parsed = attr.parse_nested_meta(|meta| {
             let id = meta
@@ -56,6 +67,16 @@ pub(crate) fn parse_all(
                     return Err(meta.error("the first item names the specialization"));
                 }
                 name = Some(id);
+                if meta.input.peek(syn::token::Paren) {
+                    meta.parse_nested_meta(|g| {
+                        let id = g
+                            .path
+                            .get_ident()
+                            .ok_or_else(|| g.error("expected a group name"))?;
+                        groups.push(id.to_string());
+                        Ok(())
+                    })?;
+                }
                 return Ok(());
             }
             let expr: syn::Expr = meta.value()?.parse()?;
@@ -84,7 +105,12 @@ pub(crate) fn parse_all(
         if out.iter().any(|s| s.name == name) {
             return Err((loc, format!("`{name}` is specialized twice")));
         }
-        out.push(Specialization { name, values, loc });
+        out.push(Specialization {
+            name,
+            values,
+            loc,
+            groups,
+        });
     }
     Ok(out)
 }
@@ -115,7 +141,7 @@ pub(crate) fn apply(
 ) -> Result<Vec<Vec<bool>>, (Loc, String)> {
     let mut found = Vec::new();
     for spec in specs {
-        let mut leaves: HashMap<Node, Id> = HashMap::new();
+        let mut leaves: HashMap<Node, Id> = HashMap::default();
         let mut seen = Vec::new();
         for (slot, value, loc) in &spec.values {
             let hit = inst
@@ -140,7 +166,7 @@ pub(crate) fn apply(
             }
         }
         found.push(seen);
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         let graph: &mut Graph = &mut inst.graph;
         for o in inst.outputs.iter_mut().filter(|o| !o.commands.is_empty()) {
             // A constant replaces a leaf, and nothing else can fail.

@@ -160,11 +160,20 @@ pub struct Instance {
     pub stats: InstanceStats,
     /// Which functions are emitted in `f32` too (the system's `#[f32]`).
     pub f32: super::F32,
+    /// `#[f32(rates, …)]`: the command groups with `f32` twins (empty: all of them).
+    pub f32_groups: Vec<String>,
     /// The system's `#[specialize(…)]`s: each command group has a twin per specialization.
     pub specializations: Vec<super::Specialization>,
 }
 
 impl Instance {
+    /// Whether the command group `g` has an `f32` twin.
+    pub fn f32_group(&self, g: &CommandGroup) -> bool {
+        self.f32.commands()
+            && (self.f32_groups.is_empty()
+                || g.name.as_ref().is_some_and(|n| self.f32_groups.contains(n)))
+    }
+
     /// Whether some output is `#[verification]`: then the system has a verification part.
     pub fn has_verification(&self) -> bool {
         self.outputs.iter().any(|o| o.verification)
@@ -281,6 +290,7 @@ fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> 
     for (o, c) in outputs.iter_mut().zip(continuity(&mut e, &roots)) {
         o.continuity = c;
     }
+    check_named_groups(prog, sys, &outputs)?;
     let inst = finish(e, sys, outputs)?;
     for o in &inst.outputs {
         if o.requires_continuity(&inst.bindings) && !o.continuity.is_continuous() {
@@ -301,6 +311,33 @@ fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> 
         }
     }
     Ok(inst)
+}
+
+/// The command groups that `#[f32(…)]` and `#[specialize(name(…))]` name are groups of the
+/// system's outputs.
+fn check_named_groups(prog: &Program, sys: &SystemDef, outputs: &[Output]) -> R<()> {
+    let exists = |g: &str| {
+        outputs
+            .iter()
+            .flat_map(|o| &o.commands)
+            .any(|c| c.kind == GroupKind::Command && c.name.as_deref() == Some(g))
+    };
+    let named = sys.f32_groups.iter().map(|(g, l)| (g, *l)).chain(
+        sys.specializations
+            .iter()
+            .flat_map(|s| s.groups.iter().map(move |g| (g, s.loc))),
+    );
+    for (g, loc) in named {
+        if !exists(g) {
+            return Err(prog.reporter().error(
+                loc,
+                format!("`{g}` is not a command group of `{}`", sys.name),
+                "no such group",
+                Some("name a group of #[command(group)] outputs".into()),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
@@ -348,6 +385,7 @@ fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
         stats,
         graph,
         f32: sys.f32,
+        f32_groups: sys.f32_groups.iter().map(|(g, _)| g.clone()).collect(),
         specializations: sys.specializations.clone(),
     })
 }

@@ -8,7 +8,8 @@ use crate::error::{GenError, Loc};
 use crate::graph::{Graph, Id, Node};
 use crate::lang::items::Program;
 use crate::lang::{Shape, Value};
-use std::collections::{BTreeMap, HashMap};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
+use std::collections::BTreeMap;
 
 impl Elab<'_> {
     pub(super) fn dt_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
@@ -61,16 +62,21 @@ impl Elab<'_> {
         if self.g.as_const(arg).is_some() {
             return self.g.constant(0.0);
         }
-        let live = self.g.live(&[arg]);
-        let level = live
-            .iter()
-            .filter_map(|&id| match self.g.node(id) {
-                Node::Deferred(k) => Some(self.deferred[k as usize].level),
-                _ => None,
-            })
-            .max()
-            .unwrap_or(0)
-            + 1;
+        // The deepest `dt` below `arg`, by a walk of its subgraph only (`Graph::live` scans
+        // every node of the instance, once per `dt` of every component).
+        let mut seen: HashSet<Id> = HashSet::default();
+        let mut stack = vec![arg];
+        let mut deepest = 0;
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            match self.g.node(id) {
+                Node::Deferred(k) => deepest = deepest.max(self.deferred[k as usize].level),
+                n => stack.extend(n.children()),
+            }
+        }
+        let level = deepest + 1;
         let slot = self.deferred.len() as u32;
         self.deferred.push(DeferredInfo {
             arg,
@@ -142,7 +148,7 @@ impl Elab<'_> {
         };
         let mut d = vec![Id(0); f.c.len() * wrt.c.len()];
         for (j, &x) in wrt.c.iter().enumerate() {
-            let mut memo = HashMap::new();
+            let mut memo = HashMap::default();
             for (i, &y) in f.c.iter().enumerate() {
                 d[i * wrt.c.len() + j] = diff::partial_memo(&mut self.g, y, x, &mut memo);
             }
@@ -172,7 +178,7 @@ impl Elab<'_> {
                 "wrong number of arguments",
             ));
         }
-        let mut seeds: HashMap<Id, Id> = HashMap::new();
+        let mut seeds: HashMap<Id, Id> = HashMap::default();
         for pair in 0..(c.args.len() - 1) / 2 {
             let (var, dir_arg) = (&c.args[1 + 2 * pair], &c.args[2 + 2 * pair]);
             let wrt = self.variable(var, sc, cx, "directional")?;
@@ -201,7 +207,7 @@ impl Elab<'_> {
             }
         }
         let f = self.resolved_arg(&c.args[0], sc, cx)?;
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         let d =
             f.c.iter()
                 .map(|&y| diff::directional(&mut self.g, y, &seeds, &mut memo))

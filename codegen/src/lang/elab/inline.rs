@@ -5,7 +5,7 @@ use super::{At, Ctx, Elab, MAX_INLINE_DEPTH, R};
 use crate::diff;
 use crate::graph::{Graph, Id, Node};
 use crate::lang::Value;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 impl Elab<'_> {
     /// The number of the function being built (the innermost call), for the provenance of
@@ -90,7 +90,7 @@ impl Elab<'_> {
             .copied()
             .zip(args.iter().flat_map(|a| a.c.iter().copied()))
             .collect();
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         let mut c = Vec::with_capacity(body.c.len());
         for &r in &body.c {
             let mut leaf =

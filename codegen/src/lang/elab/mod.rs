@@ -27,7 +27,8 @@ use super::items::{spanned_loc, Program};
 use super::Value;
 use crate::error::{GenError, Loc};
 use crate::graph::{Graph, Id};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::{BTreeMap, BTreeSet};
 use syn::spanned::Spanned;
 
 pub(crate) type R<T> = Result<T, GenError>;
@@ -160,13 +161,13 @@ impl<'p> Elab<'p> {
             flows: Vec::new(),
             refs: Vec::new(),
             deferred: Vec::new(),
-            fn_cache: HashMap::new(),
+            fn_cache: HashMap::default(),
             funcs: Vec::new(),
             call_stack: Vec::new(),
             next_sym: 0,
             depth: 0,
-            dt_memo: HashMap::new(),
-            subst_memo: HashMap::new(),
+            dt_memo: HashMap::default(),
+            subst_memo: HashMap::default(),
             family: None,
         }
     }

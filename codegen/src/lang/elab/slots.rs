@@ -7,7 +7,8 @@ use crate::error::Loc;
 use crate::graph::{Graph, Id, Node};
 use crate::lang::system::InstanceStats;
 use crate::lang::{Shape, Value};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// A parameter, a state variable or a reference: its name, shape and input nodes.
 /// `jets[k][i]` is component i of the k-th derivative; `order` is the highest derivative (0 for
@@ -189,7 +190,7 @@ impl Elab<'_> {
                 self.flows.push(super::Flow {
                     name: flow.to_string(),
                     dynamics: BTreeMap::new(),
-                    memo: HashMap::new(),
+                    memo: HashMap::default(),
                 });
                 let last = self.flows.len() - 1;
                 &mut self.flows[last]
