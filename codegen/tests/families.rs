@@ -256,7 +256,10 @@ fn features_and_per_group_twins() {
     let files = vec![SourceFile::new("derivations/s.rs".into(), src.into())];
     let gen = generate(files).unwrap();
     let lib = &gen.files["lib.rs"];
-    assert!(lib.contains("#[cfg(feature = \"team\")]\n#[rustfmt::skip]\npub mod s_n2;"), "{lib}");
+    assert!(
+        lib.contains("#[cfg(feature = \"team\")]\n#[rustfmt::skip]\npub mod s_n2;"),
+        "{lib}"
+    );
     let text = &gen.files["s_n2.rs"];
     for (f, present) in [
         ("pub fn eval_rates_command(", true),
