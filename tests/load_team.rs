@@ -13,6 +13,10 @@
 //!   W − Σ w_b k_b‖b₃,i × b₃,i*‖² (+ the error terms), and V̇₃ of V₃ = V + ½w_Ω Σ‖ω_i − ω_i*‖² along
 //!   Ṙ_i = R_i S(Ω_i), Ω̇_i = ω̇_des,i equals that − w_Ω k_Ω Σ‖ω_i − ω_i*‖², each ≤ 0 where the
 //!   estimates are right, with every vehicle's thrust axis within 0.4 rad of its b₃,i*;
+//! - the typed controllers (`slung_runtime::load_team::n*`): each interface's command is the
+//!   generated evaluation's, and a NaN state, a rope that is not unit, a rotation that is not
+//!   one and a load in free fall are typed errors; a rope with no designed tension is reported
+//!   slack;
 //! - hover: at rest on the reference with r_i = r_i*, each vehicle's force (and a quadrotor's
 //!   thrust, its axis along it) is its weight plus its rope's tension, the tensions carry the
 //!   load's weight, and the load does not accelerate.
@@ -88,7 +92,7 @@ fn realize(
 }
 
 macro_rules! team_tests {
-    ($module:ident, $n:expr, $seed:expr) => {
+    ($module:ident, $typed:ident, $n:expr, $seed:expr) => {
         mod $module {
             use super::*;
             use slung_generated::$module as team;
@@ -257,6 +261,191 @@ macro_rules! team_tests {
             }
 
             #[test]
+            fn the_typed_controller_commands_what_the_chain_computes() {
+                use slung_runtime::load_team::{$typed as typed, Interface};
+                use slung_runtime::{ControlError, Observer, PositionLaw, Shaping};
+                let mut rng = Rng::new($seed + 300);
+                for law in [
+                    PositionLaw::Linear { k1: 1.1, k2: 1.2 },
+                    PositionLaw::Bounded {
+                        k: 1.3,
+                        shaping: Shaping::C5,
+                    },
+                ] {
+                    for observer in [Observer::OFF, Observer::DEFAULT] {
+                        let (g, s, j) = sample(&mut rng);
+                        let params = typed::Params {
+                            g: g.g,
+                            m: g.m,
+                            m_l: g.m_l,
+                            rope_length: g.rope_length,
+                            share: g.share,
+                            spread: g.spread,
+                            spread_yaw: g.spread_yaw,
+                            k_r: g.k_r,
+                            w_r: g.w_r,
+                            k_w: g.k_w,
+                            w_w: g.w_w,
+                            k_b: g.k_b,
+                            w_b: g.w_b,
+                            k_yaw: g.k_yaw,
+                            yaw: g.yaw,
+                            k_omega: g.k_omega,
+                            w_omega: g.w_omega,
+                            inertia: [g.j1, g.j2, g.j3],
+                            law,
+                            observer,
+                        };
+                        let c = typed::Controller::new(params).unwrap();
+                        let state = typed::State {
+                            p_l: v(s.p_l),
+                            v_l: v(s.v_l),
+                            r: s.r.map(v),
+                            omega: s.omega.map(v),
+                            rot: s.rot.map(|m| Matrix3::from_row_slice(&m)),
+                            omega_body: s.omega_body.map(v),
+                        };
+                        let z = typed::Estimates {
+                            z_d: v(vec3(&mut rng, 0.5)),
+                            z_a: core::array::from_fn(|_| v(vec3(&mut rng, 0.5))),
+                        };
+                        let reference = typed::Reference { jet: j.map(v) };
+                        // The generated evaluation at the ξ the observers' states give.
+                        let o = observer.effective();
+                        let mut gs = s;
+                        gs.d = [0.0; 3];
+                        gs.a = [[0.0; 3]; N];
+                        let tame = |z: Vector3<f64>, rate: Vector3<f64>, k: f64| -> [f64; 3] {
+                            if k == 0.0 {
+                                [0.0; 3]
+                            } else {
+                                (z + rate * k).into()
+                            }
+                        };
+                        gs.xi_d = tame(z.z_d, v(s.v_l), o.k_d);
+                        for i in 0..N {
+                            gs.xi_a[i] = tame(z.z_a[i], v(s.omega[i]).cross(&v(s.r[i])), o.k_a);
+                        }
+                        let mut gp = g;
+                        let k = law.gains();
+                        (gp.k1, gp.k2, gp.k) = (k.k1, k.k2, k.k);
+                        (gp.k_d, gp.d_max, gp.k_a, gp.a_max) = (o.k_d, o.d_max, o.k_a, o.a_max);
+                        let inst = c.instance();
+                        let full = team::eval(inst, &gp, &gs, &j);
+                        for interface in Interface::ALL {
+                            let cmd = c.command(interface, &state, &z, &reference).unwrap();
+                            let close = |a: &[f64], b: &[f64]| {
+                                a.iter()
+                                    .zip(b)
+                                    .all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + y.abs()))
+                            };
+                            match cmd.flight {
+                                typed::FlightCommand::Force { force } => {
+                                    for i in 0..N {
+                                        assert!(close(force[i].as_slice(), &full.vehicle_force[i]));
+                                    }
+                                }
+                                typed::FlightCommand::Rates { thrust, body_rates } => {
+                                    assert!(close(&thrust, &full.thrust));
+                                    for i in 0..N {
+                                        assert!(close(
+                                            body_rates[i].as_slice(),
+                                            &full.body_rates[i]
+                                        ));
+                                    }
+                                }
+                                typed::FlightCommand::Torque { thrust, torque } => {
+                                    assert!(close(&thrust, &full.thrust));
+                                    for i in 0..N {
+                                        assert!(close(torque[i].as_slice(), &full.torque[i]));
+                                    }
+                                }
+                            }
+                            assert!(close(&cmd.tension, &full.tension), "{interface}");
+                            assert_eq!(cmd.slack, full.tension.map(|t| t <= 0.0));
+                            assert!(close(cmd.estimate.d_hat.as_slice(), &full.d_hat));
+                        }
+                        // Refusals, typed.
+                        let mut nan = state;
+                        nan.omega[N - 1].x = f64::NAN;
+                        let e = c
+                            .command(Interface::Rates, &nan, &z, &reference)
+                            .unwrap_err();
+                        assert!(
+                            matches!(e, ControlError::NonFinite { field: "omega", .. }),
+                            "{e}"
+                        );
+                        let mut long = state;
+                        long.r[0] *= 1.1;
+                        let e = c
+                            .command(Interface::Force, &long, &z, &reference)
+                            .unwrap_err();
+                        assert!(matches!(e, ControlError::NotUnit { .. }), "{e}");
+                        let mut skew = state;
+                        skew.rot[N - 1] *= 1.1;
+                        let e = c
+                            .command(Interface::Torque, &skew, &z, &reference)
+                            .unwrap_err();
+                        assert!(matches!(e, ControlError::NotRotation { .. }), "{e}");
+                    }
+                }
+                // Free fall: U_l = 0 (the reference falls with g, at rest on it, no observers).
+                let (g, _, _) = sample(&mut rng);
+                let params = typed::Params {
+                    g: g.g,
+                    m: g.m,
+                    m_l: g.m_l,
+                    rope_length: g.rope_length,
+                    share: g.share,
+                    spread: g.spread,
+                    spread_yaw: g.spread_yaw,
+                    k_r: g.k_r,
+                    w_r: g.w_r,
+                    k_w: g.k_w,
+                    w_w: g.w_w,
+                    k_b: g.k_b,
+                    w_b: g.w_b,
+                    k_yaw: g.k_yaw,
+                    yaw: g.yaw,
+                    k_omega: g.k_omega,
+                    w_omega: g.w_omega,
+                    inertia: [g.j1, g.j2, g.j3],
+                    law: PositionLaw::Linear { k1: 1.0, k2: 1.5 },
+                    observer: Observer::OFF,
+                };
+                let c = typed::Controller::new(params).unwrap();
+                let mut reference = typed::Reference::setpoint(Vector3::zeros());
+                reference.jet[2] = Vector3::new(0.0, 0.0, -g.g);
+                let state = typed::State {
+                    p_l: Vector3::zeros(),
+                    v_l: Vector3::zeros(),
+                    r: [Vector3::z(); N],
+                    omega: [Vector3::zeros(); N],
+                    rot: [Matrix3::identity(); N],
+                    omega_body: [Vector3::zeros(); N],
+                };
+                let e = c
+                    .command(
+                        Interface::Rates,
+                        &state,
+                        &typed::Estimates::ZERO,
+                        &reference,
+                    )
+                    .unwrap_err();
+                assert!(
+                    matches!(e, ControlError::SingularForce { field: "U_l", .. }),
+                    "{e}"
+                );
+                // Bad parameters are refused by name.
+                let e = typed::Controller::new(typed::Params {
+                    m_l: -1.0,
+                    ..params
+                })
+                .unwrap_err();
+                assert!(e.to_string().contains("m_l"), "{e}");
+            }
+
+            #[test]
             fn at_hover_each_vehicle_carries_its_weight_and_its_rope() {
                 let mut rng = Rng::new($seed + 200);
                 for inst in team::Instance::ALL {
@@ -305,6 +494,6 @@ macro_rules! team_tests {
     };
 }
 
-team_tests!(load_team_n2, 2, 2300);
-team_tests!(load_team_n3, 3, 3300);
-team_tests!(load_team_n4, 4, 4300);
+team_tests!(load_team_n2, n2, 2, 2300);
+team_tests!(load_team_n3, n3, 3, 3300);
+team_tests!(load_team_n4, n4, 4, 4300);

@@ -37,6 +37,8 @@ pub mod estimator;
 pub mod law;
 pub mod load;
 pub mod load_quadrotor;
+#[cfg(feature = "team")]
+pub mod load_team;
 pub mod observer;
 pub mod quad2d;
 pub mod quad3d;
