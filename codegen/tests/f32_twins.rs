@@ -61,7 +61,11 @@ fn only_the_asked_for_functions_have_f32_twins() {
 fn a_malformed_f32_attribute_is_an_error_at_its_place() {
     for (attr, col, words) in [
         // Another word names a command group, which this system does not have.
-        ("#[f32(everything)]", "7", "`everything` is not a command group of `s`"),
+        (
+            "#[f32(everything)]",
+            "7",
+            "`everything` is not a command group of `s`",
+        ),
         ("#[f32(commands, commands)]", "17", "expected `commands`"),
         ("#[f32(commands, rates)]", "17", "expected `commands`"),
         ("#[f32()]", "1", "empty #[f32()]"),
