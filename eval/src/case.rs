@@ -10,7 +10,7 @@ use slung_runtime::{
 pub(crate) type R<T> = Result<T, String>;
 
 /// The systems a line may name, for messages.
-const SYSTEMS: &str = "quad2d, quad3d, load, load_quadrotor or rope_estimator";
+const SYSTEMS: &str = "quad2d, quad3d, load, load_quadrotor, load_team or rope_estimator";
 
 /// One parsed input line.
 // One value per input line, parsed and evaluated at once: the size does not matter.
@@ -28,6 +28,9 @@ pub enum Case {
     ),
     /// One period of the rope estimator (`crate::estimator`).
     RopeEstimator(Box<crate::estimator::Request>),
+    /// One load on N ropes (`crate::team`), parsed where N is known.
+    #[cfg(feature = "team")]
+    LoadTeam(Map<String, Value>),
 }
 
 /// Every key of the line is one its system reads: a misspelt gain is an error, not a default.
@@ -125,24 +128,29 @@ impl Observed {
             }
             Some(_) => return Err("`estimates` is not an object (`z_d`, `z_a`)".into()),
         };
-        let period = match obj.get("period") {
-            None => None,
-            Some(v) => {
-                let h = number(v, "period")?;
-                if h <= 0.0 {
-                    return Err(format!("`period` = {h} must be > 0 (s)"));
-                }
-                Some(h)
-            }
-        };
+        let period = period(obj)?;
         Ok(Observed { z, period, report })
+    }
+}
+
+/// The control period to advance the observers' states by (`period`, optional, > 0).
+pub(crate) fn period(obj: &Map<String, Value>) -> R<Option<f64>> {
+    match obj.get("period") {
+        None => Ok(None),
+        Some(v) => {
+            let h = number(v, "period")?;
+            if h <= 0.0 {
+                return Err(format!("`period` = {h} must be > 0 (s)"));
+            }
+            Ok(Some(h))
+        }
     }
 }
 
 /// The observers' gains and bounds of a line: `k_d`, `k_a` (default 0: no estimate), each with
 /// its bound `d_max`, `a_max`, required where the gain is given and not 0 (a zero gain turns
 /// its estimate off and its bound is ignored: [`Observer`]).
-fn observer(params: &Map<String, Value>) -> R<Observer> {
+pub(crate) fn observer(params: &Map<String, Value>) -> R<Observer> {
     let pair = |gain: &str, bound: &str, off: f64| -> R<(f64, f64)> {
         let k = param_or(params, gain, 0.0)?;
         match params.get(bound) {
@@ -164,7 +172,7 @@ fn observer(params: &Map<String, Value>) -> R<Observer> {
 }
 
 /// A parameter that may be absent (then `default`).
-fn param_or(params: &Map<String, Value>, name: &str, default: f64) -> R<f64> {
+pub(crate) fn param_or(params: &Map<String, Value>, name: &str, default: f64) -> R<f64> {
     match params.get(name) {
         Some(v) => number(v, &format!("params.{name}")),
         None => Ok(default),
@@ -176,7 +184,7 @@ pub(crate) fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> 
         .ok_or_else(|| format!("missing field `{path}{name}`"))
 }
 
-fn object<'a>(obj: &'a Map<String, Value>, name: &str) -> R<&'a Map<String, Value>> {
+pub(crate) fn object<'a>(obj: &'a Map<String, Value>, name: &str) -> R<&'a Map<String, Value>> {
     field(obj, name, "")?
         .as_object()
         .ok_or_else(|| format!("`{name}` is not an object"))
@@ -250,11 +258,11 @@ pub(crate) fn number(v: &Value, path: &str) -> R<f64> {
     }
 }
 
-fn param(params: &Map<String, Value>, name: &str) -> R<f64> {
+pub(crate) fn param(params: &Map<String, Value>, name: &str) -> R<f64> {
     number(field(params, name, "params.")?, &format!("params.{name}"))
 }
 
-fn array(v: &Value, len: usize, path: &str) -> R<Vec<f64>> {
+pub(crate) fn array(v: &Value, len: usize, path: &str) -> R<Vec<f64>> {
     let a = v
         .as_array()
         .ok_or_else(|| format!("`{path}` is not an array"))?;
@@ -325,7 +333,7 @@ fn jet<const N: usize, const K: usize>(obj: &Map<String, Value>) -> R<[SVector<f
 /// first `needed`, the derivatives beyond are zero (they do not reach the outputs the answer
 /// holds); longer jets are read (each entry must still be N finite numbers) and their further
 /// entries ignored, so that a client can send one jet to every system and interface.
-fn jet_of_len<const N: usize, const K: usize>(
+pub(crate) fn jet_of_len<const N: usize, const K: usize>(
     obj: &Map<String, Value>,
     needed: usize,
 ) -> R<[SVector<f64, N>; K]> {
@@ -349,7 +357,7 @@ fn jet_of_len<const N: usize, const K: usize>(
     Ok(out)
 }
 
-fn law(obj: &Map<String, Value>, params: &Map<String, Value>) -> R<PositionLaw> {
+pub(crate) fn law(obj: &Map<String, Value>, params: &Map<String, Value>) -> R<PositionLaw> {
     let law = field(obj, "law", "")?
         .as_str()
         .ok_or("`law` is not a string")?;
@@ -396,6 +404,15 @@ impl Case {
             .ok_or("`system` is not a string")?;
         if system == "rope_estimator" {
             return crate::estimator::Request::parse(obj).map(|r| Case::RopeEstimator(Box::new(r)));
+        }
+        if system == "load_team" {
+            #[cfg(feature = "team")]
+            return Ok(Case::LoadTeam(obj.clone()));
+            #[cfg(not(feature = "team"))]
+            return Err(
+                "`load_team` is in builds with the `team` feature (`cargo build --release --features team`)"
+                    .into(),
+            );
         }
         if !matches!(system, "quad2d" | "quad3d" | "load" | "load_quadrotor") {
             return Err(format!("unknown system `{system}` ({SYSTEMS})"));
@@ -537,6 +554,8 @@ impl Case {
         let mut m = Outputs::default();
         match self {
             Case::RopeEstimator(r) => return r.outputs(),
+            #[cfg(feature = "team")]
+            Case::LoadTeam(obj) => return crate::team::outputs(obj),
             Case::Quad2d(p, s, r) => {
                 let c = quad2d::Controller::new(*p).map_err(|e| e.to_string())?;
                 let c = c.control(s, r).map_err(|e| e.to_string())?;

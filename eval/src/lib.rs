@@ -4,6 +4,8 @@
 
 mod case;
 mod estimator;
+#[cfg(feature = "team")]
+mod team;
 
 pub use case::Case;
 use serde_json::{Map, Value};

@@ -6,3 +6,5 @@
 mod input_forms;
 mod observers;
 mod rope_estimator;
+#[cfg(feature = "team")]
+mod team;
