@@ -1,6 +1,8 @@
 //! The team plant (`slung_sim::team`): N quadrotors carrying one point-mass load on N ropes.
 //! Hover statics, free flight (momentum and constraint drift), slack and re-tension with the
-//! joint impulse, simultaneous events, and N = 2, 3, 4 on the driver.
+//! joint impulse, simultaneous events, and N = 2, 3, 4 on the driver. With the `team` feature,
+//! `acceptance`: the team controllers in the closed loop (`cargo test -p slung-sim --features
+//! team --test sim sim_team`).
 
 use crate::common::Script;
 use core::f64::consts::PI;
@@ -1027,4 +1029,500 @@ fn rk4_on_the_team_converges_at_fourth_order() {
     println!("RK4 differences {e1:.3e}, {e2:.3e}: ratio {:.2} (order {:.2}); tensions at 1 s {tensions:?}", e1 / e2, (e1 / e2).log2());
     assert!(tensions.iter().all(|t| *t > 0.0));
     assert!((e1 / e2).log2() > 3.7, "{e1:e} {e2:e}");
+}
+
+/// Issue 23's closed loop: the team controllers (`slung_runtime::load_team`) flying the team
+/// plant (`slung_sim::team::TeamLaw`, feature `team`). Each vehicle issue 11's acceptance
+/// quadrotor (0.75 kg, J = (0.0053, 0.0049, 0.0098) kg m²) on four rotors of 0–4 N at 0.17 m
+/// in X (no lag; rate loop τ 20 ms), the load 1 kg on ropes of 1 m, control at 250 Hz under
+/// zero-order hold, the rates interface unless said otherwise; the single vehicle's acceptance
+/// gains unchanged (bounded c5, k = 1), the spread s = tan 30° m_l g/N (ropes 30° from
+/// vertical at hover: vehicles 0.5 m from the load's vertical, 1.0 / 0.87 / 0.71 m apart for
+/// N = 2 / 3 / 4). Each test prints its figures (`-- --nocapture`); all of them together take
+/// ~3 s in a debug build.
+#[cfg(feature = "team")]
+mod acceptance {
+    use super::G;
+    use nalgebra::{Matrix3, Vector3};
+    use slung_runtime::load_quadrotor;
+    use slung_runtime::load_team::{n2, n3, n4, Interface};
+    use slung_runtime::ControlError;
+    use slung_runtime::{Observer, PositionLaw, Shaping};
+    use slung_sim::driver::{simulate, Method, Run, SimError, SimOptions};
+    use slung_sim::team::law::rotor_inputs;
+    use slung_sim::team::{
+        min_vehicle_separation, ForceTeam, Observed, ObservedTeam, Team, TeamCommand,
+        TeamController, TeamEstimates, TeamFlight, TeamLaw, TeamState, TeamView, TeamWind,
+        VehicleParams,
+    };
+    use slung_sim::trajectory::{Jet, Setpoint, Trajectory};
+    use slung_sim::{Circle, Rotors};
+
+    /// Each vehicle: issue 11's acceptance quadrotor with rotors of 0–4 N (no vehicle can
+    /// hover with the load alone: 4 × 4 N < (0.75 + 1.0) × 9.81 N).
+    const M_V: f64 = 0.75;
+    const M_LOAD: f64 = 1.0;
+    const ROPE: f64 = 1.0;
+    const J: [f64; 3] = [0.0053, 0.0049, 0.0098];
+    const START: Vector3<f64> = Vector3::new(0.0, 0.0, 2.0);
+
+    fn rotors() -> Rotors {
+        Rotors {
+            arm: 0.17,
+            max_force: 4.0,
+            ..Rotors::default()
+        }
+    }
+
+    fn plant<const N: usize>(wind: TeamWind<N>) -> ObservedTeam<N> {
+        let inertia = Matrix3::from_diagonal(&Vector3::from(J));
+        let v = VehicleParams::new(M_V, ROPE, inertia, rotors());
+        Observed::new(
+            Team::new(G, M_LOAD, [v; N])
+                .unwrap()
+                .with_wind(wind)
+                .unwrap(),
+        )
+    }
+
+    /// The controller's setup: the single vehicle's acceptance gains, the observers, and the
+    /// rope angle from vertical at hover that the spread force gives (equal shares:
+    /// tan β = s N/(m_l g)).
+    #[derive(Clone, Copy, Debug)]
+    struct Setup {
+        gains: load_quadrotor::Params,
+        observer: Observer,
+        rope_angle_deg: f64,
+    }
+
+    impl Setup {
+        fn acceptance() -> Self {
+            Setup {
+                gains: load_quadrotor::Params {
+                    observer: Observer::OFF,
+                    g: G,
+                    m: M_V,
+                    m_l: M_LOAD,
+                    rope_length: ROPE,
+                    k_r: 2.0,
+                    w_r: 15.0,
+                    k_w: 3.0,
+                    w_w: 1.0,
+                    k_b: 10.0,
+                    w_b: 3.0,
+                    k_yaw: 1.0,
+                    yaw: 0.0,
+                    k_omega: 25.0,
+                    w_omega: 0.5,
+                    inertia: J,
+                    law: PositionLaw::Bounded {
+                        k: 1.0,
+                        shaping: Shaping::C5,
+                    },
+                },
+                observer: Observer::OFF,
+                rope_angle_deg: 30.0,
+            }
+        }
+
+        fn spread(&self, n: usize) -> f64 {
+            self.rope_angle_deg.to_radians().tan() * M_LOAD * G / n as f64
+        }
+    }
+
+    /// The controllers of every N built from a [`Setup`].
+    trait Build<const N: usize>: TeamController<N> + Sized {
+        fn build(s: &Setup) -> Self;
+    }
+
+    macro_rules! build {
+        ($m:ident) => {
+            impl Build<{ $m::N }> for $m::Controller {
+                fn build(s: &Setup) -> Self {
+                    let g = &s.gains;
+                    $m::Controller::new($m::Params {
+                        g: g.g,
+                        m: [g.m; $m::N],
+                        m_l: g.m_l,
+                        rope_length: [g.rope_length; $m::N],
+                        share: [1.0; $m::N],
+                        spread: s.spread($m::N),
+                        spread_yaw: 0.0,
+                        k_r: g.k_r,
+                        w_r: g.w_r,
+                        k_w: g.k_w,
+                        w_w: g.w_w,
+                        k_b: g.k_b,
+                        w_b: g.w_b,
+                        k_yaw: g.k_yaw,
+                        yaw: g.yaw,
+                        k_omega: g.k_omega,
+                        w_omega: g.w_omega,
+                        inertia: g.inertia,
+                        law: g.law,
+                        observer: s.observer,
+                    })
+                    .unwrap()
+                }
+            }
+        };
+    }
+    build!(n2);
+    build!(n3);
+    build!(n4);
+
+    /// Control at 250 Hz under zero-order hold, four RK4 steps a period.
+    fn opts(t_end: f64) -> SimOptions {
+        SimOptions {
+            t_end,
+            dt: 0.004,
+            method: Method::Rk4 { substeps: 4 },
+            record_every: 1,
+            ..SimOptions::default()
+        }
+    }
+
+    type TeamRun<const N: usize> = Run<(TeamState<N>, TeamEstimates<N>), TeamCommand<N>>;
+
+    /// What a run did.
+    #[derive(Debug)]
+    struct Figures {
+        /// RMS of ‖p_l − p*‖ over t ≥ `from` (m).
+        rmse: f64,
+        /// The last time ‖p_l − p*‖ > 1 cm (s).
+        settled: f64,
+        final_error: f64,
+        /// Samples after 2 s with a slack rope, and slack events over the run.
+        slack_samples_after_2s: usize,
+        slack_events: usize,
+        min_separation: f64,
+        /// The largest commanded thrust of a vehicle (N; the rotors give ≤ 16 N).
+        max_thrust: f64,
+        /// The fraction of the samples with a rotor command outside [0, 4 N].
+        saturated_fraction: f64,
+        max_tilt_deg: f64,
+        min_tension: f64,
+    }
+
+    fn figures<const N: usize>(plant: &ObservedTeam<N>, run: &TeamRun<N>, from: f64) -> Figures {
+        let team = &plant.plant;
+        let err = |s: &slung_sim::Sample<_, _>| {
+            let x: &(TeamState<N>, TeamEstimates<N>) = &s.state;
+            (x.0.p_l - s.reference[0]).norm()
+        };
+        let late: Vec<f64> = run
+            .samples
+            .iter()
+            .filter(|s| s.t >= from)
+            .map(|s| err(s).powi(2))
+            .collect();
+        let mut f = Figures {
+            rmse: (late.iter().sum::<f64>() / late.len() as f64).sqrt(),
+            settled: 0.0,
+            final_error: err(run.samples.last().unwrap()),
+            slack_samples_after_2s: 0,
+            slack_events: run.summary.slack_count(),
+            min_separation: f64::INFINITY,
+            max_thrust: 0.0,
+            saturated_fraction: 0.0,
+            max_tilt_deg: 0.0,
+            min_tension: f64::INFINITY,
+        };
+        let mut saturated = 0;
+        for s in &run.samples {
+            let x = &s.state.0;
+            let u = rotor_inputs(&s.command.flight);
+            if err(s) > 0.01 {
+                f.settled = s.t;
+            }
+            if s.t >= 2.0 && !x.taut.iter().all(|&t| t) {
+                f.slack_samples_after_2s += 1;
+            }
+            f.min_separation = f.min_separation.min(min_vehicle_separation(x));
+            if let TeamFlight::Rates { thrust, .. } | TeamFlight::Torque { thrust, .. } =
+                s.command.flight
+            {
+                f.max_thrust = thrust.iter().copied().fold(f.max_thrust, f64::max);
+            }
+            if (0..N).any(|i| team.saturated(i, &x.vehicles[i], &u[i])) {
+                saturated += 1;
+            }
+            for v in &x.vehicles {
+                let tilt = v.rot[(2, 2)].clamp(-1.0, 1.0).acos().to_degrees();
+                f.max_tilt_deg = f.max_tilt_deg.max(tilt);
+            }
+            let t = team.tensions_at(s.t, x, &u);
+            f.min_tension = t.iter().copied().fold(f.min_tension, f64::min);
+        }
+        f.saturated_fraction = saturated as f64 / run.samples.len() as f64;
+        f
+    }
+
+    /// The load on `traj` from p*(0) + `offset` at p*'s velocity, settled onto the
+    /// controller's hover there (ropes along rᵢ*, thrust axes along Uᵢ), the observers at 0.
+    fn fly_law<C: TeamController<N>, const N: usize>(
+        law: &TeamLaw<C>,
+        traj: &dyn Trajectory,
+        offset: Vector3<f64>,
+        wind: TeamWind<N>,
+        t_end: f64,
+        from: f64,
+    ) -> Result<Figures, SimError> {
+        let plant = plant::<N>(wind);
+        let jet = traj.jet(0.0);
+        let x0 = law
+            .settled(&plant.plant, jet[0] + offset, jet[1], &jet)
+            .unwrap();
+        let run = simulate(&plant, law, traj, (x0, TeamEstimates::ZERO), &opts(t_end))?;
+        Ok(figures(&plant, &run, from))
+    }
+
+    fn fly<C: Build<N>, const N: usize>(
+        setup: &Setup,
+        interface: Interface,
+        traj: &dyn Trajectory,
+        offset: Vector3<f64>,
+        wind: TeamWind<N>,
+        t_end: f64,
+        from: f64,
+    ) -> Figures {
+        let law = TeamLaw::new(C::build(setup), interface);
+        fly_law(&law, traj, offset, wind, t_end, from).unwrap_or_else(|e| panic!("N = {N}: {e}"))
+    }
+
+    /// The 1 m circle of period 8 s about [`START`].
+    fn circle() -> Circle {
+        Circle::new(START, 1.0, 2.0 * core::f64::consts::PI / 8.0)
+    }
+
+    /// The circle's bounds (measured: rates RMSE 1.3–1.8e-4 m, torque 3.6–4.3e-5 m, separation
+    /// ≥ 0.69 m, thrust ≤ 12.8 N (N = 2: its hover alone takes 12.6 N), no slack, no saturation).
+    fn circle_bounds(f: &Figures) -> Result<(), String> {
+        let ok = f.rmse <= 1e-3
+            && f.slack_samples_after_2s == 0
+            && f.slack_events == 0
+            && f.min_separation >= 0.6
+            && f.max_thrust <= 14.0
+            && f.saturated_fraction == 0.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("{f:?}"))
+        }
+    }
+
+    /// 8 s on the circle then its second period: the load's RMSE over 8–16 s.
+    fn circle_of<C: Build<N>, const N: usize>(interface: Interface) {
+        let f = fly::<C, N>(
+            &Setup::acceptance(),
+            interface,
+            &circle(),
+            Vector3::zeros(),
+            TeamWind::default(),
+            16.0,
+            8.0,
+        );
+        println!("N = {N}, circle, {interface}: {f:?}");
+        circle_bounds(&f).unwrap();
+    }
+
+    #[test]
+    fn circle_on_the_rates_interface_within_a_millimetre() {
+        circle_of::<n2::Controller, 2>(Interface::Rates);
+        circle_of::<n3::Controller, 3>(Interface::Rates);
+        circle_of::<n4::Controller, 4>(Interface::Rates);
+    }
+
+    #[test]
+    fn circle_on_the_torque_interface_within_a_millimetre() {
+        circle_of::<n2::Controller, 2>(Interface::Torque);
+        circle_of::<n3::Controller, 3>(Interface::Torque);
+        circle_of::<n4::Controller, 4>(Interface::Torque);
+    }
+
+    /// From `d` m along x of [`START`] to it (a step of the setpoint), 20 s.
+    fn offset_of<C: Build<N>, const N: usize>(d: f64) -> Figures {
+        let f = fly::<C, N>(
+            &Setup::acceptance(),
+            Interface::Rates,
+            &Setpoint::new(START),
+            Vector3::x() * d,
+            TeamWind::default(),
+            20.0,
+            15.0,
+        );
+        println!("N = {N}, {d} m step, rates: {f:?}");
+        f
+    }
+
+    /// Measured: settled within 1 cm after 2.4–3.3 s, tilt ≤ 23°, separation ≥ 0.67 m,
+    /// thrust ≤ 13.5 N, no slack, no saturation.
+    fn step_of<C: Build<N>, const N: usize>() {
+        let f = offset_of::<C, N>(1.0);
+        let ok = f.settled <= 6.0
+            && f.final_error < 1e-6
+            && f.max_tilt_deg < 45.0
+            && f.min_separation >= 0.6
+            && f.slack_events == 0
+            && f.saturated_fraction == 0.0;
+        assert!(ok, "{f:?}");
+    }
+
+    #[test]
+    fn one_metre_step_settles_within_a_centimetre() {
+        step_of::<n2::Controller, 2>();
+        step_of::<n3::Controller, 3>();
+        step_of::<n4::Controller, 4>();
+    }
+
+    /// Measured: settled within 1 cm after 5.4–6.3 s, tilt ≤ 27°, separation ≥ 0.66 m,
+    /// thrust ≤ 13.6 N, no slack, no saturation.
+    fn five_metres_of<C: Build<N>, const N: usize>() {
+        let f = offset_of::<C, N>(5.0);
+        let ok = f.settled <= 10.0
+            && f.final_error < 1e-6
+            && f.max_tilt_deg < 45.0
+            && f.min_separation >= 0.6
+            && f.slack_events == 0
+            && f.saturated_fraction == 0.0;
+        assert!(ok, "{f:?}");
+    }
+
+    #[test]
+    fn five_metre_offset_converges_without_a_flip() {
+        five_metres_of::<n2::Controller, 2>();
+        five_metres_of::<n3::Controller, 3>();
+        five_metres_of::<n4::Controller, 4>();
+    }
+
+    /// 0.3 N on the load (x) and 0.5 N on vehicle 0 (y) on the circle: the observers
+    /// (`Observer::DEFAULT`) bring the RMSE over 8–16 s from 11–12 cm to 2.2–2.5 mm (measured).
+    fn wind_of<C: Build<N>, const N: usize>() {
+        let mut w = [Vector3::zeros(); N];
+        w[0] = Vector3::new(0.0, 0.5, 0.0);
+        let wind = TeamWind::constant(Vector3::new(0.3, 0.0, 0.0), w);
+        let off = Setup::acceptance();
+        let on = Setup {
+            observer: Observer::DEFAULT,
+            ..off
+        };
+        let c = circle();
+        let z = Vector3::zeros();
+        let blind = fly::<C, N>(&off, Interface::Rates, &c, z, wind, 16.0, 8.0);
+        let f = fly::<C, N>(&on, Interface::Rates, &c, z, wind, 16.0, 8.0);
+        println!("N = {N}, circle in wind, observers off: {blind:?}");
+        println!("N = {N}, circle in wind, observers on: {f:?}");
+        assert!(blind.rmse > 0.05, "{blind:?}");
+        let ok = f.rmse <= 1e-2
+            && f.slack_samples_after_2s == 0
+            && f.min_separation >= 0.6
+            && f.max_thrust <= 14.0
+            && f.saturated_fraction == 0.0;
+        assert!(ok, "{f:?}");
+    }
+
+    #[test]
+    fn wind_on_the_load_and_one_vehicle_is_rejected_by_the_observers() {
+        wind_of::<n2::Controller, 2>();
+        wind_of::<n3::Controller, 3>();
+        wind_of::<n4::Controller, 4>();
+    }
+
+    /// Point-mass vehicles on the force interface ([`ForceTeam`]): the circle, N = 3.
+    #[test]
+    fn fully_actuated_team_on_the_force_interface() {
+        let plant = Observed::new(ForceTeam::new(plant::<3>(TeamWind::default()).plant));
+        let law = TeamLaw::new(
+            n3::Controller::build(&Setup::acceptance()),
+            Interface::Force,
+        );
+        let c = circle();
+        let jet = c.jet(0.0);
+        let x0 = law
+            .settled(&plant.plant.team, jet[0], jet[1], &jet)
+            .unwrap();
+        let run = simulate(&plant, &law, &c, (x0, TeamEstimates::ZERO), &opts(16.0)).unwrap();
+        let late: Vec<f64> = run
+            .samples
+            .iter()
+            .filter(|s| s.t >= 8.0)
+            .map(|s| (s.state.0.p_l - s.reference[0]).norm_squared())
+            .collect();
+        let rmse = (late.iter().sum::<f64>() / late.len() as f64).sqrt();
+        let separation = run
+            .samples
+            .iter()
+            .map(|s| min_vehicle_separation(&s.state.0))
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "N = 3, circle, force on point masses: RMSE {rmse:.3e} m, separation {separation:.3} m, {} slack events",
+            run.summary.slack_count()
+        );
+        assert!(rmse <= 1e-3 && separation >= 0.6 && run.summary.slack_count() == 0);
+    }
+
+    /// A controller fed a wrong view of the team: the ropes' rates with the wrong sign, or
+    /// every vehicle level (Rᵢ = I).
+    struct Broken<C> {
+        inner: C,
+        wrong_rate_sign: bool,
+    }
+
+    impl<C: TeamController<N>, const N: usize> TeamController<N> for Broken<C> {
+        fn team_command(
+            &self,
+            interface: Interface,
+            x: &TeamView<N>,
+            z: &TeamEstimates<N>,
+            jet: &Jet,
+        ) -> Result<TeamCommand<N>, ControlError> {
+            let mut v = *x;
+            if self.wrong_rate_sign {
+                v.omega_rope = v.omega_rope.map(|w| -w);
+            } else {
+                v.rot = [Matrix3::identity(); N];
+            }
+            self.inner.team_command(interface, &v, z, jet)
+        }
+    }
+
+    /// The circle's bounds catch a broken controller (N = 3): a wrong state mapping (measured:
+    /// the ropes chatter slack, over 10,000 events by 1.7 s) and a wrong load mass (flies,
+    /// RMSE 0.17 m) each fail them.
+    #[test]
+    fn the_circle_bounds_fail_broken_controllers() {
+        for wrong_rate_sign in [true, false] {
+            let law = TeamLaw::new(
+                Broken {
+                    inner: n3::Controller::build(&Setup::acceptance()),
+                    wrong_rate_sign,
+                },
+                Interface::Rates,
+            );
+            let f = fly_law(
+                &law,
+                &circle(),
+                Vector3::zeros(),
+                TeamWind::default(),
+                16.0,
+                8.0,
+            );
+            println!("N = 3, circle, broken (wrong rate sign: {wrong_rate_sign}): {f:?}");
+            assert!(f.map_or(true, |f| circle_bounds(&f).is_err()));
+        }
+        // The controller told a 10 % heavier load: flies, but off the circle's RMSE bound.
+        let mut setup = Setup::acceptance();
+        setup.gains.m_l *= 1.1;
+        let law = TeamLaw::new(n3::Controller::build(&setup), Interface::Rates);
+        let f = fly_law(
+            &law,
+            &circle(),
+            Vector3::zeros(),
+            TeamWind::default(),
+            16.0,
+            8.0,
+        );
+        println!("N = 3, circle, the controller's m_l 10 % high: {f:?}");
+        assert!(f.map_or(true, |f| circle_bounds(&f).is_err()));
+    }
 }

@@ -41,11 +41,21 @@
 //! rope directions rᵢ and rope rates ωᵢ = rᵢ × (vᵢ − v_l)/Lᵢ, attitudes and body rates),
 //! [`TeamState::from_view`] (back), [`Team::tensions_at`] (Tᵢ, N), [`min_vehicle_separation`],
 //! and [`Team::rope_stats`] over a run's samples.
+//!
+//! [`law`] (feature `team`): the team controllers of `slung_runtime::load_team` on these
+//! plants, with their observers' states beside the plant's ([`law::Observed`]).
 
 pub mod force;
+#[cfg(feature = "team")]
+pub mod law;
 pub mod lcp;
 
 pub use force::{ForceInput, ForceTeam};
+#[cfg(feature = "team")]
+pub use law::{
+    Observed, ObservedForceTeam, ObservedTeam, TeamCommand, TeamController, TeamEstimates,
+    TeamFlight, TeamLaw,
+};
 
 use super::disturbance::{BodyWind, Wind};
 use super::ode::{OdeState, Tangent};
