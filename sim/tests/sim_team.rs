@@ -1048,7 +1048,8 @@ mod acceptance {
     use slung_runtime::load_team::{n2, n3, n4, Interface};
     use slung_runtime::ControlError;
     use slung_runtime::{Observer, PositionLaw, Shaping};
-    use slung_sim::driver::{simulate, Method, Run, SimError, SimOptions};
+    use slung_sim::driver::{simulate, ControlMode, Method, Run, SimError, SimOptions};
+    use slung_sim::ode::Tangent;
     use slung_sim::team::law::rotor_inputs;
     use slung_sim::team::{
         min_vehicle_separation, ForceTeam, Observed, ObservedTeam, Team, TeamCommand,
@@ -1524,5 +1525,35 @@ mod acceptance {
         );
         println!("N = 3, circle, the controller's m_l 10 % high: {f:?}");
         assert!(f.map_or(true, |f| circle_bounds(&f).is_err()));
+    }
+
+    /// The observers' states ride beside the plant's (`Observed`): held over each control
+    /// period (forward Euler) or evaluated in every RK4 stage (continuous mode), the two runs
+    /// agree (N = 3, observers on, the calm circle; measured: RMSE 2.7e-4 and 3.0e-4 m, the
+    /// final z within 3.0e-3 of each other, ‖z_d‖ ≈ 3.9 m/s²).
+    #[test]
+    fn observers_integrate_alike_held_and_continuous() {
+        let plant = plant::<3>(TeamWind::default());
+        let on = Setup {
+            observer: Observer::DEFAULT,
+            ..Setup::acceptance()
+        };
+        let law = TeamLaw::new(n3::Controller::build(&on), Interface::Rates);
+        let c = circle();
+        let jet = c.jet(0.0);
+        let x0 = law.settled(&plant.plant, jet[0], jet[1], &jet).unwrap();
+        let z = [ControlMode::ZeroOrderHold, ControlMode::Continuous].map(|mode| {
+            let o = SimOptions { mode, ..opts(16.0) };
+            let run = simulate(&plant, &law, &c, (x0, TeamEstimates::ZERO), &o).unwrap();
+            let f = figures(&plant, &run, 8.0);
+            println!("N = 3, circle, observers on, {mode:?}: {f:?}");
+            circle_bounds(&f).unwrap();
+            run.samples.last().unwrap().state.1
+        });
+        let diff = (0..12)
+            .map(|k| (z[0].component(k) - z[1].component(k)).abs())
+            .fold(0.0, f64::max);
+        println!("final z: {:?}; largest difference {diff:.2e}", z[0]);
+        assert!(z[0].z_d.norm() > 1.0 && diff < 1e-2, "{z:?}");
     }
 }

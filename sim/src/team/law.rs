@@ -12,7 +12,8 @@
 //!   advances a single vehicle's observers (and as a flight computer would); in continuous mode
 //!   ż is evaluated in every stage. [`Law::estimate`] reports d̂ and the largest âᵢ (for the
 //!   run's summary) with a zero rate, so the driver's own states stay zero.
-//! - The team controllers compute no V: [`Law::lyapunov`] is (NaN, NaN).
+//! - The team controllers compute no V: [`Law::lyapunov`] is (0, 0) (finite: the continuous
+//!   mode integrates V̇ with the state, and a NaN would end the run as a non-finite state).
 //! - One type per N in the runtime (`n2::Controller`, …): [`TeamController`] is implemented
 //!   for the three, so the law is written once, generic over N.
 
@@ -396,9 +397,9 @@ impl<C: TeamController<N>, const N: usize> Law<ObservedTeam<N>> for TeamLaw<C> {
     fn input(&self, c: &TeamCommand<N>) -> (TeamInput<N>, TeamEstimates<N>) {
         (rotor_inputs(&c.flight), c.rate)
     }
-    /// Not computed by the team controllers.
+    /// Not computed by the team controllers: zero.
     fn lyapunov(_c: &TeamCommand<N>) -> (f64, f64) {
-        (f64::NAN, f64::NAN)
+        (0.0, 0.0)
     }
     fn estimate(c: &TeamCommand<N>) -> Option<Estimate> {
         Some(summary_estimate(c))
@@ -425,7 +426,7 @@ impl<C: TeamController<N>, const N: usize> Law<ObservedForceTeam<N>> for TeamLaw
         (force, c.rate)
     }
     fn lyapunov(_c: &TeamCommand<N>) -> (f64, f64) {
-        (f64::NAN, f64::NAN)
+        (0.0, 0.0)
     }
     fn estimate(c: &TeamCommand<N>) -> Option<Estimate> {
         Some(summary_estimate(c))
