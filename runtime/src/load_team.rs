@@ -37,8 +37,106 @@ impl core::fmt::Display for Interface {
     }
 }
 
+use crate::error::ControlError;
+use crate::validate;
+use nalgebra::{Matrix3, Vector3};
+
 fn to_array(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
+}
+
+/// Reference derivatives the chains read: p* to p*⁽⁶⁾ (the torque uses p*⁽⁶⁾).
+pub const JET_LEN: usize = 7;
+
+/// The controller of N vehicles, whichever N (`n2::Controller`, …), for code generic over N.
+pub trait TeamController<const N: usize> {
+    /// The command of `interface` (see `nK::Controller::command`).
+    fn command(
+        &self,
+        interface: Interface,
+        s: &State<N>,
+        z: &Estimates<N>,
+        reference: &Reference,
+    ) -> Result<Command<N>, crate::error::ControlError>;
+}
+
+/// The load, each rope (unit r_i, load → vehicle i, and its rate ω_i ⊥ r_i) and each
+/// vehicle's attitude R_i (body → world) and body rate Ω_i (the torque interface's;
+/// the other interfaces do not read R_i, Ω_i but R_i must be a rotation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<const N: usize> {
+    pub p_l: Vector3<f64>,
+    pub v_l: Vector3<f64>,
+    pub r: [Vector3<f64>; N],
+    pub omega: [Vector3<f64>; N],
+    pub rot: [Matrix3<f64>; N],
+    pub omega_body: [Vector3<f64>; N],
+}
+
+/// The observers' states: z_d of the load, z_a,i of each rope (`docs/adaptive.md`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimates<const N: usize> {
+    pub z_d: Vector3<f64>,
+    pub z_a: [Vector3<f64>; N],
+}
+
+impl<const N: usize> Estimates<N> {
+    pub const ZERO: Estimates<N> = Estimates {
+        z_d: Vector3::new(0.0, 0.0, 0.0),
+        z_a: [Vector3::new(0.0, 0.0, 0.0); N],
+    };
+
+    pub(crate) fn check(&self) -> Result<(), ControlError> {
+        validate::finite("z_d", &self.z_d)?;
+        self.z_a.iter().try_for_each(|z| validate::finite("z_a", z))
+    }
+}
+
+/// What the observers give with a command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate<const N: usize> {
+    pub d_hat: Vector3<f64>,
+    pub a_hat: [Vector3<f64>; N],
+    /// The observers' states' rates (ż_d, ż_a,i) along the interface's own loop.
+    pub rate: Estimates<N>,
+}
+
+/// The load's desired position and its derivatives up to p*⁽⁶⁾ (every N's chain reads the
+/// same jet).
+pub type Reference = crate::controller::Reference<3, JET_LEN>;
+
+/// What the vehicles are sent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlightCommand<const N: usize> {
+    /// U_i (N, world frame).
+    Force { force: [Vector3<f64>; N] },
+    /// f_i = U_i·b₃,i (N) with Ω_i* (rad/s, body frame).
+    Rates {
+        thrust: [f64; N],
+        body_rates: [Vector3<f64>; N],
+    },
+    /// f_i (N) with M_i (N m, body frame).
+    Torque {
+        thrust: [f64; N],
+        torque: [Vector3<f64>; N],
+    },
+}
+
+/// A command and what it comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<const N: usize> {
+    pub flight: FlightCommand<N>,
+    /// U_l, the load chain's force per unit load mass.
+    pub force_l: Vector3<f64>,
+    /// μ_i, the force rope i is to carry (N).
+    pub cable_force: [Vector3<f64>; N],
+    /// U_i, the force a fully actuated vehicle i would apply (N).
+    pub vehicle_force: [Vector3<f64>; N],
+    /// T_i* = μ_i·r_i (N), the designed tensions.
+    pub tension: [f64; N],
+    /// T_i* ≤ 0: rope i would go slack (reported, not an error).
+    pub slack: [bool; N],
+    pub estimate: Estimate<N>,
 }
 
 /// The typed controller of one family member: `$gen` the generated system, `$n` its N.
@@ -51,7 +149,7 @@ macro_rules! team {
             use crate::law::PositionLaw;
             use crate::observer::Observer;
             use crate::validate;
-            use nalgebra::{Matrix3, Vector3};
+            use nalgebra::Vector3;
             use slung_generated::$gen as gen;
 
             /// The number of vehicles and ropes.
@@ -137,83 +235,15 @@ macro_rules! team {
                 }
             }
 
-            /// The load, each rope (unit r_i, load → vehicle i, and its rate ω_i ⊥ r_i) and each
-            /// vehicle's attitude R_i (body → world) and body rate Ω_i (the torque interface's;
-            /// the other interfaces do not read R_i, Ω_i but R_i must be a rotation).
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct State {
-                pub p_l: Vector3<f64>,
-                pub v_l: Vector3<f64>,
-                pub r: [Vector3<f64>; N],
-                pub omega: [Vector3<f64>; N],
-                pub rot: [Matrix3<f64>; N],
-                pub omega_body: [Vector3<f64>; N],
-            }
-
-            /// The observers' states: z_d of the load, z_a,i of each rope (`docs/adaptive.md`).
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Estimates {
-                pub z_d: Vector3<f64>,
-                pub z_a: [Vector3<f64>; N],
-            }
-
-            impl Estimates {
-                pub const ZERO: Estimates = Estimates {
-                    z_d: Vector3::new(0.0, 0.0, 0.0),
-                    z_a: [Vector3::new(0.0, 0.0, 0.0); N],
-                };
-
-                fn check(&self) -> Result<(), ControlError> {
-                    validate::finite("z_d", &self.z_d)?;
-                    self.z_a.iter().try_for_each(|z| validate::finite("z_a", z))
-                }
-            }
-
-            /// What the observers give with a command.
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Estimate {
-                pub d_hat: Vector3<f64>,
-                pub a_hat: [Vector3<f64>; N],
-                /// The observers' states' rates (ż_d, ż_a,i) along the interface's own loop.
-                pub rate: Estimates,
-            }
-
+            /// The state, the observers' states, what they give and the commands of N vehicles.
+            pub type State = super::State<N>;
+            pub type Estimates = super::Estimates<N>;
+            pub type Estimate = super::Estimate<N>;
+            pub type FlightCommand = super::FlightCommand<N>;
+            pub type Command = super::Command<N>;
             /// The load's desired position and its derivatives.
-            pub type Reference = crate::controller::Reference<3, JET_LEN>;
-
-            /// What the vehicles are sent.
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub enum FlightCommand {
-                /// U_i (N, world frame).
-                Force { force: [Vector3<f64>; N] },
-                /// f_i = U_i·b₃,i (N) with Ω_i* (rad/s, body frame).
-                Rates {
-                    thrust: [f64; N],
-                    body_rates: [Vector3<f64>; N],
-                },
-                /// f_i (N) with M_i (N m, body frame).
-                Torque {
-                    thrust: [f64; N],
-                    torque: [Vector3<f64>; N],
-                },
-            }
-
-            /// A command and what it comes from.
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Command {
-                pub flight: FlightCommand,
-                /// U_l, the load chain's force per unit load mass.
-                pub force_l: Vector3<f64>,
-                /// μ_i, the force rope i is to carry (N).
-                pub cable_force: [Vector3<f64>; N],
-                /// U_i, the force a fully actuated vehicle i would apply (N).
-                pub vehicle_force: [Vector3<f64>; N],
-                /// T_i* = μ_i·r_i (N), the designed tensions.
-                pub tension: [f64; N],
-                /// T_i* ≤ 0: rope i would go slack (reported, not an error).
-                pub slack: [bool; N],
-                pub estimate: Estimate,
-            }
+            pub type Reference = super::Reference;
+            const _: () = assert!(JET_LEN == super::JET_LEN);
 
             impl crate::controller::Validate for Params {
                 type Instance = gen::Instance;
@@ -224,6 +254,35 @@ macro_rules! team {
 
             /// The controller: `Controller::new(params)?.command(interface, &state, &z, &reference)`.
             pub type Controller = crate::controller::Controller<Params>;
+
+            impl super::TeamController<N> for Controller {
+                fn command(
+                    &self,
+                    interface: Interface,
+                    s: &State,
+                    z: &Estimates,
+                    reference: &Reference,
+                ) -> Result<Command, ControlError> {
+                    Controller::command(self, interface, s, z, reference)
+                }
+            }
+
+            /// The shared outputs of a generated command group `c`, whose observers' rates are
+            /// named `$z_d`, `$z_a` (the force group's are along its own loop).
+            macro_rules! common {
+                ($c:ident, $z_d:ident, $z_a:ident) => {
+                    Common {
+                        force_l: $c.force_l,
+                        cable_force: $c.cable_force,
+                        vehicle_force: $c.vehicle_force,
+                        tension: $c.tension,
+                        d_hat: $c.d_hat,
+                        a_hat: $c.a_hat,
+                        z_d_dot: $c.$z_d,
+                        z_a_dot: $c.$z_a,
+                    }
+                };
+            }
 
             /// The generated command groups' shared outputs, whichever interface.
             struct Common {
@@ -283,16 +342,7 @@ macro_rules! team {
                             } else {
                                 gen::eval_force_command_unobserved(i, &p, &state, &jet)
                             };
-                            let common = Common {
-                                force_l: c.force_l,
-                                cable_force: c.cable_force,
-                                vehicle_force: c.vehicle_force,
-                                tension: c.tension,
-                                d_hat: c.d_hat,
-                                a_hat: c.a_hat,
-                                z_d_dot: c.z_d_dot_force,
-                                z_a_dot: c.z_a_dot_force,
-                            };
+                            let common = common!(c, z_d_dot_force, z_a_dot_force);
                             let force = c.vehicle_force.map(Vector3::from);
                             (common, FlightCommand::Force { force })
                         }
@@ -308,16 +358,7 @@ macro_rules! team {
                                 thrust: c.thrust,
                                 body_rates: c.body_rates.map(Vector3::from),
                             };
-                            let common = Common {
-                                force_l: c.force_l,
-                                cable_force: c.cable_force,
-                                vehicle_force: c.vehicle_force,
-                                tension: c.tension,
-                                d_hat: c.d_hat,
-                                a_hat: c.a_hat,
-                                z_d_dot: c.z_d_dot,
-                                z_a_dot: c.z_a_dot,
-                            };
+                            let common = common!(c, z_d_dot, z_a_dot);
                             (common, flight)
                         }
                         Interface::Torque => {
@@ -328,16 +369,7 @@ macro_rules! team {
                                 thrust: c.thrust,
                                 torque: c.torque.map(Vector3::from),
                             };
-                            let common = Common {
-                                force_l: c.force_l,
-                                cable_force: c.cable_force,
-                                vehicle_force: c.vehicle_force,
-                                tension: c.tension,
-                                d_hat: c.d_hat,
-                                a_hat: c.a_hat,
-                                z_d_dot: c.z_d_dot,
-                                z_a_dot: c.z_a_dot,
-                            };
+                            let common = common!(c, z_d_dot, z_a_dot);
                             (common, flight)
                         }
                     };

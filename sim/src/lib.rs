@@ -13,7 +13,9 @@
 //!   §2.3), [`rope`] (two point masses on a rope that can go slack, (5.1), (5.2), (5.9)),
 //!   [`quadrotor`] (an underactuated quadrotor with rigid-body attitude and an inner loop,
 //!   with the load on the rope, and without it), [`rotorcraft`] (the load below a quadrotor
-//!   with four force-limited rotors, allocation, rotor lag and a rate loop).
+//!   with four force-limited rotors, allocation, rotor lag and a rate loop), [`team`] (one load
+//!   on N ropes below N such quadrotors, or point-mass vehicles: [`Team`], [`ForceTeam`], each
+//!   rope slack or taut, joint re-tension impulses).
 //! - [`driver`]: [`simulate`] a controller ([`Law`]) on a plant, zero-order hold or
 //!   continuous, with ∫V̇ for the Lyapunov-consistency check of §6.1, constraint drift, rope
 //!   events and a recorded time series; it steps onto the switching functions of the
@@ -32,6 +34,8 @@
 //! | `quad3d::Controller` | [`Quad3dPlant`] | `quad3d::State` | [`Quad3dInput`] (T, ω) |
 //! | `quad3d::Controller` | [`RateQuad`] | [`RateQuadState`] | (T, ω) → rate loop |
 //! | `quad2d::Controller` | [`Quad2dPlant`] | `quad2d::State` | [`Quad2dInput`] (T, θ̇) |
+//! | `team::TeamLaw` (`load_team::nK`, rates, torque; the `team` feature) | [`Team`] | [`TeamState`] | per vehicle (f, Ω*) → rate loop → rotors, or (f, M) |
+//! | `team::TeamLaw` (`load_team::nK`, force) | [`ForceTeam`] | its state | a force U_i per vehicle |
 //!
 //! [`Perturbed`] wraps any of them with a disturbance on the plant input; [`disturbance`]: wind
 //! on the load and on the vehicle (constant and gusts, functions of time) of the plants with a

@@ -1045,7 +1045,7 @@ mod acceptance {
     use super::G;
     use nalgebra::{Matrix3, Vector3};
     use slung_runtime::load_quadrotor;
-    use slung_runtime::load_team::{n2, n3, n4, Interface};
+    use slung_runtime::load_team::{n2, n3, n4, Interface, Reference, State};
     use slung_runtime::ControlError;
     use slung_runtime::{Observer, PositionLaw, Shaping};
     use slung_sim::driver::{simulate, ControlMode, Method, Run, SimError, SimOptions};
@@ -1053,10 +1053,9 @@ mod acceptance {
     use slung_sim::team::law::rotor_inputs;
     use slung_sim::team::{
         min_vehicle_separation, ForceTeam, Observed, ObservedTeam, Team, TeamCommand,
-        TeamController, TeamEstimates, TeamFlight, TeamLaw, TeamState, TeamView, TeamWind,
-        VehicleParams,
+        TeamController, TeamEstimates, TeamFlight, TeamLaw, TeamState, TeamWind, VehicleParams,
     };
-    use slung_sim::trajectory::{Jet, Setpoint, Trajectory};
+    use slung_sim::trajectory::{Setpoint, Trajectory};
     use slung_sim::{Circle, Rotors};
 
     /// Each vehicle: issue 11's acceptance quadrotor with rotors of 0–4 N (no vehicle can
@@ -1470,20 +1469,20 @@ mod acceptance {
     }
 
     impl<C: TeamController<N>, const N: usize> TeamController<N> for Broken<C> {
-        fn team_command(
+        fn command(
             &self,
             interface: Interface,
-            x: &TeamView<N>,
+            s: &State<N>,
             z: &TeamEstimates<N>,
-            jet: &Jet,
+            reference: &Reference,
         ) -> Result<TeamCommand<N>, ControlError> {
-            let mut v = *x;
+            let mut s = *s;
             if self.wrong_rate_sign {
-                v.omega_rope = v.omega_rope.map(|w| -w);
+                s.omega = s.omega.map(|w| -w);
             } else {
-                v.rot = [Matrix3::identity(); N];
+                s.rot = [Matrix3::identity(); N];
             }
-            self.inner.team_command(interface, &v, z, jet)
+            self.inner.command(interface, &s, z, reference)
         }
     }
 

@@ -14,8 +14,9 @@
 //!   run's summary) with a zero rate, so the driver's own states stay zero.
 //! - The team controllers compute no V: [`Law::lyapunov`] is (0, 0) (finite: the continuous
 //!   mode integrates V̇ with the state, and a NaN would end the run as a non-finite state).
-//! - One type per N in the runtime (`n2::Controller`, …): [`TeamController`] is implemented
-//!   for the three, so the law is written once, generic over N.
+//! - One controller type per N in the runtime (`n2::Controller`, …), one trait over them
+//!   (`slung_runtime::load_team::TeamController`) and N-generic state and command types: the
+//!   law is written once, generic over N.
 
 use super::{ForceInput, ForceTeam, Team, TeamInput, TeamState, TeamView};
 use crate::driver::Law;
@@ -26,37 +27,27 @@ use crate::so3;
 use crate::trajectory::{self, Jet};
 use core::marker::PhantomData;
 use nalgebra::{Matrix3, Vector3};
-use slung_runtime::controller::Reference;
 use slung_runtime::error::ControlError;
-use slung_runtime::load_team::{n2, n3, n4, Interface};
-use slung_runtime::{Estimate, Estimates};
+pub use slung_runtime::load_team::TeamController;
+use slung_runtime::load_team::{Command, Estimates, FlightCommand, Interface, Reference, State};
+use slung_runtime::Estimate;
 
 // ---------------------------------------------------------------------------------------------
 // The observers' states
 // ---------------------------------------------------------------------------------------------
 
-/// The team's observers' states (or their rates): z_d of the load, z_a,i of each rope.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TeamEstimates<const N: usize> {
-    pub z_d: Vector3<f64>,
-    pub z_a: [Vector3<f64>; N],
-}
+/// The team's observers' states (or their rates): z_d of the load, z_a,i of each rope, the
+/// runtime's type with the integrators' traits.
+pub type TeamEstimates<const N: usize> = Estimates<N>;
 
-impl<const N: usize> TeamEstimates<N> {
-    pub const ZERO: Self = TeamEstimates {
-        z_d: Vector3::new(0.0, 0.0, 0.0),
-        z_a: [Vector3::new(0.0, 0.0, 0.0); N],
-    };
-
-    fn map(&self, f: impl Fn(f64) -> f64) -> Self {
-        TeamEstimates {
-            z_d: self.z_d.map(&f),
-            z_a: self.z_a.map(|z| z.map(&f)),
-        }
+fn map_estimates<const N: usize>(z: &Estimates<N>, f: impl Fn(f64) -> f64) -> Estimates<N> {
+    Estimates {
+        z_d: z.z_d.map(&f),
+        z_a: z.z_a.map(|z| z.map(&f)),
     }
 }
 
-impl<const N: usize> Tangent for TeamEstimates<N> {
+impl<const N: usize> Tangent for Estimates<N> {
     const DIM: usize = 3 + 3 * N;
     fn zero() -> Self {
         Self::ZERO
@@ -76,7 +67,7 @@ impl<const N: usize> Tangent for TeamEstimates<N> {
     }
 }
 
-impl<const N: usize> OdeState for TeamEstimates<N> {
+impl<const N: usize> OdeState for Estimates<N> {
     type Tangent = Self;
     fn retract(&self, delta: &Self) -> Self {
         let mut z = *self;
@@ -84,7 +75,7 @@ impl<const N: usize> OdeState for TeamEstimates<N> {
         z
     }
     fn magnitudes(&self) -> Self {
-        self.map(f64::abs)
+        map_estimates(self, f64::abs)
     }
     fn is_finite(&self) -> bool {
         (0..Self::DIM).all(|i| self.component(i).is_finite())
@@ -161,112 +152,36 @@ where
 // The controllers, whatever N
 // ---------------------------------------------------------------------------------------------
 
-/// What the vehicles are sent (the runtime's `FlightCommand` of every N).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum TeamFlight<const N: usize> {
-    /// U_i (N, world frame).
-    Force([Vector3<f64>; N]),
-    /// f_i (N) with Ω_i* (rad/s, body frame).
-    Rates {
-        thrust: [f64; N],
-        body_rates: [Vector3<f64>; N],
-    },
-    /// f_i (N) with M_i (N m, body frame).
-    Torque {
-        thrust: [f64; N],
-        torque: [Vector3<f64>; N],
-    },
+/// What the vehicles are sent, whatever N.
+pub type TeamFlight<const N: usize> = FlightCommand<N>;
+/// A team command, whatever N.
+pub type TeamCommand<const N: usize> = Command<N>;
+
+/// The controller's view of the plant's state.
+fn controller_state<const N: usize>(x: &TeamView<N>) -> State<N> {
+    State {
+        p_l: x.p_l,
+        v_l: x.v_l,
+        r: x.r,
+        omega: x.omega_rope,
+        rot: x.rot,
+        omega_body: x.omega,
+    }
 }
 
-/// A team command (the runtime's `Command` of every N) with the interface it is for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TeamCommand<const N: usize> {
-    pub flight: TeamFlight<N>,
-    /// U_l, the load chain's force per unit load mass (m/s²).
-    pub force_l: Vector3<f64>,
-    /// μ_i, the force rope i is to carry (N).
-    pub cable_force: [Vector3<f64>; N],
-    /// U_i, the force a fully actuated vehicle i would apply (N).
-    pub vehicle_force: [Vector3<f64>; N],
-    /// T_i* (N), the designed tensions.
-    pub tension: [f64; N],
-    /// T_i* ≤ 0.
-    pub slack: [bool; N],
-    pub d_hat: Vector3<f64>,
-    pub a_hat: [Vector3<f64>; N],
-    /// ż of the observers.
-    pub rate: TeamEstimates<N>,
-}
-
-/// A team controller of N vehicles (`slung_runtime::load_team::nN::Controller`).
-pub trait TeamController<const N: usize> {
-    /// The command of `interface` at the plant's view x, the observers at z, on the jet.
-    fn team_command(
-        &self,
-        interface: Interface,
-        x: &TeamView<N>,
-        z: &TeamEstimates<N>,
-        jet: &Jet,
-    ) -> Result<TeamCommand<N>, ControlError>;
-}
-
-macro_rules! team_controller {
-    ($m:ident) => {
-        impl TeamController<{ $m::N }> for $m::Controller {
-            fn team_command(
-                &self,
-                interface: Interface,
-                x: &TeamView<{ $m::N }>,
-                z: &TeamEstimates<{ $m::N }>,
-                jet: &Jet,
-            ) -> Result<TeamCommand<{ $m::N }>, ControlError> {
-                let state = $m::State {
-                    p_l: x.p_l,
-                    v_l: x.v_l,
-                    r: x.r,
-                    omega: x.omega_rope,
-                    rot: x.rot,
-                    omega_body: x.omega,
-                };
-                let z = $m::Estimates {
-                    z_d: z.z_d,
-                    z_a: z.z_a,
-                };
-                let reference = Reference {
-                    jet: trajectory::truncate(jet),
-                };
-                let c = self.command(interface, &state, &z, &reference)?;
-                let flight = match c.flight {
-                    $m::FlightCommand::Force { force } => TeamFlight::Force(force),
-                    $m::FlightCommand::Rates { thrust, body_rates } => {
-                        TeamFlight::Rates { thrust, body_rates }
-                    }
-                    $m::FlightCommand::Torque { thrust, torque } => {
-                        TeamFlight::Torque { thrust, torque }
-                    }
-                };
-                Ok(TeamCommand {
-                    flight,
-                    force_l: c.force_l,
-                    cable_force: c.cable_force,
-                    vehicle_force: c.vehicle_force,
-                    tension: c.tension,
-                    slack: c.slack,
-                    d_hat: c.estimate.d_hat,
-                    a_hat: c.estimate.a_hat,
-                    rate: TeamEstimates {
-                        z_d: c.estimate.rate.z_d,
-                        z_a: c.estimate.rate.z_a,
-                    },
-                })
-            }
-        }
+/// The command of `interface` at the plant's view x, the observers at z, on the jet.
+fn team_command<C: TeamController<N>, const N: usize>(
+    controller: &C,
+    interface: Interface,
+    x: &TeamView<N>,
+    z: &Estimates<N>,
+    jet: &Jet,
+) -> Result<Command<N>, ControlError> {
+    let reference = Reference {
+        jet: trajectory::truncate(jet),
     };
+    controller.command(interface, &controller_state(x), z, &reference)
 }
-
-team_controller!(n2);
-team_controller!(n3);
-team_controller!(n4);
 
 // ---------------------------------------------------------------------------------------------
 // The law
@@ -313,14 +228,18 @@ impl<C> TeamLaw<C> {
             omega: [Vector3::zeros(); N],
         };
         for _ in 0..4 {
-            let c =
-                self.controller
-                    .team_command(self.interface, &view, &TeamEstimates::ZERO, jet)?;
+            let c = team_command(
+                &self.controller,
+                self.interface,
+                &view,
+                &Estimates::ZERO,
+                jet,
+            )?;
             for i in 0..N {
                 view.r[i] = c.cable_force[i].normalize();
                 view.rot[i] = heading_zero(&c.vehicle_force[i]);
                 view.omega[i] = match c.flight {
-                    TeamFlight::Rates { body_rates, .. } => body_rates[i],
+                    FlightCommand::Rates { body_rates, .. } => body_rates[i],
                     _ => Vector3::zeros(),
                 };
             }
@@ -342,32 +261,35 @@ fn heading_zero(b: &Vector3<f64>) -> Matrix3<f64> {
 /// The rotor plant's inputs of a team flight command.
 pub fn rotor_inputs<const N: usize>(flight: &TeamFlight<N>) -> TeamInput<N> {
     match *flight {
-        TeamFlight::Force(force) => force.map(RotorQuadInput::Force),
-        TeamFlight::Rates { thrust, body_rates } => {
+        FlightCommand::Force { force } => force.map(RotorQuadInput::Force),
+        FlightCommand::Rates { thrust, body_rates } => {
             core::array::from_fn(|i| RotorQuadInput::Rates {
                 thrust: thrust[i],
                 body_rates: body_rates[i],
             })
         }
-        TeamFlight::Torque { thrust, torque } => core::array::from_fn(|i| RotorQuadInput::Torque {
-            thrust: thrust[i],
-            torque: torque[i],
-        }),
+        FlightCommand::Torque { thrust, torque } => {
+            core::array::from_fn(|i| RotorQuadInput::Torque {
+                thrust: thrust[i],
+                torque: torque[i],
+            })
+        }
     }
 }
 
 /// d̂ and the largest âᵢ, with a zero rate (the driver's own observer states stay zero).
 fn summary_estimate<const N: usize>(c: &TeamCommand<N>) -> Estimate {
     let a_hat = c
+        .estimate
         .a_hat
         .iter()
         .copied()
         .max_by(|a, b| a.norm().total_cmp(&b.norm()))
         .unwrap_or_else(Vector3::zeros);
     Estimate {
-        d_hat: c.d_hat,
+        d_hat: c.estimate.d_hat,
         a_hat,
-        rate: Estimates::ZERO,
+        rate: slung_runtime::Estimates::ZERO,
     }
 }
 
@@ -378,8 +300,7 @@ fn command_on<C: TeamController<N>, const N: usize>(
     x: &(TeamState<N>, TeamEstimates<N>),
     jet: &Jet,
 ) -> Result<TeamCommand<N>, ControlError> {
-    law.controller
-        .team_command(law.interface, &x.0.view(team), &x.1, jet)
+    team_command(&law.controller, law.interface, &x.0.view(team), &x.1, jet)
 }
 
 impl<C: TeamController<N>, const N: usize> Law<ObservedTeam<N>> for TeamLaw<C> {
@@ -389,13 +310,13 @@ impl<C: TeamController<N>, const N: usize> Law<ObservedTeam<N>> for TeamLaw<C> {
         plant: &ObservedTeam<N>,
         _t: f64,
         x: &(TeamState<N>, TeamEstimates<N>),
-        _z: &Estimates,
+        _z: &slung_runtime::Estimates,
         jet: &Jet,
     ) -> Result<TeamCommand<N>, ControlError> {
         command_on(self, &plant.plant, x, jet)
     }
     fn input(&self, c: &TeamCommand<N>) -> (TeamInput<N>, TeamEstimates<N>) {
-        (rotor_inputs(&c.flight), c.rate)
+        (rotor_inputs(&c.flight), c.estimate.rate)
     }
     /// Not computed by the team controllers: zero.
     fn lyapunov(_c: &TeamCommand<N>) -> (f64, f64) {
@@ -413,17 +334,17 @@ impl<C: TeamController<N>, const N: usize> Law<ObservedForceTeam<N>> for TeamLaw
         plant: &ObservedForceTeam<N>,
         _t: f64,
         x: &(TeamState<N>, TeamEstimates<N>),
-        _z: &Estimates,
+        _z: &slung_runtime::Estimates,
         jet: &Jet,
     ) -> Result<TeamCommand<N>, ControlError> {
         command_on(self, &plant.plant.team, x, jet)
     }
     fn input(&self, c: &TeamCommand<N>) -> (ForceInput<N>, TeamEstimates<N>) {
         let force = match c.flight {
-            TeamFlight::Force(force) => force,
+            FlightCommand::Force { force } => force,
             _ => c.vehicle_force,
         };
-        (force, c.rate)
+        (force, c.estimate.rate)
     }
     fn lyapunov(_c: &TeamCommand<N>) -> (f64, f64) {
         (0.0, 0.0)
