@@ -1,4 +1,4 @@
-//! One load on N ropes below N vehicles (`derivations/load_team.rs`, issue 23), every instance
+//! One load on N ropes below N vehicles (`derivations/load_team.rs`), every instance
 //! of N = 2, 3, 4, on random states with random (different) vehicle masses, rope lengths,
 //! shares and spread:
 //! - the generated V̇ (along the true loop with the load's d and the ropes' a_i) equals the
@@ -128,6 +128,36 @@ macro_rules! team_tests {
                     j1: rng.uniform(0.002, 0.02),
                     j2: rng.uniform(0.002, 0.02),
                     j3: rng.uniform(0.004, 0.04),
+                }
+            }
+
+            /// The typed controller's parameters of the generated ones, with a law and observers.
+            fn typed_params(
+                g: &team::AnyParams<f64>,
+                law: slung_runtime::PositionLaw,
+                observer: slung_runtime::Observer,
+            ) -> slung_runtime::load_team::$typed::Params {
+                slung_runtime::load_team::$typed::Params {
+                    g: g.g,
+                    m: g.m,
+                    m_l: g.m_l,
+                    rope_length: g.rope_length,
+                    share: g.share,
+                    spread: g.spread,
+                    spread_yaw: g.spread_yaw,
+                    k_r: g.k_r,
+                    w_r: g.w_r,
+                    k_w: g.k_w,
+                    w_w: g.w_w,
+                    k_b: g.k_b,
+                    w_b: g.w_b,
+                    k_yaw: g.k_yaw,
+                    yaw: g.yaw,
+                    k_omega: g.k_omega,
+                    w_omega: g.w_omega,
+                    inertia: [g.j1, g.j2, g.j3],
+                    law,
+                    observer,
                 }
             }
 
@@ -274,28 +304,7 @@ macro_rules! team_tests {
                 ] {
                     for observer in [Observer::OFF, Observer::DEFAULT] {
                         let (g, s, j) = sample(&mut rng);
-                        let params = typed::Params {
-                            g: g.g,
-                            m: g.m,
-                            m_l: g.m_l,
-                            rope_length: g.rope_length,
-                            share: g.share,
-                            spread: g.spread,
-                            spread_yaw: g.spread_yaw,
-                            k_r: g.k_r,
-                            w_r: g.w_r,
-                            k_w: g.k_w,
-                            w_w: g.w_w,
-                            k_b: g.k_b,
-                            w_b: g.w_b,
-                            k_yaw: g.k_yaw,
-                            yaw: g.yaw,
-                            k_omega: g.k_omega,
-                            w_omega: g.w_omega,
-                            inertia: [g.j1, g.j2, g.j3],
-                            law,
-                            observer,
-                        };
+                        let params = typed_params(&g, law, observer);
                         let c = typed::Controller::new(params).unwrap();
                         let state = typed::State {
                             p_l: v(s.p_l),
@@ -391,28 +400,8 @@ macro_rules! team_tests {
                 }
                 // Free fall: U_l = 0 (the reference falls with g, at rest on it, no observers).
                 let (g, _, _) = sample(&mut rng);
-                let params = typed::Params {
-                    g: g.g,
-                    m: g.m,
-                    m_l: g.m_l,
-                    rope_length: g.rope_length,
-                    share: g.share,
-                    spread: g.spread,
-                    spread_yaw: g.spread_yaw,
-                    k_r: g.k_r,
-                    w_r: g.w_r,
-                    k_w: g.k_w,
-                    w_w: g.w_w,
-                    k_b: g.k_b,
-                    w_b: g.w_b,
-                    k_yaw: g.k_yaw,
-                    yaw: g.yaw,
-                    k_omega: g.k_omega,
-                    w_omega: g.w_omega,
-                    inertia: [g.j1, g.j2, g.j3],
-                    law: PositionLaw::Linear { k1: 1.0, k2: 1.5 },
-                    observer: Observer::OFF,
-                };
+                let params =
+                    typed_params(&g, PositionLaw::Linear { k1: 1.0, k2: 1.5 }, Observer::OFF);
                 let c = typed::Controller::new(params).unwrap();
                 let mut reference = typed::Reference::setpoint(Vector3::zeros());
                 reference.jet[2] = Vector3::new(0.0, 0.0, -g.g);

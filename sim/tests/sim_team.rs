@@ -1032,7 +1032,7 @@ fn rk4_on_the_team_converges_at_fourth_order() {
 }
 
 /// Issue 23's closed loop: the team controllers (`slung_runtime::load_team`) flying the team
-/// plant (`slung_sim::team::TeamLaw`, feature `team`). Each vehicle issue 11's acceptance
+/// plant (`slung_sim::team::TeamLaw`, feature `team`). Each vehicle the acceptance
 /// quadrotor (0.75 kg, J = (0.0053, 0.0049, 0.0098) kg m²) on four rotors of 0–4 N at 0.17 m
 /// in X (no lag; rate loop τ 20 ms), the load 1 kg on ropes of 1 m, control at 250 Hz under
 /// zero-order hold, the rates interface unless said otherwise; the single vehicle's acceptance
@@ -1058,7 +1058,8 @@ mod acceptance {
     use slung_sim::trajectory::{Setpoint, Trajectory};
     use slung_sim::{Circle, Rotors};
 
-    /// Each vehicle: issue 11's acceptance quadrotor with rotors of 0–4 N (no vehicle can
+    /// Each vehicle: the single vehicle's acceptance quadrotor
+    /// (sim/tests/load_quadrotor_acceptance.rs) with rotors of 0–4 N (no vehicle can
     /// hover with the load alone: 4 × 4 N < (0.75 + 1.0) × 9.81 N).
     const M_V: f64 = 0.75;
     const M_LOAD: f64 = 1.0;

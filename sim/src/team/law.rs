@@ -1,5 +1,5 @@
 //! The team controllers (`slung_runtime::load_team::{n2, n3, n4}`) on the team plants, for the
-//! driver (issue 23): [`TeamLaw`] drives [`Team`] through the vehicles' rates, torque or force
+//! driver: [`TeamLaw`] drives [`Team`] through the vehicles' rates, torque or force
 //! (attitude cascade) inputs, and [`ForceTeam`] through the force interface.
 //!
 //! - The controller's state is the plant's [`TeamView`]: the load, each rope's direction rᵢ and

@@ -1,4 +1,4 @@
-//! A team of N quadrotors carrying one point-mass load on N ropes (issue 23): the plant the
+//! A team of N quadrotors carrying one point-mass load on N ropes: the plant the
 //! N-vehicle controllers fly.
 //!
 //! Bodies: the load, a point mass m_l at p_l; vehicle i a rigid body of mass mᵢ and inertia Jᵢ
