@@ -394,29 +394,9 @@ impl RotorQuad {
 
     /// The thrust f (N) and torque M (N·m) the input asks of the rotors at x.
     pub fn demanded_wrench(&self, x: &RotorQuadState, u: &RotorQuadInput) -> (f64, Vector3<f64>) {
-        let j = &self.inertia;
-        let x = &x.body;
-        match *u {
-            RotorQuadInput::Torque { thrust, torque } => (thrust, torque),
-            RotorQuadInput::Rates { thrust, body_rates } => {
-                let tau = self.rotors.rate_time_constant;
-                let torque = j * ((body_rates - x.omega) / tau) + x.omega.cross(&(j * x.omega));
-                (thrust, torque)
-            }
-            RotorQuadInput::Force(force) => {
-                let n = force.norm();
-                let b3_star = if n > 0.0 {
-                    force / n
-                } else {
-                    x.rot.column(2).into_owned()
-                };
-                let w_star = self.attitude.desired_rate(&x.rot, &b3_star);
-                (
-                    self.attitude.thrust(&x.rot, &force),
-                    self.attitude.torque(&x.omega, &w_star),
-                )
-            }
-        }
+        let b = &x.body;
+        let loops = (self.rotors.rate_time_constant, &self.attitude);
+        demanded_wrench(&self.inertia, loops, &b.rot, &b.omega, u)
     }
 
     /// The allocation of the demanded thrust and torque at x.
@@ -545,5 +525,37 @@ impl Plant for RotorQuad {
 
     fn rope_taut(&self, x: &RotorQuadState) -> Option<bool> {
         Some(x.body.taut)
+    }
+}
+
+/// The thrust f (N) and torque M (N·m) that input `u` asks of a vehicle's rotors: its own
+/// torque, the rate loop's (time constant τ) for body rates, or the attitude loop's for a force;
+/// at attitude `rot` and body rate `omega`, inertia `j`. Shared by every plant with rotors.
+pub(crate) fn demanded_wrench(
+    j: &Matrix3<f64>,
+    (tau, attitude): (f64, &AttitudeLoop),
+    rot: &Matrix3<f64>,
+    omega: &Vector3<f64>,
+    u: &RotorQuadInput,
+) -> (f64, Vector3<f64>) {
+    match *u {
+        RotorQuadInput::Torque { thrust, torque } => (thrust, torque),
+        RotorQuadInput::Rates { thrust, body_rates } => {
+            let torque = j * ((body_rates - omega) / tau) + omega.cross(&(j * omega));
+            (thrust, torque)
+        }
+        RotorQuadInput::Force(force) => {
+            let n = force.norm();
+            let b3_star = if n > 0.0 {
+                force / n
+            } else {
+                rot.column(2).into_owned()
+            };
+            let w_star = attitude.desired_rate(rot, &b3_star);
+            (
+                attitude.thrust(rot, &force),
+                attitude.torque(omega, &w_star),
+            )
+        }
     }
 }

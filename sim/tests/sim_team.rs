@@ -1356,17 +1356,23 @@ mod acceptance {
         f
     }
 
-    /// Measured: settled within 1 cm after 2.4–3.3 s, tilt ≤ 23°, separation ≥ 0.67 m,
-    /// thrust ≤ 13.5 N, no slack, no saturation.
-    fn step_of<C: Build<N>, const N: usize>() {
-        let f = offset_of::<C, N>(1.0);
-        let ok = f.settled <= 6.0
+    /// An offset of `d` m settles within 1 cm by `settled` s without a flip, the vehicles apart,
+    /// no slack, no saturation, and ends on the setpoint.
+    fn offset_settles<C: Build<N>, const N: usize>(d: f64, settled: f64) {
+        let f = offset_of::<C, N>(d);
+        let ok = f.settled <= settled
             && f.final_error < 1e-6
             && f.max_tilt_deg < 45.0
             && f.min_separation >= 0.6
             && f.slack_events == 0
             && f.saturated_fraction == 0.0;
         assert!(ok, "{f:?}");
+    }
+
+    /// Measured: settled within 1 cm after 2.4–3.3 s, tilt ≤ 23°, separation ≥ 0.67 m,
+    /// thrust ≤ 13.5 N, no slack, no saturation.
+    fn step_of<C: Build<N>, const N: usize>() {
+        offset_settles::<C, N>(1.0, 6.0);
     }
 
     #[test]
@@ -1379,14 +1385,7 @@ mod acceptance {
     /// Measured: settled within 1 cm after 5.4–6.3 s, tilt ≤ 27°, separation ≥ 0.66 m,
     /// thrust ≤ 13.6 N, no slack, no saturation.
     fn five_metres_of<C: Build<N>, const N: usize>() {
-        let f = offset_of::<C, N>(5.0);
-        let ok = f.settled <= 10.0
-            && f.final_error < 1e-6
-            && f.max_tilt_deg < 45.0
-            && f.min_separation >= 0.6
-            && f.slack_events == 0
-            && f.saturated_fraction == 0.0;
-        assert!(ok, "{f:?}");
+        offset_settles::<C, N>(5.0, 10.0);
     }
 
     #[test]

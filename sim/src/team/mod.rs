@@ -533,28 +533,8 @@ impl<const N: usize> Team<N> {
         u: &RotorQuadInput,
     ) -> (f64, Vector3<f64>) {
         let vp = &self.vehicles[i];
-        let j = &vp.inertia;
-        match *u {
-            RotorQuadInput::Torque { thrust, torque } => (thrust, torque),
-            RotorQuadInput::Rates { thrust, body_rates } => {
-                let tau = vp.rotors.rate_time_constant;
-                let torque = j * ((body_rates - x.omega) / tau) + x.omega.cross(&(j * x.omega));
-                (thrust, torque)
-            }
-            RotorQuadInput::Force(force) => {
-                let n = force.norm();
-                let b3_star = if n > 0.0 {
-                    force / n
-                } else {
-                    x.rot.column(2).into_owned()
-                };
-                let w_star = vp.attitude.desired_rate(&x.rot, &b3_star);
-                (
-                    vp.attitude.thrust(&x.rot, &force),
-                    vp.attitude.torque(&x.omega, &w_star),
-                )
-            }
-        }
+        let loops = (vp.rotors.rate_time_constant, &vp.attitude);
+        crate::rotorcraft::demanded_wrench(&vp.inertia, loops, &x.rot, &x.omega, u)
     }
 
     /// The allocation of vehicle i's demanded wrench at x.
