@@ -12,6 +12,10 @@ use slung_runtime::{load, quad3d};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+/// The team's rates commands against the single vehicle's (behind the `team` feature).
+#[cfg(feature = "team")]
+pub mod team;
+
 /// A small deterministic generator (xorshift64*), so every run times the same inputs.
 pub struct Rng(u64);
 
@@ -957,4 +961,38 @@ pub fn measure_estimator(
             + model::ACCELEROMETER_MODEL_OPERATIONS
             + model::POSITION_MODEL_OPERATIONS,
     })
+}
+
+/// The vehicle counts of [`TeamGrowth`].
+pub const TEAM_SIZES: [usize; 3] = [2, 3, 4];
+
+/// The targets for the time of N vehicles' rates command over the single vehicle's, N = 2, 3,
+/// 4 (none set for N = 2).
+pub const TEAM_TARGETS: [Option<f64>; 3] = [None, Some(3.5), Some(4.5)];
+
+/// The rates commands of N = 2, 3, 4 vehicles on one load (`load_team_nK::bounded_c5`)
+/// against the single vehicle's (`load_quadrotor::bounded_c5`), observers on, on the same
+/// inputs in the same rounds ([`team`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TeamGrowth {
+    /// ns per call of the single vehicle's rates command.
+    pub single: f64,
+    /// ns per call of each team's, N = 2, 3, 4.
+    pub team: [f64; 3],
+    /// Median over rounds of each within-round ratio team / single.
+    pub ratios: [f64; 3],
+    pub single_operations: usize,
+    pub team_operations: [usize; 3],
+}
+
+/// [`team::measure`], or None when this crate is built without its `team` feature (the
+/// generated team is not compiled in).
+pub fn measure_team_growth(per_trial: Duration, trials: usize) -> Option<TeamGrowth> {
+    #[cfg(feature = "team")]
+    return Some(team::measure(per_trial, trials));
+    #[cfg(not(feature = "team"))]
+    {
+        let _ = (per_trial, trials);
+        None
+    }
 }

@@ -96,3 +96,82 @@ fn both_estimator_periods_compute_the_same_filter() {
     }
     sides.check();
 }
+
+/// The team's benchmark (`slung bench --features team`): each timed side returns the typed
+/// controller's own rates command on its input (bounded × c5, observers on) — the single
+/// vehicle's `load_quadrotor`, and `load_team`'s of the right N — and the observer-free twin
+/// would return another, so a side that timed the wrong system, instance, interface or twin
+/// fails here.
+#[test]
+fn the_team_sides_time_the_typed_rates_commands() {
+    use slung_reference::bench::team::{rates_checksum, TeamSides, LAW, OBSERVER};
+    use slung_runtime::load_team::{self, Interface, TeamController};
+    use slung_runtime::{load_quadrotor as lq, Observer};
+    let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    let single = |p: lq::Params, (_, s, z, r): &slung_reference::bench::team::SingleInput| {
+        let c = lq::Controller::new(p).unwrap();
+        match c.command_with(lq::Interface::Rates, s, z, r).unwrap().0 {
+            lq::FlightCommand::Rates { thrust, body_rates } => {
+                rates_checksum(&[thrust], &[arr(&body_rates)])
+            }
+            other => panic!("not a rates command: {other:?}"),
+        }
+    };
+    fn team<const N: usize>(
+        c: &impl TeamController<N>,
+        s: &load_team::State<N>,
+        z: &load_team::Estimates<N>,
+        r: &load_team::Reference,
+    ) -> f64 {
+        match c.command(Interface::Rates, s, z, r).unwrap().flight {
+            load_team::FlightCommand::Rates { thrust, body_rates } => {
+                rates_checksum(&thrust, &body_rates.map(|v| [v.x, v.y, v.z]))
+            }
+            other => panic!("not a rates command: {other:?}"),
+        }
+    }
+    let p = TeamSides::new(64);
+    let mut sides = Checks::new("team benchmark: the timed sides against the typed commands");
+    let mut unobserved_differs = [false; 4];
+    let mut near = |side: &'static str, timed: f64, typed: f64, i: usize| {
+        assert!(timed.is_finite(), "{side} input {i}: {timed}");
+        sides.add(side, 1e-12, rel_err(timed, typed, 1.0), || {
+            format!("input {i}: timed {timed:e}, typed {typed:e}")
+        });
+    };
+    let differs = |a: f64, b: f64| rel_err(a, b, 1.0) > 1e-6;
+    for i in 0..p.len() {
+        let params = p.single[i].0;
+        assert_eq!((params.law, params.observer), (LAW, OBSERVER));
+        near(
+            "load_quadrotor",
+            p.single(i),
+            single(params, &p.single[i]),
+            i,
+        );
+        let off = lq::Params {
+            observer: Observer::OFF,
+            ..params
+        };
+        unobserved_differs[0] |= differs(p.single(i), single(off, &p.single[i]));
+        macro_rules! member {
+            ($k:literal, $field:ident, $typed:ident, $n:literal) => {{
+                let (params, s, z, r) = &p.$field[i];
+                assert_eq!((params.law, params.observer), (LAW, OBSERVER));
+                let c = load_team::$typed::Controller::new(*params).unwrap();
+                near(stringify!($typed), p.team($n, i), team(&c, s, z, r), i);
+                let off = load_team::$typed::Params {
+                    observer: Observer::OFF,
+                    ..*params
+                };
+                let c = load_team::$typed::Controller::new(off).unwrap();
+                unobserved_differs[$k] |= differs(p.team($n, i), team(&c, s, z, r));
+            }};
+        }
+        member!(1, n2, n2, 2);
+        member!(2, n3, n3, 3);
+        member!(3, n4, n4, 4);
+    }
+    sides.check();
+    assert_eq!(unobserved_differs, [true; 4], "the twins' commands differ");
+}

@@ -5,7 +5,7 @@ use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
 use slung_reference::bench::{
     growth_operations, measure, measure_estimator, measure_growth, Case, EstimatorTiming, Growth,
-    Timed, Timing,
+    TeamGrowth, Timed, Timing, TEAM_SIZES, TEAM_TARGETS,
 };
 use std::time::Duration;
 
@@ -59,6 +59,7 @@ pub fn run(a: &BenchArgs) -> i32 {
         }
     };
     let growth = measure_growth(per_trial, a.trials.max(1));
+    let team = team_growth(per_trial, a.trials.max(1));
     let estimator = match measure_estimator(per_trial, a.trials.max(1)) {
         Ok(t) => t,
         Err(e) => {
@@ -67,15 +68,38 @@ pub fn run(a: &BenchArgs) -> i32 {
         }
     };
     if a.json {
-        print_json(&results, &growth, &estimator);
+        print_json(&results, &growth, &estimator, team.as_ref());
     } else {
-        print_table(a, &results, &growth, &estimator);
+        print_table(a, &results, &growth, &estimator, team.as_ref());
     }
     0
 }
 
+/// With the `team` feature, the team's rates commands against the single vehicle's.
+#[cfg(feature = "team")]
+fn team_growth(per_trial: Duration, trials: usize) -> Option<TeamGrowth> {
+    let team = slung_reference::bench::measure_team_growth(per_trial, trials);
+    if team.is_none() {
+        eprintln!(
+            "slung bench: slung-reference is built without its `team` feature: no load_team figures"
+        );
+    }
+    team
+}
+
+/// Without the `team` feature the team is not compiled in (and not timed).
+#[cfg(not(feature = "team"))]
+fn team_growth(_: Duration, _: usize) -> Option<TeamGrowth> {
+    None
+}
+
 /// The figures as one JSON object.
-fn print_json(results: &[(Case, Timing)], growth: &Growth, estimator: &EstimatorTiming) {
+fn print_json(
+    results: &[(Case, Timing)],
+    growth: &Growth,
+    estimator: &EstimatorTiming,
+    team: Option<&TeamGrowth>,
+) {
     let mut m = Map::new();
     for (c, t) in results {
         m.insert(
@@ -109,6 +133,32 @@ fn print_json(results: &[(Case, Timing)], growth: &Growth, estimator: &Estimator
             }),
         );
     }
+    if let Some(t) = team {
+        let mut sizes = Map::new();
+        for (k, n) in TEAM_SIZES.iter().enumerate() {
+            sizes.insert(
+                format!("n{n}"),
+                json!({
+                    "generated_f64": t.team[k],
+                    "over_load_quadrotor_rates": t.ratios[k],
+                    "target": TEAM_TARGETS[k],
+                    "operations": t.team_operations[k],
+                }),
+            );
+        }
+        m.insert(
+            "load_team_rates".into(),
+            json!({
+                "instance": "bounded_c5",
+                "observers": "on",
+                "load_quadrotor_rates": {
+                    "generated_f64": t.single,
+                    "operations": t.single_operations,
+                },
+                "teams": sizes,
+            }),
+        );
+    }
     m.insert(
         "rope_estimator_period".into(),
         json!({
@@ -130,6 +180,7 @@ fn print_table(
     results: &[(Case, Timing)],
     growth: &Growth,
     estimator: &EstimatorTiming,
+    team: Option<&TeamGrowth>,
 ) {
     let (load_ops, rates_ops, torque_ops) = growth_operations();
     out!(
@@ -174,6 +225,19 @@ fn print_table(
             "load_quadrotor ({interface}, bounded × smooth) against the load command (bounded × smooth): {ratio:.2}× ({t:.1} / {:.1} ns, {ops} / {load_ops} ops)",
             growth.load
         );
+    }
+    if let Some(t) = team {
+        for (k, n) in TEAM_SIZES.iter().enumerate() {
+            let target = TEAM_TARGETS[k].map_or(String::new(), |x| format!(", target ≤ {x}×"));
+            out!(
+                "load_team_n{n} (rates, bounded × c5, observers on) against load_quadrotor (rates, bounded × c5, observers on): {:.2}× ({:.1} / {:.1} ns, {} / {} ops{target})",
+                t.ratios[k],
+                t.team[k],
+                t.single,
+                t.team_operations[k],
+                t.single_operations
+            );
+        }
     }
     out!(
         "rope estimator period (predict 2 ms + accelerometer + position update), generated models against num-dual Jacobians: {:.3}× ({:.0} / {:.0} ns; {} generated ops)",
