@@ -493,6 +493,8 @@ pub struct Sample<X, C> {
 /// A slack interval of the rope.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlackInterval {
+    /// Which rope (0 on the single-rope plants).
+    pub rope: usize,
     pub start: f64,
     /// `None` if the rope was still slack at the end of the run.
     pub end: Option<f64>,
@@ -538,17 +540,19 @@ impl Summary {
             .count()
     }
 
-    /// The slack intervals (start, end) from the event log.
+    /// The slack intervals (start, end) from the event log, rope by rope: a re-tension ends
+    /// its own rope's last interval.
     pub fn slack_intervals(&self) -> Vec<SlackInterval> {
         let mut out: Vec<SlackInterval> = Vec::new();
         for e in &self.events {
             match e.kind {
                 EventKind::Slack { .. } => out.push(SlackInterval {
+                    rope: e.rope,
                     start: e.t,
                     end: None,
                 }),
                 EventKind::Retension { .. } => {
-                    if let Some(last) = out.last_mut() {
+                    if let Some(last) = out.iter_mut().rev().find(|i| i.rope == e.rope) {
                         if last.end.is_none() {
                             last.end = Some(e.t);
                         }

@@ -35,7 +35,12 @@
 //! | `quad3d::Controller` | [`RateQuad`] | [`RateQuadState`] | (T, ω) → rate loop |
 //! | `quad2d::Controller` | [`Quad2dPlant`] | `quad2d::State` | [`Quad2dInput`] (T, θ̇) |
 //! | `team::TeamLaw` (`load_team::nK`, rates, torque; the `team` feature) | [`Team`] | [`TeamState`] | per vehicle (f, Ω*) → rate loop → rotors, or (f, M) |
+//! | `team::TeamLaw` (`load_team::nK`, force) | [`Team`] | [`TeamState`] | U_i → each vehicle's attitude loop → rotors |
 //! | `team::TeamLaw` (`load_team::nK`, force) | [`ForceTeam`] | its state | a force U_i per vehicle |
+//!
+//! The [`experiment`] flies each row (`system`, `plant`, `controller.interface`; the team's
+//! with `system = "load_team"`, `vehicles = N`, plant `rotors` for [`Team`] and `nominal` for
+//! [`ForceTeam`]), and `slung sim` with the same flags.
 //!
 //! [`Perturbed`] wraps any of them with a disturbance on the plant input; [`disturbance`]: wind
 //! on the load and on the vehicle (constant and gusts, functions of time) of the plants with a

@@ -49,11 +49,13 @@ pub enum EventKind {
     },
 }
 
-/// An event with its time.
+/// An event with its time and its rope.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Event {
     pub t: f64,
     pub kind: EventKind,
+    /// Which rope: 0 on the single-rope plants, rope i of a team.
+    pub rope: usize,
 }
 
 /// A plant: ẋ = f(t, x, u) with u held over a step, plus projection and events.

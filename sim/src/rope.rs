@@ -226,6 +226,7 @@ impl RopeModel {
             *taut = false;
             log.push(Event {
                 t,
+                rope: 0,
                 kind: EventKind::Slack {
                     tension: self.tension(b, force),
                 },
@@ -237,6 +238,7 @@ impl RopeModel {
         *taut = true;
         log.push(Event {
             t,
+            rope: 0,
             kind: EventKind::Retension {
                 closing_speed,
                 impulse: self.reduced_mass() * closing_speed,
@@ -247,6 +249,7 @@ impl RopeModel {
             *taut = false;
             log.push(Event {
                 t,
+                rope: 0,
                 kind: EventKind::Slack { tension },
             });
         }

@@ -5,6 +5,7 @@
 
 mod common;
 mod experiment_estimation;
+mod experiment_team;
 mod experiment_validation;
 mod experiment_waypoints;
 mod load_quadrotor_acceptance;

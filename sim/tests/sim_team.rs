@@ -1044,133 +1044,33 @@ fn rk4_on_the_team_converges_at_fourth_order() {
 mod acceptance {
     use super::G;
     use nalgebra::{Matrix3, Vector3};
-    use slung_runtime::load_quadrotor;
     use slung_runtime::load_team::{n2, n3, n4, Interface, Reference, State};
     use slung_runtime::ControlError;
-    use slung_runtime::{Observer, PositionLaw, Shaping};
+    use slung_runtime::Observer;
     use slung_sim::driver::{simulate, ControlMode, Method, Run, SimError, SimOptions};
     use slung_sim::ode::Tangent;
     use slung_sim::team::law::rotor_inputs;
+    use slung_sim::team::setup::{self, Build, TeamSetup};
     use slung_sim::team::{
-        min_vehicle_separation, ForceTeam, Observed, ObservedTeam, Team, TeamCommand,
-        TeamController, TeamEstimates, TeamFlight, TeamLaw, TeamState, TeamWind, VehicleParams,
+        min_vehicle_separation, ForceTeam, Observed, ObservedTeam, TeamCommand, TeamController,
+        TeamEstimates, TeamFlight, TeamLaw, TeamState, TeamWind,
     };
     use slung_sim::trajectory::{Setpoint, Trajectory};
-    use slung_sim::{Circle, Rotors};
+    use slung_sim::Circle;
 
-    /// Each vehicle: the single vehicle's acceptance quadrotor
-    /// (sim/tests/load_quadrotor_acceptance.rs) with rotors of 0–4 N (no vehicle can
-    /// hover with the load alone: 4 × 4 N < (0.75 + 1.0) × 9.81 N).
-    const M_V: f64 = 0.75;
-    const M_LOAD: f64 = 1.0;
-    const ROPE: f64 = 1.0;
-    const J: [f64; 3] = [0.0053, 0.0049, 0.0098];
+    /// The acceptance team and controllers (`slung_sim::team::setup`): each vehicle the single
+    /// vehicle's acceptance quadrotor with rotors of 0–4 N, the 1 kg load on 1 m ropes.
     const START: Vector3<f64> = Vector3::new(0.0, 0.0, 2.0);
 
-    fn rotors() -> Rotors {
-        Rotors {
-            arm: 0.17,
-            max_force: 4.0,
-            ..Rotors::default()
-        }
-    }
-
     fn plant<const N: usize>(wind: TeamWind<N>) -> ObservedTeam<N> {
-        let inertia = Matrix3::from_diagonal(&Vector3::from(J));
-        let v = VehicleParams::new(M_V, ROPE, inertia, rotors());
-        Observed::new(
-            Team::new(G, M_LOAD, [v; N])
-                .unwrap()
-                .with_wind(wind)
-                .unwrap(),
-        )
+        Observed::new(setup::acceptance(G, wind).unwrap())
     }
 
-    /// The controller's setup: the single vehicle's acceptance gains, the observers, and the
-    /// rope angle from vertical at hover that the spread force gives (equal shares:
-    /// tan β = s N/(m_l g)).
-    #[derive(Clone, Copy, Debug)]
-    struct Setup {
-        gains: load_quadrotor::Params,
-        observer: Observer,
-        rope_angle_deg: f64,
-    }
+    type Setup = TeamSetup;
 
-    impl Setup {
-        fn acceptance() -> Self {
-            Setup {
-                gains: load_quadrotor::Params {
-                    observer: Observer::OFF,
-                    g: G,
-                    m: M_V,
-                    m_l: M_LOAD,
-                    rope_length: ROPE,
-                    k_r: 2.0,
-                    w_r: 15.0,
-                    k_w: 3.0,
-                    w_w: 1.0,
-                    k_b: 10.0,
-                    w_b: 3.0,
-                    k_yaw: 1.0,
-                    yaw: 0.0,
-                    k_omega: 25.0,
-                    w_omega: 0.5,
-                    inertia: J,
-                    law: PositionLaw::Bounded {
-                        k: 1.0,
-                        shaping: Shaping::C5,
-                    },
-                },
-                observer: Observer::OFF,
-                rope_angle_deg: 30.0,
-            }
-        }
-
-        fn spread(&self, n: usize) -> f64 {
-            self.rope_angle_deg.to_radians().tan() * M_LOAD * G / n as f64
-        }
+    fn acceptance() -> Setup {
+        TeamSetup::acceptance(G)
     }
-
-    /// The controllers of every N built from a [`Setup`].
-    trait Build<const N: usize>: TeamController<N> + Sized {
-        fn build(s: &Setup) -> Self;
-    }
-
-    macro_rules! build {
-        ($m:ident) => {
-            impl Build<{ $m::N }> for $m::Controller {
-                fn build(s: &Setup) -> Self {
-                    let g = &s.gains;
-                    $m::Controller::new($m::Params {
-                        g: g.g,
-                        m: [g.m; $m::N],
-                        m_l: g.m_l,
-                        rope_length: [g.rope_length; $m::N],
-                        share: [1.0; $m::N],
-                        spread: s.spread($m::N),
-                        spread_yaw: 0.0,
-                        k_r: g.k_r,
-                        w_r: g.w_r,
-                        k_w: g.k_w,
-                        w_w: g.w_w,
-                        k_b: g.k_b,
-                        w_b: g.w_b,
-                        k_yaw: g.k_yaw,
-                        yaw: g.yaw,
-                        k_omega: g.k_omega,
-                        w_omega: g.w_omega,
-                        inertia: g.inertia,
-                        law: g.law,
-                        observer: s.observer,
-                    })
-                    .unwrap()
-                }
-            }
-        };
-    }
-    build!(n2);
-    build!(n3);
-    build!(n4);
 
     /// Control at 250 Hz under zero-order hold, four RK4 steps a period.
     fn opts(t_end: f64) -> SimOptions {
@@ -1287,7 +1187,7 @@ mod acceptance {
         t_end: f64,
         from: f64,
     ) -> Figures {
-        let law = TeamLaw::new(C::build(setup), interface);
+        let law = TeamLaw::new(C::build(setup).unwrap(), interface);
         fly_law(&law, traj, offset, wind, t_end, from).unwrap_or_else(|e| panic!("N = {N}: {e}"))
     }
 
@@ -1315,7 +1215,7 @@ mod acceptance {
     /// 8 s on the circle then its second period: the load's RMSE over 8–16 s.
     fn circle_of<C: Build<N>, const N: usize>(interface: Interface) {
         let f = fly::<C, N>(
-            &Setup::acceptance(),
+            &acceptance(),
             interface,
             &circle(),
             Vector3::zeros(),
@@ -1344,7 +1244,7 @@ mod acceptance {
     /// From `d` m along x of [`START`] to it (a step of the setpoint), 20 s.
     fn offset_of<C: Build<N>, const N: usize>(d: f64) -> Figures {
         let f = fly::<C, N>(
-            &Setup::acceptance(),
+            &acceptance(),
             Interface::Rates,
             &Setpoint::new(START),
             Vector3::x() * d,
@@ -1401,7 +1301,7 @@ mod acceptance {
         let mut w = [Vector3::zeros(); N];
         w[0] = Vector3::new(0.0, 0.5, 0.0);
         let wind = TeamWind::constant(Vector3::new(0.3, 0.0, 0.0), w);
-        let off = Setup::acceptance();
+        let off = acceptance();
         let on = Setup {
             observer: Observer::DEFAULT,
             ..off
@@ -1433,7 +1333,7 @@ mod acceptance {
     fn fully_actuated_team_on_the_force_interface() {
         let plant = Observed::new(ForceTeam::new(plant::<3>(TeamWind::default()).plant));
         let law = TeamLaw::new(
-            n3::Controller::build(&Setup::acceptance()),
+            n3::Controller::build(&acceptance()).unwrap(),
             Interface::Force,
         );
         let c = circle();
@@ -1494,7 +1394,7 @@ mod acceptance {
         for wrong_rate_sign in [true, false] {
             let law = TeamLaw::new(
                 Broken {
-                    inner: n3::Controller::build(&Setup::acceptance()),
+                    inner: n3::Controller::build(&acceptance()).unwrap(),
                     wrong_rate_sign,
                 },
                 Interface::Rates,
@@ -1511,9 +1411,9 @@ mod acceptance {
             assert!(f.map_or(true, |f| circle_bounds(&f).is_err()));
         }
         // The controller told a 10 % heavier load: flies, but off the circle's RMSE bound.
-        let mut setup = Setup::acceptance();
+        let mut setup = acceptance();
         setup.gains.m_l *= 1.1;
-        let law = TeamLaw::new(n3::Controller::build(&setup), Interface::Rates);
+        let law = TeamLaw::new(n3::Controller::build(&setup).unwrap(), Interface::Rates);
         let f = fly_law(
             &law,
             &circle(),
@@ -1535,9 +1435,9 @@ mod acceptance {
         let plant = plant::<3>(TeamWind::default());
         let on = Setup {
             observer: Observer::DEFAULT,
-            ..Setup::acceptance()
+            ..acceptance()
         };
-        let law = TeamLaw::new(n3::Controller::build(&on), Interface::Rates);
+        let law = TeamLaw::new(n3::Controller::build(&on).unwrap(), Interface::Rates);
         let c = circle();
         let jet = c.jet(0.0);
         let x0 = law.settled(&plant.plant, jet[0], jet[1], &jet).unwrap();

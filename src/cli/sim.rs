@@ -1,8 +1,9 @@
 //! `slung sim`: the closed-loop experiments of the thesis's Chapter 6 on the simulator of
 //! `slung_sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
 //! figure eight — for the load, quad3d and quad2d controllers on their nominal models, the rope
-//! plant and the underactuated quadrotor, and for the load below an ordinary quadrotor
-//! (`load_quadrotor`, through its rates or torque interface) on four rotors with limits.
+//! plant and the underactuated quadrotor, for the load below an ordinary quadrotor
+//! (`load_quadrotor`, through its rates or torque interface) on four rotors with limits, and
+//! for one load below 2, 3 or 4 of them (`load_team`, `--vehicles N`, the `team` feature).
 //!
 //! Writes to `--out` (default `out/`): `timeseries.csv` (one `timeseries_<run>.csv` per run when
 //! there are several), the plots as PNG and SVG ([`figures`]) and `summary.json` ([`summary`]):
@@ -47,9 +48,14 @@ pub struct SimArgs {
     /// The shaping functions of the bounded law [default: c3; c5 for load_quadrotor].
     #[arg(long, value_enum)]
     pub shaping: Option<ShapingKind>,
-    /// What load_quadrotor commands besides the thrust [default: rates].
+    /// What load_quadrotor commands besides the thrust (rates, torque), or load_team's
+    /// vehicles are commanded with (rates, torque, force) [default: rates; force for
+    /// load_team on the nominal plant].
     #[arg(long, value_enum)]
     pub interface: Option<InterfaceKind>,
+    /// How many vehicles carry the load (load_team: 2, 3 or 4; `vehicles`) [default: 3].
+    #[arg(long, value_name = "N")]
+    pub vehicles: Option<usize>,
     /// The simulated plant [default: rope for the load, quadrotor for the offsets scenario,
     /// nominal for quad3d and quad2d, rotors for load_quadrotor].
     #[arg(long, value_enum)]
@@ -146,6 +152,9 @@ impl SimArgs {
         }
         if let Some(v) = self.interface {
             c.controller.interface = Some(v);
+        }
+        if let Some(v) = self.vehicles {
+            c.vehicles = Some(v);
         }
         if let Some(v) = self.plant {
             c.plant = Some(v);
@@ -285,11 +294,19 @@ fn subtitle(st: &Plan) -> String {
             None => "waypoints".to_string(),
         },
     };
-    let system = match st.interface {
-        Some(i) => format!("{} ({} interface)", c.system.name(), i.name()),
-        None => c.system.name().to_string(),
+    let system = match (st.team, st.interface) {
+        (Some(t), _) => format!(
+            "{} (N = {}, {} interface)",
+            c.system.name(),
+            t.vehicles,
+            t.interface.name()
+        ),
+        (None, Some(i)) => format!("{} ({} interface)", c.system.name(), i.name()),
+        (None, None) => c.system.name().to_string(),
     };
     let plant = match (c.system, st.plant) {
+        (SystemKind::LoadTeam, PlantKind::Nominal) => "fully actuated team",
+        (SystemKind::LoadTeam, _) => "quadrotor team",
         (SystemKind::Load, PlantKind::Nominal) => "nominal model (5.3)",
         (_, PlantKind::Nominal) => "nominal model",
         (_, PlantKind::Rope) => "rope plant",

@@ -102,6 +102,11 @@ pub trait RecordedPlant: Plant {
     fn channels(&self) -> Vec<Channel>;
     /// Their values at state x under input u.
     fn record(&self, x: &Self::State, u: &Self::Input, out: &mut Vec<f64>);
+    /// Their values at time t, for a plant whose record depends on it (a team's tensions in
+    /// the wind at t).
+    fn record_at(&self, _t: f64, x: &Self::State, u: &Self::Input, out: &mut Vec<f64>) {
+        self.record(x, u, out);
+    }
     /// The tracked position: the load's, or the vehicle's where there is none.
     fn tracked(&self, x: &Self::State) -> Vector3<f64>;
     /// The load mass of a plant with a rope (its tension per unit mass to newtons);
@@ -125,6 +130,34 @@ pub trait RecordedPlant: Plant {
     fn saturated(&self, _x: &Self::State, _u: &Self::Input) -> Option<bool> {
         None
     }
+    /// How many vehicles a team plant has; `None` for the single-vehicle plants.
+    fn team_size(&self) -> Option<usize> {
+        None
+    }
+    /// What each vehicle and rope of a team plant did; `None` for the other plants.
+    fn team(&self, _t: f64, _x: &Self::State, _u: &Self::Input) -> Option<TeamSample> {
+        None
+    }
+}
+
+/// What a team plant's vehicles and ropes did at one sample, vehicle by vehicle (rope i is
+/// vehicle i's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TeamSample {
+    pub load: Vector3<f64>,
+    pub vehicles: Vec<Vector3<f64>>,
+    /// The thrust each vehicle's rotors are asked for (N; a fully actuated vehicle's ‖Uᵢ‖).
+    pub thrust_n: Vec<f64>,
+    /// The angle of each thrust axis from e₃ (deg; of Uᵢ for a fully actuated vehicle).
+    pub tilt_deg: Vec<f64>,
+    /// Whether some commanded rotor force of the vehicle leaves [0, f_max].
+    pub saturated: Vec<bool>,
+    /// Each rope's tension (N; 0 while slack).
+    pub tension_n: Vec<f64>,
+    pub taut: Vec<bool>,
+    /// Each rope's slack and re-tension events so far.
+    pub slack_events: Vec<u32>,
+    pub retensions: Vec<u32>,
 }
 
 /// A controller's command as a run records it.
@@ -172,7 +205,7 @@ pub fn row<P: RecordedPlant, C: RecordedCommand>(
     out: &mut Vec<f64>,
 ) {
     out.push(s.t);
-    plant.record(&s.state, u, out);
+    plant.record_at(s.t, &s.state, u, out);
     push_reference(out, &s.reference, plant.planar());
     s.command.record(out);
     out.extend_from_slice(&[s.lyapunov, s.lyapunov_dot, s.lyapunov_integral]);

@@ -3,7 +3,8 @@
 //!
 //! ```toml
 //! scenario = "circle"     # circle | offsets | setpoint | figure8 | waypoints
-//! system = "load"         # load | quad3d | quad2d | load_quadrotor
+//! system = "load"         # load | quad3d | quad2d | load_quadrotor | load_team
+//! vehicles = 3            # load_team: 2, 3 or 4 vehicles (the `team` feature)
 //! plant = "rope"          # nominal | rope | quadrotor | rotors (default: rope; quadrotor for
 //!                         # offsets; rotors for load_quadrotor)
 //! duration = 60.0         # s (default: 60; 30 for setpoint; 150 for offsets)
@@ -19,7 +20,7 @@
 //! law = "bounded"         # bounded | linear
 //! shaping = "c3"          # a shaping set of derivations/shaping.rs: thesis | smooth | c3 | …
 //!                         # (default: c3; c5 for load_quadrotor, which has smooth and c5)
-//! interface = "rates"     # load_quadrotor: rates | torque
+//! interface = "rates"     # load_quadrotor: rates | torque; load_team also force
 //! k = 1.0                 # bounded law
 //! k1 = 1.0                # linear law (4 k1 > k2²)
 //! k2 = 1.5
@@ -51,7 +52,7 @@
 //!
 //! and `[trajectory]` (also spelled `[reference]`; the waypoints scenario's `waypoints`,
 //! `waypoints_file`, `speed_limit`), `[initial]`, `[sim]`, `[consistency]`, `[attitude]`,
-//! `[rotors]`, `[sizing]`, `[tolerances]`, `[output]`, `[estimator]` as in [`Experiment`]
+//! `[rotors]`, `[sizing]`, `[tolerances]`, `[output]`, `[estimator]`, `[team]` as in [`Experiment`]
 //! (`configs/sim_default.toml` lists every key with its default).
 
 use super::ExperimentError;
@@ -93,10 +94,15 @@ pub enum SystemKind {
     #[serde(rename = "load_quadrotor")]
     #[cfg_attr(feature = "clap", value(name = "load_quadrotor"))]
     LoadQuadrotor,
+    /// One load on N ropes below N vehicles (`vehicles`, `[team]`; slung-sim's `team`
+    /// feature).
+    #[serde(rename = "load_team")]
+    #[cfg_attr(feature = "clap", value(name = "load_team"))]
+    LoadTeam,
 }
 
-/// What the `load_quadrotor` controller commands besides the thrust
-/// ([`slung_runtime::load_quadrotor::Interface`]).
+/// What the `load_quadrotor` and `load_team` controllers command (besides the thrust, for a
+/// quadrotor).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
@@ -105,13 +111,18 @@ pub enum InterfaceKind {
     Rates,
     /// Body torque.
     Torque,
+    /// A force per vehicle (load_team: fully actuated vehicles, or each quadrotor's attitude
+    /// cascade on the rotors plant).
+    Force,
 }
 
 impl InterfaceKind {
-    pub fn interface(self) -> Interface {
+    /// load_quadrotor's interface; `None` for force, which only the team has.
+    pub fn interface(self) -> Option<Interface> {
         match self {
-            InterfaceKind::Rates => Interface::Rates,
-            InterfaceKind::Torque => Interface::Torque,
+            InterfaceKind::Rates => Some(Interface::Rates),
+            InterfaceKind::Torque => Some(Interface::Torque),
+            InterfaceKind::Force => None,
         }
     }
 }
@@ -230,8 +241,8 @@ macro_rules! names {
 }
 
 names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8", Waypoints => "waypoints" });
-names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d", LoadQuadrotor => "load_quadrotor" });
-names!(InterfaceKind { Rates => "rates", Torque => "torque" });
+names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d", LoadQuadrotor => "load_quadrotor", LoadTeam => "load_team" });
+names!(InterfaceKind { Rates => "rates", Torque => "torque", Force => "force" });
 names!(LawKind { Bounded => "bounded", Linear => "linear" });
 names!(PlantKind { Nominal => "nominal", Rope => "rope", Quadrotor => "quadrotor", Rotors => "rotors" });
 names!(ModeKind { Zoh => "zoh", Continuous => "continuous" });
@@ -243,8 +254,13 @@ names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
 pub struct Experiment {
     pub scenario: ScenarioKind,
     pub system: SystemKind,
+    /// load_team: how many vehicles carry the load (2, 3 or 4; default 3). Left out of the
+    /// serialized description when not given, so the other systems' summaries stay as they were.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vehicles: Option<usize>,
     /// Default: rope (load), nominal (quad3d, quad2d); quadrotor for the offsets scenario;
-    /// rotors (load_quadrotor, its only plant).
+    /// rotors (load_quadrotor, its only plant; load_team, whose nominal plant is the fully
+    /// actuated team).
     pub plant: Option<PlantKind>,
     /// Simulated time (s). Default: 60; 30 for setpoint; 150 for offsets.
     pub duration: Option<f64>,
@@ -264,6 +280,56 @@ pub struct Experiment {
     pub output: OutputCfg,
     pub disturbance: DisturbanceCfg,
     pub estimator: EstimatorCfg,
+    /// load_team's vehicles, load and ropes (serialized only when it differs from the
+    /// default, for the same reason as `vehicles`).
+    #[serde(skip_serializing_if = "TeamCfg::is_default")]
+    pub team: TeamCfg,
+}
+
+/// The team of `system = "load_team"`: every vehicle alike (the team plant's acceptance
+/// vehicle by default, `slung_sim::team::setup`: rotors of 0–4 N, so that no vehicle could
+/// hover with the load alone). `[physical] g`, `[rotors] yaw_moment`, `lag`,
+/// `rate_time_constant` and the `[controller]` gains apply to every vehicle too; the
+/// single-vehicle masses of `[physical]` and `[attitude] inertia` do not.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TeamCfg {
+    /// Each vehicle's mass (kg).
+    pub m: f64,
+    /// The load's mass (kg).
+    pub m_l: f64,
+    /// Each rope's length (m).
+    #[serde(rename = "L")]
+    pub rope_length: f64,
+    /// Diagonal of each vehicle's inertia (kg m²).
+    pub inertia: [f64; 3],
+    /// Arm length (m) and f_max (N) of each vehicle's rotors.
+    pub arm: f64,
+    pub max_force: f64,
+    /// The ropes' angle from vertical at hover (deg) that the controller's spread force
+    /// s = tan(angle) m_l g/N gives: it keeps the vehicles apart.
+    pub rope_angle_deg: f64,
+}
+
+impl Default for TeamCfg {
+    fn default() -> Self {
+        use crate::team::setup;
+        TeamCfg {
+            m: setup::VEHICLE_MASS,
+            m_l: setup::LOAD_MASS,
+            rope_length: setup::ROPE_LENGTH,
+            inertia: setup::INERTIA,
+            arm: setup::ARM,
+            max_force: setup::MAX_FORCE,
+            rope_angle_deg: setup::ROPE_ANGLE_DEG,
+        }
+    }
+}
+
+impl TeamCfg {
+    pub fn is_default(&self) -> bool {
+        *self == TeamCfg::default()
+    }
 }
 
 /// What the controller reads of the plant's state: the truth, or the rope estimator's
@@ -393,6 +459,8 @@ impl Default for Experiment {
             output: OutputCfg::default(),
             disturbance: DisturbanceCfg::default(),
             estimator: EstimatorCfg::default(),
+            vehicles: None,
+            team: TeamCfg::default(),
         }
     }
 }
@@ -437,7 +505,7 @@ pub struct ControllerCfg {
     pub k2: f64,
     /// Attitude gain (k_r of the load, k of (2.8)/(2.16) for the quadcopters).
     pub k_r: f64,
-    /// Weights of (5.5). Default 1.5 and 0.8; 15 and 1 for load_quadrotor, where 1.5 asks a
+    /// Weights of (5.5). Default 1.5 and 0.8; 15 and 1 for load_quadrotor and load_team, where 1.5 asks a
     /// 1 m step for rope rates the vehicle flips trying to give (docs/load_quadrotor.md).
     pub w_r: Option<f64>,
     pub k_w: f64,
@@ -469,7 +537,7 @@ impl ControllerCfg {
     /// (w_r, w_w) for the system: the file's values, or the system's defaults.
     pub fn rope_weights(&self, system: SystemKind) -> (f64, f64) {
         let (w_r, w_w) = match system {
-            SystemKind::LoadQuadrotor => (15.0, 1.0),
+            SystemKind::LoadQuadrotor | SystemKind::LoadTeam => (15.0, 1.0),
             _ => (1.5, 0.8),
         };
         (self.w_r.unwrap_or(w_r), self.w_w.unwrap_or(w_w))
@@ -884,10 +952,17 @@ fn unknown_keys(
 /// The keys (dotted) the configuration knows: those of the default, serialised (options
 /// included, as null).
 fn known_keys() -> serde_json::Map<String, serde_json::Value> {
-    match serde_json::to_value(Experiment::default()) {
+    let mut keys = match serde_json::to_value(Experiment::default()) {
         Ok(serde_json::Value::Object(m)) => m,
         _ => unreachable!("Experiment serialises to an object"),
-    }
+    };
+    // The keys the default leaves out of its serialization.
+    keys.insert("vehicles".into(), serde_json::Value::Null);
+    keys.insert(
+        "team".into(),
+        serde_json::to_value(TeamCfg::default()).unwrap_or_default(),
+    );
+    keys
 }
 
 impl Experiment {

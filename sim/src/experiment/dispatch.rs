@@ -130,6 +130,15 @@ pub fn dispatch<V: Visit>(plan: &Plan, spec: &RunSpec, v: V) -> Result<V::Output
                 v.visit(&Quad3dPlant { g }, &ctrl, x0)
             }
         }
+        #[cfg(feature = "team")]
+        (SystemKind::LoadTeam, _) => return super::team::dispatch(plan, spec, v),
+        #[cfg(not(feature = "team"))]
+        (SystemKind::LoadTeam, _) => {
+            return Err(ExperimentError::invalid(
+                "system",
+                "system `load_team` needs slung-sim built with its `team` feature",
+            ))
+        }
         (SystemKind::Quad2d, _) => {
             let c = &cfg.controller;
             let ctrl = quad2d::Controller::new(quad2d::Params {

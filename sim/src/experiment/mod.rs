@@ -29,12 +29,15 @@ pub mod plan;
 mod record;
 mod sizing;
 pub mod summary;
+#[cfg(feature = "team")]
+mod team;
 mod validate;
 
+pub use channels::TeamSample;
 pub use channels::{Channel, RecordedCommand, RecordedPlant, RotorCommand, RotorSample};
 pub use config::Experiment;
-pub use plan::{Plan, RunSpec, MAX_ROWS};
-pub use record::{RotorTrace, Trace};
+pub use plan::{Plan, RunSpec, TeamPlan, MAX_ROWS};
+pub use record::{RotorTrace, TeamTrace, Trace};
 
 use crate::driver::{simulate_partial, Law, SimError, SimOptions};
 use crate::Trajectory;

@@ -26,6 +26,56 @@ pub struct Plan {
     pub opts: SimOptions,
     /// The waypoints scenario's reference, built (and checked) once.
     pub waypoints: Option<Waypoints>,
+    /// load_team's size and interface (`None` for the other systems).
+    pub team: Option<TeamPlan>,
+}
+
+/// What a load_team run flies: how many vehicles, through which interface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TeamPlan {
+    pub vehicles: usize,
+    pub interface: InterfaceKind,
+}
+
+/// The team sizes the generated family has (`load_team_n2`, `_n3`, `_n4`).
+pub const TEAM_SIZES: [usize; 3] = [2, 3, 4];
+
+/// load_team's size and interface from the description; `None` for the other systems, which
+/// refuse `vehicles`.
+fn team_plan(cfg: &Experiment, plant: PlantKind) -> Result<Option<TeamPlan>, ExperimentError> {
+    if cfg.system != SystemKind::LoadTeam {
+        return match cfg.vehicles {
+            Some(n) => Err(ExperimentError::invalid(
+                "vehicles",
+                format!(
+                    "`vehicles` = {n} needs system load_team, not `{}`",
+                    cfg.system.name()
+                ),
+            )),
+            None => Ok(None),
+        };
+    }
+    if !cfg!(feature = "team") {
+        return Err(ExperimentError::invalid(
+            "system",
+            "system `load_team` needs slung-sim built with its `team` feature: build with              `--features team` (`cargo build --release --features team`)",
+        ));
+    }
+    let vehicles = cfg.vehicles.unwrap_or(3);
+    if !TEAM_SIZES.contains(&vehicles) {
+        return Err(ExperimentError::invalid(
+            "vehicles",
+            format!("`vehicles` = {vehicles}: load_team has 2, 3 or 4 vehicles"),
+        ));
+    }
+    let interface = cfg.controller.interface.unwrap_or(match plant {
+        PlantKind::Nominal => InterfaceKind::Force,
+        _ => InterfaceKind::Rates,
+    });
+    Ok(Some(TeamPlan {
+        vehicles,
+        interface,
+    }))
 }
 
 /// The waypoints scenario's reference from `[trajectory]`: the rows or the CSV file, timed by
@@ -90,8 +140,9 @@ fn waypoints(t: &TrajectoryCfg) -> Result<Waypoints, ExperimentError> {
 pub fn law_of(cfg: &Experiment) -> PositionLaw {
     let c = &cfg.controller;
     // load_quadrotor's chain is generated for smooth and c5 only (c5: the C^k family of c3).
+    // load_team's only for c5 too.
     let default = match cfg.system {
-        SystemKind::LoadQuadrotor => Shaping::C5,
+        SystemKind::LoadQuadrotor | SystemKind::LoadTeam => Shaping::C5,
         _ => Shaping::C3,
     };
     match c.law {
@@ -109,7 +160,7 @@ impl Plan {
     pub fn resolve(cfg: Experiment) -> Result<Plan, ExperimentError> {
         super::validate::values(&cfg)?;
         let plant = cfg.plant.unwrap_or(match (cfg.scenario, cfg.system) {
-            (_, SystemKind::LoadQuadrotor) => PlantKind::Rotors,
+            (_, SystemKind::LoadQuadrotor | SystemKind::LoadTeam) => PlantKind::Rotors,
             (ScenarioKind::Offsets, SystemKind::Quad2d) => PlantKind::Nominal,
             (ScenarioKind::Offsets, _) => PlantKind::Quadrotor,
             (_, SystemKind::Load) => PlantKind::Rope,
@@ -120,10 +171,12 @@ impl Plan {
             (SystemKind::Quad3d, PlantKind::Nominal | PlantKind::Quadrotor) => {}
             (SystemKind::Quad2d, PlantKind::Nominal) => {}
             (SystemKind::LoadQuadrotor, PlantKind::Rotors) => {}
+            (SystemKind::LoadTeam, PlantKind::Rotors | PlantKind::Nominal) => {}
             (s, p) => {
                 let has = match s {
                     SystemKind::Quad3d => "nominal, quadrotor",
                     SystemKind::LoadQuadrotor => "rotors",
+                    SystemKind::LoadTeam => "rotors, nominal",
                     _ => "nominal",
                 };
                 return Err(ExperimentError::invalid(
@@ -136,23 +189,38 @@ impl Plan {
                 ));
             }
         }
+        let team = team_plan(&cfg, plant)?;
         let interface = match (cfg.system, cfg.controller.interface) {
-            (SystemKind::LoadQuadrotor, i) => Some(i.unwrap_or(InterfaceKind::Rates).interface()),
+            (SystemKind::LoadQuadrotor, i) => match i.unwrap_or(InterfaceKind::Rates).interface() {
+                Some(i) => Some(i),
+                None => {
+                    return Err(ExperimentError::invalid(
+                        "controller.interface",
+                        "interface `force`: load_quadrotor has rates, torque (force is \
+                         load_team's)",
+                    ))
+                }
+            },
+            (SystemKind::LoadTeam, _) => None,
             (_, None) => None,
             (s, Some(i)) => {
                 return Err(ExperimentError::invalid(
                     "controller.interface",
                     format!(
                         "interface `{}`: system `{}` has no interfaces (load_quadrotor has: \
-                         rates, torque)",
+                         rates, torque; load_team also force)",
                         i.name(),
                         s.name()
                     ),
                 ))
             }
         };
-        let has_rope = matches!(cfg.system, SystemKind::Load | SystemKind::LoadQuadrotor)
-            && plant != PlantKind::Nominal;
+        let has_rope = match cfg.system {
+            SystemKind::Load | SystemKind::LoadQuadrotor => plant != PlantKind::Nominal,
+            // The fully actuated team has its ropes too.
+            SystemKind::LoadTeam => true,
+            _ => false,
+        };
         if cfg.disturbance.is_active() && !has_rope {
             return Err(ExperimentError::invalid(
                 "disturbance",
@@ -252,6 +320,7 @@ impl Plan {
             interface,
             opts,
             waypoints,
+            team,
         };
         plan.check_rows()
             .map_err(|m| ExperimentError::invalid("sim.sample_every", m))?;
@@ -266,7 +335,8 @@ impl Plan {
 
     /// Whether each run has a companion consistency run (the main run cannot give the figure).
     pub fn has_companion(&self) -> bool {
-        self.cfg.consistency.enabled && !self.continuous_nominal()
+        // The team controllers compute no V: there is nothing to check.
+        self.cfg.consistency.enabled && !self.continuous_nominal() && self.team.is_none()
     }
 
     /// The plan of the companion consistency runs, where there are any: the system's nominal
@@ -381,6 +451,8 @@ impl Plan {
                 self.interface == Some(Interface::Torque)
                     && self.rotors() == nominal_rotors(self.rotors())
             }
+            // No V to check.
+            SystemKind::LoadTeam => false,
             _ => self.plant == PlantKind::Nominal,
         };
         nominal && !self.cfg.disturbance.is_active() && self.opts.mode == ControlMode::Continuous

@@ -46,6 +46,8 @@ pub struct Trace {
     pub final_estimate: Option<slung_runtime::Estimate>,
     /// The rope estimator's figures over the run, for a law on the estimate.
     pub estimation: Option<crate::estimation::EstimationStats>,
+    /// A team plant's vehicles and ropes.
+    pub team: Option<TeamTrace>,
 }
 
 impl Trace {
@@ -69,6 +71,82 @@ pub struct RotorTrace {
     pub tilt_deg: Vec<f64>,
     pub control_steps: usize,
     pub saturated_steps: usize,
+}
+
+/// A team plant's series per vehicle and per rope (`[i][k]`: vehicle or rope i at the k-th
+/// recorded sample), and the figures of summary.json over the recorded samples.
+#[derive(Debug, Default)]
+pub struct TeamTrace {
+    pub load: Vec<Vector3<f64>>,
+    pub vehicles: Vec<Vec<Vector3<f64>>>,
+    pub thrust_n: Vec<Vec<f64>>,
+    pub tilt_deg: Vec<Vec<f64>>,
+    pub tension_n: Vec<Vec<f64>>,
+    pub saturated_samples: Vec<usize>,
+    pub slack_samples: Vec<usize>,
+    /// Each rope's least and largest tension (N) while taut.
+    pub min_tension_n: Vec<f64>,
+    pub max_tension_n: Vec<f64>,
+    /// Each rope's events by the last sample.
+    pub slack_events: Vec<u32>,
+    pub retensions: Vec<u32>,
+    /// The closest two vehicles came (m).
+    pub min_separation_m: f64,
+    /// Control steps, and those with some vehicle's commanded rotor forces outside
+    /// [0, f_max] (every step, not only the recorded ones: saturation is usually brief).
+    pub control_steps: usize,
+    pub saturated_steps: usize,
+}
+
+impl TeamTrace {
+    fn new(n: usize, capacity: usize) -> Self {
+        fn series<T: Clone>(n: usize, capacity: usize) -> Vec<Vec<T>> {
+            vec![Vec::with_capacity(capacity); n]
+        }
+        TeamTrace {
+            load: Vec::with_capacity(capacity),
+            vehicles: series(n, capacity),
+            thrust_n: series(n, capacity),
+            tilt_deg: series(n, capacity),
+            tension_n: series(n, capacity),
+            saturated_samples: vec![0; n],
+            slack_samples: vec![0; n],
+            min_tension_n: vec![f64::INFINITY; n],
+            max_tension_n: vec![f64::NEG_INFINITY; n],
+            slack_events: vec![0; n],
+            retensions: vec![0; n],
+            min_separation_m: f64::INFINITY,
+            control_steps: 0,
+            saturated_steps: 0,
+        }
+    }
+
+    fn push(&mut self, s: &super::channels::TeamSample) {
+        self.load.push(s.load);
+        for (i, p) in s.vehicles.iter().enumerate() {
+            self.vehicles[i].push(*p);
+            self.thrust_n[i].push(s.thrust_n[i]);
+            self.tilt_deg[i].push(s.tilt_deg[i]);
+            self.tension_n[i].push(s.tension_n[i]);
+            self.saturated_samples[i] += usize::from(s.saturated[i]);
+            if s.taut[i] {
+                self.min_tension_n[i] = self.min_tension_n[i].min(s.tension_n[i]);
+                self.max_tension_n[i] = self.max_tension_n[i].max(s.tension_n[i]);
+            } else {
+                self.slack_samples[i] += 1;
+            }
+            self.slack_events[i] = s.slack_events[i];
+            self.retensions[i] = s.retensions[i];
+            for q in &s.vehicles[i + 1..] {
+                self.min_separation_m = self.min_separation_m.min((p - q).norm());
+            }
+        }
+    }
+
+    /// The number of recorded samples.
+    pub fn samples(&self) -> usize {
+        self.load.len()
+    }
 }
 
 /// The progress of every run of an experiment, from the simulated time of the run under way:
@@ -279,6 +357,10 @@ where
         r.control_steps = counted.steps.get();
         r.saturated_steps = counted.saturated.get();
     }
+    if let Some(t) = trace.team.as_mut() {
+        t.control_steps = counted.steps.get();
+        t.saturated_steps = counted.saturated.get();
+    }
     trace.summary = summary;
     trace.error = error;
     trace
@@ -320,6 +402,7 @@ fn empty_trace<P: RecordedPlant>(plant: &P, channels: Vec<Channel>, ctx: &Ctx<'_
         wall_s: 0.0,
         final_estimate: None,
         estimation: None,
+        team: plant.team_size().map(|k| TeamTrace::new(k, n)),
     }
 }
 
@@ -350,6 +433,9 @@ fn push_sample<P: RecordedPlant, C: RecordedCommand>(
     let (upv, guard) = s.command.guard(g, &s.reference);
     trace.upv_norm.push(upv);
     trace.guard_norm.push(guard);
+    if let (Some(tt), Some(x)) = (trace.team.as_mut(), plant.team(s.t, &s.state, u)) {
+        tt.push(&x);
+    }
     if let (Some(r), Some(x)) = (trace.rotors.as_mut(), plant.rotors(&s.state, u)) {
         r.kind = x.kind;
         r.thrust_n.push(x.thrust_n);

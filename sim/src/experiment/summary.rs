@@ -101,6 +101,15 @@ pub fn consistency_json(st: &Plan, tr: &Trace, c: &Option<Consistency>) -> (Valu
             }),
         );
     }
+    if st.team.is_some() {
+        return (
+            Value::Null,
+            json!({
+                "max_abs": null,
+                "reason": "the team controllers compute no V (V = V̇ = 0 is recorded)",
+            }),
+        );
+    }
     match c {
         Some(c) if c.error.is_none() => (
             json!(c.max_abs),
@@ -183,7 +192,11 @@ pub fn run_json(
     let slack: Vec<Value> = s
         .slack_intervals()
         .iter()
-        .map(|i| json!({"start_s": i.start, "end_s": i.end}))
+        .map(|i| match tr.team {
+            // Which rope, where there are several.
+            Some(_) => json!({"rope": i.rope, "start_s": i.start, "end_s": i.end}),
+            None => json!({"start_s": i.start, "end_s": i.end}),
+        })
         .collect();
     let mut run = json!({
         "label": tr.label,
@@ -225,6 +238,9 @@ pub fn run_json(
     ) {
         o.insert("estimates".into(), estimates_json(e, max, bounds));
     }
+    if let (Some(t), Value::Object(o)) = (&tr.team, &mut run) {
+        o.extend(team_json(tr, t));
+    }
     if let (Some((tilt, fraction)), Some(r), Value::Object(o)) =
         (m.rotors, tr.rotors.as_ref(), &mut run)
     {
@@ -234,6 +250,91 @@ pub fn run_json(
         o.insert("saturated_steps".into(), json!(r.saturated_steps));
     }
     run
+}
+
+/// A team run's figures at the recorded samples: `per_vehicle` (the thrust's largest and mean,
+/// the largest tilt, the fraction of samples with a rotor command outside [0, f_max]),
+/// `per_rope` (the least and largest tension while taut, the slack samples, the slack and
+/// re-tension events), the closest two vehicles came, the load's RMS error over the second
+/// half of the run, and as on the rotors plant the largest tilt and the fraction of control
+/// steps on which some vehicle's rotors saturated.
+fn team_json(tr: &Trace, t: &super::TeamTrace) -> Map<String, Value> {
+    let samples = t.samples().max(1) as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let vehicles: Vec<Value> = (0..t.vehicles.len())
+        .map(|i| {
+            json!({
+                "thrust_max_n": finite_or_null(max(&t.thrust_n[i])),
+                "thrust_mean_n": finite_or_null(t.thrust_n[i].iter().sum::<f64>() / samples),
+                "max_tilt_deg": finite_or_null(max(&t.tilt_deg[i])),
+                "saturation_fraction": t.saturated_samples[i] as f64 / samples,
+            })
+        })
+        .collect();
+    let ropes: Vec<Value> = (0..t.tension_n.len())
+        .map(|i| {
+            json!({
+                "min_tension_n": finite_or_null(t.min_tension_n[i]),
+                "max_tension_n": finite_or_null(t.max_tension_n[i]),
+                "slack_samples": t.slack_samples[i],
+                "slack_events": t.slack_events[i],
+                "retensions": t.retensions[i],
+            })
+        })
+        .collect();
+    let from = tr.t.last().copied().unwrap_or(0.0) / 2.0;
+    let late: Vec<f64> = (0..tr.t.len())
+        .filter(|&k| tr.t[k] >= from)
+        .map(|k| tr.error_norm(k).powi(2))
+        .collect();
+    let rms = (late.iter().sum::<f64>() / late.len().max(1) as f64).sqrt();
+    let tilt = max(&t.tilt_deg.iter().map(|v| max(v)).collect::<Vec<_>>());
+    let saturation = t.saturated_steps as f64 / t.control_steps.max(1) as f64;
+    let mut o = Map::new();
+    o.insert("vehicles".into(), json!(t.vehicles.len()));
+    o.insert(
+        "min_vehicle_separation_m".into(),
+        finite_or_null(t.min_separation_m),
+    );
+    o.insert(
+        "position_rms_error_second_half_m".into(),
+        finite_or_null(rms),
+    );
+    o.insert("max_tilt_deg".into(), finite_or_null(tilt));
+    o.insert("rotor_saturation_fraction".into(), json!(saturation));
+    o.insert("per_vehicle".into(), Value::Array(vehicles));
+    o.insert("per_rope".into(), Value::Array(ropes));
+    o
+}
+
+/// The runs' per-vehicle or per-rope arrays, entry by entry the worst of the runs: the
+/// largest of `max_keys`, the least of `min_keys`, the sum of the counts in `sum_keys`.
+fn worst_entries(
+    runs: &[Value],
+    array: &str,
+    max_keys: &[&str],
+    min_keys: &[&str],
+    sum_keys: &[&str],
+) -> Value {
+    let lists: Vec<&Vec<Value>> = runs.iter().filter_map(|r| r[array].as_array()).collect();
+    let n = lists.iter().map(|l| l.len()).max().unwrap_or(0);
+    let entries = (0..n)
+        .map(|i| {
+            let at: Vec<Value> = lists.iter().filter_map(|l| l.get(i).cloned()).collect();
+            let mut o = Map::new();
+            for k in max_keys {
+                o.insert((*k).into(), max_of(&at, k));
+            }
+            for k in min_keys {
+                o.insert((*k).into(), min_of(&at, k));
+            }
+            for k in sum_keys {
+                o.insert((*k).into(), sum_of(&at, k));
+            }
+            Value::Object(o)
+        })
+        .collect();
+    Value::Array(entries)
 }
 
 /// The observers' final estimates d̂, â and their largest norms over every control step,
@@ -346,7 +447,11 @@ pub fn document(out: &Outcome, files: &[String], outputs_s: f64, total: f64) -> 
             slung_runtime::PositionLaw::Linear { .. } => Value::Null,
         },
     );
-    d.insert("interface".into(), json!(st.interface.map(|i| i.name())));
+    let interface = match st.team {
+        Some(t) => Some(t.interface.name()),
+        None => st.interface.map(|i| i.name()),
+    };
+    d.insert("interface".into(), json!(interface));
     d.insert("duration_s".into(), json!(st.duration));
     d.insert("control_rate_hz".into(), json!(c.sim.control_rate));
     d.insert("mode".into(), json!(c.sim.mode.name()));
@@ -360,6 +465,42 @@ pub fn document(out: &Outcome, files: &[String], outputs_s: f64, total: f64) -> 
         "max_vehicle_force_n",
     ] {
         d.insert(key.into(), max_of(&runs, key));
+    }
+    if let Some(t) = st.team {
+        d.insert("vehicles".into(), json!(t.vehicles));
+        d.insert(
+            "min_vehicle_separation_m".into(),
+            min_of(&runs, "min_vehicle_separation_m"),
+        );
+        d.insert(
+            "position_rms_error_second_half_m".into(),
+            max_of(&runs, "position_rms_error_second_half_m"),
+        );
+        d.insert(
+            "per_vehicle".into(),
+            worst_entries(
+                &runs,
+                "per_vehicle",
+                &[
+                    "thrust_max_n",
+                    "thrust_mean_n",
+                    "max_tilt_deg",
+                    "saturation_fraction",
+                ],
+                &[],
+                &[],
+            ),
+        );
+        d.insert(
+            "per_rope".into(),
+            worst_entries(
+                &runs,
+                "per_rope",
+                &["max_tension_n"],
+                &["min_tension_n"],
+                &["slack_samples", "slack_events", "retensions"],
+            ),
+        );
     }
     if st.plant == super::config::PlantKind::Rotors {
         // The worst run, as for the errors.

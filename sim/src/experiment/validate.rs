@@ -135,6 +135,24 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     check("physical.m_l", p.m_l, Positive, MASS)?;
     check("physical.L", p.rope_length, Positive, LENGTH)?;
 
+    let t = &e.team;
+    check("team.m", t.m, Positive, MASS)?;
+    check("team.m_l", t.m_l, Positive, MASS)?;
+    check("team.L", t.rope_length, Positive, LENGTH)?;
+    each("team.inertia", &t.inertia, Positive, MASS)?;
+    check("team.arm", t.arm, Positive, LENGTH)?;
+    limit("team.max_force", t.max_force, MASS)?;
+    // At 80° the spread force is 5.7 times the load's weight.
+    if !(0.0..80.0).contains(&t.rope_angle_deg) {
+        return Err(ExperimentError::invalid(
+            "team.rope_angle_deg",
+            format!(
+                "`team.rope_angle_deg` = {}: must be within [0, 80)",
+                t.rope_angle_deg
+            ),
+        ));
+    }
+
     let c = &e.controller;
     for (key, v) in [
         ("controller.k", c.k),

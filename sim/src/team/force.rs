@@ -123,6 +123,7 @@ impl<const N: usize> Plant for ForceTeam<N> {
         log.extend(events.iter().map(|e| Event {
             t: e.t,
             kind: e.kind,
+            rope: e.rope,
         }));
     }
 

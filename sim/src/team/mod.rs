@@ -42,6 +42,9 @@
 //! [`TeamState::from_view`] (back), [`Team::tensions_at`] (Tᵢ, N), [`min_vehicle_separation`],
 //! and [`Team::rope_stats`] over a run's samples.
 //!
+//! [`setup`]: the acceptance team (vehicles, load, ropes and, with the `team` feature, the
+//! controllers' gains) that the tests and the experiment's `load_team` fly.
+//!
 //! [`law`] (feature `team`): the team controllers of `slung_runtime::load_team` on these
 //! plants, with their observers' states beside the plant's ([`law::Observed`]).
 
@@ -49,6 +52,7 @@ pub mod force;
 #[cfg(feature = "team")]
 pub mod law;
 pub mod lcp;
+pub mod setup;
 
 pub use force::{ForceInput, ForceTeam};
 #[cfg(feature = "team")]
@@ -995,6 +999,7 @@ impl<const N: usize> Plant for Team<N> {
         log.extend(events.iter().map(|e| Event {
             t: e.t,
             kind: e.kind,
+            rope: e.rope,
         }));
     }
 

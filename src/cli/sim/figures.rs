@@ -9,10 +9,14 @@
 //! - On the rotors plant: `thrust`, `torque` or `body_rates` (what the vehicle is commanded
 //!   with), `rotor_forces` (with f_max; the largest per run where there are several) and
 //!   `tilt`.
+//! - For a team (load_team): `team_paths` — every vehicle's path and the load's from above
+//!   (x–y) and from the side (x–z), with the ropes drawn at a few instants — and
+//!   `rope_tensions`, each rope's tension over time (one pair per run, `_<run>` where there are
+//!   several).
 
 use crate::plot::{decimate, Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use plotters::style::RGBColor;
-use slung_sim::experiment::{Plan, RotorCommand, RotorTrace, Trace};
+use slung_sim::experiment::{Plan, RotorCommand, RotorTrace, TeamTrace, Trace};
 use std::path::{Path, PathBuf};
 
 const AXIS: [&str; 3] = ["x", "y", "z"];
@@ -29,7 +33,8 @@ const BLACK: RGBColor = RGBColor(20, 20, 20);
 fn body(st: &Plan) -> &'static str {
     match st.cfg.system {
         slung_sim::experiment::config::SystemKind::Load
-        | slung_sim::experiment::config::SystemKind::LoadQuadrotor => "load",
+        | slung_sim::experiment::config::SystemKind::LoadQuadrotor
+        | slung_sim::experiment::config::SystemKind::LoadTeam => "load",
         _ => "vehicle",
     }
 }
@@ -148,7 +153,88 @@ pub fn write(
     force_figure(st, traces, subtitle, &mut save)?;
     error_figure(traces, body, subtitle, &mut save)?;
     rotor_figures(traces, subtitle, &mut save)?;
+    for tr in traces {
+        if let Some(team) = &tr.team {
+            let suffix = match (traces.len() > 1, &tr.offset) {
+                (true, Some(d)) => format!("_{}", format!("{d}").replace(['.', '-'], "_")),
+                _ => String::new(),
+            };
+            team_figures(tr, team, subtitle, &suffix, &mut save)?;
+        }
+    }
     Ok(files)
+}
+
+/// The instants at which a team figure draws the ropes: the start, the end, and evenly between.
+const ROPE_INSTANTS: usize = 6;
+
+/// A team run: the paths from above and from the side with the ropes at a few instants, and
+/// the ropes' tensions.
+fn team_figures(
+    tr: &Trace,
+    team: &TeamTrace,
+    subtitle: &str,
+    suffix: &str,
+    save: &mut Save<'_>,
+) -> Result<(), PlotError> {
+    let n = team.samples();
+    if n == 0 {
+        return Ok(());
+    }
+    let stride = n.div_ceil(Figure::new("").max_points).max(1);
+    let instants: Vec<usize> = (0..ROPE_INSTANTS)
+        .map(|k| k * (n - 1) / (ROPE_INSTANTS - 1).max(1))
+        .collect();
+    let view = |a: usize, b: usize, caption: &str| {
+        let plane = |pts: &[nalgebra::Vector3<f64>]| -> Vec<(f64, f64)> {
+            pts.iter().step_by(stride).map(|p| (p[a], p[b])).collect()
+        };
+        let mut p = Panel::new(format!("{} (m)", AXIS[a]), format!("{} (m)", AXIS[b]))
+            .caption(caption)
+            .series(Series::from_points("load", plane(&team.load)).color(BLACK));
+        for (i, path) in team.vehicles.iter().enumerate() {
+            p = p.series(
+                Series::from_points(format!("vehicle {}", i + 1), plane(path))
+                    .color(PALETTE[i % PALETTE.len()]),
+            );
+        }
+        for (k, &s) in instants.iter().enumerate() {
+            for (i, path) in team.vehicles.iter().enumerate() {
+                let label = if k == 0 && i == 0 {
+                    format!("ropes at {} instants", instants.len())
+                } else {
+                    String::new()
+                };
+                let (l, v) = (team.load[s], path[s]);
+                p = p.series(
+                    Series::from_points(label, vec![(l[a], l[b]), (v[a], v[b])])
+                        .color(PALETTE[7])
+                        .dash(Dash::Dashed)
+                        .width(1),
+                );
+            }
+        }
+        p
+    };
+    let times: Vec<String> = instants
+        .iter()
+        .map(|&k| format!("{:.3}", tr.t[k]))
+        .collect();
+    let at = format!("ropes dashed at t = {} s", times.join(", "));
+    save(
+        Figure::new(format!("Team paths — {subtitle}"))
+            .panel(view(0, 1, &format!("from above; {at}")))
+            .panel(view(0, 2, &format!("from the side; {at}"))),
+        &format!("team_paths{suffix}"),
+    )?;
+    let mut p = Panel::new(TIME, "rope tension (N)").caption("each rope's tension (0 while slack)");
+    for (i, tn) in team.tension_n.iter().enumerate() {
+        p = p.series(thin(format!("rope {}", i + 1), &tr.t, tn).color(PALETTE[i % PALETTE.len()]));
+    }
+    save(
+        Figure::new(format!("Rope tensions — {subtitle}")).panel(p),
+        &format!("rope_tensions{suffix}"),
+    )
 }
 
 /// Fig. 6.2: the first coordinate from each offset, and its distance to the setpoint.
@@ -306,6 +392,7 @@ fn force_figure(
     let force_label = match st.cfg.system {
         SystemKind::Load => "force on the vehicle U (N)",
         SystemKind::LoadQuadrotor => "force U* asked of the vehicle (N)",
+        SystemKind::LoadTeam => "the largest vehicle force U_i (N)",
         _ => "vehicle force m·U (N)",
     };
     let mut p = Panel::new(TIME, force_label).caption("commanded vehicle force");

@@ -36,6 +36,9 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
         run(&mut s, r, runs.len() > 1);
     }
     figures(&mut s, doc);
+    if !doc["vehicles"].is_null() {
+        team(&mut s, doc);
+    }
     guarantees(&mut s, &doc["guarantees"], runs.len() > 1);
     let z = &doc["sizing"];
     if !z["predicted_max_thrust_n"].is_null() {
@@ -69,6 +72,39 @@ pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
         files.join(", ")
     ));
     out
+}
+
+/// A team's figures: the load's RMS error, the closest vehicles, and per vehicle and rope the
+/// largest thrust and the tension's range.
+fn team(s: &mut Lines, doc: &Value) {
+    s.line(
+        "load RMS error, 2nd half",
+        format!("{} m", sci(&doc["position_rms_error_second_half_m"])),
+    );
+    s.line(
+        "closest vehicles",
+        format!("{} m", sci(&doc["min_vehicle_separation_m"])),
+    );
+    let join = |key: &str, f: &dyn Fn(&Value) -> String| -> String {
+        doc[key]
+            .as_array()
+            .map(|a| a.iter().map(f).collect::<Vec<_>>().join(", "))
+            .unwrap_or_default()
+    };
+    s.line(
+        "thrust max per vehicle",
+        format!("{} N", join("per_vehicle", &|v| sci(&v["thrust_max_n"]))),
+    );
+    s.line(
+        "tension per rope",
+        join("per_rope", &|r| {
+            format!(
+                "{}–{} N",
+                sci(&r["min_tension_n"]),
+                sci(&r["max_tension_n"])
+            )
+        }),
+    );
 }
 
 /// What the plant had that the model had not, when it had anything.
