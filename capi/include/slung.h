@@ -176,6 +176,92 @@ typedef enum SlungQuad3dInstance {
   SLUNG_QUAD3D_INSTANCE_BOUNDED_C5,
 } SlungQuad3dInstance;
 
+#if defined(SLUNG_TEAM)
+/**
+ * What the vehicles are commanded with (`slung_runtime::load_team::Interface`).
+ */
+typedef enum SlungLoadTeamInterface {
+#if defined(SLUNG_TEAM)
+  /**
+   * A force U_i per vehicle (fully actuated vehicles).
+   */
+  SLUNG_LOAD_TEAM_INTERFACE_FORCE = 0,
+#endif
+#if defined(SLUNG_TEAM)
+  /**
+   * Thrust f_i and body rates Ω_i* per quadrotor, for its rate loop.
+   */
+  SLUNG_LOAD_TEAM_INTERFACE_RATES = 1,
+#endif
+#if defined(SLUNG_TEAM)
+  /**
+   * Thrust f_i and body torque M_i per quadrotor.
+   */
+  SLUNG_LOAD_TEAM_INTERFACE_TORQUE = 2,
+#endif
+} SlungLoadTeamInterface;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The instances of `load_team_n2`: one emitted module each.
+ */
+typedef enum SlungLoadTeamN2Instance {
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n2::linear`: law = `linear`.
+   */
+  SLUNG_LOAD_TEAM_N2_INSTANCE_LINEAR,
+#endif
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n2::bounded_c5`: law = `bounded`, shaping = `c5`.
+   */
+  SLUNG_LOAD_TEAM_N2_INSTANCE_BOUNDED_C5,
+#endif
+} SlungLoadTeamN2Instance;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The instances of `load_team_n3`: one emitted module each.
+ */
+typedef enum SlungLoadTeamN3Instance {
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n3::linear`: law = `linear`.
+   */
+  SLUNG_LOAD_TEAM_N3_INSTANCE_LINEAR,
+#endif
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n3::bounded_c5`: law = `bounded`, shaping = `c5`.
+   */
+  SLUNG_LOAD_TEAM_N3_INSTANCE_BOUNDED_C5,
+#endif
+} SlungLoadTeamN3Instance;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The instances of `load_team_n4`: one emitted module each.
+ */
+typedef enum SlungLoadTeamN4Instance {
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n4::linear`: law = `linear`.
+   */
+  SLUNG_LOAD_TEAM_N4_INSTANCE_LINEAR,
+#endif
+#if defined(SLUNG_TEAM)
+  /**
+   * `load_team_n4::bounded_c5`: law = `bounded`, shaping = `c5`.
+   */
+  SLUNG_LOAD_TEAM_N4_INSTANCE_BOUNDED_C5,
+#endif
+} SlungLoadTeamN4Instance;
+#endif
+
 /**
  * What the vehicle is commanded with besides the thrust (`slung_runtime`'s
  * `load_quadrotor::Interface`).
@@ -1408,6 +1494,1593 @@ typedef struct SlungQuad3dCommandF32 {
   float omega[3];
 } SlungQuad3dCommandF32;
 
+#if defined(SLUNG_TEAM)
+/**
+ * The parameters of a team of N vehicles (`slung_runtime::load_team::nK::Params`): per
+ * vehicle its mass m, rope length L and share of the load; the internal force `spread` (N)
+ * that spreads the ropes and the direction `spread_yaw` (rad) of rope 0's; the rope chain's
+ * and the quadrotors' gains and J = diag(J₁, J₂, J₃) of every vehicle (as in
+ * `SlungLoadQuadrotorControlParams`); the law and the observers (a gain at 0 turns its
+ * estimate off and its bound is ignored).
+ */
+typedef struct SlungLoadTeamControlParams2 {
+  double g;
+  double m[2];
+  double m_l;
+  double rope_length[2];
+  double share[2];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double inertia[3];
+  enum SlungLaw law;
+  double k1;
+  double k2;
+  double k;
+  enum SlungShaping shaping;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+} SlungLoadTeamControlParams2;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The load's position and velocity, each rope's unit direction r_i (load → vehicle i) and
+ * rate ω_i ⊥ r_i (world frame, z up), each vehicle's attitude R_i (body → world, row-major;
+ * a rotation whatever the interface) and body rate Ω_i (rad/s; read by the torque interface
+ * only).
+ */
+typedef struct SlungLoadTeamControlState2 {
+  double p_l[3];
+  double v_l[3];
+  double r[2][3];
+  double omega[2][3];
+  double rot[2][9];
+  double omega_body[2][3];
+} SlungLoadTeamControlState2;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The observers' states: z_d of the load, z_a,i of each rope (zero at the start; advance
+ * them with `z += period * z_dot` after each command).
+ */
+typedef struct SlungLoadTeamEstimates2 {
+  double z_d[3];
+  double z_a[2][3];
+} SlungLoadTeamEstimates2;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The command of one interface for N vehicles, and what it comes from.
+ */
+typedef struct SlungLoadTeamCommand2 {
+  enum SlungLoadTeamInterface interface;
+  /**
+   * f_i (N) on the rates and torque interfaces; 0 on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`.
+   */
+  double thrust[2];
+  /**
+   * Per vehicle: U_i (N, world frame) on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`, Ω_i* (rad/s,
+   * body frame) on `…_RATES`, M_i (N m, body frame) on `…_TORQUE`.
+   */
+  double vector[2][3];
+  /**
+   * U_l, the load chain's force per unit load mass.
+   */
+  double force_l[3];
+  /**
+   * μ_i, the force rope i is to carry (N).
+   */
+  double cable_force[2][3];
+  /**
+   * U_i, the force a fully actuated vehicle i would apply (N).
+   */
+  double vehicle_force[2][3];
+  /**
+   * T_i* = μ_i·r_i (N), the designed tensions.
+   */
+  double tension[2];
+  /**
+   * 1 where T_i* ≤ 0: rope i would go slack (reported, not an error).
+   */
+  int32_t slack[2];
+  /**
+   * d̂, â_i and the observers' rates ż_d, ż_a,i along the interface's own loop.
+   */
+  double d_hat[3];
+  double a_hat[2][3];
+  double z_d_dot[3];
+  double z_a_dot[2][3];
+} SlungLoadTeamCommand2;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The parameters of a team of N vehicles (`slung_runtime::load_team::nK::Params`): per
+ * vehicle its mass m, rope length L and share of the load; the internal force `spread` (N)
+ * that spreads the ropes and the direction `spread_yaw` (rad) of rope 0's; the rope chain's
+ * and the quadrotors' gains and J = diag(J₁, J₂, J₃) of every vehicle (as in
+ * `SlungLoadQuadrotorControlParams`); the law and the observers (a gain at 0 turns its
+ * estimate off and its bound is ignored).
+ */
+typedef struct SlungLoadTeamControlParams3 {
+  double g;
+  double m[3];
+  double m_l;
+  double rope_length[3];
+  double share[3];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double inertia[3];
+  enum SlungLaw law;
+  double k1;
+  double k2;
+  double k;
+  enum SlungShaping shaping;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+} SlungLoadTeamControlParams3;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The load's position and velocity, each rope's unit direction r_i (load → vehicle i) and
+ * rate ω_i ⊥ r_i (world frame, z up), each vehicle's attitude R_i (body → world, row-major;
+ * a rotation whatever the interface) and body rate Ω_i (rad/s; read by the torque interface
+ * only).
+ */
+typedef struct SlungLoadTeamControlState3 {
+  double p_l[3];
+  double v_l[3];
+  double r[3][3];
+  double omega[3][3];
+  double rot[3][9];
+  double omega_body[3][3];
+} SlungLoadTeamControlState3;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The observers' states: z_d of the load, z_a,i of each rope (zero at the start; advance
+ * them with `z += period * z_dot` after each command).
+ */
+typedef struct SlungLoadTeamEstimates3 {
+  double z_d[3];
+  double z_a[3][3];
+} SlungLoadTeamEstimates3;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The command of one interface for N vehicles, and what it comes from.
+ */
+typedef struct SlungLoadTeamCommand3 {
+  enum SlungLoadTeamInterface interface;
+  /**
+   * f_i (N) on the rates and torque interfaces; 0 on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`.
+   */
+  double thrust[3];
+  /**
+   * Per vehicle: U_i (N, world frame) on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`, Ω_i* (rad/s,
+   * body frame) on `…_RATES`, M_i (N m, body frame) on `…_TORQUE`.
+   */
+  double vector[3][3];
+  /**
+   * U_l, the load chain's force per unit load mass.
+   */
+  double force_l[3];
+  /**
+   * μ_i, the force rope i is to carry (N).
+   */
+  double cable_force[3][3];
+  /**
+   * U_i, the force a fully actuated vehicle i would apply (N).
+   */
+  double vehicle_force[3][3];
+  /**
+   * T_i* = μ_i·r_i (N), the designed tensions.
+   */
+  double tension[3];
+  /**
+   * 1 where T_i* ≤ 0: rope i would go slack (reported, not an error).
+   */
+  int32_t slack[3];
+  /**
+   * d̂, â_i and the observers' rates ż_d, ż_a,i along the interface's own loop.
+   */
+  double d_hat[3];
+  double a_hat[3][3];
+  double z_d_dot[3];
+  double z_a_dot[3][3];
+} SlungLoadTeamCommand3;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The parameters of a team of N vehicles (`slung_runtime::load_team::nK::Params`): per
+ * vehicle its mass m, rope length L and share of the load; the internal force `spread` (N)
+ * that spreads the ropes and the direction `spread_yaw` (rad) of rope 0's; the rope chain's
+ * and the quadrotors' gains and J = diag(J₁, J₂, J₃) of every vehicle (as in
+ * `SlungLoadQuadrotorControlParams`); the law and the observers (a gain at 0 turns its
+ * estimate off and its bound is ignored).
+ */
+typedef struct SlungLoadTeamControlParams4 {
+  double g;
+  double m[4];
+  double m_l;
+  double rope_length[4];
+  double share[4];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double inertia[3];
+  enum SlungLaw law;
+  double k1;
+  double k2;
+  double k;
+  enum SlungShaping shaping;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+} SlungLoadTeamControlParams4;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The load's position and velocity, each rope's unit direction r_i (load → vehicle i) and
+ * rate ω_i ⊥ r_i (world frame, z up), each vehicle's attitude R_i (body → world, row-major;
+ * a rotation whatever the interface) and body rate Ω_i (rad/s; read by the torque interface
+ * only).
+ */
+typedef struct SlungLoadTeamControlState4 {
+  double p_l[3];
+  double v_l[3];
+  double r[4][3];
+  double omega[4][3];
+  double rot[4][9];
+  double omega_body[4][3];
+} SlungLoadTeamControlState4;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The observers' states: z_d of the load, z_a,i of each rope (zero at the start; advance
+ * them with `z += period * z_dot` after each command).
+ */
+typedef struct SlungLoadTeamEstimates4 {
+  double z_d[3];
+  double z_a[4][3];
+} SlungLoadTeamEstimates4;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The command of one interface for N vehicles, and what it comes from.
+ */
+typedef struct SlungLoadTeamCommand4 {
+  enum SlungLoadTeamInterface interface;
+  /**
+   * f_i (N) on the rates and torque interfaces; 0 on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`.
+   */
+  double thrust[4];
+  /**
+   * Per vehicle: U_i (N, world frame) on `SLUNG_LOAD_TEAM_INTERFACE_FORCE`, Ω_i* (rad/s,
+   * body frame) on `…_RATES`, M_i (N m, body frame) on `…_TORQUE`.
+   */
+  double vector[4][3];
+  /**
+   * U_l, the load chain's force per unit load mass.
+   */
+  double force_l[3];
+  /**
+   * μ_i, the force rope i is to carry (N).
+   */
+  double cable_force[4][3];
+  /**
+   * U_i, the force a fully actuated vehicle i would apply (N).
+   */
+  double vehicle_force[4][3];
+  /**
+   * T_i* = μ_i·r_i (N), the designed tensions.
+   */
+  double tension[4];
+  /**
+   * 1 where T_i* ≤ 0: rope i would go slack (reported, not an error).
+   */
+  int32_t slack[4];
+  /**
+   * d̂, â_i and the observers' rates ż_d, ż_a,i along the interface's own loop.
+   */
+  double d_hat[3];
+  double a_hat[4][3];
+  double z_d_dot[3];
+  double z_a_dot[4][3];
+} SlungLoadTeamCommand4;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN2AnyParamsF64 {
+  double g;
+  double m[2];
+  double m_l;
+  double rope_length[2];
+  double share[2];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double j1;
+  double j2;
+  double j3;
+  double k1;
+  double k2;
+  double k;
+} SlungLoadTeamN2AnyParamsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN2StateF64 {
+  double p_l[3];
+  double v_l[3];
+  double r[2][3];
+  double omega[2][3];
+  double xi_d[3];
+  double xi_a[2][3];
+  double rot[2][9];
+  double omega_body[2][3];
+  double d[3];
+  double a[2][3];
+} SlungLoadTeamN2StateF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Everything the derivation outputs.
+ */
+typedef struct SlungLoadTeamN2OutputsF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[2][3];
+  /**
+   * `tension`
+   */
+  double tension[2];
+  /**
+   * `r_star`
+   */
+  double r_star[2][3];
+  /**
+   * `omega_star`
+   */
+  double omega_star[2][3];
+  /**
+   * `omega_star_dot`
+   */
+  double omega_star_dot[2][3];
+  /**
+   * `tau`
+   */
+  double tau[2][3];
+  /**
+   * `vehicle_force`
+   */
+  double vehicle_force[2][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[2][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[2][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[2][3];
+  /**
+   * `thrust`
+   */
+  double thrust[2];
+  /**
+   * `body_rates`
+   */
+  double body_rates[2][3];
+  /**
+   * `torque`
+   */
+  double torque[2][3];
+  /**
+   * `acceleration_star`
+   */
+  double acceleration_star[3];
+  /**
+   * `load_acceleration`
+   */
+  double load_acceleration[3];
+  /**
+   * `rope_acceleration`
+   */
+  double rope_acceleration[2][3];
+  /**
+   * `lyapunov`
+   */
+  double lyapunov;
+  /**
+   * `lyapunov_dot` (`#[verification]`)
+   */
+  double lyapunov_dot;
+  /**
+   * `lyapunov_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_dot_formula;
+  /**
+   * `lyapunov_rates`
+   */
+  double lyapunov_rates;
+  /**
+   * `lyapunov_rates_dot` (`#[verification]`)
+   */
+  double lyapunov_rates_dot;
+  /**
+   * `lyapunov_rates_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_rates_dot_formula;
+  /**
+   * `lyapunov_torque`
+   */
+  double lyapunov_torque;
+  /**
+   * `lyapunov_torque_dot` (`#[verification]`)
+   */
+  double lyapunov_torque_dot;
+  /**
+   * `lyapunov_torque_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_torque_dot_formula;
+} SlungLoadTeamN2OutputsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs alone: what `eval_force_command` computes.
+ */
+typedef struct SlungLoadTeamN2ForceCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[2][3];
+  /**
+   * `tension`
+   */
+  double tension[2];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[2][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[2][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[2][3];
+} SlungLoadTeamN2ForceCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN2RatesCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[2][3];
+  /**
+   * `tension`
+   */
+  double tension[2];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[2][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[2][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[2][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[2];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  double body_rates[2][3];
+} SlungLoadTeamN2RatesCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN2AnyParamsF32 {
+  float g;
+  float m[2];
+  float m_l;
+  float rope_length[2];
+  float share[2];
+  float spread;
+  float spread_yaw;
+  float k_r;
+  float w_r;
+  float k_w;
+  float w_w;
+  float k_d;
+  float d_max;
+  float k_a;
+  float a_max;
+  float k_b;
+  float w_b;
+  float k_yaw;
+  float yaw;
+  float k_omega;
+  float w_omega;
+  float j1;
+  float j2;
+  float j3;
+  float k1;
+  float k2;
+  float k;
+} SlungLoadTeamN2AnyParamsF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN2StateF32 {
+  float p_l[3];
+  float v_l[3];
+  float r[2][3];
+  float omega[2][3];
+  float xi_d[3];
+  float xi_a[2][3];
+  float rot[2][9];
+  float omega_body[2][3];
+  float d[3];
+  float a[2][3];
+} SlungLoadTeamN2StateF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN2RatesCommandF32 {
+  /**
+   * `force_l`
+   */
+  float force_l[3];
+  /**
+   * `cable_force`
+   */
+  float cable_force[2][3];
+  /**
+   * `tension`
+   */
+  float tension[2];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  float vehicle_force[2][3];
+  /**
+   * `d_hat`
+   */
+  float d_hat[3];
+  /**
+   * `a_hat`
+   */
+  float a_hat[2][3];
+  /**
+   * `z_d_dot`
+   */
+  float z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  float z_a_dot[2][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  float thrust[2];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  float body_rates[2][3];
+} SlungLoadTeamN2RatesCommandF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs alone: what `eval_torque_command` computes.
+ */
+typedef struct SlungLoadTeamN2TorqueCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[2][3];
+  /**
+   * `tension`
+   */
+  double tension[2];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[2][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[2][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[2][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[2];
+  /**
+   * `torque` (required to be continuous)
+   */
+  double torque[2][3];
+} SlungLoadTeamN2TorqueCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN3AnyParamsF64 {
+  double g;
+  double m[3];
+  double m_l;
+  double rope_length[3];
+  double share[3];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double j1;
+  double j2;
+  double j3;
+  double k1;
+  double k2;
+  double k;
+} SlungLoadTeamN3AnyParamsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN3StateF64 {
+  double p_l[3];
+  double v_l[3];
+  double r[3][3];
+  double omega[3][3];
+  double xi_d[3];
+  double xi_a[3][3];
+  double rot[3][9];
+  double omega_body[3][3];
+  double d[3];
+  double a[3][3];
+} SlungLoadTeamN3StateF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Everything the derivation outputs.
+ */
+typedef struct SlungLoadTeamN3OutputsF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[3][3];
+  /**
+   * `tension`
+   */
+  double tension[3];
+  /**
+   * `r_star`
+   */
+  double r_star[3][3];
+  /**
+   * `omega_star`
+   */
+  double omega_star[3][3];
+  /**
+   * `omega_star_dot`
+   */
+  double omega_star_dot[3][3];
+  /**
+   * `tau`
+   */
+  double tau[3][3];
+  /**
+   * `vehicle_force`
+   */
+  double vehicle_force[3][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[3][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[3][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[3][3];
+  /**
+   * `thrust`
+   */
+  double thrust[3];
+  /**
+   * `body_rates`
+   */
+  double body_rates[3][3];
+  /**
+   * `torque`
+   */
+  double torque[3][3];
+  /**
+   * `acceleration_star`
+   */
+  double acceleration_star[3];
+  /**
+   * `load_acceleration`
+   */
+  double load_acceleration[3];
+  /**
+   * `rope_acceleration`
+   */
+  double rope_acceleration[3][3];
+  /**
+   * `lyapunov`
+   */
+  double lyapunov;
+  /**
+   * `lyapunov_dot` (`#[verification]`)
+   */
+  double lyapunov_dot;
+  /**
+   * `lyapunov_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_dot_formula;
+  /**
+   * `lyapunov_rates`
+   */
+  double lyapunov_rates;
+  /**
+   * `lyapunov_rates_dot` (`#[verification]`)
+   */
+  double lyapunov_rates_dot;
+  /**
+   * `lyapunov_rates_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_rates_dot_formula;
+  /**
+   * `lyapunov_torque`
+   */
+  double lyapunov_torque;
+  /**
+   * `lyapunov_torque_dot` (`#[verification]`)
+   */
+  double lyapunov_torque_dot;
+  /**
+   * `lyapunov_torque_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_torque_dot_formula;
+} SlungLoadTeamN3OutputsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs alone: what `eval_force_command` computes.
+ */
+typedef struct SlungLoadTeamN3ForceCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[3][3];
+  /**
+   * `tension`
+   */
+  double tension[3];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[3][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[3][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[3][3];
+} SlungLoadTeamN3ForceCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN3RatesCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[3][3];
+  /**
+   * `tension`
+   */
+  double tension[3];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[3][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[3][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[3][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[3];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  double body_rates[3][3];
+} SlungLoadTeamN3RatesCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN3AnyParamsF32 {
+  float g;
+  float m[3];
+  float m_l;
+  float rope_length[3];
+  float share[3];
+  float spread;
+  float spread_yaw;
+  float k_r;
+  float w_r;
+  float k_w;
+  float w_w;
+  float k_d;
+  float d_max;
+  float k_a;
+  float a_max;
+  float k_b;
+  float w_b;
+  float k_yaw;
+  float yaw;
+  float k_omega;
+  float w_omega;
+  float j1;
+  float j2;
+  float j3;
+  float k1;
+  float k2;
+  float k;
+} SlungLoadTeamN3AnyParamsF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN3StateF32 {
+  float p_l[3];
+  float v_l[3];
+  float r[3][3];
+  float omega[3][3];
+  float xi_d[3];
+  float xi_a[3][3];
+  float rot[3][9];
+  float omega_body[3][3];
+  float d[3];
+  float a[3][3];
+} SlungLoadTeamN3StateF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN3RatesCommandF32 {
+  /**
+   * `force_l`
+   */
+  float force_l[3];
+  /**
+   * `cable_force`
+   */
+  float cable_force[3][3];
+  /**
+   * `tension`
+   */
+  float tension[3];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  float vehicle_force[3][3];
+  /**
+   * `d_hat`
+   */
+  float d_hat[3];
+  /**
+   * `a_hat`
+   */
+  float a_hat[3][3];
+  /**
+   * `z_d_dot`
+   */
+  float z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  float z_a_dot[3][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  float thrust[3];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  float body_rates[3][3];
+} SlungLoadTeamN3RatesCommandF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs alone: what `eval_torque_command` computes.
+ */
+typedef struct SlungLoadTeamN3TorqueCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[3][3];
+  /**
+   * `tension`
+   */
+  double tension[3];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[3][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[3][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[3][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[3];
+  /**
+   * `torque` (required to be continuous)
+   */
+  double torque[3][3];
+} SlungLoadTeamN3TorqueCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN4AnyParamsF64 {
+  double g;
+  double m[4];
+  double m_l;
+  double rope_length[4];
+  double share[4];
+  double spread;
+  double spread_yaw;
+  double k_r;
+  double w_r;
+  double k_w;
+  double w_w;
+  double k_d;
+  double d_max;
+  double k_a;
+  double a_max;
+  double k_b;
+  double w_b;
+  double k_yaw;
+  double yaw;
+  double k_omega;
+  double w_omega;
+  double j1;
+  double j2;
+  double j3;
+  double k1;
+  double k2;
+  double k;
+} SlungLoadTeamN4AnyParamsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN4StateF64 {
+  double p_l[3];
+  double v_l[3];
+  double r[4][3];
+  double omega[4][3];
+  double xi_d[3];
+  double xi_a[4][3];
+  double rot[4][9];
+  double omega_body[4][3];
+  double d[3];
+  double a[4][3];
+} SlungLoadTeamN4StateF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Everything the derivation outputs.
+ */
+typedef struct SlungLoadTeamN4OutputsF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[4][3];
+  /**
+   * `tension`
+   */
+  double tension[4];
+  /**
+   * `r_star`
+   */
+  double r_star[4][3];
+  /**
+   * `omega_star`
+   */
+  double omega_star[4][3];
+  /**
+   * `omega_star_dot`
+   */
+  double omega_star_dot[4][3];
+  /**
+   * `tau`
+   */
+  double tau[4][3];
+  /**
+   * `vehicle_force`
+   */
+  double vehicle_force[4][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[4][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[4][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[4][3];
+  /**
+   * `thrust`
+   */
+  double thrust[4];
+  /**
+   * `body_rates`
+   */
+  double body_rates[4][3];
+  /**
+   * `torque`
+   */
+  double torque[4][3];
+  /**
+   * `acceleration_star`
+   */
+  double acceleration_star[3];
+  /**
+   * `load_acceleration`
+   */
+  double load_acceleration[3];
+  /**
+   * `rope_acceleration`
+   */
+  double rope_acceleration[4][3];
+  /**
+   * `lyapunov`
+   */
+  double lyapunov;
+  /**
+   * `lyapunov_dot` (`#[verification]`)
+   */
+  double lyapunov_dot;
+  /**
+   * `lyapunov_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_dot_formula;
+  /**
+   * `lyapunov_rates`
+   */
+  double lyapunov_rates;
+  /**
+   * `lyapunov_rates_dot` (`#[verification]`)
+   */
+  double lyapunov_rates_dot;
+  /**
+   * `lyapunov_rates_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_rates_dot_formula;
+  /**
+   * `lyapunov_torque`
+   */
+  double lyapunov_torque;
+  /**
+   * `lyapunov_torque_dot` (`#[verification]`)
+   */
+  double lyapunov_torque_dot;
+  /**
+   * `lyapunov_torque_dot_formula` (`#[verification]`)
+   */
+  double lyapunov_torque_dot_formula;
+} SlungLoadTeamN4OutputsF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs alone: what `eval_force_command` computes.
+ */
+typedef struct SlungLoadTeamN4ForceCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[4][3];
+  /**
+   * `tension`
+   */
+  double tension[4];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[4][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[4][3];
+  /**
+   * `z_d_dot_force`
+   */
+  double z_d_dot_force[3];
+  /**
+   * `z_a_dot_force`
+   */
+  double z_a_dot_force[4][3];
+} SlungLoadTeamN4ForceCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN4RatesCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[4][3];
+  /**
+   * `tension`
+   */
+  double tension[4];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[4][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[4][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[4][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[4];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  double body_rates[4][3];
+} SlungLoadTeamN4RatesCommandF64;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every parameter of every instance, by name: an instance reads those its own
+ * `Params` declares and ignores the rest.
+ */
+typedef struct SlungLoadTeamN4AnyParamsF32 {
+  float g;
+  float m[4];
+  float m_l;
+  float rope_length[4];
+  float share[4];
+  float spread;
+  float spread_yaw;
+  float k_r;
+  float w_r;
+  float k_w;
+  float w_w;
+  float k_d;
+  float d_max;
+  float k_a;
+  float a_max;
+  float k_b;
+  float w_b;
+  float k_yaw;
+  float yaw;
+  float k_omega;
+  float w_omega;
+  float j1;
+  float j2;
+  float j3;
+  float k1;
+  float k2;
+  float k;
+} SlungLoadTeamN4AnyParamsF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The state (matrices row-major).
+ */
+typedef struct SlungLoadTeamN4StateF32 {
+  float p_l[3];
+  float v_l[3];
+  float r[4][3];
+  float omega[4][3];
+  float xi_d[3];
+  float xi_a[4][3];
+  float rot[4][9];
+  float omega_body[4][3];
+  float d[3];
+  float a[4][3];
+} SlungLoadTeamN4StateF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
+ */
+typedef struct SlungLoadTeamN4RatesCommandF32 {
+  /**
+   * `force_l`
+   */
+  float force_l[3];
+  /**
+   * `cable_force`
+   */
+  float cable_force[4][3];
+  /**
+   * `tension`
+   */
+  float tension[4];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  float vehicle_force[4][3];
+  /**
+   * `d_hat`
+   */
+  float d_hat[3];
+  /**
+   * `a_hat`
+   */
+  float a_hat[4][3];
+  /**
+   * `z_d_dot`
+   */
+  float z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  float z_a_dot[4][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  float thrust[4];
+  /**
+   * `body_rates` (required to be continuous)
+   */
+  float body_rates[4][3];
+} SlungLoadTeamN4RatesCommandF32;
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs alone: what `eval_torque_command` computes.
+ */
+typedef struct SlungLoadTeamN4TorqueCommandF64 {
+  /**
+   * `force_l`
+   */
+  double force_l[3];
+  /**
+   * `cable_force`
+   */
+  double cable_force[4][3];
+  /**
+   * `tension`
+   */
+  double tension[4];
+  /**
+   * `vehicle_force` (required to be continuous)
+   */
+  double vehicle_force[4][3];
+  /**
+   * `d_hat`
+   */
+  double d_hat[3];
+  /**
+   * `a_hat`
+   */
+  double a_hat[4][3];
+  /**
+   * `z_d_dot`
+   */
+  double z_d_dot[3];
+  /**
+   * `z_a_dot`
+   */
+  double z_a_dot[4][3];
+  /**
+   * `thrust` (required to be continuous)
+   */
+  double thrust[4];
+  /**
+   * `torque` (required to be continuous)
+   */
+  double torque[4][3];
+} SlungLoadTeamN4TorqueCommandF64;
+#endif
+
 /**
  * The load controller's parameters (thesis Chapter 5; names as in the thesis, `rope_length`
  * is L). An observer gain `k_d`, `k_a` at 0 turns its estimate off, and its bound `d_max`,
@@ -2188,6 +3861,370 @@ enum SlungStatus slung_quad3d_eval_command_f32(enum SlungQuad3dInstance instance
                                                const struct SlungQuad3dStateF32 *state,
                                                const float (*p_star)[3],
                                                struct SlungQuad3dCommandF32 *out);
+
+#if defined(SLUNG_TEAM)
+/**
+ * The command of one interface of a team of 2 vehicles (`load_team::n2::Controller`), for
+ * the parameters, the state, the observers' states (NULL: zero) and the reference jet p* …
+ * p*⁽⁶⁾ (`reference[k][i]`, 7 × 3 doubles).
+ *
+ * # Safety
+ * `params`, `state`, `reference` and `out` must be NULL or point to valid values of their
+ * types (`reference` to 7 × 3 doubles); `estimates` may be NULL; `interface` must be one of
+ * its enumerators.
+ */
+enum SlungStatus slung_load_team_n2_command(const struct SlungLoadTeamControlParams2 *params,
+                                            enum SlungLoadTeamInterface interface,
+                                            const struct SlungLoadTeamControlState2 *state,
+                                            const struct SlungLoadTeamEstimates2 *estimates,
+                                            const double (*reference)[3],
+                                            struct SlungLoadTeamCommand2 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * As `slung_load_team_n2_command`, for a team of 3 (`load_team::n3::Controller`).
+ *
+ * # Safety
+ * As `slung_load_team_n2_command`'s.
+ */
+enum SlungStatus slung_load_team_n3_command(const struct SlungLoadTeamControlParams3 *params,
+                                            enum SlungLoadTeamInterface interface,
+                                            const struct SlungLoadTeamControlState3 *state,
+                                            const struct SlungLoadTeamEstimates3 *estimates,
+                                            const double (*reference)[3],
+                                            struct SlungLoadTeamCommand3 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * As `slung_load_team_n2_command`, for a team of 4 (`load_team::n4::Controller`).
+ *
+ * # Safety
+ * As `slung_load_team_n2_command`'s.
+ */
+enum SlungStatus slung_load_team_n4_command(const struct SlungLoadTeamControlParams4 *params,
+                                            enum SlungLoadTeamInterface interface,
+                                            const struct SlungLoadTeamControlState4 *state,
+                                            const struct SlungLoadTeamEstimates4 *estimates,
+                                            const double (*reference)[3],
+                                            struct SlungLoadTeamCommand4 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The rows of the reference jet `p_star` that the `load_team_n2` functions read: p*, ṗ*, … up to
+ * the highest derivative the outputs need (`slung_generated::load_team_n2::P_STAR_ORDER` + 1).
+ */
+size_t slung_load_team_n2_p_star_rows(void);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `load_team_n2` instance of a law and a shaping set (a law that takes none ignores it).
+ *
+ * # Safety
+ * `law` and `shaping` must be enumerators of their types; `out` NULL or writable.
+ */
+enum SlungStatus slung_load_team_n2_find_instance(enum SlungLaw law,
+                                                  enum SlungShaping shaping,
+                                                  enum SlungLoadTeamN2Instance *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every output of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::verification::eval`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n2_eval(enum SlungLoadTeamN2Instance instance,
+                                         const struct SlungLoadTeamN2AnyParamsF64 *params,
+                                         const struct SlungLoadTeamN2StateF64 *state,
+                                         const double (*p_star)[3],
+                                         struct SlungLoadTeamN2OutputsF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::eval_force_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n2_eval_force_command(enum SlungLoadTeamN2Instance instance,
+                                                       const struct SlungLoadTeamN2AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN2StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN2ForceCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::eval_rates_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n2_eval_rates_command(enum SlungLoadTeamN2Instance instance,
+                                                       const struct SlungLoadTeamN2AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN2StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN2RatesCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n2` instance in `f32` (`slung_generated::load_team_n2::eval_rates_command_f32`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n2_eval_rates_command_f32(enum SlungLoadTeamN2Instance instance,
+                                                           const struct SlungLoadTeamN2AnyParamsF32 *params,
+                                                           const struct SlungLoadTeamN2StateF32 *state,
+                                                           const float (*p_star)[3],
+                                                           struct SlungLoadTeamN2RatesCommandF32 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::eval_torque_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n2_eval_torque_command(enum SlungLoadTeamN2Instance instance,
+                                                        const struct SlungLoadTeamN2AnyParamsF64 *params,
+                                                        const struct SlungLoadTeamN2StateF64 *state,
+                                                        const double (*p_star)[3],
+                                                        struct SlungLoadTeamN2TorqueCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The rows of the reference jet `p_star` that the `load_team_n3` functions read: p*, ṗ*, … up to
+ * the highest derivative the outputs need (`slung_generated::load_team_n3::P_STAR_ORDER` + 1).
+ */
+size_t slung_load_team_n3_p_star_rows(void);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `load_team_n3` instance of a law and a shaping set (a law that takes none ignores it).
+ *
+ * # Safety
+ * `law` and `shaping` must be enumerators of their types; `out` NULL or writable.
+ */
+enum SlungStatus slung_load_team_n3_find_instance(enum SlungLaw law,
+                                                  enum SlungShaping shaping,
+                                                  enum SlungLoadTeamN3Instance *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every output of a `load_team_n3` instance in `f64` (`slung_generated::load_team_n3::verification::eval`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n3_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n3_eval(enum SlungLoadTeamN3Instance instance,
+                                         const struct SlungLoadTeamN3AnyParamsF64 *params,
+                                         const struct SlungLoadTeamN3StateF64 *state,
+                                         const double (*p_star)[3],
+                                         struct SlungLoadTeamN3OutputsF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs of a `load_team_n3` instance in `f64` (`slung_generated::load_team_n3::eval_force_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n3_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n3_eval_force_command(enum SlungLoadTeamN3Instance instance,
+                                                       const struct SlungLoadTeamN3AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN3StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN3ForceCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n3` instance in `f64` (`slung_generated::load_team_n3::eval_rates_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n3_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n3_eval_rates_command(enum SlungLoadTeamN3Instance instance,
+                                                       const struct SlungLoadTeamN3AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN3StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN3RatesCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n3` instance in `f32` (`slung_generated::load_team_n3::eval_rates_command_f32`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n3_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n3_eval_rates_command_f32(enum SlungLoadTeamN3Instance instance,
+                                                           const struct SlungLoadTeamN3AnyParamsF32 *params,
+                                                           const struct SlungLoadTeamN3StateF32 *state,
+                                                           const float (*p_star)[3],
+                                                           struct SlungLoadTeamN3RatesCommandF32 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs of a `load_team_n3` instance in `f64` (`slung_generated::load_team_n3::eval_torque_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n3_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n3_eval_torque_command(enum SlungLoadTeamN3Instance instance,
+                                                        const struct SlungLoadTeamN3AnyParamsF64 *params,
+                                                        const struct SlungLoadTeamN3StateF64 *state,
+                                                        const double (*p_star)[3],
+                                                        struct SlungLoadTeamN3TorqueCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The rows of the reference jet `p_star` that the `load_team_n4` functions read: p*, ṗ*, … up to
+ * the highest derivative the outputs need (`slung_generated::load_team_n4::P_STAR_ORDER` + 1).
+ */
+size_t slung_load_team_n4_p_star_rows(void);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `load_team_n4` instance of a law and a shaping set (a law that takes none ignores it).
+ *
+ * # Safety
+ * `law` and `shaping` must be enumerators of their types; `out` NULL or writable.
+ */
+enum SlungStatus slung_load_team_n4_find_instance(enum SlungLaw law,
+                                                  enum SlungShaping shaping,
+                                                  enum SlungLoadTeamN4Instance *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * Every output of a `load_team_n4` instance in `f64` (`slung_generated::load_team_n4::verification::eval`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n4_eval(enum SlungLoadTeamN4Instance instance,
+                                         const struct SlungLoadTeamN4AnyParamsF64 *params,
+                                         const struct SlungLoadTeamN4StateF64 *state,
+                                         const double (*p_star)[3],
+                                         struct SlungLoadTeamN4OutputsF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(force)]` outputs of a `load_team_n4` instance in `f64` (`slung_generated::load_team_n4::eval_force_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n4_eval_force_command(enum SlungLoadTeamN4Instance instance,
+                                                       const struct SlungLoadTeamN4AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN4StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN4ForceCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n4` instance in `f64` (`slung_generated::load_team_n4::eval_rates_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n4_eval_rates_command(enum SlungLoadTeamN4Instance instance,
+                                                       const struct SlungLoadTeamN4AnyParamsF64 *params,
+                                                       const struct SlungLoadTeamN4StateF64 *state,
+                                                       const double (*p_star)[3],
+                                                       struct SlungLoadTeamN4RatesCommandF64 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(rates)]` outputs of a `load_team_n4` instance in `f32` (`slung_generated::load_team_n4::eval_rates_command_f32`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n4_eval_rates_command_f32(enum SlungLoadTeamN4Instance instance,
+                                                           const struct SlungLoadTeamN4AnyParamsF32 *params,
+                                                           const struct SlungLoadTeamN4StateF32 *state,
+                                                           const float (*p_star)[3],
+                                                           struct SlungLoadTeamN4RatesCommandF32 *out);
+#endif
+
+#if defined(SLUNG_TEAM)
+/**
+ * The `#[command(torque)]` outputs of a `load_team_n4` instance in `f64` (`slung_generated::load_team_n4::eval_torque_command`), for the
+ * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
+ * 3).
+ *
+ * # Safety
+ * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
+ * (`p_star` to its rows).
+ */
+enum SlungStatus slung_load_team_n4_eval_torque_command(enum SlungLoadTeamN4Instance instance,
+                                                        const struct SlungLoadTeamN4AnyParamsF64 *params,
+                                                        const struct SlungLoadTeamN4StateF64 *state,
+                                                        const double (*p_star)[3],
+                                                        struct SlungLoadTeamN4TorqueCommandF64 *out);
+#endif
 
 /**
  * The load controller's command for a state, the observers' states (NULL: zero) and the

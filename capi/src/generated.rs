@@ -20,7 +20,7 @@ use slung_generated::{load, load_quadrotor, quad2d, quad3d, Fields, Law, Shaping
 use slung_runtime::ParamError;
 
 /// `f64` or `f32`.
-trait Float: Copy + core::fmt::Display {
+pub(crate) trait Float: Copy + core::fmt::Display {
     fn finite(self) -> bool;
 }
 
@@ -63,7 +63,7 @@ fn first_non_finite_jet<R: AsRef<[F]>, F: Float>(jet: &[R]) -> Option<(String, F
 ///
 /// # Safety
 /// Each pointer must be NULL or point to a valid value of its type (`p_star` to `N` rows).
-unsafe fn evaluate<P, S, R, O, F, const N: usize>(
+pub(crate) unsafe fn evaluate<P, S, R, O, F, const N: usize>(
     function: &str,
     params: *const P,
     state: *const S,
@@ -117,7 +117,7 @@ where
 ///
 /// # Safety
 /// `out` must be NULL or point to a writable `I`.
-unsafe fn found<I>(
+pub(crate) unsafe fn found<I>(
     function: &str,
     system: &'static str,
     instance: Option<I>,

@@ -15,7 +15,7 @@ use slung_runtime::{
 /// The position law of the typed controllers: `SLUNG_LAW_LINEAR` reads k1, k2 (4 k1 > k2²),
 /// `SLUNG_LAW_BOUNDED` reads k and the shaping set; the other laws of the derivations have
 /// generated chains (`slung_<system>_eval`) but no typed controller.
-fn position_law(
+pub(crate) fn position_law(
     law: Law,
     k1: f64,
     k2: f64,
@@ -36,19 +36,19 @@ fn position_law(
     }
 }
 
-fn params_failed(e: ParamError) -> Status {
+pub(crate) fn params_failed(e: ParamError) -> Status {
     fail(Status::InvalidParams, e.to_string())
 }
 
-fn control_failed(e: ControlError) -> Status {
+pub(crate) fn control_failed(e: ControlError) -> Status {
     fail(Status::ControlFailed, e.to_string())
 }
 
-fn v3(a: &[f64; 3]) -> Vector3<f64> {
+pub(crate) fn v3(a: &[f64; 3]) -> Vector3<f64> {
     Vector3::from(*a)
 }
 
-fn a3(v: &Vector3<f64>) -> [f64; 3] {
+pub(crate) fn a3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
@@ -57,7 +57,7 @@ fn a2(v: &Vector2<f64>) -> [f64; 2] {
 }
 
 /// R from its nine entries, row-major.
-fn matrix(r: &[f64; 9]) -> Matrix3<f64> {
+pub(crate) fn matrix(r: &[f64; 9]) -> Matrix3<f64> {
     Matrix3::from_row_slice(r)
 }
 
@@ -65,7 +65,7 @@ fn matrix(r: &[f64; 9]) -> Matrix3<f64> {
 ///
 /// # Safety
 /// `reference` must be NULL or point to `N` rows of `D` doubles.
-unsafe fn jet<const D: usize, const N: usize>(
+pub(crate) unsafe fn jet<const D: usize, const N: usize>(
     reference: *const [f64; D],
 ) -> Option<[SVector<f64, D>; N]> {
     // SAFETY: the caller guarantees N rows at a non-null `reference`.

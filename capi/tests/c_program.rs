@@ -31,7 +31,7 @@ fn root() -> PathBuf {
 /// `cdylib` beside the test binary (`target/<profile>/deps/`, unhashed names), from the same
 /// compilation as the rlib the test links — so they are never stale, and no nested cargo build
 /// is needed (it took 40 of the workspace tests' 126 s).
-fn libraries() -> PathBuf {
+pub(crate) fn libraries() -> PathBuf {
     let exe = std::env::current_exe().expect("the test binary's path");
     let deps = exe
         .parent()
@@ -48,16 +48,23 @@ fn libraries() -> PathBuf {
 }
 
 #[derive(Clone, Copy, PartialEq)]
-enum Link {
+pub(crate) enum Link {
     Static,
     Dynamic,
 }
 
 fn compile(out: &Path, lib: &Path, link: Link) {
+    compile_source("cases.c", &[], out, lib, link);
+}
+
+/// Compiles `tests/c/<source>` with the extra compiler flags `flags` (e.g. `-DSLUNG_TEAM`).
+pub(crate) fn compile_source(source: &str, flags: &[&str], out: &Path, lib: &Path, link: Link) {
     let mut cc = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
-    cc.args(["-std=c99", "-Wall", "-Werror", "-I"])
+    cc.args(["-std=c99", "-Wall", "-Werror"])
+        .args(flags)
+        .arg("-I")
         .arg(root().join("capi/include"))
-        .arg(root().join("capi/tests/c/cases.c"));
+        .arg(root().join("capi/tests/c").join(source));
     match link {
         Link::Static => {
             cc.arg(lib.join("libslung_c.a"));
@@ -80,7 +87,7 @@ fn compile(out: &Path, lib: &Path, link: Link) {
     assert!(status.success(), "cc failed");
 }
 
-fn run(program: &Path, input: &str) -> String {
+pub(crate) fn run(program: &Path, input: &str) -> String {
     let mut child = Command::new(program)
         .env_remove("LD_LIBRARY_PATH")
         .stdin(Stdio::piped())
@@ -609,6 +616,9 @@ fn a_c_program_reproduces_the_reference_cases_through_both_libraries() {
             rest[end..].starts_with('(').then(|| &rest[..end])
         })
         .filter(|w| *w != "slung_last_error" && !w.ends_with("_p_star_rows"))
+        // Inside `#if defined(SLUNG_TEAM)`, which cases.c does not define: tests/c/team.c
+        // calls those (tests/team.rs).
+        .filter(|w| !w.starts_with("slung_load_team_"))
         .map(String::from)
         .collect();
     let mut refused = BTreeSet::new();

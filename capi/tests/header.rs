@@ -1,7 +1,9 @@
 //! `include/slung.h` is what cbindgen makes of `src/lib.rs` today ("sourcegen": the header is
 //! committed, and this test fails when it is stale). `SLUNG_BLESS=1` rewrites it.
 
-use slung_generated::{load, load_quadrotor, quad2d, quad3d, Law, Shaping};
+use slung_generated::{
+    load, load_quadrotor, load_team_n2, load_team_n3, load_team_n4, quad2d, quad3d, Law, Shaping,
+};
 use std::path::PathBuf;
 
 #[test]
@@ -46,6 +48,14 @@ fn the_header_is_fresh() {
         "SLUNG_ROPE_ESTIMATOR_INDEX_ROPE = 6,",
         "SLUNG_ROPE_ESTIMATOR_INDEX_DIM = 20,",
         "double covariance[20][20];",
+        // The team (the `team` feature), one struct per N.
+        "slung_load_team_n2_command",
+        "slung_load_team_n4_command",
+        "SlungLoadTeamControlParams3",
+        "SlungLoadTeamCommand4",
+        "SLUNG_LOAD_TEAM_INTERFACE_TORQUE",
+        "slung_load_team_n3_eval_rates_command_f32",
+        "SlungLoadTeamN3RatesCommandF32",
     ] {
         assert!(text.contains(name), "{name} missing from the header");
     }
@@ -83,6 +93,22 @@ fn the_header_is_fresh() {
         "quad3d",
         &mut quad3d::Instance::ALL.iter().map(|i| i.name()),
     ));
+    for (system, names) in [
+        (
+            "load_team_n2",
+            load_team_n2::Instance::ALL.map(|i| i.name()).to_vec(),
+        ),
+        (
+            "load_team_n3",
+            load_team_n3::Instance::ALL.map(|i| i.name()).to_vec(),
+        ),
+        (
+            "load_team_n4",
+            load_team_n4::Instance::ALL.map(|i| i.name()).to_vec(),
+        ),
+    ] {
+        enumerators.extend(instances(system, &mut names.into_iter()));
+    }
     for e in &enumerators {
         assert!(
             text.contains(&format!("  {e},")),
@@ -94,4 +120,26 @@ fn the_header_is_fresh() {
         assert!(!text.contains(absent), "{absent} in the header");
     }
     assert_eq!(text.matches("#define").count(), 1, "only the include guard");
+    // Every team declaration is inside `#if defined(SLUNG_TEAM)`, and nothing else is: a C
+    // program without it sees the header as it was before the team.
+    let mut open: Vec<bool> = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("#if") {
+            let team = line == "#if defined(SLUNG_TEAM)";
+            assert!(
+                team || !line.starts_with("#if defined"),
+                "a condition other than the team's: {line}"
+            );
+            open.push(team);
+        } else if line.starts_with("#endif") {
+            open.pop();
+        }
+        let depth_team = open.contains(&true);
+        let team =
+            line.contains("load_team") || line.contains("LoadTeam") || line.contains("LOAD_TEAM");
+        let comment = line.trim_start().starts_with('*') || line.trim_start().starts_with("/*");
+        if team && !comment {
+            assert!(depth_team, "a team declaration outside SLUNG_TEAM: {line}");
+        }
+    }
 }

@@ -6,3 +6,4 @@
 mod c_program;
 mod estimator;
 mod header;
+mod team;

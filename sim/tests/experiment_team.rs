@@ -221,6 +221,50 @@ mod flown {
         }
     }
 
+    /// Every number of `[team]` set to NaN, ±∞, 0, −1 and 1e300 is refused naming its key, or
+    /// flies a short run to its end (as sim/tests/experiment_validation.rs requires of every
+    /// other key).
+    #[test]
+    fn every_bad_team_value_is_refused_naming_its_key() {
+        let leaves = [
+            ("m", None),
+            ("m_l", None),
+            ("L", None),
+            ("inertia", Some(0)),
+            ("inertia", Some(2)),
+            ("arm", None),
+            ("max_force", None),
+            ("rope_angle_deg", None),
+        ];
+        let (mut refused, mut ran) = (0, 0);
+        for (key, index) in leaves {
+            for v in ["nan", "inf", "-inf", "0.0", "-1.0", "1e300"] {
+                let value = match index {
+                    Some(i) => {
+                        let mut j = ["0.0053", "0.0049", "0.0098"];
+                        j[i] = v;
+                        format!("[{}]", j.join(", "))
+                    }
+                    None => v.to_string(),
+                };
+                let toml = format!("vehicles = 2\nduration = 0.05\n[team]\n{key} = {value}\n");
+                match described(&toml) {
+                    Err(e) => {
+                        assert_eq!(e.key(), Some(format!("team.{key}").as_str()), "{toml}: {e}");
+                        refused += 1;
+                    }
+                    Ok(plan) => {
+                        summary(plan);
+                        ran += 1;
+                    }
+                }
+            }
+        }
+        println!("[team]: {refused} values refused naming their key, {ran} ran");
+        // Only f_max = ∞ (no limit) of these is a value to fly.
+        assert_eq!(ran, 1);
+    }
+
     #[test]
     fn refusals_name_their_keys() {
         for (toml, key) in [

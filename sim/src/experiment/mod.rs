@@ -19,7 +19,10 @@
 //!
 //! The parts of a run declare what they record ([`channels`]); the one table of which
 //! controller flies on which plant is [`dispatch`]; the sensors and estimator between the plant
-//! and the controller have their slot in the description ([`config::Estimator`]).
+//! and the controller have their slot in the description ([`config::Estimator`]). The team
+//! (`system = "load_team"`, the `team` feature) has its row and its records in `team.rs`,
+//! generic over N, and its figures in [`TeamTrace`] and summary.json's `per_vehicle` and
+//! `per_rope`.
 
 pub mod channels;
 pub mod config;

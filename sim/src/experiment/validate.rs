@@ -142,14 +142,13 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     each("team.inertia", &t.inertia, Positive, MASS)?;
     check("team.arm", t.arm, Positive, LENGTH)?;
     limit("team.max_force", t.max_force, MASS)?;
-    // At 80° the spread force is 5.7 times the load's weight.
-    if !(0.0..80.0).contains(&t.rope_angle_deg) {
+    // At 0° every vehicle would hover at one point above the load; at 80° the spread force
+    // is 5.7 times the load's weight.
+    let angle = t.rope_angle_deg;
+    if !(angle > 0.0 && angle < 80.0) {
         return Err(ExperimentError::invalid(
             "team.rope_angle_deg",
-            format!(
-                "`team.rope_angle_deg` = {}: must be within [0, 80)",
-                t.rope_angle_deg
-            ),
+            format!("`team.rope_angle_deg` = {angle}: must be > 0 and < 80"),
         ));
     }
 

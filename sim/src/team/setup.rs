@@ -3,7 +3,7 @@
 //! vehicle's acceptance quadrotor (0.75 kg, J = diag(0.0053, 0.0049, 0.0098) kg m²) on rotors
 //! of 0–4 N at 0.17 m, so that no vehicle could hover with the 1 kg load alone
 //! (4 × 4 N < (0.75 + 1.0) × 9.81 N), 1 m ropes, and with the `team` feature the controllers
-//! built from the single vehicle's acceptance gains ([`TeamSetup::acceptance`]).
+//! built from the single vehicle's acceptance gains (`TeamSetup::acceptance`).
 
 use super::{Team, TeamWind, VehicleParams};
 use crate::Rotors;
