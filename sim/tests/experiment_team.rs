@@ -119,6 +119,31 @@ mod flown {
         circle_holds(2, &force);
     }
 
+    /// `[disturbance]` reaches the team: 0.3 N on the load and 0.5 N on every vehicle cost the
+    /// blind controller some 20 cm on the circle (measured 0.20 m, N = 3), the observers
+    /// (`adaptive`) bring it to a few millimetres (measured 3.8 mm) within their bounds.
+    #[test]
+    fn wind_on_the_load_and_the_vehicles_is_rejected_by_the_observers() {
+        let wind = "[disturbance]\nwind_load = [0.3, 0.0, 0.0]\nwind_vehicle = [0.0, 0.5, 0.0]\n";
+        let circle16 = |adaptive: bool| {
+            circle(3, "").replace("duration = 8.0", "duration = 16.0")
+                + wind
+                + &format!("[controller]\nadaptive = {adaptive}\n")
+        };
+        let blind = summary(described(&circle16(false)).unwrap());
+        let observed = summary(described(&circle16(true)).unwrap());
+        let rmse = |s: &Value| num(s, "position_rms_error_second_half_m");
+        println!(
+            "N = 3, circle in wind: RMSE {:.3e} m blind, {:.3e} m with the observers",
+            rmse(&blind),
+            rmse(&observed)
+        );
+        assert!(rmse(&blind) > 0.05, "{}", rmse(&blind));
+        assert!(rmse(&observed) < 0.01, "{}", rmse(&observed));
+        assert_eq!(observed["runs"][0]["estimates"]["within_bounds"], true);
+        assert_eq!(observed["slack_events"], 0);
+    }
+
     /// The 1 m step of sim_team.rs (settled within 1 cm after 2.4–3.3 s there).
     #[test]
     fn the_one_metre_step_settles() {
