@@ -20,8 +20,12 @@ fn spread_direction(spread_yaw: f64, i: f64, n: f64) -> Vec3 {
 // Behind the generated crate's `team` feature: 3 sizes × 2 laws of chains up to 21,000
 // operations, which builds that fly one vehicle do not compile.
 #[feature(team)]
-// Flight computers in single precision fly the rates interface.
-#[f32(rates)]
+// Its users fly the command groups; every output (for tests, `slung eval`) is the verification
+// part's `eval`, so the flight part has none (it would be a quarter of the flight code).
+#[flight(commands)]
+// Flight computers in single precision fly the rates interface; the twins of N = 3 stand for
+// the family (each member's would be a fifth of its code).
+#[f32(rates, n(3))]
 // The observers off, as in derivations/load.rs: the force and rates commands get twins
 // (`eval_…_command_unobserved`) that cost what the chain without them costs.
 #[specialize(unobserved(force, rates), xi_d = 0, xi_a = 0, k_d = 0, k_a = 0)]

@@ -16,7 +16,7 @@
 //! 6. agreement with the hand-written reference `slung_reference::hand` (for the sets it has:
 //!    thesis, smooth, c3; it refuses c5 by design, so those checks iterate its own sets).
 //!
-//! Summaries are printed with `println!`; run `cargo test --test generated_laws -- --nocapture`
+//! Summaries are printed with `println!`; run `cargo test -p slung --test slung generated_laws -- --nocapture`
 //! to see them. Every check collects its failures and panics at the end with the first few, so a
 //! failing run still shows the worst error.
 //!

@@ -255,7 +255,7 @@ macro_rules! team_tests {
                     let mut rope = MaxErr::new(format!("{name}: ω̇_i = r_i × (τ_i − â_i)"), 1e-12);
                     for _ in 0..STATES {
                         let (p, s, j) = sample(&mut rng);
-                        let o = team::eval(inst, &p, &s, &j);
+                        let o = team::verification::eval(inst, &p, &s, &j);
                         // The plant's load disturbance is the estimate (the model's d = d̂).
                         let got = realize(
                             p.g,
@@ -340,7 +340,7 @@ macro_rules! team_tests {
                         (gp.k1, gp.k2, gp.k) = (k.k1, k.k2, k.k);
                         (gp.k_d, gp.d_max, gp.k_a, gp.a_max) = (o.k_d, o.d_max, o.k_a, o.a_max);
                         let inst = c.instance();
-                        let full = team::eval(inst, &gp, &gs, &j);
+                        let full = team::verification::eval(inst, &gp, &gs, &j);
                         for interface in Interface::ALL {
                             let cmd = c.command(interface, &state, &z, &reference).unwrap();
                             let close = |a: &[f64], b: &[f64]| {
@@ -446,14 +446,14 @@ macro_rules! team_tests {
                         ..Default::default()
                     };
                     // r_i* does not depend on r: read it at any state, then hang the ropes there.
-                    let r_star = team::eval(inst, &p, &s, &jet).r_star;
+                    let r_star = team::verification::eval(inst, &p, &s, &jet).r_star;
                     s.r = r_star;
                     // Each quadrotor's thrust axis along its force.
-                    let force = team::eval(inst, &p, &s, &jet).vehicle_force;
+                    let force = team::verification::eval(inst, &p, &s, &jet).vehicle_force;
                     for (rot, u) in s.rot.iter_mut().zip(force) {
                         *rot = aligned(v(u).normalize().into());
                     }
-                    let o = team::eval(inst, &p, &s, &jet);
+                    let o = team::verification::eval(inst, &p, &s, &jet);
                     let e3 = Vector3::z();
                     let mut carried = Vector3::zeros();
                     for i in 0..N {

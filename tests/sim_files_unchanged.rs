@@ -4,7 +4,7 @@
 //! in `tests/data/sim_files.json` (summary.json without its wall times and output folder).
 //!
 //! A change that alters the files on purpose re-records them with `SLUNG_BLESS=1 cargo test
-//! --test sim_files_unchanged` and names the change in its commit.
+//! -p slung --test slung sim_files_unchanged` and names the change in its commit.
 
 use serde_json::Value;
 use sha2::{Digest, Sha256};

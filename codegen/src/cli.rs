@@ -142,7 +142,15 @@ fn print_report(gen: &Generated) {
             .iter()
             .map(|(l, n)| format!("{l}:{n}"))
             .collect();
-        row(&r.function, &r.counts, r.unshared, &levels.join(" "));
+        let levels = levels.join(" ");
+        match r.eval {
+            Some((c, tree)) => row(&r.function, &c, tree, &levels),
+            // `#[flight(commands)]`: the instance's line is its verification part's `eval`.
+            None => match r.verification {
+                Some((c, tree)) => row(&format!("{}::verification", r.function), &c, tree, &levels),
+                None => out!("{}  {levels}", r.function),
+            },
+        }
         for (f, c, tree) in &r.commands {
             row(&format!("{}::{f}", r.function), c, *tree, "");
         }

@@ -278,4 +278,53 @@ fn features_and_per_group_twins() {
     assert_error(&bad, "3:1", "`force` is not a command group of `s_n2`");
     let bad = src.replace("#[feature(team)]", "#[feature(team)]\n#[test_system]");
     assert_error(&bad, "1:1", "a system is behind one feature");
+
+    // `n(…)`: the twins of some members only.
+    let some = src
+        .replace("#[f32(rates)]", "#[f32(rates, n(3))]")
+        .replace("n(2))]", "n(2, 3))]");
+    let gen = generate(vec![SourceFile::new(
+        "derivations/s.rs".into(),
+        some.clone(),
+    )])
+    .unwrap();
+    assert!(gen.files["s_n3.rs"].contains("pub fn eval_rates_command_f32("));
+    assert!(gen.files["s_n3.rs"].contains("pub fn eval_rates_command_off_f32("));
+    assert!(!gen.files["s_n2.rs"].contains("_f32("));
+    assert!(gen.files["s_n2.rs"].contains("pub fn eval_rates_command_off("));
+    assert_error(
+        &some.replace("n(3))]", "n(4))]"),
+        "2:16",
+        "the family has no member N = 4",
+    );
+    let plain = src
+        .replace("#[system(n(2))]", "#[system]")
+        .replace("#[f32(rates)]", "#[f32(rates, n(2))]");
+    assert_error(&plain, "2:16", "`n(…)` of #[f32] names members of a family");
+}
+
+/// `#[flight(commands)]`: the flight part is the command groups; every output is the
+/// verification part's `eval`, and a system with nothing to verify or fly is refused.
+#[test]
+fn a_commands_only_flight_part_has_no_eval() {
+    let src = "#[flight(commands)]\n#[system(n(2))]\nfn s() {\n    let k = param();\n    let x: [f64; N] = state();\n    dynamics(x, -k * x);\n    let u = -k * x;\n    let w = sum(|i| x[i]);\n    #[command(rates)]\n    output(u);\n    #[verification]\n    output(w);\n}\n";
+    let gen = generate(vec![SourceFile::new("derivations/s.rs".into(), src.into())]).unwrap();
+    let (flight, full) = (&gen.files["s_n2.rs"], &gen.files["s_n2_verification.rs"]);
+    assert!(!flight.contains("pub fn eval("), "{flight}");
+    assert!(!flight.contains("pub const OPERATIONS:"));
+    assert!(!flight.contains("fn operations("));
+    assert!(flight.contains("pub fn eval_rates_command("));
+    assert!(flight.contains("the same values as `verification::eval`"));
+    assert!(full.contains("pub fn eval("));
+    let nothing_to_verify = src.replace("    #[verification]\n", "");
+    assert_error(
+        &nothing_to_verify,
+        "1:1",
+        "#[flight(commands)] leaves `s_n2` no `eval`",
+    );
+    assert_error(
+        &src.replace("flight(commands)", "flight(all)"),
+        "1:1",
+        "malformed #[flight(…)]",
+    );
 }

@@ -11,8 +11,8 @@ use crate::workers::Workers;
 
 /// The bodies of one instance's functions.
 pub struct InstanceBodies {
-    /// `eval` (and `eval_f32`).
-    pub eval: Bodies,
+    /// `eval` (and `eval_f32`), unless the system is `#[flight(commands)]`.
+    pub eval: Option<Bodies>,
     /// The verification part's `eval` (every output), for a system with `#[verification]`
     /// outputs.
     pub verification: Option<Bodies>,
@@ -53,8 +53,9 @@ pub fn emit_all(
         .iter()
         .enumerate()
         .flat_map(|(i, g)| {
-            std::iter::once(Job::Eval)
-                .chain(instances[i].has_verification().then_some(Job::Verification))
+            let inst = &instances[i];
+            (inst.has_flight_eval().then_some(Job::Eval).into_iter())
+                .chain(inst.has_verification().then_some(Job::Verification))
                 .chain((0..g.len()).map(Job::Command))
                 .chain([Job::Switches])
                 .map(move |j| (i, j))
@@ -95,7 +96,10 @@ pub fn emit_all(
                 Emitted::Output(b) => Ok(b),
                 Emitted::Switches(_) => Err(missing()),
             };
-            let eval = output()?;
+            let eval = match inst.has_flight_eval() {
+                true => Some(output()?),
+                false => None,
+            };
             let verification = match inst.has_verification() {
                 true => Some(output()?),
                 false => None,

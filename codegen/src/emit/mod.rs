@@ -41,8 +41,8 @@ pub struct SourceInfo {
 #[derive(Clone, Debug)]
 pub struct InstanceReport {
     pub function: String,
-    pub counts: OpCounts,
-    pub unshared: f64,
+    /// The flight `eval`'s operations and unshared tree size (none for `#[flight(commands)]`).
+    pub eval: Option<(OpCounts, f64)>,
     /// Each command group's function (`eval_command`, `eval_torque_command`), its operations
     /// and unshared tree size.
     pub commands: Vec<(String, OpCounts, f64)>,
@@ -457,22 +457,33 @@ pub fn instance_module(
             }
         })
     };
-    let b64 = eval.f64;
-    let eval_doc = doc_attr(match inst.has_verification() {
-        true => " Evaluates every output but the `#[verification]` ones in `f64`.",
-        false => " Evaluates every output in `f64`.",
+    let eval_counts = eval.as_ref().map(|b| b.f64.counts);
+    let eval_fns = eval.map(|eval| {
+        let b64 = eval.f64;
+        let eval_doc = doc_attr(match inst.has_verification() {
+            true => " Evaluates every output but the `#[verification]` ones in `f64`.",
+            false => " Evaluates every output in `f64`.",
+        });
+        let s64 = signature(Float::F64, b64.reads_params, quote!(Outputs<f64>));
+        let ops = Literal::usize_unsuffixed(b64.counts.total());
+        let t64 = marker(b64.text);
+        let eval32 = twin32(
+            eval.f32,
+            quote!(Outputs<f32>),
+            "eval_f32",
+            match inst.has_verification() {
+                true => " Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.",
+                false => " Evaluates every output in `f32`, computing in `f32` throughout.",
+            },
+        );
+        quote! {
+            /// Arithmetic operations, square roots, trigonometric calls and branches per call.
+            pub const OPERATIONS: usize = #ops;
+            #eval_doc
+            pub fn eval #s64 { #t64 }
+            #eval32
+        }
     });
-    let s64 = signature(Float::F64, b64.reads_params, quote!(Outputs<f64>));
-    let t64 = marker(b64.text);
-    let eval32 = twin32(
-        eval.f32,
-        quote!(Outputs<f32>),
-        "eval_f32",
-        match inst.has_verification() {
-            true => " Evaluates every output but the `#[verification]` ones in `f32`, computing in `f32` throughout.",
-            false => " Evaluates every output in `f32`, computing in `f32` throughout.",
-        },
-    );
     let mut command_reports = Vec::new();
     let command_fns: Vec<TokenStream> = command_fns(inst)
         .iter()
@@ -492,8 +503,12 @@ pub fn instance_module(
             let d_ops = doc_attr(&format!(" Operations per call of `{f64_name}`."));
             let d64 = match f.spec {
                 None => format!(
-                    " Evaluates only the `{}` outputs in `f64` (the same values as `eval`).",
-                    f.group.attribute()
+                    " Evaluates only the `{}` outputs in `f64` (the same values as `{}`).",
+                    f.group.attribute(),
+                    match inst.has_flight_eval() {
+                        true => "eval",
+                        false => "verification::eval",
+                    }
                 ),
                 Some(_) => f.doc(inst, "Evaluates only the `{group}` outputs", "f64"),
             };
@@ -528,17 +543,12 @@ pub fn instance_module(
             .collect();
         format!(" `{}` with {}.", inst.system, b.join(", "))
     };
-    let ops = Literal::usize_unsuffixed(b64.counts.total());
     let tokens = quote! {
         #[doc = #bind_doc]
         pub mod #module {
             #params_struct
             #layout
-            /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-            pub const OPERATIONS: usize = #ops;
-            #eval_doc
-            pub fn eval #s64 { #t64 }
-            #eval32
+            #eval_fns
             #(#command_fns)*
             /// Number of switching functions: the comparisons the outputs branch on.
             pub const SWITCHES: usize = #n_sw;
@@ -560,8 +570,7 @@ pub fn instance_module(
     });
     let report = InstanceReport {
         function: name.clone(),
-        counts: b64.counts,
-        unshared: unshared_ops(&inst.graph, &flight_roots),
+        eval: eval_counts.map(|c| (c, unshared_ops(&inst.graph, &flight_roots))),
         commands: command_reports,
         verification: full_counts.map(|c| (c, unshared_ops(&inst.graph, &all_roots))),
         nodes_total: inst.stats.nodes_total,
@@ -616,11 +625,11 @@ pub fn system_file(
     let rows: Vec<rows::Row> = modules
         .iter()
         .flat_map(|Module { report: r, .. }| {
-            let eval = rows::Row {
+            let eval = r.eval.map(|(c, tree)| rows::Row {
                 name: r.function.clone(),
-                c: r.counts,
-                tree: format_count(r.unshared),
-            };
+                c,
+                tree: format_count(tree),
+            });
             let commands = r.commands.iter().map(|(f, c, tree)| rows::Row {
                 name: format!("{}::{f}", r.function),
                 c: *c,
@@ -631,7 +640,7 @@ pub fn system_file(
                 c,
                 tree: format_count(tree),
             });
-            std::iter::once(eval).chain(full).chain(commands)
+            eval.into_iter().chain(full).chain(commands)
         })
         .collect();
     let mut ctx = tera::Context::new();

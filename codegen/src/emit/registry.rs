@@ -220,11 +220,17 @@ pub fn system_registry(
         .collect();
     let accessors = uses.iter().map(|u| accessor(u, instances, &variants));
     let find = find_fn(&uses, instances, &variants);
-    let ops = instances.iter().map(|i| i.variant.as_str()).map(|m| {
-        let m = ident(m);
-        quote!(#m::OPERATIONS)
-    });
     let v = &variants;
+    // `#[flight(commands)]` (the same for all instances of a system): no `eval` to count.
+    let operations = instances.iter().all(|i| i.has_flight_eval()).then(|| {
+        let ops = instances.iter().map(|i| ident(&i.variant));
+        quote! {
+            /// Operations per call of its `eval`.
+            pub const fn operations(self) -> usize {
+                match self { #(Instance::#v => #ops::OPERATIONS),* }
+            }
+        }
+    });
     let sw = switches.iter().map(|&s| Literal::usize_unsuffixed(s));
     let max_sw = Literal::usize_unsuffixed(switches.iter().copied().max().unwrap_or(0));
     let (dispatch, verification) = match shared_layout {
@@ -256,10 +262,7 @@ pub fn system_registry(
             pub fn from_name(name: &str) -> Option<Instance> {
                 match name { #(#names2 => Some(Instance::#v),)* _ => None }
             }
-            /// Operations per call of its `eval`.
-            pub const fn operations(self) -> usize {
-                match self { #(Instance::#v => #ops),* }
-            }
+            #operations
             /// Number of switching functions its `eval_switches` returns.
             pub const fn switches(self) -> usize {
                 match self { #(Instance::#v => #sw),* }
@@ -440,15 +443,17 @@ fn dispatch(
             pub fn #f(instance: Instance, #(#a),*) -> #ret { match instance { #(#arms),* } }
         }
     };
-    let eval = func(
-        "eval",
-        quote!(f64),
-        quote!(Outputs<f64>),
-        " Every output of the instance in `f64`.",
-    );
+    let eval = first.has_flight_eval().then(|| {
+        func(
+            "eval",
+            quote!(f64),
+            quote!(Outputs<f64>),
+            " Every output of the instance in `f64`.",
+        )
+    });
     // The system's `#[f32]`: the same for all its instances.
     let cfg32 = quote!(#[cfg(feature = "f32")]);
-    let eval32 = first.f32.eval().then(|| {
+    let eval32 = (first.f32.eval() && first.has_flight_eval()).then(|| {
         let f = func(
             "eval_f32",
             quote!(f32),

@@ -48,12 +48,18 @@ pub struct SystemDef {
     pub f32: F32,
     /// `#[f32(rates, …)]`: only these command groups have `f32` twins (empty: every group).
     pub f32_groups: Vec<(String, Loc)>,
+    /// `#[f32(…, n(3))]`: only these members of a family have the `f32` twins (empty: every
+    /// member), each with where it is named.
+    pub f32_members: Vec<(usize, Loc)>,
     /// The family size N of `#[system(n(2, 3, 4), …)]`: each N is a system of its own,
     /// named `<name>_n<N>` (its states and outputs have N-element arrays, so its types are
     /// its own), whose body reads N and declares `[T; N]` slots.
     pub family: Option<usize>,
     /// `#[specialize(name, slot = value, …)]`: twins of the command groups.
     pub specializations: Vec<super::specialize::Specialization>,
+    /// `#[flight(commands)]`: the flight part is the command groups alone, with no `eval` of
+    /// every output (the verification part's `eval` has them), and where it is written.
+    pub commands_only: Option<Loc>,
 }
 
 /// The functions of a system's instances that are also emitted in `f32` (behind the
@@ -418,9 +424,10 @@ impl Program {
         }
         let doc = doc_of(&f.attrs);
         let feature = self.feature_attr(file, &f.attrs)?;
-        let (f32, f32_groups) = self.f32_attr(file, &f.attrs)?;
+        let (f32, f32_groups, f32_members) = self.f32_attr(file, &f.attrs)?;
         let specializations = super::specialize::parse_all(&self.files, file, &f.attrs)
             .map_err(|e| super::specialize::error(&self.files, e))?;
+        let commands_only = self.flight_attr(file, &f.attrs)?;
         let def = SystemDef {
             name,
             aliases,
@@ -430,12 +437,32 @@ impl Program {
             feature,
             f32,
             f32_groups,
+            f32_members,
             family: None,
             specializations,
+            commands_only,
         };
         if sizes.is_empty() {
+            if let Some(&(_, mloc)) = def.f32_members.first() {
+                return Err(self.err(
+                    mloc,
+                    "`n(…)` of #[f32] names members of a family",
+                    "this system is not one: #[system(n(2, 3, …), …)]",
+                ));
+            }
             self.systems.push(def);
             return Ok(());
+        }
+        if let Some(&(m, mloc)) = def
+            .f32_members
+            .iter()
+            .find(|(m, _)| !sizes.iter().any(|(n, _)| n == m))
+        {
+            return Err(self.err(
+                mloc,
+                format!("the family has no member N = {m}"),
+                "not in the system's n(…)",
+            ));
         }
         for (k, &(n, nloc)) in sizes.iter().enumerate() {
             if !(1..=MAX_FAMILY).contains(&n) {
@@ -456,35 +483,49 @@ impl Program {
                     "this instance's name is taken",
                 ));
             }
-            self.systems.push(SystemDef {
+            let mut member = SystemDef {
                 name,
                 doc: format!("{} (N = {n})", def.doc),
                 family: Some(n),
                 ..def.clone()
-            });
+            };
+            if !def.f32_members.is_empty() && !def.f32_members.iter().any(|&(m, _)| m == n) {
+                // Single precision only where a flight computer flies it: the twins of
+                // every member would be a fifth of the family's code.
+                member.f32 = F32::None;
+                member.f32_groups.clear();
+            }
+            self.systems.push(member);
         }
         Ok(())
     }
 
     /// `#[f32]`, `#[f32(commands)]` or `#[f32(group, …)]` of a system ([`F32`], and the
-    /// groups named, with where: empty for every group).
-    fn f32_attr(
-        &self,
-        file: usize,
-        attrs: &[syn::Attribute],
-    ) -> Result<(F32, Vec<(String, Loc)>), GenError> {
+    /// groups named, with where: empty for every group), each optionally with `n(3, …)`, the
+    /// members of a family that have them (empty: every member).
+    fn f32_attr(&self, file: usize, attrs: &[syn::Attribute]) -> Result<F32Attr, GenError> {
         let Some(attr) = attrs.iter().find(|a| a.path().is_ident("f32")) else {
-            return Ok((F32::None, Vec::new()));
+            return Ok((F32::None, Vec::new(), Vec::new()));
         };
         if matches!(attr.meta, syn::Meta::Path(_)) {
-            return Ok((F32::All, Vec::new()));
+            return Ok((F32::All, Vec::new(), Vec::new()));
         }
         let mut scope: Option<F32> = None;
         let mut groups: Vec<(String, Loc)> = Vec::new();
+        let mut members: Vec<(usize, Loc)> = Vec::new();
         let files = &self.files;
         let parsed = attr.parse_nested_meta(|meta| {
             let word = meta.path.get_ident().map(|i| i.to_string());
             match word.as_deref() {
+                Some(FAMILY_KEY) if members.is_empty() => {
+                    let content;
+                    syn::parenthesized!(content in meta.input);
+                    let list = syn::punctuated::Punctuated::<syn::LitInt, syn::Token![,]>::parse_terminated(&content)?;
+                    for lit in list {
+                        members.push((lit.base10_parse()?, loc_of(files, file, lit.span())));
+                    }
+                    Ok(())
+                }
                 Some("commands") if scope.is_none() && groups.is_empty() => {
                     scope = Some(F32::Commands);
                     Ok(())
@@ -496,10 +537,11 @@ impl Program {
                 _ => Err(meta.error("expected `commands` or the names of command groups")),
             }
         });
-        const EXPECTED: &str = "expected `#[f32]` (every function), `#[f32(commands)]` (the command groups) or `#[f32(rates, …)]` (those groups)";
+        const EXPECTED: &str = "expected `#[f32]` (every function), `#[f32(commands)]` (the command groups) or `#[f32(rates, …)]` (those groups), each with `n(3, …)` for some members of a family";
         match (parsed, scope, groups.is_empty()) {
-            (Ok(()), Some(s), _) => Ok((s, Vec::new())),
-            (Ok(()), None, false) => Ok((F32::Commands, groups)),
+            (Ok(()), Some(s), _) => Ok((s, Vec::new(), members)),
+            (Ok(()), None, false) => Ok((F32::Commands, groups, members)),
+            (Ok(()), None, true) if !members.is_empty() => Ok((F32::All, Vec::new(), members)),
             (Err(e), _, _) => Err(self.err(
                 loc_of(&self.files, file, e.span()),
                 format!("malformed #[f32(…)]: {e}"),
@@ -509,6 +551,22 @@ impl Program {
                 spanned_loc(&self.files, file, attr),
                 "empty #[f32()]",
                 EXPECTED,
+            )),
+        }
+    }
+
+    /// `#[flight(commands)]` of a system: where it is written, if it is.
+    fn flight_attr(&self, file: usize, attrs: &[syn::Attribute]) -> Result<Option<Loc>, GenError> {
+        let Some(attr) = attrs.iter().find(|a| a.path().is_ident("flight")) else {
+            return Ok(None);
+        };
+        let loc = spanned_loc(&self.files, file, attr);
+        match attr.parse_args::<syn::Ident>() {
+            Ok(w) if w == "commands" => Ok(Some(loc)),
+            _ => Err(self.err(
+                loc,
+                "malformed #[flight(…)]",
+                "expected `#[flight(commands)]` (the command groups alone are flight code)",
             )),
         }
     }
@@ -544,6 +602,9 @@ impl Program {
         Ok(Some(name.replace('_', "-")))
     }
 }
+
+/// What `#[f32(…)]` says: which functions, of which command groups, of which members.
+type F32Attr = (F32, Vec<(String, Loc)>, Vec<(usize, Loc)>);
 
 /// The `///` lines of an item, joined into one line.
 fn doc_of(attrs: &[syn::Attribute]) -> String {

@@ -164,6 +164,8 @@ pub struct Instance {
     pub f32_groups: Vec<String>,
     /// The system's `#[specialize(…)]`s: each command group has a twin per specialization.
     pub specializations: Vec<super::Specialization>,
+    /// `#[flight(commands)]`: no flight `eval` (see [`Instance::has_flight_eval`]).
+    pub commands_only: bool,
 }
 
 impl Instance {
@@ -177,6 +179,13 @@ impl Instance {
     /// Whether some output is `#[verification]`: then the system has a verification part.
     pub fn has_verification(&self) -> bool {
         self.outputs.iter().any(|o| o.verification)
+    }
+
+    /// Whether the flight part has an `eval` of every output but the verification ones: not
+    /// for `#[flight(commands)]`, whose users call the command groups (and the verification
+    /// part's `eval` for every output).
+    pub fn has_flight_eval(&self) -> bool {
+        !self.commands_only
     }
 }
 
@@ -337,6 +346,23 @@ fn check_named_groups(prog: &Program, sys: &SystemDef, outputs: &[Output]) -> R<
             ));
         }
     }
+    if let Some(loc) = sys.commands_only {
+        let commands = outputs
+            .iter()
+            .flat_map(|o| &o.commands)
+            .any(|c| c.kind == GroupKind::Command);
+        if !commands || !outputs.iter().any(|o| o.verification) {
+            return Err(prog.reporter().error(
+                loc,
+                format!(
+                    "#[flight(commands)] leaves `{}` no `eval`: it needs command groups to fly and #[verification] outputs for its verification part's `eval`",
+                    sys.name
+                ),
+                "no command group or no verification part",
+                None,
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -387,6 +413,7 @@ fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
         f32: sys.f32,
         f32_groups: sys.f32_groups.iter().map(|(g, _)| g.clone()).collect(),
         specializations: sys.specializations.clone(),
+        commands_only: sys.commands_only.is_some(),
     })
 }
 
