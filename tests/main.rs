@@ -18,3 +18,4 @@ mod sim_files_unchanged;
 mod sizing_cli;
 mod smoothness;
 mod sweep_cli;
+mod team_sim_cli;

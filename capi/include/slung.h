@@ -2101,108 +2101,6 @@ typedef struct SlungLoadTeamN2RatesCommandF64 {
 
 #if defined(SLUNG_TEAM)
 /**
- * Every parameter of every instance, by name: an instance reads those its own
- * `Params` declares and ignores the rest.
- */
-typedef struct SlungLoadTeamN2AnyParamsF32 {
-  float g;
-  float m[2];
-  float m_l;
-  float rope_length[2];
-  float share[2];
-  float spread;
-  float spread_yaw;
-  float k_r;
-  float w_r;
-  float k_w;
-  float w_w;
-  float k_d;
-  float d_max;
-  float k_a;
-  float a_max;
-  float k_b;
-  float w_b;
-  float k_yaw;
-  float yaw;
-  float k_omega;
-  float w_omega;
-  float j1;
-  float j2;
-  float j3;
-  float k1;
-  float k2;
-  float k;
-} SlungLoadTeamN2AnyParamsF32;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * The state (matrices row-major).
- */
-typedef struct SlungLoadTeamN2StateF32 {
-  float p_l[3];
-  float v_l[3];
-  float r[2][3];
-  float omega[2][3];
-  float xi_d[3];
-  float xi_a[2][3];
-  float rot[2][9];
-  float omega_body[2][3];
-  float d[3];
-  float a[2][3];
-} SlungLoadTeamN2StateF32;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
- */
-typedef struct SlungLoadTeamN2RatesCommandF32 {
-  /**
-   * `force_l`
-   */
-  float force_l[3];
-  /**
-   * `cable_force`
-   */
-  float cable_force[2][3];
-  /**
-   * `tension`
-   */
-  float tension[2];
-  /**
-   * `vehicle_force` (required to be continuous)
-   */
-  float vehicle_force[2][3];
-  /**
-   * `d_hat`
-   */
-  float d_hat[3];
-  /**
-   * `a_hat`
-   */
-  float a_hat[2][3];
-  /**
-   * `z_d_dot`
-   */
-  float z_d_dot[3];
-  /**
-   * `z_a_dot`
-   */
-  float z_a_dot[2][3];
-  /**
-   * `thrust` (required to be continuous)
-   */
-  float thrust[2];
-  /**
-   * `body_rates` (required to be continuous)
-   */
-  float body_rates[2][3];
-} SlungLoadTeamN2RatesCommandF32;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
  * The `#[command(torque)]` outputs alone: what `eval_torque_command` computes.
  */
 typedef struct SlungLoadTeamN2TorqueCommandF64 {
@@ -2929,108 +2827,6 @@ typedef struct SlungLoadTeamN4RatesCommandF64 {
    */
   double body_rates[4][3];
 } SlungLoadTeamN4RatesCommandF64;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * Every parameter of every instance, by name: an instance reads those its own
- * `Params` declares and ignores the rest.
- */
-typedef struct SlungLoadTeamN4AnyParamsF32 {
-  float g;
-  float m[4];
-  float m_l;
-  float rope_length[4];
-  float share[4];
-  float spread;
-  float spread_yaw;
-  float k_r;
-  float w_r;
-  float k_w;
-  float w_w;
-  float k_d;
-  float d_max;
-  float k_a;
-  float a_max;
-  float k_b;
-  float w_b;
-  float k_yaw;
-  float yaw;
-  float k_omega;
-  float w_omega;
-  float j1;
-  float j2;
-  float j3;
-  float k1;
-  float k2;
-  float k;
-} SlungLoadTeamN4AnyParamsF32;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * The state (matrices row-major).
- */
-typedef struct SlungLoadTeamN4StateF32 {
-  float p_l[3];
-  float v_l[3];
-  float r[4][3];
-  float omega[4][3];
-  float xi_d[3];
-  float xi_a[4][3];
-  float rot[4][9];
-  float omega_body[4][3];
-  float d[3];
-  float a[4][3];
-} SlungLoadTeamN4StateF32;
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * The `#[command(rates)]` outputs alone: what `eval_rates_command` computes.
- */
-typedef struct SlungLoadTeamN4RatesCommandF32 {
-  /**
-   * `force_l`
-   */
-  float force_l[3];
-  /**
-   * `cable_force`
-   */
-  float cable_force[4][3];
-  /**
-   * `tension`
-   */
-  float tension[4];
-  /**
-   * `vehicle_force` (required to be continuous)
-   */
-  float vehicle_force[4][3];
-  /**
-   * `d_hat`
-   */
-  float d_hat[3];
-  /**
-   * `a_hat`
-   */
-  float a_hat[4][3];
-  /**
-   * `z_d_dot`
-   */
-  float z_d_dot[3];
-  /**
-   * `z_a_dot`
-   */
-  float z_a_dot[4][3];
-  /**
-   * `thrust` (required to be continuous)
-   */
-  float thrust[4];
-  /**
-   * `body_rates` (required to be continuous)
-   */
-  float body_rates[4][3];
-} SlungLoadTeamN4RatesCommandF32;
 #endif
 
 #if defined(SLUNG_TEAM)
@@ -3984,23 +3780,6 @@ enum SlungStatus slung_load_team_n2_eval_rates_command(enum SlungLoadTeamN2Insta
 
 #if defined(SLUNG_TEAM)
 /**
- * The `#[command(rates)]` outputs of a `load_team_n2` instance in `f32` (`slung_generated::load_team_n2::eval_rates_command_f32`), for the
- * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
- * 3).
- *
- * # Safety
- * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
- * (`p_star` to its rows).
- */
-enum SlungStatus slung_load_team_n2_eval_rates_command_f32(enum SlungLoadTeamN2Instance instance,
-                                                           const struct SlungLoadTeamN2AnyParamsF32 *params,
-                                                           const struct SlungLoadTeamN2StateF32 *state,
-                                                           const float (*p_star)[3],
-                                                           struct SlungLoadTeamN2RatesCommandF32 *out);
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
  * The `#[command(torque)]` outputs of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::eval_torque_command`), for the
  * parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
  * 3).
@@ -4190,23 +3969,6 @@ enum SlungStatus slung_load_team_n4_eval_rates_command(enum SlungLoadTeamN4Insta
                                                        const struct SlungLoadTeamN4StateF64 *state,
                                                        const double (*p_star)[3],
                                                        struct SlungLoadTeamN4RatesCommandF64 *out);
-#endif
-
-#if defined(SLUNG_TEAM)
-/**
- * The `#[command(rates)]` outputs of a `load_team_n4` instance in `f32` (`slung_generated::load_team_n4::eval_rates_command_f32`), for the
- * parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
- * 3).
- *
- * # Safety
- * `instance` must be an enumerator of its type; every pointer NULL or valid for its type
- * (`p_star` to its rows).
- */
-enum SlungStatus slung_load_team_n4_eval_rates_command_f32(enum SlungLoadTeamN4Instance instance,
-                                                           const struct SlungLoadTeamN4AnyParamsF32 *params,
-                                                           const struct SlungLoadTeamN4StateF32 *state,
-                                                           const float (*p_star)[3],
-                                                           struct SlungLoadTeamN4RatesCommandF32 *out);
 #endif
 
 #if defined(SLUNG_TEAM)

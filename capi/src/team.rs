@@ -9,7 +9,8 @@
 //! - The generated chains of `load_team_n2`, `_n3`, `_n4` over the generated types, as for
 //!   the other systems (`generated`): `slung_load_team_nK_find_instance`, `…_p_star_rows`,
 //!   `…_eval` (every output, the V̇ identities among them), `…_eval_force_command`,
-//!   `…_eval_rates_command` with its `_f32` twin, `…_eval_torque_command`.
+//!   `…_eval_rates_command`, `…_eval_torque_command`, and N = 3's `_f32` twin of the rates
+//!   command (the member the derivation gives one).
 
 use crate::generated::{evaluate, found};
 use crate::typed::{a3, control_failed, jet, matrix, params_failed, position_law, v3};
@@ -455,34 +456,6 @@ pub unsafe extern "C" fn slung_load_team_n2_eval_rates_command(
     }
 }
 
-/// The `#[command(rates)]` outputs of a `load_team_n2` instance in `f32` (`slung_generated::load_team_n2::eval_rates_command_f32`), for the
-/// parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
-/// 3).
-///
-/// # Safety
-/// `instance` must be an enumerator of its type; every pointer NULL or valid for its type
-/// (`p_star` to its rows).
-#[no_mangle]
-pub unsafe extern "C" fn slung_load_team_n2_eval_rates_command_f32(
-    instance: load_team_n2::LoadTeamN2Instance,
-    params: *const load_team_n2::LoadTeamN2AnyParams<f32>,
-    state: *const load_team_n2::LoadTeamN2State<f32>,
-    p_star: *const [f32; 3],
-    out: *mut load_team_n2::LoadTeamN2RatesCommand<f32>,
-) -> Status {
-    // SAFETY: as this function's.
-    unsafe {
-        evaluate::<_, _, _, _, f32, { load_team_n2::P_STAR_ORDER + 1 }>(
-            "slung_load_team_n2_eval_rates_command_f32",
-            params,
-            state,
-            p_star,
-            out,
-            |p, s, j| load_team_n2::eval_rates_command_f32(instance, p, s, j),
-        )
-    }
-}
-
 /// The `#[command(torque)]` outputs of a `load_team_n2` instance in `f64` (`slung_generated::load_team_n2::eval_torque_command`), for the
 /// parameters, the state and the reference jet `p_star` (`slung_load_team_n2_p_star_rows()` rows of
 /// 3).
@@ -799,34 +772,6 @@ pub unsafe extern "C" fn slung_load_team_n4_eval_rates_command(
             p_star,
             out,
             |p, s, j| load_team_n4::eval_rates_command(instance, p, s, j),
-        )
-    }
-}
-
-/// The `#[command(rates)]` outputs of a `load_team_n4` instance in `f32` (`slung_generated::load_team_n4::eval_rates_command_f32`), for the
-/// parameters, the state and the reference jet `p_star` (`slung_load_team_n4_p_star_rows()` rows of
-/// 3).
-///
-/// # Safety
-/// `instance` must be an enumerator of its type; every pointer NULL or valid for its type
-/// (`p_star` to its rows).
-#[no_mangle]
-pub unsafe extern "C" fn slung_load_team_n4_eval_rates_command_f32(
-    instance: load_team_n4::LoadTeamN4Instance,
-    params: *const load_team_n4::LoadTeamN4AnyParams<f32>,
-    state: *const load_team_n4::LoadTeamN4State<f32>,
-    p_star: *const [f32; 3],
-    out: *mut load_team_n4::LoadTeamN4RatesCommand<f32>,
-) -> Status {
-    // SAFETY: as this function's.
-    unsafe {
-        evaluate::<_, _, _, _, f32, { load_team_n4::P_STAR_ORDER + 1 }>(
-            "slung_load_team_n4_eval_rates_command_f32",
-            params,
-            state,
-            p_star,
-            out,
-            |p, s, j| load_team_n4::eval_rates_command_f32(instance, p, s, j),
         )
     }
 }

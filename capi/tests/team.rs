@@ -542,5 +542,6 @@ fn a_c_program_with_slung_team_gives_the_runtime_commands() {
         refused.insert(function);
     }
     assert_eq!(refused, declared, "the team functions called with NULL");
-    assert_eq!(declared.len(), 3 + 3 * 6);
+    // The typed commands, each N's five generated functions, and N = 3's f32 rates twin.
+    assert_eq!(declared.len(), 3 + 3 * 5 + 1);
 }

@@ -46,8 +46,6 @@ static char message[512];
     NULL_CALL(slung_load_team_##n##_eval(instance, NULL, NULL, NULL, NULL));          \
     NULL_CALL(slung_load_team_##n##_eval_force_command(instance, NULL, NULL, NULL, NULL)); \
     NULL_CALL(slung_load_team_##n##_eval_rates_command(instance, NULL, NULL, NULL, NULL)); \
-    NULL_CALL(                                                                         \
-        slung_load_team_##n##_eval_rates_command_f32(instance, NULL, NULL, NULL, NULL)); \
     NULL_CALL(slung_load_team_##n##_eval_torque_command(instance, NULL, NULL, NULL, NULL)); \
   } while (0)
 
@@ -58,6 +56,9 @@ static void null_calls(void) {
   NULL_CALL(slung_load_team_n4_command(NULL, i, NULL, NULL, NULL, NULL));
   NULL_GENERATED(n2, SLUNG_LOAD_TEAM_N2_INSTANCE_BOUNDED_C5);
   NULL_GENERATED(n3, SLUNG_LOAD_TEAM_N3_INSTANCE_BOUNDED_C5);
+  /* N = 3 alone has the f32 twin (the member the derivation gives one). */
+  NULL_CALL(slung_load_team_n3_eval_rates_command_f32(SLUNG_LOAD_TEAM_N3_INSTANCE_BOUNDED_C5,
+                                                      NULL, NULL, NULL, NULL));
   NULL_GENERATED(n4, SLUNG_LOAD_TEAM_N4_INSTANCE_BOUNDED_C5);
 }
 
