@@ -70,6 +70,12 @@ CALLS = [
     ("slung_flight_gen_estimator_models_f32", "f32"),
 ]
 
+# The calls of a build with `--features team` (flight/src/team.rs), in the order of
+# SLUNG_FLIGHT_TEAM_EXPECTED_BITS; measured when the ELF has them.
+TEAM_CALLS = [
+    ("slung_flight_gen_team_n3_c5_rates_f32", "f32"),
+]
+
 
 def group_of(name):
     """The part of the build a function belongs to, from its (mangled) symbol name."""
@@ -197,18 +203,23 @@ def main():
     if uc.reg_read(arm.UC_ARM_REG_R0) & 0xFF != 1:
         sys.exit("slung_flight_init rejected the parameters")
 
-    address, size = image.objects["SLUNG_FLIGHT_EXPECTED_BITS"]
-    bits = struct.unpack(f"<{size // 8}Q", uc.mem_read(address, size))
-    expected = {
-        (name, case): bits[i * len(CASES) + j]
-        for i, (name, _) in enumerate(CALLS)
-        for j, case in enumerate(CASES)
-    }
+    calls = list(CALLS)
+    expected = {}
+    tables = [("SLUNG_FLIGHT_EXPECTED_BITS", CALLS)]
+    if "SLUNG_FLIGHT_TEAM_EXPECTED_BITS" in image.objects:
+        tables.append(("SLUNG_FLIGHT_TEAM_EXPECTED_BITS", TEAM_CALLS))
+        calls += TEAM_CALLS
+    for table, table_calls in tables:
+        address, size = image.objects[table]
+        bits = struct.unpack(f"<{size // 8}Q", uc.mem_read(address, size))
+        for i, (name, _) in enumerate(table_calls):
+            for j, case in enumerate(CASES):
+                expected[(name, case)] = bits[i * len(CASES) + j]
 
     results = []
     failed = False
     executed = collections.defaultdict(set)
-    for name, kind in CALLS:
+    for name, kind in calls:
         for case in CASES:
             counts = call(uc, image, name, case)
             bits = returned_bits(uc, kind)
@@ -237,10 +248,10 @@ def main():
                 }
             )
 
-    sizes = {name: image.sizes[name] for name, _ in CALLS}
+    sizes = {name: image.sizes[name] for name, _ in calls}
     # Per call, the code it runs: every function it executed in either case, by group.
     code = {}
-    for name, _ in CALLS:
+    for name, _ in calls:
         groups = collections.Counter()
         for f in executed[name]:
             groups[group_of(f)] += image.sizes.get(f, 0)

@@ -16,6 +16,9 @@
 //!   rates, `eval_rates_command_f32`, or with body torque, `eval_torque_command_f32`) of the
 //!   bounded law with the c5 and the smooth shaping sets.
 //!
+//! - `slung_flight_gen_team_n3_c5_rates_f32` (behind the `team` feature): the generated f32
+//!   rates command of three vehicles on one load (`load_team_n3`), bounded law with c5.
+//!
 //! Each takes the index of its inputs (`case`, see [`CASES`]), returns one number of the
 //! command (the load calls the tension T_l, NaN for a runtime error; the quadrotor calls the
 //! first component of the body rates or of the torque, the end of their chains) and keeps the
@@ -27,6 +30,13 @@ use core::hint::black_box;
 
 mod estimator;
 pub use estimator::{slung_flight_estimator_period_f64, slung_flight_gen_estimator_models_f32};
+
+// Three vehicles on one load: ~40 MB of generated chains to compile, behind `team`
+// (docs/flight.md gives the build time).
+#[cfg(feature = "team")]
+mod team;
+#[cfg(feature = "team")]
+pub use team::{slung_flight_gen_team_n3_c5_rates_f32, SLUNG_FLIGHT_TEAM_EXPECTED_BITS};
 
 use nalgebra::Vector3;
 use slung_generated::load as gen;
@@ -445,6 +455,18 @@ mod tests {
         assert_eq!(
             host, SLUNG_FLIGHT_EXPECTED_BITS,
             "SLUNG_FLIGHT_EXPECTED_BITS should be {host:#x?}"
+        );
+    }
+
+    #[cfg(feature = "team")]
+    #[test]
+    fn the_host_computes_the_expected_team_results() {
+        let host: [[u64; 2]; 1] = [core::array::from_fn(|case| {
+            slung_flight_gen_team_n3_c5_rates_f32(case).to_bits() as u64
+        })];
+        assert_eq!(
+            host, SLUNG_FLIGHT_TEAM_EXPECTED_BITS,
+            "SLUNG_FLIGHT_TEAM_EXPECTED_BITS should be {host:#x?}"
         );
     }
 }

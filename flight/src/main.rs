@@ -50,6 +50,8 @@ pub extern "C" fn slung_flight_reset() -> ! {
     loop {
         black_box(ok);
         black_box(&SLUNG_FLIGHT_EXPECTED_BITS);
+        #[cfg(feature = "team")]
+        black_box(&SLUNG_FLIGHT_TEAM_EXPECTED_BITS);
         for case in 0..CASES.len() {
             black_box(slung_flight_gen_c3_f32(black_box(case)));
             black_box(slung_flight_gen_linear_f32(black_box(case)));
@@ -61,6 +63,8 @@ pub extern "C" fn slung_flight_reset() -> ! {
             black_box(slung_flight_gen_lq_smooth_torque_f32(black_box(case)));
             black_box(slung_flight_estimator_period_f64(black_box(case)));
             black_box(slung_flight_gen_estimator_models_f32(black_box(case)));
+            #[cfg(feature = "team")]
+            black_box(slung_flight_gen_team_n3_c5_rates_f32(black_box(case)));
         }
     }
 }
