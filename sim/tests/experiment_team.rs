@@ -290,6 +290,47 @@ mod flown {
         assert_eq!(ran, 1);
     }
 
+    /// The sweep's factor `vehicles` on its load_team plant: the team of 2, 3 and 4 vehicles
+    /// (and the baseline's 0, the default 3) from 0.5 m off the setpoint, each within the
+    /// tolerance over the final window; the factor on another plant is refused naming it.
+    #[test]
+    fn the_sweep_flies_the_team_of_each_size() {
+        use slung_sim::sweep::{run_sweep, Factor, Levels, PlantKind, SweepConfig};
+        let c = SweepConfig {
+            samples: 1,
+            duration: 4.0,
+            tolerance: 0.05,
+            plants: vec![PlantKind::LoadTeam],
+            baseline: Levels::default()
+                .with(Factor::Offset, 0.5)
+                .with(Factor::Rate, 250.0),
+            factors: vec![(Factor::Vehicles, vec![2.0, 3.0, 4.0])],
+            ..SweepConfig::default()
+        };
+        c.validate().unwrap();
+        let r = run_sweep(&c, &|| {}).unwrap();
+        println!("{}", r.markdown());
+        let sizes: Vec<f64> = r
+            .settings
+            .iter()
+            .map(|s| s.levels.get(Factor::Vehicles))
+            .collect();
+        assert!(
+            [2.0, 3.0, 4.0].iter().all(|n| sizes.contains(n)),
+            "{sizes:?}"
+        );
+        for run in &r.runs {
+            assert!(run.failure.is_none(), "{run:?}");
+            assert!(run.final_error < 0.05 && run.min_tension > 0.0, "{run:?}");
+        }
+        let wrong = SweepConfig {
+            plants: vec![PlantKind::Rope],
+            ..c
+        };
+        let e = wrong.validate().unwrap_err().to_string();
+        assert!(e.contains("factors.vehicles"), "{e}");
+    }
+
     #[test]
     fn refusals_name_their_keys() {
         for (toml, key) in [

@@ -16,6 +16,7 @@
 //! | `offset` | distance (m) of the load's start from p*(0), in a random direction, at rest |
 //! | `rate` | control rate (Hz) of the zero-order hold |
 //! | `sensors` | load_quadrotor plant: what the controller reads, 0 the true state, 1 the rope estimator on the vehicle's IMU and motion capture, 2 on its IMU and RTK GNSS ([`SensorSet`]); a column of the tables, with the estimator's figures, only when some setting has it |
+//! | `vehicles` | load_team plant: how many vehicles carry the load (2, 3, 4; 0 its default, 3); a column of the tables only when some setting has it |
 //!
 //! The settings come from the factor levels by a [`Design`]: one factor at a time around the
 //! baseline, the full grid, or an explicit list. Each setting runs `samples` Monte Carlo
@@ -62,6 +63,14 @@
 //! `[model]`, `[controller]`, `[attitude]` and `--shaping` are the load controller's and do not
 //! reach this plant. A run on the sensors carries the estimator's figures
 //! ([`EstimationFigures`], summary.json's `estimation`).
+//!
+//! **The load_team plant** ([`PlantKind::LoadTeam`], slung-sim's `team` feature) is built the
+//! same way from the experiment's plan of `system = "load_team"` ([`load_team_plan`]: the
+//! acceptance team of `[team]`'s defaults, the rates interface, RK4 ×4 per period): the
+//! controller of the setting's N ([`Factor::Vehicles`]), the mismatches on every vehicle alike
+//! and on the load, the sweep's wind as the plant's (`wind_vehicle` on each vehicle), the load
+//! started as on the other plants and the team settled onto the controller's hover there;
+//! the loop `Delayed { Noisy { law } }` (each vehicle measured with the vehicle's noise).
 
 pub mod random;
 pub mod report;
@@ -111,16 +120,22 @@ pub enum PlantKind {
     /// `configs/sim_load_quadrotor.toml` ([`LOAD_QUADROTOR_VEHICLE`]), built by the
     /// experiment's [`Plan`]; the only plant of the [`Factor::Sensors`] factor.
     LoadQuadrotor,
+    /// [`crate::team::Team`]: one load on N ropes below N such quadrotors (the acceptance
+    /// team, `[team]`'s defaults), flown by the team controller through its body rates, built
+    /// by the experiment's [`Plan`] of `system = "load_team"`; the only plant of the
+    /// [`Factor::Vehicles`] factor (slung-sim's `team` feature).
+    LoadTeam,
 }
 
 impl PlantKind {
     /// The load controller's plants (the default `plants`).
     pub const ALL: [PlantKind; 2] = [PlantKind::Rope, PlantKind::Quadrotor];
     /// Every plant of the sweep.
-    pub const EVERY: [PlantKind; 3] = [
+    pub const EVERY: [PlantKind; 4] = [
         PlantKind::Rope,
         PlantKind::Quadrotor,
         PlantKind::LoadQuadrotor,
+        PlantKind::LoadTeam,
     ];
 
     pub fn name(self) -> &'static str {
@@ -128,6 +143,7 @@ impl PlantKind {
             PlantKind::Rope => "rope",
             PlantKind::Quadrotor => "quadrotor",
             PlantKind::LoadQuadrotor => "load_quadrotor",
+            PlantKind::LoadTeam => "load_team",
         }
     }
 
@@ -154,10 +170,12 @@ pub enum Factor {
     Rate,
     /// Added after the tables' first layout: [`Factor::is_optional`].
     Sensors,
+    /// Added after the tables' first layout: [`Factor::is_optional`].
+    Vehicles,
 }
 
 impl Factor {
-    pub const COUNT: usize = 13;
+    pub const COUNT: usize = 14;
     pub const ALL: [Factor; Factor::COUNT] = [
         Factor::MismatchLoadMass,
         Factor::MismatchVehicleMass,
@@ -172,6 +190,7 @@ impl Factor {
         Factor::Offset,
         Factor::Rate,
         Factor::Sensors,
+        Factor::Vehicles,
     ];
 
     /// The key of the factor in configurations and tables.
@@ -190,6 +209,7 @@ impl Factor {
             Factor::Offset => "offset",
             Factor::Rate => "rate",
             Factor::Sensors => "sensors",
+            Factor::Vehicles => "vehicles",
         }
     }
 
@@ -209,6 +229,7 @@ impl Factor {
             Factor::Offset => "initial load offset (m)",
             Factor::Rate => "control rate (Hz)",
             Factor::Sensors => "the controller's sensors (0 truth, 1 mocap, 2 rtk)",
+            Factor::Vehicles => "vehicles carrying the load (load_team; 0: its default, 3)",
         }
     }
 
@@ -225,6 +246,7 @@ impl Factor {
             Factor::Wind | Factor::Gust | Factor::WindVehicle => "N",
             Factor::Rate => "Hz",
             Factor::Sensors => "sensor set",
+            Factor::Vehicles => "vehicles",
         }
     }
 
@@ -233,11 +255,13 @@ impl Factor {
     }
 
     /// Whether the factor changes anything on the plant (the inertia only exists on the
-    /// quadrotors; the sensors are the load_quadrotor plant's).
+    /// quadrotors; the sensors are the load_quadrotor plant's, the vehicles the load_team
+    /// plant's).
     pub fn applies_to(self, plant: PlantKind) -> bool {
         match self {
             Factor::MismatchInertia => plant != PlantKind::Rope,
             Factor::Sensors => plant == PlantKind::LoadQuadrotor,
+            Factor::Vehicles => plant == PlantKind::LoadTeam,
             _ => true,
         }
     }
@@ -246,7 +270,10 @@ impl Factor {
     /// added after the tables' first layout, so that a study without them writes the same files
     /// as before.
     pub fn is_optional(self) -> bool {
-        matches!(self, Factor::WindVehicle | Factor::Sensors)
+        matches!(
+            self,
+            Factor::WindVehicle | Factor::Sensors | Factor::Vehicles
+        )
     }
 
     fn index(self) -> usize {
@@ -259,14 +286,16 @@ impl Factor {
 pub struct Levels(pub [f64; Factor::COUNT]);
 
 impl fmt::Debug for Levels {
-    /// The levels as an array, without the sensors while they are the truth: the text of a
-    /// study without them (its [`config_hash`]) is that of before the sensors.
+    /// The levels as an array, without the trailing factors added later while they are zero
+    /// (the vehicles, then the sensors at the truth): the text of a study without them (its
+    /// [`config_hash`]) is that of before them.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let n = if self.get(Factor::Sensors) == 0.0 {
-            Factor::COUNT - 1
-        } else {
-            Factor::COUNT
-        };
+        let mut n = Factor::COUNT;
+        for later in [Factor::Vehicles, Factor::Sensors] {
+            if n == later.index() + 1 && self.get(later) == 0.0 {
+                n -= 1;
+            }
+        }
         f.debug_tuple("Levels").field(&&self.0[..n]).finish()
     }
 }
@@ -557,6 +586,13 @@ fn check_level(f: Factor, v: f64) -> Result<(), &'static str> {
                 return Err("must be 0 (truth), 1 (mocap) or 2 (rtk)");
             }
         }
+        Factor::Vehicles => {
+            if v != 0.0 && !crate::experiment::plan::TEAM_SIZES.contains(&(v as usize))
+                || v.fract() != 0.0
+            {
+                return Err("must be 2, 3 or 4 (0: load_team's default, 3)");
+            }
+        }
     }
     Ok(())
 }
@@ -662,7 +698,58 @@ impl SweepConfig {
         if runs > 1_000_000 {
             return config_error("samples", format!("{runs} runs is too many (at most 10⁶)"));
         }
-        self.validate_sensors()
+        self.validate_sensors()?;
+        self.validate_vehicles()
+    }
+
+    /// The vehicles factor and the load_team plant: the vehicles are that plant's, and the
+    /// experiment's plan of each of its settings resolves (which needs the `team` feature).
+    fn validate_vehicles(&self) -> Result<(), ConfigError> {
+        let teams = self
+            .factors
+            .iter()
+            .any(|(f, levels)| *f == Factor::Vehicles && levels.iter().any(|&v| v != 0.0))
+            || self.baseline.get(Factor::Vehicles) != 0.0
+            || matches!(&self.design, Design::List(list)
+            if list.iter().any(|l| l.get(Factor::Vehicles) != 0.0));
+        if teams && !self.plants.contains(&PlantKind::LoadTeam) {
+            return config_error(
+                "factors.vehicles",
+                "the vehicles are the load_team plant's: add \"load_team\" to `plants`",
+            );
+        }
+        let mut checked: Vec<(f64, f64, LawKind)> = Vec::new();
+        for s in self.settings() {
+            if s.plant != PlantKind::LoadTeam {
+                continue;
+            }
+            let l = &s.levels;
+            for &law in &self.laws {
+                let key = (l.get(Factor::Rate), l.get(Factor::Vehicles), law);
+                if checked.contains(&key) {
+                    continue;
+                }
+                checked.push(key);
+                if let Err(e) = load_team_plan(self, &s, law) {
+                    let key = match e.key() {
+                        Some("vehicles") => "vehicles".into(),
+                        Some("sim.control_rate") => "rate".into(),
+                        Some(k) => format!("load_team plant: {k}"),
+                        None => "load_team plant".into(),
+                    };
+                    return config_error(
+                        key,
+                        format!(
+                            "rate {} Hz, vehicles {}, law {}: {e}",
+                            l.get(Factor::Rate),
+                            l.get(Factor::Vehicles),
+                            law.name()
+                        ),
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The sensors factor and the load_quadrotor plant: the sensors are that plant's; the
@@ -1207,6 +1294,7 @@ pub fn run_law(
             }
         }
         PlantKind::LoadQuadrotor => run_load_quadrotor(&run),
+        PlantKind::LoadTeam => run_load_team(&run),
     }
 }
 
@@ -1555,6 +1643,140 @@ fn run_load_quadrotor(run_of: &Run<'_>) -> RunOutcome {
         .last()
         .map(|smp| EstimationFigures::of(&smp.command.estimation.stats));
     out
+}
+
+/// The load_team plant's vehicles, load and controller: `[team]`'s defaults (the acceptance
+/// team of sim/tests/sim_team.rs), the rates interface, RK4 ×4 per control period. The sweep's
+/// `[model]`, `[controller]` and `[attitude]` are the load controller's and do not reach it.
+pub const LOAD_TEAM_VEHICLES: &str = r#"
+system = "load_team"
+[sim]
+substeps = 4
+"#;
+
+/// The experiment's plan of a load_team run of `setting` under `law`: [`LOAD_TEAM_VEHICLES`]
+/// with the setting's vehicles ([`Factor::Vehicles`], 0 the default 3) and control rate, and
+/// the adaptive law's observers: what `slung sim --system load_team --vehicles N` flies.
+pub fn load_team_plan(
+    config: &SweepConfig,
+    setting: &Setting,
+    law: LawKind,
+) -> Result<Plan, ExperimentError> {
+    let l = &setting.levels;
+    let mut e = Experiment::from_toml(LOAD_TEAM_VEHICLES, "the load_team plant")?;
+    e.duration = Some(config.duration);
+    e.consistency.enabled = false;
+    let n = l.get(Factor::Vehicles);
+    e.vehicles = (n != 0.0).then_some(n as usize);
+    e.sim.control_rate = l.get(Factor::Rate);
+    e.sim.record_rate = config.record_rate.min(l.get(Factor::Rate));
+    let o = &config.adaptive;
+    let c = &mut e.controller;
+    c.adaptive = law == LawKind::Adaptive;
+    (c.k_d, c.d_max, c.k_a, c.a_max) = (o.k_d, o.d_max, o.k_a, o.a_max);
+    Plan::resolve(e)
+}
+
+/// One run on the load_team plant: the plan's controller of N on a team with the setting's
+/// mismatches (every vehicle's m, J and rope alike) and wind (every vehicle's the sweep's
+/// `wind_vehicle`), the load started as on the other plants and the team settled onto the
+/// controller's hover there.
+fn run_load_team(run_of: &Run<'_>) -> RunOutcome {
+    let failed = |f: Failure| RunOutcome::failed(run_of.index, run_of.law, run_of.sample, f);
+    let plan = match load_team_plan(run_of.config, run_of.setting, run_of.law) {
+        Ok(p) => p,
+        Err(e) => {
+            return failed(Failure::Recorded {
+                label: Failure::LABELS[0],
+                message: format!("the load_team plan: {e}"),
+            })
+        }
+    };
+    #[cfg(feature = "team")]
+    {
+        use slung_runtime::load_team::{n2, n3, n4};
+        match plan.team.map_or(3, |t| t.vehicles) {
+            2 => team_run::<n2::Controller, 2>(run_of, &plan),
+            3 => team_run::<n3::Controller, 3>(run_of, &plan),
+            _ => team_run::<n4::Controller, 4>(run_of, &plan),
+        }
+    }
+    #[cfg(not(feature = "team"))]
+    {
+        let _ = plan;
+        failed(Failure::Recorded {
+            label: Failure::LABELS[0],
+            message: "the load_team plant needs slung-sim's `team` feature".into(),
+        })
+    }
+}
+
+#[cfg(feature = "team")]
+fn team_run<C: crate::team::setup::Build<N>, const N: usize>(
+    run_of: &Run<'_>,
+    plan: &Plan,
+) -> RunOutcome {
+    use crate::team::{setup, Observed, TeamEstimates, TeamLaw, TeamWind, VehicleParams};
+    let Run {
+        config,
+        index,
+        setting,
+        law: law_kind,
+        sample,
+        draw,
+    } = *run_of;
+    let failed = |f: Failure| RunOutcome::failed(index, law_kind, sample, f);
+    let t = &plan.cfg.team;
+    let nominal = RopeModel {
+        g: plan.cfg.physical.g,
+        m: t.m,
+        m_l: t.m_l,
+        rope_length: t.rope_length,
+    };
+    let (model, start) = mismatched(config, setting, draw, &nominal);
+    let j = Matrix3::from_diagonal(&Vector3::from(t.inertia))
+        * scale(config, setting, draw, Factor::MismatchInertia, 3);
+    let rotors = crate::Rotors {
+        arm: t.arm,
+        max_force: t.max_force,
+        ..plan.rotors()
+    };
+    let vehicle = VehicleParams::new(model.m, model.rope_length, j, rotors);
+    let wind = TeamWind::uniform(&run_of.plant_wind());
+    let plant = match setup::team::<N>(model.g, model.m_l, vehicle, wind) {
+        Ok(team) => Observed::new(team),
+        Err(e) => return failed(Failure::InvalidPlant(e)),
+    };
+    let recorded = |e: String| {
+        failed(Failure::Recorded {
+            label: Failure::LABELS[1],
+            message: e,
+        })
+    };
+    let controller = match C::build(&plan.team_setup()) {
+        Ok(c) => c,
+        Err(e) => return recorded(e.to_string()),
+    };
+    let law = TeamLaw::new(controller, slung_runtime::load_team::Interface::Rates);
+    let reference = &config.reference;
+    let jet = reference.jet(0.0);
+    let x0 = match law.settled(&plant.plant, start.p_l, start.v_l, &jet) {
+        Ok(x) => (x, TeamEstimates::ZERO),
+        Err(e) => return recorded(e.to_string()),
+    };
+    let mut opts = plan.opts;
+    opts.t_end = config.duration;
+    opts.record_every = ((1.0 / (opts.dt * config.record_rate)).round() as usize).max(1);
+    let l = &setting.levels;
+    let noise = MeasurementNoise {
+        kind: config.noise,
+        position: l.get(Factor::NoisePosition),
+        velocity: l.get(Factor::NoiseVelocity),
+        seed: draw.noise_seed,
+    };
+    let law = Delayed::new(Noisy { law, noise }, l.get(Factor::Delay) as usize);
+    let (run, error) = simulate_partial(&plant, &law, reference, x0, &opts);
+    judge(run_of, &run, error)
 }
 
 /// The time from `t_step` until the error stays within `tolerance` to the end of `trace`

@@ -689,6 +689,14 @@ impl SweepResult {
             c.duration * (1.0 - c.window),
             c.tolerance
         );
+        if c.plants.contains(&PlantKind::LoadTeam) {
+            out.push_str(
+                "The plant load_team is `slung sim --system load_team`'s team (the acceptance \
+                 vehicles, load and controller of `[team]`'s defaults, rates interface, RK4 ×4 \
+                 per control period) of `vehicles` quadrotors (0: 3); the mismatches apply to \
+                 every vehicle alike, the vehicle's wind blows on each.\n\n",
+            );
+        }
         if c.plants.contains(&PlantKind::LoadQuadrotor) {
             out.push_str(
                 "The plant load_quadrotor is `configs/sim_load_quadrotor.toml`'s vehicle and \

@@ -110,6 +110,24 @@ impl Measured for RopeState {
     }
 }
 
+/// A team: every vehicle measured with the vehicle's errors, the load with the load's.
+#[cfg(feature = "team")]
+impl<const N: usize> Measured for (crate::team::TeamState<N>, crate::team::TeamEstimates<N>) {
+    fn measured(&self, e: &Errors) -> Self {
+        let mut y = *self;
+        for v in y.0.vehicles.iter_mut() {
+            v.p += e.p;
+            v.v += e.v;
+        }
+        y.0.p_l += e.p_l;
+        y.0.v_l += e.v_l;
+        y
+    }
+    fn load_position(&self) -> Vector3<f64> {
+        self.0.p_l
+    }
+}
+
 impl Measured for RotorQuadState {
     fn measured(&self, e: &Errors) -> Self {
         let mut y = *self;

@@ -8,7 +8,7 @@
 //! samples = 16                 # Monte Carlo samples per setting
 //! duration = 30.0              # s per run
 //! design = "one-at-a-time"     # one-at-a-time | grid | list ([[settings]])
-//! plants = ["rope", "quadrotor"]
+//! plants = ["rope", "quadrotor"]  # also "load_quadrotor", "load_team" (the `team` feature)
 //! jitter = 0.0                 # per-sample uniform relative error on m_l, m, L, J
 //! output = "sweep-out"         # folder (--out overrides)
 //! laws = ["thesis", "adaptive"] # every setting under every law (default ["thesis"])
@@ -33,6 +33,7 @@
 //! delay = [5, 10, 20]
 //! wind_vehicle = [0.5, 1.0]    # N on the vehicle along [wind] direction (wind: on the load)
 //! sensors = [0, 1, 2]          # load_quadrotor plant: 0 truth, 1 mocap, 2 rtk (rope estimator)
+//! vehicles = [2, 3, 4]         # load_team plant: the vehicles carrying the load (0: 3)
 //! ```
 //!
 //! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
@@ -79,6 +80,8 @@ enum PlantName {
     Quadrotor,
     #[serde(rename = "load_quadrotor")]
     LoadQuadrotor,
+    #[serde(rename = "load_team")]
+    LoadTeam,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -216,6 +219,7 @@ struct Values {
     rate: Option<Number>,
     /// 0 truth, 1 mocap, 2 rtk (the load_quadrotor plant's).
     sensors: Option<Number>,
+    vehicles: Option<Number>,
 }
 
 /// The levels of each factor studied.
@@ -235,6 +239,7 @@ struct LevelLists {
     offset: Option<Vec<Number>>,
     rate: Option<Vec<Number>>,
     sensors: Option<Vec<Number>>,
+    vehicles: Option<Vec<Number>>,
 }
 
 impl Values {
@@ -253,6 +258,7 @@ impl Values {
             Factor::Offset => self.offset,
             Factor::Rate => self.rate,
             Factor::Sensors => self.sensors,
+            Factor::Vehicles => self.vehicles,
         };
         v.map(Number::get)
     }
@@ -283,6 +289,7 @@ impl LevelLists {
             Factor::Offset => self.offset.as_ref(),
             Factor::Rate => self.rate.as_ref(),
             Factor::Sensors => self.sensors.as_ref(),
+            Factor::Vehicles => self.vehicles.as_ref(),
         }
     }
 }
@@ -395,6 +402,7 @@ fn models(file: &File, c: &mut SweepConfig) {
                 PlantName::Rope => PlantKind::Rope,
                 PlantName::Quadrotor => PlantKind::Quadrotor,
                 PlantName::LoadQuadrotor => PlantKind::LoadQuadrotor,
+                PlantName::LoadTeam => PlantKind::LoadTeam,
             })
             .collect();
     }

@@ -304,6 +304,7 @@ fn plant_color(p: PlantKind, law: LawKind) -> plotters::style::RGBColor {
         PlantKind::Rope => 0,
         PlantKind::Quadrotor => 1,
         PlantKind::LoadQuadrotor => 4,
+        PlantKind::LoadTeam => 5,
     };
     let law = match law {
         LawKind::Thesis => 0,
