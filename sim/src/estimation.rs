@@ -42,6 +42,12 @@ pub struct Sensors {
     pub process_noise: f64,
     /// Whether the filter estimates a constant force on the load (d) and on the vehicle (a_v).
     pub force_states: (bool, bool),
+    /// A two-axis angle encoder at the hook, if there is one: σ of its rope direction per
+    /// axis (rad) and its rate (Hz).
+    pub hook: Option<(f64, f64)>,
+    /// A fix of the load's position, if there is one (a marker on the load): σ (m) and rate
+    /// (Hz), at once (no latency).
+    pub load_fix: Option<(f64, f64)>,
 }
 
 impl Sensors {
@@ -58,6 +64,8 @@ impl Sensors {
             thrust_scale_error: 0.05,
             process_noise: PROCESS_NOISE,
             force_states: (true, false),
+            hook: None,
+            load_fix: None,
         }
     }
 
@@ -91,6 +99,12 @@ impl Sensors {
         let (load, vehicle) = self.force_states;
         n.disturbance_walk = if load { FORCE_WALK } else { 0.0 };
         n.vehicle_accel_walk = if vehicle { FORCE_WALK } else { 0.0 };
+        if let Some((sigma, _)) = self.hook {
+            n.hook = sigma;
+        }
+        if let Some((sigma, _)) = self.load_fix {
+            n.load_position = sigma;
+        }
         p.gate = 1e3;
         p
     }
@@ -210,6 +224,9 @@ struct Run {
     bias: Vector3<f64>,
     samples: u64,
     next_fix: f64,
+    /// When the hook encoder and the load fix sample next.
+    next_hook: f64,
+    next_load_fix: f64,
     /// Fixes on their way: arrival time and the measured position.
     arriving: VecDeque<(f64, Vector3<f64>)>,
     held: Option<InterfaceCommand>,
@@ -269,6 +286,8 @@ impl Estimated {
                 bias: Vector3::zeros(),
                 samples: 0,
                 next_fix: 0.0,
+                next_hook: 0.0,
+                next_load_fix: 0.0,
                 arriving: VecDeque::new(),
                 held: None,
                 last_input: None,
@@ -349,6 +368,7 @@ impl Estimated {
                 .is_ok();
             refused(run, ok);
         }
+        self.load_side(run, plant, t, x, &Input::new(thrust, rot_estimate));
         let control = run.samples.is_multiple_of(self.decimation as u64) || run.held.is_none();
         if control {
             let load = run.filter.load();
@@ -393,6 +413,46 @@ impl Estimated {
             input,
             estimation,
         })
+    }
+
+    /// The load-side sensors that sample at t, through the same filter: the hook encoder reads
+    /// the true rope direction (turned by its noise) in the true body frame, which the filter
+    /// maps with the vehicle's attitude estimate; the load fix reads the load's position.
+    /// Neither is applied while the filter holds the rope slack: its model of both is the taut
+    /// rope's (p_l = p − L r_l).
+    fn load_side(&self, run: &mut Run, plant: &RotorQuad, t: f64, x: &RotorQuadState, at: &Input) {
+        let s = &self.sensors;
+        let taut = !run.filter.is_slack();
+        let load = plant.observe(x);
+        let noise = |rng: &mut Rng, sigma: f64| {
+            Vector3::new(rng.normal(), rng.normal(), rng.normal()) * sigma
+        };
+        if let Some((sigma, rate)) = s.hook {
+            if t + 1e-9 >= run.next_hook {
+                run.next_hook += 1.0 / rate;
+                // A rotation with σ per axis turns r_l by σ per tangent axis (the part
+                // along r_l leaves it).
+                let turned = so3::exp(&noise(&mut run.rng, sigma)) * load.r_l;
+                if taut {
+                    let ok = run
+                        .filter
+                        .update_hook(at, &(x.body.rot.transpose() * turned))
+                        .is_ok();
+                    if !ok {
+                        run.stats.refused += 1;
+                    }
+                }
+            }
+        }
+        if let Some((sigma, rate)) = s.load_fix {
+            if t + 1e-9 >= run.next_load_fix {
+                run.next_load_fix += 1.0 / rate;
+                let fix = load.p_l + noise(&mut run.rng, sigma);
+                if taut && run.filter.update_load_position(&fix).is_err() {
+                    run.stats.refused += 1;
+                }
+            }
+        }
     }
 
     /// This sample's errors against the truth, added to the run's figures.

@@ -132,6 +132,23 @@ fn what_the_estimator_refuses_names_its_key() {
     let mut e = config(SensorsKind::Mocap);
     e.estimator.accel_noise = f64::NAN;
     assert_eq!(refused(e).key(), Some("estimator.accel_noise"));
+    let e = Experiment::from_toml(
+        "system = \"load_quadrotor\"\n[estimator]\nkind = \"ekf\"\n[estimator.hook]\nnoise_deg = 0.0\n",
+        "inline",
+    )
+    .unwrap();
+    assert_eq!(refused(e).key(), Some("estimator.hook.noise_deg"));
+    let e = Experiment::from_toml(
+        "system = \"load_quadrotor\"\n[estimator]\nkind = \"ekf\"\n[estimator.load_fix]\nnoise = 0.001\nrate = -1.0\n",
+        "inline",
+    )
+    .unwrap();
+    assert_eq!(refused(e).key(), Some("estimator.load_fix.rate"));
+    let typo = "[estimator.hook]\nnoise = 0.5\n";
+    assert!(
+        Experiment::from_toml(typo, "inline").is_err(),
+        "hook's σ is noise_deg"
+    );
 }
 
 /// The χ² interval of a mean NEES: N runs × n dimensions, N·ε̄ ~ χ²(N n), two-sided 95 %
@@ -201,6 +218,44 @@ fn a_force_on_the_vehicle_needs_a_vehicle_force_state() {
     // F_v/T = 0.3/1.47 N: 11.5°.
     assert!(load > 8.0, "load-force state: {load}°");
     assert!(vehicle < 3.0, "vehicle-force state: {vehicle}°");
+}
+
+/// With unknown constant forces on both bodies the vehicle's own sensors see only their sum
+/// (the rope off by about F_load/T); a load-side sensor through the same filter separates
+/// them: a hook encoder (σ 0.5° per axis, 100 Hz) or a load position fix (σ 1 mm, 100 Hz).
+#[test]
+fn a_load_side_sensor_separates_the_winds_on_both_bodies() {
+    use slung_sim::experiment::config::{ForceStatesKind, HookCfg, LoadFixCfg, ScenarioKind};
+    let run = |hook: Option<f64>, load_fix: Option<f64>| {
+        let mut e = config(SensorsKind::Mocap);
+        e.scenario = ScenarioKind::Setpoint;
+        e.duration = Some(25.0);
+        e.controller.adaptive = true;
+        e.disturbance.wind_load = [0.3, 0.0, 0.0];
+        e.disturbance.wind_vehicle = [0.3, 0.0, 0.0];
+        e.estimator.force_states = ForceStatesKind::Both;
+        e.estimator.hook = hook.map(|noise_deg| HookCfg {
+            noise_deg,
+            rate: 100.0,
+        });
+        e.estimator.load_fix = load_fix.map(|noise| LoadFixCfg { noise, rate: 100.0 });
+        let s = summary(e).0;
+        (
+            figure(&s, "rope_angle_rms_deg"),
+            figure(&s, "nees_mean"),
+            s["final_position_error_m"].as_f64().unwrap(),
+        )
+    };
+    let blind = run(None, None);
+    let hook = run(Some(0.5), None);
+    let fix = run(None, Some(1e-3));
+    println!("vehicle only {blind:?}, hook encoder {hook:?}, load fix {fix:?}");
+    assert!(blind.0 > 1.5, "the vehicle alone: {blind:?}");
+    for (what, (angle, nees, error)) in [("hook encoder", hook), ("load fix", fix)] {
+        assert!(angle < 0.5, "{what}: rope {angle}°");
+        assert!(nees.is_finite() && nees < 40.0, "{what}: NEES {nees}");
+        assert!(error < 0.02, "{what}: {error} m off the setpoint");
+    }
 }
 
 /// A downward push on the vehicle (20 N for 0.3 s) slackens the rope: nothing escapes the

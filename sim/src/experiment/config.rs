@@ -358,6 +358,39 @@ pub struct EstimatorCfg {
     /// Which constant forces the filter estimates: on the load (d), on the vehicle (a_v), or
     /// both (then only their sum is observable at a steady state).
     pub force_states: ForceStatesKind,
+    /// A two-axis angle encoder at the hook (`[estimator.hook]`); none without the table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hook: Option<HookCfg>,
+    /// A fix of the load's position, a marker on the load (`[estimator.load_fix]`); none
+    /// without the table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_fix: Option<LoadFixCfg>,
+}
+
+/// A two-axis angle encoder at the hook, read by the rope estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HookCfg {
+    /// σ of the rope's direction per axis (deg).
+    pub noise_deg: f64,
+    /// Its rate (Hz).
+    #[serde(default = "load_side_rate")]
+    pub rate: f64,
+}
+
+/// A fix of the load's position, read by the rope estimator (at once: no latency).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadFixCfg {
+    /// σ (m).
+    pub noise: f64,
+    /// Its rate (Hz).
+    #[serde(default = "load_side_rate")]
+    pub rate: f64,
+}
+
+fn load_side_rate() -> f64 {
+    100.0
 }
 
 /// The force states of the rope estimator (docs/estimation.md, "What it does not cover").
@@ -395,6 +428,8 @@ impl Default for EstimatorCfg {
             thrust_scale_error: 0.05,
             process_noise: crate::estimation::PROCESS_NOISE,
             force_states: ForceStatesKind::Load,
+            hook: None,
+            load_fix: None,
         }
     }
 }
@@ -962,6 +997,11 @@ fn known_keys() -> serde_json::Map<String, serde_json::Value> {
         "team".into(),
         serde_json::to_value(TeamCfg::default()).unwrap_or_default(),
     );
+    if let Some(serde_json::Value::Object(e)) = keys.get_mut("estimator") {
+        let sensor = |noise: &str| serde_json::json!({ noise: 0.0, "rate": 0.0 });
+        e.insert("hook".into(), sensor("noise_deg"));
+        e.insert("load_fix".into(), sensor("noise"));
+    }
     keys
 }
 

@@ -607,6 +607,8 @@ impl Plan {
                 ForceStatesKind::Vehicle => (false, true),
                 ForceStatesKind::Both => (true, true),
             },
+            hook: e.hook.map(|h| (h.noise_deg.to_radians(), h.rate)),
+            load_fix: e.load_fix.map(|f| (f.noise, f.rate)),
             ..base
         }
     }
@@ -832,12 +834,48 @@ fn imu_per_control(cfg: &Experiment) -> Result<usize, ExperimentError> {
         ("estimator.accel_bias_walk", e.accel_bias_walk, 0.0),
         ("estimator.attitude_noise_deg", e.attitude_noise_deg, 0.0),
         ("estimator.process_noise", e.process_noise, 0.0),
+        // A load-side sensor has noise (at σ = 0 its update would claim certainty) and a rate.
+        (
+            "estimator.hook.noise_deg",
+            e.hook.map_or(1.0, |h| h.noise_deg),
+            f64::MIN_POSITIVE,
+        ),
+        (
+            "estimator.hook.rate",
+            e.hook.map_or(1.0, |h| h.rate),
+            f64::MIN_POSITIVE,
+        ),
+        (
+            "estimator.load_fix.noise",
+            e.load_fix.map_or(1.0, |f| f.noise),
+            f64::MIN_POSITIVE,
+        ),
+        (
+            "estimator.load_fix.rate",
+            e.load_fix.map_or(1.0, |f| f.rate),
+            f64::MIN_POSITIVE,
+        ),
     ] {
         if !(v.is_finite() && v >= lo) {
             let bound = if lo > 0.0 { "> 0" } else { "≥ 0" };
             return Err(ExperimentError::invalid(
                 key,
                 format!("`{key}` = {v}: must be finite and {bound}"),
+            ));
+        }
+    }
+    for (key, rate) in [
+        ("estimator.hook.rate", e.hook.map(|h| h.rate)),
+        ("estimator.load_fix.rate", e.load_fix.map(|f| f.rate)),
+    ] {
+        // The filter runs at the accelerometer's samples: a faster sensor could not be read.
+        if let Some(rate) = rate.filter(|&r| r > e.imu_rate) {
+            return Err(ExperimentError::invalid(
+                key,
+                format!(
+                    "`{key}` = {rate} Hz: at most `estimator.imu_rate` = {} Hz",
+                    e.imu_rate
+                ),
             ));
         }
     }

@@ -589,7 +589,7 @@ fn estimation_json(e: &crate::estimation::EstimationStats) -> Value {
 /// The sensors of the run, as the estimator was told them.
 fn sensors_json(st: &Plan) -> Value {
     let s = st.sensors();
-    json!({
+    let mut v = json!({
         "imu_rate_hz": s.imu_rate,
         "accel_noise": s.accel_noise,
         "accel_bias_walk": s.accel_bias_walk,
@@ -598,5 +598,13 @@ fn sensors_json(st: &Plan) -> Value {
         "position_rate_hz": s.position_rate,
         "position_latency_s": s.position_latency,
         "thrust_scale_error": s.thrust_scale_error,
-    })
+    });
+    // The load-side sensors only where there are some (the vehicle's own are always there).
+    if let Some((sigma, rate)) = s.hook {
+        v["hook"] = json!({ "noise_deg": sigma.to_degrees(), "rate_hz": rate });
+    }
+    if let Some((sigma, rate)) = s.load_fix {
+        v["load_fix"] = json!({ "noise_m": sigma, "rate_hz": rate });
+    }
+    v
 }
