@@ -219,6 +219,7 @@ struct Values {
     rate: Option<Number>,
     /// 0 truth, 1 mocap, 2 rtk (the load_quadrotor plant's).
     sensors: Option<Number>,
+    /// 2, 3, 4 (the load_team plant's; 0 its default, 3).
     vehicles: Option<Number>,
 }
 
@@ -643,6 +644,27 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.contains("`rate`") && e.contains("500"), "{e}");
+    }
+
+    #[test]
+    fn vehicles_are_a_factor_of_the_load_team_plant() {
+        let s = parse(
+            "plants = [\"load_team\"]\n[baseline]\nrate = 250\n[factors]\nvehicles = [2, 4]\n",
+            "x",
+        )
+        .unwrap();
+        assert_eq!(s.config.plants, vec![PlantKind::LoadTeam]);
+        assert_eq!(s.config.factors, vec![(Factor::Vehicles, vec![2.0, 4.0])]);
+        for (text, key) in [
+            (
+                "plants = [\"load_team\"]\n[factors]\nvehicles = [5]\n",
+                "factors.vehicles",
+            ),
+            ("[factors]\nvehicles = [3]\n", "factors.vehicles"),
+        ] {
+            let e = parse(text, "f.toml").unwrap_err();
+            assert!(e.contains("f.toml") && e.contains(key), "{text}: {e}");
+        }
     }
 
     #[test]
