@@ -65,6 +65,13 @@ fn json_has_every_case_and_side() {
             let ratio = p[key].as_f64().unwrap();
             assert!(ratio.is_finite() && ratio > 0.0, "{key}: {ratio}");
         }
+        // `--features team`: the team's rates commands against the single vehicle's (their own
+        // sides are checked by slung-reference's bench_sides).
+        #[cfg(feature = "team")]
+        {
+            let team = cases.remove("load_team_rates").expect("the team's rates commands");
+            assert!(team.is_object() || team.is_array(), "{team}");
+        }
         let names: Vec<&str> = cases.keys().map(String::as_str).collect();
         assert_eq!(names, ["load_bounded", "load_linear", "quad3d_bounded"]);
         for (case, sides) in &cases {
