@@ -69,7 +69,9 @@ fn json_has_every_case_and_side() {
         // sides are checked by slung-reference's bench_sides).
         #[cfg(feature = "team")]
         {
-            let team = cases.remove("load_team_rates").expect("the team's rates commands");
+            let team = cases
+                .remove("load_team_rates")
+                .expect("the team's rates commands");
             assert!(team.is_object() || team.is_array(), "{team}");
         }
         let names: Vec<&str> = cases.keys().map(String::as_str).collect();
