@@ -1,4 +1,4 @@
-//! A new shaping set reaches every user after `cargo regen` alone (issue 10): in a scratch copy
+//! A new shaping set reaches every user after `cargo regen` alone: in a scratch copy
 //! of the workspace, `mod c3` of `derivations/shaping.rs` is copied to `mod steep` with a
 //! steeper σ and `steep` added to the `shaping(…)` list of `derivations/load.rs`; nothing
 //! outside `derivations/` is edited. After `cargo regen` and a build, the runtime (through
@@ -73,12 +73,15 @@ fn steep_module(c3: &str) -> String {
 
 /// The crates the regen makes cargo build again, at the default debug level in the scratch
 /// workspace: the workspace optimises them in debug builds for the tests' closed loops, which
-/// this test barely runs.
-const UNOPTIMISED: [&str; 4] = [
+/// this test barely runs, and the generator for the tests' regenerations, which this test runs
+/// from the workspace's own build (below).
+const UNOPTIMISED: [&str; 6] = [
     "--config",
     "profile.dev.package.slung-sim.opt-level=0",
     "--config",
     "profile.dev.package.slung-runtime.opt-level=0",
+    "--config",
+    "profile.dev.package.slung-codegen.opt-level=0",
 ];
 
 /// `cargo args` in the scratch workspace `dir`. Its final artifacts (the `slung` binary) go to
@@ -146,11 +149,20 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     assert_ne!(edited, text, "the load system's shaping list");
     std::fs::write(&load, edited).unwrap();
 
-    // What `cargo regen` runs (the generator's own binary), in this test's debug profile.
-    run(
-        &ws,
-        &target,
-        &["run", "-q", "-p", "slung-codegen", "--", "--quiet"],
+    // What `cargo regen` runs (`slung_codegen::cli::run`, the one call of its binary) on the
+    // scratch workspace's derivations/: the generator's code there is this one's, already
+    // built and optimised, where `cargo run -p slung-codegen` there compiled it again at
+    // opt-level 2 (~30 s of CI).
+    let regen = slung_codegen::cli::RegenArgs {
+        check: false,
+        derivations: Some(ws.join("derivations")),
+        out: Some(ws.join("generated/src")),
+        quiet: true,
+    };
+    assert_eq!(
+        slung_codegen::cli::run(&regen),
+        0,
+        "cargo regen in the scratch workspace"
     );
     let generated = std::fs::read_to_string(ws.join("generated/src/load.rs")).unwrap();
     assert!(generated.contains("pub mod bounded_steep"));

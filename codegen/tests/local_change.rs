@@ -92,7 +92,7 @@ fn generate_twice(dir: &Path) -> Generated {
 #[test]
 fn a_constant_of_sigma_changes_only_its_instance() {
     let tmp = tempfile::tempdir().unwrap();
-    let before = generate_dir(&workspace().join("derivations")).unwrap();
+    let before = crate::common::committed();
     let after = generate_twice(&changed_derivations(tmp.path()));
     let old: Vec<&str> = before.files["load.rs"].lines().collect();
     let new: Vec<&str> = after.files["load.rs"].lines().collect();
@@ -139,7 +139,7 @@ fn a_constant_of_sigma_changes_only_its_instance() {
 /// Additions of a negative constant are written as subtractions, in every file.
 #[test]
 fn no_addition_of_a_negative_literal_is_emitted() {
-    let gen = generate_dir(&workspace().join("derivations")).unwrap();
+    let gen = crate::common::committed();
     let mut subtractions = 0;
     for (name, text) in &gen.files {
         assert_eq!(text.matches("+ -").count(), 0, "`+ -` in {name}");
@@ -151,7 +151,7 @@ fn no_addition_of_a_negative_literal_is_emitted() {
 /// Values bound by `let` keep their names; the others are numbered within the value they feed.
 #[test]
 fn let_names_survive_into_the_emitted_code() {
-    let gen = generate_dir(&workspace().join("derivations")).unwrap();
+    let gen = crate::common::committed();
     let load = &gen.files["load.rs"];
     for want in [
         "let force_l_0 = ",
@@ -168,7 +168,7 @@ fn let_names_survive_into_the_emitted_code() {
 
 #[test]
 fn the_header_counts_eval_command() {
-    let gen = generate_dir(&workspace().join("derivations")).unwrap();
+    let gen = crate::common::committed();
     let load = &gen.files["load.rs"];
     let module = load
         .lines()

@@ -2,6 +2,7 @@
 //! memory must give byte-identical files, deterministically, and a failed regeneration must
 //! leave the output folder as it was.
 
+use crate::common::committed;
 use slung_codegen::regen::{generate_dir, stale_files, write_atomically};
 use std::path::{Path, PathBuf};
 
@@ -11,8 +12,7 @@ fn workspace() -> PathBuf {
 
 #[test]
 fn generated_code_is_fresh() {
-    let gen = generate_dir(&workspace().join("derivations")).expect("derivations generate");
-    let stale = stale_files(&workspace().join("generated/src"), &gen);
+    let stale = stale_files(&workspace().join("generated/src"), committed());
     assert!(
         stale.is_empty(),
         "generated code is stale: run cargo regen (stale: {stale:?})"
@@ -21,9 +21,8 @@ fn generated_code_is_fresh() {
 
 #[test]
 fn generation_is_deterministic() {
-    let a = generate_dir(&workspace().join("derivations")).unwrap();
-    let b = generate_dir(&workspace().join("derivations")).unwrap();
-    assert_eq!(a.files, b.files);
+    let again = generate_dir(&workspace().join("derivations")).unwrap();
+    assert_eq!(committed().files, again.files);
 }
 
 fn snapshot(dir: &Path) -> Vec<(String, String)> {
@@ -50,9 +49,9 @@ fn interrupted_regeneration_changes_nothing() {
     std::fs::write(out.join("lib.rs"), "// old\n").unwrap();
     std::fs::write(out.join("old_system.rs"), "// old system\n").unwrap();
     let before = snapshot(&out);
-    let gen = generate_dir(&workspace().join("derivations")).unwrap();
+    let gen = committed();
     assert!(gen.files.len() >= 2);
-    let err = write_atomically(&out, &gen, Some(1)).unwrap_err();
+    let err = write_atomically(&out, gen, Some(1)).unwrap_err();
     assert!(err.to_string().contains("injected failure"));
     assert_eq!(snapshot(&out), before);
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
@@ -64,19 +63,20 @@ fn interrupted_regeneration_changes_nothing() {
         1,
         "temporary trees left behind: {leftovers:?}"
     );
-    write_atomically(&out, &gen, None).unwrap();
-    assert!(stale_files(&out, &gen).is_empty());
+    write_atomically(&out, gen, None).unwrap();
+    assert!(stale_files(&out, gen).is_empty());
 }
 
 /// Regenerating every derivation takes at most 1.5 s in release (issue 11's budget once the
 /// quadrotor chain and the c5 set are in). Best of three runs: 0.94 s with the rates chain,
 /// 1.59 s with the torque chain too (idle machine); 0.65 s (machine shared with another build)
 /// once function bodies are printed directly instead of parsed and re-printed. Debug builds
-/// only check the result.
+/// time one run and check nothing (the other tests check its result).
 #[test]
 fn regeneration_takes_at_most_one_and_a_half_seconds_in_release() {
     let dir = workspace().join("derivations");
-    let best = (0..3)
+    let runs = if cfg!(debug_assertions) { 1 } else { 3 };
+    let best = (0..runs)
         .map(|_| {
             let t = std::time::Instant::now();
             generate_dir(&dir).unwrap();

@@ -4,7 +4,18 @@
 use slung_codegen::error::SourceFile;
 use slung_codegen::graph::Node;
 use slung_codegen::lang::{instantiate_all, InputKind, Instance, Program};
-use slung_codegen::regen::generate;
+use slung_codegen::regen::{generate, generate_dir, Generated};
+use std::sync::OnceLock;
+
+/// The committed derivations, generated once for the whole test binary: seven tests read the
+/// same result, and each generation takes seconds in a debug build.
+pub fn committed() -> &'static Generated {
+    static GENERATED: OnceLock<Generated> = OnceLock::new();
+    GENERATED.get_or_init(|| {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../derivations");
+        generate_dir(std::path::Path::new(dir)).expect("the derivations generate")
+    })
+}
 
 /// The first instance of the systems of one derivation file `src`.
 pub fn instance(src: &str) -> Instance {
