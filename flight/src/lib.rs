@@ -31,7 +31,7 @@ use core::hint::black_box;
 mod estimator;
 pub use estimator::{slung_flight_estimator_period_f64, slung_flight_gen_estimator_models_f32};
 
-// Three vehicles on one load: ~40 MB of generated chains to compile, behind `team`
+// Three vehicles on one load: ~31 MB of generated chains to compile, behind `team`
 // (docs/flight.md gives the build time).
 #[cfg(feature = "team")]
 mod team;
