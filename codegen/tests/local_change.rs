@@ -1,6 +1,6 @@
 //! Generated code that diffs well: a local change to a derivation changes the emitted code
 //! locally. Changing one constant of the smooth σ (`1.0` → `1.1` under its square root) changes
-//! under 6 % of the lines of `load.rs` (under 2 % before issue 12: the identity outputs of the
+//! under 6 % of the lines of `load.rs` (under 2 % before the observers: the identity outputs of the
 //! observers' error terms are directional derivatives of V, a third of the module, and each
 //! depends on σ′ and σ″ at many places), none outside the `bounded_smooth` module but the header
 //! lines that must change (the source hash, the op counts); regeneration is deterministic; and

@@ -67,7 +67,7 @@ fn interrupted_regeneration_changes_nothing() {
     assert!(stale_files(&out, gen).is_empty());
 }
 
-/// Regenerating every derivation takes at most 1.5 s in release (issue 11's budget once the
+/// Regenerating every derivation takes at most 1.5 s in release (the budget once the
 /// quadrotor chain and the c5 set are in). Best of three runs: 0.94 s with the rates chain,
 /// 1.59 s with the torque chain too (idle machine); 0.65 s (machine shared with another build)
 /// once function bodies are printed directly instead of parsed and re-printed. Debug builds

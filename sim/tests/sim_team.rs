@@ -1031,7 +1031,7 @@ fn rk4_on_the_team_converges_at_fourth_order() {
     assert!((e1 / e2).log2() > 3.7, "{e1:e} {e2:e}");
 }
 
-/// Issue 23's closed loop: the team controllers (`slung_runtime::load_team`) flying the team
+/// The team's closed loop: the team controllers (`slung_runtime::load_team`) flying the team
 /// plant (`slung_sim::team::TeamLaw`, feature `team`). Each vehicle the acceptance
 /// quadrotor (0.75 kg, J = (0.0053, 0.0049, 0.0098) kg m²) on four rotors of 0–4 N at 0.17 m
 /// in X (no lag; rate loop τ 20 ms), the load 1 kg on ropes of 1 m, control at 250 Hz under
