@@ -123,9 +123,14 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
                 "`{system}` has #[verification] outputs but no layout shared by its instances"
             )));
         }
+        let feature = prog
+            .systems
+            .iter()
+            .find(|s| &s.name == system)
+            .and_then(|s| s.feature.as_deref());
         let declaration = first
             .has_verification()
-            .then(|| emit::verification::declaration(system));
+            .then(|| emit::verification::declaration(system, feature));
         let shared = shared.map(|s| quote::quote!(#s #declaration));
         let modules = idx
             .iter()

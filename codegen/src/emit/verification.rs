@@ -17,13 +17,27 @@ pub fn file_name(system: &str) -> String {
     format!("{system}_verification.rs")
 }
 
-/// The declaration of the part in the system's file.
-pub fn declaration(system: &str) -> TokenStream {
+/// The declaration of the part in the system's file. A system behind a feature of its own
+/// (`#[feature(team)]`) has its part behind `<feature>-verification` (which the generated
+/// crate's Cargo.toml defines as the feature and `verification`): a build that flies the
+/// family and verifies the single-vehicle chains (the simulator, `slung eval`, Python) then
+/// compiles the family's commands without its identities, half of its code.
+pub fn declaration(system: &str, feature: Option<&str>) -> TokenStream {
     let path = file_name(system);
+    let gate = match feature {
+        None => "verification".to_string(),
+        Some(f) => format!("{f}-verification"),
+    };
+    let first = doc_attr(
+        " Every output, the `#[verification]` ones (the V̇ identities) among them: what tests,",
+    );
+    let second = doc_attr(&format!(
+        " the simulator and `slung eval` read; behind the `{gate}` feature."
+    ));
     quote! {
-        /// Every output, the `#[verification]` ones (the V̇ identities) among them: what tests,
-        /// the simulator and `slung eval` read; behind the `verification` feature.
-        #[cfg(feature = "verification")]
+        #first
+        #second
+        #[cfg(feature = #gate)]
         #[path = #path]
         pub mod verification;
     }
