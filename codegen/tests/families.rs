@@ -328,3 +328,37 @@ fn a_commands_only_flight_part_has_no_eval() {
         "malformed #[flight(…)]",
     );
 }
+
+/// A system behind `#[feature(f)]` has its verification part behind `f-verification`, so a
+/// build that flies the family and verifies other systems leaves the family's identities out;
+/// a system behind no feature has it behind `verification`.
+#[test]
+fn a_featured_systems_verification_part_has_its_own_gate() {
+    let src = "#[feature(team)]\n#[system(n(2))]\nfn s() {\n    let k = param();\n    let x: [f64; N] = state();\n    dynamics(x, -k * x);\n    let u = -k * x;\n    let w = sum(|i| x[i]);\n    #[command]\n    output(u);\n    #[verification]\n    output(w);\n}\n";
+    let gate = |src: &str, file: &str| {
+        let gen = generate(vec![SourceFile::new("derivations/s.rs".into(), src.into())]).unwrap();
+        let text = gen.files[file].clone();
+        assert!(gen
+            .files
+            .contains_key(&file.replace(".rs", "_verification.rs")));
+        let at = text
+            .find("pub mod verification;")
+            .expect("the part's declaration");
+        text[..at].lines().rev().nth(1).unwrap().to_string()
+    };
+    assert_eq!(
+        gate(src, "s_n2.rs"),
+        "#[cfg(feature = \"team-verification\")]"
+    );
+    assert_eq!(
+        gate(&src.replace("#[feature(team)]\n", ""), "s_n2.rs"),
+        "#[cfg(feature = \"verification\")]"
+    );
+    // The generated crate defines the gate the committed team files name.
+    let manifest = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../generated/Cargo.toml"
+    ))
+    .unwrap();
+    assert!(manifest.contains("team-verification = [\"team\", \"verification\"]"));
+}
