@@ -207,3 +207,75 @@ fn shape_error(name: &str, wanted: &str, got: &str) -> PyErr {
 pub fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v)
 }
+
+/// N vectors of 3, one per vehicle or rope: an (N, 3) float64 array, else any sequence of N
+/// sequences of 3 numbers.
+#[cfg(feature = "team")]
+pub fn rows<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[SVector<f64, 3>; N]> {
+    let wanted = format!("({N}, 3)");
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        if a.shape() != [N, 3] {
+            return Err(shape_error(name, &wanted, &format!("{:?}", a.shape())));
+        }
+        return Ok(core::array::from_fn(|i| {
+            SVector::from_fn(|j, _| a.get_owned([i, j]).unwrap_or(f64::NAN))
+        }));
+    }
+    real(obj, name, 2)?;
+    match obj.extract::<[[f64; 3]; N]>() {
+        Ok(v) => Ok(v.map(SVector::from)),
+        Err(_) => Err(shape_error(name, &wanted, &describe(obj))),
+    }
+}
+
+/// N 3 × 3 matrices (rows first): an (N, 3, 3) float64 array, else nested sequences.
+#[cfg(feature = "team")]
+pub fn matrices<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<[SMatrix<f64, 3, 3>; N]> {
+    let wanted = format!("({N}, 3, 3)");
+    if let Ok(a) = obj.cast::<numpy::PyArray3<f64>>() {
+        if a.shape() != [N, 3, 3] {
+            return Err(shape_error(name, &wanted, &format!("{:?}", a.shape())));
+        }
+        return Ok(core::array::from_fn(|k| {
+            SMatrix::from_fn(|i, j| a.get_owned([k, i, j]).unwrap_or(f64::NAN))
+        }));
+    }
+    real(obj, name, 3)?;
+    match obj.extract::<[[[f64; 3]; 3]; N]>() {
+        Ok(m) => Ok(m.map(|rows| SMatrix::from_fn(|i, j| rows[i][j]))),
+        Err(_) => Err(shape_error(name, &wanted, &describe(obj))),
+    }
+}
+
+/// A per-vehicle parameter: one number for every vehicle, or n numbers.
+#[cfg(feature = "team")]
+pub fn per_vehicle(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>> {
+    if obj.is_instance_of::<PyFloat>()
+        || obj.is_instance_of::<PyInt>()
+        || obj.is_instance_of::<PyBool>()
+    {
+        return Ok(vec![scalar(obj, name)?; n]);
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        if a.ndim() == 0 {
+            return Ok(vec![scalar(obj, name)?; n]);
+        }
+    }
+    real(obj, name, 1)?;
+    match obj.extract::<Vec<f64>>() {
+        Ok(v) if v.len() == n => Ok(v),
+        _ => Err(PyValueError::new_err(format!(
+            "`{name}` must be one number for every vehicle or {n} numbers (shape ({n},)), got {}",
+            describe(obj)
+        ))),
+    }
+}
+
+/// A new float64 array of shape (rows.len(), 3).
+#[cfg(feature = "team")]
+pub fn array2<'py>(py: Python<'py>, rows: &[[f64; 3]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_slice(py, rows.as_flattened()).reshape([rows.len(), 3])
+}

@@ -64,6 +64,17 @@ pub fn experiment(py: Python<'_>, e: ExperimentError) -> PyErr {
 
 /// The subclass of `slung.ControlError` of the variant, with its fields as attributes.
 pub fn control(py: Python<'_>, e: ControlError) -> PyErr {
+    control_of(py, e, "omega_l")
+}
+
+/// [`control`] for a controller whose rope rates are the argument `omega` (the team's: ω_i ⊥ r_i).
+#[cfg(feature = "team")]
+pub fn control_team(py: Python<'_>, e: ControlError) -> PyErr {
+    control_of(py, e, "omega")
+}
+
+/// [`control`], `NotPerpendicular`'s `field` the argument of the rope's rate.
+fn control_of(py: Python<'_>, e: ControlError, rate: &str) -> PyErr {
     let (class, attrs) = match e {
         ControlError::NonFinite { field, value } => (
             "NonFiniteInput",
@@ -109,7 +120,7 @@ pub fn control(py: Python<'_>, e: ControlError) -> PyErr {
         ControlError::NotPerpendicular { dot, tolerance } => (
             "NotPerpendicular",
             vec![
-                ("field", obj(py, "omega_l")),
+                ("field", obj(py, rate)),
                 ("dot", obj(py, dot)),
                 ("tolerance", obj(py, tolerance)),
             ],

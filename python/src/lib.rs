@@ -14,6 +14,11 @@ mod errors;
 mod estimates;
 mod load;
 mod load_quadrotor;
+#[cfg(feature = "team")]
+mod load_team;
+#[cfg(not(feature = "team"))]
+#[path = "load_team_off.rs"]
+mod load_team;
 mod quad;
 mod rope_estimator;
 mod simulate;
@@ -36,6 +41,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "INTERFACES",
         PyTuple::new(m.py(), load_quadrotor::interface_names())?,
     )?;
+    // Whether this build has the team (the `team` feature, on by default).
+    m.add("TEAM", cfg!(feature = "team"))?;
+    m.add(
+        "TEAM_INTERFACES",
+        PyTuple::new(m.py(), load_team::interface_names())?,
+    )?;
     m.add_function(wrap_pyfunction!(evaluate_line, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::check_experiment, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_experiment, m)?)?;
@@ -52,6 +63,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<load_quadrotor::LoadQuadrotorCommand>()?;
     m.add_class::<load_quadrotor::FlightCommand>()?;
     m.add_class::<load_quadrotor::AdaptiveLoadQuadrotorController>()?;
+    m.add_class::<load_team::LoadTeamController>()?;
+    m.add_class::<load_team::LoadTeamCommand>()?;
+    m.add_class::<load_team::LoadTeamEstimate>()?;
+    m.add_class::<load_team::LoadTeamEstimates>()?;
     m.add_class::<rope_estimator::RopeEstimator>()?;
     m.add_class::<rope_estimator::Innovation>()?;
     m.add_class::<rope_estimator::EstimatedLoad>()?;

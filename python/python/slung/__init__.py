@@ -1,7 +1,8 @@
 """slung: backstepping control of a load slung below a multicopter, for Python.
 
 The controllers are slung's generated chains (thesis Chapters 2–5, with the disturbance
-observers of docs/adaptive.md), called through the Rust runtime: NumPy arrays (or sequences of
+observers of docs/adaptive.md; :class:`LoadTeamController`, one load below N = 2, 3 or 4
+vehicles, of docs/load_team.md), called through the Rust runtime: NumPy arrays (or sequences of
 numbers) in, NumPy arrays out, the runtime's typed errors as the exceptions of
 :mod:`slung.errors`. :func:`evaluate` answers one ``slung eval`` request as a dict;
 :func:`simulate` runs a ``slung sim`` experiment (an :class:`Experiment`, or a dict of its TOML
@@ -26,6 +27,8 @@ from ._native import (
     INTERFACES,
     PROTOCOL,
     SHAPINGS,
+    TEAM,
+    TEAM_INTERFACES,
     AdaptiveLoadController,
     AdaptiveLoadQuadrotorController,
     AttitudeSmoother,
@@ -38,6 +41,10 @@ from ._native import (
     LoadController,
     LoadQuadrotorCommand,
     LoadQuadrotorController,
+    LoadTeamCommand,
+    LoadTeamController,
+    LoadTeamEstimate,
+    LoadTeamEstimates,
     Observer,
     Quad2dCommand,
     Quad2dController,
@@ -95,6 +102,8 @@ __all__ = [
     "INTERFACES",
     "PROTOCOL",
     "SHAPINGS",
+    "TEAM",
+    "TEAM_INTERFACES",
     "AdaptiveLoadController",
     "AdaptiveLoadQuadrotorController",
     "AttitudeSmoother",
@@ -113,6 +122,10 @@ __all__ = [
     "LoadController",
     "LoadQuadrotorCommand",
     "LoadQuadrotorController",
+    "LoadTeamCommand",
+    "LoadTeamController",
+    "LoadTeamEstimate",
+    "LoadTeamEstimates",
     "MeasurementRejected",
     "NonFiniteInput",
     "NonFiniteOutput",

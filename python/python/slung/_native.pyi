@@ -27,6 +27,10 @@ __all__ = [
     "LoadController",
     "LoadQuadrotorCommand",
     "LoadQuadrotorController",
+    "LoadTeamCommand",
+    "LoadTeamController",
+    "LoadTeamEstimate",
+    "LoadTeamEstimates",
     "Observer",
     "PROTOCOL",
     "Quad2dCommand",
@@ -35,6 +39,8 @@ __all__ = [
     "Quad3dController",
     "RopeEstimator",
     "SHAPINGS",
+    "TEAM",
+    "TEAM_INTERFACES",
     "Tolerances",
     "check_experiment",
     "evaluate_line",
@@ -45,6 +51,9 @@ __all__ = [
 PROTOCOL: int
 SHAPINGS: Tuple[str, ...]
 INTERFACES: Tuple[str, ...]
+# Whether this build has the team (the `team` feature, on by default) and its interfaces.
+TEAM: bool
+TEAM_INTERFACES: Tuple[str, ...]
 
 def evaluate_line(line: str, no_echo: bool = False) -> str: ...
 
@@ -343,6 +352,106 @@ class AdaptiveLoadQuadrotorController:
     @property
     def period(self) -> float: ...
     def reset(self) -> None: ...
+
+# One load on N ropes below N vehicles (python/src/load_team.rs): per-vehicle arrays have one
+# row per vehicle, (N, 3), rotations (N, 3, 3).
+_Bools = npt.NDArray[np.bool_]
+
+@final
+class LoadTeamEstimates:
+    def __new__(cls, vehicles: int, z_d: Optional[_Vector] = None, z_a: Optional[_Vector] = None) -> LoadTeamEstimates: ...
+    @property
+    def vehicles(self) -> int: ...
+    @property
+    def z_d(self) -> _Array: ...
+    @property
+    def z_a(self) -> _Array: ...
+    def advanced(self, rate: LoadTeamEstimates, h: float) -> LoadTeamEstimates: ...
+
+@final
+class LoadTeamEstimate:
+    @property
+    def d_hat(self) -> _Array: ...
+    @property
+    def a_hat(self) -> _Array: ...
+    @property
+    def rate(self) -> LoadTeamEstimates: ...
+
+@final
+class LoadTeamCommand:
+    @property
+    def interface(self) -> str: ...
+    @property
+    def vehicles(self) -> int: ...
+    @property
+    def force_l(self) -> _Array: ...
+    @property
+    def cable_force(self) -> _Array: ...
+    @property
+    def vehicle_force(self) -> _Array: ...
+    @property
+    def force(self) -> Optional[_Array]: ...
+    @property
+    def tension(self) -> _Array: ...
+    @property
+    def slack(self) -> _Bools: ...
+    @property
+    def thrust(self) -> Optional[_Array]: ...
+    @property
+    def body_rates(self) -> Optional[_Array]: ...
+    @property
+    def torque(self) -> Optional[_Array]: ...
+    @property
+    def estimate(self) -> LoadTeamEstimate: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class LoadTeamController:
+    JET_LEN: int
+    def __new__(
+        cls,
+        *,
+        vehicles: int,
+        g: float,
+        m: Union[float, _Vector],
+        m_l: float,
+        rope_length: Union[float, _Vector],
+        k_r: float,
+        w_r: float,
+        k_w: float,
+        w_w: float,
+        law: _Law,
+        interface: str = "rates",
+        share: Optional[Union[float, _Vector]] = None,
+        spread: float = 0.0,
+        spread_yaw: float = 0.0,
+        k_b: Optional[float] = None,
+        w_b: Optional[float] = None,
+        k_yaw: float = 0.0,
+        yaw: float = 0.0,
+        k_omega: Optional[float] = None,
+        w_omega: Optional[float] = None,
+        inertia: Optional[_Vector] = None,
+        observer: Optional[Observer] = None,
+        tolerances: Optional[Tolerances] = None,
+    ) -> LoadTeamController: ...
+    @property
+    def vehicles(self) -> int: ...
+    @property
+    def interface(self) -> str: ...
+    @property
+    def instance(self) -> str: ...
+    def control(
+        self,
+        p_l: _Vector,
+        v_l: _Vector,
+        r: _Vector,
+        omega: _Vector,
+        reference: _Vector,
+        R: Optional[_Vector] = None,
+        Omega: Optional[_Vector] = None,
+        estimates: Optional[LoadTeamEstimates] = None,
+    ) -> LoadTeamCommand: ...
 
 @final
 class Quad2dCommand:
