@@ -132,6 +132,31 @@ class Run:
         e = self.summary.get("error")
         return None if e is None else str(e)
 
+    @property
+    def vehicles(self) -> Optional[int]:
+        """A team run's number of vehicles (``system = "load_team"``); None for one vehicle."""
+        n = self.summary.get("vehicles")
+        return None if n is None else int(n)
+
+    def per_vehicle(self, pattern: str) -> npt.NDArray[np.float64]:
+        """A team run's channel of every vehicle side by side: ``pattern`` is its name with
+        ``{i}`` for the vehicle (from 1, as in the CSV). ``run.per_vehicle("tension_{i}_n")``
+        is (samples, N); a vector's name without ``_x``, ``_y``, ``_z`` (``"p_{i}"``,
+        ``"v_{i}"``, ``"U_{i}"``) gives (samples, N, 3). A ``KeyError`` names a channel the run
+        does not have, a ``ValueError`` a run of one vehicle."""
+        n = self.vehicles
+        if n is None:
+            raise ValueError(f"run {self.label!r} is not a team run (no per-vehicle channels)")
+        if "{i}" not in pattern:
+            raise ValueError(f"`pattern` names the vehicle by {{i}}, as in 'tension_{{i}}_n', not {pattern!r}")
+        names = [pattern.replace("{i}", str(i)) for i in range(1, n + 1)]
+        if names[0] not in self.channels and f"{names[0]}_x" in self.channels:
+            return np.stack([self.per_vehicle(f"{pattern}_{a}") for a in "xyz"], axis=-1)
+        missing = [name for name in names if name not in self.channels]
+        if missing:
+            raise KeyError(f"run {self.label!r} has no channel {missing[0]!r}")
+        return np.stack([self.channels[name] for name in names], axis=-1)
+
 
 @dataclass(frozen=True)
 class Simulation:
@@ -152,6 +177,10 @@ class Simulation:
     def units(self) -> Dict[str, str]:
         """The first run's units."""
         return self.runs[0].units
+
+    def per_vehicle(self, pattern: str) -> npt.NDArray[np.float64]:
+        """The first run's :meth:`Run.per_vehicle`."""
+        return self.runs[0].per_vehicle(pattern)
 
     @property
     def errors(self) -> List[Dict[str, str]]:
