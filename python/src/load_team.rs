@@ -15,8 +15,6 @@ use pyo3::types::PyDict;
 use slung_runtime::load_team::{self as lt, Interface, TeamController};
 use slung_runtime::{ParamError, PositionLaw};
 
-/// The team sizes the generator emits.
-const SIZES: [usize; 3] = [2, 3, 4];
 
 /// The names of the team's interfaces (`slung.TEAM_INTERFACES`).
 pub fn interface_names() -> Vec<&'static str> {
@@ -74,7 +72,7 @@ impl LoadTeamEstimates {
 /// `vehicles` (2, 3 or 4) as the generated team sizes, else `slung.ParamError` naming it.
 fn vehicles(py: Python<'_>, n: i64) -> PyResult<usize> {
     match usize::try_from(n) {
-        Ok(n) if SIZES.contains(&n) => Ok(n),
+        Ok(n) if lt::SIZES.contains(&n) => Ok(n),
         _ => Err(errors::param(
             py,
             ParamError::Invalid {

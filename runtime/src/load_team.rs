@@ -485,3 +485,7 @@ macro_rules! team {
 team!(n2, load_team_n2, 2);
 team!(n3, load_team_n3, 3);
 team!(n4, load_team_n4, 4);
+
+/// The team sizes the generated family has (`load_team_n2`, `_n3`, `_n4`), one per module above:
+/// what the simulator, the benchmark and Python accept as `vehicles`.
+pub const SIZES: [usize; 3] = [n2::N, n3::N, n4::N];

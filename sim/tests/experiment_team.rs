@@ -364,3 +364,17 @@ mod flown {
         assert_eq!(e.key(), Some("team.mass"), "{e}");
     }
 }
+
+/// The sizes the description accepts are the runtime's team modules, and a consistency
+/// check is never asked of a team (its controllers compute no V).
+#[cfg(feature = "team")]
+#[test]
+fn the_accepted_sizes_are_the_runtimes_and_a_team_run_has_no_consistency_run() {
+    assert_eq!(
+        slung_sim::experiment::plan::TEAM_SIZES,
+        slung_runtime::load_team::SIZES
+    );
+    let plan = described("[consistency]\nenabled = true\n").unwrap();
+    assert!(!plan.has_companion());
+    assert!(plan.companion().is_none());
+}

@@ -15,13 +15,21 @@ use slung_runtime::load_quadrotor::Interface;
 use slung_runtime::{load, quad2d, quad3d};
 
 /// What is done with a plant, a law on it and the initial state.
-pub trait Visit {
+pub trait Visit: Sized {
     type Output;
     fn visit<P, L>(self, plant: &P, law: &L, x0: P::State) -> Self::Output
     where
         P: RecordedPlant,
         L: Law<P>,
         L::Command: RecordedCommand;
+
+    /// load_team's row: the team's controllers and plants of every N. A visitor that never
+    /// meets a team (the consistency check: the team controllers compute no V) refuses it
+    /// here, so the team's six plant × N pairs are not compiled into it.
+    #[cfg(feature = "team")]
+    fn team(self, plan: &Plan, spec: &RunSpec) -> Result<Self::Output, ExperimentError> {
+        super::team::dispatch(plan, spec, self)
+    }
 }
 
 /// A controller's or plant's refusal, under the description's key for the parameter where it
@@ -131,7 +139,7 @@ pub fn dispatch<V: Visit>(plan: &Plan, spec: &RunSpec, v: V) -> Result<V::Output
             }
         }
         #[cfg(feature = "team")]
-        (SystemKind::LoadTeam, _) => return super::team::dispatch(plan, spec, v),
+        (SystemKind::LoadTeam, _) => return v.team(plan, spec),
         #[cfg(not(feature = "team"))]
         (SystemKind::LoadTeam, _) => {
             return Err(ExperimentError::invalid(

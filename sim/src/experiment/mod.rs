@@ -297,4 +297,12 @@ impl Visit for Check<'_> {
             error,
         }
     }
+    #[cfg(feature = "team")]
+    fn team(self, _: &Plan, _: &RunSpec) -> Result<Consistency, ExperimentError> {
+        // `Plan::has_companion`: a team run has no consistency run.
+        Err(ExperimentError::invalid(
+            "consistency",
+            "load_team's controllers compute no V: there is no consistency check",
+        ))
+    }
 }

@@ -37,7 +37,9 @@ pub struct TeamPlan {
     pub interface: InterfaceKind,
 }
 
-/// The team sizes the generated family has (`load_team_n2`, `_n3`, `_n4`).
+/// The team sizes the generated family has (`load_team_n2`, `_n3`, `_n4`): the runtime's
+/// `load_team::SIZES`, which a build without the `team` feature does not have, so the
+/// refusals name the sizes here too (a test holds the two equal).
 pub const TEAM_SIZES: [usize; 3] = [2, 3, 4];
 
 /// load_team's size and interface from the description; `None` for the other systems, which
